@@ -1,0 +1,1 @@
+"""Backends: typed, optimised IR to the artifacts users take away."""

@@ -1,0 +1,251 @@
+"""Type-check a material: infer every node's type and apply vec4 promotion.
+
+Each node's type is the narrowest its inputs allow (a generic node takes its
+widest generic argument; narrower arguments are promoted). Narrowing is never
+implicit. Also checked here: components and swizzles, vector constructor
+widths, param defaults and the masked cutoff (constants), output field types,
+texture files, and what the main node does not reach (warnings).
+
+Returns a TypedMaterial only when there is no error, so unchecked IR cannot
+reach the passes or the backends.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, replace
+
+from matc import ir
+from matc.diagnostics import Diagnostic
+from matc.evaluate import constant_values
+from matc.nodes import BY_NAME, Port, PortKind
+from matc.shading import SHADING_MODELS
+from matc.source import Span
+from matc.types import COMPONENT_SETS, component_list, parse_swizzle, promote_array, type_name
+
+
+@dataclass(frozen=True)
+class CheckOptions:
+    check_files: bool = True  # look for texture files (off for unsaved buffers)
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    material: ir.Material  # with widths; error nodes where a diagnostic was made
+    typed: ir.TypedMaterial | None
+    diagnostics: tuple[Diagnostic, ...]
+
+
+def check(material: ir.Material, options: CheckOptions = CheckOptions()) -> CheckResult:
+    checker = _Checker(material)
+    nodes = checker.infer_widths()
+    typed_nodes = checker.param_defaults(nodes)
+    cutoff = checker.cutoff(typed_nodes)
+    checker.outputs(typed_nodes)
+    if options.check_files:
+        checker.texture_files(typed_nodes)
+    checker.unused(typed_nodes)
+    result = replace(material, nodes=tuple(typed_nodes), cutoff=cutoff)
+    errors = any(d.is_error for d in checker.diagnostics)
+    typed = None if errors else ir.TypedMaterial(result)
+    return CheckResult(result, typed, tuple(checker.diagnostics))
+
+
+class _Checker:
+    def __init__(self, material: ir.Material) -> None:
+        self.material = material
+        self.diagnostics: list[Diagnostic] = []
+
+    def error(self, code: str, span: Span, message: str, **extra: object) -> None:
+        self.diagnostics.append(Diagnostic(code, span, message, **extra))  # type: ignore[arg-type]
+
+    # ---- types ----
+
+    def infer_widths(self) -> list[ir.Node]:
+        nodes = list(self.material.nodes)
+        for index, node in enumerate(nodes):
+            if node.op == ir.ERROR:
+                continue
+            if any(nodes[a].op == ir.ERROR for a in node.args):
+                nodes[index] = replace(node, op=ir.ERROR, width=0)
+                continue
+            width = self._width(node, [nodes[a] for a in node.args])
+            nodes[index] = replace(node, width=width) if width else replace(node, op=ir.ERROR)
+        return nodes
+
+    def _width(self, node: ir.Node, args: list[ir.Node]) -> int:
+        """The node's width, or 0 after reporting why it has none."""
+        if node.op in ("const", "param", "texcoord"):
+            return node.width
+        if node.op == "swizzle":
+            return self._swizzle(node, args[0])
+        if node.op in ("vec2", "vec3", "vec4"):
+            return self._construct(node, args)
+        definition = BY_NAME[node.op]
+        generic = [
+            a.width
+            for p, a in zip(self._value_ports(node), args, strict=True)
+            if p.kind is PortKind.GENERIC
+        ]
+        width = definition.result_width or max(generic, default=1)
+        for port, arg in zip(self._value_ports(node), args, strict=True):
+            wanted = port.width if port.kind is PortKind.FIXED else width
+            if arg.width > wanted:
+                self.error(
+                    "E022",
+                    arg.span,
+                    f"'{port.name}' of {node.op} takes a {type_name(wanted)}; "
+                    f"this is a {type_name(arg.width)}",
+                    notes=(
+                        f"narrowing is never implicit: pick components, "
+                        f"e.g. .{COMPONENT_SETS[1][:wanted]}",
+                    ),
+                )
+                return 0
+        return width
+
+    @staticmethod
+    def _value_ports(node: ir.Node) -> list[Port]:
+        return [p for p in BY_NAME[node.op].ports if p.kind is not PortKind.PATH]
+
+    def _swizzle(self, node: ir.Node, base: ir.Node) -> int:
+        indices = parse_swizzle(node.attr)
+        if indices is None:
+            self.error(
+                "E021",
+                node.span,
+                f"'.{node.attr}' is not a swizzle",
+                notes=("use up to four of r g b a, or of x y z w, without mixing the sets",),
+            )
+            return 0
+        missing = [node.attr[i] for i, c in enumerate(indices) if c >= base.width]
+        if missing:
+            self.error(
+                "E020",
+                node.span,
+                f"a {type_name(base.width)} has no component '.{missing[0]}'",
+                notes=(f"a {type_name(base.width)} has {component_list(base.width)}",),
+            )
+            return 0
+        return len(indices)
+
+    def _construct(self, node: ir.Node, args: list[ir.Node]) -> int:
+        total = sum(a.width for a in args)
+        if total == node.width or (len(args) == 1 and args[0].width == 1):
+            return node.width
+        self.error(
+            "E026",
+            node.span,
+            f"{node.op} needs {node.width} components; these give {total}",
+            notes=(
+                f"give {node.width} floats, values whose widths add up to "
+                f"{node.width}, or one float for every component",
+            ),
+        )
+        return 0
+
+    # ---- constants: param defaults and the cutoff ----
+
+    def param_defaults(self, nodes: list[ir.Node]) -> list[ir.Node]:
+        values = constant_values(nodes)
+        for param in self.material.params:
+            default = (0.0,) * param.width
+            if param.default is not None:
+                value = values[param.default]
+                arg = nodes[param.default]
+                if arg.op == ir.ERROR:
+                    continue
+                if value is None or arg.width > param.width:
+                    why = "is not a constant" if value is None else f"is a {type_name(arg.width)}"
+                    self.error(
+                        "E025",
+                        arg.span,
+                        f"the default of '{param.name}' {why}; "
+                        f"it must be a constant {type_name(param.width)}",
+                    )
+                    continue
+                default = tuple(float(v) for v in promote_array(value.reshape(-1), param.width))
+            nodes[param.node] = replace(nodes[param.node], value=default)
+        return nodes
+
+    def cutoff(self, nodes: list[ir.Node]) -> float | None:
+        cutoff = self.material.cutoff
+        if not isinstance(cutoff, int) or isinstance(cutoff, bool):
+            return cutoff
+        if nodes[cutoff].op == ir.ERROR:
+            return 0.5
+        value = constant_values(nodes[: cutoff + 1])[cutoff]
+        if value is None or value.shape[-1] != 1:
+            self.error("E027", nodes[cutoff].span, "the masked cutoff must be a constant float")
+            return 0.5
+        number = float(value[0])
+        if not 0.0 <= number <= 1.0:
+            self.error(
+                "W004",
+                nodes[cutoff].span,
+                f"cutoff {number:g} is outside [0, 1]: every fragment is "
+                f"{'kept' if number < 0 else 'discarded'}",
+            )
+        return number
+
+    # ---- the main node ----
+
+    def outputs(self, nodes: list[ir.Node]) -> None:
+        model = SHADING_MODELS[self.material.shading]
+        for name, index in self.material.outputs:
+            field, node = model.field(name), nodes[index]
+            assert field is not None
+            if node.op != ir.ERROR and node.width > field.accepts:
+                hint = "e.g. .r" if field.accepts == 1 else "e.g. .rgb"
+                self.error(
+                    "E022",
+                    node.span,
+                    f"output '{name}' takes a {type_name(field.accepts)}; "
+                    f"this is a {type_name(node.width)}",
+                    notes=(f"narrowing is never implicit: pick components, {hint}",),
+                )
+
+    def texture_files(self, nodes: list[ir.Node]) -> None:
+        base = self.material.source_dir or "."
+        for node in nodes:
+            if node.op == "texture" and not os.path.isfile(os.path.join(base, node.attr)):
+                self.error(
+                    "E024",
+                    node.span,
+                    f"texture file '{node.attr}' does not exist",
+                    notes=(
+                        f"paths are relative to the .mat file's folder ({os.path.normpath(base)})",
+                    ),
+                )
+
+    def unused(self, nodes: list[ir.Node]) -> None:
+        fields = dict(self.material.outputs)
+        ignored = ignored_fields(self.material)
+        for name, span in self.material.output_spans:
+            if name in ignored:
+                self.error("W003", span, f"'{name}' is ignored: {ignored[name]}", unnecessary=True)
+        roots = [node for name, node in fields.items() if name not in ignored]
+        live = ir.reachable(tuple(nodes), roots)
+        for binding in self.material.bindings:
+            if not live[binding.node]:
+                self.error(
+                    "W001",
+                    binding.name_span,
+                    f"'{binding.name}' is not used by the output; it is left out",
+                    unnecessary=True,
+                )
+        for param in self.material.params:
+            if not live[param.node]:
+                self.error(
+                    "W002",
+                    param.name_span,
+                    f"param '{param.name}' is not used by the output; it is left out",
+                    unnecessary=True,
+                )
+
+
+def ignored_fields(material: ir.Material) -> dict[str, str]:
+    """Bound fields that the blend mode makes meaningless, with the reason."""
+    if material.blend == "opaque" and "alpha" in dict(material.outputs):
+        return {"alpha": "blend is opaque (use blend masked(cutoff) or translucent)"}
+    return {}

@@ -1,0 +1,136 @@
+"""The pipeline, stage by stage: the one API that the CLI, the language server,
+the benchmarks and the tests call.
+
+    load -> parse -> resolve -> check -> passes -> glsl + manifest
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+from matc import __version__, ir
+from matc import syntax as ast
+from matc.backends.glsl import Shaders, generate
+from matc.check import CheckOptions, check
+from matc.diagnostics import Diagnostic, sort_diagnostics
+from matc.parser import parse
+from matc.passes import PassOptions, optimise
+from matc.resolve import resolve
+from matc.source import Source, Span
+
+
+@dataclass(frozen=True)
+class CompileOptions:
+    optimise: bool = True  # False: -O0
+    check_files: bool = True
+    material: str | None = None  # only this material
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Parse, resolve and check of one source: what editors need."""
+
+    source: Source
+    tree: ast.File
+    checked: tuple[ir.Material, ...]  # with widths, errors marked
+    typed: tuple[ir.TypedMaterial | None, ...]
+    diagnostics: tuple[Diagnostic, ...]
+
+    @property
+    def has_errors(self) -> bool:
+        return any(d.is_error for d in self.diagnostics)
+
+
+@dataclass(frozen=True)
+class MaterialBuild:
+    material: ir.TypedMaterial  # after the passes
+    shaders: Shaders
+    textures: tuple[str, ...]  # paths of the images it reads, as the filesystem sees them
+
+
+@dataclass(frozen=True)
+class Compilation:
+    analysis: Analysis
+    builds: tuple[MaterialBuild, ...] = field(default_factory=tuple)
+
+    @property
+    def diagnostics(self) -> tuple[Diagnostic, ...]:
+        return self.analysis.diagnostics
+
+    @property
+    def ok(self) -> bool:
+        return not self.analysis.has_errors
+
+
+def load(path: str) -> tuple[Source, Diagnostic | None]:
+    """Read a file as UTF-8; a problem is a diagnostic, not an exception."""
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except OSError as error:
+        return Source(path, ""), Diagnostic(
+            "E004", Span(0, 0), f"cannot read file: {error.strerror}"
+        )
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        good = data[: error.start].decode("utf-8")
+        text = good + data[error.start :].decode("utf-8", errors="replace")
+        return Source(path, text), Diagnostic(
+            "E004",
+            Span(len(good), len(good) + 1),
+            f"the file is not UTF-8 (byte 0x{data[error.start]:02x} at byte offset {error.start})",
+        )
+    return Source(path, text), None
+
+
+def analyse(source: Source, options: CompileOptions = CompileOptions()) -> Analysis:
+    parsed = parse(source)
+    directory = os.path.dirname(source.path) if source.path else None
+    resolved = resolve(parsed.tree, directory, frozenset(parsed.broken_names))
+    diagnostics = list(parsed.diagnostics) + list(resolved.diagnostics)
+    materials = resolved.materials
+    if options.material is not None:
+        materials = tuple(m for m in materials if m.name == options.material)
+        if not materials and not parsed.diagnostics:
+            names = ", ".join(m.name for m in resolved.materials) or "none"
+            diagnostics.append(
+                Diagnostic(
+                    "E029", Span(0, 0), f"no material named '{options.material}' (found: {names})"
+                )
+            )
+    elif not resolved.materials and not parsed.diagnostics:
+        diagnostics.append(
+            Diagnostic(
+                "E005",
+                Span(0, len(source.text)),
+                "the file defines no material",
+                notes=("write: material Name { output { color = ... } }",),
+            )
+        )
+    results = [check(m, CheckOptions(check_files=options.check_files)) for m in materials]
+    for result in results:
+        diagnostics.extend(result.diagnostics)
+    return Analysis(
+        source,
+        parsed.tree,
+        tuple(r.material for r in results),
+        tuple(r.typed for r in results),
+        tuple(sort_diagnostics(diagnostics)),
+    )
+
+
+def compile_source(source: Source, options: CompileOptions = CompileOptions()) -> Compilation:
+    analysis = analyse(source, options)
+    if analysis.has_errors:
+        return Compilation(analysis)
+    builds = []
+    for typed in analysis.typed:
+        assert typed is not None
+        lean = optimise(typed, PassOptions(optimise=options.optimise))
+        shaders = generate(lean, source, __version__)
+        base = lean.ir.source_dir or ""
+        textures = tuple(os.path.join(base, s.path) for s in shaders.interface.samplers)
+        builds.append(MaterialBuild(lean, shaders, textures))
+    return Compilation(analysis, tuple(builds))

@@ -1,0 +1,56 @@
+"""The float64 reference evaluator of the node semantics.
+
+Every value is an array whose last axis holds the components (width 1..4); the
+leading axes are fragments (or nothing, for constants). The node library gives
+each node's arithmetic; this module adds what is the same for all of them:
+promotion of arguments, swizzles and vector constructors. Constant folding uses
+`constant_values`, so the folder and the reference can never disagree.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from matc import ir
+from matc.nodes import BY_NAME, PortKind
+from matc.types import FloatArray, parse_swizzle, promote_array
+
+
+def apply(node: ir.Node, args: Sequence[FloatArray]) -> FloatArray | None:
+    """The value of a node from its argument values; None for a source node
+    (param, texture, texcoord) whose value comes from outside."""
+    if node.op == "const":
+        return np.array(node.value, dtype=np.float64)
+    if node.op == "swizzle":
+        indices = parse_swizzle(node.attr)
+        assert indices is not None
+        return args[0][..., list(indices)]
+    if node.op in ("vec2", "vec3", "vec4"):
+        if len(args) == 1 and args[0].shape[-1] == 1:
+            return promote_array(args[0], node.width)
+        lead = np.broadcast_shapes(*(a.shape[:-1] for a in args))
+        return np.concatenate([np.broadcast_to(a, lead + a.shape[-1:]) for a in args], axis=-1)
+    definition = BY_NAME.get(node.op)
+    if definition is None or definition.evaluate is None:
+        return None
+    promoted = [
+        promote_array(value, port.width if port.kind is PortKind.FIXED else node.width)
+        for port, value in zip(definition.ports, args, strict=True)
+    ]
+    return definition.evaluate(*promoted)
+
+
+def constant_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
+    """The value of every node that depends on constants only, in one sweep."""
+    values: list[FloatArray | None] = []
+    for node in nodes:
+        if node.op == ir.ERROR or node.width == 0:
+            values.append(None)
+            continue
+        args = [values[a] for a in node.args]
+        if any(a is None for a in args):
+            values.append(None)
+            continue
+        values.append(apply(node, [a for a in args if a is not None]))
+    return values

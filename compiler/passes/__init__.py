@@ -1,0 +1,25 @@
+"""Optimisation passes: pure functions TypedMaterial -> TypedMaterial.
+
+`optimise` runs them in order; `-O0` runs only `dce`, because leaving out what
+the output does not reach is the language's rule, not an optimisation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from matc.ir import TypedMaterial
+from matc.passes.cse import cse
+from matc.passes.dce import dce
+from matc.passes.fold import fold
+
+
+@dataclass(frozen=True)
+class PassOptions:
+    optimise: bool = True  # False is -O0: no folding, no common subexpressions
+
+
+def optimise(material: TypedMaterial, options: PassOptions = PassOptions()) -> TypedMaterial:
+    if options.optimise:
+        material = cse(fold(material))
+    return dce(material)

@@ -1,0 +1,55 @@
+"""Common subexpressions: nodes that compute the same thing become one node.
+
+Before:  %2 = multiply (%0, %1) ; a   %3 = multiply (%0, %1) ; b   %4 = add (%2, %3)
+After:   %2 = multiply (%0, %1) ; a   %3 = add (%2, %2)
+
+Two nodes are the same when kind, type, attributes, values and (already merged)
+arguments are. The first node in source order keeps its name; the IR's bindings
+are pointed at the survivor. One sweep suffices because arguments come first.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from matc import ir
+
+
+def cse(material: ir.TypedMaterial) -> ir.TypedMaterial:
+    nodes = material.ir.nodes
+    canonical: dict[tuple[object, ...], int] = {}
+    remap: list[int] = []
+    kept: list[ir.Node] = []
+    for node in nodes:
+        args = tuple(remap[a] for a in node.args)
+        key = (node.op, args, node.width, node.value, node.attr)
+        if node.op == "param":
+            key += (node.name,)
+        if key in canonical:
+            survivor = canonical[key]
+            if kept[survivor].name is None and node.name is not None:
+                kept[survivor] = replace(kept[survivor], name=node.name, span=node.span)
+            remap.append(survivor)
+            continue
+        canonical[key] = len(kept)
+        remap.append(len(kept))
+        kept.append(replace(node, args=args))
+    return ir.TypedMaterial(renumbered(material.ir, tuple(kept), remap))
+
+
+def renumbered(material: ir.Material, nodes: tuple[ir.Node, ...], remap: list[int]) -> ir.Material:
+    """The material with new nodes, every reference mapped through `remap`
+    (-1 drops a reference: a binding or param whose node is gone)."""
+    return replace(
+        material,
+        nodes=nodes,
+        outputs=tuple((field, remap[n]) for field, n in material.outputs),
+        bindings=tuple(
+            replace(b, node=remap[b.node]) for b in material.bindings if remap[b.node] >= 0
+        ),
+        params=tuple(
+            replace(p, node=remap[p.node], default=None)
+            for p in material.params
+            if remap[p.node] >= 0
+        ),
+    )

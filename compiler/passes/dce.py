@@ -1,0 +1,43 @@
+"""Dead nodes: keep only what the main node reaches, given what the scene needs.
+
+First the fields the lighting can do without are dropped: alpha under opaque
+blending; specular and shininess when specular is the constant 0 (no specular
+term, so no view vector either). Then every node the remaining fields do not
+reach is removed and the rest renumbered, order kept.
+
+Before:  %0 = const (0.0,) ; %1 = const (40.0,)   output specular = %0, shininess = %1
+After:   (no nodes)                               (no specular, no shininess)
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from matc import ir
+from matc.check import ignored_fields
+from matc.passes.cse import renumbered
+
+
+def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
+    lean = replace(material.ir, outputs=needed_outputs(material.ir))
+    live = ir.reachable(lean.nodes, [node for _, node in lean.outputs])
+    remap: list[int] = []
+    kept: list[ir.Node] = []
+    for node, alive in zip(lean.nodes, live, strict=True):
+        remap.append(len(kept) if alive else -1)
+        if alive:
+            kept.append(replace(node, args=tuple(remap[a] for a in node.args)))
+    return ir.TypedMaterial(renumbered(lean, tuple(kept), remap))
+
+
+def needed_outputs(material: ir.Material) -> tuple[tuple[str, int], ...]:
+    fields = dict(material.outputs)
+    drop = set(ignored_fields(material))
+    specular = fields.get("specular")
+    if specular is None or _is_zero(material.nodes[specular]):
+        drop |= {"specular", "shininess"}
+    return tuple((name, node) for name, node in material.outputs if name not in drop)
+
+
+def _is_zero(node: ir.Node) -> bool:
+    return node.op == "const" and all(v == 0.0 for v in node.value)

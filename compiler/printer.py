@@ -1,0 +1,178 @@
+"""The one canonical .mat style: syntax tree (and so any IR) back to text.
+
+`format_file` prints a parsed file with its comments; `format_material` prints a
+tree with none (what `ir_to_syntax` gives). The style: four-space indents,
+statements in the order written, one blank line kept where the source had any,
+`a * b` for operator sugar with the fewest parentheses that keep the tree, and
+comments kept beside the statement they lead or trail. Idempotent.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from matc import syntax as ast
+
+INDENT = "    "
+_PRECEDENCE = {"+": 10, "-": 10, "*": 20, "/": 20}
+_UNARY = 30
+_ATOM = 100
+
+
+def expression(expr: ast.Expr) -> str:
+    return _expr(expr)[0]
+
+
+def _expr(expr: ast.Expr) -> tuple[str, int]:
+    """Text and precedence, iteratively safe for the depths people write."""
+    if isinstance(expr, ast.Number):
+        return expr.text, _ATOM
+    if isinstance(expr, ast.HexColor):
+        return expr.text, _ATOM
+    if isinstance(expr, ast.String):
+        return f'"{expr.value}"', _ATOM
+    if isinstance(expr, ast.Name):
+        return expr.ident.text, _ATOM
+    if isinstance(expr, ast.Component):
+        base, precedence = _expr(expr.base)
+        atom = base if precedence >= _ATOM else f"({base})"
+        return f"{atom}.{expr.components.text}", _ATOM
+    if expr.operator is not None and len(expr.args) == 1:
+        operand, precedence = _expr(expr.args[0].value)
+        return "-" + (operand if precedence > _UNARY else f"({operand})"), _UNARY
+    if expr.operator is not None:
+        own = _PRECEDENCE[expr.operator]
+        left, lp = _expr(expr.args[0].value)
+        right, rp = _expr(expr.args[1].value)
+        left = left if lp >= own else f"({left})"
+        right = right if rp > own else f"({right})"
+        return f"{left} {expr.operator} {right}", own
+    args = ", ".join(
+        (f"{a.name.text}: " if a.name is not None else "") + _expr(a.value)[0] for a in expr.args
+    )
+    return f"{expr.callee.text}({args})", _ATOM
+
+
+def statement(stmt: ast.Statement) -> list[str]:
+    """The lines of one statement, unindented."""
+    if isinstance(stmt, ast.Shading):
+        return [f"shading {stmt.model.text}"]
+    if isinstance(stmt, ast.Blend):
+        args = "" if stmt.args is None else "(" + ", ".join(map(expression, stmt.args)) + ")"
+        return [f"blend {stmt.mode.text}{args}"]
+    if isinstance(stmt, ast.Param):
+        default = f" = {expression(stmt.default)}" if stmt.default is not None else ""
+        return [f"param {stmt.name.text}: {stmt.type.text}{default}"]
+    if isinstance(stmt, ast.Binding):
+        return [f"{stmt.name.text} = {expression(stmt.value)}"]
+    if not stmt.fields:
+        return ["output {}"]
+    fields = [INDENT + f"{f.name.text} = {expression(f.value)}" for f in stmt.fields]
+    return ["output {", *fields, "}"]
+
+
+@dataclass
+class _Printer:
+    text: str
+    comments: list[ast.Comment]
+    lines: list[str]
+
+    def take_before(self, offset: int) -> list[ast.Comment]:
+        taken = [c for c in self.comments if c.span.start < offset]
+        self.comments = [c for c in self.comments if c.span.start >= offset]
+        return taken
+
+    def take_trailing(self, end: int) -> ast.Comment | None:
+        """A comment that starts on the line where the item ends."""
+        line_end = self.text.find("\n", end)
+        line_end = len(self.text) if line_end < 0 else line_end
+        for comment in self.comments:
+            if end <= comment.span.start < line_end and "\n" not in comment.text:
+                self.comments.remove(comment)
+                return comment
+        return None
+
+    def emit_comments(self, comments: Sequence[ast.Comment], depth: int) -> None:
+        for comment in comments:
+            for line in comment.text.splitlines():
+                self.lines.append(INDENT * depth + line.strip() if depth else line.rstrip())
+
+    def blank_between(self, end: int, start: int) -> bool:
+        return self.text.count("\n", end, start) >= 2
+
+    def item(self, lines: list[str], start: int, end: int, depth: int) -> None:
+        self.emit_comments(self.take_before(start), depth)
+        inner = self.take_before(end)  # comments inside a multi-line statement
+        if inner:
+            self.emit_comments(inner, depth)
+        trailing = self.take_trailing(end)
+        out = [INDENT * depth + line for line in lines]
+        if trailing is not None:
+            out[-1] += "  " + trailing.text
+        self.lines.extend(out)
+
+    def material(self, material: ast.Material) -> None:
+        self.emit_comments(self.take_before(material.span.start), 0)
+        header = f"material {material.name.text} {{"
+        brace = self.text.find("{", material.name.span.end)
+        trailing = self.take_trailing(brace + 1) if brace >= 0 else None
+        self.lines.append(header + (f"  {trailing.text}" if trailing else ""))
+        previous_end: int | None = None
+        for stmt in material.statements:
+            if previous_end is not None and self.blank_between(previous_end, stmt.span.start):
+                self.lines.append("")
+            self.statement(stmt)
+            previous_end = stmt.span.end
+        self.emit_comments(self.take_before(material.span.end), 1)
+        self.lines.append("}")
+
+    def statement(self, stmt: ast.Statement) -> None:
+        if not isinstance(stmt, ast.Output) or not stmt.fields:
+            self.item(statement(stmt), stmt.span.start, stmt.span.end, 1)
+            return
+        self.emit_comments(self.take_before(stmt.span.start), 1)
+        trailing = self.take_trailing(stmt.fields[0].span.start - 1)
+        brace = self.text.rfind("{", stmt.span.start, stmt.fields[0].span.start)
+        trailing = self.take_trailing(brace + 1) if brace >= 0 else trailing
+        self.lines.append(INDENT + "output {" + (f"  {trailing.text}" if trailing else ""))
+        for field in stmt.fields:
+            self.item(
+                [f"{field.name.text} = {expression(field.value)}"],
+                field.span.start,
+                field.span.end,
+                2,
+            )
+        self.emit_comments(self.take_before(stmt.span.end), 2)
+        self.lines.append(INDENT + "}")
+
+
+def format_file(tree: ast.File, text: str) -> str:
+    """Canonical text of a parsed file; every comment is kept."""
+    printer = _Printer(text, sorted(tree.comments, key=lambda c: c.span.start), [])
+    for index, material in enumerate(tree.materials):
+        if index:
+            printer.lines.append("")
+        printer.material(material)
+    rest = printer.take_before(len(text) + 1)
+    if rest and printer.lines:
+        printer.lines.append("")
+    printer.emit_comments(rest, 0)
+    return "\n".join(printer.lines) + "\n" if printer.lines else ""
+
+
+def format_material(material: ast.Material) -> str:
+    """Canonical text of a material built in code (no comments, no blank lines
+    but one after the settings and one before the output)."""
+    lines = [f"material {material.name.text} {{"]
+    previous: type | None = None
+    for stmt in material.statements:
+        group = type(stmt) if isinstance(stmt, ast.Output | ast.Param) else ast.Binding
+        if isinstance(stmt, ast.Shading | ast.Blend):
+            group = ast.Shading
+        if previous is not None and group is not previous:
+            lines.append("")
+        lines.extend(INDENT + line for line in statement(stmt))
+        previous = group
+    lines.append("}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,91 @@
+"""Value types and vec4 promotion.
+
+A type is its width: 1 = float, 2 = vec2, 3 = vec3, 4 = vec4. Promotion widens a
+value: a float splats to every component; a vec2 or vec3 is padded with 0, and
+the fourth component (alpha) with 1. Narrowing is never implicit.
+The GLSL backend and the numpy evaluator both promote through this module.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+
+TYPE_NAMES = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
+WIDTHS = {name: width for width, name in TYPE_NAMES.items()}
+
+# The component letters: the node editor's R, G, B, A outputs, or x, y, z, w.
+COMPONENT_SETS = ("rgba", "xyzw")
+
+
+def type_name(width: int) -> str:
+    return TYPE_NAMES[width]
+
+
+def parse_swizzle(text: str) -> tuple[int, ...] | None:
+    """Component indices of `.rgb`-style text, or None if it is not one set."""
+    for letters in COMPONENT_SETS:
+        if text and len(text) <= 4 and all(ch in letters for ch in text):
+            return tuple(letters.index(ch) for ch in text)
+    return None
+
+
+def component_list(width: int) -> str:
+    """The components a type offers, for messages: `.r .g` (or `.x .y`)."""
+    rgba = " ".join("." + c for c in COMPONENT_SETS[0][:width])
+    xyzw = " ".join("." + c for c in COMPONENT_SETS[1][:width])
+    return f"{rgba} (or {xyzw})"
+
+
+def pad_value(width_from: int, index: int) -> float:
+    """The value promotion puts in component `index` of a narrower value."""
+    return 1.0 if index == 3 else 0.0
+
+
+def promote_array(value: FloatArray, to_width: int) -> FloatArray:
+    """Promote an array whose last axis is the component axis."""
+    width = value.shape[-1]
+    if width == to_width:
+        return value
+    if width == 1:
+        return np.repeat(value, to_width, axis=-1)
+    pads = [np.full(value.shape[:-1] + (1,), pad_value(width, i)) for i in range(width, to_width)]
+    return np.concatenate([value, *pads], axis=-1)
+
+
+def promote_glsl(expr: str, width_from: int, to_width: int) -> str:
+    """GLSL text that promotes `expr` (already an atom) to `to_width`."""
+    if width_from == to_width:
+        return expr
+    target = type_name(to_width)
+    if width_from == 1:
+        return f"{target}({expr})"
+    pads = ", ".join(glsl_float(pad_value(width_from, i)) for i in range(width_from, to_width))
+    return f"{target}({expr}, {pads})"
+
+
+def glsl_float(value: float) -> str:
+    """The shortest GLSL literal that reads back as the same 32-bit float."""
+    single = np.float32(value)
+    positional = np.format_float_positional(single, unique=True, trim="0")
+    scientific = np.format_float_scientific(single, unique=True, trim="0", exp_digits=1)
+    return positional if len(positional) <= len(scientific) else scientific
+
+
+def glsl_constant(values: tuple[float, ...]) -> str:
+    literals = [glsl_float(v) for v in values]
+    if len(values) == 1:
+        return literals[0]
+    if len(set(literals)) == 1:
+        return f"{type_name(len(values))}({literals[0]})"
+    return f"{type_name(len(values))}({', '.join(literals)})"
+
+
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+FLOAT32_MIN_NORMAL = float(np.finfo(np.float32).tiny)
+
+
+def fits_float32(value: float) -> bool:
+    return bool(np.isfinite(value)) and abs(value) <= FLOAT32_MAX

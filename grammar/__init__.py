@@ -1,0 +1,1 @@
+"""The grammar of the .mat language (mat.lark), shipped as package data."""

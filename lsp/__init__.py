@@ -1,0 +1,1 @@
+"""The matc language server (a later issue): speaks LSP, calls the compiler API."""

@@ -1,0 +1,50 @@
+"""Shared fixtures: the examples, a compile helper, and one Mesa GL context."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+GOLDEN = Path(__file__).resolve().parent / "golden"
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption(
+        "--update-golden",
+        action="store_true",
+        help="rewrite the golden files from the current output",
+    )
+
+
+@pytest.fixture(scope="session")
+def update_golden(request: pytest.FixtureRequest) -> bool:
+    return bool(request.config.getoption("--update-golden")) or bool(
+        os.environ.get("MATC_UPDATE_GOLDEN")
+    )
+
+
+def example_files() -> list[Path]:
+    return sorted(EXAMPLES.glob("*.mat"))
+
+
+@pytest.fixture(scope="session")
+def gl() -> Iterator[object]:
+    """A real OpenGL 4.5 context: Mesa llvmpipe through EGL on CI, the GPU elsewhere."""
+    import moderngl
+
+    ctx = moderngl.create_standalone_context(backend="egl", require=400)
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture(scope="session")
+def glslang() -> str:
+    tool = shutil.which("glslangValidator")
+    assert tool, "glslangValidator is missing: run scripts/setup.sh (Debian package glslang-tools)"
+    return tool
