@@ -88,12 +88,13 @@ class _Checker:
             if p.kind is PortKind.GENERIC
         ]
         width = definition.result_width or max(generic, default=1)
-        for port, arg in zip(self._value_ports(node), args, strict=True):
+        spans = node.arg_spans or tuple(a.span for a in args)
+        for port, arg, span in zip(self._value_ports(node), args, spans, strict=True):
             wanted = port.width if port.kind is PortKind.FIXED else width
             if arg.width > wanted:
                 self.error(
                     "E022",
-                    arg.span,
+                    span,
                     f"'{port.name}' of {node.op} takes a {type_name(wanted)}; "
                     f"this is a {type_name(arg.width)}",
                     notes=(
@@ -192,6 +193,7 @@ class _Checker:
 
     def outputs(self, nodes: list[ir.Node]) -> None:
         model = SHADING_MODELS[self.material.shading]
+        spans = dict(self.material.output_spans)
         for name, index in self.material.outputs:
             field, node = model.field(name), nodes[index]
             assert field is not None
@@ -199,7 +201,7 @@ class _Checker:
                 hint = "e.g. .r" if field.accepts == 1 else "e.g. .rgb"
                 self.error(
                     "E022",
-                    node.span,
+                    spans.get(name, node.span),
                     f"output '{name}' takes a {type_name(field.accepts)}; "
                     f"this is a {type_name(node.width)}",
                     notes=(f"narrowing is never implicit: pick components, {hint}",),
@@ -227,7 +229,7 @@ class _Checker:
         roots = [node for name, node in fields.items() if name not in ignored]
         live = ir.reachable(tuple(nodes), roots)
         for binding in self.material.bindings:
-            if not live[binding.node]:
+            if not live[binding.node] and nodes[binding.node].op != ir.ERROR:
                 self.error(
                     "W001",
                     binding.name_span,

@@ -32,6 +32,8 @@ class Node:
     name: str | None = None  # the binding that names it, if any
     value: tuple[float, ...] = ()  # const: its components; param: its default
     attr: str = ""  # swizzle: components; texture: file path; param: its name
+    # Where each argument was written at this use (a name's node has its own span).
+    arg_spans: tuple[Span, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,7 +66,7 @@ class Material:
     cutoff: float | int | None  # a number, or (before checking) the node that gives it
     nodes: tuple[Node, ...]
     outputs: tuple[tuple[str, int], ...]  # bound main-node fields, in source order
-    output_spans: tuple[tuple[str, Span], ...]
+    output_spans: tuple[tuple[str, Span], ...]  # each bound field's `name = value`
     bindings: tuple[Binding, ...]
     params: tuple[ParamDecl, ...]
     source_dir: str | None  # textures resolve relative to it

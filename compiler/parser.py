@@ -235,6 +235,16 @@ class _Recovery:
         notes = ("expected one of: " + ", ".join(expected),) if expected else ()
         self.diagnostics.append(Diagnostic("E001", span, f"unexpected {found}", notes))
 
+    def _incomplete(self, last: Token, name: Token) -> None:
+        """Say what is really wrong when a statement stops after an operator."""
+        start = last.start_pos or 0
+        self.diagnostics[-1] = Diagnostic(
+            "E001",
+            Span(start, start + len(last)),
+            f"expected a value after '{last}'",
+            (f"'{name}' on the next line starts a new statement",),
+        )
+
     def _tokens(self, parser: Any) -> Any:
         """The tokens after the error, skipping (and reporting) bad characters."""
         lexer_state = parser.lexer_thread.state
@@ -255,6 +265,8 @@ class _Recovery:
             name = values[-1]
             parser.parser_state.state_stack.pop()
             values.pop()
+            if values and isinstance(values[-1], Token) and values[-1].type != "EQUAL":
+                self._incomplete(values[-1], name)
             if self._place(parser, [name, bad]):
                 return True
         token: Token | None = bad

@@ -9,12 +9,14 @@ comments kept beside the statement they lead or trail. Idempotent.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from matc import syntax as ast
 
 INDENT = "    "
+_BLANK_LINE = re.compile(r"\n[ \t\r]*\n")
 _PRECEDENCE = {"+": 10, "-": 10, "*": 20, "/": 20}
 _UNARY = 30
 _ATOM = 100
@@ -77,6 +79,29 @@ class _Printer:
     text: str
     comments: list[ast.Comment]
     lines: list[str]
+    trailing: dict[int, str] = field(default_factory=dict)  # line index -> its comment
+
+    def trail(self, comment: ast.Comment | None) -> None:
+        if comment is not None:
+            self.trailing[len(self.lines) - 1] = comment.text
+
+    def finish(self) -> list[str]:
+        """Lines with trailing comments aligned in each run of consecutive lines."""
+        out = list(self.lines)
+        indices = sorted(self.trailing)
+        run: list[int] = []
+
+        def indent(i: int) -> int:
+            return len(out[i]) - len(out[i].lstrip()) if i >= 0 else -1
+
+        for index in [*indices, -2]:
+            if run and (index != run[-1] + 1 or indent(index) != indent(run[-1])):
+                column = max(len(out[i]) for i in run) + 2
+                for i in run:
+                    out[i] = out[i].ljust(column) + self.trailing[i]
+                run = []
+            run.append(index)
+        return out
 
     def take_before(self, offset: int) -> list[ast.Comment]:
         taken = [c for c in self.comments if c.span.start < offset]
@@ -84,11 +109,11 @@ class _Printer:
         return taken
 
     def take_trailing(self, end: int) -> ast.Comment | None:
-        """A comment that starts on the line where the item ends."""
-        line_end = self.text.find("\n", end)
-        line_end = len(self.text) if line_end < 0 else line_end
+        """A one-line comment after `end` with only spaces between."""
         for comment in self.comments:
-            if end <= comment.span.start < line_end and "\n" not in comment.text:
+            if comment.span.start >= end and not self.text[end : comment.span.start].strip():
+                if "\n" in self.text[end : comment.span.start] or "\n" in comment.text:
+                    return None
                 self.comments.remove(comment)
                 return comment
         return None
@@ -99,7 +124,8 @@ class _Printer:
                 self.lines.append(INDENT * depth + line.strip() if depth else line.rstrip())
 
     def blank_between(self, end: int, start: int) -> bool:
-        return self.text.count("\n", end, start) >= 2
+        """Whether the source has an empty line between two statements."""
+        return _BLANK_LINE.search(self.text, end, start) is not None
 
     def item(self, lines: list[str], start: int, end: int, depth: int) -> None:
         self.emit_comments(self.take_before(start), depth)
@@ -107,17 +133,15 @@ class _Printer:
         if inner:
             self.emit_comments(inner, depth)
         trailing = self.take_trailing(end)
-        out = [INDENT * depth + line for line in lines]
-        if trailing is not None:
-            out[-1] += "  " + trailing.text
-        self.lines.extend(out)
+        self.lines.extend(INDENT * depth + line for line in lines)
+        self.trail(trailing)
 
     def material(self, material: ast.Material) -> None:
         self.emit_comments(self.take_before(material.span.start), 0)
         header = f"material {material.name.text} {{"
         brace = self.text.find("{", material.name.span.end)
-        trailing = self.take_trailing(brace + 1) if brace >= 0 else None
-        self.lines.append(header + (f"  {trailing.text}" if trailing else ""))
+        self.lines.append(header)
+        self.trail(self.take_trailing(brace + 1) if brace >= 0 else None)
         previous_end: int | None = None
         for stmt in material.statements:
             if previous_end is not None and self.blank_between(previous_end, stmt.span.start):
@@ -132,15 +156,14 @@ class _Printer:
             self.item(statement(stmt), stmt.span.start, stmt.span.end, 1)
             return
         self.emit_comments(self.take_before(stmt.span.start), 1)
-        trailing = self.take_trailing(stmt.fields[0].span.start - 1)
         brace = self.text.rfind("{", stmt.span.start, stmt.fields[0].span.start)
-        trailing = self.take_trailing(brace + 1) if brace >= 0 else trailing
-        self.lines.append(INDENT + "output {" + (f"  {trailing.text}" if trailing else ""))
-        for field in stmt.fields:
+        self.lines.append(INDENT + "output {")
+        self.trail(self.take_trailing(brace + 1) if brace >= 0 else None)
+        for fld in stmt.fields:
             self.item(
-                [f"{field.name.text} = {expression(field.value)}"],
-                field.span.start,
-                field.span.end,
+                [f"{fld.name.text} = {expression(fld.value)}"],
+                fld.span.start,
+                fld.span.end,
                 2,
             )
         self.emit_comments(self.take_before(stmt.span.end), 2)
@@ -158,7 +181,8 @@ def format_file(tree: ast.File, text: str) -> str:
     if rest and printer.lines:
         printer.lines.append("")
     printer.emit_comments(rest, 0)
-    return "\n".join(printer.lines) + "\n" if printer.lines else ""
+    lines = printer.finish()
+    return "\n".join(lines) + "\n" if lines else ""
 
 
 def format_material(material: ast.Material) -> str:

@@ -300,7 +300,7 @@ class _MaterialResolver:
                     related=(Related(bound[name], "first bound here"),),
                 )
                 continue
-            bound[name] = fld.name.span
+            bound[name] = fld.span
             outputs.append((name, self._value(fld.value, f"output '{name}'")))
         return tuple(outputs), tuple(bound.items())
 
@@ -342,7 +342,14 @@ class _MaterialResolver:
             return self._name(expr)
         if isinstance(expr, ast.Component):
             base = self._operand(args[0], "swizzled")
-            return self.add(ir.Node("swizzle", (base,), span=expr.span, attr=expr.components.text))
+            swizzle = ir.Node(
+                "swizzle",
+                (base,),
+                span=expr.span,
+                attr=expr.components.text,
+                arg_spans=(expr.base.span,),
+            )
+            return self.add(swizzle)
         return self._call(expr, args)
 
     def _operand(self, value: _Value, role: str) -> int:
@@ -404,12 +411,14 @@ class _MaterialResolver:
             return self.poison(call.span)
         if node.arity_variadic:
             return self._construct(node, call, args)
-        bound = self._match_ports(node, call, args)
-        if bound is None:
+        matched = self._match_ports(node, call, args)
+        if matched is None:
             return self.poison(call.span)
+        bound, bound_spans = matched
         path = ""
         operands: list[int] = []
-        for port, value in zip(node.ports, bound, strict=True):
+        operand_spans: list[Span] = []
+        for port, value, span in zip(node.ports, bound, bound_spans, strict=True):
             if port.kind is PortKind.PATH:
                 if not isinstance(value, _Text):
                     self.error(
@@ -421,8 +430,16 @@ class _MaterialResolver:
                 path = value.value
             else:
                 operands.append(self._operand(value, f"'{port.name}' of {name}"))
+                operand_spans.append(span)
         return self.add(
-            ir.Node(name, tuple(operands), node.result_width or 0, call.span, attr=path)
+            ir.Node(
+                name,
+                tuple(operands),
+                node.result_width or 0,
+                call.span,
+                attr=path,
+                arg_spans=tuple(operand_spans),
+            )
         )
 
     def _construct(self, node: NodeDef, call: ast.Call, args: list[_Value]) -> int:
@@ -435,14 +452,18 @@ class _MaterialResolver:
             )
             return self.poison(call.span)
         operands = tuple(self._operand(v, f"a component of {node.name}") for v in args)
-        return self.add(ir.Node(node.name, operands, node.result_width or 0, call.span))
+        spans = tuple(a.value.span for a in call.args)
+        return self.add(
+            ir.Node(node.name, operands, node.result_width or 0, call.span, arg_spans=spans)
+        )
 
     def _match_ports(
         self, node: NodeDef, call: ast.Call, args: list[_Value]
-    ) -> list[_Value] | None:
+    ) -> tuple[list[_Value], list[Span]] | None:
         """Arguments in port order, defaults filled in; None after a diagnostic."""
         ports = [p.name for p in node.ports]
         given: dict[str, _Value] = {}
+        spans: dict[str, Span] = {}
         seen_named = False
         for argument, value in zip(call.args, args, strict=True):
             if argument.name is None:
@@ -458,6 +479,7 @@ class _MaterialResolver:
                     )
                     return None
                 given[ports[len(given)]] = value
+                spans[ports[len(given) - 1]] = argument.value.span
                 continue
             seen_named = True
             key = argument.name.text
@@ -475,6 +497,7 @@ class _MaterialResolver:
                 self.error("E016", argument.name.span, f"argument '{key}' is given twice")
                 return None
             given[key] = value
+            spans[key] = argument.value.span
         missing = [p.name for p in node.ports if p.name not in given and p.default is None]
         if missing:
             self.error(
@@ -484,10 +507,11 @@ class _MaterialResolver:
                 notes=(f"{node.name}({', '.join(ports)})",),
             )
             return None
-        return [
+        values = [
             given[p.name] if p.name in given else self._default(p.default, call.span)
             for p in node.ports
         ]
+        return values, [spans.get(p.name, call.span) for p in node.ports]
 
     def _default(self, default: float | str | None, span: Span) -> int:
         if isinstance(default, str):

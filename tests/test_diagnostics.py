@@ -1,0 +1,60 @@
+"""One input per diagnostic code (tests/diagnostics/CODE.mat): the code is
+reported at the right place with the right message (golden CODE.txt, the exact
+text users see), and the exit status is 1 for errors, 0 for warnings only."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from matc.cli import main
+from matc.diagnostics import CODES
+
+CASES = Path(__file__).resolve().parent / "diagnostics"
+
+
+def _cases() -> list[Path]:
+    return sorted(CASES.glob("*.mat"))
+
+
+def test_every_code_has_a_case() -> None:
+    cli_only = {"E029"}  # --material NAME: tested in test_cli.py
+    assert {p.stem for p in _cases()} == set(CODES) - cli_only
+
+
+@pytest.mark.parametrize("case", _cases(), ids=lambda p: p.stem)
+def test_diagnostic(
+    case: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    update_golden: bool,
+) -> None:
+    monkeypatch.chdir(CASES)
+    status = main(["check", case.name])
+    text = capsys.readouterr().err
+    code = case.stem
+    assert f"[{code}]" in text
+    assert status == (1 if code.startswith("E") else 0)
+    golden = case.with_suffix(".txt")
+    if update_golden:
+        golden.write_text(text)
+    assert text == golden.read_text()
+
+
+@pytest.mark.parametrize("case", _cases(), ids=lambda p: p.stem)
+def test_json_spans_are_inside_the_file(
+    case: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.chdir(CASES)
+    main(["check", "--diagnostics-format", "json", case.name])
+    reports = json.loads(capsys.readouterr().err)
+    text = case.read_bytes().decode("utf-8", errors="replace")
+    lines = text.split("\n")
+    assert reports, "no diagnostics"
+    for report in reports:
+        assert report["file"] == case.name
+        assert 0 <= report["start"] <= report["end"] <= len(text)
+        assert 1 <= report["line"] <= len(lines)
+        assert 1 <= report["column"] <= len(lines[report["line"] - 1]) + 1
+        assert report["code"] in CODES
