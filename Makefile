@@ -26,6 +26,7 @@ bench: $(SETUP)
 
 lint: $(SETUP)
 	$(VENV)/bin/ruff check compiler tests bench
+	mkdir -p build/mypy && ln -sfn ../../compiler build/mypy/matc
 	$(VENV)/bin/mypy
 
 clean:

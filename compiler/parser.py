@@ -205,7 +205,7 @@ class _Recovery:
 
     def __call__(self, error: UnexpectedInput) -> bool:
         if isinstance(error, UnexpectedCharacters):
-            self._unexpected_character(error.pos_in_stream)
+            self._unexpected_character(error.pos_in_stream or 0)
             return True
         assert isinstance(error, UnexpectedToken)
         self._unexpected_token(error)
@@ -253,7 +253,7 @@ class _Recovery:
                 yield from parser.lexer_thread.lex(parser.parser_state)
                 return
             except UnexpectedCharacters as bad:
-                self._unexpected_character(bad.pos_in_stream)
+                self._unexpected_character(bad.pos_in_stream or 0)
                 pos = lexer_state.line_ctr.char_pos
                 lexer_state.line_ctr.feed(self.text[pos : pos + 1])
 
@@ -394,6 +394,7 @@ def parse(source: Source) -> ParseResult:
     recovery = _Recovery(source.text)
     comments: list[ast.Comment] = []
     _CommentSink.current = comments
+    tree: object
     try:
         tree = _lark().parse(source.text, on_error=recovery)
     except UnexpectedInput as error:  # recovery gave up: keep what we have

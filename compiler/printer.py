@@ -189,11 +189,14 @@ def format_material(material: ast.Material) -> str:
     """Canonical text of a material built in code (no comments, no blank lines
     but one after the settings and one before the output)."""
     lines = [f"material {material.name.text} {{"]
-    previous: type | None = None
+    previous: str | None = None
     for stmt in material.statements:
-        group = type(stmt) if isinstance(stmt, ast.Output | ast.Param) else ast.Binding
-        if isinstance(stmt, ast.Shading | ast.Blend):
-            group = ast.Shading
+        group = {
+            ast.Shading: "settings",
+            ast.Blend: "settings",
+            ast.Param: "params",
+            ast.Output: "output",
+        }.get(type(stmt), "bindings")
         if previous is not None and group is not previous:
             lines.append("")
         lines.extend(INDENT + line for line in statement(stmt))

@@ -22,9 +22,15 @@ def cse(material: ir.TypedMaterial) -> ir.TypedMaterial:
     kept: list[ir.Node] = []
     for node in nodes:
         args = tuple(remap[a] for a in node.args)
-        key = (node.op, args, node.width, node.value, node.attr)
-        if node.op == "param":
-            key += (node.name,)
+        # Params are distinct by name; everything else by what it computes.
+        key = (
+            node.op,
+            args,
+            node.width,
+            node.value,
+            node.attr,
+            node.name if node.op == "param" else None,
+        )
         if key in canonical:
             survivor = canonical[key]
             if kept[survivor].name is None and node.name is not None:

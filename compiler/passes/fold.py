@@ -13,10 +13,9 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import numpy as np
 from matc import ir
 from matc.evaluate import constant_values
-from matc.types import fits_float32
+from matc.types import FloatArray, fits_float32
 
 
 def fold(material: ir.TypedMaterial) -> ir.TypedMaterial:
@@ -30,5 +29,5 @@ def fold(material: ir.TypedMaterial) -> ir.TypedMaterial:
     return ir.TypedMaterial(replace(material.ir, nodes=tuple(folded)))
 
 
-def _representable(value: np.ndarray) -> bool:  # type: ignore[type-arg]
+def _representable(value: FloatArray) -> bool:
     return all(fits_float32(float(v)) for v in value.reshape(-1))
