@@ -7,7 +7,7 @@ the benchmarks and the tests call.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from matc import __version__, ir
 from matc import syntax as ast
@@ -134,3 +134,16 @@ def compile_source(source: Source, options: CompileOptions = CompileOptions()) -
         textures = tuple(os.path.join(base, s.path) for s in shaders.interface.samplers)
         builds.append(MaterialBuild(lean, shaders, textures))
     return Compilation(analysis, tuple(builds))
+
+
+def focus_on(material: ir.TypedMaterial, binding: str) -> ir.TypedMaterial | None:
+    """The material reduced to one binding's value, as an unlit colour: what a
+    node editor's per-node preview shows (build it with GlslOptions(raw_output=True)
+    to read the value unclamped). None when there is no such binding."""
+    found = next((b for b in material.ir.bindings if b.name == binding), None)
+    if found is None:
+        return None
+    focused = replace(
+        material.ir, shading="unlit", blend="opaque", cutoff=None, outputs=(("color", found.node),)
+    )
+    return ir.TypedMaterial(focused)

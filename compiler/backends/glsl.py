@@ -32,9 +32,21 @@ class Shaders:
     interface: Interface
 
 
-def generate(material: ir.TypedMaterial, source: Source, version: str = "") -> Shaders:
+@dataclass(frozen=True)
+class GlslOptions:
+    # Write an unlit material's colour as it is (all four components, no clamp):
+    # node previews and tests of node values read the raw numbers.
+    raw_output: bool = False
+
+
+def generate(
+    material: ir.TypedMaterial,
+    source: Source,
+    version: str = "",
+    options: GlslOptions = GlslOptions(),
+) -> Shaders:
     interface = plan_interface(material, source)
-    fragment = _FragmentWriter(material.ir, source, interface, version).write()
+    fragment = _FragmentWriter(material.ir, source, interface, version, options).write()
     vertex = write_vertex(material.ir, interface, source, version)
     return Shaders(fragment, vertex, interface)
 
@@ -51,8 +63,14 @@ def _header(material: ir.Material, source: Source, version: str, stage: str) -> 
 
 class _FragmentWriter:
     def __init__(
-        self, material: ir.Material, source: Source, interface: Interface, version: str
+        self,
+        material: ir.Material,
+        source: Source,
+        interface: Interface,
+        version: str,
+        options: GlslOptions,
     ) -> None:
+        self.options = options
         self.m = material
         self.source = source
         self.interface = interface
@@ -187,6 +205,9 @@ class _FragmentWriter:
             lines.append(f"    if ({alpha} < {cutoff}) discard;")
         out_alpha = alpha if self.m.blend == "translucent" else "1.0"
         color = self._field("color", 3, (0.8, 0.8, 0.8))
+        if self.m.shading == "unlit" and self.options.raw_output:
+            lines.append(f"    FragColor = {self._field('color', 4, (0.8, 0.8, 0.8, 1.0))};")
+            return lines
         if self.m.shading == "unlit":
             lines.append(f"    FragColor = matc_saturate(vec4({color}, {out_alpha}));")
             return lines

@@ -1,0 +1,55 @@
+"""Render generated shaders headless (moderngl, EGL) and read back float32.
+
+A full-screen quad in clip space (MVP = identity), with the mesh attributes a
+material may ask for; pixel (i, j) sees TexCoord at the pixel centre.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from matc.backends.glsl import Shaders
+
+QUAD = {
+    "VertexPosition": ("3f", [(-1, -1, 0), (1, -1, 0), (-1, 1, 0), (1, 1, 0)]),
+    "VertexTexCoord": ("2f", [(0, 0), (1, 0), (0, 1), (1, 1)]),
+    "VertexNormal": ("3f", [(0, 0, 1)] * 4),
+    "VertexTangent": ("4f", [(1, 0, 0, 1)] * 4),
+}
+IDENTITY = {"MVP": np.eye(4), "ModelViewMatrix": np.eye(4), "NormalMatrix": np.eye(3)}
+
+
+def render(
+    ctx: Any,
+    shaders: Shaders,
+    uniforms: dict[str, Any] | None = None,
+    size: tuple[int, int] = (1, 1),
+) -> np.ndarray:
+    """The RGBA float32 image, rows bottom to top as GL reads them."""
+    program = ctx.program(vertex_shader=shaders.vertex, fragment_shader=shaders.fragment)
+    buffers, content = [], []
+    for name, _ in shaders.interface.attributes:
+        layout, data = QUAD[name]
+        buffer = ctx.buffer(np.array(data, dtype="f4").tobytes())
+        buffers.append(buffer)
+        content.append((buffer, layout, name))
+    values = {**IDENTITY, **(uniforms or {})}
+    for name in program:
+        if name in values:
+            value = np.asarray(values[name], dtype="f4")
+            program[name].write(value.T.tobytes() if value.ndim == 2 else value.tobytes())
+    target = ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f4")])
+    vertex_array = ctx.vertex_array(program, content)
+    try:
+        target.use()
+        target.clear(0.0, 0.0, 0.0, 0.0)
+        vertex_array.render(mode=ctx.TRIANGLE_STRIP)
+        pixels = np.frombuffer(target.read(components=4, dtype="f4"), dtype="f4")
+        return pixels.reshape(size[1], size[0], 4)
+    finally:
+        vertex_array.release()
+        target.release()
+        program.release()
+        for buffer in buffers:
+            buffer.release()

@@ -1,0 +1,156 @@
+"""Each guarded node gives its documented result at the edges, on the GPU
+(Mesa llvmpipe in CI) and in the float64 reference alike; and whatever the
+inputs, the final colour of a lit material is finite and in [0, 1]."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from gpu import render
+from matc.backends.glsl import GlslOptions, generate
+from matc.driver import analyse, focus_on
+from matc.evaluate import apply
+from matc.ir import Node
+from matc.nodes import BY_NAME
+from matc.passes import optimise
+from matc.source import Source
+from matc.types import FLOAT32_MIN_NORMAL
+
+LOG_OF_ZERO = math.log(FLOAT32_MIN_NORMAL)
+
+# (node, arguments, the documented result)
+EDGES: list[tuple[str, tuple[float, ...], float]] = [
+    ("divide", (1.0, 0.0), 0.0),
+    ("divide", (-1.0, -0.0), 0.0),
+    ("divide", (0.0, 0.0), 0.0),
+    ("divide", (6.0, -3.0), -2.0),
+    ("mod", (5.0, 0.0), 0.0),
+    ("mod", (-1.0, 3.0), 2.0),
+    ("mod", (5.5, 2.0), 1.5),
+    ("mod", (1.0, -3.0), -2.0),
+    ("power", (-2.0, 3.0), 0.0),
+    ("power", (-2.0, 0.0), 1.0),
+    ("power", (0.0, 0.0), 1.0),
+    ("power", (-0.0, -1.0), 0.0),
+    ("power", (0.0, 2.0), 0.0),
+    ("power", (2.0, 10.0), 1024.0),
+    ("power", (0.25, 0.5), 0.5),
+    ("sqrt", (-4.0,), 0.0),
+    ("sqrt", (-0.0,), 0.0),
+    ("sqrt", (9.0,), 3.0),
+    ("log", (0.0,), LOG_OF_ZERO),
+    ("log", (-1.0,), LOG_OF_ZERO),
+    ("log", (-0.0,), LOG_OF_ZERO),
+    ("log", (1.0,), 0.0),
+    ("sign", (-0.0,), 0.0),
+    ("sign", (0.0,), 0.0),
+    ("sign", (-3.0,), -1.0),
+    ("sign", (1e-30,), 1.0),
+    ("clamp", (0.5, 1.0, 0.0), 0.0),  # min > max: max
+    ("clamp", (2.0, 0.0, 1.0), 1.0),
+    ("clamp", (-2.0, 0.0, 1.0), 0.0),
+    ("lerp", (0.0, 10.0, 1.5), 15.0),  # t outside [0, 1] extrapolates
+    ("lerp", (0.0, 10.0, -0.5), -5.0),
+    ("abs", (-0.0,), 0.0),
+    ("abs", (-2.5,), 2.5),
+    ("min", (-0.0, 1.0), 0.0),
+    ("max", (3.0, -1e30), 3.0),
+    ("negate", (0.0,), 0.0),
+    ("add", (1e30, 1e30), 2e30),
+    ("subtract", (1.0, 3.0), -2.0),
+    ("multiply", (1e30, 1e30), math.inf),  # overflow is IEEE's
+]
+
+
+def _node_material(node: str, type_name: str) -> str:
+    arity = len(BY_NAME[node].ports)
+    params = "\n".join(f"    param {p}: {type_name}" for p in "abc"[:arity])
+    call = f"{node}({', '.join('abc'[:arity])})"
+    return f"material Edge {{\n{params}\n    v = {call}\n    output {{ color = 1 }}\n}}\n"
+
+
+def _compile_focus(node: str, type_name: str) -> Any:
+    analysis = analyse(Source("edge.mat", _node_material(node, type_name)))
+    assert not analysis.has_errors, analysis.diagnostics
+    typed = analysis.typed[0]
+    assert typed is not None
+    focused = focus_on(typed, "v")
+    assert focused is not None
+    return generate(optimise(focused), analysis.source, options=GlslOptions(raw_output=True))
+
+
+def _close(got: float, want: float, relative: float) -> bool:
+    if math.isinf(want):
+        return got == want
+    return abs(got - want) <= relative * max(1.0, abs(want))
+
+
+@pytest.mark.parametrize("node", sorted({case[0] for case in EDGES}))
+def test_edges_on_gpu_and_reference(node: str, gl: Any) -> None:
+    cases = [(args, want) for name, args, want in EDGES if name == node]
+    tolerance = 2e-5 if node in ("power", "log") else 1e-6  # GPU pow/log approximate
+    scalar = _compile_focus(node, "float")
+    vector = _compile_focus(node, "vec4")
+    for start in range(0, len(cases), 4):
+        chunk = cases[start : start + 4]
+        columns = list(zip(*[args for args, _ in chunk], strict=True))
+        uniforms = {p: tuple(col) + (0.0,) * (4 - len(col)) for p, col in zip("abc", columns)}
+        lanes = render(gl, vector, uniforms)[0, 0]
+        for lane, (args, want) in enumerate(chunk):
+            reference = apply_reference(node, args)
+            single = render(gl, scalar, dict(zip("abc", args, strict=False)))[0, 0, 0]
+            for got in (float(lanes[lane]), float(single), reference):
+                assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
+
+
+def apply_reference(node: str, args: tuple[float, ...]) -> float:
+    values = [np.array([np.float32(a)], dtype=np.float64) for a in args]
+    result = apply(Node(node, tuple(range(len(args))), 1), values)
+    assert result is not None
+    with np.errstate(over="ignore"):  # an overflow to inf is the documented result
+        return float(np.float32(result[0]))
+
+
+LIT = """
+material Extreme {
+    param color: vec4 = vec4(1)
+    param spec: vec3 = vec3(1)
+    param shine: float = 32
+    param bump: vec3 = vec3(0.5, 0.5, 1)
+    output {
+        color = color * color
+        specular = spec
+        shininess = shine
+        normal = bump
+    }
+}
+"""
+
+EXTREMES = [
+    {"color": (1e30, -1e30, 0.0, 1.0)},  # squares overflow to inf
+    {"shine": 0.0},
+    {"shine": 1.0},
+    {"shine": 1e4},
+    {"shine": -5.0},
+    {"bump": (0.5, 0.5, 0.5)},  # a zero-length normal texel
+    {"bump": (7.0, -3.0, 100.0)},  # far from unit
+    {"LightDirStatic": (0.0, 0.0, 0.0)},  # no light direction
+    {"LightDirStatic": (1.0, 0.0, 0.0)},  # grazing
+    {"LightDirStatic": (0.0, 0.0, -1.0)},  # from behind
+    {"LightColor": (1e38, 1e38, 1e38), "LightDiffuseIntensity": 1e38},
+    {"spec": (1e30, 0.0, -1e30), "shine": 1e-30},
+]
+
+
+@pytest.mark.parametrize("uniforms", EXTREMES, ids=lambda u: ",".join(u))
+def test_final_colour_is_always_finite(uniforms: dict[str, Any], gl: Any) -> None:
+    analysis = analyse(Source("extreme.mat", LIT))
+    typed = analysis.typed[0]
+    assert typed is not None and not analysis.has_errors
+    shaders = generate(optimise(typed), analysis.source)
+    image = render(gl, shaders, uniforms, size=(8, 8))
+    assert np.isfinite(image).all()
+    assert (image >= 0.0).all() and (image <= 1.0).all()
