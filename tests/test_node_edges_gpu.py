@@ -97,7 +97,9 @@ def test_edges_on_gpu_and_reference(node: str, gl: Any) -> None:
     for start in range(0, len(cases), 4):
         chunk = cases[start : start + 4]
         columns = list(zip(*[args for args, _ in chunk], strict=True))
-        uniforms = {p: tuple(col) + (0.0,) * (4 - len(col)) for p, col in zip("abc", columns)}
+        uniforms = {
+            p: tuple(col) + (0.0,) * (4 - len(col)) for p, col in zip("abc", columns, strict=False)
+        }
         lanes = render(gl, vector, uniforms)[0, 0]
         for lane, (args, want) in enumerate(chunk):
             reference = apply_reference(node, args)
