@@ -11,7 +11,7 @@ from dataclasses import dataclass, field, replace
 
 from matc import __version__, ir
 from matc import syntax as ast
-from matc.backends.glsl import Shaders, generate
+from matc.backends.glsl import GlslOptions, Shaders, generate
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
 from matc.parser import parse
@@ -138,8 +138,7 @@ def compile_source(source: Source, options: CompileOptions = CompileOptions()) -
 
 def focus_on(material: ir.TypedMaterial, binding: str) -> ir.TypedMaterial | None:
     """The material reduced to one binding's value, as an unlit colour: what a
-    node editor's per-node preview shows (build it with GlslOptions(raw_output=True)
-    to read the value unclamped). None when there is no such binding."""
+    node editor's per-node preview shows. None when there is no such binding."""
     found = next((b for b in material.ir.bindings if b.name == binding), None)
     if found is None:
         return None
@@ -147,3 +146,12 @@ def focus_on(material: ir.TypedMaterial, binding: str) -> ir.TypedMaterial | Non
         material.ir, shading="unlit", blend="opaque", cutoff=None, outputs=(("color", found.node),)
     )
     return ir.TypedMaterial(focused)
+
+
+def preview_shaders(material: ir.TypedMaterial, binding: str, source: Source) -> Shaders | None:
+    """Shaders that write one binding's value, all components, unclamped."""
+    focused = focus_on(material, binding)
+    if focused is None:
+        return None
+    lean = optimise(focused, PassOptions(narrow=False))
+    return generate(lean, source, __version__, GlslOptions(raw_output=True))

@@ -21,7 +21,7 @@ from matc.diagnostics import Diagnostic, Related, did_you_mean
 from matc.nodes import ALIASES, CALLABLE, NodeDef, PortKind, lookup
 from matc.shading import BLEND_MODES, DEFAULT_BLEND, DEFAULT_SHADING, SHADING_MODELS
 from matc.source import Span
-from matc.types import FLOAT32_MAX, WIDTHS
+from matc.types import WIDTHS, fits_float32
 
 
 @dataclass(frozen=True)
@@ -365,7 +365,7 @@ class _MaterialResolver:
 
     def _number(self, expr: ast.Number) -> int:
         value = float(expr.text)
-        if abs(value) > FLOAT32_MAX:
+        if not fits_float32(value):
             self.error(
                 "E003",
                 expr.span,

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class OutputField:
     name: str
-    width: int  # the type the lighting uses
+    width: int  # how many components the shading reads (the rest of a wider value is cut)
     accepts: int  # the widest value it takes (wider components are ignored)
     default: tuple[float, ...]
     doc: str
@@ -30,7 +30,7 @@ class ShadingModel:
 
 _COLOR = OutputField(
     "color",
-    4,
+    3,
     4,
     (0.8, 0.8, 0.8, 1.0),
     "diffuse colour (RGB; A is not used: alpha comes from `alpha`)",

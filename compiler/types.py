@@ -88,4 +88,6 @@ FLOAT32_MIN_NORMAL = float(np.finfo(np.float32).tiny)
 
 
 def fits_float32(value: float) -> bool:
-    return bool(np.isfinite(value)) and abs(value) <= FLOAT32_MAX
+    """Whether the value rounds to a finite 32-bit float (3.4028235e38 does)."""
+    with np.errstate(over="ignore"):
+        return bool(np.isfinite(np.float32(value)))

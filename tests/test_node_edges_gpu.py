@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 import pytest
 from gpu import render
-from matc.backends.glsl import GlslOptions, generate
-from matc.driver import analyse, focus_on
+from matc.backends.glsl import generate
+from matc.driver import analyse, preview_shaders
 from matc.evaluate import apply
 from matc.ir import Node
 from matc.nodes import BY_NAME
@@ -77,9 +77,9 @@ def _compile_focus(node: str, type_name: str) -> Any:
     assert not analysis.has_errors, analysis.diagnostics
     typed = analysis.typed[0]
     assert typed is not None
-    focused = focus_on(typed, "v")
-    assert focused is not None
-    return generate(optimise(focused), analysis.source, options=GlslOptions(raw_output=True))
+    shaders = preview_shaders(typed, "v", analysis.source)
+    assert shaders is not None
+    return shaders
 
 
 def _close(got: float, want: float, relative: float) -> bool:

@@ -2,8 +2,10 @@
 
 First the fields the lighting can do without are dropped: alpha under opaque
 blending; specular and shininess when specular is the constant 0 (no specular
-term, so no view vector either). Then every node the remaining fields do not
-reach is removed and the rest renumbered, order kept.
+term, so no view vector either); and with a black diffuse colour besides, the
+lighting itself (the material becomes unlit: every lit term would be 0).
+Then every node the remaining fields do not reach is removed and the rest
+renumbered, order kept.
 
 Before:  %0 = const (0.0,) ; %1 = const (40.0,)   output specular = %0, shininess = %1
 After:   (no nodes)                               (no specular, no shininess)
@@ -20,6 +22,12 @@ from matc.passes.cse import renumbered
 
 def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
     lean = replace(material.ir, outputs=needed_outputs(material.ir))
+    if _black_without_highlights(lean):
+        lean = replace(
+            lean,
+            shading="unlit",
+            outputs=tuple((f, n) for f, n in lean.outputs if f in ("color", "alpha")),
+        )
     live = ir.reachable(lean.nodes, [node for _, node in lean.outputs])
     remap: list[int] = []
     kept: list[ir.Node] = []
@@ -39,5 +47,18 @@ def needed_outputs(material: ir.Material) -> tuple[tuple[str, int], ...]:
     return tuple((name, node) for name, node in material.outputs if name not in drop)
 
 
-def _is_zero(node: ir.Node) -> bool:
-    return node.op == "const" and all(v == 0.0 for v in node.value)
+def _is_zero(node: ir.Node, components: int = 4) -> bool:
+    return node.op == "const" and all(v == 0.0 for v in node.value[:components])
+
+
+def _black_without_highlights(material: ir.Material) -> bool:
+    """A black diffuse colour and no specular term: lighting adds nothing (every
+    term is a product with a zero), so no light, normal or view is needed."""
+    fields = dict(material.outputs)
+    color = fields.get("color")
+    return (
+        material.shading != "unlit"
+        and "specular" not in fields
+        and color is not None
+        and _is_zero(material.nodes[color], 3)
+    )

@@ -56,12 +56,12 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 void main() {
     vec4 wood = texture(wood_tex, TexCoord);  // masks.mat:10
     vec4 mask = texture(mask_tex, TexCoord);  // masks.mat:11
-    vec4 red = tint * wood.r;  // masks.mat:12
-    vec4 patch_ = mix(wood, red, vec4(mask.r));  // masks.mat:13
+    vec3 red = tint.rgb * wood.r;  // masks.mat:12
+    vec3 patch_ = mix(wood.rgb, red, vec3(mask.r));  // masks.mat:13
     // Main node
     vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
     vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
     vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
-    vec3 lit = blinn_phong(patch_.rgb, vec3(0.3), 40.0, surface_normal, light_dir, view_dir);
+    vec3 lit = blinn_phong(patch_, vec3(0.3), 40.0, surface_normal, light_dir, view_dir);
     FragColor = matc_saturate(vec4(lit, 1.0));
 }

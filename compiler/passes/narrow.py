@@ -1,0 +1,111 @@
+"""Narrowing: compute only the components someone reads.
+
+Demand flows back from the main node (color, specular and normal read three
+components, shininess and alpha one): each node needs the leading components
+its users read. An elementwise node (every generic math node) whose users read
+fewer components than it has is rewritten to compute only those; a constant is
+cut; a swizzle keeps the components asked of it. Values that cannot narrow
+(texture samples, params, texture coordinates, vector constructors) are cut by
+a swizzle where a narrower user reads them.
+
+Before:  %0 = param tint : vec4 ; %2 = multiply (%0, %1 wood.r) : vec4   output color = %2
+After:   %0 = param tint : vec4 ; %3 = swizzle 'rgb' (%0) : vec3
+         %4 = multiply (%3, %1) : vec3                                     output color = %4
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from matc import ir
+from matc.nodes import BY_NAME, Port, PortKind
+from matc.passes.cse import renumbered
+from matc.shading import SHADING_MODELS
+from matc.types import parse_swizzle
+
+
+def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
+    m = material.ir
+    need = _demand(m)
+    nodes: list[ir.Node] = []
+    remap: list[int] = []
+    cuts: dict[tuple[int, int], int] = {}  # (new index, width) -> its swizzle
+
+    def cut(index: int, width: int) -> int:
+        """The new node `index` cut to `width` components."""
+        if nodes[index].width <= width or width <= 0:
+            return index
+        if (index, width) not in cuts:
+            nodes.append(
+                ir.Node("swizzle", (index,), width, nodes[index].span, attr="rgba"[:width])
+            )
+            cuts[(index, width)] = len(nodes) - 1
+        return cuts[(index, width)]
+
+    for old, node in enumerate(m.nodes):
+        args = [remap[a] for a in node.args]
+        width = need[old] if _narrowable(node) else node.width
+        if node.op == "const":
+            node = replace(node, width=width, value=node.value[:width])
+        elif node.op == "swizzle":
+            node = replace(node, width=width, attr=node.attr[:width])
+        elif _narrowable(node):
+            ports = _value_ports(node)
+            args = [
+                cut(a, width) if port.kind is PortKind.GENERIC else a
+                for port, a in zip(ports, args, strict=True)
+            ]
+            node = replace(node, width=width)
+        nodes.append(replace(node, args=tuple(args)))
+        remap.append(len(nodes) - 1)
+    # A field reads its first components; cut a wider value the same way.
+    outputs = tuple((f, cut(remap[n], _reads(m, f, m.nodes[n].width))) for f, n in m.outputs)
+    lean = renumbered(m, tuple(nodes), remap)
+    return ir.TypedMaterial(replace(lean, outputs=outputs))
+
+
+def _reads(m: ir.Material, field: str, width: int) -> int:
+    spec = SHADING_MODELS[m.shading].field(field)
+    return min(width, spec.width) if spec is not None else width
+
+
+def _narrowable(node: ir.Node) -> bool:
+    if node.op in ("const", "swizzle"):
+        return True
+    definition = BY_NAME.get(node.op)
+    return (
+        definition is not None
+        and definition.evaluate is not None
+        and definition.result_width is None
+    )
+
+
+def _value_ports(node: ir.Node) -> list[Port]:
+    return [p for p in BY_NAME[node.op].ports if p.kind is not PortKind.PATH]
+
+
+def _demand(m: ir.Material) -> list[int]:
+    """How many leading components of each node its users read."""
+    need = [0] * len(m.nodes)
+    for field, node in m.outputs:
+        need[node] = max(need[node], _reads(m, field, m.nodes[node].width))
+    for index in range(len(m.nodes) - 1, -1, -1):
+        node = m.nodes[index]
+        width = need[index] if _narrowable(node) else node.width
+        if width == 0:
+            continue
+        for position, arg in enumerate(node.args):
+            need[arg] = max(need[arg], _arg_demand(node, position, width, m.nodes[arg].width))
+    return need
+
+
+def _arg_demand(node: ir.Node, position: int, width: int, arg_width: int) -> int:
+    if node.op == "swizzle":
+        indices = parse_swizzle(node.attr[:width]) or (arg_width - 1,)
+        return max(indices) + 1
+    if node.op in ("vec2", "vec3", "vec4") or not _narrowable(node):
+        return arg_width
+    port = _value_ports(node)[position]
+    if port.kind is PortKind.FIXED:
+        return arg_width
+    return min(arg_width, width)
