@@ -87,8 +87,8 @@ def _value_ports(node: ir.Node) -> list[Port]:
 def _demand(m: ir.Material) -> list[int]:
     """How many leading components of each node its users read."""
     need = [0] * len(m.nodes)
-    for field, node in m.outputs:
-        need[node] = max(need[node], _reads(m, field, m.nodes[node].width))
+    for field, root in m.outputs:
+        need[root] = max(need[root], _reads(m, field, m.nodes[root].width))
     for index in range(len(m.nodes) - 1, -1, -1):
         node = m.nodes[index]
         width = need[index] if _narrowable(node) else node.width
