@@ -10,6 +10,7 @@ are pointed at the survivor. One sweep suffices because arguments come first.
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 from matc import ir
@@ -27,7 +28,7 @@ def cse(material: ir.TypedMaterial) -> ir.TypedMaterial:
             node.op,
             args,
             node.width,
-            node.value,
+            tuple((v, math.copysign(1.0, v)) for v in node.value),  # -0.0 is not 0.0
             node.attr,
             node.name if node.op == "param" else None,
         )

@@ -17,6 +17,7 @@ from dataclasses import replace
 
 from matc import ir
 from matc.check import ignored_fields
+from matc.evaluate import constant_values
 from matc.passes.cse import renumbered
 
 
@@ -42,13 +43,16 @@ def needed_outputs(material: ir.Material) -> tuple[tuple[str, int], ...]:
     fields = dict(material.outputs)
     drop = set(ignored_fields(material))
     specular = fields.get("specular")
-    if specular is None or _is_zero(material.nodes[specular]):
+    if specular is None or _is_zero(material, specular, 3):
         drop |= {"specular", "shininess"}
     return tuple((name, node) for name, node in material.outputs if name not in drop)
 
 
-def _is_zero(node: ir.Node, components: int = 4) -> bool:
-    return node.op == "const" and all(v == 0.0 for v in node.value[:components])
+def _is_zero(material: ir.Material, node: int, components: int) -> bool:
+    """Whether a node is the constant 0 in its first components, folded or not
+    (so -O0 leaves out the same terms; the driver would fold them anyway)."""
+    value = constant_values(material.nodes[: node + 1])[node]
+    return value is not None and bool((value[:components] == 0.0).all())
 
 
 def _black_without_highlights(material: ir.Material) -> bool:
@@ -60,5 +64,5 @@ def _black_without_highlights(material: ir.Material) -> bool:
         material.shading != "unlit"
         and "specular" not in fields
         and color is not None
-        and _is_zero(material.nodes[color], 3)
+        and _is_zero(material, color, 3)
     )

@@ -1,0 +1,99 @@
+"""Each pass alone, through one helper: compile text, run one pass, compare the
+IR printout. And every pass run twice changes nothing more."""
+
+from __future__ import annotations
+
+import pytest
+from matc import ir
+from matc.driver import analyse
+from matc.passes import PassOptions, optimise
+from matc.passes.cse import cse
+from matc.passes.dce import dce
+from matc.passes.fold import fold
+from matc.passes.narrow import narrow
+from matc.source import Source
+
+
+def typed(body: str, header: str = "") -> ir.TypedMaterial:
+    analysis = analyse(Source("t.mat", f"material T {{\n{header}\n{body}\n}}\n"))
+    assert not analysis.has_errors, analysis.diagnostics
+    material = analysis.typed[0]
+    assert material is not None
+    return material
+
+
+def ops(material: ir.TypedMaterial) -> list[str]:
+    """Each live node as `op width`, constants with their values."""
+    out = []
+    for node in dce(material).ir.nodes:
+        text = f"{node.op}{node.width}"
+        if node.op == "const":
+            text += str(list(node.value))
+        out.append(text)
+    return out
+
+
+def test_fold_computes_with_the_reference() -> None:
+    material = fold(typed("x = 2 * 3 + 1\noutput { color = x / 4 }"))
+    assert ops(material) == ["const1[1.75]"]
+
+
+def test_fold_keeps_overflow_unfolded() -> None:
+    material = fold(typed("x = 1e30 * 1e30\noutput { color = x }"))
+    assert [o[:8] for o in ops(material)] == ["const1[1", "const1[1", "multiply"]
+
+
+def test_fold_absorbing_constants() -> None:
+    body = "t = texcoord().x\noutput { color = vec3(t / 0, mod(t, 0), power(t, 0)) }"
+    assert ops(fold(typed(body))) == ["const3[0.0, 0.0, 1.0]"]
+
+
+def test_params_never_fold() -> None:
+    material = fold(typed("output { color = p * 2 }", "param p: float = 3"))
+    assert "param1" in ops(material)
+
+
+def test_cse_shares_equal_nodes_and_keeps_the_first_name() -> None:
+    body = "t = texcoord()\na = t.x * 2\nb = t.x * 2\noutput { color = a + b }"
+    material = cse(typed(body))
+    live = dce(material).ir.nodes
+    assert [n.op for n in live].count("multiply") == 1
+    assert any(n.name == "a" for n in live) and not any(n.name == "b" for n in live)
+
+
+def test_dce_drops_specular_terms_at_zero_and_alpha_when_opaque() -> None:
+    material = dce(typed("output { color = 1\nspecular = 0\nshininess = 9\nalpha = 0.5 }"))
+    assert [f for f, _ in material.ir.outputs] == ["color"]
+
+
+def test_dce_black_without_highlights_needs_no_light() -> None:
+    material = dce(typed("output { color = vec3(0) }"))
+    assert material.ir.shading == "unlit"
+
+
+def test_narrow_computes_only_what_the_main_node_reads() -> None:
+    body = 't = texture("examples/textures/wood.png")\nx = t * 2\noutput { specular = x.g }'
+    analysis = analyse(Source("examples/../t.mat", f"material T {{ {body} }}"))
+    material = analysis.typed[0]
+    assert material is not None
+    narrowed = dce(narrow(material)).ir
+    widths = {n.op: n.width for n in narrowed.nodes}
+    assert widths["multiply"] == 2 and widths["texture"] == 4
+
+
+@pytest.mark.parametrize("run", [fold, cse, narrow, dce])
+def test_a_pass_run_twice_changes_nothing_more(run: object) -> None:
+    body = (
+        "p2 = p * 2\nq = p2.x + vec4(1, 2, 3, 4).x\nr = q * q + 0 * q\n"
+        "output { color = vec4(r, 1, 2, 3)\nspecular = r }"
+    )
+    material = typed(body, "param p: vec4 = vec4(1)")
+    assert callable(run)
+    once = run(material)
+    assert ir.dump(run(once).ir) == ir.dump(once.ir)
+
+
+def test_minus_zero_survives_the_optimiser() -> None:
+    plain = ops(optimise(typed("output { color = -0.0 }"), PassOptions(optimise=False)))
+    folded = ops(optimise(typed("output { color = -0.0 }")))
+    assert folded == ["const1[-0.0]"] and plain[-1] == "negate1"
