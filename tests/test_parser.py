@@ -1,0 +1,110 @@
+"""Parsing never fails: trees with spans, several errors per run, the good
+statements kept, comments returned for the formatter; and IR -> text -> IR."""
+
+from __future__ import annotations
+
+from conftest import example_files
+from matc import syntax as ast
+from matc.driver import analyse, compile_source
+from matc.parser import keywords, parse
+from matc.printer import format_file, format_material
+from matc.source import Source
+from matc.unparse import ir_to_syntax
+
+
+def _parse(text: str) -> tuple[ast.File, list[str]]:
+    result = parse(Source("t.mat", text))
+    return result.tree, [d.code for d in result.diagnostics]
+
+
+def test_spans_cover_each_node() -> None:
+    text = "material A {\n    x = lerp(a, b: 2, t: c.r)\n}\n"
+    tree, codes = _parse(text)
+    assert codes == []
+    binding = tree.materials[0].statements[0]
+    assert isinstance(binding, ast.Binding)
+    assert text[binding.span.start : binding.span.end] == "x = lerp(a, b: 2, t: c.r)"
+    call = binding.value
+    assert isinstance(call, ast.Call)
+    assert text[call.span.start : call.span.end] == "lerp(a, b: 2, t: c.r)"
+    named = call.args[2]
+    assert text[named.span.start : named.span.end] == "t: c.r"
+
+
+def test_operators_are_node_calls_with_precedence() -> None:
+    tree, _ = _parse("material A { x = -a + b * c.r }")
+    binding = tree.materials[0].statements[0]
+    assert isinstance(binding, ast.Binding) and isinstance(binding.value, ast.Call)
+    add = binding.value
+    assert (add.callee.text, add.operator) == ("add", "+")
+    left, right = (a.value for a in add.args)
+    assert isinstance(left, ast.Call) and left.callee.text == "negate"
+    assert isinstance(right, ast.Call) and right.callee.text == "multiply"
+
+
+def test_several_errors_and_the_rest_survives() -> None:
+    text = (
+        "material A {\n    x = 1 +\n    y = 2\n    z = mix(y,\n    w = 3\n"
+        "    param p float\n    q = @ 4\n    output { color = y + w + q }\n}\n"
+    )
+    tree, codes = _parse(text)
+    assert codes == ["E001", "E001", "E001", "E002"]
+    names = [s.name.text for s in tree.materials[0].statements if isinstance(s, ast.Binding)]
+    assert names == ["y", "w", "q"]
+    assert any(isinstance(s, ast.Output) for s in tree.materials[0].statements)
+
+
+def test_broken_bindings_are_not_reported_again_as_unknown() -> None:
+    analysis = analyse(Source("t.mat", "material A {\n x = (1 +\n output { color = x }\n}\n"))
+    assert [d.code for d in analysis.diagnostics] == ["E001"]
+
+
+def test_missing_braces_at_end_of_file() -> None:
+    tree, codes = _parse("material A {\n    output { color = 1\n")
+    assert codes == ["E001"]
+    output = tree.materials[0].statements[0]
+    assert isinstance(output, ast.Output) and len(output.fields) == 1
+
+
+def test_garbage_and_empty_inputs() -> None:
+    for text in ["", "}}}", "material", "\x00\x01", "material A { material B {", "x = 1"]:
+        tree, _codes = _parse(text)
+        assert isinstance(tree, ast.File)
+
+
+def test_comments_are_collected() -> None:
+    tree, _ = _parse("// a\nmaterial A { /* b */ output { color = 1 } } // c\n")
+    assert [c.text for c in tree.comments] == ["// a", "/* b */", "// c"]
+
+
+def test_keywords_come_from_the_grammar() -> None:
+    assert keywords() == {"material", "shading", "blend", "param", "output"}
+
+
+def test_format_round_trip_keeps_the_tree() -> None:
+    text = (
+        "material A {\n  shading unlit blend masked()\n  param t: vec3 = #fff\n"
+        "  x = (a - (b - c)) / -(-d).r * 1e-3\n  output { color = x }\n}\n"
+    )
+    tree, _ = _parse(text)
+    printed = format_file(tree, text)
+    again, codes = _parse(printed)
+    assert codes == [] and again == tree
+    assert format_file(again, printed) == printed
+
+
+def test_ir_prints_back_to_text_that_compiles_the_same() -> None:
+    for path in example_files():
+        source = Source(str(path), path.read_text())
+        first = compile_source(source)
+        assert first.ok
+        texts = [format_material(ir_to_syntax(m)) for m in first.analysis.checked]
+        second = compile_source(Source(source.path, "\n".join(texts)))
+        assert second.ok, [d.message for d in second.diagnostics]
+        for a, b in zip(first.builds, second.builds, strict=True):
+            assert _code(a.shaders.fragment) == _code(b.shaders.fragment)
+
+
+def _code(glsl: str) -> list[str]:
+    """The shader without comments (line numbers move when text is reprinted)."""
+    return [line.split("//")[0].rstrip() for line in glsl.splitlines() if line.split("//")[0]]
