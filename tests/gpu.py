@@ -6,10 +6,12 @@ material may ask for; pixel (i, j) sees TexCoord at the pixel centre.
 
 from __future__ import annotations
 
+import shutil
 from typing import Any
 
 import numpy as np
 from matc.backends.glsl import Shaders
+from shader_tools import glslang_errors
 
 QUAD = {
     "VertexPosition": ("3f", [(-1, -1, 0), (1, -1, 0), (-1, 1, 0), (1, 1, 0)]),
@@ -26,7 +28,11 @@ def render(
     uniforms: dict[str, Any] | None = None,
     size: tuple[int, int] = (1, 1),
 ) -> np.ndarray:
-    """The RGBA float32 image, rows bottom to top as GL reads them."""
+    """The RGBA float32 image, rows bottom to top as GL reads them. The shaders
+    pass glslangValidator first: every shader a test generates is validated."""
+    tool = shutil.which("glslangValidator")
+    assert tool, "glslangValidator is missing: run scripts/setup.sh"
+    assert glslang_errors(tool, shaders.fragment, shaders.vertex) == ""
     program = ctx.program(vertex_shader=shaders.vertex, fragment_shader=shaders.fragment)
     buffers, content = [], []
     for name, _ in shaders.interface.attributes:
