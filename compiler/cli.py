@@ -112,6 +112,26 @@ def depfile_text(targets: Sequence[str], prerequisites: Sequence[str]) -> str:
     return "\n".join(lines)
 
 
+def _name_clashes(compilations: Sequence[Compilation]) -> list[Report]:
+    """Two input files defining the same material would write the same outputs."""
+    first: dict[str, Compilation] = {}
+    reports = []
+    for compilation in compilations:
+        for material in compilation.analysis.checked:
+            earlier = first.setdefault(material.name, compilation)
+            if earlier is compilation:
+                continue
+            where = earlier.analysis.source.path
+            problem = Diagnostic(
+                "E028",
+                material.name_span,
+                f"material '{material.name}' is also defined in {where}",
+                notes=("both would be written to the same files",),
+            )
+            reports.append(Report(compilation.analysis.source, (problem,)))
+    return reports
+
+
 def cmd_build(args: argparse.Namespace) -> int:
     results = _compile_all(args.files, _options(args))
     reports = _reports(results)
@@ -119,6 +139,10 @@ def cmd_build(args: argparse.Namespace) -> int:
     if _failed(reports):
         return 1
     compilations = [r for r in results if isinstance(r, Compilation)]
+    clashes = _name_clashes(compilations)
+    if clashes:
+        _print_reports(clashes, args.diagnostics_format)
+        return 1
     if args.print:
         for compilation in compilations:
             for build in compilation.builds:
@@ -132,7 +156,8 @@ def cmd_build(args: argparse.Namespace) -> int:
         deps = [source.path, *sorted({t for b in compilation.builds for t in b.textures})]
         if args.MD:
             stem = os.path.splitext(os.path.basename(source.path))[0]
-            files[os.path.join(args.output, f"{stem}.d")] = depfile_text(sorted(outputs), deps)
+            targets = [args.MT] if args.MT else sorted(outputs)
+            files[os.path.join(args.output, f"{stem}.d")] = depfile_text(targets, deps)
     if args.depfile:
         targets = [args.MT] if args.MT else sorted(p for p in files if not p.endswith(".d"))
         deps = sorted(

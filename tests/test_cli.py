@@ -115,8 +115,19 @@ def test_depfile_lists_the_mat_file_and_textures(workdir: Path) -> None:
         "textures/stone_normal.png",
         "textures/stone_specular.png",
     ]
+    assert main(["build", "basic.mat", "-o", "out", "-MD"]) == 0
+    assert (workdir / "out" / "basic.d").read_text().startswith("out/Stone.frag out/Stone.json")
     assert main(["build", "basic.mat", "-o", "out", "-MD", "-MT", "stamp"]) == 0
-    assert (workdir / "out" / "basic.d").read_text().startswith("out/Stone.frag")
+    assert (workdir / "out" / "basic.d").read_text().startswith("stamp: basic.mat ")
+
+
+def test_same_material_in_two_files_is_an_error(
+    workdir: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    shutil.copy("masks.mat", "copy.mat")
+    assert main(["build", "masks.mat", "copy.mat", "-o", "out"]) == 1
+    assert "error[E028]: material 'RedWood' is also defined in masks.mat" in capsys.readouterr().err
+    assert not (workdir / "out").exists()
 
 
 def test_optimiser_off_still_builds(workdir: Path) -> None:
