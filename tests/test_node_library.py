@@ -1,0 +1,325 @@
+"""The node library (compiler/nodes.py) is complete, and docs/language.md agrees
+with it: every node is documented with its edges text verbatim, every diagnostic
+code, shading model, output field and blend mode is in the reference, and the
+reference evaluator keeps the finite-ness promises that the edges texts make."""
+
+from __future__ import annotations
+
+import itertools
+import re
+import string
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matc.diagnostics import CODES
+from matc.nodes import NODES, NodeDef, PortKind, is_pure
+from matc.shading import BLEND_MODES, SHADING_MODELS
+from matc.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL, type_name
+
+DOC_PATH = Path(__file__).resolve().parent.parent / "docs" / "language.md"
+
+PURE = [node for node in NODES if is_pure(node)]
+SOURCES = {"texture", "texcoord"}  # values that come from outside the graph
+
+
+@pytest.fixture(scope="module")
+def doc() -> str:
+    assert DOC_PATH.is_file(), "docs/language.md is missing"
+    return DOC_PATH.read_text(encoding="utf-8")
+
+
+def _section(doc: str, name: str) -> str:
+    """The text under the first heading that names `name` in backquotes (or is
+    `name`), up to the next heading of the same or a higher level."""
+    lines = doc.splitlines()
+    for index, line in enumerate(lines):
+        heading = re.match(r"(#+) ", line)
+        title = line[len(heading.group(0)) :] if heading else ""
+        if heading and (re.search(rf"`{re.escape(name)}`", title) or title == name):
+            level = len(heading.group(1))
+            body = []
+            for following in lines[index + 1 :]:
+                deeper = re.match(r"(#+) ", following)
+                if deeper and len(deeper.group(1)) <= level:
+                    break
+                body.append(following)
+            return "\n".join(body)
+    raise AssertionError(f"docs/language.md has no heading naming `{name}`")
+
+
+def _node_section(doc: str, name: str) -> str:
+    """A node's own subsection, inside "The node library"."""
+    return _section(_section(doc, "The node library"), name)
+
+
+def _paragraphs(text: str) -> list[str]:
+    """Paragraphs with their line breaks joined, so a sentence may wrap."""
+    return [" ".join(p.split()) for p in re.split(r"\n\s*\n", text)]
+
+
+# ---- the table itself ----
+
+
+@pytest.mark.parametrize("node", NODES, ids=lambda n: n.name)
+def test_node_is_fully_described(node: NodeDef) -> None:
+    assert node.doc.strip(), f"{node.name} has no doc string"
+    assert node.edges.strip(), f"{node.name} has no edges text"
+    assert node.glsl.strip(), f"{node.name} has no GLSL template"
+
+
+def test_node_names_are_unique() -> None:
+    names = [node.name for node in NODES]
+    assert len(names) == len(set(names))
+
+
+@pytest.mark.parametrize("node", [n for n in NODES if n.callable], ids=lambda n: n.name)
+def test_callable_without_evaluator_is_a_source_or_constructor(node: NodeDef) -> None:
+    """A callable node the reference cannot compute must be a source of outside
+    data or a vector constructor (which the evaluator assembles itself)."""
+    if node.evaluate is not None:
+        return
+    constructor = node.arity_variadic and re.fullmatch(r"vec[234]", node.name) is not None
+    assert node.name in SOURCES or constructor, (
+        f"{node.name} is callable but has no evaluate: the folder and the reference "
+        "evaluator cannot compute it"
+    )
+
+
+@pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
+def test_pure_template_uses_every_port(node: NodeDef) -> None:
+    """The GLSL template reads each argument ({0}, {1}, ...) and nothing more."""
+    fields = {f for _, f, _, _ in string.Formatter().parse(node.glsl) if f is not None}
+    assert fields == {str(i) for i in range(len(node.ports))}, node.glsl
+    if node.glsl.startswith("matc_"):
+        assert node.helper is not None and node.glsl.startswith(node.helper.name + "(")
+
+
+# ---- docs/language.md agrees with the tables ----
+
+
+@pytest.mark.parametrize("node", NODES, ids=lambda n: n.name)
+def test_edges_text_is_in_the_nodes_section(doc: str, node: NodeDef) -> None:
+    assert node.edges in doc, f"the edges text of {node.name} is not verbatim in the reference"
+    section = _node_section(doc, node.name)
+    sentences = [p for p in _paragraphs(section) if "At the edges" in p]
+    assert any(node.edges in p for p in sentences), (
+        f"the section of `{node.name}` has no 'At the edges' sentence with {node.edges!r}"
+    )
+
+
+@pytest.mark.parametrize("node", NODES, ids=lambda n: n.name)
+def test_ports_are_in_the_nodes_section(doc: str, node: NodeDef) -> None:
+    section = _node_section(doc, node.name)
+    for port in node.ports:
+        assert f"`{port.name}`" in section, f"port {port.name} of {node.name} is not documented"
+
+
+def test_every_node_name_is_documented(doc: str) -> None:
+    missing = [n.name for n in NODES if f"`{n.name}`" not in doc]
+    assert not missing, f"nodes missing from docs/language.md: {missing}"
+
+
+def test_every_diagnostic_code_is_in_the_table(doc: str) -> None:
+    for code, (severity, summary) in CODES.items():
+        row = re.search(rf"^\| {code} \| (\w+) \| (.*?) \|", doc, re.MULTILINE)
+        assert row, f"{code} has no row in the diagnostics table"
+        assert row.group(1) == severity.value, f"{code}: severity {row.group(1)}"
+        assert row.group(2) == summary, f"{code}: summary differs from CODES"
+
+
+def test_diagnostics_table_has_no_unknown_codes(doc: str) -> None:
+    listed = set(re.findall(r"^\| ([EW]\d{3}) \|", doc, re.MULTILINE))
+    assert listed == set(CODES), f"codes in the table but not in CODES: {listed - set(CODES)}"
+
+
+def test_shading_models_and_fields_are_documented(doc: str) -> None:
+    for model in SHADING_MODELS.values():
+        section = _section(_section(doc, "The main node"), model.name)
+        assert model.doc in " ".join(section.split()), f"the doc of {model.name} is missing"
+        for fld in model.fields:
+            row = re.search(rf"^\| `{fld.name}` \|.*\|$", section, re.MULTILINE)
+            assert row, f"field {fld.name} of {model.name} has no row"
+            _, width, accepts, default, meaning = (c.strip() for c in row.group(0).split("|")[1:-1])
+            where = f"{model.name}.{fld.name}"
+            assert width == type_name(fld.width), f"{where}: type"
+            wide = type_name(fld.accepts)
+            assert accepts == (wide if fld.accepts == 1 else f"up to {wide}"), f"{where}: accepts"
+            numbers = tuple(float(v) for v in re.findall(r"-?\d+(?:\.\d+)?", default))
+            assert numbers == fld.default, f"{where}: default {default} != {fld.default}"
+            assert meaning == fld.doc, f"{where}: doc differs from compiler/shading.py"
+
+
+def test_blend_modes_are_documented(doc: str) -> None:
+    section = _section(doc, "blend")
+    for mode, (takes_cutoff, default) in BLEND_MODES.items():
+        assert f"`{mode}`" in section, f"blend mode {mode} is not documented"
+        if takes_cutoff:
+            assert f"default {default:g}" in section, f"the default cutoff of {mode}"
+
+
+# ---- the numbers at the edges ----
+
+# Finite inputs at the edges of the float range: signed zeros, the smallest
+# subnormal float32, tiny and huge magnitudes, ±1, negative bases.
+EXTREME = (0.0, -0.0, 1e-45, -1e-45, 1e-30, -1e-30, 1e30, -1e30, 1.0, -1.0, 0.5, -2.5, 3.0)
+# Inputs of moderate size: the 32-bit result must be finite without any caveat.
+MODERATE = (0.0, -0.0, 1e-3, -1e-3, 0.5, -0.5, 1.0, -1.0, 2.5, -3.0, 1e3, -1e3)
+
+
+def _grid(values: tuple[float, ...], arity: int) -> list[np.ndarray]:
+    """Every combination of `values` over `arity` arguments, as (N, 1) arrays."""
+    combos = np.array(list(itertools.product(values, repeat=arity)), dtype=np.float64)
+    return [combos[:, i : i + 1] for i in range(arity)]
+
+
+def _evaluate(node: NodeDef, *args: np.ndarray) -> np.ndarray:
+    assert node.evaluate is not None, f"{node.name} is not pure"
+    return node.evaluate(*args)
+
+
+def _documents_overflow(node: NodeDef) -> bool:
+    return "overflow" in node.edges.lower()
+
+
+def test_only_arithmetic_documents_overflow() -> None:
+    """The finite-ness claims below rest on which edges texts allow overflow."""
+    assert {n.name for n in PURE if _documents_overflow(n)} == {
+        "add",
+        "subtract",
+        "multiply",
+        "power",
+    }
+
+
+@pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
+def test_pure_node_ports_are_generic(node: NodeDef) -> None:
+    assert all(p.kind is PortKind.GENERIC for p in node.ports)
+
+
+@pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
+def test_reference_is_finite_at_extreme_inputs(node: NodeDef) -> None:
+    """No node makes a NaN from finite inputs; only a node whose edges text
+    documents IEEE overflow may give ±inf."""
+    args = _grid(EXTREME, len(node.ports))
+    with np.errstate(all="raise"):  # the evaluator must silence what it expects
+        result = _evaluate(node, *args)
+    assert result.shape == args[0].shape
+    nan = np.isnan(result)
+    assert not nan.any(), f"{node.name} is NaN at {[a[nan][:3] for a in args]}"
+    if not _documents_overflow(node):
+        bad = ~np.isfinite(result)
+        assert not bad.any(), f"{node.name} is not finite at {[a[bad][:3] for a in args]}"
+    if node.name == "power":  # "Overflow gives +inf": never -inf
+        assert not np.isneginf(result).any()
+
+
+@pytest.mark.parametrize(
+    "node", [n for n in PURE if not _documents_overflow(n)], ids=lambda n: n.name
+)
+def test_moderate_inputs_give_finite_float32(node: NodeDef) -> None:
+    """A node that documents no overflow (divide, mod, sqrt, log, clamp, lerp,
+    ...) gives a result that fits a 32-bit float for inputs of moderate size."""
+    args = _grid(MODERATE, len(node.ports))
+    result = _evaluate(node, *args)
+    assert np.all(np.isfinite(result)), node.name
+    assert np.all(np.abs(result) <= FLOAT32_MAX), node.name
+
+
+def _by_name(name: str) -> NodeDef:
+    return next(n for n in NODES if n.name == name)
+
+
+def _call(name: str, *values: float) -> float:
+    return float(_evaluate(_by_name(name), *(np.array([[v]]) for v in values))[0, 0])
+
+
+# The node docs, as numbers: one ordinary input each.
+ORDINARY_CASES = [
+    ("add", (1.5, 2.0), 3.5),
+    ("subtract", (1.5, 2.0), -0.5),
+    ("multiply", (1.5, -2.0), -3.0),
+    ("divide", (3.0, -2.0), -1.5),
+    ("negate", (2.5,), -2.5),
+    ("power", (2.0, 10.0), 1024.0),
+    ("sqrt", (6.25,), 2.5),
+    ("log", (np.e,), 1.0),
+    ("min", (1.0, -2.0), -2.0),
+    ("max", (1.0, -2.0), 1.0),
+    ("sign", (-3.0,), -1.0),
+    ("sign", (0.25,), 1.0),
+    ("abs", (-2.5,), 2.5),
+    ("abs", (1.5,), 1.5),
+    ("mod", (7.5, 2.0), 1.5),
+    ("clamp", (-0.5, 0.0, 1.0), 0.0),
+    ("clamp", (0.25, 0.0, 1.0), 0.25),
+    ("lerp", (2.0, 4.0, 0.25), 2.5),
+]
+
+
+def test_every_pure_node_has_an_ordinary_case() -> None:
+    assert {name for name, _, _ in ORDINARY_CASES} == {n.name for n in PURE}
+
+
+@pytest.mark.parametrize(("name", "args", "expected"), ORDINARY_CASES)
+def test_ordinary_values(name: str, args: tuple[float, ...], expected: float) -> None:
+    assert _call(name, *args) == pytest.approx(expected, rel=1e-12)
+
+
+# The edges texts, as numbers: (node, arguments, the result the text promises).
+EDGE_CASES = [
+    ("divide", (1.0, 0.0), 0.0),
+    ("divide", (-5.0, -0.0), 0.0),
+    ("divide", (0.0, 0.0), 0.0),
+    ("mod", (3.0, 0.0), 0.0),
+    ("mod", (-3.0, -0.0), 0.0),
+    ("mod", (-1.0, 3.0), 2.0),
+    ("mod", (1.0, -3.0), -2.0),
+    ("power", (-8.0, 1.0 / 3.0), 0.0),
+    ("power", (-2.0, 0.0), 1.0),
+    ("power", (0.0, 0.0), 1.0),
+    ("power", (-0.0, 0.0), 1.0),
+    ("power", (0.0, -1.0), 0.0),
+    ("power", (0.0, 2.0), 0.0),
+    ("power", (4.0, 0.5), 2.0),
+    ("sqrt", (-4.0,), 0.0),
+    ("sqrt", (-1e-45,), 0.0),
+    ("log", (0.0,), float(np.log(FLOAT32_MIN_NORMAL))),
+    ("log", (1e-45,), float(np.log(FLOAT32_MIN_NORMAL))),
+    ("log", (-1e30,), float(np.log(FLOAT32_MIN_NORMAL))),
+    ("clamp", (0.5, 1.0, 0.0), 0.0),
+    ("clamp", (2.0, 0.0, 1.0), 1.0),
+    ("lerp", (0.0, 1.0, 2.0), 2.0),
+    ("lerp", (0.0, 1.0, -1.0), -1.0),
+    ("sign", (0.0,), 0.0),
+    ("sign", (-0.0,), 0.0),
+    ("abs", (-0.0,), 0.0),
+]
+
+
+@pytest.mark.parametrize(("name", "args", "expected"), EDGE_CASES)
+def test_edges_text_holds(name: str, args: tuple[float, ...], expected: float) -> None:
+    assert _call(name, *args) == pytest.approx(expected, rel=1e-12, abs=0.0)
+
+
+def test_log_of_zero_is_the_documented_number() -> None:
+    """-87.33655 is log of the smallest normal float, as a 32-bit float."""
+    assert "-87.33655" in _by_name("log").edges
+    assert np.float32(_call("log", 0.0)) == np.float32(-87.33655)
+    assert np.float32(_call("log", -1.0)) == np.float32(-87.33655)
+
+
+def test_signed_zeros_where_the_text_is_exact() -> None:
+    assert np.signbit(_call("negate", 0.0)), "Exact; -0 for 0"
+    assert not np.signbit(_call("abs", -0.0)), "abs(-0) = 0"
+    assert not np.signbit(_call("divide", -1.0, 0.0)), "divide by 0 gives 0 (+0)"
+
+
+def test_power_overflows_to_plus_infinity() -> None:
+    assert _call("power", 1e30, 1e30) == np.inf
+    assert _call("power", 1e-30, -1e30) == np.inf
+
+
+def test_multiply_of_zero_and_infinity_is_nan() -> None:
+    """The one NaN that the edges texts document (it needs an infinite input)."""
+    assert np.isnan(_call("multiply", 0.0, np.inf))
