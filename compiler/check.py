@@ -18,10 +18,19 @@ from dataclasses import dataclass, replace
 from matc import ir
 from matc.diagnostics import Diagnostic
 from matc.evaluate import constant_values
+from matc.liveness import effective_reads, unneeded_fields
 from matc.nodes import BY_NAME, Port, PortKind
 from matc.shading import SHADING_MODELS
 from matc.source import Span
-from matc.types import COMPONENT_SETS, component_list, parse_swizzle, promote_array, type_name
+from matc.types import (
+    COMPONENT_SETS,
+    FloatArray,
+    component_list,
+    fits_float32,
+    parse_swizzle,
+    promote_array,
+    type_name,
+)
 
 
 @dataclass(frozen=True)
@@ -156,8 +165,14 @@ class _Checker:
                 arg = nodes[param.default]
                 if arg.op == ir.ERROR:
                     continue
-                if value is None or arg.width > param.width:
-                    why = "is not a constant" if value is None else f"is a {type_name(arg.width)}"
+                if value is None or arg.width > param.width or not _finite32(value):
+                    why = (
+                        "is not a constant"
+                        if value is None
+                        else f"is a {type_name(arg.width)}"
+                        if arg.width > param.width
+                        else "is beyond the 32-bit float range"
+                    )
                     self.error(
                         "E025",
                         arg.span,
@@ -176,14 +191,19 @@ class _Checker:
         if nodes[cutoff].op == ir.ERROR:
             return 0.5
         value = constant_values(nodes[: cutoff + 1])[cutoff]
-        if value is None or value.shape[-1] != 1:
-            self.error("E027", nodes[cutoff].span, "the masked cutoff must be a constant float")
+        if value is None or value.shape[-1] != 1 or not _finite32(value):
+            self.error(
+                "E027",
+                self.material.cutoff_span,
+                "the masked cutoff must be a constant float",
+                notes=("it is compiled into the shader, so a param cannot set it",),
+            )
             return 0.5
         number = float(value[0])
         if not 0.0 <= number <= 1.0:
             self.error(
                 "W004",
-                nodes[cutoff].span,
+                self.material.cutoff_span,
                 f"cutoff {number:g} is outside [0, 1]: every fragment is "
                 f"{'kept' if number < 0 else 'discarded'}",
             )
@@ -221,33 +241,43 @@ class _Checker:
                 )
 
     def unused(self, nodes: list[ir.Node]) -> None:
-        fields = dict(self.material.outputs)
-        ignored = ignored_fields(self.material)
+        material = replace(self.material, nodes=tuple(nodes))
+        values = constant_values(nodes)
+        unneeded = unneeded_fields(material, values)
         for name, span in self.material.output_spans:
-            if name in ignored:
-                self.error("W003", span, f"'{name}' is ignored: {ignored[name]}", unnecessary=True)
-        roots = [node for name, node in fields.items() if name not in ignored]
-        live = ir.reachable(tuple(nodes), roots)
+            if name in unneeded and unneeded[name].warn:
+                reason = unneeded[name].reason
+                self.error("W003", span, f"'{name}' has no effect: {reason}", unnecessary=True)
+        # A param default or the cutoff reads its constants too.
+        extra = [p.default for p in self.material.params if p.default is not None]
+        if isinstance(self.material.cutoff, int) and not isinstance(self.material.cutoff, bool):
+            extra.append(self.material.cutoff)
+        read = ir.reachable(tuple(nodes), [n for _, n in self.material.outputs] + extra)
+        effective = effective_reads(material, values, extra)
         for binding in self.material.bindings:
-            if not live[binding.node] and nodes[binding.node].op != ir.ERROR:
-                self.error(
-                    "W001",
-                    binding.name_span,
-                    f"'{binding.name}' is not used by the output; it is left out",
-                    unnecessary=True,
-                )
+            if effective[binding.node] or nodes[binding.node].op == ir.ERROR:
+                continue
+            why = (
+                "is not used by the output"
+                if not read[binding.node]
+                else "has no effect on the output (it feeds only what is ignored)"
+            )
+            self.error(
+                "W001",
+                binding.name_span,
+                f"'{binding.name}' {why}; it is left out",
+                unnecessary=True,
+            )
         for param in self.material.params:
-            if not live[param.node]:
+            if not effective[param.node]:
+                why = "is not used by the output" if not read[param.node] else "has no effect"
                 self.error(
                     "W002",
                     param.name_span,
-                    f"param '{param.name}' is not used by the output; it is left out",
+                    f"param '{param.name}' {why}; it is left out",
                     unnecessary=True,
                 )
 
 
-def ignored_fields(material: ir.Material) -> dict[str, str]:
-    """Bound fields that the blend mode makes meaningless, with the reason."""
-    if material.blend == "opaque" and "alpha" in dict(material.outputs):
-        return {"alpha": "blend is opaque (use blend masked(cutoff) or translucent)"}
-    return {}
+def _finite32(value: FloatArray) -> bool:
+    return all(fits_float32(float(v)) for v in value.reshape(-1))

@@ -21,7 +21,7 @@ from matc.diagnostics import Diagnostic, render_json, render_text
 from matc.driver import Compilation, CompileOptions, compile_source, load
 from matc.parser import parse
 from matc.printer import format_file
-from matc.source import Source
+from matc.source import Source, Span
 
 
 @dataclass(frozen=True)
@@ -75,12 +75,27 @@ def _failed(reports: Sequence[Report]) -> bool:
     return any(d.is_error for r in reports for d in r.diagnostics)
 
 
+def _missing_material(results: Sequence[Compilation | Report], wanted: str | None) -> list[Report]:
+    """`--material NAME` that no input file defines: E029, reported once."""
+    compilations = [r for r in results if isinstance(r, Compilation)]
+    if wanted is None or not compilations or any(c.analysis.checked for c in compilations):
+        return []
+    names = list(
+        dict.fromkeys(m.name.text for c in compilations for m in c.analysis.tree.materials)
+    )
+    problem = Diagnostic(
+        "E029", Span(0, 0), f"no material named '{wanted}' (found: {', '.join(names) or 'none'})"
+    )
+    return [Report(compilations[0].analysis.source, (problem,))]
+
+
 def _options(args: argparse.Namespace) -> CompileOptions:
     return CompileOptions(optimise=not args.O0, material=args.material)
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    reports = _reports(_compile_all(args.files, _options(args)))
+    results = _compile_all(args.files, _options(args))
+    reports = _reports(results) + _missing_material(results, args.material)
     _print_reports(reports, args.diagnostics_format)
     return 1 if _failed(reports) else 0
 
@@ -134,7 +149,7 @@ def _name_clashes(compilations: Sequence[Compilation]) -> list[Report]:
 
 def cmd_build(args: argparse.Namespace) -> int:
     results = _compile_all(args.files, _options(args))
-    reports = _reports(results)
+    reports = _reports(results) + _missing_material(results, args.material)
     _print_reports(reports, args.diagnostics_format)
     if _failed(reports):
         return 1

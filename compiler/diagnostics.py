@@ -78,7 +78,10 @@ CODES: dict[str, tuple[Severity, str]] = {
     "E029": (E, "no material of that name (--material)"),
     "W001": (W, "a node that nothing reaches from output; it is left out"),
     "W002": (W, "a param that nothing reads; it is left out"),
-    "W003": (W, "an output field that the blend mode or shading model ignores"),
+    "W003": (
+        W,
+        "an output field that has no effect (alpha when opaque, shininess without specular, ...)",
+    ),
     "W004": (W, "a masked cutoff outside [0, 1]"),
 }
 

@@ -91,15 +91,8 @@ def analyse(source: Source, options: CompileOptions = CompileOptions()) -> Analy
     resolved = resolve(parsed.tree, directory, frozenset(parsed.broken_names))
     diagnostics = list(parsed.diagnostics) + list(resolved.diagnostics)
     materials = resolved.materials
-    if options.material is not None:
+    if options.material is not None:  # a name no input defines is the CLI's E029
         materials = tuple(m for m in materials if m.name == options.material)
-        if not materials and not parsed.diagnostics:
-            names = ", ".join(m.name for m in resolved.materials) or "none"
-            diagnostics.append(
-                Diagnostic(
-                    "E029", Span(0, 0), f"no material named '{options.material}' (found: {names})"
-                )
-            )
     elif not resolved.materials and not parsed.diagnostics:
         diagnostics.append(
             Diagnostic(

@@ -70,6 +70,7 @@ class Material:
     bindings: tuple[Binding, ...]
     params: tuple[ParamDecl, ...]
     source_dir: str | None  # textures resolve relative to it
+    cutoff_span: Span = NO_SPAN  # where the cutoff was written
 
 
 @dataclass(frozen=True)

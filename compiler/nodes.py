@@ -60,6 +60,16 @@ class Helper:
 
 
 @dataclass(frozen=True)
+class Absorbing:
+    """A constant argument that decides the result alone: the node then needs no
+    other input (the folder folds it, and its other inputs are left out)."""
+
+    port: int | None  # which argument (None: any)
+    value: float  # when that argument is this constant in every component
+    result: float  # the node's value
+
+
+@dataclass(frozen=True)
 class NodeDef:
     name: str
     ports: tuple[Port, ...]
@@ -74,6 +84,7 @@ class NodeDef:
     helper: Helper | None = None
     callable: bool = True  # False for nodes only literals and names create
     arity_variadic: bool = False  # vec2/vec3/vec4 constructors
+    absorbing: Absorbing | None = None
     examples: tuple[str, ...] = field(default_factory=tuple)
 
 
@@ -108,10 +119,15 @@ def _divide(a: FloatArray, b: FloatArray) -> FloatArray:
         return np.where(b == 0.0, 0.0, a / np.where(b == 0.0, 1.0, b))
 
 
+MOD_QUOTIENT_LIMIT = 16777216.0  # 2^24: a float32 quotient this big is an integer
+
+
 def _mod(x: FloatArray, y: FloatArray) -> FloatArray:
     with np.errstate(all="ignore"):
         safe = np.where(y == 0.0, 1.0, y)
-        return np.where(y == 0.0, 0.0, x - safe * np.floor(x / safe))
+        quotient = x / safe
+        undefined = (y == 0.0) | ~(np.abs(quotient) < MOD_QUOTIENT_LIMIT)
+        return np.where(undefined, 0.0, x - safe * np.floor(quotient))
 
 
 def _power(x: FloatArray, y: FloatArray) -> FloatArray:
@@ -154,17 +170,34 @@ _DIVIDE = Helper(
     "a / b, and 0 where b is 0 (GLSL leaves x / 0 undefined)",
     lambda w: f"return mix(a / b, {_zero(w)}, {_eq(w, 'b', _zero(w))});",
 )
+
+
+def _mod_body(w: int) -> str:
+    t, zero = type_name(w), _zero(w)
+    limit = glsl_float(MOD_QUOTIENT_LIMIT)
+    if w == 1:
+        return (
+            f"float q = abs(x / y);  // inf or NaN where y is 0\n"
+            f"    return (y == 0.0 || !(q < {limit})) ? 0.0 : mod(x, y);"
+        )
+    return (
+        f"{t} q = abs(x / y);  // inf or NaN where y is 0\n"
+        f"    {t} r = mix(mod(x, y), {zero}, not(lessThan(q, {t}({limit}))));\n"
+        f"    return mix(r, {zero}, equal(y, {zero}));"
+    )
+
+
 _MOD = Helper(
     "matc_mod",
-    "x - y * floor(x / y), and 0 where y is 0",
-    lambda w: f"return mix(mod(x, y), {_zero(w)}, {_eq(w, 'y', _zero(w))});",
+    "x - y * floor(x / y); 0 where y is 0 or |x / y| >= 2^24",
+    _mod_body,
 )
 _POWER = Helper(
     "matc_power",
     "pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0",
     lambda w: (
         f"{type_name(w)} at_zero = mix({_zero(w)}, {_one(w)}, {_eq(w, 'y', _zero(w))});\n"
-        f"    return mix(at_zero, pow(max(x, {glsl_float(FLOAT32_MIN_NORMAL)}), y), "
+        f"    return mix(at_zero, pow(abs(x), y), "
         f"{_gt(w, 'x', _zero(w))});"
     ),
 )
@@ -224,21 +257,26 @@ NODES: tuple[NodeDef, ...] = (
         "multiply",
         (_A, _B),
         "a * b, component by component.",
-        "IEEE: overflow gives ±inf; 0 * inf is NaN, which the final colour maps to 0.",
+        "A constant 0 operand gives 0 whatever the other one is (the other is not "
+        "read); otherwise IEEE: overflow gives ±inf, and 0 * inf is NaN, which the "
+        "final colour maps to 0.",
         "{0} * {1}",
         _arith(np.multiply),
         precedence=PREC_PRODUCT,
         operator="*",
+        absorbing=Absorbing(None, 0.0, 0.0),
     ),
     _math(
         "divide",
         (_A, _B),
         "a / b, component by component.",
-        "Where b is 0 (either sign) the result is 0.",
+        "Where b is 0 (either sign) the result is 0; otherwise IEEE: overflow (a "
+        "quotient beyond the 32-bit range) gives ±inf.",
         "matc_divide({0}, {1})",
         _divide,
         operator="/",
         helper=_DIVIDE,
+        absorbing=Absorbing(1, 0.0, 0.0),
     ),
     _math(
         "negate",
@@ -255,10 +293,11 @@ NODES: tuple[NodeDef, ...] = (
         (Port("x", doc="base"), Port("y", doc="exponent")),
         "x raised to y.",
         "For x > 0, x^y. For x <= 0 (negative bases, ±0): 1 where y is 0, else 0. "
-        "Overflow gives +inf.",
+        "Overflow gives +inf. Subnormal x may be read as 0 by a GPU.",
         "matc_power({0}, {1})",
         _power,
         helper=_POWER,
+        absorbing=Absorbing(1, 0.0, 1.0),
     ),
     _math(
         "sqrt", (_X,), "Square root.", "Negative x gives 0.", "matc_sqrt({0})", _sqrt, helper=_SQRT
@@ -302,10 +341,12 @@ NODES: tuple[NodeDef, ...] = (
         "mod",
         (_X, _Y),
         "x modulo y, with the sign of y: x - y * floor(x / y).",
-        "Where y is 0 the result is 0.",
+        "Where y is 0 the result is 0, and also where |x / y| >= 2^24 (16777216), "
+        "where a 32-bit quotient has no fraction left to give.",
         "matc_mod({0}, {1})",
         _mod,
         helper=_MOD,
+        absorbing=Absorbing(1, 0.0, 0.0),
     ),
     _math(
         "clamp",
@@ -319,7 +360,7 @@ NODES: tuple[NodeDef, ...] = (
         "lerp",
         (_X, _Y, Port("t", doc="blend factor")),
         "Linear blend x * (1 - t) + y * t.",
-        "t outside [0, 1] extrapolates (it is not clamped).",
+        "t outside [0, 1] extrapolates (it is not clamped); IEEE: overflow gives ±inf.",
         "mix({0}, {1}, {2})",
         _lerp,
     ),

@@ -20,7 +20,7 @@ from matc import syntax as ast
 from matc.diagnostics import Diagnostic, Related, did_you_mean
 from matc.nodes import ALIASES, CALLABLE, NodeDef, PortKind, lookup
 from matc.shading import BLEND_MODES, DEFAULT_BLEND, DEFAULT_SHADING, SHADING_MODELS
-from matc.source import Span
+from matc.source import NO_SPAN, Span
 from matc.types import WIDTHS, fits_float32
 
 
@@ -89,10 +89,16 @@ class _MaterialResolver:
     def run(self) -> ir.Material:
         statements = self.material.statements
         shading = self._setting([s for s in statements if isinstance(s, ast.Shading)])
-        blend, cutoff = self._blend([s for s in statements if isinstance(s, ast.Blend)])
+        blend, cutoff_expr = self._blend([s for s in statements if isinstance(s, ast.Blend)])
         declared = self._params([s for s in statements if isinstance(s, ast.Param)])
         bindings = self._bindings([s for s in statements if isinstance(s, ast.Binding)])
         params = self._param_defaults(declared)
+        # Like defaults, the cutoff is lowered after the bindings: it may name one.
+        cutoff = (
+            cutoff_expr
+            if not isinstance(cutoff_expr, ast.Expr)
+            else self._value(cutoff_expr, "the cutoff")
+        )
         outputs, output_spans = self._outputs(
             [s for s in statements if isinstance(s, ast.Output)], shading
         )
@@ -109,6 +115,7 @@ class _MaterialResolver:
             bindings,
             params,
             self.source_dir,
+            cutoff_expr.span if isinstance(cutoff_expr, ast.Expr) else NO_SPAN,
         )
 
     def _setting(self, shadings: list[ast.Shading]) -> str:
@@ -134,7 +141,7 @@ class _MaterialResolver:
         )
         return DEFAULT_SHADING
 
-    def _blend(self, blends: list[ast.Blend]) -> tuple[str, float | int | None]:
+    def _blend(self, blends: list[ast.Blend]) -> tuple[str, float | ast.Expr | None]:
         for extra in blends[1:]:
             self.error(
                 "E019",
@@ -161,7 +168,7 @@ class _MaterialResolver:
             return mode.text, default
         if not args:
             return mode.text, default if takes_cutoff else None
-        return mode.text, self._value(args[0], "the cutoff")
+        return mode.text, args[0]
 
     def _param_defaults(
         self, declared: list[tuple[ast.Param, int, int]]

@@ -188,7 +188,9 @@ def test_only_arithmetic_documents_overflow() -> None:
         "add",
         "subtract",
         "multiply",
+        "divide",
         "power",
+        "lerp",
     }
 
 

@@ -318,9 +318,7 @@ def _lighting_functions(material: ir.Material, interface: Interface) -> list[str
 def write_vertex(material: ir.Material, interface: Interface, source: Source, version: str) -> str:
     out = _header(material, source, version, "Vertex")
     out += _section("Vertex attributes", [f"in {t} {n};" for n, t in interface.attributes])
-    out += _section(
-        "Matrices and light", [f"uniform {t} {n};" for n, t in interface.vertex_uniforms]
-    )
+    out += _section("Matrices and light", interface.vertex_uniform_lines)
     out += _section(
         "Outputs to the fragment stage", [f"out {t} {n};" for n, t in interface.varyings]
     )

@@ -44,12 +44,13 @@ noise4 emit
 """.split()
 )
 
-# Names the generated shaders declare themselves.
+# Names the generated shaders declare themselves (globals and main's locals).
 INTERFACE_NAMES = frozenset(
     """
 TexCoord Normal ViewDir ViewDirTan LightDirStatic LightDirStaticTan LightColor
 LightDiffuseIntensity LightAmbientIntensity FragColor ModelViewMatrix NormalMatrix
 ProjectionMatrix MVP VertexPosition VertexTexCoord VertexNormal VertexTangent blinn_phong
+surface_normal light_dir view_dir lit
 """.split()
 )
 

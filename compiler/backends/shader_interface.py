@@ -70,6 +70,11 @@ class Interface:
         return [(n, t) for n, t, used in wanted if used]
 
     @property
+    def vertex_uniform_lines(self) -> list[str]:
+        defaults = {"LightDirStatic": " = vec3(0.0, 0.0, 1.0)"}
+        return [f"uniform {t} {n}{defaults.get(n, '')};" for n, t in self.vertex_uniforms]
+
+    @property
     def vertex_uniforms(self) -> list[tuple[str, str]]:
         wanted = [
             ("MVP", "mat4", True),

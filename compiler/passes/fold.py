@@ -19,51 +19,42 @@ from dataclasses import replace
 import numpy as np
 from matc import ir
 from matc.evaluate import apply
+from matc.liveness import absorbed
+from matc.nodes import BY_NAME
 from matc.types import FloatArray, fits_float32
 
 
 def fold(material: ir.TypedMaterial) -> ir.TypedMaterial:
     nodes = list(material.ir.nodes)
+    values: list[FloatArray | None] = []  # constants so far (the folded nodes)
     for index, node in enumerate(nodes):
-        if node.op == "const":
-            continue
-        args = [nodes[a] for a in node.args]
-        value = _absorbed(node, args)
-        if value is None and all(a.op == "const" for a in args):
-            computed = apply(node, [np.array(a.value) for a in args])
-            if computed is not None and _representable(computed):
-                value = tuple(float(v) for v in computed.reshape(-1))
-        if value is not None:
-            nodes[index] = replace(node, op="const", args=(), value=value, attr="", arg_spans=())
+        value = _value(node, values)
+        if node.op != "const" and value is not None:
+            nodes[index] = replace(
+                node,
+                op="const",
+                args=(),
+                value=tuple(float(v) for v in value.reshape(-1)),
+                attr="",
+                arg_spans=(),
+            )
+        values.append(value)
     return ir.TypedMaterial(replace(material.ir, nodes=tuple(nodes)))
 
 
-# A constant argument that fixes the result whatever the other one is, by the
-# node's documented rule: x / 0 = 0, mod(x, 0) = 0, power(x, 0) = 1, and x * 0 =
-# 0 (for finite x; GLSL promises no IEEE infinities, and drivers fold it too).
-_ABSORBING = {
-    "divide": (1, 0.0, 0.0),
-    "mod": (1, 0.0, 0.0),
-    "power": (1, 0.0, 1.0),
-    "multiply": (None, 0.0, 0.0),
-}
-
-
-def _absorbed(node: ir.Node, args: list[ir.Node]) -> tuple[float, ...] | None:
-    rule = _ABSORBING.get(node.op)
-    if rule is None:
+def _value(node: ir.Node, values: list[FloatArray | None]) -> FloatArray | None:
+    """The node's constant value, if it has one that fits a GLSL literal."""
+    if node.op == "const":
+        return np.array(node.value, dtype=np.float64)
+    if absorbed(node, values):
+        rule = BY_NAME[node.op].absorbing
+        assert rule is not None
+        return np.full(node.width, rule.result)
+    args = [values[a] for a in node.args]
+    if any(a is None for a in args) or node.op == ir.ERROR:
         return None
-    position, absorbing, result = rule
-    candidates = range(len(args)) if position is None else [position]
-    for i in candidates:
-        arg = args[i]
-        if (
-            arg.op == "const"
-            and all(v == absorbing for v in arg.value)
-            and (arg.width == node.width or arg.width == 1)
-        ):
-            return (result,) * node.width
-    return None
+    computed = apply(node, [a for a in args if a is not None])
+    return computed if computed is not None and _representable(computed) else None
 
 
 def _representable(value: FloatArray) -> bool:

@@ -25,14 +25,15 @@ float matc_divide(float a, float b) {
 float matc_log(float x) {
     return log(max(x, 1.1754944e-38));
 }
-// x - y * floor(x / y), and 0 where y is 0
+// x - y * floor(x / y); 0 where y is 0 or |x / y| >= 2^24
 float matc_mod(float x, float y) {
-    return mix(mod(x, y), 0.0, y == 0.0);
+    float q = abs(x / y);  // inf or NaN where y is 0
+    return (y == 0.0 || !(q < 16777216.0)) ? 0.0 : mod(x, y);
 }
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
 float matc_power(float x, float y) {
     float at_zero = mix(0.0, 1.0, y == 0.0);
-    return mix(at_zero, pow(max(x, 1.1754944e-38), y), x > 0.0);
+    return mix(at_zero, pow(abs(x), y), x > 0.0);
 }
 // sqrt(x), and 0 for x < 0
 float matc_sqrt(float x) {

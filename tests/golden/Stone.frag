@@ -24,7 +24,7 @@ layout(location = 0) out vec4 FragColor;
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
 float matc_power(float x, float y) {
     float at_zero = mix(0.0, 1.0, y == 0.0);
-    return mix(at_zero, pow(max(x, 1.1754944e-38), y), x > 0.0);
+    return mix(at_zero, pow(abs(x), y), x > 0.0);
 }
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----

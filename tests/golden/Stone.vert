@@ -12,7 +12,7 @@ in vec4 VertexTangent;
 uniform mat4 MVP;
 uniform mat4 ModelViewMatrix;
 uniform mat3 NormalMatrix;
-uniform vec3 LightDirStatic;
+uniform vec3 LightDirStatic = vec3(0.0, 0.0, 1.0);
 
 // ---- Outputs to the fragment stage ----
 out vec2 TexCoord;

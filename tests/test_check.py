@@ -1,0 +1,79 @@
+"""Checker behaviour beyond one code per file: what is warned about as left
+out must be exactly what the passes leave out."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+from matc.driver import analyse, compile_source
+from matc.source import Source
+from shader_tools import declared, glslang_errors, link
+
+
+def codes(text: str) -> list[tuple[str, str]]:
+    analysis = analyse(
+        Source("t.mat", text),
+    )
+    return [(d.code, text[d.span.start : d.span.end]) for d in analysis.diagnostics]
+
+
+def test_shininess_without_specular_has_no_effect() -> None:
+    text = "material A { s = 10 * texcoord().x output { color = 1 shininess = s } }"
+    assert codes(text) == [("W001", "s"), ("W003", "shininess = s")]
+
+
+def test_an_operand_times_zero_is_left_out_with_a_warning() -> None:
+    text = "material A { s = texcoord().x output { color = 1 specular = s * 0 } }"
+    assert ("W001", "s") in codes(text)
+
+
+def test_a_binding_read_by_a_param_default_or_the_cutoff_is_used() -> None:
+    text = (
+        "material A { k = 0.25 c = 0.5 param p: float = k blend masked(c)\n"
+        " output { color = p alpha = texcoord().x } }"
+    )
+    assert codes(text) == []
+    built = compile_source(Source("t.mat", text))
+    assert built.ok and "if (TexCoord.x < 0.5) discard;" in built.builds[0].shaders.fragment
+
+
+def test_a_param_cannot_be_the_cutoff() -> None:
+    text = "material A { param c: float = 0.5 blend masked(c) output { color = 1 alpha = 0 } }"
+    assert ("E027", "c") in codes(text)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "material A { param p: float = 1e38 * 10 output { color = p } }",
+        "material A { blend masked(1e38 * 10) output { color = 1 alpha = 0.5 } }",
+    ],
+)
+def test_constants_beyond_float_range_are_errors(text: str) -> None:
+    assert {c for c, _ in codes(text)} & {"E025", "E027"}
+
+
+def test_black_and_no_specular_needs_no_normal() -> None:
+    text = (
+        'material A { n = texture("examples/textures/stone_normal.png")\n'
+        " output { color = vec3(0) normal = n } }"
+    )
+    assert ("W003", "normal = n") in codes(text) and ("W001", "n") in codes(text)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "material A { lit = texcoord().x * 2 view_dir = lit + 1\n"
+        " output { color = vec3(lit, view_dir, lit) specular = lit } }",
+        "material A { param light_dir: float = 0.5 surface_normal = light_dir\n"
+        " output { color = surface_normal specular = 1 } }",
+    ],
+)
+def test_user_names_never_clash_with_the_shader_s_own(text: str, gl: Any, glslang: str) -> None:
+    built = compile_source(Source("t.mat", text))
+    assert built.ok
+    shaders = built.builds[0].shaders
+    assert glslang_errors(glslang, shaders.fragment, shaders.vertex) == ""
+    assert declared(shaders.vertex, shaders.fragment) <= link(gl, shaders.vertex, shaders.fragment)
