@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 
 from matc import ir
 from matc.diagnostics import Diagnostic
-from matc.evaluate import constant_values
+from matc.evaluate import constant_values, folded_values
 from matc.liveness import effective_reads, unneeded_fields
 from matc.nodes import BY_NAME, Port, PortKind
 from matc.shading import SHADING_MODELS
@@ -192,11 +192,19 @@ class _Checker:
             return 0.5
         value = constant_values(nodes[: cutoff + 1])[cutoff]
         if value is None or value.shape[-1] != 1 or not _finite32(value):
+            reads_param = any(
+                nodes[i].op == "param"
+                for i, r in enumerate(ir.reachable(tuple(nodes), [cutoff]))
+                if r
+            )
+            notes = (
+                ("it is compiled into the shader, so a param cannot set it",) if reads_param else ()
+            )
             self.error(
                 "E027",
                 self.material.cutoff_span,
                 "the masked cutoff must be a constant float",
-                notes=("it is compiled into the shader, so a param cannot set it",),
+                notes=notes,
             )
             return 0.5
         number = float(value[0])
@@ -242,41 +250,44 @@ class _Checker:
 
     def unused(self, nodes: list[ir.Node]) -> None:
         material = replace(self.material, nodes=tuple(nodes))
-        values = constant_values(nodes)
+        values = folded_values(nodes)  # what the folder will see
         unneeded = unneeded_fields(material, values)
         for name, span in self.material.output_spans:
             if name in unneeded and unneeded[name].warn:
                 reason = unneeded[name].reason
                 self.error("W003", span, f"'{name}' has no effect: {reason}", unnecessary=True)
-        # A param default or the cutoff reads its constants too.
-        extra = [p.default for p in self.material.params if p.default is not None]
+        # What the user asked for counts as used: a field set to 0 on purpose, a
+        # param default, the cutoff.
+        extra = [n for f, n in self.material.outputs if f in unneeded and not unneeded[f].warn]
+        extra += [p.default for p in self.material.params if p.default is not None]
         if isinstance(self.material.cutoff, int) and not isinstance(self.material.cutoff, bool):
             extra.append(self.material.cutoff)
         read = ir.reachable(tuple(nodes), [n for _, n in self.material.outputs] + extra)
         effective = effective_reads(material, values, extra)
         for binding in self.material.bindings:
-            if effective[binding.node] or nodes[binding.node].op == ir.ERROR:
-                continue
-            why = (
-                "is not used by the output"
-                if not read[binding.node]
-                else "has no effect on the output (it feeds only what is ignored)"
-            )
-            self.error(
-                "W001",
-                binding.name_span,
-                f"'{binding.name}' {why}; it is left out",
-                unnecessary=True,
-            )
+            if not effective[binding.node] and nodes[binding.node].op != ir.ERROR:
+                self.error(
+                    "W001",
+                    binding.name_span,
+                    f"'{binding.name}' {_left_out(read[binding.node])}",
+                    unnecessary=True,
+                )
         for param in self.material.params:
             if not effective[param.node]:
-                why = "is not used by the output" if not read[param.node] else "has no effect"
                 self.error(
                     "W002",
                     param.name_span,
-                    f"param '{param.name}' {why}; it is left out",
+                    f"param '{param.name}' {_left_out(read[param.node])}",
                     unnecessary=True,
                 )
+
+
+def _left_out(read: bool) -> str:
+    if not read:
+        return "is not used by the output; it is left out"
+    return (
+        "has no effect on the output (it feeds only what is ignored); the optimiser leaves it out"
+    )
 
 
 def _finite32(value: FloatArray) -> bool:

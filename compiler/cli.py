@@ -96,6 +96,7 @@ def _options(args: argparse.Namespace) -> CompileOptions:
 def cmd_check(args: argparse.Namespace) -> int:
     results = _compile_all(args.files, _options(args))
     reports = _reports(results) + _missing_material(results, args.material)
+    reports += _name_clashes([r for r in results if isinstance(r, Compilation)])
     _print_reports(reports, args.diagnostics_format)
     return 1 if _failed(reports) else 0
 

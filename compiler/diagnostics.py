@@ -76,8 +76,8 @@ CODES: dict[str, tuple[Severity, str]] = {
     "E027": (E, "a setting argument that is not a constant"),
     "E028": (E, "two materials with the same name"),
     "E029": (E, "no material of that name (--material)"),
-    "W001": (W, "a node that nothing reaches from output; it is left out"),
-    "W002": (W, "a param that nothing reads; it is left out"),
+    "W001": (W, "a node that has no effect on the output; it is left out"),
+    "W002": (W, "a param that has no effect on the output; it is left out"),
     "W003": (
         W,
         "an output field that has no effect (alpha when opaque, shininess without specular, ...)",

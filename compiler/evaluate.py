@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 from matc import ir
 from matc.nodes import BY_NAME, PortKind
-from matc.types import FloatArray, parse_swizzle, promote_array
+from matc.types import FloatArray, fits_float32, parse_swizzle, promote_array
 
 
 def apply(node: ir.Node, args: Sequence[FloatArray]) -> FloatArray | None:
@@ -54,3 +54,47 @@ def constant_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
             continue
         values.append(apply(node, [a for a in args if a is not None]))
     return values
+
+
+def absorbed(node: ir.Node, values: Sequence[FloatArray | None]) -> bool:
+    """Whether a constant argument decides the node's value by itself."""
+    definition = BY_NAME.get(node.op)
+    rule = definition.absorbing if definition is not None else None
+    if rule is None:
+        return False
+    positions = range(len(node.args)) if rule.port is None else [rule.port]
+    for position in positions:
+        value = values[node.args[position]]
+        fits = value is not None and value.shape[-1] in (1, node.width)
+        if fits and value is not None and bool((value == rule.value).all()):
+            return True
+    return False
+
+
+def folded_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
+    """What the constant folder makes of every node: its value where it depends
+    on constants only, or where an absorbing constant decides it (x * 0), and
+    the result fits a 32-bit literal. The checker and the passes judge which
+    fields and nodes matter by these values, so they agree with the folder."""
+    values: list[FloatArray | None] = []
+    for node in nodes:
+        values.append(_folded(node, values))
+    return values
+
+
+def _folded(node: ir.Node, values: list[FloatArray | None]) -> FloatArray | None:
+    if node.op == "const":
+        return np.array(node.value, dtype=np.float64)
+    if node.op == ir.ERROR or node.width == 0:
+        return None
+    if absorbed(node, values):
+        rule = BY_NAME[node.op].absorbing
+        assert rule is not None
+        return np.full(node.width, rule.result)
+    args = [values[a] for a in node.args]
+    if any(a is None for a in args):
+        return None
+    computed = apply(node, [a for a in args if a is not None])
+    if computed is None or not all(fits_float32(float(v)) for v in computed.reshape(-1)):
+        return None
+    return computed

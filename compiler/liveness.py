@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from matc import ir
-from matc.nodes import BY_NAME
+from matc.evaluate import absorbed
 from matc.types import FloatArray
 
 
@@ -56,21 +56,6 @@ def unneeded_fields(
     if "normal" in fields and lighting_adds_nothing(material, values):
         out["normal"] = Unneeded("the colour is black and there is no specular term", True)
     return out
-
-
-def absorbed(node: ir.Node, values: Sequence[FloatArray | None]) -> bool:
-    """Whether a constant argument decides the node's value by itself."""
-    definition = BY_NAME.get(node.op)
-    rule = definition.absorbing if definition is not None else None
-    if rule is None:
-        return False
-    positions = range(len(node.args)) if rule.port is None else [rule.port]
-    for position in positions:
-        value = values[node.args[position]]
-        fits = value is not None and value.shape[-1] in (1, node.width)
-        if fits and value is not None and bool((value == rule.value).all()):
-            return True
-    return False
 
 
 def effective_reads(

@@ -14,7 +14,7 @@ VERTEX_UNIFORM_MEANING = {
     "MVP": "projection * view * model",
     "ModelViewMatrix": "view * model",
     "NormalMatrix": "inverse transpose of the upper 3x3 of ModelViewMatrix",
-    "LightDirStatic": LIGHT_DIRECTION[2],
+    "LightDirStatic": LIGHT_DIRECTION[3],
 }
 
 
@@ -28,8 +28,10 @@ def manifest(
     def relative(path: str) -> str:
         return os.path.relpath(os.path.join(base, path), out_dir).replace(os.sep, "/")
 
-    engine = [
+    name, kind, default, doc = LIGHT_DIRECTION
+    engine: list[dict[str, str]] = [
         {"name": n, "type": t, "stage": "vertex", "meaning": VERTEX_UNIFORM_MEANING[n]}
+        | ({"default": default} if n == name else {})
         for n, t in interface.vertex_uniforms
     ]
     if interface.lit:
@@ -38,13 +40,12 @@ def manifest(
             for n, t, d, doc in LIGHT_UNIFORMS
         ]
         if not interface.normal_map:
-            name, kind, doc = LIGHT_DIRECTION
             engine.append(
                 {
                     "name": name,
                     "type": kind,
                     "stage": "fragment",
-                    "default": "vec3(0.0, 0.0, 1.0)",
+                    "default": default,
                     "meaning": doc,
                 }
             )

@@ -22,7 +22,12 @@ LIGHT_UNIFORMS = (
     ("LightDiffuseIntensity", "float", "1.0", "scales the diffuse and specular terms"),
     ("LightAmbientIntensity", "float", "0.2", "scales the ambient term"),
 )
-LIGHT_DIRECTION = ("LightDirStatic", "vec3", "towards the light, eye space, need not be unit")
+LIGHT_DIRECTION = (
+    "LightDirStatic",
+    "vec3",
+    "vec3(0.0, 0.0, 1.0)",
+    "towards the light, eye space, need not be unit",
+)
 
 
 @dataclass(frozen=True)
@@ -71,7 +76,7 @@ class Interface:
 
     @property
     def vertex_uniform_lines(self) -> list[str]:
-        defaults = {"LightDirStatic": " = vec3(0.0, 0.0, 1.0)"}
+        defaults = {LIGHT_DIRECTION[0]: f" = {LIGHT_DIRECTION[2]}"}
         return [f"uniform {t} {n}{defaults.get(n, '')};" for n, t in self.vertex_uniforms]
 
     @property
@@ -113,8 +118,8 @@ class Interface:
             return []
         lines = [f"uniform {t} {n} = {d};  // {doc}" for n, t, d, doc in LIGHT_UNIFORMS]
         if not self.normal_map:
-            name, kind, doc = LIGHT_DIRECTION
-            lines.append(f"uniform {kind} {name} = vec3(0.0, 0.0, 1.0);  // {doc}")
+            name, kind, default, doc = LIGHT_DIRECTION
+            lines.append(f"uniform {kind} {name} = {default};  // {doc}")
         return lines
 
     @property

@@ -16,14 +16,14 @@ from __future__ import annotations
 from dataclasses import replace
 
 from matc import ir
-from matc.evaluate import constant_values
+from matc.evaluate import folded_values
 from matc.liveness import lighting_adds_nothing, unneeded_fields
 from matc.passes.cse import renumbered
 
 
 def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
     m = material.ir
-    values = constant_values(m.nodes)
+    values = folded_values(m.nodes)
     unneeded = unneeded_fields(m, values)
     lean = replace(m, outputs=tuple((f, n) for f, n in m.outputs if f not in unneeded))
     if lighting_adds_nothing(m, values):

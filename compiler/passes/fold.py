@@ -16,46 +16,23 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import numpy as np
 from matc import ir
-from matc.evaluate import apply
-from matc.liveness import absorbed
-from matc.nodes import BY_NAME
-from matc.types import FloatArray, fits_float32
+from matc.evaluate import folded_values
 
 
 def fold(material: ir.TypedMaterial) -> ir.TypedMaterial:
-    nodes = list(material.ir.nodes)
-    values: list[FloatArray | None] = []  # constants so far (the folded nodes)
-    for index, node in enumerate(nodes):
-        value = _value(node, values)
-        if node.op != "const" and value is not None:
-            nodes[index] = replace(
-                node,
-                op="const",
-                args=(),
-                value=tuple(float(v) for v in value.reshape(-1)),
-                attr="",
-                arg_spans=(),
-            )
-        values.append(value)
-    return ir.TypedMaterial(replace(material.ir, nodes=tuple(nodes)))
-
-
-def _value(node: ir.Node, values: list[FloatArray | None]) -> FloatArray | None:
-    """The node's constant value, if it has one that fits a GLSL literal."""
-    if node.op == "const":
-        return np.array(node.value, dtype=np.float64)
-    if absorbed(node, values):
-        rule = BY_NAME[node.op].absorbing
-        assert rule is not None
-        return np.full(node.width, rule.result)
-    args = [values[a] for a in node.args]
-    if any(a is None for a in args) or node.op == ir.ERROR:
-        return None
-    computed = apply(node, [a for a in args if a is not None])
-    return computed if computed is not None and _representable(computed) else None
-
-
-def _representable(value: FloatArray) -> bool:
-    return all(fits_float32(float(v)) for v in value.reshape(-1))
+    values = folded_values(material.ir.nodes)
+    nodes = tuple(
+        replace(
+            node,
+            op="const",
+            args=(),
+            value=tuple(float(v) for v in value.reshape(-1)),
+            attr="",
+            arg_spans=(),
+        )
+        if value is not None and node.op != "const"
+        else node
+        for node, value in zip(material.ir.nodes, values, strict=True)
+    )
+    return ir.TypedMaterial(replace(material.ir, nodes=nodes))

@@ -1,0 +1,722 @@
+"""Hypothesis strategies: random well-typed .mat files, and mutations of them.
+
+`materials()` draws the text of a file of one or two materials. Every value's
+width is tracked while it is drawn, so each material is well-typed by
+construction: generic node arguments are at most the node's width (narrower
+ones are promoted), the texture's `uv` is at most a vec2, vector constructors
+get components that add up exactly (or one float), swizzles only name
+components the value has, and output fields get values no wider than they
+accept. Everything else is drawn freely: every callable node of the library,
+operator sugar with the fewest or with extra parentheses, positional and named
+arguments, params of every type with and without defaults, bindings written in
+any order (they are order-independent), shading and blend settings, comments
+and blank lines.
+
+`constant_only=True` draws materials whose outputs depend on constants alone
+(no texture, texcoord or param), for comparing the optimiser against -O0.
+
+Files read textures as `textures/<name>.png`: the tests write the .mat into a
+folder with a `textures` link to examples/textures.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hypothesis import strategies as st
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+TEXTURE_FILES = tuple(sorted(p.name for p in (EXAMPLES / "textures").glob("*.png")))
+
+KEYWORDS = frozenset({"material", "shading", "blend", "param", "output"})
+TYPE_NAMES = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
+
+# Names the GLSL backend writes into main() without asking its namer: a binding
+# with one of these names is declared twice (bug 1 of the report).
+MAIN_LOCALS = frozenset({"lit", "surface_normal", "light_dir", "view_dir"})
+# GLSL 4.00 reserved words that matc.backends.names does not know (bug 2).
+UNLISTED_GLSL_WORDS = frozenset(
+    """
+samplerBuffer isamplerBuffer usamplerBuffer sampler2DMS isampler2DMS usampler2DMS
+sampler2DMSArray isampler2DMSArray usampler2DMSArray samplerCubeArray
+isamplerCubeArray usamplerCubeArray samplerCubeArrayShadow sampler2DRectShadow
+isampler2DRect usampler2DRect isampler1DArray usampler1DArray isampler2DArray
+usampler2DArray image1DArray image2DArray iimage1D iimage2D iimage3D uimage1D uimage2D
+uimage3D imageBuffer iimageBuffer uimageBuffer image2DRect imageCubeArray
+image2DMS image2DMSArray iimageCube uimageCube image1DShadow image2DShadow
+""".split()
+)
+KNOWN_BAD_NAMES = MAIN_LOCALS | UNLISTED_GLSL_WORDS
+
+# Names that are legal in .mat but need care in GLSL (the namer's job), or that
+# shadow node, field and setting names of the language.
+TRICKY_NAMES = (
+    # GLSL keywords, types, built-ins and interface names the namer knows
+    "float",
+    "vec3",
+    "vec4",
+    "int",
+    "main",
+    "in",
+    "out",
+    "uniform",
+    "const",
+    "discard",
+    "sample",
+    "patch",
+    "input",
+    "half",
+    "filter",
+    "pow",
+    "mix",
+    "dot",
+    "texture",
+    "normalize",
+    "isnan",
+    "clamp",
+    "min",
+    "max",
+    "log",
+    "sqrt",
+    "abs",
+    "mod",
+    "sign",
+    "TexCoord",
+    "Normal",
+    "FragColor",
+    "ViewDir",
+    "LightColor",
+    "LightDirStatic",
+    "MVP",
+    "VertexPosition",
+    "blinn_phong",
+    "sampler2D",
+    "lowp",
+    "precise",
+    "true",
+    "false",
+    # names the namer rewrites, and what they are rewritten to
+    "gl_Position",
+    "gl_x",
+    "m_gl_x",
+    "matc_divide",
+    "matc_saturate",
+    "matc_x",
+    "m_matc_x",
+    "a__b",
+    "a_b",
+    "__x",
+    "_",
+    "x__",
+    "float_",
+    "float_2",
+    "vec3_",
+    "texture_",
+    "add_value",
+    "multiply_value",
+    "wood_tex",
+    "wood_tex_2",
+    "checker_tex",
+    # function-local names of the generated helpers and lighting
+    "n_dot_l",
+    "n_dot_h",
+    "highlight",
+    "ambient",
+    "direct",
+    "length_squared",
+    "at_zero",
+    "diffuse",
+    "specular",
+    "shininess",
+    "fallback",
+    "position",
+    "normal",
+    "tangent",
+    "to_eye",
+    "c",
+    "h",
+    "l",
+    "n",
+    "v",
+    "a",
+    "b",
+    "x",
+    "y",
+    "t",
+    # the language's own vocabulary (not reserved: they are names in a binding)
+    "color",
+    "alpha",
+    "add",
+    "negate",
+    "texcoord",
+    "vec2",
+    "lerp",
+    "unlit",
+    "opaque",
+    "masked",
+    "translucent",
+    "uv",
+    "file",
+)
+
+_PLAIN_NAME = st.from_regex(r"[a-z][a-z0-9_]{0,5}", fullmatch=True)
+
+ATOM, UNARY, PRODUCT, SUM = 100, 30, 20, 10
+
+# Number spellings: integers, decimals, leading/trailing dots, exponents.
+_SMALL_NUMBERS = st.one_of(
+    st.integers(0, 20).map(str),
+    st.sampled_from(
+        [
+            "0.5",
+            "0.25",
+            ".5",
+            "1.",
+            "2.0",
+            "1e-3",
+            "2.5e-1",
+            "1E2",
+            "3e+0",
+            "0.0",
+            "00",
+            "0.1",
+            "0.75",
+            "10",
+            "255",
+            "1.5",
+            "4",
+            "0.001",
+        ]
+    ),
+    st.floats(0, 100, allow_nan=False, allow_infinity=False).map(lambda f: repr(round(f, 4))),
+)
+_EDGE_NUMBERS = st.sampled_from(
+    [
+        "1e30",
+        "3.4028235e38",
+        "1e-40",
+        "5e-324",
+        "1e-30",
+        "65504",
+        "16777217",
+        "1e20",
+        "0.1e-10",
+        "123456789",
+        "1e38",
+    ]
+)
+_ANY_NUMBER = st.one_of(_SMALL_NUMBERS, _SMALL_NUMBERS, _SMALL_NUMBERS, _EDGE_NUMBERS)
+
+
+@dataclass
+class _Value:
+    text: str
+    width: int
+    prec: int
+
+
+@dataclass
+class _Name:
+    name: str
+    width: int
+    constant: bool  # depends on constants only
+    safe: bool = False  # moderate literals only, names nothing: a param default may name it
+
+
+@dataclass
+class _Gen:
+    draw: Callable[[st.SearchStrategy[Any]], Any]
+    constant_only: bool
+    int_component_base: bool
+    safe_numbers: bool = False  # only moderate literals and no power: cannot overflow
+    names: list[_Name] = field(default_factory=list)
+    # When a list: every literal becomes a param with that default (its statement
+    # goes here), so the GLSL compiler knows no value and can fold nothing away.
+    lifted: list[str] | None = None
+    # With `lifted`: every name, texcoord() and texture file is read once, so no
+    # two operands are the same value (x - x is 0 to a GLSL compiler, too).
+    used: set[str] = field(default_factory=set)
+
+    # ---- small helpers ----
+
+    def coin(self, p: float = 0.5) -> bool:
+        return bool(self.draw(st.floats(0, 1)) < p)
+
+    def pick(self, items: Any) -> Any:
+        return self.draw(st.sampled_from(list(items)))
+
+    def number(self) -> str:
+        return str(self.draw(_SMALL_NUMBERS if self.safe_numbers else _ANY_NUMBER))
+
+    def literal(self, text: str, width: int) -> str:
+        if self.lifted is None:
+            return text
+        name = f"K_{len(self.lifted)}"
+        self.lifted.append(f"param {name}: {TYPE_NAMES[width]} = {text}")
+        return name
+
+    def atom(self, value: _Value) -> str:
+        return value.text if value.prec >= ATOM else f"({value.text})"
+
+    def maybe_parens(self, value: _Value) -> _Value:
+        """Redundant parentheses now and then: the parser drops them."""
+        if self.coin(0.1):
+            return _Value(f"({value.text})", value.width, ATOM)
+        return value
+
+    # ---- expressions of an exact width ----
+
+    def expr(self, width: int, depth: int, constant: bool = False) -> _Value:
+        constant = constant or self.constant_only
+        if depth <= 0 or self.coin(0.25):
+            value = self.leaf(width, constant)
+        else:
+            kinds = ["unary", "binary", "binary", "clamp", "lerp", "swizzle"]
+            if width >= 2:
+                kinds += ["vec", "vec"]
+            if width == 4 and not constant:
+                kinds += ["texture"]  # with its own uv, or the one texcoord() read
+            value = getattr(self, "_" + self.pick(kinds))(width, depth - 1, constant)
+        return self.maybe_parens(value)
+
+    def leaf(self, width: int, constant: bool) -> _Value:
+        options: list[str] = []
+        named = [
+            n
+            for n in self.names
+            if n.width == width and (n.constant or not constant) and self.unused(n.name)
+        ]
+        if named:
+            options += ["name", "name"]
+        if width == 1:
+            options += ["number", "number", "negative"]
+        if width in (3, 4):
+            options += ["hex"]
+        if width == 2 and not constant and self.unused("texcoord()"):
+            options += ["texcoord"]
+        if width == 4 and not constant and self.unused("texcoord()"):
+            options += ["texture_plain"]
+        if width >= 2:
+            options += ["splat", "numbers"]
+        options += ["number_swizzle"]
+        kind = self.pick(options)
+        if kind == "name":
+            return _Value(self.use(self.pick(n.name for n in named)), width, ATOM)
+        if kind == "number":
+            return _Value(self.literal(self.number(), 1), 1, ATOM)
+        if kind == "negative":
+            return _Value("-" + self.literal(self.number(), 1), 1, UNARY)
+        if kind == "hex":
+            count = self.pick((3, 6) if width == 3 else (4, 8))
+            digits = self.draw(st.text("0123456789abcdefABCDEF", min_size=count, max_size=count))
+            return _Value(self.literal("#" + digits, width), width, ATOM)
+        if kind == "texcoord":
+            return _Value(self.use("texcoord()"), 2, ATOM)
+        if kind == "texture_plain":
+            if self.lifted is not None:
+                self.use("texcoord()")
+            return _Value(f'texture("{self.texture_path()}")', 4, ATOM)
+        if kind == "splat":
+            return _Value(f"vec{width}({self.literal(self.number(), 1)})", width, ATOM)
+        if kind == "numbers":
+            parts = ", ".join(self.literal(self.number(), 1) for _ in range(width))
+            return _Value(f"vec{width}({parts})", width, ATOM)
+        # a float's only component, as often as wanted: (2).rrr
+        base = self.number()
+        if not self.int_component_base and re.fullmatch(r"\d+", base):
+            base += ".0"  # bug 4: the printer writes 1.r, which lexes as `1.` `r`
+        base = self.literal(base, 1)
+        letters = self.pick(("r", "x")) * width
+        return _Value(f"({base}).{letters}" if self.coin() else f"{base}.{letters}", width, ATOM)
+
+    def texture_path(self) -> str:
+        name = self.pick(TEXTURE_FILES)
+        prefix = self.pick(("textures/", "textures/", "textures/", "./textures/"))
+        return prefix + name
+
+    def unused(self, key: str) -> bool:
+        return self.lifted is None or key not in self.used
+
+    def use(self, key: str) -> str:
+        if self.lifted is not None:
+            self.used.add(key)
+        return key
+
+    def widths(self, count: int, width: int) -> list[int]:
+        """Argument widths for a generic node of `width`: at most it, one of them it."""
+        widths = [self.draw(st.integers(1, width)) for _ in range(count)]
+        widths[self.draw(st.integers(0, count - 1))] = width
+        return widths
+
+    def call(self, node: str, args: list[tuple[str, str]], optional_from: int) -> str:
+        """`node(...)` with the given (port, text) pairs in port order; a prefix is
+        positional (up to the first omitted optional port), the rest named in any order."""
+        positional = self.draw(st.integers(0, min(len(args), optional_from)))
+        named = args[positional:]
+        named = self.draw(st.permutations(named)) if named else []
+        parts = [text for _, text in args[:positional]]
+        parts += [f"{port}: {text}" for port, text in named]
+        return f"{node}({', '.join(parts)})"
+
+    def _unary(self, width: int, depth: int, constant: bool) -> _Value:
+        arg = self.expr(width, depth, constant)
+        node = self.pick(("negate", "negate", "sqrt", "log", "sign", "abs"))
+        if node == "negate" and self.coin(0.7):
+            operand = arg.text if arg.prec >= UNARY else f"({arg.text})"
+            return _Value("-" + operand, width, UNARY)
+        return _Value(self.call(node, [("x", arg.text)], 1), width, ATOM)
+
+    def _binary(self, width: int, depth: int, constant: bool) -> _Value:
+        nodes = ["add", "subtract", "multiply", "divide", "min", "max", "mod"]
+        if not self.safe_numbers:
+            nodes.append("power")
+        node = self.pick(nodes)
+        w1, w2 = self.widths(2, width)
+        left, right = self.expr(w1, depth, constant), self.expr(w2, depth, constant)
+        operators = {"add": ("+", SUM), "subtract": ("-", SUM)}
+        operators |= {"multiply": ("*", PRODUCT), "divide": ("/", PRODUCT)}
+        if node in operators and self.coin(0.7):
+            symbol, prec = operators[node]
+            lhs = left.text if left.prec >= prec else f"({left.text})"
+            rhs = right.text if right.prec > prec else f"({right.text})"
+            space = " " if self.coin(0.9) else ""
+            return _Value(f"{lhs}{space}{symbol}{space}{rhs}", width, prec)
+        ports = ("a", "b") if node in operators else ("x", "y")
+        return _Value(
+            self.call(node, [(ports[0], left.text), (ports[1], right.text)], 2), width, ATOM
+        )
+
+    def _clamp(self, width: int, depth: int, constant: bool) -> _Value:
+        given = [True, self.coin(), self.coin()]
+        widths = self.widths(3, width)
+        if widths.index(width) not in [i for i, g in enumerate(given) if g]:
+            widths[0] = width  # the widest given argument sets the width
+        args = [
+            (port, self.expr(w, depth, constant).text)
+            for port, w, g in zip(("x", "min", "max"), widths, given, strict=True)
+            if g
+        ]
+        first_missing = given.index(False) if False in given else 3
+        return _Value(self.call("clamp", args, first_missing), width, ATOM)
+
+    def _lerp(self, width: int, depth: int, constant: bool) -> _Value:
+        args = [
+            (port, self.expr(w, depth, constant).text)
+            for port, w in zip(("x", "y", "t"), self.widths(3, width), strict=True)
+        ]
+        return _Value(self.call("lerp", args, 3), width, ATOM)
+
+    def _swizzle(self, width: int, depth: int, constant: bool) -> _Value:
+        base_width = self.draw(st.integers(1, 4))
+        base = self.expr(base_width, depth, constant)
+        letters = self.pick(("rgba", "xyzw"))[:base_width]
+        components = "".join(self.pick(letters) for _ in range(width))
+        text = self.atom(base)
+        if not self.int_component_base and re.fullmatch(r"[\d()]+", text):
+            text = re.sub(r"\d+", lambda m: m.group() + ".0", text)  # see bug 4
+        return _Value(f"{text}.{components}", width, ATOM)
+
+    def _vec(self, width: int, depth: int, constant: bool) -> _Value:
+        if self.coin(0.2):
+            return _Value(f"vec{width}({self.expr(1, depth, constant).text})", width, ATOM)
+        parts: list[int] = []
+        while sum(parts) < width:
+            parts.append(self.draw(st.integers(1, width - sum(parts))))
+        texts = [self.expr(w, depth, constant).text for w in parts]
+        return _Value(f"vec{width}({', '.join(texts)})", width, ATOM)
+
+    def _texture(self, width: int, depth: int, constant: bool) -> _Value:
+        path = f'"{self.texture_path()}"'
+        args = [("file", path)]
+        if self.coin(0.6) or not self.unused("texcoord()"):
+            uv = self.expr(self.draw(st.integers(1, 2)), depth, constant)
+            args.append(("uv", uv.text))
+        else:
+            self.use("texcoord()")
+        return _Value(self.call("texture", args, len(args)), 4, ATOM)
+
+
+SHADING_FIELDS = {
+    "blinn_phong": (("color", 4), ("specular", 4), ("shininess", 1), ("normal", 4), ("alpha", 1)),
+    "unlit": (("color", 4), ("alpha", 1)),
+}
+
+
+@dataclass
+class _Statement:
+    lines: list[str]
+
+
+def _comment(draw: Callable[[st.SearchStrategy[Any]], Any]) -> str:
+    words = draw(st.text('abc xyz*/=.{}#"', max_size=12)).replace("*/", "* /")
+    return draw(st.sampled_from([f"// {words}".rstrip(), f"/* {words} */"]))
+
+
+def _unique_names(
+    draw: Callable[[st.SearchStrategy[Any]], Any],
+    count: int,
+    tricky: bool,
+    bad_names: bool,
+    taken: set[str],
+) -> list[str]:
+    names: list[str] = []
+    pool = st.one_of(_PLAIN_NAME, st.sampled_from(TRICKY_NAMES)) if tricky else _PLAIN_NAME
+    if bad_names:
+        pool = st.one_of(pool, st.sampled_from(sorted(KNOWN_BAD_NAMES)))
+    avoid = KEYWORDS if bad_names else KEYWORDS | KNOWN_BAD_NAMES
+    for _ in range(count):
+        name = draw(pool.filter(lambda n: n not in avoid and n not in taken))
+        taken.add(name)
+        names.append(name)
+    return names
+
+
+def _material(
+    draw: Callable[[st.SearchStrategy[Any]], Any],
+    name: str,
+    constant_only: bool,
+    tricky_names: bool,
+    int_component_base: bool,
+    comments: bool,
+    bad_names: bool,
+    safe_defaults: bool,
+    lift_literals: bool,
+) -> str:
+    gen = _Gen(draw, constant_only, int_component_base)
+    if lift_literals:
+        gen.lifted = []
+    statements: list[list[str]] = []
+
+    shading = draw(st.sampled_from([None, "blinn_phong", "unlit"]))
+    if shading is not None:
+        statements.append([f"shading {shading}"])
+    model = shading or "blinn_phong"
+
+    blend = draw(st.sampled_from([None, "opaque", "masked", "translucent"]))
+    if blend is not None:
+        if blend == "masked" and draw(st.booleans()):
+            cutoff = _Gen(draw, True, int_component_base, safe_numbers=safe_defaults).expr(1, 2)
+            statements.append([f"blend masked({cutoff.text})"])
+        else:
+            parens = "()" if draw(st.integers(0, 5)) == 0 else ""
+            statements.append([f"blend {blend}{parens}"])
+
+    n_params = 0 if constant_only else draw(st.integers(0, 3))
+    n_bindings = draw(st.integers(0, 5))
+    taken: set[str] = set()
+    param_names = _unique_names(draw, n_params, tricky_names, bad_names, taken)
+    binding_names = _unique_names(draw, n_bindings, tricky_names, bad_names, taken)
+
+    params = [_Name(p, draw(st.integers(1, 4)), False) for p in param_names]
+    gen.names.extend(params)
+    # Param defaults are constants of at most the param's width; they may name
+    # constant bindings. They are drawn with moderate numbers and no power, so
+    # they cannot overflow (an overflowing default is bug 3 of the report).
+    safe = _Gen(draw, True, int_component_base, safe_numbers=safe_defaults)
+    safe_bindings: list[_Name] = []
+    for binding in binding_names:
+        width = draw(st.integers(1, 4))
+        if not lift_literals and draw(st.integers(0, 3)) == 0:
+            value = safe.expr(width, draw(st.integers(0, 2)))
+            safe_bindings.append(_Name(binding, width, True, True))
+            gen.names.append(safe_bindings[-1])
+        else:
+            constant = constant_only or draw(st.booleans())
+            value = gen.expr(width, draw(st.integers(0, 3)), constant)
+            gen.names.append(_Name(binding, width, constant))
+        statements.append([f"{binding} = {value.text}"])
+    safe.names = safe_bindings
+    for param in params:
+        type_name = TYPE_NAMES[param.width]
+        if draw(st.booleans()):
+            default = safe.expr(draw(st.integers(1, param.width)), draw(st.integers(0, 2)))
+            statements.append([f"param {param.name}: {type_name} = {default.text}"])
+        else:
+            statements.append([f"param {param.name}: {type_name}"])
+
+    fields = [f for f in SHADING_FIELDS[model] if draw(st.booleans())]
+    fields = draw(st.permutations(fields))
+    lines = []
+    for field_name, accepts in fields:
+        value = gen.expr(draw(st.integers(1, accepts)), draw(st.integers(0, 3)))
+        lines.append(f"{field_name} = {value.text}")
+    statements.extend([line] for line in gen.lifted or [])
+    if not lines and draw(st.booleans()):
+        statements.append(["output {}"])
+    elif draw(st.integers(0, 4)) == 0:
+        statements.append(["output { " + " ".join(lines) + " }"])
+    else:
+        statements.append(["output {", *("    " + line for line in lines), "}"])
+
+    statements = draw(st.permutations(statements))
+    body: list[str] = []
+    for statement in statements:
+        if comments and draw(st.integers(0, 6)) == 0:
+            body.append(_comment(draw))
+        if draw(st.integers(0, 4)) == 0:
+            body.append("")
+        text = ["    " + line for line in statement]
+        if comments and draw(st.integers(0, 6)) == 0:
+            text[-1] += "  " + draw(st.sampled_from(["// trailing", "/* trailing */"]))
+        body.extend(text)
+    head = f"material {name} {{"
+    return "\n".join([head, *body, "}"])
+
+
+@st.composite
+def materials(
+    draw: Callable[[st.SearchStrategy[Any]], Any],
+    constant_only: bool = False,
+    tricky_names: bool = True,
+    int_component_base: bool = False,
+    comments: bool = True,
+    max_materials: int = 2,
+    bad_names: bool = False,
+    safe_defaults: bool = True,
+    lift_literals: bool = False,
+) -> str:
+    """The text of a file of well-typed materials (see the module docstring).
+
+    The defaults steer clear of the bugs this suite found (each has its own
+    xfail test): `bad_names` also draws names the GLSL backend mishandles,
+    `int_component_base` writes `(1).r` (which the printer breaks), and
+    `safe_defaults=False` draws param defaults and cutoffs that may overflow.
+    `lift_literals` turns every literal outside param defaults and the cutoff
+    into a param (a uniform), so no value is known when the shader compiles."""
+    count = draw(st.integers(1, max_materials))
+    names = draw(
+        st.lists(
+            _PLAIN_NAME.filter(lambda n: n not in KEYWORDS).map(str.capitalize),
+            min_size=count,
+            max_size=count,
+            unique=True,
+        )
+    )
+    blocks = [
+        _material(
+            draw,
+            name,
+            constant_only,
+            tricky_names,
+            int_component_base,
+            comments,
+            bad_names,
+            safe_defaults,
+            lift_literals,
+        )
+        for name in names
+    ]
+    lead = _comment(draw) + "\n" if comments and draw(st.integers(0, 4)) == 0 else ""
+    return lead + "\n\n".join(blocks) + "\n"
+
+
+# ---- mutations of valid files ----
+
+TOKEN = re.compile(
+    r"""\s+|//[^\n]*|/\*.*?\*/|"[^"\n]*"|\#[0-9A-Fa-f]+
+    |(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?|[A-Za-z_][A-Za-z0-9_]*|.""",
+    re.VERBOSE | re.DOTALL,
+)
+NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def tokens(text: str) -> list[tuple[int, int]]:
+    """Spans of the non-space tokens of `text` (comments count as tokens)."""
+    return [m.span() for m in TOKEN.finditer(text) if not m.group().isspace()]
+
+
+@st.composite
+def _mutation(draw: Callable[[st.SearchStrategy[Any]], Any], data: bytes) -> bytes:
+    text = data.decode("utf-8", errors="replace")
+    spans = tokens(text)
+    kind = draw(
+        st.sampled_from(
+            [
+                "delete_token",
+                "swap_names",
+                "garbage",
+                "bytes",
+                "truncate",
+                "empty",
+                "duplicate_line",
+                "comment",
+                "delete_range",
+            ]
+        )
+    )
+    if kind == "delete_token" and spans:
+        start, end = draw(st.sampled_from(spans))
+        return (text[:start] + text[end:]).encode()
+    if kind == "swap_names":
+        names = [s for s in spans if NAME.fullmatch(text[s[0] : s[1]])]
+        if len(names) >= 2:
+            first, second = sorted(draw(st.lists(st.sampled_from(names), min_size=2, max_size=2)))
+            if first != second:
+                a, b = text[first[0] : first[1]], text[second[0] : second[1]]
+                return (
+                    text[: first[0]] + b + text[first[1] : second[0]] + a + text[second[1] :]
+                ).encode()
+        return data
+    if kind == "garbage":
+        at = draw(st.integers(0, len(text)))
+        junk = draw(
+            st.one_of(
+                st.text(min_size=1, max_size=6),
+                st.text(
+                    "{}()=.,:;#\"/*+-\\\t\r\n\x00\x0b\x0c\u2028\ufeff@$`'", min_size=1, max_size=6
+                ),
+            )
+        )
+        return (text[:at] + junk + text[at:]).encode("utf-8", errors="surrogatepass")
+    if kind == "bytes":
+        at = draw(st.integers(0, len(data)))
+        junk = draw(
+            st.one_of(
+                st.sampled_from(
+                    [
+                        b"\xff",
+                        b"\x80",
+                        b"\xc3",
+                        b"\xe2\x82",
+                        b"\xf0\x9f",
+                        b"\xc0\xaf",
+                        b"\xed\xa0\x80",
+                        b"\xfe\xfe",
+                    ]
+                ),
+                st.binary(min_size=1, max_size=4),
+            )
+        )
+        return data[:at] + junk + data[at:]
+    if kind == "truncate":
+        return text[: draw(st.integers(0, len(text)))].encode()
+    if kind == "empty":
+        return draw(st.sampled_from([b"", b"\n", b"   ", b"// only a comment\n", b"/*"]))
+    if kind == "duplicate_line":
+        lines = text.split("\n")
+        index = draw(st.integers(0, len(lines) - 1))
+        lines.insert(index, lines[index])
+        return "\n".join(lines).encode()
+    if kind == "comment" and spans:
+        _, end = draw(st.sampled_from(spans))
+        comment = draw(st.sampled_from(["/* c */", "// c\n", "/*\n  two lines\n*/", " /**/ "]))
+        return (text[:end] + comment + text[end:]).encode()
+    if kind == "delete_range":
+        start = draw(st.integers(0, len(text)))
+        end = draw(st.integers(start, min(len(text), start + 20)))
+        return (text[:start] + text[end:]).encode()
+    return data
+
+
+@st.composite
+def mutated(draw: Callable[[st.SearchStrategy[Any]], Any], text_strategy: Any = None) -> bytes:
+    """The bytes of a valid file after one to three random mutations."""
+    text = draw(text_strategy if text_strategy is not None else materials(max_materials=1))
+    data = text.encode()
+    for _ in range(draw(st.integers(1, 3))):
+        data = draw(_mutation(data))
+    return data
