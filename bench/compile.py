@@ -827,7 +827,8 @@ def main() -> int:
         "--quick", action="store_true", help="smoke run: fewer repeats, sizes up to 10,000"
     )
     parser.add_argument(
-        "--no-gc", action="store_true", help="disable the cyclic GC inside the timed runs"
+        "--with-gc", action="store_true",
+        help="keep the cyclic GC on in the timed runs (matc's driver pauses it while compiling)",
     )
     parser.add_argument(
         "--profile", action="store_true", help="cProfile the 10,000 and 100,000 node compiles"
@@ -843,12 +844,12 @@ def main() -> int:
         sizes = [100, 1_000, 10_000, 100_000]
         repeats = {100: 31, 1_000: 15, 10_000: 5, 100_000: 3}
         example_repeats, cold_runs = 21, 7
-    use_gc = not args.no_gc
+    use_gc = args.with_gc  # by default, time the stages as the driver runs them
 
     print(
         f"matc {__version__} compile benchmarks: Python {sys.version.split()[0]}, "
         f"{os.cpu_count()} CPUs, {'quick' if args.quick else 'full'} run, "
-        f"GC {'on' if use_gc else 'off'} in the timed runs"
+        f"GC {'on' if use_gc else 'paused, as matc.driver runs the stages'} in the timed runs"
     )
     print(f"load average at the start: {load()}")
     started = time.perf_counter()

@@ -79,7 +79,10 @@ class _Checker:
                 nodes[index] = replace(node, op=ir.ERROR, width=0)
                 continue
             width = self._width(node, [nodes[a] for a in node.args])
-            nodes[index] = replace(node, width=width) if width else replace(node, op=ir.ERROR)
+            if not width:
+                nodes[index] = replace(node, op=ir.ERROR)
+            elif width != node.width:
+                nodes[index] = replace(node, width=width)
         return nodes
 
     def _width(self, node: ir.Node, args: list[ir.Node]) -> int:

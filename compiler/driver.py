@@ -6,7 +6,10 @@ the benchmarks and the tests call.
 
 from __future__ import annotations
 
+import gc
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
 from matc import __version__, ir
@@ -85,7 +88,26 @@ def load(path: str) -> tuple[Source, Diagnostic | None]:
     return Source(path, text), None
 
 
+@contextmanager
+def _no_cyclic_gc() -> Iterator[None]:
+    """A compile builds ~15 tracked objects per node and leaves almost no cycles:
+    the cyclic collector would walk the growing heap again and again (41% of a
+    100,000-node compile), so it is paused while the stages run."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def analyse(source: Source, options: CompileOptions = CompileOptions()) -> Analysis:
+    with _no_cyclic_gc():
+        return _analyse(source, options)
+
+
+def _analyse(source: Source, options: CompileOptions) -> Analysis:
     parsed = parse(source)
     directory = os.path.dirname(source.path) if source.path else None
     resolved = resolve(parsed.tree, directory, frozenset(parsed.broken_names))
@@ -115,7 +137,12 @@ def analyse(source: Source, options: CompileOptions = CompileOptions()) -> Analy
 
 
 def compile_source(source: Source, options: CompileOptions = CompileOptions()) -> Compilation:
-    analysis = analyse(source, options)
+    with _no_cyclic_gc():
+        return _compile(source, options)
+
+
+def _compile(source: Source, options: CompileOptions) -> Compilation:
+    analysis = _analyse(source, options)
     if analysis.has_errors:
         return Compilation(analysis)
     builds = []

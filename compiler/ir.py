@@ -17,7 +17,7 @@ Printed by `dump()` in a stable text form for debugging and golden tests:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from matc.source import NO_SPAN, Span
 from matc.types import TYPE_NAMES
@@ -34,6 +34,12 @@ class Node:
     attr: str = ""  # swizzle: components; texture: file path; param: its name
     # Where each argument was written at this use (a name's node has its own span).
     arg_spans: tuple[Span, ...] = ()
+
+
+def with_args(node: Node, args: tuple[int, ...]) -> Node:
+    """The node reading other arguments (itself when they are the same): passes
+    renumber every node, and most keep their arguments."""
+    return node if args == node.args else replace(node, args=args)
 
 
 @dataclass(frozen=True, slots=True)

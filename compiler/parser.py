@@ -42,20 +42,20 @@ class ParseResult:
     broken_names: frozenset[str] = frozenset()  # bindings dropped with a syntax error
 
 
+def _edge(child: Any, start: bool) -> int | None:
+    if isinstance(child, Token):
+        return child.start_pos if start else child.end_pos
+    span = getattr(child, "span", None)
+    return None if span is None else (span.start if start else span.end)
+
+
 def _span_of(children: Sequence[Any]) -> Span:
-    starts: list[int] = []
-    ends: list[int] = []
-    for child in children:
-        if isinstance(child, Token):
-            if child.start_pos is not None:
-                starts.append(child.start_pos)
-                ends.append(child.end_pos if child.end_pos is not None else child.start_pos)
-        elif child is not None and hasattr(child, "span"):
-            starts.append(child.span.start)
-            ends.append(child.span.end)
-    if not starts:
+    """Children come in source order: the span runs from the first to the last."""
+    start = next((p for c in children if (p := _edge(c, True)) is not None), None)
+    if start is None:
         return Span(0, 0)
-    return Span(min(starts), max(ends))
+    end = next((p for c in reversed(children) if (p := _edge(c, False)) is not None), start)
+    return Span(start, max(start, end))
 
 
 def _ident(token: Token) -> ast.Ident:
@@ -64,6 +64,8 @@ def _ident(token: Token) -> ast.Ident:
 
 class _BlendArgs(tuple):  # type: ignore[type-arg]
     """The parenthesised arguments of `blend mode(...)`, before they join the Blend."""
+
+    span: Span
 
 
 def _with_spans(build: Callable[[list[Any], Span], Any]) -> Callable[[list[Any]], Any]:
@@ -105,6 +107,12 @@ def _blend(kids: list[Any], span: Span) -> ast.Blend:
     return ast.Blend(_ident(kids[0]), args, span)
 
 
+def _blend_args(kids: list[Any], span: Span) -> _BlendArgs:
+    args = _BlendArgs(kids)
+    args.span = span
+    return args
+
+
 def _param(kids: list[Any], span: Span) -> ast.Param:
     default = kids[2] if len(kids) > 2 else None
     return ast.Param(_ident(kids[0]), _ident(kids[1]), default, span)
@@ -119,7 +127,7 @@ _BUILDERS: dict[str, Callable[[list[Any], Span], Any]] = {
     "material": _material,
     "shading": lambda kids, span: ast.Shading(_ident(kids[0]), span),
     "blend": _blend,
-    "blend_args": lambda kids, span: _BlendArgs(kids),
+    "blend_args": _blend_args,
     "param": _param,
     "binding": lambda kids, span: ast.Binding(_ident(kids[0]), kids[1], span),
     "output": lambda kids, span: ast.Output(tuple(kids), span),

@@ -40,7 +40,7 @@ def cse(material: ir.TypedMaterial) -> ir.TypedMaterial:
             continue
         canonical[key] = len(kept)
         remap.append(len(kept))
-        kept.append(replace(node, args=args))
+        kept.append(ir.with_args(node, args))
     return ir.TypedMaterial(renumbered(material.ir, tuple(kept), remap))
 
 

@@ -34,5 +34,5 @@ def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
     for node, alive in zip(lean.nodes, live, strict=True):
         remap.append(len(kept) if alive else -1)
         if alive:
-            kept.append(replace(node, args=tuple(remap[a] for a in node.args)))
+            kept.append(ir.with_args(node, tuple(remap[a] for a in node.args)))
     return ir.TypedMaterial(renumbered(lean, tuple(kept), remap))

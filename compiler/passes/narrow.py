@@ -45,7 +45,9 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
     for old, node in enumerate(m.nodes):
         args = [remap[a] for a in node.args]
         width = need[old] if _narrowable(node) else node.width
-        if node.op == "const":
+        if width == node.width:
+            pass  # read whole: nothing to narrow
+        elif node.op == "const":
             node = replace(node, width=width, value=node.value[:width])
         elif node.op == "swizzle":
             node = replace(node, width=width, attr=node.attr[:width])
@@ -56,7 +58,7 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
                 for port, a in zip(ports, args, strict=True)
             ]
             node = replace(node, width=width)
-        nodes.append(replace(node, args=tuple(args)))
+        nodes.append(ir.with_args(node, tuple(args)))
         remap.append(len(nodes) - 1)
     # A field reads its first components; cut a wider value the same way.
     outputs = tuple((f, cut(remap[n], _reads(m, f, m.nodes[n].width))) for f, n in m.outputs)
