@@ -1,0 +1,1 @@
+"""The headless preview renderer: meshes, textures, rendering."""
