@@ -240,16 +240,24 @@ class _Checker:
 
     def texture_files(self, nodes: list[ir.Node]) -> None:
         base = self.material.source_dir or "."
-        for node in nodes:
-            if node.op == "texture" and not os.path.isfile(os.path.join(base, node.attr)):
+        for path in dict.fromkeys(n.attr for n in nodes if n.op == "texture"):
+            node = next(n for n in nodes if n.op == "texture" and n.attr == path)
+            full = os.path.join(base, path)
+            if not os.path.isfile(full):
                 self.error(
                     "E024",
                     node.span,
-                    f"texture file '{node.attr}' does not exist",
+                    f"texture file '{path}' does not exist",
                     notes=(
                         f"paths are relative to the .mat file's folder ({os.path.normpath(base)})",
                     ),
                 )
+                continue
+            from matc.preview.textures import probe  # Pillow only when there are textures
+
+            problem = probe(full)
+            if problem is not None:
+                self.error("E030", node.span, f"texture file '{path}' is {problem}")
 
     def unused(self, nodes: list[ir.Node]) -> None:
         material = replace(self.material, nodes=tuple(nodes))

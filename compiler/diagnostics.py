@@ -76,6 +76,7 @@ CODES: dict[str, tuple[Severity, str]] = {
     "E027": (E, "a setting argument that is not a constant"),
     "E028": (E, "two materials with the same name"),
     "E029": (E, "no material of that name (--material)"),
+    "E030": (E, "a texture file that is not an image Pillow can read"),
     "W001": (W, "a node that has no effect on the output; it is left out"),
     "W002": (W, "a param that has no effect on the output; it is left out"),
     "W003": (
