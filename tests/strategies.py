@@ -35,10 +35,11 @@ TEXTURE_FILES = tuple(sorted(p.name for p in (EXAMPLES / "textures").glob("*.png
 KEYWORDS = frozenset({"material", "shading", "blend", "param", "output"})
 TYPE_NAMES = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
 
-# Names the GLSL backend writes into main() without asking its namer: a binding
-# with one of these names is declared twice (bug 1 of the report).
-MAIN_LOCALS = frozenset({"lit", "surface_normal", "light_dir", "view_dir"})
-# GLSL 4.00 reserved words that matc.backends.names does not know (bug 2).
+# Locals the GLSL backend declares in main() (a binding of that name once
+# collided with them; the namer reserves them now).
+MAIN_LOCALS = ("lit", "surface_normal", "light_dir", "view_dir")
+# GLSL 4.00 reserved words that matc.backends.names does not know (bug 1 of the
+# report): a name among them is written into the shader as it is.
 UNLISTED_GLSL_WORDS = frozenset(
     """
 samplerBuffer isamplerBuffer usamplerBuffer sampler2DMS isampler2DMS usampler2DMS
@@ -50,11 +51,12 @@ uimage3D imageBuffer iimageBuffer uimageBuffer image2DRect imageCubeArray
 image2DMS image2DMSArray iimageCube uimageCube image1DShadow image2DShadow
 """.split()
 )
-KNOWN_BAD_NAMES = MAIN_LOCALS | UNLISTED_GLSL_WORDS
+KNOWN_BAD_NAMES = UNLISTED_GLSL_WORDS
 
 # Names that are legal in .mat but need care in GLSL (the namer's job), or that
 # shadow node, field and setting names of the language.
 TRICKY_NAMES = (
+    *MAIN_LOCALS,
     # GLSL keywords, types, built-ins and interface names the namer knows
     "float",
     "vec3",
@@ -328,7 +330,7 @@ class _Gen:
         # a float's only component, as often as wanted: (2).rrr
         base = self.number()
         if not self.int_component_base and re.fullmatch(r"\d+", base):
-            base += ".0"  # bug 4: the printer writes 1.r, which lexes as `1.` `r`
+            base += ".0"  # bug 2: the printer writes 1.r, which lexes as `1.` `r`
         base = self.literal(base, 1)
         letters = self.pick(("r", "x")) * width
         return _Value(f"({base}).{letters}" if self.coin() else f"{base}.{letters}", width, ATOM)
@@ -417,7 +419,7 @@ class _Gen:
         components = "".join(self.pick(letters) for _ in range(width))
         text = self.atom(base)
         if not self.int_component_base and re.fullmatch(r"[\d()]+", text):
-            text = re.sub(r"\d+", lambda m: m.group() + ".0", text)  # see bug 4
+            text = re.sub(r"\d+", lambda m: m.group() + ".0", text)  # see bug 2
         return _Value(f"{text}.{components}", width, ATOM)
 
     def _vec(self, width: int, depth: int, constant: bool) -> _Value:
@@ -497,13 +499,6 @@ def _material(
     model = shading or "blinn_phong"
 
     blend = draw(st.sampled_from([None, "opaque", "masked", "translucent"]))
-    if blend is not None:
-        if blend == "masked" and draw(st.booleans()):
-            cutoff = _Gen(draw, True, int_component_base, safe_numbers=safe_defaults).expr(1, 2)
-            statements.append([f"blend masked({cutoff.text})"])
-        else:
-            parens = "()" if draw(st.integers(0, 5)) == 0 else ""
-            statements.append([f"blend {blend}{parens}"])
 
     n_params = 0 if constant_only else draw(st.integers(0, 3))
     n_bindings = draw(st.integers(0, 5))
@@ -513,9 +508,10 @@ def _material(
 
     params = [_Name(p, draw(st.integers(1, 4)), False) for p in param_names]
     gen.names.extend(params)
-    # Param defaults are constants of at most the param's width; they may name
-    # constant bindings. They are drawn with moderate numbers and no power, so
-    # they cannot overflow (an overflowing default is bug 3 of the report).
+    # Param defaults and the cutoff are constants (of at most the param's width;
+    # a float); they may name constant bindings. They are drawn with moderate
+    # numbers and no power, so they cannot overflow (unless `safe_defaults` is
+    # off: an overflowing default or cutoff is an error, E025 or E027).
     safe = _Gen(draw, True, int_component_base, safe_numbers=safe_defaults)
     safe_bindings: list[_Name] = []
     for binding in binding_names:
@@ -530,6 +526,13 @@ def _material(
             gen.names.append(_Name(binding, width, constant))
         statements.append([f"{binding} = {value.text}"])
     safe.names = safe_bindings
+    if blend is not None:
+        if blend == "masked" and draw(st.booleans()):
+            cutoff = safe.expr(1, draw(st.integers(0, 2)))
+            statements.append([f"blend masked({cutoff.text})"])
+        else:
+            parens = "()" if draw(st.integers(0, 5)) == 0 else ""
+            statements.append([f"blend {blend}{parens}"])
     for param in params:
         type_name = TYPE_NAMES[param.width]
         if draw(st.booleans()):
@@ -584,7 +587,8 @@ def materials(
     The defaults steer clear of the bugs this suite found (each has its own
     xfail test): `bad_names` also draws names the GLSL backend mishandles,
     `int_component_base` writes `(1).r` (which the printer breaks), and
-    `safe_defaults=False` draws param defaults and cutoffs that may overflow.
+    `safe_defaults=False` draws param defaults and cutoffs that may overflow
+    (which the checker rejects).
     `lift_literals` turns every literal outside param defaults and the cutoff
     into a param (a uniform), so no value is known when the shader compiles."""
     count = draw(st.integers(1, max_materials))

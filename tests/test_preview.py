@@ -65,8 +65,11 @@ def test_golden_images(path: Path, renderer: Renderer, update_golden: bool) -> N
             assert ok, f"{golden.name}: {how}"
 
 
-def _plane(renderer: Renderer, path: str, light: Light = Light(), size: int = 128) -> np.ndarray:
-    view = View(mesh="plane", size=size, camera=Camera(yaw=0, pitch=0, distance=2.2), light=light)
+def _plane(
+    renderer: Renderer, path: str, light: Light | None = None, size: int = 128
+) -> np.ndarray:
+    camera = Camera(yaw=0, pitch=0, distance=2.2)
+    view = View(mesh="plane", size=size, camera=camera, light=light or Light())
     return renderer.render(_materials(EXAMPLES / path)[0], view).image
 
 

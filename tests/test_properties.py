@@ -1,21 +1,22 @@
 """Property tests over random materials (tests/strategies.py).
 
-(a) every generated, well-typed material compiles without errors, and its
-    shaders pass glslangValidator and link in Mesa with every declared uniform
-    and attribute active;
-(b) parse -> format_file -> parse gives the same tree, and formatting is
-    idempotent (and keeps every comment);
-(c) the optimiser and -O0 agree on the value of every constant output field,
-    and both builds' GLSL validates and links;
+(a) every generated, well-typed material compiles without errors; its shaders
+    pass glslangValidator and link in Mesa; nothing they declare goes unread;
+    and when no value is known at compile time (every literal a param), Mesa
+    finds every declared uniform and attribute active;
+(b) parse -> format_file -> parse gives the same tree, formatting is
+    idempotent and keeps every comment;
+(c) the optimiser and -O0 agree on the value of every constant output field
+    (the components the shading reads), and both builds validate and link;
 (d) mutated files (a token deleted, names swapped, garbage or non-UTF-8 bytes
-    inserted, truncated, emptied, a line duplicated) never crash `matc check`
-    or `matc fmt`; every JSON diagnostic points inside the file; the exit status
-    is 1 exactly when an error is reported; a mutant that still parses formats
-    round-trip.
+    inserted, truncated, emptied, a line duplicated, a comment inserted) never
+    crash `matc check` or `matc fmt`; every JSON diagnostic points inside the
+    file; the exit status is 1 exactly when an error is reported; a mutant that
+    still parses formats round-trip.
 
 The bugs found are pinned by strict xfail tests at the end (see their reasons);
 the strategies' defaults steer clear of them so the properties above stay
-useful.
+useful. An xfail test that starts passing means its bug is fixed: drop the mark.
 """
 
 from __future__ import annotations
@@ -23,34 +24,39 @@ from __future__ import annotations
 import itertools
 import json
 import os
+import re
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, event, example, given, settings
-from hypothesis import strategies as st
+from hypothesis import HealthCheck, Phase, event, example, given, settings
 from matc import cli
 from matc.diagnostics import render_text
-from matc.driver import Compilation, CompileOptions, compile_source, load
+from matc.driver import Compilation, CompileOptions, MaterialBuild, compile_source, load
 from matc.evaluate import constant_values
 from matc.parser import parse
 from matc.printer import format_file
+from matc.shading import SHADING_MODELS
 from matc.source import Source
-from matc.types import FLOAT32_MIN_NORMAL
+from matc.types import FLOAT32_MIN_NORMAL, promote_array
 from shader_tools import declared, glslang_errors, link
 from strategies import EXAMPLES, materials, mutated
 
+# MATC_PROPERTY_SCALE=10 runs ten times the examples (a longer hunt for bugs).
+SCALE = max(1, int(os.environ.get("MATC_PROPERTY_SCALE", "1")))
 SETTINGS = settings(
-    max_examples=40,
+    max_examples=40 * SCALE,
     deadline=None,
     suppress_health_check=[
         HealthCheck.too_slow,
         HealthCheck.data_too_large,
-        HealthCheck.function_scoped_fixture,  # capsys is read out in every example
+        HealthCheck.function_scoped_fixture,  # capsys is read out afresh in every example
     ],
 )
-FAST = settings(SETTINGS, max_examples=60)
+FAST = settings(SETTINGS, max_examples=60 * SCALE)  # the tests that run no GLSL tools
+# For the xfail tests: a known failure is not worth minutes of shrinking.
+KNOWN_BUG = settings(SETTINGS, max_examples=20, phases=[Phase.explicit, Phase.generate])
 
 _counter = itertools.count()
 
@@ -84,23 +90,57 @@ def _material_count(text: str) -> int:
     return len(parse(Source("count.mat", text)).tree.materials)
 
 
-def _check_shaders(compilation: Compilation, gl: Any, glslang: str) -> None:
+def _unread(vertex: str, fragment: str) -> set[str]:
+    """Uniforms and inputs of either stage that its code never mentions."""
+    unread = set()
+    for stage in (vertex, fragment):
+        code = [line.split("//")[0] for line in stage.splitlines()]
+        for index, line in enumerate(code):
+            words = line.split(";")[0].split()
+            if len(words) >= 3 and words[0] in ("uniform", "in"):
+                others = "\n".join(code[:index] + code[index + 1 :])
+                if not re.search(rf"\b{re.escape(words[2])}\b", others):
+                    unread.add(words[2])
+    return unread
+
+
+def _texcoord_unneeded(build: MaterialBuild) -> bool:
+    """Bug 3: every texture has its own uv and nothing reads texcoord(), yet the
+    shaders pass TexCoord (declared, never read)."""
+    ops = {node.op for node in build.material.ir.nodes}
+    return "texture" in ops and "texcoord" not in ops
+
+
+def _check_shaders(
+    compilation: Compilation, gl: Any, glslang: str, every_input_active: bool
+) -> None:
+    """glslangValidator accepts both stages, Mesa links them, and nothing declared
+    goes unread in the text. With `every_input_active`, also as Mesa sees it:
+    asked only where no value is known, because Mesa also drops inputs that
+    constants make irrelevant (lerp(texcoord(), y, 1): finding 4)."""
     for build in compilation.builds:
         fragment, vertex = build.shaders.fragment, build.shaders.vertex
         problems = glslang_errors(glslang, fragment, vertex)
         assert problems == "", problems + "\n" + fragment
-        inactive = declared(vertex, fragment) - link(gl, vertex, fragment)
-        assert not inactive, f"declared but inactive: {sorted(inactive)}\n{fragment}"
+        active = link(gl, vertex, fragment)
+        known = {"TexCoord", "VertexTexCoord"} if _texcoord_unneeded(build) else set()
+        unread = _unread(vertex, fragment) - known
+        assert not unread, f"declared but never read: {sorted(unread)}\n{vertex}\n{fragment}"
+        if every_input_active:
+            inactive = declared(vertex, fragment) - active - known
+            assert not inactive, f"declared but inactive: {sorted(inactive)}\n{fragment}"
 
 
-# ---- (a) well-typed materials compile, validate and link ----
-
-
-def _compiles_validates_links(text: str, folder: Path, gl: Any, glslang: str) -> None:
+def _compiles_validates_links(
+    text: str, folder: Path, gl: Any, glslang: str, every_input_active: bool = False
+) -> None:
     compilation = _compile(_write(folder, text))
     assert compilation.ok, "\n".join(_errors(compilation)) + "\n" + text
     assert len(compilation.builds) == _material_count(text)
-    _check_shaders(compilation, gl, glslang)
+    _check_shaders(compilation, gl, glslang, every_input_active)
+
+
+# ---- (a) well-typed materials compile, validate and link ----
 
 
 @SETTINGS
@@ -109,6 +149,33 @@ def test_generated_materials_compile_validate_and_link(
     text: str, workspace: Path, gl: Any, glslang: str
 ) -> None:
     _compiles_validates_links(text, workspace, gl, glslang)
+
+
+@SETTINGS
+@given(text=materials(lift_literals=True))
+def test_every_input_is_active_when_no_value_is_known(
+    text: str, workspace: Path, gl: Any, glslang: str
+) -> None:
+    """Every literal is a param (a uniform) and no value is read twice, so Mesa
+    can fold nothing away: all that is declared must be active."""
+    _compiles_validates_links(text, workspace, gl, glslang, every_input_active=True)
+
+
+@SETTINGS
+@given(text=materials(safe_defaults=False))
+@example(text="material M {\n    param p: float = 1e38 * 10\n    output { color = p }\n}\n")
+@example(text="material M {\n    blend masked(1e38 * 10)\n    output { alpha = 0.5 }\n}\n")
+def test_overflowing_defaults_and_cutoffs_are_errors(
+    text: str, workspace: Path, gl: Any, glslang: str
+) -> None:
+    """A param default or cutoff may overflow the 32-bit range: that is E025 or
+    E027 (GLSL has no literal for it), never a shader that does not compile."""
+    compilation = _compile(_write(workspace, text))
+    if compilation.ok:
+        _check_shaders(compilation, gl, glslang, every_input_active=False)
+    else:
+        codes = {d.code for d in compilation.diagnostics if d.is_error}
+        assert codes <= {"E025", "E027"}, "\n".join(_errors(compilation))
 
 
 # ---- (b) the formatter round-trips ----
@@ -143,16 +210,21 @@ def test_examples_format_round_trip(path: Path) -> None:
 # ---- (c) the optimiser agrees with -O0 ----
 
 
-def _output_values(compilation: Compilation) -> list[dict[str, np.ndarray]]:
+def _read_values(compilation: Compilation) -> list[dict[str, np.ndarray]]:
+    """Each material's output fields: the components its shading reads (a wider
+    value is cut, a narrower one promoted), from the reference evaluator."""
     out = []
     for build in compilation.builds:
         material = build.material.ir
+        model = SHADING_MODELS[material.shading]
         values = constant_values(material.nodes)
         fields = {}
         for name, node in material.outputs:
             value = values[node]
             assert value is not None, f"output {name} of a constant material is not constant"
-            fields[name] = value
+            spec = model.field(name)
+            assert spec is not None
+            fields[name] = promote_array(value.reshape(-1)[: spec.width], spec.width)
         out.append(fields)
     return out
 
@@ -169,17 +241,12 @@ def test_optimiser_agrees_with_O0(text: str, workspace: Path, gl: Any, glslang: 
     path = _write(workspace, text)
     optimised, plain = _compile(path, optimise=True), _compile(path, optimise=False)
     assert optimised.ok and plain.ok, "\n".join(_errors(optimised)) + "\n" + text
-    for fast, slow in zip(_output_values(optimised), _output_values(plain), strict=True):
-        assert set(fast) <= set(slow)
-        for name in set(slow) - set(fast):
-            # the only field the optimiser may add to what dce drops: a specular
-            # that folds to 0 takes shininess with it
-            assert name in ("specular", "shininess"), name
-            assert "specular" not in slow or not np.any(slow["specular"]), (name, slow)
+    for fast, slow in zip(_read_values(optimised), _read_values(plain), strict=True):
+        assert set(fast) == set(slow), "the two builds keep different fields"
         for name, value in fast.items():
             assert _same(value, slow[name]), f"{name}: {value} (optimised) != {slow[name]} (-O0)"
-    _check_shaders(optimised, gl, glslang)
-    _check_shaders(plain, gl, glslang)
+    _check_shaders(optimised, gl, glslang, every_input_active=False)
+    _check_shaders(plain, gl, glslang, every_input_active=False)
 
 
 # ---- (d) mutated files never crash the CLI; diagnostics point inside the file ----
@@ -217,19 +284,15 @@ def test_mutants_check_cleanly(data: bytes, workspace: Path, capsys: Any) -> Non
             _assert_inside(text, int(line), int(column))
     has_error = any(d["severity"] == "error" for d in diagnostics)
     assert status == (1 if has_error else 0), diagnostics
-    if not text.strip() or not data.strip():
+    if not data.strip():
         assert status == 1  # an empty file defines no material
-
-
-# Mutations that keep a file parsing more often than not.
-_GENTLE = st.sampled_from(["comment", "duplicate_line", "swap_names", "delete_token"])
 
 
 @FAST
 @given(data=mutated())
 def test_parsable_mutants_format_round_trip(data: bytes, workspace: Path, capsys: Any) -> None:
     try:
-        text = data.decode("utf-8")
+        text: str | None = data.decode("utf-8")
     except UnicodeDecodeError:
         text = None
     if text is not None and parse(Source("m.mat", text)).diagnostics == ():
@@ -247,57 +310,26 @@ def test_parsable_mutants_format_round_trip(data: bytes, workspace: Path, capsys
     capsys.readouterr()
 
 
-# ---- the bugs found, pinned (each passes once its bug is fixed: then drop the xfail) ----
+# ---- the bugs found, pinned ----
 
 
 @pytest.mark.xfail(
     strict=True,
-    reason="bug 1: a binding named lit, surface_normal, light_dir or view_dir is declared "
-    "in main() beside the backend's own local of that name (GLSL redefinition)",
+    reason="bug 1: GLSL 4.00 reserved words missing from matc.backends.names "
+    "(samplerBuffer, sampler2DMS, samplerCubeArray, isampler2DArray, image2DArray, ...) "
+    "are written into the shader as identifiers; glslangValidator rejects it",
 )
-@settings(SETTINGS, max_examples=20)
+@KNOWN_BUG
 @given(text=materials(bad_names=True))
 @example(
-    text='material M {\n    lit = texture("textures/wood.png")\n'
-    "    output {\n        color = lit\n    }\n}\n"
+    text="material M {\n    param samplerBuffer: float = 1\n"
+    "    output {\n        color = samplerBuffer * texcoord().x\n    }\n}\n"
 )
-def test_binding_names_that_clash_with_main_locals(
-    text: str, workspace: Path, gl: Any, glslang: str
-) -> None:
-    _compiles_validates_links(text, workspace, gl, glslang)
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug 2: GLSL 4.00 reserved words missing from matc.backends.names "
-    "(samplerBuffer, sampler2DMS, samplerCubeArray, isampler2DArray, image2DArray, ...) "
-    "are written as identifiers",
+@example(
+    text="material M {\n    image2DArray = texcoord().x\n"
+    "    output {\n        color = image2DArray\n    }\n}\n"
 )
-@pytest.mark.parametrize("name", ["samplerBuffer", "samplerCubeArray", "image2DArray"])
 def test_names_that_are_unlisted_glsl_reserved_words(
-    name: str, workspace: Path, gl: Any, glslang: str
-) -> None:
-    text = (
-        f"material M {{\n    param {name}: float = 1\n    shading unlit\n"
-        f"    output {{\n        color = {name} * texcoord().x\n    }}\n}}\n"
-    )
-    _compiles_validates_links(text, workspace, gl, glslang)
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug 3: a param default or masked cutoff that overflows float32 is written as "
-    "the GLSL identifier `inf` (or `nan`); glslangValidator rejects the shader",
-)
-@settings(SETTINGS, max_examples=20)
-@given(text=materials(safe_defaults=False))
-@example(
-    text="material M {\n    param p: float = 1e38 * 10\n    output {\n        color = p\n    }\n}\n"
-)
-@example(
-    text="material M {\n    blend masked(1e38 * 10)\n    output {\n        alpha = 0.5\n    }\n}\n"
-)
-def test_overflowing_param_defaults_and_cutoffs(
     text: str, workspace: Path, gl: Any, glslang: str
 ) -> None:
     _compiles_validates_links(text, workspace, gl, glslang)
@@ -305,11 +337,46 @@ def test_overflowing_param_defaults_and_cutoffs(
 
 @pytest.mark.xfail(
     strict=True,
-    reason="bug 4: the printer writes a component of an integer literal as `1.r`, which "
+    reason="bug 2: the printer writes a component of an integer literal as `1.r`, which "
     "lexes as the number `1.` then the name `r`: `(1).r` does not round-trip",
 )
-@settings(FAST, max_examples=30)
+@KNOWN_BUG
 @given(text=materials(int_component_base=True))
 @example(text="material M {\n    output {\n        color = (1).r\n    }\n}\n")
 def test_format_round_trips_components_of_integers(text: str) -> None:
     _round_trips(text)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="bug 3: a material whose textures all have their own uv, and that never reads "
+    "texcoord(), still declares TexCoord and VertexTexCoord (never read; inactive in Mesa)",
+)
+def test_texture_with_its_own_uv_needs_no_texcoord(workspace: Path, gl: Any) -> None:
+    text = (
+        "material M {\n    output {\n"
+        '        color = texture("textures/wood.png", uv: vec2(0.5))\n    }\n}\n'
+    )
+    compilation = _compile(_write(workspace, text))
+    assert compilation.ok
+    for build in compilation.builds:
+        fragment, vertex = build.shaders.fragment, build.shaders.vertex
+        assert "TexCoord" not in _unread(vertex, fragment)
+        assert declared(vertex, fragment) <= link(gl, vertex, fragment)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="finding 4: a constant that decides a node alone but is not in the node table's "
+    "absorbing rules (lerp's t = 0 or 1, clamp with min = max) leaves the other inputs "
+    "declared; Mesa folds them away, so VertexTexCoord is inactive",
+)
+@pytest.mark.parametrize(
+    "color",
+    ["lerp(texcoord().x, 0.5, 1)", "lerp(0.5, texcoord().x, 0)", "clamp(texcoord().x, 0.5, 0.5)"],
+)
+def test_inputs_decided_away_by_a_constant_are_not_declared(
+    color: str, workspace: Path, gl: Any, glslang: str
+) -> None:
+    text = f"material M {{\n    shading unlit\n    output {{\n        color = {color}\n    }}\n}}\n"
+    _compiles_validates_links(text, workspace, gl, glslang, every_input_active=True)
