@@ -209,6 +209,8 @@ _EDGE_NUMBERS = st.sampled_from(
         "0.1e-10",
         "123456789",
         "1e38",
+        "400",  # power(10, 400) overflows even float64
+        "1000",
     ]
 )
 _ANY_NUMBER = st.one_of(_SMALL_NUMBERS, _SMALL_NUMBERS, _SMALL_NUMBERS, _EDGE_NUMBERS)
@@ -471,7 +473,11 @@ def _unique_names(
         pool = st.one_of(pool, st.sampled_from(sorted(KNOWN_BAD_NAMES)))
     avoid = KEYWORDS if bad_names else KEYWORDS | KNOWN_BAD_NAMES
     for _ in range(count):
-        name = draw(pool.filter(lambda n: n not in avoid and n not in taken))
+        name = draw(pool)
+        if name in avoid or name in taken:
+            name = f"{name}_{len(taken)}"  # unique, and no keyword or bad name
+            while name in taken:
+                name += "_"
         taken.add(name)
         names.append(name)
     return names
@@ -557,12 +563,22 @@ def _material(
 
     statements = draw(st.permutations(statements))
     body: list[str] = []
+    indent = draw(st.sampled_from(["    ", "    ", "\t", "  ", ""]))
     for statement in statements:
         if comments and draw(st.integers(0, 6)) == 0:
             body.append(_comment(draw))
         if draw(st.integers(0, 4)) == 0:
             body.append("")
-        text = ["    " + line for line in statement]
+        text = [indent + line for line in statement]
+        if (
+            len(text) == 1
+            and body
+            and body[-1].strip()
+            and "//" not in body[-1]
+            and draw(st.integers(0, 7)) == 0
+        ):
+            body[-1] += " " + text[0].strip()  # statements need no separator
+            continue
         if comments and draw(st.integers(0, 6)) == 0:
             text[-1] += "  " + draw(st.sampled_from(["// trailing", "/* trailing */"]))
         body.extend(text)
@@ -615,7 +631,10 @@ def materials(
         for name in names
     ]
     lead = _comment(draw) + "\n" if comments and draw(st.integers(0, 4)) == 0 else ""
-    return lead + "\n\n".join(blocks) + "\n"
+    text = lead + "\n\n".join(blocks) + "\n"
+    if draw(st.integers(0, 9)) == 0:
+        text = text.replace("\n", "\r\n")  # Windows line ends
+    return text
 
 
 # ---- mutations of valid files ----

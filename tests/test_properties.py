@@ -34,7 +34,7 @@ from hypothesis import HealthCheck, Phase, event, example, given, settings
 from matc import cli
 from matc.diagnostics import render_text
 from matc.driver import Compilation, CompileOptions, MaterialBuild, compile_source, load
-from matc.evaluate import constant_values
+from matc.evaluate import absorbed, constant_values
 from matc.parser import parse
 from matc.printer import format_file
 from matc.shading import SHADING_MODELS
@@ -229,6 +229,19 @@ def _read_values(compilation: Compilation) -> list[dict[str, np.ndarray]]:
     return out
 
 
+def _absorbs_non_finite(build: MaterialBuild) -> bool:
+    """Bug 5: a node whose absorbing constant decides it (x * 0) while its other
+    operand is inf or NaN: the folder gives the node table's result (0), the
+    reference evaluator IEEE's (NaN)."""
+    nodes = build.material.ir.nodes
+    values = constant_values(nodes)
+    return any(
+        absorbed(node, values)
+        and any(values[a] is not None and not np.all(np.isfinite(values[a])) for a in node.args)
+        for node in nodes
+    )
+
+
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and bool(
         np.all(np.isclose(a, b, rtol=1e-6, atol=FLOAT32_MIN_NORMAL, equal_nan=True))
@@ -241,10 +254,17 @@ def test_optimiser_agrees_with_O0(text: str, workspace: Path, gl: Any, glslang: 
     path = _write(workspace, text)
     optimised, plain = _compile(path, optimise=True), _compile(path, optimise=False)
     assert optimised.ok and plain.ok, "\n".join(_errors(optimised)) + "\n" + text
-    for fast, slow in zip(_read_values(optimised), _read_values(plain), strict=True):
+    pairs = zip(optimised.builds, plain.builds, strict=True)
+    values = zip(_read_values(optimised), _read_values(plain), strict=True)
+    for (_, slow_build), (fast, slow) in zip(pairs, values, strict=True):
         assert set(fast) == set(slow), "the two builds keep different fields"
         for name, value in fast.items():
-            assert _same(value, slow[name]), f"{name}: {value} (optimised) != {slow[name]} (-O0)"
+            if _same(value, slow[name]):
+                continue
+            if _absorbs_non_finite(slow_build) and not np.all(np.isfinite(slow[name])):
+                event("bug 5: an absorbing constant meets a non-finite operand")
+                continue
+            raise AssertionError(f"{name}: {value} (optimised) != {slow[name]} (-O0)\n{text}")
     _check_shaders(optimised, gl, glslang, every_input_active=False)
     _check_shaders(plain, gl, glslang, every_input_active=False)
 
@@ -363,6 +383,25 @@ def test_texture_with_its_own_uv_needs_no_texcoord(workspace: Path, gl: Any) -> 
         fragment, vertex = build.shaders.fragment, build.shaders.vertex
         assert "TexCoord" not in _unread(vertex, fragment)
         assert declared(vertex, fragment) <= link(gl, vertex, fragment)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="bug 5: the reference evaluator (evaluate.constant_values) ignores the node "
+    "table's absorbing rules that the folder applies: power(10, 400) * 0 is 0 optimised "
+    "but NaN at -O0 (and as a param default it is E025 'beyond the 32-bit range')",
+)
+def test_absorbing_constant_with_an_overflowing_operand(workspace: Path) -> None:
+    text = (
+        "material M {\n    shading unlit\n    blend translucent\n    output {\n"
+        "        color = 1\n        alpha = power(10, 400) * 0 + 1\n    }\n}\n"
+    )
+    path = _write(workspace, text)
+    fast = _read_values(_compile(path, optimise=True))
+    slow = _read_values(_compile(path, optimise=False))
+    assert _same(fast[0]["alpha"], slow[0]["alpha"]), (fast, slow)
+    param = "material M {\n    param p: float = power(10, 400) * 0\n    output { color = p }\n}\n"
+    assert _compile(_write(workspace, param)).ok
 
 
 @pytest.mark.xfail(

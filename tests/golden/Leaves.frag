@@ -33,10 +33,13 @@ vec4 matc_saturate(vec4 c) {
 }
 
 // ---- Lighting: Blinn-Phong (ambient + diffuse + specular), one directional light ----
-// normalize(v), or `fallback` where v has (nearly) zero length
+// v / |v|, or `fallback` where v is (nearly) zero. Scaled by its largest component
+// first, so no vector is too long (or too short) for 32-bit dot products.
 vec3 matc_normalize_or(vec3 v, vec3 fallback) {
-    float length_squared = dot(v, v);
-    return length_squared > 1.0e-30 ? v * inversesqrt(length_squared) : fallback;
+    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));
+    if (!(largest > 1.0e-15)) return fallback;  // also where v is NaN
+    vec3 unit = v / largest;
+    return unit * inversesqrt(dot(unit, unit));
 }
 
 vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, vec3 v) {
