@@ -83,7 +83,7 @@ class _Printer:
 
     def trail(self, comment: ast.Comment | None) -> None:
         if comment is not None:
-            self.trailing[len(self.lines) - 1] = comment.text
+            self.trailing[len(self.lines) - 1] = comment.text.rstrip(" \t\r")
 
     def finish(self) -> list[str]:
         """Lines with trailing comments aligned in each run of consecutive lines."""
@@ -120,8 +120,10 @@ class _Printer:
 
     def emit_comments(self, comments: Sequence[ast.Comment], depth: int) -> None:
         for comment in comments:
-            for line in comment.text.splitlines():
-                self.lines.append(INDENT * depth + line.strip() if depth else line.rstrip())
+            # Only "\n" ends a line in .mat (a lone "\r" inside a comment is its text).
+            for line in comment.text.split("\n"):
+                line = line.strip(" \t\r") if depth else line.rstrip(" \t\r")
+                self.lines.append(INDENT * depth + line)
 
     def blank_between(self, end: int, start: int) -> bool:
         """Whether the source has an empty line between two statements."""
