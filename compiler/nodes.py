@@ -120,6 +120,7 @@ def _divide(a: FloatArray, b: FloatArray) -> FloatArray:
 
 
 MOD_QUOTIENT_LIMIT = 16777216.0  # 2^24: a float32 quotient this big is an integer
+MOD_HUGE_DIVISOR = 1.0e37  # past this, y * floor(x / y) can overflow 32-bit floats
 
 
 def _mod(x: FloatArray, y: FloatArray) -> FloatArray:
@@ -173,16 +174,23 @@ _DIVIDE = Helper(
 
 
 def _mod_body(w: int) -> str:
+    """x - y * floor(x / y), as GLSL's mod, made total: 0 where y is 0 or the
+    quotient is past 2^24; y * fract(x / y) where |y| is so large that y * floor
+    would overflow; and the sign of y where the quotient underflowed to 0."""
     t, zero = type_name(w), _zero(w)
-    limit = glsl_float(MOD_QUOTIENT_LIMIT)
+    limit, huge = glsl_float(MOD_QUOTIENT_LIMIT), glsl_float(MOD_HUGE_DIVISOR)
     if w == 1:
         return (
-            f"float q = abs(x / y);  // inf or NaN where y is 0\n"
-            f"    return (y == 0.0 || !(q < {limit})) ? 0.0 : mod(x, y);"
+            "float q = x / y;  // inf or NaN where y is 0\n"
+            f"    if (y == 0.0 || !(abs(q) < {limit})) return 0.0;\n"
+            f"    float r = abs(y) > {huge} ? y * fract(q) : x - y * floor(q);\n"
+            "    return sign(r) * sign(y) < 0.0 ? r + y : r;"
         )
     return (
-        f"{t} q = abs(x / y);  // inf or NaN where y is 0\n"
-        f"    {t} r = mix(mod(x, y), {zero}, not(lessThan(q, {t}({limit}))));\n"
+        f"{t} q = x / y;  // inf or NaN where y is 0\n"
+        f"    {t} r = mix(x - y * floor(q), y * fract(q), greaterThan(abs(y), {t}({huge})));\n"
+        f"    r = mix(r, r + y, lessThan(sign(r) * sign(y), {zero}));\n"
+        f"    r = mix(r, {zero}, not(lessThan(abs(q), {t}({limit}))));\n"
         f"    return mix(r, {zero}, equal(y, {zero}));"
     )
 
@@ -208,7 +216,17 @@ _LOG = Helper(
     lambda w: f"return log(max(x, {glsl_float(FLOAT32_MIN_NORMAL)}));",
 )
 
+# GLSL's mix may compute x + t * (y - x), which overflows where y - x does and
+# cancels x away (mix(1e30, 1, 1) can be 0): the language defines lerp as the
+# two products, the way the reference computes it.
+_LERP = Helper(
+    "matc_lerp",
+    "x * (1 - t) + y * t (not mix: it may compute x + t * (y - x), which overflows sooner)",
+    lambda w: f"return x * ({_one(w)} - t) + y * t;",
+)
+
 HELPER_PARAMS = {
+    "matc_lerp": ("x", "y", "t"),
     "matc_divide": ("a", "b"),
     "matc_mod": ("x", "y"),
     "matc_power": ("x", "y"),
@@ -361,8 +379,9 @@ NODES: tuple[NodeDef, ...] = (
         (_X, _Y, Port("t", doc="blend factor")),
         "Linear blend x * (1 - t) + y * t.",
         "t outside [0, 1] extrapolates (it is not clamped); IEEE: overflow gives ±inf.",
-        "mix({0}, {1}, {2})",
+        "matc_lerp({0}, {1}, {2})",
         _lerp,
+        helper=_LERP,
     ),
     NodeDef(
         "texture",

@@ -40,6 +40,10 @@ def _materials(path: Path) -> list[Any]:
     return built_materials(compilation)
 
 
+def _read(path: Path) -> np.ndarray:
+    return np.asarray(Image.open(path).convert("RGB"))
+
+
 def _close_enough(image: np.ndarray, golden: np.ndarray) -> tuple[bool, str]:
     """Mean error under 1.5 steps and 99% of pixels within 12 steps of 255:
     rasterisation at silhouettes and GPU transcendental precision differ a
@@ -57,11 +61,12 @@ def test_golden_images(path: Path, renderer: Renderer, update_golden: bool) -> N
             assert rendered.driver_log is None
             image = (rendered.image[..., :3] * 255 + 0.5).astype(np.uint8)
             golden = IMAGES / f"{material.manifest['material']}-{mesh}.png"
-            if update_golden:
+            stale = not golden.exists() or not _close_enough(image, _read(golden))[0]
+            if update_golden and stale:  # rewrite only what changed, for a small diff
                 IMAGES.mkdir(parents=True, exist_ok=True)
                 Image.fromarray(image).save(golden)
             assert golden.exists(), f"no golden image {golden.name}: pytest --update-golden"
-            ok, how = _close_enough(image, np.asarray(Image.open(golden).convert("RGB")))
+            ok, how = _close_enough(image, _read(golden))
             assert ok, f"{golden.name}: {how}"
 
 

@@ -21,14 +21,20 @@ layout(location = 0) out vec4 FragColor;
 float matc_divide(float a, float b) {
     return mix(a / b, 0.0, b == 0.0);
 }
+// x * (1 - t) + y * t (not mix: it may compute x + t * (y - x), which overflows sooner)
+vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
+    return x * (vec3(1.0) - t) + y * t;
+}
 // log(x), with x clamped to the smallest normal float (log(x <= 0) = -87.33655)
 float matc_log(float x) {
     return log(max(x, 1.1754944e-38));
 }
 // x - y * floor(x / y); 0 where y is 0 or |x / y| >= 2^24
 float matc_mod(float x, float y) {
-    float q = abs(x / y);  // inf or NaN where y is 0
-    return (y == 0.0 || !(q < 16777216.0)) ? 0.0 : mod(x, y);
+    float q = x / y;  // inf or NaN where y is 0
+    if (y == 0.0 || !(abs(q) < 16777216.0)) return 0.0;
+    float r = abs(y) > 1.0e+37 ? y * fract(q) : x - y * floor(q);
+    return sign(r) * sign(y) < 0.0 ? r + y : r;
 }
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
 float matc_power(float x, float y) {
@@ -73,7 +79,7 @@ void main() {
     float glow = matc_sqrt(max(uv.x - 0.5, 0.0) * 2.0);  // math_nodes.mat:9
     float shade = min(matc_divide(matc_log(uv.y * 8.0 + 1.0), 2.1972246), 1.0);  // math_nodes.mat:10
     float ring = matc_mod(uv.x, uv.y);  // math_nodes.mat:11
-    vec3 mixed = mix(vec3(wave, ramp, glow), vec3(shade), vec3(ring));  // math_nodes.mat:12
+    vec3 mixed = matc_lerp(vec3(wave, ramp, glow), vec3(shade), vec3(ring));  // math_nodes.mat:12
     vec3 inverted = -mixed + 1.0;  // math_nodes.mat:13
     // Main node
     vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));

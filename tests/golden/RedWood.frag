@@ -24,6 +24,10 @@ uniform sampler2D mask_tex;  // unit 1: textures/mask.png
 layout(location = 0) out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
+// x * (1 - t) + y * t (not mix: it may compute x + t * (y - x), which overflows sooner)
+vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
+    return x * (vec3(1.0) - t) + y * t;
+}
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
 float matc_power(float x, float y) {
     float at_zero = mix(0.0, 1.0, y == 0.0);
@@ -60,7 +64,7 @@ void main() {
     vec4 wood = texture(wood_tex, TexCoord);  // masks.mat:10
     vec4 mask = texture(mask_tex, TexCoord);  // masks.mat:11
     vec3 red = tint.rgb * wood.r;  // masks.mat:12
-    vec3 patch_ = mix(wood.rgb, red, vec3(mask.r));  // masks.mat:13
+    vec3 patch_ = matc_lerp(wood.rgb, red, vec3(mask.r));  // masks.mat:13
     // Main node
     vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
     vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);

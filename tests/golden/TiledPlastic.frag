@@ -24,6 +24,10 @@ uniform sampler2D checker_tex;  // unit 0: textures/checker.png
 layout(location = 0) out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
+// x * (1 - t) + y * t (not mix: it may compute x + t * (y - x), which overflows sooner)
+vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
+    return x * (vec3(1.0) - t) + y * t;
+}
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
 float matc_power(float x, float y) {
     float at_zero = mix(0.0, 1.0, y == 0.0);
@@ -59,7 +63,7 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 void main() {
     vec2 uv = TexCoord * tiles;  // tiling.mat:7
     vec4 checker = texture(checker_tex, uv);  // tiling.mat:8
-    vec3 paint = mix(vec3(0.12156863, 0.43529412, 0.92156863), vec3(0.9490196, 0.8, 0.3764706), vec3(checker.r));  // tiling.mat:9
+    vec3 paint = matc_lerp(vec3(0.12156863, 0.43529412, 0.92156863), vec3(0.9490196, 0.8, 0.3764706), vec3(checker.r));  // tiling.mat:9
     vec3 dimmed = paint * 0.9 + 0.05;  // tiling.mat:10
     // Main node
     vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
