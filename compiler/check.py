@@ -160,11 +160,13 @@ class _Checker:
     # ---- constants: param defaults and the cutoff ----
 
     def param_defaults(self, nodes: list[ir.Node]) -> list[ir.Node]:
-        values = constant_values(nodes)
+        # As the folder sees them (x * 0 is 0), or exactly where that is not finite.
+        folded, exact = folded_values(nodes), constant_values(nodes)
         for param in self.material.params:
             default = (0.0,) * param.width
             if param.default is not None:
-                value = values[param.default]
+                value = folded[param.default]
+                value = exact[param.default] if value is None else value
                 arg = nodes[param.default]
                 if arg.op == ir.ERROR:
                     continue

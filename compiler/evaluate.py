@@ -56,19 +56,33 @@ def constant_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
     return values
 
 
-def absorbed(node: ir.Node, values: Sequence[FloatArray | None]) -> bool:
-    """Whether a constant argument decides the node's value by itself."""
+def decided(node: ir.Node, values: Sequence[FloatArray | None]) -> FloatArray | None:
+    """The node's value where constant arguments decide it whatever the others
+    are (the node library's rules: x * 0, x / 0, mod(x, 0), power(x, 0), clamp
+    with constant min >= max), else None."""
     definition = BY_NAME.get(node.op)
-    rule = definition.absorbing if definition is not None else None
-    if rule is None:
-        return False
-    positions = range(len(node.args)) if rule.port is None else [rule.port]
-    for position in positions:
-        value = values[node.args[position]]
-        fits = value is not None and value.shape[-1] in (1, node.width)
-        if fits and value is not None and bool((value == rule.value).all()):
-            return True
-    return False
+    if definition is None:
+        return None
+    rule = definition.absorbing
+    if rule is not None:
+        positions = range(len(node.args)) if rule.port is None else [rule.port]
+        for position in positions:
+            value = values[node.args[position]]
+            fits = value is not None and value.shape[-1] in (1, node.width)
+            if fits and value is not None and bool((value == rule.value).all()):
+                return np.full(node.width, rule.result)
+    if node.op == "clamp":  # min(max(x, lo), hi) is hi wherever lo >= hi
+        lo, hi = values[node.args[1]], values[node.args[2]]
+        if lo is not None and hi is not None:
+            lo, hi = promote_array(lo, node.width), promote_array(hi, node.width)
+            if bool((lo >= hi).all()):
+                return hi
+    return None
+
+
+def absorbed(node: ir.Node, values: Sequence[FloatArray | None]) -> bool:
+    """Whether constants decide the node's value by themselves."""
+    return decided(node, values) is not None
 
 
 def folded_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
@@ -87,10 +101,9 @@ def _folded(node: ir.Node, values: list[FloatArray | None]) -> FloatArray | None
         return np.array(node.value, dtype=np.float64)
     if node.op == ir.ERROR or node.width == 0:
         return None
-    if absorbed(node, values):
-        rule = BY_NAME[node.op].absorbing
-        assert rule is not None
-        return np.full(node.width, rule.result)
+    value = decided(node, values)
+    if value is not None:
+        return value
     args = [values[a] for a in node.args]
     if any(a is None for a in args):
         return None

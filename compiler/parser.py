@@ -11,7 +11,7 @@ every good one.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from importlib import resources
 from typing import Any
@@ -142,7 +142,9 @@ _BUILDERS: dict[str, Callable[[list[Any], Span], Any]] = {
     "hex_color": lambda kids, span: ast.HexColor(str(kids[0]), span),
     "string": lambda kids, span: ast.String(str(kids[0])[1:-1], span),
     "name": lambda kids, span: ast.Name(_ident(kids[0]), span),
-    "group": lambda kids, span: kids[0],
+    # Parentheses leave no node, but their span is the expression's (so a comment
+    # after `x = (1)` still trails its statement).
+    "group": lambda kids, span: replace(kids[0], span=span),
     "call": _call,
     "argument": _argument,
 }

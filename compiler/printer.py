@@ -38,7 +38,9 @@ def _expr(expr: ast.Expr) -> tuple[str, int]:
         return expr.ident.text, _ATOM
     if isinstance(expr, ast.Component):
         base, precedence = _expr(expr.base)
-        atom = base if precedence >= _ATOM else f"({base})"
+        # `1.r` would lex as the number `1.` and the name `r`
+        bare = precedence >= _ATOM and not isinstance(expr.base, ast.Number)
+        atom = base if bare else f"({base})"
         return f"{atom}.{expr.components.text}", _ATOM
     if expr.operator is not None and len(expr.args) == 1:
         operand, precedence = _expr(expr.args[0].value)
@@ -152,6 +154,7 @@ class _Printer:
             previous_end = stmt.span.end
         self.emit_comments(self.take_before(material.span.end), 1)
         self.lines.append("}")
+        self.trail(self.take_trailing(material.span.end))
 
     def statement(self, stmt: ast.Statement) -> None:
         if not isinstance(stmt, ast.Output) or not stmt.fields:
@@ -170,6 +173,7 @@ class _Printer:
             )
         self.emit_comments(self.take_before(stmt.span.end), 2)
         self.lines.append(INDENT + "}")
+        self.trail(self.take_trailing(stmt.span.end))
 
 
 def format_file(tree: ast.File, text: str) -> str:

@@ -17,6 +17,7 @@ import os
 from dataclasses import dataclass
 
 from matc import ir
+from matc.backends.names import comment_text
 from matc.backends.shader_interface import Interface, plan_interface
 from matc.nodes import BY_NAME, HELPER_PARAMS, PREC_ATOM, PREC_UNARY, Helper, PortKind
 from matc.source import Source
@@ -52,7 +53,7 @@ def generate(
 
 
 def _header(material: ir.Material, source: Source, version: str, stage: str) -> list[str]:
-    origin = os.path.basename(source.path)
+    origin = comment_text(os.path.basename(source.path))
     tool = f"matc {version}".strip()
     return [
         VERSION,
@@ -76,7 +77,7 @@ class _FragmentWriter:
         self.interface = interface
         self.version = version
         self.names = interface.namer
-        self.origin = os.path.basename(source.path)
+        self.origin = comment_text(os.path.basename(source.path))
         roots = [node for _, node in material.outputs]
         self.uses = ir.users_count(material.nodes, roots)
         self.exprs: list[tuple[str, int]] = []  # per node: GLSL text and its precedence

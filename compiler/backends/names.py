@@ -54,7 +54,20 @@ surface_normal light_dir view_dir lit
 """.split()
 )
 
-RESERVED = GLSL_KEYWORDS | GLSL_BUILTINS | INTERFACE_NAMES
+# Every opaque type of GLSL 4.x: sampler and image kinds, float/int/uint.
+_KINDS = (
+    "1D 2D 3D Cube 2DRect 1DArray 2DArray CubeArray Buffer 2DMS 2DMSArray "
+    "1DShadow 2DShadow CubeShadow 2DRectShadow 1DArrayShadow 2DArrayShadow "
+    "CubeArrayShadow"
+).split()
+OPAQUE_TYPES = frozenset(
+    f"{prefix}{base}{kind}"
+    for prefix in ("", "i", "u")
+    for base in ("sampler", "image")
+    for kind in _KINDS
+)
+
+RESERVED = GLSL_KEYWORDS | GLSL_BUILTINS | INTERFACE_NAMES | OPAQUE_TYPES
 
 
 class Namer:
@@ -81,3 +94,9 @@ def _safe(name: str) -> str:
     if name in RESERVED:
         name += "_"
     return name
+
+
+def comment_text(text: str) -> str:
+    """Text safe inside a GLSL `//` comment: printable ASCII only, and no
+    backslash (a trailing one would continue the comment onto the next line)."""
+    return "".join(ch if " " <= ch <= "~" and ch != "\\" else "?" for ch in text)

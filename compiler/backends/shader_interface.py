@@ -12,7 +12,7 @@ import os
 from dataclasses import dataclass, field
 
 from matc import ir
-from matc.backends.names import Namer
+from matc.backends.names import Namer, comment_text
 from matc.source import Source
 from matc.types import glsl_constant, type_name
 
@@ -132,7 +132,10 @@ class Interface:
 
     @property
     def sampler_lines(self) -> list[str]:
-        return [f"uniform sampler2D {s.name};  // unit {s.unit}: {s.path}" for s in self.samplers]
+        return [
+            f"uniform sampler2D {s.name};  // unit {s.unit}: {comment_text(s.path)}"
+            for s in self.samplers
+        ]
 
 
 def plan_interface(material: ir.TypedMaterial, source: Source) -> Interface:
@@ -157,7 +160,7 @@ def plan_interface(material: ir.TypedMaterial, source: Source) -> Interface:
     )
     return Interface(
         lit=lit,
-        texcoord=any(node.op in ("texture", "texcoord") for node in m.nodes),
+        texcoord=any(node.op == "texcoord" for node in m.nodes),  # a texture's uv may be other
         normal_map=lit and "normal" in fields,
         view=lit and "specular" in fields,
         samplers=samplers,

@@ -16,16 +16,20 @@ from __future__ import annotations
 from dataclasses import replace
 
 from matc import ir
-from matc.evaluate import folded_values
+from matc.evaluate import decided, folded_values
 from matc.liveness import lighting_adds_nothing, unneeded_fields
 from matc.passes.cse import renumbered
+from matc.types import FloatArray, fits_float32
 
 
 def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
     m = material.ir
     values = folded_values(m.nodes)
+    # Constants that decide a node (x * 0 is 0) are the language's rule, not an
+    # optimisation: the node becomes that constant at -O0 too.
+    nodes = tuple(_decided_constant(node, values) for node in m.nodes)
     unneeded = unneeded_fields(m, values)
-    lean = replace(m, outputs=tuple((f, n) for f, n in m.outputs if f not in unneeded))
+    lean = replace(m, nodes=nodes, outputs=tuple((f, n) for f, n in m.outputs if f not in unneeded))
     if lighting_adds_nothing(m, values):
         lean = replace(lean, shading="unlit")
     live = ir.reachable(lean.nodes, [node for _, node in lean.outputs])
@@ -36,3 +40,12 @@ def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
         if alive:
             kept.append(ir.with_args(node, tuple(remap[a] for a in node.args)))
     return ir.TypedMaterial(renumbered(lean, tuple(kept), remap))
+
+
+def _decided_constant(node: ir.Node, values: list[FloatArray | None]) -> ir.Node:
+    value = decided(node, values) if node.op != "const" else None
+    if value is None or not all(fits_float32(float(v)) for v in value.reshape(-1)):
+        return node
+    return replace(
+        node, op="const", args=(), value=tuple(float(v) for v in value), attr="", arg_spans=()
+    )

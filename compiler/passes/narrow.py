@@ -15,6 +15,7 @@ After:   %0 = param tint : vec4 ; %3 = swizzle 'rgb' (%0) : vec3
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 from matc import ir
@@ -51,6 +52,8 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
             node = replace(node, width=width, value=node.value[:width])
         elif node.op == "swizzle":
             node = replace(node, width=width, attr=node.attr[:width])
+        elif node.op in CONSTRUCTORS:
+            node, args = _narrow_constructor(node, args, width, nodes, cut)
         elif _narrowable(node):
             ports = _value_ports(node)
             args = [
@@ -71,8 +74,36 @@ def _reads(m: ir.Material, field: str, width: int) -> int:
     return min(width, spec.width) if spec is not None else width
 
 
+CONSTRUCTORS = ("vec2", "vec3", "vec4")
+
+
+def _narrow_constructor(
+    node: ir.Node,
+    args: list[int],
+    width: int,
+    nodes: list[ir.Node],
+    cut: Callable[[int, int], int],
+) -> tuple[ir.Node, list[int]]:
+    """vecN(...) keeping the arguments that give its first `width` components
+    (cutting the last one); one component left is that component itself."""
+    if len(args) == 1 and nodes[args[0]].width == 1:  # a splat
+        kept = args
+    else:
+        kept, total = [], 0
+        for arg in args:
+            if total >= width:
+                break
+            take = min(nodes[arg].width, width - total)
+            kept.append(cut(arg, take))
+            total += take
+    whole = len(kept) == 1 and nodes[kept[0]].width == width
+    if width == 1 or whole:  # one argument gives it all: an identity swizzle of it
+        return replace(node, op="swizzle", width=width, attr="rgba"[:width], arg_spans=()), kept[:1]
+    return replace(node, op=f"vec{width}", width=width, arg_spans=()), kept
+
+
 def _narrowable(node: ir.Node) -> bool:
-    if node.op in ("const", "swizzle"):
+    if node.op in ("const", "swizzle", *CONSTRUCTORS):
         return True
     definition = BY_NAME.get(node.op)
     return (
@@ -96,16 +127,25 @@ def _demand(m: ir.Material) -> list[int]:
         width = need[index] if _narrowable(node) else node.width
         if width == 0:
             continue
+        widths = [m.nodes[a].width for a in node.args]
         for position, arg in enumerate(node.args):
-            need[arg] = max(need[arg], _arg_demand(node, position, width, m.nodes[arg].width))
+            demand = _arg_demand(node, position, width, widths[position], widths)
+            need[arg] = max(need[arg], demand)
     return need
 
 
-def _arg_demand(node: ir.Node, position: int, width: int, arg_width: int) -> int:
+def _arg_demand(
+    node: ir.Node, position: int, width: int, arg_width: int, widths: Sequence[int] = ()
+) -> int:
     if node.op == "swizzle":
         indices = parse_swizzle(node.attr[:width]) or (arg_width - 1,)
         return max(indices) + 1
-    if node.op in ("vec2", "vec3", "vec4") or not _narrowable(node):
+    if node.op in CONSTRUCTORS:
+        if len(node.args) == 1 and arg_width == 1:
+            return 1  # a splat reads its float whatever is kept
+        offset = sum(widths[:position])  # the components before this argument
+        return max(0, min(arg_width, width - offset))
+    if not _narrowable(node):
         return arg_width
     port = _value_ports(node)[position]
     if port.kind is PortKind.FIXED:

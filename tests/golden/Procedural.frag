@@ -85,6 +85,6 @@ void main() {
     vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
     vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
     vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
-    vec3 lit = blinn_phong(vec4(inverted.bgr, 1.0).rgb, vec3(0.25), 20.0, surface_normal, light_dir, view_dir);
+    vec3 lit = blinn_phong(inverted.bgr, vec3(0.25), 20.0, surface_normal, light_dir, view_dir);
     FragColor = matc_saturate(vec4(lit, 1.0));
 }
