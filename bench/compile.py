@@ -827,7 +827,8 @@ def main() -> int:
         "--quick", action="store_true", help="smoke run: fewer repeats, sizes up to 10,000"
     )
     parser.add_argument(
-        "--with-gc", action="store_true",
+        "--with-gc",
+        action="store_true",
         help="keep the cyclic GC on in the timed runs (matc's driver pauses it while compiling)",
     )
     parser.add_argument(

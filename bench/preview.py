@@ -43,10 +43,14 @@ def main() -> int:
     started = time.perf_counter()
     renderer = Renderer()
     context_ms = (time.perf_counter() - started) * 1000
-    print(f"GL: {renderer.ctx.info['GL_RENDERER']} ({renderer.ctx.info['GL_VERSION']}); "
-          f"context created in {context_ms:.0f} ms")
-    print(f"\n{args.size} x {args.size} sphere, median of {args.runs} renders after one warm-up "
-          "(program link, texture upload, draw, read back; target 150 ms)")
+    print(
+        f"GL: {renderer.ctx.info['GL_RENDERER']} ({renderer.ctx.info['GL_VERSION']}); "
+        f"context created in {context_ms:.0f} ms"
+    )
+    print(
+        f"\n{args.size} x {args.size} sphere, median of {args.runs} renders after one warm-up "
+        "(program link, texture upload, draw, read back; target 150 ms)"
+    )
     print(f"{'material':<14} {'median ms':>9} {'best ms':>8}  target")
     for path in sorted((ROOT / "examples").glob("*.mat")):
         source, _ = load(str(path))
@@ -57,13 +61,22 @@ def main() -> int:
             print(f"{material.manifest['material']:<14} {median:>9.1f} {best:>8.1f}  {verdict}")
     with tempfile.TemporaryDirectory() as folder:
         matc = str(Path(sys.executable).parent / "matc")
-        command = [matc, "preview", str(ROOT / "examples" / "masks.mat"), "-o",
-                   os.path.join(folder, "p.png"), "--size", str(args.size)]
+        command = [
+            matc,
+            "preview",
+            str(ROOT / "examples" / "masks.mat"),
+            "-o",
+            os.path.join(folder, "p.png"),
+            "--size",
+            str(args.size),
+        ]
         baseline = [sys.executable, "-c", "pass"]
         whole, _ = median_ms(lambda: subprocess.run(command, check=True), 5)
         python, _ = median_ms(lambda: subprocess.run(baseline, check=True), 5)
-    print(f"\nwhole process `matc preview masks.mat --size {args.size}`: {whole:.0f} ms "
-          f"(python -c pass: {python:.0f} ms; the rest is imports, EGL context, compile, render)")
+    print(
+        f"\nwhole process `matc preview masks.mat --size {args.size}`: {whole:.0f} ms "
+        f"(python -c pass: {python:.0f} ms; the rest is imports, EGL context, compile, render)"
+    )
     return 0
 
 

@@ -21,6 +21,7 @@ from matc import __version__
 from matc.backends.manifest import manifest
 from matc.diagnostics import Diagnostic, render_json, render_text
 from matc.driver import Compilation, CompileOptions, compile_source, load
+from matc.graph_command import add_graph_parsers
 from matc.parser import parse
 from matc.printer import format_file
 from matc.source import Source, Span
@@ -41,6 +42,12 @@ def _print_reports(reports: Sequence[Report], form: str) -> None:
             sys.stderr.write(render_text(report.source, diagnostic) + "\n")
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_atomically(path: str, text: str) -> None:
     """Write via a temporary file in the same folder and rename over the target."""
     directory = os.path.dirname(path) or "."
@@ -49,6 +56,7 @@ def write_atomically(path: str, text: str) -> None:
     try:
         with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as out:
             out.write(text)
+        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes it private; outputs are not
         os.replace(temporary, path)
     except BaseException:
         if os.path.exists(temporary):
@@ -392,6 +400,7 @@ def _parser() -> argparse.ArgumentParser:
     fmt.add_argument("files", nargs="+", metavar="FILE.mat")
     fmt.add_argument("--check", action="store_true", help="only report files that would change")
     fmt.set_defaults(run=cmd_fmt)
+    add_graph_parsers(commands)
     return parser
 
 

@@ -59,7 +59,8 @@ def constant_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
 def decided(node: ir.Node, values: Sequence[FloatArray | None]) -> FloatArray | None:
     """The node's value where constant arguments decide it whatever the others
     are (the node library's rules: x * 0, x / 0, mod(x, 0), power(x, 0), clamp
-    with constant min >= max), else None."""
+    with constant min >= max, lerp with t = 0 or 1 towards a constant end), else
+    None."""
     definition = BY_NAME.get(node.op)
     if definition is None:
         return None
@@ -71,6 +72,11 @@ def decided(node: ir.Node, values: Sequence[FloatArray | None]) -> FloatArray | 
             fits = value is not None and value.shape[-1] in (1, node.width)
             if fits and value is not None and bool((value == rule.value).all()):
                 return np.full(node.width, rule.result)
+    if node.op == "lerp":  # x * (1 - t) + y * t is x at t = 0 and y at t = 1
+        t = values[node.args[2]]
+        for end, chosen in ((0.0, values[node.args[0]]), (1.0, values[node.args[1]])):
+            if t is not None and chosen is not None and bool((t == end).all()):
+                return promote_array(chosen, node.width)
     if node.op == "clamp":  # min(max(x, lo), hi) is hi wherever lo >= hi
         lo, hi = values[node.args[1]], values[node.args[2]]
         if lo is not None and hi is not None:

@@ -9,11 +9,18 @@ components the value has, and output fields get values no wider than they
 accept. Everything else is drawn freely: every callable node of the library,
 operator sugar with the fewest or with extra parentheses, positional and named
 arguments, params of every type with and without defaults, bindings written in
-any order (they are order-independent), shading and blend settings, comments
-and blank lines.
+any order (they are order-independent, and several may share a line), shading
+and blend settings with cutoffs, names that GLSL reserves or that shadow the
+language's own words, odd number spellings and edge values, comments, blank
+lines, tabs and CRLF line ends.
 
 `constant_only=True` draws materials whose outputs depend on constants alone
 (no texture, texcoord or param), for comparing the optimiser against -O0.
+`lift_literals=True` makes every literal a param and reads every value once,
+so a GLSL compiler knows no value and can drop no input. The other options
+switch on what the known bugs trip over (see `materials`).
+
+`mutated()` draws the bytes of a generated file after random damage.
 
 Files read textures as `textures/<name>.png`: the tests write the .mat into a
 folder with a `textures` link to examples/textures.
@@ -22,7 +29,6 @@ folder with a `textures` link to examples/textures.
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,8 +44,8 @@ TYPE_NAMES = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
 # Locals the GLSL backend declares in main() (a binding of that name once
 # collided with them; the namer reserves them now).
 MAIN_LOCALS = ("lit", "surface_normal", "light_dir", "view_dir")
-# GLSL 4.00 reserved words that matc.backends.names does not know (bug 1 of the
-# report): a name among them is written into the shader as it is.
+# GLSL 4.x reserved words that matc.backends.names once did not know (bug 1):
+# a name among them was written into the shader as it is.
 UNLISTED_GLSL_WORDS = frozenset(
     """
 samplerBuffer isamplerBuffer usamplerBuffer sampler2DMS isampler2DMS usampler2DMS
@@ -51,7 +57,6 @@ uimage3D imageBuffer iimageBuffer uimageBuffer image2DRect imageCubeArray
 image2DMS image2DMSArray iimageCube uimageCube image1DShadow image2DShadow
 """.split()
 )
-KNOWN_BAD_NAMES = UNLISTED_GLSL_WORDS
 
 # Names that are legal in .mat but need care in GLSL (the namer's job), or that
 # shadow node, field and setting names of the language.
@@ -233,9 +238,8 @@ class _Name:
 
 @dataclass
 class _Gen:
-    draw: Callable[[st.SearchStrategy[Any]], Any]
+    draw: st.DrawFn
     constant_only: bool
-    int_component_base: bool
     safe_numbers: bool = False  # only moderate literals and no power: cannot overflow
     names: list[_Name] = field(default_factory=list)
     # When a list: every literal becomes a param with that default (its statement
@@ -248,7 +252,7 @@ class _Gen:
     # ---- small helpers ----
 
     def coin(self, p: float = 0.5) -> bool:
-        return bool(self.draw(st.floats(0, 1)) < p)
+        return bool(self.draw(st.integers(0, 999)) < p * 1000)  # floats favour 0.0
 
     def pick(self, items: Any) -> Any:
         return self.draw(st.sampled_from(list(items)))
@@ -331,16 +335,17 @@ class _Gen:
             return _Value(f"vec{width}({parts})", width, ATOM)
         # a float's only component, as often as wanted: (2).rrr
         base = self.number()
-        if not self.int_component_base and re.fullmatch(r"\d+", base):
-            base += ".0"  # bug 2: the printer writes 1.r, which lexes as `1.` `r`
+        integer = re.fullmatch(r"\d+", base) is not None  # `1.r` lexes as `1.` `r`
         base = self.literal(base, 1)
         letters = self.pick(("r", "x")) * width
-        return _Value(f"({base}).{letters}" if self.coin() else f"{base}.{letters}", width, ATOM)
+        if integer or self.coin():
+            return _Value(f"({base}).{letters}", width, ATOM)
+        return _Value(f"{base}.{letters}", width, ATOM)
 
     def texture_path(self) -> str:
         name = self.pick(TEXTURE_FILES)
         prefix = self.pick(("textures/", "textures/", "textures/", "./textures/"))
-        return prefix + name
+        return str(prefix + name)
 
     def unused(self, key: str) -> bool:
         return self.lifted is None or key not in self.used
@@ -420,8 +425,8 @@ class _Gen:
         letters = self.pick(("rgba", "xyzw"))[:base_width]
         components = "".join(self.pick(letters) for _ in range(width))
         text = self.atom(base)
-        if not self.int_component_base and re.fullmatch(r"[\d()]+", text):
-            text = re.sub(r"\d+", lambda m: m.group() + ".0", text)  # see bug 2
+        if re.fullmatch(r"\d+", text):
+            text = f"({text})"  # `1.r` lexes as `1.` `r`; the printer writes (1).r
         return _Value(f"{text}.{components}", width, ATOM)
 
     def _vec(self, width: int, depth: int, constant: bool) -> _Value:
@@ -444,6 +449,20 @@ class _Gen:
         return _Value(self.call("texture", args, len(args)), 4, ATOM)
 
 
+# What the generator draws, checked against the node library and the shading
+# table by test_generator_covers_the_language (a new node or field fails it).
+NODES_DRAWN = frozenset(
+    """add subtract multiply divide negate power sqrt log min max sign abs mod clamp lerp
+    texture texcoord vec2 vec3 vec4""".split()
+)
+PORTS_DRAWN = {
+    "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
+    "negate": ("x",), "sqrt": ("x",), "log": ("x",), "sign": ("x",), "abs": ("x",),
+    "power": ("x", "y"), "min": ("x", "y"), "max": ("x", "y"), "mod": ("x", "y"),
+    "clamp": ("x", "min", "max"), "lerp": ("x", "y", "t"), "texture": ("file", "uv"),
+    "texcoord": (),
+}  # fmt: skip
+BLENDS_DRAWN = ("opaque", "masked", "translucent")
 SHADING_FIELDS = {
     "blinn_phong": (("color", 4), ("specular", 4), ("shininess", 1), ("normal", 4), ("alpha", 1)),
     "unlit": (("color", 4), ("alpha", 1)),
@@ -455,27 +474,27 @@ class _Statement:
     lines: list[str]
 
 
-def _comment(draw: Callable[[st.SearchStrategy[Any]], Any]) -> str:
+def _comment(draw: st.DrawFn) -> str:
     words = draw(st.text('abc xyz*/=.{}#"', max_size=12)).replace("*/", "* /")
     return draw(st.sampled_from([f"// {words}".rstrip(), f"/* {words} */"]))
 
 
 def _unique_names(
-    draw: Callable[[st.SearchStrategy[Any]], Any],
+    draw: st.DrawFn,
     count: int,
     tricky: bool,
     bad_names: bool,
     taken: set[str],
 ) -> list[str]:
     names: list[str] = []
-    pool = st.one_of(_PLAIN_NAME, st.sampled_from(TRICKY_NAMES)) if tricky else _PLAIN_NAME
+    tricky_pool = st.sampled_from([*TRICKY_NAMES, *sorted(UNLISTED_GLSL_WORDS)])
+    pool = st.one_of(_PLAIN_NAME, tricky_pool) if tricky else _PLAIN_NAME
     if bad_names:
-        pool = st.one_of(pool, st.sampled_from(sorted(KNOWN_BAD_NAMES)))
-    avoid = KEYWORDS if bad_names else KEYWORDS | KNOWN_BAD_NAMES
+        pool = st.one_of(pool, st.sampled_from(sorted(UNLISTED_GLSL_WORDS)))
     for _ in range(count):
         name = draw(pool)
-        if name in avoid or name in taken:
-            name = f"{name}_{len(taken)}"  # unique, and no keyword or bad name
+        if name in KEYWORDS or name in taken:
+            name = f"{name}_{len(taken)}"  # unique, and no keyword
             while name in taken:
                 name += "_"
         taken.add(name)
@@ -484,27 +503,26 @@ def _unique_names(
 
 
 def _material(
-    draw: Callable[[st.SearchStrategy[Any]], Any],
+    draw: st.DrawFn,
     name: str,
     constant_only: bool,
     tricky_names: bool,
-    int_component_base: bool,
     comments: bool,
     bad_names: bool,
     safe_defaults: bool,
     lift_literals: bool,
 ) -> str:
-    gen = _Gen(draw, constant_only, int_component_base)
+    gen = _Gen(draw, constant_only)
     if lift_literals:
         gen.lifted = []
     statements: list[list[str]] = []
 
-    shading = draw(st.sampled_from([None, "blinn_phong", "unlit"]))
+    shading = draw(st.sampled_from([None, *SHADING_FIELDS]))
     if shading is not None:
         statements.append([f"shading {shading}"])
     model = shading or "blinn_phong"
 
-    blend = draw(st.sampled_from([None, "opaque", "masked", "translucent"]))
+    blend = draw(st.sampled_from([None, *BLENDS_DRAWN]))
 
     n_params = 0 if constant_only else draw(st.integers(0, 3))
     n_bindings = draw(st.integers(0, 5))
@@ -518,7 +536,7 @@ def _material(
     # a float); they may name constant bindings. They are drawn with moderate
     # numbers and no power, so they cannot overflow (unless `safe_defaults` is
     # off: an overflowing default or cutoff is an error, E025 or E027).
-    safe = _Gen(draw, True, int_component_base, safe_numbers=safe_defaults)
+    safe = _Gen(draw, True, safe_numbers=safe_defaults)
     safe_bindings: list[_Name] = []
     for binding in binding_names:
         width = draw(st.integers(1, 4))
@@ -588,10 +606,9 @@ def _material(
 
 @st.composite
 def materials(
-    draw: Callable[[st.SearchStrategy[Any]], Any],
+    draw: st.DrawFn,
     constant_only: bool = False,
     tricky_names: bool = True,
-    int_component_base: bool = False,
     comments: bool = True,
     max_materials: int = 2,
     bad_names: bool = False,
@@ -600,11 +617,9 @@ def materials(
 ) -> str:
     """The text of a file of well-typed materials (see the module docstring).
 
-    The defaults steer clear of the bugs this suite found (each has its own
-    xfail test): `bad_names` also draws names the GLSL backend mishandles,
-    `int_component_base` writes `(1).r` (which the printer breaks), and
-    `safe_defaults=False` draws param defaults and cutoffs that may overflow
-    (which the checker rejects).
+    `bad_names` draws the GLSL reserved words the namer once missed (bug 1) more
+    often. `safe_defaults=False` draws param defaults and cutoffs that may
+    overflow (which the checker rejects: E025, E027).
     `lift_literals` turns every literal outside param defaults and the cutoff
     into a param (a uniform), so no value is known when the shader compiles."""
     count = draw(st.integers(1, max_materials))
@@ -622,7 +637,6 @@ def materials(
             name,
             constant_only,
             tricky_names,
-            int_component_base,
             comments,
             bad_names,
             safe_defaults,
@@ -653,7 +667,7 @@ def tokens(text: str) -> list[tuple[int, int]]:
 
 
 @st.composite
-def _mutation(draw: Callable[[st.SearchStrategy[Any]], Any], data: bytes) -> bytes:
+def _mutation(draw: st.DrawFn, data: bytes) -> bytes:
     text = data.decode("utf-8", errors="replace")
     spans = tokens(text)
     kind = draw(
@@ -697,7 +711,7 @@ def _mutation(draw: Callable[[st.SearchStrategy[Any]], Any], data: bytes) -> byt
         return (text[:at] + junk + text[at:]).encode("utf-8", errors="surrogatepass")
     if kind == "bytes":
         at = draw(st.integers(0, len(data)))
-        junk = draw(
+        raw = draw(
             st.one_of(
                 st.sampled_from(
                     [
@@ -714,7 +728,7 @@ def _mutation(draw: Callable[[st.SearchStrategy[Any]], Any], data: bytes) -> byt
                 st.binary(min_size=1, max_size=4),
             )
         )
-        return data[:at] + junk + data[at:]
+        return data[:at] + raw + data[at:]
     if kind == "truncate":
         return text[: draw(st.integers(0, len(text)))].encode()
     if kind == "empty":
@@ -736,7 +750,7 @@ def _mutation(draw: Callable[[st.SearchStrategy[Any]], Any], data: bytes) -> byt
 
 
 @st.composite
-def mutated(draw: Callable[[st.SearchStrategy[Any]], Any], text_strategy: Any = None) -> bytes:
+def mutated(draw: st.DrawFn, text_strategy: st.SearchStrategy[str] | None = None) -> bytes:
     """The bytes of a valid file after one to three random mutations."""
     text = draw(text_strategy if text_strategy is not None else materials(max_materials=1))
     data = text.encode()

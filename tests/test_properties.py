@@ -13,10 +13,15 @@
     crash `matc check` or `matc fmt`; every JSON diagnostic points inside the
     file; the exit status is 1 exactly when an error is reported; a mutant that
     still parses formats round-trip.
+Also: overflowing param defaults and cutoffs are errors (not broken GLSL); odd
+file names (spaces, quotes, unicode) compile; and the generator is checked to
+draw every node, port, field and blend mode of the language tables.
 
-The bugs found are pinned by strict xfail tests at the end (see their reasons);
-the strategies' defaults steer clear of them so the properties above stay
-useful. An xfail test that starts passing means its bug is fixed: drop the mark.
+MATC_PROPERTY_SCALE=N runs N times the examples. Timings: about 20 s at 1 (two
+cores), about 6 min at 15.
+
+The bugs these properties found are fixed; the tests at the end keep their
+reproducers (and the strategies' switches that provoke them) as regressions.
 """
 
 from __future__ import annotations
@@ -25,21 +30,25 @@ import itertools
 import json
 import os
 import re
+import shutil
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, event, example, given, settings
+import strategies
+from hypothesis import HealthCheck, Phase, assume, event, example, given, settings
+from hypothesis import strategies as st
 from matc import cli
 from matc.diagnostics import render_text
 from matc.driver import Compilation, CompileOptions, MaterialBuild, compile_source, load
 from matc.evaluate import absorbed, constant_values
+from matc.nodes import CALLABLE
 from matc.parser import parse
 from matc.printer import format_file
-from matc.shading import SHADING_MODELS
+from matc.shading import BLEND_MODES, SHADING_MODELS
 from matc.source import Source
-from matc.types import FLOAT32_MIN_NORMAL, promote_array
+from matc.types import FLOAT32_MIN_NORMAL, parse_swizzle, promote_array
 from shader_tools import declared, glslang_errors, link
 from strategies import EXAMPLES, materials, mutated
 
@@ -55,8 +64,8 @@ SETTINGS = settings(
     ],
 )
 FAST = settings(SETTINGS, max_examples=60 * SCALE)  # the tests that run no GLSL tools
-# For the xfail tests: a known failure is not worth minutes of shrinking.
-KNOWN_BUG = settings(SETTINGS, max_examples=20, phases=[Phase.explicit, Phase.generate])
+# Regressions of fixed bugs: a few examples each.
+REGRESSION = settings(SETTINGS, max_examples=20, phases=[Phase.explicit, Phase.generate])
 
 _counter = itertools.count()
 
@@ -111,13 +120,64 @@ def _texcoord_unneeded(build: MaterialBuild) -> bool:
     return "texture" in ops and "texcoord" not in ops
 
 
+def _unread_components(build: MaterialBuild) -> set[str]:
+    """Bug 7: the inputs (texture coordinates, samplers, params) whose values
+    reach the output only through components nobody reads, as in
+    vec2(0.5, texcoord().x).x: declared, but a GLSL compiler drops them.
+
+    Which components of each node the output reads, swept back from the fields
+    (each reads its leading components; a narrower value is promoted)."""
+    m = build.material.ir
+    nodes = m.nodes
+    demand: list[set[int]] = [set() for _ in nodes]
+    model = SHADING_MODELS[m.shading]
+    for field, root in m.outputs:
+        spec = model.field(field)
+        assert spec is not None
+        demand[root] |= set(range(min(spec.width, nodes[root].width)))
+    for index in range(len(nodes) - 1, -1, -1):
+        node, want = nodes[index], demand[index]
+        if not want:
+            continue
+        widths = [nodes[a].width for a in node.args]
+        if node.op == "swizzle":
+            picked = parse_swizzle(node.attr) or ()
+            demand[node.args[0]] |= {0} if widths[0] == 1 else {picked[c] for c in want}
+        elif node.op in ("vec2", "vec3", "vec4") and not (len(widths) == 1 and widths[0] == 1):
+            offset = 0
+            for arg, width in zip(node.args, widths, strict=True):
+                demand[arg] |= {c - offset for c in want if offset <= c < offset + width}
+                offset += width
+        elif node.op == "texture":
+            demand[node.args[0]] |= set(range(widths[0]))
+        else:  # elementwise nodes and splats: component c reads the arguments' c
+            for arg, width in zip(node.args, widths, strict=True):
+                demand[arg] |= {0} if width == 1 else {c for c in want if c < width}
+    interface = build.shaders.interface
+    read: set[str] = set()
+    inputs = {"VertexTexCoord"}
+    for node, want in zip(nodes, demand, strict=True):
+        name: str | None = {
+            "texcoord": "VertexTexCoord",
+            "texture": interface.sampler_names.get(node.attr),
+            "param": interface.param_names.get(node.attr),
+        }.get(node.op)
+        if name is not None:
+            inputs.add(name)
+            if want:
+                read.add(name)
+    return inputs - read
+
+
 def _check_shaders(
     compilation: Compilation, gl: Any, glslang: str, every_input_active: bool
 ) -> None:
     """glslangValidator accepts both stages, Mesa links them, and nothing declared
     goes unread in the text. With `every_input_active`, also as Mesa sees it:
     asked only where no value is known, because Mesa also drops inputs that
-    constants make irrelevant (lerp(texcoord(), y, 1): finding 4)."""
+    constants make irrelevant (lerp(texcoord(), y, 1): finding 4). Inputs that
+    only unread components carry (bug 7) and TexCoord where nothing reads it
+    (bug 3) are known to be declared needlessly."""
     for build in compilation.builds:
         fragment, vertex = build.shaders.fragment, build.shaders.vertex
         problems = glslang_errors(glslang, fragment, vertex)
@@ -127,7 +187,7 @@ def _check_shaders(
         unread = _unread(vertex, fragment) - known
         assert not unread, f"declared but never read: {sorted(unread)}\n{vertex}\n{fragment}"
         if every_input_active:
-            inactive = declared(vertex, fragment) - active - known
+            inactive = declared(vertex, fragment) - active - _unread_components(build)
             assert not inactive, f"declared but inactive: {sorted(inactive)}\n{fragment}"
 
 
@@ -138,6 +198,23 @@ def _compiles_validates_links(
     assert compilation.ok, "\n".join(_errors(compilation)) + "\n" + text
     assert len(compilation.builds) == _material_count(text)
     _check_shaders(compilation, gl, glslang, every_input_active)
+
+
+# ---- the generator draws the whole language ----
+
+
+def test_generator_covers_the_language() -> None:
+    """The strategies know every callable node with its ports, every shading model
+    with its fields and what they accept, and every blend mode."""
+    assert set(CALLABLE) == strategies.NODES_DRAWN
+    for name, ports in strategies.PORTS_DRAWN.items():
+        assert tuple(p.name for p in CALLABLE[name].ports) == ports, name
+    assert {n for n in CALLABLE if CALLABLE[n].arity_variadic} == {"vec2", "vec3", "vec4"}
+    assert set(SHADING_MODELS) == set(strategies.SHADING_FIELDS)
+    for model, fields in strategies.SHADING_FIELDS.items():
+        assert {(f.name, f.accepts) for f in SHADING_MODELS[model].fields} == set(fields)
+    assert set(BLEND_MODES) == set(strategies.BLENDS_DRAWN)
+    assert strategies.TEXTURE_FILES, "no textures in examples/textures"
 
 
 # ---- (a) well-typed materials compile, validate and link ----
@@ -176,6 +253,41 @@ def test_overflowing_defaults_and_cutoffs_are_errors(
     else:
         codes = {d.code for d in compilation.diagnostics if d.is_error}
         assert codes <= {"E025", "E027"}, "\n".join(_errors(compilation))
+
+
+def _odd_name(extra: str) -> st.SearchStrategy[str]:
+    letters = "ab.-_ #$%&'()*+,;=@[]^`{}~é中\u00a0" + extra
+    return st.text(letters, min_size=1, max_size=8).filter(lambda n: n not in (".", ".."))
+
+
+def _compile_with_file_names(
+    folder: Path, mat_name: str, texture_name: str, gl: Any, glslang: str
+) -> None:
+    """A .mat and two textures, one of them under an odd name, in a fresh folder."""
+    here = folder / f"odd{next(_counter)}"
+    here.mkdir()
+    shutil.copy(EXAMPLES / "textures" / "wood.png", here / texture_name)
+    shutil.copy(EXAMPLES / "textures" / "checker.png", here / "zz checker.png")
+    text = (
+        f'material M {{\n    output {{ color = texture("{texture_name}")'
+        ' * texture("zz checker.png") }\n}\n'
+    )
+    path = here / f"{mat_name}.mat"
+    path.write_text(text)
+    compilation = _compile(path)
+    assert compilation.ok, "\n".join(_errors(compilation))
+    _check_shaders(compilation, gl, glslang, every_input_active=True)
+
+
+@SETTINGS
+@given(mat_name=_odd_name('\\"'), texture_name=_odd_name("\\"))
+def test_odd_file_names(
+    mat_name: str, texture_name: str, workspace: Path, gl: Any, glslang: str
+) -> None:
+    """Paths end up in GLSL comments (and sampler names): any name must do."""
+    assume(texture_name != "zz checker.png")
+    assume(not texture_name.endswith("\\"))  # bug 8
+    _compile_with_file_names(workspace, mat_name, texture_name, gl, glslang)
 
 
 # ---- (b) the formatter round-trips ----
@@ -235,11 +347,12 @@ def _absorbs_non_finite(build: MaterialBuild) -> bool:
     reference evaluator IEEE's (NaN)."""
     nodes = build.material.ir.nodes
     values = constant_values(nodes)
-    return any(
-        absorbed(node, values)
-        and any(values[a] is not None and not np.all(np.isfinite(values[a])) for a in node.args)
-        for node in nodes
-    )
+
+    def non_finite(index: int) -> bool:
+        value = values[index]
+        return value is not None and not bool(np.all(np.isfinite(value)))
+
+    return any(absorbed(node, values) and any(map(non_finite, node.args)) for node in nodes)
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
@@ -333,13 +446,24 @@ def test_parsable_mutants_format_round_trip(data: bytes, workspace: Path, capsys
 # ---- the bugs found, pinned ----
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug 1: GLSL 4.00 reserved words missing from matc.backends.names "
-    "(samplerBuffer, sampler2DMS, samplerCubeArray, isampler2DArray, image2DArray, ...) "
-    "are written into the shader as identifiers; glslangValidator rejects it",
-)
-@KNOWN_BUG
+@pytest.mark.parametrize(("mat_name", "texture_name"), [("m", "wood\\"), ("new\nline", "w.png")])
+def test_file_names_that_break_glsl_comments(
+    mat_name: str, texture_name: str, workspace: Path, gl: Any, glslang: str
+) -> None:
+    _compile_with_file_names(workspace, mat_name, texture_name, gl, glslang)
+
+
+def _assert_every_input_active(text: str, folder: Path, gl: Any) -> None:
+    """No allowance for known bugs: everything declared is read and active."""
+    compilation = _compile(_write(folder, text))
+    assert compilation.ok, "\n".join(_errors(compilation))
+    for build in compilation.builds:
+        fragment, vertex = build.shaders.fragment, build.shaders.vertex
+        assert not _unread(vertex, fragment)
+        assert declared(vertex, fragment) <= link(gl, vertex, fragment)
+
+
+@REGRESSION
 @given(text=materials(bad_names=True))
 @example(
     text="material M {\n    param samplerBuffer: float = 1\n"
@@ -355,42 +479,40 @@ def test_names_that_are_unlisted_glsl_reserved_words(
     _compiles_validates_links(text, workspace, gl, glslang)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug 2: the printer writes a component of an integer literal as `1.r`, which "
-    "lexes as the number `1.` then the name `r`: `(1).r` does not round-trip",
-)
-@KNOWN_BUG
-@given(text=materials(int_component_base=True))
-@example(text="material M {\n    output {\n        color = (1).r\n    }\n}\n")
-def test_format_round_trips_components_of_integers(text: str) -> None:
-    _round_trips(text)
+@pytest.mark.parametrize("value", ["(1).r", "(65504).rrrr.yxwx", ".5 / (123456789).x"])
+def test_format_round_trips_components_of_integers(value: str) -> None:
+    """Bug 2 (fixed): `(1).r` was printed `1.r`, which lexes as `1.` then `r`."""
+    _round_trips(f"material M {{\n    output {{\n        shininess = {value}\n    }}\n}}\n")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug 3: a material whose textures all have their own uv, and that never reads "
-    "texcoord(), still declares TexCoord and VertexTexCoord (never read; inactive in Mesa)",
-)
+def _trailing_comments(text: str) -> list[str]:
+    """The comments that follow code on their line (whitespace ignored)."""
+    out = []
+    for comment in parse(Source("t.mat", text)).tree.comments:
+        line_start = text.rfind("\n", 0, comment.span.start) + 1
+        before = text[line_start : comment.span.start].strip()
+        if before and not before.startswith(("//", "/*")):
+            out.append("".join(comment.text.split()))
+    return sorted(out)
+
+
+@REGRESSION
+@given(text=materials())
+@example(text="material M {\n    x = (1)  // c\n    output { color = x }\n}\n")
+@example(text="material M {\n    output {\n        color = 1\n    }  // d\n}\n")
+def test_format_keeps_trailing_comments_on_their_line(text: str) -> None:
+    formatted = format_file(parse(Source("a.mat", text)).tree, text)
+    assert _trailing_comments(formatted) == _trailing_comments(text), formatted
+
+
 def test_texture_with_its_own_uv_needs_no_texcoord(workspace: Path, gl: Any) -> None:
     text = (
         "material M {\n    output {\n"
         '        color = texture("textures/wood.png", uv: vec2(0.5))\n    }\n}\n'
     )
-    compilation = _compile(_write(workspace, text))
-    assert compilation.ok
-    for build in compilation.builds:
-        fragment, vertex = build.shaders.fragment, build.shaders.vertex
-        assert "TexCoord" not in _unread(vertex, fragment)
-        assert declared(vertex, fragment) <= link(gl, vertex, fragment)
+    _assert_every_input_active(text, workspace, gl)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug 5: the reference evaluator (evaluate.constant_values) ignores the node "
-    "table's absorbing rules that the folder applies: power(10, 400) * 0 is 0 optimised "
-    "but NaN at -O0 (and as a param default it is E025 'beyond the 32-bit range')",
-)
 def test_absorbing_constant_with_an_overflowing_operand(workspace: Path) -> None:
     text = (
         "material M {\n    shading unlit\n    blend translucent\n    output {\n"
@@ -404,12 +526,16 @@ def test_absorbing_constant_with_an_overflowing_operand(workspace: Path) -> None
     assert _compile(_write(workspace, param)).ok
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="finding 4: a constant that decides a node alone but is not in the node table's "
-    "absorbing rules (lerp's t = 0 or 1, clamp with min = max) leaves the other inputs "
-    "declared; Mesa folds them away, so VertexTexCoord is inactive",
+@pytest.mark.parametrize(
+    "fields",
+    ["color = vec2(0.5, texcoord().x).x", "color = 1  specular = vec4(1, 1, 1, texcoord().x)"],
 )
+def test_inputs_in_unread_components_are_not_declared(
+    fields: str, workspace: Path, gl: Any, glslang: str
+) -> None:
+    _assert_every_input_active(f"material M {{\n    output {{ {fields} }}\n}}\n", workspace, gl)
+
+
 @pytest.mark.parametrize(
     "color",
     ["lerp(texcoord().x, 0.5, 1)", "lerp(0.5, texcoord().x, 0)", "clamp(texcoord().x, 0.5, 0.5)"],
@@ -418,4 +544,4 @@ def test_inputs_decided_away_by_a_constant_are_not_declared(
     color: str, workspace: Path, gl: Any, glslang: str
 ) -> None:
     text = f"material M {{\n    shading unlit\n    output {{\n        color = {color}\n    }}\n}}\n"
-    _compiles_validates_links(text, workspace, gl, glslang, every_input_active=True)
+    _assert_every_input_active(text, workspace, gl)
