@@ -82,7 +82,7 @@ class _Checker:
             if not width:
                 nodes[index] = replace(node, op=ir.ERROR)
             elif width != node.width:
-                nodes[index] = replace(node, width=width)
+                nodes[index] = ir.with_width(node, width)
         return nodes
 
     def _width(self, node: ir.Node, args: list[ir.Node]) -> int:

@@ -51,11 +51,18 @@ def _edge(child: Any, start: bool) -> int | None:
 
 def _span_of(children: Sequence[Any]) -> Span:
     """Children come in source order: the span runs from the first to the last."""
-    start = next((p for c in children if (p := _edge(c, True)) is not None), None)
+    start = end = None
+    for child in children:
+        start = _edge(child, True)
+        if start is not None:
+            break
     if start is None:
         return Span(0, 0)
-    end = next((p for c in reversed(children) if (p := _edge(c, False)) is not None), start)
-    return Span(start, max(start, end))
+    for child in reversed(children):
+        end = _edge(child, False)
+        if end is not None:
+            break
+    return Span(start, max(start, end if end is not None else start))
 
 
 def _ident(token: Token) -> ast.Ident:

@@ -41,14 +41,14 @@ from hypothesis import HealthCheck, Phase, assume, event, example, given, settin
 from hypothesis import strategies as st
 from matc import cli
 from matc.diagnostics import render_text
-from matc.driver import Compilation, CompileOptions, MaterialBuild, compile_source, load
-from matc.evaluate import absorbed, constant_values
+from matc.driver import Compilation, CompileOptions, compile_source, load
+from matc.evaluate import constant_values
 from matc.nodes import CALLABLE
 from matc.parser import parse
 from matc.printer import format_file
 from matc.shading import BLEND_MODES, SHADING_MODELS
 from matc.source import Source
-from matc.types import FLOAT32_MIN_NORMAL, parse_swizzle, promote_array
+from matc.types import FLOAT32_MIN_NORMAL, promote_array
 from shader_tools import declared, glslang_errors, link
 from strategies import EXAMPLES, materials, mutated
 
@@ -113,81 +113,23 @@ def _unread(vertex: str, fragment: str) -> set[str]:
     return unread
 
 
-def _texcoord_unneeded(build: MaterialBuild) -> bool:
-    """Bug 3: every texture has its own uv and nothing reads texcoord(), yet the
-    shaders pass TexCoord (declared, never read)."""
-    ops = {node.op for node in build.material.ir.nodes}
-    return "texture" in ops and "texcoord" not in ops
-
-
-def _unread_components(build: MaterialBuild) -> set[str]:
-    """Bug 7: the inputs (texture coordinates, samplers, params) whose values
-    reach the output only through components nobody reads, as in
-    vec2(0.5, texcoord().x).x: declared, but a GLSL compiler drops them.
-
-    Which components of each node the output reads, swept back from the fields
-    (each reads its leading components; a narrower value is promoted)."""
-    m = build.material.ir
-    nodes = m.nodes
-    demand: list[set[int]] = [set() for _ in nodes]
-    model = SHADING_MODELS[m.shading]
-    for field, root in m.outputs:
-        spec = model.field(field)
-        assert spec is not None
-        demand[root] |= set(range(min(spec.width, nodes[root].width)))
-    for index in range(len(nodes) - 1, -1, -1):
-        node, want = nodes[index], demand[index]
-        if not want:
-            continue
-        widths = [nodes[a].width for a in node.args]
-        if node.op == "swizzle":
-            picked = parse_swizzle(node.attr) or ()
-            demand[node.args[0]] |= {0} if widths[0] == 1 else {picked[c] for c in want}
-        elif node.op in ("vec2", "vec3", "vec4") and not (len(widths) == 1 and widths[0] == 1):
-            offset = 0
-            for arg, width in zip(node.args, widths, strict=True):
-                demand[arg] |= {c - offset for c in want if offset <= c < offset + width}
-                offset += width
-        elif node.op == "texture":
-            demand[node.args[0]] |= set(range(widths[0]))
-        else:  # elementwise nodes and splats: component c reads the arguments' c
-            for arg, width in zip(node.args, widths, strict=True):
-                demand[arg] |= {0} if width == 1 else {c for c in want if c < width}
-    interface = build.shaders.interface
-    read: set[str] = set()
-    inputs = {"VertexTexCoord"}
-    for node, want in zip(nodes, demand, strict=True):
-        name: str | None = {
-            "texcoord": "VertexTexCoord",
-            "texture": interface.sampler_names.get(node.attr),
-            "param": interface.param_names.get(node.attr),
-        }.get(node.op)
-        if name is not None:
-            inputs.add(name)
-            if want:
-                read.add(name)
-    return inputs - read
-
-
 def _check_shaders(
     compilation: Compilation, gl: Any, glslang: str, every_input_active: bool
 ) -> None:
     """glslangValidator accepts both stages, Mesa links them, and nothing declared
     goes unread in the text. With `every_input_active`, also as Mesa sees it:
-    asked only where no value is known, because Mesa also drops inputs that
-    constants make irrelevant (lerp(texcoord(), y, 1): finding 4). Inputs that
-    only unread components carry (bug 7) and TexCoord where nothing reads it
-    (bug 3) are known to be declared needlessly."""
+    asked where no value is known at compile time, because Mesa also drops
+    inputs that constant values make irrelevant in ways matc does not fold
+    (texcoord().x - texcoord().x, say)."""
     for build in compilation.builds:
         fragment, vertex = build.shaders.fragment, build.shaders.vertex
         problems = glslang_errors(glslang, fragment, vertex)
         assert problems == "", problems + "\n" + fragment
         active = link(gl, vertex, fragment)
-        known = {"TexCoord", "VertexTexCoord"} if _texcoord_unneeded(build) else set()
-        unread = _unread(vertex, fragment) - known
+        unread = _unread(vertex, fragment)
         assert not unread, f"declared but never read: {sorted(unread)}\n{vertex}\n{fragment}"
         if every_input_active:
-            inactive = declared(vertex, fragment) - active - _unread_components(build)
+            inactive = declared(vertex, fragment) - active
             assert not inactive, f"declared but inactive: {sorted(inactive)}\n{fragment}"
 
 
@@ -286,7 +228,6 @@ def test_odd_file_names(
 ) -> None:
     """Paths end up in GLSL comments (and sampler names): any name must do."""
     assume(texture_name != "zz checker.png")
-    assume(not texture_name.endswith("\\"))  # bug 8
     _compile_with_file_names(workspace, mat_name, texture_name, gl, glslang)
 
 
@@ -341,20 +282,6 @@ def _read_values(compilation: Compilation) -> list[dict[str, np.ndarray]]:
     return out
 
 
-def _absorbs_non_finite(build: MaterialBuild) -> bool:
-    """Bug 5: a node whose absorbing constant decides it (x * 0) while its other
-    operand is inf or NaN: the folder gives the node table's result (0), the
-    reference evaluator IEEE's (NaN)."""
-    nodes = build.material.ir.nodes
-    values = constant_values(nodes)
-
-    def non_finite(index: int) -> bool:
-        value = values[index]
-        return value is not None and not bool(np.all(np.isfinite(value)))
-
-    return any(absorbed(node, values) and any(map(non_finite, node.args)) for node in nodes)
-
-
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and bool(
         np.all(np.isclose(a, b, rtol=1e-6, atol=FLOAT32_MIN_NORMAL, equal_nan=True))
@@ -367,17 +294,10 @@ def test_optimiser_agrees_with_O0(text: str, workspace: Path, gl: Any, glslang: 
     path = _write(workspace, text)
     optimised, plain = _compile(path, optimise=True), _compile(path, optimise=False)
     assert optimised.ok and plain.ok, "\n".join(_errors(optimised)) + "\n" + text
-    pairs = zip(optimised.builds, plain.builds, strict=True)
-    values = zip(_read_values(optimised), _read_values(plain), strict=True)
-    for (_, slow_build), (fast, slow) in zip(pairs, values, strict=True):
+    for fast, slow in zip(_read_values(optimised), _read_values(plain), strict=True):
         assert set(fast) == set(slow), "the two builds keep different fields"
         for name, value in fast.items():
-            if _same(value, slow[name]):
-                continue
-            if _absorbs_non_finite(slow_build) and not np.all(np.isfinite(slow[name])):
-                event("bug 5: an absorbing constant meets a non-finite operand")
-                continue
-            raise AssertionError(f"{name}: {value} (optimised) != {slow[name]} (-O0)\n{text}")
+            assert _same(value, slow[name]), f"{name}: {value} (-O) != {slow[name]} (-O0)\n{text}"
     _check_shaders(optimised, gl, glslang, every_input_active=False)
     _check_shaders(plain, gl, glslang, every_input_active=False)
 
@@ -443,7 +363,7 @@ def test_parsable_mutants_format_round_trip(data: bytes, workspace: Path, capsys
     capsys.readouterr()
 
 
-# ---- the bugs found, pinned ----
+# ---- regressions: the bugs these properties found, with their reproducers ----
 
 
 @pytest.mark.parametrize(("mat_name", "texture_name"), [("m", "wood\\"), ("new\nline", "w.png")])
