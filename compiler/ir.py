@@ -39,8 +39,9 @@ class Node:
 def with_width(node: Node, width: int) -> Node:
     """The node with its inferred type (built directly: the checker does this
     for nearly every node, and dataclasses.replace is several times slower)."""
-    return Node(node.op, node.args, width, node.span, node.name, node.value, node.attr,
-                node.arg_spans)
+    return Node(
+        node.op, node.args, width, node.span, node.name, node.value, node.attr, node.arg_spans
+    )
 
 
 def with_args(node: Node, args: tuple[int, ...]) -> Node:

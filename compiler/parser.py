@@ -10,7 +10,8 @@ every good one.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import re
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
 from functools import cache
 from importlib import resources
@@ -18,6 +19,7 @@ from typing import Any
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from lark.lexer import Lexer
 from lark.parsers.lalr_analysis import Shift
 from matc import syntax as ast
 from matc.diagnostics import Diagnostic
@@ -166,16 +168,59 @@ for _rule, _build in _BUILDERS.items():
 
 
 class _CommentSink:
-    """Lark's lexer reports ignored comments through one callback fixed at load
-    time; the parse in progress points it at its own list."""
+    """The lexer is built once, at load time; the parse in progress points it at
+    its own list of comments."""
 
     current: list[ast.Comment] = []
 
-    @classmethod
-    def collect(cls, token: Token) -> Token:
-        start = token.start_pos or 0
-        cls.current.append(ast.Comment(str(token), Span(start, start + len(token))))
-        return token
+
+class _MatLexer(Lexer):
+    """The grammar's own terminals, matched by one compiled pattern.
+
+    Lark's basic lexer tries every terminal at every position and counts lines
+    as it goes; this one makes one `re` match per token from the same terminal
+    definitions, reports comments to the sink, and leaves line numbers to the
+    diagnostics (which compute them from offsets). Behaviour is the basic
+    lexer's: keywords are names that the grammar spells as strings."""
+
+    __future_interface__ = 2  # lex(lexer_state, parser_state), as Lark's own lexers
+
+    def __init__(self, conf: Any) -> None:
+        strings = {t.pattern.value: t.name for t in conf.terminals if t.pattern.type == "str"}
+        regexps = {t.name: t.pattern.to_regexp() for t in conf.terminals if t.pattern.type == "re"}
+        self.ignored = frozenset(conf.ignore)
+        self.keywords = {value: name for value, name in strings.items() if value.isidentifier()}
+        self.symbols = {value: name for value, name in strings.items() if not value.isidentifier()}
+        order = sorted(regexps, key=lambda n: (n not in self.ignored, n == "NAME"))
+        alternatives = [f"(?P<{name}>{regexps[name]})" for name in order]
+        symbols = sorted(self.symbols, key=len, reverse=True)
+        alternatives.append("(?P<SYMBOL>" + "|".join(re.escape(s) for s in symbols) + ")")
+        self.pattern = re.compile("|".join(alternatives))
+
+    def lex(self, state: Any, parser_state: Any) -> Iterator[Token]:
+        text: str = state.text.text
+        counter = state.line_ctr
+        match, ignored = self.pattern.match, self.ignored
+        while counter.char_pos < len(text):
+            pos = counter.char_pos
+            found = match(text, pos)
+            if found is None:
+                line = text.count("\n", 0, pos) + 1
+                column = pos - text.rfind("\n", 0, pos)
+                raise UnexpectedCharacters(text, pos, line, column)  # type: ignore[no-untyped-call]
+            kind, value, end = found.lastgroup or "", found.group(), found.end()
+            counter.char_pos = end
+            if kind in ignored:
+                if kind != "WS":
+                    _CommentSink.current.append(ast.Comment(value, Span(pos, end)))
+                continue
+            if kind == "NAME":
+                kind = self.keywords.get(value, "NAME")
+            elif kind == "SYMBOL":
+                kind = self.symbols[value]
+            token = Token(kind, value, pos, 0, 0, 0, 0, end)
+            state.last_token = token
+            yield token
 
 
 @cache
@@ -184,14 +229,10 @@ def _lark() -> Lark:
     return Lark(
         grammar,
         parser="lalr",
-        lexer="basic",
+        lexer=_MatLexer,
         keep_all_tokens=True,
         maybe_placeholders=True,
         transformer=_TreeBuilder(),
-        lexer_callbacks={
-            "LINE_COMMENT": _CommentSink.collect,
-            "BLOCK_COMMENT": _CommentSink.collect,
-        },
         cache=True,
     )
 

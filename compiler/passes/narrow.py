@@ -61,6 +61,8 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
                 for port, a in zip(ports, args, strict=True)
             ]
             node = replace(node, width=width)
+        if node.op == "swizzle" and nodes[args[0]].op in CONSTRUCTORS:
+            node, args = _through_constructor(node, nodes[args[0]], args, nodes)
         nodes.append(ir.with_args(node, tuple(args)))
         remap.append(len(nodes) - 1)
     # A field reads its first components; cut a wider value the same way.
@@ -100,6 +102,24 @@ def _narrow_constructor(
     if width == 1 or whole:  # one argument gives it all: an identity swizzle of it
         return replace(node, op="swizzle", width=width, attr="rgba"[:width], arg_spans=()), kept[:1]
     return replace(node, op=f"vec{width}", width=width, arg_spans=()), kept
+
+
+def _through_constructor(
+    node: ir.Node, built: ir.Node, args: list[int], nodes: list[ir.Node]
+) -> tuple[ir.Node, list[int]]:
+    """`vec3(uv, k).b` is `k`: components that all come from one argument of a
+    vector constructor are read from that argument, so the others (and what
+    only they read) are left out."""
+    sources: list[tuple[int, int]] = []  # per component of `built`: (argument, index)
+    for arg in built.args:
+        width = nodes[arg].width
+        splat = len(built.args) == 1 and width == 1
+        sources += [(arg, 0)] * built.width if splat else [(arg, i) for i in range(width)]
+    picked = [sources[i] for i in parse_swizzle(node.attr) or ()]
+    if not picked or len({arg for arg, _ in picked}) != 1:
+        return node, args
+    attr = "".join("rgba"[index] for _, index in picked)
+    return replace(node, attr=attr, arg_spans=()), [picked[0][0]]
 
 
 def _narrowable(node: ir.Node) -> bool:
