@@ -161,6 +161,8 @@ class _Checker:
 
     def param_defaults(self, nodes: list[ir.Node]) -> list[ir.Node]:
         # As the folder sees them (x * 0 is 0), or exactly where that is not finite.
+        if not any(p.default is not None for p in self.material.params):
+            return self._zero_defaults(nodes)
         folded, exact = folded_values(nodes), constant_values(nodes)
         for param in self.material.params:
             default = (0.0,) * param.width
@@ -187,6 +189,11 @@ class _Checker:
                     continue
                 default = tuple(float(v) for v in promote_array(value.reshape(-1), param.width))
             nodes[param.node] = replace(nodes[param.node], value=default)
+        return nodes
+
+    def _zero_defaults(self, nodes: list[ir.Node]) -> list[ir.Node]:
+        for param in self.material.params:
+            nodes[param.node] = replace(nodes[param.node], value=(0.0,) * param.width)
         return nodes
 
     def cutoff(self, nodes: list[ir.Node]) -> float | None:

@@ -86,6 +86,10 @@ def decided(node: ir.Node, values: Sequence[FloatArray | None]) -> FloatArray | 
     return None
 
 
+# The nodes `decided` knows a rule for (the rest need every argument constant).
+_DECIDERS = frozenset({n.name for n in BY_NAME.values() if n.absorbing} | {"clamp", "lerp"})
+
+
 def absorbed(node: ir.Node, values: Sequence[FloatArray | None]) -> bool:
     """Whether constants decide the node's value by themselves."""
     return decided(node, values) is not None
@@ -105,14 +109,11 @@ def folded_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
 def _folded(node: ir.Node, values: list[FloatArray | None]) -> FloatArray | None:
     if node.op == "const":
         return np.array(node.value, dtype=np.float64)
-    if node.op == ir.ERROR or node.width == 0:
-        return None
-    value = decided(node, values)
-    if value is not None:
-        return value
+    if node.op == ir.ERROR or node.width == 0 or not node.args:
+        return None  # a source (param, texcoord) or a node already reported
     args = [values[a] for a in node.args]
     if any(a is None for a in args):
-        return None
+        return decided(node, values) if node.op in _DECIDERS else None
     computed = apply(node, [a for a in args if a is not None])
     if computed is None or not all(fits_float32(float(v)) for v in computed.reshape(-1)):
         return None

@@ -17,7 +17,7 @@ Printed by `dump()` in a stable text form for debugging and golden tests:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from matc.source import NO_SPAN, Span
 from matc.types import TYPE_NAMES
@@ -47,7 +47,17 @@ def with_width(node: Node, width: int) -> Node:
 def with_args(node: Node, args: tuple[int, ...]) -> Node:
     """The node reading other arguments (itself when they are the same): passes
     renumber every node, and most keep their arguments."""
-    return node if args == node.args else replace(node, args=args)
+    if args == node.args:
+        return node
+    return Node(
+        node.op, args, node.width, node.span, node.name, node.value, node.attr, node.arg_spans
+    )
+
+
+def with_name(node: Node, name: str) -> Node:
+    return Node(
+        node.op, node.args, node.width, node.span, name, node.value, node.attr, node.arg_spans
+    )
 
 
 @dataclass(frozen=True, slots=True)

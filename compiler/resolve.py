@@ -13,7 +13,7 @@ After:   %3 = swizzle 'r' (%1) ; %4 = multiply (%0, %3) ; red
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from matc import ir
 from matc import syntax as ast
@@ -243,7 +243,7 @@ class _MaterialResolver:
             else:
                 node = self._value(binding.value, f"binding '{name}'")
                 if self.nodes[node].name is None:
-                    self.nodes[node] = replace(self.nodes[node], name=name)
+                    self.nodes[node] = ir.with_name(self.nodes[node], name)
             self.env[name] = node
             out.append(ir.Binding(name, node, binding.span, binding.name.span))
         out.sort(key=lambda b: b.span.start)

@@ -52,7 +52,9 @@ def renumbered(material: ir.Material, nodes: tuple[ir.Node, ...], remap: list[in
         nodes=nodes,
         outputs=tuple((field, remap[n]) for field, n in material.outputs),
         bindings=tuple(
-            replace(b, node=remap[b.node]) for b in material.bindings if remap[b.node] >= 0
+            b if remap[b.node] == b.node else ir.Binding(b.name, remap[b.node], b.span, b.name_span)
+            for b in material.bindings
+            if remap[b.node] >= 0
         ),
         params=tuple(
             replace(p, node=remap[p.node], default=None)
