@@ -23,6 +23,7 @@ from lark.lexer import Lexer
 from lark.parsers.lalr_analysis import Shift
 from matc import syntax as ast
 from matc.diagnostics import Diagnostic
+from matc.parser_fast import parse_fast
 from matc.source import Source, Span
 
 # Terminals that carry meaning; every other token is punctuation or a keyword.
@@ -447,8 +448,53 @@ def _simulate(conf: Any, states: list[Any], token_types: list[str]) -> bool:
     return True
 
 
+@cache
+def _lexer() -> _MatLexer:
+    return _MatLexer(_lark().lexer_conf)
+
+
+def _tokens(text: str) -> tuple[list[tuple[str, str, int, int]], list[ast.Comment]] | None:
+    """(kind, text, start, end) of every token, and the comments; None at a
+    character no terminal matches (Lark then reports it)."""
+    lexer = _lexer()
+    match, ignored, keywords, symbols = (
+        lexer.pattern.match,
+        lexer.ignored,
+        lexer.keywords,
+        lexer.symbols,
+    )
+    tokens: list[tuple[str, str, int, int]] = []
+    comments: list[ast.Comment] = []
+    pos, size = 0, len(text)
+    while pos < size:
+        found = match(text, pos)
+        if found is None:
+            return None
+        kind, value, end = found.lastgroup or "", found.group(), found.end()
+        if kind in ignored:
+            if kind != "WS":
+                comments.append(ast.Comment(value, Span(pos, end)))
+        elif kind == "NAME":
+            tokens.append((keywords.get(value, "NAME"), value, pos, end))
+        else:
+            tokens.append((symbols[value] if kind == "SYMBOL" else kind, value, pos, end))
+        pos = end
+    return tokens, comments
+
+
 def parse(source: Source) -> ParseResult:
-    """Parse one source; returns the tree (possibly partial) and its diagnostics."""
+    """Parse one source; returns the tree (possibly partial) and its diagnostics.
+    A file without syntax errors takes the fast path (matc.parser_fast), which
+    builds the same tree; anything else goes through Lark and its recovery."""
+    lexed = _tokens(source.text)
+    if lexed is not None:
+        materials = parse_fast(lexed[0])
+        if materials is not None:
+            return ParseResult(ast.File(materials, tuple(lexed[1]), Span(0, len(source.text))), ())
+    return _parse_with_lark(source)
+
+
+def _parse_with_lark(source: Source) -> ParseResult:
     recovery = _Recovery(source.text)
     comments: list[ast.Comment] = []
     _CommentSink.current = comments

@@ -4,12 +4,14 @@ statements kept, comments returned for the formatter; and IR -> text -> IR."""
 from __future__ import annotations
 
 from conftest import example_files
+from hypothesis import given, settings
 from matc import syntax as ast
 from matc.driver import analyse, compile_source
 from matc.parser import keywords, parse
 from matc.printer import format_file, format_material
 from matc.source import Source
 from matc.unparse import ir_to_syntax
+from strategies import materials, mutated
 
 
 def _parse(text: str) -> tuple[ast.File, list[str]]:
@@ -108,3 +110,56 @@ def test_ir_prints_back_to_text_that_compiles_the_same() -> None:
 def _code(glsl: str) -> list[str]:
     """The shader without comments (line numbers move when text is reprinted)."""
     return [line.split("//")[0].rstrip() for line in glsl.splitlines() if line.split("//")[0]]
+
+
+def _spans(tree: object) -> list[tuple[str, object]]:
+    """Every span in a tree, in order (tree equality ignores them)."""
+    import dataclasses
+
+    out: list[tuple[str, object]] = []
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        if dataclasses.is_dataclass(node) and not isinstance(node, type):
+            for field in reversed(dataclasses.fields(node)):
+                value = getattr(node, field.name)
+                if field.name == "span":
+                    out.append((type(node).__name__, value))
+                else:
+                    stack.append(value)
+        elif isinstance(node, tuple):
+            stack.extend(reversed(node))
+    return out
+
+
+def _same_as_lark(text: str) -> None:
+    from matc.parser import _parse_with_lark
+
+    source = Source("t.mat", text)
+    fast, lark = parse(source), _parse_with_lark(source)
+    assert fast.tree == lark.tree and fast.diagnostics == lark.diagnostics
+    assert fast.tree.comments == lark.tree.comments
+    assert _spans(fast.tree) == _spans(lark.tree)
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(text=materials())
+def test_the_fast_parser_builds_lark_s_tree(text: str) -> None:
+    """parser_fast is the fast path for files without errors: same tree, same spans."""
+    _same_as_lark(text)
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(data=mutated())
+def test_the_fast_parser_gives_up_where_lark_reports(data: bytes) -> None:
+    text = data.decode("utf-8", errors="replace")
+    _same_as_lark(text)
+
+
+def test_the_fast_path_takes_every_example() -> None:
+    from matc.parser import _tokens
+    from matc.parser_fast import parse_fast
+
+    for path in example_files():
+        lexed = _tokens(path.read_text())
+        assert lexed is not None and parse_fast(lexed[0]) is not None, path.name

@@ -1,0 +1,221 @@
+"""The fast path of parsing: recursive descent over grammar/mat.lark, for files
+without a syntax error.
+
+It builds exactly the tree (and the spans) that the Lark parser builds, in a
+fraction of the time; at the first token the grammar does not allow it gives
+up, and matc.parser runs Lark, which reports the errors and recovers. So Lark
+stays the reference of the syntax; tests/test_parser.py and the property tests
+hold the two to the same trees.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from matc import syntax as ast
+from matc.source import Span
+
+_OPERATORS = {
+    "PLUS": ("add", "+"),
+    "MINUS": ("subtract", "-"),
+    "STAR": ("multiply", "*"),
+    "SLASH": ("divide", "/"),
+}
+_STATEMENT_START = frozenset({"SHADING", "BLEND", "PARAM", "OUTPUT", "RBRACE", "NAME"})
+
+
+class _GiveUp(Exception):
+    """The text is not in the grammar (or nests too deep): let Lark parse it."""
+
+
+class _Parser:
+    def __init__(self, tokens: list[tuple[str, str, int, int]]) -> None:
+        self.tokens = tokens
+        self.at = 0
+
+    # ---- tokens ----
+
+    def peek(self, ahead: int = 0) -> str:
+        index = self.at + ahead
+        return self.tokens[index][0] if index < len(self.tokens) else "$END"
+
+    def take(self, kind: str) -> tuple[str, str, int, int]:
+        if self.peek() != kind:
+            raise _GiveUp
+        token = self.tokens[self.at]
+        self.at += 1
+        return token
+
+    def ident(self) -> ast.Ident:
+        _, value, start, end = self.take("NAME")
+        return ast.Ident(value, Span(start, end))
+
+    # ---- the file ----
+
+    def file(self) -> tuple[ast.Material, ...]:
+        materials = []
+        while self.peek() != "$END":
+            materials.append(self.material())
+        return tuple(materials)
+
+    def material(self) -> ast.Material:
+        start = self.take("MATERIAL")[2]
+        name = self.ident()
+        self.take("LBRACE")
+        statements: list[ast.Statement] = []
+        while self.peek() != "RBRACE":
+            statements.append(self.statement())
+            if self.peek() not in _STATEMENT_START:
+                raise _GiveUp
+        end = self.take("RBRACE")[3]
+        return ast.Material(name, tuple(statements), Span(start, end))
+
+    def statement(self) -> ast.Statement:
+        kind = self.peek()
+        if kind == "SHADING":
+            start = self.take("SHADING")[2]
+            model = self.ident()
+            return ast.Shading(model, Span(start, model.span.end))
+        if kind == "BLEND":
+            return self.blend()
+        if kind == "PARAM":
+            return self.param()
+        if kind == "OUTPUT":
+            return self.output()
+        name = self.ident()
+        self.take("EQUAL")
+        value = self.expr()
+        return ast.Binding(name, value, Span(name.span.start, value.span.end))
+
+    def blend(self) -> ast.Blend:
+        start = self.take("BLEND")[2]
+        mode = self.ident()
+        if self.peek() != "LPAR":
+            return ast.Blend(mode, None, Span(start, mode.span.end))
+        self.take("LPAR")
+        args: list[ast.Expr] = []
+        if self.peek() != "RPAR":
+            args.append(self.expr())
+            while self.peek() == "COMMA":
+                self.take("COMMA")
+                args.append(self.expr())
+        end = self.take("RPAR")[3]
+        return ast.Blend(mode, tuple(args), Span(start, end))
+
+    def param(self) -> ast.Param:
+        start = self.take("PARAM")[2]
+        name = self.ident()
+        self.take("COLON")
+        kind = self.ident()
+        default = None
+        if self.peek() == "EQUAL":
+            self.take("EQUAL")
+            default = self.expr()
+        end = default.span.end if default is not None else kind.span.end
+        return ast.Param(name, kind, default, Span(start, end))
+
+    def output(self) -> ast.Output:
+        start = self.take("OUTPUT")[2]
+        self.take("LBRACE")
+        fields = []
+        while self.peek() == "NAME":
+            name = self.ident()
+            self.take("EQUAL")
+            value = self.expr()
+            fields.append(ast.Field(name, value, Span(name.span.start, value.span.end)))
+        end = self.take("RBRACE")[3]
+        return ast.Output(tuple(fields), Span(start, end))
+
+    # ---- expressions: the grammar's precedence, left-associative ----
+
+    def expr(self) -> ast.Expr:
+        return self.binary(("PLUS", "MINUS"), lambda: self.binary(("STAR", "SLASH"), self.unary))
+
+    def binary(self, kinds: tuple[str, str], operand: Callable[[], ast.Expr]) -> ast.Expr:
+        left = operand()
+        while self.peek() in kinds:
+            node, symbol = _OPERATORS[self.take(self.peek())[0]]
+            right = operand()
+            span = Span(left.span.start, right.span.end)
+            args = (ast.Argument(None, left, left.span), ast.Argument(None, right, right.span))
+            left = ast.Call(ast.Ident(node, span), args, symbol, span)
+        return left
+
+    def unary(self) -> ast.Expr:
+        if self.peek() != "MINUS":
+            return self.postfix()
+        start = self.take("MINUS")[2]
+        operand = self.unary()
+        span = Span(start, operand.span.end)
+        argument = ast.Argument(None, operand, operand.span)
+        return ast.Call(ast.Ident("negate", span), (argument,), "-", span)
+
+    def postfix(self) -> ast.Expr:
+        expr = self.atom()
+        while self.peek() == "DOT":
+            self.take("DOT")
+            components = self.ident()
+            expr = ast.Component(expr, components, Span(expr.span.start, components.span.end))
+        return expr
+
+    def atom(self) -> ast.Expr:
+        kind, value, start, end = (
+            self.tokens[self.at] if self.at < len(self.tokens) else ("$END", "", 0, 0)
+        )
+        if kind == "NUMBER":
+            self.at += 1
+            return ast.Number(value, Span(start, end))
+        if kind == "HEX_COLOR":
+            self.at += 1
+            return ast.HexColor(value, Span(start, end))
+        if kind == "STRING":
+            self.at += 1
+            return ast.String(value[1:-1], Span(start, end))
+        if kind == "LPAR":
+            self.at += 1
+            inner = self.expr()
+            close = self.take("RPAR")[3]
+            return _respan(inner, Span(start, close))
+        if kind != "NAME":
+            raise _GiveUp
+        name = self.ident()
+        if self.peek() == "LPAR":
+            return self.call(name)
+        return ast.Name(name, name.span)
+
+    def call(self, callee: ast.Ident) -> ast.Call:
+        self.take("LPAR")
+        args = []
+        if self.peek() != "RPAR":
+            args.append(self.argument())
+            while self.peek() == "COMMA":
+                self.take("COMMA")
+                args.append(self.argument())
+        end = self.take("RPAR")[3]
+        return ast.Call(callee, tuple(args), None, Span(callee.span.start, end))
+
+    def argument(self) -> ast.Argument:
+        if self.peek() == "NAME" and self.peek(1) == "COLON":
+            name = self.ident()
+            self.take("COLON")
+            value = self.expr()
+            return ast.Argument(name, value, Span(name.span.start, value.span.end))
+        value = self.expr()
+        return ast.Argument(None, value, value.span)
+
+
+def _respan(expr: Any, span: Span) -> ast.Expr:
+    """Parentheses leave no node, but their span is the expression's (as Lark's)."""
+    from dataclasses import replace
+
+    result: ast.Expr = replace(expr, span=span)
+    return result
+
+
+def parse_fast(tokens: list[tuple[str, str, int, int]]) -> tuple[ast.Material, ...] | None:
+    """The materials, or None when the tokens are not a file of the grammar."""
+    try:
+        return _Parser(tokens).file()
+    except (_GiveUp, RecursionError):
+        return None
