@@ -861,7 +861,7 @@ def _number(value: float) -> ast.Expr:
     return literal
 
 
-def _hex(values: tuple[float, ...]) -> str | None:
+def hex_colour(values: tuple[float, ...]) -> str | None:
     """`#rrggbb(aa)` when every component is exactly a byte / 255, as a colour reads."""
     if len(values) not in (3, 4):
         return None
@@ -879,7 +879,7 @@ def constant_expr(values: tuple[float, ...], colours: bool = True) -> ast.Expr:
     as the original did), or a vector constructor of numbers."""
     if len(values) == 1:
         return _number(values[0])
-    colour = _hex(values) if colours else None
+    colour = hex_colour(values) if colours else None
     if colour is not None:
         return ast.HexColor(colour)
     parts = tuple(ast.Argument(None, _number(v)) for v in values)

@@ -39,6 +39,7 @@ from matc.graph_json import (
     GraphNode,
     InPort,
     component_index,
+    hex_colour,
 )
 from matc.nodes import BY_NAME
 from matc.types import TYPE_NAMES
@@ -274,7 +275,7 @@ class _Material:
     def value_label(self, node: GraphNode) -> str:
         live = node.live
         if node.kind == "const":
-            text = _hex_text(node.value) or values_text(node.value)
+            text = hex_colour(node.value) or values_text(node.value)
             return _font(_h(text), self.colour(TEXT, live), bold=True)
         if node.kind == "param":
             return _font("= " + _h(values_text(node.value)), self.colour(TEXT, live))
@@ -374,15 +375,3 @@ def _category(node: GraphNode) -> str:
     if node.kind == MAIN:
         return MAIN
     return BY_NAME[node.kind].category.value
-
-
-def _hex_text(values: tuple[float, ...]) -> str | None:
-    if len(values) not in (3, 4):
-        return None
-    digits = []
-    for value in values:
-        byte = round(value * 255.0)
-        if not 0 <= byte <= 255 or byte / 255.0 != value:
-            return None
-        digits.append(f"{byte:02x}")
-    return "#" + "".join(digits)
