@@ -331,6 +331,13 @@ def cmd_preview(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_lsp(args: argparse.Namespace) -> int:
+    from matc_lsp.server import main as serve  # type: ignore[import-not-found]
+
+    status: int = serve()  # only this outermost layer knows LSP
+    return status
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="matc", description="The .mat material compiler.")
     parser.add_argument("--version", action="version", version=f"matc {__version__}")
@@ -401,6 +408,10 @@ def _parser() -> argparse.ArgumentParser:
     fmt.add_argument("--check", action="store_true", help="only report files that would change")
     fmt.set_defaults(run=cmd_fmt)
     add_graph_parsers(commands)
+
+    lsp = commands.add_parser("lsp", help="run the language server (LSP over stdio)")
+    lsp.add_argument("--stdio", action="store_true", help="the transport (the only one)")
+    lsp.set_defaults(run=cmd_lsp)
     return parser
 
 

@@ -176,3 +176,9 @@ def test_fmt_check_and_rewrite(workdir: Path, capsys: pytest.CaptureFixture[str]
     assert main(["fmt", "broken.mat"]) == 1
     assert (workdir / "broken.mat").read_text() == "material {"
     capsys.readouterr()
+
+
+def test_the_compiler_does_not_import_pygls() -> None:
+    compiler = Path(__file__).resolve().parent.parent / "compiler"
+    for module in compiler.rglob("*.py"):
+        assert "pygls" not in module.read_text(), module

@@ -1,0 +1,63 @@
+"""Compiler data to LSP types, and LSP positions to offsets. LSP counts
+characters in UTF-16 code units; the compiler's spans count Python characters
+(code points). Lines and characters here are 0-based, as LSP's."""
+
+from __future__ import annotations
+
+from lsprotocol import types
+from matc.diagnostics import Diagnostic, Severity
+from matc.source import Source, Span
+
+
+def _utf16(text: str) -> int:
+    return len(text.encode("utf-16-le")) // 2
+
+
+def lsp_position(source: Source, offset: int) -> types.Position:
+    line, column = source.line_col(min(offset, len(source.text)))
+    before = source.line_text(line)[: column - 1] if source.text else ""
+    return types.Position(line=line - 1, character=_utf16(before))
+
+
+def lsp_range(source: Source, span: Span) -> types.Range:
+    return types.Range(start=lsp_position(source, span.start), end=lsp_position(source, span.end))
+
+
+def offset_of(source: Source, position: types.Position) -> int:
+    """The character offset of an LSP position (clamped into the text)."""
+    starts = source.line_starts()
+    if position.line >= len(starts):
+        return len(source.text)
+    text = source.line_text(position.line + 1)
+    units = 0
+    for index, char in enumerate(text):
+        if units >= position.character:
+            return starts[position.line] + index
+        units += _utf16(char)
+    return starts[position.line] + len(text)
+
+
+def to_lsp_diagnostic(source: Source, diagnostic: Diagnostic, uri: str) -> types.Diagnostic:
+    severity = (
+        types.DiagnosticSeverity.Error
+        if diagnostic.severity is Severity.ERROR
+        else types.DiagnosticSeverity.Warning
+    )
+    related = [
+        types.DiagnosticRelatedInformation(
+            location=types.Location(uri=uri, range=lsp_range(source, r.span)), message=r.message
+        )
+        for r in diagnostic.related
+    ]
+    message = diagnostic.message
+    if diagnostic.suggestion is not None:
+        message += f" (did you mean '{diagnostic.suggestion}'?)"
+    return types.Diagnostic(
+        range=lsp_range(source, diagnostic.span),
+        message=message,
+        severity=severity,
+        code=diagnostic.code,
+        source="matc",
+        related_information=related or None,
+        tags=[types.DiagnosticTag.Unnecessary] if diagnostic.unnecessary else None,
+    )

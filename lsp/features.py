@@ -1,0 +1,184 @@
+"""The language features, as pure functions of an analysis and a position."""
+
+from __future__ import annotations
+
+import re
+
+from lsprotocol import types
+from matc import syntax as ast
+from matc.driver import Analysis, analyse
+from matc.nodes import CALLABLE, PortKind
+from matc.shading import SHADING_MODELS
+from matc.source import Source, Span
+from matc.types import COMPONENT_SETS, TYPE_NAMES
+from matc_lsp.convert import lsp_range, offset_of
+
+
+def analysis_of(path: str, text: str) -> Analysis:
+    return analyse(Source(path or "untitled.mat", text))
+
+
+def symbols(analysis: Analysis) -> list[types.DocumentSymbol]:
+    out = []
+    for material in analysis.tree.materials:
+        children = [_statement_symbol(analysis.source, s) for s in material.statements]
+        out.append(
+            types.DocumentSymbol(
+                name=material.name.text,
+                kind=types.SymbolKind.Class,
+                range=lsp_range(analysis.source, material.span),
+                selection_range=lsp_range(analysis.source, material.name.span),
+                children=[c for c in children if c is not None],
+            )
+        )
+    return out
+
+
+def _statement_symbol(source: Source, stmt: ast.Statement) -> types.DocumentSymbol | None:
+    if isinstance(stmt, ast.Param):
+        kind, name = types.SymbolKind.Property, stmt.name
+    elif isinstance(stmt, ast.Binding):
+        kind, name = types.SymbolKind.Variable, stmt.name
+    elif isinstance(stmt, ast.Output):
+        fields = [
+            types.DocumentSymbol(
+                name=f.name.text,
+                kind=types.SymbolKind.Field,
+                range=lsp_range(source, f.span),
+                selection_range=lsp_range(source, f.name.span),
+            )
+            for f in stmt.fields
+        ]
+        return types.DocumentSymbol(
+            name="output",
+            kind=types.SymbolKind.Struct,
+            range=lsp_range(source, stmt.span),
+            selection_range=lsp_range(source, stmt.span),
+            children=fields,
+        )
+    else:
+        return None
+    return types.DocumentSymbol(
+        name=name.text,
+        kind=kind,
+        range=lsp_range(source, stmt.span),
+        selection_range=lsp_range(source, name.span),
+    )
+
+
+def _word_at(text: str, offset: int) -> tuple[str, Span]:
+    start = offset
+    while start > 0 and (text[start - 1].isalnum() or text[start - 1] == "_"):
+        start -= 1
+    end = offset
+    while end < len(text) and (text[end].isalnum() or text[end] == "_"):
+        end += 1
+    return text[start:end], Span(start, end)
+
+
+def _node_doc(name: str) -> str:
+    node = CALLABLE[name]
+    ports = ", ".join(
+        p.name
+        + (": path" if p.kind is PortKind.PATH else "")
+        + (f" = {p.default}" if p.default is not None else "")
+        for p in node.ports
+    )
+    return f"**{name}**({ports})\n\n{node.doc}\n\nAt the edges: {node.edges}"
+
+
+def hover(analysis: Analysis, position: types.Position) -> types.Hover | None:
+    offset = offset_of(analysis.source, position)
+    word, span = _word_at(analysis.source.text, offset)
+    if not word:
+        return None
+    text = analysis.source.text
+    if word in CALLABLE and text[span.end : span.end + 1] == "(":
+        value = _node_doc(word)
+    else:
+        value = _binding_doc(analysis, word)
+        if value is None:
+            return None
+    return types.Hover(
+        contents=types.MarkupContent(kind=types.MarkupKind.Markdown, value=value),
+        range=lsp_range(analysis.source, span),
+    )
+
+
+def _binding_doc(analysis: Analysis, word: str) -> str | None:
+    for material in analysis.checked:
+        for binding in material.bindings:
+            if binding.name == word:
+                node = material.nodes[binding.node]
+                kind = TYPE_NAMES.get(node.width, "?")
+                return f"**{word}**: {kind} — a {node.op} node (material {material.name})"
+        for param in material.params:
+            if param.name == word:
+                value = material.nodes[param.node].value
+                default = ", ".join(f"{v:g}" for v in value)
+                return (
+                    f"**param {word}**: {TYPE_NAMES[param.width]} = ({default}) — a uniform "
+                    f"the host may set"
+                )
+    return None
+
+
+_INSIDE_OUTPUT = re.compile(r"output\s*\{[^}]*$")
+
+
+def completion(analysis: Analysis, position: types.Position) -> types.CompletionList:
+    offset = offset_of(analysis.source, position)
+    text = analysis.source.text
+    before = text[:offset]
+    word, _ = _word_at(text, offset)
+    if before[: len(before) - len(word)].endswith("."):
+        items = [
+            types.CompletionItem(label=c, kind=types.CompletionItemKind.Field)
+            for letters in COMPONENT_SETS
+            for c in (*letters, letters[:3], letters)
+        ]
+        return types.CompletionList(is_incomplete=False, items=items)
+    if _INSIDE_OUTPUT.search(before):
+        fields = {f.name: f.doc for model in SHADING_MODELS.values() for f in model.fields}
+        items = [
+            types.CompletionItem(
+                label=name,
+                kind=types.CompletionItemKind.Field,
+                detail=doc,
+                insert_text=f"{name} = ",
+            )
+            for name, doc in sorted(fields.items())
+        ]
+    else:
+        items = []
+    items += [
+        types.CompletionItem(
+            label=name,
+            kind=types.CompletionItemKind.Function,
+            detail=node.doc,
+            documentation=types.MarkupContent(
+                kind=types.MarkupKind.Markdown, value=_node_doc(name)
+            ),
+            insert_text=f"{name}("
+            + ", ".join(
+                f"${{{i + 1}:{p.name}}}" for i, p in enumerate(node.ports) if p.default is None
+            )
+            + ")",
+            insert_text_format=types.InsertTextFormat.Snippet,
+        )
+        for name, node in sorted(CALLABLE.items())
+    ]
+    items += [
+        types.CompletionItem(label=name, kind=kind) for name, kind in _names_in_scope(analysis)
+    ]
+    return types.CompletionList(is_incomplete=False, items=items)
+
+
+def _names_in_scope(analysis: Analysis) -> list[tuple[str, types.CompletionItemKind]]:
+    out: dict[str, types.CompletionItemKind] = {}
+    for material in analysis.checked:
+        for binding in material.bindings:
+            out[binding.name] = types.CompletionItemKind.Variable
+        for param in material.params:
+            out[param.name] = types.CompletionItemKind.Property
+    return sorted(out.items())

@@ -1,0 +1,135 @@
+"""The language server end to end over stdio, with a real LSP client
+(pytest-lsp): diagnostics on open and change (debounced, versioned, with
+related locations and Unnecessary tags), UTF-16 positions, symbols, hover,
+completion."""
+
+from __future__ import annotations
+
+import asyncio
+import sys
+from collections.abc import Callable
+
+import pytest
+import pytest_lsp
+from conftest import EXAMPLES
+from lsprotocol import types
+from pytest_lsp import ClientServerConfig, LanguageClient
+
+pytestmark = pytest.mark.asyncio(loop_scope="module")
+
+
+@pytest_lsp.fixture(
+    scope="module",
+    config=ClientServerConfig(server_command=[sys.executable, "-m", "matc", "lsp", "--stdio"]),
+)
+async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
+    await lsp_client.initialize_session(
+        types.InitializeParams(capabilities=types.ClientCapabilities(), root_uri=EXAMPLES.as_uri())
+    )
+    yield
+    await lsp_client.shutdown_session()
+
+
+def _open(client: LanguageClient, uri: str, text: str, version: int = 1) -> None:
+    client.text_document_did_open(
+        types.DidOpenTextDocumentParams(
+            text_document=types.TextDocumentItem(
+                uri=uri, language_id="mat", version=version, text=text
+            )
+        )
+    )
+
+
+async def _diagnostics(
+    client: LanguageClient, uri: str, ready: Callable[[list[types.Diagnostic]], bool] = bool
+) -> list[types.Diagnostic]:
+    """The diagnostics published for `uri` once `ready` holds (waits up to 10 s)."""
+    for _ in range(200):
+        found = client.diagnostics.get(uri)
+        if found is not None and ready(found):
+            return found
+        await asyncio.sleep(0.05)
+    raise AssertionError(f"no such diagnostics for {uri}: {client.diagnostics.get(uri)}")
+
+
+BROKEN = """// ünïcode comment: positions count UTF-16 units
+material A {
+    wood = texture("textures/wood.png")
+    red = wood * wod
+    spare = 1
+    a = b
+    b = a
+    output { color = red }
+}
+"""
+
+
+async def test_diagnostics_on_open(client: LanguageClient) -> None:
+    uri = (EXAMPLES / "lsp_broken.mat").as_uri()
+    _open(client, uri, BROKEN)
+    found = await _diagnostics(client, uri)
+    by_code = {d.code: d for d in found}
+    unknown = by_code["E012"]
+    assert unknown.range.start == types.Position(line=3, character=17)
+    assert "did you mean 'wood'" in unknown.message
+    assert list(by_code["W001"].tags or ()) == [types.DiagnosticTag.Unnecessary]
+    cycle = by_code["E017"]
+    assert cycle.related_information and len(cycle.related_information) == 2
+
+
+async def test_diagnostics_follow_changes_with_their_version(client: LanguageClient) -> None:
+    uri = (EXAMPLES / "lsp_change.mat").as_uri()
+    _open(client, uri, "material A { output { color = 1 } }")
+    assert list(await _diagnostics(client, uri, lambda found: True)) == []
+    for version, text in enumerate(
+        ["material A { output { color = x } }", "material A { output { color = y } }"], start=2
+    ):
+        client.text_document_did_change(
+            types.DidChangeTextDocumentParams(
+                text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
+                content_changes=[types.TextDocumentContentChangeWholeDocument(text=text)],
+            )
+        )
+    found = await _diagnostics(client, uri, lambda ds: any("'y'" in d.message for d in ds))
+    assert [d.code for d in found] == ["E012"]
+    assert not any("'x'" in d.message for d in client.diagnostics[uri])  # never stale
+
+
+async def test_symbols_hover_and_completion(client: LanguageClient) -> None:
+    path = EXAMPLES / "masks.mat"
+    uri = path.as_uri()
+    text = path.read_text()
+    _open(client, uri, text)
+    symbols = await client.text_document_document_symbol_async(
+        types.DocumentSymbolParams(text_document=types.TextDocumentIdentifier(uri=uri))
+    )
+    assert symbols and symbols[0].name == "RedWood"
+    names = [c.name for c in symbols[0].children or []]
+    assert {"tint", "wood", "mask", "red", "patch", "output"} <= set(names)
+
+    line = next(i for i, row in enumerate(text.splitlines()) if "lerp(" in row)
+    column = text.splitlines()[line].index("lerp") + 1
+    info = await client.text_document_hover_async(
+        types.HoverParams(
+            text_document=types.TextDocumentIdentifier(uri=uri),
+            position=types.Position(line=line, character=column),
+        )
+    )
+    assert info is not None and "**lerp**" in info.contents.value
+    red = text.splitlines()[line].index("red") + 1
+    info = await client.text_document_hover_async(
+        types.HoverParams(
+            text_document=types.TextDocumentIdentifier(uri=uri),
+            position=types.Position(line=line, character=red),
+        )
+    )
+    assert info is not None and "vec4" in info.contents.value
+
+    result = await client.text_document_completion_async(
+        types.CompletionParams(
+            text_document=types.TextDocumentIdentifier(uri=uri),
+            position=types.Position(line=line, character=0),
+        )
+    )
+    labels = {item.label for item in result.items}
+    assert {"lerp", "texture", "power", "wood", "tint"} <= labels
