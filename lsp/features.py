@@ -182,3 +182,75 @@ def _names_in_scope(analysis: Analysis) -> list[tuple[str, types.CompletionItemK
         for param in material.params:
             out[param.name] = types.CompletionItemKind.Property
     return sorted(out.items())
+
+
+def format_edits(analysis: Analysis) -> list[types.TextEdit] | None:
+    """The whole document in the canonical style (`matc fmt`); None with syntax errors."""
+    from matc.parser import parse
+    from matc.printer import format_file
+
+    parsed = parse(analysis.source)
+    if parsed.diagnostics:
+        return None
+    text = analysis.source.text
+    formatted = format_file(parsed.tree, text)
+    if formatted == text:
+        return []
+    return [
+        types.TextEdit(range=lsp_range(analysis.source, Span(0, len(text))), new_text=formatted)
+    ]
+
+
+def _occurrences(analysis: Analysis, name: str) -> tuple[Span | None, list[Span]]:
+    """Where `name` is bound (a binding or param) and every place it is used."""
+    definition = None
+    uses: list[Span] = []
+    for material in analysis.tree.materials:
+        for stmt in material.statements:
+            if isinstance(stmt, ast.Binding | ast.Param) and stmt.name.text == name:
+                definition = stmt.name.span
+            values = [stmt.value] if isinstance(stmt, ast.Binding) else []
+            if isinstance(stmt, ast.Param) and stmt.default is not None:
+                values = [stmt.default]
+            if isinstance(stmt, ast.Output):
+                values = [f.value for f in stmt.fields]
+            if isinstance(stmt, ast.Blend) and stmt.args:
+                values = list(stmt.args)
+            for value in values:
+                uses += [
+                    e.ident.span
+                    for e in ast.walk_exprs(value)
+                    if isinstance(e, ast.Name) and e.ident.text == name
+                ]
+    return definition, sorted(uses, key=lambda s: s.start)
+
+
+def definition(analysis: Analysis, position: types.Position, uri: str) -> types.Location | None:
+    word, _ = _word_at(analysis.source.text, offset_of(analysis.source, position))
+    found, _uses = _occurrences(analysis, word)
+    return (
+        None if found is None else types.Location(uri=uri, range=lsp_range(analysis.source, found))
+    )
+
+
+def references(
+    analysis: Analysis, position: types.Position, uri: str, include_declaration: bool
+) -> list[types.Location]:
+    word, _ = _word_at(analysis.source.text, offset_of(analysis.source, position))
+    found, uses = _occurrences(analysis, word)
+    spans = ([found] if include_declaration and found is not None else []) + uses
+    return [types.Location(uri=uri, range=lsp_range(analysis.source, s)) for s in spans]
+
+
+def folding_ranges(analysis: Analysis) -> list[types.FoldingRange]:
+    source = analysis.source
+    blocks: list[Span] = []
+    for material in analysis.tree.materials:
+        blocks.append(material.span)
+        blocks += [s.span for s in material.statements if isinstance(s, ast.Output)]
+    out = []
+    for span in blocks:
+        start, end = lsp_range(source, span).start.line, lsp_range(source, span).end.line
+        if end > start:
+            out.append(types.FoldingRange(start_line=start, end_line=end))
+    return out

@@ -100,6 +100,40 @@ def completion(ls: LanguageServer, params: types.CompletionParams) -> types.Comp
     return features.completion(analysis, params.position)
 
 
+@server.feature(types.TEXT_DOCUMENT_FORMATTING)
+def formatting(
+    ls: LanguageServer, params: types.DocumentFormattingParams
+) -> list[types.TextEdit] | None:
+    """The canonical style, the same printer as `matc fmt`."""
+    document = ls.workspace.get_text_document(params.text_document.uri)
+    return features.format_edits(features.analysis_of(document.path, document.source))
+
+
+@server.feature(types.TEXT_DOCUMENT_DEFINITION)
+def definition(ls: LanguageServer, params: types.DefinitionParams) -> types.Location | None:
+    """Where a binding or param is bound."""
+    document = ls.workspace.get_text_document(params.text_document.uri)
+    analysis = features.analysis_of(document.path, document.source)
+    return features.definition(analysis, params.position, params.text_document.uri)
+
+
+@server.feature(types.TEXT_DOCUMENT_REFERENCES)
+def references(ls: LanguageServer, params: types.ReferenceParams) -> list[types.Location]:
+    """Every use of a binding or param."""
+    document = ls.workspace.get_text_document(params.text_document.uri)
+    analysis = features.analysis_of(document.path, document.source)
+    return features.references(
+        analysis, params.position, params.text_document.uri, params.context.include_declaration
+    )
+
+
+@server.feature(types.TEXT_DOCUMENT_FOLDING_RANGE)
+def folding_range(ls: LanguageServer, params: types.FoldingRangeParams) -> list[types.FoldingRange]:
+    """Material and output blocks fold."""
+    document = ls.workspace.get_text_document(params.text_document.uri)
+    return features.folding_ranges(features.analysis_of(document.path, document.source))
+
+
 def main(argv: Any = None) -> int:
     """`matc lsp [--stdio]`: serve over stdio (the only transport)."""
     server.start_io()

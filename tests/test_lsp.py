@@ -133,3 +133,38 @@ async def test_symbols_hover_and_completion(client: LanguageClient) -> None:
     )
     labels = {item.label for item in result.items}
     assert {"lerp", "texture", "power", "wood", "tint"} <= labels
+
+
+async def test_definition_references_formatting_and_folding(client: LanguageClient) -> None:
+    uri = (EXAMPLES / "lsp_nav.mat").as_uri()
+    text = "material A {\n  k = 0.5\n  x = k*2\n  output {\n    color = x + k\n  }\n}\n"
+    _open(client, uri, text)
+    doc = types.TextDocumentIdentifier(uri=uri)
+    use = types.Position(line=2, character=6)  # the k in `x = k*2`
+    found = await client.text_document_definition_async(
+        types.DefinitionParams(text_document=doc, position=use)
+    )
+    assert isinstance(found, types.Location)
+    assert found.range.start == types.Position(line=1, character=2)
+    refs = await client.text_document_references_async(
+        types.ReferenceParams(
+            text_document=doc,
+            position=use,
+            context=types.ReferenceContext(include_declaration=True),
+        )
+    )
+    assert [(r.range.start.line, r.range.start.character) for r in refs] == [
+        (1, 2),
+        (2, 6),
+        (4, 16),
+    ]
+    edits = await client.text_document_formatting_async(
+        types.DocumentFormattingParams(
+            text_document=doc, options=types.FormattingOptions(tab_size=4, insert_spaces=True)
+        )
+    )
+    assert edits and "    x = k * 2\n" in edits[0].new_text
+    folds = await client.text_document_folding_range_async(
+        types.FoldingRangeParams(text_document=doc)
+    )
+    assert {(f.start_line, f.end_line) for f in folds} == {(0, 6), (3, 5)}
