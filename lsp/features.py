@@ -254,3 +254,67 @@ def folding_ranges(analysis: Analysis) -> list[types.FoldingRange]:
         if end > start:
             out.append(types.FoldingRange(start_line=start, end_line=end))
     return out
+
+
+def highlights(analysis: Analysis, position: types.Position) -> list[types.DocumentHighlight]:
+    word, _ = _word_at(analysis.source.text, offset_of(analysis.source, position))
+    found, uses = _occurrences(analysis, word)
+    out = [
+        types.DocumentHighlight(
+            range=lsp_range(analysis.source, s), kind=types.DocumentHighlightKind.Read
+        )
+        for s in uses
+    ]
+    if found is not None:
+        out.insert(
+            0,
+            types.DocumentHighlight(
+                range=lsp_range(analysis.source, found), kind=types.DocumentHighlightKind.Write
+            ),
+        )
+    return out
+
+
+def prepare_rename(analysis: Analysis, position: types.Position) -> types.Range | None:
+    """Only bindings and params rename; keywords and node names never do."""
+    from matc.parser import keywords
+
+    word, span = _word_at(analysis.source.text, offset_of(analysis.source, position))
+    if not word or word in keywords() or word in CALLABLE:
+        return None
+    found, _ = _occurrences(analysis, word)
+    return None if found is None else lsp_range(analysis.source, span)
+
+
+def rename(
+    analysis: Analysis, position: types.Position, new_name: str, uri: str
+) -> types.WorkspaceEdit | None:
+    from matc.parser import keywords
+
+    if prepare_rename(analysis, position) is None:
+        return None
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", new_name) or new_name in keywords():
+        return None
+    word, _ = _word_at(analysis.source.text, offset_of(analysis.source, position))
+    found, uses = _occurrences(analysis, word)
+    spans = ([found] if found is not None else []) + uses
+    edits = [types.TextEdit(range=lsp_range(analysis.source, s), new_text=new_name) for s in spans]
+    return types.WorkspaceEdit(changes={uri: edits})
+
+
+def inlay_hints(analysis: Analysis) -> list[types.InlayHint]:
+    """The inferred type after each binding's name."""
+    out = []
+    for material in analysis.checked:
+        for binding in material.bindings:
+            width = material.nodes[binding.node].width
+            if width:
+                out.append(
+                    types.InlayHint(
+                        position=lsp_range(analysis.source, binding.name_span).end,
+                        label=f": {TYPE_NAMES[width]}",
+                        kind=types.InlayHintKind.Type,
+                        padding_left=False,
+                    )
+                )
+    return out

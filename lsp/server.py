@@ -134,6 +134,41 @@ def folding_range(ls: LanguageServer, params: types.FoldingRangeParams) -> list[
     return features.folding_ranges(features.analysis_of(document.path, document.source))
 
 
+@server.feature(types.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT)
+def document_highlight(
+    ls: LanguageServer, params: types.DocumentHighlightParams
+) -> list[types.DocumentHighlight]:
+    """The binding under the cursor, where it is bound and read."""
+    document = ls.workspace.get_text_document(params.text_document.uri)
+    return features.highlights(
+        features.analysis_of(document.path, document.source), params.position
+    )
+
+
+@server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
+def prepare_rename(ls: LanguageServer, params: types.PrepareRenameParams) -> types.Range | None:
+    """Bindings and params rename; keywords and node names do not."""
+    document = ls.workspace.get_text_document(params.text_document.uri)
+    return features.prepare_rename(
+        features.analysis_of(document.path, document.source), params.position
+    )
+
+
+@server.feature(types.TEXT_DOCUMENT_RENAME)
+def rename(ls: LanguageServer, params: types.RenameParams) -> types.WorkspaceEdit | None:
+    """Rename a binding or param everywhere in the document."""
+    document = ls.workspace.get_text_document(params.text_document.uri)
+    analysis = features.analysis_of(document.path, document.source)
+    return features.rename(analysis, params.position, params.new_name, params.text_document.uri)
+
+
+@server.feature(types.TEXT_DOCUMENT_INLAY_HINT)
+def inlay_hint(ls: LanguageServer, params: types.InlayHintParams) -> list[types.InlayHint]:
+    """Inferred types after bindings."""
+    document = ls.workspace.get_text_document(params.text_document.uri)
+    return features.inlay_hints(features.analysis_of(document.path, document.source))
+
+
 def main(argv: Any = None) -> int:
     """`matc lsp [--stdio]`: serve over stdio (the only transport)."""
     server.start_io()

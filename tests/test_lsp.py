@@ -168,3 +168,33 @@ async def test_definition_references_formatting_and_folding(client: LanguageClie
         types.FoldingRangeParams(text_document=doc)
     )
     assert {(f.start_line, f.end_line) for f in folds} == {(0, 6), (3, 5)}
+
+
+async def test_highlight_rename_and_inlay_hints(client: LanguageClient) -> None:
+    uri = (EXAMPLES / "lsp_rename.mat").as_uri()
+    text = "material A {\n  k = 0.5\n  x = vec3(k)\n  output { color = x * k }\n}\n"
+    _open(client, uri, text)
+    doc = types.TextDocumentIdentifier(uri=uri)
+    at_k = types.Position(line=1, character=2)
+    marks = await client.text_document_document_highlight_async(
+        types.DocumentHighlightParams(text_document=doc, position=at_k)
+    )
+    assert len(marks) == 3 and marks[0].kind == types.DocumentHighlightKind.Write
+    refused = await client.text_document_prepare_rename_async(
+        types.PrepareRenameParams(text_document=doc, position=types.Position(line=2, character=7))
+    )  # `vec3`
+    assert refused is None
+    edit = await client.text_document_rename_async(
+        types.RenameParams(text_document=doc, position=at_k, new_name="gain")
+    )
+    assert edit is not None and edit.changes is not None
+    assert len(edit.changes[uri]) == 3 and {e.new_text for e in edit.changes[uri]} == {"gain"}
+    hints = await client.text_document_inlay_hint_async(
+        types.InlayHintParams(
+            text_document=doc,
+            range=types.Range(
+                start=types.Position(line=0, character=0), end=types.Position(line=5, character=0)
+            ),
+        )
+    )
+    assert [h.label for h in hints] == [": float", ": vec3"]
