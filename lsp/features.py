@@ -318,3 +318,58 @@ def inlay_hints(analysis: Analysis) -> list[types.InlayHint]:
                     )
                 )
     return out
+
+
+def code_actions(analysis: Analysis, uri: str, wanted: types.Range) -> list[types.CodeAction]:
+    """Quick fixes: take the "did you mean" suggestion; delete an unused binding."""
+    source = analysis.source
+    out = []
+    for diagnostic in analysis.diagnostics:
+        where = lsp_range(source, diagnostic.span)
+        if where.end.line < wanted.start.line or where.start.line > wanted.end.line:
+            continue
+        if diagnostic.suggestion is not None:
+            edit = types.TextEdit(range=where, new_text=diagnostic.suggestion)
+            out.append(
+                types.CodeAction(
+                    title=f"Change to '{diagnostic.suggestion}'",
+                    kind=types.CodeActionKind.QuickFix,
+                    edit=types.WorkspaceEdit(changes={uri: [edit]}),
+                )
+            )
+        if diagnostic.code == "W001":
+            statement = _statement_at(analysis, diagnostic.span.start)
+            if statement is not None:
+                line = lsp_range(source, statement).start.line
+                whole = types.Range(
+                    start=types.Position(line=line, character=0),
+                    end=types.Position(line=line + 1, character=0),
+                )
+                out.append(
+                    types.CodeAction(
+                        title="Remove the unused binding",
+                        kind=types.CodeActionKind.QuickFix,
+                        edit=types.WorkspaceEdit(
+                            changes={uri: [types.TextEdit(range=whole, new_text="")]}
+                        ),
+                    )
+                )
+    return out
+
+
+def _statement_at(analysis: Analysis, offset: int) -> Span | None:
+    for material in analysis.tree.materials:
+        for stmt in material.statements:
+            if isinstance(stmt, ast.Binding) and stmt.span.start <= offset < stmt.span.end:
+                return stmt.span
+    return None
+
+
+def fragment_shader(analysis_source: Source, material: str | None) -> str | None:
+    """`matc.showGlsl`: the fragment shader `matc build` would write."""
+    from matc.driver import CompileOptions, compile_source
+
+    compilation = compile_source(analysis_source, CompileOptions(material=material))
+    if not compilation.ok or not compilation.builds:
+        return None
+    return compilation.builds[0].shaders.fragment

@@ -169,6 +169,29 @@ def inlay_hint(ls: LanguageServer, params: types.InlayHintParams) -> list[types.
     return features.inlay_hints(features.analysis_of(document.path, document.source))
 
 
+@server.feature(
+    types.TEXT_DOCUMENT_CODE_ACTION,
+    types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix]),
+)
+def code_action(ls: LanguageServer, params: types.CodeActionParams) -> list[types.CodeAction]:
+    """ "Did you mean" fixes and removing unused bindings."""
+    document = ls.workspace.get_text_document(params.text_document.uri)
+    analysis = features.analysis_of(document.path, document.source)
+    return features.code_actions(analysis, params.text_document.uri, params.range)
+
+
+@server.command("matc.showGlsl")
+def show_glsl(ls: LanguageServer, uri: str) -> str | None:
+    """The generated fragment shader of a document's first material."""
+    material = None
+    from matc.source import Source
+
+    document = ls.workspace.get_text_document(uri)
+    return features.fragment_shader(
+        Source(document.path or "untitled.mat", document.source), material
+    )
+
+
 def main(argv: Any = None) -> int:
     """`matc lsp [--stdio]`: serve over stdio (the only transport)."""
     server.start_io()

@@ -198,3 +198,30 @@ async def test_highlight_rename_and_inlay_hints(client: LanguageClient) -> None:
         )
     )
     assert [h.label for h in hints] == [": float", ": vec3"]
+
+
+async def test_quick_fixes_and_the_glsl_command(client: LanguageClient) -> None:
+    uri = (EXAMPLES / "lsp_fix.mat").as_uri()
+    text = "material A {\n  wood = 0.5\n  spare = 2\n  output { color = wod }\n}\n"
+    _open(client, uri, text)
+    await _diagnostics(client, uri, lambda ds: any(d.code == "E012" for d in ds))
+    doc = types.TextDocumentIdentifier(uri=uri)
+    actions = await client.text_document_code_action_async(
+        types.CodeActionParams(
+            text_document=doc,
+            range=types.Range(
+                start=types.Position(line=0, character=0), end=types.Position(line=5, character=0)
+            ),
+            context=types.CodeActionContext(diagnostics=[]),
+        )
+    )
+    titles = {a.title for a in actions if isinstance(a, types.CodeAction)}
+    assert "Change to 'wood'" in titles and "Remove the unused binding" in titles
+    good = (EXAMPLES / "masks.mat").as_uri()
+    _open(client, good, (EXAMPLES / "masks.mat").read_text())
+    glsl = await client.workspace_execute_command_async(
+        types.ExecuteCommandParams(command="matc.showGlsl", arguments=[good])
+    )
+    assert (
+        isinstance(glsl, str) and glsl.startswith("#version 400") and "matc_lerp(wood.rgb" in glsl
+    )
