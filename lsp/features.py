@@ -193,7 +193,10 @@ def format_edits(analysis: Analysis) -> list[types.TextEdit] | None:
     if parsed.diagnostics:
         return None
     text = analysis.source.text
-    formatted = format_file(parsed.tree, text)
+    try:
+        formatted = format_file(parsed.tree, text)
+    except RecursionError:  # the printer recurses per operand: a very long `1 + 1 + ...` chain
+        return None
     if formatted == text:
         return []
     return [
@@ -373,3 +376,47 @@ def fragment_shader(analysis_source: Source, material: str | None) -> str | None
     if not compilation.ok or not compilation.builds:
         return None
     return compilation.builds[0].shaders.fragment
+
+
+def workspace_symbols(
+    documents: list[tuple[str, Analysis]], query: str
+) -> list[types.SymbolInformation]:
+    """Materials, params and bindings of every open document whose name holds
+    `query`'s letters in order (case-insensitive; an empty query matches all)."""
+    wanted = query.lower()
+
+    def matches(name: str) -> bool:
+        rest = iter(name.lower())
+        return all(char in rest for char in wanted)
+
+    out = []
+    for uri, analysis in documents:
+        source = analysis.source
+        for material in analysis.tree.materials:
+            if material.name.text and matches(material.name.text):
+                out.append(
+                    types.SymbolInformation(
+                        name=material.name.text,
+                        kind=types.SymbolKind.Class,
+                        location=types.Location(uri=uri, range=lsp_range(source, material.span)),
+                    )
+                )
+            for stmt in material.statements:
+                if not isinstance(stmt, ast.Binding | ast.Param) or not stmt.name.text:
+                    continue
+                if not matches(stmt.name.text):
+                    continue
+                kind = (
+                    types.SymbolKind.Property
+                    if isinstance(stmt, ast.Param)
+                    else types.SymbolKind.Variable
+                )
+                out.append(
+                    types.SymbolInformation(
+                        name=stmt.name.text,
+                        kind=kind,
+                        location=types.Location(uri=uri, range=lsp_range(source, stmt.name.span)),
+                        container_name=material.name.text,
+                    )
+                )
+    return out

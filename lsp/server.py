@@ -13,14 +13,68 @@ from typing import Any
 
 from lsprotocol import types
 from matc import __version__
+from matc.driver import Analysis
 from matc_lsp import features
+from matc_lsp.config import Config, parse_config
 from matc_lsp.convert import to_lsp_diagnostic
+from matc_lsp.semantic import LEGEND, semantic_tokens
+from matc_lsp.signature import signature_help as _signature_help
 from pygls.lsp.server import LanguageServer
-
-DEBOUNCE_SECONDS = 0.2
 
 server = LanguageServer("matc", __version__)
 _pending: dict[str, asyncio.Task[None]] = {}
+_config = Config()
+_startup_warnings: list[str] = []
+# One analysis per open document, keyed on (uri, version) and checked against
+# the text (a reopened document may reuse a version number): every request and
+# the diagnostics of one version share it instead of re-analysing.
+_analyses: dict[str, tuple[int | None, str, Analysis]] = {}
+
+
+def _analysis(ls: LanguageServer, uri: str) -> Analysis:
+    document = ls.workspace.get_text_document(uri)
+    text = document.source
+    cached = _analyses.get(uri)
+    if cached is not None and cached[0] == document.version and cached[1] == text:
+        return cached[2]
+    analysis = features.analysis_of(document.path, text)
+    _analyses[uri] = (document.version, text, analysis)
+    return analysis
+
+
+def _warn(ls: LanguageServer, messages: list[str]) -> None:
+    for message in messages:
+        ls.window_show_message(
+            types.ShowMessageParams(type=types.MessageType.Warning, message=message)
+        )
+
+
+def _apply_settings(settings: Any) -> list[str]:
+    global _config
+    try:
+        _config, warnings = parse_config(settings, _config)
+    except Exception as error:  # never let a setting take the server down
+        _config, warnings = Config(), [f"matc: could not read the settings ({error}); defaults"]
+    return warnings
+
+
+@server.feature(types.INITIALIZE)
+def initialize(ls: LanguageServer, params: types.InitializeParams) -> None:
+    """Options from initializationOptions; warnings wait for `initialized`."""
+    _startup_warnings[:] = _apply_settings(params.initialization_options)
+
+
+@server.feature(types.INITIALIZED)
+def initialized(ls: LanguageServer, params: types.InitializedParams) -> None:
+    _warn(ls, _startup_warnings)
+    _startup_warnings.clear()
+
+
+@server.feature(types.WORKSPACE_DID_CHANGE_CONFIGURATION)
+def did_change_configuration(
+    ls: LanguageServer, params: types.DidChangeConfigurationParams
+) -> None:
+    _warn(ls, _apply_settings(params.settings))
 
 
 def _schedule(ls: LanguageServer, uri: str, delay: float) -> None:
@@ -35,7 +89,7 @@ async def _publish_later(ls: LanguageServer, uri: str, delay: float) -> None:
     await asyncio.sleep(delay)
     document = ls.workspace.get_text_document(uri)
     version = document.version
-    analysis = features.analysis_of(document.path, document.source)
+    analysis = _analysis(ls, uri)
     if ls.workspace.get_text_document(uri).version != version:
         return  # edited meanwhile: the next analysis will publish
     diagnostics = [to_lsp_diagnostic(analysis.source, d, uri) for d in analysis.diagnostics]
@@ -53,12 +107,13 @@ def did_open(ls: LanguageServer, params: types.DidOpenTextDocumentParams) -> Non
 @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
 def did_change(ls: LanguageServer, params: types.DidChangeTextDocumentParams) -> None:
     """Diagnostics once typing pauses."""
-    _schedule(ls, params.text_document.uri, DEBOUNCE_SECONDS)
+    _schedule(ls, params.text_document.uri, _config.debounce_seconds)
 
 
 @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
 def did_save(ls: LanguageServer, params: types.DidSaveTextDocumentParams) -> None:
     """Diagnostics again on save (texture files may have appeared)."""
+    _analyses.pop(params.text_document.uri, None)
     _schedule(ls, params.text_document.uri, 0.0)
 
 
@@ -66,6 +121,7 @@ def did_save(ls: LanguageServer, params: types.DidSaveTextDocumentParams) -> Non
 def did_close(ls: LanguageServer, params: types.DidCloseTextDocumentParams) -> None:
     """A closed document keeps no diagnostics."""
     uri = params.text_document.uri
+    _analyses.pop(uri, None)
     waiting = _pending.pop(uri, None)
     if waiting is not None:
         waiting.cancel()
@@ -77,15 +133,13 @@ def document_symbol(
     ls: LanguageServer, params: types.DocumentSymbolParams
 ) -> list[types.DocumentSymbol]:
     """Materials, with their params, bindings and output fields."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    return features.symbols(features.analysis_of(document.path, document.source))
+    return features.symbols(_analysis(ls, params.text_document.uri))
 
 
 @server.feature(types.TEXT_DOCUMENT_HOVER)
 def hover(ls: LanguageServer, params: types.HoverParams) -> types.Hover | None:
     """A node's documentation and ports, or a binding's inferred type."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    analysis = features.analysis_of(document.path, document.source)
+    analysis = _analysis(ls, params.text_document.uri)
     return features.hover(analysis, params.position)
 
 
@@ -95,8 +149,7 @@ def hover(ls: LanguageServer, params: types.HoverParams) -> types.Hover | None:
 )
 def completion(ls: LanguageServer, params: types.CompletionParams) -> types.CompletionList:
     """Nodes, bindings and params, components after `.`, fields inside `output`."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    analysis = features.analysis_of(document.path, document.source)
+    analysis = _analysis(ls, params.text_document.uri)
     return features.completion(analysis, params.position)
 
 
@@ -105,23 +158,20 @@ def formatting(
     ls: LanguageServer, params: types.DocumentFormattingParams
 ) -> list[types.TextEdit] | None:
     """The canonical style, the same printer as `matc fmt`."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    return features.format_edits(features.analysis_of(document.path, document.source))
+    return features.format_edits(_analysis(ls, params.text_document.uri))
 
 
 @server.feature(types.TEXT_DOCUMENT_DEFINITION)
 def definition(ls: LanguageServer, params: types.DefinitionParams) -> types.Location | None:
     """Where a binding or param is bound."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    analysis = features.analysis_of(document.path, document.source)
+    analysis = _analysis(ls, params.text_document.uri)
     return features.definition(analysis, params.position, params.text_document.uri)
 
 
 @server.feature(types.TEXT_DOCUMENT_REFERENCES)
 def references(ls: LanguageServer, params: types.ReferenceParams) -> list[types.Location]:
     """Every use of a binding or param."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    analysis = features.analysis_of(document.path, document.source)
+    analysis = _analysis(ls, params.text_document.uri)
     return features.references(
         analysis, params.position, params.text_document.uri, params.context.include_declaration
     )
@@ -130,8 +180,7 @@ def references(ls: LanguageServer, params: types.ReferenceParams) -> list[types.
 @server.feature(types.TEXT_DOCUMENT_FOLDING_RANGE)
 def folding_range(ls: LanguageServer, params: types.FoldingRangeParams) -> list[types.FoldingRange]:
     """Material and output blocks fold."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    return features.folding_ranges(features.analysis_of(document.path, document.source))
+    return features.folding_ranges(_analysis(ls, params.text_document.uri))
 
 
 @server.feature(types.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT)
@@ -139,34 +188,26 @@ def document_highlight(
     ls: LanguageServer, params: types.DocumentHighlightParams
 ) -> list[types.DocumentHighlight]:
     """The binding under the cursor, where it is bound and read."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    return features.highlights(
-        features.analysis_of(document.path, document.source), params.position
-    )
+    return features.highlights(_analysis(ls, params.text_document.uri), params.position)
 
 
 @server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
 def prepare_rename(ls: LanguageServer, params: types.PrepareRenameParams) -> types.Range | None:
     """Bindings and params rename; keywords and node names do not."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    return features.prepare_rename(
-        features.analysis_of(document.path, document.source), params.position
-    )
+    return features.prepare_rename(_analysis(ls, params.text_document.uri), params.position)
 
 
 @server.feature(types.TEXT_DOCUMENT_RENAME)
 def rename(ls: LanguageServer, params: types.RenameParams) -> types.WorkspaceEdit | None:
     """Rename a binding or param everywhere in the document."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    analysis = features.analysis_of(document.path, document.source)
+    analysis = _analysis(ls, params.text_document.uri)
     return features.rename(analysis, params.position, params.new_name, params.text_document.uri)
 
 
 @server.feature(types.TEXT_DOCUMENT_INLAY_HINT)
 def inlay_hint(ls: LanguageServer, params: types.InlayHintParams) -> list[types.InlayHint]:
     """Inferred types after bindings."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    return features.inlay_hints(features.analysis_of(document.path, document.source))
+    return features.inlay_hints(_analysis(ls, params.text_document.uri))
 
 
 @server.feature(
@@ -175,8 +216,7 @@ def inlay_hint(ls: LanguageServer, params: types.InlayHintParams) -> list[types.
 )
 def code_action(ls: LanguageServer, params: types.CodeActionParams) -> list[types.CodeAction]:
     """ "Did you mean" fixes and removing unused bindings."""
-    document = ls.workspace.get_text_document(params.text_document.uri)
-    analysis = features.analysis_of(document.path, document.source)
+    analysis = _analysis(ls, params.text_document.uri)
     return features.code_actions(analysis, params.text_document.uri, params.range)
 
 
@@ -190,6 +230,35 @@ def show_glsl(ls: LanguageServer, uri: str) -> str | None:
     return features.fragment_shader(
         Source(document.path or "untitled.mat", document.source), material
     )
+
+
+@server.feature(
+    types.TEXT_DOCUMENT_SIGNATURE_HELP,
+    types.SignatureHelpOptions(trigger_characters=["(", ","]),
+)
+def signature_help(
+    ls: LanguageServer, params: types.SignatureHelpParams
+) -> types.SignatureHelp | None:
+    """The node call around the cursor, with the argument being written."""
+    return _signature_help(_analysis(ls, params.text_document.uri).source, params.position)
+
+
+@server.feature(types.WORKSPACE_SYMBOL)
+def workspace_symbol(
+    ls: LanguageServer, params: types.WorkspaceSymbolParams
+) -> list[types.SymbolInformation]:
+    """Materials, params and bindings of every open document."""
+    documents = [(uri, _analysis(ls, uri)) for uri in list(ls.workspace.text_documents)]
+    return features.workspace_symbols(documents, params.query)
+
+
+@server.feature(types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, LEGEND)
+def semantic_tokens_full(
+    ls: LanguageServer, params: types.SemanticTokensParams
+) -> types.SemanticTokens:
+    """Node names, bindings, params, components and numbers."""
+    analysis = _analysis(ls, params.text_document.uri)
+    return semantic_tokens(analysis.source, analysis.tree)
 
 
 def main(argv: Any = None) -> int:
