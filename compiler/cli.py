@@ -210,7 +210,12 @@ def cmd_fmt(args: argparse.Namespace) -> int:
         if parsed.diagnostics:
             reports.append(Report(source, parsed.diagnostics))
             continue
-        formatted = format_file(parsed.tree, source.text)
+        try:
+            formatted = format_file(parsed.tree, source.text)
+        except RecursionError:  # the printer recurses on expression depth
+            print(f"{path}: error: an expression is nested too deeply to format", file=sys.stderr)
+            status = 1
+            continue
         if formatted == source.text:
             continue
         if args.check:
