@@ -9,6 +9,7 @@ comments kept beside the statement they lead or trail. Idempotent.
 
 from __future__ import annotations
 
+import bisect
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -82,6 +83,15 @@ class _Printer:
     comments: list[ast.Comment]
     lines: list[str]
     trailing: dict[int, str] = field(default_factory=dict)  # line index -> its comment
+    # Comments are taken in source order (a trailing one may go early): a cursor
+    # and flags make each lookup cheap, so formatting stays linear in the file.
+    front: int = 0
+    used: list[bool] = field(default_factory=list)
+    starts: list[int] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.used = [False] * len(self.comments)
+        self.starts = [c.span.start for c in self.comments]
 
     def trail(self, comment: ast.Comment | None) -> None:
         if comment is not None:
@@ -106,19 +116,28 @@ class _Printer:
         return out
 
     def take_before(self, offset: int) -> list[ast.Comment]:
-        taken = [c for c in self.comments if c.span.start < offset]
-        self.comments = [c for c in self.comments if c.span.start >= offset]
+        """The comments not yet printed that start before `offset`, in order."""
+        taken = []
+        while self.front < len(self.comments) and self.comments[self.front].span.start < offset:
+            if not self.used[self.front]:
+                taken.append(self.comments[self.front])
+                self.used[self.front] = True
+            self.front += 1
         return taken
 
     def take_trailing(self, end: int) -> ast.Comment | None:
         """A one-line comment after `end` with only spaces between."""
-        for comment in self.comments:
-            if comment.span.start >= end and not self.text[end : comment.span.start].strip():
-                if "\n" in self.text[end : comment.span.start] or "\n" in comment.text:
-                    return None
-                self.comments.remove(comment)
-                return comment
-        return None
+        index = bisect.bisect_left(self.starts, end, lo=self.front)
+        while index < len(self.comments) and self.used[index]:
+            index += 1
+        if index == len(self.comments):
+            return None
+        comment = self.comments[index]
+        gap = self.text[end : comment.span.start]
+        if gap.strip() or "\n" in gap or "\n" in comment.text:
+            return None
+        self.used[index] = True
+        return comment
 
     def emit_comments(self, comments: Sequence[ast.Comment], depth: int) -> None:
         for comment in comments:
