@@ -186,15 +186,13 @@ def _names_in_scope(analysis: Analysis) -> list[tuple[str, types.CompletionItemK
 
 def format_edits(analysis: Analysis) -> list[types.TextEdit] | None:
     """The whole document in the canonical style (`matc fmt`); None with syntax errors."""
-    from matc.parser import parse
     from matc.printer import format_file
 
-    parsed = parse(analysis.source)
-    if parsed.diagnostics:
-        return None
+    if any(d.code in ("E001", "E002") for d in analysis.diagnostics):
+        return None  # the tree is partial: formatting would drop what did not parse
     text = analysis.source.text
     try:
-        formatted = format_file(parsed.tree, text)
+        formatted = format_file(analysis.tree, text)
     except RecursionError:  # the printer recurses per operand: a very long `1 + 1 + ...` chain
         return None
     if formatted == text:
