@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 
 from lsprotocol import types
@@ -418,3 +419,27 @@ def workspace_symbols(
                     )
                 )
     return out
+
+
+def graph_svg(source: Source) -> str | None:
+    """`matc.showGraph`: the node diagram `matc graph` draws, as SVG text (None
+    when the material does not compile or Graphviz is missing)."""
+    import shutil
+    import subprocess
+
+    from matc.driver import compile_source
+    from matc.graph_command import dot_text
+
+    compilation = compile_source(source)
+    dot = shutil.which("dot")
+    if not compilation.ok or dot is None:
+        return None
+    folder = os.path.dirname(source.path) or "."
+    done = subprocess.run(
+        [dot, "-Tsvg"],
+        input=dot_text(compilation, folder).encode("utf-8"),
+        cwd=folder,
+        capture_output=True,
+        check=False,
+    )
+    return done.stdout.decode("utf-8") if done.returncode == 0 else None

@@ -261,6 +261,15 @@ def semantic_tokens_full(
     return semantic_tokens(analysis.source, analysis.tree)
 
 
+@server.command("matc.showGraph")
+def show_graph(ls: LanguageServer, uri: str) -> str | None:
+    """The document's node diagram as SVG (what `matc graph` draws)."""
+    from matc.source import Source
+
+    document = ls.workspace.get_text_document(uri)
+    return features.graph_svg(Source(document.path or "untitled.mat", document.source))
+
+
 def main(argv: Any = None) -> int:
     """`matc lsp [--stdio]`: serve over stdio (the only transport)."""
     server.start_io()

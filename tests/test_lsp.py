@@ -225,3 +225,12 @@ async def test_quick_fixes_and_the_glsl_command(client: LanguageClient) -> None:
     assert (
         isinstance(glsl, str) and glsl.startswith("#version 400") and "matc_lerp(wood.rgb" in glsl
     )
+
+
+async def test_the_graph_command_returns_the_svg(client: LanguageClient) -> None:
+    path = EXAMPLES / "basic.mat"
+    _open(client, path.as_uri(), path.read_text())
+    svg = await client.workspace_execute_command_async(
+        types.ExecuteCommandParams(command="matc.showGraph", arguments=[path.as_uri()])
+    )
+    assert isinstance(svg, str) and "<svg" in svg and "Stone" in svg
