@@ -147,6 +147,20 @@ def same_tree(a: object, b: object) -> bool:
     return a == b
 
 
+def statement_exprs(stmt: Statement) -> list[Expr]:
+    """The expressions a statement holds (a binding's value, a param's default,
+    the output fields, the blend's arguments)."""
+    if isinstance(stmt, Binding):
+        return [stmt.value]
+    if isinstance(stmt, Param):
+        return [stmt.default] if stmt.default is not None else []
+    if isinstance(stmt, Output):
+        return [f.value for f in stmt.fields]
+    if isinstance(stmt, Blend):
+        return list(stmt.args or ())
+    return []
+
+
 def walk_exprs(expr: Expr) -> list[Expr]:
     """Every expression in `expr`, parents before children."""
     out: list[Expr] = []

@@ -211,14 +211,7 @@ def _occurrences(analysis: Analysis, name: str) -> tuple[Span | None, list[Span]
         for stmt in material.statements:
             if isinstance(stmt, ast.Binding | ast.Param) and stmt.name.text == name:
                 definition = stmt.name.span
-            values = [stmt.value] if isinstance(stmt, ast.Binding) else []
-            if isinstance(stmt, ast.Param) and stmt.default is not None:
-                values = [stmt.default]
-            if isinstance(stmt, ast.Output):
-                values = [f.value for f in stmt.fields]
-            if isinstance(stmt, ast.Blend) and stmt.args:
-                values = list(stmt.args)
-            for value in values:
+            for value in ast.statement_exprs(stmt):
                 uses += [
                     e.ident.span
                     for e in ast.walk_exprs(value)

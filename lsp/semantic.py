@@ -20,19 +20,11 @@ def _tokens(tree: ast.File) -> list[tuple[Span, int, int]]:
     for material in tree.materials:
         params = {s.name.text for s in material.statements if isinstance(s, ast.Param)}
         for stmt in material.statements:
-            values: list[ast.Expr] = []
             if isinstance(stmt, ast.Param):
                 out.append((stmt.name.span, PARAMETER, DECLARATION))
-                if stmt.default is not None:
-                    values = [stmt.default]
             elif isinstance(stmt, ast.Binding):
                 out.append((stmt.name.span, VARIABLE, DECLARATION))
-                values = [stmt.value]
-            elif isinstance(stmt, ast.Output):
-                values = [f.value for f in stmt.fields]
-            elif isinstance(stmt, ast.Blend) and stmt.args:
-                values = list(stmt.args)
-            for value in values:
+            for value in ast.statement_exprs(stmt):
                 for expr in ast.walk_exprs(value):
                     if isinstance(expr, ast.Call) and expr.operator is None:
                         out.append((expr.callee.span, FUNCTION, 0))

@@ -14,6 +14,7 @@ from conftest import EXAMPLES
 from lsprotocol import types
 from matc_lsp.semantic import TOKEN_TYPES
 from pytest_lsp import ClientServerConfig, LanguageClient
+from test_lsp import _open
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 SERVER_CAPABILITIES: types.ServerCapabilities | None = None
@@ -35,16 +36,6 @@ async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
     SERVER_CAPABILITIES = result.capabilities
     yield
     await lsp_client.shutdown_session()
-
-
-def _open(client: LanguageClient, uri: str, text: str, version: int = 1) -> None:
-    client.text_document_did_open(
-        types.DidOpenTextDocumentParams(
-            text_document=types.TextDocumentItem(
-                uri=uri, language_id="mat", version=version, text=text
-            )
-        )
-    )
 
 
 def _change(client: LanguageClient, uri: str, version: int, text: str) -> None:
