@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from matc import __version__
+from matc.backends.glsl import DEFAULT_TARGET, TARGETS
 from matc.backends.manifest import manifest
 from matc.diagnostics import Diagnostic, render_json, render_text
 from matc.driver import Compilation, CompileOptions, compile_source, load
@@ -100,7 +101,9 @@ def _missing_material(results: Sequence[Compilation | Report], wanted: str | Non
 
 
 def _options(args: argparse.Namespace) -> CompileOptions:
-    return CompileOptions(optimise=not args.O0, material=args.material)
+    return CompileOptions(
+        optimise=not args.O0, material=args.material, target=getattr(args, "target", DEFAULT_TARGET)
+    )
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -111,7 +114,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 1 if _failed(reports) else 0
 
 
-def _outputs(compilation: Compilation, out_dir: str) -> dict[str, str]:
+def _outputs(compilation: Compilation, out_dir: str, target: str) -> dict[str, str]:
     files: dict[str, str] = {}
     source = compilation.analysis.source
     for build in compilation.builds:
@@ -119,7 +122,12 @@ def _outputs(compilation: Compilation, out_dir: str) -> dict[str, str]:
         files[os.path.join(out_dir, f"{name}.frag")] = build.shaders.fragment
         files[os.path.join(out_dir, f"{name}.vert")] = build.shaders.vertex
         files[os.path.join(out_dir, f"{name}.json")] = manifest(
-            build.material, build.shaders.interface, source.path, out_dir, __version__
+            build.material,
+            build.shaders.interface,
+            source.path,
+            out_dir,
+            __version__,
+            target,
         )
     return files
 
@@ -176,7 +184,7 @@ def cmd_build(args: argparse.Namespace) -> int:
         return 0
     files: dict[str, str] = {}
     for compilation in compilations:
-        outputs = _outputs(compilation, args.output)
+        outputs = _outputs(compilation, args.output, args.target)
         files.update(outputs)
         source = compilation.analysis.source
         deps = [source.path, *sorted({t for b in compilation.builds for t in b.textures})]
@@ -357,6 +365,12 @@ def _parser() -> argparse.ArgumentParser:
     build = commands.add_parser("build", help="write NAME.frag, NAME.vert and NAME.json")
     compile_flags(build)
     build.add_argument("-o", "--output", default=".", metavar="DIR", help="output folder")
+    build.add_argument(
+        "--target",
+        choices=sorted(TARGETS),
+        default=DEFAULT_TARGET,
+        help=f"GLSL dialect (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3)",
+    )
     build.add_argument("--print", action="store_true", help="print the fragment shader only")
     build.add_argument("--depfile", metavar="FILE", help="write a make rule of the inputs")
     build.add_argument("-MD", action="store_true", help="write DIR/<file>.d beside the outputs")

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 
 from matc import __version__, ir
 from matc import syntax as ast
-from matc.backends.glsl import GlslOptions, Shaders, generate
+from matc.backends.glsl import DEFAULT_TARGET, GlslOptions, Shaders, generate
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
 from matc.parser import parse
@@ -28,6 +28,7 @@ class CompileOptions:
     optimise: bool = True  # False: -O0
     check_files: bool = True
     material: str | None = None  # only this material
+    target: str = DEFAULT_TARGET  # a GLSL dialect: a key of matc.backends.glsl.TARGETS
 
 
 @dataclass(frozen=True)
@@ -149,7 +150,7 @@ def _compile(source: Source, options: CompileOptions) -> Compilation:
     for typed in analysis.typed:
         assert typed is not None
         lean = optimise(typed, PassOptions(optimise=options.optimise))
-        shaders = generate(lean, source, __version__)
+        shaders = generate(lean, source, __version__, GlslOptions(target=options.target))
         base = lean.ir.source_dir or ""
         textures = tuple(os.path.join(base, s.path) for s in shaders.interface.samplers)
         builds.append(MaterialBuild(lean, shaders, textures))
@@ -168,10 +169,12 @@ def focus_on(material: ir.TypedMaterial, binding: str) -> ir.TypedMaterial | Non
     return ir.TypedMaterial(focused)
 
 
-def preview_shaders(material: ir.TypedMaterial, binding: str, source: Source) -> Shaders | None:
+def preview_shaders(
+    material: ir.TypedMaterial, binding: str, source: Source, target: str = DEFAULT_TARGET
+) -> Shaders | None:
     """Shaders that write one binding's value, all components, unclamped."""
     focused = focus_on(material, binding)
     if focused is None:
         return None
     lean = optimise(focused, PassOptions(narrow=False))
-    return generate(lean, source, __version__, GlslOptions(raw_output=True))
+    return generate(lean, source, __version__, GlslOptions(raw_output=True, target=target))

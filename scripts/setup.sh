@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Everything matc needs on a fresh Debian machine: the system tools its tests run
 # for real (glslangValidator, Graphviz, Mesa's EGL/llvmpipe, Node.js for the
-# VS Code extension; its npm packages install in its test), then a virtualenv
+# VS Code extension; its npm packages install in its test; Debian's Chromium
+# for the browser viewer's tests, never a downloaded browser), then a virtualenv
 # with the package and its test dependencies. Safe to run again: it only adds
 # what is missing.
 set -euo pipefail
@@ -16,6 +17,7 @@ python3 -c 'import ensurepip, venv' 2>/dev/null || missing+=(python3-venv)
 ldconfig -p 2>/dev/null | grep -q 'libEGL_mesa.so' || missing+=(libegl-mesa0 libegl1)
 ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1 || missing+=(libgl1-mesa-dri)
 command -v npm >/dev/null || missing+=(nodejs npm)  # the VS Code extension's build and tests
+command -v chromium >/dev/null || missing+=(chromium)  # the WebGL viewer's tests (driven by playwright)
 
 if [ "${#missing[@]}" -gt 0 ]; then
     echo "setup: installing Debian packages: ${missing[*]}"

@@ -7,6 +7,7 @@ import json
 import os
 
 from matc import ir
+from matc.backends.glsl import DEFAULT_TARGET, TARGETS
 from matc.backends.shader_interface import LIGHT_DIRECTION, LIGHT_UNIFORMS, Interface
 from matc.types import type_name
 
@@ -19,7 +20,12 @@ VERTEX_UNIFORM_MEANING = {
 
 
 def manifest(
-    material: ir.TypedMaterial, interface: Interface, source_path: str, out_dir: str, version: str
+    material: ir.TypedMaterial,
+    interface: Interface,
+    source_path: str,
+    out_dir: str,
+    version: str,
+    target: str = DEFAULT_TARGET,
 ) -> str:
     """JSON text; paths are relative to `out_dir` (where the manifest lands), with '/'."""
     m = material.ir
@@ -58,7 +64,13 @@ def manifest(
         if not interface.lit
         else ("tangent" if interface.normal_map else "eye"),
         "blend": {"mode": m.blend, **({"cutoff": m.cutoff} if m.blend == "masked" else {})},
-        "shaders": {"vertex": f"{m.name}.vert", "fragment": f"{m.name}.frag", "glsl_version": 400},
+        "shaders": {
+            "vertex": f"{m.name}.vert",
+            "fragment": f"{m.name}.frag",
+            "glsl_version": TARGETS[target].manifest_version,
+            # GLSL ES has no uniform initialisers: the host sets every default listed here.
+            "uniform_defaults_in_shader": TARGETS[target].uniform_initialisers,
+        },
         "uniforms": [
             {
                 "name": p.name,

@@ -74,10 +74,12 @@ class Interface:
         ]
         return [(n, t) for n, t, used in wanted if used]
 
-    @property
-    def vertex_uniform_lines(self) -> list[str]:
-        defaults = {LIGHT_DIRECTION[0]: f" = {LIGHT_DIRECTION[2]}"}
-        return [f"uniform {t} {n}{defaults.get(n, '')};" for n, t in self.vertex_uniforms]
+    def vertex_uniform_lines(self, initialisers: bool = True) -> list[str]:
+        name, _, default, _ = LIGHT_DIRECTION
+        return [
+            _uniform(t, n, default if n == name else None, "", initialisers)
+            for n, t in self.vertex_uniforms
+        ]
 
     @property
     def vertex_uniforms(self) -> list[tuple[str, str]]:
@@ -112,21 +114,21 @@ class Interface:
         }
         return [f"in {t} {n};  // {notes[n]}" for n, t in self.varyings]
 
-    @property
-    def light_uniforms(self) -> list[str]:
+    def light_uniforms(self, initialisers: bool = True) -> list[str]:
         if not self.lit:
             return []
-        lines = [f"uniform {t} {n} = {d};  // {doc}" for n, t, d, doc in LIGHT_UNIFORMS]
-        if not self.normal_map:
-            name, kind, default, doc = LIGHT_DIRECTION
-            lines.append(f"uniform {kind} {name} = {default};  // {doc}")
-        return lines
+        wanted = LIGHT_UNIFORMS if self.normal_map else (*LIGHT_UNIFORMS, LIGHT_DIRECTION)
+        return [_uniform(t, n, d, doc, initialisers) for n, t, d, doc in wanted]
 
-    @property
-    def param_lines(self) -> list[str]:
+    def param_lines(self, initialisers: bool = True) -> list[str]:
         return [
-            f"uniform {type_name(p.width)} {p.name} = {glsl_constant(p.default)};"
-            f"  // param {p.param}, line {p.line}"
+            _uniform(
+                type_name(p.width),
+                p.name,
+                glsl_constant(p.default),
+                f"param {p.param}, line {p.line}",
+                initialisers,
+            )
             for p in self.params
         ]
 
@@ -167,6 +169,16 @@ def plan_interface(material: ir.TypedMaterial, source: Source) -> Interface:
         params=params,
         namer=namer,
     )
+
+
+def _uniform(kind: str, name: str, default: str | None, doc: str, initialisers: bool) -> str:
+    """A uniform's declaration. GLSL ES has no uniform initialisers: there the
+    default is a comment, and the host must set it (the manifest lists it)."""
+    if default is None:
+        return f"uniform {kind} {name};" + (f"  // {doc}" if doc else "")
+    if initialisers:
+        return f"uniform {kind} {name} = {default};" + (f"  // {doc}" if doc else "")
+    return f"uniform {kind} {name};  // default {default}" + (f": {doc}" if doc else "")
 
 
 def _stem(path: str) -> str:
