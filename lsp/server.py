@@ -17,6 +17,7 @@ from matc.driver import Analysis
 from matc_lsp import features
 from matc_lsp.config import Config, parse_config
 from matc_lsp.convert import to_lsp_diagnostic
+from matc_lsp.graph_view import GraphView, graph_view
 from matc_lsp.semantic import LEGEND, semantic_tokens
 from matc_lsp.signature import signature_help as _signature_help
 from pygls.lsp.server import LanguageServer
@@ -262,12 +263,17 @@ def semantic_tokens_full(
 
 
 @server.command("matc.showGraph")
-def show_graph(ls: LanguageServer, uri: str) -> str | None:
-    """The document's node diagram as SVG (what `matc graph` draws)."""
+def show_graph(ls: LanguageServer, uri: str, *options: Any) -> str | GraphView | None:
+    """The document's node diagram as SVG (what `matc graph` draws); given a
+    second argument {"nodes": true}, {svg, nodes: [{id, line, character}]}."""
     from matc.source import Source
 
     document = ls.workspace.get_text_document(uri)
-    return features.graph_svg(Source(document.path or "untitled.mat", document.source))
+    svg = features.graph_svg(Source(document.path or "untitled.mat", document.source))
+    wants_nodes = bool(options) and isinstance(options[0], dict) and options[0].get("nodes")
+    if svg is None or not wants_nodes:
+        return svg
+    return graph_view(svg, _analysis(ls, uri))
 
 
 def main(argv: Any = None) -> int:

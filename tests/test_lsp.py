@@ -6,6 +6,7 @@ completion."""
 from __future__ import annotations
 
 import asyncio
+import re
 import sys
 from collections.abc import Callable
 
@@ -234,3 +235,32 @@ async def test_the_graph_command_returns_the_svg(client: LanguageClient) -> None
         types.ExecuteCommandParams(command="matc.showGraph", arguments=[path.as_uri()])
     )
     assert isinstance(svg, str) and "<svg" in svg and "Stone" in svg
+
+
+async def test_the_graph_command_locates_every_drawn_node(client: LanguageClient) -> None:
+    path = EXAMPLES / "masks.mat"
+    text = path.read_text()
+    _open(client, path.as_uri(), text)
+    view = await client.workspace_execute_command_async(
+        types.ExecuteCommandParams(
+            command="matc.showGraph", arguments=[path.as_uri(), {"nodes": True}]
+        )
+    )
+    assert isinstance(view, dict) and "<svg" in view["svg"]
+    where = {n["id"]: (n["line"], n["character"]) for n in view["nodes"]}
+    lines = text.splitlines()
+    red = next(i for i, line in enumerate(lines) if line.strip().startswith("red ="))
+    assert where["RedWood.red"] == (red, lines[red].index("multiply"))
+    assert where["RedWood"] == (next(i for i, s in enumerate(lines) if "material" in s[:8]), 9)
+    assert where["RedWood.output"][0] == next(
+        i for i, s in enumerate(lines) if s.strip().startswith("color =")
+    )
+    # Every node group in the SVG has a location, and nothing else does.
+    drawn = set(re.findall(r'<g id="([^"]+)" class="node matc&#45;node', view["svg"]))
+    assert drawn and drawn == set(where) - {"RedWood"}
+    broken = (EXAMPLES / "lsp_graph_broken.mat").as_uri()
+    _open(client, broken, "material A {\n  output { color = \n}\n")
+    none = await client.workspace_execute_command_async(
+        types.ExecuteCommandParams(command="matc.showGraph", arguments=[broken, {"nodes": True}])
+    )
+    assert none is None
