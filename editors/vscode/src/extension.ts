@@ -3,9 +3,12 @@
 import * as path from "path";
 import * as vscode from "vscode";
 import {
+  DynamicFeature,
+  ExecuteCommandRequest,
   LanguageClient,
   LanguageClientOptions,
   ServerOptions,
+  StaticFeature,
 } from "vscode-languageclient/node";
 
 export const GLSL_SCHEME = "matc-glsl";
@@ -34,6 +37,19 @@ function startFailureMessage(server: ServerCommand, error: unknown): string {
   );
 }
 
+/** A client that leaves the server's commands (matc.showGlsl, matc.showGraph) to
+ * us: its built-in feature would register them as VS Code commands under the ids
+ * this extension registers first, and VS Code throws on a taken id, failing the
+ * start. We send workspace/executeCommand ourselves. */
+class MatcClient extends LanguageClient {
+  override registerFeature(feature: StaticFeature | DynamicFeature<unknown>): void {
+    if ("registrationType" in feature && feature.registrationType.method === ExecuteCommandRequest.method) {
+      return;
+    }
+    super.registerFeature(feature);
+  }
+}
+
 async function startClient(context: vscode.ExtensionContext): Promise<void> {
   const server = serverCommand();
   // No `transport`: an Executable without one talks over stdio and the client
@@ -52,7 +68,7 @@ async function startClient(context: vscode.ExtensionContext): Promise<void> {
     },
     outputChannelName: "matc language server",
   };
-  const created = new LanguageClient("matc", "matc language server", serverOptions, clientOptions);
+  const created = new MatcClient("matc", "matc language server", serverOptions, clientOptions);
   client = created;
   try {
     await created.start();

@@ -82,7 +82,13 @@ function makeVscode(settings) {
     env: { appName: "Visual Studio Code (stub)", language: "en", uiKind: 1, machineId: "stub", sessionId: "stub", appRoot: "/", uriScheme: "vscode" },
     UIKind: { Desktop: 1, Web: 2 },
     commands: {
-      registerCommand(id, fn) { calls.commands.set(id, fn); return new Disposable(() => calls.commands.delete(id)); },
+      // As VS Code's extension host: a taken id throws (and a language client
+      // registering the server's commands under our ids would fail to start).
+      registerCommand(id, fn) {
+        if (calls.commands.has(id)) throw new Error(`command '${id}' already exists`);
+        calls.commands.set(id, fn);
+        return new Disposable(() => calls.commands.delete(id));
+      },
       executeCommand: async () => undefined,
       getCommands: async () => [...calls.commands.keys()],
     },
