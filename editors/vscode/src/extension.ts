@@ -1,5 +1,6 @@
 // The matc VS Code extension: a LanguageClient for `matc lsp --stdio`, the
-// "Show Generated GLSL" virtual document and the "Build Material" task.
+// "Show Generated GLSL" virtual document, the "Show Node Graph" webview
+// (graphPanel.ts) and the "Build Material" task.
 import * as path from "path";
 import * as vscode from "vscode";
 import {
@@ -10,6 +11,7 @@ import {
   ServerOptions,
   StaticFeature,
 } from "vscode-languageclient/node";
+import { GraphPanel } from "./graphPanel";
 
 export const GLSL_SCHEME = "matc-glsl";
 
@@ -208,12 +210,27 @@ async function buildMaterial(resource?: vscode.Uri): Promise<void> {
   await vscode.tasks.executeTask(task);
 }
 
+async function showGraph(graphs: GraphPanel, resource?: vscode.Uri): Promise<void> {
+  const uri = resource ?? activeMatDocument()?.uri;
+  if (uri) {
+    await graphs.show(uri);
+  }
+}
+
 export async function activate(context: vscode.ExtensionContext): Promise<void> {
   const provider = new GlslProvider();
+  const graphs = new GraphPanel((source) =>
+    client?.sendRequest<unknown>("workspace/executeCommand", {
+      command: "matc.showGraph",
+      arguments: [source, { nodes: true }],
+    }),
+  );
   context.subscriptions.push(
     provider,
+    graphs,
     vscode.workspace.registerTextDocumentContentProvider(GLSL_SCHEME, provider),
     vscode.commands.registerCommand("matc.showGlsl", (resource?: vscode.Uri) => showGlsl(provider, resource)),
+    vscode.commands.registerCommand("matc.showGraph", (resource?: vscode.Uri) => showGraph(graphs, resource)),
     vscode.commands.registerCommand("matc.build", (resource?: vscode.Uri) => buildMaterial(resource)),
     vscode.workspace.onDidChangeTextDocument((event) => {
       if (event.document.languageId === "mat") {
