@@ -1,17 +1,25 @@
 """The VS Code extension (editors/vscode/): npm ci, build, grammar and bundle
-tests, and the packaged .vsix. Needs node and npm (the npm registry only for
-the first `npm ci`); fails, never skips, without them."""
+tests, the packaged .vsix, and the "Show Node Graph" webview page in Debian's
+chromium. Needs node and npm (the npm registry only for the first `npm ci`)
+and /usr/bin/chromium; fails, never skips, without them."""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
 import sys
 import zipfile
+from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import pytest
+from browser import chromium, page_errors  # noqa: F401  (chromium is a fixture)
+
+if TYPE_CHECKING:
+    from playwright.sync_api import BrowserContext, Page
 
 ROOT = Path(__file__).resolve().parent.parent
 EXTENSION = ROOT / "editors" / "vscode"
@@ -84,9 +92,11 @@ def test_grammar_and_bundle_load(built: None) -> None:
     out = result.stdout
     assert "tokens.test.mat run successfuly" in out, out
     assert "nodes.test.mat run successfuly" in out, out
+    assert "contributes matc.showGlsl, matc.showGraph, matc.build" in out, out
     assert "activate registers matc.showGlsl" in out, out
     if _matc_executable():
         assert "matc.showGlsl returns the fragment shader" in out, out
+        assert "matc.showGraph shows the server's diagram" in out, out
 
 
 def test_package_lists_bundle_grammar_and_configuration(built: None) -> None:
@@ -99,11 +109,195 @@ def test_package_lists_bundle_grammar_and_configuration(built: None) -> None:
             assert required in names, f"{required} missing from the .vsix: {sorted(names)}"
         assert not any(n.startswith("extension/node_modules/") for n in names)
         assert not any(n.startswith("extension/src/") for n in names)
-        import json
-
         manifest = json.loads(archive.read("extension/package.json"))
     assert manifest["name"] == "matc" and manifest["publisher"] == "matc"
     assert manifest["engines"]["vscode"] == "^1.85.0"
     assert [lang["id"] for lang in manifest["contributes"]["languages"]] == ["mat"]
     commands = {c["command"] for c in manifest["contributes"]["commands"]}
-    assert {"matc.showGlsl", "matc.build"} <= commands
+    assert {"matc.showGlsl", "matc.showGraph", "matc.build"} <= commands
+
+
+# ---- "matc: Show Node Graph": the webview page in a real browser ----
+
+NONCE = "dGVzdC1ub25jZS0xMjM0NTY3OA=="
+# Records what the page posts; keeps its state in sessionStorage, so a reload
+# stands for VS Code reloading a hidden webview.
+VSCODE_STUB = """
+window.posted = [];
+window.acquireVsCodeApi = () => ({
+  postMessage: (message) => window.posted.push(message),
+  getState: () => JSON.parse(sessionStorage.getItem("state") || "null") || undefined,
+  setState: (state) => sessionStorage.setItem("state", JSON.stringify(state)),
+});
+"""
+
+
+def _graph_message(path: Path) -> dict[str, Any]:
+    """What the extension posts for `path`: the server's matc.showGraph answer
+    (the same functions lsp/server.py calls) plus title, source and image base."""
+    from matc.source import Source
+    from matc_lsp.features import analysis_of, graph_svg
+    from matc_lsp.graph_view import graph_view
+
+    text = path.read_text()
+    svg = graph_svg(Source(str(path), text))
+    assert svg is not None, "no SVG: is Graphviz installed? (Debian package graphviz)"
+    view = graph_view(svg, analysis_of(str(path), text))
+    return {
+        "type": "graph",
+        "title": path.name,
+        "source": path.as_uri(),
+        "imageBase": path.parent.as_uri() + "/",
+        **view,
+    }
+
+
+def _line_of(path: Path, start: str) -> int:
+    return next(
+        i for i, s in enumerate(path.read_text().splitlines()) if s.strip().startswith(start)
+    )
+
+
+@pytest.fixture
+def graph_page(
+    built: None,
+    chromium: BrowserContext,  # noqa: F811  (the fixture imported from browser)
+    tmp_path: Path,
+) -> Iterator[tuple[Page, list[str]]]:
+    """The page graphHtml writes for examples/masks.mat, as a file:// page
+    (cspSource file:, so the texture thumbnails load) under the stub API, and
+    the page's errors (CSP violations are console errors): none by the end."""
+    node = shutil.which("node")
+    assert node, "node is not on PATH"
+    initial = _graph_message(ROOT / "examples" / "masks.mat")
+    request = {"initial": initial, "nonce": NONCE, "cspSource": "file:"}
+    html = subprocess.run(
+        [node, str(EXTENSION / "test" / "graph-html.js")],
+        input=json.dumps(request),
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=30,
+    ).stdout
+    page_file = tmp_path / "graph.html"
+    page_file.write_text(html)
+    page = chromium.new_page()
+    page.set_viewport_size({"width": 640, "height": 480})
+    errors = page_errors(page)
+    page.add_init_script(VSCODE_STUB)
+    page.goto(page_file.as_uri())
+    page.wait_for_selector('[id="RedWood.red"]')
+    yield page, errors
+    page.close()
+    assert errors == [], errors
+
+
+def _posted(page: Page, count: int) -> list[dict[str, Any]]:
+    page.wait_for_function(f"window.posted.length >= {count}")
+    return list(page.evaluate("window.posted"))
+
+
+def test_graph_page_click_reveals_the_node_line(graph_page: tuple[Page, list[str]]) -> None:
+    page, _ = graph_page
+    masks = ROOT / "examples" / "masks.mat"
+    csp = page.get_attribute('meta[http-equiv="Content-Security-Policy"]', "content") or ""
+    assert f"script-src 'nonce-{NONCE}'" in csp and "default-src 'none'" in csp
+    assert "unsafe" not in csp and "http" not in csp
+    assert _posted(page, 1)[0] == {"type": "ready"}
+    page.click('[id="RedWood.red"]')
+    reveal = _posted(page, 2)[1]
+    assert reveal["type"] == "reveal" and reveal["source"] == masks.as_uri()
+    assert (reveal["id"], reveal["line"]) == ("RedWood.red", _line_of(masks, "red ="))
+    page.click('[id="RedWood.output"]')
+    assert _posted(page, 3)[2]["line"] == _line_of(masks, "color =")
+    # Keyboard: nodes are focusable buttons; Enter reveals.
+    page.focus('[id="RedWood.mask"]')
+    page.keyboard.press("Enter")
+    assert _posted(page, 4)[3]["line"] == _line_of(masks, "mask =")
+    # Texture thumbnails resolve against the .mat file's folder.
+    hrefs = page.eval_on_selector_all("image", "els => els.map(e => e.href.baseVal)")
+    assert (masks.parent / "textures" / "wood.png").as_uri() in hrefs
+
+
+def test_graph_page_updates_and_keeps_the_last_diagram_on_error(
+    graph_page: tuple[Page, list[str]],
+) -> None:
+    page, _ = graph_page
+    basic = ROOT / "examples" / "basic.mat"
+    post = "message => window.postMessage(message, '*')"
+    page.evaluate(post, _graph_message(basic))
+    page.wait_for_selector('[id="Stone.diffuse"]')
+    assert page.query_selector('[id="RedWood.red"]') is None
+    assert page.text_content("#title") == "basic.mat"
+    page.click('[id="Stone.shine"]')
+    reveal = _posted(page, 2)[1]
+    assert reveal["source"] == basic.as_uri() and reveal["line"] == _line_of(basic, "shine =")
+
+    message = "matc: basic.mat does not compile (1 error; see the Problems panel)."
+    page.evaluate(post, {"type": "error", "title": "basic.mat", "message": message})
+    page.wait_for_selector("#status:not([hidden])")
+    status = page.text_content("#status") or ""
+    assert message in status and "last diagram" in status
+    assert page.query_selector('[id="Stone.diffuse"]') is not None
+    assert "stale" in (page.get_attribute("#canvas", "class") or "")
+
+    # A reloaded webview (hidden, then shown) comes back from its state.
+    page.reload()
+    page.wait_for_selector('[id="Stone.diffuse"]')
+    assert message in (page.text_content("#status") or "")
+    page.evaluate(post, _graph_message(basic))
+    page.wait_for_selector("#status[hidden]", state="attached")
+    assert "stale" not in (page.get_attribute("#canvas", "class") or "")
+
+
+def _svg_width(page: Page) -> float:
+    return float(
+        page.evaluate("document.querySelector('#canvas svg').getBoundingClientRect().width")
+    )
+
+
+def test_graph_page_fits_zooms_and_drops_active_content(graph_page: tuple[Page, list[str]]) -> None:
+    page, errors = graph_page
+    fitted = _svg_width(page)
+    assert 400 < fitted <= 640 - 16, fitted  # masks is ~887 px wide at 1:1
+    page.click("#zoom-in")
+    assert abs(_svg_width(page) - fitted * 1.25) < 1
+    page.click("#actual")
+    assert abs(_svg_width(page) - 665.2 * 4 / 3) < 2
+    page.click("#fit")
+    assert abs(_svg_width(page) - fitted) < 1
+    page.mouse.move(300, 200)
+    page.keyboard.down("Control")
+    page.mouse.wheel(0, -200)
+    page.keyboard.up("Control")
+    page.wait_for_function(
+        f"document.querySelector('#canvas svg').getBoundingClientRect().width > {fitted + 10}"
+    )
+
+    hostile = (
+        '<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" '
+        'width="200pt" height="100pt" viewBox="0 0 200 100" onload="window.pwned=1">'
+        "<script>window.pwned=2</script>"
+        '<g id="X.a" class="node matc-node" onclick="window.pwned=3">'
+        '<a xlink:href="javascript:window.pwned=4" xlink:title="const a — x.mat:3">'
+        '<rect width="100" height="50" fill="#444"/></a></g>'
+        '<image href="https://example.com/remote.png" width="10" height="10"/></svg>'
+    )
+    nodes = [{"id": "X.a", "line": 2, "character": 4}]
+    message = {"type": "graph", "title": "x.mat", "source": "file:///x.mat", "svg": hostile}
+    page.evaluate("m => window.postMessage(m, '*')", {**message, "nodes": nodes})
+    page.wait_for_selector('[id="X.a"]')
+    # Parsing the SVG (before the page drops its handlers) trips the CSP: blocked.
+    assert errors and all("Content Security Policy" in e and "blocked" in e for e in errors)
+    errors.clear()
+    page.click('[id="X.a"]')
+    assert _posted(page, 2)[1] == {
+        "type": "reveal",
+        "source": "file:///x.mat",
+        "id": "X.a",
+        "line": 2,
+        "character": 4,
+    }
+    assert page.evaluate("window.pwned") is None
+    assert page.query_selector("#canvas script, #canvas [onload], #canvas [onclick]") is None
+    assert page.query_selector('#canvas image[href^="https"]') is None

@@ -1,0 +1,78 @@
+"""A real headless browser for the tests: Debian's chromium driven by
+playwright (never a downloaded browser). Import the fixture into a test module:
+
+    from browser import chromium  # noqa: F401  (the fixture)
+
+    def test_page(chromium: BrowserContext) -> None:
+        page = chromium.new_page()
+
+`chromium` is one session-wide browser context with a fresh temporary profile;
+each test opens (and closes) its own pages. Missing chromium or playwright is
+a failure naming what to install, never a skip.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
+
+import pytest
+
+if TYPE_CHECKING:
+    from playwright.sync_api import BrowserContext, Page
+
+CHROMIUM = "/usr/bin/chromium"
+# Headless with a software GPU (SwiftShader) for WebGL, and nothing that calls
+# home: no network services, component updates or sync.
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+TIMEOUT_MS = 10_000
+
+
+@pytest.fixture(scope="session")
+def chromium(tmp_path_factory: pytest.TempPathFactory) -> Iterator[BrowserContext]:
+    if not os.access(CHROMIUM, os.X_OK):
+        pytest.fail(
+            f"{CHROMIUM} is missing: the browser tests need Debian's chromium "
+            "(apt-get install chromium; scripts/setup.sh installs it)",
+            pytrace=False,
+        )
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        pytest.fail(
+            "playwright is not installed: pip install -e '.[test]' (it drives /usr/bin/chromium)",
+            pytrace=False,
+        )
+    profile = tmp_path_factory.mktemp("chromium-profile")
+    with sync_playwright() as p:
+        context = p.chromium.launch_persistent_context(
+            str(profile), executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True
+        )
+        context.set_default_timeout(TIMEOUT_MS)
+        try:
+            yield context
+        finally:
+            context.close()
+
+
+def page_errors(page: Page) -> list[str]:
+    """Collects the page's uncaught exceptions and console errors (CSP
+    violations among them) as they happen; assert it stays empty."""
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(f"uncaught: {error}"))
+    page.on(
+        "console",
+        lambda message: (
+            errors.append(f"console: {message.text}") if message.type == "error" else None
+        ),
+    )
+    return errors
