@@ -10,6 +10,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 import zipfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -192,8 +193,17 @@ def graph_page(
     assert errors == [], errors
 
 
+def _until(page: Page, expression: str, timeout: float = 10) -> None:
+    """Polls `expression` from here: page.wait_for_function evaluates it with
+    eval in the page, which the page's CSP (rightly) refuses."""
+    deadline = time.monotonic() + timeout
+    while not page.evaluate(expression):
+        assert time.monotonic() < deadline, f"timed out waiting for {expression}"
+        time.sleep(0.02)
+
+
 def _posted(page: Page, count: int) -> list[dict[str, Any]]:
-    page.wait_for_function(f"window.posted.length >= {count}")
+    _until(page, f"window.posted.length >= {count}")
     return list(page.evaluate("window.posted"))
 
 
@@ -210,10 +220,12 @@ def test_graph_page_click_reveals_the_node_line(graph_page: tuple[Page, list[str
     assert (reveal["id"], reveal["line"]) == ("RedWood.red", _line_of(masks, "red ="))
     page.click('[id="RedWood.output"]')
     assert _posted(page, 3)[2]["line"] == _line_of(masks, "color =")
+    page.click('[id="RedWood"] > text >> nth=0')  # the material's frame: its label
+    assert _posted(page, 4)[3]["line"] == _line_of(masks, "material RedWood")
     # Keyboard: nodes are focusable buttons; Enter reveals.
     page.focus('[id="RedWood.mask"]')
     page.keyboard.press("Enter")
-    assert _posted(page, 4)[3]["line"] == _line_of(masks, "mask =")
+    assert _posted(page, 5)[4]["line"] == _line_of(masks, "mask =")
     # Texture thumbnails resolve against the .mat file's folder.
     hrefs = page.eval_on_selector_all("image", "els => els.map(e => e.href.baseVal)")
     assert (masks.parent / "textures" / "wood.png").as_uri() in hrefs
@@ -270,8 +282,8 @@ def test_graph_page_fits_zooms_and_drops_active_content(graph_page: tuple[Page, 
     page.keyboard.down("Control")
     page.mouse.wheel(0, -200)
     page.keyboard.up("Control")
-    page.wait_for_function(
-        f"document.querySelector('#canvas svg').getBoundingClientRect().width > {fitted + 10}"
+    _until(
+        page, f"document.querySelector('#canvas svg').getBoundingClientRect().width > {fitted + 10}"
     )
 
     hostile = (
