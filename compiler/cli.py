@@ -26,6 +26,7 @@ from matc.graph_command import add_graph_parsers
 from matc.parser import parse
 from matc.printer import format_file
 from matc.source import Source, Span
+from matc.view.command import add_view_parser
 
 
 @dataclass(frozen=True)
@@ -427,6 +428,7 @@ def _parser() -> argparse.ArgumentParser:
     fmt.add_argument("--check", action="store_true", help="only report files that would change")
     fmt.set_defaults(run=cmd_fmt)
     add_graph_parsers(commands)
+    add_view_parser(commands)
 
     lsp = commands.add_parser("lsp", help="run the language server (LSP over stdio)")
     lsp.add_argument("--stdio", action="store_true", help="the transport (the only one)")

@@ -9,6 +9,9 @@ from pathlib import Path
 
 import pytest
 
+# The `chromium` fixture (a real headless browser) for any test module.
+pytest_plugins = ["browser"]
+
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 GOLDEN = Path(__file__).resolve().parent / "golden"

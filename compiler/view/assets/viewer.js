@@ -1958,8 +1958,9 @@
     var now = performance.now();
     if (!force && now - (this.timingShown || 0) < 250) return;
     this.timingShown = now;
-    var ms = this.frameMs !== null && now - this.lastFrameAt < 500 ? this.frameMs : this.drawMs;
-    var timing = this.hooks.frames ? ms.toFixed(1) + " ms" : "";
+    // while frames follow each other (a drag), the interval between them; else the draw call's own time
+    var continuous = this.frameMs !== null && now - this.lastFrameAt < 500;
+    var timing = !this.hooks.frames ? "" : continuous ? this.frameMs.toFixed(1) + " ms/frame" : "draw " + this.drawMs.toFixed(1) + " ms";
     this.ui.status.textContent = this.statusText + (timing ? "  ·  " + timing : "");
   };
 

@@ -1,0 +1,101 @@
+"""The `matc view` subcommand: serve the live viewer, or export it as one page."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import webbrowser
+from typing import Any
+
+from matc.diagnostics import Diagnostic, render_text
+from matc.driver import Compilation
+from matc.source import Source, Span
+
+DEFAULT_PORT = 8137
+
+
+def add_view_parser(commands: Any) -> None:
+    view = commands.add_parser(
+        "view", help="draw the material live in the browser (WebGL2), or --export a page"
+    )
+    view.add_argument("file", metavar="FILE.mat")
+    view.add_argument("--material", metavar="NAME", help="which material to show first")
+    view.add_argument(
+        "--port", type=int, default=DEFAULT_PORT, help=f"({DEFAULT_PORT}; 0 picks a free one)"
+    )
+    view.add_argument(
+        "--host", default="127.0.0.1", help="interface to listen on (127.0.0.1: this machine only)"
+    )
+    view.add_argument("--open", action="store_true", help="open the page in the web browser")
+    view.add_argument(
+        "--export", metavar="OUT.html", help="write one self-contained page instead of serving"
+    )
+    view.set_defaults(run=run_view)
+
+
+def _missing_material(source: Source, compilation: Compilation, wanted: str | None) -> bool:
+    if wanted is None or not compilation.ok or compilation.builds:
+        return False
+    names = ", ".join(m.name.text for m in compilation.analysis.tree.materials) or "none"
+    problem = Diagnostic("E029", Span(0, 0), f"no material named '{wanted}' (found: {names})")
+    sys.stderr.write(render_text(source, problem) + "\n")
+    return True
+
+
+def _print_diagnostics(source: Source, compilation: Compilation) -> None:
+    for diagnostic in compilation.diagnostics:
+        sys.stderr.write(render_text(source, diagnostic) + "\n")
+
+
+def run_view(args: argparse.Namespace) -> int:
+    if args.export:
+        return _export(args)
+    return _serve(args)
+
+
+def _export(args: argparse.Namespace) -> int:
+    from matc.cli import write_atomically
+    from matc.view.export import export_page
+
+    source, compilation, html = export_page(args.file, args.material)
+    _print_diagnostics(source, compilation)
+    if html is None or _missing_material(source, compilation, args.material):
+        return 1
+    write_atomically(args.export, html)
+    return 0
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from matc.view.payload import compile_for_view
+    from matc.view.server import Snapshot, ViewServer, serve
+
+    source, compilation = compile_for_view(args.file, args.material)
+    if not os.path.isfile(args.file):
+        _print_diagnostics(source, compilation)  # E004: cannot read it
+        return 1
+    if _missing_material(source, compilation, args.material):
+        return 1
+
+    def report(snapshot: Snapshot) -> None:
+        if snapshot.diagnostics:
+            sys.stderr.write("\n".join(snapshot.diagnostics) + "\n")
+        state = "compiled" if snapshot.ok else "has errors; the page keeps the last good shader"
+        sys.stderr.write(f"matc view: {args.file} {state} (update {snapshot.generation})\n")
+        sys.stderr.flush()
+
+    def ready(server: ViewServer) -> None:
+        print(f"matc view: serving {args.file} at {server.url} (Ctrl-C stops)", flush=True)
+        if args.open:
+            webbrowser.open(server.url)
+
+    try:
+        serve(args.file, args.material, args.host, args.port, ready, report)
+    except OSError as error:
+        print(
+            f"matc view: cannot listen on {args.host}:{args.port}: {error.strerror or error}"
+            " (--port 0 picks a free port)",
+            file=sys.stderr,
+        )
+        return 1
+    return 0

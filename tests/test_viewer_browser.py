@@ -1,0 +1,379 @@
+"""The viewer page in a real browser: Debian's chromium, headless, WebGL2 on
+SwiftShader, served by `matc view`'s server (and the exported page from disk).
+
+Its frames are compared with the moderngl preview (Mesa llvmpipe) of the same
+camera, light and params: two independent GL implementations drawing the same
+meshes with the same shaders' two dialects. The tolerance (TOLERANCE below) is
+in 8-bit steps; the pixels that differ most lie on silhouettes, where the two
+rasterisers' coverage differs by a pixel, and on textures seen at an angle,
+where their mipmap level selection differs.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+import shutil
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from browser import page_errors
+from matc.driver import CompileOptions, compile_source, focus_on, load
+from matc.preview.render import BuiltMaterial, Camera, Light, Renderer, View
+from matc.preview.session import built_materials
+from matc.view.server import LiveMaterial, ViewServer, watch
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+SIZE = 160
+MESHES = ("sphere", "cube", "cylinder", "teapot", "plane")
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    mean: float  # mean |difference| over the image, 8-bit steps
+    outliers: float  # fraction of pixels more than `far` steps off
+    far: int = 24
+
+
+TOLERANCE = Tolerance(mean=1.0, outliers=0.02)
+
+
+# ---- fixtures ----
+
+
+class Served:
+    def __init__(self, path: Path) -> None:
+        self.live = LiveMaterial(str(path))
+        self.server = ViewServer(self.live, "127.0.0.1", 0)
+        self.stop = threading.Event()
+        threading.Thread(target=self.server.serve_forever, daemon=True).start()
+        threading.Thread(
+            target=watch, args=(self.live, self.stop, lambda _: None), daemon=True
+        ).start()
+        self.url = self.server.url
+
+    def close(self) -> None:
+        self.stop.set()
+        self.server.shutdown()
+        self.server.server_close()
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("viewer")
+    shutil.copytree(EXAMPLES / "textures", folder / "textures")
+    for path in EXAMPLES.glob("*.mat"):
+        shutil.copyfile(path, folder / path.name)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def servers(workspace: Path) -> Iterator[dict[str, Served]]:
+    running: dict[str, Served] = {}
+
+    class Lazy(dict[str, Served]):
+        def __missing__(self, name: str) -> Served:
+            running[name] = self[name] = Served(workspace / f"{name}.mat")
+            return running[name]
+
+    yield Lazy()
+    for served in running.values():
+        served.close()
+
+
+@pytest.fixture(scope="module")
+def renderer(gl: Any) -> Renderer:
+    return Renderer(gl)
+
+
+def _open(context: Any, url: str, query: str = "") -> tuple[Any, list[str]]:
+    page = context.new_page()
+    errors = page_errors(page)
+    page.goto(f"{url}?size={SIZE}x{SIZE}&aa=0{query}")
+    page.wait_for_function("window.matcViewer && window.matcViewer.ready", timeout=60_000)
+    return page, errors
+
+
+def _capture(page: Any) -> np.ndarray:
+    shot = page.evaluate("window.matcViewer.capture()")
+    data = np.frombuffer(base64.b64decode(shot["rgba"]), dtype=np.uint8)
+    return data.reshape(shot["height"], shot["width"], 4)
+
+
+def _idle(page: Any) -> None:
+    """Until a frame is drawn with nothing loading (mesh, program, textures)."""
+    page.evaluate("window.matcViewer.idle()")
+
+
+def _built(path: Path, material: str | None = None) -> BuiltMaterial:
+    source, problem = load(str(path))
+    assert problem is None
+    compilation = compile_source(source, CompileOptions(material=material))
+    assert compilation.ok
+    return built_materials(compilation)[0]
+
+
+def _reference(renderer: Renderer, material: BuiltMaterial, view: View) -> np.ndarray:
+    rendered = renderer.render(material, replace(view, size=SIZE))
+    assert rendered.driver_log is None
+    return np.asarray(np.clip(rendered.image, 0, 1) * 255 + 0.5, dtype=np.uint8)
+
+
+def _assert_close(webgl: np.ndarray, reference: np.ndarray, what: str) -> tuple[float, float]:
+    assert webgl.shape == reference.shape, what
+    difference = np.abs(webgl[..., :3].astype(int) - reference[..., :3].astype(int))
+    mean = float(difference.mean())
+    outliers = float((difference.max(axis=2) > TOLERANCE.far).mean())
+    assert mean <= TOLERANCE.mean and outliers <= TOLERANCE.outliers, (
+        f"{what}: mean {mean:.3f} steps, {outliers:.2%} pixels over {TOLERANCE.far} steps"
+    )
+    return mean, outliers
+
+
+def _materials(path: Path) -> list[str]:
+    source, _ = load(str(path))
+    return [m.name for m in compile_source(source).analysis.checked]
+
+
+CASES = [(p.stem, name) for p in sorted(EXAMPLES.glob("*.mat")) for name in _materials(p)]
+
+
+# ---- the first frame agrees with the moderngl preview ----
+
+
+@pytest.mark.parametrize(("stem", "material"), CASES, ids=[f"{s}-{m}" for s, m in CASES])
+def test_first_frame_on_each_mesh_matches_the_preview(
+    chromium: Any, servers: dict[str, Served], renderer: Renderer, stem: str, material: str
+) -> None:
+    served = servers[stem]
+    page, errors = _open(chromium, served.url, f"&material={material}")
+    built = _built(EXAMPLES / f"{stem}.mat", material)
+    try:
+        for mesh in MESHES:
+            page.click(f'button[data-mesh="{mesh}"]')
+            _idle(page)
+            assert page.evaluate("window.matcViewer.state().mesh") == mesh
+            _assert_close(
+                _capture(page),
+                _reference(renderer, built, View(mesh=mesh)),
+                f"{stem}/{material} on the {mesh}",
+            )
+    finally:
+        page.close()
+    assert errors == []
+
+
+# ---- controls ----
+
+
+def _drag(page: Any, dx: float, dy: float, button: str = "left") -> None:
+    box = page.locator("#matc-canvas").bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down(button=button)
+    page.mouse.move(x + dx, y + dy, steps=5)
+    page.mouse.up(button=button)
+
+
+def test_dragging_turns_the_mesh_and_the_frame_follows(
+    chromium: Any, servers: dict[str, Served], renderer: Renderer
+) -> None:
+    page, errors = _open(chromium, servers["masks"].url, "&mesh=teapot")
+    try:
+        start = page.evaluate("window.matcViewer.state().camera")
+        first = _capture(page)
+        _drag(page, 40, 25)
+        _idle(page)
+        camera = page.evaluate("window.matcViewer.state().camera")
+        assert camera["yaw"] > start["yaw"] and camera["pitch"] > start["pitch"]
+        turned = _capture(page)
+        assert np.abs(turned.astype(int) - first.astype(int)).mean() > 2
+        view = View(mesh="teapot", camera=Camera(**camera))
+        _assert_close(
+            turned, _reference(renderer, _built(EXAMPLES / "masks.mat"), view), "after a drag"
+        )
+
+        _drag(page, 0, 40, button="right")
+        _idle(page)
+        dollied = page.evaluate("window.matcViewer.state().camera")
+        assert dollied["distance"] != camera["distance"]
+        assert (dollied["yaw"], dollied["pitch"]) == (camera["yaw"], camera["pitch"])
+
+        page.mouse.wheel(0, 200)
+        _idle(page)
+        assert page.evaluate("window.matcViewer.state().camera")["fov"] != dollied["fov"]
+    finally:
+        page.close()
+    assert errors == []
+
+
+def test_light_controls_change_the_light_as_the_preview_does(
+    chromium: Any, servers: dict[str, Served], renderer: Renderer
+) -> None:
+    page, errors = _open(chromium, servers["materials"].url, "&material=Gold")
+    built = _built(EXAMPLES / "materials.mat", "Gold")
+    try:
+        page.locator("#light-diffuse").fill("0.5")
+        page.locator("#light-ambient").fill("0.4")
+        page.locator("#light-color").fill("#ff8000")
+        _idle(page)
+        page.wait_for_function("window.matcViewer.state().light.ambient === 0.4", timeout=10_000)
+        light = page.evaluate("window.matcViewer.state().light")
+        assert light["diffuse"] == 0.5 and light["ambient"] == 0.4
+        color = tuple(light["color"])
+        assert np.allclose(color, (1.0, 128 / 255, 0.0), atol=1e-3)
+        view = View(
+            light=Light(tuple(light["direction"]), color, 0.5, 0.4)  # type: ignore[arg-type]
+        )
+        _assert_close(_capture(page), _reference(renderer, built, view), "light controls")
+    finally:
+        page.close()
+    assert errors == []
+
+
+def test_param_controls_set_the_uniform_live(
+    chromium: Any, servers: dict[str, Served], renderer: Renderer
+) -> None:
+    page, errors = _open(chromium, servers["masks"].url)
+    built = _built(EXAMPLES / "masks.mat")
+    try:
+        programs = page.evaluate("window.matcViewer.programs")
+        page.locator('[data-param="tint"] input[type="color"]').fill("#00ff00")
+        _idle(page)
+        assert page.evaluate("window.matcViewer.programs") == programs  # no recompile
+        tint = page.evaluate("window.matcViewer.state().params.tint")
+        assert np.allclose(tint[:3], (0.0, 1.0, 0.0))
+        manifest = json.loads(json.dumps(built.manifest))
+        manifest["uniforms"][0]["default"] = tint
+        _assert_close(
+            _capture(page),
+            _reference(renderer, replace(built, manifest=manifest), View()),
+            "tint set to green",
+        )
+    finally:
+        page.close()
+    assert errors == []
+
+
+def test_preview_node_draws_one_bindings_value(
+    chromium: Any, servers: dict[str, Served], renderer: Renderer
+) -> None:
+    from matc.driver import analyse, preview_shaders
+
+    page, errors = _open(chromium, servers["masks"].url)
+    try:
+        page.select_option("#preview-node", "red")
+        _idle(page)
+        assert page.evaluate("window.matcViewer.state().node") == "red"
+        source, _ = load(str(EXAMPLES / "masks.mat"))
+        typed = analyse(source).typed[0]
+        assert typed is not None and focus_on(typed, "red") is not None
+        shaders = preview_shaders(typed, "red", source)
+        assert shaders is not None
+        built = _built(EXAMPLES / "masks.mat")
+        node = replace(built, vertex=shaders.vertex, fragment=shaders.fragment)
+        manifest = dict(built.manifest)
+        manifest["blend"] = {"mode": "opaque"}
+        node = replace(node, manifest=manifest)
+        _assert_close(_capture(page), _reference(renderer, node, View()), "preview of node 'red'")
+    finally:
+        page.close()
+    assert errors == []
+
+
+# ---- live: a broken edit keeps the last image; the fix restores the view ----
+
+
+def _save(path: Path, text: str) -> None:
+    temporary = path.with_suffix(".tmp")
+    temporary.write_text(text)
+    os.replace(temporary, path)
+
+
+def test_a_broken_edit_shows_the_overlay_and_keeps_the_image(
+    chromium: Any, workspace: Path, tmp_path: Path
+) -> None:
+    shutil.copytree(workspace / "textures", tmp_path / "textures")
+    path = tmp_path / "masks.mat"
+    text = (EXAMPLES / "masks.mat").read_text()
+    path.write_text(text)
+    served = Served(path)
+    page, errors = _open(chromium, served.url)
+    try:
+        good = _capture(page)
+        assert not page.evaluate("window.matcViewer.state().overlay")
+        documents = page.evaluate("window.matcViewer.documents")
+        _save(path, text.replace("output {", "output { color = nope"))
+        page.wait_for_function(f"window.matcViewer.documents > {documents}", timeout=10_000)
+        page.wait_for_function("window.matcViewer.state().overlay", timeout=10_000)
+        overlay = page.locator("text=E012").first
+        assert overlay.is_visible()
+        assert "nope" in page.inner_text("body")
+        assert np.array_equal(_capture(page), good)  # still the last good shader
+
+        programs = page.evaluate("window.matcViewer.programs")
+        _save(path, text.replace("vec4(1, 0, 0, 1)", "vec4(0, 0, 1, 1)"))
+        page.wait_for_function(f"window.matcViewer.programs > {programs}", timeout=10_000)
+        page.wait_for_function("!window.matcViewer.state().overlay", timeout=10_000)
+        time.sleep(0.1)
+        fixed = _capture(page)
+        assert np.abs(fixed.astype(int) - good.astype(int)).mean() > 0.5  # blue, not red
+    finally:
+        page.close()
+        served.close()
+    assert errors == []
+
+
+# ---- the shader panel ----
+
+
+def test_show_shader_opens_the_glsl_and_saves_it(chromium: Any, servers: dict[str, Served]) -> None:
+    page, errors = _open(chromium, servers["masks"].url)
+    try:
+        page.click("#show-shader")
+        panel = page.locator("#shader-panel")
+        assert panel.is_visible()
+        document = json.loads(servers["masks"].live.snapshot.document)
+        fragment = document["materials"][0]["glsl"]["fragment"]
+        assert "blinn_phong" in panel.inner_text()
+        with page.expect_download() as download_info:
+            page.click("#save-shader")
+        download = download_info.value
+        saved = Path(download.path()).read_text()
+        assert download.suggested_filename.startswith("RedWood.")
+        assert saved in (fragment, document["materials"][0]["glsl"]["vertex"]) or saved in (
+            document["materials"][0]["program"]["fragment"],
+            document["materials"][0]["program"]["vertex"],
+        )
+    finally:
+        page.close()
+    assert errors == []
+
+
+# ---- the exported page ----
+
+
+def test_the_exported_page_draws_what_the_server_draws(
+    chromium: Any, servers: dict[str, Served], tmp_path: Path
+) -> None:
+    from matc.view.export import export_page
+
+    _, _, html = export_page(str(EXAMPLES / "masks.mat"), None)
+    assert html is not None
+    out = tmp_path / "masks.html"
+    out.write_text(html)
+    served_page, errors = _open(chromium, servers["masks"].url, "&mesh=teapot")
+    exported_page, export_errors = _open(chromium, out.as_uri(), "&mesh=teapot")
+    try:
+        assert np.array_equal(_capture(exported_page), _capture(served_page))
+    finally:
+        served_page.close()
+        exported_page.close()
+    assert errors == [] and export_errors == []
