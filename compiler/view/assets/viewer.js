@@ -834,7 +834,7 @@
       },
       params: params,
       overlay: !this.ui.overlay.hidden,
-      fallback: !!(this.active && this.active.fallback),
+      fallback: this.active ? this.active.fallback : this.checkerOnly(),
       lastError: this.lastError,
       pending: this.pending(),
     };
@@ -847,6 +847,10 @@
   Viewer.prototype.idle = function () {
     var self = this;
     return new Promise(function (resolve) {
+      if (!self.renderer) {
+        resolve(); // no WebGL2: nothing will ever be drawn
+        return;
+      }
       self.waiters.push(resolve);
       self.schedule();
     });
@@ -1186,12 +1190,17 @@
       });
     }
     return {
-      entry: active ? active.entry : null,
+      entry: active ? active.entry : this.checkerOnly() ? this.renderer.fallbackProgram() : null,
       uniforms: uniforms,
       textures: active && !active.fallback ? active.textures : [],
       mesh: mesh,
       blend: !!(active && !active.fallback && active.spec.blend && active.spec.blend.mode === "translucent"),
     };
+  };
+
+  // A document came but nothing has ever compiled: the checker, not an empty view.
+  Viewer.prototype.checkerOnly = function () {
+    return !this.active && !!this.doc && !this.doc.ok;
   };
 
   Viewer.prototype.drawNow = function () {
@@ -1917,7 +1926,7 @@
     var title, detail;
     if (failed) {
       title = plural(errors, "error") + " in " + doc.file;
-      detail = this.active ? "still drawing the last good shader" : "nothing compiled yet";
+      detail = this.active ? "still drawing the last good shader" : "nothing has compiled yet: drawing a checker";
     } else if (this.driverLog) {
       title = "WebGL rejected the shader";
       detail = "drawing a checker instead";
