@@ -15,9 +15,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from matc import syntax as ast
+from matc.source import LINE_BREAK
 
 INDENT = "    "
-_BLANK_LINE = re.compile(r"\n[ \t\r]*\n")
+# A line ends at "\n", "\r\n" or a lone "\r" (matc.source.LINE_BREAK).
+_BREAK = r"(?:\r\n|\r(?!\n)|\n)"
+_BLANK_LINE = re.compile(_BREAK + r"[ \t]*" + _BREAK)
 _PRECEDENCE = {"+": 10, "-": 10, "*": 20, "/": 20}
 _UNARY = 30
 _ATOM = 100
@@ -134,15 +137,14 @@ class _Printer:
             return None
         comment = self.comments[index]
         gap = self.text[end : comment.span.start]
-        if gap.strip() or "\n" in gap or "\n" in comment.text:
+        if gap.strip() or LINE_BREAK.search(gap) or LINE_BREAK.search(comment.text):
             return None
         self.used[index] = True
         return comment
 
     def emit_comments(self, comments: Sequence[ast.Comment], depth: int) -> None:
         for comment in comments:
-            # Only "\n" ends a line in .mat (a lone "\r" inside a comment is its text).
-            for line in comment.text.split("\n"):
+            for line in LINE_BREAK.split(comment.text):
                 line = line.strip(" \t\r") if depth else line.rstrip(" \t\r")
                 self.lines.append(INDENT * depth + line)
 

@@ -3,12 +3,24 @@
 A span is a pair of character offsets into one source text; line and column are
 computed only when a message is printed (1-based line, 1-based column counted in
 characters).
+
+A line ends at "\n", "\r\n" or a lone "\r", as LSP counts lines, so `matc check`
+and an editor name the same line. Nothing else ends one: not the form feed,
+vertical tab, NEL or the Unicode separators that Python's `str.splitlines` takes.
 """
 
 from __future__ import annotations
 
 import bisect
+import re
 from dataclasses import dataclass, field
+
+LINE_BREAK = re.compile(r"\r\n?|\n")
+
+
+def line_starts(text: str) -> list[int]:
+    """The offset at which each line of `text` begins (the first is 0)."""
+    return [0, *(m.end() for m in LINE_BREAK.finditer(text))]
 
 
 @dataclass(frozen=True, slots=True)
@@ -35,9 +47,7 @@ class Source:
 
     def line_starts(self) -> list[int]:
         if not self._line_starts:
-            starts = [0]
-            starts.extend(i + 1 for i, ch in enumerate(self.text) if ch == "\n")
-            self._line_starts.extend(starts)
+            self._line_starts.extend(line_starts(self.text))
         return self._line_starts
 
     def line_col(self, offset: int) -> tuple[int, int]:
@@ -47,11 +57,13 @@ class Source:
         return line + 1, offset - starts[line] + 1
 
     def line_text(self, line: int) -> str:
-        """The text of a 1-based line, without its newline."""
+        """The text of a 1-based line, without its line break."""
         starts = self.line_starts()
         begin = starts[line - 1]
-        end = starts[line] - 1 if line < len(starts) else len(self.text)
-        return self.text[begin:end]
+        if line >= len(starts):
+            return self.text[begin:]
+        # A line holds no "\r" or "\n" but its break ("\n", "\r\n" or "\r").
+        return self.text[begin : starts[line]].rstrip("\r\n")
 
     def location(self, span: Span) -> str:
         line, col = self.line_col(span.start)

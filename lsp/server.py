@@ -17,12 +17,13 @@ from matc.driver import Analysis
 from matc_lsp import features
 from matc_lsp.config import Config, parse_config
 from matc_lsp.convert import to_lsp_diagnostic
+from matc_lsp.document import LspLinesProtocol
 from matc_lsp.graph_view import GraphView, graph_view
 from matc_lsp.semantic import LEGEND, semantic_tokens
 from matc_lsp.signature import signature_help as _signature_help
 from pygls.lsp.server import LanguageServer
 
-server = LanguageServer("matc", __version__)
+server = LanguageServer("matc", __version__, protocol_cls=LspLinesProtocol)
 _pending: dict[str, asyncio.Task[None]] = {}
 _config = Config()
 _startup_warnings: list[str] = []

@@ -15,8 +15,8 @@ from matc.source import Source
 from matc_lsp.convert import offset_of
 
 _TOKENS = re.compile(
-    r"//[^\n]*|/\*.*?(?:\*/|\Z)|\"[^\"\n]*(?:\"|$)|[A-Za-z_][A-Za-z0-9_]*|[(),:]|\S",
-    re.DOTALL | re.MULTILINE,
+    r"//[^\r\n]*|/\*.*?(?:\*/|\Z)|\"[^\"\r\n]*(?:\"|(?=[\r\n])|\Z)|[A-Za-z_][A-Za-z0-9_]*|[(),:]|\S",
+    re.DOTALL,
 )
 _MAX_SCAN = 20_000
 

@@ -7,7 +7,9 @@ published diagnostics equal what `matc check` reports for the final text."""
 from __future__ import annotations
 
 import asyncio
+import bisect
 import itertools
+import re
 import sys
 from pathlib import Path
 
@@ -45,13 +47,11 @@ async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
     await lsp_client.shutdown_session()
 
 
-# Line breaks other than "\n" are left out: LSP (and pygls) also break lines at
-# "\r" and "\r\n" while the compiler counts "\n" only (see the report).
-_NOT_LINE_BREAKS = "\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"
-garbage = st.text(
-    alphabet=st.characters(exclude_categories=("Cs",), exclude_characters=_NOT_LINE_BREAKS),
-    max_size=12,
-)
+# Every character but lone surrogates, the line breaks among them: LSP ends a
+# line at "\n", "\r\n" and "\r" only, and the server must not take the others
+# that Python's str.splitlines breaks at ("\x0b", "\x0c", "\x1c"-"\x1e",
+# "\x85", "\u2028", "\u2029") for line ends.
+garbage = st.text(alphabet=st.characters(exclude_categories=("Cs",)), max_size=12)
 fragments = st.sampled_from(
     [
         "material ",
@@ -75,6 +75,14 @@ fragments = st.sampled_from(
         "x: ",
         "#ff",
         "1e9",
+        "\r",
+        "\r\n",
+        "\x0b\x0c",
+        "\x1c\x1d\x1e",
+        "\x85",
+        "\u2028",
+        "\u2029",
+        "// \r comment \u2028 \x85\n",
     ]
 )
 long_lines = st.sampled_from(["x" * 6000, "a = " + " + ".join(["1"] * 1500) + "\n", "é" * 3000])
@@ -91,24 +99,34 @@ def _utf16(text: str) -> int:
     return len(text.encode("utf-16-le")) // 2
 
 
+def _line_starts(text: str) -> list[int]:
+    """Where LSP's lines begin: after each "\n", "\r\n" and lone "\r"."""
+    return [0, *(m.end() for m in re.finditer(r"\r\n|\r|\n", text))]
+
+
 def _lsp_position(text: str, offset: int) -> types.Position:
-    line_start = text.rfind("\n", 0, offset) + 1
-    return types.Position(
-        line=text.count("\n", 0, offset), character=_utf16(text[line_start:offset])
-    )
+    starts = _line_starts(text)
+    line = bisect.bisect_right(starts, offset) - 1
+    return types.Position(line=line, character=_utf16(text[starts[line] : offset]))
+
+
+def _outside_crlf(text: str, offset: int) -> int:
+    """`offset`, or the one before it when it falls inside a "\r\n" (no LSP
+    position names that place)."""
+    return offset - 1 if text[offset - 1 : offset + 1] == "\r\n" else offset
 
 
 def _apply(
     text: str, kind: str, where: float, length: int, new: str
 ) -> tuple[str, types.Range, str]:
-    start = min(int(where * len(text)), len(text))
-    end = start if kind == "insert" else min(start + length, len(text))
+    start = _outside_crlf(text, min(int(where * len(text)), len(text)))
+    end = start if kind == "insert" else _outside_crlf(text, min(start + length, len(text)))
     span = types.Range(start=_lsp_position(text, start), end=_lsp_position(text, end))
     return text[:start] + new + text[end:], span, new
 
 
 def _at(text: str, where: tuple[float, int]) -> types.Position:
-    lines = text.count("\n") + 1
+    lines = len(_line_starts(text))
     return types.Position(line=int(where[0] * lines), character=where[1])
 
 
