@@ -18,6 +18,7 @@ import shutil
 import threading
 import time
 from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -93,6 +94,17 @@ def renderer(gl: Any) -> Renderer:
     return Renderer(gl)
 
 
+@contextmanager
+def _viewer(context: Any, url: str, query: str = "") -> Iterator[Any]:
+    """A viewer page, ready; closed after, and no page error or console error on the way."""
+    page, errors = _open(context, url, query)
+    try:
+        yield page
+    finally:
+        page.close()
+    assert errors == []
+
+
 def _open(context: Any, url: str, query: str = "") -> tuple[Any, list[str]]:
     page = context.new_page()
     errors = page_errors(page)
@@ -153,9 +165,8 @@ def test_first_frame_on_each_mesh_matches_the_preview(
     chromium: Any, servers: dict[str, Served], renderer: Renderer, stem: str, material: str
 ) -> None:
     served = servers[stem]
-    page, errors = _open(chromium, served.url, f"&material={material}")
-    built = _built(EXAMPLES / f"{stem}.mat", material)
-    try:
+    with _viewer(chromium, served.url, f"&material={material}") as page:
+        built = _built(EXAMPLES / f"{stem}.mat", material)
         for mesh in MESHES:
             page.click(f'button[data-mesh="{mesh}"]')
             _idle(page)
@@ -165,9 +176,6 @@ def test_first_frame_on_each_mesh_matches_the_preview(
                 _reference(renderer, built, View(mesh=mesh)),
                 f"{stem}/{material} on the {mesh}",
             )
-    finally:
-        page.close()
-    assert errors == []
 
 
 # ---- controls ----
@@ -185,8 +193,7 @@ def _drag(page: Any, dx: float, dy: float, button: str = "left") -> None:
 def test_dragging_turns_the_mesh_and_the_frame_follows(
     chromium: Any, servers: dict[str, Served], renderer: Renderer
 ) -> None:
-    page, errors = _open(chromium, servers["masks"].url, "&mesh=teapot")
-    try:
+    with _viewer(chromium, servers["masks"].url, "&mesh=teapot") as page:
         start = page.evaluate("window.matcViewer.state().camera")
         first = _capture(page)
         _drag(page, 40, 25)
@@ -209,17 +216,13 @@ def test_dragging_turns_the_mesh_and_the_frame_follows(
         page.mouse.wheel(0, 200)
         _idle(page)
         assert page.evaluate("window.matcViewer.state().camera")["fov"] != dollied["fov"]
-    finally:
-        page.close()
-    assert errors == []
 
 
 def test_light_controls_change_the_light_as_the_preview_does(
     chromium: Any, servers: dict[str, Served], renderer: Renderer
 ) -> None:
-    page, errors = _open(chromium, servers["materials"].url, "&material=Gold")
-    built = _built(EXAMPLES / "materials.mat", "Gold")
-    try:
+    with _viewer(chromium, servers["materials"].url, "&material=Gold") as page:
+        built = _built(EXAMPLES / "materials.mat", "Gold")
         page.locator("#light-diffuse").fill("0.5")
         page.locator("#light-ambient").fill("0.4")
         page.locator("#light-color").fill("#ff8000")
@@ -233,17 +236,13 @@ def test_light_controls_change_the_light_as_the_preview_does(
             light=Light(tuple(light["direction"]), color, 0.5, 0.4)  # type: ignore[arg-type]
         )
         _assert_close(_capture(page), _reference(renderer, built, view), "light controls")
-    finally:
-        page.close()
-    assert errors == []
 
 
 def test_param_controls_set_the_uniform_live(
     chromium: Any, servers: dict[str, Served], renderer: Renderer
 ) -> None:
-    page, errors = _open(chromium, servers["masks"].url)
-    built = _built(EXAMPLES / "masks.mat")
-    try:
+    with _viewer(chromium, servers["masks"].url) as page:
+        built = _built(EXAMPLES / "masks.mat")
         programs = page.evaluate("window.matcViewer.programs")
         page.locator('[data-param="tint"] input[type="color"]').fill("#00ff00")
         _idle(page)
@@ -257,9 +256,6 @@ def test_param_controls_set_the_uniform_live(
             _reference(renderer, replace(built, manifest=manifest), View()),
             "tint set to green",
         )
-    finally:
-        page.close()
-    assert errors == []
 
 
 def test_preview_node_draws_one_bindings_value(
@@ -267,8 +263,7 @@ def test_preview_node_draws_one_bindings_value(
 ) -> None:
     from matc.driver import analyse, preview_shaders
 
-    page, errors = _open(chromium, servers["masks"].url)
-    try:
+    with _viewer(chromium, servers["masks"].url) as page:
         page.select_option("#preview-node", "red")
         _idle(page)
         assert page.evaluate("window.matcViewer.state().node") == "red"
@@ -283,9 +278,6 @@ def test_preview_node_draws_one_bindings_value(
         manifest["blend"] = {"mode": "opaque"}
         node = replace(node, manifest=manifest)
         _assert_close(_capture(page), _reference(renderer, node, View()), "preview of node 'red'")
-    finally:
-        page.close()
-    assert errors == []
 
 
 # ---- live: a broken edit keeps the last image; the fix restores the view ----
@@ -305,38 +297,35 @@ def test_a_broken_edit_shows_the_overlay_and_keeps_the_image(
     text = (EXAMPLES / "masks.mat").read_text()
     path.write_text(text)
     served = Served(path)
-    page, errors = _open(chromium, served.url)
     try:
-        good = _capture(page)
-        assert not page.evaluate("window.matcViewer.state().overlay")
-        documents = page.evaluate("window.matcViewer.documents")
-        _save(path, text.replace("output {", "output { color = nope"))
-        page.wait_for_function(f"window.matcViewer.documents > {documents}", timeout=10_000)
-        page.wait_for_function("window.matcViewer.state().overlay", timeout=10_000)
-        overlay = page.locator("text=E012").first
-        assert overlay.is_visible()
-        assert "nope" in page.inner_text("body")
-        assert np.array_equal(_capture(page), good)  # still the last good shader
+        with _viewer(chromium, served.url) as page:
+            good = _capture(page)
+            assert not page.evaluate("window.matcViewer.state().overlay")
+            documents = page.evaluate("window.matcViewer.documents")
+            _save(path, text.replace("output {", "output { color = nope"))
+            page.wait_for_function(f"window.matcViewer.documents > {documents}", timeout=10_000)
+            page.wait_for_function("window.matcViewer.state().overlay", timeout=10_000)
+            overlay = page.locator("text=E012").first
+            assert overlay.is_visible()
+            assert "nope" in page.inner_text("body")
+            assert np.array_equal(_capture(page), good)  # still the last good shader
 
-        programs = page.evaluate("window.matcViewer.programs")
-        _save(path, text.replace("vec4(1, 0, 0, 1)", "vec4(0, 0, 1, 1)"))
-        page.wait_for_function(f"window.matcViewer.programs > {programs}", timeout=10_000)
-        page.wait_for_function("!window.matcViewer.state().overlay", timeout=10_000)
-        time.sleep(0.1)
-        fixed = _capture(page)
-        assert np.abs(fixed.astype(int) - good.astype(int)).mean() > 0.5  # blue, not red
+            programs = page.evaluate("window.matcViewer.programs")
+            _save(path, text.replace("vec4(1, 0, 0, 1)", "vec4(0, 0, 1, 1)"))
+            page.wait_for_function(f"window.matcViewer.programs > {programs}", timeout=10_000)
+            page.wait_for_function("!window.matcViewer.state().overlay", timeout=10_000)
+            time.sleep(0.1)
+            fixed = _capture(page)
+            assert np.abs(fixed.astype(int) - good.astype(int)).mean() > 0.5  # blue, not red
     finally:
-        page.close()
         served.close()
-    assert errors == []
 
 
 # ---- the shader panel ----
 
 
 def test_show_shader_opens_the_glsl_and_saves_it(chromium: Any, servers: dict[str, Served]) -> None:
-    page, errors = _open(chromium, servers["masks"].url)
-    try:
+    with _viewer(chromium, servers["masks"].url) as page:
         page.click("#show-shader")
         panel = page.locator("#shader-panel")
         assert panel.is_visible()
@@ -352,9 +341,6 @@ def test_show_shader_opens_the_glsl_and_saves_it(chromium: Any, servers: dict[st
             document["materials"][0]["program"]["fragment"],
             document["materials"][0]["program"]["vertex"],
         )
-    finally:
-        page.close()
-    assert errors == []
 
 
 # ---- the exported page ----
@@ -369,11 +355,8 @@ def test_the_exported_page_draws_what_the_server_draws(
     assert html is not None
     out = tmp_path / "masks.html"
     out.write_text(html)
-    served_page, errors = _open(chromium, servers["masks"].url, "&mesh=teapot")
-    exported_page, export_errors = _open(chromium, out.as_uri(), "&mesh=teapot")
-    try:
+    with (
+        _viewer(chromium, servers["masks"].url, "&mesh=teapot") as served_page,
+        _viewer(chromium, out.as_uri(), "&mesh=teapot") as exported_page,
+    ):
         assert np.array_equal(_capture(exported_page), _capture(served_page))
-    finally:
-        served_page.close()
-        exported_page.close()
-    assert errors == [] and export_errors == []

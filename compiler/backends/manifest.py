@@ -19,6 +19,14 @@ VERTEX_UNIFORM_MEANING = {
 }
 
 
+def param_uniforms(interface: Interface) -> list[dict[str, object]]:
+    """The material's params as uniforms, with their defaults (the host sets them)."""
+    return [
+        {"name": p.name, "param": p.param, "type": type_name(p.width), "default": list(p.default)}
+        for p in interface.params
+    ]
+
+
 def manifest(
     material: ir.TypedMaterial,
     interface: Interface,
@@ -71,15 +79,7 @@ def manifest(
             # GLSL ES has no uniform initialisers: the host sets every default listed here.
             "uniform_defaults_in_shader": TARGETS[target].uniform_initialisers,
         },
-        "uniforms": [
-            {
-                "name": p.name,
-                "param": p.param,
-                "type": type_name(p.width),
-                "default": list(p.default),
-            }
-            for p in interface.params
-        ],
+        "uniforms": param_uniforms(interface),
         "samplers": [
             {
                 "name": s.name,

@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 from matc import __version__, ir
 from matc.backends.glsl import GlslOptions, Shaders, generate
+from matc.backends.manifest import param_uniforms
 from matc.backends.shader_interface import LIGHT_DIRECTION, LIGHT_UNIFORMS, Interface, UniformParam
 from matc.diagnostics import render_text
 from matc.driver import Compilation, CompileOptions, compile_source, load, preview_shaders
@@ -184,15 +185,7 @@ def _program(
         "vertex": shaders.vertex,
         "fragment": shaders.fragment,
         "attributes": [name for name, _ in interface.attributes],
-        "uniforms": [
-            {
-                "name": p.name,
-                "param": p.param,
-                "type": type_name(p.width),
-                "default": list(p.default),
-            }
-            for p in interface.params
-        ],
+        "uniforms": param_uniforms(interface),
         "engine_uniforms": _engine_uniforms(interface),
         "samplers": [
             {
