@@ -738,7 +738,6 @@
       return;
     }
     this.watchContext();
-    this.restore();
     this.watchSize();
     var self = this;
     this.transport.start(
@@ -749,6 +748,7 @@
         self.ui.disconnected.hidden = connected;
       }
     );
+    this.restore();
     this.loadMesh(this.meshName);
     this.refreshStatus();
     this.schedule();
@@ -1676,6 +1676,25 @@
     );
     canvas.addEventListener("dblclick", function () {
       self.setCamera(CAMERA);
+    });
+    canvas.addEventListener("keydown", function (event) {
+      var c = self.camera;
+      var step = event.shiftKey ? 15 : 5;
+      var keys = {
+        ArrowLeft: { yaw: c.yaw - step },
+        ArrowRight: { yaw: c.yaw + step },
+        ArrowUp: { pitch: c.pitch - step },
+        ArrowDown: { pitch: c.pitch + step },
+        "+": { distance: c.distance / 1.1 },
+        "-": { distance: c.distance * 1.1 },
+        Home: CAMERA,
+      };
+      if (!keys[event.key]) return;
+      event.preventDefault();
+      self.setCamera(keys[event.key]);
+    });
+    this.root.addEventListener("keydown", function (event) {
+      if (event.key === "Escape" && !self.ui.shaderPanel.hidden) self.toggleShaderPanel(false);
     });
   };
 
