@@ -14,7 +14,7 @@ from typing import Any
 from lsprotocol import types
 from matc import __version__
 from matc.driver import Analysis
-from matc_lsp import features
+from matc_lsp import features, view
 from matc_lsp.config import Config, parse_config
 from matc_lsp.convert import to_lsp_diagnostic
 from matc_lsp.document import LspLinesProtocol
@@ -275,6 +275,21 @@ def show_graph(ls: LanguageServer, uri: str, *options: Any) -> str | GraphView |
     if svg is None or not wants_nodes:
         return svg
     return graph_view(svg, _analysis(ls, uri))
+
+
+@server.command("matc.viewDocument")
+def view_document(ls: LanguageServer, uri: str, *options: Any) -> dict[str, Any]:
+    """The 3D preview's document (matc.view.payload) for the text as edited, saved or
+    not; a second argument {"material": NAME} keeps one material."""
+    document = ls.workspace.get_text_document(uri)
+    material = view.view_options(options[0] if options else None)
+    return view.document_for_view(document.path or "untitled.mat", document.source, material)
+
+
+@server.command("matc.viewMesh")
+def view_mesh(ls: LanguageServer, name: str) -> str | None:
+    """A preview mesh's buffer (payload.mesh_buffer) in base64; null for an unknown name."""
+    return view.mesh_base64(name)
 
 
 def main(argv: Any = None) -> int:

@@ -264,3 +264,67 @@ async def test_the_graph_command_locates_every_drawn_node(client: LanguageClient
         types.ExecuteCommandParams(command="matc.showGraph", arguments=[broken, {"nodes": True}])
     )
     assert none is None
+
+
+def _change(client: LanguageClient, uri: str, version: int, text: str) -> None:
+    client.text_document_did_change(
+        types.DidChangeTextDocumentParams(
+            text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
+            content_changes=[types.TextDocumentContentChangeWholeDocument(text=text)],
+        )
+    )
+
+
+async def test_the_view_command_compiles_the_text_as_edited(client: LanguageClient) -> None:
+    from matc_lsp.view import document_for_view
+
+    path = EXAMPLES / "masks.mat"
+    uri = path.as_uri()
+    text = path.read_text()
+    _open(client, uri, text)
+    blue = text.replace("vec4(1, 0, 0, 1)", "vec4(0, 0, 1, 1)")
+    _change(client, uri, 2, blue)  # not saved: the disk still says red
+    document = await client.workspace_execute_command_async(
+        types.ExecuteCommandParams(command="matc.viewDocument", arguments=[uri])
+    )
+    assert document == document_for_view(str(path), blue)
+    assert document["ok"] and document["file"] == "masks.mat"
+    [material] = document["materials"]
+    assert material["params"][0]["default"] == [0.0, 0.0, 1.0, 1.0]
+    assert [s["url"] for s in material["program"]["samplers"]] == [
+        (EXAMPLES / "textures" / name).as_uri() for name in ("wood.png", "mask.png")
+    ]
+
+    _change(client, uri, 3, blue.replace("color = patch", "color = nope"))
+    broken = await client.workspace_execute_command_async(
+        types.ExecuteCommandParams(command="matc.viewDocument", arguments=[uri])
+    )
+    assert broken["ok"] is False and broken["materials"] == []
+    [error] = [d for d in broken["diagnostics"] if d["severity"] == "error"]
+    assert (error["code"], error["line"]) == ("E012", 16) and "nope" in error["text"]
+
+    several = (EXAMPLES / "materials.mat").as_uri()
+    _open(client, several, (EXAMPLES / "materials.mat").read_text())
+    gold = await client.workspace_execute_command_async(
+        types.ExecuteCommandParams(
+            command="matc.viewDocument", arguments=[several, {"material": "Gold"}]
+        )
+    )
+    assert [m["name"] for m in gold["materials"]] == ["Gold"]
+
+
+async def test_the_mesh_command_sends_the_preview_meshes(client: LanguageClient) -> None:
+    import base64
+
+    from matc.view.payload import mesh_buffer
+
+    for name in ("sphere", "cube", "cylinder", "teapot", "plane"):
+        answer = await client.workspace_execute_command_async(
+            types.ExecuteCommandParams(command="matc.viewMesh", arguments=[name])
+        )
+        assert base64.b64decode(answer) == mesh_buffer(name), name
+    for unknown in ("../cube", "torus", 3):
+        refused = await client.workspace_execute_command_async(
+            types.ExecuteCommandParams(command="matc.viewMesh", arguments=[unknown])
+        )
+        assert refused is None, unknown

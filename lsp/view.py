@@ -1,0 +1,42 @@
+"""The 3D preview's data for an editor: `matc.viewDocument` and `matc.viewMesh`.
+
+The document is matc.view.payload's (its docstring is the contract), compiled
+for WebGL2 from the text the editor holds, saved or not. Each sampler's `url`
+is the texture's `file:` URI: the editor maps it to what its webview may load
+(VS Code: `webview.asWebviewUri`). A mesh is payload.mesh_buffer's bytes in
+base64, the form a JSON-RPC answer can carry.
+"""
+
+from __future__ import annotations
+
+import base64
+from pathlib import Path
+from typing import Any
+
+from matc.preview.meshes import MESHES
+from matc.source import Source
+from matc.view.payload import compile_text_for_view, mesh_buffer, view_document
+
+
+def view_options(options: Any) -> str | None:
+    """The material named by {"material": NAME}; anything else means every material."""
+    if isinstance(options, dict) and isinstance(options.get("material"), str):
+        return str(options["material"])
+    return None
+
+
+def document_for_view(path: str, text: str, material: str | None = None) -> dict[str, Any]:
+    """The viewer's document for `text` (which need not be what is on disk at `path`)."""
+    source = Source(path, text)
+    return view_document(source, compile_text_for_view(source, material), texture_uri)
+
+
+def texture_uri(absolute: str, written: str) -> str:
+    return Path(absolute).as_uri()
+
+
+def mesh_base64(name: Any) -> str | None:
+    """A preview mesh's buffer in base64; None for a name that is not a mesh."""
+    if not isinstance(name, str) or name not in MESHES:
+        return None
+    return base64.b64encode(mesh_buffer(name)).decode("ascii")
