@@ -12,7 +12,9 @@ from matc.nodes import CALLABLE, PortKind
 from matc.shading import SHADING_MODELS
 from matc.source import Source, Span
 from matc.types import COMPONENT_SETS, TYPE_NAMES
+from matc_lsp import textures
 from matc_lsp.convert import lsp_range, offset_of
+from matc_lsp.signature import string_start
 
 
 def analysis_of(path: str, text: str) -> Analysis:
@@ -88,21 +90,32 @@ def _node_doc(name: str) -> str:
     return f"**{name}**({ports})\n\n{node.doc}\n\nAt the edges: {node.edges}"
 
 
-def hover(analysis: Analysis, position: types.Position) -> types.Hover | None:
+def hover(analysis: Analysis, position: types.Position, uri: str = "") -> types.Hover | None:
+    """A texture's image, a node's doc and ports, a binding's type, a param's default."""
     offset = offset_of(analysis.source, position)
+    texture = textures.texture_at(analysis.tree, offset)
+    if texture is not None:
+        call, path, span = texture
+        value = textures.describe_image(path.value, textures.document_folder(uri))
+        if span != path.span:  # the node's name: its doc, then the image
+            value = _node_doc(call.callee.text) + "\n\n---\n\n" + value
+        return _markdown_hover(analysis.source, span, value)
     word, span = _word_at(analysis.source.text, offset)
     if not word:
         return None
     text = analysis.source.text
-    if word in CALLABLE and text[span.end : span.end + 1] == "(":
-        value = _node_doc(word)
-    else:
-        value = _binding_doc(analysis, word)
-        if value is None:
-            return None
+    doc = (
+        _node_doc(word)
+        if word in CALLABLE and text[span.end : span.end + 1] == "("
+        else _binding_doc(analysis, word)
+    )
+    return None if doc is None else _markdown_hover(analysis.source, span, doc)
+
+
+def _markdown_hover(source: Source, span: Span, value: str) -> types.Hover:
     return types.Hover(
         contents=types.MarkupContent(kind=types.MarkupKind.Markdown, value=value),
-        range=lsp_range(analysis.source, span),
+        range=lsp_range(source, span),
     )
 
 
@@ -125,11 +138,22 @@ def _binding_doc(analysis: Analysis, word: str) -> str | None:
 
 
 _INSIDE_OUTPUT = re.compile(r"output\s*\{[^}]*$")
+# Typed to start or go on with a texture path; elsewhere they open no list.
+_PATH_TRIGGERS = ('"', "/")
 
 
-def completion(analysis: Analysis, position: types.Position) -> types.CompletionList:
+def completion(
+    analysis: Analysis, position: types.Position, uri: str = "", trigger: str | None = None
+) -> types.CompletionList:
     offset = offset_of(analysis.source, position)
     text = analysis.source.text
+    string = string_start(text, offset)
+    if string is not None and textures.names_a_file(text, string):
+        folder = textures.document_folder(uri)
+        return textures.path_completion(analysis.source, string, offset, folder)
+    if string is not None or trigger in _PATH_TRIGGERS:
+        # inside another string, or `/` typed in a comment or a division: nothing
+        return types.CompletionList(is_incomplete=False, items=[])
     before = text[:offset]
     word, _ = _word_at(text, offset)
     if before[: len(before) - len(word)].endswith("."):

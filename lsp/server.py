@@ -140,19 +140,21 @@ def document_symbol(
 
 @server.feature(types.TEXT_DOCUMENT_HOVER)
 def hover(ls: LanguageServer, params: types.HoverParams) -> types.Hover | None:
-    """A node's documentation and ports, or a binding's inferred type."""
-    analysis = _analysis(ls, params.text_document.uri)
-    return features.hover(analysis, params.position)
+    """A node's documentation and ports, a binding's inferred type, a texture's image."""
+    uri = params.text_document.uri
+    return features.hover(_analysis(ls, uri), params.position, uri)
 
 
 @server.feature(
     types.TEXT_DOCUMENT_COMPLETION,
-    types.CompletionOptions(trigger_characters=["."]),
+    types.CompletionOptions(trigger_characters=[".", '"', "/"]),
 )
 def completion(ls: LanguageServer, params: types.CompletionParams) -> types.CompletionList:
-    """Nodes, bindings and params, components after `.`, fields inside `output`."""
-    analysis = _analysis(ls, params.text_document.uri)
-    return features.completion(analysis, params.position)
+    """Nodes, bindings and params, components after `.`, fields inside `output`,
+    files inside `texture("…")`."""
+    uri = params.text_document.uri
+    trigger = params.context.trigger_character if params.context is not None else None
+    return features.completion(_analysis(ls, uri), params.position, uri, trigger)
 
 
 @server.feature(types.TEXT_DOCUMENT_FORMATTING)

@@ -67,6 +67,19 @@ def call_at(text: str, offset: int) -> tuple[str, int, str | None] | None:
     return None
 
 
+def string_start(text: str, offset: int) -> int | None:
+    """Where the text of the string literal around `offset` begins (just after
+    its opening quote), or None when `offset` is not inside a string."""
+    last = None
+    for match in _TOKENS.finditer(text, _scan_start(text, offset), offset):
+        last = match
+    if last is None or last.end() != offset:
+        return None
+    token = last.group()
+    closed = len(token) > 1 and token.endswith('"')
+    return last.start() + 1 if token.startswith('"') and not closed else None
+
+
 def signature_help(source: Source, position: types.Position) -> types.SignatureHelp | None:
     offset = offset_of(source, position)
     found = call_at(source.text, offset)

@@ -11,6 +11,7 @@ import asyncio
 import re
 import subprocess
 import sys
+from collections.abc import Sequence
 
 import pytest
 import pytest_lsp
@@ -79,7 +80,7 @@ def _offset(text: str, position: types.Position) -> int:
     return start + len(line)
 
 
-def _apply(text: str, edits: list[types.TextEdit]) -> str:
+def _apply(text: str, edits: Sequence[types.TextEdit]) -> str:
     spans = sorted(
         ((_offset(text, e.range.start), _offset(text, e.range.end), e.new_text) for e in edits),
         reverse=True,
@@ -167,7 +168,8 @@ async def test_lone_cr_diagnostics_hover_completion_and_rename(client: LanguageC
         ),
         10,
     )
-    assert hover is not None and "**wood**: float" in hover.contents.value
+    assert hover is not None and isinstance(hover.contents, types.MarkupContent)
+    assert "**wood**: float" in hover.contents.value
     assert hover.range == types.Range(
         start=types.Position(line=3, character=8), end=types.Position(line=3, character=12)
     )
@@ -177,7 +179,8 @@ async def test_lone_cr_diagnostics_hover_completion_and_rename(client: LanguageC
         ),
         10,
     )
-    assert items is not None and "shininess" in {i.label for i in items.items}  # in `output {`
+    assert isinstance(items, types.CompletionList)
+    assert "shininess" in {i.label for i in items.items}  # in `output {`
     edit = await asyncio.wait_for(
         client.text_document_rename_async(
             types.RenameParams(text_document=doc, position=_at(CR_TEXT, "wood"), new_name="oak")

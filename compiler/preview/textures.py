@@ -36,16 +36,45 @@ class Texture:
         return self.rgba.astype(np.float64) / 255.0
 
 
+@dataclass(frozen=True)
+class ImageHeader:
+    """What an image's header says: enough to describe it without decoding it."""
+
+    width: int
+    height: int
+    mode: str  # Pillow's: "RGB", "RGBA", "L", "P", ...
+    channels: int
+    format: str | None  # "PNG", "JPEG", ...
+
+
+_UNREADABLE = (UnidentifiedImageError, OSError, SyntaxError, ValueError)
+
+
+def _problem(error: Exception) -> str:
+    if isinstance(error, FileNotFoundError):
+        return "the file does not exist"
+    return f"not an image Pillow can read ({error})"
+
+
 def probe(path: str) -> str | None:
     """Why `path` is not an image Pillow can read, or None: the header only."""
     try:
         with Image.open(path) as image:
             image.verify()
-    except FileNotFoundError:
-        return "the file does not exist"
-    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as error:
-        return f"not an image Pillow can read ({error})"
+    except _UNREADABLE as error:
+        return _problem(error)
     return None
+
+
+def header(path: str) -> ImageHeader | str:
+    """The size and mode of the image at `path`, or why it cannot be read. Pillow
+    opens lazily: this reads the header and decodes no pixels."""
+    try:
+        with Image.open(path) as image:
+            bands = len(image.getbands())
+            return ImageHeader(image.width, image.height, image.mode, bands, image.format)
+    except _UNREADABLE as error:
+        return _problem(error)
 
 
 def load(path: str) -> Texture:
