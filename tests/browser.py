@@ -1,10 +1,13 @@
 """A real headless browser for the tests: Debian's chromium driven by
-playwright (never a downloaded browser). Import the fixture into a test module:
-
-    from browser import chromium  # noqa: F401  (the fixture)
+playwright (never a downloaded browser). tests/conftest.py registers this
+module as a plugin, so every test module can ask for the fixture:
 
     def test_page(chromium: BrowserContext) -> None:
         page = chromium.new_page()
+
+Do not import `chromium` into a test module: that defines a second fixture,
+and a second sync playwright in the same thread fails ("Sync API inside the
+asyncio loop") once the first is running.
 
 `chromium` is one session-wide browser context with a fresh temporary profile;
 each test opens (and closes) its own pages. Missing chromium or playwright is

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import pytest
-from browser import chromium, page_errors  # noqa: F401  (chromium is a fixture)
+from browser import page_errors  # the `chromium` fixture comes from conftest's plugin
 
 if TYPE_CHECKING:
     from playwright.sync_api import BrowserContext, Page
@@ -162,7 +162,7 @@ def _line_of(path: Path, start: str) -> int:
 @pytest.fixture
 def graph_page(
     built: None,
-    chromium: BrowserContext,  # noqa: F811  (the fixture imported from browser)
+    chromium: BrowserContext,
     tmp_path: Path,
 ) -> Iterator[tuple[Page, list[str]]]:
     """The page graphHtml writes for examples/masks.mat, as a file:// page
