@@ -308,3 +308,13 @@ def test_export_of_a_broken_file_writes_nothing(workspace: Path) -> None:
     done = _matc("view", str(workspace / "masks.mat"), "--export", str(out))
     assert done.returncode == 1 and "error[" in done.stderr
     assert not out.exists()
+
+
+def test_diagnostics_name_the_file_as_given(workspace: Path, monkeypatch: Any) -> None:
+    """Not the absolute path: an exported or shared page must not show the author's folders."""
+    (workspace / "masks.mat").write_text(MASKS.replace("output {", "output { color = nope"))
+    monkeypatch.chdir(workspace)
+    document = json.loads(LiveMaterial("masks.mat").snapshot.document)
+    texts = [d["text"] for d in document["diagnostics"]]
+    assert texts and all(t.startswith("masks.mat:") for t in texts)
+    assert not any(str(workspace) in t for t in texts)

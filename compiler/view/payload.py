@@ -24,7 +24,7 @@ built here; only the way it travels and the texture URLs differ.
     PROGRAM = {"vertex", "fragment",           # GLSL ES 3.00 source
                "attributes": [names],          # of VertexPosition/TexCoord/Normal/Tangent
                "uniforms": [{"name", "param", "type", "default"}],   # material params
-               "engine_uniforms": [{"name", "type", "default"}],     # light, matrices
+               "engine_uniforms": [{"name", "type"}],  # light, matrices: the page's own
                "samplers": [{"name", "unit", "path", "url"}],
                "blend": {...}, "raw_output": bool}
 

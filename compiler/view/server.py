@@ -65,13 +65,15 @@ class LiveMaterial:
     """The current snapshot of one .mat file, rebuilt when it or a texture changes."""
 
     def __init__(self, path: str, material: str | None = None) -> None:
-        self.path = os.path.abspath(path)
+        self.path = path  # as the user wrote it: diagnostics name it so
+        self._absolute = os.path.abspath(path)
         self.material = material
         self._changed = threading.Condition()
         self.snapshot = self._build(0)
 
     def _build(self, generation: int) -> Snapshot:
-        watched = {self.path: _stamp(self.path)}  # stamped before the read: no change is missed
+        # Stamped before the read, so no change is missed.
+        watched = {self._absolute: _stamp(self._absolute)}
         source, compilation = compile_for_view(self.path, self.material)
         textures: list[str] = []  # in the order the document first names them
         index: dict[str, int] = {}
