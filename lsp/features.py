@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Sequence
 
 from lsprotocol import types
 from matc import syntax as ast
@@ -12,7 +13,7 @@ from matc.nodes import CALLABLE, PortKind
 from matc.shading import SHADING_MODELS
 from matc.source import Source, Span
 from matc.types import COMPONENT_SETS, TYPE_NAMES
-from matc_lsp import textures
+from matc_lsp import output_fields, textures
 from matc_lsp.convert import lsp_range, offset_of
 from matc_lsp.signature import string_start
 
@@ -339,8 +340,25 @@ def inlay_hints(analysis: Analysis) -> list[types.InlayHint]:
     return out
 
 
-def code_actions(analysis: Analysis, uri: str, wanted: types.Range) -> list[types.CodeAction]:
-    """Quick fixes: take the "did you mean" suggestion; delete an unused binding."""
+def code_actions(
+    analysis: Analysis, uri: str, wanted: types.Range, only: Sequence[str] | None = None
+) -> list[types.CodeAction]:
+    """Quick fixes ("did you mean", remove or output an unused value) and, inside
+    an output block, adding the fields not bound yet; only the kinds in `only`
+    (and their sub-kinds) when the client asks for some."""
+    actions = _quick_fixes(analysis, uri, wanted) + output_fields.add_field_actions(
+        analysis, uri, offset_of(analysis.source, wanted.start)
+    )
+    if only is None:
+        return actions
+    return [a for a in actions if a.kind is not None and any(_of_kind(a.kind, k) for k in only)]
+
+
+def _of_kind(kind: str, wanted: str) -> bool:
+    return kind == wanted or kind.startswith(wanted + ".")
+
+
+def _quick_fixes(analysis: Analysis, uri: str, wanted: types.Range) -> list[types.CodeAction]:
     source = analysis.source
     out = []
     for diagnostic in analysis.diagnostics:
@@ -373,6 +391,8 @@ def code_actions(analysis: Analysis, uri: str, wanted: types.Range) -> list[type
                         ),
                     )
                 )
+        if diagnostic.code in ("W001", "W002"):
+            out += output_fields.bind_unused_actions(analysis, uri, diagnostic)
     return out
 
 

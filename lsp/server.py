@@ -216,12 +216,15 @@ def inlay_hint(ls: LanguageServer, params: types.InlayHintParams) -> list[types.
 
 @server.feature(
     types.TEXT_DOCUMENT_CODE_ACTION,
-    types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix]),
+    types.CodeActionOptions(
+        code_action_kinds=[types.CodeActionKind.QuickFix, types.CodeActionKind.Refactor]
+    ),
 )
 def code_action(ls: LanguageServer, params: types.CodeActionParams) -> list[types.CodeAction]:
-    """ "Did you mean" fixes and removing unused bindings."""
-    analysis = _analysis(ls, params.text_document.uri)
-    return features.code_actions(analysis, params.text_document.uri, params.range)
+    """ "Did you mean" fixes, removing or outputting unused values, adding output fields."""
+    uri = params.text_document.uri
+    only = params.context.only
+    return features.code_actions(_analysis(ls, uri), uri, params.range, only)
 
 
 @server.command("matc.showGlsl")

@@ -152,6 +152,13 @@ async def _every_request(client: LanguageClient, uri: str, at: types.Position) -
         client.text_document_signature_help_async(
             types.SignatureHelpParams(text_document=doc, position=at)
         ),
+        client.text_document_code_action_async(
+            types.CodeActionParams(
+                text_document=doc,
+                range=types.Range(start=at, end=at),
+                context=types.CodeActionContext(diagnostics=[]),
+            )
+        ),
     ]
     # an error response raises here: the server must answer every request
     await asyncio.wait_for(asyncio.gather(*requests), 30)

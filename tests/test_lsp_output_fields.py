@@ -1,0 +1,231 @@
+"""Code actions that bind output fields, end to end over stdio (pytest-lsp): the
+quick fix that outputs an unused binding or param (W001/W002) as a field, and
+the refactors that add each unbound field of the shading model with its
+default. Every edit is applied and the result must pass `matc check`
+(matc.driver.analyse: no errors), laid out as `matc fmt` lays it out."""
+
+from __future__ import annotations
+
+import asyncio
+import sys
+from collections.abc import Sequence
+
+import pytest
+import pytest_lsp
+from conftest import EXAMPLES
+from lsprotocol import types
+from matc.driver import analyse
+from matc.printer import format_file
+from matc.source import Source
+from pytest_lsp import ClientServerConfig, LanguageClient
+from test_lsp import _diagnostics, _open
+
+pytestmark = pytest.mark.asyncio(loop_scope="module")
+SERVER_CAPABILITIES: types.ServerCapabilities | None = None
+
+
+@pytest_lsp.fixture(
+    scope="module",
+    config=ClientServerConfig(server_command=[sys.executable, "-m", "matc", "lsp", "--stdio"]),
+)
+async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
+    global SERVER_CAPABILITIES
+    result = await lsp_client.initialize_session(
+        types.InitializeParams(
+            capabilities=types.ClientCapabilities(),
+            root_uri=EXAMPLES.as_uri(),
+            initialization_options={"debounce_ms": 0},
+        )
+    )
+    SERVER_CAPABILITIES = result.capabilities
+    yield
+    await lsp_client.shutdown_session()
+
+
+def _position(text: str, offset: int) -> types.Position:
+    line = text.count("\n", 0, offset)
+    before = text[text.rfind("\n", 0, offset) + 1 : offset]
+    return types.Position(line=line, character=len(before.encode("utf-16-le")) // 2)
+
+
+def _offset(text: str, position: types.Position) -> int:
+    start = sum(len(line) for line in text.split("\n")[: position.line]) + position.line
+    line = text.split("\n")[position.line] if position.line < text.count("\n") + 1 else ""
+    units = 0
+    for index, char in enumerate(line):
+        if units >= position.character:
+            return start + index
+        units += len(char.encode("utf-16-le")) // 2
+    return start + len(line)
+
+
+def _apply(text: str, edits: Sequence[types.TextEdit]) -> str:
+    for edit in sorted(edits, key=lambda e: (e.range.start.line, e.range.start.character))[::-1]:
+        start, end = _offset(text, edit.range.start), _offset(text, edit.range.end)
+        text = text[:start] + edit.new_text + text[end:]
+    return text
+
+
+async def _actions(
+    client: LanguageClient, uri: str, at: types.Position, only: list[str] | None = None
+) -> dict[str, types.CodeAction]:
+    found = await asyncio.wait_for(
+        client.text_document_code_action_async(
+            types.CodeActionParams(
+                text_document=types.TextDocumentIdentifier(uri=uri),
+                range=types.Range(start=at, end=at),
+                context=types.CodeActionContext(diagnostics=[], only=only),
+            )
+        ),
+        10,
+    )
+    return {a.title: a for a in found or [] if isinstance(a, types.CodeAction)}
+
+
+def _checked(uri: str, text: str, action: types.CodeAction) -> str:
+    """The text after `action`, which `matc check` accepts."""
+    assert action.edit is not None and action.edit.changes is not None
+    edited = _apply(text, action.edit.changes[uri])
+    analysis = analyse(Source(str(EXAMPLES / "lsp_fields.mat"), edited))
+    assert not analysis.has_errors, [d.message for d in analysis.diagnostics]
+    return edited
+
+
+FORMATTED = """// ünïcode 😀 comment
+material Wood {
+    wood = texture("textures/wood.png")
+
+    output {
+        color = wood  // the grain
+    }
+}
+"""
+
+
+async def test_code_action_kinds_are_advertised(client: LanguageClient) -> None:
+    assert SERVER_CAPABILITIES is not None
+    provider = SERVER_CAPABILITIES.code_action_provider
+    assert isinstance(provider, types.CodeActionOptions)
+    assert set(provider.code_action_kinds or ()) == {
+        types.CodeActionKind.QuickFix,
+        types.CodeActionKind.Refactor,
+    }
+
+
+async def test_add_each_unbound_field_inside_the_output_block(client: LanguageClient) -> None:
+    uri = (EXAMPLES / "lsp_fields_formatted.mat").as_uri()
+    _open(client, uri, FORMATTED)
+    actions = await _actions(client, uri, _position(FORMATTED, FORMATTED.index("color")))
+    assert list(actions) == [
+        "Add output field specular",
+        "Add output field shininess",
+        "Add output field normal",
+        "Add output field alpha",
+    ]  # blinn_phong's fields but the bound `color`, in the table's order
+    for action in actions.values():
+        assert action.kind == types.CodeActionKind.Refactor and not action.is_preferred
+    edited = _checked(uri, FORMATTED, actions["Add output field normal"])
+    assert edited == FORMATTED.replace(
+        "  // the grain\n", "  // the grain\n        normal = vec3(0.5, 0.5, 1)\n"
+    )
+    assert format_file(analyse(Source("f.mat", edited)).tree, edited) == edited
+    for action in actions.values():  # every default compiles
+        _checked(uri, FORMATTED, action)
+    # outside the block (on the binding), nothing to add
+    assert await _actions(client, uri, _position(FORMATTED, FORMATTED.index("wood ="))) == {}
+
+
+async def test_the_shading_model_decides_the_fields(client: LanguageClient) -> None:
+    uri = (EXAMPLES / "lsp_fields_unlit.mat").as_uri()
+    text = "material U {\n    shading unlit\n    output {}\n}\n"
+    _open(client, uri, text)
+    actions = await _actions(client, uri, _position(text, text.index("{}") + 1))
+    assert list(actions) == ["Add output field color", "Add output field alpha"]
+    edited = _checked(uri, text, actions["Add output field color"])
+    assert (
+        edited
+        == "material U {\n    shading unlit\n    output {\n        color = vec3(0.8)\n    }\n}\n"
+    )
+
+
+async def test_output_an_unused_binding_adds_the_block(client: LanguageClient) -> None:
+    uri = (EXAMPLES / "lsp_fields_none.mat").as_uri()
+    text = "material N {\n    param gain: float = 2\n    wood = vec3(0.5)\n}\n"
+    _open(client, uri, text)
+    await _diagnostics(client, uri, lambda ds: {d.code for d in ds} == {"W001", "W002"})
+    actions = await _actions(client, uri, _position(text, text.index("wood")))
+    fixes = {t: a for t, a in actions.items() if a.kind == types.CodeActionKind.QuickFix}
+    assert list(fixes) == [
+        "Remove the unused binding",
+        "Output 'wood' as color",
+        "Output 'wood' as specular",
+        "Output 'wood' as normal",
+    ]  # a vec3 does not fit shininess or alpha
+    fix = fixes["Output 'wood' as color"]
+    assert fix.diagnostics and fix.diagnostics[0].code == "W001"
+    edited = _checked(uri, text, fix)
+    assert edited == (
+        "material N {\n    param gain: float = 2\n    wood = vec3(0.5)\n"
+        "    output {\n        color = wood\n    }\n}\n"
+    )
+    assert analyse(Source("n.mat", edited)).diagnostics[0].code == "W002"  # only gain is unused
+    # the param (W002): a float fits every field
+    actions = await _actions(
+        client, uri, _position(text, text.index("gain")), [types.CodeActionKind.QuickFix]
+    )
+    assert "Output 'gain' as alpha" in actions
+    assert all(a.kind == types.CodeActionKind.QuickFix for a in actions.values())  # `only`
+    # no output block: the refactors add it, anywhere in the material
+    actions = await _actions(
+        client, uri, _position(text, text.index("wood")), [types.CodeActionKind.Refactor]
+    )
+    assert list(actions)[0] == "Add output field color" and len(actions) == 5
+    _checked(uri, text, actions["Add output field shininess"])
+
+
+async def test_one_line_blocks_and_other_layouts(client: LanguageClient) -> None:
+    cases = [
+        # a one-line block on its own line opens up, the formatter's way
+        (
+            "material A {\n  x = 0.5\n  output { color = x }\n}\n",
+            "Add output field alpha",
+            "material A {\n  x = 0.5\n  output {\n      color = x\n      alpha = 1\n  }\n}\n",
+        ),
+        # a material on one line stays on one line
+        (
+            "material B { x = 0.5 output { color = x } }\n",
+            "Add output field alpha",
+            "material B { x = 0.5 output { color = x alpha = 1 } }\n",
+        ),
+        (
+            "material C { x = 0.5 }\n",
+            "Output 'x' as color",
+            "material C { x = 0.5 output { color = x } }\n",
+        ),
+        # a brace after the last field moves to its own line
+        (
+            "material D {\n    x = 0.5\n    output {\n        color = x }\n}\n",
+            "Add output field alpha",
+            "material D {\n    x = 0.5\n    output {\n        color = x\n"
+            "        alpha = 1\n    }\n}\n",
+        ),
+        # Windows line ends stay Windows line ends
+        (
+            "material E {\r\n    x = 0.5\r\n}\r\n",
+            "Output 'x' as color",
+            "material E {\r\n    x = 0.5\r\n    output {\r\n        color = x\r\n    }\r\n}\r\n",
+        ),
+    ]
+    for index, (text, title, expected) in enumerate(cases):
+        uri = (EXAMPLES / f"lsp_fields_layout_{index}.mat").as_uri()
+        _open(client, uri, text)
+        await _diagnostics(client, uri, lambda found: True)
+        at = _position(text, text.index("x ="))
+        actions = await _actions(client, uri, at if "Output" in title else _end_of_x(text))
+        assert title in actions, (text, list(actions))
+        assert _checked(uri, text, actions[title]) == expected
+
+
+def _end_of_x(text: str) -> types.Position:
+    """Inside the output block: on the `x` that `color` is bound to."""
+    return _position(text, text.index("color = x") + len("color = "))
