@@ -12,6 +12,7 @@ import re
 import subprocess
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 import pytest
 import pytest_lsp
@@ -114,10 +115,8 @@ CR_TEXT = (
 )
 
 
-def test_matc_check_names_the_line_an_editor_shows(tmp_path: object) -> None:
-    from pathlib import Path
-
-    path = Path(str(tmp_path)) / "cr.mat"
+def test_matc_check_names_the_line_an_editor_shows(tmp_path: Path) -> None:
+    path = tmp_path / "cr.mat"
     path.write_bytes(CR_TEXT.encode("utf-8"))
     done = subprocess.run(
         [sys.executable, "-m", "matc", "check", str(path)],
