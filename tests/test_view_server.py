@@ -10,6 +10,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import threading
@@ -236,7 +237,8 @@ def _matc(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[st
     )
 
 
-def test_view_serves_on_loopback_and_stops_cleanly(workspace: Path) -> None:
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_view_serves_on_loopback_and_stops_cleanly(workspace: Path, stop: int) -> None:
     process = subprocess.Popen(
         [sys.executable, "-m", "matc", "view", str(workspace / "masks.mat"), "--port", "0"],
         stdout=subprocess.PIPE,
@@ -255,7 +257,7 @@ def test_view_serves_on_loopback_and_stops_cleanly(workspace: Path) -> None:
         assert response.status == 200 and '"transport":"server"' in page
         assert 'src="viewer.js"' in page
     finally:
-        process.send_signal(2)  # Ctrl-C
+        process.send_signal(stop)
         _, errors = process.communicate(timeout=20)
     assert process.returncode == 0, errors
     assert "Traceback" not in errors

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 import webbrowser
 from typing import Any
@@ -89,6 +90,10 @@ def _serve(args: argparse.Namespace) -> int:
         if args.open:
             webbrowser.open(server.url)
 
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt  # SIGTERM stops it as Ctrl-C does: sockets closed, exit 0
+
+    signal.signal(signal.SIGTERM, interrupt)
     try:
         serve(args.file, args.material, args.host, args.port, ready, report)
     except OSError as error:
