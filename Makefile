@@ -25,8 +25,9 @@ bench: $(SETUP)
 	$(VENV)/bin/python bench/compile.py
 
 lint: $(SETUP)
-	$(VENV)/bin/ruff check compiler tests bench
-	mkdir -p build/mypy && ln -sfn ../../compiler build/mypy/matc
+	$(VENV)/bin/ruff check compiler lsp tests bench scripts
+	$(VENV)/bin/ruff format --check compiler lsp tests bench scripts
+	mkdir -p build/mypy && ln -sfn ../../compiler build/mypy/matc && ln -sfn ../../lsp build/mypy/matc_lsp
 	$(VENV)/bin/mypy
 
 clean:

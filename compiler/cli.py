@@ -346,7 +346,7 @@ def cmd_preview(args: argparse.Namespace) -> int:
 
 
 def cmd_lsp(args: argparse.Namespace) -> int:
-    from matc_lsp.server import main as serve  # type: ignore[import-not-found]
+    from matc_lsp.server import main as serve
 
     status: int = serve()  # only this outermost layer knows LSP
     return status
