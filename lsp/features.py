@@ -377,23 +377,38 @@ def _quick_fixes(analysis: Analysis, uri: str, wanted: types.Range) -> list[type
         if diagnostic.code == "W001":
             statement = _statement_at(analysis, diagnostic.span.start)
             if statement is not None:
-                line = lsp_range(source, statement).start.line
-                whole = types.Range(
-                    start=types.Position(line=line, character=0),
-                    end=types.Position(line=line + 1, character=0),
-                )
+                removed = lsp_range(source, _removal(source, statement))
                 out.append(
                     types.CodeAction(
                         title="Remove the unused binding",
                         kind=types.CodeActionKind.QuickFix,
                         edit=types.WorkspaceEdit(
-                            changes={uri: [types.TextEdit(range=whole, new_text="")]}
+                            changes={uri: [types.TextEdit(range=removed, new_text="")]}
                         ),
                     )
                 )
         if diagnostic.code in ("W001", "W002"):
             out += output_fields.bind_unused_actions(analysis, uri, diagnostic)
     return out
+
+
+def _removal(source: Source, statement: Span) -> Span:
+    """What removing a statement deletes: its whole lines (with a trailing comment)
+    when nothing else is on them, else only the statement and the blanks after it
+    (`material A { x = 1 }` keeps its material)."""
+    text, starts = source.text, source.line_starts()
+    first, _ = source.line_col(statement.start)
+    last, _ = source.line_col(max(statement.end - 1, statement.start))
+    line_begin = starts[first - 1]
+    line_end = starts[last] if last < len(starts) else len(text)
+    before = text[line_begin : statement.start]
+    after = text[statement.end : line_end].strip()
+    if not before.strip() and (not after or after.startswith("//")):
+        return Span(line_begin, line_end)
+    end = statement.end
+    while end < len(text) and text[end] in " \t":
+        end += 1
+    return Span(statement.start, end)
 
 
 def _statement_at(analysis: Analysis, offset: int) -> Span | None:

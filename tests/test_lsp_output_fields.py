@@ -229,3 +229,36 @@ async def test_one_line_blocks_and_other_layouts(client: LanguageClient) -> None
 def _end_of_x(text: str) -> types.Position:
     """Inside the output block: on the `x` that `color` is bound to."""
     return _position(text, text.index("color = x") + len("color = "))
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        # alone on its line, with its trailing comment: the whole line goes
+        (
+            "material A {\n    x = 1  // note\n    output { color = 0.5 }\n}\n",
+            "material A {\n    output { color = 0.5 }\n}\n",
+        ),
+        # sharing its line with the material: only the statement goes
+        ("material A { x = 1 }\n", "material A { }\n"),
+        ("material A {\r    x = 1\r    output { color = 0.5 }\r}\r", None),  # lone \r lines
+    ],
+    ids=["own-line", "shared-line", "lone-cr"],
+)
+async def test_removing_an_unused_binding_keeps_its_neighbours(
+    client: LanguageClient, text: str, expected: str | None
+) -> None:
+    uri = (EXAMPLES / "lsp_fields_remove.mat").as_uri()
+    _open(client, uri, text)
+    await _diagnostics(client, uri, lambda ds: "W001" in {d.code for d in ds})
+    lone_cr = "\n" not in text  # _position counts "\n" lines only
+    at = types.Position(line=1, character=4) if lone_cr else _position(text, text.index("x = 1"))
+    remove = (await _actions(client, uri, at))["Remove the unused binding"]
+    assert remove.edit is not None and remove.edit.changes is not None
+    (edit,) = remove.edit.changes[uri]
+    if expected is None:  # positions count lines at a lone \r too
+        assert (edit.range.start.line, edit.range.start.character) == (1, 0)
+        assert (edit.range.end.line, edit.range.end.character) == (2, 0)
+        return
+    assert _apply(text, [edit]) == expected
+    assert not analyse(Source("a.mat", expected)).has_errors
