@@ -10,6 +10,11 @@ baseline measured in the same run (its ratio says what the material costs
 over the mesh and the rasteriser). WebGL runs on SwiftShader (the CPU), so the
 figures say little of a real GPU.
 
+Agreement: each example material on each mesh, the page's first frame against
+the moderngl preview (Mesa llvmpipe) of the same camera and light, at 256 x 256:
+mean and largest |difference| in 8-bit steps and the share of pixels more than
+2 steps off, beside the time of one synchronous draw + read back in each.
+
 Latency: each save rewrites the file (a param default changes, so the page
 must recompile and relink); the page stamps, with Date.now(), the document's
 arrival and the first frame of the new program. Split into: save -> document
@@ -90,6 +95,52 @@ def save_latencies(page: Any, path: Path, text: str, saves: int) -> list[tuple[f
     return out
 
 
+def agreement(context: Any, folder: Path) -> None:
+    import base64
+
+    import numpy as np
+    from matc.driver import CompileOptions, compile_source, load
+    from matc.preview.render import Renderer, View
+    from matc.preview.session import built_materials
+
+    renderer = Renderer()
+    size = 256
+    print(f"\nAgreement with the moderngl preview, {size} x {size}, 8-bit steps")
+    print(
+        f"{'material':<22} {'mesh':<9} {'mean':>6} {'max':>5} {'>2 steps':>9}"
+        f" {'webgl ms':>9} {'mesa ms':>8}"
+    )
+    for path in sorted((ROOT / "examples").glob("*.mat")):
+        source, _ = load(str(path))
+        names = [m.name for m in compile_source(source).analysis.checked]
+        server, stop = start(folder / path.name)
+        for name in names:
+            built = built_materials(compile_source(source, CompileOptions(material=name)))[0]
+            page = open_viewer(context, server, f"?size={size}x{size}&aa=0&material={name}")
+            for mesh in ("sphere", "cube", "cylinder", "teapot", "plane"):
+                page.evaluate(f"window.matcViewer.setMesh('{mesh}')")
+                started = time.perf_counter()
+                shot = page.evaluate("window.matcViewer.capture()")
+                webgl_ms = (time.perf_counter() - started) * 1000
+                webgl = np.frombuffer(base64.b64decode(shot["rgba"]), dtype=np.uint8)
+                webgl = webgl.reshape(size, size, 4)[..., :3].astype(int)
+                view = View(mesh=mesh, size=size)
+                renderer.render(built, view)  # warm: program link and texture upload
+                started = time.perf_counter()
+                image = renderer.render(built, view).image
+                mesa_ms = (time.perf_counter() - started) * 1000
+                mesa = (np.clip(image, 0, 1) * 255 + 0.5).astype(int)[..., :3]
+                difference = np.abs(webgl - mesa)
+                print(
+                    f"{name:<22} {mesh:<9} {difference.mean():>6.3f} {difference.max():>5d}"
+                    f" {(difference.max(axis=2) > 2).mean():>8.2%}"
+                    f" {webgl_ms:>9.1f} {mesa_ms:>8.1f}"
+                )
+            page.close()
+        stop.set()
+        server.shutdown()
+
+
 def compile_ms(path: Path, runs: int = 15) -> float:
     samples = []
     for _ in range(runs):
@@ -110,13 +161,15 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seconds", type=float, default=3.0, help="per FPS measurement")
     parser.add_argument("--saves", type=int, default=15)
+    parser.add_argument("--no-agreement", action="store_true", help="skip the pixel comparison")
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
 
     folder = Path(tempfile.mkdtemp(prefix="matc-bench-viewer-"))
     shutil.copytree(ROOT / "examples" / "textures", folder / "textures")
+    for example in (ROOT / "examples").glob("*.mat"):
+        shutil.copyfile(example, folder / example.name)
     masks = (ROOT / "examples" / "masks.mat").read_text()
-    (folder / "masks.mat").write_text(masks)
     (folder / "flat.mat").write_text(BASELINE)
     profile = tempfile.mkdtemp(prefix="matc-chromium-")
     try:
@@ -154,6 +207,8 @@ def main() -> int:
             print(f"  baseline: compile + document in-process, median {baseline:.1f} ms")
             verdict = "PASS" if statistics.median(to_frame) < 100 else "FAIL"
             print(f"  median save -> frame under 100 ms: {verdict}")
+            if not args.no_agreement:
+                agreement(context, folder)
             context.close()
             for server, stop in servers.values():
                 stop.set()

@@ -72,6 +72,7 @@ def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     shutil.copytree(EXAMPLES / "textures", folder / "textures")
     for path in EXAMPLES.glob("*.mat"):
         shutil.copyfile(path, folder / path.name)
+    (folder / "extremes.mat").write_text(EXTREMES)
     return folder
 
 
@@ -176,6 +177,36 @@ def test_first_frame_on_each_mesh_matches_the_preview(
                 _reference(renderer, built, View(mesh=mesh)),
                 f"{stem}/{material} on the {mesh}",
             )
+
+
+EXTREMES = """// Stiff and extreme inputs, where GLSL alone is undefined or ill-conditioned.
+material Extremes {
+    uv = texcoord()
+    negative = power(uv.x - 0.5, 2.5)       // pow of a negative base
+    log_zero = log(uv.y - uv.y)             // log 0
+    over_zero = (uv.x + 1) / (uv.y - uv.y)  // x / 0
+    output {
+        color = vec3(negative + 0.2, log_zero * -0.001, over_zero + 0.5)
+        specular = 1
+        shininess = 100000                  // a highlight about a pixel wide
+        normal = vec3(0.5, 0.5, 0.5)        // a zero-length normal after * 2 - 1
+    }
+}
+"""
+
+
+@pytest.mark.parametrize("mesh", ["sphere", "teapot"])
+def test_extreme_inputs_draw_what_the_preview_draws(
+    chromium: Any, servers: dict[str, Served], renderer: Renderer, workspace: Path, mesh: str
+) -> None:
+    """SwiftShader and llvmpipe agree on the defined results of the guarded math,
+    on a highlight of shininess 100,000 and at grazing angles (the silhouettes)."""
+    with _viewer(chromium, servers["extremes"].url, f"&mesh={mesh}") as page:
+        _assert_close(
+            _capture(page),
+            _reference(renderer, _built(workspace / "extremes.mat"), View(mesh=mesh)),
+            f"extremes on the {mesh}",
+        )
 
 
 # ---- controls ----
