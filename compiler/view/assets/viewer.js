@@ -405,6 +405,9 @@
     function loadImage(url) {
       return new Promise(function (resolve, reject) {
         var image = new Image();
+        // A VS Code webview's textures come from another origin (asWebviewUri's, sent
+        // with Access-Control-Allow-Origin: *): WebGL takes them only from a CORS request.
+        if (/^https?:/i.test(url) && new URL(url).origin !== window.location.origin) image.crossOrigin = "anonymous";
         image.onload = function () {
           resolve(image);
         };
