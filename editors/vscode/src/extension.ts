@@ -1,6 +1,7 @@
 // The matc VS Code extension: a LanguageClient for `matc lsp --stdio`, the
 // "Show Generated GLSL" virtual document, the "Show Node Graph" webview
-// (graphPanel.ts) and the "Build Material" task.
+// (graphPanel.ts), the "Open 3D Preview" webview (previewPanel.ts) and the
+// "Build Material" task.
 import * as path from "path";
 import * as vscode from "vscode";
 import {
@@ -12,6 +13,7 @@ import {
   StaticFeature,
 } from "vscode-languageclient/node";
 import { GraphPanel } from "./graphPanel";
+import { PreviewPanel } from "./previewPanel";
 
 export const GLSL_SCHEME = "matc-glsl";
 
@@ -39,7 +41,7 @@ function startFailureMessage(server: ServerCommand, error: unknown): string {
   );
 }
 
-/** A client that leaves the server's commands (matc.showGlsl, matc.showGraph) to
+/** A client that leaves the server's commands (matc.showGlsl, matc.showGraph, ...) to
  * us: its built-in feature would register them as VS Code commands under the ids
  * this extension registers first, and VS Code throws on a taken id, failing the
  * start. We send workspace/executeCommand ourselves. */
@@ -217,6 +219,13 @@ async function showGraph(graphs: GraphPanel, resource?: vscode.Uri): Promise<voi
   }
 }
 
+async function openPreview(previews: PreviewPanel, resource?: vscode.Uri): Promise<void> {
+  const uri = resource ?? activeMatDocument()?.uri;
+  if (uri) {
+    await previews.show(uri);
+  }
+}
+
 export async function activate(context: vscode.ExtensionContext): Promise<void> {
   const provider = new GlslProvider();
   const graphs = new GraphPanel((source) =>
@@ -225,12 +234,18 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
       arguments: [source, { nodes: true }],
     }),
   );
+  const previews = new PreviewPanel(
+    (command, args) => client?.sendRequest<unknown>("workspace/executeCommand", { command, arguments: args }),
+    context.extensionUri,
+  );
   context.subscriptions.push(
     provider,
     graphs,
+    previews,
     vscode.workspace.registerTextDocumentContentProvider(GLSL_SCHEME, provider),
     vscode.commands.registerCommand("matc.showGlsl", (resource?: vscode.Uri) => showGlsl(provider, resource)),
     vscode.commands.registerCommand("matc.showGraph", (resource?: vscode.Uri) => showGraph(graphs, resource)),
+    vscode.commands.registerCommand("matc.openPreview", (resource?: vscode.Uri) => openPreview(previews, resource)),
     vscode.commands.registerCommand("matc.build", (resource?: vscode.Uri) => buildMaterial(resource)),
     vscode.workspace.onDidChangeTextDocument((event) => {
       if (event.document.languageId === "mat") {

@@ -1,9 +1,10 @@
 // Loads dist/extension.js with a stubbed `vscode` module (no VS Code download)
 // and checks that package.json contributes the commands, activate() registers
 // them and the matc-glsl provider, reports a server that cannot start, and
-// (when ../../.venv/bin/matc exists) gets generated GLSL and the node graph
-// webview's diagram from the real language server. The webview page itself is
-// tested in a browser (tests/test_vscode.py).
+// (when ../../.venv/bin/matc exists) gets generated GLSL, the node graph
+// webview's diagram and the 3D preview's documents and meshes from the real
+// language server. The webview pages themselves are tested in a browser
+// (tests/test_vscode.py).
 "use strict";
 const assert = require("assert");
 const fs = require("fs");
@@ -40,7 +41,7 @@ function deep(name) {
 function makeVscode(settings) {
   const calls = {
     commands: new Map(), providers: new Map(), errors: [], warnings: [], tasks: [],
-    panels: [], shown: [], diagnostics: new Map(),
+    panels: [], shown: [], diagnostics: new Map(), saveDialogs: [], written: [], saveTarget: undefined,
   };
   class Disposable {
     constructor(fn) { this._fn = fn; }
@@ -50,9 +51,11 @@ function makeVscode(settings) {
   class EventEmitter {
     constructor() {
       this.listeners = [];
-      this.event = (listener) => {
-        this.listeners.push(listener);
-        return new Disposable(() => { this.listeners = this.listeners.filter((l) => l !== listener); });
+      // As VS Code's: `thisArgs` is what the listener is called on (the client needs it).
+      this.event = (listener, thisArgs) => {
+        const bound = thisArgs === undefined ? listener : listener.bind(thisArgs);
+        this.listeners.push(bound);
+        return new Disposable(() => { this.listeners = this.listeners.filter((l) => l !== bound); });
       };
     }
     fire(value) { this.listeners.slice().forEach((l) => l(value)); }
@@ -60,7 +63,12 @@ function makeVscode(settings) {
   }
   const saved = new EventEmitter();
   const activeEditor = new EventEmitter();
-  calls.fire = { saved: (d) => saved.fire(d), activeEditor: (e) => activeEditor.fire(e) };
+  const opened = new EventEmitter();
+  const changed = new EventEmitter();
+  calls.fire = {
+    saved: (d) => saved.fire(d), activeEditor: (e) => activeEditor.fire(e),
+    opened: (d) => opened.fire(d), changed: (e) => changed.fire(e),
+  };
   class Position {
     constructor(line, character) { this.line = line; this.character = character; }
   }
@@ -105,6 +113,7 @@ function makeVscode(settings) {
     constructor(scheme, p, query) { this.scheme = scheme; this.path = p; this.query = query || ""; this.fragment = ""; this.authority = ""; }
     static from(c) { return new Uri(c.scheme, c.path || "", c.query); }
     static file(p) { return new Uri("file", p); }
+    static joinPath(base, ...parts) { return new Uri(base.scheme, path.posix.join(base.path, ...parts), base.query); }
     static parse(s) {
       const m = /^([a-z][\w+.-]*):(?:\/\/[^/]*)?([^?#]*)(?:\?([^#]*))?/i.exec(s);
       return new Uri(m[1], decodeURIComponent(m[2]), m[3]);
@@ -163,6 +172,8 @@ function makeVscode(settings) {
         return { document, revealRange: (range, how) => calls.shown.at(-1).revealed = { range, how } };
       },
       onDidChangeActiveTextEditor: activeEditor.event,
+      showSaveDialog: async (options) => { calls.saveDialogs.push(options); return calls.saveTarget; },
+      setStatusBarMessage: () => new Disposable(),
       onDidChangeVisibleTextEditors: new EventEmitter().event,
     },
     workspace: {
@@ -180,9 +191,9 @@ function makeVscode(settings) {
       },
       textDocuments: [],
       workspaceFolders: undefined,
-      onDidChangeTextDocument: new EventEmitter().event,
+      onDidChangeTextDocument: changed.event,
       onDidChangeConfiguration: new EventEmitter().event,
-      onDidOpenTextDocument: new EventEmitter().event,
+      onDidOpenTextDocument: opened.event,
       onDidCloseTextDocument: new EventEmitter().event,
       onDidSaveTextDocument: saved.event,
       openTextDocument,
@@ -190,11 +201,16 @@ function makeVscode(settings) {
       onDidChangeWorkspaceFolders: new EventEmitter().event,
       getWorkspaceFolder: () => undefined,
       createFileSystemWatcher: () => deep("FileSystemWatcher"),
+      fs: {
+        writeFile: async (uri, bytes) => { calls.written.push(uri); fs.writeFileSync(uri.fsPath, bytes); },
+      },
     },
     tasks: { executeTask: async (task) => { calls.tasks.push(task); } },
     languages: {
       setTextDocumentLanguage: async (d) => d,
       getDiagnostics: (uri) => calls.diagnostics.get(uri.toString()) ?? [],
+      // The client syncs what the selector matches: our documents are all .mat.
+      match: (_selector, document) => (document.languageId === "mat" ? 10 : 0),
     },
   };
   const root = deep("vscode");
@@ -226,11 +242,11 @@ function loadExtension(vscode) {
   }
 }
 
-function makeContext() {
+function makeContext(vscode) {
   return {
     subscriptions: [],
     extensionPath: path.resolve(__dirname, ".."),
-    extensionUri: { fsPath: path.resolve(__dirname, "..") },
+    extensionUri: vscode.Uri.file(path.resolve(__dirname, "..")),
     globalState: { get: () => undefined, update: async () => undefined },
     workspaceState: { get: () => undefined, update: async () => undefined },
     asAbsolutePath: (p) => path.resolve(__dirname, "..", p),
@@ -244,7 +260,7 @@ const withTimeout = (promise, ms, what) =>
 function testContributions() {
   const manifest = JSON.parse(fs.readFileSync(path.resolve(__dirname, "..", "package.json"), "utf8"));
   const { commands, menus } = manifest.contributes;
-  for (const id of ["matc.showGlsl", "matc.showGraph", "matc.build"]) {
+  for (const id of ["matc.showGlsl", "matc.showGraph", "matc.openPreview", "matc.build"]) {
     const command = commands.find((c) => c.command === id);
     assert.ok(command && command.category === "matc" && command.title, `${id} contributed with a title`);
     assert.ok(
@@ -257,7 +273,9 @@ function testContributions() {
     );
   }
   assert.strictEqual(commands.find((c) => c.command === "matc.showGraph").title, "Show Node Graph");
-  console.log("ok - package.json contributes matc.showGlsl, matc.showGraph, matc.build to the palette and editor title");
+  assert.strictEqual(commands.find((c) => c.command === "matc.openPreview").title, "Open 3D Preview");
+  assert.strictEqual(manifest.activationEvents.includes("onLanguage:mat"), true);
+  console.log("ok - package.json contributes matc.showGlsl, matc.showGraph, matc.openPreview, matc.build to the palette and editor title");
 }
 
 async function testMissingServer() {
@@ -265,7 +283,7 @@ async function testMissingServer() {
   const extension = loadExtension(vscode);
   assert.strictEqual(typeof extension.activate, "function", "activate is exported");
   assert.strictEqual(typeof extension.deactivate, "function", "deactivate is exported");
-  const context = makeContext();
+  const context = makeContext(vscode);
   await withTimeout(extension.activate(context), 10000, "activate");
   assert.ok(calls.commands.has("matc.showGlsl"), "matc.showGlsl registered");
   assert.ok(calls.commands.has("matc.build"), "matc.build registered");
@@ -306,6 +324,7 @@ async function testMissingServer() {
   await calls.commands.get("matc.showGraph")(vscode.Uri.file("/tmp/demo/a.mat"));
   assert.strictEqual(calls.panels.length, 1, "the command reveals the open panel, not a second one");
   assert.strictEqual(panel.revealed, 1);
+  await testPreviewWithoutServer(vscode, calls);
   await extension.deactivate();
   context.subscriptions.forEach((d) => d && d.dispose && d.dispose());
   console.log("ok - bundle loads, activate registers matc.showGlsl, matc.build, matc-glsl; a missing server is reported");
@@ -321,7 +340,7 @@ async function testRealServer() {
   }
   const { vscode, calls } = makeVscode({ "matc.server.path": matc, "matc.server.args": ["lsp", "--stdio"] });
   const extension = loadExtension(vscode);
-  const context = makeContext();
+  const context = makeContext(vscode);
   await withTimeout(extension.activate(context), 20000, "activate with the real server");
   assert.deepStrictEqual(calls.errors, [], "the real server starts without an error");
   const provider = calls.providers.get("matc-glsl");
@@ -335,9 +354,11 @@ async function testRealServer() {
   );
   assert.match(glsl, /#version 400/, `GLSL from the server, got: ${glsl.slice(0, 200)}`);
   await testGraphPanel(vscode, calls, example);
+  await testPreviewPanel(vscode, calls, example);
   await withTimeout(extension.deactivate(), 10000, "deactivate");
   console.log("ok - the real matc server starts and matc.showGlsl returns the fragment shader");
   console.log("ok - matc.showGraph shows the server's diagram, reveals a clicked node's line, redraws on save");
+  console.log("ok - matc.openPreview posts the server's document on each edit (debounced), follows the editor, answers meshes, saves shaders");
 }
 
 /** The graph panel against the real server: the diagram with node locations,
@@ -393,6 +414,192 @@ async function testGraphPanel(vscode, calls, example) {
   assert.strictEqual(panel.title, "Graph: broken.mat");
   calls.fire.activeEditor({ document: { uri: vscode.Uri.file("/x.glsl"), languageId: "glsl" } });
   assert.strictEqual(panel.title, "Graph: broken.mat", "a non-.mat editor is not followed");
+}
+
+const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
+
+/** The 3D preview's page: beside the editor, the viewer from dist/viewer/ under
+ * a nonce'd CSP without eval, the boot JSON of the "vscode" transport. */
+function checkPreviewPage(vscode, panel, folder) {
+  assert.strictEqual(panel.viewType, "matc.preview");
+  assert.strictEqual(panel.showOptions.viewColumn, vscode.ViewColumn.Beside);
+  assert.strictEqual(panel.showOptions.preserveFocus, true);
+  assert.strictEqual(panel.webview.options.enableScripts, true);
+  assert.strictEqual(panel.webview.options.enableForms, false);
+  const viewer = path.resolve(__dirname, "..", "dist", "viewer");
+  const roots = panel.webview.options.localResourceRoots.map((r) => r.path);
+  assert.deepStrictEqual(roots.slice(0, 2), [viewer, folder], "the viewer's folder and the .mat file's");
+  const html = panel.webview.html;
+  const csp = /<meta http-equiv="Content-Security-Policy" content="([^"]+)">/.exec(html)[1];
+  const nonce = /script-src 'nonce-([A-Za-z0-9+/=]{16,})'$/.exec(csp);
+  assert.ok(nonce, `script-src is the nonce alone, got ${csp}`);
+  assert.deepStrictEqual(csp.split("; "), [
+    "default-src 'none'",
+    "img-src vscode-webview://stub data: blob:",
+    `style-src vscode-webview://stub 'nonce-${nonce[1]}'`,
+    `script-src 'nonce-${nonce[1]}'`,
+  ]);
+  assert.ok(!/unsafe/.test(csp), "no 'unsafe-eval' or 'unsafe-inline'");
+  assert.ok(html.includes('<div id="matc-viewer"></div>'));
+  const boot = /<script id="matc-boot" type="application\/json">([^<]*)<\/script>/.exec(html);
+  assert.deepStrictEqual(JSON.parse(boot[1]), { transport: "vscode", material: null });
+  const resource = (name) => `vscode-webview-resource://${path.join(viewer, name)}`;
+  assert.ok(html.includes(`<script nonce="${nonce[1]}" src="${resource("viewer.js")}"></script>`), "viewer.js, nonce'd");
+  assert.ok(html.includes(`<link rel="stylesheet" nonce="${nonce[1]}" href="${resource("viewer.css")}">`), "viewer.css");
+  assert.ok(fs.existsSync(path.join(viewer, "viewer.js")) && fs.existsSync(path.join(viewer, "viewer.css")), "copied by the build");
+}
+
+/** Without a server the preview still opens, and its overlay says why it is empty. */
+async function testPreviewWithoutServer(vscode, calls) {
+  assert.ok(calls.commands.has("matc.openPreview"), "matc.openPreview registered");
+  await calls.commands.get("matc.openPreview")(vscode.Uri.file("/tmp/demo/a.mat"));
+  const panel = calls.panels.at(-1);
+  checkPreviewPage(vscode, panel, "/tmp/demo");
+  assert.strictEqual(panel.title, "3D: a.mat");
+  const message = panel.posted.at(-1);
+  assert.strictEqual(message.type, "document");
+  assert.strictEqual(message.document.format, "matc-view");
+  assert.strictEqual(message.document.ok, false);
+  assert.match(message.document.diagnostics[0].text, /language server is not running/);
+  panel.fromPage({ type: "mesh", name: "cube" });
+  await waitFor(() => panel.posted.length === 2, "a mesh answer");
+  assert.strictEqual(panel.posted[1].name, "cube");
+  assert.match(panel.posted[1].error, /not running/);
+  panel.fromPage({ type: "mesh", name: 3 }); // malformed: ignored
+  panel.fromPage({ type: "eval", code: "1" });
+  await sleep(50);
+  assert.strictEqual(panel.posted.length, 2);
+}
+
+/** A change event carrying the whole new text, as VS Code sends for an edit. */
+function edit(vscode, document, text) {
+  const lines = document.getText().split("\n");
+  const end = new vscode.Position(lines.length - 1, lines.at(-1).length);
+  const change = { range: new vscode.Range(new vscode.Position(0, 0), end), rangeOffset: 0, rangeLength: document.getText().length, text };
+  document.version += 1;
+  document.text = text;
+  return { document, contentChanges: [change], reason: undefined };
+}
+
+function fakeDocument(uri, text) {
+  const document = {
+    uri, languageId: "mat", version: 1, text, isDirty: false, isClosed: false, fileName: uri.fsPath,
+    getText: () => document.text,
+  };
+  return document;
+}
+
+const meshLength = (bytes) => {
+  const [vertices, triangles] = [bytes.readUInt32LE(0), bytes.readUInt32LE(4)];
+  return { vertices, triangles, expected: 8 + vertices * (3 + 3 + 2 + 4) * 4 + triangles * 3 * 4 };
+};
+
+/** The preview against the real server: the document of the text as edited
+ * (unsaved edits reach the server through the client's didChange), posted once
+ * per burst of edits; texture URLs as webview URIs; meshes; save and reveal;
+ * following the active .mat editor. */
+async function testPreviewPanel(vscode, calls, example) {
+  const folder = fs.mkdtempSync(path.join(require("os").tmpdir(), "matc-preview-"));
+  fs.cpSync(path.join(path.dirname(example), "textures"), path.join(folder, "textures"), { recursive: true });
+  const file = path.join(folder, "masks.mat");
+  const red = fs.readFileSync(example, "utf8");
+  fs.writeFileSync(file, red);
+  const source = vscode.Uri.file(file);
+  const document = fakeDocument(source, red);
+  calls.fire.opened(document); // the client sends didOpen: the server holds the text
+
+  await withTimeout(calls.commands.get("matc.openPreview")(source), 20000, "matc.openPreview");
+  const panel = calls.panels.find((p) => p.viewType === "matc.preview");
+  checkPreviewPage(vscode, panel, folder);
+  assert.strictEqual(panel.title, "3D: masks.mat");
+  const first = panel.posted.at(-1);
+  assert.strictEqual(first.type, "document");
+  assert.ok(first.document.ok, JSON.stringify(first.document.diagnostics));
+  const [material] = first.document.materials;
+  assert.strictEqual(material.name, "RedWood");
+  assert.deepStrictEqual(material.params[0].default, [1, 0, 0, 1]);
+  assert.deepStrictEqual(
+    material.program.samplers.map((s) => s.url),
+    ["wood.png", "mask.png"].map((n) => `vscode-webview-resource://${path.join(folder, "textures", n)}`),
+  );
+  assert.ok(panel.webview.options.localResourceRoots.some((r) => r.path === path.join(folder, "textures")));
+
+  // A reloaded page says "ready": the latest document again.
+  panel.fromPage({ type: "ready" });
+  assert.deepStrictEqual(panel.posted.at(-1), first);
+
+  // Meshes from the server, in payload.mesh_buffer's layout; an unknown name is refused.
+  for (const name of ["cube", "teapot"]) {
+    const count = panel.posted.length;
+    panel.fromPage({ type: "mesh", name });
+    await waitFor(() => panel.posted.length > count, `the ${name} mesh`);
+    const answer = panel.posted.at(-1);
+    assert.strictEqual(answer.name, name);
+    const { vertices, triangles, expected } = meshLength(Buffer.from(answer.base64, "base64"));
+    assert.ok(vertices > 0 && triangles > 0);
+    assert.strictEqual(Buffer.from(answer.base64, "base64").length, expected, `${name}: the buffer's length`);
+  }
+  const beforeTorus = panel.posted.length;
+  panel.fromPage({ type: "mesh", name: "torus" });
+  await waitFor(() => panel.posted.length > beforeTorus, "the torus refusal");
+  assert.match(panel.posted.at(-1).error, /no mesh 'torus'/);
+
+  // Three quick edits, not saved: one new document, ~150 ms after the last,
+  // compiled from the text in the editor (the disk still says red).
+  const blue = red.replace("vec4(1, 0, 0, 1)", "vec4(0, 0, 1, 1)");
+  const before = panel.posted.length;
+  for (const text of [red.replace("vec4(1, 0, 0, 1)", "vec4(0, 1, 0, 1)"), red, blue]) {
+    calls.fire.changed(edit(vscode, document, text));
+    await sleep(40);
+  }
+  assert.strictEqual(panel.posted.length, before, "nothing while typing goes on");
+  await waitFor(() => panel.posted.length > before, "a document after the edits");
+  await sleep(300);
+  assert.strictEqual(panel.posted.length, before + 1, "one document for the burst of edits");
+  assert.deepStrictEqual(panel.posted.at(-1).document.materials[0].params[0].default, [0, 0, 1, 1]);
+  assert.strictEqual(fs.readFileSync(file, "utf8"), red, "nothing was saved");
+
+  // A broken edit goes to the page too: its diagnostics, no materials.
+  calls.fire.changed(edit(vscode, document, blue.replace("color = patch", "color = nope")));
+  await waitFor(() => panel.posted.length > before + 1, "the broken document");
+  const broken = panel.posted.at(-1).document;
+  assert.strictEqual(broken.ok, false);
+  assert.deepStrictEqual(broken.materials, []);
+  assert.ok(broken.diagnostics.some((d) => d.code === "E012" && /nope/.test(d.message)), JSON.stringify(broken.diagnostics));
+
+  // A line link (1-based) selects that line in the editor.
+  panel.fromPage({ type: "reveal", line: 12 });
+  await waitFor(() => calls.shown.at(-1)?.document.uri.fsPath === file, "the revealed line");
+  assert.strictEqual(calls.shown.at(-1).options.selection.start.line, 11);
+
+  // "Save…": a dialog beside the .mat file, with the shader's base name only.
+  calls.saveTarget = vscode.Uri.file(path.join(folder, "chosen.frag"));
+  panel.fromPage({ type: "saveShader", name: "../../RedWood.frag", text: "void main() {}\n" });
+  await waitFor(() => calls.written.length === 1, "the shader written");
+  assert.strictEqual(calls.saveDialogs[0].defaultUri.path, path.join(folder, "RedWood.frag"));
+  assert.strictEqual(fs.readFileSync(path.join(folder, "chosen.frag"), "utf8"), "void main() {}\n");
+  calls.saveTarget = undefined; // cancelled: nothing written
+  panel.fromPage({ type: "saveShader", name: "RedWood.vert", text: "x" });
+  await sleep(50);
+  assert.strictEqual(calls.written.length, 1);
+
+  // The preview follows the active .mat editor, not other files, and does not
+  // ask again when the shown document is focused.
+  const settled = panel.posted.length;
+  calls.fire.activeEditor({ document: { uri: source, languageId: "mat" } });
+  calls.fire.activeEditor({ document: { uri: vscode.Uri.file("/x.glsl"), languageId: "glsl" } });
+  await sleep(300);
+  assert.strictEqual(panel.posted.length, settled);
+  const basic = vscode.Uri.file(path.join(path.dirname(example), "basic.mat"));
+  calls.fire.activeEditor({ document: { uri: basic, languageId: "mat" } });
+  await waitFor(() => panel.posted.length > settled, "the followed document");
+  assert.strictEqual(panel.title, "3D: basic.mat");
+  assert.strictEqual(panel.posted.at(-1).document.file, "basic.mat");
+  assert.strictEqual(panel.posted.at(-1).document.materials[0].name, "Stone");
+  // Edits to the document no longer shown change nothing.
+  calls.fire.changed(edit(vscode, document, red));
+  await sleep(300);
+  assert.strictEqual(panel.posted.length, settled + 1);
 }
 
 async function waitFor(condition, what, ms = 20000) {

@@ -1,0 +1,166 @@
+// The "matc: Open 3D Preview" webview page and its messages: pure (no `vscode`
+// import), so the tests build it with esbuild and load it in a real browser.
+// The page runs the viewer of `matc view` (compiler/view/assets/viewer.js and
+// viewer.css, copied into dist/viewer/ by the build) with its "vscode"
+// transport; viewer.js's header comment and compiler/view/payload.py's
+// docstring are the contract.
+
+/** A texture the page loads: `url` is the server's file: URI, then the webview's. */
+export interface Sampler {
+  name: string;
+  unit: number;
+  path: string;
+  url: string;
+}
+
+interface Program {
+  samplers: Sampler[];
+}
+
+/** The server's `matc.viewDocument` answer (a matc-view document), as far as the
+ * extension reads it; the page reads the rest. */
+export interface ViewDocument {
+  format: "matc-view";
+  version: number;
+  file: string;
+  ok: boolean;
+  diagnostics: unknown[];
+  materials: { name: string; program: Program; nodes: { program: Program }[] }[];
+  meshes: string[];
+}
+
+/** Extension -> page. */
+export type ToPage =
+  | { type: "document"; document: ViewDocument }
+  | { type: "mesh"; name: string; base64: string }
+  | { type: "mesh"; name: string; error: string };
+
+/** Page -> extension. `line` is 1-based, as the document's lines are. */
+export type FromPage =
+  | { type: "ready" }
+  | { type: "mesh"; name: string }
+  | { type: "saveShader"; name: string; text: string }
+  | { type: "reveal"; line: number };
+
+type Json = Record<string, unknown>;
+
+const isObject = (v: unknown): v is Json => typeof v === "object" && v !== null && !Array.isArray(v);
+
+function isProgram(v: unknown): v is Program {
+  return isObject(v) && Array.isArray(v.samplers) && v.samplers.every((s) => isObject(s) && typeof s.url === "string");
+}
+
+export function isViewDocument(value: unknown): value is ViewDocument {
+  return (
+    isObject(value) && value.format === "matc-view" && typeof value.ok === "boolean" &&
+    typeof value.file === "string" && Array.isArray(value.diagnostics) && Array.isArray(value.materials) &&
+    value.materials.every(
+      (m) => isObject(m) && isProgram(m.program) && Array.isArray(m.nodes) && m.nodes.every((n) => isObject(n) && isProgram(n.program)),
+    )
+  );
+}
+
+/** The page's message, or undefined for anything malformed (the page is not trusted). */
+export function fromPage(value: unknown): FromPage | undefined {
+  if (!isObject(value)) return undefined;
+  switch (value.type) {
+    case "ready":
+      return { type: "ready" };
+    case "mesh":
+      return typeof value.name === "string" ? { type: "mesh", name: value.name } : undefined;
+    case "saveShader":
+      return typeof value.name === "string" && typeof value.text === "string"
+        ? { type: "saveShader", name: value.name, text: value.text }
+        : undefined;
+    case "reveal":
+      return Number.isInteger(value.line) && (value.line as number) >= 1 ? { type: "reveal", line: value.line as number } : undefined;
+    default:
+      return undefined;
+  }
+}
+
+function programs(document: ViewDocument): Program[] {
+  return document.materials.flatMap((m) => [m.program, ...m.nodes.map((n) => n.program)]);
+}
+
+/** Every texture URL the document names (lit programs and node previews). */
+export function samplerUrls(document: ViewDocument): string[] {
+  return [...new Set(programs(document).flatMap((p) => p.samplers.map((s) => s.url)))];
+}
+
+/** A copy of `document` with each sampler's url passed through `map`. */
+export function mapSamplerUrls(document: ViewDocument, map: (url: string) => string): ViewDocument {
+  const copy = JSON.parse(JSON.stringify(document)) as ViewDocument;
+  for (const program of programs(copy)) {
+    for (const sampler of program.samplers) sampler.url = map(sampler.url);
+  }
+  return copy;
+}
+
+/** A document that does not compile, whose one error says why there is no
+ * shader (no server, a failed request): the page shows it in its overlay and
+ * keeps drawing what it drew. */
+export function problemDocument(file: string, message: string): ViewDocument {
+  const diagnostic = { severity: "error", code: "matc", message, line: 1, column: 1, text: message };
+  return {
+    format: "matc-view",
+    version: 1,
+    file,
+    ok: false,
+    diagnostics: [diagnostic],
+    materials: [],
+    meshes: ["sphere", "cube", "cylinder", "teapot", "plane"],
+  };
+}
+
+export interface PreviewPage {
+  nonce: string; // 16+ base64 characters, new for each page
+  cspSource: string; // webview.cspSource: where styles and images may come from
+  scriptUri: string; // viewer.js and viewer.css as the webview loads them
+  styleUri: string;
+}
+
+/** What the page's boot JSON holds: the viewer's transport, no material forced. */
+export const BOOT = { transport: "vscode", material: null } as const;
+
+function attribute(value: string): string {
+  return value.replace(/&/g, "&amp;").replace(/"/g, "&quot;").replace(/</g, "&lt;").replace(/>/g, "&gt;");
+}
+
+/** The whole page: a strict CSP (nothing remote, no eval, the one script only
+ * with `nonce`, styles and images only from `cspSource` — data: and blob: images
+ * too), one #matc-viewer div, the boot JSON, viewer.css and viewer.js. */
+export function previewHtml(page: PreviewPage): string {
+  const { nonce, cspSource } = page;
+  if (!/^[A-Za-z0-9+/=_-]{16,}$/.test(nonce)) {
+    throw new Error("previewHtml: the nonce must be 16+ base64 characters");
+  }
+  if (/[;'"\s]/.test(cspSource)) {
+    throw new Error(`previewHtml: not a CSP source: ${cspSource}`);
+  }
+  const csp = [
+    "default-src 'none'",
+    `img-src ${cspSource} data: blob:`,
+    `style-src ${cspSource} 'nonce-${nonce}'`,
+    `script-src 'nonce-${nonce}'`,
+  ].join("; ");
+  // In a <script>, "</script>" or "<!--" inside the JSON would end or confuse it.
+  const boot = JSON.stringify(BOOT).replace(/</g, "\\u003c");
+  return `<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta http-equiv="Content-Security-Policy" content="${csp}">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<meta name="color-scheme" content="dark">
+<title>matc 3D preview</title>
+<link rel="stylesheet" nonce="${nonce}" href="${attribute(page.styleUri)}">
+</head>
+<body>
+<div id="matc-viewer"></div>
+<script id="matc-boot" type="application/json">${boot}</script>
+<script nonce="${nonce}" src="${attribute(page.scriptUri)}"></script>
+</body>
+</html>
+`;
+}
