@@ -1,7 +1,7 @@
 """The VS Code extension (editors/vscode/): npm ci, build, grammar and bundle
-tests, the packaged .vsix, and the "Show Node Graph" webview page in Debian's
-chromium. Needs node and npm (the npm registry only for the first `npm ci`)
-and /usr/bin/chromium; fails, never skips, without them."""
+tests, the packaged .vsix, and the "Show Node Graph" and "Open 3D Preview"
+webview pages in Debian's chromium. Needs node and npm (the npm registry only
+for the first `npm ci`) and /usr/bin/chromium; fails, never skips, without them."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import shutil
 import subprocess
 import sys
 import time
+import urllib.parse
 import zipfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,6 +19,8 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 from browser import page_errors  # the `chromium` fixture comes from conftest's plugin
+from matc.preview.render import Renderer, View
+from test_viewer_browser import SIZE, _assert_close, _built, _capture, _reference
 
 if TYPE_CHECKING:
     from playwright.sync_api import BrowserContext, Page
@@ -27,6 +30,8 @@ EXTENSION = ROOT / "editors" / "vscode"
 VSIX = EXTENSION / "matc-0.1.0.vsix"
 REQUIRED_IN_VSIX = [
     "extension/dist/extension.js",
+    "extension/dist/viewer/viewer.js",
+    "extension/dist/viewer/viewer.css",
     "extension/syntaxes/mat.tmLanguage.json",
     "extension/language-configuration.json",
     "extension/package.json",
@@ -93,11 +98,12 @@ def test_grammar_and_bundle_load(built: None) -> None:
     out = result.stdout
     assert "tokens.test.mat run successfuly" in out, out
     assert "nodes.test.mat run successfuly" in out, out
-    assert "contributes matc.showGlsl, matc.showGraph, matc.build" in out, out
+    assert "contributes matc.showGlsl, matc.showGraph, matc.openPreview, matc.build" in out, out
     assert "activate registers matc.showGlsl" in out, out
     if _matc_executable():
         assert "matc.showGlsl returns the fragment shader" in out, out
         assert "matc.showGraph shows the server's diagram" in out, out
+        assert "matc.openPreview posts the server's document on each edit" in out, out
 
 
 def test_package_lists_bundle_grammar_and_configuration(built: None) -> None:
@@ -111,11 +117,15 @@ def test_package_lists_bundle_grammar_and_configuration(built: None) -> None:
         assert not any(n.startswith("extension/node_modules/") for n in names)
         assert not any(n.startswith("extension/src/") for n in names)
         manifest = json.loads(archive.read("extension/package.json"))
+        # The viewer is the one `matc view` serves, copied at build time.
+        for name in ("viewer.js", "viewer.css"):
+            packaged = archive.read(f"extension/dist/viewer/{name}")
+            assert packaged == (ROOT / "compiler" / "view" / "assets" / name).read_bytes(), name
     assert manifest["name"] == "matc" and manifest["publisher"] == "matc"
     assert manifest["engines"]["vscode"] == "^1.85.0"
     assert [lang["id"] for lang in manifest["contributes"]["languages"]] == ["mat"]
     commands = {c["command"] for c in manifest["contributes"]["commands"]}
-    assert {"matc.showGlsl", "matc.showGraph", "matc.build"} <= commands
+    assert {"matc.showGlsl", "matc.showGraph", "matc.openPreview", "matc.build"} <= commands
 
 
 # ---- "matc: Show Node Graph": the webview page in a real browser ----
@@ -313,3 +323,187 @@ def test_graph_page_fits_zooms_and_drops_active_content(graph_page: tuple[Page, 
     assert page.evaluate("window.pwned") is None
     assert page.query_selector("#canvas script, #canvas [onload], #canvas [onclick]") is None
     assert page.query_selector('#canvas image[href^="https"]') is None
+
+
+# ---- "matc: Open 3D Preview": the viewer page in a real browser ----
+#
+# The page is served as VS Code serves a webview: from one origin, with the
+# viewer's files and the textures from another (asWebviewUri's), answered with
+# `Access-Control-Allow-Origin: *` as VS Code's webview service worker does.
+# Both origins are playwright routes: nothing touches the network.
+
+WEBVIEW = "https://webview.matc.test"
+RESOURCES = "https://file+.vscode-resource.matc.test"
+CSP_SOURCE = "https://*.vscode-resource.matc.test"
+VIEWER = EXTENSION / "dist" / "viewer"
+
+
+def _webview_uri(path: Path) -> str:
+    """What asWebviewUri makes of a file: its path on the resource origin."""
+    return RESOURCES + urllib.parse.quote(str(path.resolve()))
+
+
+def _preview_stub(meshes: dict[str, str]) -> str:
+    """acquireVsCodeApi as the extension answers it: every message recorded, mesh
+    requests answered (asynchronously, as postMessage is) with matc.viewMesh's base64."""
+    return f"""
+window.posted = [];
+const meshes = {json.dumps(meshes)};
+window.acquireVsCodeApi = () => ({{
+  postMessage: (message) => {{
+    window.posted.push(message);
+    if (message.type === "mesh") {{
+      const base64 = meshes[message.name];
+      const answer = base64 ? {{ base64 }} : {{ error: "no mesh " + message.name }};
+      setTimeout(() => window.postMessage({{ type: "mesh", name: message.name, ...answer }}, "*"));
+    }}
+  }},
+  getState: () => undefined,
+  setState: () => undefined,
+}});
+"""
+
+
+def _preview_document(path: Path, text: str | None = None) -> dict[str, Any]:
+    """What the extension posts for `path`: the server's matc.viewDocument answer
+    (lsp/view.py, as lsp/server.py calls it), sampler urls as webview URIs."""
+    from matc_lsp.view import document_for_view
+
+    document = document_for_view(str(path), path.read_text() if text is None else text)
+    for material in document["materials"]:
+        for program in [material["program"], *(n["program"] for n in material["nodes"])]:
+            for sampler in program["samplers"]:
+                file = urllib.parse.unquote(urllib.parse.urlsplit(sampler["url"]).path)
+                sampler["url"] = _webview_uri(Path(file))
+    return document
+
+
+def _serve_resources(page: Page, roots: list[Path]) -> None:
+    """The resource origin serves files under `roots` only, as localResourceRoots."""
+    import mimetypes
+
+    def answer(route: Any) -> None:
+        path = Path(urllib.parse.unquote(urllib.parse.urlsplit(route.request.url).path))
+        if not any(path.is_relative_to(root) for root in roots) or not path.is_file():
+            route.fulfill(status=404, body="not found")
+            return
+        kind = mimetypes.guess_type(path.name)[0] or "application/octet-stream"
+        headers = {"Content-Type": kind, "Access-Control-Allow-Origin": "*"}
+        route.fulfill(status=200, headers=headers, body=path.read_bytes())
+
+    page.route(RESOURCES + "/**", answer)
+
+
+@pytest.fixture
+def preview_page(built: None, chromium: BrowserContext) -> Iterator[tuple[Page, list[str]]]:
+    """The page previewHtml writes, on the webview origin, under the stub API;
+    the page's errors (CSP violations among them): none by the end."""
+    import base64
+
+    from matc.preview.meshes import MESHES
+    from matc.view.payload import mesh_buffer
+
+    node = shutil.which("node")
+    assert node, "node is not on PATH"
+    request = {
+        "nonce": NONCE,
+        "cspSource": CSP_SOURCE,
+        "scriptUri": _webview_uri(VIEWER / "viewer.js"),
+        "styleUri": _webview_uri(VIEWER / "viewer.css"),
+    }
+    html = subprocess.run(
+        [node, str(EXTENSION / "test" / "preview-html.js")],
+        input=json.dumps(request),
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=30,
+    ).stdout
+    meshes = {name: base64.b64encode(mesh_buffer(name)).decode("ascii") for name in MESHES}
+    page = chromium.new_page()
+    errors = page_errors(page)
+    page.add_init_script(_preview_stub(meshes))
+    page.route(WEBVIEW + "/**", lambda route: route.fulfill(body=html, content_type="text/html"))
+    _serve_resources(page, [VIEWER.resolve(), (ROOT / "examples").resolve()])
+    page.goto(f"{WEBVIEW}/index.html?size={SIZE}x{SIZE}&aa=0")
+    _until(page, "window.posted.some(m => m.type === 'ready')")
+    yield page, errors
+    page.close()
+    assert errors == [], errors
+
+
+def _post_document(page: Page, document: dict[str, Any]) -> None:
+    page.evaluate("d => window.postMessage({type: 'document', document: d}, '*')", document)
+
+
+def test_preview_page_draws_what_the_moderngl_preview_draws(
+    preview_page: tuple[Page, list[str]], gl: Any
+) -> None:
+    page, _ = preview_page
+    csp = page.get_attribute('meta[http-equiv="Content-Security-Policy"]', "content") or ""
+    assert "default-src 'none'" in csp and f"script-src 'nonce-{NONCE}'" in csp
+    assert "unsafe" not in csp
+    masks = ROOT / "examples" / "masks.mat"
+    _post_document(page, _preview_document(masks))
+    _until(page, "window.matcViewer.ready", timeout=60)
+    page.evaluate("window.matcViewer.idle()")
+    assert [m["name"] for m in page.evaluate("window.posted") if m["type"] == "mesh"] == ["sphere"]
+    renderer = Renderer(gl)
+    built = _built(masks)
+    for mesh in ("sphere", "teapot"):
+        page.click(f'button[data-mesh="{mesh}"]')
+        page.evaluate("window.matcViewer.idle()")
+        _assert_close(_capture(page), _reference(renderer, built, View(mesh=mesh)), mesh)
+    state = page.evaluate("window.matcViewer.state()")
+    assert state["material"] == "RedWood" and not state["overlay"] and not state["fallback"]
+
+
+def test_preview_page_keeps_the_last_image_under_a_broken_document(
+    preview_page: tuple[Page, list[str]],
+) -> None:
+    page, _ = preview_page
+    masks = ROOT / "examples" / "masks.mat"
+    text = masks.read_text()
+    _post_document(page, _preview_document(masks))
+    _until(page, "window.matcViewer.ready", timeout=60)
+    page.evaluate("window.matcViewer.idle()")
+    good = _capture(page)
+    broken = _preview_document(masks, text.replace("color = patch", "color = nope"))
+    assert broken["ok"] is False
+    _post_document(page, broken)
+    _until(page, "window.matcViewer.documents === 2 && window.matcViewer.state().overlay")
+    overlay = page.inner_text(".matc-overlay")
+    assert "E012" in overlay and "nope" in overlay and "last good shader" in overlay
+    assert (good == _capture(page)).all(), "the last good shader still draws"
+
+    programs = page.evaluate("window.matcViewer.programs")
+    blue = text.replace("vec4(1, 0, 0, 1)", "vec4(0, 0, 1, 1)")
+    _post_document(page, _preview_document(masks, blue))
+    _until(page, f"window.matcViewer.programs > {programs} && !window.matcViewer.state().overlay")
+    page.evaluate("window.matcViewer.idle()")
+    assert abs(_capture(page).astype(int) - good.astype(int)).mean() > 0.5  # blue, not red
+
+
+def test_preview_page_posts_save_and_reveal(preview_page: tuple[Page, list[str]]) -> None:
+    page, _ = preview_page
+    masks = ROOT / "examples" / "masks.mat"
+    document = _preview_document(masks)
+    _post_document(page, document)
+    _until(page, "window.matcViewer.ready", timeout=60)
+    page.click("#show-shader")
+    page.click("#save-shader")
+    _until(page, "window.posted.some(m => m.type === 'saveShader')")
+    [save] = [m for m in page.evaluate("window.posted") if m["type"] == "saveShader"]
+    glsl = document["materials"][0]["glsl"]
+    program = document["materials"][0]["program"]
+    assert (save["name"], save["text"]) in {
+        ("RedWood.frag", glsl["fragment"]),
+        ("RedWood.vert", glsl["vertex"]),
+        ("RedWood.frag", program["fragment"]),
+        ("RedWood.vert", program["vertex"]),
+    }
+    # A param's line link asks the editor for that (1-based) line.
+    page.click('[data-param="tint"] .matc-line')
+    _until(page, "window.posted.some(m => m.type === 'reveal')")
+    [reveal] = [m for m in page.evaluate("window.posted") if m["type"] == "reveal"]
+    assert reveal == {"type": "reveal", "line": _line_of(masks, "param tint") + 1}
