@@ -9,7 +9,7 @@ Do not import `chromium` into a test module: that defines a second fixture,
 and a second sync playwright in the same thread fails ("Sync API inside the
 asyncio loop") once the first is running.
 
-`chromium` is one session-wide browser context with a fresh temporary profile;
+`chromium` is one browser context per test module with a fresh temporary profile;
 each test opens (and closes) its own pages. Missing chromium or playwright is
 a failure naming what to install, never a skip.
 """
@@ -60,7 +60,9 @@ def launch(playwright: Any, profile: str) -> BrowserContext:
     return context
 
 
-@pytest.fixture(scope="session")
+# Module scope: while a sync playwright runs, its event loop is the thread's
+# running loop, and pytest-asyncio cannot run the async tests of a later module.
+@pytest.fixture(scope="module")
 def chromium(tmp_path_factory: pytest.TempPathFactory) -> Iterator[BrowserContext]:
     try:
         from playwright.sync_api import sync_playwright

@@ -339,6 +339,9 @@ def test_a_broken_edit_shows_the_overlay_and_keeps_the_image(
             overlay = page.locator("text=E012").first
             assert overlay.is_visible()
             assert "nope" in page.inner_text("body")
+            # the error leads, before the warnings that come earlier in the file
+            first = page.locator(".matc-diagnostics > *").first
+            assert "error[E012]" in first.inner_text()
             assert np.array_equal(_capture(page), good)  # still the last good shader
 
             programs = page.evaluate("window.matcViewer.programs")

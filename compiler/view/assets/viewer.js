@@ -1924,7 +1924,10 @@
     if (failed || this.driverLog || empty) {
       ui.overlay.appendChild(this.overlayHead(failed, empty));
       var list = h("div", { class: "matc-diagnostics" });
-      if (failed) diagnostics.forEach(function (d) { list.appendChild(diagnosticBlock(d)); });
+      // Errors first: they are why nothing new draws; the warnings follow, in file order.
+      var ordered = diagnostics.filter(function (d) { return d.severity === "error"; }).concat(
+        diagnostics.filter(function (d) { return d.severity !== "error"; }));
+      if (failed) ordered.forEach(function (d) { list.appendChild(diagnosticBlock(d)); });
       if (this.driverLog) list.appendChild(h("pre", { class: "matc-diagnostic matc-error", text: this.driverLog }));
       ui.overlay.appendChild(list);
       ui.overlay.hidden = false;
