@@ -2,7 +2,7 @@
 
 The document is matc.view.payload's (its docstring is the contract), compiled
 for WebGL2 from the text the editor holds, saved or not. Each sampler's `url`
-is the texture's `file:` URI: the editor maps it to what its webview may load
+is the texture's `file:` URI with `?v=` its stamp: the editor maps it to what its webview may load
 (VS Code: `webview.asWebviewUri`). A mesh is payload.mesh_buffer's bytes in
 base64, the form a JSON-RPC answer can carry.
 """
@@ -10,6 +10,7 @@ base64, the form a JSON-RPC answer can carry.
 from __future__ import annotations
 
 import base64
+import os
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +33,14 @@ def document_for_view(path: str, text: str, material: str | None = None) -> dict
 
 
 def texture_uri(absolute: str, written: str) -> str:
-    return Path(absolute).as_uri()
+    """The file's URI with its stamp as the query: a changed texture gets a new
+    URL, which the page (caching textures by URL) loads again."""
+    try:
+        info = os.stat(absolute)
+        stamp = f"{info.st_mtime_ns}-{info.st_size}"
+    except OSError:
+        stamp = "0"
+    return f"{Path(absolute).as_uri()}?v={stamp}"
 
 
 def mesh_base64(name: Any) -> str | None:

@@ -291,8 +291,10 @@ async def test_the_view_command_compiles_the_text_as_edited(client: LanguageClie
     assert document["ok"] and document["file"] == "masks.mat"
     [material] = document["materials"]
     assert material["params"][0]["default"] == [0.0, 0.0, 1.0, 1.0]
+    textures = [EXAMPLES / "textures" / name for name in ("wood.png", "mask.png")]
+    # file: URIs stamped with the file's mtime and size: a changed texture gets a new URL
     assert [s["url"] for s in material["program"]["samplers"]] == [
-        (EXAMPLES / "textures" / name).as_uri() for name in ("wood.png", "mask.png")
+        f"{t.as_uri()}?v={t.stat().st_mtime_ns}-{t.stat().st_size}" for t in textures
     ]
 
     _change(client, uri, 3, blue.replace("color = patch", "color = nope"))

@@ -35,6 +35,10 @@ export class PreviewPanel implements vscode.Disposable {
   private timer: ReturnType<typeof setTimeout> | undefined;
   private readonly meshes = new Map<string, string>(); // name -> base64, for reloaded pages
   private readonly disposables: vscode.Disposable[];
+  private readonly textureWatcher = vscode.workspace.createFileSystemWatcher(
+    "**/*.{png,jpg,jpeg,bmp,gif,tga,tif,tiff,webp}",
+  );
+  private textureFiles = new Set<string>(); // fsPaths the shown document reads
 
   constructor(
     private readonly request: ServerRequest,
@@ -48,6 +52,11 @@ export class PreviewPanel implements vscode.Disposable {
       vscode.workspace.onDidSaveTextDocument((document) => {
         if (this.shows(document.uri)) this.later();
       }),
+      // A texture the shown document reads changed on disk: ask again; its URL now
+      // carries the new stamp, so the page loads it anew (it caches textures by URL).
+      this.textureWatcher,
+      this.textureWatcher.onDidChange((uri) => this.textureChanged(uri)),
+      this.textureWatcher.onDidCreate((uri) => this.textureChanged(uri)),
       vscode.window.onDidChangeActiveTextEditor((editor) => {
         // Only another document: revealing a line focuses the shown one again.
         if (this.panel && editor?.document.languageId === "mat" && !this.shows(editor.document.uri)) {
@@ -65,6 +74,10 @@ export class PreviewPanel implements vscode.Disposable {
       this.panel = this.create(source);
     }
     await this.follow(source);
+  }
+
+  private textureChanged(uri: vscode.Uri): void {
+    if (this.panel && this.textureFiles.has(uri.fsPath)) this.later();
   }
 
   private shows(uri: vscode.Uri): boolean {
@@ -152,6 +165,7 @@ export class PreviewPanel implements vscode.Disposable {
    * allowed as resource roots first. */
   private forPage(panel: vscode.WebviewPanel, source: vscode.Uri, document: ViewDocument): ViewDocument {
     const files = samplerUrls(document).filter((url) => url.startsWith("file:"));
+    this.textureFiles = new Set(files.map((url) => vscode.Uri.parse(url).fsPath));
     const folders = files.map((url) => vscode.Uri.file(path.dirname(vscode.Uri.parse(url).fsPath)));
     const wanted = this.roots(source, folders);
     const known = panel.webview.options.localResourceRoots ?? [];

@@ -42,6 +42,7 @@ function makeVscode(settings) {
   const calls = {
     commands: new Map(), providers: new Map(), errors: [], warnings: [], tasks: [],
     panels: [], shown: [], diagnostics: new Map(), saveDialogs: [], written: [], saveTarget: undefined,
+    watchers: [],
   };
   class Disposable {
     constructor(fn) { this._fn = fn; }
@@ -89,7 +90,7 @@ function makeVscode(settings) {
       viewType, title, showOptions, posted: [], revealed: 0,
       webview: {
         options, html: "", cspSource: "vscode-webview://stub",
-        asWebviewUri: (uri) => Uri.from({ scheme: "vscode-webview-resource", path: uri.path }),
+        asWebviewUri: (uri) => Uri.from({ scheme: "vscode-webview-resource", path: uri.path, query: uri.query }),
         postMessage: async (message) => { panel.posted.push(message); return true; },
         onDidReceiveMessage: received.event,
       },
@@ -200,7 +201,12 @@ function makeVscode(settings) {
       onWillSaveTextDocument: new EventEmitter().event,
       onDidChangeWorkspaceFolders: new EventEmitter().event,
       getWorkspaceFolder: () => undefined,
-      createFileSystemWatcher: () => deep("FileSystemWatcher"),
+      createFileSystemWatcher(pattern) {
+        const changed = new EventEmitter();
+        const created = new EventEmitter();
+        calls.watchers.push({ pattern, changed, created });
+        return { onDidChange: changed.event, onDidCreate: created.event, onDidDelete: new EventEmitter().event, dispose() {} };
+      },
       fs: {
         writeFile: async (uri, bytes) => { calls.written.push(uri); fs.writeFileSync(uri.fsPath, bytes); },
       },
@@ -358,7 +364,7 @@ async function testRealServer() {
   await withTimeout(extension.deactivate(), 10000, "deactivate");
   console.log("ok - the real matc server starts and matc.showGlsl returns the fragment shader");
   console.log("ok - matc.showGraph shows the server's diagram, reveals a clicked node's line, redraws on save");
-  console.log("ok - matc.openPreview posts the server's document on each edit (debounced), follows the editor, answers meshes, saves shaders");
+  console.log("ok - matc.openPreview posts the server's document on each edit (debounced) and texture change, follows the editor, answers meshes, saves shaders");
 }
 
 /** The graph panel against the real server: the diagram with node locations,
@@ -519,9 +525,10 @@ async function testPreviewPanel(vscode, calls, example) {
   assert.strictEqual(material.name, "RedWood");
   assert.deepStrictEqual(material.params[0].default, [1, 0, 0, 1]);
   assert.deepStrictEqual(
-    material.program.samplers.map((s) => s.url),
+    material.program.samplers.map((s) => s.url.split("?")[0]),
     ["wood.png", "mask.png"].map((n) => `vscode-webview-resource://${path.join(folder, "textures", n)}`),
   );
+  assert.ok(material.program.samplers.every((s) => /\?v=\d+-\d+$/.test(s.url)), "each URL carries its file's stamp");
   assert.ok(panel.webview.options.localResourceRoots.some((r) => r.path === path.join(folder, "textures")));
 
   // A reloaded page says "ready": the latest document again.
@@ -543,6 +550,23 @@ async function testPreviewPanel(vscode, calls, example) {
   panel.fromPage({ type: "mesh", name: "torus" });
   await waitFor(() => panel.posted.length > beforeTorus, "the torus refusal");
   assert.match(panel.posted.at(-1).error, /no mesh 'torus'/);
+
+  // A texture the document reads changes on disk: the document again, the
+  // texture's URL with the new stamp (the page caches textures by URL).
+  const maskFile = path.join(folder, "textures", "mask.png");
+  const maskUrl = (doc) => doc.materials[0].program.samplers.find((s) => s.url.includes("mask.png")).url;
+  const watcher = calls.watchers.find((w) => w.pattern.includes("png"));
+  assert.ok(watcher, "a watcher on image files");
+  const beforeTexture = panel.posted.length;
+  watcher.changed.fire(vscode.Uri.file(path.join(folder, "textures", "unread.png")));
+  await sleep(300);
+  assert.strictEqual(panel.posted.length, beforeTexture, "an image the document does not read changes nothing");
+  fs.copyFileSync(path.join(folder, "textures", "wood.png"), maskFile);
+  watcher.changed.fire(vscode.Uri.file(maskFile));
+  await waitFor(() => panel.posted.length > beforeTexture, "the document after a texture change");
+  const retextured = panel.posted.at(-1).document;
+  assert.notStrictEqual(maskUrl(retextured), maskUrl(first.document));
+  assert.strictEqual(maskUrl(retextured).split("?")[0], maskUrl(first.document).split("?")[0]);
 
   // Three quick edits, not saved: one new document, ~150 ms after the last,
   // compiled from the text in the editor (the disk still says red).
