@@ -25,8 +25,8 @@ from matc.source import Span
 from matc.types import (
     COMPONENT_SETS,
     FloatArray,
+    all_fit_float32,
     component_list,
-    fits_float32,
     parse_swizzle,
     promote_array,
     type_name,
@@ -48,12 +48,15 @@ class CheckResult:
 def check(material: ir.Material, options: CheckOptions = CheckOptions()) -> CheckResult:
     checker = _Checker(material)
     nodes = checker.infer_widths()
-    typed_nodes = checker.param_defaults(nodes)
+    # What the folder will see, swept once: setting the params' defaults below
+    # changes no folded value (a param is never a constant).
+    folded = folded_values(nodes)
+    typed_nodes = checker.param_defaults(nodes, folded)
     cutoff = checker.cutoff(typed_nodes)
     checker.outputs(typed_nodes)
     if options.check_files:
         checker.texture_files(typed_nodes)
-    checker.unused(typed_nodes)
+    checker.unused(typed_nodes, folded)
     result = replace(material, nodes=tuple(typed_nodes), cutoff=cutoff)
     errors = any(d.is_error for d in checker.diagnostics)
     typed = None if errors else ir.TypedMaterial(result)
@@ -93,20 +96,17 @@ class _Checker:
             return self._swizzle(node, args[0])
         if node.op in ("vec2", "vec3", "vec4"):
             return self._construct(node, args)
-        definition = BY_NAME[node.op]
-        generic = [
-            a.width
-            for p, a in zip(self._value_ports(node), args, strict=True)
-            if p.kind is PortKind.GENERIC
-        ]
-        width = definition.result_width or max(generic, default=1)
-        spans = node.arg_spans or tuple(a.span for a in args)
-        for port, arg, span in zip(self._value_ports(node), args, spans, strict=True):
+        ports = _VALUE_PORTS[node.op]
+        width = BY_NAME[node.op].result_width or max(
+            (a.width for p, a in zip(ports, args, strict=True) if p.kind is PortKind.GENERIC),
+            default=1,
+        )
+        for position, (port, arg) in enumerate(zip(ports, args, strict=True)):
             wanted = port.width if port.kind is PortKind.FIXED else width
             if arg.width > wanted:
                 self.error(
                     "E022",
-                    span,
+                    node.arg_spans[position] if node.arg_spans else arg.span,
                     f"'{port.name}' of {node.op} takes a {type_name(wanted)}; "
                     f"this is a {type_name(arg.width)}",
                     notes=(
@@ -116,10 +116,6 @@ class _Checker:
                 )
                 return 0
         return width
-
-    @staticmethod
-    def _value_ports(node: ir.Node) -> list[Port]:
-        return [p for p in BY_NAME[node.op].ports if p.kind is not PortKind.PATH]
 
     def _swizzle(self, node: ir.Node, base: ir.Node) -> int:
         indices = parse_swizzle(node.attr)
@@ -159,20 +155,22 @@ class _Checker:
 
     # ---- constants: param defaults and the cutoff ----
 
-    def param_defaults(self, nodes: list[ir.Node]) -> list[ir.Node]:
+    def param_defaults(
+        self, nodes: list[ir.Node], folded: list[FloatArray | None]
+    ) -> list[ir.Node]:
         # As the folder sees them (x * 0 is 0), or exactly where that is not finite.
-        if not any(p.default is not None for p in self.material.params):
-            return self._zero_defaults(nodes)
-        folded, exact = folded_values(nodes), constant_values(nodes)
+        exact: list[FloatArray | None] = []  # swept only when a default does not fold
         for param in self.material.params:
             default = (0.0,) * param.width
             if param.default is not None:
                 value = folded[param.default]
-                value = exact[param.default] if value is None else value
+                if value is None:
+                    exact = exact or constant_values(nodes)
+                    value = exact[param.default]
                 arg = nodes[param.default]
                 if arg.op == ir.ERROR:
                     continue
-                if value is None or arg.width > param.width or not _finite32(value):
+                if value is None or arg.width > param.width or not all_fit_float32(value):
                     why = (
                         "is not a constant"
                         if value is None
@@ -191,11 +189,6 @@ class _Checker:
             nodes[param.node] = replace(nodes[param.node], value=default)
         return nodes
 
-    def _zero_defaults(self, nodes: list[ir.Node]) -> list[ir.Node]:
-        for param in self.material.params:
-            nodes[param.node] = replace(nodes[param.node], value=(0.0,) * param.width)
-        return nodes
-
     def cutoff(self, nodes: list[ir.Node]) -> float | None:
         cutoff = self.material.cutoff
         if not isinstance(cutoff, int) or isinstance(cutoff, bool):
@@ -203,7 +196,7 @@ class _Checker:
         if nodes[cutoff].op == ir.ERROR:
             return 0.5
         value = constant_values(nodes[: cutoff + 1])[cutoff]
-        if value is None or value.shape[-1] != 1 or not _finite32(value):
+        if value is None or value.shape[-1] != 1 or not all_fit_float32(value):
             reads_param = any(
                 nodes[i].op == "param"
                 for i, r in enumerate(ir.reachable(tuple(nodes), [cutoff]))
@@ -268,9 +261,8 @@ class _Checker:
             if problem is not None:
                 self.error("E030", node.span, f"texture file '{path}' is {problem}")
 
-    def unused(self, nodes: list[ir.Node]) -> None:
+    def unused(self, nodes: list[ir.Node], values: list[FloatArray | None]) -> None:
         material = replace(self.material, nodes=tuple(nodes))
-        values = folded_values(nodes)  # what the folder will see
         unneeded = unneeded_fields(material, values)
         for name, span in self.material.output_spans:
             if name in unneeded and unneeded[name].warn:
@@ -302,13 +294,16 @@ class _Checker:
                 )
 
 
+# The ports that take a value (not a file path), per node.
+_VALUE_PORTS: dict[str, tuple[Port, ...]] = {
+    name: tuple(p for p in node.ports if p.kind is not PortKind.PATH)
+    for name, node in BY_NAME.items()
+}
+
+
 def _left_out(read: bool) -> str:
     if not read:
         return "is not used by the output; it is left out"
     return (
         "has no effect on the output (it feeds only what is ignored); the optimiser leaves it out"
     )
-
-
-def _finite32(value: FloatArray) -> bool:
-    return all(fits_float32(float(v)) for v in value.reshape(-1))

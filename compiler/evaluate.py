@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 from matc import ir
 from matc.nodes import BY_NAME, PortKind
-from matc.types import FloatArray, fits_float32, parse_swizzle, promote_array
+from matc.types import FloatArray, all_fit_float32, parse_swizzle, promote_array
 
 
 def apply(node: ir.Node, args: Sequence[FloatArray]) -> FloatArray | None:
@@ -92,7 +92,7 @@ _DECIDERS = frozenset({n.name for n in BY_NAME.values() if n.absorbing} | {"clam
 
 def absorbed(node: ir.Node, values: Sequence[FloatArray | None]) -> bool:
     """Whether constants decide the node's value by themselves."""
-    return decided(node, values) is not None
+    return node.op in _DECIDERS and decided(node, values) is not None
 
 
 def folded_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
@@ -115,6 +115,6 @@ def _folded(node: ir.Node, values: list[FloatArray | None]) -> FloatArray | None
     if any(a is None for a in args):
         return decided(node, values) if node.op in _DECIDERS else None
     computed = apply(node, [a for a in args if a is not None])
-    if computed is None or not all(fits_float32(float(v)) for v in computed.reshape(-1)):
+    if computed is None or not all_fit_float32(computed):
         return None
     return computed

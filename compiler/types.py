@@ -87,7 +87,17 @@ FLOAT32_MAX = float(np.finfo(np.float32).max)
 FLOAT32_MIN_NORMAL = float(np.finfo(np.float32).tiny)
 
 
+# Halfway between the largest float32 and 2**128: the least magnitude that rounds
+# (to nearest, ties to even) to infinity.
+_FLOAT32_OVERFLOW = 2.0**128 - 2.0**103
+
+
 def fits_float32(value: float) -> bool:
-    """Whether the value rounds to a finite 32-bit float (3.4028235e38 does)."""
-    with np.errstate(over="ignore"):
-        return bool(np.isfinite(np.float32(value)))
+    """Whether the value rounds to a finite 32-bit float (3.4028235e38 does).
+    As numpy's float32 cast, without its cost (this runs for every literal)."""
+    return abs(value) < _FLOAT32_OVERFLOW  # NaN compares False
+
+
+def all_fit_float32(values: FloatArray) -> bool:
+    """Whether every component rounds to a finite 32-bit float."""
+    return all(abs(v) < _FLOAT32_OVERFLOW for v in values.reshape(-1).tolist())

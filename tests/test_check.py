@@ -3,11 +3,14 @@ out must be exactly what the passes leave out."""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
+import numpy as np
 import pytest
 from matc.driver import analyse, compile_source
 from matc.source import Source
+from matc.types import all_fit_float32, fits_float32
 from shader_tools import declared, glslang_errors, link
 
 
@@ -52,6 +55,19 @@ def test_a_param_cannot_be_the_cutoff() -> None:
 )
 def test_constants_beyond_float_range_are_errors(text: str) -> None:
     assert {c for c, _ in codes(text)} & {"E025", "E027"}
+
+
+def test_the_float32_range_is_numpy_s() -> None:
+    """fits_float32 compares against the rounding boundary instead of casting."""
+    largest = float(np.finfo(np.float32).max)
+    edge = 2.0**128 - 2.0**103  # halfway to 2**128: rounds to infinity
+    samples = [0.0, -0.0, 1.0, largest, edge, math.nextafter(edge, 0.0), math.inf, math.nan]
+    samples += [math.nextafter(largest, math.inf), 1e38, 1e39, -1e39, 5e-324]
+    for value in samples + [-v for v in samples]:
+        with np.errstate(over="ignore"):
+            expected = bool(np.isfinite(np.float32(value)))
+        assert fits_float32(value) is expected, value
+    assert all_fit_float32(np.array([1.0, -largest])) and not all_fit_float32(np.array([0, edge]))
 
 
 def test_black_and_no_specular_needs_no_normal() -> None:

@@ -19,7 +19,7 @@ from matc import ir
 from matc.evaluate import decided, folded_values
 from matc.liveness import lighting_adds_nothing, unneeded_fields
 from matc.passes.cse import renumbered
-from matc.types import FloatArray, fits_float32
+from matc.types import FloatArray, all_fit_float32
 
 
 def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
@@ -44,7 +44,7 @@ def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
 
 def _decided_constant(node: ir.Node, values: list[FloatArray | None]) -> ir.Node:
     value = decided(node, values) if node.op != "const" else None
-    if value is None or not all(fits_float32(float(v)) for v in value.reshape(-1)):
+    if value is None or not all_fit_float32(value):
         return node
     return replace(
         node, op="const", args=(), value=tuple(float(v) for v in value), attr="", arg_spans=()
