@@ -291,6 +291,14 @@ def view_document(ls: LanguageServer, uri: str, *options: Any) -> dict[str, Any]
     return view.document_for_view(document.path or "untitled.mat", document.source, material)
 
 
+@server.command("matc.viewNode")
+def view_node(ls: LanguageServer, uri: str, options: Any = None) -> dict[str, Any] | None:
+    """The program of one node preview, {"material": M, "name": N}, for the text as
+    edited; null when there is no such node. The documents leave these out."""
+    document = ls.workspace.get_text_document(uri)
+    return view.node_for_view(document.path or "untitled.mat", document.source, options)
+
+
 @server.command("matc.viewMesh")
 def view_mesh(ls: LanguageServer, name: str) -> str | None:
     """A preview mesh's buffer (payload.mesh_buffer) in base64; null for an unknown name."""

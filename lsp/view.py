@@ -16,7 +16,7 @@ from typing import Any
 
 from matc.preview.meshes import MESHES
 from matc.source import Source
-from matc.view.payload import compile_text_for_view, mesh_buffer, view_document
+from matc.view.payload import compile_text_for_view, mesh_buffer, node_program, view_document
 
 
 def view_options(options: Any) -> str | None:
@@ -27,9 +27,23 @@ def view_options(options: Any) -> str | None:
 
 
 def document_for_view(path: str, text: str, material: str | None = None) -> dict[str, Any]:
-    """The viewer's document for `text` (which need not be what is on disk at `path`)."""
+    """The viewer's document for `text` (which need not be what is on disk at `path`),
+    without node programs: the page asks for the one it shows (node_for_view)."""
     source = Source(path, text)
     return view_document(source, compile_text_for_view(source, material), texture_uri)
+
+
+def node_for_view(path: str, text: str, options: Any) -> dict[str, Any] | None:
+    """`matc.viewNode`: the program of one binding's preview, given
+    {"material": M, "name": N}; None when there is no such node."""
+    if not isinstance(options, dict):
+        return None
+    material, name = options.get("material"), options.get("name")
+    if not isinstance(material, str) or not isinstance(name, str):
+        return None
+    source = Source(path, text)
+    compilation = compile_text_for_view(source, material)
+    return node_program(source, compilation, material, name, texture_uri)
 
 
 def texture_uri(absolute: str, written: str) -> str:

@@ -330,3 +330,29 @@ async def test_the_mesh_command_sends_the_preview_meshes(client: LanguageClient)
             types.ExecuteCommandParams(command="matc.viewMesh", arguments=[unknown])
         )
         assert refused is None, unknown
+
+
+async def test_the_node_command_compiles_one_preview_program(client: LanguageClient) -> None:
+    path = EXAMPLES / "masks.mat"
+    uri = path.as_uri()
+    _open(client, uri, path.read_text())
+
+    async def node(options: object) -> object:
+        return await asyncio.wait_for(
+            client.workspace_execute_command_async(
+                types.ExecuteCommandParams(command="matc.viewNode", arguments=[uri, options])
+            ),
+            10,
+        )
+
+    program = await node({"material": "RedWood", "name": "red"})
+    assert program["raw_output"] is True and program["fragment"].startswith("#version 300 es")
+    assert all(s["url"].startswith("file://") for s in program["samplers"])
+    for bad in (
+        {"material": "RedWood", "name": "nope"},
+        {"material": "Gold", "name": "red"},
+        {"name": "red"},
+        "red",
+        None,
+    ):
+        assert await node(bad) is None, bad

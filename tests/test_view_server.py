@@ -291,6 +291,9 @@ def test_export_is_one_self_contained_page(workspace: Path) -> None:
         .replace("<\\/", "</")
     )
     assert boot["transport"] == "embedded"
+    # no server to ask: every node preview's program is in the page
+    nodes = boot["document"]["materials"][0]["nodes"]
+    assert nodes and all(n["program"]["fragment"].startswith("#version 300 es") for n in nodes)
     for sampler in boot["document"]["materials"][0]["program"]["samplers"]:
         head, data = sampler["url"].split(",", 1)
         assert head == "data:image/png;base64"
@@ -320,3 +323,40 @@ def test_diagnostics_name_the_file_as_given(workspace: Path, monkeypatch: Any) -
     texts = [d["text"] for d in document["diagnostics"]]
     assert texts and all(t.startswith("masks.mat:") for t in texts)
     assert not any(str(workspace) in t for t in texts)
+
+
+def test_node_programs_are_compiled_when_the_page_asks(running: Running, workspace: Path) -> None:
+    """Documents leave them out (a 1,000-binding material would compile 1,000 programs
+    on every save); /node compiles one, and its textures are served like the others'."""
+    (material,) = _document(running)["materials"]
+    assert all("program" not in node for node in material["nodes"])
+    status, body, headers = running.get("/node?material=RedWood&name=red")
+    assert status == 200 and headers["Content-Type"] == "application/json"
+    program = json.loads(body)
+    assert program["raw_output"] and program["fragment"].startswith("#version 300 es")
+    for sampler in program["samplers"]:
+        assert running.get("/" + sampler["url"])[0] == 200
+    for query in ("material=RedWood&name=nope", "material=Nope&name=red", "name=red", ""):
+        assert running.get(f"/node?{query}")[0] == 404, query
+
+
+def test_a_node_may_read_a_texture_the_lit_shader_leaves_out(workspace: Path) -> None:
+    (workspace / "masks.mat").write_text(
+        MASKS.replace("output {", 'spare = texture("textures/leaf_alpha.png")\n    output {')
+    )
+    live = LiveMaterial(str(workspace / "masks.mat"))
+    server = ViewServer(live, "127.0.0.1", 0)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        running = Running(server, threading.Event())
+        lit = _document(running)["materials"][0]["program"]["samplers"]
+        assert "textures/leaf_alpha.png" not in {s["path"] for s in lit}
+        status, body, _ = running.get("/node?material=RedWood&name=spare")
+        assert status == 200
+        (sampler,) = json.loads(body)["samplers"]
+        status, image, _ = running.get("/" + sampler["url"])
+        assert status == 200
+        assert image == (workspace / "textures" / "leaf_alpha.png").read_bytes()
+    finally:
+        server.shutdown()
+        server.server_close()

@@ -371,11 +371,17 @@ def _preview_document(path: Path, text: str | None = None) -> dict[str, Any]:
 
     document = document_for_view(str(path), path.read_text() if text is None else text)
     for material in document["materials"]:
-        for program in [material["program"], *(n["program"] for n in material["nodes"])]:
-            for sampler in program["samplers"]:
-                file = urllib.parse.unquote(urllib.parse.urlsplit(sampler["url"]).path)
-                sampler["url"] = _webview_uri(Path(file))
+        assert all("program" not in n for n in material["nodes"])  # asked for when shown
+        _webview_urls(material["program"])
     return document
+
+
+def _webview_urls(program: dict[str, Any]) -> dict[str, Any]:
+    """The program with its samplers' file: URLs as webview URIs, as the extension maps them."""
+    for sampler in program["samplers"]:
+        file = urllib.parse.unquote(urllib.parse.urlsplit(sampler["url"]).path)
+        sampler["url"] = _webview_uri(Path(file))
+    return program
 
 
 def _serve_resources(page: Page, roots: list[Path]) -> None:
@@ -507,3 +513,36 @@ def test_preview_page_posts_save_and_reveal(preview_page: tuple[Page, list[str]]
     _until(page, "window.posted.some(m => m.type === 'reveal')")
     [reveal] = [m for m in page.evaluate("window.posted") if m["type"] == "reveal"]
     assert reveal == {"type": "reveal", "line": _line_of(masks, "param tint") + 1}
+
+
+def test_preview_page_asks_for_a_node_program_and_draws_it(
+    preview_page: tuple[Page, list[str]],
+) -> None:
+    """Documents leave node programs out; choosing a preview node posts {type: "node"},
+    and the program the extension answers with (matc.viewNode) is what the page draws."""
+    from matc_lsp.view import node_for_view
+
+    page, _ = preview_page
+    masks = ROOT / "examples" / "masks.mat"
+    _post_document(page, _preview_document(masks))
+    _until(page, "window.matcViewer.ready", timeout=60)
+    page.evaluate("window.matcViewer.idle()")
+    lit = _capture(page)
+    programs = page.evaluate("window.matcViewer.programs")
+    page.select_option("#preview-node", "mask")
+    _until(page, "window.posted.some(m => m.type === 'node')")
+    [asked] = [m for m in page.evaluate("window.posted") if m["type"] == "node"]
+    assert asked == {"type": "node", "material": "RedWood", "name": "mask"}
+    program = node_for_view(str(masks), masks.read_text(), asked)
+    assert program is not None
+    page.evaluate(
+        "p => window.postMessage({type: 'node', material: 'RedWood', name: 'mask', program: p})",
+        _webview_urls(program),
+    )
+    _until(page, f"window.matcViewer.programs > {programs}")
+    page.evaluate("window.matcViewer.idle()")
+    state = page.evaluate("window.matcViewer.state()")
+    assert state["node"] == "mask" and not state["fallback"] and state["lastError"] is None
+    assert (
+        abs(_capture(page).astype(int) - lit.astype(int)).mean() > 5
+    )  # the mask, not the lit wood

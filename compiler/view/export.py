@@ -22,7 +22,10 @@ def export_page(path: str, material: str | None) -> tuple[Source, Compilation, s
     source, compilation = compile_for_view(path, material)
     if not compilation.ok:
         return source, compilation, None
-    document = view_document(source, compilation, lambda absolute, _: data_uri(absolute))
+    # No server to ask: every node preview's program goes in the page.
+    document = view_document(
+        source, compilation, lambda absolute, _: data_uri(absolute), node_programs=True
+    )
     boot = {
         "transport": "embedded",
         "material": material,

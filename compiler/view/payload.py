@@ -16,7 +16,10 @@ built here; only the way it travels and the texture URLs differ.
         "glsl": {"fragment", "vertex"},  # what `matc build` writes (GLSL 4.00), to show and save
         "params": [{"name", "uniform", "type", "width", "default", "line",
                     "control": "color"|"slider"|"vector", "min", "max"}],
-        "nodes": [{"name", "type", "line", "program": PROGRAM}],  # per-binding previews
+        "nodes": [{"name", "type", "line", "program": PROGRAM}],  # per-binding previews;
+                                      # "program" only in exported pages: else the page
+                                      # asks (GET node?material=M&name=N, or a
+                                      # {type: "node"} message in VS Code)
       }],
       "meshes": ["sphere", "cube", "cylinder", "teapot", "plane"]
     }
@@ -91,9 +94,15 @@ def mesh_buffer(name: str) -> bytes:
 
 
 def view_document(
-    source: Source, compilation: Compilation, texture_url: TextureUrl
+    source: Source,
+    compilation: Compilation,
+    texture_url: TextureUrl,
+    node_programs: bool = False,
 ) -> dict[str, Any]:
-    """The JSON document the viewer draws (see the module docstring)."""
+    """The JSON document the viewer draws (see the module docstring). Node
+    programs are left out unless asked for: a material of 1,000 bindings would
+    compile 1,000 more programs (seconds, megabytes) on every save, and the
+    page asks for the one the user picks (node_program)."""
     diagnostics = [
         {
             "severity": d.severity.value,
@@ -109,8 +118,9 @@ def view_document(
     if compilation.ok:
         typed_by_name = {t.ir.name: t for t in compilation.analysis.typed if t is not None}
         for build in compilation.builds:
+            typed = typed_by_name.get(build.material.ir.name, build.material)
             materials.append(
-                _material(source, build.material, build.shaders, typed_by_name, texture_url)
+                _material(source, build.material, build.shaders, typed, texture_url, node_programs)
             )
     return {
         "format": FORMAT,
@@ -136,31 +146,53 @@ def referenced_textures(compilation: Compilation) -> list[str]:
     return sorted(paths)
 
 
+def node_program(
+    source: Source,
+    compilation: Compilation,
+    material: str,
+    binding: str,
+    texture_url: TextureUrl,
+) -> dict[str, Any] | None:
+    """The program that draws one binding's value (a node preview); None when
+    the material or the binding is not there (or does not compile)."""
+    if not compilation.ok:
+        return None
+    typed = next((t for t in compilation.analysis.typed if t and t.ir.name == material), None)
+    if typed is None or _previewable(typed).get(binding) is None:
+        return None
+    shaders = preview_shaders(typed, binding, source, TARGET)
+    assert shaders is not None  # the binding exists
+    return _program(shaders, typed.ir.source_dir, texture_url, raw_output=True)
+
+
+def _previewable(typed: ir.TypedMaterial) -> dict[str, ir.Binding]:
+    """The bindings a node preview can draw: every one with a value type."""
+    return {b.name: b for b in typed.ir.bindings if typed.ir.nodes[b.node].width in (1, 2, 3, 4)}
+
+
 def _material(
     source: Source,
     lean: ir.TypedMaterial,
     shaders: Shaders,
-    typed_by_name: dict[str, ir.TypedMaterial],
+    typed: ir.TypedMaterial,
     texture_url: TextureUrl,
+    node_programs: bool,
 ) -> dict[str, Any]:
     m = lean.ir
     desktop = generate(lean, source, __version__, GlslOptions())
     blend = {"mode": m.blend, **({"cutoff": float(m.cutoff or 0.0)} if m.blend == "masked" else {})}
-    typed = typed_by_name.get(m.name, lean)
     nodes = []
-    for binding in typed.ir.bindings:
-        node = typed.ir.nodes[binding.node]
-        focused = preview_shaders(typed, binding.name, source, TARGET)
-        if focused is None or node.width not in (1, 2, 3, 4):
-            continue
-        nodes.append(
-            {
-                "name": binding.name,
-                "type": type_name(node.width),
-                "line": source.line_col(binding.span.start)[0],
-                "program": _program(focused, m.source_dir, texture_url, raw_output=True),
-            }
-        )
+    for binding in _previewable(typed).values():
+        entry: dict[str, Any] = {
+            "name": binding.name,
+            "type": type_name(typed.ir.nodes[binding.node].width),
+            "line": source.line_col(binding.span.start)[0],
+        }
+        if node_programs:
+            focused = preview_shaders(typed, binding.name, source, TARGET)
+            assert focused is not None
+            entry["program"] = _program(focused, m.source_dir, texture_url, raw_output=True)
+        nodes.append(entry)
     return {
         "name": m.name,
         "shading": m.shading,

@@ -6,6 +6,7 @@ Server-Sent Events. The server answers only its own routes:
 
     /                 the page          /viewer.js, /viewer.css   its assets
     /events           the documents (SSE)   /document   the current one (JSON)
+    /node?material=M&name=N   a node preview's program, compiled on demand
     /mesh/NAME.bin    a preview mesh (payload.mesh_buffer)
     /files/K/NAME     the K-th texture the current materials read
 
@@ -27,11 +28,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from matc.driver import Compilation
 from matc.preview.meshes import MESHES
+from matc.source import Source
 from matc.view.page import ASSETS, asset, linked_page, texture_kind
 from matc.view.payload import (
+    TextureUrl,
     compile_for_view,
     mesh_buffer,
+    node_program,
     referenced_textures,
     view_document,
 )
@@ -59,6 +64,14 @@ class Snapshot:
     watched: dict[str, Stamp]
     ok: bool
     diagnostics: tuple[str, ...]  # rendered, for the terminal
+    source: Source
+    compilation: Compilation
+    texture_url: TextureUrl
+
+    def node_program(self, material: str, binding: str) -> bytes | None:
+        """A node preview's program (JSON), compiled when the page asks for it."""
+        program = node_program(self.source, self.compilation, material, binding, self.texture_url)
+        return None if program is None else json.dumps(program, separators=(",", ":")).encode()
 
 
 class LiveMaterial:
@@ -75,30 +88,30 @@ class LiveMaterial:
         # Stamped before the read, so no change is missed.
         watched = {self._absolute: _stamp(self._absolute)}
         source, compilation = compile_for_view(self.path, self.material)
-        textures: list[str] = []  # in the order the document first names them
-        index: dict[str, int] = {}
+        # Every texture the file names, indexed now: a node preview compiled later
+        # may read one the lit shader left out.
+        textures = tuple(referenced_textures(compilation))
+        index = {path: k for k, path in enumerate(textures)}
+        for path in textures:
+            watched[path] = _stamp(path)
 
         def url(absolute: str, written: str) -> str:
-            # Node previews may read a texture the lit shader left out: each is indexed here.
-            if absolute not in index:
-                index[absolute] = len(textures)
-                textures.append(absolute)
-                watched[absolute] = _stamp(absolute)
-            stamp = watched[absolute] or (0, 0, 0)
+            stamp = watched.get(absolute) or (0, 0, 0)
             name = urllib.parse.quote(os.path.basename(absolute))
             return f"files/{index[absolute]}/{name}?v={stamp[0]}-{stamp[1]}"
 
         document = view_document(source, compilation, url)
         document["generation"] = generation
-        for path in referenced_textures(compilation):
-            watched.setdefault(path, _stamp(path))
         return Snapshot(
             generation,
             json.dumps(document, separators=(",", ":")).encode("utf-8"),
-            tuple(textures),
+            textures,
             watched,
             bool(compilation.ok),
             tuple(d["text"] for d in document["diagnostics"]),
+            source,
+            compilation,
+            url,
         )
 
     def changed_files(self) -> bool:
@@ -153,6 +166,14 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             self._send(200, live.snapshot.document, "application/json")
         elif route == "/events":
             self._events()
+        elif route == "/node":
+            query = urllib.parse.parse_qs(urllib.parse.urlsplit(self.path).query)
+            material, binding = query.get("material", [""])[0], query.get("name", [""])[0]
+            program = live.snapshot.node_program(material, binding)
+            if program is None:
+                self._send(404, b"no such node\n", "text/plain; charset=utf-8")
+            else:
+                self._send(200, program, "application/json")
         elif route.startswith("/mesh/") and route.endswith(".bin") and route[6:-4] in MESHES:
             self._send(200, mesh_buffer(route[6:-4]), "application/octet-stream", cache=True)
         elif route.startswith("/files/"):

@@ -547,7 +547,10 @@
 
   // ---- transports: how documents and meshes reach the page ----
   // Each is {start(onDocument, onConnection), mesh(name) -> Promise<ArrayBuffer>,
+  //          node(material, name) -> Promise<program | null>,
   //          save(filename, text), reveal(line) | null, remember(state), recall()}.
+  // Documents from a server or VS Code leave node programs out (a big material
+  // would compile one per binding on every save); node() asks for the one shown.
 
   function download(filename, text) {
     var url = URL.createObjectURL(new Blob([text], { type: "text/plain" }));
@@ -588,6 +591,14 @@
           return response.arrayBuffer();
         });
       },
+      node: function (material, name) {
+        var query = "material=" + encodeURIComponent(material) + "&name=" + encodeURIComponent(name);
+        return fetch("node?" + query).then(function (response) {
+          if (response.status === 404) return null;
+          if (!response.ok) throw new Error("node " + name + ": HTTP " + response.status);
+          return response.json();
+        });
+      },
       save: download,
       reveal: null,
       remember: function () {},
@@ -610,6 +621,9 @@
         if (!text) return Promise.reject(new Error("mesh " + name + " is not in this page"));
         return Promise.resolve(decodeBase64(text));
       },
+      node: function () {
+        return Promise.resolve(null); // an exported page carries every node's program
+      },
       save: download,
       reveal: null,
       remember: function () {},
@@ -623,12 +637,14 @@
     /* global acquireVsCodeApi */
     var api = acquireVsCodeApi();
     var waiting = new Map(); // mesh name -> [{resolve, reject}]
+    var nodes = new Map(); // material + "\u0000" + node -> [{resolve, reject}]
     return {
       start: function (onDocument, onConnection) {
         window.addEventListener("message", function (event) {
           var message = event.data || {};
           if (message.type === "document") onDocument(message.document);
           else if (message.type === "mesh") answerMesh(message);
+          else if (message.type === "node") answerNode(message);
         });
         onConnection(true);
         api.postMessage({ type: "ready" });
@@ -638,6 +654,14 @@
           if (!waiting.has(name)) waiting.set(name, []);
           waiting.get(name).push({ resolve: resolve, reject: reject });
           api.postMessage({ type: "mesh", name: name });
+        });
+      },
+      node: function (material, name) {
+        return new Promise(function (resolve, reject) {
+          var key = material + "\u0000" + name;
+          if (!nodes.has(key)) nodes.set(key, []);
+          nodes.get(key).push({ resolve: resolve, reject: reject });
+          api.postMessage({ type: "node", material: material, name: name });
         });
       },
       save: function (filename, text) {
@@ -653,6 +677,16 @@
         return api.getState() || null;
       },
     };
+
+    function answerNode(message) {
+      var key = message.material + "\u0000" + message.name;
+      var waiters = nodes.get(key) || [];
+      nodes.delete(key);
+      waiters.forEach(function (waiter) {
+        if (message.error) waiter.reject(new Error(message.error));
+        else waiter.resolve(message.program || null);
+      });
+    }
 
     function answerMesh(message) {
       var waiters = waiting.get(message.name) || [];
@@ -925,6 +959,15 @@
     return this.good.materials.filter(function (m) { return m.name === name; })[0] || null;
   };
 
+  // The preview node chosen, when the document did not carry its program.
+  Viewer.prototype.missingNode = function () {
+    var material = this.currentMaterial();
+    var name = this.nodeName;
+    if (!material || name === null) return null;
+    var node = material.nodes.filter(function (n) { return n.name === name; })[0];
+    return node && !node.program ? node : null;
+  };
+
   Viewer.prototype.currentSpec = function () {
     var material = this.currentMaterial();
     if (!material) return null;
@@ -936,13 +979,35 @@
   // Compile what the current material (or preview node) needs; put it in place
   // once it links and its textures are loaded, drawing the previous one meanwhile.
   Viewer.prototype.request = function () {
-    var spec = this.currentSpec();
     var token = ++this.want;
+    var self = this;
+    var missing = this.missingNode();
+    if (missing) {
+      // The document left this node's program out: ask for it, then go on.
+      this.transport.node(this.materialName, missing.name).then(
+        function (program) {
+          if (token !== self.want) return; // something newer was asked for meanwhile
+          if (!program) {
+            self.wantDone = token;
+            self.fail("no program for node " + missing.name);
+            return;
+          }
+          missing.program = program;
+          self.request();
+        },
+        function (error) {
+          if (token !== self.want) return;
+          self.wantDone = token;
+          self.fail(error && error.message ? error.message : String(error));
+        },
+      );
+      return;
+    }
+    var spec = this.currentSpec();
     if (!spec) {
       this.wantDone = token;
       return;
     }
-    var self = this;
     var entry = this.renderer.compile(spec.vertex, spec.fragment);
     var place = {
       entry: entry,
@@ -997,7 +1062,7 @@
     (this.good ? this.good.materials : []).forEach(function (material) {
       keep(material.program);
       material.nodes.forEach(function (node) {
-        keep(node.program);
+        if (node.program) keep(node.program);
       });
     });
     if (this.active.spec) keep(this.active.spec);

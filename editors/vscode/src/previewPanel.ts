@@ -8,10 +8,13 @@ import * as path from "path";
 import * as vscode from "vscode";
 import { GraphPanel } from "./graphPanel";
 import {
+  Program,
   ToPage,
   ViewDocument,
   fromPage,
+  isProgram,
   isViewDocument,
+  mapProgramUrls,
   mapSamplerUrls,
   previewHtml,
   problemDocument,
@@ -166,15 +169,8 @@ export class PreviewPanel implements vscode.Disposable {
   private forPage(panel: vscode.WebviewPanel, source: vscode.Uri, document: ViewDocument): ViewDocument {
     const files = samplerUrls(document).filter((url) => url.startsWith("file:"));
     this.textureFiles = new Set(files.map((url) => vscode.Uri.parse(url).fsPath));
-    const folders = files.map((url) => vscode.Uri.file(path.dirname(vscode.Uri.parse(url).fsPath)));
-    const wanted = this.roots(source, folders);
-    const known = panel.webview.options.localResourceRoots ?? [];
-    if (!wanted.every((r) => known.some((k) => k.toString() === r.toString()))) {
-      panel.webview.options = { ...panel.webview.options, localResourceRoots: wanted };
-    }
-    return mapSamplerUrls(document, (url) =>
-      url.startsWith("file:") ? panel.webview.asWebviewUri(vscode.Uri.parse(url)).toString() : url,
-    );
+    this.allowFolders(panel, source, files);
+    return mapSamplerUrls(document, (url) => this.webviewUrl(panel, url));
   }
 
   private roots(source: vscode.Uri, textureFolders: vscode.Uri[]): vscode.Uri[] {
@@ -193,10 +189,57 @@ export class PreviewPanel implements vscode.Disposable {
       void this.panel.webview.postMessage(this.latest);
     } else if (message.type === "mesh") {
       void this.answerMesh(message.name);
+    } else if (message.type === "node") {
+      void this.answerNode(message.material, message.name);
     } else if (message.type === "saveShader") {
       void this.saveShader(message.name, message.text);
     } else if (message.type === "reveal" && this.source) {
       void GraphPanel.reveal(this.source, message.line - 1);
+    }
+  }
+
+  /** A node preview's program, which documents leave out, from the text as edited. */
+  private async answerNode(material: string, name: string): Promise<void> {
+    const source = this.source;
+    const panel = this.panel;
+    if (!source || !panel) {
+      return;
+    }
+    const pending = this.request("matc.viewNode", [source.toString(), { material, name }]);
+    let answer: ToPage;
+    if (!pending) {
+      answer = { type: "node", material, name, error: NOT_RUNNING };
+    } else {
+      try {
+        const program = await pending;
+        answer = isProgram(program)
+          ? { type: "node", material, name, program: this.programForPage(panel, source, program) }
+          : { type: "node", material, name, program: null };
+      } catch (error) {
+        const detail = error instanceof Error ? error.message : String(error);
+        answer = { type: "node", material, name, error: `matc: matc.viewNode failed: ${detail}` };
+      }
+    }
+    void this.panel?.webview.postMessage(answer);
+  }
+
+  private programForPage(panel: vscode.WebviewPanel, source: vscode.Uri, program: Program): Program {
+    const files = program.samplers.map((s) => s.url).filter((url) => url.startsWith("file:"));
+    this.allowFolders(panel, source, files);
+    return mapProgramUrls(program, (url) => this.webviewUrl(panel, url));
+  }
+
+  private webviewUrl(panel: vscode.WebviewPanel, url: string): string {
+    return url.startsWith("file:") ? panel.webview.asWebviewUri(vscode.Uri.parse(url)).toString() : url;
+  }
+
+  /** Lets the page load the textures at `files` (file: URIs). */
+  private allowFolders(panel: vscode.WebviewPanel, source: vscode.Uri, files: string[]): void {
+    const folders = files.map((url) => vscode.Uri.file(path.dirname(vscode.Uri.parse(url).fsPath)));
+    const wanted = this.roots(source, folders);
+    const known = panel.webview.options.localResourceRoots ?? [];
+    if (!wanted.every((r) => known.some((k) => k.toString() === r.toString()))) {
+      panel.webview.options = { ...panel.webview.options, localResourceRoots: wanted };
     }
   }
 

@@ -13,7 +13,7 @@ export interface Sampler {
   url: string;
 }
 
-interface Program {
+export interface Program {
   samplers: Sampler[];
 }
 
@@ -25,7 +25,8 @@ export interface ViewDocument {
   file: string;
   ok: boolean;
   diagnostics: unknown[];
-  materials: { name: string; program: Program; nodes: { program: Program }[] }[];
+  // A node's program comes on demand (a {type: "node"} message), not in the document.
+  materials: { name: string; program: Program; nodes: { program?: Program }[] }[];
   meshes: string[];
 }
 
@@ -33,12 +34,15 @@ export interface ViewDocument {
 export type ToPage =
   | { type: "document"; document: ViewDocument }
   | { type: "mesh"; name: string; base64: string }
-  | { type: "mesh"; name: string; error: string };
+  | { type: "mesh"; name: string; error: string }
+  | { type: "node"; material: string; name: string; program: Program | null }
+  | { type: "node"; material: string; name: string; error: string };
 
 /** Page -> extension. `line` is 1-based, as the document's lines are. */
 export type FromPage =
   | { type: "ready" }
   | { type: "mesh"; name: string }
+  | { type: "node"; material: string; name: string }
   | { type: "saveShader"; name: string; text: string }
   | { type: "reveal"; line: number };
 
@@ -46,7 +50,7 @@ type Json = Record<string, unknown>;
 
 const isObject = (v: unknown): v is Json => typeof v === "object" && v !== null && !Array.isArray(v);
 
-function isProgram(v: unknown): v is Program {
+export function isProgram(v: unknown): v is Program {
   return isObject(v) && Array.isArray(v.samplers) && v.samplers.every((s) => isObject(s) && typeof s.url === "string");
 }
 
@@ -55,7 +59,7 @@ export function isViewDocument(value: unknown): value is ViewDocument {
     isObject(value) && value.format === "matc-view" && typeof value.ok === "boolean" &&
     typeof value.file === "string" && Array.isArray(value.diagnostics) && Array.isArray(value.materials) &&
     value.materials.every(
-      (m) => isObject(m) && isProgram(m.program) && Array.isArray(m.nodes) && m.nodes.every((n) => isObject(n) && isProgram(n.program)),
+      (m) => isObject(m) && isProgram(m.program) && Array.isArray(m.nodes) && m.nodes.every((n) => isObject(n) && (n.program === undefined || isProgram(n.program))),
     )
   );
 }
@@ -68,6 +72,10 @@ export function fromPage(value: unknown): FromPage | undefined {
       return { type: "ready" };
     case "mesh":
       return typeof value.name === "string" ? { type: "mesh", name: value.name } : undefined;
+    case "node":
+      return typeof value.material === "string" && typeof value.name === "string"
+        ? { type: "node", material: value.material, name: value.name }
+        : undefined;
     case "saveShader":
       return typeof value.name === "string" && typeof value.text === "string"
         ? { type: "saveShader", name: value.name, text: value.text }
@@ -80,12 +88,22 @@ export function fromPage(value: unknown): FromPage | undefined {
 }
 
 function programs(document: ViewDocument): Program[] {
-  return document.materials.flatMap((m) => [m.program, ...m.nodes.map((n) => n.program)]);
+  return document.materials.flatMap((m) => [
+    m.program,
+    ...m.nodes.flatMap((n) => (n.program ? [n.program] : [])),
+  ]);
 }
 
 /** Every texture URL the document names (lit programs and node previews). */
 export function samplerUrls(document: ViewDocument): string[] {
   return [...new Set(programs(document).flatMap((p) => p.samplers.map((s) => s.url)))];
+}
+
+/** A copy of `program` with each sampler's url passed through `map`. */
+export function mapProgramUrls(program: Program, map: (url: string) => string): Program {
+  const copy = JSON.parse(JSON.stringify(program)) as Program;
+  for (const sampler of copy.samplers) sampler.url = map(sampler.url);
+  return copy;
 }
 
 /** A copy of `document` with each sampler's url passed through `map`. */

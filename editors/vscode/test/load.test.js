@@ -364,7 +364,7 @@ async function testRealServer() {
   await withTimeout(extension.deactivate(), 10000, "deactivate");
   console.log("ok - the real matc server starts and matc.showGlsl returns the fragment shader");
   console.log("ok - matc.showGraph shows the server's diagram, reveals a clicked node's line, redraws on save");
-  console.log("ok - matc.openPreview posts the server's document on each edit (debounced) and texture change, follows the editor, answers meshes, saves shaders");
+  console.log("ok - matc.openPreview posts the server's document on each edit (debounced) and texture change, follows the editor, answers meshes and node programs, saves shaders");
 }
 
 /** The graph panel against the real server: the diagram with node locations,
@@ -550,6 +550,22 @@ async function testPreviewPanel(vscode, calls, example) {
   panel.fromPage({ type: "mesh", name: "torus" });
   await waitFor(() => panel.posted.length > beforeTorus, "the torus refusal");
   assert.match(panel.posted.at(-1).error, /no mesh 'torus'/);
+
+  // A node preview's program, which documents leave out: asked for by name,
+  // compiled by the server (matc.viewNode), its textures as webview URIs.
+  assert.ok(material.nodes.length > 0 && material.nodes.every((n) => !("program" in n)));
+  const beforeNode = panel.posted.length;
+  panel.fromPage({ type: "node", material: "RedWood", name: "red" });
+  await waitFor(() => panel.posted.length > beforeNode, "the node program");
+  const nodeAnswer = panel.posted.at(-1);
+  assert.deepStrictEqual([nodeAnswer.type, nodeAnswer.material, nodeAnswer.name], ["node", "RedWood", "red"]);
+  assert.match(nodeAnswer.program.fragment, /^#version 300 es/);
+  assert.ok(nodeAnswer.program.samplers.length > 0);
+  assert.ok(nodeAnswer.program.samplers.every((s) => s.url.startsWith("vscode-webview-resource://")));
+  const beforeNope = panel.posted.length;
+  panel.fromPage({ type: "node", material: "RedWood", name: "nope" });
+  await waitFor(() => panel.posted.length > beforeNope, "the answer for no such node");
+  assert.strictEqual(panel.posted.at(-1).program, null);
 
   // A texture the document reads changes on disk: the document again, the
   // texture's URL with the new stamp (the page caches textures by URL).
