@@ -13,6 +13,7 @@ After:   %3 = swizzle 'r' (%1) ; %4 = multiply (%0, %3) ; red
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 from matc import ir
@@ -226,22 +227,23 @@ class _MaterialResolver:
     def _bindings(self, bindings: list[ast.Binding]) -> tuple[ir.Binding, ...]:
         unique = [b for b in bindings if not self._claim(b.name.text, b.name.span)]
         by_name = {b.name.text: b for b in unique}
+        # Each value's expressions are listed once: for its dependencies, then to lower it.
+        orders = {b.name.text: _postorder(b.value) for b in unique}
         deps = {
-            b.name.text: [
-                e.ident.text
-                for e in ast.walk_exprs(b.value)
-                if isinstance(e, ast.Name) and e.ident.text in by_name
+            name: [
+                e.ident.text for e in order if isinstance(e, ast.Name) and e.ident.text in by_name
             ]
-            for b in unique
+            for name, order in orders.items()
         }
-        cyclic = self._report_cycles(by_name, deps)
+        components = _strongly_connected(list(by_name), deps)
+        cyclic = self._report_cycles(by_name, deps, components)
         out = []
-        for name in _topological_order([b.name.text for b in unique], deps):
+        for name in _topological_order(list(by_name), deps, components, cyclic):
             binding = by_name[name]
             if name in cyclic:
                 node = self.poison(binding.span)
             else:
-                node = self._value(binding.value, f"binding '{name}'")
+                node = self._operand(self._lower(orders[name]), f"binding '{name}'")
                 if self.nodes[node].name is None:
                     self.nodes[node] = ir.with_name(self.nodes[node], name)
             self.env[name] = node
@@ -250,10 +252,13 @@ class _MaterialResolver:
         return tuple(out)
 
     def _report_cycles(
-        self, by_name: dict[str, ast.Binding], deps: dict[str, list[str]]
+        self,
+        by_name: dict[str, ast.Binding],
+        deps: dict[str, list[str]],
+        components: list[list[str]],
     ) -> set[str]:
         cyclic: set[str] = set()
-        for component in _strongly_connected(list(by_name), deps):
+        for component in components:
             if len(component) == 1 and component[0] not in deps[component[0]]:
                 continue
             members = sorted(component, key=lambda n: by_name[n].span.start)
@@ -314,50 +319,43 @@ class _MaterialResolver:
     # ---- expressions (iterative post-order) ----
 
     def _value(self, expr: ast.Expr, where: str) -> int:
-        value = self._lower(expr)
-        if isinstance(value, _Text):
-            self.error(
-                "E023",
-                value.span,
-                f"a string cannot be {where}",
-                notes=('strings only name files, as in texture("wood.png")',),
-            )
-            return self.poison(value.span)
-        return value
+        return self._operand(self._lower(_postorder(expr)), where)
 
-    def _lower(self, root: ast.Expr) -> _Value:
-        done: dict[int, _Value] = {}
-        stack: list[tuple[ast.Expr, bool]] = [(root, False)]
-        while stack:
-            expr, expanded = stack.pop()
-            children = _children(expr)
-            if children and not expanded:
-                stack.append((expr, True))
-                stack.extend((child, False) for child in reversed(children))
-                continue
-            done[id(expr)] = self._build(expr, [done[id(c)] for c in children])
-        return done[id(root)]
+    def _lower(self, order: list[ast.Expr]) -> _Value:
+        """Lower an expression listed in post-order: each one's operands are the
+        last values on the stack."""
+        stack: list[_Value] = []
+        for expr in order:
+            if isinstance(expr, ast.Call):
+                split = len(stack) - len(expr.args)
+                args = stack[split:]
+                del stack[split:]
+                stack.append(self._call(expr, args))
+            elif isinstance(expr, ast.Component):
+                stack.append(self._component(expr, stack.pop()))
+            else:
+                stack.append(self._leaf(expr))
+        return stack[0]
 
-    def _build(self, expr: ast.Expr, args: list[_Value]) -> _Value:
+    def _leaf(self, expr: ast.Number | ast.HexColor | ast.String | ast.Name) -> _Value:
+        if isinstance(expr, ast.Name):
+            return self._name(expr)
         if isinstance(expr, ast.Number):
             return self._number(expr)
         if isinstance(expr, ast.HexColor):
             return self._hex(expr)
-        if isinstance(expr, ast.String):
-            return _Text(expr.value, expr.span)
-        if isinstance(expr, ast.Name):
-            return self._name(expr)
-        if isinstance(expr, ast.Component):
-            base = self._operand(args[0], "swizzled")
-            swizzle = ir.Node(
-                "swizzle",
-                (base,),
-                span=expr.span,
-                attr=expr.components.text,
-                arg_spans=(expr.base.span,),
-            )
-            return self.add(swizzle)
-        return self._call(expr, args)
+        return _Text(expr.value, expr.span)
+
+    def _component(self, expr: ast.Component, value: _Value) -> int:
+        base = self._operand(value, "swizzled")
+        swizzle = ir.Node(
+            "swizzle",
+            (base,),
+            span=expr.span,
+            attr=expr.components.text,
+            arg_spans=(expr.base.span,),
+        )
+        return self.add(swizzle)
 
     def _operand(self, value: _Value, role: str) -> int:
         if isinstance(value, _Text):
@@ -418,14 +416,13 @@ class _MaterialResolver:
             return self.poison(call.span)
         if node.arity_variadic:
             return self._construct(node, call, args)
-        matched = self._match_ports(node, call, args)
-        if matched is None:
+        bound = self._match_ports(node, call, args)
+        if bound is None:
             return self.poison(call.span)
-        bound, bound_spans = matched
         path = ""
         operands: list[int] = []
         operand_spans: list[Span] = []
-        for port, value, span in zip(node.ports, bound, bound_spans, strict=True):
+        for port, (value, span) in zip(node.ports, bound, strict=True):
             if port.kind is PortKind.PATH:
                 if not isinstance(value, _Text):
                     self.error(
@@ -466,11 +463,11 @@ class _MaterialResolver:
 
     def _match_ports(
         self, node: NodeDef, call: ast.Call, args: list[_Value]
-    ) -> tuple[list[_Value], list[Span]] | None:
-        """Arguments in port order, defaults filled in; None after a diagnostic."""
-        ports = [p.name for p in node.ports]
-        given: dict[str, _Value] = {}
-        spans: dict[str, Span] = {}
+    ) -> list[tuple[_Value, Span]] | None:
+        """Arguments in port order, each with where it was written (defaults are
+        filled in, written at the call); None after a diagnostic."""
+        ports = _PORT_NAMES[node.name]
+        given: dict[str, tuple[_Value, Span]] = {}
         seen_named = False
         for argument, value in zip(call.args, args, strict=True):
             if argument.name is None:
@@ -485,8 +482,7 @@ class _MaterialResolver:
                         notes=(f"{node.name}({', '.join(ports)})",),
                     )
                     return None
-                given[ports[len(given)]] = value
-                spans[ports[len(given) - 1]] = argument.value.span
+                given[ports[len(given)]] = (value, argument.value.span)
                 continue
             seen_named = True
             key = argument.name.text
@@ -503,8 +499,7 @@ class _MaterialResolver:
             if key in given:
                 self.error("E016", argument.name.span, f"argument '{key}' is given twice")
                 return None
-            given[key] = value
-            spans[key] = argument.value.span
+            given[key] = (value, argument.value.span)
         missing = [p.name for p in node.ports if p.name not in given and p.default is None]
         if missing:
             self.error(
@@ -514,11 +509,10 @@ class _MaterialResolver:
                 notes=(f"{node.name}({', '.join(ports)})",),
             )
             return None
-        values = [
-            given[p.name] if p.name in given else self._default(p.default, call.span)
+        return [
+            given[p.name] if p.name in given else (self._default(p.default, call.span), call.span)
             for p in node.ports
         ]
-        return values, [spans.get(p.name, call.span) for p in node.ports]
 
     def _default(self, default: float | str | None, span: Span) -> int:
         if isinstance(default, str):
@@ -526,20 +520,42 @@ class _MaterialResolver:
         return self.add(ir.Node("const", (), 1, span, value=(float(default or 0.0),)))
 
 
+_PORT_NAMES = {name: tuple(p.name for p in node.ports) for name, node in CALLABLE.items()}
+
+
 def _count(n: int) -> str:
     return "no arguments" if n == 0 else f"{n} argument{'s' if n != 1 else ''}"
 
 
-def _children(expr: ast.Expr) -> list[ast.Expr]:
-    if isinstance(expr, ast.Call):
-        return [a.value for a in expr.args]
-    if isinstance(expr, ast.Component):
-        return [expr.base]
-    return []
+def _postorder(root: ast.Expr) -> list[ast.Expr]:
+    """Every expression in `root`, operands (left to right) before their user,
+    without recursion: the reverse of a preorder that visits operands right to left."""
+    out: list[ast.Expr] = []
+    stack = [root]
+    while stack:
+        expr = stack.pop()
+        out.append(expr)
+        if isinstance(expr, ast.Call):
+            stack.extend(a.value for a in expr.args)
+        elif isinstance(expr, ast.Component):
+            stack.append(expr.base)
+    out.reverse()
+    return out
 
 
-def _topological_order(names: list[str], deps: dict[str, list[str]]) -> list[str]:
-    """Dependencies first, otherwise source order; cycles broken arbitrarily."""
+def _topological_order(
+    names: list[str],
+    deps: dict[str, list[str]],
+    components: list[list[str]],
+    cyclic: set[str],
+) -> list[str]:
+    """Dependencies first, otherwise source order; cycles broken arbitrarily.
+
+    Tarjan's components (`_strongly_connected`) come dependencies first, found by
+    the same depth-first search: without a cycle each is one binding, in this
+    order, so the search is run again only when there is a cycle."""
+    if not cyclic:
+        return [component[0] for component in components]
     order: list[str] = []
     state: dict[str, int] = {}  # 1 = in progress, 2 = done
     for root in names:
@@ -562,42 +578,46 @@ def _topological_order(names: list[str], deps: dict[str, list[str]]) -> list[str
 
 
 def _strongly_connected(names: list[str], deps: dict[str, list[str]]) -> list[list[str]]:
-    """Tarjan's algorithm without recursion."""
+    """Tarjan's algorithm without recursion: the components, dependencies first."""
     index: dict[str, int] = {}
     low: dict[str, int] = {}
     on_stack: set[str] = set()
     stack: list[str] = []
     components: list[list[str]] = []
+    work: list[tuple[str, Iterator[str]]] = []  # the search's path, each with its unseen deps
+
+    def visit(name: str) -> None:
+        index[name] = low[name] = len(index)
+        stack.append(name)
+        on_stack.add(name)
+        work.append((name, iter(deps[name])))
+
     for root in names:
         if root in index:
             continue
-        work = [(root, 0)]
+        visit(root)
         while work:
-            name, i = work.pop()
-            if i == 0:
-                index[name] = low[name] = len(index)
-                stack.append(name)
-                on_stack.add(name)
-            if i < len(deps[name]):
-                work.append((name, i + 1))
-                dep = deps[name][i]
+            name, unseen = work[-1]
+            for dep in unseen:
                 if dep not in index:
-                    work.append((dep, 0))
-                elif dep in on_stack:
+                    visit(dep)
+                    break
+                if dep in on_stack:
                     low[name] = min(low[name], index[dep])
-                continue
-            if low[name] == index[name]:
-                component = []
-                while True:
-                    member = stack.pop()
-                    on_stack.discard(member)
-                    component.append(member)
-                    if member == name:
-                        break
-                components.append(component)
-            if work:
-                parent = work[-1][0]
-                low[parent] = min(low[parent], low[name])
+            else:  # every dependency seen: `name` is finished
+                work.pop()
+                if low[name] == index[name]:
+                    component = []
+                    while True:
+                        member = stack.pop()
+                        on_stack.discard(member)
+                        component.append(member)
+                        if member == name:
+                            break
+                    components.append(component)
+                if work:
+                    parent = work[-1][0]
+                    low[parent] = min(low[parent], low[name])
     return components
 
 
