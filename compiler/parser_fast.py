@@ -11,6 +11,7 @@ hold the two to the same trees.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 from matc import syntax as ast
@@ -22,6 +23,13 @@ _OPERATORS = {
     "STAR": ("multiply", "*"),
     "SLASH": ("divide", "/"),
 }
+_SUM = ("PLUS", "MINUS")
+_PRODUCT = ("STAR", "SLASH")
+_LITERALS: dict[str, Callable[[str, Span], ast.Expr]] = {
+    "NUMBER": ast.Number,
+    "HEX_COLOR": ast.HexColor,
+    "STRING": lambda text, span: ast.String(text[1:-1], span),
+}
 _STATEMENT_START = frozenset({"SHADING", "BLEND", "PARAM", "OUTPUT", "RBRACE", "NAME"})
 
 
@@ -32,16 +40,18 @@ class _GiveUp(Exception):
 class _Parser:
     def __init__(self, tokens: list[tuple[str, str, int, int]]) -> None:
         self.tokens = tokens
+        # Every token's kind, then "$END": looking ahead needs no bounds check.
+        # (The expression methods, which run for nearly every token, read it directly.)
+        self.kinds = [token[0] for token in tokens] + ["$END"]
         self.at = 0
 
     # ---- tokens ----
 
     def peek(self, ahead: int = 0) -> str:
-        index = self.at + ahead
-        return self.tokens[index][0] if index < len(self.tokens) else "$END"
+        return self.kinds[self.at + ahead]
 
     def take(self, kind: str) -> tuple[str, str, int, int]:
-        if self.peek() != kind:
+        if self.kinds[self.at] != kind:
             raise _GiveUp
         token = self.tokens[self.at]
         self.at += 1
@@ -130,85 +140,88 @@ class _Parser:
     # ---- expressions: the grammar's precedence, left-associative ----
 
     def expr(self) -> ast.Expr:
-        return self.binary(("PLUS", "MINUS"), lambda: self.binary(("STAR", "SLASH"), self.unary))
+        """sum: product (("+" | "-") product)*"""
+        left = self.product()
+        while (kind := self.kinds[self.at]) in _SUM:
+            self.at += 1
+            left = _operator(kind, left, self.product())
+        return left
 
-    def binary(self, kinds: tuple[str, str], operand: Callable[[], ast.Expr]) -> ast.Expr:
-        left = operand()
-        while self.peek() in kinds:
-            node, symbol = _OPERATORS[self.take(self.peek())[0]]
-            right = operand()
-            span = Span(left.span.start, right.span.end)
-            args = (ast.Argument(None, left, left.span), ast.Argument(None, right, right.span))
-            left = ast.Call(ast.Ident(node, span), args, symbol, span)
+    def product(self) -> ast.Expr:
+        """product: unary (("*" | "/") unary)*"""
+        left = self.unary()
+        while (kind := self.kinds[self.at]) in _PRODUCT:
+            self.at += 1
+            left = _operator(kind, left, self.unary())
         return left
 
     def unary(self) -> ast.Expr:
-        if self.peek() != "MINUS":
-            return self.postfix()
-        start = self.take("MINUS")[2]
-        operand = self.unary()
-        span = Span(start, operand.span.end)
-        argument = ast.Argument(None, operand, operand.span)
-        return ast.Call(ast.Ident("negate", span), (argument,), "-", span)
-
-    def postfix(self) -> ast.Expr:
+        """unary: "-" unary | atom ("." NAME)*"""
+        if self.kinds[self.at] == "MINUS":
+            start = self.tokens[self.at][2]
+            self.at += 1
+            operand = self.unary()
+            span = Span(start, operand.span.end)
+            argument = ast.Argument(None, operand, operand.span)
+            return ast.Call(ast.Ident("negate", span), (argument,), "-", span)
         expr = self.atom()
-        while self.peek() == "DOT":
-            self.take("DOT")
+        while self.kinds[self.at] == "DOT":
+            self.at += 1
             components = self.ident()
             expr = ast.Component(expr, components, Span(expr.span.start, components.span.end))
         return expr
 
     def atom(self) -> ast.Expr:
-        kind, value, start, end = (
-            self.tokens[self.at] if self.at < len(self.tokens) else ("$END", "", 0, 0)
-        )
-        if kind == "NUMBER":
-            self.at += 1
-            return ast.Number(value, Span(start, end))
-        if kind == "HEX_COLOR":
-            self.at += 1
-            return ast.HexColor(value, Span(start, end))
-        if kind == "STRING":
-            self.at += 1
-            return ast.String(value[1:-1], Span(start, end))
+        kind = self.kinds[self.at]
+        if kind == "NAME":
+            name = self.ident()
+            if self.kinds[self.at] == "LPAR":
+                return self.call(name)
+            return ast.Name(name, name.span)
         if kind == "LPAR":
+            start = self.tokens[self.at][2]
             self.at += 1
             inner = self.expr()
             close = self.take("RPAR")[3]
             return _respan(inner, Span(start, close))
-        if kind != "NAME":
+        literal = _LITERALS.get(kind)
+        if literal is None:
             raise _GiveUp
-        name = self.ident()
-        if self.peek() == "LPAR":
-            return self.call(name)
-        return ast.Name(name, name.span)
+        _, value, start, end = self.tokens[self.at]
+        self.at += 1
+        return literal(value, Span(start, end))
 
     def call(self, callee: ast.Ident) -> ast.Call:
         self.take("LPAR")
         args = []
-        if self.peek() != "RPAR":
+        if self.kinds[self.at] != "RPAR":
             args.append(self.argument())
-            while self.peek() == "COMMA":
-                self.take("COMMA")
+            while self.kinds[self.at] == "COMMA":
+                self.at += 1
                 args.append(self.argument())
         end = self.take("RPAR")[3]
         return ast.Call(callee, tuple(args), None, Span(callee.span.start, end))
 
     def argument(self) -> ast.Argument:
-        if self.peek() == "NAME" and self.peek(1) == "COLON":
+        if self.kinds[self.at] == "NAME" and self.kinds[self.at + 1] == "COLON":
             name = self.ident()
-            self.take("COLON")
+            self.at += 1
             value = self.expr()
             return ast.Argument(name, value, Span(name.span.start, value.span.end))
         value = self.expr()
         return ast.Argument(None, value, value.span)
 
 
+def _operator(kind: str, left: ast.Expr, right: ast.Expr) -> ast.Call:
+    """`left + right` is add(left, right), written as an operator."""
+    node, symbol = _OPERATORS[kind]
+    span = Span(left.span.start, right.span.end)
+    args = (ast.Argument(None, left, left.span), ast.Argument(None, right, right.span))
+    return ast.Call(ast.Ident(node, span), args, symbol, span)
+
+
 def _respan(expr: Any, span: Span) -> ast.Expr:
     """Parentheses leave no node, but their span is the expression's (as Lark's)."""
-    from dataclasses import replace
-
     result: ast.Expr = replace(expr, span=span)
     return result
 
