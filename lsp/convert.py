@@ -4,6 +4,9 @@ characters in UTF-16 code units; the compiler's spans count Python characters
 
 from __future__ import annotations
 
+import re
+from collections.abc import Sequence
+
 from lsprotocol import types
 from matc.diagnostics import Diagnostic, Severity
 from matc.source import Source, Span
@@ -61,3 +64,29 @@ def to_lsp_diagnostic(source: Source, diagnostic: Diagnostic, uri: str) -> types
         related_information=related or None,
         tags=[types.DiagnosticTag.Unnecessary] if diagnostic.unnecessary else None,
     )
+
+
+def markup_for(
+    content: types.MarkupContent, formats: Sequence[types.MarkupKind] | None
+) -> types.MarkupContent | str:
+    """`content` as the client can read it. Our Markdown reads well as plain
+    text, so a client that did not name Markdown gets the same words: as
+    plaintext markup if it named that, else as a bare string (LSP's oldest form)."""
+    if content.kind != types.MarkupKind.Markdown or types.MarkupKind.Markdown in (formats or []):
+        return content
+    if types.MarkupKind.PlainText in (formats or []):
+        return types.MarkupContent(kind=types.MarkupKind.PlainText, value=content.value)
+    return content.value
+
+
+_PLACEHOLDER = re.compile(r"\$\{\d+:([^}]*)\}|\$\d+")
+
+
+def plain_insert(item: types.CompletionItem) -> types.CompletionItem:
+    """A snippet completion for a client without snippets: the text with each
+    placeholder's default written out (`multiply(a, b)`)."""
+    if item.insert_text_format != types.InsertTextFormat.Snippet or item.insert_text is None:
+        return item
+    item.insert_text = _PLACEHOLDER.sub(lambda m: m.group(1) or "", item.insert_text)
+    item.insert_text_format = types.InsertTextFormat.PlainText
+    return item

@@ -16,7 +16,7 @@ from matc import __version__
 from matc.driver import Analysis
 from matc_lsp import features, view
 from matc_lsp.config import Config, parse_config
-from matc_lsp.convert import to_lsp_diagnostic
+from matc_lsp.convert import markup_for, plain_insert, to_lsp_diagnostic
 from matc_lsp.document import LspLinesProtocol
 from matc_lsp.graph_view import GraphView, graph_view
 from matc_lsp.semantic import LEGEND, semantic_tokens
@@ -142,7 +142,12 @@ def document_symbol(
 def hover(ls: LanguageServer, params: types.HoverParams) -> types.Hover | None:
     """A node's documentation and ports, a binding's inferred type, a texture's image."""
     uri = params.text_document.uri
-    return features.hover(_analysis(ls, uri), params.position, uri)
+    found = features.hover(_analysis(ls, uri), params.position, uri)
+    caps = ls.client_capabilities.text_document
+    formats = caps.hover.content_format if caps and caps.hover else None
+    if found is not None and isinstance(found.contents, types.MarkupContent):
+        found.contents = markup_for(found.contents, formats)
+    return found
 
 
 @server.feature(
@@ -154,7 +159,17 @@ def completion(ls: LanguageServer, params: types.CompletionParams) -> types.Comp
     files inside `texture("…")`."""
     uri = params.text_document.uri
     trigger = params.context.trigger_character if params.context is not None else None
-    return features.completion(_analysis(ls, uri), params.position, uri, trigger)
+    found = features.completion(_analysis(ls, uri), params.position, uri, trigger)
+    caps = ls.client_capabilities.text_document
+    item_caps = caps.completion.completion_item if caps and caps.completion else None
+    formats = item_caps.documentation_format if item_caps else None
+    snippets = bool(item_caps and item_caps.snippet_support)
+    for item in found.items:
+        if isinstance(item.documentation, types.MarkupContent):
+            item.documentation = markup_for(item.documentation, formats)
+        if not snippets:
+            plain_insert(item)
+    return found
 
 
 @server.feature(types.TEXT_DOCUMENT_FORMATTING)
@@ -247,7 +262,14 @@ def signature_help(
     ls: LanguageServer, params: types.SignatureHelpParams
 ) -> types.SignatureHelp | None:
     """The node call around the cursor, with the argument being written."""
-    return _signature_help(_analysis(ls, params.text_document.uri).source, params.position)
+    found = _signature_help(_analysis(ls, params.text_document.uri).source, params.position)
+    caps = ls.client_capabilities.text_document
+    help_caps = caps.signature_help.signature_information if caps and caps.signature_help else None
+    formats = help_caps.documentation_format if help_caps else None
+    for signature in found.signatures if found else []:
+        if isinstance(signature.documentation, types.MarkupContent):
+            signature.documentation = markup_for(signature.documentation, formats)
+    return found
 
 
 @server.feature(types.WORKSPACE_SYMBOL)

@@ -13,6 +13,7 @@ from collections.abc import Callable
 import pytest
 import pytest_lsp
 from conftest import EXAMPLES
+from lsp_text import editor_capabilities
 from lsprotocol import types
 from pytest_lsp import ClientServerConfig, LanguageClient
 
@@ -25,7 +26,7 @@ pytestmark = pytest.mark.asyncio(loop_scope="module")
 )
 async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
     await lsp_client.initialize_session(
-        types.InitializeParams(capabilities=types.ClientCapabilities(), root_uri=EXAMPLES.as_uri())
+        types.InitializeParams(capabilities=editor_capabilities(), root_uri=EXAMPLES.as_uri())
     )
     yield
     await lsp_client.shutdown_session()

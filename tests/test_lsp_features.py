@@ -11,6 +11,7 @@ from collections.abc import Callable
 import pytest
 import pytest_lsp
 from conftest import EXAMPLES
+from lsp_text import editor_capabilities
 from lsprotocol import types
 from matc_lsp.semantic import TOKEN_TYPES
 from pytest_lsp import ClientServerConfig, LanguageClient
@@ -28,7 +29,7 @@ async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
     global SERVER_CAPABILITIES
     result = await lsp_client.initialize_session(
         types.InitializeParams(
-            capabilities=types.ClientCapabilities(),
+            capabilities=editor_capabilities(),
             root_uri=EXAMPLES.as_uri(),
             initialization_options={"debounce_ms": "soon"},  # bad: default and a warning
         )

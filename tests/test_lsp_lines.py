@@ -8,15 +8,14 @@ changes on files with lone "\\r" line ends and those other characters."""
 from __future__ import annotations
 
 import asyncio
-import re
 import subprocess
 import sys
-from collections.abc import Sequence
 from pathlib import Path
 
 import pytest
 import pytest_lsp
 from conftest import EXAMPLES
+from lsp_text import apply_edits, editor_capabilities, line_starts, position
 from lsprotocol import types
 from matc.diagnostics import render_text
 from matc.driver import analyse
@@ -43,7 +42,7 @@ async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
     )
     result = await lsp_client.initialize_session(
         types.InitializeParams(
-            capabilities=types.ClientCapabilities(general=general),
+            capabilities=editor_capabilities(general),
             root_uri=EXAMPLES.as_uri(),
             initialization_options={"debounce_ms": 0},
         )
@@ -53,42 +52,8 @@ async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
     await lsp_client.shutdown_session()
 
 
-def _line_starts(text: str) -> list[int]:
-    return [0, *(m.end() for m in re.finditer(r"\r\n|\r|\n", text))]
-
-
-def _position(text: str, offset: int) -> types.Position:
-    starts = _line_starts(text)
-    line = max(i for i, start in enumerate(starts) if start <= offset)
-    before = text[starts[line] : offset]
-    return types.Position(line=line, character=len(before.encode("utf-16-le")) // 2)
-
-
 def _at(text: str, needle: str, after: int = 0) -> types.Position:
-    return _position(text, text.index(needle) + after)
-
-
-def _offset(text: str, position: types.Position) -> int:
-    starts = _line_starts(text)
-    start = starts[position.line]
-    end = starts[position.line + 1] if position.line + 1 < len(starts) else len(text)
-    line = text[start:end].rstrip("\r\n")
-    units = 0
-    for index, char in enumerate(line):
-        if units >= position.character:
-            return start + index
-        units += len(char.encode("utf-16-le")) // 2
-    return start + len(line)
-
-
-def _apply(text: str, edits: Sequence[types.TextEdit]) -> str:
-    spans = sorted(
-        ((_offset(text, e.range.start), _offset(text, e.range.end), e.new_text) for e in edits),
-        reverse=True,
-    )
-    for start, end, new in spans:
-        text = text[:start] + new + text[end:]
-    return text
+    return position(text, text.index(needle) + after)
 
 
 # ---------------------------------------------------------------------------
@@ -98,7 +63,7 @@ def _apply(text: str, edits: Sequence[types.TextEdit]) -> str:
 def test_the_compiler_ends_lines_where_lsp_does() -> None:
     text = "a\rb\r\nc\nd" + NOT_LINE_BREAKS + "e\r"
     source = Source("x.mat", text)
-    assert source.line_starts() == _line_starts(text)
+    assert source.line_starts() == line_starts(text)
     assert [source.line_text(n) for n in range(1, 6)] == [
         "a",
         "b",
@@ -187,7 +152,7 @@ async def test_lone_cr_diagnostics_hover_completion_and_rename(client: LanguageC
         10,
     )
     assert edit is not None and edit.changes is not None
-    assert _apply(CR_TEXT, edit.changes[uri]) == CR_TEXT.replace("wood", "oak")
+    assert apply_edits(CR_TEXT, edit.changes[uri]) == CR_TEXT.replace("wood", "oak")
 
 
 @on_the_server
@@ -207,7 +172,7 @@ async def test_incremental_changes_after_characters_that_are_not_line_breaks(
         (types.Position(line=0, character=999), types.Position(line=0, character=1000), " x"),
     ]
     for version, (start, end, new) in enumerate(changes, start=2):
-        text = _apply(text, [types.TextEdit(types.Range(start=start, end=end), new)])
+        text = apply_edits(text, [types.TextEdit(types.Range(start=start, end=end), new)])
         client.text_document_did_change(
             types.DidChangeTextDocumentParams(
                 text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import asyncio
 import sys
-from collections.abc import Sequence
 
 import pytest
 import pytest_lsp
 from conftest import EXAMPLES
+from lsp_text import apply_edits, editor_capabilities, position
 from lsprotocol import types
 from matc.driver import analyse
 from matc.printer import format_file
@@ -32,7 +32,7 @@ async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
     global SERVER_CAPABILITIES
     result = await lsp_client.initialize_session(
         types.InitializeParams(
-            capabilities=types.ClientCapabilities(),
+            capabilities=editor_capabilities(),
             root_uri=EXAMPLES.as_uri(),
             initialization_options={"debounce_ms": 0},
         )
@@ -40,30 +40,6 @@ async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
     SERVER_CAPABILITIES = result.capabilities
     yield
     await lsp_client.shutdown_session()
-
-
-def _position(text: str, offset: int) -> types.Position:
-    line = text.count("\n", 0, offset)
-    before = text[text.rfind("\n", 0, offset) + 1 : offset]
-    return types.Position(line=line, character=len(before.encode("utf-16-le")) // 2)
-
-
-def _offset(text: str, position: types.Position) -> int:
-    start = sum(len(line) for line in text.split("\n")[: position.line]) + position.line
-    line = text.split("\n")[position.line] if position.line < text.count("\n") + 1 else ""
-    units = 0
-    for index, char in enumerate(line):
-        if units >= position.character:
-            return start + index
-        units += len(char.encode("utf-16-le")) // 2
-    return start + len(line)
-
-
-def _apply(text: str, edits: Sequence[types.TextEdit]) -> str:
-    for edit in sorted(edits, key=lambda e: (e.range.start.line, e.range.start.character))[::-1]:
-        start, end = _offset(text, edit.range.start), _offset(text, edit.range.end)
-        text = text[:start] + edit.new_text + text[end:]
-    return text
 
 
 async def _actions(
@@ -85,7 +61,7 @@ async def _actions(
 def _checked(uri: str, text: str, action: types.CodeAction) -> str:
     """The text after `action`, which `matc check` accepts."""
     assert action.edit is not None and action.edit.changes is not None
-    edited = _apply(text, action.edit.changes[uri])
+    edited = apply_edits(text, action.edit.changes[uri])
     analysis = analyse(Source(str(EXAMPLES / "lsp_fields.mat"), edited))
     assert not analysis.has_errors, [d.message for d in analysis.diagnostics]
     return edited
@@ -115,7 +91,7 @@ async def test_code_action_kinds_are_advertised(client: LanguageClient) -> None:
 async def test_add_each_unbound_field_inside_the_output_block(client: LanguageClient) -> None:
     uri = (EXAMPLES / "lsp_fields_formatted.mat").as_uri()
     _open(client, uri, FORMATTED)
-    actions = await _actions(client, uri, _position(FORMATTED, FORMATTED.index("color")))
+    actions = await _actions(client, uri, position(FORMATTED, FORMATTED.index("color")))
     assert list(actions) == [
         "Add output field specular",
         "Add output field shininess",
@@ -132,14 +108,14 @@ async def test_add_each_unbound_field_inside_the_output_block(client: LanguageCl
     for action in actions.values():  # every default compiles
         _checked(uri, FORMATTED, action)
     # outside the block (on the binding), nothing to add
-    assert await _actions(client, uri, _position(FORMATTED, FORMATTED.index("wood ="))) == {}
+    assert await _actions(client, uri, position(FORMATTED, FORMATTED.index("wood ="))) == {}
 
 
 async def test_the_shading_model_decides_the_fields(client: LanguageClient) -> None:
     uri = (EXAMPLES / "lsp_fields_unlit.mat").as_uri()
     text = "material U {\n    shading unlit\n    output {}\n}\n"
     _open(client, uri, text)
-    actions = await _actions(client, uri, _position(text, text.index("{}") + 1))
+    actions = await _actions(client, uri, position(text, text.index("{}") + 1))
     assert list(actions) == ["Add output field color", "Add output field alpha"]
     edited = _checked(uri, text, actions["Add output field color"])
     assert (
@@ -153,7 +129,7 @@ async def test_output_an_unused_binding_adds_the_block(client: LanguageClient) -
     text = "material N {\n    param gain: float = 2\n    wood = vec3(0.5)\n}\n"
     _open(client, uri, text)
     await _diagnostics(client, uri, lambda ds: {d.code for d in ds} == {"W001", "W002"})
-    actions = await _actions(client, uri, _position(text, text.index("wood")))
+    actions = await _actions(client, uri, position(text, text.index("wood")))
     fixes = {t: a for t, a in actions.items() if a.kind == types.CodeActionKind.QuickFix}
     assert list(fixes) == [
         "Remove the unused binding",
@@ -171,13 +147,13 @@ async def test_output_an_unused_binding_adds_the_block(client: LanguageClient) -
     assert analyse(Source("n.mat", edited)).diagnostics[0].code == "W002"  # only gain is unused
     # the param (W002): a float fits every field
     actions = await _actions(
-        client, uri, _position(text, text.index("gain")), [types.CodeActionKind.QuickFix]
+        client, uri, position(text, text.index("gain")), [types.CodeActionKind.QuickFix]
     )
     assert "Output 'gain' as alpha" in actions
     assert all(a.kind == types.CodeActionKind.QuickFix for a in actions.values())  # `only`
     # no output block: the refactors add it, anywhere in the material
     actions = await _actions(
-        client, uri, _position(text, text.index("wood")), [types.CodeActionKind.Refactor]
+        client, uri, position(text, text.index("wood")), [types.CodeActionKind.Refactor]
     )
     assert list(actions)[0] == "Add output field color" and len(actions) == 5
     _checked(uri, text, actions["Add output field shininess"])
@@ -220,7 +196,7 @@ async def test_one_line_blocks_and_other_layouts(client: LanguageClient) -> None
         uri = (EXAMPLES / f"lsp_fields_layout_{index}.mat").as_uri()
         _open(client, uri, text)
         await _diagnostics(client, uri, lambda found: True)
-        at = _position(text, text.index("x ="))
+        at = position(text, text.index("x ="))
         actions = await _actions(client, uri, at if "Output" in title else _end_of_x(text))
         assert title in actions, (text, list(actions))
         assert _checked(uri, text, actions[title]) == expected
@@ -228,7 +204,7 @@ async def test_one_line_blocks_and_other_layouts(client: LanguageClient) -> None
 
 def _end_of_x(text: str) -> types.Position:
     """Inside the output block: on the `x` that `color` is bound to."""
-    return _position(text, text.index("color = x") + len("color = "))
+    return position(text, text.index("color = x") + len("color = "))
 
 
 @pytest.mark.parametrize(
@@ -251,8 +227,7 @@ async def test_removing_an_unused_binding_keeps_its_neighbours(
     uri = (EXAMPLES / "lsp_fields_remove.mat").as_uri()
     _open(client, uri, text)
     await _diagnostics(client, uri, lambda ds: "W001" in {d.code for d in ds})
-    lone_cr = "\n" not in text  # _position counts "\n" lines only
-    at = types.Position(line=1, character=4) if lone_cr else _position(text, text.index("x = 1"))
+    at = position(text, text.index("x = 1"))
     remove = (await _actions(client, uri, at))["Remove the unused binding"]
     assert remove.edit is not None and remove.edit.changes is not None
     (edit,) = remove.edit.changes[uri]
@@ -260,5 +235,5 @@ async def test_removing_an_unused_binding_keeps_its_neighbours(
         assert (edit.range.start.line, edit.range.start.character) == (1, 0)
         assert (edit.range.end.line, edit.range.end.character) == (2, 0)
         return
-    assert _apply(text, [edit]) == expected
+    assert apply_edits(text, [edit]) == expected
     assert not analyse(Source("a.mat", expected)).has_errors

@@ -7,9 +7,7 @@ published diagnostics equal what `matc check` reports for the final text."""
 from __future__ import annotations
 
 import asyncio
-import bisect
 import itertools
-import re
 import sys
 from pathlib import Path
 
@@ -18,6 +16,8 @@ import pytest_lsp
 from conftest import EXAMPLES, example_files
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from lsp_text import editor_capabilities, line_starts
+from lsp_text import position as lsp_position
 from lsprotocol import types
 from matc.driver import analyse
 from matc.source import Source
@@ -38,7 +38,7 @@ _serial = itertools.count()
 async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
     await lsp_client.initialize_session(
         types.InitializeParams(
-            capabilities=types.ClientCapabilities(),
+            capabilities=editor_capabilities(),
             root_uri=EXAMPLES.as_uri(),
             initialization_options={"debounce_ms": DEBOUNCE_MS},
         )
@@ -95,21 +95,6 @@ edit = st.one_of(
 position = st.tuples(st.floats(0, 1.1), st.integers(0, 250))
 
 
-def _utf16(text: str) -> int:
-    return len(text.encode("utf-16-le")) // 2
-
-
-def _line_starts(text: str) -> list[int]:
-    """Where LSP's lines begin: after each "\n", "\r\n" and lone "\r"."""
-    return [0, *(m.end() for m in re.finditer(r"\r\n|\r|\n", text))]
-
-
-def _lsp_position(text: str, offset: int) -> types.Position:
-    starts = _line_starts(text)
-    line = bisect.bisect_right(starts, offset) - 1
-    return types.Position(line=line, character=_utf16(text[starts[line] : offset]))
-
-
 def _outside_crlf(text: str, offset: int) -> int:
     """`offset`, or the one before it when it falls inside a "\r\n" (no LSP
     position names that place)."""
@@ -121,12 +106,12 @@ def _apply(
 ) -> tuple[str, types.Range, str]:
     start = _outside_crlf(text, min(int(where * len(text)), len(text)))
     end = start if kind == "insert" else _outside_crlf(text, min(start + length, len(text)))
-    span = types.Range(start=_lsp_position(text, start), end=_lsp_position(text, end))
+    span = types.Range(start=lsp_position(text, start), end=lsp_position(text, end))
     return text[:start] + new + text[end:], span, new
 
 
 def _at(text: str, where: tuple[float, int]) -> types.Position:
-    lines = len(_line_starts(text))
+    lines = len(line_starts(text))
     return types.Position(line=int(where[0] * lines), character=where[1])
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 import pytest_lsp
+from lsp_text import editor_capabilities
 from lsprotocol import types
 from PIL import Image
 from pytest_lsp import ClientServerConfig, LanguageClient
@@ -27,7 +28,7 @@ async def client(lsp_client: LanguageClient, tmp_path_factory: pytest.TempPathFa
     global FOLDER
     FOLDER = _make_folder(tmp_path_factory.mktemp("lsp_textures"))
     await lsp_client.initialize_session(
-        types.InitializeParams(capabilities=types.ClientCapabilities(), root_uri=FOLDER.as_uri())
+        types.InitializeParams(capabilities=editor_capabilities(), root_uri=FOLDER.as_uri())
     )
     yield
     await lsp_client.shutdown_session()
