@@ -1,5 +1,6 @@
 // The "matc: Show Node Graph" webview page: pure (no `vscode` import), so the
 // tests build it with esbuild and drive it in a real browser.
+import { checkNonce, pageHtml, scriptJson } from "./webviewPage";
 
 /** Where a drawn node (an SVG group id) is written: 0-based, UTF-16, as LSP. */
 export interface NodeLocation {
@@ -42,28 +43,13 @@ export function isReveal(value: unknown): value is Extract<FromPage, { type: "re
  * `nonce`, images only from `cspSource`), the toolbar and the page script, which
  * shows `initial` until the extension answers the page's "ready". */
 export function graphHtml(initial: ToPage | null, nonce: string, cspSource: string): string {
-  if (!/^[A-Za-z0-9+/=_-]{16,}$/.test(nonce)) {
-    throw new Error("graphHtml: the nonce must be 16+ base64 characters");
-  }
-  const csp = [
-    "default-src 'none'",
-    `img-src ${cspSource}`,
-    `style-src 'nonce-${nonce}'`,
-    `script-src 'nonce-${nonce}'`,
-  ].join("; ");
-  // In a <script>, "</script>" or "<!--" inside the JSON would end or confuse it.
-  const state = JSON.stringify(initial).replace(/</g, "\\u003c");
-  return `<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<meta http-equiv="Content-Security-Policy" content="${csp}">
-<meta name="viewport" content="width=device-width, initial-scale=1">
-<title>matc node graph</title>
-<style nonce="${nonce}">${STYLE}</style>
-</head>
-<body>
-<header>
+  checkNonce("graphHtml", nonce);
+  return pageHtml({
+    nonce,
+    policy: { img: [cspSource], style: [] },
+    title: "matc node graph",
+    head: `<style nonce="${nonce}">${STYLE}</style>`,
+    body: `<header>
   <span id="title">matc node graph</span>
   <span class="tools">
     <button id="zoom-out" title="Zoom out (-, or Ctrl+wheel)" aria-label="Zoom out">&#x2212;</button>
@@ -75,10 +61,8 @@ export function graphHtml(initial: ToPage | null, nonce: string, cspSource: stri
 </header>
 <div id="status" role="status" hidden></div>
 <main id="view"><div id="canvas"><p id="empty">Waiting for the language server&#x2026;</p></div></main>
-<script nonce="${nonce}">(${page.toString()})(${state});</script>
-</body>
-</html>
-`;
+<script nonce="${nonce}">(${page.toString()})(${scriptJson(initial)});</script>`,
+  });
 }
 
 // VS Code's theme variables, with fallbacks for a plain browser. The SVG keeps

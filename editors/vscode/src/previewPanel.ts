@@ -1,12 +1,12 @@
 // "matc: Open 3D Preview": one webview panel beside the editor running the
 // viewer of `matc view` on the shader the server compiles from the document's
 // text as edited (matc.viewDocument), redrawn ~150 ms after each edit and
-// following the active .mat editor. Meshes come from matc.viewMesh; the page's
-// "Save…" asks where to write the shader; a line link reveals the line.
-import * as crypto from "crypto";
+// following the active .mat editor (documentPanel.ts). Meshes come from
+// matc.viewMesh; the page's "Save…" asks where to write the shader; a line link
+// reveals the line.
 import * as path from "path";
 import * as vscode from "vscode";
-import { GraphPanel } from "./graphPanel";
+import { DocumentPanel, NOT_RUNNING, allowRoots, folderOf, newNonce, revealLine, workspaceFolders } from "./documentPanel";
 import {
   Program,
   ToPage,
@@ -27,17 +27,10 @@ export type ServerRequest = (command: string, args: unknown[]) => Promise<unknow
 /** How long typing must pause before the preview asks the server again. */
 export const EDIT_DELAY_MS = 150;
 
-const NOT_RUNNING = "matc: the language server is not running (see the matc output channel).";
-
-export class PreviewPanel implements vscode.Disposable {
+export class PreviewPanel extends DocumentPanel<ViewDocument, ToPage> {
   static readonly viewType = "matc.preview";
-  private panel: vscode.WebviewPanel | undefined;
-  private source: vscode.Uri | undefined;
-  private latest: ToPage | undefined; // re-sent whenever the page (re)loads
-  private generation = 0; // answers to older requests are dropped
   private timer: ReturnType<typeof setTimeout> | undefined;
   private readonly meshes = new Map<string, string>(); // name -> base64, for reloaded pages
-  private readonly disposables: vscode.Disposable[];
   private readonly textureWatcher = vscode.workspace.createFileSystemWatcher(
     "**/*.{png,jpg,jpeg,bmp,gif,tga,tif,tiff,webp}",
   );
@@ -47,7 +40,8 @@ export class PreviewPanel implements vscode.Disposable {
     private readonly request: ServerRequest,
     private readonly extensionUri: vscode.Uri,
   ) {
-    this.disposables = [
+    super(PreviewPanel.viewType);
+    this.listen(
       vscode.workspace.onDidChangeTextDocument((event) => {
         if (this.shows(event.document.uri)) this.later();
       }),
@@ -60,67 +54,37 @@ export class PreviewPanel implements vscode.Disposable {
       this.textureWatcher,
       this.textureWatcher.onDidChange((uri) => this.textureChanged(uri)),
       this.textureWatcher.onDidCreate((uri) => this.textureChanged(uri)),
-      vscode.window.onDidChangeActiveTextEditor((editor) => {
-        // Only another document: revealing a line focuses the shown one again.
-        if (this.panel && editor?.document.languageId === "mat" && !this.shows(editor.document.uri)) {
-          void this.follow(editor.document.uri);
-        }
-      }),
-    ];
-  }
-
-  /** Opens (or reveals) the panel on `source`. */
-  async show(source: vscode.Uri): Promise<void> {
-    if (this.panel) {
-      this.panel.reveal(undefined, true);
-    } else {
-      this.panel = this.create(source);
-    }
-    await this.follow(source);
+    );
   }
 
   private textureChanged(uri: vscode.Uri): void {
     if (this.panel && this.textureFiles.has(uri.fsPath)) this.later();
   }
 
-  private shows(uri: vscode.Uri): boolean {
-    return this.panel !== undefined && uri.toString() === this.source?.toString();
-  }
-
   private get viewer(): vscode.Uri {
     return vscode.Uri.joinPath(this.extensionUri, "dist", "viewer");
   }
 
-  private create(source: vscode.Uri): vscode.WebviewPanel {
-    const panel = vscode.window.createWebviewPanel(
-      PreviewPanel.viewType,
-      PreviewPanel.title(source),
-      { viewColumn: vscode.ViewColumn.Beside, preserveFocus: true },
-      // The viewer's script and style, and the textures: nothing else loads.
-      { enableScripts: true, enableForms: false, localResourceRoots: this.roots(source, []) },
-    );
-    const { webview } = panel;
-    webview.html = previewHtml({
-      nonce: crypto.randomBytes(18).toString("base64"),
+  protected title(source: vscode.Uri): string {
+    return `3D: ${path.posix.basename(source.path)}`;
+  }
+
+  protected webviewOptions(source: vscode.Uri): vscode.WebviewPanelOptions & vscode.WebviewOptions {
+    // The viewer's script and style, and the textures: nothing else loads.
+    return { enableScripts: true, enableForms: false, localResourceRoots: this.roots(source, []) };
+  }
+
+  protected html(webview: vscode.Webview): string {
+    return previewHtml({
+      nonce: newNonce(),
       cspSource: webview.cspSource,
       scriptUri: webview.asWebviewUri(vscode.Uri.joinPath(this.viewer, "viewer.js")).toString(),
       styleUri: webview.asWebviewUri(vscode.Uri.joinPath(this.viewer, "viewer.css")).toString(),
     });
-    webview.onDidReceiveMessage((message: unknown) => this.received(message));
-    panel.onDidDispose(() => {
-      this.panel = undefined;
-      this.latest = undefined;
-      clearTimeout(this.timer);
-    });
-    return panel;
   }
 
-  private async follow(source: vscode.Uri): Promise<void> {
-    this.source = source;
-    if (this.panel) {
-      this.panel.title = PreviewPanel.title(source);
-    }
-    await this.refresh();
+  protected closed(): void {
+    clearTimeout(this.timer);
   }
 
   private later(): void {
@@ -131,22 +95,9 @@ export class PreviewPanel implements vscode.Disposable {
     }, EDIT_DELAY_MS);
   }
 
-  /** Asks the server for the document and posts it; one that does not compile
-   * goes too: the page shows its diagnostics over the last good shader. */
-  async refresh(): Promise<void> {
-    const source = this.source;
-    if (!source || !this.panel) {
-      return;
-    }
-    const generation = ++this.generation;
-    const document = await this.compile(source);
-    if (generation === this.generation && this.panel) {
-      this.latest = { type: "document", document: this.forPage(this.panel, source, document) };
-      void this.panel.webview.postMessage(this.latest);
-    }
-  }
-
-  private async compile(source: vscode.Uri): Promise<ViewDocument> {
+  /** The document of the text as edited; one that does not compile goes too:
+   * the page shows its diagnostics over the last good shader. */
+  protected async ask(source: vscode.Uri): Promise<ViewDocument> {
     const file = path.posix.basename(source.path);
     const pending = this.request("matc.viewDocument", [source.toString()]);
     if (!pending) {
@@ -164,6 +115,10 @@ export class PreviewPanel implements vscode.Disposable {
     }
   }
 
+  protected present(panel: vscode.WebviewPanel, source: vscode.Uri, document: ViewDocument): ToPage {
+    return { type: "document", document: this.forPage(panel, source, document) };
+  }
+
   /** The document with file: texture URIs as webview URIs, their folders
    * allowed as resource roots first. */
   private forPage(panel: vscode.WebviewPanel, source: vscode.Uri, document: ViewDocument): ViewDocument {
@@ -174,27 +129,24 @@ export class PreviewPanel implements vscode.Disposable {
   }
 
   private roots(source: vscode.Uri, textureFolders: vscode.Uri[]): vscode.Uri[] {
-    const folders = (vscode.workspace.workspaceFolders ?? []).map((f) => f.uri);
-    const beside = source.scheme === "file" ? [vscode.Uri.file(path.dirname(source.fsPath))] : [];
-    const all = [this.viewer, ...beside, ...textureFolders, ...folders];
+    const beside = folderOf(source);
+    const all = [this.viewer, ...(beside ? [beside] : []), ...textureFolders, ...workspaceFolders()];
     return all.filter((uri, i) => all.findIndex((other) => other.toString() === uri.toString()) === i);
   }
 
-  private received(raw: unknown): void {
+  protected received(raw: unknown): void {
     const message = fromPage(raw);
     if (!message || !this.panel) {
       return;
     }
-    if (message.type === "ready" && this.latest) {
-      void this.panel.webview.postMessage(this.latest);
-    } else if (message.type === "mesh") {
+    if (message.type === "mesh") {
       void this.answerMesh(message.name);
     } else if (message.type === "node") {
       void this.answerNode(message.material, message.name);
     } else if (message.type === "saveShader") {
       void this.saveShader(message.name, message.text);
     } else if (message.type === "reveal" && this.source) {
-      void GraphPanel.reveal(this.source, message.line - 1);
+      void revealLine(this.source, message.line - 1);
     }
   }
 
@@ -220,7 +172,7 @@ export class PreviewPanel implements vscode.Disposable {
         answer = { type: "node", material, name, error: `matc: matc.viewNode failed: ${detail}` };
       }
     }
-    void this.panel?.webview.postMessage(answer);
+    this.post(answer);
   }
 
   private programForPage(panel: vscode.WebviewPanel, source: vscode.Uri, program: Program): Program {
@@ -236,16 +188,11 @@ export class PreviewPanel implements vscode.Disposable {
   /** Lets the page load the textures at `files` (file: URIs). */
   private allowFolders(panel: vscode.WebviewPanel, source: vscode.Uri, files: string[]): void {
     const folders = files.map((url) => vscode.Uri.file(path.dirname(vscode.Uri.parse(url).fsPath)));
-    const wanted = this.roots(source, folders);
-    const known = panel.webview.options.localResourceRoots ?? [];
-    if (!wanted.every((r) => known.some((k) => k.toString() === r.toString()))) {
-      panel.webview.options = { ...panel.webview.options, localResourceRoots: wanted };
-    }
+    allowRoots(panel, this.roots(source, folders));
   }
 
   private async answerMesh(name: string): Promise<void> {
-    const answer = await this.mesh(name);
-    void this.panel?.webview.postMessage(answer);
+    this.post(await this.mesh(name));
   }
 
   private async mesh(name: string): Promise<ToPage> {
@@ -274,8 +221,7 @@ export class PreviewPanel implements vscode.Disposable {
   private async saveShader(name: string, text: string): Promise<void> {
     const base = path.basename(name) || "shader.glsl"; // the page is not trusted with paths
     const source = this.source;
-    const folder =
-      source?.scheme === "file" ? vscode.Uri.file(path.dirname(source.fsPath)) : vscode.workspace.workspaceFolders?.[0]?.uri;
+    const folder = (source && folderOf(source)) ?? vscode.workspace.workspaceFolders?.[0]?.uri;
     const target = await vscode.window.showSaveDialog({
       defaultUri: folder ? vscode.Uri.joinPath(folder, base) : undefined,
       filters: { "GLSL shader": ["frag", "vert", "glsl"], "All files": ["*"] },
@@ -294,13 +240,8 @@ export class PreviewPanel implements vscode.Disposable {
     }
   }
 
-  private static title(source: vscode.Uri): string {
-    return `3D: ${path.posix.basename(source.path)}`;
-  }
-
   dispose(): void {
     clearTimeout(this.timer);
-    this.panel?.dispose();
-    this.disposables.forEach((d) => d.dispose());
+    super.dispose();
   }
 }

@@ -4,6 +4,7 @@
 // viewer.css, copied into dist/viewer/ by the build) with its "vscode"
 // transport; viewer.js's header comment and compiler/view/payload.py's
 // docstring are the contract.
+import { attribute, checkNonce, checkSource, pageHtml, scriptJson } from "./webviewPage";
 
 /** A texture the page loads: `url` is the server's file: URI, then the webview's. */
 export interface Sampler {
@@ -141,44 +142,21 @@ export interface PreviewPage {
 /** What the page's boot JSON holds: the viewer's transport, no material forced. */
 export const BOOT = { transport: "vscode", material: null } as const;
 
-function attribute(value: string): string {
-  return value.replace(/&/g, "&amp;").replace(/"/g, "&quot;").replace(/</g, "&lt;").replace(/>/g, "&gt;");
-}
-
 /** The whole page: a strict CSP (nothing remote, no eval, the one script only
  * with `nonce`, styles and images only from `cspSource` — data: and blob: images
  * too), one #matc-viewer div, the boot JSON, viewer.css and viewer.js. */
 export function previewHtml(page: PreviewPage): string {
   const { nonce, cspSource } = page;
-  if (!/^[A-Za-z0-9+/=_-]{16,}$/.test(nonce)) {
-    throw new Error("previewHtml: the nonce must be 16+ base64 characters");
-  }
-  if (/[;'"\s]/.test(cspSource)) {
-    throw new Error(`previewHtml: not a CSP source: ${cspSource}`);
-  }
-  const csp = [
-    "default-src 'none'",
-    `img-src ${cspSource} data: blob:`,
-    `style-src ${cspSource} 'nonce-${nonce}'`,
-    `script-src 'nonce-${nonce}'`,
-  ].join("; ");
-  // In a <script>, "</script>" or "<!--" inside the JSON would end or confuse it.
-  const boot = JSON.stringify(BOOT).replace(/</g, "\\u003c");
-  return `<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<meta http-equiv="Content-Security-Policy" content="${csp}">
-<meta name="viewport" content="width=device-width, initial-scale=1">
-<meta name="color-scheme" content="dark">
-<title>matc 3D preview</title>
-<link rel="stylesheet" nonce="${nonce}" href="${attribute(page.styleUri)}">
-</head>
-<body>
-<div id="matc-viewer"></div>
-<script id="matc-boot" type="application/json">${boot}</script>
-<script nonce="${nonce}" src="${attribute(page.scriptUri)}"></script>
-</body>
-</html>
-`;
+  checkNonce("previewHtml", nonce);
+  checkSource("previewHtml", cspSource);
+  return pageHtml({
+    nonce,
+    policy: { img: [cspSource, "data:", "blob:"], style: [cspSource] },
+    meta: ['<meta name="color-scheme" content="dark">'],
+    title: "matc 3D preview",
+    head: `<link rel="stylesheet" nonce="${nonce}" href="${attribute(page.styleUri)}">`,
+    body: `<div id="matc-viewer"></div>
+<script id="matc-boot" type="application/json">${scriptJson(BOOT)}</script>
+<script nonce="${nonce}" src="${attribute(page.scriptUri)}"></script>`,
+  });
 }

@@ -330,6 +330,15 @@ async function testMissingServer() {
   await calls.commands.get("matc.showGraph")(vscode.Uri.file("/tmp/demo/a.mat"));
   assert.strictEqual(calls.panels.length, 1, "the command reveals the open panel, not a second one");
   assert.strictEqual(panel.revealed, 1);
+  // Closed, the panel forgets its page: a late "ready" from it is not answered,
+  // and the command opens a new panel.
+  panel.dispose();
+  const closed = panel.posted.length;
+  panel.fromPage({ type: "ready" });
+  assert.strictEqual(panel.posted.length, closed, "a closed panel posts nothing");
+  await calls.commands.get("matc.showGraph")(vscode.Uri.file("/tmp/demo/a.mat"));
+  assert.strictEqual(calls.panels.length, 2, "the command opens a new panel once the old one is closed");
+  assert.strictEqual(calls.panels[1].posted.length, 1);
   await testPreviewWithoutServer(vscode, calls);
   await extension.deactivate();
   context.subscriptions.forEach((d) => d && d.dispose && d.dispose());
@@ -402,6 +411,13 @@ async function testGraphPanel(vscode, calls, example) {
   calls.fire.saved({ uri: source });
   await waitFor(() => panel.posted.length > before, "a redraw after the save");
   assert.strictEqual(panel.posted.at(-1).type, "graph");
+  // Two saves in a row: the second request overtakes the first, whose answer is dropped.
+  const twice = panel.posted.length;
+  calls.fire.saved({ uri: source });
+  calls.fire.saved({ uri: source });
+  await waitFor(() => panel.posted.length > twice, "a redraw after two saves");
+  await new Promise((resolve) => setTimeout(resolve, 300));
+  assert.strictEqual(panel.posted.length, twice + 1, "one redraw: the overtaken answer is dropped");
   // Focus coming back to the shown document (as after a reveal) asks nothing.
   const settled = panel.posted.length;
   calls.fire.activeEditor({ document: { uri: source, languageId: "mat" } });
