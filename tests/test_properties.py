@@ -47,7 +47,7 @@ from matc.nodes import CALLABLE
 from matc.parser import parse
 from matc.printer import format_file
 from matc.shading import BLEND_MODES, SHADING_MODELS
-from matc.source import Source
+from matc.source import LINE_BREAK, Source
 from matc.types import FLOAT32_MIN_NORMAL, promote_array
 from shader_tools import declared, glslang_errors, link
 from strategies import EXAMPLES, materials, mutated
@@ -306,7 +306,7 @@ def test_optimiser_agrees_with_O0(text: str, workspace: Path, gl: Any, glslang: 
 
 
 def _assert_inside(text: str, line: int, column: int) -> None:
-    lines = text.split("\n")
+    lines = LINE_BREAK.split(text)  # "\n", "\r\n" or a lone "\r", as matc counts lines
     assert 1 <= line <= len(lines), (line, len(lines))
     assert 1 <= column <= len(lines[line - 1]) + 1, (line, column, lines[line - 1])
 
