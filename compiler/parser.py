@@ -193,10 +193,18 @@ class _MatLexer(Lexer):
         self.keywords = {value: name for value, name in strings.items() if value.isidentifier()}
         self.symbols = {value: name for value, name in strings.items() if not value.isidentifier()}
         order = sorted(regexps, key=lambda n: (n not in self.ignored, n == "NAME"))
-        alternatives = [f"(?P<{name}>{regexps[name]})" for name in order]
         symbols = sorted(self.symbols, key=len, reverse=True)
-        alternatives.append("(?P<SYMBOL>" + "|".join(re.escape(s) for s in symbols) + ")")
-        self.pattern = re.compile("|".join(alternatives))
+        alternatives = {name: f"(?P<{name}>{regexps[name]})" for name in order}
+        alternatives["SYMBOL"] = "(?P<SYMBOL>" + "|".join(re.escape(s) for s in symbols) + ")"
+        self.pattern = re.compile("|".join(alternatives.values()))
+        # The fast path's: a token with the whitespace before it, so that whitespace
+        # takes no match of its own (only whitespace is left where it fails at the end).
+        self.space = re.compile(regexps["WS"])
+        self.spaced_pattern = re.compile(
+            f"(?:{regexps['WS']})?(?:"
+            + "|".join(a for name, a in alternatives.items() if name != "WS")
+            + ")"
+        )
 
     def lex(self, state: Any, parser_state: Any) -> Iterator[Token]:
         text: str = state.text.text
@@ -458,7 +466,7 @@ def _tokens(text: str) -> tuple[list[tuple[str, str, int, int]], list[ast.Commen
     character no terminal matches (Lark then reports it)."""
     lexer = _lexer()
     match, ignored, keywords, symbols = (
-        lexer.pattern.match,
+        lexer.spaced_pattern.match,
         lexer.ignored,
         lexer.keywords,
         lexer.symbols,
@@ -469,16 +477,16 @@ def _tokens(text: str) -> tuple[list[tuple[str, str, int, int]], list[ast.Commen
     while pos < size:
         found = match(text, pos)
         if found is None:
-            return None
-        kind, value, end = found.lastgroup or "", found.group(), found.end()
-        if kind in ignored:
-            if kind != "WS":
-                comments.append(ast.Comment(value, Span(pos, end)))
-        elif kind == "NAME":
-            tokens.append((keywords.get(value, "NAME"), value, pos, end))
+            return (tokens, comments) if lexer.space.fullmatch(text, pos) else None
+        kind = found.lastgroup or ""
+        start, pos = found.start(kind), found.end()
+        value = text[start:pos]
+        if kind == "NAME":
+            tokens.append((keywords.get(value, "NAME"), value, start, pos))
+        elif kind in ignored:
+            comments.append(ast.Comment(value, Span(start, pos)))
         else:
-            tokens.append((symbols[value] if kind == "SYMBOL" else kind, value, pos, end))
-        pos = end
+            tokens.append((symbols[value] if kind == "SYMBOL" else kind, value, start, pos))
     return tokens, comments
 
 
