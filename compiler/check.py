@@ -78,10 +78,11 @@ class _Checker:
         for index, node in enumerate(nodes):
             if node.op == ir.ERROR:
                 continue
-            if any(nodes[a].op == ir.ERROR for a in node.args):
+            args = [nodes[a] for a in node.args]
+            if any(a.op == ir.ERROR for a in args):
                 nodes[index] = replace(node, op=ir.ERROR, width=0)
                 continue
-            width = self._width(node, [nodes[a] for a in node.args])
+            width = self._width(node, args)
             if not width:
                 nodes[index] = replace(node, op=ir.ERROR)
             elif width != node.width:

@@ -432,8 +432,9 @@ class _MaterialResolver:
                     )
                     return self.poison(call.span)
                 path = value.value
-            else:
-                operands.append(self._operand(value, f"'{port.name}' of {name}"))
+            else:  # (the role is spelt out only for a diagnostic)
+                role = f"'{port.name}' of {name}" if isinstance(value, _Text) else ""
+                operands.append(self._operand(value, role))
                 operand_spans.append(span)
         return self.add(
             ir.Node(
