@@ -243,7 +243,7 @@ class _MaterialResolver:
             if name in cyclic:
                 node = self.poison(binding.span)
             else:
-                node = self._operand(self._lower(orders[name]), f"binding '{name}'")
+                node = self._operand(self._lower(orders[name]), "binding '{}'", name)
                 if self.nodes[node].name is None:
                     self.nodes[node] = ir.with_name(self.nodes[node], name)
             self.env[name] = node
@@ -357,12 +357,14 @@ class _MaterialResolver:
         )
         return self.add(swizzle)
 
-    def _operand(self, value: _Value, role: str) -> int:
+    def _operand(self, value: _Value, role: str, *names: str) -> int:
+        """The node of a value; a string is reported. The message says what the
+        value is: `role`, its `{}` filled from `names` (only for the message)."""
         if isinstance(value, _Text):
             self.error(
                 "E023",
                 value.span,
-                f"a string cannot be {role}",
+                f"a string cannot be {role.format(*names) if names else role}",
                 notes=('strings only name files, as in texture("wood.png")',),
             )
             return self.poison(value.span)
@@ -432,9 +434,8 @@ class _MaterialResolver:
                     )
                     return self.poison(call.span)
                 path = value.value
-            else:  # (the role is spelt out only for a diagnostic)
-                role = f"'{port.name}' of {name}" if isinstance(value, _Text) else ""
-                operands.append(self._operand(value, role))
+            else:
+                operands.append(self._operand(value, "'{}' of {}", port.name, name))
                 operand_spans.append(span)
         return self.add(
             ir.Node(
@@ -456,7 +457,7 @@ class _MaterialResolver:
                 f"{node.name} takes positional components, not named arguments",
             )
             return self.poison(call.span)
-        operands = tuple(self._operand(v, f"a component of {node.name}") for v in args)
+        operands = tuple(self._operand(v, "a component of {}", node.name) for v in args)
         spans = tuple(a.value.span for a in call.args)
         return self.add(
             ir.Node(node.name, operands, node.result_width or 0, call.span, arg_spans=spans)
