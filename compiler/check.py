@@ -97,14 +97,15 @@ class _Checker:
             return self._swizzle(node, args[0])
         if node.op in ("vec2", "vec3", "vec4"):
             return self._construct(node, args)
-        ports = _VALUE_PORTS[node.op]
+        fixed = _FIXED_WIDTHS[node.op]
         width = BY_NAME[node.op].result_width or max(
-            (a.width for p, a in zip(ports, args, strict=True) if p.kind is PortKind.GENERIC),
+            (a.width for port_width, a in zip(fixed, args, strict=True) if not port_width),
             default=1,
         )
-        for position, (port, arg) in enumerate(zip(ports, args, strict=True)):
-            wanted = port.width if port.kind is PortKind.FIXED else width
+        for position, (port_width, arg) in enumerate(zip(fixed, args, strict=True)):
+            wanted = port_width or width
             if arg.width > wanted:
+                port = _VALUE_PORTS[node.op][position]
                 self.error(
                     "E022",
                     node.arg_spans[position] if node.arg_spans else arg.span,
@@ -295,10 +296,15 @@ class _Checker:
                 )
 
 
-# The ports that take a value (not a file path), per node.
+# The ports that take a value (not a file path), per node, and the width each
+# wants: a fixed port's own (never 0), 0 for a generic one (the node's width).
 _VALUE_PORTS: dict[str, tuple[Port, ...]] = {
     name: tuple(p for p in node.ports if p.kind is not PortKind.PATH)
     for name, node in BY_NAME.items()
+}
+_FIXED_WIDTHS: dict[str, tuple[int, ...]] = {
+    name: tuple(p.width if p.kind is PortKind.FIXED else 0 for p in ports)
+    for name, ports in _VALUE_PORTS.items()
 }
 
 
