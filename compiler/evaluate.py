@@ -111,10 +111,10 @@ def _folded(node: ir.Node, values: list[FloatArray | None]) -> FloatArray | None
         return np.array(node.value, dtype=np.float64)
     if node.op == ir.ERROR or node.width == 0 or not node.args:
         return None  # a source (param, texcoord) or a node already reported
-    args = [values[a] for a in node.args]
-    if any(a is None for a in args):
+    known = [v for v in (values[a] for a in node.args) if v is not None]
+    if len(known) < len(node.args):
         return decided(node, values) if node.op in _DECIDERS else None
-    computed = apply(node, [a for a in args if a is not None])
+    computed = apply(node, known)
     if computed is None or not all_fit_float32(computed):
         return None
     return computed
