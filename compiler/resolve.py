@@ -243,8 +243,8 @@ class _MaterialResolver:
             if name in cyclic:
                 node = self.poison(binding.span)
             else:
-                node = self._operand(self._lower(orders[name]), "binding '{}'", name)
-                if self.nodes[node].name is None:
+                node = self._operand(self._lower(orders[name], name), "binding '{}'", name)
+                if self.nodes[node].name is None:  # an error node, made or read
                     self.nodes[node] = ir.with_name(self.nodes[node], name)
             self.env[name] = node
             out.append(ir.Binding(name, node, binding.span, binding.name.span))
@@ -321,37 +321,39 @@ class _MaterialResolver:
     def _value(self, expr: ast.Expr, where: str) -> int:
         return self._operand(self._lower(_postorder(expr)), where)
 
-    def _lower(self, order: list[ast.Expr]) -> _Value:
+    def _lower(self, order: list[ast.Expr], binding: str | None = None) -> _Value:
         """Lower an expression listed in post-order: each one's operands are the
-        last values on the stack."""
-        stack: list[_Value] = []
-        for expr in order:
-            if isinstance(expr, ast.Call):
-                split = len(stack) - len(expr.args)
-                args = stack[split:]
-                del stack[split:]
-                stack.append(self._call(expr, args))
-            elif isinstance(expr, ast.Component):
-                stack.append(self._component(expr, stack.pop()))
-            else:
-                stack.append(self._leaf(expr))
-        return stack[0]
+        last values built. The node that the whole expression makes is named
+        after `binding` as it is made."""
+        values: list[_Value] = []
+        for expr in order[:-1]:
+            values.append(self._build(expr, values, None))
+        return self._build(order[-1], values, binding)
 
-    def _leaf(self, expr: ast.Number | ast.HexColor | ast.String | ast.Name) -> _Value:
+    def _build(self, expr: ast.Expr, values: list[_Value], binding: str | None) -> _Value:
+        """The value of `expr`, taking its operands off the end of `values`."""
+        if isinstance(expr, ast.Call):
+            split = len(values) - len(expr.args)
+            args = values[split:]
+            del values[split:]
+            return self._call(expr, args, binding)
+        if isinstance(expr, ast.Component):
+            return self._component(expr, values.pop(), binding)
         if isinstance(expr, ast.Name):
             return self._name(expr)
         if isinstance(expr, ast.Number):
-            return self._number(expr)
+            return self._number(expr, binding)
         if isinstance(expr, ast.HexColor):
-            return self._hex(expr)
+            return self._hex(expr, binding)
         return _Text(expr.value, expr.span)
 
-    def _component(self, expr: ast.Component, value: _Value) -> int:
+    def _component(self, expr: ast.Component, value: _Value, binding: str | None) -> int:
         base = self._operand(value, "swizzled")
         swizzle = ir.Node(
             "swizzle",
             (base,),
             span=expr.span,
+            name=binding,
             attr=expr.components.text,
             arg_spans=(expr.base.span,),
         )
@@ -370,7 +372,7 @@ class _MaterialResolver:
             return self.poison(value.span)
         return value
 
-    def _number(self, expr: ast.Number) -> int:
+    def _number(self, expr: ast.Number, binding: str | None) -> int:
         value = float(expr.text)
         if not fits_float32(value):
             self.error(
@@ -379,9 +381,9 @@ class _MaterialResolver:
                 f"{expr.text} is out of range for a 32-bit float (largest: 3.4028235e38)",
             )
             return self.poison(expr.span)
-        return self.add(ir.Node("const", (), 1, expr.span, value=(value,)))
+        return self.add(ir.Node("const", (), 1, expr.span, binding, value=(value,)))
 
-    def _hex(self, expr: ast.HexColor) -> int:
+    def _hex(self, expr: ast.HexColor, binding: str | None) -> int:
         digits = expr.text[1:]
         if len(digits) in (3, 4):
             digits = "".join(ch * 2 for ch in digits)
@@ -394,7 +396,7 @@ class _MaterialResolver:
             )
             return self.poison(expr.span)
         values = tuple(int(digits[i : i + 2], 16) / 255.0 for i in range(0, len(digits), 2))
-        return self.add(ir.Node("const", (), len(values), expr.span, value=values))
+        return self.add(ir.Node("const", (), len(values), expr.span, binding, value=values))
 
     def _name(self, expr: ast.Name) -> int:
         name = expr.ident.text
@@ -409,7 +411,7 @@ class _MaterialResolver:
         self.error("E012", expr.span, f"unknown name '{name}'", notes=notes, suggestion=hint)
         return self.poison(expr.span)
 
-    def _call(self, call: ast.Call, args: list[_Value]) -> int:
+    def _call(self, call: ast.Call, args: list[_Value], binding: str | None) -> int:
         name = call.callee.text
         node = lookup(name)
         if node is None:
@@ -417,7 +419,7 @@ class _MaterialResolver:
             self.error("E013", call.callee.span, f"unknown node '{name}'", suggestion=hint)
             return self.poison(call.span)
         if node.arity_variadic:
-            return self._construct(node, call, args)
+            return self._construct(node, call, args, binding)
         bound = self._match_ports(node, call, args)
         if bound is None:
             return self.poison(call.span)
@@ -443,12 +445,15 @@ class _MaterialResolver:
                 tuple(operands),
                 node.result_width or 0,
                 call.span,
+                binding,
                 attr=path,
                 arg_spans=tuple(operand_spans),
             )
         )
 
-    def _construct(self, node: NodeDef, call: ast.Call, args: list[_Value]) -> int:
+    def _construct(
+        self, node: NodeDef, call: ast.Call, args: list[_Value], binding: str | None
+    ) -> int:
         named = [a for a in call.args if a.name is not None]
         if named:
             self.error(
@@ -459,9 +464,8 @@ class _MaterialResolver:
             return self.poison(call.span)
         operands = tuple(self._operand(v, "a component of {}", node.name) for v in args)
         spans = tuple(a.value.span for a in call.args)
-        return self.add(
-            ir.Node(node.name, operands, node.result_width or 0, call.span, arg_spans=spans)
-        )
+        width = node.result_width or 0
+        return self.add(ir.Node(node.name, operands, width, call.span, binding, arg_spans=spans))
 
     def _match_ports(
         self, node: NodeDef, call: ast.Call, args: list[_Value]
