@@ -50,7 +50,7 @@ def promote_array(value: FloatArray, to_width: int) -> FloatArray:
     if width == to_width:
         return value
     if width == 1:
-        return np.repeat(value, to_width, axis=-1)
+        return value.repeat(to_width, axis=-1)  # (np.repeat wraps this, at twice the cost)
     pads = [np.full(value.shape[:-1] + (1,), pad_value(width, i)) for i in range(width, to_width)]
     return np.concatenate([value, *pads], axis=-1)
 
