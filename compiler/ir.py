@@ -19,10 +19,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from matc.quick_init import quick_init
 from matc.source import NO_SPAN, Span
 from matc.types import TYPE_NAMES
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Node:
     op: str
@@ -60,6 +62,7 @@ def with_name(node: Node, name: str) -> Node:
     )
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Binding:
     """`name = ...` in the source: which node it names and where."""
@@ -70,6 +73,7 @@ class Binding:
     name_span: Span
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class ParamDecl:
     name: str

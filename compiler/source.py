@@ -15,6 +15,8 @@ import bisect
 import re
 from dataclasses import dataclass, field
 
+from matc.quick_init import quick_init
+
 LINE_BREAK = re.compile(r"\r\n?|\n")
 
 
@@ -23,6 +25,7 @@ def line_starts(text: str) -> list[int]:
     return [0, *(m.end() for m in LINE_BREAK.finditer(text))]
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Span:
     """Half-open character range [start, end) in a source text."""

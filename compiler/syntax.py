@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from matc.quick_init import quick_init
 from matc.source import NO_SPAN, Span
 
 
@@ -17,30 +18,35 @@ def _span() -> Span:
     return field(default=NO_SPAN, compare=False, repr=False)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Ident:
     text: str
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Number:
     text: str  # as written, so the formatter keeps `1e-3` as `1e-3`
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class HexColor:
     text: str  # with the leading '#'
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class String:
     value: str  # without the quotes
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Name:
     """A reference to a binding or a param."""
@@ -49,6 +55,7 @@ class Name:
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Argument:
     name: Ident | None
@@ -56,6 +63,7 @@ class Argument:
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Call:
     """A node call; `operator` is set when it was written as infix/prefix sugar."""
@@ -66,6 +74,7 @@ class Call:
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Component:
     """`.r`, `.xy`, `.rgb`, ...: a component output port of a value."""
@@ -78,12 +87,14 @@ class Component:
 Expr = Number | HexColor | String | Name | Call | Component
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Shading:
     model: Ident
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Blend:
     mode: Ident
@@ -91,6 +102,7 @@ class Blend:
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Param:
     name: Ident
@@ -99,6 +111,7 @@ class Param:
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Binding:
     name: Ident
@@ -106,6 +119,7 @@ class Binding:
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Field:
     name: Ident
@@ -113,6 +127,7 @@ class Field:
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Output:
     fields: tuple[Field, ...]
@@ -122,6 +137,7 @@ class Output:
 Statement = Shading | Blend | Param | Binding | Output
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Material:
     name: Ident
@@ -129,12 +145,14 @@ class Material:
     span: Span = _span()
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Comment:
     text: str  # including `//` or `/* */`
     span: Span
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class File:
     materials: tuple[Material, ...]
