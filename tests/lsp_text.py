@@ -1,4 +1,5 @@
-"""Positions as LSP counts them, for the language-server tests: lines end at
+"""The language-server tests' common ground: a `matc lsp` session fixture, and
+positions as LSP counts them: lines end at
 "\\n", "\\r\\n" or a lone "\\r", characters are UTF-16 code units. One copy, so
 every test converts (and applies edits) the same way."""
 
@@ -6,9 +7,16 @@ from __future__ import annotations
 
 import bisect
 import re
+import sys
 from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
+import pytest_lsp
+from conftest import EXAMPLES
 from lsprotocol import types
+from pytest_lsp import ClientServerConfig, LanguageClient
 
 
 def utf16(text: str) -> int:
@@ -73,3 +81,41 @@ def editor_capabilities(
             ),
         ),
     )
+
+
+SERVER_COMMAND = [sys.executable, "-m", "matc", "lsp", "--stdio"]
+
+
+@dataclass
+class Session:
+    """What the server answered to `initialize`, for tests that read it."""
+
+    capabilities: types.ServerCapabilities | None = None
+
+
+def lsp_session(
+    options: object = None,
+    capabilities: types.ClientCapabilities | None = None,
+    root: Path | None = None,
+) -> tuple[Any, Session]:
+    """A module-scoped `client` fixture (`matc lsp` over stdio, initialised with
+    these options and capabilities: the editor's by default) and its Session.
+
+        client, SESSION = lsp_session({"debounce_ms": 0})
+    """
+    session = Session()
+
+    @pytest_lsp.fixture(scope="module", config=ClientServerConfig(server_command=SERVER_COMMAND))
+    async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
+        result = await lsp_client.initialize_session(
+            types.InitializeParams(
+                capabilities=capabilities if capabilities is not None else editor_capabilities(),
+                root_uri=(root or EXAMPLES).as_uri(),
+                initialization_options=options,
+            )
+        )
+        session.capabilities = result.capabilities
+        yield
+        await lsp_client.shutdown_session()
+
+    return client, session

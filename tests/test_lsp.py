@@ -7,29 +7,18 @@ from __future__ import annotations
 
 import asyncio
 import re
-import sys
 from collections.abc import Callable
 
 import pytest
-import pytest_lsp
 from conftest import EXAMPLES
-from lsp_text import editor_capabilities
+from lsp_text import lsp_session
 from lsprotocol import types
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 
 
-@pytest_lsp.fixture(
-    scope="module",
-    config=ClientServerConfig(server_command=[sys.executable, "-m", "matc", "lsp", "--stdio"]),
-)
-async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
-    await lsp_client.initialize_session(
-        types.InitializeParams(capabilities=editor_capabilities(), root_uri=EXAMPLES.as_uri())
-    )
-    yield
-    await lsp_client.shutdown_session()
+client, SESSION = lsp_session()
 
 
 def _open(client: LanguageClient, uri: str, text: str, version: int = 1) -> None:

@@ -6,33 +6,19 @@ the client's capabilities; pyproject makes its warning an error.)"""
 from __future__ import annotations
 
 import asyncio
-import sys
 
 import pytest
-import pytest_lsp
 from conftest import EXAMPLES
+from lsp_text import lsp_session
 from lsprotocol import types
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 from test_lsp import _open
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 TEXT = "material A {\n    w = multiply(0.5, 2)\n    output { color = w }\n}\n"
 
 
-@pytest_lsp.fixture(
-    scope="module",
-    config=ClientServerConfig(server_command=[sys.executable, "-m", "matc", "lsp", "--stdio"]),
-)
-async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
-    await lsp_client.initialize_session(
-        types.InitializeParams(
-            capabilities=types.ClientCapabilities(),
-            root_uri=EXAMPLES.as_uri(),
-            initialization_options={"debounce_ms": 0},
-        )
-    )
-    yield
-    await lsp_client.shutdown_session()
+client, SESSION = lsp_session({"debounce_ms": 0}, types.ClientCapabilities())
 
 
 async def test_a_bare_client_gets_plain_strings_and_no_snippets(client: LanguageClient) -> None:

@@ -5,38 +5,20 @@ workspace/didChangeConfiguration, with bad values falling back and a warning).""
 from __future__ import annotations
 
 import asyncio
-import sys
 from collections.abc import Callable
 
 import pytest
-import pytest_lsp
 from conftest import EXAMPLES
-from lsp_text import editor_capabilities
+from lsp_text import lsp_session
 from lsprotocol import types
 from matc_lsp.semantic import TOKEN_TYPES
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 from test_lsp import _open
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
-SERVER_CAPABILITIES: types.ServerCapabilities | None = None
 
 
-@pytest_lsp.fixture(
-    scope="module",
-    config=ClientServerConfig(server_command=[sys.executable, "-m", "matc", "lsp", "--stdio"]),
-)
-async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
-    global SERVER_CAPABILITIES
-    result = await lsp_client.initialize_session(
-        types.InitializeParams(
-            capabilities=editor_capabilities(),
-            root_uri=EXAMPLES.as_uri(),
-            initialization_options={"debounce_ms": "soon"},  # bad: default and a warning
-        )
-    )
-    SERVER_CAPABILITIES = result.capabilities
-    yield
-    await lsp_client.shutdown_session()
+client, SESSION = lsp_session({"debounce_ms": "soon"})  # bad: default and a warning
 
 
 def _change(client: LanguageClient, uri: str, version: int, text: str) -> None:
@@ -98,7 +80,7 @@ async def _signature(client: LanguageClient, uri: str, at: types.Position, trigg
 
 
 async def test_capabilities_are_advertised(client: LanguageClient) -> None:
-    capabilities = SERVER_CAPABILITIES
+    capabilities = SESSION.capabilities
     assert capabilities is not None
     options = capabilities.signature_help_provider
     assert options is not None and set(options.trigger_characters or ()) == {"(", ","}

@@ -13,43 +13,30 @@ import sys
 from pathlib import Path
 
 import pytest
-import pytest_lsp
 from conftest import EXAMPLES
-from lsp_text import apply_edits, editor_capabilities, line_starts, position
+from lsp_text import apply_edits, editor_capabilities, line_starts, lsp_session, position
 from lsprotocol import types
 from matc.diagnostics import render_text
 from matc.driver import analyse
 from matc.printer import format_file
 from matc.source import Source
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 from test_lsp import _diagnostics, _open
 
 on_the_server = pytest.mark.asyncio(loop_scope="module")
-SERVER_CAPABILITIES: types.ServerCapabilities | None = None
 NOT_LINE_BREAKS = "\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"
 
 
-@pytest_lsp.fixture(
-    scope="module",
-    config=ClientServerConfig(server_command=[sys.executable, "-m", "matc", "lsp", "--stdio"]),
-)
-async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
-    global SERVER_CAPABILITIES
-    # A client that would rather count in UTF-8 (as Neovim's list begins): the
-    # server's positions are UTF-16 only, so it must not accept that.
-    general = types.GeneralClientCapabilities(
-        position_encodings=[types.PositionEncodingKind.Utf8, types.PositionEncodingKind.Utf16]
-    )
-    result = await lsp_client.initialize_session(
-        types.InitializeParams(
-            capabilities=editor_capabilities(general),
-            root_uri=EXAMPLES.as_uri(),
-            initialization_options={"debounce_ms": 0},
+# A client that would rather count in UTF-8 (as Neovim's list begins): the
+# server's positions are UTF-16 only, so it must not accept that.
+client, SESSION = lsp_session(
+    {"debounce_ms": 0},
+    editor_capabilities(
+        types.GeneralClientCapabilities(
+            position_encodings=[types.PositionEncodingKind.Utf8, types.PositionEncodingKind.Utf16]
         )
-    )
-    SERVER_CAPABILITIES = result.capabilities
-    yield
-    await lsp_client.shutdown_session()
+    ),
+)
 
 
 def _at(text: str, needle: str, after: int = 0) -> types.Position:
@@ -113,8 +100,8 @@ def test_format_reads_lone_cr_lines_as_lines() -> None:
 
 @on_the_server
 async def test_positions_are_utf16_whatever_the_client_prefers(client: LanguageClient) -> None:
-    assert SERVER_CAPABILITIES is not None
-    assert SERVER_CAPABILITIES.position_encoding in (None, types.PositionEncodingKind.Utf16)
+    assert SESSION.capabilities is not None
+    assert SESSION.capabilities.position_encoding in (None, types.PositionEncodingKind.Utf16)
 
 
 @on_the_server

@@ -7,39 +7,21 @@ default. Every edit is applied and the result must pass `matc check`
 from __future__ import annotations
 
 import asyncio
-import sys
 
 import pytest
-import pytest_lsp
 from conftest import EXAMPLES
-from lsp_text import apply_edits, editor_capabilities, position
+from lsp_text import apply_edits, lsp_session, position
 from lsprotocol import types
 from matc.driver import analyse
 from matc.printer import format_file
 from matc.source import Source
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 from test_lsp import _diagnostics, _open
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
-SERVER_CAPABILITIES: types.ServerCapabilities | None = None
 
 
-@pytest_lsp.fixture(
-    scope="module",
-    config=ClientServerConfig(server_command=[sys.executable, "-m", "matc", "lsp", "--stdio"]),
-)
-async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
-    global SERVER_CAPABILITIES
-    result = await lsp_client.initialize_session(
-        types.InitializeParams(
-            capabilities=editor_capabilities(),
-            root_uri=EXAMPLES.as_uri(),
-            initialization_options={"debounce_ms": 0},
-        )
-    )
-    SERVER_CAPABILITIES = result.capabilities
-    yield
-    await lsp_client.shutdown_session()
+client, SESSION = lsp_session({"debounce_ms": 0})
 
 
 async def _actions(
@@ -79,8 +61,8 @@ material Wood {
 
 
 async def test_code_action_kinds_are_advertised(client: LanguageClient) -> None:
-    assert SERVER_CAPABILITIES is not None
-    provider = SERVER_CAPABILITIES.code_action_provider
+    assert SESSION.capabilities is not None
+    provider = SESSION.capabilities.code_action_provider
     assert isinstance(provider, types.CodeActionOptions)
     assert set(provider.code_action_kinds or ()) == {
         types.CodeActionKind.QuickFix,

@@ -8,21 +8,19 @@ from __future__ import annotations
 
 import asyncio
 import itertools
-import sys
 from pathlib import Path
 
 import pytest
-import pytest_lsp
 from conftest import EXAMPLES, example_files
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from lsp_text import editor_capabilities, line_starts
+from lsp_text import line_starts, lsp_session
 from lsp_text import position as lsp_position
 from lsprotocol import types
 from matc.driver import analyse
 from matc.source import Source
 from matc_lsp.convert import to_lsp_diagnostic
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 
@@ -31,20 +29,7 @@ EXAMPLE_TEXTS = {p.name: p.read_text(encoding="utf-8") for p in example_files()}
 _serial = itertools.count()
 
 
-@pytest_lsp.fixture(
-    scope="module",
-    config=ClientServerConfig(server_command=[sys.executable, "-m", "matc", "lsp", "--stdio"]),
-)
-async def client(lsp_client: LanguageClient):  # type: ignore[no-untyped-def]
-    await lsp_client.initialize_session(
-        types.InitializeParams(
-            capabilities=editor_capabilities(),
-            root_uri=EXAMPLES.as_uri(),
-            initialization_options={"debounce_ms": DEBOUNCE_MS},
-        )
-    )
-    yield
-    await lsp_client.shutdown_session()
+client, SESSION = lsp_session({"debounce_ms": DEBOUNCE_MS})
 
 
 # Every character but lone surrogates, the line breaks among them: LSP ends a
