@@ -143,6 +143,21 @@ window.acquireVsCodeApi = () => ({
 """
 
 
+def _page_html(script: str, request: dict[str, Any]) -> str:
+    """A webview page as the built extension writes it (editors/vscode/test/SCRIPT
+    runs the bundled page module on `request`)."""
+    node = shutil.which("node")
+    assert node, "node is not on PATH"
+    return subprocess.run(
+        [node, str(EXTENSION / "test" / script)],
+        input=json.dumps(request),
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=30,
+    ).stdout
+
+
 def _graph_message(path: Path) -> dict[str, Any]:
     """What the extension posts for `path`: the server's matc.showGraph answer
     (the same functions lsp/server.py calls) plus title, source and image base."""
@@ -178,18 +193,8 @@ def graph_page(
     """The page graphHtml writes for examples/masks.mat, as a file:// page
     (cspSource file:, so the texture thumbnails load) under the stub API, and
     the page's errors (CSP violations are console errors): none by the end."""
-    node = shutil.which("node")
-    assert node, "node is not on PATH"
     initial = _graph_message(ROOT / "examples" / "masks.mat")
-    request = {"initial": initial, "nonce": NONCE, "cspSource": "file:"}
-    html = subprocess.run(
-        [node, str(EXTENSION / "test" / "graph-html.js")],
-        input=json.dumps(request),
-        capture_output=True,
-        text=True,
-        check=True,
-        timeout=30,
-    ).stdout
+    html = _page_html("graph-html.js", {"initial": initial, "nonce": NONCE, "cspSource": "file:"})
     page_file = tmp_path / "graph.html"
     page_file.write_text(html)
     page = chromium.new_page()
@@ -409,22 +414,13 @@ def preview_page(built: None, chromium: BrowserContext) -> Iterator[tuple[Page, 
     from matc.preview.meshes import MESHES
     from matc.view.payload import mesh_buffer
 
-    node = shutil.which("node")
-    assert node, "node is not on PATH"
     request = {
         "nonce": NONCE,
         "cspSource": CSP_SOURCE,
         "scriptUri": _webview_uri(VIEWER / "viewer.js"),
         "styleUri": _webview_uri(VIEWER / "viewer.css"),
     }
-    html = subprocess.run(
-        [node, str(EXTENSION / "test" / "preview-html.js")],
-        input=json.dumps(request),
-        capture_output=True,
-        text=True,
-        check=True,
-        timeout=30,
-    ).stdout
+    html = _page_html("preview-html.js", request)
     meshes = {name: base64.b64encode(mesh_buffer(name)).decode("ascii") for name in MESHES}
     page = chromium.new_page()
     errors = page_errors(page)
