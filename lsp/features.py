@@ -13,7 +13,7 @@ from matc.nodes import CALLABLE, PortKind
 from matc.shading import SHADING_MODELS
 from matc.source import Source, Span
 from matc.types import COMPONENT_SETS, TYPE_NAMES
-from matc_lsp import output_fields, textures
+from matc_lsp import keywords, output_fields, textures
 from matc_lsp.convert import lsp_range, offset_of
 from matc_lsp.signature import string_start
 
@@ -164,6 +164,9 @@ def completion(
             for c in (*letters, letters[:3], letters)
         ]
         return types.CompletionList(is_incomplete=False, items=items)
+    settings = keywords.setting_values(before)
+    if settings is not None:
+        return types.CompletionList(is_incomplete=False, items=settings)
     if _INSIDE_OUTPUT.search(before):
         fields = {f.name: f.doc for model in SHADING_MODELS.values() for f in model.fields}
         items = [
@@ -176,7 +179,8 @@ def completion(
             for name, doc in sorted(fields.items())
         ]
     else:
-        items = []
+        items = keywords.statement_keywords(analysis.tree, before, offset)
+    items = keywords.named_arguments(text, offset) + items
     items += [
         types.CompletionItem(
             label=name,
