@@ -19,11 +19,22 @@ from matc_lsp.config import Config, parse_config
 from matc_lsp.convert import markup_for, plain_insert, to_lsp_diagnostic
 from matc_lsp.document import LspLinesProtocol
 from matc_lsp.graph_view import GraphView, graph_view
+from matc_lsp.heap import IdleCollector, built_frozen
 from matc_lsp.semantic import LEGEND, semantic_tokens
 from matc_lsp.signature import signature_help as _signature_help
 from pygls.lsp.server import LanguageServer
 
-server = LanguageServer("matc", __version__, protocol_cls=LspLinesProtocol)
+
+class _Protocol(LspLinesProtocol):
+    """Every message puts off the idle collection of the heap (lsp/heap.py)."""
+
+    def handle_message(self, message: Any) -> None:
+        _idle.active()
+        super().handle_message(message)
+
+
+server = LanguageServer("matc", __version__, protocol_cls=_Protocol)
+_idle = IdleCollector()
 _pending: dict[str, asyncio.Task[None]] = {}
 _config = Config()
 _startup_warnings: list[str] = []
@@ -39,7 +50,7 @@ def _analysis(ls: LanguageServer, uri: str) -> Analysis:
     cached = _analyses.get(uri)
     if cached is not None and cached[0] == document.version and cached[1] == text:
         return cached[2]
-    analysis = features.analysis_of(document.path, text)
+    analysis = built_frozen(lambda: features.analysis_of(document.path, text))
     _analyses[uri] = (document.version, text, analysis)
     return analysis
 
