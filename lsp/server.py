@@ -42,6 +42,7 @@ _startup_warnings: list[str] = []
 # the text (a reopened document may reuse a version number): every request and
 # the diagnostics of one version share it instead of re-analysing.
 _analyses: dict[str, tuple[int | None, str, Analysis]] = {}
+_retired: list[tuple[int | None, str, Analysis]] = []  # replaced, freed soon
 
 
 def _analysis(ls: LanguageServer, uri: str) -> Analysis:
@@ -52,6 +53,9 @@ def _analysis(ls: LanguageServer, uri: str) -> Analysis:
         return cached[2]
     analysis = built_frozen(lambda: features.analysis_of(document.path, text))
     _analyses[uri] = (document.version, text, analysis)
+    if cached is not None:  # freeing it takes ~7 ms at 10,000 nodes: after the answer
+        asyncio.get_running_loop().call_soon(_retired.clear)
+        _retired.append(cached)
     return analysis
 
 
