@@ -8,7 +8,7 @@ import os
 
 from matc import ir
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
-from matc.backends.shader_interface import LIGHT_DIRECTION, LIGHT_UNIFORMS, Interface
+from matc.backends.shader_interface import LIGHT_DIRECTION, Interface
 from matc.types import type_name
 
 VERTEX_UNIFORM_MEANING = {
@@ -42,27 +42,16 @@ def manifest(
     def relative(path: str) -> str:
         return os.path.relpath(os.path.join(base, path), out_dir).replace(os.sep, "/")
 
-    name, kind, default, doc = LIGHT_DIRECTION
+    direction, _, direction_default, _ = LIGHT_DIRECTION
     engine: list[dict[str, str]] = [
         {"name": n, "type": t, "stage": "vertex", "meaning": VERTEX_UNIFORM_MEANING[n]}
-        | ({"default": default} if n == name else {})
+        | ({"default": direction_default} if n == direction else {})
         for n, t in interface.vertex_uniforms
     ]
-    if interface.lit:
-        engine += [
-            {"name": n, "type": t, "stage": "fragment", "default": d, "meaning": doc}
-            for n, t, d, doc in LIGHT_UNIFORMS
-        ]
-        if not interface.normal_map:
-            engine.append(
-                {
-                    "name": name,
-                    "type": kind,
-                    "stage": "fragment",
-                    "default": default,
-                    "meaning": doc,
-                }
-            )
+    engine += [
+        {"name": n, "type": t, "stage": "fragment", "default": d, "meaning": doc}
+        for n, t, d, doc in interface.fragment_light
+    ]
     data = {
         "generator": f"matc {version}",
         "material": m.name,

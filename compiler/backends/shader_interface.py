@@ -114,11 +114,16 @@ class Interface:
         }
         return [f"in {t} {n};  // {notes[n]}" for n, t in self.varyings]
 
-    def light_uniforms(self, initialisers: bool = True) -> list[str]:
+    @property
+    def fragment_light(self) -> tuple[tuple[str, str, str, str], ...]:
+        """The light uniforms the fragment stage reads: (name, type, default, doc).
+        With a normal map the light's direction reaches it as a varying instead."""
         if not self.lit:
-            return []
-        wanted = LIGHT_UNIFORMS if self.normal_map else (*LIGHT_UNIFORMS, LIGHT_DIRECTION)
-        return [_uniform(t, n, d, doc, initialisers) for n, t, d, doc in wanted]
+            return ()
+        return LIGHT_UNIFORMS if self.normal_map else (*LIGHT_UNIFORMS, LIGHT_DIRECTION)
+
+    def light_uniforms(self, initialisers: bool = True) -> list[str]:
+        return [_uniform(t, n, d, doc, initialisers) for n, t, d, doc in self.fragment_light]
 
     def param_lines(self, initialisers: bool = True) -> list[str]:
         return [

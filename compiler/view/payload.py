@@ -48,7 +48,7 @@ import numpy as np
 from matc import __version__, ir
 from matc.backends.glsl import GlslOptions, Shaders, generate
 from matc.backends.manifest import param_uniforms
-from matc.backends.shader_interface import LIGHT_DIRECTION, LIGHT_UNIFORMS, Interface, UniformParam
+from matc.backends.shader_interface import Interface, UniformParam
 from matc.diagnostics import render_text
 from matc.driver import Compilation, CompileOptions, compile_source, load, preview_shaders
 from matc.preview.meshes import MESHES, get_mesh
@@ -235,11 +235,7 @@ def _program(
 
 def _engine_uniforms(interface: Interface) -> list[dict[str, str]]:
     """The scene's uniforms the program reads: the page sets them from its camera and light."""
-    wanted = list(interface.vertex_uniforms)
-    if interface.lit:
-        wanted += [(name, kind) for name, kind, _, _ in LIGHT_UNIFORMS]
-        if not interface.normal_map:
-            wanted.append((LIGHT_DIRECTION[0], LIGHT_DIRECTION[1]))
+    wanted = [*interface.vertex_uniforms, *((n, t) for n, t, _, _ in interface.fragment_light)]
     return [{"name": name, "type": kind} for name, kind in wanted]
 
 
