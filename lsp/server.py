@@ -332,8 +332,7 @@ def view_document(ls: LanguageServer, uri: str, *options: Any) -> dict[str, Any]
 def view_node(ls: LanguageServer, uri: str, options: Any = None) -> dict[str, Any] | None:
     """The program of one node preview, {"material": M, "name": N}, for the text as
     edited; null when there is no such node. The documents leave these out."""
-    document = ls.workspace.get_text_document(uri)
-    return view.node_for_view(document.path or "untitled.mat", document.source, options)
+    return view.node_for_view(_analysis(ls, uri), options)
 
 
 @server.command("matc.viewMesh")

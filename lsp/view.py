@@ -14,6 +14,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from matc.driver import Analysis
 from matc.preview.meshes import MESHES
 from matc.source import Source
 from matc.view.payload import compile_text_for_view, mesh_buffer, node_program, view_document
@@ -33,17 +34,16 @@ def document_for_view(path: str, text: str, material: str | None = None) -> dict
     return view_document(source, compile_text_for_view(source, material), texture_uri)
 
 
-def node_for_view(path: str, text: str, options: Any) -> dict[str, Any] | None:
+def node_for_view(analysis: Analysis, options: Any) -> dict[str, Any] | None:
     """`matc.viewNode`: the program of one binding's preview, given
-    {"material": M, "name": N}; None when there is no such node."""
+    {"material": M, "name": N}, from the document's (cached) analysis; None when
+    there is no such node."""
     if not isinstance(options, dict):
         return None
     material, name = options.get("material"), options.get("name")
     if not isinstance(material, str) or not isinstance(name, str):
         return None
-    source = Source(path, text)
-    compilation = compile_text_for_view(source, material)
-    return node_program(source, compilation, material, name, texture_uri)
+    return node_program(analysis, material, name, texture_uri)
 
 
 def texture_uri(absolute: str, written: str) -> str:

@@ -516,6 +516,8 @@ def test_preview_page_asks_for_a_node_program_and_draws_it(
 ) -> None:
     """Documents leave node programs out; choosing a preview node posts {type: "node"},
     and the program the extension answers with (matc.viewNode) is what the page draws."""
+    from matc.driver import analyse
+    from matc.source import Source
     from matc_lsp.view import node_for_view
 
     page, _ = preview_page
@@ -529,7 +531,7 @@ def test_preview_page_asks_for_a_node_program_and_draws_it(
     _until(page, "window.posted.some(m => m.type === 'node')")
     [asked] = [m for m in page.evaluate("window.posted") if m["type"] == "node"]
     assert asked == {"type": "node", "material": "RedWood", "name": "mask"}
-    program = node_for_view(str(masks), masks.read_text(), asked)
+    program = node_for_view(analyse(Source(str(masks), masks.read_text())), asked)
     assert program is not None
     page.evaluate(
         "p => window.postMessage({type: 'node', material: 'RedWood', name: 'mask', program: p})",

@@ -50,7 +50,7 @@ from matc.backends.glsl import GlslOptions, Shaders, generate
 from matc.backends.manifest import param_uniforms
 from matc.backends.shader_interface import Interface, UniformParam
 from matc.diagnostics import render_text
-from matc.driver import Compilation, CompileOptions, compile_source, load, preview_shaders
+from matc.driver import Analysis, Compilation, CompileOptions, compile_source, load, preview_shaders
 from matc.preview.meshes import MESHES, get_mesh
 from matc.source import Source
 from matc.types import type_name
@@ -147,20 +147,17 @@ def referenced_textures(compilation: Compilation) -> list[str]:
 
 
 def node_program(
-    source: Source,
-    compilation: Compilation,
-    material: str,
-    binding: str,
-    texture_url: TextureUrl,
+    analysis: Analysis, material: str, binding: str, texture_url: TextureUrl
 ) -> dict[str, Any] | None:
     """The program that draws one binding's value (a node preview); None when
-    the material or the binding is not there (or does not compile)."""
-    if not compilation.ok:
+    the material or the binding is not there (or does not compile). It needs
+    only the analysis (checked, not optimised), so a caller's cached one serves."""
+    if analysis.has_errors:
         return None
-    typed = next((t for t in compilation.analysis.typed if t and t.ir.name == material), None)
+    typed = next((t for t in analysis.typed if t and t.ir.name == material), None)
     if typed is None or _previewable(typed).get(binding) is None:
         return None
-    shaders = preview_shaders(typed, binding, source, TARGET)
+    shaders = preview_shaders(typed, binding, analysis.source, TARGET)
     assert shaders is not None  # the binding exists
     return _program(shaders, typed.ir.source_dir, texture_url, raw_output=True)
 

@@ -70,7 +70,7 @@ class Snapshot:
 
     def node_program(self, material: str, binding: str) -> bytes | None:
         """A node preview's program (JSON), compiled when the page asks for it."""
-        program = node_program(self.source, self.compilation, material, binding, self.texture_url)
+        program = node_program(self.compilation.analysis, material, binding, self.texture_url)
         return None if program is None else json.dumps(program, separators=(",", ":")).encode()
 
 
