@@ -32,7 +32,6 @@ import shutil
 import statistics
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -43,18 +42,13 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from browser import CHROMIUM, launch  # noqa: E402
 from matc.view.payload import compile_for_view, view_document  # noqa: E402
-from matc.view.server import LiveMaterial, ViewServer, watch  # noqa: E402
+from matc.view.server import LiveMaterial, ViewServer  # noqa: E402
 
 BASELINE = "material Flat {\n    shading unlit\n    output { color = #808080 }\n}\n"
 
 
-def start(path: Path) -> tuple[ViewServer, threading.Event]:
-    live = LiveMaterial(str(path))
-    server = ViewServer(live, "127.0.0.1", 0)
-    stop = threading.Event()
-    threading.Thread(target=server.serve_forever, daemon=True).start()
-    threading.Thread(target=watch, args=(live, stop, lambda _: None), daemon=True).start()
-    return server, stop
+def start(path: Path) -> ViewServer:
+    return ViewServer(LiveMaterial(str(path)), "127.0.0.1", 0).start()
 
 
 def open_viewer(context: Any, server: ViewServer, query: str) -> Any:
@@ -113,7 +107,7 @@ def agreement(context: Any, folder: Path) -> None:
     for path in sorted((ROOT / "examples").glob("*.mat")):
         source, _ = load(str(path))
         names = [m.name for m in compile_source(source).analysis.checked]
-        server, stop = start(folder / path.name)
+        server = start(folder / path.name)
         for name in names:
             built = built_materials(compile_source(source, CompileOptions(material=name)))[0]
             page = open_viewer(context, server, f"?size={size}x{size}&aa=0&material={name}")
@@ -137,8 +131,7 @@ def agreement(context: Any, folder: Path) -> None:
                     f" {webgl_ms:>9.1f} {mesa_ms:>8.1f}"
                 )
             page.close()
-        stop.set()
-        server.shutdown()
+        server.stop()
 
 
 def compile_ms(path: Path, runs: int = 15) -> float:
@@ -184,7 +177,7 @@ def main() -> int:
                 servers[name] = start(folder / f"{name}.mat")
             for aa in (0, 1):
                 rates = {}
-                for name, (server, _) in servers.items():
+                for name, server in servers.items():
                     page = open_viewer(context, server, f"?size=800x600&mesh=teapot&aa={aa}")
                     result = fps(page, args.seconds)
                     rates[name] = result["fps"]
@@ -195,7 +188,7 @@ def main() -> int:
                     print(f"{label:<22} {aa:>3} {rate:>7.1f} {1000 / rate:>9.1f} {ratio:>7.2f}x")
 
             print(f"\nSave -> new frame, masks.mat, {args.saves} saves (target 100 ms)")
-            server, _ = servers["masks"]
+            server = servers["masks"]
             page = open_viewer(context, server, "?size=800x600&mesh=teapot")
             latencies = save_latencies(page, folder / "masks.mat", masks, args.saves)
             page.close()
@@ -210,9 +203,8 @@ def main() -> int:
             if not args.no_agreement:
                 agreement(context, folder)
             context.close()
-            for server, stop in servers.values():
-                stop.set()
-                server.shutdown()
+            for server in servers.values():
+                server.stop()
     finally:
         shutil.rmtree(profile, ignore_errors=True)
         shutil.rmtree(folder, ignore_errors=True)

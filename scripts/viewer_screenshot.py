@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
-import threading
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -26,8 +25,7 @@ def main() -> int:
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
 
-    server = ViewServer(LiveMaterial(args.file), "127.0.0.1", 0)
-    threading.Thread(target=server.serve_forever, daemon=True).start()
+    server = ViewServer(LiveMaterial(args.file), "127.0.0.1", 0).start()
     try:
         with sync_playwright() as playwright, tempfile.TemporaryDirectory() as profile:
             context = launch(playwright, profile)
@@ -38,7 +36,7 @@ def main() -> int:
             page.screenshot(path=args.out)
             context.close()
     finally:
-        server.shutdown()
+        server.stop()
     print(f"wrote {args.out}")
     return 0
 

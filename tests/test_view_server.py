@@ -13,7 +13,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -22,7 +21,7 @@ from typing import Any
 import pytest
 from matc.preview.meshes import MESHES, get_mesh
 from matc.view.payload import mesh_buffer
-from matc.view.server import LiveMaterial, ViewServer, watch
+from matc.view.server import LiveMaterial, ViewServer
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 MASKS = (EXAMPLES / "masks.mat").read_text()
@@ -38,8 +37,8 @@ def workspace(tmp_path: Path) -> Path:
 
 
 class Running:
-    def __init__(self, server: ViewServer, stop: threading.Event) -> None:
-        self.server, self.stop = server, stop
+    def __init__(self, server: ViewServer) -> None:
+        self.server = server
         self.port = server.server_address[1]
 
     def get(self, path: str, host: str | None = None) -> tuple[int, bytes, dict[str, str]]:
@@ -55,17 +54,11 @@ class Running:
 
 @pytest.fixture()
 def running(workspace: Path) -> Iterator[Running]:
-    live = LiveMaterial(str(workspace / "masks.mat"))
-    server = ViewServer(live, "127.0.0.1", 0)
-    stop = threading.Event()
-    threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}).start()
-    threading.Thread(target=watch, args=(live, stop, lambda _: None), daemon=True).start()
+    server = ViewServer(LiveMaterial(str(workspace / "masks.mat")), "127.0.0.1", 0).start()
     try:
-        yield Running(server, stop)
+        yield Running(server)
     finally:
-        stop.set()
-        server.shutdown()
-        server.server_close()
+        server.stop()
 
 
 def _document(running: Running) -> dict[str, Any]:
@@ -344,11 +337,9 @@ def test_a_node_may_read_a_texture_the_lit_shader_leaves_out(workspace: Path) ->
     (workspace / "masks.mat").write_text(
         MASKS.replace("output {", 'spare = texture("textures/leaf_alpha.png")\n    output {')
     )
-    live = LiveMaterial(str(workspace / "masks.mat"))
-    server = ViewServer(live, "127.0.0.1", 0)
-    threading.Thread(target=server.serve_forever, daemon=True).start()
+    server = ViewServer(LiveMaterial(str(workspace / "masks.mat")), "127.0.0.1", 0).start()
     try:
-        running = Running(server, threading.Event())
+        running = Running(server)
         lit = _document(running)["materials"][0]["program"]["samplers"]
         assert "textures/leaf_alpha.png" not in {s["path"] for s in lit}
         status, body, _ = running.get("/node?material=RedWood&name=spare")
@@ -358,5 +349,4 @@ def test_a_node_may_read_a_texture_the_lit_shader_leaves_out(workspace: Path) ->
         assert status == 200
         assert image == (workspace / "textures" / "leaf_alpha.png").read_bytes()
     finally:
-        server.shutdown()
-        server.server_close()
+        server.stop()

@@ -15,7 +15,6 @@ import base64
 import json
 import os
 import shutil
-import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -29,7 +28,7 @@ from browser import page_errors
 from matc.driver import CompileOptions, compile_source, focus_on, load
 from matc.preview.render import BuiltMaterial, Camera, Light, Renderer, View
 from matc.preview.session import built_materials
-from matc.view.server import LiveMaterial, ViewServer, watch
+from matc.view.server import LiveMaterial, ViewServer
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 SIZE = 160
@@ -52,18 +51,11 @@ TOLERANCE = Tolerance(mean=1.0, outliers=0.02)
 class Served:
     def __init__(self, path: Path) -> None:
         self.live = LiveMaterial(str(path))
-        self.server = ViewServer(self.live, "127.0.0.1", 0)
-        self.stop = threading.Event()
-        threading.Thread(target=self.server.serve_forever, daemon=True).start()
-        threading.Thread(
-            target=watch, args=(self.live, self.stop, lambda _: None), daemon=True
-        ).start()
+        self.server = ViewServer(self.live, "127.0.0.1", 0).start()
         self.url = self.server.url
 
     def close(self) -> None:
-        self.stop.set()
-        self.server.shutdown()
-        self.server.server_close()
+        self.server.stop()
 
 
 @pytest.fixture(scope="module")

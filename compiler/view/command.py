@@ -68,10 +68,11 @@ def _export(args: argparse.Namespace) -> int:
 
 
 def _serve(args: argparse.Namespace) -> int:
-    from matc.view.payload import compile_for_view
-    from matc.view.server import Snapshot, ViewServer, serve
+    from matc.view.server import LiveMaterial, Snapshot, ViewServer, serve
 
-    source, compilation = compile_for_view(args.file, args.material)
+    live = LiveMaterial(args.file, args.material)
+    compilation = live.snapshot.compilation
+    source = compilation.analysis.source
     if not os.path.isfile(args.file):
         _print_diagnostics(source, compilation)  # E004: cannot read it
         return 1
@@ -94,8 +95,9 @@ def _serve(args: argparse.Namespace) -> int:
         raise KeyboardInterrupt  # SIGTERM stops it as Ctrl-C does: sockets closed, exit 0
 
     signal.signal(signal.SIGTERM, interrupt)
+    report(live.snapshot)
     try:
-        serve(args.file, args.material, args.host, args.port, ready, report)
+        serve(live, args.host, args.port, ready, report)
     except OSError as error:
         print(
             f"matc view: cannot listen on {args.host}:{args.port}: {error.strerror or error}"

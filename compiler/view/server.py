@@ -28,9 +28,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from matc.diagnostics import render_text
 from matc.driver import Compilation
 from matc.preview.meshes import MESHES
-from matc.source import Source
 from matc.view.page import ASSETS, asset, linked_page, texture_kind
 from matc.view.payload import (
     TextureUrl,
@@ -62,11 +62,18 @@ class Snapshot:
     document: bytes  # JSON
     textures: tuple[str, ...]  # absolute paths; /files/K/ serves textures[K]
     watched: dict[str, Stamp]
-    ok: bool
-    diagnostics: tuple[str, ...]  # rendered, for the terminal
-    source: Source
     compilation: Compilation
     texture_url: TextureUrl
+
+    @property
+    def ok(self) -> bool:
+        return self.compilation.ok
+
+    @property
+    def diagnostics(self) -> list[str]:
+        """Rendered, for the terminal."""
+        source = self.compilation.analysis.source
+        return [render_text(source, d) for d in self.compilation.diagnostics]
 
     def node_program(self, material: str, binding: str) -> bytes | None:
         """A node preview's program (JSON), compiled when the page asks for it."""
@@ -107,9 +114,6 @@ class LiveMaterial:
             json.dumps(document, separators=(",", ":")).encode("utf-8"),
             textures,
             watched,
-            bool(compilation.ok),
-            tuple(d["text"] for d in document["diagnostics"]),
-            source,
             compilation,
             url,
         )
@@ -258,29 +262,39 @@ class ViewServer(http.server.ThreadingHTTPServer):
         self.live.wake_all()
         super().shutdown()
 
+    def watch_in_background(self, report: Callable[[Snapshot], None] = lambda _: None) -> None:
+        """Rebuild on every change until the server stops."""
+        threading.Thread(target=watch, args=(self.live, self.stopping, report), daemon=True).start()
+
+    def start(self) -> ViewServer:
+        """Serve and watch on daemon threads (tests, benchmarks, scripts); stop() ends both."""
+        threading.Thread(
+            target=self.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True
+        ).start()
+        self.watch_in_background()
+        return self
+
+    def stop(self) -> None:
+        self.shutdown()
+        self.server_close()
+
 
 def serve(
-    path: str,
-    material: str | None,
+    live: LiveMaterial,
     host: str,
     port: int,
     on_ready: Callable[[ViewServer], None],
     report: Callable[[Snapshot], None],
 ) -> None:
     """Serve until interrupted (KeyboardInterrupt ends it cleanly)."""
-    live = LiveMaterial(path, material)
-    report(live.snapshot)
     server = ViewServer(live, host, port)
-    stop = threading.Event()
-    watcher = threading.Thread(target=watch, args=(live, stop, report), daemon=True)
-    watcher.start()
+    server.watch_in_background(report)
     on_ready(server)
     try:
         server.serve_forever(poll_interval=0.1)
     except KeyboardInterrupt:
         pass
     finally:
-        stop.set()
         server.stopping.set()
         live.wake_all()
         server.server_close()
