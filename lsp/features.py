@@ -13,7 +13,7 @@ from matc.nodes import CALLABLE, PortKind
 from matc.shading import SHADING_MODELS
 from matc.source import Source, Span
 from matc.types import COMPONENT_SETS, TYPE_NAMES
-from matc_lsp import keywords, output_fields, textures
+from matc_lsp import keywords, names, output_fields, textures
 from matc_lsp.convert import lsp_range, offset_of
 from matc_lsp.signature import string_start
 
@@ -232,37 +232,21 @@ def format_edits(analysis: Analysis) -> list[types.TextEdit] | None:
     ]
 
 
-def _occurrences(analysis: Analysis, name: str) -> tuple[Span | None, list[Span]]:
-    """Where `name` is bound (a binding or param) and every place it is used."""
-    definition = None
-    uses: list[Span] = []
-    for material in analysis.tree.materials:
-        for stmt in material.statements:
-            if isinstance(stmt, ast.Binding | ast.Param) and stmt.name.text == name:
-                definition = stmt.name.span
-            for value in ast.statement_exprs(stmt):
-                uses += [
-                    e.ident.span
-                    for e in ast.walk_exprs(value)
-                    if isinstance(e, ast.Name) and e.ident.text == name
-                ]
-    return definition, sorted(uses, key=lambda s: s.start)
-
-
 def definition(analysis: Analysis, position: types.Position, uri: str) -> types.Location | None:
-    word, _ = _word_at(analysis.source.text, offset_of(analysis.source, position))
-    found, _uses = _occurrences(analysis, word)
-    return (
-        None if found is None else types.Location(uri=uri, range=lsp_range(analysis.source, found))
-    )
+    """Where the name under the cursor is bound in its material."""
+    found = names.name_at(analysis, offset_of(analysis.source, position))
+    if found is None or not found.definitions:
+        return None
+    return types.Location(uri=uri, range=lsp_range(analysis.source, found.definitions[0]))
 
 
 def references(
     analysis: Analysis, position: types.Position, uri: str, include_declaration: bool
 ) -> list[types.Location]:
-    word, _ = _word_at(analysis.source.text, offset_of(analysis.source, position))
-    found, uses = _occurrences(analysis, word)
-    spans = ([found] if include_declaration and found is not None else []) + uses
+    found = names.name_at(analysis, offset_of(analysis.source, position))
+    if found is None:
+        return []
+    spans = found.spans if include_declaration else list(found.uses)
     return [types.Location(uri=uri, range=lsp_range(analysis.source, s)) for s in spans]
 
 
@@ -281,49 +265,17 @@ def folding_ranges(analysis: Analysis) -> list[types.FoldingRange]:
 
 
 def highlights(analysis: Analysis, position: types.Position) -> list[types.DocumentHighlight]:
-    word, _ = _word_at(analysis.source.text, offset_of(analysis.source, position))
-    found, uses = _occurrences(analysis, word)
-    out = [
-        types.DocumentHighlight(
-            range=lsp_range(analysis.source, s), kind=types.DocumentHighlightKind.Read
-        )
-        for s in uses
+    found = names.name_at(analysis, offset_of(analysis.source, position))
+    if found is None:
+        return []
+    kind = types.DocumentHighlightKind
+    return [
+        types.DocumentHighlight(range=lsp_range(analysis.source, s), kind=kind.Write)
+        for s in found.definitions
+    ] + [
+        types.DocumentHighlight(range=lsp_range(analysis.source, s), kind=kind.Read)
+        for s in found.uses
     ]
-    if found is not None:
-        out.insert(
-            0,
-            types.DocumentHighlight(
-                range=lsp_range(analysis.source, found), kind=types.DocumentHighlightKind.Write
-            ),
-        )
-    return out
-
-
-def prepare_rename(analysis: Analysis, position: types.Position) -> types.Range | None:
-    """Only bindings and params rename; keywords and node names never do."""
-    from matc.parser import keywords
-
-    word, span = _word_at(analysis.source.text, offset_of(analysis.source, position))
-    if not word or word in keywords() or word in CALLABLE:
-        return None
-    found, _ = _occurrences(analysis, word)
-    return None if found is None else lsp_range(analysis.source, span)
-
-
-def rename(
-    analysis: Analysis, position: types.Position, new_name: str, uri: str
-) -> types.WorkspaceEdit | None:
-    from matc.parser import keywords
-
-    if prepare_rename(analysis, position) is None:
-        return None
-    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", new_name) or new_name in keywords():
-        return None
-    word, _ = _word_at(analysis.source.text, offset_of(analysis.source, position))
-    found, uses = _occurrences(analysis, word)
-    spans = ([found] if found is not None else []) + uses
-    edits = [types.TextEdit(range=lsp_range(analysis.source, s), new_text=new_name) for s in spans]
-    return types.WorkspaceEdit(changes={uri: edits})
 
 
 def inlay_hints(analysis: Analysis) -> list[types.InlayHint]:

@@ -9,12 +9,13 @@ analysis is never published.
 from __future__ import annotations
 
 import asyncio
+import logging
 from typing import Any
 
 from lsprotocol import types
 from matc import __version__
 from matc.driver import Analysis
-from matc_lsp import features, view
+from matc_lsp import features, names, view
 from matc_lsp.config import Config, parse_config
 from matc_lsp.convert import markup_for, plain_insert, to_lsp_diagnostic
 from matc_lsp.document import LspLinesProtocol
@@ -22,6 +23,7 @@ from matc_lsp.graph_view import GraphView, graph_view
 from matc_lsp.heap import IdleCollector, built_frozen
 from matc_lsp.semantic import LEGEND, semantic_tokens
 from matc_lsp.signature import signature_help as _signature_help
+from pygls.exceptions import JsonRpcException
 from pygls.lsp.server import LanguageServer
 
 
@@ -225,17 +227,38 @@ def document_highlight(
     return features.highlights(_analysis(ls, params.text_document.uri), params.position)
 
 
+class _Refused(JsonRpcException):
+    """A request declined for a reason the user should read: the error response
+    (RequestFailed) that editors show, rather than a silent null."""
+
+    CODE = types.LSPErrorCodes.RequestFailed
+
+
+def _no_refusal_tracebacks(record: logging.LogRecord) -> bool:
+    """pygls logs every error response with its traceback; a refusal is no fault."""
+    return not (record.exc_info and isinstance(record.exc_info[1], _Refused))
+
+
+logging.getLogger("pygls.protocol.json_rpc").addFilter(_no_refusal_tracebacks)
+
+
 @server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
-def prepare_rename(ls: LanguageServer, params: types.PrepareRenameParams) -> types.Range | None:
-    """Bindings and params rename; keywords and node names do not."""
-    return features.prepare_rename(_analysis(ls, params.text_document.uri), params.position)
+def prepare_rename(ls: LanguageServer, params: types.PrepareRenameParams) -> types.Range:
+    """The binding or param under the cursor; an error saying why anything else is not."""
+    try:
+        return names.prepare_rename(_analysis(ls, params.text_document.uri), params.position)
+    except names.RenameRefused as refusal:
+        raise _Refused(str(refusal)) from None
 
 
 @server.feature(types.TEXT_DOCUMENT_RENAME)
-def rename(ls: LanguageServer, params: types.RenameParams) -> types.WorkspaceEdit | None:
-    """Rename a binding or param everywhere in the document."""
-    analysis = _analysis(ls, params.text_document.uri)
-    return features.rename(analysis, params.position, params.new_name, params.text_document.uri)
+def rename(ls: LanguageServer, params: types.RenameParams) -> types.WorkspaceEdit:
+    """Rename a binding or param throughout its material, or say why not."""
+    uri = params.text_document.uri
+    try:
+        return names.rename(_analysis(ls, uri), params.position, params.new_name, uri)
+    except names.RenameRefused as refusal:
+        raise _Refused(str(refusal)) from None
 
 
 @server.feature(types.TEXT_DOCUMENT_INLAY_HINT)

@@ -13,6 +13,7 @@ import pytest
 from conftest import EXAMPLES
 from lsp_text import lsp_session
 from lsprotocol import types
+from pygls.exceptions import JsonRpcException
 from pytest_lsp import LanguageClient
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
@@ -171,10 +172,12 @@ async def test_highlight_rename_and_inlay_hints(client: LanguageClient) -> None:
         types.DocumentHighlightParams(text_document=doc, position=at_k)
     )
     assert len(marks) == 3 and marks[0].kind == types.DocumentHighlightKind.Write
-    refused = await client.text_document_prepare_rename_async(
-        types.PrepareRenameParams(text_document=doc, position=types.Position(line=2, character=7))
-    )  # `vec3`
-    assert refused is None
+    with pytest.raises(JsonRpcException, match="`vec3`: it is a node of the library"):
+        await client.text_document_prepare_rename_async(
+            types.PrepareRenameParams(
+                text_document=doc, position=types.Position(line=2, character=7)
+            )
+        )  # tests/test_lsp_rename.py has the other refusals
     edit = await client.text_document_rename_async(
         types.RenameParams(text_document=doc, position=at_k, new_name="gain")
     )
