@@ -100,6 +100,7 @@ def test_grammar_and_bundle_load(built: None) -> None:
     assert "nodes.test.mat run successfuly" in out, out
     assert "contributes matc.showGlsl, matc.showGraph, matc.openPreview, matc.build" in out, out
     assert "activate registers matc.showGlsl" in out, out
+    assert "take VS Code's real cspSource and refuse" in out, out
     if _matc_executable():
         assert "matc.showGlsl returns the fragment shader" in out, out
         assert "matc.showGraph shows the server's diagram" in out, out
@@ -338,8 +339,10 @@ def test_graph_page_fits_zooms_and_drops_active_content(graph_page: tuple[Page, 
 # Both origins are playwright routes: nothing touches the network.
 
 WEBVIEW = "https://webview.matc.test"
-RESOURCES = "https://file+.vscode-resource.matc.test"
-CSP_SOURCE = "https://*.vscode-resource.matc.test"
+# What VS Code 1.100 gives: asWebviewUri's origin and webview.cspSource (two
+# sources, one a quoted keyword), as code-server 4.100.3 shows them.
+RESOURCES = "https://file+.vscode-resource.vscode-cdn.net"
+CSP_SOURCE = "'self' https://*.vscode-cdn.net"
 VIEWER = EXTENSION / "dist" / "viewer"
 
 

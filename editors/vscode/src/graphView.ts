@@ -1,6 +1,6 @@
 // The "matc: Show Node Graph" webview page: pure (no `vscode` import), so the
 // tests build it with esbuild and drive it in a real browser.
-import { checkNonce, pageHtml, scriptJson } from "./webviewPage";
+import { checkNonce, checkSources, pageHtml, scriptJson } from "./webviewPage";
 
 /** Where a drawn node (an SVG group id) is written: 0-based, UTF-16, as LSP. */
 export interface NodeLocation {
@@ -44,9 +44,10 @@ export function isReveal(value: unknown): value is Extract<FromPage, { type: "re
  * shows `initial` until the extension answers the page's "ready". */
 export function graphHtml(initial: ToPage | null, nonce: string, cspSource: string): string {
   checkNonce("graphHtml", nonce);
+  const sources = checkSources("graphHtml", cspSource);
   return pageHtml({
     nonce,
-    policy: { img: [cspSource], style: [] },
+    policy: { img: sources, style: [] },
     title: "matc node graph",
     head: `<style nonce="${nonce}">${STYLE}</style>`,
     body: `<header>

@@ -4,7 +4,7 @@
 // viewer.css, copied into dist/viewer/ by the build) with its "vscode"
 // transport; viewer.js's header comment and compiler/view/payload.py's
 // docstring are the contract.
-import { attribute, checkNonce, checkSource, pageHtml, scriptJson } from "./webviewPage";
+import { attribute, checkNonce, checkSources, pageHtml, scriptJson } from "./webviewPage";
 
 /** A texture the page loads: `url` is the server's file: URI, then the webview's. */
 export interface Sampler {
@@ -134,7 +134,7 @@ export function problemDocument(file: string, message: string): ViewDocument {
 
 export interface PreviewPage {
   nonce: string; // 16+ base64 characters, new for each page
-  cspSource: string; // webview.cspSource: where styles and images may come from
+  cspSource: string; // webview.cspSource: where styles and images may come from (one or more sources)
   scriptUri: string; // viewer.js and viewer.css as the webview loads them
   styleUri: string;
 }
@@ -148,10 +148,10 @@ export const BOOT = { transport: "vscode", material: null } as const;
 export function previewHtml(page: PreviewPage): string {
   const { nonce, cspSource } = page;
   checkNonce("previewHtml", nonce);
-  checkSource("previewHtml", cspSource);
+  const sources = checkSources("previewHtml", cspSource);
   return pageHtml({
     nonce,
-    policy: { img: [cspSource, "data:", "blob:"], style: [cspSource] },
+    policy: { img: [...sources, "data:", "blob:"], style: sources },
     meta: ['<meta name="color-scheme" content="dark">'],
     title: "matc 3D preview",
     head: `<link rel="stylesheet" nonce="${nonce}" href="${attribute(page.styleUri)}">`,

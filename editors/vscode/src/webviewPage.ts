@@ -30,11 +30,25 @@ export function checkNonce(who: string, nonce: string): void {
   }
 }
 
-/** Throws when `source` would end its directive or add another to the CSP. */
-export function checkSource(who: string, source: string): void {
-  if (/[;'"\s]/.test(source)) {
-    throw new Error(`${who}: not a CSP source: ${source}`);
+// One CSP source expression (CSP3's grammar, narrowed): `'self'`, a scheme
+// (`data:`), or a host with an optional scheme, `*.` prefix, port and path.
+// Nothing here can end the directive (`;`), start another policy (`,`), quote
+// a keyword such as 'unsafe-inline' or leave the attribute (`"`, `<`).
+const SCHEME = "[A-Za-z][A-Za-z0-9+.-]*";
+const HOST = "(?:\\*|(?:\\*\\.)?[A-Za-z0-9-]+(?:\\.[A-Za-z0-9-]+)*)";
+const SOURCE = new RegExp(
+  `^(?:'self'|${SCHEME}:|(?:${SCHEME}://)?${HOST}(?::(?:[0-9]+|\\*))?(?:/[A-Za-z0-9._~%!$&()*+=:@/-]*)?)$`,
+);
+
+/** The sources in `sources` (webview.cspSource: one or several, space-separated,
+ * e.g. VS Code 1.100's `'self' https://*.vscode-cdn.net`); throws when any would
+ * end its directive, add another or weaken the policy. */
+export function checkSources(who: string, sources: string): string[] {
+  const list = sources.split(" ");
+  if (list.some((source) => !SOURCE.test(source))) {
+    throw new Error(`${who}: not a list of CSP sources: ${JSON.stringify(sources)}`);
   }
+  return list;
 }
 
 /** Nothing by default; scripts only with `nonce`; images and styles from `policy`. */

@@ -14,6 +14,10 @@ const path = require("path");
 const bundle = path.resolve(__dirname, "..", "dist", "extension.js");
 assert.ok(fs.existsSync(bundle), `missing ${bundle}: run npm run build first`);
 
+// What VS Code 1.100 gives as webview.cspSource (webviewGenericCspSource in
+// src/vs/workbench/contrib/webview/common/webview.ts): two sources, one quoted.
+const CSP_SOURCE = "'self' https://*.vscode-cdn.net";
+
 // A permissive stand-in for any API the stub does not model: callable,
 // constructible, every property another stand-in, never thenable.
 function deep(name) {
@@ -89,7 +93,7 @@ function makeVscode(settings) {
     const panel = {
       viewType, title, showOptions, posted: [], revealed: 0,
       webview: {
-        options, html: "", cspSource: "vscode-webview://stub",
+        options, html: "", cspSource: CSP_SOURCE,
         asWebviewUri: (uri) => Uri.from({ scheme: "vscode-webview-resource", path: uri.path, query: uri.query }),
         postMessage: async (message) => { panel.posted.push(message); return true; },
         onDidReceiveMessage: received.event,
@@ -323,7 +327,7 @@ async function testMissingServer() {
   assert.strictEqual(panel.webview.options.localResourceRoots[0].path, "/tmp/demo");
   const nonce = /script-src 'nonce-([^']+)'/.exec(panel.webview.html);
   assert.ok(nonce && panel.webview.html.includes(`<script nonce="${nonce[1]}">`), "a nonce'd script");
-  assert.match(panel.webview.html, /img-src vscode-webview:\/\/stub;/);
+  assert.ok(panel.webview.html.includes(`img-src ${CSP_SOURCE};`), "images from the webview's sources");
   assert.match(panel.posted.at(-1).message, /language server is not running/);
   panel.fromPage({ type: "ready" });
   assert.strictEqual(panel.posted.length, 2, "the page's ready is answered with the latest state");
@@ -457,8 +461,8 @@ function checkPreviewPage(vscode, panel, folder) {
   assert.ok(nonce, `script-src is the nonce alone, got ${csp}`);
   assert.deepStrictEqual(csp.split("; "), [
     "default-src 'none'",
-    "img-src vscode-webview://stub data: blob:",
-    `style-src vscode-webview://stub 'nonce-${nonce[1]}'`,
+    `img-src ${CSP_SOURCE} data: blob:`,
+    `style-src ${CSP_SOURCE} 'nonce-${nonce[1]}'`,
     `script-src 'nonce-${nonce[1]}'`,
   ]);
   assert.ok(!/unsafe/.test(csp), "no 'unsafe-eval' or 'unsafe-inline'");
@@ -666,7 +670,32 @@ async function waitFor(condition, what, ms = 20000) {
   }
 }
 
+/** The pages take webview.cspSource as it is (several sources, quoted
+ * keywords) and refuse what would end the directive or weaken the policy. */
+function testCspSources() {
+  const dist = path.resolve(__dirname, "..", "dist");
+  const { previewHtml } = require(path.join(dist, "previewView.js"));
+  const { graphHtml } = require(path.join(dist, "graphView.js"));
+  const nonce = "dGVzdC1ub25jZS0xMjM0NTY3OA==";
+  const preview = (cspSource) => previewHtml({ nonce, cspSource, scriptUri: "https://x/v.js", styleUri: "https://x/v.css" });
+  const graph = (cspSource) => graphHtml(null, nonce, cspSource);
+  for (const good of [CSP_SOURCE, "https://*.vscode-resource.vscode-cdn.net", "vscode-webview://stub", "file:", "https://a.b:8080/x/"]) {
+    assert.ok(preview(good).includes(`img-src ${good} data: blob:; style-src ${good} 'nonce-`), good);
+    assert.ok(graph(good).includes(`img-src ${good}; style-src 'nonce-`), good);
+  }
+  const bad = [
+    "", "'self'  https://a", "https://a; script-src *", "https://a\nscript-src *", "'unsafe-inline'",
+    "'self' 'unsafe-eval'", 'https://a" onload="x', "https://a,script-src *", "https://a<b", "'self\t'",
+  ];
+  for (const source of bad) {
+    assert.throws(() => preview(source), /previewHtml: not a list of CSP sources/, JSON.stringify(source));
+    assert.throws(() => graph(source), /graphHtml: not a list of CSP sources/, JSON.stringify(source));
+  }
+  console.log("ok - the webview pages take VS Code's real cspSource and refuse sources that would change the policy");
+}
+
 (async () => {
+  testCspSources();
   testContributions();
   await testMissingServer();
   await testRealServer();
