@@ -133,9 +133,25 @@ def test_package_lists_bundle_grammar_and_configuration(built: None) -> None:
 
 NONCE = "dGVzdC1ub25jZS0xMjM0NTY3OA=="
 # Records what the page posts; keeps its state in sessionStorage, so a reload
-# stands for VS Code reloading a hidden webview.
+# stands for VS Code reloading a hidden webview. The click listener is VS Code's
+# own (handleInnerClick in webview/browser/pre/index.html, 1.100): it takes any
+# clicked <a> with a truthy .href for a link and posts its URI through a
+# MessagePort; an SVG <a> without href has an SVGAnimatedString there, which
+# cannot be cloned (DataCloneError).
 VSCODE_STUB = """
 window.posted = [];
+window.linksClicked = [];
+const host = new MessageChannel();
+host.port2.onmessage = (event) => window.linksClicked.push(event.data);
+window.addEventListener("click", (event) => {
+  for (const node of event.composedPath()) {
+    if (node.tagName && node.tagName.toLowerCase() === "a" && node.href) {
+      host.port1.postMessage({ type: "did-click-link", uri: node.href.baseVal || node.href });
+      event.preventDefault();
+      return;
+    }
+  }
+});
 window.acquireVsCodeApi = () => ({
   postMessage: (message) => window.posted.push(message),
   getState: () => JSON.parse(sessionStorage.getItem("state") || "null") || undefined,
@@ -245,6 +261,9 @@ def test_graph_page_click_reveals_the_node_line(graph_page: tuple[Page, list[str
     # Texture thumbnails resolve against the .mat file's folder.
     hrefs = page.eval_on_selector_all("image", "els => els.map(e => e.href.baseVal)")
     assert (masks.parent / "textures" / "wood.png").as_uri() in hrefs
+    # No click in the diagram reached VS Code's link handler (the fixture's
+    # check that the page logged no error covers the DataCloneError it threw).
+    assert page.evaluate("window.linksClicked") == []
 
 
 def test_graph_page_updates_and_keeps_the_last_diagram_on_error(

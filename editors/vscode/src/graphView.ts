@@ -300,7 +300,15 @@ function page(initial: ToPage | null): void {
     const data = event.data as Partial<ToPage> | null;
     if (data && (data.type === "graph" || data.type === "error")) show(data as ToPage);
   });
-  canvas.addEventListener("click", (event) => reveal(event.target));
+  // The diagram's clicks are ours: VS Code's webview host listens for clicks on
+  // the window and takes any <a> for a link, and Graphviz wraps each node's
+  // shapes in an <a xlink:title> without href, whose .href (an SVGAnimatedString
+  // on SVG elements) the host cannot post ("could not be cloned").
+  canvas.addEventListener("click", (event) => {
+    event.stopPropagation();
+    event.preventDefault();
+    reveal(event.target);
+  });
   canvas.addEventListener("keydown", (event) => {
     if (event.key === "Enter" || event.key === " ") {
       event.preventDefault();
