@@ -4,8 +4,9 @@ run once from there on a copy of an example outside the repository, so nothing
 can resolve from the source tree (a missing runtime dependency, a data file the
 wheel leaves out, a path read beside the sources).
 
-The wheel and the venv are made once per test session (about 7 s: build 2.5 s,
-install 4.5 s with pip's index reachable); pip reuses its usual cache.
+The wheel and the venv are made once per test session (about 8 s on a busy
+2-core machine: build 3 s, install 5 s from the package index, which pip's
+usual cache serves when it can); the module takes about 13 s in all.
 """
 
 from __future__ import annotations
