@@ -129,6 +129,56 @@ def test_package_lists_bundle_grammar_and_configuration(built: None) -> None:
     assert {"matc.showGlsl", "matc.showGraph", "matc.openPreview", "matc.build"} <= commands
 
 
+def _copy_out(tmp_path: Path) -> Path:
+    """The extension's tracked files in a folder outside the repository, with
+    this checkout's node_modules linked in (npm ci again would cost minutes)."""
+    listed = subprocess.run(
+        ["git", "ls-files", "-z", "."], cwd=EXTENSION, capture_output=True, check=True
+    ).stdout.decode()
+    copy = tmp_path / "vscode"
+    for name in filter(None, listed.split("\0")):
+        (copy / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(EXTENSION / name, copy / name)
+    (copy / "node_modules").symlink_to(EXTENSION / "node_modules")
+    return copy
+
+
+def _npm_in(folder: Path, env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
+    npm = shutil.which("npm")
+    assert npm, "npm is not on PATH"
+    outer = {k: v for k, v in os.environ.items() if k != "MATC_VIEWER_ASSETS"}
+    return subprocess.run(
+        [npm, *args],
+        cwd=folder,
+        env={**outer, "npm_config_update_notifier": "false", **env},
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_package_builds_outside_the_repository(installed: None, tmp_path: Path) -> None:
+    """The viewer comes from the installed matc package when the folder is not
+    in the repository; without one, the build says what to set."""
+    copy = _copy_out(tmp_path)
+    lost = _npm_in(copy, {"MATC_PYTHON": str(tmp_path / "no-python")}, "run", "package")
+    assert lost.returncode != 0 and not (copy / "matc-0.1.0.vsix").exists()
+    assert "copy-viewer: the viewer is not in the repository" in lost.stderr, lost.stderr
+    assert "MATC_VIEWER_ASSETS" in lost.stderr and "MATC_PYTHON" in lost.stderr
+    assert "Traceback" not in lost.stderr and "    at " not in lost.stderr  # one message
+
+    built = _npm_in(copy, {"MATC_PYTHON": sys.executable}, "run", "package")
+    assert built.returncode == 0, built.stdout[-3000:] + built.stderr[-3000:]
+    import matc.view
+
+    assets = Path(matc.view.__file__).parent / "assets"
+    assert f"copy-viewer: viewer.js, viewer.css from {assets}" in built.stdout
+    with zipfile.ZipFile(copy / "matc-0.1.0.vsix") as archive:
+        for name in ("viewer.js", "viewer.css"):
+            assert archive.read(f"extension/dist/viewer/{name}") == (assets / name).read_bytes()
+        assert "extension/dist/extension.js" in archive.namelist()
+
+
 # ---- "matc: Show Node Graph": the webview page in a real browser ----
 
 NONCE = "dGVzdC1ub25jZS0xMjM0NTY3OA=="
