@@ -18,6 +18,7 @@ ldconfig -p 2>/dev/null | grep -q 'libEGL_mesa.so' || missing+=(libegl-mesa0 lib
 ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1 || missing+=(libgl1-mesa-dri)
 command -v npm >/dev/null || missing+=(nodejs npm)  # the VS Code extension's build and tests
 command -v chromium >/dev/null || missing+=(chromium)  # the WebGL viewer's tests (driven by playwright)
+command -v nvim >/dev/null || missing+=(neovim)  # a second real LSP client (tests/test_neovim.py)
 
 if [ "${#missing[@]}" -gt 0 ]; then
     echo "setup: installing Debian packages: ${missing[*]}"
