@@ -7,6 +7,7 @@ import re
 from collections.abc import Sequence
 
 from lsprotocol import types
+from matc import ir
 from matc import syntax as ast
 from matc.driver import Analysis, analyse
 from matc.nodes import CALLABLE, PortKind
@@ -108,7 +109,7 @@ def hover(analysis: Analysis, position: types.Position, uri: str = "") -> types.
     doc = (
         _node_doc(word)
         if word in CALLABLE and text[span.end : span.end + 1] == "("
-        else _binding_doc(analysis, word)
+        else _binding_doc(analysis, word, offset)
     )
     return None if doc is None else _markdown_hover(analysis.source, span, doc)
 
@@ -120,8 +121,13 @@ def _markdown_hover(source: Source, span: Span, value: str) -> types.Hover:
     )
 
 
-def _binding_doc(analysis: Analysis, word: str) -> str | None:
-    for material in analysis.checked:
+def _material_at(analysis: Analysis, offset: int) -> list[ir.Material]:
+    """The checked material around the cursor (a name's scope), if any."""
+    return [m for m in analysis.checked if m.span.start <= offset <= m.span.end][:1]
+
+
+def _binding_doc(analysis: Analysis, word: str, offset: int) -> str | None:
+    for material in _material_at(analysis, offset):
         for binding in material.bindings:
             if binding.name == word:
                 node = material.nodes[binding.node]
@@ -199,14 +205,16 @@ def completion(
         for name, node in sorted(CALLABLE.items())
     ]
     items += [
-        types.CompletionItem(label=name, kind=kind) for name, kind in _names_in_scope(analysis)
+        types.CompletionItem(label=name, kind=kind)
+        for name, kind in _names_in_scope(analysis, offset)
     ]
     return types.CompletionList(is_incomplete=False, items=items)
 
 
-def _names_in_scope(analysis: Analysis) -> list[tuple[str, types.CompletionItemKind]]:
+def _names_in_scope(analysis: Analysis, offset: int) -> list[tuple[str, types.CompletionItemKind]]:
+    """The bindings and params of the material the cursor is in."""
     out: dict[str, types.CompletionItemKind] = {}
-    for material in analysis.checked:
+    for material in _material_at(analysis, offset):
         for binding in material.bindings:
             out[binding.name] = types.CompletionItemKind.Variable
         for param in material.params:

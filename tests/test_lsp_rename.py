@@ -190,3 +190,22 @@ async def test_no_rename_while_the_file_has_a_syntax_error(client: LanguageClien
     _open(client, uri, text)
     message = await _refusal(client, uri, _at(text, "k = 1"), "gain")
     assert message.startswith("cannot rename while the file has a syntax error")
+
+
+async def test_hover_and_completion_read_the_material_at_the_cursor(
+    client: LanguageClient,
+) -> None:
+    uri = (EXAMPLES / "lsp_rename_two.mat").as_uri()
+    _open(client, uri, TWO)
+    doc = types.TextDocumentIdentifier(uri=uri)
+    hover = await client.text_document_hover_async(
+        types.HoverParams(text_document=doc, position=_at(TWO, "wood", nth=3))
+    )
+    assert hover is not None and isinstance(hover.contents, types.MarkupContent)
+    assert hover.contents.value == "**wood**: float — a const node (material B)"
+    items = await client.text_document_completion_async(
+        types.CompletionParams(text_document=doc, position=_at(TWO, "vec3(wood)", nth=1, after=5))
+    )
+    assert isinstance(items, types.CompletionList)
+    names = {i.label for i in items.items if i.kind == types.CompletionItemKind.Variable}
+    assert names == {"wood"}  # not A's `x`
