@@ -161,10 +161,14 @@ def _word_at(text: str, offset: int) -> str:
     return (before.group() if before else "") + (after.group() if after else "")
 
 
-def prepare_rename(analysis: Analysis, position: types.Position) -> types.Range:
-    """The range of the name under the cursor; RenameRefused when it cannot rename."""
-    _, span = _renamable(analysis, position)
-    return lsp_range(analysis.source, span)
+def prepare_rename(analysis: Analysis, position: types.Position) -> types.PrepareRenamePlaceholder:
+    """The name under the cursor and its range; RenameRefused when it cannot rename.
+    The placeholder spares a client from cutting the name out of the line itself
+    (Neovim 0.7 cuts UTF-16 columns as bytes: wrong after non-ASCII text)."""
+    names, span = _renamable(analysis, position)
+    return types.PrepareRenamePlaceholder(
+        range=lsp_range(analysis.source, span), placeholder=names.name
+    )
 
 
 def rename(

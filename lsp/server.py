@@ -243,7 +243,9 @@ logging.getLogger("pygls.protocol.json_rpc").addFilter(_no_refusal_tracebacks)
 
 
 @server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
-def prepare_rename(ls: LanguageServer, params: types.PrepareRenameParams) -> types.Range:
+def prepare_rename(
+    ls: LanguageServer, params: types.PrepareRenameParams
+) -> types.PrepareRenamePlaceholder:
     """The binding or param under the cursor; an error saying why anything else is not."""
     try:
         return names.prepare_rename(_analysis(ls, params.text_document.uri), params.position)

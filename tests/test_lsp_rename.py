@@ -59,8 +59,10 @@ async def _refusal(client: LanguageClient, uri: str, at: types.Position, new_nam
     return refused.value.message
 
 
-async def _prepare(client: LanguageClient, uri: str, at: types.Position) -> types.Range | str:
-    """prepareRename's range, or the message of its error response."""
+async def _prepare(
+    client: LanguageClient, uri: str, at: types.Position
+) -> types.PrepareRenamePlaceholder | str:
+    """prepareRename's range and placeholder, or the message of its error response."""
     doc = types.TextDocumentIdentifier(uri=uri)
     request = client.text_document_prepare_rename_async(
         types.PrepareRenameParams(text_document=doc, position=at)
@@ -70,7 +72,7 @@ async def _prepare(client: LanguageClient, uri: str, at: types.Position) -> type
     except JsonRpcException as refused:
         assert refused.code == types.LSPErrorCodes.RequestFailed
         return refused.message
-    assert isinstance(found, types.Range), found
+    assert isinstance(found, types.PrepareRenamePlaceholder), found
     return found
 
 
@@ -164,8 +166,11 @@ async def test_prepare_rename_says_what_does_not_rename(client: LanguageClient) 
     uri = (EXAMPLES / "masks.mat").as_uri()
     _open(client, uri, MASKS)
     wood = _at(MASKS, "wood =")
-    assert await _prepare(client, uri, wood) == types.Range(
-        start=wood, end=types.Position(line=wood.line, character=wood.character + 4)
+    assert await _prepare(client, uri, wood) == types.PrepareRenamePlaceholder(
+        range=types.Range(
+            start=wood, end=types.Position(line=wood.line, character=wood.character + 4)
+        ),
+        placeholder="wood",
     )
     cases = {
         "texture(": "cannot rename `texture`: it is a node of the library",

@@ -106,11 +106,16 @@ local function errors_notified()
   return count
 end
 
--- rename(name) at the first `needle`; waits for an error shown or the buffer edited.
-local function rename(buf, needle, name)
+-- Rename at the first `needle` to `name`, given or (`typed`) typed at the prompt;
+-- waits for an error shown or the buffer edited.
+local function rename(buf, needle, name, typed)
   cursor_on(buf, needle)
   local before, shown = table.concat(lines(buf), "\n"), errors_notified()
-  vim.lsp.buf.rename(name)
+  vim.ui.input = function(opts, on_confirm)
+    out.prompt = opts.default
+    on_confirm(name)
+  end
+  vim.lsp.buf.rename(not typed and name or nil)
   wait("rename to " .. name, function()
     return errors_notified() > shown or table.concat(lines(buf), "\n") ~= before
   end)
@@ -128,8 +133,10 @@ local function main()
   local broken = open(cfg.broken, client_id)
   wait("diagnostics", function() return #vim.diagnostic.get(broken) > 0 end)
   out.diagnostics = diagnostics(broken)
+  vim.api.nvim_buf_set_lines(broken, 4, 4, false, { "" })  -- a line to type on
   out.nodes = complete_after(broken, 4, "    y = cla")
   out.names = complete_after(broken, 4, "    y = t")
+  out.prompted = rename(broken, "red =", "shade", true)
 
   local masks = open(cfg.masks, client_id)
   out.masks_before = lines(masks)
@@ -259,6 +266,12 @@ def test_a_rename_edits_the_buffer(seen: dict[str, Any]) -> None:
     )
     assert "\n".join(seen["renamed"]) == expected != before
     assert "// or: tint * wood.r" in expected  # comments keep the old word
+
+
+def test_the_rename_prompt_offers_the_name(seen: dict[str, Any]) -> None:
+    assert seen["prompt"] == "red"  # not a byte slice at UTF-16 columns
+    assert seen["prompted"][3] == "    /* ü 😀 */ shade = tint * wod"
+    assert seen["prompted"][5] == "    output { color = shade }"
 
 
 def test_the_server_exits_cleanly_and_logs_no_traceback(seen: dict[str, Any]) -> None:
