@@ -145,9 +145,31 @@ def _log(x: FloatArray) -> FloatArray:
     return np.log(np.maximum(x, FLOAT32_MIN_NORMAL))
 
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+# lerp's terms are computed again at 2^-64 of their size where one overflows.
+LERP_DOWN, LERP_UP = 2.0**-64, 2.0**64
+
+
+def float32_range(value: FloatArray) -> FloatArray:
+    """The value, with what would round to +-inf in 32 bits made +-inf: float64
+    precision, float32 range, so overflow happens where the GPU's does."""
+    array = np.asarray(value, dtype=np.float64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        overflow = np.isinf(array.astype(np.float32)) & np.isfinite(array)
+    result: FloatArray = np.where(overflow, np.copysign(np.inf, array), array)
+    return result
+
+
 def _lerp(x: FloatArray, y: FloatArray, t: FloatArray) -> FloatArray:
+    """matc_lerp, step by step in the float32 range (see _lerp_body)."""
+    r = float32_range
     with np.errstate(all="ignore"):
-        return x * (1.0 - t) + y * t
+        a, b = x * (1.0 - t), y * t
+        huge = np.maximum(np.abs(a), np.abs(b)) > FLOAT32_MAX
+        scaled = (r(r(x * LERP_DOWN) * (1.0 - t)) + r(r(y * LERP_DOWN) * t)) * LERP_UP
+        offset = x + r(t * r(y - x))
+        result: FloatArray = np.where(huge, np.where(np.isnan(scaled), offset, scaled), a + b)
+    return result
 
 
 def _clamp(x: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
@@ -216,13 +238,38 @@ _LOG = Helper(
     lambda w: f"return log(max(x, {glsl_float(FLOAT32_MIN_NORMAL)}));",
 )
 
+
+def _lerp_body(w: int) -> str:
+    """Where a term overflows while the result may be in range (lerp(3e38,
+    2e38, 2) = 1e38, though y * t = 4e38), the terms are computed again at
+    2^-64 of their size (exact: a power of two) and the sum scaled back. Where
+    even those overflow, with opposite signs (|t| past 2^64, x and y close),
+    their sum is NaN and x + t * (y - x) is the value (it cannot be NaN there)."""
+    t, one = type_name(w), _one(w)
+    limit = glsl_float(FLOAT32_MAX)
+    down, up = glsl_float(LERP_DOWN), glsl_float(LERP_UP)
+    huge = (
+        f"max(abs(a), abs(b)) > {limit}"
+        if w == 1
+        else (f"greaterThan(max(abs(a), abs(b)), {t}({limit}))")
+    )
+    return (
+        f"{t} a = x * ({one} - t);\n"
+        f"    {t} b = y * t;\n"
+        f"    {t} scaled = (x * {down} * ({one} - t) + y * {down} * t) * {up};\n"
+        f"    scaled = mix(scaled, x + t * (y - x), isnan(scaled));\n"
+        f"    return mix(a + b, scaled, {huge});"
+    )
+
+
 # GLSL's mix may compute x + t * (y - x), which overflows where y - x does and
 # cancels x away (mix(1e30, 1, 1) can be 0): the language defines lerp as the
 # two products, the way the reference computes it.
 _LERP = Helper(
     "matc_lerp",
-    "x * (1 - t) + y * t (not mix: it may compute x + t * (y - x), which overflows sooner)",
-    lambda w: f"return x * ({_one(w)} - t) + y * t;",
+    "x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term "
+    "overflows, the same at 2^-64 of the size, scaled back",
+    _lerp_body,
 )
 
 HELPER_PARAMS = {
@@ -378,7 +425,11 @@ NODES: tuple[NodeDef, ...] = (
         "lerp",
         (_X, _Y, Port("t", doc="blend factor")),
         "Linear blend x * (1 - t) + y * t.",
-        "t outside [0, 1] extrapolates (it is not clamped); IEEE: overflow gives ±inf.",
+        "t outside [0, 1] extrapolates (it is not clamped). Where a term overflows, both "
+        "are computed again at 2^-64 of their size and the sum scaled back (where even "
+        "those overflow, with opposite signs, as x + t * (y - x)), so a result in range "
+        "is not lost to an overflowing term: lerp(3e38, 2e38, 2) = 1e38. A result beyond "
+        "the range gives ±inf.",
         "matc_lerp({0}, {1}, {2})",
         _lerp,
         helper=_LERP,

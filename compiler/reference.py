@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
-from matc import ir
+from matc import ir, nodes
 from matc.evaluate import apply
 from matc.nodes import BY_NAME
 from matc.shading import SHADING_MODELS
@@ -223,11 +223,9 @@ def float32_range(value: npt.ArrayLike) -> FloatArray:
     """The value, with what would round to +-inf in 32 bits made +-inf: float64
     precision, float32 range, so overflow happens where the GPU's does ("IEEE:
     overflow gives +-inf", nodes.py) and a chain such as s * s - s * s with
-    s = 1e30 is NaN here as it is there, not 0."""
-    array = np.asarray(value, dtype=np.float64)
-    with np.errstate(over="ignore", invalid="ignore"):
-        overflow = np.isinf(array.astype(np.float32)) & np.isfinite(array)
-    return np.where(overflow, np.copysign(np.inf, array), array)
+    s = 1e30 is NaN here as it is there, not 0 (the shaders keep the driver
+    from simplifying it: glsl.Target)."""
+    return nodes.float32_range(np.asarray(value, dtype=np.float64))
 
 
 def _dot(a: FloatArray, b: FloatArray) -> FloatArray:

@@ -48,10 +48,11 @@ VARYING_SOURCES = {
 ATTRIBUTE_PREFIX = "Harness"  # attribute `HarnessTexCoord` feeds varying `TexCoord`
 
 
-def harness_vertex_shader(interface: Interface) -> str:
-    """The vertex stage: one point per fragment at its pixel centre."""
+def harness_vertex_shader(interface: Interface, version_line: str = "#version 400") -> str:
+    """The vertex stage: one point per fragment at its pixel centre, in the
+    fragment shader's dialect (a program cannot mix GLSL and GLSL ES)."""
     lines = [
-        "#version 400",
+        version_line,
         "// Fragment harness: one point per fragment, varyings from attributes.",
         "in vec2 HarnessPosition;  // the pixel centre, clip space",
     ]
@@ -101,7 +102,7 @@ def run_fragments(
     clear colour -1 where discarded) and which fragments it wrote."""
     scene = scene or Scene()
     interface = shaders.interface
-    vertex = harness_vertex_shader(interface)
+    vertex = harness_vertex_shader(interface, shaders.fragment.split("\n", 1)[0])
     tool = shutil.which("glslangValidator")
     assert tool, "glslangValidator is missing: run scripts/setup.sh"
     assert glslang_errors(tool, shaders.fragment, vertex) == ""

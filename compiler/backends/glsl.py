@@ -27,20 +27,38 @@ from matc.types import glsl_constant, glsl_float, parse_swizzle, promote_glsl, t
 
 @dataclass(frozen=True)
 class Target:
-    """A GLSL dialect. The two differ only in their header and in uniform
-    initialisers, which GLSL ES does not have; the node templates are common."""
+    """A GLSL dialect. The two differ only in their header, in uniform
+    initialisers, which GLSL ES does not have, and in how they keep the driver
+    from rewriting arithmetic; the node templates are common.
+
+    Drivers reassociate and simplify float arithmetic unless told not to (Mesa
+    turns `s * s - s * s` into 0 where it is NaN, and 200 products by 1.5636
+    into one by +inf). GLSL 4.00 has `precise`: on every local and on the
+    output, it makes the driver compute them as written. GLSL ES 3.00 has no
+    `precise`: an `invariant` output is what Mesa honours the same way for
+    whatever contributes to it (docs/language.md, "Exact arithmetic")."""
 
     name: str  # as --target spells it
     version_line: str
     manifest_version: int | str
     precision: tuple[str, ...]  # default precision statements
     uniform_initialisers: bool
+    local_qualifier: str  # in front of every local of main
+    output_declaration: str
 
 
 TARGETS = {
     target.name: target
     for target in (
-        Target("glsl400", "#version 400", 400, (), True),
+        Target(
+            "glsl400",
+            "#version 400",
+            400,
+            (),
+            True,
+            "precise ",
+            "layout(location = 0) precise out vec4 FragColor;",
+        ),
         # highp samplers: lowp/mediump texels would round (Mesa lowers them to 16 bits)
         Target(
             "glsl300es",
@@ -48,6 +66,8 @@ TARGETS = {
             "300 es",
             ("precision highp float;", "precision highp sampler2D;"),
             False,
+            "",
+            "invariant layout(location = 0) out vec4 FragColor;",
         ),
     )
 }
@@ -135,7 +155,7 @@ class _FragmentWriter:
         out += _section("Light", self.interface.light_uniforms(initialisers))
         out += _section("Material parameters", self.interface.param_lines(initialisers))
         out += _section("Textures", self.interface.sampler_lines)
-        out += ["", "layout(location = 0) out vec4 FragColor;"]
+        out += ["", self.target.output_declaration]
         out += _section("Constants", self.constants)
         out += self._helper_lines()
         out += _lighting_functions(self.m, self.interface)
@@ -168,8 +188,11 @@ class _FragmentWriter:
         if node.name is None and (trivial or self.uses[index] <= 1) and node.op != "texture":
             return text, precedence
         name = self.names.allocate(node.name or _temp_name(node))
-        self.body.append(f"    {type_name(node.width)} {name} = {text};{self._at(node)}")
+        self.body.append(f"{self._local(node.width, name, text)}{self._at(node)}")
         return name, PREC_ATOM
+
+    def _local(self, width: int, name: str, text: str) -> str:
+        return f"    {self.target.local_qualifier}{type_name(width)} {name} = {text};"
 
     def _at(self, node: ir.Node) -> str:
         line, _ = self.source.line_col(node.span.start)
@@ -235,10 +258,14 @@ class _FragmentWriter:
     def _main_node(self) -> list[str]:
         lines = ["    // Main node"]
         alpha = self._field("alpha", 1, (1.0,))
+        out_alpha = alpha if self.m.blend == "translucent" else "1.0"
         if self.m.blend == "masked":
             cutoff = glsl_float(float(self.m.cutoff or 0.0))
-            lines.append(f"    if ({alpha} < {cutoff}) discard;")
-        out_alpha = alpha if self.m.blend == "translucent" else "1.0"
+            lines.append(self._local(1, "surface_alpha", alpha))
+            lines.append(f"    if (surface_alpha < {cutoff}) discard;")
+            # 1 where kept, written from the alpha so that an invariant output
+            # (GLSL ES) covers the alpha's arithmetic too
+            out_alpha = f"1.0 - float(surface_alpha < {cutoff})"
         color = self._field("color", 3, (0.8, 0.8, 0.8))
         if self.m.shading == "unlit" and self.options.raw_output:
             lines.append(f"    FragColor = {self._field('color', 4, (0.8, 0.8, 0.8, 1.0))};")
@@ -251,15 +278,15 @@ class _FragmentWriter:
         args = [color]
         if self.interface.view:
             args += [self._field("specular", 3, (0.0,) * 3), self._field("shininess", 1, (32.0,))]
-        lines.append(f"    vec3 surface_normal = {normal};")
-        lines.append(f"    vec3 light_dir = matc_normalize_or({light}, surface_normal);")
+        lines.append(self._local(3, "surface_normal", normal))
+        lines.append(self._local(3, "light_dir", f"matc_normalize_or({light}, surface_normal)"))
         if self.interface.view:
             view = "ViewDirTan" if self.interface.normal_map else "ViewDir"
-            lines.append(f"    vec3 view_dir = matc_normalize_or({view}, surface_normal);")
+            lines.append(self._local(3, "view_dir", f"matc_normalize_or({view}, surface_normal)"))
             args += ["surface_normal", "light_dir", "view_dir"]
         else:
             args += ["surface_normal", "light_dir"]
-        lines.append(f"    vec3 lit = blinn_phong({', '.join(args)});")
+        lines.append(self._local(3, "lit", f"blinn_phong({', '.join(args)})"))
         lines.append(f"    FragColor = matc_saturate(vec4(lit, {out_alpha}));")
         return lines
 

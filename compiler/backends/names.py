@@ -50,7 +50,7 @@ INTERFACE_NAMES = frozenset(
 TexCoord Normal ViewDir ViewDirTan LightDirStatic LightDirStaticTan LightColor
 LightDiffuseIntensity LightAmbientIntensity FragColor ModelViewMatrix NormalMatrix
 ProjectionMatrix MVP VertexPosition VertexTexCoord VertexNormal VertexTangent blinn_phong
-surface_normal light_dir view_dir lit
+surface_normal surface_alpha light_dir view_dir lit
 """.split()
 )
 

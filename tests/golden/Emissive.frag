@@ -6,7 +6,7 @@
 // ---- Material parameters ----
 uniform float intensity = 1.5;  // param intensity, line 30
 
-layout(location = 0) out vec4 FragColor;
+layout(location = 0) precise out vec4 FragColor;
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----
 vec4 matc_saturate(vec4 c) {

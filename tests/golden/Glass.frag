@@ -16,7 +16,7 @@ uniform vec3 LightDirStatic = vec3(0.0, 0.0, 1.0);  // towards the light, eye sp
 // ---- Material parameters ----
 uniform vec4 tint = vec4(0.6, 0.8, 1.0, 0.35);  // param tint, line 17
 
-layout(location = 0) out vec4 FragColor;
+layout(location = 0) precise out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
@@ -53,9 +53,9 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 
 void main() {
     // Main node
-    vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
-    vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
-    vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
-    vec3 lit = blinn_phong(tint.rgb, vec3(0.9), 200.0, surface_normal, light_dir, view_dir);
+    precise vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
+    precise vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
+    precise vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
+    precise vec3 lit = blinn_phong(tint.rgb, vec3(0.9), 200.0, surface_normal, light_dir, view_dir);
     FragColor = matc_saturate(vec4(lit, tint.a));
 }

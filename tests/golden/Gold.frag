@@ -17,7 +17,7 @@ uniform vec3 LightDirStatic = vec3(0.0, 0.0, 1.0);  // towards the light, eye sp
 uniform vec3 base = vec3(0.83137256, 0.6862745, 0.21568628);  // param base, line 4
 uniform float roughness = 0.3;  // param roughness, line 5
 
-layout(location = 0) out vec4 FragColor;
+layout(location = 0) precise out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
 // a / b, and 0 where b is 0 (GLSL leaves x / 0 undefined)
@@ -58,9 +58,9 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 
 void main() {
     // Main node
-    vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
-    vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
-    vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
-    vec3 lit = blinn_phong(base, base * 0.8 + 0.2, matc_divide(2.0, roughness * roughness), surface_normal, light_dir, view_dir);
+    precise vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
+    precise vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
+    precise vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
+    precise vec3 lit = blinn_phong(base, base * 0.8 + 0.2, matc_divide(2.0, roughness * roughness), surface_normal, light_dir, view_dir);
     FragColor = matc_saturate(vec4(lit, 1.0));
 }

@@ -18,7 +18,7 @@ uniform vec3 LightDirStatic = vec3(0.0, 0.0, 1.0);  // towards the light, eye sp
 uniform sampler2D leaf_diffuse_tex;  // unit 0: textures/leaf_diffuse.png
 uniform sampler2D leaf_alpha_tex;  // unit 1: textures/leaf_alpha.png
 
-layout(location = 0) out vec4 FragColor;
+layout(location = 0) precise out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
@@ -54,13 +54,14 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 }
 
 void main() {
-    vec4 leaf = texture(leaf_diffuse_tex, TexCoord);  // alpha_clip.mat:6
-    vec4 coverage = texture(leaf_alpha_tex, TexCoord);  // alpha_clip.mat:7
+    precise vec4 leaf = texture(leaf_diffuse_tex, TexCoord);  // alpha_clip.mat:6
+    precise vec4 coverage = texture(leaf_alpha_tex, TexCoord);  // alpha_clip.mat:7
     // Main node
-    if (coverage.r < 0.5) discard;
-    vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
-    vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
-    vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
-    vec3 lit = blinn_phong(leaf.rgb, vec3(0.15), 12.0, surface_normal, light_dir, view_dir);
-    FragColor = matc_saturate(vec4(lit, 1.0));
+    precise float surface_alpha = coverage.r;
+    if (surface_alpha < 0.5) discard;
+    precise vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
+    precise vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
+    precise vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
+    precise vec3 lit = blinn_phong(leaf.rgb, vec3(0.15), 12.0, surface_normal, light_dir, view_dir);
+    FragColor = matc_saturate(vec4(lit, 1.0 - float(surface_alpha < 0.5)));
 }

@@ -14,16 +14,20 @@ uniform float LightDiffuseIntensity = 1.0;  // scales the diffuse and specular t
 uniform float LightAmbientIntensity = 0.2;  // scales the ambient term
 uniform vec3 LightDirStatic = vec3(0.0, 0.0, 1.0);  // towards the light, eye space, need not be unit
 
-layout(location = 0) out vec4 FragColor;
+layout(location = 0) precise out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
 // a / b, and 0 where b is 0 (GLSL leaves x / 0 undefined)
 float matc_divide(float a, float b) {
     return mix(a / b, 0.0, b == 0.0);
 }
-// x * (1 - t) + y * t (not mix: it may compute x + t * (y - x), which overflows sooner)
+// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
 vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
-    return x * (vec3(1.0) - t) + y * t;
+    vec3 a = x * (vec3(1.0) - t);
+    vec3 b = y * t;
+    vec3 scaled = (x * 5.421011e-20 * (vec3(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
+    scaled = mix(scaled, x + t * (y - x), isnan(scaled));
+    return mix(a + b, scaled, greaterThan(max(abs(a), abs(b)), vec3(3.4028235e+38)));
 }
 // log(x), with x clamped to the smallest normal float (log(x <= 0) = -87.33655)
 float matc_log(float x) {
@@ -73,18 +77,18 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 }
 
 void main() {
-    vec2 uv = TexCoord;  // math_nodes.mat:6
-    float wave = abs(sign(matc_mod(uv.x * 10.0, 1.0) - 0.5));  // math_nodes.mat:7
-    float ramp = min(max(matc_power(uv.y - 0.2, 2.2), 0.0), 1.0);  // math_nodes.mat:8
-    float glow = matc_sqrt(max(uv.x - 0.5, 0.0) * 2.0);  // math_nodes.mat:9
-    float shade = min(matc_divide(matc_log(uv.y * 8.0 + 1.0), 2.1972246), 1.0);  // math_nodes.mat:10
-    float ring = matc_mod(uv.x, uv.y);  // math_nodes.mat:11
-    vec3 mixed = matc_lerp(vec3(wave, ramp, glow), vec3(shade), vec3(ring));  // math_nodes.mat:12
-    vec3 inverted = -mixed + 1.0;  // math_nodes.mat:13
+    precise vec2 uv = TexCoord;  // math_nodes.mat:6
+    precise float wave = abs(sign(matc_mod(uv.x * 10.0, 1.0) - 0.5));  // math_nodes.mat:7
+    precise float ramp = min(max(matc_power(uv.y - 0.2, 2.2), 0.0), 1.0);  // math_nodes.mat:8
+    precise float glow = matc_sqrt(max(uv.x - 0.5, 0.0) * 2.0);  // math_nodes.mat:9
+    precise float shade = min(matc_divide(matc_log(uv.y * 8.0 + 1.0), 2.1972246), 1.0);  // math_nodes.mat:10
+    precise float ring = matc_mod(uv.x, uv.y);  // math_nodes.mat:11
+    precise vec3 mixed = matc_lerp(vec3(wave, ramp, glow), vec3(shade), vec3(ring));  // math_nodes.mat:12
+    precise vec3 inverted = -mixed + 1.0;  // math_nodes.mat:13
     // Main node
-    vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
-    vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
-    vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
-    vec3 lit = blinn_phong(inverted.bgr, vec3(0.25), 20.0, surface_normal, light_dir, view_dir);
+    precise vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
+    precise vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
+    precise vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
+    precise vec3 lit = blinn_phong(inverted.bgr, vec3(0.25), 20.0, surface_normal, light_dir, view_dir);
     FragColor = matc_saturate(vec4(lit, 1.0));
 }

@@ -21,12 +21,16 @@ uniform vec4 tint = vec4(1.0, 0.0, 0.0, 1.0);  // param tint, line 8
 uniform sampler2D wood_tex;  // unit 0: textures/wood.png
 uniform sampler2D mask_tex;  // unit 1: textures/mask.png
 
-layout(location = 0) out vec4 FragColor;
+layout(location = 0) precise out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
-// x * (1 - t) + y * t (not mix: it may compute x + t * (y - x), which overflows sooner)
+// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
 vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
-    return x * (vec3(1.0) - t) + y * t;
+    vec3 a = x * (vec3(1.0) - t);
+    vec3 b = y * t;
+    vec3 scaled = (x * 5.421011e-20 * (vec3(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
+    scaled = mix(scaled, x + t * (y - x), isnan(scaled));
+    return mix(a + b, scaled, greaterThan(max(abs(a), abs(b)), vec3(3.4028235e+38)));
 }
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
 float matc_power(float x, float y) {
@@ -61,14 +65,14 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 }
 
 void main() {
-    vec4 wood = texture(wood_tex, TexCoord);  // masks.mat:10
-    vec4 mask = texture(mask_tex, TexCoord);  // masks.mat:11
-    vec3 red = tint.rgb * wood.r;  // masks.mat:12
-    vec3 patch_ = matc_lerp(wood.rgb, red, vec3(mask.r));  // masks.mat:13
+    precise vec4 wood = texture(wood_tex, TexCoord);  // masks.mat:10
+    precise vec4 mask = texture(mask_tex, TexCoord);  // masks.mat:11
+    precise vec3 red = tint.rgb * wood.r;  // masks.mat:12
+    precise vec3 patch_ = matc_lerp(wood.rgb, red, vec3(mask.r));  // masks.mat:13
     // Main node
-    vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
-    vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
-    vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
-    vec3 lit = blinn_phong(patch_, vec3(0.3), 40.0, surface_normal, light_dir, view_dir);
+    precise vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
+    precise vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
+    precise vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
+    precise vec3 lit = blinn_phong(patch_, vec3(0.3), 40.0, surface_normal, light_dir, view_dir);
     FragColor = matc_saturate(vec4(lit, 1.0));
 }

@@ -18,7 +18,7 @@ uniform sampler2D stone_diffuse_tex;  // unit 0: textures/stone_diffuse.png
 uniform sampler2D stone_specular_tex;  // unit 1: textures/stone_specular.png
 uniform sampler2D stone_normal_tex;  // unit 2: textures/stone_normal.png
 
-layout(location = 0) out vec4 FragColor;
+layout(location = 0) precise out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
@@ -54,13 +54,13 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 }
 
 void main() {
-    vec4 diffuse = texture(stone_diffuse_tex, TexCoord);  // basic.mat:4
-    vec4 shine = texture(stone_specular_tex, TexCoord);  // basic.mat:5
-    vec4 bumps = texture(stone_normal_tex, TexCoord);  // basic.mat:6
+    precise vec4 diffuse = texture(stone_diffuse_tex, TexCoord);  // basic.mat:4
+    precise vec4 shine = texture(stone_specular_tex, TexCoord);  // basic.mat:5
+    precise vec4 bumps = texture(stone_normal_tex, TexCoord);  // basic.mat:6
     // Main node
-    vec3 surface_normal = matc_normalize_or(bumps.rgb * 2.0 - 1.0, vec3(0.0, 0.0, 1.0));
-    vec3 light_dir = matc_normalize_or(LightDirStaticTan, surface_normal);
-    vec3 view_dir = matc_normalize_or(ViewDirTan, surface_normal);
-    vec3 lit = blinn_phong(diffuse.rgb, shine.rgb, 48.0, surface_normal, light_dir, view_dir);
+    precise vec3 surface_normal = matc_normalize_or(bumps.rgb * 2.0 - 1.0, vec3(0.0, 0.0, 1.0));
+    precise vec3 light_dir = matc_normalize_or(LightDirStaticTan, surface_normal);
+    precise vec3 view_dir = matc_normalize_or(ViewDirTan, surface_normal);
+    precise vec3 lit = blinn_phong(diffuse.rgb, shine.rgb, 48.0, surface_normal, light_dir, view_dir);
     FragColor = matc_saturate(vec4(lit, 1.0));
 }

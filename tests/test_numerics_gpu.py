@@ -1,0 +1,233 @@
+"""Chains of nodes on the GPU against the float64 reference: the driver must
+compute the arithmetic the language defines, not a rewrite of it.
+
+Single nodes cannot show what a driver's optimiser does across nodes: Mesa
+reassociates `v * c * c ...` into `v * c^200` (+inf), turns `s * s - s * s`
+into 0 where it is NaN and `x - x` into 0 where x is inf. The shaders ask for
+exact arithmetic (`precise` in GLSL 4.00, an `invariant` output in GLSL ES
+3.00: glsl.Target); these tests hold both dialects to it on Mesa llvmpipe,
+through the fragment harness, with the raw value of a binding (no final clamp)
+read back in float32.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from fragment_harness import run_fragments
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from matc.backends.glsl import TARGETS, GlslOptions, generate
+from matc.driver import CompileOptions, analyse, compile_source, focus_on
+from matc.passes import PassOptions, optimise
+from matc.reference import Fragments, fields, shade
+from matc.source import Source
+
+DIALECTS = sorted(TARGETS)
+LEVELS = {"-O": True, "-O0": False}
+U = np.linspace(0.0, 1.0, 16)  # texcoord().x per fragment; v is 0
+
+
+def _fragments(u: np.ndarray = U) -> Fragments:
+    return Fragments.make(len(u), texcoord=np.stack([u, np.zeros_like(u)], axis=-1))
+
+
+def raw_binding(
+    gl: Any, text: str, target: str, optimised: bool = True, binding: str = "out"
+) -> tuple[np.ndarray, np.ndarray]:
+    """The binding's value per fragment: GPU float32 and reference float64."""
+    analysis = analyse(Source("chain.mat", text))
+    assert not analysis.has_errors, analysis.diagnostics
+    typed = analysis.typed[0]
+    assert typed is not None
+    focused = focus_on(typed, binding)
+    assert focused is not None
+    lean = optimise(focused, PassOptions(optimise=optimised, narrow=False))
+    shaders = generate(lean, analysis.source, options=GlslOptions(raw_output=True, target=target))
+    fragments = _fragments()
+    gpu, _ = run_fragments(gl, shaders, fragments)
+    return gpu[:, 0].astype(np.float64), fields(lean, fragments)["color"][:, 0]
+
+
+def shaded(gl: Any, text: str, target: str, optimised: bool) -> tuple[Any, Any, Any, Any]:
+    """A whole material's colour and kept mask: GPU, then reference."""
+    compilation = compile_source(
+        Source("m.mat", text), CompileOptions(optimise=optimised, target=target)
+    )
+    assert compilation.ok, compilation.diagnostics
+    build = compilation.builds[0]
+    fragments = _fragments()
+    gpu, kept = run_fragments(gl, build.shaders, fragments)
+    ref, ref_kept = shade(build.material, fragments)
+    return gpu, kept, ref, ref_kept
+
+
+def same_class(gpu: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Per value: both NaN, both the same infinity, or both finite."""
+    nan = np.isnan(gpu) & np.isnan(ref)
+    inf = np.isinf(gpu) & (gpu == ref)
+    finite = np.isfinite(gpu) & np.isfinite(ref)
+    return np.asarray(nan | inf | finite)
+
+
+# ---- the three rewrites the issue found ----
+
+CHAIN = (
+    "material Chain {\n    shading unlit\n    v0 = texcoord().x\n"
+    + "".join(f"    v{i + 1} = v{i} * 1.5636\n" for i in range(200))
+    + "    out = v200\n    output { color = out }\n}\n"
+)
+
+
+@pytest.mark.parametrize("target", DIALECTS)
+def test_a_chain_of_products_is_not_reassociated(target: str, gl: Any) -> None:
+    """1.5636^200 is past the float range, the chain is not (for u <= 0.507):
+    reassociated into one product by the constant, it was +inf everywhere."""
+    gpu, ref = raw_binding(gl, CHAIN, target)
+    assert np.isfinite(ref[U <= 0.5]).all() and np.isinf(ref[U > 0.51]).all()
+    assert (same_class(gpu, ref)).all(), f"GPU {gpu}, reference {ref}"
+    finite = np.isfinite(ref)
+    # 200 roundings of 2^-24 each, at most
+    assert np.allclose(gpu[finite], ref[finite], rtol=200 * 2.0**-24, atol=0.0)
+
+
+CANCEL = """material Cancel {
+    shading unlit
+    s = texcoord().x * 3e38
+    zero = texcoord().y
+    twice = s * 2
+    out = vec3(twice * zero, twice - twice, s * s - s * s)
+    output { color = out }
+}
+"""
+
+
+@pytest.mark.parametrize("target", DIALECTS)
+def test_cancelling_overflow_stays_nan(target: str, gl: Any) -> None:
+    """inf * 0, inf - inf and inf - inf again: NaN (Mesa made them 0)."""
+    gpu, ref = _components(gl, target)
+    assert np.isnan(ref[-1]).all(), ref[-1]  # u = 1: s * 2 and s * s overflow
+    assert same_class(gpu, ref).all(), f"GPU {gpu}, reference {ref}"
+
+
+def _components(gl: Any, target: str) -> tuple[np.ndarray, np.ndarray]:
+    analysis = analyse(Source("c.mat", CANCEL))
+    typed = analysis.typed[0]
+    assert typed is not None
+    focused = focus_on(typed, "out")
+    assert focused is not None
+    lean = optimise(focused, PassOptions(narrow=False))
+    shaders = generate(lean, analysis.source, options=GlslOptions(raw_output=True, target=target))
+    gpu, _ = run_fragments(gl, shaders, _fragments())
+    return gpu[:, :3].astype(np.float64), fields(lean, _fragments())["color"]
+
+
+MASKED = """material Masked {
+    shading unlit
+    blend masked(0.5)
+    param scale: float = 3e38
+    param thousand: float = 1000
+    big = texcoord().x * scale * thousand
+    output { color = vec3(1) alpha = big - big }
+}
+"""
+
+
+@pytest.mark.parametrize("level", LEVELS)
+@pytest.mark.parametrize("target", DIALECTS)
+def test_masked_alpha_inf_minus_inf_is_kept(target: str, level: str, gl: Any) -> None:
+    """alpha = inf - inf is NaN, not below the cutoff: kept (Mesa made it 0 and
+    discarded every fragment)."""
+    _, kept, _, ref_kept = shaded(gl, MASKED, target, LEVELS[level])
+    assert ref_kept[1:].all() and not ref_kept[0]  # u = 0: 0 - 0 is below the cutoff
+    assert (kept == ref_kept).all(), f"GPU kept {kept}, reference {ref_kept}"
+
+
+# ---- random chains: overflowing and cancelling values ----
+
+# Param values: the host's, so no driver can fold them (GLSL ES also gets no
+# literal operand: Mesa's front end still folds two literal factors of one
+# product chain, docs/language.md "Exact arithmetic").
+PARAM_VALUES = (3e38, 1e30, 1.5636, 2.0, 0.5, 1.0, 0.0)
+LITERALS = ("3e38", "1e30", "1.5636", "2", "0.5", "0")
+OPS = ("+", "-", "*", "lerp")
+FORMS = (  # what a driver likes to rewrite: chains by constants, x - x, x * 0
+    "{a} {op} {b} {op} {c}",
+    "{a} {op} ({b} {op} {c})",
+    "({a} {op} {b}) - ({a} {op} {b})",
+    "{a} * {b} * {c} - {a} * {b} * {c}",
+)
+
+
+@st.composite
+def chains(draw: st.DrawFn, literals: bool) -> str:
+    """A material whose binding `out` ends a chain of + - * and lerp over the
+    texture coordinate, params and (in GLSL 4.00) literals, with operands used
+    more than once so that terms cancel."""
+    params = draw(st.lists(st.sampled_from(PARAM_VALUES), min_size=2, max_size=3))
+    names = ["u", *(f"p{i}" for i in range(len(params)))]
+    pool = [*names, *(LITERALS if literals else ())]
+    lines = ["    shading unlit", *(f"    param p{i}: float = {v!r}" for i, v in enumerate(params))]
+    lines.append("    u = texcoord().x")
+    for index in range(draw(st.integers(2, 6))):
+        operands = [draw(st.sampled_from(pool)) for _ in range(3)]
+        op = draw(st.sampled_from(OPS))
+        form = draw(st.sampled_from(FORMS)) if op != "lerp" else "lerp({a}, {b}, {c})"
+        expression = form.format(*operands, a=operands[0], b=operands[1], c=operands[2], op=op)
+        lines.append(f"    v{index} = {expression}")
+        pool.append(f"v{index}")
+    lines += [f"    out = {pool[-1]}", "    output { color = out }"]
+    return "material Random {\n" + "\n".join(lines) + "\n}\n"
+
+
+def check_chain(gl: Any, text: str, target: str) -> None:
+    for level, optimised in LEVELS.items():
+        gpu, ref = raw_binding(gl, text, target, optimised)
+        wrong = ~same_class(gpu, ref)
+        assert not wrong.any(), f"{level} {target}\n{text}GPU {gpu[wrong]}, reference {ref[wrong]}"
+
+
+@settings(max_examples=20, deadline=None, derandomize=True)
+@given(text=chains(literals=True))
+def test_random_chains_glsl400(text: str, gl: Any) -> None:
+    check_chain(gl, text, "glsl400")
+
+
+@settings(max_examples=20, deadline=None, derandomize=True)
+@given(text=chains(literals=False))
+def test_random_chains_glsl300es(text: str, gl: Any) -> None:
+    check_chain(gl, text, "glsl300es")
+
+
+# ---- lerp: a result in range is not lost to an overflowing term ----
+
+# (x, y, t, the result): each has a term beyond the float range
+EXTREME_LERPS = [
+    (3e38, 2e38, 2.0, 1e38),  # y * t = 4e38
+    (-3e38, -2e38, 2.0, -1e38),
+    (2e38, 3e38, -1.0, 1e38),  # x * (1 - t) = 4e38
+    (1e30, 1e30, 1e30, 1e30),  # terms of 1e60 either way: x + t * (y - x)
+    (3e38, 3.4e38, 3.0, 3.4028235e38 * 2.0),  # beyond the range: +inf
+]
+
+
+@pytest.mark.parametrize("target", DIALECTS)
+@pytest.mark.parametrize("case", EXTREME_LERPS, ids=lambda c: f"lerp{c[:3]}")
+def test_extreme_lerps_agree_at_both_optimisation_levels(
+    case: tuple[float, ...], target: str, gl: Any
+) -> None:
+    """Folded (-O: the reference evaluator) or computed by the GPU (-O0), the
+    same value; the colour is the result / 6e38, in [0, 1] where it is in range."""
+    x, y, t, want = case
+    text = (
+        "material Lerp {\n    shading unlit\n"
+        f"    out = lerp({x!r}, {y!r}, {t!r}) / 3e38 / 2\n"
+        "    output { color = out }\n}\n"
+    )
+    expected = float(np.clip(want / 6e38, 0.0, 1.0))  # +inf: 1
+    for level, optimised in LEVELS.items():
+        gpu, _, ref, _ = shaded(gl, text, target, optimised)
+        assert np.allclose(ref[:, 0], expected, rtol=1e-6), f"{level}: reference {ref[0]}"
+        assert np.allclose(gpu[:, 0], expected, rtol=1e-6), f"{level}: GPU {gpu[0]}"
