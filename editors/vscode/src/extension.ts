@@ -206,7 +206,10 @@ async function buildMaterial(resource?: vscode.Uri): Promise<void> {
     new vscode.ShellExecution(server.command, buildArgs(server.args, file, outDir), {
       cwd: path.dirname(file),
     }),
-    ["$matc"],
+    // No problem matcher: the language server already reports these diagnostics
+    // for the text as edited; the task's copy would sit beside them and stay,
+    // stale, after the fix until the next build. The errors show in the terminal.
+    [],
   );
   task.presentationOptions = { reveal: vscode.TaskRevealKind.Always, clear: true };
   await vscode.tasks.executeTask(task);

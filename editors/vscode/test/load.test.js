@@ -309,12 +309,13 @@ async function testMissingServer() {
     vscode.Uri.from({ scheme: "matc-glsl", path: "/x.frag", query: encodeURIComponent("file:///x.mat") }),
   );
   assert.match(text, /not running/);
-  // Build: a task running `matc build FILE -o DIR` with the $matc problem matcher.
+  // Build: a task running `matc build FILE -o DIR`, without a problem matcher
+  // (the server's diagnostics are the live copy of what it would match).
   await calls.commands.get("matc.build")(vscode.Uri.file("/tmp/demo/a.mat"));
   assert.strictEqual(calls.tasks.length, 1, "matc.build runs one task");
   const [, , , , execution, matchers] = calls.tasks[0].args;
   assert.deepStrictEqual(execution.args[1], ["build", "/tmp/demo/a.mat", "-o", "/tmp/demo/build"]);
-  assert.deepStrictEqual(matchers, ["$matc"]);
+  assert.deepStrictEqual(matchers, [], "no second, stale copy of the server's diagnostics");
   // The graph panel: beside the editor, scripts on, a nonce'd CSP, and a clear
   // message instead of a diagram when there is no server.
   await calls.commands.get("matc.showGraph")(vscode.Uri.file("/tmp/demo/a.mat"));
