@@ -53,6 +53,15 @@ Image = npt.NDArray[np.float64] | npt.NDArray[np.float32] | npt.NDArray[np.uint8
 # matc_normalize_or: a vector whose squared length is at most this is "zero".
 NORMALIZE_THRESHOLD = 1.0e-15  # on the largest component
 FLAT_NORMAL = (0.0, 0.0, 1.0)
+# matc_unpack_normal: an unpacked normal-map texel whose largest component is at
+# most this is "zero" and gives FLAT_NORMAL. An 8-bit channel unpacks to
+# (2k - 255) / 255: +-1/255 for 127 and 128, then +-3/255. Filtering between 127
+# and 128 reads either of them where a filter rounds to 8 bits (llvmpipe does),
+# or anything between where it keeps float weights; 2^-7 (1.99/255) lies a
+# whole step from both +-1/255 and 3/255, so every such texel and blend, whose
+# direction is rounding noise, is flat on every filter, and any other texel is
+# normalised. (A stored unit normal has a component of at least 1/sqrt(3).)
+NORMAL_MAP_ZERO = 2.0**-7
 
 
 @dataclass(frozen=True)
@@ -245,6 +254,17 @@ def normalize_or(vector: FloatArray, fallback: FloatArray) -> FloatArray:
     return np.where(usable, scaled, np.broadcast_to(fallback, vector.shape))
 
 
+def unpack_normal(texel: FloatArray) -> FloatArray:
+    """matc_unpack_normal: texel * 2 - 1, normalised; FLAT_NORMAL where the
+    largest component is at most NORMAL_MAP_ZERO (or NaN)."""
+    r, flat = float32_range, np.array(FLAT_NORMAL)
+    with np.errstate(all="ignore"):
+        unpacked = r(r(texel * 2.0) - 1.0)
+        largest = np.max(np.abs(unpacked), axis=-1, keepdims=True)
+        usable = largest > NORMAL_MAP_ZERO
+    return np.where(usable, normalize_or(unpacked, flat), np.broadcast_to(flat, texel.shape))
+
+
 def saturate(color: FloatArray) -> FloatArray:
     """matc_saturate: NaN becomes 0, then clamped to [0, 1]."""
     return np.clip(np.where(np.isnan(color), 0.0, color), 0.0, 1.0)
@@ -310,11 +330,7 @@ def shade(
     view = "specular" in outputs  # a highlight, so a view vector
     flat = np.array(FLAT_NORMAL)
     r = float32_range
-    if normal_map:
-        with np.errstate(all="ignore"):
-            n = normalize_or(r(r(main["normal"] * 2.0) - 1.0), flat)
-    else:
-        n = normalize_or(r(fragments.normal), flat)
+    n = unpack_normal(main["normal"]) if normal_map else normalize_or(r(fragments.normal), flat)
     light_dir = normalize_or(r(fragments.light_dir), n)
     view_dir = normalize_or(r(fragments.view_dir), n) if view else None
     lit = blinn_phong(

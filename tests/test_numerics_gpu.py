@@ -20,10 +20,13 @@ from fragment_harness import run_fragments
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from matc.backends.glsl import TARGETS, GlslOptions, generate
+from matc.backends.manifest import param_uniforms
+from matc.backends.names import MAX_NAME_LENGTH
 from matc.driver import CompileOptions, analyse, compile_source, focus_on
 from matc.passes import PassOptions, optimise
-from matc.reference import Fragments, fields, shade
+from matc.reference import Fragments, Scene, fields, shade
 from matc.source import Source
+from shader_tools import glslang_errors, link
 
 DIALECTS = sorted(TARGETS)
 LEVELS = {"-O": True, "-O0": False}
@@ -231,3 +234,72 @@ def test_extreme_lerps_agree_at_both_optimisation_levels(
         gpu, _, ref, _ = shaded(gl, text, target, optimised)
         assert np.allclose(ref[:, 0], expected, rtol=1e-6), f"{level}: reference {ref[0]}"
         assert np.allclose(gpu[:, 0], expected, rtol=1e-6), f"{level}: GPU {gpu[0]}"
+
+
+# ---- a normal-map texel filtered to (0.5, 0.5, 0.5) ----
+
+BUMPY = """material Bumpy {
+    n = texture("checker.png")
+    output { color = #808080 normal = n.rgb }
+}
+"""
+
+
+def _checker() -> np.ndarray:
+    """8 x 8 texels of 127 and 128 (every channel): bilinear filtering between
+    them reads 0.5 (up to float32 rounding) half-way, a zero normal."""
+    i, j = np.meshgrid(np.arange(8), np.arange(8))
+    grey = np.where((i + j) % 2 == 0, 127, 128).astype(np.uint8)
+    return np.dstack([grey, grey, grey, np.full_like(grey, 255)])
+
+
+@pytest.mark.parametrize("target", DIALECTS)
+def test_a_normal_map_filtered_to_zero_gives_the_mesh_normal(target: str, gl: Any) -> None:
+    """The unpacked texel is rounding noise there: within half an 8-bit step
+    of zero, the normal is (0, 0, 1) on both sides (it was 224 steps apart)."""
+    options = CompileOptions(target=target, check_files=False)  # the image is in memory
+    build = compile_source(Source("b.mat", BUMPY), options).builds[0]
+    rng = np.random.default_rng(7)
+    count = 512
+    uv = rng.uniform(0.0, 1.0, (count, 2))
+    uv[: count // 2] = (np.floor(uv[: count // 2] * 8.0) + 1.0) / 8.0  # texel corners: (0.5,)*3
+    light = np.array([0.0, 0.6, 0.8], dtype=np.float32).astype(np.float64)
+    fragments = Fragments.make(count, texcoord=uv.astype(np.float32), light_dir=light)
+    scene = Scene(textures={"checker.png": _checker()})
+    gpu, _ = run_fragments(gl, build.shaders, fragments, scene)
+    ref, _ = shade(build.material, fragments, scene)
+    flat = 0.2 * (128 / 255) + 0.8 * (128 / 255)  # ambient + n . l = 0.8 for n = (0, 0, 1)
+    assert np.allclose(ref[: count // 2, 0], flat, atol=1e-6)
+    error = np.abs(gpu.astype(np.float64) - ref).max()
+    assert error <= 2e-3, f"{error * 255:.1f} 8-bit steps apart"
+
+
+# ---- names past glslang's limit ----
+
+LONG = "a" * 1100
+LONG_TWIN = "a" * 1099 + "b"  # the same beginning: the hash keeps them apart
+
+
+@pytest.mark.parametrize("target", DIALECTS)
+def test_names_past_glslangs_limit_are_shortened(target: str, glslang: str, gl: Any) -> None:
+    """glslang rejects a name over 1,024 characters ("name too long"): the
+    shader's names are cut to MAX_NAME_LENGTH with a hash, stay unique, and the
+    manifest maps each param's .mat name to the uniform the shader declares."""
+    text = (
+        f"material Long {{\n    shading unlit\n"
+        f"    param {LONG}: float = 0.25\n    param {LONG_TWIN}: float = 0.5\n"
+        f"    {LONG}_sum = {LONG} + {LONG_TWIN} + texcoord().x\n"
+        f"    output {{ color = vec3({LONG}_sum) }}\n}}\n"
+    )
+    compilation = compile_source(Source("long.mat", text), CompileOptions(target=target))
+    assert compilation.ok, compilation.diagnostics
+    shaders = compilation.builds[0].shaders
+    assert glslang_errors(glslang, shaders.fragment, shaders.vertex) == ""
+    uniforms = param_uniforms(shaders.interface)
+    assert [u["param"] for u in uniforms] == [LONG, LONG_TWIN]
+    names = [str(u["name"]) for u in uniforms]
+    assert len(set(names)) == 2 and all(len(n) <= MAX_NAME_LENGTH for n in names)
+    assert all(n.startswith("a" * 100) for n in names)
+    assert names[0] in link(gl, shaders.vertex, shaders.fragment)
+    gpu, _ = run_fragments(gl, shaders, _fragments())
+    assert np.allclose(gpu[:, 0], np.clip(0.75 + U, 0.0, 1.0), atol=1e-6)

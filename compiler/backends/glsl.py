@@ -21,6 +21,7 @@ from matc import ir
 from matc.backends.names import comment_text
 from matc.backends.shader_interface import Interface, plan_interface
 from matc.nodes import BY_NAME, HELPER_PARAMS, PREC_ATOM, PREC_UNARY, Helper, PortKind
+from matc.reference import NORMAL_MAP_ZERO
 from matc.source import Source
 from matc.types import glsl_constant, glsl_float, parse_swizzle, promote_glsl, type_name
 
@@ -293,7 +294,7 @@ class _FragmentWriter:
     def _surface_normal(self) -> str:
         if self.interface.normal_map:
             texel = self._field("normal", 3, (0.5, 0.5, 1.0))
-            return f"matc_normalize_or({texel} * 2.0 - 1.0, vec3(0.0, 0.0, 1.0))"
+            return f"matc_unpack_normal({texel})"
         return "matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0))"
 
     def _helper_lines(self) -> list[str]:
@@ -352,6 +353,18 @@ def _lighting_functions(material: ir.Material, interface: Interface) -> list[str
         "    return unit * inversesqrt(dot(unit, unit));",
         "}",
     ]
+    if interface.normal_map:
+        out += [
+            "",
+            "// texel * 2 - 1, normalised; the mesh normal where no component is past 2^-7:",
+            "// 8-bit 127 and 128 and their blends, whose direction is rounding noise.",
+            "vec3 matc_unpack_normal(vec3 texel) {",
+            "    vec3 v = texel * 2.0 - 1.0;",
+            "    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));",
+            f"    if (!(largest > {glsl_float(NORMAL_MAP_ZERO)})) return vec3(0.0, 0.0, 1.0);",
+            "    return matc_normalize_or(v, vec3(0.0, 0.0, 1.0));",
+            "}",
+        ]
     if interface.view:
         out += [
             "",

@@ -3,13 +3,16 @@
 A name keeps its spelling when it can. A GLSL keyword, a built-in function or
 type, a name the shader interface uses (TexCoord, LightColor, ...), one starting
 with `gl_` or `matc_` gets an `m_` in front, `__` (reserved by GLSL) becomes
-`_`, and a reserved word gets a trailing `_`; a name taken
+`_`, and a reserved word gets a trailing `_`; a name longer than
+MAX_NAME_LENGTH keeps its beginning and ends with a hash of the whole name
+(glslang rejects names past 1,024 characters, WebGL 1 past 256); a name taken
 already gets `_2`, `_3`, ... Allocation order is the source order, so output is
 stable under edits elsewhere in the file.
 """
 
 from __future__ import annotations
 
+import hashlib
 import re
 
 GLSL_KEYWORDS = frozenset(
@@ -68,6 +71,8 @@ OPAQUE_TYPES = frozenset(
 )
 
 RESERVED = GLSL_KEYWORDS | GLSL_BUILTINS | INTERFACE_NAMES | OPAQUE_TYPES
+MAX_NAME_LENGTH = 128  # a generated name's longest; room left for a `_2` suffix
+_HASH_LENGTH = 8
 
 
 class Namer:
@@ -84,8 +89,8 @@ class Namer:
         return name
 
 
-def _safe(name: str) -> str:
-    name = re.sub(r"[^A-Za-z0-9_]", "_", name) or "value"
+def _safe(wanted: str) -> str:
+    name = re.sub(r"[^A-Za-z0-9_]", "_", wanted) or "value"
     name = re.sub(r"__+", "_", name)
     if name[0].isdigit():
         name = "n" + name
@@ -93,6 +98,10 @@ def _safe(name: str) -> str:
         name = "m_" + name
     if name in RESERVED:
         name += "_"
+    if len(name) > MAX_NAME_LENGTH:
+        # the hash of the user's spelling: names that share a beginning stay apart
+        digest = hashlib.sha1(wanted.encode("utf-8")).hexdigest()[:_HASH_LENGTH]
+        name = f"{name[: MAX_NAME_LENGTH - _HASH_LENGTH - 1].rstrip('_')}_{digest}"
     return name
 
 

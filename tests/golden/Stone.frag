@@ -42,6 +42,15 @@ vec3 matc_normalize_or(vec3 v, vec3 fallback) {
     return unit * inversesqrt(dot(unit, unit));
 }
 
+// texel * 2 - 1, normalised; the mesh normal where no component is past 2^-7:
+// 8-bit 127 and 128 and their blends, whose direction is rounding noise.
+vec3 matc_unpack_normal(vec3 texel) {
+    vec3 v = texel * 2.0 - 1.0;
+    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));
+    if (!(largest > 0.0078125)) return vec3(0.0, 0.0, 1.0);
+    return matc_normalize_or(v, vec3(0.0, 0.0, 1.0));
+}
+
 vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, vec3 v) {
     float n_dot_l = max(dot(n, l), 0.0);
     vec3 h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye
@@ -58,7 +67,7 @@ void main() {
     precise vec4 shine = texture(stone_specular_tex, TexCoord);  // basic.mat:5
     precise vec4 bumps = texture(stone_normal_tex, TexCoord);  // basic.mat:6
     // Main node
-    precise vec3 surface_normal = matc_normalize_or(bumps.rgb * 2.0 - 1.0, vec3(0.0, 0.0, 1.0));
+    precise vec3 surface_normal = matc_unpack_normal(bumps.rgb);
     precise vec3 light_dir = matc_normalize_or(LightDirStaticTan, surface_normal);
     precise vec3 view_dir = matc_normalize_or(ViewDirTan, surface_normal);
     precise vec3 lit = blinn_phong(diffuse.rgb, shine.rgb, 48.0, surface_normal, light_dir, view_dir);

@@ -1,0 +1,45 @@
+"""docs/language.md's table of the manifest says what the manifest holds."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from matc.backends.glsl import TARGETS
+from matc.backends.manifest import manifest
+from matc.driver import CompileOptions, compile_source
+from matc.source import Source
+
+DOCS = Path(__file__).resolve().parent.parent / "docs" / "language.md"
+TANGENT = """material Bumpy {
+    output { color = #808080 normal = vec3(0.5, 0.5, 1) specular = 0.5 }
+}
+"""
+
+
+def _row(field: str) -> str:
+    prefix = f"| `{field}` |"
+    rows = [line for line in DOCS.read_text().splitlines() if line.startswith(prefix)]
+    assert len(rows) == 1, f"docs/language.md has {len(rows)} rows for the manifest's {field}"
+    return rows[0]
+
+
+@pytest.mark.parametrize("target", sorted(TARGETS))
+def test_the_manifest_row_names_what_the_manifest_holds(target: str) -> None:
+    compilation = compile_source(Source("b.mat", TANGENT), CompileOptions(target=target))
+    build = compilation.builds[0]
+    data = json.loads(manifest(build.material, build.shaders.interface, "b.mat", ".", "", target))
+    shaders = _row("shaders")
+    for key, value in data["shaders"].items():
+        assert f'"{key}"' in shaders, f"the shaders row does not name {key}"
+        shown = json.dumps(value).replace("Bumpy", "NAME")
+        assert shown in shaders, f"the shaders row does not give {key} = {value}"
+    engine = _row("engine_uniforms")
+    defaults = [u for u in data["engine_uniforms"] if "default" in u]
+    for uniform in defaults:
+        assert f"{uniform['stage']}-stage" in engine or uniform["stage"] == "fragment"
+        if uniform["stage"] == "vertex":
+            assert f"`{uniform['name']}`" in engine
+    assert "none in the manifest" not in engine
+    assert any(u["stage"] == "vertex" for u in defaults)  # LightDirStatic in tangent space
