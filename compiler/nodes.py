@@ -246,19 +246,20 @@ def _lerp_body(w: int) -> str:
     even those overflow, with opposite signs (|t| past 2^64, x and y close),
     their sum is NaN and x + t * (y - x) is the value (it cannot be NaN there)."""
     t, one = type_name(w), _one(w)
-    limit = glsl_float(FLOAT32_MAX)
-    down, up = glsl_float(LERP_DOWN), glsl_float(LERP_UP)
-    huge = (
-        f"max(abs(a), abs(b)) > {limit}"
-        if w == 1
-        else (f"greaterThan(max(abs(a), abs(b)), {t}({limit}))")
-    )
+    limit, down, up = glsl_float(FLOAT32_MAX), glsl_float(LERP_DOWN), glsl_float(LERP_UP)
+    if w == 1:
+        flag, huge, anywhere = "bool", f"max(abs(a), abs(b)) > {limit}", "huge"
+    else:
+        flag, huge = f"bvec{w}", f"greaterThan(max(abs(a), abs(b)), {t}({limit}))"
+        anywhere = "any(huge)"
     return (
         f"{t} a = x * ({one} - t);\n"
         f"    {t} b = y * t;\n"
+        f"    {flag} huge = {huge};\n"
+        f"    if (!{anywhere}) return a + b;  // the common case: nothing more to do\n"
         f"    {t} scaled = (x * {down} * ({one} - t) + y * {down} * t) * {up};\n"
         f"    scaled = mix(scaled, x + t * (y - x), isnan(scaled));\n"
-        f"    return mix(a + b, scaled, {huge});"
+        f"    return mix(a + b, scaled, huge);"
     )
 
 
