@@ -12,13 +12,22 @@ from typing import Any
 from matc.diagnostics import Diagnostic, render_text
 from matc.driver import Compilation
 from matc.source import Source, Span
+from matc.view.texture_files import MAX_TEXTURE_BYTES
 
 DEFAULT_PORT = 8137
 
 
 def add_view_parser(commands: Any) -> None:
     view = commands.add_parser(
-        "view", help="draw the material live in the browser (WebGL2), or --export a page"
+        "view",
+        help="draw the material live in the browser (WebGL2), or --export a page",
+        description=(
+            "Serve a live viewer page for FILE.mat. The server answers only its own "
+            "routes; it sends a texture only when it compiled as an image, is a regular "
+            f"file of at most {MAX_TEXTURE_BYTES // 2**20} MiB whose real path (symlinks "
+            "resolved) lies in the .mat file's folder or an --allow-dir folder, and only "
+            "with its image format's content type."
+        ),
     )
     view.add_argument("file", metavar="FILE.mat")
     view.add_argument("--material", metavar="NAME", help="which material to show first")
@@ -27,6 +36,13 @@ def add_view_parser(commands: Any) -> None:
     )
     view.add_argument(
         "--host", default="127.0.0.1", help="interface to listen on (127.0.0.1: this machine only)"
+    )
+    view.add_argument(
+        "--allow-dir",
+        metavar="DIR",
+        action="append",
+        default=[],
+        help="also serve textures from DIR (repeatable; by default only the .mat file's folder)",
     )
     view.add_argument("--open", action="store_true", help="open the page in the web browser")
     view.add_argument(
@@ -70,7 +86,7 @@ def _export(args: argparse.Namespace) -> int:
 def _serve(args: argparse.Namespace) -> int:
     from matc.view.server import LiveMaterial, Snapshot, ViewServer, serve
 
-    live = LiveMaterial(args.file, args.material)
+    live = LiveMaterial(args.file, args.material, tuple(args.allow_dir))
     compilation = live.snapshot.compilation
     source = compilation.analysis.source
     if not os.path.isfile(args.file):
@@ -80,8 +96,8 @@ def _serve(args: argparse.Namespace) -> int:
         return 1
 
     def report(snapshot: Snapshot) -> None:
-        if snapshot.diagnostics:
-            sys.stderr.write("\n".join(snapshot.diagnostics) + "\n")
+        for line in [*snapshot.diagnostics, *snapshot.notes]:
+            sys.stderr.write(line + "\n")
         state = "compiled" if snapshot.ok else "has errors; the page keeps the last good shader"
         sys.stderr.write(f"matc view: {args.file} {state} (update {snapshot.generation})\n")
         sys.stderr.flush()

@@ -9,7 +9,6 @@ from __future__ import annotations
 import base64
 import json
 import mimetypes
-import os
 from functools import cache
 from importlib import resources
 from typing import Any
@@ -53,7 +52,3 @@ def data_uri(path: str) -> str:
     kind = mimetypes.guess_type(path)[0] or "application/octet-stream"
     with open(path, "rb") as handle:
         return f"data:{kind};base64,{base64.b64encode(handle.read()).decode('ascii')}"
-
-
-def texture_kind(path: str) -> str:
-    return mimetypes.guess_type(os.path.basename(path))[0] or "application/octet-stream"

@@ -12,9 +12,18 @@ Server-Sent Events. The server answers only its own routes:
 
 Anything else is 404, including every other file in the folder, `..` and
 absolute paths: a texture is reachable only by its index in the current
-document, never by a path from the URL. Requests whose Host header names
-another machine are refused (a web page elsewhere cannot reach the server
-through DNS rebinding).
+document (ASCII digits, no leading zero), never by a path from the URL, and
+only when texture_files.py allows it (compiled as an image, inside the .mat
+file's folder or an --allow-dir one, a regular file of at most 256 MiB, sent
+with its image format's type). Requests whose Host header names another
+machine are refused (a web page elsewhere cannot reach the server through DNS
+rebinding). Every response forbids framing, cross-origin reads and any script,
+style or connection from elsewhere (SECURITY_HEADERS).
+
+Connections: a backlog of 128 (a page opens several at once), and a client
+that sends nothing for ServeOptions.timeout seconds (30) is dropped, so a slow
+or stalled client cannot hold a thread for ever; the event stream only writes,
+so it lives as long as the page reads it.
 """
 
 from __future__ import annotations
@@ -22,6 +31,9 @@ from __future__ import annotations
 import http.server
 import json
 import os
+import re
+import socket
+import sys
 import threading
 import urllib.parse
 from collections.abc import Callable
@@ -31,7 +43,7 @@ from typing import Any
 from matc.diagnostics import render_text
 from matc.driver import Compilation
 from matc.preview.meshes import MESHES
-from matc.view.page import ASSETS, asset, linked_page, texture_kind
+from matc.view.page import ASSETS, asset, linked_page
 from matc.view.payload import (
     TextureUrl,
     compile_for_view,
@@ -40,9 +52,34 @@ from matc.view.payload import (
     referenced_textures,
     view_document,
 )
+from matc.view.texture_files import (
+    MAX_TEXTURE_BYTES,
+    OpenTexture,
+    TexturePolicy,
+    allowed_folders,
+    open_texture,
+    outside,
+)
 
 POLL_SECONDS = 0.02  # a save is seen within 20 ms
 KEEPALIVE_SECONDS = 15.0
+CONNECTION_TIMEOUT_SECONDS = 30.0
+LOOPBACK_NAMES = ("127.0.0.1", "localhost", "::1")
+# What the viewer page needs and nothing more: its own script, style, textures
+# and event stream; the favicon is a data: URI. No page may frame it.
+CONTENT_SECURITY_POLICY = (
+    "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; "
+    "connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'"
+)
+SECURITY_HEADERS = (
+    ("Content-Security-Policy", CONTENT_SECURITY_POLICY),
+    ("X-Frame-Options", "DENY"),
+    ("Cross-Origin-Resource-Policy", "same-origin"),
+    ("X-Content-Type-Options", "nosniff"),
+    ("Referrer-Policy", "no-referrer"),
+)
+_INDEX = re.compile(r"0|[1-9][0-9]{0,5}")  # a texture's index in /files/K/NAME
+_HOST = re.compile(r"\[([0-9a-f:.]+)\](?::[0-9]*)?|([^:\[\]]*)(?::[0-9]*)?")
 Stamp = tuple[int, int, int] | None
 
 
@@ -61,6 +98,8 @@ class Snapshot:
     generation: int
     document: bytes  # JSON
     textures: tuple[str, ...]  # absolute paths; /files/K/ serves textures[K]
+    servable: frozenset[int]  # the K that compiled as images inside the allowed folders
+    notes: tuple[str, ...]  # for the terminal: why a texture that compiled is not served
     watched: dict[str, Stamp]
     compilation: Compilation
     texture_url: TextureUrl
@@ -84,10 +123,13 @@ class Snapshot:
 class LiveMaterial:
     """The current snapshot of one .mat file, rebuilt when it or a texture changes."""
 
-    def __init__(self, path: str, material: str | None = None) -> None:
+    def __init__(
+        self, path: str, material: str | None = None, allow_dirs: tuple[str, ...] = ()
+    ) -> None:
         self.path = path  # as the user wrote it: diagnostics name it so
         self._absolute = os.path.abspath(path)
         self.material = material
+        self.folders = allowed_folders(path, allow_dirs)  # textures are served from these
         self._changed = threading.Condition()
         self.snapshot = self._build(0)
 
@@ -109,14 +151,23 @@ class LiveMaterial:
 
         document = view_document(source, compilation, url)
         document["generation"] = generation
+        rejected = _rejected(compilation)
+        images = [k for k, path in enumerate(textures) if path not in rejected]
+        far = [k for k in images if outside(textures[k], self.folders)]
         return Snapshot(
             generation,
             json.dumps(document, separators=(",", ":")).encode("utf-8"),
             textures,
+            frozenset(images) - frozenset(far),
+            tuple(self._outside_note(textures[k]) for k in far),
             watched,
             compilation,
             url,
         )
+
+    def _outside_note(self, path: str) -> str:
+        folders = ", ".join(self.folders)
+        return f"matc view: not serving {path}: it is outside {folders} (--allow-dir DIR adds one)"
 
     def changed_files(self) -> bool:
         return any(_stamp(path) != stamp for path, stamp in self.snapshot.watched.items())
@@ -139,6 +190,25 @@ class LiveMaterial:
             return self.snapshot
 
 
+def _rejected(compilation: Compilation) -> set[str]:
+    """Absolute paths of the textures the compile rejected: E024 (not a file) or
+    E030 (not an image), reported at one of the texture's nodes."""
+    spans = {d.span for d in compilation.diagnostics if d.code in ("E024", "E030")}
+    return {
+        os.path.abspath(os.path.join(m.source_dir or "", node.attr))
+        for m in compilation.analysis.checked
+        for node in m.nodes
+        if node.op == "texture" and isinstance(node.attr, str) and node.span in spans
+    }
+
+
+def host_name(header: str) -> str:
+    """The name in a Host header without its port (`[::1]:8137`, `[::1]` -> `::1`;
+    `localhost:80` -> `localhost`); '' when malformed."""
+    found = _HOST.fullmatch(header.strip().lower())
+    return "" if found is None else found.group(1) or found.group(2)
+
+
 def watch(live: LiveMaterial, stop: threading.Event, report: Callable[[Snapshot], None]) -> None:
     """Poll until `stop`; rebuild on every change of a watched file."""
     while not stop.wait(POLL_SECONDS):
@@ -149,6 +219,23 @@ def watch(live: LiveMaterial, stop: threading.Event, report: Callable[[Snapshot]
 class _Handler(http.server.BaseHTTPRequestHandler):
     server: ViewServer
     protocol_version = "HTTP/1.1"
+    # A malformed or HTTP/0.9 request line would be answered HTTP/0.9-style, with
+    # no headers at all: answer it as 1.0, so it carries SECURITY_HEADERS too.
+    default_request_version = "HTTP/1.0"
+    # send_error's pages (400, 414, 501) are text, not the stdlib's HTML
+    error_message_format = "%(code)d %(message)s\n"
+    error_content_type = "text/plain; charset=utf-8"
+
+    def setup(self) -> None:
+        super().setup()
+        # Reads and writes: a client that sends (or takes) nothing is dropped.
+        self.connection.settimeout(self.server.options.timeout)
+
+    def end_headers(self) -> None:
+        """Every response, errors and the event stream included, carries them."""
+        for name, value in SECURITY_HEADERS:
+            self.send_header(name, value)
+        super().end_headers()
 
     def log_message(self, format: str, *args: Any) -> None:  # noqa: A002
         pass  # the terminal shows compiles, not requests
@@ -157,7 +244,8 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         if not self._host_allowed():
             self._send(403, b"forbidden host\n", "text/plain; charset=utf-8")
             return
-        route = urllib.parse.urlsplit(self.path).path
+        # Split by hand: urlsplit raises on some targets (`//[`), and only the path matters.
+        route, _, query = self.path.partition("?")
         live = self.server.live
         if route in ("/", "/index.html"):
             boot = {"transport": "server", "material": live.material}
@@ -171,8 +259,8 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         elif route == "/events":
             self._events()
         elif route == "/node":
-            query = urllib.parse.parse_qs(urllib.parse.urlsplit(self.path).query)
-            material, binding = query.get("material", [""])[0], query.get("name", [""])[0]
+            fields = urllib.parse.parse_qs(query)
+            material, binding = fields.get("material", [""])[0], fields.get("name", [""])[0]
             program = live.snapshot.node_program(material, binding)
             if program is None:
                 self._send(404, b"no such node\n", "text/plain; charset=utf-8")
@@ -188,25 +276,37 @@ class _Handler(http.server.BaseHTTPRequestHandler):
     def _host_allowed(self) -> bool:
         if not self.server.loopback_only:
             return True
-        host = (self.headers.get("Host") or "").rsplit(":", 1)[0].strip("[]").lower()
-        return host in ("127.0.0.1", "localhost", "::1")
+        return host_name(self.headers.get("Host") or "") in LOOPBACK_NAMES
 
     def _texture(self, rest: str) -> None:
-        textures = self.server.live.snapshot.textures
+        snapshot = self.server.live.snapshot
         key, _, name = rest.partition("/")
-        known = key.isdigit() and int(key) < len(textures)
+        index = int(key) if _INDEX.fullmatch(key) else len(snapshot.textures)
         # The name must be the texture's own: one URL per file, nothing else answers.
-        if not known or name != urllib.parse.quote(os.path.basename(textures[int(key)])):
+        known = index < len(snapshot.textures)
+        if not known or name != urllib.parse.quote(os.path.basename(snapshot.textures[index])):
             self._send(404, b"not a texture of this material\n", "text/plain; charset=utf-8")
             return
-        path = textures[int(key)]
+        opened: OpenTexture | str = "it did not compile as an image, or lies outside the folders"
+        if index in snapshot.servable:  # and again now, on the file as it is
+            opened = open_texture(snapshot.textures[index], self.server.texture_policy)
+        if isinstance(opened, str):
+            why = f"texture not served: {opened}\n".encode()
+            self._send(404, why, "text/plain; charset=utf-8")
+        else:
+            self._send_texture(opened)
+
+    def _send_texture(self, texture: OpenTexture) -> None:
+        self.send_response(200)
+        self.send_header("Content-Type", texture.kind)
+        self.send_header("Content-Length", str(texture.size))
+        self.send_header("Cache-Control", "no-store")
+        self.end_headers()
         try:
-            with open(path, "rb") as handle:
-                data = handle.read()
-        except OSError:
-            self._send(404, b"texture unreadable\n", "text/plain; charset=utf-8")
-            return
-        self._send(200, data, texture_kind(path))
+            complete = texture.stream(self.wfile.write)
+        except (BrokenPipeError, ConnectionResetError):
+            complete = False
+        self.close_connection = self.close_connection or not complete
 
     def _events(self) -> None:
         live = self.server.live
@@ -229,7 +329,7 @@ class _Handler(http.server.BaseHTTPRequestHandler):
                     self.wfile.flush()
                     newer = live.wait_newer(snapshot.generation, KEEPALIVE_SECONDS)
                 snapshot = newer
-        except (BrokenPipeError, ConnectionResetError):
+        except OSError:  # the page went away, or stopped reading for `timeout` seconds
             return
 
     def _send(self, status: int, body: bytes, kind: str, cache: bool = False) -> None:
@@ -237,18 +337,29 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         self.send_header("Content-Type", kind)
         self.send_header("Content-Length", str(len(body)))
         self.send_header("Cache-Control", "max-age=3600" if cache else "no-store")
-        self.send_header("X-Content-Type-Options", "nosniff")
         self.end_headers()
         self.wfile.write(body)
 
 
+@dataclass(frozen=True)
+class ServeOptions:
+    timeout: float = CONNECTION_TIMEOUT_SECONDS  # seconds a connection may send nothing
+    max_texture_bytes: int = MAX_TEXTURE_BYTES
+
+
 class ViewServer(http.server.ThreadingHTTPServer):
     daemon_threads = True
+    request_queue_size = 128  # listen backlog: 5 made the 6th of 20 connections wait 1 s
 
-    def __init__(self, live: LiveMaterial, host: str, port: int) -> None:
+    def __init__(
+        self, live: LiveMaterial, host: str, port: int, options: ServeOptions = ServeOptions()
+    ) -> None:
         self.live = live
-        self.loopback_only = host in ("127.0.0.1", "localhost", "::1")
+        self.options = options
+        self.texture_policy = TexturePolicy(live.folders, options.max_texture_bytes)
+        self.loopback_only = host in LOOPBACK_NAMES
         self.stopping = threading.Event()
+        self.address_family = socket.AF_INET6 if ":" in host else socket.AF_INET
         super().__init__((host, port), _Handler)
 
     @property
@@ -256,6 +367,11 @@ class ViewServer(http.server.ThreadingHTTPServer):
         host, port = str(self.server_address[0]), self.server_address[1]
         shown = f"[{host}]" if ":" in host else host
         return f"http://{shown}:{port}/"
+
+    def handle_error(self, request: Any, client_address: Any) -> None:
+        if isinstance(sys.exc_info()[1], ConnectionError | TimeoutError):
+            return  # the client went away or stalled: nothing to report
+        super().handle_error(request, client_address)
 
     def shutdown(self) -> None:
         self.stopping.set()
@@ -285,9 +401,10 @@ def serve(
     port: int,
     on_ready: Callable[[ViewServer], None],
     report: Callable[[Snapshot], None],
+    options: ServeOptions = ServeOptions(),
 ) -> None:
     """Serve until interrupted (KeyboardInterrupt ends it cleanly)."""
-    server = ViewServer(live, host, port)
+    server = ViewServer(live, host, port, options)
     server.watch_in_background(report)
     on_ready(server)
     try:
