@@ -60,9 +60,10 @@ def decided(node: ir.Node, values: Sequence[FloatArray | None]) -> FloatArray | 
     """The node's value where constant arguments decide it whatever the others
     are (the node library's rules: x * 0, x / 0, mod(x, 0), power(x, 0), clamp
     with constant min >= max, lerp with t = 0 or 1 towards a constant end), else
-    None."""
+    None. A node of width 0 has no value: narrowing leaves a node that no one
+    reads at width 0 over arguments of their own widths, until dce drops it."""
     definition = BY_NAME.get(node.op)
-    if definition is None:
+    if definition is None or node.width == 0:
         return None
     rule = definition.absorbing
     if rule is not None:

@@ -20,6 +20,10 @@ lines, tabs and CRLF line ends.
 so a GLSL compiler knows no value and can drop no input. The other options
 switch on what the known bugs trip over (see `materials`).
 
+`with_unused_nodes()` draws a file twice: as it is, and with bindings no
+output reads over values that narrowing cuts (partially constant vectors that
+an output reads in part), for checking that they change nothing.
+
 `mutated()` draws the bytes of a generated file after random damage.
 
 Files read textures as `textures/<name>.png`: the tests write the .mat into a
@@ -248,6 +252,10 @@ class _Gen:
     # With `lifted`: every name, texcoord() and texture file is read once, so no
     # two operands are the same value (x - x is 0 to a GLSL compiler, too).
     used: set[str] = field(default_factory=set)
+    # Partially constant bindings (unused_nodes): how many leading components are constant.
+    prefixes: dict[str, int] = field(default_factory=dict)
+    # Those an output reads in part (narrowing cuts them).
+    cut: list[_Name] = field(default_factory=list)
 
     # ---- small helpers ----
 
@@ -432,11 +440,80 @@ class _Gen:
     def _vec(self, width: int, depth: int, constant: bool) -> _Value:
         if self.coin(0.2):
             return _Value(f"vec{width}({self.expr(1, depth, constant).text})", width, ATOM)
+        texts = [self.expr(w, depth, constant).text for w in self.split(width)]
+        return _Value(f"vec{width}({', '.join(texts)})", width, ATOM)
+
+    # ---- unused nodes over values that narrowing cuts ----
+
+    def partial(self, width: int, last: int, depth: int) -> _Value:
+        """vecN whose leading parts are constant and whose `last` components
+        vary: read up to the constant ones, it narrows to a constant vector."""
+        parts = [*self.split(width - last), last]
+        texts = [self.expr(w, depth, constant=True).text for w in parts[:-1]]
+        texts.append(self.varying(last))
+        return _Value(f"vec{width}({', '.join(texts)})", width, ATOM)
+
+    def varying(self, width: int) -> str:
+        """A value no constant decides: texture coordinates, a texel or a param
+        (a constant in a constant-only material)."""
+        if self.constant_only:
+            return self.expr(width, 1).text
+        params = [n.name for n in self.names if not n.constant and n.width == width]
+        kinds = ["texcoord"] * (width <= 2) + ["texture"] + ["param"] * bool(params)
+        kind = self.pick(kinds)
+        if kind == "param":
+            return str(self.pick(params))
+        if kind == "texcoord":
+            return f"texcoord().{'xy'[:width]}"
+        return f'texture("{self.texture_path()}").{"rgba"[:width]}'
+
+    def split(self, width: int) -> list[int]:
         parts: list[int] = []
         while sum(parts) < width:
             parts.append(self.draw(st.integers(1, width - sum(parts))))
-        texts = [self.expr(w, depth, constant).text for w in parts]
-        return _Value(f"vec{width}({', '.join(texts)})", width, ATOM)
+        return parts
+
+    def narrowed(self, width: int, names: list[_Name]) -> _Value:
+        """One of `names` of that width, the leading components of a wider one,
+        or now and then a number."""
+        exact = [n.name for n in names if n.width == width]
+        wider = [n.name for n in names if n.width > width]
+        kinds = ["number"] + ["name"] * bool(exact) * 4 + ["swizzle"] * bool(wider) * 2
+        kind = self.pick(kinds)
+        if kind == "name":
+            return _Value(self.pick(exact), width, ATOM)
+        if kind == "swizzle":
+            return _Value(f"{self.pick(wider)}.{'xyzw'[:width]}", width, ATOM)
+        number = self.literal(self.number(), 1)
+        return _Value(number if width == 1 else f"vec{width}({number})", width, ATOM)
+
+    def read_in_part(self, accepts: int, partials: list[_Name]) -> _Value:
+        """A partial vector read whole (a field reading fewer components narrows
+        it), or its constant leading components, or some more."""
+        partial = self.pick(partials)
+        width = min(accepts, partial.width)
+        if self.coin(0.7):
+            width = min(width, self.prefixes[partial.name])
+        if width < partial.width or accepts == 4:  # (color, normal and specular read 3)
+            self.cut.append(partial)
+        return self.narrowed(width, [partial])
+
+    def unused_node(self) -> _Value:
+        """A node no output reads, over narrowed values: `clamp(1, v)` where `v`
+        is read only as `v.rgb` once (the optimiser once crashed on it). The
+        nodes a constant argument can decide (clamp, lerp, x * 0...) come often."""
+        others = sorted(set(PORTS_DRAWN) - {"texture", "texcoord"})
+        node = self.pick([*others, *["clamp", "lerp", "multiply", "divide", "mod"] * 3])
+        ports = PORTS_DRAWN[node]
+        count = self.pick((1, 2, 2, 3)) if node == "clamp" else len(ports)
+        partials = self.cut
+        widest = self.pick([n.width for n in partials] or [1, 2, 3, 4])
+        widths = self.widths(count, widest if self.coin(0.7) else self.draw(st.integers(1, 4)))
+        args = []
+        for port, width in zip(ports, widths, strict=False):
+            names = partials if self.coin(0.7) else self.names
+            args.append((port, self.narrowed(width, names).text))
+        return _Value(self.call(node, args, count), max(widths), ATOM)
 
     def _texture(self, width: int, depth: int, constant: bool) -> _Value:
         path = f'"{self.texture_path()}"'
@@ -511,7 +588,10 @@ def _material(
     bad_names: bool,
     safe_defaults: bool,
     lift_literals: bool,
-) -> str:
+    unused_nodes: bool = False,
+) -> tuple[list[str], list[str]]:
+    """The lines of a material but its closing brace, and (with `unused_nodes`)
+    lines of bindings that no output reads, to go before that brace."""
     gen = _Gen(draw, constant_only)
     if lift_literals:
         gen.lifted = []
@@ -550,6 +630,7 @@ def _material(
             gen.names.append(_Name(binding, width, constant))
         statements.append([f"{binding} = {value.text}"])
     safe.names = safe_bindings
+    partials = _partial_bindings(draw, gen, taken, statements) if unused_nodes else []
     if blend is not None:
         if blend == "masked" and draw(st.booleans()):
             cutoff = safe.expr(1, draw(st.integers(0, 2)))
@@ -569,7 +650,11 @@ def _material(
     fields = draw(st.permutations(fields))
     lines = []
     for field_name, accepts in fields:
-        value = gen.expr(draw(st.integers(1, accepts)), draw(st.integers(0, 3)))
+        width = draw(st.integers(1, accepts))
+        if partials and draw(st.integers(0, 3)) > 0:
+            value = gen.read_in_part(accepts, partials)
+        else:
+            value = gen.expr(width, draw(st.integers(0, 3)))
         lines.append(f"{field_name} = {value.text}")
     statements.extend([line] for line in gen.lifted or [])
     if not lines and draw(st.booleans()):
@@ -600,8 +685,34 @@ def _material(
         if comments and draw(st.integers(0, 6)) == 0:
             text[-1] += "  " + draw(st.sampled_from(["// trailing", "/* trailing */"]))
         body.extend(text)
-    head = f"material {name} {{"
-    return "\n".join([head, *body, "}"])
+    unused = _unused_bindings(draw, gen, taken, indent) if unused_nodes else []
+    return [f"material {name} {{", *body], unused
+
+
+def _partial_bindings(
+    draw: st.DrawFn, gen: _Gen, taken: set[str], statements: list[list[str]]
+) -> list[_Name]:
+    """Bindings of partially constant vectors, for outputs to read in part."""
+    partials = []
+    for name in _unique_names(draw, draw(st.integers(1, 2)), False, False, taken):
+        width = draw(st.sampled_from((2, 3, 4, 4)))
+        last = 1 if draw(st.integers(0, 3)) > 0 else draw(st.integers(1, width - 1))
+        value = gen.partial(width, last, draw(st.integers(0, 1)))
+        statements.append([f"{name} = {value.text}"])
+        partials.append(_Name(name, width, gen.constant_only))
+        gen.prefixes[name] = width - last
+    gen.names += partials
+    return partials
+
+
+def _unused_bindings(draw: st.DrawFn, gen: _Gen, taken: set[str], indent: str) -> list[str]:
+    """Bindings no output reads (each may read the ones before it)."""
+    lines = []
+    for name in _unique_names(draw, draw(st.integers(1, 3)), False, False, taken):
+        value = gen.unused_node()
+        lines.append(f"{indent}{name} = {value.text}")
+        gen.names.append(_Name(name, value.width, gen.constant_only))
+    return lines
 
 
 @st.composite
@@ -622,6 +733,24 @@ def materials(
     overflow (which the checker rejects: E025, E027).
     `lift_literals` turns every literal outside param defaults and the cutoff
     into a param (a uniform), so no value is known when the shader compiles."""
+    options = (constant_only, tricky_names, comments, bad_names, safe_defaults, lift_literals)
+    return _file(draw, max_materials, options, unused_nodes=False)[0]
+
+
+@st.composite
+def with_unused_nodes(draw: st.DrawFn, constant_only: bool = False) -> tuple[str, str]:
+    """A file, and the same file with bindings that no output reads added to each
+    material: nodes over partially constant vectors the outputs read in part
+    (`v = vec4(1, 1, 1, texcoord().x)` read as `color = v`), their leading
+    components, and each other, so that narrowing, folding and dce meet them."""
+    options = (constant_only, True, True, False, True, False)
+    return _file(draw, 2, options, unused_nodes=True)
+
+
+def _file(
+    draw: st.DrawFn, max_materials: int, options: tuple[bool, ...], unused_nodes: bool
+) -> tuple[str, str]:
+    """The file without and with its unused bindings (the same without `unused_nodes`)."""
     count = draw(st.integers(1, max_materials))
     names = draw(
         st.lists(
@@ -631,24 +760,16 @@ def materials(
             unique=True,
         )
     )
-    blocks = [
-        _material(
-            draw,
-            name,
-            constant_only,
-            tricky_names,
-            comments,
-            bad_names,
-            safe_defaults,
-            lift_literals,
-        )
-        for name in names
-    ]
+    blocks = [_material(draw, name, *options, unused_nodes=unused_nodes) for name in names]
+    comments = options[2]
     lead = _comment(draw) + "\n" if comments and draw(st.integers(0, 4)) == 0 else ""
-    text = lead + "\n\n".join(blocks) + "\n"
-    if draw(st.integers(0, 9)) == 0:
-        text = text.replace("\n", "\r\n")  # Windows line ends
-    return text
+    crlf = draw(st.integers(0, 9)) == 0
+    texts = []
+    for with_unused in (False, True):
+        shown = [[*body, *(unused if with_unused else []), "}"] for body, unused in blocks]
+        text = lead + "\n\n".join("\n".join(lines) for lines in shown) + "\n"
+        texts.append(text.replace("\n", "\r\n") if crlf else text)  # Windows line ends
+    return texts[0], texts[1]
 
 
 # ---- mutations of valid files ----

@@ -302,6 +302,54 @@ def test_optimiser_agrees_with_O0(text: str, workspace: Path, gl: Any, glslang: 
     _check_shaders(plain, gl, glslang, every_input_active=False)
 
 
+_ISSUE_10_CLAMP = (
+    "material M {\n    v = vec4(1, 1, 1, texcoord().x)\n    output { color = v }\n}\n",
+    "material M {\n    v = vec4(1, 1, 1, texcoord().x)\n    output { color = v }\n"
+    "    u = clamp(1, v)\n    w = clamp(1, 0, v)\n    z = clamp(v, v)\n}\n",
+)
+
+
+def _shaders(compilation: Compilation) -> list[str]:
+    """Each build's stages without comments (they name the file and the lines)."""
+    return [
+        re.sub(r"//[^\n]*", "", b.shaders.vertex + b.shaders.fragment) for b in compilation.builds
+    ]
+
+
+def _lean_ir(compilation: Compilation) -> list[object]:
+    """Each build's optimised IR as the expression of each output field, without
+    names, spans and node order (a constant an unused binding folds to may be
+    the one shared with an equal value an output reads, and lend it its name)."""
+    out: list[object] = []
+    for build in compilation.builds:
+        material = build.material.ir
+        texts: list[str] = []
+        for n in material.nodes:  # arguments come first
+            args = ", ".join(texts[a] for a in n.args)
+            texts.append(f"{n.op}:{n.width}:{n.value}:{n.attr}({args})")
+        out.append((material.shading, sorted((f, texts[n]) for f, n in material.outputs)))
+    return out
+
+
+@FAST
+@given(pair=strategies.with_unused_nodes())
+@example(pair=_ISSUE_10_CLAMP)
+def test_unused_nodes_over_narrowed_values_change_nothing(
+    pair: tuple[str, str], workspace: Path
+) -> None:
+    """Bindings no output reads, over values that narrowing cuts (vectors read in
+    part, whose read part is constant), compile, and change nothing: not the
+    shaders at -O0, not the optimised IR at -O (issue 10: clamp(1, v) crashed dce)."""
+    live, full = pair
+    paths = _write(workspace, live), _write(workspace, full)
+    plain, extended = (_compile(path, optimise=False) for path in paths)
+    assert plain.ok and extended.ok, "\n".join(_errors(extended)) + "\n" + full
+    assert _shaders(plain) == _shaders(extended), full
+    plain, extended = (_compile(path) for path in paths)
+    assert plain.ok and extended.ok, "\n".join(_errors(extended)) + "\n" + full
+    assert _lean_ir(plain) == _lean_ir(extended), full
+
+
 # ---- (d) mutated files never crash the CLI; diagnostics point inside the file ----
 
 
