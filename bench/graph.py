@@ -7,8 +7,8 @@ generator: textures, constants, params, infix and called math, lerp, clamp,
 swizzles; its size is tuned until the diagram has the wanted number of nodes),
 it prints the median time of
 
-- graph: the node graph from the checked IR (matc.graph_json.build_graph),
-- DOT: the DOT text from the graph (matc.backends.dot.to_dot),
+- graph: the node graph from the checked IR (matc.graph.build.build_graph),
+- DOT: the DOT text from the graph (matc.graph.dot.to_dot),
 - JSON: the JSON text (to_json), and import: JSON -> .mat text (from_json + to_mat),
 - layout: `dot -Tsvg` as a process (layout and SVG rendering; what `matc graph
   -o out.svg` waits for), and `dot -Tpng` once,
@@ -33,9 +33,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from matc.backends.dot import DotOptions, to_dot  # noqa: E402
 from matc.driver import compile_source  # noqa: E402
-from matc.graph_json import build_graph, from_json, to_json, to_mat  # noqa: E402
+from matc.graph.build import build_graph  # noqa: E402
+from matc.graph.dot import DotOptions, to_dot  # noqa: E402
+from matc.graph.json_io import from_json, to_json  # noqa: E402
+from matc.graph.to_mat import to_mat  # noqa: E402
 from matc.source import Source  # noqa: E402
 
 SYNTHETIC_PATH = str(ROOT / "examples" / "synthetic.mat")  # never written

@@ -9,96 +9,32 @@ writes each file atomically.
 from __future__ import annotations
 
 import argparse
+import io
 import math
 import os
 import sys
-import tempfile
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from matc import __version__
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
 from matc.backends.manifest import manifest
-from matc.diagnostics import Diagnostic, render_json, render_text
-from matc.driver import Compilation, CompileOptions, compile_source, load
-from matc.graph_command import add_graph_parsers
+from matc.cli_common import Report
+from matc.cli_common import compile_all as _compile_all
+from matc.cli_common import failed as _failed
+from matc.cli_common import missing_material as _missing_material
+from matc.cli_common import print_reports as _print_reports
+from matc.cli_common import reports_of as _reports
+from matc.diagnostics import Diagnostic
+from matc.driver import Compilation, CompileOptions, load
+from matc.outputs import write_all, write_atomically
+from matc.graph.command import add_graph_parsers
 from matc.parser import parse
 from matc.printer import format_file
-from matc.source import Source, Span
 from matc.view.command import add_view_parser
 
 
-@dataclass(frozen=True)
-class Report:
-    source: Source
-    diagnostics: tuple[Diagnostic, ...]
-
-
-def _print_reports(reports: Sequence[Report], form: str) -> None:
-    if form == "json":
-        sys.stderr.write(render_json([(r.source, r.diagnostics) for r in reports]) + "\n")
-        return
-    for report in reports:
-        for diagnostic in report.diagnostics:
-            sys.stderr.write(render_text(report.source, diagnostic) + "\n")
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def write_atomically(path: str, text: str) -> None:
-    """Write via a temporary file in the same folder and rename over the target."""
-    directory = os.path.dirname(path) or "."
-    os.makedirs(directory, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=directory, prefix=".matc-", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as out:
-            out.write(text)
-        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes it private; outputs are not
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
-
-
-def _compile_all(paths: Sequence[str], options: CompileOptions) -> list[Compilation | Report]:
-    results: list[Compilation | Report] = []
-    for path in paths:
-        source, problem = load(path)
-        if problem is not None:
-            results.append(Report(source, (problem,)))
-        else:
-            results.append(compile_source(source, options))
-    return results
-
-
-def _reports(results: Sequence[Compilation | Report]) -> list[Report]:
-    return [
-        r if isinstance(r, Report) else Report(r.analysis.source, r.diagnostics) for r in results
-    ]
-
-
-def _failed(reports: Sequence[Report]) -> bool:
-    return any(d.is_error for r in reports for d in r.diagnostics)
-
-
-def _missing_material(results: Sequence[Compilation | Report], wanted: str | None) -> list[Report]:
-    """`--material NAME` that no input file defines: E029, reported once."""
-    compilations = [r for r in results if isinstance(r, Compilation)]
-    if wanted is None or not compilations or any(c.analysis.checked for c in compilations):
-        return []
-    names = list(
-        dict.fromkeys(m.name.text for c in compilations for m in c.analysis.tree.materials)
-    )
-    problem = Diagnostic(
-        "E029", Span(0, 0), f"no material named '{wanted}' (found: {', '.join(names) or 'none'})"
-    )
-    return [Report(compilations[0].analysis.source, (problem,))]
+__all__ = ["main", "write_atomically"]  # matc view --export writes with it too
 
 
 def _options(args: argparse.Namespace) -> CompileOptions:
@@ -131,20 +67,6 @@ def _outputs(compilation: Compilation, out_dir: str, target: str) -> dict[str, s
             target,
         )
     return files
-
-
-def _make_escape(path: str) -> str:
-    return path.replace("\\", "\\\\").replace(" ", "\\ ").replace("$", "$$").replace("#", "\\#")
-
-
-def depfile_text(targets: Sequence[str], prerequisites: Sequence[str]) -> str:
-    """A make rule, plus an empty rule per prerequisite (a deleted texture then
-    rebuilds instead of breaking make, as gcc -MP does)."""
-    head = " ".join(_make_escape(t) for t in targets)
-    deps = " ".join(_make_escape(p) for p in prerequisites)
-    lines = [f"{head}: {deps}", ""]
-    lines += [f"{_make_escape(p)}:\n" for p in prerequisites]
-    return "\n".join(lines)
 
 
 def _name_clashes(compilations: Sequence[Compilation]) -> list[Report]:

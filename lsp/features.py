@@ -444,7 +444,7 @@ def graph_svg(source: Source) -> str | None:
     import subprocess
 
     from matc.driver import compile_source
-    from matc.graph_command import dot_text
+    from matc.graph.command import dot_text
 
     compilation = compile_source(source)
     dot = shutil.which("dot")

@@ -13,7 +13,8 @@ from typing import TypedDict
 
 from matc import ir
 from matc.driver import Analysis
-from matc.graph_json import GraphNode, build_graph
+from matc.graph.build import build_graph
+from matc.graph.model import GraphNode
 from matc.source import NO_SPAN, Span
 from matc_lsp.convert import lsp_position
 

@@ -5,7 +5,7 @@
 - the SVG parses as XML and holds one node group per live IR node that is drawn
   and one edge per connection, each between the right ports (edge titles are
   `tail:port->head:port`), worked out here from the IR independently of
-  matc.graph_json; ids and tooltips; PNG renders; --include-unused draws what is
+  matc.graph; ids and tooltips; PNG renders; --include-unused draws what is
   left out dashed; --previews; the missing-`dot` error with PATH emptied;
   200 nodes without overlapping nodes; determinism;
 - the round trip: every example and random valid .mat (tests/strategies.py) ->
@@ -34,10 +34,14 @@ import pytest
 from conftest import EXAMPLES, GOLDEN, ROOT, example_files
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from matc import cli, graph_command, ir
+from matc import cli, ir
 from matc.driver import Compilation, CompileOptions, compile_source, load
 from matc.evaluate import absorbed, folded_values
-from matc.graph_json import GraphError, build_graph, from_json, to_json, to_mat
+from matc.graph import command as graph_command
+from matc.graph.build import build_graph
+from matc.graph.json_io import from_json, to_json
+from matc.graph.model import GraphError
+from matc.graph.to_mat import to_mat
 from matc.liveness import effective_reads, unneeded_fields
 from matc.nodes import BY_NAME, PortKind
 from matc.parser import parse
@@ -372,7 +376,7 @@ def test_rankdir_tb(tmp_path: Path) -> None:
 
 def test_missing_dot_is_one_line_naming_graphviz(tmp_path: Path) -> None:
     env = {**os.environ, "PATH": ""}
-    command = [sys.executable, "-m", "matc.graph_command", "graph", str(EXAMPLES / "masks.mat")]
+    command = [sys.executable, "-m", "matc.graph.command", "graph", str(EXAMPLES / "masks.mat")]
     for out in ("out.svg", "out.png"):
         done = subprocess.run(
             [*command, "-o", str(tmp_path / out)], env=env, capture_output=True, text=True
@@ -610,7 +614,7 @@ def _graph_of(path: Path) -> dict[str, Any]:
 
 def _import(tmp_path: Path, data: Any, capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
     path = tmp_path / f"g{next(_counter)}.json"
-    path.write_text(data if isinstance(data, str) else json.dumps(data))
+    path.write_text(data if isinstance(data, str) else json.dumps(data, indent=2))
     status = matc("import", str(path), "-o", str(tmp_path / "out.mat"))
     return status, capsys.readouterr().err
 
@@ -651,27 +655,67 @@ def _edit(data: dict[str, Any], change: str) -> dict[str, Any]:
     return data
 
 
+# Structural problems are the reader's, located at the JSON value; what the
+# graph means is resolve's and check's, with their codes, at the JSON value the
+# syntax came from and naming the graph node, edge or binding.
 @pytest.mark.parametrize(
-    ("change", "message"),
+    ("change", "messages"),
     [
-        ("kind", "unknown node kind 'mul' (did you mean 'multiply'?)"),
-        ("edge", "no node has the id 'RedWood.nothing'"),
-        ("cycle", "the edges make a cycle through"),
-        ("type", "'uv' of texture takes a vec2; this is a vec4"),
-        ("port", "multiply has no input 'c'"),
-        ("missing", "input 'a' of multiply is not connected"),
-        ("outputs", "does not agree with the edges into the main node"),
-        ("component", "'q' is not an output port"),
-        ("number", "expected a number, found a string"),
+        (
+            "kind",
+            (
+                ":134:19: error[E013]: unknown node 'mul'",
+                "help: did you mean 'multiply'?",
+                "note: in the graph: node 'RedWood.red' (materials[0].nodes[3])",
+            ),
+        ),
+        ("edge", ("error: materials[0].edges[0].from: no node has the id 'RedWood.nothing'",)),
+        (
+            "cycle",
+            (
+                "error[E017]: cycle: wood -> patch -> wood",
+                "note: in the graph: binding 'wood' (materials[0].bindings[0])",
+            ),
+        ),
+        (
+            "type",
+            (
+                "error[E022]: 'uv' of texture takes a vec2; this is a vec4",
+                "note: in the graph: edge RedWood.tint:value -> RedWood.wood:uv",
+            ),
+        ),
+        (
+            "port",
+            (
+                '"to_port": "c",',
+                "error[E014]: multiply has no argument 'c'",
+                "in the graph: edge RedWood.tint:value -> RedWood.red:c (materials[0].edges[0])",
+            ),
+        ),
+        (
+            "missing",
+            (
+                "error[E015]: multiply is missing 'a'",
+                "note: in the graph: node 'RedWood.red' (materials[0].nodes[3])",
+            ),
+        ),
+        ("outputs", ("does not agree with the edges into the main node",)),
+        ("component", ("edges[1].from_port: 'q' is not an output port",)),
+        (
+            "number",
+            (":225:13: error: materials[0].nodes[5].value[0]: expected a number, found a string",),
+        ),
     ],
 )
 def test_import_errors_are_messages(
-    change: str, message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    change: str, messages: tuple[str, ...], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     data = _edit(_graph_of(EXAMPLES / "masks.mat"), change)
     status, err = _import(tmp_path, data, capsys)
     assert status == 1
-    assert message in err, err
+    for message in messages:
+        assert message in err, err
+    assert len(re.findall(r": error(\[E\d+\])?: ", err)) == 1, err  # one mistake, one message
     assert "Traceback" not in err
     assert not (tmp_path / "out.mat").exists()
 

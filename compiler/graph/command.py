@@ -5,7 +5,7 @@ or as a JSON node graph, and a JSON node graph back to `.mat` text.
                [--format svg|png|dot|json] [--previews] [--include-unused] [--rankdir LR|TB]
     matc import GRAPH.json -o OUT.mat
 
-matc writes the DOT itself (matc.backends.dot) and runs Graphviz's `dot` for
+matc writes the DOT itself (matc.graph.dot) and runs Graphviz's `dot` for
 SVG and PNG, in the output's folder, where the image paths of the DOT start.
 `--previews` renders each drawn node's own value (matc.driver.preview_shaders)
 on a small sphere into OUT.previews/NODE-ID.png beside an SVG or DOT (a PNG
@@ -14,6 +14,12 @@ material on the main node; constants show their value as text (and a colour
 swatch) instead. Exit status as for the other commands: 0 done,
 1 errors (diagnostics, a graph that is not valid, Graphviz missing or
 failing), 2 bad usage.
+
+`matc import` reads the JSON's structure (matc.graph.json_io), builds the
+syntax tree (matc.graph.to_mat) and runs the ordinary analysis on it, resolve
+and check, which judge everything the graph means; their diagnostics point
+into the JSON and name the graph node they are about. Only a graph without
+errors is written, in fmt's style.
 """
 
 from __future__ import annotations
@@ -29,10 +35,19 @@ from dataclasses import replace
 from typing import Any
 
 from matc import __version__, ir
-from matc.backends.dot import BODY, DotOptions, to_dot
-from matc.driver import Compilation, CompileOptions, analyse
-from matc.graph_json import Graph, GraphError, build_graph, from_json, to_json, to_mat
-from matc.source import Source
+from matc import syntax as ast
+from matc.check import CheckOptions, check
+from matc.cli_common import compile_all, failed, missing_material, print_reports, reports_of
+from matc.diagnostics import Diagnostic, render_text, sort_diagnostics
+from matc.driver import Compilation, CompileOptions
+from matc.graph.build import build_graph
+from matc.graph.dot import BODY, DotOptions, to_dot
+from matc.graph.json_io import from_json, json_spans, to_json
+from matc.graph.model import Graph, GraphError, GraphMaterial, JsonPath, path_text
+from matc.graph.to_mat import graph_syntax
+from matc.printer import format_material
+from matc.resolve import resolve
+from matc.source import NO_SPAN, Source, Span
 
 FORMATS = ("svg", "png", "dot", "json")
 MISSING_DOT = (
@@ -107,12 +122,10 @@ def _write_bytes(path: str, data: bytes) -> None:
 
 def _compile(args: argparse.Namespace) -> Compilation | None:
     """Compile FILE.mat, printing its diagnostics; None when there was an error."""
-    from matc import cli  # not at import time: matc.cli imports this module
-
-    results = cli._compile_all([args.file], CompileOptions(material=args.material))
-    reports = cli._reports(results) + cli._missing_material(results, args.material)
-    cli._print_reports(reports, "text")
-    if cli._failed(reports):
+    results = compile_all([args.file], CompileOptions(material=args.material))
+    reports = reports_of(results) + missing_material(results, args.material)
+    print_reports(reports, "text")
+    if failed(reports):
         return None
     compilation = results[0]
     assert isinstance(compilation, Compilation)
@@ -317,47 +330,105 @@ def run_import(args: argparse.Namespace) -> int:
         why = error.strerror if isinstance(error, OSError) else "it is not UTF-8"
         print(f"{args.file}: error: cannot read the graph: {why}", file=sys.stderr)
         return 1
+    json_source = Source(args.file, text)
     try:
-        mat = to_mat(from_json(text))
+        graph = from_json(text)
     except GraphError as error:
-        for where, problem in error.located:
-            print(f"{args.file}{where}: error: {problem}", file=sys.stderr)
+        _print_problems(json_source, error)
         return 1
+    out = args.output
+    try:
+        spans = json_spans(text)
+        tree = graph_syntax(graph, spans)
+        materials, errors = _analyse(tree, out)
+        if errors:
+            notes = _Origins(graph, spans)
+            for diagnostic in errors:
+                print(render_text(json_source, notes.noted(diagnostic)), file=sys.stderr)
+            return 1
+        mat = "\n".join(format_material(m) for m in tree.materials)
     except RecursionError:
         print(f"{args.file}: error: the graph nests too deeply to print", file=sys.stderr)
         return 1
-    out = args.output
-    shown = f"{out} (not written)" if out != "-" else f"{args.file} as .mat"
-    if not _valid(mat, out, shown, args.file):
-        return 1
     _write_bytes(out, mat.encode("utf-8"))
-    _warn_missing_textures(mat, out)
+    _warn_missing_textures(materials, out)
     return 0
 
 
-def _valid(mat: str, out: str, shown: str, graph_path: str) -> bool:
-    """Whether the text compiles (texture files aside: they are only warned about);
-    the errors are printed against the text, which is what they are about."""
-    from matc.diagnostics import render_text
-
-    path = out if out != "-" else os.path.join(os.getcwd(), "graph.mat")
-    analysis = analyse(Source(path, mat), CompileOptions(check_files=False))
-    errors = [d for d in analysis.diagnostics if d.is_error]
-    if not errors:
-        return True
-    print(f"{graph_path}: error: the graph is not a valid material:", file=sys.stderr)
-    display = Source(shown, mat)
-    for diagnostic in errors:
-        print(render_text(display, diagnostic), file=sys.stderr)
-    return False
+def _print_problems(json_source: Source, error: GraphError) -> None:
+    """Structural problems, each at the JSON value it is about (or the nearest
+    value around it that the text has)."""
+    if error.line_col is not None:
+        where = [f":{error.line_col[0]}:{error.line_col[1]}"] * len(error.problems)
+    else:
+        spans = json_spans(json_source.text)
+        where = [_location(json_source, spans, problem.where) for problem in error.problems]
+    for at, problem in zip(where, error.problems, strict=True):
+        print(f"{json_source.path}{at}: error: {problem}", file=sys.stderr)
 
 
-def _warn_missing_textures(mat: str, out: str) -> None:
+def _location(json_source: Source, spans: dict[JsonPath, Span], path: JsonPath) -> str:
+    for length in range(len(path), -1, -1):
+        span = spans.get(path[:length])
+        if span is not None:
+            line, col = json_source.line_col(span.start)
+            return f":{line}:{col}"
+    return ""
+
+
+def _analyse(tree: ast.File, out: str) -> tuple[list[ir.Material], list[Diagnostic]]:
+    """Resolve and check the tree (texture files aside: they are only warned
+    about); the checked materials and the errors, in source order."""
+    folder = os.path.dirname(out) if out != "-" else os.getcwd()
+    resolved = resolve(tree, folder)
+    diagnostics = list(resolved.diagnostics)
+    materials = []
+    for material in resolved.materials:
+        result = check(material, CheckOptions(check_files=False))
+        diagnostics.extend(result.diagnostics)
+        materials.append(result.material)
+    return materials, [d for d in sort_diagnostics(diagnostics) if d.is_error]
+
+
+class _Origins:
+    """Which graph node, edge or binding a diagnostic's span lies in, as a note."""
+
+    def __init__(self, graph: Graph, spans: dict[JsonPath, Span]) -> None:
+        self.places: list[tuple[Span, str]] = []
+        for index, material in enumerate(graph.materials):
+            where: JsonPath = ("materials", index)
+            for label, path in _labels(material, where):
+                span = spans.get(path)
+                if span is not None:
+                    self.places.append((span, f"{label} ({path_text(path)})"))
+
+    def noted(self, diagnostic: Diagnostic) -> Diagnostic:
+        start = diagnostic.span.start
+        inside = [(s.end - s.start, label) for s, label in self.places if s.start <= start < s.end]
+        if not inside or diagnostic.span == NO_SPAN:
+            return diagnostic
+        note = f"in the graph: {min(inside)[1]}"
+        return replace(diagnostic, notes=(*diagnostic.notes, note))
+
+
+def _labels(material: GraphMaterial, where: JsonPath) -> list[tuple[str, JsonPath]]:
+    out = [(f"node '{n.id}'", (*where, "nodes", i)) for i, n in enumerate(material.nodes)]
+    for i, e in enumerate(material.edges):
+        out.append(
+            (f"edge {e.source}:{e.source_port} -> {e.target}:{e.target_port}", (*where, "edges", i))
+        )
+    out += [
+        (f"binding '{name}'", (*where, "bindings", i))
+        for i, (name, _) in enumerate(material.bindings)
+    ]
+    return out
+
+
+def _warn_missing_textures(materials: list[ir.Material], out: str) -> None:
     if out == "-":
         return
-    analysis = analyse(Source(out, mat), CompileOptions(check_files=False))
     base = os.path.dirname(out) or "."
-    for material in analysis.checked:
+    for material in materials:
         for path in dict.fromkeys(n.attr for n in material.nodes if n.op == "texture"):
             if not os.path.isfile(os.path.join(base, path)):
                 print(
@@ -368,7 +439,7 @@ def _warn_missing_textures(mat: str, out: str) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`graph` and `import` alone, with their own parser (`python -m matc.graph_command`)."""
+    """`graph` and `import` alone, with their own parser (`python -m matc.graph.command`)."""
     parser = argparse.ArgumentParser(prog="matc")
     commands = parser.add_subparsers(dest="command", required=True)
     add_graph_parsers(commands)

@@ -9,10 +9,10 @@ the main node with every field of its shading model (an unbound field shows
 its default; a bound field that cannot change the output says so). Every edge
 runs from the exact output port to the exact input port (`tail:port ->
 head:port`); what the graph model makes an edge or a node is described in
-matc.graph_json. Nodes left out of the shader are faded and dashed, and only
+matc.graph.model. Nodes left out of the shader are faded and dashed, and only
 drawn on request.
 
-Each node carries `id` (from matc.graph_json: derived from binding names), a
+Each node carries `id` (from matc.graph.build: derived from binding names), a
 `class` (`matc-node`, `live` or `unused`, `kind-KIND`) and a tooltip (kind,
 name, type, `file:line`), which Graphviz writes into the SVG.
 
@@ -29,7 +29,7 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from matc.graph_json import (
+from matc.graph.model import (
     MAIN,
     RGBA,
     VALUE,
@@ -39,10 +39,10 @@ from matc.graph_json import (
     GraphNode,
     InPort,
     component_index,
-    hex_colour,
 )
 from matc.nodes import BY_NAME
 from matc.types import TYPE_NAMES
+from matc.unparse import hex_colour
 
 BACKGROUND = "#1d1f23"
 CLUSTER = "#3a3d45"
