@@ -81,27 +81,33 @@ class OpenTexture:
 
 def open_texture(path: str, policy: TexturePolicy) -> OpenTexture | str:
     """The texture at `path` opened for sending, or why it is refused."""
-    if outside(path, policy.folders):
-        return "outside the folders it may be served from"
     real = os.path.realpath(path)
+    if outside(real, policy.folders):
+        return "outside the folders it may be served from"
     try:
-        problem = _not_sendable(os.stat(real), policy)
+        problem = _not_sendable(os.stat(real), policy)  # a device or FIFO is never opened
         if problem is not None:
             return problem
         handle = os.fdopen(os.open(real, _OPEN_FLAGS), "rb")
     except OSError:
         return "unreadable"
     try:
-        info = os.fstat(handle.fileno())
-        problem = _not_sendable(info, policy)
-        kind = None if problem else image_kind(handle)
-        if kind is not None:
-            handle.seek(0)
-            return OpenTexture(handle, info.st_size, kind)
+        return _checked(handle, policy)
     except OSError:
-        pass
-    handle.close()
-    return problem or "not an image a browser is sent"
+        handle.close()
+        return "unreadable"
+
+
+def _checked(handle: BinaryIO, policy: TexturePolicy) -> OpenTexture | str:
+    """The opened file checked again: it may not be the one stat'ed a moment ago."""
+    info = os.fstat(handle.fileno())
+    problem = _not_sendable(info, policy)
+    kind = None if problem else image_kind(handle)
+    if kind is None:
+        handle.close()
+        return problem or "not an image format a browser is sent"
+    handle.seek(0)
+    return OpenTexture(handle, info.st_size, kind)
 
 
 def _not_sendable(info: os.stat_result, policy: TexturePolicy) -> str | None:
