@@ -19,6 +19,11 @@ ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1 || missing+=(libgl1-mesa-dri)
 command -v npm >/dev/null || missing+=(nodejs npm)  # the VS Code extension's build and tests
 command -v chromium >/dev/null || missing+=(chromium)  # the WebGL viewer's tests (driven by playwright)
 command -v nvim >/dev/null || missing+=(neovim)  # a second real LSP client (tests/test_neovim.py)
+# code-server for tests/test_vscode_real.py (scripts/install_code_server.sh): Debian's
+# ripgrep instead of a downloaded one; kerberos and the other native modules build here.
+command -v rg >/dev/null || missing+=(ripgrep)
+command -v krb5-config >/dev/null || missing+=(libkrb5-dev)
+{ command -v make && command -v g++; } >/dev/null || missing+=(build-essential)
 
 if [ "${#missing[@]}" -gt 0 ]; then
     echo "setup: installing Debian packages: ${missing[*]}"
