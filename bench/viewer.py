@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from browser import CHROMIUM, launch  # noqa: E402
+from browser import CHROMIUM, launch, until  # noqa: E402
 from matc.view.payload import compile_for_view, view_document  # noqa: E402
 from matc.view.server import LiveMaterial, ViewServer  # noqa: E402
 
@@ -55,7 +55,7 @@ def open_viewer(context: Any, server: ViewServer, query: str) -> Any:
     page = context.new_page()
     page.set_viewport_size({"width": 1280, "height": 800})
     page.goto(server.url + query)
-    page.wait_for_function("window.matcViewer && window.matcViewer.ready", timeout=60_000)
+    until(page, "window.matcViewer && window.matcViewer.ready", 60)  # the page's CSP refuses eval
     return page
 
 
@@ -76,10 +76,11 @@ def save_latencies(page: Any, path: Path, text: str, saves: int) -> list[tuple[f
         temporary.write_text(edited if index % 2 == 0 else text)
         saved = time.time() * 1000
         os.replace(temporary, path)
-        page.wait_for_function(
+        until(
+            page,
             f"window.matcViewer.programs > {generation} && window.matcViewer.log.some("
             f"e => e.kind === 'frame' && e.generation > {generation})",
-            timeout=30_000,
+            30,
         )
         log = page.evaluate("window.matcViewer.log")
         document = min(e["at"] for e in log if e["kind"] == "document" and e["at"] >= saved - 1)

@@ -13,7 +13,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 
-from browser import launch  # noqa: E402
+from browser import launch, until  # noqa: E402
 from matc.view.server import LiveMaterial, ViewServer  # noqa: E402
 
 
@@ -31,7 +31,7 @@ def main() -> int:
             context = launch(playwright, profile)
             page = context.new_page()
             page.goto(f"{server.url}?mesh={args.mesh}")
-            page.wait_for_function("window.matcViewer && window.matcViewer.ready")
+            until(page, "window.matcViewer && window.matcViewer.ready", 60)  # CSP: no eval
             page.evaluate("window.matcViewer.idle()")
             page.screenshot(path=args.out)
             context.close()

@@ -17,6 +17,7 @@ a failure naming what to install, never a skip.
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 
@@ -92,3 +93,13 @@ def page_errors(page: Page) -> list[str]:
         ),
     )
     return errors
+
+
+def until(page: Page, expression: str, timeout: float = TIMEOUT_MS / 1000) -> None:
+    """Polls `expression` from here until it is truthy: page.wait_for_function
+    evaluates it with eval in the page, which a Content-Security-Policy without
+    'unsafe-eval' (matc view's, a webview's) rightly refuses."""
+    deadline = time.monotonic() + timeout
+    while not page.evaluate(expression):
+        assert time.monotonic() < deadline, f"timed out waiting for {expression}"
+        time.sleep(0.02)

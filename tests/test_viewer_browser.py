@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from browser import page_errors
+from browser import page_errors, until
 from matc.driver import CompileOptions, compile_source, focus_on, load
 from matc.preview.render import BuiltMaterial, Camera, Light, Renderer, View
 from matc.preview.session import built_materials
@@ -102,17 +102,8 @@ def _open(context: Any, url: str, query: str = "") -> tuple[Any, list[str]]:
     page = context.new_page()
     errors = page_errors(page)
     page.goto(f"{url}?size={SIZE}x{SIZE}&aa=0{query}")
-    _until(page, "window.matcViewer && window.matcViewer.ready", 60)
+    until(page, "window.matcViewer && window.matcViewer.ready", 60)
     return page, errors
-
-
-def _until(page: Any, expression: str, timeout: float) -> None:
-    """Polls `expression` from here: page.wait_for_function evaluates it with eval
-    in the page, which the server's Content-Security-Policy (rightly) refuses."""
-    deadline = time.monotonic() + timeout
-    while not page.evaluate(expression):
-        assert time.monotonic() < deadline, f"timed out waiting for {expression}"
-        time.sleep(0.02)
 
 
 def _capture(page: Any) -> np.ndarray:
@@ -259,7 +250,7 @@ def test_light_controls_change_the_light_as_the_preview_does(
         page.locator("#light-ambient").fill("0.4")
         page.locator("#light-color").fill("#ff8000")
         _idle(page)
-        _until(page, "window.matcViewer.state().light.ambient === 0.4", 10)
+        until(page, "window.matcViewer.state().light.ambient === 0.4", 10)
         light = page.evaluate("window.matcViewer.state().light")
         assert light["diffuse"] == 0.5 and light["ambient"] == 0.4
         color = tuple(light["color"])
@@ -335,8 +326,8 @@ def test_a_broken_edit_shows_the_overlay_and_keeps_the_image(
             assert not page.evaluate("window.matcViewer.state().overlay")
             documents = page.evaluate("window.matcViewer.documents")
             _save(path, text.replace("output {", "output { color = nope"))
-            _until(page, f"window.matcViewer.documents > {documents}", 10)
-            _until(page, "window.matcViewer.state().overlay", 10)
+            until(page, f"window.matcViewer.documents > {documents}", 10)
+            until(page, "window.matcViewer.state().overlay", 10)
             overlay = page.locator("text=E012").first
             assert overlay.is_visible()
             assert "nope" in page.inner_text("body")
@@ -347,8 +338,8 @@ def test_a_broken_edit_shows_the_overlay_and_keeps_the_image(
 
             programs = page.evaluate("window.matcViewer.programs")
             _save(path, text.replace("vec4(1, 0, 0, 1)", "vec4(0, 0, 1, 1)"))
-            _until(page, f"window.matcViewer.programs > {programs}", 10)
-            _until(page, "!window.matcViewer.state().overlay", 10)
+            until(page, f"window.matcViewer.programs > {programs}", 10)
+            until(page, "!window.matcViewer.state().overlay", 10)
             time.sleep(0.1)
             fixed = _capture(page)
             assert np.abs(fixed.astype(int) - good.astype(int)).mean() > 0.5  # blue, not red
