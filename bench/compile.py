@@ -615,11 +615,12 @@ import sys, time
 t0 = time.perf_counter()
 import matc.cli
 t1 = time.perf_counter()
-try:  # a private helper: the grammar loads on first use otherwise
+try:  # the grammar loads on first use otherwise
+    from matc.lexer import grammar
+    grammar()
+except ImportError:  # before matc.lexer (a base run for comparison)
     from matc.parser import _lark
     _lark()
-except ImportError:
-    pass
 t2 = time.perf_counter()
 status = matc.cli.main(["build", "examples/basic.mat", "-o", sys.argv[1]])
 t3 = time.perf_counter()

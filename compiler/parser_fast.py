@@ -15,6 +15,7 @@ from dataclasses import replace
 from typing import Any
 
 from matc import syntax as ast
+from matc.lexer import STATEMENT_KEYWORDS, RawToken
 from matc.source import Span
 
 _OPERATORS = {
@@ -30,7 +31,7 @@ _LITERALS: dict[str, Callable[[str, Span], ast.Expr]] = {
     "HEX_COLOR": ast.HexColor,
     "STRING": lambda text, span: ast.String(text[1:-1], span),
 }
-_STATEMENT_START = frozenset({"SHADING", "BLEND", "PARAM", "OUTPUT", "RBRACE", "NAME"})
+_STATEMENT_START = STATEMENT_KEYWORDS | {"RBRACE", "NAME"}
 
 
 class _GiveUp(Exception):
@@ -38,7 +39,7 @@ class _GiveUp(Exception):
 
 
 class _Parser:
-    def __init__(self, tokens: list[tuple[str, str, int, int]]) -> None:
+    def __init__(self, tokens: list[RawToken]) -> None:
         self.tokens = tokens
         # Every token's kind, then "$END": looking ahead needs no bounds check.
         # (The expression methods, which run for nearly every token, read it directly.)
@@ -50,7 +51,7 @@ class _Parser:
     def peek(self, ahead: int = 0) -> str:
         return self.kinds[self.at + ahead]
 
-    def take(self, kind: str) -> tuple[str, str, int, int]:
+    def take(self, kind: str) -> RawToken:
         if self.kinds[self.at] != kind:
             raise _GiveUp
         token = self.tokens[self.at]
@@ -226,7 +227,7 @@ def _respan(expr: Any, span: Span) -> ast.Expr:
     return result
 
 
-def parse_fast(tokens: list[tuple[str, str, int, int]]) -> tuple[ast.Material, ...] | None:
+def parse_fast(tokens: list[RawToken]) -> tuple[ast.Material, ...] | None:
     """The materials, or None when the tokens are not a file of the grammar."""
     try:
         return _Parser(tokens).file()

@@ -157,9 +157,9 @@ def test_the_fast_parser_gives_up_where_lark_reports(data: bytes) -> None:
 
 
 def test_the_fast_path_takes_every_example() -> None:
-    from matc.parser import _tokens
+    from matc.lexer import lex
     from matc.parser_fast import parse_fast
 
     for path in example_files():
-        lexed = _tokens(path.read_text())
-        assert lexed is not None and parse_fast(lexed[0]) is not None, path.name
+        lexed = lex(path.read_text())
+        assert not lexed.bad and parse_fast(lexed.tokens) is not None, path.name
