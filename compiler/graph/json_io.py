@@ -154,54 +154,66 @@ class _Reader:
     def problem(self, where: JsonPath, message: str) -> None:
         self.problems.append(Problem(where, message))
 
-    def mapping(self, value: object, where: JsonPath) -> dict[str, object] | None:
+    # The readers take the container's path and the key apart: the path of the
+    # value is only built for a problem (a graph has thousands of fields).
+    def _problem(self, at: JsonPath, key: str | int | None, message: str) -> None:
+        self.problem(at if key is None else (*at, key), message)
+
+    def mapping(
+        self, value: object, at: JsonPath, key: str | int | None = None
+    ) -> dict[str, object] | None:
         if isinstance(value, dict):
             return value
-        self.problem(where, f"expected an object, found {_json_kind(value)}")
+        self._problem(at, key, f"expected an object, found {_json_kind(value)}")
         return None
 
-    def sequence(self, value: object, where: JsonPath) -> list[object] | None:
+    def sequence(
+        self, value: object, at: JsonPath, key: str | int | None = None
+    ) -> list[object] | None:
         if isinstance(value, list):
             return value
-        self.problem(where, f"expected a list, found {_json_kind(value)}")
+        self._problem(at, key, f"expected a list, found {_json_kind(value)}")
         return None
 
-    def string(self, value: object, where: JsonPath) -> str | None:
+    def string(self, value: object, at: JsonPath, key: str | int | None = None) -> str | None:
         if isinstance(value, str):
             return value
-        self.problem(where, f"expected a string, found {_json_kind(value)}")
+        self._problem(at, key, f"expected a string, found {_json_kind(value)}")
         return None
 
-    def name(self, value: object, where: JsonPath) -> str | None:
+    def name(self, value: object, at: JsonPath, key: str | int | None = None) -> str | None:
         """A name `.mat` text can spell: letters, digits, _, and not a keyword."""
-        text = self.string(value, where)
+        text = self.string(value, at, key)
         if text is None:
             return None
         if not _IDENT.match(text) or text in self.keywords:
             why = "a keyword" if text in self.keywords else "not a name (letters, digits, _)"
-            self.problem(where, f"{text!r} is {why}")
+            self._problem(at, key, f"{text!r} is {why}")
             return None
         return text
 
-    def number(self, value: object, where: JsonPath) -> float | None:
+    def number(self, value: object, at: JsonPath, key: str | int | None = None) -> float | None:
         if isinstance(value, bool) or not isinstance(value, int | float):
-            self.problem(where, f"expected a number, found {_json_kind(value)}")
+            self._problem(at, key, f"expected a number, found {_json_kind(value)}")
             return None
         number = float(value)
         if not math.isfinite(number):  # Python's JSON reads NaN and Infinity
-            self.problem(where, "expected a finite number")
+            self._problem(at, key, "expected a finite number")
             return None
         return number
 
-    def numbers(self, value: object, where: JsonPath) -> tuple[float, ...] | None:
+    def numbers(
+        self, value: object, at: JsonPath, key: str | int | None = None
+    ) -> tuple[float, ...] | None:
         """1 to 4 numbers: a value of one of the language's types."""
-        items = self.sequence(value, where)
+        items = self.sequence(value, at, key)
         if items is None:
             return None
         if not 1 <= len(items) <= 4:
-            self.problem(where, f"expected 1 to 4 numbers, found {len(items)}")
+            self._problem(at, key, f"expected 1 to 4 numbers, found {len(items)}")
             return None
-        out = [self.number(item, (*where, i)) for i, item in enumerate(items)]
+        where = at if key is None else (*at, key)
+        out = [self.number(item, where, i) for i, item in enumerate(items)]
         if any(v is None for v in out):
             return None
         return tuple(v for v in out if v is not None)
@@ -257,7 +269,7 @@ def _read_material(reader: _Reader, item: object, where: JsonPath) -> GraphMater
     if data is None:
         return None
     before = len(reader.problems)
-    name = reader.name(data.get("name"), (*where, "name"))
+    name = reader.name(data.get("name"), where, "name")
     shading, blend, cutoff = _read_settings(reader, data.get("settings", {}), (*where, "settings"))
     nodes = _read_nodes(reader, data.get("nodes"), (*where, "nodes"))
     by_id = {node.id: node for node in nodes}
@@ -281,10 +293,10 @@ def _read_settings(
 ) -> tuple[str, str, float | None]:
     """Shading, blend and cutoff as written (resolve judges the names)."""
     settings = reader.mapping(value, where) or {}
-    shading = reader.string(settings.get("shading", DEFAULT_SHADING), (*where, "shading"))
-    blend = reader.string(settings.get("blend", DEFAULT_BLEND), (*where, "blend"))
+    shading = reader.string(settings.get("shading", DEFAULT_SHADING), where, "shading")
+    blend = reader.string(settings.get("blend", DEFAULT_BLEND), where, "blend")
     raw = settings.get("cutoff")
-    cutoff = None if raw is None else reader.number(raw, (*where, "cutoff"))
+    cutoff = None if raw is None else reader.number(raw, where, "cutoff")
     return shading or DEFAULT_SHADING, blend or DEFAULT_BLEND, cutoff
 
 
@@ -307,9 +319,9 @@ def _read_node(reader: _Reader, item: object, at: JsonPath) -> GraphNode | None:
     data = reader.mapping(item, at)
     if data is None:
         return None
-    node_id = reader.string(data.get("id"), (*at, "id"))
-    kind = reader.string(data.get("kind"), (*at, "kind"))
-    name = None if data.get("name") is None else reader.name(data["name"], (*at, "name"))
+    node_id = reader.string(data.get("id"), at, "id")
+    kind = reader.string(data.get("kind"), at, "kind")
+    name = None if data.get("name") is None else reader.name(data["name"], at, "name")
     if node_id is None or kind is None:
         return None
     if kind == "param" and data.get("name") is None:
@@ -329,26 +341,26 @@ def _no_fields(reader: _Reader, data: dict[str, object], at: JsonPath) -> _Field
 
 
 def _const_fields(reader: _Reader, data: dict[str, object], at: JsonPath) -> _Fields:
-    value = reader.numbers(data.get("value"), (*at, "value")) or ()
+    value = reader.numbers(data.get("value"), at, "value") or ()
     return len(value), value, "", ""
 
 
 def _param_fields(reader: _Reader, data: dict[str, object], at: JsonPath) -> _Fields:
-    type_text = reader.string(data.get("type"), (*at, "type")) or ""
+    type_text = reader.string(data.get("type"), at, "type") or ""
     raw = data.get("default")
-    default = () if raw is None else reader.numbers(raw, (*at, "default")) or ()
+    default = () if raw is None else reader.numbers(raw, at, "default") or ()
     return WIDTHS.get(type_text, 0), default, "", type_text
 
 
 def _texture_fields(reader: _Reader, data: dict[str, object], at: JsonPath) -> _Fields:
-    path = reader.string(data.get("file"), (*at, "file"))
+    path = reader.string(data.get("file"), at, "file")
     if path is not None and (not path or '"' in path or "\n" in path or "\r" in path):
         reader.problem((*at, "file"), "a file path cannot be empty or hold quotes or line ends")
     return 0, (), path or "", ""
 
 
 def _swizzle_fields(reader: _Reader, data: dict[str, object], at: JsonPath) -> _Fields:
-    components = reader.string(data.get("components"), (*at, "components"))
+    components = reader.string(data.get("components"), at, "components")
     if components is not None and not components.isalpha():
         reader.problem((*at, "components"), f"{components!r} is not a swizzle (letters)")
     return 0, (), components or "", ""
@@ -369,7 +381,7 @@ def _read_order(
         return None
     where = (*at, "argument_order")
     items = reader.sequence(data["argument_order"], where) or []
-    names = [reader.string(p, (*where, i)) for i, p in enumerate(items)]
+    names = [reader.string(p, where, i) for i, p in enumerate(items)]
     if kind in IN_ORDER:
         reader.problem(where, f"{kind} takes its inputs in order")
     return tuple(p for p in names if p is not None)
@@ -398,10 +410,10 @@ def _read_edge(
     data = reader.mapping(item, at)
     if data is None:
         return None
-    tail = reader.string(data.get("from"), (*at, "from"))
-    head = reader.string(data.get("to"), (*at, "to"))
-    tail_port = reader.string(data.get("from_port", VALUE), (*at, "from_port"))
-    head_port = reader.string(data.get("to_port"), (*at, "to_port"))
+    tail = reader.string(data.get("from"), at, "from")
+    head = reader.string(data.get("to"), at, "to")
+    tail_port = reader.string(data.get("from_port", VALUE), at, "from_port")
+    head_port = reader.string(data.get("to_port"), at, "to_port")
     if tail is None or head is None or tail_port is None or head_port is None:
         return None
     before = len(reader.problems)
@@ -433,8 +445,8 @@ def _read_bindings(
         data = reader.mapping(item, at)
         if data is None:
             continue
-        name = reader.name(data.get("name"), (*at, "name"))
-        node = reader.string(data.get("node"), (*at, "node"))
+        name = reader.name(data.get("name"), at, "name")
+        node = reader.string(data.get("node"), at, "node")
         if name is None or node is None:
             continue
         if node not in by_id or by_id[node].kind == MAIN:
@@ -461,7 +473,7 @@ def _check_outputs(
     wanted = [(e.target_port, e.source, e.source_port) for e in edges if e.target == main]
     given = []
     for index, item in enumerate(items):
-        data = reader.mapping(item, (*where, index))
+        data = reader.mapping(item, where, index)
         if data is not None:
             given.append((data.get("field"), data.get("node"), data.get("port", VALUE)))
     if given != wanted:
@@ -477,13 +489,19 @@ def _check_inputs(
 ) -> None:
     """The inputs of the graph's own kinds (a const has none, a swizzle reads
     `in`, a vector's ports are runs of its components) and `argument_order`."""
+    checked = {n.id for n in nodes if n.kind in _OWN_INPUTS or n.argument_order is not None}
     incoming: dict[str, list[str]] = {}
     for edge in edges:
-        incoming.setdefault(edge.target, []).append(edge.target_port)
+        if edge.target in checked:
+            incoming.setdefault(edge.target, []).append(edge.target_port)
     for index, node in enumerate(nodes):
-        problem = _inputs_problem(node, incoming.get(node.id, []))
-        if problem is not None:
-            reader.problem((*where, index), problem)
+        if node.id in checked:
+            problem = _inputs_problem(node, incoming.get(node.id, []))
+            if problem is not None:
+                reader.problem((*where, index), problem)
+
+
+_OWN_INPUTS = frozenset({"const", "param", "swizzle", *VECTORS})
 
 
 def _inputs_problem(node: GraphNode, ports: list[str]) -> str | None:

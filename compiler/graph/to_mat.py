@@ -63,7 +63,7 @@ def graph_syntax(graph: Graph, spans: Spans | None = None) -> ast.File:
 
 def _or(span: Span, fallback: Span) -> Span:
     """`span`, or `fallback` where the JSON has no such value."""
-    return span if span != NO_SPAN else fallback
+    return span if span is not NO_SPAN else fallback  # `at` gives NO_SPAN itself
 
 
 def _atom_safe(expr: ast.Expr) -> ast.Expr:
@@ -104,10 +104,14 @@ class _Writer:
 
     def at(self, *keys: str | int) -> Span:
         """The span of a value of this material's JSON (NO_SPAN: not in it)."""
+        if not self.spans:  # to_mat: no JSON text to point into
+            return NO_SPAN
         return self.spans.get((*self.where, *keys), NO_SPAN)
 
     def node_at(self, node: GraphNode, *keys: str) -> Span:
-        return self.at("nodes", self.position[node.id], *keys)
+        if not self.spans:
+            return NO_SPAN
+        return self.spans.get((*self.where, "nodes", self.position[node.id], *keys), NO_SPAN)
 
     def run(self) -> ast.Material:
         order, stuck = self._order()
@@ -246,7 +250,8 @@ class _Writer:
         definition = BY_NAME.get(node.kind)
         ports = value_ports(node.kind) if definition is not None else []
         written = list(node.argument_order or [p for p in ports if p in inputs])
-        written += sorted(p for p in inputs if p not in written)  # ports the node lacks
+        if len(written) < len(inputs):  # ports the node lacks: resolve names them
+            written += sorted(p for p in inputs if p not in written)
         everything = [p.name for p in definition.ports] if definition is not None else []
         if node.kind == "texture":
             written = ["file", *written]
