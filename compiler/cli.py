@@ -11,14 +11,14 @@ from __future__ import annotations
 import argparse
 import io
 import math
-import os
 import sys
 from collections.abc import Sequence
 from typing import Any
 
 from matc import __version__
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
-from matc.backends.manifest import manifest
+from matc.build_files import Destination, build_files, unwritable
+from matc.build_files import write as build_files_write
 from matc.cli_common import Report
 from matc.cli_common import compile_all as _compile_all
 from matc.cli_common import failed as _failed
@@ -27,12 +27,11 @@ from matc.cli_common import print_reports as _print_reports
 from matc.cli_common import reports_of as _reports
 from matc.diagnostics import Diagnostic
 from matc.driver import Compilation, CompileOptions, load
-from matc.outputs import write_all, write_atomically
 from matc.graph.command import add_graph_parsers
+from matc.outputs import write_all, write_atomically
 from matc.parser import parse
 from matc.printer import format_file
 from matc.view.command import add_view_parser
-
 
 __all__ = ["main", "write_atomically"]  # matc view --export writes with it too
 
@@ -49,24 +48,6 @@ def cmd_check(args: argparse.Namespace) -> int:
     reports += _name_clashes([r for r in results if isinstance(r, Compilation)])
     _print_reports(reports, args.diagnostics_format)
     return 1 if _failed(reports) else 0
-
-
-def _outputs(compilation: Compilation, out_dir: str, target: str) -> dict[str, str]:
-    files: dict[str, str] = {}
-    source = compilation.analysis.source
-    for build in compilation.builds:
-        name = build.material.ir.name
-        files[os.path.join(out_dir, f"{name}.frag")] = build.shaders.fragment
-        files[os.path.join(out_dir, f"{name}.vert")] = build.shaders.vertex
-        files[os.path.join(out_dir, f"{name}.json")] = manifest(
-            build.material,
-            build.shaders.interface,
-            source.path,
-            out_dir,
-            __version__,
-            target,
-        )
-    return files
 
 
 def _name_clashes(compilations: Sequence[Compilation]) -> list[Report]:
@@ -105,27 +86,14 @@ def cmd_build(args: argparse.Namespace) -> int:
             for build in compilation.builds:
                 sys.stdout.write(build.shaders.fragment)
         return 0
-    files: dict[str, str] = {}
-    for compilation in compilations:
-        outputs = _outputs(compilation, args.output, args.target)
-        files.update(outputs)
-        source = compilation.analysis.source
-        deps = [source.path, *sorted({t for b in compilation.builds for t in b.textures})]
-        if args.MD:
-            stem = os.path.splitext(os.path.basename(source.path))[0]
-            targets = [args.MT] if args.MT else sorted(outputs)
-            files[os.path.join(args.output, f"{stem}.d")] = depfile_text(targets, deps)
-    if args.depfile:
-        targets = [args.MT] if args.MT else sorted(p for p in files if not p.endswith(".d"))
-        deps = sorted(
-            {c.analysis.source.path for c in compilations}
-            | {t for c in compilations for b in c.builds for t in b.textures}
-        )
-        files[args.depfile] = depfile_text(targets, deps)
-    for path, text in sorted(files.items()):
-        write_atomically(path, text)
-        if args.verbose:
-            print(path)
+    to = Destination(args.output, args.target, args.depfile, args.MD, args.MT)
+    files, problems = build_files(compilations, to)
+    problems = problems or build_files_write(files, compilations)
+    if problems:
+        _print_reports(problems, args.diagnostics_format)
+        return 1
+    if args.verbose:
+        print("\n".join(sorted(files)))
     return 0
 
 
@@ -181,34 +149,26 @@ def _positive(text: str) -> int:
     return value
 
 
-def _write_images(path: str, frames: list[Any]) -> None:
-    """PNG for one frame, an animated GIF for several; atomically."""
+def _image_bytes(path: str, frames: list[Any]) -> bytes:
+    """PNG for one frame, an animated GIF for several (or for a .gif name)."""
     from matc.preview.render import to_8bit
     from PIL import Image
 
     images = [Image.fromarray(to_8bit(frame)[..., :3], "RGB") for frame in frames]
-    directory = os.path.dirname(path) or "."
-    os.makedirs(directory, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=directory, prefix=".matc-", suffix=".tmp")
-    os.close(handle)
-    try:
-        kind = "GIF" if path.lower().endswith(".gif") else "PNG"
-        if len(images) > 1 or kind == "GIF":
-            images[0].save(
-                temporary,
-                format="GIF",
-                save_all=True,
-                append_images=images[1:],
-                duration=40,
-                loop=0,
-                optimize=False,
-            )
-        else:
-            images[0].save(temporary, format="PNG")
-        os.replace(temporary, path)
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
+    data = io.BytesIO()
+    if len(images) > 1 or path.lower().endswith(".gif"):
+        images[0].save(
+            data,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=40,
+            loop=0,
+            optimize=False,
+        )
+    else:
+        images[0].save(data, format="PNG")
+    return data.getvalue()
 
 
 def cmd_preview(args: argparse.Namespace) -> int:
@@ -255,7 +215,10 @@ def cmd_preview(args: argparse.Namespace) -> int:
     except TextureError as error:
         print(f"{args.file}: error[E030]: {error}", file=sys.stderr)
         return 1
-    _write_images(args.output, frames)
+    unwritten = write_all({args.output: _image_bytes(args.output, frames)})
+    if unwritten is not None:  # written as build writes: 0666 less the umask, atomically
+        _print_reports([unwritable(unwritten)], "text")
+        return 1
     if log is not None:
         print(
             f"{args.file}: error: the driver rejected the shader; drew the fallback material",
