@@ -39,7 +39,7 @@ from matc.driver import Compilation, CompileOptions, compile_source, load
 from matc.evaluate import absorbed, folded_values
 from matc.graph import command as graph_command
 from matc.graph.build import build_graph
-from matc.graph.json_io import from_json, to_json
+from matc.graph.json_io import from_json, json_spans, to_json
 from matc.graph.model import GraphError
 from matc.graph.to_mat import to_mat
 from matc.liveness import effective_reads, unneeded_fields
@@ -652,6 +652,11 @@ def _edit(data: dict[str, Any], change: str) -> dict[str, Any]:
         material["edges"][1]["from_port"] = "q"
     elif change == "number":
         nodes["RedWood.output.specular.const_1"]["value"] = ["0.3"]
+    elif change == "shading":
+        material["settings"]["shading"] = "phong"
+    elif change == "field":
+        del material["outputs"]
+        material["edges"][-1]["to_port"] = "shine"
     return data
 
 
@@ -700,6 +705,18 @@ def _edit(data: dict[str, Any], change: str) -> dict[str, Any]:
             ),
         ),
         ("outputs", ("does not agree with the edges into the main node",)),
+        (
+            "shading",
+            ('"shading": "phong"', "error[E019]: unknown shading model 'phong'"),
+        ),
+        (
+            "field",
+            (
+                "error[E018]: 'shine' is not an output of shading blinn_phong",
+                "help: did you mean 'shininess'?",
+                "in the graph: edge RedWood.output.shininess.const_1:value -> RedWood.output:shine",
+            ),
+        ),
         ("component", ("edges[1].from_port: 'q' is not an output port",)),
         (
             "number",
@@ -729,6 +746,24 @@ def test_import_of_what_is_not_a_graph(
 ) -> None:
     status, err = _import(tmp_path, text, capsys)
     assert status == 1 and err.count("error") >= 1 and "Traceback" not in err
+
+
+def _at(data: Any, path: tuple[Any, ...]) -> Any:
+    for key in path:
+        data = data[key]
+    return data
+
+
+@pytest.mark.parametrize("indent", [None, 2])
+def test_json_spans_locate_every_value(indent: int | None) -> None:
+    """Each span holds exactly the JSON text of its value, for every value."""
+    data = {'odd \\ "keys"': [[], {}, -1.5e3, True, None, 'a\\"b'], **GRAPHS[0]}
+    text = json.dumps(data, indent=indent)
+    spans = json_spans(text)
+    assert len(spans) == len(_paths(data))
+    for path in _paths(data):
+        span = spans[path]
+        assert json.loads(text[span.start : span.end]) == _at(data, path), path
 
 
 JSON_VALUES = st.recursive(

@@ -323,36 +323,50 @@ def _focused(typed: ir.TypedMaterial, index: int, source: Source) -> Any:
 
 
 def run_import(args: argparse.Namespace) -> int:
-    try:
-        with open(args.file, encoding="utf-8") as handle:
-            text = handle.read()
-    except (OSError, UnicodeDecodeError) as error:
-        why = error.strerror if isinstance(error, OSError) else "it is not UTF-8"
-        print(f"{args.file}: error: cannot read the graph: {why}", file=sys.stderr)
+    text = _read_graph(args.file)
+    if text is None:
         return 1
     json_source = Source(args.file, text)
     try:
         graph = from_json(text)
+        written = _text_of(graph, json_source, args.output)
     except GraphError as error:
         _print_problems(json_source, error)
         return 1
-    out = args.output
-    try:
-        spans = json_spans(text)
-        tree = graph_syntax(graph, spans)
-        materials, errors = _analyse(tree, out)
-        if errors:
-            notes = _Origins(graph, spans)
-            for diagnostic in errors:
-                print(render_text(json_source, notes.noted(diagnostic)), file=sys.stderr)
-            return 1
-        mat = "\n".join(format_material(m) for m in tree.materials)
     except RecursionError:
         print(f"{args.file}: error: the graph nests too deeply to print", file=sys.stderr)
         return 1
-    _write_bytes(out, mat.encode("utf-8"))
-    _warn_missing_textures(materials, out)
+    if written is None:
+        return 1
+    mat, materials = written
+    _write_bytes(args.output, mat.encode("utf-8"))
+    _warn_missing_textures(materials, args.output)
     return 0
+
+
+def _read_graph(path: str) -> str | None:
+    try:
+        with open(path, encoding="utf-8") as handle:
+            return handle.read()
+    except (OSError, UnicodeDecodeError) as error:
+        why = error.strerror if isinstance(error, OSError) else "it is not UTF-8"
+        print(f"{path}: error: cannot read the graph: {why}", file=sys.stderr)
+        return None
+
+
+def _text_of(graph: Graph, json_source: Source, out: str) -> tuple[str, list[ir.Material]] | None:
+    """The .mat text of a graph and its checked materials; None after printing
+    the errors resolve and check found, located in the JSON."""
+    tree = graph_syntax(graph)
+    materials, errors = _analyse(tree, out)
+    if errors:  # again, located: finding every value in the JSON costs more than the rest
+        spans = json_spans(json_source.text)
+        _, errors = _analyse(graph_syntax(graph, spans), out)
+        origins = _Origins(graph, spans)
+        for diagnostic in errors:
+            print(render_text(json_source, origins.noted(diagnostic)), file=sys.stderr)
+        return None
+    return "\n".join(format_material(m) for m in tree.materials), materials
 
 
 def _print_problems(json_source: Source, error: GraphError) -> None:

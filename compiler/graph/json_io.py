@@ -555,6 +555,7 @@ def json_spans(text: str) -> dict[JsonPath, Span]:
             path, opened, _ = stack.pop()
             keys.pop()
             spans[path] = Span(opened, end)
+            expect_key = False  # `{}` closes still expecting one
             continue
         path = (*stack[-1][0], keys[-1]) if stack else ()
         if opening is not None:
