@@ -28,12 +28,10 @@ from matc.cli_common import reports_of as _reports
 from matc.diagnostics import Diagnostic
 from matc.driver import Compilation, CompileOptions, load
 from matc.graph.command import add_graph_parsers
-from matc.outputs import write_all, write_atomically
+from matc.outputs import write_all
 from matc.parser import parse
 from matc.printer import format_file
 from matc.view.command import add_view_parser
-
-__all__ = ["main", "write_atomically"]  # matc view --export writes with it too
 
 
 def _options(args: argparse.Namespace) -> CompileOptions:
@@ -121,7 +119,10 @@ def cmd_fmt(args: argparse.Namespace) -> int:
             print(f"would reformat {path}")
             status = 1
         else:
-            write_atomically(path, formatted)
+            unwritten = write_all({path: formatted})
+            if unwritten is not None:
+                reports.append(unwritable(unwritten))
+                continue
             print(f"reformatted {path}")
     _print_reports(reports, "text")
     return 1 if reports else status

@@ -38,13 +38,6 @@ def _umask() -> int:
     return mask
 
 
-def write_atomically(path: str, text: str) -> None:
-    """One file, via a temporary file in the same folder renamed over the target."""
-    error = write_all({path: text})
-    if error is not None:
-        raise OSError(error.errno or errno.EIO, f"cannot write {path}: {error.reason}")
-
-
 def write_all(files: Mapping[str, str | bytes]) -> WriteError | None:
     """Write every file, or none of them and return why (the first that failed)."""
     made: list[str] = []  # folders this call created, outermost first

@@ -121,6 +121,34 @@ def test_a_failed_build_keeps_the_previous_files(workdir: Path) -> None:
     assert sorted(p.name for p in (workdir / "out").iterdir()) == sorted(before)
 
 
+def test_fmt_that_cannot_write_is_E031(
+    workdir: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A folder matc may not write in (tests run as root too, so the refusal is
+    the operating system's answer to creating the temporary file)."""
+    (workdir / "ugly.mat").write_text("material A {output{color=1}}\n")
+
+    def refuse(*args: object, **kwargs: object) -> tuple[int, str]:
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr("tempfile.mkstemp", refuse)
+    assert main(["fmt", "ugly.mat"]) == 1
+    assert capsys.readouterr().err == (
+        "ugly.mat:1:1: error[E031]: cannot write ugly.mat: Permission denied\n"
+    )
+    assert (workdir / "ugly.mat").read_text() == "material A {output{color=1}}\n"
+
+
+def test_view_export_that_cannot_be_written_is_E031(
+    workdir: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["view", "basic.mat", "--export", "/proc/x/page.html"]) == 1
+    assert _error_lines(capsys.readouterr().err) == [
+        "/proc/x/page.html:1:1: error[E031]: cannot write /proc/x/page.html: "
+        "cannot create the folder '/proc/x': No such file or directory"
+    ]
+
+
 # ---- permissions ----
 
 

@@ -72,14 +72,19 @@ def run_view(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from matc.cli import write_atomically
+    from matc.build_files import unwritable
+    from matc.cli_common import print_reports
+    from matc.outputs import write_all
     from matc.view.export import export_page
 
     source, compilation, html = export_page(args.file, args.material)
     _print_diagnostics(source, compilation)
     if html is None or _missing_material(source, compilation, args.material):
         return 1
-    write_atomically(args.export, html)
+    error = write_all({args.export: html})
+    if error is not None:  # E031, as matc build reports it
+        print_reports([unwritable(error)], "text")
+        return 1
     return 0
 
 
