@@ -145,8 +145,12 @@ def _log(x: FloatArray) -> FloatArray:
     return np.log(np.maximum(x, FLOAT32_MIN_NORMAL))
 
 
-FLOAT32_MAX = float(np.finfo(np.float32).max)
-# lerp's terms are computed again at 2^-64 of their size where one overflows.
+# lerp's terms are computed again at 2^-64 of their size where one is past
+# LERP_HUGE (or overflowed). Scaling by a power of two is exact, so below the
+# overflow either way gives the same value: the threshold only has to be under
+# the float maximum, and 1e38 is a literal every GLSL compiler reads (ANGLE
+# rejects 3.4028235e38, which is past the maximum before it is rounded).
+LERP_HUGE = 1.0e38
 LERP_DOWN, LERP_UP = 2.0**-64, 2.0**64
 
 
@@ -165,7 +169,7 @@ def _lerp(x: FloatArray, y: FloatArray, t: FloatArray) -> FloatArray:
     r = float32_range
     with np.errstate(all="ignore"):
         a, b = x * (1.0 - t), y * t
-        huge = np.maximum(np.abs(a), np.abs(b)) > FLOAT32_MAX
+        huge = np.maximum(np.abs(a), np.abs(b)) > LERP_HUGE
         scaled = (r(r(x * LERP_DOWN) * (1.0 - t)) + r(r(y * LERP_DOWN) * t)) * LERP_UP
         offset = x + r(t * r(y - x))
         result: FloatArray = np.where(huge, np.where(np.isnan(scaled), offset, scaled), a + b)
@@ -246,7 +250,7 @@ def _lerp_body(w: int) -> str:
     even those overflow, with opposite signs (|t| past 2^64, x and y close),
     their sum is NaN and x + t * (y - x) is the value (it cannot be NaN there)."""
     t, one = type_name(w), _one(w)
-    limit, down, up = glsl_float(FLOAT32_MAX), glsl_float(LERP_DOWN), glsl_float(LERP_UP)
+    limit, down, up = glsl_float(LERP_HUGE), glsl_float(LERP_DOWN), glsl_float(LERP_UP)
     if w == 1:
         flag, huge, anywhere = "bool", f"max(abs(a), abs(b)) > {limit}", "huge"
     else:

@@ -46,12 +46,12 @@ def _compile(path: Path, target: str) -> Any:
 
 def _body(shader: str) -> list[str]:
     """The lines that are not the dialect's: no version, precision, uniforms,
-    output declaration or `precise` (glsl.Target: GLSL ES has none)."""
+    output declarations or `precise` (glsl.Target: GLSL ES has none)."""
     return [
         line.replace("precise ", "")
         for line in shader.splitlines()
         if not line.startswith(("#version", "precision", "uniform "))
-        and not line.endswith("out vec4 FragColor;")
+        and not line.endswith(("out vec4 FragColor;", "invariant FragColor;"))
     ]
 
 

@@ -68,7 +68,8 @@ TARGETS = {
             ("precision highp float;", "precision highp sampler2D;"),
             False,
             "",
-            "invariant layout(location = 0) out vec4 FragColor;",
+            # ANGLE (WebGL2) refuses `invariant` and `layout` in one declaration
+            "layout(location = 0) out vec4 FragColor;\ninvariant FragColor;",
         ),
     )
 }
