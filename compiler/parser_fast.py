@@ -1,11 +1,11 @@
-"""The fast path of parsing: recursive descent over grammar/mat.lark, for files
-without a syntax error.
+"""The fast path of parsing: recursive descent over grammar/mat.lark.
 
-It builds exactly the tree (and the spans) that the Lark parser builds, in a
-fraction of the time; at the first token the grammar does not allow it gives
-up, and matc.parser runs Lark, which reports the errors and recovers. So Lark
-stays the reference of the syntax; tests/test_parser.py and the property tests
-hold the two to the same trees.
+It reads matc.lexer's tokens and builds exactly the tree (and the spans) that
+Lark builds, in a fraction of the time. At the first token the grammar does not
+allow it gives up; then matc.recovery runs Lark, which reports the errors and
+keeps the tokens it can, and this parser builds the tree of those. So Lark
+stays the reference of the syntax; tests/test_parser.py holds the two to the
+same trees.
 """
 
 from __future__ import annotations

@@ -3,10 +3,13 @@ statements kept, comments returned for the formatter; and IR -> text -> IR."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from conftest import example_files
 from hypothesis import given, settings
 from matc import syntax as ast
 from matc.driver import analyse, compile_source
+from matc.lexer import lex
 from matc.parser import keywords, parse
 from matc.printer import format_file, format_material
 from matc.source import Source
@@ -157,9 +160,58 @@ def test_the_fast_parser_gives_up_where_lark_reports(data: bytes) -> None:
 
 
 def test_the_fast_path_takes_every_example() -> None:
-    from matc.lexer import lex
     from matc.parser_fast import parse_fast
 
     for path in example_files():
         lexed = lex(path.read_text())
         assert not lexed.bad and parse_fast(lexed.tokens) is not None, path.name
+
+
+def test_recovery_uses_only_lark_s_public_api() -> None:
+    """Recovery feeds Lark's interactive parser and copies of it; it never
+    touches the parse table or the parser's stacks."""
+    import matc
+
+    sources = Path(matc.__file__).parent
+    for name in ("lexer.py", "parser.py", "parser_fast.py", "recovery.py"):
+        text = (sources / name).read_text()
+        for private in ("lalr_analysis", "state_stack", "value_stack", "parser_state", "Shift"):
+            assert private not in text, (name, private)
+
+
+def test_a_block_closed_then_broken_is_closed_again() -> None:
+    """A '}' too many right after a block: the block is still open to recovery
+    until the next token (as on Lark's stack), so the second '}' closes it."""
+    text = "material Same {\n    output}}l output { or = 1 }\n}\n"
+    result = parse(Source("t.mat", text))
+    found = [(d.message, text[d.span.start : d.span.end]) for d in result.diagnostics]
+    assert found == [("unexpected '}'", "}"), ("unexpected '}'", "}"), ("unexpected 'l'", "l")]
+
+
+def test_each_parse_keeps_its_own_comments() -> None:
+    broken = parse(Source("a.mat", "// a\nmaterial A { x = 1 + }\n"))
+    good = parse(Source("b.mat", "material B { /* b */ output { color = 1 } }\n"))
+    assert [c.text for c in broken.tree.comments] == ["// a"]
+    assert [c.text for c in good.tree.comments] == ["/* b */"]
+
+
+def test_nesting_too_deep_for_the_fast_path_is_built_by_lark() -> None:
+    depth = 2_000  # past Python's recursion limit for the recursive descent
+    value = "(" * depth + "1" + ")" * depth
+    for tail, codes in (("", []), ("\n    y = 1 +", ["E001"])):
+        text = f"material A {{\n    x = {value}{tail}\n    output {{ color = x }}\n}}\n"
+        tree, found = _parse(text)
+        assert found == codes
+        binding = tree.materials[0].statements[0]
+        assert isinstance(binding, ast.Binding) and binding.name.text == "x"
+        assert isinstance(binding.value, ast.Number)
+
+
+def test_one_lexer_for_both_parsers() -> None:
+    """Characters nothing matches are reported by position, in order with the
+    tokens around them; keywords are whole names only."""
+    lexed = lex("material materials { x = 1 @@ 2 }")
+    assert [t[0] for t in lexed.tokens][:3] == ["MATERIAL", "NAME", "LBRACE"]
+    assert lexed.bad == (27, 28)
+    _, codes = _parse("material A {\n    x = 1 @@ 2\n    output { color = x }\n}\n")
+    assert codes == ["E002", "E001"]
