@@ -181,10 +181,6 @@ def _holds(frame: Frame, selector: str) -> bool:
         return False
 
 
-def _revert(workbench: Workbench) -> None:
-    workbench.command("File: Revert File")
-
-
 @pytest.fixture(scope="module")
 def code_server() -> Path:
     """code-server's entry script, installed (once; later runs reuse it) by the script."""
@@ -218,45 +214,46 @@ def _node() -> str:
     return node
 
 
-def _start(entry: Path, root: Path, folder: Path) -> tuple[subprocess.Popen[str], str]:
-    """code-server on a free loopback port, without auth, telemetry or update checks."""
-    env = {**os.environ, "XDG_CONFIG_HOME": str(root / "xdg"), "XDG_DATA_HOME": str(root / "xdg")}
-    dirs = ["--user-data-dir", str(root / "user"), "--extensions-dir", str(root / "extensions")]
-    log = (root / "code-server.log").open("w")
-    process = subprocess.Popen(
-        [_node(), str(entry), "--auth", "none", "--bind-addr", "127.0.0.1:0"]
-        + ["--disable-telemetry", "--disable-update-check", "--disable-workspace-trust"]
-        + ["--disable-getting-started-override", *dirs, str(folder)],
-        env=env,
-        stdout=log,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    deadline = time.monotonic() + 60
-    while not (found := re.search(r"HTTP server listening on (http://\S+)", _read(root))):
-        if process.poll() is not None or time.monotonic() > deadline:
-            process.kill()
-            pytest.fail(f"code-server did not start:\n{_read(root)[-3000:]}", pytrace=False)
-        time.sleep(0.1)
-    return process, found[1].rstrip("/")
+def _env(root: Path) -> dict[str, str]:
+    """code-server writes its config under XDG_CONFIG_HOME: keep it in `root`."""
+    return {**os.environ, "XDG_CONFIG_HOME": str(root / "xdg"), "XDG_DATA_HOME": str(root / "xdg")}
 
 
-def _read(root: Path) -> str:
-    return (root / "code-server.log").read_text()
+def _dirs(root: Path) -> list[str]:
+    return ["--user-data-dir", str(root / "user"), "--extensions-dir", str(root / "extensions")]
 
 
 def _install_extension(entry: Path, root: Path, vsix: Path) -> None:
-    env = {**os.environ, "XDG_CONFIG_HOME": str(root / "xdg"), "XDG_DATA_HOME": str(root / "xdg")}
-    dirs = ["--user-data-dir", str(root / "user"), "--extensions-dir", str(root / "extensions")]
     result = subprocess.run(
-        [_node(), str(entry), *dirs, "--install-extension", str(vsix)],
-        env=env,
+        [_node(), str(entry), *_dirs(root), "--install-extension", str(vsix)],
+        env=_env(root),
         capture_output=True,
         text=True,
         timeout=120,
         check=False,
     )
     assert "was successfully installed" in result.stdout, result.stdout + result.stderr
+
+
+def _start(entry: Path, root: Path, folder: Path) -> tuple[subprocess.Popen[bytes], str]:
+    """code-server on a free loopback port, without auth, telemetry or update checks."""
+    log = root / "code-server.log"
+    with log.open("w") as out:
+        process = subprocess.Popen(
+            [_node(), str(entry), "--auth", "none", "--bind-addr", "127.0.0.1:0"]
+            + ["--disable-telemetry", "--disable-update-check", "--disable-workspace-trust"]
+            + ["--disable-getting-started-override", *_dirs(root), str(folder)],
+            env=_env(root),
+            stdout=out,
+            stderr=subprocess.STDOUT,
+        )
+    deadline = time.monotonic() + 60
+    while not (found := re.search(r"HTTP server listening on (http://\S+)", log.read_text())):
+        if process.poll() is not None or time.monotonic() > deadline:
+            process.kill()
+            pytest.fail(f"code-server did not start:\n{log.read_text()[-3000:]}", pytrace=False)
+        time.sleep(0.1)
+    return process, found[1].rstrip("/")
 
 
 @pytest.fixture(scope="module")
@@ -334,7 +331,7 @@ def test_typing_an_error_shows_its_diagnostic_and_quick_fix(workbench: Workbench
     _until("the fix applied", lambda: not workbench.problems(), page)
     lines = page.inner_text(".editor-group-container.active .view-lines")
     assert "color = diffuse\n" in lines.replace("\xa0", " ")
-    _revert(workbench)
+    workbench.command("File: Revert File")
 
 
 def test_completion_offers_nodes(workbench: Workbench) -> None:
@@ -348,7 +345,7 @@ def test_completion_offers_nodes(workbench: Workbench) -> None:
     labels = [r.get_attribute("aria-label") or "" for r in page.query_selector_all(rows)]
     assert labels[0].startswith("multiply"), labels
     page.keyboard.press("Escape")
-    _revert(workbench)
+    workbench.command("File: Revert File")
 
 
 def test_hover_shows_the_node_doc(workbench: Workbench) -> None:
@@ -384,11 +381,11 @@ def test_show_node_graph_and_reveal_a_node(workbench: Workbench) -> None:
     graph = workbench.frame_with('[id="RedWood.red"]')
     nodes = graph.eval_on_selector_all("g.node", "els => els.map(e => e.id)")
     assert {"RedWood.wood", "RedWood.mask", "RedWood.red", "RedWood.patch"} <= set(nodes)
-    workbench.errors.clear()
+    before = len(workbench.errors)
     graph.click('[id="RedWood.red"]')  # `red = multiply(...)`, line 12
     _until("the editor at line 12", lambda: (workbench.position() or (0,))[0] == 12, page)
     time.sleep(0.5)  # a failed post to the webview host is logged asynchronously
-    assert not [e for e in workbench.errors if "cloned" in e], workbench.errors
+    assert not [e for e in workbench.errors[before:] if "cloned" in e], workbench.errors
 
 
 def test_open_3d_preview_draws(workbench: Workbench) -> None:
