@@ -27,7 +27,6 @@ bench: $(SETUP)
 lint: $(SETUP)
 	$(VENV)/bin/ruff check compiler lsp tests bench scripts
 	$(VENV)/bin/ruff format --check compiler lsp tests bench scripts
-	mkdir -p build/mypy && ln -sfn ../../compiler build/mypy/matc && ln -sfn ../../lsp build/mypy/matc_lsp
 	$(VENV)/bin/mypy
 
 clean:

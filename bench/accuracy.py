@@ -50,14 +50,15 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
 from fragment_harness import load_images, report_error, run_fragments  # noqa: E402
+from test_reference import MASK_BAND, random_fragments  # noqa: E402
+
 from matc.driver import CompileOptions, MaterialBuild, compile_source, load  # noqa: E402
 from matc.preview.meshes import Mesh, get_mesh  # noqa: E402
 from matc.preview.render import BuiltMaterial, Renderer, View, matrices  # noqa: E402
 from matc.preview.session import built_materials  # noqa: E402
 from matc.preview.textures import load as load_texture  # noqa: E402
 from matc.reference import Fragments, Scene, fields, shade  # noqa: E402
-from matc.source import Source  # noqa: E402
-from test_reference import MASK_BAND, random_fragments  # noqa: E402
+from matc.syntax.source import Source  # noqa: E402
 
 F64 = npt.NDArray[np.float64]
 SAMPLES = (1, 4, 16, 64)  # per pixel, the rows of each table

@@ -43,10 +43,10 @@ from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
 from matc.driver import compile_source
 from matc.ir import TypedMaterial
-from matc.parser import parse
 from matc.passes import PassOptions, optimise
 from matc.resolve import resolve
-from matc.source import Source
+from matc.syntax.parser import parse
+from matc.syntax.source import Source
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -616,10 +616,10 @@ t0 = time.perf_counter()
 import matc.cli
 t1 = time.perf_counter()
 try:  # the grammar loads on first use otherwise
-    from matc.lexer import grammar
+    from matc.syntax.lexer import grammar
     grammar()
-except ImportError:  # before matc.lexer (a base run for comparison)
-    from matc.parser import _lark
+except ImportError:  # before matc.syntax.lexer (a base run for comparison)
+    from matc.syntax.parser import _lark
     _lark()
 t2 = time.perf_counter()
 status = matc.cli.main(["build", "examples/basic.mat", "-o", sys.argv[1]])

@@ -38,7 +38,7 @@ from matc.graph.build import build_graph  # noqa: E402
 from matc.graph.dot import DotOptions, to_dot  # noqa: E402
 from matc.graph.json_io import from_json, to_json  # noqa: E402
 from matc.graph.to_mat import to_mat  # noqa: E402
-from matc.source import Source  # noqa: E402
+from matc.syntax.source import Source  # noqa: E402
 
 SYNTHETIC_PATH = str(ROOT / "examples" / "synthetic.mat")  # never written
 

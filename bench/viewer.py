@@ -41,6 +41,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
 from browser import CHROMIUM, launch, until  # noqa: E402
+
 from matc.view.payload import compile_for_view, view_document  # noqa: E402
 from matc.view.server import LiveMaterial, ViewServer  # noqa: E402
 
@@ -94,6 +95,7 @@ def agreement(context: Any, folder: Path) -> None:
     import base64
 
     import numpy as np
+
     from matc.driver import CompileOptions, compile_source, load
     from matc.preview.render import Renderer, View
     from matc.preview.session import built_materials

@@ -14,6 +14,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 
 from browser import launch, until  # noqa: E402
+
 from matc.view.server import LiveMaterial, ViewServer  # noqa: E402
 
 

@@ -28,11 +28,12 @@ from typing import Any
 
 import moderngl
 import numpy as np
+from PIL import Image as PILImage
+from shader_tools import glslang_errors
+
 from matc.backends.glsl import Shaders
 from matc.backends.shader_interface import Interface
 from matc.reference import Fragments, Image, Scene
-from PIL import Image as PILImage
-from shader_tools import glslang_errors
 
 SENTINEL = -1.0  # the clear colour: no value matc_saturate can write
 ROW = 256  # framebuffer width in pixels (fragments per row)

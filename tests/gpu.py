@@ -10,8 +10,9 @@ import shutil
 from typing import Any
 
 import numpy as np
-from matc.backends.glsl import Shaders
 from shader_tools import glslang_errors
+
+from matc.backends.glsl import Shaders
 
 QUAD = {
     "VertexPosition": ("3f", [(-1, -1, 0), (1, -1, 0), (-1, 1, 0), (1, 1, 0)]),

@@ -8,10 +8,11 @@ from typing import Any
 
 import numpy as np
 import pytest
-from matc.driver import analyse, compile_source
-from matc.source import Source
-from matc.types import all_fit_float32, fits_float32
 from shader_tools import declared, glslang_errors, link
+
+from matc.driver import analyse, compile_source
+from matc.ir.types import all_fit_float32, fits_float32
+from matc.syntax.source import Source
 
 
 def codes(text: str) -> list[tuple[str, str]]:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 from conftest import EXAMPLES
+
 from matc.cli import main
 
 BROKEN = "material Broken {\n    x = nope\n    output { color = x }\n}\n"

@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
+
 from matc.cli import main
 from matc.diagnostics import CODES
 

@@ -8,10 +8,11 @@ from typing import Any
 
 import pytest
 from conftest import GOLDEN, example_files
+from shader_tools import declared, glslang_errors, link
+
 from matc import __version__
 from matc.backends.manifest import manifest
 from matc.driver import compile_source, load
-from shader_tools import declared, glslang_errors, link
 
 
 def _build(path: Path) -> dict[str, str]:

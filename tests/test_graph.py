@@ -34,20 +34,21 @@ import pytest
 from conftest import EXAMPLES, GOLDEN, ROOT, example_files
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import materials
+
 from matc import cli, ir
 from matc.driver import Compilation, CompileOptions, compile_source, load
 from matc.evaluate import absorbed, folded_values
-from matc.graph import command as graph_command
 from matc.graph.build import build_graph
+from matc.graph.dot import dot_text
 from matc.graph.json_io import from_json, json_spans, to_json
 from matc.graph.model import GraphError
 from matc.graph.to_mat import to_mat
+from matc.ir.nodes import BY_NAME, PortKind
 from matc.liveness import effective_reads, unneeded_fields
-from matc.nodes import BY_NAME, PortKind
-from matc.parser import parse
-from matc.printer import format_file
-from matc.source import Source
-from strategies import materials
+from matc.syntax.parser import parse
+from matc.syntax.printer import format_file
+from matc.syntax.source import Source
 
 DOT_GOLDEN = GOLDEN / "dot"
 DOCS_GRAPHS = ROOT / "docs" / "graphs"
@@ -65,10 +66,8 @@ def _registered() -> bool:
 
 
 def matc(*argv: str) -> int:
-    """Run `matc graph|import ...` in process (through matc.cli once it registers them)."""
-    if _registered():
-        return cli.main(list(argv))
-    return graph_command.main(list(argv))
+    """Run `matc graph|import ...` in process."""
+    return cli.main(list(argv))
 
 
 def _compile(path: Path | str, material: str | None = None) -> Compilation:
@@ -196,10 +195,8 @@ def _dashed(group: ET.Element) -> bool:
 @pytest.mark.parametrize(("path", "name"), EXAMPLE_MATERIALS, ids=IDS)
 def test_golden_dot(path: Path, name: str, update_golden: bool) -> None:
     compilation = _compile(path, name)
-    text = graph_command.dot_text(compilation, str(DOT_GOLDEN))
-    assert text == graph_command.dot_text(_compile(path, name), str(DOT_GOLDEN)), (
-        "not deterministic"
-    )
+    text = dot_text(compilation, str(DOT_GOLDEN))
+    assert text == dot_text(_compile(path, name), str(DOT_GOLDEN)), "not deterministic"
     golden = DOT_GOLDEN / f"{name}.dot"
     if update_golden:
         DOT_GOLDEN.mkdir(parents=True, exist_ok=True)
@@ -262,7 +259,7 @@ def test_svg_has_a_group_per_drawn_node_and_an_edge_per_connection(
 
 def test_ids_tooltips_and_ports_of_redwood() -> None:
     compilation = _compile(EXAMPLES / "masks.mat")
-    text = graph_command.dot_text(compilation, str(EXAMPLES))
+    text = dot_text(compilation, str(EXAMPLES))
     # wood.r is the edge from wood's R port, not a node.
     assert '"RedWood.wood":out_r -> "RedWood.red":in_b' in text
     assert '"RedWood.mask":out_r -> "RedWood.patch":in_t' in text
@@ -376,7 +373,7 @@ def test_rankdir_tb(tmp_path: Path) -> None:
 
 def test_missing_dot_is_one_line_naming_graphviz(tmp_path: Path) -> None:
     env = {**os.environ, "PATH": ""}
-    command = [sys.executable, "-m", "matc.graph.command", "graph", str(EXAMPLES / "masks.mat")]
+    command = [sys.executable, "-m", "matc", "graph", str(EXAMPLES / "masks.mat")]
     for out in ("out.svg", "out.png"):
         done = subprocess.run(
             [*command, "-o", str(tmp_path / out)], env=env, capture_output=True, text=True

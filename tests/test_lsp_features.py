@@ -11,9 +11,10 @@ import pytest
 from conftest import EXAMPLES
 from lsp_text import lsp_session
 from lsprotocol import types
-from matc_lsp.semantic import TOKEN_TYPES
 from pytest_lsp import LanguageClient
 from test_lsp import _open
+
+from matc_lsp.semantic import TOKEN_TYPES
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 

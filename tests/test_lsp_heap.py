@@ -1,4 +1,4 @@
-"""The language server's handling of the cyclic collector (lsp/heap.py)."""
+"""The language server's handling of the cyclic collector (lsp/matc_lsp/heap.py)."""
 
 from __future__ import annotations
 

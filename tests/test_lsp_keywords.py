@@ -11,10 +11,11 @@ import pytest
 from conftest import EXAMPLES
 from lsp_text import lsp_session, position
 from lsprotocol import types
-from matc.driver import analyse
-from matc.source import Source
 from pytest_lsp import LanguageClient
 from test_lsp import _open
+
+from matc.driver import analyse
+from matc.syntax.source import Source
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 client, SESSION = lsp_session({"debounce_ms": 0})

@@ -16,12 +16,13 @@ import pytest
 from conftest import EXAMPLES
 from lsp_text import apply_edits, editor_capabilities, line_starts, lsp_session, position
 from lsprotocol import types
-from matc.diagnostics import render_text
-from matc.driver import analyse
-from matc.printer import format_file
-from matc.source import Source
 from pytest_lsp import LanguageClient
 from test_lsp import _diagnostics, _open
+
+from matc.diagnostics import render_text
+from matc.driver import analyse
+from matc.syntax.printer import format_file
+from matc.syntax.source import Source
 
 on_the_server = pytest.mark.asyncio(loop_scope="module")
 NOT_LINE_BREAKS = "\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"

@@ -12,11 +12,12 @@ import pytest
 from conftest import EXAMPLES
 from lsp_text import apply_edits, lsp_session, position
 from lsprotocol import types
-from matc.driver import analyse
-from matc.printer import format_file
-from matc.source import Source
 from pytest_lsp import LanguageClient
 from test_lsp import _diagnostics, _open
+
+from matc.driver import analyse
+from matc.syntax.printer import format_file
+from matc.syntax.source import Source
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 

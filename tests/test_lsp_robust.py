@@ -17,10 +17,11 @@ from hypothesis import strategies as st
 from lsp_text import line_starts, lsp_session
 from lsp_text import position as lsp_position
 from lsprotocol import types
-from matc.driver import analyse
-from matc.source import Source
-from matc_lsp.convert import to_lsp_diagnostic
 from pytest_lsp import LanguageClient
+
+from matc.driver import analyse
+from matc.syntax.source import Source
+from matc_lsp.convert import to_lsp_diagnostic
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 

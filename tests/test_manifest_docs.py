@@ -6,10 +6,11 @@ import json
 from pathlib import Path
 
 import pytest
+
 from matc.backends.glsl import TARGETS
 from matc.backends.manifest import manifest
 from matc.driver import CompileOptions, compile_source
-from matc.source import Source
+from matc.syntax.source import Source
 
 DOCS = Path(__file__).resolve().parent.parent / "docs" / "language.md"
 TANGENT = """material Bumpy {

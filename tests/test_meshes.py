@@ -10,6 +10,7 @@ from collections.abc import Callable
 import numpy as np
 import numpy.typing as npt
 import pytest
+
 from matc.preview import meshes, teapot_data
 from matc.preview.meshes import MESHES, Mesh, get_mesh
 

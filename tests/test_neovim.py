@@ -22,8 +22,9 @@ from typing import Any
 
 import pytest
 from conftest import EXAMPLES
+
 from matc.driver import analyse
-from matc.source import Source
+from matc.syntax.source import Source
 
 SERVER = Path(sys.executable).parent / "matc"
 

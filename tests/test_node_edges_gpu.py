@@ -10,14 +10,15 @@ from typing import Any
 import numpy as np
 import pytest
 from gpu import render
+
 from matc.backends.glsl import generate
 from matc.driver import analyse, preview_shaders
 from matc.evaluate import apply
 from matc.ir import Node
-from matc.nodes import BY_NAME
+from matc.ir.nodes import BY_NAME
+from matc.ir.types import FLOAT32_MIN_NORMAL
 from matc.passes import optimise
-from matc.source import Source
-from matc.types import FLOAT32_MIN_NORMAL
+from matc.syntax.source import Source
 
 LOG_OF_ZERO = math.log(FLOAT32_MIN_NORMAL)
 

@@ -41,13 +41,14 @@ import pytest
 from gpu import IDENTITY, QUAD
 from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
+from shader_tools import glslang_errors
+
 from matc.driver import analyse, preview_shaders
 from matc.evaluate import apply
 from matc.ir import Node
-from matc.nodes import BY_NAME, MOD_QUOTIENT_LIMIT, NODES, is_pure
-from matc.source import Source
-from matc.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL
-from shader_tools import glslang_errors
+from matc.ir.nodes import BY_NAME, MOD_QUOTIENT_LIMIT, NODES, is_pure
+from matc.ir.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL
+from matc.syntax.source import Source
 
 TINY = FLOAT32_MIN_NORMAL  # 2^-126
 OVERFLOW = 2.0**128 * (1.0 - 2.0**-25)  # a float64 at least this big rounds to float32 inf

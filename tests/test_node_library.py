@@ -1,4 +1,4 @@
-"""The node library (compiler/nodes.py) is complete, and docs/language.md agrees
+"""The node library (compiler/matc/ir/nodes.py) is complete, and docs/language.md agrees
 with it: every node is documented with its edges text verbatim, every diagnostic
 code, shading model, output field and blend mode is in the reference, and the
 reference evaluator keeps the finite-ness promises that the edges texts make."""
@@ -12,10 +12,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from matc.diagnostics import CODES
-from matc.nodes import NODES, NodeDef, PortKind, is_pure
-from matc.shading import BLEND_MODES, SHADING_MODELS
-from matc.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL, type_name
+from matc.ir.nodes import NODES, NodeDef, PortKind, is_pure
+from matc.ir.shading import BLEND_MODES, SHADING_MODELS
+from matc.ir.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL, type_name
 
 DOC_PATH = Path(__file__).resolve().parent.parent / "docs" / "language.md"
 
@@ -147,7 +148,7 @@ def test_shading_models_and_fields_are_documented(doc: str) -> None:
             assert accepts == (wide if fld.accepts == 1 else f"up to {wide}"), f"{where}: accepts"
             numbers = tuple(float(v) for v in re.findall(r"-?\d+(?:\.\d+)?", default))
             assert numbers == fld.default, f"{where}: default {default} != {fld.default}"
-            assert meaning == fld.doc, f"{where}: doc differs from compiler/shading.py"
+            assert meaning == fld.doc, f"{where}: doc differs from compiler/matc/ir/shading.py"
 
 
 def test_blend_modes_are_documented(doc: str) -> None:

@@ -19,14 +19,15 @@ import pytest
 from fragment_harness import run_fragments
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from shader_tools import glslang_errors, link
+
 from matc.backends.glsl import TARGETS, GlslOptions, generate
 from matc.backends.manifest import param_uniforms
 from matc.backends.names import MAX_NAME_LENGTH
 from matc.driver import CompileOptions, analyse, compile_source, focus_on
 from matc.passes import PassOptions, optimise
 from matc.reference import Fragments, Scene, fields, shade
-from matc.source import Source
-from shader_tools import glslang_errors, link
+from matc.syntax.source import Source
 
 DIALECTS = sorted(TARGETS)
 LEVELS = {"-O": True, "-O0": False}

@@ -49,8 +49,10 @@ def _pyproject() -> dict[str, Any]:
 
 
 def _package_dirs() -> dict[str, str]:
-    """Import package -> source folder, as pyproject.toml maps them."""
-    return dict(_pyproject()["tool"]["setuptools"]["package-dir"])
+    """Import package -> source folder, as pyproject.toml lists them (the folder
+    is the import path)."""
+    folders = _pyproject()["tool"]["hatch"]["build"]["targets"]["wheel"]["packages"]
+    return {Path(folder).name: folder for folder in folders}
 
 
 def _run(cmd: list[str | Path], cwd: Path, **kw: Any) -> subprocess.CompletedProcess[str]:
@@ -128,7 +130,7 @@ def test_wheel_holds_every_module_and_data_file(installed: Installed) -> None:
     names = set(zipfile.ZipFile(installed.wheel).namelist())
     missing = sorted(set(_source_files(installed.src)) - names)
     assert not missing, f"left out of the wheel: {missing}"
-    assert {"matc/grammar/mat.lark", "matc/view/assets/viewer.js"} <= names
+    assert {"matc_grammar/mat.lark", "matc/view/assets/viewer.js"} <= names
 
 
 def test_wheel_requires_moderngl_without_extras(installed: Installed) -> None:
@@ -145,7 +147,7 @@ def test_wheel_requires_moderngl_without_extras(installed: Installed) -> None:
 
 
 def test_modules_come_from_the_venv(installed: Installed) -> None:
-    code = "import matc, matc_lsp, matc.grammar; print(matc.__file__, matc_lsp.__file__)"
+    code = "import matc, matc_lsp, matc_grammar; print(matc.__file__, matc_lsp.__file__)"
     out = _ok(_run([installed.venv / "bin" / "python", "-c", code], installed.work))
     for path in out.split():
         assert Path(path).is_relative_to(installed.venv), out

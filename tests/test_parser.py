@@ -7,14 +7,15 @@ from pathlib import Path
 
 from conftest import example_files
 from hypothesis import given, settings
-from matc import syntax as ast
-from matc.driver import analyse, compile_source
-from matc.lexer import lex
-from matc.parser import keywords, parse
-from matc.printer import format_file, format_material
-from matc.source import Source
-from matc.unparse import ir_to_syntax
 from strategies import materials, mutated
+
+from matc.driver import analyse, compile_source
+from matc.syntax import tree as ast
+from matc.syntax.lexer import lex
+from matc.syntax.parser import keywords, parse
+from matc.syntax.printer import format_file, format_material
+from matc.syntax.source import Source
+from matc.syntax.unparse import ir_to_syntax
 
 
 def _parse(text: str) -> tuple[ast.File, list[str]]:
@@ -136,7 +137,7 @@ def _spans(tree: object) -> list[tuple[str, object]]:
 
 
 def _same_as_lark(text: str) -> None:
-    from matc.parser import _parse_with_lark
+    from matc.syntax.parser import _parse_with_lark
 
     source = Source("t.mat", text)
     fast, lark = parse(source), _parse_with_lark(source)
@@ -160,7 +161,7 @@ def test_the_fast_parser_gives_up_where_lark_reports(data: bytes) -> None:
 
 
 def test_the_fast_path_takes_every_example() -> None:
-    from matc.parser_fast import parse_fast
+    from matc.syntax.parser_fast import parse_fast
 
     for path in example_files():
         lexed = lex(path.read_text())
@@ -172,7 +173,7 @@ def test_recovery_uses_only_lark_s_public_api() -> None:
     touches the parse table or the parser's stacks."""
     import matc
 
-    sources = Path(matc.__file__).parent
+    sources = Path(matc.__file__).parent / "syntax"
     for name in ("lexer.py", "parser.py", "parser_fast.py", "recovery.py"):
         text = (sources / name).read_text()
         for private in ("lalr_analysis", "state_stack", "value_stack", "parser_state", "Shift"):

@@ -4,6 +4,7 @@ IR printout. And every pass run twice changes nothing more."""
 from __future__ import annotations
 
 import pytest
+
 from matc import ir
 from matc.driver import analyse
 from matc.passes import PassOptions, optimise
@@ -11,7 +12,7 @@ from matc.passes.cse import cse
 from matc.passes.dce import dce
 from matc.passes.fold import fold
 from matc.passes.narrow import narrow
-from matc.source import Source
+from matc.syntax.source import Source
 
 
 def typed(body: str, header: str = "") -> ir.TypedMaterial:

@@ -16,12 +16,13 @@ from typing import Any
 import numpy as np
 import pytest
 from conftest import EXAMPLES, GOLDEN, example_files
+from PIL import Image
+
 from matc.cli import main
 from matc.driver import compile_source, load
 from matc.preview.meshes import MESHES
 from matc.preview.render import Camera, Light, Renderer, View
 from matc.preview.session import built_materials
-from PIL import Image
 
 IMAGES = GOLDEN / "images"
 BACKGROUND = (0.12, 0.12, 0.14)

@@ -39,18 +39,19 @@ import pytest
 import strategies
 from hypothesis import HealthCheck, Phase, assume, event, example, given, settings
 from hypothesis import strategies as st
+from shader_tools import declared, glslang_errors, link
+from strategies import EXAMPLES, materials, mutated
+
 from matc import cli
 from matc.diagnostics import render_text
 from matc.driver import Compilation, CompileOptions, compile_source, load
 from matc.evaluate import constant_values
-from matc.nodes import CALLABLE
-from matc.parser import parse
-from matc.printer import format_file
-from matc.shading import BLEND_MODES, SHADING_MODELS
-from matc.source import LINE_BREAK, Source
-from matc.types import FLOAT32_MIN_NORMAL, promote_array
-from shader_tools import declared, glslang_errors, link
-from strategies import EXAMPLES, materials, mutated
+from matc.ir.nodes import CALLABLE
+from matc.ir.shading import BLEND_MODES, SHADING_MODELS
+from matc.ir.types import FLOAT32_MIN_NORMAL, promote_array
+from matc.syntax.parser import parse
+from matc.syntax.printer import format_file
+from matc.syntax.source import LINE_BREAK, Source
 
 # MATC_PROPERTY_SCALE=10 runs ten times the examples (a longer hunt for bugs).
 SCALE = max(1, int(os.environ.get("MATC_PROPERTY_SCALE", "1")))

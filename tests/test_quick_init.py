@@ -6,10 +6,11 @@ import dataclasses
 import inspect
 
 import pytest
+
 from matc import ir
-from matc import syntax as ast
 from matc.quick_init import quick_init
-from matc.source import NO_SPAN, Span
+from matc.syntax import tree as ast
+from matc.syntax.source import NO_SPAN, Span
 
 QUICK = [Span, ir.Node, ir.Binding, ir.ParamDecl] + [
     cls

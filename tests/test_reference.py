@@ -23,10 +23,11 @@ import pytest
 from conftest import example_files
 from fragment_harness import load_images, report_error, run_fragments
 from gpu import render
+
 from matc.backends.shader_interface import LIGHT_UNIFORMS
 from matc.driver import CompileOptions, MaterialBuild, compile_source, load
 from matc.reference import Fragments, Scene, fields, shade
-from matc.source import Source
+from matc.syntax.source import Source
 
 # Tolerance, linear units. Half an 8-bit step (1/510 = 1.96e-3), rounded up:
 # a GPU within it writes the same or the adjacent 8-bit value. What it covers:

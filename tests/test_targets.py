@@ -18,12 +18,13 @@ import numpy as np
 import pytest
 from conftest import example_files
 from hypothesis import HealthCheck, given, settings
+from shader_tools import glslang_errors, link
+from strategies import materials
+
 from matc.backends.glsl import TARGETS
 from matc.driver import CompileOptions, analyse, compile_source, load, preview_shaders
 from matc.preview.render import Renderer, View
 from matc.preview.session import built_materials
-from shader_tools import glslang_errors, link
-from strategies import materials
 
 EXAMPLES = example_files()
 

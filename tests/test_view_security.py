@@ -23,8 +23,9 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-from matc.view.server import LiveMaterial, ServeOptions, ViewServer
 from PIL import Image
+
+from matc.view.server import LiveMaterial, ServeOptions, ViewServer
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 WOOD = (EXAMPLES / "textures" / "wood.png").read_bytes()

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+
 from matc.preview.meshes import MESHES, get_mesh
 from matc.view.payload import mesh_buffer
 from matc.view.server import LiveMaterial, ViewServer

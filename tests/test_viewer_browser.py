@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 import pytest
 from browser import page_errors, until
+
 from matc.driver import CompileOptions, compile_source, focus_on, load
 from matc.preview.render import BuiltMaterial, Camera, Light, Renderer, View
 from matc.preview.session import built_materials

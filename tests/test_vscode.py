@@ -19,8 +19,9 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 from browser import page_errors  # the `chromium` fixture comes from conftest's plugin
-from matc.preview.render import Renderer, View
 from test_viewer_browser import SIZE, _assert_close, _built, _capture, _reference
+
+from matc.preview.render import Renderer, View
 
 if TYPE_CHECKING:
     from playwright.sync_api import BrowserContext, Page
@@ -121,7 +122,9 @@ def test_package_lists_bundle_grammar_and_configuration(built: None) -> None:
         # The viewer is the one `matc view` serves, copied at build time.
         for name in ("viewer.js", "viewer.css"):
             packaged = archive.read(f"extension/dist/viewer/{name}")
-            assert packaged == (ROOT / "compiler" / "view" / "assets" / name).read_bytes(), name
+            assert (
+                packaged == (ROOT / "compiler" / "matc" / "view" / "assets" / name).read_bytes()
+            ), name
     assert manifest["name"] == "matc" and manifest["publisher"] == "matc"
     assert manifest["engines"]["vscode"] == "^1.85.0"
     assert [lang["id"] for lang in manifest["contributes"]["languages"]] == ["mat"]
@@ -227,8 +230,8 @@ def _page_html(script: str, request: dict[str, Any]) -> str:
 
 def _graph_message(path: Path) -> dict[str, Any]:
     """What the extension posts for `path`: the server's matc.showGraph answer
-    (the same functions lsp/server.py calls) plus title, source and image base."""
-    from matc.source import Source
+    (the same functions lsp/matc_lsp/server.py calls) plus title, source and image base."""
+    from matc.syntax.source import Source
     from matc_lsp.features import analysis_of, graph_svg
     from matc_lsp.graph_view import graph_view
 
@@ -443,7 +446,7 @@ window.acquireVsCodeApi = () => ({{
 
 def _preview_document(path: Path, text: str | None = None) -> dict[str, Any]:
     """What the extension posts for `path`: the server's matc.viewDocument answer
-    (lsp/view.py, as lsp/server.py calls it), sampler urls as webview URIs."""
+    (lsp/matc_lsp/view.py, as lsp/matc_lsp/server.py calls it), sampler urls as webview URIs."""
     from matc_lsp.view import document_for_view
 
     document = document_for_view(str(path), path.read_text() if text is None else text)
@@ -589,7 +592,7 @@ def test_preview_page_asks_for_a_node_program_and_draws_it(
     """Documents leave node programs out; choosing a preview node posts {type: "node"},
     and the program the extension answers with (matc.viewNode) is what the page draws."""
     from matc.driver import analyse
-    from matc.source import Source
+    from matc.syntax.source import Source
     from matc_lsp.view import node_for_view
 
     page, _ = preview_page

@@ -1,0 +1,190 @@
+"""What a material needs from the scene: the shaders' interface, planned once.
+
+The vertex shader, the fragment shader and the manifest are written from this
+plan, so they always agree. Nothing is declared that no live node reads: no
+texture coordinates without a texture, no tangent frame without a normal map,
+no view vector without a specular term, no light without lighting.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+from matc import ir
+from matc.backends.names import Namer, comment_text
+from matc.ir.types import glsl_constant, type_name
+from matc.syntax.source import Source
+
+# Engine uniforms the fragment stage reads, with the defaults the shader declares.
+LIGHT_UNIFORMS = (
+    ("LightColor", "vec3", "vec3(1.0)", "the light's colour"),
+    ("LightDiffuseIntensity", "float", "1.0", "scales the diffuse and specular terms"),
+    ("LightAmbientIntensity", "float", "0.2", "scales the ambient term"),
+)
+LIGHT_DIRECTION = (
+    "LightDirStatic",
+    "vec3",
+    "vec3(0.0, 0.0, 1.0)",
+    "towards the light, eye space, need not be unit",
+)
+
+
+@dataclass(frozen=True)
+class Sampler:
+    name: str  # the GLSL uniform
+    path: str  # as written in the .mat file (relative to it)
+    unit: int
+
+
+@dataclass(frozen=True)
+class UniformParam:
+    name: str  # the GLSL uniform (the param's name made safe)
+    param: str  # the .mat name
+    width: int
+    default: tuple[float, ...]
+    line: int
+
+
+@dataclass
+class Interface:
+    lit: bool
+    texcoord: bool
+    normal_map: bool
+    view: bool
+    samplers: tuple[Sampler, ...]
+    params: tuple[UniformParam, ...]
+    namer: Namer = field(repr=False)  # names taken so far; the writers go on from it
+
+    @property
+    def sampler_names(self) -> dict[str, str]:
+        return {s.path: s.name for s in self.samplers}
+
+    @property
+    def param_names(self) -> dict[str, str]:
+        return {p.param: p.name for p in self.params}
+
+    @property
+    def attributes(self) -> list[tuple[str, str]]:
+        wanted = [
+            ("VertexPosition", "vec3", True),
+            ("VertexTexCoord", "vec2", self.texcoord),
+            ("VertexNormal", "vec3", self.lit),
+            ("VertexTangent", "vec4", self.normal_map),
+        ]
+        return [(n, t) for n, t, used in wanted if used]
+
+    def vertex_uniform_lines(self, initialisers: bool = True) -> list[str]:
+        name, _, default, _ = LIGHT_DIRECTION
+        return [
+            _uniform(t, n, default if n == name else None, "", initialisers)
+            for n, t in self.vertex_uniforms
+        ]
+
+    @property
+    def vertex_uniforms(self) -> list[tuple[str, str]]:
+        wanted = [
+            ("MVP", "mat4", True),
+            ("ModelViewMatrix", "mat4", self.view),
+            ("NormalMatrix", "mat3", self.lit),
+            ("LightDirStatic", "vec3", self.normal_map),
+        ]
+        return [(n, t) for n, t, used in wanted if used]
+
+    @property
+    def varyings(self) -> list[tuple[str, str]]:
+        tangent, eye = self.normal_map, self.lit and not self.normal_map
+        wanted = [
+            ("TexCoord", "vec2", self.texcoord),
+            ("Normal", "vec3", eye),
+            ("ViewDir", "vec3", eye and self.view),
+            ("LightDirStaticTan", "vec3", tangent),
+            ("ViewDirTan", "vec3", tangent and self.view),
+        ]
+        return [(n, t) for n, t, used in wanted if used]
+
+    @property
+    def fragment_inputs(self) -> list[str]:
+        notes = {
+            "TexCoord": "texture coordinates",
+            "Normal": "eye space",
+            "ViewDir": "towards the eye, eye space",
+            "LightDirStaticTan": "towards the light, tangent space",
+            "ViewDirTan": "towards the eye, tangent space",
+        }
+        return [f"in {t} {n};  // {notes[n]}" for n, t in self.varyings]
+
+    @property
+    def fragment_light(self) -> tuple[tuple[str, str, str, str], ...]:
+        """The light uniforms the fragment stage reads: (name, type, default, doc).
+        With a normal map the light's direction reaches it as a varying instead."""
+        if not self.lit:
+            return ()
+        return LIGHT_UNIFORMS if self.normal_map else (*LIGHT_UNIFORMS, LIGHT_DIRECTION)
+
+    def light_uniforms(self, initialisers: bool = True) -> list[str]:
+        return [_uniform(t, n, d, doc, initialisers) for n, t, d, doc in self.fragment_light]
+
+    def param_lines(self, initialisers: bool = True) -> list[str]:
+        return [
+            _uniform(
+                type_name(p.width),
+                p.name,
+                glsl_constant(p.default),
+                f"param {p.param}, line {p.line}",
+                initialisers,
+            )
+            for p in self.params
+        ]
+
+    @property
+    def sampler_lines(self) -> list[str]:
+        return [
+            f"uniform sampler2D {s.name};  // unit {s.unit}: {comment_text(s.path)}"
+            for s in self.samplers
+        ]
+
+
+def plan_interface(material: ir.TypedMaterial, source: Source) -> Interface:
+    m = material.ir
+    fields = dict(m.outputs)
+    lit = m.shading != "unlit"
+    namer = Namer()
+    params = tuple(
+        UniformParam(
+            namer.allocate(node.attr),
+            node.attr,
+            node.width,
+            node.value,
+            source.line_col(node.span.start)[0],
+        )
+        for node in m.nodes
+        if node.op == "param"
+    )
+    paths = list(dict.fromkeys(node.attr for node in m.nodes if node.op == "texture"))
+    samplers = tuple(
+        Sampler(namer.allocate(_stem(path) + "_tex"), path, unit) for unit, path in enumerate(paths)
+    )
+    return Interface(
+        lit=lit,
+        texcoord=any(node.op == "texcoord" for node in m.nodes),  # a texture's uv may be other
+        normal_map=lit and "normal" in fields,
+        view=lit and "specular" in fields,
+        samplers=samplers,
+        params=params,
+        namer=namer,
+    )
+
+
+def _uniform(kind: str, name: str, default: str | None, doc: str, initialisers: bool) -> str:
+    """A uniform's declaration. GLSL ES has no uniform initialisers: there the
+    default is a comment, and the host must set it (the manifest lists it)."""
+    if default is None:
+        return f"uniform {kind} {name};" + (f"  // {doc}" if doc else "")
+    if initialisers:
+        return f"uniform {kind} {name} = {default};" + (f"  // {doc}" if doc else "")
+    return f"uniform {kind} {name};  // default {default}" + (f": {doc}" if doc else "")
+
+
+def _stem(path: str) -> str:
+    return os.path.splitext(os.path.basename(path))[0] or "texture"

@@ -1,0 +1,316 @@
+"""Type-check a material: infer every node's type and apply vec4 promotion.
+
+Each node's type is the narrowest its inputs allow (a generic node takes its
+widest generic argument; narrower arguments are promoted). Narrowing is never
+implicit. Also checked here: components and swizzles, vector constructor
+widths, param defaults and the masked cutoff (constants), output field types,
+texture files, and what the main node does not reach (warnings).
+
+Returns a TypedMaterial only when there is no error, so unchecked IR cannot
+reach the passes or the backends.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, replace
+
+from matc import ir
+from matc.diagnostics import Diagnostic
+from matc.evaluate import constant_values, folded_values
+from matc.ir.nodes import BY_NAME, Port, PortKind
+from matc.ir.shading import SHADING_MODELS
+from matc.ir.types import (
+    COMPONENT_SETS,
+    FloatArray,
+    all_fit_float32,
+    component_list,
+    parse_swizzle,
+    promote_array,
+    type_name,
+)
+from matc.liveness import effective_reads, unneeded_fields
+from matc.syntax.source import Span
+
+
+@dataclass(frozen=True)
+class CheckOptions:
+    check_files: bool = True  # look for texture files (off for unsaved buffers)
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    material: ir.Material  # with widths; error nodes where a diagnostic was made
+    typed: ir.TypedMaterial | None
+    diagnostics: tuple[Diagnostic, ...]
+
+
+def check(material: ir.Material, options: CheckOptions = CheckOptions()) -> CheckResult:
+    checker = _Checker(material)
+    nodes = checker.infer_widths()
+    # What the folder will see, swept once: setting the params' defaults below
+    # changes no folded value (a param is never a constant).
+    folded = folded_values(nodes)
+    typed_nodes = checker.param_defaults(nodes, folded)
+    cutoff = checker.cutoff(typed_nodes)
+    checker.outputs(typed_nodes)
+    if options.check_files:
+        checker.texture_files(typed_nodes)
+    checker.unused(typed_nodes, folded)
+    result = replace(material, nodes=tuple(typed_nodes), cutoff=cutoff)
+    errors = any(d.is_error for d in checker.diagnostics)
+    typed = None if errors else ir.TypedMaterial(result)
+    return CheckResult(result, typed, tuple(checker.diagnostics))
+
+
+class _Checker:
+    def __init__(self, material: ir.Material) -> None:
+        self.material = material
+        self.diagnostics: list[Diagnostic] = []
+
+    def error(self, code: str, span: Span, message: str, **extra: object) -> None:
+        self.diagnostics.append(Diagnostic(code, span, message, **extra))  # type: ignore[arg-type]
+
+    # ---- types ----
+
+    def infer_widths(self) -> list[ir.Node]:
+        nodes = list(self.material.nodes)
+        for index, node in enumerate(nodes):
+            if node.op == ir.ERROR:
+                continue
+            args = [nodes[a] for a in node.args]
+            if any(a.op == ir.ERROR for a in args):
+                nodes[index] = replace(node, op=ir.ERROR, width=0)
+                continue
+            width = self._width(node, args)
+            if not width:
+                nodes[index] = replace(node, op=ir.ERROR)
+            elif width != node.width:
+                nodes[index] = ir.with_width(node, width)
+        return nodes
+
+    def _width(self, node: ir.Node, args: list[ir.Node]) -> int:
+        """The node's width, or 0 after reporting why it has none."""
+        if node.op in ("const", "param", "texcoord"):
+            return node.width
+        if node.op == "swizzle":
+            return self._swizzle(node, args[0])
+        if node.op in ("vec2", "vec3", "vec4"):
+            return self._construct(node, args)
+        fixed = _FIXED_WIDTHS[node.op]
+        width = BY_NAME[node.op].result_width or max(
+            (a.width for port_width, a in zip(fixed, args, strict=True) if not port_width),
+            default=1,
+        )
+        for position, (port_width, arg) in enumerate(zip(fixed, args, strict=True)):
+            wanted = port_width or width
+            if arg.width > wanted:
+                port = _VALUE_PORTS[node.op][position]
+                self.error(
+                    "E022",
+                    node.arg_spans[position] if node.arg_spans else arg.span,
+                    f"'{port.name}' of {node.op} takes a {type_name(wanted)}; "
+                    f"this is a {type_name(arg.width)}",
+                    notes=(
+                        f"narrowing is never implicit: pick components, "
+                        f"e.g. .{COMPONENT_SETS[1][:wanted]}",
+                    ),
+                )
+                return 0
+        return width
+
+    def _swizzle(self, node: ir.Node, base: ir.Node) -> int:
+        indices = parse_swizzle(node.attr)
+        if indices is None:
+            self.error(
+                "E021",
+                node.span,
+                f"'.{node.attr}' is not a swizzle",
+                notes=("use up to four of r g b a, or of x y z w, without mixing the sets",),
+            )
+            return 0
+        missing = [node.attr[i] for i, c in enumerate(indices) if c >= base.width]
+        if missing:
+            self.error(
+                "E020",
+                node.span,
+                f"a {type_name(base.width)} has no component '.{missing[0]}'",
+                notes=(f"a {type_name(base.width)} has {component_list(base.width)}",),
+            )
+            return 0
+        return len(indices)
+
+    def _construct(self, node: ir.Node, args: list[ir.Node]) -> int:
+        total = sum(a.width for a in args)
+        if total == node.width or (len(args) == 1 and args[0].width == 1):
+            return node.width
+        self.error(
+            "E026",
+            node.span,
+            f"{node.op} needs {node.width} components; these give {total}",
+            notes=(
+                f"give {node.width} floats, values whose widths add up to "
+                f"{node.width}, or one float for every component",
+            ),
+        )
+        return 0
+
+    # ---- constants: param defaults and the cutoff ----
+
+    def param_defaults(
+        self, nodes: list[ir.Node], folded: list[FloatArray | None]
+    ) -> list[ir.Node]:
+        # As the folder sees them (x * 0 is 0), or exactly where that is not finite.
+        exact: list[FloatArray | None] = []  # swept only when a default does not fold
+        for param in self.material.params:
+            default = (0.0,) * param.width
+            if param.default is not None:
+                value = folded[param.default]
+                if value is None:
+                    exact = exact or constant_values(nodes)
+                    value = exact[param.default]
+                arg = nodes[param.default]
+                if arg.op == ir.ERROR:
+                    continue
+                if value is None or arg.width > param.width or not all_fit_float32(value):
+                    why = (
+                        "is not a constant"
+                        if value is None
+                        else f"is a {type_name(arg.width)}"
+                        if arg.width > param.width
+                        else "is beyond the 32-bit float range"
+                    )
+                    self.error(
+                        "E025",
+                        arg.span,
+                        f"the default of '{param.name}' {why}; "
+                        f"it must be a constant {type_name(param.width)}",
+                    )
+                    continue
+                default = tuple(float(v) for v in promote_array(value.reshape(-1), param.width))
+            nodes[param.node] = replace(nodes[param.node], value=default)
+        return nodes
+
+    def cutoff(self, nodes: list[ir.Node]) -> float | None:
+        cutoff = self.material.cutoff
+        if not isinstance(cutoff, int) or isinstance(cutoff, bool):
+            return cutoff
+        if nodes[cutoff].op == ir.ERROR:
+            return 0.5
+        value = constant_values(nodes[: cutoff + 1])[cutoff]
+        if value is None or value.shape[-1] != 1 or not all_fit_float32(value):
+            reads_param = any(
+                nodes[i].op == "param"
+                for i, r in enumerate(ir.reachable(tuple(nodes), [cutoff]))
+                if r
+            )
+            notes = (
+                ("it is compiled into the shader, so a param cannot set it",) if reads_param else ()
+            )
+            self.error(
+                "E027",
+                self.material.cutoff_span,
+                "the masked cutoff must be a constant float",
+                notes=notes,
+            )
+            return 0.5
+        number = float(value[0])
+        if not 0.0 <= number <= 1.0:
+            self.error(
+                "W004",
+                self.material.cutoff_span,
+                f"cutoff {number:g} is outside [0, 1]: every fragment is "
+                f"{'kept' if number < 0 else 'discarded'}",
+            )
+        return number
+
+    # ---- the main node ----
+
+    def outputs(self, nodes: list[ir.Node]) -> None:
+        model = SHADING_MODELS[self.material.shading]
+        spans = dict(self.material.output_spans)
+        for name, index in self.material.outputs:
+            field, node = model.field(name), nodes[index]
+            assert field is not None
+            if node.op != ir.ERROR and node.width > field.accepts:
+                hint = "e.g. .r" if field.accepts == 1 else "e.g. .rgb"
+                self.error(
+                    "E022",
+                    spans.get(name, node.span),
+                    f"output '{name}' takes a {type_name(field.accepts)}; "
+                    f"this is a {type_name(node.width)}",
+                    notes=(f"narrowing is never implicit: pick components, {hint}",),
+                )
+
+    def texture_files(self, nodes: list[ir.Node]) -> None:
+        base = self.material.source_dir or "."
+        for path in dict.fromkeys(n.attr for n in nodes if n.op == "texture"):
+            node = next(n for n in nodes if n.op == "texture" and n.attr == path)
+            full = os.path.join(base, path)
+            if not os.path.isfile(full):
+                self.error(
+                    "E024",
+                    node.span,
+                    f"texture file '{path}' does not exist",
+                    notes=(
+                        f"paths are relative to the .mat file's folder ({os.path.normpath(base)})",
+                    ),
+                )
+                continue
+            from matc.preview.textures import probe  # Pillow only when there are textures
+
+            problem = probe(full)
+            if problem is not None:
+                self.error("E030", node.span, f"texture file '{path}' is {problem}")
+
+    def unused(self, nodes: list[ir.Node], values: list[FloatArray | None]) -> None:
+        material = replace(self.material, nodes=tuple(nodes))
+        unneeded = unneeded_fields(material, values)
+        for name, span in self.material.output_spans:
+            if name in unneeded and unneeded[name].warn:
+                reason = unneeded[name].reason
+                self.error("W003", span, f"'{name}' has no effect: {reason}", unnecessary=True)
+        # What the user asked for counts as used: a field set to 0 on purpose, a
+        # param default, the cutoff.
+        extra = [n for f, n in self.material.outputs if f in unneeded and not unneeded[f].warn]
+        extra += [p.default for p in self.material.params if p.default is not None]
+        if isinstance(self.material.cutoff, int) and not isinstance(self.material.cutoff, bool):
+            extra.append(self.material.cutoff)
+        read = ir.reachable(tuple(nodes), [n for _, n in self.material.outputs] + extra)
+        effective = effective_reads(material, values, extra)
+        for binding in self.material.bindings:
+            if not effective[binding.node] and nodes[binding.node].op != ir.ERROR:
+                self.error(
+                    "W001",
+                    binding.name_span,
+                    f"'{binding.name}' {_left_out(read[binding.node])}",
+                    unnecessary=True,
+                )
+        for param in self.material.params:
+            if not effective[param.node]:
+                self.error(
+                    "W002",
+                    param.name_span,
+                    f"param '{param.name}' {_left_out(read[param.node])}",
+                    unnecessary=True,
+                )
+
+
+# The ports that take a value (not a file path), per node, and the width each
+# wants: a fixed port's own (never 0), 0 for a generic one (the node's width).
+_VALUE_PORTS: dict[str, tuple[Port, ...]] = {
+    name: tuple(p for p in node.ports if p.kind is not PortKind.PATH)
+    for name, node in BY_NAME.items()
+}
+_FIXED_WIDTHS: dict[str, tuple[int, ...]] = {
+    name: tuple(p.width if p.kind is PortKind.FIXED else 0 for p in ports)
+    for name, ports in _VALUE_PORTS.items()
+}
+
+
+def _left_out(read: bool) -> str:
+    if not read:
+        return "is not used by the output; it is left out"
+    return (
+        "has no effect on the output (it feeds only what is ignored); the optimiser leaves it out"
+    )

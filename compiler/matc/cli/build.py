@@ -1,0 +1,190 @@
+"""What `matc build` writes: each material's shaders and manifest, and the
+depfiles, all checked before anything is written and then written all at once
+(`outputs.write_all`). A file that cannot be written is E031; a file name a
+make rule cannot express is E032, at the texture call that names it."""
+
+from __future__ import annotations
+
+import argparse
+import errno
+import os
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from matc import __version__
+from matc.backends.glsl import DEFAULT_TARGET, TARGETS
+from matc.backends.manifest import manifest
+from matc.cli.common import (
+    Report,
+    compile_all,
+    compile_flags,
+    compile_options,
+    failed,
+    missing_material,
+    name_clashes,
+    print_reports,
+    reports_of,
+    unwritable,
+)
+from matc.cli.outputs import WriteError, depfile_text, make_problem, write_all
+from matc.diagnostics import Diagnostic
+from matc.driver import Compilation
+from matc.syntax.source import Source, Span
+
+
+@dataclass(frozen=True)
+class Destination:
+    folder: str = "."  # -o
+    target: str = "glsl400"  # --target, for the manifest
+    depfile: str | None = None  # --depfile FILE
+    per_input_depfile: bool = False  # -MD
+    rule_target: str | None = None  # -MT
+
+
+@dataclass(frozen=True)
+class _Rule:
+    targets: list[str]
+    prerequisites: list[str]
+
+
+def outputs(compilation: Compilation, folder: str, target: str) -> dict[str, str]:
+    files: dict[str, str] = {}
+    source = compilation.analysis.source
+    for build in compilation.builds:
+        name = build.material.ir.name
+        files[os.path.join(folder, f"{name}.frag")] = build.shaders.fragment
+        files[os.path.join(folder, f"{name}.vert")] = build.shaders.vertex
+        files[os.path.join(folder, f"{name}.json")] = manifest(
+            build.material, build.shaders.interface, source.path, folder, __version__, target
+        )
+    return files
+
+
+def build_files(
+    compilations: Sequence[Compilation], to: Destination
+) -> tuple[dict[str, str], list[Report]]:
+    """Every file the build writes, or the reports of the depfile names make
+    cannot read (then nothing may be written)."""
+    files: dict[str, str] = {}
+    rules: dict[str, _Rule] = {}
+    for compilation in compilations:
+        written = outputs(compilation, to.folder, to.target)
+        files.update(written)
+        if to.per_input_depfile:
+            source = compilation.analysis.source
+            stem = os.path.splitext(os.path.basename(source.path))[0]
+            targets = [to.rule_target] if to.rule_target else sorted(written)
+            inputs = [source.path, *sorted(_textures([compilation]))]
+            rules[os.path.join(to.folder, f"{stem}.d")] = _Rule(targets, inputs)
+    if to.depfile:
+        targets = [to.rule_target] if to.rule_target else sorted(files)
+        inputs = sorted({c.analysis.source.path for c in compilations} | _textures(compilations))
+        rules[to.depfile] = _Rule(targets, inputs)
+    problems = _unexpressible(rules, compilations)
+    files.update({p: depfile_text(r.targets, r.prerequisites) for p, r in rules.items()})
+    return files, problems
+
+
+def _textures(compilations: Sequence[Compilation]) -> set[str]:
+    return {t for c in compilations for b in c.builds for t in b.textures}
+
+
+def _unexpressible(rules: dict[str, _Rule], compilations: Sequence[Compilation]) -> list[Report]:
+    """E032 once per file name make cannot read, where the user wrote it."""
+    reports: dict[str, Report] = {}
+    for depfile, rule in rules.items():
+        for word in [*rule.targets, *rule.prerequisites]:
+            reason = make_problem(word)
+            if reason is not None and word not in reports:
+                source, span = _where_named(word, compilations) or (Source(depfile, ""), Span(0, 0))
+                message = f"cannot write the depfile {depfile}: {reason}"
+                reports[word] = Report(source, (Diagnostic("E032", span, message),))
+    return list(reports.values())
+
+
+def _where_named(path: str, compilations: Sequence[Compilation]) -> tuple[Source, Span] | None:
+    """The texture call that names `path`, or 1:1 of the .mat file it is."""
+    for compilation in compilations:
+        source = compilation.analysis.source
+        if source.path == path:
+            return source, Span(0, 0)
+        for build in compilation.builds:
+            base = build.material.ir.source_dir or ""
+            for node in build.material.ir.nodes:
+                if node.op == "texture" and os.path.join(base, node.attr) == path:
+                    return source, node.span
+    return None
+
+
+def write(files: dict[str, str], compilations: Sequence[Compilation]) -> list[Report]:
+    """Write them all, or none and E031 for the file that could not be written:
+    at the material's name when its name is too long for a file name."""
+    error = write_all(files)
+    if error is None:
+        return []
+    message = f"cannot write {error.path}: {error.reason}"
+    if error.errno == errno.ENAMETOOLONG:
+        named = _material_named(error, compilations)
+        if named is not None:
+            note = "the material's name is the file's name"
+            return [Report(named[0], (Diagnostic("E031", named[1], message, notes=(note,)),))]
+    return [unwritable(error)]
+
+
+def _material_named(
+    error: WriteError, compilations: Sequence[Compilation]
+) -> tuple[Source, Span] | None:
+    stem = os.path.splitext(os.path.basename(error.path))[0]
+    for compilation in compilations:
+        for build in compilation.builds:
+            if build.material.ir.name == stem:
+                return compilation.analysis.source, build.material.ir.name_span
+    return None
+
+
+def add_parser(commands: Any) -> None:
+    """`matc build`: write each material's shaders and manifest."""
+    build = commands.add_parser("build", help="write NAME.frag, NAME.vert and NAME.json")
+    compile_flags(build)
+    build.add_argument("-o", "--output", default=".", metavar="DIR", help="output folder")
+    build.add_argument(
+        "--target",
+        choices=sorted(TARGETS),
+        default=DEFAULT_TARGET,
+        help=f"GLSL dialect (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3)",
+    )
+    build.add_argument("--print", action="store_true", help="print the fragment shader only")
+    build.add_argument("--depfile", metavar="FILE", help="write a make rule of the inputs")
+    build.add_argument("-MD", action="store_true", help="write DIR/<file>.d beside the outputs")
+    build.add_argument("-MT", metavar="TARGET", help="the depfile rule's target (default: outputs)")
+    build.add_argument("-v", "--verbose", action="store_true", help="list the files written")
+    build.set_defaults(run=cmd_build)
+
+
+def cmd_build(args: argparse.Namespace) -> int:
+    results = compile_all(args.files, compile_options(args))
+    reports = reports_of(results) + missing_material(results, args.material)
+    print_reports(reports, args.diagnostics_format)
+    if failed(reports):
+        return 1
+    compilations = [r for r in results if isinstance(r, Compilation)]
+    clashes = name_clashes(compilations)
+    if clashes:
+        print_reports(clashes, args.diagnostics_format)
+        return 1
+    if args.print:
+        for compilation in compilations:
+            for build in compilation.builds:
+                sys.stdout.write(build.shaders.fragment)
+        return 0
+    to = Destination(args.output, args.target, args.depfile, args.MD, args.MT)
+    files, problems = build_files(compilations, to)
+    problems = problems or write(files, compilations)
+    if problems:
+        print_reports(problems, args.diagnostics_format)
+        return 1
+    if args.verbose:
+        print("\n".join(sorted(files)))
+    return 0

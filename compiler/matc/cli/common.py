@@ -1,0 +1,105 @@
+"""What the commands share: compiling the files they are given and printing
+the diagnostics, as `matc check`, `build` and `graph` all report them."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from matc.backends.glsl import DEFAULT_TARGET
+from matc.cli.outputs import WriteError
+from matc.diagnostics import Diagnostic, render_json, render_text
+from matc.driver import Compilation, CompileOptions, compile_source, load
+from matc.syntax.source import Source, Span
+
+
+@dataclass(frozen=True)
+class Report:
+    source: Source
+    diagnostics: tuple[Diagnostic, ...]
+
+
+def print_reports(reports: Sequence[Report], form: str) -> None:
+    if form == "json":
+        sys.stderr.write(render_json([(r.source, r.diagnostics) for r in reports]) + "\n")
+        return
+    for report in reports:
+        for diagnostic in report.diagnostics:
+            sys.stderr.write(render_text(report.source, diagnostic) + "\n")
+
+
+def compile_all(paths: Sequence[str], options: CompileOptions) -> list[Compilation | Report]:
+    results: list[Compilation | Report] = []
+    for path in paths:
+        source, problem = load(path)
+        if problem is not None:
+            results.append(Report(source, (problem,)))
+        else:
+            results.append(compile_source(source, options))
+    return results
+
+
+def reports_of(results: Sequence[Compilation | Report]) -> list[Report]:
+    return [
+        r if isinstance(r, Report) else Report(r.analysis.source, r.diagnostics) for r in results
+    ]
+
+
+def failed(reports: Sequence[Report]) -> bool:
+    return any(d.is_error for r in reports for d in r.diagnostics)
+
+
+def missing_material(results: Sequence[Compilation | Report], wanted: str | None) -> list[Report]:
+    """`--material NAME` that no input file defines: E029, reported once."""
+    compilations = [r for r in results if isinstance(r, Compilation)]
+    if wanted is None or not compilations or any(c.analysis.checked for c in compilations):
+        return []
+    names = list(
+        dict.fromkeys(m.name.text for c in compilations for m in c.analysis.tree.materials)
+    )
+    problem = Diagnostic(
+        "E029", Span(0, 0), f"no material named '{wanted}' (found: {', '.join(names) or 'none'})"
+    )
+    return [Report(compilations[0].analysis.source, (problem,))]
+
+
+def compile_flags(sub: argparse.ArgumentParser) -> None:
+    """The inputs and flags `build` and `check` share."""
+    sub.add_argument("files", nargs="+", metavar="FILE.mat")
+    sub.add_argument("--material", metavar="NAME", help="only this material")
+    sub.add_argument("-O0", action="store_true", help="no folding or shared subexpressions")
+    sub.add_argument("--diagnostics-format", choices=("text", "json"), default="text")
+
+
+def compile_options(args: argparse.Namespace) -> CompileOptions:
+    return CompileOptions(
+        optimise=not args.O0, material=args.material, target=getattr(args, "target", DEFAULT_TARGET)
+    )
+
+
+def name_clashes(compilations: Sequence[Compilation]) -> list[Report]:
+    """Two input files defining the same material would write the same outputs."""
+    first: dict[str, Compilation] = {}
+    reports = []
+    for compilation in compilations:
+        for material in compilation.analysis.checked:
+            earlier = first.setdefault(material.name, compilation)
+            if earlier is compilation:
+                continue
+            where = earlier.analysis.source.path
+            problem = Diagnostic(
+                "E028",
+                material.name_span,
+                f"material '{material.name}' is also defined in {where}",
+                notes=("both would be written to the same files",),
+            )
+            reports.append(Report(compilation.analysis.source, (problem,)))
+    return reports
+
+
+def unwritable(error: WriteError) -> Report:
+    """E031 at 1:1 of the file that could not be written."""
+    message = f"cannot write {error.path}: {error.reason}"
+    return Report(Source(error.path, ""), (Diagnostic("E031", Span(0, 0), message),))

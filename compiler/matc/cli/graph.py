@@ -1,0 +1,424 @@
+"""`matc graph` and `matc import`: a material as a node diagram (SVG, PNG, DOT)
+or as a JSON node graph, and a JSON node graph back to `.mat` text.
+
+    matc graph FILE.mat [--material NAME] -o OUT.svg|OUT.png|OUT.dot|OUT.json
+               [--format svg|png|dot|json] [--previews] [--include-unused] [--rankdir LR|TB]
+    matc import GRAPH.json -o OUT.mat
+
+matc writes the DOT itself (matc.graph.dot) and runs Graphviz's `dot` for
+SVG and PNG, in the output's folder, where the image paths of the DOT start.
+`--previews` renders each drawn node's own value (matc.driver.preview_shaders)
+on a small sphere into OUT.previews/NODE-ID.png beside an SVG or DOT (a PNG
+embeds them, so they are rendered into a temporary folder), and the whole
+material on the main node; constants show their value as text (and a colour
+swatch) instead. Exit status as for the other commands: 0 done,
+1 errors (diagnostics, a graph that is not valid, Graphviz missing or
+failing), 2 bad usage.
+
+`matc import` reads the JSON's structure (matc.graph.json_io), builds the
+syntax tree (matc.graph.to_mat) and runs the ordinary analysis on it, resolve
+and check, which judge everything the graph means; their diagnostics point
+into the JSON and name the graph node they are about. Only a graph without
+errors is written, in fmt's style.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import replace
+from typing import Any
+
+from matc import __version__, ir
+from matc.check import CheckOptions, check
+from matc.cli.common import compile_all, failed, missing_material, print_reports, reports_of
+from matc.diagnostics import Diagnostic, render_text, sort_diagnostics
+from matc.driver import Compilation, CompileOptions
+from matc.graph.build import build_graph, graph_of
+from matc.graph.dot import BODY, dot_text
+from matc.graph.json_io import from_json, json_spans, to_json
+from matc.graph.model import Graph, GraphError, GraphMaterial, JsonPath, path_text
+from matc.graph.to_mat import graph_syntax
+from matc.resolve import resolve
+from matc.syntax import tree as ast
+from matc.syntax.printer import format_material
+from matc.syntax.source import NO_SPAN, Source, Span
+
+FORMATS = ("svg", "png", "dot", "json")
+MISSING_DOT = (
+    "matc graph: Graphviz's `dot` is not installed, and {what} needs it: install the "
+    "Debian package graphviz (apt-get install graphviz), or write -o OUT.dot"
+)
+
+
+def add_graph_parsers(commands: Any) -> None:
+    """Add `graph` and `import` to the CLI's subcommands (argparse subparsers)."""
+    graph = commands.add_parser(
+        "graph", help="draw a material's node graph (SVG, PNG, DOT) or write it as JSON"
+    )
+    graph.add_argument("file", metavar="FILE.mat")
+    graph.add_argument("--material", metavar="NAME", help="only this material (default: all)")
+    graph.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        metavar="OUT.svg|OUT.png|OUT.dot|OUT.json",
+        help="the format follows the extension unless --format says; - is stdout",
+    )
+    graph.add_argument("--format", choices=FORMATS, help="svg, png, dot or json")
+    graph.add_argument(
+        "--previews", action="store_true", help="show each node's value on a small sphere"
+    )
+    graph.add_argument("--preview-size", type=int, default=48, metavar="PX", help="(48)")
+    graph.add_argument(
+        "--include-unused",
+        action="store_true",
+        help="also draw what the shader leaves out (faded, dashed)",
+    )
+    graph.add_argument("--rankdir", choices=("LR", "TB"), default="LR", help="LR (default) or TB")
+    graph.set_defaults(run=run_graph)
+
+    imported = commands.add_parser("import", help="write .mat text from a JSON node graph")
+    imported.add_argument("file", metavar="GRAPH.json")
+    imported.add_argument("-o", "--output", required=True, metavar="OUT.mat", help="- is stdout")
+    imported.set_defaults(run=run_import)
+
+
+def _format(args: argparse.Namespace) -> str | None:
+    if args.format:
+        return str(args.format)
+    extension = os.path.splitext(args.output)[1].lower().lstrip(".")
+    if args.output == "-":
+        return "dot"
+    return extension if extension in FORMATS else None
+
+
+def _write_bytes(path: str, data: bytes) -> None:
+    """Atomically (a temporary file in the same folder, renamed over the target)."""
+    if path == "-":
+        sys.stdout.buffer.write(data)
+        sys.stdout.flush()
+        return
+    directory = os.path.dirname(path) or "."
+    os.makedirs(directory, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=directory, prefix=".matc-", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "wb") as out:
+            out.write(data)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)  # mkstemp makes it private
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
+
+
+def _compile(args: argparse.Namespace) -> Compilation | None:
+    """Compile FILE.mat, printing its diagnostics; None when there was an error."""
+    results = compile_all([args.file], CompileOptions(material=args.material))
+    reports = reports_of(results) + missing_material(results, args.material)
+    print_reports(reports, "text")
+    if failed(reports):
+        return None
+    compilation = results[0]
+    assert isinstance(compilation, Compilation)
+    return compilation
+
+
+def run_graph(args: argparse.Namespace) -> int:
+    form = _format(args)
+    if form is None:
+        print(
+            f"matc graph: cannot tell the format of {args.output!r}: name it .svg, .png, .dot "
+            "or .json, or give --format",
+            file=sys.stderr,
+        )
+        return 2
+    if args.previews and (args.output == "-" or form == "json"):
+        print(
+            "matc graph: --previews draws images beside a file: give -o OUT.svg|.png|.dot",
+            file=sys.stderr,
+        )
+        return 2
+    if not 8 <= args.preview_size <= 512:
+        print("matc graph: --preview-size takes 8 to 512 pixels", file=sys.stderr)
+        return 2
+    dot = shutil.which("dot") if form in ("svg", "png") else None
+    if form in ("svg", "png") and dot is None:
+        print(MISSING_DOT.format(what=f"-o *.{form}"), file=sys.stderr)
+        return 1
+    compilation = _compile(args)
+    if compilation is None:
+        return 1
+    out_dir = os.path.dirname(os.path.abspath(args.output)) if args.output != "-" else os.getcwd()
+    if form == "json":
+        text = to_json(graph_of(compilation, out_dir), f"matc {__version__}")
+        _write_bytes(args.output, text.encode("utf-8"))
+        return 0
+    with tempfile.TemporaryDirectory(prefix="matc-graph-") as scratch:
+        previews: dict[str, str] = {}
+        if args.previews:
+            folder = (
+                os.path.join(scratch, "previews")
+                if form == "png"
+                else os.path.splitext(args.output)[0] + ".previews"
+            )
+            try:
+                previews = render_previews(
+                    compilation, folder, args.preview_size, args.include_unused
+                )
+            except PreviewError as error:
+                print(f"matc graph: {error}", file=sys.stderr)
+                return 1
+        text = dot_text(
+            compilation,
+            out_dir,
+            rankdir=args.rankdir,
+            include_unused=args.include_unused,
+            previews=previews,
+        )
+        if form == "dot":
+            _write_bytes(args.output, text.encode("utf-8"))
+            return 0
+        assert dot is not None
+        os.makedirs(out_dir, exist_ok=True)  # dot runs there
+        return _run_dot(dot, form, text, out_dir, args.output)
+
+
+def _run_dot(dot: str, form: str, text: str, out_dir: str, output: str) -> int:
+    command = [dot, f"-T{form}"] + (["-Gdpi=120"] if form == "png" else [])
+    try:
+        done = subprocess.run(
+            command, input=text.encode("utf-8"), cwd=out_dir, capture_output=True, check=False
+        )
+    except OSError as error:
+        print(f"matc graph: cannot run {dot}: {error.strerror}", file=sys.stderr)
+        return 1
+    if done.returncode != 0 or not done.stdout:
+        problem = done.stderr.decode("utf-8", "replace").strip().splitlines()
+        print(
+            f"matc graph: Graphviz's dot failed ({done.returncode}): "
+            + (problem[-1] if problem else "no output"),
+            file=sys.stderr,
+        )
+        return 1
+    _write_bytes(output, done.stdout)
+    return 0
+
+
+# ---- previews ----
+
+
+class PreviewError(Exception):
+    pass
+
+
+def render_previews(
+    compilation: Compilation,
+    folder: str,
+    size: int = 48,
+    include_unused: bool = False,
+    renderer: Any = None,
+) -> dict[str, str]:
+    """Each drawn node's value (all components, unclamped, as an unlit colour)
+    on a sphere, and the material itself on the main node: FOLDER/NODE-ID.png.
+    Returns node id -> file."""
+    try:
+        from PIL import Image
+
+        from matc.preview.render import Renderer, View, to_8bit
+        from matc.preview.session import built_materials
+
+        renderer = renderer or Renderer()
+    except Exception as error:  # no moderngl, no EGL, no GL 4.0
+        raise PreviewError(f"--previews needs an OpenGL 4.0 context (Mesa EGL): {error}") from None
+    source = compilation.analysis.source
+    # Twice the size it is drawn at (sharp at the PNG's 120 dpi), on the node's colour.
+    view = View(mesh="sphere", size=2 * size, samples=4, background=_rgb(BODY))
+    os.makedirs(folder, exist_ok=True)
+    graph = build_graph(source, compilation.analysis.checked)
+    files: dict[str, str] = {}
+
+    def save(node_id: str, image: Any) -> None:
+        path = os.path.join(folder, f"{node_id}.png")
+        Image.fromarray(to_8bit(image)[..., :3], "RGB").save(path, format="PNG")
+        files[node_id] = path
+
+    built = built_materials(compilation)
+    for material, typed, whole in zip(
+        graph.materials, compilation.analysis.typed, built, strict=True
+    ):
+        assert typed is not None
+        for node in material.nodes:
+            if node.index < 0 or node.kind == "const" or not (node.live or include_unused):
+                continue  # a constant shows its value (and a colour its swatch) already
+            shown = _focused(typed, node.index, source)
+            if shown is not None:
+                save(node.id, renderer.render(shown, view).image)
+        save(material.main_id, renderer.render(whole, view).image)
+    return files
+
+
+def _rgb(colour: str) -> tuple[float, float, float]:
+    return tuple(int(colour[i : i + 2], 16) / 255.0 for i in (1, 3, 5))  # type: ignore[return-value]
+
+
+def _focused(typed: ir.TypedMaterial, index: int, source: Source) -> Any:
+    """The material that shows node `index`'s raw value (what preview_shaders
+    writes for a binding), ready for the renderer."""
+    import json
+
+    from matc.backends.manifest import manifest
+    from matc.driver import focus_on, preview_shaders
+    from matc.preview.render import BuiltMaterial
+
+    key = f"#node{index}"  # no binding can be called that
+    node = typed.ir.nodes[index]
+    extra = ir.Binding(key, index, node.span, node.span)
+    marked = ir.TypedMaterial(replace(typed.ir, bindings=(extra, *typed.ir.bindings)))
+    shaders = preview_shaders(marked, key, source)
+    focused = focus_on(marked, key)
+    if shaders is None or focused is None:
+        return None
+    folder = os.path.dirname(source.path) or "."
+    data = json.loads(manifest(focused, shaders.interface, source.path, folder, __version__))
+    return BuiltMaterial(shaders.vertex, shaders.fragment, data, folder)
+
+
+# ---- import ----
+
+
+def run_import(args: argparse.Namespace) -> int:
+    text = _read_graph(args.file)
+    if text is None:
+        return 1
+    json_source = Source(args.file, text)
+    try:
+        graph = from_json(text)
+        written = _text_of(graph, json_source, args.output)
+    except GraphError as error:
+        _print_problems(json_source, error)
+        return 1
+    except RecursionError:
+        print(f"{args.file}: error: the graph nests too deeply to print", file=sys.stderr)
+        return 1
+    if written is None:
+        return 1
+    mat, materials = written
+    _write_bytes(args.output, mat.encode("utf-8"))
+    _warn_missing_textures(materials, args.output)
+    return 0
+
+
+def _read_graph(path: str) -> str | None:
+    try:
+        with open(path, encoding="utf-8") as handle:
+            return handle.read()
+    except (OSError, UnicodeDecodeError) as error:
+        why = error.strerror if isinstance(error, OSError) else "it is not UTF-8"
+        print(f"{path}: error: cannot read the graph: {why}", file=sys.stderr)
+        return None
+
+
+def _text_of(graph: Graph, json_source: Source, out: str) -> tuple[str, list[ir.Material]] | None:
+    """The .mat text of a graph and its checked materials; None after printing
+    the errors resolve and check found, located in the JSON."""
+    tree = graph_syntax(graph)
+    materials, errors = _analyse(tree, out)
+    if errors:  # again, located: finding every value in the JSON costs more than the rest
+        spans = json_spans(json_source.text)
+        _, errors = _analyse(graph_syntax(graph, spans), out)
+        origins = _Origins(graph, spans)
+        for diagnostic in errors:
+            print(render_text(json_source, origins.noted(diagnostic)), file=sys.stderr)
+        return None
+    return "\n".join(format_material(m) for m in tree.materials), materials
+
+
+def _print_problems(json_source: Source, error: GraphError) -> None:
+    """Structural problems, each at the JSON value it is about (or the nearest
+    value around it that the text has)."""
+    if error.line_col is not None:
+        where = [f":{error.line_col[0]}:{error.line_col[1]}"] * len(error.problems)
+    else:
+        spans = json_spans(json_source.text)
+        where = [_location(json_source, spans, problem.where) for problem in error.problems]
+    for at, problem in zip(where, error.problems, strict=True):
+        print(f"{json_source.path}{at}: error: {problem}", file=sys.stderr)
+
+
+def _location(json_source: Source, spans: dict[JsonPath, Span], path: JsonPath) -> str:
+    for length in range(len(path), -1, -1):
+        span = spans.get(path[:length])
+        if span is not None:
+            line, col = json_source.line_col(span.start)
+            return f":{line}:{col}"
+    return ""
+
+
+def _analyse(tree: ast.File, out: str) -> tuple[list[ir.Material], list[Diagnostic]]:
+    """Resolve and check the tree (texture files aside: they are only warned
+    about); the checked materials and the errors, in source order."""
+    folder = os.path.dirname(out) if out != "-" else os.getcwd()
+    resolved = resolve(tree, folder)
+    diagnostics = list(resolved.diagnostics)
+    materials = []
+    for material in resolved.materials:
+        result = check(material, CheckOptions(check_files=False))
+        diagnostics.extend(result.diagnostics)
+        materials.append(result.material)
+    return materials, [d for d in sort_diagnostics(diagnostics) if d.is_error]
+
+
+class _Origins:
+    """Which graph node, edge or binding a diagnostic's span lies in, as a note."""
+
+    def __init__(self, graph: Graph, spans: dict[JsonPath, Span]) -> None:
+        self.places: list[tuple[Span, str]] = []
+        for index, material in enumerate(graph.materials):
+            where: JsonPath = ("materials", index)
+            for label, path in _labels(material, where):
+                span = spans.get(path)
+                if span is not None:
+                    self.places.append((span, f"{label} ({path_text(path)})"))
+
+    def noted(self, diagnostic: Diagnostic) -> Diagnostic:
+        start = diagnostic.span.start
+        inside = [(s.end - s.start, label) for s, label in self.places if s.start <= start < s.end]
+        if not inside or diagnostic.span == NO_SPAN:
+            return diagnostic
+        note = f"in the graph: {min(inside)[1]}"
+        return replace(diagnostic, notes=(*diagnostic.notes, note))
+
+
+def _labels(material: GraphMaterial, where: JsonPath) -> list[tuple[str, JsonPath]]:
+    out = [(f"node '{n.id}'", (*where, "nodes", i)) for i, n in enumerate(material.nodes)]
+    for i, e in enumerate(material.edges):
+        out.append(
+            (f"edge {e.source}:{e.source_port} -> {e.target}:{e.target_port}", (*where, "edges", i))
+        )
+    out += [
+        (f"binding '{name}'", (*where, "bindings", i))
+        for i, (name, _) in enumerate(material.bindings)
+    ]
+    return out
+
+
+def _warn_missing_textures(materials: list[ir.Material], out: str) -> None:
+    if out == "-":
+        return
+    base = os.path.dirname(out) or "."
+    for material in materials:
+        for path in dict.fromkeys(n.attr for n in material.nodes if n.op == "texture"):
+            if not os.path.isfile(os.path.join(base, path)):
+                print(
+                    f"{out}: warning: texture file '{path}' does not exist beside it "
+                    f"(paths are relative to the .mat file's folder)",
+                    file=sys.stderr,
+                )

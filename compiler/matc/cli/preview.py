@@ -1,0 +1,169 @@
+"""`matc preview`: render a material on a mesh to PNG, or to an animated GIF.
+
+The renderer (moderngl) and Pillow are imported only when the command runs."""
+
+from __future__ import annotations
+
+import argparse
+import io
+import math
+import sys
+from typing import Any
+
+from matc.cli.common import (
+    compile_all,
+    failed,
+    missing_material,
+    print_reports,
+    reports_of,
+    unwritable,
+)
+from matc.cli.outputs import write_all
+from matc.driver import Compilation, CompileOptions
+
+
+def add_parser(commands: Any) -> None:
+    """`matc preview`: render the material on a mesh."""
+    preview = commands.add_parser("preview", help="render the material on a mesh to PNG or GIF")
+    preview.add_argument(
+        "file",
+        metavar="FILE.mat|NAME.json",
+        help="a .mat file, or a manifest that matc build wrote",
+    )
+    preview.add_argument("--material", metavar="NAME", help="which material (default: first)")
+    preview.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.gif")
+    preview.add_argument(
+        "--mesh", default="sphere", choices=("sphere", "cube", "cylinder", "teapot", "plane")
+    )
+    preview.add_argument("--size", type=_positive, default=512, help="pixels per side (512)")
+    preview.add_argument("--samples", type=_square, default=1, help="per pixel: 1, 4, 16, 64...")
+    preview.add_argument("--yaw", type=float, default=30.0, metavar="DEG")
+    preview.add_argument("--pitch", type=float, default=20.0, metavar="DEG")
+    preview.add_argument("--distance", type=float, default=3.5, metavar="D")
+    preview.add_argument("--fov", type=float, default=40.0, metavar="DEG")
+    preview.add_argument(
+        "--light-dir",
+        type=_triple,
+        default=(0.5, 0.7, 1.0),
+        metavar="X,Y,Z",
+        help="towards the light, in eye space",
+    )
+    preview.add_argument("--light-color", type=_triple, default=(1.0, 1.0, 1.0), metavar="R,G,B")
+    preview.add_argument("--diffuse-intensity", type=float, default=1.0, metavar="F")
+    preview.add_argument("--ambient-intensity", type=float, default=0.2, metavar="F")
+    preview.add_argument("--background", type=_triple, default=(0.12, 0.12, 0.14), metavar="R,G,B")
+    preview.add_argument(
+        "--sheet", action="store_true", help="sphere, cube, cylinder and teapot side by side"
+    )
+    preview.add_argument(
+        "--turntable",
+        type=int,
+        default=0,
+        metavar="N",
+        help="N frames about the Y axis, as an animated GIF",
+    )
+    preview.set_defaults(run=cmd_preview)
+
+
+def _triple(text: str) -> tuple[float, float, float]:
+    try:
+        x, y, z = (float(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected three numbers like 1,0.5,0: {text!r}") from None
+    return x, y, z
+
+
+def _square(text: str) -> int:
+    value = int(text) if text.isdigit() else -1
+    if value < 1 or math.isqrt(value) ** 2 != value:
+        raise argparse.ArgumentTypeError(f"a square number of samples (1, 4, 16, 64...): {text!r}")
+    return value
+
+
+def _positive(text: str) -> int:
+    value = int(text) if text.isdigit() else 0
+    if not 1 <= value <= 8192:
+        raise argparse.ArgumentTypeError(f"a whole number from 1 to 8192: {text!r}")
+    return value
+
+
+def _image_bytes(path: str, frames: list[Any]) -> bytes:
+    """PNG for one frame, an animated GIF for several (or for a .gif name)."""
+    from PIL import Image
+
+    from matc.preview.render import to_8bit
+
+    images = [Image.fromarray(to_8bit(frame)[..., :3], "RGB") for frame in frames]
+    data = io.BytesIO()
+    if len(images) > 1 or path.lower().endswith(".gif"):
+        images[0].save(
+            data,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=40,
+            loop=0,
+            optimize=False,
+        )
+    else:
+        images[0].save(data, format="PNG")
+    return data.getvalue()
+
+
+def cmd_preview(args: argparse.Namespace) -> int:
+    from matc.preview.render import Camera, Light, Renderer, View
+    from matc.preview.session import (
+        built_from_manifest,
+        built_materials,
+        explain_driver_log,
+        render_views,
+    )
+    from matc.preview.textures import TextureError
+
+    if args.turntable and not args.output.lower().endswith(".gif"):
+        print(
+            "matc preview: --turntable writes an animated GIF: name the output *.gif",
+            file=sys.stderr,
+        )
+        return 2
+    if args.file.endswith(".json"):
+        material = built_from_manifest(args.file)
+    else:
+        results = compile_all([args.file], CompileOptions(material=args.material))
+        reports = reports_of(results) + missing_material(results, args.material)
+        print_reports(reports, "text")
+        if failed(reports):
+            return 1
+        compilation = results[0]
+        assert isinstance(compilation, Compilation)
+        material = built_materials(compilation)[0]
+    view = View(
+        mesh=args.mesh,
+        size=args.size,
+        samples=args.samples,
+        background=args.background,
+        camera=Camera(args.yaw, args.pitch, args.distance, args.fov),
+        light=Light(
+            args.light_dir, args.light_color, args.diffuse_intensity, args.ambient_intensity
+        ),
+    )
+    try:
+        frames, log = render_views(
+            Renderer(), material, view, sheet=args.sheet, turntable=args.turntable
+        )
+    except TextureError as error:
+        print(f"{args.file}: error[E030]: {error}", file=sys.stderr)
+        return 1
+    unwritten = write_all({args.output: _image_bytes(args.output, frames)})
+    if unwritten is not None:  # written as build writes: 0666 less the umask, atomically
+        print_reports([unwritable(unwritten)], "text")
+        return 1
+    if log is not None:
+        print(
+            f"{args.file}: error: the driver rejected the shader; drew the fallback material",
+            file=sys.stderr,
+        )
+        for line in explain_driver_log(log, material.fragment, material.vertex):
+            print(f"  {line}", file=sys.stderr)
+        return 1
+    return 0

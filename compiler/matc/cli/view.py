@@ -1,0 +1,128 @@
+"""The `matc view` subcommand: serve the live viewer, or export it as one page."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import sys
+import webbrowser
+from typing import Any
+
+from matc.diagnostics import Diagnostic, render_text
+from matc.driver import Compilation
+from matc.syntax.source import Source, Span
+from matc.view.texture_files import MAX_TEXTURE_BYTES
+
+DEFAULT_PORT = 8137
+
+
+def add_view_parser(commands: Any) -> None:
+    view = commands.add_parser(
+        "view",
+        help="draw the material live in the browser (WebGL2), or --export a page",
+        description=(
+            "Serve a live viewer page for FILE.mat. The server answers only its own "
+            "routes; it sends a texture only when it compiled as an image, is a regular "
+            f"file of at most {MAX_TEXTURE_BYTES // 2**20} MiB whose real path (symlinks "
+            "resolved) lies in the .mat file's folder or an --allow-dir folder, and only "
+            "with its image format's content type."
+        ),
+    )
+    view.add_argument("file", metavar="FILE.mat")
+    view.add_argument("--material", metavar="NAME", help="which material to show first")
+    view.add_argument(
+        "--port", type=int, default=DEFAULT_PORT, help=f"({DEFAULT_PORT}; 0 picks a free one)"
+    )
+    view.add_argument(
+        "--host", default="127.0.0.1", help="interface to listen on (127.0.0.1: this machine only)"
+    )
+    view.add_argument(
+        "--allow-dir",
+        metavar="DIR",
+        action="append",
+        default=[],
+        help="also serve textures from DIR (repeatable; by default only the .mat file's folder)",
+    )
+    view.add_argument("--open", action="store_true", help="open the page in the web browser")
+    view.add_argument(
+        "--export", metavar="OUT.html", help="write one self-contained page instead of serving"
+    )
+    view.set_defaults(run=run_view)
+
+
+def _missing_material(source: Source, compilation: Compilation, wanted: str | None) -> bool:
+    if wanted is None or not compilation.ok or compilation.builds:
+        return False
+    names = ", ".join(m.name.text for m in compilation.analysis.tree.materials) or "none"
+    problem = Diagnostic("E029", Span(0, 0), f"no material named '{wanted}' (found: {names})")
+    sys.stderr.write(render_text(source, problem) + "\n")
+    return True
+
+
+def _print_diagnostics(source: Source, compilation: Compilation) -> None:
+    for diagnostic in compilation.diagnostics:
+        sys.stderr.write(render_text(source, diagnostic) + "\n")
+
+
+def run_view(args: argparse.Namespace) -> int:
+    if args.export:
+        return _export(args)
+    return _serve(args)
+
+
+def _export(args: argparse.Namespace) -> int:
+    from matc.cli.common import print_reports, unwritable
+    from matc.cli.outputs import write_all
+    from matc.view.export import export_page
+
+    source, compilation, html = export_page(args.file, args.material)
+    _print_diagnostics(source, compilation)
+    if html is None or _missing_material(source, compilation, args.material):
+        return 1
+    error = write_all({args.export: html})
+    if error is not None:  # E031, as matc build reports it
+        print_reports([unwritable(error)], "text")
+        return 1
+    return 0
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from matc.view.server import LiveMaterial, Snapshot, ViewServer, serve
+
+    live = LiveMaterial(args.file, args.material, tuple(args.allow_dir))
+    compilation = live.snapshot.compilation
+    source = compilation.analysis.source
+    if not os.path.isfile(args.file):
+        _print_diagnostics(source, compilation)  # E004: cannot read it
+        return 1
+    if _missing_material(source, compilation, args.material):
+        return 1
+
+    def report(snapshot: Snapshot) -> None:
+        for line in [*snapshot.diagnostics, *snapshot.notes]:
+            sys.stderr.write(line + "\n")
+        state = "compiled" if snapshot.ok else "has errors; the page keeps the last good shader"
+        sys.stderr.write(f"matc view: {args.file} {state} (update {snapshot.generation})\n")
+        sys.stderr.flush()
+
+    def ready(server: ViewServer) -> None:
+        print(f"matc view: serving {args.file} at {server.url} (Ctrl-C stops)", flush=True)
+        if args.open:
+            webbrowser.open(server.url)
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt  # SIGTERM stops it as Ctrl-C does: sockets closed, exit 0
+
+    signal.signal(signal.SIGTERM, interrupt)
+    report(live.snapshot)
+    try:
+        serve(live, args.host, args.port, ready, report)
+    except OSError as error:
+        print(
+            f"matc view: cannot listen on {args.host}:{args.port}: {error.strerror or error}"
+            " (--port 0 picks a free port)",
+            file=sys.stderr,
+        )
+        return 1
+    return 0

@@ -1,0 +1,161 @@
+"""Diagnostics are data: every stage returns them beside its result.
+
+Each code is defined once in CODES with its severity and a one-line summary; the
+reference (docs/language.md) lists the same table.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+
+from matc.syntax.source import Source, Span
+
+
+class Severity(Enum):
+    ERROR = "error"
+    WARNING = "warning"
+
+
+@dataclass(frozen=True, slots=True)
+class Related:
+    """A secondary location that explains a diagnostic (e.g. each node of a cycle)."""
+
+    span: Span
+    message: str
+
+
+@dataclass(frozen=True, slots=True)
+class Diagnostic:
+    code: str
+    span: Span
+    message: str
+    notes: tuple[str, ...] = ()
+    related: tuple[Related, ...] = ()
+    # Replacement text offered as a fix at `span` ("did you mean"), for editors.
+    suggestion: str | None = None
+    # True for code that is left out of the shader (editors fade it).
+    unnecessary: bool = False
+
+    @property
+    def severity(self) -> Severity:
+        return CODES[self.code][0]
+
+    @property
+    def is_error(self) -> bool:
+        return self.severity is Severity.ERROR
+
+
+E, W = Severity.ERROR, Severity.WARNING
+
+CODES: dict[str, tuple[Severity, str]] = {
+    "E001": (E, "syntax error: unexpected token"),
+    "E002": (E, "syntax error: unexpected character"),
+    "E003": (E, "invalid literal (number out of range, malformed colour)"),
+    "E004": (E, "the file cannot be read or is not UTF-8"),
+    "E005": (E, "the file defines no material"),
+    "E010": (E, "a name is bound twice"),
+    "E011": (E, "an output field is bound twice"),
+    "E012": (E, "unknown name"),
+    "E013": (E, "unknown node"),
+    "E014": (E, "unknown argument name"),
+    "E015": (E, "wrong number of arguments"),
+    "E016": (E, "an argument is given twice, or positionally after a named one"),
+    "E017": (E, "a cycle: a node feeds itself"),
+    "E018": (E, "unknown output field"),
+    "E019": (E, "unknown or repeated setting"),
+    "E020": (E, "a component the value does not have"),
+    "E021": (E, "malformed swizzle"),
+    "E022": (E, "a value that cannot be promoted to the type wanted"),
+    "E023": (E, "wrong kind of argument (text where a value is wanted, or the reverse)"),
+    "E024": (E, "a texture file that does not exist"),
+    "E025": (E, "a param default that is not a constant of the param's type"),
+    "E026": (E, "a vector constructor with the wrong number of components"),
+    "E027": (E, "a setting argument that is not a constant"),
+    "E028": (E, "two materials with the same name"),
+    "E029": (E, "no material of that name (--material)"),
+    "E030": (E, "a texture file that is not an image Pillow can read"),
+    "E031": (E, "an output file that cannot be written (-o, --depfile, preview's -o)"),
+    "E032": (E, "a file name that a depfile's make rule cannot express"),
+    "W001": (W, "a node that has no effect on the output; it is left out"),
+    "W002": (W, "a param that has no effect on the output; it is left out"),
+    "W003": (
+        W,
+        "an output field that has no effect (alpha when opaque, shininess without specular, ...)",
+    ),
+    "W004": (W, "a masked cutoff outside [0, 1]"),
+}
+
+
+@dataclass(frozen=True)
+class Diagnostics:
+    """The diagnostics of one source, in the order they were found."""
+
+    source: Source
+    items: tuple[Diagnostic, ...] = field(default_factory=tuple)
+
+    @property
+    def has_errors(self) -> bool:
+        return any(d.is_error for d in self.items)
+
+
+def sort_diagnostics(items: Iterable[Diagnostic]) -> list[Diagnostic]:
+    """Source order, then code: the order every front end prints."""
+    return sorted(items, key=lambda d: (d.span.start, d.span.end, d.code, d.message))
+
+
+def render_text(source: Source, diagnostic: Diagnostic) -> str:
+    """`path:line:col: error[E012]: message`, the source line, a caret, then notes."""
+    line, col = source.line_col(diagnostic.span.start)
+    kind = diagnostic.severity.value
+    out = [f"{source.path}:{line}:{col}: {kind}[{diagnostic.code}]: {diagnostic.message}"]
+    if source.text:
+        text = source.line_text(line)
+        end_line, end_col = source.line_col(max(diagnostic.span.end, diagnostic.span.start))
+        width = (end_col - col) if end_line == line else len(text) - col + 1
+        gutter = f"{line:>4} | "
+        out.append(gutter + text.expandtabs(1))
+        out.append(" " * (len(gutter) + col - 1) + "^" + "~" * max(width - 1, 0))
+    out.extend(f"  note: {note}" for note in diagnostic.notes)
+    if diagnostic.suggestion is not None:
+        out.append(f"  help: did you mean '{diagnostic.suggestion}'?")
+    for rel in diagnostic.related:
+        out.append(f"  note: {source.location(rel.span)}: {rel.message}")
+    return "\n".join(out)
+
+
+def to_json_obj(source: Source, diagnostic: Diagnostic) -> dict[str, object]:
+    line, col = source.line_col(diagnostic.span.start)
+    end_line, end_col = source.line_col(diagnostic.span.end)
+    return {
+        "file": source.path,
+        "code": diagnostic.code,
+        "severity": diagnostic.severity.value,
+        "message": diagnostic.message,
+        "line": line,
+        "column": col,
+        "end_line": end_line,
+        "end_column": end_col,
+        "start": diagnostic.span.start,
+        "end": diagnostic.span.end,
+        "notes": list(diagnostic.notes),
+        "related": [
+            {"location": source.location(r.span), "message": r.message} for r in diagnostic.related
+        ],
+        "suggestion": diagnostic.suggestion,
+    }
+
+
+def render_json(reports: Sequence[tuple[Source, Sequence[Diagnostic]]]) -> str:
+    objs = [to_json_obj(src, d) for src, ds in reports for d in ds]
+    return json.dumps(objs, indent=2)
+
+
+def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
+    """The closest candidate to a misspelt name, if one is close enough."""
+    import difflib
+
+    matches = difflib.get_close_matches(name, sorted(set(candidates)), n=1, cutoff=0.6)
+    return matches[0] if matches else None

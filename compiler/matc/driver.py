@@ -1,0 +1,180 @@
+"""The pipeline, stage by stage: the one API that the CLI, the language server,
+the benchmarks and the tests call.
+
+    load -> parse -> resolve -> check -> passes -> glsl + manifest
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
+
+from matc import __version__, ir
+from matc.backends.glsl import DEFAULT_TARGET, GlslOptions, Shaders, generate
+from matc.check import CheckOptions, check
+from matc.diagnostics import Diagnostic, sort_diagnostics
+from matc.passes import PassOptions, optimise
+from matc.resolve import resolve
+from matc.syntax import tree as ast
+from matc.syntax.parser import parse
+from matc.syntax.source import Source, Span
+
+
+@dataclass(frozen=True)
+class CompileOptions:
+    optimise: bool = True  # False: -O0
+    check_files: bool = True
+    material: str | None = None  # only this material
+    target: str = DEFAULT_TARGET  # a GLSL dialect: a key of matc.backends.glsl.TARGETS
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Parse, resolve and check of one source: what editors need."""
+
+    source: Source
+    tree: ast.File
+    checked: tuple[ir.Material, ...]  # with widths, errors marked
+    typed: tuple[ir.TypedMaterial | None, ...]
+    diagnostics: tuple[Diagnostic, ...]
+
+    @property
+    def has_errors(self) -> bool:
+        return any(d.is_error for d in self.diagnostics)
+
+
+@dataclass(frozen=True)
+class MaterialBuild:
+    material: ir.TypedMaterial  # after the passes
+    shaders: Shaders
+    textures: tuple[str, ...]  # paths of the images it reads, as the filesystem sees them
+
+
+@dataclass(frozen=True)
+class Compilation:
+    analysis: Analysis
+    builds: tuple[MaterialBuild, ...] = field(default_factory=tuple)
+
+    @property
+    def diagnostics(self) -> tuple[Diagnostic, ...]:
+        return self.analysis.diagnostics
+
+    @property
+    def ok(self) -> bool:
+        return not self.analysis.has_errors
+
+
+def load(path: str) -> tuple[Source, Diagnostic | None]:
+    """Read a file as UTF-8; a problem is a diagnostic, not an exception."""
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except OSError as error:
+        return Source(path, ""), Diagnostic(
+            "E004", Span(0, 0), f"cannot read file: {error.strerror}"
+        )
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        good = data[: error.start].decode("utf-8")
+        text = good + data[error.start :].decode("utf-8", errors="replace")
+        return Source(path, text), Diagnostic(
+            "E004",
+            Span(len(good), len(good) + 1),
+            f"the file is not UTF-8 (byte 0x{data[error.start]:02x} at byte offset {error.start})",
+        )
+    return Source(path, text), None
+
+
+@contextmanager
+def _no_cyclic_gc() -> Iterator[None]:
+    """A compile builds ~15 tracked objects per node and leaves almost no cycles:
+    the cyclic collector would walk the growing heap again and again (41% of a
+    100,000-node compile), so it is paused while the stages run."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def analyse(source: Source, options: CompileOptions = CompileOptions()) -> Analysis:
+    with _no_cyclic_gc():
+        return _analyse(source, options)
+
+
+def _analyse(source: Source, options: CompileOptions) -> Analysis:
+    parsed = parse(source)
+    directory = os.path.dirname(source.path) if source.path else None
+    resolved = resolve(parsed.tree, directory, frozenset(parsed.broken_names))
+    diagnostics = list(parsed.diagnostics) + list(resolved.diagnostics)
+    materials = resolved.materials
+    if options.material is not None:  # a name no input defines is the CLI's E029
+        materials = tuple(m for m in materials if m.name == options.material)
+    elif not resolved.materials and not parsed.diagnostics:
+        diagnostics.append(
+            Diagnostic(
+                "E005",
+                Span(0, len(source.text)),
+                "the file defines no material",
+                notes=("write: material Name { output { color = ... } }",),
+            )
+        )
+    results = [check(m, CheckOptions(check_files=options.check_files)) for m in materials]
+    for result in results:
+        diagnostics.extend(result.diagnostics)
+    return Analysis(
+        source,
+        parsed.tree,
+        tuple(r.material for r in results),
+        tuple(r.typed for r in results),
+        tuple(sort_diagnostics(diagnostics)),
+    )
+
+
+def compile_source(source: Source, options: CompileOptions = CompileOptions()) -> Compilation:
+    with _no_cyclic_gc():
+        return _compile(source, options)
+
+
+def _compile(source: Source, options: CompileOptions) -> Compilation:
+    analysis = _analyse(source, options)
+    if analysis.has_errors:
+        return Compilation(analysis)
+    builds = []
+    for typed in analysis.typed:
+        assert typed is not None
+        lean = optimise(typed, PassOptions(optimise=options.optimise))
+        shaders = generate(lean, source, __version__, GlslOptions(target=options.target))
+        base = lean.ir.source_dir or ""
+        textures = tuple(os.path.join(base, s.path) for s in shaders.interface.samplers)
+        builds.append(MaterialBuild(lean, shaders, textures))
+    return Compilation(analysis, tuple(builds))
+
+
+def focus_on(material: ir.TypedMaterial, binding: str) -> ir.TypedMaterial | None:
+    """The material reduced to one binding's value, as an unlit colour: what a
+    node editor's per-node preview shows. None when there is no such binding."""
+    found = next((b for b in material.ir.bindings if b.name == binding), None)
+    if found is None:
+        return None
+    focused = replace(
+        material.ir, shading="unlit", blend="opaque", cutoff=None, outputs=(("color", found.node),)
+    )
+    return ir.TypedMaterial(focused)
+
+
+def preview_shaders(
+    material: ir.TypedMaterial, binding: str, source: Source, target: str = DEFAULT_TARGET
+) -> Shaders | None:
+    """Shaders that write one binding's value, all components, unclamped."""
+    focused = focus_on(material, binding)
+    if focused is None:
+        return None
+    lean = optimise(focused, PassOptions(narrow=False))
+    return generate(lean, source, __version__, GlslOptions(raw_output=True, target=target))

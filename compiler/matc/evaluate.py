@@ -1,0 +1,122 @@
+"""The float64 reference evaluator of the node semantics.
+
+Every value is an array whose last axis holds the components (width 1..4); the
+leading axes are fragments (or nothing, for constants). The node library gives
+each node's arithmetic; this module adds what is the same for all of them:
+promotion of arguments, swizzles and vector constructors. Constant folding uses
+`constant_values`, so the folder and the reference can never disagree.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from matc import ir
+from matc.ir.nodes import BY_NAME, PortKind
+from matc.ir.types import FloatArray, all_fit_float32, parse_swizzle, promote_array
+
+
+def apply(node: ir.Node, args: Sequence[FloatArray]) -> FloatArray | None:
+    """The value of a node from its argument values; None for a source node
+    (param, texture, texcoord) whose value comes from outside."""
+    if node.op == "const":
+        return np.array(node.value, dtype=np.float64)
+    if node.op == "swizzle":
+        indices = parse_swizzle(node.attr)
+        assert indices is not None
+        return args[0][..., list(indices)]
+    if node.op in ("vec2", "vec3", "vec4"):
+        if len(args) == 1 and args[0].shape[-1] == 1:
+            return promote_array(args[0], node.width)
+        lead = np.broadcast_shapes(*(a.shape[:-1] for a in args))
+        return np.concatenate([np.broadcast_to(a, lead + a.shape[-1:]) for a in args], axis=-1)
+    definition = BY_NAME.get(node.op)
+    if definition is None or definition.evaluate is None:
+        return None
+    promoted = [
+        promote_array(value, port.width if port.kind is PortKind.FIXED else node.width)
+        for port, value in zip(definition.ports, args, strict=True)
+    ]
+    return definition.evaluate(*promoted)
+
+
+def constant_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
+    """The value of every node that depends on constants only, in one sweep."""
+    values: list[FloatArray | None] = []
+    for node in nodes:
+        if node.op == ir.ERROR or node.width == 0:
+            values.append(None)
+            continue
+        args = [values[a] for a in node.args]
+        if any(a is None for a in args):
+            values.append(None)
+            continue
+        values.append(apply(node, [a for a in args if a is not None]))
+    return values
+
+
+def decided(node: ir.Node, values: Sequence[FloatArray | None]) -> FloatArray | None:
+    """The node's value where constant arguments decide it whatever the others
+    are (the node library's rules: x * 0, x / 0, mod(x, 0), power(x, 0), clamp
+    with constant min >= max, lerp with t = 0 or 1 towards a constant end), else
+    None. A node of width 0 has no value: narrowing leaves a node that no one
+    reads at width 0 over arguments of their own widths, until dce drops it."""
+    definition = BY_NAME.get(node.op)
+    if definition is None or node.width == 0:
+        return None
+    rule = definition.absorbing
+    if rule is not None:
+        positions = range(len(node.args)) if rule.port is None else [rule.port]
+        for position in positions:
+            value = values[node.args[position]]
+            fits = value is not None and value.shape[-1] in (1, node.width)
+            if fits and value is not None and bool((value == rule.value).all()):
+                return np.full(node.width, rule.result)
+    if node.op == "lerp":  # x * (1 - t) + y * t is x at t = 0 and y at t = 1
+        t = values[node.args[2]]
+        for end, chosen in ((0.0, values[node.args[0]]), (1.0, values[node.args[1]])):
+            if t is not None and chosen is not None and bool((t == end).all()):
+                return promote_array(chosen, node.width)
+    if node.op == "clamp":  # min(max(x, lo), hi) is hi wherever lo >= hi
+        lo, hi = values[node.args[1]], values[node.args[2]]
+        if lo is not None and hi is not None:
+            lo, hi = promote_array(lo, node.width), promote_array(hi, node.width)
+            if bool((lo >= hi).all()):
+                return hi
+    return None
+
+
+# The nodes `decided` knows a rule for (the rest need every argument constant).
+_DECIDERS = frozenset({n.name for n in BY_NAME.values() if n.absorbing} | {"clamp", "lerp"})
+
+
+def absorbed(node: ir.Node, values: Sequence[FloatArray | None]) -> bool:
+    """Whether constants decide the node's value by themselves."""
+    return node.op in _DECIDERS and decided(node, values) is not None
+
+
+def folded_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
+    """What the constant folder makes of every node: its value where it depends
+    on constants only, or where an absorbing constant decides it (x * 0), and
+    the result fits a 32-bit literal. The checker and the passes judge which
+    fields and nodes matter by these values, so they agree with the folder."""
+    values: list[FloatArray | None] = []
+    for node in nodes:
+        values.append(_folded(node, values))
+    return values
+
+
+def _folded(node: ir.Node, values: list[FloatArray | None]) -> FloatArray | None:
+    if node.op == "const":
+        return np.array(node.value, dtype=np.float64)
+    if node.op == ir.ERROR or node.width == 0 or not node.args:
+        return None  # a source (param, texcoord) or a node already reported
+    known = [v for v in (values[a] for a in node.args) if v is not None]
+    if len(known) < len(node.args):
+        return decided(node, values) if node.op in _DECIDERS else None
+    computed = apply(node, known)
+    if computed is None or not all_fit_float32(computed):
+        return None
+    return computed

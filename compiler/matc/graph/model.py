@@ -1,0 +1,163 @@
+"""The node graph of a material: the editor's view of the checked IR.
+
+`matc.graph.build` makes it from the IR, `matc.graph.json_io` writes and reads
+it as JSON, `matc.graph.to_mat` turns it into a syntax tree (and so `.mat`
+text) and `matc.graph.dot` draws it. What the graph holds:
+
+- every binding, param, call, operator, literal and swizzle of the source is a
+  node; operator sugar is the node it stands for (`a * b` is `multiply`);
+- the main node (`output`) has one input per field of the shading model;
+- an edge runs from an output port (`value`, or a component `r g b a`, which
+  an edge may also call `x y z w`, as the text did) to an input port;
+- a swizzle that picks one component, is anonymous and reads a node that is
+  drawn is not a node but an edge from that component port (`wood.r` is the
+  edge `wood:r -> ...`); other swizzles (`.rgb`, `.bgr`, a named `.r`) are
+  small nodes, so a reordering or a narrowing is seen where it happens;
+- a port left out of a call (`clamp(x)`, `texture("a.png")`) is not connected:
+  it shows its default (`min = 0`, `uv = texcoord`), as in a node editor;
+- the nodes of param defaults and of the masked cutoff are not drawn: they are
+  compiled into values, shown on the param and the main node;
+- `live` says whether a node is in the shader (matc.liveness, the definition
+  the dead-node pass uses: reached from a field that changes the output, not
+  through an absorbed operand).
+
+Node ids are derived from binding names: `Material.name` for a binding or a
+param, `Material.output` for the main node, and `Material.owner.kind_k` for an
+anonymous node (its owner is the binding or `output.field` whose expression it
+was written in, k counts that kind in it), so ids stay put when other
+bindings are edited.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from matc.ir.nodes import BY_NAME, PortKind
+
+MAIN = "output"  # the main node's kind; a keyword, so no binding can take its name
+VALUE = "value"  # a node's whole value, as an output port
+RGBA = "rgba"
+XYZW = "xyzw"
+SWIZZLE_IN = "in"
+VECTORS = ("vec2", "vec3", "vec4")
+# Kinds that are the graph's own, not calls of the node library: they have no
+# argument list to reorder (a vector's ports are runs of its components).
+IN_ORDER = frozenset({MAIN, "const", "param", "swizzle", *VECTORS})
+
+
+@dataclass(frozen=True)
+class InPort:
+    name: str
+    width: int  # the type the port takes (0: as wide as what arrives)
+    arriving: int = 0  # the width of what is connected (0: nothing)
+    default: tuple[float, ...] | str | None = None  # what it reads unconnected
+    live: bool = True  # main node: whether the field changes the output
+
+
+@dataclass(frozen=True)
+class GraphNode:
+    id: str
+    kind: str  # a node of matc.ir.nodes, or "output" for the main node
+    width: int
+    name: str | None = None
+    aliases: tuple[str, ...] = ()
+    line: int = 0
+    live: bool = True
+    inputs: tuple[InPort, ...] = ()
+    value: tuple[float, ...] = ()  # const: its components; param: its default
+    attr: str = ""  # texture: the file as written; swizzle: the components
+    argument_order: tuple[str, ...] | None = None  # as written, when not the port order
+    index: int = -1  # the node in the checked IR (not in JSON; -1: the main node)
+    type_text: str = ""  # param, read from JSON: its type as written (resolve judges it)
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        if self.kind == MAIN:
+            return ()
+        return (VALUE, *RGBA[: self.width]) if self.width > 1 else (VALUE,)
+
+    @property
+    def title(self) -> str:
+        return self.name or self.kind
+
+
+@dataclass(frozen=True)
+class Edge:
+    source: str
+    source_port: str  # "value", or a component letter (r g b a, or x y z w)
+    target: str
+    target_port: str
+    width: int = 0  # of the value carried
+    live: bool = True
+
+
+@dataclass(frozen=True)
+class GraphMaterial:
+    name: str
+    shading: str
+    blend: str
+    cutoff: float | None
+    nodes: tuple[GraphNode, ...]
+    edges: tuple[Edge, ...]
+    bindings: tuple[tuple[str, str], ...]  # (name, node id), in source order
+    line: int = 0
+    source_dir: str | None = None  # where texture paths start (not in JSON)
+
+    @property
+    def main_id(self) -> str:
+        return f"{self.name}.{MAIN}"
+
+
+@dataclass(frozen=True)
+class Graph:
+    source: str  # the .mat file, as the reader should find it
+    materials: tuple[GraphMaterial, ...]
+
+
+class GraphError(Exception):
+    """What is wrong with the structure of a JSON graph: each problem with where
+    it is (the path of keys and indices into the JSON document)."""
+
+    def __init__(self, problems: list[Problem], line_col: tuple[int, int] | None = None) -> None:
+        super().__init__("\n".join(map(str, problems)))
+        self.problems = problems
+        self.line_col = line_col  # for invalid JSON: where the parser stopped
+
+
+JsonPath = tuple[str | int, ...]
+
+
+@dataclass(frozen=True)
+class Problem:
+    where: JsonPath
+    message: str
+
+    def __str__(self) -> str:
+        return f"{path_text(self.where)}: {self.message}" if self.where else self.message
+
+
+def path_text(path: JsonPath) -> str:
+    """`materials[0].nodes[3].kind`: how messages name a place in the JSON."""
+    out = ""
+    for key in path:
+        out += f"[{key}]" if isinstance(key, int) else (f".{key}" if out else key)
+    return out
+
+
+def component_index(port: str) -> int:
+    """0-3 for a component port (r/x .. a/w); -1 for the value."""
+    if port in RGBA:
+        return RGBA.index(port)
+    if port in XYZW:
+        return XYZW.index(port)
+    return -1
+
+
+def vector_order(ports: Iterable[str]) -> list[str]:
+    """A vector's input ports in component order (each is a run: `rg`, `b`)."""
+    return sorted(ports, key=lambda p: RGBA.find(p[:1]) if p[:1] else 9)
+
+
+def value_ports(kind: str) -> list[str]:
+    return [p.name for p in BY_NAME[kind].ports if p.kind is not PortKind.PATH]

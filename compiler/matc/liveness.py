@@ -1,0 +1,76 @@
+"""What the output really reads: the fields a scene can do without, and the
+nodes whose value cannot change the output.
+
+One definition for the checker (which warns about what is left out) and the
+dead-node pass (which leaves it out), so the two always agree.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from matc import ir
+from matc.evaluate import absorbed
+from matc.ir.types import FloatArray
+
+
+@dataclass(frozen=True)
+class Unneeded:
+    reason: str
+    warn: bool  # False when the user asked for exactly this (specular = 0)
+
+
+def _zero(value: FloatArray | None, components: int) -> bool:
+    return value is not None and bool((value[:components] == 0.0).all())
+
+
+def lighting_adds_nothing(material: ir.Material, values: Sequence[FloatArray | None]) -> bool:
+    """A black diffuse colour and no specular term: every lit term is a product
+    with 0, so the material needs no light, normal or view vector."""
+    fields = dict(material.outputs)
+    color, specular = fields.get("color"), fields.get("specular")
+    return (
+        material.shading != "unlit"
+        and (specular is None or _zero(values[specular], 3))
+        and color is not None
+        and _zero(values[color], 3)
+    )
+
+
+def unneeded_fields(
+    material: ir.Material, values: Sequence[FloatArray | None]
+) -> dict[str, Unneeded]:
+    """Bound main-node fields that cannot change the output, with the reason."""
+    fields = dict(material.outputs)
+    out: dict[str, Unneeded] = {}
+    if material.blend == "opaque" and "alpha" in fields:
+        out["alpha"] = Unneeded("blend is opaque (use blend masked(cutoff) or translucent)", True)
+    specular = fields.get("specular")
+    if specular is None or _zero(values[specular], 3):
+        if specular is not None:
+            out["specular"] = Unneeded("it is 0", False)
+        if "shininess" in fields:
+            why = "specular is 0" if specular is not None else "specular is not bound"
+            out["shininess"] = Unneeded(f"there is no specular term ({why})", True)
+    if "normal" in fields and lighting_adds_nothing(material, values):
+        out["normal"] = Unneeded("the colour is black and there is no specular term", True)
+    return out
+
+
+def effective_reads(
+    material: ir.Material, values: Sequence[FloatArray | None], extra_roots: Sequence[int] = ()
+) -> list[bool]:
+    """Reachability from the needed fields, not through absorbed arguments."""
+    unneeded = unneeded_fields(material, values)
+    roots = [node for name, node in material.outputs if name not in unneeded]
+    roots += list(extra_roots)
+    live = [False] * len(material.nodes)
+    for root in roots:
+        live[root] = True
+    for index in range(len(material.nodes) - 1, -1, -1):
+        node = material.nodes[index]
+        if live[index] and not absorbed(node, values):
+            for arg in node.args:
+                live[arg] = True
+    return live

@@ -1,0 +1,115 @@
+"""What `matc preview` does between the compiler and the renderer: build a
+material in memory exactly as `matc build` would (or read a built one from its
+manifest), render views of it, and map a driver's log back to .mat lines."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from collections.abc import Sequence
+from dataclasses import replace
+
+import numpy as np
+
+from matc import __version__
+from matc.backends.manifest import manifest
+from matc.driver import Compilation
+from matc.preview.render import BuiltMaterial, FloatImage, Renderer, View
+
+SHEET_MESHES = ("sphere", "cube", "cylinder", "teapot")
+
+
+def built_materials(compilation: Compilation) -> list[BuiltMaterial]:
+    """The shaders and manifest `matc build` would write, for each material.
+    The manifest is written as if beside the .mat file, so its paths start there."""
+    folder = os.path.dirname(compilation.analysis.source.path) or "."
+    out = []
+    for build in compilation.builds:
+        text = manifest(
+            build.material,
+            build.shaders.interface,
+            compilation.analysis.source.path,
+            folder,
+            __version__,
+        )
+        out.append(
+            BuiltMaterial(build.shaders.vertex, build.shaders.fragment, json.loads(text), folder)
+        )
+    return out
+
+
+def built_from_manifest(path: str) -> BuiltMaterial:
+    """A material as `matc build` left it on disk: NAME.json beside its shaders."""
+    with open(path, encoding="utf-8") as handle:
+        data = json.load(handle)
+    folder = os.path.dirname(path) or "."
+    shaders = data["shaders"]
+    with open(os.path.join(folder, shaders["vertex"]), encoding="utf-8") as handle:
+        vertex = handle.read()
+    with open(os.path.join(folder, shaders["fragment"]), encoding="utf-8") as handle:
+        fragment = handle.read()
+    return BuiltMaterial(vertex, fragment, data, folder)
+
+
+def render_views(
+    renderer: Renderer,
+    material: BuiltMaterial,
+    view: View,
+    *,
+    sheet: bool = False,
+    turntable: int = 0,
+) -> tuple[list[FloatImage], str | None]:
+    """One image, the four meshes side by side, or turntable frames about Y."""
+    if turntable:
+        frames = []
+        log = None
+        for index in range(turntable):
+            camera = replace(view.camera, yaw=view.camera.yaw + 360.0 * index / turntable)
+            rendered = renderer.render(material, replace(view, camera=camera))
+            frames.append(rendered.image)
+            log = log or rendered.driver_log
+        return frames, log
+    if sheet:
+        parts = [renderer.render(material, replace(view, mesh=mesh)) for mesh in SHEET_MESHES]
+        image = np.concatenate([p.image for p in parts], axis=1)
+        return [image], next((p.driver_log for p in parts if p.driver_log), None)
+    rendered = renderer.render(material, view)
+    return [rendered.image], rendered.driver_log
+
+
+_LOG_LINE = re.compile(r"^\s*(\d+):(\d+)\((\d+)\):\s*(.*)$")
+_ORIGIN = re.compile(r"//\s*(\S+\.mat):(\d+)\s*$")
+
+
+def explain_driver_log(log: str, fragment: str, vertex: str) -> list[str]:
+    """Each `0:LINE(COL): message` of the driver, with the .mat line the
+    generated line came from (its `// file.mat:N` comment, or the nearest one
+    above it)."""
+    stage_lines = {"fragment": fragment.splitlines(), "vertex": vertex.splitlines()}
+    stage = "fragment"
+    out = []
+    for raw in log.splitlines():
+        lowered = raw.lower()
+        if "vertex" in lowered and "shader" in lowered:
+            stage = "vertex"
+        elif "fragment" in lowered and "shader" in lowered:
+            stage = "fragment"
+        match = _LOG_LINE.match(raw)
+        if not match:
+            if raw.strip():
+                out.append(raw.strip())
+            continue
+        line = int(match.group(2))
+        out.append(
+            f"{stage} shader line {line}{_origin(stage_lines[stage], line)}: {match.group(4)}"
+        )
+    return out
+
+
+def _origin(lines: Sequence[str], line: int) -> str:
+    for index in range(min(line, len(lines)) - 1, -1, -1):
+        found = _ORIGIN.search(lines[index])
+        if found:
+            return f" (from {found.group(1)}:{found.group(2)})"
+    return ""

@@ -1,0 +1,235 @@
+"""The fast path of parsing: recursive descent over grammar/matc_grammar/mat.lark.
+
+It reads matc.syntax.lexer's tokens and builds exactly the tree (and the spans) that
+Lark builds, in a fraction of the time. At the first token the grammar does not
+allow it gives up; then matc.syntax.recovery runs Lark, which reports the errors and
+keeps the tokens it can, and this parser builds the tree of those. So Lark
+stays the reference of the syntax; tests/test_parser.py holds the two to the
+same trees.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+from matc.syntax import tree as ast
+from matc.syntax.lexer import STATEMENT_KEYWORDS, RawToken
+from matc.syntax.source import Span
+
+_OPERATORS = {
+    "PLUS": ("add", "+"),
+    "MINUS": ("subtract", "-"),
+    "STAR": ("multiply", "*"),
+    "SLASH": ("divide", "/"),
+}
+_SUM = ("PLUS", "MINUS")
+_PRODUCT = ("STAR", "SLASH")
+_LITERALS: dict[str, Callable[[str, Span], ast.Expr]] = {
+    "NUMBER": ast.Number,
+    "HEX_COLOR": ast.HexColor,
+    "STRING": lambda text, span: ast.String(text[1:-1], span),
+}
+_STATEMENT_START = STATEMENT_KEYWORDS | {"RBRACE", "NAME"}
+
+
+class _GiveUp(Exception):
+    """The text is not in the grammar (or nests too deep): let Lark parse it."""
+
+
+class _Parser:
+    def __init__(self, tokens: list[RawToken]) -> None:
+        self.tokens = tokens
+        # Every token's kind, then "$END": looking ahead needs no bounds check.
+        # (The expression methods, which run for nearly every token, read it directly.)
+        self.kinds = [token[0] for token in tokens] + ["$END"]
+        self.at = 0
+
+    # ---- tokens ----
+
+    def peek(self, ahead: int = 0) -> str:
+        return self.kinds[self.at + ahead]
+
+    def take(self, kind: str) -> RawToken:
+        if self.kinds[self.at] != kind:
+            raise _GiveUp
+        token = self.tokens[self.at]
+        self.at += 1
+        return token
+
+    def ident(self) -> ast.Ident:
+        _, value, start, end = self.take("NAME")
+        return ast.Ident(value, Span(start, end))
+
+    # ---- the file ----
+
+    def file(self) -> tuple[ast.Material, ...]:
+        materials = []
+        while self.peek() != "$END":
+            materials.append(self.material())
+        return tuple(materials)
+
+    def material(self) -> ast.Material:
+        start = self.take("MATERIAL")[2]
+        name = self.ident()
+        self.take("LBRACE")
+        statements: list[ast.Statement] = []
+        while self.peek() != "RBRACE":
+            statements.append(self.statement())
+            if self.peek() not in _STATEMENT_START:
+                raise _GiveUp
+        end = self.take("RBRACE")[3]
+        return ast.Material(name, tuple(statements), Span(start, end))
+
+    def statement(self) -> ast.Statement:
+        kind = self.peek()
+        if kind == "SHADING":
+            start = self.take("SHADING")[2]
+            model = self.ident()
+            return ast.Shading(model, Span(start, model.span.end))
+        if kind == "BLEND":
+            return self.blend()
+        if kind == "PARAM":
+            return self.param()
+        if kind == "OUTPUT":
+            return self.output()
+        name = self.ident()
+        self.take("EQUAL")
+        value = self.expr()
+        return ast.Binding(name, value, Span(name.span.start, value.span.end))
+
+    def blend(self) -> ast.Blend:
+        start = self.take("BLEND")[2]
+        mode = self.ident()
+        if self.peek() != "LPAR":
+            return ast.Blend(mode, None, Span(start, mode.span.end))
+        self.take("LPAR")
+        args: list[ast.Expr] = []
+        if self.peek() != "RPAR":
+            args.append(self.expr())
+            while self.peek() == "COMMA":
+                self.take("COMMA")
+                args.append(self.expr())
+        end = self.take("RPAR")[3]
+        return ast.Blend(mode, tuple(args), Span(start, end))
+
+    def param(self) -> ast.Param:
+        start = self.take("PARAM")[2]
+        name = self.ident()
+        self.take("COLON")
+        kind = self.ident()
+        default = None
+        if self.peek() == "EQUAL":
+            self.take("EQUAL")
+            default = self.expr()
+        end = default.span.end if default is not None else kind.span.end
+        return ast.Param(name, kind, default, Span(start, end))
+
+    def output(self) -> ast.Output:
+        start = self.take("OUTPUT")[2]
+        self.take("LBRACE")
+        fields = []
+        while self.peek() == "NAME":
+            name = self.ident()
+            self.take("EQUAL")
+            value = self.expr()
+            fields.append(ast.Field(name, value, Span(name.span.start, value.span.end)))
+        end = self.take("RBRACE")[3]
+        return ast.Output(tuple(fields), Span(start, end))
+
+    # ---- expressions: the grammar's precedence, left-associative ----
+
+    def expr(self) -> ast.Expr:
+        """sum: product (("+" | "-") product)*"""
+        left = self.product()
+        while (kind := self.kinds[self.at]) in _SUM:
+            self.at += 1
+            left = _operator(kind, left, self.product())
+        return left
+
+    def product(self) -> ast.Expr:
+        """product: unary (("*" | "/") unary)*"""
+        left = self.unary()
+        while (kind := self.kinds[self.at]) in _PRODUCT:
+            self.at += 1
+            left = _operator(kind, left, self.unary())
+        return left
+
+    def unary(self) -> ast.Expr:
+        """unary: "-" unary | atom ("." NAME)*"""
+        if self.kinds[self.at] == "MINUS":
+            start = self.tokens[self.at][2]
+            self.at += 1
+            operand = self.unary()
+            span = Span(start, operand.span.end)
+            argument = ast.Argument(None, operand, operand.span)
+            return ast.Call(ast.Ident("negate", span), (argument,), "-", span)
+        expr = self.atom()
+        while self.kinds[self.at] == "DOT":
+            self.at += 1
+            components = self.ident()
+            expr = ast.Component(expr, components, Span(expr.span.start, components.span.end))
+        return expr
+
+    def atom(self) -> ast.Expr:
+        kind = self.kinds[self.at]
+        if kind == "NAME":
+            name = self.ident()
+            if self.kinds[self.at] == "LPAR":
+                return self.call(name)
+            return ast.Name(name, name.span)
+        if kind == "LPAR":
+            start = self.tokens[self.at][2]
+            self.at += 1
+            inner = self.expr()
+            close = self.take("RPAR")[3]
+            return _respan(inner, Span(start, close))
+        literal = _LITERALS.get(kind)
+        if literal is None:
+            raise _GiveUp
+        _, value, start, end = self.tokens[self.at]
+        self.at += 1
+        return literal(value, Span(start, end))
+
+    def call(self, callee: ast.Ident) -> ast.Call:
+        self.take("LPAR")
+        args = []
+        if self.kinds[self.at] != "RPAR":
+            args.append(self.argument())
+            while self.kinds[self.at] == "COMMA":
+                self.at += 1
+                args.append(self.argument())
+        end = self.take("RPAR")[3]
+        return ast.Call(callee, tuple(args), None, Span(callee.span.start, end))
+
+    def argument(self) -> ast.Argument:
+        if self.kinds[self.at] == "NAME" and self.kinds[self.at + 1] == "COLON":
+            name = self.ident()
+            self.at += 1
+            value = self.expr()
+            return ast.Argument(name, value, Span(name.span.start, value.span.end))
+        value = self.expr()
+        return ast.Argument(None, value, value.span)
+
+
+def _operator(kind: str, left: ast.Expr, right: ast.Expr) -> ast.Call:
+    """`left + right` is add(left, right), written as an operator."""
+    node, symbol = _OPERATORS[kind]
+    span = Span(left.span.start, right.span.end)
+    args = (ast.Argument(None, left, left.span), ast.Argument(None, right, right.span))
+    return ast.Call(ast.Ident(node, span), args, symbol, span)
+
+
+def _respan(expr: Any, span: Span) -> ast.Expr:
+    """Parentheses leave no node, but their span is the expression's (as Lark's)."""
+    result: ast.Expr = replace(expr, span=span)
+    return result
+
+
+def parse_fast(tokens: list[RawToken]) -> tuple[ast.Material, ...] | None:
+    """The materials, or None when the tokens are not a file of the grammar."""
+    try:
+        return _Parser(tokens).file()
+    except (_GiveUp, RecursionError):
+        return None

@@ -1,0 +1,232 @@
+"""The one canonical .mat style: syntax tree (and so any IR) back to text.
+
+`format_file` prints a parsed file with its comments; `format_material` prints a
+tree with none (what `ir_to_syntax` gives). The style: four-space indents,
+statements in the order written, one blank line kept where the source had any,
+`a * b` for operator sugar with the fewest parentheses that keep the tree, and
+comments kept beside the statement they lead or trail. Idempotent.
+"""
+
+from __future__ import annotations
+
+import bisect
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from matc.syntax import tree as ast
+from matc.syntax.source import LINE_BREAK
+
+INDENT = "    "
+# A line ends at "\n", "\r\n" or a lone "\r" (matc.syntax.source.LINE_BREAK).
+_BREAK = r"(?:\r\n|\r(?!\n)|\n)"
+_BLANK_LINE = re.compile(_BREAK + r"[ \t]*" + _BREAK)
+_PRECEDENCE = {"+": 10, "-": 10, "*": 20, "/": 20}
+_UNARY = 30
+_ATOM = 100
+
+
+def expression(expr: ast.Expr) -> str:
+    return _expr(expr)[0]
+
+
+def _expr(expr: ast.Expr) -> tuple[str, int]:
+    """Text and precedence, iteratively safe for the depths people write."""
+    if isinstance(expr, ast.Number):
+        return expr.text, _ATOM
+    if isinstance(expr, ast.HexColor):
+        return expr.text, _ATOM
+    if isinstance(expr, ast.String):
+        return f'"{expr.value}"', _ATOM
+    if isinstance(expr, ast.Name):
+        return expr.ident.text, _ATOM
+    if isinstance(expr, ast.Component):
+        base, precedence = _expr(expr.base)
+        # `1.r` would lex as the number `1.` and the name `r`
+        bare = precedence >= _ATOM and not isinstance(expr.base, ast.Number)
+        atom = base if bare else f"({base})"
+        return f"{atom}.{expr.components.text}", _ATOM
+    if expr.operator is not None and len(expr.args) == 1:
+        operand, precedence = _expr(expr.args[0].value)
+        return "-" + (operand if precedence > _UNARY else f"({operand})"), _UNARY
+    if expr.operator is not None:
+        own = _PRECEDENCE[expr.operator]
+        left, lp = _expr(expr.args[0].value)
+        right, rp = _expr(expr.args[1].value)
+        left = left if lp >= own else f"({left})"
+        right = right if rp > own else f"({right})"
+        return f"{left} {expr.operator} {right}", own
+    args = ", ".join(
+        (f"{a.name.text}: " if a.name is not None else "") + _expr(a.value)[0] for a in expr.args
+    )
+    return f"{expr.callee.text}({args})", _ATOM
+
+
+def statement(stmt: ast.Statement) -> list[str]:
+    """The lines of one statement, unindented."""
+    if isinstance(stmt, ast.Shading):
+        return [f"shading {stmt.model.text}"]
+    if isinstance(stmt, ast.Blend):
+        args = "" if stmt.args is None else "(" + ", ".join(map(expression, stmt.args)) + ")"
+        return [f"blend {stmt.mode.text}{args}"]
+    if isinstance(stmt, ast.Param):
+        default = f" = {expression(stmt.default)}" if stmt.default is not None else ""
+        return [f"param {stmt.name.text}: {stmt.type.text}{default}"]
+    if isinstance(stmt, ast.Binding):
+        return [f"{stmt.name.text} = {expression(stmt.value)}"]
+    if not stmt.fields:
+        return ["output {}"]
+    fields = [INDENT + f"{f.name.text} = {expression(f.value)}" for f in stmt.fields]
+    return ["output {", *fields, "}"]
+
+
+@dataclass
+class _Printer:
+    text: str
+    comments: list[ast.Comment]
+    lines: list[str]
+    trailing: dict[int, str] = field(default_factory=dict)  # line index -> its comment
+    # Comments are taken in source order (a trailing one may go early): a cursor
+    # and flags make each lookup cheap, so formatting stays linear in the file.
+    front: int = 0
+    used: list[bool] = field(default_factory=list)
+    starts: list[int] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.used = [False] * len(self.comments)
+        self.starts = [c.span.start for c in self.comments]
+
+    def trail(self, comment: ast.Comment | None) -> None:
+        if comment is not None:
+            self.trailing[len(self.lines) - 1] = comment.text.rstrip(" \t\r")
+
+    def finish(self) -> list[str]:
+        """Lines with trailing comments aligned in each run of consecutive lines."""
+        out = list(self.lines)
+        indices = sorted(self.trailing)
+        run: list[int] = []
+
+        def indent(i: int) -> int:
+            return len(out[i]) - len(out[i].lstrip()) if i >= 0 else -1
+
+        for index in [*indices, -2]:
+            if run and (index != run[-1] + 1 or indent(index) != indent(run[-1])):
+                column = max(len(out[i]) for i in run) + 2
+                for i in run:
+                    out[i] = out[i].ljust(column) + self.trailing[i]
+                run = []
+            run.append(index)
+        return out
+
+    def take_before(self, offset: int) -> list[ast.Comment]:
+        """The comments not yet printed that start before `offset`, in order."""
+        taken = []
+        while self.front < len(self.comments) and self.comments[self.front].span.start < offset:
+            if not self.used[self.front]:
+                taken.append(self.comments[self.front])
+                self.used[self.front] = True
+            self.front += 1
+        return taken
+
+    def take_trailing(self, end: int) -> ast.Comment | None:
+        """A one-line comment after `end` with only spaces between."""
+        index = bisect.bisect_left(self.starts, end, lo=self.front)
+        while index < len(self.comments) and self.used[index]:
+            index += 1
+        if index == len(self.comments):
+            return None
+        comment = self.comments[index]
+        gap = self.text[end : comment.span.start]
+        if gap.strip() or LINE_BREAK.search(gap) or LINE_BREAK.search(comment.text):
+            return None
+        self.used[index] = True
+        return comment
+
+    def emit_comments(self, comments: Sequence[ast.Comment], depth: int) -> None:
+        for comment in comments:
+            for line in LINE_BREAK.split(comment.text):
+                line = line.strip(" \t\r") if depth else line.rstrip(" \t\r")
+                self.lines.append(INDENT * depth + line)
+
+    def blank_between(self, end: int, start: int) -> bool:
+        """Whether the source has an empty line between two statements."""
+        return _BLANK_LINE.search(self.text, end, start) is not None
+
+    def item(self, lines: list[str], start: int, end: int, depth: int) -> None:
+        self.emit_comments(self.take_before(start), depth)
+        inner = self.take_before(end)  # comments inside a multi-line statement
+        if inner:
+            self.emit_comments(inner, depth)
+        trailing = self.take_trailing(end)
+        self.lines.extend(INDENT * depth + line for line in lines)
+        self.trail(trailing)
+
+    def material(self, material: ast.Material) -> None:
+        self.emit_comments(self.take_before(material.span.start), 0)
+        header = f"material {material.name.text} {{"
+        brace = self.text.find("{", material.name.span.end)
+        self.lines.append(header)
+        self.trail(self.take_trailing(brace + 1) if brace >= 0 else None)
+        previous_end: int | None = None
+        for stmt in material.statements:
+            if previous_end is not None and self.blank_between(previous_end, stmt.span.start):
+                self.lines.append("")
+            self.statement(stmt)
+            previous_end = stmt.span.end
+        self.emit_comments(self.take_before(material.span.end), 1)
+        self.lines.append("}")
+        self.trail(self.take_trailing(material.span.end))
+
+    def statement(self, stmt: ast.Statement) -> None:
+        if not isinstance(stmt, ast.Output) or not stmt.fields:
+            self.item(statement(stmt), stmt.span.start, stmt.span.end, 1)
+            return
+        self.emit_comments(self.take_before(stmt.span.start), 1)
+        brace = self.text.rfind("{", stmt.span.start, stmt.fields[0].span.start)
+        self.lines.append(INDENT + "output {")
+        self.trail(self.take_trailing(brace + 1) if brace >= 0 else None)
+        for fld in stmt.fields:
+            self.item(
+                [f"{fld.name.text} = {expression(fld.value)}"],
+                fld.span.start,
+                fld.span.end,
+                2,
+            )
+        self.emit_comments(self.take_before(stmt.span.end), 2)
+        self.lines.append(INDENT + "}")
+        self.trail(self.take_trailing(stmt.span.end))
+
+
+def format_file(tree: ast.File, text: str) -> str:
+    """Canonical text of a parsed file; every comment is kept."""
+    printer = _Printer(text, sorted(tree.comments, key=lambda c: c.span.start), [])
+    for index, material in enumerate(tree.materials):
+        if index:
+            printer.lines.append("")
+        printer.material(material)
+    rest = printer.take_before(len(text) + 1)
+    if rest and printer.lines:
+        printer.lines.append("")
+    printer.emit_comments(rest, 0)
+    lines = printer.finish()
+    return "\n".join(lines) + "\n" if lines else ""
+
+
+def format_material(material: ast.Material) -> str:
+    """Canonical text of a material built in code (no comments, no blank lines
+    but one after the settings and one before the output)."""
+    lines = [f"material {material.name.text} {{"]
+    previous: str | None = None
+    for stmt in material.statements:
+        group = {
+            ast.Shading: "settings",
+            ast.Blend: "settings",
+            ast.Param: "params",
+            ast.Output: "output",
+        }.get(type(stmt), "bindings")
+        if previous is not None and group is not previous:
+            lines.append("")
+        lines.extend(INDENT + line for line in statement(stmt))
+        previous = group
+    lines.append("}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,193 @@
+"""The syntax tree: what the parser returns, with a span on every node.
+
+The tree keeps what the formatter needs to print the text back (operator sugar,
+number spellings, statement order, comments); it knows nothing of types.
+Structural equality ignores spans (`same_tree`), so print -> parse round trips
+can be compared.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from matc.quick_init import quick_init
+from matc.syntax.source import NO_SPAN, Span
+
+
+def _span() -> Span:
+    return field(default=NO_SPAN, compare=False, repr=False)
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Ident:
+    text: str
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Number:
+    text: str  # as written, so the formatter keeps `1e-3` as `1e-3`
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class HexColor:
+    text: str  # with the leading '#'
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class String:
+    value: str  # without the quotes
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Name:
+    """A reference to a binding or a param."""
+
+    ident: Ident
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Argument:
+    name: Ident | None
+    value: Expr
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Call:
+    """A node call; `operator` is set when it was written as infix/prefix sugar."""
+
+    callee: Ident
+    args: tuple[Argument, ...]
+    operator: str | None = None
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Component:
+    """`.r`, `.xy`, `.rgb`, ...: a component output port of a value."""
+
+    base: Expr
+    components: Ident
+    span: Span = _span()
+
+
+Expr = Number | HexColor | String | Name | Call | Component
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Shading:
+    model: Ident
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Blend:
+    mode: Ident
+    args: tuple[Expr, ...] | None  # None: no parentheses were written
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Param:
+    name: Ident
+    type: Ident
+    default: Expr | None
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Binding:
+    name: Ident
+    value: Expr
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Field:
+    name: Ident
+    value: Expr
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Output:
+    fields: tuple[Field, ...]
+    span: Span = _span()
+
+
+Statement = Shading | Blend | Param | Binding | Output
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Material:
+    name: Ident
+    statements: tuple[Statement, ...]
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Comment:
+    text: str  # including `//` or `/* */`
+    span: Span
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class File:
+    materials: tuple[Material, ...]
+    comments: tuple[Comment, ...] = field(default=(), compare=False)
+    span: Span = _span()
+
+
+def same_tree(a: object, b: object) -> bool:
+    """Structural equality that ignores spans (dataclass eq already skips them)."""
+    return a == b
+
+
+def statement_exprs(stmt: Statement) -> list[Expr]:
+    """The expressions a statement holds (a binding's value, a param's default,
+    the output fields, the blend's arguments)."""
+    if isinstance(stmt, Binding):
+        return [stmt.value]
+    if isinstance(stmt, Param):
+        return [stmt.default] if stmt.default is not None else []
+    if isinstance(stmt, Output):
+        return [f.value for f in stmt.fields]
+    if isinstance(stmt, Blend):
+        return list(stmt.args or ())
+    return []
+
+
+def walk_exprs(expr: Expr) -> list[Expr]:
+    """Every expression in `expr`, parents before children."""
+    out: list[Expr] = []
+    stack: list[Expr] = [expr]
+    while stack:
+        node = stack.pop()
+        out.append(node)
+        if isinstance(node, Call):
+            stack.extend(reversed([a.value for a in node.args]))
+        elif isinstance(node, Component):
+            stack.append(node.base)
+    return out

@@ -1,0 +1,142 @@
+"""Values and IR back to a syntax tree, which matc.syntax.printer (fmt's printer, the
+one `.mat` writer) turns into text.
+
+The literals every writer of syntax shares live here (numbers, constants,
+`#colours`, made-up binding names): `ir_to_syntax` and matc.graph.to_mat use
+them, so a value prints one way whichever way it came.
+
+`ir_to_syntax`: named nodes become bindings (in IR order, so definitions read
+before uses); anonymous nodes used once are written inline; anonymous nodes
+used more than once get a binding named after their kind. Operator nodes are
+written as operators. The result resolves and checks to the same graph.
+"""
+
+from __future__ import annotations
+
+import math
+
+from matc import ir
+from matc.ir.nodes import BY_NAME, PortKind
+from matc.ir.shading import DEFAULT_BLEND, DEFAULT_SHADING
+from matc.ir.types import type_name
+from matc.syntax import tree as ast
+from matc.syntax.source import NO_SPAN, Span
+
+
+def number_text(value: float) -> str:
+    """A non-negative number as .mat reads it back exactly (`2`, `0.25`, `1e+20`)."""
+    if value == int(value) and abs(value) < 1e15:
+        return str(int(value))
+    return repr(value)
+
+
+def number(value: float, span: Span = NO_SPAN) -> ast.Expr:
+    """A number literal, negated (`-0.5`, `-0`) when its sign is set."""
+    literal = ast.Number(number_text(abs(value)), span)
+    if math.copysign(1.0, value) < 0:
+        return ast.Call(ast.Ident("negate", span), (ast.Argument(None, literal, span),), "-", span)
+    return literal
+
+
+def hex_colour(values: tuple[float, ...]) -> str | None:
+    """`#rrggbb(aa)` when every component is exactly a byte / 255, as a colour reads."""
+    if len(values) not in (3, 4):
+        return None
+    digits = []
+    for value in values:
+        byte = round(value * 255.0)
+        if not 0 <= byte <= 255 or byte / 255.0 != value or math.copysign(1.0, value) < 0:
+            return None
+        digits.append(f"{byte:02x}")
+    return "#" + "".join(digits)
+
+
+def constant(values: tuple[float, ...], *, colours: bool, span: Span = NO_SPAN) -> ast.Expr:
+    """A constant: a number, a `#colour` (with `colours`, where the values are
+    bytes: it reads back as one const node) or a vector constructor of numbers."""
+    if len(values) == 1:
+        return number(values[0], span)
+    colour = hex_colour(values) if colours else None
+    if colour is not None:
+        return ast.HexColor(colour, span)
+    parts = tuple(ast.Argument(None, number(v, span), span) for v in values)
+    return ast.Call(ast.Ident(f"vec{len(values)}", span), parts, None, span)
+
+
+def fresh_name(stem: str, taken: set[str]) -> str:
+    """`stem_1`, `stem_2`, ...: the first that is not taken (and take it)."""
+    counter = 1
+    while f"{stem}_{counter}" in taken:
+        counter += 1
+    taken.add(f"{stem}_{counter}")
+    return f"{stem}_{counter}"
+
+
+class _Unparser:
+    def __init__(self, material: ir.Material) -> None:
+        self.m = material
+        roots = [node for _, node in material.outputs]
+        roots += [p.node for p in material.params]
+        self.uses = ir.users_count(material.nodes, roots)
+        self.exprs: list[ast.Expr] = []
+        self.bindings: list[ast.Statement] = []
+        self.taken = {n.name for n in material.nodes if n.name} | {p.name for p in material.params}
+
+    def run(self) -> ast.Material:
+        for index, node in enumerate(self.m.nodes):
+            self.exprs.append(self.node(index, node))
+        statements: list[ast.Statement] = []
+        if self.m.shading != DEFAULT_SHADING:
+            statements.append(ast.Shading(ast.Ident(self.m.shading)))
+        if self.m.blend != DEFAULT_BLEND:
+            args = (number(float(self.m.cutoff or 0.0)),) if self.m.blend == "masked" else None
+            statements.append(ast.Blend(ast.Ident(self.m.blend), args))
+        for param in self.m.params:
+            value = self.m.nodes[param.node].value
+            default = constant(value, colours=False) if value else None
+            statements.append(
+                ast.Param(ast.Ident(param.name), ast.Ident(type_name(param.width)), default)
+            )
+        statements += self.bindings
+        fields = tuple(
+            ast.Field(ast.Ident(name), self.exprs[node]) for name, node in self.m.outputs
+        )
+        statements.append(ast.Output(fields))
+        return ast.Material(ast.Ident(self.m.name), tuple(statements))
+
+    def node(self, index: int, node: ir.Node) -> ast.Expr:
+        if node.op == "param":
+            return ast.Name(ast.Ident(node.attr))
+        expr = self.expression(node)
+        if node.name is None and (self.uses[index] <= 1 or node.op in ("const", "texcoord")):
+            return expr
+        name = node.name or fresh_name(node.op, self.taken)
+        self.bindings.append(ast.Binding(ast.Ident(name), expr))
+        return ast.Name(ast.Ident(name))
+
+    def expression(self, node: ir.Node) -> ast.Expr:
+        if node.op == "const":
+            return constant(node.value, colours=False)
+        if node.op == "swizzle":
+            return ast.Component(self.exprs[node.args[0]], ast.Ident(node.attr))
+        args = [self.exprs[a] for a in node.args]
+        definition = BY_NAME[node.op]
+        if definition.operator is not None:
+            return ast.Call(
+                ast.Ident(node.op), tuple(ast.Argument(None, a) for a in args), definition.operator
+            )
+        if node.op == "texture":
+            path = ast.Argument(None, ast.String(node.attr))
+            uv = self.m.nodes[node.args[0]]
+            if uv.op == "texcoord":
+                return ast.Call(ast.Ident("texture"), (path,))
+            return ast.Call(ast.Ident("texture"), (path, ast.Argument(ast.Ident("uv"), args[0])))
+        ports = [p for p in definition.ports if p.kind is not PortKind.PATH]
+        named = [ast.Argument(None, a) for a in args]
+        if ports and len(ports) != len(args):
+            named = [ast.Argument(ast.Ident(p.name), a) for p, a in zip(ports, args, strict=False)]
+        return ast.Call(ast.Ident(node.op), tuple(named))
+
+
+def ir_to_syntax(material: ir.Material) -> ast.Material:
+    return _Unparser(material).run()

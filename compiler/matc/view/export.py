@@ -1,0 +1,35 @@
+"""`matc view FILE.mat --export OUT.html`: the viewer as one self-contained page.
+
+The page carries the script, the style, the compiled document, the five meshes
+and every texture as a data: URI, so it works from disk, offline, and can be
+shared or embedded in docs. It has the same controls as the live viewer (it is
+the same script), only nothing reloads.
+"""
+
+from __future__ import annotations
+
+import base64
+
+from matc.driver import Compilation
+from matc.preview.meshes import MESHES
+from matc.syntax.source import Source
+from matc.view.page import data_uri, inline_page
+from matc.view.payload import compile_for_view, mesh_buffer, view_document
+
+
+def export_page(path: str, material: str | None) -> tuple[Source, Compilation, str | None]:
+    """The page's HTML, or None when the file does not compile."""
+    source, compilation = compile_for_view(path, material)
+    if not compilation.ok:
+        return source, compilation, None
+    # No server to ask: every node preview's program goes in the page.
+    document = view_document(
+        source, compilation, lambda absolute, _: data_uri(absolute), node_programs=True
+    )
+    boot = {
+        "transport": "embedded",
+        "material": material,
+        "document": document,
+        "meshes": {name: base64.b64encode(mesh_buffer(name)).decode("ascii") for name in MESHES},
+    }
+    return source, compilation, inline_page(boot)

@@ -1,0 +1,260 @@
+"""What the browser viewer draws: one .mat file compiled for WebGL2, as JSON.
+
+The server (`matc view`), the exported page (`--export`) and the VS Code
+webview all feed the same viewer script (assets/viewer.js) the same document,
+built here; only the way it travels and the texture URLs differ.
+
+    {
+      "format": "matc-view", "version": 1,
+      "file": "masks.mat",           # base name
+      "ok": true,                     # false: diagnostics has an error, materials is []
+      "diagnostics": [{"severity", "code", "message", "line", "column", "text"}],
+      "materials": [{
+        "name": "RedWood", "shading": "blinn_phong", "lit": true,
+        "blend": {"mode": "opaque"|"masked"|"translucent", "cutoff": 0.5},
+        "program": PROGRAM,           # the lit material (GLSL ES 3.00)
+        "glsl": {"fragment", "vertex"},  # what `matc build` writes (GLSL 4.00), to show and save
+        "params": [{"name", "uniform", "type", "width", "default", "line",
+                    "control": "color"|"slider"|"vector", "min", "max"}],
+        "nodes": [{"name", "type", "line", "program": PROGRAM}],  # per-binding previews;
+                                      # "program" only in exported pages: else the page
+                                      # asks (GET node?material=M&name=N, or a
+                                      # {type: "node"} message in VS Code)
+      }],
+      "meshes": ["sphere", "cube", "cylinder", "teapot", "plane"]
+    }
+
+    PROGRAM = {"vertex", "fragment",           # GLSL ES 3.00 source
+               "attributes": [names],          # of VertexPosition/TexCoord/Normal/Tangent
+               "uniforms": [{"name", "param", "type", "default"}],   # material params
+               "engine_uniforms": [{"name", "type"}],  # light, matrices: the page's own
+               "samplers": [{"name", "unit", "path", "url"}],
+               "blend": {...}, "raw_output": bool}
+
+A node preview writes the binding's value unlit and unclamped (what a node
+editor's per-node preview shows); the page clamps by drawing to an 8-bit canvas.
+Defaults are lists of floats. Every uniform must be set by the page: GLSL ES
+has no uniform initialisers.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from matc import __version__, ir
+from matc.backends.glsl import GlslOptions, Shaders, generate
+from matc.backends.manifest import param_uniforms
+from matc.backends.shader_interface import Interface, UniformParam
+from matc.diagnostics import render_text
+from matc.driver import Analysis, Compilation, CompileOptions, compile_source, load, preview_shaders
+from matc.ir.types import type_name
+from matc.preview.meshes import MESHES, get_mesh
+from matc.syntax.source import Source
+
+FORMAT = "matc-view"
+VERSION = 1
+TARGET = "glsl300es"
+
+# (absolute path of a texture, its path as the .mat file writes it) -> URL for the page
+TextureUrl = Callable[[str, str], str]
+
+
+def compile_for_view(path: str, material: str | None = None) -> tuple[Source, Compilation]:
+    """The file compiled for WebGL2 (and read from disk now)."""
+    source, problem = load(path)
+    compilation = compile_text_for_view(source, material)
+    if problem is not None:  # unreadable: the read's diagnostic says all there is to say
+        analysis = replace(compilation.analysis, checked=(), typed=(), diagnostics=(problem,))
+        compilation = Compilation(analysis)
+    return source, compilation
+
+
+def compile_text_for_view(source: Source, material: str | None = None) -> Compilation:
+    """A text compiled for WebGL2: an editor's unsaved buffer, say."""
+    return compile_source(source, CompileOptions(target=TARGET, material=material))
+
+
+def mesh_buffer(name: str) -> bytes:
+    """A preview mesh as the page uploads it, little-endian: uint32 vertex count N,
+    uint32 triangle count M, then float32 positions (N*3), normals (N*3),
+    texcoords (N*2), tangents (N*4) and uint32 indices (M*3). The same arrays
+    the moderngl preview draws, so both draw the same triangles."""
+    mesh = get_mesh(name)
+    head = np.array([len(mesh.positions), len(mesh.indices)], dtype="<u4")
+    parts = [head] + [
+        np.ascontiguousarray(a, dtype="<f4")
+        for a in (mesh.positions, mesh.normals, mesh.texcoords, mesh.tangents)
+    ]
+    parts.append(np.ascontiguousarray(mesh.indices, dtype="<u4"))
+    return b"".join(part.tobytes() for part in parts)
+
+
+def view_document(
+    source: Source,
+    compilation: Compilation,
+    texture_url: TextureUrl,
+    node_programs: bool = False,
+) -> dict[str, Any]:
+    """The JSON document the viewer draws (see the module docstring). Node
+    programs are left out unless asked for: a material of 1,000 bindings would
+    compile 1,000 more programs (seconds, megabytes) on every save, and the
+    page asks for the one the user picks (node_program)."""
+    diagnostics = [
+        {
+            "severity": d.severity.value,
+            "code": d.code,
+            "message": d.message,
+            "line": source.line_col(d.span.start)[0],
+            "column": source.line_col(d.span.start)[1],
+            "text": render_text(source, d),
+        }
+        for d in compilation.diagnostics
+    ]
+    materials = []
+    if compilation.ok:
+        typed_by_name = {t.ir.name: t for t in compilation.analysis.typed if t is not None}
+        for build in compilation.builds:
+            typed = typed_by_name.get(build.material.ir.name, build.material)
+            materials.append(
+                _material(source, build.material, build.shaders, typed, texture_url, node_programs)
+            )
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "generator": f"matc {__version__}",
+        "file": os.path.basename(source.path),
+        "ok": compilation.ok,
+        "diagnostics": diagnostics,
+        "materials": materials,
+        "meshes": list(MESHES),
+    }
+
+
+def referenced_textures(compilation: Compilation) -> list[str]:
+    """Absolute paths of every image the file's materials name, compiled or not:
+    a page waiting on a missing texture must hear when it appears."""
+    paths = {
+        os.path.abspath(os.path.join(m.source_dir or "", node.attr))
+        for m in compilation.analysis.checked
+        for node in m.nodes
+        if node.op == "texture" and isinstance(node.attr, str)
+    }
+    return sorted(paths)
+
+
+def node_program(
+    analysis: Analysis, material: str, binding: str, texture_url: TextureUrl
+) -> dict[str, Any] | None:
+    """The program that draws one binding's value (a node preview); None when
+    the material or the binding is not there (or does not compile). It needs
+    only the analysis (checked, not optimised), so a caller's cached one serves."""
+    if analysis.has_errors:
+        return None
+    typed = next((t for t in analysis.typed if t and t.ir.name == material), None)
+    if typed is None or _previewable(typed).get(binding) is None:
+        return None
+    shaders = preview_shaders(typed, binding, analysis.source, TARGET)
+    assert shaders is not None  # the binding exists
+    return _program(shaders, typed.ir.source_dir, texture_url, raw_output=True)
+
+
+def _previewable(typed: ir.TypedMaterial) -> dict[str, ir.Binding]:
+    """The bindings a node preview can draw: every one with a value type."""
+    return {b.name: b for b in typed.ir.bindings if typed.ir.nodes[b.node].width in (1, 2, 3, 4)}
+
+
+def _material(
+    source: Source,
+    lean: ir.TypedMaterial,
+    shaders: Shaders,
+    typed: ir.TypedMaterial,
+    texture_url: TextureUrl,
+    node_programs: bool,
+) -> dict[str, Any]:
+    m = lean.ir
+    desktop = generate(lean, source, __version__, GlslOptions())
+    blend = {"mode": m.blend, **({"cutoff": float(m.cutoff or 0.0)} if m.blend == "masked" else {})}
+    nodes = []
+    for binding in _previewable(typed).values():
+        entry: dict[str, Any] = {
+            "name": binding.name,
+            "type": type_name(typed.ir.nodes[binding.node].width),
+            "line": source.line_col(binding.span.start)[0],
+        }
+        if node_programs:
+            focused = preview_shaders(typed, binding.name, source, TARGET)
+            assert focused is not None
+            entry["program"] = _program(focused, m.source_dir, texture_url, raw_output=True)
+        nodes.append(entry)
+    return {
+        "name": m.name,
+        "shading": m.shading,
+        "lit": shaders.interface.lit,
+        "blend": blend,
+        "program": _program(shaders, m.source_dir, texture_url, raw_output=False, blend=blend),
+        "glsl": {"fragment": desktop.fragment, "vertex": desktop.vertex},
+        "params": [_param(p) for p in shaders.interface.params],
+        "nodes": nodes,
+    }
+
+
+def _program(
+    shaders: Shaders,
+    source_dir: str | None,
+    texture_url: TextureUrl,
+    raw_output: bool,
+    blend: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    interface = shaders.interface
+    return {
+        "vertex": shaders.vertex,
+        "fragment": shaders.fragment,
+        "attributes": [name for name, _ in interface.attributes],
+        "uniforms": param_uniforms(interface),
+        "engine_uniforms": _engine_uniforms(interface),
+        "samplers": [
+            {
+                "name": s.name,
+                "unit": s.unit,
+                "path": s.path,
+                "url": texture_url(os.path.abspath(os.path.join(source_dir or "", s.path)), s.path),
+            }
+            for s in interface.samplers
+        ],
+        "blend": blend or {"mode": "opaque"},
+        "raw_output": raw_output,
+    }
+
+
+def _engine_uniforms(interface: Interface) -> list[dict[str, str]]:
+    """The scene's uniforms the program reads: the page sets them from its camera and light."""
+    wanted = [*interface.vertex_uniforms, *((n, t) for n, t, _, _ in interface.fragment_light)]
+    return [{"name": name, "type": kind} for name, kind in wanted]
+
+
+def _param(param: UniformParam) -> dict[str, Any]:
+    """A control for the page: a colour picker for colours in [0, 1], else sliders."""
+    default = [float(v) for v in param.default]
+    in_unit = all(0.0 <= v <= 1.0 for v in default)
+    if param.width in (3, 4) and in_unit:
+        control, low, high = "color", 0.0, 1.0
+    else:
+        span = max([1.0, *(abs(v) * 2.0 for v in default)])
+        low = 0.0 if all(v >= 0.0 for v in default) else -span
+        control, high = ("slider" if param.width == 1 else "vector"), span
+    return {
+        "name": param.param,
+        "uniform": param.name,
+        "type": type_name(param.width),
+        "width": param.width,
+        "default": default,
+        "line": param.line,
+        "control": control,
+        "min": low,
+        "max": high,
+    }

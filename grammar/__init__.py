@@ -1,1 +1,0 @@
-"""The grammar of the .mat language (mat.lark), shipped as package data."""

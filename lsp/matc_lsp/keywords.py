@@ -1,0 +1,127 @@
+"""Completion of the language's own words: keywords where a statement begins,
+the values of the `shading` and `blend` settings, a param's type, and the named
+arguments of the node call around the cursor.
+
+Each is decided from the text just before the cursor (and, for "inside a
+material", the parse tree), so a half-written line still gets them.
+"""
+
+from __future__ import annotations
+
+import re
+
+from lsprotocol import types
+
+from matc.ir.nodes import CALLABLE
+from matc.ir.shading import BLEND_MODES, DEFAULT_BLEND, DEFAULT_SHADING, SHADING_MODELS
+from matc.ir.types import TYPE_NAMES
+from matc.syntax import tree as ast
+from matc_lsp.signature import call_at
+
+_SETTING = re.compile(r"(?:^|[\s{])(shading|blend)[ \t]+(\w*)$")
+_PARAM_TYPE = re.compile(r"(?:^|[\s{])param[ \t]+\w+[ \t]*:[ \t]*(\w*)$")
+_STATEMENT_START = re.compile(r"(?:^|[\r\n{])[ \t]*\w*$")
+
+# (label, snippet, what it is) at the start of a statement inside a material
+_MATERIAL_KEYWORDS = (
+    ("shading", "shading ${1|" + ",".join(SHADING_MODELS) + "|}", "the lighting model"),
+    ("blend", "blend ${1|" + ",".join(BLEND_MODES) + "|}", "how the surface covers what is behind"),
+    ("param", "param ${1:name}: ${2|float,vec2,vec3,vec4|} = ${3:0}", "a uniform with a default"),
+    ("output", "output {\n    $0\n}", "the main node: the shading model's fields"),
+)
+_TOP_KEYWORD = ("material", "material ${1:Name} {\n    output {\n        color = $0\n    }\n}")
+
+
+def _keyword(label: str, snippet: str, detail: str) -> types.CompletionItem:
+    return types.CompletionItem(
+        label=label,
+        kind=types.CompletionItemKind.Keyword,
+        detail=detail,
+        insert_text=snippet,
+        insert_text_format=types.InsertTextFormat.Snippet,
+    )
+
+
+def _value(label: str, detail: str, snippet: str | None = None) -> types.CompletionItem:
+    return types.CompletionItem(
+        label=label,
+        kind=types.CompletionItemKind.EnumMember,
+        detail=detail,
+        insert_text=snippet,
+        insert_text_format=types.InsertTextFormat.Snippet if snippet else None,
+    )
+
+
+def setting_values(before: str) -> list[types.CompletionItem] | None:
+    """After `shading ` / `blend ` / `param x: `: only the words that fit there."""
+    found = _SETTING.search(before)
+    if found is not None and found.group(1) == "shading":
+        return [
+            _value(name, model.doc + (" (the default)" if name == DEFAULT_SHADING else ""))
+            for name, model in SHADING_MODELS.items()
+        ]
+    if found is not None:
+        items = []
+        for name, (cutoff, default) in BLEND_MODES.items():
+            detail = "the default" if name == DEFAULT_BLEND else "blend mode"
+            snippet = f"{name}(${{1:{default:g}}})" if cutoff else None
+            items.append(_value(name, f"{detail}; a cutoff" if cutoff else detail, snippet))
+        return items
+    typed = _PARAM_TYPE.search(before)
+    if typed is not None:
+        return [
+            types.CompletionItem(label=name, kind=types.CompletionItemKind.TypeParameter)
+            for name in TYPE_NAMES.values()
+        ]
+    return None
+
+
+def statement_keywords(tree: ast.File, before: str, offset: int) -> list[types.CompletionItem]:
+    """Where a statement may begin: `material` outside every material, and
+    `shading`, `blend`, `param`, `output` inside one."""
+    if not _STATEMENT_START.search(before) or call_at(before, len(before)) is not None:
+        return []
+    inside = any(m.span.start < offset <= m.span.end for m in tree.materials)
+    if inside:
+        return [_keyword(*keyword) for keyword in _MATERIAL_KEYWORDS]
+    label, snippet = _TOP_KEYWORD
+    return [_keyword(label, snippet, "a material: its nodes and its output")]
+
+
+def named_arguments(text: str, offset: int) -> list[types.CompletionItem]:
+    """Inside a node call: each port not yet written, as `name: ` (first in the list)."""
+    found = call_at(text, offset)
+    if found is None:
+        return []
+    name, _, _ = found
+    written = _written_names(text, offset)
+    return [
+        types.CompletionItem(
+            label=f"{port.name}:",
+            kind=types.CompletionItemKind.Property,
+            detail=f"{name}'s {port.name}" + (f" (default {port.default})" if port.default else ""),
+            documentation=port.doc or None,
+            insert_text=f"{port.name}: ",
+            sort_text=f"0{index}",
+        )
+        for index, port in enumerate(CALLABLE[name].ports)
+        if port.name not in written
+    ]
+
+
+def _written_names(text: str, offset: int) -> set[str]:
+    """The `name:` arguments already in the innermost open call before the cursor."""
+    depth = 0
+    start = offset
+    while start > 0:
+        start -= 1
+        char = text[start]
+        if char == ")":
+            depth += 1
+        elif char == "(":
+            if depth == 0:
+                break
+            depth -= 1
+        elif char in "{}":
+            break
+    return set(re.findall(r"(?:^|[(,])\s*([A-Za-z_]\w*)\s*:", text[start:offset]))

@@ -1,0 +1,373 @@
+"""The matc language server (pygls 2): handlers only wire LSP to the compiler.
+
+Every handler is a few lines that call the compiler's API (matc.driver.analyse)
+and convert at this boundary (lsp/matc_lsp/convert.py); the compiler never imports pygls.
+Diagnostics are debounced per document and carry its version, so a stale
+analysis is never published.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+from typing import Any
+
+from lsprotocol import types
+from pygls.exceptions import JsonRpcException
+from pygls.lsp.server import LanguageServer
+
+from matc import __version__
+from matc.driver import Analysis
+from matc_lsp import features, names, view
+from matc_lsp.config import Config, parse_config
+from matc_lsp.convert import markup_for, plain_insert, to_lsp_diagnostic
+from matc_lsp.document import LspLinesProtocol
+from matc_lsp.graph_view import GraphView, graph_view
+from matc_lsp.heap import IdleCollector, built_frozen
+from matc_lsp.semantic import LEGEND, semantic_tokens
+from matc_lsp.signature import signature_help as _signature_help
+
+
+class _Protocol(LspLinesProtocol):
+    """Every message puts off the idle collection of the heap (lsp/matc_lsp/heap.py)."""
+
+    def handle_message(self, message: Any) -> None:
+        _idle.active()
+        super().handle_message(message)
+
+
+server = LanguageServer("matc", __version__, protocol_cls=_Protocol)
+_idle = IdleCollector()
+_pending: dict[str, asyncio.Task[None]] = {}
+_config = Config()
+_startup_warnings: list[str] = []
+# One analysis per open document, keyed on (uri, version) and checked against
+# the text (a reopened document may reuse a version number): every request and
+# the diagnostics of one version share it instead of re-analysing.
+_analyses: dict[str, tuple[int | None, str, Analysis]] = {}
+_retired: list[tuple[int | None, str, Analysis]] = []  # replaced, freed soon
+
+
+def _analysis(ls: LanguageServer, uri: str) -> Analysis:
+    document = ls.workspace.get_text_document(uri)
+    text = document.source
+    cached = _analyses.get(uri)
+    if cached is not None and cached[0] == document.version and cached[1] == text:
+        return cached[2]
+    analysis = built_frozen(lambda: features.analysis_of(document.path, text))
+    _analyses[uri] = (document.version, text, analysis)
+    if cached is not None:  # freeing it takes ~7 ms at 10,000 nodes: after the answer
+        asyncio.get_running_loop().call_soon(_retired.clear)
+        _retired.append(cached)
+    return analysis
+
+
+def _warn(ls: LanguageServer, messages: list[str]) -> None:
+    for message in messages:
+        ls.window_show_message(
+            types.ShowMessageParams(type=types.MessageType.Warning, message=message)
+        )
+
+
+def _apply_settings(settings: Any) -> list[str]:
+    global _config
+    try:
+        _config, warnings = parse_config(settings, _config)
+    except Exception as error:  # never let a setting take the server down
+        _config, warnings = Config(), [f"matc: could not read the settings ({error}); defaults"]
+    return warnings
+
+
+@server.feature(types.INITIALIZE)
+def initialize(ls: LanguageServer, params: types.InitializeParams) -> None:
+    """Options from initializationOptions; warnings wait for `initialized`."""
+    _startup_warnings[:] = _apply_settings(params.initialization_options)
+
+
+@server.feature(types.INITIALIZED)
+def initialized(ls: LanguageServer, params: types.InitializedParams) -> None:
+    _warn(ls, _startup_warnings)
+    _startup_warnings.clear()
+
+
+@server.feature(types.WORKSPACE_DID_CHANGE_CONFIGURATION)
+def did_change_configuration(
+    ls: LanguageServer, params: types.DidChangeConfigurationParams
+) -> None:
+    _warn(ls, _apply_settings(params.settings))
+
+
+def _schedule(ls: LanguageServer, uri: str, delay: float) -> None:
+    """Analyse `uri` after `delay`, cancelling an analysis still waiting."""
+    waiting = _pending.pop(uri, None)
+    if waiting is not None:
+        waiting.cancel()
+    _pending[uri] = asyncio.ensure_future(_publish_later(ls, uri, delay))
+
+
+async def _publish_later(ls: LanguageServer, uri: str, delay: float) -> None:
+    await asyncio.sleep(delay)
+    document = ls.workspace.get_text_document(uri)
+    version = document.version
+    analysis = _analysis(ls, uri)
+    if ls.workspace.get_text_document(uri).version != version:
+        return  # edited meanwhile: the next analysis will publish
+    diagnostics = [to_lsp_diagnostic(analysis.source, d, uri) for d in analysis.diagnostics]
+    ls.text_document_publish_diagnostics(
+        types.PublishDiagnosticsParams(uri=uri, version=version, diagnostics=diagnostics)
+    )
+
+
+@server.feature(types.TEXT_DOCUMENT_DID_OPEN)
+def did_open(ls: LanguageServer, params: types.DidOpenTextDocumentParams) -> None:
+    """Diagnostics at once for a newly opened document."""
+    _schedule(ls, params.text_document.uri, 0.0)
+
+
+@server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
+def did_change(ls: LanguageServer, params: types.DidChangeTextDocumentParams) -> None:
+    """Diagnostics once typing pauses."""
+    _schedule(ls, params.text_document.uri, _config.debounce_seconds)
+
+
+@server.feature(types.TEXT_DOCUMENT_DID_SAVE)
+def did_save(ls: LanguageServer, params: types.DidSaveTextDocumentParams) -> None:
+    """Diagnostics again on save (texture files may have appeared)."""
+    _analyses.pop(params.text_document.uri, None)
+    _schedule(ls, params.text_document.uri, 0.0)
+
+
+@server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
+def did_close(ls: LanguageServer, params: types.DidCloseTextDocumentParams) -> None:
+    """A closed document keeps no diagnostics."""
+    uri = params.text_document.uri
+    _analyses.pop(uri, None)
+    waiting = _pending.pop(uri, None)
+    if waiting is not None:
+        waiting.cancel()
+    ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
+
+
+@server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
+def document_symbol(
+    ls: LanguageServer, params: types.DocumentSymbolParams
+) -> list[types.DocumentSymbol]:
+    """Materials, with their params, bindings and output fields."""
+    return features.symbols(_analysis(ls, params.text_document.uri))
+
+
+@server.feature(types.TEXT_DOCUMENT_HOVER)
+def hover(ls: LanguageServer, params: types.HoverParams) -> types.Hover | None:
+    """A node's documentation and ports, a binding's inferred type, a texture's image."""
+    uri = params.text_document.uri
+    found = features.hover(_analysis(ls, uri), params.position, uri)
+    caps = ls.client_capabilities.text_document
+    formats = caps.hover.content_format if caps and caps.hover else None
+    if found is not None and isinstance(found.contents, types.MarkupContent):
+        found.contents = markup_for(found.contents, formats)
+    return found
+
+
+@server.feature(
+    types.TEXT_DOCUMENT_COMPLETION,
+    types.CompletionOptions(trigger_characters=[".", '"', "/"]),
+)
+def completion(ls: LanguageServer, params: types.CompletionParams) -> types.CompletionList:
+    """Nodes, bindings and params, components after `.`, fields inside `output`,
+    files inside `texture("…")`."""
+    uri = params.text_document.uri
+    trigger = params.context.trigger_character if params.context is not None else None
+    found = features.completion(_analysis(ls, uri), params.position, uri, trigger)
+    caps = ls.client_capabilities.text_document
+    item_caps = caps.completion.completion_item if caps and caps.completion else None
+    formats = item_caps.documentation_format if item_caps else None
+    snippets = bool(item_caps and item_caps.snippet_support)
+    for item in found.items:
+        if isinstance(item.documentation, types.MarkupContent):
+            item.documentation = markup_for(item.documentation, formats)
+        if not snippets:
+            plain_insert(item)
+    return found
+
+
+@server.feature(types.TEXT_DOCUMENT_FORMATTING)
+def formatting(
+    ls: LanguageServer, params: types.DocumentFormattingParams
+) -> list[types.TextEdit] | None:
+    """The canonical style, the same printer as `matc fmt`."""
+    return features.format_edits(_analysis(ls, params.text_document.uri))
+
+
+@server.feature(types.TEXT_DOCUMENT_DEFINITION)
+def definition(ls: LanguageServer, params: types.DefinitionParams) -> types.Location | None:
+    """Where a binding or param is bound."""
+    analysis = _analysis(ls, params.text_document.uri)
+    return features.definition(analysis, params.position, params.text_document.uri)
+
+
+@server.feature(types.TEXT_DOCUMENT_REFERENCES)
+def references(ls: LanguageServer, params: types.ReferenceParams) -> list[types.Location]:
+    """Every use of a binding or param."""
+    analysis = _analysis(ls, params.text_document.uri)
+    return features.references(
+        analysis, params.position, params.text_document.uri, params.context.include_declaration
+    )
+
+
+@server.feature(types.TEXT_DOCUMENT_FOLDING_RANGE)
+def folding_range(ls: LanguageServer, params: types.FoldingRangeParams) -> list[types.FoldingRange]:
+    """Material and output blocks fold."""
+    return features.folding_ranges(_analysis(ls, params.text_document.uri))
+
+
+@server.feature(types.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT)
+def document_highlight(
+    ls: LanguageServer, params: types.DocumentHighlightParams
+) -> list[types.DocumentHighlight]:
+    """The binding under the cursor, where it is bound and read."""
+    return features.highlights(_analysis(ls, params.text_document.uri), params.position)
+
+
+class _Refused(JsonRpcException):
+    """A request declined for a reason the user should read: the error response
+    (RequestFailed) that editors show, rather than a silent null."""
+
+    CODE = types.LSPErrorCodes.RequestFailed
+
+
+def _no_refusal_tracebacks(record: logging.LogRecord) -> bool:
+    """pygls logs every error response with its traceback; a refusal is no fault."""
+    return not (record.exc_info and isinstance(record.exc_info[1], _Refused))
+
+
+logging.getLogger("pygls.protocol.json_rpc").addFilter(_no_refusal_tracebacks)
+
+
+@server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
+def prepare_rename(
+    ls: LanguageServer, params: types.PrepareRenameParams
+) -> types.PrepareRenamePlaceholder:
+    """The binding or param under the cursor; an error saying why anything else is not."""
+    try:
+        return names.prepare_rename(_analysis(ls, params.text_document.uri), params.position)
+    except names.RenameRefused as refusal:
+        raise _Refused(str(refusal)) from None
+
+
+@server.feature(types.TEXT_DOCUMENT_RENAME)
+def rename(ls: LanguageServer, params: types.RenameParams) -> types.WorkspaceEdit:
+    """Rename a binding or param throughout its material, or say why not."""
+    uri = params.text_document.uri
+    try:
+        return names.rename(_analysis(ls, uri), params.position, params.new_name, uri)
+    except names.RenameRefused as refusal:
+        raise _Refused(str(refusal)) from None
+
+
+@server.feature(types.TEXT_DOCUMENT_INLAY_HINT)
+def inlay_hint(ls: LanguageServer, params: types.InlayHintParams) -> list[types.InlayHint]:
+    """Inferred types after bindings."""
+    return features.inlay_hints(_analysis(ls, params.text_document.uri))
+
+
+@server.feature(
+    types.TEXT_DOCUMENT_CODE_ACTION,
+    types.CodeActionOptions(
+        code_action_kinds=[types.CodeActionKind.QuickFix, types.CodeActionKind.Refactor]
+    ),
+)
+def code_action(ls: LanguageServer, params: types.CodeActionParams) -> list[types.CodeAction]:
+    """ "Did you mean" fixes, removing or outputting unused values, adding output fields."""
+    uri = params.text_document.uri
+    only = params.context.only
+    return features.code_actions(_analysis(ls, uri), uri, params.range, only)
+
+
+@server.command("matc.showGlsl")
+def show_glsl(ls: LanguageServer, uri: str) -> str | None:
+    """The generated fragment shader of a document's first material."""
+    material = None
+    from matc.syntax.source import Source
+
+    document = ls.workspace.get_text_document(uri)
+    return features.fragment_shader(
+        Source(document.path or "untitled.mat", document.source), material
+    )
+
+
+@server.feature(
+    types.TEXT_DOCUMENT_SIGNATURE_HELP,
+    types.SignatureHelpOptions(trigger_characters=["(", ","]),
+)
+def signature_help(
+    ls: LanguageServer, params: types.SignatureHelpParams
+) -> types.SignatureHelp | None:
+    """The node call around the cursor, with the argument being written."""
+    found = _signature_help(_analysis(ls, params.text_document.uri).source, params.position)
+    caps = ls.client_capabilities.text_document
+    help_caps = caps.signature_help.signature_information if caps and caps.signature_help else None
+    formats = help_caps.documentation_format if help_caps else None
+    for signature in found.signatures if found else []:
+        if isinstance(signature.documentation, types.MarkupContent):
+            signature.documentation = markup_for(signature.documentation, formats)
+    return found
+
+
+@server.feature(types.WORKSPACE_SYMBOL)
+def workspace_symbol(
+    ls: LanguageServer, params: types.WorkspaceSymbolParams
+) -> list[types.SymbolInformation]:
+    """Materials, params and bindings of every open document."""
+    documents = [(uri, _analysis(ls, uri)) for uri in list(ls.workspace.text_documents)]
+    return features.workspace_symbols(documents, params.query)
+
+
+@server.feature(types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, LEGEND)
+def semantic_tokens_full(
+    ls: LanguageServer, params: types.SemanticTokensParams
+) -> types.SemanticTokens:
+    """Node names, bindings, params, components and numbers."""
+    analysis = _analysis(ls, params.text_document.uri)
+    return semantic_tokens(analysis.source, analysis.tree)
+
+
+@server.command("matc.showGraph")
+def show_graph(ls: LanguageServer, uri: str, *options: Any) -> str | GraphView | None:
+    """The document's node diagram as SVG (what `matc graph` draws); given a
+    second argument {"nodes": true}, {svg, nodes: [{id, line, character}]}."""
+    from matc.syntax.source import Source
+
+    document = ls.workspace.get_text_document(uri)
+    svg = features.graph_svg(Source(document.path or "untitled.mat", document.source))
+    wants_nodes = bool(options) and isinstance(options[0], dict) and options[0].get("nodes")
+    if svg is None or not wants_nodes:
+        return svg
+    return graph_view(svg, _analysis(ls, uri))
+
+
+@server.command("matc.viewDocument")
+def view_document(ls: LanguageServer, uri: str, *options: Any) -> dict[str, Any]:
+    """The 3D preview's document (matc.view.payload) for the text as edited, saved or
+    not; a second argument {"material": NAME} keeps one material."""
+    document = ls.workspace.get_text_document(uri)
+    material = view.view_options(options[0] if options else None)
+    return view.document_for_view(document.path or "untitled.mat", document.source, material)
+
+
+@server.command("matc.viewNode")
+def view_node(ls: LanguageServer, uri: str, options: Any = None) -> dict[str, Any] | None:
+    """The program of one node preview, {"material": M, "name": N}, for the text as
+    edited; null when there is no such node. The documents leave these out."""
+    return view.node_for_view(_analysis(ls, uri), options)
+
+
+@server.command("matc.viewMesh")
+def view_mesh(ls: LanguageServer, name: str) -> str | None:
+    """A preview mesh's buffer (payload.mesh_buffer) in base64; null for an unknown name."""
+    return view.mesh_base64(name)
+
+
+def main(argv: Any = None) -> int:
+    """`matc lsp [--stdio]`: serve over stdio (the only transport)."""
+    server.start_io()
+    return 0

@@ -1,0 +1,64 @@
+"""The 3D preview's data for an editor: `matc.viewDocument` and `matc.viewMesh`.
+
+The document is matc.view.payload's (its docstring is the contract), compiled
+for WebGL2 from the text the editor holds, saved or not. Each sampler's `url`
+is the texture's `file:` URI with `?v=` its stamp: the editor maps it to what its webview may load
+(VS Code: `webview.asWebviewUri`). A mesh is payload.mesh_buffer's bytes in
+base64, the form a JSON-RPC answer can carry.
+"""
+
+from __future__ import annotations
+
+import base64
+import os
+from pathlib import Path
+from typing import Any
+
+from matc.driver import Analysis
+from matc.preview.meshes import MESHES
+from matc.syntax.source import Source
+from matc.view.payload import compile_text_for_view, mesh_buffer, node_program, view_document
+
+
+def view_options(options: Any) -> str | None:
+    """The material named by {"material": NAME}; anything else means every material."""
+    if isinstance(options, dict) and isinstance(options.get("material"), str):
+        return str(options["material"])
+    return None
+
+
+def document_for_view(path: str, text: str, material: str | None = None) -> dict[str, Any]:
+    """The viewer's document for `text` (which need not be what is on disk at `path`),
+    without node programs: the page asks for the one it shows (node_for_view)."""
+    source = Source(path, text)
+    return view_document(source, compile_text_for_view(source, material), texture_uri)
+
+
+def node_for_view(analysis: Analysis, options: Any) -> dict[str, Any] | None:
+    """`matc.viewNode`: the program of one binding's preview, given
+    {"material": M, "name": N}, from the document's (cached) analysis; None when
+    there is no such node."""
+    if not isinstance(options, dict):
+        return None
+    material, name = options.get("material"), options.get("name")
+    if not isinstance(material, str) or not isinstance(name, str):
+        return None
+    return node_program(analysis, material, name, texture_uri)
+
+
+def texture_uri(absolute: str, written: str) -> str:
+    """The file's URI with its stamp as the query: a changed texture gets a new
+    URL, which the page (caching textures by URL) loads again."""
+    try:
+        info = os.stat(absolute)
+        stamp = f"{info.st_mtime_ns}-{info.st_size}"
+    except OSError:
+        stamp = "0"
+    return f"{Path(absolute).as_uri()}?v={stamp}"
+
+
+def mesh_base64(name: Any) -> str | None:
+    """A preview mesh's buffer in base64; None for a name that is not a mesh."""
+    if not isinstance(name, str) or name not in MESHES:
+        return None
+    return base64.b64encode(mesh_buffer(name)).decode("ascii")
