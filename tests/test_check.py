@@ -39,7 +39,9 @@ def test_a_binding_read_by_a_param_default_or_the_cutoff_is_used() -> None:
     )
     assert codes(text) == []
     built = compile_source(Source("t.mat", text))
-    assert built.ok and "if (TexCoord.x < 0.5) discard;" in built.builds[0].shaders.fragment
+    fragment = built.builds[0].shaders.fragment
+    assert built.ok and "float surface_alpha = TexCoord.x;" in fragment
+    assert "if (surface_alpha < 0.5) discard;" in fragment
 
 
 def test_a_param_cannot_be_the_cutoff() -> None:

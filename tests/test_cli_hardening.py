@@ -253,10 +253,11 @@ def test_a_line_break_in_a_file_name_or_target_is_E032(
 
 
 def _big_material(folder: Path) -> Path:
-    """A file that takes a second or so to build after the imports."""
+    """A file that takes about three seconds to build after the imports (on
+    this 2-core machine; 8,000 bindings were done within the 1 s delay)."""
     lines = ["material Big {", "    n0 = texcoord().x"]
-    lines += [f"    n{i} = n{i - 1} * 1.0001 + {i % 7}" for i in range(1, 8000)]
-    lines += ["    output { color = n7999 }", "}"]
+    lines += [f"    n{i} = n{i - 1} * 1.0001 + {i % 7}" for i in range(1, 24000)]
+    lines += ["    output { color = n23999 }", "}"]
     path = folder / "big.mat"
     path.write_text("\n".join(lines) + "\n")
     return path

@@ -34,7 +34,7 @@ if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when st
 def main() -> int:
     global _inside_main
     _inside_main = True
-    status = 130
+    status: int | None = None  # None: the command did not return
     try:
         try:
             from matc.cli import main as run
@@ -47,7 +47,9 @@ def main() -> int:
         # raises ImportError from the KeyboardInterrupt.
         if not _pressed:
             raise
-    return 130 if _pressed else status
+    # A command that handled the Ctrl-C itself (`matc view` stops on it) says
+    # how it ended; anything a Ctrl-C cut short is 130.
+    return 130 if status is None else status
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 // dist/viewer/, where the 3D preview's webview loads it from: one viewer for the
 // browser and the editor, never a second copy in git. The viewer comes from, in
 // order: $MATC_VIEWER_ASSETS (a folder), the repository around this folder
-// (compiler/view/assets), or the installed matc package (matc/view/assets, found
+// (compiler/matc/view/assets), or the installed matc package (matc/view/assets, found
 // by $MATC_PYTHON, else python3), so the extension folder builds on its own too.
 "use strict";
 const { spawnSync } = require("child_process");
@@ -10,7 +10,7 @@ const fs = require("fs");
 const path = require("path");
 
 const NAMES = ["viewer.js", "viewer.css"];
-const REPOSITORY = path.resolve(__dirname, "..", "..", "..", "compiler", "view", "assets");
+const REPOSITORY = path.resolve(__dirname, "..", "..", "..", "compiler", "matc", "view", "assets");
 
 const holdsViewer = (folder) => NAMES.every((name) => fs.existsSync(path.join(folder, name)));
 
@@ -36,7 +36,7 @@ function assets() {
   fail(
     `the viewer is not in the repository (${REPOSITORY}: this folder is outside the matc ` +
       `repository) and ${found.why || `${found.folder} holds no viewer`}. Set MATC_VIEWER_ASSETS ` +
-      "to a folder with viewer.js and viewer.css (matc's compiler/view/assets), or MATC_PYTHON " +
+      "to a folder with viewer.js and viewer.css (matc's compiler/matc/view/assets), or MATC_PYTHON " +
       "to a Python that has matc installed (e.g. /path/to/matc/.venv/bin/python).",
   );
 }

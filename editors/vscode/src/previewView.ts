@@ -1,8 +1,8 @@
 // The "matc: Open 3D Preview" webview page and its messages: pure (no `vscode`
 // import), so the tests build it with esbuild and load it in a real browser.
-// The page runs the viewer of `matc view` (compiler/view/assets/viewer.js and
+// The page runs the viewer of `matc view` (compiler/matc/view/assets/viewer.js and
 // viewer.css, copied into dist/viewer/ by the build) with its "vscode"
-// transport; viewer.js's header comment and compiler/view/payload.py's
+// transport; viewer.js's header comment and compiler/matc/view/payload.py's
 // docstring are the contract.
 import { attribute, checkNonce, checkSources, pageHtml, scriptJson } from "./webviewPage";
 
