@@ -91,11 +91,11 @@ class _Checker:
 
     def _width(self, node: ir.Node, args: list[ir.Node]) -> int:
         """The node's width, or 0 after reporting why it has none."""
-        if node.op in ("const", "param", "texcoord"):
+        if node.op in (ir.CONST, ir.PARAM, ir.TEXCOORD):
             return node.width
-        if node.op == "swizzle":
+        if node.op == ir.SWIZZLE:
             return self._swizzle(node, args[0])
-        if node.op in ("vec2", "vec3", "vec4"):
+        if node.op in ir.VECTORS:
             return self._construct(node, args)
         fixed = _FIXED_WIDTHS[node.op]
         width = BY_NAME[node.op].result_width or max(
@@ -200,7 +200,7 @@ class _Checker:
         value = constant_values(nodes[: cutoff + 1])[cutoff]
         if value is None or value.shape[-1] != 1 or not all_fit_float32(value):
             reads_param = any(
-                nodes[i].op == "param"
+                nodes[i].op == ir.PARAM
                 for i, r in enumerate(ir.reachable(tuple(nodes), [cutoff]))
                 if r
             )
@@ -244,8 +244,8 @@ class _Checker:
 
     def texture_files(self, nodes: list[ir.Node]) -> None:
         base = self.material.source_dir or "."
-        for path in dict.fromkeys(n.attr for n in nodes if n.op == "texture"):
-            node = next(n for n in nodes if n.op == "texture" and n.attr == path)
+        for path in dict.fromkeys(n.attr for n in nodes if n.op == ir.TEXTURE):
+            node = next(n for n in nodes if n.op == ir.TEXTURE and n.attr == path)
             full = os.path.join(base, path)
             if not os.path.isfile(full):
                 self.error(

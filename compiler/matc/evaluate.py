@@ -21,13 +21,13 @@ from matc.ir.types import FloatArray, all_fit_float32, parse_swizzle, promote_ar
 def apply(node: ir.Node, args: Sequence[FloatArray]) -> FloatArray | None:
     """The value of a node from its argument values; None for a source node
     (param, texture, texcoord) whose value comes from outside."""
-    if node.op == "const":
+    if node.op == ir.CONST:
         return np.array(node.value, dtype=np.float64)
-    if node.op == "swizzle":
+    if node.op == ir.SWIZZLE:
         indices = parse_swizzle(node.attr)
         assert indices is not None
         return args[0][..., list(indices)]
-    if node.op in ("vec2", "vec3", "vec4"):
+    if node.op in ir.VECTORS:
         if len(args) == 1 and args[0].shape[-1] == 1:
             return promote_array(args[0], node.width)
         lead = np.broadcast_shapes(*(a.shape[:-1] for a in args))
@@ -109,7 +109,7 @@ def folded_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
 
 
 def _folded(node: ir.Node, values: list[FloatArray | None]) -> FloatArray | None:
-    if node.op == "const":
+    if node.op == ir.CONST:
         return np.array(node.value, dtype=np.float64)
     if node.op == ir.ERROR or node.width == 0 or not node.args:
         return None  # a source (param, texcoord) or a node already reported

@@ -204,7 +204,7 @@ class _MaterialResolver:
                 )
                 self.env[name] = self.poison(param.span)
                 continue
-            node = self.add(ir.Node("param", (), width, param.span, name, attr=name))
+            node = self.add(ir.Node(ir.PARAM, (), width, param.span, name, attr=name))
             self.env[name] = node
             decls.append((param, node, width))
         return decls
@@ -350,7 +350,7 @@ class _MaterialResolver:
     def _component(self, expr: ast.Component, value: _Value, binding: str | None) -> int:
         base = self._operand(value, "swizzled")
         swizzle = ir.Node(
-            "swizzle",
+            ir.SWIZZLE,
             (base,),
             span=expr.span,
             name=binding,
@@ -381,7 +381,7 @@ class _MaterialResolver:
                 f"{expr.text} is out of range for a 32-bit float (largest: 3.4028235e38)",
             )
             return self.poison(expr.span)
-        return self.add(ir.Node("const", (), 1, expr.span, binding, value=(value,)))
+        return self.add(ir.Node(ir.CONST, (), 1, expr.span, binding, value=(value,)))
 
     def _hex(self, expr: ast.HexColor, binding: str | None) -> int:
         digits = expr.text[1:]
@@ -396,7 +396,7 @@ class _MaterialResolver:
             )
             return self.poison(expr.span)
         values = tuple(int(digits[i : i + 2], 16) / 255.0 for i in range(0, len(digits), 2))
-        return self.add(ir.Node("const", (), len(values), expr.span, binding, value=values))
+        return self.add(ir.Node(ir.CONST, (), len(values), expr.span, binding, value=values))
 
     def _name(self, expr: ast.Name) -> int:
         name = expr.ident.text
@@ -523,7 +523,7 @@ class _MaterialResolver:
     def _default(self, default: float | str | None, span: Span) -> int:
         if isinstance(default, str):
             return self.add(ir.Node(default, (), 2, span))
-        return self.add(ir.Node("const", (), 1, span, value=(float(default or 0.0),)))
+        return self.add(ir.Node(ir.CONST, (), 1, span, value=(float(default or 0.0),)))
 
 
 _PORT_NAMES = {name: tuple(p.name for p in node.ports) for name, node in CALLABLE.items()}

@@ -178,16 +178,16 @@ class _FragmentWriter:
 
     def _node(self, index: int, node: ir.Node) -> tuple[str, int]:
         text, precedence = self._expression(node)
-        if node.op == "param":
+        if node.op == ir.PARAM:
             return text, precedence
-        if node.op == "const":
+        if node.op == ir.CONST:
             if node.name is None:
                 return text, precedence
             name = self.names.allocate(node.name)
             self.constants.append(f"const {type_name(node.width)} {name} = {text};{self._at(node)}")
             return name, PREC_ATOM
-        trivial = node.op in ("texcoord", "swizzle") and node.name is None
-        if node.name is None and (trivial or self.uses[index] <= 1) and node.op != "texture":
+        trivial = node.op in (ir.TEXCOORD, ir.SWIZZLE) and node.name is None
+        if node.name is None and (trivial or self.uses[index] <= 1) and node.op != ir.TEXTURE:
             return text, precedence
         name = self.names.allocate(node.name or _temp_name(node))
         self.body.append(f"{self._local(node.width, name, text)}{self._at(node)}")
@@ -201,14 +201,14 @@ class _FragmentWriter:
         return f"  // {self.origin}:{line}"
 
     def _expression(self, node: ir.Node) -> tuple[str, int]:
-        if node.op == "const":
+        if node.op == ir.CONST:
             literal = glsl_constant(node.value)
             return literal, PREC_UNARY if literal.startswith("-") else PREC_ATOM
-        if node.op == "param":
+        if node.op == ir.PARAM:
             return self.interface.param_names[node.attr], PREC_ATOM
-        if node.op == "swizzle":
+        if node.op == ir.SWIZZLE:
             return self._swizzle(node)
-        if node.op in ("vec2", "vec3", "vec4"):
+        if node.op in ir.VECTORS:
             return f"{node.op}({', '.join(self.exprs[a][0] for a in node.args)})", PREC_ATOM
         definition = BY_NAME[node.op]
         ports = [p for p in definition.ports if p.kind is not PortKind.PATH]

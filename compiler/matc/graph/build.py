@@ -104,7 +104,7 @@ class _Builder:
         defaulted: set[int] = set()
         filled: list[set[int]] = [set() for _ in nodes]
         for index, node in enumerate(nodes):
-            if not self.in_graph[index] or node.op in (*VECTORS, "swizzle", ir.ERROR):
+            if not self.in_graph[index] or node.op in (*VECTORS, ir.SWIZZLE, ir.ERROR):
                 continue
             if node.op in BY_NAME and node.arg_spans:
                 for port, (arg, span) in enumerate(zip(node.args, node.arg_spans, strict=True)):
@@ -118,7 +118,7 @@ class _Builder:
         edge_swizzle = [False] * len(self.nodes)
         for index, node in enumerate(self.nodes):
             if (
-                node.op == "swizzle"
+                node.op == ir.SWIZZLE
                 and len(node.attr) == 1
                 and node.name is None
                 and not edge_swizzle[node.args[0]]
@@ -212,8 +212,8 @@ class _Builder:
             self._line(node.span),
             self.live[index],
             inputs,
-            node.value if node.op in ("const", "param") else (),
-            node.attr if node.op in ("texture", "swizzle") else "",
+            node.value if node.op in (ir.CONST, ir.PARAM) else (),
+            node.attr if node.op in (ir.TEXTURE, ir.SWIZZLE) else "",
             self._argument_order(index, node),
             index,
         )
@@ -223,9 +223,9 @@ class _Builder:
     ) -> tuple[tuple[InPort, ...], list[tuple[str, int]]]:
         nodes = self.nodes
         connected: list[tuple[str, int]] = []
-        if node.op in ("const", "param", "texcoord"):
+        if node.op in (ir.CONST, ir.PARAM, ir.TEXCOORD):
             return (), connected
-        if node.op == "swizzle":
+        if node.op == ir.SWIZZLE:
             base = nodes[node.args[0]]
             connected.append((SWIZZLE_IN, node.args[0]))
             return (InPort(SWIZZLE_IN, base.width, base.width),), connected
@@ -255,7 +255,7 @@ class _Builder:
         return tuple(ports), connected
 
     def _argument_order(self, index: int, node: ir.Node) -> tuple[str, ...] | None:
-        if node.op not in BY_NAME or node.op in (*VECTORS, "swizzle") or not node.arg_spans:
+        if node.op not in BY_NAME or node.op in (*VECTORS, ir.SWIZZLE) or not node.arg_spans:
             return None
         ports = value_ports(node.op)
         written = [

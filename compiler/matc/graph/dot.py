@@ -29,6 +29,7 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from matc import ir
 from matc.driver import Compilation
 from matc.graph.build import graph_of
 from matc.graph.model import (
@@ -186,11 +187,11 @@ class _Material:
         else:
             names = " = ".join(_names(node))
             head = f"{node.kind} {names}".strip() + f" : {_type(node.width)}"
-            if node.kind == "const":
+            if node.kind == ir.CONST:
                 head += f" = {', '.join(repr(v) for v in node.value)}"
-            if node.kind == "param":
+            if node.kind == ir.PARAM:
                 head += f" (uniform; default {', '.join(repr(v) for v in node.value)})"
-            if node.kind == "texture":
+            if node.kind == ir.TEXTURE:
                 head += f" ({node.attr})"
         parts = [head, where]
         if not node.live:
@@ -200,7 +201,7 @@ class _Material:
     def node(self, node: GraphNode) -> str:
         live = node.live
         style = "rounded" if live else "rounded,dashed"
-        category = "param" if node.kind == "param" else _category(node)
+        category = "param" if node.kind == ir.PARAM else _category(node)
         header = self.colour(HEADERS[category], live)
         rows = [
             f'<TR><TD COLSPAN="4" STYLE="rounded" BGCOLOR="{header}" ALIGN="LEFT" CELLPADDING="4">'
@@ -233,7 +234,7 @@ class _Material:
                 + "<BR/>"
                 + _font(_h(settings), soft, 8)
             )
-        if node.kind == "swizzle":
+        if node.kind == ir.SWIZZLE:
             return (
                 _font("swizzle", soft, 9)
                 + " "
@@ -244,7 +245,7 @@ class _Material:
         names = _names(node)
         if not names:
             return _font(_h(node.kind), white, bold=True)
-        kind = node.kind + (" \u00b7 uniform" if node.kind == "param" else "")
+        kind = node.kind + (" \u00b7 uniform" if node.kind == ir.PARAM else "")
         return _font(_h(kind), soft, 9) + " " + _font(_h(" = ".join(names)), white, bold=True)
 
     def port_rows(self, node: GraphNode) -> list[str]:
@@ -276,10 +277,10 @@ class _Material:
 
     def value_label(self, node: GraphNode) -> str:
         live = node.live
-        if node.kind == "const":
+        if node.kind == ir.CONST:
             text = hex_colour(node.value) or values_text(node.value)
             return _font(_h(text), self.colour(TEXT, live), bold=True)
-        if node.kind == "param":
+        if node.kind == ir.PARAM:
             return _font("= " + _h(values_text(node.value)), self.colour(TEXT, live))
         return ""
 
@@ -314,7 +315,7 @@ class _Material:
 
     def detail_rows(self, node: GraphNode) -> list[str]:
         rows = []
-        if node.kind in ("const", "param"):
+        if node.kind in (ir.CONST, ir.PARAM):
             swatch = _colour_of(node.value)
             if swatch is not None:
                 rows.append(
@@ -323,7 +324,7 @@ class _Material:
                     'HEIGHT="6"></TD></TR></TABLE></TD></TR>'
                 )
         images = []
-        if node.kind == "texture":
+        if node.kind == ir.TEXTURE:
             path = os.path.join(self.m.source_dir or ".", node.attr)
             if self.options.thumbnails:
                 images.append(self.image(path, THUMBNAIL))
@@ -335,7 +336,7 @@ class _Material:
                 f'<TR><TD COLSPAN="4"><TABLE BORDER="0" CELLSPACING="2" CELLPADDING="0">'
                 f"<TR>{cells}</TR></TABLE></TD></TR>"
             )
-        if node.kind == "texture":
+        if node.kind == ir.TEXTURE:
             name = os.path.basename(node.attr)
             rows.append(
                 f'<TR><TD COLSPAN="4" ALIGN="LEFT">'

@@ -31,6 +31,7 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from matc import ir
 from matc.graph.model import (
     IN_ORDER,
     MAIN,
@@ -79,14 +80,14 @@ def node_json(node: GraphNode) -> dict[str, object]:
         data["name"] = node.name
     if node.aliases:
         data["aliases"] = list(node.aliases)
-    if node.kind == "const":
+    if node.kind == ir.CONST:
         data["value"] = list(node.value)
-    if node.kind == "param":
+    if node.kind == ir.PARAM:
         data["uniform"] = True
         data["default"] = list(node.value)
-    if node.kind == "texture":
+    if node.kind == ir.TEXTURE:
         data["file"] = node.attr
-    if node.kind == "swizzle":
+    if node.kind == ir.SWIZZLE:
         data["components"] = node.attr
     if node.argument_order is not None:
         data["argument_order"] = list(node.argument_order)
@@ -324,7 +325,7 @@ def _read_node(reader: _Reader, item: object, at: JsonPath) -> GraphNode | None:
     name = None if data.get("name") is None else reader.name(data["name"], at, "name")
     if node_id is None or kind is None:
         return None
-    if kind == "param" and data.get("name") is None:
+    if kind == ir.PARAM and data.get("name") is None:
         reader.problem(at, "a param needs a name")
     width, value, attr, type_text = _KIND_FIELDS.get(kind, _no_fields)(reader, data, at)
     order = _read_order(reader, data, at, kind)
@@ -367,10 +368,10 @@ def _swizzle_fields(reader: _Reader, data: dict[str, object], at: JsonPath) -> _
 
 
 _KIND_FIELDS: dict[str, Callable[[_Reader, dict[str, object], JsonPath], _Fields]] = {
-    "const": _const_fields,
-    "param": _param_fields,
-    "texture": _texture_fields,
-    "swizzle": _swizzle_fields,
+    ir.CONST: _const_fields,
+    ir.PARAM: _param_fields,
+    ir.TEXTURE: _texture_fields,
+    ir.SWIZZLE: _swizzle_fields,
 }
 
 
@@ -438,7 +439,7 @@ def _read_bindings(
     by_id: dict[str, GraphNode],
 ) -> tuple[tuple[str, str], ...]:
     if value is None:
-        return tuple((n.name, n.id) for n in nodes if n.name is not None and n.kind != "param")
+        return tuple((n.name, n.id) for n in nodes if n.name is not None and n.kind != ir.PARAM)
     out: list[tuple[str, str]] = []
     for index, item in enumerate(reader.sequence(value, where) or []):
         at = (*where, index)
@@ -455,7 +456,11 @@ def _read_bindings(
         out.append((name, node))
     bound = set(out)
     for node_ in nodes:
-        if node_.name is not None and node_.kind != "param" and (node_.name, node_.id) not in bound:
+        if (
+            node_.name is not None
+            and node_.kind != ir.PARAM
+            and (node_.name, node_.id) not in bound
+        ):
             reader.problem(
                 where,
                 f"node {node_.id!r} is named {node_.name!r}, but no binding gives it that name",
@@ -501,13 +506,13 @@ def _check_inputs(
                 reader.problem((*where, index), problem)
 
 
-_OWN_INPUTS = frozenset({"const", "param", "swizzle", *VECTORS})
+_OWN_INPUTS = frozenset({ir.CONST, ir.PARAM, ir.SWIZZLE, *VECTORS})
 
 
 def _inputs_problem(node: GraphNode, ports: list[str]) -> str | None:
-    if node.kind in ("const", "param") and ports:
+    if node.kind in (ir.CONST, ir.PARAM) and ports:
         return f"{node.kind} has no inputs (found {', '.join(sorted(ports))})"
-    if node.kind == "swizzle" and ports != [SWIZZLE_IN]:
+    if node.kind == ir.SWIZZLE and ports != [SWIZZLE_IN]:
         return f"a swizzle reads one input, '{SWIZZLE_IN}'"
     if node.kind in VECTORS:
         wanted = RGBA[: int(node.kind[-1])]

@@ -33,6 +33,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from matc import ir
 from matc.ir.nodes import BY_NAME, PortKind
 
 MAIN = "output"  # the main node's kind; a keyword, so no binding can take its name
@@ -40,10 +41,10 @@ VALUE = "value"  # a node's whole value, as an output port
 RGBA = "rgba"
 XYZW = "xyzw"
 SWIZZLE_IN = "in"
-VECTORS = ("vec2", "vec3", "vec4")
+VECTORS = ir.VECTORS
 # Kinds that are the graph's own, not calls of the node library: they have no
 # argument list to reorder (a vector's ports are runs of its components).
-IN_ORDER = frozenset({MAIN, "const", "param", "swizzle", *VECTORS})
+IN_ORDER = frozenset({MAIN, ir.CONST, ir.PARAM, ir.SWIZZLE, *VECTORS})
 
 
 @dataclass(frozen=True)

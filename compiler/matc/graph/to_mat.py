@@ -23,6 +23,7 @@ import math
 import re
 from collections.abc import Mapping
 
+from matc import ir
 from matc.graph.model import (
     MAIN,
     SWIZZLE_IN,
@@ -93,7 +94,7 @@ class _Writer:
         self.taken = set(self.primary.values()) | {name for name, _ in m.bindings}
         self.fresh: list[str] = []  # nodes that need a made-up binding, in node order
         for node in m.nodes:
-            named = node.kind in (MAIN, "param") or node.id in self.primary
+            named = node.kind in (MAIN, ir.PARAM) or node.id in self.primary
             if not named and self.uses.get(node.id, 0) != 1:
                 self._name_fresh(node)
         self.exprs: dict[str, ast.Expr] = {}
@@ -143,7 +144,7 @@ class _Writer:
     def _params(self) -> list[ast.Statement]:
         out: list[ast.Statement] = []
         for node in self.m.nodes:
-            if node.kind != "param":
+            if node.kind != ir.PARAM:
                 continue
             assert node.name is not None
             default = None
@@ -170,7 +171,7 @@ class _Writer:
             span = _or(self.at("bindings", index), self.node_at(node))
             ident = ast.Ident(name, _or(self.at("bindings", index, "name"), span))
             value: ast.Expr
-            if self.primary.get(node_id) == name and node.kind != "param":
+            if self.primary.get(node_id) == name and node.kind != ir.PARAM:
                 value = self.exprs[node_id]
             else:
                 target = _or(self.at("bindings", index, "node"), span)
@@ -217,7 +218,7 @@ class _Writer:
         edge: Edge = self.m.edges[index]
         span = self.at("edges", index)
         source = self.by_id[edge.source]
-        name = self.primary.get(source.id) if source.kind != "param" else source.name
+        name = self.primary.get(source.id) if source.kind != ir.PARAM else source.name
         base = ast.Name(ast.Ident(name, span), span) if name else self.exprs[source.id]
         if edge.source_port == VALUE:
             return base
@@ -226,12 +227,12 @@ class _Writer:
 
     def _expression(self, node: GraphNode) -> ast.Expr:
         span = self.node_at(node)
-        if node.kind == "const":
+        if node.kind == ir.CONST:
             return constant(node.value, colours=True, span=_or(self.node_at(node, "value"), span))
-        if node.kind == "param":
+        if node.kind == ir.PARAM:
             assert node.name is not None
             return ast.Name(ast.Ident(node.name, span), span)
-        if node.kind == "swizzle":
+        if node.kind == ir.SWIZZLE:
             base = _atom_safe(self._ref(self.incoming[node.id][SWIZZLE_IN]))
             components = ast.Ident(node.attr, _or(self.node_at(node, "components"), span))
             return ast.Component(base, components, span)
@@ -253,7 +254,7 @@ class _Writer:
         if len(written) < len(inputs):  # ports the node lacks: resolve names them
             written += sorted(p for p in inputs if p not in written)
         everything = [p.name for p in definition.ports] if definition is not None else []
-        if node.kind == "texture":
+        if node.kind == ir.TEXTURE:
             written = ["file", *written]
         args: list[ast.Argument] = []
         positional = True

@@ -10,7 +10,9 @@ Architecture invariants:
 - `width` is 0 until the checker has run; `TypedMaterial` is the checker's
   receipt, and only it reaches the passes and the backends.
 - Node kinds are the names of the node library (matc.ir.nodes), plus "error" for a
-  node whose diagnostics were already reported (it poisons its users quietly).
+  node whose diagnostics were already reported (it poisons its users quietly);
+  the structural ones are named in `kinds` (CONST, PARAM, SWIZZLE, TEXTURE,
+  TEXCOORD, VECTORS), re-exported here.
 
 Printed by `dump()` in a stable text form for debugging and golden tests:
 
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from matc.ir.kinds import CONST, PARAM, SWIZZLE, TEXCOORD, TEXTURE, VECTORS, vector
 from matc.ir.types import TYPE_NAMES
 from matc.quick_init import quick_init
 from matc.syntax.source import NO_SPAN, Span
@@ -112,6 +115,27 @@ class TypedMaterial:
 
 
 ERROR = "error"
+__all__ = [
+    "CONST",
+    "PARAM",
+    "SWIZZLE",
+    "TEXCOORD",
+    "TEXTURE",
+    "VECTORS",
+    "vector",
+    "ERROR",
+    "Node",
+    "Binding",
+    "ParamDecl",
+    "Material",
+    "TypedMaterial",
+    "with_width",
+    "with_args",
+    "with_name",
+    "users_count",
+    "reachable",
+    "dump",
+]
 
 
 def users_count(nodes: tuple[Node, ...], roots: list[int]) -> list[int]:

@@ -20,6 +20,7 @@ from enum import Enum
 
 import numpy as np
 
+from matc.ir import kinds
 from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, glsl_float, type_name
 
 
@@ -441,10 +442,10 @@ NODES: tuple[NodeDef, ...] = (
         helper=_LERP,
     ),
     NodeDef(
-        "texture",
+        kinds.TEXTURE,
         (
             Port("file", PortKind.PATH, doc="image path, relative to the .mat file"),
-            Port("uv", PortKind.FIXED, 2, "texcoord", doc="texture coordinates"),
+            Port("uv", PortKind.FIXED, 2, kinds.TEXCOORD, doc="texture coordinates"),
         ),
         "Samples an image at the surface's texture coordinates (or at `uv`): vec4 RGBA.",
         "Coordinates wrap (repeat); filtering is trilinear with mipmaps. Images "
@@ -455,7 +456,7 @@ NODES: tuple[NodeDef, ...] = (
         category=Category.TEXTURE,
     ),
     NodeDef(
-        "texcoord",
+        kinds.TEXCOORD,
         (),
         "The surface's texture coordinates (vec2).",
         "Mesh data, as given.",
@@ -466,21 +467,21 @@ NODES: tuple[NodeDef, ...] = (
     ),
     *(
         NodeDef(
-            f"vec{n}",
+            kinds.vector(n),
             (),
             f"A {type_name(n)} from components: {n} floats, "
             f"or values whose widths add up to {n}, or one float for every component.",
             "Exact.",
-            f"vec{n}({{args}})",
+            f"{kinds.vector(n)}({{args}})",
             None,
             result_width=n,
             category=Category.VECTOR,
             arity_variadic=True,
         )
-        for n in (2, 3, 4)
+        for n in kinds.VECTOR_WIDTHS
     ),
     NodeDef(
-        "const",
+        kinds.CONST,
         (),
         "A constant (a number, a vector literal or a #colour).",
         "Exact.",
@@ -490,7 +491,7 @@ NODES: tuple[NodeDef, ...] = (
         callable=False,
     ),
     NodeDef(
-        "param",
+        kinds.PARAM,
         (),
         "A uniform the host may set; it has a default.",
         "As set by the host.",
@@ -500,7 +501,7 @@ NODES: tuple[NodeDef, ...] = (
         callable=False,
     ),
     NodeDef(
-        "swizzle",
+        kinds.SWIZZLE,
         (),
         "Components of a value: the R, G, B, A outputs (`.r`, `.rgb`, ...).",
         "Exact.",

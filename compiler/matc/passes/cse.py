@@ -30,7 +30,7 @@ def cse(material: ir.TypedMaterial) -> ir.TypedMaterial:
             node.width,
             tuple((v, math.copysign(1.0, v)) for v in node.value),  # -0.0 is not 0.0
             node.attr,
-            node.name if node.op == "param" else None,
+            node.name if node.op == ir.PARAM else None,
         )
         if key in canonical:
             survivor = canonical[key]

@@ -43,9 +43,9 @@ def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
 
 
 def _decided_constant(node: ir.Node, values: list[FloatArray | None]) -> ir.Node:
-    value = decided(node, values) if node.op != "const" else None
+    value = decided(node, values) if node.op != ir.CONST else None
     if value is None or not all_fit_float32(value):
         return node
     return replace(
-        node, op="const", args=(), value=tuple(float(v) for v in value), attr="", arg_spans=()
+        node, op=ir.CONST, args=(), value=tuple(float(v) for v in value), attr="", arg_spans=()
     )

@@ -25,13 +25,13 @@ def fold(material: ir.TypedMaterial) -> ir.TypedMaterial:
     nodes = tuple(
         replace(
             node,
-            op="const",
+            op=ir.CONST,
             args=(),
             value=tuple(float(v) for v in value.reshape(-1)),
             attr="",
             arg_spans=(),
         )
-        if value is not None and node.op != "const"
+        if value is not None and node.op != ir.CONST
         else node
         for node, value in zip(material.ir.nodes, values, strict=True)
     )

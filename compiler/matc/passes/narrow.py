@@ -38,7 +38,7 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
             return index
         if (index, width) not in cuts:
             nodes.append(
-                ir.Node("swizzle", (index,), width, nodes[index].span, attr="rgba"[:width])
+                ir.Node(ir.SWIZZLE, (index,), width, nodes[index].span, attr="rgba"[:width])
             )
             cuts[(index, width)] = len(nodes) - 1
         return cuts[(index, width)]
@@ -48,9 +48,9 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
         width = need[old] if _narrowable(node) else node.width
         if width == node.width:
             pass  # read whole: nothing to narrow
-        elif node.op == "const":
+        elif node.op == ir.CONST:
             node = replace(node, width=width, value=node.value[:width])
-        elif node.op == "swizzle":
+        elif node.op == ir.SWIZZLE:
             node = replace(node, width=width, attr=node.attr[:width])
         elif node.op in CONSTRUCTORS:
             node, args = _narrow_constructor(node, args, width, nodes, cut)
@@ -61,7 +61,7 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
                 for port, a in zip(ports, args, strict=True)
             ]
             node = replace(node, width=width)
-        if node.op == "swizzle" and nodes[args[0]].op in CONSTRUCTORS:
+        if node.op == ir.SWIZZLE and nodes[args[0]].op in CONSTRUCTORS:
             node, args = _through_constructor(node, nodes[args[0]], args, nodes)
         nodes.append(ir.with_args(node, tuple(args)))
         remap.append(len(nodes) - 1)
@@ -76,7 +76,7 @@ def _reads(m: ir.Material, field: str, width: int) -> int:
     return min(width, spec.width) if spec is not None else width
 
 
-CONSTRUCTORS = ("vec2", "vec3", "vec4")
+CONSTRUCTORS = ir.VECTORS  # (named here: the rules below read them often)
 
 
 def _narrow_constructor(
@@ -100,8 +100,10 @@ def _narrow_constructor(
             total += take
     whole = len(kept) == 1 and nodes[kept[0]].width == width
     if width == 1 or whole:  # one argument gives it all: an identity swizzle of it
-        return replace(node, op="swizzle", width=width, attr="rgba"[:width], arg_spans=()), kept[:1]
-    return replace(node, op=f"vec{width}", width=width, arg_spans=()), kept
+        return replace(node, op=ir.SWIZZLE, width=width, attr="rgba"[:width], arg_spans=()), kept[
+            :1
+        ]
+    return replace(node, op=ir.vector(width), width=width, arg_spans=()), kept
 
 
 def _through_constructor(
@@ -123,7 +125,7 @@ def _through_constructor(
 
 
 def _narrowable(node: ir.Node) -> bool:
-    if node.op in ("const", "swizzle", *CONSTRUCTORS):
+    if node.op in (ir.CONST, ir.SWIZZLE, *CONSTRUCTORS):
         return True
     definition = BY_NAME.get(node.op)
     return (
@@ -157,7 +159,7 @@ def _demand(m: ir.Material) -> list[int]:
 def _arg_demand(
     node: ir.Node, position: int, width: int, arg_width: int, widths: Sequence[int] = ()
 ) -> int:
-    if node.op == "swizzle":
+    if node.op == ir.SWIZZLE:
         indices = parse_swizzle(node.attr[:width]) or (arg_width - 1,)
         return max(indices) + 1
     if node.op in CONSTRUCTORS:

@@ -105,19 +105,19 @@ class _Unparser:
         return ast.Material(ast.Ident(self.m.name), tuple(statements))
 
     def node(self, index: int, node: ir.Node) -> ast.Expr:
-        if node.op == "param":
+        if node.op == ir.PARAM:
             return ast.Name(ast.Ident(node.attr))
         expr = self.expression(node)
-        if node.name is None and (self.uses[index] <= 1 or node.op in ("const", "texcoord")):
+        if node.name is None and (self.uses[index] <= 1 or node.op in (ir.CONST, ir.TEXCOORD)):
             return expr
         name = node.name or fresh_name(node.op, self.taken)
         self.bindings.append(ast.Binding(ast.Ident(name), expr))
         return ast.Name(ast.Ident(name))
 
     def expression(self, node: ir.Node) -> ast.Expr:
-        if node.op == "const":
+        if node.op == ir.CONST:
             return constant(node.value, colours=False)
-        if node.op == "swizzle":
+        if node.op == ir.SWIZZLE:
             return ast.Component(self.exprs[node.args[0]], ast.Ident(node.attr))
         args = [self.exprs[a] for a in node.args]
         definition = BY_NAME[node.op]
@@ -125,12 +125,12 @@ class _Unparser:
             return ast.Call(
                 ast.Ident(node.op), tuple(ast.Argument(None, a) for a in args), definition.operator
             )
-        if node.op == "texture":
+        if node.op == ir.TEXTURE:
             path = ast.Argument(None, ast.String(node.attr))
             uv = self.m.nodes[node.args[0]]
-            if uv.op == "texcoord":
-                return ast.Call(ast.Ident("texture"), (path,))
-            return ast.Call(ast.Ident("texture"), (path, ast.Argument(ast.Ident("uv"), args[0])))
+            if uv.op == ir.TEXCOORD:
+                return ast.Call(ast.Ident(ir.TEXTURE), (path,))
+            return ast.Call(ast.Ident(ir.TEXTURE), (path, ast.Argument(ast.Ident("uv"), args[0])))
         ports = [p for p in definition.ports if p.kind is not PortKind.PATH]
         named = [ast.Argument(None, a) for a in args]
         if ports and len(ports) != len(args):
