@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from matc.backends.glsl.implementations import IMPLEMENTATIONS
 from matc.diagnostics import CODES
 from matc.ir.nodes import NODES, NodeDef, PortKind, is_pure
 from matc.ir.shading import BLEND_MODES, SHADING_MODELS
@@ -66,7 +67,6 @@ def _paragraphs(text: str) -> list[str]:
 def test_node_is_fully_described(node: NodeDef) -> None:
     assert node.doc.strip(), f"{node.name} has no doc string"
     assert node.edges.strip(), f"{node.name} has no edges text"
-    assert node.glsl.strip(), f"{node.name} has no GLSL template"
 
 
 def test_node_names_are_unique() -> None:
@@ -90,10 +90,14 @@ def test_callable_without_evaluator_is_a_source_or_constructor(node: NodeDef) ->
 @pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
 def test_pure_template_uses_every_port(node: NodeDef) -> None:
     """The GLSL template reads each argument ({0}, {1}, ...) and nothing more."""
-    fields = {f for _, f, _, _ in string.Formatter().parse(node.glsl) if f is not None}
-    assert fields == {str(i) for i in range(len(node.ports))}, node.glsl
-    if node.glsl.startswith("matc_"):
-        assert node.helper is not None and node.glsl.startswith(node.helper.name + "(")
+    implementation = IMPLEMENTATIONS[node.name]
+    template = implementation.template
+    fields = {f for _, f, _, _ in string.Formatter().parse(template) if f is not None}
+    assert fields == {str(i) for i in range(len(node.ports))}, template
+    if template.startswith("matc_"):
+        helper = implementation.helper
+        assert helper is not None and template.startswith(helper.name + "(")
+        assert len(helper.params) == len(node.ports)
 
 
 # ---- docs/language.md agrees with the tables ----

@@ -12,8 +12,10 @@ import os
 from dataclasses import dataclass, field
 
 from matc import ir
+from matc.backends.glsl.literals import glsl_constant
+from matc.backends.glsl.names import GLSL_PREFIXES, GLSL_RESERVED
 from matc.backends.names import Namer, comment_text
-from matc.ir.types import glsl_constant, type_name
+from matc.ir.types import type_name
 from matc.syntax.source import Source
 
 # Engine uniforms the fragment stage reads, with the defaults the shader declares.
@@ -149,7 +151,7 @@ def plan_interface(material: ir.TypedMaterial, source: Source) -> Interface:
     m = material.ir
     fields = dict(m.outputs)
     lit = m.shading != "unlit"
-    namer = Namer()
+    namer = Namer(reserved=GLSL_RESERVED, reserved_prefixes=GLSL_PREFIXES)
     params = tuple(
         UniformParam(
             namer.allocate(node.attr),

@@ -3,7 +3,8 @@
 A type is its width: 1 = float, 2 = vec2, 3 = vec3, 4 = vec4. Promotion widens a
 value: a float splats to every component; a vec2 or vec3 is padded with 0, and
 the fourth component (alpha) with 1. Narrowing is never implicit.
-The GLSL backend and the numpy evaluator both promote through this module.
+The numpy evaluator promotes through this module, and each backend spells the
+same padding (pad_value) in its own syntax.
 """
 
 from __future__ import annotations
@@ -53,34 +54,6 @@ def promote_array(value: FloatArray, to_width: int) -> FloatArray:
         return value.repeat(to_width, axis=-1)  # (np.repeat wraps this, at twice the cost)
     pads = [np.full(value.shape[:-1] + (1,), pad_value(width, i)) for i in range(width, to_width)]
     return np.concatenate([value, *pads], axis=-1)
-
-
-def promote_glsl(expr: str, width_from: int, to_width: int) -> str:
-    """GLSL text that promotes `expr` (already an atom) to `to_width`."""
-    if width_from == to_width:
-        return expr
-    target = type_name(to_width)
-    if width_from == 1:
-        return f"{target}({expr})"
-    pads = ", ".join(glsl_float(pad_value(width_from, i)) for i in range(width_from, to_width))
-    return f"{target}({expr}, {pads})"
-
-
-def glsl_float(value: float) -> str:
-    """The shortest GLSL literal that reads back as the same 32-bit float."""
-    single = np.float32(value)
-    positional = np.format_float_positional(single, unique=True, trim="0")
-    scientific = np.format_float_scientific(single, unique=True, trim="0", exp_digits=1)
-    return positional if len(positional) <= len(scientific) else scientific
-
-
-def glsl_constant(values: tuple[float, ...]) -> str:
-    literals = [glsl_float(v) for v in values]
-    if len(values) == 1:
-        return literals[0]
-    if len(set(literals)) == 1:
-        return f"{type_name(len(values))}({literals[0]})"
-    return f"{type_name(len(values))}({', '.join(literals)})"
 
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)

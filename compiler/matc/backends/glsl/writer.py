@@ -8,72 +8,33 @@ line per named or shared node, named after the user's binding, with a comment
 pointing at the .mat line; single-use anonymous nodes are inlined; constants,
 params, texture coordinates and swizzles are always written in place.
 
-The backend decides no semantics: each node's GLSL is the node library's
-template, and promotion is matc.ir.types.promote_glsl.
+The backend decides no semantics: the node library (matc.ir.nodes) says what
+each node computes and which width each port takes; this backend's
+implementations table says how GLSL writes it.
 """
 
 from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from matc import ir
+from matc.backends import shader_interface
+from matc.backends.glsl.helpers import Helper
+from matc.backends.glsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
+from matc.backends.glsl.lighting import lighting_functions
+from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
+from matc.backends.glsl.target import DEFAULT_TARGET, TARGETS, Target
 from matc.backends.names import comment_text
-from matc.backends.shader_interface import Interface, plan_interface
-from matc.ir.nodes import BY_NAME, HELPER_PARAMS, PREC_ATOM, PREC_UNARY, Helper, PortKind
-from matc.ir.types import glsl_constant, glsl_float, parse_swizzle, promote_glsl, type_name
-from matc.reference import NORMAL_MAP_ZERO
+from matc.ir.nodes import BY_NAME, PortKind
+from matc.ir.shading import SHADING_MODELS
+from matc.ir.types import parse_swizzle, type_name
 from matc.syntax.source import Source
 
-
-@dataclass(frozen=True)
-class Target:
-    """A GLSL dialect. The two differ only in their header, in uniform
-    initialisers, which GLSL ES does not have, and in how they keep the driver
-    from rewriting arithmetic; the node templates are common.
-
-    Drivers reassociate and simplify float arithmetic unless told not to (Mesa
-    turns `s * s - s * s` into 0 where it is NaN, and 200 products by 1.5636
-    into one by +inf). GLSL 4.00 has `precise`: on every local and on the
-    output, it makes the driver compute them as written. GLSL ES 3.00 has no
-    `precise`: an `invariant` output is what Mesa honours the same way for
-    whatever contributes to it (docs/language.md, "Exact arithmetic")."""
-
-    name: str  # as --target spells it
-    version_line: str
-    manifest_version: int | str
-    precision: tuple[str, ...]  # default precision statements
-    uniform_initialisers: bool
-    local_qualifier: str  # in front of every local of main
-    output_declaration: str
-
-
-TARGETS = {
-    target.name: target
-    for target in (
-        Target(
-            "glsl400",
-            "#version 400",
-            400,
-            (),
-            True,
-            "precise ",
-            "layout(location = 0) precise out vec4 FragColor;",
-        ),
-        # highp samplers: lowp/mediump texels would round (Mesa lowers them to 16 bits)
-        Target(
-            "glsl300es",
-            "#version 300 es",
-            "300 es",
-            ("precision highp float;", "precision highp sampler2D;"),
-            False,
-            "",
-            # ANGLE (WebGL2) refuses `invariant` and `layout` in one declaration
-            "layout(location = 0) out vec4 FragColor;\ninvariant FragColor;",
-        ),
-    )
-}
-DEFAULT_TARGET = "glsl400"
+if TYPE_CHECKING:
+    # imported as a module: shader_interface reads this package's literals and names
+    from matc.backends.shader_interface import Interface
 
 
 @dataclass(frozen=True)
@@ -97,7 +58,7 @@ def generate(
     version: str = "",
     options: GlslOptions = GlslOptions(),
 ) -> Shaders:
-    interface = plan_interface(material, source)
+    interface = shader_interface.plan_interface(material, source)
     fragment = _FragmentWriter(material.ir, source, interface, version, options).write()
     vertex = write_vertex(material.ir, interface, source, version, TARGETS[options.target])
     return Shaders(fragment, vertex, interface)
@@ -146,7 +107,7 @@ class _FragmentWriter:
         for index, node in enumerate(self.m.nodes):
             self.exprs.append(self._node(index, node))
         if self.interface.view:  # the highlight raises to the shininess
-            power = BY_NAME["power"].helper
+            power = IMPLEMENTATIONS["power"].helper
             assert power is not None
             self.helpers.setdefault((power.name, 1), power)
         main = self._main_node()
@@ -160,7 +121,7 @@ class _FragmentWriter:
         out += ["", self.target.output_declaration]
         out += _section("Constants", self.constants)
         out += self._helper_lines()
-        out += _lighting_functions(self.m, self.interface)
+        out += lighting_functions(self.m, self.interface)
         out += ["", "void main() {", *self.body, *main, "}"]
         return "\n".join(out) + "\n"
 
@@ -211,8 +172,9 @@ class _FragmentWriter:
         if node.op in ir.VECTORS:
             return f"{node.op}({', '.join(self.exprs[a][0] for a in node.args)})", PREC_ATOM
         definition = BY_NAME[node.op]
+        implementation = IMPLEMENTATIONS[node.op]
         ports = [p for p in definition.ports if p.kind is not PortKind.PATH]
-        infix = definition.precedence < PREC_ATOM
+        infix = implementation.precedence < PREC_ATOM
         args = []
         for position, (port, arg) in enumerate(zip(ports, node.args, strict=True)):
             text, precedence = self.exprs[arg]
@@ -220,13 +182,14 @@ class _FragmentWriter:
             wanted = port.width if port.kind is PortKind.FIXED else node.width
             if infix and (width == 1 or width == wanted):
                 # GLSL's operators take a float beside a vector as it is.
-                args.append(_parenthesise(text, precedence, definition.precedence, position))
+                args.append(_parenthesise(text, precedence, implementation.precedence, position))
             else:
                 args.append(promote_glsl(text, width, wanted))
-        if definition.helper is not None:
-            self.helpers.setdefault((definition.helper.name, node.width), definition.helper)
+        helper = implementation.helper
+        if helper is not None:
+            self.helpers.setdefault((helper.name, node.width), helper)
         sampler = self.interface.sampler_names.get(node.attr, "")
-        return definition.glsl.format(*args, sampler=sampler), definition.precedence
+        return implementation.template.format(*args, sampler=sampler), implementation.precedence
 
     def _swizzle(self, node: ir.Node) -> tuple[str, int]:
         base = self.m.nodes[node.args[0]]
@@ -245,11 +208,14 @@ class _FragmentWriter:
 
     # ---- the main node ----
 
-    def _field(self, name: str, width: int, default: tuple[float, ...]) -> str:
-        """The field's value as a `width` GLSL expression (wider values are cut)."""
+    def _field(self, name: str, width: int) -> str:
+        """The field's value as a `width` GLSL expression (wider values are cut;
+        an unbound field is the shading model's default)."""
         node = dict(self.m.outputs).get(name)
         if node is None:
-            return glsl_constant(default[:width])
+            spec = SHADING_MODELS[self.m.shading].field(name)
+            assert spec is not None, name
+            return glsl_constant(spec.default[:width])
         text, precedence = self.exprs[node]
         have = self.m.nodes[node].width
         if have > width:
@@ -259,7 +225,7 @@ class _FragmentWriter:
 
     def _main_node(self) -> list[str]:
         lines = ["    // Main node"]
-        alpha = self._field("alpha", 1, (1.0,))
+        alpha = self._field("alpha", 1)
         out_alpha = alpha if self.m.blend == "translucent" else "1.0"
         if self.m.blend == "masked":
             cutoff = glsl_float(float(self.m.cutoff or 0.0))
@@ -268,9 +234,9 @@ class _FragmentWriter:
             # 1 where kept, written from the alpha so that an invariant output
             # (GLSL ES) covers the alpha's arithmetic too
             out_alpha = f"1.0 - float(surface_alpha < {cutoff})"
-        color = self._field("color", 3, (0.8, 0.8, 0.8))
+        color = self._field("color", 3)
         if self.m.shading == "unlit" and self.options.raw_output:
-            lines.append(f"    FragColor = {self._field('color', 4, (0.8, 0.8, 0.8, 1.0))};")
+            lines.append(f"    FragColor = {self._field('color', 4)};")
             return lines
         if self.m.shading == "unlit":
             lines.append(f"    FragColor = matc_saturate(vec4({color}, {out_alpha}));")
@@ -279,7 +245,7 @@ class _FragmentWriter:
         light = "LightDirStaticTan" if self.interface.normal_map else "LightDirStatic"
         args = [color]
         if self.interface.view:
-            args += [self._field("specular", 3, (0.0,) * 3), self._field("shininess", 1, (32.0,))]
+            args += [self._field("specular", 3), self._field("shininess", 1)]
         lines.append(self._local(3, "surface_normal", normal))
         lines.append(self._local(3, "light_dir", f"matc_normalize_or({light}, surface_normal)"))
         if self.interface.view:
@@ -294,7 +260,7 @@ class _FragmentWriter:
 
     def _surface_normal(self) -> str:
         if self.interface.normal_map:
-            texel = self._field("normal", 3, (0.5, 0.5, 1.0))
+            texel = self._field("normal", 3)
             return f"matc_unpack_normal({texel})"
         return "matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0))"
 
@@ -304,7 +270,7 @@ class _FragmentWriter:
         out = ["", "// ---- Guarded math: defined results where GLSL leaves them undefined ----"]
         for (name, width), helper in sorted(self.helpers.items(), key=lambda item: item[0]):
             t = type_name(width)
-            params = ", ".join(f"{t} {p}" for p in HELPER_PARAMS[name])
+            params = ", ".join(f"{t} {p}" for p in helper.params)
             out += [
                 f"// {helper.doc}",
                 f"{t} {name}({params}) {{",
@@ -330,68 +296,6 @@ def _parenthesise(text: str, precedence: int, parent: int, position: int) -> str
 
 def _section(title: str, lines: list[str]) -> list[str]:
     return ["", f"// ---- {title} ----", *lines] if lines else []
-
-
-def _lighting_functions(material: ir.Material, interface: Interface) -> list[str]:
-    out = [
-        "",
-        "// ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----",
-        "vec4 matc_saturate(vec4 c) {",
-        "    return clamp(mix(c, vec4(0.0), isnan(c)), 0.0, 1.0);",
-        "}",
-    ]
-    if material.shading == "unlit":
-        return out
-    out += [
-        "",
-        "// ---- Lighting: Blinn-Phong (ambient + diffuse + specular), one directional light ----",
-        "// v / |v|, or `fallback` where v is (nearly) zero. Scaled by its largest component",
-        "// first, so no vector is too long (or too short) for 32-bit dot products.",
-        "vec3 matc_normalize_or(vec3 v, vec3 fallback) {",
-        "    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));",
-        "    if (!(largest > 1.0e-15)) return fallback;  // also where v is NaN",
-        "    vec3 unit = v / largest;",
-        "    return unit * inversesqrt(dot(unit, unit));",
-        "}",
-    ]
-    if interface.normal_map:
-        out += [
-            "",
-            "// texel * 2 - 1, normalised; the mesh normal where no component is past 2^-7:",
-            "// 8-bit 127 and 128 and their blends, whose direction is rounding noise.",
-            "vec3 matc_unpack_normal(vec3 texel) {",
-            "    vec3 v = texel * 2.0 - 1.0;",
-            "    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));",
-            f"    if (!(largest > {glsl_float(NORMAL_MAP_ZERO)})) return vec3(0.0, 0.0, 1.0);",
-            "    return matc_normalize_or(v, vec3(0.0, 0.0, 1.0));",
-            "}",
-        ]
-    if interface.view:
-        out += [
-            "",
-            "vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess,"
-            " vec3 n, vec3 l, vec3 v) {",
-            "    float n_dot_l = max(dot(n, l), 0.0);",
-            "    vec3 h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye",
-            "    float n_dot_h = max(dot(n, h), 0.0);",
-            "    // the power node's rule: 0^0 = 1, so shininess 0 lights every lit point fully",
-            "    float highlight = n_dot_l > 0.0 ? matc_power(n_dot_h, max(shininess, 0.0)) : 0.0;",
-            "    vec3 ambient = LightAmbientIntensity * LightColor * diffuse;",
-            "    vec3 direct = LightDiffuseIntensity * LightColor * (diffuse * n_dot_l"
-            " + specular * highlight);",
-            "    return ambient + direct;",
-            "}",
-        ]
-    else:
-        out += [
-            "",
-            "vec3 blinn_phong(vec3 diffuse, vec3 n, vec3 l) {",
-            "    float n_dot_l = max(dot(n, l), 0.0);",
-            "    vec3 ambient = LightAmbientIntensity * LightColor * diffuse;",
-            "    return ambient + LightDiffuseIntensity * LightColor * diffuse * n_dot_l;",
-            "}",
-        ]
-    return out
 
 
 def write_vertex(

@@ -1,0 +1,117 @@
+"""GLSL helper functions for the guarded nodes: where GLSL leaves a result
+undefined (x / 0, mod by 0, pow of a negative base, sqrt and log out of their
+domain) or computes it another way (mix), each helper gives the result the node
+library defines (matc.ir.nodes: the `edges` text and the reference). A helper
+is generic over the width `T` it is emitted for, once per width used."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from matc.backends.glsl.literals import equal, glsl_float, greater, one, zero
+from matc.ir.nodes import LERP_DOWN, LERP_HUGE, LERP_UP, MOD_HUGE_DIVISOR, MOD_QUOTIENT_LIMIT
+from matc.ir.types import FLOAT32_MIN_NORMAL, type_name
+
+
+@dataclass(frozen=True)
+class Helper:
+    """A GLSL helper function, generic over the width `T` it is emitted for."""
+
+    name: str
+    params: tuple[str, ...]
+    doc: str
+    body: Callable[[int], str]  # width -> the statements inside the braces
+
+
+DIVIDE = Helper(
+    "matc_divide",
+    ("a", "b"),
+    "a / b, and 0 where b is 0 (GLSL leaves x / 0 undefined)",
+    lambda w: f"return mix(a / b, {zero(w)}, {equal(w, 'b', zero(w))});",
+)
+
+
+def _mod_body(w: int) -> str:
+    """x - y * floor(x / y), as GLSL's mod, made total: 0 where y is 0 or the
+    quotient is past 2^24; y * fract(x / y) where |y| is so large that y * floor
+    would overflow; and the sign of y where the quotient underflowed to 0."""
+    t, z = type_name(w), zero(w)
+    limit, huge = glsl_float(MOD_QUOTIENT_LIMIT), glsl_float(MOD_HUGE_DIVISOR)
+    if w == 1:
+        return (
+            "float q = x / y;  // inf or NaN where y is 0\n"
+            f"    if (y == 0.0 || !(abs(q) < {limit})) return 0.0;\n"
+            f"    float r = abs(y) > {huge} ? y * fract(q) : x - y * floor(q);\n"
+            "    return sign(r) * sign(y) < 0.0 ? r + y : r;"
+        )
+    return (
+        f"{t} q = x / y;  // inf or NaN where y is 0\n"
+        f"    {t} r = mix(x - y * floor(q), y * fract(q), greaterThan(abs(y), {t}({huge})));\n"
+        f"    r = mix(r, r + y, lessThan(sign(r) * sign(y), {z}));\n"
+        f"    r = mix(r, {z}, not(lessThan(abs(q), {t}({limit}))));\n"
+        f"    return mix(r, {z}, equal(y, {z}));"
+    )
+
+
+MOD = Helper(
+    "matc_mod",
+    ("x", "y"),
+    "x - y * floor(x / y); 0 where y is 0 or |x / y| >= 2^24",
+    _mod_body,
+)
+POWER = Helper(
+    "matc_power",
+    ("x", "y"),
+    "pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0",
+    lambda w: (
+        f"{type_name(w)} at_zero = mix({zero(w)}, {one(w)}, {equal(w, 'y', zero(w))});\n"
+        f"    return mix(at_zero, pow(abs(x), y), "
+        f"{greater(w, 'x', zero(w))});"
+    ),
+)
+SQRT = Helper(
+    "matc_sqrt", ("x",), "sqrt(x), and 0 for x < 0", lambda w: "return sqrt(max(x, 0.0));"
+)
+LOG = Helper(
+    "matc_log",
+    ("x",),
+    "log(x), with x clamped to the smallest normal float (log(x <= 0) = -87.33655)",
+    lambda w: f"return log(max(x, {glsl_float(FLOAT32_MIN_NORMAL)}));",
+)
+
+
+def _lerp_body(w: int) -> str:
+    """Where a term overflows while the result may be in range (lerp(3e38,
+    2e38, 2) = 1e38, though y * t = 4e38), the terms are computed again at
+    2^-64 of their size (exact: a power of two) and the sum scaled back. Where
+    even those overflow, with opposite signs (|t| past 2^64, x and y close),
+    their sum is NaN and x + t * (y - x) is the value (it cannot be NaN there)."""
+    t, o = type_name(w), one(w)
+    limit, down, up = glsl_float(LERP_HUGE), glsl_float(LERP_DOWN), glsl_float(LERP_UP)
+    if w == 1:
+        flag, huge, anywhere = "bool", f"max(abs(a), abs(b)) > {limit}", "huge"
+    else:
+        flag, huge = f"bvec{w}", f"greaterThan(max(abs(a), abs(b)), {t}({limit}))"
+        anywhere = "any(huge)"
+    return (
+        f"{t} a = x * ({o} - t);\n"
+        f"    {t} b = y * t;\n"
+        f"    {flag} huge = {huge};\n"
+        f"    if (!{anywhere}) return a + b;  // the common case: nothing more to do\n"
+        f"    {t} scaled = (x * {down} * ({o} - t) + y * {down} * t) * {up};\n"
+        f"    scaled = mix(scaled, x + t * (y - x), isnan(scaled));\n"
+        f"    return mix(a + b, scaled, huge);"
+    )
+
+
+# GLSL's mix may compute x + t * (y - x), which overflows where y - x does and
+# cancels x away (mix(1e30, 1, 1) can be 0): the language defines lerp as the
+# two products, the way the reference computes it.
+LERP = Helper(
+    "matc_lerp",
+    ("x", "y", "t"),
+    "x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term "
+    "overflows, the same at 2^-64 of the size, scaled back",
+    _lerp_body,
+)
