@@ -4,6 +4,7 @@ out must be exactly what the passes leave out."""
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 import numpy as np
@@ -96,3 +97,18 @@ def test_user_names_never_clash_with_the_shader_s_own(text: str, gl: Any, glslan
     shaders = built.builds[0].shaders
     assert glslang_errors(glslang, shaders.fragment, shaders.vertex) == ""
     assert declared(shaders.vertex, shaders.fragment) <= link(gl, shaders.vertex, shaders.fragment)
+
+
+@pytest.mark.parametrize("kind", ["device", "fifo", "folder", "missing"])
+def test_a_texture_path_that_is_not_a_regular_file_says_so(tmp_path: Any, kind: str) -> None:
+    """E024 says "does not exist" only when nothing is there: /dev/zero, a FIFO
+    or a folder exist, and reading one as an image would hang or fail."""
+    path = {"device": "/dev/zero", "fifo": str(tmp_path / "pipe"), "folder": str(tmp_path)}.get(
+        kind, str(tmp_path / "gone.png")
+    )
+    if kind == "fifo":
+        os.mkfifo(path)
+    text = f'material M {{ output {{ color = texture("{path}").rgb }} }}'
+    (error,) = analyse(Source(str(tmp_path / "m.mat"), text)).diagnostics
+    why = "does not exist" if kind == "missing" else "is not a regular file"
+    assert (error.code, error.message) == ("E024", f"texture file '{path}' {why}")

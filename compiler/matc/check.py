@@ -251,7 +251,8 @@ class _Checker:
                 self.error(
                     "E024",
                     node.span,
-                    f"texture file '{path}' does not exist",
+                    f"texture file '{path}' "
+                    + ("is not a regular file" if os.path.exists(full) else "does not exist"),
                     notes=(
                         f"paths are relative to the .mat file's folder ({os.path.normpath(base)})",
                     ),
