@@ -16,18 +16,30 @@ from matc.backends.glsl.literals import glsl_constant
 from matc.backends.glsl.names import GLSL_PREFIXES, GLSL_RESERVED
 from matc.backends.names import Namer, comment_text
 from matc.ir.types import type_name
+from matc.scene import UNSET
 from matc.syntax.source import Source
 
-# Engine uniforms the fragment stage reads, with the defaults the shader declares.
+# Engine uniforms the fragment stage reads, with the defaults the shader declares
+# (the scene's, as matc.scene.UNSET has them, written as GLSL).
 LIGHT_UNIFORMS = (
-    ("LightColor", "vec3", "vec3(1.0)", "the light's colour"),
-    ("LightDiffuseIntensity", "float", "1.0", "scales the diffuse and specular terms"),
-    ("LightAmbientIntensity", "float", "0.2", "scales the ambient term"),
+    ("LightColor", "vec3", glsl_constant(UNSET.light.color), "the light's colour"),
+    (
+        "LightDiffuseIntensity",
+        "float",
+        glsl_constant((UNSET.light.diffuse,)),
+        "scales the diffuse and specular terms",
+    ),
+    (
+        "LightAmbientIntensity",
+        "float",
+        glsl_constant((UNSET.ambient.intensity,)),
+        "scales the ambient term",
+    ),
 )
 LIGHT_DIRECTION = (
     "LightDirStatic",
     "vec3",
-    "vec3(0.0, 0.0, 1.0)",
+    glsl_constant(UNSET.light.direction),
     "towards the light, eye space, need not be unit",
 )
 

@@ -20,6 +20,7 @@ from matc.cli.common import (
 )
 from matc.cli.outputs import write_all
 from matc.driver import Compilation, CompileOptions
+from matc.scene import PREVIEW, Camera
 
 
 def add_parser(commands: Any) -> None:
@@ -37,21 +38,7 @@ def add_parser(commands: Any) -> None:
     )
     preview.add_argument("--size", type=_positive, default=512, help="pixels per side (512)")
     preview.add_argument("--samples", type=_square, default=1, help="per pixel: 1, 4, 16, 64...")
-    preview.add_argument("--yaw", type=float, default=30.0, metavar="DEG")
-    preview.add_argument("--pitch", type=float, default=20.0, metavar="DEG")
-    preview.add_argument("--distance", type=float, default=3.5, metavar="D")
-    preview.add_argument("--fov", type=float, default=40.0, metavar="DEG")
-    preview.add_argument(
-        "--light-dir",
-        type=_triple,
-        default=(0.5, 0.7, 1.0),
-        metavar="X,Y,Z",
-        help="towards the light, in eye space",
-    )
-    preview.add_argument("--light-color", type=_triple, default=(1.0, 1.0, 1.0), metavar="R,G,B")
-    preview.add_argument("--diffuse-intensity", type=float, default=1.0, metavar="F")
-    preview.add_argument("--ambient-intensity", type=float, default=0.2, metavar="F")
-    preview.add_argument("--background", type=_triple, default=(0.12, 0.12, 0.14), metavar="R,G,B")
+    _add_scene_options(preview)
     preview.add_argument(
         "--sheet", action="store_true", help="sphere, cube, cylinder and teapot side by side"
     )
@@ -63,6 +50,28 @@ def add_parser(commands: Any) -> None:
         help="N frames about the Y axis, as an animated GIF",
     )
     preview.set_defaults(run=cmd_preview)
+
+
+def _add_scene_options(preview: Any) -> None:
+    """The camera, the light and the background; their defaults are matc.scene's."""
+    camera, light = PREVIEW.camera, PREVIEW.light
+    preview.add_argument("--yaw", type=float, default=camera.yaw, metavar="DEG")
+    preview.add_argument("--pitch", type=float, default=camera.pitch, metavar="DEG")
+    preview.add_argument("--distance", type=float, default=camera.distance, metavar="D")
+    preview.add_argument("--fov", type=float, default=camera.fov, metavar="DEG")
+    preview.add_argument(
+        "--light-dir",
+        type=_triple,
+        default=light.direction,
+        metavar="X,Y,Z",
+        help="towards the light, in eye space",
+    )
+    preview.add_argument("--light-color", type=_triple, default=light.color, metavar="R,G,B")
+    preview.add_argument("--diffuse-intensity", type=float, default=light.diffuse, metavar="F")
+    preview.add_argument(
+        "--ambient-intensity", type=float, default=PREVIEW.ambient.intensity, metavar="F"
+    )
+    preview.add_argument("--background", type=_triple, default=PREVIEW.background, metavar="R,G,B")
 
 
 def _triple(text: str) -> tuple[float, float, float]:
@@ -111,7 +120,7 @@ def _image_bytes(path: str, frames: list[Any]) -> bytes:
 
 
 def cmd_preview(args: argparse.Namespace) -> int:
-    from matc.preview.render import Camera, Light, Renderer, View
+    from matc.preview.render import Light, Renderer, View
     from matc.preview.session import (
         built_from_manifest,
         built_materials,

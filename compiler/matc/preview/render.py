@@ -22,25 +22,19 @@ import numpy.typing as npt
 
 from matc.preview.meshes import Mesh, get_mesh
 from matc.preview.textures import load
+from matc.scene import PREVIEW, Camera, Vec3
 
 FloatImage = npt.NDArray[np.float32]
-Vec3 = tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class Camera:
-    yaw: float = 30.0  # degrees about Y
-    pitch: float = 20.0  # degrees about X
-    distance: float = 3.5
-    fov: float = 40.0  # vertical field of view, degrees
 
 
 @dataclass(frozen=True)
 class Light:
-    direction: Vec3 = (0.5, 0.7, 1.0)  # towards the light, eye space
-    color: Vec3 = (1.0, 1.0, 1.0)
-    diffuse: float = 1.0
-    ambient: float = 0.2
+    """The preview's light and ambient: the uniforms the renderer sets."""
+
+    direction: Vec3 = PREVIEW.light.direction  # towards the light, eye space
+    color: Vec3 = PREVIEW.light.color
+    diffuse: float = PREVIEW.light.diffuse
+    ambient: float = PREVIEW.ambient.intensity
 
 
 @dataclass(frozen=True)
@@ -48,8 +42,8 @@ class View:
     mesh: str = "sphere"
     size: int = 512
     samples: int = 1  # per pixel: 1, 4, 9, 16, ... (a square grid)
-    background: Vec3 = (0.12, 0.12, 0.14)
-    camera: Camera = field(default_factory=Camera)
+    background: Vec3 = PREVIEW.background
+    camera: Camera = PREVIEW.camera
     light: Light = field(default_factory=Light)
 
 

@@ -47,6 +47,7 @@ from matc.ir import nodes
 from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FloatArray, promote_array
+from matc.scene import UNSET
 
 BoolArray = npt.NDArray[np.bool_]
 # A texture as given: float in [0, 1], or 8-bit (read as x / 255, as GL does).
@@ -115,14 +116,14 @@ class Fragments:
 @dataclass
 class Scene:
     """What the host sets: the light uniforms (defaults as the shader declares
-    them, shader_interface.LIGHT_UNIFORMS), param overrides by their .mat name,
-    and the images by their path as written in the .mat file (node.attr). An
-    image is (H, W, 4) RGBA with row 0 at the bottom (v = 0), the first row GL
-    uploads; float in [0, 1] or uint8."""
+    them: matc.scene.UNSET), param overrides by their .mat name, and the images
+    by their path as written in the .mat file (node.attr). An image is (H, W, 4)
+    RGBA with row 0 at the bottom (v = 0), the first row GL uploads; float in
+    [0, 1] or uint8."""
 
-    light_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    diffuse_intensity: float = 1.0
-    ambient_intensity: float = 0.2
+    light_color: tuple[float, float, float] = UNSET.light.color
+    diffuse_intensity: float = UNSET.light.diffuse
+    ambient_intensity: float = UNSET.ambient.intensity
     params: dict[str, tuple[float, ...]] = field(default_factory=dict)
     textures: dict[str, Image] = field(default_factory=dict)
 

@@ -21,7 +21,10 @@ built here; only the way it travels and the texture URLs differ.
                                       # asks (GET node?material=M&name=N, or a
                                       # {type: "node"} message in VS Code)
       }],
-      "meshes": ["sphere", "cube", "cylinder", "teapot", "plane"]
+      "meshes": ["sphere", "cube", "cylinder", "teapot", "plane"],
+      "scene": {"camera": {"yaw", "pitch", "distance", "fov"},   # matc.scene.PREVIEW:
+                "light": {"color", "diffuse", "ambient", "direction"},  # the page has
+                "background": [r, g, b, a]}                             # no defaults
     }
 
     PROGRAM = {"vertex", "fragment",           # GLSL ES 3.00 source
@@ -41,7 +44,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import asdict, replace
 from typing import Any
 
 import numpy as np
@@ -54,6 +57,7 @@ from matc.diagnostics import render_text
 from matc.driver import Analysis, Compilation, CompileOptions, compile_source, load, preview_shaders
 from matc.ir.types import type_name
 from matc.preview.meshes import MESHES, get_mesh
+from matc.scene import PREVIEW, Scene
 from matc.syntax.source import Source
 
 FORMAT = "matc-view"
@@ -132,6 +136,23 @@ def view_document(
         "diagnostics": diagnostics,
         "materials": materials,
         "meshes": list(MESHES),
+        "scene": scene_document(PREVIEW),
+    }
+
+
+def scene_document(scene: Scene) -> dict[str, Any]:
+    """The scene the page starts from and resets to, in the page's own terms
+    (its light holds the ambient; colours are RGBA)."""
+    light = scene.light
+    return {
+        "camera": asdict(scene.camera),
+        "light": {
+            "color": list(light.color),
+            "diffuse": light.diffuse,
+            "ambient": scene.ambient.intensity,
+            "direction": list(light.direction),
+        },
+        "background": [*scene.background, 1.0],
     }
 
 

@@ -23,7 +23,8 @@
  *     log         the last 200 of {kind: "document"|"frame"|"error", at: Date.now(),
  *                 generation}
  *     state()     {mesh, material, node, camera: {yaw, pitch, distance, fov},
- *                  light: {color, diffuse, ambient, direction}, params: {name: [values]},
+ *                  light: {color, diffuse, ambient, direction}, (both null until the
+ *                  first document brings the scene), params: {name: [values]},
  *                  overlay (diagnostics or a driver log shown), fallback, lastError,
  *                  pending (a mesh, program or texture still loading)}
  *     capture()   {width, height, rgba}: the drawing buffer after a synchronous
@@ -40,9 +41,8 @@
 (function () {
   "use strict";
 
-  var BACKGROUND = [0.12, 0.12, 0.14, 1.0];
-  var CAMERA = { yaw: 30, pitch: 20, distance: 3.5, fov: 40 };
-  var LIGHT = { color: [1, 1, 1], diffuse: 1.0, ambient: 0.2, direction: [0.5, 0.7, 1.0] };
+  // The camera, light and background defaults come with the first document
+  // (its "scene": matc.scene.PREVIEW), so the page and matc preview share them.
   var MESHES = ["sphere", "cube", "cylinder", "teapot", "plane"];
   var ATTRIBUTES = [
     ["VertexPosition", 3, "positions"],
@@ -458,7 +458,7 @@
     function draw(frame) {
       gl.bindFramebuffer(gl.FRAMEBUFFER, null);
       gl.viewport(0, 0, gl.drawingBufferWidth, gl.drawingBufferHeight);
-      gl.clearColor(BACKGROUND[0], BACKGROUND[1], BACKGROUND[2], BACKGROUND[3]);
+      gl.clearColor(frame.background[0], frame.background[1], frame.background[2], frame.background[3]);
       gl.clearDepth(1.0);
       gl.enable(gl.DEPTH_TEST);
       gl.depthFunc(gl.LESS);
@@ -738,13 +738,10 @@
       ready: false,
       log: [],
     };
-    this.camera = Object.assign({}, CAMERA);
-    this.light = {
-      color: LIGHT.color.slice(),
-      diffuse: LIGHT.diffuse,
-      ambient: LIGHT.ambient,
-      direction: LIGHT.direction.slice(),
-    };
+    this.scene = null; // the defaults: the first document's scene
+    this.camera = null; // then a copy of the scene's, as the user moves it
+    this.light = null;
+    this.saved = null; // a hidden webview's camera and light, until the scene comes
     this.meshName = this.options.mesh;
     this.meshData = new Map(); // name -> decoded arrays
     this.meshLoading = new Map(); // name -> Promise
@@ -862,13 +859,8 @@
       mesh: this.meshName,
       material: this.materialName,
       node: this.nodeName,
-      camera: Object.assign({}, this.camera),
-      light: {
-        color: this.light.color.slice(),
-        diffuse: this.light.diffuse,
-        ambient: this.light.ambient,
-        direction: this.light.direction.slice(),
-      },
+      camera: this.camera && Object.assign({}, this.camera),
+      light: this.light && copyLight(this.light),
       params: params,
       overlay: !this.ui.overlay.hidden,
       fallback: this.active ? this.active.fallback : this.checkerOnly(),
@@ -923,6 +915,7 @@
       return;
     }
     this.doc = doc;
+    this.adoptScene(doc.scene);
     if (doc.ok) {
       this.good = doc;
       this.pickMaterial();
@@ -1165,8 +1158,36 @@
     this.schedule();
   };
 
+  function copyLight(light) {
+    return {
+      color: light.color.slice(),
+      diffuse: light.diffuse,
+      ambient: light.ambient,
+      direction: light.direction.slice(),
+    };
+  }
+
+  // The first document's scene is the defaults; a saved camera and light go over them.
+  Viewer.prototype.adoptScene = function (scene) {
+    if (this.scene || !scene) return;
+    this.scene = scene;
+    this.camera = Object.assign({}, scene.camera);
+    this.light = copyLight(scene.light);
+    this.applySaved();
+    this.showLight();
+  };
+
+  Viewer.prototype.resetCamera = function () {
+    if (this.scene) this.setCamera(this.scene.camera);
+  };
+
+  Viewer.prototype.resetLight = function () {
+    if (this.scene) this.setLight(this.scene.light);
+  };
+
   Viewer.prototype.setCamera = function (camera) {
     var c = this.camera;
+    if (!c) return;
     if (camera.yaw !== undefined) c.yaw = Number(camera.yaw);
     if (camera.pitch !== undefined) c.pitch = clamp(Number(camera.pitch), -89, 89);
     if (camera.distance !== undefined) c.distance = clamp(Number(camera.distance), 1.2, 20);
@@ -1177,6 +1198,7 @@
 
   Viewer.prototype.setLight = function (light) {
     var l = this.light;
+    if (!l) return;
     if (light.color !== undefined) l.color = (typeof light.color === "string" ? fromHex(light.color) : light.color.slice(0, 3)).map(Number);
     if (light.diffuse !== undefined) l.diffuse = Number(light.diffuse);
     if (light.ambient !== undefined) l.ambient = Number(light.ambient);
@@ -1208,15 +1230,28 @@
 
   // the camera, mesh and light outlive a hidden VS Code webview
   Viewer.prototype.remember = function () {
-    this.transport.remember({ camera: this.camera, light: this.light, mesh: this.meshName });
+    var saved = this.saved || {};
+    this.transport.remember({
+      camera: this.camera || saved.camera,
+      light: this.light || saved.light,
+      mesh: this.meshName,
+    });
   };
 
   Viewer.prototype.restore = function () {
     var saved = this.transport.recall();
     if (!saved) return;
+    this.saved = saved;
+    this.applySaved();
+    if (saved.mesh && MESHES.indexOf(saved.mesh) >= 0) this.setMesh(saved.mesh);
+  };
+
+  Viewer.prototype.applySaved = function () {
+    var saved = this.saved;
+    if (!saved || !this.scene) return;
+    this.saved = null;
     if (saved.camera) this.setCamera(saved.camera);
     if (saved.light) this.setLight(saved.light);
-    if (saved.mesh && MESHES.indexOf(saved.mesh) >= 0) this.setMesh(saved.mesh);
   };
 
   // ---- drawing, on demand ----
@@ -1258,6 +1293,7 @@
       });
     }
     return {
+      background: this.scene.background,
       entry: active ? active.entry : this.checkerOnly() ? this.renderer.fallbackProgram() : null,
       uniforms: uniforms,
       textures: active && !active.fallback ? active.textures : [],
@@ -1277,7 +1313,7 @@
     var begin = performance.now();
     var drawn = false;
     try {
-      drawn = this.renderer.draw(this.frame());
+      drawn = !!this.scene && this.renderer.draw(this.frame()); // nothing to draw before a document
     } catch (error) {
       this.fail(error && error.message ? error.message : error);
     }
@@ -1442,7 +1478,7 @@
       id: "reset-camera",
       text: "Reset view",
       onclick: function () {
-        self.setCamera(CAMERA);
+        self.resetCamera();
       },
     });
     return section("Mesh", [h("div", { class: "matc-meshes", role: "group", "aria-label": "Mesh" }, this.ui.meshButtons)], reset);
@@ -1474,22 +1510,22 @@
   Viewer.prototype.buildLightSection = function () {
     var self = this;
     var ui = this.ui;
-    var angles = lightAngles(this.light.direction);
-    ui.lightColor = h("input", { type: "color", id: "light-color", value: toHex(this.light.color) });
-    ui.lightColorText = h("output", { class: "matc-value", for: "light-color", text: toHex(this.light.color) });
+    // built before the first document: showLight fills in the scene's values
+    ui.lightColor = h("input", { type: "color", id: "light-color" });
+    ui.lightColorText = h("output", { class: "matc-value", for: "light-color" });
     ui.lightColor.addEventListener("input", function () {
       self.setLight({ color: fromHex(ui.lightColor.value) });
     });
-    ui.lightDiffuse = rangeRow("Diffuse", "light-diffuse", 0, 2, 0.01, this.light.diffuse, format, function (v) {
+    ui.lightDiffuse = rangeRow("Diffuse", "light-diffuse", 0, 2, 0.01, 0, format, function (v) {
       self.setLight({ diffuse: v });
     });
-    ui.lightAmbient = rangeRow("Ambient", "light-ambient", 0, 1, 0.01, this.light.ambient, format, function (v) {
+    ui.lightAmbient = rangeRow("Ambient", "light-ambient", 0, 1, 0.01, 0, format, function (v) {
       self.setLight({ ambient: v });
     });
-    ui.lightYaw = rangeRow("Yaw", "light-yaw", -180, 180, 1, angles.yaw, degrees, function (v) {
+    ui.lightYaw = rangeRow("Yaw", "light-yaw", -180, 180, 1, 0, degrees, function (v) {
       self.setLight({ yaw: v });
     });
-    ui.lightPitch = rangeRow("Pitch", "light-pitch", -90, 90, 1, angles.pitch, degrees, function (v) {
+    ui.lightPitch = rangeRow("Pitch", "light-pitch", -90, 90, 1, 0, degrees, function (v) {
       self.setLight({ pitch: v });
     });
     ui.lightNote = h("p", { class: "matc-note", hidden: true, text: "Unlit: the light does not reach this view." });
@@ -1499,7 +1535,7 @@
       id: "reset-light",
       text: "Reset",
       onclick: function () {
-        self.setLight(LIGHT);
+        self.resetLight();
       },
     });
     ui.lightSection = section("Light", [
@@ -1716,6 +1752,7 @@
       var dy = event.clientY - drag.y;
       drag.x = event.clientX;
       drag.y = event.clientY;
+      if (!self.camera) return;
       if (drag.button === 0) {
         self.setCamera({ yaw: self.camera.yaw + dx * 0.5, pitch: self.camera.pitch + dy * 0.5 });
       } else {
@@ -1738,15 +1775,17 @@
       function (event) {
         event.preventDefault();
         var scale = event.deltaMode === 1 ? 16 : event.deltaMode === 2 ? 400 : 1;
+        if (!self.camera) return;
         self.setCamera({ fov: self.camera.fov + event.deltaY * scale * 0.02 });
       },
       { passive: false }
     );
     canvas.addEventListener("dblclick", function () {
-      self.setCamera(CAMERA);
+      self.resetCamera();
     });
     canvas.addEventListener("keydown", function (event) {
       var c = self.camera;
+      if (!c) return;
       var step = event.shiftKey ? 15 : 5;
       var keys = {
         ArrowLeft: { yaw: c.yaw - step },
@@ -1755,7 +1794,7 @@
         ArrowDown: { pitch: c.pitch + step },
         "+": { distance: c.distance / 1.1 },
         "-": { distance: c.distance * 1.1 },
-        Home: CAMERA,
+        Home: self.scene.camera,
       };
       if (!keys[event.key]) return;
       event.preventDefault();
