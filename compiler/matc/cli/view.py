@@ -9,9 +9,10 @@ import sys
 import webbrowser
 from typing import Any
 
-from matc.diagnostics import Diagnostic, render_text
+from matc.cli.common import missing_material
+from matc.diagnostics import render_text
 from matc.driver import Compilation
-from matc.syntax.source import Source, Span
+from matc.syntax.source import Source
 from matc.view.texture_files import MAX_TEXTURE_BYTES
 
 DEFAULT_PORT = 8137
@@ -52,12 +53,11 @@ def add_view_parser(commands: Any) -> None:
 
 
 def _missing_material(source: Source, compilation: Compilation, wanted: str | None) -> bool:
-    if wanted is None or not compilation.ok or compilation.builds:
-        return False
-    names = ", ".join(m.name.text for m in compilation.analysis.tree.materials) or "none"
-    problem = Diagnostic("E029", Span(0, 0), f"no material named '{wanted}' (found: {names})")
-    sys.stderr.write(render_text(source, problem) + "\n")
-    return True
+    """E029 as build and check report it (a file with errors says those instead)."""
+    reports = missing_material([compilation], wanted) if compilation.ok else []
+    for problem in (d for r in reports for d in r.diagnostics):
+        sys.stderr.write(render_text(source, problem) + "\n")
+    return bool(reports)
 
 
 def _print_diagnostics(source: Source, compilation: Compilation) -> None:
