@@ -103,3 +103,11 @@ async def test_named_arguments_of_the_call_come_first(client: LanguageClient) ->
     assert named[0].insert_text == "y: "
     assert sorted(items, key=lambda i: i.sort_text or i.label)[0].label == "y:"
     assert "power" in [i.label for i in items]  # a value may go there too
+
+
+async def test_the_keywords_offered_are_the_grammars() -> None:
+    """Completion offers the grammar's keywords (through the lexer), no list of its own."""
+    from matc.syntax.lexer import keywords
+    from matc_lsp.keywords import _material_keywords
+
+    assert {*_material_keywords(), "material"} == keywords()

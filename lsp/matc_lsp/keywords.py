@@ -16,20 +16,39 @@ from matc.ir.nodes import CALLABLE
 from matc.ir.shading import BLEND_MODES, DEFAULT_BLEND, DEFAULT_SHADING, SHADING_MODELS
 from matc.ir.types import TYPE_NAMES
 from matc.syntax import tree as ast
+from matc.syntax.lexer import keywords
+from matc.syntax.unparse import number_text
 from matc_lsp.signature import call_at
 
 _SETTING = re.compile(r"(?:^|[\s{])(shading|blend)[ \t]+(\w*)$")
 _PARAM_TYPE = re.compile(r"(?:^|[\s{])param[ \t]+\w+[ \t]*:[ \t]*(\w*)$")
 _STATEMENT_START = re.compile(r"(?:^|[\r\n{])[ \t]*\w*$")
 
-# (label, snippet, what it is) at the start of a statement inside a material
-_MATERIAL_KEYWORDS = (
-    ("shading", "shading ${1|" + ",".join(SHADING_MODELS) + "|}", "the lighting model"),
-    ("blend", "blend ${1|" + ",".join(BLEND_MODES) + "|}", "how the surface covers what is behind"),
-    ("param", "param ${1:name}: ${2|float,vec2,vec3,vec4|} = ${3:0}", "a uniform with a default"),
-    ("output", "output {\n    $0\n}", "the main node: the shading model's fields"),
-)
-_TOP_KEYWORD = ("material", "material ${1:Name} {\n    output {\n        color = $0\n    }\n}")
+# The grammar's keywords (matc_grammar/mat.lark, through the lexer) are the
+# words offered; this adds a snippet and what each is. A keyword the grammar
+# gains later is offered plainly until it has an entry here.
+_SNIPPETS = {
+    "shading": ("shading ${1|" + ",".join(SHADING_MODELS) + "|}", "the lighting model"),
+    "blend": ("blend ${1|" + ",".join(BLEND_MODES) + "|}", "how the surface covers what is behind"),
+    "param": ("param ${1:name}: ${2|float,vec2,vec3,vec4|} = ${3:0}", "a uniform with a default"),
+    "output": ("output {\n    $0\n}", "the main node: the shading model's fields"),
+    "material": (
+        "material ${1:Name} {\n    output {\n        color = $0\n    }\n}",
+        "a material: its nodes and its output",
+    ),
+}
+_TOP_KEYWORD = "material"  # the only statement outside a material
+
+
+def _keyword_item(word: str) -> types.CompletionItem:
+    snippet, detail = _SNIPPETS.get(word, (word, "keyword"))
+    return _keyword(word, snippet, detail)
+
+
+def _material_keywords() -> list[str]:
+    """The keywords that begin a statement inside a material, in _SNIPPETS' order."""
+    words = keywords() - {_TOP_KEYWORD}
+    return [w for w in _SNIPPETS if w in words] + sorted(words - _SNIPPETS.keys())
 
 
 def _keyword(label: str, snippet: str, detail: str) -> types.CompletionItem:
@@ -64,7 +83,7 @@ def setting_values(before: str) -> list[types.CompletionItem] | None:
         items = []
         for name, (cutoff, default) in BLEND_MODES.items():
             detail = "the default" if name == DEFAULT_BLEND else "blend mode"
-            snippet = f"{name}(${{1:{default:g}}})" if cutoff else None
+            snippet = f"{name}(${{1:{number_text(default)}}})" if cutoff else None
             items.append(_value(name, f"{detail}; a cutoff" if cutoff else detail, snippet))
         return items
     typed = _PARAM_TYPE.search(before)
@@ -83,9 +102,8 @@ def statement_keywords(tree: ast.File, before: str, offset: int) -> list[types.C
         return []
     inside = any(m.span.start < offset <= m.span.end for m in tree.materials)
     if inside:
-        return [_keyword(*keyword) for keyword in _MATERIAL_KEYWORDS]
-    label, snippet = _TOP_KEYWORD
-    return [_keyword(label, snippet, "a material: its nodes and its output")]
+        return [_keyword_item(word) for word in _material_keywords()]
+    return [_keyword_item(_TOP_KEYWORD)]
 
 
 def named_arguments(text: str, offset: int) -> list[types.CompletionItem]:

@@ -25,6 +25,7 @@ from matc.driver import Analysis
 from matc.ir.shading import DEFAULT_SHADING, SHADING_MODELS, OutputField, ShadingModel
 from matc.syntax import tree as ast
 from matc.syntax.source import LINE_BREAK, Source, Span
+from matc.syntax.unparse import number_text
 from matc_lsp.convert import lsp_range, to_lsp_diagnostic
 
 INDENT = "    "  # matc.syntax.printer's
@@ -32,7 +33,7 @@ INDENT = "    "  # matc.syntax.printer's
 
 def default_text(field: OutputField) -> str:
     """The field's default as .mat text: `32`, `vec3(0.8)`, `vec3(0.5, 0.5, 1)`."""
-    numbers = [f"{v:g}" for v in field.default[: field.width]]
+    numbers = [number_text(v) for v in field.default[: field.width]]  # as fmt writes them
     if len(numbers) == 1:
         return numbers[0]
     if len(set(numbers)) == 1:
