@@ -64,6 +64,19 @@ def test_an_output_folder_that_cannot_be_written_is_E031(
     assert (workdir / "regular").read_text() == "not a folder\n"
 
 
+def test_matc_graph_writes_through_the_one_writer(
+    workdir: Path, capsys: pytest.CaptureFixture[str], umask_022: None
+) -> None:
+    """graph's output goes through outputs.write_all, as build's: 0644 under umask
+    022, and a folder in the way is E031 and exit 1, not a traceback."""
+    (workdir / "in_the_way").write_text("")
+    assert main(["graph", "basic.mat", "-o", "in_the_way/Stone.dot"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("in_the_way/Stone.dot:1:1: error[E031]: ") and "Traceback" not in err
+    assert main(["graph", "basic.mat", "-o", "out/Stone.dot"]) == 0
+    assert stat.S_IMODE((workdir / "out/Stone.dot").stat().st_mode) == 0o644
+
+
 def test_a_regular_file_as_output_folder_says_so(
     workdir: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -35,7 +35,15 @@ from typing import Any
 
 from matc import __version__, ir
 from matc.check import CheckOptions, check
-from matc.cli.common import compile_all, failed, missing_material, print_reports, reports_of
+from matc.cli.common import (
+    compile_all,
+    failed,
+    missing_material,
+    print_reports,
+    reports_of,
+    unwritable,
+)
+from matc.cli.outputs import write_all
 from matc.diagnostics import Diagnostic, render_text, sort_diagnostics
 from matc.driver import Compilation, CompileOptions
 from matc.graph.build import build_graph, graph_of
@@ -97,26 +105,19 @@ def _format(args: argparse.Namespace) -> str | None:
     return extension if extension in FORMATS else None
 
 
-def _write_bytes(path: str, data: bytes) -> None:
-    """Atomically (a temporary file in the same folder, renamed over the target)."""
+def _write_bytes(path: str, data: bytes) -> int:
+    """`-` is stdout; a file is written as build writes (outputs.write_all:
+    atomically, 0666 less the umask), and one it cannot write is E031. The
+    command's exit status."""
     if path == "-":
         sys.stdout.buffer.write(data)
         sys.stdout.flush()
-        return
-    directory = os.path.dirname(path) or "."
-    os.makedirs(directory, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=directory, prefix=".matc-", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "wb") as out:
-            out.write(data)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)  # mkstemp makes it private
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
+        return 0
+    unwritten = write_all({path: data})
+    if unwritten is not None:
+        print_reports([unwritable(unwritten)], "text")
+        return 1
+    return 0
 
 
 def _compile(args: argparse.Namespace) -> Compilation | None:
@@ -159,8 +160,7 @@ def run_graph(args: argparse.Namespace) -> int:
     out_dir = os.path.dirname(os.path.abspath(args.output)) if args.output != "-" else os.getcwd()
     if form == "json":
         text = to_json(graph_of(compilation, out_dir), f"matc {__version__}")
-        _write_bytes(args.output, text.encode("utf-8"))
-        return 0
+        return _write_bytes(args.output, text.encode("utf-8"))
     with tempfile.TemporaryDirectory(prefix="matc-graph-") as scratch:
         previews: dict[str, str] = {}
         if args.previews:
@@ -184,8 +184,7 @@ def run_graph(args: argparse.Namespace) -> int:
             previews=previews,
         )
         if form == "dot":
-            _write_bytes(args.output, text.encode("utf-8"))
-            return 0
+            return _write_bytes(args.output, text.encode("utf-8"))
         assert dot is not None
         os.makedirs(out_dir, exist_ok=True)  # dot runs there
         return _run_dot(dot, form, text, out_dir, args.output)
@@ -208,8 +207,7 @@ def _run_dot(dot: str, form: str, text: str, out_dir: str, output: str) -> int:
             file=sys.stderr,
         )
         return 1
-    _write_bytes(output, done.stdout)
-    return 0
+    return _write_bytes(output, done.stdout)
 
 
 # ---- previews ----
@@ -311,7 +309,8 @@ def run_import(args: argparse.Namespace) -> int:
     if written is None:
         return 1
     mat, materials = written
-    _write_bytes(args.output, mat.encode("utf-8"))
+    if _write_bytes(args.output, mat.encode("utf-8")):
+        return 1
     _warn_missing_textures(materials, args.output)
     return 0
 
