@@ -38,7 +38,7 @@ from strategies import materials
 
 from matc import cli, ir
 from matc.driver import Compilation, CompileOptions, compile_source, load
-from matc.evaluate import absorbed, folded_values
+from matc.evaluate import decision, folded_values
 from matc.graph.build import build_graph
 from matc.graph.dot import dot_text
 from matc.graph.json_io import from_json, json_spans, to_json
@@ -103,16 +103,10 @@ def expected_diagram(material: ir.Material, ids: dict[int, str]) -> tuple[int, s
     values = folded_values(nodes)
     live = effective_reads(material, values)
     for index in range(len(nodes) - 1, -1, -1):  # and the constant that absorbs: x * 0
-        rule = BY_NAME[nodes[index].op].absorbing if nodes[index].op in BY_NAME else None
-        if live[index] and rule is not None and absorbed(nodes[index], values):
-            for position, arg in enumerate(nodes[index].args):
-                value = values[arg]
-                if (
-                    rule.port in (None, position)
-                    and value is not None
-                    and (value == rule.value).all()
-                ):
-                    live[arg] = True
+        found = decision(nodes[index], values) if live[index] else None
+        if found is not None and found.by:
+            for position in found.by:
+                live[nodes[index].args[position]] = True
         elif live[index]:
             for arg in nodes[index].args:
                 live[arg] = True

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from matc import ir
-from matc.ir.nodes import BY_NAME, PortKind
+from matc.ir.nodes import BY_NAME, Decision, PortKind
 from matc.ir.types import FloatArray, all_fit_float32, parse_swizzle, promote_array
 
 
@@ -57,39 +57,26 @@ def constant_values(nodes: Sequence[ir.Node]) -> list[FloatArray | None]:
     return values
 
 
-def decided(node: ir.Node, values: Sequence[FloatArray | None]) -> FloatArray | None:
-    """The node's value where constant arguments decide it whatever the others
-    are (the node library's rules: x * 0, x / 0, mod(x, 0), power(x, 0), clamp
-    with constant min >= max, lerp with t = 0 or 1 towards a constant end), else
-    None. A node of width 0 has no value: narrowing leaves a node that no one
-    reads at width 0 over arguments of their own widths, until dce drops it."""
+def decision(node: ir.Node, values: Sequence[FloatArray | None]) -> Decision | None:
+    """What the node library's `decide` rule makes of the node's constant
+    arguments (x * 0, x / 0, mod(x, 0), power(x, 0), clamp with constant
+    min >= max, lerp with t = 0 or 1 towards a constant end), else None. A node
+    of width 0 has no value: narrowing leaves a node that no one reads at width
+    0 over arguments of their own widths, until dce drops it."""
     definition = BY_NAME.get(node.op)
-    if definition is None or node.width == 0:
+    if definition is None or definition.decide is None or node.width == 0:
         return None
-    rule = definition.absorbing
-    if rule is not None:
-        positions = range(len(node.args)) if rule.port is None else [rule.port]
-        for position in positions:
-            value = values[node.args[position]]
-            fits = value is not None and value.shape[-1] in (1, node.width)
-            if fits and value is not None and bool((value == rule.value).all()):
-                return np.full(node.width, rule.result)
-    if node.op == "lerp":  # x * (1 - t) + y * t is x at t = 0 and y at t = 1
-        t = values[node.args[2]]
-        for end, chosen in ((0.0, values[node.args[0]]), (1.0, values[node.args[1]])):
-            if t is not None and chosen is not None and bool((t == end).all()):
-                return promote_array(chosen, node.width)
-    if node.op == "clamp":  # min(max(x, lo), hi) is hi wherever lo >= hi
-        lo, hi = values[node.args[1]], values[node.args[2]]
-        if lo is not None and hi is not None:
-            lo, hi = promote_array(lo, node.width), promote_array(hi, node.width)
-            if bool((lo >= hi).all()):
-                return hi
-    return None
+    return definition.decide(node.width, [values[a] for a in node.args])
 
 
-# The nodes `decided` knows a rule for (the rest need every argument constant).
-_DECIDERS = frozenset({n.name for n in BY_NAME.values() if n.absorbing} | {"clamp", "lerp"})
+def decided(node: ir.Node, values: Sequence[FloatArray | None]) -> FloatArray | None:
+    """The node's value where constant arguments decide it whatever the others are."""
+    found = decision(node, values)
+    return found.value if found is not None else None
+
+
+# The nodes with a `decide` rule (the rest need every argument constant).
+_DECIDERS = frozenset(n.name for n in BY_NAME.values() if n.decide is not None)
 
 
 def absorbed(node: ir.Node, values: Sequence[FloatArray | None]) -> bool:

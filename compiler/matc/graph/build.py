@@ -14,7 +14,7 @@ from collections.abc import Iterable, Sequence
 
 from matc import ir
 from matc.driver import Compilation
-from matc.evaluate import absorbed, folded_values
+from matc.evaluate import absorbed, decision, folded_values
 from matc.graph.model import (
     MAIN,
     RGBA,
@@ -37,18 +37,8 @@ from matc.syntax.source import NO_SPAN, Source, Span
 
 def deciding(node: ir.Node, values: Sequence[FloatArray | None]) -> list[int]:
     """The arguments that decide an absorbed node alone (the 0 of `x * 0`)."""
-    definition = BY_NAME.get(node.op)
-    rule = definition.absorbing if definition is not None else None
-    if rule is None:
-        return []
-    positions = range(len(node.args)) if rule.port is None else [rule.port]
-    out = []
-    for position in positions:
-        value = values[node.args[position]]
-        fits = value is not None and value.shape[-1] in (1, node.width)
-        if fits and value is not None and bool((value == rule.value).all()):
-            out.append(node.args[position])
-    return out
+    found = decision(node, values)
+    return [node.args[p] for p in found.by] if found is not None else []
 
 
 def drawn_live(material: ir.Material, values: Sequence[FloatArray | None]) -> list[bool]:

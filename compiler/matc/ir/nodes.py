@@ -11,14 +11,14 @@ every backend's table to this one.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
 
 from matc.ir import kinds
-from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, type_name
+from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, promote_array, type_name
 
 
 class PortKind(Enum):
@@ -50,13 +50,50 @@ Evaluate = Callable[..., FloatArray]
 
 
 @dataclass(frozen=True)
-class Absorbing:
-    """A constant argument that decides the result alone: the node then needs no
-    other input (the folder folds it, and its other inputs are left out)."""
+class Decision:
+    """A node's value decided by constant arguments whatever the others are: the
+    folder folds it, and the other inputs are left out."""
 
-    port: int | None  # which argument (None: any)
-    value: float  # when that argument is this constant in every component
-    result: float  # the node's value
+    value: FloatArray
+    by: tuple[int, ...] = ()  # the positions whose constant absorbs the rest (the 0 of x * 0)
+
+
+# (the node's width, each argument's constant value or None) -> the decision, if any
+Decide = Callable[[int, Sequence["FloatArray | None"]], Decision | None]
+
+
+def absorbing(port: int | None, value: float, result: float) -> Decide:
+    """The rule of a constant argument that decides the result alone: where that
+    argument (any, for None) is `value` in every component, the node is `result`."""
+
+    def decide(width: int, args: Sequence[FloatArray | None]) -> Decision | None:
+        positions = range(len(args)) if port is None else [port]
+        by = tuple(p for p in positions if _all_equal(args[p], width, value))
+        return Decision(np.full(width, result), by) if by else None
+
+    return decide
+
+
+def _all_equal(arg: FloatArray | None, width: int, value: float) -> bool:
+    return arg is not None and arg.shape[-1] in (1, width) and bool((arg == value).all())
+
+
+def _decide_lerp(width: int, args: Sequence[FloatArray | None]) -> Decision | None:
+    """x * (1 - t) + y * t is x at t = 0 and y at t = 1 (towards a constant end)."""
+    x, y, t = args
+    for end, chosen in ((0.0, x), (1.0, y)):
+        if t is not None and chosen is not None and bool((t == end).all()):
+            return Decision(promote_array(chosen, width))
+    return None
+
+
+def _decide_clamp(width: int, args: Sequence[FloatArray | None]) -> Decision | None:
+    """min(max(x, lo), hi) is hi wherever lo >= hi."""
+    lo, hi = args[1], args[2]
+    if lo is None or hi is None:
+        return None
+    lo, hi = promote_array(lo, width), promote_array(hi, width)
+    return Decision(hi) if bool((lo >= hi).all()) else None
 
 
 @dataclass(frozen=True)
@@ -71,7 +108,7 @@ class NodeDef:
     operator: str | None = None  # infix/prefix sugar, if any
     callable: bool = True  # False for nodes only literals and names create
     arity_variadic: bool = False  # vec2/vec3/vec4 constructors
-    absorbing: Absorbing | None = None
+    decide: Decide | None = None  # constants that decide the value alone
     examples: tuple[str, ...] = field(default_factory=tuple)
 
 
@@ -195,7 +232,7 @@ NODES: tuple[NodeDef, ...] = (
         "final colour maps to 0.",
         _arith(np.multiply),
         operator="*",
-        absorbing=Absorbing(None, 0.0, 0.0),
+        decide=absorbing(None, 0.0, 0.0),
     ),
     _math(
         "divide",
@@ -205,7 +242,7 @@ NODES: tuple[NodeDef, ...] = (
         "quotient beyond the 32-bit range) gives ±inf.",
         _divide,
         operator="/",
-        absorbing=Absorbing(1, 0.0, 0.0),
+        decide=absorbing(1, 0.0, 0.0),
     ),
     _math(
         "negate",
@@ -222,7 +259,7 @@ NODES: tuple[NodeDef, ...] = (
         "For x > 0, x^y. For x <= 0 (negative bases, ±0): 1 where y is 0, else 0. "
         "Overflow gives +inf. Subnormal x may be read as 0 by a GPU.",
         _power,
-        absorbing=Absorbing(1, 0.0, 1.0),
+        decide=absorbing(1, 0.0, 1.0),
     ),
     _math("sqrt", (_X,), "Square root.", "Negative x gives 0.", _sqrt),
     _math(
@@ -262,7 +299,7 @@ NODES: tuple[NodeDef, ...] = (
         "Where y is 0 the result is 0, and also where |x / y| >= 2^24 (16777216), "
         "where a 32-bit quotient has no fraction left to give.",
         _mod,
-        absorbing=Absorbing(1, 0.0, 0.0),
+        decide=absorbing(1, 0.0, 0.0),
     ),
     _math(
         "clamp",
@@ -270,6 +307,7 @@ NODES: tuple[NodeDef, ...] = (
         "x limited to [min, max]; clamp(x) saturates to [0, 1].",
         "Computed as min(max(x, min), max): when min > max the result is max.",
         _clamp,
+        decide=_decide_clamp,
     ),
     _math(
         "lerp",
@@ -281,6 +319,7 @@ NODES: tuple[NodeDef, ...] = (
         "is not lost to an overflowing term: lerp(3e38, 2e38, 2) = 1e38. A result beyond "
         "the range gives ±inf.",
         _lerp,
+        decide=_decide_lerp,
     ),
     NodeDef(
         kinds.TEXTURE,
