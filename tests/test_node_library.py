@@ -5,6 +5,8 @@ reference evaluator keeps the finite-ness promises that the edges texts make."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import itertools
 import re
 import string
@@ -13,9 +15,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from matc import ir
+from matc.backends import implementation_tables
 from matc.backends.glsl.implementations import IMPLEMENTATIONS
 from matc.diagnostics import CODES
-from matc.ir.nodes import NODES, NodeDef, PortKind, is_pure
+from matc.ir.nodes import BY_NAME, NODES, NodeDef, PortKind, is_pure
 from matc.ir.shading import BLEND_MODES, SHADING_MODELS
 from matc.ir.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL, type_name
 
@@ -330,3 +334,42 @@ def test_power_overflows_to_plus_infinity() -> None:
 def test_multiply_of_zero_and_infinity_is_nan() -> None:
     """The one NaN that the edges texts document (it needs an infinite input)."""
     assert np.isnan(_call("multiply", 0.0, np.inf))
+
+
+# ---- coverage: every node in every backend, and in the reference (MaterialX's test) ----
+
+
+def _cli_targets() -> set[str]:
+    """The targets `matc build --target` offers, from its own refusal message."""
+    from matc.cli import main
+
+    stderr = io.StringIO()
+    with contextlib.redirect_stderr(stderr), pytest.raises(SystemExit):
+        main(["build", "--target", "no-such-target", "x.mat"])
+    choices = re.search(r"choose from (.*)\)", stderr.getvalue())
+    assert choices is not None, stderr.getvalue()
+    return set(re.findall(r"'([^']+)'", choices.group(1)))
+
+
+def test_every_target_registers_its_implementations() -> None:
+    """A new backend cannot be offered without a table the tests below check."""
+    assert set(implementation_tables()) == _cli_targets()
+
+
+@pytest.mark.parametrize("target", sorted(implementation_tables()))
+def test_every_node_has_an_implementation_in_every_backend(target: str) -> None:
+    table = implementation_tables()[target]
+    assert set(table) == set(BY_NAME), (
+        f"{target}: missing {sorted(set(BY_NAME) - set(table))}, "
+        f"unknown {sorted(set(table) - set(BY_NAME))}"
+    )
+
+
+@pytest.mark.parametrize("node", NODES, ids=lambda n: n.name)
+def test_every_node_has_a_reference_implementation(node: NodeDef) -> None:
+    """The float64 reference computes each node: its evaluate, or (for what
+    comes from outside or is structure) the evaluator's and the reference's own
+    rules for that kind."""
+    structural = {ir.CONST, ir.SWIZZLE, *ir.VECTORS}
+    outside = {ir.PARAM, ir.TEXTURE, ir.TEXCOORD}
+    assert (node.evaluate is not None) != (node.name in structural | outside), node.name

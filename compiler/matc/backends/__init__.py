@@ -1,1 +1,20 @@
-"""Backends: typed, optimised IR to the artifacts users take away."""
+"""The backends: one sub-package per target family, each with its own table of
+node implementations, literal syntax, reserved words and lighting code.
+
+A backend registers its targets' implementation tables in `implementation_tables`;
+tests/test_node_library.py holds every registered table to the node library
+(every node implemented, nothing else) and every `--target` to this registry.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+
+def implementation_tables() -> dict[str, Mapping[str, object]]:
+    """Each target's table node name -> implementation, by `--target` name."""
+    # Imported here: the backends themselves import this package.
+    from matc.backends.glsl import TARGETS
+    from matc.backends.glsl.implementations import IMPLEMENTATIONS
+
+    return {name: IMPLEMENTATIONS for name in TARGETS}
