@@ -57,6 +57,14 @@ EDGES: list[tuple[str, tuple[float, ...], float]] = [
     ("lerp", (0.0, 10.0, -0.5), -5.0),
     ("abs", (-0.0,), 0.0),
     ("abs", (-2.5,), 2.5),
+    ("fract", (2.75,), 0.75),
+    ("fract", (-0.25,), 0.75),
+    ("fract", (-1e-30,), 1.0),  # 1 - 1e-30 rounds to 1
+    ("fract", (8388607.5,), 0.5),  # the largest 32-bit floats with a fraction
+    ("fract", (8388608.0,), 0.0),
+    ("fract", (-1e30,), 0.0),
+    ("fract", (math.inf,), 0.0),
+    ("fract", (-math.inf,), 0.0),
     ("min", (-0.0, 1.0), 0.0),
     ("max", (3.0, -1e30), 3.0),
     ("negate", (0.0,), 0.0),

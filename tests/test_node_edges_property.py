@@ -144,6 +144,12 @@ TOLERANCES: dict[str, Tolerance] = {
         _exact,
     ),
     "sign": Tolerance("0 ulp", "-1, 0 or 1 by comparisons: exact", _exact),
+    "fract": Tolerance(
+        "0 ulp",
+        "floor is exact and x - floor(x) one correctly rounded subtraction (the "
+        "reference's, rounded to 32 bits, is the same); 0 past 2^23 is a selection",
+        _exact,
+    ),
     "min": Tolerance("0 ulp", _SELECTION + " (the sign of a zero result is free)", _exact),
     "max": Tolerance("0 ulp", _SELECTION + " (the sign of a zero result is free)", _exact),
     "clamp": Tolerance("0 ulp", _SELECTION + "; the reference is the same min(max())", _exact),
@@ -491,7 +497,7 @@ REGRESSION = settings(SETTINGS, max_examples=10, phases=[Phase.explicit, Phase.g
 
 
 def test_every_pure_node_has_a_tolerance() -> None:
-    listed = "add subtract multiply divide negate power sqrt log min max sign abs mod clamp lerp"
+    listed = "add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp"
     assert set(TOLERANCES) == set(PURE) == set(listed.split())
 
 

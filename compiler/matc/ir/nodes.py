@@ -132,6 +132,14 @@ def _mod(x: FloatArray, y: FloatArray) -> FloatArray:
         return np.where(undefined, 0.0, x - safe * np.floor(quotient))
 
 
+FRACT_INTEGER_LIMIT = 8388608.0  # 2^23: every 32-bit float this large is an integer
+
+
+def _fract(x: FloatArray) -> FloatArray:
+    with np.errstate(all="ignore"):
+        return np.where(np.abs(x) < FRACT_INTEGER_LIMIT, x - np.floor(x), 0.0)
+
+
 def _power(x: FloatArray, y: FloatArray) -> FloatArray:
     with np.errstate(all="ignore"):
         positive = np.power(np.where(x > 0.0, x, 1.0), y)
@@ -292,6 +300,15 @@ NODES: tuple[NodeDef, ...] = (
         _arith(np.sign),
     ),
     _math("abs", (_X,), "Absolute value.", "abs(-0) = 0.", _arith(np.abs)),
+    _math(
+        "fract",
+        (_X,),
+        "The fractional part x - floor(x), in [0, 1).",
+        "Where |x| >= 2^23 (8388608), where every 32-bit float is an integer, and where x "
+        "is ±inf or NaN, the result is 0. A negative x so close to 0 that x - floor(x) "
+        "rounds to 1 gives 1; a subnormal x may be read as 0 by a GPU.",
+        _fract,
+    ),
     _math(
         "mod",
         (_X, _Y),

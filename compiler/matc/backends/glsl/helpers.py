@@ -10,7 +10,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from matc.backends.glsl.literals import equal, glsl_float, greater, one, zero
-from matc.ir.nodes import LERP_DOWN, LERP_HUGE, LERP_UP, MOD_HUGE_DIVISOR, MOD_QUOTIENT_LIMIT
+from matc.ir.nodes import (
+    FRACT_INTEGER_LIMIT,
+    LERP_DOWN,
+    LERP_HUGE,
+    LERP_UP,
+    MOD_HUGE_DIVISOR,
+    MOD_QUOTIENT_LIMIT,
+)
 from matc.ir.types import FLOAT32_MIN_NORMAL, type_name
 
 
@@ -68,6 +75,19 @@ POWER = Helper(
         f"{type_name(w)} at_zero = mix({zero(w)}, {one(w)}, {equal(w, 'y', zero(w))});\n"
         f"    return mix(at_zero, pow(abs(x), y), "
         f"{greater(w, 'x', zero(w))});"
+    ),
+)
+# GLSL's fract(inf) is NaN (inf - inf) and past 2^23 it depends on floor's
+# rounding of an integer; x - floor(x) is written out, 0 where no fraction is left.
+FRACT = Helper(
+    "matc_fract",
+    ("x",),
+    "x - floor(x); 0 where |x| >= 2^23 or x is not finite",
+    lambda w: (
+        f"return abs(x) < {glsl_float(FRACT_INTEGER_LIMIT)} ? x - floor(x) : 0.0;"
+        if w == 1
+        else f"return mix({zero(w)}, x - floor(x), "
+        f"lessThan(abs(x), {type_name(w)}({glsl_float(FRACT_INTEGER_LIMIT)})));"
     ),
 )
 SQRT = Helper(

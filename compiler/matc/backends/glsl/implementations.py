@@ -56,6 +56,7 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "max": _call2("max"),
     "sign": _call("sign"),
     "abs": _call("abs"),
+    "fract": _guarded(helpers.FRACT),
     "mod": _guarded(helpers.MOD),
     "clamp": Implementation("min(max({0}, {1}), {2})"),
     "lerp": _guarded(helpers.LERP),
