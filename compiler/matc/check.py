@@ -91,7 +91,7 @@ class _Checker:
 
     def _width(self, node: ir.Node, args: list[ir.Node]) -> int:
         """The node's width, or 0 after reporting why it has none."""
-        if node.op in (ir.CONST, ir.PARAM, ir.TEXCOORD):
+        if node.op in _GIVEN_WIDTH:
             return node.width
         if node.op == ir.SWIZZLE:
             return self._swizzle(node, args[0])
@@ -315,3 +315,7 @@ def _left_out(read: bool) -> str:
     return (
         "has no effect on the output (it feeds only what is ignored); the optimiser leaves it out"
     )
+
+
+# The kinds whose width resolve already gave (a literal, a declared type, vec2).
+_GIVEN_WIDTH = frozenset({ir.CONST, ir.PARAM, ir.TEXCOORD})

@@ -77,6 +77,7 @@ def _reads(m: ir.Material, field: str, width: int) -> int:
 
 
 CONSTRUCTORS = ir.VECTORS  # (named here: the rules below read them often)
+_STRUCTURAL = frozenset({ir.CONST, ir.SWIZZLE, *CONSTRUCTORS})  # always narrowable
 
 
 def _narrow_constructor(
@@ -125,7 +126,7 @@ def _through_constructor(
 
 
 def _narrowable(node: ir.Node) -> bool:
-    if node.op in (ir.CONST, ir.SWIZZLE, *CONSTRUCTORS):
+    if node.op in _STRUCTURAL:
         return True
     definition = BY_NAME.get(node.op)
     return (

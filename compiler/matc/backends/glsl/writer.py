@@ -147,7 +147,7 @@ class _FragmentWriter:
             name = self.names.allocate(node.name)
             self.constants.append(f"const {type_name(node.width)} {name} = {text};{self._at(node)}")
             return name, PREC_ATOM
-        trivial = node.op in (ir.TEXCOORD, ir.SWIZZLE) and node.name is None
+        trivial = node.op in _IN_PLACE and node.name is None
         if node.name is None and (trivial or self.uses[index] <= 1) and node.op != ir.TEXTURE:
             return text, precedence
         name = self.names.allocate(node.name or _temp_name(node))
@@ -278,6 +278,10 @@ class _FragmentWriter:
                 "}",
             ]
         return out
+
+
+# Kinds written where they are read unless named: nothing to compute once.
+_IN_PLACE = frozenset({ir.TEXCOORD, ir.SWIZZLE})
 
 
 def _temp_name(node: ir.Node) -> str:
