@@ -381,7 +381,7 @@ class _Gen:
 
     def _unary(self, width: int, depth: int, constant: bool) -> _Value:
         arg = self.expr(width, depth, constant)
-        node = self.pick(("negate", "negate", "sqrt", "log", "sign", "abs"))
+        node = self.pick(("negate", "negate", "sqrt", "log", "sign", "abs", "fract"))
         if node == "negate" and self.coin(0.7):
             operand = arg.text if arg.prec >= UNARY else f"({arg.text})"
             return _Value("-" + operand, width, UNARY)
@@ -529,12 +529,13 @@ class _Gen:
 # What the generator draws, checked against the node library and the shading
 # table by test_generator_covers_the_language (a new node or field fails it).
 NODES_DRAWN = frozenset(
-    """add subtract multiply divide negate power sqrt log min max sign abs mod clamp lerp
+    """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
     texture texcoord vec2 vec3 vec4""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
     "negate": ("x",), "sqrt": ("x",), "log": ("x",), "sign": ("x",), "abs": ("x",),
+    "fract": ("x",),
     "power": ("x", "y"), "min": ("x", "y"), "max": ("x", "y"), "mod": ("x", "y"),
     "clamp": ("x", "min", "max"), "lerp": ("x", "y", "t"), "texture": ("file", "uv"),
     "texcoord": (),
