@@ -497,7 +497,8 @@ REGRESSION = settings(SETTINGS, max_examples=10, phases=[Phase.explicit, Phase.g
 
 
 def test_every_pure_node_has_a_tolerance() -> None:
-    listed = "add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp"
+    listed = "add subtract multiply divide negate power sqrt log min max sign abs fract mod "
+    listed += "clamp lerp"
     assert set(TOLERANCES) == set(PURE) == set(listed.split())
 
 
