@@ -27,6 +27,7 @@ from matc.backends.glsl.lighting import lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
 from matc.backends.glsl.target import DEFAULT_TARGET, TARGETS, Target
 from matc.backends.names import comment_text
+from matc.backends.plan import How, line_comment, placements
 from matc.ir.nodes import BY_NAME, PortKind
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import parse_swizzle, type_name
@@ -93,9 +94,7 @@ class _FragmentWriter:
         self.interface = interface
         self.version = version
         self.names = interface.namer
-        self.origin = comment_text(os.path.basename(source.path))
-        roots = [node for _, node in material.outputs]
-        self.uses = ir.users_count(material.nodes, roots)
+        self.plan = placements(material, source)  # which nodes are named, shared with WGSL
         self.exprs: list[tuple[str, int]] = []  # per node: GLSL text and its precedence
         self.helpers: dict[tuple[str, int], Helper] = {}
         self.constants: list[str] = []
@@ -139,27 +138,19 @@ class _FragmentWriter:
 
     def _node(self, index: int, node: ir.Node) -> tuple[str, int]:
         text, precedence = self._expression(node)
-        if node.op == ir.PARAM:
+        placement = self.plan[index]
+        if placement.how is How.INLINE:
             return text, precedence
-        if node.op == ir.CONST:
-            if node.name is None:
-                return text, precedence
-            name = self.names.allocate(node.name)
-            self.constants.append(f"const {type_name(node.width)} {name} = {text};{self._at(node)}")
-            return name, PREC_ATOM
-        trivial = node.op in _IN_PLACE and node.name is None
-        if node.name is None and (trivial or self.uses[index] <= 1) and node.op != ir.TEXTURE:
-            return text, precedence
-        name = self.names.allocate(node.name or _temp_name(node))
-        self.body.append(f"{self._local(node.width, name, text)}{self._at(node)}")
+        name = self.names.allocate(placement.wanted)
+        at = line_comment(self.source, placement.line)
+        if placement.how is How.CONSTANT:
+            self.constants.append(f"const {type_name(node.width)} {name} = {text};{at}")
+        else:
+            self.body.append(f"{self._local(node.width, name, text)}{at}")
         return name, PREC_ATOM
 
     def _local(self, width: int, name: str, text: str) -> str:
         return f"    {self.target.local_qualifier}{type_name(width)} {name} = {text};"
-
-    def _at(self, node: ir.Node) -> str:
-        line, _ = self.source.line_col(node.span.start)
-        return f"  // {self.origin}:{line}"
 
     def _expression(self, node: ir.Node) -> tuple[str, int]:
         if node.op == ir.CONST:
@@ -278,14 +269,6 @@ class _FragmentWriter:
                 "}",
             ]
         return out
-
-
-# Kinds written where they are read unless named: nothing to compute once.
-_IN_PLACE = frozenset({ir.TEXCOORD, ir.SWIZZLE})
-
-
-def _temp_name(node: ir.Node) -> str:
-    return f"{node.op}_value"
 
 
 def _parenthesise(text: str, precedence: int, parent: int, position: int) -> str:

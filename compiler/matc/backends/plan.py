@@ -1,0 +1,84 @@
+"""What every backend writes the same way, whatever its syntax: which nodes of
+a material become named values and in which order, and the `.mat` line each
+one's comment points at. The GLSL and WGSL writers both read this plan, so
+their outputs name the same nodes in the same order; only the spelling (the
+implementation tables, literals, reserved words) is each backend's own.
+
+A node is written in one of three ways:
+- INLINE: its expression is written where it is read (constants without a
+  name, params, texture coordinates and swizzles without a name, and any
+  other anonymous node read once);
+- CONSTANT: a named constant, a module-level constant of the shader;
+- LOCAL: a local of the fragment entry point, one line, named after the
+  user's binding (or `<op>_value` for a shared anonymous node); a texture
+  read is always a local (sampling once, where it is written).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from enum import Enum
+
+from matc import ir
+from matc.backends.names import comment_text
+from matc.syntax.source import Source
+
+
+class How(Enum):
+    INLINE = "inline"
+    CONSTANT = "constant"
+    LOCAL = "local"
+
+
+@dataclass(frozen=True)
+class Placement:
+    how: How
+    wanted: str  # the name to allocate (unused when INLINE)
+    line: int  # the .mat line of the node
+
+
+# Kinds written where they are read unless named: nothing to compute once.
+IN_PLACE = frozenset({ir.TEXCOORD, ir.SWIZZLE})
+
+
+def placements(material: ir.Material, source: Source) -> tuple[Placement, ...]:
+    """One placement per node of `material.nodes`, in order."""
+    roots = [node for _, node in material.outputs]
+    uses = ir.users_count(material.nodes, roots)
+    return tuple(
+        Placement(_how(node, uses[index]), node.name or f"{node.op}_value", _line(node, source))
+        for index, node in enumerate(material.nodes)
+    )
+
+
+def _how(node: ir.Node, uses: int) -> How:
+    if node.op == ir.PARAM:
+        return How.INLINE
+    if node.op == ir.CONST:
+        return How.INLINE if node.name is None else How.CONSTANT
+    trivial = node.op in IN_PLACE and node.name is None
+    if node.name is None and (trivial or uses <= 1) and node.op != ir.TEXTURE:
+        return How.INLINE
+    return How.LOCAL
+
+
+def _line(node: ir.Node, source: Source) -> int:
+    return source.line_col(node.span.start)[0]
+
+
+def origin(source: Source) -> str:
+    """The .mat file's name as the line comments write it."""
+    return comment_text(os.path.basename(source.path))
+
+
+def line_comment(source: Source, line: int) -> str:
+    """The trailing `  // FILE.mat:LINE` of a named node's line (GLSL and WGSL alike)."""
+    return f"  // {origin(source)}:{line}"
+
+
+def uses_lighting_power(material: ir.Material) -> bool:
+    """Whether the lighting raises a highlight to the shininess (the power
+    node's helper is then written whether or not a node uses it)."""
+    fields = dict(material.outputs)
+    return material.shading != "unlit" and "specular" in fields
