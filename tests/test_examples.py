@@ -10,8 +10,6 @@ import pytest
 from conftest import GOLDEN, example_files
 from shader_tools import declared, glslang_errors, link
 
-from matc import __version__
-from matc.backends.manifest import manifest
 from matc.driver import compile_source, load
 
 
@@ -25,9 +23,7 @@ def _build(path: Path) -> dict[str, str]:
         name = build.material.ir.name
         files[f"{name}.frag"] = build.shaders.fragment
         files[f"{name}.vert"] = build.shaders.vertex
-        files[f"{name}.json"] = manifest(
-            build.material, build.shaders.interface, source.path, "examples/build", __version__
-        )
+        files[f"{name}.json"] = build.manifest.text("examples/build")
     return files
 
 

@@ -8,7 +8,6 @@ from pathlib import Path
 import pytest
 
 from matc.backends.glsl import TARGETS
-from matc.backends.manifest import manifest
 from matc.driver import CompileOptions, compile_source
 from matc.syntax.source import Source
 
@@ -30,7 +29,7 @@ def _row(field: str) -> str:
 def test_the_manifest_row_names_what_the_manifest_holds(target: str) -> None:
     compilation = compile_source(Source("b.mat", TANGENT), CompileOptions(target=target))
     build = compilation.builds[0]
-    data = json.loads(manifest(build.material, build.shaders.interface, "b.mat", ".", "", target))
+    data = build.manifest.data(".")
     shaders = _row("shaders")
     for key, value in data["shaders"].items():
         assert f'"{key}"' in shaders, f"the shaders row does not name {key}"

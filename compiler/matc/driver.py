@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 
 from matc import __version__, ir
 from matc.backends.glsl import DEFAULT_TARGET, GlslOptions, Shaders, generate
+from matc.backends.manifest import Manifest
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
 from matc.passes import PassOptions, optimise
@@ -51,6 +52,7 @@ class MaterialBuild:
     material: ir.TypedMaterial  # after the passes
     shaders: Shaders
     textures: tuple[str, ...]  # paths of the images it reads, as the filesystem sees them
+    manifest: Manifest  # NAME.json, written from the same plan as the shaders
 
 
 @dataclass(frozen=True)
@@ -150,11 +152,17 @@ def _compile(source: Source, options: CompileOptions) -> Compilation:
     for typed in analysis.typed:
         assert typed is not None
         lean = optimise(typed, PassOptions(optimise=options.optimise))
-        shaders = generate(lean, source, __version__, GlslOptions(target=options.target))
-        base = lean.ir.source_dir or ""
-        textures = tuple(os.path.join(base, s.path) for s in shaders.interface.samplers)
-        builds.append(MaterialBuild(lean, shaders, textures))
+        builds.append(_build(lean, source, GlslOptions(target=options.target)))
     return Compilation(analysis, tuple(builds))
+
+
+def _build(lean: ir.TypedMaterial, source: Source, options: GlslOptions) -> MaterialBuild:
+    """The shaders and the manifest of a material after its passes."""
+    shaders = generate(lean, source, __version__, options)
+    base = lean.ir.source_dir or ""
+    textures = tuple(os.path.join(base, s.path) for s in shaders.interface.samplers)
+    manifest = Manifest(lean, shaders.interface, source.path, __version__, options.target)
+    return MaterialBuild(lean, shaders, textures, manifest)
 
 
 def focus_on(material: ir.TypedMaterial, binding: str) -> ir.TypedMaterial | None:
@@ -169,12 +177,21 @@ def focus_on(material: ir.TypedMaterial, binding: str) -> ir.TypedMaterial | Non
     return ir.TypedMaterial(focused)
 
 
-def preview_shaders(
+def preview_build(
     material: ir.TypedMaterial, binding: str, source: Source, target: str = DEFAULT_TARGET
-) -> Shaders | None:
-    """Shaders that write one binding's value, all components, unclamped."""
+) -> MaterialBuild | None:
+    """The build that draws one binding's value, all components, unclamped
+    (shaders and manifest, as for any material). None when there is no such binding."""
     focused = focus_on(material, binding)
     if focused is None:
         return None
     lean = optimise(focused, PassOptions(narrow=False))
-    return generate(lean, source, __version__, GlslOptions(raw_output=True, target=target))
+    return _build(lean, source, GlslOptions(raw_output=True, target=target))
+
+
+def preview_shaders(
+    material: ir.TypedMaterial, binding: str, source: Source, target: str = DEFAULT_TARGET
+) -> Shaders | None:
+    """Shaders that write one binding's value, all components, unclamped."""
+    build = preview_build(material, binding, source, target)
+    return None if build is None else build.shaders

@@ -13,9 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from matc import __version__
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
-from matc.backends.manifest import manifest
 from matc.cli.common import (
     Report,
     compile_all,
@@ -37,7 +35,6 @@ from matc.syntax.source import Source, Span
 @dataclass(frozen=True)
 class Destination:
     folder: str = "."  # -o
-    target: str = "glsl400"  # --target, for the manifest
     depfile: str | None = None  # --depfile FILE
     per_input_depfile: bool = False  # -MD
     rule_target: str | None = None  # -MT
@@ -49,16 +46,13 @@ class _Rule:
     prerequisites: list[str]
 
 
-def outputs(compilation: Compilation, folder: str, target: str) -> dict[str, str]:
+def outputs(compilation: Compilation, folder: str) -> dict[str, str]:
     files: dict[str, str] = {}
-    source = compilation.analysis.source
     for build in compilation.builds:
         name = build.material.ir.name
         files[os.path.join(folder, f"{name}.frag")] = build.shaders.fragment
         files[os.path.join(folder, f"{name}.vert")] = build.shaders.vertex
-        files[os.path.join(folder, f"{name}.json")] = manifest(
-            build.material, build.shaders.interface, source.path, folder, __version__, target
-        )
+        files[os.path.join(folder, f"{name}.json")] = build.manifest.text(folder)
     return files
 
 
@@ -70,7 +64,7 @@ def build_files(
     files: dict[str, str] = {}
     rules: dict[str, _Rule] = {}
     for compilation in compilations:
-        written = outputs(compilation, to.folder, to.target)
+        written = outputs(compilation, to.folder)
         files.update(written)
         if to.per_input_depfile:
             source = compilation.analysis.source
@@ -179,7 +173,7 @@ def cmd_build(args: argparse.Namespace) -> int:
             for build in compilation.builds:
                 sys.stdout.write(build.shaders.fragment)
         return 0
-    to = Destination(args.output, args.target, args.depfile, args.MD, args.MT)
+    to = Destination(args.output, args.depfile, args.MD, args.MT)
     files, problems = build_files(compilations, to)
     problems = problems or write(files, compilations)
     if problems:

@@ -268,25 +268,17 @@ def _rgb(colour: str) -> tuple[float, float, float]:
 
 
 def _focused(typed: ir.TypedMaterial, index: int, source: Source) -> Any:
-    """The material that shows node `index`'s raw value (what preview_shaders
+    """The material that shows node `index`'s raw value (what preview_build
     writes for a binding), ready for the renderer."""
-    import json
-
-    from matc.backends.manifest import manifest
-    from matc.driver import focus_on, preview_shaders
-    from matc.preview.render import BuiltMaterial
+    from matc.driver import preview_build
+    from matc.preview.session import built_material
 
     key = f"#node{index}"  # no binding can be called that
     node = typed.ir.nodes[index]
     extra = ir.Binding(key, index, node.span, node.span)
     marked = ir.TypedMaterial(replace(typed.ir, bindings=(extra, *typed.ir.bindings)))
-    shaders = preview_shaders(marked, key, source)
-    focused = focus_on(marked, key)
-    if shaders is None or focused is None:
-        return None
-    folder = os.path.dirname(source.path) or "."
-    data = json.loads(manifest(focused, shaders.interface, source.path, folder, __version__))
-    return BuiltMaterial(shaders.vertex, shaders.fragment, data, folder)
+    build = preview_build(marked, key, source)
+    return None if build is None else built_material(build)
 
 
 # ---- import ----

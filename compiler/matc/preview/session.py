@@ -12,31 +12,24 @@ from dataclasses import replace
 
 import numpy as np
 
-from matc import __version__
-from matc.backends.manifest import manifest
-from matc.driver import Compilation
+from matc.driver import Compilation, MaterialBuild
 from matc.preview.render import BuiltMaterial, FloatImage, Renderer, View
 
 SHEET_MESHES = ("sphere", "cube", "cylinder", "teapot")
 
 
 def built_materials(compilation: Compilation) -> list[BuiltMaterial]:
-    """The shaders and manifest `matc build` would write, for each material.
-    The manifest is written as if beside the .mat file, so its paths start there."""
-    folder = os.path.dirname(compilation.analysis.source.path) or "."
-    out = []
-    for build in compilation.builds:
-        text = manifest(
-            build.material,
-            build.shaders.interface,
-            compilation.analysis.source.path,
-            folder,
-            __version__,
-        )
-        out.append(
-            BuiltMaterial(build.shaders.vertex, build.shaders.fragment, json.loads(text), folder)
-        )
-    return out
+    """The shaders and manifest `matc build` would write, for each material."""
+    return [built_material(build) for build in compilation.builds]
+
+
+def built_material(build: MaterialBuild) -> BuiltMaterial:
+    """One build, ready for the renderer. The manifest is written as if beside
+    the .mat file, so its paths start there."""
+    folder = os.path.dirname(build.manifest.source_path) or "."
+    return BuiltMaterial(
+        build.shaders.vertex, build.shaders.fragment, build.manifest.data(folder), folder
+    )
 
 
 def built_from_manifest(path: str) -> BuiltMaterial:

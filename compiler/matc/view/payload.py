@@ -29,8 +29,8 @@ built here; only the way it travels and the texture URLs differ.
 
     PROGRAM = {"vertex", "fragment",           # GLSL ES 3.00 source
                "attributes": [names],          # of VertexPosition/TexCoord/Normal/Tangent
-               "uniforms": [{"name", "param", "type", "default"}],   # material params
-               "engine_uniforms": [{"name", "type"}],  # light, matrices: the page's own
+               "uniforms": [{"name", "param", "type", "default"}],   # the manifest's params
+               "engine_uniforms": [{"name", "type"}],  # the manifest's (the page sets them)
                "samplers": [{"name", "unit", "path", "url"}],
                "blend": {...}, "raw_output": bool}
 
@@ -50,11 +50,18 @@ from typing import Any
 import numpy as np
 
 from matc import __version__, ir
-from matc.backends.glsl import GlslOptions, Shaders, generate
-from matc.backends.manifest import param_uniforms
-from matc.backends.shader_interface import Interface, UniformParam
+from matc.backends.glsl import GlslOptions, generate
+from matc.backends.shader_interface import UniformParam
 from matc.diagnostics import render_text
-from matc.driver import Analysis, Compilation, CompileOptions, compile_source, load, preview_shaders
+from matc.driver import (
+    Analysis,
+    Compilation,
+    CompileOptions,
+    MaterialBuild,
+    compile_source,
+    load,
+    preview_build,
+)
 from matc.ir.types import type_name
 from matc.preview.meshes import MESHES, get_mesh
 from matc.scene import PREVIEW, Scene
@@ -124,9 +131,7 @@ def view_document(
         typed_by_name = {t.ir.name: t for t in compilation.analysis.typed if t is not None}
         for build in compilation.builds:
             typed = typed_by_name.get(build.material.ir.name, build.material)
-            materials.append(
-                _material(source, build.material, build.shaders, typed, texture_url, node_programs)
-            )
+            materials.append(_material(source, build, typed, texture_url, node_programs))
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -179,9 +184,9 @@ def node_program(
     typed = next((t for t in analysis.typed if t and t.ir.name == material), None)
     if typed is None or _previewable(typed).get(binding) is None:
         return None
-    shaders = preview_shaders(typed, binding, analysis.source, TARGET)
-    assert shaders is not None  # the binding exists
-    return _program(shaders, typed.ir.source_dir, texture_url, raw_output=True)
+    build = preview_build(typed, binding, analysis.source, TARGET)
+    assert build is not None  # the binding exists
+    return _program(build, texture_url, raw_output=True)
 
 
 def _previewable(typed: ir.TypedMaterial) -> dict[str, ir.Binding]:
@@ -191,14 +196,13 @@ def _previewable(typed: ir.TypedMaterial) -> dict[str, ir.Binding]:
 
 def _material(
     source: Source,
-    lean: ir.TypedMaterial,
-    shaders: Shaders,
+    build: MaterialBuild,
     typed: ir.TypedMaterial,
     texture_url: TextureUrl,
     node_programs: bool,
 ) -> dict[str, Any]:
-    m = lean.ir
-    desktop = generate(lean, source, __version__, GlslOptions())
+    m = build.material.ir
+    desktop = generate(build.material, source, __version__, GlslOptions())
     blend = {"mode": m.blend, **({"cutoff": float(m.cutoff or 0.0)} if m.blend == "masked" else {})}
     nodes = []
     for binding in _previewable(typed).values():
@@ -208,54 +212,51 @@ def _material(
             "line": source.line_col(binding.span.start)[0],
         }
         if node_programs:
-            focused = preview_shaders(typed, binding.name, source, TARGET)
+            focused = preview_build(typed, binding.name, source, TARGET)
             assert focused is not None
-            entry["program"] = _program(focused, m.source_dir, texture_url, raw_output=True)
+            entry["program"] = _program(focused, texture_url, raw_output=True)
         nodes.append(entry)
     return {
         "name": m.name,
         "shading": m.shading,
-        "lit": shaders.interface.lit,
+        "lit": build.shaders.interface.lit,
         "blend": blend,
-        "program": _program(shaders, m.source_dir, texture_url, raw_output=False, blend=blend),
+        "program": _program(build, texture_url, raw_output=False, blend=blend),
         "glsl": {"fragment": desktop.fragment, "vertex": desktop.vertex},
-        "params": [_param(p) for p in shaders.interface.params],
+        "params": [_param(p) for p in build.shaders.interface.params],
         "nodes": nodes,
     }
 
 
 def _program(
-    shaders: Shaders,
-    source_dir: str | None,
+    build: MaterialBuild,
     texture_url: TextureUrl,
     raw_output: bool,
     blend: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    interface = shaders.interface
+    """What the page needs to draw one build: its uniforms are the manifest's
+    (the page sets the engine's from its own camera and light)."""
+    shaders, manifest = build.shaders, build.manifest
     return {
         "vertex": shaders.vertex,
         "fragment": shaders.fragment,
-        "attributes": [name for name, _ in interface.attributes],
-        "uniforms": param_uniforms(interface),
-        "engine_uniforms": _engine_uniforms(interface),
+        "attributes": [name for name, _ in shaders.interface.attributes],
+        "uniforms": manifest.uniforms,
+        "engine_uniforms": [
+            {"name": u["name"], "type": u["type"]} for u in manifest.engine_uniforms
+        ],
         "samplers": [
             {
                 "name": s.name,
                 "unit": s.unit,
                 "path": s.path,
-                "url": texture_url(os.path.abspath(os.path.join(source_dir or "", s.path)), s.path),
+                "url": texture_url(os.path.abspath(disk), s.path),
             }
-            for s in interface.samplers
+            for s, disk in zip(shaders.interface.samplers, build.textures, strict=True)
         ],
         "blend": blend or {"mode": "opaque"},
         "raw_output": raw_output,
     }
-
-
-def _engine_uniforms(interface: Interface) -> list[dict[str, str]]:
-    """The scene's uniforms the program reads: the page sets them from its camera and light."""
-    wanted = [*interface.vertex_uniforms, *((n, t) for n, t, _, _ in interface.fragment_light)]
-    return [{"name": name, "type": kind} for name, kind in wanted]
 
 
 def _param(param: UniformParam) -> dict[str, Any]:
