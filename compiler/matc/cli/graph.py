@@ -7,7 +7,7 @@ or as a JSON node graph, and a JSON node graph back to `.mat` text.
 
 matc writes the DOT itself (matc.graph.dot) and runs Graphviz's `dot` for
 SVG and PNG, in the output's folder, where the image paths of the DOT start.
-`--previews` renders each drawn node's own value (matc.driver.preview_shaders)
+`--previews` renders each drawn node's own value (matc.driver.preview_build)
 on a small sphere into OUT.previews/NODE-ID.png beside an SVG or DOT (a PNG
 embeds them, so they are rendered into a temporary folder), and the whole
 material on the main node; constants show their value as text (and a colour
