@@ -19,7 +19,19 @@ from matc import ir
 from matc.backends import implementation_tables
 from matc.backends.glsl.implementations import IMPLEMENTATIONS
 from matc.diagnostics import CODES
-from matc.ir.nodes import BY_NAME, NODES, NodeDef, PortKind, is_pure
+from matc.ir.nodes import (
+    BY_NAME,
+    ELEMENTWISE,
+    NODES,
+    REDUCTION,
+    NodeDef,
+    Port,
+    PortKind,
+    fixed,
+    is_pure,
+    operand_width,
+    port_width,
+)
 from matc.ir.shading import BLEND_MODES, SHADING_MODELS
 from matc.ir.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL, type_name
 
@@ -206,6 +218,26 @@ def test_only_arithmetic_documents_overflow() -> None:
 @pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
 def test_pure_node_ports_are_generic(node: NodeDef) -> None:
     assert all(p.kind is PortKind.GENERIC for p in node.ports)
+
+
+@pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
+def test_pure_node_has_an_arithmetic_shape(node: NodeDef) -> None:
+    """A pure node is elementwise or a reduction: the widths check infers, the
+    promotion the evaluator and backends make and what narrow reads follow."""
+    assert node.shape in (ELEMENTWISE, REDUCTION), node.name
+
+
+def test_shapes_give_widths_and_reads() -> None:
+    generic, fixed_uv = Port("x"), Port("uv", PortKind.FIXED, 2)
+    assert operand_width((generic, generic), (1, 3)) == 3
+    assert operand_width((fixed_uv,), (2,)) == 1  # no generic argument: a float
+    assert port_width(fixed_uv, 4) == 2 and port_width(generic, 4) == 4
+    assert ELEMENTWISE.result(3) == 3 and REDUCTION.result(3) == 1 and fixed(4).result(1) == 4
+    # Reading the first 2 components of the result reads those of an elementwise
+    # node's generic argument, all of a reduction's, all of a fixed port's.
+    assert ELEMENTWISE.reads(generic, 2, 4) == 2 and ELEMENTWISE.reads(generic, 4, 1) == 1
+    assert REDUCTION.reads(generic, 1, 4) == 4
+    assert ELEMENTWISE.reads(fixed_uv, 1, 2) == 2
 
 
 @pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)

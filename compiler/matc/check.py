@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 from matc import ir
 from matc.diagnostics import Diagnostic
 from matc.evaluate import constant_values, folded_values
-from matc.ir.nodes import BY_NAME, Port, PortKind
+from matc.ir.nodes import BY_NAME, operand_width, port_width
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import (
     COMPONENT_SETS,
@@ -97,15 +97,12 @@ class _Checker:
             return self._swizzle(node, args[0])
         if node.op in ir.VECTORS:
             return self._construct(node, args)
-        fixed = _FIXED_WIDTHS[node.op]
-        width = BY_NAME[node.op].result_width or max(
-            (a.width for port_width, a in zip(fixed, args, strict=True) if not port_width),
-            default=1,
-        )
-        for position, (port_width, arg) in enumerate(zip(fixed, args, strict=True)):
-            wanted = port_width or width
+        definition = BY_NAME[node.op]
+        ports = definition.value_ports
+        operand = operand_width(ports, [a.width for a in args])
+        for position, (port, arg) in enumerate(zip(ports, args, strict=True)):
+            wanted = port_width(port, operand)
             if arg.width > wanted:
-                port = _VALUE_PORTS[node.op][position]
                 self.error(
                     "E022",
                     node.arg_spans[position] if node.arg_spans else arg.span,
@@ -117,7 +114,7 @@ class _Checker:
                     ),
                 )
                 return 0
-        return width
+        return definition.shape.result(operand)
 
     def _swizzle(self, node: ir.Node, base: ir.Node) -> int:
         indices = parse_swizzle(node.attr)
@@ -295,18 +292,6 @@ class _Checker:
                     f"param '{param.name}' {_left_out(read[param.node])}",
                     unnecessary=True,
                 )
-
-
-# The ports that take a value (not a file path), per node, and the width each
-# wants: a fixed port's own (never 0), 0 for a generic one (the node's width).
-_VALUE_PORTS: dict[str, tuple[Port, ...]] = {
-    name: tuple(p for p in node.ports if p.kind is not PortKind.PATH)
-    for name, node in BY_NAME.items()
-}
-_FIXED_WIDTHS: dict[str, tuple[int, ...]] = {
-    name: tuple(p.width if p.kind is PortKind.FIXED else 0 for p in ports)
-    for name, ports in _VALUE_PORTS.items()
-}
 
 
 def _left_out(read: bool) -> str:

@@ -3,7 +3,8 @@
 Every value is an array whose last axis holds the components (width 1..4); the
 leading axes are fragments (or nothing, for constants). The node library gives
 each node's arithmetic; this module adds what is the same for all of them:
-promotion of arguments, swizzles and vector constructors. Constant folding uses
+promotion of arguments (to the width the node's shape gives them), swizzles and
+vector constructors. Constant folding uses
 `constant_values`, so the folder and the reference can never disagree.
 """
 
@@ -14,7 +15,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from matc import ir
-from matc.ir.nodes import BY_NAME, Decision, PortKind
+from matc.ir.nodes import BY_NAME, Decision, operand_width, port_width
 from matc.ir.types import FloatArray, all_fit_float32, parse_swizzle, promote_array
 
 
@@ -35,8 +36,9 @@ def apply(node: ir.Node, args: Sequence[FloatArray]) -> FloatArray | None:
     definition = BY_NAME.get(node.op)
     if definition is None or definition.evaluate is None:
         return None
+    operand = operand_width(definition.ports, [a.shape[-1] for a in args])
     promoted = [
-        promote_array(value, port.width if port.kind is PortKind.FIXED else node.width)
+        promote_array(value, port_width(port, operand))
         for port, value in zip(definition.ports, args, strict=True)
     ]
     return definition.evaluate(*promoted)

@@ -28,7 +28,7 @@ from matc.graph.model import (
     InPort,
     value_ports,
 )
-from matc.ir.nodes import BY_NAME, PortKind
+from matc.ir.nodes import BY_NAME, operand_width, port_width
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FloatArray
 from matc.liveness import effective_reads, unneeded_fields
@@ -232,9 +232,10 @@ class _Builder:
             return tuple(ports), connected
         definition = BY_NAME[node.op]
         ports = []
-        value = [p for p in definition.ports if p.kind is not PortKind.PATH]
+        value = definition.value_ports
+        operand = operand_width(value, [nodes[a].width for a in node.args])
         for position, (port, arg) in enumerate(zip(value, node.args, strict=True)):
-            wanted = port.width if port.kind is PortKind.FIXED else node.width
+            wanted = port_width(port, operand)
             if position in self.filled[index]:
                 default = port.default
                 shown = (float(default),) if isinstance(default, int | float) else default

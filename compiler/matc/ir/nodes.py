@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
+from functools import cached_property
 
 import numpy as np
 
@@ -34,6 +35,55 @@ class Port:
     width: int = 0  # for FIXED ports
     default: float | str | None = None  # None: required; a str names a source node
     doc: str = ""
+
+
+@dataclass(frozen=True)
+class Shape:
+    """How a node's widths relate, read by check (the widths), evaluate (the
+    promotion), narrow (which components a node reads) and every backend.
+
+    The operand width is the widest generic argument's: every generic argument
+    is promoted to it, and a fixed port takes its own width. The result is the
+    operand width, or `width` where the shape gives one. An elementwise node
+    computes component i of its result from component i of each generic
+    argument, so it narrows; any other node reads its arguments whole."""
+
+    name: str
+    width: int = 0  # the result's width; 0: the operand width
+    elementwise: bool = False
+
+    def result(self, operand: int) -> int:
+        """The result's width over arguments promoted to `operand` components."""
+        return self.width or operand
+
+    def reads(self, port: Port, read: int, arg_width: int) -> int:
+        """How many leading components of an argument at `port` (`arg_width`
+        wide) the node reads where its users read `read` of its result."""
+        if self.elementwise and port.kind is PortKind.GENERIC:
+            return min(arg_width, read)
+        return arg_width
+
+
+# Result as wide as the widest generic argument, component i from component i.
+ELEMENTWISE = Shape("elementwise", elementwise=True)
+# Generic arguments promoted to the widest, every component read; a float result.
+REDUCTION = Shape("reduction", width=1)
+
+
+def fixed(width: int) -> Shape:
+    """A result of its own width (a texture's vec4, texcoord's vec2)."""
+    return Shape(f"fixed {type_name(width)}", width=width)
+
+
+def operand_width(ports: Sequence[Port], widths: Sequence[int]) -> int:
+    """The width the generic arguments are promoted to: the widest of them."""
+    generic = (w for p, w in zip(ports, widths, strict=True) if p.kind is PortKind.GENERIC)
+    return max(generic, default=1)
+
+
+def port_width(port: Port, operand: int) -> int:
+    """The width an argument at `port` is promoted to."""
+    return port.width if port.kind is PortKind.FIXED else operand
 
 
 class Category(Enum):
@@ -103,13 +153,23 @@ class NodeDef:
     doc: str
     edges: str  # the result at the edges, in the words the reference uses
     evaluate: Evaluate | None  # None: a source whose value comes from outside
-    result_width: int | None = None  # None: the widest generic argument
+    shape: Shape = ELEMENTWISE
     category: Category = Category.MATH
     operator: str | None = None  # infix/prefix sugar, if any
     callable: bool = True  # False for nodes only literals and names create
     arity_variadic: bool = False  # vec2/vec3/vec4 constructors
     decide: Decide | None = None  # constants that decide the value alone
     examples: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def result_width(self) -> int | None:
+        """The result's width where the shape fixes it, else None."""
+        return self.shape.width or None
+
+    @cached_property
+    def value_ports(self) -> tuple[Port, ...]:
+        """The ports that take a value (not a file path): the node's arguments."""
+        return tuple(p for p in self.ports if p.kind is not PortKind.PATH)
 
 
 # ---- reference implementations (float64, arrays with the component axis last) ----
@@ -348,7 +408,7 @@ NODES: tuple[NodeDef, ...] = (
         "Coordinates wrap (repeat); filtering is trilinear with mipmaps. Images "
         "without alpha read A = 1.",
         None,
-        result_width=4,
+        shape=fixed(4),
         category=Category.TEXTURE,
     ),
     NodeDef(
@@ -357,7 +417,7 @@ NODES: tuple[NodeDef, ...] = (
         "The surface's texture coordinates (vec2).",
         "Mesh data, as given.",
         None,
-        result_width=2,
+        shape=fixed(2),
         category=Category.INPUT,
     ),
     *(
@@ -368,7 +428,7 @@ NODES: tuple[NodeDef, ...] = (
             f"or values whose widths add up to {n}, or one float for every component.",
             "Exact.",
             None,
-            result_width=n,
+            shape=fixed(n),
             category=Category.VECTOR,
             arity_variadic=True,
         )

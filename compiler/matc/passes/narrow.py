@@ -2,11 +2,12 @@
 
 Demand flows back from the main node (color, specular and normal read three
 components, shininess and alpha one): each node needs the leading components
-its users read. An elementwise node (every generic math node) whose users read
-fewer components than it has is rewritten to compute only those; a constant is
-cut; a swizzle keeps the components asked of it. Values that cannot narrow
-(texture samples, params, texture coordinates, vector constructors) are cut by
-a swizzle where a narrower user reads them.
+its users read, as the node library's shapes say: an elementwise node whose
+users read fewer components than it has is rewritten to compute only those (a
+reduction such as dot reads its arguments whole); a constant is cut; a swizzle
+keeps the components asked of it. Values that cannot narrow (texture samples,
+params, texture coordinates, vector constructors, reductions) are cut by a
+swizzle where a narrower user reads them.
 
 Before:  %0 = param tint : vec4 ; %2 = multiply (%0, %1 wood.r) : vec4   output color = %2
 After:   %0 = param tint : vec4 ; %3 = swizzle 'rgb' (%0) : vec3
@@ -19,7 +20,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 from matc import ir
-from matc.ir.nodes import BY_NAME, Port, PortKind
+from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import parse_swizzle
 from matc.passes.cse import renumbered
@@ -55,9 +56,9 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
         elif node.op in CONSTRUCTORS:
             node, args = _narrow_constructor(node, args, width, nodes, cut)
         elif _narrowable(node):
-            ports = _value_ports(node)
+            shape, ports = BY_NAME[node.op].shape, BY_NAME[node.op].value_ports
             args = [
-                cut(a, width) if port.kind is PortKind.GENERIC else a
+                cut(a, shape.reads(port, width, nodes[a].width))
                 for port, a in zip(ports, args, strict=True)
             ]
             node = replace(node, width=width)
@@ -130,14 +131,8 @@ def _narrowable(node: ir.Node) -> bool:
         return True
     definition = BY_NAME.get(node.op)
     return (
-        definition is not None
-        and definition.evaluate is not None
-        and definition.result_width is None
+        definition is not None and definition.shape.elementwise and definition.evaluate is not None
     )
-
-
-def _value_ports(node: ir.Node) -> list[Port]:
-    return [p for p in BY_NAME[node.op].ports if p.kind is not PortKind.PATH]
 
 
 def _demand(m: ir.Material) -> list[int]:
@@ -168,9 +163,7 @@ def _arg_demand(
             return 1  # a splat reads its float whatever is kept
         offset = sum(widths[:position])  # the components before this argument
         return max(0, min(arg_width, width - offset))
-    if not _narrowable(node):
+    definition = BY_NAME.get(node.op)
+    if definition is None:
         return arg_width
-    port = _value_ports(node)[position]
-    if port.kind is PortKind.FIXED:
-        return arg_width
-    return min(arg_width, width)
+    return definition.shape.reads(definition.value_ports[position], width, arg_width)

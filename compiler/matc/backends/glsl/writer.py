@@ -28,7 +28,7 @@ from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
 from matc.backends.glsl.target import DEFAULT_TARGET, TARGETS, Target
 from matc.backends.names import comment_text
 from matc.backends.plan import How, line_comment, placements
-from matc.ir.nodes import BY_NAME, PortKind
+from matc.ir.nodes import BY_NAME, operand_width, port_width
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import parse_swizzle, type_name
 from matc.syntax.source import Source
@@ -164,13 +164,14 @@ class _FragmentWriter:
             return f"{node.op}({', '.join(self.exprs[a][0] for a in node.args)})", PREC_ATOM
         definition = BY_NAME[node.op]
         implementation = IMPLEMENTATIONS[node.op]
-        ports = [p for p in definition.ports if p.kind is not PortKind.PATH]
+        ports = definition.value_ports
         infix = implementation.precedence < PREC_ATOM
+        operand = operand_width(ports, [self.m.nodes[a].width for a in node.args])
         args = []
         for position, (port, arg) in enumerate(zip(ports, node.args, strict=True)):
             text, precedence = self.exprs[arg]
             width = self.m.nodes[arg].width
-            wanted = port.width if port.kind is PortKind.FIXED else node.width
+            wanted = port_width(port, operand)
             if infix and (width == 1 or width == wanted):
                 # GLSL's operators take a float beside a vector as it is.
                 args.append(_parenthesise(text, precedence, implementation.precedence, position))
