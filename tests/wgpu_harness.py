@@ -24,7 +24,7 @@ import shutil
 import subprocess
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -36,6 +36,8 @@ os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")  # else the loader's Wayland pr
 
 SETUP = "run scripts/setup.sh (Debian packages mesa-vulkan-drivers libvulkan1; pip wgpu==0.32.0)"
 FORMATS = {1: "float32", 2: "float32x2", 3: "float32x3", 4: "float32x4"}
+# A uniform block's bytes (at `uniform_binding`), or the bytes of each block by its binding.
+Uniforms = bytes | Mapping[int, bytes]
 
 
 class HarnessError(Exception):
@@ -174,7 +176,7 @@ def count_spirv_instructions(spv: bytes) -> int:
 
 def render_wgsl(
     source: str,
-    uniforms: bytes = b"",
+    uniforms: Uniforms = b"",
     textures: Sequence[Texture] = (),
     size: tuple[int, int] = (64, 64),
     *,
@@ -185,6 +187,7 @@ def render_wgsl(
     uniform_binding: int = 0,
     vertex_entry: str = "vs_main",
     fragment_entry: str = "fs_main",
+    draws: Sequence[tuple[int, int, Uniforms]] | None = None,
 ) -> np.ndarray:
     """Draw a WGSL module; see `render_spirv` for the arguments."""
     start = time.perf_counter()
@@ -201,13 +204,14 @@ def render_wgsl(
         topology,
         clear,
         uniform_binding,
+        draws,
     )
 
 
 def render_spirv(
     vert_spv: bytes,
     frag_spv: bytes,
-    uniforms: bytes = b"",
+    uniforms: Uniforms = b"",
     textures: Sequence[Texture] = (),
     size: tuple[int, int] = (64, 64),
     *,
@@ -218,13 +222,17 @@ def render_spirv(
     uniform_binding: int = 0,
     vertex_entry: str = "main",
     fragment_entry: str = "main",
+    draws: Sequence[tuple[int, int, Uniforms]] | None = None,
 ) -> np.ndarray:
     """Draw SPIR-V stages into a W x H rgba32float image; (H, W, 4) float32, row 0 the top.
 
     `vertices` holds one float array per vertex-input location (location i = vertices[i], shape
     (N, k) with k in 1..4), `count` the vertex count (default: N, or 3 for a vertex stage that
     makes a full-screen triangle from its vertex index). `uniforms` are the uniform block's
-    bytes (none: no uniform binding), `textures` the images and their bindings."""
+    bytes (none: no uniform binding) or {binding: bytes} for several blocks, `textures` the
+    images and their bindings. `draws` splits the drawing into (first vertex, vertex count,
+    uniforms) draws of one render pass, each with its own uniform values (a uniform that
+    differs per group of points); without it one draw of all vertices with `uniforms`."""
     start = time.perf_counter()
     vertex = _module(bytes(vert_spv))
     fragment = _module(bytes(frag_spv))
@@ -240,6 +248,7 @@ def render_spirv(
         topology,
         clear,
         uniform_binding,
+        draws,
     )
 
 
@@ -255,14 +264,19 @@ def _render(
     topology: str,
     clear: float,
     uniform_binding: int,
+    draws: Sequence[tuple[int, int, Uniforms]] | None,
 ) -> np.ndarray:
     global _timing
     wgpu = _wgpu()
     gpu = device()
     shader_done = time.perf_counter()
-    layout_entries, group_entries, keep = _bindings(gpu, uniforms, textures, uniform_binding)
     arrays = [np.ascontiguousarray(np.asarray(v, dtype=np.float32)) for v in vertices or ()]
     arrays = [a.reshape(len(a), -1) for a in arrays]
+    total = count if count is not None else (len(arrays[0]) if arrays else 3)
+    draws = draws if draws is not None else [(0, total, uniforms)]
+    views, keep = _textures(gpu, textures)
+    blocks = [_blocks(d[2], uniform_binding) for d in draws]
+    layout_entries = _layout(blocks[0], textures, views)
     buffers, layouts = [], []
     for location, array in enumerate(arrays):
         buffers.append(gpu.create_buffer_with_data(data=array.tobytes(), usage="VERTEX"))
@@ -290,7 +304,10 @@ def _render(
     except wgpu.GPUError as error:
         raise HarnessError(_message(error)) from error
     pipeline_done = time.perf_counter()
-    group = gpu.create_bind_group(layout=group_layout, entries=group_entries)
+    groups = [
+        gpu.create_bind_group(layout=group_layout, entries=_entries(gpu, b, textures, views, keep))
+        for b in blocks
+    ]
     width, height = size
     target = gpu.create_texture(
         size=(width, height, 1),
@@ -309,10 +326,11 @@ def _render(
         ]
     )
     draw.set_pipeline(pipeline)
-    draw.set_bind_group(0, group)
     for location, buffer in enumerate(buffers):
         draw.set_vertex_buffer(location, buffer)
-    draw.draw(count if count is not None else (len(arrays[0]) if arrays else 3))
+    for group, (first, number, _) in zip(groups, draws, strict=True):
+        draw.set_bind_group(0, group)
+        draw.draw(number, 1, first, 0)
     draw.end()
     gpu.queue.submit([encoder.finish()])
     data = gpu.queue.read_texture(
@@ -327,28 +345,32 @@ def _render(
     return image
 
 
-def _bindings(
-    gpu: Any, uniforms: bytes, textures: Sequence[Texture], uniform_binding: int
-) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[Any]]:
+def _blocks(uniforms: Uniforms, uniform_binding: int) -> dict[int, bytes]:
+    if isinstance(uniforms, Mapping):
+        blocks = dict(uniforms)
+    else:
+        blocks = {uniform_binding: bytes(uniforms)} if uniforms else {}
+    return {b: bytes(data) + b"\0" * (-len(data) % 16) for b, data in blocks.items() if data}
+
+
+def _textures(gpu: Any, textures: Sequence[Texture]) -> tuple[list[Any], list[Any]]:
+    views, keep = [], []
+    for texture in textures:
+        made = _texture(gpu, texture)
+        views.append(made)
+        keep += [made[0], made[1]]
+    return views, keep
+
+
+def _layout(
+    blocks: dict[int, bytes], textures: Sequence[Texture], views: list[Any]
+) -> list[dict[str, Any]]:
     wgpu = _wgpu()
     both = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
-    layout: list[dict[str, Any]] = []
-    group: list[dict[str, Any]] = []
-    keep: list[Any] = []
-    if uniforms:
-        data = bytes(uniforms) + b"\0" * (-len(uniforms) % 16)
-        buffer = gpu.create_buffer_with_data(data=data, usage="UNIFORM")
-        keep.append(buffer)
-        layout.append({"binding": uniform_binding, "visibility": both, "buffer": {}})
-        group.append(
-            {
-                "binding": uniform_binding,
-                "resource": {"buffer": buffer, "offset": 0, "size": len(data)},
-            }
-        )
-    for texture in textures:
-        view, sampler, filterable = _texture(gpu, texture)
-        keep += [view, sampler]
+    layout: list[dict[str, Any]] = [
+        {"binding": binding, "visibility": both, "buffer": {}} for binding in sorted(blocks)
+    ]
+    for texture, (_, _, filterable) in zip(textures, views, strict=True):
         sample_type = "float" if filterable else "unfilterable-float"
         entry = {"sample_type": sample_type}
         layout.append({"binding": texture.binding, "visibility": both, "texture": entry})
@@ -356,9 +378,26 @@ def _bindings(
         layout.append(
             {"binding": texture.sampler_binding, "visibility": both, "sampler": {"type": kind}}
         )
+    return layout
+
+
+def _entries(
+    gpu: Any,
+    blocks: dict[int, bytes],
+    textures: Sequence[Texture],
+    views: list[Any],
+    keep: list[Any],
+) -> list[dict[str, Any]]:
+    group: list[dict[str, Any]] = []
+    for binding, data in sorted(blocks.items()):
+        buffer = gpu.create_buffer_with_data(data=data, usage="UNIFORM")
+        keep.append(buffer)
+        resource = {"buffer": buffer, "offset": 0, "size": len(data)}
+        group.append({"binding": binding, "resource": resource})
+    for texture, (view, sampler, _) in zip(textures, views, strict=True):
         group.append({"binding": texture.binding, "resource": view})
         group.append({"binding": texture.sampler_binding, "resource": sampler})
-    return layout, group, keep
+    return group
 
 
 def _texture(gpu: Any, texture: Texture) -> tuple[Any, Any, bool]:
