@@ -13,17 +13,43 @@ import bisect
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cache
 
 from matc.syntax import tree as ast
+from matc.syntax.lexer import grammar
 from matc.syntax.source import LINE_BREAK
 
 INDENT = "    "
 # A line ends at "\n", "\r\n" or a lone "\r" (matc.syntax.source.LINE_BREAK).
 _BREAK = r"(?:\r\n|\r(?!\n)|\n)"
 _BLANK_LINE = re.compile(_BREAK + r"[ \t]*" + _BREAK)
-_PRECEDENCE = {"+": 10, "-": 10, "*": 20, "/": 20}
-_UNARY = 30
-_ATOM = 100
+
+
+@cache
+def _levels() -> dict[str, int]:
+    """How tightly each operator node and an atom bind, read from the grammar's
+    expression rules (`?expr: sum`, `?sum: product | sum "+" product -> add`,
+    ...): a rule's place in that chain, lowest first, so the printer's
+    parentheses and the parser's precedence are one fact."""
+    rules = grammar().rules
+    below = {
+        r.origin.name: r.expansion[0].name
+        for r in rules
+        if r.alias is None and len(r.expansion) == 1 and r.origin.name != r.expansion[0].name
+    }
+    chain, name = [], "expr"
+    while name in below:
+        chain.append(name)
+        name = below[name]
+    chain.append(name)  # expr, sum, product, unary, postfix, atom, call
+    levels = {
+        r.alias: chain.index(r.origin.name) for r in rules if r.origin.name in chain and r.alias
+    }
+    levels[_ATOM_RULE] = chain.index(_ATOM_RULE)
+    return levels
+
+
+_ATOM_RULE = "atom"  # numbers, names, calls, groups (and components) bind tightest
 
 
 def expression(expr: ast.Expr) -> str:
@@ -32,25 +58,28 @@ def expression(expr: ast.Expr) -> str:
 
 def _expr(expr: ast.Expr) -> tuple[str, int]:
     """Text and precedence, iteratively safe for the depths people write."""
+    levels = _levels()
+    tightest = levels[_ATOM_RULE]
     if isinstance(expr, ast.Number):
-        return expr.text, _ATOM
+        return expr.text, tightest
     if isinstance(expr, ast.HexColor):
-        return expr.text, _ATOM
+        return expr.text, tightest
     if isinstance(expr, ast.String):
-        return f'"{expr.value}"', _ATOM
+        return f'"{expr.value}"', tightest
     if isinstance(expr, ast.Name):
-        return expr.ident.text, _ATOM
+        return expr.ident.text, tightest
     if isinstance(expr, ast.Component):
         base, precedence = _expr(expr.base)
         # `1.r` would lex as the number `1.` and the name `r`
-        bare = precedence >= _ATOM and not isinstance(expr.base, ast.Number)
+        bare = precedence >= tightest and not isinstance(expr.base, ast.Number)
         atom = base if bare else f"({base})"
-        return f"{atom}.{expr.components.text}", _ATOM
+        return f"{atom}.{expr.components.text}", tightest
     if expr.operator is not None and len(expr.args) == 1:
         operand, precedence = _expr(expr.args[0].value)
-        return "-" + (operand if precedence > _UNARY else f"({operand})"), _UNARY
+        own = levels[expr.callee.text]
+        return "-" + (operand if precedence > own else f"({operand})"), own
     if expr.operator is not None:
-        own = _PRECEDENCE[expr.operator]
+        own = levels[expr.callee.text]
         left, lp = _expr(expr.args[0].value)
         right, rp = _expr(expr.args[1].value)
         left = left if lp >= own else f"({left})"
@@ -59,7 +88,7 @@ def _expr(expr: ast.Expr) -> tuple[str, int]:
     args = ", ".join(
         (f"{a.name.text}: " if a.name is not None else "") + _expr(a.value)[0] for a in expr.args
     )
-    return f"{expr.callee.text}({args})", _ATOM
+    return f"{expr.callee.text}({args})", tightest
 
 
 def statement(stmt: ast.Statement) -> list[str]:
