@@ -180,7 +180,7 @@ def render_wgsl(
     textures: Sequence[Texture] = (),
     size: tuple[int, int] = (64, 64),
     *,
-    vertices: Sequence[Any] | None = None,
+    vertices: Sequence[Any] | Mapping[int, Any] | None = None,
     count: int | None = None,
     topology: str = "triangle-list",
     clear: float = -1.0,
@@ -215,7 +215,7 @@ def render_spirv(
     textures: Sequence[Texture] = (),
     size: tuple[int, int] = (64, 64),
     *,
-    vertices: Sequence[Any] | None = None,
+    vertices: Sequence[Any] | Mapping[int, Any] | None = None,
     count: int | None = None,
     topology: str = "triangle-list",
     clear: float = -1.0,
@@ -226,13 +226,14 @@ def render_spirv(
 ) -> np.ndarray:
     """Draw SPIR-V stages into a W x H rgba32float image; (H, W, 4) float32, row 0 the top.
 
-    `vertices` holds one float array per vertex-input location (location i = vertices[i], shape
-    (N, k) with k in 1..4), `count` the vertex count (default: N, or 3 for a vertex stage that
-    makes a full-screen triangle from its vertex index). `uniforms` are the uniform block's
-    bytes (none: no uniform binding) or {binding: bytes} for several blocks, `textures` the
-    images and their bindings. `draws` splits the drawing into (first vertex, vertex count,
-    uniforms) draws of one render pass, each with its own uniform values (a uniform that
-    differs per group of points); without it one draw of all vertices with `uniforms`."""
+    `vertices` holds one float array per vertex-input location ({location: array}, or a
+    list: location i = vertices[i]; shape (N, k) with k in 1..4), `count` the vertex count
+    (default: N, or 3 for a vertex stage that makes a full-screen triangle from its vertex
+    index). `uniforms` are the uniform block's bytes (none: no uniform binding) or
+    {binding: bytes} for several blocks, `textures` the images and their bindings. `draws`
+    splits the drawing into (first vertex, vertex count, uniforms) draws of one render pass,
+    each with its own uniform values (a uniform that differs per group of points); without
+    it one draw of all vertices with `uniforms`."""
     start = time.perf_counter()
     vertex = _module(bytes(vert_spv))
     fragment = _module(bytes(frag_spv))
@@ -259,7 +260,7 @@ def _render(
     uniforms: bytes,
     textures: Sequence[Texture],
     size: tuple[int, int],
-    vertices: Sequence[Any] | None,
+    vertices: Sequence[Any] | Mapping[int, Any] | None,
     count: int | None,
     topology: str,
     clear: float,
@@ -270,7 +271,11 @@ def _render(
     wgpu = _wgpu()
     gpu = device()
     shader_done = time.perf_counter()
-    arrays = [np.ascontiguousarray(np.asarray(v, dtype=np.float32)) for v in vertices or ()]
+    by_location = (
+        dict(vertices) if isinstance(vertices, Mapping) else dict(enumerate(vertices or ()))
+    )
+    locations = sorted(by_location)
+    arrays = [np.ascontiguousarray(np.asarray(by_location[n], dtype=np.float32)) for n in locations]
     arrays = [a.reshape(len(a), -1) for a in arrays]
     total = count if count is not None else (len(arrays[0]) if arrays else 3)
     draws = draws if draws is not None else [(0, total, uniforms)]
@@ -278,7 +283,7 @@ def _render(
     blocks = [_blocks(d[2], uniform_binding) for d in draws]
     layout_entries = _layout(blocks[0], textures, views)
     buffers, layouts = [], []
-    for location, array in enumerate(arrays):
+    for location, array in zip(locations, arrays, strict=True):
         buffers.append(gpu.create_buffer_with_data(data=array.tobytes(), usage="VERTEX"))
         layouts.append(
             {
@@ -326,8 +331,8 @@ def _render(
         ]
     )
     draw.set_pipeline(pipeline)
-    for location, buffer in enumerate(buffers):
-        draw.set_vertex_buffer(location, buffer)
+    for slot, buffer in enumerate(buffers):
+        draw.set_vertex_buffer(slot, buffer)
     for group, (first, number, _) in zip(groups, draws, strict=True):
         draw.set_bind_group(0, group)
         draw.draw(number, 1, first, 0)
