@@ -1,0 +1,170 @@
+"""WGSL helper functions for the guarded nodes: where WGSL leaves a result
+undefined or indeterminate (x / 0, pow of a base <= 0, sqrt and log out of
+their domain) or computes it another way (mix), each helper gives the result
+the node library defines (matc.ir.nodes: the `edges` text and the
+reference), as the GLSL helpers do. WGSL has no overloads: a helper is written
+once per width used, its name ending in the type (`matc_divide_vec3f`). WGSL
+has no isnan either: `matc_isnan` tests the bits (an integer comparison, which
+no float optimisation may rewrite)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from matc.backends.wgsl.literals import splat, wgsl_float, wgsl_type
+from matc.ir.nodes import (
+    FRACT_INTEGER_LIMIT,
+    LERP_DOWN,
+    LERP_HUGE,
+    LERP_UP,
+    MOD_HUGE_DIVISOR,
+    MOD_QUOTIENT_LIMIT,
+)
+from matc.ir.types import FLOAT32_MIN_NORMAL
+
+
+@dataclass(frozen=True)
+class Helper:
+    """A WGSL helper function, written once per width `w` it is called at."""
+
+    name: str  # the name at width w is f"{name}_{wgsl_type(w)}"
+    params: tuple[str, ...]
+    doc: str
+    body: Callable[[int], str]  # width -> the statements inside the braces
+    needs: tuple[Helper, ...] = ()  # helpers the body calls, at the same width
+    returns_bool: bool = False
+
+    def at(self, width: int) -> str:
+        return f"{self.name}_{wgsl_type(width)}"
+
+
+def _zero(w: int) -> str:
+    return splat(w, "0.0")
+
+
+def _one(w: int) -> str:
+    return splat(w, "1.0")
+
+
+def _bool_type(w: int) -> str:
+    return "bool" if w == 1 else f"vec{w}<bool>"
+
+
+ISNAN = Helper(
+    "matc_isnan",
+    ("x",),
+    "whether x is NaN, from its bits (WGSL has no isnan)",
+    lambda w: (
+        "return (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;"
+        if w == 1
+        else f"return (bitcast<vec{w}u>(x) & vec{w}u(0x7fffffffu)) > vec{w}u(0x7f800000u);"
+    ),
+    returns_bool=True,
+)
+
+DIVIDE = Helper(
+    "matc_divide",
+    ("a", "b"),
+    "a / b, and 0 where b is 0 (WGSL leaves x / 0 indeterminate)",
+    lambda w: f"return select(a / b, {_zero(w)}, b == {_zero(w)});",
+)
+
+
+def _mod_body(w: int) -> str:
+    """x - y * floor(x / y), as GLSL's mod, made total: 0 where y is 0 or the
+    quotient is past 2^24; y * fract(x / y) where |y| is so large that y * floor
+    would overflow; and the sign of y where the quotient underflowed to 0."""
+    z = _zero(w)
+    limit = splat(w, wgsl_float(MOD_QUOTIENT_LIMIT))
+    huge = splat(w, wgsl_float(MOD_HUGE_DIVISOR))
+    return (
+        "let q = x / y;  // inf or NaN where y is 0\n"
+        f"    var r = select(x - y * floor(q), y * fract(q), abs(y) > {huge});\n"
+        f"    r = select(r, r + y, sign(r) * sign(y) < {z});\n"
+        f"    r = select(r, {z}, !(abs(q) < {limit}));\n"
+        f"    return select(r, {z}, y == {z});"
+    )
+
+
+MOD = Helper(
+    "matc_mod",
+    ("x", "y"),
+    "x - y * floor(x / y); 0 where y is 0 or |x / y| >= 2^24",
+    _mod_body,
+)
+POWER = Helper(
+    "matc_power",
+    ("x", "y"),
+    "pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0 (WGSL's pow is undefined there)",
+    lambda w: (
+        f"let at_zero = select({_zero(w)}, {_one(w)}, y == {_zero(w)});\n"
+        f"    return select(at_zero, pow(abs(x), y), x > {_zero(w)});"
+    ),
+)
+FRACT = Helper(
+    "matc_fract",
+    ("x",),
+    "x - floor(x); 0 where |x| >= 2^23 or x is not finite",
+    lambda w: (
+        f"return select({_zero(w)}, x - floor(x), "
+        f"abs(x) < {splat(w, wgsl_float(FRACT_INTEGER_LIMIT))});"
+    ),
+)
+SQRT = Helper(
+    "matc_sqrt",
+    ("x",),
+    "sqrt(x), and 0 for x < 0",
+    lambda w: f"return sqrt(max(x, {_zero(w)}));",
+)
+LOG = Helper(
+    "matc_log",
+    ("x",),
+    "log(x), with x clamped to the smallest normal float (log(x <= 0) = -87.33655)",
+    lambda w: f"return log(max(x, {splat(w, wgsl_float(FLOAT32_MIN_NORMAL))}));",
+)
+
+
+def _lerp_body(w: int) -> str:
+    """As the GLSL helper: where a term overflows while the result may be in
+    range, the terms again at 2^-64 of their size (exact) and the sum scaled
+    back; where even those overflow with opposite signs, x + t * (y - x)."""
+    o = _one(w)
+    limit = splat(w, wgsl_float(LERP_HUGE))
+    down, up = wgsl_float(LERP_DOWN), wgsl_float(LERP_UP)
+    return (
+        f"let a = x * ({o} - t);\n"
+        "    let b = y * t;\n"
+        f"    let huge = max(abs(a), abs(b)) > {limit};\n"
+        "    if (!any(huge)) { return a + b; }  // the common case: nothing more to do\n"
+        f"    var scaled = (x * {down} * ({o} - t) + y * {down} * t) * {up};\n"
+        f"    scaled = select(scaled, x + t * (y - x), {ISNAN.at(w)}(scaled));\n"
+        "    return select(a + b, scaled, huge);"
+    )
+
+
+LERP = Helper(
+    "matc_lerp",
+    ("x", "y", "t"),
+    "x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term "
+    "overflows, the same at 2^-64 of the size, scaled back",
+    _lerp_body,
+    needs=(ISNAN,),
+)
+
+# The identity, never folded: an operation whose operands are all constants reads
+# its first one through it, so that naga does not evaluate it at compile time (in
+# abstract precision, refusing an inf or NaN result) but the GPU does, in f32.
+RUNTIME = Helper(
+    "matc_runtime",
+    ("x",),
+    "x, computed at run time (naga folds constant expressions in abstract precision)",
+    lambda w: "return x;",
+)
+
+
+def signature(helper: Helper, width: int) -> str:
+    t = wgsl_type(width)
+    params = ", ".join(f"{p}: {t}" for p in helper.params)
+    result = _bool_type(width) if helper.returns_bool else t
+    return f"fn {helper.at(width)}({params}) -> {result} {{"

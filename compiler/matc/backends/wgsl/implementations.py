@@ -1,0 +1,69 @@
+"""The WGSL implementation of every node of the library (matc.ir.nodes): a
+template over the argument expressions, `{0}`, `{1}`, ..., each already
+promoted to the width its port takes (WGSL's built-ins take no scalar beside a
+vector, its operators do); how tightly the result binds; and the guarded
+helper it calls, where WGSL leaves a result undefined. The structural nodes
+(const, param, swizzle, the vector constructors) are written by the writer
+itself: their templates say the form. tests/test_node_library.py holds this
+table to the node library: every node has an implementation here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from matc import ir
+from matc.backends.wgsl import helpers
+from matc.backends.wgsl.helpers import Helper
+
+# Precedence of WGSL forms: postfix and calls bind tightest.
+PREC_ATOM = 100
+PREC_UNARY = 30
+PREC_PRODUCT = 20
+PREC_SUM = 10
+
+
+@dataclass(frozen=True)
+class Implementation:
+    template: str  # over the promoted arguments ({helper}: the helper at the node's width)
+    precedence: int = PREC_ATOM
+    helper: Helper | None = None
+
+
+def _call(name: str) -> Implementation:
+    return Implementation(f"{name}({{0}})")
+
+
+def _call2(name: str) -> Implementation:
+    return Implementation(f"{name}({{0}}, {{1}})")
+
+
+def _guarded(helper: Helper) -> Implementation:
+    args = ", ".join(f"{{{i}}}" for i in range(len(helper.params)))
+    return Implementation(f"{{helper}}({args})", helper=helper)
+
+
+IMPLEMENTATIONS: dict[str, Implementation] = {
+    "add": Implementation("{0} + {1}", PREC_SUM),
+    "subtract": Implementation("{0} - {1}", PREC_SUM),
+    "multiply": Implementation("{0} * {1}", PREC_PRODUCT),
+    "divide": _guarded(helpers.DIVIDE),
+    "negate": Implementation("-{0}", PREC_UNARY),
+    "power": _guarded(helpers.POWER),
+    "sqrt": _guarded(helpers.SQRT),
+    "log": _guarded(helpers.LOG),
+    "min": _call2("min"),
+    "max": _call2("max"),
+    "sign": _call("sign"),
+    "abs": _call("abs"),
+    "fract": _guarded(helpers.FRACT),
+    "mod": _guarded(helpers.MOD),
+    "clamp": Implementation("min(max({0}, {1}), {2})"),
+    "lerp": _guarded(helpers.LERP),
+    ir.TEXTURE: Implementation("textureSample({texture}, {sampler}, {0})"),
+    ir.TEXCOORD: Implementation("varyings.TexCoord"),
+    **{v: Implementation(f"{v}f({{args}})") for v in ir.VECTORS},
+    ir.CONST: Implementation("{value}"),
+    ir.PARAM: Implementation("uniforms.{name}"),
+    ir.SWIZZLE: Implementation("{0}.{components}"),
+}

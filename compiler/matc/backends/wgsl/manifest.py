@@ -1,0 +1,74 @@
+"""The manifest of the wgsl target: the GLSL manifest's fields (matc.backends.
+manifest: the same interface plan), with the module's names and how the module
+is bound: the uniform struct's group, binding, size and each member's offset,
+each texture's and sampler's binding, and each attribute's and varying's
+location. WGSL has no uniform initialisers: every default listed is the host's
+to set."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from matc.backends.manifest import Manifest, param_uniforms
+from matc.backends.wgsl.layout import UNIFORM_BINDING, UNIFORM_GROUP
+from matc.backends.wgsl.writer import FRAGMENT_ENTRY, VERTEX_ENTRY, WgslModule
+
+
+def wgsl_manifest_data(manifest: Manifest, module: WgslModule, out_dir: str) -> dict[str, Any]:
+    data = manifest.data(out_dir)
+    data.pop("bindings", None)
+    name = manifest.material.ir.name
+    data["shaders"] = {
+        "module": f"{name}.wgsl",
+        "language": "wgsl",
+        "vertex_entry": VERTEX_ENTRY,
+        "fragment_entry": FRAGMENT_ENTRY,
+        "uniform_defaults_in_shader": False,
+    }
+    data["uniforms"] = param_uniforms(module.interface)
+    for sampler in data["samplers"]:  # the module's texture at the same unit
+        binding = next(t for t in module.layout.textures if t.unit == sampler["unit"])
+        sampler["name"] = binding.texture
+    data["bindings"] = _bindings(module)
+    return data
+
+
+def _bindings(module: WgslModule) -> dict[str, Any]:
+    layout, interface = module.layout, module.interface
+    return {
+        "uniform_blocks": [
+            {
+                "name": "uniforms",
+                "type": "Uniforms",
+                "stage": "both",
+                "group": UNIFORM_GROUP,
+                "binding": UNIFORM_BINDING,
+                "layout": "wgsl uniform (std140 for these members)",
+                "size": layout.size,
+                "members": [
+                    {"name": m.name, "type": m.glsl_type, "wgsl_type": m.type, "offset": m.offset}
+                    for m in layout.members
+                ],
+            }
+        ],
+        "textures": [
+            {
+                "name": t.texture,
+                "group": UNIFORM_GROUP,
+                "binding": t.texture_binding,
+                "type": "texture_2d<f32>",
+            }
+            for t in layout.textures
+        ],
+        "samplers": [
+            {
+                "name": t.sampler,
+                "texture": t.texture,
+                "group": UNIFORM_GROUP,
+                "binding": t.sampler_binding,
+            }
+            for t in layout.textures
+        ],
+        "attributes": [{"name": n, "location": i} for i, (n, _) in enumerate(interface.attributes)],
+        "varyings": [{"name": n, "location": i} for i, (n, _) in enumerate(interface.varyings)],
+    }

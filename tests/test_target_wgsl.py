@@ -1,0 +1,277 @@
+"""`matc build --target wgsl`: one WGSL module per material (vs_main, fs_main).
+
+Every example's module matches its golden file (tests/golden/wgsl, rewritten by
+`pytest --update-golden`), is valid for naga (wgpu's, on lavapipe), and draws
+what the float64 reference computes within the GLSL path's tolerances
+(tests/test_reference.py) through the WGSL fragment harness; the guarded nodes
+give their documented results at the edges (tests/test_node_edges_gpu.py's
+cases) and the final colour is finite whatever the inputs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from conftest import GOLDEN, example_files
+from fragment_harness import load_images, report_error
+from test_node_edges_gpu import EDGES, EXTREMES, LIT, _close, _node_material, apply_reference
+from test_reference import MASK_BAND, TOLERANCE, random_fragments
+from wgpu_harness import render_wgsl, validate_wgsl
+from wgsl_fragment_harness import pack_uniforms, run_wgsl_fragments
+
+from matc import __version__
+from matc.backends.wgsl import WgslOptions, generate
+from matc.backends.wgsl.manifest import wgsl_manifest_data
+from matc.backends.wgsl.names import WGSL_KEYWORDS
+from matc.driver import CompileOptions, analyse, compile_source, focus_on, load
+from matc.passes import PassOptions, optimise
+from matc.reference import Fragments, Scene, fields, shade
+from matc.syntax.source import Source
+
+ROOT = Path(__file__).resolve().parent.parent
+WGSL_GOLDEN = GOLDEN / "wgsl"
+COUNT = 1024  # fragments per example material
+
+
+def _builds(path: Path) -> list[tuple[Any, Any]]:
+    source, problem = load(str(path.relative_to(ROOT)))
+    assert problem is None
+    compilation = compile_source(source)
+    assert compilation.ok, [d.message for d in compilation.diagnostics]
+    return [(build, source) for build in compilation.builds]
+
+
+EXAMPLES = [
+    (f"{path.name}:{build.material.ir.name}", build, source)
+    for path in example_files()
+    for build, source in _builds(path)
+]
+
+
+@pytest.fixture(autouse=True)
+def _in_repo_root(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(ROOT)
+
+
+def _files(build: Any, source: Source) -> dict[str, str]:
+    module = generate(build.material, source, __version__)
+    name = build.material.ir.name
+    data = wgsl_manifest_data(build.manifest, module, "examples/build")
+    return {f"{name}.wgsl": module.text, f"{name}.json": json.dumps(data, indent=2) + "\n"}
+
+
+@pytest.mark.parametrize(("label", "build", "source"), EXAMPLES, ids=[e[0] for e in EXAMPLES])
+def test_golden_and_valid_for_naga(
+    label: str, build: Any, source: Source, update_golden: bool
+) -> None:
+    for name, text in _files(build, source).items():
+        golden = WGSL_GOLDEN / name
+        if update_golden:
+            golden.parent.mkdir(exist_ok=True)
+            golden.write_text(text)
+        assert golden.exists(), f"no golden {golden}: run pytest --update-golden"
+        assert text == golden.read_text(), f"{name} differs from its golden file"
+        if name.endswith(".wgsl"):
+            assert validate_wgsl(text) == []
+            assert "\n@vertex\nfn vs_main(" in text and "\n@fragment\nfn fs_main(" in text
+
+
+def _scene(build: Any) -> Scene:
+    paths = {
+        sampler.path: Path(disk)
+        for sampler, disk in zip(build.shaders.interface.samplers, build.textures, strict=True)
+    }
+    return Scene(textures=load_images(paths))
+
+
+@pytest.mark.parametrize(("label", "build", "source"), EXAMPLES, ids=[e[0] for e in EXAMPLES])
+def test_example_matches_reference(label: str, build: Any, source: Source) -> None:
+    fragments = random_fragments(np.random.default_rng(sum(label.encode())), COUNT)
+    scene = _scene(build)
+    module = generate(build.material, source)
+    gpu, written = run_wgsl_fragments(module, fragments, scene)
+    ref, kept = shade(build.material, fragments, scene)
+    assert np.isfinite(gpu).all()
+    settled = np.ones(COUNT, dtype=bool)
+    if build.material.ir.blend == "masked":
+        alpha = fields(build.material, fragments, scene)["alpha"][:, 0]
+        cutoff = float(np.float32(build.material.ir.cutoff or 0.0))
+        settled = ~(np.abs(alpha - cutoff) < MASK_BAND)
+        assert 0 < kept.sum() < COUNT
+    disagree = np.flatnonzero((written != kept) & settled)
+    assert len(disagree) == 0, f"kept masks differ at fragments {disagree[:10]}"
+    report = report_error(gpu, ref, written & kept)
+    assert report["count"] > 0
+    assert report["max_all"] <= TOLERANCE, report
+
+
+def test_harness_sees_a_wrong_reference() -> None:
+    """The comparison has teeth: half a texel off, or a flipped view, fails."""
+    label, build, source = next(e for e in EXAMPLES if e[0] == "basic.mat:Stone")
+    fragments = random_fragments(np.random.default_rng(7), 512)
+    scene = _scene(build)
+    gpu, _ = run_wgsl_fragments(generate(build.material, source), fragments, scene)
+    for wrong in (
+        Fragments(
+            fragments.texcoord + 0.5 / 256,
+            fragments.normal,
+            fragments.light_dir,
+            fragments.view_dir,
+        ),
+        Fragments(fragments.texcoord, fragments.normal, fragments.light_dir, -fragments.view_dir),
+    ):
+        ref, _ = shade(build.material, wrong, scene)
+        assert report_error(gpu, ref)["max_all"] > 20 * TOLERANCE
+
+
+def test_the_real_vertex_stage_draws_what_the_harness_feeds() -> None:
+    """vs_main on a full-screen quad (identity matrices, normal +z) gives pixel
+    centre p Normal = (0, 0, 1) and ViewDir = -p: the harness's inputs."""
+    label, build, source = next(e for e in EXAMPLES if e[0] == "materials.mat:Gold")
+    module = generate(build.material, source)
+    size = 16
+    light = (0.3, 0.4, 0.8)
+    values = {
+        "MVP": np.eye(4),
+        "ModelViewMatrix": np.eye(4),
+        "NormalMatrix": np.eye(3),
+        "LightColor": (1.0, 1.0, 1.0),
+        "LightDiffuseIntensity": 1.0,
+        "LightAmbientIntensity": 0.2,
+        "LightDirStatic": light,
+        **{p.name: p.default for p in module.interface.params},
+    }
+    quad = [(-1, -1, 0), (1, -1, 0), (-1, 1, 0), (-1, 1, 0), (1, -1, 0), (1, 1, 0)]
+    vertices = {0: np.array(quad, dtype=np.float32), 1: np.array([(0, 0, 1)] * 6, dtype=np.float32)}
+    image = render_wgsl(
+        module.text, pack_uniforms(module, values), size=(size, size), vertices=vertices
+    )
+    centres = (np.arange(size) + 0.5) / size * 2.0 - 1.0
+    x, y = np.meshgrid(centres, -centres)  # row 0 is the top
+    count = size * size
+    view = -np.stack([x, y, np.zeros_like(x)], axis=-1).reshape(count, 3)
+    fragments = Fragments.make(
+        count,
+        normal=np.tile([0.0, 0.0, 1.0], (count, 1)),
+        view_dir=view,
+        light_dir=np.tile(light, (count, 1)),
+    )
+    ref, _ = shade(build.material, fragments, Scene())
+    assert np.abs(image.reshape(count, 4) - ref).max() <= TOLERANCE
+
+
+# ---- the guarded nodes at their edges, and the final colour at extremes ----
+
+
+def _focus(node: str, type_name: str) -> Any:
+    analysis = analyse(Source("edge.mat", _node_material(node, type_name)))
+    assert not analysis.has_errors, analysis.diagnostics
+    typed = analysis.typed[0]
+    assert typed is not None
+    focused = focus_on(typed, "v")
+    assert focused is not None
+    return generate(
+        optimise(focused, PassOptions(narrow=False)),
+        analysis.source,
+        options=WgslOptions(raw_output=True),
+    )
+
+
+def _value(module: Any, values: dict[str, Any]) -> np.ndarray:
+    fragments = Fragments.make(1)
+    scene = Scene(params={k: tuple(np.atleast_1d(v)) for k, v in values.items()})
+    gpu, _ = run_wgsl_fragments(module, fragments, scene)
+    return gpu[0]
+
+
+@pytest.mark.parametrize("node", sorted({case[0] for case in EDGES}))
+def test_edges_on_wgsl(node: str) -> None:
+    cases = [(args, want) for name, args, want in EDGES if name == node]
+    tolerance = 2e-5 if node in ("power", "log") else 1e-6
+    scalar, vector = _focus(node, "float"), _focus(node, "vec4")
+    for start in range(0, len(cases), 4):
+        chunk = cases[start : start + 4]
+        columns = list(zip(*[args for args, _ in chunk], strict=True))
+        lanes = _value(
+            vector,
+            {p: tuple(c) + (0.0,) * (4 - len(c)) for p, c in zip("abc", columns, strict=False)},
+        )
+        for lane, (args, want) in enumerate(chunk):
+            single = _value(scalar, dict(zip("abc", args, strict=False)))[0]
+            for got in (float(lanes[lane]), float(single), apply_reference(node, args)):
+                assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
+
+
+@pytest.mark.parametrize("uniforms", EXTREMES, ids=lambda u: ",".join(u))
+def test_final_colour_is_always_finite(uniforms: dict[str, Any]) -> None:
+    analysis = analyse(Source("extreme.mat", LIT))
+    typed = analysis.typed[0]
+    assert typed is not None and not analysis.has_errors
+    module = generate(optimise(typed), analysis.source)
+    light = uniforms.get("LightDirStatic", (0.0, 0.0, 1.0))
+    fragments = Fragments.make(4, light_dir=np.tile(light, (4, 1)))
+    params = {k: v for k, v in uniforms.items() if not k.startswith("Light")}
+    scene = Scene(
+        light_color=uniforms.get("LightColor", (1.0, 1.0, 1.0)),
+        diffuse_intensity=uniforms.get("LightDiffuseIntensity", 1.0),
+        params={k: tuple(np.atleast_1d(v)) for k, v in params.items()},
+    )
+    gpu, _ = run_wgsl_fragments(module, fragments, scene)
+    assert np.isfinite(gpu).all() and (gpu >= 0.0).all() and (gpu <= 1.0).all()
+
+
+# ---- what WGSL itself refuses: constant infinities, folded constant expressions ----
+
+
+def _raw(text: str, optimised: bool) -> tuple[float, float]:
+    analysis = analyse(Source("m.mat", text))
+    assert not analysis.has_errors, analysis.diagnostics
+    typed = analysis.typed[0]
+    assert typed is not None
+    focused = focus_on(typed, "out")
+    assert focused is not None
+    lean = optimise(focused, PassOptions(optimise=optimised, narrow=False))
+    module = generate(lean, analysis.source, options=WgslOptions(raw_output=True))
+    gpu, _ = run_wgsl_fragments(module, Fragments.make(1))
+    return float(gpu[0, 0]), float(fields(lean, Fragments.make(1))["color"][0, 0])
+
+
+@pytest.mark.parametrize("optimised", [True, False], ids=["-O", "-O0"])
+@pytest.mark.parametrize(
+    ("expression", "want"),
+    [
+        ("3e38 * 10", math.inf),  # unfolded (not finite): naga would refuse 3e38 * 10.0
+        ("-(3e38 * 10)", -math.inf),
+        ("0.1 + 0.2", float(np.float32(np.float32(0.1) + np.float32(0.2)))),  # in f32, not f64
+        ("min(3e38 * 10, 1)", 1.0),
+    ],
+)
+def test_constant_expressions_are_computed_in_f32_at_run_time(
+    expression: str, want: float, optimised: bool
+) -> None:
+    text = f"material M {{\n    out = {expression}\n    output {{ color = out }}\n}}\n"
+    got, reference = _raw(text, optimised)
+    assert got == want and float(np.float32(reference)) == want
+
+
+def test_reserved_words_are_renamed() -> None:
+    names = ["fn", "let", "var", "textureSample", "uniforms", "f32", "_", "_x", "select"]
+    params = "\n".join(f"    param {n}: float = 0.25" for n in names)
+    total = " + ".join(names)
+    text = f"material M {{\n{params}\n    sum = {total}\n    output {{ color = sum }}\n}}\n"
+    compilation = compile_source(Source("m.mat", text), CompileOptions(optimise=False))
+    assert compilation.ok, compilation.diagnostics
+    build = compilation.builds[0]
+    module = generate(build.material, Source("m.mat", text))
+    assert validate_wgsl(module.text) == []
+    members = [p.name for p in module.interface.params]
+    assert not set(members) & (WGSL_KEYWORDS | {"textureSample", "uniforms", "f32", "_", "select"})
+    gpu, _ = run_wgsl_fragments(module, Fragments.make(1))
+    assert gpu[0, 0] == 1.0  # 9 x 0.25, clamped
