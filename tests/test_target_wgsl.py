@@ -20,6 +20,7 @@ import pytest
 from conftest import GOLDEN, example_files
 from fragment_harness import load_images, report_error
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _close, _node_material, apply_reference
+from test_numerics_gpu import CANCEL, CHAIN, EXTREME_LERPS, U, _fragments
 from test_reference import MASK_BAND, TOLERANCE, random_fragments
 from wgpu_harness import render_wgsl, validate_wgsl
 from wgsl_fragment_harness import pack_uniforms, run_wgsl_fragments
@@ -273,3 +274,58 @@ def test_reserved_words_are_renamed() -> None:
     assert not set(members) & (WGSL_KEYWORDS | {"textureSample", "uniforms", "f32", "_", "select"})
     gpu, _ = run_wgsl_fragments(module, Fragments.make(1))
     assert gpu[0, 0] == 1.0  # 9 x 0.25, clamped
+
+
+# ---- exact arithmetic: what holds, and what lavapipe rewrites whatever WGSL says ----
+
+
+@pytest.mark.parametrize("optimised", [True, False], ids=["-O", "-O0"])
+@pytest.mark.parametrize("case", EXTREME_LERPS, ids=lambda c: f"lerp{c[:3]}")
+def test_extreme_lerps_agree_at_both_optimisation_levels(
+    case: tuple[float, ...], optimised: bool
+) -> None:
+    """Folded (-O) or computed by the GPU (-O0), lerp's overflowing terms give
+    the value in range (tests/test_numerics_gpu.py's cases)."""
+    x, y, t, want = case
+    text = (
+        "material Lerp {\n    shading unlit\n"
+        f"    out = lerp({x!r}, {y!r}, {t!r}) / 3e38 / 2\n"
+        "    output { color = out }\n}\n"
+    )
+    expected = float(np.clip(want / 6e38, 0.0, 1.0))
+    compilation = compile_source(Source("m.mat", text), CompileOptions(optimise=optimised))
+    build = compilation.builds[0]
+    gpu, _ = run_wgsl_fragments(generate(build.material, Source("m.mat", text)), _fragments())
+    assert np.allclose(gpu[:, 0], expected, rtol=1e-6), gpu[:, 0]
+
+
+def _raw_all(text: str) -> tuple[np.ndarray, np.ndarray]:
+    analysis = analyse(Source("c.mat", text))
+    typed = analysis.typed[0]
+    assert typed is not None
+    focused = focus_on(typed, "out")
+    assert focused is not None
+    lean = optimise(focused, PassOptions(narrow=False))
+    module = generate(lean, analysis.source, options=WgslOptions(raw_output=True))
+    gpu, _ = run_wgsl_fragments(module, _fragments())
+    return gpu.astype(np.float64), fields(lean, _fragments())["color"]
+
+
+def test_lavapipe_rewrites_what_wgsl_cannot_forbid() -> None:
+    """WGSL has no `precise` and naga drops SPIR-V's NoContraction, so
+    lavapipe's optimiser reassociates and folds as Mesa's GL does without
+    `precise` (docs/language.md, "The wgsl target"): a chain of products by a
+    constant becomes one product by +inf, inf * 0 and inf - inf become 0. This
+    test pins those rewrites as the docs list them; where a value is finite in
+    the reference and the chain is short, the WGSL path is exact."""
+    chain, chain_ref = _raw_all(CHAIN)
+    finite = np.isfinite(chain_ref[:, 0])
+    assert finite[U <= 0.5].all()
+    assert np.isinf(chain[1:, 0]).all()  # folded into u * 1.5636^200 = +inf
+    cancel, cancel_ref = _raw_all(CANCEL)
+    assert np.isnan(cancel_ref[-1]).all()
+    assert (cancel[-1, 1:3] == 0.0).all()  # inf - inf: 0, not NaN
+    short = "material Short {\n    shading unlit\n    out = texcoord().x * 1.5 * 1.5\n"
+    short += "    output { color = out }\n}\n"
+    got, want = _raw_all(short)
+    assert np.allclose(got[:, 0], want[:, 0], rtol=2 * 2.0**-24, atol=0.0)
