@@ -22,6 +22,7 @@ def _cases() -> list[Path]:
 def test_every_code_has_a_case() -> None:
     cli_only = {"E029"}  # --material NAME: tested in test_cli.py
     cli_only |= {"E031", "E032"}  # files build writes: tests/test_cli_hardening.py
+    cli_only |= {"E033"}  # the vulkan target's SPIR-V: tests/test_target_vulkan.py
     assert {p.stem for p in _cases()} == set(CODES) - cli_only
 
 

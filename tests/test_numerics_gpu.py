@@ -29,7 +29,7 @@ from matc.passes import PassOptions, optimise
 from matc.reference import Fragments, Scene, fields, shade
 from matc.syntax.source import Source
 
-DIALECTS = sorted(TARGETS)
+DIALECTS = sorted(t for t in TARGETS if not TARGETS[t].explicit_layout)  # GL's (vulkan: its own)
 LEVELS = {"-O": True, "-O0": False}
 U = np.linspace(0.0, 1.0, 16)  # texcoord().x per fragment; v is 0
 

@@ -79,6 +79,7 @@ CODES: dict[str, tuple[Severity, str]] = {
     "E030": (E, "a texture file that is not an image Pillow can read"),
     "E031": (E, "an output file that cannot be written (-o, --depfile, preview's -o)"),
     "E032": (E, "a file name that a depfile's make rule cannot express"),
+    "E033": (E, "no SPIR-V for the vulkan target: glslangValidator is missing or refused it"),
     "W001": (W, "a node that has no effect on the output; it is left out"),
     "W002": (W, "a param that has no effect on the output; it is left out"),
     "W003": (

@@ -18,6 +18,14 @@ from typing import Any
 
 from matc import ir
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
+from matc.backends.glsl.target import (
+    ATTRIBUTE_LOCATIONS,
+    SET,
+    VARYING_LOCATIONS,
+    sampler_object,
+    texture_bindings,
+    uniform_blocks,
+)
 from matc.backends.shader_interface import LIGHT_DIRECTION, Interface
 from matc.ir.types import type_name
 
@@ -75,7 +83,7 @@ class Manifest:
         """The manifest's fields; paths are relative to `out_dir` (where it lands), with '/'."""
         m = self.material.ir
         interface = self.interface
-        return {
+        data = {
             "generator": f"matc {self.version}",
             "material": m.name,
             "source": self._relative(os.path.basename(self.source_path), out_dir),
@@ -92,6 +100,46 @@ class Manifest:
             "varyings": [{"name": n, "type": t} for n, t in interface.varyings],
             "outputs": [{"name": "FragColor", "type": "vec4", "location": 0}],
         }
+        if TARGETS[self.target].explicit_layout:
+            data["bindings"] = self._bindings()
+        return data
+
+    def _bindings(self) -> dict[str, object]:
+        """How the vulkan target binds each uniform, texture and sampler (descriptor set,
+        binding, std140 member offsets) and where each input and output is (location)."""
+        interface = self.interface
+        blocks = [
+            {
+                "name": b.name,
+                "stage": b.stage,
+                "set": SET,
+                "binding": b.binding,
+                "layout": "std140",
+                "size": b.size,
+                "members": [
+                    {"name": m.name, "type": m.type, "offset": m.offset} for m in b.members
+                ],
+            }
+            for b in uniform_blocks(interface)
+        ]
+        textures, samplers = [], []
+        for s in interface.samplers:
+            texture, sampler = texture_bindings(s.unit)
+            textures.append({"name": s.name, "set": SET, "binding": texture, "type": "texture2D"})
+            samplers.append(
+                {"name": sampler_object(s.unit), "texture": s.name, "set": SET, "binding": sampler}
+            )
+        return {
+            "uniform_blocks": blocks,
+            "textures": textures,
+            "samplers": samplers,
+            "attributes": [
+                {"name": n, "location": ATTRIBUTE_LOCATIONS[n]} for n, _ in interface.attributes
+            ],
+            "varyings": [
+                {"name": n, "location": VARYING_LOCATIONS[n]} for n, _ in interface.varyings
+            ],
+        }
 
     def _shaders(self) -> dict[str, object]:
         name = self.material.ir.name
@@ -102,7 +150,11 @@ class Manifest:
             "glsl_version": target.manifest_version,
             # GLSL ES has no uniform initialisers: the host sets every default listed here.
             "uniform_defaults_in_shader": target.uniform_initialisers,
-        }
+        } | (
+            {"spirv": {"vertex": f"{name}.vert.spv", "fragment": f"{name}.frag.spv"}}
+            if target.explicit_layout
+            else {}
+        )
 
     def _samplers(self, out_dir: str) -> list[dict[str, object]]:
         return [

@@ -1,7 +1,9 @@
 """What `matc build` writes: each material's shaders and manifest, and the
 depfiles, all checked before anything is written and then written all at once
 (`outputs.write_all`). A file that cannot be written is E031; a file name a
-make rule cannot express is E032, at the texture call that names it."""
+make rule cannot express is E032, at the texture call that names it. The vulkan
+target's SPIR-V (NAME.frag.spv, NAME.vert.spv) comes from glslang; without it,
+or should it refuse a shader, the build is E033 at the material's name."""
 
 from __future__ import annotations
 
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
+from matc.backends.glsl.spirv import SpirvError, compile_spirv
 from matc.cli.common import (
     Report,
     compile_all,
@@ -46,25 +49,38 @@ class _Rule:
     prerequisites: list[str]
 
 
-def outputs(compilation: Compilation, folder: str) -> dict[str, str]:
-    files: dict[str, str] = {}
+def outputs(compilation: Compilation, folder: str) -> tuple[dict[str, str | bytes], list[Report]]:
+    """The files of each material, and E033 for each whose SPIR-V glslang did not make."""
+    files: dict[str, str | bytes] = {}
+    problems: list[Report] = []
     for build in compilation.builds:
         name = build.material.ir.name
         files[os.path.join(folder, f"{name}.frag")] = build.shaders.fragment
         files[os.path.join(folder, f"{name}.vert")] = build.shaders.vertex
         files[os.path.join(folder, f"{name}.json")] = build.manifest.text(folder)
-    return files
+        if TARGETS[build.manifest.target].explicit_layout:
+            try:
+                for stage, extension in (("fragment", "frag"), ("vertex", "vert")):
+                    spirv = compile_spirv(getattr(build.shaders, stage), stage)
+                    files[os.path.join(folder, f"{name}.{extension}.spv")] = spirv
+            except SpirvError as error:
+                span = build.material.ir.name_span
+                diagnostic = Diagnostic("E033", span, str(error))
+                problems.append(Report(compilation.analysis.source, (diagnostic,)))
+    return files, problems
 
 
 def build_files(
     compilations: Sequence[Compilation], to: Destination
-) -> tuple[dict[str, str], list[Report]]:
+) -> tuple[dict[str, str | bytes], list[Report]]:
     """Every file the build writes, or the reports of the depfile names make
-    cannot read (then nothing may be written)."""
-    files: dict[str, str] = {}
+    cannot read and of SPIR-V not made (then nothing may be written)."""
+    files: dict[str, str | bytes] = {}
     rules: dict[str, _Rule] = {}
+    spirv_problems: list[Report] = []
     for compilation in compilations:
-        written = outputs(compilation, to.folder)
+        written, not_made = outputs(compilation, to.folder)
+        spirv_problems += not_made
         files.update(written)
         if to.per_input_depfile:
             source = compilation.analysis.source
@@ -76,7 +92,7 @@ def build_files(
         targets = [to.rule_target] if to.rule_target else sorted(files)
         inputs = sorted({c.analysis.source.path for c in compilations} | _textures(compilations))
         rules[to.depfile] = _Rule(targets, inputs)
-    problems = _unexpressible(rules, compilations)
+    problems = spirv_problems + _unexpressible(rules, compilations)
     files.update({p: depfile_text(r.targets, r.prerequisites) for p, r in rules.items()})
     return files, problems
 
@@ -112,7 +128,7 @@ def _where_named(path: str, compilations: Sequence[Compilation]) -> tuple[Source
     return None
 
 
-def write(files: dict[str, str], compilations: Sequence[Compilation]) -> list[Report]:
+def write(files: dict[str, str | bytes], compilations: Sequence[Compilation]) -> list[Report]:
     """Write them all, or none and E031 for the file that could not be written:
     at the material's name when its name is too long for a file name."""
     error = write_all(files)
@@ -147,7 +163,8 @@ def add_parser(commands: Any) -> None:
         "--target",
         choices=sorted(TARGETS),
         default=DEFAULT_TARGET,
-        help=f"GLSL dialect (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3)",
+        help=f"GLSL dialect (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3;"
+        " vulkan: GLSL 4.50 and its SPIR-V)",
     )
     build.add_argument("--print", action="store_true", help="print the fragment shader only")
     build.add_argument("--depfile", metavar="FILE", help="write a make rule of the inputs")

@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from matc.backends.glsl.literals import glsl_constant
+from matc.ir.types import type_name
+
+if TYPE_CHECKING:
+    from matc.backends.shader_interface import Interface
 
 
 @dataclass(frozen=True)
@@ -10,6 +18,12 @@ class Target:
     """A GLSL dialect. The two differ only in their header, in uniform
     initialisers, which GLSL ES does not have, and in how they keep the driver
     from rewriting arithmetic; the node templates are common.
+
+    Vulkan's GLSL 4.50 (`explicit_layout`) has no loose uniforms: the uniforms
+    are std140 blocks at explicit set/binding numbers, each texture is a
+    `texture2D` with its own `sampler` (naga, which wgpu runs SPIR-V through,
+    refuses combined image samplers), and every input and output has its
+    location. It is compiled to SPIR-V (matc.backends.glsl.spirv).
 
     Drivers reassociate and simplify float arithmetic unless told not to (Mesa
     turns `s * s - s * s` into 0 where it is NaN, and 200 products by 1.5636
@@ -25,6 +39,7 @@ class Target:
     uniform_initialisers: bool
     local_qualifier: str  # in front of every local of main
     output_declaration: str
+    explicit_layout: bool = False  # Vulkan GLSL: blocks, set/binding/location, separate samplers
 
 
 TARGETS = {
@@ -50,6 +65,115 @@ TARGETS = {
             # ANGLE (WebGL2) refuses `invariant` and `layout` in one declaration
             "layout(location = 0) out vec4 FragColor;\ninvariant FragColor;",
         ),
+        Target(
+            "vulkan",
+            "#version 450",
+            450,
+            (),
+            False,
+            "precise ",
+            "layout(location = 0) precise out vec4 FragColor;",
+            explicit_layout=True,
+        ),
     )
 }
 DEFAULT_TARGET = "glsl400"
+
+# ---- Vulkan's explicit layout: one fact for the shaders and the manifest ----
+
+SET = 0  # every binding is in descriptor set 0
+# Fixed locations per name (not per material), so one mesh layout serves every material.
+ATTRIBUTE_LOCATIONS = {
+    "VertexPosition": 0,
+    "VertexTexCoord": 1,
+    "VertexNormal": 2,
+    "VertexTangent": 3,
+}
+VARYING_LOCATIONS = {
+    "TexCoord": 0,
+    "Normal": 1,
+    "ViewDir": 2,
+    "LightDirStaticTan": 3,
+    "ViewDirTan": 4,
+}
+VERTEX_BLOCK, VERTEX_BINDING = "matc_vertex_uniforms", 0  # matrices (and the light's direction)
+MATERIAL_BLOCK, MATERIAL_BINDING = "matc_material_uniforms", 1  # light and params
+FIRST_TEXTURE_BINDING = 2  # texture i at 2 + 2i, its sampler at 3 + 2i
+
+# std140 base alignment and size, in bytes, of each type a block holds (a matrix
+# is an array of vec4-aligned columns)
+_STD140 = {"float": (4, 4), "vec2": (8, 8), "vec3": (16, 12), "vec4": (16, 16)}
+_STD140 |= {"mat3": (16, 48), "mat4": (16, 64)}
+
+
+@dataclass(frozen=True)
+class Member:
+    name: str
+    type: str
+    offset: int  # std140, in bytes from the block's start
+    default: str | None  # GLSL text, or None where the host must always set it
+    doc: str
+
+
+@dataclass(frozen=True)
+class Block:
+    name: str
+    stage: str  # "vertex" or "fragment": the stage that declares it
+    binding: int
+    members: tuple[Member, ...]
+    size: int  # bytes, rounded up to 16 (std140)
+
+
+def std140(types: Sequence[str]) -> tuple[list[int], int]:
+    """Each member's std140 offset and the block's size."""
+    offsets, end = [], 0
+    for kind in types:
+        align, size = _STD140[kind]
+        offset = -(-end // align) * align
+        offsets.append(offset)
+        end = offset + size
+    return offsets, -(-end // 16) * 16
+
+
+def _block(
+    name: str, stage: str, binding: int, rows: Sequence[tuple[str, str, str | None, str]]
+) -> Block:
+    offsets, size = std140([kind for _, kind, _, _ in rows])
+    members = tuple(
+        Member(n, kind, offset, default, doc)
+        for (n, kind, default, doc), offset in zip(rows, offsets, strict=True)
+    )
+    return Block(name, stage, binding, members, size)
+
+
+def uniform_blocks(interface: Interface) -> tuple[Block, ...]:
+    """The vulkan target's uniform blocks: the vertex stage's matrices at binding 0,
+    the fragment stage's light and params at binding 1 (absent when empty)."""
+    # imported here: both import this package
+    from matc.backends.manifest import VERTEX_UNIFORM_MEANING
+    from matc.backends.shader_interface import LIGHT_DIRECTION
+
+    direction, _, direction_default, _ = LIGHT_DIRECTION
+    vertex = [
+        (n, t, direction_default if n == direction else None, VERTEX_UNIFORM_MEANING[n])
+        for n, t in interface.vertex_uniforms
+    ]
+    fragment = [(n, t, d, doc) for n, t, d, doc in interface.fragment_light]
+    fragment += [
+        (p.name, type_name(p.width), glsl_constant(p.default), f"param {p.param}, line {p.line}")
+        for p in interface.params
+    ]
+    blocks = [_block(VERTEX_BLOCK, "vertex", VERTEX_BINDING, vertex)]
+    if fragment:
+        blocks.append(_block(MATERIAL_BLOCK, "fragment", MATERIAL_BINDING, fragment))
+    return tuple(blocks)
+
+
+def texture_bindings(unit: int) -> tuple[int, int]:
+    """The bindings of texture `unit` and of its sampler."""
+    return FIRST_TEXTURE_BINDING + 2 * unit, FIRST_TEXTURE_BINDING + 2 * unit + 1
+
+
+def sampler_object(unit: int) -> str:
+    """The name of texture `unit`'s sampler (matc_ is reserved: no user name is one)."""
+    return f"matc_sampler{unit}"

@@ -25,7 +25,18 @@ from matc.backends.glsl.helpers import Helper
 from matc.backends.glsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
 from matc.backends.glsl.lighting import lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
-from matc.backends.glsl.target import DEFAULT_TARGET, TARGETS, Target
+from matc.backends.glsl.target import (
+    ATTRIBUTE_LOCATIONS,
+    DEFAULT_TARGET,
+    SET,
+    TARGETS,
+    VARYING_LOCATIONS,
+    Block,
+    Target,
+    sampler_object,
+    texture_bindings,
+    uniform_blocks,
+)
 from matc.backends.names import comment_text
 from matc.backends.plan import How, line_comment, placements
 from matc.ir.nodes import BY_NAME, operand_width, port_width
@@ -112,17 +123,39 @@ class _FragmentWriter:
         main = self._main_node()
         out = _header(self.m, self.source, self.version, "Fragment", self.target)
         out.append(f"// Shading: {self.m.shading}{self._space()}; blend: {self._blend()}.")
-        out += _section("Inputs from the vertex stage", self.interface.fragment_inputs)
-        initialisers = self.target.uniform_initialisers
-        out += _section("Light", self.interface.light_uniforms(initialisers))
-        out += _section("Material parameters", self.interface.param_lines(initialisers))
-        out += _section("Textures", self.interface.sampler_lines)
+        out += self._declarations()
         out += ["", self.target.output_declaration]
         out += _section("Constants", self.constants)
         out += self._helper_lines()
         out += lighting_functions(self.m, self.interface)
         out += ["", "void main() {", *self.body, *main, "}"]
         return "\n".join(out) + "\n"
+
+    def _declarations(self) -> list[str]:
+        interface = self.interface
+        if self.target.explicit_layout:
+            inputs = [
+                f"layout(location = {VARYING_LOCATIONS[name]}) {line}"
+                for (name, _), line in zip(
+                    interface.varyings, interface.fragment_inputs, strict=True
+                )
+            ]
+            blocks = [b for b in uniform_blocks(interface) if b.stage == "fragment"]
+            out = _section("Inputs from the vertex stage", inputs)
+            out += _section("Light and material parameters", _block_lines(blocks))
+            return out + _section("Textures", _separate_samplers(interface))
+        initialisers = self.target.uniform_initialisers
+        out = _section("Inputs from the vertex stage", interface.fragment_inputs)
+        out += _section("Light", interface.light_uniforms(initialisers))
+        out += _section("Material parameters", interface.param_lines(initialisers))
+        return out + _section("Textures", interface.sampler_lines)
+
+    def _sampler(self, path: str) -> str:
+        """What a texture node samples: the sampler2D, or Vulkan's texture and sampler."""
+        if not self.target.explicit_layout:
+            return self.interface.sampler_names.get(path, "")
+        sampler = next(s for s in self.interface.samplers if s.path == path)
+        return f"sampler2D({sampler.name}, {sampler_object(sampler.unit)})"
 
     def _space(self) -> str:
         if self.m.shading == "unlit":
@@ -180,7 +213,7 @@ class _FragmentWriter:
         helper = implementation.helper
         if helper is not None:
             self.helpers.setdefault((helper.name, node.width), helper)
-        sampler = self.interface.sampler_names.get(node.attr, "")
+        sampler = self._sampler(node.attr) if node.op == ir.TEXTURE else ""
         return implementation.template.format(*args, sampler=sampler), implementation.precedence
 
     def _swizzle(self, node: ir.Node) -> tuple[str, int]:
@@ -282,6 +315,34 @@ def _parenthesise(text: str, precedence: int, parent: int, position: int) -> str
     return f"({text})"
 
 
+def _block_lines(blocks: list[Block]) -> list[str]:
+    """std140 uniform blocks, one member a line with its offset; no initialisers
+    (Vulkan has none: the manifest gives each default)."""
+    out = []
+    for block in blocks:
+        out.append(
+            f"layout(set = {SET}, binding = {block.binding}, std140) uniform {block.name} {{"
+        )
+        for m in block.members:
+            default = f", default {m.default}" if m.default is not None else ""
+            out.append(f"    {m.type} {m.name};  // offset {m.offset}{default}: {m.doc}")
+        out.append("};")
+    return out
+
+
+def _separate_samplers(interface: Interface) -> list[str]:
+    out = []
+    for s in interface.samplers:
+        texture, sampler = texture_bindings(s.unit)
+        out += [
+            f"layout(set = {SET}, binding = {texture}) uniform texture2D {s.name};"
+            f"  // {comment_text(s.path)}",
+            f"layout(set = {SET}, binding = {sampler}) uniform sampler {sampler_object(s.unit)};"
+            f"  // {s.name}'s filter and wrap",
+        ]
+    return out
+
+
 def _section(title: str, lines: list[str]) -> list[str]:
     return ["", f"// ---- {title} ----", *lines] if lines else []
 
@@ -294,13 +355,7 @@ def write_vertex(
     target: Target = TARGETS[DEFAULT_TARGET],
 ) -> str:
     out = _header(material, source, version, "Vertex", target)
-    out += _section("Vertex attributes", [f"in {t} {n};" for n, t in interface.attributes])
-    out += _section(
-        "Matrices and light", interface.vertex_uniform_lines(target.uniform_initialisers)
-    )
-    out += _section(
-        "Outputs to the fragment stage", [f"out {t} {n};" for n, t in interface.varyings]
-    )
+    out += _vertex_declarations(interface, target)
     body = ["    vec4 position = vec4(VertexPosition, 1.0);"]
     varyings = dict(interface.varyings)
     if "TexCoord" in varyings:
@@ -326,3 +381,24 @@ def write_vertex(
     body.append("    gl_Position = MVP * position;")
     out += ["", "void main() {", *body, "}"]
     return "\n".join(out) + "\n"
+
+
+def _vertex_declarations(interface: Interface, target: Target) -> list[str]:
+    attributes = [f"in {t} {n};" for n, t in interface.attributes]
+    outputs = [f"out {t} {n};" for n, t in interface.varyings]
+    if target.explicit_layout:
+        attributes = [
+            f"layout(location = {ATTRIBUTE_LOCATIONS[n]}) {line}"
+            for (n, _), line in zip(interface.attributes, attributes, strict=True)
+        ]
+        outputs = [
+            f"layout(location = {VARYING_LOCATIONS[n]}) {line}"
+            for (n, _), line in zip(interface.varyings, outputs, strict=True)
+        ]
+        blocks = [b for b in uniform_blocks(interface) if b.stage == "vertex"]
+        uniforms = _block_lines(blocks)
+    else:
+        uniforms = interface.vertex_uniform_lines(target.uniform_initialisers)
+    out = _section("Vertex attributes", attributes)
+    out += _section("Matrices and light", uniforms)
+    return out + _section("Outputs to the fragment stage", outputs)

@@ -1,0 +1,565 @@
+"""`matc build --target vulkan`: GLSL 4.50 with explicit set/binding/location, compiled to
+SPIR-V by glslang, validated by spirv-val, and rendered through wgpu (naga) on lavapipe
+(tests/wgpu_harness.py) against the float64 reference with the GLSL path's tolerances.
+
+The fragment shader is the compiler's; the harness vertex stage draws one point per fragment
+(as tests/fragment_harness.py does for GL), in Vulkan GLSL, feeding the varyings at the
+locations the manifest gives. What lavapipe rewrites whatever the shader says (naga drops
+`precise`) is shown by its own tests and listed in docs/language.md ("Exact arithmetic").
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import shutil
+import struct
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from conftest import GOLDEN, example_files
+from fragment_harness import VARYING_SOURCES, load_images, report_error
+from test_node_edges_gpu import EDGES, EXTREMES, LIT, _node_material, apply_reference
+from test_numerics_gpu import CANCEL, CHAIN, MASKED, U, _fragments
+from test_reference import COUNT, MASK_BAND, TOLERANCE, random_fragments
+from wgpu_harness import Texture, count_spirv_instructions, device, render_spirv
+
+from matc.backends.glsl import GlslOptions, Shaders, generate
+from matc.backends.glsl.spirv import compile_spirv
+from matc.backends.glsl.target import (
+    ATTRIBUTE_LOCATIONS,
+    MATERIAL_BINDING,
+    VARYING_LOCATIONS,
+    VERTEX_BINDING,
+    Block,
+    texture_bindings,
+    uniform_blocks,
+)
+from matc.cli import main
+from matc.driver import CompileOptions, MaterialBuild, analyse, compile_source, focus_on, load
+from matc.passes import PassOptions, optimise
+from matc.reference import Fragments, Scene, fields, shade
+from matc.syntax.source import Source
+
+ROOT = Path(__file__).resolve().parent.parent
+VULKAN_GOLDEN = GOLDEN / "vulkan"
+ROW = 256  # points per row of the harness's image
+DECLARATION = re.compile(r"(layout\(location = \d+\) )?(precise )?(in|out) \w+ \w+;")
+
+
+@pytest.fixture(scope="module")
+def spirv_val() -> str:
+    tool = shutil.which("spirv-val")
+    assert tool, "spirv-val is missing: run scripts/setup.sh (Debian package spirv-tools)"
+    return tool
+
+
+@pytest.fixture(scope="module")
+def vulkan() -> Any:
+    return device()  # fails, naming scripts/setup.sh, where there is no Vulkan adapter
+
+
+def _validate(tool: str, spirv: bytes) -> str:
+    with tempfile.NamedTemporaryFile(suffix=".spv") as file:
+        file.write(spirv)
+        file.flush()
+        done = subprocess.run(
+            [tool, "--target-env", "vulkan1.0", file.name], capture_output=True, text=True
+        )
+    return (done.stdout + done.stderr).strip() if done.returncode else ""
+
+
+def _compile(path: Path) -> Any:
+    source, problem = load(str(path.relative_to(ROOT)))
+    assert problem is None
+    compilation = compile_source(source, CompileOptions(target="vulkan"))
+    assert compilation.ok, [d.message for d in compilation.diagnostics]
+    return compilation
+
+
+@pytest.fixture(autouse=True)
+def _in_repo_root(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(ROOT)
+
+
+# ---- the files: golden GLSL and manifest, SPIR-V that spirv-val accepts ----
+
+
+@pytest.mark.parametrize("path", example_files(), ids=lambda p: p.stem)
+def test_golden(path: Path, update_golden: bool) -> None:
+    for build in _compile(path).builds:
+        name = build.material.ir.name
+        files = {
+            f"{name}.frag": build.shaders.fragment,
+            f"{name}.vert": build.shaders.vertex,
+            f"{name}.json": build.manifest.text("examples/build"),
+        }
+        for file, text in files.items():
+            golden = VULKAN_GOLDEN / file
+            if update_golden:
+                golden.parent.mkdir(exist_ok=True)
+                golden.write_text(text)
+            assert golden.exists(), f"no golden {golden}: run pytest --update-golden"
+            assert text == golden.read_text(), f"{file} differs from its golden file"
+
+
+def _offsets(spirv_dis: str, spirv: bytes) -> dict[str, list[int]]:
+    """Each uniform block's member offsets as the SPIR-V decorates them."""
+    with tempfile.NamedTemporaryFile(suffix=".spv") as file:
+        file.write(spirv)
+        file.flush()
+        text = subprocess.run([spirv_dis, file.name], capture_output=True, text=True).stdout
+    offsets: dict[str, list[int]] = {}
+    for line in text.splitlines():
+        words = line.split()
+        if words[:1] == ["OpMemberDecorate"] and words[3] == "Offset":
+            offsets.setdefault(words[1].lstrip("%"), []).append(int(words[4]))
+    return offsets
+
+
+def test_build_writes_spirv_that_spirv_val_accepts(tmp_path: Path, spirv_val: str) -> None:
+    """Every example: NAME.frag.spv and NAME.vert.spv beside the GLSL, valid for Vulkan 1.0,
+    with the uniform block offsets, bindings and locations the manifest gives."""
+    status = main(["build", "--target", "vulkan", "-o", str(tmp_path), *map(str, example_files())])
+    assert status == 0
+    spirv_dis = shutil.which("spirv-dis")
+    assert spirv_dis, "spirv-dis is missing: run scripts/setup.sh (Debian package spirv-tools)"
+    manifests = sorted(tmp_path.glob("*.json"))
+    assert len(manifests) == 8
+    for manifest in manifests:
+        data = json.loads(manifest.read_text())
+        assert data["shaders"]["glsl_version"] == 450
+        assert data["shaders"]["uniform_defaults_in_shader"] is False
+        decorated: dict[str, list[int]] = {}
+        for stage in ("vertex", "fragment"):
+            spirv = (tmp_path / data["shaders"]["spirv"][stage]).read_bytes()
+            assert _validate(spirv_val, spirv) == "", manifest.name
+            assert count_spirv_instructions(spirv) > 10
+            decorated |= _offsets(spirv_dis, spirv)
+        for block in data["bindings"]["uniform_blocks"]:
+            assert decorated[block["name"]] == [m["offset"] for m in block["members"]]
+        glsl = (tmp_path / data["shaders"]["fragment"]).read_text()
+        for texture, sampler in zip(
+            data["bindings"]["textures"], data["bindings"]["samplers"], strict=True
+        ):
+            assert f"binding = {texture['binding']}) uniform texture2D {texture['name']};" in glsl
+            assert f"binding = {sampler['binding']}) uniform sampler {sampler['name']};" in glsl
+
+
+def test_no_loose_uniforms_and_no_combined_samplers() -> None:
+    for path in example_files():
+        for build in _compile(path).builds:
+            for text in (build.shaders.fragment, build.shaders.vertex):
+                assert text.startswith("#version 450\n")
+                assert not [line for line in text.splitlines() if line.startswith("uniform ")]
+                assert "sampler2D " not in text  # only sampler2D(texture, sampler) in calls
+                declarations = [DECLARATION.match(line) for line in text.splitlines()]
+                found = [d for d in declarations if d]
+                assert found and all(d.group(1) for d in found)
+
+
+def test_a_missing_glslang_is_E033_and_nothing_is_written(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    out = tmp_path / "out"
+    status = main(["build", "--target", "vulkan", "-o", str(out), "examples/basic.mat"])
+    err = capsys.readouterr().err
+    assert status == 1
+    assert "error[E033]" in err and "glslangValidator is not on PATH" in err, err
+    assert "scripts/setup.sh" in err and "Traceback" not in err
+    assert not out.exists()
+
+
+# ---- the fragment harness, in Vulkan ----
+
+
+def _harness_vertex(shaders: Shaders) -> str:
+    lines = ["#version 450", "layout(location = 0) in vec2 HarnessPosition;"]
+    body = []
+    for index, (name, kind) in enumerate(shaders.interface.varyings):
+        lines.append(f"layout(location = {index + 1}) in {kind} Harness{name};")
+        lines.append(f"layout(location = {VARYING_LOCATIONS[name]}) out {kind} {name};")
+        body.append(f"    {name} = Harness{name};")
+    lines += [
+        "void main() {",
+        *body,
+        "    gl_Position = vec4(HarnessPosition, 0.0, 1.0);",
+        "    gl_PointSize = 1.0;",
+        "}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _pack(block: Block, values: dict[str, Any]) -> bytes:
+    """A std140 block's bytes from {member: value} (a matrix as columns)."""
+    data = bytearray(block.size)
+    for member in block.members:
+        value = np.asarray(values[member.name], dtype=np.float32)
+        if member.type.startswith("mat"):
+            for column in range(value.shape[1]):
+                at = member.offset + 16 * column
+                data[at : at + 4 * value.shape[0]] = value[:, column].tobytes()
+        else:
+            flat = value.reshape(-1).tobytes()
+            data[member.offset : member.offset + len(flat)] = flat
+    return bytes(data)
+
+
+def _values(shaders: Shaders, scene: Scene) -> dict[str, Any]:
+    values: dict[str, Any] = {
+        "LightColor": scene.light_color,
+        "LightDiffuseIntensity": scene.diffuse_intensity,
+        "LightAmbientIntensity": scene.ambient_intensity,
+        "LightDirStatic": (0.0, 0.0, 1.0),
+    }
+    for param in shaders.interface.params:
+        values[param.name] = scene.params.get(param.param, param.default)
+    return values
+
+
+def _textures(shaders: Shaders, scene: Scene) -> list[Texture]:
+    return [
+        Texture(np.asarray(scene.textures[s.path], dtype=np.float32), *texture_bindings(s.unit))
+        for s in shaders.interface.samplers
+    ]
+
+
+def run_fragments_vulkan(
+    shaders: Shaders, fragments: Fragments, scene: Scene | None = None, spirv_val: str = ""
+) -> tuple[np.ndarray, np.ndarray]:
+    """As fragment_harness.run_fragments, through glslang's SPIR-V, naga and lavapipe:
+    RGBA (N, 4) float32 (-1 where discarded) and which fragments were written."""
+    scene = scene or Scene()
+    frag = compile_spirv(shaders.fragment, "fragment")
+    vert = compile_spirv(_harness_vertex(shaders), "vertex")
+    if spirv_val:
+        assert _validate(spirv_val, frag) == "" and _validate(spirv_val, vert) == ""
+    count = fragments.count
+    width = max(1, min(count, ROW))
+    height = max(1, math.ceil(count / width))
+    index = np.arange(count)
+    pixel = np.stack([index % width, index // width], axis=-1).astype(np.float64)
+    position = (pixel + 0.5) / np.array([width, height]) * 2.0 - 1.0
+
+    blocks = {b.binding: b for b in uniform_blocks(shaders.interface) if b.stage == "fragment"}
+    material = blocks.get(MATERIAL_BINDING)
+    eye_light = material is not None and any(m.name == "LightDirStatic" for m in material.members)
+    light = np.asarray(fragments.light_dir, dtype=np.float32)
+    if eye_light:
+        lights, group = np.unique(light, axis=0, return_inverse=True)
+        group = group.reshape(-1)
+    else:
+        lights, group = light[:1], np.zeros(count, dtype=np.intp)
+    order = np.argsort(group, kind="stable")
+    starts = np.searchsorted(group[order], np.arange(len(lights) + 1))
+
+    arrays = [position]
+    for name, _ in shaders.interface.varyings:
+        arrays.append(np.asarray(getattr(fragments, VARYING_SOURCES[name])))
+    vertices = [np.ascontiguousarray(a[order], dtype=np.float32) for a in arrays]
+    values = _values(shaders, scene)
+    draws = []
+    for number, direction in enumerate(lights):
+        first, last = int(starts[number]), int(starts[number + 1])
+        uniforms = {}
+        if material is not None:
+            uniforms[MATERIAL_BINDING] = _pack(material, values | {"LightDirStatic": direction})
+        if last > first:
+            draws.append((first, last - first, uniforms))
+    image = render_spirv(
+        vert,
+        frag,
+        textures=_textures(shaders, scene),
+        size=(width, height),
+        vertices=vertices,
+        topology="point-list",
+        draws=draws,
+    )
+    # clip-space y points up here (naga's SPIR-V reader flips it), readback row 0 is the top
+    rgba = image[::-1].reshape(height * width, 4)[:count].copy()  # pixel i: fragment i
+    written = rgba[:, 3] != -1.0
+    return rgba, written
+
+
+# ---- the examples against the reference ----
+
+
+def _example_builds() -> list[tuple[str, MaterialBuild]]:
+    builds = []
+    for path in example_files():
+        source, problem = load(str(path))
+        assert problem is None
+        compiled = compile_source(source, CompileOptions(target="vulkan"))
+        assert compiled.ok, compiled.diagnostics
+        builds += [(f"{path.name}:{b.material.ir.name}", b) for b in compiled.builds]
+    return builds
+
+
+EXAMPLES = _example_builds()
+VULKAN_COUNT = COUNT // 4  # 1,024 fragments per example: one draw per light direction
+
+
+def _scene(build: MaterialBuild) -> Scene:
+    paths = {
+        sampler.path: Path(disk)
+        for sampler, disk in zip(build.shaders.interface.samplers, build.textures, strict=True)
+    }
+    return Scene(textures=load_images(paths))
+
+
+@pytest.mark.parametrize(("label", "build"), EXAMPLES, ids=[label for label, _ in EXAMPLES])
+def test_example_matches_reference(
+    label: str, build: MaterialBuild, vulkan: Any, spirv_val: str
+) -> None:
+    """test_reference.py's check: the same random fragments, kept masks and tolerance."""
+    seed = sum(label.encode())
+    fragments = random_fragments(np.random.default_rng(seed), VULKAN_COUNT)
+    scene = _scene(build)
+    gpu, written = run_fragments_vulkan(build.shaders, fragments, scene, spirv_val)
+    ref, kept = shade(build.material, fragments, scene)
+    assert np.isfinite(gpu).all()
+    settled = np.ones(fragments.count, dtype=bool)
+    if build.material.ir.blend == "masked":
+        alpha = fields(build.material, fragments, scene)["alpha"][:, 0]
+        cutoff = float(np.float32(build.material.ir.cutoff or 0.0))
+        settled = ~(np.abs(alpha - cutoff) < MASK_BAND)
+        assert 0 < kept.sum() < fragments.count
+    disagree = np.flatnonzero((written != kept) & settled)
+    assert len(disagree) == 0, f"kept masks differ at fragments {disagree[:10]}"
+    report = report_error(gpu, ref, written & kept)
+    assert report["count"] > 0
+    worst = report["worst_fragment"]
+    assert report["max_all"] <= TOLERANCE, (
+        f"max error {report['max_all']:.3g} at fragment {worst}: gpu {gpu[worst]}, ref {ref[worst]}"
+    )
+
+
+# ---- the real vertex stage ----
+
+QUAD = {
+    "VertexPosition": [(-1, -1, 0), (1, -1, 0), (-1, 1, 0), (1, 1, 0)],
+    "VertexTexCoord": [(0, 0), (1, 0), (0, 1), (1, 1)],
+    "VertexNormal": [(0, 0, 1)] * 4,
+    "VertexTangent": [(1, 0, 0, 1)] * 4,
+}
+
+
+def render_material(shaders: Shaders, uniforms: dict[str, Any], size: int = 8) -> np.ndarray:
+    """The material's own two stages on a full-screen quad (identity matrices), rows bottom
+    to top as GL reads them."""
+    values = _values(shaders, Scene()) | {
+        "MVP": np.eye(4),
+        "ModelViewMatrix": np.eye(4),
+        "NormalMatrix": np.eye(3),
+    }
+    for param in shaders.interface.params:  # uniforms by param name, as tests/gpu.py takes them
+        values[param.name] = uniforms.get(param.param, values[param.name])
+    values |= {k: v for k, v in uniforms.items() if k[0].isupper()}
+    blocks = {b.binding: _pack(b, values) for b in uniform_blocks(shaders.interface)}
+    vertices = {ATTRIBUTE_LOCATIONS[n]: QUAD[n] for n, _ in shaders.interface.attributes}
+    image = render_spirv(
+        compile_spirv(shaders.vertex, "vertex"),
+        compile_spirv(shaders.fragment, "fragment"),
+        blocks,
+        size=(size, size),
+        vertices=vertices,
+        topology="triangle-strip",
+    )
+    return image[::-1]
+
+
+def test_the_real_vertex_stage_agrees_with_the_harness(vulkan: Any) -> None:
+    """Gold (eye space, specular) through its own vertex shader: the vertex block at binding
+    0 carries the matrices; on the quad (identity matrices, normal +z) pixel centre p sees
+    Normal = (0, 0, 1) and ViewDir = -p, as the harness feeds it (test_reference.py's check)."""
+    build = next(b for _, b in EXAMPLES if b.material.ir.name == "Gold")
+    assert {b.binding for b in uniform_blocks(build.shaders.interface)} == {
+        VERTEX_BINDING,
+        MATERIAL_BINDING,
+    }
+    size, light = 16, (0.3, 0.4, 0.8)
+    quad = render_material(build.shaders, {"LightDirStatic": light}, size=size)
+    centres = (np.arange(size) + 0.5) / size * 2.0 - 1.0
+    x, y = np.meshgrid(centres, centres)  # row j = y, as GL reads back
+    position = np.stack([x.ravel(), y.ravel(), np.zeros(size * size)], axis=-1)
+    f32 = np.float32
+    fragments = Fragments.make(
+        size * size,
+        normal=(0.0, 0.0, 1.0),
+        light_dir=np.asarray(light, f32).astype(np.float64),
+        view_dir=(-position).astype(f32).astype(np.float64),
+    )
+    gpu, written = run_fragments_vulkan(build.shaders, fragments)
+    assert written.all()
+    assert np.abs(gpu - quad.reshape(-1, 4)).max() <= 1e-4
+    ref, _ = shade(build.material, fragments)
+    assert np.abs(gpu - ref).max() <= TOLERANCE
+
+
+# ---- the node edge cases and the finite final colour ----
+
+
+def _focus(node: str, type_name: str) -> Shaders:
+    analysis = analyse(Source("edge.mat", _node_material(node, type_name)))
+    typed = analysis.typed[0]
+    assert typed is not None and not analysis.has_errors
+    focused = focus_on(typed, "v")
+    assert focused is not None
+    lean = optimise(focused, PassOptions(narrow=False))
+    options = GlslOptions(raw_output=True, target="vulkan")
+    return generate(lean, analysis.source, options=options)
+
+
+@pytest.mark.parametrize("node", sorted({case[0] for case in EDGES}))
+def test_edges_on_vulkan(node: str, vulkan: Any) -> None:
+    """test_node_edges_gpu's cases, each node at float and vec4 width, one fragment each."""
+    cases = [(args, want) for name, args, want in EDGES if name == node]
+    tolerance = 2e-5 if node in ("power", "log") else 1e-6
+    scalar, vector = _focus(node, "float"), _focus(node, "vec4")
+    one = Fragments.make(1)
+    for start in range(0, len(cases), 4):
+        chunk = cases[start : start + 4]
+        columns = list(zip(*[args for args, _ in chunk], strict=True))
+        lanes_in = {
+            p: tuple(c) + (0.0,) * (4 - len(c)) for p, c in zip("abc", columns, strict=False)
+        }
+        lanes = run_fragments_vulkan(vector, one, Scene(params=lanes_in))[0][0]
+        for lane, (args, want) in enumerate(chunk):
+            single_in = {p: (a,) for p, a in zip("abc", args, strict=False)}
+            single = run_fragments_vulkan(scalar, one, Scene(params=single_in))[0][0, 0]
+            for got in (float(lanes[lane]), float(single), apply_reference(node, args)):
+                assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
+
+
+def _close(got: float, want: float, relative: float) -> bool:
+    if math.isinf(want):
+        return got == want
+    return abs(got - want) <= relative * max(1.0, abs(want))
+
+
+@pytest.mark.parametrize("uniforms", EXTREMES, ids=lambda u: ",".join(u))
+def test_final_colour_is_always_finite(uniforms: dict[str, Any], vulkan: Any) -> None:
+    compilation = compile_source(Source("extreme.mat", LIT), CompileOptions(target="vulkan"))
+    assert compilation.ok
+    image = render_material(compilation.builds[0].shaders, uniforms)
+    assert np.isfinite(image).all()
+    assert (image >= 0.0).all() and (image <= 1.0).all()
+
+
+def test_uniform_block_packing_is_std140() -> None:
+    from matc.backends.glsl.target import std140
+
+    assert std140(["vec3", "float", "vec2", "mat3", "float", "mat4"]) == (
+        [0, 12, 16, 32, 80, 96],
+        160,
+    )
+    assert struct.calcsize("<16f") == 64
+
+
+def test_harness_sees_a_wrong_value(vulkan: Any) -> None:
+    """The harness is not blind: a param moved by 0.01 is seen."""
+    shaders = _focus("add", "float")
+    one = Fragments.make(1)
+    got = run_fragments_vulkan(shaders, one, Scene(params={"a": (1.0,), "b": (2.0,)}))[0][0, 0]
+    assert got == 3.0
+    got = run_fragments_vulkan(shaders, one, Scene(params={"a": (1.01,), "b": (2.0,)}))[0][0, 0]
+    assert abs(got - 3.0) > 5e-3
+
+
+# ---- exact arithmetic: what the SPIR-V asks for, and what lavapipe does through naga ----
+
+
+def _raw(text: str, optimised: bool = True) -> tuple[Shaders, np.ndarray, np.ndarray]:
+    """The binding `out` per fragment of test_numerics_gpu's u ramp: the shaders, the GPU's
+    float32 value and the float64 reference."""
+    analysis = analyse(Source("chain.mat", text))
+    typed = analysis.typed[0]
+    assert typed is not None and not analysis.has_errors
+    focused = focus_on(typed, "out")
+    assert focused is not None
+    lean = optimise(focused, PassOptions(optimise=optimised, narrow=False))
+    shaders = generate(lean, analysis.source, options=GlslOptions(raw_output=True, target="vulkan"))
+    gpu, _ = run_fragments_vulkan(shaders, _fragments())
+    return shaders, gpu.astype(np.float64), fields(lean, _fragments())["color"]
+
+
+def test_the_spirv_asks_for_exact_arithmetic(spirv_val: str) -> None:
+    """`precise` becomes NoContraction on every operation of the chain: what a Vulkan driver
+    that reads the SPIR-V itself (Mesa's RADV, ANV, lavapipe without naga) honours."""
+    shaders, _, _ = _raw(CHAIN)
+    spirv = compile_spirv(shaders.fragment, "fragment")
+    assert _validate(spirv_val, spirv) == ""
+    words = np.frombuffer(spirv, dtype="<u4")
+    op_decorate, no_contraction = 71, 42
+    decorations = [
+        index
+        for index in range(5, len(words) - 2)
+        if words[index] == (3 << 16 | op_decorate) and words[index + 2] == no_contraction
+    ]
+    assert len(decorations) >= 200  # one per product at least
+
+
+# What lavapipe computes through wgpu, whatever the SPIR-V says: naga, which wgpu runs every
+# SPIR-V module through, drops NoContraction, and lavapipe's optimiser then reassociates and
+# folds x * 0 and x - x as Mesa GL does without `precise`. Each test shows one rewrite from
+# docs/language.md's list ("Exact arithmetic", the vulkan target); should one start to hold,
+# the test fails and the list is out of date.
+
+
+def test_listed_lavapipe_reassociates_a_chain_of_products() -> None:
+    """u * 1.5636 * ... (200 products) is u * 1.5636^200 = u * inf: +inf where the chain is
+    finite (0 < u <= 0.507), NaN at u = 0 (the reference: 0)."""
+    _, gpu, ref = _raw(CHAIN)
+    gpu, ref = gpu[:, 0], ref[:, 0]
+    finite = np.isfinite(ref) & (U > 0.0)
+    assert finite.sum() == 7 and np.isinf(gpu[finite]).all()
+    assert ref[0] == 0.0 and np.isnan(gpu[0])
+    assert (np.isinf(gpu[~np.isfinite(ref)])).all()  # where the chain overflows, both agree
+
+
+def test_listed_lavapipe_folds_cancelling_overflow() -> None:
+    """At u = 1: inf - inf (twice - twice, s * s - s * s) is 0, not NaN; inf * zero stays
+    NaN, zero being a runtime value (texcoord().y)."""
+    _, gpu, ref = _raw(CANCEL)
+    assert np.isnan(ref[-1]).all()
+    assert np.isnan(gpu[-1, 0]) and gpu[-1, 1] == 0.0 and gpu[-1, 2] == 0.0
+
+
+@pytest.mark.parametrize("optimised", [True, False], ids=["-O", "-O0"])
+def test_listed_lavapipe_folds_the_masked_alpha_inf_minus_inf(optimised: bool) -> None:
+    """alpha = big - big with big = inf (params): 0 on lavapipe, so every fragment is
+    discarded; the reference keeps all but u = 0 (NaN is not below the cutoff)."""
+    compilation = compile_source(
+        Source("m.mat", MASKED), CompileOptions(optimise=optimised, target="vulkan")
+    )
+    assert compilation.ok
+    build = compilation.builds[0]
+    _, kept = run_fragments_vulkan(build.shaders, _fragments())
+    _, ref_kept = shade(build.material, _fragments())
+    assert ref_kept[1:].all() and not ref_kept[0]
+    assert not kept.any()
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "material R {\n shading unlit\n param k: float = 1.5636\n param n: float = 3e38\n"
+        " v = texcoord().x * n\n out = (v * k) * k - (v * k) * k\n output { color = out }\n}\n",
+        "material R {\n shading unlit\n param a: float = 1e30\n param b: float = 2\n"
+        " out = lerp(texcoord().x * a, a * b, 0.5)\n output { color = out }\n}\n",
+    ],
+    ids=["cancel", "lerp"],
+)
+def test_what_is_not_cancelling_infinity_matches(text: str) -> None:
+    """Where no inf or NaN has to survive a rewrite, the values match the reference: finite
+    operands by params only (no constant for lavapipe to fold)."""
+    _, gpu, ref = _raw(text)
+    finite = np.isfinite(ref[:, 0])
+    assert finite.any()
+    assert np.allclose(gpu[finite, 0], ref[finite, 0], rtol=1e-6, atol=0.0)
