@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -329,3 +331,41 @@ def test_lavapipe_rewrites_what_wgsl_cannot_forbid() -> None:
     short += "    output { color = out }\n}\n"
     got, want = _raw_all(short)
     assert np.allclose(got[:, 0], want[:, 0], rtol=2 * 2.0**-24, atol=0.0)
+
+
+def test_build_writes_the_module_and_its_manifest(tmp_path: Path) -> None:
+    example = ROOT / "examples" / "basic.mat"
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "matc",
+            "build",
+            "--target",
+            "wgsl",
+            "-o",
+            str(tmp_path),
+            str(example),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["Stone.json", "Stone.wgsl"]
+    data = json.loads((tmp_path / "Stone.json").read_text())
+    assert data["shaders"]["module"] == "Stone.wgsl"
+    assert data["shaders"]["vertex_entry"] == "vs_main"
+    bindings = data["bindings"]
+    assert [t["binding"] for t in bindings["textures"]] == [1, 3, 5]
+    assert [s["binding"] for s in bindings["samplers"]] == [2, 4, 6]
+    offsets = {m["name"]: m["offset"] for m in bindings["uniform_blocks"][0]["members"]}
+    assert offsets["MVP"] == 0 and offsets["NormalMatrix"] == 128
+    assert validate_wgsl((tmp_path / "Stone.wgsl").read_text()) == []
+
+
+def test_print_writes_the_module(tmp_path: Path) -> None:
+    example = ROOT / "examples" / "materials.mat"
+    command = [sys.executable, "-m", "matc", "build", "--target", "wgsl", "--print", str(example)]
+    done = subprocess.run(command, capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.count("\nfn fs_main(") == 3 and not any(tmp_path.iterdir())

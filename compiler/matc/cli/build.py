@@ -12,11 +12,14 @@ import errno
 import os
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
+from matc import __version__
+from matc.backends import wgsl
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
 from matc.backends.glsl.spirv import SpirvError, compile_spirv
+from matc.backends.wgsl.output import material_files
 from matc.cli.common import (
     Report,
     compile_all,
@@ -41,6 +44,7 @@ class Destination:
     depfile: str | None = None  # --depfile FILE
     per_input_depfile: bool = False  # -MD
     rule_target: str | None = None  # -MT
+    wgsl: bool = False  # --target wgsl: NAME.wgsl and its manifest
 
 
 @dataclass(frozen=True)
@@ -49,12 +53,19 @@ class _Rule:
     prerequisites: list[str]
 
 
-def outputs(compilation: Compilation, folder: str) -> tuple[dict[str, str | bytes], list[Report]]:
+def outputs(
+    compilation: Compilation, folder: str, wgsl_module: bool = False
+) -> tuple[dict[str, str | bytes], list[Report]]:
     """The files of each material, and E033 for each whose SPIR-V glslang did not make."""
     files: dict[str, str | bytes] = {}
     problems: list[Report] = []
     for build in compilation.builds:
         name = build.material.ir.name
+        if wgsl_module:
+            source = compilation.analysis.source
+            module = material_files(build.material, build.manifest, source, folder, __version__)
+            files.update(module)
+            continue
         files[os.path.join(folder, f"{name}.frag")] = build.shaders.fragment
         files[os.path.join(folder, f"{name}.vert")] = build.shaders.vertex
         files[os.path.join(folder, f"{name}.json")] = build.manifest.text(folder)
@@ -79,7 +90,7 @@ def build_files(
     rules: dict[str, _Rule] = {}
     spirv_problems: list[Report] = []
     for compilation in compilations:
-        written, not_made = outputs(compilation, to.folder)
+        written, not_made = outputs(compilation, to.folder, to.wgsl)
         spirv_problems += not_made
         files.update(written)
         if to.per_input_depfile:
@@ -161,10 +172,10 @@ def add_parser(commands: Any) -> None:
     build.add_argument("-o", "--output", default=".", metavar="DIR", help="output folder")
     build.add_argument(
         "--target",
-        choices=sorted(TARGETS),
+        choices=sorted([*TARGETS, wgsl.TARGET]),
         default=DEFAULT_TARGET,
         help=f"GLSL dialect (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3;"
-        " vulkan: GLSL 4.50 and its SPIR-V)",
+        " vulkan: GLSL 4.50 and its SPIR-V; wgsl: one WebGPU module)",
     )
     build.add_argument("--print", action="store_true", help="print the fragment shader only")
     build.add_argument("--depfile", metavar="FILE", help="write a make rule of the inputs")
@@ -175,7 +186,10 @@ def add_parser(commands: Any) -> None:
 
 
 def cmd_build(args: argparse.Namespace) -> int:
-    results = compile_all(args.files, compile_options(args))
+    options = compile_options(args)
+    if args.target == wgsl.TARGET:  # the WGSL writer runs on the compiled material
+        options = replace(options, target=DEFAULT_TARGET)
+    results = compile_all(args.files, options)
     reports = reports_of(results) + missing_material(results, args.material)
     print_reports(reports, args.diagnostics_format)
     if failed(reports):
@@ -188,9 +202,13 @@ def cmd_build(args: argparse.Namespace) -> int:
     if args.print:
         for compilation in compilations:
             for build in compilation.builds:
-                sys.stdout.write(build.shaders.fragment)
+                if args.target == wgsl.TARGET:
+                    source = compilation.analysis.source
+                    sys.stdout.write(wgsl.generate(build.material, source, __version__).text)
+                else:
+                    sys.stdout.write(build.shaders.fragment)
         return 0
-    to = Destination(args.output, args.depfile, args.MD, args.MT)
+    to = Destination(args.output, args.depfile, args.MD, args.MT, args.target == wgsl.TARGET)
     files, problems = build_files(compilations, to)
     problems = problems or write(files, compilations)
     if problems:

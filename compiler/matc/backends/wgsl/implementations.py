@@ -28,6 +28,8 @@ class Implementation:
     template: str  # over the promoted arguments ({helper}: the helper at the node's width)
     precedence: int = PREC_ATOM
     helper: Helper | None = None
+    # where the operands are scalars and WGSL's built-in takes only vectors (dot)
+    scalar: Implementation | None = None
 
 
 def _call(name: str) -> Implementation:

@@ -246,8 +246,10 @@ class _Writer:
         definition = BY_NAME[node.op]
         implementation = IMPLEMENTATIONS[node.op]
         ports = definition.value_ports
-        infix = implementation.precedence < PREC_ATOM
         operand = operand_width(ports, [self.m.nodes[a].width for a in node.args])
+        if implementation.scalar is not None and operand == 1:
+            implementation = implementation.scalar
+        infix = implementation.precedence < PREC_ATOM
         constant = bool(node.args) and all(self.values[a].constant for a in node.args)
         runtime = constant and implementation.helper is None  # else naga folds it
         args = []
