@@ -21,6 +21,8 @@ import numpy as np
 import pytest
 from conftest import GOLDEN, example_files
 from fragment_harness import load_images, report_error
+from hypothesis import HealthCheck, given, settings
+from strategies import materials
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _close, _node_material, apply_reference
 from test_numerics_gpu import CANCEL, CHAIN, EXTREME_LERPS, U, _fragments
 from test_reference import MASK_BAND, TOLERANCE, random_fragments
@@ -369,3 +371,23 @@ def test_print_writes_the_module(tmp_path: Path) -> None:
     done = subprocess.run(command, capture_output=True, text=True, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("\nfn fs_main(") == 3 and not any(tmp_path.iterdir())
+
+
+@settings(
+    max_examples=60,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(text=materials())
+def test_random_materials_are_valid_wgsl(text: str) -> None:
+    """Every node at every width, folded or not (-O0 leaves operations on constants
+    alone, which naga would fold): naga accepts the module."""
+    for optimised in (True, False):
+        compilation = compile_source(
+            Source("m.mat", text), CompileOptions(optimise=optimised, check_files=False)
+        )
+        assert compilation.ok, compilation.diagnostics
+        for build in compilation.builds:
+            module = generate(build.material, Source("m.mat", text))
+            assert validate_wgsl(module.text) == [], module.text
