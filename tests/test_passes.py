@@ -82,6 +82,19 @@ def test_narrow_computes_only_what_the_main_node_reads() -> None:
     assert widths["multiply"] == 2 and widths["texture"] == 4
 
 
+def test_a_node_no_one_reads_demands_nothing_of_its_arguments() -> None:
+    """An unused texture (any node that does not narrow) leaves `u` as narrow as
+    its one reader wants, as if it were not there; dce drops it (at width 0)."""
+    body = "u = texcoord() * 2\noutput { specular = 1  shininess = u.r }"
+    unused = 't = texture("examples/textures/wood.png", uv: u)\n'
+    for text in (body, unused + body):
+        analysis = analyse(Source("examples/../t.mat", f"material T {{ {text} }}"))
+        material = analysis.typed[0]
+        assert material is not None
+        widths = {n.op: n.width for n in dce(narrow(material)).ir.nodes}
+        assert widths["multiply"] == 1 and "texture" not in widths, text
+
+
 @pytest.mark.parametrize("run", [fold, cse, narrow, dce])
 def test_a_pass_run_twice_changes_nothing_more(run: object) -> None:
     body = (

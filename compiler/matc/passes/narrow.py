@@ -7,7 +7,8 @@ users read fewer components than it has is rewritten to compute only those (a
 reduction such as dot reads its arguments whole); a constant is cut; a swizzle
 keeps the components asked of it. Values that cannot narrow (texture samples,
 params, texture coordinates, vector constructors, reductions) are cut by a
-swizzle where a narrower user reads them.
+swizzle where a narrower user reads them; one that no user reads demands
+nothing of its arguments (it is left at width 0 for dce).
 
 Before:  %0 = param tint : vec4 ; %2 = multiply (%0, %1 wood.r) : vec4   output color = %2
 After:   %0 = param tint : vec4 ; %3 = swizzle 'rgb' (%0) : vec3
@@ -46,7 +47,7 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
 
     for old, node in enumerate(m.nodes):
         args = [remap[a] for a in node.args]
-        width = need[old] if _narrowable(node) else node.width
+        width = _kept(node, need[old])
         if width == node.width:
             pass  # read whole: nothing to narrow
         elif node.op == ir.CONST:
@@ -62,6 +63,8 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
                 for port, a in zip(ports, args, strict=True)
             ]
             node = replace(node, width=width)
+        else:  # read by no one (a texture, a reduction): width 0 until dce drops it
+            node = replace(node, width=0)
         if node.op == ir.SWIZZLE and nodes[args[0]].op in CONSTRUCTORS:
             node, args = _through_constructor(node, nodes[args[0]], args, nodes)
         nodes.append(ir.with_args(node, tuple(args)))
@@ -135,6 +138,15 @@ def _narrowable(node: ir.Node) -> bool:
     )
 
 
+def _kept(node: ir.Node, need: int) -> int:
+    """The node's width after narrowing, where its users read `need` components:
+    those, where it narrows; all of them where it does not, unless no one reads
+    it (0), so that a node left for dce demands nothing of its arguments."""
+    if _narrowable(node) or (need == 0 and node.args):
+        return need
+    return node.width
+
+
 def _demand(m: ir.Material) -> list[int]:
     """How many leading components of each node its users read."""
     need = [0] * len(m.nodes)
@@ -142,7 +154,7 @@ def _demand(m: ir.Material) -> list[int]:
         need[root] = max(need[root], _reads(m, field, m.nodes[root].width))
     for index in range(len(m.nodes) - 1, -1, -1):
         node = m.nodes[index]
-        width = need[index] if _narrowable(node) else node.width
+        width = _kept(node, need[index])
         if width == 0:
             continue
         widths = [m.nodes[a].width for a in node.args]
