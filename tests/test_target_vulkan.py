@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 import shutil
 import struct
@@ -24,6 +25,8 @@ import numpy as np
 import pytest
 from conftest import GOLDEN, example_files
 from fragment_harness import VARYING_SOURCES, load_images, report_error
+from hypothesis import HealthCheck, given, settings
+from strategies import materials
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _node_material, apply_reference
 from test_numerics_gpu import CANCEL, CHAIN, MASKED, U, _fragments
 from test_reference import COUNT, MASK_BAND, TOLERANCE, random_fragments
@@ -41,7 +44,15 @@ from matc.backends.glsl.target import (
     uniform_blocks,
 )
 from matc.cli import main
-from matc.driver import CompileOptions, MaterialBuild, analyse, compile_source, focus_on, load
+from matc.driver import (
+    CompileOptions,
+    MaterialBuild,
+    analyse,
+    compile_source,
+    focus_on,
+    load,
+    preview_shaders,
+)
 from matc.passes import PassOptions, optimise
 from matc.reference import Fragments, Scene, fields, shade
 from matc.syntax.source import Source
@@ -563,3 +574,39 @@ def test_what_is_not_cancelling_infinity_matches(text: str) -> None:
     finite = np.isfinite(ref[:, 0])
     assert finite.any()
     assert np.allclose(gpu[finite, 0], ref[finite, 0], rtol=1e-6, atol=0.0)
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A folder with `textures` -> examples/textures, where the .mat files go."""
+    folder = tmp_path_factory.mktemp("vulkan")
+    os.symlink(ROOT / "examples" / "textures", folder / "textures", target_is_directory=True)
+    return folder
+
+
+@settings(
+    max_examples=15,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+@given(text=materials())
+def test_random_materials_compile_to_valid_spirv(
+    text: str, spirv_val: str, workspace: Path
+) -> None:
+    """Every node at every width (tests/strategies.py), and a binding's own preview shader:
+    glslang takes the GLSL 4.50 and spirv-val the SPIR-V."""
+    path = workspace / "m.mat"
+    path.write_text(text)
+    source, _ = load(str(path))
+    compilation = compile_source(source, CompileOptions(target="vulkan"))
+    assert compilation.ok
+    for build in compilation.builds:
+        for stage in ("fragment", "vertex"):
+            assert _validate(spirv_val, compile_spirv(getattr(build.shaders, stage), stage)) == ""
+    typed = analyse(source).typed[0]
+    assert typed is not None
+    for binding in typed.ir.bindings[:1]:
+        shaders = preview_shaders(typed, binding.name, source, "vulkan")
+        assert shaders is not None
+        assert _validate(spirv_val, compile_spirv(shaders.fragment, "fragment")) == ""
