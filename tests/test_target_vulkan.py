@@ -10,6 +10,7 @@ locations the manifest gives. What lavapipe rewrites whatever the shader says (n
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -18,6 +19,7 @@ import shutil
 import struct
 import subprocess
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +30,11 @@ from fragment_harness import VARYING_SOURCES, load_images, report_error
 from hypothesis import HealthCheck, given, settings
 from strategies import materials
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _node_material, apply_reference
+from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
+from test_node_edges_property import _arity as property_arity
+from test_node_edges_property import _as_float32 as as_float32
+from test_node_edges_property import _node_material as property_material
+from test_node_edges_property import _specials as property_specials
 from test_numerics_gpu import CANCEL, CHAIN, MASKED, U, _fragments
 from test_reference import COUNT, MASK_BAND, TOLERANCE, random_fragments
 from wgpu_harness import Texture, count_spirv_instructions, device, render_spirv
@@ -610,3 +617,63 @@ def test_random_materials_compile_to_valid_spirv(
         shaders = preview_shaders(typed, binding.name, source, "vulkan")
         assert shaders is not None
         assert _validate(spirv_val, compile_spirv(shaders.fragment, "fragment")) == ""
+
+
+# ---- the numerical property tests (tests/test_node_edges_property.py) on vulkan ----
+
+
+class VulkanLanes:
+    """A node compiled once with vec4 params (its preview shader, raw), one point per four
+    cases, each point a draw with its own params: test_node_edges_property's Lanes."""
+
+    def __init__(self, node: str) -> None:
+        analysis = analyse(Source("edge.mat", property_material(node)))
+        assert not analysis.has_errors, analysis.diagnostics
+        typed = analysis.typed[0]
+        assert typed is not None
+        shaders = preview_shaders(typed, "v", analysis.source, "vulkan")
+        assert shaders is not None
+        self.shaders, self.params = shaders, "abc"[: property_arity(node)]
+        self.fragment = compile_spirv(shaders.fragment, "fragment")
+        self.vertex = compile_spirv(_harness_vertex(shaders), "vertex")
+        blocks = uniform_blocks(shaders.interface)
+        self.block = next(b for b in blocks if b.binding == MATERIAL_BINDING)
+
+    def __call__(self, cases: Sequence[Sequence[float]]) -> list[float]:
+        chunks = [list(cases[i : i + 4]) for i in range(0, len(cases), 4)]
+        values = _values(self.shaders, Scene())
+        draws = []
+        for index, chunk in enumerate(chunks):
+            padded = chunk + [(0.0,) * len(self.params)] * (4 - len(chunk))
+            columns = dict(zip(self.params, zip(*padded, strict=True), strict=True))
+            names = {p.param: p.name for p in self.shaders.interface.params}
+            params = {names[p]: column for p, column in columns.items() if p in names}
+            draws.append((index, 1, {MATERIAL_BINDING: _pack(self.block, values | params)}))
+        width = min(len(chunks), ROW)
+        height = math.ceil(len(chunks) / width)
+        pixel = np.arange(len(chunks))
+        position = np.stack([pixel % width, pixel // width], axis=-1) + 0.5
+        position = position / np.array([width, height]) * 2.0 - 1.0
+        image = render_spirv(
+            self.vertex,
+            self.fragment,
+            size=(width, height),
+            vertices=[position],
+            topology="point-list",
+            draws=draws,
+        )
+        lanes = image[::-1].reshape(-1, 4)[: len(chunks)].reshape(-1)
+        return [float(v) for v in lanes[: len(cases)]]
+
+
+@pytest.mark.parametrize("node", PURE)
+def test_node_on_the_grid_of_specials(node: str, vulkan: Any) -> None:
+    """Every combination of the special values, with test_node_edges_property's verdict
+    (its tolerances, flushed subnormals, overflow)."""
+    arity = property_arity(node)
+    specials = property_specials(node) if arity < 3 else TERNARY_SPECIALS
+    cases = [as_float32(c) for c in itertools.product(specials, repeat=arity)]
+    problems = failures(node, cases, VulkanLanes(node)(cases))
+    assert not problems, f"{len(problems)} of {len(cases)} cases of {node}:\n" + "\n".join(
+        problems[:10]
+    )
