@@ -46,7 +46,7 @@ from shader_tools import glslang_errors
 from matc.driver import analyse, preview_shaders
 from matc.evaluate import apply
 from matc.ir import Node
-from matc.ir.nodes import BY_NAME, MOD_QUOTIENT_LIMIT, NODES, is_pure
+from matc.ir.nodes import BY_NAME, ELEMENTWISE, MOD_QUOTIENT_LIMIT, NODES, is_pure
 from matc.ir.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL
 from matc.syntax.source import Source
 
@@ -207,7 +207,9 @@ TOLERANCES: dict[str, Tolerance] = {
     ),
 }
 
-PURE = tuple(sorted(node.name for node in NODES if is_pure(node)))
+# The elementwise nodes, a case per lane; reductions (dot) read every lane:
+# tests/test_node_edges_reduction.py holds them to the reference.
+PURE = tuple(sorted(n.name for n in NODES if is_pure(n) and n.shape is ELEMENTWISE))
 SIGN_OF_ZERO_EXACT = frozenset({"negate", "abs"})
 
 

@@ -212,6 +212,7 @@ def test_only_arithmetic_documents_overflow() -> None:
         "divide",
         "power",
         "lerp",
+        "dot",
     }
 
 
@@ -294,6 +295,7 @@ ORDINARY_CASES = [
     ("abs", (-2.5,), 2.5),
     ("abs", (1.5,), 1.5),
     ("fract", (1.25,), 0.25),
+    ("dot", (1.5, -2.0), -3.0),  # floats: the product
     ("fract", (-1.25,), 0.75),
     ("mod", (7.5, 2.0), 1.5),
     ("clamp", (-0.5, 0.0, 1.0), 0.0),

@@ -249,6 +249,14 @@ def _clamp(x: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
     return np.minimum(np.maximum(x, lo), hi)
 
 
+def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
+    """The sum of the products, each product in the float32 range (so 1e20 * 1e20
+    overflows where the GPU's does), the sum in float64 rounded to that range."""
+    r = float32_range
+    with np.errstate(all="ignore"):
+        return r(np.sum(r(a * b), axis=-1, keepdims=True))
+
+
 def _arith(op: Callable[..., FloatArray]) -> Evaluate:
     """An IEEE numpy operation, quiet about overflow (the result says it)."""
 
@@ -397,6 +405,16 @@ NODES: tuple[NodeDef, ...] = (
         "the range gives ±inf.",
         _lerp,
         decide=_decide_lerp,
+    ),
+    _math(
+        "dot",
+        (_A, _B),
+        "The dot product a.x * b.x + a.y * b.y + ...: a float. The arguments are promoted "
+        "to the wider one's width, so dot(2, v) is 2 * (v.x + v.y + v.z).",
+        "IEEE: a product or the sum that overflows gives ±inf; inf * 0, and products that "
+        "overflow with opposite signs, give NaN, which the final colour maps to 0.",
+        _dot,
+        shape=REDUCTION,
     ),
     NodeDef(
         kinds.TEXTURE,

@@ -62,6 +62,8 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "mod": _guarded(helpers.MOD),
     "clamp": Implementation("min(max({0}, {1}), {2})"),
     "lerp": _guarded(helpers.LERP),
+    # a reduction; WGSL's dot takes vectors only: of two floats, their product
+    "dot": Implementation("dot({0}, {1})", scalar=Implementation("{0} * {1}", PREC_PRODUCT)),
     ir.TEXTURE: Implementation("textureSample({texture}, {sampler}, {0})"),
     ir.TEXCOORD: Implementation("varyings.TexCoord"),
     **{v: Implementation(f"{v}f({{args}})") for v in ir.VECTORS},
