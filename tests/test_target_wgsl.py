@@ -373,6 +373,29 @@ def test_print_writes_the_module(tmp_path: Path) -> None:
     assert done.stdout.count("\nfn fs_main(") == 3 and not any(tmp_path.iterdir())
 
 
+@pytest.mark.parametrize("optimised", [True, False], ids=["-O", "-O0"])
+def test_dot_of_vectors_and_of_floats(optimised: bool) -> None:
+    """WGSL's dot takes vectors only: of two floats the module writes their product."""
+    text = (
+        "material D {\n    shading unlit\n    param a: vec3 = vec3(1, 2, 3)\n"
+        "    param s: float = 2\n    u = texcoord().x\n"
+        "    out = vec3(dot(a, vec3(u, 1, 0.5)), dot(s, u), dot(2, 3))\n"
+        "    output { color = out }\n}\n"
+    )
+    analysis = analyse(Source("d.mat", text))
+    assert not analysis.has_errors, analysis.diagnostics
+    typed = analysis.typed[0]
+    assert typed is not None
+    focused = focus_on(typed, "out")
+    assert focused is not None
+    lean = optimise(focused, PassOptions(optimise=optimised, narrow=False))
+    module = generate(lean, analysis.source, options=WgslOptions(raw_output=True))
+    assert "dot(uniforms.a, " in module.text and "uniforms.s * u" in module.text
+    gpu, _ = run_wgsl_fragments(module, _fragments())
+    want = fields(lean, _fragments())["color"]
+    assert np.allclose(gpu[:, :3], want, rtol=4 * 2.0**-24, atol=0.0)
+
+
 @settings(
     max_examples=60,
     deadline=None,
