@@ -10,10 +10,12 @@ cases) and the final colour is finite whatever the inputs.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import subprocess
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,10 +26,15 @@ from fragment_harness import load_images, report_error
 from hypothesis import HealthCheck, given, settings
 from strategies import materials
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _close, _node_material, apply_reference
+from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
+from test_node_edges_property import _arity as property_arity
+from test_node_edges_property import _as_float32 as as_float32
+from test_node_edges_property import _node_material as property_material
+from test_node_edges_property import _specials as property_specials
 from test_numerics_gpu import CANCEL, CHAIN, EXTREME_LERPS, U, _fragments
 from test_reference import MASK_BAND, TOLERANCE, random_fragments
 from wgpu_harness import render_wgsl, validate_wgsl
-from wgsl_fragment_harness import pack_uniforms, run_wgsl_fragments
+from wgsl_fragment_harness import harness_source, pack_uniforms, run_wgsl_fragments
 
 from matc import __version__
 from matc.backends.wgsl import WgslOptions, generate
@@ -414,3 +421,61 @@ def test_random_materials_are_valid_wgsl(text: str) -> None:
         for build in compilation.builds:
             module = generate(build.material, Source("m.mat", text))
             assert validate_wgsl(module.text) == [], module.text
+
+
+# ---- the numerical property tests (tests/test_node_edges_property.py) on WGSL ----
+
+
+class WgslLanes:
+    """A node compiled once with vec4 params (its preview module, raw), one point per
+    four cases, each point a draw with its own uniform buffer."""
+
+    def __init__(self, node: str) -> None:
+        analysis = analyse(Source("edge.mat", property_material(node)))
+        assert not analysis.has_errors, analysis.diagnostics
+        typed = analysis.typed[0]
+        assert typed is not None
+        focused = focus_on(typed, "v")
+        assert focused is not None
+        lean = optimise(focused, PassOptions(narrow=False))
+        self.module = generate(lean, analysis.source, options=WgslOptions(raw_output=True))
+        assert validate_wgsl(self.module.text) == []
+        self.params = "abc"[: property_arity(node)]
+
+    def __call__(self, cases: Sequence[Sequence[float]]) -> list[float]:
+        chunks = [list(cases[i : i + 4]) for i in range(0, len(cases), 4)]
+        names = {p.param: p.name for p in self.module.interface.params}
+        draws = []
+        for index, chunk in enumerate(chunks):
+            padded = chunk + [(0.0,) * len(self.params)] * (4 - len(chunk))
+            columns = dict(zip(self.params, zip(*padded, strict=True), strict=True))
+            values = {names[p]: column for p, column in columns.items() if p in names}
+            draws.append((index, 1, pack_uniforms(self.module, values)))
+        width = min(len(chunks), 256)
+        height = math.ceil(len(chunks) / width)
+        pixel = np.arange(len(chunks))
+        px, py = pixel % width, pixel // width
+        position = np.stack([(px + 0.5) / width * 2 - 1, 1 - (py + 0.5) / height * 2], axis=-1)
+        image = render_wgsl(
+            harness_source(self.module),
+            size=(width, height),
+            vertices=[position],
+            topology="point-list",
+            vertex_entry="harness_vs",
+            draws=draws,
+        )
+        lanes = image[py, px].reshape(-1)
+        return [float(v) for v in lanes[: len(cases)]]
+
+
+@pytest.mark.parametrize("node", PURE)
+def test_node_on_the_grid_of_specials(node: str) -> None:
+    """Every combination of the special values, with test_node_edges_property's verdict
+    (its tolerances, flushed subnormals, overflow)."""
+    arity = property_arity(node)
+    specials = property_specials(node) if arity < 3 else TERNARY_SPECIALS
+    cases = [as_float32(c) for c in itertools.product(specials, repeat=arity)]
+    problems = failures(node, cases, WgslLanes(node)(cases))
+    assert not problems, f"{len(problems)} of {len(cases)} cases of {node}:\n" + "\n".join(
+        problems[:10]
+    )
