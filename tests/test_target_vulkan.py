@@ -677,3 +677,28 @@ def test_node_on_the_grid_of_specials(node: str, vulkan: Any) -> None:
     assert not problems, f"{len(problems)} of {len(cases)} cases of {node}:\n" + "\n".join(
         problems[:10]
     )
+
+
+def test_vulkan_glsl_words_are_reserved(spirv_val: str) -> None:
+    """GL_KHR_vulkan_glsl's types (sampler, texture2D, subpassInput, ...) are names in the
+    other dialects, words in this one: a binding or param so named is renamed here only."""
+    text = """material K {
+    shading unlit
+    param sampler: float = 0.5
+    texture2D = texcoord().x * sampler
+    subpassInput = texture2D * 2
+    output { color = subpassInput + texture2D }
+}
+"""
+    for target, renamed in (("vulkan", True), ("glsl400", False)):
+        compilation = compile_source(Source("k.mat", text), CompileOptions(target=target))
+        assert compilation.ok
+        fragment = compilation.builds[0].shaders.fragment
+        assert ("float texture2D_ = " in fragment) is renamed
+    spirv = compile_spirv(fragment_of(text), "fragment")
+    assert _validate(spirv_val, spirv) == ""
+
+
+def fragment_of(text: str) -> str:
+    compilation = compile_source(Source("k.mat", text), CompileOptions(target="vulkan"))
+    return str(compilation.builds[0].shaders.fragment)

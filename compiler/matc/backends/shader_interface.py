@@ -159,11 +159,14 @@ class Interface:
         ]
 
 
-def plan_interface(material: ir.TypedMaterial, source: Source) -> Interface:
+def plan_interface(
+    material: ir.TypedMaterial, source: Source, reserved: frozenset[str] = frozenset()
+) -> Interface:
+    """`reserved`: a dialect's words beyond GLSL_RESERVED (Vulkan GLSL's texture2D, ...)."""
     m = material.ir
     fields = dict(m.outputs)
     lit = m.shading != "unlit"
-    namer = Namer(reserved=GLSL_RESERVED, reserved_prefixes=GLSL_PREFIXES)
+    namer = Namer(reserved=GLSL_RESERVED | reserved, reserved_prefixes=GLSL_PREFIXES)
     params = tuple(
         UniformParam(
             namer.allocate(node.attr),

@@ -40,7 +40,23 @@ class Target:
     local_qualifier: str  # in front of every local of main
     output_declaration: str
     explicit_layout: bool = False  # Vulkan GLSL: blocks, set/binding/location, separate samplers
+    reserved: frozenset[str] = frozenset()  # words of this dialect beyond names.GLSL_RESERVED
 
+
+# GL_KHR_vulkan_glsl's types: what a generated name must not be in Vulkan GLSL
+VULKAN_RESERVED = frozenset(
+    ["sampler", "samplerShadow"]
+    + [
+        f"{prefix}{base}{kind}"
+        for prefix in ("", "i", "u")
+        for base, kinds in (
+            ("texture", ("1D", "2D", "3D", "Cube", "2DRect", "1DArray", "2DArray", "Buffer")),
+            ("texture", ("2DMS", "2DMSArray", "CubeArray")),
+            ("subpassInput", ("", "MS")),
+        )
+        for kind in kinds
+    ]
+)
 
 TARGETS = {
     target.name: target
@@ -74,6 +90,7 @@ TARGETS = {
             "precise ",
             "layout(location = 0) precise out vec4 FragColor;",
             explicit_layout=True,
+            reserved=VULKAN_RESERVED,
         ),
     )
 }

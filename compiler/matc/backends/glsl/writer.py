@@ -70,7 +70,8 @@ def generate(
     version: str = "",
     options: GlslOptions = GlslOptions(),
 ) -> Shaders:
-    interface = shader_interface.plan_interface(material, source)
+    reserved = TARGETS[options.target].reserved
+    interface = shader_interface.plan_interface(material, source, reserved)
     fragment = _FragmentWriter(material.ir, source, interface, version, options).write()
     vertex = write_vertex(material.ir, interface, source, version, TARGETS[options.target])
     return Shaders(fragment, vertex, interface)
