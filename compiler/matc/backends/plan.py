@@ -75,10 +75,3 @@ def origin(source: Source) -> str:
 def line_comment(source: Source, line: int) -> str:
     """The trailing `  // FILE.mat:LINE` of a named node's line (GLSL and WGSL alike)."""
     return f"  // {origin(source)}:{line}"
-
-
-def uses_lighting_power(material: ir.Material) -> bool:
-    """Whether the lighting raises a highlight to the shininess (the power
-    node's helper is then written whether or not a node uses it)."""
-    fields = dict(material.outputs)
-    return material.shading != "unlit" and "specular" in fields
