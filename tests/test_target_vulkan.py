@@ -690,15 +690,12 @@ def test_vulkan_glsl_words_are_reserved(spirv_val: str) -> None:
     output { color = subpassInput + texture2D }
 }
 """
-    for target, renamed in (("vulkan", True), ("glsl400", False)):
+    fragments = {}
+    for target in ("vulkan", "glsl400"):
         compilation = compile_source(Source("k.mat", text), CompileOptions(target=target))
         assert compilation.ok
-        fragment = compilation.builds[0].shaders.fragment
-        assert ("float texture2D_ = " in fragment) is renamed
-    spirv = compile_spirv(fragment_of(text), "fragment")
+        fragments[target] = compilation.builds[0].shaders.fragment
+    assert "float texture2D_ = " in fragments["vulkan"] and "sampler_;" in fragments["vulkan"]
+    assert "float texture2D = " in fragments["glsl400"]
+    spirv = compile_spirv(fragments["vulkan"], "fragment")
     assert _validate(spirv_val, spirv) == ""
-
-
-def fragment_of(text: str) -> str:
-    compilation = compile_source(Source("k.mat", text), CompileOptions(target="vulkan"))
-    return str(compilation.builds[0].shaders.fragment)
