@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 from matc import ir
 from matc.diagnostics import Diagnostic
 from matc.evaluate import constant_values, folded_values
-from matc.ir.nodes import BY_NAME, operand_width, port_width
+from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import (
     COMPONENT_SETS,
@@ -98,11 +98,12 @@ class _Checker:
         if node.op in ir.VECTORS:
             return self._construct(node, args)
         definition = BY_NAME[node.op]
-        ports = definition.value_ports
-        operand = operand_width(ports, [a.width for a in args])
-        for position, (port, arg) in enumerate(zip(ports, args, strict=True)):
-            wanted = port_width(port, operand)
+        fixed = definition.fixed_widths
+        operand = max((a.width for f, a in zip(fixed, args, strict=True) if not f), default=1)
+        for position, (port_fixed, arg) in enumerate(zip(fixed, args, strict=True)):
+            wanted = port_fixed or operand
             if arg.width > wanted:
+                port = definition.value_ports[position]
                 self.error(
                     "E022",
                     node.arg_spans[position] if node.arg_spans else arg.span,

@@ -167,6 +167,12 @@ class NodeDef:
         return self.shape.width or None
 
     @cached_property
+    def fixed_widths(self) -> tuple[int, ...]:
+        """Each value port's width if it is fixed, else 0 (a generic port takes the
+        operand width): what check and the backends read per node, precomputed."""
+        return tuple(p.width if p.kind is PortKind.FIXED else 0 for p in self.value_ports)
+
+    @cached_property
     def value_ports(self) -> tuple[Port, ...]:
         """The ports that take a value (not a file path): the node's arguments."""
         return tuple(p for p in self.ports if p.kind is not PortKind.PATH)

@@ -39,7 +39,7 @@ from matc.backends.glsl.target import (
 )
 from matc.backends.names import comment_text
 from matc.backends.plan import How, line_comment, placements
-from matc.ir.nodes import BY_NAME, operand_width, port_width
+from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import parse_swizzle, type_name
 from matc.syntax.source import Source
@@ -198,14 +198,15 @@ class _FragmentWriter:
             return f"{node.op}({', '.join(self.exprs[a][0] for a in node.args)})", PREC_ATOM
         definition = BY_NAME[node.op]
         implementation = IMPLEMENTATIONS[node.op]
-        ports = definition.value_ports
+        fixed = definition.fixed_widths
         infix = implementation.precedence < PREC_ATOM
-        operand = operand_width(ports, [self.m.nodes[a].width for a in node.args])
+        widths = [self.m.nodes[a].width for a in node.args]
+        operand = max((w for f, w in zip(fixed, widths, strict=True) if not f), default=1)
         args = []
-        for position, (port, arg) in enumerate(zip(ports, node.args, strict=True)):
+        for position, (port_fixed, arg) in enumerate(zip(fixed, node.args, strict=True)):
             text, precedence = self.exprs[arg]
-            width = self.m.nodes[arg].width
-            wanted = port_width(port, operand)
+            width = widths[position]
+            wanted = port_fixed or operand  # the node's shape: generic ports take the operand
             if infix and (width == 1 or width == wanted):
                 # GLSL's operators take a float beside a vector as it is.
                 args.append(_parenthesise(text, precedence, implementation.precedence, position))
