@@ -176,15 +176,15 @@ def plan_interface(
             source.line_col(node.span.start)[0],
         )
         for node in m.nodes
-        if node.op == "param"
+        if node.op == ir.PARAM
     )
-    paths = list(dict.fromkeys(node.attr for node in m.nodes if node.op == "texture"))
+    paths = list(dict.fromkeys(node.attr for node in m.nodes if node.op == ir.TEXTURE))
     samplers = tuple(
         Sampler(namer.allocate(_stem(path) + "_tex"), path, unit) for unit, path in enumerate(paths)
     )
     return Interface(
         lit=lit,
-        texcoord=any(node.op == "texcoord" for node in m.nodes),  # a texture's uv may be other
+        texcoord=any(node.op == ir.TEXCOORD for node in m.nodes),  # a texture's uv may be other
         normal_map=lit and "normal" in fields,
         view=lit and "specular" in fields,
         samplers=samplers,

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
-from matc import __version__
+from matc import __version__, ir
 from matc.backends import wgsl
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
 from matc.backends.glsl.spirv import SpirvError, compile_spirv
@@ -134,7 +134,7 @@ def _where_named(path: str, compilations: Sequence[Compilation]) -> tuple[Source
         for build in compilation.builds:
             base = build.material.ir.source_dir or ""
             for node in build.material.ir.nodes:
-                if node.op == "texture" and os.path.join(base, node.attr) == path:
+                if node.op == ir.TEXTURE and os.path.join(base, node.attr) == path:
                     return source, node.span
     return None
 

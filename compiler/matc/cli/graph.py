@@ -254,7 +254,7 @@ def render_previews(
     ):
         assert typed is not None
         for node in material.nodes:
-            if node.index < 0 or node.kind == "const" or not (node.live or include_unused):
+            if node.index < 0 or node.kind == ir.CONST or not (node.live or include_unused):
                 continue  # a constant shows its value (and a colour its swatch) already
             shown = _focused(typed, node.index, source)
             if shown is not None:
@@ -406,7 +406,7 @@ def _warn_missing_textures(materials: list[ir.Material], out: str) -> None:
         return
     base = os.path.dirname(out) or "."
     for material in materials:
-        for path in dict.fromkeys(n.attr for n in material.nodes if n.op == "texture"):
+        for path in dict.fromkeys(n.attr for n in material.nodes if n.op == ir.TEXTURE):
             if not os.path.isfile(os.path.join(base, path)):
                 print(
                     f"{out}: warning: texture file '{path}' does not exist beside it "

@@ -184,15 +184,15 @@ def evaluate_nodes(
 def _node_value(
     node: ir.Node, args: Sequence[FloatArray], fragments: Fragments, scene: Scene
 ) -> FloatArray:
-    if node.op == "param":
+    if node.op == ir.PARAM:
         value = scene.params.get(node.attr, node.value)
         array = np.asarray(value, dtype=np.float64).reshape(-1)
         if array.shape != (node.width,):
             raise ValueError(f"param {node.attr} takes {node.width} components, not {array.size}")
         return array
-    if node.op == "texcoord":
+    if node.op == ir.TEXCOORD:
         return fragments.texcoord
-    if node.op == "texture":
+    if node.op == ir.TEXTURE:
         image = scene.textures.get(node.attr)
         if image is None:
             raise KeyError(f"the scene has no image for {node.attr!r}")

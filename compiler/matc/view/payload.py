@@ -168,7 +168,7 @@ def referenced_textures(compilation: Compilation) -> list[str]:
         os.path.abspath(os.path.join(m.source_dir or "", node.attr))
         for m in compilation.analysis.checked
         for node in m.nodes
-        if node.op == "texture" and isinstance(node.attr, str)
+        if node.op == ir.TEXTURE and isinstance(node.attr, str)
     }
     return sorted(paths)
 

@@ -40,6 +40,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from matc import ir
 from matc.diagnostics import render_text
 from matc.driver import Compilation
 from matc.preview.meshes import MESHES
@@ -198,7 +199,7 @@ def _rejected(compilation: Compilation) -> set[str]:
         os.path.abspath(os.path.join(m.source_dir or "", node.attr))
         for m in compilation.analysis.checked
         for node in m.nodes
-        if node.op == "texture" and isinstance(node.attr, str) and node.span in spans
+        if node.op == ir.TEXTURE and isinstance(node.attr, str) and node.span in spans
     }
 
 
