@@ -9,9 +9,9 @@ no float optimisation may rewrite)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
+from matc.backends import helpers as shared
 from matc.backends.wgsl.literals import splat, wgsl_float, wgsl_type
 from matc.ir.nodes import (
     FRACT_INTEGER_LIMIT,
@@ -25,17 +25,11 @@ from matc.ir.types import FLOAT32_MIN_NORMAL
 
 
 @dataclass(frozen=True)
-class Helper:
+class Helper(shared.Helper):
     """A WGSL helper function, written once per width `w` it is called at."""
 
-    name: str  # the name at width w is f"{name}_{wgsl_type(w)}"
-    params: tuple[str, ...]
-    doc: str
-    body: Callable[[int], str]  # width -> the statements inside the braces
-    needs: tuple[Helper, ...] = ()  # helpers the body calls, at the same width
-    returns_bool: bool = False
-
     def at(self, width: int) -> str:
+        """The name at `width` (WGSL has no overloads): f"{name}_{wgsl_type(width)}"."""
         return f"{self.name}_{wgsl_type(width)}"
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from matc.backends.manifest import Manifest, param_uniforms
-from matc.backends.wgsl.layout import UNIFORM_BINDING, UNIFORM_GROUP
+from matc.backends.wgsl.layout import UNIFORM_BINDING, UNIFORM_GROUP, WGSL_TYPES
 from matc.backends.wgsl.writer import FRAGMENT_ENTRY, VERTEX_ENTRY, WgslModule
 
 
@@ -46,7 +46,12 @@ def _bindings(module: WgslModule) -> dict[str, Any]:
                 "layout": "wgsl uniform (std140 for these members)",
                 "size": layout.size,
                 "members": [
-                    {"name": m.name, "type": m.glsl_type, "wgsl_type": m.type, "offset": m.offset}
+                    {
+                        "name": m.name,
+                        "type": m.glsl_type,
+                        "wgsl_type": WGSL_TYPES[m.glsl_type],
+                        "offset": m.offset,
+                    }
                     for m in layout.members
                 ],
             }

@@ -14,17 +14,23 @@ shared node, named after the user's binding, with a comment pointing at the
 
 from __future__ import annotations
 
-import os
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from matc import ir
-from matc.backends import shader_interface
+from matc.backends.helpers import HelperUses
 from matc.backends.names import Namer, comment_text
 from matc.backends.plan import How, line_comment, origin, placements
+from matc.backends.renaming import rename_interface
 from matc.backends.shader_interface import Interface
 from matc.backends.wgsl.helpers import RUNTIME, Helper, signature
 from matc.backends.wgsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
-from matc.backends.wgsl.layout import UNIFORM_BINDING, UNIFORM_GROUP, Layout, plan_layout
+from matc.backends.wgsl.layout import (
+    UNIFORM_BINDING,
+    UNIFORM_GROUP,
+    WGSL_TYPES,
+    Layout,
+    plan_layout,
+)
 from matc.backends.wgsl.lighting import lighting_functions, lighting_helpers
 from matc.backends.wgsl.literals import promote_wgsl, wgsl_constant, wgsl_float, wgsl_type
 from matc.backends.wgsl.names import WGSL_PREFIXES, WGSL_RESERVED
@@ -57,15 +63,8 @@ def plan_wgsl_interface(
     """The shared interface plan, its names allocated again by WGSL's namer (in
     the same order: params, then each texture and its sampler), and each
     sampler's (texture, sampler) names."""
-    base = shader_interface.plan_interface(material, source)
     namer = Namer(reserved=WGSL_RESERVED, reserved_prefixes=WGSL_PREFIXES)
-    params = tuple(replace(p, name=namer.allocate(p.param)) for p in base.params)
-    pairs = []
-    for s in base.samplers:
-        stem = os.path.splitext(os.path.basename(s.path))[0] or "texture"
-        pairs.append((namer.allocate(stem + "_tex"), namer.allocate(stem + "_sampler")))
-    samplers = tuple(replace(s, name=t) for s, (t, _) in zip(base.samplers, pairs, strict=True))
-    return replace(base, params=params, samplers=samplers, namer=namer), tuple(pairs)
+    return rename_interface(material, source, namer)
 
 
 def generate(
@@ -106,7 +105,7 @@ class _Writer:
         self.names = interface.namer
         self.plan = placements(material, source)
         self.values: list[_Value] = []
-        self.helpers: dict[tuple[str, int], Helper] = {}
+        self.helpers = HelperUses()
         self.constants: list[str] = []
         self.body: list[str] = []
 
@@ -165,7 +164,7 @@ class _Writer:
             if member.default is not None:
                 notes.append(f"default {member.default}")
             note = ", ".join(notes) + (f": {comment_text(member.doc)}" if member.doc else "")
-            lines.append(f"    {member.name}: {member.type},  // {note}")
+            lines.append(f"    {member.name}: {WGSL_TYPES[member.glsl_type]},  // {note}")
         lines += [
             "}",
             f"@group({UNIFORM_GROUP}) @binding({UNIFORM_BINDING}) var<uniform> uniforms: Uniforms;",
@@ -283,9 +282,7 @@ class _Writer:
         return _Value(text, implementation.precedence, False)
 
     def _use(self, helper: Helper, width: int) -> None:
-        self.helpers.setdefault((helper.name, width), helper)
-        for needed in helper.needs:
-            self._use(needed, width)
+        self.helpers.use(helper, width)
 
     def _swizzle(self, node: ir.Node) -> _Value:
         base = self.m.nodes[node.args[0]]
@@ -357,7 +354,7 @@ class _Writer:
         if not self.helpers:
             return []
         out = ["", "// ---- Guarded math: defined results where WGSL leaves them undefined ----"]
-        for (_, width), helper in sorted(self.helpers.items(), key=lambda item: item[0]):
+        for helper, width in self.helpers.ordered():
             out += [f"// {helper.doc}", signature(helper, width), f"    {helper.body(width)}", "}"]
         return out
 

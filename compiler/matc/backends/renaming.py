@@ -1,0 +1,30 @@
+"""The shared interface plan (matc.backends.shader_interface) with its names
+allocated again by a target's own namer (its reserved words), in the same
+order: the params, then each texture and its sampler (a target without
+combined samplers: WGSL, HLSL). The writer then allocates its locals from the
+same namer, so no local takes an interface name."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from matc import ir
+from matc.backends import shader_interface
+from matc.backends.layout import texture_stem
+from matc.backends.names import Namer
+from matc.backends.shader_interface import Interface
+from matc.syntax.source import Source
+
+
+def rename_interface(
+    material: ir.TypedMaterial, source: Source, namer: Namer
+) -> tuple[Interface, tuple[tuple[str, str], ...]]:
+    """The interface with `namer`'s names, and each sampler's (texture, sampler) names."""
+    base = shader_interface.plan_interface(material, source)
+    params = tuple(replace(p, name=namer.allocate(p.param)) for p in base.params)
+    pairs = []
+    for s in base.samplers:
+        stem = texture_stem(s.path)
+        pairs.append((namer.allocate(stem + "_tex"), namer.allocate(stem + "_sampler")))
+    samplers = tuple(replace(s, name=t) for s, (t, _) in zip(base.samplers, pairs, strict=True))
+    return replace(base, params=params, samplers=samplers, namer=namer), tuple(pairs)
