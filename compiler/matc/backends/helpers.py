@@ -19,6 +19,10 @@ class Helper:
     needs: tuple[Helper, ...] = ()  # helpers the body calls, at the same width
     returns_bool: bool = False
 
+    def at(self, width: int) -> str:
+        """The name at `width`: the same at every width where the target overloads."""
+        return self.name
+
 
 class HelperUses:
     """The helpers a shader calls, each at the widths it is called at."""

@@ -157,7 +157,7 @@ RUNTIME = Helper(
 )
 
 
-def signature(helper: Helper, width: int) -> str:
+def signature(helper: shared.Helper, width: int) -> str:
     t = wgsl_type(width)
     params = ", ".join(f"{p}: {t}" for p in helper.params)
     result = _bool_type(width) if helper.returns_bool else t

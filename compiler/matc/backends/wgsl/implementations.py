@@ -10,26 +10,25 @@ table to the node library: every node has an implementation here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from matc import ir
+from matc.backends.expressions import (
+    PREC_ATOM,
+    PREC_PRODUCT,
+    PREC_SUM,
+    PREC_UNARY,
+    Implementation,
+)
 from matc.backends.wgsl import helpers
 from matc.backends.wgsl.helpers import Helper
 
-# Precedence of WGSL forms: postfix and calls bind tightest.
-PREC_ATOM = 100
-PREC_UNARY = 30
-PREC_PRODUCT = 20
-PREC_SUM = 10
-
-
-@dataclass(frozen=True)
-class Implementation:
-    template: str  # over the promoted arguments ({helper}: the helper at the node's width)
-    precedence: int = PREC_ATOM
-    helper: Helper | None = None
-    # where the operands are scalars and WGSL's built-in takes only vectors (dot)
-    scalar: Implementation | None = None
+__all__ = [
+    "IMPLEMENTATIONS",
+    "PREC_ATOM",
+    "PREC_PRODUCT",
+    "PREC_SUM",
+    "PREC_UNARY",
+    "Implementation",
+]
 
 
 def _call(name: str) -> Implementation:

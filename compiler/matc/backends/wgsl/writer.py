@@ -17,12 +17,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from matc import ir
-from matc.backends.helpers import HelperUses
+from matc.backends.expressions import parenthesise
+from matc.backends.helpers import Helper, HelperUses
 from matc.backends.names import Namer, comment_text
 from matc.backends.plan import How, line_comment, origin, placements
 from matc.backends.renaming import rename_interface
 from matc.backends.shader_interface import Interface
-from matc.backends.wgsl.helpers import RUNTIME, Helper, signature
+from matc.backends.wgsl.helpers import RUNTIME, signature
 from matc.backends.wgsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
 from matc.backends.wgsl.layout import (
     UNIFORM_BINDING,
@@ -258,7 +259,7 @@ class _Writer:
             wanted = port_width(port, operand)
             if infix and (width == 1 or width == wanted):
                 # WGSL's operators take a scalar beside a vector as it is.
-                text = _parenthesise(
+                text = parenthesise(
                     value.text, value.precedence, implementation.precedence, position
                 )
             else:
@@ -401,16 +402,6 @@ class _Writer:
 
 def _type(glsl: str) -> str:
     return {"float": "f32", "vec2": "vec2f", "vec3": "vec3f", "vec4": "vec4f"}[glsl]
-
-
-def _parenthesise(text: str, precedence: int, parent: int, position: int) -> str:
-    """Operands of an infix node: left-associative, so a right operand of the same
-    precedence keeps its parentheses (float arithmetic is not associative)."""
-    if parent == PREC_UNARY:
-        return text if precedence > PREC_UNARY else f"({text})"
-    if precedence > parent or (precedence == parent and position == 0):
-        return text
-    return f"({text})"
 
 
 def _section(title: str, lines: list[str]) -> list[str]:
