@@ -112,7 +112,7 @@ def test_manifest_names_the_dialect(tmp_path: Path) -> None:
 def test_unknown_target_is_a_usage_error(tmp_path: Path) -> None:
     example = EXAMPLES[0]
     done = subprocess.run(
-        [sys.executable, "-m", "matc", "build", "--target", "hlsl", "-o", str(tmp_path), example],
+        [sys.executable, "-m", "matc", "build", "--target", "metal", "-o", str(tmp_path), example],
         capture_output=True,
         text=True,
     )

@@ -14,9 +14,13 @@ from collections.abc import Mapping
 def implementation_tables() -> dict[str, Mapping[str, object]]:
     """Each target's table node name -> implementation, by `--target` name."""
     # Imported here: the backends themselves import this package.
-    from matc.backends import wgsl
+    from matc.backends import hlsl, wgsl
     from matc.backends.glsl import TARGETS
     from matc.backends.glsl.implementations import IMPLEMENTATIONS
+    from matc.backends.hlsl.implementations import IMPLEMENTATIONS as HLSL_IMPLEMENTATIONS
     from matc.backends.wgsl.implementations import IMPLEMENTATIONS as WGSL_IMPLEMENTATIONS
 
-    return {name: IMPLEMENTATIONS for name in TARGETS} | {wgsl.TARGET: WGSL_IMPLEMENTATIONS}
+    tables: dict[str, Mapping[str, object]] = {name: IMPLEMENTATIONS for name in TARGETS}
+    tables[wgsl.TARGET] = WGSL_IMPLEMENTATIONS
+    tables[hlsl.TARGET] = HLSL_IMPLEMENTATIONS
+    return tables

@@ -16,9 +16,10 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from matc import __version__, ir
-from matc.backends import wgsl
+from matc.backends import hlsl, wgsl
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
 from matc.backends.glsl.spirv import SpirvError, compile_spirv
+from matc.backends.hlsl.output import material_files as hlsl_files
 from matc.backends.wgsl.output import material_files
 from matc.cli.common import (
     Report,
@@ -45,6 +46,7 @@ class Destination:
     per_input_depfile: bool = False  # -MD
     rule_target: str | None = None  # -MT
     wgsl: bool = False  # --target wgsl: NAME.wgsl and its manifest
+    hlsl: bool = False  # --target hlsl: NAME.hlsl and its manifest
 
 
 @dataclass(frozen=True)
@@ -54,7 +56,7 @@ class _Rule:
 
 
 def outputs(
-    compilation: Compilation, folder: str, wgsl_module: bool = False
+    compilation: Compilation, folder: str, wgsl_module: bool = False, hlsl_file: bool = False
 ) -> tuple[dict[str, str | bytes], list[Report]]:
     """The files of each material, and E033 for each whose SPIR-V glslang did not make."""
     files: dict[str, str | bytes] = {}
@@ -65,6 +67,10 @@ def outputs(
             source = compilation.analysis.source
             module = material_files(build.material, build.manifest, source, folder, __version__)
             files.update(module)
+            continue
+        if hlsl_file:
+            source = compilation.analysis.source
+            files.update(hlsl_files(build.material, build.manifest, source, folder, __version__))
             continue
         files[os.path.join(folder, f"{name}.frag")] = build.shaders.fragment
         files[os.path.join(folder, f"{name}.vert")] = build.shaders.vertex
@@ -90,7 +96,7 @@ def build_files(
     rules: dict[str, _Rule] = {}
     spirv_problems: list[Report] = []
     for compilation in compilations:
-        written, not_made = outputs(compilation, to.folder, to.wgsl)
+        written, not_made = outputs(compilation, to.folder, to.wgsl, to.hlsl)
         spirv_problems += not_made
         files.update(written)
         if to.per_input_depfile:
@@ -172,10 +178,10 @@ def add_parser(commands: Any) -> None:
     build.add_argument("-o", "--output", default=".", metavar="DIR", help="output folder")
     build.add_argument(
         "--target",
-        choices=sorted([*TARGETS, wgsl.TARGET]),
+        choices=sorted([*TARGETS, wgsl.TARGET, hlsl.TARGET]),
         default=DEFAULT_TARGET,
         help=f"GLSL dialect (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3;"
-        " vulkan: GLSL 4.50 and its SPIR-V; wgsl: one WebGPU module)",
+        " vulkan: GLSL 4.50 and its SPIR-V; wgsl: one WebGPU module; hlsl: Shader Model 5)",
     )
     build.add_argument("--print", action="store_true", help="print the fragment shader only")
     build.add_argument("--depfile", metavar="FILE", help="write a make rule of the inputs")
@@ -187,7 +193,7 @@ def add_parser(commands: Any) -> None:
 
 def cmd_build(args: argparse.Namespace) -> int:
     options = compile_options(args)
-    if args.target == wgsl.TARGET:  # the WGSL writer runs on the compiled material
+    if args.target in (wgsl.TARGET, hlsl.TARGET):  # these writers run on the compiled material
         options = replace(options, target=DEFAULT_TARGET)
     results = compile_all(args.files, options)
     reports = reports_of(results) + missing_material(results, args.material)
@@ -205,10 +211,20 @@ def cmd_build(args: argparse.Namespace) -> int:
                 if args.target == wgsl.TARGET:
                     source = compilation.analysis.source
                     sys.stdout.write(wgsl.generate(build.material, source, __version__).text)
+                elif args.target == hlsl.TARGET:
+                    source = compilation.analysis.source
+                    sys.stdout.write(hlsl.generate(build.material, source, __version__).text)
                 else:
                     sys.stdout.write(build.shaders.fragment)
         return 0
-    to = Destination(args.output, args.depfile, args.MD, args.MT, args.target == wgsl.TARGET)
+    to = Destination(
+        args.output,
+        args.depfile,
+        args.MD,
+        args.MT,
+        args.target == wgsl.TARGET,
+        args.target == hlsl.TARGET,
+    )
     files, problems = build_files(compilations, to)
     problems = problems or write(files, compilations)
     if problems:

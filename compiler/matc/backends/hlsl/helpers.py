@@ -1,0 +1,148 @@
+"""HLSL helper functions for the guarded nodes: where HLSL leaves a result
+undefined or computes it another way (x / 0, pow of a base <= 0, sqrt and log
+out of their domain, lerp, which may compute x + t * (y - x)), each helper
+gives the result the node library defines (matc.ir.nodes: the `edges` text
+and the reference), as the GLSL and WGSL helpers do. HLSL overloads: a helper
+is written once per width used (matc.backends.helpers), each under the same
+name. `matc_isnan` tests the bits (an integer comparison, which no float
+optimisation may rewrite, where a fast-math isnan may be folded to false).
+Selections are the conditional operator on vectors (component-wise in SM5);
+`sign` returns ints in HLSL, so its result is cast back to float."""
+
+from __future__ import annotations
+
+from matc.backends.helpers import Helper
+from matc.backends.hlsl.literals import bool_type, hlsl_float, hlsl_type, splat
+from matc.ir.nodes import (
+    FRACT_INTEGER_LIMIT,
+    LERP_DOWN,
+    LERP_HUGE,
+    LERP_UP,
+    MOD_HUGE_DIVISOR,
+    MOD_QUOTIENT_LIMIT,
+)
+from matc.ir.types import FLOAT32_MIN_NORMAL
+
+
+def _zero(w: int) -> str:
+    return splat(w, "0.0")
+
+
+def _one(w: int) -> str:
+    return splat(w, "1.0")
+
+
+ISNAN = Helper(
+    "matc_isnan",
+    ("x",),
+    "whether x is NaN, from its bits (not isnan, which fast math may fold to false)",
+    lambda w: "return (asuint(x) & 0x7fffffffu) > 0x7f800000u;",
+    returns_bool=True,
+)
+
+DIVIDE = Helper(
+    "matc_divide",
+    ("a", "b"),
+    "a / b, and 0 where b is 0 (HLSL leaves x / 0 to the hardware)",
+    lambda w: f"return (b == {_zero(w)}) ? {_zero(w)} : a / b;",
+)
+
+
+def _mod_body(w: int) -> str:
+    """x - y * floor(x / y), as GLSL's mod (not HLSL's fmod, which truncates),
+    made total: as the WGSL helper."""
+    t, z = hlsl_type(w), _zero(w)
+    limit = splat(w, hlsl_float(MOD_QUOTIENT_LIMIT))
+    huge = splat(w, hlsl_float(MOD_HUGE_DIVISOR))
+    return (
+        f"{t} q = x / y;  // inf or NaN where y is 0\n"
+        f"    {t} r = (abs(y) > {huge}) ? y * frac(q) : x - y * floor(q);\n"
+        f"    r = (({t})sign(r) * ({t})sign(y) < {z}) ? r + y : r;\n"
+        f"    r = !(abs(q) < {limit}) ? {z} : r;\n"
+        f"    return (y == {z}) ? {z} : r;"
+    )
+
+
+MOD = Helper(
+    "matc_mod",
+    ("x", "y"),
+    "x - y * floor(x / y); 0 where y is 0 or |x / y| >= 2^24",
+    _mod_body,
+)
+POWER = Helper(
+    "matc_power",
+    ("x", "y"),
+    "pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0 (HLSL's pow is undefined there)",
+    lambda w: (
+        f"{hlsl_type(w)} at_zero = (y == {_zero(w)}) ? {_one(w)} : {_zero(w)};\n"
+        f"    return (x > {_zero(w)}) ? pow(abs(x), y) : at_zero;"
+    ),
+)
+FRACT = Helper(
+    "matc_fract",
+    ("x",),
+    "x - floor(x); 0 where |x| >= 2^23 or x is not finite",
+    lambda w: (
+        f"return (abs(x) < {splat(w, hlsl_float(FRACT_INTEGER_LIMIT))})"
+        f" ? x - floor(x) : {_zero(w)};"
+    ),
+)
+SQRT = Helper(
+    "matc_sqrt",
+    ("x",),
+    "sqrt(x), and 0 for x < 0",
+    lambda w: f"return sqrt(max(x, {_zero(w)}));",
+)
+LOG = Helper(
+    "matc_log",
+    ("x",),
+    "log(x), with x clamped to the smallest normal float (log(x <= 0) = -87.33655)",
+    lambda w: f"return log(max(x, {splat(w, hlsl_float(FLOAT32_MIN_NORMAL))}));",
+)
+
+
+def _lerp_body(w: int) -> str:
+    """As the GLSL and WGSL helpers: where a term overflows while the result may
+    be in range, the terms again at 2^-64 of their size (exact) and the sum
+    scaled back; where even those overflow with opposite signs, x + t * (y - x)."""
+    t, o = hlsl_type(w), _one(w)
+    limit = splat(w, hlsl_float(LERP_HUGE))
+    down, up = hlsl_float(LERP_DOWN), hlsl_float(LERP_UP)
+    return (
+        f"{t} a = x * ({o} - t);\n"
+        f"    {t} b = y * t;\n"
+        f"    {bool_type(w)} huge = max(abs(a), abs(b)) > {limit};\n"
+        f"    if (!{'huge' if w == 1 else 'any(huge)'}) {{ return a + b; }}"
+        "  // the common case: nothing more to do\n"
+        f"    {t} scaled = (x * {down} * ({o} - t) + y * {down} * t) * {up};\n"
+        f"    scaled = {ISNAN.name}(scaled) ? x + t * (y - x) : scaled;\n"
+        "    return huge ? scaled : a + b;"
+    )
+
+
+LERP = Helper(
+    "matc_lerp",
+    ("x", "y", "t"),
+    "x * (1 - t) + y * t (not HLSL's lerp, which may compute x + t * (y - x)); where a"
+    " term overflows, the same at 2^-64 of the size, scaled back",
+    _lerp_body,
+    needs=(ISNAN,),
+)
+
+# The identity, never folded: an operation whose operands are all constants reads
+# its first one through it, so that it is computed at run time in f32, not folded
+# by the HLSL compiler in its own precision (glslang folds 3e38 * 10 into an
+# infinite constant, which naga, on the tests' path to the GPU, refuses).
+RUNTIME = Helper(
+    "matc_runtime",
+    ("x",),
+    "x, computed at run time (compilers fold constant expressions in their own precision)",
+    lambda w: "return x;",
+)
+
+
+def signature(helper: Helper, width: int) -> str:
+    t = hlsl_type(width)
+    params = ", ".join(f"{t} {p}" for p in helper.params)
+    result = bool_type(width) if helper.returns_bool else t
+    return f"{result} {helper.name}({params}) {{"

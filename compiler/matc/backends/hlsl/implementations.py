@@ -1,0 +1,60 @@
+"""The HLSL implementation of every node of the library (matc.ir.nodes): a
+template over the argument expressions, `{0}`, `{1}`, ..., each already
+promoted to the width its port takes (a call's arguments are cast explicitly;
+the operators take a scalar beside a vector); how tightly the result binds;
+and the guarded helper it calls, where HLSL leaves a result undefined. HLSL's
+own names: `frac` for fract (guarded: matc_fract), `lerp` for mix (the
+language's lerp is the guarded matc_lerp), `Sample` on a Texture2D with its
+SamplerState; `sign` returns ints, so it is cast back (`{type}`: the node's
+type). The structural nodes (const, param, swizzle, the vector constructors)
+are written by the writer itself: their templates say the form.
+tests/test_node_library.py holds this table to the node library.
+"""
+
+from __future__ import annotations
+
+from matc import ir
+from matc.backends.expressions import PREC_PRODUCT, PREC_SUM, PREC_UNARY, Implementation
+from matc.backends.helpers import Helper
+from matc.backends.hlsl import helpers
+
+
+def _call(name: str) -> Implementation:
+    return Implementation(f"{name}({{0}})")
+
+
+def _call2(name: str) -> Implementation:
+    return Implementation(f"{name}({{0}}, {{1}})")
+
+
+def _guarded(helper: Helper) -> Implementation:
+    args = ", ".join(f"{{{i}}}" for i in range(len(helper.params)))
+    return Implementation(f"{{helper}}({args})", helper=helper)
+
+
+IMPLEMENTATIONS: dict[str, Implementation] = {
+    "add": Implementation("{0} + {1}", PREC_SUM),
+    "subtract": Implementation("{0} - {1}", PREC_SUM),
+    "multiply": Implementation("{0} * {1}", PREC_PRODUCT),
+    "divide": _guarded(helpers.DIVIDE),
+    "negate": Implementation("-{0}", PREC_UNARY),
+    "power": _guarded(helpers.POWER),
+    "sqrt": _guarded(helpers.SQRT),
+    "log": _guarded(helpers.LOG),
+    "min": _call2("min"),
+    "max": _call2("max"),
+    "sign": Implementation("(({type})sign({0}))"),
+    "abs": _call("abs"),
+    "fract": _guarded(helpers.FRACT),
+    "mod": _guarded(helpers.MOD),
+    "clamp": Implementation("min(max({0}, {1}), {2})"),
+    "lerp": _guarded(helpers.LERP),
+    # a reduction: of two floats, their product (kept to dot's vector form)
+    "dot": Implementation("dot({0}, {1})", scalar=Implementation("{0} * {1}", PREC_PRODUCT)),
+    ir.TEXTURE: Implementation("{texture}.Sample({sampler}, {0})"),
+    ir.TEXCOORD: Implementation("varyings.TexCoord"),
+    **{v: Implementation(f"float{v[-1]}({{args}})") for v in ir.VECTORS},
+    ir.CONST: Implementation("{value}"),
+    ir.PARAM: Implementation("{name}"),
+    ir.SWIZZLE: Implementation("{0}.{components}"),
+}
