@@ -17,6 +17,7 @@ import itertools
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -103,6 +104,7 @@ def test_golden_and_valid_for_glslang(
         if name.endswith(".hlsl"):
             assert "\nVaryings vs_main(VertexInput attributes) {" in text
             assert "\nfloat4 fs_main(Varyings varyings) : SV_Target0 {" in text
+            assert _short_constructors(text) == []
             for entry, stage in (("vs_main", "vertex"), ("fs_main", "fragment")):
                 assert _spirv_val(hlsl_spirv(text, entry, stage)) == ""
 
@@ -442,6 +444,21 @@ def test_dot_of_vectors_and_of_floats(optimised: bool) -> None:
     assert np.allclose(gpu[:, :3], want, rtol=4 * 2.0**-24, atol=0.0)
 
 
+def _short_constructors(text: str) -> list[str]:
+    """Vector constructors given fewer components than they make (`float3(x)`:
+    glslang splats it, FXC refuses it)."""
+    short = []
+    for match in re.finditer(r"\bfloat([234])\(", text):
+        depth, commas, index = 1, 0, match.end()
+        while depth:
+            depth += {"(": 1, ")": -1}.get(text[index], 0)
+            commas += text[index] == "," and depth == 1
+            index += 1
+        if commas == 0:
+            short.append(text[match.start() : index])
+    return short
+
+
 @settings(
     max_examples=60,
     deadline=None,
@@ -460,6 +477,7 @@ def test_random_materials_are_valid_hlsl(text: str) -> None:
         for build in compilation.builds:
             shader = generate(build.material, Source("m.mat", text))
             assert validate_hlsl(shader.text) == [], shader.text
+            assert _short_constructors(shader.text) == [], shader.text
 
 
 # ---- the numerical property tests (tests/test_node_edges_property.py) on HLSL ----

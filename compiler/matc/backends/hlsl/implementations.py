@@ -43,7 +43,7 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "log": _guarded(helpers.LOG),
     "min": _call2("min"),
     "max": _call2("max"),
-    "sign": Implementation("(({type})sign({0}))"),
+    "sign": Implementation("({type})sign({0})", PREC_UNARY),  # a cast binds as a unary
     "abs": _call("abs"),
     "fract": _guarded(helpers.FRACT),
     "mod": _guarded(helpers.MOD),

@@ -251,6 +251,13 @@ class _Writer:
             return self._swizzle(node)
         if node.op in ir.VECTORS:
             args = [self.values[a] for a in node.args]
+            if len(args) == 1 and self.m.nodes[node.args[0]].width == node.width:
+                return args[0]  # vec3(v) of a vec3: v itself
+            if len(args) == 1:
+                # one float for every component: a cast (SM5 refuses float3(x))
+                return _Value(
+                    promote_hlsl(_atom(args[0]), 1, node.width), PREC_ATOM, args[0].constant
+                )
             text = f"{hlsl_type(node.width)}({', '.join(a.text for a in args)})"
             return _Value(text, PREC_ATOM, all(a.constant for a in args))
         return self._operation(node)
