@@ -115,7 +115,7 @@ Varyings vs_main(VertexInput attributes) {
 
 float4 fs_main(Varyings varyings) : SV_Target0 {
     float2 uv = varyings.TexCoord;  // math_nodes.mat:6
-    float wave = abs((float)sign((matc_mod(uv.x * 10.0, 1.0) - 0.5)));  // math_nodes.mat:7
+    float wave = abs((float)sign(matc_mod(uv.x * 10.0, 1.0) - 0.5));  // math_nodes.mat:7
     float ramp = min(max(matc_power(uv.y - 0.2, 2.2), 0.0), 1.0);  // math_nodes.mat:8
     float glow = matc_sqrt(max(uv.x - 0.5, 0.0) * 2.0);  // math_nodes.mat:9
     float shade = min(matc_divide(matc_log(uv.y * 8.0 + 1.0), 2.1972246), 1.0);  // math_nodes.mat:10

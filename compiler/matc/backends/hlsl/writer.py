@@ -269,7 +269,9 @@ class _Writer:
         operand = operand_width(ports, [self.m.nodes[a].width for a in node.args])
         if implementation.scalar is not None and operand == 1:
             implementation = implementation.scalar
-        infix = implementation.precedence < PREC_ATOM
+        # operands beside an operator; a template ending in a call (the cast of
+        # sign) takes them as arguments, inside its parentheses
+        infix = implementation.precedence < PREC_ATOM and not implementation.template.endswith(")")
         constant = bool(node.args) and all(self.values[a].constant for a in node.args)
         runtime = constant and implementation.helper is None  # else the compiler folds it
         args = []
