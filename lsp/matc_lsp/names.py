@@ -12,6 +12,7 @@ unknown name would silently start to mean this one).
 
 from __future__ import annotations
 
+import bisect
 import re
 from dataclasses import dataclass
 
@@ -66,26 +67,35 @@ def _start(span: Span) -> int:
     return span.start
 
 
-def _name_idents(material: ast.Material) -> list[ast.Ident]:
-    """The identifiers that are a binding's or param's name, or read one."""
+def _name_idents(stmt: ast.Statement) -> list[ast.Ident]:
+    """The identifiers of a statement that are a binding's or param's name, or read one."""
     out: list[ast.Ident] = []
-    for stmt in material.statements:
-        if isinstance(stmt, ast.Binding | ast.Param):
-            out.append(stmt.name)
-        for value in ast.statement_exprs(stmt):
-            out += [e.ident for e in ast.walk_exprs(value) if isinstance(e, ast.Name)]
+    if isinstance(stmt, ast.Binding | ast.Param):
+        out.append(stmt.name)
+    for value in ast.statement_exprs(stmt):
+        out += [e.ident for e in ast.walk_exprs(value) if isinstance(e, ast.Name)]
     return out
 
 
 def ident_at(tree: ast.File, offset: int) -> tuple[ast.Material, ast.Ident] | None:
-    """The binding or param name (bound or read) the cursor is on or just after."""
+    """The binding or param name (bound or read) the cursor is on or just after.
+    Only the statement around the cursor is walked: the name's occurrences take
+    a walk of the whole material already (at 10,000 bindings a second walk
+    doubled the time of a definition or rename)."""
     for material in tree.materials:
         if not material.span.start <= offset <= material.span.end:
             continue
-        for ident in _name_idents(material):
-            if ident.span.start <= offset <= ident.span.end:
-                return material, ident
+        statements = material.statements  # in source order: bisect to the cursor
+        first = bisect.bisect_left(statements, offset, key=_statement_end)
+        for stmt in statements[first : first + 2]:  # the one ending at it, or the next
+            for ident in _name_idents(stmt):
+                if ident.span.start <= offset <= ident.span.end:
+                    return material, ident
     return None
+
+
+def _statement_end(stmt: ast.Statement) -> int:
+    return stmt.span.end
 
 
 def name_at(analysis: Analysis, offset: int) -> Occurrences | None:
