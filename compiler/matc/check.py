@@ -1,7 +1,8 @@
 """Type-check a material: infer every node's type and apply vec4 promotion.
 
-Each node's type is the narrowest its inputs allow (a generic node takes its
-widest generic argument; narrower arguments are promoted). Narrowing is never
+Each node's type is the narrowest its inputs allow, as its node's `Shape` says
+(an elementwise node is as wide as its widest generic argument, a reduction is a
+float, a fixed shape has its own width; narrower arguments are promoted). Narrowing is never
 implicit. Also checked here: components and swizzles, vector constructor
 widths, param defaults and the masked cutoff (constants), output field types,
 texture files, and what the main node does not reach (warnings).

@@ -1,7 +1,7 @@
 """The pipeline, stage by stage: the one API that the CLI, the language server,
 the benchmarks and the tests call.
 
-    load -> parse -> resolve -> check -> passes -> glsl + manifest
+    load -> parse -> resolve -> check -> passes -> a backend's shaders + manifest
 """
 
 from __future__ import annotations

@@ -180,7 +180,7 @@ def add_parser(commands: Any) -> None:
         "--target",
         choices=sorted([*TARGETS, wgsl.TARGET, hlsl.TARGET]),
         default=DEFAULT_TARGET,
-        help=f"GLSL dialect (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3;"
+        help=f"the target (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3;"
         " vulkan: GLSL 4.50 and its SPIR-V; wgsl: one WebGPU module; hlsl: Shader Model 5)",
     )
     build.add_argument("--print", action="store_true", help="print the fragment shader only")

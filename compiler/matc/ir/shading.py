@@ -1,7 +1,7 @@
 """The main node: each shading model's output fields, and the blend modes.
 
 One table, read by the checker (which fields exist, their types), the passes
-(which fields a scene can do without), the GLSL backend and the docs.
+(which fields a scene can do without), every backend and the docs.
 """
 
 from __future__ import annotations
