@@ -79,7 +79,45 @@ def test_narrow_computes_only_what_the_main_node_reads() -> None:
     assert material is not None
     narrowed = dce(narrow(material)).ir
     widths = {n.op: n.width for n in narrowed.nodes}
-    assert widths["multiply"] == 2 and widths["texture"] == 4
+    # `.g` is pushed through the multiply (`t.g * 2`): one component computed.
+    assert widths["multiply"] == 1 and widths["texture"] == 4
+
+
+def test_a_swizzle_of_padding_reads_the_padding_constant() -> None:
+    """`min(k, uv).b` reads component b of the vec2 `uv` promoted to vec3: its
+    padding 0, so the swizzle is pushed through the min (`min(k.b, 0.0)`) and
+    texcoord is read by no one (a property test's draw)."""
+    material = typed(
+        "a = (K_0)\nparam K_0: vec3 = #000\n"
+        "output { normal = (vec2(((min((a), y: (texcoord()))).b))) }"
+    )
+    assert ops(dce(narrow(material))) == ["param3", "swizzle1", "const1[0.0]", "min1", "vec22"]
+    assert "texcoord" not in ops(optimise(material))
+
+
+def test_a_swizzle_is_pushed_through_a_chain_of_elementwise_nodes() -> None:
+    """`.b` of the add is pushed onto `k.b` and onto the multiply, and through
+    it: texcoord's `.b` is its padding 0, so the multiply folds (`x * 0`)."""
+    material = typed(
+        "param k: vec4 = #0000\nparam j: vec3 = #000\n"
+        "x = (k + j * texcoord()).b\noutput { specular = x }"
+    )
+    assert ops(optimise(material)) == ["param4", "swizzle1", "const1[0.0]", "add1"]
+
+
+def test_a_swizzle_of_a_node_read_twice_is_not_pushed() -> None:
+    """Pushing `.g` through a node someone else also reads would compute it twice."""
+    material = typed("param k: vec3 = #000\nx = k * 2\noutput { color = x  specular = x.g }")
+    assert ops(dce(narrow(material))).count("multiply3") == 1
+    assert "multiply1" not in ops(dce(narrow(material)))
+
+
+def test_pushing_swizzles_keeps_a_100000_node_chain_iterative() -> None:
+    """A swizzle pushed through 100,000 elementwise nodes needs no recursion."""
+    chain = "\n".join(f"x{i + 1} = x{i} * 2" for i in range(100_000))
+    material = typed(f"param k: vec3 = #000\nx0 = k\n{chain}\noutput {{ specular = x100000.b }}")
+    widths = {n.width for n in dce(narrow(material)).ir.nodes if n.op == "multiply"}
+    assert widths == {1}
 
 
 def test_a_node_no_one_reads_demands_nothing_of_its_arguments() -> None:

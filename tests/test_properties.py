@@ -173,6 +173,10 @@ def test_generated_materials_compile_validate_and_link(
 
 @SETTINGS
 @given(text=materials(lift_literals=True))
+@example(  # `.b` of texcoord promoted to vec3 is its padding 0: texcoord is not read
+    text="material A {\n    a = (K_0)\n    param K_0: vec3 = #000\n"
+    "    output { normal = (vec2(((min((a), y: (texcoord()))).b))) }\n}\n"
+)
 def test_every_input_is_active_when_no_value_is_known(
     text: str, workspace: Path, gl: Any, glslang: str
 ) -> None:

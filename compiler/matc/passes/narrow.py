@@ -13,25 +13,45 @@ nothing of its arguments (it is left at width 0 for dce).
 Before:  %0 = param tint : vec4 ; %2 = multiply (%0, %1 wood.r) : vec4   output color = %2
 After:   %0 = param tint : vec4 ; %3 = swizzle 'rgb' (%0) : vec3
          %4 = multiply (%3, %1) : vec3                                     output color = %4
+
+Demand is of leading components, so first a swizzle that reads others of an
+elementwise node it alone reads is pushed through it, onto each generic
+argument (`min(a, b).b` is `min(a.b, b.b)`): the node then computes only the
+components read, and a component that only promotion gives (a vec2's padding
+0, alpha 1: ir.types) is that constant, so the argument, and what only it
+reads, is left out; a node whose arguments became constants is folded. The
+nodes pushing makes are appended and swept before the swizzle they replace, so
+the one renumbering sweep below stays the only one (an explicit stack pushes
+through chains: no recursion).
+
+Before:  %0 = param k : vec3 ; %1 = texcoord : vec2 ; %2 = min (%0, %1) : vec3
+         %3 = swizzle 'b' (%2) : float
+After:   %0 = param k : vec3 ; %1 = texcoord : vec2 ; %2 = min (%0, %1) : vec3
+         %4 = swizzle 'b' (%0) : float ; %5 = const (0.0,) : float
+         %6 = min (%4, %5) : float                  (%1 and %2 are left to dce)
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import replace
+from functools import cache
 
 from matc import ir
-from matc.ir.nodes import BY_NAME
+from matc.evaluate import folded_values
+from matc.ir.nodes import BY_NAME, PortKind
 from matc.ir.shading import SHADING_MODELS
-from matc.ir.types import parse_swizzle
+from matc.ir.types import pad_value, parse_swizzle
 from matc.passes.cse import renumbered
 
 
 def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
     m = material.ir
-    need = _demand(m)
+    given, order, aliases = _pushed_swizzles(m)
+    need = _demand(m, given, order)
     nodes: list[ir.Node] = []
-    remap: list[int] = []
+    remap: list[int] = [0] * len(given)  # by the index in `given`
     cuts: dict[tuple[int, int], int] = {}  # (new index, width) -> its swizzle
 
     def cut(index: int, width: int) -> int:
@@ -45,8 +65,12 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
             cuts[(index, width)] = len(nodes) - 1
         return cuts[(index, width)]
 
-    for old, node in enumerate(m.nodes):
+    for old in order:
+        node = given[old]
         args = [remap[a] for a in node.args]
+        if old in aliases:  # a swizzle pushed: what it was pushed into
+            remap[old] = args[0]
+            continue
         width = _kept(node, need[old])
         if width == node.width:
             pass  # read whole: nothing to narrow
@@ -68,7 +92,7 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
         if node.op == ir.SWIZZLE and nodes[args[0]].op in CONSTRUCTORS:
             node, args = _through_constructor(node, nodes[args[0]], args, nodes)
         nodes.append(ir.with_args(node, tuple(args)))
-        remap.append(len(nodes) - 1)
+        remap[old] = len(nodes) - 1
     # A field reads its first components; cut a wider value the same way.
     outputs = tuple((f, cut(remap[n], _reads(m, f, m.nodes[n].width))) for f, n in m.outputs)
     lean = renumbered(m, tuple(nodes), remap)
@@ -130,12 +154,7 @@ def _through_constructor(
 
 
 def _narrowable(node: ir.Node) -> bool:
-    if node.op in _STRUCTURAL:
-        return True
-    definition = BY_NAME.get(node.op)
-    return (
-        definition is not None and definition.shape.elementwise and definition.evaluate is not None
-    )
+    return node.op in _STRUCTURAL or _elementwise(node)
 
 
 def _kept(node: ir.Node, need: int) -> int:
@@ -147,17 +166,18 @@ def _kept(node: ir.Node, need: int) -> int:
     return node.width
 
 
-def _demand(m: ir.Material) -> list[int]:
-    """How many leading components of each node its users read."""
-    need = [0] * len(m.nodes)
+def _demand(m: ir.Material, given: Sequence[ir.Node], order: Sequence[int]) -> list[int]:
+    """How many leading components of each node its users read (`given` in
+    `order`, users last)."""
+    need = [0] * len(given)
     for field, root in m.outputs:
-        need[root] = max(need[root], _reads(m, field, m.nodes[root].width))
-    for index in range(len(m.nodes) - 1, -1, -1):
-        node = m.nodes[index]
+        need[root] = max(need[root], _reads(m, field, given[root].width))
+    for index in reversed(order):
+        node = given[index]
         width = _kept(node, need[index])
         if width == 0:
             continue
-        widths = [m.nodes[a].width for a in node.args]
+        widths = [given[a].width for a in node.args]
         for position, arg in enumerate(node.args):
             demand = _arg_demand(node, position, width, widths[position], widths)
             need[arg] = max(need[arg], demand)
@@ -179,3 +199,175 @@ def _arg_demand(
     if definition is None:
         return arg_width
     return definition.shape.reads(definition.value_ports[position], width, arg_width)
+
+
+def _pushed_swizzles(m: ir.Material) -> tuple[Sequence[ir.Node], Sequence[int], set[int]]:
+    """The nodes with each swizzle that reads other than leading components
+    of an elementwise node, its only reader, pushed through it onto the node's
+    arguments (and on, through elementwise nodes they alone read), a node
+    whose arguments became constants folded as fold would; the order to read
+    them in (the nodes pushing made, appended, come before the swizzle); the
+    swizzles pushed, now read as the node that replaces them. The nodes no
+    longer read are left for dce."""
+    source = m.nodes
+    unchanged: tuple[Sequence[ir.Node], Sequence[int], set[int]] = (
+        source,
+        range(len(source)),
+        set(),
+    )
+    candidates = [
+        i for i, n in enumerate(source) if n.op == ir.SWIZZLE and _elementwise(source[n.args[0]])
+    ]
+    if not candidates:
+        return unchanged
+    readers = ir.users_count(source, [n for _, n in m.outputs])
+    once = [count == 1 for count in readers]  # per node: whether one node alone reads it
+    nodes = list(source)
+    order: list[int] = []
+    aliases: set[int] = set()
+    made: dict[tuple[object, ...], int] = {}  # the nodes pushing made, by what they compute
+    for index in candidates:
+        swizzle = nodes[index]
+        if not _pushes(swizzle.attr, swizzle.args[0], nodes, once):
+            continue
+        start = len(nodes)
+        pushed = _push(swizzle, nodes, once, made)
+        once[pushed] = once[index] and pushed >= start  # (or made before, for another)
+        order += range(order[-1] + 1 if order else 0, index)
+        order += range(start, len(nodes))  # (the nodes before it were made by earlier pushes)
+        nodes[index] = ir.Node(
+            ir.SWIZZLE, (pushed,), swizzle.width, swizzle.span, attr="rgba"[: swizzle.width]
+        )
+        order.append(index)
+        aliases.add(index)
+    if not aliases:
+        return unchanged
+    order += range(order[-1] + 1, len(source))
+    return nodes, order, aliases
+
+
+def _made(
+    node: ir.Node, nodes: list[ir.Node], once: list[bool], made: dict[tuple[object, ...], int]
+) -> int:
+    """Append a node pushing made (folded, where its arguments are constants,
+    and once only): its index."""
+    if node.op != ir.CONST and any(nodes[a].op == ir.CONST for a in node.args):
+        known = [
+            nodes[a] if nodes[a].op == ir.CONST else ir.Node(ir.PARAM, (), nodes[a].width)
+            for a in node.args
+        ]
+        value = folded_values([*known, ir.with_args(node, tuple(range(len(known))))])[-1]
+        if value is not None:
+            values = tuple(float(v) for v in value.reshape(-1))
+            node = ir.Node(ir.CONST, (), node.width, node.span, node.name, values)
+    signs = tuple((v, math.copysign(1.0, v)) for v in node.value)  # -0.0 is not 0.0
+    key = (node.op, node.args, node.width, signs, node.attr, node.name)
+    if key not in made:
+        nodes.append(node)
+        once.append(True)
+        made[key] = len(nodes) - 1
+    return made[key]
+
+
+def _pushes(attr: str, index: int, nodes: list[ir.Node], once: list[bool]) -> bool:
+    """Whether swizzle `attr` of `target` pushes through it: `target` is an
+    elementwise node only it reads, and pushing computes fewer components or
+    reads a generic argument's padding only, with every generic argument given
+    by a swizzle of it, a constant or (a float) itself."""
+    target = nodes[index]
+    if not once[index] or not _elementwise(target):
+        return False
+    indices = _indices(attr)
+    if indices is None:
+        return False
+    fewer = len(indices) < max(indices) + 1
+    padding = False
+    wide = False
+    for port, arg in zip(BY_NAME[target.op].value_ports, target.args, strict=True):
+        if port.kind is not PortKind.GENERIC:
+            continue
+        width = nodes[arg].width
+        if width == 1 or nodes[arg].op == ir.CONST:
+            wide = wide or len(indices) == 1 or nodes[arg].op == ir.CONST
+            continue
+        real = [i < width for i in indices]
+        if all(real):
+            wide = True
+        elif not any(real):
+            padding = wide = True
+        else:
+            return False  # both its components and padding: a constructor; not pushed
+    return wide and (fewer or padding)
+
+
+_indices = cache(parse_swizzle)  # (a few distinct swizzles, read for each one pushed)
+
+
+def _elementwise(node: ir.Node) -> bool:
+    definition = BY_NAME.get(node.op)
+    return (
+        definition is not None and definition.shape.elementwise and definition.evaluate is not None
+    )
+
+
+def _push(
+    swizzle: ir.Node, nodes: list[ir.Node], once: list[bool], made: dict[tuple[object, ...], int]
+) -> int:
+    """Append swizzle `swizzle` of the elementwise node it reads pushed through
+    it (and through the elementwise nodes below that pushes in turn, by an
+    explicit stack, not recursion); the index of the node that replaces it."""
+    # A task: (swizzle attr, the node it reads, the slot in `results` it
+    # fills, False); then (_, its index in `pending`, that slot, True) builds it.
+    store = (nodes, once, made)
+    results: list[int] = [-1]
+    stack: list[tuple[str, int, int, bool]] = [(swizzle.attr, swizzle.args[0], 0, False)]
+    pending: list[tuple[ir.Node, list[int], list[int]]] = []  # built after its args
+    while stack:
+        attr, target, slot, built = stack.pop()
+        if built:  # the args of pending[target] are in results: build it
+            ready, reads, fills = pending[target]
+            final = [results[f] if f >= 0 else a for a, f in zip(reads, fills, strict=True)]
+            results[slot] = _made(ir.with_args(ready, tuple(final)), nodes, once, made)
+            continue
+        indices = _indices(attr) or ()
+        width = len(indices)
+        source = nodes[target]
+        name = swizzle.name if slot == 0 else None
+        node = ir.Node(source.op, source.args, width, swizzle.span, name, attr=source.attr)
+        args: list[int] = []
+        slots: list[int] = []
+        tasks: list[tuple[str, int, int, bool]] = []
+        for port, arg in zip(BY_NAME[source.op].value_ports, source.args, strict=True):
+            given = nodes[arg]
+            if port.kind is not PortKind.GENERIC or given.width == 1 and given.op != ir.CONST:
+                args.append(arg)
+                slots.append(-1)
+                continue
+            if given.op == ir.CONST or all(i >= given.width for i in indices):
+                values = tuple(
+                    given.value[i if given.width > 1 else 0]
+                    if i < given.width or given.width == 1
+                    else pad_value(given.width, i)
+                    for i in indices
+                )
+                args.append(_made(ir.Node(ir.CONST, (), width, given.span, value=values), *store))
+                slots.append(-1)
+                continue
+            part = "".join("rgba"[i] for i in indices)
+            if part == "rgba"[: given.width]:  # all of it, in order
+                args.append(arg)
+                slots.append(-1)
+            elif _pushes(part, arg, nodes, once):
+                results.append(-1)
+                args.append(arg)
+                slots.append(len(results) - 1)
+                tasks.append((part, arg, len(results) - 1, False))
+            else:
+                args.append(
+                    _made(ir.Node(ir.SWIZZLE, (arg,), width, given.span, attr=part), *store)
+                )
+                slots.append(-1)
+        pending.append((node, args, slots))
+        stack.append(("", len(pending) - 1, slot, True))
+        stack.extend(tasks)
+    return results[0]
