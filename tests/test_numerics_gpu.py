@@ -14,11 +14,12 @@ from __future__ import annotations
 
 from typing import Any
 
+import numeric_chains
 import numpy as np
 import pytest
 from fragment_harness import run_fragments
 from hypothesis import given, settings
-from hypothesis import strategies as st
+from numeric_chains import LEVELS, chain_fragments, chains, same_class
 from shader_tools import glslang_errors, link
 
 from matc.backends.glsl import TARGETS, GlslOptions, generate
@@ -29,13 +30,12 @@ from matc.passes import PassOptions, optimise
 from matc.reference import Fragments, Scene, fields, shade
 from matc.syntax.source import Source
 
+U = numeric_chains.U  # texcoord().x per fragment (the targets' tests draw it too)
 DIALECTS = sorted(t for t in TARGETS if not TARGETS[t].explicit_layout)  # GL's (vulkan: its own)
-LEVELS = {"-O": True, "-O0": False}
-U = np.linspace(0.0, 1.0, 16)  # texcoord().x per fragment; v is 0
 
 
 def _fragments(u: np.ndarray = U) -> Fragments:
-    return Fragments.make(len(u), texcoord=np.stack([u, np.zeros_like(u)], axis=-1))
+    return chain_fragments(u)
 
 
 def raw_binding(
@@ -66,14 +66,6 @@ def shaded(gl: Any, text: str, target: str, optimised: bool) -> tuple[Any, Any, 
     gpu, kept = run_fragments(gl, build.shaders, fragments)
     ref, ref_kept = shade(build.material, fragments)
     return gpu, kept, ref, ref_kept
-
-
-def same_class(gpu: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """Per value: both NaN, both the same infinity, or both finite."""
-    nan = np.isnan(gpu) & np.isnan(ref)
-    inf = np.isinf(gpu) & (gpu == ref)
-    finite = np.isfinite(gpu) & np.isfinite(ref)
-    return np.asarray(nan | inf | finite)
 
 
 # ---- the three rewrites the issue found ----
@@ -150,47 +142,14 @@ def test_masked_alpha_inf_minus_inf_is_kept(target: str, level: str, gl: Any) ->
 
 
 # ---- random chains: overflowing and cancelling values ----
-
-# Param values: the host's, so no driver can fold them (GLSL ES also gets no
-# literal operand: Mesa's front end still folds two literal factors of one
-# product chain, docs/language.md "Exact arithmetic").
-PARAM_VALUES = (3e38, 1e30, 1.5636, 2.0, 0.5, 1.0, 0.0)
-LITERALS = ("3e38", "1e30", "1.5636", "2", "0.5", "0")
-OPS = ("+", "-", "*", "lerp")
-FORMS = (  # what a driver likes to rewrite: chains by constants, x - x, x * 0
-    "{a} {op} {b} {op} {c}",
-    "{a} {op} ({b} {op} {c})",
-    "({a} {op} {b}) - ({a} {op} {b})",
-    "{a} * {b} * {c} - {a} * {b} * {c}",
-)
-
-
-@st.composite
-def chains(draw: st.DrawFn, literals: bool) -> str:
-    """A material whose binding `out` ends a chain of + - * and lerp over the
-    texture coordinate, params and (in GLSL 4.00) literals, with operands used
-    more than once so that terms cancel."""
-    params = draw(st.lists(st.sampled_from(PARAM_VALUES), min_size=2, max_size=3))
-    names = ["u", *(f"p{i}" for i in range(len(params)))]
-    pool = [*names, *(LITERALS if literals else ())]
-    lines = ["    shading unlit", *(f"    param p{i}: float = {v!r}" for i, v in enumerate(params))]
-    lines.append("    u = texcoord().x")
-    for index in range(draw(st.integers(2, 6))):
-        operands = [draw(st.sampled_from(pool)) for _ in range(3)]
-        op = draw(st.sampled_from(OPS))
-        form = draw(st.sampled_from(FORMS)) if op != "lerp" else "lerp({a}, {b}, {c})"
-        expression = form.format(*operands, a=operands[0], b=operands[1], c=operands[2], op=op)
-        lines.append(f"    v{index} = {expression}")
-        pool.append(f"v{index}")
-    lines += [f"    out = {pool[-1]}", "    output { color = out }"]
-    return "material Random {\n" + "\n".join(lines) + "\n}\n"
+# The strategy is tests/numeric_chains.py's, shared with the wgpu targets' tests.
 
 
 def check_chain(gl: Any, text: str, target: str) -> None:
-    for level, optimised in LEVELS.items():
-        gpu, ref = raw_binding(gl, text, target, optimised)
-        wrong = ~same_class(gpu, ref)
-        assert not wrong.any(), f"{level} {target}\n{text}GPU {gpu[wrong]}, reference {ref[wrong]}"
+    def raw(text: str, optimised: bool) -> tuple[np.ndarray, np.ndarray]:
+        return raw_binding(gl, text, target, optimised)
+
+    numeric_chains.check_chain(raw, text, target)
 
 
 @settings(max_examples=20, deadline=None, derandomize=True)
@@ -203,6 +162,52 @@ def test_random_chains_glsl400(text: str, gl: Any) -> None:
 @given(text=chains(literals=False))
 def test_random_chains_glsl300es(text: str, gl: Any) -> None:
     check_chain(gl, text, "glsl300es")
+
+
+def test_the_listed_rule_matches_few_chains() -> None:
+    """How many of the wgpu targets' chains (params only) the listed rules
+    (x - x is 0 on lavapipe, and so is a product by it) take out of the strict
+    comparison: some, so the relaxed check is exercised, and few, so the
+    property still compares most chains strictly. Reference only: no GPU."""
+    drawn: list[bool] = []
+
+    @settings(max_examples=100, deadline=None, derandomize=True, database=None)
+    @given(text=chains(literals=False))
+    def draw(text: str) -> None:
+        drawn.append(numeric_chains.lavapipe_loses_a_nan(text))
+
+    draw()
+    assert len(drawn) == 100
+    assert 0 < sum(drawn) <= 30, f"{sum(drawn)} of {len(drawn)} chains match the listed rule"
+
+
+# Found by the wgpu targets' property (tests/numeric_chains.py, 400 draws): t = inf,
+# x = 0 (a param) and y = u. The reference's matc_lerp takes max(|NaN|, inf) as NaN
+# (numpy), so `huge` is false and the value is a + b = NaN; Mesa's max returns inf
+# (GLSL leaves max with a NaN operand undefined), so the GPU takes the fallback
+# x + t * (y - x) = inf. Every target's matc_lerp does it (GL, vulkan, wgsl, hlsl).
+NAN_TERM_LERP = """material Random {
+    shading unlit
+    param p0: float = 1e+30
+    param p1: float = 0.0
+    param p2: float = 1e+30
+    u = texcoord().x
+    v0 = lerp(u, p2, p0)
+    v1 = lerp(p1, u, v0)
+    out = v1
+    output { color = out }
+}
+"""
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=AssertionError,
+    reason="matc_lerp's `huge` test uses max(), whose NaN operand Mesa drops and numpy keeps",
+)
+@pytest.mark.parametrize("target", DIALECTS)
+def test_a_lerp_with_a_nan_term_is_nan(target: str, gl: Any) -> None:
+    check_chain(gl, NAN_TERM_LERP, target)
 
 
 # ---- lerp: a result in range is not lost to an overflowing term ----

@@ -37,7 +37,8 @@ from hlsl_fragment_harness import (
     run_hlsl_fragments,
     validate_hlsl,
 )
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
+from numeric_chains import chain_fragments, chains, check_chain_but_listed
 from strategies import materials
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _close, _node_material, apply_reference
 from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
@@ -541,3 +542,32 @@ def test_node_on_the_grid_of_specials(node: str) -> None:
     assert not problems, f"{len(problems)} of {len(cases)} cases of {node}:\n" + "\n".join(
         problems[:10]
     )
+
+
+# ---- random chains of + - * and lerp over overflowing and cancelling values ----
+
+
+def _chain(text: str, optimised: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The binding `out` per fragment of the u ramp: GPU float32, reference float64."""
+    analysis = analyse(Source("chain.mat", text))
+    assert not analysis.has_errors, analysis.diagnostics
+    typed = analysis.typed[0]
+    assert typed is not None
+    focused = focus_on(typed, "out")
+    assert focused is not None
+    lean = optimise(focused, PassOptions(optimise=optimised, narrow=False))
+    shader = generate(lean, analysis.source, options=HlslOptions(raw_output=True))
+    gpu, _ = run_hlsl_fragments(shader, chain_fragments())
+    return gpu[:, 0].astype(np.float64), fields(lean, chain_fragments())["color"][:, 0]
+
+
+@settings(max_examples=20, deadline=None, derandomize=True)
+@given(text=chains(literals=False))
+def test_random_chains(text: str) -> None:
+    """tests/test_numerics_gpu.py's property on the hlsl target (glslang, naga,
+    lavapipe), params for the constants (lavapipe folds literals): the class of
+    the value (NaN, the infinity, finite) is the reference's at -O and -O0,
+    except the listed rules (x - x is 0 on lavapipe, and so is a product by it;
+    docs/language.md), where only the reference's NaN may be lost."""
+    listed = check_chain_but_listed(_chain, text, "hlsl")
+    event("a NaN the listed rules may lose (x - x, x * 0)" if listed else "compared strictly")

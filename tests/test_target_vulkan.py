@@ -27,7 +27,8 @@ import numpy as np
 import pytest
 from conftest import GOLDEN, example_files
 from fragment_harness import VARYING_SOURCES, load_images, report_error
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
+from numeric_chains import chains, check_chain_but_listed
 from strategies import materials
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _node_material, apply_reference
 from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
@@ -699,3 +700,24 @@ def test_vulkan_glsl_words_are_reserved(spirv_val: str) -> None:
     assert "float texture2D = " in fragments["glsl400"]
     spirv = compile_spirv(fragments["vulkan"], "fragment")
     assert _validate(spirv_val, spirv) == ""
+
+
+# ---- random chains of + - * and lerp over overflowing and cancelling values ----
+
+
+def _chain(text: str, optimised: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The binding `out` per fragment of the u ramp: GPU float32, reference float64."""
+    _, gpu, ref = _raw(text, optimised)
+    return gpu[:, 0], ref[:, 0]
+
+
+@settings(max_examples=20, deadline=None, derandomize=True)
+@given(text=chains(literals=False))
+def test_random_chains(text: str) -> None:
+    """tests/test_numerics_gpu.py's property on the vulkan target (glslang, naga,
+    lavapipe), params for the constants (lavapipe folds literals): the class of
+    the value (NaN, the infinity, finite) is the reference's at -O and -O0,
+    except the listed rules (x - x is 0 on lavapipe, and so is a product by it;
+    docs/language.md), where only the reference's NaN may be lost."""
+    listed = check_chain_but_listed(_chain, text, "vulkan")
+    event("a NaN the listed rules may lose (x - x, x * 0)" if listed else "compared strictly")

@@ -1,0 +1,183 @@
+"""Random chains of `+ - *` and `lerp` over overflowing and cancelling values:
+the strategy tests/test_numerics_gpu.py draws for the GL dialects and the
+wgpu targets' tests (vulkan, wgsl, hlsl) draw too, and the float64 reference
+as their oracle (`same_class`).
+
+On lavapipe through wgpu (naga drops SPIR-V's NoContraction; WGSL has no
+`precise`) rewrites the language forbids are documented and not held
+(docs/language.md, "Exact arithmetic" and the wgsl and hlsl targets): `x - x`
+is 0 where x is inf or NaN, and `x * 0` is 0 where x is inf.
+`lavapipe_loses_a_nan` names those rules; the wgpu targets' properties relax
+the comparison for the chains it matches (only the reference's NaN may be
+lost) and count them. Their chains use params only: lavapipe folds literal factors whatever
+the module says.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+
+import numpy as np
+from hypothesis import strategies as st
+
+from matc.driver import analyse, focus_on
+from matc.passes import PassOptions, optimise
+from matc.reference import Fragments, fields
+from matc.syntax.source import Source
+
+# Param values: the host's, so no driver can fold them (GLSL ES also gets no
+# literal operand: Mesa's front end still folds two literal factors of one
+# product chain, docs/language.md "Exact arithmetic").
+PARAM_VALUES = (3e38, 1e30, 1.5636, 2.0, 0.5, 1.0, 0.0)
+LITERALS = ("3e38", "1e30", "1.5636", "2", "0.5", "0")
+OPS = ("+", "-", "*", "lerp")
+FORMS = (  # what a driver likes to rewrite: chains by constants, x - x, x * 0
+    "{a} {op} {b} {op} {c}",
+    "{a} {op} ({b} {op} {c})",
+    "({a} {op} {b}) - ({a} {op} {b})",
+    "{a} * {b} * {c} - {a} * {b} * {c}",
+)
+U = np.linspace(0.0, 1.0, 16)  # texcoord().x per fragment; v is 0
+
+
+def chain_fragments(u: np.ndarray = U) -> Fragments:
+    return Fragments.make(len(u), texcoord=np.stack([u, np.zeros_like(u)], axis=-1))
+
+
+@st.composite
+def chains(draw: st.DrawFn, literals: bool) -> str:
+    """A material whose binding `out` ends a chain of + - * and lerp over the
+    texture coordinate, params and (in GLSL 4.00) literals, with operands used
+    more than once so that terms cancel."""
+    params = draw(st.lists(st.sampled_from(PARAM_VALUES), min_size=2, max_size=3))
+    names = ["u", *(f"p{i}" for i in range(len(params)))]
+    pool = [*names, *(LITERALS if literals else ())]
+    lines = ["    shading unlit", *(f"    param p{i}: float = {v!r}" for i, v in enumerate(params))]
+    lines.append("    u = texcoord().x")
+    for index in range(draw(st.integers(2, 6))):
+        operands = [draw(st.sampled_from(pool)) for _ in range(3)]
+        op = draw(st.sampled_from(OPS))
+        form = draw(st.sampled_from(FORMS)) if op != "lerp" else "lerp({a}, {b}, {c})"
+        expression = form.format(*operands, a=operands[0], b=operands[1], c=operands[2], op=op)
+        lines.append(f"    v{index} = {expression}")
+        pool.append(f"v{index}")
+    lines += [f"    out = {pool[-1]}", "    output { color = out }"]
+    return "material Random {\n" + "\n".join(lines) + "\n}\n"
+
+
+def same_class(gpu: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Per value: both NaN, both the same infinity, or both finite."""
+    nan = np.isnan(gpu) & np.isnan(ref)
+    inf = np.isinf(gpu) & (gpu == ref)
+    finite = np.isfinite(gpu) & np.isfinite(ref)
+    return np.asarray(nan | inf | finite)
+
+
+Raw = Callable[[str, bool], tuple[np.ndarray, np.ndarray]]  # (text, -O?) -> (GPU, reference)
+LEVELS = {"-O": True, "-O0": False}
+
+
+def check_chain(raw: Raw, text: str, target: str) -> None:
+    """The binding `out` on the GPU is of the reference's class (NaN, the same
+    infinity, finite) on every fragment, at -O and at -O0."""
+    for level, optimised in LEVELS.items():
+        gpu, ref = raw(text, optimised)
+        wrong = ~same_class(gpu, ref)
+        assert not wrong.any(), f"{level} {target}\n{text}GPU {gpu[wrong]}, reference {ref[wrong]}"
+
+
+def check_chain_but_listed(raw: Raw, text: str, target: str) -> bool:
+    """check_chain for a wgpu target: a chain that subtracts itself (the listed
+    rules: x - x is 0, and so is a product by it) may differ only where the
+    reference is NaN (the NaN of inf - inf or inf * 0, which lavapipe's 0 took
+    away). Returns whether the chain was one of those."""
+    listed = lavapipe_loses_a_nan(text)
+    for level, optimised in LEVELS.items():
+        gpu, ref = raw(text, optimised)
+        wrong = ~same_class(gpu, ref)
+        if listed:
+            wrong &= ~np.isnan(ref)
+        assert not wrong.any(), f"{level} {target}\n{text}GPU {gpu[wrong]}, reference {ref[wrong]}"
+    return listed
+
+
+# ---- the documented rule lavapipe breaks: x - x is 0 where x is inf or NaN ----
+
+_LINE = re.compile(r"^    (v\d+) = (.*)$")
+_NAME = re.compile(r"\bv\d+\b")
+_TOKEN = r"([\w.+]+)"
+_FORMS = {  # each form of `chains` by what it subtracts from itself
+    "chain": re.compile(rf"^{_TOKEN} (\S) {_TOKEN} \2 {_TOKEN}$"),
+    "nested": re.compile(rf"^{_TOKEN} (\S) \({_TOKEN} \2 {_TOKEN}\)$"),
+    "self": re.compile(r"^\((.+)\) - \(\1\)$|^(\S+ \* \S+ \* \S+) - \2$"),
+    "lerp": re.compile(rf"^lerp\({_TOKEN}, {_TOKEN}, {_TOKEN}\)$"),
+}
+
+
+def _value(text: str, expression: str) -> np.ndarray:
+    """The reference's value of `expression` (after the chain's lines) per fragment."""
+    lines = text.splitlines()
+    end = next(i for i, line in enumerate(lines) if line.startswith("    out = "))
+    probe = "\n".join([*lines[:end], f"    out = {expression}", *lines[end + 1 :]]) + "\n"
+    analysis = analyse(Source("probe.mat", probe))
+    typed = analysis.typed[0]
+    assert typed is not None and not analysis.has_errors
+    focused = focus_on(typed, "out")
+    assert focused is not None
+    lean = optimise(focused, PassOptions(optimise=False, narrow=False))
+    return np.asarray(fields(lean, chain_fragments())["color"][:, 0])
+
+
+def _self_subtractions(text: str) -> list[str]:
+    """What the chain's lines subtract from themselves as a driver that merges
+    equal expressions sees them (the bindings expanded)."""
+    expanded: dict[str, str] = {}
+    found: list[str] = []
+
+    def same(a: str, b: str) -> bool:
+        return _NAME.sub(lambda m: expanded[m.group(0)], a) == _NAME.sub(
+            lambda m: expanded[m.group(0)], b
+        )
+
+    for line in text.splitlines():
+        match = _LINE.match(line)
+        if match is None:
+            continue
+        name, expression = match.groups()
+        if chain := _FORMS["chain"].match(expression):
+            a, op, b, _ = chain.groups()
+            if op == "-" and same(a, b):
+                found.append(a)
+        elif nested := _FORMS["nested"].match(expression):
+            _, op, b, c = nested.groups()
+            if op == "-" and same(b, c):
+                found.append(b)
+        elif itself := _FORMS["self"].match(expression):
+            x = itself.group(1) or itself.group(2)
+            found.append(x)
+        elif lerp := _FORMS["lerp"].match(expression):
+            x, y, _ = lerp.groups()
+            if same(x, y):  # matc_lerp's fallback x + t * (y - x)
+                found.append(x)
+        expanded[name] = "(" + _NAME.sub(lambda m: expanded[m.group(0)], expression) + ")"
+    return found
+
+
+def subtracts_itself(text: str) -> bool:
+    """Whether the chain subtracts an expression from itself (in lerp(x, x, t),
+    matc_lerp's fallback x + t * (y - x) does): lavapipe makes x - x a constant
+    0, where x may be inf or NaN, and then folds a product by it to 0, where the
+    other factor may be inf (docs/language.md, "Exact arithmetic" and the wgsl
+    target: the rules the wgpu path does not hold). Only where the reference
+    is NaN can the rewrite show (+ - * and lerp carry a NaN to `out`)."""
+    return bool(_self_subtractions(text))
+
+
+def lavapipe_loses_a_nan(text: str) -> bool:
+    """Whether the listed rules can change the chain's `out`: it subtracts
+    itself and the reference's `out` is NaN on some fragment."""
+    if not subtracts_itself(text):
+        return False
+    out = next(line for line in text.splitlines() if line.startswith("    out = "))
+    return bool(np.isnan(_value(text, out.removeprefix("    out = "))).any())
