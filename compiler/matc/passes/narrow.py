@@ -146,7 +146,7 @@ def _through_constructor(
         width = nodes[arg].width
         splat = len(built.args) == 1 and width == 1
         sources += [(arg, 0)] * built.width if splat else [(arg, i) for i in range(width)]
-    picked = [sources[i] for i in parse_swizzle(node.attr) or ()]
+    picked = [sources[i] for i in _indices(node.attr) or ()]
     if not picked or len({arg for arg, _ in picked}) != 1:
         return node, args
     attr = "".join("rgba"[index] for _, index in picked)
@@ -154,7 +154,7 @@ def _through_constructor(
 
 
 def _narrowable(node: ir.Node) -> bool:
-    return node.op in _STRUCTURAL or _elementwise(node)
+    return node.op in _STRUCTURAL or node.op in _ELEMENTWISE
 
 
 def _kept(node: ir.Node, need: int) -> int:
@@ -188,7 +188,7 @@ def _arg_demand(
     node: ir.Node, position: int, width: int, arg_width: int, widths: Sequence[int] = ()
 ) -> int:
     if node.op == ir.SWIZZLE:
-        indices = parse_swizzle(node.attr[:width]) or (arg_width - 1,)
+        indices = _indices(node.attr[:width]) or (arg_width - 1,)
         return max(indices) + 1
     if node.op in CONSTRUCTORS:
         if len(node.args) == 1 and arg_width == 1:
@@ -303,11 +303,14 @@ def _pushes(attr: str, index: int, nodes: list[ir.Node], once: list[bool]) -> bo
 _indices = cache(parse_swizzle)  # (a few distinct swizzles, read for each one pushed)
 
 
+# The elementwise nodes that compute (the evaluator has them), by kind.
+_ELEMENTWISE = frozenset(
+    name for name, d in BY_NAME.items() if d.shape.elementwise and d.evaluate is not None
+)
+
+
 def _elementwise(node: ir.Node) -> bool:
-    definition = BY_NAME.get(node.op)
-    return (
-        definition is not None and definition.shape.elementwise and definition.evaluate is not None
-    )
+    return node.op in _ELEMENTWISE
 
 
 def _push(
