@@ -9,21 +9,25 @@ On lavapipe through wgpu (naga drops SPIR-V's NoContraction; WGSL has no
 is 0 where x is inf or NaN, and `x * 0` is 0 where x is inf.
 `lavapipe_loses_a_nan` names those rules; the wgpu targets' properties relax
 the comparison for the chains it matches (only the reference's NaN may be
-lost) and count them. Their chains use params only: lavapipe folds literal factors whatever
-the module says.
+lost) and count them. Their chains use params only: lavapipe folds literal
+factors whatever the module says.
+
+`check_material` holds a random material's final colour and mask to the
+reference on a wgpu target, as tests/test_target_*.py hold the examples.
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from hypothesis import strategies as st
 
-from matc.driver import analyse, focus_on
+from matc.driver import CompileOptions, analyse, compile_source, focus_on
 from matc.passes import PassOptions, optimise
-from matc.reference import Fragments, fields
+from matc.reference import Fragments, Scene, fields, shade
 from matc.syntax.source import Source
 
 # Param values: the host's, so no driver can fold them (GLSL ES also gets no
@@ -181,3 +185,51 @@ def lavapipe_loses_a_nan(text: str) -> bool:
         return False
     out = next(line for line in text.splitlines() if line.startswith("    out = "))
     return bool(np.isnan(_value(text, out.removeprefix("    out = "))).any())
+
+
+# ---- random materials: a target's final colour against the reference ----
+
+MaterialRun = Callable[[Any, Fragments, Scene], tuple[np.ndarray, np.ndarray]]
+MATERIAL_FRAGMENTS = 256
+
+
+def check_material(text: str, run: MaterialRun, target: str, dialect: str = "glsl400") -> int:
+    """Each build of `text` at -O and -O0, drawn by `run(build, fragments, scene)`
+    (RGBA and which fragments were written) over random fragments and random
+    4x4 textures: the kept masks agree away from the cutoff (test_reference's
+    MASK_BAND), and the colour is finite and within the GLSL path's TOLERANCE
+    of the float64 reference. The builds' shaders are `dialect`'s (vulkan's for
+    the vulkan target). Returns how many fragments were compared."""
+    from fragment_harness import report_error
+    from test_reference import MASK_BAND, TOLERANCE, random_fragments
+
+    compared = 0
+    for level, optimised in LEVELS.items():
+        compilation = compile_source(
+            Source("m.mat", text),
+            CompileOptions(optimise=optimised, check_files=False, target=dialect),
+        )
+        assert compilation.ok, compilation.diagnostics
+        for build in compilation.builds:
+            rng = np.random.default_rng(len(text))
+            paths = {p.path for p in build.shaders.interface.samplers}
+            scene = Scene(textures={p: rng.random((4, 4, 4)) for p in sorted(paths)})
+            fragments = random_fragments(rng, MATERIAL_FRAGMENTS)
+            gpu, written = run(build, fragments, scene)
+            ref, kept = shade(build.material, fragments, scene)
+            assert np.isfinite(gpu).all(), f"{level} {target}\n{text}"
+            settled = np.ones(fragments.count, dtype=bool)
+            if build.material.ir.blend == "masked":
+                alpha = fields(build.material, fragments, scene)["alpha"][:, 0]
+                cutoff = float(np.float32(build.material.ir.cutoff or 0.0))
+                settled = ~(np.abs(alpha - cutoff) < MASK_BAND)
+            disagree = np.flatnonzero((written != kept) & settled)
+            assert len(disagree) == 0, f"{level} {target}: masks differ at {disagree[:10]}\n{text}"
+            report = report_error(gpu, ref, written & kept)
+            worst = report["worst_fragment"]
+            assert report["max_all"] <= TOLERANCE, (
+                f"{level} {target}: error {report['max_all']:.3g} at fragment {worst}: "
+                f"GPU {gpu[worst]}, reference {ref[worst]}\n{text}"
+            )
+            compared += int((written & kept).sum())
+    return compared

@@ -24,7 +24,7 @@ import pytest
 from conftest import GOLDEN, example_files
 from fragment_harness import load_images, report_error
 from hypothesis import HealthCheck, event, given, settings
-from numeric_chains import chain_fragments, chains, check_chain_but_listed
+from numeric_chains import chain_fragments, chains, check_chain_but_listed, check_material
 from strategies import materials
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _close, _node_material, apply_reference
 from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
@@ -509,3 +509,17 @@ def test_random_chains(text: str) -> None:
     only the reference's NaN may be lost."""
     listed = check_chain_but_listed(_chain, text, "wgsl")
     event("a NaN the listed rules may lose (x - x, x * 0)" if listed else "compared strictly")
+
+
+def _draw(build: Any, fragments: Fragments, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    return run_wgsl_fragments(generate(build.material, Source("m.mat", "")), fragments, scene)
+
+
+@settings(
+    max_examples=30, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(text=materials())
+def test_random_materials_match_the_reference(text: str) -> None:
+    """Every node at every width (tests/strategies.py), -O and -O0: the final colour
+    and the kept mask are the float64 reference's within the GLSL path's tolerance."""
+    check_material(text, _draw, "wgsl")
