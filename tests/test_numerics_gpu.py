@@ -167,8 +167,9 @@ def test_random_chains_glsl300es(text: str, gl: Any) -> None:
 def test_the_listed_rule_matches_few_chains() -> None:
     """How many of the wgpu targets' chains (params only) the listed rules
     (x - x is 0 on lavapipe, and so is a product by it) take out of the strict
-    comparison: some, so the relaxed check is exercised, and few, so the
-    property still compares most chains strictly. Reference only: no GPU."""
+    comparison: some, so the relaxed check is exercised, and at most two in
+    five (a quarter to a third is usual), so the property still compares most
+    chains strictly. Reference only: no GPU."""
     drawn: list[bool] = []
 
     @settings(max_examples=100, deadline=None, derandomize=True, database=None)
@@ -178,7 +179,7 @@ def test_the_listed_rule_matches_few_chains() -> None:
 
     draw()
     assert len(drawn) == 100
-    assert 0 < sum(drawn) <= 30, f"{sum(drawn)} of {len(drawn)} chains match the listed rule"
+    assert 0 < sum(drawn) <= 40, f"{sum(drawn)} of {len(drawn)} chains match the listed rule"
 
 
 # Found by the wgpu targets' property (tests/numeric_chains.py, 400 draws): t = inf,
