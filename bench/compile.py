@@ -38,6 +38,7 @@ from pathlib import Path
 
 from matc import __version__
 from matc.backends.glsl import generate
+from matc.backends.glsl.manifest import GlslManifestTarget
 from matc.backends.manifest import Manifest
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
@@ -134,7 +135,8 @@ def compile_staged(source: Source, out_dir: str) -> Run:
     t3 = clock()
     for lean in leans:
         shaders = generate(lean, source, __version__)
-        Manifest(lean, shaders.interface, source.path, __version__).text(out_dir)
+        target = GlslManifestTarget()
+        Manifest(lean, shaders.interface, source.path, __version__, target).text(out_dir)
     t4 = clock()
     return Run(
         {"parse": t1 - t0, "check": t2 - t1, "passes": t3 - t2, "codegen": t4 - t3},

@@ -171,3 +171,24 @@ def test_no_backend_imports_another() -> None:
         if bad:
             offending[module] = bad
     assert not offending, f"a backend package imports another: {offending}"
+
+
+def test_shared_backend_modules_import_no_target() -> None:
+    """What the backends share (every module of matc.backends outside a target
+    package) is target-neutral; the registry (`matc.backends` itself, whose
+    `implementation_tables` gathers the targets' tables) is the one exception."""
+    targets = [f"matc.backends.{b}" for b in BACKEND_PACKAGES]
+    shared = {
+        module: names
+        for module, names in _imports().items()
+        if _within(module, "matc.backends")
+        and module != "matc.backends"
+        and not any(_within(module, t) for t in targets)
+    }
+    assert {"matc.backends.shader_interface", "matc.backends.manifest"} <= shared.keys()
+    offending = {
+        module: sorted(n for n in names if any(_within(n, t) for t in targets))
+        for module, names in shared.items()
+    }
+    offending = {m: n for m, n in offending.items() if n}
+    assert not offending, f"shared backend modules import a target package: {offending}"

@@ -398,6 +398,6 @@ def test_scene_defaults_are_the_shaders() -> None:
     """Scene() holds the defaults the fragment shader declares for the light."""
     declared = {name: default for name, _, default, _ in LIGHT_UNIFORMS}
     scene = Scene()
-    assert declared["LightColor"] == "vec3(1.0)" and scene.light_color == (1.0, 1.0, 1.0)
-    assert float(declared["LightDiffuseIntensity"]) == scene.diffuse_intensity
-    assert float(declared["LightAmbientIntensity"]) == scene.ambient_intensity
+    assert declared["LightColor"] == (1.0, 1.0, 1.0) and scene.light_color == (1.0, 1.0, 1.0)
+    assert declared["LightDiffuseIntensity"] == (scene.diffuse_intensity,)
+    assert declared["LightAmbientIntensity"] == (scene.ambient_intensity,)

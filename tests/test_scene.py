@@ -18,10 +18,10 @@ VIEWER = Path(__file__).resolve().parent.parent / "compiler/matc/view/assets/vie
 def test_the_shaders_declare_the_unset_scene() -> None:
     declared = {name: default for name, _, default, _ in (*LIGHT_UNIFORMS, LIGHT_DIRECTION)}
     assert declared == {
-        "LightColor": "vec3(1.0)",
-        "LightDiffuseIntensity": "1.0",
-        "LightAmbientIntensity": "0.2",
-        "LightDirStatic": "vec3(0.0, 0.0, 1.0)",
+        "LightColor": (1.0, 1.0, 1.0),
+        "LightDiffuseIntensity": (1.0,),
+        "LightAmbientIntensity": (0.2,),
+        "LightDirStatic": (0.0, 0.0, 1.0),
     }
     assert (UNSET.light.color, UNSET.light.diffuse, UNSET.ambient.intensity) == (
         (1.0, 1.0, 1.0),

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 
 from matc import __version__, ir
 from matc.backends.glsl import DEFAULT_TARGET, GlslOptions, Shaders, generate
+from matc.backends.glsl.manifest import GlslManifestTarget
 from matc.backends.manifest import Manifest
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
@@ -161,7 +162,8 @@ def _build(lean: ir.TypedMaterial, source: Source, options: GlslOptions) -> Mate
     shaders = generate(lean, source, __version__, options)
     base = lean.ir.source_dir or ""
     textures = tuple(os.path.join(base, s.path) for s in shaders.interface.samplers)
-    manifest = Manifest(lean, shaders.interface, source.path, __version__, options.target)
+    target = GlslManifestTarget(options.target)
+    manifest = Manifest(lean, shaders.interface, source.path, __version__, target)
     return MaterialBuild(lean, shaders, textures, manifest)
 
 

@@ -1,5 +1,7 @@
 """The manifest NAME.json: everything an engine needs to bind the material
-without reading its GLSL. Written from the same interface plan as the shaders.
+without reading its GLSL. Written from the same interface plan as the shaders,
+with what only the backend that wrote them knows (`ManifestTarget`: the shader
+files, how a default is spelled, the bindings) from that backend.
 
 The driver builds one `Manifest` per compiled material (`MaterialBuild.manifest`)
 and every reader takes it from there: `matc build` writes it, the preview and
@@ -14,18 +16,9 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 from matc import ir
-from matc.backends.glsl import DEFAULT_TARGET, TARGETS
-from matc.backends.glsl.target import (
-    ATTRIBUTE_LOCATIONS,
-    SET,
-    VARYING_LOCATIONS,
-    sampler_object,
-    texture_bindings,
-    uniform_blocks,
-)
 from matc.backends.shader_interface import LIGHT_DIRECTION, Interface
 from matc.ir.types import type_name
 
@@ -45,15 +38,37 @@ def param_uniforms(interface: Interface) -> list[dict[str, object]]:
     ]
 
 
+class ManifestTarget(Protocol):
+    """What the backend that wrote the shaders tells the manifest
+    (matc.backends.glsl.manifest.GlslManifestTarget for the GLSL dialects)."""
+
+    @property
+    def name(self) -> str:
+        """The target, as --target spells it."""
+        ...
+
+    def constant(self, values: tuple[float, ...]) -> str:
+        """A default as the manifest spells it."""
+        ...
+
+    def shaders(self, material: str) -> dict[str, object]:
+        """The "shaders" field: the files and their language's version."""
+        ...
+
+    def bindings(self, interface: Interface) -> dict[str, object] | None:
+        """The "bindings" field, or None where the host binds by name."""
+        ...
+
+
 @dataclass(frozen=True)
 class Manifest:
-    """One material's manifest, for the GLSL dialect its shaders were written in."""
+    """One material's manifest, for the target its shaders were written for."""
 
     material: ir.TypedMaterial  # after the passes, as the shaders were written from it
     interface: Interface
     source_path: str  # the .mat file
     version: str  # matc's, for "generator"
-    target: str = DEFAULT_TARGET
+    target: ManifestTarget
 
     @property
     def uniforms(self) -> list[dict[str, object]]:
@@ -66,11 +81,17 @@ class Manifest:
         direction, _, direction_default, _ = LIGHT_DIRECTION
         engine: list[dict[str, str]] = [
             {"name": n, "type": t, "stage": "vertex", "meaning": VERTEX_UNIFORM_MEANING[n]}
-            | ({"default": direction_default} if n == direction else {})
+            | ({"default": self.target.constant(direction_default)} if n == direction else {})
             for n, t in self.interface.vertex_uniforms
         ]
         engine += [
-            {"name": n, "type": t, "stage": "fragment", "default": d, "meaning": doc}
+            {
+                "name": n,
+                "type": t,
+                "stage": "fragment",
+                "default": self.target.constant(d),
+                "meaning": doc,
+            }
             for n, t, d, doc in self.interface.fragment_light
         ]
         return engine
@@ -92,7 +113,7 @@ class Manifest:
             if not interface.lit
             else ("tangent" if interface.normal_map else "eye"),
             "blend": {"mode": m.blend, **({"cutoff": m.cutoff} if m.blend == "masked" else {})},
-            "shaders": self._shaders(),
+            "shaders": self.target.shaders(m.name),
             "uniforms": self.uniforms,
             "samplers": self._samplers(out_dir),
             "engine_uniforms": self.engine_uniforms,
@@ -100,61 +121,10 @@ class Manifest:
             "varyings": [{"name": n, "type": t} for n, t in interface.varyings],
             "outputs": [{"name": "FragColor", "type": "vec4", "location": 0}],
         }
-        if TARGETS[self.target].explicit_layout:
-            data["bindings"] = self._bindings()
+        bindings = self.target.bindings(interface)
+        if bindings is not None:
+            data["bindings"] = bindings
         return data
-
-    def _bindings(self) -> dict[str, object]:
-        """How the vulkan target binds each uniform, texture and sampler (descriptor set,
-        binding, std140 member offsets) and where each input and output is (location)."""
-        interface = self.interface
-        blocks = [
-            {
-                "name": b.name,
-                "stage": b.stage,
-                "set": SET,
-                "binding": b.binding,
-                "layout": "std140",
-                "size": b.size,
-                "members": [
-                    {"name": m.name, "type": m.type, "offset": m.offset} for m in b.members
-                ],
-            }
-            for b in uniform_blocks(interface)
-        ]
-        textures, samplers = [], []
-        for s in interface.samplers:
-            texture, sampler = texture_bindings(s.unit)
-            textures.append({"name": s.name, "set": SET, "binding": texture, "type": "texture2D"})
-            samplers.append(
-                {"name": sampler_object(s.unit), "texture": s.name, "set": SET, "binding": sampler}
-            )
-        return {
-            "uniform_blocks": blocks,
-            "textures": textures,
-            "samplers": samplers,
-            "attributes": [
-                {"name": n, "location": ATTRIBUTE_LOCATIONS[n]} for n, _ in interface.attributes
-            ],
-            "varyings": [
-                {"name": n, "location": VARYING_LOCATIONS[n]} for n, _ in interface.varyings
-            ],
-        }
-
-    def _shaders(self) -> dict[str, object]:
-        name = self.material.ir.name
-        target = TARGETS[self.target]
-        return {
-            "vertex": f"{name}.vert",
-            "fragment": f"{name}.frag",
-            "glsl_version": target.manifest_version,
-            # GLSL ES has no uniform initialisers: the host sets every default listed here.
-            "uniform_defaults_in_shader": target.uniform_initialisers,
-        } | (
-            {"spirv": {"vertex": f"{name}.vert.spv", "fragment": f"{name}.frag.spv"}}
-            if target.explicit_layout
-            else {}
-        )
 
     def _samplers(self, out_dir: str) -> list[dict[str, object]]:
         return [

@@ -12,48 +12,45 @@ import os
 from dataclasses import dataclass, field
 
 from matc import ir
-from matc.backends.glsl.literals import glsl_constant
-from matc.backends.glsl.names import GLSL_PREFIXES, GLSL_RESERVED
 from matc.backends.names import Namer, comment_text
-from matc.ir.types import type_name
 from matc.scene import UNSET
 from matc.syntax.source import Source
 
 # Engine uniforms the fragment stage reads, with the defaults the shader declares
-# (the scene's, as matc.scene.UNSET has them, written as GLSL).
-LIGHT_UNIFORMS = (
-    ("LightColor", "vec3", glsl_constant(UNSET.light.color), "the light's colour"),
+# (the scene's, as matc.scene.UNSET has them; each backend writes them in its syntax).
+LIGHT_UNIFORMS: tuple[tuple[str, str, tuple[float, ...], str], ...] = (
+    ("LightColor", "vec3", tuple(UNSET.light.color), "the light's colour"),
     (
         "LightDiffuseIntensity",
         "float",
-        glsl_constant((UNSET.light.diffuse,)),
+        (UNSET.light.diffuse,),
         "scales the diffuse and specular terms",
     ),
     (
         "LightAmbientIntensity",
         "float",
-        glsl_constant((UNSET.ambient.intensity,)),
+        (UNSET.ambient.intensity,),
         "scales the ambient term",
     ),
 )
-LIGHT_DIRECTION = (
+LIGHT_DIRECTION: tuple[str, str, tuple[float, ...], str] = (
     "LightDirStatic",
     "vec3",
-    glsl_constant(UNSET.light.direction),
+    tuple(UNSET.light.direction),
     "towards the light, eye space, need not be unit",
 )
 
 
 @dataclass(frozen=True)
 class Sampler:
-    name: str  # the GLSL uniform
+    name: str  # the uniform (the target's namer made it safe)
     path: str  # as written in the .mat file (relative to it)
     unit: int
 
 
 @dataclass(frozen=True)
 class UniformParam:
-    name: str  # the GLSL uniform (the param's name made safe)
+    name: str  # the uniform (the param's name, made safe by the target's namer)
     param: str  # the .mat name
     width: int
     default: tuple[float, ...]
@@ -87,13 +84,6 @@ class Interface:
             ("VertexTangent", "vec4", self.normal_map),
         ]
         return [(n, t) for n, t, used in wanted if used]
-
-    def vertex_uniform_lines(self, initialisers: bool = True) -> list[str]:
-        name, _, default, _ = LIGHT_DIRECTION
-        return [
-            _uniform(t, n, default if n == name else None, "", initialisers)
-            for n, t in self.vertex_uniforms
-        ]
 
     @property
     def vertex_uniforms(self) -> list[tuple[str, str]]:
@@ -129,27 +119,12 @@ class Interface:
         return [f"in {t} {n};  // {notes[n]}" for n, t in self.varyings]
 
     @property
-    def fragment_light(self) -> tuple[tuple[str, str, str, str], ...]:
+    def fragment_light(self) -> tuple[tuple[str, str, tuple[float, ...], str], ...]:
         """The light uniforms the fragment stage reads: (name, type, default, doc).
         With a normal map the light's direction reaches it as a varying instead."""
         if not self.lit:
             return ()
         return LIGHT_UNIFORMS if self.normal_map else (*LIGHT_UNIFORMS, LIGHT_DIRECTION)
-
-    def light_uniforms(self, initialisers: bool = True) -> list[str]:
-        return [_uniform(t, n, d, doc, initialisers) for n, t, d, doc in self.fragment_light]
-
-    def param_lines(self, initialisers: bool = True) -> list[str]:
-        return [
-            _uniform(
-                type_name(p.width),
-                p.name,
-                glsl_constant(p.default),
-                f"param {p.param}, line {p.line}",
-                initialisers,
-            )
-            for p in self.params
-        ]
 
     @property
     def sampler_lines(self) -> list[str]:
@@ -160,13 +135,16 @@ class Interface:
 
 
 def plan_interface(
-    material: ir.TypedMaterial, source: Source, reserved: frozenset[str] = frozenset()
+    material: ir.TypedMaterial, source: Source, namer: Namer | None = None
 ) -> Interface:
-    """`reserved`: a dialect's words beyond GLSL_RESERVED (Vulkan GLSL's texture2D, ...)."""
+    """`namer`: the target's (its reserved words); the names it allocates are the
+    interface's, and the writer goes on from it. Without one, a namer that
+    reserves nothing (a target that allocates its own names again: renaming.py)."""
     m = material.ir
     fields = dict(m.outputs)
     lit = m.shading != "unlit"
-    namer = Namer(reserved=GLSL_RESERVED | reserved, reserved_prefixes=GLSL_PREFIXES)
+    if namer is None:
+        namer = Namer(reserved=frozenset(), reserved_prefixes=())
     params = tuple(
         UniformParam(
             namer.allocate(node.attr),
@@ -191,16 +169,6 @@ def plan_interface(
         params=params,
         namer=namer,
     )
-
-
-def _uniform(kind: str, name: str, default: str | None, doc: str, initialisers: bool) -> str:
-    """A uniform's declaration. GLSL ES has no uniform initialisers: there the
-    default is a comment, and the host must set it (the manifest lists it)."""
-    if default is None:
-        return f"uniform {kind} {name};" + (f"  // {doc}" if doc else "")
-    if initialisers:
-        return f"uniform {kind} {name} = {default};" + (f"  // {doc}" if doc else "")
-    return f"uniform {kind} {name};  // default {default}" + (f": {doc}" if doc else "")
 
 
 def _stem(path: str) -> str:

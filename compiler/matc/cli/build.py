@@ -75,7 +75,7 @@ def outputs(
         files[os.path.join(folder, f"{name}.frag")] = build.shaders.fragment
         files[os.path.join(folder, f"{name}.vert")] = build.shaders.vertex
         files[os.path.join(folder, f"{name}.json")] = build.manifest.text(folder)
-        if TARGETS[build.manifest.target].explicit_layout:
+        if TARGETS[build.manifest.target.name].explicit_layout:
             try:
                 for stage, extension in (("fragment", "frag"), ("vertex", "vert")):
                     spirv = compile_spirv(getattr(build.shaders, stage), stage)

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from matc.backends.glsl.literals import glsl_constant
+from matc.backends.manifest import VERTEX_UNIFORM_MEANING
+from matc.backends.shader_interface import LIGHT_DIRECTION
 from matc.ir.types import type_name
 
 if TYPE_CHECKING:
@@ -166,16 +168,17 @@ def _block(
 def uniform_blocks(interface: Interface) -> tuple[Block, ...]:
     """The vulkan target's uniform blocks: the vertex stage's matrices at binding 0,
     the fragment stage's light and params at binding 1 (absent when empty)."""
-    # imported here: both import this package
-    from matc.backends.manifest import VERTEX_UNIFORM_MEANING
-    from matc.backends.shader_interface import LIGHT_DIRECTION
-
     direction, _, direction_default, _ = LIGHT_DIRECTION
     vertex = [
-        (n, t, direction_default if n == direction else None, VERTEX_UNIFORM_MEANING[n])
+        (
+            n,
+            t,
+            glsl_constant(direction_default) if n == direction else None,
+            VERTEX_UNIFORM_MEANING[n],
+        )
         for n, t in interface.vertex_uniforms
     ]
-    fragment = [(n, t, d, doc) for n, t, d, doc in interface.fragment_light]
+    fragment = [(n, t, glsl_constant(d), doc) for n, t, d, doc in interface.fragment_light]
     fragment += [
         (p.name, type_name(p.width), glsl_constant(p.default), f"param {p.param}, line {p.line}")
         for p in interface.params

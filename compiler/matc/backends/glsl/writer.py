@@ -25,6 +25,7 @@ from matc.backends.glsl.helpers import Helper
 from matc.backends.glsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
 from matc.backends.glsl.lighting import lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
+from matc.backends.glsl.names import GLSL_PREFIXES, GLSL_RESERVED
 from matc.backends.glsl.target import (
     ATTRIBUTE_LOCATIONS,
     DEFAULT_TARGET,
@@ -37,7 +38,7 @@ from matc.backends.glsl.target import (
     texture_bindings,
     uniform_blocks,
 )
-from matc.backends.names import comment_text
+from matc.backends.names import Namer, comment_text
 from matc.backends.plan import How, line_comment, placements
 from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS
@@ -45,7 +46,6 @@ from matc.ir.types import parse_swizzle, type_name
 from matc.syntax.source import Source
 
 if TYPE_CHECKING:
-    # imported as a module: shader_interface reads this package's literals and names
     from matc.backends.shader_interface import Interface
 
 
@@ -71,7 +71,8 @@ def generate(
     options: GlslOptions = GlslOptions(),
 ) -> Shaders:
     reserved = TARGETS[options.target].reserved
-    interface = shader_interface.plan_interface(material, source, reserved)
+    namer = Namer(reserved=GLSL_RESERVED | reserved, reserved_prefixes=GLSL_PREFIXES)
+    interface = shader_interface.plan_interface(material, source, namer)
     fragment = _FragmentWriter(material.ir, source, interface, version, options).write()
     vertex = write_vertex(material.ir, interface, source, version, TARGETS[options.target])
     return Shaders(fragment, vertex, interface)
@@ -147,8 +148,8 @@ class _FragmentWriter:
             return out + _section("Textures", _separate_samplers(interface))
         initialisers = self.target.uniform_initialisers
         out = _section("Inputs from the vertex stage", interface.fragment_inputs)
-        out += _section("Light", interface.light_uniforms(initialisers))
-        out += _section("Material parameters", interface.param_lines(initialisers))
+        out += _section("Light", light_uniform_lines(interface, initialisers))
+        out += _section("Material parameters", param_lines(interface, initialisers))
         return out + _section("Textures", interface.sampler_lines)
 
     def _sampler(self, path: str) -> str:
@@ -400,7 +401,46 @@ def _vertex_declarations(interface: Interface, target: Target) -> list[str]:
         blocks = [b for b in uniform_blocks(interface) if b.stage == "vertex"]
         uniforms = _block_lines(blocks)
     else:
-        uniforms = interface.vertex_uniform_lines(target.uniform_initialisers)
+        uniforms = vertex_uniform_lines(interface, target.uniform_initialisers)
     out = _section("Vertex attributes", attributes)
     out += _section("Matrices and light", uniforms)
     return out + _section("Outputs to the fragment stage", outputs)
+
+
+def vertex_uniform_lines(interface: Interface, initialisers: bool = True) -> list[str]:
+    """The vertex stage's uniforms (the light's direction with its default)."""
+    name, _, default, _ = shader_interface.LIGHT_DIRECTION
+    return [
+        _uniform(t, n, glsl_constant(default) if n == name else None, "", initialisers)
+        for n, t in interface.vertex_uniforms
+    ]
+
+
+def light_uniform_lines(interface: Interface, initialisers: bool = True) -> list[str]:
+    return [
+        _uniform(t, n, glsl_constant(d), doc, initialisers)
+        for n, t, d, doc in interface.fragment_light
+    ]
+
+
+def param_lines(interface: Interface, initialisers: bool = True) -> list[str]:
+    return [
+        _uniform(
+            type_name(p.width),
+            p.name,
+            glsl_constant(p.default),
+            f"param {p.param}, line {p.line}",
+            initialisers,
+        )
+        for p in interface.params
+    ]
+
+
+def _uniform(kind: str, name: str, default: str | None, doc: str, initialisers: bool) -> str:
+    """A uniform's declaration. GLSL ES has no uniform initialisers: there the
+    default is a comment, and the host must set it (the manifest lists it)."""
+    if default is None:
+        return f"uniform {kind} {name};" + (f"  // {doc}" if doc else "")
+    if initialisers:
+        return f"uniform {kind} {name} = {default};" + (f"  // {doc}" if doc else "")
+    return f"uniform {kind} {name};  // default {default}" + (f": {doc}" if doc else "")
