@@ -10,6 +10,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+# The targets with a backend package of their own (the GLSL dialects are
+# matc.backends.glsl.TARGETS). Named here so that the command line can offer
+# them without importing their writers: `matc build` for GLSL imports neither.
+WGSL = "wgsl"
+HLSL = "hlsl"
+
 
 def implementation_tables() -> dict[str, Mapping[str, object]]:
     """Each target's table node name -> implementation, by `--target` name."""

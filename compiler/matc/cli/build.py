@@ -16,11 +16,9 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from matc import __version__, ir
-from matc.backends import hlsl, wgsl
+from matc.backends import HLSL, WGSL
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
 from matc.backends.glsl.spirv import SpirvError, compile_spirv
-from matc.backends.hlsl.output import material_files as hlsl_files
-from matc.backends.wgsl.output import material_files
 from matc.cli.common import (
     Report,
     compile_all,
@@ -64,11 +62,15 @@ def outputs(
     for build in compilation.builds:
         name = build.material.ir.name
         if wgsl_module:
+            from matc.backends.wgsl.output import material_files  # only for --target wgsl
+
             source = compilation.analysis.source
             module = material_files(build.material, build.manifest, source, folder, __version__)
             files.update(module)
             continue
         if hlsl_file:
+            from matc.backends.hlsl.output import material_files as hlsl_files  # --target hlsl
+
             source = compilation.analysis.source
             files.update(hlsl_files(build.material, build.manifest, source, folder, __version__))
             continue
@@ -178,7 +180,7 @@ def add_parser(commands: Any) -> None:
     build.add_argument("-o", "--output", default=".", metavar="DIR", help="output folder")
     build.add_argument(
         "--target",
-        choices=sorted([*TARGETS, wgsl.TARGET, hlsl.TARGET]),
+        choices=sorted([*TARGETS, WGSL, HLSL]),
         default=DEFAULT_TARGET,
         help=f"the target (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3;"
         " vulkan: GLSL 4.50 and its SPIR-V; wgsl: one WebGPU module; hlsl: Shader Model 5)",
@@ -193,7 +195,7 @@ def add_parser(commands: Any) -> None:
 
 def cmd_build(args: argparse.Namespace) -> int:
     options = compile_options(args)
-    if args.target in (wgsl.TARGET, hlsl.TARGET):  # these writers run on the compiled material
+    if args.target in (WGSL, HLSL):  # these writers run on the compiled material
         options = replace(options, target=DEFAULT_TARGET)
     results = compile_all(args.files, options)
     reports = reports_of(results) + missing_material(results, args.material)
@@ -208,10 +210,14 @@ def cmd_build(args: argparse.Namespace) -> int:
     if args.print:
         for compilation in compilations:
             for build in compilation.builds:
-                if args.target == wgsl.TARGET:
+                if args.target == WGSL:
+                    from matc.backends import wgsl
+
                     source = compilation.analysis.source
                     sys.stdout.write(wgsl.generate(build.material, source, __version__).text)
-                elif args.target == hlsl.TARGET:
+                elif args.target == HLSL:
+                    from matc.backends import hlsl
+
                     source = compilation.analysis.source
                     sys.stdout.write(hlsl.generate(build.material, source, __version__).text)
                 else:
@@ -222,8 +228,8 @@ def cmd_build(args: argparse.Namespace) -> int:
         args.depfile,
         args.MD,
         args.MT,
-        args.target == wgsl.TARGET,
-        args.target == hlsl.TARGET,
+        args.target == WGSL,
+        args.target == HLSL,
     )
     files, problems = build_files(compilations, to)
     problems = problems or write(files, compilations)

@@ -12,6 +12,7 @@ uniform buffer, by packoffset).
 
 from __future__ import annotations
 
+from matc.backends import HLSL
 from matc.backends.hlsl.writer import (
     FRAGMENT_ENTRY,
     VERTEX_ENTRY,
@@ -20,6 +21,6 @@ from matc.backends.hlsl.writer import (
     generate,
 )
 
-TARGET = "hlsl"
+TARGET = HLSL
 
 __all__ = ["FRAGMENT_ENTRY", "TARGET", "VERTEX_ENTRY", "HlslOptions", "HlslShader", "generate"]

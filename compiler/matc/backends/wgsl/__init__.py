@@ -10,6 +10,7 @@ which order is the shared plan's (matc.backends.plan), as for GLSL.
 
 from __future__ import annotations
 
+from matc.backends import WGSL
 from matc.backends.wgsl.writer import (
     FRAGMENT_ENTRY,
     VERTEX_ENTRY,
@@ -18,6 +19,6 @@ from matc.backends.wgsl.writer import (
     generate,
 )
 
-TARGET = "wgsl"
+TARGET = WGSL
 
 __all__ = ["FRAGMENT_ENTRY", "TARGET", "VERTEX_ENTRY", "WgslModule", "WgslOptions", "generate"]
