@@ -183,10 +183,10 @@ def test_the_listed_rule_matches_few_chains() -> None:
 
 
 # Found by the wgpu targets' property (tests/numeric_chains.py, 400 draws): t = inf,
-# x = 0 (a param) and y = u. The reference's matc_lerp takes max(|NaN|, inf) as NaN
-# (numpy), so `huge` is false and the value is a + b = NaN; Mesa's max returns inf
-# (GLSL leaves max with a NaN operand undefined), so the GPU takes the fallback
-# x + t * (y - x) = inf. Every target's matc_lerp does it (GL, vulkan, wgsl, hlsl).
+# x = 0 (a param) and y = u, so a = 0 * -inf = NaN and b = inf. `huge` was once
+# max(|a|, |b|) > limit, NaN in numpy and inf in Mesa (GLSL leaves max with a NaN
+# operand undefined); it is now |a| > limit or |b| > limit, per component, on every
+# target and in the reference: true here, so the value is the fallback's.
 NAN_TERM_LERP = """material Random {
     shading unlit
     param p0: float = 1e+30
@@ -201,13 +201,8 @@ NAN_TERM_LERP = """material Random {
 """
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="matc_lerp's `huge` test uses max(), whose NaN operand Mesa drops and numpy keeps",
-)
 @pytest.mark.parametrize("target", DIALECTS)
-def test_a_lerp_with_a_nan_term_is_nan(target: str, gl: Any) -> None:
+def test_a_lerp_with_a_nan_term_agrees(target: str, gl: Any) -> None:
     check_chain(gl, NAN_TERM_LERP, target)
 
 

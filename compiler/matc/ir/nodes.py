@@ -244,7 +244,7 @@ def _lerp(x: FloatArray, y: FloatArray, t: FloatArray) -> FloatArray:
     r = float32_range
     with np.errstate(all="ignore"):
         a, b = x * (1.0 - t), y * t
-        huge = np.maximum(np.abs(a), np.abs(b)) > LERP_HUGE
+        huge = (np.abs(a) > LERP_HUGE) | (np.abs(b) > LERP_HUGE)  # a NaN term is never huge
         scaled = (r(r(x * LERP_DOWN) * (1.0 - t)) + r(r(y * LERP_DOWN) * t)) * LERP_UP
         offset = x + r(t * r(y - x))
         result: FloatArray = np.where(huge, np.where(np.isnan(scaled), offset, scaled), a + b)

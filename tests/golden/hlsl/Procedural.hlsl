@@ -46,7 +46,7 @@ bool4 matc_isnan(float4 x) {
 float3 matc_lerp(float3 x, float3 y, float3 t) {
     float3 a = x * (float3(1.0, 1.0, 1.0) - t);
     float3 b = y * t;
-    bool3 huge = max(abs(a), abs(b)) > float3(1.0e+38, 1.0e+38, 1.0e+38);
+    bool3 huge = (bool3)((float3)(abs(a) > float3(1.0e+38, 1.0e+38, 1.0e+38)) + (float3)(abs(b) > float3(1.0e+38, 1.0e+38, 1.0e+38)));  // a NaN term is never huge
     if (!any(huge)) { return a + b; }  // the common case: nothing more to do
     float3 scaled = (x * 5.421011e-20 * (float3(1.0, 1.0, 1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
     scaled = matc_isnan(scaled) ? x + t * (y - x) : scaled;

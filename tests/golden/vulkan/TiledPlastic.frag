@@ -29,7 +29,7 @@ layout(location = 0) precise out vec4 FragColor;
 vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
     vec3 a = x * (vec3(1.0) - t);
     vec3 b = y * t;
-    bvec3 huge = greaterThan(max(abs(a), abs(b)), vec3(1.0e+38));
+    bvec3 huge = bvec3(vec3(greaterThan(abs(a), vec3(1.0e+38))) + vec3(greaterThan(abs(b), vec3(1.0e+38))));
     if (!any(huge)) return a + b;  // the common case: nothing more to do
     vec3 scaled = (x * 5.421011e-20 * (vec3(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
     scaled = mix(scaled, x + t * (y - x), isnan(scaled));

@@ -47,7 +47,7 @@ fn matc_isnan_vec4f(x: vec4f) -> vec4<bool> {
 fn matc_lerp_vec3f(x: vec3f, y: vec3f, t: vec3f) -> vec3f {
     let a = x * (vec3f(1.0) - t);
     let b = y * t;
-    let huge = max(abs(a), abs(b)) > vec3f(1.0e+38);
+    let huge = (abs(a) > vec3f(1.0e+38)) | (abs(b) > vec3f(1.0e+38));  // a NaN term is never huge
     if (!any(huge)) { return a + b; }  // the common case: nothing more to do
     var scaled = (x * 5.421011e-20 * (vec3f(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
     scaled = select(scaled, x + t * (y - x), matc_isnan_vec3f(scaled));

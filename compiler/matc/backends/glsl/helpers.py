@@ -106,13 +106,16 @@ def _lerp_body(w: int) -> str:
     2e38, 2) = 1e38, though y * t = 4e38), the terms are computed again at
     2^-64 of their size (exact: a power of two) and the sum scaled back. Where
     even those overflow, with opposite signs (|t| past 2^64, x and y close),
-    their sum is NaN and x + t * (y - x) is the value (it cannot be NaN there)."""
+    their sum is NaN and x + t * (y - x) is the value (it cannot be NaN there).
+    A term is huge where its own |term| is past the limit, so a NaN term never is
+    (not max(|a|, |b|): GLSL leaves max with a NaN operand undefined)."""
     t, o = type_name(w), one(w)
     limit, down, up = glsl_float(LERP_HUGE), glsl_float(LERP_DOWN), glsl_float(LERP_UP)
     if w == 1:
-        flag, huge, anywhere = "bool", f"max(abs(a), abs(b)) > {limit}", "huge"
-    else:
-        flag, huge = f"bvec{w}", f"greaterThan(max(abs(a), abs(b)), {t}({limit}))"
+        flag, huge, anywhere = "bool", f"abs(a) > {limit} || abs(b) > {limit}", "huge"
+    else:  # bvecN has no ||: the flags as 0/1, summed, nonzero where either is set
+        over = [f"{t}(greaterThan(abs({v}), {t}({limit})))" for v in "ab"]
+        flag, huge = f"bvec{w}", f"bvec{w}({over[0]} + {over[1]})"
         anywhere = "any(huge)"
     return (
         f"{t} a = x * ({o} - t);\n"

@@ -108,10 +108,15 @@ def _lerp_body(w: int) -> str:
     t, o = hlsl_type(w), _one(w)
     limit = splat(w, hlsl_float(LERP_HUGE))
     down, up = hlsl_float(LERP_DOWN), hlsl_float(LERP_UP)
+    if w == 1:
+        huge = f"abs(a) > {limit} || abs(b) > {limit}"
+    else:  # || on vectors is not per component everywhere: the flags as 0/1, summed
+        over = [f"({t})(abs({v}) > {limit})" for v in "ab"]
+        huge = f"({bool_type(w)})({over[0]} + {over[1]})"
     return (
         f"{t} a = x * ({o} - t);\n"
         f"    {t} b = y * t;\n"
-        f"    {bool_type(w)} huge = max(abs(a), abs(b)) > {limit};\n"
+        f"    {bool_type(w)} huge = {huge};  // a NaN term is never huge\n"
         f"    if (!{'huge' if w == 1 else 'any(huge)'}) {{ return a + b; }}"
         "  // the common case: nothing more to do\n"
         f"    {t} scaled = (x * {down} * ({o} - t) + y * {down} * t) * {up};\n"

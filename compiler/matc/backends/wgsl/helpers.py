@@ -129,7 +129,7 @@ def _lerp_body(w: int) -> str:
     return (
         f"let a = x * ({o} - t);\n"
         "    let b = y * t;\n"
-        f"    let huge = max(abs(a), abs(b)) > {limit};\n"
+        f"    let huge = (abs(a) > {limit}) | (abs(b) > {limit});  // a NaN term is never huge\n"
         "    if (!any(huge)) { return a + b; }  // the common case: nothing more to do\n"
         f"    var scaled = (x * {down} * ({o} - t) + y * {down} * t) * {up};\n"
         f"    scaled = select(scaled, x + t * (y - x), {ISNAN.at(w)}(scaled));\n"
