@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 
 from matc import __version__
-from matc.cli import build, check, fmt, graph, preview, view
+from matc.cli import build, check, fmt, graph_args, preview, view
 
 
 def cmd_lsp(args: argparse.Namespace) -> int:
@@ -33,7 +33,7 @@ def _parser() -> argparse.ArgumentParser:
     check.add_parser(commands)
     preview.add_parser(commands)
     fmt.add_parser(commands)
-    graph.add_graph_parsers(commands)
+    graph_args.add_graph_parsers(commands)
     view.add_view_parser(commands)
 
     lsp = commands.add_parser("lsp", help="run the language server (LSP over stdio)")

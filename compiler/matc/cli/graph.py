@@ -43,6 +43,7 @@ from matc.cli.common import (
     reports_of,
     unwritable,
 )
+from matc.cli.graph_args import FORMATS
 from matc.cli.outputs import write_all
 from matc.diagnostics import Diagnostic, render_text, sort_diagnostics
 from matc.driver import Compilation, CompileOptions
@@ -56,44 +57,10 @@ from matc.syntax import tree as ast
 from matc.syntax.printer import format_material
 from matc.syntax.source import NO_SPAN, Source, Span
 
-FORMATS = ("svg", "png", "dot", "json")
 MISSING_DOT = (
     "matc graph: Graphviz's `dot` is not installed, and {what} needs it: install the "
     "Debian package graphviz (apt-get install graphviz), or write -o OUT.dot"
 )
-
-
-def add_graph_parsers(commands: Any) -> None:
-    """Add `graph` and `import` to the CLI's subcommands (argparse subparsers)."""
-    graph = commands.add_parser(
-        "graph", help="draw a material's node graph (SVG, PNG, DOT) or write it as JSON"
-    )
-    graph.add_argument("file", metavar="FILE.mat")
-    graph.add_argument("--material", metavar="NAME", help="only this material (default: all)")
-    graph.add_argument(
-        "-o",
-        "--output",
-        required=True,
-        metavar="OUT.svg|OUT.png|OUT.dot|OUT.json",
-        help="the format follows the extension unless --format says; - is stdout",
-    )
-    graph.add_argument("--format", choices=FORMATS, help="svg, png, dot or json")
-    graph.add_argument(
-        "--previews", action="store_true", help="show each node's value on a small sphere"
-    )
-    graph.add_argument("--preview-size", type=int, default=48, metavar="PX", help="(48)")
-    graph.add_argument(
-        "--include-unused",
-        action="store_true",
-        help="also draw what the shader leaves out (faded, dashed)",
-    )
-    graph.add_argument("--rankdir", choices=("LR", "TB"), default="LR", help="LR (default) or TB")
-    graph.set_defaults(run=run_graph)
-
-    imported = commands.add_parser("import", help="write .mat text from a JSON node graph")
-    imported.add_argument("file", metavar="GRAPH.json")
-    imported.add_argument("-o", "--output", required=True, metavar="OUT.mat", help="- is stdout")
-    imported.set_defaults(run=run_import)
 
 
 def _format(args: argparse.Namespace) -> str | None:

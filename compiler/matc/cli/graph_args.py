@@ -1,0 +1,56 @@
+"""The arguments of `matc graph` and `matc import`, apart from the commands
+themselves (matc.cli.graph): every `matc` run builds the whole argument parser,
+and the graph package, its JSON reader and writer and the DOT writer are loaded
+only when one of these two commands runs."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+FORMATS = ("svg", "png", "dot", "json")
+
+
+def add_graph_parsers(commands: Any) -> None:
+    """Add `graph` and `import` to the CLI's subcommands (argparse subparsers)."""
+    graph = commands.add_parser(
+        "graph", help="draw a material's node graph (SVG, PNG, DOT) or write it as JSON"
+    )
+    graph.add_argument("file", metavar="FILE.mat")
+    graph.add_argument("--material", metavar="NAME", help="only this material (default: all)")
+    graph.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        metavar="OUT.svg|OUT.png|OUT.dot|OUT.json",
+        help="the format follows the extension unless --format says; - is stdout",
+    )
+    graph.add_argument("--format", choices=FORMATS, help="svg, png, dot or json")
+    graph.add_argument(
+        "--previews", action="store_true", help="show each node's value on a small sphere"
+    )
+    graph.add_argument("--preview-size", type=int, default=48, metavar="PX", help="(48)")
+    graph.add_argument(
+        "--include-unused",
+        action="store_true",
+        help="also draw what the shader leaves out (faded, dashed)",
+    )
+    graph.add_argument("--rankdir", choices=("LR", "TB"), default="LR", help="LR (default) or TB")
+    graph.set_defaults(run=_run_graph)
+
+    imported = commands.add_parser("import", help="write .mat text from a JSON node graph")
+    imported.add_argument("file", metavar="GRAPH.json")
+    imported.add_argument("-o", "--output", required=True, metavar="OUT.mat", help="- is stdout")
+    imported.set_defaults(run=_run_import)
+
+
+def _run_graph(args: argparse.Namespace) -> int:
+    from matc.cli.graph import run_graph
+
+    return run_graph(args)
+
+
+def _run_import(args: argparse.Namespace) -> int:
+    from matc.cli.graph import run_import
+
+    return run_import(args)
