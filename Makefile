@@ -18,8 +18,14 @@ demo: $(SETUP)
 	$(MAKE) -C examples MATC=$(MATC)
 	@echo "Built:" && find examples/build -type f | sort
 
+# The targets that render through wgpu (Vulkan lavapipe) run in a process of
+# their own: in one process with the moderngl (GL llvmpipe) tests, the GL
+# contexts stopped creating programs late in the run.
+WGPU_TESTS := tests/test_target_vulkan.py tests/test_target_wgsl.py tests/test_target_hlsl.py
+
 test: $(SETUP)
-	$(VENV)/bin/python -m pytest
+	$(VENV)/bin/python -m pytest $(addprefix --ignore=,$(WGPU_TESTS))
+	$(VENV)/bin/python -m pytest $(WGPU_TESTS)
 
 bench: $(SETUP)
 	$(VENV)/bin/python bench/compile.py
