@@ -18,14 +18,16 @@ demo: $(SETUP)
 	$(MAKE) -C examples MATC=$(MATC)
 	@echo "Built:" && find examples/build -type f | sort
 
-# The targets that render through wgpu (Vulkan lavapipe) run in a process of
-# their own: in one process with the moderngl (GL llvmpipe) tests, the GL
-# contexts stopped creating programs late in the run.
+# The targets that render through wgpu (Vulkan lavapipe) run in processes of
+# their own, one per module: in one process with the moderngl (GL llvmpipe)
+# tests the GL contexts stopped creating programs late in the run, and the wgsl
+# module's random materials stalled after the vulkan module's draws (each passes
+# alone; the shared state is not isolated yet: see the session note).
 WGPU_TESTS := tests/test_target_vulkan.py tests/test_target_wgsl.py tests/test_target_hlsl.py
 
 test: $(SETUP)
 	$(VENV)/bin/python -m pytest $(addprefix --ignore=,$(WGPU_TESTS))
-	$(VENV)/bin/python -m pytest $(WGPU_TESTS)
+	for module in $(WGPU_TESTS); do $(VENV)/bin/python -m pytest $$module || exit 1; done
 
 bench: $(SETUP)
 	$(VENV)/bin/python bench/compile.py
