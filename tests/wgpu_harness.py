@@ -20,14 +20,10 @@ from __future__ import annotations
 
 import logging
 import os
-import shutil
-import subprocess
-import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -145,18 +141,6 @@ def _located(report: str) -> str:
             if len(place) >= 3:
                 return f"{place[-2]}:{place[-1]}: {report.splitlines()[0]}\n{report}"
     return report
-
-
-def validate_wgsl_cli(source: str, tool: str | None = None) -> list[str]:
-    """The naga CLI's errors (no device needed); the tool must be on PATH or given."""
-    tool = tool or shutil.which("naga")
-    if not tool:
-        raise AssertionError("the naga CLI is missing: cargo install --locked naga-cli@^29")
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "shader.wgsl"
-        path.write_text(source)
-        run = subprocess.run([tool, str(path)], capture_output=True, text=True, check=False)
-    return [] if run.returncode == 0 else [(run.stdout + run.stderr).strip()]
 
 
 def count_spirv_instructions(spv: bytes) -> int:
