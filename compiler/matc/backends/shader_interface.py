@@ -39,6 +39,14 @@ LIGHT_DIRECTION: tuple[str, str, tuple[float, ...], str] = (
     tuple(UNSET.light.direction),
     "towards the light, eye space, need not be unit",
 )
+# What each varying holds, for the comment beside its declaration in every target.
+VARYING_NOTES = {
+    "TexCoord": "texture coordinates",
+    "Normal": "eye space",
+    "ViewDir": "towards the eye, eye space",
+    "LightDirStaticTan": "towards the light, tangent space",
+    "ViewDirTan": "towards the eye, tangent space",
+}
 
 
 @dataclass(frozen=True)
@@ -109,14 +117,7 @@ class Interface:
 
     @property
     def fragment_inputs(self) -> list[str]:
-        notes = {
-            "TexCoord": "texture coordinates",
-            "Normal": "eye space",
-            "ViewDir": "towards the eye, eye space",
-            "LightDirStaticTan": "towards the light, tangent space",
-            "ViewDirTan": "towards the eye, tangent space",
-        }
-        return [f"in {t} {n};  // {notes[n]}" for n, t in self.varyings]
+        return [f"in {t} {n};  // {VARYING_NOTES[n]}" for n, t in self.varyings]
 
     @property
     def fragment_light(self) -> tuple[tuple[str, str, tuple[float, ...], str], ...]:

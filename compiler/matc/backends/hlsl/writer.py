@@ -21,8 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from matc import ir
-from matc.backends.expressions import PREC_ATOM, PREC_UNARY, parenthesise
-from matc.backends.helpers import HelperUses
+from matc.backends.expressions import PREC_ATOM, parenthesise
 from matc.backends.hlsl.helpers import RUNTIME, signature
 from matc.backends.hlsl.implementations import IMPLEMENTATIONS
 from matc.backends.hlsl.lighting import lighting_functions, lighting_helpers
@@ -30,16 +29,24 @@ from matc.backends.hlsl.literals import hlsl_constant, hlsl_float, hlsl_type, pr
 from matc.backends.hlsl.names import HLSL_PREFIXES, HLSL_RESERVED
 from matc.backends.layout import Layout, plan_layout
 from matc.backends.names import Namer, comment_text
-from matc.backends.plan import How, line_comment, origin, placements
 from matc.backends.renaming import rename_interface
-from matc.backends.shader_interface import Interface
+from matc.backends.shader_interface import VARYING_NOTES, Interface
+from matc.backends.stages import (
+    FRAGMENT_ENTRY,
+    VERTEX_ENTRY,
+    Spelling,
+    StageWriter,
+    Step,
+    Value,
+    atom,
+    member_note,
+    stage_structs,
+)
 from matc.ir.nodes import BY_NAME, operand_width, port_width
-from matc.ir.shading import SHADING_MODELS
-from matc.ir.types import parse_swizzle
 from matc.syntax.source import Source
 
-VERTEX_ENTRY = "vs_main"
-FRAGMENT_ENTRY = "fs_main"
+__all__ = ["FRAGMENT_ENTRY", "VERTEX_ENTRY", "HlslOptions", "HlslShader", "generate"]
+
 VERTEX_PROFILE = "vs_5_0"
 FRAGMENT_PROFILE = "ps_5_0"
 UNIFORM_REGISTER = "b0"
@@ -52,6 +59,52 @@ HLSL_TYPES = {
     "mat3": "float3x3",
     "mat4": "float4x4",
 }
+
+
+def _promote(value: Value, have: int, want: int) -> str:
+    return promote_hlsl(atom(value) if have != want else value.text, have, want)
+
+
+SPELLING = Spelling(
+    title="HLSL (Shader Model 5)",
+    language="HLSL",
+    textures="Textures: each a Texture2D and its SamplerState",
+    type_of=hlsl_type,
+    literal=hlsl_float,
+    constant=hlsl_constant,
+    signature=signature,
+    local="{type} {name} = {value};",
+    named_constant="static const {type} {name} = {value};",
+    uniform="{}",
+    struct_end="};",
+    float_of_bool="(float)({})",
+    promote=_promote,
+    vertex_head=(
+        "// Matrices are column-major in the cbuffer (as GLSL's and WGSL's): mul(M, v) is M v.",
+        f"Varyings {VERTEX_ENTRY}(VertexInput attributes) {{",
+    ),
+    fragment_head=(f"float4 {FRAGMENT_ENTRY}(Varyings varyings) : SV_Target0 {{",),
+    vertex={
+        Step.START: (
+            "Varyings varyings = (Varyings)0;",
+            "float4 position = float4(attributes.VertexPosition, 1.0);",
+        ),
+        Step.NORMAL: ("float3 normal = normalize(mul(NormalMatrix, attributes.VertexNormal));",),
+        Step.TO_EYE: ("float3 to_eye = -mul(ModelViewMatrix, position).xyz;",),
+        Step.TANGENT_FRAME: (
+            "float3 tangent = normalize(mul(NormalMatrix, attributes.VertexTangent.xyz));",
+            "float3 bitangent = cross(normal, tangent) * attributes.VertexTangent.w;",
+            "// Rows of the eye-to-tangent matrix are the tangent frame's axes (HLSL's",
+            "// constructor takes rows).",
+            "float3x3 to_tangent = float3x3(tangent, bitangent, normal);",
+            "varyings.LightDirStaticTan = mul(to_tangent, LightDirStatic);",
+        ),
+        Step.VIEW_TANGENT: ("varyings.ViewDirTan = mul(to_tangent, to_eye);",),
+        Step.POSITION: ("varyings.position = mul(MVP, position);",),
+    },
+    lighting_helpers=lighting_helpers,
+    lighting_functions=lighting_functions,
+)
 
 
 @dataclass(frozen=True)
@@ -91,78 +144,12 @@ def generate(
 ) -> HlslShader:
     interface, pairs = plan_hlsl_interface(material, source)
     layout = plan_layout(interface, pairs, hlsl_constant)
-    text = _Writer(material.ir, source, interface, layout, version, options).write()
+    text = _Writer(material.ir, source, interface, layout, version, options.raw_output).write()
     return HlslShader(text, interface, layout)
 
 
-@dataclass
-class _Value:
-    text: str
-    precedence: int
-    constant: bool = False  # literals only: the compiler would fold an operation on them
-
-
-class _Writer:
-    def __init__(
-        self,
-        material: ir.Material,
-        source: Source,
-        interface: Interface,
-        layout: Layout,
-        version: str,
-        options: HlslOptions,
-    ) -> None:
-        self.m = material
-        self.source = source
-        self.interface = interface
-        self.layout = layout
-        self.version = version
-        self.options = options
-        self.names = interface.namer
-        self.plan = placements(material, source)
-        self.values: list[_Value] = []
-        self.helpers = HelperUses()
-        self.constants: list[str] = []
-        self.body: list[str] = []
-
-    def write(self) -> str:
-        for index, node in enumerate(self.m.nodes):
-            self.values.append(self._node(index, node))
-        for helper, width in lighting_helpers(self.m, self.interface):
-            self.helpers.use(helper, width)
-        main = self._main_node()
-        tool = f"matc {self.version}".strip()
-        out = [
-            f"// HLSL (Shader Model 5) of material {self.m.name} (vertex stage {VERTEX_ENTRY},"
-            f" fragment stage {FRAGMENT_ENTRY}), generated by {tool} from {origin(self.source)}.",
-            "// Edit the .mat file, not this one.",
-            f"// Shading: {self.m.shading}{self._space()}; blend: {self._blend()}.",
-        ]
-        out += self._uniform_lines()
-        out += _section("Textures: each a Texture2D and its SamplerState", self._texture_lines())
-        out += self._stage_structs()
-        out += _section("Constants", self.constants)
-        out += self._helper_lines()
-        out += lighting_functions(self.m, self.interface)
-        out += self._vertex_stage()
-        out += [
-            "",
-            f"float4 {FRAGMENT_ENTRY}(Varyings varyings) : SV_Target0 {{",
-            *self.body,
-            *main,
-            "}",
-        ]
-        return "\n".join(out) + "\n"
-
-    def _space(self) -> str:
-        if self.m.shading == "unlit":
-            return ""
-        return " in tangent space" if self.interface.normal_map else " in eye space"
-
-    def _blend(self) -> str:
-        if self.m.blend == "masked":
-            return f"masked({hlsl_float(float(self.m.cutoff or 0.0))})"
-        return self.m.blend
+class _Writer(StageWriter):
+    spelling = SPELLING
 
     # ---- declarations ----
 
@@ -175,10 +162,7 @@ class _Writer:
             f"cbuffer Uniforms : register({UNIFORM_REGISTER}) {{",
         ]
         for member in self.layout.members:
-            notes = [f"offset {member.offset}"]
-            if member.default is not None:
-                notes.append(f"default {member.default}")
-            note = ", ".join(notes) + (f": {comment_text(member.doc)}" if member.doc else "")
+            note = member_note(member)
             lines.append(
                 f"    {HLSL_TYPES[member.glsl_type]} {member.name}"
                 f" : packoffset({packoffset(member.offset)});  // {note}"
@@ -197,72 +181,29 @@ class _Writer:
         return lines
 
     def _stage_structs(self) -> list[str]:
-        notes = {
-            "TexCoord": "texture coordinates",
-            "Normal": "eye space",
-            "ViewDir": "towards the eye, eye space",
-            "LightDirStaticTan": "towards the light, tangent space",
-            "ViewDirTan": "towards the eye, tangent space",
-        }
         attributes = [
             f"    {HLSL_TYPES[t]} {n} : TEXCOORD{i};  // location {i}"
             for i, (n, t) in enumerate(self.interface.attributes)
         ]
         varyings = ["    float4 position : SV_Position;"] + [
-            f"    {HLSL_TYPES[t]} {n} : TEXCOORD{i};  // location {i}: {notes[n]}"
+            f"    {HLSL_TYPES[t]} {n} : TEXCOORD{i};  // location {i}: {VARYING_NOTES[n]}"
             for i, (n, t) in enumerate(self.interface.varyings)
         ]
-        return [
-            "",
-            "// ---- Vertex attributes ----",
-            "struct VertexInput {",
-            *attributes,
-            "};",
-            "",
-            "// ---- Outputs of the vertex stage, inputs of the fragment stage ----",
-            "struct Varyings {",
-            *varyings,
-            "};",
-        ]
+        return stage_structs(self.spelling, attributes, varyings)
 
     # ---- expressions ----
 
-    def _node(self, index: int, node: ir.Node) -> _Value:
-        value = self._expression(node)
-        placement = self.plan[index]
-        if placement.how is How.INLINE:
-            return value
-        name = self.names.allocate(placement.wanted)
-        at = line_comment(self.source, placement.line)
-        t = hlsl_type(node.width)
-        if placement.how is How.CONSTANT:
-            self.constants.append(f"static const {t} {name} = {value.text};{at}")
-            return _Value(name, PREC_ATOM, True)
-        self.body.append(f"    {t} {name} = {value.text};{at}")
-        return _Value(name, PREC_ATOM)
+    def _vector(self, node: ir.Node) -> Value:
+        args = [self.values[a] for a in node.args]
+        if len(args) == 1 and self.m.nodes[node.args[0]].width == node.width:
+            return args[0]  # vec3(v) of a vec3: v itself
+        if len(args) == 1:
+            # one float for every component: a cast (SM5 refuses float3(x))
+            return Value(promote_hlsl(atom(args[0]), 1, node.width), PREC_ATOM, args[0].constant)
+        text = f"{hlsl_type(node.width)}({', '.join(a.text for a in args)})"
+        return Value(text, PREC_ATOM, all(a.constant for a in args))
 
-    def _expression(self, node: ir.Node) -> _Value:
-        if node.op == ir.CONST:
-            literal = hlsl_constant(node.value)
-            return _Value(literal, PREC_UNARY if literal.startswith("-") else PREC_ATOM, True)
-        if node.op == ir.PARAM:
-            return _Value(self.interface.param_names[node.attr], PREC_ATOM)
-        if node.op == ir.SWIZZLE:
-            return self._swizzle(node)
-        if node.op in ir.VECTORS:
-            args = [self.values[a] for a in node.args]
-            if len(args) == 1 and self.m.nodes[node.args[0]].width == node.width:
-                return args[0]  # vec3(v) of a vec3: v itself
-            if len(args) == 1:
-                # one float for every component: a cast (SM5 refuses float3(x))
-                return _Value(
-                    promote_hlsl(_atom(args[0]), 1, node.width), PREC_ATOM, args[0].constant
-                )
-            text = f"{hlsl_type(node.width)}({', '.join(a.text for a in args)})"
-            return _Value(text, PREC_ATOM, all(a.constant for a in args))
-        return self._operation(node)
-
-    def _operation(self, node: ir.Node) -> _Value:
+    def _operation(self, node: ir.Node) -> Value:
         definition = BY_NAME[node.op]
         implementation = IMPLEMENTATIONS[node.op]
         ports = definition.value_ports
@@ -287,7 +228,7 @@ class _Writer:
             elif width == wanted:
                 text = value.text
             else:
-                text, width = promote_hlsl(_atom(value), width, wanted), wanted
+                text, width = promote_hlsl(atom(value), width, wanted), wanted
             if runtime and position == 0:
                 self.helpers.use(RUNTIME, width)
                 text = f"{RUNTIME.name}({value.text if infix else text})"
@@ -303,124 +244,4 @@ class _Writer:
             texture=binding.texture if binding else "",
             sampler=binding.sampler if binding else "",
         )
-        return _Value(text, implementation.precedence)
-
-    def _swizzle(self, node: ir.Node) -> _Value:
-        base = self.m.nodes[node.args[0]]
-        value = self.values[node.args[0]]
-        if base.width == 1:  # a scalar's swizzle: cast it
-            if node.width == 1:
-                return value
-            return _Value(promote_hlsl(_atom(value), 1, node.width), PREC_ATOM, value.constant)
-        indices = parse_swizzle(node.attr)
-        if indices == tuple(range(base.width)):
-            return value
-        return _Value(f"{_atom(value)}.{node.attr}", PREC_ATOM, value.constant)
-
-    # ---- the main node ----
-
-    def _field(self, name: str, width: int) -> str:
-        """The field's value as a `width` HLSL expression (wider values are cut;
-        an unbound field is the shading model's default)."""
-        node = dict(self.m.outputs).get(name)
-        if node is None:
-            spec = SHADING_MODELS[self.m.shading].field(name)
-            assert spec is not None, name
-            return hlsl_constant(spec.default[:width])
-        value = self.values[node]
-        have = self.m.nodes[node].width
-        if have > width:
-            return f"{_atom(value)}.{'rgba'[:width]}"
-        return promote_hlsl(_atom(value) if have != width else value.text, have, width)
-
-    def _main_node(self) -> list[str]:
-        lines = ["    // Main node"]
-        alpha = self._field("alpha", 1)
-        out_alpha = alpha if self.m.blend == "translucent" else "1.0"
-        if self.m.blend == "masked":
-            cutoff = hlsl_float(float(self.m.cutoff or 0.0))
-            lines.append(f"    float surface_alpha = {alpha};")
-            lines.append(f"    if (surface_alpha < {cutoff}) {{ discard; }}")
-            out_alpha = f"1.0 - (float)(surface_alpha < {cutoff})"  # 1 where kept
-        color = self._field("color", 3)
-        if self.m.shading == "unlit" and self.options.raw_output:
-            lines.append(f"    return {self._field('color', 4)};")
-            return lines
-        if self.m.shading == "unlit":
-            lines.append(f"    return matc_saturate(float4({color}, {out_alpha}));")
-            return lines
-        tangent = self.interface.normal_map
-        if tangent:
-            normal = f"matc_unpack_normal({self._field('normal', 3)})"
-        else:
-            normal = "matc_normalize_or(varyings.Normal, float3(0.0, 0.0, 1.0))"
-        light = "varyings.LightDirStaticTan" if tangent else "LightDirStatic"
-        args = [color]
-        if self.interface.view:
-            args += [self._field("specular", 3), self._field("shininess", 1)]
-        lines.append(f"    float3 surface_normal = {normal};")
-        lines.append(f"    float3 light_dir = matc_normalize_or({light}, surface_normal);")
-        args += ["surface_normal", "light_dir"]
-        if self.interface.view:
-            view = "varyings.ViewDirTan" if tangent else "varyings.ViewDir"
-            lines.append(f"    float3 view_dir = matc_normalize_or({view}, surface_normal);")
-            args.append("view_dir")
-        lines.append(f"    float3 lit = blinn_phong({', '.join(args)});")
-        lines.append(f"    return matc_saturate(float4(lit, {out_alpha}));")
-        return lines
-
-    def _helper_lines(self) -> list[str]:
-        if not self.helpers:
-            return []
-        out = ["", "// ---- Guarded math: defined results where HLSL leaves them undefined ----"]
-        for helper, width in self.helpers.ordered():
-            out += [f"// {helper.doc}", signature(helper, width), f"    {helper.body(width)}", "}"]
-        return out
-
-    # ---- the vertex stage ----
-
-    def _vertex_stage(self) -> list[str]:
-        interface = self.interface
-        body = [
-            "    Varyings varyings = (Varyings)0;",
-            "    float4 position = float4(attributes.VertexPosition, 1.0);",
-        ]
-        if "TexCoord" in dict(interface.varyings):
-            body.append("    varyings.TexCoord = attributes.VertexTexCoord;")
-        if interface.lit:
-            body.append(
-                "    float3 normal = normalize(mul(NormalMatrix, attributes.VertexNormal));"
-            )
-        if interface.view:
-            body.append("    float3 to_eye = -mul(ModelViewMatrix, position).xyz;")
-        if interface.normal_map:
-            body += [
-                "    float3 tangent = normalize(mul(NormalMatrix, attributes.VertexTangent.xyz));",
-                "    float3 bitangent = cross(normal, tangent) * attributes.VertexTangent.w;",
-                "    // Rows of the eye-to-tangent matrix are the tangent frame's axes (HLSL's",
-                "    // constructor takes rows).",
-                "    float3x3 to_tangent = float3x3(tangent, bitangent, normal);",
-                "    varyings.LightDirStaticTan = mul(to_tangent, LightDirStatic);",
-            ]
-            if interface.view:
-                body.append("    varyings.ViewDirTan = mul(to_tangent, to_eye);")
-        elif interface.lit:
-            body.append("    varyings.Normal = normal;")
-            if interface.view:
-                body.append("    varyings.ViewDir = to_eye;")
-        body += ["    varyings.position = mul(MVP, position);", "    return varyings;"]
-        return [
-            "",
-            "// Matrices are column-major in the cbuffer (as GLSL's and WGSL's): mul(M, v) is M v.",
-            f"Varyings {VERTEX_ENTRY}(VertexInput attributes) {{",
-            *body,
-            "}",
-        ]
-
-
-def _atom(value: _Value) -> str:
-    return value.text if value.precedence >= PREC_ATOM else f"({value.text})"
-
-
-def _section(title: str, lines: list[str]) -> list[str]:
-    return ["", f"// ---- {title} ----", *lines] if lines else []
+        return Value(text, implementation.precedence)

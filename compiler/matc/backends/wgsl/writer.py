@@ -18,13 +18,22 @@ from dataclasses import dataclass
 
 from matc import ir
 from matc.backends.expressions import parenthesise
-from matc.backends.helpers import Helper, HelperUses
+from matc.backends.helpers import Helper
 from matc.backends.names import Namer, comment_text
-from matc.backends.plan import How, line_comment, origin, placements
 from matc.backends.renaming import rename_interface
-from matc.backends.shader_interface import Interface
+from matc.backends.shader_interface import VARYING_NOTES, Interface
+from matc.backends.stages import (
+    FRAGMENT_ENTRY,
+    VERTEX_ENTRY,
+    Spelling,
+    StageWriter,
+    Step,
+    Value,
+    member_note,
+    stage_structs,
+)
 from matc.backends.wgsl.helpers import RUNTIME, signature
-from matc.backends.wgsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
+from matc.backends.wgsl.implementations import IMPLEMENTATIONS, PREC_ATOM
 from matc.backends.wgsl.layout import (
     UNIFORM_BINDING,
     UNIFORM_GROUP,
@@ -36,12 +45,54 @@ from matc.backends.wgsl.lighting import lighting_functions, lighting_helpers
 from matc.backends.wgsl.literals import promote_wgsl, wgsl_constant, wgsl_float, wgsl_type
 from matc.backends.wgsl.names import WGSL_PREFIXES, WGSL_RESERVED
 from matc.ir.nodes import BY_NAME, operand_width, port_width
-from matc.ir.shading import SHADING_MODELS
-from matc.ir.types import parse_swizzle
 from matc.syntax.source import Source
 
-VERTEX_ENTRY = "vs_main"
-FRAGMENT_ENTRY = "fs_main"
+__all__ = ["FRAGMENT_ENTRY", "VERTEX_ENTRY", "WgslModule", "WgslOptions", "generate"]
+
+
+def _promote(value: Value, have: int, want: int) -> str:
+    return promote_wgsl(value.text, have, want)
+
+
+SPELLING = Spelling(
+    title="WGSL module",
+    language="WGSL",
+    textures="Textures: each a texture_2d<f32> and its sampler",
+    type_of=wgsl_type,
+    literal=wgsl_float,
+    constant=wgsl_constant,
+    signature=signature,
+    local="let {name}: {type} = {value};",
+    named_constant="const {name}: {type} = {value};",
+    uniform="uniforms.{}",
+    struct_end="}",
+    float_of_bool="f32({})",
+    promote=_promote,
+    vertex_head=("@vertex", f"fn {VERTEX_ENTRY}(attributes: VertexInput) -> Varyings {{"),
+    fragment_head=(
+        "@fragment",
+        f"fn {FRAGMENT_ENTRY}(varyings: Varyings) -> @location(0) vec4f {{",
+    ),
+    vertex={
+        Step.START: (
+            "var varyings: Varyings;",
+            "let position = vec4f(attributes.VertexPosition, 1.0);",
+        ),
+        Step.NORMAL: ("let normal = normalize(uniforms.NormalMatrix * attributes.VertexNormal);",),
+        Step.TO_EYE: ("let to_eye = -(uniforms.ModelViewMatrix * position).xyz;",),
+        Step.TANGENT_FRAME: (
+            "let tangent = normalize(uniforms.NormalMatrix * attributes.VertexTangent.xyz);",
+            "let bitangent = cross(normal, tangent) * attributes.VertexTangent.w;",
+            "// Rows of the eye-to-tangent matrix are the tangent frame's axes.",
+            "let to_tangent = transpose(mat3x3f(tangent, bitangent, normal));",
+            "varyings.LightDirStaticTan = to_tangent * uniforms.LightDirStatic;",
+        ),
+        Step.VIEW_TANGENT: ("varyings.ViewDirTan = to_tangent * to_eye;",),
+        Step.POSITION: ("varyings.position = uniforms.MVP * position;",),
+    },
+    lighting_helpers=lighting_helpers,
+    lighting_functions=lighting_functions,
+)
 
 
 @dataclass(frozen=True)
@@ -76,79 +127,12 @@ def generate(
 ) -> WgslModule:
     interface, pairs = plan_wgsl_interface(material, source)
     layout = plan_layout(interface, pairs)
-    text = _Writer(material.ir, source, interface, layout, version, options).write()
+    text = _Writer(material.ir, source, interface, layout, version, options.raw_output).write()
     return WgslModule(text, interface, layout)
 
 
-@dataclass
-class _Value:
-    text: str
-    precedence: int
-    constant: bool  # literals only: naga would evaluate it at compile time
-
-
-class _Writer:
-    def __init__(
-        self,
-        material: ir.Material,
-        source: Source,
-        interface: Interface,
-        layout: Layout,
-        version: str,
-        options: WgslOptions,
-    ) -> None:
-        self.m = material
-        self.source = source
-        self.interface = interface
-        self.layout = layout
-        self.version = version
-        self.options = options
-        self.names = interface.namer
-        self.plan = placements(material, source)
-        self.values: list[_Value] = []
-        self.helpers = HelperUses()
-        self.constants: list[str] = []
-        self.body: list[str] = []
-
-    def write(self) -> str:
-        for index, node in enumerate(self.m.nodes):
-            self.values.append(self._node(index, node))
-        for helper, width in lighting_helpers(self.m, self.interface):
-            self._use(helper, width)
-        main = self._main_node()
-        tool = f"matc {self.version}".strip()
-        out = [
-            f"// WGSL module of material {self.m.name} (vertex stage {VERTEX_ENTRY}, fragment"
-            f" stage {FRAGMENT_ENTRY}), generated by {tool} from {origin(self.source)}.",
-            "// Edit the .mat file, not this one.",
-            f"// Shading: {self.m.shading}{self._space()}; blend: {self._blend()}.",
-        ]
-        out += self._uniform_lines()
-        out += _section("Textures: each a texture_2d<f32> and its sampler", self._texture_lines())
-        out += self._stage_structs()
-        out += _section("Constants", self.constants)
-        out += self._helper_lines()
-        out += lighting_functions(self.m, self.interface)
-        out += self._vertex_stage()
-        out += [
-            "",
-            "@fragment",
-            f"fn {FRAGMENT_ENTRY}(varyings: Varyings) -> @location(0) vec4f {{",
-            *self.body,
-            *main,
-            "}",
-        ]
-        return "\n".join(out) + "\n"
-
-    def _space(self) -> str:
-        if self.m.shading == "unlit":
-            return ""
-        return " in tangent space" if self.interface.normal_map else " in eye space"
-
-    def _blend(self) -> str:
-        if self.m.blend == "masked":
-            return f"masked({wgsl_float(float(self.m.cutoff or 0.0))})"
-        return self.m.blend
+class _Writer(StageWriter):
+    spelling = SPELLING
 
     # ---- declarations ----
 
@@ -161,10 +145,7 @@ class _Writer:
             "struct Uniforms {",
         ]
         for member in self.layout.members:
-            notes = [f"offset {member.offset}"]
-            if member.default is not None:
-                notes.append(f"default {member.default}")
-            note = ", ".join(notes) + (f": {comment_text(member.doc)}" if member.doc else "")
+            note = member_note(member)
             lines.append(f"    {member.name}: {WGSL_TYPES[member.glsl_type]},  // {note}")
         lines += [
             "}",
@@ -184,65 +165,24 @@ class _Writer:
         return lines
 
     def _stage_structs(self) -> list[str]:
-        notes = {
-            "TexCoord": "texture coordinates",
-            "Normal": "eye space",
-            "ViewDir": "towards the eye, eye space",
-            "LightDirStaticTan": "towards the light, tangent space",
-            "ViewDirTan": "towards the eye, tangent space",
-        }
         attributes = [
-            f"    @location({i}) {n}: {_type(t)},"
+            f"    @location({i}) {n}: {WGSL_TYPES[t]},"
             for i, (n, t) in enumerate(self.interface.attributes)
         ]
         varyings = ["    @builtin(position) position: vec4f,"] + [
-            f"    @location({i}) {n}: {_type(t)},  // {notes[n]}"
+            f"    @location({i}) {n}: {WGSL_TYPES[t]},  // {VARYING_NOTES[n]}"
             for i, (n, t) in enumerate(self.interface.varyings)
         ]
-        return [
-            "",
-            "// ---- Vertex attributes ----",
-            "struct VertexInput {",
-            *attributes,
-            "}",
-            "",
-            "// ---- Outputs of the vertex stage, inputs of the fragment stage ----",
-            "struct Varyings {",
-            *varyings,
-            "}",
-        ]
+        return stage_structs(self.spelling, attributes, varyings)
 
     # ---- expressions ----
 
-    def _node(self, index: int, node: ir.Node) -> _Value:
-        value = self._expression(node)
-        placement = self.plan[index]
-        if placement.how is How.INLINE:
-            return value
-        name = self.names.allocate(placement.wanted)
-        at = line_comment(self.source, placement.line)
-        t = wgsl_type(node.width)
-        if placement.how is How.CONSTANT:
-            self.constants.append(f"const {name}: {t} = {value.text};{at}")
-            return _Value(name, PREC_ATOM, True)
-        self.body.append(f"    let {name}: {t} = {value.text};{at}")
-        return _Value(name, PREC_ATOM, False)
+    def _vector(self, node: ir.Node) -> Value:
+        args = [self.values[a] for a in node.args]
+        text = f"{wgsl_type(node.width)}({', '.join(a.text for a in args)})"
+        return Value(text, PREC_ATOM, all(a.constant for a in args))
 
-    def _expression(self, node: ir.Node) -> _Value:
-        if node.op == ir.CONST:
-            literal = wgsl_constant(node.value)
-            return _Value(literal, PREC_UNARY if literal.startswith("-") else PREC_ATOM, True)
-        if node.op == ir.PARAM:
-            return _Value(f"uniforms.{self.interface.param_names[node.attr]}", PREC_ATOM, False)
-        if node.op == ir.SWIZZLE:
-            return self._swizzle(node)
-        if node.op in ir.VECTORS:
-            args = [self.values[a] for a in node.args]
-            text = f"{wgsl_type(node.width)}({', '.join(a.text for a in args)})"
-            return _Value(text, PREC_ATOM, all(a.constant for a in args))
-        return self._operation(node)
-
-    def _operation(self, node: ir.Node) -> _Value:
+    def _operation(self, node: ir.Node) -> Value:
         definition = BY_NAME[node.op]
         implementation = IMPLEMENTATIONS[node.op]
         ports = definition.value_ports
@@ -280,129 +220,7 @@ class _Writer:
             texture=binding.texture if binding else "",
             sampler=binding.sampler if binding else "",
         )
-        return _Value(text, implementation.precedence, False)
+        return Value(text, implementation.precedence, False)
 
     def _use(self, helper: Helper, width: int) -> None:
         self.helpers.use(helper, width)
-
-    def _swizzle(self, node: ir.Node) -> _Value:
-        base = self.m.nodes[node.args[0]]
-        value = self.values[node.args[0]]
-        if base.width == 1:  # WGSL cannot swizzle a scalar: splat it
-            if node.width == 1:
-                return value
-            return _Value(f"{wgsl_type(node.width)}({value.text})", PREC_ATOM, value.constant)
-        indices = parse_swizzle(node.attr)
-        if indices == tuple(range(base.width)):
-            return value
-        atom = value.text if value.precedence >= PREC_ATOM else f"({value.text})"
-        return _Value(f"{atom}.{node.attr}", PREC_ATOM, value.constant)
-
-    # ---- the main node ----
-
-    def _field(self, name: str, width: int) -> str:
-        """The field's value as a `width` WGSL expression (wider values are cut;
-        an unbound field is the shading model's default)."""
-        node = dict(self.m.outputs).get(name)
-        if node is None:
-            spec = SHADING_MODELS[self.m.shading].field(name)
-            assert spec is not None, name
-            return wgsl_constant(spec.default[:width])
-        value = self.values[node]
-        have = self.m.nodes[node].width
-        if have > width:
-            atom = value.text if value.precedence >= PREC_ATOM else f"({value.text})"
-            return f"{atom}.{'rgba'[:width]}"
-        return promote_wgsl(value.text, have, width)
-
-    def _main_node(self) -> list[str]:
-        lines = ["    // Main node"]
-        alpha = self._field("alpha", 1)
-        out_alpha = alpha if self.m.blend == "translucent" else "1.0"
-        if self.m.blend == "masked":
-            cutoff = wgsl_float(float(self.m.cutoff or 0.0))
-            lines.append(f"    let surface_alpha: f32 = {alpha};")
-            lines.append(f"    if (surface_alpha < {cutoff}) {{ discard; }}")
-            out_alpha = f"1.0 - f32(surface_alpha < {cutoff})"  # 1 where kept
-        color = self._field("color", 3)
-        if self.m.shading == "unlit" and self.options.raw_output:
-            lines.append(f"    return {self._field('color', 4)};")
-            return lines
-        if self.m.shading == "unlit":
-            lines.append(f"    return matc_saturate(vec4f({color}, {out_alpha}));")
-            return lines
-        tangent = self.interface.normal_map
-        if tangent:
-            normal = f"matc_unpack_normal({self._field('normal', 3)})"
-        else:
-            normal = "matc_normalize_or(varyings.Normal, vec3f(0.0, 0.0, 1.0))"
-        light = "varyings.LightDirStaticTan" if tangent else "uniforms.LightDirStatic"
-        args = [color]
-        if self.interface.view:
-            args += [self._field("specular", 3), self._field("shininess", 1)]
-        lines.append(f"    let surface_normal: vec3f = {normal};")
-        lines.append(f"    let light_dir: vec3f = matc_normalize_or({light}, surface_normal);")
-        args += ["surface_normal", "light_dir"]
-        if self.interface.view:
-            view = "varyings.ViewDirTan" if tangent else "varyings.ViewDir"
-            lines.append(f"    let view_dir: vec3f = matc_normalize_or({view}, surface_normal);")
-            args.append("view_dir")
-        lines.append(f"    let lit: vec3f = blinn_phong({', '.join(args)});")
-        lines.append(f"    return matc_saturate(vec4f(lit, {out_alpha}));")
-        return lines
-
-    def _helper_lines(self) -> list[str]:
-        if not self.helpers:
-            return []
-        out = ["", "// ---- Guarded math: defined results where WGSL leaves them undefined ----"]
-        for helper, width in self.helpers.ordered():
-            out += [f"// {helper.doc}", signature(helper, width), f"    {helper.body(width)}", "}"]
-        return out
-
-    # ---- the vertex stage ----
-
-    def _vertex_stage(self) -> list[str]:
-        interface = self.interface
-        body = [
-            "    var varyings: Varyings;",
-            "    let position = vec4f(attributes.VertexPosition, 1.0);",
-        ]
-        if "TexCoord" in dict(interface.varyings):
-            body.append("    varyings.TexCoord = attributes.VertexTexCoord;")
-        if interface.lit:
-            body.append(
-                "    let normal = normalize(uniforms.NormalMatrix * attributes.VertexNormal);"
-            )
-        if interface.view:
-            body.append("    let to_eye = -(uniforms.ModelViewMatrix * position).xyz;")
-        if interface.normal_map:
-            body += [
-                "    let tangent = normalize(uniforms.NormalMatrix"
-                " * attributes.VertexTangent.xyz);",
-                "    let bitangent = cross(normal, tangent) * attributes.VertexTangent.w;",
-                "    // Rows of the eye-to-tangent matrix are the tangent frame's axes.",
-                "    let to_tangent = transpose(mat3x3f(tangent, bitangent, normal));",
-                "    varyings.LightDirStaticTan = to_tangent * uniforms.LightDirStatic;",
-            ]
-            if interface.view:
-                body.append("    varyings.ViewDirTan = to_tangent * to_eye;")
-        elif interface.lit:
-            body.append("    varyings.Normal = normal;")
-            if interface.view:
-                body.append("    varyings.ViewDir = to_eye;")
-        body += ["    varyings.position = uniforms.MVP * position;", "    return varyings;"]
-        return [
-            "",
-            "@vertex",
-            f"fn {VERTEX_ENTRY}(attributes: VertexInput) -> Varyings {{",
-            *body,
-            "}",
-        ]
-
-
-def _type(glsl: str) -> str:
-    return {"float": "f32", "vec2": "vec2f", "vec3": "vec3f", "vec4": "vec4f"}[glsl]
-
-
-def _section(title: str, lines: list[str]) -> list[str]:
-    return ["", f"// ---- {title} ----", *lines] if lines else []

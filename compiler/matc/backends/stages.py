@@ -1,0 +1,355 @@
+"""What the writers of one-file targets (WGSL, HLSL) share: the file's
+sections in their order, fs_main's named values, the main node's statements
+(the alpha test, the normal, the light and view directions, the lighting
+call) and the vertex stage's, each decided once from the material and its
+interface plan. Only the text is a target's: its `Spelling`.
+
+`StageWriter` is the writer both targets subclass; a subclass writes the
+expressions (how a node, a swizzle and a field are spelled, with the target's
+own promotions and casts) and the declarations (the uniform block, the
+textures, the stage structs); the rest is here. Each vertex-stage statement
+is a `Step`; which steps run is `vertex_steps`, and a target's spelling maps
+each step to its lines (the steps written the same way everywhere are
+`SHARED_STEPS`).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from enum import Enum, auto
+from typing import ClassVar
+
+from matc import ir
+from matc.backends.expressions import PREC_ATOM, PREC_UNARY
+from matc.backends.helpers import Helper, HelperUses
+from matc.backends.layout import Layout, Member
+from matc.backends.names import comment_text
+from matc.backends.plan import How, line_comment, origin, placements
+from matc.backends.shader_interface import Interface
+from matc.ir.shading import SHADING_MODELS
+from matc.ir.types import parse_swizzle
+from matc.syntax.source import Source
+
+VERTEX_ENTRY = "vs_main"
+FRAGMENT_ENTRY = "fs_main"
+INDENT = "    "
+
+
+class Step(Enum):
+    """One statement (or a few that go together) of vs_main."""
+
+    START = auto()  # the varyings, the position in homogeneous coordinates
+    TEXCOORD = auto()
+    NORMAL = auto()  # the eye-space normal
+    TO_EYE = auto()  # the eye-space vector towards the eye
+    TANGENT_FRAME = auto()  # the eye-to-tangent matrix, the light in tangent space
+    VIEW_TANGENT = auto()
+    EYE_NORMAL = auto()
+    EYE_VIEW = auto()
+    POSITION = auto()  # the clip-space position
+    RETURN = auto()
+
+
+SHARED_STEPS: Mapping[Step, tuple[str, ...]] = {
+    Step.TEXCOORD: ("varyings.TexCoord = attributes.VertexTexCoord;",),
+    Step.EYE_NORMAL: ("varyings.Normal = normal;",),
+    Step.EYE_VIEW: ("varyings.ViewDir = to_eye;",),
+    Step.RETURN: ("return varyings;",),
+}
+
+
+@dataclass
+class Value:
+    text: str
+    precedence: int
+    constant: bool = False  # literals only: the target's compiler would fold an operation on them
+
+
+@dataclass(frozen=True)
+class Spelling:
+    """A target's own text for what the stages share."""
+
+    title: str  # what the file is, in its first line: "WGSL module"
+    language: str  # in the guarded helpers' heading: "WGSL"
+    textures: str  # the textures section's title
+    type_of: Callable[[int], str]  # a float's or vector's type by width
+    literal: Callable[[float], str]
+    constant: Callable[[tuple[float, ...]], str]
+    signature: Callable[[Helper, int], str]  # a helper's first line at a width
+    local: str  # a named value of fs_main: {name}, {type}, {value}
+    named_constant: str  # a named constant of the file: {name}, {type}, {value}
+    uniform: str  # a uniform as fs_main reads it: {}
+    struct_end: str  # the line that closes a struct
+    float_of_bool: str  # a comparison's 0 or 1: {}
+    # a value `have` wide at a width `want` (the same or wider)
+    promote: Callable[[Value, int, int], str]
+    vertex_head: tuple[str, ...]  # the lines before vs_main's body, the brace last
+    fragment_head: tuple[str, ...]  # the lines before fs_main's body, the brace last
+    vertex: Mapping[Step, tuple[str, ...]]  # the steps not in SHARED_STEPS
+    lighting_helpers: Callable[[ir.Material, Interface], Sequence[tuple[Helper, int]]]
+    lighting_functions: Callable[[ir.Material, Interface], list[str]]
+
+
+def atom(value: Value) -> str:
+    return value.text if value.precedence >= PREC_ATOM else f"({value.text})"
+
+
+def section(title: str, lines: list[str]) -> list[str]:
+    return ["", f"// ---- {title} ----", *lines] if lines else []
+
+
+def member_note(member: Member) -> str:
+    """A uniform member's comment: its offset, the default the host sets, its doc."""
+    notes = [f"offset {member.offset}"]
+    if member.default is not None:
+        notes.append(f"default {member.default}")
+    return ", ".join(notes) + (f": {comment_text(member.doc)}" if member.doc else "")
+
+
+def stage_structs(spelling: Spelling, attributes: list[str], varyings: list[str]) -> list[str]:
+    """The vertex stage's inputs and outputs, given each member's line."""
+    return [
+        "",
+        "// ---- Vertex attributes ----",
+        "struct VertexInput {",
+        *attributes,
+        spelling.struct_end,
+        "",
+        "// ---- Outputs of the vertex stage, inputs of the fragment stage ----",
+        "struct Varyings {",
+        *varyings,
+        spelling.struct_end,
+    ]
+
+
+def vertex_steps(interface: Interface) -> list[Step]:
+    """vs_main's statements for what the fragment stage reads."""
+    steps = [Step.START]
+    if "TexCoord" in dict(interface.varyings):
+        steps.append(Step.TEXCOORD)
+    if interface.lit:
+        steps.append(Step.NORMAL)
+    if interface.view:
+        steps.append(Step.TO_EYE)
+    if interface.normal_map:
+        steps += [Step.TANGENT_FRAME] + ([Step.VIEW_TANGENT] if interface.view else [])
+    elif interface.lit:
+        steps += [Step.EYE_NORMAL] + ([Step.EYE_VIEW] if interface.view else [])
+    return steps + [Step.POSITION, Step.RETURN]
+
+
+def vertex_stage(interface: Interface, spelling: Spelling) -> list[str]:
+    lines = {**SHARED_STEPS, **spelling.vertex}
+    body = [INDENT + line for step in vertex_steps(interface) for line in lines[step]]
+    return ["", *spelling.vertex_head, *body, "}"]
+
+
+class StageWriter(ABC):
+    """One shader file of a one-file target, from the shared plans."""
+
+    spelling: ClassVar[Spelling]
+
+    def __init__(
+        self,
+        material: ir.Material,
+        source: Source,
+        interface: Interface,
+        layout: Layout,
+        version: str,
+        raw_output: bool,
+    ) -> None:
+        self.m = material
+        self.source = source
+        self.interface = interface
+        self.layout = layout
+        self.version = version
+        self.raw_output = raw_output
+        self.names = interface.namer
+        self.plan = placements(material, source)
+        self.values: list[Value] = []
+        self.helpers = HelperUses()
+        self.constants: list[str] = []
+        self.body: list[str] = []
+
+    # ---- what each target writes ----
+
+    @abstractmethod
+    def _vector(self, node: ir.Node) -> Value:
+        """A vector constructor's value."""
+
+    @abstractmethod
+    def _operation(self, node: ir.Node) -> Value:
+        """A node of the library's (its implementation table's template)."""
+
+    @abstractmethod
+    def _uniform_lines(self) -> list[str]: ...
+
+    @abstractmethod
+    def _texture_lines(self) -> list[str]: ...
+
+    @abstractmethod
+    def _stage_structs(self) -> list[str]: ...
+
+    # ---- the file ----
+
+    def write(self) -> str:
+        spelling = self.spelling
+        for index, node in enumerate(self.m.nodes):
+            self.values.append(self._node(index, node))
+        for helper, width in spelling.lighting_helpers(self.m, self.interface):
+            self.helpers.use(helper, width)
+        main = self._main_node()
+        out = self._header()
+        out += self._uniform_lines()
+        out += section(spelling.textures, self._texture_lines())
+        out += self._stage_structs()
+        out += section("Constants", self.constants)
+        out += self._helper_lines()
+        out += spelling.lighting_functions(self.m, self.interface)
+        out += vertex_stage(self.interface, spelling)
+        out += ["", *spelling.fragment_head, *self.body, *main, "}"]
+        return "\n".join(out) + "\n"
+
+    def _header(self) -> list[str]:
+        tool = f"matc {self.version}".strip()
+        return [
+            f"// {self.spelling.title} of material {self.m.name} (vertex stage {VERTEX_ENTRY},"
+            f" fragment stage {FRAGMENT_ENTRY}), generated by {tool} from {origin(self.source)}.",
+            "// Edit the .mat file, not this one.",
+            f"// Shading: {self.m.shading}{self._space()}; blend: {self._blend()}.",
+        ]
+
+    def _space(self) -> str:
+        if self.m.shading == "unlit":
+            return ""
+        return " in tangent space" if self.interface.normal_map else " in eye space"
+
+    def _blend(self) -> str:
+        if self.m.blend == "masked":
+            return f"masked({self.spelling.literal(float(self.m.cutoff or 0.0))})"
+        return self.m.blend
+
+    def _helper_lines(self) -> list[str]:
+        if not self.helpers:
+            return []
+        language = self.spelling.language
+        out = [
+            "",
+            f"// ---- Guarded math: defined results where {language} leaves them undefined ----",
+        ]
+        for helper, width in self.helpers.ordered():
+            signature = self.spelling.signature(helper, width)
+            out += [f"// {helper.doc}", signature, f"{INDENT}{helper.body(width)}", "}"]
+        return out
+
+    # ---- fs_main ----
+
+    def _local(self, name: str, width: int, value: str) -> str:
+        spelling = self.spelling
+        return INDENT + spelling.local.format(name=name, type=spelling.type_of(width), value=value)
+
+    def _node(self, index: int, node: ir.Node) -> Value:
+        value = self._expression(node)
+        placement = self.plan[index]
+        if placement.how is How.INLINE:
+            return value
+        name = self.names.allocate(placement.wanted)
+        at = line_comment(self.source, placement.line)
+        if placement.how is How.CONSTANT:
+            t = self.spelling.type_of(node.width)
+            text = self.spelling.named_constant.format(name=name, type=t, value=value.text)
+            self.constants.append(text + at)
+            return Value(name, PREC_ATOM, True)
+        self.body.append(self._local(name, node.width, value.text) + at)
+        return Value(name, PREC_ATOM)
+
+    def _expression(self, node: ir.Node) -> Value:
+        if node.op == ir.CONST:
+            literal = self.spelling.constant(node.value)
+            return Value(literal, PREC_UNARY if literal.startswith("-") else PREC_ATOM, True)
+        if node.op == ir.PARAM:
+            return Value(
+                self.spelling.uniform.format(self.interface.param_names[node.attr]), PREC_ATOM
+            )
+        if node.op == ir.SWIZZLE:
+            return self._swizzle(node)
+        if node.op in ir.VECTORS:
+            return self._vector(node)
+        return self._operation(node)
+
+    def _swizzle(self, node: ir.Node) -> Value:
+        base = self.m.nodes[node.args[0]]
+        value = self.values[node.args[0]]
+        if base.width == 1:  # a scalar's swizzle (neither target has one): promote it
+            if node.width == 1:
+                return value
+            return Value(self.spelling.promote(value, 1, node.width), PREC_ATOM, value.constant)
+        if parse_swizzle(node.attr) == tuple(range(base.width)):
+            return value
+        return Value(f"{atom(value)}.{node.attr}", PREC_ATOM, value.constant)
+
+    def _field(self, name: str, width: int) -> str:
+        """The field's value as a `width` expression (wider values are cut; an
+        unbound field is the shading model's default)."""
+        node = dict(self.m.outputs).get(name)
+        if node is None:
+            spec = SHADING_MODELS[self.m.shading].field(name)
+            assert spec is not None, name
+            return self.spelling.constant(spec.default[:width])
+        value = self.values[node]
+        have = self.m.nodes[node].width
+        if have > width:
+            return f"{atom(value)}.{'rgba'[:width]}"
+        return self.spelling.promote(value, have, width)
+
+    # ---- the main node ----
+
+    def _main_node(self) -> list[str]:
+        lines = [f"{INDENT}// Main node"]
+        out_alpha = self._alpha(lines)
+        color = self._field("color", 3)
+        if self.m.shading == "unlit" and self.raw_output:
+            return [*lines, f"{INDENT}return {self._field('color', 4)};"]
+        rgba = self.spelling.type_of(4)
+        if self.m.shading == "unlit":
+            return [*lines, f"{INDENT}return matc_saturate({rgba}({color}, {out_alpha}));"]
+        lit = self._lighting(lines, color)
+        return [*lines, f"{INDENT}return matc_saturate({rgba}({lit}, {out_alpha}));"]
+
+    def _alpha(self, lines: list[str]) -> str:
+        """The output's alpha, after the masked test's lines."""
+        alpha = self._field("alpha", 1)
+        if self.m.blend != "masked":
+            return alpha if self.m.blend == "translucent" else "1.0"
+        cutoff = self.spelling.literal(float(self.m.cutoff or 0.0))
+        lines.append(self._local("surface_alpha", 1, alpha))
+        lines.append(f"{INDENT}if (surface_alpha < {cutoff}) {{ discard; }}")
+        kept = self.spelling.float_of_bool.format(f"surface_alpha < {cutoff}")
+        return f"1.0 - {kept}"  # 1 where kept
+
+    def _lighting(self, lines: list[str], color: str) -> str:
+        """The lit colour's name, after the lines that compute it."""
+        spelling = self.spelling
+        tangent = self.interface.normal_map
+        if tangent:
+            normal = f"matc_unpack_normal({self._field('normal', 3)})"
+        else:
+            up = spelling.constant((0.0, 0.0, 1.0))
+            normal = f"matc_normalize_or(varyings.Normal, {up})"
+        light = (
+            "varyings.LightDirStaticTan" if tangent else spelling.uniform.format("LightDirStatic")
+        )
+        args = [color]
+        if self.interface.view:
+            args += [self._field("specular", 3), self._field("shininess", 1)]
+        lines.append(self._local("surface_normal", 3, normal))
+        lines.append(self._local("light_dir", 3, f"matc_normalize_or({light}, surface_normal)"))
+        args += ["surface_normal", "light_dir"]
+        if self.interface.view:
+            view = "varyings.ViewDirTan" if tangent else "varyings.ViewDir"
+            lines.append(self._local("view_dir", 3, f"matc_normalize_or({view}, surface_normal)"))
+            args.append("view_dir")
+        lines.append(self._local("lit", 3, f"blinn_phong({', '.join(args)})"))
+        return "lit"
