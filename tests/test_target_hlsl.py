@@ -13,71 +13,47 @@ this holds the HLSL to what it accepts, not to FXC or DXC (docs/language.md,
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import os
 import re
 import shutil
 import subprocess
-import sys
 import tempfile
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from conftest import GOLDEN
-from fragment_harness import report_error
+from gpu_target_cases import (
+    EXAMPLES,
+    QUAD_VERTICES,
+    ROOT,
+    GpuTarget,
+    PointRenderer,
+    TargetCases,
+    build_command,
+    build_drawer,
+    vertex_stage_values,
+)
 from hlsl_fragment_harness import (
     HlslError,
-    harness_source,
+    harness_stages,
     hlsl_spirv,
     run_hlsl_fragments,
     validate_hlsl,
 )
-from hypothesis import HealthCheck, event, given, settings
-from numeric_chains import chain_fragments, chains, check_chain_but_listed, check_material
+from hypothesis import HealthCheck, given, settings
+from numeric_chains import check_material
 from strategies import materials
-from test_node_edges_gpu import EDGES, EXTREMES, LIT, _close, _node_material, apply_reference
-from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
-from test_node_edges_property import _arity as property_arity
-from test_node_edges_property import _as_float32 as as_float32
-from test_node_edges_property import _node_material as property_material
-from test_node_edges_property import _specials as property_specials
-from test_numerics_gpu import CANCEL, CHAIN, EXTREME_LERPS, U, _fragments
-from test_reference import MASK_BAND, TOLERANCE, random_fragments
-from test_target_wgsl import EXAMPLES, _scene
 from wgpu_harness import render_spirv
 from wgsl_fragment_harness import pack_uniforms
 
-from matc import __version__
 from matc.backends.hlsl import HlslOptions, HlslShader, generate
 from matc.backends.hlsl.literals import hlsl_constant, hlsl_float
 from matc.backends.hlsl.manifest import hlsl_manifest_data
 from matc.backends.hlsl.names import HLSL_INTRINSICS, HLSL_KEYWORDS
 from matc.backends.wgsl import generate as generate_wgsl
-from matc.driver import CompileOptions, analyse, compile_source, focus_on
-from matc.passes import PassOptions, optimise
-from matc.reference import Fragments, Scene, fields, shade
-from matc.syntax.source import Source
-
-ROOT = Path(__file__).resolve().parent.parent
-HLSL_GOLDEN = GOLDEN / "hlsl"
-COUNT = 1024  # fragments per example material
-
-
-@pytest.fixture(autouse=True)
-def _in_repo_root(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.chdir(ROOT)
-
-
-def _files(build: Any, source: Source) -> dict[str, str]:
-    shader = generate(build.material, source, __version__)
-    name = build.material.ir.name
-    data = hlsl_manifest_data(build.manifest, shader, "examples/build")
-    return {f"{name}.hlsl": shader.text, f"{name}.json": json.dumps(data, indent=2) + "\n"}
 
 
 def _spirv_val(spv: bytes) -> str:
@@ -91,23 +67,88 @@ def _spirv_val(spv: bytes) -> str:
     return (done.stdout + done.stderr).strip() if done.returncode else ""
 
 
-@pytest.mark.parametrize(("label", "build", "source"), EXAMPLES, ids=[e[0] for e in EXAMPLES])
-def test_golden_and_valid_for_glslang(
-    label: str, build: Any, source: Source, update_golden: bool
-) -> None:
-    for name, text in _files(build, source).items():
-        golden = HLSL_GOLDEN / name
-        if update_golden:
-            golden.parent.mkdir(exist_ok=True)
-            golden.write_text(text)
-        assert golden.exists(), f"no golden {golden}: run pytest --update-golden"
-        assert text == golden.read_text(), f"{name} differs from its golden file"
-        if name.endswith(".hlsl"):
-            assert "\nVaryings vs_main(VertexInput attributes) {" in text
-            assert "\nfloat4 fs_main(Varyings varyings) : SV_Target0 {" in text
-            assert _short_constructors(text) == []
-            for entry, stage in (("vs_main", "vertex"), ("fs_main", "fragment")):
-                assert _spirv_val(hlsl_spirv(text, entry, stage)) == ""
+def _short_constructors(text: str) -> list[str]:
+    """Vector constructors given fewer components than they make (`float3(x)`:
+    glslang splats it, FXC refuses it)."""
+    short = []
+    for match in re.finditer(r"\bfloat([234])\(", text):
+        depth, commas, index = 1, 0, match.end()
+        while depth:
+            depth += {"(": 1, ")": -1}.get(text[index], 0)
+            commas += text[index] == "," and depth == 1
+            index += 1
+        if commas == 0:
+            short.append(text[match.start() : index])
+    return short
+
+
+def _problems(text: str) -> list[str]:
+    """What glslang's HLSL front end refuses, and the constructors FXC would."""
+    return validate_hlsl(text) + _short_constructors(text)
+
+
+def _check_golden(text: str) -> None:
+    assert "\nVaryings vs_main(VertexInput attributes) {" in text
+    assert "\nfloat4 fs_main(Varyings varyings) : SV_Target0 {" in text
+    for entry, stage in (("vs_main", "vertex"), ("fs_main", "fragment")):
+        assert _spirv_val(hlsl_spirv(text, entry, stage)) == ""
+
+
+def _draw_stages(
+    shader: HlslShader, values: dict[str, Any], vertices: dict[int, np.ndarray], size: int
+) -> np.ndarray:
+    return render_spirv(
+        hlsl_spirv(shader.text, "vs_main", "vertex"),
+        hlsl_spirv(shader.text, "fs_main", "fragment"),
+        pack_uniforms(shader, values),  # type: ignore[arg-type]  # the same Layout
+        size=(size, size),
+        vertices=vertices,
+        vertex_entry="vs_main",
+        fragment_entry="fs_main",
+    )
+
+
+def _points(shader: HlslShader) -> PointRenderer:
+    stages = harness_stages(shader)
+
+    def render(
+        size: tuple[int, int], position: np.ndarray, draws: list[tuple[int, int, bytes]]
+    ) -> np.ndarray:
+        return render_spirv(
+            *stages,
+            size=size,
+            vertices=[position],
+            topology="point-list",
+            vertex_entry="harness_vs",
+            fragment_entry="fs_main",
+            draws=draws,
+        )
+
+    return render
+
+
+RESERVED = ("float", "cbuffer", "lerp", "frac", "Texture2D", "float3x3", "SV_Target", "in", "mul")
+HLSL = GpuTarget(
+    name="hlsl",
+    golden=ROOT / "tests" / "golden" / "hlsl",
+    generate=generate,
+    raw=HlslOptions(raw_output=True),
+    draw=run_hlsl_fragments,
+    problems=_problems,
+    check_golden=_check_golden,
+    manifest=hlsl_manifest_data,
+    draw_stages=_draw_stages,
+    points=_points,
+    extension=".hlsl",
+    fragment_start="float4 fs_main(",
+    uniform="{}",
+    reserved=RESERVED,
+    forbidden=frozenset(HLSL_KEYWORDS | HLSL_INTRINSICS | {"float3x3", "SV_Target"}),
+)
+
+
+class TestHlsl(TargetCases):
+    target = HLSL
 
 
 def test_the_cbuffer_has_the_wgsl_buffers_layout() -> None:
@@ -130,194 +171,16 @@ def test_glslang_refusals_are_reported() -> None:
         hlsl_spirv(text, "fs_main", "fragment")
 
 
-@pytest.mark.parametrize(("label", "build", "source"), EXAMPLES, ids=[e[0] for e in EXAMPLES])
-def test_example_matches_reference(label: str, build: Any, source: Source) -> None:
-    fragments = random_fragments(np.random.default_rng(sum(label.encode())), COUNT)
-    scene = _scene(build)
-    gpu, written = run_hlsl_fragments(generate(build.material, source), fragments, scene)
-    ref, kept = shade(build.material, fragments, scene)
-    assert np.isfinite(gpu).all()
-    settled = np.ones(COUNT, dtype=bool)
-    if build.material.ir.blend == "masked":
-        alpha = fields(build.material, fragments, scene)["alpha"][:, 0]
-        cutoff = float(np.float32(build.material.ir.cutoff or 0.0))
-        settled = ~(np.abs(alpha - cutoff) < MASK_BAND)
-        assert 0 < kept.sum() < COUNT
-    disagree = np.flatnonzero((written != kept) & settled)
-    assert len(disagree) == 0, f"kept masks differ at fragments {disagree[:10]}"
-    report = report_error(gpu, ref, written & kept)
-    assert report["count"] > 0
-    assert report["max_all"] <= TOLERANCE, report
-
-
-def test_harness_sees_a_wrong_reference() -> None:
-    """The comparison has teeth: half a texel off, or a flipped view, fails."""
-    label, build, source = next(e for e in EXAMPLES if e[0] == "basic.mat:Stone")
-    fragments = random_fragments(np.random.default_rng(7), 512)
-    scene = _scene(build)
-    gpu, _ = run_hlsl_fragments(generate(build.material, source), fragments, scene)
-    for wrong in (
-        Fragments(
-            fragments.texcoord + 0.5 / 256,
-            fragments.normal,
-            fragments.light_dir,
-            fragments.view_dir,
-        ),
-        Fragments(fragments.texcoord, fragments.normal, fragments.light_dir, -fragments.view_dir),
-    ):
-        ref, _ = shade(build.material, wrong, scene)
-        assert report_error(gpu, ref)["max_all"] > 20 * TOLERANCE
-
-
-def _draw_vs_main(
-    shader: HlslShader, mvp: np.ndarray, size: int
-) -> tuple[np.ndarray, tuple[float, float, float]]:
-    light = (0.3, 0.4, 0.8)
-    values = {
-        "MVP": mvp,
-        "ModelViewMatrix": np.eye(4),
-        "NormalMatrix": np.eye(3),
-        "LightColor": (1.0, 1.0, 1.0),
-        "LightDiffuseIntensity": 1.0,
-        "LightAmbientIntensity": 0.2,
-        "LightDirStatic": light,
-        **{p.name: p.default for p in shader.interface.params},
-    }
-    quad = [(-1, -1, 0), (1, -1, 0), (-1, 1, 0), (-1, 1, 0), (1, -1, 0), (1, 1, 0)]
-    vertices = {0: np.array(quad, dtype=np.float32), 1: np.array([(0, 0, 1)] * 6, dtype=np.float32)}
-    vert = hlsl_spirv(shader.text, "vs_main", "vertex")
-    frag = hlsl_spirv(shader.text, "fs_main", "fragment")
-    image = render_spirv(
-        vert,
-        frag,
-        pack_uniforms(shader, values),  # type: ignore[arg-type]  # the same Layout
-        size=(size, size),
-        vertices=vertices,
-        vertex_entry="vs_main",
-        fragment_entry="fs_main",
-    )
-    return image, light
-
-
-def test_the_real_vertex_stage_draws_what_the_harness_feeds() -> None:
-    """vs_main on a full-screen quad (identity matrices, normal +z) gives pixel
-    centre p Normal = (0, 0, 1) and ViewDir = -p: the harness's inputs; a
-    translation in MVP (its last column, as GLSL packs it) moves the quad."""
-    label, build, source = next(e for e in EXAMPLES if e[0] == "materials.mat:Gold")
+def test_a_translation_in_mvp_moves_the_quad() -> None:
+    """The real vs_main reads MVP as GLSL packs it: a translation in its last
+    column moves the quad (tests/gpu_target_cases.py draws it unmoved)."""
+    _, build, source = next(e for e in EXAMPLES if e[0] == "materials.mat:Gold")
     shader = generate(build.material, source)
-    assert [n for n, _ in shader.interface.attributes][:2] == ["VertexPosition", "VertexNormal"]
     size = 16
-    image, light = _draw_vs_main(shader, np.eye(4), size)
-    centres = (np.arange(size) + 0.5) / size * 2.0 - 1.0
-    x, y = np.meshgrid(centres, -centres)  # row 0 is the top
-    count = size * size
-    view = -np.stack([x, y, np.zeros_like(x)], axis=-1).reshape(count, 3)
-    fragments = Fragments.make(
-        count,
-        normal=np.tile([0.0, 0.0, 1.0], (count, 1)),
-        view_dir=view,
-        light_dir=np.tile(light, (count, 1)),
-    )
-    ref, _ = shade(build.material, fragments, Scene())
-    assert np.abs(image.reshape(count, 4) - ref).max() <= TOLERANCE
     moved = np.eye(4)
     moved[0, 3] = 0.5  # x + 0.5: the quad covers x in [-0.5, 1.5]
-    shifted, _ = _draw_vs_main(shader, moved, size)
+    shifted = _draw_stages(shader, vertex_stage_values(shader, moved), QUAD_VERTICES, size)
     assert (shifted[:, : size // 4, 3] == -1.0).all() and (shifted[:, size // 4 :, 3] >= 0).all()
-
-
-# ---- the guarded nodes at their edges, and the final colour at extremes ----
-
-
-def _focus(node: str, type_name: str) -> HlslShader:
-    analysis = analyse(Source("edge.mat", _node_material(node, type_name)))
-    assert not analysis.has_errors, analysis.diagnostics
-    typed = analysis.typed[0]
-    assert typed is not None
-    focused = focus_on(typed, "v")
-    assert focused is not None
-    return generate(
-        optimise(focused, PassOptions(narrow=False)),
-        analysis.source,
-        options=HlslOptions(raw_output=True),
-    )
-
-
-def _value(shader: HlslShader, values: dict[str, Any]) -> np.ndarray:
-    scene = Scene(params={k: tuple(np.atleast_1d(v)) for k, v in values.items()})
-    gpu, _ = run_hlsl_fragments(shader, Fragments.make(1), scene)
-    return np.asarray(gpu[0], dtype=np.float32)
-
-
-@pytest.mark.parametrize("node", sorted({case[0] for case in EDGES}))
-def test_edges_on_hlsl(node: str) -> None:
-    cases = [(args, want) for name, args, want in EDGES if name == node]
-    tolerance = 2e-5 if node in ("power", "log") else 1e-6
-    scalar, vector = _focus(node, "float"), _focus(node, "vec4")
-    for start in range(0, len(cases), 4):
-        chunk = cases[start : start + 4]
-        columns = list(zip(*[args for args, _ in chunk], strict=True))
-        lanes = _value(
-            vector,
-            {p: tuple(c) + (0.0,) * (4 - len(c)) for p, c in zip("abc", columns, strict=False)},
-        )
-        for lane, (args, want) in enumerate(chunk):
-            single = _value(scalar, dict(zip("abc", args, strict=False)))[0]
-            for got in (float(lanes[lane]), float(single), apply_reference(node, args)):
-                assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
-
-
-@pytest.mark.parametrize("uniforms", EXTREMES, ids=lambda u: ",".join(u))
-def test_final_colour_is_always_finite(uniforms: dict[str, Any]) -> None:
-    analysis = analyse(Source("extreme.mat", LIT))
-    typed = analysis.typed[0]
-    assert typed is not None and not analysis.has_errors
-    shader = generate(optimise(typed), analysis.source)
-    light = uniforms.get("LightDirStatic", (0.0, 0.0, 1.0))
-    fragments = Fragments.make(4, light_dir=np.tile(light, (4, 1)))
-    params = {k: v for k, v in uniforms.items() if not k.startswith("Light")}
-    scene = Scene(
-        light_color=uniforms.get("LightColor", (1.0, 1.0, 1.0)),
-        diffuse_intensity=uniforms.get("LightDiffuseIntensity", 1.0),
-        params={k: tuple(np.atleast_1d(v)) for k, v in params.items()},
-    )
-    gpu, _ = run_hlsl_fragments(shader, fragments, scene)
-    assert np.isfinite(gpu).all() and (gpu >= 0.0).all() and (gpu <= 1.0).all()
-
-
-# ---- HLSL's syntax: non-finite constants, reserved words ----
-
-
-def _raw(text: str, optimised: bool) -> tuple[HlslShader, float, float]:
-    analysis = analyse(Source("m.mat", text))
-    assert not analysis.has_errors, analysis.diagnostics
-    typed = analysis.typed[0]
-    assert typed is not None
-    focused = focus_on(typed, "out")
-    assert focused is not None
-    lean = optimise(focused, PassOptions(optimise=optimised, narrow=False))
-    shader = generate(lean, analysis.source, options=HlslOptions(raw_output=True))
-    gpu, _ = run_hlsl_fragments(shader, Fragments.make(1))
-    return shader, float(gpu[0, 0]), float(fields(lean, Fragments.make(1))["color"][0, 0])
-
-
-@pytest.mark.parametrize("optimised", [True, False], ids=["-O", "-O0"])
-@pytest.mark.parametrize(
-    ("expression", "want"),
-    [
-        ("3e38 * 10", math.inf),  # unfolded (not finite): glslang would fold 3e38 * 10.0
-        ("-(3e38 * 10)", -math.inf),
-        ("0.1 + 0.2", float(np.float32(np.float32(0.1) + np.float32(0.2)))),  # in f32
-        ("min(3e38 * 10, 1)", 1.0),
-    ],
-)
-def test_constant_expressions_are_computed_in_f32_at_run_time(
-    expression: str, want: float, optimised: bool
-) -> None:
-    text = f"material M {{\n    out = {expression}\n    output {{ color = out }}\n}}\n"
-    shader, got, reference = _raw(text, optimised)
-    assert got == want and float(np.float32(reference)) == want
-    assert "matc_runtime(" in shader.text or optimised  # -O folds what stays finite
 
 
 def test_non_finite_literals_are_the_floats_of_their_bits() -> None:
@@ -329,78 +192,8 @@ def test_non_finite_literals_are_the_floats_of_their_bits() -> None:
     assert hlsl_float(0.1) == "0.1" and hlsl_float(3e38) == "3.0e+38"
 
 
-def test_reserved_words_are_renamed() -> None:
-    names = ["float", "cbuffer", "lerp", "frac", "Texture2D", "float3x3", "SV_Target", "in", "mul"]
-    params = "\n".join(f"    param {n}: float = 0.25" for n in names)
-    total = " + ".join(names)
-    text = f"material M {{\n{params}\n    sum = {total}\n    output {{ color = sum }}\n}}\n"
-    compilation = compile_source(Source("m.mat", text), CompileOptions(optimise=False))
-    assert compilation.ok, compilation.diagnostics
-    build = compilation.builds[0]
-    shader = generate(build.material, Source("m.mat", text))
-    assert validate_hlsl(shader.text) == []
-    members = [p.name for p in shader.interface.params]
-    assert not set(members) & (HLSL_KEYWORDS | HLSL_INTRINSICS | {"float3x3", "SV_Target"})
-    gpu, _ = run_hlsl_fragments(shader, Fragments.make(1))
-    assert gpu[0, 0] == 1.0  # 9 x 0.25, clamped
-
-
-# ---- exact arithmetic: what holds, and what lavapipe rewrites whatever HLSL says ----
-
-
-@pytest.mark.parametrize("optimised", [True, False], ids=["-O", "-O0"])
-@pytest.mark.parametrize("case", EXTREME_LERPS, ids=lambda c: f"lerp{c[:3]}")
-def test_extreme_lerps_agree_at_both_optimisation_levels(
-    case: tuple[float, ...], optimised: bool
-) -> None:
-    x, y, t, want = case
-    text = (
-        "material Lerp {\n    shading unlit\n"
-        f"    out = lerp({x!r}, {y!r}, {t!r}) / 3e38 / 2\n"
-        "    output { color = out }\n}\n"
-    )
-    expected = float(np.clip(want / 6e38, 0.0, 1.0))
-    compilation = compile_source(Source("m.mat", text), CompileOptions(optimise=optimised))
-    build = compilation.builds[0]
-    gpu, _ = run_hlsl_fragments(generate(build.material, Source("m.mat", text)), _fragments())
-    assert np.allclose(gpu[:, 0], expected, rtol=1e-6), gpu[:, 0]
-
-
-def _raw_all(text: str) -> tuple[np.ndarray, np.ndarray]:
-    analysis = analyse(Source("c.mat", text))
-    typed = analysis.typed[0]
-    assert typed is not None
-    focused = focus_on(typed, "out")
-    assert focused is not None
-    lean = optimise(focused, PassOptions(narrow=False))
-    shader = generate(lean, analysis.source, options=HlslOptions(raw_output=True))
-    gpu, _ = run_hlsl_fragments(shader, _fragments())
-    return gpu.astype(np.float64), fields(lean, _fragments())["color"]
-
-
-def test_lavapipe_rewrites_what_the_hlsl_does_not_ask_for() -> None:
-    """Through glslang and naga to lavapipe, the HLSL path is rewritten as the
-    WGSL one is (docs/language.md, "The hlsl target"): a chain of products by a
-    constant becomes one product by +inf, inf - inf becomes 0. This test pins
-    those rewrites as the docs list them; a short chain is exact."""
-    chain, chain_ref = _raw_all(CHAIN)
-    finite = np.isfinite(chain_ref[:, 0])
-    assert finite[U <= 0.5].all()
-    assert np.isinf(chain[1:, 0]).all()  # folded into u * 1.5636^200 = +inf
-    cancel, cancel_ref = _raw_all(CANCEL)
-    assert np.isnan(cancel_ref[-1]).all()
-    assert (cancel[-1, 1:3] == 0.0).all()  # inf - inf: 0, not NaN
-    short = "material Short {\n    shading unlit\n    out = texcoord().x * 1.5 * 1.5\n"
-    short += "    output { color = out }\n}\n"
-    got, want = _raw_all(short)
-    assert np.allclose(got[:, 0], want[:, 0], rtol=2 * 2.0**-24, atol=0.0)
-
-
 def test_build_writes_the_shader_and_its_manifest(tmp_path: Path) -> None:
-    example = ROOT / "examples" / "basic.mat"
-    command = [sys.executable, "-m", "matc", "build", "--target", "hlsl", "-o", str(tmp_path)]
-    done = subprocess.run([*command, str(example)], capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
+    build_command(HLSL, "-o", str(tmp_path), str(ROOT / "examples" / "basic.mat"))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["Stone.hlsl", "Stone.json"]
     data = json.loads((tmp_path / "Stone.json").read_text())
     assert data["shaders"]["module"] == "Stone.hlsl" and data["shaders"]["language"] == "hlsl"
@@ -415,166 +208,7 @@ def test_build_writes_the_shader_and_its_manifest(tmp_path: Path) -> None:
     assert validate_hlsl((tmp_path / "Stone.hlsl").read_text()) == []
 
 
-def test_print_writes_the_shader(tmp_path: Path) -> None:
-    example = ROOT / "examples" / "materials.mat"
-    command = [sys.executable, "-m", "matc", "build", "--target", "hlsl", "--print", str(example)]
-    done = subprocess.run(command, capture_output=True, text=True, cwd=tmp_path)
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.count("\nfloat4 fs_main(") == 3 and not any(tmp_path.iterdir())
-
-
-@pytest.mark.parametrize("optimised", [True, False], ids=["-O", "-O0"])
-def test_dot_of_vectors_and_of_floats(optimised: bool) -> None:
-    text = (
-        "material D {\n    shading unlit\n    param a: vec3 = vec3(1, 2, 3)\n"
-        "    param s: float = 2\n    u = texcoord().x\n"
-        "    out = vec3(dot(a, vec3(u, 1, 0.5)), dot(s, u), dot(2, 3))\n"
-        "    output { color = out }\n}\n"
-    )
-    analysis = analyse(Source("d.mat", text))
-    assert not analysis.has_errors, analysis.diagnostics
-    typed = analysis.typed[0]
-    assert typed is not None
-    focused = focus_on(typed, "out")
-    assert focused is not None
-    lean = optimise(focused, PassOptions(optimise=optimised, narrow=False))
-    shader = generate(lean, analysis.source, options=HlslOptions(raw_output=True))
-    assert "dot(a, " in shader.text and "s * u" in shader.text
-    gpu, _ = run_hlsl_fragments(shader, _fragments())
-    want = fields(lean, _fragments())["color"]
-    assert np.allclose(gpu[:, :3], want, rtol=4 * 2.0**-24, atol=0.0)
-
-
-def _short_constructors(text: str) -> list[str]:
-    """Vector constructors given fewer components than they make (`float3(x)`:
-    glslang splats it, FXC refuses it)."""
-    short = []
-    for match in re.finditer(r"\bfloat([234])\(", text):
-        depth, commas, index = 1, 0, match.end()
-        while depth:
-            depth += {"(": 1, ")": -1}.get(text[index], 0)
-            commas += text[index] == "," and depth == 1
-            index += 1
-        if commas == 0:
-            short.append(text[match.start() : index])
-    return short
-
-
-@settings(
-    max_examples=60,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow],
-)
-@given(text=materials())
-def test_random_materials_are_valid_hlsl(text: str) -> None:
-    """Every node at every width, folded or not: glslang's HLSL front end accepts
-    both entry points."""
-    for optimised in (True, False):
-        compilation = compile_source(
-            Source("m.mat", text), CompileOptions(optimise=optimised, check_files=False)
-        )
-        assert compilation.ok, compilation.diagnostics
-        for build in compilation.builds:
-            shader = generate(build.material, Source("m.mat", text))
-            assert validate_hlsl(shader.text) == [], shader.text
-            assert _short_constructors(shader.text) == [], shader.text
-
-
-# ---- the numerical property tests (tests/test_node_edges_property.py) on HLSL ----
-
-
-class HlslLanes:
-    """A node compiled once with vec4 params (its preview shader, raw), one point per
-    four cases, each point a draw with its own uniform buffer."""
-
-    def __init__(self, node: str) -> None:
-        analysis = analyse(Source("edge.mat", property_material(node)))
-        assert not analysis.has_errors, analysis.diagnostics
-        typed = analysis.typed[0]
-        assert typed is not None
-        focused = focus_on(typed, "v")
-        assert focused is not None
-        lean = optimise(focused, PassOptions(narrow=False))
-        self.shader = generate(lean, analysis.source, options=HlslOptions(raw_output=True))
-        source = harness_source(self.shader)
-        self.stages = (
-            hlsl_spirv(source, "harness_vs", "vertex", optimise=False),
-            hlsl_spirv(source, "fs_main", "fragment", optimise=False),
-        )
-        self.params = "abc"[: property_arity(node)]
-
-    def __call__(self, cases: Sequence[Sequence[float]]) -> list[float]:
-        chunks = [list(cases[i : i + 4]) for i in range(0, len(cases), 4)]
-        names = {p.param: p.name for p in self.shader.interface.params}
-        draws = []
-        for index, chunk in enumerate(chunks):
-            padded = chunk + [(0.0,) * len(self.params)] * (4 - len(chunk))
-            columns = dict(zip(self.params, zip(*padded, strict=True), strict=True))
-            values = {names[p]: column for p, column in columns.items() if p in names}
-            draws.append((index, 1, pack_uniforms(self.shader, values)))  # type: ignore[arg-type]
-        width = min(len(chunks), 256)
-        height = math.ceil(len(chunks) / width)
-        pixel = np.arange(len(chunks))
-        px, py = pixel % width, pixel // width
-        position = np.stack([(px + 0.5) / width * 2 - 1, 1 - (py + 0.5) / height * 2], axis=-1)
-        image = render_spirv(
-            *self.stages,
-            size=(width, height),
-            vertices=[position],
-            topology="point-list",
-            vertex_entry="harness_vs",
-            fragment_entry="fs_main",
-            draws=draws,
-        )
-        lanes = image[py, px].reshape(-1)
-        return [float(v) for v in lanes[: len(cases)]]
-
-
-@pytest.mark.parametrize("node", PURE)
-def test_node_on_the_grid_of_specials(node: str) -> None:
-    """Every combination of the special values, with test_node_edges_property's verdict
-    (its tolerances, flushed subnormals, overflow)."""
-    arity = property_arity(node)
-    specials = property_specials(node) if arity < 3 else TERNARY_SPECIALS
-    cases = [as_float32(c) for c in itertools.product(specials, repeat=arity)]
-    problems = failures(node, cases, HlslLanes(node)(cases))
-    assert not problems, f"{len(problems)} of {len(cases)} cases of {node}:\n" + "\n".join(
-        problems[:10]
-    )
-
-
-# ---- random chains of + - * and lerp over overflowing and cancelling values ----
-
-
-def _chain(text: str, optimised: bool) -> tuple[np.ndarray, np.ndarray]:
-    """The binding `out` per fragment of the u ramp: GPU float32, reference float64."""
-    analysis = analyse(Source("chain.mat", text))
-    assert not analysis.has_errors, analysis.diagnostics
-    typed = analysis.typed[0]
-    assert typed is not None
-    focused = focus_on(typed, "out")
-    assert focused is not None
-    lean = optimise(focused, PassOptions(optimise=optimised, narrow=False))
-    shader = generate(lean, analysis.source, options=HlslOptions(raw_output=True))
-    gpu, _ = run_hlsl_fragments(shader, chain_fragments())
-    return gpu[:, 0].astype(np.float64), fields(lean, chain_fragments())["color"][:, 0]
-
-
-@settings(max_examples=20, deadline=None, derandomize=True)
-@given(text=chains(literals=False))
-def test_random_chains(text: str) -> None:
-    """tests/test_numerics_gpu.py's property on the hlsl target (glslang, naga,
-    lavapipe), params for the constants (lavapipe folds literals): the class of
-    the value (NaN, the infinity, finite) is the reference's at -O and -O0,
-    except the listed rules (x - x is 0 on lavapipe, and so is a product by it;
-    docs/language.md), where only the reference's NaN may be lost."""
-    listed = check_chain_but_listed(_chain, text, "hlsl")
-    event("a NaN the listed rules may lose (x - x, x * 0)" if listed else "compared strictly")
-
-
-def _draw(build: Any, fragments: Fragments, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
-    return run_hlsl_fragments(generate(build.material, Source("m.mat", "")), fragments, scene)
+_draw = build_drawer(HLSL)
 
 
 @settings(
