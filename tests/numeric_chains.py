@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from hypothesis import strategies as st
 
+from matc import ir
 from matc.driver import CompileOptions, analyse, compile_source, focus_on
 from matc.passes import PassOptions, optimise
 from matc.reference import Fragments, Scene, fields, shade
@@ -233,3 +234,49 @@ def check_material(text: str, run: MaterialRun, target: str, dialect: str = "gls
             )
             compared += int((written & kept).sum())
     return compared
+
+
+# Constant normals, the main node's edges on each target (the random-materials
+# property found the first and third): a constant operand passed to matc_runtime
+# kept its unpromoted text (mixed widths: naga refused the WGSL, glslang the
+# HLSL), and a normal past the float32 range unpacks to NaN, which max dropped
+# from n_dot_l, so it was lit where the reference's colour is 0; a NaN
+# component takes matc_normalize_or's fallback (max dropped that NaN too).
+CONSTANT_NORMALS = {
+    "mixed widths": "material A { output { alpha = 0 normal = #000 + #0000 } }",
+    "mixed widths, a vec2 promoted": "material A { output { normal = vec2(0.9, 0.1) + #000 } }",
+    "past the float32 range": "material A { output { normal = 3.4028235e38 } }",
+    "past the range, negative": "material A { output { normal = -3.4028235e38 } }",
+    "one huge component, specular": (
+        "material A { output { normal = vec3(3.4028235e38, 0.5, 1) specular = 1 } }"
+    ),
+    "a NaN component": "material A { output { normal = vec3(3.4e38 * 10 - 3.4e38 * 10, 1, 1) } }",
+    "zero": "material A { output { normal = vec3(0, 0, 0) } }",
+    "unpacks to zero": "material A { output { normal = vec3(0.5, 0.5, 0.5) specular = 1 } }",
+    "negative": "material A { output { normal = vec3(-1, -2, -3) specular = 0.5 } }",
+    "a float": "material A { output { normal = 0.75 } }",
+    "a vec4": "material A { output { normal = vec4(0.2, 0.8, 1, 0.5) } }",
+}
+_INPUTS = (ir.PARAM, ir.TEXTURE, ir.TEXCOORD)
+
+
+def constant_normal(text: str) -> bool:
+    """Whether some material's normal field reads no param, texture or texcoord."""
+    for build in compile_source(Source("m.mat", text)).builds:
+        outputs = dict(build.material.ir.outputs)
+        if "normal" in outputs and not _reads_an_input(build.material.ir, outputs["normal"]):
+            return True
+    return False
+
+
+def _reads_an_input(material: ir.Material, root: int) -> bool:
+    stack, seen = [root], set()
+    while stack:
+        index = stack.pop()
+        if index in seen:
+            continue
+        seen.add(index)
+        if material.nodes[index].op in _INPUTS:
+            return True
+        stack.extend(material.nodes[index].args)
+    return False

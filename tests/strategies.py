@@ -134,6 +134,7 @@ TRICKY_NAMES = (
     "checker_tex",
     # function-local names of the generated helpers and lighting
     "n_dot_l",
+    "cos_l",
     "n_dot_h",
     "highlight",
     "ambient",

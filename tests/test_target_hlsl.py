@@ -43,8 +43,8 @@ from hlsl_fragment_harness import (
     run_hlsl_fragments,
     validate_hlsl,
 )
-from hypothesis import HealthCheck, given, settings
-from numeric_chains import check_material
+from hypothesis import HealthCheck, event, given, settings
+from numeric_chains import CONSTANT_NORMALS, check_material, constant_normal
 from strategies import materials
 from wgpu_harness import render_spirv
 from wgsl_fragment_harness import pack_uniforms
@@ -211,11 +211,18 @@ def test_build_writes_the_shader_and_its_manifest(tmp_path: Path) -> None:
 _draw = build_drawer(HLSL)
 
 
+@pytest.mark.parametrize("text", CONSTANT_NORMALS.values(), ids=CONSTANT_NORMALS)
+def test_a_constant_normal_matches_the_reference(text: str) -> None:
+    check_material(text, _draw, "hlsl")
+
+
 @settings(
     max_examples=15, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
 )
 @given(text=materials())
 def test_random_materials_match_the_reference(text: str) -> None:
     """Every node at every width (tests/strategies.py), -O and -O0: the final colour
-    and the kept mask are the float64 reference's within the GLSL path's tolerance."""
+    and the kept mask are the float64 reference's within the GLSL path's tolerance,
+    constant normals included (CONSTANT_NORMALS)."""
+    event("a constant normal" if constant_normal(text) else "no constant normal")
     check_material(text, _draw, "hlsl")

@@ -28,7 +28,13 @@ import pytest
 from conftest import GOLDEN, example_files
 from fragment_harness import VARYING_SOURCES, load_images, report_error
 from hypothesis import HealthCheck, event, given, settings
-from numeric_chains import chains, check_chain_but_listed, check_material
+from numeric_chains import (
+    CONSTANT_NORMALS,
+    chains,
+    check_chain_but_listed,
+    check_material,
+    constant_normal,
+)
 from strategies import materials
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _node_material, apply_reference
 from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
@@ -727,11 +733,24 @@ def _draw(build: Any, fragments: Fragments, scene: Scene) -> tuple[np.ndarray, n
     return run_fragments_vulkan(build.shaders, fragments, scene)
 
 
+# glslang folds the NaN component's constant expression to an inf constant in
+# the SPIR-V, which naga's SPIR-V front end refuses ("Float literal is
+# infinite"), so the vulkan target draws it on no wgpu harness.
+VULKAN_CONSTANT_NORMALS = {k: v for k, v in CONSTANT_NORMALS.items() if k != "a NaN component"}
+
+
+@pytest.mark.parametrize("text", VULKAN_CONSTANT_NORMALS.values(), ids=VULKAN_CONSTANT_NORMALS)
+def test_a_constant_normal_matches_the_reference(text: str) -> None:
+    check_material(text, _draw, "vulkan", dialect="vulkan")
+
+
 @settings(
     max_examples=15, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
 )
 @given(text=materials())
 def test_random_materials_match_the_reference(text: str) -> None:
     """Every node at every width (tests/strategies.py), -O and -O0: the final colour
-    and the kept mask are the float64 reference's within the GLSL path's tolerance."""
+    and the kept mask are the float64 reference's within the GLSL path's tolerance,
+    constant normals included (CONSTANT_NORMALS)."""
+    event("a constant normal" if constant_normal(text) else "no constant normal")
     check_material(text, _draw, "vulkan", dialect="vulkan")

@@ -24,18 +24,15 @@ from gpu_target_cases import (
     build_command,
     build_drawer,
 )
-from hypothesis import HealthCheck, assume, given, settings
-from numeric_chains import check_material
+from hypothesis import HealthCheck, event, given, settings
+from numeric_chains import CONSTANT_NORMALS, check_material, constant_normal
 from strategies import materials
 from wgpu_harness import render_wgsl, validate_wgsl
 from wgsl_fragment_harness import harness_source, pack_uniforms, run_wgsl_fragments
 
-from matc import ir
 from matc.backends.wgsl import WgslOptions, generate
 from matc.backends.wgsl.manifest import wgsl_manifest_data
 from matc.backends.wgsl.names import WGSL_KEYWORDS
-from matc.driver import compile_source
-from matc.syntax.source import Source
 
 
 def _check_golden(text: str) -> None:
@@ -110,41 +107,7 @@ def test_build_writes_the_module_and_its_manifest(tmp_path: Path) -> None:
 _draw = build_drawer(WGSL)
 
 
-# Two open defects this property found (see the session note): a normal field
-# that is a constant expression of mixed widths writes WGSL naga refuses, and a
-# constant normal past the float32 range (3.4028235e38) is lit with the ambient
-# term where the reference's colour is 0. Pinned below; the property leaves out
-# materials whose normal is constant until they are fixed.
-CONSTANT_NORMAL_CASES = [
-    "material A { output { alpha = 0 normal = #000 + #0000 } }",
-    "material A { output { normal = 3.4028235e38 } }",
-]
-
-
-def _constant_normal(text: str) -> bool:
-    """Whether some material's normal field reads no param, texture or texcoord."""
-    compiled = compile_source(Source("m.mat", text))
-    for build in compiled.builds:
-        nodes = build.material.ir.nodes
-        for field, root in build.material.ir.outputs:
-            if field != "normal":
-                continue
-            stack, seen = [root], set()
-            while stack:
-                index = stack.pop()
-                if index in seen:
-                    continue
-                seen.add(index)
-                if nodes[index].op in (ir.PARAM, ir.TEXTURE, ir.TEXCOORD):
-                    break
-                stack.extend(nodes[index].args)
-            else:
-                return True
-    return False
-
-
-@pytest.mark.xfail(strict=True, reason="open defect: a constant normal on the wgsl target")
-@pytest.mark.parametrize("text", CONSTANT_NORMAL_CASES)
+@pytest.mark.parametrize("text", CONSTANT_NORMALS.values(), ids=CONSTANT_NORMALS)
 def test_a_constant_normal_matches_the_reference(text: str) -> None:
     check_material(text, _draw, "wgsl")
 
@@ -155,7 +118,7 @@ def test_a_constant_normal_matches_the_reference(text: str) -> None:
 @given(text=materials())
 def test_random_materials_match_the_reference(text: str) -> None:
     """Every node at every width (tests/strategies.py), -O and -O0: the final colour
-    and the kept mask are the float64 reference's within the GLSL path's tolerance
-    (materials with a constant normal aside: CONSTANT_NORMAL_CASES)."""
-    assume(not _constant_normal(text))
+    and the kept mask are the float64 reference's within the GLSL path's tolerance,
+    constant normals included (CONSTANT_NORMALS)."""
+    event("a constant normal" if constant_normal(text) else "no constant normal")
     check_material(text, _draw, "wgsl")

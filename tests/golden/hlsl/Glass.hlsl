@@ -30,6 +30,14 @@ struct Varyings {
 
 // ---- Guarded math: defined results where HLSL leaves them undefined ----
 // whether x is NaN, from its bits (not isnan, which fast math may fold to false)
+bool matc_isnan(float x) {
+    return (asuint(x) & 0x7fffffffu) > 0x7f800000u;
+}
+// whether x is NaN, from its bits (not isnan, which fast math may fold to false)
+bool3 matc_isnan(float3 x) {
+    return (asuint(x) & 0x7fffffffu) > 0x7f800000u;
+}
+// whether x is NaN, from its bits (not isnan, which fast math may fold to false)
 bool4 matc_isnan(float4 x) {
     return (asuint(x) & 0x7fffffffu) > 0x7f800000u;
 }
@@ -49,13 +57,17 @@ float4 matc_saturate(float4 c) {
 // first, so no vector is too long (or too short) for 32-bit dot products.
 float3 matc_normalize_or(float3 v, float3 fallback) {
     float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));
-    if (!(largest > 1.0e-15)) { return fallback; }  // also where v is NaN
+    // NaN anywhere in v: max may drop a NaN, so it is tested on its own
+    if (!(largest > 1.0e-15) || any(matc_isnan(v))) { return fallback; }
     float3 unit = v / largest;
     return unit * rsqrt(dot(unit, unit));
 }
 
 float3 blinn_phong(float3 diffuse, float3 specular, float shininess, float3 n, float3 l, float3 v) {
-    float n_dot_l = max(dot(n, l), 0.0);
+    // A NaN normal (a component was inf) keeps its NaN, which max may drop, so the
+    // final colour maps it to 0 (docs/language.md, the lighting's edges).
+    float cos_l = dot(n, l);
+    float n_dot_l = matc_isnan(cos_l) ? cos_l : max(cos_l, 0.0);
     float3 h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye
     float n_dot_h = max(dot(n, h), 0.0);
     // the power node's rule: 0^0 = 1, so shininess 0 lights every lit point fully

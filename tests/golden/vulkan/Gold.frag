@@ -40,13 +40,17 @@ vec4 matc_saturate(vec4 c) {
 // first, so no vector is too long (or too short) for 32-bit dot products.
 vec3 matc_normalize_or(vec3 v, vec3 fallback) {
     float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));
-    if (!(largest > 1.0e-15)) return fallback;  // also where v is NaN
+    // NaN anywhere in v: max may drop a NaN, so it is tested on its own
+    if (!(largest > 1.0e-15) || any(isnan(v))) return fallback;
     vec3 unit = v / largest;
     return unit * inversesqrt(dot(unit, unit));
 }
 
 vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, vec3 v) {
-    float n_dot_l = max(dot(n, l), 0.0);
+    // A NaN normal (a component was inf) keeps its NaN, which max may drop, so the
+    // final colour maps it to 0 (docs/language.md, the lighting's edges).
+    float cos_l = dot(n, l);
+    float n_dot_l = isnan(cos_l) ? cos_l : max(cos_l, 0.0);
     vec3 h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye
     float n_dot_h = max(dot(n, h), 0.0);
     // the power node's rule: 0^0 = 1, so shininess 0 lights every lit point fully

@@ -41,6 +41,14 @@ struct Varyings {
 
 // ---- Guarded math: defined results where WGSL leaves them undefined ----
 // whether x is NaN, from its bits (WGSL has no isnan)
+fn matc_isnan_f32(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
+}
+// whether x is NaN, from its bits (WGSL has no isnan)
+fn matc_isnan_vec3f(x: vec3f) -> vec3<bool> {
+    return (bitcast<vec3u>(x) & vec3u(0x7fffffffu)) > vec3u(0x7f800000u);
+}
+// whether x is NaN, from its bits (WGSL has no isnan)
 fn matc_isnan_vec4f(x: vec4f) -> vec4<bool> {
     return (bitcast<vec4u>(x) & vec4u(0x7fffffffu)) > vec4u(0x7f800000u);
 }
@@ -60,7 +68,8 @@ fn matc_saturate(c: vec4f) -> vec4f {
 // first, so no vector is too long (or too short) for 32-bit dot products.
 fn matc_normalize_or(v: vec3f, fallback: vec3f) -> vec3f {
     let largest = max(max(abs(v.x), abs(v.y)), abs(v.z));
-    if (!(largest > 1.0e-15)) { return fallback; }  // also where v is NaN
+    // NaN anywhere in v: max may drop a NaN, so it is tested on its own
+    if (!(largest > 1.0e-15) || any(matc_isnan_vec3f(v))) { return fallback; }
     let unit = v / largest;
     return unit * inverseSqrt(dot(unit, unit));
 }
@@ -75,7 +84,10 @@ fn matc_unpack_normal(texel: vec3f) -> vec3f {
 }
 
 fn blinn_phong(diffuse: vec3f, specular: vec3f, shininess: f32, n: vec3f, l: vec3f, v: vec3f) -> vec3f {
-    let n_dot_l = max(dot(n, l), 0.0);
+    // A NaN normal (a component was inf) keeps its NaN, which max may drop, so the
+    // final colour maps it to 0 (docs/language.md, the lighting's edges).
+    let cos_l = dot(n, l);
+    let n_dot_l = select(max(cos_l, 0.0), cos_l, matc_isnan_f32(cos_l));
     let h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye
     let n_dot_h = max(dot(n, h), 0.0);
     // the power node's rule: 0^0 = 1, so shininess 0 lights every lit point fully

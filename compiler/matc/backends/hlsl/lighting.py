@@ -21,6 +21,8 @@ if TYPE_CHECKING:
 def lighting_helpers(material: ir.Material, interface: Interface) -> list[tuple[Helper, int]]:
     """The guarded helpers the lighting code calls, with their widths."""
     wanted: list[tuple[Helper, int]] = [(ISNAN, 4)]
+    if material.shading != "unlit":
+        wanted += [(ISNAN, 1), (ISNAN, 3)]  # n_dot_l's, matc_normalize_or's
     if interface.view:
         wanted.append((POWER, 1))
     return wanted
@@ -43,7 +45,8 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
         "// first, so no vector is too long (or too short) for 32-bit dot products.",
         "float3 matc_normalize_or(float3 v, float3 fallback) {",
         "    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));",
-        "    if (!(largest > 1.0e-15)) { return fallback; }  // also where v is NaN",
+        "    // NaN anywhere in v: max may drop a NaN, so it is tested on its own",
+        f"    if (!(largest > 1.0e-15) || any({ISNAN.name}(v))) {{ return fallback; }}",
         "    float3 unit = v / largest;",
         "    return unit * rsqrt(dot(unit, unit));",
         "}",
@@ -66,7 +69,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "",
             "float3 blinn_phong(float3 diffuse, float3 specular, float shininess,"
             " float3 n, float3 l, float3 v) {",
-            "    float n_dot_l = max(dot(n, l), 0.0);",
+            *_n_dot_l(),
             "    float3 h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye",
             "    float n_dot_h = max(dot(n, h), 0.0);",
             "    // the power node's rule: 0^0 = 1, so shininess 0 lights every lit point fully",
@@ -82,9 +85,18 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
         out += [
             "",
             "float3 blinn_phong(float3 diffuse, float3 n, float3 l) {",
-            "    float n_dot_l = max(dot(n, l), 0.0);",
+            *_n_dot_l(),
             "    float3 ambient = LightAmbientIntensity * LightColor * diffuse;",
             "    return ambient + LightDiffuseIntensity * LightColor * diffuse * n_dot_l;",
             "}",
         ]
     return out
+
+
+def _n_dot_l() -> list[str]:
+    return [
+        "    // A NaN normal (a component was inf) keeps its NaN, which max may drop, so the",
+        "    // final colour maps it to 0 (docs/language.md, the lighting's edges).",
+        "    float cos_l = dot(n, l);",
+        f"    float n_dot_l = {ISNAN.name}(cos_l) ? cos_l : max(cos_l, 0.0);",
+    ]

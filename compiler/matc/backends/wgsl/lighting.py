@@ -20,6 +20,8 @@ if TYPE_CHECKING:
 def lighting_helpers(material: ir.Material, interface: Interface) -> list[tuple[Helper, int]]:
     """The guarded helpers the lighting code calls, with their widths."""
     wanted: list[tuple[Helper, int]] = [(ISNAN, 4)]
+    if material.shading != "unlit":
+        wanted += [(ISNAN, 1), (ISNAN, 3)]  # n_dot_l's, matc_normalize_or's
     if interface.view:
         wanted.append((POWER, 1))
     return wanted
@@ -42,7 +44,8 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
         "// first, so no vector is too long (or too short) for 32-bit dot products.",
         "fn matc_normalize_or(v: vec3f, fallback: vec3f) -> vec3f {",
         "    let largest = max(max(abs(v.x), abs(v.y)), abs(v.z));",
-        "    if (!(largest > 1.0e-15)) { return fallback; }  // also where v is NaN",
+        "    // NaN anywhere in v: max may drop a NaN, so it is tested on its own",
+        f"    if (!(largest > 1.0e-15) || any({ISNAN.at(3)}(v))) {{ return fallback; }}",
         "    let unit = v / largest;",
         "    return unit * inverseSqrt(dot(unit, unit));",
         "}",
@@ -66,7 +69,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "",
             "fn blinn_phong(diffuse: vec3f, specular: vec3f, shininess: f32,"
             " n: vec3f, l: vec3f, v: vec3f) -> vec3f {",
-            "    let n_dot_l = max(dot(n, l), 0.0);",
+            *_n_dot_l(),
             "    let h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye",
             "    let n_dot_h = max(dot(n, h), 0.0);",
             "    // the power node's rule: 0^0 = 1, so shininess 0 lights every lit point fully",
@@ -82,9 +85,18 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
         out += [
             "",
             "fn blinn_phong(diffuse: vec3f, n: vec3f, l: vec3f) -> vec3f {",
-            "    let n_dot_l = max(dot(n, l), 0.0);",
+            *_n_dot_l(),
             f"    let ambient = uniforms.LightAmbientIntensity * {light} * diffuse;",
             f"    return ambient + uniforms.LightDiffuseIntensity * {light} * diffuse * n_dot_l;",
             "}",
         ]
     return out
+
+
+def _n_dot_l() -> list[str]:
+    return [
+        "    // A NaN normal (a component was inf) keeps its NaN, which max may drop, so the",
+        "    // final colour maps it to 0 (docs/language.md, the lighting's edges).",
+        "    let cos_l = dot(n, l);",
+        f"    let n_dot_l = select(max(cos_l, 0.0), cos_l, {ISNAN.at(1)}(cos_l));",
+    ]
