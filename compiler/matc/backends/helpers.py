@@ -1,5 +1,6 @@
 """What every backend's guarded helpers share, whatever their syntax: a helper
-is a function written once per width it is called at (WGSL has no overloads,
+is a function written once per width it is called at (its parameters' width:
+the operand width of the node that calls it) (WGSL has no overloads,
 so its names end in the type; HLSL overloads one name), with the helpers its
 body calls at the same width; `HelperUses` collects which are called, and
 lists them in a fixed order (by name, then width) for the writer."""
@@ -18,6 +19,13 @@ class Helper:
     body: Callable[[int], str]  # width -> the statements inside the braces
     needs: tuple[Helper, ...] = ()  # helpers the body calls, at the same width
     returns_bool: bool = False
+    # a reduction's helper (length): a float from parameters of the width it is
+    # written for, which is its node's operand width, not the node's own
+    reduces: bool = False
+
+    def result_width(self, width: int) -> int:
+        """The width it returns, written for parameters `width` wide."""
+        return 1 if self.reduces else width
 
     def at(self, width: int) -> str:
         """The name at `width`: the same at every width where the target overloads."""

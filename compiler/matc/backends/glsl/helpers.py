@@ -6,10 +6,8 @@ is generic over the width `T` it is emitted for, once per width used."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
-
 from matc.backends.glsl.literals import equal, glsl_float, greater, one, zero
+from matc.backends.helpers import Helper
 from matc.ir.nodes import (
     FRACT_INTEGER_LIMIT,
     LERP_DOWN,
@@ -19,17 +17,6 @@ from matc.ir.nodes import (
     MOD_QUOTIENT_LIMIT,
 )
 from matc.ir.types import FLOAT32_MIN_NORMAL, type_name
-
-
-@dataclass(frozen=True)
-class Helper:
-    """A GLSL helper function, generic over the width `T` it is emitted for."""
-
-    name: str
-    params: tuple[str, ...]
-    doc: str
-    body: Callable[[int], str]  # width -> the statements inside the braces
-
 
 DIVIDE = Helper(
     "matc_divide",

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from matc import ir
 from matc.backends.glsl import helpers
-from matc.backends.glsl.helpers import Helper
+from matc.backends.helpers import Helper
 
 # Precedence of GLSL forms: postfix and calls bind tightest.
 PREC_ATOM = 100

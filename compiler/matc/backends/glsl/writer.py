@@ -21,7 +21,6 @@ from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends import shader_interface
-from matc.backends.glsl.helpers import Helper
 from matc.backends.glsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
 from matc.backends.glsl.lighting import lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
@@ -38,6 +37,7 @@ from matc.backends.glsl.target import (
     texture_bindings,
     uniform_blocks,
 )
+from matc.backends.helpers import Helper
 from matc.backends.names import Namer, comment_text
 from matc.backends.plan import How, line_comment, placements
 from matc.ir.nodes import BY_NAME
@@ -215,7 +215,7 @@ class _FragmentWriter:
                 args.append(promote_glsl(text, width, wanted))
         helper = implementation.helper
         if helper is not None:
-            self.helpers.setdefault((helper.name, node.width), helper)
+            self.helpers.setdefault((helper.name, operand), helper)  # its parameters' width
         sampler = self._sampler(node.attr) if node.op == ir.TEXTURE else ""
         return implementation.template.format(*args, sampler=sampler), implementation.precedence
 
@@ -301,7 +301,7 @@ class _FragmentWriter:
             params = ", ".join(f"{t} {p}" for p in helper.params)
             out += [
                 f"// {helper.doc}",
-                f"{t} {name}({params}) {{",
+                f"{type_name(helper.result_width(width))} {name}({params}) {{",
                 f"    {helper.body(width)}",
                 "}",
             ]

@@ -149,5 +149,5 @@ RUNTIME = Helper(
 def signature(helper: Helper, width: int) -> str:
     t = hlsl_type(width)
     params = ", ".join(f"{t} {p}" for p in helper.params)
-    result = bool_type(width) if helper.returns_bool else t
+    result = bool_type(width) if helper.returns_bool else hlsl_type(helper.result_width(width))
     return f"{result} {helper.name}({params}) {{"

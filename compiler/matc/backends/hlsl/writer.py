@@ -222,20 +222,20 @@ class _Writer(StageWriter):
             wanted = port_width(port, operand)
             if infix and (width == 1 or width == wanted):
                 # HLSL's operators take a scalar beside a vector as it is.
-                bare = value.text  # as a call's argument: no parentheses
-                text = parenthesise(bare, value.precedence, implementation.precedence, position)
+                text = parenthesise(
+                    value.text, value.precedence, implementation.precedence, position
+                )
             elif width == wanted:
-                text = bare = value.text
+                text = value.text
             else:
                 text, width = promote_hlsl(atom(value), width, wanted), wanted
-                bare = text
             if runtime and position == 0:
                 self.helpers.use(RUNTIME, width)
-                text = f"{RUNTIME.name}({bare})"
+                text = f"{RUNTIME.name}({value.text if infix else text})"
             args.append(text)
         helper = implementation.helper
         if helper is not None:
-            self.helpers.use(helper, node.width)
+            self.helpers.use(helper, operand)  # at its parameters' width
         binding = next((t for t in self.layout.textures if t.path == node.attr), None)
         text = implementation.template.format(
             *args,

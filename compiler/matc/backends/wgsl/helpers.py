@@ -160,5 +160,5 @@ RUNTIME = Helper(
 def signature(helper: shared.Helper, width: int) -> str:
     t = wgsl_type(width)
     params = ", ".join(f"{p}: {t}" for p in helper.params)
-    result = _bool_type(width) if helper.returns_bool else t
+    result = _bool_type(width) if helper.returns_bool else wgsl_type(helper.result_width(width))
     return f"fn {helper.at(width)}({params}) -> {result} {{"

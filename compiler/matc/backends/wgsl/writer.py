@@ -199,20 +199,20 @@ class _Writer(StageWriter):
             wanted = port_width(port, operand)
             if infix and (width == 1 or width == wanted):
                 # WGSL's operators take a scalar beside a vector as it is.
-                bare = value.text  # as a call's argument: no parentheses
-                text = parenthesise(bare, value.precedence, implementation.precedence, position)
+                text = parenthesise(
+                    value.text, value.precedence, implementation.precedence, position
+                )
             else:
                 text, width = promote_wgsl(value.text, width, wanted), wanted
-                bare = text
             if runtime and position == 0:
                 self._use(RUNTIME, width)
-                text = f"{RUNTIME.at(width)}({bare})"
+                text = f"{RUNTIME.at(width)}({value.text if infix else text})"
             args.append(text)
         helper = implementation.helper
         name = ""
         if helper is not None:
-            self._use(helper, node.width)
-            name = helper.at(node.width)
+            self._use(helper, operand)  # at its parameters' width
+            name = helper.at(operand)
         binding = next((t for t in self.layout.textures if t.path == node.attr), None)
         text = implementation.template.format(
             *args,
