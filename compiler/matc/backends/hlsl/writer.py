@@ -222,16 +222,16 @@ class _Writer(StageWriter):
             wanted = port_width(port, operand)
             if infix and (width == 1 or width == wanted):
                 # HLSL's operators take a scalar beside a vector as it is.
-                text = parenthesise(
-                    value.text, value.precedence, implementation.precedence, position
-                )
+                bare = value.text  # as a call's argument: no parentheses
+                text = parenthesise(bare, value.precedence, implementation.precedence, position)
             elif width == wanted:
-                text = value.text
+                text = bare = value.text
             else:
                 text, width = promote_hlsl(atom(value), width, wanted), wanted
+                bare = text
             if runtime and position == 0:
                 self.helpers.use(RUNTIME, width)
-                text = f"{RUNTIME.name}({value.text if infix else text})"
+                text = f"{RUNTIME.name}({bare})"
             args.append(text)
         helper = implementation.helper
         if helper is not None:

@@ -199,14 +199,14 @@ class _Writer(StageWriter):
             wanted = port_width(port, operand)
             if infix and (width == 1 or width == wanted):
                 # WGSL's operators take a scalar beside a vector as it is.
-                text = parenthesise(
-                    value.text, value.precedence, implementation.precedence, position
-                )
+                bare = value.text  # as a call's argument: no parentheses
+                text = parenthesise(bare, value.precedence, implementation.precedence, position)
             else:
                 text, width = promote_wgsl(value.text, width, wanted), wanted
+                bare = text
             if runtime and position == 0:
                 self._use(RUNTIME, width)
-                text = f"{RUNTIME.at(width)}({value.text if infix else text})"
+                text = f"{RUNTIME.at(width)}({bare})"
             args.append(text)
         helper = implementation.helper
         name = ""
