@@ -39,10 +39,13 @@ from typing import Any
 
 from hypothesis import strategies as st
 
+from matc.syntax.lexer import keywords
+
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 TEXTURE_FILES = tuple(sorted(p.name for p in (EXAMPLES / "textures").glob("*.png")))
 
-KEYWORDS = frozenset({"material", "shading", "blend", "param", "output"})
+# The language's reserved words, from the grammar (names must avoid them).
+KEYWORDS = keywords()
 TYPE_NAMES = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
 
 # Locals the GLSL backend declares in main() (a binding of that name once
@@ -294,7 +297,7 @@ class _Gen:
         else:
             kinds = ["unary", "binary", "binary", "clamp", "lerp", "swizzle"]
             if width == 1:
-                kinds += ["dot"]  # a reduction: a float from arguments of any width
+                kinds += ["dot", "length"]  # reductions: a float from arguments of any width
             if width >= 2:
                 kinds += ["vec", "vec"]
             if width == 4 and not constant:
@@ -414,6 +417,10 @@ class _Gen:
         operand = self.draw(st.integers(1, 4))
         a, b = (self.expr(w, depth, constant) for w in self.widths(2, operand))
         return _Value(self.call("dot", [("a", a.text), ("b", b.text)], 2), width, ATOM)
+
+    def _length(self, width: int, depth: int, constant: bool) -> _Value:
+        x = self.expr(self.draw(st.integers(1, 4)), depth, constant)
+        return _Value(self.call("length", [("x", x.text)], 1), width, ATOM)
 
     def _clamp(self, width: int, depth: int, constant: bool) -> _Value:
         given = [True, self.coin(), self.coin()]
@@ -538,12 +545,12 @@ class _Gen:
 # table by test_generator_covers_the_language (a new node or field fails it).
 NODES_DRAWN = frozenset(
     """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
-    dot texture texcoord vec2 vec3 vec4""".split()
+    dot length texture texcoord vec2 vec3 vec4""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
     "negate": ("x",), "sqrt": ("x",), "log": ("x",), "sign": ("x",), "abs": ("x",),
-    "fract": ("x",), "dot": ("a", "b"),
+    "fract": ("x",), "dot": ("a", "b"), "length": ("x",),
     "power": ("x", "y"), "min": ("x", "y"), "max": ("x", "y"), "mod": ("x", "y"),
     "clamp": ("x", "min", "max"), "lerp": ("x", "y", "t"), "texture": ("file", "uv"),
     "texcoord": (),

@@ -84,7 +84,16 @@ def test_comments_are_collected() -> None:
 
 
 def test_keywords_come_from_the_grammar() -> None:
-    assert keywords() == {"material", "shading", "blend", "param", "output"}
+    assert keywords() == {
+        "material",
+        "shading",
+        "blend",
+        "param",
+        "output",
+        "node",
+        "return",
+        "import",
+    }
 
 
 def test_format_round_trip_keeps_the_tree() -> None:

@@ -37,6 +37,9 @@ from matc.syntax.source import Span
 @dataclass(frozen=True)
 class CheckOptions:
     check_files: bool = True  # look for texture files (off for unsaved buffers)
+    # Warn of what the output does not use (off for a custom node's body checked
+    # on its own: resolve reports what its result does not read).
+    warn_unused: bool = True
 
 
 @dataclass(frozen=True)
@@ -57,7 +60,8 @@ def check(material: ir.Material, options: CheckOptions = CheckOptions()) -> Chec
     checker.outputs(typed_nodes)
     if options.check_files:
         checker.texture_files(typed_nodes)
-    checker.unused(typed_nodes, folded)
+    if options.warn_unused:
+        checker.unused(typed_nodes, folded)
     result = replace(material, nodes=tuple(typed_nodes), cutoff=cutoff)
     errors = any(d.is_error for d in checker.diagnostics)
     typed = None if errors else ir.TypedMaterial(result)
@@ -96,6 +100,8 @@ class _Checker:
             return node.width
         if node.op == ir.SWIZZLE:
             return self._swizzle(node, args[0])
+        if node.op == ir.PROMOTE:
+            return self._promote(node, args)
         if node.op in ir.VECTORS:
             return self._construct(node, args)
         definition = BY_NAME[node.op]
@@ -117,6 +123,23 @@ class _Checker:
                 )
                 return 0
         return definition.shape.result(operand)
+
+    def _promote(self, node: ir.Node, args: list[ir.Node]) -> int:
+        """A custom node's port or result: its declared width (a generic one: the
+        widest of the call's generic arguments); narrowing is never implicit."""
+        width = node.width or max(a.width for a in args)
+        if args[0].width <= width:
+            return width
+        self.error(
+            "E022",
+            node.arg_spans[0] if node.arg_spans else args[0].span,
+            f"{node.attr} a {type_name(width)}; this is a {type_name(args[0].width)}",
+            notes=(
+                f"narrowing is never implicit: pick components, "
+                f"e.g. .{COMPONENT_SETS[1][:width]}",
+            ),
+        )
+        return 0
 
     def _swizzle(self, node: ir.Node, base: ir.Node) -> int:
         indices = parse_swizzle(node.attr)

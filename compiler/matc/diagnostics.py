@@ -11,7 +11,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
-from matc.syntax.source import Source, Span
+from matc.syntax.source import Source, SourceMap, Span, source_map
 
 
 class Severity(Enum):
@@ -80,6 +80,20 @@ CODES: dict[str, tuple[Severity, str]] = {
     "E031": (E, "an output file that cannot be written (-o, --depfile, preview's -o)"),
     "E032": (E, "a file name that a depfile's make rule cannot express"),
     "E033": (E, "no SPIR-V for the vulkan target: glslangValidator is missing or refused it"),
+    "E034": (E, "an imported file that cannot be found or read"),
+    "E035": (E, "an import cycle: files that import each other"),
+    "E036": (
+        E,
+        "a custom node's name taken twice (in a file, by two imports, by a local node "
+        "shadowing an import, or by a built-in)",
+    ),
+    "E037": (E, "recursion: a custom node that calls itself, directly or through others"),
+    "E038": (
+        E,
+        "a statement in the wrong block (a param or output in a node, return in a "
+        "material) or a node without exactly one return",
+    ),
+    "E039": (E, "a node's named outputs: none picked, or one it does not have"),
     "W001": (W, "a node that has no effect on the output; it is left out"),
     "W002": (W, "a param that has no effect on the output; it is left out"),
     "W003": (
@@ -107,14 +121,18 @@ def sort_diagnostics(items: Iterable[Diagnostic]) -> list[Diagnostic]:
     return sorted(items, key=lambda d: (d.span.start, d.span.end, d.code, d.message))
 
 
-def render_text(source: Source, diagnostic: Diagnostic) -> str:
-    """`path:line:col: error[E012]: message`, the source line, a caret, then notes."""
-    line, col = source.line_col(diagnostic.span.start)
+def render_text(sources: Source | SourceMap, diagnostic: Diagnostic) -> str:
+    """`path:line:col: error[E012]: message`, the source line, a caret, then notes.
+    A span in an imported file is printed at that file's line."""
+    files = source_map(sources)
+    source = files.file_of(diagnostic.span)
+    span = files.local(diagnostic.span)
+    line, col = source.line_col(span.start)
     kind = diagnostic.severity.value
     out = [f"{source.path}:{line}:{col}: {kind}[{diagnostic.code}]: {diagnostic.message}"]
     if source.text:
         text = source.line_text(line)
-        end_line, end_col = source.line_col(max(diagnostic.span.end, diagnostic.span.start))
+        end_line, end_col = source.line_col(max(span.end, span.start))
         width = (end_col - col) if end_line == line else len(text) - col + 1
         gutter = f"{line:>4} | "
         out.append(gutter + text.expandtabs(1))
@@ -123,13 +141,16 @@ def render_text(source: Source, diagnostic: Diagnostic) -> str:
     if diagnostic.suggestion is not None:
         out.append(f"  help: did you mean '{diagnostic.suggestion}'?")
     for rel in diagnostic.related:
-        out.append(f"  note: {source.location(rel.span)}: {rel.message}")
+        out.append(f"  note: {files.location(rel.span)}: {rel.message}")
     return "\n".join(out)
 
 
-def to_json_obj(source: Source, diagnostic: Diagnostic) -> dict[str, object]:
-    line, col = source.line_col(diagnostic.span.start)
-    end_line, end_col = source.line_col(diagnostic.span.end)
+def to_json_obj(sources: Source | SourceMap, diagnostic: Diagnostic) -> dict[str, object]:
+    files = source_map(sources)
+    source = files.file_of(diagnostic.span)
+    span = files.local(diagnostic.span)
+    line, col = source.line_col(span.start)
+    end_line, end_col = source.line_col(span.end)
     return {
         "file": source.path,
         "code": diagnostic.code,
@@ -139,17 +160,17 @@ def to_json_obj(source: Source, diagnostic: Diagnostic) -> dict[str, object]:
         "column": col,
         "end_line": end_line,
         "end_column": end_col,
-        "start": diagnostic.span.start,
-        "end": diagnostic.span.end,
+        "start": span.start,
+        "end": span.end,
         "notes": list(diagnostic.notes),
         "related": [
-            {"location": source.location(r.span), "message": r.message} for r in diagnostic.related
+            {"location": files.location(r.span), "message": r.message} for r in diagnostic.related
         ],
         "suggestion": diagnostic.suggestion,
     }
 
 
-def render_json(reports: Sequence[tuple[Source, Sequence[Diagnostic]]]) -> str:
+def render_json(reports: Sequence[tuple[Source | SourceMap, Sequence[Diagnostic]]]) -> str:
     objs = [to_json_obj(src, d) for src, ds in reports for d in ds]
     return json.dumps(objs, indent=2)
 

@@ -18,11 +18,12 @@ from matc.backends.glsl.manifest import GlslManifestTarget
 from matc.backends.manifest import Manifest
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
+from matc.imports import FileCache, ImportOptions, Program, Reader, load_program, search_path
 from matc.passes import PassOptions, optimise
 from matc.resolve import resolve
 from matc.syntax import tree as ast
 from matc.syntax.parser import parse
-from matc.syntax.source import Source, Span
+from matc.syntax.source import Source, SourceMap, Span
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,7 @@ class CompileOptions:
     check_files: bool = True
     material: str | None = None  # only this material
     target: str = DEFAULT_TARGET  # a GLSL dialect: a key of matc.backends.glsl.TARGETS
+    include: tuple[str, ...] = ()  # -I DIRs: where imports are looked for (then MATC_PATH)
 
 
 @dataclass(frozen=True)
@@ -42,10 +44,16 @@ class Analysis:
     checked: tuple[ir.Material, ...]  # with widths, errors marked
     typed: tuple[ir.TypedMaterial | None, ...]
     diagnostics: tuple[Diagnostic, ...]
+    program: Program | None = None  # the file and what it imports
 
     @property
     def has_errors(self) -> bool:
         return any(d.is_error for d in self.diagnostics)
+
+    @property
+    def sources(self) -> SourceMap:
+        """Where any span of the program is: this file or an imported one."""
+        return self.program.sources if self.program is not None else SourceMap(self.source)
 
 
 @dataclass(frozen=True)
@@ -106,20 +114,35 @@ def _no_cyclic_gc() -> Iterator[None]:
             gc.enable()
 
 
-def analyse(source: Source, options: CompileOptions = CompileOptions()) -> Analysis:
+@dataclass(frozen=True)
+class Files:
+    """How imports are read: a cache of parsed files that an editor keeps
+    between analyses, and a reader (an editor's unsaved buffers first)."""
+
+    cache: FileCache | None = None
+    read: Reader | None = None
+
+
+def analyse(
+    source: Source, options: CompileOptions = CompileOptions(), files: Files = Files()
+) -> Analysis:
     with _no_cyclic_gc():
-        return _analyse(source, options)
+        return _analyse(source, options, files)
 
 
-def _analyse(source: Source, options: CompileOptions) -> Analysis:
+def _analyse(source: Source, options: CompileOptions, files: Files = Files()) -> Analysis:
     parsed = parse(source)
     directory = os.path.dirname(source.path) if source.path else None
-    resolved = resolve(parsed.tree, directory, frozenset(parsed.broken_names))
-    diagnostics = list(parsed.diagnostics) + list(resolved.diagnostics)
+    broken = frozenset(parsed.broken_names)
+    imports = ImportOptions(search_path(options.include), files.read)
+    program = load_program(parsed.tree, source, broken, imports, files.cache)
+    resolved = resolve(parsed.tree, directory, broken, program)
+    diagnostics = list(parsed.diagnostics) + list(program.diagnostics)
+    diagnostics += resolved.diagnostics
     materials = resolved.materials
     if options.material is not None:  # a name no input defines is the CLI's E029
         materials = tuple(m for m in materials if m.name == options.material)
-    elif not resolved.materials and not parsed.diagnostics:
+    elif not resolved.materials and not parsed.tree.nodes and not parsed.diagnostics:
         diagnostics.append(
             Diagnostic(
                 "E005",
@@ -131,22 +154,29 @@ def _analyse(source: Source, options: CompileOptions) -> Analysis:
     results = [check(m, CheckOptions(check_files=options.check_files)) for m in materials]
     for result in results:
         diagnostics.extend(result.diagnostics)
+    body_options = CheckOptions(check_files=options.check_files, warn_unused=False)
+    for body in resolved.bodies:
+        diagnostics.extend(check(body, body_options).diagnostics)
+    unique = program.with_import_notes(dict.fromkeys(diagnostics))
     return Analysis(
         source,
         parsed.tree,
         tuple(r.material for r in results),
         tuple(r.typed for r in results),
-        tuple(sort_diagnostics(diagnostics)),
+        tuple(sort_diagnostics(unique)),
+        program,
     )
 
 
-def compile_source(source: Source, options: CompileOptions = CompileOptions()) -> Compilation:
+def compile_source(
+    source: Source, options: CompileOptions = CompileOptions(), files: Files = Files()
+) -> Compilation:
     with _no_cyclic_gc():
-        return _compile(source, options)
+        return _compile(source, options, files)
 
 
-def _compile(source: Source, options: CompileOptions) -> Compilation:
-    analysis = _analyse(source, options)
+def _compile(source: Source, options: CompileOptions, files: Files) -> Compilation:
+    analysis = _analyse(source, options, files)
     if analysis.has_errors:
         return Compilation(analysis)
     builds = []

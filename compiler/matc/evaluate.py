@@ -28,6 +28,8 @@ def apply(node: ir.Node, args: Sequence[FloatArray]) -> FloatArray | None:
         indices = parse_swizzle(node.attr)
         assert indices is not None
         return args[0][..., list(indices)]
+    if node.op == ir.PROMOTE:  # a custom node's port: the other arguments only widen it
+        return promote_array(args[0], node.width)
     if node.op in ir.VECTORS:
         if len(args) == 1 and args[0].shape[-1] == 1:
             return promote_array(args[0], node.width)

@@ -16,7 +16,7 @@ from matc.ir.nodes import CALLABLE
 from matc.ir.shading import BLEND_MODES, DEFAULT_BLEND, DEFAULT_SHADING, SHADING_MODELS
 from matc.ir.types import TYPE_NAMES
 from matc.syntax import tree as ast
-from matc.syntax.lexer import keywords
+from matc.syntax.lexer import ITEM_KEYWORDS, keywords
 from matc.syntax.unparse import number_text
 from matc_lsp.signature import call_at
 
@@ -36,8 +36,16 @@ _SNIPPETS = {
         "material ${1:Name} {\n    output {\n        color = $0\n    }\n}",
         "a material: its nodes and its output",
     ),
+    "node": (
+        "node ${1:Name}(${2:x}: ${3|float,vec2,vec3,vec4,any|}) -> ${4|float,vec2,vec3,vec4,any|} {"
+        "\n    return $0\n}",
+        "a custom node: ports, a body and its result",
+    ),
+    "import": ('import "${1:std/color.mat}"', "the nodes of another file"),
+    "return": ("return $0", "a custom node's result"),
 }
-_TOP_KEYWORD = "material"  # the only statement outside a material
+_ITEM_WORDS = frozenset(k.lower() for k in ITEM_KEYWORDS)  # what begins a file's item
+_NODE_WORDS = frozenset({"return"})  # the only keyword that begins a statement of a node
 
 
 def _keyword_item(word: str) -> types.CompletionItem:
@@ -45,10 +53,14 @@ def _keyword_item(word: str) -> types.CompletionItem:
     return _keyword(word, snippet, detail)
 
 
-def _material_keywords() -> list[str]:
-    """The keywords that begin a statement inside a material, in _SNIPPETS' order."""
-    words = keywords() - {_TOP_KEYWORD}
+def _ordered(words: frozenset[str]) -> list[str]:
+    """In _SNIPPETS' order, then any other the grammar has gained."""
     return [w for w in _SNIPPETS if w in words] + sorted(words - _SNIPPETS.keys())
+
+
+def _material_keywords() -> list[str]:
+    """The keywords that begin a statement inside a material."""
+    return _ordered(keywords() - _ITEM_WORDS - _NODE_WORDS)
 
 
 def _keyword(label: str, snippet: str, detail: str) -> types.CompletionItem:
@@ -96,14 +108,16 @@ def setting_values(before: str) -> list[types.CompletionItem] | None:
 
 
 def statement_keywords(tree: ast.File, before: str, offset: int) -> list[types.CompletionItem]:
-    """Where a statement may begin: `material` outside every material, and
-    `shading`, `blend`, `param`, `output` inside one."""
+    """Where a statement may begin: `material`, `node` and `import` outside every
+    block, `shading`, `blend`, `param`, `output` inside a material and `return`
+    inside a node."""
     if not _STATEMENT_START.search(before) or call_at(before, len(before)) is not None:
         return []
-    inside = any(m.span.start < offset <= m.span.end for m in tree.materials)
-    if inside:
+    if any(m.span.start < offset <= m.span.end for m in tree.materials):
         return [_keyword_item(word) for word in _material_keywords()]
-    return [_keyword_item(_TOP_KEYWORD)]
+    if any(n.span.start < offset <= n.span.end for n in tree.nodes):
+        return [_keyword_item(word) for word in _ordered(_NODE_WORDS)]
+    return [_keyword_item(word) for word in _ordered(_ITEM_WORDS)]
 
 
 def named_arguments(text: str, offset: int) -> list[types.CompletionItem]:

@@ -12,12 +12,12 @@ from matc.backends.glsl import DEFAULT_TARGET
 from matc.cli.outputs import WriteError
 from matc.diagnostics import Diagnostic, render_json, render_text
 from matc.driver import Compilation, CompileOptions, compile_source, load
-from matc.syntax.source import Source, Span
+from matc.syntax.source import Source, SourceMap, Span
 
 
 @dataclass(frozen=True)
 class Report:
-    source: Source
+    source: Source | SourceMap  # a source map for a file that imports others
     diagnostics: tuple[Diagnostic, ...]
 
 
@@ -43,7 +43,7 @@ def compile_all(paths: Sequence[str], options: CompileOptions) -> list[Compilati
 
 def reports_of(results: Sequence[Compilation | Report]) -> list[Report]:
     return [
-        r if isinstance(r, Report) else Report(r.analysis.source, r.diagnostics) for r in results
+        r if isinstance(r, Report) else Report(r.analysis.sources, r.diagnostics) for r in results
     ]
 
 
@@ -71,11 +71,22 @@ def compile_flags(sub: argparse.ArgumentParser) -> None:
     sub.add_argument("--material", metavar="NAME", help="only this material")
     sub.add_argument("-O0", action="store_true", help="no folding or shared subexpressions")
     sub.add_argument("--diagnostics-format", choices=("text", "json"), default="text")
+    sub.add_argument(
+        "-I",
+        dest="include",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="look for imports in DIR too (after the importing file's folder; then MATC_PATH)",
+    )
 
 
 def compile_options(args: argparse.Namespace) -> CompileOptions:
     return CompileOptions(
-        optimise=not args.O0, material=args.material, target=getattr(args, "target", DEFAULT_TARGET)
+        optimise=not args.O0,
+        material=args.material,
+        target=getattr(args, "target", DEFAULT_TARGET),
+        include=tuple(getattr(args, "include", ())),
     )
 
 

@@ -12,7 +12,10 @@ Architecture invariants:
 - Node kinds are the names of the node library (matc.ir.nodes), plus "error" for a
   node whose diagnostics were already reported (it poisons its users quietly);
   the structural ones are named in `kinds` (CONST, PARAM, SWIZZLE, TEXTURE,
-  TEXCOORD, VECTORS), re-exported here.
+  TEXCOORD, VECTORS, PROMOTE), re-exported here.
+- A custom node's call is inlined by resolve: its body's nodes are ordinary
+  nodes that carry the call's index (`Node.call`, into `Material.calls`), so
+  every pass sees through calls and the backends can still write a function.
 
 Printed by `dump()` in a stable text form for debugging and golden tests:
 
@@ -23,7 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from matc.ir.kinds import CONST, PARAM, SWIZZLE, TEXCOORD, TEXTURE, VECTORS, vector
+from matc.ir.kinds import CONST, PARAM, PROMOTE, SWIZZLE, TEXCOORD, TEXTURE, VECTORS, vector
 from matc.ir.types import TYPE_NAMES
 from matc.quick_init import quick_init
 from matc.syntax.source import NO_SPAN, Span
@@ -41,13 +44,24 @@ class Node:
     attr: str = ""  # swizzle: components; texture: file path; param: its name
     # Where each argument was written at this use (a name's node has its own span).
     arg_spans: tuple[Span, ...] = ()
+    # The custom-node call (an index into Material.calls) whose body made this
+    # node, innermost first; -1: the material's own.
+    call: int = -1
 
 
 def with_width(node: Node, width: int) -> Node:
     """The node with its inferred type (built directly: the checker does this
     for nearly every node, and dataclasses.replace is several times slower)."""
     return Node(
-        node.op, node.args, width, node.span, node.name, node.value, node.attr, node.arg_spans
+        node.op,
+        node.args,
+        width,
+        node.span,
+        node.name,
+        node.value,
+        node.attr,
+        node.arg_spans,
+        node.call,
     )
 
 
@@ -57,13 +71,43 @@ def with_args(node: Node, args: tuple[int, ...]) -> Node:
     if args == node.args:
         return node
     return Node(
-        node.op, args, node.width, node.span, node.name, node.value, node.attr, node.arg_spans
+        node.op,
+        args,
+        node.width,
+        node.span,
+        node.name,
+        node.value,
+        node.attr,
+        node.arg_spans,
+        node.call,
     )
 
 
 def with_name(node: Node, name: str) -> Node:
     return Node(
-        node.op, node.args, node.width, node.span, name, node.value, node.attr, node.arg_spans
+        node.op,
+        node.args,
+        node.width,
+        node.span,
+        name,
+        node.value,
+        node.attr,
+        node.arg_spans,
+        node.call,
+    )
+
+
+def with_call(node: Node, call: int) -> Node:
+    return Node(
+        node.op,
+        node.args,
+        node.width,
+        node.span,
+        node.name,
+        node.value,
+        node.attr,
+        node.arg_spans,
+        call,
     )
 
 
@@ -90,6 +134,20 @@ class ParamDecl:
 
 
 @dataclass(frozen=True)
+class CallSite:
+    """One call of a custom node, inlined: its nodes carry its index (Node.call).
+    What the diagram, the previews and the backends' functions read."""
+
+    node: str  # the custom node's name
+    span: Span  # the call, where it was written
+    parent: int  # the call whose body holds this one; -1: the material's
+    ports: tuple[tuple[str, int], ...]  # each port and the node of its value (promoted)
+    outputs: tuple[tuple[str, int], ...]  # each output ("" for a single result) and its node
+    bindings: tuple[Binding, ...]  # the body's bindings at this call
+    definition: Span = NO_SPAN  # the node's name in its definition
+
+
+@dataclass(frozen=True)
 class Material:
     name: str
     span: Span
@@ -104,6 +162,7 @@ class Material:
     params: tuple[ParamDecl, ...]
     source_dir: str | None  # textures resolve relative to it
     cutoff_span: Span = NO_SPAN  # where the cutoff was written
+    calls: tuple[CallSite, ...] = ()  # the custom-node calls inlined, outermost first
 
 
 @dataclass(frozen=True)
@@ -118,6 +177,7 @@ ERROR = "error"
 __all__ = [
     "CONST",
     "PARAM",
+    "PROMOTE",
     "SWIZZLE",
     "TEXCOORD",
     "TEXTURE",
@@ -132,6 +192,8 @@ __all__ = [
     "with_width",
     "with_args",
     "with_name",
+    "with_call",
+    "CallSite",
     "users_count",
     "reachable",
     "dump",

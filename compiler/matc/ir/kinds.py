@@ -12,6 +12,11 @@ PARAM = "param"
 SWIZZLE = "swizzle"
 TEXTURE = "texture"
 TEXCOORD = "texcoord"
+# A value at a custom node's typed port (or result), promoted to its width. For
+# a generic (`any`) port its other arguments are the call's other generic
+# arguments, read only for the width (the widest): the promotion pass
+# (matc.passes.promote) drops them and every promote that changes nothing.
+PROMOTE = "promote"
 
 VECTOR_WIDTHS = (2, 3, 4)
 

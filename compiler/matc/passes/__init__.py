@@ -2,7 +2,8 @@
 
 `optimise` runs fold, cse, narrow and dce in that order. `-O0` runs only `dce`,
 because leaving out what the output does not reach is the language's rule, not
-an optimisation.
+an optimisation. Before them all, always, `lower_promotes` turns the promotion
+at custom-node ports into plain IR.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from matc.passes.cse import cse
 from matc.passes.dce import dce
 from matc.passes.fold import fold
 from matc.passes.narrow import narrow
+from matc.passes.promote import lower_promotes
 
 
 @dataclass(frozen=True)
@@ -24,6 +26,7 @@ class PassOptions:
 
 
 def optimise(material: TypedMaterial, options: PassOptions = PassOptions()) -> TypedMaterial:
+    material = lower_promotes(material)
     if options.optimise:
         material = cse(fold(material))
         if options.narrow:

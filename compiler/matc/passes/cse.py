@@ -61,4 +61,18 @@ def renumbered(material: ir.Material, nodes: tuple[ir.Node, ...], remap: list[in
             for p in material.params
             if remap[p.node] >= 0
         ),
+        calls=tuple(_renumbered_call(c, remap) for c in material.calls),
+    )
+
+
+def _renumbered_call(call: ir.CallSite, remap: list[int]) -> ir.CallSite:
+    """A call site's ports and outputs through `remap` (-1: gone); its bindings
+    whose nodes are gone are dropped."""
+    return replace(
+        call,
+        ports=tuple((name, remap[n] if n >= 0 else -1) for name, n in call.ports),
+        outputs=tuple((name, remap[n] if n >= 0 else -1) for name, n in call.outputs),
+        bindings=tuple(
+            replace(b, node=remap[b.node]) for b in call.bindings if remap[b.node] >= 0
+        ),
     )

@@ -27,7 +27,9 @@ RawToken = tuple[str, str, int, int]
 
 # The keywords that begin a statement; with a name (`name =`) and '}', they are
 # where recovery starts again and where the fast path expects a statement.
-STATEMENT_KEYWORDS = frozenset({"SHADING", "BLEND", "PARAM", "OUTPUT"})
+STATEMENT_KEYWORDS = frozenset({"SHADING", "BLEND", "PARAM", "OUTPUT", "RETURN"})
+# The keywords that begin an item of the file: a material, a node, an import.
+ITEM_KEYWORDS = frozenset({"MATERIAL", "NODE", "IMPORT"})
 
 
 @dataclass(frozen=True)

@@ -123,9 +123,50 @@ def _material(kids: list[Any], span: Span) -> ast.Material:
     return ast.Material(_ident(kids[0]), tuple(kids[1:]), span)
 
 
+class _Result(tuple):  # type: ignore[type-arg]
+    """A node's `-> type` (one Ident) or `-> (name: type, ...)` (NodeOutputs),
+    before they join the NodeDef."""
+
+    span: Span
+
+
+def _result(kids: list[Any], span: Span) -> _Result:
+    result = _Result(_ident(k) if isinstance(k, Token) else k for k in kids)
+    result.span = span
+    return result
+
+
+def _node_def(kids: list[Any], span: Span) -> ast.NodeDef:
+    at = next(i for i, kid in enumerate(kids) if isinstance(kid, _Result))
+    result = kids[at]
+    single = result[0] if isinstance(result[0], ast.Ident) else None
+    outputs = () if single is not None else tuple(result)
+    ports = tuple(kids[1:at])
+    return ast.NodeDef(_ident(kids[0]), ports, single, outputs, tuple(kids[at + 1 :]), span)
+
+
+def _port(kids: list[Any], span: Span) -> ast.Port:
+    default = kids[2] if len(kids) > 2 else None
+    return ast.Port(_ident(kids[0]), _ident(kids[1]), default, span)
+
+
+def _import(kids: list[Any], span: Span) -> ast.Import:
+    path = kids[0]
+    string_span = Span(path.start_pos or 0, path.end_pos or 0)
+    return ast.Import(ast.String(str(path)[1:-1], string_span), span)
+
+
 _BUILDERS: dict[str, Callable[[list[Any], Span], Any]] = {
     "start": lambda kids, span: ast.File(tuple(kids), (), span),
     "material": _material,
+    "node_def": _node_def,
+    "port": _port,
+    "single_result": _result,
+    "named_results": _result,
+    "node_output": lambda kids, span: ast.NodeOutput(_ident(kids[0]), _ident(kids[1]), span),
+    "return_value": lambda kids, span: ast.Return(kids[0], None, span),
+    "return_fields": lambda kids, span: ast.Return(None, tuple(kids), span),
+    "import_": _import,
     "shading": lambda kids, span: ast.Shading(_ident(kids[0]), span),
     "blend": _blend,
     "blend_args": _blend_args,
@@ -165,27 +206,26 @@ def _reference() -> Lark:
     return load(_TreeBuilder())
 
 
-def _build_with_lark(tokens: list[RawToken]) -> tuple[ast.Material, ...]:
+def _build_with_lark(tokens: list[RawToken]) -> tuple[ast.Item, ...]:
     tree = _reference().parse([token(raw) for raw in tokens])
     assert isinstance(tree, ast.File)
-    return tree.materials
+    return tree.items
 
 
-def _tree_of(tokens: list[RawToken]) -> tuple[ast.Material, ...]:
+def _tree_of(tokens: list[RawToken]) -> tuple[ast.Item, ...]:
     """The tree of tokens Lark accepted: the fast path's, unless it gives up
     (nesting deeper than Python's recursion limit); then Lark's own."""
-    materials = parse_fast(tokens)
-    return materials if materials is not None else _build_with_lark(tokens)
+    items = parse_fast(tokens)
+    return items if items is not None else _build_with_lark(tokens)
 
 
 def parse(source: Source) -> ParseResult:
     """Parse one source; returns the tree (possibly partial) and its diagnostics."""
     lexed = lex(source.text)
     if not lexed.bad:
-        materials = parse_fast(lexed.tokens)
-        if materials is not None:
-            tree = ast.File(materials, lexed.comments, Span(0, len(source.text)))
-            return ParseResult(tree, ())
+        items = parse_fast(lexed.tokens)
+        if items is not None:
+            return ParseResult(_file(items, lexed, source.text), ())
     return _parse_recovering(source, lexed, _tree_of)
 
 
@@ -195,9 +235,37 @@ def _parse_with_lark(source: Source) -> ParseResult:
 
 
 def _parse_recovering(
-    source: Source, lexed: Lexed, build: Callable[[list[RawToken]], tuple[ast.Material, ...]]
+    source: Source, lexed: Lexed, build: Callable[[list[RawToken]], tuple[ast.Item, ...]]
 ) -> ParseResult:
     recovered = recover(grammar(), lexed, source.text)
-    materials = () if recovered.tokens is None else build(recovered.tokens)
-    tree = ast.File(materials, lexed.comments, Span(0, len(source.text)))
+    items = () if recovered.tokens is None else build(recovered.tokens)
+    tree = _file(items, lexed, source.text)
     return ParseResult(tree, recovered.diagnostics, recovered.broken_names)
+
+
+def _file(items: tuple[ast.Item, ...], lexed: Lexed, text: str) -> ast.File:
+    return ast.File(attach_docs(items, lexed.comments, text), lexed.comments, Span(0, len(text)))
+
+
+def attach_docs(
+    items: tuple[ast.Item, ...], comments: tuple[ast.Comment, ...], text: str
+) -> tuple[ast.Item, ...]:
+    """Each custom node with the `///` lines right above it (nothing but space
+    between them) as its documentation, without the slashes."""
+    if not any(isinstance(item, ast.NodeDef) for item in items):
+        return items
+    docs = [c for c in comments if c.text.startswith("///")]
+    out: list[ast.Item] = []
+    for item in items:
+        if isinstance(item, ast.NodeDef) and docs:
+            lines: list[str] = []
+            end = item.span.start
+            for comment in reversed([c for c in docs if c.span.end <= end]):
+                if text[comment.span.end : end].strip():
+                    break
+                lines.append(comment.text[3:].strip())
+                end = comment.span.start
+            if lines:
+                item = replace(item, doc="\n".join(reversed(lines)))
+        out.append(item)
+    return tuple(out)

@@ -64,23 +64,78 @@ class _Parser:
 
     # ---- the file ----
 
-    def file(self) -> tuple[ast.Material, ...]:
-        materials = []
-        while self.peek() != "$END":
-            materials.append(self.material())
-        return tuple(materials)
+    def file(self) -> tuple[ast.Item, ...]:
+        items: list[ast.Item] = []
+        while (kind := self.peek()) != "$END":
+            if kind == "NODE":
+                items.append(self.node_def())
+            elif kind == "IMPORT":
+                start = self.take("IMPORT")[2]
+                _, value, path_start, end = self.take("STRING")
+                path = ast.String(value[1:-1], Span(path_start, end))
+                items.append(ast.Import(path, Span(start, end)))
+            else:
+                items.append(self.material())
+        return tuple(items)
 
     def material(self) -> ast.Material:
         start = self.take("MATERIAL")[2]
         name = self.ident()
+        statements, end = self.block()
+        return ast.Material(name, statements, Span(start, end))
+
+    def block(self) -> tuple[tuple[ast.Statement, ...], int]:
+        """`{ statement* }`: the statements and where the '}' ends."""
         self.take("LBRACE")
         statements: list[ast.Statement] = []
         while self.peek() != "RBRACE":
             statements.append(self.statement())
             if self.peek() not in _STATEMENT_START:
                 raise _GiveUp
-        end = self.take("RBRACE")[3]
-        return ast.Material(name, tuple(statements), Span(start, end))
+        return tuple(statements), self.take("RBRACE")[3]
+
+    def node_def(self) -> ast.NodeDef:
+        start = self.take("NODE")[2]
+        name = self.ident()
+        self.take("LPAR")
+        ports: list[ast.Port] = []
+        if self.peek() != "RPAR":
+            ports.append(self.port())
+            while self.peek() == "COMMA":
+                self.take("COMMA")
+                ports.append(self.port())
+        self.take("RPAR")
+        self.take("ARROW")
+        result: ast.Ident | None = None
+        outputs: list[ast.NodeOutput] = []
+        if self.peek() == "LPAR":
+            self.take("LPAR")
+            outputs.append(self.node_output())
+            while self.peek() == "COMMA":
+                self.take("COMMA")
+                outputs.append(self.node_output())
+            self.take("RPAR")
+        else:
+            result = self.ident()
+        statements, end = self.block()
+        return ast.NodeDef(name, tuple(ports), result, tuple(outputs), statements, Span(start, end))
+
+    def port(self) -> ast.Port:
+        name = self.ident()
+        self.take("COLON")
+        kind = self.ident()
+        default = None
+        if self.peek() == "EQUAL":
+            self.take("EQUAL")
+            default = self.expr()
+        end = default.span.end if default is not None else kind.span.end
+        return ast.Port(name, kind, default, Span(name.span.start, end))
+
+    def node_output(self) -> ast.NodeOutput:
+        name = self.ident()
+        self.take("COLON")
+        kind = self.ident()
+        return ast.NodeOutput(name, kind, Span(name.span.start, kind.span.end))
 
     def statement(self) -> ast.Statement:
         kind = self.peek()
@@ -94,6 +149,8 @@ class _Parser:
             return self.param()
         if kind == "OUTPUT":
             return self.output()
+        if kind == "RETURN":
+            return self.return_()
         name = self.ident()
         self.take("EQUAL")
         value = self.expr()
@@ -128,6 +185,11 @@ class _Parser:
 
     def output(self) -> ast.Output:
         start = self.take("OUTPUT")[2]
+        fields, end = self.fields()
+        return ast.Output(fields, Span(start, end))
+
+    def fields(self) -> tuple[tuple[ast.Field, ...], int]:
+        """`{ name = expr ... }`: the fields and where the '}' ends."""
         self.take("LBRACE")
         fields = []
         while self.peek() == "NAME":
@@ -135,8 +197,15 @@ class _Parser:
             self.take("EQUAL")
             value = self.expr()
             fields.append(ast.Field(name, value, Span(name.span.start, value.span.end)))
-        end = self.take("RBRACE")[3]
-        return ast.Output(tuple(fields), Span(start, end))
+        return tuple(fields), self.take("RBRACE")[3]
+
+    def return_(self) -> ast.Return:
+        start = self.take("RETURN")[2]
+        if self.peek() == "LBRACE":
+            fields, end = self.fields()
+            return ast.Return(None, fields, Span(start, end))
+        value = self.expr()
+        return ast.Return(value, None, Span(start, value.span.end))
 
     # ---- expressions: the grammar's precedence, left-associative ----
 
@@ -227,8 +296,8 @@ def _respan(expr: Any, span: Span) -> ast.Expr:
     return result
 
 
-def parse_fast(tokens: list[RawToken]) -> tuple[ast.Material, ...] | None:
-    """The materials, or None when the tokens are not a file of the grammar."""
+def parse_fast(tokens: list[RawToken]) -> tuple[ast.Item, ...] | None:
+    """The file's items, or None when the tokens are not a file of the grammar."""
     try:
         return _Parser(tokens).file()
     except (_GiveUp, RecursionError):

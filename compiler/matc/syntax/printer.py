@@ -103,10 +103,40 @@ def statement(stmt: ast.Statement) -> list[str]:
         return [f"param {stmt.name.text}: {stmt.type.text}{default}"]
     if isinstance(stmt, ast.Binding):
         return [f"{stmt.name.text} = {expression(stmt.value)}"]
-    if not stmt.fields:
-        return ["output {}"]
-    fields = [INDENT + f"{f.name.text} = {expression(f.value)}" for f in stmt.fields]
-    return ["output {", *fields, "}"]
+    if isinstance(stmt, ast.Return) and stmt.value is not None:
+        return [f"return {expression(stmt.value)}"]
+    keyword, fields = _field_block(stmt)
+    if not fields:
+        return [f"{keyword} {{}}"]
+    lines = [INDENT + f"{f.name.text} = {expression(f.value)}" for f in fields]
+    return [f"{keyword} {{", *lines, "}"]
+
+
+def _field_block(stmt: ast.Output | ast.Return) -> tuple[str, tuple[ast.Field, ...]]:
+    """`output { ... }` and `return { ... }`: the keyword and the fields."""
+    if isinstance(stmt, ast.Output):
+        return "output", stmt.fields
+    return "return", stmt.fields or ()
+
+
+def node_header(node: ast.NodeDef) -> str:
+    """`node Name(port: type = default, ...) -> type {` (or `-> (name: type, ...)`)."""
+    ports = ", ".join(
+        f"{p.name.text}: {p.type.text}"
+        + (f" = {expression(p.default)}" if p.default is not None else "")
+        for p in node.ports
+    )
+    if node.result is not None:
+        result = node.result.text
+    else:
+        result = "(" + ", ".join(f"{o.name.text}: {o.type.text}" for o in node.outputs) + ")"
+    return f"node {node.name.text}({ports}) -> {result} {{"
+
+
+def item_header(item: ast.Material | ast.NodeDef) -> str:
+    if isinstance(item, ast.Material):
+        return f"material {item.name.text} {{"
+    return node_header(item)
 
 
 @dataclass
@@ -190,31 +220,33 @@ class _Printer:
         self.lines.extend(INDENT * depth + line for line in lines)
         self.trail(trailing)
 
-    def material(self, material: ast.Material) -> None:
-        self.emit_comments(self.take_before(material.span.start), 0)
-        header = f"material {material.name.text} {{"
-        brace = self.text.find("{", material.name.span.end)
-        self.lines.append(header)
+    def block(self, block: ast.Material | ast.NodeDef) -> None:
+        """A material or a custom node: its header, then its statements."""
+        self.emit_comments(self.take_before(block.span.start), 0)
+        body = block.statements[0].span.start if block.statements else block.span.end
+        brace = self.text.rfind("{", block.name.span.end, body)
+        self.lines.append(item_header(block))
         self.trail(self.take_trailing(brace + 1) if brace >= 0 else None)
         previous_end: int | None = None
-        for stmt in material.statements:
+        for stmt in block.statements:
             if previous_end is not None and self.blank_between(previous_end, stmt.span.start):
                 self.lines.append("")
             self.statement(stmt)
             previous_end = stmt.span.end
-        self.emit_comments(self.take_before(material.span.end), 1)
+        self.emit_comments(self.take_before(block.span.end), 1)
         self.lines.append("}")
-        self.trail(self.take_trailing(material.span.end))
+        self.trail(self.take_trailing(block.span.end))
 
     def statement(self, stmt: ast.Statement) -> None:
-        if not isinstance(stmt, ast.Output) or not stmt.fields:
+        if not isinstance(stmt, ast.Output | ast.Return) or not _field_block(stmt)[1]:
             self.item(statement(stmt), stmt.span.start, stmt.span.end, 1)
             return
+        keyword, fields = _field_block(stmt)
         self.emit_comments(self.take_before(stmt.span.start), 1)
-        brace = self.text.rfind("{", stmt.span.start, stmt.fields[0].span.start)
-        self.lines.append(INDENT + "output {")
+        brace = self.text.rfind("{", stmt.span.start, fields[0].span.start)
+        self.lines.append(INDENT + keyword + " {")
         self.trail(self.take_trailing(brace + 1) if brace >= 0 else None)
-        for fld in stmt.fields:
+        for fld in fields:
             self.item(
                 [f"{fld.name.text} = {expression(fld.value)}"],
                 fld.span.start,
@@ -229,10 +261,17 @@ class _Printer:
 def format_file(tree: ast.File, text: str) -> str:
     """Canonical text of a parsed file; every comment is kept."""
     printer = _Printer(text, sorted(tree.comments, key=lambda c: c.span.start), [])
-    for index, material in enumerate(tree.materials):
-        if index:
+    previous: ast.Item | None = None
+    for item in tree.items:
+        if previous is not None and not (
+            isinstance(item, ast.Import) and isinstance(previous, ast.Import)
+        ):
             printer.lines.append("")
-        printer.material(material)
+        if isinstance(item, ast.Import):
+            printer.item([f'import "{item.path.value}"'], item.span.start, item.span.end, 0)
+        else:
+            printer.block(item)
+        previous = item
     rest = printer.take_before(len(text) + 1)
     if rest and printer.lines:
         printer.lines.append("")

@@ -29,7 +29,7 @@ from lark.exceptions import UnexpectedToken
 from lark.parsers.lalr_interactive_parser import InteractiveParser
 
 from matc.diagnostics import Diagnostic
-from matc.syntax.lexer import STATEMENT_KEYWORDS, Lexed, RawToken, token
+from matc.syntax.lexer import ITEM_KEYWORDS, STATEMENT_KEYWORDS, Lexed, RawToken, token
 from matc.syntax.source import Span
 
 _WORDS = {
@@ -39,7 +39,7 @@ _WORDS = {
     "STRING": "a string",
     "$END": "end of file",
 }
-_RESTARTS = STATEMENT_KEYWORDS | {"MATERIAL", "RBRACE"}  # a statement (or block) again
+_RESTARTS = STATEMENT_KEYWORDS | ITEM_KEYWORDS | {"RBRACE"}  # a statement (or block) again
 _END: RawToken = ("$END", "", 0, 0)
 
 

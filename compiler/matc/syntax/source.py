@@ -75,3 +75,45 @@ class Source:
     def location(self, span: Span) -> str:
         line, col = self.line_col(span.start)
         return f"{self.path}:{line}:{col}"
+
+
+# Imported files' spans lie above every main file's offsets: the main file is
+# at 0, each imported file at its own base (matc.imports), so a span says which
+# file it is in and the IR needs no file field.
+IMPORTED_BASE = 1 << 40
+
+
+@dataclass(frozen=True)
+class SourceMap:
+    """The main source and the imported ones, each at its base offset: where
+    a span of the whole program is (file, line, column)."""
+
+    main: Source
+    imported: tuple[tuple[int, Source], ...] = ()  # (base, source), bases ascending
+
+    def locate(self, offset: int) -> tuple[Source, int]:
+        """The file that holds a program offset, and the offset inside it."""
+        if offset < IMPORTED_BASE or not self.imported:
+            return self.main, offset
+        bases = [base for base, _ in self.imported]
+        index = bisect.bisect_right(bases, offset) - 1
+        if index < 0:
+            return self.main, offset
+        base, source = self.imported[index]
+        return source, offset - base
+
+    def file_of(self, span: Span) -> Source:
+        return self.locate(span.start)[0]
+
+    def local(self, span: Span) -> Span:
+        """The span as offsets into its own file's text."""
+        source, start = self.locate(span.start)
+        return Span(start, start + (span.end - span.start))
+
+    def location(self, span: Span) -> str:
+        source, start = self.locate(span.start)
+        return source.location(Span(start, start))
+
+
+def source_map(source: Source | SourceMap) -> SourceMap:
+    return source if isinstance(source, SourceMap) else SourceMap(source)

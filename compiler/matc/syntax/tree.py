@@ -134,7 +134,18 @@ class Output:
     span: Span = _span()
 
 
-Statement = Shading | Blend | Param | Binding | Output
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Return:
+    """`return expr` (a node with one result) or `return { name = expr ... }`
+    (a node with named outputs): exactly one of `value` and `fields` is set."""
+
+    value: Expr | None
+    fields: tuple[Field, ...] | None
+    span: Span = _span()
+
+
+Statement = Shading | Blend | Param | Binding | Output | Return
 
 
 @quick_init
@@ -147,6 +158,55 @@ class Material:
 
 @quick_init
 @dataclass(frozen=True, slots=True)
+class Port:
+    """A custom node's input: `name: type` with an optional default."""
+
+    name: Ident
+    type: Ident  # float, vec2, vec3, vec4, or `any` (a generic port)
+    default: Expr | None
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class NodeOutput:
+    """One of a custom node's named outputs: `name: type`."""
+
+    name: Ident
+    type: Ident
+    span: Span = _span()
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class NodeDef:
+    """`node Name(ports) -> type { ... }`, or `-> (name: type, ...)` for named
+    outputs (then `result` is None). `doc` is the `///` comment lines above it,
+    without the slashes (attached after parsing: the parsers see no comments)."""
+
+    name: Ident
+    ports: tuple[Port, ...]
+    result: Ident | None
+    outputs: tuple[NodeOutput, ...]
+    statements: tuple[Statement, ...]
+    span: Span = _span()
+    doc: str = ""
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Import:
+    """`import "path.mat"`: the nodes of another file."""
+
+    path: String
+    span: Span = _span()
+
+
+Item = Material | NodeDef | Import
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
 class Comment:
     text: str  # including `//` or `/* */`
     span: Span
@@ -155,9 +215,21 @@ class Comment:
 @quick_init
 @dataclass(frozen=True, slots=True)
 class File:
-    materials: tuple[Material, ...]
+    items: tuple[Item, ...]  # in source order
     comments: tuple[Comment, ...] = field(default=(), compare=False)
     span: Span = _span()
+
+    @property
+    def materials(self) -> tuple[Material, ...]:
+        return tuple(i for i in self.items if isinstance(i, Material))
+
+    @property
+    def nodes(self) -> tuple[NodeDef, ...]:
+        return tuple(i for i in self.items if isinstance(i, NodeDef))
+
+    @property
+    def imports(self) -> tuple[Import, ...]:
+        return tuple(i for i in self.items if isinstance(i, Import))
 
 
 def same_tree(a: object, b: object) -> bool:
@@ -176,6 +248,8 @@ def statement_exprs(stmt: Statement) -> list[Expr]:
         return [f.value for f in stmt.fields]
     if isinstance(stmt, Blend):
         return list(stmt.args or ())
+    if isinstance(stmt, Return):
+        return [stmt.value] if stmt.value is not None else [f.value for f in stmt.fields or ()]
     return []
 
 

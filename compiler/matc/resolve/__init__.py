@@ -12,23 +12,30 @@ After:   %3 = swizzle 'r' (%1) ; %4 = multiply (%0, %3) ; red
 
 from __future__ import annotations
 
-from collections import deque
-from collections.abc import Iterator
+import os
 from dataclasses import dataclass, field
 
 from matc import ir
 from matc.diagnostics import Diagnostic, Related, did_you_mean
+from matc.imports import LoadedFile, Program
 from matc.ir.nodes import ALIASES, CALLABLE, NodeDef, PortKind, lookup
 from matc.ir.shading import BLEND_MODES, DEFAULT_BLEND, DEFAULT_SHADING, SHADING_MODELS
 from matc.ir.types import WIDTHS, fits_float32
+from matc.resolve.custom import CustomNode, Scopes, custom_scopes
+from matc.resolve.order import cycle_path, strongly_connected, topological_order
 from matc.syntax import tree as ast
-from matc.syntax.source import NO_SPAN, Span
+from matc.syntax.source import NO_SPAN, SourceMap, Span
 
 
 @dataclass(frozen=True)
 class ResolveResult:
     materials: tuple[ir.Material, ...]
     diagnostics: tuple[Diagnostic, ...]
+    # The main file's custom nodes that no material calls, each lowered on its
+    # own (ports as inputs of their declared types) so the checker sees their
+    # bodies; generic ones are left out (their widths come from calls).
+    bodies: tuple[ir.Material, ...] = ()
+    scopes: Scopes | None = None
 
 
 @dataclass(frozen=True)
@@ -39,15 +46,42 @@ class _Text:
     span: Span
 
 
-_Value = int | _Text
+@dataclass(frozen=True)
+class _Outputs:
+    """The value of a call of a node with named outputs: one is picked with `.name`."""
+
+    node: CustomNode
+    outputs: dict[str, int]
+    span: Span
+
+
+_Value = int | _Text | _Outputs
+
+
+def single_file(tree: ast.File, path: str, broken_names: frozenset[str]) -> Program:
+    """A program of one file that imports nothing (its imports are not followed)."""
+    from matc.syntax.source import Source
+
+    source = Source(path, "")
+    main = LoadedFile(path, source, 0, tree, (), broken_names)
+    return Program((main,), SourceMap(source), ())
 
 
 def resolve(
-    tree: ast.File, source_dir: str | None, broken_names: frozenset[str] = frozenset()
+    tree: ast.File,
+    source_dir: str | None,
+    broken_names: frozenset[str] = frozenset(),
+    program: Program | None = None,
 ) -> ResolveResult:
-    diagnostics: list[Diagnostic] = []
+    """Resolve the materials of `tree` (the program's main file, whose imports
+    `program` holds; without one, the file's own nodes only)."""
+    if program is None:
+        program = single_file(tree, os.path.join(source_dir or "", "main.mat"), broken_names)
+    scopes = custom_scopes(program)
+    diagnostics: list[Diagnostic] = list(scopes.diagnostics)
     materials: list[ir.Material] = []
     seen: dict[str, ast.Material] = {}
+    context = _Context(program, scopes, source_dir)
     for material in tree.materials:
         first = seen.setdefault(material.name.text, material)
         if first is not material:
@@ -59,26 +93,66 @@ def resolve(
                     related=(Related(first.name.span, "first defined here"),),
                 )
             )
-        resolver = _MaterialResolver(material, source_dir, broken_names)
+        resolver = _MaterialResolver(context, material, broken_names)
         materials.append(resolver.run())
         diagnostics.extend(resolver.diagnostics)
-    return ResolveResult(tuple(materials), tuple(diagnostics))
+    bodies = _own_bodies(context, materials, diagnostics)
+    return ResolveResult(tuple(materials), tuple(dict.fromkeys(diagnostics)), tuple(bodies), scopes)
+
+
+def _own_bodies(
+    context: _Context, materials: list[ir.Material], diagnostics: list[Diagnostic]
+) -> list[ir.Material]:
+    """Lower each of the main file's nodes on its own: what its body says wrong
+    is reported once, called or not; the uncalled ones with typed ports are
+    returned for the checker (a call checks the others)."""
+    called = {c.node for m in materials for c in m.calls}
+    bodies = []
+    for custom in context.scopes.of(0).values():
+        if custom.file != 0:
+            continue
+        resolver = _MaterialResolver(context, None, context.program.main.broken_names)
+        body = resolver.standalone(custom)
+        diagnostics.extend(resolver.diagnostics)
+        if custom.name not in called and all(p.width for p in custom.ports):
+            bodies.append(body)
+    return bodies
+
+
+@dataclass(frozen=True)
+class _Context:
+    program: Program
+    scopes: Scopes
+    source_dir: str | None  # the main file's folder: textures are relative to it
 
 
 @dataclass
 class _MaterialResolver:
-    material: ast.Material
-    source_dir: str | None
+    context: _Context
+    material: ast.Material | None  # None: a node's body lowered on its own
     broken_names: frozenset[str]
     diagnostics: list[Diagnostic] = field(default_factory=list)
     nodes: list[ir.Node] = field(default_factory=list)
-    env: dict[str, int] = field(default_factory=dict)
+    env: dict[str, int | _Outputs] = field(default_factory=dict)
     declared: dict[str, Span] = field(default_factory=dict)  # every name bound, first span
+    file: int = 0  # the file whose text is being lowered (a node's, inside a call)
+    call: int = -1  # the call being inlined, if any
+    calls: list[ir.CallSite | None] = field(default_factory=list)
+
+    @property
+    def source_dir(self) -> str | None:
+        return self.context.source_dir
+
+    @property
+    def scope(self) -> dict[str, CustomNode]:
+        return self.context.scopes.of(self.file)
 
     def error(self, code: str, span: Span, message: str, **extra: object) -> None:
         self.diagnostics.append(Diagnostic(code, span, message, **extra))  # type: ignore[arg-type]
 
     def add(self, node: ir.Node) -> int:
+        if self.call >= 0:
+            node = ir.with_call(node, self.call)
         self.nodes.append(node)
         return len(self.nodes) - 1
 
@@ -88,7 +162,9 @@ class _MaterialResolver:
     # ---- the material block ----
 
     def run(self) -> ir.Material:
+        assert self.material is not None
         statements = self.material.statements
+        self._misplaced_in_material(statements)
         shading = self._setting([s for s in statements if isinstance(s, ast.Shading)])
         blend, cutoff_expr = self._blend([s for s in statements if isinstance(s, ast.Blend)])
         declared = self._params([s for s in statements if isinstance(s, ast.Param)])
@@ -117,7 +193,20 @@ class _MaterialResolver:
             params,
             self.source_dir,
             cutoff_expr.span if isinstance(cutoff_expr, ast.Expr) else NO_SPAN,
+            self._call_sites(),
         )
+
+    def _call_sites(self) -> tuple[ir.CallSite, ...]:
+        return tuple(c for c in self.calls if c is not None)
+
+    def _misplaced_in_material(self, statements: tuple[ast.Statement, ...]) -> None:
+        for statement in statements:
+            if isinstance(statement, ast.Return):
+                self.error(
+                    "E038",
+                    statement.span,
+                    "return belongs in a node; a material gives its result in output { ... }",
+                )
 
     def _setting(self, shadings: list[ast.Shading]) -> str:
         for extra in shadings[1:]:
@@ -235,15 +324,19 @@ class _MaterialResolver:
             ]
             for name, order in orders.items()
         }
-        components = _strongly_connected(list(by_name), deps)
+        components = strongly_connected(list(by_name), deps)
         cyclic = self._report_cycles(by_name, deps, components)
         out = []
-        for name in _topological_order(list(by_name), deps, components, cyclic):
+        for name in topological_order(list(by_name), deps, components, cyclic):
             binding = by_name[name]
             if name in cyclic:
                 node = self.poison(binding.span)
             else:
-                node = self._operand(self._lower(orders[name], name), "binding '{}'", name)
+                value = self._lower(orders[name], name)
+                if isinstance(value, _Outputs):  # picked from by name later: `s.mask`
+                    self.env[name] = value
+                    continue
+                node = self._operand(value, "binding '{}'", name)
                 if self.nodes[node].name is None:  # an error node, made or read
                     self.nodes[node] = ir.with_name(self.nodes[node], name)
             self.env[name] = node
@@ -262,7 +355,7 @@ class _MaterialResolver:
             if len(component) == 1 and component[0] not in deps[component[0]]:
                 continue
             members = sorted(component, key=lambda n: by_name[n].span.start)
-            path = _cycle_path(members, deps)
+            path = cycle_path(members, deps)
             first = by_name[members[0]]
             self.error(
                 "E017",
@@ -348,6 +441,8 @@ class _MaterialResolver:
         return _Text(expr.value, expr.span)
 
     def _component(self, expr: ast.Component, value: _Value, binding: str | None) -> int:
+        if isinstance(value, _Outputs):
+            return self._pick_output(value, expr.components)
         base = self._operand(value, "swizzled")
         swizzle = ir.Node(
             ir.SWIZZLE,
@@ -370,7 +465,29 @@ class _MaterialResolver:
                 notes=('strings only name files, as in texture("wood.png")',),
             )
             return self.poison(value.span)
+        if isinstance(value, _Outputs):
+            name, first = value.node.name, next(iter(value.outputs), "")
+            self.error(
+                "E039",
+                value.span,
+                f"{name} has several outputs: pick one, as in {name}(...).{first}",
+                notes=(f"{name}'s outputs: {', '.join(value.outputs)}",),
+            )
+            return self.poison(value.span)
         return value
+
+    def _pick_output(self, value: _Outputs, picked: ast.Ident) -> int:
+        if picked.text in value.outputs:
+            return value.outputs[picked.text]
+        names = list(value.outputs)
+        self.error(
+            "E039",
+            picked.span,
+            f"{value.node.name} has no output '{picked.text}'",
+            notes=(f"{value.node.name}'s outputs: {', '.join(names)}",),
+            suggestion=did_you_mean(picked.text, names),
+        )
+        return self.poison(picked.span)
 
     def _number(self, expr: ast.Number, binding: str | None) -> int:
         value = float(expr.text)
@@ -398,31 +515,51 @@ class _MaterialResolver:
         values = tuple(int(digits[i : i + 2], 16) / 255.0 for i in range(0, len(digits), 2))
         return self.add(ir.Node(ir.CONST, (), len(values), expr.span, binding, value=values))
 
-    def _name(self, expr: ast.Name) -> int:
+    def _name(self, expr: ast.Name) -> _Value:
         name = expr.ident.text
         if name in self.env:
-            return self.env[name]
+            value = self.env[name]
+            if isinstance(value, _Outputs):  # a misuse is reported where it is named
+                return _Outputs(value.node, value.outputs, expr.span)
+            return value
         if name in self.broken_names or name in self.declared:
             return self.poison(expr.span)  # its own statement already reported
         hint = did_you_mean(name, list(self.declared))
         notes: tuple[str, ...] = ()
-        if lookup(name) is not None:
+        if lookup(name) is not None or name in self.scope:
             notes = (f"'{name}' is a node: call it, as in {name}(...)",)
         self.error("E012", expr.span, f"unknown name '{name}'", notes=notes, suggestion=hint)
         return self.poison(expr.span)
 
-    def _call(self, call: ast.Call, args: list[_Value], binding: str | None) -> int:
+    def _call(self, call: ast.Call, args: list[_Value], binding: str | None) -> _Value:
         name = call.callee.text
         node = lookup(name)
         if node is None:
-            hint = ALIASES.get(name) or did_you_mean(name, CALLABLE)
-            self.error("E013", call.callee.span, f"unknown node '{name}'", suggestion=hint)
+            custom = self.scope.get(name)
+            if custom is not None:
+                return self._custom_call(custom, call, args, binding)
+            known = [*CALLABLE, *self.scope]
+            hint = ALIASES.get(name) or did_you_mean(name, known)
+            failed = [
+                s.path.value
+                for s, target in self.context.program.files[self.file].imports
+                if target < 0
+            ]
+            notes = tuple(f"it may be in '{path}', which could not be imported" for path in failed)
+            self.error(
+                "E013", call.callee.span, f"unknown node '{name}'", notes=notes, suggestion=hint
+            )
             return self.poison(call.span)
         if node.arity_variadic:
             return self._construct(node, call, args, binding)
-        bound = self._match_ports(node, call, args)
-        if bound is None:
+        optional = frozenset(p.name for p in node.ports if p.default is not None)
+        given = self._match_ports(node.name, _PORT_NAMES[node.name], optional, call, args)
+        if given is None:
             return self.poison(call.span)
+        bound = [
+            given[p.name] if p.name in given else (self._default(p.default, call.span), call.span)
+            for p in node.ports
+        ]
         path = ""
         operands: list[int] = []
         operand_spans: list[Span] = []
@@ -431,11 +568,11 @@ class _MaterialResolver:
                 if not isinstance(value, _Text):
                     self.error(
                         "E023",
-                        self.nodes[value].span,
+                        value.span if isinstance(value, _Outputs) else self.nodes[value].span,
                         f"'{port.name}' of {name} takes a file path in quotes",
                     )
                     return self.poison(call.span)
-                path = value.value
+                path = self._texture_path(value.value)
             else:
                 operands.append(self._operand(value, "'{}' of {}", port.name, name))
                 operand_spans.append(span)
@@ -467,12 +604,272 @@ class _MaterialResolver:
         width = node.result_width or 0
         return self.add(ir.Node(node.name, operands, width, call.span, binding, arg_spans=spans))
 
+    # ---- custom nodes: each call inlined ----
+
+    def _custom_call(
+        self, custom: CustomNode, call: ast.Call, args: list[_Value], binding: str | None
+    ) -> _Value:
+        if custom.broken:
+            return self.poison(call.span)  # its recursion is reported
+        optional = frozenset(p.name for p in custom.ports if p.default is not None)
+        given = self._match_ports(custom.name, custom.port_names, optional, call, args)
+        if given is None:
+            return self.poison(call.span)
+        index = self._open_call()
+        values: list[tuple[int, Span]] = []
+        for port in custom.ports:
+            if port.name in given:
+                value, span = given[port.name]
+                values.append((self._operand(value, "'{}' of {}", port.name, custom.name), span))
+            else:
+                assert port.default is not None
+                values.append((self._port_default(custom, port.default, index), call.span))
+        outputs = self._inline(custom, values, index, call.span, binding)
+        if custom.single:
+            return outputs[""]
+        return _Outputs(custom, outputs, call.span)
+
+    def _port_default(self, custom: CustomNode, default: ast.Expr, index: int) -> int:
+        """A port's default, lowered in the node's own file and in no binding's scope."""
+        saved = (self.env, self.declared, self.file, self.call)
+        self.env, self.declared, self.file, self.call = {}, {}, custom.file, index
+        node = self._value(default, "a port default")
+        self.env, self.declared, self.file, self.call = saved
+        return node
+
+    def _open_call(self) -> int:
+        """The index of a new call site (filled in when its body is lowered)."""
+        self.calls.append(None)
+        return len(self.calls) - 1
+
+    def _inline(
+        self,
+        custom: CustomNode,
+        values: list[tuple[int, Span]],
+        index: int,
+        at: Span,
+        binding: str | None,
+    ) -> dict[str, int]:
+        """Lower the node's body with its ports bound to `values`: the node of
+        each output. The body's nodes carry the call's index."""
+        saved = (self.env, self.declared, self.file, self.call, self.broken_names)
+        parent = self.call
+        self.call, self.file = index, custom.file
+        self.broken_names = self.context.program.files[custom.file].broken_names
+        generic = [v for (v, _), p in zip(values, custom.ports, strict=True) if not p.width]
+        ports: list[tuple[str, int]] = []
+        self.env, self.declared = {}, {}
+        for port, definition, (value, span) in zip(
+            custom.ports, custom.definition.ports, values, strict=True
+        ):
+            others = tuple(v for v in generic if v != value) if not port.width else ()
+            promoted = self.add(
+                ir.Node(
+                    ir.PROMOTE,
+                    (value, *others),
+                    port.width,
+                    span,
+                    attr=f"'{port.name}' of {custom.name} takes",
+                    arg_spans=(span,),
+                )
+            )
+            self.env[port.name] = promoted
+            self.declared.setdefault(port.name, definition.name.span)
+            ports.append((port.name, promoted))
+        statements = custom.definition.statements
+        self._misplaced_in_node(custom, statements)
+        bindings = self._bindings([s for s in statements if isinstance(s, ast.Binding)])
+        outputs = self._returned(custom, statements, generic, binding)
+        self.calls[index] = ir.CallSite(
+            custom.name,
+            at,
+            parent,
+            tuple(ports),
+            tuple(outputs.items()),
+            bindings,
+            custom.definition.name.span,
+        )
+        self.env, self.declared, self.file, self.call, self.broken_names = saved
+        return outputs
+
+    def _misplaced_in_node(self, custom: CustomNode, statements: tuple[ast.Statement, ...]) -> None:
+        for statement in statements:
+            if isinstance(statement, ast.Param):
+                self.declared.setdefault(statement.name.text, statement.name.span)  # uses: quiet
+                self.error(
+                    "E038",
+                    statement.span,
+                    f"a param belongs to a material, not to node {custom.name}",
+                    notes=("give the node a port instead, and pass the param at the call",),
+                )
+            elif isinstance(statement, ast.Shading | ast.Blend | ast.Output):
+                word = {ast.Shading: "shading", ast.Blend: "blend", ast.Output: "output"}
+                self.error(
+                    "E038",
+                    statement.span,
+                    f"{word[type(statement)]} belongs to a material, not to node {custom.name}",
+                    notes=("a node gives its result with return",),
+                )
+
+    def _returned(
+        self,
+        custom: CustomNode,
+        statements: tuple[ast.Statement, ...],
+        generic: list[int],
+        binding: str | None,
+    ) -> dict[str, int]:
+        """The node of each output, promoted to its declared type."""
+        returns = [s for s in statements if isinstance(s, ast.Return)]
+        for extra in returns[1:]:
+            self.error(
+                "E038",
+                extra.span,
+                f"node {custom.name} returns twice",
+                related=(Related(returns[0].span, "first return"),),
+            )
+        values = self._return_values(custom, returns[0] if returns else None)
+        outputs: dict[str, int] = {}
+        for name, width in custom.outputs:
+            value, span = values.get(name, (None, custom.definition.name.span))
+            if value is None:
+                outputs[name] = self.poison(span)
+                continue
+            what = f"output '{name}' of" if name else "the result of"
+            others = tuple(v for v in generic if v != value) if not width else ()
+            outputs[name] = self.add(
+                ir.Node(
+                    ir.PROMOTE,
+                    (value, *others),
+                    width,
+                    span,
+                    binding if custom.single else None,
+                    attr=f"{what} {custom.name} is",
+                    arg_spans=(span,),
+                )
+            )
+        return outputs
+
+    def _return_values(
+        self, custom: CustomNode, returned: ast.Return | None
+    ) -> dict[str, tuple[int, Span]]:
+        name = custom.name
+        if returned is None:
+            self.error(
+                "E038",
+                custom.definition.name.span,
+                f"node {name} has no return",
+                notes=("end its body with: return <value>",),
+            )
+            return {}
+        if custom.single:
+            if returned.value is None:
+                self.error(
+                    "E038",
+                    returned.span,
+                    f"node {name} has one result: return a value, not {{ ... }}",
+                )
+                return {}
+            return {"": (self._value(returned.value, f"the result of {name}"), returned.value.span)}
+        if returned.fields is None:
+            outputs = ", ".join(f"{o} = ..." for o, _ in custom.outputs)
+            self.error(
+                "E038",
+                returned.span,
+                f"node {name} has named outputs: return {{ {outputs} }}",
+            )
+            return {}
+        return self._return_fields(custom, returned)
+
+    def _return_fields(
+        self, custom: CustomNode, returned: ast.Return
+    ) -> dict[str, tuple[int, Span]]:
+        declared = [o for o, _ in custom.outputs]
+        values: dict[str, tuple[int, Span]] = {}
+        for fld in returned.fields or ():
+            key = fld.name.text
+            if key not in declared:
+                self.error(
+                    "E039",
+                    fld.name.span,
+                    f"node {custom.name} has no output '{key}'",
+                    notes=(f"{custom.name}'s outputs: {', '.join(declared)}",),
+                    suggestion=did_you_mean(key, declared),
+                )
+                self._value(fld.value, f"output '{key}'")
+                continue
+            if key in values:
+                self.error("E039", fld.name.span, f"output '{key}' is returned twice")
+                continue
+            values[key] = (self._value(fld.value, f"output '{key}'"), fld.value.span)
+        missing = [o for o in declared if o not in values]
+        if missing:
+            self.error(
+                "E039",
+                returned.span,
+                f"node {custom.name} does not return {', '.join(repr(m) for m in missing)}",
+            )
+        return values
+
+    def standalone(self, custom: CustomNode) -> ir.Material:
+        """The node's body lowered once on its own, its ports as inputs of their
+        declared types (a float for a generic port): a material with no
+        outputs that the checker can type. Also reports the body's bindings
+        that its result does not read."""
+        values: list[tuple[int, Span]] = []
+        for port in custom.definition.ports:
+            width = custom.ports[len(values)].width or 1
+            node = ir.Node(ir.PARAM, (), width, port.span, port.name.text, attr=port.name.text)
+            values.append((self.add(node), port.span))
+        index = self._open_call()
+        outputs = self._inline(custom, values, index, custom.definition.name.span, None)
+        site = self.calls[index]
+        assert site is not None
+        read = ir.reachable(tuple(self.nodes), list(outputs.values()))
+        for body_binding in site.bindings:
+            if not read[body_binding.node] and self.nodes[body_binding.node].op != ir.ERROR:
+                self.error(
+                    "W001",
+                    body_binding.name_span,
+                    f"'{body_binding.name}' is not used by {custom.name}'s result; it is left out",
+                    unnecessary=True,
+                )
+        definition = custom.definition
+        folder = os.path.dirname(self.context.program.files[custom.file].source.path)
+        return ir.Material(
+            custom.name,
+            definition.span,
+            definition.name.span,
+            DEFAULT_SHADING,
+            DEFAULT_BLEND,
+            None,
+            tuple(self.nodes),
+            (),
+            (),
+            site.bindings,
+            (),
+            folder or self.source_dir,
+            NO_SPAN,
+            self._call_sites(),
+        )
+
+    def _texture_path(self, path: str) -> str:
+        """A texture path as the material's folder sees it (a node's textures are
+        relative to the node's own file)."""
+        if self.file == 0 or os.path.isabs(path):
+            return path
+        folder = os.path.dirname(self.context.program.files[self.file].source.path)
+        return os.path.relpath(os.path.join(folder, path), self.source_dir or ".")
+
     def _match_ports(
-        self, node: NodeDef, call: ast.Call, args: list[_Value]
-    ) -> list[tuple[_Value, Span]] | None:
-        """Arguments in port order, each with where it was written (defaults are
-        filled in, written at the call); None after a diagnostic."""
-        ports = _PORT_NAMES[node.name]
+        self,
+        title: str,
+        ports: tuple[str, ...],
+        optional: frozenset[str],
+        call: ast.Call,
+        args: list[_Value],
+    ) -> dict[str, tuple[_Value, Span]] | None:
+        """Each argument by its port, with where it was written; None after a
+        diagnostic (an unknown, repeated or missing port, too many arguments)."""
         given: dict[str, tuple[_Value, Span]] = {}
         seen_named = False
         for argument, value in zip(call.args, args, strict=True):
@@ -484,8 +881,8 @@ class _MaterialResolver:
                     self.error(
                         "E015",
                         argument.span,
-                        f"{node.name} takes {_count(len(ports))}, got {len(call.args)}",
-                        notes=(f"{node.name}({', '.join(ports)})",),
+                        f"{title} takes {_count(len(ports))}, got {len(call.args)}",
+                        notes=(f"{title}({', '.join(ports)})",),
                     )
                     return None
                 given[ports[len(given)]] = (value, argument.value.span)
@@ -497,8 +894,8 @@ class _MaterialResolver:
                 self.error(
                     "E014",
                     argument.name.span,
-                    f"{node.name} has no argument '{key}'",
-                    notes=(f"{node.name}({', '.join(ports)})",),
+                    f"{title} has no argument '{key}'",
+                    notes=(f"{title}({', '.join(ports)})",),
                     suggestion=hint,
                 )
                 return None
@@ -506,19 +903,16 @@ class _MaterialResolver:
                 self.error("E016", argument.name.span, f"argument '{key}' is given twice")
                 return None
             given[key] = (value, argument.value.span)
-        missing = [p.name for p in node.ports if p.name not in given and p.default is None]
+        missing = [p for p in ports if p not in given and p not in optional]
         if missing:
             self.error(
                 "E015",
                 call.span,
-                f"{node.name} is missing {', '.join(repr(m) for m in missing)}",
-                notes=(f"{node.name}({', '.join(ports)})",),
+                f"{title} is missing {', '.join(repr(m) for m in missing)}",
+                notes=(f"{title}({', '.join(ports)})",),
             )
             return None
-        return [
-            given[p.name] if p.name in given else (self._default(p.default, call.span), call.span)
-            for p in node.ports
-        ]
+        return given
 
     def _default(self, default: float | str | None, span: Span) -> int:
         if isinstance(default, str):
@@ -547,102 +941,3 @@ def _postorder(root: ast.Expr) -> list[ast.Expr]:
             stack.append(expr.base)
     out.reverse()
     return out
-
-
-def _topological_order(
-    names: list[str],
-    deps: dict[str, list[str]],
-    components: list[list[str]],
-    cyclic: set[str],
-) -> list[str]:
-    """Dependencies first, otherwise source order; cycles broken arbitrarily.
-
-    Tarjan's components (`_strongly_connected`) come dependencies first, found by
-    the same depth-first search: without a cycle each is one binding, in this
-    order, so the search is run again only when there is a cycle."""
-    if not cyclic:
-        return [component[0] for component in components]
-    order: list[str] = []
-    state: dict[str, int] = {}  # 1 = in progress, 2 = done
-    for root in names:
-        if root in state:
-            continue
-        stack = [(root, 0)]
-        state[root] = 1
-        while stack:
-            name, index = stack.pop()
-            if index < len(deps[name]):
-                stack.append((name, index + 1))
-                dep = deps[name][index]
-                if dep not in state:
-                    state[dep] = 1
-                    stack.append((dep, 0))
-                continue
-            state[name] = 2
-            order.append(name)
-    return order
-
-
-def _strongly_connected(names: list[str], deps: dict[str, list[str]]) -> list[list[str]]:
-    """Tarjan's algorithm without recursion: the components, dependencies first."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    on_stack: set[str] = set()
-    stack: list[str] = []
-    components: list[list[str]] = []
-    work: list[tuple[str, Iterator[str]]] = []  # the search's path, each with its unseen deps
-
-    def visit(name: str) -> None:
-        index[name] = low[name] = len(index)
-        stack.append(name)
-        on_stack.add(name)
-        work.append((name, iter(deps[name])))
-
-    for root in names:
-        if root in index:
-            continue
-        visit(root)
-        while work:
-            name, unseen = work[-1]
-            for dep in unseen:
-                if dep not in index:
-                    visit(dep)
-                    break
-                if dep in on_stack:
-                    low[name] = min(low[name], index[dep])
-            else:  # every dependency seen: `name` is finished
-                work.pop()
-                if low[name] == index[name]:
-                    component = []
-                    while True:
-                        member = stack.pop()
-                        on_stack.discard(member)
-                        component.append(member)
-                        if member == name:
-                            break
-                    components.append(component)
-                if work:
-                    parent = work[-1][0]
-                    low[parent] = min(low[parent], low[name])
-    return components
-
-
-def _cycle_path(members: list[str], deps: dict[str, list[str]]) -> list[str]:
-    """A shortest cycle through the first member (breadth-first inside the component)."""
-    start, inside = members[0], set(members)
-    parent: dict[str, str] = {}
-    queue = deque([start])
-    while queue:
-        name = queue.popleft()
-        for dep in deps[name]:
-            if dep not in inside:
-                continue
-            if dep == start:
-                path = [name]
-                while path[-1] != start:
-                    path.append(parent[path[-1]])
-                return list(reversed(path))
-            if dep not in parent:
-                parent[dep] = name
-                queue.append(dep)
-    return [start]
