@@ -297,7 +297,7 @@ class _Gen:
         else:
             kinds = ["unary", "binary", "binary", "clamp", "lerp", "swizzle"]
             if width == 1:
-                kinds += ["dot"]  # a reduction: a float from arguments of any width
+                kinds += ["dot", "length"]  # reductions: a float from arguments of any width
             if width >= 2:
                 kinds += ["vec", "vec"]
             if width == 4 and not constant:
@@ -417,6 +417,10 @@ class _Gen:
         operand = self.draw(st.integers(1, 4))
         a, b = (self.expr(w, depth, constant) for w in self.widths(2, operand))
         return _Value(self.call("dot", [("a", a.text), ("b", b.text)], 2), width, ATOM)
+
+    def _length(self, width: int, depth: int, constant: bool) -> _Value:
+        x = self.expr(self.draw(st.integers(1, 4)), depth, constant)
+        return _Value(self.call("length", [("x", x.text)], 1), width, ATOM)
 
     def _clamp(self, width: int, depth: int, constant: bool) -> _Value:
         given = [True, self.coin(), self.coin()]
@@ -541,12 +545,12 @@ class _Gen:
 # table by test_generator_covers_the_language (a new node or field fails it).
 NODES_DRAWN = frozenset(
     """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
-    dot texture texcoord vec2 vec3 vec4""".split()
+    dot length texture texcoord vec2 vec3 vec4""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
     "negate": ("x",), "sqrt": ("x",), "log": ("x",), "sign": ("x",), "abs": ("x",),
-    "fract": ("x",), "dot": ("a", "b"),
+    "fract": ("x",), "dot": ("a", "b"), "length": ("x",),
     "power": ("x", "y"), "min": ("x", "y"), "max": ("x", "y"), "mod": ("x", "y"),
     "clamp": ("x", "min", "max"), "lerp": ("x", "y", "t"), "texture": ("file", "uv"),
     "texcoord": (),

@@ -1,11 +1,12 @@
-"""The reductions of the node library (`dot`), on the GPU (Mesa llvmpipe in CI)
-against the float64 reference: the documented edges, a property over extreme
-vec4 inputs, promotion, and what the checker, folder and narrowing make of a
-node whose result is a float computed from every component.
+"""The reductions of the node library (`dot`, `length`), on the GPU (Mesa
+llvmpipe in CI) against the float64 reference: the documented edges, a
+property over extreme vec4 inputs, promotion, and what the checker, folder and
+narrowing make of a node whose result is a float computed from every component.
 
 The elementwise nodes run a case per lane (tests/test_node_edges_property.py);
-a reduction reads every lane, so here four cases are four dot nodes of one
-shader: `v = vec4(dot(a0, b0), ..., dot(a3, b3))`.
+a reduction reads every lane, so here four cases are four nodes of one shader:
+`v = vec4(dot(a0, b0), ..., dot(a3, b3))` (`lanes_material`). The target
+modules (tests/test_target_*.py) run the same materials and LENGTH_EDGES.
 
 The tolerance of dot is 2^-21 of the sum of the products' sizes: the products
 cancel, and a GPU may sum them in any order or fuse a multiply and an add.
@@ -19,7 +20,7 @@ from __future__ import annotations
 
 import math
 import shutil
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -33,14 +34,15 @@ from matc import ir
 from matc.backends.glsl import generate
 from matc.driver import analyse, compile_source, preview_shaders
 from matc.evaluate import apply, constant_values
-from matc.ir.nodes import NODES, REDUCTION, is_pure
-from matc.ir.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL
+from matc.ir.nodes import BY_NAME, NODES, REDUCTION, is_pure
+from matc.ir.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL, type_name
 from matc.passes import optimise
 from matc.syntax.source import Source
 
 TINY = FLOAT32_MIN_NORMAL
 Vec = tuple[float, ...]
 Case = tuple[Vec, Vec]
+Lane = tuple[Vec, ...]  # one case of a reduction: a value per port
 
 REDUCTIONS = sorted(n.name for n in NODES if is_pure(n) and n.shape is REDUCTION)
 
@@ -61,30 +63,52 @@ NAN_EDGES: list[tuple[Vec, Vec]] = [
     ((2e19, 2e19, 0.0, 0.0), (2e19, -2e19, 0.0, 0.0)),
 ]
 
-FOUR = """material Dots {
-    param a0: vec4
-    param a1: vec4
-    param a2: vec4
-    param a3: vec4
-    param b0: vec4
-    param b1: vec4
-    param b2: vec4
-    param b3: vec4
-    v = vec4(dot(a0, b0), dot(a1, b1), dot(a2, b2), dot(a3, b3))
-    output { color = 1 }
-}
-"""
+# (x, the documented length(x)); a 1-tuple is a float, whose length is its size
+LENGTH_EDGES: list[tuple[Vec, float]] = [
+    ((0.0, 0.0, 0.0, 0.0), 0.0),
+    ((-0.0, 0.0, -0.0, 0.0), 0.0),
+    ((3.0, -4.0, 0.0, 0.0), 5.0),  # negative components
+    ((-2.0, -2.0, -2.0, -2.0), 4.0),
+    ((3e20, -4e20, 0.0, 0.0), 5e20),  # the squares overflow, the length does not
+    ((-3e38, 0.0, 0.0, 0.0), 3e38),  # huge
+    ((3e-30, 4e-30, 0.0, 0.0), 5e-30),  # the squares underflow, the length does not
+    ((3e38, -3e38, 0.0, 0.0), math.inf),  # the length is past the range
+    ((-math.inf, 1.0, 0.0, 0.0), math.inf),
+    ((-3.0,), 3.0),
+    ((-0.0,), 0.0),
+    ((-3e38,), 3e38),
+    ((-math.inf,), math.inf),
+]
+# a NaN component: NaN in the reference (and beside an inf); the final colour maps it to 0
+LENGTH_NAN_EDGES: list[Vec] = [(math.nan, 1.0, 0.0, 0.0), (math.inf, math.nan, 0.0, 0.0)]
+
+
+def lanes_material(node: str, type_name: str = "vec4") -> str:
+    """`v = vec4(node(a0, b0), ..., node(a3, b3))` over params of `type_name`
+    (named by the port and the lane): four cases in one shader."""
+    ports = [p.name for p in BY_NAME[node].value_ports]
+    params = "".join(f"    param {p}{lane}: {type_name}\n" for p in ports for lane in range(4))
+    calls = ", ".join(f"{node}({', '.join(f'{p}{lane}' for p in ports)})" for lane in range(4))
+    return f"material Lanes {{\n{params}    v = vec4({calls})\n    output {{ color = 1 }}\n}}\n"
+
+
+def lane_params(node: str, cases: Sequence[Lane]) -> dict[str, Vec]:
+    """lanes_material's params for up to four cases (zeros in the lanes left over)."""
+    ports = [p.name for p in BY_NAME[node].value_ports]
+    width = len(cases[0][0])
+    padded = [*cases, *[((0.0,) * width,) * len(ports)] * (4 - len(cases))]
+    return {f"{p}{lane}": case[i] for lane, case in enumerate(padded) for i, p in enumerate(ports)}
 
 
 def test_the_reductions_are_tested() -> None:
-    assert REDUCTIONS == ["dot"]
+    assert REDUCTIONS == ["dot", "length"]
 
 
-class Dots:
-    """Four dot nodes compiled once, rendered raw on a 1x1 target."""
+class Lanes:
+    """lanes_material of one node compiled once, rendered raw on a 1x1 target."""
 
-    def __init__(self, ctx: Any) -> None:
-        analysis = analyse(Source("dots.mat", FOUR))
+    def __init__(self, ctx: Any, node: str, type_name: str = "vec4") -> None:
+        analysis = analyse(Source("lanes.mat", lanes_material(node, type_name)))
         assert not analysis.has_errors, analysis.diagnostics
         typed = analysis.typed[0]
         assert typed is not None
@@ -93,7 +117,7 @@ class Dots:
         tool = shutil.which("glslangValidator")
         assert tool, "glslangValidator is missing: run scripts/setup.sh"
         assert glslang_errors(tool, shaders.fragment, shaders.vertex) == ""
-        self.ctx = ctx
+        self.ctx, self.node = ctx, node
         self.program = ctx.program(vertex_shader=shaders.vertex, fragment_shader=shaders.fragment)
         self.buffers, content = [], []
         for name, _ in shaders.interface.attributes:
@@ -107,19 +131,17 @@ class Dots:
         self.target = ctx.framebuffer(color_attachments=[ctx.texture((1, 1), 4, dtype="f4")])
         self.vertex_array = ctx.vertex_array(self.program, content)
 
-    def __call__(self, cases: Sequence[Case]) -> list[float]:
+    def __call__(self, cases: Sequence[Lane]) -> list[float]:
         got: list[float] = []
         self.target.use()
         for start in range(0, len(cases), 4):
             chunk = list(cases[start : start + 4])
-            chunk += [((0.0,) * 4, (0.0,) * 4)] * (4 - len(chunk))
-            for lane, (a, b) in enumerate(chunk):
-                self.program[f"a{lane}"].write(np.array(a, dtype="f4").tobytes())
-                self.program[f"b{lane}"].write(np.array(b, dtype="f4").tobytes())
+            for name, value in lane_params(self.node, chunk).items():
+                self.program[name].write(np.array(value, dtype="f4").tobytes())
             self.target.clear(0.0, 0.0, 0.0, 0.0)
             self.vertex_array.render(mode=self.ctx.TRIANGLE_STRIP)
             pixel = np.frombuffer(self.target.read(components=4, dtype="f4"), dtype="f4")
-            got.extend(float(v) for v in pixel[: min(4, len(cases) - start)])
+            got.extend(float(v) for v in pixel[: len(chunk)])
         return got
 
     def release(self) -> None:
@@ -128,8 +150,15 @@ class Dots:
 
 
 @pytest.fixture(scope="module")
-def dots(gl: Any) -> Iterator[Dots]:
-    program = Dots(gl)
+def dots(gl: Any) -> Iterator[Lanes]:
+    program = Lanes(gl, "dot")
+    yield program
+    program.release()
+
+
+@pytest.fixture(scope="module")
+def lengths(gl: Any) -> Iterator[Lanes]:
+    program = Lanes(gl, "length")
     yield program
     program.release()
 
@@ -143,7 +172,7 @@ def reference(a: Vec, b: Vec) -> float:
         return float(np.float32(result[0]))
 
 
-def test_dot_edges_on_gpu_and_reference(dots: Dots) -> None:
+def test_dot_edges_on_gpu_and_reference(dots: Lanes) -> None:
     got = dots([(a, b) for a, b, _ in EDGES])
     for (a, b, want), value in zip(EDGES, got, strict=True):
         for result in (value, reference(a, b)):
@@ -169,6 +198,72 @@ def test_final_colour_is_finite_where_dot_is_nan(a: Vec, b: Vec, gl: Any) -> Non
     typed = analysis.typed[0]
     assert typed is not None and not analysis.has_errors
     image = render(gl, generate(optimise(typed), analysis.source), {"a": a, "b": b}, (4, 4))
+    assert np.isfinite(image).all() and (image >= 0.0).all() and (image <= 1.0).all()
+
+
+def length_reference(x: Vec) -> float:
+    """The reference's length of float32 components, rounded to float32."""
+    values = [np.array([np.float32(v) for v in x], dtype=np.float64)]
+    result = apply(ir.Node("length", (0,), 1), values)
+    assert result is not None and result.shape == (1,)
+    with np.errstate(over="ignore", invalid="ignore"):
+        return float(np.float32(result[0]))
+
+
+def length_close(got: float, want: float) -> bool:
+    """Within 2^-20 of the documented value (a sum of squares never cancels)."""
+    if math.isinf(want) or want == 0.0:
+        return got == want
+    return abs(got - want) <= 2.0**-20 * abs(want)
+
+
+# (type name, up to four cases) -> lanes_material's value on a target, a float per case
+Run = Callable[[str, Sequence[Lane]], list[float]]
+
+
+def check_length_edges(run: Run) -> None:
+    """LENGTH_EDGES on a target, a lanes_material per width, and in the reference."""
+    for width in sorted({len(x) for x, _ in LENGTH_EDGES}):
+        cases = [(x, want) for x, want in LENGTH_EDGES if len(x) == width]
+        got = [
+            value
+            for start in range(0, len(cases), 4)
+            for value in run(type_name(width), [(x,) for x, _ in cases[start : start + 4]])
+        ]
+        for (x, want), value in zip(cases, got, strict=True):
+            for result in (value, length_reference(x)):
+                assert length_close(result, want), f"length{x}: got {result}, want {want}"
+
+
+def test_length_edges_on_gpu_and_reference(gl: Any) -> None:
+    def run(type_name: str, cases: Sequence[Lane]) -> list[float]:
+        program = Lanes(gl, "length", type_name)
+        try:
+            return program(cases)
+        finally:
+            program.release()
+
+    check_length_edges(run)
+
+
+def test_length_nan_edges_in_the_reference() -> None:
+    for x in LENGTH_NAN_EDGES:
+        assert math.isnan(length_reference(x)), x
+
+
+LIT_LENGTH = """material Long {
+    param a: vec4 = vec4(1)
+    output { color = length(a) }
+}
+"""
+
+
+@pytest.mark.parametrize("x", LENGTH_NAN_EDGES)
+def test_final_colour_is_finite_where_length_is_nan(x: Vec, gl: Any) -> None:
+    analysis = analyse(Source("long.mat", LIT_LENGTH))
+    typed = analysis.typed[0]
+    assert typed is not None and not analysis.has_errors
+    image = render(gl, generate(optimise(typed), analysis.source), {"a": x}, (4, 4))
     assert np.isfinite(image).all() and (image >= 0.0).all() and (image <= 1.0).all()
 
 
@@ -215,9 +310,38 @@ def accepts(a: Vec, b: Vec, got: float) -> bool:
 @given(cases=st.lists(st.tuples(VEC4, VEC4), min_size=4, max_size=4))
 @example(cases=[((3e38, -3e38, 1.0, 0.0), (1.0, 1.0, 1.0, 0.0))] * 4)  # cancelling
 @example(cases=[((1e-40, 1e30, 0.0, 0.0), (1e30, 1e-40, 0.0, 0.0))] * 4)  # subnormal inputs
-def test_dot_matches_reference(cases: list[Case], dots: Dots) -> None:
+def test_dot_matches_reference(cases: list[Case], dots: Lanes) -> None:
     for (a, b), got in zip(cases, dots(cases), strict=True):
         assert accepts(a, b, got), f"dot({a}, {b}): GPU {got}, reference {reference(a, b)}"
+
+
+def _exact_length(x: Vec) -> float:
+    return math.hypot(*(float(np.float32(v)) for v in x))
+
+
+def length_accepts(x: Vec, got: float) -> bool:
+    """Within 2^-20 of the reference's length of x or of x with its subnormal
+    components flushed; past the range (or within 2^-20 of its end) inf too."""
+    if _exact_length(x) >= FLOAT32_MAX * (1.0 - 2.0**-20):
+        return math.isinf(got) or abs(got - FLOAT32_MAX) <= 2.0**-20 * FLOAT32_MAX
+    if not math.isfinite(got):
+        return False  # the length is in range: the GPU's value is finite
+    wants = [length_reference(v) for v in (x, _flushed(x))]
+    return any(abs(got - want) <= 2.0**-20 * want + 2 * TINY for want in wants)
+
+
+@settings(
+    max_examples=100,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(cases=st.lists(VEC4, min_size=4, max_size=4))
+@example(cases=[(3e38, 1e38, 1.0, 0.0), (1e-40, 1e-20, 0.0, 0.0), (1e19, 1e19, 1e19, 1e19)] * 2)
+def test_length_matches_reference(cases: list[Vec], lengths: Lanes) -> None:
+    for x, got in zip(cases, lengths([(x,) for x in cases]), strict=True):
+        assert length_accepts(x, got), f"length{x}: GPU {got}, reference {length_reference(x)}"
 
 
 # ---- promotion, folding, narrowing ----

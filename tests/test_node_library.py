@@ -213,6 +213,7 @@ def test_only_arithmetic_documents_overflow() -> None:
         "power",
         "lerp",
         "dot",
+        "length",
     }
 
 
@@ -296,6 +297,7 @@ ORDINARY_CASES = [
     ("abs", (1.5,), 1.5),
     ("fract", (1.25,), 0.25),
     ("dot", (1.5, -2.0), -3.0),  # floats: the product
+    ("length", (-2.5,), 2.5),  # a float: its size
     ("fract", (-1.25,), 0.75),
     ("mod", (7.5, 2.0), 1.5),
     ("clamp", (-0.5, 0.0, 1.0), 0.0),
@@ -341,6 +343,8 @@ EDGE_CASES = [
     ("sign", (0.0,), 0.0),
     ("sign", (-0.0,), 0.0),
     ("abs", (-0.0,), 0.0),
+    ("length", (-0.0,), 0.0),
+    ("length", (-3e38,), 3e38),
 ]
 
 

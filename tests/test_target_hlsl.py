@@ -20,6 +20,7 @@ import re
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +35,8 @@ from gpu_target_cases import (
     TargetCases,
     build_command,
     build_drawer,
+    focus,
+    value,
     vertex_stage_values,
 )
 from hlsl_fragment_harness import (
@@ -46,6 +49,7 @@ from hlsl_fragment_harness import (
 from hypothesis import HealthCheck, event, given, settings
 from numeric_chains import CONSTANT_NORMALS, check_material, constant_normal
 from strategies import materials
+from test_node_edges_reduction import Lane, check_length_edges, lane_params, lanes_material
 from wgpu_harness import render_spirv
 from wgsl_fragment_harness import pack_uniforms
 
@@ -54,6 +58,7 @@ from matc.backends.hlsl.literals import hlsl_constant, hlsl_float
 from matc.backends.hlsl.manifest import hlsl_manifest_data
 from matc.backends.hlsl.names import HLSL_INTRINSICS, HLSL_KEYWORDS
 from matc.backends.wgsl import generate as generate_wgsl
+from matc.passes import PassOptions
 
 
 def _spirv_val(spv: bytes) -> str:
@@ -149,6 +154,18 @@ HLSL = GpuTarget(
 
 class TestHlsl(TargetCases):
     target = HLSL
+
+
+def test_length_edges_on_hlsl() -> None:
+    """tests/test_node_edges_reduction.py's length edges, four lanes a draw."""
+
+    def run(type_name: str, cases: Sequence[Lane]) -> list[float]:
+        passes = PassOptions(narrow=False)
+        shader, _ = focus(HLSL, lanes_material("length", type_name), "v", passes)
+        lanes = value(HLSL, shader, lane_params("length", cases))
+        return [float(v) for v in lanes[: len(cases)]]
+
+    check_length_edges(run)
 
 
 def test_the_cbuffer_has_the_wgsl_buffers_layout() -> None:

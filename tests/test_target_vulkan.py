@@ -42,6 +42,7 @@ from test_node_edges_property import _arity as property_arity
 from test_node_edges_property import _as_float32 as as_float32
 from test_node_edges_property import _node_material as property_material
 from test_node_edges_property import _specials as property_specials
+from test_node_edges_reduction import Lane, check_length_edges, lane_params, lanes_material
 from test_numerics_gpu import CANCEL, CHAIN, MASKED, U, _fragments
 from test_reference import COUNT, MASK_BAND, TOLERANCE, random_fragments
 from wgpu_harness import Texture, count_spirv_instructions, device, render_spirv
@@ -431,7 +432,12 @@ def test_the_real_vertex_stage_agrees_with_the_harness(vulkan: Any) -> None:
 
 
 def _focus(node: str, type_name: str) -> Shaders:
-    analysis = analyse(Source("edge.mat", _node_material(node, type_name)))
+    return _focus_text(_node_material(node, type_name))
+
+
+def _focus_text(text: str) -> Shaders:
+    """The shaders of the material's binding `v`, written raw (no lighting)."""
+    analysis = analyse(Source("edge.mat", text))
     typed = analysis.typed[0]
     assert typed is not None and not analysis.has_errors
     focused = focus_on(typed, "v")
@@ -460,6 +466,18 @@ def test_edges_on_vulkan(node: str, vulkan: Any) -> None:
             single = run_fragments_vulkan(scalar, one, Scene(params=single_in))[0][0, 0]
             for got in (float(lanes[lane]), float(single), apply_reference(node, args)):
                 assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
+
+
+def test_length_edges_on_vulkan(vulkan: Any) -> None:
+    """tests/test_node_edges_reduction.py's length edges, four lanes a draw."""
+
+    def run(type_name: str, cases: Sequence[Lane]) -> list[float]:
+        shaders = _focus_text(lanes_material("length", type_name))
+        scene = Scene(params=lane_params("length", cases))
+        lanes = run_fragments_vulkan(shaders, Fragments.make(1), scene)[0][0]
+        return [float(v) for v in lanes[: len(cases)]]
+
+    check_length_edges(run)
 
 
 def _close(got: float, want: float, relative: float) -> bool:

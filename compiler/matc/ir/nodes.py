@@ -263,6 +263,25 @@ def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
         return r(np.sum(r(a * b), axis=-1, keepdims=True))
 
 
+# length's helpers sum the squares again at 2^-80 (or 2^80) of the vector's
+# size where their sum is past LENGTH_HUGE (or under LENGTH_TINY, where squares
+# flushed to 0 would be more than 2^-23 of it), and scale the root back: a
+# power of two is exact, so the result is the length wherever it is in range.
+LENGTH_HUGE, LENGTH_TINY = 1.0e38, 1.0e-30
+LENGTH_DOWN, LENGTH_UP = 2.0**-80, 2.0**80
+
+
+def _length(x: FloatArray) -> FloatArray:
+    """sqrt(x.x^2 + x.y^2 + ...) of the components scaled by the largest size
+    (so no square overflows or underflows, even in float64), rounded to the
+    float32 range: inf only where the length itself is past it."""
+    r = float32_range
+    with np.errstate(all="ignore"):
+        size = np.max(np.abs(x), axis=-1, keepdims=True)  # NaN where a component is
+        scale = np.where((size > 0.0) & np.isfinite(size), size, 1.0)
+        return r(scale * np.sqrt(np.sum(np.square(x / scale), axis=-1, keepdims=True)))
+
+
 def _arith(op: Callable[..., FloatArray]) -> Evaluate:
     """An IEEE numpy operation, quiet about overflow (the result says it)."""
 
@@ -420,6 +439,19 @@ NODES: tuple[NodeDef, ...] = (
         "IEEE: a product or the sum that overflows gives ±inf; inf * 0, and products that "
         "overflow with opposite signs, give NaN, which the final colour maps to 0.",
         _dot,
+        shape=REDUCTION,
+    ),
+    _math(
+        "length",
+        (Port("x", doc="the vector"),),
+        "The length sqrt(x.x * x.x + x.y * x.y + ...): a float; of a float, abs(x).",
+        "Defined everywhere and never overflowing on the way: where the squares would "
+        "overflow or underflow the 32-bit range, the vector is scaled by a power of two "
+        "first, so length(vec2(3e20, 4e20)) = 5e20 and length(vec2(3e-30, 4e-30)) = 5e-30. "
+        "+inf only where the length itself is past the range (a component is ±inf, or "
+        "length(vec2(3e38, 3e38))); NaN where a component is NaN, which the final colour "
+        "maps to 0. A subnormal component may be read as 0 by a GPU.",
+        _length,
         shape=REDUCTION,
     ),
     NodeDef(

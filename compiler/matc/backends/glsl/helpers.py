@@ -10,6 +10,10 @@ from matc.backends.glsl.literals import equal, glsl_float, greater, one, zero
 from matc.backends.helpers import Helper
 from matc.ir.nodes import (
     FRACT_INTEGER_LIMIT,
+    LENGTH_DOWN,
+    LENGTH_HUGE,
+    LENGTH_TINY,
+    LENGTH_UP,
     LERP_DOWN,
     LERP_HUGE,
     LERP_UP,
@@ -124,4 +128,29 @@ LERP = Helper(
     "x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term "
     "overflows, the same at 2^-64 of the size, scaled back",
     _lerp_body,
+)
+
+
+def _length_body(w: int) -> str:
+    """sqrt(dot(x, x)), which overflows where the squares do (length(vec2(3e20,
+    4e20)) is 5e20) and loses the squares that underflow: there, the same at
+    2^-80 (or 2^80) of the size, scaled back (exact: a power of two)."""
+    if w == 1:
+        return "return abs(x);"
+    huge, tiny = glsl_float(LENGTH_HUGE), glsl_float(LENGTH_TINY)
+    down, up = glsl_float(LENGTH_DOWN), glsl_float(LENGTH_UP)
+    return (
+        "float d = dot(x, x);  // inf or NaN where a component is\n"
+        f"    if (d > {huge}) return length(x * {down}) * {up};\n"
+        f"    if (d < {tiny}) return length(x * {up}) * {down};\n"
+        "    return sqrt(d);"
+    )
+
+
+LENGTH = Helper(
+    "matc_length",
+    ("x",),
+    "sqrt(dot(x, x)) without overflow or underflow in the squares",
+    _length_body,
+    reduces=True,
 )

@@ -61,6 +61,7 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "clamp": Implementation("min(max({0}, {1}), {2})"),
     "lerp": _guarded(helpers.LERP),
     "dot": _call2("dot"),  # IEEE, as the node: GLSL's dot takes two floats too
+    "length": _guarded(helpers.LENGTH),  # GLSL's length overflows where the squares do
     ir.TEXTURE: Implementation("texture({sampler}, {0})"),
     ir.TEXCOORD: Implementation("TexCoord"),
     **{v: Implementation(f"{v}({{args}})") for v in ir.VECTORS},

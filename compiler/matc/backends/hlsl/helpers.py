@@ -15,6 +15,10 @@ from matc.backends.helpers import Helper
 from matc.backends.hlsl.literals import bool_type, hlsl_float, hlsl_type, splat
 from matc.ir.nodes import (
     FRACT_INTEGER_LIMIT,
+    LENGTH_DOWN,
+    LENGTH_HUGE,
+    LENGTH_TINY,
+    LENGTH_UP,
     LERP_DOWN,
     LERP_HUGE,
     LERP_UP,
@@ -132,6 +136,30 @@ LERP = Helper(
     " term overflows, the same at 2^-64 of the size, scaled back",
     _lerp_body,
     needs=(ISNAN,),
+)
+
+
+def _length_body(w: int) -> str:
+    """As the GLSL helper: sqrt(dot(x, x)), and where the squares overflow or
+    underflow, the same at 2^-80 (or 2^80) of the size, scaled back (exact)."""
+    if w == 1:
+        return "return abs(x);"
+    huge, tiny = hlsl_float(LENGTH_HUGE), hlsl_float(LENGTH_TINY)
+    down, up = hlsl_float(LENGTH_DOWN), hlsl_float(LENGTH_UP)
+    return (
+        "float d = dot(x, x);  // inf or NaN where a component is\n"
+        f"    if (d > {huge}) {{ return length(x * {down}) * {up}; }}\n"
+        f"    if (d < {tiny}) {{ return length(x * {up}) * {down}; }}\n"
+        "    return sqrt(d);"
+    )
+
+
+LENGTH = Helper(
+    "matc_length",
+    ("x",),
+    "sqrt(dot(x, x)) without overflow or underflow in the squares",
+    _length_body,
+    reduces=True,
 )
 
 # The identity, never folded: an operation whose operands are all constants reads

@@ -15,6 +15,10 @@ from matc.backends import helpers as shared
 from matc.backends.wgsl.literals import splat, wgsl_float, wgsl_type
 from matc.ir.nodes import (
     FRACT_INTEGER_LIMIT,
+    LENGTH_DOWN,
+    LENGTH_HUGE,
+    LENGTH_TINY,
+    LENGTH_UP,
     LERP_DOWN,
     LERP_HUGE,
     LERP_UP,
@@ -144,6 +148,30 @@ LERP = Helper(
     "overflows, the same at 2^-64 of the size, scaled back",
     _lerp_body,
     needs=(ISNAN,),
+)
+
+
+def _length_body(w: int) -> str:
+    """As the GLSL helper: sqrt(dot(x, x)), and where the squares overflow or
+    underflow, the same at 2^-80 (or 2^80) of the size, scaled back (exact)."""
+    if w == 1:
+        return "return abs(x);"
+    huge, tiny = wgsl_float(LENGTH_HUGE), wgsl_float(LENGTH_TINY)
+    down, up = wgsl_float(LENGTH_DOWN), wgsl_float(LENGTH_UP)
+    return (
+        "let d = dot(x, x);  // inf or NaN where a component is\n"
+        f"    if (d > {huge}) {{ return length(x * {down}) * {up}; }}\n"
+        f"    if (d < {tiny}) {{ return length(x * {up}) * {down}; }}\n"
+        "    return sqrt(d);"
+    )
+
+
+LENGTH = Helper(
+    "matc_length",
+    ("x",),
+    "sqrt(dot(x, x)) without overflow or underflow in the squares",
+    _length_body,
+    reduces=True,
 )
 
 # The identity, never folded: an operation whose operands are all constants reads

@@ -63,6 +63,7 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "lerp": _guarded(helpers.LERP),
     # a reduction; WGSL's dot takes vectors only: of two floats, their product
     "dot": Implementation("dot({0}, {1})", scalar=Implementation("{0} * {1}", PREC_PRODUCT)),
+    "length": _guarded(helpers.LENGTH),  # the built-in overflows where the squares do
     ir.TEXTURE: Implementation("textureSample({texture}, {sampler}, {0})"),
     ir.TEXCOORD: Implementation("varyings.TexCoord"),
     **{v: Implementation(f"{v}f({{args}})") for v in ir.VECTORS},
