@@ -1,7 +1,11 @@
 # Build every example with pattern rules and the depfiles matc writes: touching
-# a texture rebuilds only the materials that read it.
-#   make -C examples MATC=path/to/matc
+# a texture, or a library a material imports (directly or not), rebuilds only
+# the materials that read it.
+#   make -C examples MATC=path/to/matc MATCFLAGS="-I ../shared"
+# Libraries (files of nodes only, which matc build refuses: E005) live in
+# folders below, so the wildcard does not build them on their own.
 MATC ?= matc
+MATCFLAGS ?=
 OUT ?= build
 SOURCES := $(sort $(wildcard *.mat))
 STAMPS := $(SOURCES:%.mat=$(OUT)/%.stamp)
@@ -10,7 +14,7 @@ all: $(STAMPS)
 
 # One .mat file may hold several materials, so a stamp stands for its outputs.
 $(OUT)/%.stamp: %.mat
-	$(MATC) build $< -o $(OUT) --depfile $(OUT)/$*.d -MT $@
+	$(MATC) build $(MATCFLAGS) $< -o $(OUT) --depfile $(OUT)/$*.d -MT $@
 	@touch $@
 
 clean:

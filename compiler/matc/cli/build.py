@@ -27,6 +27,7 @@ from matc.cli.common import (
     failed,
     missing_material,
     name_clashes,
+    nothing_to_build,
     print_reports,
     reports_of,
     unwritable,
@@ -34,7 +35,8 @@ from matc.cli.common import (
 from matc.cli.outputs import WriteError, depfile_text, make_problem, write_all
 from matc.diagnostics import Diagnostic
 from matc.driver import Compilation
-from matc.syntax.source import Source, Span
+from matc.syntax import tree as ast
+from matc.syntax.source import Source, SourceMap, Span
 
 
 @dataclass(frozen=True)
@@ -105,19 +107,27 @@ def build_files(
             source = compilation.analysis.source
             stem = os.path.splitext(os.path.basename(source.path))[0]
             targets = [to.rule_target] if to.rule_target else sorted(written)
-            inputs = [source.path, *sorted(_textures([compilation]))]
+            inputs = [source.path, *sorted(_read_too([compilation]))]
             rules[os.path.join(to.folder, f"{stem}.d")] = _Rule(targets, inputs)
     if to.depfile:
         targets = [to.rule_target] if to.rule_target else sorted(files)
-        inputs = sorted({c.analysis.source.path for c in compilations} | _textures(compilations))
+        inputs = sorted({c.analysis.source.path for c in compilations} | _read_too(compilations))
         rules[to.depfile] = _Rule(targets, inputs)
     problems = spirv_problems + _unexpressible(rules, compilations)
     files.update({p: depfile_text(r.targets, r.prerequisites) for p, r in rules.items()})
     return files, problems
 
 
-def _textures(compilations: Sequence[Compilation]) -> set[str]:
-    return {t for c in compilations for b in c.builds for t in b.textures}
+def _read_too(compilations: Sequence[Compilation]) -> set[str]:
+    """What the outputs depend on besides the input files: the files they
+    import (directly or not) and the textures they read."""
+    textures = {t for c in compilations for b in c.builds for t in b.textures}
+    return textures | {path for c in compilations for path in _imported(c)}
+
+
+def _imported(compilation: Compilation) -> tuple[str, ...]:
+    program = compilation.analysis.program
+    return () if program is None else program.dependencies()
 
 
 def _unexpressible(rules: dict[str, _Rule], compilations: Sequence[Compilation]) -> list[Report]:
@@ -133,18 +143,33 @@ def _unexpressible(rules: dict[str, _Rule], compilations: Sequence[Compilation])
     return list(reports.values())
 
 
-def _where_named(path: str, compilations: Sequence[Compilation]) -> tuple[Source, Span] | None:
-    """The texture call that names `path`, or 1:1 of the .mat file it is."""
+def _where_named(
+    path: str, compilations: Sequence[Compilation]
+) -> tuple[Source | SourceMap, Span] | None:
+    """The texture call that names `path`, the import that reads it, or 1:1
+    of the .mat file it is."""
     for compilation in compilations:
         source = compilation.analysis.source
         if source.path == path:
             return source, Span(0, 0)
+        statement = _import_of(path, compilation)
+        if statement is not None:
+            return compilation.analysis.sources, statement.path.span
         for build in compilation.builds:
             base = build.material.ir.source_dir or ""
             for node in build.material.ir.nodes:
                 if node.op == ir.TEXTURE and os.path.join(base, node.attr) == path:
                     return source, node.span
     return None
+
+
+def _import_of(path: str, compilation: Compilation) -> ast.Import | None:
+    """The import statement that first brought in the file at `path`."""
+    program = compilation.analysis.program
+    if program is None:
+        return None
+    found = next((f for f in program.files[1:] if f.source.path == path), None)
+    return None if found is None else program.import_of(Span(found.base, found.base))
 
 
 def write(files: dict[str, str | bytes], compilations: Sequence[Compilation]) -> list[Report]:
@@ -199,6 +224,7 @@ def cmd_build(args: argparse.Namespace) -> int:
         options = replace(options, target=DEFAULT_TARGET)
     results = compile_all(args.files, options)
     reports = reports_of(results) + missing_material(results, args.material)
+    reports += nothing_to_build(results)
     print_reports(reports, args.diagnostics_format)
     if failed(reports):
         return 1

@@ -4,13 +4,14 @@ the diagnostics, as `matc check`, `build` and `graph` all report them."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from matc.backends.glsl import DEFAULT_TARGET
 from matc.cli.outputs import WriteError
-from matc.diagnostics import Diagnostic, render_json, render_text
+from matc.diagnostics import CODES, Diagnostic, render_json, render_text
 from matc.driver import Compilation, CompileOptions, compile_source, load
 from matc.syntax.source import Source, SourceMap, Span
 
@@ -71,6 +72,11 @@ def compile_flags(sub: argparse.ArgumentParser) -> None:
     sub.add_argument("--material", metavar="NAME", help="only this material")
     sub.add_argument("-O0", action="store_true", help="no folding or shared subexpressions")
     sub.add_argument("--diagnostics-format", choices=("text", "json"), default="text")
+    include_flag(sub)
+
+
+def include_flag(sub: argparse.ArgumentParser) -> None:
+    """`-I DIR`, which every command that compiles takes (args.include)."""
     sub.add_argument(
         "-I",
         dest="include",
@@ -88,6 +94,31 @@ def compile_options(args: argparse.Namespace) -> CompileOptions:
         target=getattr(args, "target", DEFAULT_TARGET),
         include=tuple(getattr(args, "include", ())),
     )
+
+
+def nothing_to_build(results: Sequence[Compilation | Report]) -> list[Report]:
+    """E005 for each file that compiled but holds only custom nodes: `check`
+    accepts such a library, a command that must draw or write a material cannot."""
+    reports = []
+    for result in results:
+        if not isinstance(result, Compilation) or result.builds or not result.ok:
+            continue
+        tree = result.analysis.tree
+        if tree.materials or not tree.nodes:
+            continue  # --material picked none (E029), or E005 is the driver's already
+        source = result.analysis.source
+        names = ", ".join(n.name.text for n in tree.nodes)
+        notes = (
+            f"it holds only custom nodes ({names}): a library for other files to import",
+            'import it from a file with a material: import "' + _base_name(source) + '"',
+        )
+        problem = Diagnostic("E005", Span(0, len(source.text)), CODES["E005"][1], notes=notes)
+        reports.append(Report(result.analysis.sources, (problem,)))
+    return reports
+
+
+def _base_name(source: Source) -> str:
+    return os.path.basename(source.path) or "library.mat"
 
 
 def name_clashes(compilations: Sequence[Compilation]) -> list[Report]:

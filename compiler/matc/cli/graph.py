@@ -89,7 +89,8 @@ def _write_bytes(path: str, data: bytes) -> int:
 
 def _compile(args: argparse.Namespace) -> Compilation | None:
     """Compile FILE.mat, printing its diagnostics; None when there was an error."""
-    results = compile_all([args.file], CompileOptions(material=args.material))
+    options = CompileOptions(material=args.material, include=tuple(args.include))
+    results = compile_all([args.file], options)
     reports = reports_of(results) + missing_material(results, args.material)
     print_reports(reports, "text")
     if failed(reports):

@@ -8,6 +8,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from matc.cli.common import include_flag
+
 FORMATS = ("svg", "png", "dot", "json")
 
 
@@ -18,6 +20,7 @@ def add_graph_parsers(commands: Any) -> None:
     )
     graph.add_argument("file", metavar="FILE.mat")
     graph.add_argument("--material", metavar="NAME", help="only this material (default: all)")
+    include_flag(graph)
     graph.add_argument(
         "-o",
         "--output",

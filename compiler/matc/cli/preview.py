@@ -13,7 +13,9 @@ from typing import Any
 from matc.cli.common import (
     compile_all,
     failed,
+    include_flag,
     missing_material,
+    nothing_to_build,
     print_reports,
     reports_of,
     unwritable,
@@ -32,6 +34,7 @@ def add_parser(commands: Any) -> None:
         help="a .mat file, or a manifest that matc build wrote",
     )
     preview.add_argument("--material", metavar="NAME", help="which material (default: first)")
+    include_flag(preview)
     preview.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.gif")
     preview.add_argument(
         "--mesh", default="sphere", choices=("sphere", "cube", "cylinder", "teapot", "plane")
@@ -138,8 +141,10 @@ def cmd_preview(args: argparse.Namespace) -> int:
     if args.file.endswith(".json"):
         material = built_from_manifest(args.file)
     else:
-        results = compile_all([args.file], CompileOptions(material=args.material))
+        options = CompileOptions(material=args.material, include=tuple(args.include))
+        results = compile_all([args.file], options)
         reports = reports_of(results) + missing_material(results, args.material)
+        reports += nothing_to_build(results)
         print_reports(reports, "text")
         if failed(reports):
             return 1
