@@ -251,20 +251,26 @@ def attach_docs(
     items: tuple[ast.Item, ...], comments: tuple[ast.Comment, ...], text: str
 ) -> tuple[ast.Item, ...]:
     """Each custom node with the `///` lines right above it (nothing but space
-    between them) as its documentation, without the slashes."""
+    between them) as its documentation, without the slashes. One sweep: items
+    and comments both come in source order."""
     if not any(isinstance(item, ast.NodeDef) for item in items):
         return items
     docs = [c for c in comments if c.text.startswith("///")]
     out: list[ast.Item] = []
+    after = 0  # the docs before this index lie before the previous item
     for item in items:
-        if isinstance(item, ast.NodeDef) and docs:
+        if isinstance(item, ast.NodeDef):
+            first = after
+            while first < len(docs) and docs[first].span.end <= item.span.start:
+                first += 1
             lines: list[str] = []
             end = item.span.start
-            for comment in reversed([c for c in docs if c.span.end <= end]):
+            for comment in reversed(docs[after:first]):
                 if text[comment.span.end : end].strip():
                     break
                 lines.append(comment.text[3:].strip())
                 end = comment.span.start
+            after = first
             if lines:
                 item = replace(item, doc="\n".join(reversed(lines)))
         out.append(item)
