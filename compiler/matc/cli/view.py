@@ -9,10 +9,9 @@ import sys
 import webbrowser
 from typing import Any
 
-from matc.cli.common import missing_material
+from matc.cli.common import include_flag, missing_material, nothing_to_build, print_reports
 from matc.diagnostics import render_text
 from matc.driver import Compilation
-from matc.syntax.source import Source
 from matc.view.texture_files import MAX_TEXTURE_BYTES
 
 DEFAULT_PORT = 8137
@@ -45,6 +44,7 @@ def add_view_parser(commands: Any) -> None:
         default=[],
         help="also serve textures from DIR (repeatable; by default only the .mat file's folder)",
     )
+    include_flag(view)
     view.add_argument("--open", action="store_true", help="open the page in the web browser")
     view.add_argument(
         "--export", metavar="OUT.html", help="write one self-contained page instead of serving"
@@ -52,17 +52,20 @@ def add_view_parser(commands: Any) -> None:
     view.set_defaults(run=run_view)
 
 
-def _missing_material(source: Source, compilation: Compilation, wanted: str | None) -> bool:
-    """E029 as build and check report it (a file with errors says those instead)."""
-    reports = missing_material([compilation], wanted) if compilation.ok else []
-    for problem in (d for r in reports for d in r.diagnostics):
-        sys.stderr.write(render_text(source, problem) + "\n")
+def _cannot_show(compilation: Compilation, wanted: str | None) -> bool:
+    """E029 as build and check report it, or E005 for a file of nodes only (a
+    file with errors says those instead)."""
+    if not compilation.ok:
+        return False
+    reports = missing_material([compilation], wanted) or nothing_to_build([compilation])
+    print_reports(reports, "text")
     return bool(reports)
 
 
-def _print_diagnostics(source: Source, compilation: Compilation) -> None:
+def _print_diagnostics(compilation: Compilation) -> None:
+    sources = compilation.analysis.sources
     for diagnostic in compilation.diagnostics:
-        sys.stderr.write(render_text(source, diagnostic) + "\n")
+        sys.stderr.write(render_text(sources, diagnostic) + "\n")
 
 
 def run_view(args: argparse.Namespace) -> int:
@@ -72,13 +75,14 @@ def run_view(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from matc.cli.common import print_reports, unwritable
+    from matc.cli.common import unwritable
     from matc.cli.outputs import write_all
     from matc.view.export import export_page
+    from matc.view.payload import ViewOptions
 
-    source, compilation, html = export_page(args.file, args.material)
-    _print_diagnostics(source, compilation)
-    if html is None or _missing_material(source, compilation, args.material):
+    _, compilation, html = export_page(args.file, args.material, ViewOptions(tuple(args.include)))
+    _print_diagnostics(compilation)
+    if html is None or _cannot_show(compilation, args.material):
         return 1
     error = write_all({args.export: html})
     if error is not None:  # E031, as matc build reports it
@@ -90,13 +94,12 @@ def _export(args: argparse.Namespace) -> int:
 def _serve(args: argparse.Namespace) -> int:
     from matc.view.server import LiveMaterial, Snapshot, ViewServer, serve
 
-    live = LiveMaterial(args.file, args.material, tuple(args.allow_dir))
+    live = LiveMaterial(args.file, args.material, tuple(args.allow_dir), tuple(args.include))
     compilation = live.snapshot.compilation
-    source = compilation.analysis.source
     if not os.path.isfile(args.file):
-        _print_diagnostics(source, compilation)  # E004: cannot read it
+        _print_diagnostics(compilation)  # E004: cannot read it
         return 1
-    if _missing_material(source, compilation, args.material):
+    if _cannot_show(compilation, args.material):
         return 1
 
     def report(snapshot: Snapshot) -> None:

@@ -14,12 +14,14 @@ from matc.driver import Compilation
 from matc.preview.meshes import MESHES
 from matc.syntax.source import Source
 from matc.view.page import data_uri, inline_page
-from matc.view.payload import compile_for_view, mesh_buffer, view_document
+from matc.view.payload import ViewOptions, compile_for_view, mesh_buffer, view_document
 
 
-def export_page(path: str, material: str | None) -> tuple[Source, Compilation, str | None]:
+def export_page(
+    path: str, material: str | None, options: ViewOptions | None = None
+) -> tuple[Source, Compilation, str | None]:
     """The page's HTML, or None when the file does not compile."""
-    source, compilation = compile_for_view(path, material)
+    source, compilation = compile_for_view(path, material, options or ViewOptions())
     if not compilation.ok:
         return source, compilation, None
     # No server to ask: every node preview's program goes in the page.

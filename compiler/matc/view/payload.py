@@ -19,7 +19,11 @@ built here; only the way it travels and the texture URLs differ.
         "nodes": [{"name", "type", "line", "program": PROGRAM}],  # per-binding previews;
                                       # "program" only in exported pages: else the page
                                       # asks (GET node?material=M&name=N, or a
-                                      # {type: "node"} message in VS Code)
+                                      # {type: "node"} message in VS Code). A binding
+                                      # inside a custom node, at one call, is named
+                                      # "@K.NAME" (driver.find_binding) and has
+                                      # "label" and "call": {"index", "node", "binding"};
+                                      # its line is the call's
       }],
       "meshes": ["sphere", "cube", "cylinder", "teapot", "plane"],
       "scene": {"camera": {"yaw", "pitch", "distance", "fov"},   # matc.scene.PREVIEW:
@@ -44,7 +48,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from dataclasses import asdict, replace
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -52,12 +56,14 @@ import numpy as np
 from matc import __version__, ir
 from matc.backends.glsl import GlslOptions, generate
 from matc.backends.shader_interface import UniformParam
-from matc.diagnostics import render_text
+from matc.diagnostics import Diagnostic, render_text
 from matc.driver import (
     Analysis,
     Compilation,
     CompileOptions,
+    Files,
     MaterialBuild,
+    binding_address,
     compile_source,
     load,
     preview_build,
@@ -65,7 +71,7 @@ from matc.driver import (
 from matc.ir.types import type_name
 from matc.preview.meshes import MESHES, get_mesh
 from matc.scene import PREVIEW, Scene
-from matc.syntax.source import Source
+from matc.syntax.source import IMPORTED_BASE, Source
 
 FORMAT = "matc-view"
 VERSION = 1
@@ -75,19 +81,30 @@ TARGET = "glsl300es"
 TextureUrl = Callable[[str, str], str]
 
 
-def compile_for_view(path: str, material: str | None = None) -> tuple[Source, Compilation]:
+@dataclass(frozen=True)
+class ViewOptions:
+    include: tuple[str, ...] = ()  # -I DIRs: where imports are looked for
+    files: Files = Files()  # how imports are read (a live viewer keeps a cache)
+
+
+def compile_for_view(
+    path: str, material: str | None = None, options: ViewOptions = ViewOptions()
+) -> tuple[Source, Compilation]:
     """The file compiled for WebGL2 (and read from disk now)."""
     source, problem = load(path)
-    compilation = compile_text_for_view(source, material)
+    compilation = compile_text_for_view(source, material, options)
     if problem is not None:  # unreadable: the read's diagnostic says all there is to say
         analysis = replace(compilation.analysis, checked=(), typed=(), diagnostics=(problem,))
         compilation = Compilation(analysis)
     return source, compilation
 
 
-def compile_text_for_view(source: Source, material: str | None = None) -> Compilation:
+def compile_text_for_view(
+    source: Source, material: str | None = None, options: ViewOptions = ViewOptions()
+) -> Compilation:
     """A text compiled for WebGL2: an editor's unsaved buffer, say."""
-    return compile_source(source, CompileOptions(target=TARGET, material=material))
+    compile_options = CompileOptions(target=TARGET, material=material, include=options.include)
+    return compile_source(source, compile_options, options.files)
 
 
 def mesh_buffer(name: str) -> bytes:
@@ -115,14 +132,15 @@ def view_document(
     programs are left out unless asked for: a material of 1,000 bindings would
     compile 1,000 more programs (seconds, megabytes) on every save, and the
     page asks for the one the user picks (node_program)."""
+    sources = compilation.analysis.sources
     diagnostics = [
         {
             "severity": d.severity.value,
             "code": d.code,
             "message": d.message,
-            "line": source.line_col(d.span.start)[0],
-            "column": source.line_col(d.span.start)[1],
-            "text": render_text(source, d),
+            "line": source.line_col(_in_this_file(d))[0],
+            "column": source.line_col(_in_this_file(d))[1],
+            "text": render_text(sources, d),
         }
         for d in compilation.diagnostics
     ]
@@ -143,6 +161,14 @@ def view_document(
         "meshes": list(MESHES),
         "scene": scene_document(PREVIEW),
     }
+
+
+def _in_this_file(diagnostic: Diagnostic) -> int:
+    """Where in the viewed file a diagnostic is: its own place, or for one in
+    an imported file the import that brought it in (the page reveals lines of
+    this file only); the start of the file when no note says."""
+    spans = [diagnostic.span, *(r.span for r in diagnostic.related)]
+    return next((s.start for s in spans if s.start < IMPORTED_BASE), 0)
 
 
 def scene_document(scene: Scene) -> dict[str, Any]:
@@ -189,9 +215,43 @@ def node_program(
     return _program(build, texture_url, raw_output=True)
 
 
-def _previewable(typed: ir.TypedMaterial) -> dict[str, ir.Binding]:
-    """The bindings a node preview can draw: every one with a value type."""
-    return {b.name: b for b in typed.ir.bindings if typed.ir.nodes[b.node].width in (1, 2, 3, 4)}
+def _previewable(typed: ir.TypedMaterial) -> dict[str, tuple[int, ir.Binding]]:
+    """The bindings a node preview can draw, by address (driver.find_binding),
+    each with its call (-1: the material's own): every one with a value type,
+    the material's own first, then each custom node call's body bindings."""
+    found = {b.name: (-1, b) for b in typed.ir.bindings}
+    for index, call in enumerate(typed.ir.calls):
+        found.update((binding_address(index, b.name), (index, b)) for b in call.bindings)
+    return {k: v for k, v in found.items() if typed.ir.nodes[v[1].node].width in (1, 2, 3, 4)}
+
+
+def _outermost(material: ir.Material, call: int) -> ir.CallSite:
+    """The call in the material's own text that a (nested) call is inside."""
+    site = material.calls[call]
+    while site.parent >= 0:
+        site = material.calls[site.parent]
+    return site
+
+
+def _node_entry(
+    source: Source, typed: ir.TypedMaterial, address: str, call: int, binding: ir.Binding
+) -> dict[str, Any]:
+    """A node preview the page lists: a call's binding is shown, and revealed,
+    at the line of the call in this file (its body may be in another)."""
+    entry: dict[str, Any] = {
+        "name": address,
+        "type": type_name(typed.ir.nodes[binding.node].width),
+        "line": source.line_col(binding.span.start)[0],
+    }
+    if call >= 0:
+        site = typed.ir.calls[call]
+        entry["line"] = source.line_col(_outermost(typed.ir, call).span.start)[0]
+        entry["call"] = {"index": call, "node": site.node, "binding": binding.name}
+        # Numbered among the calls of the same node (from 1), for people; the
+        # address keeps the index into all calls (nested ones too).
+        ordinal = 1 + sum(c.node == site.node for c in typed.ir.calls[:call])
+        entry["label"] = f"{site.node}#{ordinal}.{binding.name}"
+    return entry
 
 
 def _material(
@@ -205,14 +265,10 @@ def _material(
     desktop = generate(build.material, source, __version__, GlslOptions())
     blend = {"mode": m.blend, **({"cutoff": float(m.cutoff or 0.0)} if m.blend == "masked" else {})}
     nodes = []
-    for binding in _previewable(typed).values():
-        entry: dict[str, Any] = {
-            "name": binding.name,
-            "type": type_name(typed.ir.nodes[binding.node].width),
-            "line": source.line_col(binding.span.start)[0],
-        }
+    for address, (call, binding) in _previewable(typed).items():
+        entry = _node_entry(source, typed, address, call, binding)
         if node_programs:
-            focused = preview_build(typed, binding.name, source, TARGET)
+            focused = preview_build(typed, address, source, TARGET)
             assert focused is not None
             entry["program"] = _program(focused, texture_url, raw_output=True)
         nodes.append(entry)

@@ -1,12 +1,13 @@
 """`matc view FILE.mat`: the viewer page on a local HTTP server, live.
 
-A watcher thread polls the .mat file and every texture its materials read; on
-a change it recompiles and pushes the new document to every open page over
-Server-Sent Events. The server answers only its own routes:
+A watcher thread polls the .mat file, every file it imports and every texture
+its materials read; on a change it recompiles and pushes the new document to
+every open page over Server-Sent Events. The server answers only its own routes:
 
     /                 the page          /viewer.js, /viewer.css   its assets
     /events           the documents (SSE)   /document   the current one (JSON)
     /node?material=M&name=N   a node preview's program, compiled on demand
+                      (N: a binding, or @K.NAME inside the K-th custom node call)
     /mesh/NAME.bin    a preview mesh (payload.mesh_buffer)
     /files/K/NAME     the K-th texture the current materials read
 
@@ -47,6 +48,7 @@ from matc.preview.meshes import MESHES
 from matc.view.page import ASSETS, asset, linked_page
 from matc.view.payload import (
     TextureUrl,
+    ViewOptions,
     compile_for_view,
     mesh_buffer,
     node_program,
@@ -111,9 +113,9 @@ class Snapshot:
 
     @property
     def diagnostics(self) -> list[str]:
-        """Rendered, for the terminal."""
-        source = self.compilation.analysis.source
-        return [render_text(source, d) for d in self.compilation.diagnostics]
+        """Rendered, for the terminal (each at its own file's line)."""
+        sources = self.compilation.analysis.sources
+        return [render_text(sources, d) for d in self.compilation.diagnostics]
 
     def node_program(self, material: str, binding: str) -> bytes | None:
         """A node preview's program (JSON), compiled when the page asks for it."""
@@ -122,22 +124,33 @@ class Snapshot:
 
 
 class LiveMaterial:
-    """The current snapshot of one .mat file, rebuilt when it or a texture changes."""
+    """The current snapshot of one .mat file, rebuilt when it, a file it
+    imports or a texture changes."""
 
     def __init__(
-        self, path: str, material: str | None = None, allow_dirs: tuple[str, ...] = ()
+        self,
+        path: str,
+        material: str | None = None,
+        allow_dirs: tuple[str, ...] = (),
+        include: tuple[str, ...] = (),
     ) -> None:
         self.path = path  # as the user wrote it: diagnostics name it so
         self._absolute = os.path.abspath(path)
         self.material = material
         self.folders = allowed_folders(path, allow_dirs)  # textures are served from these
+        # No FileCache kept between compiles: each save of a library would add
+        # a parse to it for as long as the viewer runs.
+        self._options = ViewOptions(include)
         self._changed = threading.Condition()
-        self.snapshot = self._build(0)
+        self.snapshot = self._build(0, {})
 
-    def _build(self, generation: int) -> Snapshot:
-        # Stamped before the read, so no change is missed.
-        watched = {self._absolute: _stamp(self._absolute)}
-        source, compilation = compile_for_view(self.path, self.material)
+    def _build(self, generation: int, imported: dict[str, Stamp]) -> Snapshot:
+        """`imported`: the stamps of the files the last compile imported, taken
+        before it read them, so a change made during this compile is not missed."""
+        watched = {self._absolute: _stamp(self._absolute), **imported}
+        source, compilation = compile_for_view(self.path, self.material, self._options)
+        for path in _imported_files(compilation):  # new imports: stamped after the read
+            watched.setdefault(path, _stamp(path))
         # Every texture the file names, indexed now: a node preview compiled later
         # may read one the lit shader left out.
         textures = tuple(referenced_textures(compilation))
@@ -174,7 +187,8 @@ class LiveMaterial:
         return any(_stamp(path) != stamp for path, stamp in self.snapshot.watched.items())
 
     def rebuild(self) -> Snapshot:
-        snapshot = self._build(self.snapshot.generation + 1)
+        known = _imported_files(self.snapshot.compilation)
+        snapshot = self._build(self.snapshot.generation + 1, {p: _stamp(p) for p in known})
         with self._changed:
             self.snapshot = snapshot
             self._changed.notify_all()
@@ -189,6 +203,12 @@ class LiveMaterial:
         with self._changed:
             self._changed.wait_for(lambda: self.snapshot.generation > generation, timeout)
             return self.snapshot
+
+
+def _imported_files(compilation: Compilation) -> list[str]:
+    """Absolute paths of every file the compile imported (directly or not)."""
+    program = compilation.analysis.program
+    return [] if program is None else [os.path.abspath(p) for p in program.dependencies()]
 
 
 def _rejected(compilation: Compilation) -> set[str]:

@@ -2004,7 +2004,7 @@
       ui.nodeSelect.textContent = "";
       ui.nodeSelect.appendChild(h("option", { value: "", text: "Lit output" }));
       nodes.forEach(function (node) {
-        ui.nodeSelect.appendChild(h("option", { value: node.name, text: node.name + " : " + node.type }));
+        ui.nodeSelect.appendChild(h("option", { value: node.name, text: (node.label || node.name) + " : " + node.type }));
       });
     }
     ui.nodeSelect.value = this.nodeName || "";
