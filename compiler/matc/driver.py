@@ -199,8 +199,26 @@ def _build(lean: ir.TypedMaterial, source: Source, options: GlslOptions) -> Mate
 
 def focus_on(material: ir.TypedMaterial, binding: str) -> ir.TypedMaterial | None:
     """The material reduced to one binding's value, as an unlit colour: what a
-    node editor's per-node preview shows. None when there is no such binding."""
-    found = next((b for b in material.ir.bindings if b.name == binding), None)
+    node editor's per-node preview shows. `binding` is a find_binding address.
+    None when there is no such binding."""
+    found = find_binding(material.ir, binding)
+def binding_address(call: int, name: str) -> str:
+    """How a preview names a binding inside a custom node at one call site:
+    `@K.NAME`, K its index in Material.calls (no binding name starts with @)."""
+    return f"@{call}.{name}"
+
+
+def find_binding(material: ir.Material, address: str) -> ir.Binding | None:
+    """The binding a preview names: the material's own `NAME`, or `@K.NAME`,
+    the body's binding NAME at the call Material.calls[K]."""
+    if not address.startswith("@"):
+        return next((b for b in material.bindings if b.name == address), None)
+    index, _, name = address[1:].partition(".")
+    if not (index.isascii() and index.isdigit()) or int(index) >= len(material.calls):
+        return None
+    return next((b for b in material.calls[int(index)].bindings if b.name == name), None)
+
+
     if found is None:
         return None
     focused = replace(
