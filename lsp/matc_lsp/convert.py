@@ -1,16 +1,20 @@
 """Compiler data to LSP types, and LSP positions to offsets. LSP counts
 characters in UTF-16 code units; the compiler's spans count Python characters
-(code points). Lines and characters here are 0-based, as LSP's."""
+(code points). Lines and characters here are 0-based, as LSP's. A span of a
+program (matc.syntax.source.SourceMap) may lie in an imported file: it becomes
+that file's URI and a range in its text (`lsp_location`)."""
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Sequence
 
 from lsprotocol import types
+from pygls.uris import from_fs_path
 
 from matc.diagnostics import Diagnostic, Severity
-from matc.syntax.source import Source, Span
+from matc.syntax.source import Source, SourceMap, Span, source_map
 
 
 def _utf16(text: str) -> int:
@@ -41,7 +45,24 @@ def offset_of(source: Source, position: types.Position) -> int:
     return starts[position.line] + len(text)
 
 
-def to_lsp_diagnostic(source: Source, diagnostic: Diagnostic, uri: str) -> types.Diagnostic:
+def file_uri(path: str) -> str:
+    """The `file:` URI of a path (an imported file's, as editors open it)."""
+    return from_fs_path(os.path.abspath(path)) or path
+
+
+def lsp_location(sources: SourceMap, span: Span, main_uri: str) -> types.Location:
+    """Where a program span is: `main_uri` for the main file, else the imported file's URI."""
+    source, start = sources.locate(span.start)
+    local = Span(start, start + (span.end - span.start))
+    uri = main_uri if source is sources.main else file_uri(source.path)
+    return types.Location(uri=uri, range=lsp_range(source, local))
+
+
+def to_lsp_diagnostic(
+    source: Source | SourceMap, diagnostic: Diagnostic, uri: str
+) -> types.Diagnostic:
+    """A diagnostic of the main file (its notes may point into imported files)."""
+    sources = source_map(source)
     severity = (
         types.DiagnosticSeverity.Error
         if diagnostic.severity is Severity.ERROR
@@ -49,7 +70,7 @@ def to_lsp_diagnostic(source: Source, diagnostic: Diagnostic, uri: str) -> types
     )
     related = [
         types.DiagnosticRelatedInformation(
-            location=types.Location(uri=uri, range=lsp_range(source, r.span)), message=r.message
+            location=lsp_location(sources, r.span, uri), message=r.message
         )
         for r in diagnostic.related
     ]
@@ -57,7 +78,7 @@ def to_lsp_diagnostic(source: Source, diagnostic: Diagnostic, uri: str) -> types
     if diagnostic.suggestion is not None:
         message += f" (did you mean '{diagnostic.suggestion}'?)"
     return types.Diagnostic(
-        range=lsp_range(source, diagnostic.span),
+        range=lsp_range(sources.main, diagnostic.span),
         message=message,
         severity=severity,
         code=diagnostic.code,

@@ -9,19 +9,20 @@ from collections.abc import Sequence
 from lsprotocol import types
 
 from matc import ir
-from matc.driver import Analysis, analyse
+from matc.driver import Analysis, CompileOptions, Files, analyse
 from matc.ir.nodes import CALLABLE, PortKind
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import COMPONENT_SETS, TYPE_NAMES
 from matc.syntax import tree as ast
 from matc.syntax.source import Source, Span
-from matc_lsp import keywords, names, output_fields, textures
+from matc_lsp import custom_nodes, import_paths, keywords, names, output_fields, textures
 from matc_lsp.convert import lsp_range, offset_of
 from matc_lsp.signature import string_start
 
 
-def analysis_of(path: str, text: str) -> Analysis:
-    return analyse(Source(path or "untitled.mat", text))
+def analysis_of(path: str, text: str, files: Files | None = None) -> Analysis:
+    source = Source(path or "untitled.mat", text)
+    return analyse(source, CompileOptions(), files if files is not None else Files())
 
 
 def symbols(analysis: Analysis) -> list[types.DocumentSymbol]:
@@ -103,6 +104,9 @@ def hover(analysis: Analysis, position: types.Position, uri: str = "") -> types.
         if span != path.span:  # the node's name: its doc, then the image
             value = _node_doc(call.callee.text) + "\n\n---\n\n" + value
         return _markdown_hover(analysis.source, span, value)
+    custom = custom_nodes.hover(analysis, offset)
+    if custom is not None:
+        return _markdown_hover(analysis.source, *custom)
     word, span = _word_at(analysis.source.text, offset)
     if not word:
         return None
@@ -159,6 +163,8 @@ def completion(
     if string is not None and textures.names_a_file(text, string):
         folder = textures.document_folder(uri)
         return textures.path_completion(analysis.source, string, offset, folder)
+    if string is not None and import_paths.names_an_import(text, string):
+        return import_paths.completion(analysis.source, string, offset, uri)
     if string is not None or trigger in _PATH_TRIGGERS:
         # inside another string, or `/` typed in a comment or a division: nothing
         return types.CompletionList(is_incomplete=False, items=[])
@@ -205,6 +211,7 @@ def completion(
         )
         for name, node in sorted(CALLABLE.items())
     ]
+    items += custom_nodes.completion_items(analysis)
     items += [
         types.CompletionItem(label=name, kind=kind)
         for name, kind in _names_in_scope(analysis, offset)
@@ -242,10 +249,12 @@ def format_edits(analysis: Analysis) -> list[types.TextEdit] | None:
 
 
 def definition(analysis: Analysis, position: types.Position, uri: str) -> types.Location | None:
-    """Where the name under the cursor is bound in its material."""
-    found = names.name_at(analysis, offset_of(analysis.source, position))
+    """Where the name under the cursor is bound in its material, or the custom
+    node (in this file or an imported one) it calls."""
+    offset = offset_of(analysis.source, position)
+    found = names.name_at(analysis, offset)
     if found is None or not found.definitions:
-        return None
+        return custom_nodes.definition(analysis, offset, uri)
     return types.Location(uri=uri, range=lsp_range(analysis.source, found.definitions[0]))
 
 

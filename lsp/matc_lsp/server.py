@@ -15,17 +15,20 @@ from typing import Any
 from lsprotocol import types
 from pygls.exceptions import JsonRpcException
 from pygls.lsp.server import LanguageServer
+from pygls.uris import to_fs_path
 
 from matc import __version__
 from matc.driver import Analysis
-from matc_lsp import features, names, view
+from matc_lsp import features, names, node_names, view
 from matc_lsp.config import Config, parse_config
-from matc_lsp.convert import markup_for, plain_insert, to_lsp_diagnostic
+from matc_lsp.convert import markup_for, plain_insert
 from matc_lsp.document import LspLinesProtocol
 from matc_lsp.graph_view import GraphView, graph_view
 from matc_lsp.heap import IdleCollector, built_frozen
+from matc_lsp.imported import OpenText, ProgramFiles, publishable, real_path
 from matc_lsp.semantic import LEGEND, semantic_tokens
 from matc_lsp.signature import signature_help as _signature_help
+from matc_lsp.workspace_files import Documents, saved_analysis
 
 
 class _Protocol(LspLinesProtocol):
@@ -46,6 +49,14 @@ _startup_warnings: list[str] = []
 # the diagnostics of one version share it instead of re-analysing.
 _analyses: dict[str, tuple[int | None, str, Analysis]] = {}
 _retired: list[tuple[int | None, str, Analysis]] = []  # replaced, freed soon
+# The imported files' parses, shared by every analysis; who imports what.
+_program_files = ProgramFiles()
+
+
+def _open_text(ls: LanguageServer) -> OpenText:
+    """An open document's text by its real path: imports read unsaved edits."""
+    documents = list(ls.workspace.text_documents.values())
+    return {real_path(d.path): d.source for d in documents if d.path}.get
 
 
 def _analysis(ls: LanguageServer, uri: str) -> Analysis:
@@ -54,8 +65,10 @@ def _analysis(ls: LanguageServer, uri: str) -> Analysis:
     cached = _analyses.get(uri)
     if cached is not None and cached[0] == document.version and cached[1] == text:
         return cached[2]
-    analysis = built_frozen(lambda: features.analysis_of(document.path, text))
+    files = _program_files.files(_open_text(ls))
+    analysis = built_frozen(lambda: features.analysis_of(document.path, text, files))
     _analyses[uri] = (document.version, text, analysis)
+    _program_files.analysed(uri, analysis)
     if cached is not None:  # freeing it takes ~7 ms at 10,000 nodes: after the answer
         asyncio.get_running_loop().call_soon(_retired.clear)
         _retired.append(cached)
@@ -86,8 +99,35 @@ def initialize(ls: LanguageServer, params: types.InitializeParams) -> None:
 
 @server.feature(types.INITIALIZED)
 def initialized(ls: LanguageServer, params: types.InitializedParams) -> None:
+    """Startup warnings; a watch on .mat files where the client can add one."""
     _warn(ls, _startup_warnings)
     _startup_warnings.clear()
+    workspace = ls.client_capabilities.workspace
+    watching = workspace.did_change_watched_files if workspace else None
+    if watching and watching.dynamic_registration:
+        ls.client_register_capability(_WATCH_MAT_FILES)
+
+
+_WATCH_MAT_FILES = types.RegistrationParams(
+    registrations=[
+        types.Registration(
+            id="matc-watch-mat-files",
+            method=types.WORKSPACE_DID_CHANGE_WATCHED_FILES,
+            register_options=types.DidChangeWatchedFilesRegistrationOptions(
+                watchers=[types.FileSystemWatcher(glob_pattern="**/*.mat")]
+            ),
+        )
+    ]
+)
+
+
+@server.feature(types.WORKSPACE_DID_CHANGE_WATCHED_FILES)
+def did_change_watched_files(ls: LanguageServer, params: types.DidChangeWatchedFilesParams) -> None:
+    """A .mat file changed on disk: the documents importing it are analysed again."""
+    for change in params.changes:
+        path = to_fs_path(change.uri)
+        if path:
+            _refresh_importers(ls, path, "")
 
 
 @server.feature(types.WORKSPACE_DID_CHANGE_CONFIGURATION)
@@ -112,22 +152,41 @@ async def _publish_later(ls: LanguageServer, uri: str, delay: float) -> None:
     analysis = _analysis(ls, uri)
     if ls.workspace.get_text_document(uri).version != version:
         return  # edited meanwhile: the next analysis will publish
-    diagnostics = [to_lsp_diagnostic(analysis.source, d, uri) for d in analysis.diagnostics]
     ls.text_document_publish_diagnostics(
-        types.PublishDiagnosticsParams(uri=uri, version=version, diagnostics=diagnostics)
+        types.PublishDiagnosticsParams(
+            uri=uri, version=version, diagnostics=publishable(analysis, uri)
+        )
     )
+
+
+def _refresh_importers(ls: LanguageServer, path: str, uri: str, delay: float = 0.0) -> None:
+    """The open documents (other than `uri`) that import the file at `path`,
+    analysed again: what they call may have changed."""
+    for importer in _program_files.importers(path):
+        if importer != uri and importer in ls.workspace.text_documents:
+            _analyses.pop(importer, None)
+            _schedule(ls, importer, delay)
+
+
+def _document_path(ls: LanguageServer, uri: str) -> str:
+    return ls.workspace.get_text_document(uri).path or ""
 
 
 @server.feature(types.TEXT_DOCUMENT_DID_OPEN)
 def did_open(ls: LanguageServer, params: types.DidOpenTextDocumentParams) -> None:
-    """Diagnostics at once for a newly opened document."""
-    _schedule(ls, params.text_document.uri, 0.0)
+    """Diagnostics at once for a newly opened document (and for its importers,
+    which now read its text as the editor has it)."""
+    uri = params.text_document.uri
+    _schedule(ls, uri, 0.0)
+    _refresh_importers(ls, _document_path(ls, uri), uri)
 
 
 @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
 def did_change(ls: LanguageServer, params: types.DidChangeTextDocumentParams) -> None:
-    """Diagnostics once typing pauses."""
-    _schedule(ls, params.text_document.uri, _config.debounce_seconds)
+    """Diagnostics once typing pauses, of the document and of those importing it."""
+    uri = params.text_document.uri
+    _schedule(ls, uri, _config.debounce_seconds)
+    _refresh_importers(ls, _document_path(ls, uri), uri, _config.debounce_seconds)
 
 
 @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
@@ -139,13 +198,17 @@ def did_save(ls: LanguageServer, params: types.DidSaveTextDocumentParams) -> Non
 
 @server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
 def did_close(ls: LanguageServer, params: types.DidCloseTextDocumentParams) -> None:
-    """A closed document keeps no diagnostics."""
+    """A closed document keeps no diagnostics; its importers read the disk again."""
     uri = params.text_document.uri
     _analyses.pop(uri, None)
+    _program_files.forget(uri)
     waiting = _pending.pop(uri, None)
     if waiting is not None:
         waiting.cancel()
     ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
+    path = to_fs_path(uri)
+    if path:
+        _refresh_importers(ls, path, uri)
 
 
 @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
@@ -205,13 +268,32 @@ def definition(ls: LanguageServer, params: types.DefinitionParams) -> types.Loca
     return features.definition(analysis, params.position, params.text_document.uri)
 
 
+def _documents(ls: LanguageServer) -> Documents:
+    """The workspace's .mat files: the open ones as edited, the others as saved."""
+    opened = {u: (d.path or "", d.source) for u, d in ls.workspace.text_documents.items()}
+    folders = [to_fs_path(f.uri) for f in ls.workspace.folders.values()]
+    roots = [f for f in folders if f] or (
+        [ls.workspace.root_path] if ls.workspace.root_path else []
+    )
+    files = _program_files.files(_open_text(ls))
+    return Documents(opened, lambda u: _analysis(ls, u), saved_analysis(files), tuple(roots))
+
+
+def _origin(ls: LanguageServer, uri: str) -> node_names.WorkspaceFile:
+    return node_names.WorkspaceFile(uri, _analysis(ls, uri))
+
+
 @server.feature(types.TEXT_DOCUMENT_REFERENCES)
 def references(ls: LanguageServer, params: types.ReferenceParams) -> list[types.Location]:
-    """Every use of a binding or param."""
-    analysis = _analysis(ls, params.text_document.uri)
-    return features.references(
-        analysis, params.position, params.text_document.uri, params.context.include_declaration
-    )
+    """Every use of a binding or param; every call of a custom node in the workspace."""
+    uri, declaration = params.text_document.uri, params.context.include_declaration
+    analysis = _analysis(ls, uri)
+    found = features.references(analysis, params.position, uri, declaration)
+    if found:
+        return found
+    workspace = _documents(ls).holding
+    nodes = node_names.references(_origin(ls, uri), params.position, workspace, declaration)
+    return nodes or []
 
 
 @server.feature(types.TEXT_DOCUMENT_FOLDING_RANGE)
@@ -247,19 +329,24 @@ logging.getLogger("pygls.protocol.json_rpc").addFilter(_no_refusal_tracebacks)
 def prepare_rename(
     ls: LanguageServer, params: types.PrepareRenameParams
 ) -> types.PrepareRenamePlaceholder:
-    """The binding or param under the cursor; an error saying why anything else is not."""
+    """The binding, param or custom node under the cursor; an error saying why
+    anything else is not."""
+    origin = _origin(ls, params.text_document.uri)
     try:
-        return names.prepare_rename(_analysis(ls, params.text_document.uri), params.position)
+        node = node_names.prepare_rename(origin, params.position)
+        return node or names.prepare_rename(origin.analysis, params.position)
     except names.RenameRefused as refusal:
         raise _Refused(str(refusal)) from None
 
 
 @server.feature(types.TEXT_DOCUMENT_RENAME)
 def rename(ls: LanguageServer, params: types.RenameParams) -> types.WorkspaceEdit:
-    """Rename a binding or param throughout its material, or say why not."""
-    uri = params.text_document.uri
+    """Rename a binding or param throughout its material, a custom node in every
+    workspace file that calls it, or say why not."""
+    origin, new_name = _origin(ls, params.text_document.uri), params.new_name
     try:
-        return names.rename(_analysis(ls, uri), params.position, params.new_name, uri)
+        edit = node_names.rename(origin, params.position, new_name, _documents(ls).holding)
+        return edit or names.rename(origin.analysis, params.position, new_name, origin.uri)
     except names.RenameRefused as refusal:
         raise _Refused(str(refusal)) from None
 
@@ -303,7 +390,7 @@ def signature_help(
     ls: LanguageServer, params: types.SignatureHelpParams
 ) -> types.SignatureHelp | None:
     """The node call around the cursor, with the argument being written."""
-    found = _signature_help(_analysis(ls, params.text_document.uri).source, params.position)
+    found = _signature_help(_analysis(ls, params.text_document.uri), params.position)
     caps = ls.client_capabilities.text_document
     help_caps = caps.signature_help.signature_information if caps and caps.signature_help else None
     formats = help_caps.documentation_format if help_caps else None

@@ -8,11 +8,13 @@ could not make sense of.
 from __future__ import annotations
 
 import re
+from collections.abc import Container
 
 from lsprotocol import types
 
+from matc.driver import Analysis
 from matc.ir.nodes import CALLABLE, PortKind
-from matc.syntax.source import Source
+from matc_lsp import custom_nodes
 from matc_lsp.convert import offset_of
 
 _TOKENS = re.compile(
@@ -38,8 +40,11 @@ def _scan_start(text: str, offset: int) -> int:
     return brace + 1 if brace >= 0 else lo
 
 
-def call_at(text: str, offset: int) -> tuple[str, int, str | None] | None:
-    """(node name, index of the current argument, name written as `name:`) or None."""
+def call_at(
+    text: str, offset: int, known: Container[str] = CALLABLE
+) -> tuple[str, int, str | None] | None:
+    """(node name, index of the current argument, name written as `name:`) or
+    None; the innermost call of a `known` node (the built-ins by default)."""
     stack: list[_Frame] = []
     previous = ""
     before_previous = ""
@@ -62,7 +67,7 @@ def call_at(text: str, offset: int) -> tuple[str, int, str | None] | None:
         before_previous, previous = previous, token
     for frame in reversed(stack):
         if frame.callee is not None:
-            if frame.callee not in CALLABLE:
+            if frame.callee not in known:
                 return None
             return frame.callee, frame.commas, frame.named
     return None
@@ -81,33 +86,59 @@ def string_start(text: str, offset: int) -> int | None:
     return last.start() + 1 if token.startswith('"') and not closed else None
 
 
-def signature_help(source: Source, position: types.Position) -> types.SignatureHelp | None:
-    offset = offset_of(source, position)
-    found = call_at(source.text, offset)
+def signature_help(analysis: Analysis, position: types.Position) -> types.SignatureHelp | None:
+    """The built-in or custom node called around the cursor, its ports and the active one."""
+    offset = offset_of(analysis.source, position)
+    custom = custom_nodes.scope(analysis)
+    found = call_at(analysis.source.text, offset, _Known(custom))
     if found is None:
         return None
     name, index, named = found
-    node = CALLABLE[name]
-    parameters = []
-    labels = []
-    for port in node.ports:
+    if name in CALLABLE:
+        ports, doc = _builtin_ports(name), CALLABLE[name].doc
+    else:
+        node = custom[name]
+        labels = custom_nodes.port_labels(analysis, node.definition)
+        ports = [(label, None) for label in labels]
+        doc = custom_nodes.node_doc(analysis, node)
+    return _help(name, ports, doc, index if named is None else _named(ports, named))
+
+
+class _Known:
+    """The built-in nodes and the document's custom ones."""
+
+    def __init__(self, custom: Container[str]) -> None:
+        self.custom = custom
+
+    def __contains__(self, name: object) -> bool:
+        return name in CALLABLE or name in self.custom
+
+
+def _builtin_ports(name: str) -> list[tuple[str, str | None]]:
+    out = []
+    for port in CALLABLE[name].ports:
         label = port.name + (": path" if port.kind is PortKind.PATH else "")
         if port.default is not None:
             label += f" = {port.default}"
-        labels.append(label)
-        parameters.append(types.ParameterInformation(label=label, documentation=port.doc or None))
-    active = index
-    if named is not None:
-        names = [p.name for p in node.ports]
-        active = names.index(named) if named in names else len(node.ports)
+        out.append((label, port.doc or None))
+    return out
+
+
+def _named(ports: list[tuple[str, str | None]], named: str) -> int:
+    """The index of the port written as `named:` (past the end when there is none)."""
+    names = [re.split(r"[:= ]", label, maxsplit=1)[0] for label, _ in ports]
+    return names.index(named) if named in names else len(ports)
+
+
+def _help(
+    name: str, ports: list[tuple[str, str | None]], doc: str, active: int
+) -> types.SignatureHelp:
+    parameters = [types.ParameterInformation(label=label, documentation=d) for label, d in ports]
+    current = active if active < len(ports) else None
     signature = types.SignatureInformation(
-        label=f"{name}({', '.join(labels)})",
-        documentation=types.MarkupContent(kind=types.MarkupKind.Markdown, value=node.doc),
+        label=f"{name}({', '.join(label for label, _ in ports)})",
+        documentation=types.MarkupContent(kind=types.MarkupKind.Markdown, value=doc),
         parameters=parameters,
-        active_parameter=active if active < len(node.ports) else None,
+        active_parameter=current,
     )
-    return types.SignatureHelp(
-        signatures=[signature],
-        active_signature=0,
-        active_parameter=active if active < len(node.ports) else None,
-    )
+    return types.SignatureHelp(signatures=[signature], active_signature=0, active_parameter=current)

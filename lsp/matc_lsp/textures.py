@@ -10,6 +10,7 @@ half-written call the parser gave up on); hover reads the syntax tree.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from functools import cache
 from urllib.parse import urlparse
 
@@ -61,12 +62,21 @@ def names_a_file(text: str, string_start: int) -> bool:
     return port is not None and port.kind is PortKind.PATH
 
 
-def folder_entries(directory: str, prefix: str) -> tuple[list[tuple[str, bool]], bool]:
-    """Sorted (name, is a folder) of the visible sub-folders and images in
-    `directory` whose names start with `prefix` (case-insensitive), folders
+def is_image(name: str) -> bool:
+    return os.path.splitext(name)[1].lower() in image_extensions()
+
+
+# Whether a file's name is one to offer (an image for texture paths).
+FileFilter = Callable[[str], bool]
+
+
+def folder_entries(
+    directory: str, prefix: str, offered: FileFilter = is_image
+) -> tuple[list[tuple[str, bool]], bool]:
+    """Sorted (name, is a folder) of the visible sub-folders and `offered` files
+    in `directory` whose names start with `prefix` (case-insensitive), folders
     first, at most MAX_ENTRIES; and whether some were left out."""
     wanted = prefix.lower()
-    images = image_extensions()
     found: list[tuple[str, bool]] = []
     try:
         with os.scandir(directory) as entries:
@@ -78,7 +88,7 @@ def folder_entries(directory: str, prefix: str) -> tuple[list[tuple[str, bool]],
                     is_folder = entry.is_dir()
                 except OSError:
                     continue  # a broken link, a file gone meanwhile
-                if is_folder or os.path.splitext(name)[1].lower() in images:
+                if is_folder or offered(name):
                     found.append((name, is_folder))
     except OSError:
         return [], False  # missing, not a folder, not readable
@@ -87,7 +97,7 @@ def folder_entries(directory: str, prefix: str) -> tuple[list[tuple[str, bool]],
 
 
 def path_completion(
-    source: Source, start: int, offset: int, folder: str | None
+    source: Source, start: int, offset: int, folder: str | None, offered: FileFilter = is_image
 ) -> types.CompletionList:
     """Entries for the path typed between `start` and the cursor: each replaces
     all of it (so the client filters on the whole path), folders end in `/` and
@@ -96,7 +106,7 @@ def path_completion(
     if folder is None:
         return types.CompletionList(is_incomplete=False, items=[])
     head = typed[: typed.rfind("/") + 1]  # "textures/" of "textures/wo"
-    entries, cut = folder_entries(os.path.join(folder, head), typed[len(head) :])
+    entries, cut = folder_entries(os.path.join(folder, head), typed[len(head) :], offered)
     where = lsp_range(source, Span(start, offset))
     items = []
     for rank, (name, is_folder) in enumerate(entries):

@@ -1,0 +1,193 @@
+"""Custom nodes over stdio (pytest-lsp): completion snippets of the nodes a
+document can call (its own, its imports', std/'s), hover and signature help
+from their `///` docs, hover of a port inside a body, go to definition into
+an imported file and into std/, and completion of the path in `import "…"`."""
+
+from __future__ import annotations
+
+import asyncio
+import tempfile
+from pathlib import Path
+
+import pytest
+from lsp_text import lsp_session, position
+from lsprotocol import types
+from pytest_lsp import LanguageClient
+from test_lsp import _open
+
+from matc.imports import std_directory
+
+pytestmark = pytest.mark.asyncio(loop_scope="module")
+
+WOOD = """/// Wood grain: x times a scale.
+node grain(x: float, scale: float = 2) -> float {
+    return x * scale
+}
+"""
+MAIN = """import "std/color.mat"
+import "lib/wood.mat"
+
+/// Blends a colour towards itself times a tint.
+node TintBlend(base: vec3, tint: vec3 = #ff0000, amount: float = 0.5) -> vec3 {
+    tinted = base * tint
+    return lerp(base, tinted, amount)
+}
+
+material M {
+    t = TintBlend(vec3(0.5), amount: 0.25)
+    output { color = t * grain(luminance(t)) }
+}
+"""
+OTHER = """import "lib/wood.mat"
+
+material O {
+    g = grain(0.5)
+    output { color = vec3(g, grain(0.25), 0) }
+}
+"""
+UNRELATED = """node grain(x: float) -> float {
+    return x
+}
+
+material U {
+    output { color = vec3(grain(0.5)) }
+}
+"""
+
+
+def write_workspace(folder: Path) -> Path:
+    """main.mat and other.mat importing lib/wood.mat, and unrelated.mat with a
+    `grain` of its own; returns the folder."""
+    (folder / "lib").mkdir(parents=True, exist_ok=True)
+    for name, text in {
+        "lib/wood.mat": WOOD,
+        "main.mat": MAIN,
+        "other.mat": OTHER,
+        "unrelated.mat": UNRELATED,
+    }.items():
+        (folder / name).write_text(text)
+    return folder
+
+
+ROOT = write_workspace(Path(tempfile.mkdtemp(prefix="matc-lsp-nodes-")))
+client, SESSION = lsp_session(root=ROOT)
+
+
+def at(text: str, needle: str, after: int = 0) -> types.Position:
+    return position(text, text.index(needle) + after)
+
+
+def _doc(uri: str) -> types.TextDocumentIdentifier:
+    return types.TextDocumentIdentifier(uri=uri)
+
+
+async def _hover(client: LanguageClient, uri: str, where: types.Position) -> str:
+    found = await asyncio.wait_for(
+        client.text_document_hover_async(
+            types.HoverParams(text_document=_doc(uri), position=where)
+        ),
+        10,
+    )
+    assert found is not None and isinstance(found.contents, types.MarkupContent)
+    return found.contents.value
+
+
+async def _completion(
+    client: LanguageClient, uri: str, where: types.Position
+) -> list[types.CompletionItem]:
+    found = await asyncio.wait_for(
+        client.text_document_completion_async(
+            types.CompletionParams(text_document=_doc(uri), position=where)
+        ),
+        10,
+    )
+    assert isinstance(found, types.CompletionList)
+    return list(found.items)
+
+
+async def _definition(client: LanguageClient, uri: str, where: types.Position) -> types.Location:
+    found = await asyncio.wait_for(
+        client.text_document_definition_async(
+            types.DefinitionParams(text_document=_doc(uri), position=where)
+        ),
+        10,
+    )
+    assert isinstance(found, types.Location), found
+    return found
+
+
+async def test_completion_offers_custom_nodes_as_snippets(client: LanguageClient) -> None:
+    uri = (ROOT / "main.mat").as_uri()
+    _open(client, uri, MAIN)
+    items = {i.label: i for i in await _completion(client, uri, at(MAIN, "    output"))}
+    tint, grain, luminance = items["TintBlend"], items["grain"], items["luminance"]
+    assert tint.insert_text == "TintBlend(${1:base})"  # the ports without a default
+    assert tint.insert_text_format == types.InsertTextFormat.Snippet
+    assert grain.insert_text == "grain(${1:x})"  # from lib/wood.mat
+    assert luminance.insert_text == "luminance(${1:c})"  # from std/color.mat
+    assert tint.detail == "TintBlend(base: vec3, tint: vec3 = #ff0000, amount: float = 0.5) -> vec3"
+    doc = grain.documentation
+    assert isinstance(doc, types.MarkupContent)
+    assert "Wood grain: x times a scale." in doc.value and "lib/wood.mat" in doc.value
+    assert "lerp" in items  # the built-ins stay
+
+
+async def test_hover_shows_signature_and_doc(client: LanguageClient) -> None:
+    uri = (ROOT / "main.mat").as_uri()
+    _open(client, uri, MAIN)
+    tint = await _hover(client, uri, at(MAIN, "TintBlend(vec3", 3))
+    assert tint.startswith("**TintBlend(base: vec3, tint: vec3 = #ff0000, amount: float = 0.5)")
+    assert "Blends a colour towards itself times a tint." in tint
+    luminance = await _hover(client, uri, at(MAIN, "luminance(t)", 3))
+    assert "Rec. 709" in luminance and "from `std/color.mat`" in luminance
+    port = await _hover(client, uri, at(MAIN, "base * tint", 1))  # inside the body
+    assert port == "**port base: vec3** of node TintBlend"
+    defaulted = await _hover(client, uri, at(MAIN, "tinted, amount", 9))
+    assert defaulted == "**port amount: float = 0.5** of node TintBlend"
+
+
+async def test_signature_help_of_a_custom_node(client: LanguageClient) -> None:
+    uri = (ROOT / "main.mat").as_uri()
+    _open(client, uri, MAIN)
+    request = client.text_document_signature_help_async(
+        types.SignatureHelpParams(text_document=_doc(uri), position=at(MAIN, "amount: 0.25", 8))
+    )
+    found = await asyncio.wait_for(request, 10)
+    assert found is not None
+    (signature,) = found.signatures
+    assert signature.label == "TintBlend(base: vec3, tint: vec3 = #ff0000, amount: float = 0.5)"
+    assert found.active_parameter == 2  # `amount:` named
+    assert isinstance(signature.documentation, types.MarkupContent)
+    assert "Blends a colour" in signature.documentation.value
+
+
+async def test_definition_into_an_imported_file_and_std(client: LanguageClient) -> None:
+    uri = (ROOT / "main.mat").as_uri()
+    _open(client, uri, MAIN)
+    wood = await _definition(client, uri, at(MAIN, "grain(lum", 2))
+    assert wood.uri == (ROOT / "lib" / "wood.mat").resolve().as_uri()
+    assert wood.range.start == at(WOOD, "grain(x")
+    color = Path(std_directory()) / "color.mat"
+    std = await _definition(client, uri, at(MAIN, "luminance(t)", 2))
+    assert std.uri == color.resolve().as_uri()
+    assert std.range.start == at(color.read_text(), "luminance(c")
+    local = await _definition(client, uri, at(MAIN, "TintBlend(vec3", 1))
+    assert local.uri == uri and local.range.start == at(MAIN, "TintBlend(base")
+    file = await _definition(client, uri, at(MAIN, '"lib/wood', 4))  # the import's path
+    assert file.uri == wood.uri and file.range.start == types.Position(line=0, character=0)
+
+
+async def test_import_path_completion(client: LanguageClient) -> None:
+    uri = (ROOT / "new.mat").as_uri()
+    text = 'import "'
+    _open(client, uri, text)
+    top = [i.label for i in await _completion(client, uri, position(text, len(text)))]
+    assert top[:2] == ["std/", "lib/"]  # std first, then the folder's own entries
+    assert {"main.mat", "other.mat", "unrelated.mat"} <= set(top)
+    text = 'import "std/'
+    _open(client, uri, text, version=2)
+    std = await _completion(client, uri, position(text, len(text)))
+    listed = sorted(p.name for p in Path(std_directory()).glob("*.mat"))
+    assert [i.label for i in std] == listed
+    edit = std[0].text_edit
+    assert isinstance(edit, types.TextEdit) and edit.new_text == "std/" + listed[0]
