@@ -99,6 +99,7 @@ def test_grammar_and_bundle_load(built: None) -> None:
     out = result.stdout
     assert "tokens.test.mat run successfuly" in out, out
     assert "nodes.test.mat run successfuly" in out, out
+    assert "custom.test.mat run successfuly" in out, out  # node, return, import, ///
     assert "contributes matc.showGlsl, matc.showGraph, matc.openPreview, matc.build" in out, out
     assert "activate registers matc.showGlsl" in out, out
     assert "take VS Code's real cspSource and refuse" in out, out

@@ -1,0 +1,54 @@
+"""The VS Code TextMate grammar's keywords are the language's: every keyword
+of the grammar (matc.syntax.lexer.keywords(), read from mat.lark) is coloured
+as one, and nothing else is. (tests/test_node_lists.py does the same for the
+node names; the token classes themselves are checked by vscode-tmgrammar-test
+on editors/vscode/test/*.test.mat, in tests/test_vscode.py.)"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Iterator
+from pathlib import Path
+
+from matc.syntax.lexer import keywords
+
+GRAMMAR = Path(__file__).resolve().parent.parent / "editors/vscode/syntaxes/mat.tmLanguage.json"
+_LEADING_WORDS = re.compile(r"\\b\(([a-z_|]+)\)")
+
+
+def _rules(value: object) -> Iterator[dict[str, object]]:
+    """Every rule with a `match` regex, nested or not."""
+    if isinstance(value, dict):
+        if isinstance(value.get("match"), str):
+            yield value
+        for child in value.values():
+            yield from _rules(child)
+    elif isinstance(value, list):
+        for child in value:
+            yield from _rules(child)
+
+
+def _keyword_scope(rule: dict[str, object]) -> bool:
+    """Whether the rule's first word is coloured as a keyword (not an operator)."""
+    captures = rule.get("captures")
+    first = captures.get("1") if isinstance(captures, dict) else None
+    name = first.get("name") if isinstance(first, dict) else rule.get("name")
+    return isinstance(name, str) and name.startswith("keyword.") and ".operator." not in name
+
+
+def _coloured_keywords() -> set[str]:
+    words: set[str] = set()
+    for rule in _rules(json.loads(GRAMMAR.read_text())):
+        found = _LEADING_WORDS.match(str(rule["match"]))
+        if found is not None and _keyword_scope(rule):
+            words.update(found.group(1).split("|"))
+    return words
+
+
+def test_the_vscode_grammar_colours_every_keyword_and_only_keywords() -> None:
+    assert _coloured_keywords() == set(keywords())
+
+
+def test_node_return_and_import_are_keywords() -> None:
+    assert {"node", "return", "import"} <= _coloured_keywords()
