@@ -145,6 +145,7 @@ class CallSite:
     outputs: tuple[tuple[str, int], ...]  # each output ("" for a single result) and its node
     bindings: tuple[Binding, ...]  # the body's bindings at this call
     definition: Span = NO_SPAN  # the node's name in its definition
+    doc: str = ""  # the node's /// comment (the backends' functions carry it)
 
 
 @dataclass(frozen=True)
