@@ -1,0 +1,563 @@
+"""The standard library (compiler/matc/std/*.mat): every file checks clean,
+every node is documented (in its file and in docs/language.md), compiles at
+every width its generic ports take, has a golden GLSL of a tiny material that
+calls it, and gives the values its doc promises on the GPU (Mesa llvmpipe in
+CI) and in the float64 reference alike, ordinary and extreme inputs both."""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from conftest import GOLDEN, ROOT
+from gpu import render
+
+from matc.diagnostics import render_text
+from matc.driver import Analysis, MaterialBuild, analyse, compile_source, preview_build
+from matc.imports import STD_PREFIX, std_directory
+from matc.ir.types import FLOAT32_MAX, WIDTHS
+from matc.reference import Fragments, Scene, evaluate_nodes
+from matc.syntax import tree as ast
+from matc.syntax.parser import parse
+from matc.syntax.printer import node_header
+from matc.syntax.source import Source
+
+STD_FILES = sorted(Path(std_directory()).glob("*.mat"))
+GENERIC = "any"
+
+
+@dataclass(frozen=True)
+class StdNode:
+    """One node of the library and the import that brings it in."""
+
+    path: str  # as imported: std/blend.mat
+    definition: ast.NodeDef
+
+    @property
+    def name(self) -> str:
+        return self.definition.name.text
+
+    @property
+    def port_types(self) -> tuple[str, ...]:
+        return tuple(p.type.text for p in self.definition.ports)
+
+
+def _std_nodes() -> list[StdNode]:
+    nodes = []
+    for path in STD_FILES:
+        tree = parse(Source(str(path), path.read_text(encoding="utf-8"))).tree
+        nodes += [StdNode(STD_PREFIX + path.name, n) for n in tree.nodes]
+    return nodes
+
+
+NODES = _std_nodes()
+BY_NAME = {n.name: n for n in NODES}
+
+
+def _messages(analysis: Analysis) -> list[str]:
+    return [render_text(analysis.sources, d) for d in analysis.diagnostics]
+
+
+# ---- the files and their docs ----
+
+
+@pytest.mark.parametrize("path", STD_FILES, ids=lambda p: p.name)
+def test_every_std_file_checks_clean(path: Path) -> None:
+    """No error and no warning, as `matc check` would print them."""
+    analysis = analyse(Source(str(path), path.read_text(encoding="utf-8")))
+    assert _messages(analysis) == []
+
+
+def test_the_library_has_the_files_the_docs_promise() -> None:
+    names = {p.name for p in STD_FILES}
+    assert {"math.mat", "color.mat", "blend.mat", "normal.mat"} <= names
+
+
+@pytest.mark.parametrize("node", NODES, ids=lambda n: n.name)
+def test_every_std_node_has_a_doc_comment(node: StdNode) -> None:
+    assert node.definition.doc.strip(), f"{node.name} in {node.path} has no /// doc"
+
+
+def test_std_node_names_are_unique_across_the_library() -> None:
+    names = [n.name for n in NODES]
+    assert len(names) == len(set(names)), names
+
+
+def _documented() -> dict[str, tuple[str, str]]:
+    """docs/language.md's library reference: name -> (the header line, its doc)."""
+    doc = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
+    section = doc.split("## The standard library", 1)[1].split("\n## ", 1)[0]
+    entries = re.findall(r"^- `((\w+)\(.*\) -> .*?)`\n((?:  .*\n?)+)", section, re.M)
+    return {name: (header, " ".join(body.split())) for header, name, body in entries}
+
+
+def test_the_docs_list_every_std_node_with_its_header_and_doc() -> None:
+    documented = _documented()
+    assert sorted(documented) == sorted(BY_NAME), "docs/language.md's library list"
+    for node in NODES:
+        header, text = documented[node.name]
+        signature = node_header(node.definition).removeprefix("node ").removesuffix(" {")
+        assert header == signature, node.name
+        assert text == " ".join(node.definition.doc.split()), node.name
+
+
+# ---- a tiny material per node: every width, and the golden GLSL ----
+
+
+def _width_of(port_type: str, generic_width: int) -> int:
+    return generic_width if port_type == GENERIC else WIDTHS[port_type]
+
+
+def _material(node: StdNode, generic_width: int, shading: str = "unlit") -> str:
+    """A material whose params p0, p1, ... feed the node's ports, `v` its value."""
+    params = "".join(
+        f"    param p{i}: {_type_name(_width_of(t, generic_width))}\n"
+        for i, t in enumerate(node.port_types)
+    )
+    arguments = ", ".join(f"p{i}" for i in range(len(node.port_types)))
+    return (
+        f'import "{node.path}"\n\nmaterial Std {{\n    shading {shading}\n\n{params}\n'
+        f"    v = {node.name}({arguments})\n\n    output {{\n        color = v\n    }}\n}}\n"
+    )
+
+
+def _type_name(width: int) -> str:
+    return {v: k for k, v in WIDTHS.items()}[width]
+
+
+def _analysis(node: StdNode, generic_width: int) -> Analysis:
+    analysis = analyse(Source(f"{node.name}.mat", _material(node, generic_width)))
+    assert _messages(analysis) == [], node.name
+    return analysis
+
+
+def _generic(node: StdNode) -> bool:
+    return GENERIC in node.port_types
+
+
+@pytest.mark.parametrize("node", [n for n in NODES if _generic(n)], ids=lambda n: n.name)
+@pytest.mark.parametrize("width", [1, 2, 3, 4])
+def test_generic_nodes_compile_at_every_width(node: StdNode, width: int) -> None:
+    typed = _analysis(node, width).typed[0]
+    assert typed is not None
+    result = node.definition.result
+    assert result is not None
+    value = next(b for b in typed.ir.bindings if b.name == "v")
+    expected = width if result.text == GENERIC else WIDTHS[result.text]
+    assert typed.ir.nodes[value.node].width == expected
+
+
+@pytest.mark.parametrize("node", NODES, ids=lambda n: n.name)
+def test_golden_glsl(node: StdNode, update_golden: bool) -> None:
+    """The fragment shader of the node's tiny material (generic ports as vec3)."""
+    source = Source(f"{node.name}.mat", _material(node, 3))
+    compilation = compile_source(source)
+    assert compilation.ok, _messages(compilation.analysis)
+    (build,) = compilation.builds
+    golden = GOLDEN / "std" / Path(node.path).stem / f"{node.name}.frag"
+    if update_golden:
+        golden.parent.mkdir(parents=True, exist_ok=True)
+        golden.write_text(build.shaders.fragment)
+    assert golden.exists(), f"no golden {golden}: run pytest --update-golden"
+    assert build.shaders.fragment == golden.read_text(), f"{node.name} differs from {golden}"
+
+
+# ---- values on the GPU and in the reference ----
+
+Value = float | tuple[float, ...]
+Meaning = Callable[..., np.ndarray]
+BIG = 1e30
+TOP = 3e38  # near the float maximum: a square or a sum of two overflows
+
+
+@dataclass(frozen=True)
+class Values:
+    """Inputs for a node at one width of its generic ports, and what the node
+    means in float64 (numpy over the component axis), written apart from the
+    .mat text: a wrong formula in the library fails against it."""
+
+    node: str
+    generic_width: int
+    cases: tuple[tuple[Value, ...], ...]
+    meaning: Meaning
+    tolerance: float = 1e-6  # relative, of max(1, |want|): test_node_edges_gpu's
+
+
+def _lanes(cases: Sequence[tuple[float, ...]]) -> tuple[tuple[Value, ...], ...]:
+    """Scalar cases four at a time in the lanes of vec4 arguments."""
+    out = []
+    for start in range(0, len(cases), 4):
+        chunk = list(cases[start : start + 4])
+        chunk += [chunk[-1]] * (4 - len(chunk))
+        out.append(tuple(tuple(column) for column in zip(*chunk, strict=True)))
+    return tuple(out)
+
+
+def _elementwise(node: str, cases: Sequence[tuple[float, ...]], meaning: Meaning) -> list[Values]:
+    """A generic elementwise node: each case as floats, and four to a vec4."""
+    return [
+        Values(node, 1, tuple(cases), meaning),
+        Values(node, 4, _lanes(cases), meaning),
+    ]
+
+
+def _lerp(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> np.ndarray:
+    result: np.ndarray = x * (1 - t) + y * t
+    return result
+
+
+def _divide(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(b == 0, 0.0, a / np.where(b == 0, 1.0, b))
+
+
+def _normalize(v: np.ndarray) -> np.ndarray:
+    """v / |v|, 0 for the zero vector, computed so that no square overflows."""
+    size = np.abs(v).max(axis=-1, keepdims=True)
+    unit = _divide(v, size)
+    return _divide(unit, np.sqrt((unit * unit).sum(axis=-1, keepdims=True)))
+
+
+def _smoothstep(e0: np.ndarray, e1: np.ndarray, x: np.ndarray) -> np.ndarray:
+    t = np.clip(_divide(x - e0, e1 - e0), 0, 1)
+    result: np.ndarray = t * t * (3 - 2 * t)
+    return result
+
+
+REC709 = np.array([0.2126, 0.7152, 0.0722])
+
+
+def _luminance(c: np.ndarray) -> np.ndarray:
+    result: np.ndarray = (c * REC709).sum(axis=-1, keepdims=True)
+    return result
+
+
+def _unpack(texel: np.ndarray) -> np.ndarray:
+    result: np.ndarray = texel[..., :3] * 2 - 1
+    return result
+
+
+def _strength(texel: np.ndarray, s: np.ndarray) -> np.ndarray:
+    n = _unpack(texel)
+    return _normalize(np.concatenate([n[..., :2] * s, n[..., 2:]], axis=-1)) * 0.5 + 0.5
+
+
+def _whiteout(base: np.ndarray, detail: np.ndarray) -> np.ndarray:
+    a, b = _unpack(base), _unpack(detail)
+    r = np.concatenate([a[..., :2] + b[..., :2], a[..., 2:] * b[..., 2:]], axis=-1)
+    return _normalize(r) * 0.5 + 0.5
+
+
+def _reoriented(base: np.ndarray, detail: np.ndarray) -> np.ndarray:
+    """Barré-Brisebois and Hill's form on unit normals: t * dot(t, u) / t.z - u."""
+    t = _normalize(_unpack(base)) + np.array([0.0, 0.0, 1.0])
+    u = _normalize(_unpack(detail)) * np.array([-1.0, -1.0, 1.0])
+    dot = (t * u).sum(axis=-1, keepdims=True)
+    return _normalize(t * _divide(dot, t[..., 2:]) - u) * 0.5 + 0.5
+
+
+PAIRS: list[tuple[float, ...]] = [
+    (0.25, 0.5),
+    (0.75, 0.6),
+    (0.0, 1.0),
+    (1.0, 0.0),
+    (-0.5, 2.0),
+    (-0.0, 0.0),
+    (BIG, 0.5),
+    (-BIG, BIG),
+    (TOP, TOP),
+    (-TOP, -TOP),
+    (TOP, -TOP),
+    (1e-30, -1e-30),
+]
+ONES: list[tuple[float, ...]] = [
+    (0.25,),
+    (0.0,),
+    (-0.0,),
+    (1.0,),
+    (2.5,),
+    (-1.0,),
+    (BIG,),
+    (-BIG,),
+    (TOP,),
+    (-TOP,),
+]
+LIGHT = 3.0e38 / 4  # a vec4 of these is 1.5e38 long: its squares overflow, its length not
+TEXELS = [
+    (0.5, 0.5, 1.0, 1.0),  # flat
+    (0.5, 0.5, 0.5, 1.0),  # unpacks to zero
+    (0.8, 0.3, 0.9, 1.0),
+    (0.1, 0.9, 0.6, 0.0),
+    (0.5, 0.5, 0.0, 1.0),  # (0, 0, -1): facing inwards
+    (7.0, -3.0, 100.0, 1.0),  # far outside [0, 1]
+    (BIG, -BIG, BIG, 1.0),
+]
+
+VALUES: list[Values] = [
+    Values(
+        "remap",
+        1,
+        (
+            (0.5, 0.0, 1.0, 0.0, 1.0),
+            (0.25, 0.0, 0.5, 10.0, 20.0),
+            (3.0, 1.0, 2.0, 0.0, 1.0),  # outside: not clamped
+            (0.5, 1.0, 0.0, 0.0, 1.0),  # a reversed range
+            (0.5, 2.0, 2.0, 7.0, 9.0),  # an empty range: to_min
+            (-BIG, 0.0, 1.0, 0.0, 1.0),
+            (BIG, 0.0, 1.0, 0.0, 2.0),
+            (TOP, 0.0, 2.0, TOP, -TOP),  # the lerp's terms overflow, the result not
+        ),
+        lambda x, a, b, c, d: _lerp(c, d, _divide(x - a, b - a)),
+    ),
+    Values(
+        "remap",
+        4,
+        ((tuple(range(4)), 0.0, 3.0, (1.0, -1.0, 0.0, BIG), 2.0),),
+        lambda x, a, b, c, d: _lerp(c, d, _divide(x - a, b - a)),
+    ),
+    *_elementwise("one_minus", ONES, lambda x: 1 - x),
+    *_elementwise("saturate", [*ONES, (0.5,), (1.0000001,)], lambda x: np.clip(x, 0, 1)),
+    Values(
+        "safe_normalize",
+        3,
+        (
+            ((3.0, 4.0, 0.0),),
+            ((0.0, 0.0, 0.0),),  # zero stays zero
+            ((-1.0, 2.0, -2.0),),
+            ((BIG, -BIG, 0.0),),
+            ((TOP, TOP, TOP),),  # its length is past the range, half of it is not
+            ((1e-30, 0.0, -1e-30),),
+            ((0.0, -5e-20, 0.0),),
+        ),
+        _normalize,
+        2e-6,  # length's 2^-20 and a division's 2.5 ulp (docs/language.md)
+    ),
+    Values(
+        "safe_normalize",
+        4,
+        (((LIGHT, -LIGHT, LIGHT, -LIGHT),), ((FLOAT32_MAX, 0.0, 0.0, 0.0),)),
+        _normalize,
+        2e-6,
+    ),
+    Values("safe_normalize", 1, ((-2.0,), (0.0,), (BIG,), (-1e-30,)), np.sign),
+    *_elementwise(
+        "smoothstep",
+        [
+            (0.0, 1.0, 0.5),
+            (0.0, 1.0, 0.25),
+            (0.2, 0.8, 0.1),
+            (0.2, 0.8, 0.9),
+            (1.0, 0.0, 0.25),  # reversed edges: falling
+            (0.5, 0.5, 0.7),  # equal edges: 0
+            (0.0, 1.0, BIG),
+            (0.0, 1.0, -TOP),
+            (-BIG, BIG, 0.0),
+        ],
+        _smoothstep,
+    ),
+    Values(
+        "luminance",
+        3,
+        (
+            ((1.0, 1.0, 1.0),),
+            ((1.0, 0.0, 0.0),),
+            ((0.0, 1.0, 0.0),),
+            ((0.0, 0.0, 1.0),),
+            ((0.0, 0.0, 0.0),),
+            ((-1.0, 2.0, 0.5),),
+            ((BIG, BIG, BIG),),
+            ((TOP, TOP, TOP),),
+        ),
+        _luminance,
+    ),
+    Values(
+        "contrast",
+        1,
+        (
+            (0.75, 2.0, 0.5),
+            (0.25, 0.0, 0.5),
+            (0.2, -1.0, 0.5),
+            (0.6, 1.0, 0.18),
+            (0.9, 0.5, 0.0),
+            (BIG, 2.0, 0.5),
+            (TOP, 0.5, -TOP),
+        ),
+        lambda c, a, p: _lerp(p, c, a),
+    ),
+    Values(
+        "contrast",
+        4,
+        (((0.1, 0.4, 0.7, 1.0), 1.5, 0.5), ((0.0, 1.0, -1.0, 0.5), 0.0, 0.25)),
+        lambda c, a, p: _lerp(p, c, a),
+    ),
+    Values(
+        "saturation",
+        3,
+        (
+            ((1.0, 0.0, 0.0), 0.0),
+            ((1.0, 0.0, 0.0), 1.0),
+            ((0.2, 0.5, 0.9), 2.0),
+            ((0.2, 0.5, 0.9), 0.5),
+            ((0.3, 0.3, 0.3), 5.0),  # a grey stays grey
+            ((0.0, 0.0, 0.0), 3.0),
+            ((BIG, -BIG, 0.0), 0.5),
+        ),
+        lambda c, a: _lerp(_luminance(c), c, a),
+    ),
+    *_elementwise("screen", PAIRS, lambda a, b: 1 - (1 - a) * (1 - b)),
+    *_elementwise("difference", PAIRS, lambda a, b: np.abs(a - b)),
+    *_elementwise("lighten", PAIRS, np.maximum),
+    *_elementwise("darken", PAIRS, np.minimum),
+    *_elementwise("linear_dodge", PAIRS, lambda a, b: np.minimum(a + b, 1)),
+    *_elementwise("linear_burn", PAIRS, lambda a, b: np.maximum(a + b - 1, 0)),
+    Values("unpack_normal", 1, tuple((t,) for t in TEXELS), _unpack),
+    Values(
+        "pack_normal",
+        1,
+        (((0.0, 0.0, 1.0),), ((-1.0, 0.0, 0.0),), ((0.6, -0.8, 0.0),), ((BIG, -BIG, 2.0),)),
+        lambda n: n * 0.5 + 0.5,
+    ),
+    Values(
+        "normal_strength",
+        1,
+        tuple((t, s) for t in TEXELS for s in (1.0, 0.0, 2.5, -1.0))
+        + tuple((t, BIG) for t in TEXELS[:5]),  # BIG * BIG would overflow to inf * 0
+        _strength,
+        2e-6,
+    ),
+    Values(
+        "blend_whiteout",
+        1,
+        tuple((a, b) for a in TEXELS for b in TEXELS[:4]),
+        _whiteout,
+        2e-6,
+    ),
+    Values(
+        "blend_reoriented",
+        1,
+        tuple((a, b) for a in TEXELS for b in TEXELS[:4] if a[2] > 0.0),
+        _reoriented,
+        2e-6,
+    ),
+]
+
+
+def test_every_std_node_has_values_tested() -> None:
+    assert {v.node for v in VALUES} == set(BY_NAME)
+
+
+@dataclass(frozen=True)
+class Compiled:
+    build: MaterialBuild  # the preview of `v`: all components, unclamped
+    widths: tuple[int, ...]  # of p0, p1, ...
+    result_width: int
+
+
+def _compile(values: Values) -> Compiled:
+    node = BY_NAME[values.node]
+    analysis = _analysis(node, values.generic_width)
+    typed = analysis.typed[0]
+    assert typed is not None
+    build = preview_build(typed, "v", analysis.source)
+    assert build is not None
+    widths = tuple(_width_of(t, values.generic_width) for t in node.port_types)
+    value = next(b for b in typed.ir.bindings if b.name == "v")
+    return Compiled(build, widths, typed.ir.nodes[value.node].width)
+
+
+def _components(value: Value, width: int) -> tuple[float, ...]:
+    return (value,) * width if isinstance(value, float) else value
+
+
+def _reference(compiled: Compiled, params: dict[str, tuple[float, ...]]) -> np.ndarray:
+    material = compiled.build.material
+    values = evaluate_nodes(material, Fragments.make(1), Scene(params=params))
+    value = values[dict(material.ir.outputs)["color"]][0]
+    with np.errstate(over="ignore"):  # an overflow to inf is a value here
+        return np.asarray(value, dtype=np.float32).astype(np.float64)
+
+
+def _close(got: float, want: float, tolerance: float) -> bool:
+    if math.isinf(want):
+        return got == want
+    return abs(got - want) <= tolerance * max(1.0, abs(want))
+
+
+def _in_range(value: np.ndarray) -> bool:
+    return bool(np.isfinite(value).all() and (np.abs(value) <= FLOAT32_MAX).all())
+
+
+@pytest.mark.parametrize("values", VALUES, ids=lambda v: f"{v.node}-{_type_name(v.generic_width)}")
+def test_values_on_gpu_and_reference(values: Values, gl: Any) -> None:
+    """GPU against the reference on every case; and both against the node's
+    meaning wherever that is in the float range (beyond it the GPU's and the
+    reference's +-inf are what the node's arithmetic gives)."""
+    compiled = _compile(values)
+    for case in values.cases:
+        params = {
+            f"p{i}": _components(v, w)
+            for i, (v, w) in enumerate(zip(case, compiled.widths, strict=True))
+        }
+        reference = _reference(compiled, params)
+        assert not np.isnan(reference).any(), f"{values.node}{case}: NaN in the reference"
+        gpu = render(gl, compiled.build.shaders, params)[0, 0, : compiled.result_width]
+        meaning = values.meaning(*[np.array(v, dtype=np.float64) for v in params.values()])
+        meaning = np.broadcast_to(meaning, reference.shape)
+        for lane, want in enumerate(reference.tolist()):
+            got = float(gpu[lane])
+            assert _close(got, want, values.tolerance), f"{values.node}{case}[{lane}]: GPU {got}"
+        if _in_range(meaning):
+            for lane, want in enumerate(meaning.tolist()):
+                got = float(reference[lane])
+                assert _close(got, want, values.tolerance), (
+                    f"{values.node}{case}[{lane}]: reference {got}, meaning {want}"
+                )
+
+
+# ---- what the normal nodes promise ----
+
+
+def _texel_value(text: str) -> np.ndarray:
+    """The value of `v` in a constant material of the normal library."""
+    material = (
+        f'import "std/normal.mat"\nmaterial N {{\n    v = {text}\n    output {{ normal = v }}\n}}\n'
+    )
+    analysis = analyse(Source("n.mat", material))
+    assert _messages(analysis) == []
+    typed = analysis.typed[0]
+    assert typed is not None
+    build = preview_build(typed, "v", analysis.source)
+    assert build is not None
+    values = evaluate_nodes(build.material, Fragments.make(1))
+    value: np.ndarray = values[dict(build.material.ir.outputs)["color"]][0]
+    return value
+
+
+FLAT = "vec4(0.5, 0.5, 1, 1)"
+BUMP = "vec4(0.8, 0.3, 0.9, 1)"
+
+
+def test_a_flat_detail_keeps_the_base_and_a_flat_base_takes_the_detail() -> None:
+    bump = _texel_value(f"normal_strength({BUMP})")  # the bump, normalised
+    for node in ("blend_whiteout", "blend_reoriented"):
+        assert np.allclose(_texel_value(f"{node}({BUMP}, {FLAT})"), bump), node
+        assert np.allclose(_texel_value(f"{node}({FLAT}, {BUMP})"), bump), node
+
+
+def test_strength_zero_is_flat_and_one_only_normalises() -> None:
+    assert np.allclose(_texel_value(f"normal_strength({BUMP}, 0)"), [0.5, 0.5, 1.0])
+    unit = _normalize(np.array([0.6, -0.4, 0.8]))
+    assert np.allclose(_texel_value(f"normal_strength({BUMP})"), unit * 0.5 + 0.5)
+
+
+def test_the_results_are_what_the_normal_field_reads() -> None:
+    """A blend of two texels, unpacked as the main node does (2x - 1), is unit length."""
+    for node in ("blend_whiteout", "blend_reoriented"):
+        texel = _texel_value(f"{node}({BUMP}, vec4(0.3, 0.6, 0.8, 1))")
+        assert math.isclose(float(np.linalg.norm(texel * 2 - 1)), 1.0, rel_tol=1e-6), node
