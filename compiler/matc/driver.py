@@ -183,13 +183,17 @@ def _compile(source: Source, options: CompileOptions, files: Files) -> Compilati
     for typed in analysis.typed:
         assert typed is not None
         lean = optimise(typed, PassOptions(optimise=options.optimise))
-        builds.append(_build(lean, source, GlslOptions(target=options.target)))
+        builds.append(_build(lean, analysis.sources, GlslOptions(target=options.target)))
     return Compilation(analysis, tuple(builds))
 
 
-def _build(lean: ir.TypedMaterial, source: Source, options: GlslOptions) -> MaterialBuild:
-    """The shaders and the manifest of a material after its passes."""
-    shaders = generate(lean, source, __version__, options)
+def _build(
+    lean: ir.TypedMaterial, sources: Source | SourceMap, options: GlslOptions
+) -> MaterialBuild:
+    """The shaders and the manifest of a material after its passes (the
+    program's files: line comments inside an imported node name its file)."""
+    shaders = generate(lean, sources, __version__, options)
+    source = sources.main if isinstance(sources, SourceMap) else sources
     base = lean.ir.source_dir or ""
     textures = tuple(os.path.join(base, s.path) for s in shaders.interface.samplers)
     target = GlslManifestTarget(options.target)
@@ -228,7 +232,10 @@ def find_binding(material: ir.Material, address: str) -> ir.Binding | None:
 
 
 def preview_build(
-    material: ir.TypedMaterial, binding: str, source: Source, target: str = DEFAULT_TARGET
+    material: ir.TypedMaterial,
+    binding: str,
+    source: Source | SourceMap,
+    target: str = DEFAULT_TARGET,
 ) -> MaterialBuild | None:
     """The build that draws one binding's value, all components, unclamped
     (shaders and manifest, as for any material). None when there is no such binding."""

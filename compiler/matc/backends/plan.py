@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 from matc import ir
 from matc.backends.names import comment_text
-from matc.syntax.source import Source
+from matc.syntax.source import IMPORTED_BASE, Source, SourceMap, Span, source_map
 
 
 class How(Enum):
@@ -39,18 +39,20 @@ class Placement(NamedTuple):
     how: How
     wanted: str  # the name to allocate ("" when INLINE)
     line: int  # the .mat line of the node (0 when INLINE)
+    file: Source | None = None  # the file that holds the node (None when INLINE)
 
 
 # Kinds written where they are read unless named: nothing to compute once.
 IN_PLACE = frozenset({ir.TEXCOORD, ir.SWIZZLE})
 
 
-def placements(material: ir.Material, source: Source) -> tuple[Placement, ...]:
+def placements(material: ir.Material, source: Source | SourceMap) -> tuple[Placement, ...]:
     """One placement per node of `material.nodes`, in order."""
     roots = [node for _, node in material.outputs]
     uses = ir.users_count(material.nodes, roots)
+    sources = source_map(source)
     return tuple(
-        _placement(node, _how(node, uses[index]), source)
+        _placement(node, _how(node, uses[index]), sources)
         for index, node in enumerate(material.nodes)
     )
 
@@ -58,10 +60,11 @@ def placements(material: ir.Material, source: Source) -> tuple[Placement, ...]:
 _INLINE = Placement(How.INLINE, "", 0)
 
 
-def _placement(node: ir.Node, how: How, source: Source) -> Placement:
+def _placement(node: ir.Node, how: How, sources: SourceMap) -> Placement:
     if how is How.INLINE:  # no line of its own: no name and no comment to spell
         return _INLINE
-    return Placement(how, node.name or f"{node.op}_value", _line(node, source))
+    file, line = located(sources, node.span)
+    return Placement(how, node.name or f"{node.op}_value", line, file)
 
 
 def _how(node: ir.Node, uses: int) -> How:
@@ -75,8 +78,13 @@ def _how(node: ir.Node, uses: int) -> How:
     return How.LOCAL
 
 
-def _line(node: ir.Node, source: Source) -> int:
-    return source.line_col(node.span.start)[0]
+def located(sources: SourceMap, span: Span) -> tuple[Source, int]:
+    """The file that holds a span and its line there (a node of an imported
+    file's custom node is at that file's line)."""
+    if span.start < IMPORTED_BASE:
+        return sources.main, sources.main.line_col(span.start)[0]
+    file, offset = sources.locate(span.start)
+    return file, file.line_col(offset)[0]
 
 
 def origin(source: Source) -> str:

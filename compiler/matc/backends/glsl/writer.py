@@ -21,6 +21,8 @@ from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends import shader_interface
+from matc.backends.function_scopes import Declared, FunctionScopes, function_section
+from matc.backends.functions import plan_functions
 from matc.backends.glsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
 from matc.backends.glsl.lighting import lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
@@ -43,7 +45,7 @@ from matc.backends.plan import How, line_comment, placements
 from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import parse_swizzle, type_name
-from matc.syntax.source import Source
+from matc.syntax.source import Source, SourceMap, source_map
 
 if TYPE_CHECKING:
     from matc.backends.shader_interface import Interface
@@ -62,19 +64,25 @@ class GlslOptions:
     # node previews and tests of node values read the raw numbers.
     raw_output: bool = False
     target: str = DEFAULT_TARGET  # a key of TARGETS
+    # Write a custom node used more than once as one function (off: every call
+    # inline, as resolve left it; for comparing sizes and for debugging).
+    functions: bool = True
 
 
 def generate(
     material: ir.TypedMaterial,
-    source: Source,
+    source: Source | SourceMap,
     version: str = "",
     options: GlslOptions = GlslOptions(),
 ) -> Shaders:
+    """The shaders; `source` is the main file, or the program's files (the
+    line comments of an imported node's lines name its own file)."""
+    sources = source_map(source)
     reserved = TARGETS[options.target].reserved
     namer = Namer(reserved=GLSL_RESERVED | reserved, reserved_prefixes=GLSL_PREFIXES)
-    interface = shader_interface.plan_interface(material, source, namer)
-    fragment = _FragmentWriter(material.ir, source, interface, version, options).write()
-    vertex = write_vertex(material.ir, interface, source, version, TARGETS[options.target])
+    interface = shader_interface.plan_interface(material, sources.main, namer)
+    fragment = _FragmentWriter(material.ir, sources, interface, version, options).write()
+    vertex = write_vertex(material.ir, interface, sources.main, version, TARGETS[options.target])
     return Shaders(fragment, vertex, interface)
 
 
@@ -91,11 +99,11 @@ def _header(
     ]
 
 
-class _FragmentWriter:
+class _FragmentWriter(FunctionScopes[tuple[str, int]]):
     def __init__(
         self,
         material: ir.Material,
-        source: Source,
+        sources: SourceMap,
         interface: Interface,
         version: str,
         options: GlslOptions,
@@ -103,12 +111,17 @@ class _FragmentWriter:
         self.options = options
         self.target = TARGETS[options.target]
         self.m = material
-        self.source = source
+        self.sources = sources
+        self.source = sources.main
         self.interface = interface
         self.version = version
         self.names = interface.namer
-        self.plan = placements(material, source)  # which nodes are named, shared with WGSL
-        self.exprs: list[tuple[str, int]] = []  # per node: GLSL text and its precedence
+        self.plan = placements(material, sources)  # which nodes are named, shared with WGSL
+        self.functions = plan_functions(material, options.functions)
+        # per node: GLSL text and its precedence (in the scope being written)
+        self.exprs: list[tuple[str, int]] = [("", PREC_ATOM)] * len(material.nodes)
+        self.values = self.exprs
+        self.function_lines: list[str] = []
         self.helpers: dict[tuple[str, int], Helper] = {}
         self.constants: list[str] = []
         self.body: list[str] = []
@@ -116,8 +129,7 @@ class _FragmentWriter:
     # ---- expressions ----
 
     def write(self) -> str:
-        for index, node in enumerate(self.m.nodes):
-            self.exprs.append(self._node(index, node))
+        self._walk()
         if self.interface.view:  # the highlight raises to the shininess
             power = IMPLEMENTATIONS["power"].helper
             assert power is not None
@@ -129,6 +141,7 @@ class _FragmentWriter:
         out += ["", self.target.output_declaration]
         out += _section("Constants", self.constants)
         out += self._helper_lines()
+        out += function_section(self.function_lines)
         out += lighting_functions(self.m, self.interface)
         out += ["", "void main() {", *self.body, *main, "}"]
         return "\n".join(out) + "\n"
@@ -176,8 +189,8 @@ class _FragmentWriter:
         placement = self.plan[index]
         if placement.how is How.INLINE:
             return text, precedence
-        name = self.names.allocate(placement.wanted)
-        at = line_comment(self.source, placement.line)
+        name = self._allocate(index, placement)
+        at = line_comment(placement.file or self.source, placement.line)
         if placement.how is How.CONSTANT:
             self.constants.append(f"const {type_name(node.width)} {name} = {text};{at}")
         else:
@@ -186,6 +199,50 @@ class _FragmentWriter:
 
     def _local(self, width: int, name: str, text: str) -> str:
         return f"    {self.target.local_qualifier}{type_name(width)} {name} = {text};"
+
+    # ---- custom nodes' functions (function_scopes walks them) ----
+
+    def _named(self, name: str) -> tuple[str, int]:
+        return name, PREC_ATOM
+
+    def _text(self, value: tuple[str, int]) -> str:
+        return value[0]
+
+    def _local_line(self, name: str, width: int, text: str) -> str:
+        return self._local(width, name, text)
+
+    def _output_line(self, name: str, width: int, text: str) -> str:
+        return f"    {name} = {text};"
+
+    def _function(self, declared: Declared) -> list[str]:
+        function = declared.function
+        params = [
+            f"{type_name(w)} {p}" for p, w in zip(declared.parameters, function.widths, strict=True)
+        ]
+        if declared.results:
+            # precise, as main's locals: the driver computes them as written
+            params += [
+                f"{self.target.local_qualifier}out {type_name(w)} {r}"
+                for r, w in zip(declared.results, function.result_widths, strict=True)
+            ]
+            head = f"void {declared.name}({', '.join(params)}) {{"
+            return [head, *declared.body, "}"]
+        width = function.result_widths[0]
+        head = f"{type_name(width)} {declared.name}({', '.join(params)}) {{"
+        returned, body = declared.returned, list(declared.body)
+        if self.target.local_qualifier and not returned.isidentifier():
+            # Mesa refuses a precise return type: the result is a precise local
+            returned = self.names.allocate(function.results[0])
+            body.append(self._local(width, returned, declared.returned) + declared.returned_at)
+        return [head, *body, f"    return {returned};{declared.returned_at}", "}"]
+
+    def _call_lines(self, name: str, args: list[str], results: list[tuple[str, int]]) -> list[str]:
+        q = self.target.local_qualifier
+        declarations = [f"    {q}{type_name(w)} {local};" for local, w in results]
+        return [*declarations, f"    {name}({', '.join([*args, *(r for r, _ in results)])});"]
+
+    def _output_value(self, local: str, output: str) -> tuple[str, int]:
+        return local, PREC_ATOM
 
     def _expression(self, node: ir.Node) -> tuple[str, int]:
         if node.op == ir.CONST:

@@ -1,0 +1,283 @@
+"""Custom nodes as functions (issue 12, readable output), on the GLSL dialects.
+
+A node called more than once with the same optimised body is one function
+named after it with its `///` doc; a single call, or one whose body the
+optimiser merged with its surroundings, stays inline. The cases (CASES) are
+shared with the other targets' modules (test_custom_functions_<target>.py,
+each in a pytest process of its own). Here: the glsl400 and glsl300es goldens
+(tests/golden/custom_*, tests/golden/glsl300es/custom_*, `pytest
+--update-golden` rewrites them), validated by glslangValidator and linked by
+Mesa, drawn by moderngl against the float64 reference at -O and -O0; the plan
+(which calls are functions); determinism across import orders; and the
+option that turns functions off.
+"""
+
+from __future__ import annotations
+
+from contextlib import chdir
+from pathlib import Path
+from typing import Any
+
+import pytest
+from conftest import GOLDEN
+from fragment_harness import run_fragments
+from numeric_chains import check_material
+from shader_tools import glslang_errors, link
+
+from matc.backends.functions import plan_functions
+from matc.backends.glsl import GlslOptions, generate
+from matc.driver import CompileOptions, MaterialBuild, compile_source
+from matc.syntax.source import Source
+
+BLEND_LIBRARY = """\
+/// Screen blend: lightens, never darkens.
+/// From std/blend.mat's formula.
+node screen(a: any, b: any) -> any {
+    inverse = (1 - a) * (1 - b)
+    return 1 - inverse
+}
+"""
+
+TINT = """\
+/// Blends a colour towards itself times a tint.
+node TintBlend(base: vec3, tint: vec3 = #ff8000, amount: float = 0.5) -> vec3 {
+    tinted = base * tint
+    return lerp(base, tinted, amount)
+}
+"""
+
+PARAMS = """\
+    param p: float = 0.3
+    param q: float = 0.6
+    param c1: vec3 = #336699
+    param c2: vec3 = #b38019
+"""
+
+# name -> (the main file, the other files it imports by path)
+CASES: dict[str, tuple[str, dict[str, str]]] = {
+    "twice": (
+        TINT
+        + "material custom_twice {\n"
+        + PARAMS
+        + "    a = TintBlend(c1, amount: p)\n"
+        + "    b = TintBlend(c2, amount: q)\n"
+        + "    output { color = a + b }\n}\n",
+        {},
+    ),
+    "once": (
+        TINT
+        + "material custom_once {\n"
+        + PARAMS
+        + "    a = TintBlend(c1, amount: p)\n"
+        + "    output { color = a }\n}\n",
+        {},
+    ),
+    "generic": (
+        BLEND_LIBRARY
+        + "material custom_generic {\n"
+        + PARAMS
+        + "    param r: float = 0.1\n"
+        + "    param s: float = 0.8\n"
+        + "    f = screen(p, q)\n"
+        + "    g = screen(r, s)\n"
+        + "    output { color = screen(c1, c2) * f + screen(c2 * 0.5, c1 * g) }\n}\n",
+        {},
+    ),
+    "outputs": (
+        """\
+/// A texel's colour, doubled, and its coverage.
+node Split(uv: vec2) -> (rgb: vec3, mask: float) {
+    texel = texture("t.png", uv)
+    return { rgb = texel.rgb * 2  mask = texel.a * 0.5 }
+}
+
+material custom_outputs {
+    param p: float = 0.3
+    param q: float = 0.6
+    blend masked(0.25)
+    near = Split(texcoord() * p)
+    far = Split(texcoord() * q + 0.5)
+    output {
+        color = near.rgb * far.mask + far.rgb
+        alpha = near.mask + far.mask
+    }
+}
+""",
+        {},
+    ),
+    "nested": (
+        BLEND_LIBRARY
+        + """\
+/// Screens a colour with a tinted copy of itself.
+node Glow(c: vec3, tint: vec3, strength: float = 0.5) -> vec3 {
+    lit = screen(c, c * tint)
+    return lerp(c, lit, strength)
+}
+
+material custom_nested {
+"""
+        + PARAMS
+        + "    a = Glow(c1, c2, p)\n"
+        + "    b = Glow(c2, c1, q)\n"
+        + "    output { color = a * 0.5 + b }\n}\n",
+        {},
+    ),
+    "imported": (
+        'import "lib/blend.mat"\n\nmaterial custom_imported {\n'
+        + PARAMS
+        + "    a = screen(c1, c2 * p)\n"
+        + "    b = screen(c2, c1 * q)\n"
+        + "    output { color = a * b }\n}\n",
+        {"lib/blend.mat": "// Blend modes, as layers in a paint program.\n\n" + BLEND_LIBRARY},
+    ),
+}
+
+# glsl300es's goldens go in a folder of their own; glsl400's at the top, as the examples'.
+GLSL_GOLDEN = {"glsl400": GOLDEN, "glsl300es": GOLDEN / "glsl300es"}
+
+
+def write_case(folder: Path, case: str) -> Path:
+    """The case's files under `folder`; the main file's path."""
+    text, imported = CASES[case]
+    for name, content in imported.items():
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
+        (folder / name).write_text(content)
+    main = folder / f"custom_{case}.mat"
+    main.write_text(text)
+    return main
+
+
+def build_case(
+    folder: Path, case: str, target: str = "glsl400", optimise: bool = True
+) -> MaterialBuild:
+    """The case's one material, compiled for `target` from files under `folder`."""
+    main = write_case(folder, case)
+    source = Source(main.name, main.read_text())
+    options = CompileOptions(optimise=optimise, check_files=False, target=target)
+    with chdir(folder):
+        compilation = compile_source(source, options)
+    assert compilation.ok, compilation.diagnostics
+    (build,) = compilation.builds
+    return build
+
+
+def check_golden(path: Path, text: str, update: bool) -> None:
+    if update:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    assert path.exists(), f"no golden {path}: run pytest --update-golden"
+    assert text == path.read_text(), f"{path.name} differs from its golden file"
+
+
+def check_case_against_reference(case: str, run: Any, target: str, folder: Path) -> None:
+    """numeric_chains.check_material on the case (-O and -O0), inside `folder`."""
+    main = write_case(folder, case)
+    with chdir(folder):
+        assert check_material(main.read_text(), run, target, dialect=_dialect(target)) > 0
+
+
+def _dialect(target: str) -> str:
+    return target if target in ("glsl400", "glsl300es", "vulkan") else "glsl400"
+
+
+@pytest.mark.parametrize("target", sorted(GLSL_GOLDEN))
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_golden_and_valid(
+    case: str, target: str, tmp_path: Path, glslang: str, gl: Any, update_golden: bool
+) -> None:
+    shaders = build_case(tmp_path, case, target).shaders
+    for stage, text in (("frag", shaders.fragment), ("vert", shaders.vertex)):
+        check_golden(GLSL_GOLDEN[target] / f"custom_{case}.{stage}", text, update_golden)
+    assert glslang_errors(glslang, shaders.fragment, shaders.vertex) == ""
+    if target == "glsl400":
+        assert link(gl, shaders.vertex, shaders.fragment)
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_matches_the_reference(case: str, tmp_path: Path, gl: Any) -> None:
+    def run(build: MaterialBuild, fragments: Any, scene: Any) -> Any:
+        return run_fragments(gl, build.shaders, fragments, scene)
+
+    check_case_against_reference(case, run, "glsl400", tmp_path)
+
+
+def _function_names(case: str, folder: Path, optimise: bool = True) -> list[str]:
+    plan = plan_functions(build_case(folder, case, optimise=optimise).material.ir)
+    return [f.wanted for f in plan.functions]
+
+
+@pytest.mark.parametrize(
+    ("case", "functions"),
+    [
+        ("twice", ["TintBlend"]),
+        ("once", []),
+        ("generic", ["screen_float", "screen_vec3"]),
+        ("outputs", ["Split"]),
+        ("nested", ["screen", "Glow"]),
+        ("imported", ["screen"]),
+    ],
+)
+def test_which_calls_are_functions(case: str, functions: list[str], tmp_path: Path) -> None:
+    assert _function_names(case, tmp_path) == functions
+    assert _function_names(case, tmp_path, optimise=False) == functions
+
+
+def test_a_call_the_optimiser_merged_with_another_stays_inline(tmp_path: Path) -> None:
+    """screen(p, q) and screen(p * 2, q) share `1 - q` after CSE: neither body
+    is the other's any more, so both are inline (and the shader is valid)."""
+    text = BLEND_LIBRARY + (
+        "material M {\n" + PARAMS + "    output { color = screen(p, q) + screen(p * 2, q) }\n}\n"
+    )
+    compilation = compile_source(Source("m.mat", text))
+    (build,) = compilation.builds
+    assert not plan_functions(build.material.ir)
+    assert "Custom nodes" not in build.shaders.fragment
+    at_o0 = compile_source(Source("m.mat", text), CompileOptions(optimise=False)).builds[0]
+    assert [f.wanted for f in plan_functions(at_o0.material.ir).functions] == ["screen"]
+
+
+def test_functions_off_writes_every_call_inline(tmp_path: Path) -> None:
+    build = build_case(tmp_path, "twice")
+    inline = generate(
+        build.material, Source("custom_twice.mat", ""), "", GlslOptions(functions=False)
+    )
+    assert "TintBlend" not in inline.fragment
+    assert "vec3 TintBlend(vec3 base, float amount) {" in build.shaders.fragment
+
+
+def test_an_imported_node_s_lines_name_its_file(tmp_path: Path) -> None:
+    """Its lines are at the imported file's lines (the library starts with two
+    lines of its own), and its doc comes along."""
+    fragment = build_case(tmp_path, "imported").shaders.fragment
+    doc = "// Screen blend: lightens, never darkens.\n// From std/blend.mat's formula.\n"
+    assert doc + "// node screen, blend.mat:5\n" in fragment
+    assert "inverse_ = (1.0 - a) * (1.0 - b);  // blend.mat:6\n" in fragment
+    assert "1.0 - inverse_;  // blend.mat:7\n" in fragment
+
+
+def test_the_same_program_with_imports_in_two_orders_writes_the_same_shaders(
+    tmp_path: Path,
+) -> None:
+    library = {
+        "lib/a.mat": "/// A.\nnode twice(x: vec3) -> vec3 {\n    return x * 2\n}\n",
+        "lib/b.mat": "/// B.\nnode halve(x: vec3) -> vec3 {\n    return x * 0.5\n}\n",
+    }
+    body = (
+        "material M {\n"
+        + PARAMS
+        + "    output { color = twice(c1) + twice(c2) + halve(c1 * p) + halve(c2 * q) }\n}\n"
+    )
+    outputs = []
+    for first, second in (("a", "b"), ("b", "a")):
+        folder = tmp_path / first
+        for name, content in library.items():
+            (folder / name).parent.mkdir(parents=True, exist_ok=True)
+            (folder / name).write_text(content)
+        text = f'import "lib/{first}.mat"\nimport "lib/{second}.mat"\n' + body
+        with chdir(folder):
+            for target in ("glsl400", "glsl300es", "vulkan"):
+                compilation = compile_source(Source("m.mat", text), CompileOptions(target=target))
+                shaders = compilation.builds[0].shaders
+                outputs.append((target, shaders.fragment, shaders.vertex))
+    assert outputs[:3] == outputs[3:]
+    assert "vec3 twice(vec3 x) {" in outputs[0][1] and "vec3 halve(vec3 x) {" in outputs[0][1]
