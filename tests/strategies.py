@@ -894,3 +894,375 @@ def mutated(draw: st.DrawFn, text_strategy: st.SearchStrategy[str] | None = None
     for _ in range(draw(st.integers(1, 3))):
         data = draw(_mutation(data))
     return data
+
+
+# ---- custom nodes and imports (issue 12) ----
+#
+# `custom_programs()` draws random custom node definitions (fixed and generic
+# `any` ports, defaults, named outputs, bindings, calls of earlier nodes) and a
+# material calling them, as data: `called_files()` writes it as a main file
+# (the nodes in it, or each in a library it imports), `inlined_text()` as its
+# hand-inlined twin (each call's body bindings renamed, ports replaced by the
+# argument expressions, promoted explicitly where the port is wider). With
+# `loose=True` calls are drawn without regard to the rules (unknown or missing
+# arguments, too wide values, later nodes and so recursion, wrong outputs):
+# for the fuzzer.
+
+GENERIC = 0  # the width of an `any` port in its body: the call's, unknown there
+
+
+@dataclass(frozen=True)
+class Expr:
+    kind: str  # lit, ref, op, swz, call
+    text: str = ""  # lit: its text; ref: the name; op: + - * min max abs; swz: letters; call: node
+    args: tuple[Expr, ...] = ()
+    width: int = 1  # of a lit or a ref (GENERIC: an any port)
+    ports: tuple[str, ...] = ()  # call: each argument's port name, "" when positional
+    pick: str = ""  # call: the named output it reads ("" for a single result)
+
+
+@dataclass(frozen=True)
+class CustomPort:
+    name: str
+    width: int  # GENERIC: any
+    default: Expr | None = None
+
+
+@dataclass(frozen=True)
+class CustomNode:
+    name: str
+    ports: tuple[CustomPort, ...]
+    bindings: tuple[tuple[str, Expr], ...]
+    outputs: tuple[tuple[str, int, Expr], ...]  # ("", width, expr): a single result
+
+    def text(self) -> str:
+        ports = ", ".join(
+            f"{p.name}: {_type_of(p.width)}" + (f" = {render(p.default)}" if p.default else "")
+            for p in self.ports
+        )
+        if self.outputs[0][0]:
+            result = "(" + ", ".join(f"{n}: {_type_of(w)}" for n, w, _ in self.outputs) + ")"
+            fields = "  ".join(f"{n} = {render(e)}" for n, _, e in self.outputs)
+            back = f"return {{ {fields} }}"
+        else:
+            result, back = _type_of(self.outputs[0][1]), f"return {render(self.outputs[0][2])}"
+        lines = [f"    {name} = {render(e)}" for name, e in self.bindings]
+        return "\n".join([f"node {self.name}({ports}) -> {result} {{", *lines, f"    {back}", "}"])
+
+
+@dataclass(frozen=True)
+class CustomProgram:
+    nodes: tuple[CustomNode, ...]
+    params: tuple[tuple[str, int, Expr], ...]
+    color: Expr
+
+
+def _type_of(width: int) -> str:
+    return "any" if width == GENERIC else TYPE_NAMES[width]
+
+
+def render(e: Expr) -> str:
+    """The expression as .mat text, every operation in parentheses."""
+    if e.kind in ("lit", "ref"):
+        return e.text
+    args = [render(a) for a in e.args]
+    if e.kind == "op":
+        if e.text in "+-*":
+            return f"({args[0]} {e.text} {args[1]})"
+        return f"{e.text}({', '.join(args)})"
+    if e.kind == "swz":
+        return f"({args[0]}).{e.text}"
+    named = ", ".join(f"{p}: {a}" if p else a for p, a in zip(e.ports, args, strict=True))
+    return f"{e.text}({named})" + (f".{e.pick}" if e.pick else "")
+
+
+_FLOATS = ("0.5", "2", "0.25", "1.5", "3", "0.125", "1")
+
+
+@dataclass
+class _Scope:
+    refs: dict[str, int]  # name -> width
+    nodes: tuple[CustomNode, ...]  # callable from here
+    generic: bool  # inside a generic node: values are floats or GENERIC wide
+    loose: bool
+    later: tuple[str, ...] = ()  # loose: names of nodes not callable (recursion)
+
+
+def _literal(draw: st.DrawFn, width: int) -> Expr:
+    if width == 1:
+        return Expr("lit", draw(st.sampled_from(_FLOATS)), width=1)
+    if width == 3 and draw(st.booleans()):
+        return Expr("lit", "#" + draw(st.sampled_from(["336699", "ff0000", "80c0ff"])), width=3)
+    parts = ", ".join(draw(st.sampled_from(_FLOATS)) for _ in range(width))
+    return Expr("lit", f"vec{width}({parts})", width=width)
+
+
+def width_of(e: Expr, nodes: dict[str, CustomNode]) -> int:
+    """The width a well-formed expression has in its body (GENERIC for the call's)."""
+    if e.kind in ("lit", "ref"):
+        return e.width
+    if e.kind == "swz":
+        return len(e.text)
+    widths = [width_of(a, nodes) for a in e.args]
+    if e.kind == "op":
+        return GENERIC if GENERIC in widths else max(widths)
+    node = nodes[e.text]
+    by_port = _bound(node, e)
+    generic = [width_of(a, nodes) for p, a in by_port.items() if _port(node, p).width == GENERIC]
+    call_width = GENERIC if GENERIC in generic else max(generic, default=1)
+    width = next(w for n, w, _ in node.outputs if n == e.pick)
+    return call_width if width == GENERIC else width
+
+
+def _port(node: CustomNode, name: str) -> CustomPort:
+    return next(p for p in node.ports if p.name == name)
+
+
+def _bound(node: CustomNode, call: Expr) -> dict[str, Expr]:
+    """Each port a (well-formed) call gives, and its argument."""
+    names = [p or node.ports[k].name for k, p in enumerate(call.ports)]
+    return dict(zip(names, call.args, strict=True))
+
+
+def _narrowed(e: Expr, width: int, at_most: int) -> Expr:
+    """`e` cut to at most `at_most` components (a swizzle), when it is wider."""
+    if width == GENERIC or width <= at_most:
+        return e
+    return Expr("swz", "xyzw"[:at_most], (e,))
+
+
+def _expr(draw: st.DrawFn, scope: _Scope, depth: int) -> Expr:
+    known = {n.name: n for n in scope.nodes}
+    choice = draw(st.integers(0, 9)) if depth > 0 else 0
+    if choice <= 2 or (choice >= 8 and not scope.nodes and not scope.later):
+        refs = [n for n, w in scope.refs.items() if not scope.generic or w in (1, GENERIC)]
+        if bool(refs) and draw(st.integers(0, 3)) > 0:  # values that do not fold, mostly
+            name = draw(st.sampled_from(sorted(refs)))
+            return Expr("ref", name, width=scope.refs[name])
+        return _literal(draw, 1 if scope.generic else draw(st.integers(1, 4)))
+    if choice <= 5:
+        op = draw(st.sampled_from(["+", "-", "*", "min", "max"]))
+        return Expr("op", op, (_expr(draw, scope, depth - 1), _expr(draw, scope, depth - 1)))
+    if choice == 6:
+        return Expr("op", "abs", (_expr(draw, scope, depth - 1),))
+    if choice == 7 and not scope.generic:
+        inner = _expr(draw, scope, depth - 1)
+        width = 4 if scope.loose else width_of(inner, known)  # loose: any letters
+        if width >= 2:
+            letters = draw(st.text("xyzw"[:width], min_size=1, max_size=4))
+            return Expr("swz", letters, (inner,))
+        return inner
+    return _call(draw, scope, depth)
+
+
+def _call(draw: st.DrawFn, scope: _Scope, depth: int) -> Expr:
+    callable_nodes = [n for n in scope.nodes if n.ports and (not scope.generic or _generic(n))]
+    if scope.loose and scope.later and draw(st.integers(0, 4)) == 0:
+        name = draw(st.sampled_from(scope.later))  # a later node (or this one): recursion
+        return Expr("call", name, (_expr(draw, scope, 0),), ports=("",))
+    if not callable_nodes:
+        return _literal(draw, 1)
+    node = draw(st.sampled_from(callable_nodes))
+    known = {n.name: n for n in scope.nodes}
+    positional = draw(st.integers(0, len(node.ports)))
+    args: list[tuple[str, Expr]] = []
+    for k, port in enumerate(node.ports):
+        if k >= positional and port.default is not None and draw(st.booleans()):
+            continue  # left to its default
+        arg = _argument(draw, scope, port, depth, known)
+        args.append(("" if k < positional else port.name, arg))
+    named = draw(st.permutations(args[positional:])) if len(args) > positional else []
+    args = args[:positional] + list(named)
+    pick = draw(st.sampled_from([n for n, _, _ in node.outputs]))
+    if scope.loose:
+        args, pick = _loosened(draw, args, pick)
+    return Expr(
+        "call", node.name, tuple(a for _, a in args), ports=tuple(p for p, _ in args), pick=pick
+    )
+
+
+def _argument(
+    draw: st.DrawFn, scope: _Scope, port: CustomPort, depth: int, known: dict[str, CustomNode]
+) -> Expr:
+    if scope.generic and port.width != GENERIC:  # a float port inside a generic body
+        floats = [n for n, w in scope.refs.items() if w == 1]
+        if bool(floats) and draw(st.booleans()):
+            return Expr("ref", draw(st.sampled_from(sorted(floats))), width=1)
+        return _literal(draw, 1)
+    arg = _expr(draw, scope, depth - 1)
+    if port.width == GENERIC or scope.loose:
+        return arg
+    return _narrowed(arg, width_of(arg, known), port.width)
+
+
+def _loosened(
+    draw: st.DrawFn, args: list[tuple[str, Expr]], pick: str
+) -> tuple[list[tuple[str, Expr]], str]:
+    """A call's arguments and output after a random misuse (or none)."""
+    kind = draw(st.integers(0, 7))
+    if kind == 0 and args:
+        return args[1:], pick  # a missing argument
+    if kind == 1:
+        return [*args, ("zz", _literal(draw, 4))], pick  # an unknown port
+    if kind == 2:
+        return [*args, ("", _literal(draw, 2))], pick  # one too many
+    if kind == 3 and args:
+        return [*args, args[0]], pick  # a port given twice
+    if kind == 4:
+        return args, draw(st.sampled_from(["", "nope", "rgb", "o0", "x"]))
+    if kind == 5 and args:
+        return [("", _literal(draw, 4))] + args[1:], pick  # too wide for its port
+    return args, pick
+
+
+def _generic(node: CustomNode) -> bool:
+    return any(p.width == GENERIC for p in node.ports)
+
+
+def _node(
+    draw: st.DrawFn, index: int, earlier: tuple[CustomNode, ...], count: int, loose: bool
+) -> CustomNode:
+    generic = draw(st.booleans())
+    size = draw(st.integers(1, 3))
+    ports: list[CustomPort] = []
+    for k in range(size):
+        width = GENERIC if generic and (k == 0 or draw(st.booleans())) else 1
+        if not generic:
+            width = draw(st.integers(1, 4))
+        default = None
+        if width != GENERIC and k > 0 and draw(st.booleans()):
+            default = _literal(draw, draw(st.integers(1, width)))
+        ports.append(CustomPort(f"p{k}", width, default))
+    later = tuple(f"n{j}" for j in range(index, count)) if loose else ()
+    scope = _Scope({p.name: p.width for p in ports}, earlier, generic, loose, later)
+    bindings = []
+    for k in range(draw(st.integers(0, 3))):
+        bindings.append((f"b{k}", _expr(draw, scope, 2)))
+        known = {n.name: n for n in earlier}
+        scope.refs[f"b{k}"] = width_of(bindings[-1][1], known) if not loose else 1
+    return CustomNode(f"n{index}", tuple(ports), tuple(bindings), _outputs(draw, scope, generic))
+
+
+def _outputs(draw: st.DrawFn, scope: _Scope, generic: bool) -> tuple[tuple[str, int, Expr], ...]:
+    known = {n.name: n for n in scope.nodes}
+    if generic:
+        return (("", GENERIC, _expr(draw, scope, 2)),)
+    names = [""] if draw(st.booleans()) else [f"o{k}" for k in range(draw(st.integers(1, 3)))]
+    outputs = []
+    for name in names:
+        value = _expr(draw, scope, 2)
+        width = 1 if scope.loose else width_of(value, known)
+        outputs.append((name, draw(st.integers(max(width, 1), 4)), value))
+    return tuple(outputs)
+
+
+@st.composite
+def custom_programs(draw: st.DrawFn, loose: bool = False) -> CustomProgram:
+    """Custom nodes n0.. (each may call earlier ones) and a material calling them."""
+    count = draw(st.integers(1, 4))
+    nodes: tuple[CustomNode, ...] = ()
+    for index in range(count):
+        nodes = (*nodes, _node(draw, index, nodes, count, loose))
+    params = []
+    for k in range(draw(st.integers(1, 3))):
+        width = draw(st.integers(1, 4))
+        params.append((f"k{k}", width, _literal(draw, width)))
+    scope = _Scope({n: w for n, w, _ in params}, nodes, False, loose)
+    color = Expr("op", "+", (_call(draw, scope, 2), _expr(draw, scope, 2)))
+    if not loose:
+        color = _narrowed(color, width_of(color, {n.name: n for n in nodes}), 3)
+    return CustomProgram(nodes, tuple(params), color)
+
+
+def _material_text(program: CustomProgram, lines: list[str], color: str) -> str:
+    params = [f"    param {n}: {TYPE_NAMES[w]} = {render(d)}" for n, w, d in program.params]
+    body = [*params, *(f"    {line}" for line in lines), f"    output {{ color = {color} }}"]
+    return "material M {\n" + "\n".join(body) + "\n}\n"
+
+
+def called_files(program: CustomProgram, libraries: bool) -> dict[str, str]:
+    """The program's files by name, main.mat first: its nodes in main.mat, or
+    each node in lib_nK.mat, importing every earlier library (imports pass
+    nothing on, so main.mat imports them all)."""
+    material = _material_text(program, [], render(program.color))
+    if not libraries:
+        return {"main.mat": "\n\n".join(n.text() for n in program.nodes) + "\n\n" + material}
+    files = {}
+    imports: list[str] = []
+    for node in program.nodes:
+        files[f"lib_{node.name}.mat"] = "".join(imports) + node.text() + "\n"
+        imports.append(f'import "lib_{node.name}.mat"\n')
+    return {"main.mat": "".join(imports) + "\n" + material, **files}
+
+
+def inlined_text(program: CustomProgram) -> str:
+    """The hand-inlined twin of `called_files`' material: no node, no call."""
+    nodes = {n.name: n for n in program.nodes}
+    lines: list[str] = []
+    refs = {n: (n, w) for n, w, _ in program.params}
+    color, width = _inline(program.color, refs, nodes, lines)
+    return _material_text(program, lines, color)
+
+
+def _promoted(text: str, width: int, to: int) -> str:
+    """`text` widened as a port or a result promotes it (matc.ir.types)."""
+    if width == to:
+        return text
+    if width == 1:
+        return f"vec{to}({text})"
+    pads = ["0"] * (min(to, 3) - width) + (["1"] if to == 4 else [])
+    return f"vec{to}({text}, {', '.join(pads)})"
+
+
+def _inline(
+    e: Expr, refs: dict[str, tuple[str, int]], nodes: dict[str, CustomNode], lines: list[str]
+) -> tuple[str, int]:
+    if e.kind == "lit":
+        return e.text, e.width
+    if e.kind == "ref":
+        return refs[e.text]
+    parts = [_inline(a, refs, nodes, lines) for a in e.args]
+    texts = [t for t, _ in parts]
+    if e.kind == "swz":
+        return f"({texts[0]}).{e.text}", len(e.text)
+    if e.kind == "op":
+        width = max(w for _, w in parts)
+        if e.text in "+-*":
+            return f"({texts[0]} {e.text} {texts[1]})", width
+        return f"{e.text}({', '.join(texts)})", width
+    return _inline_call(e, parts, nodes, lines)
+
+
+def _inline_call(
+    e: Expr, parts: list[tuple[str, int]], nodes: dict[str, CustomNode], lines: list[str]
+) -> tuple[str, int]:
+    node = nodes[e.text]
+    given = dict(zip(_bound(node, e), parts, strict=True))
+    generic = [w for p, (_, w) in given.items() if _port(node, p).width == GENERIC]
+    call_width = max(generic, default=1)
+    refs: dict[str, tuple[str, int]] = {}
+    for port in node.ports:
+        default = port.default
+        if port.name in given:
+            text, width = given[port.name]
+        else:
+            assert default is not None  # a call leaves out only ports with defaults
+            text, width = default.text, default.width
+        to = call_width if port.width == GENERIC else port.width
+        refs[port.name] = (_promoted(text, width, to), to)
+    call = len(lines)  # a fresh prefix per call: body names never collide
+    for name, value in node.bindings:
+        text, width = _inline(value, refs, nodes, lines)
+        lines.append(f"c{call}_{len(lines)}_{name} = {text}")
+        refs[name] = (lines[-1].split(" = ", 1)[0], width)
+    _, declared, value = next(o for o in node.outputs if o[0] == e.pick)
+    text, width = _inline(value, refs, nodes, lines)
+    to = call_width if declared == GENERIC else declared
+    return _promoted(text, width, to), to
+
+
+@st.composite
+def custom_texts(draw: st.DrawFn) -> str:
+    """One file of custom nodes and a material calling them, well-formed or loose."""
+    program = draw(custom_programs(loose=draw(st.booleans())))
+    return called_files(program, libraries=False)["main.mat"]

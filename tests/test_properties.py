@@ -12,7 +12,9 @@
     inserted, truncated, emptied, a line duplicated, a comment inserted) never
     crash `matc check` or `matc fmt`; every JSON diagnostic points inside the
     file; the exit status is 1 exactly when an error is reported; a mutant that
-    still parses formats round-trip.
+    still parses formats round-trip; the same for files with custom nodes
+    (tests/strategies.py: custom_texts), whose imports and twins are
+    tests/test_custom_nodes_fuzz.py's.
 Also: overflowing param defaults and cutoffs are errors (not broken GLSL); odd
 file names (spaces, quotes, unicode) compile; and the generator is checked to
 draw every node, port, field and blend mode of the language tables.
@@ -260,6 +262,12 @@ def test_format_round_trips(text: str) -> None:
     _round_trips(text)
 
 
+@FAST
+@given(text=strategies.custom_texts())
+def test_files_with_custom_nodes_format_round_trip(text: str) -> None:
+    _round_trips(text)
+
+
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.mat")), ids=lambda p: p.stem)
 def test_examples_format_round_trip(path: Path) -> None:
     _round_trips(path.read_text())
@@ -371,6 +379,20 @@ def _assert_inside(text: str, line: int, column: int) -> None:
 @example(data=b"material")
 @example(data=b"material M { output { color = #12345 } }")
 def test_mutants_check_cleanly(data: bytes, workspace: Path, capsys: Any) -> None:
+    _check_cleanly(data, workspace, capsys)
+
+
+@FAST
+@given(data=mutated(strategies.custom_texts()))
+def test_mutants_of_files_with_custom_nodes_check_cleanly(
+    data: bytes, workspace: Path, capsys: Any
+) -> None:
+    """Their imports are tests/test_custom_nodes_fuzz.py's."""
+    _check_cleanly(data, workspace, capsys)
+
+
+def _check_cleanly(data: bytes, workspace: Path, capsys: Any) -> None:
+    """`matc check` exits 0 or 1, as its JSON diagnostics say, each inside the file."""
     path = str(_write(workspace, data))
     capsys.readouterr()
     status = cli.main(["check", path])
@@ -397,6 +419,18 @@ def test_mutants_check_cleanly(data: bytes, workspace: Path, capsys: Any) -> Non
 @FAST
 @given(data=mutated())
 def test_parsable_mutants_format_round_trip(data: bytes, workspace: Path, capsys: Any) -> None:
+    _mutant_formats(data, workspace, capsys)
+
+
+@FAST
+@given(data=mutated(strategies.custom_texts()))
+def test_parsable_mutants_with_custom_nodes_format_round_trip(
+    data: bytes, workspace: Path, capsys: Any
+) -> None:
+    _mutant_formats(data, workspace, capsys)
+
+
+def _mutant_formats(data: bytes, workspace: Path, capsys: Any) -> None:
     try:
         text: str | None = data.decode("utf-8")
     except UnicodeDecodeError:
