@@ -133,6 +133,18 @@ def test_wheel_holds_every_module_and_data_file(installed: Installed) -> None:
     assert {"matc_grammar/mat.lark", "matc/view/assets/viewer.js"} <= names
 
 
+def test_wheel_ships_the_standard_library(installed: Installed) -> None:
+    """std/*.mat is package data: in the wheel, and what an installed matc imports."""
+    std = sorted(p.name for p in (ROOT / "compiler" / "matc" / "std").glob("*.mat"))
+    assert std and {f"matc/std/{name}" for name in std} <= set(
+        zipfile.ZipFile(installed.wheel).namelist()
+    )
+    uses = installed.work / "uses_std.mat"
+    imports = "".join(f'import "std/{name}"\n' for name in std)
+    uses.write_text(imports + "material S { output { color = screen(luminance(#fff), 0.5) } }\n")
+    _ok(_run([installed.matc, "check", uses.name], installed.work))
+
+
 def test_wheel_requires_moderngl_without_extras(installed: Installed) -> None:
     """`matc preview` and `matc graph --previews` render with moderngl: a runtime dependency."""
     with zipfile.ZipFile(installed.wheel) as wheel:
