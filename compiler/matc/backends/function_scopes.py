@@ -77,12 +77,9 @@ class FunctionScopes(ABC, Generic[V]):
         """The function's text, from its head to its closing brace."""
 
     @abstractmethod
-    def _call_lines(self, name: str, args: list[str], results: list[tuple[str, int]]) -> list[str]:
-        """A call of a function with several outputs, into the named locals."""
-
-    @abstractmethod
-    def _output_value(self, local: str, output: str) -> V:
-        """An output of a call with several, after _call_lines."""
+    def _several(self, name: str, args: list[str], function: Function) -> tuple[list[str], list[V]]:
+        """A call of a function with several outputs: its lines (names from
+        `self.names`), and each output's value after them."""
 
     # ---- the walk ----
 
@@ -137,18 +134,10 @@ class FunctionScopes(ABC, Generic[V]):
         args = [self._text(self.values[i]) for i in group.inputs]
         at = line_comment(*located(self.sources, self.m.calls[call].span))
         if len(group.results) > 1:
-            base = self.m.calls[call].node
-            locals_ = [
-                (
-                    self.names.allocate(self.m.nodes[r].name or f"{base}_{output}"),
-                    self.m.nodes[r].width,
-                )
-                for r, output in zip(group.results, function.results, strict=True)
-            ]
-            lines = self._call_lines(name, args, locals_)
+            lines, values = self._several(name, args, function)
             self.body += [*lines[:-1], lines[-1] + at]
-            for r, (local, _), output in zip(group.results, locals_, function.results, strict=True):
-                self.values[r] = self._output_value(local, output)
+            for index, value in zip(group.results, values, strict=True):
+                self.values[index] = value
             return
         result = self.m.nodes[group.results[0]]
         text = f"{name}({', '.join(args)})"

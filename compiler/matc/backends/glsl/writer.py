@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 from matc import ir
 from matc.backends import shader_interface
 from matc.backends.function_scopes import Declared, FunctionScopes, function_section
-from matc.backends.functions import plan_functions
+from matc.backends.functions import Function, plan_functions
 from matc.backends.glsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
 from matc.backends.glsl.lighting import lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
@@ -236,13 +236,18 @@ class _FragmentWriter(FunctionScopes[tuple[str, int]]):
             body.append(self._local(width, returned, declared.returned) + declared.returned_at)
         return [head, *body, f"    return {returned};{declared.returned_at}", "}"]
 
-    def _call_lines(self, name: str, args: list[str], results: list[tuple[str, int]]) -> list[str]:
+    def _several(
+        self, name: str, args: list[str], function: Function
+    ) -> tuple[list[str], list[tuple[str, int]]]:
+        """Out parameters: a local for each output, declared before the call."""
         q = self.target.local_qualifier
-        declarations = [f"    {q}{type_name(w)} {local};" for local, w in results]
-        return [*declarations, f"    {name}({', '.join([*args, *(r for r, _ in results)])});"]
-
-    def _output_value(self, local: str, output: str) -> tuple[str, int]:
-        return local, PREC_ATOM
+        outputs = [self.names.allocate(f"{function.node}_{r}") for r in function.results]
+        lines = [
+            f"    {q}{type_name(w)} {local};"
+            for local, w in zip(outputs, function.result_widths, strict=True)
+        ]
+        lines.append(f"    {name}({', '.join([*args, *outputs])});")
+        return lines, [(local, PREC_ATOM) for local in outputs]
 
     def _expression(self, node: ir.Node) -> tuple[str, int]:
         if node.op == ir.CONST:
