@@ -15,7 +15,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = abs(p0 - p1);  // difference.mat:15
+    precise vec3 v = abs(p0 - p1);  // blend.mat:15
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

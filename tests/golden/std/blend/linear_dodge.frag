@@ -15,7 +15,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = min(p0 + p1, vec3(1.0));  // linear_dodge.mat:15
+    precise vec3 v = min(p0 + p1, vec3(1.0));  // blend.mat:30
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -15,7 +15,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = 1.0 - (1.0 - p0) * (1.0 - p1);  // screen.mat:15
+    precise vec3 v = 1.0 - (1.0 - p0) * (1.0 - p1);  // blend.mat:10
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

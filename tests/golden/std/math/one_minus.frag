@@ -14,7 +14,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = 1.0 - p0;  // one_minus.mat:14
+    precise vec3 v = 1.0 - p0;  // math.mat:13
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

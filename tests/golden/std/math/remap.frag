@@ -34,7 +34,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = matc_lerp(p3, p4, matc_divide(p0 - p1, p2 - p1));  // remap.mat:18
+    precise vec3 v = matc_lerp(p3, p4, matc_divide(p0 - p1, p2 - p1));  // math.mat:8
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

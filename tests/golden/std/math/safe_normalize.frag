@@ -27,7 +27,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = matc_divide(p0, vec3(matc_length(p0 * 0.5))) * 0.5;  // safe_normalize.mat:14
+    precise vec3 v = matc_divide(p0, vec3(matc_length(p0 * 0.5))) * 0.5;  // math.mat:27
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -14,7 +14,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = min(max(p0, vec3(0.0)), vec3(1.0));  // saturate.mat:14
+    precise vec3 v = min(max(p0, vec3(0.0)), vec3(1.0));  // math.mat:18
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -22,8 +22,8 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 t = min(max(matc_divide(p2 - p0, p1 - p0), vec3(0.0)), vec3(1.0));  // smoothstep.mat:16
-    precise vec3 v = t * t * (3.0 - 2.0 * t);  // smoothstep.mat:16
+    precise vec3 t = min(max(matc_divide(p2 - p0, p1 - p0), vec3(0.0)), vec3(1.0));  // math.mat:34
+    precise vec3 v = t * t * (3.0 - 2.0 * t);  // math.mat:35
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -22,18 +22,38 @@ float matc_length(vec3 x) {
     return sqrt(d);
 }
 
+// ---- Custom nodes: one function per node used more than once ----
+// The tangent-space normal a texel stands for: texel.rgb * 2 - 1 (not
+// normalised).
+// node unpack_normal, normal.mat:10
+vec3 unpack_normal(vec4 texel) {
+    precise vec3 result = texel.rgb * 2.0 - 1.0;  // normal.mat:11
+    return result;  // normal.mat:11
+}
+
+// v scaled to length 1; the zero vector stays zero (the division's rule), so
+// finite components never give NaN. Huge and tiny vectors normalise too:
+// `length` scales them, and v is halved for it (exact above the subnormals),
+// so that even a vector of components at the float maximum has a finite
+// length. Of a float: its sign (0 for 0).
+// node safe_normalize, math.mat:26
+vec3 safe_normalize(vec3 v) {
+    precise vec3 result = matc_divide(v, vec3(matc_length(v * 0.5))) * 0.5;  // math.mat:27
+    return result;  // math.mat:27
+}
+
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----
 vec4 matc_saturate(vec4 c) {
     return clamp(mix(c, vec4(0.0), isnan(c)), 0.0, 1.0);
 }
 
 void main() {
-    precise vec3 subtract_value = p0.rgb * 2.0 - 1.0;  // blend_reoriented.mat:15
-    precise vec3 t = matc_divide(subtract_value, vec3(matc_length(subtract_value * 0.5))) * 0.5 + vec3(0.0, 0.0, 1.0);  // blend_reoriented.mat:15
-    precise vec3 subtract_value_2 = p1.rgb * 2.0 - 1.0;  // blend_reoriented.mat:15
-    precise vec3 u = matc_divide(subtract_value_2, vec3(matc_length(subtract_value_2 * 0.5))) * 0.5 * vec3(-1.0, -1.0, 1.0);  // blend_reoriented.mat:15
-    precise vec3 subtract_value_3 = t * dot(t, u) - u * t.z;  // blend_reoriented.mat:15
-    precise vec3 v = matc_divide(subtract_value_3, vec3(matc_length(subtract_value_3 * 0.5))) * 0.5 * 0.5 + 0.5;  // blend_reoriented.mat:15
+    precise vec3 unpack_normal_value = unpack_normal(p0);  // normal.mat:42
+    precise vec3 t = safe_normalize(unpack_normal_value) + vec3(0.0, 0.0, 1.0);  // normal.mat:42
+    precise vec3 unpack_normal_value_2 = unpack_normal(p1);  // normal.mat:43
+    precise vec3 u = safe_normalize(unpack_normal_value_2) * vec3(-1.0, -1.0, 1.0);  // normal.mat:43
+    precise vec3 subtract_value = t * dot(t, u) - u * t.z;  // normal.mat:44
+    precise vec3 v = safe_normalize(subtract_value) * 0.5 + 0.5;  // normal.mat:16
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -22,16 +22,25 @@ float matc_length(vec3 x) {
     return sqrt(d);
 }
 
+// ---- Custom nodes: one function per node used more than once ----
+// The tangent-space normal a texel stands for: texel.rgb * 2 - 1 (not
+// normalised).
+// node unpack_normal, normal.mat:10
+vec3 unpack_normal(vec4 texel) {
+    precise vec3 result = texel.rgb * 2.0 - 1.0;  // normal.mat:11
+    return result;  // normal.mat:11
+}
+
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----
 vec4 matc_saturate(vec4 c) {
     return clamp(mix(c, vec4(0.0), isnan(c)), 0.0, 1.0);
 }
 
 void main() {
-    precise vec3 a = p0.rgb * 2.0 - 1.0;  // blend_whiteout.mat:15
-    precise vec3 b = p1.rgb * 2.0 - 1.0;  // blend_whiteout.mat:15
-    precise vec3 vec3_value = vec3(a.xy + b.xy, a.z * b.z);  // blend_whiteout.mat:15
-    precise vec3 v = matc_divide(vec3_value, vec3(matc_length(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5;  // blend_whiteout.mat:15
+    precise vec3 a = unpack_normal(p0);  // normal.mat:30
+    precise vec3 b = unpack_normal(p1);  // normal.mat:31
+    precise vec3 vec3_value = vec3(a.xy + b.xy, a.z * b.z);  // normal.mat:32
+    precise vec3 v = matc_divide(vec3_value, vec3(matc_length(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5;  // normal.mat:16
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -28,9 +28,9 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 n = p0.rgb * 2.0 - 1.0;  // normal_strength.mat:15
-    precise vec3 vec3_value = vec3(n.xy * p1, n.z);  // normal_strength.mat:15
-    precise vec3 v = matc_divide(vec3_value, vec3(matc_length(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5;  // normal_strength.mat:15
+    precise vec3 n = p0.rgb * 2.0 - 1.0;  // normal.mat:11
+    precise vec3 vec3_value = vec3(n.xy * p1, n.z);  // normal.mat:24
+    precise vec3 v = matc_divide(vec3_value, vec3(matc_length(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5;  // normal.mat:16
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -14,7 +14,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = p0 * 0.5 + 0.5;  // pack_normal.mat:14
+    precise vec3 v = p0 * 0.5 + 0.5;  // normal.mat:16
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

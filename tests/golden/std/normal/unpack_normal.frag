@@ -14,7 +14,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = p0.rgb * 2.0 - 1.0;  // unpack_normal.mat:14
+    precise vec3 v = p0.rgb * 2.0 - 1.0;  // normal.mat:11
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }
