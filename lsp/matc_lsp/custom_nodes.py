@@ -12,7 +12,9 @@ holder's URI.
 
 from __future__ import annotations
 
+import bisect
 import os
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from lsprotocol import types
@@ -100,24 +102,54 @@ class Called:
 
 
 def called_at(analysis: Analysis, offset: int) -> Called | None:
+    """Only the statement around the cursor is walked (hover runs on every
+    mouse move, and a file may hold 10,000 bindings)."""
+    near = [i for i in _names_near(analysis.tree, offset) if i.span.start <= offset <= i.span.end]
+    if not near:
+        return None
     nodes = scope(analysis)
-    for ident in _node_names(analysis.tree):
-        if ident.span.start <= offset <= ident.span.end and ident.text in nodes:
-            return Called(nodes[ident.text], ident.span)
-    return None
+    found = nodes.get(near[0].text)
+    return None if found is None else Called(found, near[0].span)
+
+
+def _names_near(tree: ast.File, offset: int) -> list[ast.Ident]:
+    """The node names (definitions' and callees') of the statement at `offset`."""
+    out: list[ast.Ident] = []
+    for item in tree.items:
+        if item.span.start <= offset <= item.span.end:
+            if isinstance(item, ast.NodeDef):
+                out.append(item.name)
+            out += _callees(_statements_at(_statements(item), offset))
+    return out
+
+
+def _statements_at(statements: tuple[ast.Statement, ...], offset: int) -> tuple[ast.Statement, ...]:
+    """The statement ending at or after `offset` and the next (in source order: bisected)."""
+    first = bisect.bisect_left(statements, offset, key=_end)
+    return tuple(s for s in statements[first : first + 2] if s.span.start <= offset)
+
+
+def _end(stmt: ast.Statement) -> int:
+    return stmt.span.end
 
 
 def _node_names(tree: ast.File) -> list[ast.Ident]:
     """The callee of every call written by name, and every definition's name."""
     out = [d.name for d in tree.nodes]
     for item in tree.items:
-        for stmt in _statements(item):
-            for value in ast.statement_exprs(stmt):
-                out += [
-                    e.callee
-                    for e in ast.walk_exprs(value)
-                    if isinstance(e, ast.Call) and e.operator is None
-                ]
+        out += _callees(_statements(item))
+    return out
+
+
+def _callees(statements: Iterable[ast.Statement]) -> list[ast.Ident]:
+    out = []
+    for stmt in statements:
+        for value in ast.statement_exprs(stmt):
+            out += [
+                e.callee
+                for e in ast.walk_exprs(value)
+                if isinstance(e, ast.Call) and e.operator is None
+            ]
     return out
 
 
