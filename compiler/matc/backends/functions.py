@@ -185,31 +185,26 @@ def _group(
 def _key(
     material: ir.Material, group: Group, chains: tuple[tuple[int, ...], ...]
 ) -> tuple[object, ...]:
-    """The group's canonical form: equal for calls that compute the same from their inputs."""
+    """The group's canonical form: equal for calls that compute the same from
+    their inputs. An argument is a member by position (>= 0), an input by
+    first use (< 0), or a constant's (width, value)."""
     nodes = material.nodes
-    local = {m: position for position, m in enumerate(group.members)}
-    inputs = {n: position for position, n in enumerate(group.inputs)}
+    code: dict[int, object] = {m: position for position, m in enumerate(group.members)}
+    code.update((n, -1 - position) for position, n in enumerate(group.inputs))
     results = frozenset(group.results)
     nested: dict[int, int] = {}
     site = material.calls[group.call]
     form: list[object] = [site.node, site.definition]
     for index in group.members:
         node = nodes[index]
-        args = tuple(_argument(nodes[a], a, local, inputs) for a in node.args)
-        depth = chains[index].index(group.call)
-        path = tuple(nested.setdefault(c, len(nested)) for c in chains[index][depth + 1 :])
+        args = tuple(code[a] if a in code else (nodes[a].width, nodes[a].value) for a in node.args)
+        chain = chains[index]
+        path: tuple[int, ...] = ()
+        if chain[-1] != group.call:  # inside a nested call: which one, by first appearance
+            inner = chain[chain.index(group.call) + 1 :]
+            path = tuple(nested.setdefault(c, len(nested)) for c in inner)
         form.append((node.op, node.width, node.attr, node.value, args, path, index in results))
     return tuple(form)
-
-
-def _argument(
-    node: ir.Node, index: int, local: dict[int, int], inputs: dict[int, int]
-) -> tuple[object, ...]:
-    if index in local:
-        return ("member", local[index])
-    if node.op == ir.CONST:
-        return ("constant", node.width, node.value)
-    return ("input", inputs[index])
 
 
 def _functions(material: ir.Material, firsts: list[Group]) -> tuple[Function, ...]:

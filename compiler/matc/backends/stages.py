@@ -23,6 +23,8 @@ from typing import ClassVar
 
 from matc import ir
 from matc.backends.expressions import PREC_ATOM, PREC_UNARY
+from matc.backends.function_scopes import Declared, FunctionScopes, function_section
+from matc.backends.functions import Function, plan_functions
 from matc.backends.helpers import Helper, HelperUses
 from matc.backends.layout import Layout, Member
 from matc.backends.names import comment_text
@@ -30,7 +32,7 @@ from matc.backends.plan import How, line_comment, origin, placements
 from matc.backends.shader_interface import Interface
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import parse_swizzle
-from matc.syntax.source import Source
+from matc.syntax.source import Source, SourceMap, source_map
 
 VERTEX_ENTRY = "vs_main"
 FRAGMENT_ENTRY = "fs_main"
@@ -146,29 +148,36 @@ def vertex_stage(interface: Interface, spelling: Spelling) -> list[str]:
     return ["", *spelling.vertex_head, *body, "}"]
 
 
-class StageWriter(ABC):
+class StageWriter(FunctionScopes[Value], ABC):
     """One shader file of a one-file target, from the shared plans."""
 
     spelling: ClassVar[Spelling]
+    # whether the target spells custom nodes' functions (function_scopes' hooks)
+    writes_functions: ClassVar[bool] = False
 
     def __init__(
         self,
         material: ir.Material,
-        source: Source,
+        source: Source | SourceMap,
         interface: Interface,
         layout: Layout,
         version: str,
         raw_output: bool,
+        functions: bool = True,
     ) -> None:
         self.m = material
-        self.source = source
+        self.sources = source_map(source)
+        self.source = self.sources.main
         self.interface = interface
         self.layout = layout
         self.version = version
         self.raw_output = raw_output
         self.names = interface.namer
-        self.plan = placements(material, source)
-        self.values: list[Value] = []
+        self.plan = placements(material, self.sources)
+        self.functions = plan_functions(material, functions and self.writes_functions)
+        self.function_lines: list[str] = []
+        # each node's value in the scope being written
+        self.values: list[Value] = [Value("", PREC_ATOM)] * len(material.nodes)
         self.helpers = HelperUses()
         self.constants: list[str] = []
         self.body: list[str] = []
@@ -196,8 +205,7 @@ class StageWriter(ABC):
 
     def write(self) -> str:
         spelling = self.spelling
-        for index, node in enumerate(self.m.nodes):
-            self.values.append(self._node(index, node))
+        self._walk()
         for helper, width in spelling.lighting_helpers(self.m, self.interface):
             self.helpers.use(helper, width)
         main = self._main_node()
@@ -207,6 +215,7 @@ class StageWriter(ABC):
         out += self._stage_structs()
         out += section("Constants", self.constants)
         out += self._helper_lines()
+        out += function_section(self.function_lines)
         out += spelling.lighting_functions(self.m, self.interface)
         out += vertex_stage(self.interface, spelling)
         out += ["", *spelling.fragment_head, *self.body, *main, "}"]
@@ -255,8 +264,8 @@ class StageWriter(ABC):
         placement = self.plan[index]
         if placement.how is How.INLINE:
             return value
-        name = self.names.allocate(placement.wanted)
-        at = line_comment(self.source, placement.line)
+        name = self._allocate(index, placement)
+        at = line_comment(placement.file or self.source, placement.line)
         if placement.how is How.CONSTANT:
             t = self.spelling.type_of(node.width)
             text = self.spelling.named_constant.format(name=name, type=t, value=value.text)
@@ -264,6 +273,28 @@ class StageWriter(ABC):
             return Value(name, PREC_ATOM, True)
         self.body.append(self._local(name, node.width, value.text) + at)
         return Value(name, PREC_ATOM)
+
+    # ---- custom nodes' functions (function_scopes walks them) ----
+
+    def _named(self, name: str) -> Value:
+        return Value(name, PREC_ATOM)
+
+    def _text(self, value: Value) -> str:
+        return value.text
+
+    def _local_line(self, name: str, width: int, text: str) -> str:
+        return self._local(name, width, text)
+
+    def _output_line(self, name: str, width: int, text: str) -> str:
+        raise NotImplementedError  # TRANSITIONAL: until the wgsl and hlsl writers spell it
+
+    def _function(self, declared: Declared) -> list[str]:
+        raise NotImplementedError  # TRANSITIONAL
+
+    def _several(
+        self, name: str, args: list[str], function: Function
+    ) -> tuple[list[str], list[Value]]:
+        raise NotImplementedError  # TRANSITIONAL
 
     def _expression(self, node: ir.Node) -> Value:
         if node.op == ir.CONST:
