@@ -3,11 +3,13 @@ headless, started against the `matc lsp --stdio` of the virtualenv.
 
 One Lua script (below) drives it the way a user's actions do: it opens a file
 with an error and waits for the diagnostic, types a prefix and asks for
-completion (filtered as `omnifunc` filters), and renames with
+completion (filtered as `omnifunc` filters), renames with
 `vim.lsp.buf.rename` (the refusals reach `vim.notify`, a rename edits the
-buffer). It writes what it saw as JSON; the tests assert on that. Neovim counts
-columns in bytes and converts the server's UTF-16 units itself, so a line with
-non-ASCII text before the error checks both ends agree.
+buffer), and goes to the definition of a node in an imported file
+(`vim.lsp.buf.definition`, which opens that file). It writes what it saw as
+JSON; the tests assert on that. Neovim counts columns in bytes and converts
+the server's UTF-16 units itself, so a line with non-ASCII text before the
+error checks both ends agree.
 """
 
 from __future__ import annotations
@@ -33,6 +35,19 @@ material Broken {
     param tint: vec3 = vec3(1, 0.5, 0.25)
     /* ü 😀 */ red = tint * wod
     output { color = red }
+}
+"""
+
+WOOD = """// the library
+/// Wood grain: x times a scale.
+node grain(x: float, scale: float = 2) -> float {
+    return x * scale
+}
+"""
+IMPORTER = """import "lib/wood.mat"
+
+material Planks {
+    output { color = vec3(grain(0.25)) }
 }
 """
 
@@ -145,6 +160,15 @@ local function main()
   out.on_a_node = rename(masks, "texture(", "oak")
   out.renamed = rename(masks, "wood =", "grain")
 
+  -- go to definition (the user's gd) on a call of a node defined in an imported file
+  local importer = open(cfg.importer, client_id)
+  cursor_on(importer, "grain(0")
+  vim.lsp.buf.definition()
+  wait("the jump into the imported file", function()
+    return vim.api.nvim_buf_get_name(0) ~= vim.api.nvim_buf_get_name(importer)
+  end)
+  out.jumped = { file = vim.api.nvim_buf_get_name(0), cursor = vim.api.nvim_win_get_cursor(0) }
+
   vim.lsp.stop_client(client_id)
   wait("the server to exit", function() return out.exit ~= nil end)
   out.log = vim.lsp.get_log_path()
@@ -173,11 +197,15 @@ def seen(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     root = tmp_path_factory.mktemp("neovim")
     (root / "broken.mat").write_text(BROKEN)
     shutil.copy(EXAMPLES / "masks.mat", root / "masks.mat")
+    (root / "lib").mkdir()
+    (root / "lib" / "wood.mat").write_text(WOOD)
+    (root / "importer.mat").write_text(IMPORTER)
     config = {
         "cmd": [str(SERVER), "lsp", "--stdio"],
         "root": str(root),
         "broken": str(root / "broken.mat"),
         "masks": str(root / "masks.mat"),
+        "importer": str(root / "importer.mat"),
         "results": str(root / "results.json"),
     }
     (root / "config.json").write_text(json.dumps(config))
@@ -273,6 +301,12 @@ def test_the_rename_prompt_offers_the_name(seen: dict[str, Any]) -> None:
     assert seen["prompt"] == "red"  # not a byte slice at UTF-16 columns
     assert seen["prompted"][3] == "    /* ü 😀 */ shade = tint * wod"
     assert seen["prompted"][5] == "    output { color = shade }"
+
+
+def test_go_to_definition_opens_the_imported_file(seen: dict[str, Any]) -> None:
+    assert Path(seen["jumped"]["file"]).name == "wood.mat"
+    assert Path(seen["jumped"]["file"]).parent.name == "lib"
+    assert seen["jumped"]["cursor"] == [3, 5]  # line 3 (1-based), on `grain` (byte column 5)
 
 
 def test_the_server_exits_cleanly_and_logs_no_traceback(seen: dict[str, Any]) -> None:
