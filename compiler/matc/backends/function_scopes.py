@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Generic, TypeVar
+from typing import ClassVar, Generic, TypeVar
 
 from matc import ir
 from matc.backends.functions import MAIN, Function, Group, Plan
@@ -32,6 +32,7 @@ class Declared:
     name: str
     parameters: tuple[str, ...]
     results: tuple[str, ...]  # the outputs' names when there are several
+    struct: str  # the struct that holds them, where the target returns one ("" if not)
     body: tuple[str, ...]
     returned: str  # the single result's expression ("" with several)
     returned_at: str  # its line comment
@@ -49,6 +50,9 @@ class FunctionScopes(ABC, Generic[V]):
     body: list[str]
     function_lines: list[str]
     scopes: _Names
+    # whether a function with several outputs returns a struct (WGSL) rather
+    # than setting out parameters: its name is taken with the globals
+    result_structs: ClassVar[bool] = False
 
     # ---- what each target writes ----
 
@@ -77,9 +81,11 @@ class FunctionScopes(ABC, Generic[V]):
         """The function's text, from its head to its closing brace."""
 
     @abstractmethod
-    def _several(self, name: str, args: list[str], function: Function) -> tuple[list[str], list[V]]:
-        """A call of a function with several outputs: its lines (names from
-        `self.names`), and each output's value after them."""
+    def _several(
+        self, name: str, args: list[str], function: Function, outputs: tuple[str, ...]
+    ) -> tuple[list[str], list[V]]:
+        """A call of a function with several outputs (named `outputs` in it):
+        its lines (names from `self.names`), and each output's value after them."""
 
     # ---- the walk ----
 
@@ -89,7 +95,7 @@ class FunctionScopes(ABC, Generic[V]):
                 self.values[index] = self._node(index, node)
             return
         if scope == MAIN:
-            self.scopes = _Names(self.names, self.plan, self.functions)
+            self.scopes = _Names(self.names, self.plan, self.functions, self.result_structs)
         group = None if scope == MAIN else self.functions.groups[scope]
         nodes = self.m.nodes
         for step in self.functions.steps(scope):
@@ -134,7 +140,7 @@ class FunctionScopes(ABC, Generic[V]):
         args = [self._text(self.values[i]) for i in group.inputs]
         at = line_comment(*located(self.sources, self.m.calls[call].span))
         if len(group.results) > 1:
-            lines, values = self._several(name, args, function)
+            lines, values = self._several(name, args, function, self.scopes.outputs[number])
             self.body += [*lines[:-1], lines[-1] + at]
             for index, value in zip(group.results, values, strict=True):
                 self.values[index] = value
@@ -157,6 +163,7 @@ class FunctionScopes(ABC, Generic[V]):
         parameters = tuple(self.names.allocate(p) for p in function.parameters)
         several = len(group.results) > 1
         outputs = tuple(self.names.allocate(r) for r in function.results) if several else ()
+        self.scopes.outputs[number] = outputs
         saved_body, saved_values = self.body, [self.values[i] for i in group.inputs]
         self.body = []
         for index, parameter in zip(group.inputs, parameters, strict=True):
@@ -169,6 +176,7 @@ class FunctionScopes(ABC, Generic[V]):
             self.scopes.functions[number],
             parameters,
             outputs,
+            self.scopes.structs[number],
             tuple(self.body),
             returned,
             line_comment(*located(self.sources, node.span)),
@@ -192,11 +200,18 @@ class _Names:
     function's parameters and locals start from them alone, so neither a
     function nor the entry point bends its names around another's."""
 
-    def __init__(self, names: Namer, plan: tuple[Placement, ...], functions: Plan) -> None:
+    def __init__(
+        self, names: Namer, plan: tuple[Placement, ...], functions: Plan, structs: bool
+    ) -> None:
         self.constants = {
             index: names.allocate(p.wanted) for index, p in enumerate(plan) if p.how is How.CONSTANT
         }
         self.functions = [names.allocate(f.wanted) for f in functions.functions]
+        self.structs = [
+            names.allocate(f"{name}_result") if structs and len(f.results) > 1 else ""
+            for name, f in zip(self.functions, functions.functions, strict=True)
+        ]
+        self.outputs: dict[int, tuple[str, ...]] = {}  # each function's outputs' names
         self.defined: set[int] = set()
         self.globals = frozenset(names.taken)
         self.reserved, self.prefixes = names.reserved, names.prefixes

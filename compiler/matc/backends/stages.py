@@ -292,7 +292,7 @@ class StageWriter(FunctionScopes[Value], ABC):
         raise NotImplementedError  # TRANSITIONAL
 
     def _several(
-        self, name: str, args: list[str], function: Function
+        self, name: str, args: list[str], function: Function, outputs: tuple[str, ...]
     ) -> tuple[list[str], list[Value]]:
         raise NotImplementedError  # TRANSITIONAL
 

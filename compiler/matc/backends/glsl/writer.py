@@ -237,17 +237,17 @@ class _FragmentWriter(FunctionScopes[tuple[str, int]]):
         return [head, *body, f"    return {returned};{declared.returned_at}", "}"]
 
     def _several(
-        self, name: str, args: list[str], function: Function
+        self, name: str, args: list[str], function: Function, outputs: tuple[str, ...]
     ) -> tuple[list[str], list[tuple[str, int]]]:
         """Out parameters: a local for each output, declared before the call."""
         q = self.target.local_qualifier
-        outputs = [self.names.allocate(f"{function.node}_{r}") for r in function.results]
+        locals_ = [self.names.allocate(f"{function.node}_{r}") for r in function.results]
         lines = [
             f"    {q}{type_name(w)} {local};"
-            for local, w in zip(outputs, function.result_widths, strict=True)
+            for local, w in zip(locals_, function.result_widths, strict=True)
         ]
-        lines.append(f"    {name}({', '.join([*args, *outputs])});")
-        return lines, [(local, PREC_ATOM) for local in outputs]
+        lines.append(f"    {name}({', '.join([*args, *locals_])});")
+        return lines, [(local, PREC_ATOM) for local in locals_]
 
     def _expression(self, node: ir.Node) -> tuple[str, int]:
         if node.op == ir.CONST:
