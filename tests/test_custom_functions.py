@@ -27,7 +27,7 @@ from shader_tools import glslang_errors, link
 from matc.backends.functions import plan_functions
 from matc.backends.glsl import GlslOptions, generate
 from matc.driver import CompileOptions, MaterialBuild, compile_source
-from matc.syntax.source import Source
+from matc.syntax.source import Source, SourceMap
 
 BLEND_LIBRARY = """\
 /// Screen blend: lightens, never darkens.
@@ -147,10 +147,11 @@ def write_case(folder: Path, case: str) -> Path:
     return main
 
 
-def build_case(
+def compile_case(
     folder: Path, case: str, target: str = "glsl400", optimise: bool = True
-) -> MaterialBuild:
-    """The case's one material, compiled for `target` from files under `folder`."""
+) -> tuple[MaterialBuild, SourceMap]:
+    """The case's one material, compiled for `target` from files under
+    `folder`, and the program's files (what the one-file targets' writers take)."""
     main = write_case(folder, case)
     source = Source(main.name, main.read_text())
     options = CompileOptions(optimise=optimise, check_files=False, target=target)
@@ -158,7 +159,13 @@ def build_case(
         compilation = compile_source(source, options)
     assert compilation.ok, compilation.diagnostics
     (build,) = compilation.builds
-    return build
+    return build, compilation.analysis.sources
+
+
+def build_case(
+    folder: Path, case: str, target: str = "glsl400", optimise: bool = True
+) -> MaterialBuild:
+    return compile_case(folder, case, target, optimise)[0]
 
 
 def check_golden(path: Path, text: str, update: bool) -> None:
