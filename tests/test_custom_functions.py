@@ -288,3 +288,27 @@ def test_the_same_program_with_imports_in_two_orders_writes_the_same_shaders(
                 outputs.append((target, shaders.fragment, shaders.vertex))
     assert outputs[:3] == outputs[3:]
     assert "vec3 twice(vec3 x) {" in outputs[0][1] and "vec3 halve(vec3 x) {" in outputs[0][1]
+
+
+WAVE = """\
+node Wave(scale: float) -> float {
+    uv = texcoord() * scale
+    return uv.x * uv.y
+}
+
+material M {
+    shading unlit
+    param p: float = 2
+    param q: float = 3
+    output { color = vec3(Wave(p), Wave(q), 0.5) }
+}
+"""
+
+
+def test_a_texture_coordinate_inside_a_node_is_passed_in(glslang: str) -> None:
+    """The one-file targets read it from fs_main's input, so no function reads
+    it itself: it is a parameter, named after its kind."""
+    shaders = compile_source(Source("m.mat", WAVE)).builds[0].shaders
+    assert "float Wave(vec2 texcoord, float scale) {" in shaders.fragment
+    assert "vec3(Wave(TexCoord, p), Wave(TexCoord, q), 0.5)" in shaders.fragment
+    assert glslang_errors(glslang, shaders.fragment, shaders.vertex) == ""

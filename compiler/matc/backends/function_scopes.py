@@ -223,6 +223,53 @@ class _Names:
         return namer
 
 
+class OutParameters(FunctionScopes[V]):
+    """Functions as the C-like targets write them (GLSL, HLSL): `T name(T a, ...)`,
+    several outputs as out parameters into locals the caller declares."""
+
+    @abstractmethod
+    def _type(self, width: int) -> str: ...
+
+    def _qualifier(self) -> str:
+        """In front of each local and out parameter (GLSL's `precise `)."""
+        return ""
+
+    def _output_line(self, name: str, width: int, text: str) -> str:
+        return f"{INDENT}{name} = {text};"
+
+    def _function(self, declared: Declared) -> list[str]:
+        function = declared.function
+        params = [
+            f"{self._type(w)} {p}"
+            for p, w in zip(declared.parameters, function.widths, strict=True)
+        ]
+        if declared.results:
+            params += [
+                f"{self._qualifier()}out {self._type(w)} {r}"
+                for r, w in zip(declared.results, function.result_widths, strict=True)
+            ]
+            return [f"void {declared.name}({', '.join(params)}) {{", *declared.body, "}"]
+        width = function.result_widths[0]
+        head = f"{self._type(width)} {declared.name}({', '.join(params)}) {{"
+        returned, body = declared.returned, list(declared.body)
+        if self._qualifier() and not returned.isidentifier():
+            # Mesa refuses a precise return type: the result is a precise local
+            returned = self.names.allocate(function.results[0])
+            body.append(self._local_line(returned, width, declared.returned) + declared.returned_at)
+        return [head, *body, f"{INDENT}return {returned};{declared.returned_at}", "}"]
+
+    def _several(
+        self, name: str, args: list[str], function: Function, outputs: tuple[str, ...]
+    ) -> tuple[list[str], list[V]]:
+        locals_ = [self.names.allocate(f"{function.node}_{r}") for r in function.results]
+        lines = [
+            f"{INDENT}{self._qualifier()}{self._type(w)} {local};"
+            for local, w in zip(locals_, function.result_widths, strict=True)
+        ]
+        lines.append(f"{INDENT}{name}({', '.join([*args, *locals_])});")
+        return lines, [self._named(local) for local in locals_]
+
+
 def function_section(lines: list[str]) -> list[str]:
     """The custom nodes' functions, as a section of the file."""
     if not lines:

@@ -245,7 +245,13 @@ def _parameters(material: ir.Material, group: Group) -> tuple[str, ...]:
         if node.op in ir.VECTORS and len(set(node.args)) == 1:  # the port widened its value
             value = node.args[0]
         by_input.setdefault(value, port)
-    return tuple(by_input.get(i) or nodes[i].name or "value" for i in group.inputs)
+    return tuple(by_input.get(i) or _own_name(nodes[i]) for i in group.inputs)
+
+
+def _own_name(node: ir.Node) -> str:
+    if node.name:
+        return node.name
+    return "texcoord" if node.op == ir.TEXCOORD else f"{node.op}_value"
 
 
 def _results(material: ir.Material, group: Group) -> tuple[str, ...]:

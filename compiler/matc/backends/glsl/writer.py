@@ -21,8 +21,8 @@ from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends import shader_interface
-from matc.backends.function_scopes import Declared, FunctionScopes, function_section
-from matc.backends.functions import Function, plan_functions
+from matc.backends.function_scopes import OutParameters, function_section
+from matc.backends.functions import plan_functions
 from matc.backends.glsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
 from matc.backends.glsl.lighting import lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
@@ -99,7 +99,7 @@ def _header(
     ]
 
 
-class _FragmentWriter(FunctionScopes[tuple[str, int]]):
+class _FragmentWriter(OutParameters[tuple[str, int]]):
     def __init__(
         self,
         material: ir.Material,
@@ -211,43 +211,11 @@ class _FragmentWriter(FunctionScopes[tuple[str, int]]):
     def _local_line(self, name: str, width: int, text: str) -> str:
         return self._local(width, name, text)
 
-    def _output_line(self, name: str, width: int, text: str) -> str:
-        return f"    {name} = {text};"
+    def _type(self, width: int) -> str:
+        return type_name(width)
 
-    def _function(self, declared: Declared) -> list[str]:
-        function = declared.function
-        params = [
-            f"{type_name(w)} {p}" for p, w in zip(declared.parameters, function.widths, strict=True)
-        ]
-        if declared.results:
-            # precise, as main's locals: the driver computes them as written
-            params += [
-                f"{self.target.local_qualifier}out {type_name(w)} {r}"
-                for r, w in zip(declared.results, function.result_widths, strict=True)
-            ]
-            head = f"void {declared.name}({', '.join(params)}) {{"
-            return [head, *declared.body, "}"]
-        width = function.result_widths[0]
-        head = f"{type_name(width)} {declared.name}({', '.join(params)}) {{"
-        returned, body = declared.returned, list(declared.body)
-        if self.target.local_qualifier and not returned.isidentifier():
-            # Mesa refuses a precise return type: the result is a precise local
-            returned = self.names.allocate(function.results[0])
-            body.append(self._local(width, returned, declared.returned) + declared.returned_at)
-        return [head, *body, f"    return {returned};{declared.returned_at}", "}"]
-
-    def _several(
-        self, name: str, args: list[str], function: Function, outputs: tuple[str, ...]
-    ) -> tuple[list[str], list[tuple[str, int]]]:
-        """Out parameters: a local for each output, declared before the call."""
-        q = self.target.local_qualifier
-        locals_ = [self.names.allocate(f"{function.node}_{r}") for r in function.results]
-        lines = [
-            f"    {q}{type_name(w)} {local};"
-            for local, w in zip(locals_, function.result_widths, strict=True)
-        ]
-        lines.append(f"    {name}({', '.join([*args, *locals_])});")
-        return lines, [(local, PREC_ATOM) for local in locals_]
+    def _qualifier(self) -> str:
+        return self.target.local_qualifier  # precise, as main's locals
 
     def _expression(self, node: ir.Node) -> tuple[str, int]:
         if node.op == ir.CONST:
