@@ -14,15 +14,20 @@ option that turns functions off.
 
 from __future__ import annotations
 
+import tempfile
 from contextlib import chdir
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import pytest
 from conftest import GOLDEN
 from fragment_harness import run_fragments
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
 from numeric_chains import check_material
 from shader_tools import glslang_errors, link
+from strategies import CustomProgram, Expr, called_files, custom_programs
 
 from matc.backends.functions import plan_functions
 from matc.backends.glsl import GlslOptions, generate
@@ -312,3 +317,51 @@ def test_a_texture_coordinate_inside_a_node_is_passed_in(glslang: str) -> None:
     assert "float Wave(vec2 texcoord, float scale) {" in shaders.fragment
     assert "vec3(Wave(TexCoord, p), Wave(TexCoord, q), 0.5)" in shaders.fragment
     assert glslang_errors(glslang, shaders.fragment, shaders.vertex) == ""
+
+
+@settings(
+    max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(program=custom_programs(), libraries=st.booleans())
+def test_random_programs_draw_the_reference_with_their_functions(
+    program: CustomProgram, libraries: bool, gl: Any
+) -> None:
+    """tests/strategies.py's random custom nodes (generic ports, defaults, named
+    outputs, nested calls), in one file or each in a library, the colour's
+    calls made twice (at other params): the shaders are
+    valid (run_fragments asks glslangValidator first) and draw the float64
+    reference at -O and -O0, functions and all."""
+
+    def run(build: MaterialBuild, fragments: Any, scene: Any) -> Any:
+        return run_fragments(gl, build.shaders, fragments, scene)
+
+    check_random_program(program, libraries, run, "glsl400")
+
+
+def check_random_program(program: CustomProgram, libraries: bool, run: Any, target: str) -> None:
+    """check_material on the program with its colour's calls made twice, its
+    files in a folder of their own."""
+    files = called_files(_twice(program), libraries)
+
+    def counted(build: MaterialBuild, fragments: Any, scene: Any) -> Any:
+        event(f"{len(plan_functions(build.material.ir).functions)} functions")
+        return run(build, fragments, scene)
+
+    with tempfile.TemporaryDirectory() as folder:
+        for name, text in files.items():
+            Path(folder, name).write_text(text)
+        with chdir(folder):
+            check_material(files["main.mat"], counted, target, dialect=_dialect(target))
+
+
+def _twice(program: CustomProgram) -> CustomProgram:
+    """The program whose colour adds its own expression over halved params:
+    each call is made again at other inputs, so most become functions."""
+
+    def halved(e: Expr) -> Expr:
+        if e.kind == "ref":
+            return Expr("op", "*", (e, Expr("lit", "0.5")))
+        return replace(e, args=tuple(halved(a) for a in e.args))
+
+    color = Expr("op", "+", (program.color, halved(program.color)))
+    return replace(program, color=color)

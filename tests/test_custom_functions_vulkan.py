@@ -12,7 +12,16 @@ from typing import Any
 
 import pytest
 from conftest import GOLDEN
-from test_custom_functions import CASES, build_case, check_case_against_reference, check_golden
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from strategies import CustomProgram, custom_programs
+from test_custom_functions import (
+    CASES,
+    build_case,
+    check_case_against_reference,
+    check_golden,
+    check_random_program,
+)
 from test_target_vulkan import _validate, run_fragments_vulkan
 
 from matc.backends.glsl.spirv import compile_spirv
@@ -40,3 +49,18 @@ def test_matches_the_reference(case: str, tmp_path: Path) -> None:
         return run_fragments_vulkan(build.shaders, fragments, scene)
 
     check_case_against_reference(case, run, "vulkan", tmp_path)
+
+
+def _run(build: Any, fragments: Any, scene: Any) -> Any:
+    return run_fragments_vulkan(build.shaders, fragments, scene)
+
+
+@settings(
+    max_examples=10, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(program=custom_programs(), libraries=st.booleans())
+def test_random_programs_draw_the_reference_with_their_functions(
+    program: CustomProgram, libraries: bool
+) -> None:
+    """test_custom_functions' property on the vulkan target."""
+    check_random_program(program, libraries, _run, "vulkan")
