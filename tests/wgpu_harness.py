@@ -85,8 +85,14 @@ def _wgpu() -> Any:
 
 @cache
 def device() -> Any:
-    """The lavapipe Vulkan device, cached per process; a clear failure when there is none."""
+    """The lavapipe Vulkan device, cached per process; a clear failure when there is none.
+    The instance opens the Vulkan backend only: wgpu's GL backend, enumerated too by
+    default, makes its own EGL context current, and a moderngl context of the same
+    process then creates no program ("cannot create program")."""
     wgpu = _wgpu()
+    from wgpu.backends.wgpu_native.extras import set_instance_extras
+
+    set_instance_extras(backends=["Vulkan"])  # before the instance: the first enumeration
     adapters = [a for a in wgpu.gpu.enumerate_adapters_sync() if _is_vulkan(a)]
     if not adapters:
         raise AssertionError(f"no Vulkan adapter (lavapipe) for wgpu: {SETUP}")
