@@ -52,6 +52,24 @@ COLOURS = {
     "tint": "rgb(156, 220, 254)",
     "lerp": "rgb(220, 220, 170)",
 }
+# A library and a file importing it (custom nodes: issue 12).
+WOOD = """/// Wood grain: x times a scale.
+node grain(x: float, scale: float = 2) -> float {
+    return x * scale
+}
+"""
+PLANKS = """import "lib/wood.mat"
+
+/// Planks: grain, twice.
+node planks(x: float) -> float {
+    return grain(x) * 2
+}
+
+material Planks {
+
+    output { color = vec3(planks(0.25)) }
+}
+"""
 SETTINGS = {
     "workbench.colorTheme": THEME,
     "workbench.startupEditor": "none",
@@ -272,6 +290,9 @@ def workbench(
     for example in EXAMPLES.glob("*.mat"):
         shutil.copy(example, folder)
     shutil.copytree(EXAMPLES / "textures", folder / "textures")
+    (folder / "lib").mkdir()
+    (folder / "lib" / "wood.mat").write_text(WOOD)
+    (folder / "planks.mat").write_text(PLANKS)
     settings = root / "user" / "User" / "settings.json"
     settings.parent.mkdir(parents=True)
     settings.write_text(json.dumps({**SETTINGS, "matc.server.path": matc}, indent=2))
@@ -344,6 +365,32 @@ def test_completion_offers_nodes(workbench: Workbench) -> None:
     page.wait_for_selector(f'{rows}[aria-label*="multiply"]')
     labels = [r.get_attribute("aria-label") or "" for r in page.query_selector_all(rows)]
     assert labels[0].startswith("multiply"), labels
+    page.keyboard.press("Escape")
+    workbench.command("File: Revert File")
+
+
+def test_custom_nodes_keywords_are_coloured_and_completed(workbench: Workbench) -> None:
+    page = workbench.page
+    workbench.open("planks.mat")
+    keyword, control = COLOURS["material"], "rgb(197, 134, 192)"  # Dark Modern's
+    wanted = {"import": keyword, "node": keyword, "return": control}
+
+    def colours() -> dict[str, str]:
+        spans = page.query_selector_all(".editor-group-container.active .view-line span span")
+        return {
+            text: span.evaluate("e => getComputedStyle(e).color")
+            for span in spans
+            if (text := span.inner_text()) in wanted
+        }
+
+    _until("node, return and import coloured", lambda: colours() == wanted, page)
+    workbench.go_to(9, 1)  # the blank line before `output`
+    page.keyboard.type("    y = gra")
+    page.keyboard.press("Control+Space")
+    rows = ".suggest-widget .monaco-list-row"
+    page.wait_for_selector(f'{rows}[aria-label*="grain"]')  # from lib/wood.mat
+    labels = [r.get_attribute("aria-label") or "" for r in page.query_selector_all(rows)]
+    assert labels[0].startswith("grain"), labels
     page.keyboard.press("Escape")
     workbench.command("File: Revert File")
 
