@@ -107,6 +107,13 @@ def test_the_docs_list_every_std_node_with_its_header_and_doc() -> None:
         assert text == " ".join(node.definition.doc.split()), node.name
 
 
+def test_the_readme_example_of_a_custom_node_compiles() -> None:
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    (block,) = [b for b in re.findall(r"```\n(.*?)```", readme, re.S) if 'import "std/' in b]
+    analysis = analyse(Source(str(ROOT / "examples" / "readme.mat"), block))  # its textures
+    assert _messages(analysis) == []
+
+
 # ---- a tiny material per node: every width, and the golden GLSL ----
 
 
