@@ -1,7 +1,8 @@
 """Custom nodes over stdio (pytest-lsp): completion snippets of the nodes a
 document can call (its own, its imports', std/'s), hover and signature help
-from their `///` docs, hover of a port inside a body, go to definition into
-an imported file and into std/, and completion of the path in `import "…"`."""
+from their `///` docs, hover of a port and a binding inside a body, go to
+definition into an imported file and into std/ (and of a body's names), and
+completion of the path in `import "…"`."""
 
 from __future__ import annotations
 
@@ -144,6 +145,8 @@ async def test_hover_shows_signature_and_doc(client: LanguageClient) -> None:
     assert port == "**port base: vec3** of node TintBlend"
     defaulted = await _hover(client, uri, at(MAIN, "tinted, amount", 9))
     assert defaulted == "**port amount: float = 0.5** of node TintBlend"
+    binding = await _hover(client, uri, at(MAIN, "tinted, amount", 2))
+    assert binding == "**tinted** = `base * tint` — a binding of node TintBlend"
 
 
 async def test_signature_help_of_a_custom_node(client: LanguageClient) -> None:
@@ -175,6 +178,10 @@ async def test_definition_into_an_imported_file_and_std(client: LanguageClient) 
     assert local.uri == uri and local.range.start == at(MAIN, "TintBlend(base")
     file = await _definition(client, uri, at(MAIN, '"lib/wood', 4))  # the import's path
     assert file.uri == wood.uri and file.range.start == types.Position(line=0, character=0)
+    body = await _definition(client, uri, at(MAIN, "tinted, amount", 2))  # inside a node
+    assert body.uri == uri and body.range.start == at(MAIN, "tinted = base")
+    port = await _definition(client, uri, at(MAIN, "base * tint", 1))
+    assert port.uri == uri and port.range.start == at(MAIN, "base: vec3")
 
 
 async def test_import_path_completion(client: LanguageClient) -> None:

@@ -2,7 +2,8 @@
 (pytest-lsp): every call in the files that import its file (open or only on
 disk), its definition, never another file's node of the same name; refusals
 (RequestFailed, with the reason) for a clash, a built-in, a keyword and a node
-of the standard library."""
+of the standard library. A binding of a node's body renames inside the body; a
+port does not (calls may name it)."""
 
 from __future__ import annotations
 
@@ -117,4 +118,17 @@ async def test_rename_of_a_node_is_refused_where_it_would_break(client: Language
     std = at(MAIN, "luminance(t)", 2)
     assert await _refusal(client, std, "lum") == (
         "cannot rename `luminance`: it is a node of the standard library (std/color.mat)"
+    )
+
+
+async def test_names_inside_a_node_body_rename_there(client: LanguageClient) -> None:
+    _open(client, MAIN_URI, MAIN)
+    edit = await _rename(client, at(MAIN, "tinted, amount", 2), "mixed")
+    (edits,) = (edit.changes or {}).values()
+    assert apply_edits(MAIN, edits) == MAIN.replace("tinted", "mixed")
+    assert await _refusal(client, at(MAIN, "tinted, amount", 2), "base") == (
+        "cannot rename to `base`: node TintBlend already binds it (line 5)"
+    )
+    assert await _refusal(client, at(MAIN, "base * tint", 1), "colour") == (
+        "cannot rename `base`: it is a port of node TintBlend, which calls may name (`base: …`)"
     )

@@ -24,6 +24,7 @@ from matc.imports import STD_PREFIX, std_directory
 from matc.resolve.custom import CustomNode, custom_scopes
 from matc.syntax import tree as ast
 from matc.syntax.source import Span
+from matc_lsp import names
 from matc_lsp.convert import file_uri, lsp_location
 
 GENERIC_NOTE = "`any`: as wide as the call's widest generic argument"
@@ -206,7 +207,25 @@ def hover(analysis: Analysis, offset: int) -> tuple[Span, str] | None:
         return called.span, node_doc(analysis, called.node)
     found = port_at(analysis.tree, offset)
     if found is None:
-        return None
+        return _body_binding(analysis, offset)
     node, port, span = found
     label = port_labels(analysis, node)[node.ports.index(port)]
     return span, f"**port {label}** of node {node.name.text}"
+
+
+MAX_SHOWN = 80  # characters of a binding's value a hover shows
+
+
+def _body_binding(analysis: Analysis, offset: int) -> tuple[Span, str] | None:
+    """A binding of a node's body (bound or read there): its value as written."""
+    found = names.ident_at(analysis.tree, offset)
+    if found is None or not isinstance(found[0], ast.NodeDef):
+        return None
+    node, ident = found
+    bound = [s for s in node.statements if isinstance(s, ast.Binding) and s.name.text == ident.text]
+    if not bound:
+        return None
+    span = bound[0].value.span
+    value = " ".join(analysis.source.text[span.start : span.end].split())
+    shown = value if len(value) <= MAX_SHOWN else value[: MAX_SHOWN - 1] + "…"
+    return ident.span, f"**{ident.text}** = `{shown}` — a binding of node {node.name.text}"

@@ -1,8 +1,9 @@
-"""The names a material binds (its bindings and params): where each is bound
-and read, and renaming one.
+"""The names a material binds (its bindings and params) or a custom node's
+body binds (its ports and bindings): where each is bound and read, and
+renaming one.
 
-A name's scope is its material: two materials may both bind `base`, and
-highlighting, references or a rename in one never touches the other.
+A name's scope is its material or node: two materials may both bind `base`,
+and highlighting, references or a rename in one never touches the other.
 
 A rename that cannot be done is refused with the reason (`RenameRefused`), never
 answered with edits that break the file: a new name that is no name, a keyword,
@@ -27,6 +28,18 @@ from matc_lsp.convert import lsp_range, offset_of
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _SYNTAX_ERRORS = ("E001", "E002")
 
+# Where a name is bound: a material, or a custom node's ports and body.
+Scope = ast.Material | ast.NodeDef
+
+
+def scopes(tree: ast.File) -> list[Scope]:
+    return [i for i in tree.items if isinstance(i, ast.Material | ast.NodeDef)]
+
+
+def describe(scope: Scope) -> str:
+    kind = "material" if isinstance(scope, ast.Material) else "node"
+    return f"{kind} {scope.name.text}"
+
 
 class RenameRefused(Exception):
     """A rename that would break the file or touches no renamable name; the
@@ -35,11 +48,11 @@ class RenameRefused(Exception):
 
 @dataclass(frozen=True)
 class Occurrences:
-    """A name of one material: where it is bound (more than once under E010)
-    and where it is read."""
+    """A name of one material or node: where it is bound (more than once
+    under E010) and where it is read."""
 
     name: str
-    material: ast.Material
+    material: Scope
     definitions: tuple[Span, ...]
     uses: tuple[Span, ...]
 
@@ -48,9 +61,12 @@ class Occurrences:
         return sorted((*self.definitions, *self.uses), key=lambda s: s.start)
 
 
-def occurrences(material: ast.Material, name: str) -> Occurrences:
+def occurrences(material: Scope, name: str) -> Occurrences:
     definitions: list[Span] = []
     uses: list[Span] = []
+    for port in material.ports if isinstance(material, ast.NodeDef) else ():
+        if port.name.text == name:
+            definitions.append(port.name.span)
     for stmt in material.statements:
         if isinstance(stmt, ast.Binding | ast.Param) and stmt.name.text == name:
             definitions.append(stmt.name.span)
@@ -77,14 +93,17 @@ def _name_idents(stmt: ast.Statement) -> list[ast.Ident]:
     return out
 
 
-def ident_at(tree: ast.File, offset: int) -> tuple[ast.Material, ast.Ident] | None:
-    """The binding or param name (bound or read) the cursor is on or just after.
+def ident_at(tree: ast.File, offset: int) -> tuple[Scope, ast.Ident] | None:
+    """The binding, param or port name (bound or read) the cursor is on or just after.
     Only the statement around the cursor is walked: the name's occurrences take
     a walk of the whole material already (at 10,000 bindings a second walk
     doubled the time of a definition or rename)."""
-    for material in tree.materials:
+    for material in scopes(tree):
         if not material.span.start <= offset <= material.span.end:
             continue
+        for port in material.ports if isinstance(material, ast.NodeDef) else ():
+            if port.name.span.start <= offset <= port.name.span.end:
+                return material, port.name
         statements = material.statements  # in source order: bisect to the cursor
         first = bisect.bisect_left(statements, offset, key=_statement_end)
         for stmt in statements[first : first + 2]:  # the one ending at it, or the next
@@ -99,7 +118,7 @@ def _statement_end(stmt: ast.Statement) -> int:
 
 
 def name_at(analysis: Analysis, offset: int) -> Occurrences | None:
-    """The occurrences of the name under the cursor, in its material."""
+    """The occurrences of the name under the cursor, in its material or node."""
     found = ident_at(analysis.tree, offset)
     return None if found is None else occurrences(found[0], found[1].text)
 
@@ -118,8 +137,11 @@ def _renamable(analysis: Analysis, position: types.Position) -> tuple[Occurrence
     material, ident = found
     names = occurrences(material, ident.text)
     if not names.definitions:
+        raise RenameRefused(f"cannot rename `{ident.text}`: {describe(material)} does not bind it")
+    if isinstance(material, ast.NodeDef) and ident.text in {p.name.text for p in material.ports}:
         raise RenameRefused(
-            f"cannot rename `{ident.text}`: material {material.name.text} does not bind it"
+            f"cannot rename `{ident.text}`: it is a port of {describe(material)}, "
+            f"which calls may name (`{ident.text}: …`)"
         )
     return names, ident.span
 
@@ -198,7 +220,7 @@ def rename(
     return types.WorkspaceEdit(changes={uri: edits})
 
 
-def _check_new_name(source: Source, material: ast.Material, new_name: str) -> None:
+def _check_new_name(source: Source, material: Scope, new_name: str) -> None:
     if not new_name:
         raise RenameRefused("cannot rename to an empty name")
     if not _NAME.fullmatch(new_name):
@@ -209,7 +231,7 @@ def _check_new_name(source: Source, material: ast.Material, new_name: str) -> No
     if new_name in keywords():
         raise RenameRefused(f"cannot rename to `{new_name}`: it is a keyword")
     taken = occurrences(material, new_name)
-    where = f"material {material.name.text}"
+    where = describe(material)
     if taken.definitions:
         line = lsp_range(source, taken.definitions[0]).start.line + 1
         raise RenameRefused(
