@@ -29,7 +29,7 @@ layout(location = 0) precise out vec4 FragColor;
 float screen_float(float a, float b) {
     precise float inverse_ = (1.0 - a) * (1.0 - b);  // custom_generic.mat:4
     precise float result = 1.0 - inverse_;  // custom_generic.mat:5
-    return result;  // custom_generic.mat:5
+    return result;
 }
 
 // Screen blend: lightens, never darkens.
@@ -38,7 +38,7 @@ float screen_float(float a, float b) {
 vec3 screen_vec3(vec3 a, vec3 b) {
     precise vec3 inverse_ = (1.0 - a) * (1.0 - b);  // custom_generic.mat:4
     precise vec3 result = 1.0 - inverse_;  // custom_generic.mat:5
-    return result;  // custom_generic.mat:5
+    return result;
 }
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----

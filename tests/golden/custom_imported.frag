@@ -27,7 +27,7 @@ layout(location = 0) precise out vec4 FragColor;
 vec3 screen(vec3 a, vec3 b) {
     precise vec3 inverse_ = (1.0 - a) * (1.0 - b);  // blend.mat:6
     precise vec3 result = 1.0 - inverse_;  // blend.mat:7
-    return result;  // blend.mat:7
+    return result;
 }
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----

@@ -38,7 +38,7 @@ vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
 vec3 TintBlend(vec3 base, float amount) {
     precise vec3 tinted = base * vec3(1.0, 0.5019608, 0.0);  // custom_twice.mat:3
     precise vec3 result = matc_lerp(base, tinted, vec3(amount));  // custom_twice.mat:4
-    return result;  // custom_twice.mat:4
+    return result;
 }
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----

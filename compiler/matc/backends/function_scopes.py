@@ -251,12 +251,14 @@ class OutParameters(FunctionScopes[V]):
             return [f"void {declared.name}({', '.join(params)}) {{", *declared.body, "}"]
         width = function.result_widths[0]
         head = f"{self._type(width)} {declared.name}({', '.join(params)}) {{"
-        returned, body = declared.returned, list(declared.body)
-        if self._qualifier() and not returned.isidentifier():
+        body = list(declared.body)
+        tail = f"{INDENT}return {declared.returned};{declared.returned_at}"
+        if self._qualifier() and not declared.returned.isidentifier():
             # Mesa refuses a precise return type: the result is a precise local
-            returned = self.names.allocate(function.results[0])
-            body.append(self._local_line(returned, width, declared.returned) + declared.returned_at)
-        return [head, *body, f"{INDENT}return {returned};{declared.returned_at}", "}"]
+            local = self.names.allocate(function.results[0])
+            body.append(self._local_line(local, width, declared.returned) + declared.returned_at)
+            tail = f"{INDENT}return {local};"
+        return [head, *body, tail, "}"]
 
     def _several(
         self, name: str, args: list[str], function: Function, outputs: tuple[str, ...]

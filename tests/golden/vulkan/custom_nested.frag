@@ -39,7 +39,7 @@ vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
 vec3 screen(vec3 a, vec3 b) {
     precise vec3 inverse_ = (1.0 - a) * (1.0 - b);  // custom_nested.mat:4
     precise vec3 result = 1.0 - inverse_;  // custom_nested.mat:5
-    return result;  // custom_nested.mat:5
+    return result;
 }
 
 // Screens a colour with a tinted copy of itself.
@@ -47,7 +47,7 @@ vec3 screen(vec3 a, vec3 b) {
 vec3 Glow(vec3 c, vec3 tint, float strength) {
     precise vec3 lit_ = screen(c, c * tint);  // custom_nested.mat:9
     precise vec3 result = matc_lerp(c, lit_, vec3(strength));  // custom_nested.mat:10
-    return result;  // custom_nested.mat:10
+    return result;
 }
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----
