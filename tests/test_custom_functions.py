@@ -127,6 +127,22 @@ material custom_nested {
         + "    output { color = a * 0.5 + b }\n}\n",
         {},
     ),
+    "nested_outputs": (
+        BLEND_LIBRARY
+        + """\
+/// A colour screened with its half, and a level: named outputs, one from a call.
+node Pair(c: vec3) -> (lit: vec3, level: float) {
+    return { lit = screen(c, c * 0.5)  level = c.x * 2 }
+}
+
+material custom_nested_outputs {
+"""
+        + PARAMS
+        + "    one = Pair(c1)\n"
+        + "    two = Pair(c2 * p)\n"
+        + "    output { color = one.lit * two.level + two.lit * one.level }\n}\n",
+        {},
+    ),
     "imported": (
         'import "lib/blend.mat"\n\nmaterial custom_imported {\n'
         + PARAMS
@@ -227,6 +243,7 @@ def _function_names(case: str, folder: Path, optimise: bool = True) -> list[str]
         ("outputs", ["Split"]),
         ("nested", ["screen", "Glow"]),
         ("imported", ["screen"]),
+        ("nested_outputs", ["screen", "Pair"]),
     ],
 )
 def test_which_calls_are_functions(case: str, functions: list[str], tmp_path: Path) -> None:

@@ -169,6 +169,7 @@ class FunctionScopes(ABC, Generic[V]):
         for index, parameter in zip(group.inputs, parameters, strict=True):
             self.values[index] = self._named(parameter)
         self._walk(call, outputs)
+        self._nested_outputs(group, outputs)
         returned = "" if several else self._text(self.values[group.results[0]])
         node = self.m.nodes[group.results[-1]]
         declared = Declared(
@@ -186,6 +187,15 @@ class FunctionScopes(ABC, Generic[V]):
             self.values[index] = value
         self.function_lines += ["", *self._comment(function), *self._function(declared)]
         self.names = saved_names
+
+    def _nested_outputs(self, group: Group, outputs: tuple[str, ...]) -> None:
+        """Set the outputs a nested call gives (its result is one of this
+        function's, so the walk met no node of this scope to set it at)."""
+        for index, output in zip(group.results, outputs, strict=False):
+            text = self._text(self.values[index])
+            if text != output:
+                node = self.m.nodes[index]
+                self.body.append(self._output_line(output, node.width, text))
 
     def _comment(self, function: Function) -> list[str]:
         """The node's /// doc, then where it is defined."""
