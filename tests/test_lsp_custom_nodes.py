@@ -2,7 +2,7 @@
 document can call (its own, its imports', std/'s), hover and signature help
 from their `///` docs, hover of a port and a binding inside a body, go to
 definition into an imported file and into std/ (and of a body's names), and
-completion of the path in `import "…"`."""
+completion of the path in `import "…"`; semantic tokens of a node."""
 
 from __future__ import annotations
 
@@ -15,8 +15,10 @@ from lsp_text import lsp_session, position
 from lsprotocol import types
 from pytest_lsp import LanguageClient
 from test_lsp import _open
+from test_lsp_features import _decode
 
 from matc.imports import std_directory
+from matc_lsp.semantic import TOKEN_TYPES
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 
@@ -198,3 +200,25 @@ async def test_import_path_completion(client: LanguageClient) -> None:
     assert [i.label for i in std] == listed
     edit = std[0].text_edit
     assert isinstance(edit, types.TextEdit) and edit.new_text == "std/" + listed[0]
+
+
+async def test_semantic_tokens_of_a_node(client: LanguageClient) -> None:
+    uri = (ROOT / "tokens.mat").as_uri()
+    text = "node twice(x: float = 1) -> float {\n    y = x * 2\n    return y\n}\n"
+    _open(client, uri, text)
+    tokens = await asyncio.wait_for(
+        client.text_document_semantic_tokens_full_async(
+            types.SemanticTokensParams(text_document=_doc(uri))
+        ),
+        10,
+    )
+    assert tokens is not None
+    assert _decode(list(tokens.data), TOKEN_TYPES) == [
+        (0, 5, 5, "function", 1),  # twice (declaration)
+        (0, 11, 1, "parameter", 1),  # x (a port, declared)
+        (0, 22, 1, "number", 0),  # 1
+        (1, 4, 1, "variable", 1),  # y (declaration)
+        (1, 8, 1, "parameter", 0),  # x
+        (1, 12, 1, "number", 0),  # 2
+        (2, 11, 1, "variable", 0),  # y
+    ]
