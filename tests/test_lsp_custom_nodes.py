@@ -135,6 +135,18 @@ async def test_completion_offers_custom_nodes_as_snippets(client: LanguageClient
     assert "lerp" in items  # the built-ins stay
 
 
+async def test_completion_offers_a_custom_nodes_ports_by_name(client: LanguageClient) -> None:
+    uri = (ROOT / "main.mat").as_uri()
+    _open(client, uri, MAIN)
+    items = await _completion(client, uri, at(MAIN, "TintBlend(vec3", len("TintBlend(")))
+    named = [(i.label, i.detail) for i in items if i.label.endswith(":")]
+    assert named == [
+        ("base:", "TintBlend's base"),
+        ("tint:", "TintBlend's tint (default #ff0000)"),
+        ("amount:", "TintBlend's amount (default 0.5)"),
+    ]
+
+
 async def test_hover_shows_signature_and_doc(client: LanguageClient) -> None:
     uri = (ROOT / "main.mat").as_uri()
     _open(client, uri, MAIN)

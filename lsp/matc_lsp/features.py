@@ -193,7 +193,7 @@ def completion(
         ]
     else:
         items = keywords.statement_keywords(analysis.tree, before, offset)
-    items = keywords.named_arguments(text, offset) + items
+    items = keywords.named_arguments(analysis, offset) + items
     items += [
         types.CompletionItem(
             label=name,

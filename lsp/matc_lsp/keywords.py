@@ -12,13 +12,13 @@ import re
 
 from lsprotocol import types
 
-from matc.ir.nodes import CALLABLE
+from matc.driver import Analysis
 from matc.ir.shading import BLEND_MODES, DEFAULT_BLEND, DEFAULT_SHADING, SHADING_MODELS
 from matc.ir.types import TYPE_NAMES
 from matc.syntax import tree as ast
 from matc.syntax.lexer import ITEM_KEYWORDS, keywords
 from matc.syntax.unparse import number_text
-from matc_lsp.signature import call_at
+from matc_lsp.signature import call_around, call_at
 
 _SETTING = re.compile(r"(?:^|[\s{])(shading|blend)[ \t]+(\w*)$")
 _PARAM_TYPE = re.compile(r"(?:^|[\s{])param[ \t]+\w+[ \t]*:[ \t]*(\w*)$")
@@ -120,23 +120,24 @@ def statement_keywords(tree: ast.File, before: str, offset: int) -> list[types.C
     return [_keyword_item(word) for word in _ordered(_ITEM_WORDS)]
 
 
-def named_arguments(text: str, offset: int) -> list[types.CompletionItem]:
-    """Inside a node call: each port not yet written, as `name: ` (first in the list)."""
-    found = call_at(text, offset)
-    if found is None:
+def named_arguments(analysis: Analysis, offset: int) -> list[types.CompletionItem]:
+    """Inside a node call (built-in or custom): each port not yet written, as
+    `name: ` (first in the list)."""
+    call = call_around(analysis, offset)
+    if call is None:
         return []
-    name, _, _ = found
-    written = _written_names(text, offset)
+    written = _written_names(analysis.source.text, offset)
     return [
         types.CompletionItem(
             label=f"{port.name}:",
             kind=types.CompletionItemKind.Property,
-            detail=f"{name}'s {port.name}" + (f" (default {port.default})" if port.default else ""),
-            documentation=port.doc or None,
+            detail=f"{call.name}'s {port.name}"
+            + (f" (default {port.default})" if port.default else ""),
+            documentation=port.doc,
             insert_text=f"{port.name}: ",
             sort_text=f"0{index}",
         )
-        for index, port in enumerate(CALLABLE[name].ports)
+        for index, port in enumerate(call.ports)
         if port.name not in written
     ]
 

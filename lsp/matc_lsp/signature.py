@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Container
+from dataclasses import dataclass
 
 from lsprotocol import types
 
@@ -86,22 +87,54 @@ def string_start(text: str, offset: int) -> int | None:
     return last.start() + 1 if token.startswith('"') and not closed else None
 
 
-def signature_help(analysis: Analysis, position: types.Position) -> types.SignatureHelp | None:
-    """The built-in or custom node called around the cursor, its ports and the active one."""
-    offset = offset_of(analysis.source, position)
+@dataclass(frozen=True)
+class PortInfo:
+    name: str
+    label: str  # as signature help shows it: `amount: float = 0.5`
+    doc: str | None
+    default: str | None  # as written, for completion's detail
+
+
+@dataclass(frozen=True)
+class CallAt:
+    """The node call around the cursor: which node, its ports and doc, and the
+    argument being written (its index, or the name written as `name:`)."""
+
+    name: str
+    ports: list[PortInfo]
+    doc: str
+    index: int
+    named: str | None
+
+
+def call_around(analysis: Analysis, offset: int) -> CallAt | None:
+    """The innermost call of a built-in or custom node around `offset`."""
     custom = custom_nodes.scope(analysis)
     found = call_at(analysis.source.text, offset, _Known(custom))
     if found is None:
         return None
     name, index, named = found
     if name in CALLABLE:
-        ports, doc = _builtin_ports(name), CALLABLE[name].doc
-    else:
-        node = custom[name]
-        labels = custom_nodes.port_labels(analysis, node.definition)
-        ports = [(label, None) for label in labels]
-        doc = custom_nodes.node_doc(analysis, node)
-    return _help(name, ports, doc, index if named is None else _named(ports, named))
+        return CallAt(name, _builtin_ports(name), CALLABLE[name].doc, index, named)
+    node = custom[name]
+    labels = custom_nodes.port_labels(analysis, node.definition)
+    ports = [
+        PortInfo(p.name, label, None, label.split(" = ", 1)[1] if " = " in label else None)
+        for p, label in zip(node.ports, labels, strict=True)
+    ]
+    return CallAt(name, ports, custom_nodes.node_doc(analysis, node), index, named)
+
+
+def signature_help(analysis: Analysis, position: types.Position) -> types.SignatureHelp | None:
+    """The built-in or custom node called around the cursor, its ports and the active one."""
+    call = call_around(analysis, offset_of(analysis.source, position))
+    if call is None:
+        return None
+    names = [p.name for p in call.ports]
+    active = call.index
+    if call.named is not None:
+        active = names.index(call.named) if call.named in names else len(names)
+    return _help(call, active)
 
 
 class _Known:
@@ -114,30 +147,25 @@ class _Known:
         return name in CALLABLE or name in self.custom
 
 
-def _builtin_ports(name: str) -> list[tuple[str, str | None]]:
+def _builtin_ports(name: str) -> list[PortInfo]:
     out = []
     for port in CALLABLE[name].ports:
         label = port.name + (": path" if port.kind is PortKind.PATH else "")
         if port.default is not None:
             label += f" = {port.default}"
-        out.append((label, port.doc or None))
+        default = f"{port.default}" if port.default else None
+        out.append(PortInfo(port.name, label, port.doc or None, default))
     return out
 
 
-def _named(ports: list[tuple[str, str | None]], named: str) -> int:
-    """The index of the port written as `named:` (past the end when there is none)."""
-    names = [re.split(r"[:= ]", label, maxsplit=1)[0] for label, _ in ports]
-    return names.index(named) if named in names else len(ports)
-
-
-def _help(
-    name: str, ports: list[tuple[str, str | None]], doc: str, active: int
-) -> types.SignatureHelp:
-    parameters = [types.ParameterInformation(label=label, documentation=d) for label, d in ports]
-    current = active if active < len(ports) else None
+def _help(call: CallAt, active: int) -> types.SignatureHelp:
+    parameters = [
+        types.ParameterInformation(label=p.label, documentation=p.doc) for p in call.ports
+    ]
+    current = active if active < len(call.ports) else None
     signature = types.SignatureInformation(
-        label=f"{name}({', '.join(label for label, _ in ports)})",
-        documentation=types.MarkupContent(kind=types.MarkupKind.Markdown, value=doc),
+        label=f"{call.name}({', '.join(p.label for p in call.ports)})",
+        documentation=types.MarkupContent(kind=types.MarkupKind.Markdown, value=call.doc),
         parameters=parameters,
         active_parameter=current,
     )
