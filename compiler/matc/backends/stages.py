@@ -17,8 +17,9 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum, auto
+from functools import cache
 from typing import ClassVar
 
 from matc import ir
@@ -80,11 +81,13 @@ class Spelling:
     literal: Callable[[float], str]
     constant: Callable[[tuple[float, ...]], str]
     signature: Callable[[Helper, int], str]  # a helper's first line at a width
-    local: str  # a named value of fs_main: {name}, {type}, {value}
-    named_constant: str  # a named constant of the file: {name}, {type}, {value}
-    uniform: str  # a uniform as fs_main reads it: {}
+    # a named value of fs_main, a named constant of the file: (name, type, value) -> text
+    local: Callable[[str, str, str], str]
+    named_constant: Callable[[str, str, str], str]
+    uniforms: str  # what a uniform's name follows where fs_main reads it
     struct_end: str  # the line that closes a struct
     float_of_bool: str  # a comparison's 0 or 1: {}
+    up: str  # the eye-space normal where the interpolated one is 0: +z
     # a value `have` wide at a width `want` (the same or wider)
     promote: Callable[[Value, int, int], str]
     vertex_head: tuple[str, ...]  # the lines before vs_main's body, the brace last
@@ -92,6 +95,15 @@ class Spelling:
     vertex: Mapping[Step, tuple[str, ...]]  # the steps not in SHARED_STEPS
     lighting_helpers: Callable[[ir.Material, Interface], Sequence[tuple[Helper, int]]]
     lighting_functions: Callable[[ir.Material, Interface], list[str]]
+    # every step's lines, indented: the shared ones and the target's, joined once
+    steps: Mapping[Step, tuple[str, ...]] = field(init=False)
+    types: tuple[str, ...] = field(init=False)  # type_of's, by width (from 1)
+
+    def __post_init__(self) -> None:
+        joined = {**SHARED_STEPS, **self.vertex}
+        indented = {step: tuple(INDENT + line for line in lines) for step, lines in joined.items()}
+        object.__setattr__(self, "steps", indented)
+        object.__setattr__(self, "types", ("", *(self.type_of(w) for w in range(1, 5))))
 
 
 def atom(value: Value) -> str:
@@ -126,25 +138,30 @@ def stage_structs(spelling: Spelling, attributes: list[str], varyings: list[str]
     ]
 
 
-def vertex_steps(interface: Interface) -> list[Step]:
+def vertex_steps(interface: Interface) -> tuple[Step, ...]:
     """vs_main's statements for what the fragment stage reads."""
+    return _steps(interface.texcoord, interface.lit, interface.view, interface.normal_map)
+
+
+@cache  # sixteen cases at most; an Enum member costs a lookup each time it is named
+def _steps(texcoord: bool, lit: bool, view: bool, normal_map: bool) -> tuple[Step, ...]:
     steps = [Step.START]
-    if "TexCoord" in dict(interface.varyings):
+    if texcoord:
         steps.append(Step.TEXCOORD)
-    if interface.lit:
+    if lit:
         steps.append(Step.NORMAL)
-    if interface.view:
+    if view:
         steps.append(Step.TO_EYE)
-    if interface.normal_map:
-        steps += [Step.TANGENT_FRAME] + ([Step.VIEW_TANGENT] if interface.view else [])
-    elif interface.lit:
-        steps += [Step.EYE_NORMAL] + ([Step.EYE_VIEW] if interface.view else [])
-    return steps + [Step.POSITION, Step.RETURN]
+    if normal_map:
+        steps += [Step.TANGENT_FRAME] + ([Step.VIEW_TANGENT] if view else [])
+    elif lit:
+        steps += [Step.EYE_NORMAL] + ([Step.EYE_VIEW] if view else [])
+    return (*steps, Step.POSITION, Step.RETURN)
 
 
 def vertex_stage(interface: Interface, spelling: Spelling) -> list[str]:
-    lines = {**SHARED_STEPS, **spelling.vertex}
-    body = [INDENT + line for step in vertex_steps(interface) for line in lines[step]]
+    lines = spelling.steps
+    body = [line for step in vertex_steps(interface) for line in lines[step]]
     return ["", *spelling.vertex_head, *body, "}"]
 
 
@@ -173,6 +190,7 @@ class StageWriter(FunctionScopes[Value], ABC):
         self.version = version
         self.raw_output = raw_output
         self.names = interface.namer
+        self.param_names = interface.param_names  # a property: a new dict each time
         self.plan = placements(material, self.sources)
         self.functions = plan_functions(material, functions and self.writes_functions)
         self.function_lines: list[str] = []
@@ -257,7 +275,7 @@ class StageWriter(FunctionScopes[Value], ABC):
 
     def _local(self, name: str, width: int, value: str) -> str:
         spelling = self.spelling
-        return INDENT + spelling.local.format(name=name, type=spelling.type_of(width), value=value)
+        return INDENT + spelling.local(name, spelling.types[width], value)
 
     def _node(self, index: int, node: ir.Node) -> Value:
         value = self._expression(node)
@@ -267,8 +285,8 @@ class StageWriter(FunctionScopes[Value], ABC):
         name = self._allocate(index, placement)
         at = line_comment(placement.file or self.source, placement.line)
         if placement.how is How.CONSTANT:
-            t = self.spelling.type_of(node.width)
-            text = self.spelling.named_constant.format(name=name, type=t, value=value.text)
+            t = self.spelling.types[node.width]
+            text = self.spelling.named_constant(name, t, value.text)
             self.constants.append(text + at)
             return Value(name, PREC_ATOM, True)
         self.body.append(self._local(name, node.width, value.text) + at)
@@ -301,9 +319,7 @@ class StageWriter(FunctionScopes[Value], ABC):
             literal = self.spelling.constant(node.value)
             return Value(literal, PREC_UNARY if literal.startswith("-") else PREC_ATOM, True)
         if node.op == ir.PARAM:
-            return Value(
-                self.spelling.uniform.format(self.interface.param_names[node.attr]), PREC_ATOM
-            )
+            return Value(self.spelling.uniforms + self.param_names[node.attr], PREC_ATOM)
         if node.op == ir.SWIZZLE:
             return self._swizzle(node)
         if node.op in ir.VECTORS:
@@ -343,7 +359,7 @@ class StageWriter(FunctionScopes[Value], ABC):
         color = self._field("color", 3)
         if self.m.shading == "unlit" and self.raw_output:
             return [*lines, f"{INDENT}return {self._field('color', 4)};"]
-        rgba = self.spelling.type_of(4)
+        rgba = self.spelling.types[4]
         if self.m.shading == "unlit":
             return [*lines, f"{INDENT}return matc_saturate({rgba}({color}, {out_alpha}));"]
         lit = self._lighting(lines, color)
@@ -367,11 +383,8 @@ class StageWriter(FunctionScopes[Value], ABC):
         if tangent:
             normal = f"matc_unpack_normal({self._field('normal', 3)})"
         else:
-            up = spelling.constant((0.0, 0.0, 1.0))
-            normal = f"matc_normalize_or(varyings.Normal, {up})"
-        light = (
-            "varyings.LightDirStaticTan" if tangent else spelling.uniform.format("LightDirStatic")
-        )
+            normal = f"matc_normalize_or(varyings.Normal, {spelling.up})"
+        light = "varyings.LightDirStaticTan" if tangent else spelling.uniforms + "LightDirStatic"
         args = [color]
         if self.interface.view:
             args += [self._field("specular", 3), self._field("shininess", 1)]
