@@ -11,8 +11,13 @@ from pathlib import Path
 import pytest
 from conftest import EXAMPLES
 
+from matc.backends.hlsl import generate as generate_hlsl
+from matc.backends.hlsl.manifest import hlsl_manifest_data
+from matc.backends.wgsl import generate as generate_wgsl
+from matc.backends.wgsl.manifest import wgsl_manifest_data
 from matc.cli import main
 from matc.driver import CompileOptions, MaterialBuild, compile_source, load, preview_build
+from matc.scene import UNSET
 from matc.view.payload import compile_for_view, node_program, view_document
 
 
@@ -71,3 +76,40 @@ def test_a_node_preview_is_a_whole_build(workdir: Path) -> None:
     page = node_program(compilation.analysis, typed.ir.name, binding, lambda p, w: w)
     assert page is not None and page["uniforms"] == build.manifest.uniforms
     assert page["fragment"] == build.shaders.fragment
+
+
+UNSET_DEFAULTS = {
+    "LightDirStatic": list(UNSET.light.direction),
+    "LightColor": list(UNSET.light.color),
+    "LightDiffuseIntensity": [UNSET.light.diffuse],
+    "LightAmbientIntensity": [UNSET.ambient.intensity],
+}
+ONE_FILE_MANIFESTS = {
+    "wgsl": lambda build, source: wgsl_manifest_data(
+        build.manifest, generate_wgsl(build.material, source), "."
+    ),
+    "hlsl": lambda build, source: hlsl_manifest_data(
+        build.manifest, generate_hlsl(build.material, source), "."
+    ),
+}
+
+
+@pytest.mark.parametrize("target", sorted(ONE_FILE_MANIFESTS))
+def test_one_file_targets_give_every_default_as_numbers(target: str) -> None:
+    """The host writes a wgsl or hlsl shader's defaults into its uniform buffer at
+    the manifest's offsets: each is a list of floats of its type's width (the
+    params' form), never a literal of some shading language."""
+    source, problem = load(str(EXAMPLES / "basic.mat"))  # tangent space: a vertex-stage default
+    assert problem is None
+    (build,) = compile_source(source).builds
+    data = ONE_FILE_MANIFESTS[target](build, source)
+    listed = [u for u in data["uniforms"] + data["engine_uniforms"] if "default" in u]
+    for uniform in listed:
+        default = uniform["default"]
+        width = 1 if uniform["type"] == "float" else int(uniform["type"][-1])
+        assert isinstance(default, list) and len(default) == width, uniform
+        assert all(isinstance(v, float) for v in default), uniform
+    engine = {u["name"]: u["default"] for u in data["engine_uniforms"] if "default" in u}
+    assert engine == UNSET_DEFAULTS
+    glsl = {u["name"]: u["default"] for u in build.manifest.engine_uniforms if "default" in u}
+    assert glsl["LightColor"] == "vec3(1.0)"  # the GLSL dialects keep GLSL's literals

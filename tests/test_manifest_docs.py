@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+from test_manifest import ONE_FILE_MANIFESTS
 
 from matc.backends.glsl import TARGETS
 from matc.driver import CompileOptions, compile_source
@@ -43,3 +44,15 @@ def test_the_manifest_row_names_what_the_manifest_holds(target: str) -> None:
             assert f"`{uniform['name']}`" in engine
     assert "none in the manifest" not in engine
     assert any(u["stage"] == "vertex" for u in defaults)  # LightDirStatic in tangent space
+
+
+@pytest.mark.parametrize("target", ["glsl400", *sorted(ONE_FILE_MANIFESTS)])
+def test_the_engine_uniforms_row_gives_each_targets_form_of_a_default(target: str) -> None:
+    source = Source("b.mat", TANGENT)
+    (build,) = compile_source(source).builds
+    if target in ONE_FILE_MANIFESTS:
+        data = ONE_FILE_MANIFESTS[target](build, source)
+    else:
+        data = build.manifest.data(".")
+    ambient = next(u for u in data["engine_uniforms"] if u["name"] == "LightAmbientIntensity")
+    assert f"`{json.dumps(ambient['default'])}`" in _row("engine_uniforms")

@@ -9,18 +9,27 @@ the graph's node previews render from its data, the viewer's programs list its
 uniforms. Nothing is computed until it is read, so a compile that never writes
 a manifest (the language server, the viewer's own document) pays nothing for it.
 Its paths depend on where it lands, so they are made relative then (`data`, `text`).
+
+A one-file target (wgsl, hlsl) writes the GLSL manifest's fields with its own
+shader's names, files and bindings (`one_file_manifest`), and every default as
+numbers: its host packs them into the one uniform buffer, where a literal of
+any shading language would have to be parsed first.
 """
 
 from __future__ import annotations
 
 import json
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeVar
 
 from matc import ir
+from matc.backends.layout import Layout
 from matc.backends.shader_interface import LIGHT_DIRECTION, Interface
 from matc.ir.types import type_name
+
+T = TypeVar("T")
 
 VERTEX_UNIFORM_MEANING = {
     "MVP": "projection * view * model",
@@ -36,6 +45,48 @@ def param_uniforms(interface: Interface) -> list[dict[str, object]]:
         {"name": p.name, "param": p.param, "type": type_name(p.width), "default": list(p.default)}
         for p in interface.params
     ]
+
+
+def engine_uniforms(
+    interface: Interface, default: Callable[[tuple[float, ...]], T]
+) -> list[dict[str, str | T]]:
+    """The scene's uniforms (matrices, light) the shaders read, vertex stage first;
+    the light's with its `default` (the matrices have none)."""
+    direction, _, direction_default, _ = LIGHT_DIRECTION
+    engine: list[dict[str, str | T]] = [
+        {"name": n, "type": t, "stage": "vertex", "meaning": VERTEX_UNIFORM_MEANING[n]}
+        | ({"default": default(direction_default)} if n == direction else {})
+        for n, t in interface.vertex_uniforms
+    ]
+    engine += [
+        {"name": n, "type": t, "stage": "fragment", "default": default(d), "meaning": doc}
+        for n, t, d, doc in interface.fragment_light
+    ]
+    return engine
+
+
+def one_file_manifest(
+    manifest: Manifest,
+    interface: Interface,
+    layout: Layout,
+    out_dir: str,
+    shaders: dict[str, object],
+    bindings: dict[str, object],
+) -> dict[str, Any]:
+    """The manifest of a one-file target (wgsl, hlsl): the GLSL manifest's fields,
+    with the shader's `interface` (its names), its `shaders` and `bindings`,
+    each sampler named after its texture, and every default as numbers (a list
+    of floats, as the params' defaults): the host writes them into the one
+    uniform buffer at `layout`'s offsets, and the shader's syntax is no help there."""
+    data = manifest.fields(out_dir, list)
+    data.pop("bindings", None)
+    data["shaders"] = shaders
+    data["uniforms"] = param_uniforms(interface)
+    for sampler in data["samplers"]:  # the shader's texture at the same unit
+        binding = next(t for t in layout.textures if t.unit == sampler["unit"])
+        sampler["name"] = binding.texture
+    data["bindings"] = bindings
+    return data
 
 
 class ManifestTarget(Protocol):
@@ -77,24 +128,9 @@ class Manifest:
 
     @property
     def engine_uniforms(self) -> list[dict[str, str]]:
-        """The scene's uniforms (matrices, light) the shaders read, vertex stage first."""
-        direction, _, direction_default, _ = LIGHT_DIRECTION
-        engine: list[dict[str, str]] = [
-            {"name": n, "type": t, "stage": "vertex", "meaning": VERTEX_UNIFORM_MEANING[n]}
-            | ({"default": self.target.constant(direction_default)} if n == direction else {})
-            for n, t in self.interface.vertex_uniforms
-        ]
-        engine += [
-            {
-                "name": n,
-                "type": t,
-                "stage": "fragment",
-                "default": self.target.constant(d),
-                "meaning": doc,
-            }
-            for n, t, d, doc in self.interface.fragment_light
-        ]
-        return engine
+        """The scene's uniforms (matrices, light) the shaders read, vertex stage first,
+        with the light's defaults as the target spells them."""
+        return engine_uniforms(self.interface, self.target.constant)
 
     def text(self, out_dir: str) -> str:
         """NAME.json as `matc build` writes it into `out_dir`."""
@@ -102,6 +138,12 @@ class Manifest:
 
     def data(self, out_dir: str) -> dict[str, Any]:
         """The manifest's fields; paths are relative to `out_dir` (where it lands), with '/'."""
+        return self.fields(out_dir, self.target.constant)
+
+    def fields(
+        self, out_dir: str, default: Callable[[tuple[float, ...]], object]
+    ) -> dict[str, Any]:
+        """`data`, with the light's defaults written by `default`."""
         m = self.material.ir
         interface = self.interface
         data = {
@@ -116,7 +158,7 @@ class Manifest:
             "shaders": self.target.shaders(m.name),
             "uniforms": self.uniforms,
             "samplers": self._samplers(out_dir),
-            "engine_uniforms": self.engine_uniforms,
+            "engine_uniforms": engine_uniforms(interface, default),
             "attributes": [{"name": n, "type": t} for n, t in interface.attributes],
             "varyings": [{"name": n, "type": t} for n, t in interface.varyings],
             "outputs": [{"name": "FragColor", "type": "vec4", "location": 0}],

@@ -4,7 +4,8 @@ bound: the cbuffer's register, size and each member's offset and packoffset
 (the shared std140 layout: the same bytes as the wgsl target's buffer), each
 Texture2D's register tN and SamplerState's sN (in register space 0: binding N
 of set 0 through SPIR-V), and each attribute's and varying's semantic. A
-cbuffer has no initialisers: every default listed is the host's to set."""
+cbuffer has no initialisers: every default listed is the host's to set (a
+list of floats, each at its member's offset)."""
 
 from __future__ import annotations
 
@@ -20,15 +21,12 @@ from matc.backends.hlsl.writer import (
     HlslShader,
     packoffset,
 )
-from matc.backends.manifest import Manifest, param_uniforms
+from matc.backends.manifest import Manifest, one_file_manifest
 
 
 def hlsl_manifest_data(manifest: Manifest, shader: HlslShader, out_dir: str) -> dict[str, Any]:
-    data = manifest.data(out_dir)
-    data.pop("bindings", None)
-    name = manifest.material.ir.name
-    data["shaders"] = {
-        "module": f"{name}.hlsl",
+    shaders = {
+        "module": f"{manifest.material.ir.name}.hlsl",
         "language": "hlsl",
         "vertex_entry": VERTEX_ENTRY,
         "vertex_profile": VERTEX_PROFILE,
@@ -36,12 +34,8 @@ def hlsl_manifest_data(manifest: Manifest, shader: HlslShader, out_dir: str) -> 
         "fragment_profile": FRAGMENT_PROFILE,
         "uniform_defaults_in_shader": False,
     }
-    data["uniforms"] = param_uniforms(shader.interface)
-    for sampler in data["samplers"]:  # the shader's texture at the same unit
-        binding = next(t for t in shader.layout.textures if t.unit == sampler["unit"])
-        sampler["name"] = binding.texture
-    data["bindings"] = _bindings(shader)
-    return data
+    interface, layout = shader.interface, shader.layout
+    return one_file_manifest(manifest, interface, layout, out_dir, shaders, _bindings(shader))
 
 
 def _bindings(shader: HlslShader) -> dict[str, Any]:

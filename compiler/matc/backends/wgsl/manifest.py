@@ -3,34 +3,27 @@ manifest: the same interface plan), with the module's names and how the module
 is bound: the uniform struct's group, binding, size and each member's offset,
 each texture's and sampler's binding, and each attribute's and varying's
 location. WGSL has no uniform initialisers: every default listed is the host's
-to set."""
+to set (a list of floats, each at its member's offset)."""
 
 from __future__ import annotations
 
 from typing import Any
 
-from matc.backends.manifest import Manifest, param_uniforms
+from matc.backends.manifest import Manifest, one_file_manifest
 from matc.backends.wgsl.layout import UNIFORM_BINDING, UNIFORM_GROUP, WGSL_TYPES
 from matc.backends.wgsl.writer import FRAGMENT_ENTRY, VERTEX_ENTRY, WgslModule
 
 
 def wgsl_manifest_data(manifest: Manifest, module: WgslModule, out_dir: str) -> dict[str, Any]:
-    data = manifest.data(out_dir)
-    data.pop("bindings", None)
-    name = manifest.material.ir.name
-    data["shaders"] = {
-        "module": f"{name}.wgsl",
+    shaders = {
+        "module": f"{manifest.material.ir.name}.wgsl",
         "language": "wgsl",
         "vertex_entry": VERTEX_ENTRY,
         "fragment_entry": FRAGMENT_ENTRY,
         "uniform_defaults_in_shader": False,
     }
-    data["uniforms"] = param_uniforms(module.interface)
-    for sampler in data["samplers"]:  # the module's texture at the same unit
-        binding = next(t for t in module.layout.textures if t.unit == sampler["unit"])
-        sampler["name"] = binding.texture
-    data["bindings"] = _bindings(module)
-    return data
+    interface, layout = module.interface, module.layout
+    return one_file_manifest(manifest, interface, layout, out_dir, shaders, _bindings(module))
 
 
 def _bindings(module: WgslModule) -> dict[str, Any]:
