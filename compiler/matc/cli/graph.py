@@ -3,6 +3,7 @@ or as a JSON node graph, and a JSON node graph back to `.mat` text.
 
     matc graph FILE.mat [--material NAME] -o OUT.svg|OUT.png|OUT.dot|OUT.json
                [--format svg|png|dot|json] [--previews] [--include-unused] [--rankdir LR|TB]
+               [--expand NAME ... | --expand-all]
     matc import GRAPH.json -o OUT.mat
 
 matc writes the DOT itself (matc.graph.dot) and runs Graphviz's `dot` for
@@ -11,9 +12,10 @@ SVG and PNG, in the output's folder, where the image paths of the DOT start.
 on a small sphere into OUT.previews/NODE-ID.png beside an SVG or DOT (a PNG
 embeds them, so they are rendered into a temporary folder), and the whole
 material on the main node; constants show their value as text (and a colour
-swatch) instead. Exit status as for the other commands: 0 done,
-1 errors (diagnostics, a graph that is not valid, Graphviz missing or
-failing), 2 bad usage.
+swatch) instead. A custom-node call is one node; `--expand NAME` (repeatable)
+or `--expand-all` draws what its calls hold as nested clusters. Exit status as
+for the other commands: 0 done, 1 errors (diagnostics, a graph that is not
+valid, Graphviz missing or failing), 2 bad usage.
 
 `matc import` reads the JSON's structure (matc.graph.json_io), builds the
 syntax tree (matc.graph.to_mat) and runs the ordinary analysis on it, resolve
@@ -51,11 +53,12 @@ from matc.graph.build import build_graph, graph_of
 from matc.graph.dot import BODY, dot_text
 from matc.graph.json_io import from_json, json_spans, to_json
 from matc.graph.model import Graph, GraphError, GraphMaterial, JsonPath, path_text
-from matc.graph.to_mat import graph_syntax
+from matc.graph.to_mat import graph_syntax, head_source, written_text
+from matc.imports import FileCache, ImportOptions, load_program, search_path, shift
 from matc.resolve import resolve
 from matc.syntax import tree as ast
-from matc.syntax.printer import format_material
-from matc.syntax.source import NO_SPAN, Source, Span
+from matc.syntax.parser import ParseResult, parse
+from matc.syntax.source import IMPORTED_BASE, NO_SPAN, Source, SourceMap, Span
 
 MISSING_DOT = (
     "matc graph: Graphviz's `dot` is not installed, and {what} needs it: install the "
@@ -150,6 +153,8 @@ def run_graph(args: argparse.Namespace) -> int:
             rankdir=args.rankdir,
             include_unused=args.include_unused,
             previews=previews,
+            expand=frozenset(args.expand),
+            expand_all=args.expand_all,
         )
         if form == "dot":
             return _write_bytes(args.output, text.encode("utf-8"))
@@ -287,17 +292,20 @@ def _read_graph(path: str) -> str | None:
 
 def _text_of(graph: Graph, json_source: Source, out: str) -> tuple[str, list[ir.Material]] | None:
     """The .mat text of a graph and its checked materials; None after printing
-    the errors resolve and check found, located in the JSON."""
+    the errors parse, imports, resolve and check found, located in the JSON (or
+    in the text of its node definitions, named after the JSON)."""
+    head = head_source(graph, f"{json_source.path} (node definitions)")
+    parsed = parse(head)
     tree = graph_syntax(graph)
-    materials, errors = _analyse(tree, out)
+    materials, errors, files = _analyse(parsed, head, tree, json_source, out)
     if errors:  # again, located: finding every value in the JSON costs more than the rest
         spans = json_spans(json_source.text)
-        _, errors = _analyse(graph_syntax(graph, spans), out)
+        _, errors, files = _analyse(parsed, head, graph_syntax(graph, spans), json_source, out)
         origins = _Origins(graph, spans)
         for diagnostic in errors:
-            print(render_text(json_source, origins.noted(diagnostic)), file=sys.stderr)
+            print(render_text(files, origins.noted(diagnostic)), file=sys.stderr)
         return None
-    return "\n".join(format_material(m) for m in tree.materials), materials
+    return written_text(head, parsed.tree, tree), materials
 
 
 def _print_problems(json_source: Source, error: GraphError) -> None:
@@ -321,18 +329,35 @@ def _location(json_source: Source, spans: dict[JsonPath, Span], path: JsonPath) 
     return ""
 
 
-def _analyse(tree: ast.File, out: str) -> tuple[list[ir.Material], list[Diagnostic]]:
-    """Resolve and check the tree (texture files aside: they are only warned
-    about); the checked materials and the errors, in source order."""
-    folder = os.path.dirname(out) if out != "-" else os.getcwd()
-    resolved = resolve(tree, folder)
-    diagnostics = list(resolved.diagnostics)
+def _analyse(
+    parsed: ParseResult, head: Source, tree: ast.File, json_source: Source, out: str
+) -> tuple[list[ir.Material], list[Diagnostic], SourceMap]:
+    """Load the imports, resolve and check the head's definitions and the
+    tree's materials as one file written at `out` (texture files aside: they
+    are only warned about); the checked materials, the errors in source order,
+    and where their spans lie (the JSON, the head's text, imported files)."""
+    path = out if out != "-" else os.path.join(os.getcwd(), "-")
+    folder = os.path.dirname(path)
+    whole = ast.File((*shift(parsed.tree, IMPORTED_BASE).items, *tree.items))
+    cache = FileCache(next_base=IMPORTED_BASE + len(head.text) + 1)
+    program = load_program(
+        whole, Source(path, ""), parsed.broken_names, ImportOptions(search_path()), cache
+    )
+    resolved = resolve(whole, folder, parsed.broken_names, program)
+    files = SourceMap(json_source, ((IMPORTED_BASE, head), *program.sources.imported))
+    diagnostics = [shift(d, IMPORTED_BASE) for d in parsed.diagnostics]
+    diagnostics += [*program.diagnostics, *resolved.diagnostics]
     materials = []
     for material in resolved.materials:
         result = check(material, CheckOptions(check_files=False))
         diagnostics.extend(result.diagnostics)
         materials.append(result.material)
-    return materials, [d for d in sort_diagnostics(diagnostics) if d.is_error]
+    for body in resolved.bodies:
+        diagnostics.extend(
+            check(body, CheckOptions(check_files=False, warn_unused=False)).diagnostics
+        )
+    noted = program.with_import_notes(dict.fromkeys(diagnostics))
+    return materials, [d for d in sort_diagnostics(noted) if d.is_error], files
 
 
 class _Origins:

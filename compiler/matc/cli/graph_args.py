@@ -39,6 +39,16 @@ def add_graph_parsers(commands: Any) -> None:
         help="also draw what the shader leaves out (faded, dashed)",
     )
     graph.add_argument("--rankdir", choices=("LR", "TB"), default="LR", help="LR (default) or TB")
+    graph.add_argument(
+        "--expand",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="draw what each call of custom node NAME holds, as a cluster (repeatable)",
+    )
+    graph.add_argument(
+        "--expand-all", action="store_true", help="draw what every custom-node call holds"
+    )
     graph.set_defaults(run=_run_graph)
 
     imported = commands.add_parser("import", help="write .mat text from a JSON node graph")

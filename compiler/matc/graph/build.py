@@ -13,26 +13,36 @@ import os
 from collections.abc import Iterable, Sequence
 
 from matc import ir
-from matc.driver import Compilation
+from matc.driver import Analysis, Compilation
 from matc.evaluate import absorbed, decision, folded_values
+from matc.graph.calls import MATERIAL, Definitions, call_index, definitions
 from matc.graph.model import (
     MAIN,
+    PORT,
+    RESULT,
     RGBA,
     SWIZZLE_IN,
     VALUE,
     VECTORS,
+    DefinitionPort,
     Edge,
     Graph,
+    GraphCall,
+    GraphDefinition,
     GraphMaterial,
     GraphNode,
     InPort,
+    port_point,
+    result_point,
     value_ports,
 )
 from matc.ir.nodes import BY_NAME, operand_width, port_width
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FloatArray
 from matc.liveness import effective_reads, unneeded_fields
-from matc.syntax.source import NO_SPAN, Source, Span
+from matc.syntax import tree as ast
+from matc.syntax.printer import expression, statement
+from matc.syntax.source import IMPORTED_BASE, NO_SPAN, Source, SourceMap, Span, source_map
 
 
 def deciding(node: ir.Node, values: Sequence[FloatArray | None]) -> list[int]:
@@ -59,33 +69,93 @@ def drawn_live(material: ir.Material, values: Sequence[FloatArray | None]) -> li
     return live
 
 
-def build_graph(source: Source, materials: Iterable[ir.Material], shown_source: str = "") -> Graph:
-    return Graph(shown_source or source.path, tuple(build_material(source, m) for m in materials))
+def build_graph(
+    source: Source | SourceMap,
+    materials: Iterable[ir.Material],
+    shown_source: str = "",
+    tree: ast.File | None = None,
+    trees: Sequence[ast.File] = (),
+) -> Graph:
+    """The graph of the materials; `tree` (the file's syntax tree) gives its
+    node definitions and imports, `trees` (every file of the program, the
+    file's own first) the definitions its calls are drawn from."""
+    files = source_map(source)
+    known = definitions(trees or ([tree] if tree is not None else []))
+    drawn = tuple(_Builder(files, m, known).run() for m in materials)
+    own = tuple(definition_of(files, d) for d in tree.nodes) if tree is not None else ()
+    imports = tuple(i.path.value for i in tree.imports) if tree is not None else ()
+    return Graph(shown_source or files.main.path, drawn, own, imports)
 
 
 def build_material(source: Source, m: ir.Material) -> GraphMaterial:
-    return _Builder(source, m).run()
+    return _Builder(source_map(source), m, definitions(())).run()
+
+
+def definition_of(files: SourceMap, node: ast.NodeDef) -> GraphDefinition:
+    """A node definition as the graph keeps it (the body as fmt writes it)."""
+    ports = tuple(
+        DefinitionPort(
+            p.name.text, p.type.text, None if p.default is None else expression(p.default)
+        )
+        for p in node.ports
+    )
+    outputs = tuple((o.name.text, o.type.text) for o in node.outputs)
+    body = tuple("\n".join(statement(s)) for s in node.statements)
+    result = node.result.text if node.result is not None else None
+    line = _line_in(files, node.name.span)
+    return GraphDefinition(node.name.text, ports, result, outputs, body, node.doc, line)
+
+
+def _line_in(files: SourceMap, span: Span) -> int:
+    if span == NO_SPAN:
+        return 0
+    holder, offset = files.locate(span.start)
+    return holder.line_col(offset)[0]
 
 
 class _Builder:
-    def __init__(self, source: Source, material: ir.Material) -> None:
-        self.source = source
+    def __init__(self, files: SourceMap, material: ir.Material, known: Definitions) -> None:
+        self.files = files
         self.m = material
+        self.known = known
         nodes = material.nodes
         self.nodes = nodes
+        self.calls = call_index(material)
         roots = [n for _, n in material.outputs]
         roots += [b.node for b in material.bindings] + [p.node for p in material.params]
-        self.in_graph = ir.reachable(nodes, roots)
+        self.in_graph = self._reached(roots)
         values = folded_values(nodes)
         self.unneeded = unneeded_fields(material, values)
         self.live = drawn_live(material, values)
         self.defaulted, self.filled = self._defaulted()
+        self.defaulted |= self.calls.defaults
         self.edge_swizzle = self._edge_swizzles()
         self.drawn = [
-            self.in_graph[i] and not self.edge_swizzle[i] and i not in self.defaulted
+            self.in_graph[i]
+            and not self.edge_swizzle[i]
+            and i not in self.defaulted
+            and nodes[i].op != ir.PROMOTE
             for i in range(len(nodes))
         ]
-        self.ids = self._ids()
+        self.call_drawn = [any(self.in_graph[p] for _, p in c.outputs) for c in material.calls]
+        self.call_ids, self.ids = self._ids()
+
+    def _reached(self, roots: list[int]) -> list[bool]:
+        """What the graph holds: what the roots read, and every argument written
+        in a call that is (its body may not read a port, the text still gives it)."""
+        calls = self.m.calls
+        while True:
+            reached = ir.reachable(self.nodes, roots)
+            more = [
+                p
+                for c in calls
+                if any(reached[o] for _, o in c.outputs)
+                for _, p in c.ports
+                if not reached[p]
+            ]
+            if not more:
+                return reached
+            roots = roots + more
 
     def _defaulted(self) -> tuple[set[int], list[set[int]]]:
         """The arguments the resolver filled in from a port default (not written:
@@ -104,53 +174,112 @@ class _Builder:
         return defaulted, filled
 
     def _edge_swizzles(self) -> list[bool]:
-        """The anonymous one-component swizzles of a drawn node: edges from a port."""
+        """The anonymous one-component swizzles of a node drawn with component
+        ports (not a call's port or named output): edges from a port."""
         edge_swizzle = [False] * len(self.nodes)
+        outputs = self.calls.outputs
         for index, node in enumerate(self.nodes):
-            if (
-                node.op == ir.SWIZZLE
-                and len(node.attr) == 1
-                and node.name is None
-                and not edge_swizzle[node.args[0]]
-            ):
+            if node.op != ir.SWIZZLE or len(node.attr) != 1 or node.name is not None:
+                continue
+            base = node.args[0]
+            named_output = base in outputs and outputs[base][1] != ""
+            if not edge_swizzle[base] and base not in self.calls.ports and not named_output:
                 edge_swizzle[index] = True
         return edge_swizzle
 
     def _line(self, span: Span) -> int:
-        return 0 if span == NO_SPAN else self.source.line_col(span.start)[0]
+        if span.start < IMPORTED_BASE and span != NO_SPAN:  # the file's own: most nodes
+            return self.files.main.line_col(span.start)[0]
+        return _line_in(self.files, span)
 
-    def _ids(self) -> list[str]:
-        m, nodes = self.m, self.nodes
+    def _owners(self) -> list[str | None]:
+        """Each anonymous node's owner: the binding or field (`output.color`, a
+        call's `out` or `out.name`) whose expression it was written in, at its level."""
+        m, nodes, placed = self.m, self.nodes, self.calls.placed
         owner: list[str | None] = [None] * len(nodes)
         for field_name, root in m.outputs:
             if nodes[root].name is None and owner[root] is None:
                 owner[root] = f"{MAIN}.{field_name}"
+        for call in m.calls:
+            for name, promote in call.outputs:
+                inner = nodes[promote].args[0]
+                if nodes[inner].name is None and owner[inner] is None:
+                    owner[inner] = f"out.{name}" if name else "out"
+        first = {p: k for k, p in self.calls.representative.items()}
+        ports = self.calls.ports
         for index in range(len(nodes) - 1, -1, -1):
-            own = nodes[index].name or owner[index]
+            node = nodes[index]
+            named = node.name if index not in ports else None  # a body's alias of its port
+            args = node.args
+            if node.op == ir.PROMOTE:
+                args = args[:1]  # the others only give a generic result its width
+                if index in first:  # the call node: its ports are its arguments too
+                    named = self.call_name(first[index])
+                    args = (*args, *(p for _, p in m.calls[first[index]].ports))
+            own = named or owner[index]
             if own is None:
                 continue
-            for arg in nodes[index].args:
-                if owner[arg] is None and nodes[arg].name is None:
+            for arg in args:
+                same = placed[arg] == placed[index]
+                if same and owner[arg] is None and nodes[arg].name is None:
                     owner[arg] = own
+        return owner
+
+    def _ids(self) -> tuple[list[str], list[str]]:
+        m, nodes = self.m, self.nodes
+        owner = self._owners()
+        counts: dict[tuple[int, str, str], int] = {}
+        call_ids = [""] * len(m.calls)
+
+        def made(level: int, name: str | None, own: str | None, kind: str) -> str:
+            prefix = f"{m.name}." if level < 0 else f"{call_ids[level]}/"
+            if name is not None:
+                return prefix + name
+            key = (level, own or "unowned", kind)
+            count = counts[key] = counts.get(key, 0) + 1
+            return f"{prefix}{key[1]}.{kind}_{count}"
+
+        for k, call in enumerate(m.calls):  # outermost first: a parent's id comes first
+            if self.call_drawn[k]:
+                first = self.calls.representative[k]
+                name = self.call_name(k)
+                call_ids[k] = made(call.parent, name, owner[first], call.node)
         ids = [""] * len(nodes)
-        counts: dict[tuple[str, str], int] = {}
-        for index, node in enumerate(nodes):
+        prefixes = [f"{m.name}.", *(f"{c}/" for c in call_ids)]  # by level + 1
+        for index, node in enumerate(nodes):  # made(), inline: the loop over every node
             if not self.drawn[index]:
                 continue
             if node.name is not None:
-                ids[index] = f"{m.name}.{node.name}"
+                ids[index] = prefixes[node.call + 1] + node.name
                 continue
-            own = owner[index] or "unowned"
-            count = counts[(own, node.op)] = counts.get((own, node.op), 0) + 1
-            ids[index] = f"{m.name}.{own}.{node.op}_{count}"
-        return ids
+            key = (node.call, owner[index] or "unowned", node.op)
+            count = counts[key] = counts.get(key, 0) + 1
+            ids[index] = f"{prefixes[node.call + 1]}{key[1]}.{node.op}_{count}"
+        return call_ids, ids
+
+    def call_name(self, k: int) -> str | None:
+        """The name a call's result is bound to (`t = TintBlend(...)`)."""
+        call = self.m.calls[k]
+        first = self.calls.representative[k]
+        return self.nodes[first].name or self.known.bound.get(call.span)
 
     def source_of(self, arg: int) -> tuple[str, str]:
         """The drawn node and output port an argument comes from."""
         node = self.nodes[arg]
         if self.edge_swizzle[arg]:
-            return self.ids[node.args[0]], node.attr
+            base = node.args[0]
+            return self.ids[base] or self.source_of(base)[0], node.attr
+        if arg in self.calls.outputs:
+            k, name = self.calls.outputs[arg]
+            return self.call_ids[k], name or VALUE
+        if arg in self.calls.ports:
+            k, name = self.calls.ports[arg]
+            return port_point(self.call_ids[k], name), VALUE
         return self.ids[arg], VALUE
+
+    def _edge(self, arg: int, target: str, port: str, live: bool) -> Edge:
+        tail, tail_port = self.source_of(arg)
+        return Edge(tail, tail_port, target, port, self.nodes[arg].width, live and self.live[arg])
 
     def run(self) -> GraphMaterial:
         m, nodes = self.m, self.nodes
@@ -158,25 +287,32 @@ class _Builder:
         for binding in m.bindings:
             if nodes[binding.node].name != binding.name:
                 aliases.setdefault(binding.node, []).append(binding.name)
-        graph_nodes: list[GraphNode] = []
-        edges: list[Edge] = []
+        levels: dict[int, tuple[list[GraphNode], list[Edge]]] = {
+            k: ([], []) for k in range(-1, len(m.calls))
+        }
+        first = {p: k for k, p in self.calls.representative.items()}
         for index, node in enumerate(nodes):
+            if index in self.calls.ports and self.call_drawn[self.calls.ports[index][0]]:
+                self._port_point(index, levels)
+            if index in self.calls.outputs and self.call_drawn[self.calls.outputs[index][0]]:
+                self._result_point(index, levels)
+            if index in first and self.call_drawn[first[index]]:
+                self._call_node(first[index], tuple(aliases.get(index, ())), levels)
             if not self.drawn[index]:
                 continue
             inputs, connected = self._inputs(index, node)
-            graph_nodes.append(self._node(index, node, inputs, tuple(aliases.get(index, ()))))
-            for port, arg in connected:
+            drawn, edges = levels[node.call]
+            drawn.append(self._node(index, node, inputs, tuple(aliases.get(index, ()))))
+            head, live = self.ids[index], self.live[index]
+            for port, arg in connected:  # _edge, inline: the loop over every node
                 tail, tail_port = self.source_of(arg)
-                live = self.live[index] and self.live[arg]
-                edges.append(Edge(tail, tail_port, self.ids[index], port, nodes[arg].width, live))
+                width = nodes[arg].width
+                edges.append(Edge(tail, tail_port, head, port, width, live and self.live[arg]))
+        graph_nodes, edges = levels[MATERIAL]
         graph_nodes.append(self._main())
         for field_name, root in m.outputs:
-            tail, tail_port = self.source_of(root)
-            live = field_name not in self.unneeded and self.live[root]
-            edges.append(
-                Edge(tail, tail_port, f"{m.name}.{MAIN}", field_name, nodes[root].width, live)
-            )
-        bindings = tuple((b.name, self.ids[b.node]) for b in m.bindings)
+            live = field_name not in self.unneeded
+            edges.append(self._edge(root, f"{m.name}.{MAIN}", field_name, live))
         cutoff = float(m.cutoff) if m.blend == "masked" and m.cutoff is not None else None
         return GraphMaterial(
             m.name,
@@ -185,10 +321,126 @@ class _Builder:
             cutoff,
             tuple(graph_nodes),
             tuple(edges),
-            bindings,
+            self._bindings(),
             self._line(m.name_span),
             m.source_dir,
+            self._graph_calls(levels),
         )
+
+    def _bindings(self) -> tuple[tuple[str, str], ...]:
+        """The material's bindings and the calls bound by name that have no
+        node of that name (a node with named outputs), in source order."""
+        m, ids = self.m, self.ids
+        found = [(b.span.start, b.name, ids[b.node] or self.node_id(b.node)) for b in m.bindings]
+        if not m.calls:
+            return tuple((name, node) for _, name, node in found)
+        for k, call in enumerate(m.calls):
+            name = self.known.bound.get(call.span)
+            first = self.calls.representative.get(k)
+            unnamed = first is not None and self.nodes[first].name is None
+            if call.parent < 0 and self.call_drawn[k] and name and unnamed:
+                found.append((call.span.start, name, self.call_ids[k]))
+        return tuple((name, node) for _, name, node in sorted(found, key=lambda f: f[0]))
+
+    def node_id(self, index: int) -> str:
+        """The drawn node an IR node is, or stands for (a call's result)."""
+        if index in self.calls.outputs:
+            return self.call_ids[self.calls.outputs[index][0]]
+        return self.source_of(index)[0] if self.edge_swizzle[index] else self.ids[index]
+
+    def _graph_calls(
+        self, levels: dict[int, tuple[list[GraphNode], list[Edge]]]
+    ) -> tuple[GraphCall, ...]:
+        out = []
+        for k, call in enumerate(self.m.calls):
+            if self.call_drawn[k]:
+                nodes, edges = levels[k]
+                parent = self.call_ids[call.parent] if call.parent >= 0 else ""
+                out.append(
+                    GraphCall(self.call_ids[k], call.node, parent, tuple(nodes), tuple(edges))
+                )
+        return tuple(out)
+
+    def _definition(self, k: int) -> ast.NodeDef | None:
+        return self.known.by_span.get(self.m.calls[k].definition)
+
+    def _call_node(
+        self,
+        k: int,
+        aliases: tuple[str, ...],
+        levels: dict[int, tuple[list[GraphNode], list[Edge]]],
+    ) -> None:
+        """A call drawn as one node: its ports as inputs, its result as outputs."""
+        call, nodes = self.m.calls[k], self.nodes
+        definition = self._definition(k)
+        call_id = self.call_ids[k]
+        live = any(self.live[p] for _, p in call.outputs)
+        inputs = []
+        _, edges = levels[call.parent]
+        for name, promote in call.ports:
+            inputs.append(self._port_in(k, name, promote, name))
+            if not self.calls.defaulted(k, promote, nodes):
+                arg = nodes[promote].args[0]
+                edges.append(self._edge(arg, call_id, name, live and self.live[promote]))
+        given = [
+            (nodes[p].span.start, n) for n, p in call.ports if not self.calls.defaulted(k, p, nodes)
+        ]
+        named = tuple((n, nodes[p].width) for n, p in call.outputs if n)
+        single = 0 if named else nodes[call.outputs[0][1]].width
+        levels[call.parent][0].append(
+            GraphNode(
+                call_id,
+                call.node,
+                single,
+                self.call_name(k),
+                aliases,
+                self._line(call.span),
+                live,
+                tuple(inputs),
+                argument_order=tuple(n for _, n in sorted(given)),
+                index=self.calls.representative[k],
+                custom=True,
+                named_outputs=named,
+                doc=definition.doc if definition is not None else "",
+            )
+        )
+
+    def _port_in(self, k: int, name: str, promote: int, port: str) -> InPort:
+        """A call's port as an input: what arrives, or the default it shows."""
+        nodes = self.nodes
+        width = nodes[promote].width
+        if not self.calls.defaulted(k, promote, nodes):
+            return InPort(port, width, nodes[nodes[promote].args[0]].width)
+        definition = self._definition(k)
+        written = {p.name.text: p.default for p in definition.ports} if definition else {}
+        default = written.get(name)
+        return InPort(port, width, 0, expression(default) if default is not None else None)
+
+    def _port_point(
+        self, promote: int, levels: dict[int, tuple[list[GraphNode], list[Edge]]]
+    ) -> None:
+        k, name = self.calls.ports[promote]
+        node = self.nodes[promote]
+        point = port_point(self.call_ids[k], name)
+        inputs = (self._port_in(k, name, promote, SWIZZLE_IN),)
+        line, live = self._line(node.span), self.live[promote]
+        levels[k][0].append(GraphNode(point, PORT, node.width, name, (), line, live, inputs))
+
+    def _result_point(
+        self, promote: int, levels: dict[int, tuple[list[GraphNode], list[Edge]]]
+    ) -> None:
+        k, name = self.calls.outputs[promote]
+        node = self.nodes[promote]
+        point = result_point(self.call_ids[k], name)
+        live = self.live[promote]
+        inputs = (InPort(SWIZZLE_IN, node.width, self.nodes[node.args[0]].width),)
+        drawn, edges = levels[k]
+        drawn.append(
+            GraphNode(
+                point, RESULT, node.width, name or None, (), self._line(node.span), live, inputs
+            )
+        )
+        edges.append(self._edge(node.args[0], point, SWIZZLE_IN, live))
 
     def _node(
         self, index: int, node: ir.Node, inputs: tuple[InPort, ...], aliases: tuple[str, ...]
@@ -278,9 +530,16 @@ class _Builder:
         return GraphNode(f"{m.name}.{MAIN}", MAIN, 0, None, (), line, True, tuple(inputs))
 
 
+def analysis_graph(analysis: Analysis, shown_source: str = "") -> Graph:
+    """The graph of an analysis: its checked materials, the file's node
+    definitions and imports, calls drawn from every file of the program."""
+    trees = [f.tree for f in analysis.program.files] if analysis.program else [analysis.tree]
+    return build_graph(analysis.sources, analysis.checked, shown_source, analysis.tree, trees)
+
+
 def graph_of(compilation: Compilation, out_dir: str) -> Graph:
     """The graph of every compiled material; `source` is the .mat file as
     seen from `out_dir` (where the JSON lands)."""
     source = compilation.analysis.source
     shown = os.path.relpath(source.path, out_dir).replace(os.sep, "/")
-    return build_graph(source, compilation.analysis.checked, shown)
+    return analysis_graph(compilation.analysis, shown)

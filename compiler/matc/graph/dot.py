@@ -12,6 +12,12 @@ head:port`); what the graph model makes an edge or a node is described in
 matc.graph.model. Nodes left out of the shader are faded and dashed, and only
 drawn on request.
 
+A call of a custom node is one node titled with the node's name (its ports
+as inputs, its result or named outputs as outputs, its `///` doc as the
+tooltip); `DotOptions.expand` (node names) or `expand_all` draws what a call
+holds instead, as a nested cluster: its body's nodes between its boundary
+points (one per port, one per output), into which the call's edges run.
+
 Each node carries `id` (from matc.graph.build: derived from binding names), a
 `class` (`matc-node`, `live` or `unused`, `kind-KIND`) and a tooltip (kind,
 name, type, `file:line`), which Graphviz writes into the SVG.
@@ -27,21 +33,27 @@ from __future__ import annotations
 import html
 import os
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from matc import ir
 from matc.driver import Compilation
 from matc.graph.build import graph_of
 from matc.graph.model import (
     MAIN,
+    PORT,
+    RESULT,
     RGBA,
+    SWIZZLE_IN,
     VALUE,
     Edge,
     Graph,
+    GraphCall,
     GraphMaterial,
     GraphNode,
     InPort,
     component_index,
+    port_point,
+    result_point,
 )
 from matc.ir.nodes import BY_NAME
 from matc.ir.types import TYPE_NAMES
@@ -60,8 +72,11 @@ HEADERS = {
     "texture": "#95561b",
     "math": "#2d5b8a",
     "vector": "#66622a",
+    "custom": "#6b3f6e",
+    "port": "#3f4450",
     MAIN: "#474c5a",
 }
+CALL_CLUSTER = "#7a5a7d"
 # The output ports: the value, and the R, G, B, A components.
 PORT_COLOURS = {VALUE: "#dcdcdc", "r": "#ff5f5f", "g": "#5fd35f", "b": "#6395ff", "a": "#b8b8b8"}
 FADE = "66"  # alpha of everything in a node left out of the shader
@@ -79,6 +94,8 @@ class DotOptions:
     previews: Mapping[str, str] = field(default_factory=dict)  # node id -> image file
     source_name: str = ""  # the .mat file, as tooltips name it
     thumbnails: bool = True  # texture nodes show their image
+    expand: frozenset[str] = frozenset()  # custom nodes whose calls are drawn inside out
+    expand_all: bool = False  # every call drawn inside out
 
 
 def to_dot(graph: Graph, options: DotOptions = DotOptions()) -> str:
@@ -135,6 +152,8 @@ def _type(width: int) -> str:
 
 def dot_port(node: GraphNode, port: str) -> str:
     """The DOT port of an output port of the graph model."""
+    if node.named_outputs:
+        return f"out_{port}"
     index = component_index(port)
     if index < 0 or node.width <= 1:
         return "out"
@@ -145,13 +164,35 @@ class _Material:
     def __init__(self, material: GraphMaterial, options: DotOptions) -> None:
         self.m = material
         self.options = options
-        self.by_id = {n.id: n for n in material.nodes}
-        self.connected = {(e.target, e.target_port) for e in material.edges}
+        self.expanded = _expanded(material.calls, options)
+        inside = [c for c in material.calls if c.id in self.expanded]
+        nodes = [*material.nodes, *(n for c in inside for n in c.nodes)]
+        self.by_id = {n.id: n for n in nodes}
+        edges = list(material.edges)
+        if inside:
+            edges = [self.rerouted(e) for e in (*edges, *(e for c in inside for e in c.edges))]
+        self.connected = {(e.target, e.target_port) for e in edges}
         self.shown = {
-            n.id for n in material.nodes if n.live or options.include_unused or n.kind == MAIN
+            n.id
+            for n in nodes
+            if (n.live or options.include_unused or n.kind == MAIN) and n.id not in self.expanded
         }
-        self.drawn_edges = [e for e in material.edges if self.draws(e)]
+        self.drawn_edges = [e for e in edges if self.draws(e)]
         self.fed = {(e.target, e.target_port) for e in self.drawn_edges}
+
+    def rerouted(self, edge: Edge) -> Edge:
+        """An edge of an expanded call runs to its boundary points instead."""
+        if edge.target in self.expanded:
+            edge = replace(edge, target=port_point(edge.target, edge.target_port))
+            edge = replace(edge, target_port=SWIZZLE_IN)
+        if edge.source in self.expanded:
+            call = self.by_id[edge.source]
+            if call.named_outputs:
+                edge = replace(edge, source=result_point(edge.source, edge.source_port))
+                edge = replace(edge, source_port=VALUE)
+            else:
+                edge = replace(edge, source=result_point(edge.source, ""))
+        return edge
 
     def draws(self, edge: Edge) -> bool:
         drawn = edge.source in self.shown and edge.target in self.shown
@@ -174,8 +215,33 @@ class _Material:
         for node in m.nodes:
             if node.id in self.shown:
                 out.append(self.node(node))
+        out.extend(self.clusters("", "    "))
         out.append("  }")
         out.extend(self.edge(edge) for edge in self.drawn_edges)
+        return out
+
+    def clusters(self, parent: str, indent: str) -> list[str]:
+        """The expanded calls whose parent is `parent`, each a nested cluster."""
+        out = []
+        for call in self.m.calls:
+            if call.parent != parent or call.id not in self.expanded:
+                continue
+            node = self.by_id[call.id]
+            label = _font("node", DIM, 9) + " " + _font(_h(call.node), TEXT, 12, bold=True)
+            if node.name:
+                label += " " + _font(_h("= " + node.name), DIM, 10)
+            tip = " \u2014 ".join(p for p in (f"node {call.node}", node.doc) if p)
+            out.append(f"{indent}subgraph {_q('cluster_' + call.id)} {{")
+            out.append(
+                f"{indent}  graph [id={_q(call.id)}, label=<{label}>, labeljust=l, "
+                f'tooltip={_q(tip)}, color={_q(CALL_CLUSTER)}, style="rounded,dashed", '
+                "margin=10];"
+            )
+            out.extend(
+                f"{indent}  {self.node(n).lstrip()}" for n in call.nodes if n.id in self.shown
+            )
+            out.extend(self.clusters(call.id, indent + "  "))
+            out.append(f"{indent}}}")
         return out
 
     # ---- nodes ----
@@ -184,6 +250,15 @@ class _Material:
         where = f"{self.options.source_name or 'line'}:{node.line}" if node.line else ""
         if node.kind == MAIN:
             head = f"output of material {self.m.name} ({self.m.shading}, {self.m.blend})"
+        elif node.kind in (PORT, RESULT):
+            side = "port" if node.kind == PORT else "output"
+            head = f"{side} {node.name or 'result'} : {_type(node.width)}"
+        elif node.custom:
+            names = " = ".join(_names(node))
+            types = ", ".join(f"{n}: {_type(w)}" for n, w in node.named_outputs)
+            head = f"node {node.kind} {names}".strip() + f" : {types or _type(node.width)}"
+            if node.doc:
+                head += f" \u2014 {node.doc}"
         else:
             names = " = ".join(_names(node))
             head = f"{node.kind} {names}".strip() + f" : {_type(node.width)}"
@@ -214,7 +289,10 @@ class _Material:
             f'CELLBORDER="0" CELLSPACING="0" CELLPADDING="2" '
             f'BGCOLOR="{self.colour(BODY, live)}">' + "".join(rows) + "</TABLE>"
         )
-        classes = f"matc-node {'live' if live else 'unused'} kind-{node.kind}"
+        kind = (
+            node.kind if not node.custom and node.kind not in (PORT, RESULT) else _kind_class(node)
+        )
+        classes = f"matc-node {'live' if live else 'unused'} kind-{kind}"
         return (
             f"    {_q(node.id)} [id={_q(node.id)}, class={_q(classes)}, "
             f"tooltip={_q(self.tooltip(node))}, label=<{table}>];"
@@ -234,6 +312,9 @@ class _Material:
                 + "<BR/>"
                 + _font(_h(settings), soft, 8)
             )
+        if node.kind in (PORT, RESULT):
+            side = "in" if node.kind == PORT else "out"
+            return _font(side, soft, 9) + " " + _font(_h(node.name or "result"), white, bold=True)
         if node.kind == ir.SWIZZLE:
             return (
                 _font("swizzle", soft, 9)
@@ -265,9 +346,12 @@ class _Material:
                 cells += ["<TD></TD>", "<TD></TD>"]
             if row < len(outputs):
                 port = outputs[row]
-                colour = self.colour(PORT_COLOURS[port], live)
+                colour = self.colour(PORT_COLOURS[port if port in PORT_COLOURS else VALUE], live)
                 text = _type(node.width) if port == VALUE else port.upper()
                 label_colour = self.colour(DIM, live) if port == VALUE else colour
+                if node.named_outputs:
+                    text = f"{_h(port)} {_type(node.output_width(port))}"
+                    label_colour = self.colour(TEXT, live)
                 cells.append(f'<TD ALIGN="RIGHT">{_font(text, label_colour, 9)}</TD>')
                 cells.append(f'<TD PORT="{dot_port(node, port)}">{_font(SOCKET, colour)}</TD>')
             else:
@@ -357,7 +441,7 @@ class _Material:
         tail = self.by_id[edge.source]
         port = dot_port(tail, edge.source_port)
         index = component_index(edge.source_port)
-        key = RGBA[index] if index >= 0 and tail.width > 1 else VALUE
+        key = RGBA[index] if index >= 0 and tail.width > 1 and not tail.named_outputs else VALUE
         colour = PORT_COLOURS[key] if edge.live else PORT_COLOURS[key] + FADE
         style = "" if edge.live else ", style=dashed"
         head = self.by_id[edge.target]
@@ -377,7 +461,26 @@ def _names(node: GraphNode) -> list[str]:
 def _category(node: GraphNode) -> str:
     if node.kind == MAIN:
         return MAIN
+    if node.custom:
+        return "custom"
+    if node.kind in (PORT, RESULT):
+        return "port"
     return BY_NAME[node.kind].category.value
+
+
+def _kind_class(node: GraphNode) -> str:
+    """`kind-port-in`, `kind-NAME custom`: classes an SVG's stylesheet can name."""
+    return node.kind.replace(":", "-") + (" custom" if node.custom else "")
+
+
+def _expanded(calls: tuple[GraphCall, ...], options: DotOptions) -> set[str]:
+    """The calls drawn inside out: those asked for whose parents are too."""
+    out: set[str] = set()
+    for call in calls:  # outermost first
+        asked = options.expand_all or call.node in options.expand
+        if asked and (not call.parent or call.parent in out):
+            out.add(call.id)
+    return out
 
 
 def dot_text(
@@ -387,6 +490,8 @@ def dot_text(
     rankdir: str = "LR",
     include_unused: bool = False,
     previews: dict[str, str] | None = None,
+    expand: frozenset[str] = frozenset(),
+    expand_all: bool = False,
 ) -> str:
     """The DOT `matc graph` writes into `out_dir` (image paths start there)."""
     graph = graph_of(compilation, out_dir)
@@ -396,5 +501,7 @@ def dot_text(
         base_dir=out_dir,
         previews=previews or {},
         source_name=os.path.basename(compilation.analysis.source.path),
+        expand=expand,
+        expand_all=expand_all,
     )
     return to_dot(graph, options)

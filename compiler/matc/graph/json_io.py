@@ -15,6 +15,16 @@ readers and not read back (`outputs`, when present, must agree with the edges
 into the main node). There are no positions: matc lays the graph out with
 Graphviz every time.
 
+Custom nodes: a call is a node whose `kind` is the custom node's name
+(`category` `custom`, `doc`, and `argument_order` always: `matc import` may
+not know the node's ports, which live in an imported file); an edge from one
+of its named outputs has that output as `from_port`. `definitions` holds the
+file's own node definitions (`name`, `doc`, `ports` with `name`, `type` and
+`default`, `result` or `outputs`, and the `body`: one statement per string, as
+fmt writes it) and `imports` the file's import paths as written; `matc import`
+reads both back. What a call holds inside is drawn (`--expand`) but not
+written: the definitions say it.
+
 `from_json` checks the document's structure only: the types of fields, the
 keys a graph needs, that ids and ports referred to exist and each input is
 connected once, names and file paths that `.mat` text can spell. What the
@@ -39,8 +49,10 @@ from matc.graph.model import (
     SWIZZLE_IN,
     VALUE,
     VECTORS,
+    DefinitionPort,
     Edge,
     Graph,
+    GraphDefinition,
     GraphError,
     GraphMaterial,
     GraphNode,
@@ -71,6 +83,12 @@ def node_json(node: GraphNode) -> dict[str, object]:
     data: dict[str, object] = {"id": node.id, "kind": node.kind}
     if node.kind == MAIN:
         data["category"] = MAIN
+    elif node.custom:
+        data["category"] = "custom"
+        if node.doc:
+            data["doc"] = node.doc
+        if not node.named_outputs:
+            data["type"] = _type(node.width)
     else:
         data["category"] = BY_NAME[node.kind].category.value
         if BY_NAME[node.kind].operator is not None:
@@ -102,9 +120,32 @@ def node_json(node: GraphNode) -> dict[str, object]:
             entry["live"] = port.live
         inputs.append(entry)
     data["inputs"] = inputs
-    data["outputs"] = [
-        {"port": port, "type": _type(node.width if port == VALUE else 1)} for port in node.outputs
-    ]
+    if node.named_outputs:
+        outputs = [{"port": p, "type": _type(node.output_width(p))} for p in node.outputs]
+    else:  # the width written out: the loop over every node's ports
+        outputs = [
+            {"port": p, "type": _type(node.width if p == VALUE else 1)} for p in node.outputs
+        ]
+    data["outputs"] = outputs
+    return data
+
+
+def definition_json(definition: GraphDefinition) -> dict[str, object]:
+    data: dict[str, object] = {"name": definition.name, "line": definition.line}
+    if definition.doc:
+        data["doc"] = definition.doc
+    ports = []
+    for port in definition.ports:
+        entry: dict[str, object] = {"name": port.name, "type": port.type}
+        if port.default is not None:
+            entry["default"] = port.default
+        ports.append(entry)
+    data["ports"] = ports
+    if definition.result is not None:
+        data["result"] = definition.result
+    else:
+        data["outputs"] = [{"name": name, "type": type_} for name, type_ in definition.outputs]
+    data["body"] = list(definition.body)
     return data
 
 
@@ -140,6 +181,10 @@ def to_json(graph: Graph, generator: str = "") -> str:
     if generator:
         data["generator"] = generator
     data["source"] = graph.source
+    if graph.imports:
+        data["imports"] = list(graph.imports)
+    if graph.definitions:
+        data["definitions"] = [definition_json(d) for d in graph.definitions]
     data["materials"] = [material_json(m) for m in graph.materials]
     return json.dumps(data, indent=2, allow_nan=False) + "\n"
 
@@ -259,10 +304,80 @@ def from_json(text: str) -> Graph:
     if materials is not None and not materials:
         reader.problem(("materials",), "the graph has no material")
     out = [_read_material(reader, item, ("materials", i)) for i, item in enumerate(materials or [])]
+    imports = _read_imports(reader, top.get("imports", []))
+    items = reader.sequence(top.get("definitions", []), ("definitions",)) or []
+    defined = [_read_definition(reader, item, ("definitions", i)) for i, item in enumerate(items)]
     if reader.problems:
         raise GraphError(reader.problems)
     source = top.get("source", "")
-    return Graph(source if isinstance(source, str) else "", tuple(m for m in out if m))
+    return Graph(
+        source if isinstance(source, str) else "",
+        tuple(m for m in out if m),
+        tuple(d for d in defined if d),
+        imports,
+    )
+
+
+def _read_imports(reader: _Reader, value: object) -> tuple[str, ...]:
+    out = []
+    for index, item in enumerate(reader.sequence(value, ("imports",)) or []):
+        path = reader.string(item, ("imports",), index)
+        if path is not None and (not path or '"' in path or "\n" in path or "\r" in path):
+            reader.problem(("imports", index), "an import path cannot be empty or hold quotes")
+        elif path is not None:
+            out.append(path)
+    return tuple(out)
+
+
+def _read_definition(reader: _Reader, item: object, at: JsonPath) -> GraphDefinition | None:
+    """A node definition's fields; the parser and resolve judge its text."""
+    data = reader.mapping(item, at)
+    if data is None:
+        return None
+    before = len(reader.problems)
+    name = reader.name(data.get("name"), at, "name")
+    doc = reader.string(data.get("doc", ""), at, "doc") or ""
+    ports = [
+        _read_port(reader, p, (*at, "ports", i))
+        for i, p in enumerate(reader.sequence(data.get("ports", []), at, "ports") or [])
+    ]
+    result = None if data.get("result") is None else reader.string(data["result"], at, "result")
+    outputs = []
+    for i, o in enumerate(reader.sequence(data.get("outputs", []), at, "outputs") or []):
+        where = (*at, "outputs", i)
+        entry = reader.mapping(o, where) or {}
+        out_name = reader.name(entry.get("name"), where, "name")
+        out_type = reader.string(entry.get("type"), where, "type")
+        if out_name is not None and out_type is not None:
+            outputs.append((out_name, out_type))
+    if (result is None) == (not outputs):
+        reader.problem(at, "a definition has a `result` type or a list of `outputs`")
+    body = [
+        reader.string(b, (*at, "body"), i)
+        for i, b in enumerate(reader.sequence(data.get("body"), at, "body") or [])
+    ]
+    if len(reader.problems) > before or name is None:
+        return None
+    return GraphDefinition(
+        name,
+        tuple(p for p in ports if p is not None),
+        result,
+        tuple(outputs),
+        tuple(b for b in body if b is not None),
+        doc,
+    )
+
+
+def _read_port(reader: _Reader, item: object, at: JsonPath) -> DefinitionPort | None:
+    data = reader.mapping(item, at)
+    if data is None:
+        return None
+    name = reader.name(data.get("name"), at, "name")
+    type_ = reader.string(data.get("type"), at, "type")
+    default = None if data.get("default") is None else reader.string(data["default"], at, "default")
+    if name is None or type_ is None:
+        return None
+    return DefinitionPort(name, type_, default)
 
 
 def _read_material(reader: _Reader, item: object, where: JsonPath) -> GraphMaterial | None:
@@ -423,7 +538,9 @@ def _read_edge(
             reader.problem((*at, end), f"no node has the id {node_id!r}")
     if tail in by_id and by_id[tail].kind == MAIN:
         reader.problem((*at, "from"), "the main node has no outputs")
-    if tail_port != VALUE and component_index(tail_port) < 0:
+    custom = tail in by_id and by_id[tail].kind not in BY_NAME and by_id[tail].kind != MAIN
+    named = custom and _IDENT.match(tail_port) is not None  # a named output: resolve judges it
+    if tail_port != VALUE and component_index(tail_port) < 0 and not named:
         reader.problem(
             (*at, "from_port"),
             f"{tail_port!r} is not an output port (value, r, g, b, a, or x, y, z, w)",

@@ -21,11 +21,22 @@ text) and `matc.graph.dot` draws it. What the graph holds:
   the dead-node pass uses: reached from a field that changes the output, not
   through an absorbed operand).
 
+Custom nodes: a call is one node (`custom`), titled with the custom node's
+name, its inputs the node's ports and its outputs its result (`value` and the
+components) or its named outputs. What a call holds inside is a `GraphCall`:
+its boundary points (a `PORT` point per port, a `RESULT` point per output),
+the body's nodes and the calls nested in it, and the edges between them; the
+diagram draws it as a cluster on request. The file's own node definitions and
+its imports travel with the graph (`GraphDefinition`, `Graph.imports`), so
+`matc import` writes them back.
+
 Node ids are derived from binding names: `Material.name` for a binding or a
 param, `Material.output` for the main node, and `Material.owner.kind_k` for an
 anonymous node (its owner is the binding or `output.field` whose expression it
 was written in, k counts that kind in it), so ids stay put when other
-bindings are edited.
+bindings are edited. Inside a call the prefix is the call's id and a slash
+(`Material.t/tinted`, `Material.t/out.multiply_1`); its points are
+`CALL/in.PORT` and `CALL/out` (`CALL/out.NAME` for a named output).
 """
 
 from __future__ import annotations
@@ -41,6 +52,10 @@ VALUE = "value"  # a node's whole value, as an output port
 RGBA = "rgba"
 XYZW = "xyzw"
 SWIZZLE_IN = "in"
+# A call's boundary points: kinds no custom node can be called (not names).
+PORT = "port:in"
+RESULT = "port:out"
+BOUNDARY = frozenset({PORT, RESULT})
 VECTORS = ir.VECTORS
 # Kinds that are the graph's own, not calls of the node library: they have no
 # argument list to reorder (a vector's ports are runs of its components).
@@ -71,12 +86,23 @@ class GraphNode:
     argument_order: tuple[str, ...] | None = None  # as written, when not the port order
     index: int = -1  # the node in the checked IR (not in JSON; -1: the main node)
     type_text: str = ""  # param, read from JSON: its type as written (resolve judges it)
+    custom: bool = False  # a call of a custom node (`kind` is its name)
+    named_outputs: tuple[tuple[str, int], ...] = ()  # a custom node's outputs and widths
+    doc: str = ""  # a call: the custom node's `///` documentation
 
     @property
     def outputs(self) -> tuple[str, ...]:
         if self.kind == MAIN:
             return ()
+        if self.named_outputs:
+            return tuple(name for name, _ in self.named_outputs)
         return (VALUE, *RGBA[: self.width]) if self.width > 1 else (VALUE,)
+
+    def output_width(self, port: str) -> int:
+        """The width an output port carries."""
+        if self.named_outputs:
+            return dict(self.named_outputs).get(port, 0)
+        return self.width if port == VALUE else 1
 
     @property
     def title(self) -> str:
@@ -94,6 +120,27 @@ class Edge:
 
 
 @dataclass(frozen=True)
+class GraphCall:
+    """What one call of a custom node holds: drawn as a cluster when expanded."""
+
+    id: str  # the call node's id
+    node: str  # the custom node's name
+    parent: str  # the call whose inside holds this one ("": the material)
+    nodes: tuple[GraphNode, ...]  # its boundary points, body nodes and nested calls
+    edges: tuple[Edge, ...]
+
+
+def port_point(call: str, port: str) -> str:
+    """The id of a call's boundary point for one of its ports."""
+    return f"{call}/in.{port}"
+
+
+def result_point(call: str, output: str) -> str:
+    """The id of a call's boundary point for its result ("") or a named output."""
+    return f"{call}/out.{output}" if output else f"{call}/out"
+
+
+@dataclass(frozen=True)
 class GraphMaterial:
     name: str
     shading: str
@@ -104,6 +151,7 @@ class GraphMaterial:
     bindings: tuple[tuple[str, str], ...]  # (name, node id), in source order
     line: int = 0
     source_dir: str | None = None  # where texture paths start (not in JSON)
+    calls: tuple[GraphCall, ...] = ()  # what each call holds (not in JSON)
 
     @property
     def main_id(self) -> str:
@@ -111,9 +159,32 @@ class GraphMaterial:
 
 
 @dataclass(frozen=True)
+class DefinitionPort:
+    name: str
+    type: str  # as written: float ... vec4, or any
+    default: str | None = None  # the default's expression, as fmt writes it
+
+
+@dataclass(frozen=True)
+class GraphDefinition:
+    """A custom node the file defines: its signature and its body as fmt
+    writes it (one text per statement), what `matc import` writes back."""
+
+    name: str
+    ports: tuple[DefinitionPort, ...]
+    result: str | None  # its type; None: named outputs
+    outputs: tuple[tuple[str, str], ...]  # each named output and its type
+    body: tuple[str, ...]
+    doc: str = ""
+    line: int = 0
+
+
+@dataclass(frozen=True)
 class Graph:
     source: str  # the .mat file, as the reader should find it
     materials: tuple[GraphMaterial, ...]
+    definitions: tuple[GraphDefinition, ...] = ()
+    imports: tuple[str, ...] = ()  # the file's import paths, as written
 
 
 class GraphError(Exception):

@@ -14,6 +14,11 @@ value it came from (`json_spans`), so their diagnostics point into the JSON.
 Before:  nodes RedWood.tint (param), RedWood.wood (texture), RedWood.red (multiply);
          edges RedWood.tint -> RedWood.red:a, RedWood.wood:r -> RedWood.red:b
 After:   param tint: vec4 ... ; red = tint * wood.r
+
+The file's imports and node definitions come first (`head_text`: the text
+they stand for, which the parser reads and fmt's printer writes back); a call
+of a custom node is a call of that name with named arguments (the graph may
+not know the order of ports defined in an imported file).
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ from matc.graph.model import (
     VECTORS,
     Edge,
     Graph,
+    GraphDefinition,
     GraphMaterial,
     GraphNode,
     JsonPath,
@@ -41,21 +47,55 @@ from matc.ir.nodes import BY_NAME
 from matc.ir.shading import BLEND_MODES, DEFAULT_BLEND, DEFAULT_SHADING
 from matc.ir.types import TYPE_NAMES
 from matc.syntax import tree as ast
-from matc.syntax.printer import format_material
-from matc.syntax.source import NO_SPAN, Span
+from matc.syntax.parser import parse
+from matc.syntax.printer import format_file, format_material
+from matc.syntax.source import NO_SPAN, Source, Span
 from matc.syntax.unparse import constant, fresh_name, number
 
 Spans = Mapping[JsonPath, Span]
 
 
 def to_mat(graph: Graph) -> str:
-    """Formatted .mat text of every material of the graph."""
-    return "\n".join(format_material(m) for m in graph_syntax(graph).materials)
+    """Formatted .mat text of the graph: its imports, node definitions and materials."""
+    head = head_source(graph, "")
+    return written_text(head, parse(head).tree, graph_syntax(graph))
+
+
+def written_text(head: Source, parsed: ast.File, tree: ast.File) -> str:
+    """The .mat text of a graph: the head as fmt writes it, then the materials."""
+    parts = [format_file(parsed, head.text)] if parsed.items else []
+    parts += [format_material(m) for m in tree.materials]
+    return "\n".join(parts)
+
+
+def head_source(graph: Graph, path: str) -> Source:
+    """The graph's imports and node definitions, as a source for the parser."""
+    return Source(path, head_text(graph))
+
+
+def head_text(graph: Graph) -> str:
+    """The imports and node definitions of a graph as text for the parser."""
+    lines = [f'import "{path}"' for path in graph.imports]
+    for definition in graph.definitions:
+        lines += ["", *_definition_lines(definition)]
+    return "\n".join(lines) + "\n" if lines else ""
+
+
+def _definition_lines(definition: GraphDefinition) -> list[str]:
+    doc = [f"/// {line}".rstrip() for line in definition.doc.splitlines()]
+    ports = ", ".join(
+        f"{p.name}: {p.type}" + (f" = {p.default}" if p.default is not None else "")
+        for p in definition.ports
+    )
+    outputs = ", ".join(f"{name}: {type_}" for name, type_ in definition.outputs)
+    result = definition.result if definition.result is not None else f"({outputs})"
+    body = [f"    {line}" for statement in definition.body for line in statement.splitlines()]
+    return [*doc, f"node {definition.name}({ports}) -> {result} {{", *body, "}"]
 
 
 def graph_syntax(graph: Graph, spans: Spans | None = None) -> ast.File:
-    """The syntax tree of the graph; `spans` (json_spans of the JSON it was read
-    from) locates each syntax node in the JSON."""
+    """The syntax tree of the graph's materials; `spans` (json_spans of the JSON
+    it was read from) locates each syntax node in the JSON."""
     located = spans or {}
     return ast.File(
         tuple(_Writer(m, ("materials", i), located).run() for i, m in enumerate(graph.materials))

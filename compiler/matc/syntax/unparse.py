@@ -9,6 +9,10 @@ them, so a value prints one way whichever way it came.
 before uses); anonymous nodes used once are written inline; anonymous nodes
 used more than once get a binding named after their kind. Operator nodes are
 written as operators. The result resolves and checks to the same graph.
+Custom-node calls are written inlined, as the IR holds them: a `promote` that
+changes nothing is its argument, one that widens the vector constructor with
+promotion's padding (as matc.passes.promote lowers it); names bound inside a
+node's body are not the material's, so they become made-up bindings (`tinted_1`).
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ import math
 from matc import ir
 from matc.ir.nodes import BY_NAME, PortKind
 from matc.ir.shading import DEFAULT_BLEND, DEFAULT_SHADING
-from matc.ir.types import type_name
+from matc.ir.types import pad_value, type_name
 from matc.syntax import tree as ast
 from matc.syntax.source import NO_SPAN, Span
 
@@ -78,9 +82,21 @@ class _Unparser:
         roots = [node for _, node in material.outputs]
         roots += [p.node for p in material.params]
         self.uses = ir.users_count(material.nodes, roots)
+        # The material's own names: a node's name inside a body is that body's.
+        own = {(b.name, b.node) for b in material.bindings}
+        self.names = [
+            n.name if n.call < 0 or (n.name, i) in own else None
+            for i, n in enumerate(material.nodes)
+        ]
+        self.taken = {n for n in self.names if n} | {p.name for p in material.params}
+        nodes = material.nodes
+        for index in range(len(nodes) - 1, -1, -1):  # a promote that changes nothing
+            node = nodes[index]  # passes its readers on to its argument
+            plain = node.op == ir.PROMOTE and nodes[node.args[0]].width == node.width
+            if plain and self.names[index] is None:
+                self.uses[node.args[0]] += self.uses[index] - 1
         self.exprs: list[ast.Expr] = []
         self.bindings: list[ast.Statement] = []
-        self.taken = {n.name for n in material.nodes if n.name} | {p.name for p in material.params}
 
     def run(self) -> ast.Material:
         for index, node in enumerate(self.m.nodes):
@@ -108,9 +124,17 @@ class _Unparser:
         if node.op == ir.PARAM:
             return ast.Name(ast.Ident(node.attr))
         expr = self.expression(node)
-        if node.name is None and (self.uses[index] <= 1 or node.op in (ir.CONST, ir.TEXCOORD)):
+        name = self.names[index]
+        if (
+            node.op == ir.PROMOTE
+            and name is None
+            and self.m.nodes[node.args[0]].width == node.width
+        ):
+            return expr  # the argument itself: named where the argument is
+        if name is None and (self.uses[index] <= 1 or node.op in (ir.CONST, ir.TEXCOORD)):
             return expr
-        name = node.name or fresh_name(node.op, self.taken)
+        stem = ir.vector(node.width) if node.op == ir.PROMOTE else node.op
+        name = name or fresh_name(node.name or stem, self.taken)
         self.bindings.append(ast.Binding(ast.Ident(name), expr))
         return ast.Name(ast.Ident(name))
 
@@ -119,6 +143,8 @@ class _Unparser:
             return constant(node.value, colours=False)
         if node.op == ir.SWIZZLE:
             return ast.Component(self.exprs[node.args[0]], ast.Ident(node.attr))
+        if node.op == ir.PROMOTE:
+            return self.promoted(node)
         args = [self.exprs[a] for a in node.args]
         definition = BY_NAME[node.op]
         if definition.operator is not None:
@@ -136,6 +162,17 @@ class _Unparser:
         if ports and len(ports) != len(args):
             named = [ast.Argument(ast.Ident(p.name), a) for p, a in zip(ports, args, strict=False)]
         return ast.Call(ast.Ident(node.op), tuple(named))
+
+    def promoted(self, node: ir.Node) -> ast.Expr:
+        """A custom node's port or result: its value (args[0]; the others only
+        gave the width), widened as promotion widens it."""
+        value = self.exprs[node.args[0]]
+        have = self.m.nodes[node.args[0]].width
+        if have == node.width:
+            return value
+        padding = [number(pad_value(have, i)) for i in range(have, node.width)] if have > 1 else []
+        parts = tuple(ast.Argument(None, a) for a in (value, *padding))
+        return ast.Call(ast.Ident(f"vec{node.width}"), parts)
 
 
 def ir_to_syntax(material: ir.Material) -> ast.Material:
