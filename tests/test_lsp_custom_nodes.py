@@ -234,3 +234,45 @@ async def test_semantic_tokens_of_a_node(client: LanguageClient) -> None:
         (1, 12, 1, "number", 0),  # 2
         (2, 11, 1, "variable", 0),  # y
     ]
+
+
+async def test_document_symbols_list_nodes_with_their_ports(client: LanguageClient) -> None:
+    uri = (ROOT / "main.mat").as_uri()
+    _open(client, uri, MAIN)
+    found = await asyncio.wait_for(
+        client.text_document_document_symbol_async(
+            types.DocumentSymbolParams(text_document=_doc(uri))
+        ),
+        10,
+    )
+    outline = [
+        (s.name, s.kind, [(c.name, c.kind) for c in s.children or []])
+        for s in found or []
+        if isinstance(s, types.DocumentSymbol)
+    ]
+    kind = types.SymbolKind
+    assert outline == [
+        (
+            "TintBlend",
+            kind.Function,
+            [
+                ("base", kind.Property),
+                ("tint", kind.Property),
+                ("amount", kind.Property),
+                ("tinted", kind.Variable),
+            ],
+        ),
+        ("M", kind.Class, [("t", kind.Variable), ("output", kind.Struct)]),
+    ]
+
+
+async def test_a_node_folds(client: LanguageClient) -> None:
+    uri = (ROOT / "main.mat").as_uri()
+    _open(client, uri, MAIN)
+    found = await asyncio.wait_for(
+        client.text_document_folding_range_async(types.FoldingRangeParams(text_document=_doc(uri))),
+        10,
+    )
+    ranges = sorted((r.start_line, r.end_line) for r in found or [])
+    node, material = at(MAIN, "node TintBlend").line, at(MAIN, "material M").line
+    assert ranges == [(node, node + 3), (material, material + 3)]

@@ -26,19 +26,39 @@ def analysis_of(path: str, text: str, files: Files | None = None) -> Analysis:
 
 
 def symbols(analysis: Analysis) -> list[types.DocumentSymbol]:
+    """Materials and custom nodes, in order, with their params or ports,
+    bindings and output fields."""
     out = []
-    for material in analysis.tree.materials:
-        children = [_statement_symbol(analysis.source, s) for s in material.statements]
+    for item in analysis.tree.items:
+        if isinstance(item, ast.Import):
+            continue
+        ports = item.ports if isinstance(item, ast.NodeDef) else ()
+        children: list[types.DocumentSymbol | None] = [
+            _port_symbol(analysis.source, p) for p in ports
+        ]
+        children += [_statement_symbol(analysis.source, s) for s in item.statements]
         out.append(
             types.DocumentSymbol(
-                name=material.name.text,
-                kind=types.SymbolKind.Class,
-                range=lsp_range(analysis.source, material.span),
-                selection_range=lsp_range(analysis.source, material.name.span),
+                name=item.name.text,
+                kind=types.SymbolKind.Class
+                if isinstance(item, ast.Material)
+                else types.SymbolKind.Function,
+                range=lsp_range(analysis.source, item.span),
+                selection_range=lsp_range(analysis.source, item.name.span),
                 children=[c for c in children if c is not None],
             )
         )
     return out
+
+
+def _port_symbol(source: Source, port: ast.Port) -> types.DocumentSymbol:
+    return types.DocumentSymbol(
+        name=port.name.text,
+        kind=types.SymbolKind.Property,
+        detail=port.type.text,
+        range=lsp_range(source, port.span),
+        selection_range=lsp_range(source, port.name.span),
+    )
 
 
 def _statement_symbol(source: Source, stmt: ast.Statement) -> types.DocumentSymbol | None:
@@ -270,7 +290,7 @@ def references(
 
 def folding_ranges(analysis: Analysis) -> list[types.FoldingRange]:
     source = analysis.source
-    blocks: list[Span] = []
+    blocks: list[Span] = [node.span for node in analysis.tree.nodes]
     for material in analysis.tree.materials:
         blocks.append(material.span)
         blocks += [s.span for s in material.statements if isinstance(s, ast.Output)]
