@@ -28,9 +28,9 @@ from hypothesis import strategies as st
 from strategies import CustomProgram, called_files, custom_programs, inlined_text
 
 from matc import cli, ir
-from matc.diagnostics import CODES
-from matc.driver import Compilation, CompileOptions, compile_source, load
-from matc.syntax.source import LINE_BREAK
+from matc.diagnostics import CODES, Diagnostic
+from matc.driver import Compilation, CompileOptions, analyse, compile_source, load
+from matc.syntax.source import LINE_BREAK, Source
 
 SCALE = max(1, int(os.environ.get("MATC_PROPERTY_SCALE", "1")))
 SETTINGS = settings(
@@ -231,3 +231,31 @@ def test_damaged_programs_are_diagnostics_never_tracebacks(
         assert "error[" in err
     else:
         assert built == 0 and out.is_dir(), err
+
+
+# ---- what these found ----
+
+WIDENING = "node f(a: any, b: vec3) -> any {\n    return a * b\n}\n"
+
+
+def _errors(text: str) -> list[Diagnostic]:
+    analysis = analyse(Source("w.mat", text))
+    return [d for d in analysis.diagnostics if d.is_error]
+
+
+def test_a_generic_result_is_as_wide_as_the_calls_any_arguments() -> None:
+    """It was as wide as the value returned: `f(float, vec3)` gave a vec3
+    where the result, like the `any` port, is a float at that call."""
+    on_float = (
+        WIDENING + "material M {\n    param k: float = 1\n    output { color = f(k, #ff0000) }\n}\n"
+    )
+    (error,) = _errors(on_float)
+    assert (error.code, error.message) == ("E022", "the result of f is a float; this is a vec3")
+    assert error.span.start == WIDENING.index("a * b")
+    assert any("widest argument the call gives an 'any' port" in n for n in error.notes)
+    on_vec3 = on_float.replace("param k: float = 1", "param k: vec3 = #336699")
+    assert _errors(on_vec3) == []
+    picked = on_float.replace("f(k, #ff0000)", "vec3(g(k))").replace(
+        "node f", "node g(a: any) -> any {\n    return f(a, #ff0000).x\n}\n\nnode f"
+    )
+    assert [e.code for e in _errors(picked)] == ["E022"]  # at f's return, called inside g

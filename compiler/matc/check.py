@@ -33,6 +33,10 @@ from matc.ir.types import (
 from matc.liveness import effective_reads, unneeded_fields
 from matc.syntax.source import Span
 
+_GENERIC_WIDTH = (
+    "an 'any' port or result is as wide as the widest argument the call gives an 'any' port"
+)
+
 
 @dataclass(frozen=True)
 class CheckOptions:
@@ -126,8 +130,9 @@ class _Checker:
 
     def _promote(self, node: ir.Node, args: list[ir.Node]) -> int:
         """A custom node's port or result: its declared width (a generic one: the
-        widest of the call's generic arguments); narrowing is never implicit."""
-        width = node.width or max(a.width for a in args)
+        widest of the call's generic arguments, args[1:]; the value itself, a
+        result wider than them, does not count); narrowing is never implicit."""
+        width = node.width or max((a.width for a in args[1:]), default=args[0].width)
         if args[0].width <= width:
             return width
         self.error(
@@ -135,8 +140,8 @@ class _Checker:
             node.arg_spans[0] if node.arg_spans else args[0].span,
             f"{node.attr} a {type_name(width)}; this is a {type_name(args[0].width)}",
             notes=(
-                f"narrowing is never implicit: pick components, "
-                f"e.g. .{COMPONENT_SETS[1][:width]}",
+                f"narrowing is never implicit: pick components, e.g. .{COMPONENT_SETS[1][:width]}",
+                *(() if node.width else (_GENERIC_WIDTH,)),
             ),
         )
         return 0

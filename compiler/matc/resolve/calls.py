@@ -82,7 +82,7 @@ class CustomCalls(Lowering):
         for port, definition, (value, span) in zip(
             custom.ports, custom.definition.ports, values, strict=True
         ):
-            others = tuple(v for v in generic if v != value) if not port.width else ()
+            others = tuple(generic) if not port.width else ()  # the call's width: check
             promoted = self.add(
                 ir.Node(
                     ir.PROMOTE,
@@ -156,7 +156,7 @@ class CustomCalls(Lowering):
                 outputs[name] = self.poison(span)
                 continue
             what = f"output '{name}' of" if name else "the result of"
-            others = tuple(v for v in generic if v != value) if not width else ()
+            others = tuple(generic) if not width else ()  # the call's width, not the value's
             outputs[name] = self.add(
                 ir.Node(
                     ir.PROMOTE,
