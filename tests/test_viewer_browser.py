@@ -304,6 +304,43 @@ def test_preview_node_draws_one_bindings_value(
         _assert_close(_capture(page), _reference(renderer, node, View()), "preview of node 'red'")
 
 
+CALLS = """node tint(c: vec3, k: float = 0.5) -> vec3 {
+    scaled = c * k
+    return scaled.bgr
+}
+
+material Calls {
+    wood = texture("textures/wood.png").rgb
+    output { color = tint(wood) + tint(#336699, 0.25) }
+}
+"""
+
+
+def test_preview_node_draws_a_binding_inside_a_custom_node_at_one_call(
+    chromium: Any, servers: dict[str, Served], renderer: Renderer, workspace: Path
+) -> None:
+    """`scaled` of tint's first call (wood * 0.5): listed by its label, drawn as
+    the driver's preview of the address @0.scaled draws it."""
+    from matc.driver import analyse, preview_shaders
+
+    (workspace / "calls.mat").write_text(CALLS)
+    with _viewer(chromium, servers["calls"].url) as page:
+        labels = page.eval_on_selector_all("#preview-node option", "os => os.map(o => o.text)")
+        assert "tint#1.scaled : vec3" in labels and "tint#2.scaled : vec3" in labels
+        page.select_option("#preview-node", "@0.scaled")
+        _idle(page)
+        assert page.evaluate("window.matcViewer.state().node") == "@0.scaled"
+        source, _ = load(str(workspace / "calls.mat"))
+        typed = analyse(source).typed[0]
+        assert typed is not None
+        shaders = preview_shaders(typed, "@0.scaled", source)
+        assert shaders is not None
+        built = _built(workspace / "calls.mat")
+        node = replace(built, vertex=shaders.vertex, fragment=shaders.fragment)
+        node = replace(node, manifest={**built.manifest, "blend": {"mode": "opaque"}})
+        _assert_close(_capture(page), _reference(renderer, node, View()), "tint#1.scaled")
+
+
 # ---- live: a broken edit keeps the last image; the fix restores the view ----
 
 
