@@ -1,7 +1,7 @@
 """Custom nodes in the editor: the `node` definitions a document can call (its
 own, its imports', the standard library's), as completion snippets, hover and
-signature help from their `///` docs, and go to definition into the file that
-holds one (imported or in std/).
+signature help from their `///` docs, go to definition into the file that
+holds one (imported or in std/), and hover of a body's ports and bindings.
 
 Which definition a name calls is the compiler's answer
 (matc.resolve.custom.custom_scopes over the analysis's program), so the editor
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from lsprotocol import types
 
 from matc.driver import Analysis
-from matc.imports import STD_PREFIX, std_directory
+from matc.imports import STD_PREFIX, Program, std_directory
 from matc.resolve.custom import CustomNode, custom_scopes
 from matc.syntax import tree as ast
 from matc.syntax.source import Span
@@ -170,11 +170,15 @@ def definition(analysis: Analysis, offset: int, uri: str) -> types.Location | No
     called = called_at(analysis, offset)
     if called is not None:
         return lsp_location(analysis.sources, called.node.definition.name.span, uri)
-    program = analysis.program
-    for statement, target in program.main.imports if program else ():
+    return _imported_file(analysis.program, offset) if analysis.program else None
+
+
+def _imported_file(program: Program, offset: int) -> types.Location | None:
+    """The start of the file whose import path is under the cursor."""
+    for statement, target in program.main.imports:
         if target >= 0 and statement.path.span.start <= offset <= statement.path.span.end:
             start = types.Position(line=0, character=0)
-            path = program.files[target].source.path  # type: ignore[union-attr]
+            path = program.files[target].source.path
             return types.Location(uri=file_uri(path), range=types.Range(start=start, end=start))
     return None
 
