@@ -7,7 +7,9 @@ completion of the path in `import "…"`; semantic tokens of a node."""
 from __future__ import annotations
 
 import asyncio
+import shutil
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -74,6 +76,13 @@ def write_workspace(folder: Path) -> Path:
 
 ROOT = write_workspace(Path(tempfile.mkdtemp(prefix="matc-lsp-nodes-")))
 client, SESSION = lsp_session(root=ROOT)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _remove_workspace() -> Iterator[None]:
+    """The workspace is made at import (the client fixture needs its root): removed after."""
+    yield
+    shutil.rmtree(ROOT, ignore_errors=True)
 
 
 def at(text: str, needle: str, after: int = 0) -> types.Position:

@@ -7,7 +7,9 @@ which the server registers for **/*.mat where the client can watch)."""
 from __future__ import annotations
 
 import asyncio
+import shutil
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -36,6 +38,13 @@ material M {
 """
 ROOT = Path(tempfile.mkdtemp(prefix="matc-lsp-imports-"))
 REGISTRATIONS: list[types.RegistrationParams] = []
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _remove_workspace() -> Iterator[None]:
+    """The workspace is made at import (the client fixture needs its root): removed after."""
+    yield
+    shutil.rmtree(ROOT, ignore_errors=True)
 
 
 _CONFIG = ClientServerConfig(server_command=SERVER_COMMAND)

@@ -8,7 +8,9 @@ port does not (calls may name it)."""
 from __future__ import annotations
 
 import asyncio
+import shutil
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -26,6 +28,15 @@ pytestmark = pytest.mark.asyncio(loop_scope="module")
 
 ROOT = write_workspace(Path(tempfile.mkdtemp(prefix="matc-lsp-rename-")))
 client, SESSION = lsp_session(root=ROOT)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _remove_workspace() -> Iterator[None]:
+    """The workspace is made at import (the client fixture needs its root): removed after."""
+    yield
+    shutil.rmtree(ROOT, ignore_errors=True)
+
+
 MAIN_URI = (ROOT / "main.mat").as_uri()
 
 
@@ -71,7 +82,9 @@ async def test_references_of_an_imported_node_span_the_workspace(client: Languag
     assert places == [("main.mat", 11), ("other.mat", 3), ("other.mat", 4), ("wood.mat", 1)]
 
 
-async def test_rename_edits_the_definition_and_every_importer(client: LanguageClient) -> None:
+async def test_rename_edits_the_definition_and_every_importer(
+    client: LanguageClient, tmp_path: Path
+) -> None:
     _open(client, MAIN_URI, MAIN)
     edit = await _rename(client, at(MAIN, "grain(lum", 2), "fibre")
     changes = edit.changes or {}
@@ -81,7 +94,7 @@ async def test_rename_edits_the_definition_and_every_importer(client: LanguageCl
     assert renamed[_uri("lib/wood.mat")] == WOOD.replace("node grain(", "node fibre(")
     assert renamed[_uri("other.mat")] == OTHER.replace("grain(", "fibre(")
     assert renamed[MAIN_URI] == MAIN.replace("grain(", "fibre(")
-    folder = Path(tempfile.mkdtemp(prefix="matc-lsp-renamed-"))  # the renamed files compile
+    folder = tmp_path  # the renamed files compile
     (folder / "lib").mkdir()
     for uri, text in renamed.items():
         name = "lib/wood.mat" if uri.endswith("lib/wood.mat") else uri.rsplit("/", 1)[1]
