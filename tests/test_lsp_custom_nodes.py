@@ -13,6 +13,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from lsp_nodes import MAIN, WOOD, at, write_workspace
 from lsp_text import lsp_session, position
 from lsprotocol import types
 from pytest_lsp import LanguageClient
@@ -24,56 +25,6 @@ from matc_lsp.semantic import TOKEN_TYPES
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 
-WOOD = """/// Wood grain: x times a scale.
-node grain(x: float, scale: float = 2) -> float {
-    return x * scale
-}
-"""
-MAIN = """import "std/color.mat"
-import "lib/wood.mat"
-
-/// Blends a colour towards itself times a tint.
-node TintBlend(base: vec3, tint: vec3 = #ff0000, amount: float = 0.5) -> vec3 {
-    tinted = base * tint
-    return lerp(base, tinted, amount)
-}
-
-material M {
-    t = TintBlend(vec3(0.5), amount: 0.25)
-    output { color = t * grain(luminance(t)) }
-}
-"""
-OTHER = """import "lib/wood.mat"
-
-material O {
-    g = grain(0.5)
-    output { color = vec3(g, grain(0.25), 0) }
-}
-"""
-UNRELATED = """node grain(x: float) -> float {
-    return x
-}
-
-material U {
-    output { color = vec3(grain(0.5)) }
-}
-"""
-
-
-def write_workspace(folder: Path) -> Path:
-    """main.mat and other.mat importing lib/wood.mat, and unrelated.mat with a
-    `grain` of its own; returns the folder."""
-    (folder / "lib").mkdir(parents=True, exist_ok=True)
-    for name, text in {
-        "lib/wood.mat": WOOD,
-        "main.mat": MAIN,
-        "other.mat": OTHER,
-        "unrelated.mat": UNRELATED,
-    }.items():
-        (folder / name).write_text(text)
-    return folder
-
-
 ROOT = write_workspace(Path(tempfile.mkdtemp(prefix="matc-lsp-nodes-")))
 client, SESSION = lsp_session(root=ROOT)
 
@@ -83,10 +34,6 @@ def _remove_workspace() -> Iterator[None]:
     """The workspace is made at import (the client fixture needs its root): removed after."""
     yield
     shutil.rmtree(ROOT, ignore_errors=True)
-
-
-def at(text: str, needle: str, after: int = 0) -> types.Position:
-    return position(text, text.index(needle) + after)
 
 
 def _doc(uri: str) -> types.TextDocumentIdentifier:

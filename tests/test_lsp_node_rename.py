@@ -14,12 +14,12 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from lsp_nodes import MAIN, OTHER, WOOD, at, write_workspace
 from lsp_text import apply_edits, lsp_session
 from lsprotocol import types
 from pygls.exceptions import JsonRpcException
 from pytest_lsp import LanguageClient
 from test_lsp import _open
-from test_lsp_custom_nodes import MAIN, OTHER, WOOD, at, write_workspace
 
 from matc.driver import analyse
 from matc.syntax.source import Source
