@@ -147,6 +147,31 @@ def test_a_library_found_with_dash_I_is_watched(project: Path) -> None:
         assert not _newer(client, first["generation"])["ok"]
 
 
+def test_a_missing_import_that_appears_rebuilds(project: Path) -> None:
+    (project / "lib" / "grain.mat").unlink()
+    with serving(LiveMaterial(str(project / "main.mat"))) as client:
+        first = client.document()
+        assert not first["ok"]
+        assert "E034" in {d["code"] for d in first["diagnostics"]}
+        (project / "lib" / "grain.mat").write_text(GRAIN)
+        assert _newer(client, first["generation"])["ok"]
+
+
+def test_an_import_that_appears_earlier_in_the_search_rebuilds(project: Path) -> None:
+    """far.mat imports "tint.mat", found in -I lib; one written beside far.mat
+    comes first."""
+    (project / "far.mat").write_text(MAIN.replace('"lib/tint.mat"', '"tint.mat"'))
+    live = LiveMaterial(str(project / "far.mat"), include=(str(project / "lib"),))
+    with serving(live) as client:
+        first = client.document()
+        assert first["ok"]
+        (project / "tint.mat").write_text(TINT.replace("c * grain(k)", "nope"))
+        second = _newer(client, first["generation"])
+        assert not second["ok"]
+        (error,) = [d for d in second["diagnostics"] if d["severity"] == "error"]
+        assert error["text"].startswith(f"{project / 'tint.mat'}:")
+
+
 # ---- textures of an imported node ----
 
 

@@ -192,17 +192,8 @@ class _Loader:
         return self.by_key[key]
 
     def _find(self, path: str, importer: LoadedFile) -> str | None:
-        if os.path.isabs(path):
-            return path if os.path.isfile(path) else None
-        if path.startswith(STD_PREFIX):
-            candidate = os.path.join(std_directory(), path[len(STD_PREFIX) :])
-            return candidate if os.path.isfile(candidate) else None
-        here = os.path.dirname(importer.source.path)
-        for directory in (here, *self.options.search_path):
-            candidate = os.path.join(directory, path)
-            if os.path.isfile(candidate):
-                return candidate
-        return None
+        places = candidates(path, importer.source.path, self.options.search_path)
+        return next((candidate for candidate in places if os.path.isfile(candidate)), None)
 
     def _not_found(self, statement: ast.Import, importer: LoadedFile) -> None:
         path = statement.path.value
@@ -235,6 +226,17 @@ class _Loader:
                 related=related,
             )
         )
+
+
+def candidates(path: str, importer: str, search: tuple[str, ...]) -> tuple[str, ...]:
+    """Where `import "path"` in the file `importer` is looked for, in order:
+    the first that is a file is the one imported (a watcher that waits for a
+    missing import watches them all)."""
+    if os.path.isabs(path):
+        return (path,)
+    if path.startswith(STD_PREFIX):
+        return (os.path.join(std_directory(), path[len(STD_PREFIX) :]),)
+    return tuple(os.path.join(d, path) for d in (os.path.dirname(importer), *search))
 
 
 def _read(path: str) -> tuple[Source, Diagnostic | None]:

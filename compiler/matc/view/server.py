@@ -44,7 +44,9 @@ from typing import Any
 from matc import ir
 from matc.diagnostics import render_text
 from matc.driver import Compilation
+from matc.imports import LoadedFile, candidates, search_path
 from matc.preview.meshes import MESHES
+from matc.syntax import tree as ast
 from matc.view.page import ASSETS, asset, linked_page
 from matc.view.payload import (
     TextureUrl,
@@ -149,7 +151,7 @@ class LiveMaterial:
         before it read them, so a change made during this compile is not missed."""
         watched = {self._absolute: _stamp(self._absolute), **imported}
         source, compilation = compile_for_view(self.path, self.material, self._options)
-        for path in _imported_files(compilation):  # new imports: stamped after the read
+        for path in self._import_files(compilation):  # new imports: stamped after the read
             watched.setdefault(path, _stamp(path))
         # Every texture the file names, indexed now: a node preview compiled later
         # may read one the lit shader left out.
@@ -186,8 +188,20 @@ class LiveMaterial:
     def changed_files(self) -> bool:
         return any(_stamp(path) != stamp for path, stamp in self.snapshot.watched.items())
 
+    def _import_files(self, compilation: Compilation) -> list[str]:
+        """Absolute paths of every file the compile imported (directly or not),
+        and of every place each import is looked for first (where a missing
+        one may appear, or one that would be found before it)."""
+        program = compilation.analysis.program
+        if program is None:
+            return []
+        search = search_path(self._options.include)
+        places = [p for f in program.files for i, _ in f.imports for p in _places(i, f, search)]
+        found = [f.source.path for f in program.files[1:]]
+        return list(dict.fromkeys(os.path.abspath(p) for p in [*found, *places]))
+
     def rebuild(self) -> Snapshot:
-        known = _imported_files(self.snapshot.compilation)
+        known = self._import_files(self.snapshot.compilation)
         snapshot = self._build(self.snapshot.generation + 1, {p: _stamp(p) for p in known})
         with self._changed:
             self.snapshot = snapshot
@@ -205,10 +219,11 @@ class LiveMaterial:
             return self.snapshot
 
 
-def _imported_files(compilation: Compilation) -> list[str]:
-    """Absolute paths of every file the compile imported (directly or not)."""
-    program = compilation.analysis.program
-    return [] if program is None else [os.path.abspath(p) for p in program.dependencies()]
+def _places(statement: ast.Import, importer: LoadedFile, search: tuple[str, ...]) -> list[str]:
+    """Where an import is looked for, up to the file it found."""
+    places = candidates(statement.path.value, importer.source.path, search)
+    found = [k for k, place in enumerate(places) if os.path.isfile(place)]
+    return list(places[: found[0] + 1] if found else places)
 
 
 def _rejected(compilation: Compilation) -> set[str]:
