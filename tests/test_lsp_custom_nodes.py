@@ -232,3 +232,17 @@ async def test_a_node_folds(client: LanguageClient) -> None:
     ranges = sorted((r.start_line, r.end_line) for r in found or [])
     node, material = at(MAIN, "node TintBlend").line, at(MAIN, "material M").line
     assert ranges == [(node, node + 3), (material, material + 3)]
+
+
+async def test_workspace_symbols_find_nodes_and_their_bindings(client: LanguageClient) -> None:
+    _open(client, (ROOT / "main.mat").as_uri(), MAIN)
+    found = await asyncio.wait_for(
+        client.workspace_symbol_async(types.WorkspaceSymbolParams(query="tint")), 10
+    )
+    seen = sorted(
+        (s.name, s.kind, s.container_name)
+        for s in found or []
+        if isinstance(s, types.SymbolInformation) and s.location.uri.endswith("/main.mat")
+    )
+    kind = types.SymbolKind
+    assert seen == [("TintBlend", kind.Function, None), ("tinted", kind.Variable, "TintBlend")]

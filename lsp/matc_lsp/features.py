@@ -426,8 +426,9 @@ def fragment_shader(analysis_source: Source, material: str | None) -> str | None
 def workspace_symbols(
     documents: list[tuple[str, Analysis]], query: str
 ) -> list[types.SymbolInformation]:
-    """Materials, params and bindings of every open document whose name holds
-    `query`'s letters in order (case-insensitive; an empty query matches all)."""
+    """Materials, custom nodes, params and bindings of every open document whose
+    name holds `query`'s letters in order (case-insensitive; an empty query
+    matches all)."""
     wanted = query.lower()
 
     def matches(name: str) -> bool:
@@ -437,12 +438,14 @@ def workspace_symbols(
     out = []
     for uri, analysis in documents:
         source = analysis.source
-        for material in analysis.tree.materials:
+        for material in names.scopes(analysis.tree):
             if material.name.text and matches(material.name.text):
                 out.append(
                     types.SymbolInformation(
                         name=material.name.text,
-                        kind=types.SymbolKind.Class,
+                        kind=types.SymbolKind.Class
+                        if isinstance(material, ast.Material)
+                        else types.SymbolKind.Function,
                         location=types.Location(uri=uri, range=lsp_range(source, material.span)),
                     )
                 )
