@@ -28,7 +28,7 @@ float matc_length(vec3 x) {
 // node unpack_normal, normal.mat:10
 vec3 unpack_normal(vec4 texel) {
     precise vec3 result = texel.rgb * 2.0 - 1.0;  // normal.mat:11
-    return result;  // normal.mat:11
+    return result;
 }
 
 // v scaled to length 1; the zero vector stays zero (the division's rule), so
@@ -39,7 +39,7 @@ vec3 unpack_normal(vec4 texel) {
 // node safe_normalize, math.mat:26
 vec3 safe_normalize(vec3 v) {
     precise vec3 result = matc_divide(v, vec3(matc_length(v * 0.5))) * 0.5;  // math.mat:27
-    return result;  // math.mat:27
+    return result;
 }
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----

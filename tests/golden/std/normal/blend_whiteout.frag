@@ -28,7 +28,7 @@ float matc_length(vec3 x) {
 // node unpack_normal, normal.mat:10
 vec3 unpack_normal(vec4 texel) {
     precise vec3 result = texel.rgb * 2.0 - 1.0;  // normal.mat:11
-    return result;  // normal.mat:11
+    return result;
 }
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----
