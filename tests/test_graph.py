@@ -39,7 +39,7 @@ from strategies import materials
 from matc import cli, ir
 from matc.driver import Compilation, CompileOptions, compile_source, load
 from matc.evaluate import decision, folded_values
-from matc.graph.build import build_graph
+from matc.graph.build import analysis_graph, build_graph
 from matc.graph.dot import dot_text
 from matc.graph.json_io import from_json, json_spans, to_json
 from matc.graph.model import GraphError
@@ -490,7 +490,7 @@ def _without(data: Any, keys: tuple[str, ...] = ("line", "source", "generator"))
 def assert_round_trip(path: Path) -> str:
     """path -> JSON -> .mat beside it -> the same IR, GLSL and JSON. Returns the text."""
     first = _compile(path)
-    graph_json = to_json(build_graph(first.analysis.source, first.analysis.checked))
+    graph_json = to_json(analysis_graph(first.analysis))  # with the file's nodes and imports
     text = to_mat(from_json(graph_json))
     again_path = path.with_name(path.stem + "_again.mat")
     again_path.write_text(text)
@@ -501,7 +501,7 @@ def assert_round_trip(path: Path) -> str:
     for a, b in zip(first.builds, second.builds, strict=True):
         assert _code(a.shaders.fragment) == _code(b.shaders.fragment), text
         assert _code(a.shaders.vertex) == _code(b.shaders.vertex), text
-    again_json = to_json(build_graph(second.analysis.source, second.analysis.checked))
+    again_json = to_json(analysis_graph(second.analysis))
     assert _without(json.loads(again_json)) == _without(json.loads(graph_json))
     tree = parse(Source("x.mat", text)).tree
     assert format_file(tree, text) == text  # written formatted

@@ -329,3 +329,21 @@ def _lean(material: ir.Material) -> list[tuple[str, object]]:
         args = tuple(trees[a] for a in node.args)
         trees.append((node.op, node.attr, node.value, node.width, args))
     return [(name, trees[root]) for name, root in material.outputs]
+
+
+def test_expand_of_a_node_no_material_calls_is_a_usage_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = _write(tmp_path)
+    out = tmp_path / "g.dot"
+    assert matc("graph", str(path), "--expand", "unused", "-o", str(out)) == 2
+    err = capsys.readouterr().err
+    assert "--expand unused: no material here calls it" in err and "TintBlend" in err
+    assert not out.exists()
+
+
+def test_a_node_of_an_imported_body_names_its_file(tmp_path: Path) -> None:
+    text = _dot(_write(tmp_path), tmp_path / "g.dot", "--expand", "grain")
+    fract = next(line for line in text.splitlines() if "kind-fract" in line)
+    assert 'tooltip="fract : float \u2014 wood.mat:7"' in fract  # the library's line 7
+    assert "result.in" in text  # an edge into a result point names it so

@@ -128,6 +128,10 @@ def run_graph(args: argparse.Namespace) -> int:
     compilation = _compile(args)
     if compilation is None:
         return 1
+    unknown = _unknown_expanded(compilation, args.expand)
+    if unknown:
+        print(unknown, file=sys.stderr)
+        return 2
     out_dir = os.path.dirname(os.path.abspath(args.output)) if args.output != "-" else os.getcwd()
     if form == "json":
         text = to_json(graph_of(compilation, out_dir), f"matc {__version__}")
@@ -161,6 +165,19 @@ def run_graph(args: argparse.Namespace) -> int:
         assert dot is not None
         os.makedirs(out_dir, exist_ok=True)  # dot runs there
         return _run_dot(dot, form, text, out_dir, args.output)
+
+
+def _unknown_expanded(compilation: Compilation, names: list[str]) -> str:
+    """The usage error for an --expand NAME no drawn material calls ("" if none)."""
+    called = sorted({c.node for m in compilation.analysis.checked for c in m.calls})
+    missing = [name for name in names if name not in called]
+    if not missing:
+        return ""
+    listed = ", ".join(called) if called else "none"
+    return (
+        f"matc graph: --expand {missing[0]}: no material here calls it "
+        f"(custom nodes called: {listed})"
+    )
 
 
 def _run_dot(dot: str, form: str, text: str, out_dir: str, output: str) -> int:

@@ -15,7 +15,7 @@ from collections.abc import Iterable, Sequence
 from matc import ir
 from matc.driver import Analysis, Compilation
 from matc.evaluate import absorbed, decision, folded_values
-from matc.graph.calls import MATERIAL, Definitions, call_index, definitions
+from matc.graph.calls import MATERIAL, Definitions, call_index, definition_of, definitions, line_in
 from matc.graph.model import (
     MAIN,
     PORT,
@@ -24,11 +24,9 @@ from matc.graph.model import (
     SWIZZLE_IN,
     VALUE,
     VECTORS,
-    DefinitionPort,
     Edge,
     Graph,
     GraphCall,
-    GraphDefinition,
     GraphMaterial,
     GraphNode,
     InPort,
@@ -41,7 +39,7 @@ from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FloatArray
 from matc.liveness import effective_reads, unneeded_fields
 from matc.syntax import tree as ast
-from matc.syntax.printer import expression, statement
+from matc.syntax.printer import expression
 from matc.syntax.source import IMPORTED_BASE, NO_SPAN, Source, SourceMap, Span, source_map
 
 
@@ -89,28 +87,6 @@ def build_graph(
 
 def build_material(source: Source, m: ir.Material) -> GraphMaterial:
     return _Builder(source_map(source), m, definitions(())).run()
-
-
-def definition_of(files: SourceMap, node: ast.NodeDef) -> GraphDefinition:
-    """A node definition as the graph keeps it (the body as fmt writes it)."""
-    ports = tuple(
-        DefinitionPort(
-            p.name.text, p.type.text, None if p.default is None else expression(p.default)
-        )
-        for p in node.ports
-    )
-    outputs = tuple((o.name.text, o.type.text) for o in node.outputs)
-    body = tuple("\n".join(statement(s)) for s in node.statements)
-    result = node.result.text if node.result is not None else None
-    line = _line_in(files, node.name.span)
-    return GraphDefinition(node.name.text, ports, result, outputs, body, node.doc, line)
-
-
-def _line_in(files: SourceMap, span: Span) -> int:
-    if span == NO_SPAN:
-        return 0
-    holder, offset = files.locate(span.start)
-    return holder.line_col(offset)[0]
 
 
 class _Builder:
@@ -190,7 +166,7 @@ class _Builder:
     def _line(self, span: Span) -> int:
         if span.start < IMPORTED_BASE and span != NO_SPAN:  # the file's own: most nodes
             return self.files.main.line_col(span.start)[0]
-        return _line_in(self.files, span)
+        return line_in(self.files, span)
 
     def _owners(self) -> list[str | None]:
         """Each anonymous node's owner: the binding or field (`output.color`, a
@@ -420,11 +396,9 @@ class _Builder:
         self, promote: int, levels: dict[int, tuple[list[GraphNode], list[Edge]]]
     ) -> None:
         k, name = self.calls.ports[promote]
-        node = self.nodes[promote]
         point = port_point(self.call_ids[k], name)
         inputs = (self._port_in(k, name, promote, SWIZZLE_IN),)
-        line, live = self._line(node.span), self.live[promote]
-        levels[k][0].append(GraphNode(point, PORT, node.width, name, (), line, live, inputs))
+        levels[k][0].append(self._point(PORT, point, promote, name, inputs))
 
     def _result_point(
         self, promote: int, levels: dict[int, tuple[list[GraphNode], list[Edge]]]
@@ -432,15 +406,24 @@ class _Builder:
         k, name = self.calls.outputs[promote]
         node = self.nodes[promote]
         point = result_point(self.call_ids[k], name)
-        live = self.live[promote]
         inputs = (InPort(SWIZZLE_IN, node.width, self.nodes[node.args[0]].width),)
         drawn, edges = levels[k]
-        drawn.append(
-            GraphNode(
-                point, RESULT, node.width, name or None, (), self._line(node.span), live, inputs
-            )
-        )
-        edges.append(self._edge(node.args[0], point, SWIZZLE_IN, live))
+        drawn.append(self._point(RESULT, point, promote, name or None, inputs))
+        edges.append(self._edge(node.args[0], point, SWIZZLE_IN, self.live[promote]))
+
+    def _point(
+        self, kind: str, point: str, promote: int, name: str | None, inputs: tuple[InPort, ...]
+    ) -> GraphNode:
+        """A call's boundary point: where a port's value enters or an output leaves."""
+        node = self.nodes[promote]
+        line, live, file = self._line(node.span), self.live[promote], self._file(node.span)
+        return GraphNode(point, kind, node.width, name, (), line, live, inputs, file=file)
+
+    def _file(self, span: Span) -> str:
+        """The name of the file holding an imported body's node ("": the graph's own)."""
+        if span.start < IMPORTED_BASE:
+            return ""
+        return os.path.basename(self.files.file_of(span).path)
 
     def _node(
         self, index: int, node: ir.Node, inputs: tuple[InPort, ...], aliases: tuple[str, ...]
@@ -458,6 +441,7 @@ class _Builder:
             node.attr if node.op in (ir.TEXTURE, ir.SWIZZLE) else "",
             self._argument_order(index, node),
             index,
+            file=self._file(node.span),
         )
 
     def _inputs(

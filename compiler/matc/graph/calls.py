@@ -1,7 +1,8 @@
 """What the graph reads about custom-node calls: which IR nodes are a call's
 ports and outputs (its `promote` nodes), which nodes only compute a port's
 default, where each node is drawn, and, from the program's syntax trees, each
-definition (its ports' defaults, its `///` doc) and the name a call is bound to.
+definition (its ports' defaults, its `///` doc) and the name a call is bound to;
+and a definition as the graph keeps it (`definition_of`).
 
 Before:  t = TintBlend(s.rgb, amount: k)   (IR: %12 = promote (%9) call 1 ...
                                              %17 't' = promote (%16) call 1)
@@ -15,8 +16,10 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from matc import ir
+from matc.graph.model import DefinitionPort, GraphDefinition
 from matc.syntax import tree as ast
-from matc.syntax.source import Span
+from matc.syntax.printer import expression, statement
+from matc.syntax.source import NO_SPAN, SourceMap, Span
 
 MATERIAL = -1  # the level of what is drawn in the material itself
 
@@ -83,7 +86,30 @@ def definitions(trees: Iterable[ast.File]) -> Definitions:
             if isinstance(item, ast.NodeDef):
                 by_span[item.name.span] = item
             if isinstance(item, ast.NodeDef | ast.Material):
-                for statement in item.statements:
-                    if isinstance(statement, ast.Binding) and isinstance(statement.value, ast.Call):
-                        bound[statement.value.span] = statement.name.text
+                for stmt in item.statements:
+                    if isinstance(stmt, ast.Binding) and isinstance(stmt.value, ast.Call):
+                        bound[stmt.value.span] = stmt.name.text
     return Definitions(by_span, bound)
+
+
+def definition_of(files: SourceMap, node: ast.NodeDef) -> GraphDefinition:
+    """A node definition as the graph keeps it (the body as fmt writes it)."""
+    ports = tuple(
+        DefinitionPort(
+            p.name.text, p.type.text, None if p.default is None else expression(p.default)
+        )
+        for p in node.ports
+    )
+    outputs = tuple((o.name.text, o.type.text) for o in node.outputs)
+    body = tuple("\n".join(statement(s)) for s in node.statements)
+    result = node.result.text if node.result is not None else None
+    line = line_in(files, node.name.span)
+    return GraphDefinition(node.name.text, ports, result, outputs, body, node.doc, line)
+
+
+def line_in(files: SourceMap, span: Span) -> int:
+    """The line a span starts at, in its own file (0: no span)."""
+    if span == NO_SPAN:
+        return 0
+    holder, offset = files.locate(span.start)
+    return holder.line_col(offset)[0]

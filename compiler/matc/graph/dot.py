@@ -247,7 +247,9 @@ class _Material:
     # ---- nodes ----
 
     def tooltip(self, node: GraphNode) -> str:
-        where = f"{self.options.source_name or 'line'}:{node.line}" if node.line else ""
+        where = (
+            f"{node.file or self.options.source_name or 'line'}:{node.line}" if node.line else ""
+        )
         if node.kind == MAIN:
             head = f"output of material {self.m.name} ({self.m.shading}, {self.m.blend})"
         elif node.kind in (PORT, RESULT):

@@ -89,6 +89,7 @@ class GraphNode:
     custom: bool = False  # a call of a custom node (`kind` is its name)
     named_outputs: tuple[tuple[str, int], ...] = ()  # a custom node's outputs and widths
     doc: str = ""  # a call: the custom node's `///` documentation
+    file: str = ""  # the file `line` is in, when not the graph's own (a body imported)
 
     @property
     def outputs(self) -> tuple[str, ...]:
@@ -106,6 +107,8 @@ class GraphNode:
 
     @property
     def title(self) -> str:
+        if self.kind == RESULT and self.name is None:
+            return "result"
         return self.name or self.kind
 
 
