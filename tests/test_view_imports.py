@@ -306,3 +306,20 @@ def test_view_options_carry_the_include_folders(project: Path) -> None:
         str(project / "far.mat"), None, ViewOptions((str(project / "lib"),))
     )
     assert found.ok
+
+
+def test_line_comments_of_a_call_sites_preview_name_the_nodes_file(project: Path) -> None:
+    """The node preview's shader and the GLSL 4.00 twin the page shows say
+    where a body line is: lib/tint.mat, not a line past the end of main.mat."""
+    (project / "main.mat").write_text(
+        MAIN.replace("material M {", "material M {\n    param p: vec3 = #ff0000").replace(
+            "tint(#ff0000)", "tint(p)"
+        )
+    )
+    source, compilation = compile_for_view(str(project / "main.mat"))
+    document = view_document(source, compilation, lambda absolute, _: absolute, True)
+    (material,) = document["materials"]
+    (entry,) = [n for n in material["nodes"] if n["name"] == "@0.scaled"]
+    (line,) = [t for t in entry["program"]["fragment"].splitlines() if "scaled =" in t]
+    assert line.endswith("// tint.mat:4"), line
+    assert "// tint.mat:4" in material["glsl"]["fragment"]

@@ -71,7 +71,7 @@ from matc.driver import (
 from matc.ir.types import type_name
 from matc.preview.meshes import MESHES, get_mesh
 from matc.scene import PREVIEW, Scene
-from matc.syntax.source import IMPORTED_BASE, Source
+from matc.syntax.source import IMPORTED_BASE, Source, SourceMap
 
 FORMAT = "matc-view"
 VERSION = 1
@@ -149,7 +149,7 @@ def view_document(
         typed_by_name = {t.ir.name: t for t in compilation.analysis.typed if t is not None}
         for build in compilation.builds:
             typed = typed_by_name.get(build.material.ir.name, build.material)
-            materials.append(_material(source, build, typed, texture_url, node_programs))
+            materials.append(_material(sources, build, typed, texture_url, node_programs))
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -210,7 +210,7 @@ def node_program(
     typed = next((t for t in analysis.typed if t and t.ir.name == material), None)
     if typed is None or _previewable(typed).get(binding) is None:
         return None
-    build = preview_build(typed, binding, analysis.source, TARGET)
+    build = preview_build(typed, binding, analysis.sources, TARGET)
     assert build is not None  # the binding exists
     return _program(build, texture_url, raw_output=True)
 
@@ -255,20 +255,20 @@ def _node_entry(
 
 
 def _material(
-    source: Source,
+    sources: SourceMap,
     build: MaterialBuild,
     typed: ir.TypedMaterial,
     texture_url: TextureUrl,
     node_programs: bool,
 ) -> dict[str, Any]:
     m = build.material.ir
-    desktop = generate(build.material, source, __version__, GlslOptions())
+    desktop = generate(build.material, sources, __version__, GlslOptions())
     blend = {"mode": m.blend, **({"cutoff": float(m.cutoff or 0.0)} if m.blend == "masked" else {})}
     nodes = []
     for address, (call, binding) in _previewable(typed).items():
-        entry = _node_entry(source, typed, address, call, binding)
+        entry = _node_entry(sources.main, typed, address, call, binding)
         if node_programs:
-            focused = preview_build(typed, address, source, TARGET)
+            focused = preview_build(typed, address, sources, TARGET)
             assert focused is not None
             entry["program"] = _program(focused, texture_url, raw_output=True)
         nodes.append(entry)
