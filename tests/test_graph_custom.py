@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import re
 import shutil
 import subprocess
 import xml.etree.ElementTree as ET
@@ -347,3 +348,19 @@ def test_a_node_of_an_imported_body_names_its_file(tmp_path: Path) -> None:
     fract = next(line for line in text.splitlines() if "kind-fract" in line)
     assert 'tooltip="fract : float \u2014 wood.mat:7"' in fract  # the library's line 7
     assert "result.in" in text  # an edge into a result point names it so
+
+
+def test_the_editor_finds_each_drawn_call_where_it_is_written(tmp_path: Path) -> None:
+    """lsp graph_view: the ids are the SVG's, and a call is at its call, not in its body."""
+    from matc_lsp.graph_view import node_locations
+
+    path = _write(tmp_path)
+    compilation = _compile(path)
+    located = {n["id"]: n["line"] for n in node_locations(compilation.analysis)}
+    text = _dot(path, tmp_path / "g.dot")
+    drawn = set(re.findall(r'^    "([^"]+)" \[id=', text, re.M))
+    assert drawn <= set(located)
+    lines = MAIN.splitlines()
+    assert lines[located["Custom.s"]].strip().startswith("s = Split(")
+    assert lines[located["Custom.t"]].strip().startswith("t = TintBlend(")
+    assert "grain(t.g)" in lines[located["Custom.output.color.grain_1"]]

@@ -3,7 +3,7 @@ reveal a node's line when it is clicked.
 
 The ids are the SVG group ids `matc graph` writes (`Material.binding`,
 `Material.output`, a material's cluster is `Material`): both come from
-`build_graph` over the same checked materials. Lines and characters are
+`analysis_graph` over the same analysis. Lines and characters are
 0-based, characters in UTF-16 code units, as LSP counts them.
 """
 
@@ -13,7 +13,7 @@ from typing import TypedDict
 
 from matc import ir
 from matc.driver import Analysis
-from matc.graph.build import build_graph
+from matc.graph.build import analysis_graph
 from matc.graph.model import GraphNode
 from matc.syntax.source import NO_SPAN, Span
 from matc_lsp.convert import lsp_position
@@ -36,7 +36,7 @@ def graph_view(svg: str, analysis: Analysis) -> GraphView:
 
 
 def node_locations(analysis: Analysis) -> list[NodeLocation]:
-    graph = build_graph(analysis.source, analysis.checked)
+    graph = analysis_graph(analysis)  # the ids dot_text gives (a call's, from the tree)
     out: list[NodeLocation] = []
     for drawn, material in zip(graph.materials, analysis.checked, strict=True):
         out.append(_location(analysis, drawn.name, material.name_span))
@@ -46,7 +46,9 @@ def node_locations(analysis: Analysis) -> list[NodeLocation]:
 
 
 def _span(node: GraphNode, material: ir.Material) -> Span:
-    if node.index >= 0:
+    if node.custom:  # a call: where it is written (its index is its result, in the body)
+        span = material.calls[material.nodes[node.index].call].span
+    elif node.index >= 0:
         span = material.nodes[node.index].span
     else:  # the main node: where its first field is bound, as its tooltip says
         span = material.output_spans[0][1] if material.output_spans else NO_SPAN
