@@ -3,8 +3,8 @@
 `import "lib/wood.mat"` is looked up relative to the importing file, then in
 each search directory (`-I DIR`, then the `MATC_PATH` list); `import "std/…"`
 names the standard library inside the package. Every imported file gets its
-own base offset (matc.syntax.source.SourceMap): its tree's spans are shifted
-there, so a span anywhere in the program says which file it is in.
+own base offset (matc.syntax.source.SourceMap): it is parsed at that offset,
+so a span anywhere in the program says which file it is in.
 
 A `FileCache` keeps each file's parse (keyed by its real path and its text), so
 an editor that analyses a hundred files importing one library parses the
@@ -24,12 +24,12 @@ import os
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from importlib import resources
-from typing import Any
 
 from matc.diagnostics import Diagnostic, Related
 from matc.syntax import tree as ast
 from matc.syntax.parser import parse
 from matc.syntax.source import IMPORTED_BASE, Source, SourceMap, Span
+from matc.syntax.tree import shifted
 
 STD_PREFIX = "std/"
 SEARCH_PATH_VARIABLE = "MATC_PATH"
@@ -104,16 +104,10 @@ class FileCache:
             return found
         base = self.next_base
         self.next_base += len(source.text) + 1
-        parsed = parse(source)
+        parsed = parse(source, base)
+        problem = shifted(problem, base) if problem is not None else None
         problems = ((problem,) if problem is not None else ()) + parsed.diagnostics
-        loaded = LoadedFile(
-            key,
-            source,
-            base,
-            shift(parsed.tree, base),
-            tuple(shift(d, base) for d in problems),
-            parsed.broken_names,
-        )
+        loaded = LoadedFile(key, source, base, parsed.tree, problems, parsed.broken_names)
         self.entries[(key, source.text)] = loaded
         return loaded
 
@@ -250,15 +244,4 @@ def _imported_from(diagnostic: Diagnostic, statement: ast.Import) -> Diagnostic:
     return dataclasses.replace(diagnostic, related=(*diagnostic.related, note))
 
 
-def shift(value: Any, base: int) -> Any:
-    """A syntax tree (or a diagnostic) with every span moved by `base`."""
-    if base == 0:
-        return value
-    if isinstance(value, Span):
-        return Span(value.start + base, value.end + base)
-    if isinstance(value, tuple):
-        return tuple(shift(v, base) for v in value)
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        changes = {f.name: shift(getattr(value, f.name), base) for f in dataclasses.fields(value)}
-        return dataclasses.replace(value, **changes)
-    return value
+shift = shifted  # the name matc.cli.graph imports it by

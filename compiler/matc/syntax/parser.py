@@ -219,14 +219,28 @@ def _tree_of(tokens: list[RawToken]) -> tuple[ast.Item, ...]:
     return items if items is not None else _build_with_lark(tokens)
 
 
-def parse(source: Source) -> ParseResult:
-    """Parse one source; returns the tree (possibly partial) and its diagnostics."""
+def parse(source: Source, base: int = 0) -> ParseResult:
+    """Parse one source; returns the tree (possibly partial) and its diagnostics.
+    With a `base`, every span is offset by it (an imported file's place in the
+    program: matc.imports)."""
     lexed = lex(source.text)
     if not lexed.bad:
-        items = parse_fast(lexed.tokens)
+        tokens = (
+            lexed.tokens
+            if not base
+            else [(k, v, s + base, e + base) for k, v, s, e in lexed.tokens]
+        )
+        items = parse_fast(tokens)
         if items is not None:
-            return ParseResult(_file(items, lexed, source.text), ())
-    return _parse_recovering(source, lexed, _tree_of)
+            if base:
+                lexed = Lexed(tokens, ast.shifted(lexed.comments, base), lexed.bad)
+            return ParseResult(_file(items, lexed, source.text, base), ())
+    parsed = _parse_recovering(source, lexed, _tree_of)
+    if not base:
+        return parsed
+    return ParseResult(
+        ast.shifted(parsed.tree, base), ast.shifted(parsed.diagnostics, base), parsed.broken_names
+    )
 
 
 def _parse_with_lark(source: Source) -> ParseResult:
@@ -243,12 +257,13 @@ def _parse_recovering(
     return ParseResult(tree, recovered.diagnostics, recovered.broken_names)
 
 
-def _file(items: tuple[ast.Item, ...], lexed: Lexed, text: str) -> ast.File:
-    return ast.File(attach_docs(items, lexed.comments, text), lexed.comments, Span(0, len(text)))
+def _file(items: tuple[ast.Item, ...], lexed: Lexed, text: str, base: int = 0) -> ast.File:
+    docs = attach_docs(items, lexed.comments, text, base)
+    return ast.File(docs, lexed.comments, Span(base, base + len(text)))
 
 
 def attach_docs(
-    items: tuple[ast.Item, ...], comments: tuple[ast.Comment, ...], text: str
+    items: tuple[ast.Item, ...], comments: tuple[ast.Comment, ...], text: str, base: int = 0
 ) -> tuple[ast.Item, ...]:
     """Each custom node with the `///` lines right above it (nothing but space
     between them) as its documentation, without the slashes. One sweep: items
@@ -266,7 +281,7 @@ def attach_docs(
             lines: list[str] = []
             end = item.span.start
             for comment in reversed(docs[after:first]):
-                if text[comment.span.end : end].strip():
+                if text[comment.span.end - base : end - base].strip():
                     break
                 lines.append(comment.text[3:].strip())
                 end = comment.span.start

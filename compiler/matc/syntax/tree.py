@@ -9,6 +9,7 @@ can be compared.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from matc.quick_init import quick_init
 from matc.syntax.source import NO_SPAN, Span
@@ -265,3 +266,27 @@ def walk_exprs(expr: Expr) -> list[Expr]:
         elif isinstance(node, Component):
             stack.append(node.base)
     return out
+
+
+def shifted(value: Any, base: int) -> Any:
+    """A syntax tree (or a diagnostic) with every span moved by `base` (for an
+    imported file the recovering parser read: the fast path parses at its base
+    directly). Each node is rebuilt through its own __init__."""
+    if base == 0:
+        return value
+    if isinstance(value, Span):
+        return Span(value.start + base, value.end + base)
+    if isinstance(value, tuple):
+        return tuple([shifted(v, base) for v in value])
+    names = _fields(type(value))
+    if not names:
+        return value
+    return type(value)(*[shifted(getattr(value, name), base) for name in names])
+
+
+def _fields(kind: type) -> tuple[str, ...]:
+    """The init fields of a dataclass, in order (none for anything else)."""
+    declared = getattr(kind, "__dataclass_fields__", None)
+    if declared is None:
+        return ()
+    return tuple(name for name, f in declared.items() if f.init)
