@@ -364,3 +364,14 @@ def test_the_editor_finds_each_drawn_call_where_it_is_written(tmp_path: Path) ->
     assert lines[located["Custom.s"]].strip().startswith("s = Split(")
     assert lines[located["Custom.t"]].strip().startswith("t = TintBlend(")
     assert "grain(t.g)" in lines[located["Custom.output.color.grain_1"]]
+
+
+def test_previews_are_named_as_the_diagram_names_its_calls(tmp_path: Path) -> None:
+    """--previews: one image per drawn node, a call's its result, by the DOT's ids."""
+    pytest.importorskip("moderngl")
+    path = _write(tmp_path)
+    text = _dot(path, tmp_path / "g.dot", "--previews")
+    files = sorted(p.name for p in (tmp_path / "g.previews").glob("*.png"))
+    assert "Custom.s.png" in files and "Custom.t.png" in files
+    for name in files:
+        assert f'IMG SRC="g.previews/{name}"' in text

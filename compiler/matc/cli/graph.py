@@ -49,12 +49,12 @@ from matc.cli.graph_args import FORMATS
 from matc.cli.outputs import write_all
 from matc.diagnostics import Diagnostic, render_text, sort_diagnostics
 from matc.driver import Compilation, CompileOptions
-from matc.graph.build import build_graph, graph_of
+from matc.graph.build import analysis_graph, graph_of
 from matc.graph.dot import BODY, dot_text
 from matc.graph.json_io import from_json, json_spans, to_json
 from matc.graph.model import Graph, GraphError, GraphMaterial, JsonPath, path_text
 from matc.graph.to_mat import graph_syntax, head_source, written_text
-from matc.imports import FileCache, ImportOptions, load_program, search_path, shift
+from matc.imports import FileCache, ImportOptions, load_program, search_path
 from matc.resolve import resolve
 from matc.syntax import tree as ast
 from matc.syntax.parser import ParseResult, parse
@@ -230,7 +230,7 @@ def render_previews(
     # Twice the size it is drawn at (sharp at the PNG's 120 dpi), on the node's colour.
     view = View(mesh="sphere", size=2 * size, samples=4, background=_rgb(BODY))
     os.makedirs(folder, exist_ok=True)
-    graph = build_graph(source, compilation.analysis.checked)
+    graph = analysis_graph(compilation.analysis)  # the ids the DOT's nodes have
     files: dict[str, str] = {}
 
     def save(node_id: str, image: Any) -> None:
@@ -312,7 +312,7 @@ def _text_of(graph: Graph, json_source: Source, out: str) -> tuple[str, list[ir.
     the errors parse, imports, resolve and check found, located in the JSON (or
     in the text of its node definitions, named after the JSON)."""
     head = head_source(graph, f"{json_source.path} (node definitions)")
-    parsed = parse(head)
+    parsed = parse(head, IMPORTED_BASE)  # placed after the JSON, as an imported file is
     tree = graph_syntax(graph)
     materials, errors, files = _analyse(parsed, head, tree, json_source, out)
     if errors:  # again, located: finding every value in the JSON costs more than the rest
@@ -322,7 +322,7 @@ def _text_of(graph: Graph, json_source: Source, out: str) -> tuple[str, list[ir.
         for diagnostic in errors:
             print(render_text(files, origins.noted(diagnostic)), file=sys.stderr)
         return None
-    return written_text(head, parsed.tree, tree), materials
+    return written_text(head, parse(head).tree, tree), materials  # fmt reads its own offsets
 
 
 def _print_problems(json_source: Source, error: GraphError) -> None:
@@ -355,14 +355,14 @@ def _analyse(
     and where their spans lie (the JSON, the head's text, imported files)."""
     path = out if out != "-" else os.path.join(os.getcwd(), "-")
     folder = os.path.dirname(path)
-    whole = ast.File((*shift(parsed.tree, IMPORTED_BASE).items, *tree.items))
+    whole = ast.File((*parsed.tree.items, *tree.items))
     cache = FileCache(next_base=IMPORTED_BASE + len(head.text) + 1)
     program = load_program(
         whole, Source(path, ""), parsed.broken_names, ImportOptions(search_path()), cache
     )
     resolved = resolve(whole, folder, parsed.broken_names, program)
     files = SourceMap(json_source, ((IMPORTED_BASE, head), *program.sources.imported))
-    diagnostics = [shift(d, IMPORTED_BASE) for d in parsed.diagnostics]
+    diagnostics = list(parsed.diagnostics)
     diagnostics += [*program.diagnostics, *resolved.diagnostics]
     materials = []
     for material in resolved.materials:
