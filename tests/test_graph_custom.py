@@ -375,3 +375,52 @@ def test_previews_are_named_as_the_diagram_names_its_calls(tmp_path: Path) -> No
     assert "Custom.s.png" in files and "Custom.t.png" in files
     for name in files:
         assert f'IMG SRC="g.previews/{name}"' in text
+
+
+def test_a_body_that_closes_its_node_is_an_error_not_a_material(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    compilation = _compile(_write(tmp_path))
+    data = json.loads(to_json(analysis_graph(compilation.analysis)))
+    data["definitions"][2]["body"] = [
+        "return a + 1\n}\nmaterial Evil {\n    output {\n        color = 1\n    }\n}\n"
+        "node again(a: float) -> float {\n    return a"
+    ]
+    path = tmp_path / "escape.json"
+    path.write_text(json.dumps(data))
+    out = tmp_path / "out.mat"
+    assert matc("import", str(path), "-o", str(out)) == 1
+    assert "must stay inside its node: it reads as material Evil" in capsys.readouterr().err
+    assert not out.exists()
+
+
+@pytest.fixture(scope="module")
+def custom_json(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """A folder with the library, and the JSON of MAIN (its definitions and import)."""
+    folder = tmp_path_factory.mktemp("fuzz")
+    return folder, to_json(analysis_graph(_compile(_write(folder)).analysis))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    where=st.sampled_from(["body", "default", "doc", "type", "result", "import"]),
+    text=st.text(st.sampled_from(list('ab1 .,:=+*(){}"#/\n\\-')), max_size=30),
+)
+def test_definitions_of_any_text_never_crash_import(
+    where: str, text: str, custom_json: tuple[Path, str]
+) -> None:
+    """matc import of definitions holding any text: written, or messages and exit 1."""
+    folder, graph_json = custom_json
+    data = json.loads(graph_json)
+    definition = data["definitions"][0]
+    if where == "body":
+        definition["body"][0] = text
+    elif where == "default":
+        definition["ports"][1]["default"] = text
+    elif where == "import":
+        data["imports"] = [text]
+    else:
+        definition[where] = text
+    path = folder / f"f{next(_counter)}.json"
+    path.write_text(json.dumps(data))
+    assert matc("import", str(path), "-o", str(folder / "out.mat")) in (0, 1)

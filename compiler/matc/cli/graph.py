@@ -313,6 +313,10 @@ def _text_of(graph: Graph, json_source: Source, out: str) -> tuple[str, list[ir.
     in the text of its node definitions, named after the JSON)."""
     head = head_source(graph, f"{json_source.path} (node definitions)")
     parsed = parse(head, IMPORTED_BASE)  # placed after the JSON, as an imported file is
+    escaped = _escaped(graph, parsed.tree, bool(parsed.diagnostics))
+    if escaped:
+        print(f"{json_source.path}: error: {escaped}", file=sys.stderr)
+        return None
     tree = graph_syntax(graph)
     materials, errors, files = _analyse(parsed, head, tree, json_source, out)
     if errors:  # again, located: finding every value in the JSON costs more than the rest
@@ -323,6 +327,33 @@ def _text_of(graph: Graph, json_source: Source, out: str) -> tuple[str, list[ir.
             print(render_text(files, origins.noted(diagnostic)), file=sys.stderr)
         return None
     return written_text(head, parse(head).tree, tree), materials  # fmt reads its own offsets
+
+
+def _escaped(graph: Graph, head: ast.File, broken: bool) -> str:
+    """What is wrong when the definitions' text (a body, a default) closes its
+    node and says more: the head must be the graph's imports and nodes, in order
+    (where a syntax error lost one, its diagnostic says what is wrong)."""
+    wanted = [f"import {p!r}" for p in graph.imports] + [
+        f"node {d.name}" for d in graph.definitions
+    ]
+    found = [
+        f"import {i.path.value!r}"
+        if isinstance(i, ast.Import)
+        else f"{_item_kind(i)} {i.name.text}"
+        for i in head.items
+    ]
+    if found == wanted or (broken and len(found) <= len(wanted)):
+        return ""
+    extra = next((f for f, w in zip(found, wanted, strict=False) if f != w), None)
+    extra = extra or (found[len(wanted)] if len(found) > len(wanted) else "fewer items")
+    return (
+        "the text of `definitions` (a body, a port's default) must stay inside its node: "
+        f"it reads as {extra}"
+    )
+
+
+def _item_kind(item: ast.Material | ast.NodeDef) -> str:
+    return "material" if isinstance(item, ast.Material) else "node"
 
 
 def _print_problems(json_source: Source, error: GraphError) -> None:
