@@ -18,6 +18,7 @@ import pytest
 from conftest import GOLDEN, ROOT
 from gpu import render
 
+from matc.cli import main
 from matc.diagnostics import render_text
 from matc.driver import Analysis, MaterialBuild, analyse, compile_source, preview_build
 from matc.imports import STD_PREFIX, std_directory
@@ -72,6 +73,12 @@ def test_every_std_file_checks_clean(path: Path) -> None:
     """No error and no warning, as `matc check` would print them."""
     analysis = analyse(Source(str(path), path.read_text(encoding="utf-8")))
     assert _messages(analysis) == []
+
+
+def test_matc_check_says_nothing_about_the_library(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", *map(str, STD_FILES)]) == 0
+    printed = capsys.readouterr()
+    assert (printed.out, printed.err) == ("", "")
 
 
 def test_the_library_has_the_files_the_docs_promise() -> None:
