@@ -441,7 +441,7 @@ class _Builder:
             node.attr if node.op in (ir.TEXTURE, ir.SWIZZLE) else "",
             self._argument_order(index, node),
             index,
-            file=self._file(node.span),
+            file=self._file(node.span) if node.span.start >= IMPORTED_BASE else "",
         )
 
     def _inputs(
