@@ -913,8 +913,9 @@ GENERIC = 0  # the width of an `any` port in its body: the call's, unknown there
 
 @dataclass(frozen=True)
 class Expr:
-    kind: str  # lit, ref, op, swz, call
-    text: str = ""  # lit: its text; ref: the name; op: + - * min max abs; swz: letters; call: node
+    kind: str  # lit, ref, tex, op, swz, call
+    text: str = ""  # lit: its text; ref: the name; tex: the file; op: + - * min max abs;
+    # swz: letters; call: node
     args: tuple[Expr, ...] = ()
     width: int = 1  # of a lit or a ref (GENERIC: an any port)
     ports: tuple[str, ...] = ()  # call: each argument's port name, "" when positional
@@ -965,6 +966,8 @@ def render(e: Expr) -> str:
     """The expression as .mat text, every operation in parentheses."""
     if e.kind in ("lit", "ref"):
         return e.text
+    if e.kind == "tex":
+        return f'texture("{e.text}")'
     args = [render(a) for a in e.args]
     if e.kind == "op":
         if e.text in "+-*":
@@ -999,7 +1002,7 @@ def _literal(draw: st.DrawFn, width: int) -> Expr:
 
 def width_of(e: Expr, nodes: dict[str, CustomNode]) -> int:
     """The width a well-formed expression has in its body (GENERIC for the call's)."""
-    if e.kind in ("lit", "ref"):
+    if e.kind in ("lit", "ref", "tex"):
         return e.width
     if e.kind == "swz":
         return len(e.text)
@@ -1039,6 +1042,8 @@ def _expr(draw: st.DrawFn, scope: _Scope, depth: int) -> Expr:
         if bool(refs) and draw(st.integers(0, 3)) > 0:  # values that do not fold, mostly
             name = draw(st.sampled_from(sorted(refs)))
             return Expr("ref", name, width=scope.refs[name])
+        if not scope.generic and draw(st.integers(0, 5)) == 0:  # beside the file that reads it
+            return Expr("tex", TWIN_TEXTURE, width=4)
         return _literal(draw, 1 if scope.generic else draw(st.integers(1, 4)))
     if choice <= 5:
         op = draw(st.sampled_from(["+", "-", "*", "min", "max"]))
@@ -1180,28 +1185,40 @@ def _material_text(program: CustomProgram, lines: list[str], color: str) -> str:
     return "material M {\n" + "\n".join(body) + "\n}\n"
 
 
+LIBRARIES = "lib/"  # where called_files puts the libraries, relative to main.mat
+TWIN_TEXTURE = "wood.png"  # read as texture("wood.png"): beside main.mat and in lib/
+
+
 def called_files(program: CustomProgram, libraries: bool) -> dict[str, str]:
     """The program's files by name, main.mat first: its nodes in main.mat, or
-    each node in lib_nK.mat, importing every earlier library (imports pass
-    nothing on, so main.mat imports them all)."""
+    each node in lib/lib_nK.mat, importing every earlier library (imports pass
+    nothing on, so main.mat imports them all). A texture a node reads is
+    relative to the node's own file."""
     material = _material_text(program, [], render(program.color))
     if not libraries:
         return {"main.mat": "\n\n".join(n.text() for n in program.nodes) + "\n\n" + material}
     files = {}
     imports: list[str] = []
     for node in program.nodes:
-        files[f"lib_{node.name}.mat"] = "".join(imports) + node.text() + "\n"
+        files[f"{LIBRARIES}lib_{node.name}.mat"] = "".join(imports) + node.text() + "\n"
         imports.append(f'import "lib_{node.name}.mat"\n')
-    return {"main.mat": "".join(imports) + "\n" + material, **files}
+    main = "".join(i.replace('"', f'"{LIBRARIES}', 1) for i in imports) + "\n" + material
+    return {"main.mat": main, **files}
 
 
-def inlined_text(program: CustomProgram) -> str:
+@dataclass
+class _Twin:
+    nodes: dict[str, CustomNode]
+    folder: str  # of the nodes' files, relative to main.mat: their textures' prefix
+    lines: list[str] = field(default_factory=list)
+
+
+def inlined_text(program: CustomProgram, libraries: bool = False) -> str:
     """The hand-inlined twin of `called_files`' material: no node, no call."""
-    nodes = {n.name: n for n in program.nodes}
-    lines: list[str] = []
+    twin = _Twin({n.name: n for n in program.nodes}, LIBRARIES if libraries else "")
     refs = {n: (n, w) for n, w, _ in program.params}
-    color, width = _inline(program.color, refs, nodes, lines)
-    return _material_text(program, lines, color)
+    color, _ = _inline(program.color, refs, twin, "")
+    return _material_text(program, twin.lines, color)
 
 
 def _promoted(text: str, width: int, to: int) -> str:
@@ -1214,14 +1231,15 @@ def _promoted(text: str, width: int, to: int) -> str:
     return f"vec{to}({text}, {', '.join(pads)})"
 
 
-def _inline(
-    e: Expr, refs: dict[str, tuple[str, int]], nodes: dict[str, CustomNode], lines: list[str]
-) -> tuple[str, int]:
+def _inline(e: Expr, refs: dict[str, tuple[str, int]], twin: _Twin, folder: str) -> tuple[str, int]:
+    """`e` written out, in the file whose textures start at `folder`."""
     if e.kind == "lit":
         return e.text, e.width
     if e.kind == "ref":
         return refs[e.text]
-    parts = [_inline(a, refs, nodes, lines) for a in e.args]
+    if e.kind == "tex":
+        return f'texture("{folder}{e.text}")', e.width
+    parts = [_inline(a, refs, twin, folder) for a in e.args]
     texts = [t for t, _ in parts]
     if e.kind == "swz":
         return f"({texts[0]}).{e.text}", len(e.text)
@@ -1230,13 +1248,11 @@ def _inline(
         if e.text in "+-*":
             return f"({texts[0]} {e.text} {texts[1]})", width
         return f"{e.text}({', '.join(texts)})", width
-    return _inline_call(e, parts, nodes, lines)
+    return _inline_call(e, parts, twin)
 
 
-def _inline_call(
-    e: Expr, parts: list[tuple[str, int]], nodes: dict[str, CustomNode], lines: list[str]
-) -> tuple[str, int]:
-    node = nodes[e.text]
+def _inline_call(e: Expr, parts: list[tuple[str, int]], twin: _Twin) -> tuple[str, int]:
+    node, lines = twin.nodes[e.text], twin.lines
     given = dict(zip(_bound(node, e), parts, strict=True))
     generic = [w for p, (_, w) in given.items() if _port(node, p).width == GENERIC]
     call_width = max(generic, default=1)
@@ -1252,11 +1268,11 @@ def _inline_call(
         refs[port.name] = (_promoted(text, width, to), to)
     call = len(lines)  # a fresh prefix per call: body names never collide
     for name, value in node.bindings:
-        text, width = _inline(value, refs, nodes, lines)
+        text, width = _inline(value, refs, twin, twin.folder)
         lines.append(f"c{call}_{len(lines)}_{name} = {text}")
         refs[name] = (lines[-1].split(" = ", 1)[0], width)
     _, declared, value = next(o for o in node.outputs if o[0] == e.pick)
-    text, width = _inline(value, refs, nodes, lines)
+    text, width = _inline(value, refs, twin, twin.folder)
     to = call_width if declared == GENERIC else declared
     return _promoted(text, width, to), to
 

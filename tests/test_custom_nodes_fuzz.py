@@ -43,6 +43,7 @@ SETTINGS = settings(
     ],
 )
 _folders = itertools.count()
+WOOD = (strategies.EXAMPLES / "textures" / "wood.png").read_bytes()
 
 
 @pytest.fixture(scope="module")
@@ -51,9 +52,12 @@ def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _write(workspace: Path, files: dict[str, bytes]) -> Path:
-    """The files in a fresh folder; the first is the main file."""
+    """The files in a fresh folder, with the texture they read beside the main
+    file and in the libraries' folder; the first is the main file."""
     folder = workspace / f"p{next(_folders)}"
-    folder.mkdir()
+    (folder / strategies.LIBRARIES).mkdir(parents=True)
+    for place in (folder, folder / strategies.LIBRARIES):
+        (place / strategies.TWIN_TEXTURE).write_bytes(WOOD)
     for name, data in files.items():
         (folder / name).write_bytes(data)
     return folder / next(iter(files))
@@ -92,14 +96,23 @@ def test_calls_compile_to_the_ir_of_their_hand_inlined_twins(
 ) -> None:
     files = called_files(program, libraries)
     called = _write(workspace, {n: t.encode() for n, t in files.items()})
-    twin = _write(workspace, {"twin.mat": inlined_text(program).encode()})
+    twin_text = inlined_text(program, libraries)
+    twin = _write(workspace, {"twin.mat": twin_text.encode()})
     event("libraries" if libraries else "one file")
     event(f"{sum(n.outputs[0][0] != '' for n in program.nodes)} nodes with named outputs")
     by_call, by_hand = _compile(called, optimise), _compile(twin, optimise)
-    assert _shape(by_call) == _shape(by_hand), "\n".join([*files.values(), inlined_text(program)])
+    assert _shape(by_call) == _shape(by_hand), "\n".join([*files.values(), twin_text])
 
 
-FEATURES = ("any", "named outputs", "defaults", "defaults left out", "named arguments", "nested")
+FEATURES = (
+    "any",
+    "named outputs",
+    "defaults",
+    "defaults left out",
+    "named arguments",
+    "nested",
+    "textures in nodes",
+)
 
 
 def test_the_twin_has_no_call_and_the_generator_draws_what_it_should() -> None:
@@ -127,6 +140,7 @@ def _features(program: CustomProgram) -> set[str]:
         "defaults left out": any(_leaves_out(program, c) for c in _calls(program)),
         "named arguments": any(any(c.ports) for c in _calls(program)),
         "nested": any(re.search(r"\bn[0-9]\(", n.text().split("{", 1)[1]) for n in program.nodes),
+        "textures in nodes": any("texture(" in n.text() for n in program.nodes),
     }
     return {name for name, yes in found.items() if yes}
 
@@ -162,6 +176,8 @@ ODD_IMPORTS = (
     "binary.mat",
     "/dev/null",
     "lib_n0.mat",
+    "lib/lib_n0.mat",
+    "lib/",
 )
 
 
@@ -178,8 +194,9 @@ def damaged_programs(draw: st.DrawFn) -> dict[str, bytes]:
         elif kind == "import":
             path = draw(st.sampled_from(ODD_IMPORTS))
             files[name] = f'import "{path}"\n'.encode() + files[name]
-        else:  # every library imports main.mat: each a cycle through it
-            files[name] = b'import "main.mat"\n' + files[name]
+        else:  # a library imports main.mat: a cycle through it (main.mat: itself)
+            up = "../" if name.startswith(strategies.LIBRARIES) else ""
+            files[name] = f'import "{up}main.mat"\n'.encode() + files[name]
     files["binary.mat"] = b"node \xff\xfe(x: float) -> float { return x }\n"
     return files
 
@@ -199,7 +216,7 @@ def _check_json(main: Path, capsys: Any) -> tuple[int, list[dict[str, Any]]]:
 def _assert_located(diagnostic: dict[str, Any], folder: Path) -> None:
     assert diagnostic["code"] in CODES, diagnostic
     path = Path(diagnostic["file"])
-    assert path.resolve().parent in (folder.resolve(), Path(strategies.__file__).parent), path
+    assert path.resolve().is_relative_to(folder.resolve()), path  # a file of the program
     text = path.read_bytes().decode("utf-8", errors="replace") if path.is_file() else ""
     assert 0 <= diagnostic["start"] <= diagnostic["end"] <= len(text), diagnostic
     assert _inside(text, diagnostic["line"], diagnostic["column"]), diagnostic
