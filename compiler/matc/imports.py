@@ -242,6 +242,3 @@ def _read(path: str) -> tuple[Source, Diagnostic | None]:
 def _imported_from(diagnostic: Diagnostic, statement: ast.Import) -> Diagnostic:
     note = Related(statement.span, "imported here")
     return dataclasses.replace(diagnostic, related=(*diagnostic.related, note))
-
-
-shift = shifted  # the name matc.cli.graph imports it by
