@@ -84,7 +84,7 @@ TextureUrl = Callable[[str, str], str]
 @dataclass(frozen=True)
 class ViewOptions:
     include: tuple[str, ...] = ()  # -I DIRs: where imports are looked for
-    files: Files = Files()  # how imports are read (a live viewer keeps a cache)
+    files: Files = Files()  # how imports are read (an editor: its cache and unsaved buffers)
 
 
 def compile_for_view(
