@@ -201,11 +201,6 @@ def _build(
     return MaterialBuild(lean, shaders, textures, manifest)
 
 
-def focus_on(material: ir.TypedMaterial, binding: str) -> ir.TypedMaterial | None:
-    """The material reduced to one binding's value, as an unlit colour: what a
-    node editor's per-node preview shows. `binding` is a find_binding address.
-    None when there is no such binding."""
-    found = find_binding(material.ir, binding)
 def binding_address(call: int, name: str) -> str:
     """How a preview names a binding inside a custom node at one call site:
     `@K.NAME`, K its index in Material.calls (no binding name starts with @)."""
@@ -223,6 +218,11 @@ def find_binding(material: ir.Material, address: str) -> ir.Binding | None:
     return next((b for b in material.calls[int(index)].bindings if b.name == name), None)
 
 
+def focus_on(material: ir.TypedMaterial, binding: str) -> ir.TypedMaterial | None:
+    """The material reduced to one binding's value, as an unlit colour: what a
+    node editor's per-node preview shows. `binding` is a find_binding address.
+    None when there is no such binding."""
+    found = find_binding(material.ir, binding)
     if found is None:
         return None
     focused = replace(
