@@ -39,6 +39,7 @@ from typing import Any
 
 from hypothesis import strategies as st
 
+from matc.ir.nodes import BY_NAME
 from matc.syntax.lexer import keywords
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -528,7 +529,8 @@ class _Gen:
         for port, width in zip(ports, widths, strict=False):
             names = partials if self.coin(0.7) else self.names
             args.append((port, self.narrowed(width, names).text))
-        return _Value(self.call(node, args, count), max(widths), ATOM)
+        result = BY_NAME[node].shape.result(max(widths))  # a reduction (dot, length) is a float
+        return _Value(self.call(node, args, count), result, ATOM)
 
     def _texture(self, width: int, depth: int, constant: bool) -> _Value:
         path = f'"{self.texture_path()}"'

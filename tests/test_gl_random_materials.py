@@ -41,3 +41,18 @@ def _draw(gl: Any) -> MaterialRun:
 @given(text=materials())
 def test_random_materials_match_the_reference(dialect: str, text: str, gl: Any) -> None:
     check_material(text, _draw(gl), dialect, dialect)
+
+
+# What the property has found, kept as cases (each failed before its fix).
+FOUND = {
+    # A subnormal highlight times the float maximum: the GPU flushes the
+    # highlight to 0, and the reference now does too (it gave 0.0077).
+    "subnormal_highlight": "//\r\nmaterial A {\r\n\r\n    param lit: vec2 = (0)\r\n\r\n"
+    "    output { color = (0) specular = (3.4028235e38) normal = (lit) alpha = (0) }\r\n}\r\n",
+}
+
+
+@pytest.mark.parametrize("dialect", ["glsl400", "glsl300es"])
+@pytest.mark.parametrize("name", sorted(FOUND))
+def test_what_the_property_found(name: str, dialect: str, gl: Any) -> None:
+    check_material(FOUND[name], _draw(gl), dialect, dialect)

@@ -46,7 +46,7 @@ from matc.evaluate import apply
 from matc.ir import nodes
 from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS
-from matc.ir.types import FloatArray, promote_array
+from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, promote_array
 from matc.scene import UNSET
 
 BoolArray = npt.NDArray[np.bool_]
@@ -300,6 +300,9 @@ def blinn_phong(
         power = BY_NAME["power"].evaluate
         assert power is not None
         raised = r(power(n_dot_h, np.maximum(shininess, 0.0)))
+        # A highlight below the smallest normal float is 0, as the GPU flushes
+        # it (it matters only times a huge specular: 3.4e38 * 2e-41 is 0.008).
+        raised = np.where(raised < FLOAT32_MIN_NORMAL, 0.0, raised)
         highlight = np.where(n_dot_l > 0.0, raised, 0.0)
         terms = r(r(diffuse * n_dot_l) + r(specular * highlight))
         direct = r(r(diffuse_intensity * light) * terms)
