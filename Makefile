@@ -23,7 +23,9 @@ demo: $(SETUP)
 # tests the GL contexts stopped creating programs late in the run, and the wgsl
 # module's random materials stalled after the vulkan module's draws (each passes
 # alone; the shared state is not isolated yet: see the session note).
-WGPU_TESTS := tests/test_target_vulkan.py tests/test_target_wgsl.py tests/test_target_hlsl.py
+WGPU_TESTS := tests/test_target_vulkan.py tests/test_target_wgsl.py tests/test_target_hlsl.py \
+	tests/test_custom_functions_vulkan.py tests/test_custom_functions_wgsl.py \
+	tests/test_custom_functions_hlsl.py
 
 test: $(SETUP)
 	$(VENV)/bin/python -m pytest $(addprefix --ignore=,$(WGPU_TESTS))

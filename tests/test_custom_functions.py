@@ -366,6 +366,7 @@ def check_random_program(program: CustomProgram, libraries: bool, run: Any, targ
 
     with tempfile.TemporaryDirectory() as folder:
         for name, text in files.items():
+            Path(folder, name).parent.mkdir(parents=True, exist_ok=True)
             Path(folder, name).write_text(text)
         with chdir(folder):
             check_material(files["main.mat"], counted, target, dialect=_dialect(target))

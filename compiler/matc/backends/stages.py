@@ -24,8 +24,8 @@ from typing import ClassVar
 
 from matc import ir
 from matc.backends.expressions import PREC_ATOM, PREC_UNARY
-from matc.backends.function_scopes import Declared, FunctionScopes, function_section
-from matc.backends.functions import Function, plan_functions
+from matc.backends.function_scopes import FunctionScopes, function_section
+from matc.backends.functions import plan_functions
 from matc.backends.helpers import Helper, HelperUses
 from matc.backends.layout import Layout, Member
 from matc.backends.names import comment_text
@@ -302,17 +302,6 @@ class StageWriter(FunctionScopes[Value], ABC):
 
     def _local_line(self, name: str, width: int, text: str) -> str:
         return self._local(name, width, text)
-
-    def _output_line(self, name: str, width: int, text: str) -> str:
-        raise NotImplementedError  # TRANSITIONAL: until the wgsl and hlsl writers spell it
-
-    def _function(self, declared: Declared) -> list[str]:
-        raise NotImplementedError  # TRANSITIONAL
-
-    def _several(
-        self, name: str, args: list[str], function: Function, outputs: tuple[str, ...]
-    ) -> tuple[list[str], list[Value]]:
-        raise NotImplementedError  # TRANSITIONAL
 
     def _expression(self, node: ir.Node) -> Value:
         if node.op == ir.CONST:

@@ -66,15 +66,15 @@ def outputs(
         if wgsl_module:
             from matc.backends.wgsl.output import material_files  # only for --target wgsl
 
-            source = compilation.analysis.source
-            module = material_files(build.material, build.manifest, source, folder, __version__)
+            sources = compilation.analysis.sources  # an imported node's lines name its file
+            module = material_files(build.material, build.manifest, sources, folder, __version__)
             files.update(module)
             continue
         if hlsl_file:
             from matc.backends.hlsl.output import material_files as hlsl_files  # --target hlsl
 
-            source = compilation.analysis.source
-            files.update(hlsl_files(build.material, build.manifest, source, folder, __version__))
+            sources = compilation.analysis.sources
+            files.update(hlsl_files(build.material, build.manifest, sources, folder, __version__))
             continue
         files[os.path.join(folder, f"{name}.frag")] = build.shaders.fragment
         files[os.path.join(folder, f"{name}.vert")] = build.shaders.vertex

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 from matc import ir
 from matc.backends.expressions import PREC_ATOM, parenthesise
+from matc.backends.function_scopes import OutParameters
 from matc.backends.hlsl.helpers import RUNTIME, signature
 from matc.backends.hlsl.implementations import IMPLEMENTATIONS
 from matc.backends.hlsl.lighting import lighting_functions, lighting_helpers
@@ -43,7 +44,7 @@ from matc.backends.stages import (
     stage_structs,
 )
 from matc.ir.nodes import BY_NAME, operand_width, port_width
-from matc.syntax.source import Source
+from matc.syntax.source import Source, SourceMap, source_map
 
 __all__ = ["FRAGMENT_ENTRY", "VERTEX_ENTRY", "HlslOptions", "HlslShader", "generate"]
 
@@ -120,6 +121,8 @@ class HlslOptions:
     # Write an unlit material's colour as it is (all four components, no clamp):
     # node previews and tests of node values read the raw numbers.
     raw_output: bool = False
+    # Write a custom node used more than once as one function (off: every call inline).
+    functions: bool = True
 
 
 def packoffset(offset: int) -> str:
@@ -139,18 +142,28 @@ def plan_hlsl_interface(
 
 def generate(
     material: ir.TypedMaterial,
-    source: Source,
+    source: Source | SourceMap,
     version: str = "",
     options: HlslOptions = HlslOptions(),
 ) -> HlslShader:
-    interface, pairs = plan_hlsl_interface(material, source)
+    """The shader; `source` is the main file, or the program's files (the
+    line comments of an imported node's lines name its own file)."""
+    sources = source_map(source)
+    interface, pairs = plan_hlsl_interface(material, sources.main)
     layout = plan_layout(interface, pairs, hlsl_constant)
-    text = _Writer(material.ir, source, interface, layout, version, options.raw_output).write()
+    writer = _Writer(
+        material.ir, sources, interface, layout, version, options.raw_output, options.functions
+    )
+    text = writer.write()
     return HlslShader(text, interface, layout)
 
 
-class _Writer(StageWriter):
+class _Writer(OutParameters[Value], StageWriter):
     spelling = SPELLING
+    writes_functions = True  # several outputs: out parameters (OutParameters)
+
+    def _type(self, width: int) -> str:
+        return hlsl_type(width)
 
     # ---- declarations ----
 

@@ -9,11 +9,15 @@ from matc import ir
 from matc.backends.manifest import Manifest
 from matc.backends.wgsl.manifest import wgsl_manifest_data
 from matc.backends.wgsl.writer import generate
-from matc.syntax.source import Source
+from matc.syntax.source import Source, SourceMap
 
 
 def material_files(
-    material: ir.TypedMaterial, manifest: Manifest, source: Source, folder: str, version: str
+    material: ir.TypedMaterial,
+    manifest: Manifest,
+    source: Source | SourceMap,
+    folder: str,
+    version: str,
 ) -> dict[str, str]:
     module = generate(material, source, version)
     name = material.ir.name

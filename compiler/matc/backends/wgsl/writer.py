@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 from matc import ir
 from matc.backends.expressions import parenthesise
+from matc.backends.function_scopes import Declared
+from matc.backends.functions import Function
 from matc.backends.helpers import Helper
 from matc.backends.names import Namer, comment_text
 from matc.backends.renaming import rename_interface
@@ -45,7 +47,7 @@ from matc.backends.wgsl.lighting import lighting_functions, lighting_helpers
 from matc.backends.wgsl.literals import promote_wgsl, wgsl_constant, wgsl_float, wgsl_type
 from matc.backends.wgsl.names import WGSL_PREFIXES, WGSL_RESERVED
 from matc.ir.nodes import BY_NAME, operand_width, port_width
-from matc.syntax.source import Source
+from matc.syntax.source import Source, SourceMap, source_map
 
 __all__ = ["FRAGMENT_ENTRY", "VERTEX_ENTRY", "WgslModule", "WgslOptions", "generate"]
 
@@ -108,6 +110,8 @@ class WgslOptions:
     # Write an unlit material's colour as it is (all four components, no clamp):
     # node previews and tests of node values read the raw numbers.
     raw_output: bool = False
+    # Write a custom node used more than once as one function (off: every call inline).
+    functions: bool = True
 
 
 def plan_wgsl_interface(
@@ -122,18 +126,60 @@ def plan_wgsl_interface(
 
 def generate(
     material: ir.TypedMaterial,
-    source: Source,
+    source: Source | SourceMap,
     version: str = "",
     options: WgslOptions = WgslOptions(),
 ) -> WgslModule:
-    interface, pairs = plan_wgsl_interface(material, source)
+    """The module; `source` is the main file, or the program's files (the
+    line comments of an imported node's lines name its own file)."""
+    sources = source_map(source)
+    interface, pairs = plan_wgsl_interface(material, sources.main)
     layout = plan_layout(interface, pairs)
-    text = _Writer(material.ir, source, interface, layout, version, options.raw_output).write()
+    writer = _Writer(
+        material.ir, sources, interface, layout, version, options.raw_output, options.functions
+    )
+    text = writer.write()
     return WgslModule(text, interface, layout)
 
 
 class _Writer(StageWriter):
     spelling = SPELLING
+    writes_functions = True
+    result_structs = True  # several outputs: a struct returned
+
+    # ---- custom nodes' functions ----
+
+    def _output_line(self, name: str, width: int, text: str) -> str:
+        return self._local(name, width, text)  # gathered into the struct returned
+
+    def _function(self, declared: Declared) -> list[str]:
+        function = declared.function
+        params = ", ".join(
+            f"{p}: {wgsl_type(w)}"
+            for p, w in zip(declared.parameters, function.widths, strict=True)
+        )
+        if not declared.results:
+            result = wgsl_type(function.result_widths[0])
+            tail = f"    return {declared.returned};{declared.returned_at}"
+            return [f"fn {declared.name}({params}) -> {result} {{", *declared.body, tail, "}"]
+        outputs = list(zip(declared.results, function.result_widths, strict=True))
+        struct = declared.struct
+        return [
+            f"struct {struct} {{",
+            *(f"    {name}: {wgsl_type(width)}," for name, width in outputs),
+            "}",
+            f"fn {declared.name}({params}) -> {struct} {{",
+            *declared.body,
+            f"    return {struct}({', '.join(declared.results)});",
+            "}",
+        ]
+
+    def _several(
+        self, name: str, args: list[str], function: Function, outputs: tuple[str, ...]
+    ) -> tuple[list[str], list[Value]]:
+        local = self.names.allocate(f"{function.node}_outputs")
+        lines = [f"    let {local} = {name}({', '.join(args)});"]
+        return lines, [Value(f"{local}.{output}", PREC_ATOM) for output in outputs]
 
     # ---- declarations ----
 
