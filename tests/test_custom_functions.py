@@ -31,6 +31,8 @@ from strategies import CustomProgram, Expr, called_files, custom_programs
 
 from matc.backends.functions import plan_functions
 from matc.backends.glsl import GlslOptions, generate
+from matc.backends.hlsl import generate as generate_hlsl
+from matc.backends.wgsl import generate as generate_wgsl
 from matc.driver import CompileOptions, MaterialBuild, compile_source
 from matc.syntax.source import Source, SourceMap
 
@@ -308,8 +310,13 @@ def test_the_same_program_with_imports_in_two_orders_writes_the_same_shaders(
                 compilation = compile_source(Source("m.mat", text), CompileOptions(target=target))
                 shaders = compilation.builds[0].shaders
                 outputs.append((target, shaders.fragment, shaders.vertex))
-    assert outputs[:3] == outputs[3:]
+            lean, sources = compilation.builds[0].material, compilation.analysis.sources
+            outputs.append(("wgsl", generate_wgsl(lean, sources).text, ""))
+            outputs.append(("hlsl", generate_hlsl(lean, sources).text, ""))
+    assert outputs[:5] == outputs[5:]
     assert "vec3 twice(vec3 x) {" in outputs[0][1] and "vec3 halve(vec3 x) {" in outputs[0][1]
+    assert "fn twice(x: vec3f) -> vec3f {" in outputs[3][1]
+    assert "float3 halve(float3 x) {" in outputs[4][1]
 
 
 WAVE = """\
