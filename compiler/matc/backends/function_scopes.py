@@ -90,9 +90,10 @@ class FunctionScopes(ABC, Generic[V]):
     # ---- the walk ----
 
     def _walk(self, scope: int = MAIN, outputs: tuple[str, ...] = ()) -> None:
-        if not self.functions:
+        if not self.functions.groups:
+            values, write = self.values, self._node  # the common case: one scope
             for index, node in enumerate(self.m.nodes):
-                self.values[index] = self._node(index, node)
+                values[index] = write(index, node)
             return
         if scope == MAIN:
             self.scopes = _Names(self.names, self.plan, self.functions, self.result_structs)
@@ -106,9 +107,9 @@ class FunctionScopes(ABC, Generic[V]):
             else:
                 self.values[step.node] = self._node(step.node, nodes[step.node])
 
-    def _allocate(self, index: int, placement: Placement) -> str:
-        """A named node's name (a constant's was taken with the globals)."""
-        if placement.how is How.CONSTANT and self.functions:
+    def _constant_name(self, index: int, placement: Placement) -> str:
+        """A named constant's name (taken with the globals where there are functions)."""
+        if self.functions.groups:
             return self.scopes.constants[index]
         return self.names.allocate(placement.wanted)
 

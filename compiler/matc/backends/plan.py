@@ -32,6 +32,9 @@ class How(Enum):
     LOCAL = "local"
 
 
+NOWHERE = Source("", "")  # an inline node's file: it has no line comment
+
+
 class Placement(NamedTuple):
     """A NamedTuple, not a frozen dataclass: one is made per node, and a frozen
     dataclass's __init__ made placements a fifth of codegen at 10,000 nodes."""
@@ -39,7 +42,7 @@ class Placement(NamedTuple):
     how: How
     wanted: str  # the name to allocate ("" when INLINE)
     line: int  # the .mat line of the node (0 when INLINE)
-    file: Source | None = None  # the file that holds the node (None when INLINE)
+    file: Source = NOWHERE  # the file that holds the node (NOWHERE when INLINE)
 
 
 # Kinds written where they are read unless named: nothing to compute once.
@@ -63,8 +66,12 @@ _INLINE = Placement(How.INLINE, "", 0)
 def _placement(node: ir.Node, how: How, sources: SourceMap) -> Placement:
     if how is How.INLINE:  # no line of its own: no name and no comment to spell
         return _INLINE
+    wanted = node.name or f"{node.op}_value"
+    start = node.span.start
+    if start < IMPORTED_BASE:  # the main file's: located() without the call
+        return Placement(how, wanted, sources.main.line_col(start)[0], sources.main)
     file, line = located(sources, node.span)
-    return Placement(how, node.name or f"{node.op}_value", line, file)
+    return Placement(how, wanted, line, file)
 
 
 def _how(node: ir.Node, uses: int) -> How:

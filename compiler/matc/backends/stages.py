@@ -282,13 +282,14 @@ class StageWriter(FunctionScopes[Value], ABC):
         placement = self.plan[index]
         if placement.how is How.INLINE:
             return value
-        name = self._allocate(index, placement)
-        at = line_comment(placement.file or self.source, placement.line)
-        if placement.how is How.CONSTANT:
+        at = line_comment(placement.file, placement.line)
+        if placement.how is How.CONSTANT:  # its name is global
+            name = self._constant_name(index, placement)
             t = self.spelling.types[node.width]
             text = self.spelling.named_constant(name, t, value.text)
             self.constants.append(text + at)
             return Value(name, PREC_ATOM, True)
+        name = self.names.allocate(placement.wanted)  # a local of the scope being written
         self.body.append(self._local(name, node.width, value.text) + at)
         return Value(name, PREC_ATOM)
 

@@ -189,11 +189,12 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         placement = self.plan[index]
         if placement.how is How.INLINE:
             return text, precedence
-        name = self._allocate(index, placement)
-        at = line_comment(placement.file or self.source, placement.line)
-        if placement.how is How.CONSTANT:
+        at = line_comment(placement.file, placement.line)
+        if placement.how is How.CONSTANT:  # its name is global
+            name = self._constant_name(index, placement)
             self.constants.append(f"const {type_name(node.width)} {name} = {text};{at}")
-        else:
+        else:  # a local of the scope being written
+            name = self.names.allocate(placement.wanted)
             self.body.append(f"{self._local(node.width, name, text)}{at}")
         return name, PREC_ATOM
 
