@@ -185,6 +185,13 @@ def compile_case(
     return build, compilation.analysis.sources
 
 
+def compile_case_text(text: str) -> tuple[MaterialBuild, SourceMap]:
+    """A one-file material's one build and its files."""
+    compilation = compile_source(Source("m.mat", text))
+    assert compilation.ok, compilation.diagnostics
+    return compilation.builds[0], compilation.analysis.sources
+
+
 def build_case(
     folder: Path, case: str, target: str = "glsl400", optimise: bool = True
 ) -> MaterialBuild:
@@ -390,3 +397,33 @@ def _twice(program: CustomProgram) -> CustomProgram:
 
     color = Expr("op", "+", (program.color, halved(program.color)))
     return replace(program, color=color)
+
+
+# Node names a target reserves (GLSL's inverse(), WGSL's and HLSL's uniform
+# block), and bindings named as the nodes they call.
+CLASHES = """\
+node inverse(x: vec3) -> vec3 {
+    return 1 - x
+}
+
+node uniforms(x: vec3) -> vec3 {
+    texel = x * 0.5
+    return texel + x
+}
+
+material M {
+    param c1: vec3 = #336699
+    param c2: vec3 = #b38019
+    inverse = inverse(c1) + inverse(c2)
+    uniforms = uniforms(c1) * uniforms(c2 * 0.5)
+    output { color = inverse * uniforms }
+}
+"""
+
+
+def test_functions_are_named_apart_from_reserved_words_and_bindings(glslang: str) -> None:
+    shaders = compile_source(Source("m.mat", CLASHES)).builds[0].shaders
+    assert "vec3 inverse_(vec3 x) {" in shaders.fragment  # GLSL's built-in inverse()
+    assert "precise vec3 inverse_2 = inverse_(c1) + inverse_(c2);" in shaders.fragment
+    assert "precise vec3 uniforms_2 = uniforms(c1) * uniforms(" in shaders.fragment
+    assert glslang_errors(glslang, shaders.fragment, shaders.vertex) == ""

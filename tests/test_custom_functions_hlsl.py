@@ -16,10 +16,12 @@ from hypothesis import strategies as st
 from strategies import CustomProgram, custom_programs
 from test_custom_functions import (
     CASES,
+    CLASHES,
     check_case_against_reference,
     check_golden,
     check_random_program,
     compile_case,
+    compile_case_text,
 )
 from test_target_hlsl import HLSL
 
@@ -49,3 +51,9 @@ def test_random_programs_draw_the_reference_with_their_functions(
 ) -> None:
     """test_custom_functions' property on the hlsl target."""
     check_random_program(program, libraries, build_drawer(HLSL), "hlsl")
+
+
+def test_functions_are_named_apart_from_reserved_words_and_bindings() -> None:
+    build, sources = compile_case_text(CLASHES)
+    text = HLSL.generate(build.material, sources).text
+    assert HLSL.problems(text) == []

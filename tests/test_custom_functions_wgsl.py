@@ -15,10 +15,12 @@ from hypothesis import strategies as st
 from strategies import CustomProgram, custom_programs
 from test_custom_functions import (
     CASES,
+    CLASHES,
     check_case_against_reference,
     check_golden,
     check_random_program,
     compile_case,
+    compile_case_text,
 )
 from test_target_wgsl import WGSL
 
@@ -48,3 +50,10 @@ def test_random_programs_draw_the_reference_with_their_functions(
 ) -> None:
     """test_custom_functions' property on the wgsl target."""
     check_random_program(program, libraries, build_drawer(WGSL), "wgsl")
+
+
+def test_functions_are_named_apart_from_reserved_words_and_bindings() -> None:
+    build, sources = compile_case_text(CLASHES)
+    text = WGSL.generate(build.material, sources).text
+    assert "fn uniforms_(x: vec3f) -> vec3f {" in text  # the module's uniform block
+    assert WGSL.problems(text) == []
