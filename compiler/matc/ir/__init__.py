@@ -24,7 +24,7 @@ Printed by `dump()` in a stable text form for debugging and golden tests:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from matc.ir.kinds import CONST, PARAM, PROMOTE, SWIZZLE, TEXCOORD, TEXTURE, VECTORS, vector
 from matc.ir.types import TYPE_NAMES
@@ -84,20 +84,12 @@ def with_args(node: Node, args: tuple[int, ...]) -> Node:
 
 
 def with_name(node: Node, name: str) -> Node:
-    return Node(
-        node.op,
-        node.args,
-        node.width,
-        node.span,
-        name,
-        node.value,
-        node.attr,
-        node.arg_spans,
-        node.call,
-    )
+    return replace(node, name=name)
 
 
 def with_call(node: Node, call: int) -> Node:
+    """The node marked as made by a call's body (built directly: resolve marks
+    every node a call makes)."""
     return Node(
         node.op,
         node.args,

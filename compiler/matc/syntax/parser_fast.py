@@ -121,15 +121,19 @@ class _Parser:
         return ast.NodeDef(name, tuple(ports), result, tuple(outputs), statements, Span(start, end))
 
     def port(self) -> ast.Port:
+        name, kind, default, end = self.declaration()
+        return ast.Port(name, kind, default, Span(name.span.start, end))
+
+    def declaration(self) -> tuple[ast.Ident, ast.Ident, ast.Expr | None, int]:
+        """`name: type [= default]` (a param, a port): the parts and where it ends."""
         name = self.ident()
         self.take("COLON")
         kind = self.ident()
-        default = None
-        if self.peek() == "EQUAL":
-            self.take("EQUAL")
-            default = self.expr()
-        end = default.span.end if default is not None else kind.span.end
-        return ast.Port(name, kind, default, Span(name.span.start, end))
+        if self.peek() != "EQUAL":
+            return name, kind, None, kind.span.end
+        self.take("EQUAL")
+        default = self.expr()
+        return name, kind, default, default.span.end
 
     def node_output(self) -> ast.NodeOutput:
         name = self.ident()
@@ -173,14 +177,7 @@ class _Parser:
 
     def param(self) -> ast.Param:
         start = self.take("PARAM")[2]
-        name = self.ident()
-        self.take("COLON")
-        kind = self.ident()
-        default = None
-        if self.peek() == "EQUAL":
-            self.take("EQUAL")
-            default = self.expr()
-        end = default.span.end if default is not None else kind.span.end
+        name, kind, default, end = self.declaration()
         return ast.Param(name, kind, default, Span(start, end))
 
     def output(self) -> ast.Output:
