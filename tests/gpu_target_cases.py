@@ -8,12 +8,14 @@ own (Makefile). What the cases hold: every example's files match their goldens
 reference's within the GLSL path's tolerances (tests/test_reference.py), with
 a check that the comparison has teeth; the real vs_main feeds what the
 fragment harness feeds; the guarded nodes give their documented results at the
-edges (tests/test_node_edges_gpu.py) and on the grid of special values
+edges (tests/test_node_edges_gpu.py, length's in
+tests/test_node_edges_reduction.py) and on the grid of special values
 (tests/test_node_edges_property.py); the final colour is finite whatever the
-inputs; constants are computed in f32 at run time; reserved words are renamed;
-the rewrites lavapipe makes whatever the shader says are the documented ones;
-random materials give valid shaders and random chains the reference's class of
-value. What only one target has (its bindings, its syntax) stays in its module.
+inputs, and a constant normal draws the reference (numeric_chains); constants
+are computed in f32 at run time; reserved words are renamed; the rewrites
+lavapipe makes whatever the shader says are the documented ones; random
+materials give valid shaders and random chains the reference's class of value.
+What only one target has (its bindings, its syntax) stays in its module.
 """
 
 from __future__ import annotations
@@ -33,7 +35,13 @@ import pytest
 from conftest import example_files
 from fragment_harness import load_images, report_error
 from hypothesis import HealthCheck, event, given, settings
-from numeric_chains import chain_fragments, chains, check_chain_but_listed
+from numeric_chains import (
+    CONSTANT_NORMALS,
+    chain_fragments,
+    chains,
+    check_chain_but_listed,
+    check_material,
+)
 from strategies import materials
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _close, _node_material, apply_reference
 from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
@@ -41,6 +49,7 @@ from test_node_edges_property import _arity as property_arity
 from test_node_edges_property import _as_float32 as as_float32
 from test_node_edges_property import _node_material as property_material
 from test_node_edges_property import _specials as property_specials
+from test_node_edges_reduction import Lane, check_length_edges, lane_params, lanes_material
 from test_numerics_gpu import CANCEL, CHAIN, EXTREME_LERPS, U, _fragments
 from test_reference import MASK_BAND, TOLERANCE, random_fragments
 from wgsl_fragment_harness import pack_uniforms
@@ -329,6 +338,21 @@ class TargetCases:
                 single = value(self.target, scalar, dict(zip("abc", args, strict=False)))[0]
                 for got in (float(lanes[lane]), float(single), apply_reference(node, args)):
                     assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
+
+    def test_length_edges(self) -> None:
+        """tests/test_node_edges_reduction.py's length edges, four lanes a draw."""
+
+        def run(type_name: str, cases: Sequence[Lane]) -> list[float]:
+            passes = PassOptions(narrow=False)
+            shader, _ = focus(self.target, lanes_material("length", type_name), "v", passes)
+            lanes = value(self.target, shader, lane_params("length", cases))
+            return [float(v) for v in lanes[: len(cases)]]
+
+        check_length_edges(run)
+
+    @pytest.mark.parametrize("text", CONSTANT_NORMALS.values(), ids=CONSTANT_NORMALS)
+    def test_a_constant_normal_matches_the_reference(self, text: str) -> None:
+        check_material(text, build_drawer(self.target), self.target.name)
 
     @pytest.mark.parametrize("uniforms", EXTREMES, ids=lambda u: ",".join(u))
     def test_final_colour_is_always_finite(self, uniforms: dict[str, Any]) -> None:

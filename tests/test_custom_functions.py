@@ -3,8 +3,8 @@
 A node called more than once with the same optimised body is one function
 named after it with its `///` doc; a single call, or one whose body the
 optimiser merged with its surroundings, stays inline. The cases (CASES) are
-shared with the other targets' modules (test_custom_functions_<target>.py,
-each in a pytest process of its own). Here: the glsl400 and glsl300es goldens
+shared with the wgpu targets' modules (test_custom_functions_<target>.py,
+each in a pytest process of its own, through tests/custom_function_cases.py). Here: the glsl400 and glsl300es goldens
 (tests/golden/custom_*, tests/golden/glsl300es/custom_*, `pytest
 --update-golden` rewrites them), validated by glslangValidator and linked by
 Mesa, drawn by moderngl against the float64 reference at -O and -O0; the plan
@@ -185,9 +185,9 @@ def compile_case(
     return build, compilation.analysis.sources
 
 
-def compile_case_text(text: str) -> tuple[MaterialBuild, SourceMap]:
-    """A one-file material's one build and its files."""
-    compilation = compile_source(Source("m.mat", text))
+def compile_case_text(text: str, target: str = "glsl400") -> tuple[MaterialBuild, SourceMap]:
+    """A one-file material's one build for `target` and its files."""
+    compilation = compile_source(Source("m.mat", text), CompileOptions(target=target))
     assert compilation.ok, compilation.diagnostics
     return compilation.builds[0], compilation.analysis.sources
 

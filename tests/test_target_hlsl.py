@@ -20,7 +20,6 @@ import re
 import shutil
 import subprocess
 import tempfile
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -35,8 +34,6 @@ from gpu_target_cases import (
     TargetCases,
     build_command,
     build_drawer,
-    focus,
-    value,
     vertex_stage_values,
 )
 from hlsl_fragment_harness import (
@@ -47,9 +44,8 @@ from hlsl_fragment_harness import (
     validate_hlsl,
 )
 from hypothesis import HealthCheck, event, given, settings
-from numeric_chains import CONSTANT_NORMALS, check_material, constant_normal
+from numeric_chains import check_material, constant_normal
 from strategies import materials
-from test_node_edges_reduction import Lane, check_length_edges, lane_params, lanes_material
 from wgpu_harness import render_spirv
 from wgsl_fragment_harness import pack_uniforms
 
@@ -58,7 +54,6 @@ from matc.backends.hlsl.literals import hlsl_constant, hlsl_float
 from matc.backends.hlsl.manifest import hlsl_manifest_data
 from matc.backends.hlsl.names import HLSL_INTRINSICS, HLSL_KEYWORDS
 from matc.backends.wgsl import generate as generate_wgsl
-from matc.passes import PassOptions
 
 
 def _spirv_val(spv: bytes) -> str:
@@ -156,18 +151,6 @@ class TestHlsl(TargetCases):
     target = HLSL
 
 
-def test_length_edges_on_hlsl() -> None:
-    """tests/test_node_edges_reduction.py's length edges, four lanes a draw."""
-
-    def run(type_name: str, cases: Sequence[Lane]) -> list[float]:
-        passes = PassOptions(narrow=False)
-        shader, _ = focus(HLSL, lanes_material("length", type_name), "v", passes)
-        lanes = value(HLSL, shader, lane_params("length", cases))
-        return [float(v) for v in lanes[: len(cases)]]
-
-    check_length_edges(run)
-
-
 def test_the_cbuffer_has_the_wgsl_buffers_layout() -> None:
     """packoffset puts every member at the WGSL struct's offset: one buffer for both."""
     for _, build, source in EXAMPLES:
@@ -226,11 +209,6 @@ def test_build_writes_the_shader_and_its_manifest(tmp_path: Path) -> None:
 
 
 _draw = build_drawer(HLSL)
-
-
-@pytest.mark.parametrize("text", CONSTANT_NORMALS.values(), ids=CONSTANT_NORMALS)
-def test_a_constant_normal_matches_the_reference(text: str) -> None:
-    check_material(text, _draw, "hlsl")
 
 
 @settings(

@@ -78,11 +78,15 @@ ROW = 256  # points per row of the harness's image
 DECLARATION = re.compile(r"(layout\(location = \d+\) )?(precise )?(in|out) \w+ \w+;")
 
 
-@pytest.fixture(scope="module")
-def spirv_val() -> str:
+def spirv_val_tool() -> str:
     tool = shutil.which("spirv-val")
     assert tool, "spirv-val is missing: run scripts/setup.sh (Debian package spirv-tools)"
     return tool
+
+
+@pytest.fixture(scope="module")
+def spirv_val() -> str:
+    return spirv_val_tool()
 
 
 @pytest.fixture(scope="module")
@@ -747,7 +751,7 @@ def test_random_chains(text: str) -> None:
     event("a NaN the listed rules may lose (x - x, x * 0)" if listed else "compared strictly")
 
 
-def _draw(build: Any, fragments: Fragments, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+def draw_vulkan(build: Any, fragments: Fragments, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
     return run_fragments_vulkan(build.shaders, fragments, scene)
 
 
@@ -759,7 +763,7 @@ VULKAN_CONSTANT_NORMALS = {k: v for k, v in CONSTANT_NORMALS.items() if k != "a 
 
 @pytest.mark.parametrize("text", VULKAN_CONSTANT_NORMALS.values(), ids=VULKAN_CONSTANT_NORMALS)
 def test_a_constant_normal_matches_the_reference(text: str) -> None:
-    check_material(text, _draw, "vulkan", dialect="vulkan")
+    check_material(text, draw_vulkan, "vulkan", dialect="vulkan")
 
 
 @settings(
@@ -771,4 +775,4 @@ def test_random_materials_match_the_reference(text: str) -> None:
     and the kept mask are the float64 reference's within the GLSL path's tolerance,
     constant normals included (CONSTANT_NORMALS)."""
     event("a constant normal" if constant_normal(text) else "no constant normal")
-    check_material(text, _draw, "vulkan", dialect="vulkan")
+    check_material(text, draw_vulkan, "vulkan", dialect="vulkan")

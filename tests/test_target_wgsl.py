@@ -11,12 +11,10 @@ cases) and the final colour is finite whatever the inputs.
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pytest
 from gpu_target_cases import (
     ROOT,
     GpuTarget,
@@ -24,20 +22,16 @@ from gpu_target_cases import (
     TargetCases,
     build_command,
     build_drawer,
-    focus,
-    value,
 )
 from hypothesis import HealthCheck, event, given, settings
-from numeric_chains import CONSTANT_NORMALS, check_material, constant_normal
+from numeric_chains import check_material, constant_normal
 from strategies import materials
-from test_node_edges_reduction import Lane, check_length_edges, lane_params, lanes_material
 from wgpu_harness import render_wgsl, validate_wgsl
 from wgsl_fragment_harness import harness_source, pack_uniforms, run_wgsl_fragments
 
 from matc.backends.wgsl import WgslOptions, generate
 from matc.backends.wgsl.manifest import wgsl_manifest_data
 from matc.backends.wgsl.names import WGSL_KEYWORDS
-from matc.passes import PassOptions
 
 
 def _check_golden(text: str) -> None:
@@ -95,18 +89,6 @@ class TestWgsl(TargetCases):
     target = WGSL
 
 
-def test_length_edges_on_wgsl() -> None:
-    """tests/test_node_edges_reduction.py's length edges, four lanes a draw."""
-
-    def run(type_name: str, cases: Sequence[Lane]) -> list[float]:
-        passes = PassOptions(narrow=False)
-        module, _ = focus(WGSL, lanes_material("length", type_name), "v", passes)
-        lanes = value(WGSL, module, lane_params("length", cases))
-        return [float(v) for v in lanes[: len(cases)]]
-
-    check_length_edges(run)
-
-
 def test_build_writes_the_module_and_its_manifest(tmp_path: Path) -> None:
     build_command(WGSL, "-o", str(tmp_path), str(ROOT / "examples" / "basic.mat"))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["Stone.json", "Stone.wgsl"]
@@ -122,11 +104,6 @@ def test_build_writes_the_module_and_its_manifest(tmp_path: Path) -> None:
 
 
 _draw = build_drawer(WGSL)
-
-
-@pytest.mark.parametrize("text", CONSTANT_NORMALS.values(), ids=CONSTANT_NORMALS)
-def test_a_constant_normal_matches_the_reference(text: str) -> None:
-    check_material(text, _draw, "wgsl")
 
 
 @settings(
