@@ -11,10 +11,10 @@ fragment harness feeds; the guarded nodes give their documented results at the
 edges (tests/test_node_edges_gpu.py, length's in
 tests/test_node_edges_reduction.py) and on the grid of special values
 (tests/test_node_edges_property.py); the final colour is finite whatever the
-inputs, and a constant normal draws the reference (numeric_chains); constants
-are computed in f32 at run time; reserved words are renamed; the rewrites
-lavapipe makes whatever the shader says are the documented ones; random
-materials give valid shaders and random chains the reference's class of value.
+inputs; constants are computed in f32 at run time; reserved words are renamed;
+the rewrites lavapipe makes whatever the shader says are the documented ones;
+random materials give valid shaders and, as a constant normal does, draw the
+reference (numeric_chains); random chains give the reference's class of value.
 What only one target has (its bindings, its syntax) stays in its module.
 """
 
@@ -41,6 +41,7 @@ from numeric_chains import (
     chains,
     check_chain_but_listed,
     check_material,
+    constant_normal,
 )
 from strategies import materials
 from test_node_edges_gpu import EDGES, EXTREMES, LIT, _close, _node_material, apply_reference
@@ -352,6 +353,20 @@ class TargetCases:
 
     @pytest.mark.parametrize("text", CONSTANT_NORMALS.values(), ids=CONSTANT_NORMALS)
     def test_a_constant_normal_matches_the_reference(self, text: str) -> None:
+        check_material(text, build_drawer(self.target), self.target.name)
+
+    @settings(
+        max_examples=30,
+        deadline=None,
+        derandomize=True,
+        suppress_health_check=[HealthCheck.too_slow],
+    )
+    @given(text=materials())
+    def test_random_materials_match_the_reference(self, text: str) -> None:
+        """Every node at every width (tests/strategies.py), -O and -O0: the final colour
+        and the kept mask are the float64 reference's within the GLSL path's tolerance,
+        constant normals included (CONSTANT_NORMALS)."""
+        event("a constant normal" if constant_normal(text) else "no constant normal")
         check_material(text, build_drawer(self.target), self.target.name)
 
     @pytest.mark.parametrize("uniforms", EXTREMES, ids=lambda u: ",".join(u))

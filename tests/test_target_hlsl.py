@@ -33,7 +33,6 @@ from gpu_target_cases import (
     PointRenderer,
     TargetCases,
     build_command,
-    build_drawer,
     vertex_stage_values,
 )
 from hlsl_fragment_harness import (
@@ -43,9 +42,6 @@ from hlsl_fragment_harness import (
     run_hlsl_fragments,
     validate_hlsl,
 )
-from hypothesis import HealthCheck, event, given, settings
-from numeric_chains import check_material, constant_normal
-from strategies import materials
 from wgpu_harness import render_spirv
 from wgsl_fragment_harness import pack_uniforms
 
@@ -206,18 +202,3 @@ def test_build_writes_the_shader_and_its_manifest(tmp_path: Path) -> None:
     assert members["NormalMatrix"]["packoffset"] == "c8"
     assert members["LightDiffuseIntensity"]["packoffset"] == "c12.w"
     assert validate_hlsl((tmp_path / "Stone.hlsl").read_text()) == []
-
-
-_draw = build_drawer(HLSL)
-
-
-@settings(
-    max_examples=15, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
-)
-@given(text=materials())
-def test_random_materials_match_the_reference(text: str) -> None:
-    """Every node at every width (tests/strategies.py), -O and -O0: the final colour
-    and the kept mask are the float64 reference's within the GLSL path's tolerance,
-    constant normals included (CONSTANT_NORMALS)."""
-    event("a constant normal" if constant_normal(text) else "no constant normal")
-    check_material(text, _draw, "hlsl")

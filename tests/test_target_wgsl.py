@@ -21,11 +21,7 @@ from gpu_target_cases import (
     PointRenderer,
     TargetCases,
     build_command,
-    build_drawer,
 )
-from hypothesis import HealthCheck, event, given, settings
-from numeric_chains import check_material, constant_normal
-from strategies import materials
 from wgpu_harness import render_wgsl, validate_wgsl
 from wgsl_fragment_harness import harness_source, pack_uniforms, run_wgsl_fragments
 
@@ -101,18 +97,3 @@ def test_build_writes_the_module_and_its_manifest(tmp_path: Path) -> None:
     offsets = {m["name"]: m["offset"] for m in bindings["uniform_blocks"][0]["members"]}
     assert offsets["MVP"] == 0 and offsets["NormalMatrix"] == 128
     assert validate_wgsl((tmp_path / "Stone.wgsl").read_text()) == []
-
-
-_draw = build_drawer(WGSL)
-
-
-@settings(
-    max_examples=30, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
-)
-@given(text=materials())
-def test_random_materials_match_the_reference(text: str) -> None:
-    """Every node at every width (tests/strategies.py), -O and -O0: the final colour
-    and the kept mask are the float64 reference's within the GLSL path's tolerance,
-    constant normals included (CONSTANT_NORMALS)."""
-    event("a constant normal" if constant_normal(text) else "no constant normal")
-    check_material(text, _draw, "wgsl")
