@@ -1,0 +1,138 @@
+"""The MaterialX mapping: each MaterialX standard-library node name and what it
+is in `.mat` (a primitive or std node, with MaterialX's inputs named as that
+node's ports, or a language construct), and why the others are not covered.
+MaterialX import and export and the coverage measure
+(bench/materialx_coverage.py, docs/materialx-coverage.md) read it; nothing
+else spells a MaterialX name.
+
+A MaterialX node listed here is mapped by its entry. One that is not listed
+but shares its name with a matc node (a primitive or std node added later:
+`sin`) is mapped to it, unless `NOT_BY_POSITION` says why that would be wrong:
+input to port by name where the names are the same, else by position where
+MaterialX names its inputs as operands only (`in`, `in1`, `iny`), as the math
+nodes do. Any other node needs its entry here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+
+class Construct(Enum):
+    """The language's syntax that does a MaterialX node's work."""
+
+    SWIZZLE = "swizzle"  # `.x`, `.rgb`: separate2/3/4 (one output each), extract
+    CONSTRUCTOR = "vector constructor"  # vec3(a, b, c): combine2/3/4
+    CONVERSION = "promotion or swizzle"  # a float splats, vec3 -> vec4 pads alpha 1, .xy narrows
+    LITERAL = "a literal"  # a number, a vector, a #colour: constant
+
+
+@dataclass(frozen=True)
+class Name:
+    """One MaterialX node and its `.mat` counterpart."""
+
+    materialx: str
+    matc: str = ""  # a primitive's or std node's name; "" for a construct
+    ports: tuple[tuple[str, str], ...] = ()  # (MaterialX input, matc port)
+    construct: Construct | None = None
+    # Inputs `.mat` takes only at MaterialX's default (the node is then partly covered).
+    at_default: tuple[str, ...] = ()
+    # Uniform inputs the construct spells in its text (extract's index: `.y`).
+    spelled: tuple[str, ...] = ()
+
+
+def _same(materialx: str, matc: str, *ports: str) -> Name:
+    """A node whose inputs pair with the matc node's ports in order."""
+    names = ports[::2], ports[1::2]
+    return Name(materialx, matc, tuple(zip(*names, strict=True)))
+
+
+_COMPOSITE = ("mix",)  # compositing's blend amount: `.mat`'s blend nodes have none
+
+NAMES: tuple[Name, ...] = (
+    # math
+    _same("add", "add", "in1", "a", "in2", "b"),
+    _same("subtract", "subtract", "in1", "a", "in2", "b"),
+    _same("multiply", "multiply", "in1", "a", "in2", "b"),
+    _same("divide", "divide", "in1", "a", "in2", "b"),
+    _same("modulo", "mod", "in1", "x", "in2", "y"),
+    _same("power", "power", "in1", "x", "in2", "y"),
+    _same("absval", "abs", "in", "x"),
+    _same("ln", "log", "in", "x"),
+    _same("sqrt", "sqrt", "in", "x"),
+    _same("sign", "sign", "in", "x"),
+    _same("fract", "fract", "in", "x"),
+    _same("min", "min", "in1", "x", "in2", "y"),
+    _same("max", "max", "in1", "x", "in2", "y"),
+    _same("clamp", "clamp", "in", "x", "low", "min", "high", "max"),
+    _same("dotproduct", "dot", "in1", "a", "in2", "b"),
+    _same("magnitude", "length", "in", "x"),
+    # MaterialX's normalize of a zero vector is undefined; safe_normalize's is zero.
+    _same("normalize", "safe_normalize", "in", "v"),
+    # adjustment
+    _same(
+        "remap",
+        "remap",
+        *("in", "x", "inlow", "from_min", "inhigh", "from_max"),
+        *("outlow", "to_min", "outhigh", "to_max"),
+    ),
+    _same("smoothstep", "smoothstep", "in", "x", "low", "edge0", "high", "edge1"),
+    _same("contrast", "contrast", "in", "c", "amount", "amount", "pivot", "pivot"),
+    # compositing: MaterialX's bg is the base, fg the layer over it
+    _same("mix", "lerp", "bg", "x", "fg", "y", "mix", "t"),
+    _same("inside", "multiply", "in", "a", "mask", "b"),
+    Name("plus", "add", (("bg", "a"), ("fg", "b")), at_default=_COMPOSITE),
+    Name("minus", "subtract", (("bg", "a"), ("fg", "b")), at_default=_COMPOSITE),
+    Name("difference", "difference", (("bg", "a"), ("fg", "b")), at_default=_COMPOSITE),
+    Name("screen", "screen", (("bg", "a"), ("fg", "b")), at_default=_COMPOSITE),
+    # channel
+    Name("combine2", ports=(("in1", ""), ("in2", "")), construct=Construct.CONSTRUCTOR),
+    Name(
+        "combine3", ports=(("in1", ""), ("in2", ""), ("in3", "")), construct=Construct.CONSTRUCTOR
+    ),
+    Name(
+        "combine4",
+        ports=(("in1", ""), ("in2", ""), ("in3", ""), ("in4", "")),
+        construct=Construct.CONSTRUCTOR,
+    ),
+    Name("separate2", ports=(("in", ""),), construct=Construct.SWIZZLE),
+    Name("separate3", ports=(("in", ""),), construct=Construct.SWIZZLE),
+    Name("separate4", ports=(("in", ""),), construct=Construct.SWIZZLE),
+    Name("extract", ports=(("in", ""),), construct=Construct.SWIZZLE, spelled=("index",)),
+    Name("convert", ports=(("in", ""),), construct=Construct.CONVERSION),
+    # procedural
+    Name("constant", ports=(("value", ""),), construct=Construct.LITERAL),
+    # geometric and texture: `.mat` has one UV set and the texture node's defaults
+    Name("texcoord", "texcoord", at_default=("index",)),
+    Name(
+        "image",
+        "texture",
+        (("file", "file"), ("texcoord", "uv")),
+        at_default=(
+            "layer",
+            "default",
+            "uaddressmode",
+            "vaddressmode",
+            "filtertype",
+            "framerange",
+            "frameoffset",
+            "frameendaction",
+        ),
+    ),
+)
+
+BY_MATERIALX: dict[str, Name] = {n.materialx: n for n in NAMES}
+
+# Why a same-named matc node must not be paired with a MaterialX node by position.
+NOT_BY_POSITION: dict[str, str] = {
+    "saturate": "MaterialX's saturate is a colour saturation (std saturation), not clamp(x, 0, 1)",
+    "luminance": "std luminance has Rec. 709 weights; MaterialX's takes lumacoeffs "
+    "(ACEScg's by default) and gives a colour",
+    "rotate2d": "MaterialX's angle is in degrees",
+    "place2d": "MaterialX's rotate is in degrees and its operationorder an integer",
+    "rotate3d": "MaterialX's angle is in degrees",
+    "invert": "MaterialX's invert is amount - in",
+    "dot": "MaterialX's dot passes its input through (a graph's organisation), "
+    "not the dot product (its dotproduct)",
+}
