@@ -14,6 +14,7 @@ import pytest
 from conftest import EXAMPLES
 
 from matc.cli import main
+from matc.imports import std_directory
 
 BROKEN = "material Broken {\n    x = nope\n    output { color = x }\n}\n"
 
@@ -110,12 +111,16 @@ def test_depfile_lists_the_mat_file_and_textures(workdir: Path) -> None:
     rule = (workdir / "out" / "basic.d").read_text().splitlines()[0]
     targets, prerequisites = rule.split(": ")
     assert targets.split() == ["out/Stone.frag", "out/Stone.json", "out/Stone.vert"]
-    assert prerequisites.split() == [
-        "basic.mat",
-        "textures/stone_diffuse.png",
-        "textures/stone_normal.png",
-        "textures/stone_specular.png",
-    ]
+    imported = [os.path.join(std_directory(), name) for name in ("normal.mat", "math.mat")]
+    assert prerequisites.split() == sorted(
+        [
+            "basic.mat",
+            *imported,  # basic.mat imports std/normal.mat, which imports std/math.mat
+            "textures/stone_diffuse.png",
+            "textures/stone_normal.png",
+            "textures/stone_specular.png",
+        ]
+    )
     assert main(["build", "basic.mat", "-o", "out", "-MD"]) == 0
     assert (workdir / "out" / "basic.d").read_text().startswith("out/Stone.frag out/Stone.json")
     assert main(["build", "basic.mat", "-o", "out", "-MD", "-MT", "stamp"]) == 0
@@ -148,12 +153,16 @@ def test_make_rebuilds_only_what_a_texture_touches(workdir: Path) -> None:
     assert matc, "the matc console script is not installed beside the interpreter"
     make = ["make", "-s", f"MATC={matc}"]
     subprocess.run(make, check=True, capture_output=True)
+    # Sources long ago; outputs later, and after the std/ files examples import
+    # (the package's, not copied); then the texture, still in the past.
+    newest = max(p.stat().st_mtime for p in Path(std_directory()).glob("*.mat"))
     now = time.time()
-    for path in workdir.rglob("*"):  # sources long ago, outputs a while ago
-        stamp = now - (50 if path.parent.name == "build" else 100)
+    outputs, texture = newest + (now - newest) / 3, newest + 2 * (now - newest) / 3
+    for path in workdir.rglob("*"):
+        stamp = outputs if path.parent.name == "build" else outputs - 100
         os.utime(path, (stamp, stamp))
     before = _mtimes(workdir / "build")
-    os.utime(workdir / "textures" / "mask.png", (now - 10, now - 10))
+    os.utime(workdir / "textures" / "mask.png", (texture, texture))
     done = subprocess.run([*make, "--debug=b"], check=True, capture_output=True, text=True)
     after = _mtimes(workdir / "build")
     changed = sorted(name for name in after if after[name] != before.get(name))

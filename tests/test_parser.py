@@ -9,6 +9,7 @@ from conftest import example_files
 from hypothesis import given, settings
 from strategies import materials, mutated
 
+from matc import ir
 from matc.driver import analyse, compile_source
 from matc.syntax import tree as ast
 from matc.syntax.lexer import lex
@@ -114,10 +115,26 @@ def test_ir_prints_back_to_text_that_compiles_the_same() -> None:
         first = compile_source(source)
         assert first.ok
         texts = [format_material(ir_to_syntax(m)) for m in first.analysis.checked]
-        second = compile_source(Source(source.path, "\n".join(texts)))
+        imports = "".join(f'import "{i.path.value}"\n' for i in first.analysis.tree.imports)
+        second = compile_source(Source(source.path, imports + "\n".join(texts)))
         assert second.ok, [d.message for d in second.diagnostics]
         for a, b in zip(first.builds, second.builds, strict=True):
-            assert _code(a.shaders.fragment) == _code(b.shaders.fragment)
+            if a.material.ir.calls:
+                # Calls print inlined, so their bodies' names become the
+                # material's (renamed where they clash): the same computation.
+                assert _terms(a.material) == _terms(b.material)
+            else:
+                assert _code(a.shaders.fragment) == _code(b.shaders.fragment)
+
+
+def _terms(material: ir.TypedMaterial) -> dict[str, object]:
+    """What each output computes, as a term (op, width, value, attribute,
+    argument terms): no names, spans, call marks or order."""
+    terms: list[object] = []
+    for node in material.ir.nodes:
+        args = tuple(terms[a] for a in node.args)
+        terms.append((node.op, node.width, node.value, node.attr, args))
+    return {field: terms[node] for field, node in material.ir.outputs}
 
 
 def _code(glsl: str) -> list[str]:

@@ -13,6 +13,9 @@ uniform vec3 LightColor = vec3(1.0);  // the light's colour
 uniform float LightDiffuseIntensity = 1.0;  // scales the diffuse and specular terms
 uniform float LightAmbientIntensity = 0.2;  // scales the ambient term
 
+// ---- Material parameters ----
+uniform float bumpiness = 1.5;  // param bumpiness, line 7
+
 // ---- Textures ----
 uniform sampler2D stone_diffuse_tex;  // unit 0: textures/stone_diffuse.png
 uniform sampler2D stone_specular_tex;  // unit 1: textures/stone_specular.png
@@ -21,6 +24,17 @@ uniform sampler2D stone_normal_tex;  // unit 2: textures/stone_normal.png
 layout(location = 0) precise out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
+// a / b, and 0 where b is 0 (GLSL leaves x / 0 undefined)
+vec3 matc_divide(vec3 a, vec3 b) {
+    return mix(a / b, vec3(0.0), equal(b, vec3(0.0)));
+}
+// sqrt(dot(x, x)) without overflow or underflow in the squares
+float matc_length(vec3 x) {
+    float d = dot(x, x);  // inf or NaN where a component is
+    if (d > 1.0e+38) return length(x * 8.271806e-25) * 1.2089258e+24;
+    if (d < 1.0e-30) return length(x * 1.2089258e+24) * 8.271806e-25;
+    return sqrt(d);
+}
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
 float matc_power(float x, float y) {
     float at_zero = mix(0.0, 1.0, y == 0.0);
@@ -67,11 +81,13 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 }
 
 void main() {
-    precise vec4 diffuse = texture(stone_diffuse_tex, TexCoord);  // basic.mat:4
-    precise vec4 shine = texture(stone_specular_tex, TexCoord);  // basic.mat:5
-    precise vec4 bumps = texture(stone_normal_tex, TexCoord);  // basic.mat:6
+    precise vec4 diffuse = texture(stone_diffuse_tex, TexCoord);  // basic.mat:9
+    precise vec4 shine = texture(stone_specular_tex, TexCoord);  // basic.mat:10
+    precise vec4 bumps = texture(stone_normal_tex, TexCoord);  // basic.mat:11
+    precise vec3 n = bumps.rgb * 2.0 - 1.0;  // normal.mat:11
+    precise vec3 vec3_value = vec3(n.xy * bumpiness, n.z);  // normal.mat:24
     // Main node
-    precise vec3 surface_normal = matc_unpack_normal(bumps.rgb);
+    precise vec3 surface_normal = matc_unpack_normal(matc_divide(vec3_value, vec3(matc_length(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5);
     precise vec3 light_dir = matc_normalize_or(LightDirStaticTan, surface_normal);
     precise vec3 view_dir = matc_normalize_or(ViewDirTan, surface_normal);
     precise vec3 lit = blinn_phong(diffuse.rgb, shine.rgb, 48.0, surface_normal, light_dir, view_dir);

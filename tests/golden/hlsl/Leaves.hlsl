@@ -48,6 +48,16 @@ bool3 matc_isnan(float3 x) {
 bool4 matc_isnan(float4 x) {
     return (asuint(x) & 0x7fffffffu) > 0x7f800000u;
 }
+// x * (1 - t) + y * t (not HLSL's lerp, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
+float3 matc_lerp(float3 x, float3 y, float3 t) {
+    float3 a = x * (float3(1.0, 1.0, 1.0) - t);
+    float3 b = y * t;
+    bool3 huge = (bool3)((float3)(abs(a) > float3(1.0e+38, 1.0e+38, 1.0e+38)) + (float3)(abs(b) > float3(1.0e+38, 1.0e+38, 1.0e+38)));  // a NaN term is never huge
+    if (!any(huge)) { return a + b; }  // the common case: nothing more to do
+    float3 scaled = (x * 5.421011e-20 * (float3(1.0, 1.0, 1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
+    scaled = matc_isnan(scaled) ? x + t * (y - x) : scaled;
+    return huge ? scaled : a + b;
+}
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0 (HLSL's pow is undefined there)
 float matc_power(float x, float y) {
     float at_zero = (y == 0.0) ? 1.0 : 0.0;
@@ -98,14 +108,14 @@ Varyings vs_main(VertexInput attributes) {
 }
 
 float4 fs_main(Varyings varyings) : SV_Target0 {
-    float4 leaf = leaf_diffuse_tex.Sample(leaf_diffuse_sampler, varyings.TexCoord);  // alpha_clip.mat:6
-    float4 coverage = leaf_alpha_tex.Sample(leaf_alpha_sampler, varyings.TexCoord);  // alpha_clip.mat:7
+    float4 leaf = leaf_diffuse_tex.Sample(leaf_diffuse_sampler, varyings.TexCoord);  // alpha_clip.mat:9
+    float4 coverage = leaf_alpha_tex.Sample(leaf_alpha_sampler, varyings.TexCoord);  // alpha_clip.mat:10
     // Main node
     float surface_alpha = coverage.r;
     if (surface_alpha < 0.5) { discard; }
     float3 surface_normal = matc_normalize_or(varyings.Normal, float3(0.0, 0.0, 1.0));
     float3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
     float3 view_dir = matc_normalize_or(varyings.ViewDir, surface_normal);
-    float3 lit = blinn_phong(leaf.rgb, ((float3)0.15), 12.0, surface_normal, light_dir, view_dir);
+    float3 lit = blinn_phong(matc_lerp(((float3)dot(leaf.rgb, float3(0.2126, 0.7152, 0.0722))), leaf.rgb, ((float3)1.3)), ((float3)0.15), 12.0, surface_normal, light_dir, view_dir);
     return matc_saturate(float4(lit, 1.0 - (float)(surface_alpha < 0.5)));
 }

@@ -12,6 +12,7 @@ cbuffer Uniforms : register(b0) {
     float3 LightColor : packoffset(c12);  // offset 192, default float3(1.0, 1.0, 1.0): the light's colour
     float LightDiffuseIntensity : packoffset(c12.w);  // offset 204, default 1.0: scales the diffuse and specular terms
     float LightAmbientIntensity : packoffset(c13);  // offset 208, default 0.2: scales the ambient term
+    float bumpiness : packoffset(c13.y);  // offset 212, default 1.5: param bumpiness, line 7
 };
 
 // ---- Textures: each a Texture2D and its SamplerState ----
@@ -39,6 +40,10 @@ struct Varyings {
 };
 
 // ---- Guarded math: defined results where HLSL leaves them undefined ----
+// a / b, and 0 where b is 0 (HLSL leaves x / 0 to the hardware)
+float3 matc_divide(float3 a, float3 b) {
+    return (b == float3(0.0, 0.0, 0.0)) ? float3(0.0, 0.0, 0.0) : a / b;
+}
 // whether x is NaN, from its bits (not isnan, which fast math may fold to false)
 bool matc_isnan(float x) {
     return (asuint(x) & 0x7fffffffu) > 0x7f800000u;
@@ -50,6 +55,13 @@ bool3 matc_isnan(float3 x) {
 // whether x is NaN, from its bits (not isnan, which fast math may fold to false)
 bool4 matc_isnan(float4 x) {
     return (asuint(x) & 0x7fffffffu) > 0x7f800000u;
+}
+// sqrt(dot(x, x)) without overflow or underflow in the squares
+float matc_length(float3 x) {
+    float d = dot(x, x);  // inf or NaN where a component is
+    if (d > 1.0e+38) { return length(x * 8.271806e-25) * 1.2089258e+24; }
+    if (d < 1.0e-30) { return length(x * 1.2089258e+24) * 8.271806e-25; }
+    return sqrt(d);
 }
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0 (HLSL's pow is undefined there)
 float matc_power(float x, float y) {
@@ -115,11 +127,13 @@ Varyings vs_main(VertexInput attributes) {
 }
 
 float4 fs_main(Varyings varyings) : SV_Target0 {
-    float4 diffuse = stone_diffuse_tex.Sample(stone_diffuse_sampler, varyings.TexCoord);  // basic.mat:4
-    float4 shine = stone_specular_tex.Sample(stone_specular_sampler, varyings.TexCoord);  // basic.mat:5
-    float4 bumps = stone_normal_tex.Sample(stone_normal_sampler, varyings.TexCoord);  // basic.mat:6
+    float4 diffuse = stone_diffuse_tex.Sample(stone_diffuse_sampler, varyings.TexCoord);  // basic.mat:9
+    float4 shine = stone_specular_tex.Sample(stone_specular_sampler, varyings.TexCoord);  // basic.mat:10
+    float4 bumps = stone_normal_tex.Sample(stone_normal_sampler, varyings.TexCoord);  // basic.mat:11
+    float3 n = bumps.rgb * 2.0 - 1.0;  // basic.mat:20
+    float3 vec3_value = float3(n.xy * bumpiness, n.z);  // basic.mat:20
     // Main node
-    float3 surface_normal = matc_unpack_normal(bumps.rgb);
+    float3 surface_normal = matc_unpack_normal(matc_divide(vec3_value, ((float3)matc_length(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5);
     float3 light_dir = matc_normalize_or(varyings.LightDirStaticTan, surface_normal);
     float3 view_dir = matc_normalize_or(varyings.ViewDirTan, surface_normal);
     float3 lit = blinn_phong(diffuse.rgb, shine.rgb, 48.0, surface_normal, light_dir, view_dir);

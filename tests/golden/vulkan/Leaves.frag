@@ -25,6 +25,16 @@ layout(set = 0, binding = 5) uniform sampler matc_sampler1;  // leaf_alpha_tex's
 layout(location = 0) precise out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
+// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
+vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
+    vec3 a = x * (vec3(1.0) - t);
+    vec3 b = y * t;
+    bvec3 huge = bvec3(vec3(greaterThan(abs(a), vec3(1.0e+38))) + vec3(greaterThan(abs(b), vec3(1.0e+38))));
+    if (!any(huge)) return a + b;  // the common case: nothing more to do
+    vec3 scaled = (x * 5.421011e-20 * (vec3(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
+    scaled = mix(scaled, x + t * (y - x), isnan(scaled));
+    return mix(a + b, scaled, huge);
+}
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0
 float matc_power(float x, float y) {
     float at_zero = mix(0.0, 1.0, y == 0.0);
@@ -62,14 +72,14 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 }
 
 void main() {
-    precise vec4 leaf = texture(sampler2D(leaf_diffuse_tex, matc_sampler0), TexCoord);  // alpha_clip.mat:6
-    precise vec4 coverage = texture(sampler2D(leaf_alpha_tex, matc_sampler1), TexCoord);  // alpha_clip.mat:7
+    precise vec4 leaf = texture(sampler2D(leaf_diffuse_tex, matc_sampler0), TexCoord);  // alpha_clip.mat:9
+    precise vec4 coverage = texture(sampler2D(leaf_alpha_tex, matc_sampler1), TexCoord);  // alpha_clip.mat:10
     // Main node
     precise float surface_alpha = coverage.r;
     if (surface_alpha < 0.5) discard;
     precise vec3 surface_normal = matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0));
     precise vec3 light_dir = matc_normalize_or(LightDirStatic, surface_normal);
     precise vec3 view_dir = matc_normalize_or(ViewDir, surface_normal);
-    precise vec3 lit = blinn_phong(leaf.rgb, vec3(0.15), 12.0, surface_normal, light_dir, view_dir);
+    precise vec3 lit = blinn_phong(matc_lerp(vec3(dot(leaf.rgb, vec3(0.2126, 0.7152, 0.0722))), leaf.rgb, vec3(1.3)), vec3(0.15), 12.0, surface_normal, light_dir, view_dir);
     FragColor = matc_saturate(vec4(lit, 1.0 - float(surface_alpha < 0.5)));
 }

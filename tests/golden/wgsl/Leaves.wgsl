@@ -49,6 +49,16 @@ fn matc_isnan_vec3f(x: vec3f) -> vec3<bool> {
 fn matc_isnan_vec4f(x: vec4f) -> vec4<bool> {
     return (bitcast<vec4u>(x) & vec4u(0x7fffffffu)) > vec4u(0x7f800000u);
 }
+// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
+fn matc_lerp_vec3f(x: vec3f, y: vec3f, t: vec3f) -> vec3f {
+    let a = x * (vec3f(1.0) - t);
+    let b = y * t;
+    let huge = (abs(a) > vec3f(1.0e+38)) | (abs(b) > vec3f(1.0e+38));  // a NaN term is never huge
+    if (!any(huge)) { return a + b; }  // the common case: nothing more to do
+    var scaled = (x * 5.421011e-20 * (vec3f(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
+    scaled = select(scaled, x + t * (y - x), matc_isnan_vec3f(scaled));
+    return select(a + b, scaled, huge);
+}
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0 (WGSL's pow is undefined there)
 fn matc_power_f32(x: f32, y: f32) -> f32 {
     let at_zero = select(0.0, 1.0, y == 0.0);
@@ -100,14 +110,14 @@ fn vs_main(attributes: VertexInput) -> Varyings {
 
 @fragment
 fn fs_main(varyings: Varyings) -> @location(0) vec4f {
-    let leaf: vec4f = textureSample(leaf_diffuse_tex, leaf_diffuse_sampler, varyings.TexCoord);  // alpha_clip.mat:6
-    let coverage: vec4f = textureSample(leaf_alpha_tex, leaf_alpha_sampler, varyings.TexCoord);  // alpha_clip.mat:7
+    let leaf: vec4f = textureSample(leaf_diffuse_tex, leaf_diffuse_sampler, varyings.TexCoord);  // alpha_clip.mat:9
+    let coverage: vec4f = textureSample(leaf_alpha_tex, leaf_alpha_sampler, varyings.TexCoord);  // alpha_clip.mat:10
     // Main node
     let surface_alpha: f32 = coverage.r;
     if (surface_alpha < 0.5) { discard; }
     let surface_normal: vec3f = matc_normalize_or(varyings.Normal, vec3f(0.0, 0.0, 1.0));
     let light_dir: vec3f = matc_normalize_or(uniforms.LightDirStatic, surface_normal);
     let view_dir: vec3f = matc_normalize_or(varyings.ViewDir, surface_normal);
-    let lit: vec3f = blinn_phong(leaf.rgb, vec3f(0.15), 12.0, surface_normal, light_dir, view_dir);
+    let lit: vec3f = blinn_phong(matc_lerp_vec3f(vec3f(dot(leaf.rgb, vec3f(0.2126, 0.7152, 0.0722))), leaf.rgb, vec3f(1.3)), vec3f(0.15), 12.0, surface_normal, light_dir, view_dir);
     return matc_saturate(vec4f(lit, 1.0 - f32(surface_alpha < 0.5)));
 }

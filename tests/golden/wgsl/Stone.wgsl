@@ -12,6 +12,7 @@ struct Uniforms {
     LightColor: vec3f,  // offset 192, default vec3f(1.0): the light's colour
     LightDiffuseIntensity: f32,  // offset 204, default 1.0: scales the diffuse and specular terms
     LightAmbientIntensity: f32,  // offset 208, default 0.2: scales the ambient term
+    bumpiness: f32,  // offset 212, default 1.5: param bumpiness, line 7
 }
 @group(0) @binding(0) var<uniform> uniforms: Uniforms;
 
@@ -40,6 +41,10 @@ struct Varyings {
 }
 
 // ---- Guarded math: defined results where WGSL leaves them undefined ----
+// a / b, and 0 where b is 0 (WGSL leaves x / 0 indeterminate)
+fn matc_divide_vec3f(a: vec3f, b: vec3f) -> vec3f {
+    return select(a / b, vec3f(0.0), b == vec3f(0.0));
+}
 // whether x is NaN, from its bits (WGSL has no isnan)
 fn matc_isnan_f32(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
@@ -51,6 +56,13 @@ fn matc_isnan_vec3f(x: vec3f) -> vec3<bool> {
 // whether x is NaN, from its bits (WGSL has no isnan)
 fn matc_isnan_vec4f(x: vec4f) -> vec4<bool> {
     return (bitcast<vec4u>(x) & vec4u(0x7fffffffu)) > vec4u(0x7f800000u);
+}
+// sqrt(dot(x, x)) without overflow or underflow in the squares
+fn matc_length_vec3f(x: vec3f) -> f32 {
+    let d = dot(x, x);  // inf or NaN where a component is
+    if (d > 1.0e+38) { return length(x * 8.271806e-25) * 1.2089258e+24; }
+    if (d < 1.0e-30) { return length(x * 1.2089258e+24) * 8.271806e-25; }
+    return sqrt(d);
 }
 // pow(x, y) for x > 0; for x <= 0: 1 where y is 0, else 0 (WGSL's pow is undefined there)
 fn matc_power_f32(x: f32, y: f32) -> f32 {
@@ -116,11 +128,13 @@ fn vs_main(attributes: VertexInput) -> Varyings {
 
 @fragment
 fn fs_main(varyings: Varyings) -> @location(0) vec4f {
-    let diffuse: vec4f = textureSample(stone_diffuse_tex, stone_diffuse_sampler, varyings.TexCoord);  // basic.mat:4
-    let shine: vec4f = textureSample(stone_specular_tex, stone_specular_sampler, varyings.TexCoord);  // basic.mat:5
-    let bumps: vec4f = textureSample(stone_normal_tex, stone_normal_sampler, varyings.TexCoord);  // basic.mat:6
+    let diffuse: vec4f = textureSample(stone_diffuse_tex, stone_diffuse_sampler, varyings.TexCoord);  // basic.mat:9
+    let shine: vec4f = textureSample(stone_specular_tex, stone_specular_sampler, varyings.TexCoord);  // basic.mat:10
+    let bumps: vec4f = textureSample(stone_normal_tex, stone_normal_sampler, varyings.TexCoord);  // basic.mat:11
+    let n: vec3f = bumps.rgb * 2.0 - 1.0;  // basic.mat:20
+    let vec3_value: vec3f = vec3f(n.xy * uniforms.bumpiness, n.z);  // basic.mat:20
     // Main node
-    let surface_normal: vec3f = matc_unpack_normal(bumps.rgb);
+    let surface_normal: vec3f = matc_unpack_normal(matc_divide_vec3f(vec3_value, vec3f(matc_length_vec3f(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5);
     let light_dir: vec3f = matc_normalize_or(varyings.LightDirStaticTan, surface_normal);
     let view_dir: vec3f = matc_normalize_or(varyings.ViewDirTan, surface_normal);
     let lit: vec3f = blinn_phong(diffuse.rgb, shine.rgb, 48.0, surface_normal, light_dir, view_dir);
