@@ -160,7 +160,12 @@ def test_build_writes_spirv_that_spirv_val_accepts(tmp_path: Path, spirv_val: st
     spirv_dis = shutil.which("spirv-dis")
     assert spirv_dis, "spirv-dis is missing: run scripts/setup.sh (Debian package spirv-tools)"
     manifests = sorted(tmp_path.glob("*.json"))
-    assert len(manifests) == 8
+    materials = {
+        m.name
+        for path in example_files()
+        for m in analyse(Source(str(path), path.read_text())).checked
+    }
+    assert {m.stem for m in manifests} == materials
     for manifest in manifests:
         data = json.loads(manifest.read_text())
         assert data["shaders"]["glsl_version"] == 450
