@@ -249,7 +249,7 @@ class _Name:
 class _Gen:
     draw: st.DrawFn
     constant_only: bool
-    safe_numbers: bool = False  # only moderate literals and no power: cannot overflow
+    safe_numbers: bool = False  # only moderate literals, no power, exp, exp2: cannot overflow
     names: list[_Name] = field(default_factory=list)
     # When a list: every literal becomes a param with that default (its statement
     # goes here), so the GLSL compiler knows no value and can fold nothing away.
@@ -388,14 +388,18 @@ class _Gen:
 
     def _unary(self, width: int, depth: int, constant: bool) -> _Value:
         arg = self.expr(width, depth, constant)
-        node = self.pick(("negate", "negate", "sqrt", "log", "sign", "abs", "fract"))
+        nodes = ["negate", "negate", "sqrt", "log", "sign", "abs", "fract", "log2"]
+        nodes += ["floor", "ceil", "trunc", "round"]
+        if not self.safe_numbers:
+            nodes += ["exp", "exp2"]  # exp(88.8) overflows
+        node = self.pick(nodes)
         if node == "negate" and self.coin(0.7):
             operand = arg.text if arg.prec >= UNARY else f"({arg.text})"
             return _Value("-" + operand, width, UNARY)
         return _Value(self.call(node, [("x", arg.text)], 1), width, ATOM)
 
     def _binary(self, width: int, depth: int, constant: bool) -> _Value:
-        nodes = ["add", "subtract", "multiply", "divide", "min", "max", "mod"]
+        nodes = ["add", "subtract", "multiply", "divide", "min", "max", "mod", "step"]
         if not self.safe_numbers:
             nodes.append("power")
         node = self.pick(nodes)
@@ -409,7 +413,7 @@ class _Gen:
             rhs = right.text if right.prec > prec else f"({right.text})"
             space = " " if self.coin(0.9) else ""
             return _Value(f"{lhs}{space}{symbol}{space}{rhs}", width, prec)
-        ports = ("a", "b") if node in operators else ("x", "y")
+        ports = ("a", "b") if node in operators else PORTS_DRAWN[node]
         return _Value(
             self.call(node, [(ports[0], left.text), (ports[1], right.text)], 2), width, ATOM
         )
@@ -547,7 +551,7 @@ class _Gen:
 # table by test_generator_covers_the_language (a new node or field fails it).
 NODES_DRAWN = frozenset(
     """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
-    dot length texture texcoord vec2 vec3 vec4""".split()
+    dot length texture texcoord vec2 vec3 vec4 floor ceil trunc round step exp exp2 log2""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
@@ -555,7 +559,8 @@ PORTS_DRAWN = {
     "fract": ("x",), "dot": ("a", "b"), "length": ("x",),
     "power": ("x", "y"), "min": ("x", "y"), "max": ("x", "y"), "mod": ("x", "y"),
     "clamp": ("x", "min", "max"), "lerp": ("x", "y", "t"), "texture": ("file", "uv"),
-    "texcoord": (),
+    "texcoord": (), "floor": ("x",), "ceil": ("x",), "trunc": ("x",), "round": ("x",),
+    "step": ("edge", "x"), "exp": ("x",), "exp2": ("x",), "log2": ("x",),
 }  # fmt: skip
 BLENDS_DRAWN = ("opaque", "masked", "translucent")
 SHADING_FIELDS = {

@@ -71,6 +71,42 @@ EDGES: list[tuple[str, tuple[float, ...], float]] = [
     ("add", (1e30, 1e30), 2e30),
     ("subtract", (1.0, 3.0), -2.0),
     ("multiply", (1e30, 1e30), math.inf),  # overflow is IEEE's
+    ("floor", (-0.5,), -1.0),
+    ("floor", (2.0,), 2.0),
+    ("floor", (-math.inf,), -math.inf),
+    ("floor", (8388609.0,), 8388609.0),  # past 2^23: already an integer
+    ("ceil", (0.25,), 1.0),
+    ("ceil", (-1.5,), -1.0),
+    ("ceil", (math.inf,), math.inf),
+    ("trunc", (-1.75,), -1.0),
+    ("trunc", (1.75,), 1.0),
+    ("trunc", (-math.inf,), -math.inf),
+    ("round", (0.5,), 0.0),  # halfway cases to the even integer
+    ("round", (1.5,), 2.0),
+    ("round", (2.5,), 2.0),
+    ("round", (-0.5,), 0.0),
+    ("round", (-2.5,), -2.0),
+    ("round", (0.49999997,), 0.0),  # floor(x + 0.5) would give 1
+    ("round", (8388609.0,), 8388609.0),  # and 8388610 here
+    ("round", (math.inf,), math.inf),
+    ("step", (1.0, 1.0), 1.0),  # at the edge: past it
+    ("step", (1.0, 0.99999994), 0.0),
+    ("step", (-0.0, 0.0), 1.0),
+    ("step", (math.nan, 1.0), 0.0),  # a comparison with NaN is false
+    ("step", (0.0, math.nan), 0.0),
+    ("step", (-math.inf, -3e38), 1.0),
+    ("exp", (0.0,), 1.0),
+    ("exp", (89.0,), math.inf),  # past the float32 range
+    ("exp", (-math.inf,), 0.0),
+    ("exp", (-200.0,), 0.0),
+    ("exp2", (10.0,), 1024.0),
+    ("exp2", (128.0,), math.inf),
+    ("exp2", (-math.inf,), 0.0),
+    ("exp2", (-126.0,), FLOAT32_MIN_NORMAL),
+    ("log2", (0.0,), -126.0),
+    ("log2", (-1.0,), -126.0),
+    ("log2", (-0.0,), -126.0),
+    ("log2", (8.0,), 3.0),
 ]
 
 

@@ -112,6 +112,16 @@ def _power(args: Case, want: float) -> float:
     return (factor * (1.0 + (3.0 + 2.0 * abs(exponent)) * EPS) - 1.0) * abs(want)
 
 
+def _exp(args: Case, want: float) -> float:
+    (x,) = args
+    return (3.0 + 2.0 * abs(x)) * ulp(want)
+
+
+def _log2(args: Case, want: float) -> float:
+    (x,) = args
+    return _log2_error(max(x, TINY))
+
+
 def _mod(args: Case, want: float) -> float:
     x, y = args
     return 2.0 * ulp(max(abs(x), abs(y)))
@@ -128,6 +138,7 @@ _CORRECTLY_ROUNDED = (
     "same rounding for + - * (53 >= 2 * 24 + 2)"
 )
 _SELECTION = "picks one of its inputs: exact"
+_INTEGRAL = "an integer of x (GLSL defines them so): nothing is rounded"
 
 TOLERANCES: dict[str, Tolerance] = {
     "add": Tolerance("0 ulp", _CORRECTLY_ROUNDED, _exact),
@@ -153,6 +164,25 @@ TOLERANCES: dict[str, Tolerance] = {
     "min": Tolerance("0 ulp", _SELECTION + " (the sign of a zero result is free)", _exact),
     "max": Tolerance("0 ulp", _SELECTION + " (the sign of a zero result is free)", _exact),
     "clamp": Tolerance("0 ulp", _SELECTION + "; the reference is the same min(max())", _exact),
+    "floor": Tolerance("0 ulp", _INTEGRAL, _exact),
+    "ceil": Tolerance("0 ulp", _INTEGRAL + " (the sign of a zero result is free)", _exact),
+    "trunc": Tolerance("0 ulp", _INTEGRAL + " (the sign of a zero result is free)", _exact),
+    "round": Tolerance(
+        "0 ulp", _INTEGRAL + "; halfway cases to even on every target and in numpy", _exact
+    ),
+    "step": Tolerance("0 ulp", "a comparison giving 0 or 1: exact", _exact),
+    "exp": Tolerance(
+        "(3 + 2|x|) ulp",
+        "GLSL's bound for exp and exp2; a GPU computes exp as exp2(x * log2(e)), whose "
+        "product rounds: near 88 that is some 15 ulp on llvmpipe",
+        _exp,
+    ),
+    "exp2": Tolerance("(3 + 2|x|) ulp", "GLSL's bound", _exp),
+    "log2": Tolerance(
+        "absolute 2^-21 for x in [0.5, 2], else 3 ulp",
+        "GLSL's bound (log's, which llvmpipe computes through log2)",
+        _log2,
+    ),
     "divide": Tolerance(
         "2.5 ulp",
         "GLSL allows 2.5 ulp (for |b| in [2^-126, 2^126]; llvmpipe divides exactly "
@@ -257,6 +287,10 @@ EXTRAS: dict[str, tuple[float, ...]] = {
     "mod": (0.3, 0.7, 33554432.0, 1e-7, 1e20),
     "lerp": (1.5, -0.5, 10.0, -1e30),
     "divide": (2.0**126, 2.0**127, 2.0**-126),
+    "round": (1.5, 2.5, -2.5, 0.49999997, 8388609.0, 4194304.5),
+    "exp": (88.0, 88.72, 88.73, -87.3, -103.0, 20.0),
+    "exp2": (127.0, 127.9, 128.0, -126.0, -149.0, -150.0),
+    "log2": (0.75, 1.5, 1024.0),
 }
 # The ternary nodes' grid of specials (the full grid would be 42,875 cases).
 TERNARY_SPECIALS: tuple[float, ...] = (
@@ -500,7 +534,7 @@ REGRESSION = settings(SETTINGS, max_examples=10, phases=[Phase.explicit, Phase.g
 
 def test_every_pure_node_has_a_tolerance() -> None:
     listed = "add subtract multiply divide negate power sqrt log min max sign abs fract mod "
-    listed += "clamp lerp"
+    listed += "clamp lerp floor ceil trunc round step exp exp2 log2"
     assert set(TOLERANCES) == set(PURE) == set(listed.split())
 
 

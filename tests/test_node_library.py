@@ -214,6 +214,8 @@ def test_only_arithmetic_documents_overflow() -> None:
         "lerp",
         "dot",
         "length",
+        "exp",
+        "exp2",
     }
 
 
@@ -303,6 +305,16 @@ ORDINARY_CASES = [
     ("clamp", (-0.5, 0.0, 1.0), 0.0),
     ("clamp", (0.25, 0.0, 1.0), 0.25),
     ("lerp", (2.0, 4.0, 0.25), 2.5),
+    ("floor", (-1.25,), -2.0),
+    ("ceil", (1.25,), 2.0),
+    ("trunc", (-1.75,), -1.0),
+    ("round", (1.25,), 1.0),
+    ("round", (-1.75,), -2.0),
+    ("step", (0.5, 0.75), 1.0),
+    ("step", (0.5, 0.25), 0.0),
+    ("exp", (1.0,), np.e),
+    ("exp2", (10.0,), 1024.0),
+    ("log2", (8.0,), 3.0),
 ]
 
 
@@ -345,6 +357,27 @@ EDGE_CASES = [
     ("abs", (-0.0,), 0.0),
     ("length", (-0.0,), 0.0),
     ("length", (-3e38,), 3e38),
+    ("round", (0.5,), 0.0),  # halfway cases to the even integer
+    ("round", (1.5,), 2.0),
+    ("round", (2.5,), 2.0),
+    ("round", (-0.5,), 0.0),
+    ("round", (-2.5,), -2.0),
+    ("floor", (-0.5,), -1.0),
+    ("ceil", (-0.5,), 0.0),
+    ("trunc", (8388609.0,), 8388609.0),  # past 2^23: an integer already
+    ("floor", (-np.inf,), -np.inf),
+    ("step", (1.0, 1.0), 1.0),  # at the edge: past it
+    ("step", (1.0, np.nextafter(1.0, 0.0)), 0.0),
+    ("step", (np.nan, 1.0), 0.0),
+    ("step", (0.0, np.nan), 0.0),
+    ("exp", (89.0,), np.inf),  # past the float32 range
+    ("exp", (-np.inf,), 0.0),
+    ("exp2", (128.0,), np.inf),
+    ("exp2", (127.0,), 2.0**127),
+    ("exp2", (-np.inf,), 0.0),
+    ("log2", (0.0,), -126.0),
+    ("log2", (-1.0,), -126.0),
+    ("log2", (1e-45,), -126.0),
 ]
 
 

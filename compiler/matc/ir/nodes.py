@@ -282,6 +282,30 @@ def _length(x: FloatArray) -> FloatArray:
         return r(scale * np.sqrt(np.sum(np.square(x / scale), axis=-1, keepdims=True)))
 
 
+# ---- issue 13's math primitives ----
+
+
+def _step(edge: FloatArray, x: FloatArray) -> FloatArray:
+    """1 where x >= edge, else 0: a comparison, so also 0 where either is NaN."""
+    with np.errstate(invalid="ignore"):
+        return np.where(x >= edge, 1.0, 0.0)
+
+
+def _log2(x: FloatArray) -> FloatArray:
+    return np.log2(np.maximum(x, FLOAT32_MIN_NORMAL))
+
+
+def _float32_ranged(op: Callable[[FloatArray], FloatArray]) -> Evaluate:
+    """A float64 numpy function whose result is rounded to the float32 range
+    (exp(89) is +inf, as on the GPU); quiet about overflow and NaN."""
+
+    def evaluate(x: FloatArray) -> FloatArray:
+        with np.errstate(all="ignore"):
+            return float32_range(op(x))
+
+    return evaluate
+
+
 def _arith(op: Callable[..., FloatArray]) -> Evaluate:
     """An IEEE numpy operation, quiet about overflow (the result says it)."""
 
@@ -453,6 +477,74 @@ NODES: tuple[NodeDef, ...] = (
         "maps to 0. A subnormal component may be read as 0 by a GPU.",
         _length,
         shape=REDUCTION,
+    ),
+    _math(
+        "floor",
+        (_X,),
+        "The largest integer not above x.",
+        "Exact: an integer x (every x with |x| >= 2^23) is itself, ±inf stays ±inf; "
+        "floor(-0.5) = -1.",
+        _arith(np.floor),
+    ),
+    _math(
+        "ceil",
+        (_X,),
+        "The smallest integer not below x.",
+        "Exact: an integer x (every x with |x| >= 2^23) is itself, ±inf stays ±inf; "
+        "ceil(-0.5) is 0 (its sign may be either).",
+        _arith(np.ceil),
+    ),
+    _math(
+        "trunc",
+        (_X,),
+        "x rounded towards 0: its integer part.",
+        "Exact: an integer x (every x with |x| >= 2^23) is itself, ±inf stays ±inf; "
+        "trunc(-0.5) is 0 (its sign may be either).",
+        _arith(np.trunc),
+    ),
+    _math(
+        "round",
+        (_X,),
+        "x rounded to the nearest integer; halfway cases to the even one.",
+        "Exact. Halfway cases round to the even integer on every target (GLSL's "
+        "roundEven, WGSL's and HLSL's round): round(0.5) = 0, round(1.5) = 2, "
+        "round(2.5) = 2, round(-0.5) = 0; an integer x (every x with |x| >= 2^23) is "
+        "itself, ±inf stays ±inf.",
+        _arith(np.rint),
+    ),
+    _math(
+        "step",
+        (Port("edge", doc="the threshold"), Port("x", doc="the value compared")),
+        "1 where x >= edge, else 0.",
+        "Exact: step(edge, edge) = 1 (x equal to the edge is past it); 0 where x or "
+        "edge is NaN (the comparison is false).",
+        _step,
+    ),
+    _math(
+        "exp",
+        (_X,),
+        "e raised to x.",
+        "Overflow gives +inf (x above 88.72), which the final colour maps to 1; "
+        "exp(-inf) = 0, and a result below the normal range (x below -87.34) may be 0 on "
+        "a GPU.",
+        _float32_ranged(np.exp),
+    ),
+    _math(
+        "exp2",
+        (_X,),
+        "2 raised to x.",
+        "Overflow gives +inf (x of 128 and above), which the final colour maps to 1; "
+        "exp2(-inf) = 0, and a result below the normal range (x below -126) may be 0 on "
+        "a GPU.",
+        _float32_ranged(np.exp2),
+    ),
+    _math(
+        "log2",
+        (_X,),
+        "Base-2 logarithm.",
+        "x is clamped to the smallest normal float first, so log2(0) and log2 of a "
+        "negative x give -126 (finite).",
+        _log2,
     ),
     NodeDef(
         kinds.TEXTURE,

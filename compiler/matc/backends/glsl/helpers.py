@@ -84,11 +84,32 @@ FRACT = Helper(
 SQRT = Helper(
     "matc_sqrt", ("x",), "sqrt(x), and 0 for x < 0", lambda w: "return sqrt(max(x, 0.0));"
 )
-LOG = Helper(
-    "matc_log",
-    ("x",),
-    "log(x), with x clamped to the smallest normal float (log(x <= 0) = -87.33655)",
-    lambda w: f"return log(max(x, {glsl_float(FLOAT32_MIN_NORMAL)}));",
+
+
+def _clamped_log(name: str, at_zero: str) -> Helper:
+    """GLSL's log or log2 (undefined for x <= 0) of x clamped to the smallest
+    normal float: at_zero, the node's documented value for x <= 0."""
+    return Helper(
+        f"matc_{name}",
+        ("x",),
+        f"{name}(x), with x clamped to the smallest normal float ({name}(x <= 0) = {at_zero})",
+        lambda w: f"return {name}(max(x, {glsl_float(FLOAT32_MIN_NORMAL)}));",
+    )
+
+
+LOG = _clamped_log("log", "-87.33655")
+LOG2 = _clamped_log("log2", "-126")
+# GLSL's step is 1 unless x < edge, so a NaN may give 1 or 0 as the compiler
+# orders the comparison: the node's x >= edge is written out (false for NaN).
+STEP = Helper(
+    "matc_step",
+    ("edge", "x"),
+    "1 where x >= edge, else 0 (also 0 where either is NaN)",
+    lambda w: (
+        "return x >= edge ? 1.0 : 0.0;"
+        if w == 1
+        else f"return {type_name(w)}(greaterThanEqual(x, edge));"
+    ),
 )
 
 

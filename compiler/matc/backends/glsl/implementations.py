@@ -52,6 +52,14 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "power": _guarded(helpers.POWER),
     "sqrt": _guarded(helpers.SQRT),
     "log": _guarded(helpers.LOG),
+    "floor": _call("floor"),  # exact, as the node: ±inf stays ±inf
+    "ceil": _call("ceil"),
+    "trunc": _call("trunc"),
+    "round": _call("roundEven"),  # halfway to even; GLSL's round leaves halfway cases open
+    "step": _guarded(helpers.STEP),
+    "exp": _call("exp"),  # IEEE, as the node: +inf past the range
+    "exp2": _call("exp2"),
+    "log2": _guarded(helpers.LOG2),
     "min": _call2("min"),
     "max": _call2("max"),
     "sign": _call("sign"),

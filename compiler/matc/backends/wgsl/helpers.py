@@ -115,11 +115,28 @@ SQRT = Helper(
     "sqrt(x), and 0 for x < 0",
     lambda w: f"return sqrt(max(x, {_zero(w)}));",
 )
-LOG = Helper(
-    "matc_log",
-    ("x",),
-    "log(x), with x clamped to the smallest normal float (log(x <= 0) = -87.33655)",
-    lambda w: f"return log(max(x, {splat(w, wgsl_float(FLOAT32_MIN_NORMAL))}));",
+
+
+def _clamped_log(name: str, at_zero: str) -> Helper:
+    """WGSL's log or log2 (undefined for x <= 0) of x clamped to the smallest
+    normal float: at_zero, the node's documented value for x <= 0."""
+    return Helper(
+        f"matc_{name}",
+        ("x",),
+        f"{name}(x), with x clamped to the smallest normal float ({name}(x <= 0) = {at_zero})",
+        lambda w: f"return {name}(max(x, {splat(w, wgsl_float(FLOAT32_MIN_NORMAL))}));",
+    )
+
+
+LOG = _clamped_log("log", "-87.33655")
+LOG2 = _clamped_log("log2", "-126")
+# The built-in step may be lowered to SPIR-V's Step (1 unless x < edge, so a NaN
+# may give 1): the node's x >= edge is written out (false for NaN).
+STEP = Helper(
+    "matc_step",
+    ("edge", "x"),
+    "1 where x >= edge, else 0 (also 0 where either is NaN)",
+    lambda w: f"return select({_zero(w)}, {_one(w)}, x >= edge);",
 )
 
 
