@@ -44,7 +44,15 @@ from numeric_chains import (
     constant_normal,
 )
 from strategies import materials
-from test_node_edges_gpu import EDGES, EXTREMES, LIT, _close, _node_material, apply_reference
+from test_node_edges_gpu import (
+    EDGE_TOLERANCE,
+    EDGES,
+    EXTREMES,
+    LIT,
+    _close,
+    _node_material,
+    apply_reference,
+)
 from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
 from test_node_edges_property import _arity as property_arity
 from test_node_edges_property import _as_float32 as as_float32
@@ -323,7 +331,7 @@ class TargetCases:
     @pytest.mark.parametrize("node", sorted({case[0] for case in EDGES}))
     def test_edges(self, node: str) -> None:
         cases = [(args, want) for name, args, want in EDGES if name == node]
-        tolerance = 2e-5 if node in ("power", "log") else 1e-6
+        tolerance = EDGE_TOLERANCE.get(node, 1e-6)
         passes = PassOptions(narrow=False)
         scalar, _ = focus(self.target, _node_material(node, "float"), "v", passes)
         vector, _ = focus(self.target, _node_material(node, "vec4"), "v", passes)

@@ -389,7 +389,7 @@ class _Gen:
     def _unary(self, width: int, depth: int, constant: bool) -> _Value:
         arg = self.expr(width, depth, constant)
         nodes = ["negate", "negate", "sqrt", "log", "sign", "abs", "fract", "log2"]
-        nodes += ["floor", "ceil", "trunc", "round"]
+        nodes += ["floor", "ceil", "trunc", "round", "sin", "cos", "tan", "asin", "acos"]
         if not self.safe_numbers:
             nodes += ["exp", "exp2"]  # exp(88.8) overflows
         node = self.pick(nodes)
@@ -399,7 +399,7 @@ class _Gen:
         return _Value(self.call(node, [("x", arg.text)], 1), width, ATOM)
 
     def _binary(self, width: int, depth: int, constant: bool) -> _Value:
-        nodes = ["add", "subtract", "multiply", "divide", "min", "max", "mod", "step"]
+        nodes = ["add", "subtract", "multiply", "divide", "min", "max", "mod", "step", "atan2"]
         if not self.safe_numbers:
             nodes.append("power")
         node = self.pick(nodes)
@@ -551,7 +551,8 @@ class _Gen:
 # table by test_generator_covers_the_language (a new node or field fails it).
 NODES_DRAWN = frozenset(
     """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
-    dot length texture texcoord vec2 vec3 vec4 floor ceil trunc round step exp exp2 log2""".split()
+    dot length texture texcoord vec2 vec3 vec4 floor ceil trunc round step exp exp2 log2
+    sin cos tan asin acos atan2""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
@@ -560,7 +561,8 @@ PORTS_DRAWN = {
     "power": ("x", "y"), "min": ("x", "y"), "max": ("x", "y"), "mod": ("x", "y"),
     "clamp": ("x", "min", "max"), "lerp": ("x", "y", "t"), "texture": ("file", "uv"),
     "texcoord": (), "floor": ("x",), "ceil": ("x",), "trunc": ("x",), "round": ("x",),
-    "step": ("edge", "x"), "exp": ("x",), "exp2": ("x",), "log2": ("x",),
+    "step": ("edge", "x"), "exp": ("x",), "exp2": ("x",), "log2": ("x",), "sin": ("x",),
+    "cos": ("x",), "tan": ("x",), "asin": ("x",), "acos": ("x",), "atan2": ("y", "x"),
 }  # fmt: skip
 BLENDS_DRAWN = ("opaque", "masked", "translucent")
 SHADING_FIELDS = {

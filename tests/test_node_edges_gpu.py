@@ -107,7 +107,39 @@ EDGES: list[tuple[str, tuple[float, ...], float]] = [
     ("log2", (-1.0,), -126.0),
     ("log2", (-0.0,), -126.0),
     ("log2", (8.0,), 3.0),
+    ("asin", (2.0,), math.pi / 2),  # clamped to [-1, 1]
+    ("asin", (-1e30,), -math.pi / 2),
+    ("asin", (-math.inf,), -math.pi / 2),
+    ("asin", (0.0,), 0.0),
+    ("acos", (2.0,), 0.0),
+    ("acos", (-2.0,), math.pi),
+    ("acos", (math.inf,), 0.0),
+    ("acos", (1.0,), 0.0),
+    ("atan2", (0.0, 0.0), 0.0),  # GLSL leaves it undefined (llvmpipe: 3π/4)
+    ("atan2", (-0.0, 0.0), 0.0),
+    ("atan2", (0.0, -0.0), 0.0),
+    ("atan2", (-0.0, -0.0), 0.0),
+    ("atan2", (math.inf, math.inf), math.pi / 4),  # IEEE's angles at infinity
+    ("atan2", (-math.inf, math.inf), -math.pi / 4),
+    ("atan2", (math.inf, -math.inf), 0.75 * math.pi),
+    ("atan2", (math.inf, 3e38), math.pi / 2),
+    ("atan2", (1.0, math.inf), 0.0),
+    ("atan2", (-1.0, 0.0), -math.pi / 2),
+    ("atan2", (1e30, 1e-30), math.pi / 2),
+    ("atan2", (3e38, 3e38), math.pi / 4),
+    ("sin", (0.0,), 0.0),
+    ("sin", (math.pi / 2,), 1.0),
+    ("cos", (0.0,), 1.0),
+    ("cos", (math.pi,), -1.0),
+    ("tan", (0.0,), 0.0),
+    ("tan", (math.pi / 4,), 1.0),
 ]
+
+
+# Relative tolerances where GPUs approximate (docs/language.md's table says why):
+# pow and log, and the trigonometry, held to 2^-11 as Vulkan holds sin and cos.
+EDGE_TOLERANCE = {"power": 2e-5, "log": 2e-5, **dict.fromkeys(("sin", "cos", "tan"), 2.0**-11)}
+EDGE_TOLERANCE |= dict.fromkeys(("asin", "acos", "atan2"), 2.0**-11)
 
 
 def _node_material(node: str, type_name: str) -> str:
@@ -136,7 +168,7 @@ def _close(got: float, want: float, relative: float) -> bool:
 @pytest.mark.parametrize("node", sorted({case[0] for case in EDGES}))
 def test_edges_on_gpu_and_reference(node: str, gl: Any) -> None:
     cases = [(args, want) for name, args, want in EDGES if name == node]
-    tolerance = 2e-5 if node in ("power", "log") else 1e-6  # GPU pow/log approximate
+    tolerance = EDGE_TOLERANCE.get(node, 1e-6)
     scalar = _compile_focus(node, "float")
     vector = _compile_focus(node, "vec4")
     for start in range(0, len(cases), 4):

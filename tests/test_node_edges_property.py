@@ -122,6 +122,24 @@ def _log2(args: Case, want: float) -> float:
     return _log2_error(max(x, TINY))
 
 
+TRIG_ERROR = 2.0**-11  # Vulkan's bound for sin and cos on [-π, π]
+TRIG_REDUCED = 2.0**16  # past this, a 32-bit argument reduction may lose the phase
+
+
+def _periodic(args: Case, want: float) -> float:
+    (x,) = args
+    return TRIG_ERROR if abs(x) <= TRIG_REDUCED else 2.0  # past it: any value in [-1, 1]
+
+
+def _tan(args: Case, want: float) -> float:
+    """sin(x) / cos(x) with each off by e: e(|s| + |c|) / (|c| (|c| - e)), and
+    anything (±inf too) where |c| <= 2e."""
+    (x,) = args
+    e = _periodic(args, want)
+    s, c = abs(math.sin(x)), abs(math.cos(x))
+    return math.inf if c <= 2.0 * e else e * (s + c) / (c * (c - e))
+
+
 def _mod(args: Case, want: float) -> float:
     x, y = args
     return 2.0 * ulp(max(abs(x), abs(y)))
@@ -178,6 +196,29 @@ TOLERANCES: dict[str, Tolerance] = {
         _exp,
     ),
     "exp2": Tolerance("(3 + 2|x|) ulp", "GLSL's bound", _exp),
+    "sin": Tolerance(
+        "absolute 2^-11 for |x| <= 2^16, else only [-1, 1]",
+        "Vulkan's bound on [-π, π] (GLSL gives none); a GPU reduces the angle in 32 bits, "
+        "which loses the phase for large x (llvmpipe gives ±1 past about 1e8)",
+        _periodic,
+    ),
+    "cos": Tolerance("absolute 2^-11 for |x| <= 2^16, else only [-1, 1]", "as sin", _periodic),
+    "tan": Tolerance(
+        "e(|sin x| + |cos x|) / (|cos x| (|cos x| - e)), e as sin's; any where |cos x| <= 2e",
+        "GLSL: inherited from sin(x) / cos(x), whose errors the quotient magnifies near a pole",
+        _tan,
+    ),
+    "asin": Tolerance(
+        "absolute 2^-11",
+        "Vulkan: inherited from atan2 (4096 ulp); llvmpipe's asin is 2.1e-4 off at 0.5",
+        lambda args, want: TRIG_ERROR,
+    ),
+    "acos": Tolerance("absolute 2^-11", "as asin", lambda args, want: TRIG_ERROR),
+    "atan2": Tolerance(
+        "absolute 2^-11, as angles (modulo 2π)",
+        "Vulkan allows 4096 ulp; on the negative x axis (y = ±0) π and -π are one angle",
+        lambda args, want: TRIG_ERROR,
+    ),
     "log2": Tolerance(
         "absolute 2^-21 for x in [0.5, 2], else 3 ulp",
         "GLSL's bound (log's, which llvmpipe computes through log2)",
@@ -291,6 +332,11 @@ EXTRAS: dict[str, tuple[float, ...]] = {
     "exp": (88.0, 88.72, 88.73, -87.3, -103.0, 20.0),
     "exp2": (127.0, 127.9, 128.0, -126.0, -149.0, -150.0),
     "log2": (0.75, 1.5, 1024.0),
+    "sin": (1.5707964, 3.1415927, 100.0, 1e4, 65536.0, 1e5, 1e8),
+    "cos": (1.5707964, 3.1415927, 100.0, 1e4, 65536.0, 1e5, 1e8),
+    "tan": (1.5707964, -1.5707964, 4.712389, 0.7853982, 1e4, 1e5),
+    "asin": (0.9999999, -0.9999999, 0.7071068, 1.0000001),
+    "acos": (0.9999999, -0.9999999, 0.7071068, 1.0000001),
 }
 # The ternary nodes' grid of specials (the full grid would be 42,875 cases).
 TERNARY_SPECIALS: tuple[float, ...] = (
@@ -480,9 +526,21 @@ def _mod_accepts(args: Case, want: float, got: float) -> bool:
     return min(apart, abs(y) - apart) <= allowed
 
 
+def _angle_accepts(args: Case, want: float, got: float) -> bool:
+    """atan2: within its tolerance as an angle, so π and -π are the same."""
+    if not math.isfinite(got):
+        return False
+    apart = abs(got - want) % (2.0 * math.pi)
+    return min(apart, 2.0 * math.pi - apart) <= TOLERANCES["atan2"].allowed(args, want)
+
+
 def accepts(node: str, args: Case, want: float, got: float) -> bool:
     if math.isnan(want):
         return True  # GLSL leaves NaN undefined
+    if node == "atan2":
+        return _angle_accepts(args, want, got)
+    if node in ("sin", "cos") and not abs(got) <= 1.0:
+        return False  # edges: in [-1, 1] for finite x
     if node == "mod":
         return _mod_accepts(args, want, got)
     if node == "lerp" and not math.isfinite(got) and _lerp_term_overflows(args):
@@ -534,7 +592,7 @@ REGRESSION = settings(SETTINGS, max_examples=10, phases=[Phase.explicit, Phase.g
 
 def test_every_pure_node_has_a_tolerance() -> None:
     listed = "add subtract multiply divide negate power sqrt log min max sign abs fract mod "
-    listed += "clamp lerp floor ceil trunc round step exp exp2 log2"
+    listed += "clamp lerp floor ceil trunc round step exp exp2 log2 sin cos tan asin acos atan2"
     assert set(TOLERANCES) == set(PURE) == set(listed.split())
 
 

@@ -315,6 +315,13 @@ ORDINARY_CASES = [
     ("exp", (1.0,), np.e),
     ("exp2", (10.0,), 1024.0),
     ("log2", (8.0,), 3.0),
+    ("sin", (np.pi / 6,), 0.5),
+    ("cos", (np.pi / 3,), 0.5),
+    ("tan", (np.pi / 4,), 1.0),
+    ("asin", (0.5,), np.pi / 6),
+    ("acos", (0.5,), np.pi / 3),
+    ("atan2", (1.0, -1.0), 0.75 * np.pi),
+    ("atan2", (-1.0, 0.0), -np.pi / 2),
 ]
 
 
@@ -378,6 +385,17 @@ EDGE_CASES = [
     ("log2", (0.0,), -126.0),
     ("log2", (-1.0,), -126.0),
     ("log2", (1e-45,), -126.0),
+    ("asin", (2.0,), np.pi / 2),  # clamped to [-1, 1]
+    ("asin", (-1e30,), -np.pi / 2),
+    ("acos", (2.0,), 0.0),
+    ("acos", (-2.0,), np.pi),
+    ("atan2", (0.0, 0.0), 0.0),  # GLSL leaves it undefined
+    ("atan2", (-0.0, -0.0), 0.0),
+    ("atan2", (0.0, -0.0), 0.0),  # IEEE says π
+    ("atan2", (np.inf, np.inf), np.pi / 4),
+    ("atan2", (1.0, -np.inf), np.pi),
+    ("atan2", (-np.inf, 5.0), -np.pi / 2),
+    ("tan", (float(np.float32(np.pi / 2)),), -22877332.42885646),  # no float is a pole
 ]
 
 

@@ -36,7 +36,14 @@ from numeric_chains import (
     constant_normal,
 )
 from strategies import materials
-from test_node_edges_gpu import EDGES, EXTREMES, LIT, _node_material, apply_reference
+from test_node_edges_gpu import (
+    EDGE_TOLERANCE,
+    EDGES,
+    EXTREMES,
+    LIT,
+    _node_material,
+    apply_reference,
+)
 from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
 from test_node_edges_property import _arity as property_arity
 from test_node_edges_property import _as_float32 as as_float32
@@ -460,7 +467,7 @@ def _focus_text(text: str) -> Shaders:
 def test_edges_on_vulkan(node: str, vulkan: Any) -> None:
     """test_node_edges_gpu's cases, each node at float and vec4 width, one fragment each."""
     cases = [(args, want) for name, args, want in EDGES if name == node]
-    tolerance = 2e-5 if node in ("power", "log") else 1e-6
+    tolerance = EDGE_TOLERANCE.get(node, 1e-6)
     scalar, vector = _focus(node, "float"), _focus(node, "vec4")
     one = Fragments.make(1)
     for start in range(0, len(cases), 4):

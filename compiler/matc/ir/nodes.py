@@ -306,6 +306,30 @@ def _float32_ranged(op: Callable[[FloatArray], FloatArray]) -> Evaluate:
     return evaluate
 
 
+def _clamped(op: Callable[[FloatArray], FloatArray]) -> Evaluate:
+    """op of x clamped to [-1, 1] first (asin, acos)."""
+
+    def evaluate(x: FloatArray) -> FloatArray:
+        return op(np.clip(x, -1.0, 1.0))
+
+    return evaluate
+
+
+def _atan2(y: FloatArray, x: FloatArray) -> FloatArray:
+    """IEEE atan2, with 0 where y and x are both zero (of any sign)."""
+    with np.errstate(all="ignore"):
+        return np.where((y == 0.0) & (x == 0.0), 0.0, np.arctan2(y, x))
+
+
+# sin's and cos's edges text (a GPU reduces the angle in 32 bits).
+_PERIODIC = (
+    "In [-1, 1] for finite x. A GPU reduces x to one period in 32-bit floats: the result "
+    "is within 2^-11 of {name}(x) for |x| <= 2^16 (65536), and past that only somewhere in "
+    "[-1, 1] (llvmpipe gives ±1 from about 1e8 on). {name}(±inf) is NaN, which the final "
+    "colour maps to 0."
+)
+
+
 def _arith(op: Callable[..., FloatArray]) -> Evaluate:
     """An IEEE numpy operation, quiet about overflow (the result says it)."""
 
@@ -545,6 +569,57 @@ NODES: tuple[NodeDef, ...] = (
         "x is clamped to the smallest normal float first, so log2(0) and log2 of a "
         "negative x give -126 (finite).",
         _log2,
+    ),
+    _math(
+        "sin",
+        (Port("x", doc="the angle in radians"),),
+        "Sine of x (radians).",
+        _PERIODIC.format(name="sin"),
+        _arith(np.sin),
+    ),
+    _math(
+        "cos",
+        (Port("x", doc="the angle in radians"),),
+        "Cosine of x (radians).",
+        _PERIODIC.format(name="cos"),
+        _arith(np.cos),
+    ),
+    _math(
+        "tan",
+        (Port("x", doc="the angle in radians"),),
+        "Tangent of x (radians): sin(x) / cos(x).",
+        "Finite for finite x: no 32-bit float is a pole (tan(1.5707964) = -22877332). "
+        "Near a pole, where cos(x) is within a GPU's error of 0, a GPU may give any large "
+        "value of either sign, ±inf included; past |x| = 2^16 (65536) any value, as sin and "
+        "cos. tan(±inf) is NaN, which the final colour maps to 0.",
+        _arith(np.tan),
+    ),
+    _math(
+        "asin",
+        (_X,),
+        "Arcsine of x, in [-π/2, π/2].",
+        "x is clamped to [-1, 1] first, so asin(2) = π/2 and asin(-2) = -π/2 (GLSL leaves "
+        "|x| > 1 undefined).",
+        _clamped(np.arcsin),
+    ),
+    _math(
+        "acos",
+        (_X,),
+        "Arccosine of x, in [0, π].",
+        "x is clamped to [-1, 1] first, so acos(2) = 0 and acos(-2) = π (GLSL leaves "
+        "|x| > 1 undefined).",
+        _clamped(np.arccos),
+    ),
+    _math(
+        "atan2",
+        (Port("y", doc="the vertical component"), Port("x", doc="the horizontal component")),
+        "The angle of the point (x, y) from the +x axis, in [-π, π]: atan(y / x) in the "
+        "point's quadrant.",
+        "atan2(0, 0) = 0, for zeros of either sign (GLSL leaves it undefined). Where y or x "
+        "is ±inf the angle is IEEE's (atan2(inf, inf) = π/4, atan2(1, -inf) = π): the "
+        "helper replaces an infinite argument by ±1 and a finite one beside it by ±0. On "
+        "the negative x axis (y = ±0) the angle may be π or -π, the same direction.",
+        _atan2,
     ),
     NodeDef(
         kinds.TEXTURE,

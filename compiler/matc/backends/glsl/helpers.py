@@ -175,3 +175,39 @@ LENGTH = Helper(
     _length_body,
     reduces=True,
 )
+
+
+def _unit_clamped(name: str) -> Helper:
+    """GLSL's asin or acos (undefined for |x| > 1) of x clamped to [-1, 1]."""
+    return Helper(
+        f"matc_{name}",
+        ("x",),
+        f"{name}(x) of x clamped to [-1, 1] (GLSL leaves |x| > 1 undefined)",
+        lambda w: f"return {name}(clamp(x, -1.0, 1.0));",
+    )
+
+
+ASIN = _unit_clamped("asin")
+ACOS = _unit_clamped("acos")
+
+
+def _atan2_body(w: int) -> str:
+    """atan(y, x), which GLSL leaves undefined at (0, 0) (llvmpipe gives 3π/4) and
+    says nothing of at infinities: 0 at (0, 0), and where y or x is infinite the
+    angle of (±1 or ±0, ±1 or ±0), IEEE's atan2 there."""
+    t, z = type_name(w), zero(w)
+    return (
+        f"{t} iy = {t}(isinf(y));\n"
+        f"    {t} ix = {t}(isinf(x));\n"
+        f"    {'bool' if w == 1 else f'bvec{w}'} either = {greater(w, 'iy + ix', z)};\n"
+        f"    {t} a = atan(mix(y, sign(y) * iy, either), mix(x, sign(x) * ix, either));\n"
+        f"    return mix(a, {z}, {equal(w, 'abs(y) + abs(x)', z)});"
+    )
+
+
+ATAN2 = Helper(
+    "matc_atan2",
+    ("y", "x"),
+    "atan(y, x); 0 at (0, 0), IEEE's angle where y or x is infinite",
+    _atan2_body,
+)

@@ -60,6 +60,12 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "exp": _call("exp"),  # IEEE, as the node: +inf past the range
     "exp2": _call("exp2"),
     "log2": _guarded(helpers.LOG2),
+    "sin": _call("sin"),  # within the GPU's bound: see the node's edges
+    "cos": _call("cos"),
+    "tan": _call("tan"),
+    "asin": _guarded(helpers.ASIN),
+    "acos": _guarded(helpers.ACOS),
+    "atan2": _guarded(helpers.ATAN2),
     "min": _call2("min"),
     "max": _call2("max"),
     "sign": _call("sign"),

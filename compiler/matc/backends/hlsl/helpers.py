@@ -179,6 +179,46 @@ LENGTH = Helper(
     reduces=True,
 )
 
+
+def _unit_clamped(name: str) -> Helper:
+    """HLSL's asin or acos (undefined for |x| > 1) of x clamped to [-1, 1]."""
+    return Helper(
+        f"matc_{name}",
+        ("x",),
+        f"{name}(x) of x clamped to [-1, 1] (HLSL leaves |x| > 1 undefined)",
+        lambda w: f"return {name}(clamp(x, -1.0, 1.0));",
+    )
+
+
+ASIN = _unit_clamped("asin")
+ACOS = _unit_clamped("acos")
+
+
+def _is_infinite(v: str) -> str:
+    """Whether v is ±inf, from its bits (not isinf, which fast math may fold)."""
+    return f"(asuint({v}) & 0x7fffffffu) == 0x7f800000u"
+
+
+def _atan2_body(w: int) -> str:
+    """As the GLSL helper: atan2(y, x), 0 at (0, 0), and where y or x is
+    infinite the angle of (±1 or ±0, ±1 or ±0), IEEE's atan2 there."""
+    t, z, o = hlsl_type(w), _zero(w), _one(w)
+    return (
+        f"{t} iy = {_is_infinite('y')} ? {o} : {z};\n"
+        f"    {t} ix = {_is_infinite('x')} ? {o} : {z};\n"
+        f"    {bool_type(w)} either = iy + ix > {z};\n"
+        f"    {t} a = atan2(either ? ({t})sign(y) * iy : y, either ? ({t})sign(x) * ix : x);\n"
+        f"    return (abs(y) + abs(x) == {z}) ? {z} : a;"
+    )
+
+
+ATAN2 = Helper(
+    "matc_atan2",
+    ("y", "x"),
+    "atan2(y, x); 0 at (0, 0), IEEE's angle where y or x is infinite",
+    _atan2_body,
+)
+
 # The identity, never folded: an operation whose operands are all constants reads
 # its first one through it, so that it is computed at run time in f32, not folded
 # by the HLSL compiler in its own precision (glslang folds 3e38 * 10 into an

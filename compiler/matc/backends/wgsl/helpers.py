@@ -191,6 +191,48 @@ LENGTH = Helper(
     reduces=True,
 )
 
+
+def _unit_clamped(name: str) -> Helper:
+    """WGSL's asin or acos (undefined for |x| > 1) of x clamped to [-1, 1]."""
+    return Helper(
+        f"matc_{name}",
+        ("x",),
+        f"{name}(x) of x clamped to [-1, 1] (WGSL leaves |x| > 1 undefined)",
+        lambda w: f"return {name}(clamp(x, {splat(w, '-1.0')}, {_one(w)}));",
+    )
+
+
+ASIN = _unit_clamped("asin")
+ACOS = _unit_clamped("acos")
+
+
+def _is_infinite(w: int, v: str) -> str:
+    """Whether v is ±inf, from its bits (WGSL has no isinf)."""
+    if w == 1:
+        return f"(bitcast<u32>({v}) & 0x7fffffffu) == 0x7f800000u"
+    return f"(bitcast<vec{w}u>({v}) & vec{w}u(0x7fffffffu)) == vec{w}u(0x7f800000u)"
+
+
+def _atan2_body(w: int) -> str:
+    """As the GLSL helper: atan2(y, x), 0 at (0, 0), and where y or x is
+    infinite the angle of (±1 or ±0, ±1 or ±0), IEEE's atan2 there."""
+    z, o = _zero(w), _one(w)
+    return (
+        f"let iy = select({z}, {o}, {_is_infinite(w, 'y')});\n"
+        f"    let ix = select({z}, {o}, {_is_infinite(w, 'x')});\n"
+        f"    let either = iy + ix > {z};\n"
+        "    let a = atan2(select(y, sign(y) * iy, either), select(x, sign(x) * ix, either));\n"
+        f"    return select(a, {z}, abs(y) + abs(x) == {z});"
+    )
+
+
+ATAN2 = Helper(
+    "matc_atan2",
+    ("y", "x"),
+    "atan2(y, x); 0 at (0, 0), IEEE's angle where y or x is infinite",
+    _atan2_body,
+)
+
 # The identity, never folded: an operation whose operands are all constants reads
 # its first one through it, so that naga does not evaluate it at compile time (in
 # abstract precision, refusing an inf or NaN result) but the GPU does, in f32.
