@@ -20,6 +20,7 @@ from matc.backends import implementation_tables
 from matc.backends.glsl.implementations import IMPLEMENTATIONS
 from matc.diagnostics import CODES
 from matc.ir.nodes import (
+    ALIASES,
     BY_NAME,
     ELEMENTWISE,
     NODES,
@@ -29,6 +30,7 @@ from matc.ir.nodes import (
     PortKind,
     fixed,
     is_pure,
+    lookup,
     operand_width,
     port_width,
 )
@@ -83,6 +85,12 @@ def _paragraphs(text: str) -> list[str]:
 def test_node_is_fully_described(node: NodeDef) -> None:
     assert node.doc.strip(), f"{node.name} has no doc string"
     assert node.edges.strip(), f"{node.name} has no edges text"
+
+
+def test_aliases_name_callable_nodes() -> None:
+    """What users bring from GLSL and HLSL: "did you mean" names a real node."""
+    assert all(lookup(target) is not None for target in ALIASES.values())
+    assert ALIASES["atan"] == "atan2" and ALIASES["roundEven"] == "round"
 
 
 def test_node_names_are_unique() -> None:

@@ -709,6 +709,8 @@ ALIASES = {
     "float2": "vec2",
     "minimum": "min",
     "maximum": "max",
+    "atan": "atan2",  # GLSL's two-argument atan(y, x)
+    "roundEven": "round",
 }
 
 
