@@ -43,6 +43,7 @@ from matc.backends.manifest import Manifest
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
 from matc.driver import compile_source
+from matc.imports import ImportOptions, load_program, search_path
 from matc.ir import TypedMaterial
 from matc.passes import PassOptions, optimise
 from matc.resolve import resolve
@@ -120,9 +121,12 @@ def compile_staged(source: Source, out_dir: str) -> Run:
     parsed = parse(source)
     t1 = clock()
     directory = os.path.dirname(source.path) if source.path else None
-    resolved = resolve(parsed.tree, directory, frozenset(parsed.broken_names))
+    broken = frozenset(parsed.broken_names)
+    # The program: the file and what it imports (examples call std/ nodes).
+    program = load_program(parsed.tree, source, broken, ImportOptions(search_path()))
+    resolved = resolve(parsed.tree, directory, broken, program)
     results = [check(m, CheckOptions()) for m in resolved.materials]
-    diagnostics = [*parsed.diagnostics, *resolved.diagnostics]
+    diagnostics = [*parsed.diagnostics, *program.diagnostics, *resolved.diagnostics]
     for result in results:
         diagnostics.extend(result.diagnostics)
     diagnostics = sort_diagnostics(diagnostics)
@@ -134,7 +138,7 @@ def compile_staged(source: Source, out_dir: str) -> Run:
     leans: list[TypedMaterial] = [optimise(t, PassOptions()) for t in typed if t is not None]
     t3 = clock()
     for lean in leans:
-        shaders = generate(lean, source, __version__)
+        shaders = generate(lean, program.sources, __version__)
         target = GlslManifestTarget()
         Manifest(lean, shaders.interface, source.path, __version__, target).text(out_dir)
     t4 = clock()

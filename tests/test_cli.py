@@ -166,7 +166,19 @@ def test_make_rebuilds_only_what_a_texture_touches(workdir: Path) -> None:
     done = subprocess.run([*make, "--debug=b"], check=True, capture_output=True, text=True)
     after = _mtimes(workdir / "build")
     changed = sorted(name for name in after if after[name] != before.get(name))
-    assert changed == ["RedWood.frag", "RedWood.json", "RedWood.vert", "masks.d", "masks.stamp"]
+    # masks.mat and masks_blend.mat read the mask; nothing else is rebuilt.
+    assert changed == [
+        "RedWood.frag",
+        "RedWood.json",
+        "RedWood.vert",
+        "RedWoodScreen.frag",
+        "RedWoodScreen.json",
+        "RedWoodScreen.vert",
+        "masks.d",
+        "masks.stamp",
+        "masks_blend.d",
+        "masks_blend.stamp",
+    ]
     assert "masks.mat" in done.stdout or "masks" in done.stdout
     nothing = subprocess.run(make, check=True, capture_output=True, text=True)
     assert _mtimes(workdir / "build") == after, nothing.stdout

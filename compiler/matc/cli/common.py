@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from matc.backends.glsl import DEFAULT_TARGET
 from matc.cli.outputs import WriteError
 from matc.diagnostics import CODES, Diagnostic, render_json, render_text
-from matc.driver import Compilation, CompileOptions, compile_source, load
+from matc.driver import Compilation, CompileOptions, Files, compile_source, load
+from matc.imports import FileCache
 from matc.syntax.source import Source, SourceMap, Span
 
 
@@ -32,13 +33,15 @@ def print_reports(reports: Sequence[Report], form: str) -> None:
 
 
 def compile_all(paths: Sequence[str], options: CompileOptions) -> list[Compilation | Report]:
+    """Each file compiled; the files they import are parsed once for them all."""
     results: list[Compilation | Report] = []
+    files = Files(cache=FileCache())
     for path in paths:
         source, problem = load(path)
         if problem is not None:
             results.append(Report(source, (problem,)))
         else:
-            results.append(compile_source(source, options))
+            results.append(compile_source(source, options, files))
     return results
 
 
