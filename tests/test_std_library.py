@@ -276,6 +276,50 @@ def _reoriented(base: np.ndarray, detail: np.ndarray) -> np.ndarray:
     return _normalize(t * _divide(dot, t[..., 2:]) - u) * 0.5 + 0.5
 
 
+def _overlay(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    result: np.ndarray = np.where(a < 0.5, 2 * a * b, 1 - 2 * (1 - a) * (1 - b))
+    return result
+
+
+def _soft_light(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """W3C's soft-light, as its spec writes it (not the library's text)."""
+    with np.errstate(invalid="ignore"):
+        d = np.where(a <= 0.25, ((16 * a - 12) * a + 4) * a, np.sqrt(np.abs(a)))
+    result: np.ndarray = np.where(
+        b <= 0.5, a - (1 - 2 * b) * a * (1 - a), a + (2 * b - 1) * (d - a)
+    )
+    return result
+
+
+def _hue_shift(c: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotation about the unit grey axis k by the matrix of Rodrigues' formula."""
+    k = np.full(3, 3**-0.5)
+    cross = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    t = float(np.asarray(angle).reshape(-1)[0])
+    rotation = np.cos(t) * np.eye(3) + np.sin(t) * cross + (1 - np.cos(t)) * np.outer(k, k)
+    result: np.ndarray = c @ rotation.T
+    return result
+
+
+# Layers in and around [0, 1], where a blend mode picks between its formulas
+# (each side of 0.25 and 0.5, on them, outside), and big but not overflowing.
+LAYERS: list[tuple[float, ...]] = [
+    (0.25, 0.5),
+    (0.1, 0.2),
+    (0.2, 0.8),
+    (0.3, 0.3),
+    (0.5, 0.25),
+    (0.75, 0.6),
+    (0.0, 1.0),
+    (1.0, 0.0),
+    (-0.5, 2.0),
+    (1.5, -1.0),
+    (-0.0, 0.0),
+    (1e9, 0.75),
+]
+HUES = [(1.0, 0.0, 0.0), (0.2, 0.5, 0.9), (0.3, 0.3, 0.3), (0.0, 0.0, 0.0), (-1.0, 2.0, 0.5)]
+ANGLES = [0.0, 0.5, 2.0943951, 3.1415927, -1.0, 6.2831855, 40.0]
+
 PAIRS: list[tuple[float, ...]] = [
     (0.25, 0.5),
     (0.75, 0.6),
@@ -430,6 +474,15 @@ VALUES: list[Values] = [
     *_elementwise("darken", PAIRS, np.minimum),
     *_elementwise("linear_dodge", PAIRS, lambda a, b: np.minimum(a + b, 1)),
     *_elementwise("linear_burn", PAIRS, lambda a, b: np.maximum(a + b - 1, 0)),
+    *_elementwise("overlay", LAYERS, _overlay),
+    *_elementwise("soft_light", LAYERS, _soft_light),
+    Values(
+        "hue_shift",
+        1,
+        tuple((c, angle) for c in HUES for angle in ANGLES),
+        _hue_shift,
+        1e-4,  # sin and cos: the GPU's within 2^-11 (docs), llvmpipe's far closer here
+    ),
     Values("unpack_normal", 1, tuple((t,) for t in TEXELS), _unpack),
     Values(
         "pack_normal",

@@ -28,7 +28,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = matc_lerp(vec3(p2), p0, vec3(p1));  // color.mat:15
+    precise vec3 v = matc_lerp(vec3(p2), p0, vec3(p1));  // color.mat:13
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -14,7 +14,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise float v = dot(p0, vec3(0.2126, 0.7152, 0.0722));  // color.mat:8
+    precise float v = dot(p0, vec3(0.2126, 0.7152, 0.0722));  // color.mat:6
     // Main node
     FragColor = matc_saturate(vec4(vec3(v), 1.0));
 }

@@ -27,7 +27,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = matc_lerp(vec3(dot(p0, vec3(0.2126, 0.7152, 0.0722))), p0, vec3(p1));  // color.mat:21
+    precise vec3 v = matc_lerp(vec3(dot(p0, vec3(0.2126, 0.7152, 0.0722))), p0, vec3(p1));  // color.mat:19
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }
