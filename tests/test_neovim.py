@@ -26,6 +26,7 @@ import pytest
 from conftest import EXAMPLES
 
 from matc.driver import analyse
+from matc.ir.nodes import CALLABLE
 from matc.syntax.source import Source
 
 SERVER = Path(sys.executable).parent / "matc"
@@ -271,7 +272,9 @@ def test_the_diagnostic_is_where_the_compiler_puts_it(seen: dict[str, Any]) -> N
 
 def test_completion_after_a_prefix(seen: dict[str, Any]) -> None:
     assert [w.split("(")[0] for w in seen["nodes"]] == ["clamp"]
-    assert sorted(w.split("(")[0] for w in seen["names"]) == ["texcoord", "texture", "tint"]
+    # the material's names and the library's nodes that begin with the prefix
+    nodes = sorted(n for n in CALLABLE if n.startswith("t"))
+    assert sorted(w.split("(")[0] for w in seen["names"]) == sorted([*nodes, "tint"])
     # Neovim 0.7 declares no snippet support: plain text, placeholders written out
     assert not any("$" in w for w in seen["nodes"] + seen["names"])
 

@@ -336,16 +336,28 @@ def test_language_mode_and_token_colours(workbench: Workbench) -> None:
     _until("the theme's colours", lambda: colours() == COLOURS, page)
 
 
+def _line_of(name: str, text: str) -> int:
+    """The 1-based line of an example that holds `text` (so the tests follow
+    the examples as they change)."""
+    lines = (EXAMPLES / name).read_text().splitlines()
+    return next(i for i, line in enumerate(lines, 1) if text in line)
+
+
+COLOR_LINE = _line_of("basic.mat", "color = diffuse")  # `color = diffuse` in basic.mat
+
+
 def test_typing_an_error_shows_its_diagnostic_and_quick_fix(workbench: Workbench) -> None:
     page = workbench.page
     workbench.open("basic.mat")
-    workbench.go_to(9, 24)  # after "color = diffuse"
+    workbench.go_to(COLOR_LINE, 24)  # after "color = diffuse"
     page.keyboard.type("x")
     page.wait_for_selector(".editor-group-container.active .squiggly-error")
-    wanted = "unknown name 'diffusex' (did you mean 'diffuse'?)\nmatc\nE012\n[Ln 9, Col 17]"
+    wanted = (
+        f"unknown name 'diffusex' (did you mean 'diffuse'?)\nmatc\nE012\n[Ln {COLOR_LINE}, Col 17]"
+    )
     _until("the E012 in Problems", lambda: wanted in workbench.problems(), page)
     workbench.focus_editor()
-    workbench.go_to(9, 18)
+    workbench.go_to(COLOR_LINE, 18)
     page.keyboard.press("Control+.")
     page.wait_for_selector(".action-widget .monaco-list-row[aria-label*=\"Change to 'diffuse'\"]")
     page.keyboard.press("Enter")
@@ -358,7 +370,7 @@ def test_typing_an_error_shows_its_diagnostic_and_quick_fix(workbench: Workbench
 def test_completion_offers_nodes(workbench: Workbench) -> None:
     page = workbench.page
     workbench.open("basic.mat")
-    workbench.go_to(7, 1)  # the blank line before `output`
+    workbench.go_to(_line_of("basic.mat", "output {") - 1, 1)  # the blank line before `output`
     page.keyboard.type("    x = mul")
     page.keyboard.press("Control+Space")
     rows = ".suggest-widget .monaco-list-row"
@@ -470,7 +482,7 @@ def test_build_material_writes_shaders_and_leaves_problems_to_the_server(
 
     # A failed build: its error once in Problems (the server's), gone with the fix.
     workbench.focus_editor()
-    workbench.go_to(9, 24)  # after "color = diffuse"
+    workbench.go_to(COLOR_LINE, 24)  # after "color = diffuse"
     page.keyboard.type("x")
     _until("the server's error", lambda: [p for p in workbench.problems() if "E012" in p], page)
     workbench.focus_editor()
@@ -481,7 +493,7 @@ def test_build_material_writes_shaders_and_leaves_problems_to_the_server(
     errors = [p for p in workbench.problems() if "E012" in p]
     assert len(errors) == 1, workbench.problems()
     workbench.focus_editor()
-    workbench.go_to(9, 25)
+    workbench.go_to(COLOR_LINE, 25)
     page.keyboard.press("Backspace")
     _until("no problem left", lambda: not workbench.problems(), page)
     page.keyboard.press("Control+S")
