@@ -248,7 +248,8 @@ def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
 def normalize_or(vector: FloatArray, fallback: FloatArray) -> FloatArray:
     """matc_normalize_or: v / |v| computed after dividing by the largest
     component (so it never overflows), or `fallback` where that component's
-    magnitude is at most 1e-15 (or NaN)."""
+    magnitude is at most 1e-15, or where any component is NaN (np.max is NaN
+    then, as the shaders' NaN test)."""
     with np.errstate(all="ignore"):
         largest = np.max(np.abs(vector), axis=-1, keepdims=True)
         usable = largest > NORMALIZE_THRESHOLD
