@@ -296,7 +296,7 @@ class _Gen:
         if depth <= 0 or self.coin(0.25):
             value = self.leaf(width, constant)
         else:
-            kinds = ["unary", "binary", "binary", "clamp", "lerp", "swizzle"]
+            kinds = ["unary", "binary", "binary", "clamp", "ternary", "swizzle"]
             if width == 1:
                 kinds += ["dot", "length"]  # reductions: a float from arguments of any width
             if width >= 2:
@@ -440,12 +440,13 @@ class _Gen:
         first_missing = given.index(False) if False in given else 3
         return _Value(self.call("clamp", args, first_missing), width, ATOM)
 
-    def _lerp(self, width: int, depth: int, constant: bool) -> _Value:
+    def _ternary(self, width: int, depth: int, constant: bool) -> _Value:
+        node = self.pick(["lerp", "lerp", "smoothstep"])
         args = [
             (port, self.expr(w, depth, constant).text)
-            for port, w in zip(("x", "y", "t"), self.widths(3, width), strict=True)
+            for port, w in zip(PORTS_DRAWN[node], self.widths(3, width), strict=True)
         ]
-        return _Value(self.call("lerp", args, 3), width, ATOM)
+        return _Value(self.call(node, args, 3), width, ATOM)
 
     def _swizzle(self, width: int, depth: int, constant: bool) -> _Value:
         base_width = self.draw(st.integers(1, 4))
@@ -552,7 +553,7 @@ class _Gen:
 NODES_DRAWN = frozenset(
     """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
     dot length texture texcoord vec2 vec3 vec4 floor ceil trunc round step exp exp2 log2
-    sin cos tan asin acos atan2""".split()
+    sin cos tan asin acos atan2 smoothstep""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
@@ -563,6 +564,7 @@ PORTS_DRAWN = {
     "texcoord": (), "floor": ("x",), "ceil": ("x",), "trunc": ("x",), "round": ("x",),
     "step": ("edge", "x"), "exp": ("x",), "exp2": ("x",), "log2": ("x",), "sin": ("x",),
     "cos": ("x",), "tan": ("x",), "asin": ("x",), "acos": ("x",), "atan2": ("y", "x"),
+    "smoothstep": ("edge0", "edge1", "x"),
 }  # fmt: skip
 BLENDS_DRAWN = ("opaque", "masked", "translucent")
 SHADING_FIELDS = {

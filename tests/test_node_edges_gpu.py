@@ -16,7 +16,7 @@ from matc.driver import analyse, preview_shaders
 from matc.evaluate import apply
 from matc.ir import Node
 from matc.ir.nodes import BY_NAME
-from matc.ir.types import FLOAT32_MIN_NORMAL
+from matc.ir.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL
 from matc.passes import optimise
 from matc.syntax.source import Source
 
@@ -133,6 +133,18 @@ EDGES: list[tuple[str, tuple[float, ...], float]] = [
     ("cos", (math.pi,), -1.0),
     ("tan", (0.0,), 0.0),
     ("tan", (math.pi / 4,), 1.0),
+    ("smoothstep", (0.0, 1.0, 0.25), 0.15625),
+    ("smoothstep", (1.0, 0.0, 0.25), 0.84375),  # reversed edges: GLSL leaves them undefined
+    ("smoothstep", (1.0, 0.0, 2.0), 0.0),
+    ("smoothstep", (0.5, 0.5, 0.7), 0.0),  # equal edges: 0
+    ("smoothstep", (0.5, 0.5, 0.2), 0.0),
+    ("smoothstep", (-3e38, 3e38, 0.0), 0.5),  # edge1 - edge0 overflows float32
+    ("smoothstep", (3e38, -3e38, 1e38), 7.0 / 27.0),
+    ("smoothstep", (-3e38, -3e38, 3e38), 0.0),  # x - edge0 overflows, the edges are equal
+    ("smoothstep", (-FLOAT32_MAX, FLOAT32_MAX, FLOAT32_MAX), 1.0),
+    ("smoothstep", (0.0, 1.0, math.inf), 1.0),
+    ("smoothstep", (0.0, 1.0, -math.inf), 0.0),
+    ("smoothstep", (0.0, math.inf, 5.0), 0.0),
 ]
 
 

@@ -219,6 +219,13 @@ TOLERANCES: dict[str, Tolerance] = {
         "Vulkan allows 4096 ulp; on the negative x axis (y = ±0) π and -π are one angle",
         lambda args, want: TRIG_ERROR,
     ),
+    "smoothstep": Tolerance(
+        "absolute 2^-20",
+        "t = clamp(n / d) from two correctly rounded differences and a 2.5 ulp division "
+        "(3.5 ulp of t), through t² (3 - 2t), whose slope is at most 1.5, and its three "
+        "roundings: under 8.2e-7",
+        lambda args, want: 2.0**-20,
+    ),
     "log2": Tolerance(
         "absolute 2^-21 for x in [0.5, 2], else 3 ulp",
         "GLSL's bound (log's, which llvmpipe computes through log2)",
@@ -593,6 +600,7 @@ REGRESSION = settings(SETTINGS, max_examples=10, phases=[Phase.explicit, Phase.g
 def test_every_pure_node_has_a_tolerance() -> None:
     listed = "add subtract multiply divide negate power sqrt log min max sign abs fract mod "
     listed += "clamp lerp floor ceil trunc round step exp exp2 log2 sin cos tan asin acos atan2"
+    listed += " smoothstep"
     assert set(TOLERANCES) == set(PURE) == set(listed.split())
 
 

@@ -330,6 +330,11 @@ ORDINARY_CASES = [
     ("acos", (0.5,), np.pi / 3),
     ("atan2", (1.0, -1.0), 0.75 * np.pi),
     ("atan2", (-1.0, 0.0), -np.pi / 2),
+    ("smoothstep", (0.0, 1.0, 0.5), 0.5),
+    ("smoothstep", (0.0, 1.0, 0.25), 0.15625),
+    ("smoothstep", (0.2, 0.8, 0.1), 0.0),
+    ("smoothstep", (0.2, 0.8, 0.9), 1.0),
+    ("smoothstep", (2.0, 4.0, 3.0), 0.5),
 ]
 
 
@@ -404,6 +409,15 @@ EDGE_CASES = [
     ("atan2", (1.0, -np.inf), np.pi),
     ("atan2", (-np.inf, 5.0), -np.pi / 2),
     ("tan", (float(np.float32(np.pi / 2)),), -22877332.42885646),  # no float is a pole
+    ("smoothstep", (1.0, 0.0, 0.25), 0.84375),  # reversed edges: falling (GLSL: undefined)
+    ("smoothstep", (1.0, 0.0, 2.0), 0.0),
+    ("smoothstep", (0.5, 0.5, 0.7), 0.0),  # equal edges: the division's rule
+    ("smoothstep", (0.5, 0.5, 0.2), 0.0),
+    ("smoothstep", (-3e38, 3e38, 0.0), 0.5),  # edge1 - edge0 overflows float32
+    ("smoothstep", (3e38, -3e38, 1e38), 7.0 / 27.0),
+    ("smoothstep", (0.0, 1.0, np.inf), 1.0),
+    ("smoothstep", (0.0, 1.0, -np.inf), 0.0),
+    ("smoothstep", (0.0, np.inf, 5.0), 0.0),
 ]
 
 

@@ -238,12 +238,6 @@ def _normalize(v: np.ndarray) -> np.ndarray:
     return _divide(unit, np.sqrt((unit * unit).sum(axis=-1, keepdims=True)))
 
 
-def _smoothstep(e0: np.ndarray, e1: np.ndarray, x: np.ndarray) -> np.ndarray:
-    t = np.clip(_divide(x - e0, e1 - e0), 0, 1)
-    result: np.ndarray = t * t * (3 - 2 * t)
-    return result
-
-
 REC709 = np.array([0.2126, 0.7152, 0.0722])
 
 
@@ -404,21 +398,6 @@ VALUES: list[Values] = [
         2e-6,
     ),
     Values("safe_normalize", 1, ((-2.0,), (0.0,), (BIG,), (-1e-30,)), np.sign),
-    *_elementwise(
-        "smoothstep",
-        [
-            (0.0, 1.0, 0.5),
-            (0.0, 1.0, 0.25),
-            (0.2, 0.8, 0.1),
-            (0.2, 0.8, 0.9),
-            (1.0, 0.0, 0.25),  # reversed edges: falling
-            (0.5, 0.5, 0.7),  # equal edges: 0
-            (0.0, 1.0, BIG),
-            (0.0, 1.0, -TOP),
-            (-BIG, BIG, 0.0),
-        ],
-        _smoothstep,
-    ),
     Values(
         "luminance",
         3,

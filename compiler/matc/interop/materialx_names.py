@@ -78,7 +78,7 @@ NAMES: tuple[Name, ...] = (
         *("outlow", "to_min", "outhigh", "to_max"),
     ),
     # Alike for low < high; where low >= high MaterialX tests in >= high first (1), and
-    # std smoothstep divides by high - low (0 where they are equal).
+    # smoothstep divides by high - low (0 where they are equal).
     _same("smoothstep", "smoothstep", "in", "x", "low", "edge0", "high", "edge1"),
     _same("contrast", "contrast", "in", "c", "amount", "amount", "pivot", "pivot"),
     # compositing: MaterialX's bg is the base, fg the layer over it

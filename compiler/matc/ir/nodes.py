@@ -321,6 +321,15 @@ def _atan2(y: FloatArray, x: FloatArray) -> FloatArray:
         return np.where((y == 0.0) & (x == 0.0), 0.0, np.arctan2(y, x))
 
 
+def _smoothstep(edge0: FloatArray, edge1: FloatArray, x: FloatArray) -> FloatArray:
+    """t * t * (3 - 2t) of t = clamp((x - edge0) / (edge1 - edge0)), 0 where the
+    edges are equal: float64 holds every difference of 32-bit floats, as the
+    helpers' halving does where a 32-bit difference overflows."""
+    t = np.clip(_divide(x - edge0, edge1 - edge0), 0.0, 1.0)  # NaN stays NaN
+    result: FloatArray = t * t * (3.0 - 2.0 * t)
+    return result
+
+
 # sin's and cos's edges text (a GPU reduces the angle in 32 bits).
 _PERIODIC = (
     "In [-1, 1] for finite x. A GPU reduces x to one period in 32-bit floats: the result "
@@ -620,6 +629,26 @@ NODES: tuple[NodeDef, ...] = (
         "helper replaces an infinite argument by ±1 and a finite one beside it by ±0. On "
         "the negative x axis (y = ±0) the angle may be π or -π, the same direction.",
         _atan2,
+    ),
+    _math(
+        "smoothstep",
+        (
+            Port("edge0", doc="where the curve starts (0)"),
+            Port("edge1", doc="where it ends (1)"),
+            _X,
+        ),
+        "For edge0 < edge1: 0 at and below edge0, 1 at and above edge1, and the smooth "
+        "Hermite curve t * t * (3 - 2t) between, with t = clamp((x - edge0) / (edge1 - edge0)).",
+        "Defined for every order of the edges: where edge0 > edge1 the curve falls (1 at "
+        "and below edge1, 0 at and above edge0: smoothstep(1, 0, x) = 1 - smoothstep(0, "
+        "1, x)), and where edge0 = edge1 the result is 0 (the division's rule; GLSL leaves "
+        "edge0 >= edge1 undefined). Huge edges are fine: where x - edge0 or edge1 - edge0 "
+        "is past the 32-bit range, the helper takes both differences of the halves (exact "
+        "above the subnormals), so smoothstep(-3e38, 3e38, 0) = 0.5. An infinite argument follows "
+        "IEEE through the quotient: smoothstep(0, 1, inf) = 1, smoothstep(0, inf, x) = 0 "
+        "for finite x, and NaN where it is inf / inf (edge0 = -inf with a finite edge1), "
+        "which the final colour maps to 0.",
+        _smoothstep,
     ),
     NodeDef(
         kinds.TEXTURE,

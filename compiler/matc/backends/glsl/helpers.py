@@ -211,3 +211,31 @@ ATAN2 = Helper(
     "atan(y, x); 0 at (0, 0), IEEE's angle where y or x is infinite",
     _atan2_body,
 )
+
+
+def _smoothstep_body(w: int) -> str:
+    """GLSL's smoothstep leaves edge0 >= edge1 undefined and overflows in x - edge0
+    for huge edges: t = clamp((x - edge0) / (edge1 - edge0)) is written out, 0
+    where the edges are equal, and where a difference overflows both are taken
+    of the halves (exact above the subnormals; a 32-bit float's half never
+    overflows), so only a quotient of infinities is NaN."""
+    t, z = type_name(w), zero(w)
+    return (
+        f"{t} n = x - edge0;\n"
+        f"    {t} d = edge1 - edge0;\n"
+        f"    {'bool' if w == 1 else f'bvec{w}'} over = "
+        f"{greater(w, f'{t}(isinf(n)) + {t}(isinf(d))', z)};\n"
+        "    n = mix(n, x * 0.5 - edge0 * 0.5, over);\n"
+        "    d = mix(d, edge1 * 0.5 - edge0 * 0.5, over);\n"
+        f"    {t} s = clamp(mix(n / d, {z}, {equal(w, 'd', z)}), 0.0, 1.0);\n"
+        "    return s * s * (3.0 - 2.0 * s);"
+    )
+
+
+SMOOTHSTEP = Helper(
+    "matc_smoothstep",
+    ("edge0", "edge1", "x"),
+    "the Hermite curve of clamp((x - edge0) / (edge1 - edge0)); 0 where the edges are "
+    "equal, any order of edges, no overflow in the differences",
+    _smoothstep_body,
+)

@@ -66,6 +66,7 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "asin": _guarded(helpers.ASIN),
     "acos": _guarded(helpers.ACOS),
     "atan2": _guarded(helpers.ATAN2),
+    "smoothstep": _guarded(helpers.SMOOTHSTEP),  # not the built-in: edges below
     "min": _call2("min"),
     "max": _call2("max"),
     "sign": _call("sign"),

@@ -236,3 +236,28 @@ def signature(helper: Helper, width: int) -> str:
     params = ", ".join(f"{t} {p}" for p in helper.params)
     result = bool_type(width) if helper.returns_bool else hlsl_type(helper.result_width(width))
     return f"{result} {helper.name}({params}) {{"
+
+
+def _smoothstep_body(w: int) -> str:
+    """As the GLSL helper: the curve of clamp((x - edge0) / (edge1 - edge0)), 0
+    where the edges are equal, the differences of the halves where one overflows."""
+    t, z, o = hlsl_type(w), _zero(w), _one(w)
+    return (
+        f"{t} n = x - edge0;\n"
+        f"    {t} d = edge1 - edge0;\n"
+        f"    {bool_type(w)} over = ({_is_infinite('n')} ? {o} : {z}) + "
+        f"({_is_infinite('d')} ? {o} : {z}) > {z};\n"
+        "    n = over ? x * 0.5 - edge0 * 0.5 : n;\n"
+        "    d = over ? edge1 * 0.5 - edge0 * 0.5 : d;\n"
+        f"    {t} s = clamp(d == {z} ? {z} : n / d, 0.0, 1.0);\n"
+        "    return s * s * (3.0 - 2.0 * s);"
+    )
+
+
+SMOOTHSTEP = Helper(
+    "matc_smoothstep",
+    ("edge0", "edge1", "x"),
+    "the Hermite curve of clamp((x - edge0) / (edge1 - edge0)); 0 where the edges are "
+    "equal, any order of edges, no overflow in the differences",
+    _smoothstep_body,
+)

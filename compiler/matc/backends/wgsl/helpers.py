@@ -249,3 +249,25 @@ def signature(helper: shared.Helper, width: int) -> str:
     params = ", ".join(f"{p}: {t}" for p in helper.params)
     result = _bool_type(width) if helper.returns_bool else wgsl_type(helper.result_width(width))
     return f"fn {helper.at(width)}({params}) -> {result} {{"
+
+
+def _smoothstep_body(w: int) -> str:
+    """As the GLSL helper: the curve of clamp((x - edge0) / (edge1 - edge0)), 0
+    where the edges are equal, the differences of the halves where one overflows."""
+    z, o = _zero(w), _one(w)
+    return (
+        f"let over = ({_is_infinite(w, 'x - edge0')}) | ({_is_infinite(w, 'edge1 - edge0')});\n"
+        "    let n = select(x - edge0, x * 0.5 - edge0 * 0.5, over);\n"
+        "    let d = select(edge1 - edge0, edge1 * 0.5 - edge0 * 0.5, over);\n"
+        f"    let s = clamp(select(n / d, {z}, d == {z}), {z}, {o});\n"
+        "    return s * s * (3.0 - 2.0 * s);"
+    )
+
+
+SMOOTHSTEP = Helper(
+    "matc_smoothstep",
+    ("edge0", "edge1", "x"),
+    "the Hermite curve of clamp((x - edge0) / (edge1 - edge0)); 0 where the edges are "
+    "equal, any order of edges, no overflow in the differences",
+    _smoothstep_body,
+)
