@@ -58,7 +58,13 @@ from test_node_edges_property import _arity as property_arity
 from test_node_edges_property import _as_float32 as as_float32
 from test_node_edges_property import _node_material as property_material
 from test_node_edges_property import _specials as property_specials
-from test_node_edges_reduction import Lane, check_length_edges, lane_params, lanes_material
+from test_node_edges_reduction import (
+    REDUCTION_EDGES,
+    Lane,
+    check_reduction_edges,
+    lane_params,
+    lanes_material,
+)
 from test_numerics_gpu import CANCEL, CHAIN, EXTREME_LERPS, U, _fragments
 from test_reference import MASK_BAND, TOLERANCE, random_fragments
 from wgsl_fragment_harness import pack_uniforms
@@ -348,16 +354,17 @@ class TargetCases:
                 for got in (float(lanes[lane]), float(single), apply_reference(node, args)):
                     assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
 
-    def test_length_edges(self) -> None:
-        """tests/test_node_edges_reduction.py's length edges, four lanes a draw."""
+    @pytest.mark.parametrize("node", sorted(REDUCTION_EDGES))
+    def test_reduction_edges(self, node: str) -> None:
+        """tests/test_node_edges_reduction.py's length and distance edges, four lanes a draw."""
 
-        def run(type_name: str, cases: Sequence[Lane]) -> list[float]:
+        def run(node: str, type_name: str, cases: Sequence[Lane]) -> list[float]:
             passes = PassOptions(narrow=False)
-            shader, _ = focus(self.target, lanes_material("length", type_name), "v", passes)
-            lanes = value(self.target, shader, lane_params("length", cases))
+            shader, _ = focus(self.target, lanes_material(node, type_name), "v", passes)
+            lanes = value(self.target, shader, lane_params(node, cases))
             return [float(v) for v in lanes[: len(cases)]]
 
-        check_length_edges(run)
+        check_reduction_edges(node, run)
 
     @pytest.mark.parametrize("text", CONSTANT_NORMALS.values(), ids=CONSTANT_NORMALS)
     def test_a_constant_normal_matches_the_reference(self, text: str) -> None:

@@ -419,9 +419,11 @@ class _Gen:
         )
 
     def _dot(self, width: int, depth: int, constant: bool) -> _Value:
+        """dot, or distance: a float from two arguments of any width."""
+        node = self.pick(["dot", "dot", "distance"])
         operand = self.draw(st.integers(1, 4))
         a, b = (self.expr(w, depth, constant) for w in self.widths(2, operand))
-        return _Value(self.call("dot", [("a", a.text), ("b", b.text)], 2), width, ATOM)
+        return _Value(self.call(node, [("a", a.text), ("b", b.text)], 2), width, ATOM)
 
     def _length(self, width: int, depth: int, constant: bool) -> _Value:
         x = self.expr(self.draw(st.integers(1, 4)), depth, constant)
@@ -553,7 +555,7 @@ class _Gen:
 NODES_DRAWN = frozenset(
     """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
     dot length texture texcoord vec2 vec3 vec4 floor ceil trunc round step exp exp2 log2
-    sin cos tan asin acos atan2 smoothstep""".split()
+    sin cos tan asin acos atan2 smoothstep distance""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
@@ -564,7 +566,7 @@ PORTS_DRAWN = {
     "texcoord": (), "floor": ("x",), "ceil": ("x",), "trunc": ("x",), "round": ("x",),
     "step": ("edge", "x"), "exp": ("x",), "exp2": ("x",), "log2": ("x",), "sin": ("x",),
     "cos": ("x",), "tan": ("x",), "asin": ("x",), "acos": ("x",), "atan2": ("y", "x"),
-    "smoothstep": ("edge0", "edge1", "x"),
+    "smoothstep": ("edge0", "edge1", "x"), "distance": ("a", "b"),
 }  # fmt: skip
 BLENDS_DRAWN = ("opaque", "masked", "translucent")
 SHADING_FIELDS = {

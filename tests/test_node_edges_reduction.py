@@ -79,6 +79,23 @@ LENGTH_EDGES: list[tuple[Vec, float]] = [
     ((-3e38,), 3e38),
     ((-math.inf,), math.inf),
 ]
+# (a, b, the documented distance(a, b)); 1-tuples are floats
+DISTANCE_EDGES: list[tuple[Vec, Vec, float]] = [
+    ((0.0, 0.0, 0.0, 0.0), (3.0, 4.0, 0.0, 0.0), 5.0),
+    ((1.0, 2.0, 3.0, 4.0), (1.0, 2.0, 3.0, 4.0), 0.0),
+    ((3e20, 0.0, 0.0, 0.0), (0.0, -4e20, 0.0, 0.0), 5e20),  # the squares overflow
+    ((1e-30, 0.0, 0.0, 0.0), (-2e-30, 4e-30, 0.0, 0.0), 5e-30),  # the squares underflow
+    ((3e38, 0.0, 0.0, 0.0), (-3e38, 0.0, 0.0, 0.0), math.inf),  # the difference is past the range
+    ((-math.inf, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0), math.inf),
+    ((2.0,), (-3.0,), 5.0),
+    ((-0.0,), (0.0,), 0.0),
+    ((3e38,), (-3e38,), math.inf),
+]
+# Each reduction's edges as (one lane: a value per port, the documented result).
+REDUCTION_EDGES: dict[str, list[tuple[Lane, float]]] = {
+    "length": [((x,), want) for x, want in LENGTH_EDGES],
+    "distance": [((a, b), want) for a, b, want in DISTANCE_EDGES],
+}
 # a NaN component: NaN in the reference (and beside an inf); the final colour maps it to 0
 LENGTH_NAN_EDGES: list[Vec] = [(math.nan, 1.0, 0.0, 0.0), (math.inf, math.nan, 0.0, 0.0)]
 
@@ -101,7 +118,7 @@ def lane_params(node: str, cases: Sequence[Lane]) -> dict[str, Vec]:
 
 
 def test_the_reductions_are_tested() -> None:
-    assert REDUCTIONS == ["dot", "length"]
+    assert REDUCTIONS == ["distance", "dot", "length"]
 
 
 class Lanes:
@@ -203,8 +220,13 @@ def test_final_colour_is_finite_where_dot_is_nan(a: Vec, b: Vec, gl: Any) -> Non
 
 def length_reference(x: Vec) -> float:
     """The reference's length of float32 components, rounded to float32."""
-    values = [np.array([np.float32(v) for v in x], dtype=np.float64)]
-    result = apply(ir.Node("length", (0,), 1), values)
+    return reduction_reference("length", (x,))
+
+
+def reduction_reference(node: str, lane: Lane) -> float:
+    """The reference's reduction of float32 components, rounded to float32."""
+    values = [np.array([np.float32(v) for v in x], dtype=np.float64) for x in lane]
+    result = apply(ir.Node(node, tuple(range(len(lane))), 1), values)
     assert result is not None and result.shape == (1,)
     with np.errstate(over="ignore", invalid="ignore"):
         return float(np.float32(result[0]))
@@ -217,33 +239,37 @@ def length_close(got: float, want: float) -> bool:
     return abs(got - want) <= 2.0**-20 * abs(want)
 
 
-# (type name, up to four cases) -> lanes_material's value on a target, a float per case
-Run = Callable[[str, Sequence[Lane]], list[float]]
+# (node, type name, up to four cases) -> lanes_material's value on a target, a
+# float per case
+Run = Callable[[str, str, Sequence[Lane]], list[float]]
 
 
-def check_length_edges(run: Run) -> None:
-    """LENGTH_EDGES on a target, a lanes_material per width, and in the reference."""
-    for width in sorted({len(x) for x, _ in LENGTH_EDGES}):
-        cases = [(x, want) for x, want in LENGTH_EDGES if len(x) == width]
+def check_reduction_edges(node: str, run: Run) -> None:
+    """REDUCTION_EDGES[node] on a target, a lanes_material per width, and in the
+    reference (length's bound holds for distance: a - b is rounded once)."""
+    edges = REDUCTION_EDGES[node]
+    for width in sorted({len(lane[0]) for lane, _ in edges}):
+        cases = [(lane, want) for lane, want in edges if len(lane[0]) == width]
         got = [
             value
             for start in range(0, len(cases), 4)
-            for value in run(type_name(width), [(x,) for x, _ in cases[start : start + 4]])
+            for value in run(node, type_name(width), [c for c, _ in cases[start : start + 4]])
         ]
-        for (x, want), value in zip(cases, got, strict=True):
-            for result in (value, length_reference(x)):
-                assert length_close(result, want), f"length{x}: got {result}, want {want}"
+        for (lane, want), value in zip(cases, got, strict=True):
+            for result in (value, reduction_reference(node, lane)):
+                assert length_close(result, want), f"{node}{lane}: got {result}, want {want}"
 
 
-def test_length_edges_on_gpu_and_reference(gl: Any) -> None:
-    def run(type_name: str, cases: Sequence[Lane]) -> list[float]:
-        program = Lanes(gl, "length", type_name)
+@pytest.mark.parametrize("node", sorted(REDUCTION_EDGES))
+def test_reduction_edges_on_gpu_and_reference(node: str, gl: Any) -> None:
+    def run(node: str, type_name: str, cases: Sequence[Lane]) -> list[float]:
+        program = Lanes(gl, node, type_name)
         try:
             return program(cases)
         finally:
             program.release()
 
-    check_length_edges(run)
+    check_reduction_edges(node, run)
 
 
 def test_length_nan_edges_in_the_reference() -> None:

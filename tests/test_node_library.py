@@ -222,6 +222,7 @@ def test_only_arithmetic_documents_overflow() -> None:
         "lerp",
         "dot",
         "length",
+        "distance",
         "exp",
         "exp2",
     }
@@ -335,6 +336,8 @@ ORDINARY_CASES = [
     ("smoothstep", (0.2, 0.8, 0.1), 0.0),
     ("smoothstep", (0.2, 0.8, 0.9), 1.0),
     ("smoothstep", (2.0, 4.0, 3.0), 0.5),
+    ("distance", (1.0, 4.0), 3.0),
+    ("distance", (-2.0, 3.0), 5.0),
 ]
 
 
@@ -418,6 +421,8 @@ EDGE_CASES = [
     ("smoothstep", (0.0, 1.0, np.inf), 1.0),
     ("smoothstep", (0.0, 1.0, -np.inf), 0.0),
     ("smoothstep", (0.0, np.inf, 5.0), 0.0),
+    ("distance", (3e38, -3e38), np.inf),  # the difference is past the range
+    ("distance", (-0.0, 0.0), 0.0),
 ]
 
 

@@ -49,7 +49,13 @@ from test_node_edges_property import _arity as property_arity
 from test_node_edges_property import _as_float32 as as_float32
 from test_node_edges_property import _node_material as property_material
 from test_node_edges_property import _specials as property_specials
-from test_node_edges_reduction import Lane, check_length_edges, lane_params, lanes_material
+from test_node_edges_reduction import (
+    REDUCTION_EDGES,
+    Lane,
+    check_reduction_edges,
+    lane_params,
+    lanes_material,
+)
 from test_numerics_gpu import CANCEL, CHAIN, MASKED, U, _fragments
 from test_reference import COUNT, MASK_BAND, TOLERANCE, random_fragments
 from wgpu_harness import Texture, count_spirv_instructions, device, render_spirv
@@ -484,16 +490,17 @@ def test_edges_on_vulkan(node: str, vulkan: Any) -> None:
                 assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
 
 
-def test_length_edges_on_vulkan(vulkan: Any) -> None:
-    """tests/test_node_edges_reduction.py's length edges, four lanes a draw."""
+@pytest.mark.parametrize("node", sorted(REDUCTION_EDGES))
+def test_reduction_edges_on_vulkan(node: str, vulkan: Any) -> None:
+    """tests/test_node_edges_reduction.py's length and distance edges, four lanes a draw."""
 
-    def run(type_name: str, cases: Sequence[Lane]) -> list[float]:
-        shaders = _focus_text(lanes_material("length", type_name))
-        scene = Scene(params=lane_params("length", cases))
+    def run(node: str, type_name: str, cases: Sequence[Lane]) -> list[float]:
+        shaders = _focus_text(lanes_material(node, type_name))
+        scene = Scene(params=lane_params(node, cases))
         lanes = run_fragments_vulkan(shaders, Fragments.make(1), scene)[0][0]
         return [float(v) for v in lanes[: len(cases)]]
 
-    check_length_edges(run)
+    check_reduction_edges(node, run)
 
 
 def _close(got: float, want: float, relative: float) -> bool:

@@ -282,6 +282,13 @@ def _length(x: FloatArray) -> FloatArray:
         return r(scale * np.sqrt(np.sum(np.square(x / scale), axis=-1, keepdims=True)))
 
 
+def _distance(a: FloatArray, b: FloatArray) -> FloatArray:
+    """length(a - b), the difference in the float32 range: a component past it
+    is ±inf on the GPU too, and so is the distance, which is at least as large."""
+    with np.errstate(all="ignore"):
+        return _length(float32_range(a - b))
+
+
 # ---- issue 13's math primitives ----
 
 
@@ -509,6 +516,17 @@ NODES: tuple[NodeDef, ...] = (
         "length(vec2(3e38, 3e38))); NaN where a component is NaN, which the final colour "
         "maps to 0. A subnormal component may be read as 0 by a GPU.",
         _length,
+        shape=REDUCTION,
+    ),
+    _math(
+        "distance",
+        (Port("a", doc="one point"), Port("b", doc="the other point")),
+        "The distance between the points a and b, length(a - b): a float; of floats, abs(a - b).",
+        "As length of a - b, never overflowing on the way: distance(vec2(3e20, 0), "
+        "vec2(0, -4e20)) = 5e20. +inf only where the distance itself is past the range "
+        "(distance(3e38, -3e38), an infinite component); NaN where a component is NaN or "
+        "both are the same infinity (inf - inf), which the final colour maps to 0.",
+        _distance,
         shape=REDUCTION,
     ),
     _math(

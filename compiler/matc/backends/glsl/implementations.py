@@ -77,6 +77,7 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "lerp": _guarded(helpers.LERP),
     "dot": _call2("dot"),  # IEEE, as the node: GLSL's dot takes two floats too
     "length": _guarded(helpers.LENGTH),  # GLSL's length overflows where the squares do
+    "distance": _guarded(helpers.DISTANCE),  # matc_length of a - b
     ir.TEXTURE: Implementation("texture({sampler}, {0})"),
     ir.TEXCOORD: Implementation("TexCoord"),
     **{v: Implementation(f"{v}({{args}})") for v in ir.VECTORS},

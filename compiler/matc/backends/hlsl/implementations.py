@@ -67,6 +67,7 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     # a reduction: of two floats, their product (kept to dot's vector form)
     "dot": Implementation("dot({0}, {1})", scalar=Implementation("{0} * {1}", PREC_PRODUCT)),
     "length": _guarded(helpers.LENGTH),  # the built-in overflows where the squares do
+    "distance": _guarded(helpers.DISTANCE),  # matc_length of a - b
     ir.TEXTURE: Implementation("{texture}.Sample({sampler}, {0})"),
     ir.TEXCOORD: Implementation("varyings.TexCoord"),
     **{v: Implementation(f"float{v[-1]}({{args}})") for v in ir.VECTORS},

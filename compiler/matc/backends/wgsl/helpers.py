@@ -271,3 +271,15 @@ SMOOTHSTEP = Helper(
     "equal, any order of edges, no overflow in the differences",
     _smoothstep_body,
 )
+
+
+# matc_length's body over x = a - b (written out: a helper is declared before
+# the helpers it calls only by name order). The difference is IEEE's: a component
+# past the range is ±inf, and so is the distance, which is at least as large.
+DISTANCE = Helper(
+    "matc_distance",
+    ("a", "b"),
+    "length(a - b) without overflow or underflow in the squares",
+    lambda w: "let x = a - b;\n    " + _length_body(w),
+    reduces=True,
+)

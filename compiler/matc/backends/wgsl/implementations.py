@@ -79,6 +79,7 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     # a reduction; WGSL's dot takes vectors only: of two floats, their product
     "dot": Implementation("dot({0}, {1})", scalar=Implementation("{0} * {1}", PREC_PRODUCT)),
     "length": _guarded(helpers.LENGTH),  # the built-in overflows where the squares do
+    "distance": _guarded(helpers.DISTANCE),  # matc_length of a - b
     ir.TEXTURE: Implementation("textureSample({texture}, {sampler}, {0})"),
     ir.TEXCOORD: Implementation("varyings.TexCoord"),
     **{v: Implementation(f"{v}f({{args}})") for v in ir.VECTORS},
