@@ -24,7 +24,7 @@ from matc.resolve.custom import Scopes, custom_scopes
 from matc.resolve.lowering import Context
 from matc.resolve.material import MaterialResolver
 from matc.syntax import tree as ast
-from matc.syntax.source import SourceMap
+from matc.syntax.source import Source, SourceMap
 
 
 @dataclass(frozen=True)
@@ -40,8 +40,6 @@ class ResolveResult:
 
 def single_file(tree: ast.File, path: str, broken_names: frozenset[str]) -> Program:
     """A program of one file that imports nothing (its imports are not followed)."""
-    from matc.syntax.source import Source
-
     source = Source(path, "")
     main = LoadedFile(path, source, 0, tree, (), broken_names)
     return Program((main,), SourceMap(source), ())

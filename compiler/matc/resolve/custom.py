@@ -14,7 +14,7 @@ only says which definition a name calls.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from matc.diagnostics import Diagnostic, Related, did_you_mean
 from matc.imports import Program
@@ -23,6 +23,7 @@ from matc.ir.nodes import BY_NAME
 from matc.ir.types import WIDTHS
 from matc.resolve.order import cycle_path, strongly_connected
 from matc.syntax import tree as ast
+from matc.syntax.source import Span
 
 GENERIC = "any"  # a port (or result) type: as wide as the call's widest generic argument
 PORT_TYPES = (*WIDTHS, GENERIC)
@@ -90,7 +91,7 @@ def custom_scopes(program: Program) -> Scopes:
 
 
 def _broken(node: CustomNode) -> CustomNode:
-    return CustomNode(node.name, node.file, node.definition, node.ports, node.outputs, True)
+    return replace(node, broken=True)
 
 
 @dataclass
@@ -98,14 +99,14 @@ class _ScopeBuilder:
     program: Program
     diagnostics: list[Diagnostic] = field(default_factory=list)
 
-    def error(self, code: str, span: object, message: str, **extra: object) -> None:
+    def error(self, code: str, span: Span, message: str, **extra: object) -> None:
         self.diagnostics.append(Diagnostic(code, span, message, **extra))  # type: ignore[arg-type]
 
     def local_nodes(self, file: int) -> dict[str, CustomNode]:
         nodes: dict[str, CustomNode] = {}
         for definition in self.program.files[file].tree.nodes:
             name = definition.name.text
-            if name in BY_NAME or name in kinds.VECTORS or name == ast_reserved(name):
+            if name in BY_NAME or name == kinds.PROMOTE:  # the library's, structural ones too
                 self.error(
                     "E036",
                     definition.name.span,
@@ -126,26 +127,26 @@ class _ScopeBuilder:
 
     def signature(self, file: int, definition: ast.NodeDef) -> CustomNode:
         ports: list[CustomPort] = []
-        seen: dict[str, object] = {}
+        seen: dict[str, Span] = {}
         for port in definition.ports:
             self._unique(port.name, seen, "port")
             ports.append(CustomPort(port.name.text, self._width(port.type), port.default))
         if definition.result is not None:
             outputs: tuple[tuple[str, int], ...] = (("", self._width(definition.result)),)
         else:
-            named: dict[str, object] = {}
+            named: dict[str, Span] = {}
             for output in definition.outputs:
                 self._unique(output.name, named, "output")
             outputs = tuple((o.name.text, self._width(o.type)) for o in definition.outputs)
         return CustomNode(definition.name.text, file, definition, tuple(ports), outputs)
 
-    def _unique(self, name: ast.Ident, seen: dict[str, object], what: str) -> None:
+    def _unique(self, name: ast.Ident, seen: dict[str, Span], what: str) -> None:
         if name.text in seen:
             self.error(
                 "E010",
                 name.span,
                 f"{what} '{name.text}' is named twice",
-                related=(Related(seen[name.text], "first named here"),),  # type: ignore[arg-type]
+                related=(Related(seen[name.text], "first named here"),),
             )
         seen.setdefault(name.text, name.span)
 
@@ -251,11 +252,6 @@ class _ScopeBuilder:
             )
             broken.update(component)
         return broken
-
-
-def ast_reserved(name: str) -> str | None:
-    """Structural kinds that are not in the call table (a param, a swizzle)."""
-    return name if name in (kinds.CONST, kinds.PARAM, kinds.SWIZZLE, kinds.PROMOTE) else None
 
 
 def _callees(definition: ast.NodeDef) -> list[str]:
