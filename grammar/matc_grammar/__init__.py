@@ -1,2 +1,3 @@
 """The grammar of the .mat language (mat.lark), the language's reference, shipped
-as package data: matc.syntax.lexer reads it with importlib.resources."""
+as package data, with terminals.json, its terminals as Lark reads them (which
+matc.syntax.lexer loads instead of Lark on the success path)."""

@@ -6,21 +6,34 @@ match of its own) and lexes a whole file at once. Both parsers read its tokens:
 the fast path (matc.syntax.parser_fast) and Lark, which is given them one by one
 (matc.syntax.recovery), so the two can never disagree about a token. Line numbers are
 left to the diagnostics, which compute them from offsets.
+
+The terminals come from grammar/matc_grammar/terminals.json, Lark's reading of
+the grammar saved beside it with the grammar's checksum (tests/test_cold_start.py
+holds it to Lark's; `--update-golden` rewrites it): importing Lark and loading
+its parser from cache cost a start more than the whole compile of an example,
+and a file without a syntax error needs nothing else of Lark. Where the
+checksum is not the grammar's (the grammar was edited), the terminals are
+read through Lark, as before; nothing is ever written at run time, so a
+read-only installation is fine.
 """
 
 from __future__ import annotations
 
+import json
+import os
 import re
-from collections.abc import Collection, Iterator
+import zlib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
-from importlib import resources
+from typing import TYPE_CHECKING
 
-from lark import Lark, Token, Transformer
-from lark.lexer import Lexer, TerminalDef
-
+import matc_grammar
 from matc.syntax import tree as ast
 from matc.syntax.source import Span
+
+if TYPE_CHECKING:
+    from lark import Lark
 
 # (terminal, text, start, end): the tokens both parsers read.
 RawToken = tuple[str, str, int, int]
@@ -39,14 +52,23 @@ class Lexed:
     bad: tuple[int, ...]  # offsets of characters that no terminal matches
 
 
+@dataclass(frozen=True)
+class TerminalTable:
+    """The grammar's terminals: those spelled as strings by their text, the
+    others as regular expressions, in the grammar's order, and the ignored ones."""
+
+    strings: Mapping[str, str]  # text -> terminal name
+    patterns: Mapping[str, str]  # terminal name -> regular expression
+    ignore: tuple[str, ...]
+
+
 class Scanner:
     """The grammar's terminals as one pattern. Keywords are names the grammar
     spells as strings (so `materials` is a name), as in Lark's own lexers."""
 
-    def __init__(self, terminals: Collection[TerminalDef], ignore: Collection[str]) -> None:
-        strings = {t.pattern.value: t.name for t in terminals if t.pattern.type == "str"}
-        regexps = {t.name: t.pattern.to_regexp() for t in terminals if t.pattern.type == "re"}
-        self.ignored = frozenset(ignore)
+    def __init__(self, terminals: TerminalTable) -> None:
+        strings, regexps = terminals.strings, terminals.patterns
+        self.ignored = frozenset(terminals.ignore)
         self.keywords = {value: name for value, name in strings.items() if value.isidentifier()}
         self.symbols = {value: name for value, name in strings.items() if not value.isidentifier()}
         # Ignored terminals (comments) before the others, so `//` is never two
@@ -91,47 +113,72 @@ class Scanner:
         return Lexed(tokens, tuple(comments), tuple(bad))
 
 
-class TokenFeed(Lexer):
-    """What Lark is given instead of text: the tokens of `lex`, as Lark tokens.
-    (Lark's documented custom-lexer interface; it never sees the text.)"""
-
-    def __init__(self, conf: object) -> None:
-        pass
-
-    def lex(self, data: list[Token]) -> Iterator[Token]:  # type: ignore[override]
-        return iter(data)
+GRAMMAR_FILE = "mat.lark"
+TERMINALS_FILE = "terminals.json"
 
 
-def token(raw: RawToken) -> Token:
-    kind, value, start, end = raw
-    return Token(kind, value, start, 0, 0, 0, 0, end)
+def _grammar_path(name: str) -> str:
+    # A plain path, as importlib.resources gives for a package installed as
+    # files (this one always is: pyproject.toml's packages), without its import.
+    return os.path.join(os.path.dirname(matc_grammar.__file__), name)
 
 
-def load(transformer: Transformer[Token, object] | None = None) -> Lark:
-    """The grammar as Lark's LALR parser, fed by `TokenFeed` (loaded from Lark's
-    cache after the first run; the transformer is not part of the cache)."""
-    text = resources.files("matc_grammar").joinpath("mat.lark").read_text(encoding="utf-8")
-    return Lark(
-        text,
-        parser="lalr",
-        lexer=TokenFeed,
-        keep_all_tokens=True,
-        maybe_placeholders=True,
-        transformer=transformer,
-        cache=True,
-    )
+def grammar_text() -> str:
+    with open(_grammar_path(GRAMMAR_FILE), encoding="utf-8") as file:
+        return file.read()
+
+
+def checksum(text: str) -> str:
+    """What ties terminals.json to the grammar text it was read from."""
+    return f"crc32:{zlib.crc32(text.encode('utf-8')):08x}"
+
+
+def table_json(terminals: TerminalTable, text: str) -> str:
+    """terminals.json's text: deterministic, one terminal a line."""
+    data = {
+        "grammar": checksum(text),
+        "strings": dict(terminals.strings),
+        "patterns": dict(terminals.patterns),
+        "ignore": list(terminals.ignore),
+    }
+    return json.dumps(data, indent=1, ensure_ascii=True) + "\n"
+
+
+def _saved_terminals(text: str) -> TerminalTable | None:
+    try:
+        with open(_grammar_path(TERMINALS_FILE), encoding="utf-8") as file:
+            data = json.load(file)
+    except (OSError, ValueError):
+        return None
+    if data.get("grammar") != checksum(text):
+        return None
+    return TerminalTable(data["strings"], data["patterns"], tuple(data["ignore"]))
+
+
+@cache
+def terminals() -> TerminalTable:
+    """The grammar's terminals: saved, or read through Lark if the grammar changed."""
+    text = grammar_text()
+    saved = _saved_terminals(text)
+    if saved is not None:
+        return saved
+    from matc.syntax.parser_lark import terminal_table
+
+    return terminal_table(grammar())
 
 
 @cache
 def grammar() -> Lark:
-    """The grammar with Lark's plain trees: the terminals, and recovery's parser."""
+    """The grammar with Lark's plain trees: recovery's parser, the printer's
+    precedence (imports Lark: matc.syntax.parser_lark)."""
+    from matc.syntax.parser_lark import load
+
     return load()
 
 
 @cache
 def scanner() -> Scanner:
-    lark = grammar()
-    return Scanner(lark.terminals, lark.lexer_conf.ignore)
+    return Scanner(terminals())
 
 
 def lex(text: str) -> Lexed:

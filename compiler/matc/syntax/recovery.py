@@ -29,7 +29,8 @@ from lark.exceptions import UnexpectedToken
 from lark.parsers.lalr_interactive_parser import InteractiveParser
 
 from matc.diagnostics import Diagnostic
-from matc.syntax.lexer import ITEM_KEYWORDS, STATEMENT_KEYWORDS, Lexed, RawToken, token
+from matc.syntax.lexer import ITEM_KEYWORDS, STATEMENT_KEYWORDS, Lexed, RawToken
+from matc.syntax.parser_lark import token
 from matc.syntax.source import Span
 
 _WORDS = {

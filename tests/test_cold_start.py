@@ -1,0 +1,75 @@
+"""Cold start (issue 16): `matc build` and `matc check` of the examples load only
+what they use, and the lexer's saved terminal table is the grammar's.
+
+The timing is bench/cold_start.py's (a benchmark, never a timed test); this
+module holds the import structure that the timing depends on, so a module
+that starts importing numpy or Lark on the success path fails here."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from conftest import EXAMPLES, example_files
+
+from matc.syntax import lexer
+
+# Each command's success path imports none of these (a texture's image is
+# read by the preview and the viewer, not by build; Lark only for a syntax
+# error; Graphviz, moderngl and the language server only for their commands).
+FORBIDDEN = ("lark", "graphviz", "moderngl", "pygls", "lsprotocol", "matc_lsp")
+
+# Runs one command in a fresh interpreter and prints the top-level packages it
+# loaded (json), after the command's own output.
+RUNNER = """\
+import json, sys
+from matc.cli import main
+status = main(sys.argv[1:])
+print(json.dumps([status, sorted({name.split('.')[0] for name in sys.modules})]))
+"""
+
+
+def _loaded(args: list[str], cwd: Path) -> set[str]:
+    done = subprocess.run(
+        [sys.executable, "-c", RUNNER, *args], cwd=cwd, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    status, modules = json.loads(done.stdout.splitlines()[-1])
+    assert status == 0, done.stderr
+    return set(modules)
+
+
+@pytest.mark.parametrize("example", [p.name for p in example_files()])
+def test_build_and_check_load_only_what_they_use(example: str, tmp_path: Path) -> None:
+    for args in (["build", example, "-o", str(tmp_path)], ["check", example]):
+        assert _loaded(args, EXAMPLES) & set(FORBIDDEN) == set(), args
+
+
+def test_the_runner_sees_an_import() -> None:
+    """The check above can fail: `matc fmt --check` of a file reads the
+    grammar's operator precedence through Lark."""
+    assert "lark" in _loaded(["fmt", "--check", "basic.mat"], EXAMPLES)
+
+
+def test_the_saved_terminals_are_the_grammars(update_golden: bool) -> None:
+    from matc.syntax.parser_lark import terminal_table
+
+    text = lexer.grammar_text()
+    expected = lexer.table_json(terminal_table(lexer.grammar()), text)
+    path = Path(lexer._grammar_path(lexer.TERMINALS_FILE))
+    if update_golden:
+        path.write_text(expected, encoding="utf-8")
+    assert path.read_text(encoding="utf-8") == expected
+    assert lexer.terminals() == terminal_table(lexer.grammar())
+
+
+def test_an_edited_grammar_is_read_through_lark() -> None:
+    """A table saved for other grammar text is not used (then `terminals` asks Lark)."""
+    text = lexer.grammar_text()
+    assert lexer._saved_terminals(text) is not None
+    assert lexer._saved_terminals(text + "\n// edited\n") is None
+    saved = json.loads(Path(lexer._grammar_path(lexer.TERMINALS_FILE)).read_text())
+    assert saved["grammar"] == lexer.checksum(text)
