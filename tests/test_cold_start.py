@@ -20,7 +20,7 @@ from matc.syntax import lexer
 # Each command's success path imports none of these (a texture's image is
 # read by the preview and the viewer, not by build; Lark only for a syntax
 # error; Graphviz, moderngl and the language server only for their commands).
-FORBIDDEN = ("lark", "graphviz", "moderngl", "pygls", "lsprotocol", "matc_lsp")
+FORBIDDEN = ("lark", "PIL", "graphviz", "moderngl", "pygls", "lsprotocol", "matc_lsp")
 
 # Runs one command in a fresh interpreter and prints the top-level packages it
 # loaded (json), after the command's own output.
@@ -73,3 +73,58 @@ def test_an_edited_grammar_is_read_through_lark() -> None:
     assert lexer._saved_terminals(text + "\n// edited\n") is None
     saved = json.loads(Path(lexer._grammar_path(lexer.TERMINALS_FILE)).read_text())
     assert saved["grammar"] == lexer.checksum(text)
+
+
+# ---- texture files: a plain PNG is judged without Pillow ----
+
+_MODES = ["1", "L", "P", "RGB", "RGBA", "LA", "I;16"]
+
+
+def _png(tmp_path: Path, mode: str, **save: object) -> bytes:
+    from PIL import Image
+
+    path = tmp_path / f"{mode.replace(';', '_')}.png"
+    Image.new(mode, (5, 3)).save(path, **save)  # type: ignore[arg-type]
+    return path.read_bytes()
+
+
+@pytest.mark.parametrize("mode", _MODES)
+def test_a_plain_png_passes_without_pillow(mode: str, tmp_path: Path) -> None:
+    from matc.preview import probe, textures
+
+    for save in ({}, {"optimize": True}, {"bits": 4} if mode == "P" else {}):
+        path = tmp_path / "t.png"
+        path.write_bytes(_png(tmp_path, mode, **save))
+        assert probe._plain_png(str(path)) and textures.probe(str(path)) is None
+
+
+def test_whatever_passes_without_pillow_pillow_reads(tmp_path: Path) -> None:
+    """Every one-byte change and every truncation of a PNG: where the plain
+    check says yes, Pillow's verify says yes too (else Pillow gives the
+    message, as before)."""
+    from matc.preview import probe, textures
+
+    data = _png(tmp_path, "RGB")
+    path = tmp_path / "m.png"
+    mutants = [data[:cut] for cut in range(len(data))]
+    mutants += [data[:i] + bytes([data[i] ^ 0x41]) + data[i + 1 :] for i in range(len(data))]
+    passed = 0
+    for mutant in mutants:
+        path.write_bytes(mutant)
+        if probe._plain_png(str(path)):
+            passed += 1
+            assert textures.probe(str(path)) is None, mutant
+        assert probe.probe(str(path)) == textures.probe(str(path))
+    assert passed < len(mutants) // 4  # the CRCs catch nearly every change
+
+
+def test_a_png_with_other_chunks_goes_to_pillow(tmp_path: Path) -> None:
+    from PIL import PngImagePlugin
+
+    from matc.preview import probe
+
+    info = PngImagePlugin.PngInfo()
+    info.add_itxt("Comment", "an iTXt chunk")
+    path = tmp_path / "i.png"
+    path.write_bytes(_png(tmp_path, "RGB", pnginfo=info))
+    assert not probe._plain_png(str(path)) and probe.probe(str(path)) is None

@@ -285,7 +285,7 @@ class _Checker:
                     ),
                 )
                 continue
-            from matc.preview.textures import probe  # Pillow only when there are textures
+            from matc.preview.probe import probe  # Pillow only for what is not a plain PNG
 
             problem = probe(full)
             if problem is not None:

@@ -23,8 +23,8 @@ import dataclasses
 import os
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from importlib import resources
 
+import matc
 from matc.diagnostics import Diagnostic, Related
 from matc.syntax import tree as ast
 from matc.syntax.parser import parse
@@ -125,7 +125,9 @@ def search_path(include: tuple[str, ...] = ()) -> tuple[str, ...]:
 
 
 def std_directory() -> str:
-    return str(resources.files("matc").joinpath("std"))
+    # The package is installed as files (pyproject.toml's packages), so this is
+    # what importlib.resources would give, without its import (a cold start's tenth).
+    return os.path.join(os.path.dirname(matc.__file__), "std")
 
 
 def load_program(

@@ -6,7 +6,6 @@ import argparse
 import os
 import signal
 import sys
-import webbrowser
 from typing import Any
 
 from matc.cli.common import include_flag, missing_material, nothing_to_build, print_reports
@@ -112,6 +111,8 @@ def _serve(args: argparse.Namespace) -> int:
     def ready(server: ViewServer) -> None:
         print(f"matc view: serving {args.file} at {server.url} (Ctrl-C stops)", flush=True)
         if args.open:
+            import webbrowser  # only to open a page
+
             webbrowser.open(server.url)
 
     def interrupt(signum: int, frame: object) -> None:
