@@ -65,6 +65,7 @@ from test_node_edges_reduction import (
     lane_params,
     lanes_material,
 )
+from test_node_edges_vector import VECTOR_EDGES, check_vector_edges
 from test_numerics_gpu import CANCEL, CHAIN, EXTREME_LERPS, U, _fragments
 from test_reference import MASK_BAND, TOLERANCE, random_fragments
 from wgsl_fragment_harness import pack_uniforms
@@ -365,6 +366,16 @@ class TargetCases:
             return [float(v) for v in lanes[: len(cases)]]
 
         check_reduction_edges(node, run)
+
+    @pytest.mark.parametrize("node", sorted(VECTOR_EDGES))
+    def test_vector_edges(self, node: str) -> None:
+        """tests/test_node_edges_vector.py's edges, every component of each case."""
+
+        def run(text: str, params: dict[str, tuple[float, ...]]) -> list[float]:
+            shader, _ = focus(self.target, text, "v", PassOptions(narrow=False))
+            return [float(v) for v in value(self.target, shader, params)]
+
+        check_vector_edges(node, run)
 
     @pytest.mark.parametrize("text", CONSTANT_NORMALS.values(), ids=CONSTANT_NORMALS)
     def test_a_constant_normal_matches_the_reference(self, text: str) -> None:

@@ -39,7 +39,7 @@ from typing import Any
 
 from hypothesis import strategies as st
 
-from matc.ir.nodes import BY_NAME
+from matc.ir.nodes import BY_NAME, operand_width
 from matc.syntax.lexer import keywords
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -301,6 +301,7 @@ class _Gen:
                 kinds += ["dot", "length"]  # reductions: a float from arguments of any width
             if width >= 2:
                 kinds += ["vec", "vec"]
+            kinds += ["vector"]  # normalize, reflect, refract (cross at vec3)
             if width == 4 and not constant:
                 kinds += ["texture"]  # with its own uv, or the one texcoord() read
             value = getattr(self, "_" + self.pick(kinds))(width, depth - 1, constant)
@@ -429,6 +430,18 @@ class _Gen:
         x = self.expr(self.draw(st.integers(1, 4)), depth, constant)
         return _Value(self.call("length", [("x", x.text)], 1), width, ATOM)
 
+    def _vector(self, width: int, depth: int, constant: bool) -> _Value:
+        """A vector node: normalize, reflect, refract (eta a float) at `width`;
+        at vec3 also cross, of arguments up to vec3 (its fixed ports pad them)."""
+        node = self.pick(["normalize", "reflect", "refract", *(["cross"] * (width == 3))])
+        ports = PORTS_DRAWN[node]
+        if node == "cross":
+            widths = [self.draw(st.integers(1, 3)) for _ in ports]
+        else:
+            widths = self.widths(min(len(ports), 2), width) + [1] * (node == "refract")
+        args = [(p, self.expr(w, depth, constant).text) for p, w in zip(ports, widths, strict=True)]
+        return _Value(self.call(node, args, len(args)), width, ATOM)
+
     def _clamp(self, width: int, depth: int, constant: bool) -> _Value:
         given = [True, self.coin(), self.coin()]
         widths = self.widths(3, width)
@@ -533,10 +546,14 @@ class _Gen:
         widest = self.pick([n.width for n in partials] or [1, 2, 3, 4])
         widths = self.widths(count, widest if self.coin(0.7) else self.draw(st.integers(1, 4)))
         args = []
+        definition = BY_NAME[node]
+        # a fixed port (cross's vec3s, refract's eta) takes at most its own width
+        widths = [min(w, p.width or w) for p, w in zip(definition.ports, widths, strict=False)]
         for port, width in zip(ports, widths, strict=False):
             names = partials if self.coin(0.7) else self.names
             args.append((port, self.narrowed(width, names).text))
-        result = BY_NAME[node].shape.result(max(widths))  # a reduction (dot, length) is a float
+        # a reduction (dot, length) is a float, cross a vec3
+        result = definition.shape.result(operand_width(definition.ports[:count], widths))
         return _Value(self.call(node, args, count), result, ATOM)
 
     def _texture(self, width: int, depth: int, constant: bool) -> _Value:
@@ -555,7 +572,7 @@ class _Gen:
 NODES_DRAWN = frozenset(
     """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
     dot length texture texcoord vec2 vec3 vec4 floor ceil trunc round step exp exp2 log2
-    sin cos tan asin acos atan2 smoothstep distance""".split()
+    sin cos tan asin acos atan2 smoothstep distance normalize cross reflect refract""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
@@ -566,7 +583,8 @@ PORTS_DRAWN = {
     "texcoord": (), "floor": ("x",), "ceil": ("x",), "trunc": ("x",), "round": ("x",),
     "step": ("edge", "x"), "exp": ("x",), "exp2": ("x",), "log2": ("x",), "sin": ("x",),
     "cos": ("x",), "tan": ("x",), "asin": ("x",), "acos": ("x",), "atan2": ("y", "x"),
-    "smoothstep": ("edge0", "edge1", "x"), "distance": ("a", "b"),
+    "smoothstep": ("edge0", "edge1", "x"), "distance": ("a", "b"), "normalize": ("x",),
+    "cross": ("a", "b"), "reflect": ("i", "n"), "refract": ("i", "n", "eta"),
 }  # fmt: skip
 BLENDS_DRAWN = ("opaque", "masked", "translucent")
 SHADING_FIELDS = {

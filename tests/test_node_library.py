@@ -25,6 +25,7 @@ from matc.ir.nodes import (
     ELEMENTWISE,
     NODES,
     REDUCTION,
+    VECTOR,
     NodeDef,
     Port,
     PortKind,
@@ -35,7 +36,7 @@ from matc.ir.nodes import (
     port_width,
 )
 from matc.ir.shading import BLEND_MODES, SHADING_MODELS
-from matc.ir.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL, type_name
+from matc.ir.types import FLOAT32_MAX, FLOAT32_MIN_NORMAL, promote_array, type_name
 
 DOC_PATH = Path(__file__).resolve().parent.parent / "docs" / "language.md"
 
@@ -203,8 +204,14 @@ def _grid(values: tuple[float, ...], arity: int) -> list[np.ndarray]:
 
 
 def _evaluate(node: NodeDef, *args: np.ndarray) -> np.ndarray:
+    """The node of (N, 1) arguments, each promoted to its port's width as the
+    evaluator does (cross's vec3s); the first component of the result."""
     assert node.evaluate is not None, f"{node.name} is not pure"
-    return node.evaluate(*args)
+    operand = operand_width(node.ports, [a.shape[-1] for a in args])
+    promoted = [
+        promote_array(a, port_width(p, operand)) for p, a in zip(node.ports, args, strict=True)
+    ]
+    return node.evaluate(*promoted)[..., :1]
 
 
 def _documents_overflow(node: NodeDef) -> bool:
@@ -225,19 +232,30 @@ def test_only_arithmetic_documents_overflow() -> None:
         "distance",
         "exp",
         "exp2",
+        "normalize",  # never overflowing, as length
+        "cross",
+        "reflect",
+        "refract",
     }
+
+
+# The pure nodes with a fixed port: cross's vec3s, refract's float eta.
+FIXED_PORTS = {"cross": ("a", "b"), "refract": ("eta",)}
 
 
 @pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
 def test_pure_node_ports_are_generic(node: NodeDef) -> None:
-    assert all(p.kind is PortKind.GENERIC for p in node.ports)
+    fixed_ports = tuple(p.name for p in node.ports if p.kind is not PortKind.GENERIC)
+    assert fixed_ports == FIXED_PORTS.get(node.name, ())
+    assert all(p.kind in (PortKind.GENERIC, PortKind.FIXED) for p in node.ports)
 
 
 @pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
 def test_pure_node_has_an_arithmetic_shape(node: NodeDef) -> None:
-    """A pure node is elementwise or a reduction: the widths check infers, the
-    promotion the evaluator and backends make and what narrow reads follow."""
-    assert node.shape in (ELEMENTWISE, REDUCTION), node.name
+    """A pure node is elementwise, a reduction, a vector node (normalize,
+    reflect, refract) or cross's vec3: the widths check infers, the promotion
+    the evaluator and backends make and what narrow reads follow."""
+    assert node.shape in (ELEMENTWISE, REDUCTION, VECTOR, fixed(3)), node.name
 
 
 def test_shapes_give_widths_and_reads() -> None:
@@ -251,6 +269,8 @@ def test_shapes_give_widths_and_reads() -> None:
     assert ELEMENTWISE.reads(generic, 2, 4) == 2 and ELEMENTWISE.reads(generic, 4, 1) == 1
     assert REDUCTION.reads(generic, 1, 4) == 4
     assert ELEMENTWISE.reads(fixed_uv, 1, 2) == 2
+    # A vector node is as wide as its operands and reads them whole.
+    assert VECTOR.result(3) == 3 and VECTOR.reads(generic, 1, 3) == 3
 
 
 @pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
@@ -338,6 +358,10 @@ ORDINARY_CASES = [
     ("smoothstep", (2.0, 4.0, 3.0), 0.5),
     ("distance", (1.0, 4.0), 3.0),
     ("distance", (-2.0, 3.0), 5.0),
+    ("normalize", (-2.5,), -1.0),
+    ("cross", (2.0, 3.0), 0.0),  # floats splat: parallel vectors
+    ("reflect", (-2.0, 1.0), 2.0),
+    ("refract", (-1.0, 1.0, 0.5), -1.0),
 ]
 
 
@@ -423,6 +447,11 @@ EDGE_CASES = [
     ("smoothstep", (0.0, np.inf, 5.0), 0.0),
     ("distance", (3e38, -3e38), np.inf),  # the difference is past the range
     ("distance", (-0.0, 0.0), 0.0),
+    ("normalize", (0.0,), 0.0),
+    ("normalize", (-np.inf,), -1.0),
+    ("normalize", (1e-30,), 1.0),
+    ("refract", (0.5, 1.0, 2.0), 0.0),  # k < 0: the zero vector
+    ("refract", (0.5, 1.0, 0.0), -1.0),  # eta = 0: -n
 ]
 
 
@@ -471,7 +500,9 @@ def _cli_targets() -> set[str]:
 
 def test_every_target_registers_its_implementations() -> None:
     """A new backend cannot be offered without a table the tests below check."""
-    assert set(implementation_tables()) == _cli_targets()
+    # mtlx is an interchange document, not a shader: a node MaterialX lacks is
+    # E040 there (tests/test_materialx_export.py holds it to the MaterialX table).
+    assert set(implementation_tables()) == _cli_targets() - {"mtlx"}
 
 
 @pytest.mark.parametrize("target", sorted(implementation_tables()))

@@ -56,6 +56,7 @@ from test_node_edges_reduction import (
     lane_params,
     lanes_material,
 )
+from test_node_edges_vector import VECTOR_EDGES, check_vector_edges
 from test_numerics_gpu import CANCEL, CHAIN, MASKED, U, _fragments
 from test_reference import COUNT, MASK_BAND, TOLERANCE, random_fragments
 from wgpu_harness import Texture, count_spirv_instructions, device, render_spirv
@@ -501,6 +502,20 @@ def test_reduction_edges_on_vulkan(node: str, vulkan: Any) -> None:
         return [float(v) for v in lanes[: len(cases)]]
 
     check_reduction_edges(node, run)
+
+
+@pytest.mark.parametrize("node", sorted(VECTOR_EDGES))
+def test_vector_edges_on_vulkan(node: str, vulkan: Any) -> None:
+    """tests/test_node_edges_vector.py's edges, every component of each case."""
+
+    def run(text: str, params: dict[str, tuple[float, ...]]) -> list[float]:
+        scene = Scene(params=params)
+        return [
+            float(v)
+            for v in run_fragments_vulkan(_focus_text(text), Fragments.make(1), scene)[0][0]
+        ]
+
+    check_vector_edges(node, run)
 
 
 def _close(got: float, want: float, relative: float) -> bool:

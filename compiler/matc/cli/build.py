@@ -18,7 +18,6 @@ from typing import Any
 from matc import __version__, ir
 from matc.backends import HLSL, WGSL
 from matc.backends.glsl import DEFAULT_TARGET, TARGETS
-from matc.backends.glsl.spirv import SpirvError, compile_spirv
 from matc.cli.common import (
     Report,
     compile_all,
@@ -80,6 +79,9 @@ def outputs(
         files[os.path.join(folder, f"{name}.vert")] = build.shaders.vertex
         files[os.path.join(folder, f"{name}.json")] = build.manifest.text(folder)
         if TARGETS[build.manifest.target.name].explicit_layout:
+            # Only vulkan runs glslang (the module imports subprocess, tempfile, shutil).
+            from matc.backends.glsl.spirv import SpirvError, compile_spirv
+
             try:
                 for stage, extension in (("fragment", "frag"), ("vertex", "vert")):
                     spirv = compile_spirv(getattr(build.shaders, stage), stage)

@@ -103,6 +103,11 @@ NAMES: tuple[Name, ...] = (
     Name("separate4", ports=(("in", ""),), construct=Construct.SWIZZLE),
     Name("extract", ports=(("in", ""),), construct=Construct.SWIZZLE, spelled=("index",)),
     Name("convert", ports=(("in", ""),), construct=Construct.CONVERSION),
+    # vector (issue 13's primitives; reflect's and refract's MaterialX normal
+    # defaults to the world normal, which `.mat` takes only as an argument)
+    _same("crossproduct", "cross", "in1", "a", "in2", "b"),
+    _same("reflect", "reflect", "in", "i", "normal", "n"),
+    _same("refract", "refract", "in", "i", "normal", "n", "ior", "eta"),
     # procedural
     Name("constant", ports=(("value", ""),), construct=Construct.LITERAL),
     # geometric and texture: `.mat` has one UV set and the texture node's defaults

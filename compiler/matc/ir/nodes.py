@@ -68,6 +68,9 @@ class Shape:
 ELEMENTWISE = Shape("elementwise", elementwise=True)
 # Generic arguments promoted to the widest, every component read; a float result.
 REDUCTION = Shape("reduction", width=1)
+# Result as wide as the widest generic argument, each component computed from
+# every component (normalize, reflect): it does not narrow, it is cut.
+VECTOR = Shape("vector")
 
 
 def fixed(width: int) -> Shape:
@@ -287,6 +290,44 @@ def _distance(a: FloatArray, b: FloatArray) -> FloatArray:
     is ±inf on the GPU too, and so is the distance, which is at least as large."""
     with np.errstate(all="ignore"):
         return _length(float32_range(a - b))
+
+
+def _normalize(x: FloatArray) -> FloatArray:
+    """x / length(x), of the components scaled by the largest size (so nothing
+    overflows or underflows); where a component is infinite, the direction of
+    the infinite components (each ±1, the others 0); 0 at zero length; NaN where
+    a component is NaN (and no component is infinite)."""
+    with np.errstate(all="ignore"):
+        infinite = np.isinf(x)
+        x = np.where(infinite.any(axis=-1, keepdims=True), np.where(infinite, np.sign(x), 0.0), x)
+        size = np.max(np.abs(x), axis=-1, keepdims=True)  # NaN where a component is
+        scaled = x / np.where((size > 0.0) & np.isfinite(size), size, 1.0)
+        norm = np.sqrt(np.sum(np.square(scaled), axis=-1, keepdims=True))
+        return np.where(norm == 0.0, 0.0, scaled / np.where(norm == 0.0, 1.0, norm))
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """The cross product of two vec3s, IEEE (in float64: the GPU's may overflow sooner)."""
+    with np.errstate(all="ignore"):
+        result: FloatArray = np.cross(a, b)
+    return result
+
+
+def _reflect(i: FloatArray, n: FloatArray) -> FloatArray:
+    """GLSL's i - 2 * dot(n, i) * n."""
+    with np.errstate(all="ignore"):
+        result: FloatArray = i - 2.0 * np.sum(n * i, axis=-1, keepdims=True) * n
+    return result
+
+
+def _refract(i: FloatArray, n: FloatArray, eta: FloatArray) -> FloatArray:
+    """GLSL's formula: k = 1 - eta^2 (1 - dot(n, i)^2); 0 where k < 0, else
+    eta * i - (eta * dot(n, i) + sqrt(k)) * n."""
+    with np.errstate(all="ignore"):
+        d = np.sum(n * i, axis=-1, keepdims=True)
+        k = 1.0 - eta * eta * (1.0 - d * d)
+        bent = eta * i - (eta * d + np.sqrt(np.maximum(k, 0.0))) * n
+        return np.where(k < 0.0, 0.0, bent)
 
 
 # ---- issue 13's math primitives ----
@@ -528,6 +569,74 @@ NODES: tuple[NodeDef, ...] = (
         "both are the same infinity (inf - inf), which the final colour maps to 0.",
         _distance,
         shape=REDUCTION,
+    ),
+    _math(
+        "normalize",
+        (Port("x", doc="the vector"),),
+        "x scaled to length 1, x / length(x), as wide as x; of a float, its sign (-1, 0 or 1).",
+        "Defined everywhere, never overflowing on the way: the vector is scaled by a power of "
+        "two first where its squares would overflow or underflow the 32-bit range, so "
+        "normalize(vec2(3e20, 4e20)) = (0.6, 0.8) and normalize(vec2(3e-30, 4e-30)) = (0.6, "
+        "0.8). The zero vector gives the zero vector. Where a component is ±inf the result is "
+        "the direction of the infinite components alone (each ±1, the rest 0, normalized): "
+        "normalize(vec3(inf, 5, -inf)) = (0.7071, 0, -0.7071). NaN where a component is NaN "
+        "and none is infinite, which the final colour maps to 0. A subnormal component may be "
+        "read as 0 by a GPU.",
+        _normalize,
+        shape=VECTOR,
+    ),
+    _math(
+        "cross",
+        (
+            Port("a", PortKind.FIXED, 3, doc="the first vec3"),
+            Port("b", PortKind.FIXED, 3, doc="the second vec3"),
+        ),
+        "The cross product a × b of two vec3s: a vec3 at right angles to both. A float "
+        "splats (cross(s, v) = s * (v.z - v.y, v.x - v.z, v.y - v.x)) and a vec2 is padded "
+        "with 0 (so cross of two vec2s is (0, 0, the 2D cross product)); a vec4 is E022: "
+        "pick .xyz.",
+        "IEEE: a product that overflows gives ±inf; inf * 0, and products that overflow with "
+        "the same sign in a difference (inf - inf), give NaN, which the final colour maps to "
+        "0. The reference computes in float64, so where a GPU's product overflows and the "
+        "reference's does not they differ.",
+        _cross,
+        shape=fixed(3),
+    ),
+    _math(
+        "reflect",
+        (
+            Port("i", doc="the incident direction"),
+            Port("n", doc="the surface normal, expected normalised"),
+        ),
+        "The direction i reflected about the plane with normal n: i - 2 * dot(n, i) * n "
+        "(GLSL's reflect), as wide as the wider argument. n is not normalised by the node: "
+        "a normal of length other than 1 scales the change (normalize(n) first).",
+        "IEEE through GLSL's formula: finite for finite arguments while dot(n, i) * n stays "
+        "in the 32-bit range; where a term overflows a GPU gives ±inf (NaN where an overflow "
+        "meets a 0 component of n, or inf - inf), which the final colour maps to 0, while "
+        "the reference computes in float64.",
+        _reflect,
+        shape=VECTOR,
+    ),
+    _math(
+        "refract",
+        (
+            Port("i", doc="the incident direction, expected normalised"),
+            Port("n", doc="the surface normal, expected normalised"),
+            Port("eta", PortKind.FIXED, 1, doc="the ratio of indices of refraction"),
+        ),
+        "The direction i refracted through the surface with normal n and index ratio eta "
+        "(GLSL's refract): with k = 1 - eta * eta * (1 - dot(n, i)^2), eta * i - (eta * "
+        "dot(n, i) + sqrt(k)) * n, as wide as the wider of i and n; eta is a float. i and n "
+        "are expected normalised (the formula assumes it; the node does not normalise them).",
+        "Total internal reflection (k < 0) gives the zero vector, as GLSL's: "
+        "refract(vec2(0.8, -0.6), vec2(0, 1), 1.5) = (0, 0). eta = 0 gives -n; eta = 1 "
+        "gives i where i and n are normalised and dot(n, i) <= 0. IEEE elsewhere: where a "
+        "term overflows the 32-bit range (eta or dot(n, i) past about 1e19) a GPU gives "
+        "±inf or NaN, which the final colour maps to 0, while the reference computes in "
+        "float64.",
+        _refract,
+        shape=VECTOR,
     ),
     _math(
         "floor",

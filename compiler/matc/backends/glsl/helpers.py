@@ -251,3 +251,31 @@ DISTANCE = Helper(
     lambda w: f"{type_name(w)} x = a - b;\n    " + _length_body(w),
     reduces=True,
 )
+
+
+def _normalize_body(w: int) -> str:
+    """x / length(x), which GLSL leaves undefined at 0 and computes through the
+    squares (0 or NaN where they overflow or underflow): the zero vector at 0,
+    the infinite components' direction where one is infinite, and matc_length's
+    scaling by a power of two (exact) where the squares leave the range."""
+    if w == 1:
+        return "return x == 0.0 || isinf(x) ? sign(x) : x / abs(x);  // NaN stays NaN"
+    t, z = type_name(w), zero(w)
+    huge, tiny = glsl_float(LENGTH_HUGE), glsl_float(LENGTH_TINY)
+    down, up = glsl_float(LENGTH_DOWN), glsl_float(LENGTH_UP)
+    return (
+        f"{t} y = any(isinf(x)) ? mix({z}, sign(x), isinf(x)) : x;\n"
+        "    float d = dot(y, y);  // NaN where a component is\n"
+        f"    if (d > {huge}) y *= {down};\n"
+        f"    else if (d < {tiny}) y *= {up};\n"
+        "    d = dot(y, y);\n"
+        f"    return d == 0.0 ? {z} : y / sqrt(d);"
+    )
+
+
+NORMALIZE = Helper(
+    "matc_normalize",
+    ("x",),
+    "x / length(x); 0 at 0, the infinite components' direction, no overflow in the squares",
+    _normalize_body,
+)

@@ -28,6 +28,8 @@ class Implementation:
     template: str  # over the promoted argument expressions (and {sampler})
     precedence: int = PREC_ATOM
     helper: Helper | None = None
+    # where the operands are floats and SPIR-V's validators take only vectors
+    scalar: Implementation | None = None
 
 
 def _call(name: str) -> Implementation:
@@ -78,6 +80,17 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "dot": _call2("dot"),  # IEEE, as the node: GLSL's dot takes two floats too
     "length": _guarded(helpers.LENGTH),  # GLSL's length overflows where the squares do
     "distance": _guarded(helpers.DISTANCE),  # matc_length of a - b
+    "normalize": _guarded(helpers.NORMALIZE),  # GLSL's is undefined at 0, overflows in the squares
+    "cross": _call2("cross"),  # IEEE, as the node
+    # GLSL's formulas are the nodes'. Of floats, the x of the vec2s (x, 0): the
+    # same formula, and SPIR-V that naga accepts (it refuses a scalar Reflect)
+    "reflect": Implementation(
+        "reflect({0}, {1})", scalar=Implementation("reflect(vec2({0}, 0.0), vec2({1}, 0.0)).x")
+    ),
+    "refract": Implementation(
+        "refract({0}, {1}, {2})",  # 0 where k < 0, as the node
+        scalar=Implementation("refract(vec2({0}, 0.0), vec2({1}, 0.0), {2}).x"),
+    ),
     ir.TEXTURE: Implementation("texture({sampler}, {0})"),
     ir.TEXCOORD: Implementation("TexCoord"),
     **{v: Implementation(f"{v}({{args}})") for v in ir.VECTORS},

@@ -231,9 +231,11 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         definition = BY_NAME[node.op]
         implementation = IMPLEMENTATIONS[node.op]
         fixed = definition.fixed_widths
-        infix = implementation.precedence < PREC_ATOM
         widths = [self.m.nodes[a].width for a in node.args]
         operand = max((w for f, w in zip(fixed, widths, strict=True) if not f), default=1)
+        if implementation.scalar is not None and operand == 1:  # reflect, refract of floats
+            implementation = implementation.scalar
+        infix = implementation.precedence < PREC_ATOM
         args = []
         for position, (port_fixed, arg) in enumerate(zip(fixed, node.args, strict=True)):
             text, precedence = self.exprs[arg]

@@ -273,3 +273,32 @@ DISTANCE = Helper(
     lambda w: f"{hlsl_type(w)} x = a - b;\n    " + _length_body(w),
     reduces=True,
 )
+
+
+def _normalize_body(w: int) -> str:
+    """As the GLSL helper: the zero vector at 0, the infinite components'
+    direction where one is infinite, matc_length's scaling of the squares."""
+    if w == 1:
+        return (
+            f"if (x == 0.0 || {_is_infinite('x')}) {{ return (float)sign(x); }}\n"
+            "    return x / abs(x);  // NaN stays NaN"
+        )
+    t, z = hlsl_type(w), _zero(w)
+    huge, tiny = hlsl_float(LENGTH_HUGE), hlsl_float(LENGTH_TINY)
+    down, up = hlsl_float(LENGTH_DOWN), hlsl_float(LENGTH_UP)
+    return (
+        f"{bool_type(w)} infinite = {_is_infinite('x')};\n"
+        f"    {t} y = any(infinite) ? (infinite ? ({t})sign(x) : {z}) : x;\n"
+        "    float d = dot(y, y);  // NaN where a component is\n"
+        f"    if (d > {huge}) {{ y *= {down}; }} else if (d < {tiny}) {{ y *= {up}; }}\n"
+        "    d = dot(y, y);\n"
+        f"    return d == 0.0 ? {z} : y / sqrt(d);"
+    )
+
+
+NORMALIZE = Helper(
+    "matc_normalize",
+    ("x",),
+    "x / length(x); 0 at 0, the infinite components' direction, no overflow in the squares",
+    _normalize_body,
+)

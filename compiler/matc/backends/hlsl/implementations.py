@@ -68,6 +68,17 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "dot": Implementation("dot({0}, {1})", scalar=Implementation("{0} * {1}", PREC_PRODUCT)),
     "length": _guarded(helpers.LENGTH),  # the built-in overflows where the squares do
     "distance": _guarded(helpers.DISTANCE),  # matc_length of a - b
+    "normalize": _guarded(helpers.NORMALIZE),  # the built-in is undefined at 0, overflows
+    "cross": _call2("cross"),  # IEEE, as the node (always of vec3s)
+    # GLSL's formulas; the built-ins take vectors only: of floats, the x of the
+    # vec2s (x, 0), which is the same formula
+    "reflect": Implementation(
+        "reflect({0}, {1})", scalar=Implementation("reflect(float2({0}, 0.0), float2({1}, 0.0)).x")
+    ),
+    "refract": Implementation(
+        "refract({0}, {1}, {2})",
+        scalar=Implementation("refract(float2({0}, 0.0), float2({1}, 0.0), {2}).x"),
+    ),
     ir.TEXTURE: Implementation("{texture}.Sample({sampler}, {0})"),
     ir.TEXCOORD: Implementation("varyings.TexCoord"),
     **{v: Implementation(f"float{v[-1]}({{args}})") for v in ir.VECTORS},

@@ -283,3 +283,33 @@ DISTANCE = Helper(
     lambda w: "let x = a - b;\n    " + _length_body(w),
     reduces=True,
 )
+
+
+def _normalize_body(w: int) -> str:
+    """As the GLSL helper: the zero vector at 0, the infinite components'
+    direction where one is infinite, matc_length's scaling of the squares."""
+    if w == 1:
+        return (
+            f"if (x == 0.0 || {_is_infinite(1, 'x')}) {{ return sign(x); }}\n"
+            "    return x / abs(x);  // NaN stays NaN"
+        )
+    z = _zero(w)
+    huge, tiny = wgsl_float(LENGTH_HUGE), wgsl_float(LENGTH_TINY)
+    down, up = wgsl_float(LENGTH_DOWN), wgsl_float(LENGTH_UP)
+    return (
+        f"let infinite = {_is_infinite(w, 'x')};\n"
+        f"    var y = select(x, select({z}, sign(x), infinite), any(infinite));\n"
+        "    var d = dot(y, y);  // NaN where a component is\n"
+        f"    if (d > {huge}) {{ y = y * {down}; }} else if (d < {tiny}) {{ y = y * {up}; }}\n"
+        "    d = dot(y, y);\n"
+        f"    if (d == 0.0) {{ return {z}; }}\n"
+        "    return y / sqrt(d);"
+    )
+
+
+NORMALIZE = Helper(
+    "matc_normalize",
+    ("x",),
+    "x / length(x); 0 at 0, the infinite components' direction, no overflow in the squares",
+    _normalize_body,
+)
