@@ -351,6 +351,161 @@ TEXELS = [
     (BIG, -BIG, BIG, 1.0),
 ]
 
+
+# ---- MaterialX's nodes: its formulas (genglsl sources and stdlib_ng graphs),
+# written here apart from the .mat text; where MaterialX divides by 0 the
+# library's documented rule (0) is taken instead ----
+
+EPS = 1e-8  # MaterialX's M_FLOAT_EPS
+
+
+def _blend(result: np.ndarray, bg: np.ndarray, mix: np.ndarray) -> np.ndarray:
+    """MaterialX's mix input: mix * result + (1 - mix) * bg."""
+    blended: np.ndarray = mix * result + (1 - mix) * bg
+    return blended
+
+
+def _premult(c: np.ndarray) -> np.ndarray:
+    return np.concatenate([c[:3] * c[3], c[3:]])
+
+
+def _unpremult(c: np.ndarray) -> np.ndarray:
+    return np.concatenate([_divide(c[:3], c[3]), c[3:]])
+
+
+def _burn(fg: np.ndarray, bg: np.ndarray, mix: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        burned = _blend(1 - (1 - bg) / fg, bg, mix)
+    return np.where(np.abs(fg) < EPS, 0.0, burned)
+
+
+def _dodge(fg: np.ndarray, bg: np.ndarray, mix: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dodged = _blend(bg / (1 - fg), bg, mix)
+    return np.where(np.abs(1 - fg) < EPS, 0.0, dodged)
+
+
+def _disjointover(fg: np.ndarray, bg: np.ndarray, mix: np.ndarray) -> np.ndarray:
+    """mx_disjointover_color4, its branches as it writes them."""
+    summed = fg[3] + bg[3]
+    if summed <= 1:
+        rgb = fg[:3] + bg[:3]
+    elif abs(bg[3]) < EPS:
+        rgb = np.zeros(3)
+    else:
+        rgb = fg[:3] + bg[:3] * ((1 - fg[3]) / bg[3])
+    return _blend(np.concatenate([rgb, [min(summed, 1.0)]]), bg, mix)
+
+
+def _matte(fg: np.ndarray, bg: np.ndarray, mix: np.ndarray) -> np.ndarray:
+    rgb = fg[:3] * fg[3] + bg[:3] * (1 - fg[3])
+    return _blend(np.concatenate([rgb, [fg[3] + bg[3] * (1 - fg[3])]]), bg, mix)
+
+
+def _power(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The library's power: x^y for x > 0; 1 where y = 0, else 0, for x <= 0."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        raised = np.power(np.where(x > 0, x, 1.0), y)
+    return np.where(x > 0, raised, np.where(y == 0, 1.0, 0.0))
+
+
+def _range(
+    x: np.ndarray,
+    inlow: np.ndarray,
+    inhigh: np.ndarray,
+    gamma: np.ndarray,
+    outlow: np.ndarray,
+    outhigh: np.ndarray,
+    doclamp: np.ndarray,
+) -> np.ndarray:
+    """NG_range: remap to [0, 1], sign(t) |t|^(1/gamma), remap out, clamp if asked."""
+    t = _divide(x - inlow, inhigh - inlow)
+    curved = _power(np.abs(t), _divide(np.ones_like(gamma), gamma)) * np.sign(t)
+    out = outlow + curved * (outhigh - outlow)
+    if doclamp[0] >= 0.5:
+        out = np.clip(out, np.minimum(outlow, outhigh), np.maximum(outlow, outhigh))
+    result: np.ndarray = out
+    return result
+
+
+def _ramp4(tl: Any, tr: Any, bl: Any, br: Any, uv: np.ndarray) -> np.ndarray:
+    s, t = np.clip(uv, 0, 1)
+    return _lerp(_lerp(bl, br, s), _lerp(tl, tr, s), t)
+
+
+def _checkerboard(c1: Any, c2: Any, tiling: Any, offset: Any, uv: np.ndarray) -> np.ndarray:
+    """NG_checkerboard: mix(color2, color1, mod(dot(floor(uv * tiling - offset), 1), 2))."""
+    total = np.floor(uv * tiling - offset).sum()
+    return _lerp(c2, c1, total - 2 * np.floor(total / 2))
+
+
+def _f32_range(x: np.ndarray) -> np.ndarray:
+    """x with what is past the float32 range at +-inf, as a GPU has it."""
+    with np.errstate(over="ignore"):
+        return np.asarray(x, dtype=np.float32).astype(np.float64)
+
+
+def _circle(uv: np.ndarray, center: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """NG_circle: ifgreater(dot(d, d), radius * radius, 0, 1), squares in float32's range."""
+    delta = uv - center
+    inside = _f32_range((delta * delta).sum()) <= _f32_range(radius * radius)
+    return np.where(inside, 1.0, 0.0)
+
+
+def _rotate2d(v: np.ndarray, degrees: np.ndarray) -> np.ndarray:
+    """mx_rotate_vector2."""
+    a = np.radians(degrees[0])
+    return np.array([np.cos(a) * v[0] + np.sin(a) * v[1], -np.sin(a) * v[0] + np.cos(a) * v[1]])
+
+
+def _place2d(
+    uv: Any, pivot: Any, scale: Any, rotate: Any, offset: Any, order: np.ndarray
+) -> np.ndarray:
+    """NG_place2d: SRT (0) or TRS (1), MaterialX's switch between them."""
+    if order[0] < 0.5:
+        srt: np.ndarray = _rotate2d(_divide(uv - pivot, scale), rotate) - offset + pivot
+        return srt
+    trs: np.ndarray = _divide(_rotate2d(uv - pivot - offset, rotate), scale) + pivot
+    return trs
+
+
+def _split(at: int) -> Meaning:
+    """splitlr (at 0, u) and splittb (at 1, v): the second value from the centre on."""
+
+    def meaning(first: Any, second: Any, center: Any, uv: np.ndarray) -> np.ndarray:
+        picked: np.ndarray = np.where(uv[at] >= center, second, first)
+        return picked
+
+    return meaning
+
+
+RGBA = [
+    (0.2, 0.4, 0.6, 0.5),
+    (1.0, 0.5, 0.25, 1.0),
+    (0.3, 0.3, 0.3, 0.0),  # alpha 0
+    (0.8, 0.1, 0.9, 0.75),
+    (2.0, -1.0, 0.5, 1.5),  # outside [0, 1]
+    (BIG, -BIG, 0.0, 0.5),
+]
+LAYER_PAIRS = [(fg, bg, mix) for fg in RGBA for bg in RGBA[:4] for mix in (1.0, 0.0, 0.3)]
+# fg at burn's pole (0, and below 1e-8), dodge's (1) and near them; a mix past 1.
+POLES: list[tuple[float, ...]] = [
+    *[(fg, bg, 1.0) for fg, bg in LAYERS],
+    (0.0, 0.5, 1.0),
+    (0.0, 0.5, 0.25),
+    (-0.0, 0.2, 1.0),
+    (5e-9, 0.5, 1.0),
+    (1e-6, 0.5, 1.0),
+    (1.0, 0.5, 1.0),
+    (1.0, 0.5, 0.5),
+    (1 + 2**-22, 0.5, 1.0),  # next to the pole, exact in float32
+    (2.0, 0.5, 1.0),
+    (0.5, 0.5, 2.0),
+]
+UVS = [(0.25, 0.75), (0.0, 0.0), (1.0, 1.0), (-0.5, 2.0), (1.5, -3.0), (0.5, 0.5), (0.1, 0.9)]
+DEGREES = [0.0, 90.0, 45.0, -30.0, 180.0, 360.0, 1000.0]
+
+
 VALUES: list[Values] = [
     Values(
         "remap",
@@ -491,6 +646,186 @@ VALUES: list[Values] = [
         _reoriented,
         2e-6,
     ),
+    # MaterialX's compositing (std/compositing.mat)
+    Values("premult", 1, tuple((c,) for c in RGBA), _premult),
+    Values("unpremult", 1, tuple((c,) for c in RGBA), _unpremult),
+    Values("plus", 1, tuple(POLES), lambda fg, bg, m: _blend(bg + fg, bg, m)),
+    Values(
+        "plus",
+        4,
+        tuple((fg, bg, 0.5) for fg in RGBA[:3] for bg in RGBA[3:]),
+        lambda fg, bg, m: _blend(bg + fg, bg, m),
+    ),
+    Values("minus", 1, tuple(POLES), lambda fg, bg, m: _blend(bg - fg, bg, m)),
+    Values(
+        "minus",
+        4,
+        tuple((fg, bg, 1.0) for fg in RGBA[:3] for bg in RGBA[3:]),
+        lambda fg, bg, m: _blend(bg - fg, bg, m),
+    ),
+    Values("burn", 1, tuple(POLES), _burn),
+    Values(
+        "burn",
+        4,
+        (
+            ((0.0, 5e-9, 0.5, 2.0), (0.25, 0.5, 0.75, 1.0), 1.0),
+            ((0.0, 5e-9, 0.5, 2.0), (0.25, 0.5, 0.75, 1.0), 0.5),
+        ),
+        _burn,
+    ),
+    Values("dodge", 1, tuple(POLES), _dodge),
+    Values(
+        "dodge",
+        4,
+        (
+            ((1.0, 0.0, 0.5, 2.0), (0.25, 0.5, 0.75, 1.0), 1.0),
+            ((1.0, 0.0, 0.5, 2.0), (0.25, 0.5, 0.75, 1.0), 0.3),
+        ),
+        _dodge,
+    ),
+    Values("over", 1, tuple(LAYER_PAIRS), lambda fg, bg, m: _blend(fg + bg * (1 - fg[3]), bg, m)),
+    Values("disjointover", 1, tuple(LAYER_PAIRS), _disjointover),
+    Values("in", 1, tuple(LAYER_PAIRS), lambda fg, bg, m: _blend(fg * bg[3], bg, m)),
+    Values("out", 1, tuple(LAYER_PAIRS), lambda fg, bg, m: _blend(fg * (1 - bg[3]), bg, m)),
+    Values("mask", 1, tuple(LAYER_PAIRS), lambda fg, bg, m: _blend(bg * fg[3], bg, m)),
+    Values("matte", 1, tuple(LAYER_PAIRS), _matte),
+    Values("inside", 1, tuple(PAIRS[:7]), lambda x, m: x * m),
+    Values("inside", 3, (((0.2, 0.5, BIG), 0.5), ((1.0, -1.0, 0.0), 0.0)), lambda x, m: x * m),
+    Values("outside", 1, tuple(PAIRS[:7]), lambda x, m: x * (1 - m)),
+    Values(
+        "outside", 3, (((0.2, 0.5, BIG), 0.25), ((1.0, -1.0, 0.0), 1.0)), lambda x, m: x * (1 - m)
+    ),
+    # MaterialX's invert and range (std/math.mat)
+    *_elementwise("invert", PAIRS, lambda x, amount: amount - x),
+    Values(
+        "range",
+        1,
+        (
+            (0.5, 0.0, 1.0, 1.0, 0.0, 1.0, 0.0),
+            (0.25, 0.0, 1.0, 2.2, 0.0, 1.0, 0.0),
+            (0.25, 0.0, 1.0, 0.4545, 10.0, 20.0, 0.0),
+            (-0.5, 0.0, 1.0, 2.0, 0.0, 1.0, 0.0),  # the sign is kept
+            (1.5, 0.0, 1.0, 1.0, 0.0, 1.0, 1.0),  # clamped
+            (1.5, 0.0, 1.0, 1.0, 0.0, 1.0, 0.0),  # not clamped
+            (-1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 1.0),  # a reversed out range, clamped
+            (0.75, 0.2, 0.6, 1.0, 1.0, 0.0, 0.7),
+            (0.3, 0.5, 0.5, 1.0, 7.0, 9.0, 0.0),  # an empty in range: outlow
+            (0.3, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0),  # gamma 0: sign(t)
+            (0.3, 0.0, 1.0, -1.0, 0.0, 1.0, 0.0),  # gamma -1: 1 / t
+            (0.0, 0.0, 1.0, -1.0, 0.0, 1.0, 0.0),
+            (TOP, -TOP, TOP, 1.0, 0.0, 1.0, 0.0),  # the differences overflow, the halves not
+            (BIG, 0.0, 1.0, 0.5, 0.0, 1.0, 1.0),  # t squared is past the range: clamped
+            (BIG, 0.0, 1.0, 0.5, 0.0, 1.0, 0.0),  # unclamped: at the float maximum
+        ),
+        _range,
+        1e-5,  # power: exp2(y log2 x) on the GPU (docs/language.md)
+    ),
+    Values(
+        "range",
+        4,
+        (((0.1, 0.5, 0.9, 1.2), 0.0, 1.0, (1.0, 2.2, 0.5, 1.0), 0.0, (1.0, 1.0, 1.0, 2.0), 1.0),),
+        _range,
+        1e-5,
+    ),
+    # MaterialX's procedural2d (std/pattern.mat), at given texture coordinates
+    Values(
+        "ramplr",
+        1,
+        tuple((0.0, 1.0, uv) for uv in UVS) + ((-2.0, 5.0, (0.3, 0.0)),),
+        lambda left, right, uv: _lerp(left, right, np.clip(uv[0], 0, 1)),
+    ),
+    Values(
+        "ramplr",
+        3,
+        tuple(((1.0, 0.0, 0.0), (0.0, 0.5, 1.0), uv) for uv in UVS),
+        lambda left, right, uv: _lerp(left, right, np.clip(uv[0], 0, 1)),
+    ),
+    Values(
+        "ramptb",
+        1,
+        tuple((1.0, 0.0, uv) for uv in UVS),
+        lambda top, bottom, uv: _lerp(bottom, top, np.clip(uv[1], 0, 1)),
+    ),
+    Values(
+        "ramptb",
+        4,
+        tuple(((1.0, 0.0, 0.0, 1.0), 0.25, uv) for uv in UVS),
+        lambda top, bottom, uv: _lerp(bottom, top, np.clip(uv[1], 0, 1)),
+    ),
+    Values("ramp4", 1, tuple((1.0, 2.0, 3.0, 4.0, uv) for uv in UVS), _ramp4),
+    Values(
+        "ramp4",
+        3,
+        tuple(((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), 1.0, uv) for uv in UVS),
+        _ramp4,
+    ),
+    Values(
+        "splitlr",
+        1,
+        tuple((0.0, 1.0, c, uv) for uv in UVS for c in (0.5, 0.25, 0.0)),
+        _split(0),
+    ),
+    Values(
+        "splitlr",
+        3,
+        tuple(((1.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0.5, uv) for uv in UVS),
+        _split(0),
+    ),
+    Values(
+        "splittb",
+        1,
+        tuple((1.0, 0.0, c, uv) for uv in UVS for c in (0.5, 0.75, 1.0)),
+        lambda top, bottom, c, uv: _split(1)(bottom, top, c, uv),
+    ),
+    Values(
+        "checkerboard",
+        1,
+        tuple(
+            ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0), tiling, offset, uv)
+            for uv in UVS
+            for tiling, offset in (((8.0, 8.0), 0.0), ((3.0, 5.0), (0.5, -0.25)))
+        )
+        + (((1.0, 1.0, 1.0), 0.0, (8.0, 8.0), 0.0, (-BIG, BIG)),),
+        _checkerboard,
+    ),
+    Values(
+        "circle",
+        1,
+        tuple((uv, (0.5, 0.5), 0.3) for uv in UVS)
+        + (
+            ((0.5, 0.0), 0.0, 0.5),  # on the edge: inside
+            ((0.5, 0.0), 0.0, -0.5),  # a negative radius
+            ((0.0, 0.0), 0.0, 0.0),  # radius 0: only the centre
+            ((0.1, 0.0), 0.0, 0.0),
+            ((BIG, 0.0), 0.0, 1.0),  # the square is past the range: outside
+            ((BIG, 0.0), 0.0, 1e20),  # the radius's too: inside
+        ),
+        _circle,
+    ),
+    # MaterialX's rotate2d and place2d (std/transform.mat)
+    Values(
+        "rotate2d",
+        1,
+        tuple((v, d) for v in ((1.0, 0.0), (0.3, -0.7)) for d in DEGREES),
+        _rotate2d,
+        1e-4,
+    ),  # sin and cos, as hue_shift
+    Values(
+        "place2d",
+        1,
+        tuple(
+            (uv, (0.5, 0.5), (2.0, 4.0), 30.0, (0.1, 0.2), order)
+            for uv in UVS
+            for order in (0.0, 1.0)
+        )
+        + (
+            ((0.25, 0.75), 0.0, 1.0, 0.0, 0.0, 0.0),  # the identity
+            ((0.25, 0.75), (0.5, 0.5), (0.0, 2.0), 0.0, 0.0, 0.0),  # scale 0: 0 there
+            ((0.25, 0.75), 0.0, 1.0, 90.0, (0.5, 0.0), 0.7),
+        ),
+        _place2d,
+        1e-4,
+    ),
 ]
 
 
@@ -607,3 +942,58 @@ def test_the_results_are_what_the_normal_field_reads() -> None:
     for node in ("blend_whiteout", "blend_reoriented"):
         texel = _texel_value(f"{node}({BUMP}, vec4(0.3, 0.6, 0.8, 1))")
         assert math.isclose(float(np.linalg.norm(texel * 2 - 1)), 1.0, rel_tol=1e-6), node
+
+
+# ---- MaterialX's patterns at their default texcoord, drawn over the quad ----
+
+RED, GREEN, BLUE, WHITE, BLACK = np.eye(3)[0], np.eye(3)[1], np.eye(3)[2], np.ones(3), np.zeros(3)
+PATTERN_DRAWS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
+    # the text of `v`, and its meaning at a pixel centre's texture coordinates
+    "checkerboard(#ff0000, #0000ff, vec2(4, 3), vec2(0.5, 0))": lambda p: _checkerboard(
+        RED, BLUE, np.array([4.0, 3.0]), np.array([0.5, 0]), p
+    ),
+    "vec3(circle(center: vec2(0.5), radius: 0.3))": lambda p: np.repeat(
+        _circle(p, np.full(2, 0.5), np.array(0.3)), 3
+    ),
+    "ramp4(#ff0000, #00ff00, #0000ff, #ffffff)": lambda p: _ramp4(RED, GREEN, BLUE, WHITE, p),
+    "splitlr(#ff0000, #0000ff, 0.3) + ramptb(#000000, #00ff00)": lambda p: (
+        np.where(p[0] >= 0.3, BLUE, RED) + _lerp(GREEN, BLACK, np.clip(p[1], 0, 1))
+    ),
+    "checkerboard(texcoord: place2d(pivot: vec2(0.5), scale: vec2(2), rotate: 30))": lambda p: (
+        _checkerboard(
+            WHITE,
+            BLACK,
+            np.full(2, 8.0),
+            np.zeros(2),
+            _place2d(
+                p, np.full(2, 0.5), np.full(2, 2.0), np.array([30.0]), np.zeros(2), np.zeros(1)
+            ),
+        )
+    ),
+}
+SIDE = 16
+
+
+@pytest.mark.parametrize("text", PATTERN_DRAWS)
+def test_patterns_over_the_mesh_texcoord(text: str, gl: Any) -> None:
+    """A pattern left at its default texcoord, drawn over a 16 x 16 quad: the GPU
+    against the reference at the pixel centres, and the reference against
+    MaterialX's formula there (no centre lies on a cell's edge)."""
+    material = (
+        'import "std/pattern.mat"\nimport "std/transform.mat"\n'
+        f"material P {{\n    shading unlit\n    v = {text}\n    output {{ color = v }}\n}}\n"
+    )
+    analysis = analyse(Source("p.mat", material))
+    assert _messages(analysis) == []
+    typed = analysis.typed[0]
+    assert typed is not None
+    build = preview_build(typed, "v", analysis.source)
+    assert build is not None
+    centres = (np.arange(SIDE) + 0.5) / SIDE
+    uv = np.array([(u, v) for v in centres for u in centres], dtype=np.float32).astype(np.float64)
+    values = evaluate_nodes(build.material, Fragments.make(len(uv), texcoord=uv))
+    reference = values[dict(build.material.ir.outputs)["color"]][:, :3]
+    gpu = render(gl, build.shaders, size=(SIDE, SIDE))[:, :, :3].reshape(-1, 3)
+    assert np.abs(gpu - reference).max() <= 1e-5, text
+    meaning = np.array([PATTERN_DRAWS[text](p) for p in uv])
+    assert np.abs(reference - meaning).max() <= 1e-6, text

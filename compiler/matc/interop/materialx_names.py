@@ -81,11 +81,24 @@ NAMES: tuple[Name, ...] = (
     # smoothstep divides by high - low (0 where they are equal).
     _same("smoothstep", "smoothstep", "in", "x", "low", "edge0", "high", "edge1"),
     _same("contrast", "contrast", "in", "c", "amount", "amount", "pivot", "pivot"),
+    # std range and place2d take doclamp and operationorder as float ports (0 or 1);
+    # MaterialX's are a boolean and an integer, which `.mat` does not have yet.
+    Name(
+        "range",
+        "range",
+        tuple((n, n) for n in ("in", "inlow", "inhigh", "gamma", "outlow", "outhigh")),
+        at_default=("doclamp",),
+    ),
+    Name(
+        "place2d",
+        "place2d",
+        tuple((n, n) for n in ("texcoord", "pivot", "scale", "rotate", "offset")),
+        at_default=("operationorder",),
+    ),
     # compositing: MaterialX's bg is the base, fg the layer over it
     _same("mix", "lerp", "bg", "x", "fg", "y", "mix", "t"),
-    _same("inside", "multiply", "in", "a", "mask", "b"),
-    Name("plus", "add", (("bg", "a"), ("fg", "b")), at_default=_COMPOSITE),
-    Name("minus", "subtract", (("bg", "a"), ("fg", "b")), at_default=_COMPOSITE),
+    # std/compositing.mat: plus, minus, burn, dodge, over, in, ... by name, with mix
+    Name("overlay", "overlay", (("bg", "a"), ("fg", "b")), at_default=_COMPOSITE),
     Name("difference", "difference", (("bg", "a"), ("fg", "b")), at_default=_COMPOSITE),
     Name("screen", "screen", (("bg", "a"), ("fg", "b")), at_default=_COMPOSITE),
     # channel
@@ -136,10 +149,7 @@ NOT_BY_POSITION: dict[str, str] = {
     "saturate": "MaterialX's saturate is a colour saturation (std saturation), not clamp(x, 0, 1)",
     "luminance": "std luminance has Rec. 709 weights; MaterialX's takes lumacoeffs "
     "(ACEScg's by default) and gives a colour",
-    "rotate2d": "MaterialX's angle is in degrees",
-    "place2d": "MaterialX's rotate is in degrees and its operationorder an integer",
     "rotate3d": "MaterialX's angle is in degrees",
-    "invert": "MaterialX's invert is amount - in",
     "dot": "MaterialX's dot passes its input through (a graph's organisation), "
     "not the dot product (its dotproduct)",
 }
