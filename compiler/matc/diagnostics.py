@@ -94,6 +94,7 @@ CODES: dict[str, tuple[Severity, str]] = {
         "material) or a node without exactly one return",
     ),
     "E039": (E, "a node's named outputs: none picked, or one it does not have"),
+    "E040": (E, "a node or shading model with no MaterialX counterpart (--target mtlx)"),
     "W001": (W, "a node that has no effect on the output; it is left out"),
     "W002": (W, "a param that has no effect on the output; it is left out"),
     "W003": (

@@ -34,6 +34,7 @@ from matc.cli.common import (
 from matc.cli.outputs import WriteError, depfile_text, make_problem, write_all
 from matc.diagnostics import Diagnostic
 from matc.driver import Compilation
+from matc.interop import MTLX
 from matc.syntax import tree as ast
 from matc.syntax.source import Source, SourceMap, Span
 
@@ -46,6 +47,7 @@ class Destination:
     rule_target: str | None = None  # -MT
     wgsl: bool = False  # --target wgsl: NAME.wgsl and its manifest
     hlsl: bool = False  # --target hlsl: NAME.hlsl and its manifest
+    mtlx: bool = False  # --target mtlx: NAME.mtlx, a MaterialX document (no manifest)
 
 
 @dataclass(frozen=True)
@@ -93,6 +95,25 @@ def outputs(
     return files, problems
 
 
+def mtlx_outputs(
+    compilation: Compilation, folder: str
+) -> tuple[dict[str, str | bytes], list[Report]]:
+    """NAME.mtlx of each material (written from the checked material, not the
+    optimised one: see materialx_export), and E040 for what MaterialX lacks."""
+    from matc.interop.materialx_export import export_material  # only for --target mtlx
+
+    files: dict[str, str | bytes] = {}
+    problems: list[Diagnostic] = []
+    for typed in compilation.analysis.typed:
+        assert typed is not None  # a compilation with builds has no error
+        exported = export_material(typed, folder, __version__)
+        problems += exported.diagnostics
+        if exported.text is not None:
+            files[os.path.join(folder, f"{typed.ir.name}.mtlx")] = exported.text
+    reports = [Report(compilation.analysis.sources, tuple(problems))] if problems else []
+    return files, reports
+
+
 def build_files(
     compilations: Sequence[Compilation], to: Destination
 ) -> tuple[dict[str, str | bytes], list[Report]]:
@@ -102,7 +123,10 @@ def build_files(
     rules: dict[str, _Rule] = {}
     spirv_problems: list[Report] = []
     for compilation in compilations:
-        written, not_made = outputs(compilation, to.folder, to.wgsl, to.hlsl)
+        if to.mtlx:
+            written, not_made = mtlx_outputs(compilation, to.folder)
+        else:
+            written, not_made = outputs(compilation, to.folder, to.wgsl, to.hlsl)
         spirv_problems += not_made
         files.update(written)
         if to.per_input_depfile:
@@ -207,10 +231,11 @@ def add_parser(commands: Any) -> None:
     build.add_argument("-o", "--output", default=".", metavar="DIR", help="output folder")
     build.add_argument(
         "--target",
-        choices=sorted([*TARGETS, WGSL, HLSL]),
+        choices=sorted([*TARGETS, WGSL, HLSL, MTLX]),
         default=DEFAULT_TARGET,
         help=f"the target (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3;"
-        " vulkan: GLSL 4.50 and its SPIR-V; wgsl: one WebGPU module; hlsl: Shader Model 5)",
+        " vulkan: GLSL 4.50 and its SPIR-V; wgsl: one WebGPU module; hlsl: Shader Model 5;"
+        " mtlx: a MaterialX document)",
     )
     build.add_argument("--print", action="store_true", help="print the fragment shader only")
     build.add_argument("--depfile", metavar="FILE", help="write a make rule of the inputs")
@@ -220,9 +245,20 @@ def add_parser(commands: Any) -> None:
     build.set_defaults(run=cmd_build)
 
 
+def _print_mtlx(compilations: Sequence[Compilation], args: argparse.Namespace) -> int:
+    """--print --target mtlx: each document (texture paths from -o), or E040."""
+    made = [mtlx_outputs(c, args.output) for c in compilations]
+    problems = [report for _, reports in made for report in reports]
+    if problems:
+        print_reports(problems, args.diagnostics_format)
+        return 1
+    sys.stdout.write("".join(str(text) for files, _ in made for text in files.values()))
+    return 0
+
+
 def cmd_build(args: argparse.Namespace) -> int:
     options = compile_options(args)
-    if args.target in (WGSL, HLSL):  # these writers run on the compiled material
+    if args.target in (WGSL, HLSL, MTLX):  # these writers run on the compiled material
         options = replace(options, target=DEFAULT_TARGET)
     results = compile_all(args.files, options)
     reports = reports_of(results) + missing_material(results, args.material)
@@ -235,6 +271,8 @@ def cmd_build(args: argparse.Namespace) -> int:
     if clashes:
         print_reports(clashes, args.diagnostics_format)
         return 1
+    if args.print and args.target == MTLX:
+        return _print_mtlx(compilations, args)
     if args.print:
         for compilation in compilations:
             for build in compilation.builds:
@@ -258,6 +296,7 @@ def cmd_build(args: argparse.Namespace) -> int:
         args.MT,
         args.target == WGSL,
         args.target == HLSL,
+        args.target == MTLX,
     )
     files, problems = build_files(compilations, to)
     problems = problems or write(files, compilations)

@@ -70,6 +70,12 @@ NAMES: tuple[Name, ...] = (
     _same("magnitude", "length", "in", "x"),
     # MaterialX's normalize of a zero vector is undefined; safe_normalize's is zero.
     _same("normalize", "safe_normalize", "in", "v"),
+    _same("distance", "distance", "in1", "a", "in2", "b"),
+    # Named alike, listed for export, which writes their inputs without MaterialX's
+    # library. round: MaterialX leaves halfway cases to GLSL's round, matc's go to even.
+    *(_same(n, n, "in", "x") for n in ("floor", "ceil", "round", "exp")),
+    *(_same(n, n, "in", "x") for n in ("sin", "cos", "tan", "asin", "acos")),
+    _same("atan2", "atan2", "iny", "y", "inx", "x"),
     # adjustment
     _same(
         "remap",
@@ -143,6 +149,26 @@ NAMES: tuple[Name, ...] = (
 )
 
 BY_MATERIALX: dict[str, Name] = {n.materialx: n for n in NAMES}
+
+# Export only: a matc node written as a MaterialX node whose other inputs keep
+# their defaults (subtract's in1 is 0), which import reads as that node.
+EXPORT_ONLY: tuple[Name, ...] = (Name("subtract", "negate", (("in2", "x"),)),)
+
+# What export writes for a matc node or std node: the first entry naming it
+# (add, not plus; multiply, not inside).
+BY_MATC: dict[str, Name] = {n.matc: n for n in reversed((*NAMES, *EXPORT_ONLY)) if n.matc}
+
+# The MaterialX nodes defined for float, color3 and color4 only, not vectors
+# (export writes a vector there as a colour, a vec2 padded to color3) ...
+COLOUR_ONLY = frozenset(
+    ("burn", "difference", "disjointover", "dodge", "in", "inside", "mask", "matte")
+    + ("minus", "out", "outside", "over", "overlay", "plus", "premult", "screen", "unpremult")
+    + ("colorcorrect", "hsvadjust", "hsvtorgb", "luminance", "rgbtohsv", "saturate")
+)
+# ... and those whose operands are vector2-4 only (export writes a float as (x, 0)).
+VECTORS_ONLY = frozenset(("distance", "dotproduct", "magnitude", "normalize"))
+# ... or vector3 only (a float or vec2 padded with 0; a vec4 is E040).
+VECTOR3_ONLY = frozenset(("crossproduct", "reflect", "refract"))
 
 # Why a same-named matc node must not be paired with a MaterialX node by position.
 NOT_BY_POSITION: dict[str, str] = {

@@ -1,0 +1,501 @@
+"""`matc build --target mtlx`: a material as a MaterialX 1.39 document.
+
+The document holds one `nodegraph` (NG_NAME) whose outputs feed a surface
+shader (SR_NAME, matc.interop.materialx_export_surface's table) and a
+`surfacematerial` (NAME):
+
+    <nodegraph name="NG_Gold">
+      <input name="base" type="vector3" value="0.831, 0.686, 0.216" />
+      <multiply name="multiply" type="vector3"> ... </multiply>
+      <output name="base_color" type="color3" nodename="convert" />
+    </nodegraph>
+    <standard_surface name="SR_Gold" type="surfaceshader">
+      <input name="base_color" type="color3" nodegraph="NG_Gold" output="base_color" />
+
+It is written from the checked material with only the language's own rules
+applied (`-O0`: promotions at custom-node ports lowered, dead nodes left out,
+no folding or sharing), so the user's bindings keep their names and their
+structure, a constant stays where it was written and a std node call that
+MaterialX has (screen, contrast, remap, safe_normalize) stays one node. Every
+other call is written as its body's nodes, inlined.
+
+Values are written as float and vector2-4 (a node MaterialX defines for
+colours only as color3/color4, converted back), params as the nodegraph's
+interface inputs, textures as `image` nodes with a `filename` input relative
+to the output folder, swizzles and constructors as `extract`, `convert` and
+`combine2-4` (1.39 has no swizzle node), and every promotion as a `convert`
+(whose padding is the language's: a float splats, a vec2 or vec3 is padded
+with 0 and alpha with 1). A node with no MaterialX counterpart is E040 at the
+node; the material is then not written.
+
+No MaterialX library is needed to write: names and inputs come from
+matc.interop.materialx_names, the text from xml.etree.
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from enum import Enum
+
+from matc import ir
+from matc.diagnostics import Diagnostic
+from matc.interop.materialx_export_surface import SURFACES, Conversion, SurfaceInput
+from matc.interop.materialx_names import (
+    BY_MATC,
+    COLOUR_ONLY,
+    VECTOR3_ONLY,
+    VECTORS_ONLY,
+    Name,
+)
+from matc.ir.nodes import BY_NAME, PortKind, operand_width, port_width
+from matc.ir.shading import SHADING_MODELS
+from matc.ir.types import pad_value, parse_swizzle
+from matc.passes import PassOptions, optimise
+from matc.syntax.unparse import number_text
+
+MATERIALX_VERSION = "1.39"
+_WIDTHS = {"float": 1, "vector2": 2, "vector3": 3, "vector4": 4, "color3": 3, "color4": 4}
+
+
+def vector_type(width: int) -> str:
+    return "float" if width == 1 else f"vector{width}"
+
+
+def colour_type(width: int) -> str:
+    """The colour a value of `width` components is written as (a vec2 padded)."""
+    return "float" if width == 1 else f"color{max(width, 3)}"
+
+
+class Types(Enum):
+    """The value types a MaterialX node's definitions take (materialx_names' sets)."""
+
+    VECTOR = "float, vector2-4"
+    COLOUR = "float, color3, color4"
+    VECTORS_ONLY = "vector2-4"
+    VECTOR3_ONLY = "vector3"
+
+
+def types_of(materialx: str) -> Types:
+    if materialx in COLOUR_ONLY:
+        return Types.COLOUR
+    if materialx in VECTOR3_ONLY:
+        return Types.VECTOR3_ONLY
+    return Types.VECTORS_ONLY if materialx in VECTORS_ONLY else Types.VECTOR
+
+
+def padded_width(types: Types, width: int) -> int:
+    """The width a generic operand of `width` is written at: MaterialX's
+    vector-only nodes take a float or vec2 padded with 0 (which changes no
+    component of the result they share: reflect of (x, 0, 0) is (reflect(x), 0, 0))."""
+    if types is Types.VECTORS_ONLY:
+        return max(width, 2)
+    return 3 if types is Types.VECTOR3_ONLY else width
+
+
+@dataclass(frozen=True)
+class Value:
+    """What a MaterialX input reads: a node, an interface input or a literal."""
+
+    type: str
+    node: str = ""
+    interface: str = ""
+    literal: tuple[float, ...] = ()
+    text: str = ""  # a filename
+
+    @property
+    def width(self) -> int:
+        return _WIDTHS.get(self.type, 1)
+
+
+@dataclass(frozen=True)
+class Element:
+    category: str  # the MaterialX node (`add`, `image`, `standard_surface`)
+    name: str
+    type: str
+    inputs: tuple[tuple[str, Value], ...] = ()
+
+
+@dataclass(frozen=True)
+class _Input:
+    """One input of a node the table maps: its value, at `width` components."""
+
+    name: str
+    value: Value
+    width: int
+    generic: bool = True  # promoted to the operand width (padded where MaterialX wants)
+
+
+@dataclass(frozen=True)
+class Exported:
+    """One material's document, or the E040s that stopped it."""
+
+    text: str | None
+    diagnostics: tuple[Diagnostic, ...] = ()
+
+
+def export_material(material: ir.TypedMaterial, out_dir: str, version: str) -> Exported:
+    """The MaterialX document of a checked material; texture paths are written
+    relative to `out_dir`, where the document goes."""
+    lean = optimise(material, PassOptions(optimise=False)).ir
+    graph = _Graph(lean, out_dir)
+    graph.build()
+    if graph.problems:
+        return Exported(None, tuple(graph.problems))
+    return Exported(_document(lean, graph, version))
+
+
+class _Names:
+    """Unique element names within the document, in the order asked."""
+
+    def __init__(self) -> None:
+        self.taken: set[str] = set()
+        self.counters: dict[str, int] = {}
+
+    def fresh(self, stem: str) -> str:
+        name = stem
+        while name in self.taken:
+            self.counters[stem] = self.counters.get(stem, 0) + 1
+            name = f"{stem}_{self.counters[stem]}"
+        self.taken.add(name)
+        return name
+
+
+class _Graph:
+    """The nodegraph's elements, built in the material's node order."""
+
+    def __init__(self, material: ir.Material, out_dir: str) -> None:
+        self.m = material
+        self.out_dir = out_dir
+        self.names = _Names()
+        self.elements: list[Element] = []
+        self.outputs: list[tuple[str, Value]] = []
+        self.surface: list[tuple[str, Value]] = []  # the shader's inputs
+        self.problems: list[Diagnostic] = []
+        self.values: list[Value] = []
+        self.converted: dict[tuple[Value, str], Value] = {}
+        self.sources: dict[tuple[str, int], Value] = {}
+        self.calls = _mapped_calls(material)
+
+    def build(self) -> None:
+        for param in self.m.params:
+            self.names.fresh(param.name)
+        model = SURFACES.get(self.m.shading)
+        if model is None:
+            message = f"shading {self.m.shading} has no MaterialX surface shader"
+            self.problems.append(Diagnostic("E040", self.m.name_span, message))
+            return
+        outputs = {i.name: self.names.fresh(i.name) for i in model.inputs if i.field}
+        live = _live(self.m, self.calls)
+        for index, node in enumerate(self.m.nodes):
+            self.values.append(self._node(index, node) if live[index] else Value("float"))
+        if not self.problems:
+            for surface_input in model.inputs:
+                self._surface_input(surface_input, outputs.get(surface_input.name, ""))
+
+    # -- elements
+
+    def emit(
+        self, category: str, type_: str, inputs: list[tuple[str, Value]], stem: str = ""
+    ) -> Value:
+        name = self.names.fresh(stem or category)
+        self.elements.append(Element(category, name, type_, tuple(inputs)))
+        return Value(type_, node=name)
+
+    def convert(self, value: Value, to: str) -> Value:
+        """The value as type `to`: promoted (the language's padding) or cut."""
+        if value.type == to:
+            return value
+        if value.literal:
+            return Value(to, literal=_resized(value.literal, _WIDTHS[to]))
+        key = (value, to)
+        if key not in self.converted:
+            self.converted[key] = self.emit("convert", to, [("in", value)])
+        return self.converted[key]
+
+    def extract(self, value: Value, index: int) -> Value:
+        if value.width == 1:
+            return value
+        if value.literal:
+            return Value("float", literal=(value.literal[index],))
+        return self.emit("extract", "float", [("in", value), ("index", _integer(index))])
+
+    def combine(self, parts: list[Value], stem: str = "") -> Value:
+        type_ = vector_type(len(parts))
+        if all(p.literal for p in parts):
+            return Value(type_, literal=tuple(p.literal[0] for p in parts))
+        inputs = [(f"in{i + 1}", p) for i, p in enumerate(parts)]
+        return self.emit(f"combine{len(parts)}", type_, inputs, stem)
+
+    # -- the material's nodes
+
+    def _node(self, index: int, node: ir.Node) -> Value:
+        if index in self.calls:
+            return self._call(node, *self.calls[index])
+        if node.op == ir.CONST:
+            literal = Value(vector_type(node.width), literal=node.value)
+            return (
+                self.emit("constant", literal.type, [("value", literal)], node.name)
+                if node.name
+                else literal
+            )
+        if node.op == ir.PARAM:
+            return Value(vector_type(node.width), interface=node.attr)
+        if node.op == ir.SWIZZLE:
+            return self._swizzle(node)
+        if node.op in ir.VECTORS:
+            return self._constructor(node)
+        if node.op == ir.TEXTURE:
+            return self._image(node)
+        entry = BY_MATC.get(node.op)
+        if entry is None:
+            self.problems.append(_no_counterpart(node.op, node))
+            return Value(vector_type(node.width))
+        return self._library(node, entry)
+
+    def _swizzle(self, node: ir.Node) -> Value:
+        source = self.values[node.args[0]]
+        picked = parse_swizzle(node.attr) or ()
+        if picked == tuple(range(source.width)):
+            return source
+        if len(picked) == 1:
+            return self.extract(source, picked[0])
+        if source.width == 1 or picked == tuple(range(len(picked))):  # a splat, or a cut
+            return self.convert(source, vector_type(len(picked)))
+        return self.combine([self.extract(source, i) for i in picked], node.name or "")
+
+    def _constructor(self, node: ir.Node) -> Value:
+        args = [self.values[a] for a in node.args]
+        if len(args) == 1 and args[0].width == 1:
+            return self.convert(args[0], vector_type(node.width))
+        parts = [self.extract(a, i) for a in args for i in range(a.width)]
+        return self.combine(parts, node.name or "")
+
+    def _image(self, node: ir.Node) -> Value:
+        base = self.m.source_dir or "."
+        path = os.path.relpath(os.path.join(base, node.attr), self.out_dir).replace(os.sep, "/")
+        inputs = [("file", Value("filename", text=path))]
+        if node.args:
+            inputs.append(("texcoord", self.convert(self.values[node.args[0]], "vector2")))
+        return self.emit("image", "vector4", inputs, node.name or "")
+
+    def _library(self, node: ir.Node, entry: Name) -> Value:
+        if not node.args and not node.name:  # texcoord: one node serves every texture
+            key = (node.op, node.width)
+            if key not in self.sources:
+                self.sources[key] = self._entry(entry, [], node, False)
+            return self.sources[key]
+        definition = BY_NAME[node.op]
+        operand = operand_width(definition.ports, [self.m.nodes[a].width for a in node.args])
+        ports = {p.name: (p, a) for p, a in zip(definition.ports, node.args, strict=False)}
+        inputs = []
+        for materialx, port_name in entry.ports:
+            if port_name in ports:
+                port, arg = ports[port_name]
+                generic = port.kind is PortKind.GENERIC
+                width = port_width(port, operand)
+                inputs.append(_Input(materialx, self.values[arg], width, generic))
+        reduces = definition.shape.width == 1 and not definition.shape.elementwise
+        return self._entry(entry, inputs, node, reduces)
+
+    def _call(self, node: ir.Node, call: ir.CallSite, entry: Name) -> Value:
+        ports = dict(call.ports)
+        inputs = [
+            _Input(materialx, self.values[ports[port]], self.m.nodes[ports[port]].width)
+            for materialx, port in entry.ports
+            if ports.get(port, -1) >= 0
+        ]
+        return self._entry(entry, inputs, node, False)
+
+    def _entry(self, entry: Name, inputs: list[_Input], node: ir.Node, reduces: bool) -> Value:
+        """A table entry's node over its inputs, as a value of the node's width
+        (a reduction's float, or its operand's width)."""
+        types = types_of(entry.materialx)
+        operand = max([node.width, *(i.width for i in inputs if i.generic)])
+        if padded_width(types, operand) < operand:
+            self.problems.append(_no_counterpart(f"{node.op} of a vec{operand}", node))
+            return Value(vector_type(node.width))
+        written = [(i.name, self._at(i, types)) for i in inputs]
+        if reduces:
+            type_ = "float"
+        elif types is Types.COLOUR:
+            type_ = colour_type(node.width)
+        else:
+            type_ = vector_type(padded_width(types, node.width))
+        value = self.emit(entry.materialx, type_, written, node.name or "")
+        if node.width == 1 and value.width > 1:  # a float padded to a vector: its x
+            return self.extract(value, 0)
+        return self.convert(value, vector_type(node.width))
+
+    def _at(self, given: _Input, types: Types) -> Value:
+        """An input in the types the node takes."""
+        value, width = given.value, given.width
+        if types is Types.COLOUR:
+            return self.convert(self.convert(value, vector_type(width)), colour_type(width))
+        value = self.convert(value, vector_type(width))
+        padded = padded_width(types, width) if given.generic else width
+        if padded > width:
+            zeros = [Value("float", literal=(0.0,))] * (padded - width)
+            return self.combine([self.extract(value, i) for i in range(width)] + zeros)
+        return value
+
+    # -- the surface shader's inputs
+
+    def _surface_input(self, spec: SurfaceInput, output: str) -> None:
+        if spec.blends and self.m.blend not in spec.blends:
+            return
+        if not spec.field:
+            self.surface.append((spec.name, Value(spec.type, literal=spec.value)))
+            return
+        value = self._field(spec)
+        if value is None:
+            return
+        value = self.convert(self._converted(spec.conversion, value), spec.type)
+        if value.interface:
+            value = self.emit("dot", value.type, [("in", value)])
+        if value.node:
+            self.outputs.append((output, value))
+            value = Value(value.type, node=output)
+        self.surface.append((spec.name, value))
+
+    def _field(self, spec: SurfaceInput) -> Value | None:
+        """The field's value, its default where it is not bound; None for an
+        unbound normal (MaterialX's default is the mesh normal, as matc's)."""
+        bound = dict(self.m.outputs)
+        if spec.field in bound:
+            return self.values[bound[spec.field]]
+        if spec.conversion is Conversion.NORMAL_MAP:
+            return None
+        field = SHADING_MODELS[self.m.shading].field(spec.field)
+        assert field is not None, spec.field
+        return Value(vector_type(len(field.default)), literal=field.default)
+
+    def _converted(self, conversion: Conversion, value: Value) -> Value:
+        if conversion is Conversion.ROUGHNESS:
+            n = self.emit(
+                "max", "float", [("in1", self.convert(value, "float")), ("in2", _float(0))]
+            )
+            n = self.emit("add", "float", [("in1", n), ("in2", _float(2))])
+            n = self.emit("divide", "float", [("in1", _float(2)), ("in2", n)])
+            return self.emit("power", "float", [("in1", n), ("in2", _float(0.25))], "roughness")
+        if conversion is Conversion.NORMAL_MAP:
+            texel = self.convert(value, "vector3")
+            return self.emit("normalmap", "vector3", [("in", texel)])
+        if conversion is Conversion.COVERAGE and self.m.blend == "masked":
+            assert isinstance(self.m.cutoff, (int, float))
+            inputs = [("value1", self.convert(value, "float")), ("value2", _float(self.m.cutoff))]
+            inputs += [("in1", _float(1)), ("in2", _float(0))]
+            return self.emit("ifgreatereq", "float", inputs, "coverage")
+        return value
+
+
+def _float(value: float) -> Value:
+    return Value("float", literal=(float(value),))
+
+
+def _integer(value: int) -> Value:
+    return Value("integer", literal=(float(value),))
+
+
+def _resized(values: tuple[float, ...], width: int) -> tuple[float, ...]:
+    """A literal promoted (a float splats; padding as ir.types) or cut."""
+    if len(values) == 1:
+        return values * width
+    pads = tuple(pad_value(len(values), i) for i in range(len(values), width))
+    return (values + pads)[:width]
+
+
+def _no_counterpart(op: str, node: ir.Node) -> Diagnostic:
+    notes = ("docs/materialx.md lists the nodes --target mtlx writes",)
+    return Diagnostic("E040", node.span, f"{op} has no MaterialX counterpart", notes=notes)
+
+
+def _mapped_calls(material: ir.Material) -> dict[int, tuple[ir.CallSite, Name]]:
+    """The custom-node calls written as one MaterialX node, by their result's
+    node: a std node the table maps, with one result that is still computed
+    (a result the language decided to a constant is that constant)."""
+    mapped: dict[int, tuple[ir.CallSite, Name]] = {}
+    for call in material.calls:
+        entry = BY_MATC.get(call.node)
+        if entry is None or len(call.outputs) != 1 or call.outputs[0][1] < 0:
+            continue
+        result = call.outputs[0][1]
+        if material.nodes[result].op != ir.CONST:
+            mapped[result] = (call, entry)
+    return mapped
+
+
+def _live(material: ir.Material, calls: dict[int, tuple[ir.CallSite, Name]]) -> list[bool]:
+    """The nodes the outputs reach, a mapped call reading its ports, not its body."""
+    live = [False] * len(material.nodes)
+    for _, node in material.outputs:
+        live[node] = True
+    for index in range(len(material.nodes) - 1, -1, -1):
+        if not live[index]:
+            continue
+        if index in calls:
+            reads = [n for _, n in calls[index][0].ports if n >= 0]
+        else:
+            reads = list(material.nodes[index].args)
+        for arg in reads:
+            live[arg] = True
+    return live
+
+
+# -- the text
+
+
+def _literal_text(value: Value) -> str:
+    if value.text:
+        return value.text
+    if value.type == "integer":
+        return str(int(value.literal[0]))
+    return ", ".join(_number(v) for v in value.literal)
+
+
+def _number(value: float) -> str:
+    return "-" + number_text(-value) if value < 0 else number_text(value)
+
+
+def _input(parent: ET.Element, name: str, value: Value) -> None:
+    attributes = {"name": name, "type": value.type}
+    if value.node:
+        attributes["nodename"] = value.node
+    elif value.interface:
+        attributes["interfacename"] = value.interface
+    else:
+        attributes["value"] = _literal_text(value)
+    ET.SubElement(parent, "input", attributes)
+
+
+def _document(material: ir.Material, graph: _Graph, version: str) -> str:
+    name = material.name
+    root = ET.Element("materialx", {"version": MATERIALX_VERSION})
+    root.append(ET.Comment(f" matc {version}: material {name} "))
+    nodegraph = ET.SubElement(root, "nodegraph", {"name": f"NG_{name}"})
+    for param in material.params:
+        default = material.nodes[param.node].value
+        _input(nodegraph, param.name, Value(vector_type(param.width), literal=default))
+    for element in graph.elements:
+        node = ET.SubElement(
+            nodegraph, element.category, {"name": element.name, "type": element.type}
+        )
+        for input_name, value in element.inputs:
+            _input(node, input_name, value)
+    for output, value in graph.outputs:
+        attributes = {"name": output, "type": value.type, "nodename": value.node}
+        ET.SubElement(nodegraph, "output", attributes)
+    model = SURFACES[material.shading]
+    shader = ET.SubElement(root, model.node, {"name": f"SR_{name}", "type": "surfaceshader"})
+    for input_name, value in graph.surface:
+        if value.node:
+            attributes = {"name": input_name, "type": value.type}
+            attributes |= {"nodegraph": f"NG_{name}", "output": value.node}
+            ET.SubElement(shader, "input", attributes)
+        else:
+            _input(shader, input_name, value)
+    surface = ET.SubElement(root, "surfacematerial", {"name": name, "type": "material"})
+    _input(surface, "surfaceshader", Value("surfaceshader", node=f"SR_{name}"))
+    ET.indent(root, space="  ")
+    return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"

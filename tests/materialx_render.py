@@ -1,0 +1,76 @@
+"""MaterialX's own tools over an exported document: its validator, its GLSL
+generator (MaterialX.PyMaterialXGenGlsl) and a draw of what it generates on the
+same full-screen quad tests/gpu.py draws matc's shaders on."""
+
+from __future__ import annotations
+
+from functools import cache
+from typing import Any
+
+import MaterialX as mx
+import MaterialX.PyMaterialXGenGlsl as mx_glsl
+import MaterialX.PyMaterialXGenShader as mx_shader
+import numpy as np
+from gpu import QUAD
+
+
+@cache
+def _library() -> Any:
+    library = mx.createDocument()
+    mx.loadLibraries(mx.getDefaultDataLibraryFolders(), mx.getDefaultDataSearchPath(), library)
+    return library
+
+
+def read(text: str) -> Any:
+    """The document, over MaterialX's standard library."""
+    document = mx.createDocument()
+    mx.readFromXmlString(document, text)
+    document.setDataLibrary(_library())
+    return document
+
+
+def problems(text: str) -> str:
+    """What MaterialX's `validate()` says of the document ("" when it accepts it)."""
+    valid, message = read(text).validate()
+    assert valid == (message == ""), message
+    return str(message)
+
+
+def generated_glsl(text: str, graph: str, output: str) -> tuple[str, str]:
+    """MaterialX's GLSL (vertex, fragment) that writes one nodegraph output."""
+    document = read(text)
+    generator = mx_glsl.GlslShaderGenerator.create()
+    context = mx_shader.GenContext(generator)
+    context.registerSourceCodeSearchPath(mx.getDefaultDataSearchPath())
+    element = document.getNodeGraph(graph).getOutput(output)
+    shader = generator.generate(output, element, context)
+    vertex = shader.getSourceCode(mx_shader.VERTEX_STAGE)
+    return vertex, shader.getSourceCode(mx_shader.PIXEL_STAGE)
+
+
+def draw(ctx: Any, vertex: str, fragment: str, size: tuple[int, int]) -> np.ndarray:
+    """MaterialX's shader on the quad (its matrices' defaults are the identity),
+    RGBA float32, rows bottom to top."""
+    program = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
+    attributes = {"i_position": "VertexPosition", "i_texcoord_0": "VertexTexCoord"}
+    buffers, content = [], []
+    for name, ours in attributes.items():
+        if name in program:
+            layout, data = QUAD[ours]
+            buffer = ctx.buffer(np.array(data, dtype="f4").tobytes())
+            buffers.append(buffer)
+            content.append((buffer, layout, name))
+    target = ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f4")])
+    vertex_array = ctx.vertex_array(program, content)
+    try:
+        target.use()
+        target.clear(0.0, 0.0, 0.0, 0.0)
+        vertex_array.render(mode=ctx.TRIANGLE_STRIP)
+        pixels = np.frombuffer(target.read(components=4, dtype="f4"), dtype="f4")
+        return pixels.reshape(size[1], size[0], 4)
+    finally:
+        vertex_array.release()
+        target.release()
+        program.release()
+        for buffer in buffers:
+            buffer.release()

@@ -1,0 +1,279 @@
+"""`matc build --target mtlx`: MaterialX documents that MaterialX accepts and
+that draw what matc draws.
+
+Every example's materials and one material per mapped node (at a float and a
+vec3) are validated by MaterialX's own `validate()`; two examples' documents
+are golden files (tests/golden/mtlx, rewritten by `--update-golden`); and each
+node's document goes through MaterialX's GLSL generator and is drawn beside
+matc's shader for the same material on the same quad (the parity measure:
+the mean and largest difference in 8-bit steps, printed as a table with
+`pytest -s`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import EXAMPLES, GOLDEN, example_files
+from gpu import render
+from materialx_render import draw, generated_glsl, problems
+
+from matc import __version__
+from matc.cli import main
+from matc.driver import CompileOptions, compile_source, load
+from matc.interop import materialx_export_surface
+from matc.interop.library import GENERIC, PATH, signatures, std_files
+from matc.interop.materialx_export import export_material
+from matc.interop.materialx_names import BY_MATC
+from matc.ir import TypedMaterial
+from matc.syntax.source import Source
+
+STD = "".join(f'import "{path}"\n' for path in std_files())
+
+# One expression per node the MaterialX table maps (and the constructs), over
+# operands A, B, C in [0, 1] that vary across the quad, at inputs where both
+# MaterialX's result and matc's are defined (no log(0), no mod by 0, no
+# negative power base, no normalize of 0, no degenerate smoothstep or clamp).
+CASES: dict[str, str] = {
+    "add": "add(A, B) * 0.5",
+    "subtract": "subtract(A, B) + 0.5",
+    "multiply": "multiply(A, B)",
+    "divide": "divide(A, B + 1)",
+    "negate": "-A + 1",
+    "power": "power(A, B * 2 + 0.5)",
+    "sqrt": "sqrt(A)",
+    "log": "log(A * 4 + 1) * 0.5",
+    "min": "min(A, B)",
+    "max": "max(A, B)",
+    "sign": "sign(A - 0.5) * 0.5 + 0.5",
+    "abs": "abs(A - 0.5) * 2",
+    "fract": "fract(A * 3)",
+    "mod": "mod(A * 3, B + 0.5)",
+    "clamp": "clamp(A * 2 - 0.5, 0.2, 0.8)",
+    "lerp": "lerp(A, B, C)",
+    "dot": "dot(A, B) * 0.3",
+    "length": "length(A) * 0.5",
+    "distance": "distance(A, B)",
+    "floor": "floor(A * 3) / 3",
+    "ceil": "ceil(A * 3) / 3",
+    "round": "round(A * 3) / 3",
+    "exp": "exp(A - 1)",
+    "sin": "sin(A * 6) * 0.5 + 0.5",
+    "cos": "cos(A * 6) * 0.5 + 0.5",
+    "tan": "tan(A - 0.5) + 0.5",
+    "asin": "asin(A * 2 - 1) * 0.3 + 0.5",
+    "acos": "acos(A * 2 - 1) * 0.3",
+    "atan2": "atan2(A - 0.4, B - 0.6) * 0.15 + 0.5",
+    "smoothstep": "smoothstep(0.2, 0.8, A)",
+    "screen": "screen(A, B)",
+    "difference": "difference(A, B)",
+    "contrast": "contrast(A, 1.5)",
+    "remap": "remap(A, 0.2, 0.8, 0.1, 0.9)",
+    "safe_normalize": "safe_normalize(A - 0.5) * 0.5 + 0.5",
+    "texcoord": "vec3(texcoord(), 0.25)",
+    "texture": 'texture("textures/checker.png", uv: uv * 2).rgb',
+    # constructs: a swizzle, a constructor, a param, promotion
+    "(swizzle)": "vec3(A.x, B.x, C.x).zxy",
+    "(constructor)": "vec3(A.x, vec2(B.x, 0.5))",
+    "(param)": "P * A",
+    "(promotion)": "vec3(0.2, 0.4, 0.6) + A.x * 0.4",
+}
+NOT_DRAWN = {"texture": "an image: MaterialX's sampler is not bound here"}
+OPERANDS = {
+    1: {"A": "uv.x", "B": "uv.y", "C": "(uv.x * 0.5 + 0.25)"},
+    3: {
+        "A": "vec3(uv, 1 - uv.x)",
+        "B": "vec3(uv.y, 0.5, uv.x)",
+        "C": "vec3(0.25, uv.x * 0.5, uv.y)",
+    },
+}
+
+
+FIXED = {1: "uv.x", 2: "uv", 3: "vec3(uv, 0.5)", 4: "vec4(uv, 0.5, 1)"}
+
+
+def _call_of(name: str) -> str:
+    """A call of a node the table maps that has no case of its own (one added
+    since): A, B, C at its generic ports, a fixed port at its width."""
+    generic = iter("ABCDEFG")
+    args = []
+    for _, width in signatures()[name].ports:
+        if width == GENERIC:
+            args.append(next(generic).replace("D", "A").replace("E", "B").replace("F", "C"))
+        else:
+            args.append('"textures/checker.png"' if width == PATH else FIXED[width])
+    return f"{name}({', '.join(args)})"
+
+
+def _case_text(case: str, width: int) -> str:
+    expression = CASES[case] if case in CASES else _call_of(case)
+    for placeholder, operand in OPERANDS[width].items():
+        expression = expression.replace(placeholder, operand)
+    return (
+        f"{STD}material Case {{\n    shading unlit\n    param P: float = 0.7\n"
+        f"    uv = texcoord()\n    output {{ color = {expression} }}\n}}\n"
+    )
+
+
+def _typed(text: str, path: str = "case.mat") -> TypedMaterial:
+    compilation = compile_source(
+        Source(str(EXAMPLES / path), text), CompileOptions(check_files=False)
+    )
+    assert compilation.ok, [d.message for d in compilation.diagnostics]
+    typed = compilation.analysis.typed[0]
+    assert typed is not None
+    return typed
+
+
+def _exported(typed: TypedMaterial, out_dir: Path = EXAMPLES) -> str:
+    exported = export_material(typed, str(out_dir), __version__)
+    assert exported.text is not None, [d.message for d in exported.diagnostics]
+    return exported.text
+
+
+def _example_materials() -> list[tuple[Path, int]]:
+    found = []
+    for path in example_files():
+        source, _ = load(str(path))
+        found += [(path, i) for i in range(len(compile_source(source).builds))]
+    return found
+
+
+EXAMPLE_MATERIALS = _example_materials()
+
+
+def test_every_example_material_is_exported() -> None:
+    assert len(EXAMPLE_MATERIALS) >= 9  # 9 when the export landed
+
+
+@pytest.mark.parametrize(("path", "index"), EXAMPLE_MATERIALS, ids=lambda v: str(v))
+def test_every_example_validates(path: Path, index: int, tmp_path: Path) -> None:
+    source, _ = load(str(path))
+    typed = compile_source(source).analysis.typed[index]
+    assert typed is not None
+    assert problems(_exported(typed, tmp_path)) == ""
+
+
+@pytest.mark.parametrize("width", [1, 3])
+@pytest.mark.parametrize("case", sorted(set(CASES) | set(BY_MATC)))
+def test_each_node_validates(case: str, width: int) -> None:
+    text = _exported(_typed(_case_text(case, width)))
+    assert problems(text) == ""
+
+
+@pytest.mark.parametrize("example", ["basic.mat", "masks_blend.mat"])
+def test_golden_documents(example: str, update_golden: bool) -> None:
+    """Stone: textures, a param, a std node inlined around a mapped one
+    (safe_normalize); RedWoodScreen: colour-only screen, contrast mapped."""
+    source, _ = load(str(EXAMPLES / example))
+    folder = GOLDEN / "mtlx"
+    for typed in compile_source(source).analysis.typed:
+        assert typed is not None
+        text = _exported(typed, folder)
+        golden = folder / f"{typed.ir.name}.mtlx"
+        if update_golden:
+            folder.mkdir(exist_ok=True)
+            golden.write_text(text)
+        assert text == golden.read_text()
+
+
+def test_build_writes_one_document_per_material(tmp_path: Path) -> None:
+    """Only NAME.mtlx (the document names its params, defaults and files: no
+    manifest), the same bytes on every build."""
+    out = tmp_path / "out"
+    assert main(["build", str(EXAMPLES / "materials.mat"), "--target", "mtlx", "-o", str(out)]) == 0
+    first = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert sorted(first) == ["Emissive.mtlx", "Glass.mtlx", "Gold.mtlx"]
+    assert all(problems(text.decode()) == "" for text in first.values())
+    assert main(["build", str(EXAMPLES / "materials.mat"), "--target", "mtlx", "-o", str(out)]) == 0
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == first
+
+
+def test_print_writes_the_documents(capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["build", str(EXAMPLES / "materials.mat"), "--target", "mtlx", "--print"]
+    assert main([*args, "--material", "Gold"]) == 0
+    text = capsys.readouterr().out
+    assert text.count("<materialx ") == 1 and '<surfacematerial name="Gold"' in text
+
+
+def test_a_node_without_counterpart_is_E040_and_nothing_is_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    mat = tmp_path / "t.mat"
+    mat.write_text(
+        "node chop(x: float) -> float {\n    return trunc(x)\n}\n"
+        "material Fine { output { color = vec3(0.5) } }\n"
+        "material T {\n    uv = texcoord()\n    output { color = vec3(chop(uv.x)) }\n}\n"
+    )
+    out = tmp_path / "out"
+    assert main(["build", str(mat), "--target", "mtlx", "-o", str(out)]) == 1
+    error = capsys.readouterr().err
+    assert f"{mat}:2:12: error[E040]: trunc has no MaterialX counterpart" in error
+    assert not out.exists() or not any(out.iterdir())
+
+
+def test_a_shading_model_without_surface_is_E040(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.delitem(materialx_export_surface.SURFACES, "unlit")
+    text = "material Flat {\n    shading unlit\n    output { color = vec3(1) }\n}\n"
+    exported = export_material(_typed(text), ".", __version__)
+    assert exported.text is None
+    assert [d.code for d in exported.diagnostics] == ["E040"]
+    assert "shading unlit has no MaterialX surface shader" in exported.diagnostics[0].message
+
+
+def test_blinn_phong_fields_map_onto_standard_surface() -> None:
+    """The table's conversions: roughness from shininess, the cutoff as
+    ifgreatereq, the opacity only where the blend reads alpha."""
+    text = (
+        "material M {\n    blend masked(0.4)\n    uv = texcoord()\n"
+        "    output { color = vec3(uv, 0)\n alpha = uv.x\n specular = 0.5\n shininess = 30 }\n}\n"
+    )
+    document = _exported(_typed(text))
+    assert problems(document) == ""
+    assert '<ifgreatereq name="coverage" type="float">' in document
+    assert '<input name="value2" type="float" value="0.4" />' in document
+    assert '<power name="roughness" type="float">' in document
+    assert '<input name="specular_color" type="color3" value="0.5, 0.5, 0.5" />' in document
+    opaque = _exported(_typed(text.replace("blend masked(0.4)", "")))
+    assert "opacity" not in opaque
+
+
+def _steps(image: np.ndarray) -> np.ndarray:
+    return np.round(np.clip(image[..., :3], 0.0, 1.0) * 255.0)
+
+
+def _parity(gl: object, case: str, width: int) -> tuple[float, float]:
+    """Mean and largest difference, in 8-bit steps, of MaterialX's GLSL and
+    matc's for one case's material, drawn on a 32 x 32 quad."""
+    text = _case_text(case, width)
+    compilation = compile_source(Source(str(EXAMPLES / "case.mat"), text))
+    ours = render(gl, compilation.builds[0].shaders, size=(32, 32))
+    document = _exported(_typed(text))
+    vertex, fragment = generated_glsl(document, "NG_Case", "emission_color")
+    theirs = draw(gl, vertex, fragment, (32, 32))
+    assert np.ptp(theirs[..., :3]) > 0.1, "every case varies across the quad"
+    difference = np.abs(_steps(ours) - _steps(theirs))
+    return float(difference.mean()), float(difference.max())
+
+
+DRAWN = sorted(set(CASES) - set(NOT_DRAWN))
+
+
+@pytest.mark.parametrize("width", [1, 3])
+@pytest.mark.parametrize("case", DRAWN)
+def test_parity_with_materialx_glsl(gl: object, case: str, width: int) -> None:
+    mean, _ = _parity(gl, case, width)
+    assert mean <= 1.0
+
+
+def test_parity_table(gl: object, capsys: pytest.CaptureFixture[str]) -> None:
+    """The issue's measure, printed (pytest -s): per node, float and vec3."""
+    rows = ["| node | float mean | float max | vec3 mean | vec3 max |", "|---|---|---|---|---|"]
+    for case in DRAWN:
+        (m1, x1), (m3, x3) = _parity(gl, case, 1), _parity(gl, case, 3)
+        rows.append(f"| {case} | {m1:.3f} | {x1:.0f} | {m3:.3f} | {x3:.0f} |")
+    with capsys.disabled():
+        print("\n" + "\n".join(rows))
