@@ -39,15 +39,14 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec2 centred = p0 - p1;  // transform.mat:23
-    precise vec2 divide_value = matc_divide(centred, p2);  // transform.mat:24
+    precise float trs = matc_step(0.5, p5);  // transform.mat:24
+    precise vec2 centred = p0 - p1;  // transform.mat:25
+    precise vec2 lerp_value = matc_lerp(matc_divide(centred, p2), centred - p4, vec2(trs));  // transform.mat:26
     precise float turn = p3 * 0.017453292;  // transform.mat:9
     precise float c = cos(turn);  // transform.mat:10
     precise float s = sin(turn);  // transform.mat:11
-    precise vec2 srt = vec2(c * divide_value.x + s * divide_value.y, c * divide_value.y - s * divide_value.x) - p4 + p1;  // transform.mat:24
-    precise vec2 subtract_value = centred - p4;  // transform.mat:25
-    precise vec2 trs = matc_divide(vec2(c * subtract_value.x + s * subtract_value.y, c * subtract_value.y - s * subtract_value.x), p2) + p1;  // transform.mat:25
-    precise vec2 v = matc_lerp(srt, trs, vec2(matc_step(0.5, p5)));  // transform.mat:26
+    precise vec2 turned = vec2(c * lerp_value.x + s * lerp_value.y, c * lerp_value.y - s * lerp_value.x);  // transform.mat:12
+    precise vec2 v = matc_lerp(turned - p4, matc_divide(turned, p2), vec2(trs)) + p1;  // transform.mat:27
     // Main node
     FragColor = matc_saturate(vec4(vec3(v, 0.0), 1.0));
 }
