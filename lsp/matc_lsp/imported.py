@@ -68,7 +68,8 @@ class ProgramFiles:
     def importers(self, path: str) -> list[str]:
         """The documents whose last analysis read the file at `path`."""
         key = real_path(path)
-        return [uri for uri, keys in self.imports_of.items() if key in keys]
+        # a snapshot: the analysis worker (matc_lsp.background) adds entries meanwhile
+        return [uri for uri, keys in list(self.imports_of.items()) if key in keys]
 
     def _prune(self) -> None:
         newest: dict[str, tuple[str, str]] = {}

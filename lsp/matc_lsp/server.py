@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import asyncio
 import logging
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 from lsprotocol import types
 from pygls.exceptions import JsonRpcException
@@ -18,14 +19,16 @@ from pygls.lsp.server import LanguageServer
 from pygls.uris import to_fs_path
 
 from matc import __version__
-from matc.driver import Analysis
+from matc.driver import Analysis, Files
 from matc_lsp import features, names, node_names, view
+from matc_lsp.background import Analyses, Finished, Text, plan
 from matc_lsp.config import Config, parse_config
 from matc_lsp.convert import markup_for, plain_insert
 from matc_lsp.document import LspLinesProtocol
 from matc_lsp.graph_view import GraphView, graph_view
-from matc_lsp.heap import IdleCollector, built_frozen
-from matc_lsp.imported import OpenText, ProgramFiles, publishable, real_path
+from matc_lsp.heap import IdleCollector
+from matc_lsp.imported import OpenText, real_path
+from matc_lsp.incremental import Translation
 from matc_lsp.semantic import LEGEND, semantic_tokens
 from matc_lsp.signature import signature_help as _signature_help
 from matc_lsp.workspace_files import Documents, saved_analysis
@@ -39,18 +42,19 @@ class _Protocol(LspLinesProtocol):
         super().handle_message(message)
 
 
+R = TypeVar("R")
+
 server = LanguageServer("matc", __version__, protocol_cls=_Protocol)
 _idle = IdleCollector()
 _pending: dict[str, asyncio.Task[None]] = {}
 _config = Config()
 _startup_warnings: list[str] = []
-# One analysis per open document, keyed on (uri, version) and checked against
-# the text (a reopened document may reuse a version number): every request and
-# the diagnostics of one version share it instead of re-analysing.
-_analyses: dict[str, tuple[int | None, str, Analysis]] = {}
-_retired: list[tuple[int | None, str, Analysis]] = []  # replaced, freed soon
-# The imported files' parses, shared by every analysis; who imports what.
-_program_files = ProgramFiles()
+# Each open document's last finished analysis, and the one wanted of a newer
+# text, made on a worker thread (lsp/matc_lsp/background.py): every request and
+# the diagnostics of one text share it instead of re-analysing. It also keeps
+# the imported files' parses, shared by every analysis, and who imports what.
+_analyses = Analyses()
+_program_files = _analyses.program_files
 
 
 def _open_text(ls: LanguageServer) -> OpenText:
@@ -59,20 +63,48 @@ def _open_text(ls: LanguageServer) -> OpenText:
     return {real_path(d.path): d.source for d in documents if d.path}.get
 
 
-def _analysis(ls: LanguageServer, uri: str) -> Analysis:
+def _text(ls: LanguageServer, uri: str) -> Text:
     document = ls.workspace.get_text_document(uri)
-    text = document.source
-    cached = _analyses.get(uri)
-    if cached is not None and cached[0] == document.version and cached[1] == text:
-        return cached[2]
-    files = _program_files.files(_open_text(ls))
-    analysis = built_frozen(lambda: features.analysis_of(document.path, text, files))
-    _analyses[uri] = (document.version, text, analysis)
-    _program_files.analysed(uri, analysis)
-    if cached is not None:  # freeing it takes ~7 ms at 10,000 nodes: after the answer
-        asyncio.get_running_loop().call_soon(_retired.clear)
-        _retired.append(cached)
-    return analysis
+    return Text(uri, document.path or "", document.version, document.source)
+
+
+def _files(ls: LanguageServer) -> Files:
+    """Read on the event loop (the open documents as they are now), used on the worker."""
+    return _program_files.files(_open_text(ls))
+
+
+async def _finished(ls: LanguageServer, uri: str) -> Finished:
+    """The analysis of the document's text as it is now (made on the worker)."""
+    return await _analyses.analysis(_text(ls, uri), lambda: _files(ls))
+
+
+async def _analysis(ls: LanguageServer, uri: str) -> Analysis:
+    return (await _finished(ls, uri)).analysis
+
+
+def _analysis_now(ls: LanguageServer, uri: str) -> Analysis:
+    """The same, blocking: for requests that read many documents (workspace rename)."""
+    return _analyses.now(_text(ls, uri), lambda: _files(ls))
+
+
+async def _answered(
+    ls: LanguageServer,
+    uri: str,
+    position: types.Position,
+    feature: Callable[[Analysis, types.Position], R],
+    translate: Callable[[Translation, R], R],
+) -> R:
+    """A completion or hover without waiting for an analysis running meanwhile:
+    from the last finished one, its positions translated to the text now (exact
+    when the edits since kept the meaning); inside the edited region, from the
+    finished analysis read with the new text. Waits only when nothing is finished
+    yet, or for an exact answer inside a region whose meaning did not change."""
+    document = _text(ls, uri)
+    found = plan(_analyses.view(document), _analyses.source_of(document), position)
+    if found is None:
+        return feature(await _analysis(ls, uri), position)
+    answer = feature(found.analysis, found.position)
+    return answer if found.translation is None else translate(found.translation, answer)
 
 
 def _warn(ls: LanguageServer, messages: list[str]) -> None:
@@ -146,16 +178,18 @@ def _schedule(ls: LanguageServer, uri: str, delay: float) -> None:
 
 
 async def _publish_later(ls: LanguageServer, uri: str, delay: float) -> None:
+    """The diagnostics of the document's newest version: the last finished
+    analysis's when the edits since kept the meaning, else a new one's. An
+    analysis finished after a newer edit publishes nothing (versions only grow)."""
     await asyncio.sleep(delay)
-    document = ls.workspace.get_text_document(uri)
-    version = document.version
-    analysis = _analysis(ls, uri)
-    if ls.workspace.get_text_document(uri).version != version:
+    document = _text(ls, uri)
+    found = _analyses.diagnostics(document)
+    if found is None:
+        found = (await _finished(ls, uri)).published(uri)
+    if ls.workspace.get_text_document(uri).version != document.version:
         return  # edited meanwhile: the next analysis will publish
     ls.text_document_publish_diagnostics(
-        types.PublishDiagnosticsParams(
-            uri=uri, version=version, diagnostics=publishable(analysis, uri)
-        )
+        types.PublishDiagnosticsParams(uri=uri, version=document.version, diagnostics=found)
     )
 
 
@@ -164,7 +198,7 @@ def _refresh_importers(ls: LanguageServer, path: str, uri: str, delay: float = 0
     analysed again: what they call may have changed."""
     for importer in _program_files.importers(path):
         if importer != uri and importer in ls.workspace.text_documents:
-            _analyses.pop(importer, None)
+            _analyses.invalidate(importer)
             _schedule(ls, importer, delay)
 
 
@@ -192,7 +226,7 @@ def did_change(ls: LanguageServer, params: types.DidChangeTextDocumentParams) ->
 @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
 def did_save(ls: LanguageServer, params: types.DidSaveTextDocumentParams) -> None:
     """Diagnostics again on save (texture files may have appeared)."""
-    _analyses.pop(params.text_document.uri, None)
+    _analyses.invalidate(params.text_document.uri)
     _schedule(ls, params.text_document.uri, 0.0)
 
 
@@ -200,7 +234,7 @@ def did_save(ls: LanguageServer, params: types.DidSaveTextDocumentParams) -> Non
 def did_close(ls: LanguageServer, params: types.DidCloseTextDocumentParams) -> None:
     """A closed document keeps no diagnostics; its importers read the disk again."""
     uri = params.text_document.uri
-    _analyses.pop(uri, None)
+    _analyses.forget(uri)
     _program_files.forget(uri)
     waiting = _pending.pop(uri, None)
     if waiting is not None:
@@ -212,18 +246,20 @@ def did_close(ls: LanguageServer, params: types.DidCloseTextDocumentParams) -> N
 
 
 @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
-def document_symbol(
+async def document_symbol(
     ls: LanguageServer, params: types.DocumentSymbolParams
 ) -> list[types.DocumentSymbol]:
     """Materials, with their params, bindings and output fields."""
-    return features.symbols(_analysis(ls, params.text_document.uri))
+    return features.symbols(await _analysis(ls, params.text_document.uri))
 
 
 @server.feature(types.TEXT_DOCUMENT_HOVER)
-def hover(ls: LanguageServer, params: types.HoverParams) -> types.Hover | None:
+async def hover(ls: LanguageServer, params: types.HoverParams) -> types.Hover | None:
     """A node's documentation and ports, a binding's inferred type, a texture's image."""
     uri = params.text_document.uri
-    found = features.hover(_analysis(ls, uri), params.position, uri)
+    found = await _answered(
+        ls, uri, params.position, lambda a, p: features.hover(a, p, uri), Translation.hover
+    )
     caps = ls.client_capabilities.text_document
     formats = caps.hover.content_format if caps and caps.hover else None
     if found is not None and isinstance(found.contents, types.MarkupContent):
@@ -235,12 +271,18 @@ def hover(ls: LanguageServer, params: types.HoverParams) -> types.Hover | None:
     types.TEXT_DOCUMENT_COMPLETION,
     types.CompletionOptions(trigger_characters=[".", '"', "/"]),
 )
-def completion(ls: LanguageServer, params: types.CompletionParams) -> types.CompletionList:
+async def completion(ls: LanguageServer, params: types.CompletionParams) -> types.CompletionList:
     """Nodes, bindings and params, components after `.`, fields inside `output`,
     files inside `texture("…")`."""
     uri = params.text_document.uri
     trigger = params.context.trigger_character if params.context is not None else None
-    found = features.completion(_analysis(ls, uri), params.position, uri, trigger)
+    found = await _answered(
+        ls,
+        uri,
+        params.position,
+        lambda a, p: features.completion(a, p, uri, trigger),
+        Translation.completion,
+    )
     caps = ls.client_capabilities.text_document
     item_caps = caps.completion.completion_item if caps and caps.completion else None
     formats = item_caps.documentation_format if item_caps else None
@@ -254,17 +296,17 @@ def completion(ls: LanguageServer, params: types.CompletionParams) -> types.Comp
 
 
 @server.feature(types.TEXT_DOCUMENT_FORMATTING)
-def formatting(
+async def formatting(
     ls: LanguageServer, params: types.DocumentFormattingParams
 ) -> list[types.TextEdit] | None:
     """The canonical style, the same printer as `matc fmt`."""
-    return features.format_edits(_analysis(ls, params.text_document.uri))
+    return features.format_edits(await _analysis(ls, params.text_document.uri))
 
 
 @server.feature(types.TEXT_DOCUMENT_DEFINITION)
-def definition(ls: LanguageServer, params: types.DefinitionParams) -> types.Location | None:
+async def definition(ls: LanguageServer, params: types.DefinitionParams) -> types.Location | None:
     """Where a binding or param is bound."""
-    analysis = _analysis(ls, params.text_document.uri)
+    analysis = await _analysis(ls, params.text_document.uri)
     return features.definition(analysis, params.position, params.text_document.uri)
 
 
@@ -275,39 +317,46 @@ def _documents(ls: LanguageServer) -> Documents:
     roots = [f for f in folders if f] or (
         [ls.workspace.root_path] if ls.workspace.root_path else []
     )
-    files = _program_files.files(_open_text(ls))
-    return Documents(opened, lambda u: _analysis(ls, u), saved_analysis(files), tuple(roots))
+    saved = saved_analysis(_files(ls))
+    return Documents(
+        opened,
+        lambda u: _analysis_now(ls, u),
+        lambda path, text: _analyses.on_worker(lambda: saved(path, text)),
+        tuple(roots),
+    )
 
 
-def _origin(ls: LanguageServer, uri: str) -> node_names.WorkspaceFile:
-    return node_names.WorkspaceFile(uri, _analysis(ls, uri))
+async def _origin(ls: LanguageServer, uri: str) -> node_names.WorkspaceFile:
+    return node_names.WorkspaceFile(uri, await _analysis(ls, uri))
 
 
 @server.feature(types.TEXT_DOCUMENT_REFERENCES)
-def references(ls: LanguageServer, params: types.ReferenceParams) -> list[types.Location]:
+async def references(ls: LanguageServer, params: types.ReferenceParams) -> list[types.Location]:
     """Every use of a binding or param; every call of a custom node in the workspace."""
     uri, declaration = params.text_document.uri, params.context.include_declaration
-    analysis = _analysis(ls, uri)
+    analysis = await _analysis(ls, uri)
     found = features.references(analysis, params.position, uri, declaration)
     if found:
         return found
     workspace = _documents(ls).holding
-    nodes = node_names.references(_origin(ls, uri), params.position, workspace, declaration)
+    nodes = node_names.references(await _origin(ls, uri), params.position, workspace, declaration)
     return nodes or []
 
 
 @server.feature(types.TEXT_DOCUMENT_FOLDING_RANGE)
-def folding_range(ls: LanguageServer, params: types.FoldingRangeParams) -> list[types.FoldingRange]:
+async def folding_range(
+    ls: LanguageServer, params: types.FoldingRangeParams
+) -> list[types.FoldingRange]:
     """Material and output blocks fold."""
-    return features.folding_ranges(_analysis(ls, params.text_document.uri))
+    return features.folding_ranges(await _analysis(ls, params.text_document.uri))
 
 
 @server.feature(types.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT)
-def document_highlight(
+async def document_highlight(
     ls: LanguageServer, params: types.DocumentHighlightParams
 ) -> list[types.DocumentHighlight]:
     """The binding under the cursor, where it is bound and read."""
-    return features.highlights(_analysis(ls, params.text_document.uri), params.position)
+    return features.highlights(await _analysis(ls, params.text_document.uri), params.position)
 
 
 class _Refused(JsonRpcException):
@@ -326,12 +375,12 @@ logging.getLogger("pygls.protocol.json_rpc").addFilter(_no_refusal_tracebacks)
 
 
 @server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
-def prepare_rename(
+async def prepare_rename(
     ls: LanguageServer, params: types.PrepareRenameParams
 ) -> types.PrepareRenamePlaceholder:
     """The binding, param or custom node under the cursor; an error saying why
     anything else is not."""
-    origin = _origin(ls, params.text_document.uri)
+    origin = await _origin(ls, params.text_document.uri)
     try:
         node = node_names.prepare_rename(origin, params.position)
         return node or names.prepare_rename(origin.analysis, params.position)
@@ -340,10 +389,10 @@ def prepare_rename(
 
 
 @server.feature(types.TEXT_DOCUMENT_RENAME)
-def rename(ls: LanguageServer, params: types.RenameParams) -> types.WorkspaceEdit:
+async def rename(ls: LanguageServer, params: types.RenameParams) -> types.WorkspaceEdit:
     """Rename a binding or param throughout its material, a custom node in every
     workspace file that calls it, or say why not."""
-    origin, new_name = _origin(ls, params.text_document.uri), params.new_name
+    origin, new_name = await _origin(ls, params.text_document.uri), params.new_name
     try:
         edit = node_names.rename(origin, params.position, new_name, _documents(ls).holding)
         return edit or names.rename(origin.analysis, params.position, new_name, origin.uri)
@@ -352,9 +401,9 @@ def rename(ls: LanguageServer, params: types.RenameParams) -> types.WorkspaceEdi
 
 
 @server.feature(types.TEXT_DOCUMENT_INLAY_HINT)
-def inlay_hint(ls: LanguageServer, params: types.InlayHintParams) -> list[types.InlayHint]:
+async def inlay_hint(ls: LanguageServer, params: types.InlayHintParams) -> list[types.InlayHint]:
     """Inferred types after bindings."""
-    return features.inlay_hints(_analysis(ls, params.text_document.uri))
+    return features.inlay_hints(await _analysis(ls, params.text_document.uri))
 
 
 @server.feature(
@@ -363,11 +412,11 @@ def inlay_hint(ls: LanguageServer, params: types.InlayHintParams) -> list[types.
         code_action_kinds=[types.CodeActionKind.QuickFix, types.CodeActionKind.Refactor]
     ),
 )
-def code_action(ls: LanguageServer, params: types.CodeActionParams) -> list[types.CodeAction]:
+async def code_action(ls: LanguageServer, params: types.CodeActionParams) -> list[types.CodeAction]:
     """ "Did you mean" fixes, removing or outputting unused values, adding output fields."""
     uri = params.text_document.uri
     only = params.context.only
-    return features.code_actions(_analysis(ls, uri), uri, params.range, only)
+    return features.code_actions(await _analysis(ls, uri), uri, params.range, only)
 
 
 @server.command("matc.showGlsl")
@@ -386,11 +435,11 @@ def show_glsl(ls: LanguageServer, uri: str) -> str | None:
     types.TEXT_DOCUMENT_SIGNATURE_HELP,
     types.SignatureHelpOptions(trigger_characters=["(", ","]),
 )
-def signature_help(
+async def signature_help(
     ls: LanguageServer, params: types.SignatureHelpParams
 ) -> types.SignatureHelp | None:
     """The node call around the cursor, with the argument being written."""
-    found = _signature_help(_analysis(ls, params.text_document.uri), params.position)
+    found = _signature_help(await _analysis(ls, params.text_document.uri), params.position)
     caps = ls.client_capabilities.text_document
     help_caps = caps.signature_help.signature_information if caps and caps.signature_help else None
     formats = help_caps.documentation_format if help_caps else None
@@ -401,25 +450,25 @@ def signature_help(
 
 
 @server.feature(types.WORKSPACE_SYMBOL)
-def workspace_symbol(
+async def workspace_symbol(
     ls: LanguageServer, params: types.WorkspaceSymbolParams
 ) -> list[types.SymbolInformation]:
     """Materials, params and bindings of every open document."""
-    documents = [(uri, _analysis(ls, uri)) for uri in list(ls.workspace.text_documents)]
+    documents = [(uri, await _analysis(ls, uri)) for uri in list(ls.workspace.text_documents)]
     return features.workspace_symbols(documents, params.query)
 
 
 @server.feature(types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, LEGEND)
-def semantic_tokens_full(
+async def semantic_tokens_full(
     ls: LanguageServer, params: types.SemanticTokensParams
 ) -> types.SemanticTokens:
     """Node names, bindings, params, components and numbers."""
-    analysis = _analysis(ls, params.text_document.uri)
+    analysis = await _analysis(ls, params.text_document.uri)
     return semantic_tokens(analysis.source, analysis.tree)
 
 
 @server.command("matc.showGraph")
-def show_graph(ls: LanguageServer, uri: str, *options: Any) -> str | GraphView | None:
+async def show_graph(ls: LanguageServer, uri: str, *options: Any) -> str | GraphView | None:
     """The document's node diagram as SVG (what `matc graph` draws); given a
     second argument {"nodes": true}, {svg, nodes: [{id, line, character}]}."""
     from matc.syntax.source import Source
@@ -429,7 +478,7 @@ def show_graph(ls: LanguageServer, uri: str, *options: Any) -> str | GraphView |
     wants_nodes = bool(options) and isinstance(options[0], dict) and options[0].get("nodes")
     if svg is None or not wants_nodes:
         return svg
-    return graph_view(svg, _analysis(ls, uri))
+    return graph_view(svg, await _analysis(ls, uri))
 
 
 @server.command("matc.viewDocument")
@@ -442,10 +491,10 @@ def view_document(ls: LanguageServer, uri: str, *options: Any) -> dict[str, Any]
 
 
 @server.command("matc.viewNode")
-def view_node(ls: LanguageServer, uri: str, options: Any = None) -> dict[str, Any] | None:
+async def view_node(ls: LanguageServer, uri: str, options: Any = None) -> dict[str, Any] | None:
     """The program of one node preview, {"material": M, "name": N}, for the text as
     edited; null when there is no such node. The documents leave these out."""
-    return view.node_for_view(_analysis(ls, uri), options)
+    return view.node_for_view(await _analysis(ls, uri), options)
 
 
 @server.command("matc.viewMesh")

@@ -1,0 +1,185 @@
+"""Reusing a finished analysis is exact (matc_lsp.background, matc_lsp.incremental):
+after any sequence of edits (characters and lines inserted, deleted or
+replaced, syntax broken and fixed, bindings renamed, imports added and
+removed, comments and documentation changed), wherever the server answers
+from a finished analysis and calls the answer exact, its diagnostics, hovers
+and completions are a fresh full analysis's."""
+
+from __future__ import annotations
+
+import re
+
+from conftest import EXAMPLES
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from lsp_text import position
+
+from matc.syntax.source import Source
+from matc_lsp import features
+from matc_lsp.background import Finished, diagnostics_of, plan, view_of
+from matc_lsp.incremental import Edit, edit_between, same_meaning
+
+PATH = str(EXAMPLES / "incremental_property.mat")
+URI = (EXAMPLES / "incremental_property.mat").as_uri()
+
+START = """// a material for random edits
+import "std/color.mat"
+
+/// Doubles a value.
+node twice(x: any) -> any {
+    return x * 2
+}
+
+material A {
+    shading blinn_phong
+    param tint: vec3 = vec3(1, 0.5, 0.25)
+    /* a block
+       comment */
+    wood = texture("textures/wood.png")
+    red = wood.rgb * tint   // trailing
+    spare = twice(red.r)
+    gloss = 0.5
+    output { color = red  specular = gloss }
+}
+"""
+
+NAMES = ("wood", "red", "spare", "gloss", "tint", "twice")
+PIECES = (
+    " ",
+    "\n",
+    "  ",
+    "// c",
+    "/// d",
+    "/*",
+    "*/",
+    "x",
+    "1",
+    ".",
+    "=",
+    "(",
+    ")",
+    "{",
+    "}",
+    '"',
+    "#",
+    "+",
+    "wood",
+    "red2",
+    "vec3(1, 2, 3)",
+    "\r\n",
+    "é",
+)
+LINES = (
+    "    // a new comment",
+    "",
+    "    extra = red * 2",
+    'import "std/noise.mat"',
+    "    broken = = 1",
+    "/// documentation",
+    "material B { output { color = 1 } }",
+)
+
+
+@st.composite
+def edit(draw: st.DrawFn, text: str) -> str:
+    kind = draw(st.sampled_from(("insert", "delete", "replace", "line", "drop line", "rename")))
+    at = draw(st.integers(0, len(text)))
+    if kind == "insert":
+        return text[:at] + draw(st.sampled_from(PIECES)) + text[at:]
+    if kind == "delete":
+        return text[:at] + text[at + draw(st.integers(1, 6)) :]
+    if kind == "replace":
+        return text[:at] + draw(st.sampled_from(PIECES)) + text[at + draw(st.integers(1, 4)) :]
+    lines = text.split("\n")
+    index = draw(st.integers(0, len(lines)))
+    if kind == "line":
+        return "\n".join([*lines[:index], draw(st.sampled_from(LINES)), *lines[index:]])
+    if kind == "drop line":
+        return "\n".join(lines[:index] + lines[index + 1 :])
+    old, new = draw(st.sampled_from(NAMES)), draw(st.sampled_from(("bark", "red", "g2")))
+    return re.sub(rf"\b{old}\b", new, text)
+
+
+def _fresh(text: str) -> Finished:
+    return Finished(1, features.analysis_of(PATH, text))
+
+
+def _positions(text: str) -> list[int]:
+    """A spread of offsets: each word's first and middle characters, and the ends."""
+    out = {0, len(text)}
+    for match in re.finditer(r"[\w.\"/]+", text):
+        out |= {match.start(), (match.start() + match.end()) // 2, match.end()}
+    return sorted(out)
+
+
+def _same_answers(base: Finished, text: str) -> int:
+    """Compare every exact answer of `base` for `text` with a fresh analysis's;
+    returns how many were compared."""
+    source = Source(PATH, text)
+    view = view_of(base, source)
+    if not view.exact:
+        return 0
+    fresh = _fresh(text)
+    assert diagnostics_of(base, view, URI) == fresh.published(URI)
+    compared = 1
+    for offset in _positions(text):
+        at = position(text, offset)
+        found = plan(view, source, at)
+        if found is None:
+            continue
+        move = found.translation
+        hover = features.hover(found.analysis, found.position, URI)
+        assert (move.hover(hover) if move else hover) == features.hover(fresh.analysis, at, URI)
+        if offset % 3 == 0:
+            listed = features.completion(found.analysis, found.position, URI)
+            expected = features.completion(fresh.analysis, at, URI)
+            assert (move.completion(listed) if move else listed) == expected
+        compared += 1
+    return compared
+
+
+@settings(
+    max_examples=60,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+@given(st.data())
+def test_reused_answers_are_a_full_analysis(data: st.DataObject) -> None:
+    text = START
+    base = _fresh(text)
+    for _ in range(data.draw(st.integers(1, 6))):
+        text = data.draw(edit(text))
+        _same_answers(base, text)
+        if data.draw(st.booleans()):  # the worker finished the new text meanwhile
+            base = _fresh(text)
+
+
+def test_comment_and_space_edits_keep_the_meaning() -> None:
+    """The claims the property relies on, on purpose: whitespace and plain
+    comments keep the meaning; a token, a doc comment or a block comment does not."""
+    kept = [
+        START.replace("// trailing", "// longer trailing text"),
+        START.replace("    gloss = 0.5", "\n\n    gloss  =  0.5"),
+        START.replace("// a material", "// the material"),
+    ]
+    changed = [
+        START.replace("0.5\n", "0.6\n"),
+        START.replace("/// Doubles", "/// Triples"),
+        START.replace("comment */", "comment */ x = 1"),
+        START.replace("red = wood", "red = wod"),
+    ]
+    for text in kept:
+        assert same_meaning(START, text, edit_between(START, text)), text
+        assert _same_answers(_fresh(START), text) > 10
+    for text in changed:
+        assert not same_meaning(START, text, edit_between(START, text)), text
+
+
+def test_the_edit_is_the_one_region_that_differs() -> None:
+    assert edit_between("abcdef", "abXYef") == Edit(2, 4, 4)
+    assert edit_between("aaa", "aaaa") == Edit(3, 3, 4)
+    assert edit_between("abc", "abc") == Edit(3, 3, 3)
+    assert edit_between("", "xy") == Edit(0, 0, 2)
+    move = Edit(2, 4, 7)  # "cd" became five characters
+    assert (move.start_to_new(1), move.start_to_new(4), move.end_to_new(2)) == (1, 7, 2)
+    assert (move.to_old(1), move.to_old(3), move.to_old(7), move.to_old(8)) == (1, None, None, 5)
