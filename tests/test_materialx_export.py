@@ -241,6 +241,60 @@ def test_blinn_phong_fields_map_onto_standard_surface() -> None:
     assert "opacity" not in opaque
 
 
+EDGES = """\
+node split(c: vec3) -> (hi: vec3, lo: float) {
+    m = c * 2
+    return {
+        hi = m
+        lo = m.x
+    }
+}
+node twice(x: any) -> any {
+    t = x + x
+    return t
+}
+material Params {
+    blend translucent
+    param p: float = 0.5
+    param q: vec2 = vec2(0.1, 0.2)
+    uv = texcoord()
+    s = split(vec3(uv, p))
+    f = uv.x
+    output {
+        color = twice(s.hi) + f.xxx + twice(q.y)
+        alpha = p
+        specular = vec4(q, q)
+        shininess = -3
+    }
+}
+"""
+
+
+def test_names_calls_and_shared_components() -> None:
+    """Bindings (a body's too) name their nodes, made unique; a call of several
+    outputs and a generic node called at two widths are their bodies; one
+    extract per value and component (so `f = uv.x` is the constructor's extract
+    of uv, already made); the opacity a convert of the param."""
+    document = _exported(_typed(EDGES))
+    assert problems(document) == ""
+    for name in ("uv", "m", "t", "t_1"):
+        assert f' name="{name}" ' in document
+    assert document.count('<input name="in" type="vector2" nodename="uv" />') == 2  # x, y
+    assert document.count('<input name="in" type="vector2" interfacename="q" />') == 2
+    assert '<input name="opacity" type="color3" nodegraph="NG_Params" output="opacity" />' in (
+        document
+    )
+
+
+def test_roughness_only_with_specular() -> None:
+    """Without specular the exponent has no effect (the language drops it), so
+    no roughness is written; specular_color is the field's default, 0."""
+    document = _exported(_typed("material Lit { output { color = vec3(1, 0.5, 0.25) } }\n"))
+    assert "roughness" not in document
+    assert '<input name="specular_color" type="color3" value="0, 0, 0" />' in document
+    assert '<input name="base_color" type="color3" value="1, 0.5, 0.25" />' in document
+
+
 def _steps(image: np.ndarray) -> np.ndarray:
     return np.round(np.clip(image[..., :3], 0.0, 1.0) * 255.0)
 

@@ -35,13 +35,13 @@ matc.interop.materialx_names, the text from xml.etree.
 from __future__ import annotations
 
 import os
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from enum import Enum
 
 from matc import ir
 from matc.diagnostics import Diagnostic
 from matc.interop.materialx_export_surface import SURFACES, Conversion, SurfaceInput
+from matc.interop.materialx_export_xml import WIDTHS, Element, Value, document, vector_type
 from matc.interop.materialx_names import (
     BY_MATC,
     COLOUR_ONLY,
@@ -53,14 +53,6 @@ from matc.ir.nodes import BY_NAME, PortKind, operand_width, port_width
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import pad_value, parse_swizzle
 from matc.passes import PassOptions, optimise
-from matc.syntax.unparse import number_text
-
-MATERIALX_VERSION = "1.39"
-_WIDTHS = {"float": 1, "vector2": 2, "vector3": 3, "vector4": 4, "color3": 3, "color4": 4}
-
-
-def vector_type(width: int) -> str:
-    return "float" if width == 1 else f"vector{width}"
 
 
 def colour_type(width: int) -> str:
@@ -95,29 +87,6 @@ def padded_width(types: Types, width: int) -> int:
 
 
 @dataclass(frozen=True)
-class Value:
-    """What a MaterialX input reads: a node, an interface input or a literal."""
-
-    type: str
-    node: str = ""
-    interface: str = ""
-    literal: tuple[float, ...] = ()
-    text: str = ""  # a filename
-
-    @property
-    def width(self) -> int:
-        return _WIDTHS.get(self.type, 1)
-
-
-@dataclass(frozen=True)
-class Element:
-    category: str  # the MaterialX node (`add`, `image`, `standard_surface`)
-    name: str
-    type: str
-    inputs: tuple[tuple[str, Value], ...] = ()
-
-
-@dataclass(frozen=True)
 class _Input:
     """One input of a node the table maps: its value, at `width` components."""
 
@@ -143,7 +112,8 @@ def export_material(material: ir.TypedMaterial, out_dir: str, version: str) -> E
     graph.build()
     if graph.problems:
         return Exported(None, tuple(graph.problems))
-    return Exported(_document(lean, graph, version))
+    surface = (SURFACES[lean.shading].node, graph.surface)
+    return Exported(document(lean, graph.elements, graph.outputs, surface, version))
 
 
 class _Names:
@@ -203,23 +173,29 @@ class _Graph:
         self.elements.append(Element(category, name, type_, tuple(inputs)))
         return Value(type_, node=name)
 
-    def convert(self, value: Value, to: str) -> Value:
-        """The value as type `to`: promoted (the language's padding) or cut."""
+    def convert(self, value: Value, to: str, stem: str = "") -> Value:
+        """The value as type `to`: promoted (the language's padding) or cut;
+        one `convert` node per value and type."""
         if value.type == to:
             return value
         if value.literal:
-            return Value(to, literal=_resized(value.literal, _WIDTHS[to]))
+            return Value(to, literal=_resized(value.literal, WIDTHS[to]))
         key = (value, to)
         if key not in self.converted:
-            self.converted[key] = self.emit("convert", to, [("in", value)])
+            self.converted[key] = self.emit("convert", to, [("in", value)], stem)
         return self.converted[key]
 
-    def extract(self, value: Value, index: int) -> Value:
+    def extract(self, value: Value, index: int, stem: str = "") -> Value:
+        """One component; one `extract` node per value and index."""
         if value.width == 1:
             return value
         if value.literal:
             return Value("float", literal=(value.literal[index],))
-        return self.emit("extract", "float", [("in", value), ("index", _integer(index))])
+        key = (value, f"[{index}]")
+        if key not in self.converted:
+            inputs = [("in", value), ("index", _integer(index))]
+            self.converted[key] = self.emit("extract", "float", inputs, stem)
+        return self.converted[key]
 
     def combine(self, parts: list[Value], stem: str = "") -> Value:
         type_ = vector_type(len(parts))
@@ -260,15 +236,15 @@ class _Graph:
         if picked == tuple(range(source.width)):
             return source
         if len(picked) == 1:
-            return self.extract(source, picked[0])
+            return self.extract(source, picked[0], node.name or "")
         if source.width == 1 or picked == tuple(range(len(picked))):  # a splat, or a cut
-            return self.convert(source, vector_type(len(picked)))
+            return self.convert(source, vector_type(len(picked)), node.name or "")
         return self.combine([self.extract(source, i) for i in picked], node.name or "")
 
     def _constructor(self, node: ir.Node) -> Value:
         args = [self.values[a] for a in node.args]
         if len(args) == 1 and args[0].width == 1:
-            return self.convert(args[0], vector_type(node.width))
+            return self.convert(args[0], vector_type(node.width), node.name or "")
         parts = [self.extract(a, i) for a in args for i in range(a.width)]
         return self.combine(parts, node.name or "")
 
@@ -343,7 +319,8 @@ class _Graph:
     # -- the surface shader's inputs
 
     def _surface_input(self, spec: SurfaceInput, output: str) -> None:
-        if spec.blends and self.m.blend not in spec.blends:
+        bound = dict(self.m.outputs)
+        if spec.blends and self.m.blend not in spec.blends or spec.needs not in (*bound, ""):
             return
         if not spec.field:
             self.surface.append((spec.name, Value(spec.type, literal=spec.value)))
@@ -441,61 +418,3 @@ def _live(material: ir.Material, calls: dict[int, tuple[ir.CallSite, Name]]) -> 
         for arg in reads:
             live[arg] = True
     return live
-
-
-# -- the text
-
-
-def _literal_text(value: Value) -> str:
-    if value.text:
-        return value.text
-    if value.type == "integer":
-        return str(int(value.literal[0]))
-    return ", ".join(_number(v) for v in value.literal)
-
-
-def _number(value: float) -> str:
-    return "-" + number_text(-value) if value < 0 else number_text(value)
-
-
-def _input(parent: ET.Element, name: str, value: Value) -> None:
-    attributes = {"name": name, "type": value.type}
-    if value.node:
-        attributes["nodename"] = value.node
-    elif value.interface:
-        attributes["interfacename"] = value.interface
-    else:
-        attributes["value"] = _literal_text(value)
-    ET.SubElement(parent, "input", attributes)
-
-
-def _document(material: ir.Material, graph: _Graph, version: str) -> str:
-    name = material.name
-    root = ET.Element("materialx", {"version": MATERIALX_VERSION})
-    root.append(ET.Comment(f" matc {version}: material {name} "))
-    nodegraph = ET.SubElement(root, "nodegraph", {"name": f"NG_{name}"})
-    for param in material.params:
-        default = material.nodes[param.node].value
-        _input(nodegraph, param.name, Value(vector_type(param.width), literal=default))
-    for element in graph.elements:
-        node = ET.SubElement(
-            nodegraph, element.category, {"name": element.name, "type": element.type}
-        )
-        for input_name, value in element.inputs:
-            _input(node, input_name, value)
-    for output, value in graph.outputs:
-        attributes = {"name": output, "type": value.type, "nodename": value.node}
-        ET.SubElement(nodegraph, "output", attributes)
-    model = SURFACES[material.shading]
-    shader = ET.SubElement(root, model.node, {"name": f"SR_{name}", "type": "surfaceshader"})
-    for input_name, value in graph.surface:
-        if value.node:
-            attributes = {"name": input_name, "type": value.type}
-            attributes |= {"nodegraph": f"NG_{name}", "output": value.node}
-            ET.SubElement(shader, "input", attributes)
-        else:
-            _input(shader, input_name, value)
-    surface = ET.SubElement(root, "surfacematerial", {"name": name, "type": "material"})
-    _input(surface, "surfaceshader", Value("surfaceshader", node=f"SR_{name}"))
-    ET.indent(root, space="  ")
-    return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"

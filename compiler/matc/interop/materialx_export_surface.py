@@ -9,10 +9,11 @@ blinn_phong -> standard_surface (an approximation, documented in docs/materialx.
   (its default base is 0.8), Blinn-Phong's is the colour.
 - specular_color <- specular, specular = 1: the specular tint; standard_surface
   adds Fresnel (specular_IOR 1.5), which Blinn-Phong has not.
-- specular_roughness <- shininess: the Beckmann slope alpha that matches the
-  Blinn-Phong exponent n is sqrt(2 / (n + 2)) (Walter et al. 2007), and
-  standard_surface's roughness r has alpha = r^2, so r = (2 / (max(n, 0) + 2))^(1/4)
-  (negative exponents count as 0, as in `.mat`): n = 32 gives r = 0.49.
+- specular_roughness <- shininess, where specular is bound: the Beckmann slope
+  alpha that matches the Blinn-Phong exponent n is sqrt(2 / (n + 2)) (Walter et
+  al. 2007), and standard_surface's roughness r has alpha = r^2, so
+  r = (2 / (max(n, 0) + 2))^(1/4) (negative exponents count as 0, as in `.mat`):
+  n = 32 gives r = 0.49.
 - normal <- normalmap(normal): the tangent-space texel in [0, 1], unpacked and
   turned to world space as the main node does; unbound, the mesh normal (MaterialX's
   default).
@@ -50,6 +51,7 @@ class SurfaceInput:
     value: tuple[float, ...] = ()  # a fixed value, written whatever the material
     conversion: Conversion = Conversion.AS_IS
     blends: tuple[str, ...] = ()  # written only under these blend modes; () under all
+    needs: str = ""  # written only where this field is bound (it has no effect without)
 
 
 @dataclass(frozen=True)
@@ -69,7 +71,11 @@ SURFACES: dict[str, Surface] = {
             SurfaceInput("specular", "float", value=(1.0,)),
             SurfaceInput("specular_color", "color3", "specular"),
             SurfaceInput(
-                "specular_roughness", "float", "shininess", conversion=Conversion.ROUGHNESS
+                "specular_roughness",
+                "float",
+                "shininess",
+                conversion=Conversion.ROUGHNESS,
+                needs="specular",
             ),
             SurfaceInput("normal", "vector3", "normal", conversion=Conversion.NORMAL_MAP),
             SurfaceInput(
