@@ -28,7 +28,7 @@ def cse(material: ir.TypedMaterial) -> ir.TypedMaterial:
             node.op,
             args,
             node.width,
-            tuple((v, math.copysign(1.0, v)) for v in node.value),  # -0.0 is not 0.0
+            _signed(node.value) if node.value else (),  # (most nodes have no value)
             node.attr,
             node.name if node.op == ir.PARAM else None,
         )
@@ -42,6 +42,11 @@ def cse(material: ir.TypedMaterial) -> ir.TypedMaterial:
         remap.append(len(kept))
         kept.append(ir.with_args(node, args))
     return ir.TypedMaterial(renumbered(material.ir, tuple(kept), remap))
+
+
+def _signed(value: tuple[float, ...]) -> tuple[tuple[float, float], ...]:
+    """The components with their signs: -0.0 is not 0.0."""
+    return tuple((v, math.copysign(1.0, v)) for v in value)
 
 
 def renumbered(material: ir.Material, nodes: tuple[ir.Node, ...], remap: list[int]) -> ir.Material:
@@ -72,7 +77,5 @@ def _renumbered_call(call: ir.CallSite, remap: list[int]) -> ir.CallSite:
         call,
         ports=tuple((name, remap[n] if n >= 0 else -1) for name, n in call.ports),
         outputs=tuple((name, remap[n] if n >= 0 else -1) for name, n in call.outputs),
-        bindings=tuple(
-            replace(b, node=remap[b.node]) for b in call.bindings if remap[b.node] >= 0
-        ),
+        bindings=tuple(replace(b, node=remap[b.node]) for b in call.bindings if remap[b.node] >= 0),
     )

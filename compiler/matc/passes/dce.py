@@ -27,7 +27,7 @@ def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
     values = folded_values(m.nodes)
     # Constants that decide a node (x * 0 is 0) are the language's rule, not an
     # optimisation: the node becomes that constant at -O0 too.
-    nodes = tuple(_decided_constant(node, values) for node in m.nodes)
+    nodes = tuple(_decided_constant(i, node, values) for i, node in enumerate(m.nodes))
     unneeded = unneeded_fields(m, values)
     lean = replace(m, nodes=nodes, outputs=tuple((f, n) for f, n in m.outputs if f not in unneeded))
     if lighting_adds_nothing(m, values):
@@ -42,8 +42,14 @@ def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
     return ir.TypedMaterial(renumbered(lean, tuple(kept), remap))
 
 
-def _decided_constant(node: ir.Node, values: list[FloatArray | None]) -> ir.Node:
-    value = decided(node, values) if node.op != ir.CONST else None
+def _decided_constant(index: int, node: ir.Node, values: list[FloatArray | None]) -> ir.Node:
+    if node.op == ir.CONST:
+        return node
+    # Where an argument is not constant, folded_values already applied the node's
+    # decide rule: its value is the decision (a second decide per node was 40 ms
+    # of a 10,000-node chain's 500).
+    partial = any(values[a] is None for a in node.args)
+    value = values[index] if partial else decided(node, values)
     if value is None or not all_fit_float32(value):
         return node
     return replace(

@@ -86,7 +86,7 @@ def narrow(material: ir.TypedMaterial) -> ir.TypedMaterial:
                 cut(a, shape.reads(port, width, nodes[a].width))
                 for port, a in zip(ports, args, strict=True)
             ]
-            node = replace(node, width=width)
+            node = ir.with_width(node, width)  # (most nodes of a vec4 chain read as vec3)
         else:  # read by no one (a texture, a reduction): width 0 until dce drops it
             node = replace(node, width=0)
         if node.op == ir.SWIZZLE and nodes[args[0]].op in CONSTRUCTORS:

@@ -170,19 +170,22 @@ class Lowering:
 
     def _build(self, expr: ast.Expr, values: list[Value], binding: str | None) -> Value:
         """The value of `expr`, taking its operands off the end of `values`."""
-        if isinstance(expr, ast.Call):
+        # `type() is`, commonest kinds first, not isinstance in source order: with
+        # _operand's int test, 5% of resolve at 10,000 nodes
+        if type(expr) is ast.Call:
             split = len(values) - len(expr.args)
             args = values[split:]
             del values[split:]
             return self._call(expr, args, binding)
-        if isinstance(expr, ast.Component):
-            return self._component(expr, values.pop(), binding)
-        if isinstance(expr, ast.Name):
+        if type(expr) is ast.Name:
             return self._name(expr)
-        if isinstance(expr, ast.Number):
+        if type(expr) is ast.Number:
             return self._number(expr, binding)
-        if isinstance(expr, ast.HexColor):
+        if type(expr) is ast.Component:
+            return self._component(expr, values.pop(), binding)
+        if type(expr) is ast.HexColor:
             return self._hex(expr, binding)
+        assert isinstance(expr, ast.String)
         return Text(expr.value, expr.span)
 
     def _component(self, expr: ast.Component, value: Value, binding: str | None) -> int:
@@ -202,6 +205,8 @@ class Lowering:
     def _operand(self, value: Value, role: str, *names: str) -> int:
         """The node of a value; a string is reported. The message says what the
         value is: `role`, its `{}` filled from `names` (only for the message)."""
+        if type(value) is int:  # nearly always
+            return value
         if isinstance(value, Text):
             self.error(
                 "E023",
@@ -297,12 +302,12 @@ class Lowering:
             return self.poison(call.span)
         if node.arity_variadic:
             return self._construct(node, call, args, binding)
-        optional = frozenset(p.name for p in node.ports if p.default is not None)
-        given = self._match_ports(node.name, _PORT_NAMES[node.name], optional, call, args)
+        ports, optional = _SIGNATURES[node.name]
+        given = self._match_ports(node.name, ports, optional, call, args)
         if given is None:
             return self.poison(call.span)
         bound = [
-            given[p.name] if p.name in given else (self._default(p.default, call.span), call.span)
+            given.get(p.name) or (self._default(p.default, call.span), call.span)
             for p in node.ports
         ]
         path = ""
@@ -325,7 +330,7 @@ class Lowering:
             ir.Node(
                 name,
                 tuple(operands),
-                node.result_width or 0,
+                node.shape.width,
                 call.span,
                 binding,
                 attr=path,
@@ -422,7 +427,14 @@ class Lowering:
         raise NotImplementedError  # matc.resolve.calls.CustomCalls
 
 
-_PORT_NAMES = {name: tuple(p.name for p in node.ports) for name, node in CALLABLE.items()}
+# Each node's port names and the optional ones, read at every call.
+_SIGNATURES = {
+    name: (
+        tuple(p.name for p in node.ports),
+        frozenset(p.name for p in node.ports if p.default is not None),
+    )
+    for name, node in CALLABLE.items()
+}
 
 
 def _count(n: int) -> str:

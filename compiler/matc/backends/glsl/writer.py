@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends import shader_interface
+from matc.backends.expressions import parenthesise
 from matc.backends.function_scopes import OutParameters, function_section
 from matc.backends.functions import plan_functions
 from matc.backends.glsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
@@ -228,29 +229,30 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             return self._swizzle(node)
         if node.op in ir.VECTORS:
             return f"{node.op}({', '.join(self.exprs[a][0] for a in node.args)})", PREC_ATOM
-        definition = BY_NAME[node.op]
         implementation = IMPLEMENTATIONS[node.op]
-        fixed = definition.fixed_widths
-        widths = [self.m.nodes[a].width for a in node.args]
-        operand = max((w for f, w in zip(fixed, widths, strict=True) if not f), default=1)
+        fixed = BY_NAME[node.op].fixed_widths
+        nodes, exprs = self.m.nodes, self.exprs
+        widths = [nodes[a].width for a in node.args]
+        generic = [w for f, w in zip(fixed, widths, strict=True) if not f]
+        operand = max(generic) if generic else 1
         if implementation.scalar is not None and operand == 1:  # reflect, refract of floats
             implementation = implementation.scalar
-        infix = implementation.precedence < PREC_ATOM
+        parent = implementation.precedence
         args = []
-        for position, (port_fixed, arg) in enumerate(zip(fixed, node.args, strict=True)):
-            text, precedence = self.exprs[arg]
+        for position, port_fixed in enumerate(fixed):
+            text, precedence = exprs[node.args[position]]
             width = widths[position]
             wanted = port_fixed or operand  # the node's shape: generic ports take the operand
-            if infix and (width == 1 or width == wanted):
+            if parent < PREC_ATOM and (width == 1 or width == wanted):
                 # GLSL's operators take a float beside a vector as it is.
-                args.append(_parenthesise(text, precedence, implementation.precedence, position))
+                args.append(parenthesise(text, precedence, parent, position))
             else:
                 args.append(promote_glsl(text, width, wanted))
         helper = implementation.helper
         if helper is not None:
             self.helpers.setdefault((helper.name, operand), helper)  # its parameters' width
         sampler = self._sampler(node.attr) if node.op == ir.TEXTURE else ""
-        return implementation.template.format(*args, sampler=sampler), implementation.precedence
+        return implementation.template.format(*args, sampler=sampler), parent
 
     def _swizzle(self, node: ir.Node) -> tuple[str, int]:
         base = self.m.nodes[node.args[0]]
@@ -339,16 +341,6 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
                 "}",
             ]
         return out
-
-
-def _parenthesise(text: str, precedence: int, parent: int, position: int) -> str:
-    """Operands of an infix node: left-associative, so a right operand of the same
-    precedence keeps its parentheses (float arithmetic is not associative)."""
-    if parent == PREC_UNARY:
-        return text if precedence > PREC_UNARY else f"({text})"
-    if precedence > parent or (precedence == parent and position == 0):
-        return text
-    return f"({text})"
 
 
 def _block_lines(blocks: list[Block]) -> list[str]:
