@@ -24,6 +24,7 @@ def test_every_code_has_a_case() -> None:
     cli_only |= {"E031", "E032"}  # files build writes: tests/test_cli_hardening.py
     cli_only |= {"E033"}  # the vulkan target's SPIR-V: tests/test_target_vulkan.py
     cli_only |= {"E040"}  # --target mtlx: tests/test_materialx_export.py
+    cli_only |= {"E041", "E042", "E043", "E044", "E045"}  # .mtlx: tests/test_materialx_import.py
     assert {p.stem for p in _cases()} == set(CODES) - cli_only
 
 

@@ -15,8 +15,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import strategies
 from conftest import EXAMPLES, GOLDEN, example_files
 from gpu import render
+from hypothesis import HealthCheck, given, settings
 from materialx_render import draw, generated_glsl, problems
 
 from matc import __version__
@@ -71,6 +73,9 @@ CASES: dict[str, str] = {
     "contrast": "contrast(A, 1.5)",
     "remap": "remap(A, 0.2, 0.8, 0.1, 0.9)",
     "safe_normalize": "safe_normalize(A - 0.5) * 0.5 + 0.5",
+    "step": "step(B, A)",
+    "exp2": "exp2(A - 1)",
+    "normalize": "normalize(A - 0.5) * 0.5 + 0.5",
     "texcoord": "vec3(texcoord(), 0.25)",
     "texture": 'texture("textures/checker.png", uv: uv * 2).rgb',
     # constructs: a swizzle, a constructor, a param, promotion
@@ -293,6 +298,24 @@ def test_roughness_only_with_specular() -> None:
     assert "roughness" not in document
     assert '<input name="specular_color" type="color3" value="0, 0, 0" />' in document
     assert '<input name="base_color" type="color3" value="1, 0.5, 0.25" />' in document
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(strategies.materials())
+def test_random_materials_validate_or_are_E040(text: str) -> None:
+    """Every material the generator draws is exported and MaterialX accepts
+    it, or it is E040 only, at a node (no partial document, no traceback)."""
+    compilation = compile_source(
+        Source(str(EXAMPLES / "r.mat"), text), CompileOptions(check_files=False)
+    )
+    for typed in compilation.analysis.typed:
+        assert typed is not None
+        exported = export_material(typed, str(EXAMPLES), __version__)
+        if exported.text is None:
+            assert exported.diagnostics
+            assert {d.code for d in exported.diagnostics} == {"E040"}
+        else:
+            assert problems(exported.text) == ""
 
 
 def _steps(image: np.ndarray) -> np.ndarray:

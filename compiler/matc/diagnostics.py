@@ -95,6 +95,11 @@ CODES: dict[str, tuple[Severity, str]] = {
     ),
     "E039": (E, "a node's named outputs: none picked, or one it does not have"),
     "E040": (E, "a node or shading model with no MaterialX counterpart (--target mtlx)"),
+    "E041": (E, "a .mtlx file that is not a MaterialX document (malformed XML, a DTD, too large)"),
+    "E042": (E, "a MaterialX node or element that matc import cannot import (a placeholder)"),
+    "E043": (E, "a MaterialX type or value that .mat does not have (a placeholder)"),
+    "E044": (E, "a MaterialX input that matc import does not read, set to other than its default"),
+    "E045": (E, "a MaterialX connection to nothing, or a cycle (a placeholder)"),
     "W001": (W, "a node that has no effect on the output; it is left out"),
     "W002": (W, "a param that has no effect on the output; it is left out"),
     "W003": (

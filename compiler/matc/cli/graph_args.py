@@ -51,9 +51,17 @@ def add_graph_parsers(commands: Any) -> None:
     )
     graph.set_defaults(run=_run_graph)
 
-    imported = commands.add_parser("import", help="write .mat text from a JSON node graph")
-    imported.add_argument("file", metavar="GRAPH.json")
+    imported = commands.add_parser(
+        "import", help="write .mat text from a JSON node graph or a MaterialX document"
+    )
+    imported.add_argument("file", metavar="GRAPH.json|FILE.mtlx")
     imported.add_argument("-o", "--output", required=True, metavar="OUT.mat", help="- is stdout")
+    imported.add_argument(
+        "--from",
+        dest="source_format",
+        choices=("json", "mtlx"),
+        help="what FILE is (default: mtlx for *.mtlx, else json)",
+    )
     imported.set_defaults(run=_run_import)
 
 
@@ -64,6 +72,11 @@ def _run_graph(args: argparse.Namespace) -> int:
 
 
 def _run_import(args: argparse.Namespace) -> int:
+    mtlx = args.file.lower().endswith(".mtlx")
+    if args.source_format == "mtlx" or (args.source_format is None and mtlx):
+        from matc.cli.materialx import run_import_mtlx
+
+        return run_import_mtlx(args)
     from matc.cli.graph import run_import
 
     return run_import(args)

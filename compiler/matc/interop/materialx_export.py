@@ -45,6 +45,7 @@ from matc.interop.materialx_export_xml import WIDTHS, Element, Value, document, 
 from matc.interop.materialx_names import (
     BY_MATC,
     COLOUR_ONLY,
+    COLOUR_RESULT,
     VECTOR3_ONLY,
     VECTORS_ONLY,
     Name,
@@ -65,6 +66,7 @@ class Types(Enum):
 
     VECTOR = "float, vector2-4"
     COLOUR = "float, color3, color4"
+    COLOUR_RESULT = "a colour from vectors and floats"
     VECTORS_ONLY = "vector2-4"
     VECTOR3_ONLY = "vector3"
 
@@ -72,6 +74,8 @@ class Types(Enum):
 def types_of(materialx: str) -> Types:
     if materialx in COLOUR_ONLY:
         return Types.COLOUR
+    if materialx in COLOUR_RESULT:
+        return Types.COLOUR_RESULT
     if materialx in VECTOR3_ONLY:
         return Types.VECTOR3_ONLY
     return Types.VECTORS_ONLY if materialx in VECTORS_ONLY else Types.VECTOR
@@ -292,10 +296,13 @@ class _Graph:
         if padded_width(types, operand) < operand:
             self.problems.append(_no_counterpart(f"{node.op} of a vec{operand}", node))
             return Value(vector_type(node.width))
+        inputs += [_Input(name, _float(value), operand) for name, value in entry.values]
+        if entry.per_component and node.width > 1:
+            return self._per_component(entry, inputs, node)
         written = [(i.name, self._at(i, types)) for i in inputs]
         if reduces:
             type_ = "float"
-        elif types is Types.COLOUR:
+        elif types in (Types.COLOUR, Types.COLOUR_RESULT):
             type_ = colour_type(node.width)
         else:
             type_ = vector_type(padded_width(types, node.width))
@@ -303,6 +310,17 @@ class _Graph:
         if node.width == 1 and value.width > 1:  # a float padded to a vector: its x
             return self.extract(value, 0)
         return self.convert(value, vector_type(node.width))
+
+    def _per_component(self, entry: Name, inputs: list[_Input], node: ir.Node) -> Value:
+        """The node once per component over each input's component, combined."""
+        parts = []
+        for index in range(node.width):
+            written = []
+            for given in inputs:
+                value = self.convert(given.value, vector_type(given.width))
+                written.append((given.name, self.extract(value, index)))
+            parts.append(self.emit(entry.materialx, "float", written))
+        return self.combine(parts, node.name or "")
 
     def _at(self, given: _Input, types: Types) -> Value:
         """An input in the types the node takes."""

@@ -40,6 +40,11 @@ class Name:
     at_default: tuple[str, ...] = ()
     # Uniform inputs the construct spells in its text (extract's index: `.y`).
     spelled: tuple[str, ...] = ()
+    # Export: inputs written as these constants (exp2 is power with in1 = 2).
+    values: tuple[tuple[str, float], ...] = ()
+    # Export: MaterialX's node decides on floats (ifgreatereq's value1 and value2),
+    # so a vector is written one component at a time and combined.
+    per_component: bool = False
 
 
 def _same(materialx: str, matc: str, *ports: str) -> Name:
@@ -152,7 +157,19 @@ BY_MATERIALX: dict[str, Name] = {n.materialx: n for n in NAMES}
 
 # Export only: a matc node written as a MaterialX node whose other inputs keep
 # their defaults (subtract's in1 is 0), which import reads as that node.
-EXPORT_ONLY: tuple[Name, ...] = (Name("subtract", "negate", (("in2", "x"),)),)
+EXPORT_ONLY: tuple[Name, ...] = (
+    Name("subtract", "negate", (("in2", "x"),)),
+    Name("normalize", "normalize", (("in", "x"),)),  # the primitive, as safe_normalize
+    Name("power", "exp2", (("in2", "x"),), values=(("in1", 2.0),)),
+    # step(edge, x) is 1 where x >= edge, 0 where not or where either is NaN
+    Name(
+        "ifgreatereq",
+        "step",
+        (("value1", "x"), ("value2", "edge")),
+        values=(("in1", 1.0), ("in2", 0.0)),
+        per_component=True,
+    ),
+)
 
 # What export writes for a matc node or std node: the first entry naming it
 # (add, not plus; multiply, not inside).
@@ -164,6 +181,10 @@ COLOUR_ONLY = frozenset(
     ("burn", "difference", "disjointover", "dodge", "in", "inside", "mask", "matte")
     + ("minus", "out", "outside", "over", "overlay", "plus", "premult", "screen", "unpremult")
     + ("colorcorrect", "hsvadjust", "hsvtorgb", "luminance", "rgbtohsv", "saturate")
+)
+# ... those whose result is a colour over vector and float inputs (the patterns) ...
+COLOUR_RESULT = frozenset(
+    ("checkerboard", "crosshatch", "grid", "tiledcircles", "tiledcloverleafs", "tiledhexagons")
 )
 # ... and those whose operands are vector2-4 only (export writes a float as (x, 0)).
 VECTORS_ONLY = frozenset(("distance", "dotproduct", "magnitude", "normalize"))

@@ -1,0 +1,479 @@
+"""The nodes of a MaterialX graph as `.mat` bindings, one block (a material's
+or a custom node's body) at a time.
+
+Each MaterialX node reached from the block's outputs becomes one binding named
+after it (`<multiply name="tinted">` -> `tinted = ...`; a name taken twice gets
+`_1`), its inputs written as what they connect to: another node's binding
+(`nodename`, with `output` picking a component of a `separate3` or an output of
+a custom node), the block's params or ports (`interfacename`), a nodegraph's
+output (`nodegraph`), a value, then `channels` as a swizzle. The node itself is
+its mapping (materialx_names): a primitive or std node called with MaterialX's
+inputs as its ports (an input the document leaves out takes its definition's
+default), a construct (`vec3(...)`, `.x`, a literal), a custom node, or a
+placeholder where nothing maps: a constant of the node's type, beside a
+comment and a diagnostic naming what was not imported.
+
+    <multiply name="tinted" type="color3"> in1 -> img, in2 interfacename="tint"
+      ->  tinted = img * tint
+
+Order does not matter (bindings are order-independent); the bindings follow
+the document. Cycles are found here (an iterative Tarjan) and each member
+becomes a placeholder, so the rest still compiles.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from matc.interop.library import PATH, Origin, Signature
+from matc.interop.materialx_coverage import Definition, Input, mapping
+from matc.interop.materialx_import_defs import NodeDef, pick
+from matc.interop.materialx_import_xml import Element
+from matc.interop.materialx_names import WIDTHS, Construct, Name
+from matc.ir.nodes import BY_NAME
+from matc.ir.types import type_name
+from matc.resolve.order import cycle_path, strongly_connected
+from matc.syntax.printer import expression
+from matc.syntax.unparse import constant, fresh_name
+
+NUMBERS = {"integer": {}, "boolean": {"true": "1", "false": "0"}}  # values read as numbers
+Key = tuple[str, str]  # (region: a nodegraph's name, "" for the document; node name)
+IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+SWIZZLE = re.compile(r"[rgba]{1,4}|[xyzw]{1,4}")
+
+
+@dataclass
+class Region:
+    """A nodegraph (or the document's top level): its nodes, outputs and interface."""
+
+    name: str
+    element: Element
+    nodes: dict[str, Element] = field(default_factory=dict)
+    outputs: dict[str, Element] = field(default_factory=dict)
+    interface: dict[str, Element] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Custom:
+    """A custom node a MaterialX node calls: its `.mat` name and definition."""
+
+    name: str
+    definition: NodeDef
+
+
+Report = Callable[[str, Element, str], None]  # (code, element, message)
+
+
+class Context:
+    """What every block of one document shares: the regions, the definitions
+    (the document's and MaterialX's), the language's signatures, the imports
+    taken and the report function."""
+
+    def __init__(
+        self,
+        regions: dict[str, Region],
+        library: dict[str, list[NodeDef]],
+        signatures: dict[str, Signature],
+        customs: Callable[[Element], Custom | None],
+        report: Report,
+        relocate: Callable[[str], str],
+    ) -> None:
+        self.relocate = relocate  # a file name as the document means it -> as the .mat must
+        self.regions = regions
+        self.library = library
+        self.signatures = signatures
+        self.customs = customs
+        self.report = report
+        self.imports: set[str] = set()
+
+
+def safe_name(name: str, keywords: frozenset[str]) -> str:
+    """A MaterialX name as a `.mat` name: other characters become `_`."""
+    text = re.sub(r"[^A-Za-z0-9_]", "_", name) or "n"
+    text = "n_" + text if text[0].isdigit() else text
+    return text + "_" if text in keywords else text
+
+
+def value_text(type_: str, value: str) -> str | None:
+    """A MaterialX value of a type `.mat` has, as a `.mat` constant (None: not
+    one); an integer or boolean value is a number (`true` 1), for ports that
+    take one (a node or param of such a type is still not imported)."""
+    if type_ in NUMBERS:
+        number = NUMBERS[type_].get(value.strip().lower(), value)
+        return number if re.fullmatch(r"-?[0-9]+", number) else None
+    width = WIDTHS.get(type_)
+    try:
+        parts = tuple(float(p) for p in value.split(","))
+    except ValueError:
+        return None
+    if width is None or len(parts) != width or not all(math.isfinite(p) for p in parts):
+        return None
+    return expression(constant(parts, colours=type_.startswith("color")))
+
+
+def unported(report: Report, at: Element, type_: str, value: str | None) -> str | None:
+    """An interface input of a type no param or port has: its value as a
+    constant where it is a number, else nothing (reported once, here)."""
+    text = value_text(type_, value) if value is not None else None
+    what = f"interface input '{at.get('name')}' of type '{type_}'"
+    used = f": its value {text} is used as a constant" if text is not None else ""
+    report("E043", at, f"{what} cannot be a param or port{used}")
+    return text
+
+
+def file_text(context: Context, region: Region, element: Element) -> str | None:
+    """A file name as a `.mat` string, after the `fileprefix` of the document
+    and of the nodegraph (None, reported, where it cannot be one)."""
+    value = element.get("value")
+    prefix = context.regions[""].element.get("fileprefix")
+    prefix += region.element.get("fileprefix") if region.name else ""
+    path = context.relocate(prefix + value) if value else ""
+    if re.search(r'["\r\n]', path) or not path:
+        context.report("E043", element, f"file name {value!r} cannot be a .mat string")
+        return None
+    return f'"{path}"'
+
+
+def paren(text: str) -> str:
+    """Parenthesised unless a name: fmt's printer drops what the tree does not need."""
+    return text if IDENT.fullmatch(text) else f"({text})"
+
+
+class Block:
+    """The bindings of one material or custom node body."""
+
+    def __init__(
+        self, context: Context, taken: set[str], keywords: frozenset[str], params: bool
+    ) -> None:
+        self.c = context
+        self.make_params = params  # a material's interface inputs become params
+        self.params: list[str] = []
+        self.taken = taken
+        self.keywords = keywords
+        self.names: dict[Key, str] = {}
+        self.exprs: dict[Key, str] = {}
+        self.notes: dict[Key, str] = {}  # a placeholder's comment
+        self.deps: dict[Key, list[Key]] = {}
+        self.interface: dict[Key, str | None] = {}  # (region, interface input) -> param or port
+        self.pending: list[Key] = []
+        self.current: Key = ("", "")
+
+    # ---- references ----
+
+    def name_of(self, key: Key) -> str:
+        if key not in self.names:
+            stem = safe_name(key[1], self.keywords)
+            self.names[key] = stem if self.take(stem) else fresh_name(stem, self.taken)
+            self.pending.append(key)
+        return self.names[key]
+
+    def take(self, name: str) -> bool:
+        if name in self.taken:
+            return False
+        self.taken.add(name)
+        return True
+
+    def connection(self, region: Region, element: Element) -> str | None:
+        """What an input (or an output element) carries, channels applied; None: nothing."""
+        base = self._source(region, element)
+        channels = element.get("channels")
+        if base is None or not channels:
+            return base
+        if not SWIZZLE.fullmatch(channels):
+            self.c.report("E043", element, f"channels '{channels}' are not a swizzle .mat has")
+            return base
+        return f"{paren(base)}.{channels}"
+
+    def _source(self, region: Region, element: Element) -> str | None:
+        if element.get("interfacename"):
+            return self._interface(region, element)
+        if element.get("nodename"):
+            return self._node(region, element.get("nodename"), element)
+        if element.get("nodegraph"):
+            return self._graph_output(element)
+        if "value" in element.attrs and element.get("type") == "filename":
+            return file_text(self.c, region, element)
+        if "value" in element.attrs:
+            text = value_text(element.get("type"), element.get("value"))
+            if text is None:
+                what = f"value '{element.get('value')}' of type '{element.get('type')}'"
+                self.c.report("E043", element, f"{what} is not a value .mat has")
+            return text
+        return None
+
+    def _interface(self, region: Region, element: Element) -> str | None:
+        key = (region.name, element.get("interfacename"))
+        declared = region.interface.get(key[1])
+        if key not in self.interface and declared is not None and self.make_params:
+            self.interface[key] = self._param(region, declared)
+        if key not in self.interface:
+            self._broken(element, f"interfacename '{key[1]}'", region)
+            return None
+        return self.interface[key]
+
+    def _param(self, region: Region, declared: Element) -> str | None:
+        """An interface input as a param of the material (a file as its path)."""
+        type_, value = declared.get("type"), declared.attrs.get("value")
+        if type_ == "filename":
+            return file_text(self.c, region, declared)
+        if type_ not in WIDTHS:
+            return unported(self.c.report, declared, type_, value)
+        name = safe_name(declared.get("name"), self.keywords)
+        name = name if self.take(name) else fresh_name(name, self.taken)
+        default = value_text(type_, value) if value is not None else None
+        if value is not None and default is None:
+            self.c.report("E043", declared, f"value '{value}' is not a {type_}")
+        tail = f" = {default}" if default is not None else ""
+        self.params.append(f"param {name}: {type_name(WIDTHS[type_])}{tail}")
+        return name
+
+    def _node(self, region: Region, name: str, element: Element) -> str | None:
+        target = region.nodes.get(name)
+        if target is None:
+            return self._broken(element, f"nodename '{name}'", region)
+        key = (region.name, name)
+        self.deps.setdefault(self.current, []).append(key)
+        text = self.name_of(key)
+        output = element.get("output")
+        if not output or target.get("type") != "multioutput":
+            return text
+        if target.tag.startswith("separate"):  # outx, outr: the component
+            return f"{text}.{output[-1]}" if SWIZZLE.fullmatch(output[-1]) else text
+        return f"{text}.{safe_name(output, self.keywords)}"
+
+    def _graph_output(self, element: Element) -> str | None:
+        graph = self.c.regions.get(element.get("nodegraph"))
+        if graph is None or not graph.name:
+            return self._broken(element, f"nodegraph '{element.get('nodegraph')}'", None)
+        wanted = element.get("output") or next(iter(graph.outputs), "")
+        out = graph.outputs.get(wanted)
+        if out is None:
+            return self._broken(element, f"output '{wanted}' of '{graph.name}'", None)
+        return self.connection(graph, out)
+
+    def _broken(self, element: Element, what: str, region: Region | None) -> str | None:
+        """Reports a connection to nothing; None, for the caller to return."""
+        where = f" in '{region.name}'" if region is not None and region.name else ""
+        self.c.report("E045", element, f"{what} names nothing{where}")
+        return None
+
+    # ---- nodes ----
+
+    def run(self) -> None:
+        """Write every node reached so far and those they reach."""
+        while self.pending:
+            key = self.pending.pop()
+            self.current = key
+            region = self.c.regions[key[0]]
+            self.exprs[key] = self._node_expr(region, region.nodes[key[1]], key)
+        self._break_cycles()
+
+    def _node_expr(self, region: Region, element: Element, key: Key) -> str:
+        type_ = element.get("type")
+        if type_ not in WIDTHS and type_ != "multioutput":
+            what = f"<{element.tag} name=\"{key[1]}\">'s type '{type_}'"
+            return self.placeholder(key, element, "E043", f"{what} is not a type .mat has")
+        custom = self.c.customs(element)
+        if custom is not None:
+            return self._custom_call(region, element, custom)
+        definition = pick(self.c.library.get(element.tag, []), type_, self._given(element))
+        name = self._mapping(element, definition)
+        if name is None:
+            message = f"MaterialX node <{element.tag}> is not imported: .mat has no node for it"
+            return self.placeholder(key, element, "E042", message)
+        values = self._values(region, element, name, definition)
+        return self._write(element, name, values, key)
+
+    def _given(self, element: Element) -> dict[str, str]:
+        return {c.get("name"): c.get("type") for c in element.children if c.tag == "input"}
+
+    def _mapping(self, element: Element, definition: NodeDef | None) -> Name | None:
+        """The table's entry for the node, through its definition's inputs."""
+        inputs = definition.inputs if definition is not None else ()
+        typed = Definition(
+            definition.name if definition else element.tag,
+            element.tag,
+            "",
+            tuple(Input(i.name, i.type) for i in inputs),
+            (("out", element.get("type")),),
+        )
+        return mapping(typed, self.c.signatures)
+
+    def _values(
+        self, region: Region, element: Element, name: Name, definition: NodeDef | None
+    ) -> dict[str, str]:
+        """Each input's `.mat` text (given, or its definition's default), by
+        MaterialX name; inputs `.mat` reads only at their default are reported
+        where they are set."""
+        ported = {mx for mx, _ in name.ports} | set(name.spelled)
+        values: dict[str, str] = {}
+        for child in element.children:
+            if child.tag != "input":
+                continue
+            input_name = child.get("name")
+            if input_name not in ported:
+                if not self.at_default(child, definition):
+                    self.c.report("E044", child, self._dropped(element, input_name, name))
+                continue
+            if input_name in name.spelled:
+                values[input_name] = child.get("value")
+                continue
+            text = self.connection(region, child)
+            if text is not None:
+                values[input_name] = text
+        for mx, _ in name.ports:
+            if mx not in values and definition is not None:
+                default = self._default(definition, mx)
+                if default is not None:
+                    values[mx] = default
+        return values
+
+    def _dropped(self, element: Element, input_name: str, name: Name) -> str:
+        what = f"input '{input_name}' of <{element.tag} name=\"{element.get('name')}\">"
+        if input_name in name.at_default:
+            return f"{what} is not imported: .mat takes it only at MaterialX's default"
+        return f"{what} is not imported: <{element.tag}> has no such input in .mat"
+
+    def at_default(self, child: Element, definition: NodeDef | None) -> bool:
+        """An input set to what its definition says anyway (nothing is lost)."""
+        own = definition.input(child.get("name")) if definition is not None else None
+        if own is None or set(child.attrs) - {"name", "type", "value"}:
+            return False
+        return own.value is not None and _same_value(own.value, child.get("value"))
+
+    def _default(self, definition: NodeDef, input_name: str) -> str | None:
+        own = definition.input(input_name)
+        if own is None:
+            return None
+        if own.value is None or own.type == "filename":
+            return None  # a geometric default (UV0): the .mat port's default is the same
+        return value_text(own.type, own.value)
+
+    def _write(self, element: Element, name: Name, values: dict[str, str], key: Key) -> str:
+        if name.construct is not None:
+            return self._construct(element, name, values, key)
+        signature = self.c.signatures[name.matc]
+        if signature.origin is Origin.STD:
+            self.c.imports.add(signature.file)
+        by_port = {port: values[mx] for mx, port in name.ports if mx in values}
+        missing = [p for p, width in signature.ports if width == PATH and p not in by_port]
+        if missing:  # a file through a custom node's port: .mat paths are literals
+            message = f'<{element.tag} name="{key[1]}"> has no file name .mat can write'
+            return self.placeholder(key, element, "E043", message)
+        text = _call(signature, by_port)
+        if name.matc == "texture":  # a vec4: the node's own type's components
+            return _texture_result(text, element.get("type"))
+        return text
+
+    def _construct(self, element: Element, name: Name, values: dict[str, str], key: Key) -> str:
+        inputs = [values.get(mx) for mx, _ in name.ports]
+        given = [v for v in inputs if v is not None]
+        if name.construct is Construct.CONSTRUCTOR:
+            width = WIDTHS[element.get("type")]
+            return f"{type_name(width)}({', '.join(v or '0' for v in inputs)})"
+        if not given:
+            return self.placeholder(key, element, "E044", "the node has no input to take")
+        if name.construct is Construct.CONVERSION:
+            return _conversion(given[0], element)
+        if name.construct is Construct.SWIZZLE and "index" in name.spelled:
+            index = values.get("index", "0")
+            if index not in ("0", "1", "2", "3"):
+                return self.placeholder(key, element, "E043", f"index '{index}' is not 0 to 3")
+            return f"{paren(given[0])}.{'xyzw'[int(index)]}"
+        return given[0]  # separateN (picked where it is read) and constant
+
+    def _custom_call(self, region: Region, element: Element, custom: Custom) -> str:
+        args = []
+        for child in element.children:
+            if child.tag != "input":
+                continue
+            if custom.definition.input(child.get("name")) is None:
+                message = f"input '{child.get('name')}' of <{element.tag}> is not in its nodedef"
+                self.c.report("E044", child, message)
+                continue
+            text = self.connection(region, child)
+            if text is not None:
+                args.append(f"{safe_name(child.get('name'), self.keywords)}: {text}")
+        return f"{custom.name}({', '.join(args)})"
+
+    def placeholder(self, key: Key, element: Element, code: str, message: str) -> str:
+        """A constant of the node's type in place of what is not imported."""
+        self.c.report(code, element, message)
+        width = WIDTHS.get(element.get("type"), 1)
+        self.notes[key] = f"MaterialX <{element.tag}>: not imported ({code}); a placeholder"
+        return expression(constant((0.0,) * width, colours=False))
+
+    def _break_cycles(self) -> None:
+        keys = list(self.exprs)
+        deps = {k: [d for d in self.deps.get(k, []) if d in self.exprs] for k in keys}
+        for component in strongly_connected(keys, deps):
+            looped = len(component) > 1 or component[0] in deps[component[0]]
+            if not looped:
+                continue
+            path = cycle_path(component, deps)
+            names = " -> ".join(k[1] for k in [*path, path[0]])
+            for key in component:
+                element = self.c.regions[key[0]].nodes[key[1]]
+                self.exprs[key] = self.placeholder(key, element, "E045", f"a cycle: {names}")
+
+
+def _same_value(a: str, b: str) -> bool:
+    try:
+        return [float(x) for x in a.split(",")] == [float(x) for x in b.split(",")]
+    except ValueError:
+        return a.strip() == b.strip()
+
+
+def _call(signature: Signature, by_port: dict[str, str]) -> str:
+    """A call, positional while the ports come in order, then named; a node
+    with operator sugar given both operands as the operator."""
+    node = BY_NAME.get(signature.name)
+    ports = [p for p, _ in signature.ports]
+    if (
+        node is not None
+        and node.operator is not None
+        and list(by_port)
+        and set(by_port) == set(ports)
+    ):
+        operands = [paren(by_port[p]) for p in ports]
+        if len(operands) == 2:
+            return f"{operands[0]} {node.operator} {operands[1]}"
+        return f"{node.operator}{operands[0]}"
+    args: list[str] = []
+    positional = True
+    for port in ports:
+        if port not in by_port:
+            positional = False
+            continue
+        args.append(by_port[port] if positional else f"{port}: {by_port[port]}")
+    return f"{signature.name}({', '.join(args)})"
+
+
+def _texture_result(call: str, type_: str) -> str:
+    components = {1: ".r", 2: ".xy", 3: ".rgb"}.get(WIDTHS.get(type_, 4), "")
+    return call + components
+
+
+def _conversion(value: str, element: Element) -> str:
+    """MaterialX's convert: a float splats, a colour gains alpha 1, a vector pads
+    with 0 (and 1 for w, as MaterialX's graphs do), a wider value is cut."""
+    width = WIDTHS[element.get("type")]
+    source = _width_of_input(element)
+    if source is None or source == width:
+        return value
+    if source == 1:
+        return f"{paren(value)}.{'r' * width}"
+    if source > width:
+        return f"{paren(value)}.{'xyzw'[:width]}"
+    pad = {(2, 3): "0", (2, 4): "0, 1", (3, 4): "1"}[(source, width)]
+    return f"vec{width}({value}, {pad})"
+
+
+def _width_of_input(element: Element) -> int | None:
+    for child in element.children:
+        if child.tag == "input" and child.get("name") == "in":
+            return WIDTHS.get(child.get("type"))
+    return None

@@ -1,0 +1,625 @@
+"""`matc import FILE.mtlx`: MaterialX documents written with MaterialX's own
+Python API, imported, compiled by matc, and the compiled material's values
+(matc's float64 reference) compared with the MaterialX graph's meaning,
+computed here independently in numpy; hostile documents give diagnostics,
+never a traceback or a file."""
+
+from __future__ import annotations
+
+import functools
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import MaterialX as mx  # type: ignore[import-untyped]
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from matc.cli import main
+from matc.diagnostics import render_text
+from matc.driver import CompileOptions, analyse
+from matc.interop.materialx_import import Imported, import_materialx
+from matc.interop.materialx_import_defs import library_folder
+from matc.interop.materialx_import_xml import MAX_DEPTH
+from matc.reference import Fragments, evaluate_nodes
+from matc.syntax.source import Source
+
+UV = np.array([[0.0, 0.0], [0.25, 0.5], [0.75, 0.125], [1.0, 1.0]])
+
+
+@functools.cache
+def _materialx_library() -> Any:
+    library = mx.createDocument()
+    mx.loadLibraries(mx.getDefaultDataLibraryFolders(), mx.getDefaultDataSearchPath(), library)
+    return library
+
+
+def _import(doc: Any, **options: Any) -> Imported:
+    doc.setDataLibrary(_materialx_library())  # validated against, not written
+    ok, why = doc.validate()
+    assert ok, why  # MaterialX itself accepts the document
+    return import_materialx(mx.writeToXmlString(doc), "test.mtlx", **options)
+
+
+def _codes(result: Imported) -> list[str]:
+    return [d.code for d in result.diagnostics]
+
+
+def _clean(result: Imported) -> str:
+    messages = [render_text(result.source, d) for d in result.diagnostics]
+    assert not messages, "\n".join(messages)
+    return result.text
+
+
+def _values(text: str, field: str = "color", material: int = 0) -> np.ndarray:
+    """The field's value at each of UV's texture coordinates, by matc's reference."""
+    analysis = analyse(Source("imported.mat", text), CompileOptions(check_files=False))
+    errors = [render_text(analysis.source, d) for d in analysis.diagnostics if d.is_error]
+    assert not errors, "\n".join(errors) + "\n" + text
+    typed = analysis.typed[material]
+    assert typed is not None
+    count = len(UV)
+    zeros = np.zeros((count, 3))
+    fragments = Fragments(UV, zeros + [0, 0, 1], zeros + [0, 0, 1], zeros + [0, 0, 1])
+    values = evaluate_nodes(typed, fragments)
+    value: np.ndarray = values[dict(typed.ir.outputs)[field]]
+    return value
+
+
+def _graph(doc: Any, name: str = "NG") -> Any:
+    return doc.addNodeGraph(name)
+
+
+# ---- node graphs of each category ----
+
+
+def test_a_math_graph_is_an_unlit_material_of_its_output() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    scaled = ng.addNode("multiply", "scaled", "vector2")
+    scaled.setConnectedNode("in1", uv)
+    scaled.setInputValue("in2", mx.Vector2(4, 2))
+    offset = ng.addNode("subtract", "offset", "vector2")
+    offset.setConnectedNode("in1", scaled)
+    offset.setInputValue("in2", mx.Vector2(1, 0.5))
+    clamped = ng.addNode("clamp", "clamped", "vector2")
+    clamped.setConnectedNode("in", offset)  # low and high left at 0 and 1
+    ng.addOutput("out", "vector2").setConnectedNode(clamped)
+    text = _clean(_import(doc))
+    assert "shading unlit" in text and "clamp(" in text
+    expected = np.clip(UV * [4, 2] - [1, 0.5], 0, 1)
+    np.testing.assert_allclose(_values(text), expected)
+
+
+def test_inputs_left_out_take_materialx_defaults() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    product = ng.addNode("multiply", "product", "vector2")  # in2 defaults to (1, 1)
+    product.setConnectedNode("in1", uv)
+    mixed = ng.addNode("mix", "mixed", "vector2")  # fg, bg, mix default to 0
+    mixed.setConnectedNode("fg", product)
+    mixed.setInputValue("mix", 0.25)
+    ng.addOutput("out", "vector2").setConnectedNode(mixed)
+    text = _clean(_import(doc))
+    np.testing.assert_allclose(_values(text), UV * 0.25)
+
+
+def test_std_nodes_come_with_their_import() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    split = ng.addNode("separate2", "split", "multioutput")
+    split.setConnectedNode("in", uv)
+    remapped = ng.addNode("remap", "remapped", "float")
+    remapped.addInput("in", "float").setConnectedNode(split)
+    remapped.getInput("in").setOutputString("outx")
+    remapped.setInputValue("inlow", 0.0)
+    remapped.setInputValue("inhigh", 0.5)
+    remapped.setInputValue("outlow", 1.0)
+    remapped.setInputValue("outhigh", 3.0)
+    ng.addOutput("out", "float").setConnectedNode(remapped)
+    text = _clean(_import(doc))
+    assert text.startswith('import "std/math.mat"\n')
+    np.testing.assert_allclose(_values(text)[:, 0], 1 + UV[:, 0] / 0.5 * 2)
+
+
+def test_channels_combine_separate_extract_and_convert() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    parts = ng.addNode("separate2", "parts", "multioutput")
+    parts.setConnectedNode("in", uv)
+    colour = ng.addNode("combine3", "colour", "color3")
+    for port, output in (("in1", "outy"), ("in2", "outx")):
+        colour.addInput(port, "float").setConnectedNode(parts)
+        colour.getInput(port).setOutputString(output)
+    colour.setInputValue("in3", 0.5)
+    wide = ng.addNode("convert", "wide", "color4")
+    wide.setConnectedNode("in", colour)
+    red = ng.addNode("extract", "red", "float")
+    red.setConnectedNode("in", wide)
+    red.setInputValue("index", 1)
+    final = ng.addNode("combine4", "final", "color4")
+    final.setConnectedNode("in1", red)
+    for port in ("in2", "in3"):
+        final.setInputValue(port, 0.0)
+    final.setInputValue("in4", 1.0)
+    ng.addOutput("out", "color4").setConnectedNode(final)
+    text = _clean(_import(doc))
+    expected = np.stack([UV[:, 0], 0 * UV[:, 0], 0 * UV[:, 0], 1 + 0 * UV[:, 0]], axis=1)
+    np.testing.assert_allclose(_values(text), expected)
+
+
+def test_constants_of_every_type() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    values: dict[str, Any] = {
+        "float": 0.5,
+        "vector2": mx.Vector2(1, 2),
+        "vector3": mx.Vector3(1, 2, 3),
+        "vector4": mx.Vector4(1, 2, 3, 4),
+        "color3": mx.Color3(1, 0, 0.25),
+        "color4": mx.Color4(0, 1, 0, 0.5),
+    }
+    for type_, value in values.items():
+        node = ng.addNode("constant", f"k_{type_}", type_)
+        node.setInputValue("value", value)
+        ng.addOutput(f"o_{type_}", type_).setConnectedNode(node)
+    text = _clean(_import(doc))
+    np.testing.assert_allclose(_values(text)[0], [0.5])  # the first output is shown
+    for type_ in values:
+        assert f"k_{type_} = " in text, text
+    assert "vec4(1, 2, 3, 4)" in text and "#ff0040" not in text
+
+
+# ---- interface inputs, nodedefs, images ----
+
+
+def test_interface_inputs_are_params_with_their_defaults() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc, "NG_tinted")
+    tint = ng.addInput("tint", "color3")
+    tint.setValue(mx.Color3(1, 0.5, 0))
+    gain = ng.addInput("gain", "float")
+    gain.setValue(2.0)
+    product = ng.addNode("multiply", "product", "color3")
+    product.addInput("in1", "color3").setInterfaceName("tint")
+    product.addInput("in2", "float").setInterfaceName("gain")
+    ng.addOutput("out", "color3").setConnectedNode(product)
+    text = _clean(_import(doc))
+    assert "param tint: vec3 = vec3(1, 0.5, 0)" in text and "param gain: float = 2" in text
+    np.testing.assert_allclose(_values(text), np.tile([2.0, 1.0, 0.0], (len(UV), 1)))
+
+
+def test_a_nodedef_with_a_nodegraph_is_a_custom_node() -> None:
+    doc = mx.createDocument()
+    nd = doc.addNodeDef("ND_offset_vector2", "vector2", "offset")
+    nd.setInputValue("in", mx.Vector2(0, 0))
+    nd.setInputValue("by", mx.Vector2(0.5, 0.25))
+    impl = doc.addNodeGraph("NG_offset_vector2")
+    impl.setNodeDef(nd)
+    added = impl.addNode("add", "added", "vector2")
+    added.addInput("in1", "vector2").setInterfaceName("in")
+    added.addInput("in2", "vector2").setInterfaceName("by")
+    impl.addOutput("out", "vector2").setConnectedNode(added)
+    ng = _graph(doc, "NG_use")
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    moved = ng.addNode("offset", "moved", "vector2")
+    moved.setConnectedNode("in", uv)
+    ng.addOutput("out", "vector2").setConnectedNode(moved)
+    text = _clean(_import(doc))
+    assert "node offset(in: vec2 = vec2(0, 0), by: vec2 = vec2(0.5, 0.25)) -> vec2 {" in text
+    np.testing.assert_allclose(_values(text), UV + [0.5, 0.25])
+
+
+def test_a_nodedef_of_several_outputs_returns_them_by_name() -> None:
+    doc = mx.createDocument()
+    nd = doc.addNodeDef("ND_split", "multioutput", "split")
+    nd.removeOutput("out")
+    nd.addOutput("low", "float")
+    nd.addOutput("high", "float")
+    nd.setInputValue("x", 0.0)
+    impl = doc.addNodeGraph("NG_split")
+    impl.setNodeDef(nd)
+    low = impl.addNode("multiply", "low_part", "float")
+    low.addInput("in1", "float").setInterfaceName("x")
+    low.setInputValue("in2", 0.5)
+    high = impl.addNode("add", "high_part", "float")
+    high.addInput("in1", "float").setInterfaceName("x")
+    high.setInputValue("in2", 1.0)
+    impl.addOutput("low", "float").setConnectedNode(low)
+    impl.addOutput("high", "float").setConnectedNode(high)
+    ng = _graph(doc, "NG_use")
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    u = ng.addNode("extract", "u", "float")
+    u.setConnectedNode("in", uv)
+    parts = ng.addNode("split", "parts", "multioutput")
+    parts.setConnectedNode("x", u)
+    both = ng.addNode("combine2", "both", "vector2")
+    for port, output in (("in1", "low"), ("in2", "high")):
+        both.addInput(port, "float").setConnectedNode(parts)
+        both.getInput(port).setOutputString(output)
+    ng.addOutput("out", "vector2").setConnectedNode(both)
+    text = _clean(_import(doc))
+    assert "-> (low: float, high: float)" in text and "parts.high" in text
+    np.testing.assert_allclose(_values(text), np.stack([UV[:, 0] * 0.5, UV[:, 0] + 1], axis=1))
+
+
+def test_an_image_is_a_texture_relative_to_the_mat(tmp_path: Path) -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    image = ng.addNode("image", "wood", "color3")
+    image.setInputValue("file", "textures/wood.png", "filename")
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    tiled = ng.addNode("multiply", "tiled", "vector2")
+    tiled.setConnectedNode("in1", uv)
+    tiled.setInputValue("in2", mx.Vector2(4, 4))
+    image.setConnectedNode("texcoord", tiled)
+    ng.addOutput("out", "color3").setConnectedNode(image)
+    text = _clean(_import(doc))
+    assert 'wood = texture("textures/wood.png", tiled).rgb' in text
+    moved = import_materialx(
+        mx.writeToXmlString(doc), str(tmp_path / "in" / "a.mtlx"), out_dir=str(tmp_path / "out")
+    )
+    assert 'texture("../in/textures/wood.png", tiled)' in moved.text
+
+
+def test_an_image_input_matc_cannot_take_is_reported_and_the_rest_imported() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    image = ng.addNode("image", "wood", "color4")
+    image.setInputValue("file", "wood.png", "filename")
+    image.setInputValue("uaddressmode", "clamp")
+    ng.addOutput("out", "color4").setConnectedNode(image)
+    result = _import(doc)
+    assert _codes(result) == ["E044"]
+    assert "uaddressmode" in result.diagnostics[0].message
+    assert 'texture("wood.png")' in result.text
+
+
+# ---- surface shaders ----
+
+
+def _shaded(shader: str, inputs: dict[str, Any]) -> Imported:
+    doc = mx.createDocument()
+    node = doc.addNode(shader, "SR", "surfaceshader")
+    for name, value in inputs.items():
+        node.setInputValue(name, value)
+    doc.addMaterialNode("M", node)
+    return _import(doc)
+
+
+def _constant_field(text: str, field: str) -> np.ndarray:
+    first: np.ndarray = _values(text, field)[0]
+    return first
+
+
+def test_standard_surface_maps_onto_blinn_phong() -> None:
+    result = _shaded(
+        "standard_surface",
+        {"base": 0.5, "base_color": mx.Color3(1, 0.5, 0), "metalness": 0.25},
+    )
+    text = _clean(result)
+    assert "material M {" in text
+    np.testing.assert_allclose(_constant_field(text, "color"), [0.375, 0.1875, 0])
+    # specular: lerp(specular_color * specular * 0.04, base colour, metalness), both 1 by default
+    expected = 0.04 * 0.75 + np.array([0.5, 0.25, 0]) * 0.25
+    np.testing.assert_allclose(_constant_field(text, "specular"), expected)
+    # the default roughness 0.2: 2 / 0.2^4 - 2
+    np.testing.assert_allclose(_constant_field(text, "shininess"), [2 / 0.2**4 - 2])
+
+
+def test_usd_preview_surface_maps_opacity_threshold_to_masked() -> None:
+    result = _shaded(
+        "UsdPreviewSurface",
+        {"diffuseColor": mx.Color3(0.2, 0.4, 0.6), "roughness": 1.0, "opacityThreshold": 0.3},
+    )
+    text = _clean(result)
+    assert "blend masked(0.3)" in text
+    np.testing.assert_allclose(_constant_field(text, "color"), [0.2, 0.4, 0.6])
+    np.testing.assert_allclose(_constant_field(text, "shininess"), [0.0])
+    np.testing.assert_allclose(_constant_field(text, "alpha"), [1.0])
+
+
+def test_gltf_pbr_alpha_mode_blend_is_translucent() -> None:
+    result = _shaded(
+        "gltf_pbr",
+        {"base_color": mx.Color3(1, 1, 1), "metallic": 1.0, "alpha": 0.5, "alpha_mode": 2},
+    )
+    text = _clean(result)
+    assert "blend translucent" in text
+    np.testing.assert_allclose(_constant_field(text, "color"), [0, 0, 0])
+    np.testing.assert_allclose(_constant_field(text, "specular"), [1, 1, 1])
+    np.testing.assert_allclose(_constant_field(text, "alpha"), [0.5])
+
+
+def test_a_normal_map_feeds_the_normal_field() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc, "NG_bumps")
+    image = ng.addNode("image", "bumps", "vector3")
+    image.setInputValue("file", "bumps.png", "filename")
+    normal = ng.addNode("normalmap", "nmap", "vector3")
+    normal.setConnectedNode("in", image)
+    normal.setInputValue("scale", 0.5)
+    ng.addOutput("out", "vector3").setConnectedNode(normal)
+    shader = doc.addNode("standard_surface", "SR", "surfaceshader")
+    shader.addInput("normal", "vector3").setConnectedOutput(ng.getOutput("out"))
+    doc.addMaterialNode("M", shader)
+    text = _clean(_import(doc))
+    assert 'import "std/normal.mat"' in text
+    assert "normal = normal_strength(bumps, 0.5)" in text
+
+
+def test_shader_inputs_blinn_phong_lacks_are_reported() -> None:
+    result = _shaded("standard_surface", {"coat": 0.5, "base": 1.0})
+    assert _codes(result) == ["E044"]
+    assert "'coat'" in result.diagnostics[0].message
+    assert "material M {" in result.text
+
+
+def test_an_unknown_shader_is_reported_and_the_material_kept() -> None:
+    result = _shaded("open_pbr_surface", {"base_weight": 0.5})
+    assert "E042" in _codes(result)
+    assert "material M {" in result.text
+
+
+# ---- what is not imported ----
+
+
+def test_an_unknown_node_becomes_a_placeholder_param() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    occlusion = ng.addNode("blur", "occlusion", "float")  # a convolution: no one-pass shader
+    scaled = ng.addNode("multiply", "scaled", "float")
+    scaled.setConnectedNode("in1", occlusion)
+    scaled.setInputValue("in2", 2.0)
+    ng.addOutput("out", "float").setConnectedNode(scaled)
+    result = _import(doc)
+    assert _codes(result) == ["E042"]
+    assert "blur" in result.diagnostics[0].message
+    assert "// MaterialX <blur>: not imported (E042); a placeholder" in result.text
+    assert "param occlusion: float" in result.text
+    np.testing.assert_allclose(_values(result.text)[:, 0], 0)
+
+
+def _text(body: str, graph: str = "") -> str:
+    head = f'<nodegraph name="NG">{graph}</nodegraph>' if graph else ""
+    return f'<?xml version="1.0"?>\n<materialx version="1.39">\n{head}{body}</materialx>\n'
+
+
+def _lines(result: Imported) -> list[tuple[str, int, int]]:
+    out = []
+    for diagnostic in result.diagnostics:
+        line, col = result.source.line_col(diagnostic.span.start)
+        out.append((diagnostic.code, line, col))
+    return out
+
+
+def test_bad_types_and_values_are_reported_where_they_are() -> None:
+    graph = (
+        '\n  <add name="i" type="integer"/>'
+        '\n  <add name="a" type="float">'
+        '\n    <input name="in1" type="float" value="abc"/>'
+        '\n    <input name="in2" type="float" nodename="i"/>'
+        "\n  </add>"
+        '\n  <output name="out" type="float" nodename="a"/>\n'
+    )
+    result = import_materialx(_text("", graph), "bad.mtlx")
+    assert _lines(result) == [("E043", 4, 3), ("E043", 6, 5)]
+    assert "material NG {" in result.text
+
+
+def test_a_cycle_is_reported_and_broken() -> None:
+    graph = (
+        '<add name="a" type="float"><input name="in1" type="float" nodename="b"/></add>'
+        '<add name="b" type="float"><input name="in1" type="float" nodename="a"/></add>'
+        '<output name="out" type="float" nodename="a"/>'
+    )
+    result = import_materialx(_text("", graph), "cycle.mtlx")
+    assert _codes(result) == ["E045", "E045"]
+    assert "a cycle: a -> b -> a" in result.diagnostics[0].message or "b -> a -> b" in (
+        result.diagnostics[0].message
+    )
+    assert result.text
+
+
+def test_a_connection_to_nothing_is_reported() -> None:
+    graph = (
+        '<add name="a" type="float"><input name="in1" type="float" nodename="nope"/></add>'
+        '<output name="out" type="float" nodename="a"/>'
+    )
+    result = import_materialx(_text("", graph), "broken.mtlx")
+    assert _codes(result) == ["E045"]
+    assert "nodename 'nope' names nothing in 'NG'" in result.diagnostics[0].message
+
+
+HOSTILE: dict[str, str] = {
+    "billion laughs": '<?xml version="1.0"?>\n<!DOCTYPE lolz [\n <!ENTITY lol "lol">\n'
+    + "".join(f' <!ENTITY lol{i} "{("&lol" + str(i - 1) + ";") * 10}">\n' for i in range(1, 10))
+    + "]>\n<materialx>&lol9;</materialx>",
+    "external entity": '<?xml version="1.0"?><!DOCTYPE m [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
+    "<materialx>&x;</materialx>",
+    "undefined entity": "<materialx>&x;</materialx>",
+    "deep nesting": "<materialx>" + "<a>" * 100_000 + "</a>" * 100_000 + "</materialx>",
+    "malformed": '<materialx><add name="a"></materialx>',
+    "not xml": "\x00\x01 hello",
+    "empty": "",
+    "another root": "<svg/>",
+}
+
+
+@pytest.mark.parametrize("name", HOSTILE)
+def test_hostile_documents_give_e041_and_no_text(name: str) -> None:
+    result = import_materialx(HOSTILE[name], "hostile.mtlx")
+    assert _codes(result) == ["E041"] and result.text == ""
+    render_text(result.source, result.diagnostics[0])  # locatable
+
+
+def test_nesting_just_below_the_bound_is_read() -> None:
+    text = "<materialx>" + "<a>" * (MAX_DEPTH - 2) + "</a>" * (MAX_DEPTH - 2) + "</materialx>"
+    assert "E041" not in _codes(import_materialx(text, "deep.mtlx"))
+
+
+# ---- the command ----
+
+
+def test_matc_import_writes_the_mat(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    doc = mx.createDocument()
+    node = doc.addNode("standard_surface", "SR", "surfaceshader")
+    node.setInputValue("base_color", mx.Color3(1, 0, 0))
+    doc.addMaterialNode("Red", node)
+    source = tmp_path / "red.mtlx"
+    source.write_text(mx.writeToXmlString(doc))
+    out = tmp_path / "out" / "red.mat"
+    assert main(["import", str(source), "-o", str(out)]) == 0
+    assert "material Red {" in out.read_text()
+    assert main(["check", str(out)]) == 0
+    other = tmp_path / "red.xml"
+    other.write_text(source.read_text())
+    assert main(["import", "--from", "mtlx", str(other), "-o", str(tmp_path / "b.mat")]) == 0
+
+
+def test_matc_import_writes_nothing_for_a_broken_document(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    source = tmp_path / "bad.mtlx"
+    source.write_text(HOSTILE["billion laughs"])
+    out = tmp_path / "bad.mat"
+    assert main(["import", str(source), "-o", str(out)]) == 1
+    assert not out.exists()
+    assert "bad.mtlx:2:1: error[E041]" in capsys.readouterr().err
+
+
+def test_matc_import_refuses_a_huge_file_before_reading_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    source = tmp_path / "huge.mtlx"
+    with open(source, "wb") as handle:
+        handle.truncate(80 * 1024 * 1024)  # sparse: nothing is written to disk
+    assert main(["import", str(source), "-o", str(tmp_path / "huge.mat")]) == 1
+    assert "[E041]" in capsys.readouterr().err
+
+
+# ---- MaterialX's own graphs ----
+
+
+def _library_graphs() -> list[tuple[str, str]]:
+    """Each nodegraph of MaterialX's standard library (stdlib_ng.mtlx) with its
+    nodedef, as a document of its own (the installed package ships no example
+    materials: resources/Materials/Examples is not in the wheel)."""
+    folder = library_folder()
+    assert folder is not None
+    library = mx.createDocument()
+    mx.readFromXmlFile(library, os.path.join(folder, "stdlib", "stdlib_defs.mtlx"))
+    graphs = mx.createDocument()
+    mx.readFromXmlFile(graphs, os.path.join(folder, "stdlib", "stdlib_ng.mtlx"))
+    out = []
+    for graph in graphs.getNodeGraphs():
+        nodedef = library.getNodeDef(graph.getNodeDefString())
+        if nodedef is None:
+            continue
+        doc = mx.createDocument()
+        doc.copyContentFrom(_wrapped(nodedef, graph))
+        out.append((graph.getName(), mx.writeToXmlString(doc)))
+    return out
+
+
+def _wrapped(nodedef: Any, graph: Any) -> Any:
+    doc = mx.createDocument()
+    doc.addChildOfCategory("nodedef", nodedef.getName()).copyContentFrom(nodedef)
+    doc.addNodeGraph(graph.getName()).copyContentFrom(graph)
+    return doc
+
+
+def test_materialx_library_graphs_import_without_a_traceback() -> None:
+    graphs = _library_graphs()
+    clean = 0
+    for name, text in graphs:
+        result = import_materialx(text, f"{name}.mtlx")
+        assert result.text or result.has_errors, name
+        clean += not result.diagnostics
+    # Measured: see docs/materialx-import.md; most need nodes .mat does not have yet.
+    assert len(graphs) > 100 and clean >= 40, (clean, len(graphs))
+
+
+# ---- random graphs ----
+
+TYPES = {"float": 1, "vector2": 2, "vector3": 3, "color3": 3, "color4": 4}
+Meaning = Callable[[list[np.ndarray]], np.ndarray]
+NODES: dict[str, tuple[tuple[str, ...], Meaning]] = {
+    "add": (("in1", "in2"), lambda a: a[0] + a[1]),
+    "subtract": (("in1", "in2"), lambda a: a[0] - a[1]),
+    "multiply": (("in1", "in2"), lambda a: a[0] * a[1]),
+    "max": (("in1", "in2"), lambda a: np.maximum(a[0], a[1])),
+    "min": (("in1", "in2"), lambda a: np.minimum(a[0], a[1])),
+    "mix": (("fg", "bg", "mix"), lambda a: a[1] + (a[0] - a[1]) * a[2]),
+    "clamp": (("in", "low", "high"), lambda a: np.minimum(np.maximum(a[0], a[1]), a[2])),
+    "absval": (("in",), lambda a: np.abs(a[0])),
+}
+
+
+@st.composite
+def _random_graph(draw: st.DrawFn) -> tuple[str, np.ndarray]:
+    """A MaterialX document of random nodes of one type, and its output's value
+    at UV (computed here, by MaterialX's meaning of each node)."""
+    type_ = draw(st.sampled_from(sorted(TYPES)))
+    width = TYPES[type_]
+    doc = mx.createDocument()
+    ng = doc.addNodeGraph("NG")
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    start = ng.addNode("convert", "start", type_) if width != 2 else None
+    made: list[tuple[Any, np.ndarray]] = [(uv, UV)]
+    if start is not None:
+        start.setConnectedNode("in", uv)
+        made = [(start, _converted(UV, width))]
+    for index in range(draw(st.integers(1, 8))):
+        kind = draw(st.sampled_from(sorted(NODES)))
+        ports, meaning = NODES[kind]
+        node = ng.addNode(kind, f"n{index}", type_)
+        args = []
+        for port in ports:
+            scalar = port == "mix"
+            if not scalar and draw(st.booleans()):
+                source, value = made[draw(st.integers(0, len(made) - 1))]
+                node.setConnectedNode(port, source)
+                args.append(value)
+                continue
+            number = draw(st.integers(-32, 32)) / 8  # MaterialX writes 6 digits: exact
+            node.setInputValue(port, _mx_value("float" if scalar else type_, number))
+            args.append(np.full((len(UV), 1 if scalar else width), number))
+        made.append((node, meaning(args)))
+    ng.addOutput("out", type_).setConnectedNode(made[-1][0])
+    return mx.writeToXmlString(doc), made[-1][1]
+
+
+def _converted(uv: np.ndarray, width: int) -> np.ndarray:
+    """MaterialX's convert of a vector2: padded with 0 (and 1 for a fourth)."""
+    if width == 1:
+        return uv[:, :1]
+    pad = [np.zeros(len(uv)), np.ones(len(uv))][: width - 2]
+    return np.stack([uv[:, 0], uv[:, 1], *pad], axis=1) if width > 2 else uv
+
+
+def _mx_value(type_: str, number: float) -> Any:
+    if type_ == "float":
+        return number
+    return {
+        "vector2": mx.Vector2,
+        "vector3": mx.Vector3,
+        "color3": mx.Color3,
+        "color4": mx.Color4,
+    }[type_](*([number] * TYPES[type_]))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_random_graph())
+def test_random_graphs_import_compile_and_mean_the_same(case: tuple[str, np.ndarray]) -> None:
+    text, expected = case
+    result = import_materialx(text, "random.mtlx")
+    mat = _clean(result)
+    np.testing.assert_allclose(_values(mat), expected, rtol=1e-6, atol=1e-6)
