@@ -200,3 +200,13 @@ NOT_BY_POSITION: dict[str, str] = {
     "dot": "MaterialX's dot passes its input through (a graph's organisation), "
     "not the dot product (its dotproduct)",
 }
+
+# MaterialX's value types that `.mat` has, as widths (import's values, params, ports).
+WIDTHS: dict[str, int] = {
+    "float": 1,
+    "vector2": 2,
+    "vector3": 3,
+    "vector4": 4,
+    "color3": 3,
+    "color4": 4,
+}
