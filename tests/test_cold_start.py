@@ -28,11 +28,13 @@ RUNNER = """\
 import json, sys
 from matc.cli import main
 status = main(sys.argv[1:])
-print(json.dumps([status, sorted({name.split('.')[0] for name in sys.modules})]))
+print(json.dumps([status, sorted(sys.modules)]))
 """
+# What `matc check` needs of a compile is its analysis: no optimiser, no backend.
+NOT_FOR_CHECK = ("matc.passes", "matc.backends.glsl", "matc.backends.wgsl", "matc.backends.hlsl")
 
 
-def _loaded(args: list[str], cwd: Path) -> set[str]:
+def _modules(args: list[str], cwd: Path) -> set[str]:
     done = subprocess.run(
         [sys.executable, "-c", RUNNER, *args], cwd=cwd, capture_output=True, text=True, timeout=120
     )
@@ -42,10 +44,26 @@ def _loaded(args: list[str], cwd: Path) -> set[str]:
     return set(modules)
 
 
+def _loaded(args: list[str], cwd: Path) -> set[str]:
+    """The top-level packages the command loaded."""
+    return {name.split(".")[0] for name in _modules(args, cwd)}
+
+
 @pytest.mark.parametrize("example", [p.name for p in example_files()])
 def test_build_and_check_load_only_what_they_use(example: str, tmp_path: Path) -> None:
-    for args in (["build", example, "-o", str(tmp_path)], ["check", example]):
-        assert _loaded(args, EXAMPLES) & set(FORBIDDEN) == set(), args
+    assert _loaded(["build", example, "-o", str(tmp_path)], EXAMPLES) & set(FORBIDDEN) == set()
+    checked = _modules(["check", example], EXAMPLES)
+    assert {name.split(".")[0] for name in checked} & set(FORBIDDEN) == set()
+    assert {n for n in checked if n.startswith(NOT_FOR_CHECK)} == set()
+
+
+def test_the_command_line_names_the_glsl_dialects() -> None:
+    """matc.backends names them for the command line without importing the backend."""
+    from matc import backends
+    from matc.backends.glsl import DEFAULT_TARGET, TARGETS
+
+    assert tuple(TARGETS) == backends.GLSL_TARGETS
+    assert backends.DEFAULT_TARGET == DEFAULT_TARGET in TARGETS
 
 
 def test_the_runner_sees_an_import() -> None:

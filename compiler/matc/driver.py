@@ -11,19 +11,21 @@ import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 from matc import __version__, ir
-from matc.backends.glsl import DEFAULT_TARGET, GlslOptions, Shaders, generate
-from matc.backends.glsl.manifest import GlslManifestTarget
-from matc.backends.manifest import Manifest
+from matc.backends import DEFAULT_TARGET
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
 from matc.imports import FileCache, ImportOptions, Program, Reader, load_program, search_path
-from matc.passes import PassOptions, optimise
 from matc.resolve import resolve
 from matc.syntax import tree as ast
 from matc.syntax.parser import parse
 from matc.syntax.source import Source, SourceMap, Span
+
+if TYPE_CHECKING:  # imported where a build is made: analysis (matc check, editors) needs neither
+    from matc.backends.glsl import Shaders
+    from matc.backends.manifest import Manifest
 
 
 @dataclass(frozen=True)
@@ -179,19 +181,28 @@ def _compile(source: Source, options: CompileOptions, files: Files) -> Compilati
     analysis = _analyse(source, options, files)
     if analysis.has_errors:
         return Compilation(analysis)
+    from matc.passes import PassOptions, optimise
+
     builds = []
     for typed in analysis.typed:
         assert typed is not None
         lean = optimise(typed, PassOptions(optimise=options.optimise))
-        builds.append(_build(lean, analysis.sources, GlslOptions(target=options.target)))
+        builds.append(_build(lean, analysis.sources, options.target))
     return Compilation(analysis, tuple(builds))
 
 
 def _build(
-    lean: ir.TypedMaterial, sources: Source | SourceMap, options: GlslOptions
+    lean: ir.TypedMaterial, sources: Source | SourceMap, target_name: str, raw_output: bool = False
 ) -> MaterialBuild:
     """The shaders and the manifest of a material after its passes (the
     program's files: line comments inside an imported node name its file)."""
+    # The backend is imported here, on the first build (a cold `matc check`
+    # never loads it: a sixth of its start).
+    from matc.backends.glsl import GlslOptions, generate
+    from matc.backends.glsl.manifest import GlslManifestTarget
+    from matc.backends.manifest import Manifest
+
+    options = GlslOptions(raw_output=raw_output, target=target_name)
     shaders = generate(lean, sources, __version__, options)
     source = sources.main if isinstance(sources, SourceMap) else sources
     base = lean.ir.source_dir or ""
@@ -242,8 +253,10 @@ def preview_build(
     focused = focus_on(material, binding)
     if focused is None:
         return None
+    from matc.passes import PassOptions, optimise
+
     lean = optimise(focused, PassOptions(narrow=False))
-    return _build(lean, source, GlslOptions(raw_output=True, target=target))
+    return _build(lean, source, target, raw_output=True)
 
 
 def preview_shaders(

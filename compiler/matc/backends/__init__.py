@@ -15,6 +15,11 @@ from collections.abc import Mapping
 # them without importing their writers: `matc build` for GLSL imports neither.
 WGSL = "wgsl"
 HLSL = "hlsl"
+# The GLSL dialects' names (matc.backends.glsl.target.TARGETS' keys, which
+# tests/test_cold_start.py holds to this) and the default target, for the same
+# reason: `matc check` and an editor's analysis import no backend at all.
+GLSL_TARGETS = ("glsl400", "glsl300es", "vulkan")
+DEFAULT_TARGET = "glsl400"
 
 
 def implementation_tables() -> dict[str, Mapping[str, object]]:

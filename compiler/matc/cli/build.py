@@ -16,8 +16,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from matc import __version__, ir
-from matc.backends import HLSL, WGSL
-from matc.backends.glsl import DEFAULT_TARGET, TARGETS
+from matc.backends import DEFAULT_TARGET, GLSL_TARGETS, HLSL, WGSL
 from matc.cli.common import (
     Report,
     compile_all,
@@ -80,6 +79,8 @@ def outputs(
         files[os.path.join(folder, f"{name}.frag")] = build.shaders.fragment
         files[os.path.join(folder, f"{name}.vert")] = build.shaders.vertex
         files[os.path.join(folder, f"{name}.json")] = build.manifest.text(folder)
+        from matc.backends.glsl import TARGETS  # (the build imported it: check does not)
+
         if TARGETS[build.manifest.target.name].explicit_layout:
             # Only vulkan runs glslang (the module imports subprocess, tempfile, shutil).
             from matc.backends.glsl.spirv import SpirvError, compile_spirv
@@ -231,7 +232,7 @@ def add_parser(commands: Any) -> None:
     build.add_argument("-o", "--output", default=".", metavar="DIR", help="output folder")
     build.add_argument(
         "--target",
-        choices=sorted([*TARGETS, WGSL, HLSL, MTLX]),
+        choices=sorted([*GLSL_TARGETS, WGSL, HLSL, MTLX]),
         default=DEFAULT_TARGET,
         help=f"the target (default {DEFAULT_TARGET}; glsl300es for WebGL2 and OpenGL ES 3;"
         " vulkan: GLSL 4.50 and its SPIR-V; wgsl: one WebGPU module; hlsl: Shader Model 5;"

@@ -1,4 +1,5 @@
-"""`matc check`: compile the files and report their diagnostics, writing nothing."""
+"""`matc check`: analyse the files and report their diagnostics, writing nothing
+(the diagnostics of a compile are its analysis's: no passes, no backend)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import argparse
 from typing import Any
 
 from matc.cli.common import (
+    analysis_only,
     compile_all,
     compile_flags,
     compile_options,
@@ -26,7 +28,7 @@ def add_parser(commands: Any) -> None:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    results = compile_all(args.files, compile_options(args))
+    results = compile_all(args.files, compile_options(args), analysis_only)
     reports = reports_of(results) + missing_material(results, args.material)
     reports += name_clashes([r for r in results if isinstance(r, Compilation)])
     print_reports(reports, args.diagnostics_format)

@@ -6,13 +6,13 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from matc.backends.glsl import DEFAULT_TARGET
+from matc.backends import DEFAULT_TARGET
 from matc.cli.outputs import WriteError
 from matc.diagnostics import CODES, Diagnostic, render_json, render_text
-from matc.driver import Compilation, CompileOptions, Files, compile_source, load
+from matc.driver import Compilation, CompileOptions, Files, analyse, compile_source, load
 from matc.imports import FileCache
 from matc.syntax.source import Source, SourceMap, Span
 
@@ -32,7 +32,20 @@ def print_reports(reports: Sequence[Report], form: str) -> None:
             sys.stderr.write(render_text(report.source, diagnostic) + "\n")
 
 
-def compile_all(paths: Sequence[str], options: CompileOptions) -> list[Compilation | Report]:
+# What a command makes of one loaded file (compile_source, or analysis_only).
+Stage = Callable[[Source, CompileOptions, Files], Compilation]
+
+
+def analysis_only(source: Source, options: CompileOptions, files: Files) -> Compilation:
+    """Parse, resolve and check, no passes or shaders: every diagnostic of a
+    compile is the analysis's (`Compilation.diagnostics`), so `matc check`
+    reports the same without loading the optimiser or a backend."""
+    return Compilation(analyse(source, options, files))
+
+
+def compile_all(
+    paths: Sequence[str], options: CompileOptions, stage: Stage = compile_source
+) -> list[Compilation | Report]:
     """Each file compiled; the files they import are parsed once for them all."""
     results: list[Compilation | Report] = []
     files = Files(cache=FileCache())
@@ -41,7 +54,7 @@ def compile_all(paths: Sequence[str], options: CompileOptions) -> list[Compilati
         if problem is not None:
             results.append(Report(source, (problem,)))
         else:
-            results.append(compile_source(source, options, files))
+            results.append(stage(source, options, files))
     return results
 
 

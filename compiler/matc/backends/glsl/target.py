@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from matc import backends
 from matc.backends.glsl.literals import glsl_constant
 from matc.backends.manifest import VERTEX_UNIFORM_MEANING
 from matc.backends.shader_interface import LIGHT_DIRECTION
@@ -96,7 +97,7 @@ TARGETS = {
         ),
     )
 }
-DEFAULT_TARGET = "glsl400"
+DEFAULT_TARGET = backends.DEFAULT_TARGET  # named there for the command line
 
 # ---- Vulkan's explicit layout: one fact for the shaders and the manifest ----
 
