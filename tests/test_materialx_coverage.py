@@ -90,9 +90,9 @@ def test_the_verdicts() -> None:
     assert cover(matrix, library).status is Status.OUT_OF_SCOPE
     screen = _definition("screen", ("fg", "color3"), ("bg", "color3"), ("mix", "float"))
     assert cover(screen, library).status is Status.PARTLY
-    # contrast's amount is a float port in std/color.mat
-    wide = _definition("contrast", ("in", "color3"), ("amount", "color3"), ("pivot", "float"))
-    assert "amount is color3, amount a float" in cover(wide, library).why
+    # inside's mask is a float port in std/compositing.mat
+    wide = _definition("inside", ("in", "color3"), ("mask", "color3"))
+    assert "mask is color3, mask a float" in cover(wide, library).why
 
 
 def test_a_same_named_node_is_paired_by_position_unless_it_differs() -> None:

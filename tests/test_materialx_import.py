@@ -543,7 +543,7 @@ def test_materialx_library_graphs_import_without_a_traceback() -> None:
         result = import_materialx(text, f"{name}.mtlx")
         assert result.text or result.has_errors, name
         clean += not result.diagnostics
-    # Measured: see docs/materialx-import.md; most need nodes .mat does not have yet.
+    # Measured: see docs/materialx.md; most need nodes .mat does not have yet.
     assert len(graphs) > 100 and clean >= 40, (clean, len(graphs))
 
 

@@ -449,7 +449,7 @@ def _circle(uv: np.ndarray, center: np.ndarray, radius: np.ndarray) -> np.ndarra
     """NG_circle: ifgreater(dot(d, d), radius * radius, 0, 1), squares in float32's range."""
     delta = uv - center
     inside = _f32_range((delta * delta).sum()) <= _f32_range(radius * radius)
-    return np.where(inside, 1.0, 0.0)
+    return np.atleast_1d(np.where(inside, 1.0, 0.0))
 
 
 def _rotate2d(v: np.ndarray, degrees: np.ndarray) -> np.ndarray:
@@ -475,6 +475,84 @@ def _split(at: int) -> Meaning:
     def meaning(first: Any, second: Any, center: Any, uv: np.ndarray) -> np.ndarray:
         picked: np.ndarray = np.where(uv[at] >= center, second, first)
         return picked
+
+    return meaning
+
+
+def _step_gt(value: float, limit: float) -> float:
+    """MaterialX's ifgreater(value, limit, 0, 1): 1 where value <= limit."""
+    return 0.0 if value > limit else 1.0
+
+
+def _line(uv: np.ndarray, center: Any, radius: Any, p1: Any, p2: Any) -> np.ndarray:
+    """NG_line (Inigo Quilez's segment distance): ifgreater(distance, radius, 0, 1)."""
+    pa, ba = uv - center - p1, p2 - p1
+    h = np.clip(_divide(np.array([pa @ ba]), np.array([ba @ ba]))[0], 0, 1)
+    return np.array([_step_gt(float(np.linalg.norm(pa - ba * h)), float(radius[0]))])
+
+
+def _cloverleaf(uv: np.ndarray, center: Any, radius: Any) -> np.ndarray:
+    """NG_cloverleaf: four circles about 2 * center, of the radius, at 2 uv +- radius."""
+    s, c, r = 2 * uv, 2 * center, radius
+    shifted = [(s[0] + r[0], s[1]), (s[0] - r[0], s[1]), (s[0], s[1] - r[0]), (s[0], s[1] + r[0])]
+    return np.max([_circle(np.array(p), c, r) for p in shifted], axis=0)
+
+
+def _hexagon(uv: np.ndarray, center: Any, radius: Any) -> np.ndarray:
+    """NG_hexagon, node by node (its sqrt of the sum, then ifgreater(..., 0, 0, 1))."""
+    k = np.array([-0.866025, 0.5, 0.57735])
+    p = np.abs(uv - center)[::-1]
+    p = p - k[:2] * min(float(k[:2] @ p), 0.0) * 2
+    q = np.array([-k[0], k[1]])
+    p = p - q * min(float(q @ p), 0.0) * 2
+    r = float(radius[0])
+    p = p - np.array([np.clip(p[0], -k[2] * r, k[2] * r), r])
+    total = float(p.sum())
+    return np.array([_step_gt(np.sqrt(total) if total >= 0 else -1.0, 0.0)])
+
+
+def _mx_mod(x: Any, y: float = 1.0) -> Any:
+    return x - y * np.floor(x / y)
+
+
+def _cells(uv: Any, tiling: Any, offset: Any, staggered: Any) -> tuple[np.ndarray, float]:
+    """grid's and crosshatch's: the biased coordinates, and x with the stagger shift."""
+    at = uv * tiling - offset
+    shift = 0.5 if _mx_mod(at[1], 2) > 1 else 0.0
+    return at, at[0] + shift if staggered[0] >= 0.5 else at[0]
+
+
+def _grid(uv: Any, tiling: Any, offset: Any, thickness: Any, staggered: Any) -> np.ndarray:
+    at, x = _cells(uv, tiling, offset, staggered)
+    size = 1 - float(thickness[0])
+    detect = [_step_gt(abs(_mx_mod(v) * 2 - 1), size) for v in (x, at[1])]
+    return np.full(3, 1 - min(detect))
+
+
+def _crosshatch(uv: Any, tiling: Any, offset: Any, thickness: Any, staggered: Any) -> np.ndarray:
+    at, x = _cells(uv, tiling, offset, staggered)
+    cell = np.array([_mx_mod(x) * 2 - 1, _mx_mod(at[1]) * 2 - 1])
+    ends = (((1.0, 1.0), (-1.0, -1.0)), ((-1.0, 1.0), (1.0, -1.0)))
+    hits = [_line(cell, np.zeros(2), thickness, np.array(a), np.array(b)) for a, b in ends]
+    return np.full(3, max(hits[0][0], hits[1][0]))
+
+
+Shape = Callable[[np.ndarray, Any, Any], np.ndarray]
+
+
+def _tiled(shape: Shape, row: float) -> Meaning:
+    """NG_tiledcircles, NG_tiledcloverleafs, NG_tiledhexagons: one graph, a shape
+    and the rows' spacing (0.866025 for circles and hexagons, 0.5 for clovers)."""
+
+    def meaning(uv: Any, tiling: Any, offset: Any, size: Any, staggered: Any) -> np.ndarray:
+        at = uv * tiling - offset
+        regular = shape(_mx_mod(at) * 2 - 1, np.zeros(2), size)[0]
+        x = _mx_mod(at[0] + (0.5 if _mx_mod(at[1], 2 * row) > row else 0.0))
+        y = _mx_mod(at[1], row)
+        half = size / 2
+        points = ((x, y), (1 - x, y), (x - 0.5, row - y))
+        packed = max(shape(np.array(p), np.zeros(2), half)[0] for p in points)
+        return np.full(3, packed if staggered[0] >= 0.5 else regular)
 
     return meaning
 
@@ -801,6 +879,99 @@ VALUES: list[Values] = [
             ((BIG, 0.0), 0.0, 1e20),  # the radius's too: inside
         ),
         _circle,
+    ),
+    Values(
+        "contrast",
+        3,
+        (
+            ((0.2, 0.5, 0.9), (2.0, 0.5, 1.0), (0.5, 0.18, 0.0)),
+            ((1.0, 0.0, -1.0), 0.0, (0.1, 0.2, 0.3)),
+        ),
+        lambda c, a, p: _lerp(p, c, a),
+    ),
+    Values(
+        "trianglewave",
+        1,
+        tuple((x,) for x in (0.0, 0.25, 0.5, 0.75, 1.0, -0.25, -3.6, 7.1, 2.0**24, -BIG)),
+        lambda x: 0.5 - np.abs(np.where(np.abs(x) >= 2**24, 0.0, _mx_mod(np.abs(x))) - 0.5),
+    ),
+    Values(
+        "trianglewave",
+        4,
+        (((0.1, 0.6, -1.4, 12.5),),),
+        lambda x: 0.5 - np.abs(_mx_mod(np.abs(x)) - 0.5),
+    ),
+    Values(
+        "line",
+        1,
+        tuple((uv, 0.0, 0.1, (0.25, 0.25), (0.75, 0.75)) for uv in UVS)
+        + (
+            ((0.5, 0.6), 0.0, 0.2, (0.25, 0.25), (0.75, 0.75)),
+            ((0.9, 0.9), 0.0, 0.2, (0.25, 0.25), (0.75, 0.75)),  # past the end, rounded
+            ((0.95, 0.95), 0.0, 0.2, (0.25, 0.25), (0.75, 0.75)),
+            ((0.6, 0.5), (0.1, 0.0), 0.05, (0.25, 0.25), (0.75, 0.75)),  # moved by center
+            ((0.3, 0.3), 0.0, 0.1, (0.25, 0.25), (0.25, 0.25)),  # a point: a disc
+            ((0.5, 0.5), 0.0, 0.0, (0.0, 0.0), (1.0, 1.0)),  # radius 0: on the segment
+        ),
+        _line,
+    ),
+    Values(
+        "cloverleaf",
+        1,
+        tuple((uv, (0.5, 0.5), 0.5) for uv in UVS)
+        + tuple(
+            (uv, 0.0, 0.5) for uv in ((0.1, 0.2), (0.3, 0.0), (0.2, 0.2), (0.0, 0.0), (0.4, 0.4))
+        ),
+        _cloverleaf,
+    ),
+    Values(
+        "hexagon",
+        1,
+        tuple((uv, (0.5, 0.5), 0.4) for uv in UVS)
+        + tuple(
+            ((x, y), 0.0, 0.5)
+            for x, y in (
+                (0.0, 0.45),
+                (0.45, 0.0),
+                (0.3, 0.3),
+                (0.4, 0.1),
+                (0.1, 0.55),
+                (-0.2, -0.3),
+            )
+        ),
+        _hexagon,
+    ),
+    Values(
+        "grid",
+        1,
+        tuple((uv, (4.0, 4.0), 0.0, 0.1, s) for uv in UVS for s in (0.0, 1.0))
+        + tuple(((0.49, y), (2.0, 2.0), (0.3, 0.0), 0.2, 1.0) for y in (0.2, 0.7, 1.3)),
+        _grid,
+    ),
+    Values(
+        "crosshatch",
+        1,
+        tuple((uv, (3.0, 3.0), 0.0, 0.1, s) for uv in UVS for s in (0.0, 1.0))
+        + tuple(((x, x), 1.0, 0.0, 0.05, 0.0) for x in (0.5, 0.52, 0.6)),
+        _crosshatch,
+    ),
+    Values(
+        "tiledcircles",
+        1,
+        tuple((uv, (3.0, 3.0), (0.1, 0.0), 0.6, s) for uv in UVS for s in (0.0, 1.0)),
+        _tiled(_circle, 0.866025),
+    ),
+    Values(
+        "tiledcloverleafs",
+        1,
+        tuple((uv, (3.0, 3.0), (0.13, 0.07), 0.8, s) for uv in UVS for s in (0.0, 1.0)),
+        _tiled(_cloverleaf, 0.5),
+    ),
+    Values(
+        "tiledhexagons",
+        1,
+        tuple((uv, (3.0, 3.0), (0.1, 0.0), 0.7, s) for uv in UVS for s in (0.0, 1.0)),
+        _tiled(_hexagon, 0.866025),
     ),
     # MaterialX's rotate2d and place2d (std/transform.mat)
     Values(

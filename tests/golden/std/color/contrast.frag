@@ -5,8 +5,8 @@
 
 // ---- Material parameters ----
 uniform vec3 p0 = vec3(0.0);  // param p0, line 6
-uniform float p1 = 0.0;  // param p1, line 7
-uniform float p2 = 0.0;  // param p2, line 8
+uniform vec3 p1 = vec3(0.0);  // param p1, line 7
+uniform vec3 p2 = vec3(0.0);  // param p2, line 8
 
 layout(location = 0) precise out vec4 FragColor;
 
@@ -28,7 +28,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = matc_lerp(vec3(p2), p0, vec3(p1));  // color.mat:13
+    precise vec3 v = matc_lerp(p2, p0, p1);  // color.mat:13
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }
