@@ -937,6 +937,10 @@ VALUES: list[Values] = [
                 (0.4, 0.1),
                 (0.1, 0.55),
                 (-0.2, -0.3),
+                (0.0, 0.55),  # towards a corner: inside
+                (0.55, 0.0),  # towards a side: outside
+                (0.0, -0.57),
+                (-0.52, 0.0),
             )
         ),
         _hexagon,
@@ -945,7 +949,9 @@ VALUES: list[Values] = [
         "grid",
         1,
         tuple((uv, (4.0, 4.0), 0.0, 0.1, s) for uv in UVS for s in (0.0, 1.0))
-        + tuple(((0.49, y), (2.0, 2.0), (0.3, 0.0), 0.2, 1.0) for y in (0.2, 0.7, 1.3)),
+        + tuple(((0.49, y), (2.0, 2.0), (0.3, 0.0), 0.2, 1.0) for y in (0.2, 0.7, 1.3))
+        # a cell's middle (x 0.5), in a row kept (y 0.7) and in one shifted onto a line (1.5)
+        + tuple(((0.25, v), (2.0, 2.0), 0.0, 0.1, s) for v in (0.35, 0.75) for s in (0.0, 1.0)),
         _grid,
     ),
     Values(
