@@ -134,6 +134,22 @@ NAMES: tuple[Name, ...] = (
     _same("refract", "refract", "in", "i", "normal", "n", "ior", "eta"),
     # procedural
     Name("constant", ports=(("value", ""),), construct=Construct.LITERAL),
+    # std/pattern.mat by name; staggered a float port there, as range's doclamp
+    *(
+        Name(
+            n,
+            n,
+            tuple((i, i) for i in ("texcoord", "uvtiling", "uvoffset", size)),
+            at_default=("staggered",),
+        )
+        for n, size in (
+            ("grid", "thickness"),
+            ("crosshatch", "thickness"),
+            ("tiledcircles", "size"),
+            ("tiledcloverleafs", "size"),
+            ("tiledhexagons", "size"),
+        )
+    ),
     # geometric and texture: `.mat` has one UV set and the texture node's defaults
     Name("texcoord", "texcoord", at_default=("index",)),
     Name(
