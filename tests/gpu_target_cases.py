@@ -53,11 +53,10 @@ from test_node_edges_gpu import (
     _node_material,
     apply_reference,
 )
-from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
+from test_node_edges_property import PURE, failures, grid_specials
 from test_node_edges_property import _arity as property_arity
 from test_node_edges_property import _as_float32 as as_float32
 from test_node_edges_property import _node_material as property_material
-from test_node_edges_property import _specials as property_specials
 from test_node_edges_reduction import (
     REDUCTION_EDGES,
     Lane,
@@ -206,7 +205,7 @@ class Lanes:
         passes = PassOptions(narrow=False)
         self.shader, _ = focus(target, property_material(node), "v", passes)
         self.render = target.points(self.shader)
-        self.params = "abc"[: property_arity(node)]
+        self.params = "abcd"[: property_arity(node)]
 
     def __call__(self, cases: Sequence[Sequence[float]]) -> list[float]:
         chunks = [list(cases[i : i + 4]) for i in range(0, len(cases), 4)]
@@ -348,10 +347,13 @@ class TargetCases:
             lanes = value(
                 self.target,
                 vector,
-                {p: tuple(c) + (0.0,) * (4 - len(c)) for p, c in zip("abc", columns, strict=False)},
+                {
+                    p: tuple(c) + (0.0,) * (4 - len(c))
+                    for p, c in zip("abcd", columns, strict=False)
+                },
             )
             for lane, (args, want) in enumerate(chunk):
-                single = value(self.target, scalar, dict(zip("abc", args, strict=False)))[0]
+                single = value(self.target, scalar, dict(zip("abcd", args, strict=False)))[0]
                 for got in (float(lanes[lane]), float(single), apply_reference(node, args)):
                     assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
 
@@ -538,7 +540,7 @@ class TargetCases:
         """Every combination of the special values, with test_node_edges_property's verdict
         (its tolerances, flushed subnormals, overflow)."""
         arity = property_arity(node)
-        specials = property_specials(node) if arity < 3 else TERNARY_SPECIALS
+        specials = grid_specials(node)
         cases = [as_float32(c) for c in itertools.product(specials, repeat=arity)]
         problems = failures(node, cases, Lanes(self.target, node)(cases))
         assert not problems, f"{len(problems)} of {len(cases)} cases of {node}:\n" + "\n".join(

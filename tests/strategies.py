@@ -302,6 +302,7 @@ class _Gen:
             if width >= 2:
                 kinds += ["vec", "vec"]
             kinds += ["vector"]  # normalize, reflect, refract (cross at vec3)
+            kinds += ["conditional"]  # ifgreater, ifgreatereq, ifequal, select
             if width == 4 and not constant:
                 kinds += ["texture"]  # with its own uv, or the one texcoord() read
             value = getattr(self, "_" + self.pick(kinds))(width, depth - 1, constant)
@@ -442,6 +443,16 @@ class _Gen:
         args = [(p, self.expr(w, depth, constant).text) for p, w in zip(ports, widths, strict=True)]
         return _Value(self.call(node, args, len(args)), width, ATOM)
 
+    def _conditional(self, width: int, depth: int, constant: bool) -> _Value:
+        """A conditional, every port generic: a float condition picks whole values."""
+        node = self.pick(["ifgreater", "ifgreatereq", "ifequal", "select"])
+        ports = PORTS_DRAWN[node]
+        args = [
+            (port, self.expr(w, depth, constant).text)
+            for port, w in zip(ports, self.widths(len(ports), width), strict=True)
+        ]
+        return _Value(self.call(node, args, len(args)), width, ATOM)
+
     def _clamp(self, width: int, depth: int, constant: bool) -> _Value:
         given = [True, self.coin(), self.coin()]
         widths = self.widths(3, width)
@@ -572,7 +583,8 @@ class _Gen:
 NODES_DRAWN = frozenset(
     """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
     dot length texture texcoord vec2 vec3 vec4 floor ceil trunc round step exp exp2 log2
-    sin cos tan asin acos atan2 smoothstep distance normalize cross reflect refract""".split()
+    sin cos tan asin acos atan2 smoothstep distance normalize cross reflect refract
+    ifgreater ifgreatereq ifequal select""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
@@ -585,6 +597,8 @@ PORTS_DRAWN = {
     "cos": ("x",), "tan": ("x",), "asin": ("x",), "acos": ("x",), "atan2": ("y", "x"),
     "smoothstep": ("edge0", "edge1", "x"), "distance": ("a", "b"), "normalize": ("x",),
     "cross": ("a", "b"), "reflect": ("i", "n"), "refract": ("i", "n", "eta"),
+    **dict.fromkeys(("ifgreater", "ifgreatereq", "ifequal"), ("value1", "value2", "in1", "in2")),
+    "select": ("mask", "a", "b"),
 }  # fmt: skip
 BLENDS_DRAWN = ("opaque", "masked", "translucent")
 SHADING_FIELDS = {

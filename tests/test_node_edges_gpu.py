@@ -145,6 +145,28 @@ EDGES: list[tuple[str, tuple[float, ...], float]] = [
     ("smoothstep", (0.0, 1.0, math.inf), 1.0),
     ("smoothstep", (0.0, 1.0, -math.inf), 0.0),
     ("smoothstep", (0.0, math.inf, 5.0), 0.0),
+    ("ifgreater", (1.0, 0.0, 2.0, 3.0), 2.0),
+    ("ifgreater", (0.0, 0.0, 2.0, 3.0), 3.0),  # not greater: in2
+    ("ifgreater", (math.nan, 0.0, 2.0, 3.0), 3.0),  # a comparison with NaN is false
+    ("ifgreater", (1.0, 0.0, 2.0, math.inf), 2.0),  # the branch not picked: never a blend
+    ("ifgreater", (-0.0, 0.0, 2.0, 3.0), 3.0),
+    ("ifgreater", (math.inf, 3e38, -math.inf, 3.0), -math.inf),
+    ("ifgreater", (0.0, math.nan, 2.0, 3.0), 3.0),
+    ("ifgreatereq", (0.0, 0.0, 2.0, 3.0), 2.0),  # equal: in1
+    ("ifgreatereq", (-0.0, 0.0, 2.0, 3.0), 2.0),
+    ("ifgreatereq", (-1.0, 0.0, 2.0, 3.0), 3.0),
+    ("ifgreatereq", (math.nan, math.nan, 2.0, 3.0), 3.0),
+    ("ifgreatereq", (-math.inf, 3e38, math.nan, 1e30), 1e30),
+    ("ifequal", (0.0, -0.0, 2.0, 3.0), 2.0),  # 0 equals -0
+    ("ifequal", (1.0, 1.0000001, 2.0, 3.0), 3.0),
+    ("ifequal", (math.nan, math.nan, 2.0, 3.0), 3.0),  # NaN equals nothing
+    ("ifequal", (math.inf, math.inf, 2.0, math.nan), 2.0),
+    ("select", (1.0, 2.0, 3.0), 2.0),
+    ("select", (0.5, 2.0, 3.0), 3.0),  # exactly one half: b
+    ("select", (0.50000006, 2.0, 3.0), 2.0),
+    ("select", (math.nan, 2.0, 3.0), 3.0),  # the comparison is false
+    ("select", (1.0, -5.0, math.inf), -5.0),  # lerp(-5, inf, 0) would be NaN
+    ("select", (-math.inf, math.inf, -3e38), -3e38),
 ]
 
 
@@ -156,8 +178,8 @@ EDGE_TOLERANCE |= dict.fromkeys(("asin", "acos", "atan2"), 2.0**-11)
 
 def _node_material(node: str, type_name: str) -> str:
     arity = len(BY_NAME[node].ports)
-    params = "\n".join(f"    param {p}: {type_name}" for p in "abc"[:arity])
-    call = f"{node}({', '.join('abc'[:arity])})"
+    params = "\n".join(f"    param {p}: {type_name}" for p in "abcd"[:arity])
+    call = f"{node}({', '.join('abcd'[:arity])})"
     return f"material Edge {{\n{params}\n    v = {call}\n    output {{ color = 1 }}\n}}\n"
 
 
@@ -187,12 +209,12 @@ def test_edges_on_gpu_and_reference(node: str, gl: Any) -> None:
         chunk = cases[start : start + 4]
         columns = list(zip(*[args for args, _ in chunk], strict=True))
         uniforms = {
-            p: tuple(col) + (0.0,) * (4 - len(col)) for p, col in zip("abc", columns, strict=False)
+            p: tuple(col) + (0.0,) * (4 - len(col)) for p, col in zip("abcd", columns, strict=False)
         }
         lanes = render(gl, vector, uniforms)[0, 0]
         for lane, (args, want) in enumerate(chunk):
             reference = apply_reference(node, args)
-            single = render(gl, scalar, dict(zip("abc", args, strict=False)))[0, 0, 0]
+            single = render(gl, scalar, dict(zip("abcd", args, strict=False)))[0, 0, 0]
             for got in (float(lanes[lane]), float(single), reference):
                 assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
 

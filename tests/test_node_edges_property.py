@@ -189,6 +189,10 @@ TOLERANCES: dict[str, Tolerance] = {
         "0 ulp", _INTEGRAL + "; halfway cases to even on every target and in numpy", _exact
     ),
     "step": Tolerance("0 ulp", "a comparison giving 0 or 1: exact", _exact),
+    **{
+        name: Tolerance("0 ulp", "a comparison picking one of its inputs: exact", _exact)
+        for name in ("ifgreater", "ifgreatereq", "ifequal", "select")
+    },
     "exp": Tolerance(
         "(3 + 2|x|) ulp",
         "GLSL's bound for exp and exp2; a GPU computes exp as exp2(x * log2(e)), whose "
@@ -365,8 +369,19 @@ TERNARY_SPECIALS: tuple[float, ...] = (
 )
 
 
+# For the conditionals' four ports: equal values of both signs, a subnormal that
+# a GPU may flush to one of them, extremes and ordinary values (8^4 cases).
+FOUR_SPECIALS: tuple[float, ...] = (0.0, -0.0, 1e-40, -3e38, FLOAT32_MAX, 1.0, 0.5, -2.0)
+
+
 def _specials(node: str) -> tuple[float, ...]:
     return SPECIALS + EXTRAS.get(node, ())
+
+
+def grid_specials(node: str) -> tuple[float, ...]:
+    """The values of the grid test, fewer the more ports the node has."""
+    arity = _arity(node)
+    return _specials(node) if arity < 3 else TERNARY_SPECIALS if arity < 4 else FOUR_SPECIALS
 
 
 def values(node: str) -> st.SearchStrategy[float]:
@@ -398,7 +413,7 @@ def batches(node: str) -> st.SearchStrategy[list[Case]]:
 
 
 def _node_material(node: str) -> str:
-    names = "abc"[: _arity(node)]
+    names = "abcd"[: _arity(node)]
     params = "\n".join(f"    param {p}: vec4" for p in names)
     call = f"{node}({', '.join(names)})"
     return f"material Edge {{\n{params}\n    v = {call}\n    output {{ color = 1 }}\n}}\n"
@@ -417,7 +432,7 @@ class Lanes:
         tool = shutil.which("glslangValidator")
         assert tool, "glslangValidator is missing: run scripts/setup.sh"
         assert glslang_errors(tool, shaders.fragment, shaders.vertex) == ""
-        self.ctx, self.params = ctx, "abc"[: _arity(node)]
+        self.ctx, self.params = ctx, "abcd"[: _arity(node)]
         self.program = ctx.program(vertex_shader=shaders.vertex, fragment_shader=shaders.fragment)
         self.buffers, content = [], []
         for name, _ in shaders.interface.attributes:
@@ -600,7 +615,7 @@ REGRESSION = settings(SETTINGS, max_examples=10, phases=[Phase.explicit, Phase.g
 def test_every_pure_node_has_a_tolerance() -> None:
     listed = "add subtract multiply divide negate power sqrt log min max sign abs fract mod "
     listed += "clamp lerp floor ceil trunc round step exp exp2 log2 sin cos tan asin acos atan2"
-    listed += " smoothstep"
+    listed += " smoothstep ifgreater ifgreatereq ifequal select"
     assert set(TOLERANCES) == set(PURE) == set(listed.split())
 
 
@@ -616,9 +631,7 @@ def test_node_matches_reference_at_the_edges(
 @pytest.mark.parametrize("node", PURE)
 def test_node_on_the_grid_of_specials(node: str, lanes: Callable[[str], Lanes]) -> None:
     """Every combination of the special values (a smaller set for clamp and lerp)."""
-    arity = _arity(node)
-    specials = _specials(node) if arity < 3 else TERNARY_SPECIALS
-    grid = list(itertools.product(specials, repeat=arity))
+    grid = list(itertools.product(grid_specials(node), repeat=_arity(node)))
     check(lanes, node, grid)
 
 

@@ -362,6 +362,10 @@ ORDINARY_CASES = [
     ("cross", (2.0, 3.0), 0.0),  # floats splat: parallel vectors
     ("reflect", (-2.0, 1.0), 2.0),
     ("refract", (-1.0, 1.0, 0.5), -1.0),
+    ("ifgreater", (2.0, 1.0, 5.0, 7.0), 5.0),
+    ("ifgreatereq", (1.0, 2.0, 5.0, 7.0), 7.0),
+    ("ifequal", (3.0, 3.0, 5.0, 7.0), 5.0),
+    ("select", (0.75, 5.0, 7.0), 5.0),
 ]
 
 
@@ -452,6 +456,15 @@ EDGE_CASES = [
     ("normalize", (1e-30,), 1.0),
     ("refract", (0.5, 1.0, 2.0), 0.0),  # k < 0: the zero vector
     ("refract", (0.5, 1.0, 0.0), -1.0),  # eta = 0: -n
+    ("ifgreater", (np.nan, 0.0, 5.0, 7.0), 7.0),  # a comparison with NaN is false
+    ("ifgreater", (1.0, 0.0, 5.0, np.inf), 5.0),  # the branch not picked never reaches it
+    ("ifgreatereq", (1.0, 1.0, 5.0, 7.0), 5.0),
+    ("ifgreatereq", (0.0, np.nan, 5.0, 7.0), 7.0),
+    ("ifequal", (0.0, -0.0, 5.0, 7.0), 5.0),  # 0 equals -0
+    ("ifequal", (np.nan, np.nan, 5.0, 7.0), 7.0),  # NaN equals nothing
+    ("select", (0.5, 5.0, 7.0), 7.0),  # exactly one half: b
+    ("select", (np.nan, 5.0, 7.0), 7.0),
+    ("select", (1.0, 5.0, np.inf), 5.0),  # lerp(5, inf, 0) would be NaN
 ]
 
 

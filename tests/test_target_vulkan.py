@@ -44,11 +44,10 @@ from test_node_edges_gpu import (
     _node_material,
     apply_reference,
 )
-from test_node_edges_property import PURE, TERNARY_SPECIALS, failures
+from test_node_edges_property import PURE, failures, grid_specials
 from test_node_edges_property import _arity as property_arity
 from test_node_edges_property import _as_float32 as as_float32
 from test_node_edges_property import _node_material as property_material
-from test_node_edges_property import _specials as property_specials
 from test_node_edges_reduction import (
     REDUCTION_EDGES,
     Lane,
@@ -481,11 +480,11 @@ def test_edges_on_vulkan(node: str, vulkan: Any) -> None:
         chunk = cases[start : start + 4]
         columns = list(zip(*[args for args, _ in chunk], strict=True))
         lanes_in = {
-            p: tuple(c) + (0.0,) * (4 - len(c)) for p, c in zip("abc", columns, strict=False)
+            p: tuple(c) + (0.0,) * (4 - len(c)) for p, c in zip("abcd", columns, strict=False)
         }
         lanes = run_fragments_vulkan(vector, one, Scene(params=lanes_in))[0][0]
         for lane, (args, want) in enumerate(chunk):
-            single_in = {p: (a,) for p, a in zip("abc", args, strict=False)}
+            single_in = {p: (a,) for p, a in zip("abcd", args, strict=False)}
             single = run_fragments_vulkan(scalar, one, Scene(params=single_in))[0][0, 0]
             for got in (float(lanes[lane]), float(single), apply_reference(node, args)):
                 assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
@@ -696,7 +695,7 @@ class VulkanLanes:
         assert typed is not None
         shaders = preview_shaders(typed, "v", analysis.source, "vulkan")
         assert shaders is not None
-        self.shaders, self.params = shaders, "abc"[: property_arity(node)]
+        self.shaders, self.params = shaders, "abcd"[: property_arity(node)]
         self.fragment = compile_spirv(shaders.fragment, "fragment")
         self.vertex = compile_spirv(_harness_vertex(shaders), "vertex")
         blocks = uniform_blocks(shaders.interface)
@@ -734,7 +733,7 @@ def test_node_on_the_grid_of_specials(node: str, vulkan: Any) -> None:
     """Every combination of the special values, with test_node_edges_property's verdict
     (its tolerances, flushed subnormals, overflow)."""
     arity = property_arity(node)
-    specials = property_specials(node) if arity < 3 else TERNARY_SPECIALS
+    specials = grid_specials(node)
     cases = [as_float32(c) for c in itertools.product(specials, repeat=arity)]
     problems = failures(node, cases, VulkanLanes(node)(cases))
     assert not problems, f"{len(problems)} of {len(cases)} cases of {node}:\n" + "\n".join(

@@ -132,6 +132,10 @@ NAMES: tuple[Name, ...] = (
     _same("crossproduct", "cross", "in1", "a", "in2", "b"),
     _same("reflect", "reflect", "in", "i", "normal", "n"),
     _same("refract", "refract", "in", "i", "normal", "n", "ior", "eta"),
+    # conditional: ifgreater, ifgreatereq and ifequal pair with matc's by name (the
+    # same ports), not listed here because export would write value1 and value2 at
+    # the node's type, where MaterialX's are floats (a vector condition, component
+    # by component, has no one-node form). matc's select is ifgreater(mask, 0.5, a, b).
     # procedural
     Name("constant", ports=(("value", ""),), construct=Construct.LITERAL),
     # std/pattern.mat by name; staggered a float port there, as range's doclamp

@@ -17,6 +17,7 @@ from enum import Enum
 from functools import cached_property
 
 import numpy as np
+import numpy.typing as npt
 
 from matc.ir import kinds
 from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, promote_array, type_name
@@ -107,8 +108,11 @@ class Decision:
     """A node's value decided by constant arguments whatever the others are: the
     folder folds it, and the other inputs are left out."""
 
-    value: FloatArray
+    value: FloatArray | None  # None: the value is argument `chosen`'s, not a constant
     by: tuple[int, ...] = ()  # the positions whose constant absorbs the rest (the 0 of x * 0)
+    # the position of the argument the node's value is (promoted to its width):
+    # a conditional whose constant condition picks a branch; the folder forwards it
+    chosen: int | None = None
 
 
 # (the node's width, each argument's constant value or None) -> the decision, if any
@@ -149,6 +153,51 @@ def _decide_clamp(width: int, args: Sequence[FloatArray | None]) -> Decision | N
     return Decision(hi) if bool((lo >= hi).all()) else None
 
 
+Compare = Callable[..., npt.NDArray[np.bool_]]  # the condition's arguments -> where it holds
+
+# select's mask picks its first branch where it is above one half.
+SELECT_THRESHOLD = 0.5
+
+
+def _above_half(mask: FloatArray) -> npt.NDArray[np.bool_]:
+    return mask > SELECT_THRESHOLD
+
+
+def _decide_pick(compare: Compare, condition: int) -> Decide:
+    """A conditional's rule: where its first `condition` arguments are constants
+    and `compare` of them comes out the same in every component, the node is
+    the branch that picks (the next argument where it holds, else the one
+    after), a constant where that branch is one: the folder forwards it."""
+
+    def decide(width: int, args: Sequence[FloatArray | None]) -> Decision | None:
+        known = [a for a in args[:condition] if a is not None]
+        if len(known) < condition:
+            return None
+        with np.errstate(invalid="ignore"):
+            holds = compare(*(promote_array(a, width) for a in known))
+        for outcome, branch in ((True, condition), (False, condition + 1)):
+            if bool((holds == outcome).all()):
+                value = args[branch]
+                constant = None if value is None else promote_array(value, width)
+                return Decision(constant, tuple(range(condition)), chosen=branch)
+        return None
+
+    return decide
+
+
+def _pick(compare: Compare, condition: int) -> Evaluate:
+    """The conditional's reference: the branch each component's comparison picks
+    (a selection: an infinite or NaN branch not picked never reaches the result)."""
+
+    def evaluate(*args: FloatArray) -> FloatArray:
+        with np.errstate(invalid="ignore"):
+            holds = compare(*args[:condition])
+        result: FloatArray = np.where(holds, args[condition], args[condition + 1])
+        return result
+
+    return evaluate
+
+
 @dataclass(frozen=True)
 class NodeDef:
     name: str
@@ -162,6 +211,9 @@ class NodeDef:
     callable: bool = True  # False for nodes only literals and names create
     arity_variadic: bool = False  # vec2/vec3/vec4 constructors
     decide: Decide | None = None  # constants that decide the value alone
+    # the decide rule may make the node one of its arguments (a conditional's
+    # branch, Decision.chosen), which the folder forwards
+    chooses: bool = False
     examples: tuple[str, ...] = field(default_factory=tuple)
 
     @property
@@ -637,6 +689,69 @@ NODES: tuple[NodeDef, ...] = (
         "float64.",
         _refract,
         shape=VECTOR,
+    ),
+    *(
+        _math(
+            name,
+            (
+                Port("value1", doc="the value compared"),
+                Port("value2", doc="what it is compared with"),
+                Port("in1", doc=f"the result where value1 {op} value2"),
+                Port("in2", doc="the result elsewhere"),
+            ),
+            f"in1 where value1 {op} value2, else in2 (MaterialX's {name}), component by "
+            "component. All four ports are generic: a float condition (MaterialX's value1 and "
+            "value2 are floats) picks whole vectors, a vector one picks each component, and "
+            "narrower arguments are promoted as everywhere.",
+            f"A selection, exact: the branch not picked never reaches the result, so an "
+            f"infinite or NaN branch is harmless where the other is picked (a blend would give "
+            f"NaN there). {nan} Where value1 and value2 are constants that pick the same branch "
+            f"in every component, the folder makes the node that branch and leaves the other "
+            f"out of the shader. A subnormal value1 or value2 may be read as 0 by a GPU, which "
+            f"can change the comparison.",
+            _pick(compare, 2),
+            decide=_decide_pick(compare, 2),
+            chooses=True,
+        )
+        for name, op, compare, nan in (
+            (
+                "ifgreater",
+                ">",
+                np.greater,
+                "Where value1 or value2 is NaN the comparison is false: in2.",
+            ),
+            (
+                "ifgreatereq",
+                ">=",
+                np.greater_equal,
+                "Where value1 or value2 is NaN the comparison is false: in2.",
+            ),
+            (
+                "ifequal",
+                "==",
+                np.equal,
+                "0 equals -0, and NaN equals nothing, itself included: in2.",
+            ),
+        )
+    ),
+    _math(
+        "select",
+        (
+            Port("mask", doc="picks a where above 0.5"),
+            Port("a", doc="the result where mask > 0.5"),
+            Port("b", doc="the result elsewhere"),
+        ),
+        "a where mask > 0.5, else b, component by component: a float mask picks whole "
+        "vectors, a vector mask each component (a 0/1 mask from step picks exactly).",
+        "A selection, exact, never a blend: the branch not picked never reaches the result, "
+        "so select(1, x, inf) = x where lerp(x, inf, 0) would be NaN. mask = 0.5 exactly "
+        "gives b, and so does a NaN mask (the comparison is false). Where mask is a constant "
+        "that picks the same branch in every component, the folder makes the node that "
+        "branch and leaves the other out of the shader. A subnormal mask is below 0.5 "
+        "either way.",
+        _pick(_above_half, 1),
+        decide=_decide_pick(_above_half, 1),
+        chooses=True,
     ),
     _math(
         "floor",

@@ -9,7 +9,13 @@ unfolded (GLSL has no literal for it; the GPU computes it as it would anyway).
 Params never fold: the host may set them. Besides, a constant that decides the
 result alone folds the node whatever its other argument (`x / 0`, `mod(x, 0)`,
 `power(x, 0)`, `x * 0`), as the node library defines them; drivers would fold
-these anyway and leave the other argument's inputs inactive.
+these anyway and leave the other argument's inputs inactive. A conditional whose
+constant condition picks the same branch in every component is that branch
+(promoted to its width), so the other branch is left out:
+
+Before:  %0 = const (1.0,) ; %1 = const (0.0,) ; %2 = param a ; %3 = param b
+         %4 = ifgreater (%0, %1, %2, %3)           output color = %4
+After:   %2 = param a                              output color = %2
 """
 
 from __future__ import annotations
@@ -17,7 +23,13 @@ from __future__ import annotations
 from dataclasses import replace
 
 from matc import ir
-from matc.evaluate import folded_values
+from matc.evaluate import decision, folded_values
+from matc.ir.nodes import NODES
+from matc.ir.types import FloatArray
+from matc.passes.promote import lower_promotes
+
+# The nodes whose constants may pick one of their other arguments (conditionals).
+_CHOOSERS = frozenset(n.name for n in NODES if n.chooses)
 
 
 def fold(material: ir.TypedMaterial) -> ir.TypedMaterial:
@@ -32,7 +44,19 @@ def fold(material: ir.TypedMaterial) -> ir.TypedMaterial:
             arg_spans=(),
         )
         if value is not None and node.op != ir.CONST
+        else _forwarded(node, values)
+        if node.op in _CHOOSERS
         else node
         for node, value in zip(material.ir.nodes, values, strict=True)
     )
-    return ir.TypedMaterial(replace(material.ir, nodes=nodes))
+    folded = ir.TypedMaterial(replace(material.ir, nodes=nodes))
+    # a forwarded node is a promote of its branch, lowered as a custom node's port
+    return lower_promotes(folded)
+
+
+def _forwarded(node: ir.Node, values: list[FloatArray | None]) -> ir.Node:
+    """The conditional as a promote of the branch its constant condition picks."""
+    found = decision(node, values)
+    if found is None or found.chosen is None:
+        return node
+    return replace(node, op=ir.PROMOTE, args=(node.args[found.chosen],), attr="", arg_spans=())

@@ -19,6 +19,7 @@ from matc.ir.nodes import (
     LERP_UP,
     MOD_HUGE_DIVISOR,
     MOD_QUOTIENT_LIMIT,
+    SELECT_THRESHOLD,
 )
 from matc.ir.types import FLOAT32_MIN_NORMAL, type_name
 
@@ -279,3 +280,31 @@ NORMALIZE = Helper(
     "x / length(x); 0 at 0, the infinite components' direction, no overflow in the squares",
     _normalize_body,
 )
+
+
+def _pick(node: str, params: tuple[str, ...], operator: str, function: str) -> Helper:
+    """A conditional: the branch after the compared parameters where the
+    comparison holds, else the last, component by component: a selection (the
+    branch not picked never reaches the result, where a blend would take NaN
+    from an infinite one; a NaN compared is false). select has one compared
+    parameter, its mask, compared with 0.5 (matc.ir.nodes.SELECT_THRESHOLD)."""
+    *compared, true, false = params
+    half = glsl_float(SELECT_THRESHOLD)
+
+    def body(w: int) -> str:
+        right = (
+            compared[1] if len(compared) > 1 else (half if w == 1 else f"{type_name(w)}({half})")
+        )
+        if w == 1:
+            return f"return {compared[0]} {operator} {right} ? {true} : {false};"
+        return f"return mix({false}, {true}, {function}({compared[0]}, {right}));"
+
+    condition = f"{compared[0]} {operator} {compared[1] if len(compared) > 1 else half}"
+    return Helper(f"matc_{node}", params, f"{true} where {condition}, else {false}", body)
+
+
+_COMPARED = ("value1", "value2", "in1", "in2")
+IFGREATER = _pick("ifgreater", _COMPARED, ">", "greaterThan")
+IFGREATEREQ = _pick("ifgreatereq", _COMPARED, ">=", "greaterThanEqual")
+IFEQUAL = _pick("ifequal", _COMPARED, "==", "equal")
+SELECT = _pick("select", ("mask", "a", "b"), ">", "greaterThan")

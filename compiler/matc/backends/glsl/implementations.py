@@ -81,6 +81,11 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "length": _guarded(helpers.LENGTH),  # GLSL's length overflows where the squares do
     "distance": _guarded(helpers.DISTANCE),  # matc_length of a - b
     "normalize": _guarded(helpers.NORMALIZE),  # GLSL's is undefined at 0, overflows in the squares
+    # selections, not blends: the branch not picked never reaches the result
+    "ifgreater": _guarded(helpers.IFGREATER),
+    "ifgreatereq": _guarded(helpers.IFGREATEREQ),
+    "ifequal": _guarded(helpers.IFEQUAL),
+    "select": _guarded(helpers.SELECT),
     "cross": _call2("cross"),  # IEEE, as the node
     # GLSL's formulas are the nodes'. Of floats, the x of the vec2s (x, 0): the
     # same formula, and SPIR-V that naga accepts (it refuses a scalar Reflect)

@@ -24,6 +24,7 @@ from matc.ir.nodes import (
     LERP_UP,
     MOD_HUGE_DIVISOR,
     MOD_QUOTIENT_LIMIT,
+    SELECT_THRESHOLD,
 )
 from matc.ir.types import FLOAT32_MIN_NORMAL
 
@@ -302,3 +303,25 @@ NORMALIZE = Helper(
     "x / length(x); 0 at 0, the infinite components' direction, no overflow in the squares",
     _normalize_body,
 )
+
+
+def _pick(node: str, params: tuple[str, ...], operator: str) -> Helper:
+    """As the GLSL helper: the branch after the compared parameters where the
+    comparison holds, else the last, component by component (a selection);
+    select's one compared parameter, its mask, against 0.5."""
+    *compared, true, false = params
+    half = hlsl_float(SELECT_THRESHOLD)
+
+    def body(w: int) -> str:
+        right = compared[1] if len(compared) > 1 else splat(w, half)
+        return f"return ({compared[0]} {operator} {right}) ? {true} : {false};"
+
+    condition = f"{compared[0]} {operator} {compared[1] if len(compared) > 1 else half}"
+    return Helper(f"matc_{node}", params, f"{true} where {condition}, else {false}", body)
+
+
+_COMPARED = ("value1", "value2", "in1", "in2")
+IFGREATER = _pick("ifgreater", _COMPARED, ">")
+IFGREATEREQ = _pick("ifgreatereq", _COMPARED, ">=")
+IFEQUAL = _pick("ifequal", _COMPARED, "==")
+SELECT = _pick("select", ("mask", "a", "b"), ">")

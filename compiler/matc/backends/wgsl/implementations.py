@@ -81,6 +81,11 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "length": _guarded(helpers.LENGTH),  # the built-in overflows where the squares do
     "distance": _guarded(helpers.DISTANCE),  # matc_length of a - b
     "normalize": _guarded(helpers.NORMALIZE),  # the built-in is undefined at 0, overflows
+    # selections, not blends: the branch not picked never reaches the result
+    "ifgreater": _guarded(helpers.IFGREATER),
+    "ifgreatereq": _guarded(helpers.IFGREATEREQ),
+    "ifequal": _guarded(helpers.IFEQUAL),
+    "select": _guarded(helpers.SELECT),
     "cross": _call2("cross"),  # IEEE, as the node (always of vec3s)
     # GLSL's formulas; the built-ins take vectors only: of floats, the x of the
     # vec2s (x, 0), which is the same formula
