@@ -146,3 +146,12 @@ def test_a_png_with_other_chunks_goes_to_pillow(tmp_path: Path) -> None:
     path = tmp_path / "i.png"
     path.write_bytes(_png(tmp_path, "RGB", pnginfo=info))
     assert not probe._plain_png(str(path)) and probe.probe(str(path)) is None
+
+
+def test_the_float32_limits_are_numpys() -> None:
+    import numpy as np
+
+    from matc.ir import types
+
+    assert float(np.finfo(np.float32).max) == types.FLOAT32_MAX
+    assert float(np.finfo(np.float32).tiny) == types.FLOAT32_MIN_NORMAL

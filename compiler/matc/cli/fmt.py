@@ -10,7 +10,6 @@ from matc.cli.common import Report, print_reports, unwritable
 from matc.cli.outputs import write_all
 from matc.driver import load
 from matc.syntax.parser import parse
-from matc.syntax.printer import format_file
 
 
 def add_parser(commands: Any) -> None:
@@ -33,6 +32,8 @@ def cmd_fmt(args: argparse.Namespace) -> int:
         if parsed.diagnostics:
             reports.append(Report(source, parsed.diagnostics))
             continue
+        from matc.syntax.printer import format_file  # only fmt prints .mat text
+
         try:
             formatted = format_file(parsed.tree, source.text)
         except RecursionError:  # the printer recurses on expression depth

@@ -9,10 +9,17 @@ same padding (pad_value) in its own syntax.
 
 from __future__ import annotations
 
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING, Any
 
-FloatArray = npt.NDArray[np.float64]
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
+
+    FloatArray = npt.NDArray[np.float64]
+else:
+    # The types need no numpy: it is imported where values are computed, so a
+    # module that only names the type (the checker, the passes) loads none.
+    FloatArray = Any
 
 TYPE_NAMES = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
 WIDTHS = {name: width for width, name in TYPE_NAMES.items()}
@@ -47,6 +54,8 @@ def pad_value(width_from: int, index: int) -> float:
 
 def promote_array(value: FloatArray, to_width: int) -> FloatArray:
     """Promote an array whose last axis is the component axis."""
+    import numpy as np
+
     width = value.shape[-1]
     if width == to_width:
         return value
@@ -56,8 +65,9 @@ def promote_array(value: FloatArray, to_width: int) -> FloatArray:
     return np.concatenate([value, *pads], axis=-1)
 
 
-FLOAT32_MAX = float(np.finfo(np.float32).max)
-FLOAT32_MIN_NORMAL = float(np.finfo(np.float32).tiny)
+# numpy's finfo(float32).max and .tiny, exactly (tests/test_cold_start.py).
+FLOAT32_MAX = float.fromhex("0x1.fffffep+127")
+FLOAT32_MIN_NORMAL = float.fromhex("0x1p-126")
 
 
 # Halfway between the largest float32 and 2**128: the least magnitude that rounds
