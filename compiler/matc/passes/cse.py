@@ -22,7 +22,7 @@ def cse(material: ir.TypedMaterial) -> ir.TypedMaterial:
     remap: list[int] = []
     kept: list[ir.Node] = []
     for node in nodes:
-        args = tuple(remap[a] for a in node.args)
+        args = tuple([remap[a] for a in node.args])  # (a list: faster than a generator)
         # Params are distinct by name; everything else by what it computes.
         key = (
             node.op,

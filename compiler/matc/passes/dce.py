@@ -16,9 +16,9 @@ from __future__ import annotations
 from dataclasses import replace
 
 from matc import ir
-from matc.evaluate import decided, folded_values
+from matc.evaluate import folded_values
 from matc.ir.types import FloatArray, all_fit_float32
-from matc.liveness import lighting_adds_nothing, unneeded_fields
+from matc.liveness import decided_value, lighting_adds_nothing, unneeded_fields
 from matc.passes.cse import renumbered
 
 
@@ -38,18 +38,12 @@ def dce(material: ir.TypedMaterial) -> ir.TypedMaterial:
     for node, alive in zip(lean.nodes, live, strict=True):
         remap.append(len(kept) if alive else -1)
         if alive:
-            kept.append(ir.with_args(node, tuple(remap[a] for a in node.args)))
+            kept.append(ir.with_args(node, tuple([remap[a] for a in node.args])))  # (see cse)
     return ir.TypedMaterial(renumbered(lean, tuple(kept), remap))
 
 
 def _decided_constant(index: int, node: ir.Node, values: list[FloatArray | None]) -> ir.Node:
-    if node.op == ir.CONST:
-        return node
-    # Where an argument is not constant, folded_values already applied the node's
-    # decide rule: its value is the decision (a second decide per node was 40 ms
-    # of a 10,000-node chain's 500).
-    partial = any(values[a] is None for a in node.args)
-    value = values[index] if partial else decided(node, values)
+    value = decided_value(index, node, values) if node.op != ir.CONST else None
     if value is None or not all_fit_float32(value):
         return node
     return replace(
