@@ -30,8 +30,15 @@ from matc.cli import main
 status = main(sys.argv[1:])
 print(json.dumps([status, sorted(sys.modules)]))
 """
-# What `matc check` needs of a compile is its analysis: no optimiser, no backend.
-NOT_FOR_CHECK = ("matc.passes", "matc.backends.glsl", "matc.backends.wgsl", "matc.backends.hlsl")
+# What `matc check` needs of a compile is its analysis: no optimiser, no
+# backend, and it writes nothing (tempfile, with shutil, is for writing).
+NOT_FOR_CHECK = (
+    "matc.passes",
+    "matc.backends.glsl",
+    "matc.backends.wgsl",
+    "matc.backends.hlsl",
+    "tempfile",
+)
 
 
 def _modules(args: list[str], cwd: Path) -> set[str]:

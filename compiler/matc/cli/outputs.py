@@ -14,7 +14,6 @@ import contextlib
 import errno
 import os
 import stat
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -98,6 +97,8 @@ def _check_target(path: str) -> None:
 
 
 def _stage(path: str, data: str | bytes) -> str:
+    import tempfile  # (with shutil) only for a command that writes: not for check
+
     folder = os.path.dirname(path) or "."
     try:
         handle, temporary = tempfile.mkstemp(dir=folder, prefix=".matc-", suffix=".tmp")
