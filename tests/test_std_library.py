@@ -458,6 +458,13 @@ def _rotate2d(v: np.ndarray, degrees: np.ndarray) -> np.ndarray:
     return np.array([np.cos(a) * v[0] + np.sin(a) * v[1], -np.sin(a) * v[0] + np.cos(a) * v[1]])
 
 
+def _rotate3d(v: np.ndarray, degrees: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """mx_rotate_vector3 (Rodrigues' formula, cross(in, axis)), the axis normalised."""
+    a, n = np.radians(degrees[0]), _normalize(axis)
+    turned: np.ndarray = v * np.cos(a) + np.cross(v, n) * np.sin(a) + n * (n @ v) * (1 - np.cos(a))
+    return turned
+
+
 def _place2d(
     uv: Any, pivot: Any, scale: Any, rotate: Any, offset: Any, order: np.ndarray
 ) -> np.ndarray:
@@ -979,6 +986,25 @@ VALUES: list[Values] = [
         tuple((uv, (3.0, 3.0), (0.1, 0.0), 0.7, s) for uv in UVS for s in (0.0, 1.0)),
         _tiled(_hexagon, 0.866025),
     ),
+    Values(
+        "safepower",
+        1,
+        tuple(
+            (x, y)
+            for x in (0.5, -0.5, 2.0, -8.0, 0.0, -0.0)
+            for y in (2.0, 0.5, 1.0 / 3, 0.0, -1.0)
+        )
+        + ((-BIG, 2.0),),  # past the range: -inf on both sides
+        lambda x, y: np.sign(x) * _power(np.abs(x), y),
+        1e-5,  # power's exp2(y log2 x)
+    ),
+    Values(
+        "safepower",
+        3,
+        (((-0.25, 0.25, 3.0), (2.0, 0.5, -2.0)), ((-1.0, 0.0, 1.0), 0.0)),
+        lambda x, y: np.sign(x) * _power(np.abs(x), y),
+        1e-5,
+    ),
     # MaterialX's rotate2d and place2d (std/transform.mat)
     Values(
         "rotate2d",
@@ -987,6 +1013,19 @@ VALUES: list[Values] = [
         _rotate2d,
         1e-4,
     ),  # sin and cos, as hue_shift
+    Values(
+        "rotate3d",
+        1,
+        tuple(
+            (v, d, axis)
+            for v in ((1.0, 0.0, 0.0), (0.3, -0.7, 0.2))
+            for d in (0.0, 90.0, -30.0, 200.0)
+            for axis in ((0.0, 1.0, 0.0), (0.0, 0.0, 2.0), (1.0, 1.0, 1.0))
+        )
+        + (((0.3, -0.7, 0.2), 45.0, (0.0, 0.0, 0.0)),),  # a zero axis: in * cos a
+        _rotate3d,
+        1e-4,  # sin and cos
+    ),
     Values(
         "place2d",
         1,

@@ -216,7 +216,6 @@ NOT_BY_POSITION: dict[str, str] = {
     "saturate": "MaterialX's saturate is a colour saturation (std saturation), not clamp(x, 0, 1)",
     "luminance": "std luminance has Rec. 709 weights; MaterialX's takes lumacoeffs "
     "(ACEScg's by default) and gives a colour",
-    "rotate3d": "MaterialX's angle is in degrees",
     "dot": "MaterialX's dot passes its input through (a graph's organisation), "
     "not the dot product (its dotproduct)",
 }
