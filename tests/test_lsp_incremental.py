@@ -92,8 +92,9 @@ async def test_hover_and_completion_do_not_wait_for_a_running_analysis(
     hover = await client.text_document_hover_async(
         types.HoverParams(text_document=doc, position=at)
     )
+    typing = position(edited, edited.index("b5000 = b4999") + len("b5000 = b499"))
     completion = await client.text_document_completion_async(
-        types.CompletionParams(text_document=doc, position=at)
+        types.CompletionParams(text_document=doc, position=typing)
     )
     answered = time.perf_counter()
     finished = await _published(client, uri, 2)
@@ -105,7 +106,9 @@ async def test_hover_and_completion_do_not_wait_for_a_running_analysis(
         end=types.Position(line=at.line, character=9),
     )
     assert isinstance(completion, types.CompletionList)
-    assert {"b4999", "spare", "lerp"} <= {item.label for item in completion.items}
+    labels = {item.label for item in completion.items}
+    assert {"b499", "b4999", "lerp"} <= labels and "spare" not in labels  # the names typed
+    assert completion.is_incomplete  # 10,000 names: the editor asks again as the word grows
 
 
 async def test_only_the_newest_version_is_published_in_order(client: LanguageClient) -> None:

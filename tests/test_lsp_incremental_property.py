@@ -13,6 +13,7 @@ from conftest import EXAMPLES
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lsp_text import position
+from lsprotocol import types
 
 from matc.syntax.source import Source
 from matc_lsp import features
@@ -183,3 +184,38 @@ def test_the_edit_is_the_one_region_that_differs() -> None:
     move = Edit(2, 4, 7)  # "cd" became five characters
     assert (move.start_to_new(1), move.start_to_new(4), move.end_to_new(2)) == (1, 7, 2)
     assert (move.to_old(1), move.to_old(3), move.to_old(7), move.to_old(8)) == (1, None, None, 5)
+
+
+@given(st.text(alphabet="output{} \n\tx", max_size=40))
+def test_inside_output_is_the_pattern_it_replaces(before: str) -> None:
+    """features._inside_output looks back from the cursor; the regex searched all."""
+    pattern = re.compile(r"output\s*\{[^}]*$")
+    assert features._inside_output(before) == bool(pattern.search(before))
+
+
+@given(st.text(alphabet="shadingblendparm: {\n\r\tx1", max_size=40))
+def test_the_last_line_is_all_the_setting_patterns_read(before: str) -> None:
+    from matc_lsp import keywords
+
+    for pattern in (keywords._SETTING, keywords._PARAM_TYPE, keywords._STATEMENT_START):
+        whole, line = pattern.search(before), pattern.search(keywords.last_line(before))
+        assert bool(whole) == bool(line)
+        assert (whole.groups() if whole else None) == (line.groups() if line else None)
+
+
+def test_a_long_scope_lists_the_names_typed() -> None:
+    """Past MAX_NAMES names in scope, completion lists those beginning with the
+    word typed (at most MAX_NAMES) and says the list is incomplete."""
+    count = features.MAX_NAMES + 50
+    lines = [f"    n{i} = {i}" for i in range(count)] + ["    other = 1"]
+    text = "material A {\n" + "\n".join(lines) + "\n    output { color = n1 }\n}\n"
+    analysis = _fresh(text).analysis
+    at = position(text, text.index("color = n1") + len("color = n1"))
+    found = features.completion(analysis, at, URI)
+    names = [i.label for i in found.items if i.kind == types.CompletionItemKind.Variable]
+    assert found.is_incomplete and names == sorted(n for n in names if n.startswith("n1"))
+    assert len(names) == sum(1 for i in range(count) if str(i).startswith("1"))
+    short = _fresh(START).analysis
+    listed = features.completion(short, position(START, START.index("gloss }")), URI)
+    assert not listed.is_incomplete
+    assert {"wood", "red", "spare", "gloss", "tint"} <= {i.label for i in listed.items}

@@ -29,7 +29,7 @@ from matc.syntax.source import Source
 from matc_lsp import features
 from matc_lsp.heap import built_frozen
 from matc_lsp.imported import ProgramFiles, publishable
-from matc_lsp.incremental import Translation, same_meaning
+from matc_lsp.incremental import Edit, Translation, same_meaning
 
 T = TypeVar("T")
 
@@ -201,8 +201,21 @@ def view_of(done: Finished | None, source: Source) -> View:
     if base.source.text == source.text:
         return View(base, None, not done.stale)
     translation = Translation.between(base.source, source)
-    exact = not done.stale and same_meaning(base.source.text, source.text, translation.edit)
+    edit = translation.edit
+    exact = (
+        not done.stale
+        and not _in_node(base, edit)
+        and same_meaning(base.source.text, source.text, edit)
+    )
     return View(base, translation, exact)
+
+
+def _in_node(analysis: Analysis, edit: Edit) -> bool:
+    """Whether the edit touches a custom node's definition: hovers and completions
+    quote its ports and body as written, spaces and comments included."""
+    return any(
+        n.span.start <= edit.old_end and edit.start <= n.span.end for n in analysis.tree.nodes
+    )
 
 
 def diagnostics_of(done: Finished, view: View, uri: str) -> list[types.Diagnostic] | None:

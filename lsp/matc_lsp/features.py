@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+import heapq
 import os
-import re
 from collections.abc import Sequence
 
 from lsprotocol import types
@@ -169,7 +169,11 @@ def _binding_doc(analysis: Analysis, word: str, offset: int) -> str | None:
     return None
 
 
-_INSIDE_OUTPUT = re.compile(r"output\s*\{[^}]*$")
+# Past this many bindings and params in scope, completion lists only the names
+# that begin with the word typed, this many at most, and says the list is
+# incomplete (the editor asks again as the word grows): 10,000 items cost
+# ~80 ms to build, send and read, the user sees the first few.
+MAX_NAMES = 100
 # Typed to start or go on with a texture path; elsewhere they open no list.
 _PATH_TRIGGERS = ('"', "/")
 
@@ -189,7 +193,8 @@ def completion(
         # inside another string, or `/` typed in a comment or a division: nothing
         return types.CompletionList(is_incomplete=False, items=[])
     before = text[:offset]
-    word, _ = _word_at(text, offset)
+    word, word_span = _word_at(text, offset)
+    word_start = word_span.start
     if before[: len(before) - len(word)].endswith("."):
         items = [
             types.CompletionItem(label=c, kind=types.CompletionItemKind.Field)
@@ -200,7 +205,7 @@ def completion(
     settings = keywords.setting_values(before)
     if settings is not None:
         return types.CompletionList(is_incomplete=False, items=settings)
-    if _INSIDE_OUTPUT.search(before):
+    if _inside_output(before):
         fields = {f.name: f.doc for model in SHADING_MODELS.values() for f in model.fields}
         items = [
             types.CompletionItem(
@@ -232,14 +237,40 @@ def completion(
         for name, node in sorted(CALLABLE.items())
     ]
     items += custom_nodes.completion_items(analysis)
-    items += [
-        types.CompletionItem(label=name, kind=kind)
-        for name, kind in _names_in_scope(analysis, offset)
-    ]
-    return types.CompletionList(is_incomplete=False, items=items)
+    names_in_scope, complete = _names_typed(analysis, offset, text[word_start:offset])
+    items += [types.CompletionItem(label=name, kind=kind) for name, kind in names_in_scope]
+    return types.CompletionList(is_incomplete=not complete, items=items)
 
 
-def _names_in_scope(analysis: Analysis, offset: int) -> list[tuple[str, types.CompletionItemKind]]:
+def _inside_output(before: str) -> bool:
+    """Whether the cursor is inside an `output {` block: some `{` after the last
+    `}` has `output` and only whitespace before it (the regex
+    `output\\s*\\{[^}]*$`, looking back from the cursor instead of searching the
+    whole file)."""
+    close = before.rfind("}")
+    opening = len(before)
+    while (opening := before.rfind("{", close + 1, opening)) >= 0:
+        end = opening
+        while end > close + 1 and before[end - 1].isspace():
+            end -= 1
+        if end - len("output") > close and before.startswith("output", end - len("output")):
+            return True
+    return False
+
+
+def _names_typed(
+    analysis: Analysis, offset: int, typed: str
+) -> tuple[list[tuple[str, types.CompletionItemKind]], bool]:
+    """The names in scope to list, and whether that is all of them: past
+    MAX_NAMES, those beginning with the word typed (the first MAX_NAMES in order)."""
+    found = _scope(analysis, offset)
+    if len(found) <= MAX_NAMES:
+        return sorted(found.items()), True
+    first = heapq.nsmallest(MAX_NAMES, (n for n in found if n.startswith(typed)))
+    return [(n, found[n]) for n in first], False
+
+
+def _scope(analysis: Analysis, offset: int) -> dict[str, types.CompletionItemKind]:
     """The bindings and params of the material the cursor is in."""
     out: dict[str, types.CompletionItemKind] = {}
     for material in _material_at(analysis, offset):
@@ -247,7 +278,7 @@ def _names_in_scope(analysis: Analysis, offset: int) -> list[tuple[str, types.Co
             out[binding.name] = types.CompletionItemKind.Variable
         for param in material.params:
             out[param.name] = types.CompletionItemKind.Property
-    return sorted(out.items())
+    return out
 
 
 def format_edits(analysis: Analysis) -> list[types.TextEdit] | None:

@@ -62,19 +62,24 @@ class Edit:
 def edit_between(old: str, new: str) -> Edit:
     """The one region that differs: the longest common prefix, then suffix."""
     limit = min(len(old), len(new))
-    prefix = _common(limit, lambda k: old[:k] == new[:k])
-    rest = limit - prefix
-    suffix = _common(rest, lambda k: old[len(old) - k :] == new[len(new) - k :])
-    return Edit(prefix, len(old) - suffix, len(new) - suffix)
+    prefix = _common(limit, lambda a, b: old[a:b] == new[a:b])
+    n, m = len(old), len(new)
+    suffix = _common(limit - prefix, lambda a, b: old[n - b : n - a] == new[m - b : m - a])
+    return Edit(prefix, n - suffix, m - suffix)
 
 
-def _common(limit: int, agrees: Callable[[int], bool]) -> int:
-    """The largest k <= limit for which agrees(k) holds (it holds for all smaller k):
-    a binary search over slice comparisons, each one memcmp."""
-    low, high = 0, limit
+def _common(limit: int, same: Callable[[int, int], bool]) -> int:
+    """The largest k <= limit whose first k characters agree, `same(a, b)` saying
+    whether characters a to b do. Galloping, then a binary search, each probe
+    comparing only the characters not known to agree: the cost follows the
+    answer (one pass over it), not the text's length per step."""
+    low, step = 0, 64
+    while low + step <= limit and same(low, low + step):
+        low, step = low + step, step * 2
+    high = min(limit, low + step)
     while low < high:
         middle = (low + high + 1) // 2
-        if agrees(middle):
+        if same(low, middle):
             low = middle
         else:
             high = middle - 1
@@ -98,13 +103,16 @@ def same_meaning(old: str, new: str, edit: Edit) -> bool:
     before, after = old[first:last], new[first : last + edit.delta]
     if any(mark in text for text in (before, after) for mark in ("/*", "*/")):
         return False
-    return _meaning(lex(before)) == _meaning(lex(after))
+    old_lexed, new_lexed = lex(before), lex(after)
+    if old_lexed.bad or new_lexed.bad:  # characters no token matches: one error per run of them
+        return False
+    return _meaning(old_lexed) == _meaning(new_lexed)
 
 
 def _meaning(lexed: Lexed) -> tuple[object, ...]:
     tokens = tuple((kind, value) for kind, value, _, _ in lexed.tokens)
     docs = tuple(c.text for c in lexed.comments if c.text.startswith("///"))
-    return tokens, docs, bool(lexed.bad)
+    return tokens, docs
 
 
 @dataclass(frozen=True)
@@ -120,8 +128,14 @@ class Translation:
         return Translation(old, new, edit_between(old.text, new.text))
 
     def to_old(self, position: types.Position) -> types.Position | None:
-        offset = self.edit.to_old(offset_of(self.new, position))
-        return None if offset is None else lsp_position(self.old, offset)
+        """The base's position of a new one; None from the region to the end of
+        its last line (completion reads the line before the cursor: whether a
+        statement begins there, or a setting)."""
+        offset = offset_of(self.new, position)
+        if self.edit.start <= offset <= _line_bounds(self.new.text, offset, self.edit.new_end)[1]:
+            return None
+        old = self.edit.to_old(offset)
+        return None if old is None else lsp_position(self.old, old)
 
     def range_to_new(self, where: types.Range) -> types.Range:
         start = self.edit.start_to_new(offset_of(self.old, where.start))

@@ -83,9 +83,17 @@ def _value(label: str, detail: str, snippet: str | None = None) -> types.Complet
     )
 
 
+def last_line(before: str) -> str:
+    """The text before the cursor on its line: all that the patterns above can
+    match (each ends at the cursor and holds no line break; `^` stands for the
+    break), without searching a 10,000-line file from its start."""
+    return before[max(before.rfind("\n"), before.rfind("\r")) + 1 :]
+
+
 def setting_values(before: str) -> list[types.CompletionItem] | None:
     """After `shading ` / `blend ` / `param x: `: only the words that fit there."""
-    found = _SETTING.search(before)
+    line = last_line(before)
+    found = _SETTING.search(line)
     if found is not None and found.group(1) == "shading":
         return [
             _value(name, model.doc + (" (the default)" if name == DEFAULT_SHADING else ""))
@@ -98,7 +106,7 @@ def setting_values(before: str) -> list[types.CompletionItem] | None:
             snippet = f"{name}(${{1:{number_text(default)}}})" if cutoff else None
             items.append(_value(name, f"{detail}; a cutoff" if cutoff else detail, snippet))
         return items
-    typed = _PARAM_TYPE.search(before)
+    typed = _PARAM_TYPE.search(line)
     if typed is not None:
         return [
             types.CompletionItem(label=name, kind=types.CompletionItemKind.TypeParameter)
@@ -111,7 +119,7 @@ def statement_keywords(tree: ast.File, before: str, offset: int) -> list[types.C
     """Where a statement may begin: `material`, `node` and `import` outside every
     block, `shading`, `blend`, `param`, `output` inside a material and `return`
     inside a node."""
-    if not _STATEMENT_START.search(before) or call_at(before, len(before)) is not None:
+    if not _STATEMENT_START.search(last_line(before)) or call_at(before, len(before)) is not None:
         return []
     if any(m.span.start < offset <= m.span.end for m in tree.materials):
         return [_keyword_item(word) for word in _material_keywords()]

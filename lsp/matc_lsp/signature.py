@@ -22,7 +22,12 @@ _TOKENS = re.compile(
     r"//[^\r\n]*|/\*.*?(?:\*/|\Z)|\"[^\"\r\n]*(?:\"|(?=[\r\n])|\Z)|[A-Za-z_][A-Za-z0-9_]*|[(),:]|\S",
     re.DOTALL,
 )
-_MAX_SCAN = 20_000
+# How far back a call is looked for (~100 lines). A completion scans it three
+# times (strings, keywords, named arguments): at 20,000 characters that was
+# ~5 ms of a 10,000-node file's completion; a call written over more lines
+# than this gets no signature help.
+_MAX_SCAN = 4_000
+_NAME = re.compile(r"[A-Za-z_]\w*")
 
 
 class _Frame:
@@ -55,7 +60,7 @@ def call_at(
             previous, before_previous = "string", previous
             continue
         if token == "(":
-            is_name = bool(re.fullmatch(r"[A-Za-z_]\w*", previous))
+            is_name = bool(_NAME.fullmatch(previous))
             stack.append(_Frame(previous if is_name else None))
         elif token == ")":
             if stack:
