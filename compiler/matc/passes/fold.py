@@ -34,6 +34,7 @@ _CHOOSERS = frozenset(n.name for n in NODES if n.chooses)
 
 def fold(material: ir.TypedMaterial) -> ir.TypedMaterial:
     values = folded_values(material.ir.nodes)
+    forwarded: list[ir.Node] = []  # the conditionals made promotes of their branch
     nodes = tuple(
         replace(
             node,
@@ -44,19 +45,23 @@ def fold(material: ir.TypedMaterial) -> ir.TypedMaterial:
             arg_spans=(),
         )
         if value is not None and node.op != ir.CONST
-        else _forwarded(node, values)
+        else _forwarded(node, values, forwarded)
         if node.op in _CHOOSERS
         else node
         for node, value in zip(material.ir.nodes, values, strict=True)
     )
     folded = ir.TypedMaterial(replace(material.ir, nodes=nodes))
     # a forwarded node is a promote of its branch, lowered as a custom node's port
-    return lower_promotes(folded)
+    return lower_promotes(folded) if forwarded else folded
 
 
-def _forwarded(node: ir.Node, values: list[FloatArray | None]) -> ir.Node:
-    """The conditional as a promote of the branch its constant condition picks."""
+def _forwarded(node: ir.Node, values: list[FloatArray | None], made: list[ir.Node]) -> ir.Node:
+    """The conditional as a promote of the branch its constant condition picks
+    (appended to `made`)."""
     found = decision(node, values)
     if found is None or found.chosen is None:
         return node
-    return replace(node, op=ir.PROMOTE, args=(node.args[found.chosen],), attr="", arg_spans=())
+    made.append(
+        replace(node, op=ir.PROMOTE, args=(node.args[found.chosen],), attr="", arg_spans=())
+    )
+    return made[-1]
