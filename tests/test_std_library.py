@@ -465,6 +465,15 @@ def _rotate3d(v: np.ndarray, degrees: np.ndarray, axis: np.ndarray) -> np.ndarra
     return turned
 
 
+def _switch(*ports: np.ndarray) -> np.ndarray:
+    """NG_switch_float: ifgreater(k, which, in_k, the next) from in10 (else 0) down to in1."""
+    *values, which = ports
+    picked: np.ndarray = np.zeros_like(values[0])
+    for k in range(10, 0, -1):
+        picked = values[k - 1] if k > which[0] else picked
+    return picked
+
+
 def _place2d(
     uv: Any, pivot: Any, scale: Any, rotate: Any, offset: Any, order: np.ndarray
 ) -> np.ndarray:
@@ -1004,6 +1013,22 @@ VALUES: list[Values] = [
         (((-0.25, 0.25, 3.0), (2.0, 0.5, -2.0)), ((-1.0, 0.0, 1.0), 0.0)),
         lambda x, y: np.sign(x) * _power(np.abs(x), y),
         1e-5,
+    ),
+    Values(
+        "switch",
+        1,
+        tuple(
+            (*(float(k) for k in range(1, 11)), w)
+            for w in (0.0, 0.99, 1.0, 2.5, 9.0, 9.99, 10.0, 11.0, -3.0)
+        )
+        + ((1.0, BIG, TOP, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),),  # huge values not picked
+        _switch,
+    ),
+    Values(
+        "switch",
+        3,
+        tuple((*(((k, -k, 0.5 * k)) for k in range(1, 11)), w) for w in (0.5, 4.2, 12.0)),
+        _switch,
     ),
     # MaterialX's rotate2d and place2d (std/transform.mat)
     Values(
