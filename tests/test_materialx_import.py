@@ -155,6 +155,18 @@ def test_channels_combine_separate_extract_and_convert() -> None:
     np.testing.assert_allclose(_values(text), expected)
 
 
+def test_a_dot_passes_its_input_through() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    through = ng.addNode("dot", "through", "vector2")
+    through.setConnectedNode("in", uv)
+    ng.addOutput("out", "vector2").setConnectedNode(through)
+    text = _clean(_import(doc))
+    assert "through = uv" in text
+    np.testing.assert_allclose(_values(text), UV)
+
+
 def test_constants_of_every_type() -> None:
     doc = mx.createDocument()
     ng = _graph(doc)
@@ -299,43 +311,73 @@ def _constant_field(text: str, field: str) -> np.ndarray:
     return first
 
 
-def test_standard_surface_maps_onto_blinn_phong() -> None:
+def test_standard_surface_maps_onto_pbr() -> None:
     result = _shaded(
         "standard_surface",
         {"base": 0.5, "base_color": mx.Color3(1, 0.5, 0), "metalness": 0.25},
     )
     text = _clean(result)
-    assert "material M {" in text
-    np.testing.assert_allclose(_constant_field(text, "color"), [0.375, 0.1875, 0])
-    # specular: lerp(specular_color * specular * 0.04, base colour, metalness), both 1 by default
-    expected = 0.04 * 0.75 + np.array([0.5, 0.25, 0]) * 0.25
-    np.testing.assert_allclose(_constant_field(text, "specular"), expected)
-    # the default roughness 0.2: 2 / 0.2^4 - 2
-    np.testing.assert_allclose(_constant_field(text, "shininess"), [2 / 0.2**4 - 2])
+    assert "material M {" in text and "shading pbr" in text
+    np.testing.assert_allclose(_constant_field(text, "base_color"), [0.5, 0.25, 0])
+    np.testing.assert_allclose(_constant_field(text, "metallic"), [0.25])
+    # standard_surface's default specular_roughness, not pbr's 1
+    np.testing.assert_allclose(_constant_field(text, "roughness"), [0.2])
+    assert "ior =" not in text and "specular =" not in text  # MaterialX's defaults are pbr's
 
 
 def test_usd_preview_surface_maps_opacity_threshold_to_masked() -> None:
     result = _shaded(
         "UsdPreviewSurface",
-        {"diffuseColor": mx.Color3(0.2, 0.4, 0.6), "roughness": 1.0, "opacityThreshold": 0.3},
+        {"diffuseColor": mx.Color3(0.2, 0.4, 0.6), "roughness": 0.25, "opacityThreshold": 0.3},
     )
     text = _clean(result)
-    assert "blend masked(0.3)" in text
-    np.testing.assert_allclose(_constant_field(text, "color"), [0.2, 0.4, 0.6])
-    np.testing.assert_allclose(_constant_field(text, "shininess"), [0.0])
-    np.testing.assert_allclose(_constant_field(text, "alpha"), [1.0])
+    assert "blend masked(0.3)" in text and "shading pbr" in text
+    np.testing.assert_allclose(_constant_field(text, "base_color"), [0.2, 0.4, 0.6])
+    np.testing.assert_allclose(_constant_field(text, "roughness"), [0.25])
+    np.testing.assert_allclose(_constant_field(text, "metallic"), [0.0])  # USD's default
+    assert "alpha =" not in text  # opacity 1: pbr's default
 
 
 def test_gltf_pbr_alpha_mode_blend_is_translucent() -> None:
     result = _shaded(
         "gltf_pbr",
-        {"base_color": mx.Color3(1, 1, 1), "metallic": 1.0, "alpha": 0.5, "alpha_mode": 2},
+        {"base_color": mx.Color3(1, 0, 0), "metallic": 0.0, "alpha": 0.5, "alpha_mode": 2},
     )
     text = _clean(result)
     assert "blend translucent" in text
-    np.testing.assert_allclose(_constant_field(text, "color"), [0, 0, 0])
-    np.testing.assert_allclose(_constant_field(text, "specular"), [1, 1, 1])
+    np.testing.assert_allclose(_constant_field(text, "base_color"), [1, 0, 0])
+    np.testing.assert_allclose(_constant_field(text, "metallic"), [0])
     np.testing.assert_allclose(_constant_field(text, "alpha"), [0.5])
+    assert "roughness =" not in text  # glTF's default 1 is pbr's
+
+
+def test_gltf_pbr_alpha_mode_mask_is_masked_at_the_cutoff() -> None:
+    result = _shaded("gltf_pbr", {"alpha": 0.5, "alpha_mode": 1, "alpha_cutoff": 0.25})
+    assert "blend masked(0.25)" in _clean(result)
+
+
+def test_surface_unlit_is_unlit() -> None:
+    result = _shaded("surface_unlit", {"emission_color": mx.Color3(1, 0.5, 0), "emission": 2.0})
+    text = _clean(result)
+    assert "shading unlit" in text
+    np.testing.assert_allclose(_constant_field(text, "color"), [2, 1, 0])
+
+
+def test_a_shader_input_from_a_graph_is_its_expression() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc, "NG_rough")
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    u = ng.addNode("extract", "u", "float")
+    u.setConnectedNode("in", uv)
+    ng.addOutput("out", "float").setConnectedNode(u)
+    shader = doc.addNode("standard_surface", "SR", "surfaceshader")
+    shader.addInput("specular_roughness", "float").setConnectedOutput(ng.getOutput("out"))
+    shader.setInputValue("base", 0.5)
+    doc.addMaterialNode("M", shader)
+    text = _clean(_import(doc))
+    assert "roughness = u" in text
+    np.testing.assert_allclose(_values(text, "roughness")[:, 0], UV[:, 0])
+    np.testing.assert_allclose(_constant_field(text, "base_color"), [0.4, 0.4, 0.4])
 
 
 def test_a_normal_map_feeds_the_normal_field() -> None:
@@ -363,7 +405,7 @@ def test_shader_inputs_blinn_phong_lacks_are_reported() -> None:
 
 
 def test_an_unknown_shader_is_reported_and_the_material_kept() -> None:
-    result = _shaded("open_pbr_surface", {"base_weight": 0.5})
+    result = _shaded("open_pbr_surface", {"base_weight": 0.5})  # not mapped (yet)
     assert "E042" in _codes(result)
     assert "material M {" in result.text
 
@@ -623,3 +665,35 @@ def test_random_graphs_import_compile_and_mean_the_same(case: tuple[str, np.ndar
     result = import_materialx(text, "random.mtlx")
     mat = _clean(result)
     np.testing.assert_allclose(_values(mat), expected, rtol=1e-6, atol=1e-6)
+
+
+# ---- the round trip through --target mtlx ----
+
+
+def _shader_lines(folder: Path) -> dict[str, list[str]]:
+    """Each shader's lines without comments (which name the file and its lines)."""
+    out = {}
+    for path in sorted(folder.glob("*.frag")) + sorted(folder.glob("*.vert")):
+        lines = [line.split("//")[0].rstrip() for line in path.read_text().splitlines()]
+        out[path.name] = [line for line in lines if line]
+    return out
+
+
+@pytest.mark.parametrize("example", ["pbr.mat"])
+def test_export_then_import_gives_the_same_glsl(
+    example: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A pbr material through `matc build --target mtlx` and back through
+    `matc import` compiles to the GLSL it compiled to (names, order and all)."""
+    source = Path(__file__).resolve().parent.parent / "examples" / example
+    assert main(["build", str(source), "--target", "mtlx", "-o", str(tmp_path / "mtlx")]) == 0
+    imported = []
+    for document in sorted((tmp_path / "mtlx").glob("*.mtlx")):
+        out = tmp_path / "mat" / (document.stem + ".mat")
+        assert main(["import", str(document), "-o", str(out)]) == 0, capsys.readouterr().err
+        imported.append(out.read_text())
+    again = tmp_path / "again.mat"
+    again.write_text("\n".join(imported))
+    assert main(["build", str(source), "-o", str(tmp_path / "a")]) == 0
+    assert main(["build", str(again), "-o", str(tmp_path / "b")]) == 0
+    assert _shader_lines(tmp_path / "a") == _shader_lines(tmp_path / "b")

@@ -4,8 +4,8 @@
 
 What becomes what (docs/materialx.md has the whole table):
 - a `<surfacematerial>` (or a surface shader no material uses) is a material,
-  its shader's inputs mapped onto `blinn_phong`'s fields
-  (materialx_import_shading); the nodegraphs and nodes it reaches are its
+  its shader's inputs mapped onto `pbr`'s or `unlit`'s fields
+  (materialx_import_shading, materialx_import_surface); the nodegraphs and nodes it reaches are its
   bindings (materialx_import_nodes), a nodegraph's interface inputs its params;
 - a nodegraph nothing uses is an unlit material showing its first output;
 - a `<nodedef>` with a nodegraph implementation is a custom node
@@ -47,7 +47,8 @@ from matc.interop.materialx_import_nodes import (
     unported,
     value_text,
 )
-from matc.interop.materialx_import_shading import NORMAL_MAP, SHADERS, Shader
+from matc.interop.materialx_import_shading import SHADERS
+from matc.interop.materialx_import_surface import SurfaceWriter
 from matc.interop.materialx_import_xml import Element, XmlError, read_xml
 from matc.interop.materialx_names import WIDTHS
 from matc.ir.nodes import BY_NAME
@@ -265,7 +266,7 @@ class _Document:
                 message = f"surface shader <{shader.tag}> is not imported: .mat maps "
                 self.report("E042", shader, message + ", ".join(SHADERS))
             else:
-                settings, fields = _ShaderWriter(self, block, shader, entry).run()
+                settings, fields = SurfaceWriter(self.context, block, shader, entry).run()
         block.run()
         return self._material_lines(element, block, settings, fields)
 
@@ -397,112 +398,6 @@ class _Document:
             return [(f"return {texts[0][1]}", at)]
         fields = " ".join(f"{safe_name(o, self.keywords)} = {t}" for o, t in texts)
         return [(f"return {{ {fields} }}", at)]
-
-
-class _ShaderWriter:
-    """A surface shader's inputs as blinn_phong's settings and fields."""
-
-    def __init__(self, document: _Document, block: Block, shader: Element, entry: Shader) -> None:
-        self.d = document
-        self.block = block
-        self.shader = shader
-        self.entry = entry
-        self.given = {c.get("name"): c for c in shader.children if c.tag == "input"}
-        candidates = document.context.library.get(shader.tag, [])
-        self.definition = pick(candidates, shader.get("type"), {})
-
-    def run(self) -> tuple[list[str], list[tuple[str, str]]]:
-        self._report_unread()
-        settings = self._blend()
-        fields = []
-        for field, template in self.entry.fields:
-            if field == "alpha" and not settings:
-                continue  # opaque: alpha has no effect
-            text = self._fill(template)
-            if text is not None:
-                fields.append((field, text))
-        normal = self._normal()
-        if normal is not None:
-            fields.append(("normal", normal))
-        return settings, fields
-
-    def _report_unread(self) -> None:
-        read = self.entry.inputs() - set(self.entry.at_default)
-        for name, child in self.given.items():
-            if name not in read and not self.block.at_default(child, self.definition):
-                what = f"input '{name}' of <{self.shader.tag} name=\"{self.shader.get('name')}\">"
-                self.d.report(
-                    "E044", child, f"{what} is not imported: blinn_phong has nothing for it"
-                )
-
-    def _input(self, name: str) -> str | None:
-        """What input `name` is: its connection or value, else its default."""
-        child = self.given.get(name)
-        if child is not None:
-            return self.block.connection(self.d.regions[""], child)
-        own = self.definition.input(name) if self.definition is not None else None
-        if own is None or own.value is None:
-            return None
-        return value_text(own.type, own.value)
-
-    def _fill(self, template: str) -> str | None:
-        names = [part.split("}")[0] for part in template.split("{")[1:]]
-        values = {n: self._input(n) for n in names}
-        if any(v is None for v in values.values()):
-            missing = ", ".join(n for n, v in values.items() if v is None)
-            self.d.report("E044", self.shader, f"input {missing} has no value or default here")
-            return None
-        return template.format(**{n: f"({v})" for n, v in values.items()})
-
-    def _blend(self) -> list[str]:
-        entry, given = self.entry, self.given
-        if entry.alpha_mode and entry.alpha_mode in given:
-            mode = given[entry.alpha_mode].get("value")
-            if mode == "1":
-                cutoff = self._input(entry.mask_cutoff) or "0.5"
-                return [f"blend masked({cutoff})"]
-            return ["blend translucent"] if mode == "2" else []
-        if entry.cutoff and entry.cutoff in given:
-            cutoff = self._input(entry.cutoff) or "0"
-            if cutoff not in ("0", "-0"):
-                return [f"blend masked({cutoff})"]
-        opacity = given.get(entry.opacity) if entry.opacity else None
-        if opacity is not None and not self.block.at_default(opacity, self.definition):
-            return ["blend translucent"]
-        return []
-
-    def _normal(self) -> str | None:
-        entry = self.entry
-        if entry.tangent_normal and entry.tangent_normal in self.given:
-            value = self._input(entry.tangent_normal)
-            return None if value is None else f"({value}) * 0.5 + 0.5"
-        child = self.given.get(entry.normal) if entry.normal else None
-        if child is None:
-            return None
-        region, node = self._node_behind(child)
-        if node is None or node.tag != NORMAL_MAP:
-            what = f"input '{entry.normal}' of <{self.shader.tag}>"
-            self.d.report("E044", child, f"{what} is imported only from a <{NORMAL_MAP}> node")
-            return None
-        inputs = {c.get("name"): c for c in node.children if c.tag == "input"}
-        texel = self.block.connection(region, inputs["in"]) if "in" in inputs else None
-        if texel is None:
-            return None
-        if "scale" in inputs:
-            scale = self.block.connection(region, inputs["scale"])
-            self.d.context.imports.add("std/normal.mat")
-            return f"normal_strength({texel}, {scale})"
-        return texel
-
-    def _node_behind(self, child: Element) -> tuple[Region, Element | None]:
-        """The node an input connects to, through a nodegraph's output."""
-        region = self.d.regions[""]
-        if child.get("nodegraph") in self.d.regions:
-            region = self.d.regions[child.get("nodegraph")]
-            wanted = child.get("output") or next(iter(region.outputs), "")
-            output = region.outputs.get(wanted)
-            return region, region.nodes.get(output.get("nodename")) if output is not None else None
-        return region, region.nodes.get(child.get("nodename"))
 
 
 def _takes(definition: NodeDef, given: dict[str, str]) -> bool:

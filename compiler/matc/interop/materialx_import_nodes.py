@@ -40,6 +40,9 @@ from matc.syntax.printer import expression
 from matc.syntax.unparse import constant, fresh_name
 
 NUMBERS = {"integer": {}, "boolean": {"true": "1", "false": "0"}}  # values read as numbers
+# MaterialX's nodes that pass their `in` through (a graph's organisation; why
+# `dot` pairs with no matc node is in materialx_names.NOT_BY_POSITION).
+PASS_THROUGH = frozenset({"dot"})
 Key = tuple[str, str]  # (region: a nodegraph's name, "" for the document; node name)
 IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 SWIZZLE = re.compile(r"[rgba]{1,4}|[xyzw]{1,4}")
@@ -150,7 +153,7 @@ class Block:
     ) -> None:
         self.c = context
         self.make_params = params  # a material's interface inputs become params
-        self.params: list[str] = []
+        self.declared: list[tuple[int, str]] = []  # (offset in the .mtlx, param statement)
         self.taken = taken
         self.keywords = keywords
         self.names: dict[Key, str] = {}
@@ -160,6 +163,11 @@ class Block:
         self.interface: dict[Key, str | None] = {}  # (region, interface input) -> param or port
         self.pending: list[Key] = []
         self.current: Key = ("", "")
+
+    @property
+    def params(self) -> list[str]:
+        """The params, in the document's order of their interface inputs."""
+        return [text for _, text in sorted(self.declared)]
 
     # ---- references ----
 
@@ -227,7 +235,9 @@ class Block:
         if value is not None and default is None:
             self.c.report("E043", declared, f"value '{value}' is not a {type_}")
         tail = f" = {default}" if default is not None else ""
-        self.params.append(f"param {name}: {type_name(WIDTHS[type_])}{tail}")
+        self.declared.append(
+            (declared.span.start, f"param {name}: {type_name(WIDTHS[type_])}{tail}")
+        )
         return name
 
     def _node(self, region: Region, name: str, element: Element) -> str | None:
@@ -276,6 +286,10 @@ class Block:
         if type_ not in WIDTHS and type_ != "multioutput":
             what = f"<{element.tag} name=\"{key[1]}\">'s type '{type_}'"
             return self.placeholder(key, element, "E043", f"{what} is not a type .mat has")
+        if element.tag in PASS_THROUGH:
+            source = next((c for c in element.children if c.get("name") == "in"), None)
+            text = self.connection(region, source) if source is not None else None
+            return text if text is not None else self.placeholder(key, element, "E045", "no input")
         custom = self.c.customs(element)
         if custom is not None:
             return self._custom_call(region, element, custom)

@@ -1,46 +1,41 @@
-"""MaterialX's surface shaders on `.mat`'s shading model, one table: each
-shader's inputs that `matc import` reads, and each `blinn_phong` output field
-as a `.mat` expression over them (`{base_color}` stands for what the input is
-connected to, or its value, or its definition's default). An approximation,
-documented in docs/materialx.md: a physically based shader has no exact
-Blinn-Phong equivalent; once `.mat` has a PBR model, these map onto it.
+"""MaterialX's surface shaders on `.mat`'s shading models, one table: each
+shader's `.mat` model, and each of its output fields as a `.mat` expression
+over the shader's inputs (`{base_color}` stands for what the input is
+connected to, or its value, or its definition's default). docs/materialx.md
+has the table as prose.
 
-    <standard_surface> base 1, base_color (1, 0, 0), metalness 0, specular_roughness 0.2
-      ->  color = base_color * base * (1 - metalness)
-          specular = lerp(specular_color * specular * 0.04, base_color * base, metalness)
-          shininess = 2 / max(power(specular_roughness, 4), 0.0001) - 2
+    <standard_surface> base 0.5, base_color (1, 0, 0), metalness 1
+      ->  shading pbr
+          output { base_color = vec3(0.5, 0, 0)  metallic = 1  roughness = 0.2 ... }
 
-Common to all three:
-- diffuse colour: the base colour, less what metal takes (a metal has no diffuse);
-- specular colour: 0.04 (the reflectance of a dielectric of IOR 1.5, times the
-  shader's specular weight) for a dielectric, the base colour for a metal;
-- shininess: the Blinn-Phong exponent of the same highlight width as the
-  roughness r, with alpha = r^2: 2 / alpha^2 - 2 (r = 1 gives 0; r near 0 is
-  held at 19,998);
-- normal: the normal map texel behind a `normalmap` node (its `scale` through
-  std/normal.mat's `normal_strength`); UsdPreviewSurface's own tangent-space
-  normal in [-1, 1] is packed into a texel;
-- alpha: opacity (standard_surface's is a colour: its red channel), with the
-  blend mode each shader's inputs say.
-
-Every other input of a shader is not imported: one set to anything but its
-default is a diagnostic (materialx_import).
+The physically based shaders go onto `pbr` (glTF 2.0's metallic-roughness
+model): gltf_pbr input for input, as `--target mtlx` writes it
+(materialx_export_surface), UsdPreviewSurface's metallic workflow likewise,
+and standard_surface's base layer (its base weight times its colour, its
+metalness, specular roughness, weight and IOR, emission, opacity's red
+channel); a lobe pbr has not (coat, sheen, subsurface, transmission, thin
+film, standard_surface's specular tint, UsdPreviewSurface's specular
+workflow) is not imported, a diagnostic where it is set. surface_unlit goes
+onto `unlit`. A world-space normal is imported from a `normalmap` node, as
+the texel it reads (with its `scale` through std/normal.mat's
+`normal_strength`); UsdPreviewSurface's own tangent-space normal in [-1, 1]
+is packed into a texel.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-SHININESS = "2 / max(power({r}, 4), 0.0001) - 2"
 NORMAL_MAP = "normalmap"  # the MaterialX node whose `in` is a normal-map texel
 
 
 @dataclass(frozen=True)
 class Shader:
-    """One surface shader: its fields' expressions and the inputs that decide
-    the blend mode."""
+    """One surface shader: its model, its fields' expressions and the inputs
+    that decide the blend mode and the normal."""
 
-    fields: tuple[tuple[str, str], ...]  # (blinn_phong field, template over inputs)
+    shading: str
+    fields: tuple[tuple[str, str], ...]  # (the model's field, template over inputs)
     normal: str = ""  # the input that takes a world-space normal (a normalmap's output)
     tangent_normal: str = ""  # an input that takes a tangent-space normal in [-1, 1]
     opacity: str = ""  # translucent when connected or not at its default
@@ -55,19 +50,41 @@ class Shader:
         read = {self.normal, self.tangent_normal, self.opacity, self.cutoff}
         read |= {self.alpha_mode, self.mask_cutoff, *self.at_default}
         for _, template in self.fields:
-            read |= {part.split("}")[0] for part in template.split("{")[1:]}
+            read |= set(template_inputs(template))
         return frozenset(read - {""})
 
 
+def template_inputs(template: str) -> list[str]:
+    """The inputs a template names, in order: `{a} * {b}` -> [a, b]."""
+    return [part.split("}")[0] for part in template.split("{")[1:]]
+
+
 SHADERS: dict[str, Shader] = {
-    "standard_surface": Shader(
+    "gltf_pbr": Shader(
+        "pbr",
         fields=(
-            ("color", "{base_color} * {base} * (1 - {metalness})"),
-            (
-                "specular",
-                "lerp({specular_color} * {specular} * 0.04, {base_color} * {base}, {metalness})",
-            ),
-            ("shininess", SHININESS.format(r="{specular_roughness}")),
+            ("base_color", "{base_color}"),
+            ("metallic", "{metallic}"),
+            ("roughness", "{roughness}"),
+            ("occlusion", "{occlusion}"),
+            ("emissive", "{emissive} * {emissive_strength}"),
+            ("specular", "{specular}"),
+            ("ior", "{ior}"),
+            ("alpha", "{alpha}"),
+        ),
+        normal="normal",
+        alpha_mode="alpha_mode",
+        mask_cutoff="alpha_cutoff",
+    ),
+    "standard_surface": Shader(
+        "pbr",
+        fields=(
+            ("base_color", "{base_color} * {base}"),
+            ("metallic", "{metalness}"),
+            ("roughness", "{specular_roughness}"),
+            ("specular", "{specular}"),
+            ("ior", "{specular_IOR}"),
+            ("emissive", "{emission_color} * {emission}"),
             ("alpha", "{opacity}.r"),
         ),
         normal="normal",
@@ -75,10 +92,14 @@ SHADERS: dict[str, Shader] = {
     ),
     # The metallic workflow (useSpecularWorkflow 0, the default) only.
     "UsdPreviewSurface": Shader(
+        "pbr",
         fields=(
-            ("color", "{diffuseColor} * (1 - {metallic})"),
-            ("specular", "lerp(vec3(0.04), {diffuseColor}, {metallic})"),
-            ("shininess", SHININESS.format(r="{roughness}")),
+            ("base_color", "{diffuseColor}"),
+            ("metallic", "{metallic}"),
+            ("roughness", "{roughness}"),
+            ("occlusion", "{occlusion}"),
+            ("emissive", "{emissiveColor}"),
+            ("ior", "{ior}"),
             ("alpha", "{opacity}"),
         ),
         tangent_normal="normal",
@@ -86,15 +107,9 @@ SHADERS: dict[str, Shader] = {
         cutoff="opacityThreshold",
         at_default=("useSpecularWorkflow",),
     ),
-    "gltf_pbr": Shader(
-        fields=(
-            ("color", "{base_color} * (1 - {metallic})"),
-            ("specular", "lerp(vec3(0.04), {base_color}, {metallic})"),
-            ("shininess", SHININESS.format(r="{roughness}")),
-            ("alpha", "{alpha}"),
-        ),
-        normal="normal",
-        alpha_mode="alpha_mode",
-        mask_cutoff="alpha_cutoff",
+    "surface_unlit": Shader(
+        "unlit",
+        fields=(("color", "{emission_color} * {emission}"), ("alpha", "{opacity}")),
+        opacity="opacity",
     ),
 }
