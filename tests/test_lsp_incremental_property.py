@@ -18,7 +18,7 @@ from lsprotocol import types
 from matc.syntax.source import Source
 from matc_lsp import features
 from matc_lsp.background import Finished, diagnostics_of, plan, view_of
-from matc_lsp.incremental import Edit, edit_between, same_meaning
+from matc_lsp.incremental import Edit, edit_between, edited, same_meaning
 
 PATH = str(EXAMPLES / "incremental_property.mat")
 URI = (EXAMPLES / "incremental_property.mat").as_uri()
@@ -219,3 +219,17 @@ def test_a_long_scope_lists_the_names_typed() -> None:
     listed = features.completion(short, position(START, START.index("gloss }")), URI)
     assert not listed.is_incomplete
     assert {"wood", "red", "spare", "gloss", "tint"} <= {i.label for i in listed.items}
+
+
+@given(st.data())
+def test_an_edited_line_table_is_a_fresh_one(data: st.DataObject) -> None:
+    """matc_lsp.incremental.edited moves the old line table; splitting the new
+    text gives the same (a "\\r" anywhere: split anew)."""
+    old = data.draw(st.text(alphabet="ab\n\r", max_size=30))
+    start = data.draw(st.integers(0, len(old)))
+    end = data.draw(st.integers(start, len(old)))
+    piece = data.draw(st.text(alphabet="xy\n\r", max_size=6))
+    new = old[:start] + piece + old[end:]
+    moved = edited(Source("a.mat", old), new, Edit(start, end, start + len(piece)))
+    assert moved.text == new
+    assert moved.line_starts() == Source("a.mat", new).line_starts()

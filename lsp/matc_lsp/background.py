@@ -41,7 +41,11 @@ class Text:
     uri: str
     path: str
     version: int | None
-    text: str
+    source: Source  # its line table made once per text (matc_lsp.document)
+
+    @property
+    def text(self) -> str:
+        return self.source.text
 
 
 @dataclass
@@ -83,7 +87,6 @@ class Analyses:
     )
     _generation: dict[str, int] = field(default_factory=dict)  # invalidations, per uri
     _closed: set[str] = field(default_factory=set)  # closed since their last request
-    _sources: dict[str, Source] = field(default_factory=dict)  # the newest text's, per uri
     _worker: concurrent.futures.ThreadPoolExecutor = field(
         default_factory=lambda: concurrent.futures.ThreadPoolExecutor(
             max_workers=1, thread_name_prefix="matc-analysis"
@@ -96,15 +99,6 @@ class Analyses:
         if done is None or done.stale or done.analysis.source.text != document.text:
             return None
         return done
-
-    def source_of(self, document: Text) -> Source:
-        """The document's text as a Source, made once per text (its line table
-        is what every position conversion reads)."""
-        known = self._sources.get(document.uri)
-        if known is None or known.text is not document.text:
-            known = Source(document.path or "untitled.mat", document.text)
-            self._sources[document.uri] = known
-        return known
 
     def request(self, document: Text, files: Files) -> concurrent.futures.Future[Finished]:
         """An analysis of `document` on the worker: the one already wanted for this
@@ -165,7 +159,7 @@ class Analyses:
 
     def view(self, document: Text) -> View:
         """How to answer a request on `document` now."""
-        return view_of(self.finished.get(document.uri), self.source_of(document))
+        return view_of(self.finished.get(document.uri), document.source)
 
     def diagnostics(self, document: Text) -> list[types.Diagnostic] | None:
         """The document's diagnostics without analysing, when the base's hold
@@ -186,7 +180,6 @@ class Analyses:
         """A closed document: nothing of it is kept."""
         self.invalidate(uri)
         self.finished.pop(uri, None)
-        self._sources.pop(uri, None)
         self._closed.add(uri)
         wanted = self._wanted.pop(uri, None)
         if wanted is not None:

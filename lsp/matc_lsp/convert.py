@@ -16,6 +16,8 @@ from pygls.uris import from_fs_path
 from matc.diagnostics import Diagnostic, Severity
 from matc.syntax.source import Source, SourceMap, Span, source_map
 
+UNTITLED = "untitled.mat"  # the path a document without one is analysed under
+
 
 def _utf16(text: str) -> int:
     return len(text.encode("utf-16-le")) // 2

@@ -18,29 +18,44 @@ from pygls.protocol import LanguageServerProtocol, lsp_method
 from pygls.workspace import TextDocument, Workspace
 
 from matc.syntax.source import Source
-from matc_lsp.convert import offset_of
+from matc_lsp.convert import UNTITLED, offset_of
+from matc_lsp.incremental import Edit, edited
 
 
 class LspLinesDocument(TextDocument):
-    """A pygls document with LSP's lines and LSP's clamping of positions."""
+    """A pygls document with LSP's lines and LSP's clamping of positions, and its
+    text as a matc Source whose line table follows each change (`matc_source`)."""
+
+    _matc_source: Source | None = None
 
     @property
     def lines(self) -> Sequence[str]:
         text = self.source
-        starts = Source("", text).line_starts()
+        starts = self.matc_source().line_starts()
         ends = [*starts[1:], len(text)]
         return tuple(text[a:b] for a, b in zip(starts, ends, strict=True) if b > a)
 
+    def matc_source(self) -> Source:
+        """The text as the compiler reads it (one line table per text, not per request)."""
+        known = self._matc_source
+        if known is None or known.text is not self.source:
+            known = Source(self.path or UNTITLED, self.source)
+            self._matc_source = known
+        return known
+
     def _apply_incremental_change(self, change: types.TextDocumentContentChangePartial) -> None:
-        self._source = apply_change(self.source, change.range, change.text)
+        before = self.matc_source()
+        start, end, text = apply_change(before, change.range, change.text)
+        self._source = text
+        self._matc_source = edited(before, text, Edit(start, end, start + len(change.text)))
 
 
-def apply_change(text: str, where: types.Range, new: str) -> str:
-    """`text` with the LSP range `where` (UTF-16 characters) replaced by `new`."""
-    source = Source("", text)
+def apply_change(source: Source, where: types.Range, new: str) -> tuple[int, int, str]:
+    """The offsets the LSP range `where` (UTF-16 characters) covers in `source`,
+    and its text with them replaced by `new`."""
     start = offset_of(source, where.start)
     end = max(start, offset_of(source, where.end))
-    return text[:start] + new + text[end:]
+    return start, end, source.text[:start] + new + source.text[end:]
 
 
 class LspLinesWorkspace(Workspace):

@@ -16,12 +16,12 @@ from matc.ir.types import COMPONENT_SETS, TYPE_NAMES
 from matc.syntax import tree as ast
 from matc.syntax.source import Source, Span
 from matc_lsp import custom_nodes, import_paths, keywords, names, output_fields, textures
-from matc_lsp.convert import lsp_range, offset_of
+from matc_lsp.convert import UNTITLED, lsp_range, offset_of
 from matc_lsp.signature import string_start
 
 
 def analysis_of(path: str, text: str, files: Files | None = None) -> Analysis:
-    source = Source(path or "untitled.mat", text)
+    source = Source(path or UNTITLED, text)
     return analyse(source, CompileOptions(), files if files is not None else Files())
 
 

@@ -17,6 +17,8 @@ caller's to handle (`Translation.to_old` returns None).
 
 from __future__ import annotations
 
+import bisect
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -84,6 +86,26 @@ def _common(limit: int, same: Callable[[int, int], bool]) -> int:
         else:
             high = middle - 1
     return low
+
+
+def edited(source: Source, text: str, edit: Edit) -> Source:
+    """`source` after `edit` (its new text `text`), its line table made from the
+    old one: the lines before the edit kept, those after moved, only the
+    edited ones found again (a keystroke in 10,000 lines does not split them
+    all). A text with a "\\r" anywhere is split anew: an edit may join or part
+    a "\\r\\n"."""
+    new = Source(source.path, text)
+    if "\r" in text or "\r" in source.text:
+        return new
+    starts = source.line_starts()
+    kept = bisect.bisect_right(starts, edit.start)
+    moved = bisect.bisect_right(starts, edit.old_end)
+    region = text[edit.start : edit.new_end]
+    inside = [edit.start + m.end() for m in re.finditer("\n", region)]
+    after = starts[moved:] if not edit.delta else [s + edit.delta for s in starts[moved:]]
+    # Source fills its table on first use; filled here, it is never split.
+    new._line_starts.extend([*starts[:kept], *inside, *after])
+    return new
 
 
 def _line_bounds(text: str, start: int, end: int) -> tuple[int, int]:

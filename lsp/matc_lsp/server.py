@@ -20,11 +20,12 @@ from pygls.uris import to_fs_path
 
 from matc import __version__
 from matc.driver import Analysis, Files
+from matc.syntax.source import Source
 from matc_lsp import features, names, node_names, view
 from matc_lsp.background import Analyses, Finished, Text, plan
 from matc_lsp.config import Config, parse_config
-from matc_lsp.convert import markup_for, plain_insert
-from matc_lsp.document import LspLinesProtocol
+from matc_lsp.convert import UNTITLED, markup_for, plain_insert
+from matc_lsp.document import LspLinesDocument, LspLinesProtocol
 from matc_lsp.graph_view import GraphView, graph_view
 from matc_lsp.heap import IdleCollector
 from matc_lsp.imported import OpenText, real_path
@@ -65,7 +66,12 @@ def _open_text(ls: LanguageServer) -> OpenText:
 
 def _text(ls: LanguageServer, uri: str) -> Text:
     document = ls.workspace.get_text_document(uri)
-    return Text(uri, document.path or "", document.version, document.source)
+    source = (
+        document.matc_source()
+        if isinstance(document, LspLinesDocument)
+        else Source(document.path or UNTITLED, document.source)
+    )
+    return Text(uri, document.path or "", document.version, source)
 
 
 def _files(ls: LanguageServer) -> Files:
@@ -100,7 +106,7 @@ async def _answered(
     finished analysis read with the new text. Waits only when nothing is finished
     yet, or for an exact answer inside a region whose meaning did not change."""
     document = _text(ls, uri)
-    found = plan(_analyses.view(document), _analyses.source_of(document), position)
+    found = plan(_analyses.view(document), document.source, position)
     if found is None:
         return feature(await _analysis(ls, uri), position)
     answer = feature(found.analysis, found.position)
@@ -423,12 +429,8 @@ async def code_action(ls: LanguageServer, params: types.CodeActionParams) -> lis
 def show_glsl(ls: LanguageServer, uri: str) -> str | None:
     """The generated fragment shader of a document's first material."""
     material = None
-    from matc.syntax.source import Source
-
     document = ls.workspace.get_text_document(uri)
-    return features.fragment_shader(
-        Source(document.path or "untitled.mat", document.source), material
-    )
+    return features.fragment_shader(Source(document.path or UNTITLED, document.source), material)
 
 
 @server.feature(
@@ -471,10 +473,8 @@ async def semantic_tokens_full(
 async def show_graph(ls: LanguageServer, uri: str, *options: Any) -> str | GraphView | None:
     """The document's node diagram as SVG (what `matc graph` draws); given a
     second argument {"nodes": true}, {svg, nodes: [{id, line, character}]}."""
-    from matc.syntax.source import Source
-
     document = ls.workspace.get_text_document(uri)
-    svg = features.graph_svg(Source(document.path or "untitled.mat", document.source))
+    svg = features.graph_svg(Source(document.path or UNTITLED, document.source))
     wants_nodes = bool(options) and isinstance(options[0], dict) and options[0].get("nodes")
     if svg is None or not wants_nodes:
         return svg
@@ -487,7 +487,7 @@ def view_document(ls: LanguageServer, uri: str, *options: Any) -> dict[str, Any]
     not; a second argument {"material": NAME} keeps one material."""
     document = ls.workspace.get_text_document(uri)
     material = view.view_options(options[0] if options else None)
-    return view.document_for_view(document.path or "untitled.mat", document.source, material)
+    return view.document_for_view(document.path or UNTITLED, document.source, material)
 
 
 @server.command("matc.viewNode")
