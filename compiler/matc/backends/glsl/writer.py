@@ -117,6 +117,10 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         self.interface = interface
         self.version = version
         self.names = interface.namer
+        # Properties that build a dict at each read: read once, not once a node
+        # (a 10,000-node material with 600 params spent 100 ms building them).
+        self.param_names = interface.param_names
+        self.sampler_names = interface.sampler_names
         self.plan = placements(material, sources)  # which nodes are named, shared with WGSL
         self.functions = plan_functions(material, options.functions)
         # per node: GLSL text and its precedence (in the scope being written)
@@ -169,7 +173,7 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
     def _sampler(self, path: str) -> str:
         """What a texture node samples: the sampler2D, or Vulkan's texture and sampler."""
         if not self.target.explicit_layout:
-            return self.interface.sampler_names.get(path, "")
+            return self.sampler_names.get(path, "")
         sampler = next(s for s in self.interface.samplers if s.path == path)
         return f"sampler2D({sampler.name}, {sampler_object(sampler.unit)})"
 
@@ -224,7 +228,7 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             literal = glsl_constant(node.value)
             return literal, PREC_UNARY if literal.startswith("-") else PREC_ATOM
         if node.op == ir.PARAM:
-            return self.interface.param_names[node.attr], PREC_ATOM
+            return self.param_names[node.attr], PREC_ATOM
         if node.op == ir.SWIZZLE:
             return self._swizzle(node)
         if node.op in ir.VECTORS:
