@@ -19,9 +19,10 @@ one untimed run of each command. Last, the build command's `-X importtime`:
 the modules with the largest cumulative and own import times, and whether a
 module that a build should not need was loaded.
 
-To compare with another tree, run this script with PYTHONPATH naming that
-tree's compiler, grammar and lsp folders (they then come before the
-virtual environment's own paths).
+`--base TREE` also runs another checkout's build and check (a worktree of an
+earlier commit: its compiler, grammar and lsp folders on PYTHONPATH, which
+come before the virtual environment's own paths), interleaved in the same
+rounds, so a busy machine weighs on both alike.
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ HEAVY = ("numpy", "lark", "PIL", "graphviz", "moderngl", "pygls", "lsprotocol", 
 class Command:
     label: str
     argv: tuple[str, ...]
+    path: str | None = None  # PYTHONPATH to run with (another tree's folders)
 
 
 def matc_argv(python: str) -> tuple[str, ...]:
@@ -56,19 +58,27 @@ def matc_argv(python: str) -> tuple[str, ...]:
     return (python, str(script)) if script.exists() else (python, "-m", "matc")
 
 
-def commands(python: str, example: str, out_dir: str) -> list[Command]:
+def tree_path(tree: str) -> str:
+    """PYTHONPATH that runs another checkout's compiler, grammar and lsp."""
+    return os.pathsep.join(str(Path(tree) / part) for part in ("compiler", "grammar", "lsp"))
+
+
+def commands(python: str, example: str, out_dir: str, base: str | None) -> list[Command]:
     matc = matc_argv(python)
-    return [
-        Command("python -c pass", (python, "-c", "pass")),
-        Command(f"matc build {example}", (*matc, "build", example, "-o", out_dir)),
-        Command(f"matc check {example}", (*matc, "check", example)),
-    ]
+    trees = [("", None)] + ([(" (base)", tree_path(base))] if base else [])
+    cmds = [Command("python -c pass", (python, "-c", "pass"))]
+    for suffix, path in trees:
+        build = (*matc, "build", example, "-o", out_dir)
+        cmds.append(Command(f"matc build {example}{suffix}", build, path))
+        cmds.append(Command(f"matc check {example}{suffix}", (*matc, "check", example), path))
+    return cmds
 
 
 def run_once(command: Command, env: Mapping[str, str]) -> float:
     """Seconds the whole process took, start to exit."""
+    env = dict(env) if command.path is None else {**env, "PYTHONPATH": command.path}
     start = time.perf_counter()
-    done = subprocess.run(command.argv, env=dict(env), capture_output=True, check=False)
+    done = subprocess.run(command.argv, env=env, capture_output=True, check=False)
     elapsed = time.perf_counter() - start
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(command.argv)} failed:\n{done.stderr.decode()}")
@@ -109,7 +119,8 @@ def environments(mode: str, cache_dir: str) -> dict[str, dict[str, str]]:
 def importtime(command: Command, env: Mapping[str, str]) -> list[tuple[int, int, str]]:
     """(own µs, cumulative µs, module) of every import the command made."""
     argv = (command.argv[0], "-X", "importtime", *command.argv[1:])
-    done = subprocess.run(argv, env=dict(env), capture_output=True, text=True, check=False)
+    env = dict(env) if command.path is None else {**env, "PYTHONPATH": command.path}
+    done = subprocess.run(argv, env=env, capture_output=True, text=True, check=False)
     rows = []
     for line in done.stderr.splitlines():
         if not line.startswith("import time:") or "self [us]" in line:
@@ -139,16 +150,18 @@ def main() -> None:
     parser.add_argument("--bytecode", choices=("configured", "cached", "both"), default="both")
     parser.add_argument("--top", type=int, default=15, help="importtime rows to print")
     parser.add_argument("--python", default=sys.executable)
+    parser.add_argument("--base", metavar="TREE", help="also time this checkout, interleaved")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="matc-cold-") as scratch:
-        cmds = commands(args.python, args.example, str(Path(scratch) / "out"))
+        cmds = commands(args.python, args.example, str(Path(scratch) / "out"), args.base)
         envs = environments(args.bytecode, str(Path(scratch) / "pycache"))
         for mode, env in envs.items():
             for command in cmds:  # warm: the OS's file cache, and the bytecode if cached
                 run_once(command, env)
             print_table(f"bytecode {mode}", cmds, interleaved(cmds, env, args.rounds))
         last = list(envs)[-1]
-        print_importtime(cmds[1], envs[last], args.top)
+        for command in cmds[1::2]:  # each tree's build
+            print_importtime(command, envs[last], args.top)
         print(f"  (bytecode {last})")
 
 
