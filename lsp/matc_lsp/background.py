@@ -147,6 +147,7 @@ class Analyses:
         once if the document was invalidated meanwhile (it may have read the
         imports as they were)."""
         analysis = built_frozen(lambda: features.analysis_of(document.path, document.text, files))
+        analysis.source.line_starts()  # split here, not in the first request that reads it
         self.program_files.analysed(document.uri, analysis)
         stale = self._generation.get(document.uri, 0) != generation
         done = Finished(document.version, analysis, stale)

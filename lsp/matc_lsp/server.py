@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import sys
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -503,7 +504,14 @@ def view_mesh(ls: LanguageServer, name: str) -> str | None:
     return view.mesh_base64(name)
 
 
+# While the worker analyses, each message the loop handles waits for the GIL
+# several times, up to the switch interval each (5 ms by default): 1 ms keeps a
+# hover during a 10,000-node analysis within a few ms of an idle server's.
+SWITCH_INTERVAL = 0.001
+
+
 def main(argv: Any = None) -> int:
     """`matc lsp [--stdio]`: serve over stdio (the only transport)."""
+    sys.setswitchinterval(SWITCH_INTERVAL)
     server.start_io()
     return 0

@@ -9,8 +9,9 @@ half-written call the parser gave up on); hover reads the syntax tree.
 
 from __future__ import annotations
 
+import bisect
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from functools import cache
 from urllib.parse import urlparse
 
@@ -126,13 +127,19 @@ def path_completion(
     return types.CompletionList(is_incomplete=cut, items=items)
 
 
+def statements_at(statements: Sequence[ast.Statement], offset: int) -> list[ast.Statement]:
+    """The statements whose span holds `offset`, in order: at most the two that
+    meet there (statements come in source order and do not overlap), found by
+    bisection rather than by trying each of a 10,000-line material's."""
+    after = bisect.bisect_right(statements, offset, key=lambda s: s.span.start)
+    return [s for s in statements[max(0, after - 2) : after] if s.span.end >= offset]
+
+
 def texture_at(tree: ast.File, offset: int) -> tuple[ast.Call, ast.String, Span] | None:
     """The texture call whose name or path string is under `offset`: the call,
     its path and the span hovered."""
     for material in tree.materials:
-        for stmt in material.statements:
-            if not stmt.span.start <= offset <= stmt.span.end:
-                continue
+        for stmt in statements_at(material.statements, offset):
             for value in ast.statement_exprs(stmt):
                 for expr in ast.walk_exprs(value):
                     found = _texture_part(expr, offset)
