@@ -7,9 +7,10 @@
 Each round runs `python -c pass`, `matc build EXAMPLE -o DIR` and `matc check
 EXAMPLE` once each, in a rotating order (interleaved, so a busy moment of the
 machine falls on every command alike); the table gives each command's median
-and its ratio to `python -c pass`. Target (issue 16): build and check within 3x
-of `python -c pass`, judged with bytecode ("cached"), which is what an
-installed package has.
+wall time and its ratio to `python -c pass`, and the same of its CPU time
+(user + system), which a machine shared with other work disturbs less.
+Target (issue 16): build and check within 3x of `python -c pass`, judged
+with bytecode ("cached"), which is what an installed package has.
 
 Two bytecode modes, because this checkout's environment may set
 PYTHONDONTWRITEBYTECODE=1: "configured" runs with the environment as it is
@@ -29,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -74,19 +76,27 @@ def commands(python: str, example: str, out_dir: str, base: str | None) -> list[
     return cmds
 
 
-def run_once(command: Command, env: Mapping[str, str]) -> float:
-    """Seconds the whole process took, start to exit."""
+@dataclass(frozen=True)
+class Sample:
+    wall: float  # seconds, start to exit
+    cpu: float  # the process's user + system seconds: steadier on a busy machine
+
+
+def run_once(command: Command, env: Mapping[str, str]) -> Sample:
     env = dict(env) if command.path is None else {**env, "PYTHONPATH": command.path}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     done = subprocess.run(command.argv, env=env, capture_output=True, check=False)
     elapsed = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(command.argv)} failed:\n{done.stderr.decode()}")
-    return elapsed
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return Sample(elapsed, cpu)
 
 
-def interleaved(cmds: Sequence[Command], env: Mapping[str, str], rounds: int) -> list[list[float]]:
-    times: list[list[float]] = [[] for _ in cmds]
+def interleaved(cmds: Sequence[Command], env: Mapping[str, str], rounds: int) -> list[list[Sample]]:
+    times: list[list[Sample]] = [[] for _ in cmds]
     for r in range(rounds):
         for k in range(len(cmds)):
             i = (k + r) % len(cmds)  # rotate the order each round
@@ -94,17 +104,19 @@ def interleaved(cmds: Sequence[Command], env: Mapping[str, str], rounds: int) ->
     return times
 
 
-def print_table(title: str, cmds: Sequence[Command], times: Sequence[list[float]]) -> None:
-    base = statistics.median(times[0])
-    print(f"\n{title} ({len(times[0])} interleaved rounds; ms)")
-    print(f"  {'command':<40} {'median':>8} {'min':>8} {'ratio':>7}")
+def print_table(title: str, cmds: Sequence[Command], times: Sequence[list[Sample]]) -> None:
+    wall0 = statistics.median(s.wall for s in times[0])
+    cpu0 = statistics.median(s.cpu for s in times[0])
+    print(f"\n{title} ({len(times[0])} interleaved rounds; ms; the target is on wall time)")
+    print(f"  {'command':<40} {'wall':>8} {'min':>8} {'ratio':>7} {'cpu':>8} {'ratio':>7}")
     for command, samples in zip(cmds, times, strict=True):
-        median = statistics.median(samples)
-        ratio = median / base
+        wall = statistics.median(s.wall for s in samples)
+        cpu = statistics.median(s.cpu for s in samples)
+        ratio = wall / wall0
         verdict = "" if command is cmds[0] else ("  PASS" if ratio <= TARGET_RATIO else "  FAIL")
         print(
-            f"  {command.label:<40} {median * 1e3:8.1f} {min(samples) * 1e3:8.1f}"
-            f" {ratio:6.2f}x{verdict}"
+            f"  {command.label:<40} {wall * 1e3:8.1f} {min(s.wall for s in samples) * 1e3:8.1f}"
+            f" {ratio:6.2f}x {cpu * 1e3:8.1f} {cpu / cpu0:6.2f}x{verdict}"
         )
 
 
