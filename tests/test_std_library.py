@@ -767,6 +767,9 @@ VALUES: list[Values] = [
         ),
         _burn,
     ),
+    # at the poles the result is 0 whatever bg is, an infinite one too (a selection)
+    Values("burn", 1, ((0.0, math.inf, 1.0), (5e-9, -math.inf, 0.5)), _burn),
+    Values("dodge", 1, ((1.0, math.inf, 1.0),), _dodge),
     Values("dodge", 1, tuple(POLES), _dodge),
     Values(
         "dodge",
@@ -856,7 +859,9 @@ VALUES: list[Values] = [
     Values(
         "splitlr",
         1,
-        tuple((0.0, 1.0, c, uv) for uv in UVS for c in (0.5, 0.25, 0.0)),
+        tuple((0.0, 1.0, c, uv) for uv in UVS for c in (0.5, 0.25, 0.0))
+        # a selection: the side not picked may be infinite
+        + ((math.inf, 1.0, 0.5, (0.7, 0.0)), (1.0, -math.inf, 0.5, (0.2, 0.0))),
         _split(0),
     ),
     Values(

@@ -31,7 +31,7 @@ struct Varyings {
 };
 
 // ---- Constants ----
-static const float trs = 0.0;  // patterns.mat:28
+static const float open = 0.0;  // patterns.mat:28
 static const float c = 0.8660254;  // patterns.mat:28
 static const float s = 0.5;  // patterns.mat:28
 
@@ -49,10 +49,6 @@ bool matc_isnan(float x) {
     return (asuint(x) & 0x7fffffffu) > 0x7f800000u;
 }
 // whether x is NaN, from its bits (not isnan, which fast math may fold to false)
-bool2 matc_isnan(float2 x) {
-    return (asuint(x) & 0x7fffffffu) > 0x7f800000u;
-}
-// whether x is NaN, from its bits (not isnan, which fast math may fold to false)
 bool3 matc_isnan(float3 x) {
     return (asuint(x) & 0x7fffffffu) > 0x7f800000u;
 }
@@ -67,16 +63,6 @@ float matc_lerp(float x, float y, float t) {
     bool huge = abs(a) > 1.0e+38 || abs(b) > 1.0e+38;  // a NaN term is never huge
     if (!huge) { return a + b; }  // the common case: nothing more to do
     float scaled = (x * 5.421011e-20 * (1.0 - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
-    scaled = matc_isnan(scaled) ? x + t * (y - x) : scaled;
-    return huge ? scaled : a + b;
-}
-// x * (1 - t) + y * t (not HLSL's lerp, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
-float2 matc_lerp(float2 x, float2 y, float2 t) {
-    float2 a = x * (float2(1.0, 1.0) - t);
-    float2 b = y * t;
-    bool2 huge = (bool2)((float2)(abs(a) > float2(1.0e+38, 1.0e+38)) + (float2)(abs(b) > float2(1.0e+38, 1.0e+38)));  // a NaN term is never huge
-    if (!any(huge)) { return a + b; }  // the common case: nothing more to do
-    float2 scaled = (x * 5.421011e-20 * (float2(1.0, 1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
     scaled = matc_isnan(scaled) ? x + t * (y - x) : scaled;
     return huge ? scaled : a + b;
 }
@@ -154,14 +140,14 @@ Varyings vs_main(VertexInput attributes) {
 
 float4 fs_main(Varyings varyings) : SV_Target0 {
     float2 centred = varyings.TexCoord - float2(0.5, 0.5);  // patterns.mat:28
-    float2 lerp_value = matc_lerp(matc_divide(centred, float2(1.5, 1.5)), centred - float2(0.0, 0.0), ((float2)trs));  // patterns.mat:28
-    float2 turned = float2(c * lerp_value.x + s * lerp_value.y, c * lerp_value.y - s * lerp_value.x);  // patterns.mat:28
-    float2 uv = matc_lerp(turned - float2(0.0, 0.0), matc_divide(turned, float2(1.5, 1.5)), ((float2)trs)) + float2(0.5, 0.5);  // patterns.mat:28
+    float2 divide_value = matc_divide(centred, float2(1.5, 1.5));  // patterns.mat:28
+    float2 turned = float2(c * divide_value.x + s * divide_value.y, c * divide_value.y - s * divide_value.x);  // patterns.mat:28
+    float2 uv = turned - float2(0.0, 0.0) + float2(0.5, 0.5);  // patterns.mat:28
     float2 cell = floor(uv * float2(6.0, 6.0) - float2(0.0, 0.0));  // patterns.mat:28
     float3 tiles = matc_lerp(float3(0.23137255, 0.16470589, 0.11764706), tint, ((float3)matc_mod(cell.x + cell.y, 2.0)));  // patterns.mat:28
-    float clamp_value = min(max(varyings.TexCoord.y, trs), 1.0);  // patterns.mat:28
+    float clamp_value = min(max(varyings.TexCoord.y, open), 1.0);  // patterns.mat:28
     float3 glow = matc_lerp(float3(1.0, 0.43529412, 0.23529412), float3(1.0, 0.9490196, 0.8), ((float3)clamp_value));  // patterns.mat:28
-    float s_2 = min(max(varyings.TexCoord.x, trs), 1.0);  // patterns.mat:28
+    float s_2 = min(max(varyings.TexCoord.x, open), 1.0);  // patterns.mat:28
     float top = matc_lerp(0.9, 0.1, s_2);  // patterns.mat:28
     float bottom = matc_lerp(0.1, 0.9, s_2);  // patterns.mat:28
     float coverage = matc_lerp(bottom, top, clamp_value);  // patterns.mat:28

@@ -20,7 +20,7 @@ layout(set = 0, binding = 1, std140) uniform matc_material_uniforms {
 layout(location = 0) precise out vec4 FragColor;
 
 // ---- Constants ----
-const float trs = 0.0;  // transform.mat:24
+const float open = 0.0;  // math.mat:48
 const float c = 0.8660254;  // transform.mat:10
 const float s = 0.5;  // transform.mat:11
 
@@ -40,16 +40,6 @@ float matc_lerp(float x, float y, float t) {
     bool huge = abs(a) > 1.0e+38 || abs(b) > 1.0e+38;
     if (!huge) return a + b;  // the common case: nothing more to do
     float scaled = (x * 5.421011e-20 * (1.0 - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
-    scaled = mix(scaled, x + t * (y - x), isnan(scaled));
-    return mix(a + b, scaled, huge);
-}
-// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
-vec2 matc_lerp(vec2 x, vec2 y, vec2 t) {
-    vec2 a = x * (vec2(1.0) - t);
-    vec2 b = y * t;
-    bvec2 huge = bvec2(vec2(greaterThan(abs(a), vec2(1.0e+38))) + vec2(greaterThan(abs(b), vec2(1.0e+38))));
-    if (!any(huge)) return a + b;  // the common case: nothing more to do
-    vec2 scaled = (x * 5.421011e-20 * (vec2(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
     scaled = mix(scaled, x + t * (y - x), isnan(scaled));
     return mix(a + b, scaled, huge);
 }
@@ -112,20 +102,20 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 l, v
 }
 
 void main() {
-    precise vec2 centred = TexCoord - vec2(0.5);  // transform.mat:25
-    precise vec2 lerp_value = matc_lerp(matc_divide(centred, vec2(1.5)), centred - vec2(0.0), vec2(trs));  // transform.mat:26
-    precise vec2 turned = vec2(c * lerp_value.x + s * lerp_value.y, c * lerp_value.y - s * lerp_value.x);  // transform.mat:12
-    precise vec2 uv = matc_lerp(turned - vec2(0.0), matc_divide(turned, vec2(1.5)), vec2(trs)) + vec2(0.5);  // transform.mat:27
+    precise vec2 centred = TexCoord - vec2(0.5);  // transform.mat:24
+    precise vec2 divide_value = matc_divide(centred, vec2(1.5));  // transform.mat:25
+    precise vec2 turned = vec2(c * divide_value.x + s * divide_value.y, c * divide_value.y - s * divide_value.x);  // transform.mat:12
+    precise vec2 uv = turned - vec2(0.0) + vec2(0.5);  // transform.mat:26
     precise vec2 cell = floor(uv * vec2(6.0) - vec2(0.0));  // pattern.mat:48
     precise vec3 tiles = matc_lerp(vec3(0.23137255, 0.16470589, 0.11764706), tint, vec3(matc_mod(cell.x + cell.y, 2.0)));  // pattern.mat:49
-    precise float clamp_value = min(max(TexCoord.y, trs), 1.0);  // pattern.mat:16
+    precise float clamp_value = min(max(TexCoord.y, open), 1.0);  // pattern.mat:16
     precise vec3 glow = matc_lerp(vec3(1.0, 0.43529412, 0.23529412), vec3(1.0, 0.9490196, 0.8), vec3(clamp_value));  // pattern.mat:16
-    precise float s_2 = min(max(TexCoord.x, trs), 1.0);  // pattern.mat:23
+    precise float s_2 = min(max(TexCoord.x, open), 1.0);  // pattern.mat:23
     precise float top = matc_lerp(0.9, 0.1, s_2);  // pattern.mat:24
     precise float bottom = matc_lerp(0.1, 0.9, s_2);  // pattern.mat:25
     precise float coverage = matc_lerp(bottom, top, clamp_value);  // pattern.mat:26
     precise vec4 layer = vec4(glow * coverage, coverage);  // compositing.mat:14
-    precise vec3 picture = matc_lerp(tiles, layer.rgb + tiles * (1.0 - coverage), vec3(1.0));  // compositing.mat:53
+    precise vec3 picture = matc_lerp(tiles, layer.rgb + tiles * (1.0 - coverage), vec3(1.0));  // compositing.mat:49
     precise vec3 t = matc_divide(picture * 0.5 - vec3(0.0), vec3(0.5));  // math.mat:46
     precise vec3 curved = matc_power(abs(t), vec3(0.71428573)) * sign(t);  // math.mat:47
     precise vec3 shade = matc_lerp(vec3(0.05), vec3(1.0), min(max(curved, vec3(-0.0)), vec3(1.0)));  // math.mat:49

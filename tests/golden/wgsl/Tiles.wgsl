@@ -32,7 +32,7 @@ struct Varyings {
 }
 
 // ---- Constants ----
-const trs: f32 = 0.0;  // patterns.mat:28
+const open: f32 = 0.0;  // patterns.mat:28
 const c: f32 = 0.8660254;  // patterns.mat:28
 const s: f32 = 0.5;  // patterns.mat:28
 
@@ -50,10 +50,6 @@ fn matc_isnan_f32(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
 }
 // whether x is NaN, from its bits (WGSL has no isnan)
-fn matc_isnan_vec2f(x: vec2f) -> vec2<bool> {
-    return (bitcast<vec2u>(x) & vec2u(0x7fffffffu)) > vec2u(0x7f800000u);
-}
-// whether x is NaN, from its bits (WGSL has no isnan)
 fn matc_isnan_vec3f(x: vec3f) -> vec3<bool> {
     return (bitcast<vec3u>(x) & vec3u(0x7fffffffu)) > vec3u(0x7f800000u);
 }
@@ -69,16 +65,6 @@ fn matc_lerp_f32(x: f32, y: f32, t: f32) -> f32 {
     if (!any(huge)) { return a + b; }  // the common case: nothing more to do
     var scaled = (x * 5.421011e-20 * (1.0 - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
     scaled = select(scaled, x + t * (y - x), matc_isnan_f32(scaled));
-    return select(a + b, scaled, huge);
-}
-// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
-fn matc_lerp_vec2f(x: vec2f, y: vec2f, t: vec2f) -> vec2f {
-    let a = x * (vec2f(1.0) - t);
-    let b = y * t;
-    let huge = (abs(a) > vec2f(1.0e+38)) | (abs(b) > vec2f(1.0e+38));  // a NaN term is never huge
-    if (!any(huge)) { return a + b; }  // the common case: nothing more to do
-    var scaled = (x * 5.421011e-20 * (vec2f(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
-    scaled = select(scaled, x + t * (y - x), matc_isnan_vec2f(scaled));
     return select(a + b, scaled, huge);
 }
 // x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
@@ -156,14 +142,14 @@ fn vs_main(attributes: VertexInput) -> Varyings {
 @fragment
 fn fs_main(varyings: Varyings) -> @location(0) vec4f {
     let centred: vec2f = varyings.TexCoord - vec2f(0.5);  // patterns.mat:28
-    let lerp_value: vec2f = matc_lerp_vec2f(matc_divide_vec2f(centred, vec2f(1.5)), centred - vec2f(0.0), vec2f(trs));  // patterns.mat:28
-    let turned: vec2f = vec2f(c * lerp_value.x + s * lerp_value.y, c * lerp_value.y - s * lerp_value.x);  // patterns.mat:28
-    let uv: vec2f = matc_lerp_vec2f(turned - vec2f(0.0), matc_divide_vec2f(turned, vec2f(1.5)), vec2f(trs)) + vec2f(0.5);  // patterns.mat:28
+    let divide_value: vec2f = matc_divide_vec2f(centred, vec2f(1.5));  // patterns.mat:28
+    let turned: vec2f = vec2f(c * divide_value.x + s * divide_value.y, c * divide_value.y - s * divide_value.x);  // patterns.mat:28
+    let uv: vec2f = turned - vec2f(0.0) + vec2f(0.5);  // patterns.mat:28
     let cell: vec2f = floor(uv * vec2f(6.0) - vec2f(0.0));  // patterns.mat:28
     let tiles: vec3f = matc_lerp_vec3f(vec3f(0.23137255, 0.16470589, 0.11764706), uniforms.tint, vec3f(matc_mod_f32(cell.x + cell.y, 2.0)));  // patterns.mat:28
-    let clamp_value: f32 = min(max(varyings.TexCoord.y, trs), 1.0);  // patterns.mat:28
+    let clamp_value: f32 = min(max(varyings.TexCoord.y, open), 1.0);  // patterns.mat:28
     let glow: vec3f = matc_lerp_vec3f(vec3f(1.0, 0.43529412, 0.23529412), vec3f(1.0, 0.9490196, 0.8), vec3f(clamp_value));  // patterns.mat:28
-    let s_2: f32 = min(max(varyings.TexCoord.x, trs), 1.0);  // patterns.mat:28
+    let s_2: f32 = min(max(varyings.TexCoord.x, open), 1.0);  // patterns.mat:28
     let top: f32 = matc_lerp_f32(0.9, 0.1, s_2);  // patterns.mat:28
     let bottom: f32 = matc_lerp_f32(0.1, 0.9, s_2);  // patterns.mat:28
     let coverage: f32 = matc_lerp_f32(bottom, top, clamp_value);  // patterns.mat:28

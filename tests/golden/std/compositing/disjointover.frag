@@ -15,15 +15,9 @@ layout(location = 0) precise out vec4 FragColor;
 float matc_divide(float a, float b) {
     return mix(a / b, 0.0, b == 0.0);
 }
-// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
-float matc_lerp(float x, float y, float t) {
-    float a = x * (1.0 - t);
-    float b = y * t;
-    bool huge = abs(a) > 1.0e+38 || abs(b) > 1.0e+38;
-    if (!huge) return a + b;  // the common case: nothing more to do
-    float scaled = (x * 5.421011e-20 * (1.0 - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
-    scaled = mix(scaled, x + t * (y - x), isnan(scaled));
-    return mix(a + b, scaled, huge);
+// in1 where value1 > value2, else in2
+vec3 matc_ifgreater(vec3 value1, vec3 value2, vec3 in1, vec3 in2) {
+    return mix(in2, in1, greaterThan(value1, value2));
 }
 // x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
 vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
@@ -35,10 +29,6 @@ vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
     scaled = mix(scaled, x + t * (y - x), isnan(scaled));
     return mix(a + b, scaled, huge);
 }
-// 1 where x >= edge, else 0 (also 0 where either is NaN)
-float matc_step(float edge, float x) {
-    return x >= edge ? 1.0 : 0.0;
-}
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----
 vec4 matc_saturate(vec4 c) {
@@ -46,12 +36,10 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise float sum = p0.a + p1.a;  // compositing.mat:61
-    precise float fits = matc_step(sum, 1.0);  // compositing.mat:62
-    precise float pole = 1.0 - matc_step(1.0e-8, abs(p1.a));  // compositing.mat:63
-    precise float scale = matc_lerp(matc_divide(1.0 - p0.a, p1.a + pole), 1.0, fits);  // compositing.mat:64
-    precise vec3 rgb = (p0.rgb + p1.rgb * scale) * (1.0 - (1.0 - fits) * pole);  // compositing.mat:65
-    precise vec3 v = matc_lerp(p1.rgb, rgb, vec3(p2));  // compositing.mat:66
+    precise float sum = p0.a + p1.a;  // compositing.mat:57
+    precise vec3 scaled = matc_ifgreater(vec3(1.0e-8), vec3(abs(p1.a)), vec3(0.0), p0.rgb + p1.rgb * matc_divide(1.0 - p0.a, p1.a));  // compositing.mat:58
+    precise vec3 rgb = matc_ifgreater(vec3(sum), vec3(1.0), scaled, p0.rgb + p1.rgb);  // compositing.mat:59
+    precise vec3 v = matc_lerp(p1.rgb, rgb, vec3(p2));  // compositing.mat:60
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -15,6 +15,10 @@ layout(location = 0) precise out vec4 FragColor;
 vec3 matc_divide(vec3 a, vec3 b) {
     return mix(a / b, vec3(0.0), equal(b, vec3(0.0)));
 }
+// in1 where value1 > value2, else in2
+vec3 matc_ifgreater(vec3 value1, vec3 value2, vec3 in1, vec3 in2) {
+    return mix(in2, in1, greaterThan(value1, value2));
+}
 // x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
 vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
     vec3 a = x * (vec3(1.0) - t);
@@ -25,10 +29,6 @@ vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
     scaled = mix(scaled, x + t * (y - x), isnan(scaled));
     return mix(a + b, scaled, huge);
 }
-// 1 where x >= edge, else 0 (also 0 where either is NaN)
-vec3 matc_step(vec3 edge, vec3 x) {
-    return vec3(greaterThanEqual(x, edge));
-}
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----
 vec4 matc_saturate(vec4 c) {
@@ -36,10 +36,8 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 subtract_value = 1.0 - p0;  // compositing.mat:45
-    precise vec3 pole = 1.0 - matc_step(vec3(1.0e-8), abs(subtract_value));  // compositing.mat:45
-    precise vec3 dodged = matc_divide(p1, subtract_value + pole);  // compositing.mat:46
-    precise vec3 v = matc_lerp(p1, dodged, vec3(p2)) * (1.0 - pole);  // compositing.mat:47
+    precise vec3 subtract_value = 1.0 - p0;  // compositing.mat:43
+    precise vec3 v = matc_ifgreater(vec3(1.0e-8), abs(subtract_value), vec3(0.0), matc_lerp(p1, matc_divide(p1, subtract_value), vec3(p2)));  // compositing.mat:43
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

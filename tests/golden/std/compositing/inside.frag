@@ -15,7 +15,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = p0 * p1;  // compositing.mat:94
+    precise vec3 v = p0 * p1;  // compositing.mat:88
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

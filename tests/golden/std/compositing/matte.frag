@@ -28,8 +28,8 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 rgb = p0.rgb * p0.a + p1.rgb * (1.0 - p0.a);  // compositing.mat:88
-    precise vec3 v = matc_lerp(p1.rgb, rgb, vec3(p2));  // compositing.mat:89
+    precise vec3 rgb = p0.rgb * p0.a + p1.rgb * (1.0 - p0.a);  // compositing.mat:82
+    precise vec3 v = matc_lerp(p1.rgb, rgb, vec3(p2));  // compositing.mat:83
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -28,7 +28,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = matc_lerp(p1.rgb, p0.rgb * (1.0 - p1.a), vec3(p2));  // compositing.mat:76
+    precise vec3 v = matc_lerp(p1.rgb, p0.rgb * (1.0 - p1.a), vec3(p2));  // compositing.mat:70
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -15,7 +15,7 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise vec3 v = p0 * (1.0 - p1);  // compositing.mat:99
+    precise vec3 v = p0 * (1.0 - p1);  // compositing.mat:93
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

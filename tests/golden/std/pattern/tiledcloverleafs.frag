@@ -20,15 +20,9 @@ const vec2 middle = vec2(0.0);  // pattern.mat:76
 float matc_divide(float a, float b) {
     return mix(a / b, 0.0, b == 0.0);
 }
-// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
-float matc_lerp(float x, float y, float t) {
-    float a = x * (1.0 - t);
-    float b = y * t;
-    bool huge = abs(a) > 1.0e+38 || abs(b) > 1.0e+38;
-    if (!huge) return a + b;  // the common case: nothing more to do
-    float scaled = (x * 5.421011e-20 * (1.0 - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
-    scaled = mix(scaled, x + t * (y - x), isnan(scaled));
-    return mix(a + b, scaled, huge);
+// in1 where value1 >= value2, else in2
+float matc_ifgreatereq(float value1, float value2, float in1, float in2) {
+    return value1 >= value2 ? in1 : in2;
 }
 // x - y * floor(x / y); 0 where y is 0 or |x / y| >= 2^24
 float matc_mod(float x, float y) {
@@ -115,7 +109,7 @@ void main() {
     precise float first = max(max(circle_result_2, right_2), max(below_2, above_2));  // pattern.mat:81
     precise float second = cloverleaf(vec2(1.0 - x, y), divide_value, circle_multiply_value_2);  // pattern.mat:147
     precise float third = cloverleaf(vec2(x - 0.5, 0.5 - y), divide_value, circle_multiply_value_2);  // pattern.mat:148
-    precise vec3 v = vec3(matc_lerp(regular, max(max(first, second), third), matc_step(0.5, p4)));  // pattern.mat:149
+    precise vec3 v = vec3(matc_ifgreatereq(p4, 0.5, max(max(first, second), third), regular));  // pattern.mat:149
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

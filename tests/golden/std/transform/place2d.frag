@@ -18,19 +18,9 @@ layout(location = 0) precise out vec4 FragColor;
 vec2 matc_divide(vec2 a, vec2 b) {
     return mix(a / b, vec2(0.0), equal(b, vec2(0.0)));
 }
-// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
-vec2 matc_lerp(vec2 x, vec2 y, vec2 t) {
-    vec2 a = x * (vec2(1.0) - t);
-    vec2 b = y * t;
-    bvec2 huge = bvec2(vec2(greaterThan(abs(a), vec2(1.0e+38))) + vec2(greaterThan(abs(b), vec2(1.0e+38))));
-    if (!any(huge)) return a + b;  // the common case: nothing more to do
-    vec2 scaled = (x * 5.421011e-20 * (vec2(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
-    scaled = mix(scaled, x + t * (y - x), isnan(scaled));
-    return mix(a + b, scaled, huge);
-}
-// 1 where x >= edge, else 0 (also 0 where either is NaN)
-float matc_step(float edge, float x) {
-    return x >= edge ? 1.0 : 0.0;
+// in1 where value1 >= value2, else in2
+vec2 matc_ifgreatereq(vec2 value1, vec2 value2, vec2 in1, vec2 in2) {
+    return mix(in2, in1, greaterThanEqual(value1, value2));
 }
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----
@@ -39,14 +29,13 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise float trs = matc_step(0.5, p5);  // transform.mat:24
-    precise vec2 centred = p0 - p1;  // transform.mat:25
-    precise vec2 lerp_value = matc_lerp(matc_divide(centred, p2), centred - p4, vec2(trs));  // transform.mat:26
+    precise vec2 centred = p0 - p1;  // transform.mat:24
+    precise vec2 ifgreatereq_value = matc_ifgreatereq(vec2(p5), vec2(0.5), centred - p4, matc_divide(centred, p2));  // transform.mat:25
     precise float turn = p3 * 0.017453292;  // transform.mat:9
     precise float c = cos(turn);  // transform.mat:10
     precise float s = sin(turn);  // transform.mat:11
-    precise vec2 turned = vec2(c * lerp_value.x + s * lerp_value.y, c * lerp_value.y - s * lerp_value.x);  // transform.mat:12
-    precise vec2 v = matc_lerp(turned - p4, matc_divide(turned, p2), vec2(trs)) + p1;  // transform.mat:27
+    precise vec2 turned = vec2(c * ifgreatereq_value.x + s * ifgreatereq_value.y, c * ifgreatereq_value.y - s * ifgreatereq_value.x);  // transform.mat:12
+    precise vec2 v = matc_ifgreatereq(vec2(p5), vec2(0.5), matc_divide(turned, p2), turned - p4) + p1;  // transform.mat:26
     // Main node
     FragColor = matc_saturate(vec4(vec3(v, 0.0), 1.0));
 }

@@ -27,10 +27,10 @@ vec4 matc_saturate(vec4 c) {
 }
 
 void main() {
-    precise float turn = p1 * 0.017453292;  // transform.mat:36
-    precise float c = cos(turn);  // transform.mat:37
-    precise vec3 unit = matc_normalize(p2);  // transform.mat:38
-    precise vec3 v = p0 * c + cross(p0, unit) * sin(turn) + unit * dot(unit, p0) * (1.0 - c);  // transform.mat:39
+    precise float turn = p1 * 0.017453292;  // transform.mat:35
+    precise float c = cos(turn);  // transform.mat:36
+    precise vec3 unit = matc_normalize(p2);  // transform.mat:37
+    precise vec3 v = p0 * c + cross(p0, unit) * sin(turn) + unit * dot(unit, p0) * (1.0 - c);  // transform.mat:38
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }
