@@ -19,6 +19,8 @@ from typing import Any
 import numpy as np
 import pytest
 from gpu import render
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from matc import ir
 from matc.driver import analyse, compile_source, preview_shaders
@@ -195,3 +197,72 @@ def test_refract_takes_a_float_eta() -> None:
     wide = "material M {\n    param a: vec3\n    output { color = refract(a, a, a) }\n}\n"
     codes = [d.code for d in analyse(Source("m.mat", wide)).diagnostics]
     assert codes == ["E022"]
+
+
+# ---- random inputs: every component against the reference ----
+
+COMPONENT = st.floats(-1e3, 1e3, width=32)
+VEC3 = st.tuples(COMPONENT, COMPONENT, COMPONENT)
+
+
+def _unit(v: Vec) -> Vec:
+    size = math.sqrt(sum(c * c for c in v))
+    return tuple(c / size for c in v) if size > 1e-3 else (0.0, 0.0, 1.0)
+
+
+def _size(v: Vec) -> float:
+    return math.sqrt(sum(c * c for c in v))
+
+
+def random_bound(node: str, args: Args) -> float | None:
+    """The allowed error per component of a random case (docs/language.md's
+    table); None where the case is too near refract's k = 0, where the square
+    root magnifies any rounding (and the result jumps to 0 past it)."""
+    if node == "normalize":
+        return TOLERANCE
+    if node == "cross":  # each component a difference of two products
+        return 2.0**-21 * _size(args[0]) * _size(args[1])
+    i, n = args[0], args[1]
+    if node == "reflect":  # i - 2 dot(n, i) n: cancels where i and the change are alike
+        return 2.0**-20 * _size(i) * (1.0 + 2.0 * _size(n) ** 2)
+    eta = args[2][0]
+    d = sum(a * b for a, b in zip(n, i, strict=True))
+    k = 1.0 - eta * eta * (1.0 - d * d)
+    return None if abs(k) < 1e-2 else 2.0**-16
+
+
+@st.composite
+def random_case(draw: st.DrawFn, node: str) -> Args:
+    if node == "normalize":
+        return (draw(VEC3),)
+    if node in ("cross", "reflect"):
+        return (draw(VEC3), draw(VEC3))
+    eta = draw(st.floats(0.25, 2.5, width=32))
+    return (_unit(draw(VEC3)), _unit(draw(VEC3)), (eta,))
+
+
+RANDOM = settings(
+    max_examples=60,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
+
+
+@pytest.mark.parametrize("node", sorted(VECTOR_EDGES))
+@RANDOM
+@given(data=st.data())
+def test_vector_nodes_match_the_reference_on_random_inputs(
+    node: str, data: st.DataObject, gl: Any
+) -> None:
+    args = data.draw(random_case(node))
+    bound = random_bound(node, args)
+    if bound is None:
+        return
+    got = [
+        float(v) for v in render(gl, _focus(vector_material(node, args)), vector_params(args))[0, 0]
+    ]
+    want = reference(node, args)
+    errors = [abs(g - w) for g, w in zip(got, want, strict=False)]
+    assert max(errors) <= bound, f"{node}{args}: GPU {got[: len(want)]}, reference {want}"
