@@ -22,7 +22,7 @@ from matc.cli import main
 from matc.diagnostics import render_text
 from matc.driver import CompileOptions, analyse
 from matc.interop.materialx_import import Imported, import_materialx
-from matc.interop.materialx_import_defs import library_folder
+from matc.interop.materialx_import_defs import installed_graphs, installed_library, library_folder
 from matc.interop.materialx_import_xml import MAX_DEPTH
 from matc.reference import Fragments, evaluate_nodes
 from matc.syntax.source import Source
@@ -281,6 +281,34 @@ def test_an_image_is_a_texture_relative_to_the_mat(tmp_path: Path) -> None:
     assert 'texture("../in/textures/wood.png", tiled)' in moved.text
 
 
+def test_a_tiledimage_is_materialx_own_graph_of_a_texture() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    tiles = ng.addNode("tiledimage", "tiles", "color3")
+    tiles.setInputValue("file", "wood.png", "filename")
+    tiles.setInputValue("uvtiling", mx.Vector2(4, 2))
+    tiles.setInputValue("uvoffset", mx.Vector2(0.5, 0))
+    ng.addOutput("out", "color3").setConnectedNode(tiles)
+    text = _clean(_import(doc))
+    # NG_tiledimage_color3: (texcoord * uvtiling - uvoffset) / realworldimagesize
+    # * realworldtilesize, then the image
+    assert "texcoord() * vec2(4, 2)" in text and "- vec2(0.5, 0)" in text
+    assert 'texture("wood.png", N_multtilesize_color3).rgb' in text
+
+
+def test_a_tiledimage_input_matc_cannot_take_is_reported_at_the_node() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    tiles = ng.addNode("tiledimage", "tiles", "color3")
+    tiles.setInputValue("file", "wood.png", "filename")
+    tiles.setInputValue("filtertype", "closest")
+    ng.addOutput("out", "color3").setConnectedNode(tiles)
+    result = _import(doc)
+    assert _codes(result) == ["E044"]
+    line, _ = result.source.line_col(result.diagnostics[0].span.start)
+    assert "filtertype" in result.source.line_text(line)  # the document's line, not the library's
+
+
 def test_an_image_input_matc_cannot_take_is_reported_and_the_rest_imported() -> None:
     doc = mx.createDocument()
     ng = _graph(doc)
@@ -416,15 +444,15 @@ def test_an_unknown_shader_is_reported_and_the_material_kept() -> None:
 def test_an_unknown_node_becomes_a_placeholder_param() -> None:
     doc = mx.createDocument()
     ng = _graph(doc)
-    occlusion = ng.addNode("blur", "occlusion", "float")  # a convolution: no one-pass shader
+    occlusion = ng.addNode("geompropvalue", "occlusion", "float")  # a named mesh attribute
     scaled = ng.addNode("multiply", "scaled", "float")
     scaled.setConnectedNode("in1", occlusion)
     scaled.setInputValue("in2", 2.0)
     ng.addOutput("out", "float").setConnectedNode(scaled)
     result = _import(doc)
     assert _codes(result) == ["E042"]
-    assert "blur" in result.diagnostics[0].message
-    assert "// MaterialX <blur>: not imported (E042); a placeholder" in result.text
+    assert "geompropvalue" in result.diagnostics[0].message
+    assert "// MaterialX <geompropvalue>: not imported (E042); a placeholder" in result.text
     assert "param occlusion: float" in result.text
     np.testing.assert_allclose(_values(result.text)[:, 0], 0)
 
@@ -580,9 +608,10 @@ def _wrapped(nodedef: Any, graph: Any) -> Any:
 
 def test_materialx_library_graphs_import_without_a_traceback() -> None:
     graphs = _library_graphs()
+    library, implementations = installed_library(), installed_graphs()
     clean = 0
     for name, text in graphs:
-        result = import_materialx(text, f"{name}.mtlx")
+        result = import_materialx(text, f"{name}.mtlx", library, graphs=implementations)
         assert result.text or result.has_errors, name
         clean += not result.diagnostics
     # Measured: see docs/materialx.md; most need nodes .mat does not have yet.

@@ -33,16 +33,18 @@ from matc.interop.materialx_import_defs import (
     Library,
     NodeDef,
     definitions,
+    installed_graphs,
     installed_library,
     pick,
 )
 from matc.interop.materialx_import_nodes import (
+    NOT_NODES,
     Block,
     Context,
     Custom,
-    Key,
     Region,
     file_text,
+    region_of,
     safe_name,
     unported,
     value_text,
@@ -52,6 +54,7 @@ from matc.interop.materialx_import_surface import SurfaceWriter
 from matc.interop.materialx_import_xml import Element, XmlError, read_xml
 from matc.interop.materialx_names import WIDTHS
 from matc.ir.nodes import BY_NAME
+from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import type_name
 from matc.syntax.lexer import keywords
 from matc.syntax.parser import parse
@@ -59,9 +62,8 @@ from matc.syntax.printer import format_file
 from matc.syntax.source import Source, Span
 from matc.syntax.unparse import fresh_name
 
-# Top-level elements that are not nodes; those of them `.mat` has nothing for
-# are reported (a look assigns materials to geometry, which `.mat` does not see).
-NOT_NODES = frozenset({"nodedef", "nodegraph", "implementation", "input", "output", "backdrop"})
+# Top-level elements that `.mat` has nothing for are reported (a look assigns
+# materials to geometry, which `.mat` does not see).
 NOT_IMPORTED = frozenset(
     {"look", "collection", "geominfo", "propertyset", "variantset", "typedef", "unittypedef"}
 )
@@ -86,13 +88,19 @@ Line = tuple[str, Span]  # a line of the `.mat` text and the element it came fro
 
 
 def import_materialx(
-    text: str, path: str, library: Library | None = None, out_dir: str | None = None
+    text: str,
+    path: str,
+    library: Library | None = None,
+    out_dir: str | None = None,
+    graphs: dict[str, Element] | None = None,
 ) -> Imported:
     """`text` (the contents of the `.mtlx` at `path`) as `.mat` text; `library`
     is MaterialX's definitions (None: the installed `materialx` package's);
     `out_dir`, where the `.mat` goes: relative file names (relative to the
     `.mtlx`'s folder in MaterialX) are rewritten relative to it (None: as
-    written)."""
+    written); `graphs`, MaterialX's nodegraph implementations, written in
+    place of a node `.mat` has none for (None: the installed package's where
+    `library` is None too, else none)."""
     source = Source(path, text)
     try:
         root = read_xml(text)
@@ -103,7 +111,10 @@ def import_materialx(
         message = f"not a MaterialX document: the root element is <{root.tag}>, not <materialx>"
         return Imported("", (Diagnostic("E041", root.span, message),), source)
     found = installed_library() if library is None else library
-    document = _Document(root, found if found is not None else {}, _relocation(path, out_dir))
+    if graphs is None:
+        graphs = installed_graphs() if library is None else {}
+    relocate = _relocation(path, out_dir)
+    document = _Document(root, found if found is not None else {}, relocate, graphs)
     if found is None:
         note = "MaterialX's node definitions are not installed (pip install 'matc[materialx]')"
         document.notes.append(note)
@@ -130,7 +141,13 @@ def _relocation(path: str, out_dir: str | None) -> Callable[[str], str]:
 
 
 class _Document:
-    def __init__(self, root: Element, library: Library, relocate: Callable[[str], str]) -> None:
+    def __init__(
+        self,
+        root: Element,
+        library: Library,
+        relocate: Callable[[str], str],
+        graphs: dict[str, Element],
+    ) -> None:
         self.root = root
         self.problems: dict[Diagnostic, None] = {}
         self.notes: list[str] = []
@@ -142,7 +159,7 @@ class _Document:
         self.customs: dict[str, Custom] = {}  # nodedef name -> custom node, as called
         merged = dict(library)
         self.context = Context(
-            self.regions, merged, signatures(), self._custom, self.report, relocate
+            self.regions, merged, signatures(), self._custom, self.report, relocate, graphs
         )
 
     def report(self, code: str, element: Element, message: str) -> None:
@@ -158,7 +175,7 @@ class _Document:
         regions = {"": top}
         for element in self.root.children:
             if element.tag == "nodegraph":
-                regions[element.get("name")] = _region(element)
+                regions[element.get("name")] = region_of(element)
             elif element.tag == "output":
                 top.outputs[element.get("name")] = element
             elif element.tag in NOT_IMPORTED:
@@ -262,9 +279,10 @@ class _Document:
         fields: list[tuple[str, str]] = []
         if shader is not None:
             entry = SHADERS.get(shader.tag)
-            if entry is None:
+            if entry is None or entry.shading not in SHADING_MODELS:
                 message = f"surface shader <{shader.tag}> is not imported: .mat maps "
-                self.report("E042", shader, message + ", ".join(SHADERS))
+                mapped = [n for n, e in SHADERS.items() if e.shading in SHADING_MODELS]
+                self.report("E042", shader, message + ", ".join(mapped))
             else:
                 settings, fields = SurfaceWriter(self.context, block, shader, entry).run()
         block.run()
@@ -294,20 +312,17 @@ class _Document:
 
     def _bindings(self, block: Block, params: bool) -> list[Line]:
         out: list[Line] = []
-        for key in sorted(block.exprs, key=self._order):
-            element = self.regions[key[0]].nodes[key[1]]
+        for key in sorted(block.exprs, key=block.order):
+            element = block.origin(key)
             name = block.names[key]
             if key in block.notes:
                 out.append((f"// {block.notes[key]}", element.span))
                 if params:
-                    width = WIDTHS.get(element.get("type"), 1)
+                    width = WIDTHS.get(block.element(key).get("type"), 1)
                     out.append((f"param {name}: {type_name(width)}", element.span))
                     continue
             out.append((f"{name} = {block.exprs[key]}", element.span))
         return out
-
-    def _order(self, key: Key) -> int:
-        return self.regions[key[0]].nodes[key[1]].span.start
 
     def _graph_materials(self) -> list[Line]:
         """A nodegraph nothing uses nor implements: an unlit material of its first output."""
@@ -405,18 +420,6 @@ def _takes(definition: NodeDef, given: dict[str, str]) -> bool:
     MaterialX tells ND_noise2d_color3 from ND_noise2d_color3FA)."""
     own = {i.name: i.type for i in definition.inputs}
     return all(own.get(name) == type_ for name, type_ in given.items())
-
-
-def _region(element: Element) -> Region:
-    region = Region(element.get("name"), element)
-    for child in element.children:
-        if child.tag == "input":
-            region.interface[child.get("name")] = child
-        elif child.tag == "output":
-            region.outputs[child.get("name")] = child
-        elif child.tag not in NOT_NODES:
-            region.nodes[child.get("name")] = child
-    return region
 
 
 def _inputs(element: Element) -> list[Element]:

@@ -18,6 +18,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from matc.interop.materialx_import_xml import Element, XmlError, read_xml
+from matc.syntax.source import Span
 
 # The library files that define what `matc import` reads: the standard library
 # and the surface shaders it maps (materialx_import_shading).
@@ -27,6 +28,10 @@ LIBRARY_FILES = (
     "bxdf/usd_preview_surface.mtlx",
     "bxdf/gltf_pbr.mtlx",
 )
+
+
+GRAPHS_FILE = "stdlib/stdlib_ng.mtlx"  # the nodegraphs that implement standard nodes
+NOWHERE = Span(-1, -1)  # the span of an element of MaterialX's library
 
 
 @dataclass(frozen=True)
@@ -118,6 +123,27 @@ def installed_library() -> Library | None:
         for definition in definitions(root.children):
             library.setdefault(definition.node, []).append(definition)
     return library
+
+
+def installed_graphs() -> dict[str, Element]:
+    """MaterialX's own nodegraph implementations (stdlib_ng.mtlx), by the
+    nodedef each implements; their elements carry no span (-1: not in the
+    document, so a diagnostic about one is placed at the node that uses it)."""
+    folder = library_folder()
+    if folder is None:
+        return {}
+    try:
+        with open(os.path.join(folder, GRAPHS_FILE), encoding="utf-8") as handle:
+            root = read_xml(handle.read())
+    except (OSError, UnicodeDecodeError, XmlError):
+        return {}
+    graphs = {e.get("nodedef"): e for e in root.children if e.tag == "nodegraph"}
+    stack = list(graphs.values())
+    while stack:
+        element = stack.pop()
+        element.span = NOWHERE
+        stack.extend(element.children)
+    return graphs
 
 
 def pick(candidates: list[NodeDef], type_: str, given: dict[str, str]) -> NodeDef | None:

@@ -43,6 +43,9 @@ NUMBERS = {"integer": {}, "boolean": {"true": "1", "false": "0"}}  # values read
 # MaterialX's nodes that pass their `in` through (a graph's organisation; why
 # `dot` pairs with no matc node is in materialx_names.NOT_BY_POSITION).
 PASS_THROUGH = frozenset({"dot"})
+# Elements of a nodegraph (or the document) that are not nodes.
+NOT_NODES = frozenset({"nodedef", "nodegraph", "implementation", "input", "output", "backdrop"})
+INLINE_DEPTH = 8  # MaterialX's graphs use graphs a few deep; a bound against a loop
 Key = tuple[str, str]  # (region: a nodegraph's name, "" for the document; node name)
 IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 SWIZZLE = re.compile(r"[rgba]{1,4}|[xyzw]{1,4}")
@@ -83,14 +86,24 @@ class Context:
         customs: Callable[[Element], Custom | None],
         report: Report,
         relocate: Callable[[str], str],
+        graphs: dict[str, Element],
     ) -> None:
         self.relocate = relocate  # a file name as the document means it -> as the .mat must
         self.regions = regions
         self.library = library
+        self.graphs = graphs  # MaterialX's nodegraph implementations, by nodedef
         self.signatures = signatures
         self.customs = customs
-        self.report = report
+        self._report = report
+        self.anchor: Element | None = None  # the document's node a library graph stands in
         self.imports: set[str] = set()
+
+    def report(self, code: str, element: Element, message: str) -> None:
+        """A diagnostic at `element`, or, for an element of MaterialX's own
+        graphs, at the document's node being written through it."""
+        if element.span.start < 0 and self.anchor is not None:
+            element = self.anchor
+        self._report(code, element, message)
 
 
 def safe_name(name: str, keywords: frozenset[str]) -> str:
@@ -163,6 +176,11 @@ class Block:
         self.interface: dict[Key, str | None] = {}  # (region, interface input) -> param or port
         self.pending: list[Key] = []
         self.current: Key = ("", "")
+        # MaterialX's own graphs written in place of a node (tiledimage's): each
+        # an instance region, by name, and the document's node it stands in for.
+        self.instances: dict[str, Region] = {}
+        self.anchors: dict[str, Element] = {}
+        self.set_by_caller: set[Key] = set()  # (instance, input) the node gave a value
 
     @property
     def params(self) -> list[str]:
@@ -272,13 +290,30 @@ class Block:
 
     # ---- nodes ----
 
+    def region(self, name: str) -> Region:
+        return self.instances.get(name) or self.c.regions[name]
+
+    def element(self, key: Key) -> Element:
+        return self.region(key[0]).nodes[key[1]]
+
+    def origin(self, key: Key) -> Element:
+        """The document's element a binding comes from (for a node of MaterialX's
+        own graph, the node written through it)."""
+        return self.anchors.get(key[0]) or self.element(key)
+
+    def order(self, key: Key) -> tuple[int, int]:
+        """Document order; a library graph's nodes at their anchor, in order."""
+        inner = list(self.region(key[0]).nodes).index(key[1]) if key[0] in self.anchors else 0
+        return self.origin(key).span.start, inner
+
     def run(self) -> None:
         """Write every node reached so far and those they reach."""
         while self.pending:
             key = self.pending.pop()
             self.current = key
-            region = self.c.regions[key[0]]
-            self.exprs[key] = self._node_expr(region, region.nodes[key[1]], key)
+            self.c.anchor = self.anchors.get(key[0])
+            self.exprs[key] = self._node_expr(self.region(key[0]), self.element(key), key)
+        self.c.anchor = None
         self._break_cycles()
 
     def _node_expr(self, region: Region, element: Element, key: Key) -> str:
@@ -295,6 +330,10 @@ class Block:
             return self._custom_call(region, element, custom)
         definition = pick(self.c.library.get(element.tag, []), type_, self._given(element))
         name = self._mapping(element, definition)
+        if name is None and definition is not None and definition.name in self.c.graphs:
+            inlined = self._inlined(region, element, key, definition)
+            if inlined is not None:
+                return inlined
         if name is None:
             message = f"MaterialX node <{element.tag}> is not imported: .mat has no node for it"
             return self.placeholder(key, element, "E042", message)
@@ -329,7 +368,7 @@ class Block:
                 continue
             input_name = child.get("name")
             if input_name not in ported:
-                if not self.at_default(child, definition):
+                if not self.at_default(child, definition) and not self._unset(region, child):
                     self.c.report("E044", child, self._dropped(element, input_name, name))
                 continue
             if input_name in name.spelled:
@@ -350,6 +389,14 @@ class Block:
         if input_name in name.at_default:
             return f"{what} is not imported: .mat takes it only at MaterialX's default"
         return f"{what} is not imported: <{element.tag}> has no such input in .mat"
+
+    def _unset(self, region: Region, child: Element) -> bool:
+        """An input of a library graph bound to an interface input that the
+        node using it left at its default (the node's input is reported if set)."""
+        key = (region.name, child.get("interfacename"))
+        if region.name not in self.anchors:
+            return False
+        return key not in self.set_by_caller or self.interface.get(key) is None
 
     def at_default(self, child: Element, definition: NodeDef | None) -> bool:
         """An input set to what its definition says anyway (nothing is lost)."""
@@ -399,6 +446,55 @@ class Block:
             return f"{paren(given[0])}.{'xyzw'[int(index)]}"
         return given[0]  # separateN (picked where it is read) and constant
 
+    def _inlined(
+        self, region: Region, element: Element, key: Key, definition: NodeDef
+    ) -> str | None:
+        """A node MaterialX implements as a nodegraph of its own (tiledimage):
+        that graph's nodes as bindings, its interface the node's inputs."""
+        if len(definition.outputs) != 1 or key[0].count("/") >= INLINE_DEPTH:
+            return None
+        instance = f"{key[0]}/{key[1]}"  # `/` is in no MaterialX name
+        graph = region_of(self.c.graphs[definition.name], instance)
+        self.instances[instance] = graph
+        self.anchors[instance] = self.origin(key)
+        given = {c.get("name"): c for c in element.children if c.tag == "input"}
+        for port in definition.inputs:
+            child = given.get(port.name)
+            text = self._inlined_input(region, element, child, definition, port.name)
+            if text is None and child is None and port.geomprop == "UV0":
+                text = "texcoord()"
+            self.interface[(instance, port.name)] = text
+            if child is not None:
+                self.set_by_caller.add((instance, port.name))
+        output = next(iter(graph.outputs.values()), None)
+        if output is None:
+            return None
+        saved, self.c.anchor = self.c.anchor, self.anchors[instance]
+        text = self.connection(graph, output)
+        self.c.anchor = saved
+        return text
+
+    def _inlined_input(
+        self,
+        region: Region,
+        element: Element,
+        child: Element | None,
+        definition: NodeDef,
+        port: str,
+    ) -> str | None:
+        """What a node written through MaterialX's graph gives an input of it:
+        its connection or value (one `.mat` cannot take is reported here, once),
+        else the definition's default."""
+        if child is None:
+            return self._default(definition, port)
+        writable = child.get("type") in WIDTHS or child.get("type") in (*NUMBERS, "filename")
+        if writable or "value" not in child.attrs:
+            return self.connection(region, child)
+        if not self.at_default(child, definition):
+            what = f"input '{port}' of <{element.tag} name=\"{element.get('name')}\">"
+            self.c.report("E044", child, f"{what} is not imported: it is no .mat value")
+        return None
+
     def _custom_call(self, region: Region, element: Element, custom: Custom) -> str:
         args = []
         for child in element.children:
@@ -430,8 +526,11 @@ class Block:
             path = cycle_path(component, deps)
             names = " -> ".join(k[1] for k in [*path, path[0]])
             for key in component:
-                element = self.c.regions[key[0]].nodes[key[1]]
-                self.exprs[key] = self.placeholder(key, element, "E045", f"a cycle: {names}")
+                self.c.anchor = self.anchors.get(key[0])
+                self.exprs[key] = self.placeholder(
+                    key, self.element(key), "E045", f"a cycle: {names}"
+                )
+        self.c.anchor = None
 
 
 def _same_value(a: str, b: str) -> bool:
@@ -491,3 +590,16 @@ def _width_of_input(element: Element) -> int | None:
         if child.tag == "input" and child.get("name") == "in":
             return WIDTHS.get(child.get("type"))
     return None
+
+
+def region_of(element: Element, name: str | None = None) -> Region:
+    """A nodegraph's nodes, outputs and interface inputs (named `name`, or its own name)."""
+    region = Region(element.get("name") if name is None else name, element)
+    for child in element.children:
+        if child.tag == "input":
+            region.interface[child.get("name")] = child
+        elif child.tag == "output":
+            region.outputs[child.get("name")] = child
+        elif child.tag not in NOT_NODES:
+            region.nodes[child.get("name")] = child
+    return region

@@ -85,9 +85,11 @@ class SurfaceWriter:
                 "E044", self.shader, f"{what} has no value or default: {field} is left out"
             )
             return None
-        text = template.format(**{n: f"({t})" for n, (t, _) in read.items()})
         if not all(is_value for _, is_value in read.values()):
-            return text
+            return _unit_factors_dropped(template, read).format(
+                **{n: f"({t})" for n, (t, _) in read.items()}
+            )
+        text = template.format(**{n: f"({t})" for n, (t, _) in read.items()})
         return self._constant(field, text)
 
     def _constant(self, field: str, text: str) -> str | None:
@@ -146,6 +148,14 @@ class SurfaceWriter:
             output = graph.outputs.get(wanted)
             return graph, graph.nodes.get(output.get("nodename")) if output is not None else None
         return self.top, self.top.nodes.get(child.get("nodename"))
+
+
+def _unit_factors_dropped(template: str, read: dict[str, tuple[str | None, bool]]) -> str:
+    """`{c} * {w}` as `{c}` where the weight w is the value 1 (emission 1, base 1)."""
+    for name, (text, is_value) in read.items():
+        if is_value and text is not None and constant_value(text) == (1.0,):
+            template = template.replace(f" * {{{name}}}", "")
+    return template
 
 
 def _read(value: tuple[float, ...], width: int) -> tuple[float, ...]:
