@@ -60,6 +60,7 @@ STAGES = ("parse", "check", "passes", "codegen")
 LINEAR_RATIO = 1.5  # time per node at 100,000 vs 1,000
 SMALL_SIZE, SMALL_BUDGET_MS = 1_000, 50.0  # warm
 LARGE_SIZE = 100_000
+Clock = Callable[[], float]  # time.perf_counter (wall) or, with --cpu, time.process_time
 COLD_BUDGET_MS = 300.0  # `matc build examples/basic.mat`, whole process
 
 
@@ -115,8 +116,7 @@ class Run:
     gc_collections: tuple[int, int, int] = (0, 0, 0)
 
 
-def compile_staged(source: Source, out_dir: str) -> Run:
-    clock = time.perf_counter
+def compile_staged(source: Source, out_dir: str, clock: Clock = time.perf_counter) -> Run:
     t0 = clock()
     parsed = parse(source)
     t1 = clock()
@@ -150,7 +150,13 @@ def compile_staged(source: Source, out_dir: str) -> Run:
     )
 
 
-def measure(make_source: Callable[[], Source], repeats: int, out_dir: str, use_gc: bool) -> Run:
+def measure(
+    make_source: Callable[[], Source],
+    repeats: int,
+    out_dir: str,
+    use_gc: bool,
+    clock: Clock = time.perf_counter,
+) -> Run:
     """Medians over `repeats` warm runs, after one untimed run. A fresh Source
     each run, so nothing cached on it (line starts) carries over; a full
     collection before each run, so no run pays for the garbage of the last."""
@@ -163,7 +169,7 @@ def measure(make_source: Callable[[], Source], repeats: int, out_dir: str, use_g
             gc.disable()
         try:
             with GC_CLOCK.running():
-                run = compile_staged(source, out_dir)
+                run = compile_staged(source, out_dir, clock)
         finally:
             gc.enable()
         run.times["total"] = sum(run.times[s] for s in STAGES)
@@ -177,16 +183,18 @@ def measure(make_source: Callable[[], Source], repeats: int, out_dir: str, use_g
     return Run(median, last.nodes, last.lean_nodes, last.diagnostics, last.gc_collections)
 
 
-def driver_total(source_text: str, path: str, repeats: int) -> float:
+def driver_total(
+    source_text: str, path: str, repeats: int, clock: Clock = time.perf_counter
+) -> float:
     """compile_source end to end (no manifest), median seconds: a cross-check."""
     compile_source(Source(path, source_text))
     times = []
     for _ in range(repeats):
         source = Source(path, source_text)
         gc.collect()
-        start = time.perf_counter()
+        start = clock()
         compile_source(source)
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return statistics.median(times)
 
 
@@ -401,12 +409,13 @@ def counts(diagnostics: tuple[Diagnostic, ...]) -> str:
 # ---------------------------------------------------------------------------
 
 
-def bench_examples(repeats: int, out_dir: str, use_gc: bool) -> None:
+def bench_examples(repeats: int, out_dir: str, use_gc: bool, clock: Clock) -> None:
     rows = []
     for path in sorted(EXAMPLES.glob("*.mat")):
         text = path.read_text(encoding="utf-8")
-        run = measure(functools.partial(Source, str(path), text), repeats, out_dir, use_gc)
-        driver = driver_total(text, str(path), repeats)
+        make = functools.partial(Source, str(path), text)
+        run = measure(make, repeats, out_dir, use_gc, clock)
+        driver = driver_total(text, str(path), repeats, clock)
         rows.append(
             [path.name, str(run.nodes)]
             + [ms(run.times[s], 3) for s in STAGES]
@@ -425,12 +434,14 @@ def bench_examples(repeats: int, out_dir: str, use_gc: bool) -> None:
 # ---------------------------------------------------------------------------
 
 
-def bench_scaling(sizes: list[int], repeats: dict[int, int], out_dir: str, use_gc: bool) -> None:
+def bench_scaling(
+    sizes: list[int], repeats: dict[int, int], out_dir: str, use_gc: bool, clock: Clock
+) -> None:
     runs: dict[int, Run] = {}
     rows = []
     for size in sizes:
         text = synthetic(size)
-        run = measure(synthetic_source(text), repeats[size], out_dir, use_gc)
+        run = measure(synthetic_source(text), repeats[size], out_dir, use_gc, clock)
         runs[size] = run
         rows.append(
             [f"{size:,}", f"{run.nodes:,}", f"{run.lean_nodes:,}", f"{text.count(chr(10)):,}"]
@@ -501,13 +512,14 @@ def bench_scaling(sizes: list[int], repeats: dict[int, int], out_dir: str, use_g
             )
 
 
-def bench_gc_off(sizes: list[int], repeats: dict[int, int], out_dir: str) -> None:
+def bench_gc_off(sizes: list[int], repeats: dict[int, int], out_dir: str, clock: Clock) -> None:
     """The scaling run once more with the cyclic GC disabled: what is left is the
     compiler's own algorithmic cost."""
     rows = []
     runs = {}
     for size in sizes:
-        run = measure(synthetic_source(synthetic(size)), repeats[size], out_dir, use_gc=False)
+        source = synthetic_source(synthetic(size))
+        run = measure(source, repeats[size], out_dir, use_gc=False, clock=clock)
         runs[size] = run
         rows.append(
             [f"{size:,}"]
@@ -842,7 +854,13 @@ def main() -> int:
         "--profile", action="store_true", help="cProfile the 10,000 and 100,000 node compiles"
     )
     parser.add_argument("--only", choices=("examples", "scaling", "cold"), help="one benchmark")
+    parser.add_argument(
+        "--cpu",
+        action="store_true",
+        help="time the warm compiles in this process's CPU time, not wall time (a busy machine)",
+    )
     args = parser.parse_args()
+    clock: Clock = time.process_time if args.cpu else time.perf_counter
 
     if args.quick:
         sizes = [100, 1_000, 10_000]
@@ -857,18 +875,19 @@ def main() -> int:
     print(
         f"matc {__version__} compile benchmarks: Python {sys.version.split()[0]}, "
         f"{os.cpu_count()} CPUs, {'quick' if args.quick else 'full'} run, "
-        f"GC {'on' if use_gc else 'paused, as matc.driver runs the stages'} in the timed runs"
+        f"GC {'on' if use_gc else 'paused, as matc.driver runs the stages'} in the timed runs, "
+        f"{'CPU' if args.cpu else 'wall'} time"
     )
     print(f"load average at the start: {load()}")
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="matc-bench-") as out_dir:
         if args.only in (None, "examples"):
-            guarded("examples", bench_examples, example_repeats, out_dir, use_gc)
+            guarded("examples", bench_examples, example_repeats, out_dir, use_gc, clock)
         if args.only in (None, "scaling"):
-            guarded("scaling", bench_scaling, sizes, repeats, out_dir, use_gc)
+            guarded("scaling", bench_scaling, sizes, repeats, out_dir, use_gc, clock)
             if use_gc:
                 fewer = {size: max(2, count // 2) for size, count in repeats.items()}
-                guarded("scaling, GC off", bench_gc_off, sizes, fewer, out_dir)
+                guarded("scaling, GC off", bench_gc_off, sizes, fewer, out_dir, clock)
             if args.profile:
                 guarded("profile", bench_profile, [s for s in sizes if s >= 10_000], out_dir)
     if args.only in (None, "cold"):

@@ -21,7 +21,8 @@ MaterialX `readFromXmlString` into a new document that shares the loaded standar
 library, then `GlslShaderGenerator.generate` with one warm `GenContext`; matc
 `matc.driver.compile_source` on a new `Source` (its fragment shader, as
 `matc build` would write it, for the default glsl400 target). Both run in this
-process, warm (one untimed run each first), after `gc.collect()`. The table
+process, warm (one untimed run each first), after `gc.collect()`, timed in wall
+time (with --cpu, this process's CPU time: steadier on a busy machine). The table
 gives the medians, the time per node and the ratio matc / MaterialX; the target
 is a ratio <= 1 (PASS). The exit status is always 0.
 """
@@ -223,11 +224,14 @@ def matc_fragment(text: str) -> str:
     return compilation.builds[0].shaders.fragment
 
 
-def timed(run: Callable[[str], str], text: str) -> float:
+Clock = Callable[[], float]  # time.perf_counter (wall) or, with --cpu, time.process_time
+
+
+def timed(run: Callable[[str], str], text: str, clock: Clock) -> float:
     gc.collect()
-    start = time.perf_counter()
+    start = clock()
     run(text)
-    return time.perf_counter() - start
+    return clock() - start
 
 
 @dataclass
@@ -242,7 +246,7 @@ class Result:
         return self.matc / self.materialx
 
 
-def compare(graph: Graph, rounds: int, peer: MaterialX) -> Result:
+def compare(graph: Graph, rounds: int, peer: MaterialX, clock: Clock) -> Result:
     """Interleaved rounds, the order swapped every round, after one warm-up each."""
     mat, xml = graph.mat_text(), graph.mtlx_text()
     runs: dict[str, tuple[Callable[[str], str], str]] = {
@@ -255,7 +259,7 @@ def compare(graph: Graph, rounds: int, peer: MaterialX) -> Result:
     for index in range(rounds):
         order = list(runs) if index % 2 == 0 else list(reversed(runs))
         for name in order:
-            times[name].append(timed(*runs[name]))
+            times[name].append(timed(*runs[name], clock))
     medians = {name: statistics.median(samples) for name, samples in times.items()}
     return Result(graph.name, graph.nodes, medians["matc"], medians["materialx"])
 
@@ -285,11 +289,16 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=9)
     parser.add_argument("--sizes", type=int, nargs="+", default=[1_000, 10_000])
     parser.add_argument("--graphs", nargs="+", choices=sorted(GRAPHS), default=sorted(GRAPHS))
+    parser.add_argument(
+        "--cpu", action="store_true", help="this process's CPU time, not wall time (a busy machine)"
+    )
     args = parser.parse_args()
+    clock: Clock = time.process_time if args.cpu else time.perf_counter
     peer = MaterialX()
-    print(f"MaterialX {mx.__version__}; {args.rounds} interleaved rounds, medians")
+    kind = "CPU" if args.cpu else "wall"
+    print(f"MaterialX {mx.__version__}; {args.rounds} interleaved rounds, medians of {kind} time")
     results = [
-        compare(GRAPHS[name](size), args.rounds, peer)
+        compare(GRAPHS[name](size), args.rounds, peer, clock)
         for name in args.graphs
         for size in args.sizes
     ]
