@@ -162,3 +162,19 @@ def test_the_float32_limits_are_numpys() -> None:
 
     assert float(np.finfo(np.float32).max) == types.FLOAT32_MAX
     assert float(np.finfo(np.float32).tiny) == types.FLOAT32_MIN_NORMAL
+
+
+def test_a_broken_table_is_read_through_lark(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A missing, unreadable or foreign terminals.json: the terminals come from Lark."""
+    from matc.syntax.parser_lark import terminal_table
+
+    text = lexer.grammar_text()
+    for content in (None, "[1, 2]", "{not json", '{"grammar": "crc32:0"}'):
+        path = tmp_path / lexer.TERMINALS_FILE
+        if content is not None:
+            path.write_text(content, encoding="utf-8")
+        monkeypatch.setattr(lexer, "_grammar_path", lambda name: str(tmp_path / name))
+        assert lexer._saved_terminals(text) is None
+    assert terminal_table(lexer.grammar()) == lexer.terminals()

@@ -150,8 +150,8 @@ def _saved_terminals(text: str) -> TerminalTable | None:
             data = json.load(file)
     except (OSError, ValueError):
         return None
-    if data.get("grammar") != checksum(text):
-        return None
+    if not isinstance(data, dict) or data.get("grammar") != checksum(text):
+        return None  # another grammar's table (or not a table): ask Lark
     return TerminalTable(data["strings"], data["patterns"], tuple(data["ignore"]))
 
 
