@@ -140,3 +140,28 @@ async def test_a_comment_edit_moves_the_finished_diagnostics(client: LanguageCli
     assert after.range.start.line == before.range.start.line + 1
     assert after.range.start.character == before.range.start.character
     assert got - sent < 0.25, "a comment edit was analysed again"
+
+
+async def test_a_request_waiting_for_a_superseded_analysis_gets_the_newer_one(
+    client: LanguageClient,
+) -> None:
+    """A hover on a document not analysed yet waits; when an edit cancels the
+    analysis it waits for (still queued behind another document's), it is
+    answered from the newer text's analysis, not with an error."""
+    busy = (EXAMPLES / "lsp_big_busy.mat").as_uri()
+    _open(client, busy, big())  # the worker is busy with this one
+    uri = (EXAMPLES / "lsp_big_queued.mat").as_uri()
+    text = big()
+    _open(client, uri, text)
+    at = position(text, text.index("b5000 =") + 1)
+    doc = types.TextDocumentIdentifier(uri=uri)
+    waiting = asyncio.ensure_future(
+        client.text_document_hover_async(types.HoverParams(text_document=doc, position=at))
+    )
+    await asyncio.sleep(0.05)
+    _change(client, uri, 2, big(extra=" + 3"))  # cancels the queued analysis of version 1
+    hover = await asyncio.wait_for(waiting, 60)
+    assert hover is not None and isinstance(hover.contents, types.MarkupContent)
+    assert hover.contents.value.startswith("**b5000**: vec3")
+    await _published(client, uri, 2)
+    assert 1 not in _versions(client, uri)

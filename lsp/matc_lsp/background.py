@@ -114,16 +114,22 @@ class Analyses:
         self._wanted[document.uri] = (document.text, future)
         return future
 
-    async def analysis(self, document: Text, files: Callable[[], Files]) -> Finished:
-        """The analysis of this text, waiting for the worker if need be."""
+    async def analysis(self, now: Callable[[], Text], files: Callable[[], Files]) -> Finished:
+        """The analysis of the document's text as it is now (`now()`, read again
+        when a newer text cancelled the analysis awaited), waiting for the worker."""
         while True:
+            document = now()
             done = self.current(document)
             if done is not None:
                 return done
+            future = self.request(document, files())
             try:
-                return await asyncio.wrap_future(self.request(document, files()))
-            except concurrent.futures.CancelledError:
-                continue  # a newer text of another request took its place: ask again
+                return await asyncio.wrap_future(future)
+            except asyncio.CancelledError:
+                task = asyncio.current_task()
+                if task is not None and task.cancelling():
+                    raise  # this request itself was cancelled
+                # the analysis was: a newer text took its place; ask again
 
     def now(self, document: Text, files: Callable[[], Files]) -> Analysis:
         """The analysis of this text, blocking (for requests over many documents)."""

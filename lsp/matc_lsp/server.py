@@ -82,7 +82,7 @@ def _files(ls: LanguageServer) -> Files:
 
 async def _finished(ls: LanguageServer, uri: str) -> Finished:
     """The analysis of the document's text as it is now (made on the worker)."""
-    return await _analyses.analysis(_text(ls, uri), lambda: _files(ls))
+    return await _analyses.analysis(lambda: _text(ls, uri), lambda: _files(ls))
 
 
 async def _analysis(ls: LanguageServer, uri: str) -> Analysis:
