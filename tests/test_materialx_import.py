@@ -432,6 +432,30 @@ def test_shader_inputs_blinn_phong_lacks_are_reported() -> None:
     assert "material M {" in result.text
 
 
+def test_an_output_of_a_node_not_imported_reads_its_placeholder() -> None:
+    doc = mx.createDocument()
+    image = doc.addNode("gltf_colorimage", "base", "multioutput")  # two outputs: no graph
+    image.setInputValue("file", "base.png", "filename")
+    shader = doc.addNode("gltf_pbr", "SR", "surfaceshader")
+    shader.addInput("base_color", "color3").setConnectedNode(image)
+    shader.getInput("base_color").setOutputString("outcolor")
+    doc.addMaterialNode("M", shader)
+    result = _import(doc)
+    assert _codes(result) == ["E042"]
+    assert "param base: float" in result.text and "base_color = base" in result.text
+
+
+def test_gltf_image_is_written_through_materialx_graph() -> None:
+    doc = mx.createDocument()
+    image = doc.addNode("gltf_image", "rough", "float")
+    image.setInputValue("file", "rough.png", "filename")
+    shader = doc.addNode("gltf_pbr", "SR", "surfaceshader")
+    shader.addInput("roughness", "float").setConnectedNode(image)
+    doc.addMaterialNode("M", shader)
+    text = _clean(_import(doc))
+    assert 'texture("rough.png"' in text and "roughness = rough" in text
+
+
 def test_an_unknown_shader_is_reported_and_the_material_kept() -> None:
     result = _shaded("open_pbr_surface", {"base_weight": 0.5})  # not mapped (yet)
     assert "E042" in _codes(result)

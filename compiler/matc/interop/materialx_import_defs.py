@@ -30,7 +30,8 @@ LIBRARY_FILES = (
 )
 
 
-GRAPHS_FILE = "stdlib/stdlib_ng.mtlx"  # the nodegraphs that implement standard nodes
+# The nodegraphs that implement standard nodes (and glTF's texture nodes).
+GRAPH_FILES = ("stdlib/stdlib_ng.mtlx", "bxdf/gltf_pbr.mtlx")
 NOWHERE = Span(-1, -1)  # the span of an element of MaterialX's library
 
 
@@ -130,14 +131,14 @@ def installed_graphs() -> dict[str, Element]:
     nodedef each implements; their elements carry no span (-1: not in the
     document, so a diagnostic about one is placed at the node that uses it)."""
     folder = library_folder()
-    if folder is None:
-        return {}
-    try:
-        with open(os.path.join(folder, GRAPHS_FILE), encoding="utf-8") as handle:
-            root = read_xml(handle.read())
-    except (OSError, UnicodeDecodeError, XmlError):
-        return {}
-    graphs = {e.get("nodedef"): e for e in root.children if e.tag == "nodegraph"}
+    graphs: dict[str, Element] = {}
+    for name in GRAPH_FILES if folder is not None else ():
+        try:
+            with open(os.path.join(str(folder), name), encoding="utf-8") as handle:
+                root = read_xml(handle.read())
+        except (OSError, UnicodeDecodeError, XmlError):
+            continue
+        graphs.update((e.get("nodedef"), e) for e in root.children if e.tag == "nodegraph")
     stack = list(graphs.values())
     while stack:
         element = stack.pop()

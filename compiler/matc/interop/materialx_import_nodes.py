@@ -270,6 +270,8 @@ class Block:
             return text
         if target.tag.startswith("separate"):  # outx, outr: the component
             return f"{text}.{output[-1]}" if SWIZZLE.fullmatch(output[-1]) else text
+        if self.c.customs(target) is None:  # a placeholder stands for every output
+            return text
         return f"{text}.{safe_name(output, self.keywords)}"
 
     def _graph_output(self, element: Element) -> str | None:
