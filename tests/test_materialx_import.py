@@ -554,6 +554,20 @@ def test_hostile_documents_give_e041_and_no_text(name: str) -> None:
     render_text(result.source, result.diagnostics[0])  # locatable
 
 
+def test_a_long_chain_of_nodes_is_imported_without_recursion() -> None:
+    count = 5000  # each node a binding: the reader and the analysis are iterative
+    nodes = ['<texcoord name="n0" type="vector2"/>']
+    for i in range(1, count):
+        nodes.append(
+            f'<add name="n{i}" type="vector2"><input name="in1" type="vector2" '
+            f'nodename="n{i - 1}"/><input name="in2" type="vector2" value="0.5, 0.5"/></add>'
+        )
+    nodes.append(f'<output name="out" type="vector2" nodename="n{count - 1}"/>')
+    result = import_materialx(_text("", "".join(nodes)), "chain.mtlx")
+    text = _clean(result)
+    np.testing.assert_allclose(_values(text), UV + 0.5 * (count - 1))
+
+
 def test_nesting_just_below_the_bound_is_read() -> None:
     text = "<materialx>" + "<a>" * (MAX_DEPTH - 2) + "</a>" * (MAX_DEPTH - 2) + "</materialx>"
     assert "E041" not in _codes(import_materialx(text, "deep.mtlx"))

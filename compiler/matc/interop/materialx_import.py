@@ -57,7 +57,6 @@ from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import type_name
 from matc.syntax.lexer import keywords
-from matc.syntax.parser import parse
 from matc.syntax.printer import format_file
 from matc.syntax.source import Source, Span
 from matc.syntax.unparse import fresh_name
@@ -441,8 +440,7 @@ def _checked(source: Source, lines: list[Line], problems: list[Diagnostic]) -> I
     everything = tuple(sort_diagnostics(dict.fromkeys([*problems, *located])))
     if errors:
         return Imported("", everything, source)
-    parsed = parse(Source("<import>", text))
-    return Imported(format_file(parsed.tree, text), everything, source)
+    return Imported(format_file(analysis.tree, text), everything, source)  # the tree parsed once
 
 
 class _Origins:
