@@ -184,13 +184,13 @@ class Analyses:
             done.stale = True
 
     def forget(self, uri: str) -> None:
-        """A closed document: nothing of it is kept."""
+        """A closed document: nothing of it is kept, its analysis not begun is not made."""
+        wanted = self._wanted.get(uri)
+        if wanted is not None:
+            wanted[1].cancel()
         self.invalidate(uri)
         self.finished.pop(uri, None)
         self._closed.add(uri)
-        wanted = self._wanted.pop(uri, None)
-        if wanted is not None:
-            wanted[1].cancel()
 
 
 def view_of(done: Finished | None, source: Source) -> View:
