@@ -10,8 +10,10 @@ measures, per generated document (bench/compile.py's `synthetic(n)`):
   version, minus the debounce delay (the server's default, 200 ms);
 - completion, hover, definition, rename and formatting: request to response, on
   a document whose analysis is current (the steady state while reading code);
-- hover after edit: a hover sent right after a didChange, before the debounce,
-  so the server analyses the new version itself (informational).
+- hover after edit: a hover sent right after a didChange, before the debounce
+  (answered from the last finished analysis, matc_lsp.background; the edit is
+  in a comment, so that answer is exact: bench/lsp_incremental.py measures an
+  edit inside a binding too) (informational).
 
 Targets: diagnostics within 50 ms of the debounce at 1,000 nodes; completion and
 hover p95 under 20 ms at 1,000 nodes; every request under 200 ms at 10,000.
