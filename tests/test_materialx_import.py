@@ -456,6 +456,17 @@ def test_gltf_image_is_written_through_materialx_graph() -> None:
     assert 'texture("rough.png"' in text and "roughness = rough" in text
 
 
+def test_gltf_normalmap_feeds_the_normal_field_through_its_graph() -> None:
+    doc = mx.createDocument()
+    bumps = doc.addNode("gltf_normalmap", "bumps", "vector3")
+    bumps.setInputValue("file", "bumps.png", "filename")
+    shader = doc.addNode("gltf_pbr", "SR", "surfaceshader")
+    shader.addInput("normal", "vector3").setConnectedNode(bumps)
+    doc.addMaterialNode("M", shader)
+    text = _clean(_import(doc))
+    assert 'texture("bumps.png"' in text and "normal = " in text
+
+
 def test_an_unknown_shader_is_reported_and_the_material_kept() -> None:
     result = _shaded("open_pbr_surface", {"base_weight": 0.5})  # not mapped (yet)
     assert "E042" in _codes(result)

@@ -453,9 +453,33 @@ class Block:
     ) -> str | None:
         """A node MaterialX implements as a nodegraph of its own (tiledimage):
         that graph's nodes as bindings, its interface the node's inputs."""
+        graph = self._instance(region, element, key, definition)
+        output = next(iter(graph.outputs.values()), None) if graph is not None else None
+        if graph is None or output is None:
+            return None
+        saved, self.c.anchor = self.c.anchor, self.anchors[graph.name]
+        text = self.connection(graph, output)
+        self.c.anchor = saved
+        return text
+
+    def graph_of(self, region: Region, element: Element) -> Region | None:
+        """The instance of MaterialX's own graph a node of `region` is written
+        through (the surface writer looks inside for a normalmap); None: none."""
+        definition = pick(self.c.library.get(element.tag, []), element.get("type"), {})
+        if definition is None or definition.name not in self.c.graphs:
+            return None
+        return self._instance(region, element, (region.name, element.get("name")), definition)
+
+    def _instance(
+        self, region: Region, element: Element, key: Key, definition: NodeDef
+    ) -> Region | None:
+        """The graph's nodes as a region of their own, its interface filled from
+        the node's inputs (a region per node using it)."""
         if len(definition.outputs) != 1 or key[0].count("/") >= INLINE_DEPTH:
             return None
         instance = f"{key[0]}/{key[1]}"  # `/` is in no MaterialX name
+        if instance in self.instances:
+            return self.instances[instance]
         graph = region_of(self.c.graphs[definition.name], instance)
         self.instances[instance] = graph
         self.anchors[instance] = self.origin(key)
@@ -468,13 +492,7 @@ class Block:
             self.interface[(instance, port.name)] = text
             if child is not None:
                 self.set_by_caller.add((instance, port.name))
-        output = next(iter(graph.outputs.values()), None)
-        if output is None:
-            return None
-        saved, self.c.anchor = self.c.anchor, self.anchors[instance]
-        text = self.connection(graph, output)
-        self.c.anchor = saved
-        return text
+        return graph
 
     def _inlined_input(
         self,

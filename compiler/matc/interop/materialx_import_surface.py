@@ -128,17 +128,27 @@ class SurfaceWriter:
         if child is None:
             return None
         region, node = self._node_behind(child)
+        inside = self.block.graph_of(region, node) if node is not None else None
+        if node is not None and node.tag != NORMAL_MAP and inside is not None:
+            region, node = self._normal_map_in(inside)  # glTF's normal map node
         if node is None or node.tag != NORMAL_MAP:
             what = f"input '{entry.normal}' of <{self.shader.tag}>"
             self.c.report("E044", child, f"{what} is imported only from a <{NORMAL_MAP}> node")
             return None
         inputs = {c.get("name"): c for c in node.children if c.tag == "input"}
+        self.c.anchor = self.block.anchors.get(region.name)
         texel = self.block.connection(region, inputs["in"]) if "in" in inputs else None
-        if texel is None or "scale" not in inputs:
+        scale = self.block.connection(region, inputs["scale"]) if "scale" in inputs else None
+        self.c.anchor = None
+        if texel is None or scale is None:
             return texel
-        scale = self.block.connection(region, inputs["scale"])
         self.c.imports.add("std/normal.mat")
         return f"normal_strength({texel}, {scale})"
+
+    def _normal_map_in(self, graph: Region) -> tuple[Region, Element | None]:
+        """The node MaterialX's own graph of a node gives as its output."""
+        output = next(iter(graph.outputs.values()), None)
+        return graph, graph.nodes.get(output.get("nodename")) if output is not None else None
 
     def _node_behind(self, child: Element) -> tuple[Region, Element | None]:
         """The node an input connects to, through a nodegraph's output."""
