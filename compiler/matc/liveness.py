@@ -59,7 +59,9 @@ def unneeded_fields(
     if material.blend == "opaque" and "alpha" in fields:
         out["alpha"] = Unneeded("blend is opaque (use blend masked(cutoff) or translucent)", True)
     specular = fields.get("specular")
-    if specular is None or _zero(values[specular], 3):
+    # Blinn-Phong's specular is a term of its own; pbr's scales a dielectric's
+    # Fresnel, so 0 there is a value the lighting reads.
+    if material.shading == "blinn_phong" and (specular is None or _zero(values[specular], 3)):
         if specular is not None:
             out["specular"] = Unneeded("it is 0", False)
         if "shininess" in fields:

@@ -28,6 +28,7 @@ from matc import ir
 from matc.backends.layout import Layout
 from matc.backends.shader_interface import LIGHT_DIRECTION, Interface
 from matc.ir.types import type_name
+from matc.reference import pbr
 
 T = TypeVar("T")
 
@@ -163,6 +164,8 @@ class Manifest:
             "varyings": [{"name": n, "type": t} for n, t in interface.varyings],
             "outputs": [{"name": "FragColor", "type": "vec4", "location": 0}],
         }
+        if m.shading == "pbr":  # what the host needs to know of the model; it binds nothing
+            data["pbr"] = pbr.manifest_entry()
         bindings = self.target.bindings(interface)
         if bindings is not None:
             data["bindings"] = bindings

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 from matc import ir
 from matc.backends.names import Namer, comment_text
+from matc.ir.shading import SHADING_MODELS
 from matc.scene import UNSET
 from matc.syntax.source import Source
 
@@ -144,6 +145,7 @@ def plan_interface(
     m = material.ir
     fields = dict(m.outputs)
     lit = m.shading != "unlit"
+    model = SHADING_MODELS[m.shading]
     if namer is None:
         namer = Namer(reserved=frozenset(), reserved_prefixes=())
     params = tuple(
@@ -165,7 +167,7 @@ def plan_interface(
         lit=lit,
         texcoord=any(node.op == ir.TEXCOORD for node in m.nodes),  # a texture's uv may be other
         normal_map=lit and "normal" in fields,
-        view=lit and "specular" in fields,
+        view=lit and (model.view_field is None or model.view_field in fields),
         samplers=samplers,
         params=params,
         namer=namer,
@@ -174,3 +176,17 @@ def plan_interface(
 
 def _stem(path: str) -> str:
     return os.path.splitext(os.path.basename(path))[0] or "texture"
+
+
+# The lighting function each lit model's shaders call (matc_ names are the backends').
+LIGHTING_FUNCTIONS = {"blinn_phong": "blinn_phong", "pbr": "matc_pbr"}
+
+
+def lighting_fields(material: ir.Material, interface: Interface) -> list[tuple[str, int]]:
+    """The main-node fields the lighting function takes, in order, with the
+    widths it reads: pbr's clamped fields (all but the normal and alpha), or
+    Blinn-Phong's colour, then its highlight's where there is a view vector."""
+    if material.shading == "pbr":
+        return [(f.name, f.width) for f in SHADING_MODELS["pbr"].fields if f.clamp is not None]
+    highlight = [("specular", 3), ("shininess", 1)] if interface.view else []
+    return [("color", 3), *highlight]

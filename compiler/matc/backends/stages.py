@@ -30,7 +30,7 @@ from matc.backends.helpers import Helper, HelperUses
 from matc.backends.layout import Layout, Member
 from matc.backends.names import comment_text
 from matc.backends.plan import How, line_comment, origin, placements
-from matc.backends.shader_interface import Interface
+from matc.backends.shader_interface import LIGHTING_FUNCTIONS, Interface, lighting_fields
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import parse_swizzle
 from matc.syntax.source import Source, SourceMap, source_map
@@ -346,13 +346,13 @@ class StageWriter(FunctionScopes[Value], ABC):
     def _main_node(self) -> list[str]:
         lines = [f"{INDENT}// Main node"]
         out_alpha = self._alpha(lines)
-        color = self._field("color", 3)
         if self.m.shading == "unlit" and self.raw_output:
             return [*lines, f"{INDENT}return {self._field('color', 4)};"]
         rgba = self.spelling.types[4]
         if self.m.shading == "unlit":
+            color = self._field("color", 3)
             return [*lines, f"{INDENT}return matc_saturate({rgba}({color}, {out_alpha}));"]
-        lit = self._lighting(lines, color)
+        lit = self._lighting(lines)
         return [*lines, f"{INDENT}return matc_saturate({rgba}({lit}, {out_alpha}));"]
 
     def _alpha(self, lines: list[str]) -> str:
@@ -366,7 +366,7 @@ class StageWriter(FunctionScopes[Value], ABC):
         kept = self.spelling.float_of_bool.format(f"surface_alpha < {cutoff}")
         return f"1.0 - {kept}"  # 1 where kept
 
-    def _lighting(self, lines: list[str], color: str) -> str:
+    def _lighting(self, lines: list[str]) -> str:
         """The lit colour's name, after the lines that compute it."""
         spelling = self.spelling
         tangent = self.interface.normal_map
@@ -375,9 +375,8 @@ class StageWriter(FunctionScopes[Value], ABC):
         else:
             normal = f"matc_normalize_or(varyings.Normal, {spelling.up})"
         light = "varyings.LightDirStaticTan" if tangent else spelling.uniforms + "LightDirStatic"
-        args = [color]
-        if self.interface.view:
-            args += [self._field("specular", 3), self._field("shininess", 1)]
+        fields = lighting_fields(self.m, self.interface)
+        args = [self._field(name, width) for name, width in fields]
         lines.append(self._local("surface_normal", 3, normal))
         lines.append(self._local("light_dir", 3, f"matc_normalize_or({light}, surface_normal)"))
         args += ["surface_normal", "light_dir"]
@@ -385,5 +384,6 @@ class StageWriter(FunctionScopes[Value], ABC):
             view = "varyings.ViewDirTan" if tangent else "varyings.ViewDir"
             lines.append(self._local("view_dir", 3, f"matc_normalize_or({view}, surface_normal)"))
             args.append("view_dir")
-        lines.append(self._local("lit", 3, f"blinn_phong({', '.join(args)})"))
+        call = f"{LIGHTING_FUNCTIONS[self.m.shading]}({', '.join(args)})"
+        lines.append(self._local("lit", 3, call))
         return "lit"

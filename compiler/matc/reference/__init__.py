@@ -5,7 +5,8 @@ a lean `TypedMaterial` (what `driver.compile_source` builds and the backends
 read) over a batch of fragments and shades it exactly as the generated
 fragment shader does (`backends/glsl.py`): the same field defaults and cuts,
 the same normal unpack, the same `matc_normalize_or` fallbacks, the same
-Blinn-Phong, masked discard, translucent alpha and final saturate. Only the
+Blinn-Phong (or pbr: `reference/pbr.py`, in float64 without the float32
+range), masked discard, translucent alpha and final saturate. Only the
 precision differs: numpy float64 here, float32 on the GPU, so the two agree
 to rounding (`tests/test_reference.py` measures by how much). The range is
 float32's: every node value and every step of the lighting that would round to
@@ -47,6 +48,7 @@ from matc.ir import nodes
 from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, promote_array
+from matc.reference import pbr
 from matc.scene import UNSET
 
 BoolArray = npt.NDArray[np.bool_]
@@ -310,6 +312,24 @@ def blinn_phong(
         return r(ambient + direct)
 
 
+def pbr_surface(main: dict[str, FloatArray]) -> pbr.Surface:
+    """The pbr fields, each clamped as its OutputField says (NaN: the low end)."""
+    model = SHADING_MODELS["pbr"]
+
+    def clamped(name: str) -> FloatArray:
+        spec = model.field(name)
+        assert spec is not None and spec.clamp is not None, name
+        return pbr.clamp_field(main[name], *spec.clamp)
+
+    names = ("base_color", "metallic", "roughness", "specular", "ior", "occlusion", "emissive")
+    return pbr.Surface(*(clamped(name) for name in names))
+
+
+def pbr_lights(scene: Scene) -> pbr.Lights:
+    color = np.asarray(scene.light_color, dtype=np.float64)
+    return pbr.Lights(color * scene.diffuse_intensity, color * scene.ambient_intensity)
+
+
 def shade(
     material: ir.TypedMaterial, fragments: Fragments, scene: Scene | None = None
 ) -> tuple[FloatArray, BoolArray]:
@@ -329,19 +349,23 @@ def shade(
         with np.errstate(invalid="ignore"):
             kept = ~(alpha[:, 0] < cutoff)
     out_alpha = alpha if m.blend == "translucent" else np.ones((count, 1))
-    color = main["color"]
     if m.shading == "unlit":
-        return saturate(np.concatenate([color, out_alpha], axis=-1)), kept
+        return saturate(np.concatenate([main["color"], out_alpha], axis=-1)), kept
     outputs = dict(m.outputs)  # as shader_interface.plan_interface decides:
     normal_map = "normal" in outputs  # tangent space
-    view = "specular" in outputs  # a highlight, so a view vector
+    view_field = SHADING_MODELS[m.shading].view_field
+    view = view_field is None or view_field in outputs  # a view vector
     flat = np.array(FLAT_NORMAL)
     r = float32_range
     n = unpack_normal(main["normal"]) if normal_map else normalize_or(r(fragments.normal), flat)
     light_dir = normalize_or(r(fragments.light_dir), n)
     view_dir = normalize_or(r(fragments.view_dir), n) if view else None
+    if m.shading == "pbr":
+        assert view_dir is not None
+        lit = pbr.shade_pbr(pbr_surface(main), n, light_dir, view_dir, pbr_lights(scene))
+        return saturate(np.concatenate([lit, out_alpha], axis=-1)), kept
     lit = blinn_phong(
-        color,
+        main["color"],
         main["specular"] if view else None,
         main["shininess"] if view else None,
         n,

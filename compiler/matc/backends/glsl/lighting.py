@@ -1,17 +1,27 @@
 """The GLSL lighting code per shading model: the final colour's saturation every
-model shares, and Blinn-Phong's functions (normalisation, the normal map's
-unpacking, the lighting itself), written as the material's interface needs."""
+model shares, the normalisation and the normal map's unpacking the lit ones
+share, and each one's lighting (Blinn-Phong's, pbr's: matc.reference.pbr is its
+float64 twin and holds its constants), written as the material's interface needs."""
 
 from __future__ import annotations
 
+from functools import cache
 from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends.glsl.literals import glsl_float
-from matc.reference import NORMAL_MAP_ZERO
+from matc.ir.shading import SHADING_MODELS
+from matc.reference import NORMAL_MAP_ZERO, pbr
 
 if TYPE_CHECKING:
     from matc.backends.shader_interface import Interface
+
+
+_TITLES = {
+    "blinn_phong": "// ---- Lighting: Blinn-Phong (ambient + diffuse + specular),"
+    " one directional light ----",
+    "pbr": '// ---- Lighting: pbr (docs/language.md, "The pbr model") ----',
+}
 
 
 def lighting_functions(material: ir.Material, interface: Interface) -> list[str]:
@@ -26,7 +36,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
         return out
     out += [
         "",
-        "// ---- Lighting: Blinn-Phong (ambient + diffuse + specular), one directional light ----",
+        _TITLES[material.shading],
         "// v / |v|, or `fallback` where v is (nearly) zero. Scaled by its largest component",
         "// first, so no vector is too long (or too short) for 32-bit dot products.",
         "vec3 matc_normalize_or(vec3 v, vec3 fallback) {",
@@ -49,6 +59,8 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "    return matc_normalize_or(v, vec3(0.0, 0.0, 1.0));",
             "}",
         ]
+    if material.shading == "pbr":
+        return out + pbr_functions()
     if interface.view:
         out += [
             "",
@@ -84,3 +96,109 @@ def _n_dot_l() -> list[str]:
         "    float cos_l = dot(n, l);",
         "    float n_dot_l = isnan(cos_l) ? cos_l : max(cos_l, 0.0);",
     ]
+
+
+@cache  # pure, and the table's 512 literals are most of a pbr shader's writing time
+def _pbr_text() -> tuple[str, ...]:
+    return tuple(_pbr_lines())
+
+
+def pbr_functions() -> list[str]:
+    return list(_pbr_text())
+
+
+def _pbr_lines() -> list[str]:
+    """The DFG table and its lookup, then matc_pbr (matc.reference.pbr.shade_pbr)."""
+    size, last = pbr.DFG_SIZE, pbr.DFG_SIZE - 1
+    table = pbr.dfg_table()
+    entries = [f"vec2({glsl_float(a)}, {glsl_float(b)})" for row in table for a, b in row]
+    rows = [", ".join(entries[i : i + 4]) for i in range(0, len(entries), 4)]
+    return [
+        "",
+        "// glTF 2.0 metallic-roughness (GGX), one directional light and a uniform ambient",
+        "// environment (split sum). The GGX lobe's directional albedo (A, B):",
+        f"// row j roughness j / {last}, column i n.v (i / {last})^2 (matc.reference.pbr).",
+        "// A global, not a const: SPIR-V copies a const array indexed at run time at each use.",
+        f"vec2 matc_dfg_table[{size * size}] = vec2[{size * size}](",
+        *(f"    {row}{',' if k < len(rows) - 1 else ''}" for k, row in enumerate(rows)),
+        ");",
+        "",
+        "// (A, B) at (n.v, roughness): bilinear in (sqrt(n.v), roughness)",
+        "vec2 matc_dfg(float n_dot_v, float roughness) {",
+        "    vec2 st = vec2(sqrt(clamp(n_dot_v, 0.0, 1.0)), clamp(roughness, 0.0, 1.0))"
+        f" * {last}.0;",
+        f"    vec2 cell = min(floor(st), vec2({last - 1}.0));",
+        "    vec2 f = st - cell;",
+        f"    int i = int(cell.x) + {size} * int(cell.y);",
+        "    vec2 bottom = mix(matc_dfg_table[i], matc_dfg_table[i + 1], f.x);",
+        f"    vec2 top = mix(matc_dfg_table[i + {size}], matc_dfg_table[i + {size + 1}], f.x);",
+        "    return mix(bottom, top, f.y);",
+        "}",
+        "",
+        f"vec3 matc_pbr({_pbr_parameters()}, vec3 n, vec3 l, vec3 v) {{",
+        "    // each field into its range; NaN counts as the range's low end",
+        *_pbr_clamps(),
+        "    // a normal with an infinite component is NaN: only the emission is left",
+        "    if (any(isnan(n))) return emissive;",
+        f"    float alpha = max(roughness * roughness, {glsl_float(pbr.MIN_ALPHA)});  // GGX width",
+        "    float a2 = alpha * alpha;",
+        "    float t = 1.0 - 2.0 / (ior + 1.0);  // (ior - 1) / (ior + 1), 1 at an infinite ior",
+        "    float f0_d = t * t * specular;  // the dielectric's f0 and f90 (= specular)",
+        "    vec3 f0 = mix(vec3(f0_d), base_color, metallic);",
+        "    vec3 f90 = mix(vec3(specular), vec3(1.0), metallic);",
+        f"    float n_dot_v = max(dot(n, v), {glsl_float(pbr.MIN_N_DOT_V)});",
+        "    vec2 dfg = matc_dfg(n_dot_v, roughness);",
+        "    // multiple scattering: the lobe scaled by 1 + f0 (1 / E - 1), E = A + B",
+        "    float e_inv = 1.0 / (dfg.x + dfg.y) - 1.0;",
+        "    vec3 comp = 1.0 + f0 * e_inv;",
+        "    // the diffuse gets what the dielectric's lobe does not reflect",
+        "    float e_d = (f0_d * dfg.x + specular * dfg.y) * (1.0 + f0_d * e_inv);",
+        "    float diffuse_weight = 1.0 - e_d;",
+        "    vec3 diffuse = base_color * (1.0 - metallic) * diffuse_weight;",
+        "    float n_dot_l = clamp(dot(n, l), 0.0, 1.0);  // 0: the light is behind",
+        "    vec3 h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye",
+        "    float n_dot_h = clamp(dot(n, h), 0.0, 1.0);",
+        "    float v_dot_h = clamp(dot(v, h), 0.0, 1.0);",
+        "    // GGX as alpha / (|n x h|^2 + (n.h alpha)^2), squared: no 1 - (n.h)^2 cancellation",
+        "    vec3 n_x_h = cross(n, h);",
+        "    // 0 where n.h <= 0: a microfacet facing away reflects nothing",
+        "    float k = n_dot_h > 0.0 ? alpha / (dot(n_x_h, n_x_h) + n_dot_h * n_dot_h * a2) : 0.0;",
+        "    float ggx_v = n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2);",
+        "    float ggx_l = n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);",
+        "    float d_vis = k * k * 0.5 / (ggx_v + ggx_l);  // pi D V: height-correlated Smith",
+        "    float w = 1.0 - v_dot_h;",
+        "    vec3 fresnel = f0 + (f90 - f0) * (w * w * w * w * w);",
+        "    // the light's irradiance is pi x its intensity: a white Lambert surface shows it",
+        "    vec3 direct = (diffuse + fresnel * d_vis * comp) * n_dot_l;",
+        "    vec3 ambient = (diffuse + (f0 * dfg.x + f90 * dfg.y) * comp) * occlusion;",
+        "    return LightColor * (LightDiffuseIntensity * direct + LightAmbientIntensity * ambient)"
+        " + emissive;",
+        "}",
+    ]
+
+
+def _pbr_fields() -> list[tuple[str, int, tuple[float, float]]]:
+    """(name, width, clamp) of matc_pbr's fields: shader_interface.lighting_fields' order."""
+    model = SHADING_MODELS["pbr"]
+    return [(f.name, f.width, f.clamp) for f in model.fields if f.clamp is not None]
+
+
+def _pbr_parameters() -> str:
+    return ", ".join(f"{'float' if w == 1 else f'vec{w}'} {n}" for n, w, _ in _pbr_fields())
+
+
+def _pbr_clamps() -> list[str]:
+    lines: list[str] = []
+    for name, width, (low, high) in _pbr_fields():
+        lo = glsl_float(low)
+        if width == 1:
+            sane = f"isnan({name}) ? {lo} : {name}"
+        else:
+            sane = f"mix({name}, vec{width}({lo}), isnan({name}))"
+        bound = (
+            f"max({sane}, {lo})"
+            if high == float("inf")
+            else f"clamp({sane}, {lo}, {glsl_float(high)})"
+        )
+        lines.append(f"    {name} = {bound};")
+    return lines

@@ -135,7 +135,7 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
 
     def write(self) -> str:
         self._walk()
-        if self.interface.view:  # the highlight raises to the shininess
+        if self.m.shading == "blinn_phong" and self.interface.view:  # raised to the shininess
             power = IMPLEMENTATIONS["power"].helper
             assert power is not None
             self.helpers.setdefault((power.name, 1), power)
@@ -301,18 +301,17 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             # 1 where kept, written from the alpha so that an invariant output
             # (GLSL ES) covers the alpha's arithmetic too
             out_alpha = f"1.0 - float(surface_alpha < {cutoff})"
-        color = self._field("color", 3)
         if self.m.shading == "unlit" and self.options.raw_output:
             lines.append(f"    FragColor = {self._field('color', 4)};")
             return lines
         if self.m.shading == "unlit":
+            color = self._field("color", 3)
             lines.append(f"    FragColor = matc_saturate(vec4({color}, {out_alpha}));")
             return lines
         normal = self._surface_normal()
         light = "LightDirStaticTan" if self.interface.normal_map else "LightDirStatic"
-        args = [color]
-        if self.interface.view:
-            args += [self._field("specular", 3), self._field("shininess", 1)]
+        fields = shader_interface.lighting_fields(self.m, self.interface)
+        args = [self._field(name, width) for name, width in fields]
         lines.append(self._local(3, "surface_normal", normal))
         lines.append(self._local(3, "light_dir", f"matc_normalize_or({light}, surface_normal)"))
         if self.interface.view:
@@ -321,7 +320,8 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             args += ["surface_normal", "light_dir", "view_dir"]
         else:
             args += ["surface_normal", "light_dir"]
-        lines.append(self._local(3, "lit", f"blinn_phong({', '.join(args)})"))
+        call = f"{shader_interface.LIGHTING_FUNCTIONS[self.m.shading]}({', '.join(args)})"
+        lines.append(self._local(3, "lit", call))
         lines.append(f"    FragColor = matc_saturate(vec4(lit, {out_alpha}));")
         return lines
 

@@ -1,18 +1,21 @@
 """The HLSL lighting code per shading model, ported from the WGSL backend's
 (matc.backends.wgsl.lighting): the final colour's saturation every model
-shares, and Blinn-Phong's functions (normalisation, the normal map's
-unpacking, the lighting itself), written as the material's interface needs.
+shares, the normalisation and the normal map's unpacking the lit ones share,
+and each one's lighting (Blinn-Phong's, pbr's), written as the material's
+interface needs.
 The light's uniforms are members of the shader's cbuffer (global names)."""
 
 from __future__ import annotations
 
+from functools import cache
 from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends.helpers import Helper
 from matc.backends.hlsl.helpers import ISNAN, POWER
 from matc.backends.hlsl.literals import hlsl_float
-from matc.reference import NORMAL_MAP_ZERO
+from matc.ir.shading import SHADING_MODELS
+from matc.reference import NORMAL_MAP_ZERO, pbr
 
 if TYPE_CHECKING:
     from matc.backends.shader_interface import Interface
@@ -23,9 +26,16 @@ def lighting_helpers(material: ir.Material, interface: Interface) -> list[tuple[
     wanted: list[tuple[Helper, int]] = [(ISNAN, 4)]
     if material.shading != "unlit":
         wanted += [(ISNAN, 1), (ISNAN, 3)]  # n_dot_l's, matc_normalize_or's
-    if interface.view:
+    if material.shading == "blinn_phong" and interface.view:
         wanted.append((POWER, 1))
     return wanted
+
+
+_TITLES = {
+    "blinn_phong": "// ---- Lighting: Blinn-Phong (ambient + diffuse + specular),"
+    " one directional light ----",
+    "pbr": '// ---- Lighting: pbr (docs/language.md, "The pbr model") ----',
+}
 
 
 def lighting_functions(material: ir.Material, interface: Interface) -> list[str]:
@@ -40,7 +50,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
         return out
     out += [
         "",
-        "// ---- Lighting: Blinn-Phong (ambient + diffuse + specular), one directional light ----",
+        _TITLES[material.shading],
         "// v / |v|, or `fallback` where v is (nearly) zero. Scaled by its largest component",
         "// first, so no vector is too long (or too short) for 32-bit dot products.",
         "float3 matc_normalize_or(float3 v, float3 fallback) {",
@@ -64,6 +74,8 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "    return matc_normalize_or(v, float3(0.0, 0.0, 1.0));",
             "}",
         ]
+    if material.shading == "pbr":
+        return out + pbr_functions()
     if interface.view:
         out += [
             "",
@@ -100,3 +112,111 @@ def _n_dot_l() -> list[str]:
         "    float cos_l = dot(n, l);",
         f"    float n_dot_l = {ISNAN.name}(cos_l) ? cos_l : max(cos_l, 0.0);",
     ]
+
+
+@cache  # pure, and the table's 512 literals are most of a pbr shader's writing time
+def _pbr_text() -> tuple[str, ...]:
+    return tuple(_pbr_lines())
+
+
+def pbr_functions() -> list[str]:
+    return list(_pbr_text())
+
+
+def _pbr_lines() -> list[str]:
+    """The DFG table and its lookup, then matc_pbr (GLSL's, matc.reference.pbr's)."""
+    size, last = pbr.DFG_SIZE, pbr.DFG_SIZE - 1
+    table = pbr.dfg_table()
+    entries = [f"float2({hlsl_float(a)}, {hlsl_float(b)})" for row in table for a, b in row]
+    rows = [", ".join(entries[i : i + 4]) for i in range(0, len(entries), 4)]
+    isnan = ISNAN.name
+    return [
+        "",
+        "// glTF 2.0 metallic-roughness (GGX), one directional light and a uniform ambient",
+        "// environment (split sum). The GGX lobe's directional albedo (A, B):",
+        f"// row j roughness j / {last}, column i n.v (i / {last})^2 (matc.reference.pbr).",
+        "// static, not const: SPIR-V copies a const array indexed at run time at each use.",
+        f"static float2 matc_dfg_table[{size * size}] = {{",
+        *(f"    {row}{',' if k < len(rows) - 1 else ''}" for k, row in enumerate(rows)),
+        "};",
+        "",
+        "// (A, B) at (n.v, roughness): bilinear in (sqrt(n.v), roughness)",
+        "float2 matc_dfg(float n_dot_v, float roughness) {",
+        "    float2 st = float2(sqrt(clamp(n_dot_v, 0.0, 1.0)), clamp(roughness, 0.0, 1.0))"
+        f" * {last}.0;",
+        f"    float2 cell = min(floor(st), float2({last - 1}.0, {last - 1}.0));",
+        "    float2 f = st - cell;",
+        f"    int i = (int)cell.x + {size} * (int)cell.y;",
+        "    float2 bottom = lerp(matc_dfg_table[i], matc_dfg_table[i + 1], f.x);",
+        f"    float2 top = lerp(matc_dfg_table[i + {size}], matc_dfg_table[i + {size + 1}], f.x);",
+        "    return lerp(bottom, top, f.y);",
+        "}",
+        "",
+        f"float3 matc_pbr({_pbr_parameters()}, float3 n, float3 l, float3 v) {{",
+        "    // each field into its range; NaN counts as the range's low end",
+        *_pbr_clamps(),
+        "    // a normal with an infinite component is NaN: only the emission is left",
+        f"    if (any({isnan}(n))) {{ return emissive; }}",
+        f"    float alpha = max(roughness * roughness, {hlsl_float(pbr.MIN_ALPHA)});  // GGX width",
+        "    float a2 = alpha * alpha;",
+        "    float t = 1.0 - 2.0 / (ior + 1.0);  // (ior - 1) / (ior + 1), 1 at an infinite ior",
+        "    float f0_d = t * t * specular;  // the dielectric's f0 and f90 (= specular)",
+        "    float3 f0 = lerp(float3(f0_d, f0_d, f0_d), base_color, metallic);",
+        "    float3 f90 = lerp(float3(specular, specular, specular), float3(1.0, 1.0, 1.0),"
+        " metallic);",
+        f"    float n_dot_v = max(dot(n, v), {hlsl_float(pbr.MIN_N_DOT_V)});",
+        "    float2 dfg = matc_dfg(n_dot_v, roughness);",
+        "    // multiple scattering: the lobe scaled by 1 + f0 (1 / E - 1), E = A + B",
+        "    float e_inv = 1.0 / (dfg.x + dfg.y) - 1.0;",
+        "    float3 comp = 1.0 + f0 * e_inv;",
+        "    // the diffuse gets what the dielectric's lobe does not reflect",
+        "    float e_d = (f0_d * dfg.x + specular * dfg.y) * (1.0 + f0_d * e_inv);",
+        "    float diffuse_weight = 1.0 - e_d;",
+        "    float3 diffuse = base_color * (1.0 - metallic) * diffuse_weight;",
+        "    float n_dot_l = clamp(dot(n, l), 0.0, 1.0);  // 0: the light is behind",
+        "    float3 h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye",
+        "    float n_dot_h = clamp(dot(n, h), 0.0, 1.0);",
+        "    float v_dot_h = clamp(dot(v, h), 0.0, 1.0);",
+        "    // GGX as alpha / (|n x h|^2 + (n.h alpha)^2), squared: no 1 - (n.h)^2 cancellation;",
+        "    // 0 where n.h <= 0: a microfacet facing away reflects nothing",
+        "    float3 n_x_h = cross(n, h);",
+        "    float k = n_dot_h > 0.0 ? alpha / (dot(n_x_h, n_x_h) + n_dot_h * n_dot_h * a2) : 0.0;",
+        "    float ggx_v = n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2);",
+        "    float ggx_l = n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);",
+        "    float d_vis = k * k * 0.5 / (ggx_v + ggx_l);  // pi D V: height-correlated Smith",
+        "    float w = 1.0 - v_dot_h;",
+        "    float3 fresnel = f0 + (f90 - f0) * (w * w * w * w * w);",
+        "    // the light's irradiance is pi x its intensity: a white Lambert surface shows it",
+        "    float3 direct = (diffuse + fresnel * d_vis * comp) * n_dot_l;",
+        "    float3 ambient = (diffuse + (f0 * dfg.x + f90 * dfg.y) * comp) * occlusion;",
+        "    return LightColor * (LightDiffuseIntensity * direct"
+        " + LightAmbientIntensity * ambient) + emissive;",
+        "}",
+    ]
+
+
+def _pbr_fields() -> list[tuple[str, int, tuple[float, float]]]:
+    """(name, width, clamp) of matc_pbr's fields: shader_interface.lighting_fields' order."""
+    model = SHADING_MODELS["pbr"]
+    return [(f.name, f.width, f.clamp) for f in model.fields if f.clamp is not None]
+
+
+def _pbr_parameters() -> str:
+    return ", ".join(f"{'float' if w == 1 else f'float{w}'} {n}" for n, w, _ in _pbr_fields())
+
+
+def _splat(width: int, literal: str) -> str:
+    return literal if width == 1 else f"float{width}({', '.join([literal] * width)})"
+
+
+def _pbr_clamps() -> list[str]:
+    lines: list[str] = []
+    for name, width, (low, high) in _pbr_fields():
+        lo = _splat(width, hlsl_float(low))
+        sane = f"{ISNAN.name}({name}) ? {lo} : {name}"
+        if high == float("inf"):
+            bound = f"max({sane}, {lo})"
+        else:
+            bound = f"clamp({sane}, {lo}, {_splat(width, hlsl_float(high))})"
+        lines.append(f"    {name} = {bound};")
+    return lines

@@ -1,17 +1,20 @@
 """The WGSL lighting code per shading model, ported from the GLSL backend's
 (matc.backends.glsl.lighting): the final colour's saturation every model
-shares, and Blinn-Phong's functions (normalisation, the normal map's
-unpacking, the lighting itself), written as the material's interface needs.
+shares, the normalisation and the normal map's unpacking the lit ones share,
+and each one's lighting (Blinn-Phong's, pbr's), written as the material's
+interface needs.
 The light's uniforms are members of the module's uniform struct."""
 
 from __future__ import annotations
 
+from functools import cache
 from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends.wgsl.helpers import ISNAN, POWER, Helper
 from matc.backends.wgsl.literals import wgsl_float
-from matc.reference import NORMAL_MAP_ZERO
+from matc.ir.shading import SHADING_MODELS
+from matc.reference import NORMAL_MAP_ZERO, pbr
 
 if TYPE_CHECKING:
     from matc.backends.shader_interface import Interface
@@ -22,9 +25,16 @@ def lighting_helpers(material: ir.Material, interface: Interface) -> list[tuple[
     wanted: list[tuple[Helper, int]] = [(ISNAN, 4)]
     if material.shading != "unlit":
         wanted += [(ISNAN, 1), (ISNAN, 3)]  # n_dot_l's, matc_normalize_or's
-    if interface.view:
+    if material.shading == "blinn_phong" and interface.view:
         wanted.append((POWER, 1))
     return wanted
+
+
+_TITLES = {
+    "blinn_phong": "// ---- Lighting: Blinn-Phong (ambient + diffuse + specular),"
+    " one directional light ----",
+    "pbr": '// ---- Lighting: pbr (docs/language.md, "The pbr model") ----',
+}
 
 
 def lighting_functions(material: ir.Material, interface: Interface) -> list[str]:
@@ -39,7 +49,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
         return out
     out += [
         "",
-        "// ---- Lighting: Blinn-Phong (ambient + diffuse + specular), one directional light ----",
+        _TITLES[material.shading],
         "// v / |v|, or `fallback` where v is (nearly) zero. Scaled by its largest component",
         "// first, so no vector is too long (or too short) for 32-bit dot products.",
         "fn matc_normalize_or(v: vec3f, fallback: vec3f) -> vec3f {",
@@ -63,6 +73,8 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "    return matc_normalize_or(v, vec3f(0.0, 0.0, 1.0));",
             "}",
         ]
+    if material.shading == "pbr":
+        return out + pbr_functions()
     light = "uniforms.LightColor"
     if interface.view:
         out += [
@@ -100,3 +112,110 @@ def _n_dot_l() -> list[str]:
         "    let cos_l = dot(n, l);",
         f"    let n_dot_l = select(max(cos_l, 0.0), cos_l, {ISNAN.at(1)}(cos_l));",
     ]
+
+
+@cache  # pure, and the table's 512 literals are most of a pbr shader's writing time
+def _pbr_text() -> tuple[str, ...]:
+    return tuple(_pbr_lines())
+
+
+def pbr_functions() -> list[str]:
+    return list(_pbr_text())
+
+
+def _pbr_lines() -> list[str]:
+    """The DFG table and its lookup, then matc_pbr (GLSL's, matc.reference.pbr's)."""
+    size, last = pbr.DFG_SIZE, pbr.DFG_SIZE - 1
+    table = pbr.dfg_table()
+    entries = [f"vec2f({wgsl_float(a)}, {wgsl_float(b)})" for row in table for a, b in row]
+    rows = [", ".join(entries[i : i + 4]) for i in range(0, len(entries), 4)]
+    u = "uniforms."
+    nan3 = ISNAN.at(3)
+    return [
+        "",
+        "// glTF 2.0 metallic-roughness (GGX), one directional light and a uniform ambient",
+        "// environment (split sum). The GGX lobe's directional albedo (A, B):",
+        f"// row j roughness j / {last}, column i n.v (i / {last})^2 (matc.reference.pbr).",
+        f"var<private> matc_dfg_table: array<vec2f, {size * size}> = array<vec2f, {size * size}>(",
+        *(f"    {row}{',' if k < len(rows) - 1 else ''}" for k, row in enumerate(rows)),
+        ");",
+        "",
+        "// (A, B) at (n.v, roughness): bilinear in (sqrt(n.v), roughness)",
+        "fn matc_dfg(n_dot_v: f32, roughness: f32) -> vec2f {",
+        "    let st = vec2f(sqrt(clamp(n_dot_v, 0.0, 1.0)), clamp(roughness, 0.0, 1.0))"
+        f" * {last}.0;",
+        f"    let cell = min(floor(st), vec2f({last - 1}.0));",
+        "    let f = st - cell;",
+        f"    let i = i32(cell.x) + {size} * i32(cell.y);",
+        "    let bottom = mix(matc_dfg_table[i], matc_dfg_table[i + 1], f.x);",
+        f"    let top = mix(matc_dfg_table[i + {size}], matc_dfg_table[i + {size + 1}], f.x);",
+        "    return mix(bottom, top, f.y);",
+        "}",
+        "",
+        f"fn matc_pbr({_pbr_parameters()}, n: vec3f, l: vec3f, v: vec3f) -> vec3f {{",
+        "    // each field into its range; NaN counts as the range's low end",
+        *_pbr_clamps(),
+        "    // a normal with an infinite component is NaN: only the emission is left",
+        f"    if (any({nan3}(n))) {{ return emissive; }}",
+        f"    let alpha = max(roughness * roughness, {wgsl_float(pbr.MIN_ALPHA)});  // GGX width",
+        "    let a2 = alpha * alpha;",
+        "    let t = 1.0 - 2.0 / (ior + 1.0);  // (ior - 1) / (ior + 1), 1 at an infinite ior",
+        "    let f0_d = t * t * specular;  // the dielectric's f0 and f90 (= specular)",
+        "    let f0 = mix(vec3f(f0_d), base_color, metallic);",
+        "    let f90 = mix(vec3f(specular), vec3f(1.0), metallic);",
+        f"    let n_dot_v = max(dot(n, v), {wgsl_float(pbr.MIN_N_DOT_V)});",
+        "    let dfg = matc_dfg(n_dot_v, roughness);",
+        "    // multiple scattering: the lobe scaled by 1 + f0 (1 / E - 1), E = A + B",
+        "    let e_inv = 1.0 / (dfg.x + dfg.y) - 1.0;",
+        "    let comp = 1.0 + f0 * e_inv;",
+        "    // the diffuse gets what the dielectric's lobe does not reflect",
+        "    let e_d = (f0_d * dfg.x + specular * dfg.y) * (1.0 + f0_d * e_inv);",
+        "    let diffuse_weight = 1.0 - e_d;",
+        "    let diffuse = base_color * (1.0 - metallic) * diffuse_weight;",
+        "    let n_dot_l = clamp(dot(n, l), 0.0, 1.0);  // 0: the light is behind",
+        "    let h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye",
+        "    let n_dot_h = clamp(dot(n, h), 0.0, 1.0);",
+        "    let v_dot_h = clamp(dot(v, h), 0.0, 1.0);",
+        "    // GGX as alpha / (|n x h|^2 + (n.h alpha)^2), squared: no 1 - (n.h)^2 cancellation;",
+        "    // 0 where n.h <= 0: a microfacet facing away reflects nothing",
+        "    let n_x_h = cross(n, h);",
+        "    let k = select(0.0, alpha / (dot(n_x_h, n_x_h) + n_dot_h * n_dot_h * a2),"
+        " n_dot_h > 0.0);",
+        "    let ggx_v = n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2);",
+        "    let ggx_l = n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);",
+        "    let d_vis = k * k * 0.5 / (ggx_v + ggx_l);  // pi D V: height-correlated Smith",
+        "    let w = 1.0 - v_dot_h;",
+        "    let fresnel = f0 + (f90 - f0) * (w * w * w * w * w);",
+        "    // the light's irradiance is pi x its intensity: a white Lambert surface shows it",
+        "    let direct = (diffuse + fresnel * d_vis * comp) * n_dot_l;",
+        "    let ambient = (diffuse + (f0 * dfg.x + f90 * dfg.y) * comp) * occlusion;",
+        f"    return {u}LightColor * ({u}LightDiffuseIntensity * direct"
+        f" + {u}LightAmbientIntensity * ambient) + emissive;",
+        "}",
+    ]
+
+
+def _pbr_fields() -> list[tuple[str, int, tuple[float, float]]]:
+    """(name, width, clamp) of matc_pbr's fields: shader_interface.lighting_fields' order."""
+    model = SHADING_MODELS["pbr"]
+    return [(f.name, f.width, f.clamp) for f in model.fields if f.clamp is not None]
+
+
+def _pbr_parameters() -> str:
+    """Each field as given (WGSL's parameters are constants: the clamped value is a let)."""
+    return ", ".join(f"{n}_in: {'f32' if w == 1 else f'vec{w}f'}" for n, w, _ in _pbr_fields())
+
+
+def _pbr_clamps() -> list[str]:
+    lines: list[str] = []
+    for name, width, (low, high) in _pbr_fields():
+        lo, x = wgsl_float(low), f"{name}_in"
+        zero = lo if width == 1 else f"vec{width}f({lo})"
+        sane = f"select({x}, {zero}, {ISNAN.at(width)}({x}))"
+        if high == float("inf"):
+            bound = f"max({sane}, {zero})"
+        else:
+            top = wgsl_float(high) if width == 1 else f"vec{width}f({wgsl_float(high)})"
+            bound = f"clamp({sane}, {zero}, {top})"
+        lines.append(f"    let {name} = {bound};")
+    return lines
