@@ -432,9 +432,10 @@ class _Gen:
         return _Value(self.call("length", [("x", x.text)], 1), width, ATOM)
 
     def _vector(self, width: int, depth: int, constant: bool) -> _Value:
-        """A vector node: normalize, reflect, refract (eta a float) at `width`;
+        """A vector node: normalize, reflect, refract (eta a float), rgbtohsv, hsvtorgb at `width`;
         at vec3 also cross, of arguments up to vec3 (its fixed ports pad them)."""
-        node = self.pick(["normalize", "reflect", "refract", *(["cross"] * (width == 3))])
+        vector_nodes = ["normalize", "reflect", "refract", "rgbtohsv", "hsvtorgb"]
+        node = self.pick([*vector_nodes, *(["cross"] * (width == 3))])
         ports = PORTS_DRAWN[node]
         if node == "cross":
             widths = [self.draw(st.integers(1, 3)) for _ in ports]
@@ -584,7 +585,7 @@ NODES_DRAWN = frozenset(
     """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
     dot length texture texcoord vec2 vec3 vec4 floor ceil trunc round step exp exp2 log2
     sin cos tan asin acos atan2 smoothstep distance normalize cross reflect refract
-    ifgreater ifgreatereq ifequal select""".split()
+    ifgreater ifgreatereq ifequal select rgbtohsv hsvtorgb""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
@@ -598,7 +599,7 @@ PORTS_DRAWN = {
     "smoothstep": ("edge0", "edge1", "x"), "distance": ("a", "b"), "normalize": ("x",),
     "cross": ("a", "b"), "reflect": ("i", "n"), "refract": ("i", "n", "eta"),
     **dict.fromkeys(("ifgreater", "ifgreatereq", "ifequal"), ("value1", "value2", "in1", "in2")),
-    "select": ("mask", "a", "b"),
+    "select": ("mask", "a", "b"), "rgbtohsv": ("in",), "hsvtorgb": ("in",),
 }  # fmt: skip
 BLENDS_DRAWN = ("opaque", "masked", "translucent")
 SHADING_FIELDS = {

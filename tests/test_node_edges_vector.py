@@ -77,6 +77,35 @@ VECTOR_EDGES: dict[str, list[tuple[Args, Vec]]] = {
         (((-1.0,), (1.0,), (0.5,)), (-1.0,)),  # floats: dot(n, i) = -1, k = 1
         (((0.5,), (1.0,), (2.0,)), (0.0,)),  # k = 1 - 4 * 0.75 < 0
     ],
+    "rgbtohsv": [
+        (((1.0, 0.0, 0.0),), (0.0, 1.0, 1.0)),
+        (((0.0, 1.0, 0.0),), (1.0 / 3.0, 1.0, 1.0)),
+        (((0.0, 0.0, 1.0),), (2.0 / 3.0, 1.0, 1.0)),
+        (((1.0, 0.0, 1.0),), (5.0 / 6.0, 1.0, 1.0)),
+        (((2.0, 1.0, 0.0),), (1.0 / 12.0, 1.0, 2.0)),  # > 1
+        (((0.5, 0.5, 0.5),), (0.0, 0.0, 0.5)),  # grey: no hue, no saturation
+        (((0.0, 0.0, 0.0),), (0.0, 0.0, 0.0)),
+        (((-1.0, -2.0, -3.0),), (0.0, 0.0, -1.0)),  # v <= 0: s and h are 0
+        (((2.0, -1.0, 0.0),), (17.0 / 18.0, 1.5, 2.0)),  # a negative component: s > 1
+        (((3e38, -3e38, 0.0),), (11.0 / 12.0, 2.0, 3e38)),  # the chroma overflows
+        (((1.0, 0.0, 0.0, 0.25),), (0.0, 1.0, 1.0, 0.25)),  # alpha passes through
+        (((0.5,),), (0.0,)),  # a float: grey's hue
+        (((1.0, 0.5),), (1.0 / 12.0, 1.0)),  # a vec2: (1, 0.5, 0)
+    ],
+    "hsvtorgb": [
+        (((0.0, 1.0, 1.0),), (1.0, 0.0, 0.0)),
+        (((1.0 / 3.0, 1.0, 1.0),), (0.0, 1.0, 0.0)),
+        (((0.5, 1.0, 0.5),), (0.0, 0.5, 0.5)),
+        (((1.25, 1.0, 1.0),), (0.5, 1.0, 0.0)),  # the hue wraps
+        (((-0.75, 1.0, 1.0),), (0.5, 1.0, 0.0)),
+        (((0.3, 0.0, 0.7),), (0.7, 0.7, 0.7)),  # no saturation: grey
+        (((0.3, -1.0, 0.7),), (0.7, 0.7, 0.7)),
+        (((0.0, 2.0, 1.0),), (1.0, -1.0, -1.0)),  # s > 1: out of gamut
+        (((INF, 1.0, 1.0),), (1.0, 0.0, 0.0)),  # no fraction left: hue 0
+        (((-1e-9, 1.0, 1.0),), (1.0, 0.0, 0.0)),  # the fraction rounds to 1: hue 0
+        (((16777216.5, 1.0, 2.0),), (2.0, 0.0, 0.0)),  # an integer: hue 0
+        (((0.0, 1.0, 1.0, 0.5),), (1.0, 0.0, 0.0, 0.5)),  # alpha passes through
+    ],
 }
 # NaN in a component (and no infinite one): NaN in every component of the reference
 NAN_EDGES: list[tuple[str, Args]] = [
@@ -91,7 +120,8 @@ VECTOR_NODES = sorted(n.name for n in NODES if is_pure(n) and n.shape in (VECTOR
 
 
 def test_the_vector_nodes_are_tested() -> None:
-    assert VECTOR_NODES == sorted(VECTOR_EDGES) == ["cross", "normalize", "reflect", "refract"]
+    assert sorted(VECTOR_EDGES) == VECTOR_NODES
+    assert VECTOR_NODES == ["cross", "hsvtorgb", "normalize", "reflect", "refract", "rgbtohsv"]
 
 
 def vector_material(node: str, args: Args) -> str:
@@ -220,6 +250,11 @@ def random_bound(node: str, args: Args) -> float | None:
     root magnifies any rounding (and the result jumps to 0 past it)."""
     if node == "normalize":
         return TOLERANCE
+    size = max(1.0, *(abs(c) for c in args[0]))
+    if node == "rgbtohsv":  # the chroma's ratios: a division and a few differences
+        return 2.0**-18 * size
+    if node == "hsvtorgb":  # v (1 - s f): the hue's fraction and two products round
+        return 2.0**-17 * size * (1.0 + abs(args[0][1]))
     if node == "cross":  # each component a difference of two products
         return 2.0**-21 * _size(args[0]) * _size(args[1])
     i, n = args[0], args[1]
@@ -235,6 +270,14 @@ def random_bound(node: str, args: Args) -> float | None:
 def random_case(draw: st.DrawFn, node: str) -> Args:
     if node == "normalize":
         return (draw(VEC3),)
+    if node == "rgbtohsv":
+        colour = st.floats(-2.0, 3.0, width=32)
+        return (draw(st.tuples(colour, colour, colour)),)
+    if node == "hsvtorgb":
+        hue, s, v = (
+            st.floats(lo, hi, width=32) for lo, hi in ((-3.0, 3.0), (0.0, 1.5), (-1.0, 3.0))
+        )
+        return ((draw(hue), draw(s), draw(v)),)
     if node in ("cross", "reflect"):
         return (draw(VEC3), draw(VEC3))
     eta = draw(st.floats(0.25, 2.5, width=32))

@@ -236,6 +236,8 @@ def test_only_arithmetic_documents_overflow() -> None:
         "cross",
         "reflect",
         "refract",
+        "rgbtohsv",  # none of its differences overflows
+        "hsvtorgb",
     }
 
 
@@ -366,6 +368,8 @@ ORDINARY_CASES = [
     ("ifgreatereq", (1.0, 2.0, 5.0, 7.0), 7.0),
     ("ifequal", (3.0, 3.0, 5.0, 7.0), 5.0),
     ("select", (0.75, 5.0, 7.0), 5.0),
+    ("rgbtohsv", (0.5,), 0.0),  # a float is grey: hue 0
+    ("hsvtorgb", (0.5,), 0.25),  # (0.5, 0.5, 0.5): sector 3, p = 0.25
 ]
 
 
@@ -465,6 +469,9 @@ EDGE_CASES = [
     ("select", (0.5, 5.0, 7.0), 7.0),  # exactly one half: b
     ("select", (np.nan, 5.0, 7.0), 7.0),
     ("select", (1.0, 5.0, np.inf), 5.0),  # lerp(5, inf, 0) would be NaN
+    ("rgbtohsv", (-3.0,), 0.0),  # v <= 0: no hue
+    ("hsvtorgb", (np.inf,), np.inf),  # (inf, inf, inf): hue 0, p = inf * -inf
+    ("hsvtorgb", (-2.0,), -2.0),  # s < 0.0001: the grey v
 ]
 
 

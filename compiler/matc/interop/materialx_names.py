@@ -136,6 +136,8 @@ NAMES: tuple[Name, ...] = (
     # same ports), not listed here because export would write value1 and value2 at
     # the node's type, where MaterialX's are floats (a vector condition, component
     # by component, has no one-node form). matc's select is ifgreater(mask, 0.5, a, b).
+    # rgbtohsv and hsvtorgb pair by name too (port `in`; MaterialX's color3 and color4
+    # forms are one matc node); not listed for export, which has no form for a float.
     # procedural
     Name("constant", ports=(("value", ""),), construct=Construct.LITERAL),
     # std/pattern.mat by name; staggered a float port there, as range's doclamp

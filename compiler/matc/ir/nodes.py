@@ -382,6 +382,56 @@ def _refract(i: FloatArray, n: FloatArray, eta: FloatArray) -> FloatArray:
         return np.where(k < 0.0, 0.0, bent)
 
 
+# The colour conversions read and write RGB; a vec4's alpha passes through,
+# a float or vec2 is converted promoted to a vec3 (a vec2 padded with 0) and
+# the result cut to its width (so the MaterialX color3 and color4 forms are one node).
+HSV_GREY = 0.0001  # hsvtorgb: a saturation below this is grey (MaterialX's)
+
+
+def _on_rgb(convert: Callable[[FloatArray], FloatArray]) -> Evaluate:
+    def evaluate(x: FloatArray) -> FloatArray:
+        width = x.shape[-1]
+        rgb = promote_array(x, 3) if width < 3 else x[..., :3]
+        with np.errstate(all="ignore"):
+            result = float32_range(convert(rgb))
+        if width == 4:
+            return np.concatenate([result, x[..., 3:]], axis=-1)
+        return result[..., :width]
+
+    return evaluate
+
+
+def _rgb_to_hsv(c: FloatArray) -> FloatArray:
+    """MaterialX's mx_rgbtohsv (Foley & van Dam) in float64: v the largest
+    component, s the chroma over it (0 unless it is positive), h by the sector
+    of the largest component, in [0, 1)."""
+    r, g, b = c[..., 0:1], c[..., 1:2], c[..., 2:3]
+    top, delta = np.max(c, axis=-1, keepdims=True), np.ptp(c, axis=-1, keepdims=True)
+    s = np.where(top > 0.0, delta / np.where(top > 0.0, top, 1.0), 0.0)
+    safe = np.where(delta > 0.0, delta, 1.0)
+    h = np.where(
+        r >= top, (g - b) / safe, np.where(g >= top, 2.0 + (b - r) / safe, 4.0 + (r - g) / safe)
+    )
+    h = h / 6.0
+    h = np.where(s > 0.0, np.where(h < 0.0, h + 1.0, h), 0.0)
+    return np.concatenate([h, s, top], axis=-1)
+
+
+def _hsv_to_rgb(c: FloatArray) -> FloatArray:
+    """MaterialX's mx_hsvtorgb (Foley & van Dam): the hue wraps (as fract: 0
+    where no fraction is left), six sectors, grey below a saturation of 0.0001."""
+    h, s, v = c[..., 0:1], c[..., 1:2], c[..., 2:3]
+    h6 = 6.0 * _fract(h)
+    h6 = np.where(h6 >= 6.0, 0.0, h6)  # x - floor(x) rounds to 1 for a tiny negative x
+    sector, f = np.floor(h6), h6 - np.floor(h6)
+    p, q, t = v * (1.0 - s), v * (1.0 - s * f), v * (1.0 - s * (1.0 - f))
+    sectors = [(v, t, p), (q, v, p), (p, v, t), (p, q, v), (t, p, v), (v, p, q)]
+    rgb = np.concatenate(sectors[5], axis=-1)
+    for index in range(4, -1, -1):
+        rgb = np.where(sector < index + 1, np.concatenate(sectors[index], axis=-1), rgb)
+    return np.where(s < HSV_GREY, np.concatenate([v, v, v], axis=-1), rgb)
+
+
 # ---- issue 13's math primitives ----
 
 
@@ -752,6 +802,38 @@ NODES: tuple[NodeDef, ...] = (
         _pick(_above_half, 1),
         decide=_decide_pick(_above_half, 1),
         chooses=True,
+    ),
+    _math(
+        "rgbtohsv",
+        (Port("in", doc="the colour (RGB; a vec4's alpha is kept)"),),
+        "The colour as hue, saturation and value (MaterialX's rgbtohsv, Foley & van Dam): "
+        "v is the largest component, s the chroma (largest - smallest) over v, h the hue "
+        "in [0, 1) (0 red, 1/3 green, 2/3 blue). A vec4's alpha passes through; a float "
+        "or vec2 is converted as the vec3 it promotes to, the result cut to its width.",
+        "Defined for every finite colour, negative and > 1 components too: where v <= 0, "
+        "or all components are equal, s and h are 0 (rgbtohsv(-1, -2, -3) = (0, 0, -1)); s "
+        "may exceed 1 where a component is negative (rgbtohsv(2, -1, 0) = (17/18, 1.5, 2)). "
+        "The differences are taken of the halves, so none overflows: rgbtohsv(3e38, -3e38, "
+        "0) = (11/12, 2, 3e38). A ±inf component gives NaN (inf / inf), which the final "
+        "colour maps to 0; a NaN component an unspecified value (GLSL's min and max leave "
+        "NaN open); a component below 2^-125 may be read as 0 by a GPU.",
+        _on_rgb(_rgb_to_hsv),
+        shape=VECTOR,
+    ),
+    _math(
+        "hsvtorgb",
+        (Port("in", doc="hue, saturation, value (a vec4's alpha is kept)"),),
+        "The colour of a hue, saturation and value (MaterialX's hsvtorgb, Foley & van Dam), "
+        "rgbtohsv's inverse. A vec4's alpha passes through; a float or vec2 is converted as "
+        "the vec3 it promotes to, the result cut to its width.",
+        "Defined at every input: the hue wraps (hsvtorgb(1.25, 1, 1) = hsvtorgb(0.25, 1, 1) "
+        "= (0.5, 1, 0)), as fract: ±inf, NaN and |h| >= 2^23 are hue 0, and a tiny negative "
+        "hue whose fraction rounds to 1 is hue 0 too (MaterialX's gives magenta there); a "
+        "saturation below 0.0001 (negative too) gives the grey (v, v, v); s > 1 and negative "
+        "v give out-of-gamut colours by the same formula (hsvtorgb(0, 2, 1) = (1, -1, -1)). "
+        "IEEE where v * (1 - s) overflows, which gives ±inf.",
+        _on_rgb(_hsv_to_rgb),
+        shape=VECTOR,
     ),
     _math(
         "floor",

@@ -10,6 +10,7 @@ from matc.backends.glsl.literals import equal, glsl_float, greater, one, zero
 from matc.backends.helpers import Helper
 from matc.ir.nodes import (
     FRACT_INTEGER_LIMIT,
+    HSV_GREY,
     LENGTH_DOWN,
     LENGTH_HUGE,
     LENGTH_TINY,
@@ -308,3 +309,66 @@ IFGREATER = _pick("ifgreater", _COMPARED, ">", "greaterThan")
 IFGREATEREQ = _pick("ifgreatereq", _COMPARED, ">=", "greaterThanEqual")
 IFEQUAL = _pick("ifequal", _COMPARED, "==", "equal")
 SELECT = _pick("select", ("mask", "a", "b"), ">", "greaterThan")
+
+
+# The colour conversions (matc.ir.nodes: MaterialX's Foley & van Dam formulas),
+# written at the node's width: the RGB of a vec4 (its alpha passed through), or
+# the vec3 a float or vec2 promotes to, the result cut to the width.
+def _on_rgb(w: int, body: str) -> str:
+    rgb = {1: "vec3(x)", 2: "vec3(x, 0.0)", 3: "x", 4: "x.rgb"}[w]
+    out = {1: "c.x", 2: "c.xy", 3: "c", 4: "vec4(c, x.a)"}[w]
+    return f"vec3 c = {rgb};\n    {body}\n    return {out};"
+
+
+def _rgb_to_hsv_body(w: int) -> str:
+    """Largest and smallest component, the chroma and the hue's differences of
+    halves (none overflows; the ratios are the same)."""
+    return _on_rgb(
+        w,
+        "float top = max(c.r, max(c.g, c.b));\n"
+        "    float delta = top * 0.5 - min(c.r, min(c.g, c.b)) * 0.5;  // half the chroma\n"
+        "    vec3 half_c = c * 0.5;\n"
+        "    float s = top > 0.0 ? delta / (top * 0.5) : 0.0;\n"
+        "    float h = 0.0;\n"
+        "    if (s > 0.0) {\n"
+        "        if (c.r >= top) h = (half_c.g - half_c.b) / delta;\n"
+        "        else if (c.g >= top) h = 2.0 + (half_c.b - half_c.r) / delta;\n"
+        "        else h = 4.0 + (half_c.r - half_c.g) / delta;\n"
+        "        h = h / 6.0;\n"
+        "        if (h < 0.0) h += 1.0;\n"
+        "    }\n"
+        "    c = vec3(h, s, top);",
+    )
+
+
+def _hsv_to_rgb_body(w: int) -> str:
+    """The hue wrapped as matc_fract does (0 where no fraction is left, and where
+    a tiny negative hue's fraction rounds to 1), six sectors, grey below 0.0001."""
+    limit, grey = glsl_float(FRACT_INTEGER_LIMIT), glsl_float(HSV_GREY)
+    return _on_rgb(
+        w,
+        f"float h = abs(c.x) < {limit} ? 6.0 * (c.x - floor(c.x)) : 0.0;\n"
+        "    if (h >= 6.0) h = 0.0;\n"
+        "    float sector = floor(h);\n"
+        "    float f = h - sector;\n"
+        "    float s = c.y;\n"
+        "    float v = c.z;\n"
+        "    float p = v * (1.0 - s);\n"
+        "    float q = v * (1.0 - s * f);\n"
+        "    float t = v * (1.0 - s * (1.0 - f));\n"
+        "    c = sector < 1.0 ? vec3(v, t, p) : sector < 2.0 ? vec3(q, v, p)\n"
+        "        : sector < 3.0 ? vec3(p, v, t) : sector < 4.0 ? vec3(p, q, v)\n"
+        "        : sector < 5.0 ? vec3(t, p, v) : vec3(v, p, q);\n"
+        f"    if (s < {grey}) c = vec3(v);",
+    )
+
+
+RGBTOHSV = Helper(
+    "matc_rgbtohsv",
+    ("x",),
+    "MaterialX's rgbtohsv, no overflow in the differences",
+    _rgb_to_hsv_body,
+)
+HSVTORGB = Helper(
+    "matc_hsvtorgb", ("x",), "MaterialX's hsvtorgb; the hue wraps as fract", _hsv_to_rgb_body
+)

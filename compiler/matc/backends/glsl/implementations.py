@@ -86,6 +86,8 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "ifgreatereq": _guarded(helpers.IFGREATEREQ),
     "ifequal": _guarded(helpers.IFEQUAL),
     "select": _guarded(helpers.SELECT),
+    "rgbtohsv": _guarded(helpers.RGBTOHSV),  # MaterialX's formulas (no built-in)
+    "hsvtorgb": _guarded(helpers.HSVTORGB),
     "cross": _call2("cross"),  # IEEE, as the node
     # GLSL's formulas are the nodes'. Of floats, the x of the vec2s (x, 0): the
     # same formula, and SPIR-V that naga accepts (it refuses a scalar Reflect)

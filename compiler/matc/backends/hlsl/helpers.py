@@ -15,6 +15,7 @@ from matc.backends.helpers import Helper
 from matc.backends.hlsl.literals import bool_type, hlsl_float, hlsl_type, splat
 from matc.ir.nodes import (
     FRACT_INTEGER_LIMIT,
+    HSV_GREY,
     LENGTH_DOWN,
     LENGTH_HUGE,
     LENGTH_TINY,
@@ -325,3 +326,67 @@ IFGREATER = _pick("ifgreater", _COMPARED, ">")
 IFGREATEREQ = _pick("ifgreatereq", _COMPARED, ">=")
 IFEQUAL = _pick("ifequal", _COMPARED, "==")
 SELECT = _pick("select", ("mask", "a", "b"), ">")
+
+
+# The colour conversions (matc.ir.nodes: MaterialX's Foley & van Dam formulas),
+# written at the node's width: the RGB of a vec4 (its alpha passed through), or
+# the vec3 a float or vec2 promotes to, the result cut to the width.
+def _on_rgb(w: int, body: str) -> str:
+    rgb = {1: "float3(x, x, x)", 2: "float3(x, 0.0)", 3: "x", 4: "x.rgb"}[w]
+    out = {1: "c.x", 2: "c.xy", 3: "c", 4: "float4(c, x.a)"}[w]
+    return f"float3 c = {rgb};\n    {body}\n    return {out};"
+
+
+def _rgb_to_hsv_body(w: int) -> str:
+    """As the GLSL helper: differences of halves, so none overflows."""
+    return _on_rgb(
+        w,
+        "float top = max(c.r, max(c.g, c.b));\n"
+        "    float delta = top * 0.5 - min(c.r, min(c.g, c.b)) * 0.5;  // half the chroma\n"
+        "    float3 half_c = c * 0.5;\n"
+        "    float s = top > 0.0 ? delta / (top * 0.5) : 0.0;\n"
+        "    float h = 0.0;\n"
+        "    if (s > 0.0) {\n"
+        "        if (c.r >= top) { h = (half_c.g - half_c.b) / delta; }\n"
+        "        else if (c.g >= top) { h = 2.0 + (half_c.b - half_c.r) / delta; }\n"
+        "        else { h = 4.0 + (half_c.r - half_c.g) / delta; }\n"
+        "        h = h / 6.0;\n"
+        "        if (h < 0.0) { h += 1.0; }\n"
+        "    }\n"
+        "    c = float3(h, s, top);",
+    )
+
+
+def _hsv_to_rgb_body(w: int) -> str:
+    """As the GLSL helper: the hue wrapped as matc_fract, six sectors, grey below 0.0001."""
+    limit, grey = hlsl_float(FRACT_INTEGER_LIMIT), hlsl_float(HSV_GREY)
+    return _on_rgb(
+        w,
+        f"float h = abs(c.x) < {limit} ? 6.0 * (c.x - floor(c.x)) : 0.0;\n"
+        "    if (h >= 6.0) { h = 0.0; }\n"
+        "    float sector = floor(h);\n"
+        "    float f = h - sector;\n"
+        "    float s = c.y;\n"
+        "    float v = c.z;\n"
+        "    float p = v * (1.0 - s);\n"
+        "    float q = v * (1.0 - s * f);\n"
+        "    float t = v * (1.0 - s * (1.0 - f));\n"
+        "    if (sector < 1.0) { c = float3(v, t, p); }\n"
+        "    else if (sector < 2.0) { c = float3(q, v, p); }\n"
+        "    else if (sector < 3.0) { c = float3(p, v, t); }\n"
+        "    else if (sector < 4.0) { c = float3(p, q, v); }\n"
+        "    else if (sector < 5.0) { c = float3(t, p, v); }\n"
+        "    else { c = float3(v, p, q); }\n"
+        f"    if (s < {grey}) {{ c = float3(v, v, v); }}",
+    )
+
+
+RGBTOHSV = Helper(
+    "matc_rgbtohsv",
+    ("x",),
+    "MaterialX's rgbtohsv, no overflow in the differences",
+    _rgb_to_hsv_body,
+)
+HSVTORGB = Helper(
+    "matc_hsvtorgb", ("x",), "MaterialX's hsvtorgb; the hue wraps as fract", _hsv_to_rgb_body
+)

@@ -15,6 +15,7 @@ from matc.backends import helpers as shared
 from matc.backends.wgsl.literals import splat, wgsl_float, wgsl_type
 from matc.ir.nodes import (
     FRACT_INTEGER_LIMIT,
+    HSV_GREY,
     LENGTH_DOWN,
     LENGTH_HUGE,
     LENGTH_TINY,
@@ -336,3 +337,68 @@ IFGREATER = _pick("ifgreater", _COMPARED, ">")
 IFGREATEREQ = _pick("ifgreatereq", _COMPARED, ">=")
 IFEQUAL = _pick("ifequal", _COMPARED, "==")
 SELECT = _pick("select", ("mask", "a", "b"), ">")
+
+
+# The colour conversions (matc.ir.nodes: MaterialX's Foley & van Dam formulas),
+# written at the node's width: the RGB of a vec4 (its alpha passed through), or
+# the vec3 a float or vec2 promotes to, the result cut to the width.
+def _on_rgb(w: int, body: str) -> str:
+    rgb = {1: "vec3f(x)", 2: "vec3f(x, 0.0)", 3: "x", 4: "x.rgb"}[w]
+    out = {1: "c.x", 2: "c.xy", 3: "c", 4: "vec4f(c, x.a)"}[w]
+    return f"var c = {rgb};\n    {body}\n    return {out};"
+
+
+def _rgb_to_hsv_body(w: int) -> str:
+    """As the GLSL helper: differences of halves, so none overflows."""
+    return _on_rgb(
+        w,
+        "let top = max(c.r, max(c.g, c.b));\n"
+        "    let delta = top * 0.5 - min(c.r, min(c.g, c.b)) * 0.5;  // half the chroma\n"
+        "    let half_c = c * 0.5;\n"
+        "    var s = 0.0;\n"
+        "    if (top > 0.0) { s = delta / (top * 0.5); }\n"
+        "    var h = 0.0;\n"
+        "    if (s > 0.0) {\n"
+        "        if (c.r >= top) { h = (half_c.g - half_c.b) / delta; }\n"
+        "        else if (c.g >= top) { h = 2.0 + (half_c.b - half_c.r) / delta; }\n"
+        "        else { h = 4.0 + (half_c.r - half_c.g) / delta; }\n"
+        "        h = h / 6.0;\n"
+        "        if (h < 0.0) { h = h + 1.0; }\n"
+        "    }\n"
+        "    c = vec3f(h, s, top);",
+    )
+
+
+def _hsv_to_rgb_body(w: int) -> str:
+    """As the GLSL helper: the hue wrapped as matc_fract, six sectors, grey below 0.0001."""
+    limit, grey = wgsl_float(FRACT_INTEGER_LIMIT), wgsl_float(HSV_GREY)
+    return _on_rgb(
+        w,
+        f"var h = select(0.0, 6.0 * (c.x - floor(c.x)), abs(c.x) < {limit});\n"
+        "    if (h >= 6.0) { h = 0.0; }\n"
+        "    let sector = floor(h);\n"
+        "    let f = h - sector;\n"
+        "    let s = c.y;\n"
+        "    let v = c.z;\n"
+        "    let p = v * (1.0 - s);\n"
+        "    let q = v * (1.0 - s * f);\n"
+        "    let t = v * (1.0 - s * (1.0 - f));\n"
+        "    if (sector < 1.0) { c = vec3f(v, t, p); }\n"
+        "    else if (sector < 2.0) { c = vec3f(q, v, p); }\n"
+        "    else if (sector < 3.0) { c = vec3f(p, v, t); }\n"
+        "    else if (sector < 4.0) { c = vec3f(p, q, v); }\n"
+        "    else if (sector < 5.0) { c = vec3f(t, p, v); }\n"
+        "    else { c = vec3f(v, p, q); }\n"
+        f"    if (s < {grey}) {{ c = vec3f(v); }}",
+    )
+
+
+RGBTOHSV = Helper(
+    "matc_rgbtohsv",
+    ("x",),
+    "MaterialX's rgbtohsv, no overflow in the differences",
+    _rgb_to_hsv_body,
+)
+HSVTORGB = Helper(
+    "matc_hsvtorgb", ("x",), "MaterialX's hsvtorgb; the hue wraps as fract", _hsv_to_rgb_body
+)

@@ -86,6 +86,8 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     "ifgreatereq": _guarded(helpers.IFGREATEREQ),
     "ifequal": _guarded(helpers.IFEQUAL),
     "select": _guarded(helpers.SELECT),
+    "rgbtohsv": _guarded(helpers.RGBTOHSV),  # MaterialX's formulas (no built-in)
+    "hsvtorgb": _guarded(helpers.HSVTORGB),
     "cross": _call2("cross"),  # IEEE, as the node (always of vec3s)
     # GLSL's formulas; the built-ins take vectors only: of floats, the x of the
     # vec2s (x, 0), which is the same formula
