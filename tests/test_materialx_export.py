@@ -11,14 +11,17 @@ the mean and largest difference in 8-bit steps, printed as a table with
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 import strategies
 from conftest import EXAMPLES, GOLDEN, example_files
+from fragment_harness import load_images
 from gpu import render
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from materialx_render import draw, generated_glsl, problems
 
 from matc import __version__
@@ -27,8 +30,11 @@ from matc.driver import CompileOptions, compile_source, load
 from matc.interop import materialx_export_surface
 from matc.interop.library import GENERIC, PATH, signatures, std_files
 from matc.interop.materialx_export import export_material
+from matc.interop.materialx_import import import_materialx
 from matc.interop.materialx_names import BY_MATC
-from matc.ir import TypedMaterial
+from matc.ir import TEXTURE, TypedMaterial
+from matc.passes import PassOptions, optimise
+from matc.reference import Fragments, Scene, fields
 from matc.syntax.source import Source
 
 STD = "".join(f'import "{path}"\n' for path in std_files())
@@ -316,6 +322,61 @@ def test_random_materials_validate_or_are_E040(text: str) -> None:
             assert {d.code for d in exported.diagnostics} == {"E040"}
         else:
             assert problems(exported.text) == ""
+
+
+FRAGMENTS = Fragments.make(64, texcoord=np.random.default_rng(13).uniform(0, 1, (64, 2)))
+
+
+def _colour(material: TypedMaterial) -> np.ndarray:
+    """The main node's colour at FRAGMENTS, by the float64 reference, at -O0
+    (export's own stage: -O can differ where dce's decided constants do, as
+    lerp's t before promotion, ir/nodes.py _decide_lerp)."""
+    lean = optimise(material, PassOptions(optimise=False))
+    base = Path(lean.ir.source_dir or ".")
+    paths = {n.attr: base / n.attr for n in lean.ir.nodes if n.op == TEXTURE}
+    return fields(lean, FRAGMENTS, Scene(textures=load_images(paths)))["color"]
+
+
+def _graph_only(document: str) -> str:
+    """The document's nodegraph alone, which import reads as an unlit material
+    of its (first) output: the graph's round trip, whatever the shading."""
+    root = ET.fromstring(document)
+    for element in list(root):
+        if element.tag != "nodegraph":
+            root.remove(element)
+    return ET.tostring(root, encoding="unicode")
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(strategies.materials(max_materials=1))
+def test_round_trip_through_import_keeps_the_values(text: str) -> None:
+    """.mat -> .mtlx -> .mat (matc import) over the exported subset: each
+    material's colour graph, exported as an unlit material's nodegraph, comes
+    back as the same values at every fragment (the float64 reference, exactly).
+    Not the same GLSL: the names come back as MaterialX's (extract, convert)
+    and a swizzle as extracts and a combine; the surface shaders are not in it
+    (import maps standard_surface onto its own model, not back to Blinn-Phong)."""
+    original = compile_source(Source(str(EXAMPLES / "r.mat"), text))
+    typed = original.analysis.typed[0]
+    assert typed is not None
+    colour = dict(typed.ir.outputs).get("color")
+    assume(colour is not None)
+    assert colour is not None
+    unlit = replace(
+        typed.ir, shading="unlit", blend="opaque", cutoff=None, outputs=(("color", colour),)
+    )
+    exported = export_material(TypedMaterial(unlit), str(EXAMPLES), __version__)
+    assume(exported.text is not None)  # E040: not in the exported subset
+    assert exported.text is not None
+    graph = _graph_only(exported.text)
+    assume("<output " in graph)  # a constant colour is the shader's input's value: no graph
+    imported = import_materialx(graph, str(EXAMPLES / "r.mtlx"), out_dir=str(EXAMPLES))
+    assert not imported.has_errors, [d.message for d in imported.diagnostics]
+    back = compile_source(Source(str(EXAMPLES / "back.mat"), imported.text))
+    assert back.ok, [d.message for d in back.diagnostics]
+    again = back.analysis.typed[0]
+    assert again is not None
+    assert np.array_equal(_colour(TypedMaterial(unlit)), _colour(again), equal_nan=True)
 
 
 def _steps(image: np.ndarray) -> np.ndarray:
