@@ -32,14 +32,12 @@ def cse(material: ir.TypedMaterial) -> ir.TypedMaterial:
             node.attr,
             node.name if node.op == ir.PARAM else None,
         )
-        if key in canonical:
-            survivor = canonical[key]
+        survivor = canonical.setdefault(key, len(kept))  # (one hash of the key, not two)
+        remap.append(survivor)
+        if survivor < len(kept):  # the same as an earlier node
             if kept[survivor].name is None and node.name is not None:
                 kept[survivor] = replace(kept[survivor], name=node.name, span=node.span)
-            remap.append(survivor)
             continue
-        canonical[key] = len(kept)
-        remap.append(len(kept))
         kept.append(ir.with_args(node, args))
     return ir.TypedMaterial(renumbered(material.ir, tuple(kept), remap))
 
