@@ -511,7 +511,8 @@ def _cloverleaf(uv: np.ndarray, center: Any, radius: Any) -> np.ndarray:
     """NG_cloverleaf: four circles about 2 * center, of the radius, at 2 uv +- radius."""
     s, c, r = 2 * uv, 2 * center, radius
     shifted = [(s[0] + r[0], s[1]), (s[0] - r[0], s[1]), (s[0], s[1] - r[0]), (s[0], s[1] + r[0])]
-    return np.max([_circle(np.array(p), c, r) for p in shifted], axis=0)
+    inside: np.ndarray = np.max([_circle(np.array(p), c, r) for p in shifted], axis=0)
+    return inside
 
 
 def _hexagon(uv: np.ndarray, center: Any, radius: Any) -> np.ndarray:
@@ -1243,3 +1244,334 @@ def test_patterns_over_the_mesh_texcoord(text: str, gl: Any) -> None:
     assert np.abs(gpu - reference).max() <= 1e-5, text
     meaning = np.array([PATTERN_DRAWS[text](p) for p in uv])
     assert np.abs(reference - meaning).max() <= 1e-6, text
+
+
+# ---- parity: MaterialX's own GLSL of its node beside the std node's ----
+
+
+def _mx(kind: str, type_: str, name: str, *inputs: tuple[str, str, str]) -> str:
+    """One MaterialX node: inputs (name, type, value), a value '@node' connects."""
+    body = "".join(
+        f'<input name="{n}" type="{t}" nodename="{v[1:]}" />'
+        if v.startswith("@")
+        else f'<input name="{n}" type="{t}" value="{v}" />'
+        for n, t, v in inputs
+    )
+    return f'<{kind} name="{name}" type="{type_}">{body}</{kind}>'
+
+
+RAMP_U = _mx("ramplr", "float", "u", ("valuel", "float", "0.1"), ("valuer", "float", "0.9"))
+RAMP_V = _mx("ramptb", "float", "v", ("valuet", "float", "1"), ("valueb", "float", "0.2"))
+UV = '<texcoord name="uv" type="vector2" />'
+# fg: a colour ramp with alpha u, bg: a checkerboard under alpha v (each as MaterialX
+# combines a color3 and a float into a color4)
+LAYERS_MX = (
+    RAMP_U
+    + RAMP_V
+    + _mx(
+        "ramptb",
+        "color3",
+        "top",
+        ("valuet", "color3", "1, 0.2, 0"),
+        ("valueb", "color3", "0, 0.5, 1"),
+    )
+    + _mx("checkerboard", "color3", "board", ("uvtiling", "vector2", "4, 4"))
+    + _mx("combine2", "color4", "fg", ("in1", "color3", "@top"), ("in2", "float", "@u"))
+    + _mx("combine2", "color4", "bg", ("in1", "color3", "@board"), ("in2", "float", "@v"))
+)
+FG = "vec4(ramptb(vec3(1, 0.2, 0), vec3(0, 0.5, 1)), ramplr(0.1, 0.9))"
+BG = "vec4(checkerboard(uvtiling: vec2(4, 4)), ramptb(1, 0.2))"
+FLOATS = "ramplr(0.1, 0.9), ramptb(1, 0.2)"
+
+
+def _layers(node: str, *extra: tuple[str, str, str]) -> str:
+    return LAYERS_MX + _mx(
+        node, "color4", "n", ("fg", "color4", "@fg"), ("bg", "color4", "@bg"), *extra
+    )
+
+
+def _floats(node: str, *extra: tuple[str, str, str]) -> str:
+    return (
+        RAMP_U
+        + RAMP_V
+        + _mx(node, "float", "n", ("fg", "float", "@u"), ("bg", "float", "@v"), *extra)
+    )
+
+
+PLACED = (
+    ("pivot", "vector2", "0.5, 0.5"),
+    ("scale", "vector2", "2, 1.5"),
+    ("rotate", "float", "30"),
+    ("offset", "vector2", "0.1, 0.2"),
+)
+PLACE = "pivot: vec2(0.5), scale: vec2(2, 1.5), rotate: 30, offset: vec2(0.1, 0.2)"
+CENTRED = (("center", "vector2", "0.5, 0.5"),)
+PARITY: dict[str, tuple[str, str]] = {
+    # case: (the std node's text for `color`, MaterialX's nodes, the last one `n`)
+    "ramplr": (
+        "ramplr(#ff0000, #0000ff)",
+        _mx(
+            "ramplr",
+            "color3",
+            "n",
+            ("valuel", "color3", "1, 0, 0"),
+            ("valuer", "color3", "0, 0, 1"),
+        ),
+    ),
+    "ramptb": (
+        "ramptb(#00ff00, #ff00ff)",
+        _mx(
+            "ramptb",
+            "color3",
+            "n",
+            ("valuet", "color3", "0, 1, 0"),
+            ("valueb", "color3", "1, 0, 1"),
+        ),
+    ),
+    "ramp4": (
+        "ramp4(#ff0000, #00ff00, #0000ff, #ffffff)",
+        _mx(
+            "ramp4",
+            "color3",
+            "n",
+            ("valuetl", "color3", "1, 0, 0"),
+            ("valuetr", "color3", "0, 1, 0"),
+            ("valuebl", "color3", "0, 0, 1"),
+            ("valuebr", "color3", "1, 1, 1"),
+        ),
+    ),
+    "splitlr": (
+        "splitlr(#ff0000, #0000ff, 0.3)",
+        _mx(
+            "splitlr",
+            "color3",
+            "n",
+            ("valuel", "color3", "1, 0, 0"),
+            ("valuer", "color3", "0, 0, 1"),
+            ("center", "float", "0.3"),
+        ),
+    ),
+    "splittb": (
+        "splittb(#ff0000, #0000ff, 0.6)",
+        _mx(
+            "splittb",
+            "color3",
+            "n",
+            ("valuet", "color3", "1, 0, 0"),
+            ("valueb", "color3", "0, 0, 1"),
+            ("center", "float", "0.6"),
+        ),
+    ),
+    "checkerboard": (
+        "checkerboard(#ff0000, uvtiling: vec2(4, 3))",
+        _mx(
+            "checkerboard",
+            "color3",
+            "n",
+            ("color1", "color3", "1, 0, 0"),
+            ("uvtiling", "vector2", "4, 3"),
+        ),
+    ),
+    "circle": (
+        "circle(center: vec2(0.5), radius: 0.3)",
+        _mx("circle", "float", "n", *CENTRED, ("radius", "float", "0.3")),
+    ),
+    "line": (
+        "line(center: vec2(0.1), radius: 0.05)",
+        _mx("line", "float", "n", ("center", "vector2", "0.1, 0.1"), ("radius", "float", "0.05")),
+    ),
+    "cloverleaf": (
+        "cloverleaf(center: vec2(0.5), radius: 0.4)",
+        _mx("cloverleaf", "float", "n", *CENTRED, ("radius", "float", "0.4")),
+    ),
+    "hexagon": (
+        "hexagon(center: vec2(0.5), radius: 0.3)",
+        _mx("hexagon", "float", "n", *CENTRED, ("radius", "float", "0.3")),
+    ),
+    "grid": (
+        "grid(uvtiling: vec2(4), thickness: 0.1)",
+        _mx("grid", "color3", "n", ("uvtiling", "vector2", "4, 4"), ("thickness", "float", "0.1")),
+    ),
+    "grid staggered": (
+        "grid(uvtiling: vec2(4), thickness: 0.1, staggered: 1)",
+        _mx(
+            "grid",
+            "color3",
+            "n",
+            ("uvtiling", "vector2", "4, 4"),
+            ("thickness", "float", "0.1"),
+            ("staggered", "boolean", "true"),
+        ),
+    ),
+    "crosshatch": (
+        "crosshatch(uvtiling: vec2(3), thickness: 0.08, staggered: 1)",
+        _mx(
+            "crosshatch",
+            "color3",
+            "n",
+            ("uvtiling", "vector2", "3, 3"),
+            ("thickness", "float", "0.08"),
+            ("staggered", "boolean", "true"),
+        ),
+    ),
+    "tiledcircles": (
+        "tiledcircles(uvtiling: vec2(3), size: 0.6)",
+        _mx(
+            "tiledcircles", "color3", "n", ("uvtiling", "vector2", "3, 3"), ("size", "float", "0.6")
+        ),
+    ),
+    "tiledcircles staggered": (
+        "tiledcircles(uvtiling: vec2(3), size: 0.6, staggered: 1)",
+        _mx(
+            "tiledcircles",
+            "color3",
+            "n",
+            ("uvtiling", "vector2", "3, 3"),
+            ("size", "float", "0.6"),
+            ("staggered", "boolean", "true"),
+        ),
+    ),
+    "tiledcloverleafs": (
+        "tiledcloverleafs(uvtiling: vec2(2), size: 0.8, staggered: 1)",
+        _mx(
+            "tiledcloverleafs",
+            "color3",
+            "n",
+            ("uvtiling", "vector2", "2, 2"),
+            ("size", "float", "0.8"),
+            ("staggered", "boolean", "true"),
+        ),
+    ),
+    "tiledhexagons": (
+        "tiledhexagons(uvtiling: vec2(3), size: 0.7)",
+        _mx(
+            "tiledhexagons",
+            "color3",
+            "n",
+            ("uvtiling", "vector2", "3, 3"),
+            ("size", "float", "0.7"),
+        ),
+    ),
+    # Not "tiledhexagons staggered": MaterialX's hexagon takes the square root of a
+    # negative sum inside the shape (undefined in GLSL), and llvmpipe draws its
+    # staggered form all black; `p3_sum > 0` for `sqrt(p3_sum) > 0` there gives
+    # matc's image (checked by hand).
+    "place2d": (
+        f"checkerboard(texcoord: place2d({PLACE}))",
+        _mx("place2d", "vector2", "p", ("texcoord", "vector2", "@uv"), *PLACED).replace(
+            "<place2d", UV + "<place2d"
+        )
+        + _mx("checkerboard", "color3", "n", ("texcoord", "vector2", "@p")),
+    ),
+    "place2d TRS": (
+        f"checkerboard(texcoord: place2d({PLACE}, operationorder: 1))",
+        UV
+        + _mx(
+            "place2d",
+            "vector2",
+            "p",
+            ("texcoord", "vector2", "@uv"),
+            *PLACED,
+            ("operationorder", "integer", "1"),
+        )
+        + _mx("checkerboard", "color3", "n", ("texcoord", "vector2", "@p")),
+    ),
+    "rotate2d": (
+        "checkerboard(texcoord: rotate2d(texcoord(), 30))",
+        UV
+        + _mx("rotate2d", "vector2", "r", ("in", "vector2", "@uv"), ("amount", "float", "30"))
+        + _mx("checkerboard", "color3", "n", ("texcoord", "vector2", "@r")),
+    ),
+    "range": (
+        "range(ramplr(0.1, 0.9), gamma: 2.2, outlow: 0.2, outhigh: 0.7, doclamp: 1)",
+        RAMP_U
+        + _mx(
+            "range",
+            "float",
+            "n",
+            ("in", "float", "@u"),
+            ("gamma", "float", "2.2"),
+            ("outlow", "float", "0.2"),
+            ("outhigh", "float", "0.7"),
+            ("doclamp", "boolean", "true"),
+        ),
+    ),
+    "trianglewave": (
+        "trianglewave(ramplr(-2, 3)) * 2",
+        RAMP_U.replace('"0.1"', '"-2"').replace('"0.9"', '"3"')
+        + _mx("trianglewave", "float", "t", ("in", "float", "@u"))
+        + _mx("multiply", "float", "n", ("in1", "float", "@t"), ("in2", "float", "2")),
+    ),
+    "invert": (
+        "invert(ramplr(0.1, 0.9))",
+        RAMP_U + _mx("invert", "float", "n", ("in", "float", "@u")),
+    ),
+    "premult": (
+        f"premult({FG}).rgb",
+        LAYERS_MX + _mx("premult", "color4", "n", ("in", "color4", "@fg")),
+    ),
+    "unpremult": (
+        f"unpremult({BG}).rgb * 0.5",
+        LAYERS_MX
+        + _mx("unpremult", "color4", "q", ("in", "color4", "@bg"))
+        + _mx("multiply", "color4", "n", ("in1", "color4", "@q"), ("in2", "float", "0.5")),
+    ),
+    **{
+        node: (f"{node}({FG}, {BG}).rgb", _layers(node))
+        for node in ("over", "disjointover", "in", "out", "mask", "matte")
+    },
+    "over mix": (f"over({FG}, {BG}, 0.4).rgb", _layers("over", ("mix", "float", "0.4"))),
+    **{node: (f"{node}({FLOATS})", _floats(node)) for node in ("plus", "minus", "burn", "dodge")},
+    "burn mix": (f"burn({FLOATS}, 0.6)", _floats("burn", ("mix", "float", "0.6"))),
+    "inside": (
+        "inside(ramplr(0.1, 0.9), ramptb(1, 0.2))",
+        RAMP_U
+        + RAMP_V
+        + _mx("inside", "float", "n", ("in", "float", "@u"), ("mask", "float", "@v")),
+    ),
+    "outside": (
+        "outside(ramplr(0.1, 0.9), ramptb(1, 0.2))",
+        RAMP_U
+        + RAMP_V
+        + _mx("outside", "float", "n", ("in", "float", "@u"), ("mask", "float", "@v")),
+    ),
+}
+PARITY_SIDE = 128
+
+
+def _parity(gl: Any, case: str) -> tuple[float, float]:
+    """Mean and largest difference in 8-bit steps between MaterialX's GLSL of its
+    node (MaterialX.PyMaterialXGenGlsl) and matc's std node, on one quad."""
+    from materialx_render import draw, generated_glsl
+
+    text, nodes = PARITY[case]
+    imports = "".join(f'import "{p}"\n' for p in sorted({n.path for n in NODES}))
+    material = (
+        f"{imports}material Case {{\n    shading unlit\n    output {{ color = {text} }}\n}}\n"
+    )
+    compilation = compile_source(Source("case.mat", material))
+    assert compilation.ok, _messages(compilation.analysis)
+    ours = render(gl, compilation.builds[0].shaders, size=(PARITY_SIDE, PARITY_SIDE))
+    out_type = re.findall(r'name="n" type="(\w+)"', nodes)[0]
+    document = (
+        '<?xml version="1.0"?>\n<materialx version="1.39"><nodegraph name="NG_Case">'
+        f'{nodes}<output name="out" type="{out_type}" nodename="n" /></nodegraph></materialx>'
+    )
+    theirs = draw(gl, *generated_glsl(document, "NG_Case", "out"), (PARITY_SIDE, PARITY_SIDE))
+    assert np.ptp(theirs[..., :3]) > 0.1, f"{case} varies across the quad"
+
+    def steps(image: np.ndarray) -> np.ndarray:
+        rounded: np.ndarray = np.round(np.clip(image[..., :3], 0.0, 1.0) * 255.0)
+        return rounded
+
+    difference = np.abs(steps(ours) - steps(theirs))
+    return float(difference.mean()), float(difference.max())
+
+
+@pytest.mark.parametrize("case", PARITY)
+def test_parity_with_materialx_glsl(case: str, gl: Any) -> None:
+    """The issue's parity measure for the std nodes of MaterialX's names: at most
+    one 8-bit step on average (the splits differ in the one column MaterialX
+    antialiases with derivatives)."""
+    mean, _ = _parity(gl, case)
+    assert mean <= 1.0, case
