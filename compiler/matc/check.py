@@ -88,7 +88,7 @@ class _Checker:
             if node.op == ir.ERROR:
                 continue
             args = [nodes[a] for a in node.args]
-            if any(a.op == ir.ERROR for a in args):
+            if ir.ERROR in [a.op for a in args]:  # (a list: a generator is slower per node)
                 nodes[index] = replace(node, op=ir.ERROR, width=0)
                 continue
             width = self._width(node, args)
@@ -110,7 +110,8 @@ class _Checker:
             return self._construct(node, args)
         definition = BY_NAME[node.op]
         fixed = definition.fixed_widths
-        operand = max((a.width for f, a in zip(fixed, args, strict=True) if not f), default=1)
+        generic = [a.width for f, a in zip(fixed, args, strict=True) if not f]  # (as above)
+        operand = max(generic) if generic else 1
         for position, (port_fixed, arg) in enumerate(zip(fixed, args, strict=True)):
             wanted = port_fixed or operand
             if arg.width > wanted:
