@@ -775,3 +775,71 @@ def test_export_then_import_gives_the_same_glsl(
     assert main(["build", str(source), "-o", str(tmp_path / "a")]) == 0
     assert main(["build", str(again), "-o", str(tmp_path / "b")]) == 0
     assert _shader_lines(tmp_path / "a") == _shader_lines(tmp_path / "b")
+
+
+def _mapped_definitions() -> list[Any]:
+    """MaterialX's standard nodedefs that materialx_names maps (by its table or
+    by name) whose inputs and output are all of types .mat has."""
+    library = _materialx_library()
+    wanted = set(TYPES) | {"vector4"}
+    found = []
+    for nodedef in library.getNodeDefs():
+        types = [i.getType() for i in nodedef.getActiveInputs()]
+        outputs = nodedef.getActiveOutputs()
+        if len(outputs) != 1 or outputs[0].getType() not in wanted:
+            continue
+        if not set(types) <= wanted or nodedef.getNodeGroup() in ("texture2d", "texture3d"):
+            continue
+        if nodedef.getNodeString() in ("constant", "convert", "dot", "separate2", "separate3"):
+            continue
+        found.append(nodedef)
+    return found
+
+
+@functools.cache
+def _mapped() -> list[Any]:
+    from matc.interop.library import signatures
+    from matc.interop.materialx_coverage import Definition, Input, mapping
+
+    library = signatures()
+    out = []
+    for nodedef in _mapped_definitions():
+        inputs = tuple(Input(i.getName(), i.getType()) for i in nodedef.getActiveInputs())
+        outputs = ((nodedef.getActiveOutputs()[0].getName(), nodedef.getType()),)
+        typed = Definition(nodedef.getName(), nodedef.getNodeString(), "", inputs, outputs)
+        if mapping(typed, library) is not None:
+            out.append(nodedef)
+    return out
+
+
+@st.composite
+def _library_graph(draw: st.DrawFn) -> str:
+    """A graph of random mapped MaterialX nodes, each input connected to an
+    earlier node of its type or left at its default."""
+    doc = mx.createDocument()
+    ng = doc.addNodeGraph("NG")
+    made: dict[str, list[Any]] = {}
+    for index in range(draw(st.integers(1, 6))):
+        nodedef = draw(st.sampled_from(_mapped()))
+        node = ng.addNodeInstance(nodedef, f"n{index}")
+        for port in nodedef.getActiveInputs():
+            sources: list[Any] = made.get(port.getType(), [])
+            connect: bool = draw(st.booleans())
+            if sources and connect:
+                node.setConnectedNode(port.getName(), draw(st.sampled_from(sources)))
+        made.setdefault(nodedef.getType(), []).append(node)
+    last = ng.getNodes()[-1]
+    ng.addOutput("out", last.getType()).setConnectedNode(last)
+    return str(mx.writeToXmlString(doc))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_library_graph())
+def test_random_graphs_of_every_mapped_node_import_and_compile(text: str) -> None:
+    result = import_materialx(text, "random.mtlx")
+    problems = [render_text(result.source, d) for d in result.diagnostics]
+    assert result.text, "\n".join(problems)
+    codes = {d.code for d in result.diagnostics}
+    assert codes <= {"E044"}, "\n".join(problems)  # only inputs .mat takes at defaults
+    analysis = analyse(Source("random.mat", result.text), CompileOptions(check_files=False))
+    assert not [d for d in analysis.diagnostics if d.is_error]
