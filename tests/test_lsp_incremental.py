@@ -165,3 +165,23 @@ async def test_a_request_waiting_for_a_superseded_analysis_gets_the_newer_one(
     assert hover.contents.value.startswith("**b5000**: vec3")
     await _published(client, uri, 2)
     assert 1 not in _versions(client, uri)
+
+
+async def test_a_request_inside_an_edited_comment_does_not_wait(client: LanguageClient) -> None:
+    """Typing in a comment keeps the meaning: a completion at the place typed is
+    answered from the finished analysis read with the new text, not after a new
+    analysis of 10,000 nodes."""
+    uri = (EXAMPLES / "lsp_big_typing.mat").as_uri()
+    text = big()
+    _open(client, uri, text)
+    await _published(client, uri, 1)
+    edited = text.replace("// a long chain", "// a long chain of b", 1)
+    _change(client, uri, 2, edited)
+    doc = types.TextDocumentIdentifier(uri=uri)
+    at = position(edited, len("// a long chain of b"))
+    sent = time.perf_counter()
+    found = await client.text_document_completion_async(
+        types.CompletionParams(text_document=doc, position=at)
+    )
+    assert time.perf_counter() - sent < 0.3, "the completion waited for an analysis"
+    assert isinstance(found, types.CompletionList) and "b0" in {i.label for i in found.items}

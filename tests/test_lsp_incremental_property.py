@@ -126,7 +126,8 @@ def _same_answers(base: Finished, text: str) -> int:
     for offset in _positions(text):
         at = position(text, offset)
         found = plan(view, source, at)
-        if found is None:
+        assert found is not None  # a finished analysis always answers at once
+        if not found.exact:
             continue
         move = found.translation
         hover = features.hover(found.analysis, found.position, URI)

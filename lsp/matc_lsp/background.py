@@ -229,30 +229,29 @@ def diagnostics_of(done: Finished, view: View, uri: str) -> list[types.Diagnosti
 @dataclass(frozen=True)
 class Plan:
     """What answers a request at once: a feature called on `analysis` at
-    `position`, its result moved by `translation` (None: already in place)."""
+    `position`, its result moved by `translation` (None: already in place);
+    `exact` when that is what a fresh analysis of the text would answer."""
 
     analysis: Analysis
     position: types.Position
     translation: Translation | None = None
+    exact: bool = True
 
 
 def plan(view: View, source: Source, position: types.Position) -> Plan | None:
     """How to answer a request at `position` of the text `source` without waiting:
     from the finished analysis, at the position translated to its text (exact
     when the edits since kept the meaning); inside the edited region, from the
-    finished analysis read with the new text (the place being typed). None when
-    only a new analysis answers: nothing finished yet, or a position inside a
-    region whose meaning did not change (the answer must be exact)."""
+    finished analysis read with the new text (the place being typed: not exact).
+    None only when no analysis has finished yet."""
     if view.analysis is None:
         return None
     if view.translation is None:
-        return Plan(view.analysis, position)
+        return Plan(view.analysis, position, None, view.exact)
     old = view.translation.to_old(position)
     if old is not None:
-        return Plan(view.analysis, old, view.translation)
-    if view.exact:
-        return None
-    return Plan(replace(view.analysis, source=source), position)
+        return Plan(view.analysis, old, view.translation, view.exact)
+    return Plan(replace(view.analysis, source=source), position, None, False)
 
 
 def _newer(version: int | None, than: int | None) -> bool:

@@ -105,7 +105,7 @@ async def _answered(
     from the last finished one, its positions translated to the text now (exact
     when the edits since kept the meaning); inside the edited region, from the
     finished analysis read with the new text. Waits only when nothing is finished
-    yet, or for an exact answer inside a region whose meaning did not change."""
+    yet."""
     document = _text(ls, uri)
     found = plan(_analyses.view(document), document.source, position)
     if found is None:
