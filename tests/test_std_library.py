@@ -311,6 +311,16 @@ LAYERS: list[tuple[float, ...]] = [
     (-0.0, 0.0),
     (1e9, 0.75),
 ]
+# Where the formula picked overflows to +-inf (the other one is not read: the
+# lerp by step these nodes were gave NaN here).
+OVERFLOWING: list[tuple[float, ...]] = [
+    (1e20, 0.75),
+    (-1e20, 0.3),
+    (0.3, 1e20),
+    (0.7, -1e20),
+    (1e20, 1e20),
+    (-1e20, 1e20),
+]
 HUES = [(1.0, 0.0, 0.0), (0.2, 0.5, 0.9), (0.3, 0.3, 0.3), (0.0, 0.0, 0.0), (-1.0, 2.0, 0.5)]
 ANGLES = [0.0, 0.5, 2.0943951, 3.1415927, -1.0, 6.2831855, 40.0]
 
@@ -703,8 +713,8 @@ VALUES: list[Values] = [
     *_elementwise("darken", PAIRS, np.minimum),
     *_elementwise("linear_dodge", PAIRS, lambda a, b: np.minimum(a + b, 1)),
     *_elementwise("linear_burn", PAIRS, lambda a, b: np.maximum(a + b - 1, 0)),
-    *_elementwise("overlay", LAYERS, _overlay),
-    *_elementwise("soft_light", LAYERS, _soft_light),
+    *_elementwise("overlay", LAYERS + OVERFLOWING, _overlay),
+    *_elementwise("soft_light", LAYERS + OVERFLOWING, _soft_light),
     Values(
         "hue_shift",
         1,
@@ -1522,6 +1532,11 @@ PARITY: dict[str, tuple[str, str]] = {
     },
     "over mix": (f"over({FG}, {BG}, 0.4).rgb", _layers("over", ("mix", "float", "0.4"))),
     **{node: (f"{node}({FLOATS})", _floats(node)) for node in ("plus", "minus", "burn", "dodge")},
+    # std/blend.mat's (base a = MaterialX's bg, layer b = its fg; mix at its default)
+    **{
+        node: (f"{node}(ramptb(1, 0.2), ramplr(0.1, 0.9))", _floats(node))
+        for node in ("screen", "difference", "overlay")
+    },
     "burn mix": (f"burn({FLOATS}, 0.6)", _floats("burn", ("mix", "float", "0.6"))),
     "inside": (
         "inside(ramplr(0.1, 0.9), ramptb(1, 0.2))",

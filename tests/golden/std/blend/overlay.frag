@@ -10,19 +10,9 @@ uniform vec3 p1 = vec3(0.0);  // param p1, line 7
 layout(location = 0) precise out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
-// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
-vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
-    vec3 a = x * (vec3(1.0) - t);
-    vec3 b = y * t;
-    bvec3 huge = bvec3(vec3(greaterThan(abs(a), vec3(1.0e+38))) + vec3(greaterThan(abs(b), vec3(1.0e+38))));
-    if (!any(huge)) return a + b;  // the common case: nothing more to do
-    vec3 scaled = (x * 5.421011e-20 * (vec3(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
-    scaled = mix(scaled, x + t * (y - x), isnan(scaled));
-    return mix(a + b, scaled, huge);
-}
-// 1 where x >= edge, else 0 (also 0 where either is NaN)
-vec3 matc_step(vec3 edge, vec3 x) {
-    return vec3(greaterThanEqual(x, edge));
+// in1 where value1 >= value2, else in2
+vec3 matc_ifgreatereq(vec3 value1, vec3 value2, vec3 in1, vec3 in2) {
+    return mix(in2, in1, greaterThanEqual(value1, value2));
 }
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----
@@ -33,7 +23,7 @@ vec4 matc_saturate(vec4 c) {
 void main() {
     precise vec3 dark = 2.0 * p0 * p1;  // blend.mat:43
     precise vec3 light = 1.0 - 2.0 * (1.0 - p0) * (1.0 - p1);  // blend.mat:44
-    precise vec3 v = matc_lerp(dark, light, matc_step(vec3(0.5), p0));  // blend.mat:45
+    precise vec3 v = matc_ifgreatereq(p0, vec3(0.5), light, dark);  // blend.mat:45
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }

@@ -10,23 +10,13 @@ uniform vec3 p1 = vec3(0.0);  // param p1, line 7
 layout(location = 0) precise out vec4 FragColor;
 
 // ---- Guarded math: defined results where GLSL leaves them undefined ----
-// x * (1 - t) + y * t (not mix, which may compute x + t * (y - x)); where a term overflows, the same at 2^-64 of the size, scaled back
-vec3 matc_lerp(vec3 x, vec3 y, vec3 t) {
-    vec3 a = x * (vec3(1.0) - t);
-    vec3 b = y * t;
-    bvec3 huge = bvec3(vec3(greaterThan(abs(a), vec3(1.0e+38))) + vec3(greaterThan(abs(b), vec3(1.0e+38))));
-    if (!any(huge)) return a + b;  // the common case: nothing more to do
-    vec3 scaled = (x * 5.421011e-20 * (vec3(1.0) - t) + y * 5.421011e-20 * t) * 1.8446744e+19;
-    scaled = mix(scaled, x + t * (y - x), isnan(scaled));
-    return mix(a + b, scaled, huge);
+// in1 where value1 > value2, else in2
+vec3 matc_ifgreater(vec3 value1, vec3 value2, vec3 in1, vec3 in2) {
+    return mix(in2, in1, greaterThan(value1, value2));
 }
 // sqrt(x), and 0 for x < 0
 vec3 matc_sqrt(vec3 x) {
     return sqrt(max(x, 0.0));
-}
-// 1 where x >= edge, else 0 (also 0 where either is NaN)
-vec3 matc_step(vec3 edge, vec3 x) {
-    return vec3(greaterThanEqual(x, edge));
 }
 
 // ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----
@@ -37,9 +27,9 @@ vec4 matc_saturate(vec4 c) {
 void main() {
     precise vec3 multiply_value = 2.0 * p1;  // blend.mat:53
     precise vec3 low = p0 - (1.0 - multiply_value) * p0 * (1.0 - p0);  // blend.mat:53
-    precise vec3 d = matc_lerp(((16.0 * p0 - 12.0) * p0 + 4.0) * p0, matc_sqrt(p0), matc_step(vec3(0.25), p0));  // blend.mat:54
+    precise vec3 d = matc_ifgreater(p0, vec3(0.25), matc_sqrt(p0), ((16.0 * p0 - 12.0) * p0 + 4.0) * p0);  // blend.mat:54
     precise vec3 high = p0 + (multiply_value - 1.0) * (d - p0);  // blend.mat:55
-    precise vec3 v = matc_lerp(low, high, matc_step(vec3(0.5), p1));  // blend.mat:56
+    precise vec3 v = matc_ifgreater(p1, vec3(0.5), high, low);  // blend.mat:56
     // Main node
     FragColor = matc_saturate(vec4(v, 1.0));
 }
