@@ -11,6 +11,8 @@ the mean and largest difference in 8-bit steps, printed as a table with
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from dataclasses import replace
 from pathlib import Path
@@ -201,6 +203,17 @@ def test_build_writes_one_document_per_material(tmp_path: Path) -> None:
     assert {p.name: p.read_bytes() for p in out.iterdir()} == first
 
 
+def test_other_targets_do_not_import_the_writer(tmp_path: Path) -> None:
+    """`matc build` for GLSL loads neither the exporter nor xml.etree (cold start)."""
+    code = (
+        "import sys; from matc.cli import main; "
+        f"main(['build', {str(EXAMPLES / 'basic.mat')!r}, '-o', {str(tmp_path)!r}]); "
+        "print(sorted(m for m in sys.modules if 'materialx_export' in m or m == 'xml.etree'))"
+    )
+    ran = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert ran.stdout.strip() == "[]"
+
+
 def test_print_writes_the_documents(capsys: pytest.CaptureFixture[str]) -> None:
     args = ["build", str(EXAMPLES / "materials.mat"), "--target", "mtlx", "--print"]
     assert main([*args, "--material", "Gold"]) == 0
@@ -351,7 +364,7 @@ def _graph_only(document: str) -> str:
 @given(strategies.materials(max_materials=1))
 def test_round_trip_through_import_keeps_the_values(text: str) -> None:
     """.mat -> .mtlx -> .mat (matc import) over the exported subset: each
-    material's colour graph, exported as an unlit material's nodegraph, comes
+    material's first field's graph, exported as an unlit material's nodegraph, comes
     back as the same values at every fragment (the float64 reference, exactly).
     Not the same GLSL: the names come back as MaterialX's (extract, convert)
     and a swizzle as extracts and a combine; the surface shaders are not in it
@@ -359,12 +372,9 @@ def test_round_trip_through_import_keeps_the_values(text: str) -> None:
     original = compile_source(Source(str(EXAMPLES / "r.mat"), text))
     typed = original.analysis.typed[0]
     assert typed is not None
-    colour = dict(typed.ir.outputs).get("color")
-    assume(colour is not None)
-    assert colour is not None
-    unlit = replace(
-        typed.ir, shading="unlit", blend="opaque", cutoff=None, outputs=(("color", colour),)
-    )
+    assume(bool(typed.ir.outputs))
+    outputs = (("color", typed.ir.outputs[0][1]),)  # the first field's graph, whatever the model
+    unlit = replace(typed.ir, shading="unlit", blend="opaque", cutoff=None, outputs=outputs)
     exported = export_material(TypedMaterial(unlit), str(EXAMPLES), __version__)
     assume(exported.text is not None)  # E040: not in the exported subset
     assert exported.text is not None

@@ -41,13 +41,14 @@ from enum import Enum
 from matc import ir
 from matc.diagnostics import Diagnostic
 from matc.interop.materialx_export_surface import SURFACES, Conversion, SurfaceInput
-from matc.interop.materialx_export_xml import WIDTHS, Element, Value, document, vector_type
+from matc.interop.materialx_export_xml import Element, Value, document, vector_type
 from matc.interop.materialx_names import (
     BY_MATC,
     COLOUR_ONLY,
     COLOUR_RESULT,
     VECTOR3_ONLY,
     VECTORS_ONLY,
+    WIDTHS,
     Name,
 )
 from matc.ir.nodes import BY_NAME, PortKind, operand_width, port_width

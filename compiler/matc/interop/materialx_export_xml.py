@@ -10,10 +10,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from matc import ir
+from matc.interop.materialx_names import WIDTHS
 from matc.syntax.unparse import number_text
 
 MATERIALX_VERSION = "1.39"
-WIDTHS = {"float": 1, "vector2": 2, "vector3": 3, "vector4": 4, "color3": 3, "color4": 4}
 
 
 def vector_type(width: int) -> str:
