@@ -155,6 +155,20 @@ def test_channels_combine_separate_extract_and_convert() -> None:
     np.testing.assert_allclose(_values(text), expected)
 
 
+def test_without_materialx_library_an_unset_input_is_reported() -> None:
+    doc = mx.createDocument()
+    ng = _graph(doc)
+    uv = ng.addNode("texcoord", "uv", "vector2")
+    product = ng.addNode("multiply", "product", "vector2")  # in2: MaterialX's default 1
+    product.setConnectedNode("in1", uv)
+    ng.addOutput("out", "vector2").setConnectedNode(product)
+    result = _import(doc, library={})
+    assert _codes(result) == ["E044"]
+    assert "input b of <multiply" in result.diagnostics[0].message
+    assert "pip install 'matc[materialx]'" in " ".join(result.diagnostics[0].notes)
+    assert "param product: vec2" in result.text
+
+
 def test_a_dot_passes_its_input_through() -> None:
     doc = mx.createDocument()
     ng = _graph(doc)
@@ -601,6 +615,11 @@ def test_matc_import_writes_the_mat(tmp_path: Path, capsys: pytest.CaptureFixtur
     other = tmp_path / "red.xml"
     other.write_text(source.read_text())
     assert main(["import", "--from", "mtlx", str(other), "-o", str(tmp_path / "b.mat")]) == 0
+    node.setInputValue("coat", 0.5)  # not imported: the file is written, the status is 1
+    source.write_text(mx.writeToXmlString(doc))
+    assert main(["import", str(source), "-o", str(out)]) == 1
+    assert "material Red {" in out.read_text()
+    assert "red.mtlx:5:5: error[E044]: input 'coat'" in capsys.readouterr().err
 
 
 def test_matc_import_writes_nothing_for_a_broken_document(

@@ -114,7 +114,7 @@ def import_materialx(
         graphs = installed_graphs() if library is None else {}
     relocate = _relocation(path, out_dir)
     document = _Document(root, found if found is not None else {}, relocate, graphs)
-    if found is None:
+    if not found:  # a note on every diagnostic: defaults may be what is missing
         note = "MaterialX's node definitions are not installed (pip install 'matc[materialx]')"
         document.notes.append(note)
     lines = document.lines()

@@ -426,10 +426,12 @@ class Block:
         if missing:  # a file through a custom node's port: .mat paths are literals
             message = f'<{element.tag} name="{key[1]}"> has no file name .mat can write'
             return self.placeholder(key, element, "E043", message)
+        unset = _required(signature.name, by_port)
+        if unset:  # no definition gave the default (MaterialX's library is missing)
+            what = f'input {", ".join(unset)} of <{element.tag} name="{key[1]}"> is not set'
+            return self.placeholder(key, element, "E044", f"{what} and its default is unknown")
         text = _call(signature, by_port)
-        if name.matc == "texture":  # a vec4: the node's own type's components
-            return _texture_result(text, element.get("type"))
-        return text
+        return _cut(text, signature.result, WIDTHS.get(element.get("type"), 0))
 
     def _construct(self, element: Element, name: Name, values: dict[str, str], key: Key) -> str:
         inputs = [values.get(mx) for mx, _ in name.ports]
@@ -585,9 +587,19 @@ def _call(signature: Signature, by_port: dict[str, str]) -> str:
     return f"{signature.name}({', '.join(args)})"
 
 
-def _texture_result(call: str, type_: str) -> str:
-    components = {1: ".r", 2: ".xy", 3: ".rgb"}.get(WIDTHS.get(type_, 4), "")
-    return call + components
+def _required(node: str, by_port: dict[str, str]) -> list[str]:
+    """A primitive's ports without a default that are not given."""
+    definition = BY_NAME.get(node)
+    ports = definition.ports if definition is not None else ()
+    return [p.name for p in ports if p.default is None and p.name not in by_port]
+
+
+def _cut(call: str, result: int, width: int) -> str:
+    """A call of a fixed result wider than the MaterialX node's type (texture's
+    vec4 for an image of color3) cut to that type's components."""
+    if not 0 < width < result:
+        return call
+    return f"{call}.{'rgba'[:width]}"
 
 
 def _conversion(value: str, element: Element) -> str:
