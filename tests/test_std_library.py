@@ -484,6 +484,37 @@ def _switch(*ports: np.ndarray) -> np.ndarray:
     return picked
 
 
+def _mx_rgbtohsv(c: np.ndarray) -> np.ndarray:
+    """MaterialX's mx_rgbtohsv (lib/mx_hsv.glsl, Foley & van Dam), as it reads."""
+    r, g, b = c[:3]
+    top, delta = max(r, g, b), max(r, g, b) - min(r, g, b)
+    s = delta / top if top > 0 else 0.0
+    if s <= 0:
+        return np.array([0.0, s, top])
+    h = (g - b) / delta if r >= top else 2 + (b - r) / delta if g >= top else 4 + (r - g) / delta
+    h /= 6
+    return np.array([h + 1 if h < 0 else h, s, top])
+
+
+def _mx_hsvtorgb(hsv: np.ndarray) -> np.ndarray:
+    """MaterialX's mx_hsvtorgb, as it reads."""
+    h, s, v = hsv
+    if s < 0.0001:
+        return np.array([v, v, v])
+    h = 6 * (h - np.floor(h))
+    sector, f = int(np.trunc(h)), h - np.trunc(h)
+    p, q, t = v * (1 - s), v * (1 - s * f), v * (1 - s * (1 - f))
+    return np.array(
+        [(v, t, p), (q, v, p), (p, v, t), (p, q, v), (t, p, v), (v, p, q)][min(sector, 5)]
+    )
+
+
+def _hsvadjust(c: np.ndarray, amount: np.ndarray) -> np.ndarray:
+    """NG_hsvadjust_color4: (hsv + amount * (1, 0, 0)) * (amount * (0, 1, 1) + (1, 0, 0))."""
+    hsv = (_mx_rgbtohsv(c) + amount * [1, 0, 0]) * (amount * [0, 1, 1] + [1, 0, 0])
+    return np.concatenate([_mx_hsvtorgb(hsv), c[3:]])
+
+
 def _place2d(
     uv: Any, pivot: Any, scale: Any, rotate: Any, offset: Any, order: np.ndarray
 ) -> np.ndarray:
@@ -1046,6 +1077,28 @@ VALUES: list[Values] = [
         tuple((*(((k, -k, 0.5 * k)) for k in range(1, 11)), w) for w in (0.5, 4.2, 12.0)),
         _switch,
     ),
+    Values(
+        "hsvadjust",
+        1,
+        tuple(
+            (c, amount)
+            for c in (
+                (0.8, 0.3, 0.1, 1.0),
+                (0.2, 0.5, 0.9, 0.4),
+                (0.3, 0.3, 0.3, 1.0),
+                (0.0, 0.0, 0.0, 0.5),
+            )
+            for amount in (
+                (0.0, 1.0, 1.0),
+                (0.25, 1.0, 1.0),
+                (-0.6, 0.5, 1.2),
+                (1.5, 0.0, 0.7),
+                (0.1, 2.0, 1.0),
+            )
+        ),
+        _hsvadjust,
+        1e-5,  # rgbtohsv's and hsvtorgb's tolerances (docs/language.md)
+    ),
     # MaterialX's rotate2d and place2d (std/transform.mat)
     Values(
         "rotate2d",
@@ -1511,6 +1564,17 @@ PARITY: dict[str, tuple[str, str]] = {
         RAMP_U.replace('"0.1"', '"-2"').replace('"0.9"', '"3"')
         + _mx("trianglewave", "float", "t", ("in", "float", "@u"))
         + _mx("multiply", "float", "n", ("in1", "float", "@t"), ("in2", "float", "2")),
+    ),
+    "hsvadjust": (
+        f"hsvadjust({FG}, vec3(0.3, 0.7, 1.2)).rgb",
+        LAYERS_MX
+        + _mx(
+            "hsvadjust",
+            "color4",
+            "n",
+            ("in", "color4", "@fg"),
+            ("amount", "vector3", "0.3, 0.7, 1.2"),
+        ),
     ),
     "invert": (
         "invert(ramplr(0.1, 0.9))",

@@ -92,6 +92,7 @@ NAMES: tuple[Name, ...] = (
     # smoothstep divides by high - low (0 where they are equal).
     _same("smoothstep", "smoothstep", "in", "x", "low", "edge0", "high", "edge1"),
     _same("contrast", "contrast", "in", "c", "amount", "amount", "pivot", "pivot"),
+    _same("hsvadjust", "hsvadjust", "in", "c", "amount", "amount"),
     # std range and place2d take doclamp and operationorder as float ports (0 or 1);
     # MaterialX's are a boolean and an integer, which `.mat` does not have yet.
     Name(
