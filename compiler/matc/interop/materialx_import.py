@@ -37,9 +37,11 @@ from matc.interop.materialx_import_defs import (
     installed_library,
     pick,
 )
-from matc.interop.materialx_import_nodes import (
+from matc.interop.materialx_import_nodes import Block
+from matc.interop.materialx_import_shading import SHADERS
+from matc.interop.materialx_import_surface import SurfaceWriter
+from matc.interop.materialx_import_text import (
     NOT_NODES,
-    Block,
     Context,
     Custom,
     Region,
@@ -49,8 +51,6 @@ from matc.interop.materialx_import_nodes import (
     unported,
     value_text,
 )
-from matc.interop.materialx_import_shading import SHADERS
-from matc.interop.materialx_import_surface import SurfaceWriter
 from matc.interop.materialx_import_xml import Element, XmlError, read_xml
 from matc.interop.materialx_names import WIDTHS
 from matc.ir.nodes import BY_NAME

@@ -16,8 +16,9 @@ import numpy as np
 
 from matc.driver import CompileOptions, analyse
 from matc.interop.materialx_import_defs import pick
-from matc.interop.materialx_import_nodes import Block, Context, Region, value_text
+from matc.interop.materialx_import_nodes import Block
 from matc.interop.materialx_import_shading import NORMAL_MAP, Shader, template_inputs
+from matc.interop.materialx_import_text import Context, Region, value_text
 from matc.interop.materialx_import_xml import Element
 from matc.ir.shading import DEFAULT_SHADING, SHADING_MODELS
 from matc.ir.types import pad_value
