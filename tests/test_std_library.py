@@ -515,6 +515,20 @@ def _hsvadjust(c: np.ndarray, amount: np.ndarray) -> np.ndarray:
     return np.concatenate([_mx_hsvtorgb(hsv), c[3:]])
 
 
+ACESCG = np.array([0.2722287, 0.6740818, 0.0536895])  # MaterialX's saturate's default
+
+
+def _colorcorrect(c: np.ndarray, *steps: np.ndarray) -> np.ndarray:
+    """NG_colorcorrect_color4: hsvadjust, saturate, range's gamma, lift, gain,
+    contrast, exposure, alpha apart."""
+    hue, saturation, gamma, lift, gain, contrast, pivot, exposure = (float(v[0]) for v in steps)
+    x = _hsvadjust(c, np.array([hue, 1.0, 1.0]))[:3]
+    x = _lerp(np.full(3, x @ ACESCG), x, saturation)
+    x = _power(np.abs(x), _divide(np.ones(1), np.array([gamma]))) * np.sign(x)
+    x = (x * (1 - lift) + lift) * gain
+    return np.concatenate([_lerp(pivot, x, contrast) * 2.0**exposure, c[3:]])
+
+
 def _place2d(
     uv: Any, pivot: Any, scale: Any, rotate: Any, offset: Any, order: np.ndarray
 ) -> np.ndarray:
@@ -1099,6 +1113,27 @@ VALUES: list[Values] = [
         _hsvadjust,
         1e-5,  # rgbtohsv's and hsvtorgb's tolerances (docs/language.md)
     ),
+    Values(
+        "colorcorrect",
+        1,
+        tuple(
+            (c, *steps)
+            for c in ((0.8, 0.3, 0.1, 1.0), (0.2, 0.5, 0.9, 0.4), (0.5, 0.5, 0.5, 1.0))
+            for steps in (
+                (0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.5, 0.0),  # the defaults: c as it is
+                (0.2, 1.0, 1.0, 0.0, 1.0, 1.0, 0.5, 0.0),
+                (0.0, 0.3, 1.0, 0.0, 1.0, 1.0, 0.5, 0.0),
+                (0.0, 1.0, 2.2, 0.0, 1.0, 1.0, 0.5, 0.0),
+                (0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.5, 0.0),  # gamma 0: the sign
+                (0.0, 1.0, 1.0, 0.2, 0.8, 1.0, 0.5, 0.0),
+                (0.0, 1.0, 1.0, 0.0, 1.0, 1.6, 0.18, 0.0),
+                (0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.5, -1.5),
+                (-0.3, 1.8, 0.6, 0.1, 1.2, 0.7, 0.4, 0.5),
+            )
+        ),
+        _colorcorrect,
+        1e-5,
+    ),
     # MaterialX's rotate2d and place2d (std/transform.mat)
     Values(
         "rotate2d",
@@ -1574,6 +1609,33 @@ PARITY: dict[str, tuple[str, str]] = {
             "n",
             ("in", "color4", "@fg"),
             ("amount", "vector3", "0.3, 0.7, 1.2"),
+        ),
+    ),
+    "colorcorrect": (
+        f"colorcorrect({FG}, 0.2, 1.4, 1.8, 0.1, 0.9, 1.3, 0.4, 0.5).rgb",
+        LAYERS_MX
+        + _mx(
+            "colorcorrect",
+            "color4",
+            "n",
+            ("in", "color4", "@fg"),
+            *(
+                (name, "float", value)
+                for name, value in zip(
+                    (
+                        "hue",
+                        "saturation",
+                        "gamma",
+                        "lift",
+                        "gain",
+                        "contrast",
+                        "contrastpivot",
+                        "exposure",
+                    ),
+                    ("0.2", "1.4", "1.8", "0.1", "0.9", "1.3", "0.4", "0.5"),
+                    strict=True,
+                )
+            ),
         ),
     ),
     "invert": (

@@ -93,6 +93,16 @@ NAMES: tuple[Name, ...] = (
     _same("smoothstep", "smoothstep", "in", "x", "low", "edge0", "high", "edge1"),
     _same("contrast", "contrast", "in", "c", "amount", "amount", "pivot", "pivot"),
     _same("hsvadjust", "hsvadjust", "in", "c", "amount", "amount"),
+    Name(
+        "colorcorrect",
+        "colorcorrect",
+        (("in", "c"),)
+        + tuple(
+            (n, n)
+            for n in ("hue", "saturation", "gamma", "lift", "gain", "contrast")
+            + ("contrastpivot", "exposure")
+        ),
+    ),
     # std range and place2d take doclamp and operationorder as float ports (0 or 1);
     # MaterialX's are a boolean and an integer, which `.mat` does not have yet.
     Name(
