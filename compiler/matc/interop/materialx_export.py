@@ -300,7 +300,7 @@ class _Graph:
         inputs += [_Input(name, _float(value), operand) for name, value in entry.values]
         if entry.per_component and node.width > 1:
             return self._per_component(entry, inputs, node)
-        written = [(i.name, self._at(i, types)) for i in inputs]
+        written = [(i.name, self._at(i, types, node.width)) for i in inputs]
         if reduces:
             type_ = "float"
         elif types in (Types.COLOUR, Types.COLOUR_RESULT):
@@ -323,10 +323,12 @@ class _Graph:
             parts.append(self.emit(entry.materialx, "float", written))
         return self.combine(parts, node.name or "")
 
-    def _at(self, given: _Input, types: Types) -> Value:
-        """An input in the types the node takes."""
+    def _at(self, given: _Input, types: Types, result: int) -> Value:
+        """An input in the types the node takes: of a colour node, an input as
+        wide as the result is a colour (screen's fg and bg, hsvadjust's in, not
+        its vector3 amount), a float a float."""
         value, width = given.value, given.width
-        if types is Types.COLOUR:
+        if types is Types.COLOUR and width == result:
             return self.convert(self.convert(value, vector_type(width)), colour_type(width))
         value = self.convert(value, vector_type(width))
         padded = padded_width(types, width) if given.generic else width

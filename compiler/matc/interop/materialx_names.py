@@ -144,9 +144,9 @@ NAMES: tuple[Name, ...] = (
     _same("reflect", "reflect", "in", "i", "normal", "n"),
     _same("refract", "refract", "in", "i", "normal", "n", "ior", "eta"),
     # conditional: ifgreater, ifgreatereq and ifequal pair with matc's by name (the
-    # same ports), not listed here because export would write value1 and value2 at
-    # the node's type, where MaterialX's are floats (a vector condition, component
-    # by component, has no one-node form). matc's select is ifgreater(mask, 0.5, a, b).
+    # same ports); MaterialX's value1 and value2 are floats, so export writes a
+    # vector condition one component at a time (EXPORT_ONLY, below). matc's select
+    # is ifgreater(mask, 0.5, a, b).
     # rgbtohsv and hsvtorgb pair by name too (port `in`; MaterialX's color3 and color4
     # forms are one matc node); not listed for export, which has no form for a float.
     # procedural
@@ -200,6 +200,18 @@ EXPORT_ONLY: tuple[Name, ...] = (
         "step",
         (("value1", "x"), ("value2", "edge")),
         values=(("in1", 1.0), ("in2", 0.0)),
+        per_component=True,
+    ),
+    # the conditionals (see "conditional" above), one per component
+    *(
+        Name(n, n, tuple((p, p) for p in ("value1", "value2", "in1", "in2")), per_component=True)
+        for n in ("ifgreater", "ifgreatereq", "ifequal")
+    ),
+    Name(
+        "ifgreater",
+        "select",
+        (("value1", "mask"), ("in1", "a"), ("in2", "b")),
+        values=(("value2", 0.5),),
         per_component=True,
     ),
 )
