@@ -605,6 +605,17 @@ BLENDS_DRAWN = ("opaque", "masked", "translucent")
 SHADING_FIELDS = {
     "blinn_phong": (("color", 4), ("specular", 4), ("shininess", 1), ("normal", 4), ("alpha", 1)),
     "unlit": (("color", 4), ("alpha", 1)),
+    "pbr": (
+        ("base_color", 4),
+        ("metallic", 1),
+        ("roughness", 1),
+        ("normal", 4),
+        ("occlusion", 1),
+        ("emissive", 4),
+        ("alpha", 1),
+        ("specular", 1),
+        ("ior", 1),
+    ),
 }
 
 

@@ -214,10 +214,15 @@ def test_edge(label: str, space: str, gl: Any, error_table: list[str]) -> None:
 
 
 def test_the_comparison_has_teeth(gl: Any) -> None:
-    """A reference one roughness step off, or without the compensation's
-    table, is far outside the tolerance."""
+    """A reference a little off (roughness 0.55 for 0.5, or the view flipped)
+    is far outside the tolerance."""
     build = EXAMPLES["PbrGold"]
     fragments = random_fragments(np.random.default_rng(1), 256)
     gpu, _ = run_fragments(gl, build.shaders, fragments, Scene(params={"roughness": (0.5,)}))
     ref, _ = shade(build.material, fragments, Scene(params={"roughness": (0.55,)}))
     assert report_error(gpu, ref)["max_all"] > 5 * TOLERANCE
+    flipped = Fragments(
+        fragments.texcoord, fragments.normal, fragments.light_dir, -fragments.view_dir
+    )
+    ref, _ = shade(build.material, flipped, Scene(params={"roughness": (0.5,)}))
+    assert report_error(gpu, ref)["max_all"] > 20 * TOLERANCE
