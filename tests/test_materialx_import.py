@@ -547,6 +547,15 @@ def test_a_cycle_is_reported_and_broken() -> None:
     assert result.text
 
 
+def test_an_include_is_reported_not_followed(tmp_path: Path) -> None:
+    secret = tmp_path / "other.mtlx"
+    secret.write_text(_text("", '<output name="out" type="float" value="1"/>'))
+    body = f'<xi:include xmlns:xi="http://www.w3.org/2001/XInclude" href="{secret}"/>'
+    result = import_materialx(_text(body, '<output name="o" type="float" value="1"/>'), "i.mtlx")
+    assert "E042" in _codes(result)
+    assert "reads no other file" in result.diagnostics[0].message
+
+
 def test_a_connection_to_nothing_is_reported() -> None:
     graph = (
         '<add name="a" type="float"><input name="in1" type="float" nodename="nope"/></add>'

@@ -61,11 +61,14 @@ from matc.syntax.printer import format_file
 from matc.syntax.source import Source, Span
 from matc.syntax.unparse import fresh_name
 
-# Top-level elements that `.mat` has nothing for are reported (a look assigns
-# materials to geometry, which `.mat` does not see).
-NOT_IMPORTED = frozenset(
-    {"look", "collection", "geominfo", "propertyset", "variantset", "typedef", "unittypedef"}
-)
+# Top-level elements that `.mat` has nothing for, each reported with why.
+_GEOMETRY = ".mat materials do not see geometry"
+NOT_IMPORTED: dict[str, str] = {
+    **dict.fromkeys(("look", "collection", "geominfo", "propertyset", "variantset"), _GEOMETRY),
+    **dict.fromkeys(("typedef", "unittypedef"), ".mat has its own types"),
+    # another file named by an untrusted one is not opened: import that file itself
+    "xi:include": "matc import reads no other file (import the included one on its own)",
+}
 MATERIAL = "surfacematerial"
 
 
@@ -178,7 +181,7 @@ class _Document:
             elif element.tag == "output":
                 top.outputs[element.get("name")] = element
             elif element.tag in NOT_IMPORTED:
-                message = f"<{element.tag}> is not imported: .mat materials do not see geometry"
+                message = f"<{element.tag}> is not imported: {NOT_IMPORTED[element.tag]}"
                 self.report("E042", element, message)
             elif element.tag not in NOT_NODES:
                 top.nodes[element.get("name")] = element
