@@ -76,6 +76,23 @@ def test_specular_zero_is_kept() -> None:
     assert "matc_pbr(vec3(1.0), 0.0, 1.0, 1.0, vec3(0.0), 0.0, 1.5," in material.shaders.fragment
 
 
+def test_the_manifest_names_the_model_and_binds_nothing_for_it() -> None:
+    compiled = build("        metallic = 0\n")
+    (material,) = compiled.builds  # type: ignore[attr-defined]
+    data = material.manifest.data(".")
+    assert data["shading"] == "pbr"
+    assert data["pbr"]["dfg"] == {
+        "size": [pbr.DFG_SIZE, pbr.DFG_SIZE],
+        "axes": ["sqrt(n.v)", "roughness"],
+        "samples": pbr.DFG_SAMPLES,
+        "in_shader": True,
+    }
+    assert data["samplers"] == []  # the table is in the shader, not a texture
+    assert {u["name"] for u in data["engine_uniforms"]} >= {"ModelViewMatrix", "LightColor"}
+    blinn = compile_source(Source("b.mat", "material B {\n}\n")).builds[0]
+    assert "pbr" not in blinn.manifest.data(".")
+
+
 # ---- the BRDF ----
 
 
