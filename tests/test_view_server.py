@@ -20,8 +20,10 @@ from typing import Any
 
 import pytest
 
+from matc import __version__
+from matc.backends.glsl import GlslOptions, generate
 from matc.preview.meshes import MESHES, get_mesh
-from matc.view.payload import mesh_buffer
+from matc.view.payload import compile_for_view, mesh_buffer
 from matc.view.server import LiveMaterial, ViewServer
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -78,7 +80,6 @@ def test_document_describes_the_material(running: Running) -> None:
     (material,) = document["materials"]
     assert material["name"] == "RedWood"
     assert material["program"]["fragment"].startswith("#version 300 es")
-    assert material["glsl"]["fragment"].startswith("#version 400")
     assert [p["name"] for p in material["params"]] == ["tint"]
     assert {n["name"] for n in material["nodes"]} == {"wood", "mask", "red", "patch"}
     assert document["meshes"] == list(MESHES)
@@ -332,6 +333,22 @@ def test_node_programs_are_compiled_when_the_page_asks(running: Running, workspa
         assert running.get("/" + sampler["url"])[0] == 200
     for query in ("material=RedWood&name=nope", "material=Nope&name=red", "name=red", ""):
         assert running.get(f"/node?{query}")[0] == 404, query
+
+
+def test_the_glsl_400_twin_is_written_when_the_page_asks(running: Running) -> None:
+    """Documents leave it out (a second code generation on every save, for a panel
+    the page may never open); /glsl writes what `matc build` writes."""
+    (material,) = _document(running)["materials"]
+    assert "glsl" not in material
+    status, body, headers = running.get("/glsl?material=RedWood")
+    assert status == 200 and headers["Content-Type"] == "application/json"
+    _, compilation = compile_for_view(running.server.live.path)
+    build = compilation.builds[0]
+    written = generate(build.material, compilation.analysis.sources, __version__, GlslOptions())
+    assert json.loads(body) == {"fragment": written.fragment, "vertex": written.vertex}
+    assert written.fragment.startswith("#version 400")
+    for query in ("material=Nope", "material=", ""):
+        assert running.get(f"/glsl?{query}")[0] == 404, query
 
 
 def test_a_node_may_read_a_texture_the_lit_shader_leaves_out(workspace: Path) -> None:

@@ -394,14 +394,17 @@ def test_show_shader_opens_the_glsl_and_saves_it(chromium: Any, servers: dict[st
         panel = page.locator("#shader-panel")
         assert panel.is_visible()
         document = json.loads(servers["masks"].live.snapshot.document)
-        fragment = document["materials"][0]["glsl"]["fragment"]
+        # The served document leaves the GLSL 4.00 twin out: the panel asked for it.
+        glsl = json.loads(servers["masks"].live.snapshot.desktop_shaders("RedWood") or b"null")
+        until(page, "document.querySelector('#shader-code').textContent.length > 0", 10)
         assert "blinn_phong" in panel.inner_text()
+        assert page.inner_text("#shader-code").startswith("#version 400")
         with page.expect_download() as download_info:
             page.click("#save-shader")
         download = download_info.value
         saved = Path(download.path()).read_text()
         assert download.suggested_filename.startswith("RedWood.")
-        assert saved in (fragment, document["materials"][0]["glsl"]["vertex"]) or saved in (
+        assert saved in (glsl["fragment"], glsl["vertex"]) or saved in (
             document["materials"][0]["program"]["fragment"],
             document["materials"][0]["program"]["vertex"],
         )

@@ -103,7 +103,7 @@ def load(path: str) -> tuple[Source, Diagnostic | None]:
 
 
 @contextmanager
-def _no_cyclic_gc() -> Iterator[None]:
+def no_cyclic_gc() -> Iterator[None]:
     """A compile builds ~15 tracked objects per node and leaves almost no cycles:
     the cyclic collector would walk the growing heap again and again (41% of a
     100,000-node compile), so it is paused while the stages run."""
@@ -128,7 +128,7 @@ class Files:
 def analyse(
     source: Source, options: CompileOptions = CompileOptions(), files: Files = Files()
 ) -> Analysis:
-    with _no_cyclic_gc():
+    with no_cyclic_gc():
         return _analyse(source, options, files)
 
 
@@ -173,7 +173,7 @@ def _analyse(source: Source, options: CompileOptions, files: Files = Files()) ->
 def compile_source(
     source: Source, options: CompileOptions = CompileOptions(), files: Files = Files()
 ) -> Compilation:
-    with _no_cyclic_gc():
+    with no_cyclic_gc():
         return _compile(source, options, files)
 
 

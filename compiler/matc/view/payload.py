@@ -13,7 +13,9 @@ built here; only the way it travels and the texture URLs differ.
         "name": "RedWood", "shading": "blinn_phong", "lit": true,
         "blend": {"mode": "opaque"|"masked"|"translucent", "cutoff": 0.5},
         "program": PROGRAM,           # the lit material (GLSL ES 3.00)
-        "glsl": {"fragment", "vertex"},  # what `matc build` writes (GLSL 4.00), to show and save
+        "glsl": {"fragment", "vertex"},  # what `matc build` writes (GLSL 4.00), to show and
+                                      # save; not in a served document: the page asks
+                                      # (GET glsl?material=M) when its shader panel shows it
         "params": [{"name", "uniform", "type", "width", "default", "line",
                     "control": "color"|"slider"|"vector", "min", "max"}],
         "nodes": [{"name", "type", "line", "program": PROGRAM}],  # per-binding previews;
@@ -66,6 +68,7 @@ from matc.driver import (
     binding_address,
     compile_source,
     load,
+    no_cyclic_gc,
     preview_build,
 )
 from matc.ir.types import type_name
@@ -127,11 +130,29 @@ def view_document(
     compilation: Compilation,
     texture_url: TextureUrl,
     node_programs: bool = False,
+    *,
+    desktop_glsl: bool = True,
 ) -> dict[str, Any]:
     """The JSON document the viewer draws (see the module docstring). Node
     programs are left out unless asked for: a material of 1,000 bindings would
     compile 1,000 more programs (seconds, megabytes) on every save, and the
-    page asks for the one the user picks (node_program)."""
+    page asks for the one the user picks (node_program). So is, with
+    `desktop_glsl=False`, the GLSL 4.00 twin, which only the shader panel
+    shows (desktop_shaders): the server leaves it to the page to ask for, a
+    second code generation on every save (54 ms of 10,000 nodes' 560)."""
+    # The compiled heap is large and almost cycle-free: the collector walking
+    # it doubled this document's time at 10,000 nodes (151 ms against 79).
+    with no_cyclic_gc():
+        return _document(source, compilation, texture_url, node_programs, desktop_glsl)
+
+
+def _document(
+    source: Source,
+    compilation: Compilation,
+    texture_url: TextureUrl,
+    node_programs: bool,
+    desktop_glsl: bool,
+) -> dict[str, Any]:
     sources = compilation.analysis.sources
     diagnostics = [
         {
@@ -149,7 +170,9 @@ def view_document(
         typed_by_name = {t.ir.name: t for t in compilation.analysis.typed if t is not None}
         for build in compilation.builds:
             typed = typed_by_name.get(build.material.ir.name, build.material)
-            materials.append(_material(sources, build, typed, texture_url, node_programs))
+            materials.append(
+                _material(sources, build, typed, texture_url, node_programs, desktop_glsl)
+            )
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -260,9 +283,9 @@ def _material(
     typed: ir.TypedMaterial,
     texture_url: TextureUrl,
     node_programs: bool,
+    desktop_glsl: bool,
 ) -> dict[str, Any]:
     m = build.material.ir
-    desktop = generate(build.material, sources, __version__, GlslOptions())
     blend = {"mode": m.blend, **({"cutoff": float(m.cutoff or 0.0)} if m.blend == "masked" else {})}
     nodes = []
     for address, (call, binding) in _previewable(typed).items():
@@ -278,10 +301,25 @@ def _material(
         "lit": build.shaders.interface.lit,
         "blend": blend,
         "program": _program(build, texture_url, raw_output=False, blend=blend),
-        "glsl": {"fragment": desktop.fragment, "vertex": desktop.vertex},
+        **({"glsl": _desktop(build, sources)} if desktop_glsl else {}),
         "params": [_param(p) for p in build.shaders.interface.params],
         "nodes": nodes,
     }
+
+
+def desktop_shaders(compilation: Compilation, material: str) -> dict[str, str] | None:
+    """One material's GLSL 4.00 twin, {"fragment", "vertex"}: what `matc build`
+    writes, for the shader panel; None when the compile has no such material."""
+    build = next((b for b in compilation.builds if b.material.ir.name == material), None)
+    if build is None:
+        return None
+    with no_cyclic_gc():
+        return _desktop(build, compilation.analysis.sources)
+
+
+def _desktop(build: MaterialBuild, sources: SourceMap) -> dict[str, str]:
+    desktop = generate(build.material, sources, __version__, GlslOptions())
+    return {"fragment": desktop.fragment, "vertex": desktop.vertex}
 
 
 def _program(

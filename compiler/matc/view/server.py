@@ -8,6 +8,7 @@ every open page over Server-Sent Events. The server answers only its own routes:
     /events           the documents (SSE)   /document   the current one (JSON)
     /node?material=M&name=N   a node preview's program, compiled on demand
                       (N: a binding, or @K.NAME inside the K-th custom node call)
+    /glsl?material=M  the material's GLSL 4.00 twin, written when the page asks
     /mesh/NAME.bin    a preview mesh (payload.mesh_buffer)
     /files/K/NAME     the K-th texture the current materials read
 
@@ -52,6 +53,7 @@ from matc.view.payload import (
     TextureUrl,
     ViewOptions,
     compile_for_view,
+    desktop_shaders,
     mesh_buffer,
     node_program,
     referenced_textures,
@@ -124,6 +126,11 @@ class Snapshot:
         program = node_program(self.compilation.analysis, material, binding, self.texture_url)
         return None if program is None else json.dumps(program, separators=(",", ":")).encode()
 
+    def desktop_shaders(self, material: str) -> bytes | None:
+        """A material's GLSL 4.00 twin (JSON), written when the page shows it."""
+        shaders = desktop_shaders(self.compilation, material) if self.ok else None
+        return None if shaders is None else json.dumps(shaders, separators=(",", ":")).encode()
+
 
 class LiveMaterial:
     """The current snapshot of one .mat file, rebuilt when it, a file it
@@ -165,7 +172,9 @@ class LiveMaterial:
             name = urllib.parse.quote(os.path.basename(absolute))
             return f"files/{index[absolute]}/{name}?v={stamp[0]}-{stamp[1]}"
 
-        document = view_document(source, compilation, url)
+        # The GLSL 4.00 twin is written when the page asks for it (GET /glsl),
+        # not on every save: the page draws the GLSL ES program only.
+        document = view_document(source, compilation, url, desktop_glsl=False)
         document["generation"] = generation
         rejected = _rejected(compilation)
         images = [k for k, path in enumerate(textures) if path not in rejected]
@@ -297,17 +306,22 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         elif route == "/node":
             fields = urllib.parse.parse_qs(query)
             material, binding = fields.get("material", [""])[0], fields.get("name", [""])[0]
-            program = live.snapshot.node_program(material, binding)
-            if program is None:
-                self._send(404, b"no such node\n", "text/plain; charset=utf-8")
-            else:
-                self._send(200, program, "application/json")
+            self._json(live.snapshot.node_program(material, binding), b"no such node\n")
+        elif route == "/glsl":
+            material = urllib.parse.parse_qs(query).get("material", [""])[0]
+            self._json(live.snapshot.desktop_shaders(material), b"no such material\n")
         elif route.startswith("/mesh/") and route.endswith(".bin") and route[6:-4] in MESHES:
             self._send(200, mesh_buffer(route[6:-4]), "application/octet-stream", cache=True)
         elif route.startswith("/files/"):
             self._texture(route[len("/files/") :])
         else:
             self._send(404, b"not found\n", "text/plain; charset=utf-8")
+
+    def _json(self, body: bytes | None, missing: bytes) -> None:
+        if body is None:
+            self._send(404, missing, "text/plain; charset=utf-8")
+        else:
+            self._send(200, body, "application/json")
 
     def _host_allowed(self) -> bool:
         if not self.server.loopback_only:

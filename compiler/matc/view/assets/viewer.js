@@ -548,9 +548,12 @@
   // ---- transports: how documents and meshes reach the page ----
   // Each is {start(onDocument, onConnection), mesh(name) -> Promise<ArrayBuffer>,
   //          node(material, name) -> Promise<program | null>,
+  //          glsl(material) -> Promise<{fragment, vertex} | null>,
   //          save(filename, text), reveal(line) | null, remember(state), recall()}.
   // Documents from a server or VS Code leave node programs out (a big material
   // would compile one per binding on every save); node() asks for the one shown.
+  // A server's documents also leave out the GLSL 4.00 twin (a second code
+  // generation on every save); glsl() asks for it when the shader panel shows it.
 
   function download(filename, text) {
     var url = URL.createObjectURL(new Blob([text], { type: "text/plain" }));
@@ -599,6 +602,13 @@
           return response.json();
         });
       },
+      glsl: function (material) {
+        return fetch("glsl?material=" + encodeURIComponent(material)).then(function (response) {
+          if (response.status === 404) return null;
+          if (!response.ok) throw new Error("GLSL of " + material + ": HTTP " + response.status);
+          return response.json();
+        });
+      },
       save: download,
       reveal: null,
       remember: function () {},
@@ -623,6 +633,9 @@
       },
       node: function () {
         return Promise.resolve(null); // an exported page carries every node's program
+      },
+      glsl: function () {
+        return Promise.resolve(null); // and every material's GLSL 4.00
       },
       save: download,
       reveal: null,
@@ -663,6 +676,9 @@
           nodes.get(key).push({ resolve: resolve, reject: reject });
           api.postMessage({ type: "node", material: material, name: name });
         });
+      },
+      glsl: function () {
+        return Promise.resolve(null); // the language server's documents carry it
       },
       save: function (filename, text) {
         api.postMessage({ type: "saveShader", name: filename, text: text });
@@ -1676,7 +1692,8 @@
     if (!material) return null;
     var tab = this.ui.shaderTab;
     var stage = tab.indexOf("fragment") >= 0 ? "fragment" : "vertex";
-    var text = tab.indexOf("es-") === 0 ? this.currentSpec()[stage] : material.glsl[stage];
+    var text = tab.indexOf("es-") === 0 ? this.currentSpec()[stage] : material.glsl && material.glsl[stage];
+    if (typeof text !== "string") return null; // the GLSL 4.00 twin is still on its way
     return { text: text, filename: material.name + (stage === "fragment" ? ".frag" : ".vert") };
   };
 
@@ -1689,6 +1706,7 @@
     var shown = this.shownShader();
     var material = this.currentMaterial();
     var es = ui.shaderTab.indexOf("es-") === 0;
+    if (!es && material && !material.glsl) this.askDesktop(material);
     ui.shaderTitle.textContent = material
       ? material.name + (es && this.nodeName ? " — node " + this.nodeName : "") + (es ? " · as the viewer runs it" : " · as matc build writes it")
       : "No material";
@@ -1702,6 +1720,23 @@
     ui.shaderCode.textContent = lines.join("\n");
     this.root.querySelector("#shader-file").textContent = shown ? shown.filename : "";
     ui.saveShader.disabled = ui.copyShader.disabled = !shown;
+  };
+
+  // A served document leaves the GLSL 4.00 twin out: ask once per document's material.
+  Viewer.prototype.askDesktop = function (material) {
+    if (material.glslAsked) return;
+    material.glslAsked = true;
+    var self = this;
+    this.transport.glsl(material.name).then(
+      function (glsl) {
+        if (!glsl) return;
+        material.glsl = glsl;
+        if (self.currentMaterial() === material) self.refreshShaderPanel();
+      },
+      function (error) {
+        self.fail(error && error.message ? error.message : String(error));
+      },
+    );
   };
 
   Viewer.prototype.copyShader = function () {
