@@ -195,7 +195,7 @@ def test_without_compensation_a_rough_metal_loses_energy() -> None:
 
 
 def test_the_shipped_dfg_table_is_what_the_code_computes() -> None:
-    """dfg_table.py is compute_dfg() rounded (`python -m matc.reference.pbr`)."""
+    """dfg_table.py is compute_dfg() rounded (`python -m matc.reference.dfg`)."""
     computed = pbr.compute_dfg()
     assert np.abs(pbr.dfg_table() - computed).max() <= 0.5 * 10.0**-pbr.DFG_DIGITS + 1e-12
 
