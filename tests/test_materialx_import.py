@@ -481,6 +481,15 @@ def test_gltf_normalmap_feeds_the_normal_field_through_its_graph() -> None:
     assert 'texture("bumps.png"' in text and "normal = " in text
 
 
+def test_a_shader_input_at_its_default_with_ui_attributes_is_not_reported() -> None:
+    doc = mx.createDocument()
+    shader = doc.addNode("standard_surface", "SR", "surfaceshader")
+    shader.setInputValue("coat", 0.0)  # coat's default: nothing is lost
+    shader.getInput("coat").setAttribute("uiname", "Coat")
+    doc.addMaterialNode("M", shader)
+    assert _codes(_import(doc)) == []
+
+
 def test_an_unknown_shader_is_reported_and_the_material_kept() -> None:
     result = _shaded("open_pbr_surface", {"base_weight": 0.5})  # not mapped (yet)
     assert "E042" in _codes(result)

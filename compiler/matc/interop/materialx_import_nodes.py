@@ -55,6 +55,7 @@ from matc.syntax.unparse import constant, fresh_name
 # MaterialX's nodes that pass their `in` through (a graph's organisation; why
 # `dot` pairs with no matc node is in materialx_names.NOT_BY_POSITION).
 PASS_THROUGH = frozenset({"dot"})
+CONNECTIONS = frozenset({"nodename", "nodegraph", "interfacename", "output", "channels"})
 INLINE_DEPTH = 8  # MaterialX's graphs use graphs a few deep; a bound against a loop
 
 
@@ -303,8 +304,8 @@ class Block:
     def at_default(self, child: Element, definition: NodeDef | None) -> bool:
         """An input set to what its definition says anyway (nothing is lost)."""
         own = definition.input(child.get("name")) if definition is not None else None
-        if own is None or set(child.attrs) - {"name", "type", "value"}:
-            return False
+        if own is None or CONNECTIONS & set(child.attrs) or "value" not in child.attrs:
+            return False  # a connection, or no value: not the default (UI attributes aside)
         return own.value is not None and same_value(own.value, child.get("value"))
 
     def _default(self, definition: NodeDef, input_name: str) -> str | None:
