@@ -5,8 +5,10 @@
 What becomes what (docs/materialx.md has the whole table):
 - a `<surfacematerial>` (or a surface shader no material uses) is a material,
   its shader's inputs mapped onto `pbr`'s or `unlit`'s fields
-  (materialx_import_shading, materialx_import_surface); the nodegraphs and nodes it reaches are its
-  bindings (materialx_import_nodes), a nodegraph's interface inputs its params;
+  (materialx_import_shading, materialx_import_surface); the nodegraphs and
+  nodes it reaches are its bindings (materialx_import_nodes), a nodegraph's
+  interface inputs its params; a standard node `.mat` has no node for but
+  MaterialX builds as a nodegraph (tiledimage) is written through that graph;
 - a nodegraph nothing uses is an unlit material showing its first output;
 - a `<nodedef>` with a nodegraph implementation is a custom node
   (`node name(port: type = default, ...) -> type`), its inputs the ports;

@@ -9,8 +9,10 @@ a custom node), the block's params or ports (`interfacename`), a nodegraph's
 output (`nodegraph`), a value, then `channels` as a swizzle. The node itself is
 its mapping (materialx_names): a primitive or std node called with MaterialX's
 inputs as its ports (an input the document leaves out takes its definition's
-default), a construct (`vec3(...)`, `.x`, a literal), a custom node, or a
-placeholder where nothing maps: a constant of the node's type, beside a
+default), a construct (`vec3(...)`, `.x`, a literal), a custom node,
+MaterialX's own nodegraph of the node written in place (an instance region
+whose interface is the node's inputs; what it reports is placed at the node),
+or a placeholder where nothing maps: a constant of the node's type, beside a
 comment and a diagnostic naming what was not imported.
 
     <multiply name="tinted" type="color3"> in1 -> img, in2 interfacename="tint"
