@@ -23,7 +23,9 @@ exit status is always 0.
 `--memory` opens 100 documents of 1,000 nodes, then types and undoes a
 constant's digit 1,000 times in one of them (each version's diagnostics
 awaited), and prints the server's resident set size (VmRSS) after opening and
-after 100, 500 and 1,000 cycles. Target: no growth over the cycles (within 5%).
+after 100, 500 and 1,000 cycles, and after a pause of 3 s each time (the
+server collects its heap once idle: while edits keep coming, cyclic garbage
+waits). Target: no growth from the first pause to the last (within 5%).
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ from lsp import Bench, _use_near_middle, p95  # noqa: E402
 SIZES = (100, 10_000)
 RATIO_TARGET = 2.0
 COMPLETION_P95_MS = 10.0
+IDLE_S = 3.0  # longer than matc_lsp.heap.IDLE_SECONDS
 CONSTANT = re.compile(r"^\s*k\d+ = \d\.(\d+)$")
 
 
@@ -207,7 +210,10 @@ async def memory(files: int = 100, nodes: int = 1_000, cycles: int = 1_000) -> N
         for doc in docs:
             await bench.wait_published(doc.uri, 1, timeout=300)
         rows.append([f"{files} open files of {nodes:,} nodes", f"{bench.rss_kib() / 1024:.0f}"])
-        opened = bench.rss_kib()
+        opened = await _idle_rss(bench)
+        rows.append(
+            [f"  then idle {IDLE_S:g} s (the server collects its heap)", f"{opened / 1024:.0f}"]
+        )
         doc = docs[0]
         for cycle in range(1, cycles + 1):
             for _ in range(2):  # type the digit, then undo it
@@ -215,12 +221,20 @@ async def memory(files: int = 100, nodes: int = 1_000, cycles: int = 1_000) -> N
                 await bench.wait_published(doc.uri, doc.version, timeout=60)
             if cycle in (100, 500, cycles):
                 rows.append([f"after {cycle:,} edit/undo cycles", f"{bench.rss_kib() / 1024:.0f}"])
-        last = bench.rss_kib()
+        last = await _idle_rss(bench)
+        rows.append([f"  then idle {IDLE_S:g} s", f"{last / 1024:.0f}"])
     finally:
         await bench.stop()
     growth = last / opened - 1
     rows.append([f"growth over the cycles: {growth:+.1%}", verdict(growth <= 0.05)])
     table("Language server memory (VmRSS, MiB)", ["state", "MiB"], rows)
+
+
+async def _idle_rss(bench: Edits) -> int:
+    """The RSS once the server has been idle long enough to collect its heap
+    (matc_lsp.heap: while messages keep coming, cycles wait for a pause)."""
+    await asyncio.sleep(IDLE_S)
+    return bench.rss_kib()
 
 
 def main() -> int:
