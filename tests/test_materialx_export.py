@@ -86,6 +86,8 @@ CASES: dict[str, str] = {
     "ifgreatereq": "ifgreatereq(A, B, A, B * 0.5)",
     "ifequal": "ifequal(floor(A * 2), floor(B * 2), A, B)",
     "select": "select(A, B, C)",
+    "rgbtohsv": "rgbtohsv(vec3(A.x, B.x, 0.3)) * 0.8",  # a float is a grey: hue 0
+    "hsvtorgb": "hsvtorgb(A)",
     "exp2": "exp2(A - 1)",
     "normalize": "normalize(A - 0.5) * 0.5 + 0.5",
     "texcoord": "vec3(texcoord(), 0.25)",

@@ -44,6 +44,7 @@ from matc.interop.materialx_export_surface import SURFACES, Conversion, SurfaceI
 from matc.interop.materialx_export_xml import Element, Value, document, vector_type
 from matc.interop.materialx_names import (
     BY_MATC,
+    COLOUR3_ONLY,
     COLOUR_ONLY,
     COLOUR_RESULT,
     VECTOR3_ONLY,
@@ -68,6 +69,7 @@ class Types(Enum):
     VECTOR = "float, vector2-4"
     COLOUR = "float, color3, color4"
     COLOUR_RESULT = "a colour from vectors and floats"
+    COLOUR3_ONLY = "color3, color4"
     VECTORS_ONLY = "vector2-4"
     VECTOR3_ONLY = "vector3"
 
@@ -77,6 +79,8 @@ def types_of(materialx: str) -> Types:
         return Types.COLOUR
     if materialx in COLOUR_RESULT:
         return Types.COLOUR_RESULT
+    if materialx in COLOUR3_ONLY:
+        return Types.COLOUR3_ONLY
     if materialx in VECTOR3_ONLY:
         return Types.VECTOR3_ONLY
     return Types.VECTORS_ONLY if materialx in VECTORS_ONLY else Types.VECTOR
@@ -305,6 +309,8 @@ class _Graph:
             type_ = "float"
         elif types in (Types.COLOUR, Types.COLOUR_RESULT):
             type_ = colour_type(node.width)
+        elif types is Types.COLOUR3_ONLY:
+            type_ = f"color{max(node.width, 3)}"
         else:
             type_ = vector_type(padded_width(types, node.width))
         value = self.emit(entry.materialx, type_, written, node.name or "")
@@ -328,6 +334,8 @@ class _Graph:
         wide as the result is a colour (screen's fg and bg, hsvadjust's in, not
         its vector3 amount), a float a float."""
         value, width = given.value, given.width
+        if types is Types.COLOUR3_ONLY:  # a float splats, as it promotes to a vec3
+            return self.convert(value, f"color{max(width, 3)}")
         if types is Types.COLOUR and width == result:
             return self.convert(self.convert(value, vector_type(width)), colour_type(width))
         value = self.convert(value, vector_type(width))

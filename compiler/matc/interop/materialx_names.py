@@ -148,7 +148,8 @@ NAMES: tuple[Name, ...] = (
     # vector condition one component at a time (EXPORT_ONLY, below). matc's select
     # is ifgreater(mask, 0.5, a, b).
     # rgbtohsv and hsvtorgb pair by name too (port `in`; MaterialX's color3 and color4
-    # forms are one matc node); not listed for export, which has no form for a float.
+    # forms are one matc node); export writes a float or vec2 as the color3 it
+    # promotes to (EXPORT_ONLY, COLOUR3_ONLY).
     # procedural
     Name("constant", ports=(("value", ""),), construct=Construct.LITERAL),
     # std/pattern.mat by name; staggered a float port there, as range's doclamp
@@ -214,6 +215,7 @@ EXPORT_ONLY: tuple[Name, ...] = (
         values=(("value2", 0.5),),
         per_component=True,
     ),
+    *(Name(n, n, (("in", "in"),)) for n in ("rgbtohsv", "hsvtorgb")),
 )
 
 # What export writes for a matc node or std node: the first entry naming it
@@ -225,8 +227,10 @@ BY_MATC: dict[str, Name] = {n.matc: n for n in reversed((*NAMES, *EXPORT_ONLY)) 
 COLOUR_ONLY = frozenset(
     ("burn", "difference", "disjointover", "dodge", "in", "inside", "mask", "matte")
     + ("minus", "out", "outside", "over", "overlay", "plus", "premult", "screen", "unpremult")
-    + ("colorcorrect", "hsvadjust", "hsvtorgb", "luminance", "rgbtohsv", "saturate")
+    + ("colorcorrect", "hsvadjust", "luminance", "saturate")
 )
+# ... or color3 and color4 only (a float splats to a color3, a vec2 is padded) ...
+COLOUR3_ONLY = frozenset(("hsvtorgb", "rgbtohsv"))
 # ... those whose result is a colour over vector and float inputs (the patterns) ...
 COLOUR_RESULT = frozenset(
     ("checkerboard", "crosshatch", "grid", "tiledcircles", "tiledcloverleafs", "tiledhexagons")
