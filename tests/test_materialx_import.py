@@ -446,17 +446,26 @@ def test_shader_inputs_blinn_phong_lacks_are_reported() -> None:
     assert "material M {" in result.text
 
 
-def test_an_output_of_a_node_not_imported_reads_its_placeholder() -> None:
+def test_an_output_of_a_node_of_several_is_written_through_materialx_graph() -> None:
     doc = mx.createDocument()
-    image = doc.addNode("gltf_colorimage", "base", "multioutput")  # two outputs: no graph
+    image = doc.addNode("gltf_colorimage", "base", "multioutput")  # outcolor and outa
     image.setInputValue("file", "base.png", "filename")
     shader = doc.addNode("gltf_pbr", "SR", "surfaceshader")
     shader.addInput("base_color", "color3").setConnectedNode(image)
     shader.getInput("base_color").setOutputString("outcolor")
     doc.addMaterialNode("M", shader)
-    result = _import(doc)
-    assert _codes(result) == ["E042"]
-    assert "param base: float" in result.text and "base_color = base" in result.text
+    text = _clean(_import(doc))
+    assert 'texture("base.png"' in text and "base_color = " in text
+
+
+def test_an_output_of_a_node_not_imported_reads_its_placeholder() -> None:
+    graph = (
+        '<geompropvalue name="g" type="multioutput"/>'
+        '<add name="a" type="float"><input name="in1" type="float" nodename="g" output="x"/>'
+        '</add><output name="out" type="float" nodename="a"/>'
+    )
+    result = import_materialx(_text("", graph), "g.mtlx")
+    assert "E042" in _codes(result) and "a = g + 0" in result.text
 
 
 def test_gltf_image_is_written_through_materialx_graph() -> None:

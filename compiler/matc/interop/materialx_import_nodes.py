@@ -165,10 +165,13 @@ class Block:
         target = region.nodes.get(name)
         if target is None:
             return self._broken(element, f"nodename '{name}'", region)
+        output = element.get("output")
+        many = self._outputs_through_graph(region, target, output)
+        if many is not None:
+            return many
         key = (region.name, name)
         self.deps.setdefault(self.current, []).append(key)
         text = self.name_of(key)
-        output = element.get("output")
         if not output or target.get("type") != "multioutput":
             return text
         if target.tag.startswith("separate"):  # outx, outr: the component
@@ -296,11 +299,15 @@ class Block:
         return f"{what} is not imported: <{element.tag}> has no such input in .mat"
 
     def _unset(self, region: Region, child: Element) -> bool:
-        """An input of a library graph bound to an interface input that the
-        node using it left at its default (the node's input is reported if set)."""
-        key = (region.name, child.get("interfacename"))
+        """An input of MaterialX's own graph that is not the document's doing:
+        a value its authors set (an address mode, place2d's operation order),
+        or one bound to an input the node using the graph left at its default
+        (the node's own input is reported where it is set)."""
         if region.name not in self.anchors:
             return False
+        if not child.get("interfacename"):
+            return True
+        key = (region.name, child.get("interfacename"))
         return key not in self.set_by_caller or self.interface.get(key) is None
 
     def at_default(self, child: Element, definition: NodeDef | None) -> bool:
@@ -375,12 +382,36 @@ class Block:
             return None
         return self._instance(region, element, (region.name, element.get("name")), definition)
 
+    def _outputs_through_graph(self, region: Region, target: Element, output: str) -> str | None:
+        """One output of a node of several outputs that .mat has no node for and
+        MaterialX builds as a graph (gltf_colorimage's outcolor): that output of
+        the graph, written in place; None where that is not so."""
+        if not output or target.get("type") != "multioutput" or target.tag.startswith("separate"):
+            return None
+        if self.c.customs(target) is not None:
+            return None
+        definition = pick(self.c.library.get(target.tag, []), "multioutput", {})
+        if definition is None or definition.name not in self.c.graphs:
+            return None
+        graph = self._instance(region, target, (region.name, target.get("name")), definition, True)
+        if graph is None or output not in graph.outputs:
+            return None
+        saved, self.c.anchor = self.c.anchor, self.anchors[graph.name]
+        text = self.connection(graph, graph.outputs[output])
+        self.c.anchor = saved
+        return text
+
     def _instance(
-        self, region: Region, element: Element, key: Key, definition: NodeDef
+        self,
+        region: Region,
+        element: Element,
+        key: Key,
+        definition: NodeDef,
+        several: bool = False,  # a graph of several outputs, each read on its own
     ) -> Region | None:
         """The graph's nodes as a region of their own, its interface filled from
         the node's inputs (a region per node using it)."""
-        if len(definition.outputs) != 1 or key[0].count("/") >= INLINE_DEPTH:
+        if (len(definition.outputs) != 1 and not several) or key[0].count("/") >= INLINE_DEPTH:
             return None
         instance = f"{key[0]}/{key[1]}"  # `/` is in no MaterialX name
         if instance in self.instances:
@@ -395,7 +426,7 @@ class Block:
             if text is None and child is None and port.geomprop == "UV0":
                 text = "texcoord()"
             self.interface[(instance, port.name)] = text
-            if child is not None:
+            if child is not None and child.span.start >= 0:  # the document's, not the library's
                 self.set_by_caller.add((instance, port.name))
         return graph
 
