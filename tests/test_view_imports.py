@@ -125,6 +125,30 @@ def test_a_change_to_an_imported_file_reloads(project: Path, library: str) -> No
         assert error["line"] == 1 and error["column"] == 1
 
 
+def _trees(live: LiveMaterial) -> dict[str, Any]:
+    program = live.snapshot.compilation.analysis.program
+    assert program is not None
+    return {os.path.basename(f.key): f.tree for f in program.files[1:]}
+
+
+def test_a_save_parses_only_the_files_that_changed(project: Path) -> None:
+    """The imported files the last compile parsed are reused while their text
+    is the same, and a library's old parse is not kept once it changed."""
+    main = project / "main.mat"
+    live = LiveMaterial(str(main))
+    first = _trees(live)
+    _save(main, MAIN.replace("0.25", "0.75"))
+    live.rebuild()
+    assert all(tree is first[name] for name, tree in _trees(live).items())
+    before = live.snapshot.compilation.builds[0].shaders.fragment
+    _save(project / "lib" / "grain.mat", GRAIN.replace("x * 2", "x * 3"))
+    live.rebuild()
+    second = _trees(live)
+    assert second["tint.mat"] is first["tint.mat"] and second["grain.mat"] is not first["grain.mat"]
+    assert live.snapshot.compilation.builds[0].shaders.fragment != before
+    assert len(live._parsed.entries) == 2  # the last compile's files only
+
+
 def test_an_import_added_later_is_watched_too(project: Path) -> None:
     (project / "main.mat").write_text("material M {\n    output { color = #ffffff }\n}\n")
     with serving(LiveMaterial(str(project / "main.mat"))) as client:

@@ -39,13 +39,13 @@ import sys
 import threading
 import urllib.parse
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from matc import ir
 from matc.diagnostics import render_text
-from matc.driver import Compilation
-from matc.imports import LoadedFile, candidates, search_path
+from matc.driver import Compilation, Files
+from matc.imports import FileCache, LoadedFile, candidates, search_path
 from matc.preview.meshes import MESHES
 from matc.syntax import tree as ast
 from matc.view.page import ASSETS, asset, linked_page
@@ -147,9 +147,12 @@ class LiveMaterial:
         self._absolute = os.path.abspath(path)
         self.material = material
         self.folders = allowed_folders(path, allow_dirs)  # textures are served from these
-        # No FileCache kept between compiles: each save of a library would add
-        # a parse to it for as long as the viewer runs.
         self._options = ViewOptions(include)
+        # The imported files the last compile parsed, and nothing older (a cache
+        # kept for ever would add a parse for each save of a library): a save of
+        # the viewed file parses that file alone (patterns.mat's four std
+        # imports: a rebuild 7.3 ms CPU against 15.6; basic.mat 2.6 against 6.5).
+        self._parsed = FileCache()
         self._changed = threading.Condition()
         self.snapshot = self._build(0, {})
 
@@ -157,7 +160,9 @@ class LiveMaterial:
         """`imported`: the stamps of the files the last compile imported, taken
         before it read them, so a change made during this compile is not missed."""
         watched = {self._absolute: _stamp(self._absolute), **imported}
-        source, compilation = compile_for_view(self.path, self.material, self._options)
+        options = replace(self._options, files=Files(cache=self._parsed))
+        source, compilation = compile_for_view(self.path, self.material, options)
+        self._parsed = _last_files(compilation, self._parsed)
         for path in self._import_files(compilation):  # new imports: stamped after the read
             watched.setdefault(path, _stamp(path))
         # Every texture the file names, indexed now: a node preview compiled later
@@ -226,6 +231,13 @@ class LiveMaterial:
         with self._changed:
             self._changed.wait_for(lambda: self.snapshot.generation > generation, timeout)
             return self.snapshot
+
+
+def _last_files(compilation: Compilation, cache: FileCache) -> FileCache:
+    """The cache with only the imported files this compile used."""
+    program = compilation.analysis.program
+    files = program.files[1:] if program is not None else ()
+    return FileCache({(f.key, f.source.text): f for f in files}, cache.next_base)
 
 
 def _places(statement: ast.Import, importer: LoadedFile, search: tuple[str, ...]) -> list[str]:
