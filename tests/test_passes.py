@@ -49,6 +49,12 @@ def test_fold_absorbing_constants() -> None:
     assert ops(fold(typed(body))) == ["const3[0.0, 0.0, 1.0]"]
 
 
+def test_lerp_decides_on_its_promoted_t() -> None:
+    # t = vec2(1, 1) is (1, 1, 0) at vec3: y in x and y, x in z, so no end decides it
+    body = "x = texcoord().x\noutput { color = lerp(vec3(x), 0, sign(vec2(3))) }"
+    assert "lerp3" in ops(fold(typed(body)))
+
+
 def test_params_never_fold() -> None:
     material = fold(typed("output { color = p * 2 }", "param p: float = 3"))
     assert "param1" in ops(material)

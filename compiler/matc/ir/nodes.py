@@ -138,8 +138,11 @@ def _all_equal(arg: FloatArray | None, width: int, value: float) -> bool:
 def _decide_lerp(width: int, args: Sequence[FloatArray | None]) -> Decision | None:
     """x * (1 - t) + y * t is x at t = 0 and y at t = 1 (towards a constant end)."""
     x, y, t = args
+    if t is None:
+        return None
+    t = promote_array(t, width)  # a narrower t's padding takes part: vec2(1, 1) is (1, 1, 0)
     for end, chosen in ((0.0, x), (1.0, y)):
-        if t is not None and chosen is not None and bool((t == end).all()):
+        if chosen is not None and bool((t == end).all()):
             return Decision(promote_array(chosen, width))
     return None
 
