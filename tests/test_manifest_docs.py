@@ -56,3 +56,15 @@ def test_the_engine_uniforms_row_gives_each_targets_form_of_a_default(target: st
         data = build.manifest.data(".")
     ambient = next(u for u in data["engine_uniforms"] if u["name"] == "LightAmbientIntensity")
     assert f"`{json.dumps(ambient['default'])}`" in _row("engine_uniforms")
+
+
+def test_the_pbr_row_names_what_a_pbr_manifest_holds() -> None:
+    """Each key of the pbr field (with an output stage), and each option's value."""
+    text = "material M { shading pbr(neutral, srgb) }"
+    data = compile_source(Source("m.mat", text)).builds[0].manifest.data(".")
+    row = _row("pbr")
+    for key in (*data["pbr"], *data["pbr"]["dfg"]):
+        assert f"`{key}`" in row, f"the pbr row does not name {key}"
+    for value in ("aces", "neutral", "none", "srgb", "linear"):
+        assert f'`"{value}"`' in row
+    assert '`"pbr"`' in _row("shading")

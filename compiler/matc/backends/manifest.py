@@ -165,7 +165,7 @@ class Manifest:
             "outputs": [{"name": "FragColor", "type": "vec4", "location": 0}],
         }
         if m.shading == "pbr":  # what the host needs to know of the model; it binds nothing
-            data["pbr"] = pbr.manifest_entry()
+            data["pbr"] = pbr.manifest_entry(m.output_stage)
         bindings = self.target.bindings(interface)
         if bindings is not None:
             data["bindings"] = bindings

@@ -353,6 +353,8 @@ class StageWriter(FunctionScopes[Value], ABC):
             color = self._field("color", 3)
             return [*lines, f"{INDENT}return matc_saturate({rgba}({color}, {out_alpha}));"]
         lit = self._lighting(lines)
+        if self.m.output_stage.active:
+            lit = f"matc_output_stage({lit})"
         return [*lines, f"{INDENT}return matc_saturate({rgba}({lit}, {out_alpha}));"]
 
     def _alpha(self, lines: list[str]) -> str:

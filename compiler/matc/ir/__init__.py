@@ -27,6 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from matc.ir.kinds import CONST, PARAM, PROMOTE, SWIZZLE, TEXCOORD, TEXTURE, VECTORS, vector
+from matc.ir.shading import OutputStage
 from matc.ir.types import TYPE_NAMES
 from matc.quick_init import quick_init
 from matc.syntax.source import NO_SPAN, Span
@@ -156,6 +157,7 @@ class Material:
     source_dir: str | None  # textures resolve relative to it
     cutoff_span: Span = NO_SPAN  # where the cutoff was written
     calls: tuple[CallSite, ...] = ()  # the custom-node calls inlined, outermost first
+    output_stage: OutputStage = OutputStage()  # pbr's tone map and encoding
 
 
 @dataclass(frozen=True)

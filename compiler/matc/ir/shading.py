@@ -145,6 +145,38 @@ SHADING_MODELS: dict[str, ShadingModel] = {
 
 DEFAULT_SHADING = "blinn_phong"
 
+# pbr's output stage, written `shading pbr(OPTION, ...)`: at most one tone map and
+# one encoding (docs/language.md, "The output stage"; the numbers are
+# matc.reference.colour's). Without either the colour is written as stored.
+TONEMAPS: dict[str, str] = {
+    "aces": "Stephen Hill's fit of ACES (RRT + sRGB ODT), as glTF-Sample-Viewer's",
+    "neutral": "Khronos PBR Neutral: colours below 0.76 pass, highlights roll off to 1",
+}
+ENCODINGS: dict[str, str] = {
+    "srgb": "sRGB's piecewise curve (12.92 x below 0.0031308, else 1.055 x^(1/2.4) - 0.055)",
+}
+OUTPUT_STAGE_MODELS = ("pbr",)  # the models that take the options
+
+
+@dataclass(frozen=True)
+class OutputStage:
+    """What the shader does to the lit colour before it writes it."""
+
+    tonemap: str | None = None  # a TONEMAPS key; None: none
+    encoding: str | None = None  # an ENCODINGS key; None: linear
+
+    @property
+    def active(self) -> bool:
+        return self.tonemap is not None or self.encoding is not None
+
+    def title(self) -> str:
+        """The shaders' comment over the stage's function."""
+        return (
+            f"// ---- Output stage: {self.tonemap or 'no'} tone map, {self.encoding or 'linear'}"
+            ' output (docs/language.md, "The output stage") ----'
+        )
+
+
 # blend mode -> (takes a cutoff argument, the default cutoff)
 BLEND_MODES: dict[str, tuple[bool, float]] = {
     "opaque": (False, 0.0),

@@ -48,7 +48,7 @@ from matc.ir import nodes
 from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, promote_array
-from matc.reference import pbr
+from matc.reference import colour, pbr
 from matc.scene import UNSET
 
 BoolArray = npt.NDArray[np.bool_]
@@ -363,6 +363,8 @@ def shade(
     if m.shading == "pbr":
         assert view_dir is not None
         lit = pbr.shade_pbr(pbr_surface(main), n, light_dir, view_dir, pbr_lights(scene))
+        stage = m.output_stage
+        lit = colour.output_stage(lit, stage.tonemap, stage.encoding)
         return saturate(np.concatenate([lit, out_alpha], axis=-1)), kept
     lit = blinn_phong(
         main["color"],

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from matc.ir.shading import OutputStage
 from matc.ir.types import FloatArray
 
 # Roughness 0 is a delta lobe that 32-bit GGX cannot hold: alpha is clamped to
@@ -294,9 +295,27 @@ def lookup_dfg(n_dot_v: FloatArray, roughness: FloatArray) -> tuple[FloatArray, 
     return ab[..., 0], ab[..., 1]
 
 
-def manifest_entry() -> dict[str, object]:
+def manifest_entry(stage: OutputStage) -> dict[str, object]:
     """The manifest's "pbr" field: the model and its table, which the shaders
-    carry as constants (the host binds no texture for it)."""
+    carry as constants (the host binds no texture for it), and the output stage."""
+    entry = _model_entry()
+    if stage.active:  # absent: no tone map, linear (the entry as before the stage)
+        entry["output"] = _stage_text(stage)
+        entry["tonemap"] = stage.tonemap or "none"
+        entry["encoding"] = stage.encoding or "linear"
+    return entry
+
+
+def _stage_text(stage: OutputStage) -> str:
+    tonemap = f"tone mapped ({stage.tonemap})" if stage.tonemap else "not tone mapped"
+    encoding = "sRGB-encoded" if stage.encoding else "linear"
+    return (
+        f"{tonemap}, {encoding}, in [0, 1]: the host must not do either again"
+        " (with srgb: write to a UNORM target, not an sRGB one)"
+    )
+
+
+def _model_entry() -> dict[str, object]:
     return {
         "brdf": "glTF 2.0 metallic-roughness: GGX, height-correlated Smith, Schlick;"
         " KHR_materials_specular factor and KHR_materials_ior",

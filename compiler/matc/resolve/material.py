@@ -7,7 +7,16 @@ from dataclasses import dataclass
 
 from matc import ir
 from matc.diagnostics import Related, did_you_mean
-from matc.ir.shading import BLEND_MODES, DEFAULT_BLEND, DEFAULT_SHADING, SHADING_MODELS
+from matc.ir.shading import (
+    BLEND_MODES,
+    DEFAULT_BLEND,
+    DEFAULT_SHADING,
+    ENCODINGS,
+    OUTPUT_STAGE_MODELS,
+    SHADING_MODELS,
+    TONEMAPS,
+    OutputStage,
+)
 from matc.ir.types import WIDTHS
 from matc.resolve.calls import CustomCalls
 from matc.syntax import tree as ast
@@ -22,7 +31,9 @@ class MaterialResolver(CustomCalls):
         assert self.material is not None
         statements = self.material.statements
         self._misplaced_in_material(statements)
-        shading = self._setting([s for s in statements if isinstance(s, ast.Shading)])
+        shadings = [s for s in statements if isinstance(s, ast.Shading)]
+        shading = self._setting(shadings)
+        stage = self._output_stage(shadings[0] if shadings else None, shading)
         blend, cutoff_expr = self._blend([s for s in statements if isinstance(s, ast.Blend)])
         declared = self._params([s for s in statements if isinstance(s, ast.Param)])
         bindings = self._bindings([s for s in statements if isinstance(s, ast.Binding)])
@@ -51,6 +62,7 @@ class MaterialResolver(CustomCalls):
             self.source_dir,
             cutoff_expr.span if isinstance(cutoff_expr, ast.Expr) else NO_SPAN,
             self._call_sites(),
+            stage,
         )
 
     def _misplaced_in_material(self, statements: tuple[ast.Statement, ...]) -> None:
@@ -84,6 +96,49 @@ class MaterialResolver(CustomCalls):
             suggestion=hint,
         )
         return DEFAULT_SHADING
+
+    def _output_stage(self, shading: ast.Shading | None, model: str) -> OutputStage:
+        """`shading pbr(aces, srgb)`: at most one tone map and one encoding (E019)."""
+        if shading is None or not shading.options:
+            return OutputStage()
+        if model not in OUTPUT_STAGE_MODELS:
+            self.error(
+                "E019",
+                shading.options[0].span,
+                f"shading {model} takes no options: it writes its colour as stored",
+                notes=("tone mapping and encoding are options of shading pbr",),
+            )
+            return OutputStage()
+        chosen: dict[str, ast.Ident] = {}
+        for option in shading.options:
+            kind = self._option_kind(option)
+            if kind is not None and kind in chosen:
+                first = chosen[kind]
+                self.error(
+                    "E019",
+                    option.span,
+                    f"a second {kind}: '{option.text}' after '{first.text}'",
+                    related=(Related(first.span, "first set here"),),
+                )
+            elif kind is not None:
+                chosen[kind] = option
+        texts = {kind: option.text for kind, option in chosen.items()}
+        return OutputStage(texts.get("tone map"), texts.get("encoding"))
+
+    def _option_kind(self, option: ast.Ident) -> str | None:
+        if option.text in TONEMAPS:
+            return "tone map"
+        if option.text in ENCODINGS:
+            return "encoding"
+        names = {**TONEMAPS, **ENCODINGS}
+        self.error(
+            "E019",
+            option.span,
+            f"unknown output option '{option.text}'",
+            notes=(f"tone maps: {', '.join(TONEMAPS)}; encodings: {', '.join(ENCODINGS)}",),
+            suggestion=did_you_mean(option.text, names),
+        )
+        return None
 
     def _blend(self, blends: list[ast.Blend]) -> tuple[str, float | ast.Expr | None]:
         for extra in blends[1:]:

@@ -144,9 +144,7 @@ class _Parser:
     def statement(self) -> ast.Statement:
         kind = self.peek()
         if kind == "SHADING":
-            start = self.take("SHADING")[2]
-            model = self.ident()
-            return ast.Shading(model, Span(start, model.span.end))
+            return self.shading()
         if kind == "BLEND":
             return self.blend()
         if kind == "PARAM":
@@ -159,6 +157,21 @@ class _Parser:
         self.take("EQUAL")
         value = self.expr()
         return ast.Binding(name, value, Span(name.span.start, value.span.end))
+
+    def shading(self) -> ast.Shading:
+        start = self.take("SHADING")[2]
+        model = self.ident()
+        if self.peek() != "LPAR":
+            return ast.Shading(model, Span(start, model.span.end))
+        self.take("LPAR")
+        options: list[ast.Ident] = []
+        if self.peek() != "RPAR":
+            options.append(self.ident())
+            while self.peek() == "COMMA":
+                self.take("COMMA")
+                options.append(self.ident())
+        end = self.take("RPAR")[3]
+        return ast.Shading(model, Span(start, end), tuple(options))
 
     def blend(self) -> ast.Blend:
         start = self.take("BLEND")[2]

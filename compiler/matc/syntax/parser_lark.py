@@ -150,6 +150,11 @@ def _blend_args(kids: list[Any], span: Span) -> _BlendArgs:
     return args
 
 
+def _shading(kids: list[Any], span: Span) -> ast.Shading:
+    options = tuple(_ident(kid) for kid in kids[1]) if len(kids) > 1 else ()
+    return ast.Shading(_ident(kids[0]), span, options)
+
+
 def _param(kids: list[Any], span: Span) -> ast.Param:
     default = kids[2] if len(kids) > 2 else None
     return ast.Param(_ident(kids[0]), _ident(kids[1]), default, span)
@@ -203,7 +208,8 @@ _BUILDERS: dict[str, Callable[[list[Any], Span], Any]] = {
     "return_value": lambda kids, span: ast.Return(kids[0], None, span),
     "return_fields": lambda kids, span: ast.Return(None, tuple(kids), span),
     "import_": _import,
-    "shading": lambda kids, span: ast.Shading(_ident(kids[0]), span),
+    "shading": _shading,
+    "shading_options": lambda kids, span: kids,
     "blend": _blend,
     "blend_args": _blend_args,
     "param": _param,

@@ -94,7 +94,8 @@ def _expr(expr: ast.Expr) -> tuple[str, int]:
 def statement(stmt: ast.Statement) -> list[str]:
     """The lines of one statement, unindented."""
     if isinstance(stmt, ast.Shading):
-        return [f"shading {stmt.model.text}"]
+        options = ", ".join(o.text for o in stmt.options)
+        return [f"shading {stmt.model.text}" + (f"({options})" if stmt.options else "")]
     if isinstance(stmt, ast.Blend):
         args = "" if stmt.args is None else "(" + ", ".join(map(expression, stmt.args)) + ")"
         return [f"blend {stmt.mode.text}{args}"]

@@ -93,6 +93,7 @@ Expr = Number | HexColor | String | Name | Call | Component
 class Shading:
     model: Ident
     span: Span = _span()
+    options: tuple[Ident, ...] = ()  # `shading pbr(aces, srgb)`: the output stage
 
 
 @quick_init

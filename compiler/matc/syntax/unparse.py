@@ -103,7 +103,9 @@ class _Unparser:
             self.exprs.append(self.node(index, node))
         statements: list[ast.Statement] = []
         if self.m.shading != DEFAULT_SHADING:
-            statements.append(ast.Shading(ast.Ident(self.m.shading)))
+            stage = self.m.output_stage
+            options = tuple(ast.Ident(o) for o in (stage.tonemap, stage.encoding) if o)
+            statements.append(ast.Shading(ast.Ident(self.m.shading), options=options))
         if self.m.blend != DEFAULT_BLEND:
             args = (number(float(self.m.cutoff or 0.0)),) if self.m.blend == "masked" else None
             statements.append(ast.Blend(ast.Ident(self.m.blend), args))

@@ -10,8 +10,8 @@ from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends.glsl.literals import glsl_float
-from matc.ir.shading import SHADING_MODELS
-from matc.reference import NORMAL_MAP_ZERO, pbr
+from matc.ir.shading import SHADING_MODELS, OutputStage
+from matc.reference import NORMAL_MAP_ZERO, colour, pbr
 
 if TYPE_CHECKING:
     from matc.backends.shader_interface import Interface
@@ -60,7 +60,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "}",
         ]
     if material.shading == "pbr":
-        return out + pbr_functions()
+        return out + pbr_functions() + output_stage_functions(material.output_stage)
     if interface.view:
         out += [
             "",
@@ -202,3 +202,64 @@ def _pbr_clamps() -> list[str]:
         )
         lines.append(f"    {name} = {bound};")
     return lines
+
+
+# ---- pbr's output stage (matc.reference.colour's numbers and order) ----
+
+
+def output_stage_functions(stage: OutputStage) -> list[str]:
+    """matc_output_stage, the lit colour as written; nothing where the stage is off."""
+    if not stage.active:
+        return []
+    tonemap = {"aces": _aces, "neutral": _neutral}
+    steps = tonemap[stage.tonemap]() if stage.tonemap else []
+    steps.append("    c = clamp(c, 0.0, 1.0);")
+    steps += _srgb() if stage.encoding else []
+    return [
+        "",
+        stage.title(),
+        "vec3 matc_output_stage(vec3 c) {",
+        f"    c = clamp(mix(c, vec3(0.0), isnan(c)), 0.0, {glsl_float(colour.MAX_INPUT)});",
+        *steps,
+        "    return c;",
+        "}",
+    ]
+
+
+def _mat3(matrix: colour.Matrix) -> str:
+    """GLSL's mat3 takes columns."""
+    columns = zip(*matrix, strict=True)
+    return "mat3(" + ", ".join(glsl_float(x) for column in columns for x in column) + ")"
+
+
+def _aces() -> list[str]:
+    a, b, c, d, e = (glsl_float(x) for x in colour.ACES_CURVE)
+    return [
+        f"    c = {_mat3(colour.ACES_INPUT)} * c;",
+        f"    c = (c * (c + {a}) - {b}) / (c * ({c} * c + {d}) + {e});",
+        f"    c = {_mat3(colour.ACES_OUTPUT)} * c;",
+    ]
+
+
+def _neutral() -> list[str]:
+    start, dark = glsl_float(colour.NEUTRAL_START), glsl_float(colour.NEUTRAL_DARK)
+    return [
+        "    float x = min(c.r, min(c.g, c.b));",
+        f"    c -= x < {dark} ? x - 6.25 * x * x : {glsl_float(colour.NEUTRAL_OFFSET)};",
+        "    float peak = max(c.r, max(c.g, c.b));",
+        f"    if (peak >= {start}) {{",
+        f"        float d = 1.0 - {start};",
+        f"        float new_peak = 1.0 - d * d / (peak + d - {start});",
+        f"        float g = 1.0 - 1.0 / ({glsl_float(colour.NEUTRAL_DESATURATION)}"
+        " * (peak - new_peak) + 1.0);",
+        "        c = mix(c * (new_peak / peak), vec3(new_peak), g);",
+        "    }",
+    ]
+
+
+def _srgb() -> list[str]:
+    cut = glsl_float(colour.SRGB_BREAK)
+    scale, offset = glsl_float(colour.SRGB_SCALE), glsl_float(colour.SRGB_OFFSET)
+    high = f"{scale} * pow(max(c, {cut}), vec3({glsl_float(colour.SRGB_EXPONENT)})) - {offset}"
+    low = f"{glsl_float(colour.SRGB_SLOPE)} * c"
+    return [f"    c = mix({high}, {low}, lessThanEqual(c, vec3({cut})));"]

@@ -322,7 +322,8 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             args += ["surface_normal", "light_dir"]
         call = f"{shader_interface.LIGHTING_FUNCTIONS[self.m.shading]}({', '.join(args)})"
         lines.append(self._local(3, "lit", call))
-        lines.append(f"    FragColor = matc_saturate(vec4(lit, {out_alpha}));")
+        lit = "matc_output_stage(lit)" if self.m.output_stage.active else "lit"
+        lines.append(f"    FragColor = matc_saturate(vec4({lit}, {out_alpha}));")
         return lines
 
     def _surface_normal(self) -> str:

@@ -14,8 +14,8 @@ from matc import ir
 from matc.backends.helpers import Helper
 from matc.backends.hlsl.helpers import ISNAN, POWER
 from matc.backends.hlsl.literals import hlsl_float
-from matc.ir.shading import SHADING_MODELS
-from matc.reference import NORMAL_MAP_ZERO, pbr
+from matc.ir.shading import SHADING_MODELS, OutputStage
+from matc.reference import NORMAL_MAP_ZERO, colour, pbr
 
 if TYPE_CHECKING:
     from matc.backends.shader_interface import Interface
@@ -75,7 +75,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "}",
         ]
     if material.shading == "pbr":
-        return out + pbr_functions()
+        return out + pbr_functions() + output_stage_functions(material.output_stage)
     if interface.view:
         out += [
             "",
@@ -220,3 +220,64 @@ def _pbr_clamps() -> list[str]:
             bound = f"clamp({sane}, {lo}, {_splat(width, hlsl_float(high))})"
         lines.append(f"    {name} = {bound};")
     return lines
+
+
+# ---- pbr's output stage (matc.reference.colour's numbers and order) ----
+
+
+def output_stage_functions(stage: OutputStage) -> list[str]:
+    """matc_output_stage, the lit colour as written; nothing where the stage is off."""
+    if not stage.active:
+        return []
+    tonemap = {"aces": _aces, "neutral": _neutral}
+    steps = tonemap[stage.tonemap]() if stage.tonemap else []
+    steps.append("    c = saturate(c);")
+    steps += _srgb() if stage.encoding else []
+    zero, top = _splat(3, "0.0"), _splat(3, hlsl_float(colour.MAX_INPUT))
+    return [
+        "",
+        stage.title(),
+        "float3 matc_output_stage(float3 c) {",
+        f"    c = clamp({ISNAN.name}(c) ? {zero} : c, {zero}, {top});",
+        *steps,
+        "    return c;",
+        "}",
+    ]
+
+
+def _mat3(matrix: colour.Matrix) -> str:
+    """HLSL's float3x3 takes rows (and mul(m, c) is m @ c)."""
+    return "float3x3(" + ", ".join(hlsl_float(x) for row in matrix for x in row) + ")"
+
+
+def _aces() -> list[str]:
+    a, b, c, d, e = (hlsl_float(x) for x in colour.ACES_CURVE)
+    return [
+        f"    c = mul({_mat3(colour.ACES_INPUT)}, c);",
+        f"    c = (c * (c + {a}) - {b}) / (c * ({c} * c + {d}) + {e});",
+        f"    c = mul({_mat3(colour.ACES_OUTPUT)}, c);",
+    ]
+
+
+def _neutral() -> list[str]:
+    start, dark = hlsl_float(colour.NEUTRAL_START), hlsl_float(colour.NEUTRAL_DARK)
+    return [
+        "    float x = min(c.r, min(c.g, c.b));",
+        f"    c -= x < {dark} ? x - 6.25 * x * x : {hlsl_float(colour.NEUTRAL_OFFSET)};",
+        "    float peak = max(c.r, max(c.g, c.b));",
+        f"    if (peak >= {start}) {{",
+        f"        float d = 1.0 - {start};",
+        f"        float new_peak = 1.0 - d * d / (peak + d - {start});",
+        f"        float g = 1.0 - 1.0 / ({hlsl_float(colour.NEUTRAL_DESATURATION)}"
+        " * (peak - new_peak) + 1.0);",
+        f"        c = lerp(c * (new_peak / peak), {_splat(3, 'new_peak')}, g);",
+        "    }",
+    ]
+
+
+def _srgb() -> list[str]:
+    cut = hlsl_float(colour.SRGB_BREAK)
+    scale, offset = hlsl_float(colour.SRGB_SCALE), hlsl_float(colour.SRGB_OFFSET)
+    exponent = _splat(3, hlsl_float(colour.SRGB_EXPONENT))
+    high = f"{scale} * pow(max(c, {cut}), {exponent}) - {offset}"
+    return [f"    c = c <= {cut} ? {hlsl_float(colour.SRGB_SLOPE)} * c : {high};"]

@@ -13,8 +13,8 @@ from typing import TYPE_CHECKING
 from matc import ir
 from matc.backends.wgsl.helpers import ISNAN, POWER, Helper
 from matc.backends.wgsl.literals import wgsl_float
-from matc.ir.shading import SHADING_MODELS
-from matc.reference import NORMAL_MAP_ZERO, pbr
+from matc.ir.shading import SHADING_MODELS, OutputStage
+from matc.reference import NORMAL_MAP_ZERO, colour, pbr
 
 if TYPE_CHECKING:
     from matc.backends.shader_interface import Interface
@@ -74,7 +74,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "}",
         ]
     if material.shading == "pbr":
-        return out + pbr_functions()
+        return out + pbr_functions() + output_stage_functions(material.output_stage)
     light = "uniforms.LightColor"
     if interface.view:
         out += [
@@ -219,3 +219,67 @@ def _pbr_clamps() -> list[str]:
             bound = f"clamp({sane}, {zero}, {top})"
         lines.append(f"    let {name} = {bound};")
     return lines
+
+
+# ---- pbr's output stage (matc.reference.colour's numbers and order) ----
+
+
+def output_stage_functions(stage: OutputStage) -> list[str]:
+    """matc_output_stage, the lit colour as written; nothing where the stage is off."""
+    if not stage.active:
+        return []
+    tonemap = {"aces": _aces, "neutral": _neutral}
+    steps = tonemap[stage.tonemap]() if stage.tonemap else []
+    steps.append("    c = saturate(c);")
+    steps += _srgb() if stage.encoding else []
+    top = wgsl_float(colour.MAX_INPUT)
+    return [
+        "",
+        stage.title(),
+        "fn matc_output_stage(lit: vec3f) -> vec3f {",
+        f"    var c = select(lit, vec3f(0.0), {ISNAN.at(3)}(lit));  // NaN: 0",
+        f"    c = clamp(c, vec3f(0.0), vec3f({top}));",
+        *steps,
+        "    return c;",
+        "}",
+    ]
+
+
+def _mat3(matrix: colour.Matrix) -> str:
+    """WGSL's mat3x3f takes columns."""
+    columns = zip(*matrix, strict=True)
+    return "mat3x3f(" + ", ".join(wgsl_float(x) for column in columns for x in column) + ")"
+
+
+def _aces() -> list[str]:
+    a, b, c, d, e = (wgsl_float(x) for x in colour.ACES_CURVE)
+    return [
+        f"    c = {_mat3(colour.ACES_INPUT)} * c;",
+        f"    c = (c * (c + {a}) - {b}) / (c * ({c} * c + {d}) + {e});",
+        f"    c = {_mat3(colour.ACES_OUTPUT)} * c;",
+    ]
+
+
+def _neutral() -> list[str]:
+    start, dark = wgsl_float(colour.NEUTRAL_START), wgsl_float(colour.NEUTRAL_DARK)
+    return [
+        "    let x = min(c.r, min(c.g, c.b));",
+        f"    c -= select({wgsl_float(colour.NEUTRAL_OFFSET)}, x - 6.25 * x * x, x < {dark});",
+        "    let peak = max(c.r, max(c.g, c.b));",
+        f"    if (peak >= {start}) {{",
+        f"        let d = 1.0 - {start};",
+        f"        let new_peak = 1.0 - d * d / (peak + d - {start});",
+        f"        let g = 1.0 - 1.0 / ({wgsl_float(colour.NEUTRAL_DESATURATION)}"
+        " * (peak - new_peak) + 1.0);",
+        "        c = mix(c * (new_peak / peak), vec3f(new_peak), g);",
+        "    }",
+    ]
+
+
+def _srgb() -> list[str]:
+    cut = wgsl_float(colour.SRGB_BREAK)
+    scale, offset = wgsl_float(colour.SRGB_SCALE), wgsl_float(colour.SRGB_OFFSET)
+    exponent = wgsl_float(colour.SRGB_EXPONENT)
+    high = f"{scale} * pow(max(c, vec3f({cut})), vec3f({exponent})) - {offset}"
+    low = f"{wgsl_float(colour.SRGB_SLOPE)} * c"
+    return [f"    c = select({high}, {low}, c <= vec3f({cut}));"]
