@@ -73,8 +73,8 @@ NAMES: tuple[Name, ...] = (
     _same("clamp", "clamp", "in", "x", "low", "min", "high", "max"),
     _same("dotproduct", "dot", "in1", "a", "in2", "b"),
     _same("magnitude", "length", "in", "x"),
-    # MaterialX's normalize of a zero vector is undefined; safe_normalize's is zero.
-    _same("normalize", "safe_normalize", "in", "v"),
+    # MaterialX's normalize of a zero vector is undefined; the primitive's is zero.
+    _same("normalize", "normalize", "in", "x"),
     _same("distance", "distance", "in1", "a", "in2", "b"),
     # Named alike, listed for export, which writes their inputs without MaterialX's
     # library. round: MaterialX leaves halfway cases to GLSL's round, matc's go to even.
@@ -193,7 +193,7 @@ BY_MATERIALX: dict[str, Name] = {n.materialx: n for n in NAMES}
 # their defaults (subtract's in1 is 0), which import reads as that node.
 EXPORT_ONLY: tuple[Name, ...] = (
     Name("subtract", "negate", (("in2", "x"),)),
-    Name("normalize", "normalize", (("in", "x"),)),  # the primitive, as safe_normalize
+    Name("normalize", "safe_normalize", (("in", "v"),)),  # std's, as the primitive
     Name("power", "exp2", (("in2", "x"),), values=(("in1", 2.0),)),
     # step(edge, x) is 1 where x >= edge, 0 where not or where either is NaN
     Name(
