@@ -301,6 +301,7 @@ class _Builder:
             self._line(m.name_span),
             m.source_dir,
             self._graph_calls(levels),
+            m.output_stage.options,
         )
 
     def _bindings(self) -> tuple[tuple[str, str], ...]:

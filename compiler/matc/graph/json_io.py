@@ -149,12 +149,19 @@ def definition_json(definition: GraphDefinition) -> dict[str, object]:
     return data
 
 
+def _settings_json(m: GraphMaterial) -> dict[str, object]:
+    settings: dict[str, object] = {"shading": m.shading, "blend": m.blend, "cutoff": m.cutoff}
+    if m.options:  # only where set: graphs without them read as before
+        settings["options"] = list(m.options)
+    return settings
+
+
 def material_json(m: GraphMaterial) -> dict[str, object]:
     main = m.main_id
     return {
         "name": m.name,
         "line": m.line,
-        "settings": {"shading": m.shading, "blend": m.blend, "cutoff": m.cutoff},
+        "settings": _settings_json(m),
         "nodes": [node_json(n) for n in m.nodes],
         "edges": [
             {
@@ -386,7 +393,9 @@ def _read_material(reader: _Reader, item: object, where: JsonPath) -> GraphMater
         return None
     before = len(reader.problems)
     name = reader.name(data.get("name"), where, "name")
-    shading, blend, cutoff = _read_settings(reader, data.get("settings", {}), (*where, "settings"))
+    settings = data.get("settings", {})
+    shading, blend, cutoff = _read_settings(reader, settings, (*where, "settings"))
+    options = _read_options(reader, settings, (*where, "settings"))
     nodes = _read_nodes(reader, data.get("nodes"), (*where, "nodes"))
     by_id = {node.id: node for node in nodes}
     edges = _read_edges(reader, data.get("edges"), (*where, "edges"), by_id)
@@ -401,7 +410,9 @@ def _read_material(reader: _Reader, item: object, where: JsonPath) -> GraphMater
         return None
     if not mains:  # no fields bound: every field takes its default
         nodes.append(GraphNode(f"{name}.{MAIN}", MAIN, 0))
-    return GraphMaterial(name, shading, blend, cutoff, tuple(nodes), tuple(edges), bindings)
+    return GraphMaterial(
+        name, shading, blend, cutoff, tuple(nodes), tuple(edges), bindings, options=options
+    )
 
 
 def _read_settings(
@@ -414,6 +425,15 @@ def _read_settings(
     raw = settings.get("cutoff")
     cutoff = None if raw is None else reader.number(raw, where, "cutoff")
     return shading or DEFAULT_SHADING, blend or DEFAULT_BLEND, cutoff
+
+
+def _read_options(reader: _Reader, settings: object, where: JsonPath) -> tuple[str, ...]:
+    """The shading's options as written (resolve judges the names)."""
+    if not isinstance(settings, dict) or "options" not in settings:
+        return ()
+    items = reader.sequence(settings["options"], (*where, "options")) or []
+    names = [reader.string(item, (*where, "options"), i) for i, item in enumerate(items)]
+    return tuple(n for n in names if n)
 
 
 def _read_nodes(reader: _Reader, value: object, where: JsonPath) -> list[GraphNode]:

@@ -155,6 +155,7 @@ class GraphMaterial:
     line: int = 0
     source_dir: str | None = None  # where texture paths start (not in JSON)
     calls: tuple[GraphCall, ...] = ()  # what each call holds (not in JSON)
+    options: tuple[str, ...] = ()  # the shading's options (pbr's output stage), as written
 
     @property
     def main_id(self) -> str:

@@ -168,9 +168,10 @@ class _Writer:
     def _settings(self) -> list[ast.Statement]:
         m = self.m
         out: list[ast.Statement] = []
-        if m.shading != DEFAULT_SHADING:
+        if m.shading != DEFAULT_SHADING or m.options:
             span = self.at("settings", "shading")
-            out.append(ast.Shading(ast.Ident(m.shading, span), span))
+            options = tuple(ast.Ident(o, self.at("settings", "options")) for o in m.options)
+            out.append(ast.Shading(ast.Ident(m.shading, span), span, options))
         if m.blend != DEFAULT_BLEND:
             span = self.at("settings", "blend")
             takes_cutoff, default = BLEND_MODES.get(m.blend, (False, None))

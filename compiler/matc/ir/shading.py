@@ -169,6 +169,11 @@ class OutputStage:
     def active(self) -> bool:
         return self.tonemap is not None or self.encoding is not None
 
+    @property
+    def options(self) -> tuple[str, ...]:
+        """As `shading pbr(...)` writes them: the tone map, then the encoding."""
+        return tuple(o for o in (self.tonemap, self.encoding) if o is not None)
+
     def title(self) -> str:
         """The shaders' comment over the stage's function."""
         return (

@@ -103,8 +103,7 @@ class _Unparser:
             self.exprs.append(self.node(index, node))
         statements: list[ast.Statement] = []
         if self.m.shading != DEFAULT_SHADING:
-            stage = self.m.output_stage
-            options = tuple(ast.Ident(o) for o in (stage.tonemap, stage.encoding) if o)
+            options = tuple(ast.Ident(o) for o in self.m.output_stage.options)
             statements.append(ast.Shading(ast.Ident(self.m.shading), options=options))
         if self.m.blend != DEFAULT_BLEND:
             args = (number(float(self.m.cutoff or 0.0)),) if self.m.blend == "masked" else None
