@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 import pytest
 from fragment_harness import report_error, run_fragments
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from test_pbr_gpu import TOLERANCE, check, random_fragments
 
 from matc.driver import CompileOptions, MaterialBuild, analyse, compile_source
@@ -99,6 +101,29 @@ def test_the_stage_is_finite_and_in_range_whatever_comes_in(options: str) -> Non
     clean = colour.output_stage(np.array([[0.0, 0.0, 0.0], [65504.0] * 3]), tonemap, encoding)
     assert np.array_equal(out[0], clean[0, [0, 0, 0]])  # NaN and negatives: 0
     assert np.array_equal(out[1], clean[1])  # inf and 1e6 (and above): the top
+
+
+ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True, width=32)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    rgb=st.lists(ANY_FLOAT, min_size=3, max_size=3),
+    options=st.sampled_from(OPTIONS),
+)
+def test_the_stage_is_finite_for_any_32_bit_colour(rgb: list[float], options: str) -> None:
+    names = options.split(", ")
+    tonemap = next((n for n in names if n in TONEMAPS), None)
+    encoding = next((n for n in names if n in ENCODINGS), None)
+    out = colour.output_stage(np.array([rgb]), tonemap, encoding)
+    assert np.isfinite(out).all() and (out >= 0).all() and (out <= 1).all()
+
+
+@pytest.mark.parametrize("tonemap", sorted(TONEMAPS))
+def test_each_tone_map_brightens_a_grey_monotonically(tonemap: str) -> None:
+    greys = np.repeat(np.geomspace(1e-4, 1e5, 400)[:, None], 3, axis=1)
+    out = colour.output_stage(greys, tonemap, None)[:, 1]
+    assert (np.diff(out) >= 0).all() and out[-1] == pytest.approx(1.0, abs=1e-5)
 
 
 def test_no_options_leaves_the_colour_as_stored() -> None:
