@@ -223,3 +223,10 @@ def test_the_comparison_has_teeth(gl: Any) -> None:
         material = TypedMaterial(replace(build.material.ir, output_stage=other))
         ref, _ = shade(material, fragments, Scene())
         assert report_error(gpu, ref)["max_all"] > 5 * TOLERANCE, other
+
+
+def test_a_broken_option_list_is_a_syntax_error() -> None:
+    """E001 with what was expected (a name, or the closing parenthesis), no traceback."""
+    codes = [code for code, _ in errors("material M { shading pbr(1) }")]
+    assert codes == ["E001"]
+    assert errors("material M { shading pbr(aces,) }")[0][0] == "E001"
