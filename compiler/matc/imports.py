@@ -20,6 +20,7 @@ line that imported it as a note.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import os
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -91,6 +92,13 @@ class Program:
         return out
 
 
+# The parse of an imported file at a base, shared by every program that puts it
+# there: a FileCache lives for one compile or one CLI run, so each compile
+# re-parsed the std files it imports (half of masks_blend.mat's compile time).
+# The parse is pure and its result immutable; 64 entries bound the memory.
+_parse_imported = functools.lru_cache(maxsize=64)(parse)
+
+
 @dataclass
 class FileCache:
     """Parsed imported files by real path and text, with the bases they were given."""
@@ -104,7 +112,7 @@ class FileCache:
             return found
         base = self.next_base
         self.next_base += len(source.text) + 1
-        parsed = parse(source, base)
+        parsed = _parse_imported(source, base)
         problem = shifted(problem, base) if problem is not None else None
         problems = ((problem,) if problem is not None else ()) + parsed.diagnostics
         loaded = LoadedFile(key, source, base, parsed.tree, problems, parsed.broken_names)
