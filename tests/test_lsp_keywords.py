@@ -72,8 +72,8 @@ async def test_statement_keywords_inside_a_material(client: LanguageClient) -> N
 @pytest.mark.parametrize(
     ("line", "expected"),
     [
-        ("shading ", ["blinn_phong", "unlit"]),
-        ("shading un", ["blinn_phong", "unlit"]),
+        ("shading ", ["blinn_phong", "unlit", "pbr"]),
+        ("shading un", ["blinn_phong", "unlit", "pbr"]),
         ("blend ", ["opaque", "masked", "translucent"]),
         ("param tint: ", ["float", "vec2", "vec3", "vec4"]),
         ("param tint:v", ["float", "vec2", "vec3", "vec4"]),
