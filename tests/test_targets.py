@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -25,6 +26,7 @@ from matc.backends.glsl import TARGETS
 from matc.driver import CompileOptions, analyse, compile_source, load, preview_shaders
 from matc.preview.render import Renderer, View
 from matc.preview.session import built_materials
+from matc.syntax.source import Source
 
 EXAMPLES = example_files()
 
@@ -45,12 +47,17 @@ def _compile(path: Path, target: str) -> Any:
     return compilation
 
 
+# GLSL 4.00 returns a custom node's result through a precise local (Mesa refuses
+# a precise return type), where ES, which has no `precise`, returns it directly.
+_PRECISE_RESULT = re.compile(r"^(\s*)precise \w+ (\w+) = (.*?);(.*)\n\s*return \2;$", re.M)
+
+
 def _body(shader: str) -> list[str]:
     """The lines that are not the dialect's: no version, precision, uniforms,
     output declarations or `precise` (glsl.Target: GLSL ES has none)."""
     return [
         line.replace("precise ", "")
-        for line in shader.splitlines()
+        for line in _PRECISE_RESULT.sub(r"\1return \3;\4", shader).splitlines()
         if not line.startswith(("#version", "precision", "uniform "))
         and not line.endswith(("out vec4 FragColor;", "invariant FragColor;"))
     ]
@@ -80,6 +87,20 @@ def test_es_differs_from_glsl400_only_in_header_and_uniform_defaults(path: Path)
             assert [u.split(";")[0].split(" = ")[0] for u in uniforms_400] == [
                 u.split(";")[0] for u in uniforms_es
             ]
+
+
+def test_es_differs_from_glsl400_only_in_dialect_with_custom_node_functions() -> None:
+    text = (
+        "node twice(x: float) -> float {\n    return x * 2 + 1\n}\n"
+        "material F {\n    t = texcoord()\n"
+        "    output { color = vec3(twice(t.x), twice(t.y), 0) }\n}\n"
+    )
+    shaders = [
+        compile_source(Source("f.mat", text), CompileOptions(target=target)).builds[0].shaders
+        for target in ("glsl400", "glsl300es")
+    ]
+    assert "precise float result = x * 2.0 + 1.0;" in shaders[0].fragment  # the case above
+    assert _body(shaders[0].fragment) == _body(shaders[1].fragment)
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
