@@ -7,6 +7,7 @@ material may ask for; pixel (i, j) sees TexCoord at the pixel centre.
 from __future__ import annotations
 
 import shutil
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -35,17 +36,26 @@ def render(
     assert tool, "glslangValidator is missing: run scripts/setup.sh"
     assert glslang_errors(tool, shaders.fragment, shaders.vertex) == ""
     program = ctx.program(vertex_shader=shaders.vertex, fragment_shader=shaders.fragment)
-    buffers, content = [], []
-    for name, _ in shaders.interface.attributes:
-        layout, data = QUAD[name]
-        buffer = ctx.buffer(np.array(data, dtype="f4").tobytes())
-        buffers.append(buffer)
-        content.append((buffer, layout, name))
     values = {**IDENTITY, **(uniforms or {})}
     for name in program:
         if name in values:
             value = np.asarray(values[name], dtype="f4")
             program[name].write(value.T.tobytes() if value.ndim == 2 else value.tobytes())
+    return draw_quad(ctx, program, {name: name for name, _ in shaders.interface.attributes}, size)
+
+
+def draw_quad(
+    ctx: Any, program: Any, attributes: Mapping[str, str], size: tuple[int, int]
+) -> np.ndarray:
+    """`program` on the quad, RGBA float32, rows bottom to top as GL reads them.
+    `attributes` maps each vertex input the program reads to the QUAD attribute
+    that feeds it. The draw releases the program and all it made."""
+    buffers, content = [], []
+    for name, ours in attributes.items():
+        layout, data = QUAD[ours]
+        buffer = ctx.buffer(np.array(data, dtype="f4").tobytes())
+        buffers.append(buffer)
+        content.append((buffer, layout, name))
     target = ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f4")])
     vertex_array = ctx.vertex_array(program, content)
     try:

@@ -11,7 +11,7 @@ import MaterialX as mx
 import MaterialX.PyMaterialXGenGlsl as mx_glsl
 import MaterialX.PyMaterialXGenShader as mx_shader
 import numpy as np
-from gpu import QUAD
+from gpu import draw_quad
 
 
 @cache
@@ -52,25 +52,6 @@ def draw(ctx: Any, vertex: str, fragment: str, size: tuple[int, int]) -> np.ndar
     """MaterialX's shader on the quad (its matrices' defaults are the identity),
     RGBA float32, rows bottom to top."""
     program = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
-    attributes = {"i_position": "VertexPosition", "i_texcoord_0": "VertexTexCoord"}
-    buffers, content = [], []
-    for name, ours in attributes.items():
-        if name in program:
-            layout, data = QUAD[ours]
-            buffer = ctx.buffer(np.array(data, dtype="f4").tobytes())
-            buffers.append(buffer)
-            content.append((buffer, layout, name))
-    target = ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f4")])
-    vertex_array = ctx.vertex_array(program, content)
-    try:
-        target.use()
-        target.clear(0.0, 0.0, 0.0, 0.0)
-        vertex_array.render(mode=ctx.TRIANGLE_STRIP)
-        pixels = np.frombuffer(target.read(components=4, dtype="f4"), dtype="f4")
-        return pixels.reshape(size[1], size[0], 4)
-    finally:
-        vertex_array.release()
-        target.release()
-        program.release()
-        for buffer in buffers:
-            buffer.release()
+    inputs = {"i_position": "VertexPosition", "i_texcoord_0": "VertexTexCoord"}
+    attributes = {name: ours for name, ours in inputs.items() if name in program}
+    return draw_quad(ctx, program, attributes, size)
