@@ -13,9 +13,10 @@ from typing import Any
 import numpy as np
 import pytest
 from gpu import render
+from test_node_edges_gpu import focus_shaders
 
 from matc import ir
-from matc.driver import CompileOptions, analyse, compile_source, preview_shaders
+from matc.driver import CompileOptions, compile_source
 from matc.evaluate import decision
 from matc.ir.nodes import BY_NAME, NODES
 from matc.syntax.source import Source
@@ -107,22 +108,12 @@ FLOAT_CONDITIONS = [
 ]
 
 
-def _focus(text: str) -> Any:
-    analysis = analyse(Source("c.mat", text))
-    assert not analysis.has_errors, analysis.diagnostics
-    typed = analysis.typed[0]
-    assert typed is not None
-    shaders = preview_shaders(typed, "v", analysis.source)
-    assert shaders is not None
-    return shaders
-
-
 def test_a_float_condition_picks_whole_vectors_on_gpu(gl: Any) -> None:
     text = (
         "material F {\n    param s: float\n    param t: float\n    param a: vec3\n"
         "    param b: vec3\n    v = ifgreater(s, t, a, b)\n    output { color = 1 }\n}\n"
     )
-    shaders = _focus(text)
+    shaders = focus_shaders(text)
     for (s, t, a, b), want in FLOAT_CONDITIONS:
         got = render(gl, shaders, {"s": s, "t": t, "a": a, "b": b})[0, 0, :3].tolist()
         assert got == [np.float32(w) for w in want], f"ifgreater({s}, {t}, {a}, {b}): {got}"

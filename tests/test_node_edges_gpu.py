@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from gpu import render
 
-from matc.backends.glsl import generate
+from matc.backends.glsl import Shaders, generate
 from matc.driver import analyse, preview_shaders
 from matc.evaluate import apply
 from matc.ir import Node
@@ -183,8 +183,10 @@ def _node_material(node: str, type_name: str) -> str:
     return f"material Edge {{\n{params}\n    v = {call}\n    output {{ color = 1 }}\n}}\n"
 
 
-def _compile_focus(node: str, type_name: str) -> Any:
-    analysis = analyse(Source("edge.mat", _node_material(node, type_name)))
+def focus_shaders(text: str) -> Shaders:
+    """Shaders that write binding `v` of the material in `text`: all of its
+    components, unclamped (the edge modules read every one back)."""
+    analysis = analyse(Source("edge.mat", text))
     assert not analysis.has_errors, analysis.diagnostics
     typed = analysis.typed[0]
     assert typed is not None
@@ -203,8 +205,8 @@ def _close(got: float, want: float, relative: float) -> bool:
 def test_edges_on_gpu_and_reference(node: str, gl: Any) -> None:
     cases = [(args, want) for name, args, want in EDGES if name == node]
     tolerance = EDGE_TOLERANCE.get(node, 1e-6)
-    scalar = _compile_focus(node, "float")
-    vector = _compile_focus(node, "vec4")
+    scalar = focus_shaders(_node_material(node, "float"))
+    vector = focus_shaders(_node_material(node, "vec4"))
     for start in range(0, len(cases), 4):
         chunk = cases[start : start + 4]
         columns = list(zip(*[args for args, _ in chunk], strict=True))

@@ -21,9 +21,10 @@ import pytest
 from gpu import render
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from test_node_edges_gpu import focus_shaders
 
 from matc import ir
-from matc.driver import analyse, compile_source, preview_shaders
+from matc.driver import analyse, compile_source
 from matc.evaluate import apply
 from matc.ir.nodes import BY_NAME, NODES, VECTOR, fixed, is_pure, operand_width
 from matc.ir.types import type_name
@@ -176,20 +177,10 @@ def check_vector_edges(node: str, run: Run) -> list[float]:
     return errors
 
 
-def _focus(text: str) -> Any:
-    analysis = analyse(Source("vector.mat", text))
-    assert not analysis.has_errors, analysis.diagnostics
-    typed = analysis.typed[0]
-    assert typed is not None
-    shaders = preview_shaders(typed, "v", analysis.source)
-    assert shaders is not None
-    return shaders
-
-
 @pytest.mark.parametrize("node", sorted(VECTOR_EDGES))
 def test_vector_edges_on_gpu_and_reference(node: str, gl: Any) -> None:
     def run(text: str, params: dict[str, Vec]) -> list[float]:
-        return [float(v) for v in render(gl, _focus(text), params)[0, 0]]
+        return [float(v) for v in render(gl, focus_shaders(text), params)[0, 0]]
 
     check_vector_edges(node, run)
 
@@ -304,7 +295,8 @@ def test_vector_nodes_match_the_reference_on_random_inputs(
     if bound is None:
         return
     got = [
-        float(v) for v in render(gl, _focus(vector_material(node, args)), vector_params(args))[0, 0]
+        float(v)
+        for v in render(gl, focus_shaders(vector_material(node, args)), vector_params(args))[0, 0]
     ]
     want = reference(node, args)
     errors = [abs(g - w) for g, w in zip(got, want, strict=False)]
