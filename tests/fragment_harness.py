@@ -49,6 +49,20 @@ VARYING_SOURCES = {
 ATTRIBUTE_PREFIX = "Harness"  # attribute `HarnessTexCoord` feeds varying `TexCoord`
 
 
+def f32(array: Any) -> np.ndarray:
+    """The values rounded to float32, held as float64: an input both the GPU
+    and the float64 reference see exactly."""
+    rounded: np.ndarray = np.asarray(np.asarray(array, dtype=np.float32), dtype=np.float64)
+    return rounded
+
+
+def units(rng: np.random.Generator, count: int) -> np.ndarray:
+    """`count` random unit vectors, uniform over the sphere, shape (count, 3)."""
+    vectors = rng.normal(size=(count, 3))
+    unit: np.ndarray = vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
+    return unit
+
+
 def harness_vertex_shader(interface: Interface, version_line: str = "#version 400") -> str:
     """The vertex stage: one point per fragment at its pixel centre, in the
     fragment shader's dialect (a program cannot mix GLSL and GLSL ES)."""

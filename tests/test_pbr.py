@@ -212,8 +212,9 @@ def test_the_table_matches_fresh_integration_off_its_grid() -> None:
 
 # ---- the edges, through the whole material ----
 
-EDGE_MATERIAL = """
-material Edge {
+# The edge material: in eye space here; test_pbr_gpu.py also fills in a normal map.
+EDGE = """
+material Edge {{
     shading pbr
     param base: vec3 = vec3(0.8, 0.5, 0.2)
     param metal: float = 0
@@ -222,7 +223,8 @@ material Edge {
     param spec: float = 1
     param index: float = 1.5
     param ao: float = 1
-    output {
+    {bumps}
+    output {{
         base_color = base
         metallic = metal
         roughness = rough
@@ -230,9 +232,11 @@ material Edge {
         specular = spec
         ior = index
         occlusion = ao
-    }
-}
+        {normal}
+    }}
+}}
 """
+EDGE_MATERIAL = EDGE.format(bumps="", normal="")
 INF, NAN = math.inf, math.nan
 EDGE_PARAMS: dict[str, dict[str, tuple[float, ...]]] = {
     "roughness 0": {"rough": (0.0,)},

@@ -20,7 +20,8 @@ from typing import Any
 
 import numpy as np
 import pytest
-from fragment_harness import report_error, run_fragments
+from fragment_harness import f32, report_error, run_fragments, units
+from test_pbr import EDGE, EDGE_MATERIAL
 
 from matc.driver import CompileOptions, MaterialBuild, compile_source, load
 from matc.reference import Fragments, Scene, shade
@@ -28,16 +29,6 @@ from matc.syntax.source import Source
 
 TOLERANCE = 2e-3  # half an 8-bit step (1/510), rounded up
 COUNT = 2048
-
-
-def f32(array: Any) -> np.ndarray:
-    rounded: np.ndarray = np.asarray(np.asarray(array, dtype=np.float32), dtype=np.float64)
-    return rounded
-
-
-def units(rng: np.random.Generator, count: int) -> np.ndarray:
-    vectors = rng.normal(size=(count, 3))
-    return vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
 
 
 def random_fragments(rng: np.random.Generator, count: int) -> Fragments:
@@ -103,32 +94,10 @@ def test_example(name: str, roughness: float, gl: Any, error_table: list[str]) -
 
 
 # ---- the edges, in eye space and in tangent space (a normal map) ----
+# (test_pbr.py's edge material, which the reference alone draws there too)
 
-EDGE = """
-material Edge {{
-    shading pbr
-    param base: vec3 = vec3(0.8, 0.5, 0.2)
-    param metal: float = 0
-    param rough: float = 0.5
-    param glow: vec3 = vec3(0)
-    param spec: float = 1
-    param index: float = 1.5
-    param ao: float = 1
-    {bumps}
-    output {{
-        base_color = base
-        metallic = metal
-        roughness = rough
-        emissive = glow
-        specular = spec
-        ior = index
-        occlusion = ao
-        {normal}
-    }}
-}}
-"""
 SPACES = {
-    "eye": EDGE.format(bumps="", normal=""),
+    "eye": EDGE_MATERIAL,
     "tangent": EDGE.format(bumps='bumps = texture("n.png")', normal="normal = bumps"),
 }
 INF, NAN = math.inf, math.nan

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import pytest
 from conftest import example_files
-from fragment_harness import load_images, report_error, run_fragments
+from fragment_harness import f32, load_images, report_error, run_fragments, units
 from gpu import render
 
 from matc.backends.shader_interface import LIGHT_UNIFORMS
@@ -60,16 +60,6 @@ UP = (0.0, 0.0, 1.0)
 SLANT = (0.0, 0.6, 0.8)
 
 
-def _f32(array: Any) -> np.ndarray:
-    rounded: np.ndarray = np.asarray(np.asarray(array, dtype=np.float32), dtype=np.float64)
-    return rounded
-
-
-def _units(rng: np.random.Generator, count: int) -> np.ndarray:
-    vectors = rng.normal(size=(count, 3))
-    return vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
-
-
 def _facing(vectors: np.ndarray, normals: np.ndarray, flip: np.ndarray) -> np.ndarray:
     """Vectors turned into the normal's hemisphere where `flip` is set."""
     behind = np.sum(vectors * normals, axis=1, keepdims=True) < 0.0
@@ -84,13 +74,13 @@ def random_fragments(rng: np.random.Generator, count: int) -> Fragments:
     uv = rng.uniform(0.0, 1.0, (count, 2))
     outside = rng.random(count) < 0.15
     uv[outside] = rng.uniform(-3.0, 4.0, (int(outside.sum()), 2))
-    normal = _units(rng, count)
-    light = _facing(_units(rng, count), normal, rng.random(count) < 0.75)
-    view = _facing(_units(rng, count), normal, rng.random(count) < 0.75)
+    normal = units(rng, count)
+    light = _facing(units(rng, count), normal, rng.random(count) < 0.75)
+    view = _facing(units(rng, count), normal, rng.random(count) < 0.75)
     # Grazing lights: perpendicular to the normal, tilted 1e-3 to either side so
     # that the sign of n . l (it gates the highlight) survives float32.
     grazing = np.flatnonzero(rng.random(count) < 0.04)
-    tangent = np.cross(normal[grazing], _units(rng, len(grazing)))
+    tangent = np.cross(normal[grazing], units(rng, len(grazing)))
     tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
     tilt = rng.choice([-1e-3, 1e-3], size=(len(grazing), 1))
     light[grazing] = tangent + tilt * normal[grazing]
@@ -100,14 +90,14 @@ def random_fragments(rng: np.random.Generator, count: int) -> Fragments:
     light[exact, 2] = 0.0
     # Grazing views, perpendicular to the normal.
     sideways = np.flatnonzero(rng.random(count) < 0.03)
-    side = np.cross(normal[sideways], _units(rng, len(sideways)))
+    side = np.cross(normal[sideways], units(rng, len(sideways)))
     view[sideways] = side / np.linalg.norm(side, axis=1, keepdims=True)
     # Not unit: interpolated normals shrink, light and view vectors are whatever
     # length the vertex stage gives (the view is the vector to the eye).
     normal *= rng.uniform(0.25, 4.0, (count, 1))
     light *= rng.uniform(0.5, 2.0, (count, 1))
     view *= rng.uniform(0.1, 20.0, (count, 1))
-    return Fragments(_f32(uv), _f32(normal), _f32(light), _f32(view))
+    return Fragments(f32(uv), f32(normal), f32(light), f32(view))
 
 
 def _example_builds() -> list[tuple[str, MaterialBuild]]:
@@ -215,7 +205,7 @@ def test_harness_agrees_with_the_real_vertex_stage(gl: Any) -> None:
     x, y = np.meshgrid(centres, centres)  # row j = y, as GL reads back
     position = np.stack([x.ravel(), y.ravel(), np.zeros(size * size)], axis=-1)
     fragments = Fragments.make(
-        size * size, normal=UP, light_dir=_f32((0.3, 0.4, 0.8)), view_dir=_f32(-position)
+        size * size, normal=UP, light_dir=f32((0.3, 0.4, 0.8)), view_dir=f32(-position)
     )
     gpu, written = run_fragments(gl, build.shaders, fragments)
     assert written.all()
@@ -276,7 +266,7 @@ def _near_peak(count: int, spread: float, seed: int) -> tuple[np.ndarray, np.nda
     rng = np.random.default_rng(seed)
     light = np.array(UP) + rng.normal(0.0, spread, (count, 3)) * (1, 1, 0)
     view = np.array(UP) + rng.normal(0.0, spread, (count, 3)) * (1, 1, 0)
-    return _f32(light), _f32(view)
+    return f32(light), f32(view)
 
 
 # label -> (params, texel of the normal map, light dirs, view dirs)
@@ -318,7 +308,7 @@ SPACES = [
 def test_edge_case(label: str, space: str, gl: Any, error_table: list[str]) -> None:
     params, texel, light, view = EDGES[label]
     build = _edge_build(EDGE_TANGENT if space == "tangent" else EDGE_EYE)
-    light, view = _f32(light), _f32(view)
+    light, view = f32(light), f32(view)
     count = len(light)
     fragments = Fragments.make(count, texcoord=(0.25, 0.75), light_dir=light, view_dir=view)
     scene = Scene(params=params, textures={"flat.png": _flat_normal_map(texel)})
@@ -334,8 +324,8 @@ def test_edge_lights_overflowing(gl: Any) -> None:
     on both sides (the reference overflows where float32 does)."""
     build = _edge_build(EDGE_EYE)
     count = len(VIEWS)
-    light = _f32([SLANT, (0.0, 0.0, -1.0)] * 3)
-    fragments = Fragments.make(count, light_dir=light, view_dir=_f32(VIEWS))
+    light = f32([SLANT, (0.0, 0.0, -1.0)] * 3)
+    fragments = Fragments.make(count, light_dir=light, view_dir=f32(VIEWS))
     for scene in (
         Scene(light_color=(1e38, 1e38, 1e38), diffuse_intensity=1e38),
         Scene(light_color=(1e38, 0.0, 1.0), ambient_intensity=1e38),
@@ -365,7 +355,7 @@ def test_nearly_opposite_light_and_view_stays_finite(gl: Any) -> None:
     perpendicular to n: highlight 0, colour 0.6. Inputs a rounding apart
     give highlight 0 or 1; the absolute threshold only catches exact cancels."""
     build = _edge_build(EDGE_EYE)
-    light, view = _f32((0.0, 0.6, 0.8)), _f32((0.0, -6.0, -8.0))
+    light, view = f32((0.0, 0.6, 0.8)), f32((0.0, -6.0, -8.0))
     fragments = Fragments.make(1, light_dir=light, view_dir=view)
     _finite_both(gl, build, fragments, Scene())
 
@@ -378,7 +368,7 @@ def test_nan_shininess_stays_finite(gl: Any) -> None:
         "material S {\n    param s: float = 1e30\n"
         "    output { color = vec3(0.2)\n specular = 1\n shininess = s * s - s * s }\n}\n"
     )
-    fragments = Fragments.make(1, light_dir=_f32(SLANT), view_dir=_f32((0.3, 0.0, 1.0)))
+    fragments = Fragments.make(1, light_dir=f32(SLANT), view_dir=f32((0.3, 0.0, 1.0)))
     _finite_both(gl, build, fragments, Scene())
 
 
@@ -388,8 +378,8 @@ def test_exactly_grazing_light_stays_finite(gl: Any) -> None:
     0.707 with shininess 1 and v = n). Not a bug of either side: the gate is a
     step, and which side a grazing light falls on is a rounding."""
     build = _edge_build(EDGE_EYE)
-    normal = _f32((0.773468, 0.57839906, 0.2592329))
-    light = _f32((0.59680116, -0.52682555, -0.60521334))
+    normal = f32((0.773468, 0.57839906, 0.2592329))
+    light = f32((0.59680116, -0.52682555, -0.60521334))
     fragments = Fragments.make(1, normal=normal, light_dir=light, view_dir=normal)
     _finite_both(gl, build, fragments, Scene(params={"shine": (1.0,)}))
 
