@@ -76,6 +76,29 @@ def test_specular_zero_is_kept() -> None:
     assert "matc_pbr(vec3(1.0), 0.0, 1.0, 1.0, vec3(0.0), 0.0, 1.5," in material.shaders.fragment
 
 
+@pytest.mark.parametrize("metallic", ["", "        metallic = 1\n", "        metallic = 2\n"])
+def test_a_metal_leaves_out_the_dielectric_fields(metallic: str) -> None:
+    """At metallic 1 (the default, or clamped to it) f0 is the base colour, f90 is
+    1 and the diffuse 0: specular and ior cannot change the output, so they are
+    W003 and left out with what only they read (Mesa drops them too: the
+    random-materials property found a texcoord declared but inactive)."""
+    fields = "        specular = t.x\n        ior = 1.4 + t.y\n"
+    compiled = build(metallic + fields, extra="    t = texcoord()\n")
+    codes = sorted((d.code, d.message.split("'")[1]) for d in compiled.diagnostics)  # type: ignore[attr-defined]
+    assert codes == [("W001", "t"), ("W003", "ior"), ("W003", "specular")]
+    (material,) = compiled.builds  # type: ignore[attr-defined]
+    assert "TexCoord" not in material.shaders.fragment
+
+
+@pytest.mark.parametrize("metallic", ["0.99", "m"])
+def test_a_metal_that_may_not_be_one_keeps_them(metallic: str) -> None:
+    compiled = build(
+        f"        metallic = {metallic}\n        specular = 0.5\n        ior = 1.4\n",
+        params="    param m: float = 1\n" if metallic == "m" else "",
+    )
+    assert [d.code for d in compiled.diagnostics] == []  # type: ignore[attr-defined]
+
+
 def test_the_manifest_names_the_model_and_binds_nothing_for_it() -> None:
     compiled = build("        metallic = 0\n")
     (material,) = compiled.builds  # type: ignore[attr-defined]

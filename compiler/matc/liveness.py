@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from matc import ir
 from matc.evaluate import decided
+from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FloatArray
 
 
@@ -50,6 +51,17 @@ def lighting_adds_nothing(material: ir.Material, values: Sequence[FloatArray | N
     )
 
 
+def _is_metal(metallic: int | None, values: Sequence[FloatArray | None]) -> bool:
+    """pbr's metallic is 1 (its default, or a constant clamped to 1; NaN counts
+    as 0): f0 is the base colour, f90 is 1 and the diffuse is 0, so the
+    dielectric's specular and ior cannot change the output."""
+    if metallic is None:
+        default = SHADING_MODELS["pbr"].field("metallic")
+        return default is not None and default.default[0] >= 1.0
+    value = values[metallic]
+    return value is not None and bool(value[0] >= 1.0)
+
+
 def unneeded_fields(
     material: ir.Material, values: Sequence[FloatArray | None]
 ) -> dict[str, Unneeded]:
@@ -67,6 +79,12 @@ def unneeded_fields(
         if "shininess" in fields:
             why = "specular is 0" if specular is not None else "specular is not bound"
             out["shininess"] = Unneeded(f"there is no specular term ({why})", True)
+    if material.shading == "pbr" and _is_metal(fields.get("metallic"), values):
+        for name in ("specular", "ior"):
+            if name in fields:
+                out[name] = Unneeded(
+                    "the surface is a metal (metallic is 1): no dielectric lobe", True
+                )
     if "normal" in fields and lighting_adds_nothing(material, values):
         out["normal"] = Unneeded("the colour is black and there is no specular term", True)
     return out
