@@ -17,7 +17,13 @@ from dataclasses import dataclass
 from enum import Enum
 
 from matc.interop.library import GENERIC, PATH, Origin, Signature
-from matc.interop.materialx_names import BY_MATERIALX, NOT_BY_POSITION, Construct, Name
+from matc.interop.materialx_names import (
+    BY_MATERIALX,
+    NOT_BY_POSITION,
+    WIDTHS,
+    Construct,
+    Name,
+)
 from matc.ir.types import type_name
 
 # The categories: MaterialX's nodegroups, procedural2d and 3d as one.
@@ -33,8 +39,9 @@ CATEGORIES = (
     "texture",
 )
 
-_WIDTHS = {"float": 1, "vector2": 2, "vector3": 3, "vector4": 4, "color3": 3, "color4": 4}
-_WIDTHS["filename"] = PATH
+# MaterialX's value types as widths (the one table import and export read), and
+# a file name as the texture node's path port.
+_WIDTHS = {**WIDTHS, "filename": PATH}
 
 
 def category(nodegroup: str) -> str:
