@@ -1,5 +1,5 @@
-"""What the expression writers of the backends without GLSL's writer (WGSL,
-HLSL) share: an implementation-table entry's form (a template over the
+"""What the expression writers of every backend (GLSL, WGSL, HLSL) share: an
+implementation-table entry's form (a template over the
 argument expressions, how tightly the result binds, the guarded helper it
 calls) and the precedences of C-like forms, and when an infix operand keeps
 its parentheses."""

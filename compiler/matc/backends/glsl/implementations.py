@@ -10,26 +10,10 @@ library: every node has an implementation here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from matc import ir
+from matc.backends.expressions import PREC_PRODUCT, PREC_SUM, PREC_UNARY, Implementation
 from matc.backends.glsl import helpers
 from matc.backends.helpers import Helper
-
-# Precedence of GLSL forms: postfix and calls bind tightest.
-PREC_ATOM = 100
-PREC_UNARY = 30
-PREC_PRODUCT = 20
-PREC_SUM = 10
-
-
-@dataclass(frozen=True)
-class Implementation:
-    template: str  # over the promoted argument expressions (and {sampler})
-    precedence: int = PREC_ATOM
-    helper: Helper | None = None
-    # where the operands are floats and SPIR-V's validators take only vectors
-    scalar: Implementation | None = None
 
 
 def _call(name: str) -> Implementation:

@@ -21,10 +21,10 @@ from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends import shader_interface
-from matc.backends.expressions import parenthesise
+from matc.backends.expressions import PREC_ATOM, PREC_UNARY, parenthesise
 from matc.backends.function_scopes import OutParameters, function_section
 from matc.backends.functions import plan_functions
-from matc.backends.glsl.implementations import IMPLEMENTATIONS, PREC_ATOM, PREC_UNARY
+from matc.backends.glsl.implementations import IMPLEMENTATIONS
 from matc.backends.glsl.lighting import lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
 from matc.backends.glsl.names import GLSL_PREFIXES, GLSL_RESERVED
