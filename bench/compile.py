@@ -633,12 +633,16 @@ import sys, time
 t0 = time.perf_counter()
 import matc.cli
 t1 = time.perf_counter()
-try:  # the grammar loads on first use otherwise
-    from matc.syntax.lexer import grammar
-    grammar()
-except ImportError:  # before matc.syntax.lexer (a base run for comparison)
-    from matc.syntax.parser import _lark
-    _lark()
+try:  # what a build loads of the grammar: the saved terminal table (no Lark)
+    from matc.syntax.lexer import scanner
+    scanner()
+except ImportError:  # an older tree (a base run for comparison): Lark's cache
+    try:
+        from matc.syntax.lexer import grammar
+        grammar()
+    except ImportError:
+        from matc.syntax.parser import _lark
+        _lark()
 t2 = time.perf_counter()
 status = matc.cli.main(["build", "examples/basic.mat", "-o", sys.argv[1]])
 t3 = time.perf_counter()
@@ -728,7 +732,7 @@ def bench_cold(runs: int) -> None:
             rest = build - base - sum(parts)
             print(
                 f"   {kind}: interpreter {ms(base, 0)} ms + import matc.cli {ms(parts[0], 0)} ms"
-                f" + grammar from lark's cache {ms(parts[1], 0)} ms + build {ms(parts[2], 0)} ms"
+                f" + grammar {ms(parts[1], 0)} ms + build {ms(parts[2], 0)} ms"
                 f" + the rest (exit, noise) {ms(rest, 0)} ms"
             )
         for kind in kinds:
