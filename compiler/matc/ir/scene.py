@@ -1,0 +1,168 @@
+"""A written scene: what a shader is specialised to (`scene NAME { ... }`).
+
+Its lights (each kind a table entry: the fields, their widths, defaults and
+ranges), the ambient term, what the mesh provides, the camera's projection and
+what the output keeps. One table, read by resolve (which fields exist), the
+specialiser (`matc.specialise`: what a material needs in a scene), every
+backend (the lights' code and uniforms), the float64 reference, the language
+server and the docs.
+
+Positions and directions are in eye space, as the seed's light is: a light
+rides with the camera. A field's value is a constant, folded into the shader,
+unless it is dynamic (`dynamic(value)`, or every field of a `dynamic light`):
+then it is a uniform the manifest names, starting at the value.
+
+Not to be confused with `matc.scene`, the preview's viewpoint (its orbit
+camera and the seed's one light), which `matc preview` and the viewer start from.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from matc.syntax.source import NO_SPAN, Span
+
+_INF = float("inf")
+
+
+@dataclass(frozen=True)
+class LightField:
+    name: str
+    width: int  # 1 or 3
+    default: tuple[float, ...]
+    doc: str
+    low: float = -_INF  # each component's range; outside it is a diagnostic
+    high: float = _INF
+
+
+@dataclass(frozen=True)
+class LightKind:
+    name: str
+    doc: str
+    fields: tuple[LightField, ...]
+
+    def field(self, name: str) -> LightField | None:
+        return next((f for f in self.fields if f.name == name), None)
+
+
+_COLOR = LightField("color", 3, (1.0, 1.0, 1.0), "linear RGB colour", 0.0)
+_INTENSITY = LightField(
+    "intensity", 1, (1.0,), "scales the colour: irradiance (directional) or intensity", 0.0
+)
+_POSITION = LightField("position", 3, (0.0, 0.0, 0.0), "where the light is, eye space")
+_RANGE = LightField(
+    "range",
+    1,
+    (0.0,),
+    "distance at which the light's reach ends (a smooth window, as glTF's "
+    "KHR_lights_punctual); 0: no end, inverse-square only",
+    0.0,
+)
+
+LIGHT_KINDS: dict[str, LightKind] = {
+    "directional": LightKind(
+        "directional",
+        "a light at infinity (the sun): the same direction and irradiance everywhere",
+        (
+            LightField(
+                "direction", 3, (0.0, 0.0, 1.0), "towards the light, eye space, need not be unit"
+            ),
+            _COLOR,
+            _INTENSITY,
+        ),
+    ),
+    "point": LightKind(
+        "point",
+        "a light at a point: inverse-square falloff (intensity / distance^2), windowed to "
+        "0 at `range` when one is given",
+        (_POSITION, _COLOR, _INTENSITY, _RANGE),
+    ),
+    "spot": LightKind(
+        "spot",
+        "a point light limited to a cone: full inside `inner`, fading (smoothly, as "
+        "glTF's) to 0 at `cone`",
+        (
+            _POSITION,
+            LightField("direction", 3, (0.0, 0.0, -1.0), "where the spot points, eye space"),
+            _COLOR,
+            _INTENSITY,
+            _RANGE,
+            LightField("cone", 1, (45.0,), "outer half-angle, degrees", 0.0, 90.0),
+            LightField("inner", 1, (0.0,), "inner half-angle, degrees (at most `cone`)", 0.0, 90.0),
+        ),
+    ),
+}
+
+# The attributes a mesh can provide; a scene's mesh provides DEFAULT_MESH's
+# unless it says otherwise (a mesh file: what the file holds, normals and
+# tangents generated where it has none).
+MESH_ATTRIBUTES: dict[str, str] = {
+    "texcoord": "the first UV set",
+    "normal": "vertex normals",
+    "tangent": "tangents (xyz) with the bitangent's sign (w)",
+    "color": "vertex colour",
+    "texcoord1": "the second UV set",
+}
+DEFAULT_MESH = frozenset({"texcoord", "normal", "tangent"})
+CAMERAS: dict[str, str] = {
+    "perspective": "a perspective camera: the view direction varies per point",
+    "orthographic": "an orthographic camera: one view direction, (0, 0, 1) in eye space",
+}
+
+
+@dataclass(frozen=True)
+class SceneValue:
+    value: tuple[float, ...]
+    dynamic: bool = False  # a uniform (the manifest names it), starting at `value`
+    span: Span = NO_SPAN
+
+
+@dataclass(frozen=True)
+class Light:
+    name: str
+    kind: str  # a LIGHT_KINDS key
+    values: tuple[tuple[str, SceneValue], ...]  # the fields written; the rest take defaults
+    span: Span = NO_SPAN
+
+    def get(self, name: str) -> SceneValue:
+        for written, value in self.values:
+            if written == name:
+                return value
+        spec = LIGHT_KINDS[self.kind].field(name)
+        assert spec is not None, f"{self.kind} has no field {name}"
+        return SceneValue(spec.default)
+
+    @property
+    def dynamic(self) -> bool:
+        return any(value.dynamic for _, value in self.values)
+
+
+@dataclass(frozen=True)
+class Mesh:
+    attributes: frozenset[str] = DEFAULT_MESH  # MESH_ATTRIBUTES keys
+    path: str | None = None  # a mesh file (relative to the .mat file) they were read from
+    span: Span = NO_SPAN
+
+
+@dataclass(frozen=True)
+class SceneOutput:
+    hdr: bool = False  # False: the colour is clamped to [0, 1] (LDR), as the seed's
+    alpha: bool = True  # False: the target keeps no alpha, so no blending is written
+    span: Span = NO_SPAN
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    lights: tuple[Light, ...] = ()
+    ambient: SceneValue = SceneValue((0.0, 0.0, 0.0))  # linear RGB; 0: no ambient term
+    camera: str = "perspective"  # a CAMERAS key
+    mesh: Mesh = field(default_factory=Mesh)
+    output: SceneOutput = field(default_factory=SceneOutput)
+    span: Span = NO_SPAN
+    source_dir: str | None = None  # where a mesh path is relative to
+
+    def kinds(self) -> tuple[str, ...]:
+        """The light kinds present, in LIGHT_KINDS's order."""
+        present = {light.kind for light in self.lights}
+        return tuple(kind for kind in LIGHT_KINDS if kind in present)
