@@ -26,6 +26,7 @@ from matc.syntax.source import Source, SourceMap, Span
 if TYPE_CHECKING:  # imported where a build is made: analysis (matc check, editors) needs neither
     from matc.backends.glsl import Shaders
     from matc.backends.manifest import Manifest
+    from matc.specialise import ScenePlan
 
 
 @dataclass(frozen=True)
@@ -192,7 +193,11 @@ def _compile(source: Source, options: CompileOptions, files: Files) -> Compilati
 
 
 def _build(
-    lean: ir.TypedMaterial, sources: Source | SourceMap, target_name: str, raw_output: bool = False
+    lean: ir.TypedMaterial,
+    sources: Source | SourceMap,
+    target_name: str,
+    raw_output: bool = False,
+    plan: ScenePlan | None = None,
 ) -> MaterialBuild:
     """The shaders and the manifest of a material after its passes (the
     program's files: line comments inside an imported node name its file)."""

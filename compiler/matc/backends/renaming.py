@@ -7,6 +7,7 @@ same namer, so no local takes an interface name."""
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends import shader_interface
@@ -15,12 +16,15 @@ from matc.backends.names import Namer
 from matc.backends.shader_interface import Interface
 from matc.syntax.source import Source
 
+if TYPE_CHECKING:
+    from matc.specialise import ScenePlan
+
 
 def rename_interface(
-    material: ir.TypedMaterial, source: Source, namer: Namer
+    material: ir.TypedMaterial, source: Source, namer: Namer, scene: ScenePlan | None = None
 ) -> tuple[Interface, tuple[tuple[str, str], ...]]:
     """The interface with `namer`'s names, and each sampler's (texture, sampler) names."""
-    base = shader_interface.plan_interface(material, source)
+    base = shader_interface.plan_interface(material, source, scene=scene)
     params = tuple(replace(p, name=namer.allocate(p.param)) for p in base.params)
     pairs = []
     for s in base.samplers:

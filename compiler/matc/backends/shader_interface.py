@@ -10,12 +10,16 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends.names import Namer, comment_text
 from matc.ir.shading import SHADING_MODELS
 from matc.scene import UNSET
 from matc.syntax.source import Source
+
+if TYPE_CHECKING:  # the plan is data; specialise is imported only where a scene is built
+    from matc.specialise import ScenePlan
 
 # Engine uniforms the fragment stage reads, with the defaults the shader declares
 # (the scene's, as matc.scene.UNSET has them; each backend writes them in its syntax).
@@ -75,6 +79,9 @@ class Interface:
     samplers: tuple[Sampler, ...]
     params: tuple[UniformParam, ...]
     namer: Namer = field(repr=False)  # names taken so far; the writers go on from it
+    # A written scene's plan (`matc build --scene`), or None: the seed's scene,
+    # its shaders byte for byte as before scenes existed.
+    scene: ScenePlan | None = None
 
     @property
     def sampler_names(self) -> dict[str, str]:
@@ -137,11 +144,15 @@ class Interface:
 
 
 def plan_interface(
-    material: ir.TypedMaterial, source: Source, namer: Namer | None = None
+    material: ir.TypedMaterial,
+    source: Source,
+    namer: Namer | None = None,
+    scene: ScenePlan | None = None,
 ) -> Interface:
     """`namer`: the target's (its reserved words); the names it allocates are the
     interface's, and the writer goes on from it. Without one, a namer that
-    reserves nothing (a target that allocates its own names again: renaming.py)."""
+    reserves nothing (a target that allocates its own names again: renaming.py).
+    `scene`: the written scene's plan the shaders are specialised to, or None."""
     m = material.ir
     fields = dict(m.outputs)
     lit = m.shading != "unlit"
@@ -171,6 +182,7 @@ def plan_interface(
         samplers=samplers,
         params=params,
         namer=namer,
+        scene=scene,
     )
 
 

@@ -50,6 +50,7 @@ from matc.syntax.source import Source, SourceMap, source_map
 
 if TYPE_CHECKING:
     from matc.backends.shader_interface import Interface
+    from matc.specialise import ScenePlan
 
 
 @dataclass(frozen=True)
@@ -68,6 +69,7 @@ class GlslOptions:
     # Write a custom node used more than once as one function (off: every call
     # inline, as resolve left it; for comparing sizes and for debugging).
     functions: bool = True
+    scene: ScenePlan | None = None  # the written scene it is specialised to; None: the seed's
 
 
 def generate(
@@ -81,7 +83,7 @@ def generate(
     sources = source_map(source)
     reserved = TARGETS[options.target].reserved
     namer = Namer(reserved=GLSL_RESERVED | reserved, reserved_prefixes=GLSL_PREFIXES)
-    interface = shader_interface.plan_interface(material, sources.main, namer)
+    interface = shader_interface.plan_interface(material, sources.main, namer, options.scene)
     fragment = _FragmentWriter(material.ir, sources, interface, version, options).write()
     vertex = write_vertex(material.ir, interface, sources.main, version, TARGETS[options.target])
     return Shaders(fragment, vertex, interface)

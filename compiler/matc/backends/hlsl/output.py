@@ -7,7 +7,7 @@ import os
 
 from matc import ir
 from matc.backends.hlsl.manifest import hlsl_manifest_data
-from matc.backends.hlsl.writer import generate
+from matc.backends.hlsl.writer import HlslOptions, generate
 from matc.backends.manifest import Manifest
 from matc.syntax.source import Source, SourceMap
 
@@ -19,7 +19,7 @@ def material_files(
     folder: str,
     version: str,
 ) -> dict[str, str]:
-    shader = generate(material, source, version)
+    shader = generate(material, source, version, HlslOptions(scene=manifest.interface.scene))
     name = material.ir.name
     data = hlsl_manifest_data(manifest, shader, folder)
     return {

@@ -19,6 +19,7 @@ accepts much that FXC and DXC would not.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends.expressions import PREC_ATOM, parenthesise
@@ -45,6 +46,9 @@ from matc.backends.stages import (
 )
 from matc.ir.nodes import BY_NAME, operand_width, port_width
 from matc.syntax.source import Source, SourceMap, source_map
+
+if TYPE_CHECKING:
+    from matc.specialise import ScenePlan
 
 __all__ = ["FRAGMENT_ENTRY", "VERTEX_ENTRY", "HlslOptions", "HlslShader", "generate"]
 
@@ -123,6 +127,7 @@ class HlslOptions:
     raw_output: bool = False
     # Write a custom node used more than once as one function (off: every call inline).
     functions: bool = True
+    scene: ScenePlan | None = None  # the written scene it is specialised to; None: the seed's
 
 
 def packoffset(offset: int) -> str:
@@ -132,12 +137,12 @@ def packoffset(offset: int) -> str:
 
 
 def plan_hlsl_interface(
-    material: ir.TypedMaterial, source: Source
+    material: ir.TypedMaterial, source: Source, scene: ScenePlan | None = None
 ) -> tuple[Interface, tuple[tuple[str, str], ...]]:
     """The shared interface plan with HLSL's names (params, then each texture and
     its sampler), and each sampler's (texture, sampler) names."""
     namer = Namer(reserved=HLSL_RESERVED, reserved_prefixes=HLSL_PREFIXES)
-    return rename_interface(material, source, namer)
+    return rename_interface(material, source, namer, scene)
 
 
 def generate(
@@ -149,7 +154,7 @@ def generate(
     """The shader; `source` is the main file, or the program's files (the
     line comments of an imported node's lines name its own file)."""
     sources = source_map(source)
-    interface, pairs = plan_hlsl_interface(material, sources.main)
+    interface, pairs = plan_hlsl_interface(material, sources.main, options.scene)
     layout = plan_layout(interface, pairs, hlsl_constant)
     writer = _Writer(
         material.ir, sources, interface, layout, version, options.raw_output, options.functions

@@ -8,7 +8,7 @@ import os
 from matc import ir
 from matc.backends.manifest import Manifest
 from matc.backends.wgsl.manifest import wgsl_manifest_data
-from matc.backends.wgsl.writer import generate
+from matc.backends.wgsl.writer import WgslOptions, generate
 from matc.syntax.source import Source, SourceMap
 
 
@@ -19,7 +19,7 @@ def material_files(
     folder: str,
     version: str,
 ) -> dict[str, str]:
-    module = generate(material, source, version)
+    module = generate(material, source, version, WgslOptions(scene=manifest.interface.scene))
     name = material.ir.name
     data = wgsl_manifest_data(manifest, module, folder)
     return {

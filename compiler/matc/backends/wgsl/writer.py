@@ -15,6 +15,7 @@ shared node, named after the user's binding, with a comment pointing at the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends.expressions import parenthesise
@@ -48,6 +49,9 @@ from matc.backends.wgsl.literals import promote_wgsl, wgsl_constant, wgsl_float,
 from matc.backends.wgsl.names import WGSL_PREFIXES, WGSL_RESERVED
 from matc.ir.nodes import BY_NAME, operand_width, port_width
 from matc.syntax.source import Source, SourceMap, source_map
+
+if TYPE_CHECKING:
+    from matc.specialise import ScenePlan
 
 __all__ = ["FRAGMENT_ENTRY", "VERTEX_ENTRY", "WgslModule", "WgslOptions", "generate"]
 
@@ -112,16 +116,17 @@ class WgslOptions:
     raw_output: bool = False
     # Write a custom node used more than once as one function (off: every call inline).
     functions: bool = True
+    scene: ScenePlan | None = None  # the written scene it is specialised to; None: the seed's
 
 
 def plan_wgsl_interface(
-    material: ir.TypedMaterial, source: Source
+    material: ir.TypedMaterial, source: Source, scene: ScenePlan | None = None
 ) -> tuple[Interface, tuple[tuple[str, str], ...]]:
     """The shared interface plan, its names allocated again by WGSL's namer (in
     the same order: params, then each texture and its sampler), and each
     sampler's (texture, sampler) names."""
     namer = Namer(reserved=WGSL_RESERVED, reserved_prefixes=WGSL_PREFIXES)
-    return rename_interface(material, source, namer)
+    return rename_interface(material, source, namer, scene)
 
 
 def generate(
@@ -133,7 +138,7 @@ def generate(
     """The module; `source` is the main file, or the program's files (the
     line comments of an imported node's lines name its own file)."""
     sources = source_map(source)
-    interface, pairs = plan_wgsl_interface(material, sources.main)
+    interface, pairs = plan_wgsl_interface(material, sources.main, options.scene)
     layout = plan_layout(interface, pairs)
     writer = _Writer(
         material.ir, sources, interface, layout, version, options.raw_output, options.functions
