@@ -200,14 +200,17 @@ def _build(
     plan: ScenePlan | None = None,
 ) -> MaterialBuild:
     """The shaders and the manifest of a material after its passes (the
-    program's files: line comments inside an imported node name its file)."""
+    program's files: line comments inside an imported node name its file),
+    specialised to a written scene's `plan` (None: the seed's scene, as
+    without `--scene`). The one-file targets (wgsl, hlsl) are written from the
+    manifest, whose interface carries the plan."""
     # The backend is imported here, on the first build (a cold `matc check`
     # never loads it: a sixth of its start).
     from matc.backends.glsl import GlslOptions, generate
     from matc.backends.glsl.manifest import GlslManifestTarget
     from matc.backends.manifest import Manifest
 
-    options = GlslOptions(raw_output=raw_output, target=target_name)
+    options = GlslOptions(raw_output=raw_output, target=target_name, scene=plan)
     shaders = generate(lean, sources, __version__, options)
     source = sources.main if isinstance(sources, SourceMap) else sources
     base = lean.ir.source_dir or ""
