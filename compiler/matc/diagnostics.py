@@ -100,6 +100,9 @@ CODES: dict[str, tuple[Severity, str]] = {
     "E043": (E, "a MaterialX type or value that .mat does not have (a placeholder)"),
     "E044": (E, "a MaterialX input that matc import does not read, set to other than its default"),
     "E045": (E, "a MaterialX connection to nothing, or a cycle (a placeholder)"),
+    # Specialisation to a written scene (matc.specialise)
+    "E065": (E, "the material reads texture coordinates the scene's mesh does not provide"),
+    "E066": (E, "a lit material in a scene whose mesh has no normals"),
     "W001": (W, "a node that has no effect on the output; it is left out"),
     "W002": (W, "a param that has no effect on the output; it is left out"),
     "W003": (

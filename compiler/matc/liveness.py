@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 from matc import ir
 from matc.evaluate import decided
@@ -96,7 +97,13 @@ def effective_reads(
     """Reachability from the needed fields, not through absorbed arguments."""
     unneeded = unneeded_fields(material, values)
     roots = [node for name, node in material.outputs if name not in unneeded]
-    roots += list(extra_roots)
+    return live_from(material, values, roots + list(extra_roots))
+
+
+def live_from(
+    material: ir.Material, values: Sequence[FloatArray | None], roots: Sequence[int]
+) -> list[bool]:
+    """The nodes the roots read, not through absorbed arguments (x * 0 reads no x)."""
     live = [False] * len(material.nodes)
     for root in roots:
         live[root] = True
@@ -106,3 +113,66 @@ def effective_reads(
             for arg in node.args:
                 live[arg] = True
     return live
+
+
+# What in a scene makes a field unneeded: the statement an editor points at.
+SceneCause = Literal["lights", "ambient", "output"]
+
+
+@dataclass(frozen=True)
+class SceneUse:
+    """What a written scene gives a lit material (matc.specialise reads it from
+    the scene): any light, a non-zero ambient term, an output that keeps alpha."""
+
+    lights: bool
+    ambient: bool
+    alpha: bool
+
+
+@dataclass(frozen=True)
+class SceneUnneeded:
+    reason: str  # why, without the scene's name (the caller names it)
+    cause: SceneCause
+
+
+# Each model's fields that only its lighting reads (every field but alpha and
+# pbr's emissive, which is added unlit).
+_LIT_ONLY = {
+    model.name: tuple(f.name for f in model.fields if f.name not in ("alpha", "emissive"))
+    for model in SHADING_MODELS.values()
+    if model.name != "unlit"
+}
+# What each model's ambient term reads (docs/language.md, "Lights"): Blinn-Phong
+# ambient x diffuse colour; pbr's split sum the whole surface and n.v.
+_AMBIENT_READS = {
+    "blinn_phong": ("color",),
+    "pbr": ("base_color", "metallic", "roughness", "normal", "occlusion", "specular", "ior"),
+}
+_NO_LIGHT = "there are no lights"
+
+
+def scene_unneeded_fields(material: ir.Material, use: SceneUse) -> dict[str, SceneUnneeded]:
+    """Bound main-node fields a scene's lighting and output cannot read, with
+    the reason, from the light formulas: without lights only the ambient term
+    reads the surface; without an ambient term pbr's occlusion scales nothing;
+    an output without alpha reads no alpha."""
+    fields = dict(material.outputs)
+    out: dict[str, SceneUnneeded] = {}
+    if not use.alpha and "alpha" in fields and material.blend != "opaque":
+        out["alpha"] = SceneUnneeded(
+            "its output keeps no alpha (output no_alpha): no blending, no cutoff", "output"
+        )
+    lit = _LIT_ONLY.get(material.shading, ())
+    if not use.lights:
+        reads = _AMBIENT_READS.get(material.shading, ()) if use.ambient else ()
+        why = f"{_NO_LIGHT} and the ambient term reads only {', '.join(reads)}" if reads else ""
+        for name in lit:
+            if name in fields and name not in reads:
+                reason = why or f"{_NO_LIGHT} and no ambient term: nothing is lit"
+                out[name] = SceneUnneeded(reason, "lights")
+    if not use.ambient and material.shading == "pbr" and "occlusion" in fields:
+        out.setdefault(
+            "occlusion",
+            SceneUnneeded("its ambient is 0: occlusion scales only the ambient", "ambient"),
+        )
+    return out

@@ -11,16 +11,33 @@ material (an attribute the mesh lacks, naming the node that reads it).
 
 Without a scene (no `--scene`) nothing calls it: the build is the seed's scene,
 byte for byte.
+
+Which fields a scene cannot use is `matc.liveness.scene_unneeded_fields` (one
+set of rules beside the material's own, `unneeded_fields`); which nodes that
+leaves dead is the walk dce's liveness does (`effective_reads`), so what
+`matc explain` and the editor say is left out is what the shaders leave out.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 from matc import ir
-from matc.diagnostics import Diagnostic
-from matc.ir.scene import Light, Scene
+from matc.diagnostics import Diagnostic, Related
+from matc.evaluate import folded_values
+from matc.ir.scene import LIGHT_KINDS, Light, Scene
+from matc.ir.shading import SHADING_MODELS
+from matc.ir.types import FloatArray
+from matc.liveness import (
+    SceneCause,
+    SceneUnneeded,
+    SceneUse,
+    effective_reads,
+    live_from,
+    scene_unneeded_fields,
+    unneeded_fields,
+)
 from matc.syntax.source import Span
 
 ViewVector = Literal["none", "constant", "varying"]  # constant: orthographic, (0, 0, 1)
@@ -58,36 +75,228 @@ class Specialised:
         return not any(d.is_error for d in self.diagnostics)
 
 
+def scene_use(material: ir.Material, scene: Scene) -> SceneUse:
+    """What the scene gives this material's lighting and output."""
+    lit = material.shading != "unlit"
+    ambient = scene.ambient.dynamic or any(c != 0.0 for c in scene.ambient.value)
+    return SceneUse(lit and bool(scene.lights), lit and ambient, scene.output.alpha)
+
+
 def specialise(material: ir.TypedMaterial, scene: Scene) -> Specialised:
-    """First cut (the seam): the plan only; nothing removed or reported yet."""
+    """The material with what `scene` cannot use removed, the plan of the
+    scene's code, what was left out and why, and the scene's errors."""
     m = material.ir
-    fields = dict(m.outputs)
-    lit = m.shading != "unlit"
-    lights = scene.lights if lit else ()
-    ambient = lit and (scene.ambient.dynamic or any(c != 0.0 for c in scene.ambient.value))
+    values = folded_values(m.nodes)
+    use = scene_use(m, scene)
+    removed = scene_unneeded_fields(m, use)
+    lean = _without(m, frozenset(removed))
+    plan = _plan(lean, values, scene, use)
+    omitted = _field_omissions(m, removed, scene) + _node_omissions(m, lean, values, removed, scene)
+    omitted += _input_omissions(m, lean, values, plan)
+    diagnostics = _mesh_errors(lean, values, scene, plan)
+    return Specialised(ir.TypedMaterial(lean), plan, omitted, diagnostics)
+
+
+def _without(m: ir.Material, removed: frozenset[str]) -> ir.Material:
+    """The material without the fields; without alpha it is opaque (no cutoff,
+    no blending: the output keeps none)."""
+    if not removed:
+        return m
+    lean = replace(
+        m,
+        outputs=tuple((f, n) for f, n in m.outputs if f not in removed),
+        output_spans=tuple((f, s) for f, s in m.output_spans if f not in removed),
+    )
+    if "alpha" in removed:
+        lean = replace(lean, blend="opaque", cutoff=None)
+    return lean
+
+
+def _plan(
+    m: ir.Material, values: list[FloatArray | None], scene: Scene, use: SceneUse
+) -> ScenePlan:
+    # The fields the lighting reads: the scene's rules applied, then the
+    # material's own (specular 0 reads no view vector).
+    unneeded = unneeded_fields(m, values)
+    fields = {name for name, _ in m.outputs if name not in unneeded}
+    lights = scene.lights if use.lights else ()
     # pbr's lobes (direct and split-sum ambient) read n.v; Blinn-Phong's only its highlight
     if m.shading == "pbr":
-        reads_view = bool(lights) or ambient
+        reads_view = bool(lights) or use.ambient
     else:
         reads_view = bool(lights) and "specular" in fields
-    if not reads_view:
-        view: ViewVector = "none"
-    elif scene.camera == "orthographic":
-        view = "constant"
-    else:
-        view = "varying"
-    if not lit or "normal" not in fields:
-        frame: TangentFrame = "none"
-    else:
+    view: ViewVector = "none"
+    if reads_view:
+        view = "constant" if scene.camera == "orthographic" else "varying"
+    frame: TangentFrame = "none"
+    if "normal" in fields and (lights or (use.ambient and m.shading == "pbr")):
         frame = "mesh" if "tangent" in scene.mesh.attributes else "derivatives"
     positional = any(light.kind != "directional" for light in lights)
-    plan = ScenePlan(
-        scene,
-        lights,
-        ambient,
-        view,
-        frame,
-        positional or view == "varying",
-        scene.output.alpha and m.blend != "opaque",
+    alpha = use.alpha and m.blend != "opaque"
+    return ScenePlan(
+        scene, lights, use.ambient, view, frame, positional or view == "varying", alpha
     )
-    return Specialised(material, plan, (), ())
+
+
+def _cause_span(scene: Scene, cause: SceneCause) -> Span:
+    spans = {"lights": scene.span, "ambient": scene.ambient.span, "output": scene.output.span}
+    return _cause_span_of(spans[cause], scene)
+
+
+def _field_omissions(
+    m: ir.Material, removed: dict[str, SceneUnneeded], scene: Scene
+) -> tuple[Omission, ...]:
+    spans = dict(m.output_spans)
+    return tuple(
+        Omission(
+            f"field {name}",
+            f"scene {scene.name}: {why.reason}",
+            spans.get(name, m.name_span),
+            _cause_span(scene, why.cause),
+        )
+        for name, why in removed.items()
+    )
+
+
+def _node_omissions(
+    m: ir.Material,
+    lean: ir.Material,
+    values: list[FloatArray | None],
+    removed: dict[str, SceneUnneeded],
+    scene: Scene,
+) -> tuple[Omission, ...]:
+    """Each binding and param the material's output reads but the scene's does
+    not, with the fields it fed."""
+    if not removed:
+        return ()
+    before, after = effective_reads(m, values), effective_reads(lean, values)
+    fields = dict(m.outputs)
+    feeds = {name: live_from(m, values, [fields[name]]) for name in removed}
+    named = [(f"binding {b.name}", b.node, b.name_span) for b in m.bindings]
+    named += [(f"param {p.name}", p.node, p.name_span) for p in m.params]
+    out = []
+    for subject, node, span in named:
+        if not before[node] or after[node]:
+            continue
+        fed = [name for name, live in feeds.items() if live[node]]
+        why = removed[fed[0]]
+        reason = f"scene {scene.name}: it feeds only {', '.join(fed)} ({why.reason})"
+        out.append(Omission(subject, reason, span, _cause_span(scene, why.cause)))
+    return tuple(out)
+
+
+def _default_reads_view(m: ir.Material, values: list[FloatArray | None]) -> bool:
+    """Whether the build without a scene has a view vector (the seed's light)."""
+    if m.shading == "unlit":
+        return False
+    unneeded = unneeded_fields(m, values)
+    view_field = SHADING_MODELS[m.shading].view_field
+    return view_field is None or (view_field in dict(m.outputs) and view_field not in unneeded)
+
+
+def _input_omissions(
+    original: ir.Material, m: ir.Material, values: list[FloatArray | None], plan: ScenePlan
+) -> tuple[Omission, ...]:
+    """What the scene lets the shader go without that the seed's scene gives
+    the material (`original`; `m` is the specialised one)."""
+    scene = plan.scene
+    name = f"scene {scene.name}"
+    where = m.name_span
+    if m.shading == "unlit":
+        if not scene.lights:
+            return ()
+        return (
+            Omission("the lights", f"{name}'s lights: the material is unlit", where, scene.span),
+        )
+    out = []
+    if plan.view == "constant":
+        out.append(
+            Omission(
+                "the per-point view vector",
+                f"{name}'s camera is orthographic: one view direction, (0, 0, 1)",
+                where,
+                scene.span,
+            )
+        )
+    elif plan.view == "none" and _default_reads_view(original, values):
+        out.append(
+            Omission("the view vector", f"{name}: no term reads it (no lights)", where, scene.span)
+        )
+    if plan.tangent_frame == "derivatives":
+        out.append(
+            Omission(
+                "the mesh tangents",
+                f"{name}'s mesh has no tangents: the normal map's tangent frame is built "
+                "from screen-space derivatives",
+                dict(m.output_spans).get("normal", where),
+                _cause_span_of(scene.mesh.span, scene),
+            )
+        )
+    if not plan.ambient:
+        out.append(
+            Omission(
+                "the ambient term", f"{name}'s ambient is 0", where, _cause_span(scene, "ambient")
+            )
+        )
+    present = scene.kinds()
+    out += [
+        Omission(f"{kind} lights", f"{name} has no {kind} light", where, scene.span)
+        for kind in LIGHT_KINDS
+        if kind not in present
+    ]
+    return tuple(out)
+
+
+def _cause_span_of(span: Span, scene: Scene) -> Span:
+    return span if span.end > span.start else scene.span
+
+
+def _mesh_errors(
+    m: ir.Material, values: list[FloatArray | None], scene: Scene, plan: ScenePlan
+) -> tuple[Diagnostic, ...]:
+    """What the specialised material reads that the scene's mesh does not
+    provide: texture coordinates (E065) and, lit, normals (E066)."""
+    attributes = scene.mesh.attributes
+    mesh = Related(
+        _cause_span_of(scene.mesh.span, scene),
+        f"scene {scene.name}'s mesh provides {', '.join(sorted(attributes)) or 'no attributes'}",
+    )
+    out = []
+    if "texcoord" not in attributes:
+        live = effective_reads(m, values)
+        for index, node in enumerate(m.nodes):
+            if node.op == ir.TEXCOORD and live[index]:
+                out.append(
+                    Diagnostic(
+                        "E065",
+                        node.span,
+                        f"{_texcoord_reader(m, index)} reads the mesh's texture coordinates, "
+                        f"and scene {scene.name}'s mesh has none",
+                        notes=(
+                            "give it coordinates of its own (a texture's uv), or use a mesh "
+                            "with texcoord",
+                        ),
+                        related=(mesh,),
+                    )
+                )
+    lit = bool(plan.lights) or (plan.ambient and m.shading == "pbr")
+    if lit and "normal" not in attributes:
+        out.append(
+            Diagnostic(
+                "E066",
+                m.name_span,
+                f"material {m.name} is lit, and scene {scene.name}'s mesh has no normals",
+                related=(mesh,),
+            )
+        )
+    return tuple(out)
+
+
+def _texcoord_reader(m: ir.Material, index: int) -> str:
+    """How the user wrote the read: a texture's default uv, or texcoord()."""
+    node = m.nodes[index]
+    for user in m.nodes[index + 1 :]:
+        if user.op == ir.TEXTURE and user.args[:1] == (index,) and user.span == node.span:
+            named = f" ('{user.name}')" if user.name else ""
+            return f'texture "{user.attr}"{named} (at its default uv, texcoord())'
+    return f"texcoord(){f' ({node.name!r})' if node.name else ''}"
