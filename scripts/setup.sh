@@ -14,6 +14,7 @@ command -v glslangValidator >/dev/null || missing+=(glslang-tools)
 # the vulkan and wgsl targets' tests: spirv-val, and wgpu on lavapipe (Mesa's Vulkan llvmpipe);
 # one apt run with the GL Mesa packages, which mesa-vulkan-drivers pins to the same version
 command -v spirv-val >/dev/null || missing+=(spirv-tools)
+command -v spirv-opt >/dev/null || missing+=(spirv-tools)  # bench/leanness.py: spirv-opt -O
 [ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || missing+=(mesa-vulkan-drivers)
 ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1' || missing+=(libvulkan1)
 command -v dot >/dev/null || missing+=(graphviz)

@@ -1,0 +1,415 @@
+"""Issue 15's "leanness, measured": what a shader specialised to a scene
+leaves out, counted in its SPIR-V (bench/spirv_counts.py), and the cost of
+building many variants.
+
+    .venv/bin/python bench/leanness.py [--quick] [--no-materialx] [--no-timing]
+
+For each example material (examples/*.mat) and each scene of
+examples/scenes.mat (OneSun, SunAmbient, TwoLampsSpot, Ortho, NoTangents), the
+vulkan target's shaders, compiled by glslang and `spirv-opt -O`, are counted:
+SPIR-V instructions, uniforms, varyings, vertex attributes and samplers.
+
+- *specialised*: `matc build --scene S`, the material specialised to the scene
+  (`matc.specialise`, then the passes, then the backend with the plan);
+- *unspecialised*: the same material built for the same lights with nothing the
+  scene says used: every light field and the ambient dynamic (uniforms), the
+  default mesh (tangents), a perspective camera and alpha kept — the shader a
+  compiler that does not specialise writes for these lights. For a scene of
+  one directional light this is the seed's default build's shape;
+- *default*: the build without `--scene` (the seed's one dynamic directional
+  light and ambient), and MaterialX 1.39.5's own GLSL generator
+  (GlslShaderGenerator and its standard library) over our `--target mtlx`
+  export of the same material, where the export exists.
+
+The target (exit status 1 when missed): specialised <= unspecialised in every
+column of every row, strictly fewer in the column each rule names wherever the
+scene leaves out what the unspecialised build has (the row lists the rules that
+apply), and specialised <= default in every column for the scenes whose lights
+are at most the default's one directional light.
+
+Then the compile time of a 10-variant build against one variant: one material,
+ten scenes (the five and five more), the analysis done once, each variant
+specialised, optimised and written; the median of several runs, as a ratio.
+--quick: three materials (lit Blinn-Phong with a normal map, pbr, unlit) and no
+timing repeats beyond three; tests/test_leanness.py runs its checks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "bench"))
+
+from spirv_counts import Compiler, Counts  # noqa: E402
+
+from matc import __version__, ir  # noqa: E402
+from matc.driver import Analysis, CompileOptions, MaterialBuild, _build, analyse  # noqa: E402
+from matc.ir.scene import (  # noqa: E402
+    LIGHT_KINDS,
+    Light,
+    Mesh,
+    Scene,
+    SceneValue,
+)
+from matc.passes import PassOptions, optimise  # noqa: E402
+from matc.specialise import ScenePlan, specialise  # noqa: E402
+from matc.syntax.source import Source  # noqa: E402
+
+TARGET = "vulkan"
+EXAMPLES = ROOT / "examples"
+QUICK = ("basic.mat", "pbr.mat", "materials.mat")
+QUICK_MATERIALS = ("Stone", "PbrPlastic", "Emissive")
+
+
+# ---------------------------------------------------------------------------
+# The scenes
+# ---------------------------------------------------------------------------
+
+
+def _light(name: str, kind: str, **values: tuple[float, ...]) -> Light:
+    return Light(name, kind, tuple((k, SceneValue(v)) for k, v in values.items()))
+
+
+SUN = _light("sun", "directional", direction=(0.3, 0.8, 0.5))
+
+
+def built_scenes() -> tuple[Scene, ...]:
+    """examples/scenes.mat's five scenes, as the issue names them."""
+    lamps = (
+        _light("a", "point", position=(2.0, 1.0, 2.0), color=(1.0, 0.867, 0.667), intensity=(5.0,)),
+        _light("b", "point", position=(-2.0, 1.0, 1.0), intensity=(3.0,), range=(10.0,)),
+        _light("c", "spot", position=(-2.0, 2.0, 1.0), direction=(1.0, -1.0, 0.0), cone=(30.0,)),
+    )
+    return (
+        Scene("OneSun", (SUN,)),
+        Scene("SunAmbient", (SUN,), SceneValue((0.05, 0.05, 0.05))),
+        Scene("TwoLampsSpot", lamps, SceneValue((0.05, 0.05, 0.05))),
+        Scene("Ortho", (SUN,), camera="orthographic"),
+        Scene("NoTangents", (SUN,), mesh=Mesh(frozenset({"texcoord", "normal"}))),
+    )
+
+
+def extra_scenes() -> tuple[Scene, ...]:
+    """Five more, for the ten-variant build: 1-5 point lights."""
+    return tuple(
+        Scene(
+            f"Points{n}",
+            tuple(_light(f"p{k}", "point", position=(float(k), 1.0, 2.0)) for k in range(n)),
+        )
+        for n in range(1, 6)
+    )
+
+
+def unspecialised(scene: Scene) -> Scene:
+    """The scene as a compiler that does not specialise sees it: its lights,
+    every field a uniform; the ambient a uniform; the default mesh, camera and output."""
+    lights = tuple(
+        Light(
+            light.name,
+            light.kind,
+            tuple(
+                (f.name, SceneValue(light.get(f.name).value, True))
+                for f in LIGHT_KINDS[light.kind].fields
+            ),
+        )
+        for light in scene.lights
+    )
+    return Scene(scene.name, lights, replace(scene.ambient, dynamic=True), "perspective", Mesh())
+
+
+def _default_lights(scene: Scene) -> bool:
+    """At most the default scene's one directional light."""
+    return len(scene.lights) <= 1 and all(light.kind == "directional" for light in scene.lights)
+
+
+# ---------------------------------------------------------------------------
+# The builds
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Variant:
+    build: MaterialBuild
+    plan: ScenePlan | None
+
+
+def analysed(path: Path) -> Analysis:
+    source = Source(str(path), path.read_text(encoding="utf-8"))
+    return analyse(source, CompileOptions(target=TARGET))
+
+
+def build(analysis: Analysis, typed: ir.TypedMaterial, scene: Scene | None) -> Variant:
+    """The material's vulkan build, specialised to `scene` (None: the default build)."""
+    if scene is None:
+        return Variant(_build(optimise(typed, PassOptions()), analysis.sources, TARGET), None)
+    specialised = specialise(typed, scene)
+    if not specialised.ok:
+        shown = "; ".join(f"{d.code} {d.message}" for d in specialised.diagnostics)
+        raise SystemExit(f"{typed.ir.name} in scene {scene.name}: {shown}")
+    lean = optimise(specialised.material, PassOptions())
+    plan = specialised.plan
+    return Variant(_build(lean, analysis.sources, TARGET, plan=plan), plan)
+
+
+# ---------------------------------------------------------------------------
+# The rules: what a scene leaves out, and the column that must then shrink
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Rule:
+    name: str
+    column: str  # a Counts column that is strictly smaller where the rule applies
+    applies: Callable[[ScenePlan, ScenePlan], bool]  # (unspecialised plan, specialised plan)
+
+
+def _constant_light(full: ScenePlan, lean: ScenePlan) -> bool:
+    return any(not value.dynamic for light in lean.lights for _, value in _fields(light))
+
+
+def _fields(light: Light) -> list[tuple[str, SceneValue]]:
+    return [(f.name, light.get(f.name)) for f in LIGHT_KINDS[light.kind].fields]
+
+
+RULES = (
+    Rule("constant light values folded", "uniforms", _constant_light),
+    Rule("no ambient term", "uniforms", lambda full, lean: full.ambient and not lean.ambient),
+    Rule(
+        "one view direction (orthographic)",
+        "varyings",
+        lambda full, lean: full.view == "varying" and lean.view != "varying" and not lean.position,
+    ),
+    Rule(
+        "no mesh tangents (screen-space frame)",
+        "attributes",
+        lambda full, lean: full.tangent_frame == "mesh" and lean.tangent_frame != "mesh",
+    ),
+    Rule("no alpha kept", "instructions", lambda full, lean: full.alpha and not lean.alpha),
+)
+
+
+# ---------------------------------------------------------------------------
+# MaterialX's shader for the same graph
+# ---------------------------------------------------------------------------
+
+
+class MaterialX:
+    """MaterialX's GlslShaderGenerator with its standard library loaded once."""
+
+    def __init__(self) -> None:
+        import MaterialX as mx  # type: ignore[import-untyped]
+        import MaterialX.PyMaterialXGenGlsl as mx_glsl  # type: ignore[import-untyped]
+        import MaterialX.PyMaterialXGenShader as mx_gen  # type: ignore[import-untyped]
+
+        self.mx, self.gen = mx, mx_gen
+        self.library = mx.createDocument()
+        search = mx.getDefaultDataSearchPath()
+        mx.loadLibraries(mx.getDefaultDataLibraryFolders(), search, self.library)
+        self.generator = mx_glsl.GlslShaderGenerator.create()
+        self.context = mx_gen.GenContext(self.generator)
+        self.context.registerSourceCodeSearchPath(search)
+
+    def shaders(self, typed: ir.TypedMaterial) -> tuple[str, str] | None:
+        """(vertex, fragment) of our export of the material; None when it has none (E040)."""
+        from matc.interop.materialx_export import export_material
+
+        exported = export_material(typed, str(EXAMPLES), __version__)
+        if exported.text is None:
+            return None
+        document = self.mx.createDocument()
+        self.mx.readFromXmlString(document, exported.text)
+        document.setDataLibrary(self.library)
+        element = document.getChild(typed.ir.name)
+        shader = self.generator.generate(typed.ir.name, element, self.context)
+        stages = (self.gen.VERTEX_STAGE, self.gen.PIXEL_STAGE)
+        vertex, fragment = (str(shader.getSourceCode(stage)) for stage in stages)
+        return vertex, fragment
+
+
+# ---------------------------------------------------------------------------
+# The rows and the check
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Row:
+    material: str  # file:Material
+    scene: Scene
+    specialised: Counts
+    unspecialised: Counts
+    default: Counts
+    rules: tuple[Rule, ...]
+
+    def problems(self) -> list[str]:
+        where = f"{self.material} in {self.scene.name}"
+        found = [
+            f"{where}: {column} {lean} > {full} unspecialised"
+            for column, lean, full in _columns(self.specialised, self.unspecialised)
+            if lean > full
+        ]
+        for rule in self.rules:
+            lean, full = (
+                getattr(self.specialised, rule.column),
+                getattr(self.unspecialised, rule.column),
+            )
+            if lean >= full:
+                found.append(f"{where}: {rule.name}, yet {rule.column} {lean} >= {full}")
+        if _default_lights(self.scene):
+            found += [
+                f"{where}: {column} {lean} > {full} of the default build"
+                for column, lean, full in _columns(self.specialised, self.default)
+                if lean > full
+            ]
+        return found
+
+
+def _columns(a: Counts, b: Counts) -> list[tuple[str, int, int]]:
+    return list(zip(Counts.COLUMNS, a.values(), b.values(), strict=True))
+
+
+@dataclass(frozen=True)
+class Material:
+    label: str  # file:Material
+    default: Counts
+    materialx: Counts | None
+
+
+def measure(
+    paths: Sequence[Path],
+    scenes: Sequence[Scene],
+    only: Sequence[str] | None,
+    materialx: MaterialX | None,
+    compiler: Compiler,
+) -> tuple[list[Material], list[Row]]:
+    materials: list[Material] = []
+    rows: list[Row] = []
+    for path in paths:
+        analysis = analysed(path)
+        if analysis.has_errors:
+            continue
+        for typed in analysis.typed:
+            assert typed is not None
+            if only is not None and typed.ir.name not in only:
+                continue
+            label = f"{path.name}:{typed.ir.name}"
+            default = _counts(compiler, build(analysis, typed, None))
+            theirs = materialx.shaders(typed) if materialx is not None else None
+            other = None if theirs is None else compiler.counts(*theirs, relaxed=True)
+            materials.append(Material(label, default, other))
+            rows += [_row(compiler, analysis, typed, label, scene, default) for scene in scenes]
+    return materials, rows
+
+
+def _row(
+    compiler: Compiler,
+    analysis: Analysis,
+    typed: ir.TypedMaterial,
+    label: str,
+    scene: Scene,
+    default: Counts,
+) -> Row:
+    lean, full = build(analysis, typed, scene), build(analysis, typed, unspecialised(scene))
+    assert lean.plan is not None and full.plan is not None
+    rules = tuple(rule for rule in RULES if rule.applies(full.plan, lean.plan))
+    return Row(label, scene, _counts(compiler, lean), _counts(compiler, full), default, rules)
+
+
+def _counts(compiler: Compiler, variant: Variant) -> Counts:
+    return compiler.counts(variant.build.shaders.vertex, variant.build.shaders.fragment)
+
+
+# ---------------------------------------------------------------------------
+# Printing
+# ---------------------------------------------------------------------------
+
+
+def materials_table(materials: Sequence[Material]) -> str:
+    lines = [
+        "| material | " + " | ".join(Counts.COLUMNS) + " |",
+        "|---|" + "---:|" * len(Counts.COLUMNS),
+    ]
+    for m in materials:
+        theirs = m.materialx.values() if m.materialx else (None,) * len(Counts.COLUMNS)
+        cells = [
+            f"{ours} / {'-' if other is None else other}"
+            for ours, other in zip(m.default.values(), theirs, strict=True)
+        ]
+        lines.append(f"| {m.label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def rows_table(rows: Sequence[Row]) -> str:
+    lines = [
+        "| material | scene | " + " | ".join(Counts.COLUMNS) + " | left out (rule) |",
+        "|---|---|" + "---:|" * len(Counts.COLUMNS) + "---|",
+    ]
+    for row in rows:
+        cells = [
+            f"{lean} / {full}" for _, lean, full in _columns(row.specialised, row.unspecialised)
+        ]
+        rules = "; ".join(rule.name for rule in row.rules) or "nothing (<= only)"
+        lines.append(
+            f"| {row.material} | {row.scene.name} | " + " | ".join(cells) + f" | {rules} |"
+        )
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------
+# Ten variants against one
+# ---------------------------------------------------------------------------
+
+
+def variant_time(path: Path, material: str, scenes: Sequence[Scene], rounds: int) -> float:
+    """Median seconds of one build of the material in every scene (one analysis)."""
+    times = []
+    for _ in range(rounds + 1):  # the first is a warm-up
+        start = time.perf_counter()
+        analysis = analysed(path)
+        typed = next(t for t in analysis.typed if t is not None and t.ir.name == material)
+        for scene in scenes:
+            build(analysis, typed, scene)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times[1:])
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="three materials, few repeats")
+    parser.add_argument("--no-materialx", action="store_true", help="leave MaterialX out")
+    parser.add_argument("--no-timing", action="store_true", help="leave the variant timing out")
+    args = parser.parse_args(argv)
+    paths = [EXAMPLES / name for name in QUICK] if args.quick else sorted(EXAMPLES.glob("*.mat"))
+    paths = [p for p in paths if p.name != "scenes.mat"]
+    only = QUICK_MATERIALS if args.quick else None
+    scenes = built_scenes()
+    peer = None if args.no_materialx else MaterialX()
+    materials, rows = measure(paths, scenes, only, peer, Compiler())
+    print("## The default build (no --scene) / MaterialX's GLSL generator\n")
+    print(materials_table(materials) + "\n")
+    print("## Specialised (--scene S) / unspecialised\n")
+    print(rows_table(rows) + "\n")
+    problems = [p for row in rows for p in row.problems()]
+    if not args.no_timing:
+        rounds = 3 if args.quick else 9
+        ten = (*scenes, *extra_scenes())
+        one = variant_time(EXAMPLES / "basic.mat", "Stone", ten[:1], rounds)
+        many = variant_time(EXAMPLES / "basic.mat", "Stone", ten, rounds)
+        print(f"10 variants {many * 1e3:.1f} ms, 1 variant {one * 1e3:.1f} ms: {many / one:.2f}x")
+        print(f"(basic.mat's Stone, vulkan GLSL, no glslang; median of {rounds})\n")
+    for problem in problems:
+        print(f"FAIL {problem}")
+    print("PASS" if not problems else f"FAIL: {len(problems)} of the target missed")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    sys.exit(main())
