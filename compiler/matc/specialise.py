@@ -172,10 +172,8 @@ def _node_omissions(
     before, after = effective_reads(m, values), effective_reads(lean, values)
     fields = dict(m.outputs)
     feeds = {name: live_from(m, values, [fields[name]]) for name in removed}
-    named = [(f"binding {b.name}", b.node, b.name_span) for b in m.bindings]
-    named += [(f"param {p.name}", p.node, p.name_span) for p in m.params]
     out = []
-    for subject, node, span in named:
+    for subject, node, span in _named(m):
         if not before[node] or after[node]:
             continue
         fed = [name for name, live in feeds.items() if live[node]]
@@ -300,3 +298,29 @@ def _texcoord_reader(m: ir.Material, index: int) -> str:
             named = f" ('{user.name}')" if user.name else ""
             return f'texture "{user.attr}"{named} (at its default uv, texcoord())'
     return f"texcoord(){f' ({node.name!r})' if node.name else ''}"
+
+
+def material_omissions(material: ir.TypedMaterial) -> tuple[Omission, ...]:
+    """What any scene's shaders leave out by the material's own reasons (W001,
+    W002, W003: matc.liveness), which `matc explain` lists beside a scene's."""
+    m = material.ir
+    values = folded_values(m.nodes)
+    unneeded = unneeded_fields(m, values)
+    spans = dict(m.output_spans)
+    out = [
+        Omission(f"field {name}", why.reason, spans.get(name, m.name_span))
+        for name, why in unneeded.items()
+    ]
+    live = effective_reads(m, values)
+    read = ir.reachable(m.nodes, [n for _, n in m.outputs])
+    for subject, node, span in _named(m):
+        if not live[node] and m.nodes[node].op != ir.ERROR:
+            why = "it feeds only what is left out" if read[node] else "the output does not read it"
+            out.append(Omission(subject, why, span))
+    return tuple(out)
+
+
+def _named(m: ir.Material) -> list[tuple[str, int, Span]]:
+    """The material's bindings and params: what a user can look up by name."""
+    named = [(f"binding {b.name}", b.node, b.name_span) for b in m.bindings]
+    return named + [(f"param {p.name}", p.node, p.name_span) for p in m.params]
