@@ -46,6 +46,7 @@ from matc import ir
 from matc.evaluate import apply
 from matc.ir import nodes
 from matc.ir.nodes import BY_NAME
+from matc.ir.scene import Scene as WrittenScene
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, promote_array
 from matc.reference import colour, pbr
@@ -80,13 +81,24 @@ class Fragments:
     normal: FloatArray  # (N, 3): Normal, eye space (used when no normal map is bound)
     light_dir: FloatArray  # (N, 3): LightDirStatic (eye space) or LightDirStaticTan
     view_dir: FloatArray  # (N, 3): ViewDir (eye space) or ViewDirTan
+    # In a written scene (Scene.scene) everything is eye space: the shaded
+    # point's position (EyePosition: point and spot lights read it; view_dir is
+    # then -position under a perspective camera) and, for a normal map, what
+    # its tangent frame is made of: the mesh's tangent (Tangent: xyz and the
+    # bitangent's sign in w), or without mesh tangents the screen-space
+    # derivatives dFdx(p), dFdy(p), dFdx(uv), dFdy(uv) side by side.
+    position: FloatArray | None = None  # (N, 3)
+    tangent: FloatArray | None = None  # (N, 4)
+    derivatives: FloatArray | None = None  # (N, 10)
 
     def __post_init__(self) -> None:
         count = self.texcoord.shape[0]
-        for name, width in (("texcoord", 2), ("normal", 3), ("light_dir", 3), ("view_dir", 3)):
-            shape = getattr(self, name).shape
-            if shape != (count, width):
-                raise ValueError(f"{name} has shape {shape}, want {(count, width)}")
+        widths = {"texcoord": 2, "normal": 3, "light_dir": 3, "view_dir": 3}
+        optional = {"position": 3, "tangent": 4, "derivatives": 10}
+        for name, width in (*widths.items(), *optional.items()):
+            value = getattr(self, name)
+            if (value is not None or name in widths) and value.shape != (count, width):
+                raise ValueError(f"{name} has shape {value.shape}, want {(count, width)}")
 
     @property
     def count(self) -> int:
@@ -99,19 +111,31 @@ class Fragments:
         normal: npt.ArrayLike | None = None,
         light_dir: npt.ArrayLike | None = None,
         view_dir: npt.ArrayLike | None = None,
+        position: npt.ArrayLike | None = None,
+        tangent: npt.ArrayLike | None = None,
+        derivatives: npt.ArrayLike | None = None,
     ) -> Fragments:
         """Fragments from whatever is given, broadcast to `count` rows; the
-        rest take the quad's values: uv 0, normal, light and view along +z."""
+        rest take the quad's values: uv 0, normal, light and view along +z,
+        tangent +x (sign +1), derivatives 0, and no position unless one is
+        given (then view_dir defaults to -position: towards a perspective
+        camera's eye)."""
 
         def rows(value: npt.ArrayLike | None, default: tuple[float, ...]) -> FloatArray:
             array = np.asarray(default if value is None else value, dtype=np.float64)
             return np.array(np.broadcast_to(array, (count, len(default))), dtype=np.float64)
 
+        eye = None if position is None else rows(position, (0.0, 0.0, 0.0))
+        if view_dir is None and eye is not None:
+            view_dir = -eye
         return Fragments(
             rows(texcoord, (0.0, 0.0)),
             rows(normal, FLAT_NORMAL),
             rows(light_dir, FLAT_NORMAL),
             rows(view_dir, FLAT_NORMAL),
+            eye,
+            rows(tangent, (1.0, 0.0, 0.0, 1.0)),
+            rows(derivatives, (0.0,) * 10),
         )
 
 
@@ -121,13 +145,20 @@ class Scene:
     them: matc.scene.UNSET), param overrides by their .mat name, and the images
     by their path as written in the .mat file (node.attr). An image is (H, W, 4)
     RGBA with row 0 at the bottom (v = 0), the first row GL uploads; float in
-    [0, 1] or uint8."""
+    [0, 1] or uint8.
+
+    `scene`, a written scene (`scene NAME { ... }`, matc.ir.scene.Scene), shades
+    the material in its lights, ambient, camera and output instead of the
+    seed's light (whose three uniforms are then unused): `matc.reference.lights`.
+    A dynamic field's value is the one written; to shade it at another, pass a
+    scene with that value (dataclasses.replace)."""
 
     light_color: tuple[float, float, float] = UNSET.light.color
     diffuse_intensity: float = UNSET.light.diffuse
     ambient_intensity: float = UNSET.ambient.intensity
     params: dict[str, tuple[float, ...]] = field(default_factory=dict)
     textures: dict[str, Image] = field(default_factory=dict)
+    scene: WrittenScene | None = None
 
 
 def image_as_float(image: Image) -> FloatArray:
@@ -285,19 +316,36 @@ def blinn_phong(
     v: FloatArray | None,
     scene: Scene,
 ) -> FloatArray:
-    """glsl.py's blinn_phong, operation by operation in the shader's order (each
-    product rounded to the float32 range, so it overflows where the GPU's
-    does); without a specular field (no view vector) the shader leaves the
-    highlight out, and so does this."""
+    """glsl.py's blinn_phong: the seed's ambient (LightAmbientIntensity x
+    LightColor x diffuse) plus its one light's term (`blinn_phong_direct`)."""
     r = float32_range
     light = r(scene.light_color)
     ambient_intensity, diffuse_intensity = r(scene.ambient_intensity), r(scene.diffuse_intensity)
     with np.errstate(all="ignore"):
-        n_dot_l = np.maximum(_dot(n, l), 0.0)
         ambient = r(r(ambient_intensity * light) * diffuse)
+        radiance = r(diffuse_intensity * light)
+        return r(ambient + blinn_phong_direct(radiance, diffuse, specular, shininess, n, l, v))
+
+
+def blinn_phong_direct(
+    radiance: FloatArray,
+    diffuse: FloatArray,
+    specular: FloatArray | None,
+    shininess: FloatArray | None,
+    n: FloatArray,
+    l: FloatArray,  # noqa: E741 - the formula's name
+    v: FloatArray | None,
+) -> FloatArray:
+    """One light's Blinn-Phong term, radiance x (diffuse n.l + specular (n.h)^s),
+    operation by operation in the shader's order (each product rounded to the
+    float32 range, so it overflows where the GPU's does); without a specular
+    field (no view vector) the shader leaves the highlight out, and so does
+    this: radiance x diffuse x n.l."""
+    r = float32_range
+    with np.errstate(all="ignore"):
+        n_dot_l = np.maximum(_dot(n, l), 0.0)
         if specular is None or shininess is None or v is None:
-            lit = r(r(r(diffuse_intensity * light) * diffuse) * n_dot_l)
-            return r(ambient + lit)
+            return r(r(radiance * diffuse) * n_dot_l)
         h = normalize_or(l + v, n)  # l + v = 0: the light faces the eye
         n_dot_h = np.maximum(_dot(n, h), 0.0)
         power = BY_NAME["power"].evaluate
@@ -308,8 +356,7 @@ def blinn_phong(
         raised = np.where(raised < FLOAT32_MIN_NORMAL, 0.0, raised)
         highlight = np.where(n_dot_l > 0.0, raised, 0.0)
         terms = r(r(diffuse * n_dot_l) + r(specular * highlight))
-        direct = r(r(diffuse_intensity * light) * terms)
-        return r(ambient + direct)
+        return r(radiance * terms)
 
 
 def pbr_surface(main: dict[str, FloatArray]) -> pbr.Surface:
@@ -333,28 +380,55 @@ def pbr_lights(scene: Scene) -> pbr.Lights:
 def shade(
     material: ir.TypedMaterial, fragments: Fragments, scene: Scene | None = None
 ) -> tuple[FloatArray, BoolArray]:
-    """The fragment shader's output: RGBA (N, 4) in [0, 1], and which fragments
-    it keeps (masked blend discards where alpha < cutoff; NaN alpha is kept, as
-    the GLSL comparison is false). A discarded fragment's colour is still
-    computed, as if it had been kept."""
+    """The fragment shader's output: RGBA (N, 4) in [0, 1] (a written scene's
+    HDR output: the colour in [0, lights.HDR_MAX]), and which fragments it keeps
+    (masked blend discards where alpha < cutoff; NaN alpha is kept, as the GLSL
+    comparison is false; an output that keeps no alpha discards nothing and
+    writes alpha 1). A discarded fragment's colour is still computed, as if it
+    had been kept."""
+    from matc.reference import lights  # it reads this module's pieces
+
     scene = scene or Scene()
     m = material.ir
     values = evaluate_nodes(material, fragments, scene)
     count = fragments.count
     main = field_values(material, values, count)
+    written = scene.scene
+    keeps_alpha = written is None or written.output.alpha
     alpha = main["alpha"]
     kept: BoolArray = np.ones(count, dtype=np.bool_)
-    if m.blend == "masked":
+    if m.blend == "masked" and keeps_alpha:
         cutoff = float(np.float32(m.cutoff or 0.0))  # the shader's literal is 32-bit
         with np.errstate(invalid="ignore"):
             kept = ~(alpha[:, 0] < cutoff)
-    out_alpha = alpha if m.blend == "translucent" else np.ones((count, 1))
+    out_alpha = alpha if m.blend == "translucent" and keeps_alpha else np.ones((count, 1))
     if m.shading == "unlit":
-        return saturate(np.concatenate([main["color"], out_alpha], axis=-1)), kept
-    outputs = dict(m.outputs)  # as shader_interface.plan_interface decides:
-    normal_map = "normal" in outputs  # tangent space
-    view_field = SHADING_MODELS[m.shading].view_field
-    view = view_field is None or view_field in outputs  # a view vector
+        lit = main["color"]
+    elif written is not None:
+        lit = lights.shade_scene(m, main, fragments, written)
+    else:
+        lit = _shade_seed(m, main, fragments, scene)
+    if m.shading == "pbr":
+        stage = m.output_stage
+        lit = colour.output_stage(lit, stage.tonemap, stage.encoding)
+    if written is not None:
+        return lights.finish(lit, out_alpha, written), kept
+    return saturate(np.concatenate([lit, out_alpha], axis=-1)), kept
+
+
+def reads_view(material: ir.Material) -> bool:
+    """Whether the lighting reads a view vector, as shader_interface.plan_interface
+    decides: pbr always, Blinn-Phong only for its specular field."""
+    view_field = SHADING_MODELS[material.shading].view_field
+    return view_field is None or view_field in dict(material.outputs)
+
+
+def _shade_seed(
+    m: ir.Material, main: dict[str, FloatArray], fragments: Fragments, scene: Scene
+) -> FloatArray:
+    """The lit colour (N, 3) in the seed's light, before the output stage."""
+    normal_map = "normal" in dict(m.outputs)  # tangent space
+    view = reads_view(m)
     flat = np.array(FLAT_NORMAL)
     r = float32_range
     n = unpack_normal(main["normal"]) if normal_map else normalize_or(r(fragments.normal), flat)
@@ -362,11 +436,8 @@ def shade(
     view_dir = normalize_or(r(fragments.view_dir), n) if view else None
     if m.shading == "pbr":
         assert view_dir is not None
-        lit = pbr.shade_pbr(pbr_surface(main), n, light_dir, view_dir, pbr_lights(scene))
-        stage = m.output_stage
-        lit = colour.output_stage(lit, stage.tonemap, stage.encoding)
-        return saturate(np.concatenate([lit, out_alpha], axis=-1)), kept
-    lit = blinn_phong(
+        return pbr.shade_pbr(pbr_surface(main), n, light_dir, view_dir, pbr_lights(scene))
+    return blinn_phong(
         main["color"],
         main["specular"] if view else None,
         main["shininess"] if view else None,
@@ -375,4 +446,3 @@ def shade(
         view_dir,
         scene,
     )
-    return saturate(np.concatenate([lit, out_alpha], axis=-1)), kept

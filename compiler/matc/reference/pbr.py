@@ -32,6 +32,7 @@ and interpolate it bilinearly (`lookup_dfg`), as the reference does.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -359,22 +360,53 @@ def shade_pbr(
     v: FloatArray,
     lights: Lights,
 ) -> FloatArray:
-    """The lit colour (N, 3) before the final saturate, for unit n, l, v (N, 3).
-    A NaN normal (a component of the normal field was infinite) leaves only the
-    emission, as the shaders do."""
+    """The lit colour (N, 3) before the final saturate, for unit n, l, v (N, 3):
+    the seed's one directional light and its ambient (`shade_pbr_lights`)."""
+    return shade_pbr_lights(surface, n, v, ((l, lights.direct),), lights.ambient)
+
+
+def shade_pbr_lights(
+    surface: Surface,
+    n: FloatArray,
+    v: FloatArray,
+    incident: Sequence[tuple[FloatArray, FloatArray]],
+    ambient: FloatArray | None,
+) -> FloatArray:
+    """The lit colour (N, 3) before the final saturate: for each incident light
+    (its unit direction l and its radiance, (N, 3) each; matc.reference.lights)
+    the direct term radiance x pi f n.l, summed in order, then the ambient
+    term of a uniform environment of radiance `ambient` (None: no term at all),
+    then the emission. A NaN normal (a component of the normal field was
+    infinite) leaves only the emission, as the shaders do."""
     with np.errstate(all="ignore"):
         bad = np.isnan(n).any(axis=-1, keepdims=True)
         n = np.where(bad, 0.0, n)
         n_dot_v = np.maximum(_dot(n, v), MIN_N_DOT_V)
-        n_dot_l = np.clip(_dot(n, l), 0.0, 1.0)
-        h = _normalize_or(l + v, n)
-        n_dot_h = np.clip(_dot(n, h), 0.0, 1.0)
-        v_dot_h = np.clip(_dot(v, h), 0.0, 1.0)
-        f = brdf(surface, n_dot_v, n_dot_l, n_dot_h, v_dot_h)
-        direct = lights.direct * math.pi * f * n_dot_l
-        ambient = lights.ambient * surface.occlusion * ambient_albedo(surface, n_dot_v)
-        lit = direct + ambient + surface.emissive
+        lit = np.zeros_like(surface.emissive)
+        for l, radiance in incident:  # noqa: E741 - the formula's name
+            lit = lit + radiance * direct_term(surface, n, l, v, n_dot_v)
+        if ambient is not None:
+            lit = lit + ambient * surface.occlusion * ambient_albedo(surface, n_dot_v)
+        lit = lit + surface.emissive
     result: FloatArray = np.where(bad, surface.emissive, lit)
+    return result
+
+
+def direct_term(
+    surface: Surface,
+    n: FloatArray,
+    l: FloatArray,  # noqa: E741 - the formula's name
+    v: FloatArray,
+    n_dot_v: FloatArray,
+) -> FloatArray:
+    """pi f(l, v) n.l (N, 3): what a light of radiance 1 from l reflects towards v
+    (a light's irradiance is pi x its radiance: a white Lambert surface facing it
+    shows its radiance, as Blinn-Phong's diffuse does). n.v is already clamped."""
+    n_dot_l = np.clip(_dot(n, l), 0.0, 1.0)
+    h = _normalize_or(l + v, n)
+    n_dot_h = np.clip(_dot(n, h), 0.0, 1.0)
+    v_dot_h = np.clip(_dot(v, h), 0.0, 1.0)
+    result: FloatArray = math.pi * brdf(surface, n_dot_v, n_dot_l, n_dot_h, v_dot_h) * n_dot_l
     return result
 
 
