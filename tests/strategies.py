@@ -1339,3 +1339,94 @@ def custom_texts(draw: st.DrawFn) -> str:
     """One file of custom nodes and a material calling them, well-formed or loose."""
     program = draw(custom_programs(loose=draw(st.booleans())))
     return called_files(program, libraries=False)["main.mat"]
+
+
+# ---- scene blocks (issue 15) ----
+#
+# `scene_files()` draws files of scene blocks beside a material: lights with
+# the words resolve accepts and others (`light`, `dynamic light`, misspellings),
+# kinds and fields from matc.ir.scene's table and made-up ones, values that are
+# numbers, colours, vec3(...), arithmetic, names and dynamic(...), fields with
+# and without commas, every setting (`output` is spelt as a keyword) and
+# unknown ones, comments and blank lines. The syntax is what is drawn: most
+# files parse but do not resolve.
+
+
+def _scene_value(draw: st.DrawFn) -> str:
+    number = draw(_SMALL_NUMBERS)
+    vector = "vec3({}, {}, {})".format(*(draw(_SMALL_NUMBERS) for _ in range(3)))
+    simple = draw(
+        st.sampled_from(
+            [number, vector, "#ffddaa", f"-{number}", f"{vector} * {number}", "texcoord().x"]
+        )
+    )
+    return f"dynamic({simple})" if draw(st.integers(0, 4)) == 0 else simple
+
+
+def _scene_light(draw: st.DrawFn) -> str:
+    from matc.ir.scene import LIGHT_KINDS
+
+    words = draw(st.sampled_from(["light", "light", "dynamic light", "ligth", "dynamic lamp"]))
+    name = draw(_PLAIN_NAME.filter(lambda n: n not in KEYWORDS))
+    kind = draw(st.sampled_from([*LIGHT_KINDS, "pont"]))
+    names = [f.name for k in LIGHT_KINDS.values() for f in k.fields] + ["colr"]
+    fields = [
+        f"{draw(st.sampled_from(names))} = {_scene_value(draw)}"
+        for _ in range(draw(st.integers(0, 4)))
+    ]
+    separator = draw(st.sampled_from([", ", " ", "\n        ", ",\n        "]))
+    body = separator.join(fields) + (draw(st.sampled_from(["", ","])) if fields else "")
+    return f"{words} {name}: {kind} {{ {body} }}" if body else f"{words} {name}: {kind} {{}}"
+
+
+def _scene_setting(draw: st.DrawFn) -> str:
+    return draw(
+        st.sampled_from(
+            [
+                f"ambient = {_scene_value(draw)}",
+                "camera = orthographic",
+                "camera = perspective",
+                "mesh = attributes(texcoord, normal)",
+                'mesh = "model.glb"',
+                "output = ldr",
+                "output = hdr(no_alpha)",
+                "light = 1",
+                f"glow = {_scene_value(draw)}",
+            ]
+        )
+    )
+
+
+def _scene(draw: st.DrawFn, name: str, comments: bool) -> str:
+    lines = [f"scene {name} {{"]
+    for _ in range(draw(st.integers(0, 5))):
+        if comments and draw(st.integers(0, 5)) == 0:
+            lines.append("    " + _comment(draw))
+        if draw(st.integers(0, 6)) == 0:
+            lines.append("")
+        statement = draw(st.sampled_from([_scene_light, _scene_setting]))(draw)
+        trailing = "  " + _comment(draw) if comments and draw(st.integers(0, 5)) == 0 else ""
+        lines.append("    " + statement + trailing)
+    lines.append("}")
+    return "\n".join(lines)
+
+
+@st.composite
+def scene_files(draw: st.DrawFn, comments: bool = True) -> str:
+    """The text of a file of one to three scene blocks and a material binding
+    `light` (a name inside materials)."""
+    count = draw(st.integers(1, 3))
+    names = draw(
+        st.lists(
+            _PLAIN_NAME.filter(lambda n: n not in KEYWORDS).map(str.capitalize),
+            min_size=count,
+            max_size=count,
+            unique=True,
+        )
+    )
+    blocks = [_scene(draw, name, comments) for name in names]
+    blocks.insert(
+        draw(st.integers(0, count)),
+        "material M {\n    light = 1\n    output { color = vec3(light) }\n}",
+    )
+    return "\n\n".join(blocks) + "\n"

@@ -16,7 +16,8 @@ CASES = Path(__file__).resolve().parent / "diagnostics"
 
 
 def _cases() -> list[Path]:
-    return sorted(CASES.glob("*.mat"))
+    # scenes/: the scene blocks' codes (E046-E057), beside the others
+    return sorted(CASES.glob("*.mat")) + sorted(CASES.glob("scenes/*.mat"))
 
 
 def test_every_code_has_a_case() -> None:
@@ -26,6 +27,7 @@ def test_every_code_has_a_case() -> None:
     cli_only |= {"E040"}  # --target mtlx: tests/test_materialx_export.py
     cli_only |= {"E041", "E042", "E043", "E044", "E045"}  # .mtlx: tests/test_materialx_import.py
     cli_only |= {"E065", "E066"}  # a material in a written scene: tests/test_specialise.py
+    cli_only |= {"E056"}  # --scene NAME: tests/test_scene_syntax_cli.py
     assert {p.stem for p in _cases()} == set(CODES) - cli_only
 
 
@@ -36,7 +38,7 @@ def test_diagnostic(
     capsys: pytest.CaptureFixture[str],
     update_golden: bool,
 ) -> None:
-    monkeypatch.chdir(CASES)
+    monkeypatch.chdir(case.parent)
     status = main(["check", case.name])
     text = capsys.readouterr().err
     code = case.stem
@@ -52,7 +54,7 @@ def test_diagnostic(
 def test_json_spans_are_inside_the_file(
     case: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    monkeypatch.chdir(CASES)
+    monkeypatch.chdir(case.parent)
     main(["check", "--diagnostics-format", "json", case.name])
     reports = json.loads(capsys.readouterr().err)
     text = case.read_bytes().decode("utf-8", errors="replace")

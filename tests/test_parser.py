@@ -7,7 +7,7 @@ from pathlib import Path
 
 from conftest import example_files
 from hypothesis import given, settings
-from strategies import materials, mutated
+from strategies import materials, mutated, scene_files
 
 from matc import ir
 from matc.driver import analyse, compile_source
@@ -92,6 +92,7 @@ def test_keywords_come_from_the_grammar() -> None:
         "param",
         "output",
         "node",
+        "scene",
         "return",
         "import",
     }
@@ -184,6 +185,19 @@ def test_the_fast_parser_builds_lark_s_tree(text: str) -> None:
 def test_the_fast_parser_gives_up_where_lark_reports(data: bytes) -> None:
     text = data.decode("utf-8", errors="replace")
     _same_as_lark(text)
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(text=scene_files())
+def test_the_fast_parser_builds_lark_s_tree_of_scenes(text: str) -> None:
+    """Scene blocks (lights, settings, `output =`, commas or none) on both paths."""
+    _same_as_lark(text)
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(data=mutated(scene_files()))
+def test_broken_scenes_recover_alike_on_both_paths(data: bytes) -> None:
+    _same_as_lark(data.decode("utf-8", errors="replace"))
 
 
 def test_the_fast_path_takes_every_example() -> None:

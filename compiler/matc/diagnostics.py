@@ -109,6 +109,18 @@ CODES: dict[str, tuple[Severity, str]] = {
         W,
         "an output field that has no effect (alpha when opaque, shininess without specular, ...)",
     ),
+    "E046": (E, "an unknown light kind in a scene"),
+    "E047": (E, "an unknown field of a light"),
+    "E048": (E, "an unknown scene setting"),
+    "E049": (E, "a scene value of the wrong width"),
+    "E050": (E, "a scene value outside its field's range"),
+    "E051": (E, "a spot light whose cone is smaller than its inner cone"),
+    "E052": (E, "a scene, light, field or setting defined twice"),
+    "E053": (E, "a scene statement that is neither a setting nor `light` / `dynamic light`"),
+    "E054": (E, "a scene value that is not a constant"),
+    "E055": (E, "an unknown camera, output mode or option, or mesh attribute"),
+    "E056": (E, "--scene names no scene of the program"),
+    "E057": (E, "dynamic(...) misused: not one value, or around a setting that is no uniform"),
     "W004": (W, "a masked cutoff outside [0, 1]"),
 }
 

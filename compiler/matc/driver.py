@@ -18,6 +18,7 @@ from matc.backends import DEFAULT_TARGET
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
 from matc.imports import FileCache, ImportOptions, Program, Reader, load_program, search_path
+from matc.ir.scene import Scene
 from matc.resolve import resolve
 from matc.syntax import tree as ast
 from matc.syntax.parser import parse
@@ -48,6 +49,7 @@ class Analysis:
     typed: tuple[ir.TypedMaterial | None, ...]
     diagnostics: tuple[Diagnostic, ...]
     program: Program | None = None  # the file and what it imports
+    scenes: tuple[Scene, ...] = ()  # the scenes it sees: its own, then its imports'
 
     @property
     def has_errors(self) -> bool:
@@ -145,7 +147,7 @@ def _analyse(source: Source, options: CompileOptions, files: Files = Files()) ->
     materials = resolved.materials
     if options.material is not None:  # a name no input defines is the CLI's E029
         materials = tuple(m for m in materials if m.name == options.material)
-    elif not resolved.materials and not parsed.tree.nodes and not parsed.diagnostics:
+    elif not (resolved.materials or parsed.tree.nodes or parsed.tree.scenes or parsed.diagnostics):
         diagnostics.append(
             Diagnostic(
                 "E005",
@@ -168,6 +170,7 @@ def _analyse(source: Source, options: CompileOptions, files: Files = Files()) ->
         tuple(r.typed for r in results),
         tuple(sort_diagnostics(unique)),
         program,
+        resolved.scenes,
     )
 
 

@@ -104,6 +104,20 @@ MESH_ATTRIBUTES: dict[str, str] = {
     "texcoord1": "the second UV set",
 }
 DEFAULT_MESH = frozenset({"texcoord", "normal", "tangent"})
+# A scene's settings (`NAME = value` in its block): which exist, for resolve's
+# "unknown setting" and the docs. Only ambient takes `dynamic(...)`.
+SETTINGS: dict[str, str] = {
+    "ambient": "the ambient colour (a float is grey); 0: no ambient term",
+    "camera": "the projection: a CAMERAS key",
+    "mesh": 'what the mesh provides: attributes(NAME, ...) or a mesh file "PATH"',
+    "output": "ldr or hdr, with (no_alpha) where the target keeps no alpha",
+}
+MESH_CALL = "attributes"  # mesh = attributes(texcoord, normal)
+OUTPUT_MODES: dict[str, str] = {
+    "ldr": "the colour clamped to [0, 1] (the default)",
+    "hdr": "the colour as computed, unclamped",
+}
+OUTPUT_OPTIONS: dict[str, str] = {"no_alpha": "the target keeps no alpha: nothing blends"}
 CAMERAS: dict[str, str] = {
     "perspective": "a perspective camera: the view direction varies per point",
     "orthographic": "an orthographic camera: one view direction, (0, 0, 1) in eye space",

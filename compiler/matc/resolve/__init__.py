@@ -6,7 +6,8 @@ unknown names, nodes and arguments (with "did you mean"), wrong arity, cycles
 they are lowered in dependency order, found without recursion, so a chain of
 100,000 bindings is as fine as a short one. Custom nodes are inlined at
 each call (matc.resolve.calls); which nodes a file sees, name clashes and
-recursion are matc.resolve.custom's part.
+recursion are matc.resolve.custom's part; scene blocks (their lights and
+settings, folded to constants) matc.resolve.scene's.
 
 Before:  red = tint * wood.r
 After:   %3 = swizzle 'r' (%1) ; %4 = multiply (%0, %3) ; red
@@ -20,9 +21,11 @@ from dataclasses import dataclass
 from matc import ir
 from matc.diagnostics import Diagnostic, Related
 from matc.imports import LoadedFile, Program
+from matc.ir.scene import Scene
 from matc.resolve.custom import Scopes, custom_scopes
 from matc.resolve.lowering import Context
 from matc.resolve.material import MaterialResolver
+from matc.resolve.scene import resolve_scenes
 from matc.syntax import tree as ast
 from matc.syntax.source import Source, SourceMap
 
@@ -36,6 +39,7 @@ class ResolveResult:
     # bodies; generic ones are left out (their widths come from calls).
     bodies: tuple[ir.Material, ...] = ()
     scopes: Scopes | None = None
+    scenes: tuple[Scene, ...] = ()  # the scenes the main file sees (matc.resolve.scene)
 
 
 def single_file(tree: ast.File, path: str, broken_names: frozenset[str]) -> Program:
@@ -75,7 +79,15 @@ def resolve(
         materials.append(resolver.run())
         diagnostics.extend(resolver.diagnostics)
     bodies = _own_bodies(context, materials, diagnostics)
-    return ResolveResult(tuple(materials), tuple(dict.fromkeys(diagnostics)), tuple(bodies), scopes)
+    scenes = resolve_scenes(context)
+    diagnostics.extend(scenes.diagnostics)
+    return ResolveResult(
+        tuple(materials),
+        tuple(dict.fromkeys(diagnostics)),
+        tuple(bodies),
+        scopes,
+        scenes.scenes,
+    )
 
 
 def _own_bodies(

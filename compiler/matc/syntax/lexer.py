@@ -41,8 +41,8 @@ RawToken = tuple[str, str, int, int]
 # The keywords that begin a statement; with a name (`name =`) and '}', they are
 # where recovery starts again and where the fast path expects a statement.
 STATEMENT_KEYWORDS = frozenset({"SHADING", "BLEND", "PARAM", "OUTPUT", "RETURN"})
-# The keywords that begin an item of the file: a material, a node, an import.
-ITEM_KEYWORDS = frozenset({"MATERIAL", "NODE", "IMPORT"})
+# The keywords that begin an item of the file: a material, a node, a scene, an import.
+ITEM_KEYWORDS = frozenset({"MATERIAL", "NODE", "SCENE", "IMPORT"})
 
 
 @dataclass(frozen=True)

@@ -69,6 +69,8 @@ class _Parser:
         while (kind := self.peek()) != "$END":
             if kind == "NODE":
                 items.append(self.node_def())
+            elif kind == "SCENE":
+                items.append(self.scene())
             elif kind == "IMPORT":
                 start = self.take("IMPORT")[2]
                 _, value, path_start, end = self.take("STRING")
@@ -83,6 +85,42 @@ class _Parser:
         name = self.ident()
         statements, end = self.block()
         return ast.Material(name, statements, Span(start, end))
+
+    def scene(self) -> ast.Scene:
+        start = self.take("SCENE")[2]
+        name = self.ident()
+        self.take("LBRACE")
+        statements: list[ast.SceneStatement] = []
+        while self.peek() != "RBRACE":
+            statements.append(self.scene_statement())
+        end = self.take("RBRACE")[3]
+        return ast.Scene(name, tuple(statements), Span(start, end))
+
+    def scene_statement(self) -> ast.SceneStatement:
+        """A setting (`name = value`, `output = value`) or a light."""
+        if self.peek() == "OUTPUT":  # the one setting whose name is a keyword
+            _, value, start, end = self.take("OUTPUT")
+            self.take("EQUAL")
+            setting = self.expr()
+            return ast.Field(
+                ast.Ident(value, Span(start, end)), setting, Span(start, setting.span.end)
+            )
+        if self.peek(1) == "EQUAL":
+            return self.field()
+        names = [self.ident(), self.ident()]
+        if self.peek() == "NAME":  # `dynamic light NAME`
+            names.append(self.ident())
+        self.take("COLON")
+        kind = self.ident()
+        self.take("LBRACE")
+        fields: list[ast.Field] = []
+        while self.peek() == "NAME":
+            fields.append(self.field())
+            if self.peek() == "COMMA":
+                self.at += 1
+        end = self.take("RBRACE")[3]
+        span = Span(names[0].span.start, end)
+        return ast.SceneLight(tuple(names[:-1]), names[-1], kind, tuple(fields), span)
 
     def block(self) -> tuple[tuple[ast.Statement, ...], int]:
         """`{ statement* }`: the statements and where the '}' ends."""
@@ -203,11 +241,15 @@ class _Parser:
         self.take("LBRACE")
         fields = []
         while self.peek() == "NAME":
-            name = self.ident()
-            self.take("EQUAL")
-            value = self.expr()
-            fields.append(ast.Field(name, value, Span(name.span.start, value.span.end)))
+            fields.append(self.field())
         return tuple(fields), self.take("RBRACE")[3]
+
+    def field(self) -> ast.Field:
+        """`name = expr`."""
+        name = self.ident()
+        self.take("EQUAL")
+        value = self.expr()
+        return ast.Field(name, value, Span(name.span.start, value.span.end))
 
     def return_(self) -> ast.Return:
         start = self.take("RETURN")[2]

@@ -164,6 +164,19 @@ def _material(kids: list[Any], span: Span) -> ast.Material:
     return ast.Material(_ident(kids[0]), tuple(kids[1:]), span)
 
 
+def _scene_light(kids: list[Any], span: Span) -> ast.SceneLight:
+    names = [kid for kid in kids if isinstance(kid, Token)]
+    fields = tuple(kid for kid in kids if not isinstance(kid, Token))
+    words = tuple(_ident(word) for word in names[:-2])
+    return ast.SceneLight(words, _ident(names[-2]), _ident(names[-1]), fields, span)
+
+
+def _scene_output(kids: list[Any], span: Span) -> ast.Field:
+    """`output = ...` in a scene: the setting whose name is a keyword."""
+    name = ast.Ident("output", Span(span.start, span.start + len("output")))
+    return ast.Field(name, kids[0], span)
+
+
 class _Result(tuple):  # type: ignore[type-arg]
     """A node's `-> type` (one Ident) or `-> (name: type, ...)` (NodeOutputs),
     before they join the NodeDef."""
@@ -208,6 +221,9 @@ _BUILDERS: dict[str, Callable[[list[Any], Span], Any]] = {
     "return_value": lambda kids, span: ast.Return(kids[0], None, span),
     "return_fields": lambda kids, span: ast.Return(None, tuple(kids), span),
     "import_": _import,
+    "scene": lambda kids, span: ast.Scene(_ident(kids[0]), tuple(kids[1:]), span),
+    "scene_light": _scene_light,
+    "scene_output": _scene_output,
     "shading": _shading,
     "shading_options": lambda kids, span: kids,
     "blend": _blend,

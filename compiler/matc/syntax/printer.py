@@ -134,10 +134,28 @@ def node_header(node: ast.NodeDef) -> str:
     return f"node {node.name.text}({ports}) -> {result} {{"
 
 
-def item_header(item: ast.Material | ast.NodeDef) -> str:
+def item_header(item: ast.Material | ast.NodeDef | ast.Scene) -> str:
     if isinstance(item, ast.Material):
         return f"material {item.name.text} {{"
+    if isinstance(item, ast.Scene):
+        return f"scene {item.name.text} {{"
     return node_header(item)
+
+
+def light_header(light: ast.SceneLight) -> str:
+    """`light NAME: KIND` (or `dynamic light NAME: KIND`)."""
+    words = "".join(word.text + " " for word in light.words)
+    return f"{words}{light.name.text}: {light.kind.text}"
+
+
+def light_line(light: ast.SceneLight) -> str:
+    """A light on one line: `light a: point { position = vec3(1, 2, 3), intensity = 5 }`."""
+    fields = ", ".join(f"{f.name.text} = {expression(f.value)}" for f in light.fields)
+    return light_header(light) + (f" {{ {fields} }}" if fields else " {}")
+
+
+# A light longer than this (indent included) is printed one field a line.
+LINE_WIDTH = 100
 
 
 @dataclass
@@ -221,7 +239,17 @@ class _Printer:
         self.lines.extend(INDENT * depth + line for line in lines)
         self.trail(trailing)
 
-    def block(self, block: ast.Material | ast.NodeDef) -> None:
+    def comment_inside(self, start: int, end: int) -> bool:
+        """Whether a comment not yet printed starts inside [start, end)."""
+        index = bisect.bisect_left(self.starts, start, lo=self.front)
+        return index < len(self.starts) and self.starts[index] < end
+
+    def after_comma(self, end: int) -> int:
+        """Past a `,` right after `end` (a light's field), so a comment after it trails."""
+        rest = len(self.text) - len(self.text[end:].lstrip(" \t"))
+        return rest + 1 if self.text.startswith(",", rest) else end
+
+    def block(self, block: ast.Material | ast.NodeDef | ast.Scene) -> None:
         """A material or a custom node: its header, then its statements."""
         self.emit_comments(self.take_before(block.span.start), 0)
         body = block.statements[0].span.start if block.statements else block.span.end
@@ -238,7 +266,14 @@ class _Printer:
         self.lines.append("}")
         self.trail(self.take_trailing(block.span.end))
 
-    def statement(self, stmt: ast.Statement) -> None:
+    def statement(self, stmt: ast.Statement | ast.SceneStatement) -> None:
+        if isinstance(stmt, ast.SceneLight):
+            self.light(stmt)
+            return
+        if isinstance(stmt, ast.Field):  # a scene's setting
+            line = f"{stmt.name.text} = {expression(stmt.value)}"
+            self.item([line], stmt.span.start, stmt.span.end, 1)
+            return
         if not isinstance(stmt, ast.Output | ast.Return) or not _field_block(stmt)[1]:
             self.item(statement(stmt), stmt.span.start, stmt.span.end, 1)
             return
@@ -257,6 +292,24 @@ class _Printer:
         self.emit_comments(self.take_before(stmt.span.end), 2)
         self.lines.append(INDENT + "}")
         self.trail(self.take_trailing(stmt.span.end))
+
+    def light(self, light: ast.SceneLight) -> None:
+        """On one line when it fits and holds no comment, else one field a line."""
+        line = light_line(light)
+        inside = self.comment_inside(light.span.start, light.span.end)
+        if not light.fields or (not inside and len(INDENT + line) <= LINE_WIDTH):
+            self.item([line], light.span.start, light.span.end, 1)
+            return
+        self.emit_comments(self.take_before(light.span.start), 1)
+        brace = self.text.find("{", light.kind.span.end)
+        self.lines.append(INDENT + light_header(light) + " {")
+        self.trail(self.take_trailing(brace + 1) if brace >= 0 else None)
+        for fld in light.fields:
+            text = f"{fld.name.text} = {expression(fld.value)}"
+            self.item([text], fld.span.start, self.after_comma(fld.span.end), 2)
+        self.emit_comments(self.take_before(light.span.end), 2)
+        self.lines.append(INDENT + "}")
+        self.trail(self.take_trailing(light.span.end))
 
 
 def format_file(tree: ast.File, text: str) -> str:

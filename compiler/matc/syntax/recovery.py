@@ -42,6 +42,9 @@ _WORDS = {
 }
 _RESTARTS = STATEMENT_KEYWORDS | ITEM_KEYWORDS | {"RBRACE"}  # a statement (or block) again
 _END: RawToken = ("$END", "", 0, 0)
+# What follows a name that starts a statement: `=` (a binding, a field, a
+# setting) or a name (a scene's `light NAME: ...`, which only a scene accepts).
+_SECOND = frozenset({"EQUAL", "NAME"})
 
 
 @dataclass(frozen=True)
@@ -219,9 +222,18 @@ class _Recogniser:
             if self._place([name, bad]):
                 return True
         current: RawToken | None = bad
+        depth = 0  # the '{' skipped and not yet closed: `light a point { x = 1 }`
         while current is not None:
             following = next(stream, None)
+            depth += current[0] == "LBRACE"
+            if depth and current[0] == "RBRACE":  # closes a skipped block, not a kept one
+                depth -= 1
+                current = following
+                continue
+            # Inside a skipped block only a keyword restarts: its `name =` belong to it.
             sync = _sync_sequence(current, following)
+            if depth and sync is not None and len(sync) == 2:
+                sync = None
             if sync is not None and self._place(sync):
                 if len(sync) == 2 or following is None:
                     return True
@@ -284,6 +296,6 @@ def _sync_sequence(current: RawToken, following: RawToken | None) -> list[RawTok
     """The tokens that restart a statement at `current`, if it starts one."""
     if current[0] in _RESTARTS:
         return [current]
-    if current[0] == "NAME" and following is not None and following[0] == "EQUAL":
+    if current[0] == "NAME" and following is not None and following[0] in _SECOND:
         return [current, following]
     return None

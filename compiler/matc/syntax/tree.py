@@ -204,7 +204,35 @@ class Import:
     span: Span = _span()
 
 
-Item = Material | NodeDef | Import
+@quick_init
+@dataclass(frozen=True, slots=True)
+class SceneLight:
+    """`light NAME: KIND { field = value, ... }` in a scene. `words` are the
+    names before NAME (`light`, or `dynamic light`): they are names, not
+    keywords, so resolve checks them (a material may bind `light`)."""
+
+    words: tuple[Ident, ...]
+    name: Ident
+    kind: Ident
+    fields: tuple[Field, ...]
+    span: Span = _span()
+
+
+# A scene's settings (`ambient = 0.05`, `camera = orthographic`) are Fields.
+SceneStatement = SceneLight | Field
+
+
+@quick_init
+@dataclass(frozen=True, slots=True)
+class Scene:
+    """`scene NAME { ... }`: lights and settings (matc.resolve.scene reads them)."""
+
+    name: Ident
+    statements: tuple[SceneStatement, ...]
+    span: Span = _span()
+
+
+Item = Material | NodeDef | Scene | Import
 
 
 @quick_init
@@ -228,6 +256,10 @@ class File:
     @property
     def nodes(self) -> tuple[NodeDef, ...]:
         return tuple(i for i in self.items if isinstance(i, NodeDef))
+
+    @property
+    def scenes(self) -> tuple[Scene, ...]:
+        return tuple(i for i in self.items if isinstance(i, Scene))
 
     @property
     def imports(self) -> tuple[Import, ...]:
