@@ -4,11 +4,14 @@ reported per field, node and scene input, and the mesh's errors (E065, E066)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import materials
+from test_reference import random_fragments, units
 
 from matc import ir
 from matc.driver import analyse
@@ -21,6 +24,8 @@ from matc.ir.scene import (
     SceneOutput,
     SceneValue,
 )
+from matc.reference import Scene as Host
+from matc.reference import shade
 from matc.specialise import Specialised, specialise
 from matc.syntax.source import Source, Span
 
@@ -256,3 +261,45 @@ def test_the_seed_like_scene_removes_nothing(text: str, ambient: bool) -> None:
             expected = {"occlusion"} & set(dict(material.ir.outputs))
         assert removed == expected
         assert s.ok
+
+
+@st.composite
+def lit_scenes(draw: st.DrawFn) -> Scene:
+    """Scenes whose lights stand somewhere (a point or spot at the shaded point
+    is the reference's floor, not what this property is about)."""
+    scene = draw(scenes())
+    placed = tuple(
+        Light(light.name, light.kind, (("position", SceneValue((0.5, 1.0, 2.0 + i))),))
+        if light.kind != "directional"
+        else light
+        for i, light in enumerate(scene.lights)
+    )
+    return replace(scene, lights=placed)
+
+
+@settings(
+    max_examples=60, deadline=None, derandomize=True, database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)  # fmt: skip
+@given(text=materials(), scene=lit_scenes())
+def test_the_specialised_material_shades_as_the_unspecialised(text: str, scene: Scene) -> None:
+    """Under the float64 reference (matc.reference.lights), in the scene, what
+    specialise removed cannot change a fragment: colour, alpha and mask alike."""
+    for material in _typed_all(text):
+        s = specialise(material, scene)
+        if not s.ok:
+            continue  # the mesh lacks what the material reads: E065 / E066
+        rng = np.random.default_rng(len(text))
+        paths = sorted({n.attr for n in material.ir.nodes if n.op == ir.TEXTURE})
+        host = Host(textures={p: rng.random((4, 4, 4)) for p in paths}, scene=scene)
+        count = 24
+        fragments = replace(
+            random_fragments(rng, count),
+            position=rng.uniform(-2.0, 2.0, (count, 3)),
+            tangent=np.concatenate([units(rng, count), np.ones((count, 1))], axis=1),
+            derivatives=rng.uniform(-0.1, 0.1, (count, 10)),
+        )
+        before, kept_before = shade(material, fragments, host)
+        after, kept_after = shade(s.material, fragments, host)
+        np.testing.assert_array_equal(after, before, err_msg=text)
+        np.testing.assert_array_equal(kept_after, kept_before, err_msg=text)

@@ -160,7 +160,7 @@ def scene_unneeded_fields(material: ir.Material, use: SceneUse) -> dict[str, Sce
     out: dict[str, SceneUnneeded] = {}
     if not use.alpha and "alpha" in fields and material.blend != "opaque":
         out["alpha"] = SceneUnneeded(
-            "its output keeps no alpha (output no_alpha): no blending, no cutoff", "output"
+            "its output keeps no alpha (no_alpha): no blending, no cutoff", "output"
         )
     lit = _LIT_ONLY.get(material.shading, ())
     if not use.lights:

@@ -51,6 +51,11 @@ class Omission:
     span: Span  # where an editor shows it: the material's binding or field
     scene_span: Span | None = None  # the scene statement that made it so, if one did
 
+    @property
+    def written(self) -> bool:
+        """Something the user wrote (a field, binding or param), not a scene input."""
+        return self.subject.startswith(("field ", "binding ", "param "))
+
 
 @dataclass(frozen=True)
 class ScenePlan:
