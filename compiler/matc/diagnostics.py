@@ -95,6 +95,12 @@ CODES: dict[str, tuple[Severity, str]] = {
     ),
     "E039": (E, "a node's named outputs: none picked, or one it does not have"),
     "E040": (E, "a node or shading model with no MaterialX counterpart (--target mtlx)"),
+    # A user's mesh file (matc.preview.mesh_files: preview's --mesh, a scene's mesh = "FILE")
+    "E060": (E, "a mesh file that cannot be read (missing, a folder, no permission)"),
+    "E061": (E, "a mesh file of a format matc does not read (not .obj, .glb, .gltf or .ply)"),
+    "E062": (E, "a mesh file that the mesh library cannot parse (truncated, not that format)"),
+    "E063": (E, "a mesh file with no triangles (only points or lines)"),
+    "E064": (E, "a mesh file with non-finite positions or texture coordinates"),
     "E041": (E, "a .mtlx file that is not a MaterialX document (malformed XML, a DTD, too large)"),
     "E042": (E, "a MaterialX node or element that matc import cannot import (a placeholder)"),
     "E043": (E, "a MaterialX type or value that .mat does not have (a placeholder)"),

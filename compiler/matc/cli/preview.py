@@ -11,6 +11,7 @@ import sys
 from typing import Any
 
 from matc.cli.common import (
+    Report,
     compile_all,
     failed,
     include_flag,
@@ -21,8 +22,10 @@ from matc.cli.common import (
     unwritable,
 )
 from matc.cli.outputs import write_all
+from matc.diagnostics import Diagnostic
 from matc.driver import Compilation, CompileOptions
 from matc.scene import PREVIEW, Camera
+from matc.syntax.source import Source, Span
 
 
 def add_parser(commands: Any) -> None:
@@ -37,7 +40,11 @@ def add_parser(commands: Any) -> None:
     include_flag(preview)
     preview.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.gif")
     preview.add_argument(
-        "--mesh", default="sphere", choices=("sphere", "cube", "cylinder", "teapot", "plane")
+        "--mesh",
+        type=_mesh_name,
+        default="sphere",
+        metavar="NAME|FILE",
+        help="sphere, cube, cylinder, teapot, plane, or a mesh file: .obj, .glb, .gltf, .ply",
     )
     preview.add_argument("--size", type=_positive, default=512, help="pixels per side (512)")
     preview.add_argument("--samples", type=_square, default=1, help="per pixel: 1, 4, 16, 64...")
@@ -92,6 +99,71 @@ def _square(text: str) -> int:
     return value
 
 
+def _mesh_name(text: str) -> str:
+    """A built-in mesh, or a name that reads as a mesh file (a suffix or a folder)."""
+    from matc.preview.mesh_files import is_mesh_file
+    from matc.preview.meshes import MESHES
+
+    if text in MESHES or is_mesh_file(text):
+        return text
+    known = ", ".join(MESHES)
+    raise argparse.ArgumentTypeError(f"a mesh ({known}) or a mesh file, not {text!r}")
+
+
+def _mesh_reports(
+    name: str, compilation: Compilation | None, built: Any, path: str
+) -> list[Report]:
+    """A mesh file's own problems (E060-E064, at 1:1 of the file), then what
+    the material reads that the mesh lacks (E065: matc.specialise's rule, given
+    a scene whose mesh is the file's; from a manifest, its attributes)."""
+    from matc.preview.mesh_files import MeshProblem, read_mesh
+    from matc.preview.meshes import MESHES
+    from matc.specialise import specialise
+
+    if name in MESHES:
+        return []
+    mesh = read_mesh(name)
+    if isinstance(mesh, MeshProblem):
+        return [Report(Source(name, ""), (mesh.diagnostic(),))]
+    if compilation is None:
+        return _manifest_reports(name, mesh.attributes, built, path)
+    found = tuple(
+        d
+        for typed in compilation.analysis.typed
+        if typed is not None
+        for d in specialise(typed, _seed_scene_on(name, mesh.attributes)).diagnostics
+    )
+    return [Report(compilation.analysis.sources, found)] if found else []
+
+
+def _seed_scene_on(path: str, attributes: frozenset[str]) -> Any:
+    """The preview's scene (matc.scene's light and ambient, all uniforms) with
+    the mesh file's attributes: what the default build is drawn in."""
+    from matc.ir.scene import Light, Mesh, Scene, SceneValue
+
+    light, ambient = PREVIEW.light, PREVIEW.ambient.intensity
+    values = (
+        ("direction", SceneValue(light.direction, dynamic=True)),
+        ("color", SceneValue(light.color, dynamic=True)),
+        ("intensity", SceneValue((light.diffuse,), dynamic=True)),
+    )
+    return Scene(
+        f"preview (--mesh {path})",
+        lights=(Light("light", "directional", values),),
+        ambient=SceneValue((ambient,) * 3, dynamic=True),
+        mesh=Mesh(attributes, path),
+    )
+
+
+def _manifest_reports(name: str, attributes: frozenset[str], built: Any, path: str) -> list[Report]:
+    """E065 at 1:1 of a manifest whose shaders read the uvs a mesh file lacks."""
+    reads = {a["name"] for a in built.manifest.get("attributes", ())}
+    if "VertexTexCoord" not in reads or "texcoord" in attributes:
+        return []
+    message = f"the shaders read VertexTexCoord, and the mesh {name} has no texture coordinates"
+    return [Report(Source(path, ""), (Diagnostic("E065", Span(0, 0), message),))]
+
+
 def _positive(text: str) -> int:
     value = int(text) if text.isdigit() else 0
     if not 1 <= value <= 8192:
@@ -138,6 +210,7 @@ def cmd_preview(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
+    compilation: Compilation | None = None  # None: a built manifest, no compiler run
     if args.file.endswith(".json"):
         material = built_from_manifest(args.file)
     else:
@@ -148,9 +221,13 @@ def cmd_preview(args: argparse.Namespace) -> int:
         print_reports(reports, "text")
         if failed(reports):
             return 1
-        compilation = results[0]
-        assert isinstance(compilation, Compilation)
-        material = built_materials(compilation)[0]
+        compiled = results[0]
+        assert isinstance(compiled, Compilation)
+        material, compilation = built_materials(compiled)[0], compiled
+    mesh_reports = _mesh_reports(args.mesh, compilation, material, args.file)
+    print_reports(mesh_reports, "text")
+    if failed(mesh_reports):
+        return 1
     view = View(
         mesh=args.mesh,
         size=args.size,

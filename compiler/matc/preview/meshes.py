@@ -26,6 +26,11 @@ teapot's Bezier patches, which are not welded.
 
 ``Mesh`` arrays are made read-only, since ``get_mesh`` hands the same cached object to every
 caller.
+
+A user's mesh file (``get_mesh("model.glb")``, read by ``matc.preview.mesh_files``) follows
+the framing, winding-as-written and normal/tangent conventions but not the UV range, and may
+lack texture coordinates: ``Mesh.attributes`` (``matc.ir.scene.MESH_ATTRIBUTES`` keys) says
+what a mesh really provides; every built-in mesh provides ``DEFAULT_MESH``.
 """
 
 from __future__ import annotations
@@ -37,6 +42,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+
+from matc.ir.scene import DEFAULT_MESH
 
 from . import teapot_data
 
@@ -56,6 +63,8 @@ class Mesh:
     texcoords: F32  # (N, 2), in [0, 1]
     tangents: F32  # (N, 4), xyz unit and orthogonal to the normal, w = +-1
     indices: U32  # (M, 3), counter-clockwise seen from outside
+    # what the arrays really hold (a mesh file's may lack texcoord and tangent: zeros there)
+    attributes: frozenset[str] = DEFAULT_MESH
 
     def __post_init__(self) -> None:
         n = self.positions.shape[0]
@@ -435,11 +444,21 @@ MESHES: dict[str, Callable[[], Mesh]] = {
 }
 
 
-@functools.cache
 def get_mesh(name: str) -> Mesh:
-    """The named preview mesh at its default resolution, generated once and cached."""
-    try:
-        make = MESHES[name]
-    except KeyError:
-        raise KeyError(f"unknown mesh {name!r}; known: {', '.join(sorted(MESHES))}") from None
-    return make()
+    """The named preview mesh at its default resolution, generated once and cached; or a
+    mesh file (a name with a .obj, .glb, .gltf or .ply suffix, or a path), read by
+    matc.preview.mesh_files, which raises MeshFileError for a bad file (callers that
+    report diagnostics read it first with mesh_files.read_mesh)."""
+    if name in MESHES:
+        return _built_in(name)
+    from matc.preview import mesh_files
+
+    if mesh_files.is_mesh_file(name):
+        return mesh_files.load_mesh(name)
+    known = ", ".join(sorted(MESHES))
+    raise KeyError(f"unknown mesh {name!r}; known: {known}, or a .obj, .glb, .gltf or .ply file")
+
+
+@functools.cache
+def _built_in(name: str) -> Mesh:
+    return MESHES[name]()
