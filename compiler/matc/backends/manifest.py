@@ -26,6 +26,7 @@ from typing import Any, Protocol, TypeVar
 
 from matc import ir
 from matc.backends.layout import Layout
+from matc.backends.scene_lighting import manifest_entry
 from matc.backends.shader_interface import LIGHT_DIRECTION, Interface
 from matc.ir.types import type_name
 from matc.reference import pbr
@@ -164,6 +165,9 @@ class Manifest:
             "varyings": [{"name": n, "type": t} for n, t in interface.varyings],
             "outputs": [{"name": "FragColor", "type": "vec4", "location": 0}],
         }
+        if interface.scene is not None:  # a written scene's variant: lit in eye space
+            data["lighting_space"] = "eye" if interface.lit else None
+            data["scene"] = manifest_entry(interface.scene, interface.scene_uniforms)
         if m.shading == "pbr":  # what the host needs to know of the model; it binds nothing
             data["pbr"] = pbr.manifest_entry(m.output_stage)
         bindings = self.target.bindings(interface)

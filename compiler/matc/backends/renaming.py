@@ -13,6 +13,7 @@ from matc import ir
 from matc.backends import shader_interface
 from matc.backends.layout import texture_stem
 from matc.backends.names import Namer
+from matc.backends.scene_lighting import plan_uniforms
 from matc.backends.shader_interface import Interface
 from matc.syntax.source import Source
 
@@ -31,4 +32,8 @@ def rename_interface(
         stem = texture_stem(s.path)
         pairs.append((namer.allocate(stem + "_tex"), namer.allocate(stem + "_sampler")))
     samplers = tuple(replace(s, name=t) for s, (t, _) in zip(base.samplers, pairs, strict=True))
-    return replace(base, params=params, samplers=samplers, namer=namer), tuple(pairs)
+    uniforms = base.scene_uniforms
+    if scene is not None:  # after the textures, as plan_interface allocates them
+        uniforms = plan_uniforms(scene.scene, scene.lights, scene.ambient, namer)
+    renamed = replace(base, params=params, samplers=samplers, namer=namer, scene_uniforms=uniforms)
+    return renamed, tuple(pairs)

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends.names import Namer, comment_text
+from matc.backends.scene_lighting import SceneUniform, plan_uniforms
 from matc.ir.shading import SHADING_MODELS
 from matc.scene import UNSET
 from matc.syntax.source import Source
@@ -51,6 +52,8 @@ VARYING_NOTES = {
     "ViewDir": "towards the eye, eye space",
     "LightDirStaticTan": "towards the light, tangent space",
     "ViewDirTan": "towards the eye, tangent space",
+    "Tangent": "eye space, the bitangent's sign in w",
+    "EyePosition": "the shaded point, eye space",
 }
 
 
@@ -82,6 +85,7 @@ class Interface:
     # A written scene's plan (`matc build --scene`), or None: the seed's scene,
     # its shaders byte for byte as before scenes existed.
     scene: ScenePlan | None = None
+    scene_uniforms: tuple[SceneUniform, ...] = ()  # the scene's dynamic fields
 
     @property
     def sampler_names(self) -> dict[str, str]:
@@ -92,17 +96,36 @@ class Interface:
         return {p.param: p.name for p in self.params}
 
     @property
+    def tangent_attribute(self) -> bool:
+        """The mesh's tangents are read (a scene's derivatives frame needs none)."""
+        return self.normal_map and (self.scene is None or self.scene.tangent_frame == "mesh")
+
+    @property
+    def eye_position(self) -> bool:
+        """A scene's shaded point reaches the fragment stage: positional lights,
+        a varying view vector, the derivatives frame."""
+        scene = self.scene
+        return scene is not None and (scene.position or scene.tangent_frame == "derivatives")
+
+    @property
     def attributes(self) -> list[tuple[str, str]]:
         wanted = [
             ("VertexPosition", "vec3", True),
             ("VertexTexCoord", "vec2", self.texcoord),
             ("VertexNormal", "vec3", self.lit),
-            ("VertexTangent", "vec4", self.normal_map),
+            ("VertexTangent", "vec4", self.tangent_attribute),
         ]
         return [(n, t) for n, t, used in wanted if used]
 
     @property
     def vertex_uniforms(self) -> list[tuple[str, str]]:
+        if self.scene is not None:  # lit in eye space: no light reaches the vertex stage
+            scene_wanted = [
+                ("MVP", "mat4", True),
+                ("ModelViewMatrix", "mat4", self.eye_position),
+                ("NormalMatrix", "mat3", self.lit),
+            ]
+            return [(n, t) for n, t, used in scene_wanted if used]
         wanted = [
             ("MVP", "mat4", True),
             ("ModelViewMatrix", "mat4", self.view),
@@ -113,6 +136,14 @@ class Interface:
 
     @property
     def varyings(self) -> list[tuple[str, str]]:
+        if self.scene is not None:
+            scene_wanted = [
+                ("TexCoord", "vec2", self.texcoord),
+                ("Normal", "vec3", self.lit),
+                ("Tangent", "vec4", self.tangent_attribute),
+                ("EyePosition", "vec3", self.eye_position),
+            ]
+            return [(n, t) for n, t, used in scene_wanted if used]
         tangent, eye = self.normal_map, self.lit and not self.normal_map
         wanted = [
             ("TexCoord", "vec2", self.texcoord),
@@ -131,6 +162,8 @@ class Interface:
     def fragment_light(self) -> tuple[tuple[str, str, tuple[float, ...], str], ...]:
         """The light uniforms the fragment stage reads: (name, type, default, doc).
         With a normal map the light's direction reaches it as a varying instead."""
+        if self.scene is not None:
+            return tuple((u.name, u.type, u.default, u.doc) for u in self.scene_uniforms)
         if not self.lit:
             return ()
         return LIGHT_UNIFORMS if self.normal_map else (*LIGHT_UNIFORMS, LIGHT_DIRECTION)
@@ -174,15 +207,23 @@ def plan_interface(
     samplers = tuple(
         Sampler(namer.allocate(_stem(path) + "_tex"), path, unit) for unit, path in enumerate(paths)
     )
+    texcoord = any(node.op == ir.TEXCOORD for node in m.nodes)  # a texture's uv may be other
+    view = lit and (model.view_field is None or model.view_field in fields)
+    uniforms: tuple[SceneUniform, ...] = ()
+    if scene is not None:
+        view = scene.view != "none"
+        texcoord = texcoord or scene.tangent_frame == "derivatives"  # the frame follows the uv
+        uniforms = plan_uniforms(scene.scene, scene.lights, scene.ambient, namer)
     return Interface(
         lit=lit,
-        texcoord=any(node.op == ir.TEXCOORD for node in m.nodes),  # a texture's uv may be other
+        texcoord=texcoord,
         normal_map=lit and "normal" in fields,
-        view=lit and (model.view_field is None or model.view_field in fields),
+        view=view,
         samplers=samplers,
         params=params,
         namer=namer,
         scene=scene,
+        scene_uniforms=uniforms,
     )
 
 

@@ -9,6 +9,7 @@ from functools import cache
 from typing import TYPE_CHECKING
 
 from matc import ir
+from matc.backends.glsl import scene
 from matc.backends.glsl.literals import glsl_float
 from matc.ir.shading import SHADING_MODELS, OutputStage
 from matc.reference import NORMAL_MAP_ZERO, colour, pbr
@@ -24,19 +25,30 @@ _TITLES = {
 }
 
 
+def final_function(interface: Interface) -> str:
+    """The function main writes the final colour through: LDR's or HDR's."""
+    plan = interface.scene
+    return "matc_hdr" if plan is not None and plan.scene.output.hdr else "matc_saturate"
+
+
 def lighting_functions(material: ir.Material, interface: Interface) -> list[str]:
-    out = [
-        "",
-        "// ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----",
-        "vec4 matc_saturate(vec4 c) {",
-        "    return clamp(mix(c, vec4(0.0), isnan(c)), 0.0, 1.0);",
-        "}",
-    ]
+    plan = interface.scene
+    if final_function(interface) == "matc_hdr":
+        out = scene.final_colour(True)
+    else:
+        out = [
+            "",
+            "// ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always"
+            " finite ----",
+            "vec4 matc_saturate(vec4 c) {",
+            "    return clamp(mix(c, vec4(0.0), isnan(c)), 0.0, 1.0);",
+            "}",
+        ]
     if material.shading == "unlit":
         return out
     out += [
         "",
-        _TITLES[material.shading],
+        _TITLES[material.shading] if plan is None else scene.title(material, plan),
         "// v / |v|, or `fallback` where v is (nearly) zero. Scaled by its largest component",
         "// first, so no vector is too long (or too short) for 32-bit dot products.",
         "vec3 matc_normalize_or(vec3 v, vec3 fallback) {",
@@ -59,6 +71,8 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "    return matc_normalize_or(v, vec3(0.0, 0.0, 1.0));",
             "}",
         ]
+    if plan is not None:
+        return out + _scene_functions(material, interface)
     if material.shading == "pbr":
         return out + pbr_functions() + output_stage_functions(material.output_stage)
     if interface.view:
@@ -89,6 +103,18 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
     return out
 
 
+def _scene_functions(material: ir.Material, interface: Interface) -> list[str]:
+    """The frame's function and the model's, for the written scene."""
+    out = scene.frame_functions(interface) if interface.normal_map else []
+    if material.shading == "blinn_phong":
+        return out + scene.blinn_phong(interface)
+    if interface.view:
+        out += _dfg_text("the scene's lights and a uniform ambient")
+    head, prelude, direct = _pbr_head(), _pbr_prelude(), _pbr_direct("        ")
+    out += scene.pbr(interface, _pbr_parameters(), head, prelude, direct, PBR_AMBIENT)
+    return out + output_stage_functions(material.output_stage)
+
+
 def _n_dot_l() -> list[str]:
     return [
         "    // A NaN normal (a component was inf) keeps its NaN, which max may drop, so the",
@@ -107,15 +133,39 @@ def pbr_functions() -> list[str]:
     return list(_pbr_text())
 
 
+_SEED_LIGHTS = "one directional light and a uniform ambient"
+
+
 def _pbr_lines() -> list[str]:
     """The DFG table and its lookup, then matc_pbr (matc.reference.pbr.shade_pbr)."""
+    return [
+        *_dfg_text(_SEED_LIGHTS),
+        "",
+        f"vec3 matc_pbr({_pbr_parameters()}, vec3 n, vec3 l, vec3 v) {{",
+        *_pbr_head(),
+        *_pbr_prelude(),
+        *_pbr_direct(),
+        f"    vec3 ambient = {PBR_AMBIENT};",
+        "    return LightColor * (LightDiffuseIntensity * direct + LightAmbientIntensity * ambient)"
+        " + emissive;",
+        "}",
+    ]
+
+
+# pbr's ambient term (split sum) at the ambient light's unit colour
+PBR_AMBIENT = "(diffuse + (f0 * dfg.x + f90 * dfg.y) * comp) * occlusion"
+
+
+@cache
+def _dfg_text(lights: str) -> tuple[str, ...]:
+    """The DFG table and its lookup, the lights named in the heading."""
     size, last = pbr.DFG_SIZE, pbr.DFG_SIZE - 1
     table = pbr.dfg_table()
     entries = [f"vec2({glsl_float(a)}, {glsl_float(b)})" for row in table for a, b in row]
     rows = [", ".join(entries[i : i + 4]) for i in range(0, len(entries), 4)]
-    return [
+    return (
         "",
-        "// glTF 2.0 metallic-roughness (GGX), one directional light and a uniform ambient",
+        f"// glTF 2.0 metallic-roughness (GGX), {lights}",
         "// environment (split sum). The GGX lobe's directional albedo (A, B):",
         f"// row j roughness j / {last}, column i n.v (i / {last})^2 (matc.reference.pbr).",
         "// A global, not a const: SPIR-V copies a const array indexed at run time at each use.",
@@ -134,12 +184,22 @@ def _pbr_lines() -> list[str]:
         f"    vec2 top = mix(matc_dfg_table[i + {size}], matc_dfg_table[i + {size + 1}], f.x);",
         "    return mix(bottom, top, f.y);",
         "}",
-        "",
-        f"vec3 matc_pbr({_pbr_parameters()}, vec3 n, vec3 l, vec3 v) {{",
+    )
+
+
+def _pbr_head() -> list[str]:
+    """matc_pbr's first lines: the fields into their ranges, a NaN normal's way out."""
+    return [
         "    // each field into its range; NaN counts as the range's low end",
         *_pbr_clamps(),
         "    // a normal with an infinite component is NaN: only the emission is left",
         "    if (any(isnan(n))) return emissive;",
+    ]
+
+
+def _pbr_prelude() -> list[str]:
+    """What every light and the ambient share: f0, f90, the DFG terms, the diffuse."""
+    return [
         f"    float alpha = max(roughness * roughness, {glsl_float(pbr.MIN_ALPHA)});  // GGX width",
         "    float a2 = alpha * alpha;",
         "    float t = 1.0 - 2.0 / (ior + 1.0);  // (ior - 1) / (ior + 1), 1 at an infinite ior",
@@ -155,6 +215,12 @@ def _pbr_lines() -> list[str]:
         "    float e_d = (f0_d * dfg.x + specular * dfg.y) * (1.0 + f0_d * e_inv);",
         "    float diffuse_weight = 1.0 - e_d;",
         "    vec3 diffuse = base_color * (1.0 - metallic) * diffuse_weight;",
+    ]
+
+
+def _pbr_direct(indent: str = "    ") -> list[str]:
+    """One light's term at unit radiance, `direct`, for the light direction l."""
+    lines = [
         "    float n_dot_l = clamp(dot(n, l), 0.0, 1.0);  // 0: the light is behind",
         "    vec3 h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye",
         "    float n_dot_h = clamp(dot(n, h), 0.0, 1.0);",
@@ -170,11 +236,8 @@ def _pbr_lines() -> list[str]:
         "    vec3 fresnel = f0 + (f90 - f0) * (w * w * w * w * w);",
         "    // the light's irradiance is pi x its intensity: a white Lambert surface shows it",
         "    vec3 direct = (diffuse + fresnel * d_vis * comp) * n_dot_l;",
-        "    vec3 ambient = (diffuse + (f0 * dfg.x + f90 * dfg.y) * comp) * occlusion;",
-        "    return LightColor * (LightDiffuseIntensity * direct + LightAmbientIntensity * ambient)"
-        " + emissive;",
-        "}",
     ]
+    return [indent + line[4:] for line in lines]
 
 
 def _pbr_fields() -> list[tuple[str, int, tuple[float, float]]]:

@@ -115,6 +115,8 @@ VARYING_LOCATIONS = {
     "ViewDir": 2,
     "LightDirStaticTan": 3,
     "ViewDirTan": 4,
+    "Tangent": 5,  # a written scene's (eye space)
+    "EyePosition": 6,
 }
 VERTEX_BLOCK, VERTEX_BINDING = "matc_vertex_uniforms", 0  # matrices (and the light's direction)
 MATERIAL_BLOCK, MATERIAL_BINDING = "matc_material_uniforms", 1  # light and params

@@ -24,6 +24,7 @@ from matc.backends import shader_interface
 from matc.backends.expressions import PREC_ATOM, PREC_UNARY, parenthesise
 from matc.backends.function_scopes import OutParameters, function_section
 from matc.backends.functions import plan_functions
+from matc.backends.glsl import scene
 from matc.backends.glsl.implementations import IMPLEMENTATIONS
 from matc.backends.glsl.lighting import lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
@@ -182,7 +183,16 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
     def _space(self) -> str:
         if self.m.shading == "unlit":
             return ""
-        return " in tangent space" if self.interface.normal_map else " in eye space"
+        plan = self.interface.scene
+        tangent = self.interface.normal_map and plan is None
+        space = " in tangent space" if tangent else " in eye space"
+        return space if plan is None else f"{space}, scene {plan.scene.name}"
+
+    @property
+    def blend(self) -> str:
+        """The material's blend, or opaque where the scene's output keeps no alpha."""
+        plan = self.interface.scene
+        return "opaque" if plan is not None and not plan.alpha else self.m.blend
 
     def _blend(self) -> str:
         return (
@@ -294,9 +304,10 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
 
     def _main_node(self) -> list[str]:
         lines = ["    // Main node"]
-        alpha = self._field("alpha", 1)
-        out_alpha = alpha if self.m.blend == "translucent" else "1.0"
-        if self.m.blend == "masked":
+        alpha = self._field("alpha", 1) if self.blend != "opaque" else "1.0"
+        out_alpha = alpha if self.blend == "translucent" else "1.0"
+        finish = final_function(self.interface)
+        if self.blend == "masked":
             cutoff = glsl_float(float(self.m.cutoff or 0.0))
             lines.append(self._local(1, "surface_alpha", alpha))
             lines.append(f"    if (surface_alpha < {cutoff}) discard;")
@@ -308,7 +319,13 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             return lines
         if self.m.shading == "unlit":
             color = self._field("color", 3)
-            lines.append(f"    FragColor = matc_saturate(vec4({color}, {out_alpha}));")
+            lines.append(f"    FragColor = {finish}(vec4({color}, {out_alpha}));")
+            return lines
+        if self.interface.scene is not None:
+            lit = self._scene_lighting(lines)
+            if self.m.output_stage.active:
+                lit = f"matc_output_stage({lit})"
+            lines.append(f"    FragColor = {finish}(vec4({lit}, {out_alpha}));")
             return lines
         normal = self._surface_normal()
         light = "LightDirStaticTan" if self.interface.normal_map else "LightDirStatic"
@@ -329,6 +346,32 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         return lines
 
     def _surface_normal(self) -> str:
+    def _scene_lighting(self, lines: list[str]) -> str:
+        """The lit colour in the written scene (eye space), after its lines."""
+        plan = self.interface.scene
+        assert plan is not None
+        lines.append(self._local(3, "surface_normal", self._scene_normal(plan)))
+        if plan.view == "varying":
+            towards_eye = "matc_normalize_or(-EyePosition, surface_normal)"
+            lines.append(self._local(3, "view_dir", towards_eye))
+        elif plan.view == "constant":  # orthographic: one view direction
+            lines.append(self._local(3, "view_dir", "vec3(0.0, 0.0, 1.0)"))
+        fields = shader_interface.lighting_fields(self.m, self.interface)
+        args = [self._field(name, width) for name, width in fields]
+        view = self.interface.view
+        args += scene.arguments(plan, view, "surface_normal", "view_dir", "EyePosition")
+        call = f"{shader_interface.LIGHTING_FUNCTIONS[self.m.shading]}({', '.join(args)})"
+        lines.append(self._local(3, "lit", call))
+        return "lit"
+
+    def _scene_normal(self, plan: ScenePlan) -> str:
+        if plan.tangent_frame == "none":
+            return "matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0))"
+        texel = f"matc_unpack_normal({self._field('normal', 3)})"
+        if plan.tangent_frame == "mesh":
+            return f"matc_tangent_to_eye({texel}, Normal, Tangent)"
+        return f"matc_cotangent_to_eye({texel}, Normal, EyePosition, TexCoord)"
+
         if self.interface.normal_map:
             texel = self._field("normal", 3)
             return f"matc_unpack_normal({texel})"
@@ -385,6 +428,9 @@ def _section(title: str, lines: list[str]) -> list[str]:
 def write_vertex(
     material: ir.Material,
     interface: Interface,
+    if interface.scene is not None:
+        out += ["", "void main() {", *_scene_vertex(interface), "}"]
+        return "\n".join(out) + "\n"
     source: Source,
     version: str,
     target: Target = TARGETS[DEFAULT_TARGET],
@@ -412,6 +458,22 @@ def write_vertex(
     elif interface.lit:
         body.append("    Normal = normal;")
         if interface.view:
+def _scene_vertex(interface: Interface) -> list[str]:
+    """A written scene's vertex stage: the eye-space frame and point, no light."""
+    varyings = dict(interface.varyings)
+    body = ["    vec4 position = vec4(VertexPosition, 1.0);"]
+    if "TexCoord" in varyings:
+        body.append("    TexCoord = VertexTexCoord;")
+    if interface.lit:
+        body.append("    Normal = normalize(NormalMatrix * VertexNormal);")
+    if "Tangent" in varyings:
+        tangent = "normalize(NormalMatrix * VertexTangent.xyz)"
+        body.append(f"    Tangent = vec4({tangent}, VertexTangent.w);")
+    if "EyePosition" in varyings:
+        body.append("    EyePosition = (ModelViewMatrix * position).xyz;")
+    return [*body, "    gl_Position = MVP * position;"]
+
+
             body.append("    ViewDir = to_eye;")
     body.append("    gl_Position = MVP * position;")
     out += ["", "void main() {", *body, "}"]

@@ -1,0 +1,185 @@
+"""GLSL's lighting for a written scene (`matc build --scene`): the lighting
+function with one block per light (matc.backends.scene_lighting writes each
+block's light direction and radiance), the ambient term the scene has, the
+eye-space normal of a normal map (the mesh's tangent frame, or one from
+screen-space derivatives), and the HDR output's final colour."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from matc import ir
+from matc.backends import scene_lighting
+from matc.backends.glsl.literals import glsl_constant, glsl_float
+from matc.backends.scene_lighting import LightSpelling, light_block, light_title
+from matc.ir.types import type_name
+
+if TYPE_CHECKING:
+    from matc.backends.shader_interface import Interface
+    from matc.specialise import ScenePlan
+
+SPELLING = LightSpelling(
+    constant=glsl_constant,
+    uniform=lambda name: name,
+    local=lambda name, width, value: f"{type_name(width)} {name} = {value};",
+    select=lambda condition, yes, no: f"({condition} ? {yes} : {no})",
+)
+
+
+def final_colour(hdr: bool) -> list[str]:
+    """matc_hdr: the HDR output's final colour (LDR's is matc_saturate)."""
+    from matc.reference.lights import HDR_MAX  # a half float's largest
+
+    if not hdr:
+        return []
+    top = glsl_float(HDR_MAX)
+    return [
+        "",
+        f"// ---- Final colour (HDR): NaN becomes 0, the colour clamped to [0, {top}],",
+        "// a half float's range, and the alpha to [0, 1]: finite, never clamped to 1 ----",
+        "vec4 matc_hdr(vec4 c) {",
+        "    c = mix(c, vec4(0.0), isnan(c));",
+        f"    return vec4(clamp(c.rgb, 0.0, {top}), clamp(c.a, 0.0, 1.0));",
+        "}",
+    ]
+
+
+def frame_functions(interface: Interface) -> list[str]:
+    """The function that turns a normal map's (tangent-space) normal into eye space."""
+    from matc.reference.lights import MIN_FRAME_SQUARED, TANGENT_FALLBACK
+
+    scene = interface.scene
+    assert scene is not None
+    if scene.tangent_frame == "mesh":
+        return [
+            "",
+            "// A tangent-space normal in eye space, through the mesh's (interpolated) frame.",
+            "vec3 matc_tangent_to_eye(vec3 t_n, vec3 normal, vec4 tangent) {",
+            "    vec3 n = matc_normalize_or(normal, vec3(0.0, 0.0, 1.0));",
+            f"    vec3 t = matc_normalize_or(tangent.xyz, {glsl_constant(TANGENT_FALLBACK)});",
+            "    vec3 b = cross(n, t) * tangent.w;",
+            "    return matc_normalize_or(mat3(t, b, n) * t_n, n);",
+            "}",
+        ]
+    if scene.tangent_frame == "derivatives":
+        return [
+            "",
+            "// A tangent-space normal in eye space without mesh tangents: the cotangent frame",
+            "// of the eye position and the uv's screen-space derivatives (Schueler 2013,",
+            '// "Followup: normal mapping without precomputed tangents"); the mesh normal',
+            "// where the uv does not change across the pixel.",
+            "vec3 matc_cotangent_to_eye(vec3 t_n, vec3 normal, vec3 p, vec2 uv) {",
+            "    vec3 n = matc_normalize_or(normal, vec3(0.0, 0.0, 1.0));",
+            "    vec3 dp1 = dFdx(p);",
+            "    vec3 dp2 = dFdy(p);",
+            "    vec2 duv1 = dFdx(uv);",
+            "    vec2 duv2 = dFdy(uv);",
+            "    vec3 dp2perp = cross(dp2, n);",
+            "    vec3 dp1perp = cross(n, dp1);",
+            "    vec3 t = dp2perp * duv1.x + dp1perp * duv2.x;",
+            "    vec3 b = dp2perp * duv1.y + dp1perp * duv2.y;",
+            "    float size2 = max(dot(t, t), dot(b, b));",
+            f"    if (!(size2 > {glsl_float(MIN_FRAME_SQUARED)})) return n;",
+            "    float scale = inversesqrt(size2);  // one scale for both: the frame's shape kept",
+            "    return matc_normalize_or(mat3(t * scale, b * scale, n) * t_n, n);",
+            "}",
+        ]
+    return []
+
+
+def _positional(plan: ScenePlan) -> bool:
+    return any(light.kind != "directional" for light in plan.lights)
+
+
+def parameters(plan: ScenePlan, view: bool) -> str:
+    """The lighting function's parameters after the fields: n, then v and p where read."""
+    return ", ".join(
+        ["vec3 n", *(["vec3 v"] if view else []), *(["vec3 p"] if _positional(plan) else [])]
+    )
+
+
+def arguments(plan: ScenePlan, view: bool, normal: str, view_dir: str, point: str) -> list[str]:
+    return [normal, *([view_dir] if view else []), *([point] if _positional(plan) else [])]
+
+
+def _ambient(interface: Interface) -> str:
+    plan = interface.scene
+    assert plan is not None
+    uniforms = scene_lighting.uniform_map(interface.scene_uniforms)
+    return scene_lighting.ambient_text(plan.scene, uniforms, SPELLING)
+
+
+def _blocks(interface: Interface, term: list[str]) -> list[str]:
+    """One block per light: its direction and radiance, then the model's `term`."""
+    plan = interface.scene
+    assert plan is not None
+    uniforms = scene_lighting.uniform_map(interface.scene_uniforms)
+    out: list[str] = []
+    for light in plan.lights:
+        out.append(f"    {{  // {light_title(light)}")
+        out += [f"        {line}" for line in light_block(light, uniforms, SPELLING)]
+        out += term
+        out.append("    }")
+    return out
+
+
+def blinn_phong(interface: Interface) -> list[str]:
+    plan = interface.scene
+    assert plan is not None
+    view = interface.view
+    fields = "vec3 diffuse, vec3 specular, float shininess" if view else "vec3 diffuse"
+    total = f"{_ambient(interface)} * diffuse" if plan.ambient else "vec3(0.0)"
+    term = [
+        "        float cos_l = dot(n, l);",
+        "        // a NaN normal keeps its NaN (max may drop it): the final colour maps it to 0",
+        "        float n_dot_l = isnan(cos_l) ? cos_l : max(cos_l, 0.0);",
+    ]
+    if view:
+        term += [
+            "        vec3 h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye",
+            "        float n_dot_h = max(dot(n, h), 0.0);",
+            "        float highlight = n_dot_l > 0.0"
+            " ? matc_power(n_dot_h, max(shininess, 0.0)) : 0.0;",
+            "        total += radiance * (diffuse * n_dot_l + specular * highlight);",
+        ]
+    else:
+        term.append("        total += radiance * diffuse * n_dot_l;")
+    return [
+        "",
+        f"vec3 blinn_phong({fields}, {parameters(plan, view)}) {{",
+        f"    vec3 total = {total};",
+        *_blocks(interface, term),
+        "    return total;",
+        "}",
+    ]
+
+
+def pbr(
+    interface: Interface,
+    parameters_of_fields: str,
+    head: list[str],
+    prelude: list[str],
+    direct: list[str],
+    ambient_term: str,
+) -> list[str]:
+    """matc_pbr for the scene, from the seed's pieces (matc.backends.glsl.lighting)."""
+    plan = interface.scene
+    assert plan is not None
+    signature = f"vec3 matc_pbr({parameters_of_fields}, {parameters(plan, interface.view)}) {{"
+    if not interface.view:  # no light, no ambient: the emission only
+        return ["", signature, *head, "    return emissive;", "}"]
+    body = [*prelude, "    vec3 total = emissive;"]
+    if plan.ambient:
+        body.append(f"    total += {_ambient(interface)} * ({ambient_term});")
+    body += _blocks(interface, [*direct, "        total += radiance * direct;"])
+    return ["", signature, *head, *body, "    return total;", "}"]
+
+
+def title(material: ir.Material, plan: ScenePlan) -> str:
+    model = {"blinn_phong": "Blinn-Phong", "pbr": "pbr"}[material.shading]
+    count = len(plan.lights)
+    lights = f"{count} light{'s' if count != 1 else ''}"
+    ambient = " and ambient" if plan.ambient else ""
+    return (
+        f"// ---- Lighting: {model} in scene {plan.scene.name} ({lights}{ambient}), eye space ----"
+    )

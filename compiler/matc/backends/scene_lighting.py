@@ -1,0 +1,261 @@
+"""A written scene's lights as shader code, target-neutral (`matc build --scene`).
+
+Each light of the plan is one block of statements that sets `l` (unit, towards
+the light) and `radiance` (its colour times intensity times attenuation) at
+the shaded point `p` (eye space) with the surface normal `n`; the shading
+model's lighting function then adds that light's term. The formulas are glTF's
+KHR_lights_punctual (docs/language.md, "Lights"):
+
+    directional: l = normalize(direction), attenuation 1
+    point, spot: d = position - p, l = normalize(d),
+                 attenuation = window / max(dot(d, d), 1e-4),
+                 window = 1 at range 0, else clamp(1 - (dist / range)^4, 0, 1)^2
+    spot:        attenuation *= s^2, s = clamp((dot(-l, normalize(direction))
+                 - cos(cone)) / max(cos(inner) - cos(cone), 1e-4), 0, 1)
+
+A constant field is folded here, in float64 (a unit direction, colour times
+intensity, a cone's cosines, 1 / range^2), and written as a literal; a dynamic
+field is a uniform named after the light and the field (`Light_sun_direction`,
+through the target's namer). What is written uses only what GLSL, WGSL and
+HLSL spell alike (dot, max, clamp, cos, radians, the operators, and the
+backends' matc_normalize_or); a target gives its literals, locals, uniform
+reads and selects (`LightSpelling`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from matc.backends.names import Namer
+from matc.ir.scene import LIGHT_KINDS, Light, Scene, SceneValue
+
+if TYPE_CHECKING:
+    from matc.specialise import ScenePlan
+
+AMBIENT_UNIFORM = "SceneAmbient"
+UNIFORM_TYPES = {1: "float", 3: "vec3"}
+
+
+@dataclass(frozen=True)
+class SceneUniform:
+    """A dynamic field of the scene: a uniform, starting at the value written."""
+
+    name: str  # the uniform (the target's namer made it safe)
+    light: str | None  # the light's name; None: the ambient colour
+    field: str  # the light kind's field, or "ambient"
+    width: int
+    default: tuple[float, ...]
+    doc: str
+
+    @property
+    def type(self) -> str:
+        return UNIFORM_TYPES[self.width]
+
+
+@dataclass(frozen=True)
+class LightSpelling:
+    """A target's text for what the light blocks write."""
+
+    constant: Callable[[tuple[float, ...]], str]  # a float or vec3 literal
+    uniform: Callable[[str], str]  # how the lighting function reads a uniform
+    local: Callable[[str, int, str], str]  # (name, width, value) -> a declaration
+    select: Callable[[str, str, str], str]  # (condition, if true, if false) -> an expression
+
+
+def uniform_name(light: str, field: str) -> str:
+    """The name a dynamic field's uniform wants (the namer may change it)."""
+    return f"Light_{light}_{field}"
+
+
+def plan_uniforms(
+    scene: Scene, lights: tuple[Light, ...], ambient: bool, namer: Namer
+) -> tuple[SceneUniform, ...]:
+    """The uniforms of the lights' dynamic fields (in the lights' order, each
+    kind's fields in LIGHT_KINDS's order), then the ambient's if it is dynamic."""
+    out = []
+    for light in lights:
+        for spec in LIGHT_KINDS[light.kind].fields:
+            value = light.get(spec.name)
+            if value.dynamic:
+                name = namer.allocate(uniform_name(light.name, spec.name))
+                doc = f"light {light.name} ({light.kind}): {spec.doc}"
+                out.append(SceneUniform(name, light.name, spec.name, spec.width, value.value, doc))
+    if ambient and scene.ambient.dynamic:
+        name = namer.allocate(AMBIENT_UNIFORM)
+        doc = "the ambient light's linear RGB colour"
+        out.append(SceneUniform(name, None, "ambient", 3, scene.ambient.value, doc))
+    return tuple(out)
+
+
+def uniform_map(uniforms: tuple[SceneUniform, ...]) -> dict[tuple[str | None, str], str]:
+    return {(u.light, u.field): u.name for u in uniforms}
+
+
+class _Fields:
+    """One light's fields as text: a literal, or the uniform that holds it."""
+
+    def __init__(
+        self, light: Light, uniforms: Mapping[tuple[str | None, str], str], spell: LightSpelling
+    ) -> None:
+        self.light, self.uniforms, self.spell = light, uniforms, spell
+
+    def value(self, field: str) -> SceneValue:
+        return self.light.get(field)
+
+    def constant(self, field: str) -> bool:
+        return not self.light.get(field).dynamic
+
+    def text(self, field: str) -> str:
+        value = self.light.get(field)
+        if value.dynamic:
+            return self.spell.uniform(self.uniforms[(self.light.name, field)])
+        return self.spell.constant(value.value)
+
+
+def ambient_text(
+    scene: Scene, uniforms: Mapping[tuple[str | None, str], str], spell: LightSpelling
+) -> str:
+    """The ambient colour: its literal, or its uniform."""
+    if scene.ambient.dynamic:
+        return spell.uniform(uniforms[(None, "ambient")])
+    return spell.constant(_vec3(scene.ambient.value))
+
+
+def light_block(
+    light: Light, uniforms: Mapping[tuple[str | None, str], str], spell: LightSpelling
+) -> list[str]:
+    """The statements that set `l` and `radiance` for one light (inside the
+    block the lighting function opens for it: their names are the block's)."""
+    # the reference's guards (one place); imported with the first scene's light
+    from matc.reference.lights import MIN_DISTANCE_SQUARED
+
+    fields = _Fields(light, uniforms, spell)
+    colour = _colour(fields)
+    if light.kind == "directional":
+        return [
+            spell.local("l", 3, _direction(fields, "direction", "n")),
+            spell.local("radiance", 3, colour),
+        ]
+    lines = [
+        spell.local("d", 3, f"{fields.text('position')} - p"),
+        spell.local("dist2", 1, "dot(d, d)"),
+        spell.local("l", 3, "matc_normalize_or(d, n)"),
+    ]
+    attenuation = f"1.0 / max(dist2, {spell.constant((MIN_DISTANCE_SQUARED,))})"
+    window = _window(fields, lines)
+    if window is not None:
+        attenuation = f"{window} / max(dist2, {spell.constant((MIN_DISTANCE_SQUARED,))})"
+    lines.append(spell.local("attenuation", 1, attenuation))
+    if light.kind == "spot":
+        lines += _spot(fields)
+        lines.append(spell.local("radiance", 3, f"{colour} * (attenuation * s * s)"))
+    else:
+        lines.append(spell.local("radiance", 3, f"{colour} * attenuation"))
+    return lines
+
+
+def _vec3(value: tuple[float, ...]) -> tuple[float, ...]:
+    return value * 3 if len(value) == 1 else value
+
+
+def _colour(fields: _Fields) -> str:
+    """colour x intensity: one literal when both are constant."""
+    spell = fields.spell
+    if fields.constant("color") and fields.constant("intensity"):
+        (intensity,) = fields.value("intensity").value
+        product = tuple(c * intensity for c in fields.value("color").value)
+        return spell.constant(product)
+    return f"{fields.text('color')} * {fields.text('intensity')}"
+
+
+def _direction(fields: _Fields, field: str, fallback: str) -> str:
+    """A unit direction: folded when constant (the fallback where it is zero)."""
+    if not fields.constant(field):
+        return f"matc_normalize_or({fields.text(field)}, {fallback})"
+    unit = _unit(fields.value(field).value)
+    return fallback if unit is None else fields.spell.constant(unit)
+
+
+def _unit(v: tuple[float, ...]) -> tuple[float, ...] | None:
+    length = math.sqrt(sum(c * c for c in v))
+    return None if not length > 1.0e-15 else tuple(c / length for c in v)
+
+
+def _window(fields: _Fields, lines: list[str]) -> str | None:
+    """The range's smooth window, (clamp(1 - (dist / range)^4, 0, 1))^2, or
+    None where a constant range is 0 (no window: inverse-square only)."""
+    spell = fields.spell
+    if fields.constant("range"):
+        (reach,) = fields.value("range").value
+        if reach == 0.0:
+            return None
+        x = f"dist2 * {spell.constant((1.0 / (reach * reach),))}"
+        lines.append(spell.local("x", 1, x))
+        lines.append(spell.local("window", 1, "clamp(1.0 - x * x, 0.0, 1.0)"))
+        return "(window * window)"
+    r = fields.text("range")
+    lines.append(spell.local("x", 1, f"dist2 / max({r} * {r}, 1.0e-30)"))
+    lines.append(spell.local("fade", 1, "clamp(1.0 - x * x, 0.0, 1.0)"))
+    lines.append(spell.local("window", 1, spell.select(f"{r} > 0.0", "fade * fade", "1.0")))
+    return "window"
+
+
+def _spot(fields: _Fields) -> list[str]:
+    """The cone's factor s (squared by the caller)."""
+    from matc.reference.lights import MIN_CONE_GAP
+
+    spell = fields.spell
+    axis = _direction(fields, "direction", spell.constant((0.0, 0.0, -1.0)))
+    if fields.constant("cone") and fields.constant("inner"):
+        (cone,), (inner,) = fields.value("cone").value, fields.value("inner").value
+        cos_cone, cos_inner = math.cos(math.radians(cone)), math.cos(math.radians(inner))
+        scale = 1.0 / max(cos_inner - cos_cone, MIN_CONE_GAP)
+        offset, factor = spell.constant((cos_cone,)), spell.constant((scale,))
+        return [spell.local("s", 1, f"clamp((dot(-l, {axis}) - {offset}) * {factor}, 0.0, 1.0)")]
+    outer, within = fields.text("cone"), fields.text("inner")
+    width = spell.constant((MIN_CONE_GAP,))
+    return [
+        spell.local("cos_cone", 1, f"cos(radians({outer}))"),
+        spell.local("width", 1, f"max(cos(radians({within})) - cos_cone, {width})"),
+        spell.local("s", 1, f"clamp((dot(-l, {axis}) - cos_cone) / width, 0.0, 1.0)"),
+    ]
+
+
+def light_title(light: Light) -> str:
+    return f"light {light.name}: {light.kind}"
+
+
+def manifest_entry(plan: ScenePlan, uniforms: tuple[SceneUniform, ...]) -> dict[str, object]:
+    """The manifest's "scene": the variant's scene, each light's fields as their
+    constant value or the uniform that holds them, and what the shaders read."""
+    names = uniform_map(uniforms)
+
+    def value(owner: str | None, field: str, written: SceneValue) -> dict[str, object]:
+        if written.dynamic:
+            return {"uniform": names[(owner, field)], "default": list(written.value)}
+        return {"value": list(written.value)}
+
+    scene = plan.scene
+    lights = [
+        {
+            "name": light.name,
+            "kind": light.kind,
+            "fields": {
+                spec.name: value(light.name, spec.name, light.get(spec.name))
+                for spec in LIGHT_KINDS[light.kind].fields
+            },
+        }
+        for light in plan.lights
+    ]
+    return {
+        "name": scene.name,
+        "lights": lights,
+        "ambient": value(None, "ambient", scene.ambient) if plan.ambient else None,
+        "camera": scene.camera,
+        "view": plan.view,
+        "tangent_frame": plan.tangent_frame,
+        "output": {"hdr": scene.output.hdr, "alpha": plan.alpha},
+    }
