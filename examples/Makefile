@@ -7,7 +7,9 @@
 MATC ?= matc
 MATCFLAGS ?=
 OUT ?= build
-SOURCES := $(sort $(wildcard *.mat))
+# scenes.mat holds the example scenes (no material): each example is built in
+# one with `matc build FILE.mat scenes.mat --scene NAME`, not on its own.
+SOURCES := $(sort $(filter-out scenes.mat,$(wildcard *.mat)))
 STAMPS := $(SOURCES:%.mat=$(OUT)/%.stamp)
 
 all: $(STAMPS)

@@ -32,8 +32,14 @@ def update_golden(request: pytest.FixtureRequest) -> bool:
     )
 
 
+# The example scenes (examples/scenes.mat): scenes only, no material, so not an
+# example material; tests/test_scene_reference_gpu.py draws every example in each.
+EXAMPLE_SCENES = EXAMPLES / "scenes.mat"
+
+
 def example_files() -> list[Path]:
-    return sorted(EXAMPLES.glob("*.mat"))
+    """The example materials' files (not the example scenes)."""
+    return sorted(p for p in EXAMPLES.glob("*.mat") if p != EXAMPLE_SCENES)
 
 
 @pytest.fixture(scope="session")
