@@ -26,7 +26,7 @@ from matc.backends.function_scopes import OutParameters, function_section
 from matc.backends.functions import plan_functions
 from matc.backends.glsl import scene
 from matc.backends.glsl.implementations import IMPLEMENTATIONS
-from matc.backends.glsl.lighting import lighting_functions
+from matc.backends.glsl.lighting import final_function, lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
 from matc.backends.glsl.names import GLSL_PREFIXES, GLSL_RESERVED
 from matc.backends.glsl.target import (
@@ -197,8 +197,8 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
     def _blend(self) -> str:
         return (
             f"masked({glsl_float(float(self.m.cutoff or 0.0))})"
-            if self.m.blend == "masked"
-            else self.m.blend
+            if self.blend == "masked"
+            else self.blend
         )
 
     def _node(self, index: int, node: ir.Node) -> tuple[str, int]:
@@ -345,7 +345,6 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         lines.append(f"    FragColor = matc_saturate(vec4({lit}, {out_alpha}));")
         return lines
 
-    def _surface_normal(self) -> str:
     def _scene_lighting(self, lines: list[str]) -> str:
         """The lit colour in the written scene (eye space), after its lines."""
         plan = self.interface.scene
@@ -373,6 +372,7 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         return f"matc_cotangent_to_eye({texel}, Normal, EyePosition, TexCoord)"
 
         if self.interface.normal_map:
+    def _surface_normal(self) -> str:
             texel = self._field("normal", 3)
             return f"matc_unpack_normal({texel})"
         return "matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0))"
@@ -452,6 +452,12 @@ def write_vertex(
             "    // Rows of the eye-to-tangent matrix are the tangent frame's axes.",
             "    mat3 to_tangent = transpose(mat3(tangent, bitangent, normal));",
             "    LightDirStaticTan = to_tangent * LightDirStatic;",
+            body.append("    ViewDir = to_eye;")
+    body.append("    gl_Position = MVP * position;")
+    out += ["", "void main() {", *body, "}"]
+    return "\n".join(out) + "\n"
+
+
         ]
         if interface.view:
             body.append("    ViewDirTan = to_tangent * to_eye;")
@@ -472,12 +478,6 @@ def _scene_vertex(interface: Interface) -> list[str]:
     if "EyePosition" in varyings:
         body.append("    EyePosition = (ModelViewMatrix * position).xyz;")
     return [*body, "    gl_Position = MVP * position;"]
-
-
-            body.append("    ViewDir = to_eye;")
-    body.append("    gl_Position = MVP * position;")
-    out += ["", "void main() {", *body, "}"]
-    return "\n".join(out) + "\n"
 
 
 def _vertex_declarations(interface: Interface, target: Target) -> list[str]:
