@@ -18,11 +18,12 @@ from matc.backends import DEFAULT_TARGET
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
 from matc.imports import FileCache, ImportOptions, Program, Reader, load_program, search_path
-from matc.ir.scene import Scene
+from matc.ir.scene import STD_SCENES, Scene, variant_name
 from matc.resolve import resolve
 from matc.syntax import tree as ast
 from matc.syntax.parser import parse
 from matc.syntax.source import Source, SourceMap, Span
+from matc.variants import Variant, specialise_all, wanted_scenes, with_mesh_files
 
 if TYPE_CHECKING:  # imported where a build is made: analysis (matc check, editors) needs neither
     from matc.backends.glsl import Shaders
@@ -37,6 +38,9 @@ class CompileOptions:
     material: str | None = None  # only this material
     target: str = DEFAULT_TARGET  # a GLSL dialect: a key of matc.backends.glsl.TARGETS
     include: tuple[str, ...] = ()  # -I DIRs: where imports are looked for (then MATC_PATH)
+    # --scene NAME...: build each material for each of these scenes (matc.variants;
+    # "all": every scene of the program) instead of the seed's scene
+    scenes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -50,6 +54,7 @@ class Analysis:
     diagnostics: tuple[Diagnostic, ...]
     program: Program | None = None  # the file and what it imports
     scenes: tuple[Scene, ...] = ()  # the scenes it sees: its own, then its imports'
+    variants: tuple[Variant, ...] = ()  # with --scene: each material in each scene named
 
     @property
     def has_errors(self) -> bool:
@@ -67,6 +72,13 @@ class MaterialBuild:
     shaders: Shaders
     textures: tuple[str, ...]  # paths of the images it reads, as the filesystem sees them
     manifest: Manifest  # NAME.json, written from the same plan as the shaders
+    scene: str | None = None  # the written scene it was built for (--scene), if any
+
+    @property
+    def stem(self) -> str:
+        """What its files are named: NAME, or NAME.SCENE for a scene's variant."""
+        name = self.material.ir.name
+        return name if self.scene is None else variant_name(name, self.scene)
 
 
 @dataclass(frozen=True)
@@ -139,7 +151,9 @@ def _analyse(source: Source, options: CompileOptions, files: Files = Files()) ->
     parsed = parse(source)
     directory = os.path.dirname(source.path) if source.path else None
     broken = frozenset(parsed.broken_names)
-    imports = ImportOptions(search_path(options.include), files.read)
+    # A build that names a scene finds the standard ones without an import.
+    implicit = (STD_SCENES,) if options.scenes else ()
+    imports = ImportOptions(search_path(options.include), files.read, implicit)
     program = load_program(parsed.tree, source, broken, imports, files.cache)
     resolved = resolve(parsed.tree, directory, broken, program)
     diagnostics = list(parsed.diagnostics) + list(program.diagnostics)
@@ -162,6 +176,14 @@ def _analyse(source: Source, options: CompileOptions, files: Files = Files()) ->
     body_options = CheckOptions(check_files=options.check_files, warn_unused=False)
     for body in resolved.bodies:
         diagnostics.extend(check(body, body_options).diagnostics)
+    variants: tuple[Variant, ...] = ()
+    if options.scenes:
+        scenes, problems = wanted_scenes(options.scenes, resolved.scenes, program)
+        scenes, unreadable = with_mesh_files(scenes)
+        diagnostics += problems + unreadable
+        if not any(d.is_error for d in diagnostics):  # a broken scene or material: no variant
+            variants = specialise_all([r.typed for r in results], scenes)
+            diagnostics += [d for v in variants for d in v.specialised.diagnostics]
     unique = program.with_import_notes(dict.fromkeys(diagnostics))
     return Analysis(
         source,
@@ -171,6 +193,7 @@ def _analyse(source: Source, options: CompileOptions, files: Files = Files()) ->
         tuple(sort_diagnostics(unique)),
         program,
         resolved.scenes,
+        variants,
     )
 
 
@@ -187,10 +210,18 @@ def _compile(source: Source, options: CompileOptions, files: Files) -> Compilati
         return Compilation(analysis)
     from matc.passes import PassOptions, optimise
 
+    passes = PassOptions(optimise=options.optimise)
     builds = []
+    if options.scenes:  # a variant per material and scene named, and nothing else
+        for variant in analysis.variants:
+            lean = optimise(variant.specialised.material, passes)
+            plan = variant.specialised.plan
+            build = _build(lean, analysis.sources, options.target, plan=plan)
+            builds.append(replace(build, scene=variant.scene))
+        return Compilation(analysis, tuple(builds))
     for typed in analysis.typed:
         assert typed is not None
-        lean = optimise(typed, PassOptions(optimise=options.optimise))
+        lean = optimise(typed, passes)
         builds.append(_build(lean, analysis.sources, options.target))
     return Compilation(analysis, tuple(builds))
 

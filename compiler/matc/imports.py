@@ -29,7 +29,7 @@ import matc
 from matc.diagnostics import Diagnostic, Related
 from matc.syntax import tree as ast
 from matc.syntax.parser import parse
-from matc.syntax.source import IMPORTED_BASE, Source, SourceMap, Span
+from matc.syntax.source import IMPORTED_BASE, NO_SPAN, Source, SourceMap, Span
 from matc.syntax.tree import shifted
 
 STD_PREFIX = "std/"
@@ -86,6 +86,8 @@ class Program:
         out = []
         for diagnostic in diagnostics:
             statement = self.import_of(diagnostic.span)
+            if statement is not None and statement.span == NO_SPAN:  # an implicit import
+                statement = None
             if statement is not None and all(r.span != statement.span for r in diagnostic.related):
                 diagnostic = _imported_from(diagnostic, statement)
             out.append(diagnostic)
@@ -124,6 +126,10 @@ class FileCache:
 class ImportOptions:
     search_path: tuple[str, ...] = ()  # -I DIRs, then MATC_PATH's
     read: Reader | None = None  # None: the file system (matc.driver.load)
+    # Imported by the main file after the ones it writes, as if written (the
+    # standard scenes, when a build names a scene): their statements have no
+    # span, so nothing is reported at them.
+    implicit: tuple[str, ...] = ()
 
 
 def search_path(include: tuple[str, ...] = ()) -> tuple[str, ...]:
@@ -167,7 +173,12 @@ class _Loader:
         """Load the imports of files[index], depth first; `chain` is how it was reached."""
         loaded = self.files[index]
         targets: list[tuple[ast.Import, int]] = []
-        for statement in loaded.tree.imports:
+        statements = loaded.tree.imports
+        if index == 0:
+            statements += tuple(
+                ast.Import(ast.String(path, NO_SPAN), NO_SPAN) for path in self.options.implicit
+            )
+        for statement in statements:
             targets.append((statement, self._follow(index, statement, chain)))
         self.files[index] = dataclasses.replace(loaded, imports=tuple(targets))
 

@@ -32,7 +32,7 @@ from matc.cli.common import (
 )
 from matc.cli.outputs import WriteError, depfile_text, make_problem, write_all
 from matc.diagnostics import Diagnostic
-from matc.driver import Compilation
+from matc.driver import Compilation, MaterialBuild
 from matc.interop import MTLX
 from matc.syntax import tree as ast
 from matc.syntax.source import Source, SourceMap, Span
@@ -62,19 +62,20 @@ def outputs(
     files: dict[str, str | bytes] = {}
     problems: list[Report] = []
     for build in compilation.builds:
-        name = build.material.ir.name
+        name = build.stem  # NAME, or NAME.SCENE for a scene's variant
         if wgsl_module:
             from matc.backends.wgsl.output import material_files  # only for --target wgsl
 
             sources = compilation.analysis.sources  # an imported node's lines name its file
             module = material_files(build.material, build.manifest, sources, folder, __version__)
-            files.update(module)
+            files.update(_stemmed(module, build))
             continue
         if hlsl_file:
             from matc.backends.hlsl.output import material_files as hlsl_files  # --target hlsl
 
             sources = compilation.analysis.sources
-            files.update(hlsl_files(build.material, build.manifest, sources, folder, __version__))
+            made = hlsl_files(build.material, build.manifest, sources, folder, __version__)
+            files.update(_stemmed(made, build))
             continue
         files[os.path.join(folder, f"{name}.frag")] = build.shaders.fragment
         files[os.path.join(folder, f"{name}.vert")] = build.shaders.vertex
@@ -94,6 +95,19 @@ def outputs(
                 diagnostic = Diagnostic("E033", span, str(error))
                 problems.append(Report(compilation.analysis.source, (diagnostic,)))
     return files, problems
+
+
+def _stemmed(files: dict[str, str], build: MaterialBuild) -> dict[str, str]:
+    """A one-file target's NAME.wgsl / NAME.json as NAME.SCENE.* for a scene's variant."""
+    name = build.material.ir.name
+    if build.stem == name:
+        return files
+    renamed = {}
+    for path, text in files.items():
+        folder, base = os.path.split(path)
+        assert base.startswith(name + "."), base
+        renamed[os.path.join(folder, build.stem + base[len(name) :])] = text
+    return renamed
 
 
 def mtlx_outputs(
@@ -220,7 +234,7 @@ def _material_named(
     stem = os.path.splitext(os.path.basename(error.path))[0]
     for compilation in compilations:
         for build in compilation.builds:
-            if build.material.ir.name == stem:
+            if build.stem == stem:
                 return compilation.analysis.source, build.material.ir.name_span
     return None
 
@@ -258,6 +272,9 @@ def _print_mtlx(compilations: Sequence[Compilation], args: argparse.Namespace) -
 
 
 def cmd_build(args: argparse.Namespace) -> int:
+    if args.scenes and args.target == MTLX:
+        print("matc build: error: --scene does not apply to --target mtlx", file=sys.stderr)
+        return 2
     options = compile_options(args)
     if args.target in (WGSL, HLSL, MTLX):  # these writers run on the compiled material
         options = replace(options, target=DEFAULT_TARGET)
@@ -281,12 +298,15 @@ def cmd_build(args: argparse.Namespace) -> int:
                     from matc.backends import wgsl
 
                     source = compilation.analysis.source
-                    sys.stdout.write(wgsl.generate(build.material, source, __version__).text)
+                    scene = wgsl.WgslOptions(scene=build.manifest.interface.scene)
+                    sys.stdout.write(wgsl.generate(build.material, source, __version__, scene).text)
                 elif args.target == HLSL:
                     from matc.backends import hlsl
 
                     source = compilation.analysis.source
-                    sys.stdout.write(hlsl.generate(build.material, source, __version__).text)
+                    in_scene = hlsl.HlslOptions(scene=build.manifest.interface.scene)
+                    text = hlsl.generate(build.material, source, __version__, in_scene).text
+                    sys.stdout.write(text)
                 else:
                     sys.stdout.write(build.shaders.fragment)
         return 0

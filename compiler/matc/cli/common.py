@@ -88,6 +88,15 @@ def compile_flags(sub: argparse.ArgumentParser) -> None:
     sub.add_argument("--material", metavar="NAME", help="only this material")
     sub.add_argument("-O0", action="store_true", help="no folding or shared subexpressions")
     sub.add_argument("--diagnostics-format", choices=("text", "json"), default="text")
+    sub.add_argument(
+        "--scene",
+        dest="scenes",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="specialise to this written scene (repeatable; 'all': every scene of the file"
+        " and its imports; the standard ones, e.g. Default, by name): NAME.SCENE.* per material",
+    )
     include_flag(sub)
 
 
@@ -109,6 +118,7 @@ def compile_options(args: argparse.Namespace) -> CompileOptions:
         material=args.material,
         target=getattr(args, "target", DEFAULT_TARGET),
         include=tuple(getattr(args, "include", ())),
+        scenes=tuple(getattr(args, "scenes", ())),
     )
 
 
@@ -120,12 +130,15 @@ def nothing_to_build(results: Sequence[Compilation | Report]) -> list[Report]:
         if not isinstance(result, Compilation) or result.builds or not result.ok:
             continue
         tree = result.analysis.tree
-        if tree.materials or not tree.nodes:
+        if tree.materials or not (tree.nodes or tree.scenes):
             continue  # --material picked none (E029), or E005 is the driver's already
         source = result.analysis.source
-        names = ", ".join(n.name.text for n in tree.nodes)
+        names = ", ".join([n.name.text for n in tree.nodes] + [s.name.text for s in tree.scenes])
+        kinds = (
+            "custom nodes" if not tree.scenes else "scenes" if not tree.nodes else "nodes, scenes"
+        )
         notes = (
-            f"it holds only custom nodes ({names}): a library for other files to import",
+            f"it holds only {kinds} ({names}): a library for other files to import",
             'import it from a file with a material: import "' + _base_name(source) + '"',
         )
         problem = Diagnostic("E005", Span(0, len(source.text)), CODES["E005"][1], notes=notes)

@@ -124,6 +124,16 @@ CAMERAS: dict[str, str] = {
 }
 
 
+def variant_name(material: str, scene: str) -> str:
+    """The stem of a material's files built for a scene (`matc build --scene`):
+    NAME.SCENE.frag, NAME.SCENE.json, NAME.SCENE.wgsl, ... (the names of both
+    are identifiers, so no two pairs share one)."""
+    return f"{material}.{scene}"
+
+
+STD_SCENES = "std/scenes.mat"  # the standard scenes, Default the seed's (no --scene)
+
+
 @dataclass(frozen=True)
 class SceneValue:
     value: tuple[float, ...]
