@@ -427,3 +427,113 @@ def test_the_exported_page_draws_what_the_server_draws(
         _viewer(chromium, out.as_uri(), "&mesh=teapot") as exported_page,
     ):
         assert np.array_equal(_capture(exported_page), _capture(served_page))
+
+
+# ---- written scenes (issue 15): the picker, the gizmos, a dynamic light moved ----
+
+SCENES = """\
+material Clay {
+    output {
+        color = vec3(0.8, 0.8, 0.8)
+        specular = vec3(0.2)
+        shininess = 16
+    }
+}
+
+scene Lamp {
+    dynamic light bulb: point { position = vec3(0, 0, -1.5), intensity = 2 }
+    light fixed: spot {
+        position = vec3(0, 1, -1), direction = vec3(0, -1, -1), cone = 30, intensity = 0.5
+    }
+}
+
+scene Sun {
+    light sun: directional { direction = vec3(0, 0, 1) }
+}
+
+scene Flat {
+    light sun: directional { direction = vec3(0, 0, 1) }
+    camera = orthographic
+}
+"""
+
+
+def _coverage(image: np.ndarray) -> int:
+    """Pixels the mesh covers: any that is not the background's colour."""
+    corner = image[0, 0].astype(int)
+    return int((np.abs(image.astype(int) - corner).max(axis=2) > 8).sum())
+
+
+def _halves(image: np.ndarray) -> tuple[float, float]:
+    """Mean brightness of the left and right halves (RGB, 8-bit)."""
+    half = image.shape[1] // 2
+    rgb = image[:, :, :3].astype(float)
+    return float(rgb[:, :half].mean()), float(rgb[:, half:].mean())
+
+
+def test_a_picked_scene_draws_its_lights_and_a_dynamic_one_moves(
+    chromium: Any, workspace: Path
+) -> None:
+    (workspace / "scenes_lamp.mat").write_text(SCENES)
+    served = Served(workspace / "scenes_lamp.mat")
+    try:
+        with _viewer(chromium, served.url) as page:
+            options = page.locator("#scene-select option").all_inner_texts()
+            assert options == ["default (one light)", "Lamp", "Sun", "Flat"]
+            assert page.evaluate("window.matcViewer.state().scene.name") is None
+            default = _capture(page)
+
+            page.select_option("#scene-select", "Lamp")
+            _idle(page)
+            scene = page.evaluate("window.matcViewer.state().scene")
+            assert scene["name"] == "Lamp"
+            lamp = _capture(page)
+            assert np.abs(lamp.astype(int) - default.astype(int)).mean() > 2
+            gizmos = {g["light"]: g for g in scene["gizmos"]}
+            assert set(gizmos) == {"bulb", "fixed"}  # point and spot lights have a place
+            assert gizmos["bulb"]["dynamic"] and not gizmos["fixed"]["dynamic"]
+            assert gizmos["bulb"]["visible"] and gizmos["fixed"]["visible"]
+            assert page.locator('.matc-gizmo-fixed[data-light="fixed"]').count() == 1
+
+            # drag the dynamic light to the left: no rebuild, the left half lights up
+            programs = page.evaluate("window.matcViewer.programs")
+            left, right = _halves(lamp)
+            box = page.locator('.matc-gizmo[data-light="bulb"]').bounding_box()
+            x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+            canvas = page.locator("#matc-canvas").bounding_box()
+            page.mouse.move(x, y)
+            page.mouse.down()
+            page.mouse.move(x - canvas["width"] * 0.3, y, steps=5)
+            page.mouse.up()
+            _idle(page)
+            moved = page.evaluate("window.matcViewer.state().scene")
+            position = moved["values"]["bulb"]["position"]
+            assert position[0] < -0.2 and position[2] == pytest.approx(-1.5)
+            assert page.evaluate("window.matcViewer.programs") == programs
+            dragged = _capture(page)
+            new_left, new_right = _halves(dragged)
+            assert new_left - new_right > left - right + 5
+            assert moved["gizmos"][0]["x"] < gizmos["bulb"]["x"]  # the gizmo followed
+
+            # its slider sets the same uniform; the fixed light has no control
+            page.locator("#light-bulb-intensity").fill("0")
+            _idle(page)
+            assert page.evaluate("window.matcViewer.state().scene.values.bulb.intensity") == [0.0]
+            dimmed = _capture(page)
+            assert dimmed[:, :, :3].mean() < dragged[:, :, :3].mean() - 5
+            assert page.locator('[id^="light-fixed-"]').count() == 0
+
+            # another scene: a rebuild, and no gizmo for a directional light
+            page.evaluate("window.matcViewer.setScene('Sun')")
+            assert page.evaluate("window.matcViewer.state().scene.gizmos") == []
+            sun = _capture(page)
+            # an orthographic scene's camera: the same sphere, no perspective (a
+            # smaller silhouette than the one seen from 3.5 units away)
+            page.evaluate("window.matcViewer.setScene('Flat')")
+            flat = _capture(page)
+            assert 0 < _coverage(flat) < _coverage(sun)
+            back = page.evaluate("window.matcViewer.setScene(null)")
+            assert back is None and page.evaluate("window.matcViewer.state().scene.name") is None
+            assert np.abs(_capture(page).astype(int) - default.astype(int)).mean() < 0.5
+    finally:
+        served.close()

@@ -3,7 +3,8 @@
 The page carries the script, the style, the compiled document, the five meshes
 and every texture as a data: URI, so it works from disk, offline, and can be
 shared or embedded in docs. It has the same controls as the live viewer (it is
-the same script), only nothing reloads.
+the same script), only nothing reloads; the scene picker switches between
+documents built in each written scene the file sees, all in the page.
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ from matc.driver import Compilation
 from matc.preview.meshes import MESHES
 from matc.syntax.source import Source
 from matc.view.page import data_uri, inline_page
-from matc.view.payload import ViewOptions, compile_for_view, mesh_buffer, view_document
+from matc.view.payload import TARGET, ViewOptions, compile_for_view, mesh_buffer, view_document
+from matc.view.scenes import build_in_scene
 
 
 def export_page(
@@ -24,14 +26,23 @@ def export_page(
     source, compilation = compile_for_view(path, material, options or ViewOptions())
     if not compilation.ok:
         return source, compilation, None
+
     # No server to ask: every node preview's program goes in the page.
-    document = view_document(
-        source, compilation, lambda absolute, _: data_uri(absolute), node_programs=True
-    )
+    def url(absolute: str, _: str) -> str:
+        return data_uri(absolute)
+
+    document = view_document(source, compilation, url, node_programs=True)
+    scenes = {
+        scene.name: view_document(
+            source, build_in_scene(compilation, scene, TARGET), url, True, scene=scene.name
+        )
+        for scene in compilation.analysis.scenes
+    }
     boot = {
         "transport": "embedded",
         "material": material,
         "document": document,
+        "scene_documents": scenes,
         "meshes": {name: base64.b64encode(mesh_buffer(name)).decode("ascii") for name in MESHES},
     }
     return source, compilation, inline_page(boot)

@@ -30,13 +30,17 @@ built here; only the way it travels and the texture URLs differ.
       "meshes": ["sphere", "cube", "cylinder", "teapot", "plane"],
       "scene": {"camera": {"yaw", "pitch", "distance", "fov"},   # matc.scene.PREVIEW:
                 "light": {"color", "diffuse", "ambient", "direction"},  # the page has
-                "background": [r, g, b, a]}                             # no defaults
+                "background": [r, g, b, a]},                            # no defaults
+      "scenes": [...],                # the written scenes the file sees (view/scenes.py)
+      "scene_name": NAME | null       # the one the programs were built in (null: none)
     }
 
     PROGRAM = {"vertex", "fragment",           # GLSL ES 3.00 source
                "attributes": [names],          # of VertexPosition/TexCoord/Normal/Tangent
                "uniforms": [{"name", "param", "type", "default"}],   # the manifest's params
                "engine_uniforms": [{"name", "type"}],  # the manifest's (the page sets them)
+               "scene_uniforms": [{"name", "light", "field", "type", "default"}],  # a
+                                               # written scene's dynamic fields ([] without)
                "samplers": [{"name", "unit", "path", "url"}],
                "blend": {...}, "raw_output": bool}
 
@@ -75,6 +79,7 @@ from matc.ir.types import type_name
 from matc.preview.meshes import MESHES, get_mesh
 from matc.scene import PREVIEW, Scene
 from matc.syntax.source import IMPORTED_BASE, Source, SourceMap
+from matc.view.scenes import scene_list, scene_uniforms
 
 FORMAT = "matc-view"
 VERSION = 1
@@ -132,6 +137,7 @@ def view_document(
     node_programs: bool = False,
     *,
     desktop_glsl: bool = True,
+    scene: str | None = None,
 ) -> dict[str, Any]:
     """The JSON document the viewer draws (see the module docstring). Node
     programs are left out unless asked for: a material of 1,000 bindings would
@@ -139,11 +145,15 @@ def view_document(
     page asks for the one the user picks (node_program). So is, with
     `desktop_glsl=False`, the GLSL 4.00 twin, which only the shader panel
     shows (desktop_shaders): the server leaves it to the page to ask for, a
-    second code generation on every save (54 ms of 10,000 nodes' 560)."""
+    second code generation on every save (54 ms of 10,000 nodes' 560).
+    `scene`: the written scene the compilation's builds were made in (None: the default)."""
     # The compiled heap is large and almost cycle-free: the collector walking
     # it doubled this document's time at 10,000 nodes (151 ms against 79).
     with no_cyclic_gc():
-        return _document(source, compilation, texture_url, node_programs, desktop_glsl)
+        document = _document(source, compilation, texture_url, node_programs, desktop_glsl)
+    document["scenes"] = scene_list(compilation.analysis.scenes)
+    document["scene_name"] = scene
+    return document
 
 
 def _document(
@@ -318,7 +328,9 @@ def desktop_shaders(compilation: Compilation, material: str) -> dict[str, str] |
 
 
 def _desktop(build: MaterialBuild, sources: SourceMap) -> dict[str, str]:
-    desktop = generate(build.material, sources, __version__, GlslOptions())
+    # the build's scene plan too: a scene's twin is lit by the scene's lights
+    options = GlslOptions(scene=build.shaders.interface.scene)
+    desktop = generate(build.material, sources, __version__, options)
     return {"fragment": desktop.fragment, "vertex": desktop.vertex}
 
 
@@ -339,6 +351,7 @@ def _program(
         "engine_uniforms": [
             {"name": u["name"], "type": u["type"]} for u in manifest.engine_uniforms
         ],
+        "scene_uniforms": scene_uniforms(build),
         "samplers": [
             {
                 "name": s.name,

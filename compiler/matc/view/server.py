@@ -6,9 +6,12 @@ every open page over Server-Sent Events. The server answers only its own routes:
 
     /                 the page          /viewer.js, /viewer.css   its assets
     /events           the documents (SSE)   /document   the current one (JSON)
+    /events?scene=S, /document?scene=S   the same, the materials built in the
+                      written scene S (one the compiled file sees, by its exact
+                      name; built from that compile's analysis when first asked)
     /node?material=M&name=N   a node preview's program, compiled on demand
                       (N: a binding, or @K.NAME inside the K-th custom node call)
-    /glsl?material=M  the material's GLSL 4.00 twin, written when the page asks
+    /glsl?material=M[&scene=S]  the material's GLSL 4.00 twin, written when the page asks
     /mesh/NAME.bin    a preview mesh (payload.mesh_buffer)
     /files/K/NAME     the K-th texture the current materials read
 
@@ -39,7 +42,7 @@ import sys
 import threading
 import urllib.parse
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from matc import ir
@@ -50,6 +53,7 @@ from matc.preview.meshes import MESHES
 from matc.syntax import tree as ast
 from matc.view.page import ASSETS, asset, linked_page
 from matc.view.payload import (
+    TARGET,
     TextureUrl,
     ViewOptions,
     compile_for_view,
@@ -59,6 +63,7 @@ from matc.view.payload import (
     referenced_textures,
     view_document,
 )
+from matc.view.scenes import build_in_scene, find_scene
 from matc.view.texture_files import (
     MAX_TEXTURE_BYTES,
     OpenTexture,
@@ -98,6 +103,35 @@ def _stamp(path: str) -> Stamp:
     return (info.st_mtime_ns, info.st_size, info.st_ino)
 
 
+class SceneBuilds:
+    """A snapshot's materials built in each written scene a page picked, each
+    scene once (a page's stream and its reload ask for the same)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._built: dict[str, tuple[Compilation, bytes]] = {}
+
+    def get(self, snapshot: Snapshot, name: str) -> tuple[Compilation, bytes] | None:
+        """None when the compiled file sees no scene of that name."""
+        scene = find_scene(snapshot.compilation, name)
+        if scene is None:
+            return None
+        with self._lock:
+            if name not in self._built:
+                built = build_in_scene(snapshot.compilation, scene, TARGET)
+                document = view_document(
+                    snapshot.compilation.analysis.source,
+                    built,
+                    snapshot.texture_url,
+                    desktop_glsl=False,
+                    scene=name,
+                )
+                document["generation"] = snapshot.generation
+                text = json.dumps(document, separators=(",", ":")).encode("utf-8")
+                self._built[name] = (built, text)
+            return self._built[name]
+
+
 @dataclass(frozen=True)
 class Snapshot:
     """One compile of the file: the document and what it lets the page fetch."""
@@ -110,6 +144,7 @@ class Snapshot:
     watched: dict[str, Stamp]
     compilation: Compilation
     texture_url: TextureUrl
+    scenes: SceneBuilds = field(default_factory=SceneBuilds, compare=False)
 
     @property
     def ok(self) -> bool:
@@ -126,10 +161,24 @@ class Snapshot:
         program = node_program(self.compilation.analysis, material, binding, self.texture_url)
         return None if program is None else json.dumps(program, separators=(",", ":")).encode()
 
-    def desktop_shaders(self, material: str) -> bytes | None:
+    def desktop_shaders(self, material: str, scene: str | None = None) -> bytes | None:
         """A material's GLSL 4.00 twin (JSON), written when the page shows it."""
-        shaders = desktop_shaders(self.compilation, material) if self.ok else None
+        compilation = self.compilation if scene is None else self.scene_compilation(scene)
+        ok = compilation is not None and compilation.ok
+        shaders = desktop_shaders(compilation, material) if compilation and ok else None
         return None if shaders is None else json.dumps(shaders, separators=(",", ":")).encode()
+
+    def scene_document(self, scene: str | None) -> bytes | None:
+        """The document (JSON) with the materials built in a written scene the
+        file sees (None: the default's); None for a name it does not see."""
+        if scene is None:
+            return self.document
+        built = self.scenes.get(self, scene) if self.ok else None
+        return None if built is None else built[1]
+
+    def scene_compilation(self, scene: str) -> Compilation | None:
+        built = self.scenes.get(self, scene) if self.ok else None
+        return None if built is None else built[0]
 
 
 class LiveMaterial:
@@ -259,6 +308,11 @@ def _rejected(compilation: Compilation) -> set[str]:
     }
 
 
+def _scene_query(query: str) -> str | None:
+    """`scene=NAME` of a query (None: absent or empty, the default)."""
+    return urllib.parse.parse_qs(query).get("scene", [""])[0] or None
+
+
 def host_name(header: str) -> str:
     """The name in a Host header without its port (`[::1]:8137`, `[::1]` -> `::1`;
     `localhost:80` -> `localhost`); '' when malformed."""
@@ -312,16 +366,19 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             kind = "text/javascript" if name.endswith(".js") else "text/css"
             self._send(200, asset(name).encode("utf-8"), f"{kind}; charset=utf-8")
         elif route == "/document":
-            self._send(200, live.snapshot.document, "application/json")
+            scene = _scene_query(query)
+            document = live.snapshot.scene_document(scene)
+            self._json(document, b"no such scene\n")
         elif route == "/events":
-            self._events()
+            self._events(_scene_query(query))
         elif route == "/node":
             fields = urllib.parse.parse_qs(query)
             material, binding = fields.get("material", [""])[0], fields.get("name", [""])[0]
             self._json(live.snapshot.node_program(material, binding), b"no such node\n")
         elif route == "/glsl":
             material = urllib.parse.parse_qs(query).get("material", [""])[0]
-            self._json(live.snapshot.desktop_shaders(material), b"no such material\n")
+            shaders = live.snapshot.desktop_shaders(material, _scene_query(query))
+            self._json(shaders, b"no such material\n")
         elif route.startswith("/mesh/") and route.endswith(".bin") and route[6:-4] in MESHES:
             self._send(200, mesh_buffer(route[6:-4]), "application/octet-stream", cache=True)
         elif route.startswith("/files/"):
@@ -370,8 +427,14 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             complete = False
         self.close_connection = self.close_connection or not complete
 
-    def _events(self) -> None:
+    def _events(self, scene: str | None) -> None:
+        """The documents of the default, or of a written scene: a generation
+        whose file no longer sees the scene sends the default's (the page
+        goes back to it)."""
         live = self.server.live
+        if live.snapshot.scene_document(scene) is None:
+            self._send(404, b"no such scene\n", "text/plain; charset=utf-8")
+            return
         self.send_response(200)
         self.send_header("Content-Type", "text/event-stream")
         self.send_header("Cache-Control", "no-store")
@@ -381,7 +444,8 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         snapshot = live.snapshot
         try:
             while not self.server.stopping.is_set():
-                self.wfile.write(b"event: document\ndata: " + snapshot.document + b"\n\n")
+                document = snapshot.scene_document(scene) or snapshot.document
+                self.wfile.write(b"event: document\ndata: " + document + b"\n\n")
                 self.wfile.flush()
                 newer = live.wait_newer(snapshot.generation, KEEPALIVE_SECONDS)
                 while newer.generation == snapshot.generation:

@@ -209,9 +209,25 @@
     return out;
   }
 
-  function sceneUniforms(camera, light, aspect) {
+  // An orthographic scene's camera sees what the perspective one sees at the
+  // mesh's centre (its half-height: distance * tan(fov / 2)).
+  function orthographic(camera, aspect, near, far) {
+    var top = camera.distance * Math.tan((camera.fov * Math.PI) / 360);
+    return [
+      1 / (top * aspect), 0, 0, 0,
+      0, 1 / top, 0, 0,
+      0, 0, 2 / (near - far), (far + near) / (near - far),
+      0, 0, 0, 1,
+    ];
+  }
+
+  function projection(camera, aspect, ortho) {
+    return ortho ? orthographic(camera, aspect, 0.1, 100) : perspective(camera.fov, aspect, 0.1, 100);
+  }
+
+  function sceneUniforms(camera, light, aspect, ortho) {
     var mv = modelView(camera);
-    var mvp = multiply(perspective(camera.fov, aspect, 0.1, 100), mv);
+    var mvp = multiply(projection(camera, aspect, ortho), mv);
     return {
       MVP: ["mat4", columnMajor(mvp, 4)],
       ModelViewMatrix: ["mat4", columnMajor(mv, 4)],
@@ -568,26 +584,38 @@
 
   function serverTransport() {
     var source = null;
+    var scene = null; // the written scene whose documents the stream carries (null: the default)
     function start(onDocument, onConnection) {
-      source = new EventSource("events");
+      var opened = (source = new EventSource("events" + (scene === null ? "" : "?scene=" + encodeURIComponent(scene))));
       source.addEventListener("document", function (event) {
-        onDocument(JSON.parse(event.data));
+        if (opened === source) onDocument(JSON.parse(event.data));
       });
       source.onopen = function () {
         onConnection(true);
       };
       source.onerror = function () {
+        if (opened !== source) return;
         onConnection(false);
         if (source.readyState === EventSource.CLOSED) {
           // the server answered but not with events: EventSource gives up, we do not
           setTimeout(function () {
-            start(onDocument, onConnection);
+            if (opened === source) start(onDocument, onConnection);
           }, 1000);
         }
       };
+      return { documents: onDocument, connection: onConnection };
     }
+    var handlers = null;
     return {
-      start: start,
+      start: function (onDocument, onConnection) {
+        handlers = start(onDocument, onConnection);
+      },
+      // A new stream of the scene's documents: the server rebuilds the file in it.
+      scene: function (name) {
+        scene = name;
+        if (source) source.close();
+        if (handlers) start(handlers.documents, handlers.connection);
+      },
       mesh: function (name) {
         return fetch("mesh/" + encodeURIComponent(name) + ".bin").then(function (response) {
           if (!response.ok) throw new Error("mesh " + name + ": HTTP " + response.status);
@@ -619,8 +647,10 @@
   }
 
   function embeddedTransport(boot) {
+    var onDocumentEmbedded = null;
     return {
       start: function (onDocument, onConnection) {
+        onDocumentEmbedded = onDocument;
         onConnection(true);
         if (boot.document) {
           Promise.resolve(boot.document).then(onDocument);
@@ -630,6 +660,10 @@
         var text = (boot.meshes || {})[name];
         if (!text) return Promise.reject(new Error("mesh " + name + " is not in this page"));
         return Promise.resolve(decodeBase64(text));
+      },
+      scene: function (name) {
+        var doc = name === null ? boot.document : (boot.scene_documents || {})[name];
+        if (doc && onDocumentEmbedded) Promise.resolve(doc).then(onDocumentEmbedded);
       },
       node: function () {
         return Promise.resolve(null); // an exported page carries every node's program
@@ -758,6 +792,9 @@
     this.camera = null; // then a copy of the scene's, as the user moves it
     this.light = null;
     this.saved = null; // a hidden webview's camera and light, until the scene comes
+    this.sceneName = null; // the written scene the shown document was built in (null: the default)
+    this.sceneWanted = null; // the one picked: a document built in it is on its way
+    this.sceneValues = new Map(); // light NUL field -> values the user set (a dynamic field)
     this.meshName = this.options.mesh;
     this.meshData = new Map(); // name -> decoded arrays
     this.meshLoading = new Map(); // name -> Promise
@@ -847,6 +884,14 @@
       self.chooseNode(name || null);
       return self.idle();
     };
+    hooks.setScene = function (name) {
+      self.chooseScene(name || null);
+      return self.idle();
+    };
+    hooks.setSceneLight = function (light, field, values) {
+      self.setSceneValue(light, field, values);
+      return self.idle();
+    };
     window.matcViewer = hooks;
   };
 
@@ -882,11 +927,12 @@
       fallback: this.active ? this.active.fallback : this.checkerOnly(),
       lastError: this.lastError,
       pending: this.pending(),
+      scene: this.sceneState(),
     };
   };
 
   Viewer.prototype.pending = function () {
-    return this.want !== this.wantDone || this.meshLoading.has(this.meshName);
+    return this.want !== this.wantDone || this.meshLoading.has(this.meshName) || this.sceneWanted !== this.sceneName;
   };
 
   Viewer.prototype.idle = function () {
@@ -932,6 +978,7 @@
     }
     this.doc = doc;
     this.adoptScene(doc.scene);
+    this.adoptWrittenScene(doc);
     if (doc.ok) {
       this.good = doc;
       this.pickMaterial();
@@ -940,6 +987,8 @@
     }
     this.refreshDiagnostics();
     this.refreshMaterialSelect();
+    this.refreshSceneSelect();
+    this.refreshSceneLights();
     this.refreshParams();
     this.refreshNodes();
     this.refreshShaderPanel();
@@ -1299,13 +1348,16 @@
     }
     var width = this.canvas.width;
     var height = this.canvas.height;
-    var uniforms = sceneUniforms(this.camera, this.light, width / Math.max(1, height));
+    var uniforms = sceneUniforms(this.camera, this.light, width / Math.max(1, height), this.orthographic());
     if (active && !active.fallback) {
       var material = this.good ? this.good.materials.filter(function (m) { return m.name === active.material; })[0] : null;
       var self = this;
       active.spec.uniforms.forEach(function (u) {
         var param = material && material.params.filter(function (p) { return p.name === u.param; })[0];
         uniforms[u.name] = [u.type, param ? self.paramValues(material.name, param) : u.default];
+      });
+      (active.spec.scene_uniforms || []).forEach(function (u) {
+        uniforms[u.name] = [u.type, self.sceneValue(u.light, u.field) || u.default];
       });
     }
     return {
@@ -1334,6 +1386,7 @@
       this.fail(error && error.message ? error.message : error);
     }
     this.drawMs = performance.now() - begin;
+    this.placeGizmos();
     this.hooks.frames += 1;
     this.record("frame");
     if (drawn && this.active && !this.active.fallback) this.hooks.ready = true;
@@ -1399,6 +1452,276 @@
     });
   };
 
+  // ---- written scenes: the picker, the lights' controls and gizmos ----
+  //
+  // doc.scenes lists the scenes the file (and its imports) writes; doc.scene_name
+  // is the one this document was built in (null: the default, the seed's light).
+  // Picking one asks the transport for documents built in it; a dynamic field is
+  // a uniform of the program (spec.scene_uniforms), set here every frame, so
+  // moving a dynamic light rebuilds nothing. Positions are eye space: a light
+  // rides with the camera, as the seed's does.
+
+  Viewer.prototype.orthographic = function () {
+    var scene = this.writtenScene();
+    return !!scene && scene.camera === "orthographic";
+  };
+
+  Viewer.prototype.writtenScene = function () {
+    var name = this.sceneName;
+    var scenes = (this.doc && this.doc.scenes) || [];
+    return name === null ? null : scenes.filter(function (s) { return s.name === name; })[0] || null;
+  };
+
+  // A document with errors keeps the scene shown (the page keeps its last good
+  // programs); a good one says which scene it was built in.
+  Viewer.prototype.adoptWrittenScene = function (doc) {
+    if (!doc.ok) return;
+    var name = doc.scene_name || null;
+    if (name !== this.sceneName) this.sceneValues = new Map(); // another scene: its own values
+    this.sceneName = name;
+    var wanted = this.sceneWanted;
+    if (wanted !== null && name === null && !(doc.scenes || []).some(function (s) { return s.name === wanted; })) {
+      // a save removed the scene picked: the server sent the default's document
+      this.sceneWanted = null;
+      if (this.transport.scene) this.transport.scene(null);
+    }
+  };
+
+  Viewer.prototype.chooseScene = function (name) {
+    if (!this.transport.scene) {
+      this.fail("this page cannot switch scenes");
+      return;
+    }
+    var scenes = (this.doc && this.doc.scenes) || [];
+    if (name !== null && !scenes.some(function (s) { return s.name === name; })) {
+      this.fail("no scene " + name);
+      return;
+    }
+    if (name === this.sceneWanted) return;
+    this.sceneWanted = name;
+    this.transport.scene(name);
+    this.refreshStatus();
+  };
+
+  function sceneKey(light, field) {
+    return (light === null ? "" : light) + "\u0000" + field;
+  }
+
+  // A field's value: the user's, else the written one (null: no such field).
+  Viewer.prototype.sceneValue = function (light, field) {
+    var set = this.sceneValues.get(sceneKey(light, field));
+    if (set) return set;
+    var written = this.sceneField(light, field);
+    return written ? written.value : null;
+  };
+
+  Viewer.prototype.sceneField = function (light, field) {
+    var scene = this.writtenScene();
+    if (!scene) return null;
+    if (light === null) return field === "ambient" ? scene.ambient : null;
+    var found = scene.lights.filter(function (l) { return l.name === light; })[0];
+    return found ? found.fields.filter(function (f) { return f.name === field; })[0] || null : null;
+  };
+
+  Viewer.prototype.setSceneValue = function (light, field, values, fromControl) {
+    var spec = this.sceneField(light, field);
+    if (!spec || !spec.dynamic) {
+      this.fail((light || "the ambient") + "." + field + " is not a dynamic field of this scene");
+      return;
+    }
+    var list = (Array.isArray(values) ? values : [values]).slice(0, spec.value.length).map(Number);
+    while (list.length < spec.value.length) list.push(spec.value[list.length]);
+    this.sceneValues.set(sceneKey(light, field), list);
+    var control = this.ui.sceneControls.get(sceneKey(light, field));
+    if (control && control !== fromControl) control.show(list);
+    this.schedule();
+  };
+
+  Viewer.prototype.sceneState = function () {
+    var scene = this.writtenScene();
+    var self = this;
+    var values = {};
+    if (scene) {
+      scene.lights.forEach(function (light) {
+        values[light.name] = {};
+        light.fields.forEach(function (f) {
+          values[light.name][f.name] = self.sceneValue(light.name, f.name).slice();
+        });
+      });
+    }
+    return {
+      name: this.sceneName,
+      wanted: this.sceneWanted,
+      values: values,
+      gizmos: Array.prototype.map.call(this.ui.gizmos.children, function (g) {
+        return {
+          light: g.getAttribute("data-light"),
+          dynamic: g.classList.contains("matc-gizmo-dynamic"),
+          visible: !g.hidden,
+          x: parseFloat(g.style.left) || 0,
+          y: parseFloat(g.style.top) || 0,
+        };
+      }),
+    };
+  };
+
+  Viewer.prototype.buildSceneSection = function () {
+    this.ui.sceneControls = new Map();
+    this.ui.sceneLights = h("div", { class: "matc-params", id: "scene-lights" });
+    this.ui.sceneSection = section("Scene lights", [this.ui.sceneLights]);
+    this.ui.sceneSection.hidden = true;
+    return this.ui.sceneSection;
+  };
+
+  Viewer.prototype.refreshSceneSelect = function () {
+    var ui = this.ui;
+    var scenes = (this.doc && this.doc.scenes) || [];
+    ui.sceneRow.hidden = !scenes.length || !this.transport.scene;
+    var names = [""].concat(scenes.map(function (s) { return s.name; }));
+    var shown = Array.prototype.map.call(ui.sceneSelect.options, function (o) { return o.value; });
+    if (shown.join("\u0000") !== names.join("\u0000")) {
+      ui.sceneSelect.textContent = "";
+      names.forEach(function (name) {
+        ui.sceneSelect.appendChild(h("option", { value: name, text: name || "default (one light)" }));
+      });
+    }
+    ui.sceneSelect.value = this.sceneWanted === null ? "" : this.sceneWanted;
+  };
+
+  var AXES = ["x", "y", "z"];
+
+  // One control per dynamic field, from its width (the scene table's): a colour
+  // picker, three sliders for a position or direction, one for a number.
+  Viewer.prototype.sceneControl = function (light, f) {
+    var self = this;
+    var key = sceneKey(light, f.name);
+    var id = "light-" + (light === null ? "" : light) + "-" + f.name;
+    var control;
+    var rows;
+    if (f.color) {
+      var picker = h("input", { type: "color", id: id });
+      picker.addEventListener("input", function () {
+        self.setSceneValue(light, f.name, fromHex(picker.value), control);
+      });
+      rows = [h("label", { class: "matc-row" }, [h("span", { class: "matc-label", text: f.name }), h("span", { class: "matc-swatch" }, [picker])])];
+      control = { show: function (v) { picker.value = toHex(v); } };
+    } else {
+      var sliders = f.value.map(function (v, k) {
+        var label = f.value.length === 1 ? f.name : f.name + " " + AXES[k];
+        var low = f.low !== null ? f.low : -Math.max(10, Math.abs(v) * 2);
+        var high = f.high !== null ? f.high : Math.max(10, Math.abs(v) * 2);
+        return rangeRow(label, f.value.length === 1 ? id : id + "-" + AXES[k], low, high, 0.01, v, format, function () {
+          self.setSceneValue(light, f.name, sliders.map(function (s) { return s.value(); }), control);
+        });
+      });
+      rows = sliders.map(function (s) { return s.row; });
+      control = { show: function (v) { sliders.forEach(function (s, k) { s.show(v[k]); }); } };
+    }
+    control.show(this.sceneValue(light, f.name));
+    this.ui.sceneControls.set(key, control);
+    return rows;
+  };
+
+  Viewer.prototype.refreshSceneLights = function () {
+    var ui = this.ui;
+    var scene = this.writtenScene();
+    var key = scene ? JSON.stringify(scene) : "";
+    ui.sceneSection.hidden = !scene;
+    if (ui.sceneLightsKey === key) return;
+    ui.sceneLightsKey = key;
+    ui.sceneLights.textContent = "";
+    ui.sceneControls = new Map();
+    ui.gizmos.textContent = "";
+    if (!scene) return;
+    var self = this;
+    scene.lights.forEach(function (light) {
+      var head = h("div", { class: "matc-param-head" }, [
+        h("span", { class: "matc-param-name", text: light.name }),
+        h("span", { class: "matc-type", text: light.kind + (light.dynamic ? "" : " · fixed") }),
+      ]);
+      var rows = [];
+      light.fields.forEach(function (f) {
+        if (f.dynamic) rows = rows.concat(self.sceneControl(light.name, f));
+      });
+      ui.sceneLights.appendChild(h("div", { class: "matc-param", "data-light": light.name }, [head].concat(rows)));
+      if (light.fields.some(function (f) { return f.name === "position"; })) ui.gizmos.appendChild(self.gizmo(light));
+    });
+    if (scene.ambient.dynamic) {
+      ui.sceneLights.appendChild(h("div", { class: "matc-param" }, [h("span", { class: "matc-param-name", text: "ambient" })].concat(this.sceneControl(null, { name: "ambient", value: scene.ambient.value, dynamic: true, color: true, low: 0, high: 1 }))));
+    }
+  };
+
+  // A point or spot light's place on the canvas: a dot; a dynamic one drags
+  // (across the view, at its depth), a constant one stays where it was written.
+  Viewer.prototype.gizmo = function (light) {
+    var movable = light.fields.some(function (f) { return f.name === "position" && f.dynamic; });
+    var dot = h("div", {
+      class: "matc-gizmo " + (movable ? "matc-gizmo-dynamic" : "matc-gizmo-fixed"),
+      "data-light": light.name,
+      title: light.name + " (" + light.kind + (movable ? ", drag to move" : ", fixed") + ")",
+    });
+    if (!movable) return dot;
+    var self = this;
+    var drag = null;
+    dot.addEventListener("pointerdown", function (event) {
+      drag = event.pointerId;
+      dot.setPointerCapture(event.pointerId);
+      event.preventDefault();
+      event.stopPropagation();
+    });
+    dot.addEventListener("pointermove", function (event) {
+      if (drag !== event.pointerId) return;
+      var rect = self.canvas.getBoundingClientRect();
+      self.moveLightTo(light.name, (event.clientX - rect.left) / rect.width, (event.clientY - rect.top) / rect.height);
+    });
+    function end(event) {
+      if (drag !== event.pointerId) return;
+      drag = null;
+      if (dot.hasPointerCapture(event.pointerId)) dot.releasePointerCapture(event.pointerId);
+    }
+    dot.addEventListener("pointerup", end);
+    dot.addEventListener("pointercancel", end);
+    return dot;
+  };
+
+  // The camera's projection of an eye-space point: [x, y] in 0..1 of the canvas
+  // (y down), or null behind the camera.
+  Viewer.prototype.projectEye = function (p) {
+    var aspect = this.canvas.width / Math.max(1, this.canvas.height);
+    var m = projection(this.camera, aspect, this.orthographic());
+    var w = m[12] * p[0] + m[13] * p[1] + m[14] * p[2] + m[15];
+    if (w <= 1e-6) return null;
+    var x = (m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3]) / w;
+    var y = (m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7]) / w;
+    return [x * 0.5 + 0.5, 0.5 - y * 0.5];
+  };
+
+  Viewer.prototype.moveLightTo = function (light, u, v) {
+    var p = this.sceneValue(light, "position");
+    if (!p || !this.camera) return;
+    var depth = Math.min(-0.2, p[2]); // in front of the camera: -z is forward
+    var aspect = this.canvas.width / Math.max(1, this.canvas.height);
+    var f = 1 / Math.tan((this.camera.fov * Math.PI) / 360);
+    var reach = this.orthographic() ? this.camera.distance : -depth; // the half-height over f
+    var x = ((u - 0.5) * 2 * reach * aspect) / f;
+    var y = ((0.5 - v) * 2 * reach) / f;
+    this.setSceneValue(light, "position", [x, y, depth]);
+  };
+
+  Viewer.prototype.placeGizmos = function () {
+    var self = this;
+    var stage = this.ui.stage;
+    Array.prototype.forEach.call(this.ui.gizmos.children, function (dot) {
+      var at = self.camera && self.projectEye(self.sceneValue(dot.getAttribute("data-light"), "position"));
+      dot.hidden = !at;
+      if (!at) return;
+      var rect = self.canvas.getBoundingClientRect();
+      var base = stage.getBoundingClientRect();
+      dot.style.left = (rect.left - base.left + at[0] * rect.width).toFixed(1) + "px";
+      dot.style.top = (rect.top - base.top + at[1] * rect.height).toFixed(1) + "px";
+    });
+  };
+
   // ---- the page ----
 
   Viewer.prototype.buildUi = function () {
@@ -1420,8 +1743,10 @@
     ui.status = h("div", { class: "matc-status", id: "matc-status" });
     ui.hint = h("div", { class: "matc-hint", text: "drag rotate · right-drag dolly · wheel field of view · double-click reset" });
     ui.shaderPanel = this.buildShaderPanel();
+    ui.gizmos = h("div", { class: "matc-gizmos", id: "matc-gizmos" });
     ui.stage = h("div", { class: "matc-stage" }, [
       this.canvas,
+      ui.gizmos,
       ui.loading,
       h("div", { class: "matc-badges" }, [ui.disconnected, ui.warnings]),
       ui.warningList,
@@ -1434,6 +1759,7 @@
       this.buildHeader(),
       this.buildMeshSection(),
       this.buildLightSection(),
+      this.buildSceneSection(),
       this.buildParamSection(),
       this.buildNodeSection(),
       this.buildShaderSection(),
@@ -1459,7 +1785,12 @@
       self.chooseMaterial(ui.materialSelect.value);
     });
     ui.materialRow = h("label", { class: "matc-row matc-material-row", hidden: true }, [h("span", { class: "matc-label", text: "Material" }), ui.materialSelect]);
-    return h("header", { class: "matc-header" }, [ui.title, ui.materialRow]);
+    ui.sceneSelect = h("select", { id: "scene-select", "aria-label": "Scene" });
+    ui.sceneSelect.addEventListener("change", function () {
+      self.chooseScene(ui.sceneSelect.value || null);
+    });
+    ui.sceneRow = h("label", { class: "matc-row matc-material-row", hidden: true }, [h("span", { class: "matc-label", text: "Scene" }), ui.sceneSelect]);
+    return h("header", { class: "matc-header" }, [ui.title, ui.materialRow, ui.sceneRow]);
   };
 
   var MESH_ICONS = {
@@ -1515,6 +1846,9 @@
       show: function (v) {
         input.value = String(v);
         shown.textContent = formatValue(v);
+      },
+      value: function () {
+        return parseFloat(input.value);
       },
     };
   }
@@ -1580,6 +1914,7 @@
   Viewer.prototype.refreshLightNote = function () {
     var spec = this.active && !this.active.fallback ? this.active.spec : null;
     var lit = !spec || spec.engine_uniforms.some(function (u) { return u.name === "LightColor"; });
+    this.ui.lightNote.textContent = this.sceneName === null ? "Unlit: the light does not reach this view." : "Scene " + this.sceneName + "'s lights light this view.";
     this.ui.lightNote.hidden = lit;
     this.ui.lightSection.classList.toggle("matc-inactive", !lit);
   };

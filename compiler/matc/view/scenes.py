@@ -1,0 +1,105 @@
+"""The viewer's written scenes: the ones a file sees, and its materials built in one.
+
+The page's scene picker lists `Analysis.scenes` (the file's own, then its
+imports'), and the default (no scene: the seed's one light, which the page's
+light controls drive). Picking one rebuilds the file's materials in it, from
+the analysis the page's document came from (the same text, never read again):
+
+    analysis -> specialise(typed, scene) -> passes -> _build(plan=) (glsl300es)
+
+A dynamic field of the scene is a uniform of the program (its name, light,
+field, type and starting value in the program's `scene_uniforms`), which the
+page sets every frame: moving a dynamic light rebuilds nothing. The document
+describes each scene in the page's terms:
+
+    "scenes": [{"name", "camera", "ambient": {"value", "dynamic"},
+                "lights": [{"name", "kind", "dynamic",
+                            "fields": [{"name", "value", "dynamic", "color", "low", "high"}]}]}]
+    "scene_name": NAME | null      # the scene this document's programs were built in
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any
+
+from matc.diagnostics import sort_diagnostics
+from matc.driver import Compilation, MaterialBuild, _build, no_cyclic_gc
+from matc.ir.scene import LIGHT_KINDS, Light, LightField, Scene
+from matc.passes import PassOptions, optimise
+from matc.specialise import specialise
+
+
+def find_scene(compilation: Compilation, name: str) -> Scene | None:
+    """The scene of that exact name that the compiled file sees (a page's
+    request names one; nothing else is looked up)."""
+    return next((s for s in compilation.analysis.scenes if s.name == name), None)
+
+
+def build_in_scene(compilation: Compilation, scene: Scene, target: str) -> Compilation:
+    """The file's materials specialised to the scene; the scene's errors (a
+    mesh without what a material reads) make it a compilation with no builds."""
+    analysis = compilation.analysis
+    if analysis.has_errors:
+        return compilation
+    builds: list[MaterialBuild] = []
+    found = list(analysis.diagnostics)
+    with no_cyclic_gc():
+        for typed in analysis.typed:
+            assert typed is not None  # an analysis without errors types every material
+            specialised = specialise(typed, scene)
+            found += specialised.diagnostics
+            if specialised.ok:
+                lean = optimise(specialised.material, PassOptions())
+                builds.append(_build(lean, analysis.sources, target, plan=specialised.plan))
+    checked = replace(analysis, diagnostics=tuple(sort_diagnostics(dict.fromkeys(found))))
+    return Compilation(checked, () if checked.has_errors else tuple(builds))
+
+
+def scene_uniforms(build: MaterialBuild) -> list[dict[str, Any]]:
+    """The program's uniforms that the scene's dynamic fields became (the page sets them)."""
+    return [
+        {
+            "name": u.name,
+            "light": u.light,
+            "field": u.field,
+            "type": u.type,
+            "default": [float(v) for v in u.default],
+        }
+        for u in build.shaders.interface.scene_uniforms
+    ]
+
+
+def scene_list(scenes: tuple[Scene, ...]) -> list[dict[str, Any]]:
+    return [
+        {
+            "name": scene.name,
+            "camera": scene.camera,
+            "ambient": {
+                "value": [float(v) for v in scene.ambient.value],
+                "dynamic": scene.ambient.dynamic,
+            },
+            "lights": [_light(light) for light in scene.lights],
+        }
+        for scene in scenes
+    ]
+
+
+def _light(light: Light) -> dict[str, Any]:
+    fields = [_field(light, spec) for spec in LIGHT_KINDS[light.kind].fields]
+    return {"name": light.name, "kind": light.kind, "dynamic": light.dynamic, "fields": fields}
+
+
+def _field(light: Light, spec: LightField) -> dict[str, Any]:
+    """A field as the page's control reads it: its range from the table (None
+    where unbounded, JSON having no infinity)."""
+    value = light.get(spec.name)
+    return {
+        "name": spec.name,
+        "value": [float(v) for v in value.value],
+        "dynamic": value.dynamic,
+        "color": spec.name == "color",
+        "low": spec.low if math.isfinite(spec.low) else None,
+        "high": spec.high if math.isfinite(spec.high) else None,
+    }
