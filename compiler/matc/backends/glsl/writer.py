@@ -371,8 +371,8 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             return f"matc_tangent_to_eye({texel}, Normal, Tangent)"
         return f"matc_cotangent_to_eye({texel}, Normal, EyePosition, TexCoord)"
 
-        if self.interface.normal_map:
     def _surface_normal(self) -> str:
+        if self.interface.normal_map:
             texel = self._field("normal", 3)
             return f"matc_unpack_normal({texel})"
         return "matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0))"
@@ -428,15 +428,15 @@ def _section(title: str, lines: list[str]) -> list[str]:
 def write_vertex(
     material: ir.Material,
     interface: Interface,
-    if interface.scene is not None:
-        out += ["", "void main() {", *_scene_vertex(interface), "}"]
-        return "\n".join(out) + "\n"
     source: Source,
     version: str,
     target: Target = TARGETS[DEFAULT_TARGET],
 ) -> str:
     out = _header(material, source, version, "Vertex", target)
     out += _vertex_declarations(interface, target)
+    if interface.scene is not None:
+        out += ["", "void main() {", *_scene_vertex(interface), "}"]
+        return "\n".join(out) + "\n"
     body = ["    vec4 position = vec4(VertexPosition, 1.0);"]
     varyings = dict(interface.varyings)
     if "TexCoord" in varyings:
@@ -452,18 +452,18 @@ def write_vertex(
             "    // Rows of the eye-to-tangent matrix are the tangent frame's axes.",
             "    mat3 to_tangent = transpose(mat3(tangent, bitangent, normal));",
             "    LightDirStaticTan = to_tangent * LightDirStatic;",
-            body.append("    ViewDir = to_eye;")
-    body.append("    gl_Position = MVP * position;")
-    out += ["", "void main() {", *body, "}"]
-    return "\n".join(out) + "\n"
-
-
         ]
         if interface.view:
             body.append("    ViewDirTan = to_tangent * to_eye;")
     elif interface.lit:
         body.append("    Normal = normal;")
         if interface.view:
+            body.append("    ViewDir = to_eye;")
+    body.append("    gl_Position = MVP * position;")
+    out += ["", "void main() {", *body, "}"]
+    return "\n".join(out) + "\n"
+
+
 def _scene_vertex(interface: Interface) -> list[str]:
     """A written scene's vertex stage: the eye-space frame and point, no light."""
     varyings = dict(interface.varyings)
