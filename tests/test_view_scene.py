@@ -266,3 +266,30 @@ def test_export_carries_a_document_per_scene(workspace: Path) -> None:
     assert "scene Lamp" in _program(scenes["Lamp"])["fragment"]
     assert not scenes["Bare"]["ok"]
     assert boot["document"]["scene_name"] is None
+
+
+def test_a_scene_mesh_file_is_read_for_what_it_holds(workspace: Path) -> None:
+    """As `matc build --scene` does: a mesh file without uv makes the texture's
+    read E065; one that cannot be read is its E06x at the scene's `mesh =`."""
+    shutil.copyfile(
+        Path(__file__).parent / "meshes" / "icosphere_no_uv.ply", workspace / "ball.ply"
+    )
+    scenes = (
+        "scene Ball {\n    light sun: directional { direction = vec3(0, 0, 1) }\n"
+        '    mesh = "ball.ply"\n}\n'
+        "scene Gone {\n    light sun: directional { direction = vec3(0, 0, 1) }\n"
+        '    mesh = "gone.obj"\n}\n'
+    )
+    (workspace / "lamp.mat").write_text(LAMP + scenes)
+    server = ViewServer(LiveMaterial(str(workspace / "lamp.mat")), "127.0.0.1", 0).start()
+    try:
+        running = Running(server)
+        ball = running.document("?scene=Ball")
+        assert not ball["ok"]
+        assert [d["code"] for d in ball["diagnostics"] if d["severity"] == "error"] == ["E065"]
+        gone = running.document("?scene=Gone")
+        assert not gone["ok"]
+        assert [d["code"] for d in gone["diagnostics"] if d["severity"] == "error"] == ["E060"]
+        assert running.get("/ball.ply")[0] == 404  # read to specialise, never served
+    finally:
+        server.stop()

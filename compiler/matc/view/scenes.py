@@ -7,6 +7,9 @@ the analysis the page's document came from (the same text, never read again):
 
     analysis -> specialise(typed, scene) -> passes -> _build(plan=) (glsl300es)
 
+as `matc build --scene S` does (matc.variants: a scene's mesh file read for
+what it holds, each material specialised; the driver's passes and build).
+
 A dynamic field of the scene is a uniform of the program (its name, light,
 field, type and starting value in the program's `scene_uniforms`), which the
 page sets every frame: moving a dynamic light rebuilds nothing. The document
@@ -28,7 +31,7 @@ from matc.diagnostics import sort_diagnostics
 from matc.driver import Compilation, MaterialBuild, _build, no_cyclic_gc
 from matc.ir.scene import LIGHT_KINDS, Light, LightField, Scene
 from matc.passes import PassOptions, optimise
-from matc.specialise import specialise
+from matc.variants import specialise_all, with_mesh_files
 
 
 def find_scene(compilation: Compilation, name: str) -> Scene | None:
@@ -39,21 +42,23 @@ def find_scene(compilation: Compilation, name: str) -> Scene | None:
 
 def build_in_scene(compilation: Compilation, scene: Scene, target: str) -> Compilation:
     """The file's materials specialised to the scene; the scene's errors (a
-    mesh without what a material reads) make it a compilation with no builds."""
+    mesh without what a material reads, a mesh file that cannot be read) make
+    it a compilation with no builds."""
     analysis = compilation.analysis
     if analysis.has_errors:
         return compilation
     builds: list[MaterialBuild] = []
-    found = list(analysis.diagnostics)
     with no_cyclic_gc():
-        for typed in analysis.typed:
-            assert typed is not None  # an analysis without errors types every material
-            specialised = specialise(typed, scene)
-            found += specialised.diagnostics
-            if specialised.ok:
-                lean = optimise(specialised.material, PassOptions())
-                builds.append(_build(lean, analysis.sources, target, plan=specialised.plan))
-    checked = replace(analysis, diagnostics=tuple(sort_diagnostics(dict.fromkeys(found))))
+        scenes, found = with_mesh_files((scene,))
+        variants = specialise_all(analysis.typed, scenes)
+        found += [d for v in variants for d in v.specialised.diagnostics]
+        for variant in variants:
+            if variant.specialised.ok:
+                lean = optimise(variant.specialised.material, PassOptions())
+                built = _build(lean, analysis.sources, target, plan=variant.specialised.plan)
+                builds.append(replace(built, scene=variant.scene))
+    every = dict.fromkeys([*analysis.diagnostics, *found])
+    checked = replace(analysis, diagnostics=tuple(sort_diagnostics(every)))
     return Compilation(checked, () if checked.has_errors else tuple(builds))
 
 
