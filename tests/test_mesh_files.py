@@ -544,3 +544,39 @@ def test_preview_writes_a_picture_of_a_user_mesh(tmp_path: Path) -> None:
     assert drawn.mean() > 0.2
     red = (pixels[..., 0] > 120) & (pixels[..., 1] < 60)
     assert red.sum() > 20  # the mask's red patches, through the file's uvs
+
+
+def _corner_normals_by_definition(positions: F64, indices: F64, crease: float) -> F64:
+    """Each corner's normal straight from the definition: the angle-weighted
+    unit face normals at its position within `crease` degrees of its face's."""
+    corners = positions[indices]
+    face = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    face /= np.linalg.norm(face, axis=-1, keepdims=True)
+    out = np.zeros((indices.size, 3))
+    at: dict[tuple[float, ...], list[int]] = {}
+    for corner, vertex in enumerate(indices.reshape(-1)):
+        at.setdefault(tuple(np.round(positions[vertex], 5)), []).append(corner)
+    for members in at.values():
+        for corner in members:
+            for other in members:
+                tri, k = divmod(other, 3)
+                if np.dot(face[corner // 3], face[tri]) >= math.cos(math.radians(crease)):
+                    p = corners[tri]
+                    e1, e2 = p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]
+                    cos = np.dot(e1, e2) / np.linalg.norm(e1) / np.linalg.norm(e2)
+                    out[corner] += math.acos(np.clip(cos, -1.0, 1.0)) * face[tri]
+    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+
+
+@pytest.mark.parametrize(
+    "mesh", [meshes.cylinder(12), meshes.teapot(3)], ids=["cylinder", "teapot"]
+)
+def test_generated_normals_are_the_definition_s(mesh: meshes.Mesh) -> None:
+    """The shortcut for smooth positions (whole sums) and the pairs at creases
+    give what the definition does, corner by corner."""
+    positions, indices = _f64(mesh.positions), mesh.indices.astype(np.int64)
+    split = tangents.generate_normals(positions, indices)
+    by_corner = split.values[split.indices.reshape(-1)]
+    expected = _corner_normals_by_definition(positions, indices, tangents.CREASE_DEGREES)
+    assert np.abs(by_corner - expected).max() < 1e-9
+    assert np.array_equal(positions[split.source][split.indices], positions[indices])

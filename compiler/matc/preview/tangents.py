@@ -54,8 +54,14 @@ class Split:
     indices: I64  # (M, 3) into the result's vertices
 
 
+def _dot(a: F64, b: F64) -> F64:
+    """Row by row dot products, (n, k) x (n, k) -> (n,)."""
+    out: F64 = np.einsum("...i,...i->...", a, b)
+    return out
+
+
 def _unit(v: F64) -> tuple[F64, npt.NDArray[np.bool_]]:
-    length = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))
+    length = np.sqrt(_dot(v, v))[..., None]
     ok = length[..., 0] > _TINY
     return v / np.where(length > _TINY, length, 1.0), ok
 
@@ -64,11 +70,12 @@ def _corner_angles(corners: F64, normals: F64 | None = None) -> F64:
     """Each corner's angle, (3M,), between its two edges, from (M, 3, 3) points;
     with per-corner `normals` (M, 3, 3), between the edges projected onto the
     tangent plane of the corner's own normal (MikkTSpace's weight)."""
-    edges = (np.roll(corners, -1, axis=1) - corners, np.roll(corners, 1, axis=1) - corners)
+    a, b = np.roll(corners, -1, axis=1) - corners, np.roll(corners, 1, axis=1) - corners
     if normals is not None:
-        edges = tuple(e - normals * np.sum(normals * e, -1, keepdims=True) for e in edges)
-    a, b = (_unit(e)[0] for e in edges)
-    angles: F64 = np.arccos(np.clip(np.sum(a * b, axis=-1), -1.0, 1.0)).reshape(-1)
+        a, b = a - normals * _dot(normals, a)[..., None], b - normals * _dot(normals, b)[..., None]
+    # the angle without normalising either edge: atan2(|a x b|, a . b)
+    across = np.cross(a, b)
+    angles: F64 = np.arctan2(np.sqrt(_dot(across, across)), _dot(a, b)).reshape(-1)
     return angles
 
 
@@ -80,11 +87,16 @@ def _welded(positions: F64) -> npt.NDArray[np.int64]:
 
 
 def _groups(keys: npt.NDArray[np.generic]) -> I64:
-    """A group number per row of `keys`: equal rows, equal numbers."""
-    rows = np.ascontiguousarray(keys)
-    flat = rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1])))[:, 0]
-    _, inverse = np.unique(flat, return_inverse=True)
-    return inverse.astype(np.int64).reshape(-1)
+    """A group number per row of `keys` (n, k): equal rows, equal numbers. One
+    column at a time, each folded into the numbering so far (1-D sorts, far
+    quicker than sorting the rows as bytes)."""
+    label = np.zeros(keys.shape[0], dtype=np.int64)
+    for column in np.asarray(keys).T:
+        _, values = np.unique(column, return_inverse=True)
+        combined = label * (int(values.max(initial=0)) + 1) + values.reshape(-1)
+        _, label = np.unique(combined, return_inverse=True)
+        label = label.reshape(-1).astype(np.int64)
+    return label
 
 
 def _resplit(corner_vertex: I64, corner_class: I64, values: F64) -> Split:
@@ -133,24 +145,41 @@ def generate_normals(positions: F64, indices: I64, crease_degrees: float = CREAS
     corner_vertex = tris.reshape(-1).astype(np.int64)
     group = _groups(_welded(positions))[corner_vertex]
     corner_face = np.repeat(face, 3, axis=0)
-    count = corner_vertex.size
     contribution = corner_face * weight[:, None]
-    pairs = _pairs(group)
-    if pairs is None:
-        summed = _accumulate(group, contribution, int(group.max(initial=-1)) + 1)[group]
-    else:
-        a, b = pairs
-        close = np.sum(corner_face[a] * corner_face[b], axis=-1) >= math.cos(
-            math.radians(crease_degrees)
-        )
-        summed = _accumulate(a[close], contribution[b[close]], count)
+    whole = _accumulate(group, contribution, int(group.max(initial=-1)) + 1)
+    summed = whole[group]
+    # A position whose faces all lie within half the crease angle of their mean
+    # has every pair within the crease: the whole sum is each corner's (most of
+    # a smooth mesh). Only the others are summed pair by pair.
+    mean, _ = _unit(whole)
+    near = _dot(corner_face, mean[group]) >= math.cos(math.radians(crease_degrees / 2))
+    smooth = np.ones(whole.shape[0], dtype=bool)
+    smooth[group[~(near | ~np.repeat(face_ok, 3))]] = False
+    creased = np.flatnonzero(~smooth[group])
+    cos_crease = math.cos(math.radians(crease_degrees))
+    summed[creased] = _creased_sums(
+        group[creased], corner_face[creased], contribution[creased], cos_crease
+    )
     normal, ok = _unit(summed)
     if not ok.all():  # a corner of a degenerate face: its position's whole sum, else +z
-        whole, whole_ok = _unit(_accumulate(group, contribution, count)[group])
-        fallback = np.where(whole_ok[:, None], whole, (0.0, 0.0, 1.0))
+        fallback, whole_ok = _unit(whole[group])
+        fallback = np.where(whole_ok[:, None], fallback, (0.0, 0.0, 1.0))
         normal = np.where(ok[:, None], normal, fallback)
-    classes = _groups(normal)
+    classes = np.zeros(corner_vertex.size, dtype=np.int64)  # a smooth position: one normal
+    classes[creased] = 1 + _groups(normal[creased])
     return _resplit(corner_vertex, classes, normal)
+
+
+def _creased_sums(group: I64, face: F64, contribution: F64, cos_crease: float) -> F64:
+    """Each corner's sum over the corners of its position whose faces are within
+    the crease of its own (every face around, past PAIR_BUDGET)."""
+    _, group = np.unique(group, return_inverse=True)
+    pairs = _pairs(group.reshape(-1))
+    if pairs is None:
+        return _accumulate(group, contribution, int(group.max(initial=-1)) + 1)[group]
+    a, b = pairs
+    close = _dot(face[a], face[b]) >= cos_crease
+    return _accumulate(a[close], contribution[b[close]], group.size)
 
 
 def perpendicular(normal: F64) -> F64:
@@ -177,16 +206,17 @@ def generate_tangents(positions: F64, normals: F64, texcoords: F64, indices: I64
     usable = ok & (np.abs(area) > _TINY)
     n = normals[corner_vertex]
     corner_direction = np.repeat(np.where(usable[:, None], direction, 0.0), 3, axis=0)
-    projected, _ = _unit(corner_direction - n * np.sum(n * corner_direction, -1, keepdims=True))
+    projected, _ = _unit(corner_direction - n * _dot(n, corner_direction)[:, None])
     weight = _corner_angles(p, n.reshape(-1, 3, 3))
     orient = np.repeat(keeps, 3).astype(np.int64)
     same = (_welded(positions), normals.astype(np.float32), texcoords.astype(np.float32))
-    vertex_group = _groups(np.concatenate([_groups(k)[:, None] for k in same], axis=1))
+    vertex_group = _groups(np.concatenate([k.astype(np.float64) for k in same], axis=1))
     group = vertex_group[corner_vertex] * 2 + orient
     count = int(group.max(initial=-1)) + 1
     summed = _accumulate(group, projected * weight[:, None], count)[group]
-    summed = summed - n * np.sum(n * summed, -1, keepdims=True)
+    summed = summed - n * _dot(n, summed)[:, None]
     tangent, found = _unit(summed)
-    tangent = np.where(found[:, None], tangent, perpendicular(n))
+    if not found.all():  # no usable uv derivative around the vertex
+        tangent[~found] = perpendicular(n[~found])
     values = np.concatenate([tangent, np.where(orient == 1, 1.0, -1.0)[:, None]], axis=1)
     return _resplit(corner_vertex, orient, values)
