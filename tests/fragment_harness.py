@@ -45,6 +45,9 @@ VARYING_SOURCES = {
     "ViewDir": "view_dir",
     "LightDirStaticTan": "light_dir",
     "ViewDirTan": "view_dir",
+    # a written scene's (eye space): the shaded point, and the mesh's tangent with its sign
+    "EyePosition": "position",
+    "Tangent": "tangent",
 }
 ATTRIBUTE_PREFIX = "Harness"  # attribute `HarnessTexCoord` feeds varying `TexCoord`
 

@@ -63,7 +63,16 @@ def add_parser(commands: Any) -> None:
 
 
 def _add_scene_options(preview: Any) -> None:
-    """The camera, the light and the background; their defaults are matc.scene's."""
+    """The written scene, or the camera, the light and the background; their
+    defaults are matc.scene's."""
+    preview.add_argument(
+        "--scene",
+        type=_scene_name,
+        metavar="NAME",
+        help="draw in this written scene (one the file defines or imports, or a standard one"
+        " such as Default): its lights, ambient, camera and output; --light-* and"
+        " --*-intensity are then unused",
+    )
     camera, light = PREVIEW.camera, PREVIEW.light
     preview.add_argument("--yaw", type=float, default=camera.yaw, metavar="DEG")
     preview.add_argument("--pitch", type=float, default=camera.pitch, metavar="DEG")
@@ -90,6 +99,13 @@ def _triple(text: str) -> tuple[float, float, float]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected three numbers like 1,0.5,0: {text!r}") from None
     return x, y, z
+
+
+def _scene_name(text: str) -> str:
+    """One scene: a preview draws one (build's `--scene all` makes several)."""
+    if text == "all":
+        raise argparse.ArgumentTypeError("a preview draws one scene: name it")
+    return text
 
 
 def _square(text: str) -> int:
@@ -212,9 +228,13 @@ def cmd_preview(args: argparse.Namespace) -> int:
         return 2
     compilation: Compilation | None = None  # None: a built manifest, no compiler run
     if args.file.endswith(".json"):
+        if args.scene is not None:  # its scene, if any, was chosen when it was built
+            print("matc preview: --scene applies to a .mat file, not a manifest", file=sys.stderr)
+            return 2
         material = built_from_manifest(args.file)
     else:
-        options = CompileOptions(material=args.material, include=tuple(args.include))
+        scenes = () if args.scene is None else (args.scene,)
+        options = CompileOptions(material=args.material, include=tuple(args.include), scenes=scenes)
         results = compile_all([args.file], options)
         reports = reports_of(results) + missing_material(results, args.material)
         reports += nothing_to_build(results)

@@ -55,6 +55,12 @@ class BuiltMaterial:
     fragment: str
     manifest: dict[str, Any]
     base_dir: str  # where the manifest's relative texture paths start
+    # Built for a written scene (`--scene`): its camera (a matc.ir.scene.CAMERAS
+    # key; orthographic sees at every depth the height the perspective camera
+    # sees at the mesh's centre) and its dynamic fields' uniforms, each set to the
+    # value written. The seed's light uniforms are then absent from the shaders.
+    camera: str = "perspective"
+    scene_uniforms: dict[str, tuple[float, ...]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -78,6 +84,20 @@ def perspective(fov: float, aspect: float, near: float, far: float) -> npt.NDArr
     )
 
 
+def orthographic(
+    half_height: float, aspect: float, near: float, far: float
+) -> npt.NDArray[np.float64]:
+    """Eye space to clip space along -z: x in [-h aspect, h aspect], y in [-h, h]."""
+    return np.array(
+        [
+            [1.0 / (half_height * aspect), 0, 0, 0],
+            [0, 1.0 / half_height, 0, 0],
+            [0, 0, -2.0 / (far - near), -(far + near) / (far - near)],
+            [0, 0, 0, 1],
+        ]
+    )
+
+
 def _rotation(axis: int, degrees: float) -> npt.NDArray[np.float64]:
     c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
@@ -93,9 +113,22 @@ def model_view(camera: Camera) -> npt.NDArray[np.float64]:
     return push @ _rotation(0, camera.pitch) @ _rotation(1, camera.yaw)
 
 
-def matrices(camera: Camera, aspect: float = 1.0) -> dict[str, npt.NDArray[np.float64]]:
+def projection(
+    camera: Camera, aspect: float = 1.0, kind: str = "perspective"
+) -> npt.NDArray[np.float64]:
+    """The camera's projection; an orthographic one sees, at every depth, the
+    height the perspective one sees at the mesh's centre."""
+    if kind == "orthographic":
+        half_height = camera.distance * math.tan(math.radians(camera.fov) / 2.0)
+        return orthographic(half_height, aspect, 0.1, 100.0)
+    return perspective(camera.fov, aspect, 0.1, 100.0)
+
+
+def matrices(
+    camera: Camera, aspect: float = 1.0, kind: str = "perspective"
+) -> dict[str, npt.NDArray[np.float64]]:
     mv = model_view(camera)
-    mvp = perspective(camera.fov, aspect, 0.1, 100.0) @ mv
+    mvp = projection(camera, aspect, kind) @ mv
     return {
         "MVP": mvp,
         "ModelViewMatrix": mv,
@@ -195,7 +228,7 @@ class Renderer:
         self, program: Any, material: BuiltMaterial, view: View, fallback: bool
     ) -> None:
         light = view.light
-        values: dict[str, Any] = dict(matrices(view.camera))
+        values: dict[str, Any] = dict(matrices(view.camera, kind=material.camera))
         values.update(
             LightDirStatic=light.direction,
             LightColor=light.color,
@@ -204,6 +237,7 @@ class Renderer:
         )
         if not fallback:
             values.update({u["name"]: u["default"] for u in material.manifest["uniforms"]})
+            values.update(material.scene_uniforms)
         for name, value in values.items():
             if name in program:
                 data = np.asarray(value, dtype="f4")

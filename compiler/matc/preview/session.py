@@ -27,8 +27,15 @@ def built_material(build: MaterialBuild) -> BuiltMaterial:
     """One build, ready for the renderer. The manifest is written as if beside
     the .mat file, so its paths start there."""
     folder = os.path.dirname(build.manifest.source_path) or "."
+    interface = build.manifest.interface
+    plan = interface.scene  # a written scene's (`--scene`), or None: the seed's
     return BuiltMaterial(
-        build.shaders.vertex, build.shaders.fragment, build.manifest.data(folder), folder
+        build.shaders.vertex,
+        build.shaders.fragment,
+        build.manifest.data(folder),
+        folder,
+        camera=plan.scene.camera if plan is not None else "perspective",
+        scene_uniforms={u.name: u.default for u in interface.scene_uniforms},
     )
 
 
@@ -42,7 +49,11 @@ def built_from_manifest(path: str) -> BuiltMaterial:
         vertex = handle.read()
     with open(os.path.join(folder, shaders["fragment"]), encoding="utf-8") as handle:
         fragment = handle.read()
-    return BuiltMaterial(vertex, fragment, data, folder)
+    # a scene's variant: its camera, as the manifest names it (its dynamic
+    # fields start at their values through the shaders' own initialisers)
+    scene = data.get("scene")
+    camera = scene.get("camera", "perspective") if isinstance(scene, dict) else "perspective"
+    return BuiltMaterial(vertex, fragment, data, folder, camera=camera)
 
 
 def render_views(
