@@ -24,7 +24,7 @@ from conftest import EXAMPLES
 from PIL import Image
 
 from matc.cli import main
-from matc.driver import compile_source, load
+from matc.driver import CompileOptions, compile_source, load
 from matc.ir.scene import DEFAULT_MESH
 from matc.preview import mesh_files, meshes, tangents
 from matc.preview.mesh_files import MeshFileError, MeshProblem, read_attributes, read_mesh
@@ -383,6 +383,24 @@ def test_a_mesh_without_uvs_under_a_material_reading_them_names_the_node(
     manifest = str(tmp_path / "out" / "UvRamp.json")
     assert main(["preview", manifest, "-o", str(tmp_path / "x.png"), "--mesh", ply]) == 1
     assert capsys.readouterr().err.startswith(f"{manifest}:1:1: error[E065]: ")
+
+
+def test_in_a_written_scene_the_file_s_mesh_replaces_the_scene_s(tmp_path: Path) -> None:
+    """--scene S --mesh FILE: S's lights, the file's attributes (std's Default
+    scene provides uvs; the .ply does not)."""
+    from matc.cli import preview
+
+    mat = tmp_path / "uv.mat"
+    mat.write_text(UV_MATERIAL)
+    source, problem = load(str(mat))
+    assert problem is None
+    compilation = compile_source(source, CompileOptions(scenes=("Default",)))
+    assert compilation.ok, compilation.diagnostics
+    ply = str(MESHES / "icosphere_no_uv.ply")
+    (report,) = preview._mesh_reports(ply, compilation, None, str(mat))
+    assert {d.code for d in report.diagnostics} == {"E065"}
+    assert all("scene Default's mesh has none" in d.message for d in report.diagnostics)
+    assert preview._mesh_reports(str(MESHES / "two_parts.gltf"), compilation, None, "") == []
 
 
 # ---- drawing a user's mesh ----

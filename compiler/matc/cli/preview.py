@@ -130,8 +130,12 @@ def _mesh_reports(
     name: str, compilation: Compilation | None, built: Any, path: str
 ) -> list[Report]:
     """A mesh file's own problems (E060-E064, at 1:1 of the file), then what
-    the material reads that the mesh lacks (E065: matc.specialise's rule, given
-    a scene whose mesh is the file's; from a manifest, its attributes)."""
+    the material reads that the mesh lacks (E065: matc.specialise's rule, in
+    the scene it is drawn in with the file's mesh in place of the scene's;
+    from a manifest, its attributes)."""
+    from dataclasses import replace
+
+    from matc.ir.scene import Mesh
     from matc.preview.mesh_files import MeshProblem, read_mesh
     from matc.preview.meshes import MESHES
     from matc.specialise import specialise
@@ -143,19 +147,21 @@ def _mesh_reports(
         return [Report(Source(name, ""), (mesh.diagnostic(),))]
     if compilation is None:
         return _manifest_reports(name, mesh.attributes, built, path)
-    found = tuple(
-        d
-        for typed in compilation.analysis.typed
-        if typed is not None
-        for d in specialise(typed, _seed_scene_on(name, mesh.attributes)).diagnostics
-    )
-    return [Report(compilation.analysis.sources, found)] if found else []
+    analysis, on_file = compilation.analysis, Mesh(mesh.attributes, name)
+    drawn = [(v.material, v.specialised.plan.scene) for v in analysis.variants]  # --scene
+    drawn = drawn or [(index, _seed_scene(name)) for index in range(len(analysis.typed))]
+    found: list[Diagnostic] = []
+    for index, scene in drawn:
+        typed = analysis.typed[index]
+        if typed is not None:
+            found += specialise(typed, replace(scene, mesh=on_file)).diagnostics
+    return [Report(analysis.sources, tuple(found))] if found else []
 
 
-def _seed_scene_on(path: str, attributes: frozenset[str]) -> Any:
-    """The preview's scene (matc.scene's light and ambient, all uniforms) with
-    the mesh file's attributes: what the default build is drawn in."""
-    from matc.ir.scene import Light, Mesh, Scene, SceneValue
+def _seed_scene(path: str) -> Any:
+    """What the default build (no --scene) is lit by, as a written scene: one
+    dynamic directional light and a dynamic ambient (matc.scene's values)."""
+    from matc.ir.scene import Light, Scene, SceneValue
 
     light, ambient = PREVIEW.light, PREVIEW.ambient.intensity
     values = (
@@ -167,7 +173,6 @@ def _seed_scene_on(path: str, attributes: frozenset[str]) -> Any:
         f"preview (--mesh {path})",
         lights=(Light("light", "directional", values),),
         ambient=SceneValue((ambient,) * 3, dynamic=True),
-        mesh=Mesh(attributes, path),
     )
 
 
