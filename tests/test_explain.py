@@ -6,6 +6,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
+from matc.cli import main
 from matc.cli.explain import explain, render_json, render_text
 from matc.driver import analyse
 from matc.ir.scene import Light, Mesh, Scene, SceneOutput, SceneValue
@@ -86,3 +89,64 @@ def test_json_carries_the_plan_and_locations() -> None:
     assert (field["file"], field["line"], field["column"]) == ("brick.mat", 9, 9)
     inputs = [o for o in scenes["Ambient"]["left_out"] if "file" not in o]
     assert {"the view vector", "directional lights"} <= {o["subject"] for o in inputs}
+
+
+# ---- the command, end to end from .mat text ----
+
+FILE = (
+    TEXT
+    + """
+scene Dim {
+    ambient = 0.05
+}
+
+scene Bare {
+    light sun: directional { direction = vec3(0, 0, 1) }
+    mesh = attributes(normal)
+}
+"""
+)
+
+
+def _run(tmp_path: Path, capsys: pytest.CaptureFixture[str], *flags: str) -> tuple[int, str, str]:
+    path = tmp_path / "brick.mat"
+    path.write_text(FILE)
+    status = main(["explain", str(path), *flags])
+    out = capsys.readouterr()
+    return status, out.out, out.err
+
+
+def test_the_command_explains_every_scene_of_the_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, out, err = _run(tmp_path, capsys)
+    assert status == 1  # Bare's mesh has no texcoord, which alpha reads: E065
+    assert "error[E065]: texcoord() reads the mesh's texture coordinates" in err
+    assert "left out in scene Dim (" in out and "left out in scene Bare (" in out
+    assert "brick.mat:10:9: field shininess: scene Dim: there are no lights" in out
+
+
+def test_the_command_takes_scenes_by_name_and_the_standard_ones(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, out, err = _run(tmp_path, capsys, "--scene", "Dim", "--scene", "Default")
+    assert status == 0 and "error" not in err  # W001 for the unused binding only
+    scenes = [line for line in out.splitlines() if line.startswith("  left out in scene")]
+    assert [line.split()[4] for line in scenes] == ["Dim", "Default"]
+    assert "std/scenes.mat" in scenes[1]
+
+
+def test_an_unknown_scene_is_e056(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, err = _run(tmp_path, capsys, "--scene", "Dimm")
+    assert status == 1 and out == ""
+    assert "error[E056]: --scene Dimm: no scene of that name" in err
+    assert "did you mean 'Dim'" in err
+
+
+def test_the_command_writes_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = _run(tmp_path, capsys, "--scene", "Dim", "--json")
+    assert status == 0
+    (brick,) = json.loads(out)
+    (dim,) = brick["scenes"]
+    assert dim["scene"] == "Dim" and dim["plan"]["ambient"] is True
+    assert {"field specular", "binding shine"} <= {o["subject"] for o in dim["left_out"]}

@@ -48,7 +48,7 @@ BODY = "material A {\n    w = 0.5\n    \n    output { color = w }\n}\n"
 async def test_material_at_the_top_level(client: LanguageClient) -> None:
     text = "// a new file\n"
     items = await _complete(client, text, len(text))
-    assert _labels(items, KEYWORD) == ["material", "node", "import"]
+    assert _labels(items, KEYWORD) == ["material", "node", "scene", "import"]
     (material,) = [i for i in items if i.label == "material"]
     assert material.insert_text_format == types.InsertTextFormat.Snippet
     written = material.insert_text.replace("${1:Name}", "Name").replace("$0", "0.5")  # type: ignore[union-attr]
@@ -111,4 +111,5 @@ async def test_the_keywords_offered_are_the_grammars() -> None:
     from matc_lsp.keywords import _ITEM_WORDS, _NODE_WORDS, _material_keywords
 
     assert {*_material_keywords(), *_ITEM_WORDS, *_NODE_WORDS} == keywords()
-    assert _ITEM_WORDS == {"material", "node", "import"} and _NODE_WORDS == {"return"}
+    assert frozenset({"material", "node", "scene", "import"}) == _ITEM_WORDS
+    assert frozenset({"return"}) == _NODE_WORDS

@@ -100,6 +100,7 @@ def test_grammar_and_bundle_load(built: None) -> None:
     assert "tokens.test.mat run successfuly" in out, out
     assert "nodes.test.mat run successfuly" in out, out
     assert "custom.test.mat run successfuly" in out, out  # node, return, import, ///
+    assert "scene.test.mat run successfuly" in out, out  # scene, light, dynamic light
     assert "contributes matc.showGlsl, matc.showGraph, matc.openPreview, matc.build" in out, out
     assert "activate registers matc.showGlsl" in out, out
     assert "take VS Code's real cspSource and refuse" in out, out

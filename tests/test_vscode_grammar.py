@@ -52,3 +52,19 @@ def test_the_vscode_grammar_colours_every_keyword_and_only_keywords() -> None:
 
 def test_node_return_and_import_are_keywords() -> None:
     assert {"node", "return", "import"} <= _coloured_keywords()
+
+
+def _light_rule() -> re.Pattern[str]:
+    grammar = json.loads(GRAMMAR.read_text())
+    return re.compile(grammar["repository"]["light"]["match"], re.MULTILINE)
+
+
+def test_scene_is_a_keyword_and_light_is_coloured_only_as_a_scene_statement() -> None:
+    assert "scene" in _coloured_keywords()
+    light = _light_rule()
+    found = light.search("    dynamic light lamp: spot { cone = 30 }")
+    assert found is not None and found.groups() == ("dynamic", "light", "lamp", ":", "spot")
+    assert light.search("  light a: point {}") is not None
+    # a material may bind `light` or `dynamic`: there they are names
+    assert light.search("    light = 0.5") is None
+    assert light.search("    c = vec3(light) * dynamic") is None

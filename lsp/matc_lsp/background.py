@@ -30,6 +30,7 @@ from matc_lsp import features
 from matc_lsp.heap import built_frozen
 from matc_lsp.imported import ProgramFiles, publishable
 from matc_lsp.incremental import Edit, Translation, same_meaning
+from matc_lsp.scenes import scene_hints
 
 T = TypeVar("T")
 
@@ -58,10 +59,12 @@ class Finished:
     analysis: Analysis
     stale: bool = False
     _published: list[types.Diagnostic] | None = None
+    # the faded "not needed in scene S" hints (matc_lsp.scenes), made on the worker
+    hints: tuple[types.Diagnostic, ...] = ()
 
     def published(self, uri: str) -> list[types.Diagnostic]:
         if self._published is None:
-            self._published = publishable(self.analysis, uri)
+            self._published = publishable(self.analysis, uri) + list(self.hints)
         return self._published
 
 
@@ -155,8 +158,9 @@ class Analyses:
         analysis = built_frozen(lambda: features.analysis_of(document.path, document.text, files))
         analysis.source.line_starts()  # split here, not in the first request that reads it
         self.program_files.analysed(document.uri, analysis)
+        hints = scene_hints(analysis.sources, analysis.typed, analysis.scenes)
         stale = self._generation.get(document.uri, 0) != generation
-        done = Finished(document.version, analysis, stale)
+        done = Finished(document.version, analysis, stale, hints=tuple(hints))
         older = self.finished.get(document.uri)
         if document.uri in self._closed:
             pass  # closed meanwhile: nothing of it is kept

@@ -155,6 +155,12 @@ def _callees(statements: Iterable[ast.Statement]) -> list[ast.Ident]:
 
 
 def _statements(item: ast.Item) -> tuple[ast.Statement, ...]:
+    if isinstance(item, ast.Scene):
+        # a scene's values may call custom nodes: each statement's fields as an output's
+        return tuple(
+            ast.Output(s.fields if isinstance(s, ast.SceneLight) else (s,), s.span)
+            for s in item.statements
+        )
     return () if isinstance(item, ast.Import) else item.statements
 
 

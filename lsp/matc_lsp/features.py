@@ -15,7 +15,15 @@ from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import COMPONENT_SETS, TYPE_NAMES
 from matc.syntax import tree as ast
 from matc.syntax.source import Source, Span
-from matc_lsp import custom_nodes, import_paths, keywords, names, output_fields, textures
+from matc_lsp import (
+    custom_nodes,
+    import_paths,
+    keywords,
+    names,
+    output_fields,
+    scenes,
+    textures,
+)
 from matc_lsp.convert import UNTITLED, lsp_range, offset_of
 from matc_lsp.signature import string_start
 
@@ -40,15 +48,17 @@ def symbols(analysis: Analysis) -> list[types.DocumentSymbol]:
         out.append(
             types.DocumentSymbol(
                 name=item.name.text,
-                kind=types.SymbolKind.Class
-                if isinstance(item, ast.Material)
-                else types.SymbolKind.Function,
+                kind=_SYMBOL_KINDS.get(type(item), types.SymbolKind.Function),
                 range=lsp_range(analysis.source, item.span),
                 selection_range=lsp_range(analysis.source, item.name.span),
                 children=[c for c in children if c is not None],
             )
         )
     return out
+
+
+# A file's item as an outline shows it: a custom node is a function.
+_SYMBOL_KINDS = {ast.Material: types.SymbolKind.Class, ast.Scene: types.SymbolKind.Namespace}
 
 
 def _port_symbol(source: Source, port: ast.Port) -> types.DocumentSymbol:
@@ -61,7 +71,17 @@ def _port_symbol(source: Source, port: ast.Port) -> types.DocumentSymbol:
     )
 
 
-def _statement_symbol(source: Source, stmt: ast.Statement) -> types.DocumentSymbol | None:
+def _statement_symbol(
+    source: Source, stmt: ast.Statement | ast.SceneStatement
+) -> types.DocumentSymbol | None:
+    if isinstance(stmt, ast.SceneLight):
+        return types.DocumentSymbol(
+            name=stmt.name.text,
+            kind=types.SymbolKind.Object,
+            detail=stmt.kind.text,
+            range=lsp_range(source, stmt.span),
+            selection_range=lsp_range(source, stmt.name.span),
+        )
     if isinstance(stmt, ast.Param):
         kind, name = types.SymbolKind.Property, stmt.name
     elif isinstance(stmt, ast.Binding):
@@ -131,6 +151,9 @@ def hover(analysis: Analysis, position: types.Position, uri: str = "") -> types.
     if not word:
         return None
     text = analysis.source.text
+    scene_doc = scenes.hover(text, word, span.start)
+    if scene_doc is not None:
+        return _markdown_hover(analysis.source, span, scene_doc)
     doc = (
         _node_doc(word)
         if word in CALLABLE and text[span.end : span.end + 1] == "("
@@ -202,6 +225,9 @@ def completion(
             for c in (*letters, letters[:3], letters)
         ]
         return types.CompletionList(is_incomplete=False, items=items)
+    in_scene = scenes.completion(before)
+    if in_scene is not None:
+        return types.CompletionList(is_incomplete=False, items=in_scene)
     settings = keywords.setting_values(before)
     if settings is not None:
         return types.CompletionList(is_incomplete=False, items=settings)

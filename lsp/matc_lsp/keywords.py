@@ -13,6 +13,7 @@ import re
 from lsprotocol import types
 
 from matc.driver import Analysis
+from matc.ir.scene import LIGHT_KINDS
 from matc.ir.shading import BLEND_MODES, DEFAULT_BLEND, DEFAULT_SHADING, SHADING_MODELS
 from matc.ir.types import TYPE_NAMES
 from matc.syntax import tree as ast
@@ -40,6 +41,10 @@ _SNIPPETS = {
         "node ${1:Name}(${2:x}: ${3|float,vec2,vec3,vec4,any|}) -> ${4|float,vec2,vec3,vec4,any|} {"
         "\n    return $0\n}",
         "a custom node: ports, a body and its result",
+    ),
+    "scene": (
+        "scene ${1:Name} {\n    light ${2:sun}: ${3|" + ",".join(LIGHT_KINDS) + "|} { $0 }\n}",
+        "a scene: the lights, ambient, camera, mesh and output a shader is specialised to",
     ),
     "import": ('import "${1:std/color.mat}"', "the nodes of another file"),
     "return": ("return $0", "a custom node's result"),

@@ -1,5 +1,5 @@
-"""The `matc` command line: one module per command (build, check, fmt, preview,
-graph and import, view), each adding its parser; `lsp` starts the language server.
+"""The `matc` command line: one module per command (build, check, explain, fmt,
+preview, graph and import, view), each adding its parser; `lsp` starts the language server.
 
 Exit status: 0 success, 1 when any error was reported (or `fmt --check` found a
 file to reformat), 2 on bad usage. Diagnostics go to stderr, as text like a C
@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 
 from matc import __version__
-from matc.cli import build, check, fmt, graph_args, preview, view
+from matc.cli import build, check, explain, fmt, graph_args, preview, view
 
 
 def cmd_lsp(args: argparse.Namespace) -> int:
@@ -31,6 +31,7 @@ def _parser() -> argparse.ArgumentParser:
 
     build.add_parser(commands)
     check.add_parser(commands)
+    explain.add_parser(commands)
     preview.add_parser(commands)
     fmt.add_parser(commands)
     graph_args.add_graph_parsers(commands)

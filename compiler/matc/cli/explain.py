@@ -13,15 +13,31 @@ input: the material's own reasons (W001-W003, matc.liveness) and the scene's
 
 from __future__ import annotations
 
+import argparse
 import json
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from matc import ir
+from matc.cli.common import (
+    analysis_only,
+    compile_all,
+    failed,
+    include_flag,
+    missing_material,
+    print_reports,
+    reports_of,
+)
 from matc.diagnostics import Diagnostic
+from matc.driver import Analysis, Compilation, CompileOptions
 from matc.ir.scene import Scene
-from matc.specialise import Omission, ScenePlan, material_omissions, specialise
 from matc.syntax.source import Source, SourceMap, Span, source_map
+from matc.variants import ALL_SCENES
+
+if TYPE_CHECKING:  # loaded when the command runs: every `matc` run builds the parser
+    from matc.specialise import Omission, ScenePlan, Specialised
 
 
 @dataclass(frozen=True)
@@ -41,11 +57,14 @@ class Explanation:
 
 def explain(material: ir.TypedMaterial, scenes: Sequence[Scene]) -> Explanation:
     """The material's omissions and, per scene, the scene's."""
-    per_scene = []
-    for scene in scenes:
-        s = specialise(material, scene)
-        per_scene.append(SceneExplanation(scene, s.plan, s.omitted, s.diagnostics))
-    return Explanation(material.ir, material_omissions(material), tuple(per_scene))
+    from matc.specialise import material_omissions, specialise
+
+    per_scene = tuple(_scene_explanation(specialise(material, scene)) for scene in scenes)
+    return Explanation(material.ir, material_omissions(material), per_scene)
+
+
+def _scene_explanation(s: Specialised) -> SceneExplanation:
+    return SceneExplanation(s.plan.scene, s.plan, s.omitted, s.diagnostics)
 
 
 def _where(files: SourceMap, span: Span) -> str:
@@ -54,13 +73,8 @@ def _where(files: SourceMap, span: Span) -> str:
     return f"{source.path}:{line}:{col}"
 
 
-def _inputs(omission: Omission) -> bool:
-    """A scene input (the view vector, a light kind), not something written."""
-    return not omission.subject.startswith(("field ", "binding ", "param "))
-
-
 def _line(files: SourceMap, omission: Omission) -> str:
-    if _inputs(omission):
+    if not omission.written:
         return f"    {omission.subject}: {omission.reason}"
     return f"    {_where(files, omission.span)}: {omission.subject}: {omission.reason}"
 
@@ -75,8 +89,8 @@ def render_text(sources: Source | SourceMap, explanations: Sequence[Explanation]
         for s in e.scenes:
             where = f" ({_where(files, s.scene.span)})" if s.scene.span.end else ""
             out.append(f"  left out in scene {s.scene.name}{where}:")
-            out += [_line(files, o) for o in s.omitted if not _inputs(o)]
-            out += [_line(files, o) for o in s.omitted if _inputs(o)]
+            out += [_line(files, o) for o in s.omitted if o.written]
+            out += [_line(files, o) for o in s.omitted if not o.written]
             out += [
                 f"    {_where(files, d.span)}: error[{d.code}]: {d.message}" for d in s.diagnostics
             ]
@@ -85,7 +99,7 @@ def render_text(sources: Source | SourceMap, explanations: Sequence[Explanation]
 
 def _omission_data(files: SourceMap, omission: Omission) -> dict[str, object]:
     data: dict[str, object] = {"subject": omission.subject, "reason": omission.reason}
-    if not _inputs(omission):
+    if omission.written:
         source = files.file_of(omission.span)
         line, col = source.line_col(files.local(omission.span).start)
         data |= {"file": source.path, "line": line, "column": col}
@@ -122,3 +136,58 @@ def render_json(sources: Source | SourceMap, explanations: Sequence[Explanation]
         for e in explanations
     ]
     return json.dumps(data, indent=2) + "\n"
+
+
+def add_parser(commands: Any) -> None:
+    """`matc explain`: what each scene's shaders leave out, and why."""
+    sub = commands.add_parser(
+        "explain", help="list what each scene's shaders leave out of each material, and why"
+    )
+    sub.add_argument("files", nargs="+", metavar="FILE.mat")
+    sub.add_argument(
+        "--scene",
+        action="append",
+        default=[],
+        metavar="NAME|all",
+        help="a scene the files define or import, or a standard one (repeatable; "
+        "default: all, every scene of the file and its imports)",
+    )
+    sub.add_argument("--material", metavar="NAME", help="only this material")
+    sub.add_argument("--json", action="store_true", help="JSON instead of text")
+    sub.add_argument("--diagnostics-format", choices=("text", "json"), default="text")
+    include_flag(sub)
+    sub.set_defaults(run=cmd_explain)
+
+
+def cmd_explain(args: argparse.Namespace) -> int:
+    """The driver specialises each material to each scene named (matc.variants:
+    E056 for a name no scene has; E065/E066 join the diagnostics), as build does."""
+    scenes = tuple(args.scene) or (ALL_SCENES,)
+    options = CompileOptions(material=args.material, include=tuple(args.include), scenes=scenes)
+    results = compile_all(args.files, options, analysis_only)
+    reports = reports_of(results) + missing_material(results, args.material)
+    render = render_json if args.json else render_text
+    texts = []
+    for result in results:
+        if isinstance(result, Compilation) and not any(
+            d.code == "E056" for d in result.diagnostics
+        ):
+            texts.append(render(result.analysis.sources, explained(result.analysis)))
+    print_reports(reports, args.diagnostics_format)
+    sys.stdout.write("".join(texts))
+    return 1 if failed(reports) else 0
+
+
+def explained(analysis: Analysis) -> list[Explanation]:
+    """Each checked material with the driver's variants of it (one per scene)."""
+    from matc.specialise import material_omissions
+
+    out = []
+    for index, material in enumerate(analysis.typed):
+        if material is None:
+            continue
+        per_scene = tuple(
+            _scene_explanation(v.specialised) for v in analysis.variants if v.material == index
+        )
+        out.append(Explanation(material.ir, material_omissions(material), per_scene))
+    return out

@@ -55,6 +55,7 @@ from matc.graph.json_io import from_json, json_spans, to_json
 from matc.graph.model import Graph, GraphError, GraphMaterial, JsonPath, path_text
 from matc.graph.to_mat import graph_syntax, head_source, written_text
 from matc.imports import FileCache, ImportOptions, load_program, search_path
+from matc.ir.scene import Scene
 from matc.resolve import resolve
 from matc.syntax import tree as ast
 from matc.syntax.parser import ParseResult, parse
@@ -92,7 +93,8 @@ def _write_bytes(path: str, data: bytes) -> int:
 
 def _compile(args: argparse.Namespace) -> Compilation | None:
     """Compile FILE.mat, printing its diagnostics; None when there was an error."""
-    options = CompileOptions(material=args.material, include=tuple(args.include))
+    scenes = (args.scene,) if getattr(args, "scene", None) else ()  # a variant per material
+    options = CompileOptions(material=args.material, include=tuple(args.include), scenes=scenes)
     results = compile_all([args.file], options)
     reports = reports_of(results) + missing_material(results, args.material)
     print_reports(reports, "text")
@@ -132,9 +134,10 @@ def run_graph(args: argparse.Namespace) -> int:
     if unknown:
         print(unknown, file=sys.stderr)
         return 2
+    scene = _scene(compilation)
     out_dir = os.path.dirname(os.path.abspath(args.output)) if args.output != "-" else os.getcwd()
     if form == "json":
-        text = to_json(graph_of(compilation, out_dir), f"matc {__version__}")
+        text = to_json(graph_of(compilation, out_dir, scene), f"matc {__version__}")
         return _write_bytes(args.output, text.encode("utf-8"))
     with tempfile.TemporaryDirectory(prefix="matc-graph-") as scratch:
         previews: dict[str, str] = {}
@@ -159,12 +162,19 @@ def run_graph(args: argparse.Namespace) -> int:
             previews=previews,
             expand=frozenset(args.expand),
             expand_all=args.expand_all,
+            scene=scene,
         )
         if form == "dot":
             return _write_bytes(args.output, text.encode("utf-8"))
         assert dot is not None
         os.makedirs(out_dir, exist_ok=True)  # dot runs there
         return _run_dot(dot, form, text, out_dir, args.output)
+
+
+def _scene(compilation: Compilation) -> Scene | None:
+    """The scene `--scene` named (the driver found it: E056 otherwise), if any."""
+    variants = compilation.analysis.variants
+    return variants[0].specialised.plan.scene if variants else None
 
 
 def _unknown_expanded(compilation: Compilation, names: list[str]) -> str:
@@ -352,7 +362,9 @@ def _escaped(graph: Graph, head: ast.File, broken: bool) -> str:
     )
 
 
-def _item_kind(item: ast.Material | ast.NodeDef) -> str:
+def _item_kind(item: ast.Material | ast.NodeDef | ast.Scene) -> str:
+    if isinstance(item, ast.Scene):
+        return "scene"
     return "material" if isinstance(item, ast.Material) else "node"
 
 

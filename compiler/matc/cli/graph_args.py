@@ -38,6 +38,12 @@ def add_graph_parsers(commands: Any) -> None:
         action="store_true",
         help="also draw what the shader leaves out (faded, dashed)",
     )
+    graph.add_argument(
+        "--scene",
+        metavar="NAME",
+        help="grey the nodes a scene does not need (one the file defines or imports, or a "
+        "standard one; JSON: in_scene)",
+    )
     graph.add_argument("--rankdir", choices=("LR", "TB"), default="LR", help="LR (default) or TB")
     graph.add_argument(
         "--expand",

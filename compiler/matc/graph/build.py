@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable, Sequence
+from dataclasses import replace
 
 from matc import ir
 from matc.driver import Analysis, Compilation
@@ -35,9 +36,11 @@ from matc.graph.model import (
     value_ports,
 )
 from matc.ir.nodes import BY_NAME, operand_width, port_width
+from matc.ir.scene import Scene
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FloatArray
 from matc.liveness import effective_reads, unneeded_fields
+from matc.specialise import specialise
 from matc.syntax import tree as ast
 from matc.syntax.printer import expression
 from matc.syntax.source import IMPORTED_BASE, NO_SPAN, Source, SourceMap, Span, source_map
@@ -73,13 +76,15 @@ def build_graph(
     shown_source: str = "",
     tree: ast.File | None = None,
     trees: Sequence[ast.File] = (),
+    scene: Scene | None = None,
 ) -> Graph:
     """The graph of the materials; `tree` (the file's syntax tree) gives its
     node definitions and imports, `trees` (every file of the program, the
-    file's own first) the definitions its calls are drawn from."""
+    file's own first) the definitions its calls are drawn from; with a
+    `scene`, which nodes that scene's shaders keep (GraphNode.in_scene)."""
     files = source_map(source)
     known = definitions(trees or ([tree] if tree is not None else []))
-    drawn = tuple(_Builder(files, m, known).run() for m in materials)
+    drawn = tuple(_in_scene(_Builder(files, m, known).run(), m, scene) for m in materials)
     own = tuple(definition_of(files, d) for d in tree.nodes) if tree is not None else ()
     imports = tuple(i.path.value for i in tree.imports) if tree is not None else ()
     return Graph(shown_source or files.main.path, drawn, own, imports)
@@ -515,16 +520,41 @@ class _Builder:
         return GraphNode(f"{m.name}.{MAIN}", MAIN, 0, None, (), line, True, tuple(inputs))
 
 
-def analysis_graph(analysis: Analysis, shown_source: str = "") -> Graph:
+def _in_scene(drawn: GraphMaterial, m: ir.Material, scene: Scene | None) -> GraphMaterial:
+    """The graph with each node's and main-node port's in_scene flag for `scene`:
+    live in the specialised material (its nodes are the checked material's, so
+    indices hold), as the graph's own liveness reads it (drawn_live)."""
+    if scene is None:
+        return drawn
+    specialised = specialise(ir.TypedMaterial(m), scene).material.ir
+    live = drawn_live(specialised, folded_values(specialised.nodes))
+    kept = {name for name, _ in specialised.outputs}
+    bound = dict(m.outputs)
+
+    def flagged(node: GraphNode) -> GraphNode:
+        if node.kind == MAIN:
+            inputs = tuple(
+                replace(p, in_scene=p.name in kept or p.name not in bound) for p in node.inputs
+            )
+            return replace(node, inputs=inputs)
+        # a call's node stands for its representative (its result's node)
+        return replace(node, in_scene=node.index < 0 or live[node.index])
+
+    return replace(drawn, nodes=tuple(flagged(n) for n in drawn.nodes), scene=scene.name)
+
+
+def analysis_graph(analysis: Analysis, shown_source: str = "", scene: Scene | None = None) -> Graph:
     """The graph of an analysis: its checked materials, the file's node
     definitions and imports, calls drawn from every file of the program."""
     trees = [f.tree for f in analysis.program.files] if analysis.program else [analysis.tree]
-    return build_graph(analysis.sources, analysis.checked, shown_source, analysis.tree, trees)
+    return build_graph(
+        analysis.sources, analysis.checked, shown_source, analysis.tree, trees, scene
+    )
 
 
-def graph_of(compilation: Compilation, out_dir: str) -> Graph:
+def graph_of(compilation: Compilation, out_dir: str, scene: Scene | None = None) -> Graph:
     """The graph of every compiled material; `source` is the .mat file as
     seen from `out_dir` (where the JSON lands)."""
     source = compilation.analysis.source
     shown = os.path.relpath(source.path, out_dir).replace(os.sep, "/")
-    return analysis_graph(compilation.analysis, shown)
+    return analysis_graph(compilation.analysis, shown, scene)

@@ -19,8 +19,11 @@ holds instead, as a nested cluster: its body's nodes between its boundary
 points (one per port, one per output), into which the call's edges run.
 
 Each node carries `id` (from matc.graph.build: derived from binding names), a
-`class` (`matc-node`, `live` or `unused`, `kind-KIND`) and a tooltip (kind,
-name, type, `file:line`), which Graphviz writes into the SVG.
+`class` (`matc-node`, `live`, `unused` or, drawn for a scene, `scene-unused`,
+`kind-KIND`) and a tooltip (kind, name, type, `file:line`), which Graphviz
+writes into the SVG. Drawn for a scene (`matc graph --scene S`), what the
+material's shader keeps but S's does not is greyed as the unused are, and the
+material's label says so.
 
 Image paths (texture thumbnails, per-node previews) are written relative to
 `DotOptions.base_dir`: Graphviz must run there (the CLI runs it in the output's
@@ -56,6 +59,7 @@ from matc.graph.model import (
     result_point,
 )
 from matc.ir.nodes import BY_NAME
+from matc.ir.scene import Scene
 from matc.ir.types import TYPE_NAMES
 from matc.syntax.unparse import hex_colour
 
@@ -177,6 +181,8 @@ class _Material:
             for n in nodes
             if (n.live or options.include_unused or n.kind == MAIN) and n.id not in self.expanded
         }
+        # live in the material, not in the scene drawn for: greyed (GraphNode.in_scene)
+        self.greyed = {n.id for n in nodes if not n.in_scene}
         self.drawn_edges = [e for e in edges if self.draws(e)]
         self.fed = {(e.target, e.target_port) for e in self.drawn_edges}
 
@@ -207,6 +213,10 @@ class _Material:
         label = _font(f"material {_h(m.name)}", TEXT, 14, bold=True)
         if source:
             label += "  " + _font(_h(f"{source}:{m.line}" if m.line else source), DIM, 10)
+        if m.scene:  # the legend: what the grey means
+            label += "<BR/>" + _font(
+                _h(f"in scene {m.scene}: greyed nodes are not needed"), DIM, 10
+            )
         out = [
             f"  subgraph {_q('cluster_' + m.name)} {{",
             f"    graph [id={_q(m.name)}, label=<{label}>, labeljust=l, "
@@ -276,6 +286,13 @@ class _Material:
         return " \u2014 ".join(p for p in parts if p)
 
     def node(self, node: GraphNode) -> str:
+        if node.id in self.greyed:  # drawn as a node the shader leaves out
+            greyed = replace(node, live=False)
+            tip = self.tooltip(node) + f" \u2014 not needed in scene {self.m.scene}"
+            return self.drawn(greyed, tip, "scene-unused")
+        return self.drawn(node, self.tooltip(node), "live" if node.live else "unused")
+
+    def drawn(self, node: GraphNode, tooltip: str, state: str) -> str:
         live = node.live
         style = "rounded" if live else "rounded,dashed"
         category = "param" if node.kind == ir.PARAM else _category(node)
@@ -294,10 +311,10 @@ class _Material:
         kind = (
             node.kind if not node.custom and node.kind not in (PORT, RESULT) else _kind_class(node)
         )
-        classes = f"matc-node {'live' if live else 'unused'} kind-{kind}"
+        classes = f"matc-node {state} kind-{kind}"
         return (
             f"    {_q(node.id)} [id={_q(node.id)}, class={_q(classes)}, "
-            f"tooltip={_q(self.tooltip(node))}, label=<{table}>];"
+            f"tooltip={_q(tooltip)}, label=<{table}>];"
         )
 
     def title(self, node: GraphNode) -> str:
@@ -371,7 +388,7 @@ class _Material:
         return ""
 
     def input_cells(self, node: GraphNode, port: InPort) -> list[str]:
-        live = node.live and (port.live or node.kind != MAIN)
+        live = node.live and (port.live and port.in_scene or node.kind != MAIN)
         wired = (node.id, port.name) in self.connected
         dim = self.colour(DIM, live)
         name = _font(_h(port.name), self.colour(TEXT, live))
@@ -382,6 +399,8 @@ class _Material:
             label = f"{name} {_font(kind, dim, 8)}"
             if node.kind == MAIN and not port.live:
                 label += " " + _font("(no effect)", dim, 8)
+            elif node.kind == MAIN and not port.in_scene:
+                label += " " + _font(_h(f"(not in {self.m.scene})"), dim, 8)
             elif (node.id, port.name) not in self.fed:  # what feeds it is not drawn
                 label += " " + _font("(left out)", dim, 8)
             socket = _font(SOCKET, self.colour("#c8c8c8", live))
@@ -444,8 +463,9 @@ class _Material:
         port = dot_port(tail, edge.source_port)
         index = component_index(edge.source_port)
         key = RGBA[index] if index >= 0 and tail.width > 1 and not tail.named_outputs else VALUE
-        colour = PORT_COLOURS[key] if edge.live else PORT_COLOURS[key] + FADE
-        style = "" if edge.live else ", style=dashed"
+        live = edge.live and edge.source not in self.greyed
+        colour = PORT_COLOURS[key] if live else PORT_COLOURS[key] + FADE
+        style = "" if live else ", style=dashed"
         head = self.by_id[edge.target]
         tip = f"{tail.title}.{edge.source_port} \u2192 {head.title}.{edge.target_port}"
         tip += f" : {_type(edge.width)}"
@@ -494,9 +514,11 @@ def dot_text(
     previews: dict[str, str] | None = None,
     expand: frozenset[str] = frozenset(),
     expand_all: bool = False,
+    scene: Scene | None = None,
 ) -> str:
-    """The DOT `matc graph` writes into `out_dir` (image paths start there)."""
-    graph = graph_of(compilation, out_dir)
+    """The DOT `matc graph` writes into `out_dir` (image paths start there);
+    with a scene, the nodes its shaders leave out greyed."""
+    graph = graph_of(compilation, out_dir, scene)
     options = DotOptions(
         rankdir=rankdir,
         include_unused=include_unused,

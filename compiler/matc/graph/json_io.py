@@ -111,6 +111,8 @@ def node_json(node: GraphNode) -> dict[str, object]:
         data["argument_order"] = list(node.argument_order)
     data["line"] = node.line
     data["live"] = node.live
+    if not node.in_scene:  # only drawn for a scene (material "scene"): graphs read as before
+        data["in_scene"] = False
     inputs = []
     for port in node.inputs:
         entry: dict[str, object] = {"port": port.name, "type": _type(port.width)}
@@ -118,6 +120,8 @@ def node_json(node: GraphNode) -> dict[str, object]:
             entry["default"] = port.default if isinstance(port.default, str) else list(port.default)
         if node.kind == MAIN:
             entry["live"] = port.live
+            if not port.in_scene:
+                entry["in_scene"] = False
         inputs.append(entry)
     data["inputs"] = inputs
     if node.named_outputs:
@@ -158,9 +162,11 @@ def _settings_json(m: GraphMaterial) -> dict[str, object]:
 
 def material_json(m: GraphMaterial) -> dict[str, object]:
     main = m.main_id
+    scene = {"scene": m.scene} if m.scene else {}  # the scene in_scene is for
     return {
         "name": m.name,
         "line": m.line,
+        **scene,
         "settings": _settings_json(m),
         "nodes": [node_json(n) for n in m.nodes],
         "edges": [

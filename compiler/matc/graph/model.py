@@ -19,7 +19,9 @@ text) and `matc.graph.dot` draws it. What the graph holds:
   compiled into values, shown on the param and the main node;
 - `live` says whether a node is in the shader (matc.liveness, the definition
   the dead-node pass uses: reached from a field that changes the output, not
-  through an absorbed operand).
+  through an absorbed operand); drawn for a scene (`matc graph --scene S`),
+  `in_scene` whether it is in that scene's shader too (matc.specialise: the
+  same walk, after the fields the scene cannot use are removed).
 
 Custom nodes: a call is one node (`custom`), titled with the custom node's
 name, its inputs the node's ports and its outputs its result (`value` and the
@@ -69,6 +71,7 @@ class InPort:
     arriving: int = 0  # the width of what is connected (0: nothing)
     default: tuple[float, ...] | str | None = None  # what it reads unconnected
     live: bool = True  # main node: whether the field changes the output
+    in_scene: bool = True  # main node, drawn for a scene: whether the scene's shaders read it
 
 
 @dataclass(frozen=True)
@@ -90,6 +93,9 @@ class GraphNode:
     named_outputs: tuple[tuple[str, int], ...] = ()  # a custom node's outputs and widths
     doc: str = ""  # a call: the custom node's `///` documentation
     file: str = ""  # the file `line` is in, when not the graph's own (a body imported)
+    # Drawn for a scene (GraphMaterial.scene): False where the material's shader
+    # keeps the node but the scene's does not (matc.specialise)
+    in_scene: bool = True
 
     @property
     def outputs(self) -> tuple[str, ...]:
@@ -156,6 +162,7 @@ class GraphMaterial:
     source_dir: str | None = None  # where texture paths start (not in JSON)
     calls: tuple[GraphCall, ...] = ()  # what each call holds (not in JSON)
     options: tuple[str, ...] = ()  # the shading's options (pbr's output stage), as written
+    scene: str = ""  # the scene the nodes' in_scene flags are for ("": none)
 
     @property
     def main_id(self) -> str:

@@ -1,0 +1,237 @@
+"""Scenes in the editor: a faded hint on each binding, param and field a scene
+does not need (matc.specialise's omissions, the same `matc explain` lists), and
+completion and hover inside `scene` blocks from matc.ir.scene's tables.
+
+The hints are made on the analysis worker (matc_lsp.background), beside the
+analysis, never on the typing path. Completion and hover read only the text
+before the cursor: which block it is in (`scene NAME {`, a light's braces) and
+the statement being written, so a half-written scene still gets them.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from lsprotocol import types
+
+from matc import ir
+from matc.ir.scene import (
+    CAMERAS,
+    LIGHT_KINDS,
+    MESH_ATTRIBUTES,
+    MESH_CALL,
+    OUTPUT_MODES,
+    OUTPUT_OPTIONS,
+    SETTINGS,
+    LightField,
+    Scene,
+)
+from matc.specialise import specialise
+from matc.syntax.source import IMPORTED_BASE, SourceMap, Span
+from matc_lsp.convert import lsp_range
+
+HINT_CODE = "scene"  # the hints' code: not a compiler diagnostic, a scene's omission
+
+
+def scene_hints(
+    sources: SourceMap, materials: Sequence[ir.TypedMaterial | None], scenes: Sequence[Scene]
+) -> list[types.Diagnostic]:
+    """One faded hint per binding, param or field of the main file that some of
+    `scenes` do not need, naming each such scene and why."""
+    found: dict[tuple[Span, str], list[tuple[str, str]]] = {}
+    for material in materials:
+        if material is None:
+            continue
+        for scene in scenes:
+            for omission in specialise(material, scene).omitted:
+                span = omission.span
+                if not omission.written or span.start >= IMPORTED_BASE or span.end <= span.start:
+                    continue
+                reason = omission.reason.removeprefix(f"scene {scene.name}: ")
+                found.setdefault((span, omission.subject), []).append((scene.name, reason))
+    return [_hint(sources, span, entries) for (span, _), entries in found.items()]
+
+
+def _hint(sources: SourceMap, span: Span, entries: list[tuple[str, str]]) -> types.Diagnostic:
+    names = ", ".join(name for name, _ in entries)
+    reasons = "; ".join(dict.fromkeys(reason for _, reason in entries))
+    label = "scene" if len(entries) == 1 else "scenes"
+    return types.Diagnostic(
+        range=lsp_range(sources.main, span),
+        message=f"not needed in {label} {names}: {reasons}",
+        severity=types.DiagnosticSeverity.Hint,
+        code=HINT_CODE,
+        source="matc",
+        tags=[types.DiagnosticTag.Unnecessary],
+    )
+
+
+# ---- where the cursor is in a scene ----
+
+_BRACES = re.compile(r'//[^\n\r]*|"[^"\n\r]*"?|[{}]')
+_SCENE_HEAD = re.compile(r"(?:^|[\s}])scene\s+\w+\s*$")
+_LIGHT_HEAD = re.compile(r"(?:^|[\s{,])(?:dynamic\s+)?light\s+\w+\s*:\s*(\w+)\s*$")
+_STATEMENT = re.compile(r"(?:^|[\r\n{},])[ \t]*(\w*)$")
+
+
+@dataclass(frozen=True)
+class Place:
+    """The scene block around the cursor: its body, or one light's (`kind`)."""
+
+    kind: str | None  # the light's kind as written; None: the scene's own body
+    statement: str  # the statement before the cursor, from its start
+
+
+def place(before: str) -> Place | None:
+    """Whether the text before the cursor ends inside a scene block, and where."""
+    heads: list[int] = []  # the offsets of the open braces
+    for match in _BRACES.finditer(before):
+        if match.group() == "{":
+            heads.append(match.start())
+        elif match.group() == "}" and heads:
+            heads.pop()
+    if not heads:
+        return None
+    inner = heads[-1]
+    outer = heads[-2] if len(heads) > 1 else -1
+    statement = before[max(inner, _last_break(before)) + 1 :]
+    if _SCENE_HEAD.search(_head(before, inner, outer)):
+        return Place(None, statement)
+    light = _LIGHT_HEAD.search(_head(before, inner, outer))
+    if light and outer >= 0 and _SCENE_HEAD.search(_head(before, outer, -1)):
+        return Place(light.group(1), before[max(inner, _last_break(before, ",")) + 1 :])
+    return None
+
+
+def _head(before: str, brace: int, enclosing: int) -> str:
+    """The text that opens the block at `brace`: since the enclosing `{` or the
+    last `}` before it."""
+    start = max(enclosing, before.rfind("}", 0, brace))
+    return before[start + 1 : brace]
+
+
+def _last_break(before: str, extra: str = "") -> int:
+    return max(before.rfind(c) for c in "\n\r{}" + extra)
+
+
+# ---- completion ----
+
+_LIGHT_KIND = re.compile(r"(?:dynamic\s+)?light\s+\w+\s*:\s*\w*$")
+_WORD_VALUE = re.compile(r"(\w+)\s*=\s*\w*$")
+_OPTIONS = re.compile(r"(\w+)\s*=\s*(\w+)\s*\([^)]*$")
+
+
+def completion(before: str) -> list[types.CompletionItem] | None:
+    """Items inside a scene block; None outside one, or where a value is being
+    written (the ordinary completion offers the nodes and constructors)."""
+    where = place(before)
+    if where is None:
+        return None
+    statement = where.statement
+    if where.kind is not None:
+        if not _STATEMENT.search(statement) or "=" in statement:
+            return None
+        kind = LIGHT_KINDS.get(where.kind)
+        return [_field_item(f) for f in kind.fields] if kind else []
+    if _LIGHT_KIND.search(statement):
+        kinds = LIGHT_KINDS.values()
+        return [_item(k.name, k.doc, types.CompletionItemKind.EnumMember) for k in kinds]
+    options = _OPTIONS.search(statement)
+    if options:
+        table = {"output": OUTPUT_OPTIONS, "mesh": MESH_ATTRIBUTES}.get(options.group(1))
+        return _items(table) if table is not None else None
+    value = _WORD_VALUE.search(statement)
+    if value:
+        if value.group(1) == "camera":
+            return _items(CAMERAS)
+        if value.group(1) == "output":
+            return _items(OUTPUT_MODES)
+        if value.group(1) == "mesh":
+            doc = "the attributes the mesh provides: " + ", ".join(MESH_ATTRIBUTES)
+            return [_snippet(MESH_CALL, f"{MESH_CALL}($0)", doc)]
+        return None
+    if re.fullmatch(r"[ \t]*\w*", statement):
+        items = [
+            _snippet("light", "light ${1:name}: ${2|" + ",".join(LIGHT_KINDS) + "|}", "a light")
+        ]
+        items.append(
+            _snippet(
+                "dynamic light",
+                "dynamic light ${1:name}: ${2|" + ",".join(LIGHT_KINDS) + "|}",
+                "a light whose every field is a uniform",
+            )
+        )
+        return items + [
+            _item(name, doc, types.CompletionItemKind.Property, f"{name} = ")
+            for name, doc in SETTINGS.items()
+        ]
+    return None
+
+
+def _items(table: dict[str, str]) -> list[types.CompletionItem]:
+    return [_item(name, doc, types.CompletionItemKind.EnumMember) for name, doc in table.items()]
+
+
+def _item(
+    label: str, doc: str, kind: types.CompletionItemKind, insert: str | None = None
+) -> types.CompletionItem:
+    return types.CompletionItem(label=label, kind=kind, detail=doc, insert_text=insert)
+
+
+def _snippet(label: str, snippet: str, doc: str) -> types.CompletionItem:
+    return types.CompletionItem(
+        label=label,
+        kind=types.CompletionItemKind.Keyword,
+        detail=doc,
+        insert_text=snippet,
+        insert_text_format=types.InsertTextFormat.Snippet,
+    )
+
+
+def _field_item(spec: LightField) -> types.CompletionItem:
+    return _item(spec.name, field_doc(spec), types.CompletionItemKind.Field, f"{spec.name} = ")
+
+
+def field_doc(spec: LightField) -> str:
+    """A light field's line: what it is, its type, default and range."""
+    kind = "float" if spec.width == 1 else f"vec{spec.width}"
+    default = ", ".join(f"{v:g}" for v in spec.default)
+    default = default if spec.width == 1 else f"vec{spec.width}({default})"
+    bounds = ""
+    if spec.high != float("inf"):
+        bounds = f", in [{spec.low:g}, {spec.high:g}]"
+    elif spec.low != float("-inf"):
+        bounds = f", at least {spec.low:g}"
+    return f"{spec.doc} ({kind}, default {default}{bounds})"
+
+
+# ---- hover ----
+
+
+def hover(text: str, word: str, start: int) -> str | None:
+    """Markdown for a scene word at `start`: a light kind and its fields, a
+    light field, a setting, a camera, an output mode or option, a mesh attribute."""
+    where = place(text[:start])
+    if where is None:
+        return None
+    if where.kind is not None:
+        kind = LIGHT_KINDS.get(where.kind)
+        spec = kind.field(word) if kind else None
+        return f"**{word}** ({where.kind} light): {field_doc(spec)}" if spec else None
+    if word in LIGHT_KINDS and _LIGHT_KIND.search(where.statement + word):
+        kind = LIGHT_KINDS[word]
+        rows = "\n".join(f"- `{f.name}`: {field_doc(f)}" for f in kind.fields)
+        return f"**{word}** light: {kind.doc}\n\n{rows}"
+    tables = (
+        ("setting", SETTINGS),
+        ("camera", CAMERAS),
+        ("output", OUTPUT_MODES),
+        ("output option", OUTPUT_OPTIONS),
+        ("mesh attribute", MESH_ATTRIBUTES),
+    )
+    for what, table in tables:
+        if word in table:
+            return f"**{word}** ({what}): {table[word]}"
+    return None

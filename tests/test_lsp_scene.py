@@ -1,0 +1,114 @@
+"""Scenes in the language server, over stdio (pytest-lsp): a faded hint on each
+binding, param and field a scene the file defines does not need (one hint per
+binding, naming every such scene), completion inside `scene` blocks (light
+kinds, a kind's fields, settings, camera and output options, mesh attributes)
+and hover from matc.ir.scene's tables; and the same functions called directly."""
+
+from __future__ import annotations
+
+import asyncio
+
+import pytest
+from conftest import EXAMPLES
+from lsp_text import lsp_session, position
+from lsprotocol import types
+from pytest_lsp import LanguageClient
+from test_lsp import _diagnostics, _open
+
+from matc_lsp import scenes
+
+pytestmark = pytest.mark.asyncio(loop_scope="module")
+client, SESSION = lsp_session()
+
+TEXT = """material Brick {
+    param tint: vec3 = vec3(1, 0.5, 0.2)
+    shine = 16 + 16
+    output {
+        color = tint
+        specular = vec3(0.5)
+        shininess = shine
+    }
+}
+
+scene Sun {
+    light sun: directional { direction = vec3(0.3, 0.8, 0.5) }
+}
+
+scene Dim {
+    ambient = 0.05
+}
+
+scene Dark {
+    camera = orthographic
+}
+"""
+
+
+def _at(text: str, marker: str, into: int = 0) -> types.Position:
+    return position(text, text.index(marker) + into)
+
+
+def _doc(uri: str) -> types.TextDocumentIdentifier:
+    return types.TextDocumentIdentifier(uri=uri)
+
+
+def _hints(found: list[types.Diagnostic]) -> list[types.Diagnostic]:
+    return [d for d in found if d.code == scenes.HINT_CODE]
+
+
+async def test_bindings_not_needed_in_a_scene_are_faded(client: LanguageClient) -> None:
+    uri = (EXAMPLES / "lsp_scene.mat").as_uri()
+    _open(client, uri, TEXT)
+    found = _hints(await _diagnostics(client, uri, lambda d: bool(_hints(d))))
+    by_line = {d.range.start.line: d for d in found}
+    shine = by_line[2]  # one hint for the binding, naming both scenes
+    assert shine.message.startswith("not needed in scenes Dim, Dark: it feeds only shininess")
+    assert shine.severity == types.DiagnosticSeverity.Hint
+    assert list(shine.tags or ()) == [types.DiagnosticTag.Unnecessary]
+    assert shine.range.start == _at(TEXT, "shine =") and shine.range.end == _at(TEXT, " = 16")
+    tint = by_line[1]
+    assert tint.message.startswith("not needed in scene Dark: it feeds only color")
+    assert by_line[5].message.startswith("not needed in scenes Dim, Dark:")  # field specular
+    assert len([d for d in found if d.range.start.line == 2]) == 1
+    assert 4 in by_line  # color in the dark; Sun needs everything: no hint names it
+    assert not any("Sun" in d.message for d in found)
+
+
+async def _labels(client: LanguageClient, uri: str, where: types.Position) -> list[str]:
+    found = await asyncio.wait_for(
+        client.text_document_completion_async(
+            types.CompletionParams(text_document=_doc(uri), position=where)
+        ),
+        10,
+    )
+    assert isinstance(found, types.CompletionList)
+    return [i.label for i in found.items]
+
+
+async def test_completion_inside_a_scene(client: LanguageClient) -> None:
+    text = TEXT.replace("    ambient = 0.05\n", "    ambient = 0.05\n    light lamp: \n")
+    uri = (EXAMPLES / "lsp_scene_completion.mat").as_uri()
+    _open(client, uri, text)
+    await _diagnostics(client, uri)
+    assert await _labels(client, uri, _at(text, "lamp: ", 6)) == ["directional", "point", "spot"]
+    fields = await _labels(client, uri, _at(text, "direction = vec3(0.3"))
+    assert fields == ["direction", "color", "intensity"]
+    settings = await _labels(client, uri, _at(text, "ambient = 0.05"))
+    assert settings[:2] == ["light", "dynamic light"]
+    assert {"ambient", "camera", "mesh", "output"} <= set(settings)
+    cameras = await _labels(client, uri, _at(text, "orthographic"))
+    assert cameras == ["perspective", "orthographic"]
+
+
+async def test_hover_inside_a_scene(client: LanguageClient) -> None:
+    uri = (EXAMPLES / "lsp_scene.mat").as_uri()
+    _open(client, uri, TEXT)
+    found = await asyncio.wait_for(
+        client.text_document_hover_async(
+            types.HoverParams(text_document=_doc(uri), position=_at(TEXT, "directional {", 2))
+        ),
+        10,
+    )
+    assert found is not None and isinstance(found.contents, types.MarkupContent)
+    assert found.contents.value.startswith("**directional** light: a light at infinity")
+    assert "- `direction`:" in found.contents.value
