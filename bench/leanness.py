@@ -28,8 +28,11 @@ apply), and specialised <= default in every column for the scenes whose lights
 are at most the default's one directional light.
 
 Then the compile time of a 10-variant build against one variant: one material,
-ten scenes (the five and five more), the analysis done once, each variant
-specialised, optimised and written; the median of several runs, as a ratio.
+ten scenes (the five and five with 1-5 point lights), built as `matc build
+--target vulkan --scene S...` builds them (the driver's compile_source with
+CompileOptions.scenes: one analysis, then each variant specialised, optimised
+and written; SPIR-V left out), against the same build of one scene; the median
+of several warm runs, as a ratio.
 --quick: three materials (lit Blinn-Phong with a normal map, pbr, unlit) and no
 timing repeats beyond three; tests/test_leanness.py runs its checks.
 """
@@ -51,7 +54,14 @@ sys.path.insert(0, str(ROOT / "bench"))
 from spirv_counts import Compiler, Counts  # noqa: E402
 
 from matc import __version__, ir  # noqa: E402
-from matc.driver import Analysis, CompileOptions, MaterialBuild, _build, analyse  # noqa: E402
+from matc.driver import (  # noqa: E402
+    Analysis,
+    CompileOptions,
+    MaterialBuild,
+    _build,
+    analyse,
+    compile_source,
+)
 from matc.ir.scene import (  # noqa: E402
     LIGHT_KINDS,
     Light,
@@ -78,34 +88,40 @@ def _light(name: str, kind: str, **values: tuple[float, ...]) -> Light:
     return Light(name, kind, tuple((k, SceneValue(v)) for k, v in values.items()))
 
 
-SUN = _light("sun", "directional", direction=(0.3, 0.8, 0.5))
+SCENES = EXAMPLES / "scenes.mat"
+SCENE_NAMES = ("OneSun", "SunAmbient", "TwoLampsSpot", "Ortho", "NoTangents")
 
 
-def built_scenes() -> tuple[Scene, ...]:
+def example_scenes() -> tuple[Scene, ...]:
     """examples/scenes.mat's five scenes, as the issue names them."""
-    lamps = (
-        _light("a", "point", position=(2.0, 1.0, 2.0), color=(1.0, 0.867, 0.667), intensity=(5.0,)),
-        _light("b", "point", position=(-2.0, 1.0, 1.0), intensity=(3.0,), range=(10.0,)),
-        _light("c", "spot", position=(-2.0, 2.0, 1.0), direction=(1.0, -1.0, 0.0), cone=(30.0,)),
-    )
-    return (
-        Scene("OneSun", (SUN,)),
-        Scene("SunAmbient", (SUN,), SceneValue((0.05, 0.05, 0.05))),
-        Scene("TwoLampsSpot", lamps, SceneValue((0.05, 0.05, 0.05))),
-        Scene("Ortho", (SUN,), camera="orthographic"),
-        Scene("NoTangents", (SUN,), mesh=Mesh(frozenset({"texcoord", "normal"}))),
-    )
+    analysis = analysed(SCENES)
+    found = {scene.name: scene for scene in analysis.scenes}
+    missing = [name for name in SCENE_NAMES if name not in found]
+    if analysis.has_errors or missing:
+        raise SystemExit(f"{SCENES} does not compile or lacks {', '.join(missing)}")
+    return tuple(found[name] for name in SCENE_NAMES)
 
 
-def extra_scenes() -> tuple[Scene, ...]:
-    """Five more, for the ten-variant build: 1-5 point lights."""
-    return tuple(
-        Scene(
-            f"Points{n}",
-            tuple(_light(f"p{k}", "point", position=(float(k), 1.0, 2.0)) for k in range(n)),
-        )
-        for n in range(1, 6)
+# Five more scenes for the ten-variant build: 1-5 point lights, as text.
+EXTRA_SCENES = "".join(
+    f"scene Points{n} {{\n"
+    + "".join(
+        f"    light p{k}: point {{ position = vec3({k}, 1, -2), intensity = 2 }}\n"
+        for k in range(n)
     )
+    + "}\n"
+    for n in range(1, 6)
+)
+VARIANTS_MATERIAL = EXAMPLES / "basic.mat"
+
+
+def variants_source() -> tuple[Source, tuple[str, ...]]:
+    """basic.mat importing examples/scenes.mat, with five scenes more, and the
+    ten scenes' names. Its path is in examples/ (never written), so the import
+    and the textures resolve as they do for basic.mat."""
+    text = f'import "scenes.mat"\n{VARIANTS_MATERIAL.read_text(encoding="utf-8")}\n{EXTRA_SCENES}'
+    names = (*SCENE_NAMES, *(f"Points{n}" for n in range(1, 6)))
+    return Source(str(EXAMPLES / "leanness_variants.mat"), text), names
 
 
 def unspecialised(scene: Scene) -> Scene:
@@ -249,6 +265,10 @@ class Row:
     rules: tuple[Rule, ...]
 
     def problems(self) -> list[str]:
+        return self.against_unspecialised() + self.against_default()
+
+    def against_unspecialised(self) -> list[str]:
+        """<= in every column, < in each rule's."""
         where = f"{self.material} in {self.scene.name}"
         found = [
             f"{where}: {column} {lean} > {full} unspecialised"
@@ -256,19 +276,23 @@ class Row:
             if lean > full
         ]
         for rule in self.rules:
-            lean, full = (
-                getattr(self.specialised, rule.column),
-                getattr(self.unspecialised, rule.column),
-            )
+            lean = getattr(self.specialised, rule.column)
+            full = getattr(self.unspecialised, rule.column)
             if lean >= full:
                 found.append(f"{where}: {rule.name}, yet {rule.column} {lean} >= {full}")
-        if _default_lights(self.scene):
-            found += [
-                f"{where}: {column} {lean} > {full} of the default build"
-                for column, lean, full in _columns(self.specialised, self.default)
-                if lean > full
-            ]
         return found
+
+    def against_default(self) -> list[str]:
+        """<= the build without --scene in every column, for a scene of at
+        most the default's one directional light."""
+        if not _default_lights(self.scene):
+            return []
+        where = f"{self.material} in {self.scene.name}"
+        return [
+            f"{where}: {column} {lean} > {full} of the default build"
+            for column, lean, full in _columns(self.specialised, self.default)
+            if lean > full
+        ]
 
 
 def _columns(a: Counts, b: Counts) -> list[tuple[str, int, int]]:
@@ -367,16 +391,21 @@ def rows_table(rows: Sequence[Row]) -> str:
 # ---------------------------------------------------------------------------
 
 
-def variant_time(path: Path, material: str, scenes: Sequence[Scene], rounds: int) -> float:
-    """Median seconds of one build of the material in every scene (one analysis)."""
+def variant_time(scenes: Sequence[str], rounds: int) -> float:
+    """Median seconds of `matc build --target vulkan --scene S...` of the
+    variants source in process (the driver's compile_source: one analysis, a
+    variant per scene; no SPIR-V), after one warm-up."""
+    source, _ = variants_source()
+    options = CompileOptions(target=TARGET, scenes=tuple(scenes))
     times = []
-    for _ in range(rounds + 1):  # the first is a warm-up
+    for _ in range(rounds + 1):
+        fresh = Source(source.path, source.text)
         start = time.perf_counter()
-        analysis = analysed(path)
-        typed = next(t for t in analysis.typed if t is not None and t.ir.name == material)
-        for scene in scenes:
-            build(analysis, typed, scene)
+        compilation = compile_source(fresh, options)
         times.append(time.perf_counter() - start)
+        if len(compilation.builds) != len(scenes):
+            shown = "; ".join(f"{d.code} {d.message}" for d in compilation.diagnostics[:3])
+            raise SystemExit(f"the variants source did not build: {shown}")
     return statistics.median(times[1:])
 
 
@@ -387,9 +416,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--no-timing", action="store_true", help="leave the variant timing out")
     args = parser.parse_args(argv)
     paths = [EXAMPLES / name for name in QUICK] if args.quick else sorted(EXAMPLES.glob("*.mat"))
-    paths = [p for p in paths if p.name != "scenes.mat"]
+    paths = [p for p in paths if p != SCENES]
     only = QUICK_MATERIALS if args.quick else None
-    scenes = built_scenes()
+    scenes = example_scenes()
     peer = None if args.no_materialx else MaterialX()
     materials, rows = measure(paths, scenes, only, peer, Compiler())
     print("## The default build (no --scene) / MaterialX's GLSL generator\n")
@@ -399,11 +428,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     problems = [p for row in rows for p in row.problems()]
     if not args.no_timing:
         rounds = 3 if args.quick else 9
-        ten = (*scenes, *extra_scenes())
-        one = variant_time(EXAMPLES / "basic.mat", "Stone", ten[:1], rounds)
-        many = variant_time(EXAMPLES / "basic.mat", "Stone", ten, rounds)
+        _, ten = variants_source()
+        one = variant_time(ten[:1], rounds)
+        many = variant_time(ten, rounds)
         print(f"10 variants {many * 1e3:.1f} ms, 1 variant {one * 1e3:.1f} ms: {many / one:.2f}x")
-        print(f"(basic.mat's Stone, vulkan GLSL, no glslang; median of {rounds})\n")
+        print(f"(basic.mat's Stone, --target vulkan, no SPIR-V; median of {rounds} warm builds)\n")
     for problem in problems:
         print(f"FAIL {problem}")
     print("PASS" if not problems else f"FAIL: {len(problems)} of the target missed")
