@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib.util
 import math
 import shutil
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +22,8 @@ import numpy.typing as npt
 import pytest
 import trimesh
 from conftest import EXAMPLES
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from PIL import Image
 
 from matc.cli import main
@@ -598,3 +601,45 @@ def test_generated_normals_are_the_definition_s(mesh: meshes.Mesh) -> None:
     expected = _corner_normals_by_definition(positions, indices, tangents.CREASE_DEGREES)
     assert np.abs(by_corner - expected).max() < 1e-9
     assert np.array_equal(positions[split.source][split.indices], positions[indices])
+
+
+def test_a_file_s_zero_normals_are_generated_again(tmp_path: Path) -> None:
+    path = tmp_path / "zero.obj"
+    text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1\n"
+    path.write_text(text)
+    mesh = read_mesh(str(path))
+    assert not isinstance(mesh, MeshProblem)
+    assert np.allclose(mesh.normals, (0.0, 0.0, 1.0))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(min_value=3, max_value=12),
+    st.integers(min_value=1, max_value=24),
+    st.integers(min_value=0, max_value=2**32 - 1),
+)
+def test_any_triangles_get_a_unit_orthogonal_frame(
+    vertices: int, triangles: int, seed: int
+) -> None:
+    """Random triangle soups (shared, duplicated and degenerate corners, random
+    or repeated uvs): every corner keeps its position and uv, the normals are
+    unit, the tangents unit, orthogonal to them, with w = +-1."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflow, no NaN on the way (all points at one, too)
+        _frame_of_a_soup(vertices, triangles, seed)
+
+
+def _frame_of_a_soup(vertices: int, triangles: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    positions = np.round(rng.normal(size=(vertices, 3)), 1)  # rounding makes coincident points
+    if seed % 7 == 0:
+        positions[:] = positions[0]  # every vertex at one point
+    uv = np.round(rng.uniform(size=(vertices, 2)), 1)
+    indices = rng.integers(0, vertices, size=(triangles, 3))
+    normals = tangents.generate_normals(positions, indices)
+    assert np.array_equal(positions[normals.source][normals.indices], positions[indices])
+    assert np.allclose(np.linalg.norm(normals.values, axis=-1), 1.0)
+    at = normals.source
+    split = tangents.generate_tangents(positions[at], normals.values, uv[at], normals.indices)
+    _check_frame(split, normals.values)
+    assert np.array_equal(uv[at][split.source][split.indices], uv[indices])

@@ -80,10 +80,16 @@ def _corner_angles(corners: F64, normals: F64 | None = None) -> F64:
 
 
 def _welded(positions: F64) -> npt.NDArray[np.int64]:
-    """Positions on a grid of WELD times the mesh's size: equal rows, one point."""
-    extent = float(np.max(np.ptp(positions, axis=0), initial=0.0)) if positions.size else 0.0
-    step = max(extent, 1e-30) * WELD
-    return np.round(positions / step).astype(np.int64)
+    """Positions on a grid of WELD times the mesh's size, from its least corner
+    (so the numbers stay within 1 / WELD): equal rows, one point."""
+    if not positions.size:
+        return np.zeros(positions.shape, dtype=np.int64)
+    low = positions.min(axis=0)
+    extent = float(np.max(positions.max(axis=0) - low))
+    if extent == 0.0:  # every vertex at one point
+        return np.zeros(positions.shape, dtype=np.int64)
+    grid: npt.NDArray[np.int64] = np.round((positions - low) / (extent * WELD)).astype(np.int64)
+    return grid
 
 
 def _groups(keys: npt.NDArray[np.generic]) -> I64:
