@@ -358,6 +358,17 @@ def test_preview_rejects_a_name_that_is_no_mesh(tmp_path: Path) -> None:
     assert exit_info.value.code == 2
     with pytest.raises(KeyError):
         meshes.get_mesh("donut")
+    with pytest.raises(MeshFileError) as raised:  # a suffix: a file, of a format matc lacks
+        meshes.get_mesh("donut.stl")
+    assert raised.value.problem.code == "E061"
+
+
+def test_preview_says_e061_for_a_suffix_it_does_not_read(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = str(tmp_path / "x.png")
+    assert main(["preview", str(EXAMPLES / "basic.mat"), "-o", out, "--mesh", "model.stl"]) == 1
+    assert capsys.readouterr().err.startswith("model.stl:1:1: error[E061]: the mesh format of ")
 
 
 UV_MATERIAL = """material UvRamp {

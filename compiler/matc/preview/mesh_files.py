@@ -75,8 +75,9 @@ class Part:
 
 
 def is_mesh_file(name: str) -> bool:
-    """A name `--mesh` or a scene's `mesh =` reads as a file, not a built-in mesh."""
-    return os.path.splitext(name)[1].lower() in FORMATS or os.sep in name or "/" in name
+    """A name `--mesh` reads as a file, not a built-in mesh: one with a suffix
+    (one matc does not read is then E061) or a folder."""
+    return bool(os.path.splitext(name)[1]) or os.sep in name or "/" in name
 
 
 @dataclass(frozen=True)

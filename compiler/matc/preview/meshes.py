@@ -446,7 +446,7 @@ MESHES: dict[str, Callable[[], Mesh]] = {
 
 def get_mesh(name: str) -> Mesh:
     """The named preview mesh at its default resolution, generated once and cached; or a
-    mesh file (a name with a .obj, .glb, .gltf or .ply suffix, or a path), read by
+    mesh file (a name with a suffix, such as .obj, .glb, .gltf or .ply, or a path), read by
     matc.preview.mesh_files, which raises MeshFileError for a bad file (callers that
     report diagnostics read it first with mesh_files.read_mesh)."""
     if name in MESHES:
