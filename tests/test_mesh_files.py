@@ -331,6 +331,16 @@ def test_a_folder_and_non_finite_uvs(tmp_path: Path) -> None:
     assert "texture coordinates" in found.message
 
 
+def test_a_gltf_whose_buffer_is_missing(tmp_path: Path) -> None:
+    files = trimesh.Scene(trimesh.creation.icosphere(subdivisions=1)).export(file_type="gltf")
+    for name, data in files.items():
+        if not name.endswith(".bin"):
+            (tmp_path / name).write_bytes(data)
+    found = read_mesh(str(tmp_path / "model.gltf"))
+    assert isinstance(found, MeshProblem) and found.code == "E062"
+    assert found.message.startswith(f"a file that {tmp_path / 'model.gltf'} refers to is missing")
+
+
 def test_a_bad_mesh_file_in_preview_is_reported_at_the_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -179,6 +179,8 @@ def _load_scene(path: str) -> Any:
     file_type = FORMATS[os.path.splitext(path)[1].lower()]
     try:  # process=False: the file's vertices as written, none merged or dropped
         return trimesh.load_scene(path, file_type=file_type, process=False)
+    except FileNotFoundError as error:  # a .gltf's buffer or image beside it
+        return _Failure("E062", "a file that", f" refers to is missing: {error.args[0]}")
     except Exception as error:  # the library's own parse errors: any type
         detail = str(error).strip() or type(error).__name__
         return _Failure("E062", f"not a readable {_kind(path)} file:", f" ({detail})")
