@@ -5,8 +5,9 @@ One Lua script (below) drives it the way a user's actions do: it opens a file
 with an error and waits for the diagnostic, types a prefix and asks for
 completion (filtered as `omnifunc` filters), renames with
 `vim.lsp.buf.rename` (the refusals reach `vim.notify`, a rename edits the
-buffer), and goes to the definition of a node in an imported file
-(`vim.lsp.buf.definition`, which opens that file). It writes what it saw as
+buffer), goes to the definition of a node in an imported file
+(`vim.lsp.buf.definition`, which opens that file), and opens a file with a
+scene that does not need a binding (its faded hint). It writes what it saw as
 JSON; the tests assert on that. Neovim counts columns in bytes and converts
 the server's UTF-16 units itself, so a line with non-ASCII text before the
 error checks both ends agree.
@@ -43,6 +44,19 @@ WOOD = """// the library
 /// Wood grain: x times a scale.
 node grain(x: float, scale: float = 2) -> float {
     return x * scale
+}
+"""
+SCENED = """material Brick {
+    shine = 16 + 16
+    output {
+        color = vec3(0.8)
+        specular = vec3(0.5)
+        shininess = shine
+    }
+}
+
+scene Dim {
+    ambient = 0.05
 }
 """
 IMPORTER = """import "lib/wood.mat"
@@ -170,6 +184,11 @@ local function main()
   end)
   out.jumped = { file = vim.api.nvim_buf_get_name(0), cursor = vim.api.nvim_win_get_cursor(0) }
 
+  -- a binding a scene of the file does not need: a faded hint
+  local scened = open(cfg.scened, client_id)
+  wait("the scene hint", function() return #vim.diagnostic.get(scened) > 0 end)
+  out.scene_hints = diagnostics(scened)
+
   vim.lsp.stop_client(client_id)
   wait("the server to exit", function() return out.exit ~= nil end)
   out.log = vim.lsp.get_log_path()
@@ -201,12 +220,14 @@ def seen(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     (root / "lib").mkdir()
     (root / "lib" / "wood.mat").write_text(WOOD)
     (root / "importer.mat").write_text(IMPORTER)
+    (root / "scened.mat").write_text(SCENED)
     config = {
         "cmd": [str(SERVER), "lsp", "--stdio"],
         "root": str(root),
         "broken": str(root / "broken.mat"),
         "masks": str(root / "masks.mat"),
         "importer": str(root / "importer.mat"),
+        "scened": str(root / "scened.mat"),
         "results": str(root / "results.json"),
     }
     (root / "config.json").write_text(json.dumps(config))
@@ -315,3 +336,12 @@ def test_go_to_definition_opens_the_imported_file(seen: dict[str, Any]) -> None:
 def test_the_server_exits_cleanly_and_logs_no_traceback(seen: dict[str, Any]) -> None:
     assert seen["exit"] == {"code": 0, "signal": 0}
     assert "Traceback" not in seen["log_text"], seen["log_text"]
+
+
+def test_a_binding_a_scene_does_not_need_is_a_hint(seen: dict[str, Any]) -> None:
+    hints = [d for d in seen["scene_hints"] if d["lnum"] == 1]
+    assert len(hints) == 1
+    (shine,) = hints
+    assert shine["severity"] == 4  # vim.diagnostic.severity.HINT
+    assert shine["code"] == "scene" and (shine["col"], shine["end_col"]) == (4, 9)
+    assert shine["message"].startswith("not needed in scene Dim: it feeds only shininess")
