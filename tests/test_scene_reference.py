@@ -36,13 +36,14 @@ def lambert(color: str = "vec3(1.0)", extra: str = "") -> ir.TypedMaterial:
     return material(f"material M {{ output {{ color = {color}\n{extra} }} }}")
 
 
-GLOSSY = material(
+GLOSSY_TEXT = (
     "material G { output { color = vec3(0.5, 0.25, 0.125)\nspecular = vec3(0.5)\nshininess = 32 } }"
 )
-PBR = material(
+PBR_TEXT = (
     "material P { shading pbr\noutput { base_color = vec3(0.8, 0.5, 0.2)\n"
     "metallic = 0.25\nroughness = 0.4 } }"
 )
+GLOSSY, PBR = material(GLOSSY_TEXT), material(PBR_TEXT)
 
 
 def light(name: str, kind: str, **values: tuple[float, ...] | float) -> Light:
@@ -245,24 +246,31 @@ STIFF = {
     "light behind": light("sun", "directional", direction=(0.0, 0.0, -1.0)),
     "spot cone = inner": light("s", "spot", position=UP, cone=10.0, inner=10.0),
 }
-STIFF_MATERIALS = {
-    "glossy": GLOSSY,
-    "shininess 1e6": material(
-        "material H { output { color = vec3(0.5)\nspecular = vec3(1.0)\nshininess = 1000000 } }"
-    ),
-    "pbr": PBR,
-    "pbr roughness 0": material(
-        "material Q { shading pbr\noutput { base_color = vec3(0.5)\nroughness = 0 } }"
-    ),
+STIFF_TEXTS = {
+    "glossy": GLOSSY_TEXT,
+    "shininess 1e6": "material H { output { color = vec3(0.5)\nspecular = vec3(1.0)\n"
+    "shininess = 1000000 } }",
+    "pbr": PBR_TEXT,
+    "pbr roughness 0": "material Q { shading pbr\noutput { base_color = vec3(0.5)\n"
+    "roughness = 0 } }",
 }
+STIFF_MATERIALS = {name: material(text) for name, text in STIFF_TEXTS.items()}
+
+
+def stiff_fragments(count: int = 64) -> Fragments:
+    """At the origin (where "light at the point" is), which is the eye: normals
+    +z, zero, 1e-30 (a zero normal: (0, 0, 1)) and random ones."""
+    rng = np.random.default_rng(7)
+    normals = np.concatenate(
+        [[UP, (0.0, 0.0, 0.0), (1e-30, 0.0, 0.0)], rng.normal(size=(count - 3, 3))]
+    )
+    return Fragments.make(count, normal=normals, position=(0.0, 0.0, 0.0))
 
 
 @pytest.mark.parametrize("case", sorted(STIFF))
 @pytest.mark.parametrize("name", sorted(STIFF_MATERIALS))
 def test_stiff_cases_are_finite(case: str, name: str) -> None:
-    rng = np.random.default_rng(7)
-    normals = np.concatenate([[UP, (0.0, 0.0, 0.0), (1e-30, 0.0, 0.0)], rng.normal(size=(61, 3))])
-    frags = Fragments.make(64, normal=normals, position=(0.0, 0.0, 0.0), view_dir=UP)
+    frags = stiff_fragments()
     rgba, kept = shade(STIFF_MATERIALS[name], frags, Host(scene=scene(STIFF[case], ambient=0.1)))
     assert np.isfinite(rgba).all() and (rgba >= 0.0).all() and (rgba <= 1.0).all()
     assert kept.all()

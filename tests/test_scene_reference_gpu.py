@@ -34,14 +34,16 @@ from conftest import EXAMPLE_SCENES, example_files
 from fragment_harness import _texture, f32, load_images, report_error, run_fragments, units
 from gpu import draw_quad
 from test_reference import FLOAT32_EPSILON, TOLERANCE
+from test_scene_reference import STIFF, STIFF_TEXTS, stiff_fragments
 
 from matc import ir
-from matc.driver import MaterialBuild, _build, analyse, load
-from matc.ir.scene import Scene
+from matc.driver import CompileOptions, MaterialBuild, _build, analyse, load
+from matc.ir.scene import Light, Scene, SceneOutput, SceneValue
 from matc.passes import PassOptions, optimise
 from matc.reference import Fragments, lights, shade
 from matc.reference import Scene as Host
 from matc.specialise import specialise
+from matc.syntax.source import Source
 
 SCENE_NAMES = ("OneSun", "SunAmbient", "TwoLampsSpot", "Ortho", "NoTangents")
 CENTRE = np.array([0.0, 0.0, -3.5])  # the preview's mesh centre, eye space
@@ -121,17 +123,19 @@ def scene_fragments(rng: np.random.Generator, count: int) -> Fragments:
 
 def bound(typed: ir.TypedMaterial, scene: Scene, fragments: Fragments) -> float:
     """TOLERANCE plus the highlight's conditioning (shininess x 4 float32
-    roundings), scaled by the brightest light's largest radiance (at least 1)."""
+    roundings), scaled by the brightest light's largest radiance (at least 1):
+    an absolute error of n.l or of the highlight grows with it. Past 1 /
+    TOLERANCE (500) an LDR output saturates to 1 wherever n.l is more than
+    ~1 / radiance, on both sides, and the scale is 1 again (the stiff cases'
+    1e30 and 1e34)."""
     n = np.array(np.broadcast_to((0.0, 0.0, 1.0), fragments.normal.shape))
-    brightest = max(
-        [
-            1.0,
-            *(
-                float(lights.incident(light, fragments.position, n).radiance.max())
-                for light in scene.lights
-            ),
-        ]
-    )
+    radiances = [
+        float(lights.incident(light, fragments.position, n).radiance.max())
+        for light in scene.lights
+    ]
+    brightest = max([1.0, *radiances])
+    if brightest > 1.0 / TOLERANCE and not scene.output.hdr:
+        brightest = 1.0
     shininess = _constant_shininess(typed)
     return (TOLERANCE + shininess * 4.0 * FLOAT32_EPSILON) * brightest
 
@@ -337,3 +341,62 @@ def test_the_comparison_has_teeth(gl: Any) -> None:
     turned = np.concatenate([d[:, 3:6], -d[:, 0:3], d[:, 6:]], axis=1)  # dp/dx -> dp/dy
     wrong, _ = shade(build.material, replace(quad, derivatives=turned), options)
     assert report_error(gpu, wrong)["max_all"] > 20 * TOLERANCE
+
+
+# ---- the stiff cases, and the outputs the example scenes do not have ----
+
+
+def text_build(text: str, scene: Scene) -> tuple[ir.TypedMaterial, MaterialBuild]:
+    analysis = analyse(Source("stiff.mat", text), CompileOptions(check_files=False))
+    typed = analysis.typed[0]
+    assert typed is not None, analysis.diagnostics
+    return typed, scene_build(analysis, typed, scene)
+
+
+def check_against_reference(
+    gl: Any, typed: ir.TypedMaterial, build: MaterialBuild, fragments: Fragments, scene: Scene
+) -> tuple[np.ndarray, np.ndarray]:
+    options = Host(scene=scene)
+    gpu, written = run_fragments(gl, build.shaders, fragments, options)
+    ref, kept = shade(build.material, fragments, options)
+    assert np.isfinite(gpu).all() and np.isfinite(ref).all()
+    assert (written == kept).all()
+    report = report_error(gpu, ref, kept)
+    limit = bound(typed, scene, fragments)
+    worst = report["worst_fragment"]
+    assert report["max_all"] <= limit, (
+        f"max error {report['max_all']:.3g} > {limit:.3g} at {worst}: "
+        f"gpu {gpu[worst]}, reference {ref[worst]}"
+    )
+    return gpu, ref
+
+
+@pytest.mark.parametrize("case", sorted(STIFF))
+@pytest.mark.parametrize("name", sorted(STIFF_TEXTS))
+def test_stiff_cases_agree_with_the_gpu(case: str, name: str, gl: Any) -> None:
+    """A light at the shaded point, intensity 1e30, grazing light, a light
+    behind, a spot with cone = inner, shininess 1e6, roughness 0 and zero
+    normals: finite on both sides, and the same (test_scene_reference.py)."""
+    scene = Scene("Stiff", (STIFF[case],), SceneValue((0.1, 0.1, 0.1)))
+    typed, build = text_build(STIFF_TEXTS[name], scene)
+    gpu, _ = check_against_reference(gl, typed, build, stiff_fragments(), scene)
+    assert (gpu[:, :3] >= 0.0).all() and (gpu[:, :3] <= 1.0).all()
+
+
+def test_hdr_and_no_alpha_outputs_agree_with_the_gpu(gl: Any) -> None:
+    """output = hdr keeps colours above 1 (up to 65504) on both sides;
+    output = ldr(no_alpha) discards nothing and writes alpha 1."""
+    lamp = Light("a", "point", (("position", SceneValue((0.0, 0.0, 1.0))),) + _intensity(40.0))
+    hdr = Scene("Hdr", (lamp,), SceneValue((0.5, 0.5, 0.5)), output=SceneOutput(hdr=True))
+    typed, build = text_build(STIFF_TEXTS["glossy"], hdr)
+    gpu, _ = check_against_reference(gl, typed, build, stiff_fragments(), hdr)
+    assert gpu[:, :3].max() > 4.0 and gpu[:, :3].max() <= lights.HDR_MAX
+    clip = "material C { blend masked(0.5)\noutput { color = vec3(1.0)\nalpha = 0.25 } }"
+    flat = Scene("Flat", (lamp,), output=SceneOutput(alpha=False))
+    typed, build = text_build(clip, flat)
+    gpu, _ = check_against_reference(gl, typed, build, stiff_fragments(), flat)
+    assert (gpu[:, 3] == 1.0).all()
+
+
+def _intensity(value: float) -> tuple[tuple[str, SceneValue], ...]:
+    return (("intensity", SceneValue((value,))),)

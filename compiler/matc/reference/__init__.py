@@ -38,6 +38,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -46,11 +47,13 @@ from matc import ir
 from matc.evaluate import apply
 from matc.ir import nodes
 from matc.ir.nodes import BY_NAME
-from matc.ir.scene import Scene as WrittenScene
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, promote_array
 from matc.reference import colour, pbr
 from matc.scene import UNSET
+
+if TYPE_CHECKING:  # a written scene is shaded by matc.reference.lights, loaded then
+    from matc.ir.scene import Scene as WrittenScene
 
 BoolArray = npt.NDArray[np.bool_]
 # A texture as given: float in [0, 1], or 8-bit (read as x / 255, as GL does).

@@ -154,13 +154,15 @@ def ambient_colour(scene: Scene) -> FloatArray | None:
     return np.asarray(np.broadcast_to(np.asarray(ambient.value, dtype=np.float64), (3,)))
 
 
-def view_vector(scene: Scene, view_dir: FloatArray, n: FloatArray) -> FloatArray:
+def view_vector(scene: Scene, fragments: Fragments, n: FloatArray) -> FloatArray:
     """The unit vector towards the eye: the orthographic camera's one
-    direction, or the perspective camera's view_dir (-p, what the shader's
-    view varying holds) normalised, the normal where it is zero (at the eye)."""
+    direction, or the perspective camera's -p normalised (the fragments'
+    view_dir where they give no position), the normal where that is zero (at
+    the eye), as the shaders compute it from EyePosition."""
     if scene.camera == "orthographic":
         return np.array(np.broadcast_to(ORTHOGRAPHIC_VIEW, n.shape), dtype=np.float64)
-    return normalize_or(float32_range(view_dir), n)
+    towards_eye = fragments.view_dir if fragments.position is None else -fragments.position
+    return normalize_or(float32_range(towards_eye), n)
 
 
 def blinn_phong_scene(
@@ -188,7 +190,7 @@ def shade_scene(
     before pbr's output stage and the final clamp."""
     n = eye_normal(main, fragments, "normal" in dict(material.outputs), scene)
     view = reads_view(material)
-    v = view_vector(scene, fragments.view_dir, n) if view else None
+    v = view_vector(scene, fragments, n) if view else None
     lights = incidents(scene, fragments.position, n)
     ambient = ambient_colour(scene)
     if material.shading == "pbr":
