@@ -455,6 +455,11 @@ scene Flat {
     light sun: directional { direction = vec3(0, 0, 1) }
     camera = orthographic
 }
+
+scene NoNormals {
+    light sun: directional { direction = vec3(0, 0, 1) }
+    mesh = attributes(texcoord)
+}
 """
 
 
@@ -479,7 +484,7 @@ def test_a_picked_scene_draws_its_lights_and_a_dynamic_one_moves(
     try:
         with _viewer(chromium, served.url) as page:
             options = page.locator("#scene-select option").all_inner_texts()
-            assert options == ["default (one light)", "Lamp", "Sun", "Flat"]
+            assert options == ["default (one light)", "Lamp", "Sun", "Flat", "NoNormals"]
             assert page.evaluate("window.matcViewer.state().scene.name") is None
             default = _capture(page)
 
@@ -532,8 +537,33 @@ def test_a_picked_scene_draws_its_lights_and_a_dynamic_one_moves(
             page.evaluate("window.matcViewer.setScene('Flat')")
             flat = _capture(page)
             assert 0 < _coverage(flat) < _coverage(sun)
+            # a scene the material cannot be drawn in: its diagnostic over the view
+            page.evaluate("window.matcViewer.setScene('NoNormals')")
+            assert page.evaluate("window.matcViewer.state().overlay")
+            assert "E066" in page.locator("#matc-overlay").inner_text()
             back = page.evaluate("window.matcViewer.setScene(null)")
             assert back is None and page.evaluate("window.matcViewer.state().scene.name") is None
+            assert not page.evaluate("window.matcViewer.state().overlay")
             assert np.abs(_capture(page).astype(int) - default.astype(int)).mean() < 0.5
     finally:
         served.close()
+
+
+def test_the_exported_page_switches_scenes_from_its_own_documents(
+    chromium: Any, workspace: Path, tmp_path: Path
+) -> None:
+    from matc.view.export import export_page
+
+    (workspace / "scenes_lamp.mat").write_text(SCENES)
+    _, _, html = export_page(str(workspace / "scenes_lamp.mat"), None)
+    assert html is not None
+    out = tmp_path / "scenes.html"
+    out.write_text(html)
+    with _viewer(chromium, out.as_uri()) as page:
+        default = _capture(page)
+        page.evaluate("window.matcViewer.setScene('Lamp')")
+        scene = page.evaluate("window.matcViewer.state().scene")
+        assert scene["name"] == "Lamp" and len(scene["gizmos"]) == 2
+        assert np.abs(_capture(page).astype(int) - default.astype(int)).mean() > 2
+        page.evaluate("window.matcViewer.setSceneLight('bulb', 'intensity', [0])")
+        assert page.evaluate("window.matcViewer.state().scene.values.bulb.intensity") == [0.0]

@@ -1475,8 +1475,13 @@
   // A document with errors keeps the scene shown (the page keeps its last good
   // programs); a good one says which scene it was built in.
   Viewer.prototype.adoptWrittenScene = function (doc) {
-    if (!doc.ok) return;
     var name = doc.scene_name || null;
+    if (!doc.ok) {
+      // The scene picked cannot draw this file (its diagnostics say why): the
+      // switch is done, the overlay shows them over the last good programs.
+      if (name !== null && name === this.sceneWanted) this.sceneName = name;
+      return;
+    }
     if (name !== this.sceneName) this.sceneValues = new Map(); // another scene: its own values
     this.sceneName = name;
     var wanted = this.sceneWanted;
