@@ -154,10 +154,10 @@ def error_table() -> Iterator[dict[str, list[float]]]:
     errors: dict[str, list[float]] = {}
     yield errors
     print("\n\nScenes on GL against the float64 reference (8-bit steps, all examples)")
-    print(f"{'scene':14} {'max':>9} {'p99':>9}")
+    print(f"{'scene':20} {'max':>9} {'p99':>9}")
     for name, values in errors.items():
         worst, p99 = max(values), float(np.percentile(values, 99))
-        print(f"{name:14} {worst * 255:9.4f} {p99 * 255:9.4f}")
+        print(f"{name:20} {worst * 255:9.4f} {p99 * 255:9.4f}")
 
 
 CASES = [(label, name) for label, _, _ in MATERIALS for name in SCENE_NAMES]
