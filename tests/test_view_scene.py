@@ -293,3 +293,21 @@ def test_a_scene_mesh_file_is_read_for_what_it_holds(workspace: Path) -> None:
         assert running.get("/ball.ply")[0] == 404  # read to specialise, never served
     finally:
         server.stop()
+
+
+def test_a_scene_stream_opened_while_the_file_is_broken_waits_for_the_fix(
+    running: Running, workspace: Path
+) -> None:
+    """The page keeps its scene while a save breaks the file (the stream sends
+    the diagnostics), and gets the scene's build again once it compiles."""
+    _save(workspace / "lamp.mat", LAMP.replace("color = wood.rgb", "color = nope"))
+    running.server.live.rebuild()
+    assert running.get("/document?scene=Lamp")[0] == 200  # the scene is still written
+    assert running.get("/document?scene=Hidden")[0] == 404
+    stream = _events(running.port, "?scene=Lamp")
+    broken = next(stream)
+    assert not broken["ok"] and broken["scene_name"] is None
+    assert any(d["code"] == "E012" for d in broken["diagnostics"])
+    _save(workspace / "lamp.mat", LAMP)
+    fixed = next(stream)
+    assert fixed["ok"] and fixed["scene_name"] == "Lamp"

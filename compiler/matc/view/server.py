@@ -170,10 +170,12 @@ class Snapshot:
 
     def scene_document(self, scene: str | None) -> bytes | None:
         """The document (JSON) with the materials built in a written scene the
-        file sees (None: the default's); None for a name it does not see."""
-        if scene is None:
-            return self.document
-        built = self.scenes.get(self, scene) if self.ok else None
+        file sees (None: the default's); None for a name it does not see. A
+        file with errors has one document, its diagnostics, for every scene."""
+        if scene is None or not self.ok:
+            seen = scene is None or find_scene(self.compilation, scene) is not None
+            return self.document if seen else None
+        built = self.scenes.get(self, scene)
         return None if built is None else built[1]
 
     def scene_compilation(self, scene: str) -> Compilation | None:
