@@ -115,6 +115,23 @@ def live_from(
     return live
 
 
+def fed_by(
+    material: ir.Material, values: Sequence[FloatArray | None], roots: Sequence[int]
+) -> list[int]:
+    """Per node, which of `roots` read it (bit k: roots[k]), by live_from's walk,
+    all roots in one sweep."""
+    masks = [0] * len(material.nodes)
+    for bit, root in enumerate(roots):
+        masks[root] |= 1 << bit
+    for index in range(len(material.nodes) - 1, -1, -1):
+        mask = masks[index]
+        node = material.nodes[index]
+        if mask and decided_value(index, node, values) is None:
+            for arg in node.args:
+                masks[arg] |= mask
+    return masks
+
+
 # What in a scene makes a field unneeded: the statement an editor points at.
 SceneCause = Literal["lights", "ambient", "output"]
 

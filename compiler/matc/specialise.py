@@ -20,6 +20,7 @@ leaves dead is the walk dce's liveness does (`effective_reads`), so what
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Literal
 
@@ -34,7 +35,7 @@ from matc.liveness import (
     SceneUnneeded,
     SceneUse,
     effective_reads,
-    live_from,
+    fed_by,
     scene_unneeded_fields,
     unneeded_fields,
 )
@@ -80,6 +81,12 @@ class Specialised:
         return not any(d.is_error for d in self.diagnostics)
 
 
+def removes(material: ir.Material, scene: Scene) -> bool:
+    """Whether the scene removes a field (cheap: no values folded), so that a
+    caller that wants only the fields and nodes left out may skip the rest."""
+    return bool(scene_unneeded_fields(material, scene_use(material, scene)))
+
+
 def scene_use(material: ir.Material, scene: Scene) -> SceneUse:
     """What the scene gives this material's lighting and output."""
     lit = material.shading != "unlit"
@@ -87,11 +94,15 @@ def scene_use(material: ir.Material, scene: Scene) -> SceneUse:
     return SceneUse(lit and bool(scene.lights), lit and ambient, scene.output.alpha)
 
 
-def specialise(material: ir.TypedMaterial, scene: Scene) -> Specialised:
+def specialise(
+    material: ir.TypedMaterial, scene: Scene, values: Sequence[FloatArray | None] | None = None
+) -> Specialised:
     """The material with what `scene` cannot use removed, the plan of the
-    scene's code, what was left out and why, and the scene's errors."""
+    scene's code, what was left out and why, and the scene's errors. `values`:
+    the material's folded_values, where a caller specialising it to several
+    scenes has them (they are most of the cost)."""
     m = material.ir
-    values = folded_values(m.nodes)
+    values = list(values) if values is not None else folded_values(m.nodes)
     use = scene_use(m, scene)
     removed = scene_unneeded_fields(m, use)
     lean = _without(m, frozenset(removed))
@@ -172,16 +183,18 @@ def _node_omissions(
 ) -> tuple[Omission, ...]:
     """Each binding and param the material's output reads but the scene's does
     not, with the fields it fed."""
-    if not removed:
-        return ()
-    before, after = effective_reads(m, values), effective_reads(lean, values)
-    fields = dict(m.outputs)
-    feeds = {name: live_from(m, values, [fields[name]]) for name in removed}
+    # The fields the material itself reads (not those its own rules drop) and
+    # what each feeds, in one sweep: a node they read that the specialised
+    # material does not is left out by the scene.
+    fields, unneeded = dict(m.outputs), unneeded_fields(m, values)
+    names = [name for name in removed if name not in unneeded]
+    feeds = fed_by(m, values, [fields[name] for name in names])
+    after = effective_reads(lean, values)
     out = []
     for subject, node, span in _named(m):
-        if not before[node] or after[node]:
+        if not feeds[node] or after[node]:
             continue
-        fed = [name for name, live in feeds.items() if live[node]]
+        fed = [name for bit, name in enumerate(names) if feeds[node] >> bit & 1]
         why = removed[fed[0]]
         reason = f"scene {scene.name}: it feeds only {', '.join(fed)} ({why.reason})"
         out.append(Omission(subject, reason, span, _cause_span(scene, why.cause)))

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from lsprotocol import types
 
 from matc import ir
+from matc.evaluate import folded_values
 from matc.ir.scene import (
     CAMERAS,
     LIGHT_KINDS,
@@ -28,7 +29,7 @@ from matc.ir.scene import (
     LightField,
     Scene,
 )
-from matc.specialise import specialise
+from matc.specialise import removes, specialise
 from matc.syntax.source import IMPORTED_BASE, SourceMap, Span
 from matc_lsp.convert import lsp_range
 
@@ -44,8 +45,12 @@ def scene_hints(
     for material in materials:
         if material is None:
             continue
-        for scene in scenes:
-            for omission in specialise(material, scene).omitted:
+        # a scene that removes no field leaves out nothing written: skipped, and
+        # the folded values (most of specialise's cost) made once for the rest
+        removing = [scene for scene in scenes if removes(material.ir, scene)]
+        values = folded_values(material.ir.nodes) if removing else []
+        for scene in removing:
+            for omission in specialise(material, scene, values).omitted:
                 span = omission.span
                 if not omission.written or span.start >= IMPORTED_BASE or span.end <= span.start:
                     continue
