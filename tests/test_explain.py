@@ -150,3 +150,13 @@ def test_the_command_writes_json(tmp_path: Path, capsys: pytest.CaptureFixture[s
     (dim,) = brick["scenes"]
     assert dim["scene"] == "Dim" and dim["plan"]["ambient"] is True
     assert {"field specular", "binding shine"} <= {o["subject"] for o in dim["left_out"]}
+
+
+def test_a_material_with_errors_is_not_explained(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "broken.mat"
+    path.write_text("material B { output { color = wod } }\nscene Dim { ambient = 0.1 }\n")
+    assert main(["explain", str(path)]) == 1
+    out = capsys.readouterr()
+    assert out.out == "" and "error[E012]" in out.err

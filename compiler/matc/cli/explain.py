@@ -169,9 +169,8 @@ def cmd_explain(args: argparse.Namespace) -> int:
     render = render_json if args.json else render_text
     texts = []
     for result in results:
-        if isinstance(result, Compilation) and not any(
-            d.code == "E056" for d in result.diagnostics
-        ):
+        # no variants: --scene named none (E056), or no material checked
+        if isinstance(result, Compilation) and result.analysis.variants:
             texts.append(render(result.analysis.sources, explained(result.analysis)))
     print_reports(reports, args.diagnostics_format)
     sys.stdout.write("".join(texts))
