@@ -401,7 +401,8 @@ def test_a_mesh_without_uvs_under_a_material_reading_them_names_the_node(
     assert main(["preview", str(mat), "-o", str(tmp_path / "x.png"), "--mesh", ply]) == 1
     err = capsys.readouterr().err
     assert f"{mat}:2:17: error[E065]: texcoord() reads the mesh's texture coordinates" in err
-    assert ply in err and not (tmp_path / "x.png").exists()
+    assert f"scene Default with --mesh {ply}'s mesh has none" in err  # std's, the seed's
+    assert not (tmp_path / "x.png").exists()
     # a built manifest that reads VertexTexCoord: E065 at the manifest
     assert main(["build", str(mat), "-o", str(tmp_path / "out")]) == 0
     manifest = str(tmp_path / "out" / "UvRamp.json")
@@ -423,7 +424,8 @@ def test_in_a_written_scene_the_file_s_mesh_replaces_the_scene_s(tmp_path: Path)
     ply = str(MESHES / "icosphere_no_uv.ply")
     (report,) = preview._mesh_reports(ply, compilation, None, str(mat))
     assert {d.code for d in report.diagnostics} == {"E065"}
-    assert all("scene Default's mesh has none" in d.message for d in report.diagnostics)
+    named = f"scene Default with --mesh {ply}'s mesh has none"
+    assert all(named in d.message for d in report.diagnostics)
     assert preview._mesh_reports(str(MESHES / "two_parts.gltf"), compilation, None, "") == []
 
 

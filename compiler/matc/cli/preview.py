@@ -149,31 +149,34 @@ def _mesh_reports(
         return _manifest_reports(name, mesh.attributes, built, path)
     analysis, on_file = compilation.analysis, Mesh(mesh.attributes, name)
     drawn = [(v.material, v.specialised.plan.scene) for v in analysis.variants]  # --scene
-    drawn = drawn or [(index, _seed_scene(name)) for index in range(len(analysis.typed))]
+    if not drawn:  # the seed's build
+        seed = _seed_scene()
+        drawn = [(index, seed) for index in range(len(analysis.typed))]
     found: list[Diagnostic] = []
     for index, scene in drawn:
         typed = analysis.typed[index]
         if typed is not None:
-            found += specialise(typed, replace(scene, mesh=on_file)).diagnostics
+            named = f"{scene.name} with --mesh {name}"  # its messages name the file
+            found += specialise(typed, replace(scene, name=named, mesh=on_file)).diagnostics
     return [Report(analysis.sources, tuple(found))] if found else []
 
 
-def _seed_scene(path: str) -> Any:
-    """What the default build (no --scene) is lit by, as a written scene: one
-    dynamic directional light and a dynamic ambient (matc.scene's values)."""
-    from matc.ir.scene import Light, Scene, SceneValue
+def _seed_scene() -> Any:
+    """What a build without --scene is lit by: std/scenes.mat's Default (the
+    seed's scene), its spans cleared (they are the std file's, and a report
+    is printed with the material's sources)."""
+    import os
+    from dataclasses import replace
 
-    light, ambient = PREVIEW.light, PREVIEW.ambient.intensity
-    values = (
-        ("direction", SceneValue(light.direction, dynamic=True)),
-        ("color", SceneValue(light.color, dynamic=True)),
-        ("intensity", SceneValue((light.diffuse,), dynamic=True)),
-    )
-    return Scene(
-        f"preview (--mesh {path})",
-        lights=(Light("light", "directional", values),),
-        ambient=SceneValue((ambient,) * 3, dynamic=True),
-    )
+    import matc
+    from matc.driver import analyse, load
+    from matc.ir.scene import STD_SCENES
+    from matc.syntax.source import NO_SPAN
+
+    source, problem = load(os.path.join(os.path.dirname(matc.__file__), STD_SCENES))
+    assert problem is None, problem  # the package's own file
+    default = next(scene for scene in analyse(source).scenes if scene.name == "Default")
+    return replace(default, span=NO_SPAN)
 
 
 def _manifest_reports(name: str, attributes: frozenset[str], built: Any, path: str) -> list[Report]:
