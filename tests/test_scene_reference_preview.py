@@ -9,6 +9,7 @@ examples/scenes.mat (a scene of another file is seen through an import, as in
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
@@ -21,10 +22,17 @@ from test_scene_reference_gpu import SCENE_NAMES
 from matc.cli import main
 from matc.driver import CompileOptions, compile_source, load
 from matc.preview.render import matrices, projection
-from matc.preview.session import built_material
+from matc.preview.session import built_material, manifest_scene_uniforms
 from matc.scene import PREVIEW
 
 BACKGROUND = np.array(PREVIEW.background)
+LAMP = (
+    "scene Lamp {\n"
+    "    light a: point { position = dynamic(vec3(1, 2, -2)), intensity = 3 }\n"
+    "    ambient = dynamic(0.25)\n"
+    "}\n"
+    "material M { output { color = vec3(0.5) } }\n"
+)
 
 
 @pytest.fixture(scope="module")
@@ -94,14 +102,7 @@ def test_orthographic_sees_at_every_depth_what_perspective_sees_at_the_centre() 
 
 def test_dynamic_fields_are_set_from_the_scene(tmp_path: Path) -> None:
     path = tmp_path / "lamp.mat"
-    path.write_text(
-        "scene Lamp {\n"
-        "    light a: point { position = dynamic(vec3(1, 2, -2)), intensity = 3 }\n"
-        "    ambient = dynamic(0.25)\n"
-        "}\n"
-        "material M { output { color = vec3(0.5) } }\n",
-        encoding="utf-8",
-    )
+    path.write_text(LAMP, encoding="utf-8")
     source, problem = load(str(path))
     assert problem is None
     compiled = compile_source(source, CompileOptions(scenes=("Lamp",)))
@@ -128,3 +129,20 @@ def test_preview_scene_mistakes_are_reported(
     manifest = str(build / "Stone.json")
     assert main(["preview", manifest, "-o", out, "--scene", "OneSun"]) == 2
     assert "manifest" in capsys.readouterr().err
+
+
+def test_a_built_variants_manifest_gives_its_camera_and_dynamic_fields(tmp_path: Path) -> None:
+    """NAME.SCENE.json from matc build --scene: the preview reads the camera
+    and each dynamic field's value from its `scene` entry."""
+    lamp = tmp_path / "lamp.mat"
+    lamp.write_text(LAMP + "scene Flat { camera = orthographic }\n", encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["build", str(lamp), "--scene", "Lamp", "--scene", "Flat", "-o", str(out)]) == 0
+    lit = json.loads((out / "M.Lamp.json").read_text(encoding="utf-8"))
+    assert manifest_scene_uniforms(lit["scene"]) == {
+        "Light_a_position": (1.0, 2.0, -2.0),
+        "SceneAmbient": (0.25, 0.25, 0.25),
+    }
+    flat = json.loads((out / "M.Flat.json").read_text(encoding="utf-8"))
+    assert flat["scene"]["camera"] == "orthographic"
+    assert manifest_scene_uniforms(flat["scene"]) == {}

@@ -9,6 +9,7 @@ import os
 import re
 from collections.abc import Sequence
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -49,11 +50,24 @@ def built_from_manifest(path: str) -> BuiltMaterial:
         vertex = handle.read()
     with open(os.path.join(folder, shaders["fragment"]), encoding="utf-8") as handle:
         fragment = handle.read()
-    # a scene's variant: its camera, as the manifest names it (its dynamic
-    # fields start at their values through the shaders' own initialisers)
-    scene = data.get("scene")
-    camera = scene.get("camera", "perspective") if isinstance(scene, dict) else "perspective"
-    return BuiltMaterial(vertex, fragment, data, folder, camera=camera)
+    scene = data.get("scene")  # a scene's variant: its camera and dynamic fields
+    if not isinstance(scene, dict):
+        return BuiltMaterial(vertex, fragment, data, folder)
+    camera = str(scene.get("camera", "perspective"))
+    uniforms = manifest_scene_uniforms(scene)
+    return BuiltMaterial(vertex, fragment, data, folder, camera=camera, scene_uniforms=uniforms)
+
+
+def manifest_scene_uniforms(scene: dict[str, Any]) -> dict[str, tuple[float, ...]]:
+    """Each dynamic field's uniform and the value written, from a manifest's
+    `scene` (a light's field, or the ambient, with `uniform` and `default`)."""
+    entries = [field for light in scene.get("lights", ()) for field in light["fields"].values()]
+    entries.append(scene.get("ambient"))  # None where the scene has no ambient term
+    return {
+        entry["uniform"]: tuple(float(x) for x in entry["default"])
+        for entry in entries
+        if isinstance(entry, dict) and "uniform" in entry
+    }
 
 
 def render_views(
