@@ -101,3 +101,20 @@ def test_the_json_reads_back(brick: Path) -> None:
     text = to_json(graph)
     back = from_json(text)
     assert [n.id for n in back.materials[0].nodes] == [n.id for n in graph.materials[0].nodes]
+
+
+def test_what_an_expanded_call_holds_is_greyed_too(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "called.mat"
+    path.write_text(
+        "node Double(x: float) -> float {\n    twice = x * 2\n    return twice\n}\n"
+        "material M {\n    output {\n        color = vec3(0.5)\n"
+        "        shininess = Double(8)\n        specular = vec3(0.5)\n    }\n}\n"
+        "scene Dim {\n    ambient = 0.05\n}\n"
+    )
+    flags = ["-o", "-", "--format", "dot", "--scene", "Dim", "--expand-all"]
+    assert main(["graph", str(path), *flags]) == 0
+    dot = capsys.readouterr().out
+    twice = next(line for line in dot.splitlines() if '/twice" [' in line)
+    assert "scene-unused" in twice

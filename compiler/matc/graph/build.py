@@ -540,7 +540,9 @@ def _in_scene(drawn: GraphMaterial, m: ir.Material, scene: Scene | None) -> Grap
         # a call's node stands for its representative (its result's node)
         return replace(node, in_scene=node.index < 0 or live[node.index])
 
-    return replace(drawn, nodes=tuple(flagged(n) for n in drawn.nodes), scene=scene.name)
+    calls = tuple(replace(c, nodes=tuple(flagged(n) for n in c.nodes)) for c in drawn.calls)
+    nodes = tuple(flagged(n) for n in drawn.nodes)
+    return replace(drawn, nodes=nodes, calls=calls, scene=scene.name)
 
 
 def analysis_graph(analysis: Analysis, shown_source: str = "", scene: Scene | None = None) -> Graph:
