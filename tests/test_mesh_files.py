@@ -136,6 +136,19 @@ def test_a_ply_without_uvs_provides_no_texcoord_nor_tangents() -> None:
     assert np.abs(np.sum(tangent[:, :3] * normal, axis=-1)).max() < 1e-6
 
 
+def test_a_ply_with_s_t_uvs_provides_them(tmp_path: Path) -> None:
+    path = tmp_path / "uv.ply"
+    header = "ply\nformat ascii 1.0\nelement vertex 3\n"
+    header += "".join(f"property float {name}\n" for name in "xyzst")
+    header += "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+    path.write_text(header + "0 0 0 0 0\n1 0 0 1 0\n0 1 0 0 1\n3 0 1 2\n")
+    mesh = read_mesh(str(path))
+    assert not isinstance(mesh, MeshProblem)
+    assert mesh.attributes == DEFAULT_MESH
+    assert np.array_equal(mesh.texcoords, [(0, 0), (1, 0), (0, 1)])
+    assert np.allclose(mesh.tangents, (1.0, 0.0, 0.0, 1.0))  # +u is +x, +v is +y
+
+
 def test_generated_normals_match_trimesh_s_and_the_sphere_s() -> None:
     """An icosphere's generated normals: within a degree of trimesh's own
     vertex normals and of the exact radial normal."""
