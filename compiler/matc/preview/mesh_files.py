@@ -41,7 +41,13 @@ from matc.syntax.source import NO_SPAN, Span
 F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.int64]
 
-FORMATS: dict[str, str] = {".obj": "obj", ".glb": "glb", ".gltf": "gltf", ".ply": "ply"}
+# suffix: (trimesh's file type, the format's name in messages)
+FORMATS: dict[str, tuple[str, str]] = {
+    ".obj": ("obj", "OBJ"),
+    ".glb": ("glb", "glTF binary"),
+    ".gltf": ("gltf", "glTF"),
+    ".ply": ("ply", "PLY"),
+}
 
 
 @dataclass(frozen=True)
@@ -176,7 +182,7 @@ def _parts(path: str, mtime: int, size: int) -> tuple[Part, ...] | _Failure:
 def _load_scene(path: str) -> Any:
     import trimesh
 
-    file_type = FORMATS[os.path.splitext(path)[1].lower()]
+    file_type = FORMATS[os.path.splitext(path)[1].lower()][0]
     try:  # process=False: the file's vertices as written, none merged or dropped
         return trimesh.load_scene(path, file_type=file_type, process=False)
     except FileNotFoundError as error:  # a .gltf's buffer or image beside it
@@ -187,7 +193,7 @@ def _load_scene(path: str) -> Any:
 
 
 def _kind(path: str) -> str:
-    return FORMATS[os.path.splitext(path)[1].lower()].upper().replace("GLB", "glTF binary")
+    return FORMATS[os.path.splitext(path)[1].lower()][1]
 
 
 def _part(scene: Any, node: str) -> Part | None:
