@@ -72,6 +72,10 @@ async def test_bindings_not_needed_in_a_scene_are_faded(client: LanguageClient) 
     assert len([d for d in found if d.range.start.line == 2]) == 1
     assert 4 in by_line  # color in the dark; Sun needs everything: no hint names it
     assert not any("Sun" in d.message for d in found)
+    # each scene's statement that makes it so: Dim's block, Dark's
+    related = [(r.message, r.location.range.start.line) for r in shine.related_information or ()]
+    assert related == [("scene Dim", 14), ("scene Dark", 18)]
+    assert all(r.location.uri == uri for r in shine.related_information or ())
 
 
 async def _labels(client: LanguageClient, uri: str, where: types.Position) -> list[str]:

@@ -158,7 +158,7 @@ class Analyses:
         analysis = built_frozen(lambda: features.analysis_of(document.path, document.text, files))
         analysis.source.line_starts()  # split here, not in the first request that reads it
         self.program_files.analysed(document.uri, analysis)
-        hints = scene_hints(analysis.sources, analysis.typed, analysis.scenes)
+        hints = scene_hints(analysis.sources, analysis.typed, analysis.scenes, document.uri)
         stale = self._generation.get(document.uri, 0) != generation
         done = Finished(document.version, analysis, stale, hints=tuple(hints))
         older = self.finished.get(document.uri)

@@ -31,17 +31,20 @@ from matc.ir.scene import (
 )
 from matc.specialise import removes, specialise
 from matc.syntax.source import IMPORTED_BASE, SourceMap, Span
-from matc_lsp.convert import lsp_range
+from matc_lsp.convert import lsp_location, lsp_range
 
 HINT_CODE = "scene"  # the hints' code: not a compiler diagnostic, a scene's omission
 
 
 def scene_hints(
-    sources: SourceMap, materials: Sequence[ir.TypedMaterial | None], scenes: Sequence[Scene]
+    sources: SourceMap,
+    materials: Sequence[ir.TypedMaterial | None],
+    scenes: Sequence[Scene],
+    uri: str = "",
 ) -> list[types.Diagnostic]:
     """One faded hint per binding, param or field of the main file that some of
     `scenes` do not need, naming each such scene and why."""
-    found: dict[tuple[Span, str], list[tuple[str, str]]] = {}
+    found: dict[tuple[Span, str], list[tuple[str, str, Span | None]]] = {}
     for material in materials:
         if material is None:
             continue
@@ -55,20 +58,31 @@ def scene_hints(
                 if not omission.written or span.start >= IMPORTED_BASE or span.end <= span.start:
                     continue
                 reason = omission.reason.removeprefix(f"scene {scene.name}: ")
-                found.setdefault((span, omission.subject), []).append((scene.name, reason))
-    return [_hint(sources, span, entries) for (span, _), entries in found.items()]
+                entry = (scene.name, reason, omission.scene_span)
+                found.setdefault((span, omission.subject), []).append(entry)
+    return [_hint(sources, span, entries, uri) for (span, _), entries in found.items()]
 
 
-def _hint(sources: SourceMap, span: Span, entries: list[tuple[str, str]]) -> types.Diagnostic:
-    names = ", ".join(name for name, _ in entries)
-    reasons = "; ".join(dict.fromkeys(reason for _, reason in entries))
+def _hint(
+    sources: SourceMap, span: Span, entries: list[tuple[str, str, Span | None]], uri: str
+) -> types.Diagnostic:
+    names = ", ".join(name for name, _, _ in entries)
+    reasons = "; ".join(dict.fromkeys(reason for _, reason, _ in entries))
     label = "scene" if len(entries) == 1 else "scenes"
+    related = [  # each scene's statement that makes it so (in an imported file: that file)
+        types.DiagnosticRelatedInformation(
+            location=lsp_location(sources, where, uri), message=f"scene {name}"
+        )
+        for name, _, where in entries
+        if where is not None and where.end > where.start
+    ]
     return types.Diagnostic(
         range=lsp_range(sources.main, span),
         message=f"not needed in {label} {names}: {reasons}",
         severity=types.DiagnosticSeverity.Hint,
         code=HINT_CODE,
         source="matc",
+        related_information=related or None,
         tags=[types.DiagnosticTag.Unnecessary],
     )
 
