@@ -31,6 +31,9 @@ test: $(SETUP)
 	$(VENV)/bin/python -m pytest $(addprefix --ignore=,$(WGPU_TESTS))
 	for module in $(WGPU_TESTS); do $(VENV)/bin/python -m pytest $$module || exit 1; done
 
+# issue 15's scene shaders, WGSL and HLSL (make expands the list when a recipe runs)
+WGPU_TESTS += tests/test_scene_shaders_wgpu.py
+
 bench: $(SETUP)
 	$(VENV)/bin/python bench/compile.py
 

@@ -67,8 +67,8 @@ def _raw(interface: Interface, constant: Constant) -> list[tuple[str, str, str |
     for name, kind in interface.vertex_uniforms:
         default = _light_default(name, constant)
         out.append((name, kind, default, direction_doc if name == direction else ""))
-    for name, kind, _, doc in interface.fragment_light:
-        out.append((name, kind, _light_default(name, constant), doc))
+    for name, kind, values, doc in interface.fragment_light:  # the seed's or a scene's
+        out.append((name, kind, constant(tuple(values)), doc))
     for p in interface.params:
         out.append((p.name, _glsl_type(p.width), constant(p.default), _param_doc(p)))
     return out

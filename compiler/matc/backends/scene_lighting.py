@@ -33,6 +33,7 @@ from matc.backends.names import Namer
 from matc.ir.scene import LIGHT_KINDS, Light, Scene, SceneValue
 
 if TYPE_CHECKING:
+    from matc.backends.shader_interface import Interface
     from matc.specialise import ScenePlan
 
 AMBIENT_UNIFORM = "SceneAmbient"
@@ -228,6 +229,45 @@ def light_title(light: Light) -> str:
     return f"light {light.name}: {light.kind}"
 
 
+def positional(plan: ScenePlan) -> bool:
+    """A point or spot light: the lighting function takes the shaded point."""
+    return any(light.kind != "directional" for light in plan.lights)
+
+
+def scene_ambient(interface: Interface, spell: LightSpelling) -> str:
+    """The interface's scene's ambient colour, as the lighting function reads it."""
+    plan = interface.scene
+    assert plan is not None
+    return ambient_text(plan.scene, uniform_map(interface.scene_uniforms), spell)
+
+
+def light_blocks(interface: Interface, spell: LightSpelling, term: list[str]) -> list[str]:
+    """One block per light of the interface's scene, inside the lighting
+    function: its `l` and `radiance`, then the shading model's `term` (lines
+    indented by 8, as the block's are)."""
+    plan = interface.scene
+    assert plan is not None
+    uniforms = uniform_map(interface.scene_uniforms)
+    out: list[str] = []
+    for light in plan.lights:
+        out.append(f"    {{  // {light_title(light)}")
+        out += [f"        {line}" for line in light_block(light, uniforms, spell)]
+        out += term
+        out.append("    }")
+    return out
+
+
+def title(shading: str, plan: ScenePlan) -> str:
+    """The lighting section's heading, in every target."""
+    model = {"blinn_phong": "Blinn-Phong", "pbr": "pbr"}[shading]
+    count = len(plan.lights)
+    lights = f"{count} light{'s' if count != 1 else ''}"
+    ambient = " and ambient" if plan.ambient else ""
+    return (
+        f"// ---- Lighting: {model} in scene {plan.scene.name} ({lights}{ambient}), eye space ----"
+    )
+
+
 def manifest_entry(plan: ScenePlan, uniforms: tuple[SceneUniform, ...]) -> dict[str, object]:
     """The manifest's "scene": the variant's scene, each light's fields as their
     constant value or the uniform that holds them, and what the shaders read."""
@@ -259,3 +299,36 @@ def manifest_entry(plan: ScenePlan, uniforms: tuple[SceneUniform, ...]) -> dict[
         "tangent_frame": plan.tangent_frame,
         "output": {"hdr": scene.output.hdr, "alpha": plan.alpha},
     }
+
+
+@dataclass(frozen=True)
+class PbrPieces:
+    """A one-file target's seed matc_pbr, cut where a scene's is put together."""
+
+    dfg: list[str]  # the DFG table and its lookup
+    head: list[str]  # the fields into their ranges, a NaN normal's way out
+    prelude: list[str]  # what every light and the ambient share
+    direct: list[str]  # one light's term at unit radiance, `direct`, indented for its block
+    ambient: str  # the split-sum ambient term's expression at a unit ambient colour
+
+
+def pbr_pieces(lines: list[str], signature: str) -> PbrPieces:
+    """Cut the target's seed text (its pbr_functions(): the table, the lookup,
+    then matc_pbr starting with `signature`) at its statements: the prelude
+    starts at the GGX width, a light's term at n.l, the ambient at its own."""
+
+    def first(text: str, after: int) -> int:
+        return next(i for i in range(after, len(lines)) if text in lines[i])
+
+    start = first(signature, 0)
+    prelude, direct = first("alpha = max(roughness", start), first("n_dot_l = clamp(", start)
+    ambient = first("ambient = (diffuse", direct)
+    dfg = [line.replace("one directional light and", "the scene's lights and") for line in lines]
+    term = lines[ambient].split("= ", 1)[1].rstrip(";")
+    return PbrPieces(
+        dfg[: start - 1],
+        lines[start + 1 : prelude],
+        lines[prelude:direct],
+        ["    " + line for line in lines[direct:ambient]],
+        term,
+    )

@@ -30,6 +30,7 @@ from matc.backends.helpers import Helper, HelperUses
 from matc.backends.layout import Layout, Member
 from matc.backends.names import comment_text
 from matc.backends.plan import How, line_comment, origin, placements
+from matc.backends.scene_lighting import positional
 from matc.backends.shader_interface import LIGHTING_FUNCTIONS, Interface, lighting_fields
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import parse_swizzle
@@ -53,6 +54,9 @@ class Step(Enum):
     EYE_VIEW = auto()
     POSITION = auto()  # the clip-space position
     RETURN = auto()
+    # a written scene's (lit in eye space): the eye-space tangent and shaded point
+    SCENE_TANGENT = auto()
+    EYE_POSITION = auto()
 
 
 SHARED_STEPS: Mapping[Step, tuple[str, ...]] = {
@@ -140,7 +144,24 @@ def stage_structs(spelling: Spelling, attributes: list[str], varyings: list[str]
 
 def vertex_steps(interface: Interface) -> tuple[Step, ...]:
     """vs_main's statements for what the fragment stage reads."""
+    if interface.scene is not None:
+        varyings = dict(interface.varyings)
+        return _scene_steps(
+            interface.texcoord, interface.lit, "Tangent" in varyings, "EyePosition" in varyings
+        )
     return _steps(interface.texcoord, interface.lit, interface.view, interface.normal_map)
+
+
+@cache
+def _scene_steps(texcoord: bool, lit: bool, tangent: bool, position: bool) -> tuple[Step, ...]:
+    wanted = [
+        (Step.TEXCOORD, texcoord),
+        (Step.NORMAL, lit),
+        (Step.EYE_NORMAL, lit),
+        (Step.SCENE_TANGENT, tangent),
+        (Step.EYE_POSITION, position),
+    ]
+    return (Step.START, *(step for step, used in wanted if used), Step.POSITION, Step.RETURN)
 
 
 @cache  # sixteen cases at most; an Enum member costs a lookup each time it is named
@@ -251,12 +272,21 @@ class StageWriter(FunctionScopes[Value], ABC):
     def _space(self) -> str:
         if self.m.shading == "unlit":
             return ""
-        return " in tangent space" if self.interface.normal_map else " in eye space"
+        plan = self.interface.scene
+        tangent = self.interface.normal_map and plan is None
+        space = " in tangent space" if tangent else " in eye space"
+        return space if plan is None else f"{space}, scene {plan.scene.name}"
+
+    @property
+    def blend(self) -> str:
+        """The material's blend, or opaque where the scene's output keeps no alpha."""
+        plan = self.interface.scene
+        return "opaque" if plan is not None and not plan.alpha else self.m.blend
 
     def _blend(self) -> str:
-        if self.m.blend == "masked":
+        if self.blend == "masked":
             return f"masked({self.spelling.literal(float(self.m.cutoff or 0.0))})"
-        return self.m.blend
+        return self.blend
 
     def _helper_lines(self) -> list[str]:
         if not self.helpers:
@@ -349,19 +379,21 @@ class StageWriter(FunctionScopes[Value], ABC):
         if self.m.shading == "unlit" and self.raw_output:
             return [*lines, f"{INDENT}return {self._field('color', 4)};"]
         rgba = self.spelling.types[4]
+        plan = self.interface.scene
+        finish = "matc_hdr" if plan is not None and plan.scene.output.hdr else "matc_saturate"
         if self.m.shading == "unlit":
             color = self._field("color", 3)
-            return [*lines, f"{INDENT}return matc_saturate({rgba}({color}, {out_alpha}));"]
-        lit = self._lighting(lines)
+            return [*lines, f"{INDENT}return {finish}({rgba}({color}, {out_alpha}));"]
+        lit = self._lighting(lines) if plan is None else self._scene_lighting(lines)
         if self.m.output_stage.active:
             lit = f"matc_output_stage({lit})"
-        return [*lines, f"{INDENT}return matc_saturate({rgba}({lit}, {out_alpha}));"]
+        return [*lines, f"{INDENT}return {finish}({rgba}({lit}, {out_alpha}));"]
 
     def _alpha(self, lines: list[str]) -> str:
         """The output's alpha, after the masked test's lines."""
+        if self.blend != "masked":
+            return self._field("alpha", 1) if self.blend == "translucent" else "1.0"
         alpha = self._field("alpha", 1)
-        if self.m.blend != "masked":
-            return alpha if self.m.blend == "translucent" else "1.0"
         cutoff = self.spelling.literal(float(self.m.cutoff or 0.0))
         lines.append(self._local("surface_alpha", 1, alpha))
         lines.append(f"{INDENT}if (surface_alpha < {cutoff}) {{ discard; }}")
@@ -389,3 +421,32 @@ class StageWriter(FunctionScopes[Value], ABC):
         call = f"{LIGHTING_FUNCTIONS[self.m.shading]}({', '.join(args)})"
         lines.append(self._local("lit", 3, call))
         return "lit"
+
+    def _scene_lighting(self, lines: list[str]) -> str:
+        """The lit colour in the written scene (eye space), after its lines."""
+        plan = self.interface.scene
+        assert plan is not None
+        lines.append(self._local("surface_normal", 3, self._scene_normal(plan.tangent_frame)))
+        if plan.view == "varying":
+            towards_eye = "matc_normalize_or(-varyings.EyePosition, surface_normal)"
+            lines.append(self._local("view_dir", 3, towards_eye))
+        elif plan.view == "constant":  # orthographic: one view direction
+            lines.append(self._local("view_dir", 3, self.spelling.up))
+        args = [self._field(name, width) for name, width in lighting_fields(self.m, self.interface)]
+        args += ["surface_normal"] + (["view_dir"] if self.interface.view else [])
+        if positional(plan):
+            args.append("varyings.EyePosition")
+        call = f"{LIGHTING_FUNCTIONS[self.m.shading]}({', '.join(args)})"
+        lines.append(self._local("lit", 3, call))
+        return "lit"
+
+    def _scene_normal(self, frame: str) -> str:
+        if frame == "none":
+            return f"matc_normalize_or(varyings.Normal, {self.spelling.up})"
+        texel = f"matc_unpack_normal({self._field('normal', 3)})"
+        if frame == "mesh":
+            return f"matc_tangent_to_eye({texel}, varyings.Normal, varyings.Tangent)"
+        return (
+            f"matc_cotangent_to_eye({texel}, varyings.Normal, varyings.EyePosition,"
+            " varyings.TexCoord)"
+        )

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 from matc import ir
 from matc.backends import scene_lighting
 from matc.backends.glsl.literals import glsl_constant, glsl_float
-from matc.backends.scene_lighting import LightSpelling, light_block, light_title
+from matc.backends.scene_lighting import LightSpelling
 from matc.ir.types import type_name
 
 if TYPE_CHECKING:
@@ -87,40 +87,24 @@ def frame_functions(interface: Interface) -> list[str]:
     return []
 
 
-def _positional(plan: ScenePlan) -> bool:
-    return any(light.kind != "directional" for light in plan.lights)
-
-
 def parameters(plan: ScenePlan, view: bool) -> str:
     """The lighting function's parameters after the fields: n, then v and p where read."""
-    return ", ".join(
-        ["vec3 n", *(["vec3 v"] if view else []), *(["vec3 p"] if _positional(plan) else [])]
-    )
+    point = ["vec3 p"] if scene_lighting.positional(plan) else []
+    return ", ".join(["vec3 n", *(["vec3 v"] if view else []), *point])
 
 
 def arguments(plan: ScenePlan, view: bool, normal: str, view_dir: str, point: str) -> list[str]:
-    return [normal, *([view_dir] if view else []), *([point] if _positional(plan) else [])]
+    """What main passes the lighting function after the fields (any target)."""
+    at = [point] if scene_lighting.positional(plan) else []
+    return [normal, *([view_dir] if view else []), *at]
 
 
 def _ambient(interface: Interface) -> str:
-    plan = interface.scene
-    assert plan is not None
-    uniforms = scene_lighting.uniform_map(interface.scene_uniforms)
-    return scene_lighting.ambient_text(plan.scene, uniforms, SPELLING)
+    return scene_lighting.scene_ambient(interface, SPELLING)
 
 
 def _blocks(interface: Interface, term: list[str]) -> list[str]:
-    """One block per light: its direction and radiance, then the model's `term`."""
-    plan = interface.scene
-    assert plan is not None
-    uniforms = scene_lighting.uniform_map(interface.scene_uniforms)
-    out: list[str] = []
-    for light in plan.lights:
-        out.append(f"    {{  // {light_title(light)}")
-        out += [f"        {line}" for line in light_block(light, uniforms, SPELLING)]
-        out += term
-        out.append("    }")
-    return out
+    return scene_lighting.light_blocks(interface, SPELLING, term)
 
 
 def blinn_phong(interface: Interface) -> list[str]:
@@ -176,10 +160,4 @@ def pbr(
 
 
 def title(material: ir.Material, plan: ScenePlan) -> str:
-    model = {"blinn_phong": "Blinn-Phong", "pbr": "pbr"}[material.shading]
-    count = len(plan.lights)
-    lights = f"{count} light{'s' if count != 1 else ''}"
-    ambient = " and ambient" if plan.ambient else ""
-    return (
-        f"// ---- Lighting: {model} in scene {plan.scene.name} ({lights}{ambient}), eye space ----"
-    )
+    return scene_lighting.title(material.shading, plan)

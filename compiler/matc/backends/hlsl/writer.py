@@ -107,6 +107,11 @@ SPELLING = Spelling(
         ),
         Step.VIEW_TANGENT: ("varyings.ViewDirTan = mul(to_tangent, to_eye);",),
         Step.POSITION: ("varyings.position = mul(MVP, position);",),
+        Step.SCENE_TANGENT: (
+            "float3 tangent = normalize(mul(NormalMatrix, attributes.VertexTangent.xyz));",
+            "varyings.Tangent = float4(tangent, attributes.VertexTangent.w);",
+        ),
+        Step.EYE_POSITION: ("varyings.EyePosition = mul(ModelViewMatrix, position).xyz;",),
     },
     lighting_helpers=lighting_helpers,
     lighting_functions=lighting_functions,

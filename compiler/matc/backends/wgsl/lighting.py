@@ -11,6 +11,8 @@ from functools import cache
 from typing import TYPE_CHECKING
 
 from matc import ir
+from matc.backends import scene_lighting
+from matc.backends.wgsl import scene
 from matc.backends.wgsl.helpers import ISNAN, POWER, Helper
 from matc.backends.wgsl.literals import wgsl_float
 from matc.ir.shading import SHADING_MODELS, OutputStage
@@ -38,18 +40,23 @@ _TITLES = {
 
 
 def lighting_functions(material: ir.Material, interface: Interface) -> list[str]:
-    out = [
-        "",
-        "// ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always finite ----",
-        "fn matc_saturate(c: vec4f) -> vec4f {",
-        f"    return saturate(select(c, vec4f(0.0), {ISNAN.at(4)}(c)));",
-        "}",
-    ]
+    plan = interface.scene
+    if plan is not None and plan.scene.output.hdr:
+        out = scene.final_colour()
+    else:
+        out = [
+            "",
+            "// ---- Final colour: NaN becomes 0, then clamped to [0, 1], so it is always"
+            " finite ----",
+            "fn matc_saturate(c: vec4f) -> vec4f {",
+            f"    return saturate(select(c, vec4f(0.0), {ISNAN.at(4)}(c)));",
+            "}",
+        ]
     if material.shading == "unlit":
         return out
     out += [
         "",
-        _TITLES[material.shading],
+        _TITLES[material.shading] if plan is None else scene_lighting.title(material.shading, plan),
         "// v / |v|, or `fallback` where v is (nearly) zero. Scaled by its largest component",
         "// first, so no vector is too long (or too short) for 32-bit dot products.",
         "fn matc_normalize_or(v: vec3f, fallback: vec3f) -> vec3f {",
@@ -73,6 +80,8 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "    return matc_normalize_or(v, vec3f(0.0, 0.0, 1.0));",
             "}",
         ]
+    if plan is not None:
+        return out + _scene_functions(material, interface)
     if material.shading == "pbr":
         return out + pbr_functions() + output_stage_functions(material.output_stage)
     light = "uniforms.LightColor"
@@ -103,6 +112,16 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "}",
         ]
     return out
+
+
+def _scene_functions(material: ir.Material, interface: Interface) -> list[str]:
+    """The frame's function and the model's, for the written scene."""
+    out = scene.frame_functions(interface) if interface.normal_map else []
+    if material.shading == "blinn_phong":
+        return out + scene.blinn_phong(interface)
+    pieces = scene_lighting.pbr_pieces(pbr_functions(), "fn matc_pbr(")
+    out += scene.pbr(interface, _pbr_parameters(), pieces)
+    return out + output_stage_functions(material.output_stage)
 
 
 def _n_dot_l() -> list[str]:

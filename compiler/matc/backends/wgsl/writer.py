@@ -96,6 +96,11 @@ SPELLING = Spelling(
         ),
         Step.VIEW_TANGENT: ("varyings.ViewDirTan = to_tangent * to_eye;",),
         Step.POSITION: ("varyings.position = uniforms.MVP * position;",),
+        Step.SCENE_TANGENT: (
+            "let tangent = normalize(uniforms.NormalMatrix * attributes.VertexTangent.xyz);",
+            "varyings.Tangent = vec4f(tangent, attributes.VertexTangent.w);",
+        ),
+        Step.EYE_POSITION: ("varyings.EyePosition = (uniforms.ModelViewMatrix * position).xyz;",),
     },
     lighting_helpers=lighting_helpers,
     lighting_functions=lighting_functions,

@@ -1,0 +1,136 @@
+"""WGSL's lighting for a written scene (`matc build --scene`), GLSL's
+(matc.backends.glsl.scene) in WGSL: the lighting function with one block per
+light (matc.backends.scene_lighting), the ambient term the scene has, the
+eye-space normal of a normal map (the mesh's tangent frame, or one from
+screen-space derivatives) and the HDR output's final colour."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from matc.backends import scene_lighting
+from matc.backends.scene_lighting import LightSpelling, PbrPieces
+from matc.backends.wgsl.helpers import ISNAN, POWER
+from matc.backends.wgsl.literals import wgsl_constant, wgsl_float
+
+if TYPE_CHECKING:
+    from matc.backends.shader_interface import Interface
+    from matc.specialise import ScenePlan
+
+SPELLING = LightSpelling(
+    constant=wgsl_constant,
+    uniform=lambda name: f"uniforms.{name}",
+    local=lambda name, width, value: f"let {name} = {value};",
+    select=lambda condition, yes, no: f"select({no}, {yes}, {condition})",
+)
+
+
+def final_colour() -> list[str]:
+    """matc_hdr: the HDR output's final colour (LDR's is matc_saturate)."""
+    from matc.reference.lights import HDR_MAX  # a half float's largest
+
+    top = wgsl_float(HDR_MAX)
+    return [
+        "",
+        f"// ---- Final colour (HDR): NaN becomes 0, the colour clamped to [0, {top}],",
+        "// a half float's range, and the alpha to [0, 1]: finite, never clamped to 1 ----",
+        "fn matc_hdr(c_in: vec4f) -> vec4f {",
+        f"    let c = select(c_in, vec4f(0.0), {ISNAN.at(4)}(c_in));",
+        f"    return vec4f(clamp(c.rgb, vec3f(0.0), vec3f({top})), clamp(c.a, 0.0, 1.0));",
+        "}",
+    ]
+
+
+def frame_functions(interface: Interface) -> list[str]:
+    """The function that turns a normal map's (tangent-space) normal into eye space."""
+    from matc.reference.lights import MIN_FRAME_SQUARED, TANGENT_FALLBACK
+
+    plan = interface.scene
+    assert plan is not None
+    up = "vec3f(0.0, 0.0, 1.0)"
+    if plan.tangent_frame == "mesh":
+        return [
+            "",
+            "// A tangent-space normal in eye space, through the mesh's (interpolated) frame.",
+            "fn matc_tangent_to_eye(t_n: vec3f, normal: vec3f, tangent: vec4f) -> vec3f {",
+            f"    let n = matc_normalize_or(normal, {up});",
+            f"    let t = matc_normalize_or(tangent.xyz, {wgsl_constant(TANGENT_FALLBACK)});",
+            "    let b = cross(n, t) * tangent.w;",
+            "    return matc_normalize_or(t * t_n.x + b * t_n.y + n * t_n.z, n);",
+            "}",
+        ]
+    return [
+        "",
+        "// A tangent-space normal in eye space without mesh tangents: the cotangent frame",
+        "// of the eye position and the uv's screen-space derivatives (Schueler 2013,",
+        '// "Followup: normal mapping without precomputed tangents"); the mesh normal',
+        "// where the uv does not change across the pixel.",
+        "fn matc_cotangent_to_eye(t_n: vec3f, normal: vec3f, p: vec3f, uv: vec2f) -> vec3f {",
+        "    let dp1 = dpdx(p);",
+        "    let dp2 = dpdy(p);",
+        "    let duv1 = dpdx(uv);",
+        "    let duv2 = dpdy(uv);",
+        f"    let n = matc_normalize_or(normal, {up});",
+        "    let dp2perp = cross(dp2, n);",
+        "    let dp1perp = cross(n, dp1);",
+        "    let t = dp2perp * duv1.x + dp1perp * duv2.x;",
+        "    let b = dp2perp * duv1.y + dp1perp * duv2.y;",
+        "    let size2 = max(dot(t, t), dot(b, b));",
+        f"    if (!(size2 > {wgsl_float(MIN_FRAME_SQUARED)})) {{ return n; }}",
+        "    let scale = inverseSqrt(size2);  // one scale for both: the frame's shape kept",
+        "    return matc_normalize_or(t * (scale * t_n.x) + b * (scale * t_n.y) + n * t_n.z, n);",
+        "}",
+    ]
+
+
+def _parameters(plan: ScenePlan, view: bool) -> str:
+    point = ["p: vec3f"] if scene_lighting.positional(plan) else []
+    return ", ".join(["n: vec3f", *(["v: vec3f"] if view else []), *point])
+
+
+def blinn_phong(interface: Interface) -> list[str]:
+    plan = interface.scene
+    assert plan is not None
+    view = interface.view
+    fields = "diffuse: vec3f, specular: vec3f, shininess: f32" if view else "diffuse: vec3f"
+    ambient = scene_lighting.scene_ambient(interface, SPELLING)
+    total = f"{ambient} * diffuse" if plan.ambient else "vec3f(0.0)"
+    term = [
+        "        let cos_l = dot(n, l);",
+        "        // a NaN normal keeps its NaN (max may drop it): the final colour maps it to 0",
+        f"        let n_dot_l = select(max(cos_l, 0.0), cos_l, {ISNAN.at(1)}(cos_l));",
+    ]
+    if view:
+        term += [
+            "        let h = matc_normalize_or(l + v, n);  // l + v = 0: the light faces the eye",
+            "        let n_dot_h = max(dot(n, h), 0.0);",
+            f"        let highlight = select(0.0, {POWER.at(1)}(n_dot_h, max(shininess, 0.0)),"
+            " n_dot_l > 0.0);",
+            "        total += radiance * (diffuse * n_dot_l + specular * highlight);",
+        ]
+    else:
+        term.append("        total += radiance * diffuse * n_dot_l;")
+    return [
+        "",
+        f"fn blinn_phong({fields}, {_parameters(plan, view)}) -> vec3f {{",
+        f"    var total = {total};",
+        *scene_lighting.light_blocks(interface, SPELLING, term),
+        "    return total;",
+        "}",
+    ]
+
+
+def pbr(interface: Interface, fields: str, pieces: PbrPieces) -> list[str]:
+    """matc_pbr for the scene, from the seed's pieces (matc.backends.wgsl.lighting)."""
+    plan = interface.scene
+    assert plan is not None
+    signature = f"fn matc_pbr({fields}, {_parameters(plan, interface.view)}) -> vec3f {{"
+    if not interface.view:  # no light, no ambient: the emission only
+        return ["", signature, *pieces.head, "    return emissive;", "}"]
+    body = [*pieces.prelude, "    var total = emissive;"]
+    if plan.ambient:
+        ambient = scene_lighting.scene_ambient(interface, SPELLING)
+        body.append(f"    total += {ambient} * ({pieces.ambient});")
+    term = [*pieces.direct, "        total += radiance * direct;"]
+    body += scene_lighting.light_blocks(interface, SPELLING, term)
+    return [*pieces.dfg, "", signature, *pieces.head, *body, "    return total;", "}"]

@@ -1,0 +1,92 @@
+"""Shaders specialised to a written scene (issue #15), the one-file targets: every
+example material in every test scene gives a WGSL module naga accepts and an
+HLSL file glslang compiles (both entry points); the WGSL module, drawn by wgpu
+(lavapipe) on the quad of tests/test_scene_shaders.py, matches the float64
+reference in every scene; the manifest's uniforms are the WGSL module's. Runs
+in a process of its own (the Makefile's WGPU_TESTS)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from conftest import EXAMPLES
+from fragment_harness import report_error
+from hlsl_fragment_harness import validate_hlsl
+from scene_cases import SCENES, build_file, example_builds
+from test_scene_shaders import SIZE, TOLERANCE, _matrices, _reference
+from wgpu_harness import render_wgsl, validate_wgsl
+from wgsl_fragment_harness import pack_uniforms
+
+from matc.backends.hlsl.writer import HlslOptions
+from matc.backends.hlsl.writer import generate as generate_hlsl
+from matc.backends.wgsl import WgslModule, WgslOptions
+from matc.backends.wgsl import generate as generate_wgsl
+from matc.backends.wgsl.output import material_files
+from matc.driver import MaterialBuild
+from matc.syntax.source import Source
+
+SOURCE = Source("example.mat", "")  # line comments only: the text is not read back
+
+
+def _wgsl(build: MaterialBuild) -> WgslModule:
+    options = WgslOptions(scene=build.shaders.interface.scene)
+    return generate_wgsl(build.material, SOURCE, "", options)
+
+
+@pytest.mark.parametrize("scene", list(SCENES))
+def test_every_example_validates(scene: str) -> None:
+    for label, build in example_builds(scene):
+        plan = build.shaders.interface.scene
+        assert validate_wgsl(_wgsl(build).text) == [], label
+        hlsl = generate_hlsl(build.material, SOURCE, "", HlslOptions(scene=plan))
+        assert validate_hlsl(hlsl.text) == [], label
+
+
+QUAD = {  # two triangles over clip space, the attributes of tests/gpu.py's quad
+    "VertexPosition": [(-1, -1, 0), (1, -1, 0), (-1, 1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)],
+    "VertexTexCoord": [(0, 0), (1, 0), (0, 1), (1, 0), (1, 1), (0, 1)],
+    "VertexNormal": [(0, 0, 1)] * 6,
+    "VertexTangent": [(1, 0, 0, 1)] * 6,
+}
+
+
+def draw_wgsl(module: WgslModule) -> np.ndarray:
+    """The module's own stages on the quad, (SIZE * SIZE, 4), rows bottom first."""
+    vertices = {
+        location: np.array(QUAD[name], dtype=np.float32)
+        for location, (name, _) in enumerate(module.interface.attributes)
+    }
+    values: dict[str, Any] = dict(_matrices())
+    for name, _, default, _ in module.interface.fragment_light:  # the host sets each default
+        values[name] = default
+    for param in module.interface.params:
+        values[param.name] = param.default
+    image = render_wgsl(
+        module.text, pack_uniforms(module, values), size=(SIZE, SIZE), vertices=vertices
+    )
+    return np.ascontiguousarray(image[::-1]).reshape(-1, 4)  # wgpu's row 0 is the top
+
+
+@pytest.mark.parametrize("scene", list(SCENES))
+def test_wgsl_draws_match_the_reference(scene: str) -> None:
+    drawn = 0
+    for label, build in example_builds(scene):
+        if build.shaders.interface.samplers or build.material.ir.blend == "masked":
+            continue  # textures and masks: tests/test_target_wgsl.py's harness
+        gpu, ref = draw_wgsl(_wgsl(build)), _reference(build, SCENES[scene])
+        report = report_error(gpu, ref)
+        assert report["max_all"] <= TOLERANCE, (label, report)
+        drawn += 1
+    assert drawn >= 3
+
+
+def test_manifest_names_the_modules_uniforms() -> None:
+    build = build_file(EXAMPLES / "pbr.mat", SCENES["Dynamic"])[0]
+    files = material_files(build.material, build.manifest, SOURCE, ".", "")
+    module = files["./PbrGold.wgsl"]
+    for light in ("Light_lamp_position", "Light_spot_cone", "SceneAmbient"):
+        assert f"{light}: " in module
+        assert f"uniforms.{light}" in module
+    assert '"scene"' in files["./PbrGold.json"]
