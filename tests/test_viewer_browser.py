@@ -567,3 +567,29 @@ def test_the_exported_page_switches_scenes_from_its_own_documents(
         assert np.abs(_capture(page).astype(int) - default.astype(int)).mean() > 2
         page.evaluate("window.matcViewer.setSceneLight('bulb', 'intensity', [0])")
         assert page.evaluate("window.matcViewer.state().scene.values.bulb.intensity") == [0.0]
+
+
+@pytest.mark.parametrize("example", ["basic", "pbr"])
+def test_every_example_scene_draws_in_webgl(chromium: Any, workspace: Path, example: str) -> None:
+    """Each of examples/scenes.mat's scenes compiles and links in WebGL2 (a
+    normal map through the mesh's tangents and through screen derivatives, pbr
+    under point and spot lights), and each draws other than the default scene."""
+    text = (EXAMPLES / f"{example}.mat").read_text()
+    (workspace / f"scened_{example}.mat").write_text('import "scenes.mat"\n' + text)
+    served = Served(workspace / f"scened_{example}.mat")
+    try:
+        with _viewer(chromium, served.url) as page:
+            names = page.locator("#scene-select option").all_inner_texts()[1:]
+            assert names == ["OneSun", "SunAmbient", "TwoLampsSpot", "Ortho", "NoTangents"]
+            images = {None: _capture(page)}
+            for name in names:
+                page.evaluate(f"window.matcViewer.setScene({name!r})")
+                state = page.evaluate("window.matcViewer.state()")
+                assert state["scene"]["name"] == name
+                assert not state["fallback"] and state["lastError"] is None, name
+                images[name] = _capture(page)
+            assert images["OneSun"][:, :, :3].mean() > 5  # lit, not black
+            for name in names:
+                assert np.abs(images[name].astype(int) - images[None].astype(int)).mean() > 0.5
+    finally:
+        served.close()
