@@ -337,6 +337,9 @@ def test_manifest_lists_the_scene_its_lights_and_uniforms() -> None:
     data = json.loads(build.manifest.text("."))
     scene = data["scene"]
     assert scene["name"] == "Dynamic" and data["lighting_space"] == "eye"
+    # the variant's files, NAME.SCENE.* as matc build --scene writes them
+    assert data["shaders"]["vertex"] == "PbrGold.Dynamic.vert"
+    assert data["shaders"]["fragment"] == "PbrGold.Dynamic.frag"
     lamp = scene["lights"][0]
     assert lamp["name"] == "lamp" and lamp["kind"] == "point"
     assert lamp["fields"]["position"] == {"uniform": "Light_lamp_position", "default": [0.5, 1, -1]}

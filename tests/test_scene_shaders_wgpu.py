@@ -7,6 +7,7 @@ in a process of its own (the Makefile's WGPU_TESTS)."""
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
@@ -89,4 +90,6 @@ def test_manifest_names_the_modules_uniforms() -> None:
     for light in ("Light_lamp_position", "Light_spot_cone", "SceneAmbient"):
         assert f"{light}: " in module
         assert f"uniforms.{light}" in module
-    assert '"scene"' in files["./PbrGold.json"]
+    manifest = json.loads(files["./PbrGold.json"])  # build's _stemmed names it PbrGold.Dynamic
+    assert manifest["scene"]["name"] == "Dynamic"
+    assert manifest["shaders"]["module"] == "PbrGold.Dynamic.wgsl"

@@ -28,6 +28,7 @@ from matc import ir
 from matc.backends.layout import Layout
 from matc.backends.scene_lighting import manifest_entry
 from matc.backends.shader_interface import LIGHT_DIRECTION, Interface
+from matc.ir.scene import variant_name
 from matc.ir.types import type_name
 from matc.reference import pbr
 
@@ -124,6 +125,13 @@ class Manifest:
     target: ManifestTarget
 
     @property
+    def stem(self) -> str:
+        """What the shader files are named: NAME, or NAME.SCENE for a scene's variant."""
+        name = self.material.ir.name
+        plan = self.interface.scene
+        return name if plan is None else variant_name(name, plan.scene.name)
+
+    @property
     def uniforms(self) -> list[dict[str, object]]:
         """The params the host sets, with their defaults."""
         return param_uniforms(self.interface)
@@ -157,7 +165,7 @@ class Manifest:
             if not interface.lit
             else ("tangent" if interface.normal_map else "eye"),
             "blend": {"mode": m.blend, **({"cutoff": m.cutoff} if m.blend == "masked" else {})},
-            "shaders": self.target.shaders(m.name),
+            "shaders": self.target.shaders(self.stem),
             "uniforms": self.uniforms,
             "samplers": self._samplers(out_dir),
             "engine_uniforms": engine_uniforms(interface, default),

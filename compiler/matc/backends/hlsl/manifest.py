@@ -26,7 +26,7 @@ from matc.backends.manifest import Manifest, one_file_manifest
 
 def hlsl_manifest_data(manifest: Manifest, shader: HlslShader, out_dir: str) -> dict[str, Any]:
     shaders = {
-        "module": f"{manifest.material.ir.name}.hlsl",
+        "module": f"{manifest.stem}.hlsl",
         "language": "hlsl",
         "vertex_entry": VERTEX_ENTRY,
         "vertex_profile": VERTEX_PROFILE,

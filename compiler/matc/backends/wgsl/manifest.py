@@ -16,7 +16,7 @@ from matc.backends.wgsl.writer import FRAGMENT_ENTRY, VERTEX_ENTRY, WgslModule
 
 def wgsl_manifest_data(manifest: Manifest, module: WgslModule, out_dir: str) -> dict[str, Any]:
     shaders = {
-        "module": f"{manifest.material.ir.name}.wgsl",
+        "module": f"{manifest.stem}.wgsl",
         "language": "wgsl",
         "vertex_entry": VERTEX_ENTRY,
         "fragment_entry": FRAGMENT_ENTRY,
