@@ -63,10 +63,10 @@ MIN_CONE_GAP = 1.0e-4
 # The orthographic camera's one view vector (towards the eye), eye space.
 ORTHOGRAPHIC_VIEW = (0.0, 0.0, 1.0)
 # A spot's zero-length direction: its field's default (LIGHT_KINDS), -z.
-SPOT_AXIS_FALLBACK = np.asarray(_SPOT_DIRECTION.default, dtype=np.float64)
+SPOT_AXIS_FALLBACK = _SPOT_DIRECTION.default
 # A mesh tangent of zero length: the frame's tangent is +x.
 TANGENT_FALLBACK = (1.0, 0.0, 0.0)
-# A cotangent frame (|t|^2 or |b|^2) at most this is none: the uv does not
+# A cotangent frame whose |t|^2 and |b|^2 are both at most this is none: the uv does not
 # change across the pixel (or the pixel is a point), and the normal is n.
 MIN_FRAME_SQUARED = 1.0e-30
 # An HDR output's colour: NaN is 0, then clamped to [0, the largest half float].
@@ -133,7 +133,8 @@ def incident(light: Light, position: FloatArray | None, n: FloatArray) -> Incide
         # a zero-length axis is the field's default, straight ahead (the folded
         # constant needs no normal to fall back on)
         axis = normalize_or(
-            np.broadcast_to(field_value(light, "direction"), n.shape), SPOT_AXIS_FALLBACK
+            np.broadcast_to(field_value(light, "direction"), n.shape),
+            np.array(SPOT_AXIS_FALLBACK),
         )
         cone, inner = float(field_value(light, "cone")[0]), float(field_value(light, "inner")[0])
         attenuation = attenuation * spot_factor(l, axis, cone, inner)
