@@ -303,3 +303,17 @@ def test_the_specialised_material_shades_as_the_unspecialised(text: str, scene: 
         after, kept_after = shade(s.material, fragments, host)
         np.testing.assert_array_equal(after, before, err_msg=text)
         np.testing.assert_array_equal(kept_after, kept_before, err_msg=text)
+
+
+def test_an_unnamed_texture_the_scene_leaves_out_is_named_by_its_file() -> None:
+    body = """    output {
+        color = vec3(0.5)
+        specular = texture("textures/checker.png").rgb
+    }"""
+    material = typed(body)
+    s = specialise(material, Scene("Dim", ambient=GREY))
+    (texture,) = [o for o in s.omitted if o.subject.startswith("texture")]
+    assert texture.subject == 'texture "textures/checker.png"' and texture.written
+    node = next(n for n in material.ir.nodes if n.op == ir.TEXTURE)
+    assert texture.span == node.span
+    assert texture.reason.startswith("scene Dim: it feeds only specular")

@@ -54,8 +54,9 @@ class Omission:
 
     @property
     def written(self) -> bool:
-        """Something the user wrote (a field, binding or param), not a scene input."""
-        return self.subject.startswith(("field ", "binding ", "param "))
+        """Something the user wrote (a field, binding, param or an unnamed
+        texture call), not a scene input."""
+        return self.subject.startswith(("field ", "binding ", "param ", "texture "))
 
 
 @dataclass(frozen=True)
@@ -191,7 +192,7 @@ def _node_omissions(
     feeds = fed_by(m, values, [fields[name] for name in names])
     after = effective_reads(lean, values)
     out = []
-    for subject, node, span in _named(m):
+    for subject, node, span in _named(m) + _textures(m):
         if not feeds[node] or after[node]:
             continue
         fed = [name for bit, name in enumerate(names) if feeds[node] >> bit & 1]
@@ -336,6 +337,16 @@ def material_omissions(material: ir.TypedMaterial) -> tuple[Omission, ...]:
             why = "it feeds only what is left out" if read[node] else "the output does not read it"
             out.append(Omission(subject, why, span))
     return tuple(out)
+
+
+def _textures(m: ir.Material) -> list[tuple[str, int, Span]]:
+    """The texture calls no binding names (`specular = texture("s.png").rgb`): a
+    sampler a scene may leave out; a named one is its binding."""
+    return [
+        (f'texture "{node.attr}"', index, node.span)
+        for index, node in enumerate(m.nodes)
+        if node.op == ir.TEXTURE and node.name is None and node.call < 0
+    ]
 
 
 def _named(m: ir.Material) -> list[tuple[str, int, Span]]:
