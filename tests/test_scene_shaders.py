@@ -29,6 +29,7 @@ from gpu import draw_quad
 from scene_cases import SCENES, build_file, build_source, example_builds, light
 from shader_tools import glslang_errors
 
+import matc
 from matc.backends.glsl.spirv import compile_spirv
 from matc.driver import MaterialBuild
 from matc.ir.scene import Mesh, Scene, SceneValue
@@ -385,3 +386,34 @@ def test_golden(example: str, scene: str, target: str, update_golden: bool) -> N
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(text)
         assert path.read_text() == text, f"{name} differs: run pytest --update-golden"
+
+
+# ---- std's Default scene: what a build without --scene is ----
+
+
+def _std_default() -> Scene:
+    from matc.driver import analyse, load
+    from matc.ir.scene import STD_SCENES
+
+    source, problem = load(str(Path(matc.__file__).parent / STD_SCENES))
+    assert problem is None
+    return next(s for s in analyse(source).scenes if s.name == "Default")
+
+
+def test_default_scene_draws_as_the_seed_build(gl: Any) -> None:
+    """`--scene Default` is written by the generic path (eye space, its own
+    uniform names), not as the seed's text: at the uniforms' defaults every
+    example draws as the build without --scene does (docs/language.md)."""
+    default = _std_default()
+    for path in sorted(EXAMPLES.glob("*.mat")):
+        for seed, generic in zip(build_file(path, None), build_file(path, default), strict=True):
+            label = f"{path.name}:{seed.material.ir.name}"
+            assert "LightColor" not in generic.shaders.fragment, label
+            for view in ({}, _turned(30.0, 20.0)):
+                report = report_error(draw(gl, seed, view), draw(gl, generic, view))
+                assert report["max_all"] <= DEFAULT_BOUND, (label, report)
+
+
+# measured: 4.4e-6 at most (basic.mat's normal map on the turned quad: tangent
+# space against eye space), 0 elsewhere: float32 rounding only
+DEFAULT_BOUND = 1e-5
