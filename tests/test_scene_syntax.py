@@ -8,9 +8,10 @@ from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
-from strategies import scene_files
+from strategies import mutated, scene_files
 
 from matc.cli import main
+from matc.diagnostics import CODES
 from matc.driver import Analysis, analyse
 from matc.ir.scene import DEFAULT_MESH, LIGHT_KINDS, Scene
 from matc.syntax import tree as ast
@@ -276,3 +277,37 @@ def test_fmt_of_scenes_keeps_the_tree_and_is_idempotent(text: str) -> None:
     assert not again.diagnostics and again.tree == tree
     assert [c.text.strip() for c in again.tree.comments] == [c.text.strip() for c in tree.comments]
     assert format_file(again.tree, formatted) == formatted
+
+
+def test_the_standard_default_scene_is_the_seed_s() -> None:
+    """std/scenes.mat's Default and matc.scene.UNSET (what the seed's uniforms
+    start at) say the same: one dynamic white light towards (0, 0, 1),
+    intensity 1, ambient 0.2 of its colour."""
+    from matc.imports import std_directory
+    from matc.scene import UNSET
+
+    path = Path(std_directory()) / "scenes.mat"
+    (default,) = [
+        s for s in analyse(Source(str(path), path.read_text())).scenes if s.name == "Default"
+    ]
+    (sun,) = default.lights
+    assert sun.kind == "directional" and all(value.dynamic for _, value in sun.values)
+    assert sun.get("direction").value == UNSET.light.direction
+    assert sun.get("color").value == UNSET.light.color
+    assert sun.get("intensity").value == (UNSET.light.diffuse,)
+    ambient = tuple(UNSET.ambient.intensity * c for c in UNSET.light.color)
+    assert default.ambient.value == ambient and default.ambient.dynamic
+
+
+@settings(max_examples=100, deadline=None, derandomize=True)
+@given(data=mutated(scene_files()))
+def test_any_scene_text_gives_diagnostics_never_a_traceback(data: bytes) -> None:
+    """Random scene blocks (most of them wrong: misspelt words, unknown kinds and
+    fields, non-constants, dynamic settings), damaged or not, resolve to
+    diagnostics of known codes; each resolved light has only its kind's fields."""
+    analysis = _analyse(data.decode("utf-8", errors="replace"))
+    assert {d.code for d in analysis.diagnostics} <= set(CODES)
+    for scene in analysis.scenes:
+        for light in scene.lights:
+            names = {f.name for f in LIGHT_KINDS[light.kind].fields}
+            assert {name for name, _ in light.values} <= names
