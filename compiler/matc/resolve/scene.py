@@ -21,12 +21,13 @@ attribute), E057 (dynamic misused).
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, Related, did_you_mean
-from matc.evaluate import folded_values
+from matc.evaluate import constant_values, folded_values
 from matc.ir import ERROR
 from matc.ir.scene import (
     CAMERAS,
@@ -71,6 +72,8 @@ def resolve_scenes(context: Context) -> SceneResult:
     for file, scene, via in _visible(context):
         implicit = via is not None and via.span == NO_SPAN
         first = seen.get(scene.name.text)
+        if first is not None and first[0] is scene:  # one file imported twice
+            continue
         if first is None:
             seen[scene.name.text] = (scene, implicit)
             chosen.append((file, scene))
@@ -156,18 +159,27 @@ class _SceneResolver:
 
     def _unwrap(self, written: ast.Field) -> _Value | None:
         """The value's expression, and whether `dynamic(...)` was around it."""
-        expr = written.value
-        if not isinstance(expr, ast.Call) or not _is_dynamic(expr):
-            return _Value(expr, False, written)
-        if len(expr.args) != 1 or expr.args[0].name is not None:
+        value, dynamic = written.value, False
+        if isinstance(value, ast.Call) and _is_dynamic(value):
+            if len(value.args) != 1 or value.args[0].name is not None:
+                self.error(
+                    "E057",
+                    value.span,
+                    "dynamic(...) takes one value: the uniform's starting value",
+                    notes=("e.g. ambient = dynamic(0.2)",),
+                )
+                return None
+            value, dynamic = value.args[0].value, True
+        inner = next((e for e in ast.walk_exprs(value) if _is_dynamic(e)), None)
+        if inner is not None:
             self.error(
                 "E057",
-                expr.span,
-                "dynamic(...) takes one value: the uniform's starting value",
-                notes=("e.g. ambient = dynamic(0.2)",),
+                inner.span,
+                "dynamic(...) is around the whole value, not inside it",
+                notes=("e.g. intensity = dynamic(2 * 3): the uniform starts at 6",),
             )
             return None
-        return _Value(expr.args[0].value, True, written)
+        return _Value(value, dynamic, written)
 
     def _fold(self, values: list[_Value]) -> dict[int, tuple[float, ...]]:
         """Each value folded to its components (by id of its _Value); one that
@@ -191,7 +203,15 @@ class _SceneResolver:
             number = folded[binding.node]
             if number is not None:
                 out[id(value)] = tuple(float(c) for c in number.reshape(-1))
-            elif nodes[binding.node].op != ERROR:
+            elif nodes[binding.node].op == ERROR:
+                continue  # reported where it was made
+            elif constant_values(nodes)[binding.node] is not None:  # (rare: swept again)
+                self.error(
+                    "E050",
+                    value.expr.span,
+                    f"'{value.written.name.text}' is beyond the 32-bit float range",
+                )
+            else:
                 self._not_constant(value)
         return out
 
@@ -226,9 +246,10 @@ class _SceneResolver:
     def _in_range(
         self, value: _Value, number: tuple[float, ...], low: float, high: float, what: str
     ) -> bool:
-        if all(low <= c <= high for c in number):
+        if all(low <= c <= high and math.isfinite(c) for c in number):
             return True
         bounds = f"at least {low:g}" if high == float("inf") else f"in [{low:g}, {high:g}]"
+        bounds = "finite and " + bounds if not all(map(math.isfinite, number)) else bounds
         shown = ", ".join(f"{c:g}" for c in number)
         self.error("E050", value.expr.span, f"{what} must be {bounds}; this is {shown}")
         return False
