@@ -188,3 +188,13 @@ def test_a_broken_mesh_file_is_reported_at_the_scene(
     err = capsys.readouterr().err
     assert "bad.mat:2:5: error[E062]" in err and "garbage.obj" in err
     assert _files(work / "out") == []
+
+
+def test_fmt_formats_scene_blocks(work: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["fmt", "--check", "lib.mat"]) == 0  # LIB is canonical
+    (work / "messy.mat").write_text("scene S{light a:point{intensity=2,}camera=orthographic}\n")
+    assert main(["fmt", "messy.mat"]) == 0
+    assert (work / "messy.mat").read_text() == (
+        "scene S {\n    light a: point { intensity = 2 }\n    camera = orthographic\n}\n"
+    )
+    assert main(["fmt", "--check", "messy.mat"]) == 0
