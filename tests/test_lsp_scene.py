@@ -13,7 +13,7 @@ from conftest import EXAMPLES
 from lsp_text import lsp_session, position
 from lsprotocol import types
 from pytest_lsp import LanguageClient
-from test_lsp import _diagnostics, _open
+from test_lsp import _change, _diagnostics, _open
 
 from matc_lsp import scenes
 
@@ -116,3 +116,25 @@ async def test_hover_inside_a_scene(client: LanguageClient) -> None:
     assert found is not None and isinstance(found.contents, types.MarkupContent)
     assert found.contents.value.startswith("**directional** light: a light at infinity")
     assert "- `direction`:" in found.contents.value
+
+
+async def test_hints_follow_edits(client: LanguageClient) -> None:
+    """An edit that keeps the meaning keeps the hints (moved with the text); an
+    edit that changes what a scene needs changes them; a scene removed, none."""
+    uri = (EXAMPLES / "lsp_scene_edits.mat").as_uri()
+    _open(client, uri, TEXT)
+    await _diagnostics(client, uri, lambda d: bool(_hints(d)))
+    moved = "// a comment line\n" + TEXT
+    _change(client, uri, 2, moved)
+    found = _hints(
+        await _diagnostics(client, uri, lambda d: any(h.range.start.line == 3 for h in _hints(d)))
+    )
+    assert any(
+        h.message.startswith("not needed in scenes Dim, Dark: it feeds only shininess")
+        for h in found
+    )
+    # Dim and Dark lit too: every scene needs everything, no hint is left
+    lit = TEXT.replace("ambient = 0.05", "light a: point { position = vec3(0, 1, 2) }")
+    lit = lit.replace("camera = orthographic", "light b: directional { }")
+    _change(client, uri, 3, lit)
+    await _diagnostics(client, uri, lambda d: not _hints(d))

@@ -9,6 +9,10 @@ still the document's (matc_lsp.server). All analyses run on the one worker, so
 they share the imports' FileCache without locks and never overlap; the loop
 only reads what the worker stores (one dict entry per finished analysis).
 
+A document with scenes gets its faded scene hints from a second job on the
+worker, once its analysis is published (matc_lsp.scenes: they cost a tenth to
+a fifth of a large material's analysis), then published again.
+
 Completion and hover never wait for the worker: they are answered from the
 base, translated to the text as it is now (matc_lsp.incremental), which is
 exact when the edits since the base kept the meaning.
@@ -59,7 +63,8 @@ class Finished:
     analysis: Analysis
     stale: bool = False
     _published: list[types.Diagnostic] | None = None
-    # the faded "not needed in scene S" hints (matc_lsp.scenes), made on the worker
+    # the faded "not needed in scene S" hints (matc_lsp.scenes), made on the
+    # worker after the analysis: its other diagnostics are published first
     hints: tuple[types.Diagnostic, ...] = ()
 
     def published(self, uri: str) -> list[types.Diagnostic]:
@@ -90,6 +95,9 @@ class Analyses:
     )
     _generation: dict[str, int] = field(default_factory=dict)  # invalidations, per uri
     _closed: set[str] = field(default_factory=set)  # closed since their last request
+    # Called on the worker when a finished analysis gains its scene hints (uri,
+    # version): the server publishes that version's diagnostics again.
+    on_hints: Callable[[str, int | None], None] | None = None
     _worker: concurrent.futures.ThreadPoolExecutor = field(
         default_factory=lambda: concurrent.futures.ThreadPoolExecutor(
             max_workers=1, thread_name_prefix="matc-analysis"
@@ -158,15 +166,29 @@ class Analyses:
         analysis = built_frozen(lambda: features.analysis_of(document.path, document.text, files))
         analysis.source.line_starts()  # split here, not in the first request that reads it
         self.program_files.analysed(document.uri, analysis)
-        hints = scene_hints(analysis.sources, analysis.typed, analysis.scenes, document.uri)
         stale = self._generation.get(document.uri, 0) != generation
-        done = Finished(document.version, analysis, stale, hints=tuple(hints))
+        done = Finished(document.version, analysis, stale)
         older = self.finished.get(document.uri)
         if document.uri in self._closed:
             pass  # closed meanwhile: nothing of it is kept
         elif older is None or not _newer(older.version, document.version):
             self.finished[document.uri] = done
+            if analysis.scenes and any(m is not None for m in analysis.typed):
+                self._worker.submit(self._hints, document.uri, done)
         return done
+
+    def _hints(self, uri: str, done: Finished) -> None:
+        """On the worker, after the analysis (whose diagnostics go out first):
+        its scene hints, unless a newer analysis replaced it meanwhile; then
+        `on_hints` tells the loop to publish again."""
+        if self.finished.get(uri) is not done:
+            return
+        analysis = done.analysis
+        hints = scene_hints(analysis.sources, analysis.typed, analysis.scenes, uri)
+        if hints:
+            done.hints, done._published = tuple(hints), None
+            if self.on_hints is not None:
+                self.on_hints(uri, done.version)
 
     def view(self, document: Text) -> View:
         """How to answer a request on `document` now."""

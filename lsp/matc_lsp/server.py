@@ -138,7 +138,14 @@ def initialize(ls: LanguageServer, params: types.InitializeParams) -> None:
 
 @server.feature(types.INITIALIZED)
 def initialized(ls: LanguageServer, params: types.InitializedParams) -> None:
-    """Startup warnings; a watch on .mat files where the client can add one."""
+    """Startup warnings; a watch on .mat files where the client can add one;
+    scene hints, made on the worker, published from the loop."""
+    loop = asyncio.get_event_loop()
+
+    def hints_ready(uri: str, version: int | None) -> None:  # on the worker
+        loop.call_soon_threadsafe(_publish_hints, ls, uri, version)
+
+    _analyses.on_hints = hints_ready
     _warn(ls, _startup_warnings)
     _startup_warnings.clear()
     workspace = ls.client_capabilities.workspace
@@ -198,6 +205,19 @@ async def _publish_later(ls: LanguageServer, uri: str, delay: float) -> None:
     ls.text_document_publish_diagnostics(
         types.PublishDiagnosticsParams(uri=uri, version=document.version, diagnostics=found)
     )
+
+
+def _publish_hints(ls: LanguageServer, uri: str, version: int | None) -> None:
+    """A finished analysis gained its scene hints: its diagnostics again, if the
+    document is still at that version (else the next publish carries them)."""
+    if uri not in ls.workspace.text_documents:
+        return
+    document = _text(ls, uri)
+    found = _analyses.diagnostics(document) if document.version == version else None
+    if found is not None:
+        ls.text_document_publish_diagnostics(
+            types.PublishDiagnosticsParams(uri=uri, version=version, diagnostics=found)
+        )
 
 
 def _refresh_importers(ls: LanguageServer, path: str, uri: str, delay: float = 0.0) -> None:
