@@ -146,3 +146,15 @@ def test_a_built_variants_manifest_gives_its_camera_and_dynamic_fields(tmp_path:
     flat = json.loads((out / "M.Flat.json").read_text(encoding="utf-8"))
     assert flat["scene"]["camera"] == "orthographic"
     assert manifest_scene_uniforms(flat["scene"]) == {}
+
+
+def test_a_built_variant_previews_as_its_mat_file(folder: Path, tmp_path: Path) -> None:
+    """matc preview NAME.SCENE.json draws what matc preview FILE.mat --scene
+    SCENE draws: its shaders, its camera, its dynamic fields' values."""
+    out = tmp_path / "out"
+    assert main(["build", str(folder / "basic.mat"), "--scene", "Ortho", "-o", str(out)]) == 0
+    image = tmp_path / "json.png"
+    assert main(["preview", str(out / "Stone.Ortho.json"), "-o", str(image), "--size", "96"]) == 0
+    with Image.open(image) as loaded:
+        from_json = np.asarray(loaded.convert("RGB"), dtype=np.float64) / 255.0
+    assert np.abs(from_json - preview(folder, "--scene", "Ortho")).max() <= 1.0 / 255.0
