@@ -1,18 +1,18 @@
 """Scenes and builds the scene-shader tests share (tests/test_scene_shaders*.py):
-the example scenes (examples/scenes.mat's, written as Scene objects), a few
-more (dynamic fields, HDR, no alpha, a point light with a range), and each
-example material built in each of them through specialise and the passes."""
+the example scenes (examples/scenes.mat's), a few more written here (dynamic
+fields, HDR, no alpha), and each example material built in each of them
+through specialise and the passes."""
 
 from __future__ import annotations
 
 from functools import cache
 from pathlib import Path
 
-from conftest import example_files
+from conftest import EXAMPLES, example_files
 
 from matc import driver
 from matc.driver import CompileOptions, MaterialBuild, load
-from matc.ir.scene import Light, Mesh, Scene, SceneOutput, SceneValue
+from matc.ir.scene import Light, Scene, SceneValue
 from matc.passes import optimise
 from matc.specialise import specialise
 from matc.syntax.source import Source
@@ -27,71 +27,43 @@ def light(name: str, kind: str, dynamic: frozenset[str] = frozenset(), **values:
     return Light(name, kind, tuple(written))
 
 
-SUN_COLOUR = (1.0, 0.957, 0.902)  # #fff4e6
-SUN = light("sun", "directional", direction=(0.5, 0.7, 1.0), color=SUN_COLOUR)
-AMBIENT = SceneValue((0.1, 0.1, 0.1))
-SCENES: dict[str, Scene] = {
-    "OneSun": Scene("OneSun", (SUN,)),
-    "SunAmbient": Scene("SunAmbient", (SUN,), AMBIENT),
-    "TwoLampsSpot": Scene(
-        "TwoLampsSpot",
-        (
-            light("warm", "point", position=(2.5, 1.5, -1.5), color=(1, 0.851, 0.651), intensity=6),
-            light(
-                "cool",
-                "point",
-                position=(-2.5, -1.0, -2.0),
-                color=(0.651, 0.784, 1.0),
-                intensity=4,
-                range=6,
-            ),
-            light(
-                "spot",
-                "spot",
-                position=(0.5, 0.5, 0.0),
-                direction=(-0.15, -0.15, -1.0),
-                intensity=10,
-                cone=16,
-                inner=8,
-            ),
-        ),
-    ),
-    "Ortho": Scene("Ortho", (SUN,), AMBIENT, camera="orthographic"),
-    "NoTangents": Scene("NoTangents", (SUN,), mesh=Mesh(frozenset({"texcoord", "normal"}))),
-    # beyond the examples: every kind of field dynamic, HDR, and no alpha
-    "Dynamic": Scene(
-        "Dynamic",
-        (
-            light(
-                "lamp",
-                "point",
-                frozenset({"position", "range", "color"}),
-                color=(1.0, 0.9, 0.8),
-                position=(0.5, 1.0, -1.0),
-                range=8,
-                intensity=3,
-            ),
-            light(
-                "spot",
-                "spot",
-                frozenset({"direction", "cone", "inner", "intensity"}),
-                position=(-0.5, 0.5, 0.0),
-                direction=(0.2, -0.2, -1.0),
-                intensity=4,
-                cone=30,
-                inner=10,
-            ),
-            light("sun", "directional", frozenset({"direction"}), direction=(0.0, 1.0, 1.0)),
-        ),
-        SceneValue((0.05, 0.05, 0.05), True),
-    ),
-    "HdrOpaque": Scene(
-        "HdrOpaque",
-        (light("sun", "directional", direction=(0.2, 0.3, 1.0), intensity=6),),
-        AMBIENT,
-        output=SceneOutput(hdr=True, alpha=False),
-    ),
+# Beyond examples/scenes.mat's: dynamic fields of every width and kind, an HDR
+# output that keeps no alpha.
+EXTRA_SCENES = """
+scene Dynamic {
+    light lamp: point {
+        position = dynamic(vec3(0.5, 1, -1)), range = dynamic(8),
+        color = dynamic(vec3(1, 0.9, 0.8)), intensity = 3
+    }
+    light spot: spot {
+        position = vec3(-0.5, 0.5, 0), direction = dynamic(vec3(0.2, -0.2, -1)),
+        intensity = dynamic(4), cone = dynamic(30), inner = dynamic(10)
+    }
+    light sun: directional { direction = dynamic(vec3(0, 1, 1)) }
+    ambient = dynamic(0.05)
 }
+
+scene HdrOpaque {
+    light sun: directional { direction = vec3(0.2, 0.3, 1), intensity = 6 }
+    ambient = 0.1
+    output = hdr(no_alpha)
+}
+"""
+
+
+def _scenes() -> dict[str, Scene]:
+    """examples/scenes.mat's scenes, then EXTRA_SCENES, from their .mat text."""
+    example, problem = load(str(EXAMPLES / "scenes.mat"))
+    assert problem is None
+    scenes = {}
+    for source in (example, Source("extra_scenes.mat", EXTRA_SCENES)):
+        analysis = driver.analyse(source)
+        assert not analysis.has_errors, analysis.diagnostics
+        scenes.update({scene.name: scene for scene in analysis.scenes})
+    return scenes
+
+
+SCENES = _scenes()
 
 
 @cache

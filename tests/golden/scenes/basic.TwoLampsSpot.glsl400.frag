@@ -77,7 +77,7 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 v, v
         float dist2 = dot(d, d);
         vec3 l = matc_normalize_or(d, n);
         float attenuation = 1.0 / max(dist2, 0.0001);
-        vec3 radiance = vec3(6.0, 5.106, 3.906) * attenuation;
+        vec3 radiance = vec3(6.0, 5.105882, 3.9058824) * attenuation;
         float cos_l = dot(n, l);
         // a NaN normal keeps its NaN (max may drop it): the final colour maps it to 0
         float n_dot_l = isnan(cos_l) ? cos_l : max(cos_l, 0.0);
@@ -93,7 +93,7 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 v, v
         float x = dist2 * 0.027777778;
         float window = clamp(1.0 - x * x, 0.0, 1.0);
         float attenuation = (window * window) / max(dist2, 0.0001);
-        vec3 radiance = vec3(2.604, 3.136, 4.0) * attenuation;
+        vec3 radiance = vec3(2.6039217, 3.137255, 4.0) * attenuation;
         float cos_l = dot(n, l);
         // a NaN normal keeps its NaN (max may drop it): the final colour maps it to 0
         float n_dot_l = isnan(cos_l) ? cos_l : max(cos_l, 0.0);

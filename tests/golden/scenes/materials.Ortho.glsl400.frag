@@ -43,7 +43,7 @@ vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 v) {
     vec3 total = vec3(0.1) * diffuse;
     {  // light sun: directional
         vec3 l = vec3(0.37904903, 0.5306686, 0.75809807);
-        vec3 radiance = vec3(1.0, 0.957, 0.902);
+        vec3 radiance = vec3(1.0, 0.95686275, 0.9019608);
         float cos_l = dot(n, l);
         // a NaN normal keeps its NaN (max may drop it): the final colour maps it to 0
         float n_dot_l = isnan(cos_l) ? cos_l : max(cos_l, 0.0);
