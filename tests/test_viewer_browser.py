@@ -477,7 +477,7 @@ def _halves(image: np.ndarray) -> tuple[float, float]:
 
 
 def test_a_picked_scene_draws_its_lights_and_a_dynamic_one_moves(
-    chromium: Any, workspace: Path
+    chromium: Any, workspace: Path, renderer: Renderer
 ) -> None:
     (workspace / "scenes_lamp.mat").write_text(SCENES)
     served = Served(workspace / "scenes_lamp.mat")
@@ -519,6 +519,12 @@ def test_a_picked_scene_draws_its_lights_and_a_dynamic_one_moves(
             new_left, new_right = _halves(dragged)
             assert new_left - new_right > left - right + 5
             assert moved["gizmos"][0]["x"] < gizmos["bulb"]["x"]  # the gizmo followed
+            # the page sets the light's uniform as the preview does at that value
+            built = _built_in_scene(workspace / "scenes_lamp.mat", "Lamp")
+            assert "Light_bulb_position" in built.scene_uniforms
+            uniforms = {**built.scene_uniforms, "Light_bulb_position": tuple(position)}
+            preview = _reference(renderer, replace(built, scene_uniforms=uniforms), View())
+            _assert_close(dragged, preview, "the dynamic light dragged")
 
             # its slider sets the same uniform; the fixed light has no control
             page.locator("#light-bulb-intensity").fill("0")
@@ -569,11 +575,23 @@ def test_the_exported_page_switches_scenes_from_its_own_documents(
         assert page.evaluate("window.matcViewer.state().scene.values.bulb.intensity") == [0.0]
 
 
+def _built_in_scene(path: Path, scene: str) -> BuiltMaterial:
+    """The first material as `matc build --scene SCENE` builds it, for the preview."""
+    source, problem = load(str(path))
+    assert problem is None
+    compilation = compile_source(source, CompileOptions(scenes=(scene,)))
+    assert compilation.ok
+    return built_materials(compilation)[0]
+
+
 @pytest.mark.parametrize("example", ["basic", "pbr"])
-def test_every_example_scene_draws_in_webgl(chromium: Any, workspace: Path, example: str) -> None:
+def test_every_example_scene_draws_in_webgl(
+    chromium: Any, workspace: Path, renderer: Renderer, example: str
+) -> None:
     """Each of examples/scenes.mat's scenes compiles and links in WebGL2 (a
     normal map through the mesh's tangents and through screen derivatives, pbr
-    under point and spot lights), and each draws other than the default scene."""
+    under point and spot lights), draws other than the default scene, and draws
+    what `matc preview --scene` draws (moderngl, Mesa)."""
     text = (EXAMPLES / f"{example}.mat").read_text()
     (workspace / f"scened_{example}.mat").write_text('import "scenes.mat"\n' + text)
     served = Served(workspace / f"scened_{example}.mat")
@@ -588,6 +606,8 @@ def test_every_example_scene_draws_in_webgl(chromium: Any, workspace: Path, exam
                 assert state["scene"]["name"] == name
                 assert not state["fallback"] and state["lastError"] is None, name
                 images[name] = _capture(page)
+                preview = _built_in_scene(workspace / f"scened_{example}.mat", name)
+                _assert_close(images[name], _reference(renderer, preview, View()), name)
             assert images["OneSun"][:, :, :3].mean() > 5  # lit, not black
             for name in names:
                 assert np.abs(images[name].astype(int) - images[None].astype(int)).mean() > 0.5
