@@ -266,6 +266,9 @@ def test_export_carries_a_document_per_scene(workspace: Path) -> None:
     assert "scene Lamp" in _program(scenes["Lamp"])["fragment"]
     assert not scenes["Bare"]["ok"]
     assert boot["document"]["scene_name"] is None
+    # node previews are unlit, the same in every scene: only the default carries them
+    assert all("program" in n for n in boot["document"]["materials"][0]["nodes"])
+    assert not any("program" in n for n in scenes["Lamp"]["materials"][0]["nodes"])
 
 
 def test_a_scene_mesh_file_is_read_for_what_it_holds(workspace: Path) -> None:

@@ -433,8 +433,9 @@ def test_the_exported_page_draws_what_the_server_draws(
 
 SCENES = """\
 material Clay {
+    grey = vec3(0.8, 0.8, 0.8)
     output {
-        color = vec3(0.8, 0.8, 0.8)
+        color = grey
         specular = vec3(0.2)
         shininess = 16
     }
@@ -573,6 +574,12 @@ def test_the_exported_page_switches_scenes_from_its_own_documents(
         assert np.abs(_capture(page).astype(int) - default.astype(int)).mean() > 2
         page.evaluate("window.matcViewer.setSceneLight('bulb', 'intensity', [0])")
         assert page.evaluate("window.matcViewer.state().scene.values.bulb.intensity") == [0.0]
+        # a node preview in a scene: its program from the page's default document
+        before = _capture(page)
+        page.evaluate("window.matcViewer.setNode('grey')")
+        state = page.evaluate("window.matcViewer.state()")
+        assert state["node"] == "grey" and state["lastError"] is None
+        assert np.abs(_capture(page).astype(int) - before.astype(int)).mean() > 2
 
 
 def _built_in_scene(path: Path, scene: str) -> BuiltMaterial:

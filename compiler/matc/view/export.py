@@ -32,9 +32,11 @@ def export_page(
         return data_uri(absolute)
 
     document = view_document(source, compilation, url, node_programs=True)
+    # A node preview is unlit, the same in every scene: the scenes' documents
+    # leave its program out, and the page takes the default document's.
     scenes = {
         scene.name: view_document(
-            source, build_in_scene(compilation, scene, TARGET), url, True, scene=scene.name
+            source, build_in_scene(compilation, scene, TARGET), url, scene=scene.name
         )
         for scene in compilation.analysis.scenes
     }

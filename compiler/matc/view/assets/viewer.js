@@ -665,8 +665,12 @@
         var doc = name === null ? boot.document : (boot.scene_documents || {})[name];
         if (doc && onDocumentEmbedded) Promise.resolve(doc).then(onDocumentEmbedded);
       },
-      node: function () {
-        return Promise.resolve(null); // an exported page carries every node's program
+      node: function (material, name) {
+        // An exported page carries every node's program in its default document
+        // (a node preview is unlit: a scene's document leaves them out).
+        var found = ((boot.document && boot.document.materials) || []).filter(function (m) { return m.name === material; })[0];
+        var node = found && found.nodes.filter(function (n) { return n.name === name; })[0];
+        return Promise.resolve(node && node.program ? node.program : null);
       },
       glsl: function () {
         return Promise.resolve(null); // and every material's GLSL 4.00
