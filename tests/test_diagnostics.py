@@ -26,6 +26,7 @@ def test_every_code_has_a_case() -> None:
     cli_only |= {"E033"}  # the vulkan target's SPIR-V: tests/test_target_vulkan.py
     cli_only |= {"E040"}  # --target mtlx: tests/test_materialx_export.py
     cli_only |= {"E041", "E042", "E043", "E044", "E045"}  # .mtlx: tests/test_materialx_import.py
+    cli_only |= {"W005"}  # a lobe pbr has not, in a .mtlx: tests/test_materialx_import.py
     cli_only |= {"E060", "E061", "E062", "E063", "E064"}  # mesh files: tests/test_mesh_files.py
     cli_only |= {"E065", "E066"}  # a material in a written scene: tests/test_specialise.py
     cli_only |= {"E056"}  # --scene NAME: tests/test_scene_syntax_cli.py

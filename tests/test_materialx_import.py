@@ -439,11 +439,123 @@ def test_a_normal_map_feeds_the_normal_field() -> None:
     assert "normal = normal_strength(bumps, 0.5)" in text
 
 
-def test_shader_inputs_blinn_phong_lacks_are_reported() -> None:
+def test_shader_inputs_of_a_lobe_pbr_lacks_are_warned_and_dropped() -> None:
     result = _shaded("standard_surface", {"coat": 0.5, "base": 1.0})
-    assert _codes(result) == ["E044"]
-    assert "'coat'" in result.diagnostics[0].message
-    assert "material M {" in result.text
+    assert _codes(result) == ["W005"]
+    assert "'coat'" in result.diagnostics[0].message and "no coat lobe" in (
+        result.diagnostics[0].message
+    )
+    assert "material M {" in result.text and not result.has_errors
+
+
+def test_a_shader_input_read_nowhere_is_E044() -> None:
+    result = _shaded("UsdPreviewSurface", {"useSpecularWorkflow": 1})
+    assert _codes(result) == ["E044"] and "'useSpecularWorkflow'" in result.diagnostics[0].message
+
+
+def test_open_pbr_surface_maps_its_base_layer_onto_pbr() -> None:
+    result = _shaded(
+        "open_pbr_surface",
+        {
+            "base_weight": 0.5,
+            "base_color": mx.Color3(1, 0.5, 0),
+            "base_metalness": 0.25,
+            "specular_weight": 0.75,
+            "specular_roughness": 0.6,
+            "specular_ior": 1.8,
+            "emission_color": mx.Color3(1, 0.5, 0.25),
+            "emission_luminance": 4.0,
+            "geometry_opacity": 0.5,
+        },
+    )
+    text = _clean(result)
+    assert "shading pbr" in text and "blend translucent" in text
+    np.testing.assert_allclose(_constant_field(text, "base_color"), [0.5, 0.25, 0])
+    np.testing.assert_allclose(_constant_field(text, "metallic"), [0.25])
+    np.testing.assert_allclose(_constant_field(text, "roughness"), [0.6])
+    np.testing.assert_allclose(_constant_field(text, "specular"), [0.75])
+    np.testing.assert_allclose(_constant_field(text, "ior"), [1.8])
+    # MaterialX's own graph of the node: emission_color x emission_luminance, unscaled
+    np.testing.assert_allclose(_constant_field(text, "emissive"), [4, 2, 1])
+    np.testing.assert_allclose(_constant_field(text, "alpha"), [0.5])
+
+
+def test_open_pbr_surface_defaults_are_openpbr_not_pbr() -> None:
+    """Left out, each input is OpenPBR's default (base 0.8 grey, roughness 0.3,
+    no emission: its luminance 0), not pbr's."""
+    text = _clean(_shaded("open_pbr_surface", {"base_weight": 1.0}))
+    np.testing.assert_allclose(_constant_field(text, "base_color"), [0.8, 0.8, 0.8], atol=2e-3)
+    np.testing.assert_allclose(_constant_field(text, "roughness"), [0.3])
+    np.testing.assert_allclose(_constant_field(text, "metallic"), [0])
+    assert "emissive =" not in text and "blend" not in text
+
+
+def test_open_pbr_lobes_are_warned_by_name() -> None:
+    result = _shaded("open_pbr_surface", {"coat_weight": 1.0, "fuzz_weight": 0.5})
+    assert _codes(result) == ["W005", "W005"] and not result.has_errors
+    messages = [d.message for d in result.diagnostics]
+    assert "'coat_weight'" in messages[0] and "no coat lobe" in messages[0]
+    assert "'fuzz_weight'" in messages[1] and "no fuzz lobe" in messages[1]
+    gltf = _shaded("gltf_pbr", {"clearcoat": 0.5, "transmission": 0.25})
+    assert _codes(gltf) == ["W005", "W005"] and not gltf.has_errors
+
+
+def test_disney_principled_maps_onto_pbr() -> None:
+    """Disney's f0 is 0.08 x specular, pbr's 0.04 x specular: specular doubles."""
+    result = _shaded(
+        "disney_principled",
+        {"baseColor": mx.Color3(0.2, 0.4, 0.6), "metallic": 0.5, "specular": 0.25},
+    )
+    text = _clean(result)
+    np.testing.assert_allclose(_constant_field(text, "base_color"), [0.2, 0.4, 0.6])
+    np.testing.assert_allclose(_constant_field(text, "metallic"), [0.5])
+    np.testing.assert_allclose(_constant_field(text, "roughness"), [0.5])  # Disney's default
+    np.testing.assert_allclose(_constant_field(text, "specular"), [0.5])
+
+
+EXAMPLES_MTLX = Path(__file__).parent / "materialx_examples"
+# MaterialX's own example materials (tests/materialx_examples/README.md): what
+# each drops (W005), by lobe. Every one is written, compiles, with no error.
+DROPPED = {
+    "OpenPbr/open_pbr_aluminum_brushed.mtlx": {"anisotropy", "specular tint"},
+    "OpenPbr/open_pbr_carpaint.mtlx": {"coat"},
+    "OpenPbr/open_pbr_default.mtlx": set(),  # every input written at its default
+    "OpenPbr/open_pbr_glass.mtlx": {"transmission"},
+    "OpenPbr/open_pbr_honey.mtlx": {"transmission"},
+    "OpenPbr/open_pbr_ketchup.mtlx": {"subsurface"},
+    "OpenPbr/open_pbr_lightbulb.mtlx": set(),
+    "OpenPbr/open_pbr_pearl.mtlx": {"coat", "subsurface", "thin film"},
+    "OpenPbr/open_pbr_soapbubble.mtlx": {"thin film", "thin-walled", "transmission"},
+    "OpenPbr/open_pbr_velvet.mtlx": {"fuzz"},
+    "DisneyPrincipled/disney_principled_carpaint.mtlx": {"anisotropy", "coat"},
+    "DisneyPrincipled/disney_principled_default.mtlx": set(),
+    "DisneyPrincipled/disney_principled_glass.mtlx": {"transmission"},
+    "DisneyPrincipled/disney_principled_gold.mtlx": set(),
+    "DisneyPrincipled/disney_principled_plastic.mtlx": set(),
+}
+
+
+def test_the_examples_folder_holds_exactly_the_listed_files() -> None:
+    found = {p.relative_to(EXAMPLES_MTLX).as_posix() for p in EXAMPLES_MTLX.glob("*/*.mtlx")}
+    assert found == set(DROPPED)
+
+
+@pytest.mark.parametrize("name", sorted(DROPPED))
+def test_materialx_example_materials_import(name: str) -> None:
+    path = EXAMPLES_MTLX / name
+    result = import_materialx(path.read_text(), str(path))
+    assert {d.code for d in result.diagnostics} <= {"W005"}, [d.message for d in result.diagnostics]
+    lobes = {d.message.rsplit(" has no ", 1)[1].removesuffix(" lobe") for d in result.diagnostics}
+    assert lobes == DROPPED[name]
+    assert "shading pbr" in result.text
+    analysis = analyse(Source("imported.mat", result.text), CompileOptions(check_files=False))
+    assert not [d for d in analysis.diagnostics if d.is_error] and analysis.typed[0] is not None
+
+
+def test_open_pbr_light_bulb_is_emissive() -> None:
+    path = EXAMPLES_MTLX / "OpenPbr" / "open_pbr_lightbulb.mtlx"
+    text = import_materialx(path.read_text(), str(path)).text
+    np.testing.assert_allclose(_constant_field(text, "emissive"), [10000, 4150, 990])
 
 
 def test_an_output_of_a_node_of_several_is_written_through_materialx_graph() -> None:
@@ -490,6 +602,21 @@ def test_gltf_normalmap_feeds_the_normal_field_through_its_graph() -> None:
     assert 'texture("bumps.png"' in text and "normal = " in text
 
 
+def test_a_displacement_shader_after_the_surface_shader_is_reported() -> None:
+    """Every input of a surfacematerial but its surfaceshader is E044, before or
+    after it (the reader stopped at the surface shader); an empty one is nothing."""
+    doc = mx.createDocument()
+    shader = doc.addNode("gltf_pbr", "SR", "surfaceshader")
+    bumps = doc.addNode("displacement", "D", "displacementshader")
+    material = doc.addMaterialNode("M", shader)
+    material.addInput("displacementshader", "displacementshader").setConnectedNode(bumps)
+    result = _import(doc)
+    assert _codes(result) == ["E044"] and "'displacementshader'" in result.diagnostics[0].message
+    material.removeInput("displacementshader")
+    material.addInput("displacementshader", "displacementshader").setValueString("")
+    assert _codes(_import(doc)) == []
+
+
 def test_a_shader_input_at_its_default_with_ui_attributes_is_not_reported() -> None:
     doc = mx.createDocument()
     shader = doc.addNode("standard_surface", "SR", "surfaceshader")
@@ -500,7 +627,7 @@ def test_a_shader_input_at_its_default_with_ui_attributes_is_not_reported() -> N
 
 
 def test_an_unknown_shader_is_reported_and_the_material_kept() -> None:
-    result = _shaded("open_pbr_surface", {"base_weight": 0.5})  # not mapped (yet)
+    result = _shaded("surface", {"opacity": 0.5})  # pbrlib's BSDF-built surface
     assert "E042" in _codes(result)
     assert "material M {" in result.text
 
@@ -642,11 +769,16 @@ def test_matc_import_writes_the_mat(tmp_path: Path, capsys: pytest.CaptureFixtur
     other = tmp_path / "red.xml"
     other.write_text(source.read_text())
     assert main(["import", "--from", "mtlx", str(other), "-o", str(tmp_path / "b.mat")]) == 0
-    node.setInputValue("coat", 0.5)  # not imported: the file is written, the status is 1
+    node.setInputValue("coat", 0.5)  # a lobe pbr lacks: dropped with a warning, status 0
+    source.write_text(mx.writeToXmlString(doc))
+    assert main(["import", str(source), "-o", str(out)]) == 0
+    assert "material Red {" in out.read_text()
+    assert "red.mtlx:5:5: warning[W005]: input 'coat'" in capsys.readouterr().err
+    usd = doc.addNode("UsdPreviewSurface", "SR_usd", "surfaceshader")
+    usd.setInputValue("useSpecularWorkflow", 1)  # not imported: written, the status is 1
     source.write_text(mx.writeToXmlString(doc))
     assert main(["import", str(source), "-o", str(out)]) == 1
-    assert "material Red {" in out.read_text()
-    assert "red.mtlx:5:5: error[E044]: input 'coat'" in capsys.readouterr().err
+    assert "error[E044]: input 'useSpecularWorkflow'" in capsys.readouterr().err
 
 
 def test_matc_import_writes_nothing_for_a_broken_document(

@@ -128,6 +128,7 @@ CODES: dict[str, tuple[Severity, str]] = {
     "E056": (E, "--scene names no scene of the program"),
     "E057": (E, "dynamic(...) misused: not one value, or around a setting that is no uniform"),
     "W004": (W, "a masked cutoff outside [0, 1]"),
+    "W005": (W, "a MaterialX shader input of a lobe pbr has not (coat, sheen, ...): dropped"),
 }
 
 

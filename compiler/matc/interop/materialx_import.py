@@ -130,6 +130,12 @@ def import_materialx(
     return _checked(source, lines, document.diagnostics())
 
 
+def _unconnected(child: Element) -> bool:
+    """A shader input of a material that names no shader: an empty value."""
+    connections = ("nodename", "nodegraph", "output", "interfacename")
+    return not child.get("value") and not any(child.get(a) for a in connections)
+
+
 def _relocation(path: str, out_dir: str | None) -> Callable[[str], str]:
     if out_dir is None:
         return lambda name: name
@@ -263,19 +269,21 @@ class _Document:
         return out
 
     def _shader_of(self, material: Element) -> Element | None:
+        """The material's surface shader; every other input it connects (a
+        displacement shader), before or after it, is E044."""
+        shader: Element | None = None
         for child in material.children:
-            if child.tag != "input":
-                continue
+            if child.tag != "input" or _unconnected(child):
+                continue  # `value=""`: nothing there (OpenPBR's examples' displacement)
             if child.get("name") != "surfaceshader":
                 self.report(
                     "E044", child, f"input '{child.get('name')}' of <{MATERIAL}> is not imported"
                 )
-                continue
-            shader = self.regions[""].nodes.get(child.get("nodename"))
-            if shader is None:
-                self.report("E045", child, f"nodename '{child.get('nodename')}' names nothing")
-            return shader
-        return None
+            elif shader is None:
+                shader = self.regions[""].nodes.get(child.get("nodename"))
+                if shader is None:
+                    self.report("E045", child, f"nodename '{child.get('nodename')}' names nothing")
+        return shader
 
     def _material(self, element: Element, shader: Element | None) -> list[Line]:
         block = Block(self.context, set(), self.keywords, params=True)

@@ -27,6 +27,8 @@ LIBRARY_FILES = (
     "bxdf/standard_surface.mtlx",
     "bxdf/usd_preview_surface.mtlx",
     "bxdf/gltf_pbr.mtlx",
+    "bxdf/open_pbr_surface.mtlx",
+    "bxdf/disney_principled.mtlx",
 )
 
 

@@ -11,15 +11,16 @@ has the table as prose.
 The physically based shaders go onto `pbr` (glTF 2.0's metallic-roughness
 model): gltf_pbr input for input, as `--target mtlx` writes it
 (materialx_export_surface), UsdPreviewSurface's metallic workflow likewise,
-and standard_surface's base layer (its base weight times its colour, its
-metalness, specular roughness, weight and IOR, emission, opacity's red
-channel); a lobe pbr has not (coat, sheen, subsurface, transmission, thin
-film, standard_surface's specular tint, UsdPreviewSurface's specular
-workflow) is not imported, a diagnostic where it is set. surface_unlit goes
-onto `unlit`. A world-space normal is imported from a `normalmap` node, as
-the texel it reads (with its `scale` through std/normal.mat's
-`normal_strength`); UsdPreviewSurface's own tangent-space normal in [-1, 1]
-is packed into a texel.
+and the base layers of standard_surface, open_pbr_surface (OpenPBR) and
+disney_principled (their base weight times colour, metalness, specular
+roughness, weight and IOR, emission, opacity); a lobe pbr has not (coat,
+sheen or fuzz, subsurface, transmission, thin film, a specular tint or
+anisotropy: each shader's `lobes`) is dropped with a warning (W005) naming the
+input where it is set; another input read nowhere (UsdPreviewSurface's specular
+workflow) is E044. surface_unlit goes onto `unlit`. A world-space normal is
+imported from a `normalmap` node, as the texel it reads (with its `scale`
+through std/normal.mat's `normal_strength`); UsdPreviewSurface's own
+tangent-space normal in [-1, 1] is packed into a texel.
 """
 
 from __future__ import annotations
@@ -44,6 +45,13 @@ class Shader:
     mask_cutoff: str = ""
     # Inputs read at their default only (a value set is a diagnostic): switches.
     at_default: tuple[str, ...] = ()
+    # (input name or prefix, the lobe): inputs of a lobe pbr has not, dropped
+    # with W005 where set (E044 is for any other input not read).
+    lobes: tuple[tuple[str, str], ...] = ()
+
+    def lobe(self, name: str) -> str:
+        """The lobe pbr lacks that input `name` belongs to; "" for none."""
+        return next((lobe for prefix, lobe in self.lobes if name.startswith(prefix)), "")
 
     def inputs(self) -> frozenset[str]:
         """Every input this entry reads."""
@@ -75,6 +83,18 @@ SHADERS: dict[str, Shader] = {
         normal="normal",
         alpha_mode="alpha_mode",
         mask_cutoff="alpha_cutoff",
+        lobes=(
+            ("clearcoat", "coat"),
+            ("sheen", "sheen"),
+            ("transmission", "transmission"),
+            ("thickness", "transmission"),
+            ("attenuation", "transmission"),
+            ("dispersion", "transmission"),
+            ("iridescence", "thin film"),
+            ("specular_color", "specular tint"),
+            ("anisotropy", "anisotropy"),
+            ("tangent", "anisotropy"),
+        ),
     ),
     "standard_surface": Shader(
         "pbr",
@@ -89,6 +109,69 @@ SHADERS: dict[str, Shader] = {
         ),
         normal="normal",
         opacity="opacity",
+        lobes=(
+            ("coat", "coat"),
+            ("sheen", "sheen"),
+            ("subsurface", "subsurface"),
+            ("transmission", "transmission"),
+            ("thin_film", "thin film"),
+            ("thin_walled", "thin-walled"),
+            ("specular_color", "specular tint"),
+            ("specular_anisotropy", "anisotropy"),
+            ("specular_rotation", "anisotropy"),
+            ("tangent", "anisotropy"),
+            ("diffuse_roughness", "rough (Oren-Nayar) diffuse"),
+        ),
+    ),
+    # OpenPBR 1.1's base layer. Emission as MaterialX's own graph of the node
+    # computes it (emission_color x emission_luminance, in nits, unscaled).
+    "open_pbr_surface": Shader(
+        "pbr",
+        fields=(
+            ("base_color", "{base_color} * {base_weight}"),
+            ("metallic", "{base_metalness}"),
+            ("roughness", "{specular_roughness}"),
+            ("specular", "{specular_weight}"),
+            ("ior", "{specular_ior}"),
+            ("emissive", "{emission_color} * {emission_luminance}"),
+            ("alpha", "{geometry_opacity}"),
+        ),
+        normal="geometry_normal",
+        opacity="geometry_opacity",
+        lobes=(
+            ("coat", "coat"),
+            ("geometry_coat", "coat"),
+            ("fuzz", "fuzz"),
+            ("subsurface", "subsurface"),
+            ("transmission", "transmission"),
+            ("thin_film", "thin film"),
+            ("geometry_thin_walled", "thin-walled"),
+            ("specular_color", "specular tint"),
+            ("specular_roughness_anisotropy", "anisotropy"),
+            ("geometry_tangent", "anisotropy"),
+            ("base_diffuse_roughness", "rough (Oren-Nayar) diffuse"),
+        ),
+    ),
+    # Disney's 2012 BRDF: its f0 is 0.08 x specular, pbr's 0.04 x specular at
+    # ior 1.5, so specular doubles (f90 then 2 x specular, Disney's 1: equal at
+    # the default 0.5); its ior is the transmission's.
+    "disney_principled": Shader(
+        "pbr",
+        fields=(
+            ("base_color", "{baseColor}"),
+            ("metallic", "{metallic}"),
+            ("roughness", "{roughness}"),
+            ("specular", "{specular} * 2"),
+        ),
+        lobes=(
+            ("subsurface", "subsurface"),
+            ("sheen", "sheen"),
+            ("clearcoat", "coat"),
+            ("specTrans", "transmission"),
+            ("ior", "transmission"),
+            ("specularTint", "specular tint"),
+            ("anisotropic", "anisotropy"),
+        ),
     ),
     # The metallic workflow (useSpecularWorkflow 0, the default) only.
     "UsdPreviewSurface": Shader(
@@ -106,6 +189,7 @@ SHADERS: dict[str, Shader] = {
         opacity="opacity",
         cutoff="opacityThreshold",
         at_default=("useSpecularWorkflow",),
+        lobes=(("clearcoat", "coat"),),
     ),
     "surface_unlit": Shader(
         "unlit",

@@ -61,8 +61,13 @@ class SurfaceWriter:
         read = self.entry.inputs() - set(self.entry.at_default)
         model = self.entry.shading
         for name, child in self.given.items():
-            if name not in read and not self.block.at_default(child, self.definition):
-                what = f"input '{name}' of <{self.shader.tag} name=\"{self.shader.get('name')}\">"
+            if name in read or self.block.at_default(child, self.definition):
+                continue
+            what = f"input '{name}' of <{self.shader.tag} name=\"{self.shader.get('name')}\">"
+            lobe = self.entry.lobe(name)
+            if lobe:
+                self.c.report("W005", child, f"{what} is dropped: {model} has no {lobe} lobe")
+            else:
                 self.c.report("E044", child, f"{what} is not imported: {model} has nothing for it")
 
     def _input(self, name: str) -> tuple[str | None, bool]:
