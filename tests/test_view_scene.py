@@ -314,3 +314,35 @@ def test_a_scene_stream_opened_while_the_file_is_broken_waits_for_the_fix(
     _save(workspace / "lamp.mat", LAMP)
     fixed = next(stream)
     assert fixed["ok"] and fixed["scene_name"] == "Lamp"
+
+
+def _matc(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "matc", *args], capture_output=True, text=True, check=False
+    )
+
+
+def test_view_scene_names_the_scene_shown_first(workspace: Path) -> None:
+    done = _matc("view", str(workspace / "lamp.mat"), "--scene", "Lapm", "--port", "0")
+    assert done.returncode == 1
+    assert "error[E056]: --scene Lapm: no scene of that name" in done.stderr
+    assert "did you mean 'Lamp'?" in done.stderr
+    # the standard scenes are the build's; the picker lists the file's own and its imports'
+    assert _matc("view", str(workspace / "lamp.mat"), "--scene", "Default").returncode == 1
+    out = workspace / "first.html"
+    done = _matc("view", str(workspace / "lamp.mat"), "--scene", "Sun", "--export", str(out))
+    assert done.returncode == 0, done.stderr
+    found = re.search(r'id="matc-boot" type="application/json">(.*?)</script>', out.read_text())
+    assert found is not None and json.loads(found.group(1).replace("<\\/", "</"))["scene"] == "Sun"
+
+
+def test_the_served_page_boots_in_the_scene_asked_for(workspace: Path) -> None:
+    live = LiveMaterial(str(workspace / "lamp.mat"), scene="Lamp")
+    server = ViewServer(live, "127.0.0.1", 0).start()
+    try:
+        status, page = Running(server).get("/")
+        found = re.search(rb'id="matc-boot" type="application/json">(.*?)</script>', page)
+        assert status == 200 and found is not None
+        assert json.loads(found.group(1))["scene"] == "Lamp"
+    finally:
+        server.stop()

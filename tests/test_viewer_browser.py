@@ -544,6 +544,12 @@ def test_a_picked_scene_draws_its_lights_and_a_dynamic_one_moves(
             page.evaluate("window.matcViewer.setScene('Flat')")
             flat = _capture(page)
             assert 0 < _coverage(flat) < _coverage(sun)
+            # ?scene=NAME: a page that starts in the scene
+            with _viewer(chromium, served.url, "&scene=Lamp") as started:
+                _idle(started)
+                assert started.evaluate("window.matcViewer.state().scene.name") == "Lamp"
+                assert started.locator("#scene-select").input_value() == "Lamp"
+
             # a scene the material cannot be drawn in: its diagnostic over the view
             page.evaluate("window.matcViewer.setScene('NoNormals')")
             assert page.evaluate("window.matcViewer.state().overlay")

@@ -8,7 +8,13 @@ import signal
 import sys
 from typing import Any
 
-from matc.cli.common import include_flag, missing_material, nothing_to_build, print_reports
+from matc.cli.common import (
+    Report,
+    include_flag,
+    missing_material,
+    nothing_to_build,
+    print_reports,
+)
 from matc.diagnostics import render_text
 from matc.driver import Compilation
 from matc.view.texture_files import MAX_TEXTURE_BYTES
@@ -31,6 +37,11 @@ def add_view_parser(commands: Any) -> None:
     view.add_argument("file", metavar="FILE.mat")
     view.add_argument("--material", metavar="NAME", help="which material to show first")
     view.add_argument(
+        "--scene",
+        metavar="NAME",
+        help="which written scene to show first (the page's scene picker lists the others)",
+    )
+    view.add_argument(
         "--port", type=int, default=DEFAULT_PORT, help=f"({DEFAULT_PORT}; 0 picks a free one)"
     )
     view.add_argument(
@@ -51,14 +62,28 @@ def add_view_parser(commands: Any) -> None:
     view.set_defaults(run=run_view)
 
 
-def _cannot_show(compilation: Compilation, wanted: str | None) -> bool:
-    """E029 as build and check report it, or E005 for a file of nodes only (a
-    file with errors says those instead)."""
+def _cannot_show(compilation: Compilation, wanted: str | None, scene: str | None) -> bool:
+    """E029 as build and check report it, or E005 for a file of nodes only, or
+    E056 for a --scene the file does not see (a file with errors says those instead)."""
     if not compilation.ok:
         return False
     reports = missing_material([compilation], wanted) or nothing_to_build([compilation])
+    if not reports and scene is not None:
+        reports = _unknown_scene(compilation, scene)
     print_reports(reports, "text")
     return bool(reports)
+
+
+def _unknown_scene(compilation: Compilation, scene: str) -> list[Report]:
+    """E056 as `matc build --scene` says it, for a scene the file does not write
+    or import (the viewer lists those only, not the standard ones)."""
+    from matc.variants import wanted_scenes
+
+    analysis = compilation.analysis
+    if analysis.program is None or any(s.name == scene for s in analysis.scenes):
+        return []
+    _, problems = wanted_scenes((scene,), analysis.scenes, analysis.program)
+    return [Report(analysis.source, tuple(problems))]
 
 
 def _print_diagnostics(compilation: Compilation) -> None:
@@ -79,9 +104,10 @@ def _export(args: argparse.Namespace) -> int:
     from matc.view.export import export_page
     from matc.view.payload import ViewOptions
 
-    _, compilation, html = export_page(args.file, args.material, ViewOptions(tuple(args.include)))
+    options = ViewOptions(tuple(args.include))
+    _, compilation, html = export_page(args.file, args.material, options, args.scene)
     _print_diagnostics(compilation)
-    if html is None or _cannot_show(compilation, args.material):
+    if html is None or _cannot_show(compilation, args.material, args.scene):
         return 1
     error = write_all({args.export: html})
     if error is not None:  # E031, as matc build reports it
@@ -93,12 +119,14 @@ def _export(args: argparse.Namespace) -> int:
 def _serve(args: argparse.Namespace) -> int:
     from matc.view.server import LiveMaterial, Snapshot, ViewServer, serve
 
-    live = LiveMaterial(args.file, args.material, tuple(args.allow_dir), tuple(args.include))
+    live = LiveMaterial(
+        args.file, args.material, tuple(args.allow_dir), tuple(args.include), args.scene
+    )
     compilation = live.snapshot.compilation
     if not os.path.isfile(args.file):
         _print_diagnostics(compilation)  # E004: cannot read it
         return 1
-    if _cannot_show(compilation, args.material):
+    if _cannot_show(compilation, args.material, args.scene):
         return 1
 
     def report(snapshot: Snapshot) -> None:

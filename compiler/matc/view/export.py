@@ -20,7 +20,10 @@ from matc.view.scenes import build_in_scene
 
 
 def export_page(
-    path: str, material: str | None, options: ViewOptions | None = None
+    path: str,
+    material: str | None,
+    options: ViewOptions | None = None,
+    scene: str | None = None,
 ) -> tuple[Source, Compilation, str | None]:
     """The page's HTML, or None when the file does not compile."""
     source, compilation = compile_for_view(path, material, options or ViewOptions())
@@ -43,6 +46,7 @@ def export_page(
     boot = {
         "transport": "embedded",
         "material": material,
+        "scene": scene,  # the written scene the page shows first
         "document": document,
         "scene_documents": scenes,
         "meshes": {name: base64.b64encode(mesh_buffer(name)).decode("ascii") for name in MESHES},

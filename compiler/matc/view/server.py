@@ -193,10 +193,12 @@ class LiveMaterial:
         material: str | None = None,
         allow_dirs: tuple[str, ...] = (),
         include: tuple[str, ...] = (),
+        scene: str | None = None,
     ) -> None:
         self.path = path  # as the user wrote it: diagnostics name it so
         self._absolute = os.path.abspath(path)
         self.material = material
+        self.scene = scene  # the written scene the page picks first (--scene)
         self.folders = allowed_folders(path, allow_dirs)  # textures are served from these
         self._options = ViewOptions(include)
         # The imported files the last compile parsed, and nothing older (a cache
@@ -361,7 +363,7 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         route, _, query = self.path.partition("?")
         live = self.server.live
         if route in ("/", "/index.html"):
-            boot = {"transport": "server", "material": live.material}
+            boot = {"transport": "server", "material": live.material, "scene": live.scene}
             self._send(200, linked_page(boot).encode("utf-8"), "text/html; charset=utf-8")
         elif route.lstrip("/") in ASSETS:
             name = route.lstrip("/")

@@ -10,7 +10,8 @@
  *    "canvas": [w, h]|null, "antialias": bool, "mesh": NAME,
  *    "document": {...}, "meshes": {name: base64}}   (the last two: embedded)
  * Query parameters override it: ?size=WxH (drawing buffer exactly W x H pixels,
- * devicePixelRatio ignored), ?aa=0, ?material=NAME, ?mesh=NAME.
+ * devicePixelRatio ignored), ?aa=0, ?material=NAME, ?mesh=NAME, ?scene=NAME (a
+ * written scene to pick once the first document lists it; boot "scene" too).
  *
  * Test hooks, stable (the Python tests and bench/viewer.py use them):
  *   window.matcViewer = {
@@ -775,6 +776,7 @@
       antialias: antialias,
       material: query.get("material") || boot.material || null,
       mesh: MESHES.indexOf(mesh) >= 0 ? mesh : "sphere",
+      scene: query.get("scene") || boot.scene || null,
     };
   }
 
@@ -983,6 +985,7 @@
     this.doc = doc;
     this.adoptScene(doc.scene);
     this.adoptWrittenScene(doc);
+    this.pickFirstScene(doc);
     if (doc.ok) {
       this.good = doc;
       this.pickMaterial();
@@ -1494,6 +1497,15 @@
       this.sceneWanted = null;
       if (this.transport.scene) this.transport.scene(null);
     }
+  };
+
+  // The scene asked for at start (?scene=NAME), once a document lists it.
+  Viewer.prototype.pickFirstScene = function (doc) {
+    var name = this.options.scene;
+    if (!name || this.firstScenePicked || !doc.ok) return;
+    this.firstScenePicked = true;
+    if ((doc.scenes || []).some(function (s) { return s.name === name; })) this.chooseScene(name);
+    else this.fail("no scene " + name + " in this file");
   };
 
   Viewer.prototype.chooseScene = function (name) {
