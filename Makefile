@@ -25,7 +25,7 @@ demo: $(SETUP)
 # alone; the shared state is not isolated yet: see the session note).
 WGPU_TESTS := tests/test_target_vulkan.py tests/test_target_wgsl.py tests/test_target_hlsl.py \
 	tests/test_custom_functions_vulkan.py tests/test_custom_functions_wgsl.py \
-	tests/test_custom_functions_hlsl.py tests/test_pbr_output_wgpu.py
+	tests/test_custom_functions_hlsl.py tests/test_pbr_output_wgpu.py tests/test_noise_wgpu.py
 
 test: $(SETUP)
 	$(VENV)/bin/python -m pytest $(addprefix --ignore=,$(WGPU_TESTS))

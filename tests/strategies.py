@@ -303,6 +303,7 @@ class _Gen:
                 kinds += ["vec", "vec"]
             kinds += ["vector"]  # normalize, reflect, refract (cross at vec3)
             kinds += ["conditional"]  # ifgreater, ifgreatereq, ifequal, select
+            kinds += ["noise"]  # Perlin, cell, Worley and fractal noise of a 2D or 3D point
             if width == 4 and not constant:
                 kinds += ["texture"]  # with its own uv, or the one texcoord() read
             value = getattr(self, "_" + self.pick(kinds))(width, depth - 1, constant)
@@ -443,6 +444,29 @@ class _Gen:
             widths = self.widths(min(len(ports), 2), width) + [1] * (node == "refract")
         args = [(p, self.expr(w, depth, constant).text) for p, w in zip(ports, widths, strict=True)]
         return _Value(self.call(node, args, len(args)), width, ATOM)
+
+    def _noise(self, width: int, depth: int, constant: bool) -> _Value:
+        """A procedural noise of a 2D or 3D point (a narrower one promoted): noise and
+        fractal at `width` (their amplitude's), cell noise at a float, Worley's (F1,
+        F2) at vec2 or one of them at a float."""
+        dims = self.pick([2, 3])
+        families = ["noise", "fractal"] + ["cellnoise", "worleynoise"] * (width == 1)
+        family = self.pick(families + ["worleynoise"] * (width == 2))
+        node = f"{family}{dims}d"
+        ports = PORTS_DRAWN[node]
+        widths = {"noise": self.widths(2, width), "fractal": [width, 1, 1, 1]}.get(family, [1])
+        if family == "cellnoise":
+            widths = []
+        point = self.expr(self.draw(st.integers(1, dims)), depth, constant)
+        args = [(ports[0], point.text)]
+        args += [
+            (port, self.expr(w, depth, constant).text)
+            for port, w in zip(ports[1:], widths, strict=True)
+        ]
+        text = self.call(node, args, len(args))
+        if family == "worleynoise" and width == 1:
+            return _Value(f"{text}.{self.pick(['x', 'y'])}", 1, ATOM)
+        return _Value(text, width, ATOM)
 
     def _conditional(self, width: int, depth: int, constant: bool) -> _Value:
         """A conditional, every port generic: a float condition picks whole values."""
@@ -585,7 +609,8 @@ NODES_DRAWN = frozenset(
     """add subtract multiply divide negate power sqrt log min max sign abs fract mod clamp lerp
     dot length texture texcoord vec2 vec3 vec4 floor ceil trunc round step exp exp2 log2
     sin cos tan asin acos atan2 smoothstep distance normalize cross reflect refract
-    ifgreater ifgreatereq ifequal select rgbtohsv hsvtorgb""".split()
+    ifgreater ifgreatereq ifequal select rgbtohsv hsvtorgb noise2d noise3d cellnoise2d
+    cellnoise3d worleynoise2d worleynoise3d fractal2d fractal3d""".split()
 )
 PORTS_DRAWN = {
     "add": ("a", "b"), "subtract": ("a", "b"), "multiply": ("a", "b"), "divide": ("a", "b"),
@@ -600,6 +625,13 @@ PORTS_DRAWN = {
     "cross": ("a", "b"), "reflect": ("i", "n"), "refract": ("i", "n", "eta"),
     **dict.fromkeys(("ifgreater", "ifgreatereq", "ifequal"), ("value1", "value2", "in1", "in2")),
     "select": ("mask", "a", "b"), "rgbtohsv": ("in",), "hsvtorgb": ("in",),
+    "noise2d": ("texcoord", "amplitude", "pivot"), "noise3d": ("position", "amplitude", "pivot"),
+    "cellnoise2d": ("texcoord",), "cellnoise3d": ("position",),
+    "worleynoise2d": ("texcoord", "jitter"), "worleynoise3d": ("position", "jitter"),
+    **{
+        f"fractal{d}d": (p, "amplitude", "octaves", "lacunarity", "diminish")
+        for d, p in ((2, "texcoord"), (3, "position"))
+    },
 }  # fmt: skip
 BLENDS_DRAWN = ("opaque", "masked", "translucent")
 SHADING_FIELDS = {

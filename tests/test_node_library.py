@@ -238,11 +238,27 @@ def test_only_arithmetic_documents_overflow() -> None:
         "refract",
         "rgbtohsv",  # none of its differences overflows
         "hsvtorgb",
+        "noise2d",  # through amplitude and pivot
+        "noise3d",
+        "fractal2d",  # its sum is clamped; the product with amplitude is not
+        "fractal3d",
     }
 
 
-# The pure nodes with a fixed port: cross's vec3s, refract's float eta.
-FIXED_PORTS = {"cross": ("a", "b"), "refract": ("eta",)}
+# The pure nodes with a fixed port: cross's vec3s, refract's float eta, the
+# noises' points and their float jitter and octave controls.
+FIXED_PORTS = {
+    "cross": ("a", "b"),
+    "refract": ("eta",),
+    "noise2d": ("texcoord",),
+    "noise3d": ("position",),
+    "cellnoise2d": ("texcoord",),
+    "cellnoise3d": ("position",),
+    "worleynoise2d": ("texcoord", "jitter"),
+    "worleynoise3d": ("position", "jitter"),
+    "fractal2d": ("texcoord", "octaves", "lacunarity", "diminish"),
+    "fractal3d": ("position", "octaves", "lacunarity", "diminish"),
+}
 
 
 @pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
@@ -255,9 +271,10 @@ def test_pure_node_ports_are_generic(node: NodeDef) -> None:
 @pytest.mark.parametrize("node", PURE, ids=lambda n: n.name)
 def test_pure_node_has_an_arithmetic_shape(node: NodeDef) -> None:
     """A pure node is elementwise, a reduction, a vector node (normalize,
-    reflect, refract) or cross's vec3: the widths check infers, the promotion
+    reflect, refract, the Perlin and fractal noises), cross's vec3, cell
+    noise's float or Worley's (F1, F2): the widths check infers, the promotion
     the evaluator and backends make and what narrow reads follow."""
-    assert node.shape in (ELEMENTWISE, REDUCTION, VECTOR, fixed(3)), node.name
+    assert node.shape in (ELEMENTWISE, REDUCTION, VECTOR, fixed(1), fixed(2), fixed(3)), node.name
 
 
 def test_shapes_give_widths_and_reads() -> None:
@@ -370,6 +387,15 @@ ORDINARY_CASES = [
     ("select", (0.75, 5.0, 7.0), 5.0),
     ("rgbtohsv", (0.5,), 0.0),  # a float is grey: hue 0
     ("hsvtorgb", (0.5,), 0.25),  # (0.5, 0.5, 0.5): sector 3, p = 0.25
+    # the noises at (1.3, 1.3) and (1.3, 1.3, 1.3) (MaterialX's values: test_noise's parity)
+    ("noise2d", (1.3, 1.0, 0.0), -0.271758816),
+    ("noise3d", (1.3, 2.0, 0.5), 0.11394943263612384),  # noise * 2 + 0.5
+    ("cellnoise2d", (1.3,), 0.2414688915014267),
+    ("cellnoise3d", (-2.5,), 0.17062883079051971),
+    ("worleynoise2d", (1.3, 1.0), 0.46364424352285455),
+    ("worleynoise3d", (1.3, 0.0), (3 * 0.2**2) ** 0.5),  # jitter 0: to the cell's centre
+    ("fractal2d", (1.3, 1.0, 3.0, 2.0, 0.5), -0.3283509614608587),
+    ("fractal3d", (0.7, 2.0, 1.0, 2.0, 0.5), 0.18388016493528417),  # one octave
 ]
 
 

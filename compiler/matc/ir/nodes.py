@@ -19,7 +19,7 @@ from functools import cached_property
 import numpy as np
 import numpy.typing as npt
 
-from matc.ir import kinds
+from matc.ir import kinds, noise
 from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, promote_array, type_name
 
 
@@ -517,6 +517,112 @@ def _math(
     return NodeDef(name, ports, doc, edges, evaluate, **extra)  # type: ignore[arg-type]
 
 
+# ---- procedural noise (matc.ir.noise: MaterialX's algorithms and hashing) ----
+
+_COORDINATES = (
+    "Each coordinate component that is NaN is taken as 0, and every other one is clamped "
+    "to [-2^23, 2^23] (±inf included) before its cell is found, so the integer conversion "
+    "is defined on every target; past 2^23 no 32-bit float has a fraction left."
+)
+_TEXCOORD = Port(
+    "texcoord", PortKind.FIXED, 2, kinds.TEXCOORD, doc="the 2D point (the texture coordinates)"
+)
+_POSITION = Port("position", PortKind.FIXED, 3, doc="the 3D point")
+_AMPLITUDE = Port("amplitude", default=1.0, doc="what the noise is multiplied by")
+_JITTER = Port(
+    "jitter", PortKind.FIXED, 1, 1.0, doc="how far each feature point strays (0: a grid)"
+)
+
+
+def _perlin_node(name: str, point: Port, offset: tuple[float, ...]) -> NodeDef:
+    moved = ", ".join(f"{v:g}" for v in offset)
+    return NodeDef(
+        name,
+        (point, _AMPLITUDE, Port("pivot", default=0.0, doc="what is added after")),
+        f"Perlin gradient noise of the {point.name} (MaterialX's {name}, its "
+        "mx_perlin_noise with its lookup3 hashing), times amplitude plus pivot; as wide as "
+        "the wider of amplitude and pivot. A float is the float noise, a vec2 and a vec3 "
+        "the vec3 noise (cut to 2), a vec4 the vec3 noise and the float noise of the "
+        f"point moved by ({moved}). The noise is about [-1, 1], 0 at every integer point.",
+        f"{_COORDINATES} IEEE through noise * amplitude + pivot: overflow gives ±inf, "
+        "and an infinite amplitude ±inf, or NaN at a lattice point, where the noise is 0.",
+        noise.perlin_node,
+        shape=VECTOR,
+    )
+
+
+def _cell_node(name: str, point: Port) -> NodeDef:
+    return NodeDef(
+        name,
+        (point,),
+        f"Cell noise (MaterialX's {name}, mx_cell_noise_float): one value in [0, 1] per "
+        f"integer cell of the {point.name}, the cell's lookup3 hash as a 32-bit float over "
+        "2^32.",
+        f"{_COORDINATES} Always in [0, 1].",
+        noise.cell,
+        shape=fixed(1),
+    )
+
+
+def _worley_node(name: str, point: Port) -> NodeDef:
+    return NodeDef(
+        name,
+        (point, _JITTER),
+        f"Worley (Voronoi) noise (MaterialX's {name}, style distance, its default "
+        "Euclidean metric): (F1, F2), the distances from the point to the nearest and the "
+        "second-nearest feature point, one per integer cell, placed in its cell by the "
+        "cell's hash scaled by jitter about the centre. Take .x for MaterialX's float "
+        "result.",
+        f"{_COORDINATES} Only the cells around the point's own are searched (MaterialX's "
+        "rule), so a jitter above 1 may miss a nearer point. A distance that is NaN or "
+        "past 1000 (an infinite or NaN jitter) is never the nearest: with none found a "
+        "distance is 1000.",
+        noise.worley,
+        shape=fixed(2),
+    )
+
+
+def _fractal_node(name: str, point: Port, offset: tuple[float, ...]) -> NodeDef:
+    moved = ", ".join(f"{v:g}" for v in offset)
+    return NodeDef(
+        name,
+        (
+            point,
+            _AMPLITUDE,
+            Port("octaves", PortKind.FIXED, 1, 3.0, doc="how many noises are summed, 1-16"),
+            Port("lacunarity", PortKind.FIXED, 1, 2.0, doc="each octave's frequency factor"),
+            Port("diminish", PortKind.FIXED, 1, 0.5, doc="each octave's amplitude factor"),
+        ),
+        f"Fractal noise (MaterialX's {name}, mx_fractal_noise): the sum over the octaves "
+        "of the Perlin noise of the point, the first at amplitude 1, each next one at "
+        "the point times lacunarity and the amplitude times diminish; the sum times "
+        "amplitude, as wide as amplitude. A float is the float sum, a vec2 two float sums "
+        f"(the second of the point moved by ({moved})), a vec3 the vec3 sum, a vec4 the "
+        "vec3 sum and the moved float sum. octaves is floored and clamped to [1, 16] (the "
+        "language has no integer type): 0, negative and NaN octaves are 1.",
+        f"{_COORDINATES} The rule holds at every octave, so a point that lacunarity "
+        "carries past 2^23 stays at the clamp (a NaN lacunarity makes the point 0). A NaN "
+        "diminish is 0, and diminish, each octave's amplitude, each term and the running "
+        "sum are clamped to ±1e38, so the sum is finite for every input; the product with "
+        "amplitude is IEEE's: overflow gives ±inf, and an infinite or NaN amplitude ±inf "
+        "or NaN.",
+        noise.fractal_node,
+        shape=VECTOR,
+    )
+
+
+_PROCEDURAL: tuple[NodeDef, ...] = (
+    _perlin_node("noise2d", _TEXCOORD, noise.NOISE_OFFSET_2D),
+    _perlin_node("noise3d", _POSITION, noise.NOISE_OFFSET_3D),
+    _cell_node("cellnoise2d", _TEXCOORD),
+    _cell_node("cellnoise3d", _POSITION),
+    _worley_node("worleynoise2d", _TEXCOORD),
+    _worley_node("worleynoise3d", _POSITION),
+    _fractal_node("fractal2d", _TEXCOORD, noise.FRACTAL_OFFSET_2D),
+    _fractal_node("fractal3d", _POSITION, noise.FRACTAL_OFFSET_3D),
+)
+
+
 NODES: tuple[NodeDef, ...] = (
     _math(
         "add",
@@ -977,6 +1083,7 @@ NODES: tuple[NodeDef, ...] = (
         "which the final colour maps to 0.",
         _smoothstep,
     ),
+    *_PROCEDURAL,
     NodeDef(
         kinds.TEXTURE,
         (

@@ -372,3 +372,13 @@ RGBTOHSV = Helper(
 HSVTORGB = Helper(
     "matc_hsvtorgb", ("x",), "MaterialX's hsvtorgb; the hue wraps as fract", _hsv_to_rgb_body
 )
+
+
+def signature(helper: Helper, width: int) -> str:
+    """The helper's first line at `width`: its own where it declares one (noise's
+    position and hash), else every parameter and the result of that width."""
+    if helper.declaration is not None:
+        return f"{helper.declaration(width)} {{"
+    t = type_name(width)
+    params = ", ".join(f"{t} {p}" for p in helper.params)
+    return f"{type_name(helper.result_width(width))} {helper.name}({params}) {{"

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from matc import ir
 from matc.backends.expressions import PREC_PRODUCT, PREC_SUM, PREC_UNARY, Implementation
-from matc.backends.glsl import helpers
+from matc.backends.glsl import helpers, noise
 from matc.backends.helpers import Helper
 
 
@@ -82,6 +82,15 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
         "refract({0}, {1}, {2})",  # 0 where k < 0, as the node
         scalar=Implementation("refract(vec2({0}, 0.0), vec2({1}, 0.0), {2}).x"),
     ),
+    # MaterialX's noises, its lookup3 hash in uint (matc.backends.glsl.noise)
+    "noise2d": _guarded(noise.NOISE2D),
+    "noise3d": _guarded(noise.NOISE3D),
+    "cellnoise2d": _guarded(noise.CELLNOISE2D),
+    "cellnoise3d": _guarded(noise.CELLNOISE3D),
+    "worleynoise2d": _guarded(noise.WORLEYNOISE2D),
+    "worleynoise3d": _guarded(noise.WORLEYNOISE3D),
+    "fractal2d": _guarded(noise.FRACTAL2D),
+    "fractal3d": _guarded(noise.FRACTAL3D),
     ir.TEXTURE: Implementation("texture({sampler}, {0})"),
     ir.TEXCOORD: Implementation("TexCoord"),
     **{v: Implementation(f"{v}({{args}})") for v in ir.VECTORS},

@@ -41,7 +41,7 @@ from matc.backends.glsl.target import (
     texture_bindings,
     uniform_blocks,
 )
-from matc.backends.helpers import Helper
+from matc.backends.helpers import HelperUses
 from matc.backends.names import Namer, comment_text
 from matc.backends.plan import How, line_comment, placements
 from matc.ir.nodes import BY_NAME
@@ -130,7 +130,7 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         self.exprs: list[tuple[str, int]] = [("", PREC_ATOM)] * len(material.nodes)
         self.values = self.exprs
         self.function_lines: list[str] = []
-        self.helpers: dict[tuple[str, int], Helper] = {}
+        self.helpers = HelperUses()  # with the helpers each needs (noise's hash)
         self.constants: list[str] = []
         self.body: list[str] = []
 
@@ -141,7 +141,7 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         if self.m.shading == "blinn_phong" and self.interface.view:  # raised to the shininess
             power = IMPLEMENTATIONS["power"].helper
             assert power is not None
-            self.helpers.setdefault((power.name, 1), power)
+            self.helpers.use(power, 1)
         main = self._main_node()
         out = _header(self.m, self.source, self.version, "Fragment", self.target)
         out.append(f"// Shading: {self.m.shading}{self._space()}; blend: {self._blend()}.")
@@ -266,7 +266,7 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
                 args.append(promote_glsl(text, width, wanted))
         helper = implementation.helper
         if helper is not None:
-            self.helpers.setdefault((helper.name, operand), helper)  # its parameters' width
+            self.helpers.use(helper, operand)  # its parameters' width
         sampler = self._sampler(node.attr) if node.op == ir.TEXTURE else ""
         return implementation.template.format(*args, sampler=sampler), parent
 
@@ -381,15 +381,10 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         if not self.helpers:
             return []
         out = ["", "// ---- Guarded math: defined results where GLSL leaves them undefined ----"]
-        for (name, width), helper in sorted(self.helpers.items(), key=lambda item: item[0]):
-            t = type_name(width)
-            params = ", ".join(f"{t} {p}" for p in helper.params)
-            out += [
-                f"// {helper.doc}",
-                f"{type_name(helper.result_width(width))} {name}({params}) {{",
-                f"    {helper.body(width)}",
-                "}",
-            ]
+        from matc.backends.glsl.helpers import signature  # (implementations loaded it)
+
+        for helper, width in self.helpers.ordered():  # each after the helpers it needs
+            out += [f"// {helper.doc}", signature(helper, width), f"    {helper.body(width)}", "}"]
         return out
 
 

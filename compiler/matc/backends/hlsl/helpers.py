@@ -234,6 +234,8 @@ RUNTIME = Helper(
 
 
 def signature(helper: Helper, width: int) -> str:
+    if helper.declaration is not None:  # its own parameter types (noise)
+        return f"{helper.declaration(width)} {{"
     t = hlsl_type(width)
     params = ", ".join(f"{t} {p}" for p in helper.params)
     result = bool_type(width) if helper.returns_bool else hlsl_type(helper.result_width(width))

@@ -16,7 +16,7 @@ from __future__ import annotations
 from matc import ir
 from matc.backends.expressions import PREC_PRODUCT, PREC_SUM, PREC_UNARY, Implementation
 from matc.backends.helpers import Helper
-from matc.backends.hlsl import helpers
+from matc.backends.hlsl import helpers, noise
 
 
 def _call(name: str) -> Implementation:
@@ -86,6 +86,15 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
         "refract({0}, {1}, {2})",
         scalar=Implementation("refract(float2({0}, 0.0), float2({1}, 0.0), {2}).x"),
     ),
+    # MaterialX's noises, its lookup3 hash in uint (matc.backends.hlsl.noise)
+    "noise2d": _guarded(noise.NOISE2D),
+    "noise3d": _guarded(noise.NOISE3D),
+    "cellnoise2d": _guarded(noise.CELLNOISE2D),
+    "cellnoise3d": _guarded(noise.CELLNOISE3D),
+    "worleynoise2d": _guarded(noise.WORLEYNOISE2D),
+    "worleynoise3d": _guarded(noise.WORLEYNOISE3D),
+    "fractal2d": _guarded(noise.FRACTAL2D),
+    "fractal3d": _guarded(noise.FRACTAL3D),
     ir.TEXTURE: Implementation("{texture}.Sample({sampler}, {0})"),
     ir.TEXCOORD: Implementation("varyings.TexCoord"),
     **{v: Implementation(f"float{v[-1]}({{args}})") for v in ir.VECTORS},

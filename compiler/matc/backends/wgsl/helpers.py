@@ -35,8 +35,9 @@ class Helper(shared.Helper):
     """A WGSL helper function, written once per width `w` it is called at."""
 
     def at(self, width: int) -> str:
-        """The name at `width` (WGSL has no overloads): f"{name}_{wgsl_type(width)}"."""
-        return f"{self.name}_{wgsl_type(width)}"
+        """The name at `width` (WGSL has no overloads): f"{name}_{wgsl_type(width)}",
+        at its own width where it has one (noise's hash: matc_hash2_f32)."""
+        return f"{self.name}_{wgsl_type(self.width or width)}"
 
 
 def _zero(w: int) -> str:
@@ -247,6 +248,8 @@ RUNTIME = Helper(
 
 
 def signature(helper: shared.Helper, width: int) -> str:
+    if helper.declaration is not None:  # its own parameter types (noise)
+        return f"{helper.declaration(width)} {{"
     t = wgsl_type(width)
     params = ", ".join(f"{p}: {t}" for p in helper.params)
     result = _bool_type(width) if helper.returns_bool else wgsl_type(helper.result_width(width))

@@ -18,7 +18,7 @@ from matc.backends.expressions import (
     PREC_UNARY,
     Implementation,
 )
-from matc.backends.wgsl import helpers
+from matc.backends.wgsl import helpers, noise
 from matc.backends.wgsl.helpers import Helper
 
 __all__ = [
@@ -98,6 +98,15 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
         "refract({0}, {1}, {2})",
         scalar=Implementation("refract(vec2f({0}, 0.0), vec2f({1}, 0.0), {2}).x"),
     ),
+    # MaterialX's noises, its lookup3 hash in u32 (matc.backends.wgsl.noise)
+    "noise2d": _guarded(noise.NOISE2D),
+    "noise3d": _guarded(noise.NOISE3D),
+    "cellnoise2d": _guarded(noise.CELLNOISE2D),
+    "cellnoise3d": _guarded(noise.CELLNOISE3D),
+    "worleynoise2d": _guarded(noise.WORLEYNOISE2D),
+    "worleynoise3d": _guarded(noise.WORLEYNOISE3D),
+    "fractal2d": _guarded(noise.FRACTAL2D),
+    "fractal3d": _guarded(noise.FRACTAL3D),
     ir.TEXTURE: Implementation("textureSample({texture}, {sampler}, {0})"),
     ir.TEXCOORD: Implementation("varyings.TexCoord"),
     **{v: Implementation(f"{v}f({{args}})") for v in ir.VECTORS},
