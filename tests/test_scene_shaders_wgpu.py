@@ -2,7 +2,8 @@
 example material in every test scene gives a WGSL module naga accepts and an
 HLSL file glslang compiles (both entry points); the WGSL module, drawn by wgpu
 (lavapipe) on the quad of tests/test_scene_shaders.py, matches the float64
-reference in every scene; the manifest's uniforms are the WGSL module's. Runs
+reference in every scene, and so does the HLSL (glslang's SPIR-V, drawn by
+wgpu); the manifest's uniforms are the WGSL module's. Runs
 in a process of its own (the Makefile's WGPU_TESTS)."""
 
 from __future__ import annotations
@@ -14,14 +15,15 @@ import numpy as np
 import pytest
 from conftest import EXAMPLES
 from fragment_harness import report_error
-from hlsl_fragment_harness import validate_hlsl
+from hlsl_fragment_harness import hlsl_spirv, validate_hlsl
 from scene_cases import SCENES, build_file, example_builds
 from test_scene_shaders import SIZE, TOLERANCE, _matrices, _reference
-from wgpu_harness import render_wgsl, validate_wgsl
+from wgpu_harness import render_spirv, render_wgsl, validate_wgsl
 from wgsl_fragment_harness import pack_uniforms
 
-from matc.backends.hlsl.writer import HlslOptions
+from matc.backends.hlsl.writer import HlslOptions, HlslShader
 from matc.backends.hlsl.writer import generate as generate_hlsl
+from matc.backends.shader_interface import Interface
 from matc.backends.wgsl import WgslModule, WgslOptions
 from matc.backends.wgsl import generate as generate_wgsl
 from matc.backends.wgsl.output import material_files
@@ -53,34 +55,70 @@ QUAD = {  # two triangles over clip space, the attributes of tests/gpu.py's quad
 }
 
 
+def _values(interface: Interface) -> dict[str, Any]:
+    """The matrices, and every uniform at its default (the host sets each)."""
+    values: dict[str, Any] = dict(_matrices())
+    for name, _, default, _ in interface.fragment_light:
+        values[name] = default
+    for param in interface.params:
+        values[param.name] = param.default
+    return values
+
+
+def _vertices(interface: Interface) -> dict[int, np.ndarray]:
+    return {
+        location: np.array(QUAD[name], dtype=np.float32)
+        for location, (name, _) in enumerate(interface.attributes)
+    }
+
+
 def draw_wgsl(module: WgslModule) -> np.ndarray:
     """The module's own stages on the quad, (SIZE * SIZE, 4), rows bottom first."""
-    vertices = {
-        location: np.array(QUAD[name], dtype=np.float32)
-        for location, (name, _) in enumerate(module.interface.attributes)
-    }
-    values: dict[str, Any] = dict(_matrices())
-    for name, _, default, _ in module.interface.fragment_light:  # the host sets each default
-        values[name] = default
-    for param in module.interface.params:
-        values[param.name] = param.default
-    image = render_wgsl(
-        module.text, pack_uniforms(module, values), size=(SIZE, SIZE), vertices=vertices
-    )
+    uniforms = pack_uniforms(module, _values(module.interface))
+    vertices = _vertices(module.interface)
+    image = render_wgsl(module.text, uniforms, size=(SIZE, SIZE), vertices=vertices)
     return np.ascontiguousarray(image[::-1]).reshape(-1, 4)  # wgpu's row 0 is the top
+
+
+def draw_hlsl(shader: HlslShader) -> np.ndarray:
+    """The shader's entry points through glslang's SPIR-V, drawn as draw_wgsl."""
+    image = render_spirv(
+        hlsl_spirv(shader.text, "vs_main", "vertex"),
+        hlsl_spirv(shader.text, "fs_main", "fragment"),
+        pack_uniforms(shader, _values(shader.interface)),  # type: ignore[arg-type]  # one Layout
+        size=(SIZE, SIZE),
+        vertices=_vertices(shader.interface),
+        vertex_entry="vs_main",
+        fragment_entry="fs_main",
+    )
+    return np.ascontiguousarray(image[::-1]).reshape(-1, 4)
+
+
+def _drawable(scene: str) -> list[tuple[str, MaterialBuild]]:
+    """The examples without textures or a mask (those: the targets' own harnesses)."""
+    return [
+        (label, build)
+        for label, build in example_builds(scene)
+        if not build.shaders.interface.samplers and build.material.ir.blend != "masked"
+    ]
 
 
 @pytest.mark.parametrize("scene", list(SCENES))
 def test_wgsl_draws_match_the_reference(scene: str) -> None:
-    drawn = 0
-    for label, build in example_builds(scene):
-        if build.shaders.interface.samplers or build.material.ir.blend == "masked":
-            continue  # textures and masks: tests/test_target_wgsl.py's harness
-        gpu, ref = draw_wgsl(_wgsl(build)), _reference(build, SCENES[scene])
-        report = report_error(gpu, ref)
+    drawn = _drawable(scene)
+    assert len(drawn) >= 3
+    for label, build in drawn:
+        report = report_error(draw_wgsl(_wgsl(build)), _reference(build, SCENES[scene]))
         assert report["max_all"] <= TOLERANCE, (label, report)
-        drawn += 1
-    assert drawn >= 3
+
+
+@pytest.mark.parametrize("scene", list(SCENES))
+def test_hlsl_draws_match_the_reference(scene: str) -> None:
+    for label, build in _drawable(scene):
+        plan = build.shaders.interface.scene
+        shader = generate_hlsl(build.material, SOURCE, "", HlslOptions(scene=plan))
+        report = report_error(draw_hlsl(shader), _reference(build, SCENES[scene]))
+        assert report["max_all"] <= TOLERANCE, (label, report)
 
 
 def test_manifest_names_the_modules_uniforms() -> None:
