@@ -23,8 +23,9 @@ import strategies
 from conftest import EXAMPLES, GOLDEN, example_files
 from fragment_harness import load_images
 from gpu import render
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, event, given, settings
 from materialx_render import draw, generated_glsl, problems
+from strategies import CustomProgram, called_files, custom_programs
 
 from matc import __version__
 from matc.cli import main
@@ -88,6 +89,15 @@ CASES: dict[str, str] = {
     "select": "select(A, B, C)",
     "rgbtohsv": "rgbtohsv(vec3(A.x, B.x, 0.3)) * 0.8",  # a float is a grey: hue 0
     "hsvtorgb": "hsvtorgb(A)",
+    # the noises (MaterialX's own algorithms: the same pixels)
+    "noise2d": "noise2d(uv * 4, A, 0.5)",
+    "noise3d": "noise3d(vec3(uv * 3, 0.5), A * 0.5, 0.5)",
+    "cellnoise2d": "cellnoise2d(uv * 4) * A",
+    "cellnoise3d": "cellnoise3d(vec3(uv * 4, 0.5)) * A",
+    "worleynoise2d": "worleynoise2d(uv * 4, 0.8).x * A",
+    "worleynoise3d": "worleynoise3d(vec3(uv * 4, 0.5)).y * A * 0.5",
+    "fractal2d": "fractal2d(uv * 3, A, 4) * 0.5 + 0.5",
+    "fractal3d": "fractal3d(vec3(uv * 3, 0.5), A, 3, 2, 0.5) * 0.5 + 0.5",
     "exp2": "exp2(A - 1)",
     "normalize": "normalize(A - 0.5) * 0.5 + 0.5",
     "texcoord": "vec3(texcoord(), 0.25)",
@@ -301,14 +311,18 @@ material Params {
 
 
 def test_names_calls_and_shared_components() -> None:
-    """Bindings (a body's too) name their nodes, made unique; a call of several
-    outputs and a generic node called at two widths are their bodies; one
+    """Bindings (a body's too, in its nodegraph) name their nodes; a generic
+    node called at two widths is two definitions, each call an instance; one
     extract per value and component (so `f = uv.x` is the constructor's extract
     of uv, already made); the opacity a convert of the param."""
     document = _exported(_typed(EDGES))
     assert problems(document) == ""
-    for name in ("uv", "m", "t", "t_1"):
+    for name in ("uv", "m", "t", "split", "twice", "twice_1"):
         assert f' name="{name}" ' in document
+    for nodedef in ("ND_split_vector3", "ND_twice_vector3", "ND_twice_float"):
+        assert document.count(f'<nodedef name="{nodedef}"') == 1
+        assert f'<nodegraph name="NG_{nodedef[3:]}" nodedef="{nodedef}">' in document
+    assert '<twice name="twice_1" type="float" nodedef="ND_twice_float">' in document
     assert document.count('<input name="in" type="vector2" nodename="uv" />') == 2  # x, y
     assert document.count('<input name="in" type="vector2" interfacename="q" />') == 2
     assert '<input name="opacity" type="color3" nodegraph="NG_Params" output="opacity" />' in (
@@ -357,13 +371,36 @@ def _colour(material: TypedMaterial) -> np.ndarray:
 
 
 def _graph_only(document: str) -> str:
-    """The document's nodegraph alone, which import reads as an unlit material
-    of its (first) output: the graph's round trip, whatever the shading."""
+    """The document's nodegraphs and nodedefs alone: import reads the
+    material's (used by nothing) as an unlit material of its (first) output
+    and the custom nodes' as custom nodes: the graph's round trip, whatever
+    the shading."""
     root = ET.fromstring(document)
     for element in list(root):
-        if element.tag != "nodegraph":
+        if element.tag not in ("nodegraph", "nodedef"):
             root.remove(element)
     return ET.tostring(root, encoding="unicode")
+
+
+def _round_trip(typed: TypedMaterial, folder: Path) -> tuple[str, TypedMaterial] | None:
+    """The material's first field's graph, exported as an unlit material's
+    (the document) and imported back (the material); None where it does not
+    export (E040) or the field is a constant (no graph)."""
+    outputs = (("color", typed.ir.outputs[0][1]),)  # the first field's graph, whatever the model
+    unlit = replace(typed.ir, shading="unlit", blend="opaque", cutoff=None, outputs=outputs)
+    exported = export_material(TypedMaterial(unlit), str(folder), __version__)
+    if exported.text is None or "<output " not in _graph_only(exported.text):
+        return None
+    assert problems(exported.text) == ""
+    imported = import_materialx(
+        _graph_only(exported.text), str(folder / "r.mtlx"), out_dir=str(folder)
+    )
+    assert not imported.has_errors, [d.message for d in imported.diagnostics]
+    back = compile_source(Source(str(folder / "back.mat"), imported.text))
+    assert back.ok, [d.message for d in back.diagnostics]
+    again = back.analysis.typed[0]
+    assert again is not None
+    return exported.text, again
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -379,20 +416,124 @@ def test_round_trip_through_import_keeps_the_values(text: str) -> None:
     typed = original.analysis.typed[0]
     assert typed is not None
     assume(bool(typed.ir.outputs))
-    outputs = (("color", typed.ir.outputs[0][1]),)  # the first field's graph, whatever the model
-    unlit = replace(typed.ir, shading="unlit", blend="opaque", cutoff=None, outputs=outputs)
-    exported = export_material(TypedMaterial(unlit), str(EXAMPLES), __version__)
-    assume(exported.text is not None)  # E040: not in the exported subset
-    assert exported.text is not None
-    graph = _graph_only(exported.text)
-    assume("<output " in graph)  # a constant colour is the shader's input's value: no graph
-    imported = import_materialx(graph, str(EXAMPLES / "r.mtlx"), out_dir=str(EXAMPLES))
-    assert not imported.has_errors, [d.message for d in imported.diagnostics]
-    back = compile_source(Source(str(EXAMPLES / "back.mat"), imported.text))
-    assert back.ok, [d.message for d in back.diagnostics]
-    again = back.analysis.typed[0]
-    assert again is not None
-    assert np.array_equal(_colour(TypedMaterial(unlit)), _colour(again), equal_nan=True)
+    trip = _round_trip(typed, EXAMPLES)
+    assume(trip is not None)  # E040 (not in the exported subset), or a constant colour
+    assert trip is not None
+    event("with nodedefs" if "<nodedef " in trip[0] else "without nodedefs")
+    assert np.array_equal(_colour(_unlit(typed)), _colour(trip[1]), equal_nan=True)
+
+
+def _unlit(typed: TypedMaterial) -> TypedMaterial:
+    outputs = (("color", typed.ir.outputs[0][1]),)
+    return TypedMaterial(
+        replace(typed.ir, shading="unlit", blend="opaque", cutoff=None, outputs=outputs)
+    )
+
+
+TEXTURES = EXAMPLES / "textures"  # where the generator's texture("wood.png") is
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(custom_programs())
+def test_custom_nodes_round_trip_as_nodedefs(program: CustomProgram) -> None:
+    """Random custom nodes (generic ports, defaults taken or not, named
+    outputs, nested calls, textures in bodies), each call an instance of a
+    nodedef MaterialX validates, import back as custom nodes whose material
+    has the same values at every fragment (the float64 reference, exactly)."""
+    text = called_files(program, libraries=False)["main.mat"]
+    original = compile_source(Source(str(TEXTURES / "main.mat"), text))
+    assert original.ok, [d.message for d in original.diagnostics]
+    typed = original.analysis.typed[0]
+    assert typed is not None
+    trip = _round_trip(typed, TEXTURES)
+    assume(trip is not None)
+    assert trip is not None
+    nodedefs = trip[0].count("<nodedef ")
+    event(f"{min(nodedefs, 4)} nodedefs")
+    assert nodedefs <= len(typed.ir.calls)  # once per node, types and body; never more than calls
+    assert np.array_equal(_colour(_unlit(typed)), _colour(trip[1]), equal_nan=True)
+
+
+NESTED = """\
+node twice(x: any) -> any {
+    t = x + x
+    return t
+}
+node quad(x: float, k: float = 0.5) -> float {
+    q = twice(x) * k
+    return twice(q)
+}
+node split(c: vec3) -> (hi: vec3, lo: float) {
+    return {
+        hi = c * 2
+        lo = c.x - 1
+    }
+}
+material M {
+    shading unlit
+    uv = texcoord()
+    s = split(vec3(uv, 0.25))
+    output { color = vec3(quad(uv.x), twice(uv.y), s.lo) + twice(s.hi) }
+}
+"""
+
+
+def test_custom_nodes_are_nodedefs_and_nodegraphs_callees_first() -> None:
+    """Each custom node once per types (twice at float and vec3), its nodegraph
+    implementing its nodedef, the callee before its caller; a call is an
+    instance naming its nodedef, a node of several outputs a multioutput read
+    by output; a default the call took is the nodedef's default."""
+    document = _exported(_typed(NESTED))
+    assert problems(document) == ""
+    order = [line.split('"')[1] for line in document.splitlines() if "<nodedef " in line]
+    assert order == ["ND_split_multioutput", "ND_twice_float", "ND_quad_float", "ND_twice_vector3"]
+    assert '<nodegraph name="NG_quad_float" nodedef="ND_quad_float">' in document
+    assert '<input name="k" type="float" value="0.5" />' in document
+    assert '<twice name="twice" type="float" nodedef="ND_twice_float">' in document  # in quad
+    assert '<split name="split" type="multioutput" nodedef="ND_split_multioutput">' in document
+    assert 'nodename="split" output="lo"' in document and 'output="hi"' in document
+    trip = _round_trip(_typed(NESTED), EXAMPLES)
+    assert trip is not None
+    assert "node twice_float(" in _import_text(trip[0]) and "node quad(" in _import_text(trip[0])
+    assert np.array_equal(_colour(_typed(NESTED)), _colour(trip[1]), equal_nan=True)
+
+
+def _import_text(document: str) -> str:
+    return import_materialx(_graph_only(document), str(EXAMPLES / "r.mtlx")).text
+
+
+def test_a_std_node_is_a_nodedef_too() -> None:
+    """A std node MaterialX has no node for (std/pattern.mat's ramplr) is
+    written as a definition like the user's; one MaterialX has stays its node."""
+    text = f"{STD}material P {{\n    shading unlit\n    uv = texcoord()\n"
+    text += (
+        "    output { color = ramplr(vec3(1, 0, 0), vec3(0, 0, 1), uv) + screen(uv.x, 0.5) }\n}\n"
+    )
+    document = _exported(_typed(text))
+    assert problems(document) == ""
+    assert '<nodedef name="ND_ramplr_vector3" node="ramplr">' in document
+    assert "<screen " in document and "ND_screen" not in document
+
+
+def test_parity_of_custom_nodes(gl: object) -> None:
+    """A material of nested user nodes, a node of several outputs and a std
+    node written as a nodedef (ramplr), drawn from MaterialX's GLSL of the
+    exported document (its generator writes each nodegraph implementation)
+    and from matc's: the same 8-bit steps."""
+    text = STD + NESTED.replace(
+        "output { color = vec3(quad(uv.x), twice(uv.y), s.lo) + twice(s.hi) }",
+        "output { color = (vec3(quad(uv.x), twice(uv.y), -s.lo) + twice(s.hi)) * 0.2"
+        " + ramplr(vec3(0.1), vec3(0.3, 0.2, 0.1), uv) }",
+    )
+    compilation = compile_source(Source(str(EXAMPLES / "case.mat"), text))
+    ours = render(gl, compilation.builds[0].shaders, size=(32, 32))
+    document = _exported(_typed(text))
+    assert "ND_ramplr_vector3" in document and "ND_quad_float" in document
+    vertex, fragment = generated_glsl(document, "NG_M", "emission_color")
+    theirs = draw(gl, vertex, fragment, (32, 32))
+    assert np.ptp(theirs[..., :3]) > 0.1
+    difference = np.abs(_steps(ours) - _steps(theirs))
+    assert float(difference.mean()) <= 0.01 and float(difference.max()) <= 1
 
 
 def _steps(image: np.ndarray) -> np.ndarray:

@@ -17,7 +17,15 @@ applied (`-O0`: promotions at custom-node ports lowered, dead nodes left out,
 no folding or sharing), so the user's bindings keep their names and their
 structure, a constant stays where it was written and a std node call that
 MaterialX has (screen, contrast, remap, safe_normalize) stays one node. Every
-other call is written as its body's nodes, inlined.
+other custom-node call (std's or the user's) is an instance of that node,
+written once per set of types and body as a `nodedef` (ND_NAME_TYPE: its
+ports as typed inputs with their defaults, its outputs) and the `nodegraph`
+that implements it (NG_NAME_TYPE: the body's nodes, at the call's types),
+callees first (matc.interop.materialx_export_calls says which node is whose):
+
+    <nodedef name="ND_twice_float" node="twice"> <input name="x" .../> <output name="out" .../>
+    <nodegraph name="NG_twice_float" nodedef="ND_twice_float"> <add name="t"> ... </nodegraph>
+    ... <twice name="twice" type="float" nodedef="ND_twice_float"> <input name="x" .../>
 
 Values are written as float and vector2-4 (a node MaterialX defines for
 colours only as color3/color4, converted back), params as the nodegraph's
@@ -41,7 +49,8 @@ from enum import Enum
 from matc import ir
 from matc.diagnostics import Diagnostic
 from matc.interop.materialx_export_surface import SURFACES, Conversion, SurfaceInput
-from matc.interop.materialx_export_xml import Element, Value, document, vector_type
+from matc.interop.materialx_export_xml import Element, Names, Value, document, vector_type
+from matc.interop.materialx_export_calls import OWN, Definitions, child_call
 from matc.interop.materialx_names import (
     BY_MATC,
     COLOUR3_ONLY,
@@ -117,45 +126,42 @@ def export_material(material: ir.TypedMaterial, out_dir: str, version: str) -> E
     """The MaterialX document of a checked material; texture paths are written
     relative to `out_dir`, where the document goes."""
     lean = optimise(material, PassOptions(optimise=False)).ir
-    graph = _Graph(lean, out_dir)
+    definitions = Definitions(lean, out_dir, _Graph)
+    graph = _Graph(definitions)
     graph.build()
-    if graph.problems:
-        return Exported(None, tuple(graph.problems))
+    problems = definitions.problems + graph.problems
+    if problems:
+        return Exported(None, tuple(dict.fromkeys(problems)))
     surface = (SURFACES[lean.shading].node, graph.surface)
-    return Exported(document(lean, graph.elements, graph.outputs, surface, version))
-
-
-class _Names:
-    """Unique element names within the document, in the order asked."""
-
-    def __init__(self) -> None:
-        self.taken: set[str] = set()
-        self.counters: dict[str, int] = {}
-
-    def fresh(self, stem: str) -> str:
-        name = stem
-        while name in self.taken:
-            self.counters[stem] = self.counters.get(stem, 0) + 1
-            name = f"{stem}_{self.counters[stem]}"
-        self.taken.add(name)
-        return name
+    text = document(lean, graph.elements, graph.outputs, surface, version, definitions.written)
+    return Exported(text)
 
 
 class _Graph:
-    """The nodegraph's elements, built in the material's node order."""
+    """One nodegraph's elements: the material's (scope -1) or a custom-node
+    call's body, whose ports (by node) are its interface inputs."""
 
-    def __init__(self, material: ir.Material, out_dir: str) -> None:
-        self.m = material
-        self.out_dir = out_dir
-        self.names = _Names()
+    def __init__(
+        self, definitions: Definitions, scope: int = -1, ports: dict[int, str] | None = None
+    ) -> None:
+        self.defs = definitions
+        self.m = definitions.m
+        self.out_dir = definitions.out_dir
+        self.scope = scope
+        self.ports = ports or {}
+        self.names = Names()
+        self.names.taken |= set(self.ports.values())
         self.elements: list[Element] = []
         self.outputs: list[tuple[str, Value]] = []
         self.surface: list[tuple[str, Value]] = []  # the shader's inputs
         self.problems: list[Diagnostic] = []
-        self.values: list[Value] = []
+        self.values: dict[int, Value] = {}
         self.converted: dict[tuple[Value, str], Value] = {}
         self.sources: dict[tuple[str, int], Value] = {}
-        self.calls = _mapped_calls(material)
+        self.instances: dict[int, dict[int, Value]] = {}
+        self.hoisted: frozenset[int] = frozenset().union(
+            *(definitions.ports[c].hoisted for c in definitions.children.get(scope, []))
+        )
 
     def build(self) -> None:
         for param in self.m.params:
@@ -166,16 +172,94 @@ class _Graph:
             self.problems.append(Diagnostic("E040", self.m.name_span, message))
             return
         outputs = {i.name: self.names.fresh(i.name) for i in model.inputs if i.field}
-        live = _live(self.m, self.calls)
-        for index, node in enumerate(self.m.nodes):
-            self.values.append(self._node(index, node) if live[index] else Value("float"))
-        if not self.problems:
+        self._walk([node for _, node in self.m.outputs])
+        if not self.problems and not self.defs.problems:
             for surface_input in model.inputs:
                 self._surface_input(surface_input, outputs.get(surface_input.name, ""))
 
     # -- elements
 
     def emit(
+    def body(self, outputs: list[tuple[str, int]]) -> tuple[tuple[str, Value], ...]:
+        """A call's body: its outputs' values, each a node of the graph (a
+        port or a constant passed through a `dot` or a `constant`)."""
+        self._walk([node for _, node in outputs])
+        results = []
+        for name, node in outputs:
+            value = self.convert(self.values[node], vector_type(self.m.nodes[node].width))
+            if value.interface:
+                value = self.emit("dot", value.type, [("in", value)])
+            elif value.literal:
+                value = self.emit("constant", value.type, [("value", value)])
+            results.append((name, value))
+        return tuple(results)
+
+    # -- the scope
+
+    def _owner(self, index: int) -> int | None:
+        """OWN for the scope's own node (a port the scope's call hoists
+        included), the child call whose body holds it, or None (outside)."""
+        if index in self.hoisted:
+            return OWN
+        return child_call(self.m.calls, self.m.nodes[index].call, self.scope)
+
+    def _reads(self, index: int) -> list[int]:
+        if index in self.ports:
+            return []
+        owner = self._owner(index)
+        if owner == OWN:
+            return list(self.m.nodes[index].args)
+        if owner is None:
+            return []
+        return list(self.defs.ports[owner].names)  # a child call reads its ports
+
+    def _walk(self, roots: list[int]) -> None:
+        """Each node the roots reach, in the material's order."""
+        live: set[int] = set()
+        stack = [root for root in roots if root >= 0]
+        while stack:
+            index = stack.pop()
+            if index not in live:
+                live.add(index)
+                stack.extend(self._reads(index))
+        for index in sorted(live):
+            self.values[index] = self._value(index)
+
+    def _value(self, index: int) -> Value:
+        node = self.m.nodes[index]
+        if index in self.ports:
+            return Value(vector_type(node.width), interface=self.ports[index])
+        owner = self._owner(index)
+        if owner == OWN:
+            return self._node(index, node)
+        assert owner is not None, f"node {index} read outside its scope"
+        if owner in self.defs.mapped:
+            return self._call(node, self.m.calls[owner], self.defs.mapped[owner])
+        return self._instance(owner)[index]
+
+    def _instance(self, index: int) -> dict[int, Value]:
+        """Call `index` as one node of its definition: its outputs, by node."""
+        if index in self.instances:
+            return self.instances[index]
+        definition = self.defs.definition(index)
+        call = self.m.calls[index]
+        by_name = {name: node for node, name in self.defs.ports[index].names.items()}
+        inputs = [(n, self.convert(self.values[by_name[n]], t)) for n, t in definition.inputs]
+        name = self.names.fresh(call.node)
+        element = Element(call.node, name, definition.type, tuple(inputs), definition.name)
+        self.elements.append(element)
+        types = dict(definition.results)
+        several = len(definition.results) > 1
+        outputs: dict[int, Value] = {}
+        for output, node in call.outputs:
+            output = output or "out"
+            if node >= 0 and output in types:
+                outputs.setdefault(
+                    node, Value(types[output].type, node=name, output=output * several)
+                )
+        self.instances[index] = outputs
+        return outputs
+
         self, category: str, type_: str, inputs: list[tuple[str, Value]], stem: str = ""
     ) -> Value:
         name = self.names.fresh(stem or category)
@@ -216,8 +300,6 @@ class _Graph:
     # -- the material's nodes
 
     def _node(self, index: int, node: ir.Node) -> Value:
-        if index in self.calls:
-            return self._call(node, *self.calls[index])
         if node.op == ir.CONST:
             literal = Value(vector_type(node.width), literal=node.value)
             return (
@@ -415,35 +497,3 @@ def _resized(values: tuple[float, ...], width: int) -> tuple[float, ...]:
 def _no_counterpart(op: str, node: ir.Node) -> Diagnostic:
     notes = ("docs/materialx.md lists the nodes --target mtlx writes",)
     return Diagnostic("E040", node.span, f"{op} has no MaterialX counterpart", notes=notes)
-
-
-def _mapped_calls(material: ir.Material) -> dict[int, tuple[ir.CallSite, Name]]:
-    """The custom-node calls written as one MaterialX node, by their result's
-    node: a std node the table maps, with one result that is still computed
-    (a result the language decided to a constant is that constant)."""
-    mapped: dict[int, tuple[ir.CallSite, Name]] = {}
-    for call in material.calls:
-        entry = BY_MATC.get(call.node)
-        if entry is None or len(call.outputs) != 1 or call.outputs[0][1] < 0:
-            continue
-        result = call.outputs[0][1]
-        if material.nodes[result].op != ir.CONST:
-            mapped[result] = (call, entry)
-    return mapped
-
-
-def _live(material: ir.Material, calls: dict[int, tuple[ir.CallSite, Name]]) -> list[bool]:
-    """The nodes the outputs reach, a mapped call reading its ports, not its body."""
-    live = [False] * len(material.nodes)
-    for _, node in material.outputs:
-        live[node] = True
-    for index in range(len(material.nodes) - 1, -1, -1):
-        if not live[index]:
-            continue
-        if index in calls:
-            reads = [n for _, n in calls[index][0].ports if n >= 0]
-        else:
-            reads = list(material.nodes[index].args)
-        for arg in reads:
-            live[arg] = True
-    return live
