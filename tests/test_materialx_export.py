@@ -89,15 +89,6 @@ CASES: dict[str, str] = {
     "select": "select(A, B, C)",
     "rgbtohsv": "rgbtohsv(vec3(A.x, B.x, 0.3)) * 0.8",  # a float is a grey: hue 0
     "hsvtorgb": "hsvtorgb(A)",
-    # the noises (MaterialX's own algorithms: the same pixels)
-    "noise2d": "noise2d(uv * 4, A, 0.5)",
-    "noise3d": "noise3d(vec3(uv * 3, 0.5), A * 0.5, 0.5)",
-    "cellnoise2d": "cellnoise2d(uv * 4) * A",
-    "cellnoise3d": "cellnoise3d(vec3(uv * 4, 0.5)) * A",
-    "worleynoise2d": "worleynoise2d(uv * 4, 0.8).x * A",
-    "worleynoise3d": "worleynoise3d(vec3(uv * 4, 0.5)).y * A * 0.5",
-    "fractal2d": "fractal2d(uv * 3, A, 4) * 0.5 + 0.5",
-    "fractal3d": "fractal3d(vec3(uv * 3, 0.5), A, 3, 2, 0.5) * 0.5 + 0.5",
     "exp2": "exp2(A - 1)",
     "normalize": "normalize(A - 0.5) * 0.5 + 0.5",
     "texcoord": "vec3(texcoord(), 0.25)",

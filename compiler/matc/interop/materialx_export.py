@@ -48,9 +48,9 @@ from enum import Enum
 
 from matc import ir
 from matc.diagnostics import Diagnostic
+from matc.interop.materialx_export_calls import OWN, Definitions, child_call
 from matc.interop.materialx_export_surface import SURFACES, Conversion, SurfaceInput
 from matc.interop.materialx_export_xml import Element, Names, Value, document, vector_type
-from matc.interop.materialx_export_calls import OWN, Definitions, child_call
 from matc.interop.materialx_names import (
     BY_MATC,
     COLOUR3_ONLY,
@@ -177,9 +177,6 @@ class _Graph:
             for surface_input in model.inputs:
                 self._surface_input(surface_input, outputs.get(surface_input.name, ""))
 
-    # -- elements
-
-    def emit(
     def body(self, outputs: list[tuple[str, int]]) -> tuple[tuple[str, Value], ...]:
         """A call's body: its outputs' values, each a node of the graph (a
         port or a constant passed through a `dot` or a `constant`)."""
@@ -260,6 +257,9 @@ class _Graph:
         self.instances[index] = outputs
         return outputs
 
+    # -- elements
+
+    def emit(
         self, category: str, type_: str, inputs: list[tuple[str, Value]], stem: str = ""
     ) -> Value:
         name = self.names.fresh(stem or category)
