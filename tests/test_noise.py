@@ -18,9 +18,11 @@ from test_node_edges_gpu import focus_shaders
 from matc.backends.glsl import noise as glsl_noise
 from matc.backends.glsl.helpers import signature
 from matc.backends.helpers import HelperUses
+from matc.driver import analyse, preview_shaders
 from matc.ir import noise
 from matc.ir.nodes import BY_NAME
 from matc.reference import Fragments, Scene
+from matc.syntax.source import Source
 
 # Every noise node with a 2D point and its 3D twin.
 NOISES = ("noise", "cellnoise", "worleynoise", "fractal")
@@ -236,10 +238,21 @@ def _width(family: str, width: int) -> int:
     return 2 if family == "worleynoise" else width
 
 
+def _shaders(text: str, target: str) -> Any:
+    """The raw preview shaders of binding `v` for a GLSL dialect."""
+    analysis = analyse(Source("m.mat", text))
+    typed = analysis.typed[0]
+    assert typed is not None
+    return preview_shaders(typed, "v", analysis.source, target=target)
+
+
+@pytest.mark.parametrize("target", ["glsl400", "glsl300es"])
 @pytest.mark.parametrize("case", CASES, ids=_case_id)
-def test_glsl_draws_the_reference(case: tuple[str, int, int], gl: Any) -> None:
+def test_glsl_draws_the_reference(case: tuple[str, int, int], target: str, gl: Any) -> None:
+    """GLSL 4.00 and ES 3.00 (whose default int precision, mediump, the hash
+    must not take: its integers are declared highp)."""
     family, dims, width = case
-    shaders = focus_shaders(_material(_call(family, dims, width)))
+    shaders = _shaders(_material(_call(family, dims, width)), target)
     uv = _points(600, dims * 10 + width)
     z = 0.37
     gpu, written = run_fragments(
@@ -367,3 +380,71 @@ def test_fractal_controls_at_the_edges(controls: tuple[float, float, float], gl:
     assert np.isfinite(want).all() and np.isfinite(gpu).all()
     size = max(1.0, float(np.abs(want).max()))
     assert np.abs(gpu.astype(np.float64) - want).max() / size <= TOLERANCE["fractal"]
+
+
+# ---- matc import of MaterialX's noise nodes ----
+
+IMPORTED = """<?xml version="1.0"?>
+<materialx version="1.39">
+  <nodegraph name="NG">
+    <texcoord name="uv" type="vector2" />
+    <noise2d name="fa" type="color3"><input name="amplitude" type="float" value="2" /></noise2d>
+    <noise3d name="n" type="vector3"><input name="position" type="vector3" value="1, 2, 3" />
+      <input name="amplitude" type="vector3" value="0.5, 0.5, 0.5" /></noise3d>
+    <fractal2d name="f" type="float"><input name="octaves" type="integer" value="5" />
+      <input name="texcoord" type="vector2" nodename="uv" /></fractal2d>
+    <worleynoise2d name="w" type="float"><input name="jitter" type="float" value="0.7" />
+      <input name="texcoord" type="vector2" nodename="uv" /></worleynoise2d>
+    <worleynoise2d name="w3" type="vector3" />
+    <worleynoise3d name="s" type="float"><input name="style" type="integer" value="1" />
+      <input name="position" type="vector3" value="1, 2, 3" /></worleynoise3d>
+    <output name="o1" type="color3" nodename="fa" />
+    <output name="o2" type="vector3" nodename="n" />
+    <output name="o3" type="float" nodename="f" />
+    <output name="o4" type="float" nodename="w" />
+    <output name="o5" type="vector3" nodename="w3" />
+    <output name="o6" type="float" nodename="s" />
+  </nodegraph>
+</materialx>
+"""
+
+
+def test_import_writes_the_noise_nodes() -> None:
+    """A float amplitude of a colour (MaterialX's FA form) is splatted, so the
+    node gives three channels; Worley's float is F1; octaves an integer;
+    Worley's vector3 (F3) and style 1 (solid) are reported, not guessed."""
+    from matc.interop.materialx_import import import_materialx
+
+    imported = import_materialx(IMPORTED, "noise.mtlx")
+    text = imported.text
+    assert "fa = noise2d(amplitude: vec3(2), pivot: 0)" in text
+    assert "n = noise3d(vec3(1, 2, 3), vec3(0.5, 0.5, 0.5), 0)" in text
+    assert "f = fractal2d(uv, 1, 5, 2, 0.5)" in text
+    assert "w = worleynoise2d(uv, 0.7).r" in text
+    codes = sorted(d.code for d in imported.diagnostics)
+    messages = " ".join(d.message for d in imported.diagnostics)
+    assert codes == ["E042", "E044"], messages
+    assert "vector3 is not imported" in messages and "'style'" in messages
+
+
+@pytest.mark.parametrize(
+    ("call", "what"),
+    [
+        ("noise2d(texcoord(), 1, vec3(0.5))", "noise2d of a vector pivot"),
+        ("fractal2d(texcoord(), 1, o)", "fractal2d's octaves other than a literal number"),
+    ],
+)
+def test_export_refuses_what_materialx_cannot_take(call: str, what: str) -> None:
+    """MaterialX's pivot is a float at every type, its octaves an integer."""
+    from matc import __version__
+    from matc.interop.materialx_export import export_material
+
+    text = f"material M {{\n    param o: float = 3\n    output {{ color = {call} }}\n}}\n"
+    analysis = analyse(Source("m.mat", text))
+    typed = analysis.typed[0]
+    assert typed is not None
+    exported = export_material(typed, ".", __version__)
+    assert exported.text is None
+    assert [(d.code, d.message) for d in exported.diagnostics] == [
+        ("E040", f"{what} has no MaterialX counterpart")
+    ]

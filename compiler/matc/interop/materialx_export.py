@@ -46,6 +46,8 @@ import os
 from dataclasses import dataclass
 from enum import Enum
 
+import numpy as np
+
 from matc import ir
 from matc.diagnostics import Diagnostic
 from matc.interop.materialx_export_calls import OWN, Definitions, child_call
@@ -62,6 +64,7 @@ from matc.interop.materialx_names import (
     Name,
 )
 from matc.ir.nodes import BY_NAME, PortKind, operand_width, port_width
+from matc.ir.noise import octaves
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import pad_value, parse_swizzle
 from matc.passes import PassOptions, optimise
@@ -379,6 +382,7 @@ class _Graph:
         """A table entry's node over its inputs, as a value of the node's width
         (a reduction's float, or its operand's width)."""
         types = types_of(entry.materialx)
+        inputs = [self._typed(entry, given, node) for given in inputs]
         operand = max([node.width, *(i.width for i in inputs if i.generic)])
         if padded_width(types, operand) < operand:
             self.problems.append(_no_counterpart(f"{node.op} of a vec{operand}", node))
@@ -386,7 +390,10 @@ class _Graph:
         inputs += [_Input(name, _float(value), operand) for name, value in entry.values]
         if entry.per_component and node.width > 1:
             return self._per_component(entry, inputs, node)
-        written = [(i.name, self._at(i, types, node.width)) for i in inputs]
+        written = [
+            (i.name, i.value if i.value.type == "integer" else self._at(i, types, node.width))
+            for i in inputs
+        ]
         if reduces:
             type_ = "float"
         elif types in (Types.COLOUR, Types.COLOUR_RESULT):
@@ -399,6 +406,23 @@ class _Graph:
         if node.width == 1 and value.width > 1:  # a float padded to a vector: its x
             return self.extract(value, 0)
         return self.convert(value, vector_type(node.width))
+
+    def _typed(self, entry: Name, given: _Input, node: ir.Node) -> _Input:
+        """An input MaterialX takes as a float (noise's pivot) or an integer
+        (fractal's octaves, the count the .mat node makes of a constant)."""
+        value = given.value
+        if given.name in entry.floats:
+            if value.width > 1:
+                self.problems.append(_no_counterpart(f"{node.op} of a vector {given.name}", node))
+            return _Input(given.name, value, 1, generic=False)
+        if given.name in entry.integers:
+            if not value.literal:
+                what = f"{node.op}'s {given.name} other than a literal number"
+                self.problems.append(_no_counterpart(what, node))
+                return given
+            count = int(octaves(np.array(value.literal[:1]))[0])
+            return _Input(given.name, _integer(count), 1, generic=False)
+        return given
 
     def _per_component(self, entry: Name, inputs: list[_Input], node: ir.Node) -> Value:
         """The node once per component over each input's component, combined."""

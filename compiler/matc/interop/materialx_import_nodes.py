@@ -340,6 +340,15 @@ class Block:
         if unset:  # no definition gave the default (MaterialX's library is missing)
             what = f'input {", ".join(unset)} of <{element.tag} name="{key[1]}"> is not set'
             return self.placeholder(key, element, "E044", f"{what} and its default is unknown")
+        width = WIDTHS.get(element.get("type"), 0)
+        if 0 < signature.result < width:  # worley's vector3 (F3): the node gives (F1, F2)
+            what = f'<{element.tag} name="{key[1]}"> of type {element.get("type")}'
+            message = f"{what} is not imported: .mat's {name.matc} gives a vec{signature.result}"
+            return self.placeholder(key, element, "E042", message)
+        given = self._given(element)
+        for mx, port in name.ports:  # a noise's float amplitude of a vector (MaterialX's FA)
+            if mx in name.widened and port in by_port and width > 1 and given.get(mx) == "float":
+                by_port[port] = f"vec{width}({by_port[port]})"
         text = call_text(signature, by_port)
         return cut(text, signature.result, WIDTHS.get(element.get("type"), 0))
 

@@ -45,6 +45,15 @@ class Name:
     # Export: MaterialX's node decides on floats (ifgreatereq's value1 and value2),
     # so a vector is written one component at a time and combined.
     per_component: bool = False
+    # Import: inputs written at the node's type (MaterialX's "FA" noises: a float
+    # amplitude for a vector result, which the .mat node's width follows).
+    widened: tuple[str, ...] = ()
+    # Export: inputs MaterialX takes as floats at every type (noise's pivot): a
+    # wider value has no counterpart (E040).
+    floats: tuple[str, ...] = ()
+    # Export: MaterialX's integer inputs (fractal's octaves), written as the
+    # integer the .mat node makes of a constant (E040 for any other value).
+    integers: tuple[str, ...] = ()
 
 
 def _same(materialx: str, matc: str, *ports: str) -> Name:
@@ -152,6 +161,42 @@ NAMES: tuple[Name, ...] = (
     # promotes to (EXPORT_ONLY, COLOUR3_ONLY).
     # procedural
     Name("constant", ports=(("value", ""),), construct=Construct.LITERAL),
+    # the noises (ir/noise.py: MaterialX's algorithms and hashing, the same pixels)
+    *(
+        Name(
+            f"noise{d}d",
+            f"noise{d}d",
+            ((point, point), ("amplitude", "amplitude"), ("pivot", "pivot")),
+            widened=("amplitude",),
+            floats=("pivot",),
+        )
+        for d, point in ((2, "texcoord"), (3, "position"))
+    ),
+    *(
+        Name(
+            f"fractal{d}d",
+            f"fractal{d}d",
+            ((point, point), *((n, n) for n in ("amplitude", "octaves", "lacunarity", "diminish"))),
+            widened=("amplitude",),
+            integers=("octaves",),
+        )
+        for d, point in ((2, "texcoord"), (3, "position"))
+    ),
+    *(
+        Name(f"cellnoise{d}d", f"cellnoise{d}d", ((p, p),))
+        for d, p in ((2, "texcoord"), (3, "position"))
+    ),
+    # style 0 (distance) only: MaterialX's float is F1 (.x of matc's (F1, F2)), its
+    # vector2 the node; its vector3 (F3) is not covered
+    *(
+        Name(
+            f"worleynoise{d}d",
+            f"worleynoise{d}d",
+            ((p, p), ("jitter", "jitter")),
+            at_default=("style",),
+        )
+        for d, p in ((2, "texcoord"), (3, "position"))
+    ),
     # std/pattern.mat by name; staggered a float port there, as range's doclamp
     *(
         Name(

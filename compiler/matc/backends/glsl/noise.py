@@ -14,6 +14,10 @@ from matc.ir import noise
 from matc.ir.types import type_name
 
 INT_VECTORS = {2: "ivec2", 3: "ivec3"}
+# Every integer the hash holds is highp: an ES 3.00 fragment shader's ints are
+# mediump by default, which need not hold 32 bits (llvmpipe's do not).
+UINT = "highp uint"
+INTS = {2: "highp ivec2", 3: "highp ivec3"}
 AXES = "xyz"
 
 
@@ -32,7 +36,7 @@ BJFINAL = Helper(
     ("a", "b", "c"),
     "lookup3's final mix of three words (MaterialX's mx_bjfinal)",
     _final_body,
-    declaration=lambda w: "uint matc_bjfinal(uint a, uint b, uint c)",
+    declaration=lambda w: f"{UINT} matc_bjfinal({UINT} a, {UINT} b, {UINT} c)",
     width=1,
 )
 
@@ -50,9 +54,9 @@ def _hash(dimensions: int) -> Helper:
         f"matc_hash{dimensions}",
         ("c",),
         f"MaterialX's mx_hash_int of {dimensions} ints: lookup3 of their words",
-        lambda w: f"uint s = {_seed(dimensions)};\n    return matc_bjfinal({', '.join(keys)});",
+        lambda w: f"{UINT} s = {_seed(dimensions)};\n    return matc_bjfinal({', '.join(keys)});",
         needs=(BJFINAL,),
-        declaration=lambda w: f"uint matc_hash{dimensions}({INT_VECTORS[dimensions]} c)",
+        declaration=lambda w: f"{UINT} matc_hash{dimensions}({INTS[dimensions]} c)",
         width=1,
     )
 
@@ -82,7 +86,7 @@ GRADIENT2 = Helper(
         "    float v = 2.0 * (h < 4u ? y : x);\n"
         "    return ((h & 1u) != 0u ? -u : u) + ((h & 2u) != 0u ? -v : v);"
     ),
-    declaration=lambda w: "float matc_gradient2(uint h, float x, float y)",
+    declaration=lambda w: f"float matc_gradient2({UINT} h, float x, float y)",
     width=1,
 )
 GRADIENT3 = Helper(
@@ -95,7 +99,7 @@ GRADIENT3 = Helper(
         "    float v = h < 4u ? y : (h == 12u || h == 14u ? x : z);\n"
         "    return ((h & 1u) != 0u ? -u : u) + ((h & 2u) != 0u ? -v : v);"
     ),
-    declaration=lambda w: "float matc_gradient3(uint h, float x, float y, float z)",
+    declaration=lambda w: f"float matc_gradient3({UINT} h, float x, float y, float z)",
     width=1,
 )
 
@@ -107,7 +111,7 @@ def _lattice(dimensions: int) -> list[str]:
         f"{t} q = matc_noise_coord(p);",
         f"{t} i = floor(q);",
         f"{t} f = q - i;",
-        f"{INT_VECTORS[dimensions]} c = {INT_VECTORS[dimensions]}(i);",
+        f"{INTS[dimensions]} c = {INT_VECTORS[dimensions]}(i);",
     ]
 
 
@@ -125,7 +129,7 @@ def _corner_lines(dimensions: int, corner: tuple[int, ...], channels: int) -> li
     # mx_hash_vec3: the hash's low three bytes, one a channel (the gradient reads 3 bits)
     shifted = [f"h{digits}", f"h{digits} >> 8u", f"h{digits} >> 16u"]
     parts = ", ".join(f"{gradient}({h3}, {offsets})" for h3 in shifted)
-    return [f"uint h{digits} = {h};", f"vec3 g{digits} = vec3({parts});"]
+    return [f"{UINT} h{digits} = {h};", f"vec3 g{digits} = vec3({parts});"]
 
 
 def _perlin_body(dimensions: int, channels: int) -> Callable[[int], str]:
@@ -236,10 +240,10 @@ def _cell3_body(w: int) -> str:
     ]
     return "\n    ".join(
         [
-            f"uint s = {_seed(4)};",
-            "uint a = s + uint(cell.x);",
-            "uint b = s + uint(cell.y);",
-            "uint c = s + uint(cell.z);",
+            f"{UINT} s = {_seed(4)};",
+            f"{UINT} a = s + uint(cell.x);",
+            f"{UINT} b = s + uint(cell.y);",
+            f"{UINT} c = s + uint(cell.z);",
             *mix,
             "return vec3(float(matc_bjfinal(a, b, c)), float(matc_bjfinal(a + 1u, b, c)), "
             f"float(matc_bjfinal(a + 2u, b, c))) / {scale};",
@@ -253,7 +257,7 @@ CELL2 = Helper(
     "MaterialX's mx_cell_noise_vec3 of a 2D cell, its x and y",
     _cell2_body,
     needs=(HASH3,),
-    declaration=lambda w: "vec2 matc_cell2(ivec2 c)",
+    declaration=lambda w: f"vec2 matc_cell2({INTS[2]} c)",
     width=1,
 )
 CELL3 = Helper(
@@ -262,7 +266,7 @@ CELL3 = Helper(
     "MaterialX's mx_cell_noise_vec3 of a 3D cell: one lookup3 mix, finished three ways",
     _cell3_body,
     needs=(BJFINAL,),
-    declaration=lambda w: "vec3 matc_cell3(ivec3 cell)",
+    declaration=lambda w: f"vec3 matc_cell3({INTS[3]} cell)",
     width=1,
 )
 
