@@ -32,7 +32,7 @@ ten scenes (the five and five with 1-5 point lights), built as `matc build
 --target vulkan --scene S...` builds them (the driver's compile_source with
 CompileOptions.scenes: one analysis, then each variant specialised, optimised
 and written; SPIR-V left out), against the same build of one scene; the median
-of several warm runs, as a ratio.
+CPU time of several warm runs, as a ratio.
 --quick: three materials (lit Blinn-Phong with a normal map, pbr, unlit) and no
 timing repeats beyond three; tests/test_leanness.py runs its checks.
 """
@@ -392,17 +392,18 @@ def rows_table(rows: Sequence[Row]) -> str:
 
 
 def variant_time(scenes: Sequence[str], rounds: int) -> float:
-    """Median seconds of `matc build --target vulkan --scene S...` of the
+    """Median CPU seconds of `matc build --target vulkan --scene S...` of the
     variants source in process (the driver's compile_source: one analysis, a
-    variant per scene; no SPIR-V), after one warm-up."""
+    variant per scene; no SPIR-V), after one warm-up. CPU time: on the shared
+    2-core machine wall time varied by half between runs, CPU time far less."""
     source, _ = variants_source()
     options = CompileOptions(target=TARGET, scenes=tuple(scenes))
     times = []
     for _ in range(rounds + 1):
         fresh = Source(source.path, source.text)
-        start = time.perf_counter()
+        start = time.process_time()
         compilation = compile_source(fresh, options)
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
         if len(compilation.builds) != len(scenes):
             shown = "; ".join(f"{d.code} {d.message}" for d in compilation.diagnostics[:3])
             raise SystemExit(f"the variants source did not build: {shown}")
@@ -427,12 +428,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(rows_table(rows) + "\n")
     problems = [p for row in rows for p in row.problems()]
     if not args.no_timing:
-        rounds = 3 if args.quick else 9
+        rounds = 3 if args.quick else 15
         _, ten = variants_source()
         one = variant_time(ten[:1], rounds)
         many = variant_time(ten, rounds)
         print(f"10 variants {many * 1e3:.1f} ms, 1 variant {one * 1e3:.1f} ms: {many / one:.2f}x")
-        print(f"(basic.mat's Stone, --target vulkan, no SPIR-V; median of {rounds} warm builds)\n")
+        print(f"(basic.mat's Stone, vulkan, no SPIR-V; CPU, median of {rounds} warm builds)\n")
     for problem in problems:
         print(f"FAIL {problem}")
     print("PASS" if not problems else f"FAIL: {len(problems)} of the target missed")
