@@ -27,14 +27,18 @@
  *                  light: {color, diffuse, ambient, direction}, (both null until the
  *                  first document brings the scene), params: {name: [values]},
  *                  overlay (diagnostics or a driver log shown), fallback, lastError,
- *                  pending (a mesh, program or texture still loading)}
+ *                  pending (a mesh, program, texture or scene's document still loading),
+ *                  scene: {name (the written scene drawn, null: the default), wanted,
+ *                          values: {light: {field: [values]}},
+ *                          gizmos: [{light, dynamic, visible, x, y}] (px in the stage)}}
  *     capture()   {width, height, rgba}: the drawing buffer after a synchronous
  *                 redraw, base64 RGBA rows top to bottom
  *     measureFps(ms)  Promise of {frames, seconds, fps}: redraws through the real
  *                 draw path on every animation frame for ms milliseconds
  *     setMesh(name), setCamera({yaw, pitch, distance, fov}),
  *     setLight({color, diffuse, ambient, direction | yaw, pitch}),
- *     setParam(name, values), setMaterial(name), setNode(name | null):
+ *     setParam(name, values), setMaterial(name), setNode(name | null),
+ *     setScene(name | null), setSceneLight(light, field, values):
  *                 the UI's own code paths; each returns idle()
  *     idle()      Promise resolved by the next frame drawn with nothing pending
  *   }
