@@ -89,7 +89,18 @@ CASES: dict[str, str] = {
     "select": "select(A, B, C)",
     "rgbtohsv": "rgbtohsv(vec3(A.x, B.x, 0.3)) * 0.8",  # a float is a grey: hue 0
     "hsvtorgb": "hsvtorgb(A)",
+    # the noises (MaterialX's own algorithms: the same pixels)
+    "noise2d": "noise2d(uv * 4, A, 0.5)",
+    "noise3d": "noise3d(vec3(uv * 3, 0.5), A * 0.5, 0.5)",
+    "cellnoise2d": "cellnoise2d(uv * 4) * A",
+    "cellnoise3d": "cellnoise3d(vec3(uv * 4, 0.5)) * A",
+    "worleynoise2d": "worleynoise2d(uv * 4, 0.8).x * A",
+    "worleynoise3d": "worleynoise3d(vec3(uv * 4, 0.5)).y * A * 0.5",
+    "fractal2d": "fractal2d(uv * 3, A, 4) * 0.5 + 0.5",
+    "fractal3d": "fractal3d(vec3(uv * 3, 0.5), A, 3, 2, 0.5) * 0.5 + 0.5",
     "exp2": "exp2(A - 1)",
+    "trunc": "trunc(A * 6 - 3) / 6 + 0.5",  # written sign(x) * floor(abs(x))
+    "log2": "log2(A * 4 + 1) * 0.3",  # written ln(x) / ln(2)
     "normalize": "normalize(A - 0.5) * 0.5 + 0.5",
     "texcoord": "vec3(texcoord(), 0.25)",
     "texture": 'texture("textures/checker.png", uv: uv * 2).rgb',
@@ -233,14 +244,14 @@ def test_a_node_without_counterpart_is_E040_and_nothing_is_written(
 ) -> None:
     mat = tmp_path / "t.mat"
     mat.write_text(
-        "node chop(x: float) -> float {\n    return trunc(x)\n}\n"
+        "node chop(x: vec4) -> vec4 {\n    return reflect(x, x)\n}\n"
         "material Fine { output { color = vec3(0.5) } }\n"
-        "material T {\n    uv = texcoord()\n    output { color = vec3(chop(uv.x)) }\n}\n"
+        "material T {\n    uv = texcoord()\n    output { color = chop(vec4(uv, 0, 1)).rgb }\n}\n"
     )
     out = tmp_path / "out"
     assert main(["build", str(mat), "--target", "mtlx", "-o", str(out)]) == 1
     error = capsys.readouterr().err
-    assert f"{mat}:2:12: error[E040]: trunc has no MaterialX counterpart" in error
+    assert f"{mat}:2:12: error[E040]: reflect of a vec4 has no MaterialX counterpart" in error
     assert not out.exists() or not any(out.iterdir())
 
 
@@ -407,11 +418,33 @@ def test_round_trip_through_import_keeps_the_values(text: str) -> None:
     typed = original.analysis.typed[0]
     assert typed is not None
     assume(bool(typed.ir.outputs))
+    assume("log2(" not in text)  # ln(x) / ln(2) back: equal to rounding (the next test)
     trip = _round_trip(typed, EXAMPLES)
     assume(trip is not None)  # E040 (not in the exported subset), or a constant colour
     assert trip is not None
     event("with nodedefs" if "<nodedef " in trip[0] else "without nodedefs")
     assert np.array_equal(_colour(_unlit(typed)), _colour(trip[1]), equal_nan=True)
+
+
+def test_trunc_and_log2_round_trip_through_materialx_nodes() -> None:
+    """MaterialX has neither: trunc is sign(x) * floor(abs(x)) (exact, -0
+    and the integers past 2^23 included), log2 is ln(x) / ln(2), which comes
+    back as log(x) / 0.6931471805599453 (equal to float64 rounding, not bit
+    for bit)."""
+    text = (
+        "material T {\n    shading unlit\n    uv = texcoord()\n    x = (uv.x - 0.5) * 1e8\n"
+        "    output { color = vec3(trunc(uv.x * 7 - 3.5), trunc(x), log2(uv.y * 8 + 0.5)) }\n}\n"
+    )
+    typed = _typed(text)
+    document = _exported(typed)
+    assert problems(document) == ""
+    assert "<sign " in document and "<floor " in document and "<absval " in document
+    assert '<ln name="ln" type="float">' in document and 'value="0.6931471805599453"' in document
+    trip = _round_trip(typed, EXAMPLES)
+    assert trip is not None
+    ours, back = _colour(_unlit(typed)), _colour(trip[1])
+    assert np.array_equal(ours[:, :2], back[:, :2])  # trunc: exact
+    np.testing.assert_allclose(ours[:, 2], back[:, 2], rtol=1e-12)  # log2: to rounding
 
 
 def _unlit(typed: TypedMaterial) -> TypedMaterial:

@@ -42,7 +42,9 @@ matc.interop.materialx_names, the text from xml.etree.
 
 from __future__ import annotations
 
+import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 
@@ -318,6 +320,8 @@ class _Graph:
             return self._constructor(node)
         if node.op == ir.TEXTURE:
             return self._image(node)
+        if node.op in _COMPOSED:
+            return _COMPOSED[node.op](self, self.values[node.args[0]], node.name or "")
         entry = BY_MATC.get(node.op)
         if entry is None:
             self.problems.append(_no_counterpart(node.op, node))
@@ -500,6 +504,24 @@ class _Graph:
             inputs += [("in1", _float(1)), ("in2", _float(0))]
             return self.emit("ifgreatereq", "float", inputs, "coverage")
         return value
+
+
+def _trunc(graph: _Graph, x: Value, stem: str) -> Value:
+    """trunc(x) = sign(x) * floor(abs(x)): exact (trunc(-0.5) is -0 both ways)."""
+    magnitude = graph.emit("floor", x.type, [("in", graph.emit("absval", x.type, [("in", x)]))])
+    sign = graph.emit("sign", x.type, [("in", x)])
+    return graph.emit("multiply", x.type, [("in1", sign), ("in2", magnitude)], stem)
+
+
+def _log2(graph: _Graph, x: Value, stem: str) -> Value:
+    """log2(x) = ln(x) / ln(2) (to within rounding: not bit for bit)."""
+    natural = graph.emit("ln", x.type, [("in", x)])
+    return graph.emit("divide", x.type, [("in1", natural), ("in2", _float(math.log(2)))], stem)
+
+
+# The nodes MaterialX has none for, written as MaterialX nodes that compute
+# them: node -> its writer over the (one) argument's value.
+_COMPOSED: dict[str, Callable[[_Graph, Value, str], Value]] = {"trunc": _trunc, "log2": _log2}
 
 
 def _float(value: float) -> Value:
