@@ -635,6 +635,25 @@ def test_an_unknown_shader_is_reported_and_the_material_kept() -> None:
 # ---- what is not imported ----
 
 
+def test_a_hextiledimage_says_why_and_the_rest_is_imported() -> None:
+    """MaterialX's hex tiling has no nodegraph (shading code only): E042
+    says what it does and what is close, a placeholder stands in, the
+    shader's other inputs are imported."""
+    doc = mx.createDocument()
+    tiles = doc.addNode("hextiledimage", "tiles", "color3")
+    tiles.setInputValue("file", "onyx.png", "filename")
+    shader = doc.addNode("gltf_pbr", "SR", "surfaceshader")
+    shader.addInput("base_color", "color3").setConnectedNode(tiles)
+    shader.setInputValue("roughness", 0.25)
+    doc.addMaterialNode("M", shader)
+    result = _import(doc)
+    assert _codes(result) == ["E042"]
+    message = result.diagnostics[0].message
+    assert message.startswith("MaterialX node <hextiledimage> is not imported: ")
+    assert "hexagonal cell" in message and "tiledimage" in message
+    assert "param tiles: vec3" in result.text and "roughness = 0.25" in result.text
+
+
 def test_an_unknown_node_becomes_a_placeholder_param() -> None:
     doc = mx.createDocument()
     ng = _graph(doc)

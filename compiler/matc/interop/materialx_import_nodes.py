@@ -58,6 +58,18 @@ from matc.syntax.unparse import constant, fresh_name
 # `dot` pairs with no matc node is in materialx_names.NOT_BY_POSITION).
 PASS_THROUGH = frozenset({"dot"})
 CONNECTIONS = frozenset({"nodename", "nodegraph", "interfacename", "output", "channels"})
+# MaterialX nodes .mat knowingly has nothing for, and why (E042's message;
+# any other node without a mapping is "has no node for it").
+_HEX = (
+    "three samples of the image per hexagonal cell, each randomly rotated, scaled "
+    "and offset, blended by the cell weights (MaterialX implements it in shading "
+    "code, with no nodegraph .mat could follow)"
+)
+WHY_NOT: dict[str, str] = {
+    "hextiledimage": f".mat has no hex-tiling texture node: {_HEX}; a tiledimage "
+    "of the same file tiles it without the blend",
+    "hextilednormalmap": f".mat has no hex-tiling texture node: {_HEX}, of a normal map",
+}
 INLINE_DEPTH = 8  # MaterialX's graphs use graphs a few deep; a bound against a loop
 
 
@@ -243,7 +255,8 @@ class Block:
             if inlined is not None:
                 return inlined
         if name is None:
-            message = f"MaterialX node <{element.tag}> is not imported: .mat has no node for it"
+            why = WHY_NOT.get(element.tag, ".mat has no node for it")
+            message = f"MaterialX node <{element.tag}> is not imported: {why}"
             return self.placeholder(key, element, "E042", message)
         values = self._values(region, element, name, definition)
         return self._write(element, name, values, key)
