@@ -321,10 +321,10 @@ def test_names_calls_and_shared_components() -> None:
     assert problems(document) == ""
     for name in ("uv", "m", "t", "split", "twice", "twice_1"):
         assert f' name="{name}" ' in document
-    for nodedef in ("ND_split_vector3", "ND_twice_vector3", "ND_twice_float"):
+    for nodedef in ("ND_matc_split_vector3", "ND_matc_twice_vector3", "ND_matc_twice_float"):
         assert document.count(f'<nodedef name="{nodedef}"') == 1
         assert f'<nodegraph name="NG_{nodedef[3:]}" nodedef="{nodedef}">' in document
-    assert '<twice name="twice_1" type="float" nodedef="ND_twice_float">' in document
+    assert '<twice name="twice_1" type="float" nodedef="ND_matc_twice_float">' in document
     assert document.count('<input name="in" type="vector2" nodename="uv" />') == 2  # x, y
     assert document.count('<input name="in" type="vector2" interfacename="q" />') == 2
     assert '<input name="opacity" type="color3" nodegraph="NG_Params" output="opacity" />' in (
@@ -510,15 +510,22 @@ def test_custom_nodes_are_nodedefs_and_nodegraphs_callees_first() -> None:
     document = _exported(_typed(NESTED))
     assert problems(document) == ""
     order = [line.split('"')[1] for line in document.splitlines() if "<nodedef " in line]
-    assert order == ["ND_split_multioutput", "ND_twice_float", "ND_quad_float", "ND_twice_vector3"]
-    assert '<nodegraph name="NG_quad_float" nodedef="ND_quad_float">' in document
+    assert order == [
+        "ND_matc_split_multioutput",
+        "ND_matc_twice_float",
+        "ND_matc_quad_float",
+        "ND_matc_twice_vector3",
+    ]
+    assert '<nodegraph name="NG_matc_quad_float" nodedef="ND_matc_quad_float">' in document
     assert '<input name="k" type="float" value="0.5" />' in document
-    assert '<twice name="twice" type="float" nodedef="ND_twice_float">' in document  # in quad
-    assert '<split name="split" type="multioutput" nodedef="ND_split_multioutput">' in document
+    assert '<twice name="twice" type="float" nodedef="ND_matc_twice_float">' in document  # in quad
+    assert '<split name="split" type="multioutput" nodedef="ND_matc_split_multioutput">' in document
     assert 'nodename="split" output="lo"' in document and 'output="hi"' in document
     trip = _round_trip(_typed(NESTED), EXAMPLES)
     assert trip is not None
-    assert "node twice_float(" in _import_text(trip[0]) and "node quad(" in _import_text(trip[0])
+    assert "node matc_twice_float(" in _import_text(trip[0]) and "node quad(" in _import_text(
+        trip[0]
+    )
     assert np.array_equal(_colour(_typed(NESTED)), _colour(trip[1]), equal_nan=True)
 
 
@@ -535,24 +542,28 @@ def test_a_std_node_is_a_nodedef_too() -> None:
     )
     document = _exported(_typed(text))
     assert problems(document) == ""
-    assert '<nodedef name="ND_ramplr_vector3" node="ramplr">' in document
+    assert '<nodedef name="ND_matc_ramplr_vector3" node="ramplr">' in document
     assert "<screen " in document and "ND_screen" not in document
 
 
 def test_parity_of_custom_nodes(gl: object) -> None:
-    """A material of nested user nodes, a node of several outputs and a std
-    node written as a nodedef (ramplr), drawn from MaterialX's GLSL of the
-    exported document (its generator writes each nodegraph implementation)
-    and from matc's: the same 8-bit steps."""
+    """A material of nested user nodes, a node of several outputs and std
+    nodes written as nodedefs (ramplr; splitlr, whose MaterialX namesake
+    antialiases: with MaterialX's own nodedef name, ND_splitlr_vector3, its
+    generator took its library's and differed by up to 15 steps), drawn from
+    MaterialX's GLSL of the exported document (its generator writes each
+    nodegraph implementation) and from matc's: the same 8-bit steps."""
     text = STD + NESTED.replace(
         "output { color = vec3(quad(uv.x), twice(uv.y), s.lo) + twice(s.hi) }",
         "output { color = (vec3(quad(uv.x), twice(uv.y), -s.lo) + twice(s.hi)) * 0.2"
-        " + ramplr(vec3(0.1), vec3(0.3, 0.2, 0.1), uv) }",
+        " + ramplr(vec3(0.1), vec3(0.3, 0.2, 0.1), uv)"
+        " + splitlr(vec3(0.2), vec3(0.1, 0, 0.3), 0.5, uv) }",
     )
     compilation = compile_source(Source(str(EXAMPLES / "case.mat"), text))
     ours = render(gl, compilation.builds[0].shaders, size=(32, 32))
     document = _exported(_typed(text))
-    assert "ND_ramplr_vector3" in document and "ND_quad_float" in document
+    for name in ("ramplr_vector3", "splitlr_vector3", "quad_float"):
+        assert f'<nodedef name="ND_matc_{name}"' in document
     vertex, fragment = generated_glsl(document, "NG_M", "emission_color")
     theirs = draw(gl, vertex, fragment, (32, 32))
     assert np.ptp(theirs[..., :3]) > 0.1

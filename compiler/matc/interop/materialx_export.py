@@ -18,14 +18,14 @@ no folding or sharing), so the user's bindings keep their names and their
 structure, a constant stays where it was written and a std node call that
 MaterialX has (screen, contrast, remap, safe_normalize) stays one node. Every
 other custom-node call (std's or the user's) is an instance of that node,
-written once per set of types and body as a `nodedef` (ND_NAME_TYPE: its
+written once per set of types and body as a `nodedef` (ND_matc_NAME_TYPE: its
 ports as typed inputs with their defaults, its outputs) and the `nodegraph`
-that implements it (NG_NAME_TYPE: the body's nodes, at the call's types),
+that implements it (NG_matc_NAME_TYPE: the body's nodes, at the call's types),
 callees first (matc.interop.materialx_export_calls says which node is whose):
 
-    <nodedef name="ND_twice_float" node="twice"> <input name="x" .../> <output name="out" .../>
-    <nodegraph name="NG_twice_float" nodedef="ND_twice_float"> <add name="t"> ... </nodegraph>
-    ... <twice name="twice" type="float" nodedef="ND_twice_float"> <input name="x" .../>
+    <nodedef name="ND_matc_twice_float" node="twice"> <input name="x" .../> <output name="out" .../>
+    <nodegraph name="NG_matc_twice_float" nodedef="ND_matc_twice_float"> <add name="t"> ...
+    ... <twice name="twice" type="float" nodedef="ND_matc_twice_float"> <input name="x" .../>
 
 Values are written as float and vector2-4 (a node MaterialX defines for
 colours only as color3/color4, converted back), params as the nodegraph's

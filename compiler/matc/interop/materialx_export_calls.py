@@ -149,7 +149,7 @@ class Definitions:
         key = (call.node, inputs, tuple(graph.elements), tuple(results))
         found = self._by_key.get(key)
         if found is None:
-            stem = self.names.fresh(f"{call.node}_{_type_stem(results)}")
+            stem = self.names.fresh(f"matc_{call.node}_{_type_stem(results)}")
             found = Definition(stem, call.node, inputs, tuple(graph.elements), results, {})
             self._by_key[key] = found
             self.written.append(found)

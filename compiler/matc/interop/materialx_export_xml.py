@@ -64,9 +64,9 @@ class Element:
 @dataclass
 class Definition:
     """One custom node at one set of types and one body: its `nodedef`
-    (ND_NAME_TYPE) and the `nodegraph` (NG_NAME_TYPE) that implements it."""
+    (ND_matc_NAME_TYPE) and the `nodegraph` (NG_matc_NAME_TYPE) that implements it."""
 
-    stem: str  # NAME_TYPE, unique in the document
+    stem: str  # matc_NAME_TYPE, unique in the document and apart from MaterialX's names
     node: str  # the custom node's name
     inputs: tuple[tuple[str, str], ...]  # each port the body reads and its type
     elements: tuple[Element, ...]
