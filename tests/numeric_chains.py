@@ -28,7 +28,7 @@ from hypothesis import strategies as st
 from matc import ir
 from matc.driver import CompileOptions, analyse, compile_source, focus_on
 from matc.passes import PassOptions, optimise
-from matc.reference import Fragments, Scene, fields, shade
+from matc.reference import Fragments, Scene, evaluate_nodes, fields, shade
 from matc.syntax.source import Source
 
 # Param values: the host's, so no driver can fold them (GLSL ES also gets no
@@ -224,16 +224,42 @@ def check_material(text: str, run: MaterialRun, target: str, dialect: str = "gls
                 alpha = fields(build.material, fragments, scene)["alpha"][:, 0]
                 cutoff = float(np.float32(build.material.ir.cutoff or 0.0))
                 settled = ~(np.abs(alpha - cutoff) < MASK_BAND)
+            defined = _periodic_arguments_in_range(build.material, fragments, scene)
             disagree = np.flatnonzero((written != kept) & settled)
             assert len(disagree) == 0, f"{level} {target}: masks differ at {disagree[:10]}\n{text}"
-            report = report_error(gpu, ref, written & kept)
+            report = report_error(gpu, ref, written & kept & defined)
             worst = report["worst_fragment"]
             assert report["max_all"] <= TOLERANCE, (
                 f"{level} {target}: error {report['max_all']:.3g} at fragment {worst}: "
                 f"GPU {gpu[worst]}, reference {ref[worst]}\n{text}"
             )
-            compared += int((written & kept).sum())
+            compared += int((written & kept & defined).sum())
     return compared
+
+
+# sin, cos and tan are defined only within 2^-11 for |x| <= 2^16; beyond, any
+# value in [-1, 1] (tan: any), as docs/language.md says (a 32-bit argument
+# reduction loses the phase: llvmpipe's sin(1e30) is 0, float64's 0.0093).
+PERIODIC_NODES = frozenset({"sin", "cos", "tan"})
+PERIODIC_LIMIT = 65536.0
+
+
+def _periodic_arguments_in_range(
+    material: ir.TypedMaterial, fragments: Fragments, scene: Scene
+) -> np.ndarray:
+    """The fragments where every sin/cos/tan the build computes has |x| <= 2^16
+    or infinite (NaN then, on both sides); a folded one is float64's on both
+    sides, so only the nodes left count."""
+    defined = np.ones(fragments.count, dtype=bool)
+    periodic = [n for n in material.ir.nodes if n.op in PERIODIC_NODES]
+    if not periodic:
+        return defined
+    values = evaluate_nodes(material, fragments, scene)
+    for node in periodic:
+        argument = values[node.args[0]]
+        beyond = np.isfinite(argument) & (np.abs(argument) > PERIODIC_LIMIT)
+        defined &= ~beyond.any(axis=1)
+    return defined
 
 
 # Constant normals, the main node's edges on each target (the random-materials
