@@ -413,6 +413,8 @@ def bench_examples(repeats: int, out_dir: str, use_gc: bool, clock: Clock) -> No
     rows = []
     for path in sorted(EXAMPLES.glob("*.mat")):
         text = path.read_text(encoding="utf-8")
+        if not parse(Source(str(path), text)).tree.materials:
+            continue  # a file of scenes only (examples/scenes.mat): nothing to build
         make = functools.partial(Source, str(path), text)
         run = measure(make, repeats, out_dir, use_gc, clock)
         driver = driver_total(text, str(path), repeats, clock)
