@@ -363,7 +363,7 @@ class Block:
             if mx in name.widened and port in by_port and width > 1 and given.get(mx) == "float":
                 by_port[port] = f"vec{width}({by_port[port]})"
         text = call_text(signature, by_port)
-        return cut(text, signature.result, WIDTHS.get(element.get("type"), 0))
+        return cut(text, signature.result, width)
 
     def _construct(self, element: Element, name: Name, values: dict[str, str], key: Key) -> str:
         inputs = [values.get(mx) for mx, _ in name.ports]
