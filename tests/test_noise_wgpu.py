@@ -3,7 +3,7 @@ glslang's SPIR-V, vulkan's GLSL 4.50 through glslang; lavapipe draws) against
 the float64 reference, at the points and tolerances of tests/test_noise.py:
 ordinary points over many cells and the edge coordinates (NaN, ±inf, 1e30,
 -3e38, 2^23). Cell noise, the hash's top 24 bits, must be exact, and WGSL's
-u32 lookup3 equals numpy's in every bit. Runs in a process of its own, as the
+u32 and HLSL's uint lookup3 equal numpy's in every bit. Runs in a process of its own, as the
 Makefile's WGPU_TESTS do."""
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 from gpu_target_cases import focus
+from hlsl_fragment_harness import hlsl_spirv
 from test_noise import (
     CASES,
     HASH_GRIDS,
@@ -27,9 +28,11 @@ from test_noise import (
 from test_target_hlsl import HLSL
 from test_target_vulkan import run_fragments_vulkan
 from test_target_wgsl import WGSL
-from wgpu_harness import render_wgsl
+from wgpu_harness import render_spirv, render_wgsl
 
 from matc.backends.helpers import HelperUses
+from matc.backends.hlsl import noise as hlsl_noise
+from matc.backends.hlsl.helpers import signature as hlsl_signature
 from matc.backends.wgsl import noise as wgsl_noise
 from matc.backends.wgsl.helpers import signature
 from matc.driver import analyse, preview_shaders
@@ -115,6 +118,11 @@ def test_wgsl_hash_is_numpys_bit_for_bit(grid: tuple[tuple[int, int, int], int])
     of every hash as numpy's (a float holds 16 bits exactly)."""
     origin, stride = grid
     image = render_wgsl(_wgsl_hash_module(origin, stride), size=(HASH_SIDE, HASH_SIDE))
+    _assert_hashes(image, origin, stride)
+
+
+def _assert_hashes(image: np.ndarray, origin: tuple[int, int, int], stride: int) -> None:
+    """Pixel (x, y) holds hash2 and hash3 of its cell as (low, high) half-words."""
     halves = image.astype(np.uint32)
     y, x = np.mgrid[0:HASH_SIDE, 0:HASH_SIDE].astype(np.int64)
     cell = [origin[0] + x * stride, origin[1] + y * stride, origin[2] + (x - y) * stride]
@@ -123,3 +131,45 @@ def test_wgsl_hash_is_numpys_bit_for_bit(grid: tuple[tuple[int, int, int], int])
         ((2, 3), noise.hash_int(*cell)),
     ):
         assert np.array_equal(halves[..., low] | (halves[..., high] << 16), want)
+
+
+def _hlsl_hash_source(origin: tuple[int, int, int], stride: int) -> str:
+    uses = HelperUses()
+    for helper in (hlsl_noise.HASH2, hlsl_noise.HASH3):
+        uses.use(helper, 1)
+    helpers = [
+        line
+        for helper, width in uses.ordered()
+        for line in (hlsl_signature(helper, width), f"    {helper.body(width)}", "}")
+    ]
+    x, y, z = origin
+    return "\n".join(
+        [
+            *helpers,
+            "float4 vs_main(uint i : SV_VertexID) : SV_Position {",
+            "    float2 corners[3] = { float2(-1.0, -3.0), float2(3.0, 1.0), float2(-1.0, 1.0) };",
+            "    return float4(corners[i], 0.0, 1.0);",
+            "}",
+            "float4 fs_main(float4 at : SV_Position) : SV_Target {",
+            "    int2 pixel = int2(at.xy);",
+            f"    int3 cell = int3({x}, {y}, {z}) + int3(pixel, pixel.x - pixel.y) * {stride};",
+            "    uint h2 = matc_hash2(cell.xy);",
+            "    uint h3 = matc_hash3(cell);",
+            "    float2 low = float2((float)(h2 & 0xffffu), (float)(h3 & 0xffffu));",
+            "    return float4(low.x, (float)(h2 >> 16u), low.y, (float)(h3 >> 16u));",
+            "}",
+        ]
+    )
+
+
+@pytest.mark.parametrize("grid", HASH_GRIDS, ids=lambda g: str(g[0]))
+def test_hlsl_hash_is_numpys_bit_for_bit(grid: tuple[tuple[int, int, int], int]) -> None:
+    """The same in HLSL's uint (through glslang's SPIR-V)."""
+    origin, stride = grid
+    source = _hlsl_hash_source(origin, stride)
+    vert = hlsl_spirv(source, "vs_main", "vertex")
+    frag = hlsl_spirv(source, "fs_main", "fragment")
+    image = render_spirv(
+        vert, frag, size=(HASH_SIDE, HASH_SIDE), vertex_entry="vs_main", fragment_entry="fs_main"
+    )
+    _assert_hashes(image, origin, stride)
