@@ -185,6 +185,9 @@ class Rule:
     name: str
     column: str  # a Counts column that is strictly smaller where the rule applies
     applies: Callable[[ScenePlan, ScenePlan], bool]  # (unspecialised plan, specialised plan)
+    # Columns that may grow where it applies: the scene lacks what the other
+    # builds read (they cannot draw its mesh), so the shader computes it.
+    grows: tuple[str, ...] = ()
 
 
 def _constant_light(full: ScenePlan, lean: ScenePlan) -> bool:
@@ -198,15 +201,18 @@ def _fields(light: Light) -> list[tuple[str, SceneValue]]:
 RULES = (
     Rule("constant light values folded", "uniforms", _constant_light),
     Rule("no ambient term", "uniforms", lambda full, lean: full.ambient and not lean.ambient),
+    # instructions: in eye space the view vector's varying goes, in tangent
+    # space (a normal map) its per-vertex eye position and ModelViewMatrix
     Rule(
         "one view direction (orthographic)",
-        "varyings",
+        "instructions",
         lambda full, lean: full.view == "varying" and lean.view != "varying" and not lean.position,
     ),
     Rule(
         "no mesh tangents (screen-space frame)",
         "attributes",
         lambda full, lean: full.tangent_frame == "mesh" and lean.tangent_frame != "mesh",
+        ("instructions",),  # the frame from dFdx/dFdy, per fragment
     ),
     Rule("no alpha kept", "instructions", lambda full, lean: full.alpha and not lean.alpha),
 )
@@ -273,7 +279,7 @@ class Row:
         found = [
             f"{where}: {column} {lean} > {full} unspecialised"
             for column, lean, full in _columns(self.specialised, self.unspecialised)
-            if lean > full
+            if lean > full and column not in self.grows
         ]
         for rule in self.rules:
             lean = getattr(self.specialised, rule.column)
@@ -291,8 +297,12 @@ class Row:
         return [
             f"{where}: {column} {lean} > {full} of the default build"
             for column, lean, full in _columns(self.specialised, self.default)
-            if lean > full
+            if lean > full and column not in self.grows
         ]
+
+    @property
+    def grows(self) -> set[str]:
+        return {column for rule in self.rules for column in rule.grows}
 
 
 def _columns(a: Counts, b: Counts) -> list[tuple[str, int, int]]:
@@ -370,6 +380,11 @@ def materials_table(materials: Sequence[Material]) -> str:
     return "\n".join(lines)
 
 
+def _rule_text(rule: Rule) -> str:
+    grows = f" ({', '.join(rule.grows)} may grow)" if rule.grows else ""
+    return f"{rule.name}: fewer {rule.column}{grows}"
+
+
 def rows_table(rows: Sequence[Row]) -> str:
     lines = [
         "| material | scene | " + " | ".join(Counts.COLUMNS) + " | left out (rule) |",
@@ -379,7 +394,7 @@ def rows_table(rows: Sequence[Row]) -> str:
         cells = [
             f"{lean} / {full}" for _, lean, full in _columns(row.specialised, row.unspecialised)
         ]
-        rules = "; ".join(rule.name for rule in row.rules) or "nothing (<= only)"
+        rules = "; ".join(_rule_text(rule) for rule in row.rules) or "nothing (<= only)"
         lines.append(
             f"| {row.material} | {row.scene.name} | " + " | ".join(cells) + f" | {rules} |"
         )
