@@ -33,7 +33,8 @@ from shader_tools import glslang_errors
 
 from matc.backends.glsl import Shaders
 from matc.backends.shader_interface import Interface
-from matc.reference import Fragments, Image, Scene
+from matc.reference import FLAT_NORMAL, Fragments, Image, Scene, float32_range, normalize_or
+from matc.reference import lights as scene_reference
 
 SENTINEL = -1.0  # the clear colour: no value matc_saturate can write
 ROW = 256  # framebuffer width in pixels (fragments per row)
@@ -76,7 +77,7 @@ def harness_vertex_shader(interface: Interface, version_line: str = "#version 40
     ]
     body = []
     for name, kind in interface.varyings:
-        if name not in VARYING_SOURCES:
+        if name not in VARYING_SOURCES and name not in interface.light_varyings:
             raise ValueError(f"the harness does not know the varying {name}")
         lines.append(f"in {kind} {ATTRIBUTE_PREFIX}{name};")
         lines.append(f"out {kind} {name};")
@@ -90,6 +91,35 @@ def harness_vertex_shader(interface: Interface, version_line: str = "#version 40
         "}",
     ]
     return "\n".join(lines) + "\n"
+
+
+def tangent_space_varyings(interface: Interface, fragments: Fragments) -> dict[str, np.ndarray]:
+    """A written scene lit in tangent space: each light's direction (its
+    written value) and the view vector turned into the fragments' tangent frame
+    (rows t, b, n: the vertex stage's to_tangent, with the reference's frame),
+    as the vertex stage writes them. Empty in eye space."""
+    plan = interface.scene
+    if plan is None or not interface.tangent_space:
+        return {}
+    assert fragments.tangent is not None, "a tangent-space scene needs the fragments' tangent"
+    n = normalize_or(float32_range(fragments.normal), np.array(FLAT_NORMAL))
+    t, b = scene_reference.mesh_frame(n, fragments.tangent)
+
+    def to_tangent(v: np.ndarray) -> np.ndarray:
+        v = np.broadcast_to(v, n.shape)
+        return np.stack([(t * v).sum(-1), (b * v).sum(-1), (n * v).sum(-1)], axis=-1)
+
+    out = {}
+    for name, light in zip(interface.light_varyings, plan.lights, strict=True):
+        direction = np.asarray(light.get("direction").value, dtype=np.float64)
+        length = np.linalg.norm(direction)
+        out[name] = to_tangent(direction / length if length > 1e-15 else direction)
+    if plan.view == "varying":
+        towards_eye = fragments.view_dir if fragments.position is None else -fragments.position
+        out["ViewDirTan"] = to_tangent(towards_eye)
+    elif plan.view == "constant":
+        out["ViewDirTan"] = to_tangent(np.array(scene_reference.ORTHOGRAPHIC_VIEW))
+    return out
 
 
 def _texture(ctx: Any, image: Image) -> Any:
@@ -144,8 +174,10 @@ def run_fragments(
     starts = np.searchsorted(group[order], np.arange(len(lights) + 1))
 
     arrays = {"HarnessPosition": position}
+    turned = tangent_space_varyings(interface, fragments)
     for name, _ in interface.varyings:
-        arrays[ATTRIBUTE_PREFIX + name] = getattr(fragments, VARYING_SOURCES[name])
+        source = turned[name] if name in turned else getattr(fragments, VARYING_SOURCES[name])
+        arrays[ATTRIBUTE_PREFIX + name] = source
     buffers, content = [], []
     for name, array in arrays.items():
         if name not in members:  # declared but read by nothing: the linker dropped it

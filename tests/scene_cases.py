@@ -27,8 +27,9 @@ def light(name: str, kind: str, dynamic: frozenset[str] = frozenset(), **values:
     return Light(name, kind, tuple(written))
 
 
-# Beyond examples/scenes.mat's: dynamic fields of every width and kind, an HDR
-# output that keeps no alpha.
+# Beyond examples/scenes.mat's: dynamic fields of every width and kind, two
+# directional lights (one direction dynamic: lit in tangent space, the vertex
+# stage reads it), an HDR output that keeps no alpha.
 EXTRA_SCENES = """
 scene Dynamic {
     light lamp: point {
@@ -41,6 +42,12 @@ scene Dynamic {
     }
     light sun: directional { direction = dynamic(vec3(0, 1, 1)) }
     ambient = dynamic(0.05)
+}
+
+scene TwoSuns {
+    light sun: directional { direction = dynamic(vec3(0.5, 0.7, 1)), color = #fff4e6 }
+    light rim: directional { direction = vec3(-1, 0.2, 0.3), intensity = 0.5 }
+    ambient = 0.05
 }
 
 scene HdrOpaque {

@@ -31,6 +31,10 @@ from shader_tools import glslang_errors
 
 import matc
 from matc.backends.glsl.spirv import compile_spirv
+from matc.backends.hlsl.writer import HlslOptions
+from matc.backends.hlsl.writer import generate as generate_hlsl
+from matc.backends.wgsl import WgslOptions
+from matc.backends.wgsl import generate as generate_wgsl
 from matc.driver import MaterialBuild
 from matc.ir.scene import Mesh, Scene, SceneValue
 from matc.reference import Fragments, shade
@@ -259,12 +263,90 @@ def test_no_view_vector_where_none_is_read() -> None:
 
 
 def test_orthographic_camera_has_one_view_direction() -> None:
+    """No view vector from the eye position: (0, 0, 1) as it is in eye space,
+    or, lit in tangent space, turned into the frame per vertex."""
     for label, build in _lit("Ortho"):
         text = _text(build)
-        assert "ViewDir" not in text and "ModelViewMatrix" not in text, label
+        assert "ModelViewMatrix" not in text and "to_eye" not in text, label
         assert "EyePosition" not in text, label  # only directional lights: no point needed
-        if build.shaders.interface.view:
+        if not build.shaders.interface.view:
+            assert "ViewDir" not in text, label
+        elif build.shaders.interface.tangent_space:
+            assert "ViewDirTan = to_tangent * vec3(0.0, 0.0, 1.0);" in build.shaders.vertex, label
+        else:
+            assert "ViewDir" not in text, label
             assert "view_dir = vec3(0.0, 0.0, 1.0);" in build.shaders.fragment, label
+
+
+def _normal_mapped(scene: str) -> list[tuple[str, MaterialBuild]]:
+    return [(label, b) for label, b in _lit(scene) if "normal" in dict(b.material.ir.outputs)]
+
+
+DIRECTIONAL = ("OneSun", "SunAmbient", "Ortho", "TwoSuns")
+
+
+@pytest.mark.parametrize("scene", DIRECTIONAL)
+def test_directional_lights_on_mesh_tangents_light_in_tangent_space(scene: str) -> None:
+    """As the seed does: each light's direction (and the view vector) turned
+    into the tangent frame per vertex, no frame built per fragment, no point."""
+    builds = _normal_mapped(scene)
+    assert builds
+    for label, build in builds:
+        interface, text = build.shaders.interface, _text(build)
+        assert interface.tangent_space, label
+        assert "EyePosition" not in text and "matc_tangent_to_eye" not in text, label
+        assert "Tangent" not in dict(interface.varyings), label
+        lights = SCENES[scene].lights
+        assert len(interface.light_varyings) == len(lights), label
+        for varying in interface.light_varyings:
+            assert f"    {varying} = to_tangent * " in build.shaders.vertex, label
+        # the seed's varyings, with one more per light beyond its one
+        (seed,) = [
+            b
+            for b in build_file(EXAMPLES / label.split(":")[0], None)
+            if b.material.ir.name == build.material.ir.name
+        ]
+        extra = len(lights) - 1
+        assert len(interface.varyings) <= len(seed.shaders.interface.varyings) + extra, label
+        data = json.loads(build.manifest.text("."))
+        assert data["lighting_space"] == "tangent", label
+
+
+def test_a_point_or_spot_light_keeps_eye_space() -> None:
+    for label, build in _normal_mapped("TwoLampsSpot"):
+        assert not build.shaders.interface.tangent_space, label
+        assert "matc_tangent_to_eye" in build.shaders.fragment, label
+        assert "EyePosition" in build.shaders.fragment, label
+
+
+def test_a_dynamic_direction_is_read_by_the_vertex_stage(gl: Any) -> None:
+    """Lit in tangent space, a dynamic direction is a vertex-stage uniform (the
+    manifest says so, with its default); drawn at another value it matches
+    the reference shading the scene written with that value."""
+    scene = SCENES["TwoSuns"]
+    build = build_file(EXAMPLES / "basic.mat", scene)[0]
+    interface = build.shaders.interface
+    assert ("Light_sun_direction", "vec3") in interface.vertex_uniforms
+    assert all(n != "Light_sun_direction" for n, *_ in interface.fragment_light)
+    assert "uniform vec3 Light_sun_direction = vec3(0.5, 0.7, 1.0);" in build.shaders.vertex
+    engine = json.loads(build.manifest.text("."))["engine_uniforms"]
+    (entry,) = [u for u in engine if u["name"] == "Light_sun_direction"]
+    assert entry["stage"] == "vertex" and entry["default"] == "vec3(0.5, 0.7, 1.0)"
+    vulkan = build_file(EXAMPLES / "basic.mat", scene, "vulkan")[0]
+    assert "Light_sun_direction;" in vulkan.shaders.vertex
+    assert "Light_sun_direction" not in vulkan.shaders.fragment
+    moved = (-0.6, 0.3, 0.8)
+    sun = replace(
+        scene.lights[0],
+        values=tuple(
+            (f, SceneValue(moved, True) if f == "direction" else v)
+            for f, v in scene.lights[0].values
+        ),
+    )
+    written = replace(scene, lights=(sun, *scene.lights[1:]))
+    uniforms = {"Light_sun_direction": moved}
+    _compare(draw(gl, build, uniforms), _reference(build, written), "moved sun")
+    assert not np.allclose(draw(gl, build), draw(gl, build, uniforms), atol=1e-2)
 
 
 def test_derivatives_path_reads_no_tangent() -> None:
@@ -368,7 +450,10 @@ GOLDEN_CASES = [
     ("basic.mat", "NoTangents", "glsl300es"),
     ("pbr.mat", "Dynamic", "vulkan"),
     ("materials.mat", "Ortho", "glsl400"),
+    ("basic.mat", "Ortho", "vulkan"),  # tangent space: a constant view turned per vertex
 ]
+# The one-file targets' text (tangent space: a dynamic direction read in vs_main).
+ONE_FILE_GOLDEN_CASES = [("basic.mat", "TwoSuns", "wgsl"), ("basic.mat", "TwoSuns", "hlsl")]
 
 
 @pytest.mark.parametrize(("example", "scene", "target"), GOLDEN_CASES)
@@ -386,6 +471,21 @@ def test_golden(example: str, scene: str, target: str, update_golden: bool) -> N
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(text)
         assert path.read_text() == text, f"{name} differs: run pytest --update-golden"
+
+
+@pytest.mark.parametrize(("example", "scene", "target"), ONE_FILE_GOLDEN_CASES)
+def test_one_file_golden(example: str, scene: str, target: str, update_golden: bool) -> None:
+    build = build_file(EXAMPLES / example, SCENES[scene])[0]
+    plan = build.shaders.interface.scene
+    source = Source(example, (EXAMPLES / example).read_text())
+    if target == "wgsl":
+        text = generate_wgsl(build.material, source, "", WgslOptions(scene=plan)).text
+    else:
+        text = generate_hlsl(build.material, source, "", HlslOptions(scene=plan)).text
+    path = GOLDEN / f"{Path(example).stem}.{scene}.{target}"
+    if update_golden:
+        path.write_text(text)
+    assert path.read_text() == text, f"{path.name} differs: run pytest --update-golden"
 
 
 # ---- std's Default scene: what a build without --scene is ----

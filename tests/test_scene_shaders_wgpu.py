@@ -16,7 +16,7 @@ import pytest
 from conftest import EXAMPLES
 from fragment_harness import report_error
 from hlsl_fragment_harness import hlsl_spirv, validate_hlsl
-from scene_cases import SCENES, build_file, example_builds
+from scene_cases import SCENES, build_file, build_source, example_builds
 from test_scene_shaders import SIZE, TOLERANCE, _matrices, _reference
 from wgpu_harness import render_spirv, render_wgsl, validate_wgsl
 from wgsl_fragment_harness import pack_uniforms
@@ -60,6 +60,8 @@ def _values(interface: Interface) -> dict[str, Any]:
     values: dict[str, Any] = dict(_matrices())
     for name, _, default, _ in interface.fragment_light:
         values[name] = default
+    for uniform in interface.vertex_scene_uniforms:  # a tangent-space scene's directions
+        values[uniform.name] = uniform.default
     for param in interface.params:
         values[param.name] = param.default
     return values
@@ -118,6 +120,43 @@ def test_hlsl_draws_match_the_reference(scene: str) -> None:
         plan = build.shaders.interface.scene
         shader = generate_hlsl(build.material, SOURCE, "", HlslOptions(scene=plan))
         report = report_error(draw_hlsl(shader), _reference(build, SCENES[scene]))
+        assert report["max_all"] <= TOLERANCE, (label, report)
+
+
+# A normal map without a texture (the modules are drawn without any), so that
+# a scene of directional lights on mesh tangents is lit in tangent space here.
+BUMPED = Source(
+    "bumped.mat",
+    """
+material Bumped {
+    output {
+        color = vec3(0.6, 0.5, 0.4)
+        specular = vec3(0.5)
+        shininess = 24
+        normal = vec3(0.5 + 0.3 * sin(texcoord().x * 9), 0.5 + 0.25 * cos(texcoord().y * 7), 0.9)
+    }
+}
+""",
+)
+
+
+@pytest.mark.parametrize("scene", ["OneSun", "SunAmbient", "Ortho", "TwoSuns", "TwoLampsSpot"])
+def test_a_normal_map_in_tangent_space_matches_the_reference(scene: str) -> None:
+    """WGSL and HLSL light a normal map in tangent space where the scene's
+    lights are all directional (eye space beside point and spot lights), and
+    both match the reference."""
+    (build,) = build_source(BUMPED, SCENES[scene])
+    plan = build.shaders.interface.scene
+    module = _wgsl(build)
+    shader = generate_hlsl(build.material, SOURCE, "", HlslOptions(scene=plan))
+    tangent = scene != "TwoLampsSpot"
+    assert module.interface.tangent_space == tangent == shader.interface.tangent_space
+    assert ("varyings.ViewDirTan = " in module.text) == tangent
+    assert validate_wgsl(module.text) == [] and validate_hlsl(shader.text) == []
+    reference = _reference(build, SCENES[scene])
+    assert reference[:, :3].max() > 0.05  # lit: the comparison sees something
+    for label, image in (("wgsl", draw_wgsl(module)), ("hlsl", draw_hlsl(shader))):
+        report = report_error(image, reference)
         assert report["max_all"] <= TOLERANCE, (label, report)
 
 

@@ -64,7 +64,11 @@ def _raw(interface: Interface, constant: Constant) -> list[tuple[str, str, str |
     """(name, GLSL type, default, doc) of every member, vertex stage first."""
     direction, _, _, direction_doc = LIGHT_DIRECTION
     out: list[tuple[str, str, str | None, str]] = []
+    scene = {u.name: u for u in interface.vertex_scene_uniforms}  # a dynamic direction
     for name, kind in interface.vertex_uniforms:
+        if name in scene:
+            out.append((name, kind, constant(scene[name].default), scene[name].doc))
+            continue
         default = _light_default(name, constant)
         out.append((name, kind, default, direction_doc if name == direction else ""))
     for name, kind, values, doc in interface.fragment_light:  # the seed's or a scene's

@@ -42,6 +42,13 @@ VERTEX_UNIFORM_MEANING = {
 }
 
 
+def vertex_meaning(interface: Interface, name: str) -> str:
+    """What a vertex-stage uniform holds: a matrix's, the light's direction's."""
+    if name in VERTEX_UNIFORM_MEANING:
+        return VERTEX_UNIFORM_MEANING[name]
+    return interface.vertex_defaults[name][1]
+
+
 def param_uniforms(interface: Interface) -> list[dict[str, object]]:
     """The material's params as uniforms, with their defaults (the host sets them)."""
     return [
@@ -55,10 +62,10 @@ def engine_uniforms(
 ) -> list[dict[str, str | T]]:
     """The scene's uniforms (matrices, light) the shaders read, vertex stage first;
     the light's with its `default` (the matrices have none)."""
-    direction, _, direction_default, _ = LIGHT_DIRECTION
+    known = interface.vertex_defaults
     engine: list[dict[str, str | T]] = [
-        {"name": n, "type": t, "stage": "vertex", "meaning": VERTEX_UNIFORM_MEANING[n]}
-        | ({"default": default(direction_default)} if n == direction else {})
+        {"name": n, "type": t, "stage": "vertex", "meaning": vertex_meaning(interface, n)}
+        | ({"default": default(known[n][0])} if n in known else {})
         for n, t in interface.vertex_uniforms
     ]
     engine += [
@@ -173,8 +180,9 @@ class Manifest:
             "varyings": [{"name": n, "type": t} for n, t in interface.varyings],
             "outputs": [{"name": "FragColor", "type": "vec4", "location": 0}],
         }
-        if interface.scene is not None:  # a written scene's variant: lit in eye space
-            data["lighting_space"] = "eye" if interface.lit else None
+        if interface.scene is not None:  # a written scene's variant
+            space = "tangent" if interface.tangent_space else "eye"
+            data["lighting_space"] = space if interface.lit else None
             data["scene"] = manifest_entry(interface.scene, interface.scene_uniforms)
         if m.shading == "pbr":  # what the host needs to know of the model; it binds nothing
             data["pbr"] = pbr.manifest_entry(m.output_stage)

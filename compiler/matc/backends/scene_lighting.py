@@ -126,20 +126,26 @@ def ambient_text(
 
 
 def light_block(
-    light: Light, uniforms: Mapping[tuple[str | None, str], str], spell: LightSpelling
+    light: Light,
+    uniforms: Mapping[tuple[str | None, str], str],
+    spell: LightSpelling,
+    towards: str | None = None,
 ) -> list[str]:
     """The statements that set `l` and `radiance` for one light (inside the
-    block the lighting function opens for it: their names are the block's)."""
+    block the lighting function opens for it: their names are the block's).
+    `towards`: a directional light's direction in tangent space (the vertex
+    stage turned it, unnormalised), where the scene is lit there."""
     # the reference's guards (one place); imported with the first scene's light
     from matc.reference.lights import MIN_DISTANCE_SQUARED
 
     fields = _Fields(light, uniforms, spell)
     colour = _colour(fields)
     if light.kind == "directional":
-        return [
-            spell.local("l", 3, _direction(fields, "direction", "n")),
-            spell.local("radiance", 3, colour),
-        ]
+        if towards is None:
+            direction = _direction(fields, "direction", "n")
+        else:  # a zero direction gives the normal, as in eye space
+            direction = f"matc_normalize_or({towards}, n)"
+        return [spell.local("l", 3, direction), spell.local("radiance", 3, colour)]
     lines = [
         spell.local("d", 3, f"{fields.text('position')} - p"),
         spell.local("dist2", 1, "dot(d, d)"),
@@ -234,6 +240,62 @@ def positional(plan: ScenePlan) -> bool:
     return any(light.kind != "directional" for light in plan.lights)
 
 
+def lit_in_tangent_space(plan: ScenePlan) -> bool:
+    """Lit in the mesh's tangent frame, as the seed is: a normal map on a mesh
+    with tangents, and no light that needs the shaded point. Each light's
+    direction and the view vector are turned into the frame per vertex (a
+    varying each), so the fragment stage builds no frame and reads no point;
+    a point or spot light keeps the scene in eye space."""
+    return plan.tangent_frame == "mesh" and not positional(plan)
+
+
+def tangent_parameters(interface: Interface) -> tuple[str, ...]:
+    """The lighting function's parameter for each light's tangent-space
+    direction (none in eye space)."""
+    return tuple(f"l{index}" for index in range(len(interface.light_varyings)))
+
+
+def lighting_parameters(interface: Interface) -> list[str]:
+    """The lighting function's parameters after the fields, each a vec3, in
+    every target: n, then v, p and the lights' tangent-space directions
+    where read (`lighting_arguments` are what main passes them)."""
+    plan = interface.scene
+    assert plan is not None
+    view = ["v"] if interface.view else []
+    return ["n", *view, *(["p"] if positional(plan) else []), *tangent_parameters(interface)]
+
+
+def lighting_arguments(
+    interface: Interface, normal: str, view_dir: str, point: str, varying: str
+) -> list[str]:
+    """What main passes the lighting function after the fields, in every
+    target: n, then v, p and the lights' tangent-space directions where read
+    (`varying` spells a varying's read: "{}", "varyings.{}")."""
+    plan = interface.scene
+    assert plan is not None
+    at = [point] if positional(plan) else []
+    towards = [varying.format(name) for name in interface.light_varyings]
+    return [normal, *([view_dir] if interface.view else []), *at, *towards]
+
+
+def eye_directions(interface: Interface, spell: LightSpelling) -> list[tuple[str, str]]:
+    """(varying, eye-space direction) of each light lit in tangent space: the
+    vertex stage turns the direction into the frame. A constant is its unit
+    literal (0 where it is 0: the fragment stage then takes the normal)."""
+    plan = interface.scene
+    assert plan is not None
+    uniforms = uniform_map(interface.scene_uniforms)
+    out = []
+    for name, light in zip(interface.light_varyings, plan.lights, strict=True):
+        fields = _Fields(light, uniforms, spell)
+        if fields.constant("direction"):
+            unit = _unit(fields.value("direction").value)
+            out.append((name, spell.constant(unit or (0.0, 0.0, 0.0))))
+        else:
+            out.append((name, fields.text("direction")))
+    return out
+
+
 def scene_ambient(interface: Interface, spell: LightSpelling) -> str:
     """The interface's scene's ambient colour, as the lighting function reads it."""
     plan = interface.scene
@@ -248,13 +310,19 @@ def light_blocks(interface: Interface, spell: LightSpelling, term: list[str]) ->
     plan = interface.scene
     assert plan is not None
     uniforms = uniform_map(interface.scene_uniforms)
+    towards: list[str | None] = [*tangent_parameters(interface)] or [None] * len(plan.lights)
     out: list[str] = []
-    for light in plan.lights:
+    for light, direction in zip(plan.lights, towards, strict=True):
         out.append(f"    {{  // {light_title(light)}")
-        out += [f"        {line}" for line in light_block(light, uniforms, spell)]
+        out += [f"        {line}" for line in light_block(light, uniforms, spell, direction)]
         out += term
         out.append("    }")
     return out
+
+
+def space(plan: ScenePlan) -> str:
+    """The space a scene's shaders light in."""
+    return "tangent space" if lit_in_tangent_space(plan) else "eye space"
 
 
 def title(shading: str, plan: ScenePlan) -> str:
@@ -263,9 +331,8 @@ def title(shading: str, plan: ScenePlan) -> str:
     count = len(plan.lights)
     lights = f"{count} light{'s' if count != 1 else ''}"
     ambient = " and ambient" if plan.ambient else ""
-    return (
-        f"// ---- Lighting: {model} in scene {plan.scene.name} ({lights}{ambient}), eye space ----"
-    )
+    where = f"scene {plan.scene.name} ({lights}{ambient}), {space(plan)}"
+    return f"// ---- Lighting: {model} in {where} ----"
 
 
 def manifest_entry(plan: ScenePlan, uniforms: tuple[SceneUniform, ...]) -> dict[str, object]:

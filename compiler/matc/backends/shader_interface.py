@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends.names import Namer, comment_text
-from matc.backends.scene_lighting import SceneUniform, plan_uniforms
+from matc.backends.scene_lighting import SceneUniform, lit_in_tangent_space, plan_uniforms
 from matc.ir.shading import SHADING_MODELS
 from matc.scene import UNSET
 from matc.syntax.source import Source
@@ -55,6 +55,8 @@ VARYING_NOTES = {
     "Tangent": "eye space, the bitangent's sign in w",
     "EyePosition": "the shaded point, eye space",
 }
+# A written scene lit in tangent space: each light's direction's varying, named after it.
+LIGHT_VARYING = "LightDirTan_{}"
 
 
 @dataclass(frozen=True)
@@ -86,6 +88,9 @@ class Interface:
     # its shaders byte for byte as before scenes existed.
     scene: ScenePlan | None = None
     scene_uniforms: tuple[SceneUniform, ...] = ()  # the scene's dynamic fields
+    # A scene lit in tangent space (`tangent_space`): each light's varying, in
+    # the lights' order (the namer made them safe beside the params).
+    light_varyings: tuple[str, ...] = ()
 
     @property
     def sampler_names(self) -> dict[str, str]:
@@ -94,6 +99,13 @@ class Interface:
     @property
     def param_names(self) -> dict[str, str]:
         return {p.param: p.name for p in self.params}
+
+    @property
+    def tangent_space(self) -> bool:
+        """A written scene lit in tangent space, as the seed is: each light's
+        direction (and the view vector) turned into the mesh's tangent frame
+        once per vertex, so the fragment stage builds no frame."""
+        return self.scene is not None and lit_in_tangent_space(self.scene)
 
     @property
     def tangent_attribute(self) -> bool:
@@ -105,7 +117,9 @@ class Interface:
         """A scene's shaded point reaches the fragment stage: positional lights,
         a varying view vector, the derivatives frame."""
         scene = self.scene
-        return scene is not None and (scene.position or scene.tangent_frame == "derivatives")
+        if scene is None or self.tangent_space:  # tangent space: the view turned per vertex
+            return False
+        return scene.position or scene.tangent_frame == "derivatives"
 
     @property
     def attributes(self) -> list[tuple[str, str]]:
@@ -119,13 +133,15 @@ class Interface:
 
     @property
     def vertex_uniforms(self) -> list[tuple[str, str]]:
-        if self.scene is not None:  # lit in eye space: no light reaches the vertex stage
+        if self.scene is not None:  # in eye space no light reaches the vertex stage
+            towards_eye = self.tangent_space and self.scene.view == "varying"
             scene_wanted = [
                 ("MVP", "mat4", True),
-                ("ModelViewMatrix", "mat4", self.eye_position),
+                ("ModelViewMatrix", "mat4", self.eye_position or towards_eye),
                 ("NormalMatrix", "mat3", self.lit),
             ]
-            return [(n, t) for n, t, used in scene_wanted if used]
+            lights = [(u.name, u.type) for u in self.vertex_scene_uniforms]
+            return [(n, t) for n, t, used in scene_wanted if used] + lights
         wanted = [
             ("MVP", "mat4", True),
             ("ModelViewMatrix", "mat4", self.view),
@@ -136,6 +152,12 @@ class Interface:
 
     @property
     def varyings(self) -> list[tuple[str, str]]:
+        if self.tangent_space:
+            assert self.scene is not None
+            lights = [(name, "vec3") for name in self.light_varyings]
+            view = [("ViewDirTan", "vec3")] if self.scene.view != "none" else []
+            texcoord = [("TexCoord", "vec2")] if self.texcoord else []
+            return texcoord + lights + view
         if self.scene is not None:
             scene_wanted = [
                 ("TexCoord", "vec2", self.texcoord),
@@ -155,15 +177,48 @@ class Interface:
         return [(n, t) for n, t, used in wanted if used]
 
     @property
+    def varying_notes(self) -> dict[str, str]:
+        """What each varying holds (VARYING_NOTES, and a scene's lights' own)."""
+        plan = self.scene
+        if not self.light_varyings or plan is None:
+            return VARYING_NOTES
+        lights = zip(self.light_varyings, plan.lights, strict=True)
+        own = {n: f"towards light {light.name}, tangent space" for n, light in lights}
+        return {**VARYING_NOTES, **own}
+
+    @property
     def fragment_inputs(self) -> list[str]:
-        return [f"in {t} {n};  // {VARYING_NOTES[n]}" for n, t in self.varyings]
+        notes = self.varying_notes
+        return [f"in {t} {n};  // {notes[n]}" for n, t in self.varyings]
+
+    @property
+    def vertex_defaults(self) -> dict[str, tuple[tuple[float, ...], str]]:
+        """The vertex-stage uniforms that have a default, with it and their doc:
+        the seed's light direction, a tangent-space scene's dynamic directions
+        (the matrices have none)."""
+        name, _, default, doc = LIGHT_DIRECTION
+        return {
+            name: (default, doc),
+            **{u.name: (u.default, u.doc) for u in self.vertex_scene_uniforms},
+        }
+
+    @property
+    def vertex_scene_uniforms(self) -> tuple[SceneUniform, ...]:
+        """The scene's uniforms the vertex stage reads: in tangent space, a
+        dynamic light direction (turned into the tangent frame there)."""
+        if not self.tangent_space:
+            return ()
+        return tuple(u for u in self.scene_uniforms if u.field == "direction")
 
     @property
     def fragment_light(self) -> tuple[tuple[str, str, tuple[float, ...], str], ...]:
         """The light uniforms the fragment stage reads: (name, type, default, doc).
         With a normal map the light's direction reaches it as a varying instead."""
         if self.scene is not None:
-            return tuple((u.name, u.type, u.default, u.doc) for u in self.scene_uniforms)
+            vertex = self.vertex_scene_uniforms
+            return tuple(
+                (u.name, u.type, u.default, u.doc) for u in self.scene_uniforms if u not in vertex
+            )
         if not self.lit:
             return ()
         return LIGHT_UNIFORMS if self.normal_map else (*LIGHT_UNIFORMS, LIGHT_DIRECTION)
@@ -210,10 +265,12 @@ def plan_interface(
     texcoord = any(node.op == ir.TEXCOORD for node in m.nodes)  # a texture's uv may be other
     view = lit and (model.view_field is None or model.view_field in fields)
     uniforms: tuple[SceneUniform, ...] = ()
+    light_varyings: tuple[str, ...] = ()
     if scene is not None:
         view = scene.view != "none"
         texcoord = texcoord or scene.tangent_frame == "derivatives"  # the frame follows the uv
         uniforms = plan_uniforms(scene.scene, scene.lights, scene.ambient, namer)
+        light_varyings = plan_light_varyings(scene, namer)
     return Interface(
         lit=lit,
         texcoord=texcoord,
@@ -224,7 +281,16 @@ def plan_interface(
         namer=namer,
         scene=scene,
         scene_uniforms=uniforms,
+        light_varyings=light_varyings,
     )
+
+
+def plan_light_varyings(scene: ScenePlan, namer: Namer) -> tuple[str, ...]:
+    """Each light's tangent-space direction's varying, where the scene is lit
+    in tangent space (after the scene's uniforms, from the same namer)."""
+    if not lit_in_tangent_space(scene):
+        return ()
+    return tuple(namer.allocate(LIGHT_VARYING.format(light.name)) for light in scene.lights)
 
 
 def _stem(path: str) -> str:

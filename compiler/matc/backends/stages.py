@@ -30,7 +30,12 @@ from matc.backends.helpers import Helper, HelperUses
 from matc.backends.layout import Layout, Member
 from matc.backends.names import comment_text
 from matc.backends.plan import How, line_comment, origin, placements
-from matc.backends.scene_lighting import positional
+from matc.backends.scene_lighting import (
+    LightSpelling,
+    eye_directions,
+    lighting_arguments,
+    space,
+)
 from matc.backends.shader_interface import LIGHTING_FUNCTIONS, Interface, lighting_fields
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import parse_swizzle
@@ -48,7 +53,8 @@ class Step(Enum):
     TEXCOORD = auto()
     NORMAL = auto()  # the eye-space normal
     TO_EYE = auto()  # the eye-space vector towards the eye
-    TANGENT_FRAME = auto()  # the eye-to-tangent matrix, the light in tangent space
+    TANGENT_FRAME = auto()  # the eye-to-tangent matrix
+    LIGHT_TANGENT = auto()  # the seed's light in tangent space
     VIEW_TANGENT = auto()
     EYE_NORMAL = auto()
     EYE_VIEW = auto()
@@ -97,8 +103,12 @@ class Spelling:
     vertex_head: tuple[str, ...]  # the lines before vs_main's body, the brace last
     fragment_head: tuple[str, ...]  # the lines before fs_main's body, the brace last
     vertex: Mapping[Step, tuple[str, ...]]  # the steps not in SHARED_STEPS
+    # a varying set to an eye-space vector turned into the tangent frame:
+    # (varying, vector) -> the statement (a tangent-space scene's lights and view)
+    to_tangent: Callable[[str, str], str]
     lighting_helpers: Callable[[ir.Material, Interface], Sequence[tuple[Helper, int]]]
     lighting_functions: Callable[[ir.Material, Interface], list[str]]
+    light: LightSpelling  # the scene's light values (the vertex stage reads them too)
     # every step's lines, indented: the shared ones and the target's, joined once
     steps: Mapping[Step, tuple[str, ...]] = field(init=False)
     types: tuple[str, ...] = field(init=False)  # type_of's, by width (from 1)
@@ -174,7 +184,7 @@ def _steps(texcoord: bool, lit: bool, view: bool, normal_map: bool) -> tuple[Ste
     if view:
         steps.append(Step.TO_EYE)
     if normal_map:
-        steps += [Step.TANGENT_FRAME] + ([Step.VIEW_TANGENT] if view else [])
+        steps += [Step.TANGENT_FRAME, Step.LIGHT_TANGENT] + ([Step.VIEW_TANGENT] if view else [])
     elif lit:
         steps += [Step.EYE_NORMAL] + ([Step.EYE_VIEW] if view else [])
     return (*steps, Step.POSITION, Step.RETURN)
@@ -182,8 +192,33 @@ def _steps(texcoord: bool, lit: bool, view: bool, normal_map: bool) -> tuple[Ste
 
 def vertex_stage(interface: Interface, spelling: Spelling) -> list[str]:
     lines = spelling.steps
+    if interface.tangent_space:
+        return ["", *spelling.vertex_head, *_tangent_space_body(interface, spelling), "}"]
     body = [line for step in vertex_steps(interface) for line in lines[step]]
     return ["", *spelling.vertex_head, *body, "}"]
+
+
+def _tangent_space_body(interface: Interface, spelling: Spelling) -> list[str]:
+    """vs_main of a scene lit in tangent space: the seed's frame, then each
+    light's direction and the view vector turned into it."""
+    plan = interface.scene
+    assert plan is not None
+    lines = spelling.steps
+    wanted = [
+        (Step.START, True),
+        (Step.TEXCOORD, interface.texcoord),
+        (Step.NORMAL, True),
+        (Step.TO_EYE, plan.view == "varying"),
+        (Step.TANGENT_FRAME, True),
+    ]
+    body = [line for step, used in wanted if used for line in lines[step]]
+    for varying, direction in eye_directions(interface, spelling.light):
+        body.append(INDENT + spelling.to_tangent(varying, direction))
+    if plan.view == "varying":
+        body += lines[Step.VIEW_TANGENT]
+    elif plan.view == "constant":  # orthographic: the one view direction, turned
+        body.append(INDENT + spelling.to_tangent("ViewDirTan", spelling.up))
+    return [*body, *lines[Step.POSITION], *lines[Step.RETURN]]
 
 
 class StageWriter(FunctionScopes[Value], ABC):
@@ -273,9 +308,9 @@ class StageWriter(FunctionScopes[Value], ABC):
         if self.m.shading == "unlit":
             return ""
         plan = self.interface.scene
-        tangent = self.interface.normal_map and plan is None
-        space = " in tangent space" if tangent else " in eye space"
-        return space if plan is None else f"{space}, scene {plan.scene.name}"
+        if plan is not None:
+            return f" in {space(plan)}, scene {plan.scene.name}"
+        return " in tangent space" if self.interface.normal_map else " in eye space"
 
     @property
     def blend(self) -> str:
@@ -427,15 +462,18 @@ class StageWriter(FunctionScopes[Value], ABC):
         plan = self.interface.scene
         assert plan is not None
         lines.append(self._local("surface_normal", 3, self._scene_normal(plan.tangent_frame)))
-        if plan.view == "varying":
+        if self.interface.tangent_space and plan.view != "none":  # turned per vertex
+            towards_eye = "matc_normalize_or(varyings.ViewDirTan, surface_normal)"
+            lines.append(self._local("view_dir", 3, towards_eye))
+        elif plan.view == "varying":
             towards_eye = "matc_normalize_or(-varyings.EyePosition, surface_normal)"
             lines.append(self._local("view_dir", 3, towards_eye))
         elif plan.view == "constant":  # orthographic: one view direction
             lines.append(self._local("view_dir", 3, self.spelling.up))
         args = [self._field(name, width) for name, width in lighting_fields(self.m, self.interface)]
-        args += ["surface_normal"] + (["view_dir"] if self.interface.view else [])
-        if positional(plan):
-            args.append("varyings.EyePosition")
+        args += lighting_arguments(
+            self.interface, "surface_normal", "view_dir", "varyings.EyePosition", "varyings.{}"
+        )
         call = f"{LIGHTING_FUNCTIONS[self.m.shading]}({', '.join(args)})"
         lines.append(self._local("lit", 3, call))
         return "lit"
@@ -444,6 +482,8 @@ class StageWriter(FunctionScopes[Value], ABC):
         if frame == "none":
             return f"matc_normalize_or(varyings.Normal, {self.spelling.up})"
         texel = f"matc_unpack_normal({self._field('normal', 3)})"
+        if self.interface.tangent_space:  # the lights are in the frame: the texel as it is
+            return texel
         if frame == "mesh":
             return f"matc_tangent_to_eye({texel}, varyings.Normal, varyings.Tangent)"
         return (

@@ -14,10 +14,10 @@ from matc.backends.glsl.target import (
     DEFAULT_TARGET,
     SET,
     TARGETS,
-    VARYING_LOCATIONS,
     sampler_object,
     texture_bindings,
     uniform_blocks,
+    varying_locations,
 )
 
 if TYPE_CHECKING:
@@ -74,6 +74,7 @@ class GlslManifestTarget:
             samplers.append(
                 {"name": sampler_object(s.unit), "texture": s.name, "set": SET, "binding": sampler}
             )
+        locations = varying_locations(interface)
         return {
             "uniform_blocks": blocks,
             "textures": textures,
@@ -81,7 +82,5 @@ class GlslManifestTarget:
             "attributes": [
                 {"name": n, "location": ATTRIBUTE_LOCATIONS[n]} for n, _ in interface.attributes
             ],
-            "varyings": [
-                {"name": n, "location": VARYING_LOCATIONS[n]} for n, _ in interface.varyings
-            ],
+            "varyings": [{"name": n, "location": locations[n]} for n, _ in interface.varyings],
         }

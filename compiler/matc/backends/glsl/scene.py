@@ -50,6 +50,8 @@ def frame_functions(interface: Interface) -> list[str]:
 
     scene = interface.scene
     assert scene is not None
+    if interface.tangent_space:  # the vertex stage turned the lights into the frame
+        return []
     if scene.tangent_frame == "mesh":
         return [
             "",
@@ -87,16 +89,9 @@ def frame_functions(interface: Interface) -> list[str]:
     return []
 
 
-def parameters(plan: ScenePlan, view: bool) -> str:
-    """The lighting function's parameters after the fields: n, then v and p where read."""
-    point = ["vec3 p"] if scene_lighting.positional(plan) else []
-    return ", ".join(["vec3 n", *(["vec3 v"] if view else []), *point])
-
-
-def arguments(plan: ScenePlan, view: bool, normal: str, view_dir: str, point: str) -> list[str]:
-    """What main passes the lighting function after the fields (any target)."""
-    at = [point] if scene_lighting.positional(plan) else []
-    return [normal, *([view_dir] if view else []), *at]
+def parameters(interface: Interface) -> str:
+    """The lighting function's parameters after the fields."""
+    return ", ".join(f"vec3 {name}" for name in scene_lighting.lighting_parameters(interface))
 
 
 def _ambient(interface: Interface) -> str:
@@ -130,7 +125,7 @@ def blinn_phong(interface: Interface) -> list[str]:
         term.append("        total += radiance * diffuse * n_dot_l;")
     return [
         "",
-        f"vec3 blinn_phong({fields}, {parameters(plan, view)}) {{",
+        f"vec3 blinn_phong({fields}, {parameters(interface)}) {{",
         f"    vec3 total = {total};",
         *_blocks(interface, term),
         "    return total;",
@@ -149,7 +144,7 @@ def pbr(
     """matc_pbr for the scene, from the seed's pieces (matc.backends.glsl.lighting)."""
     plan = interface.scene
     assert plan is not None
-    signature = f"vec3 matc_pbr({parameters_of_fields}, {parameters(plan, interface.view)}) {{"
+    signature = f"vec3 matc_pbr({parameters_of_fields}, {parameters(interface)}) {{"
     if not interface.view:  # no light, no ambient: the emission only
         return ["", signature, *head, "    return emissive;", "}"]
     body = [*prelude, "    vec3 total = emissive;"]

@@ -8,8 +8,7 @@ from typing import TYPE_CHECKING
 
 from matc import backends
 from matc.backends.glsl.literals import glsl_constant
-from matc.backends.manifest import VERTEX_UNIFORM_MEANING
-from matc.backends.shader_interface import LIGHT_DIRECTION
+from matc.backends.manifest import vertex_meaning
 from matc.ir.types import type_name
 
 if TYPE_CHECKING:
@@ -118,6 +117,16 @@ VARYING_LOCATIONS = {
     "Tangent": 5,  # a written scene's (eye space)
     "EyePosition": 6,
 }
+FIRST_LIGHT_LOCATION = 7  # a scene lit in tangent space: its lights' varyings, in order
+
+
+def varying_locations(interface: Interface) -> dict[str, int]:
+    """Each varying's location: VARYING_LOCATIONS's, then a tangent-space
+    scene's lights' from FIRST_LIGHT_LOCATION."""
+    lights = enumerate(interface.light_varyings, FIRST_LIGHT_LOCATION)
+    return {**VARYING_LOCATIONS, **{name: location for location, name in lights}}
+
+
 VERTEX_BLOCK, VERTEX_BINDING = "matc_vertex_uniforms", 0  # matrices (and the light's direction)
 MATERIAL_BLOCK, MATERIAL_BINDING = "matc_material_uniforms", 1  # light and params
 FIRST_TEXTURE_BINDING = 2  # texture i at 2 + 2i, its sampler at 3 + 2i
@@ -171,13 +180,13 @@ def _block(
 def uniform_blocks(interface: Interface) -> tuple[Block, ...]:
     """The vulkan target's uniform blocks: the vertex stage's matrices at binding 0,
     the fragment stage's light and params at binding 1 (absent when empty)."""
-    direction, _, direction_default, _ = LIGHT_DIRECTION
+    known = interface.vertex_defaults
     vertex = [
         (
             n,
             t,
-            glsl_constant(direction_default) if n == direction else None,
-            VERTEX_UNIFORM_MEANING[n],
+            glsl_constant(known[n][0]) if n in known else None,
+            vertex_meaning(interface, n),
         )
         for n, t in interface.vertex_uniforms
     ]

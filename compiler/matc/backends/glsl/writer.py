@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from matc import ir
-from matc.backends import shader_interface
+from matc.backends import scene_lighting, shader_interface
 from matc.backends.expressions import PREC_ATOM, PREC_UNARY, parenthesise
 from matc.backends.function_scopes import OutParameters, function_section
 from matc.backends.functions import plan_functions
@@ -34,12 +34,12 @@ from matc.backends.glsl.target import (
     DEFAULT_TARGET,
     SET,
     TARGETS,
-    VARYING_LOCATIONS,
     Block,
     Target,
     sampler_object,
     texture_bindings,
     uniform_blocks,
+    varying_locations,
 )
 from matc.backends.helpers import HelperUses
 from matc.backends.names import Namer, comment_text
@@ -157,8 +157,9 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
     def _declarations(self) -> list[str]:
         interface = self.interface
         if self.target.explicit_layout:
+            locations = varying_locations(interface)
             inputs = [
-                f"layout(location = {VARYING_LOCATIONS[name]}) {line}"
+                f"layout(location = {locations[name]}) {line}"
                 for (name, _), line in zip(
                     interface.varyings, interface.fragment_inputs, strict=True
                 )
@@ -184,9 +185,9 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         if self.m.shading == "unlit":
             return ""
         plan = self.interface.scene
-        tangent = self.interface.normal_map and plan is None
-        space = " in tangent space" if tangent else " in eye space"
-        return space if plan is None else f"{space}, scene {plan.scene.name}"
+        if plan is not None:
+            return f" in {scene_lighting.space(plan)}, scene {plan.scene.name}"
+        return " in tangent space" if self.interface.normal_map else " in eye space"
 
     @property
     def blend(self) -> str:
@@ -350,15 +351,19 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         plan = self.interface.scene
         assert plan is not None
         lines.append(self._local(3, "surface_normal", self._scene_normal(plan)))
-        if plan.view == "varying":
+        if self.interface.tangent_space and plan.view != "none":  # turned per vertex
+            towards_eye = "matc_normalize_or(ViewDirTan, surface_normal)"
+            lines.append(self._local(3, "view_dir", towards_eye))
+        elif plan.view == "varying":
             towards_eye = "matc_normalize_or(-EyePosition, surface_normal)"
             lines.append(self._local(3, "view_dir", towards_eye))
         elif plan.view == "constant":  # orthographic: one view direction
             lines.append(self._local(3, "view_dir", "vec3(0.0, 0.0, 1.0)"))
         fields = shader_interface.lighting_fields(self.m, self.interface)
         args = [self._field(name, width) for name, width in fields]
-        view = self.interface.view
-        args += scene.arguments(plan, view, "surface_normal", "view_dir", "EyePosition")
+        args += scene_lighting.lighting_arguments(
+            self.interface, "surface_normal", "view_dir", "EyePosition", "{}"
+        )
         call = f"{shader_interface.LIGHTING_FUNCTIONS[self.m.shading]}({', '.join(args)})"
         lines.append(self._local(3, "lit", call))
         return "lit"
@@ -367,6 +372,8 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         if plan.tangent_frame == "none":
             return "matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0))"
         texel = f"matc_unpack_normal({self._field('normal', 3)})"
+        if self.interface.tangent_space:  # the lights are in the frame: the texel as it is
+            return texel
         if plan.tangent_frame == "mesh":
             return f"matc_tangent_to_eye({texel}, Normal, Tangent)"
         return f"matc_cotangent_to_eye({texel}, Normal, EyePosition, TexCoord)"
@@ -441,13 +448,7 @@ def write_vertex(
     if interface.view:
         body.append("    vec3 to_eye = -(ModelViewMatrix * position).xyz;")
     if interface.normal_map:
-        body += [
-            "    vec3 tangent = normalize(NormalMatrix * VertexTangent.xyz);",
-            "    vec3 bitangent = cross(normal, tangent) * VertexTangent.w;",
-            "    // Rows of the eye-to-tangent matrix are the tangent frame's axes.",
-            "    mat3 to_tangent = transpose(mat3(tangent, bitangent, normal));",
-            "    LightDirStaticTan = to_tangent * LightDirStatic;",
-        ]
+        body += [*_TANGENT_FRAME, "    LightDirStaticTan = to_tangent * LightDirStatic;"]
         if interface.view:
             body.append("    ViewDirTan = to_tangent * to_eye;")
     elif interface.lit:
@@ -459,8 +460,23 @@ def write_vertex(
     return "\n".join(out) + "\n"
 
 
+# The eye-to-tangent matrix, from the eye-space `normal` (the seed's and a scene's).
+# The tangent is turned by the normal matrix, as the normal is (not the model-view's
+# 3x3: they differ under non-uniform scale; the seed has always done so).
+_TANGENT_FRAME = (
+    "    vec3 tangent = normalize(NormalMatrix * VertexTangent.xyz);",
+    "    vec3 bitangent = cross(normal, tangent) * VertexTangent.w;",
+    "    // Rows of the eye-to-tangent matrix are the tangent frame's axes.",
+    "    mat3 to_tangent = transpose(mat3(tangent, bitangent, normal));",
+)
+
+
 def _scene_vertex(interface: Interface) -> list[str]:
-    """A written scene's vertex stage: the eye-space frame and point, no light."""
+    """A written scene's vertex stage: the eye-space frame and point, no light;
+    or, lit in tangent space, each light's direction and the view vector
+    turned into the mesh's tangent frame."""
+    if interface.tangent_space:
+        return _tangent_space_vertex(interface)
     varyings = dict(interface.varyings)
     body = ["    vec4 position = vec4(VertexPosition, 1.0);"]
     if "TexCoord" in varyings:
@@ -475,6 +491,24 @@ def _scene_vertex(interface: Interface) -> list[str]:
     return [*body, "    gl_Position = MVP * position;"]
 
 
+def _tangent_space_vertex(interface: Interface) -> list[str]:
+    plan = interface.scene
+    assert plan is not None
+    body = ["    vec4 position = vec4(VertexPosition, 1.0);"]
+    if interface.texcoord:
+        body.append("    TexCoord = VertexTexCoord;")
+    body.append("    vec3 normal = normalize(NormalMatrix * VertexNormal);")
+    if plan.view == "varying":
+        body.append("    vec3 to_eye = -(ModelViewMatrix * position).xyz;")
+    body += _TANGENT_FRAME
+    for varying, direction in scene_lighting.eye_directions(interface, scene.SPELLING):
+        body.append(f"    {varying} = to_tangent * {direction};")
+    if plan.view != "none":
+        towards_eye = "to_eye" if plan.view == "varying" else "vec3(0.0, 0.0, 1.0)"
+        body.append(f"    ViewDirTan = to_tangent * {towards_eye};")
+    return [*body, "    gl_Position = MVP * position;"]
+
+
 def _vertex_declarations(interface: Interface, target: Target) -> list[str]:
     attributes = [f"in {t} {n};" for n, t in interface.attributes]
     outputs = [f"out {t} {n};" for n, t in interface.varyings]
@@ -483,8 +517,9 @@ def _vertex_declarations(interface: Interface, target: Target) -> list[str]:
             f"layout(location = {ATTRIBUTE_LOCATIONS[n]}) {line}"
             for (n, _), line in zip(interface.attributes, attributes, strict=True)
         ]
+        locations = varying_locations(interface)
         outputs = [
-            f"layout(location = {VARYING_LOCATIONS[n]}) {line}"
+            f"layout(location = {locations[n]}) {line}"
             for (n, _), line in zip(interface.varyings, outputs, strict=True)
         ]
         blocks = [b for b in uniform_blocks(interface) if b.stage == "vertex"]
@@ -498,9 +533,12 @@ def _vertex_declarations(interface: Interface, target: Target) -> list[str]:
 
 def vertex_uniform_lines(interface: Interface, initialisers: bool = True) -> list[str]:
     """The vertex stage's uniforms (the light's direction with its default)."""
-    name, _, default, _ = shader_interface.LIGHT_DIRECTION
+    known = interface.vertex_defaults
+    scene = {u.name: u.doc for u in interface.vertex_scene_uniforms}  # the seed's has no doc
     return [
-        _uniform(t, n, glsl_constant(default) if n == name else None, "", initialisers)
+        _uniform(
+            t, n, glsl_constant(known[n][0]) if n in known else None, scene.get(n, ""), initialisers
+        )
         for n, t in interface.vertex_uniforms
     ]
 

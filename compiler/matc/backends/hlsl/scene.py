@@ -15,7 +15,6 @@ from matc.backends.scene_lighting import LightSpelling, PbrPieces
 
 if TYPE_CHECKING:
     from matc.backends.shader_interface import Interface
-    from matc.specialise import ScenePlan
 
 SPELLING = LightSpelling(
     constant=hlsl_constant,
@@ -48,6 +47,8 @@ def frame_functions(interface: Interface) -> list[str]:
 
     plan = interface.scene
     assert plan is not None
+    if interface.tangent_space:  # the vertex stage turned the lights into the frame
+        return []
     if plan.tangent_frame == "mesh":
         return [
             "",
@@ -83,9 +84,9 @@ def frame_functions(interface: Interface) -> list[str]:
     ]
 
 
-def _parameters(plan: ScenePlan, view: bool) -> str:
-    point = ["float3 p"] if scene_lighting.positional(plan) else []
-    return ", ".join(["float3 n", *(["float3 v"] if view else []), *point])
+def _parameters(interface: Interface) -> str:
+    """The lighting function's parameters after the fields."""
+    return ", ".join(f"float3 {name}" for name in scene_lighting.lighting_parameters(interface))
 
 
 def blinn_phong(interface: Interface) -> list[str]:
@@ -113,7 +114,7 @@ def blinn_phong(interface: Interface) -> list[str]:
         term.append("        total += radiance * diffuse * n_dot_l;")
     return [
         "",
-        f"float3 blinn_phong({fields}, {_parameters(plan, view)}) {{",
+        f"float3 blinn_phong({fields}, {_parameters(interface)}) {{",
         f"    float3 total = {total};",
         *scene_lighting.light_blocks(interface, SPELLING, term),
         "    return total;",
@@ -125,7 +126,7 @@ def pbr(interface: Interface, fields: str, pieces: PbrPieces) -> list[str]:
     """matc_pbr for the scene, from the seed's pieces (matc.backends.hlsl.lighting)."""
     plan = interface.scene
     assert plan is not None
-    signature = f"float3 matc_pbr({fields}, {_parameters(plan, interface.view)}) {{"
+    signature = f"float3 matc_pbr({fields}, {_parameters(interface)}) {{"
     if not interface.view:  # no light, no ambient: the emission only
         return ["", signature, *pieces.head, "    return emissive;", "}"]
     body = [*pieces.prelude, "    float3 total = emissive;"]

@@ -29,10 +29,11 @@ from matc.backends.hlsl.implementations import IMPLEMENTATIONS
 from matc.backends.hlsl.lighting import lighting_functions, lighting_helpers
 from matc.backends.hlsl.literals import hlsl_constant, hlsl_float, hlsl_type, promote_hlsl
 from matc.backends.hlsl.names import HLSL_PREFIXES, HLSL_RESERVED
+from matc.backends.hlsl.scene import SPELLING as LIGHT_SPELLING
 from matc.backends.layout import Layout, plan_layout
 from matc.backends.names import Namer, comment_text
 from matc.backends.renaming import rename_interface
-from matc.backends.shader_interface import VARYING_NOTES, Interface
+from matc.backends.shader_interface import Interface
 from matc.backends.stages import (
     FRAGMENT_ENTRY,
     VERTEX_ENTRY,
@@ -103,8 +104,8 @@ SPELLING = Spelling(
             "// Rows of the eye-to-tangent matrix are the tangent frame's axes (HLSL's",
             "// constructor takes rows).",
             "float3x3 to_tangent = float3x3(tangent, bitangent, normal);",
-            "varyings.LightDirStaticTan = mul(to_tangent, LightDirStatic);",
         ),
+        Step.LIGHT_TANGENT: ("varyings.LightDirStaticTan = mul(to_tangent, LightDirStatic);",),
         Step.VIEW_TANGENT: ("varyings.ViewDirTan = mul(to_tangent, to_eye);",),
         Step.POSITION: ("varyings.position = mul(MVP, position);",),
         Step.SCENE_TANGENT: (
@@ -113,8 +114,10 @@ SPELLING = Spelling(
         ),
         Step.EYE_POSITION: ("varyings.EyePosition = mul(ModelViewMatrix, position).xyz;",),
     },
+    to_tangent=lambda varying, vector: f"varyings.{varying} = mul(to_tangent, {vector});",
     lighting_helpers=lighting_helpers,
     lighting_functions=lighting_functions,
+    light=LIGHT_SPELLING,
 )
 
 
@@ -209,8 +212,9 @@ class _Writer(OutParameters[Value], StageWriter):
             f"    {HLSL_TYPES[t]} {n} : TEXCOORD{i};  // location {i}"
             for i, (n, t) in enumerate(self.interface.attributes)
         ]
+        notes = self.interface.varying_notes
         varyings = ["    float4 position : SV_Position;"] + [
-            f"    {HLSL_TYPES[t]} {n} : TEXCOORD{i};  // location {i}: {VARYING_NOTES[n]}"
+            f"    {HLSL_TYPES[t]} {n} : TEXCOORD{i};  // location {i}: {notes[n]}"
             for i, (n, t) in enumerate(self.interface.varyings)
         ]
         return stage_structs(self.spelling, attributes, varyings)

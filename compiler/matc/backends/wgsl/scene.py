@@ -15,7 +15,6 @@ from matc.backends.wgsl.literals import wgsl_constant, wgsl_float
 
 if TYPE_CHECKING:
     from matc.backends.shader_interface import Interface
-    from matc.specialise import ScenePlan
 
 SPELLING = LightSpelling(
     constant=wgsl_constant,
@@ -47,6 +46,8 @@ def frame_functions(interface: Interface) -> list[str]:
 
     plan = interface.scene
     assert plan is not None
+    if interface.tangent_space:  # the vertex stage turned the lights into the frame
+        return []
     up = "vec3f(0.0, 0.0, 1.0)"
     if plan.tangent_frame == "mesh":
         return [
@@ -83,9 +84,9 @@ def frame_functions(interface: Interface) -> list[str]:
     ]
 
 
-def _parameters(plan: ScenePlan, view: bool) -> str:
-    point = ["p: vec3f"] if scene_lighting.positional(plan) else []
-    return ", ".join(["n: vec3f", *(["v: vec3f"] if view else []), *point])
+def _parameters(interface: Interface) -> str:
+    """The lighting function's parameters after the fields."""
+    return ", ".join(f"{name}: vec3f" for name in scene_lighting.lighting_parameters(interface))
 
 
 def blinn_phong(interface: Interface) -> list[str]:
@@ -112,7 +113,7 @@ def blinn_phong(interface: Interface) -> list[str]:
         term.append("        total += radiance * diffuse * n_dot_l;")
     return [
         "",
-        f"fn blinn_phong({fields}, {_parameters(plan, view)}) -> vec3f {{",
+        f"fn blinn_phong({fields}, {_parameters(interface)}) -> vec3f {{",
         f"    var total = {total};",
         *scene_lighting.light_blocks(interface, SPELLING, term),
         "    return total;",
@@ -124,7 +125,7 @@ def pbr(interface: Interface, fields: str, pieces: PbrPieces) -> list[str]:
     """matc_pbr for the scene, from the seed's pieces (matc.backends.wgsl.lighting)."""
     plan = interface.scene
     assert plan is not None
-    signature = f"fn matc_pbr({fields}, {_parameters(plan, interface.view)}) -> vec3f {{"
+    signature = f"fn matc_pbr({fields}, {_parameters(interface)}) -> vec3f {{"
     if not interface.view:  # no light, no ambient: the emission only
         return ["", signature, *pieces.head, "    return emissive;", "}"]
     body = [*pieces.prelude, "    var total = emissive;"]

@@ -24,7 +24,7 @@ from matc.backends.functions import Function
 from matc.backends.helpers import Helper
 from matc.backends.names import Namer, comment_text
 from matc.backends.renaming import rename_interface
-from matc.backends.shader_interface import VARYING_NOTES, Interface
+from matc.backends.shader_interface import Interface
 from matc.backends.stages import (
     FRAGMENT_ENTRY,
     VERTEX_ENTRY,
@@ -47,6 +47,7 @@ from matc.backends.wgsl.layout import (
 from matc.backends.wgsl.lighting import lighting_functions, lighting_helpers
 from matc.backends.wgsl.literals import promote_wgsl, wgsl_constant, wgsl_float, wgsl_type
 from matc.backends.wgsl.names import WGSL_PREFIXES, WGSL_RESERVED
+from matc.backends.wgsl.scene import SPELLING as LIGHT_SPELLING
 from matc.ir.nodes import BY_NAME, operand_width, port_width
 from matc.syntax.source import Source, SourceMap, source_map
 
@@ -92,8 +93,8 @@ SPELLING = Spelling(
             "let bitangent = cross(normal, tangent) * attributes.VertexTangent.w;",
             "// Rows of the eye-to-tangent matrix are the tangent frame's axes.",
             "let to_tangent = transpose(mat3x3f(tangent, bitangent, normal));",
-            "varyings.LightDirStaticTan = to_tangent * uniforms.LightDirStatic;",
         ),
+        Step.LIGHT_TANGENT: ("varyings.LightDirStaticTan = to_tangent * uniforms.LightDirStatic;",),
         Step.VIEW_TANGENT: ("varyings.ViewDirTan = to_tangent * to_eye;",),
         Step.POSITION: ("varyings.position = uniforms.MVP * position;",),
         Step.SCENE_TANGENT: (
@@ -102,8 +103,10 @@ SPELLING = Spelling(
         ),
         Step.EYE_POSITION: ("varyings.EyePosition = (uniforms.ModelViewMatrix * position).xyz;",),
     },
+    to_tangent=lambda varying, vector: f"varyings.{varying} = to_tangent * {vector};",
     lighting_helpers=lighting_helpers,
     lighting_functions=lighting_functions,
+    light=LIGHT_SPELLING,
 )
 
 
@@ -226,8 +229,9 @@ class _Writer(StageWriter):
             f"    @location({i}) {n}: {WGSL_TYPES[t]},"
             for i, (n, t) in enumerate(self.interface.attributes)
         ]
+        notes = self.interface.varying_notes
         varyings = ["    @builtin(position) position: vec4f,"] + [
-            f"    @location({i}) {n}: {WGSL_TYPES[t]},  // {VARYING_NOTES[n]}"
+            f"    @location({i}) {n}: {WGSL_TYPES[t]},  // {notes[n]}"
             for i, (n, t) in enumerate(self.interface.varyings)
         ]
         return stage_structs(self.spelling, attributes, varyings)
