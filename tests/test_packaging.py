@@ -187,6 +187,16 @@ def test_build(installed: Installed) -> None:
     assert json.loads((installed.work / "out" / "Stone.json").read_text())
 
 
+def test_explain_and_build_a_scene(installed: Installed) -> None:
+    """std's scenes ship with the wheel: a scene named on the command line is found
+    without an import, explained and built as its own variant."""
+    out = _ok(_run([installed.matc, "explain", EXAMPLE, "--scene", "Sun"], installed.work))
+    assert "left out in scene Sun" in out and "the ambient term" in out, out
+    _ok(_run([installed.matc, "build", EXAMPLE, "--scene", "Sun", "-o", "lit"], installed.work))
+    for name in ("Stone.Sun.frag", "Stone.Sun.vert", "Stone.Sun.json"):
+        assert (installed.work / "lit" / name).stat().st_size > 0, name
+
+
 def test_fmt(installed: Installed) -> None:
     copy = installed.work / "fmt.mat"
     shutil.copy2(installed.work / EXAMPLE, copy)
@@ -289,6 +299,7 @@ def test_lsp_answers_initialize(installed: Installed) -> None:
 SUBCOMMANDS = {
     "build": test_build,
     "check": test_check,
+    "explain": test_explain_and_build_a_scene,
     "fmt": test_fmt,
     "preview": test_preview,
     "graph": test_graph,
