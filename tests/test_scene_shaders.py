@@ -349,6 +349,34 @@ def test_a_dynamic_direction_is_read_by_the_vertex_stage(gl: Any) -> None:
     assert not np.allclose(draw(gl, build), draw(gl, build, uniforms), atol=1e-2)
 
 
+def _flat_and_unmapped(normal: str) -> tuple[Source, Source]:
+    body = "color = vec3(0.6, 0.5, 0.4)\n specular = vec3(0.5)\n shininess = 24"
+    # a param, so that nothing folds the texel (and the tangent) away
+    param = f"param texel: vec3 = {normal}"
+    mapped = Source("m.mat", f"material M {{ {param}\n output {{ {body}\n normal = texel }} }}")
+    return mapped, Source("u.mat", f"material U {{ output {{ {body} }} }}")
+
+
+@pytest.mark.parametrize("scene", ["TwoLampsSpot", "NoTangents"])
+@pytest.mark.parametrize(
+    "normal", ["vec3(0.5, 0.5, 0.5)", "vec3(0.5, 0.5, 0.503)", "vec3(0.5, 0.5, 1.0)"]
+)
+def test_an_eye_space_frame_unpacks_the_texel_itself(scene: str, normal: str, gl: Any) -> None:
+    """The frame functions take the texel (no matc_unpack_normal), scaled by its
+    largest component, not normalised: a texel within 2^-7 of 0.5 is +z and an
+    unpacked +z, scaled or not, is the mesh normal, so each draws as the
+    material without a normal map."""
+    mapped, unmapped = _flat_and_unmapped(normal)
+    (build,) = build_source(mapped, SCENES[scene])
+    (plain,) = build_source(unmapped, SCENES[scene])
+    assert "matc_unpack_normal" not in build.shaders.fragment
+    assert "to_eye(texel, " in build.shaders.fragment  # the texel, as it is
+    image = draw(gl, build)
+    assert image[:, :3].max() > 0.05
+    _compare(image, draw(gl, plain), f"{normal} in {scene}", 1e-5)
+    _compare(image, _reference(build, SCENES[scene]), f"{normal} in {scene}")
+
+
 def test_derivatives_path_reads_no_tangent() -> None:
     builds = [b for _, b in _lit("NoTangents") if "normal" in dict(b.material.ir.outputs)]
     assert builds

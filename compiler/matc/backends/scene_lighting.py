@@ -231,6 +231,17 @@ def _spot(fields: _Fields) -> list[str]:
     ]
 
 
+# An eye-space frame's function (a normal map lit with point or spot lights, or
+# on a mesh without tangents) takes the texel and unpacks it as matc_unpack_normal
+# does, scaled by its largest component rather than normalised: the turned normal
+# is normalised anyway, and one normalisation fewer is what brings the derivatives
+# frame under the default build (bench/leanness.py).
+UNPACKED_NOTE = (
+    "// The texel unpacked (texel * 2 - 1; +z where no component is past 2^-7) and",
+    "// scaled by its largest component: the turned normal is normalised once, at the end.",
+)
+
+
 def light_title(light: Light) -> str:
     return f"light {light.name}: {light.kind}"
 

@@ -108,6 +108,13 @@ class Interface:
         return self.scene is not None and lit_in_tangent_space(self.scene)
 
     @property
+    def unpacks_normal(self) -> bool:
+        """A normal map's texel is unpacked by matc_unpack_normal: lit in tangent
+        space (the seed, or a scene so lit); an eye-space scene's frame
+        function unpacks it itself."""
+        return self.normal_map and (self.scene is None or self.tangent_space)
+
+    @property
     def tangent_attribute(self) -> bool:
         """The mesh's tangents are read (a scene's derivatives frame needs none)."""
         return self.normal_map and (self.scene is None or self.scene.tangent_frame == "mesh")

@@ -481,9 +481,9 @@ class StageWriter(FunctionScopes[Value], ABC):
     def _scene_normal(self, frame: str) -> str:
         if frame == "none":
             return f"matc_normalize_or(varyings.Normal, {self.spelling.up})"
-        texel = f"matc_unpack_normal({self._field('normal', 3)})"
+        texel = self._field("normal", 3)  # an eye-space frame's function unpacks it
         if self.interface.tangent_space:  # the lights are in the frame: the texel as it is
-            return texel
+            return f"matc_unpack_normal({texel})"
         if frame == "mesh":
             return f"matc_tangent_to_eye({texel}, varyings.Normal, varyings.Tangent)"
         return (

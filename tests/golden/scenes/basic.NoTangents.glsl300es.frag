@@ -55,21 +55,17 @@ vec3 matc_normalize_or(vec3 v, vec3 fallback) {
     return unit * inversesqrt(dot(unit, unit));
 }
 
-// texel * 2 - 1, normalised; the mesh normal where no component is past 2^-7:
-// 8-bit 127 and 128 and their blends, whose direction is rounding noise.
-vec3 matc_unpack_normal(vec3 texel) {
-    vec3 v = texel * 2.0 - 1.0;
-    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));
-    if (!(largest > 0.0078125)) return vec3(0.0, 0.0, 1.0);
-    return matc_normalize_or(v, vec3(0.0, 0.0, 1.0));
-}
-
-// A tangent-space normal in eye space without mesh tangents: the cotangent frame
+// A normal map's texel in eye space without mesh tangents: the cotangent frame
 // of the eye position and the uv's screen-space derivatives (Schueler 2013,
 // "Followup: normal mapping without precomputed tangents"); the mesh normal
 // where the uv does not change across the pixel.
-vec3 matc_cotangent_to_eye(vec3 t_n, vec3 normal, vec3 p, vec2 uv) {
+// The texel unpacked (texel * 2 - 1; +z where no component is past 2^-7) and
+// scaled by its largest component: the turned normal is normalised once, at the end.
+vec3 matc_cotangent_to_eye(vec3 texel, vec3 normal, vec3 p, vec2 uv) {
     vec3 n = matc_normalize_or(normal, vec3(0.0, 0.0, 1.0));
+    vec3 v = texel * 2.0 - 1.0;
+    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));
+    vec3 t_n = mix(vec3(0.0, 0.0, 1.0), v / largest, bvec3(largest > 0.0078125));
     vec3 dp1 = dFdx(p);
     vec3 dp2 = dFdy(p);
     vec2 duv1 = dFdx(uv);
@@ -79,9 +75,10 @@ vec3 matc_cotangent_to_eye(vec3 t_n, vec3 normal, vec3 p, vec2 uv) {
     vec3 t = dp2perp * duv1.x + dp1perp * duv2.x;
     vec3 b = dp2perp * duv1.y + dp1perp * duv2.y;
     float size2 = max(dot(t, t), dot(b, b));
-    if (!(size2 > 1.0e-30)) return n;
     float scale = inversesqrt(size2);  // one scale for both: the frame's shape kept
-    return matc_normalize_or(mat3(t * scale, b * scale, n) * t_n, n);
+    vec3 turned = mat3(t * scale, b * scale, n) * t_n;
+    bool framed = size2 > 1.0e-30;  // else no frame: n
+    return matc_normalize_or(mix(n, turned, bvec3(framed)), n);
 }
 
 vec3 blinn_phong(vec3 diffuse, vec3 specular, float shininess, vec3 n, vec3 v) {
@@ -107,7 +104,7 @@ void main() {
     vec3 n = bumps.rgb * 2.0 - 1.0;  // normal.mat:11
     vec3 vec3_value = vec3(n.xy * bumpiness, n.z);  // normal.mat:24
     // Main node
-    vec3 surface_normal = matc_cotangent_to_eye(matc_unpack_normal(matc_divide(vec3_value, vec3(matc_length(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5), Normal, EyePosition, TexCoord);
+    vec3 surface_normal = matc_cotangent_to_eye(matc_divide(vec3_value, vec3(matc_length(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5, Normal, EyePosition, TexCoord);
     vec3 view_dir = matc_normalize_or(-EyePosition, surface_normal);
     vec3 lit = blinn_phong(diffuse.rgb, shine.rgb, 48.0, surface_normal, view_dir);
     FragColor = matc_saturate(vec4(lit, 1.0));

@@ -53,18 +53,14 @@ vec3 matc_normalize_or(vec3 v, vec3 fallback) {
     return unit * inversesqrt(dot(unit, unit));
 }
 
-// texel * 2 - 1, normalised; the mesh normal where no component is past 2^-7:
-// 8-bit 127 and 128 and their blends, whose direction is rounding noise.
-vec3 matc_unpack_normal(vec3 texel) {
+// A normal map's texel in eye space, through the mesh's (interpolated) frame.
+// The texel unpacked (texel * 2 - 1; +z where no component is past 2^-7) and
+// scaled by its largest component: the turned normal is normalised once, at the end.
+vec3 matc_tangent_to_eye(vec3 texel, vec3 normal, vec4 tangent) {
+    vec3 n = matc_normalize_or(normal, vec3(0.0, 0.0, 1.0));
     vec3 v = texel * 2.0 - 1.0;
     float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));
-    if (!(largest > 0.0078125)) return vec3(0.0, 0.0, 1.0);
-    return matc_normalize_or(v, vec3(0.0, 0.0, 1.0));
-}
-
-// A tangent-space normal in eye space, through the mesh's (interpolated) frame.
-vec3 matc_tangent_to_eye(vec3 t_n, vec3 normal, vec4 tangent) {
-    vec3 n = matc_normalize_or(normal, vec3(0.0, 0.0, 1.0));
+    vec3 t_n = mix(vec3(0.0, 0.0, 1.0), v / largest, bvec3(largest > 0.0078125));
     vec3 t = matc_normalize_or(tangent.xyz, vec3(1.0, 0.0, 0.0));
     vec3 b = cross(n, t) * tangent.w;
     return matc_normalize_or(mat3(t, b, n) * t_n, n);
@@ -127,7 +123,7 @@ void main() {
     precise vec3 n = bumps.rgb * 2.0 - 1.0;  // normal.mat:11
     precise vec3 vec3_value = vec3(n.xy * bumpiness, n.z);  // normal.mat:24
     // Main node
-    precise vec3 surface_normal = matc_tangent_to_eye(matc_unpack_normal(matc_divide(vec3_value, vec3(matc_length(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5), Normal, Tangent);
+    precise vec3 surface_normal = matc_tangent_to_eye(matc_divide(vec3_value, vec3(matc_length(vec3_value * 0.5))) * 0.5 * 0.5 + 0.5, Normal, Tangent);
     precise vec3 view_dir = matc_normalize_or(-EyePosition, surface_normal);
     precise vec3 lit = blinn_phong(diffuse.rgb, shine.rgb, 48.0, surface_normal, view_dir, EyePosition);
     FragColor = matc_saturate(vec4(lit, 1.0));

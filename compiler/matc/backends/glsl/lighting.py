@@ -59,7 +59,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
         "    return unit * inversesqrt(dot(unit, unit));",
         "}",
     ]
-    if interface.normal_map:
+    if interface.unpacks_normal:
         out += [
             "",
             "// texel * 2 - 1, normalised; the mesh normal where no component is past 2^-7:",

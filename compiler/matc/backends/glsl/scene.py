@@ -44,6 +44,18 @@ def final_colour(hdr: bool) -> list[str]:
     ]
 
 
+def _unpacked() -> list[str]:
+    """The frame functions' first lines after n (scene_lighting.UNPACKED_NOTE)."""
+    from matc.reference import NORMAL_MAP_ZERO
+
+    return [
+        "    vec3 v = texel * 2.0 - 1.0;",
+        "    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));",
+        "    vec3 t_n = mix(vec3(0.0, 0.0, 1.0), v / largest,"
+        f" bvec3(largest > {glsl_float(NORMAL_MAP_ZERO)}));",
+    ]
+
+
 def frame_functions(interface: Interface) -> list[str]:
     """The function that turns a normal map's (tangent-space) normal into eye space."""
     from matc.reference.lights import MIN_FRAME_SQUARED, TANGENT_FALLBACK
@@ -55,9 +67,11 @@ def frame_functions(interface: Interface) -> list[str]:
     if scene.tangent_frame == "mesh":
         return [
             "",
-            "// A tangent-space normal in eye space, through the mesh's (interpolated) frame.",
-            "vec3 matc_tangent_to_eye(vec3 t_n, vec3 normal, vec4 tangent) {",
+            "// A normal map's texel in eye space, through the mesh's (interpolated) frame.",
+            *scene_lighting.UNPACKED_NOTE,
+            "vec3 matc_tangent_to_eye(vec3 texel, vec3 normal, vec4 tangent) {",
             "    vec3 n = matc_normalize_or(normal, vec3(0.0, 0.0, 1.0));",
+            *_unpacked(),
             f"    vec3 t = matc_normalize_or(tangent.xyz, {glsl_constant(TANGENT_FALLBACK)});",
             "    vec3 b = cross(n, t) * tangent.w;",
             "    return matc_normalize_or(mat3(t, b, n) * t_n, n);",
@@ -66,12 +80,14 @@ def frame_functions(interface: Interface) -> list[str]:
     if scene.tangent_frame == "derivatives":
         return [
             "",
-            "// A tangent-space normal in eye space without mesh tangents: the cotangent frame",
+            "// A normal map's texel in eye space without mesh tangents: the cotangent frame",
             "// of the eye position and the uv's screen-space derivatives (Schueler 2013,",
             '// "Followup: normal mapping without precomputed tangents"); the mesh normal',
             "// where the uv does not change across the pixel.",
-            "vec3 matc_cotangent_to_eye(vec3 t_n, vec3 normal, vec3 p, vec2 uv) {",
+            *scene_lighting.UNPACKED_NOTE,
+            "vec3 matc_cotangent_to_eye(vec3 texel, vec3 normal, vec3 p, vec2 uv) {",
             "    vec3 n = matc_normalize_or(normal, vec3(0.0, 0.0, 1.0));",
+            *_unpacked(),
             "    vec3 dp1 = dFdx(p);",
             "    vec3 dp2 = dFdy(p);",
             "    vec2 duv1 = dFdx(uv);",
@@ -81,9 +97,10 @@ def frame_functions(interface: Interface) -> list[str]:
             "    vec3 t = dp2perp * duv1.x + dp1perp * duv2.x;",
             "    vec3 b = dp2perp * duv1.y + dp1perp * duv2.y;",
             "    float size2 = max(dot(t, t), dot(b, b));",
-            f"    if (!(size2 > {glsl_float(MIN_FRAME_SQUARED)})) return n;",
             "    float scale = inversesqrt(size2);  // one scale for both: the frame's shape kept",
-            "    return matc_normalize_or(mat3(t * scale, b * scale, n) * t_n, n);",
+            "    vec3 turned = mat3(t * scale, b * scale, n) * t_n;",
+            f"    bool framed = size2 > {glsl_float(MIN_FRAME_SQUARED)};  // else no frame: n",
+            "    return matc_normalize_or(mix(n, turned, bvec3(framed)), n);",
             "}",
         ]
     return []

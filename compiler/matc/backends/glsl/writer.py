@@ -371,9 +371,9 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
     def _scene_normal(self, plan: ScenePlan) -> str:
         if plan.tangent_frame == "none":
             return "matc_normalize_or(Normal, vec3(0.0, 0.0, 1.0))"
-        texel = f"matc_unpack_normal({self._field('normal', 3)})"
+        texel = self._field("normal", 3)  # an eye-space frame's function unpacks it
         if self.interface.tangent_space:  # the lights are in the frame: the texel as it is
-            return texel
+            return f"matc_unpack_normal({texel})"
         if plan.tangent_frame == "mesh":
             return f"matc_tangent_to_eye({texel}, Normal, Tangent)"
         return f"matc_cotangent_to_eye({texel}, Normal, EyePosition, TexCoord)"

@@ -41,6 +41,17 @@ def final_colour() -> list[str]:
     ]
 
 
+def _unpacked() -> list[str]:
+    """The frame functions' first lines after n (scene_lighting.UNPACKED_NOTE)."""
+    from matc.reference import NORMAL_MAP_ZERO
+
+    return [
+        "    float3 v = texel * 2.0 - 1.0;",
+        "    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));",
+        f"    float3 t_n = (largest > {hlsl_float(NORMAL_MAP_ZERO)}) ? v / largest : {UP};",
+    ]
+
+
 def frame_functions(interface: Interface) -> list[str]:
     """The function that turns a normal map's (tangent-space) normal into eye space."""
     from matc.reference.lights import MIN_FRAME_SQUARED, TANGENT_FALLBACK
@@ -52,9 +63,11 @@ def frame_functions(interface: Interface) -> list[str]:
     if plan.tangent_frame == "mesh":
         return [
             "",
-            "// A tangent-space normal in eye space, through the mesh's (interpolated) frame.",
-            "float3 matc_tangent_to_eye(float3 t_n, float3 normal, float4 tangent) {",
+            "// A normal map's texel in eye space, through the mesh's (interpolated) frame.",
+            *scene_lighting.UNPACKED_NOTE,
+            "float3 matc_tangent_to_eye(float3 texel, float3 normal, float4 tangent) {",
             f"    float3 n = matc_normalize_or(normal, {UP});",
+            *_unpacked(),
             f"    float3 t = matc_normalize_or(tangent.xyz, {hlsl_constant(TANGENT_FALLBACK)});",
             "    float3 b = cross(n, t) * tangent.w;",
             "    return matc_normalize_or(t * t_n.x + b * t_n.y + n * t_n.z, n);",
@@ -62,24 +75,27 @@ def frame_functions(interface: Interface) -> list[str]:
         ]
     return [
         "",
-        "// A tangent-space normal in eye space without mesh tangents: the cotangent frame",
+        "// A normal map's texel in eye space without mesh tangents: the cotangent frame",
         "// of the eye position and the uv's screen-space derivatives (Schueler 2013,",
         '// "Followup: normal mapping without precomputed tangents"); the mesh normal',
         "// where the uv does not change across the pixel.",
-        "float3 matc_cotangent_to_eye(float3 t_n, float3 normal, float3 p, float2 uv) {",
+        *scene_lighting.UNPACKED_NOTE,
+        "float3 matc_cotangent_to_eye(float3 texel, float3 normal, float3 p, float2 uv) {",
         "    float3 dp1 = ddx(p);",
         "    float3 dp2 = ddy(p);",
         "    float2 duv1 = ddx(uv);",
         "    float2 duv2 = ddy(uv);",
         f"    float3 n = matc_normalize_or(normal, {UP});",
+        *_unpacked(),
         "    float3 dp2perp = cross(dp2, n);",
         "    float3 dp1perp = cross(n, dp1);",
         "    float3 t = dp2perp * duv1.x + dp1perp * duv2.x;",
         "    float3 b = dp2perp * duv1.y + dp1perp * duv2.y;",
         "    float size2 = max(dot(t, t), dot(b, b));",
-        f"    if (!(size2 > {hlsl_float(MIN_FRAME_SQUARED)})) {{ return n; }}",
         "    float scale = rsqrt(size2);  // one scale for both: the frame's shape kept",
-        "    return matc_normalize_or(t * (scale * t_n.x) + b * (scale * t_n.y) + n * t_n.z, n);",
+        "    float3 turned = t * (scale * t_n.x) + b * (scale * t_n.y) + n * t_n.z;",
+        f"    bool framed = size2 > {hlsl_float(MIN_FRAME_SQUARED)};  // else no frame: n",
+        "    return matc_normalize_or(framed ? turned : n, n);",
         "}",
     ]
 

@@ -40,6 +40,18 @@ def final_colour() -> list[str]:
     ]
 
 
+def _unpacked() -> list[str]:
+    """The frame functions' first lines after n (scene_lighting.UNPACKED_NOTE)."""
+    from matc.reference import NORMAL_MAP_ZERO
+
+    return [
+        "    let v = texel * 2.0 - 1.0;",
+        "    let largest = max(max(abs(v.x), abs(v.y)), abs(v.z));",
+        "    let t_n = select(vec3f(0.0, 0.0, 1.0), v / largest,"
+        f" largest > {wgsl_float(NORMAL_MAP_ZERO)});",
+    ]
+
+
 def frame_functions(interface: Interface) -> list[str]:
     """The function that turns a normal map's (tangent-space) normal into eye space."""
     from matc.reference.lights import MIN_FRAME_SQUARED, TANGENT_FALLBACK
@@ -52,9 +64,11 @@ def frame_functions(interface: Interface) -> list[str]:
     if plan.tangent_frame == "mesh":
         return [
             "",
-            "// A tangent-space normal in eye space, through the mesh's (interpolated) frame.",
-            "fn matc_tangent_to_eye(t_n: vec3f, normal: vec3f, tangent: vec4f) -> vec3f {",
+            "// A normal map's texel in eye space, through the mesh's (interpolated) frame.",
+            *scene_lighting.UNPACKED_NOTE,
+            "fn matc_tangent_to_eye(texel: vec3f, normal: vec3f, tangent: vec4f) -> vec3f {",
             f"    let n = matc_normalize_or(normal, {up});",
+            *_unpacked(),
             f"    let t = matc_normalize_or(tangent.xyz, {wgsl_constant(TANGENT_FALLBACK)});",
             "    let b = cross(n, t) * tangent.w;",
             "    return matc_normalize_or(t * t_n.x + b * t_n.y + n * t_n.z, n);",
@@ -62,24 +76,27 @@ def frame_functions(interface: Interface) -> list[str]:
         ]
     return [
         "",
-        "// A tangent-space normal in eye space without mesh tangents: the cotangent frame",
+        "// A normal map's texel in eye space without mesh tangents: the cotangent frame",
         "// of the eye position and the uv's screen-space derivatives (Schueler 2013,",
         '// "Followup: normal mapping without precomputed tangents"); the mesh normal',
         "// where the uv does not change across the pixel.",
-        "fn matc_cotangent_to_eye(t_n: vec3f, normal: vec3f, p: vec3f, uv: vec2f) -> vec3f {",
+        *scene_lighting.UNPACKED_NOTE,
+        "fn matc_cotangent_to_eye(texel: vec3f, normal: vec3f, p: vec3f, uv: vec2f) -> vec3f {",
         "    let dp1 = dpdx(p);",
         "    let dp2 = dpdy(p);",
         "    let duv1 = dpdx(uv);",
         "    let duv2 = dpdy(uv);",
         f"    let n = matc_normalize_or(normal, {up});",
+        *_unpacked(),
         "    let dp2perp = cross(dp2, n);",
         "    let dp1perp = cross(n, dp1);",
         "    let t = dp2perp * duv1.x + dp1perp * duv2.x;",
         "    let b = dp2perp * duv1.y + dp1perp * duv2.y;",
         "    let size2 = max(dot(t, t), dot(b, b));",
-        f"    if (!(size2 > {wgsl_float(MIN_FRAME_SQUARED)})) {{ return n; }}",
         "    let scale = inverseSqrt(size2);  // one scale for both: the frame's shape kept",
-        "    return matc_normalize_or(t * (scale * t_n.x) + b * (scale * t_n.y) + n * t_n.z, n);",
+        "    let turned = t * (scale * t_n.x) + b * (scale * t_n.y) + n * t_n.z;",
+        f"    let framed = size2 > {wgsl_float(MIN_FRAME_SQUARED)};  // else no frame: n",
+        "    return matc_normalize_or(select(n, turned, framed), n);",
         "}",
     ]
 
