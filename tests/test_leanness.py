@@ -148,3 +148,10 @@ def test_the_ten_variant_source_builds_ten_variants() -> None:
     compilation = compile_source(source, CompileOptions(target="vulkan", scenes=names))
     assert compilation.ok, compilation.diagnostics
     assert [b.stem for b in compilation.builds] == [f"Stone.{name}" for name in names]
+
+
+def test_the_quick_rows_are_no_bigger_than_the_default_build() -> None:
+    """A scene of at most the default's one directional light costs no more
+    than the build without --scene, in any column."""
+    rows = _quick_rows()
+    assert [p for row in rows for p in row.against_default()] == []
