@@ -29,7 +29,8 @@ def light(name: str, kind: str, dynamic: frozenset[str] = frozenset(), **values:
 
 # Beyond examples/scenes.mat's: dynamic fields of every width and kind, two
 # directional lights (one direction dynamic: lit in tangent space, the vertex
-# stage reads it), an HDR output that keeps no alpha.
+# stage reads it), three (lit in eye space: fewer varyings), an HDR output
+# that keeps no alpha.
 EXTRA_SCENES = """
 scene Dynamic {
     light lamp: point {
@@ -48,6 +49,12 @@ scene TwoSuns {
     light sun: directional { direction = dynamic(vec3(0.5, 0.7, 1)), color = #fff4e6 }
     light rim: directional { direction = vec3(-1, 0.2, 0.3), intensity = 0.5 }
     ambient = 0.05
+}
+
+scene ThreeSuns {
+    light a: directional { direction = vec3(0.5, 0.7, 1) }
+    light b: directional { direction = vec3(-1, 0.2, 0.3), intensity = 0.5 }
+    light c: directional { direction = vec3(0, -1, 0.5), color = #a6c8ff }
 }
 
 scene HdrOpaque {

@@ -312,11 +312,17 @@ def test_directional_lights_on_mesh_tangents_light_in_tangent_space(scene: str) 
         assert data["lighting_space"] == "tangent", label
 
 
-def test_a_point_or_spot_light_keeps_eye_space() -> None:
-    for label, build in _normal_mapped("TwoLampsSpot"):
-        assert not build.shaders.interface.tangent_space, label
+@pytest.mark.parametrize("scene", ["TwoLampsSpot", "ThreeSuns"])
+def test_a_point_light_or_many_suns_keep_eye_space(scene: str) -> None:
+    """A point or spot light needs the shaded point; three suns would need a
+    varying each in tangent space, more than eye space's Normal, Tangent and
+    EyePosition."""
+    for label, build in _normal_mapped(scene):
+        interface = build.shaders.interface
+        assert not interface.tangent_space and not interface.light_varyings, label
         assert "matc_tangent_to_eye" in build.shaders.fragment, label
         assert "EyePosition" in build.shaders.fragment, label
+        assert len(interface.varyings) == 4, label  # TexCoord, Normal, Tangent, EyePosition
 
 
 def test_a_dynamic_direction_is_read_by_the_vertex_stage(gl: Any) -> None:

@@ -256,8 +256,15 @@ def lit_in_tangent_space(plan: ScenePlan) -> bool:
     with tangents, and no light that needs the shaded point. Each light's
     direction and the view vector are turned into the frame per vertex (a
     varying each), so the fragment stage builds no frame and reads no point;
-    a point or spot light keeps the scene in eye space."""
-    return plan.tangent_frame == "mesh" and not positional(plan)
+    a point or spot light keeps the scene in eye space. So do more directional
+    lights than eye space has varyings for (its Normal and Tangent, and the
+    EyePosition a varying view vector reads): eye space's do not grow with the
+    lights, and a stage's varyings are few (GLSL ES 3.00 guarantees 15)."""
+    if plan.tangent_frame != "mesh" or positional(plan):
+        return False
+    tangent = len(plan.lights) + (plan.view != "none")
+    eye = 2 + (plan.view == "varying")
+    return tangent <= eye
 
 
 def tangent_parameters(interface: Interface) -> tuple[str, ...]:
