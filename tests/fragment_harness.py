@@ -12,7 +12,10 @@ which is what `matc.reference.sample_bilinear` computes.
 
 In eye space the light direction is the fragment shader's uniform
 LightDirStatic, not a varying: fragments are drawn in groups, one draw per
-distinct light direction. In tangent space it is the varying LightDirStaticTan.
+distinct light direction. In tangent space it is the varying LightDirStaticTan;
+a written scene lit in tangent space has a LightDirTan_LIGHT per light and its
+ViewDirTan, which the harness turns from the lights and the fragments' normal,
+tangent and position (tangent_space_varyings), as the vertex stage would.
 
 The framebuffer is cleared to -1 first. matc_saturate only writes values in
 [0, 1], so a pixel whose alpha is still -1 was discarded.
