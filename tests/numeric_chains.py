@@ -224,7 +224,7 @@ def check_material(text: str, run: MaterialRun, target: str, dialect: str = "gls
                 alpha = fields(build.material, fragments, scene)["alpha"][:, 0]
                 cutoff = float(np.float32(build.material.ir.cutoff or 0.0))
                 settled = ~(np.abs(alpha - cutoff) < MASK_BAND)
-            defined = _periodic_arguments_in_range(build.material, fragments, scene)
+            defined = _defined_fragments(build.material, fragments, scene)
             disagree = np.flatnonzero((written != kept) & settled)
             assert len(disagree) == 0, f"{level} {target}: masks differ at {disagree[:10]}\n{text}"
             report = report_error(gpu, ref, written & kept & defined)
@@ -237,28 +237,40 @@ def check_material(text: str, run: MaterialRun, target: str, dialect: str = "gls
     return compared
 
 
-# sin, cos and tan are defined only within 2^-11 for |x| <= 2^16; beyond, any
-# value in [-1, 1] (tan: any), as docs/language.md says (a 32-bit argument
-# reduction loses the phase: llvmpipe's sin(1e30) is 0, float64's 0.0093).
-PERIODIC_NODES = frozenset({"sin", "cos", "tan"})
-PERIODIC_LIMIT = 65536.0
+# Where docs/language.md leaves a GPU's value open, per node: the fragments
+# where a node the build computes (not folded: a folded one is float64's on
+# both sides) gets such arguments are not compared. sin, cos, tan: a finite
+# |x| > 2^16, any value in [-1, 1] (tan: any; a 32-bit argument reduction loses
+# the phase: llvmpipe's sin(1e30) is 0, float64's 0.0093). refract: a term past
+# about 1e19 overflows 32 bits (the GPU gives ±inf or NaN, the reference
+# float64). texture: a finite |uv| > 2^16 keeps under 7 bits of the repeat's
+# fraction, so the texel read is the GPU's rounding of the coordinate.
+LOOSE_LIMITS = {"sin": 65536.0, "cos": 65536.0, "tan": 65536.0, "texture": 65536.0}
+REFRACT_LIMIT = 1e19
 
 
-def _periodic_arguments_in_range(
+def _largest(value: np.ndarray) -> np.ndarray:
+    return np.nan_to_num(np.abs(value), nan=0.0, posinf=0.0).max(axis=1)
+
+
+def _defined_fragments(
     material: ir.TypedMaterial, fragments: Fragments, scene: Scene
 ) -> np.ndarray:
-    """The fragments where every sin/cos/tan the build computes has |x| <= 2^16
-    or infinite (NaN then, on both sides); a folded one is float64's on both
-    sides, so only the nodes left count."""
+    """The fragments where every node the build computes is within what the
+    docs hold a GPU to."""
     defined = np.ones(fragments.count, dtype=bool)
-    periodic = [n for n in material.ir.nodes if n.op in PERIODIC_NODES]
-    if not periodic:
+    loose = [n for n in material.ir.nodes if n.op in LOOSE_LIMITS or n.op == "refract"]
+    if not loose:
         return defined
     values = evaluate_nodes(material, fragments, scene)
-    for node in periodic:
-        argument = values[node.args[0]]
-        beyond = np.isfinite(argument) & (np.abs(argument) > PERIODIC_LIMIT)
-        defined &= ~beyond.any(axis=1)
+    for node in loose:
+        if node.op == "refract":
+            i, n, eta = (_largest(values[a]) for a in node.args)
+            beyond = (i * n > REFRACT_LIMIT) | (eta * i * n > REFRACT_LIMIT)
+            beyond |= eta > REFRACT_LIMIT
+        else:
+            beyond = _largest(values[node.args[0]]) > LOOSE_LIMITS[node.op]
+        defined &= ~beyond
     return defined
 
 

@@ -22,6 +22,7 @@ from gpu import render
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_node_edges_gpu import focus_shaders
+from test_noise import NOISES
 
 from matc import ir
 from matc.driver import analyse, compile_source
@@ -117,7 +118,13 @@ NAN_EDGES: list[tuple[str, Args]] = [
 # are a few correctly rounded operations and a square root (docs/language.md).
 TOLERANCE = 2.0**-20
 
-VECTOR_NODES = sorted(n.name for n in NODES if is_pure(n) and n.shape in (VECTOR, fixed(3)))
+# The procedural noises (vector-shaped too) have their edges in tests/test_noise.py.
+NOISE_NODES = {f"{family}{d}" for family in NOISES for d in ("2d", "3d")}
+VECTOR_NODES = sorted(
+    n.name
+    for n in NODES
+    if is_pure(n) and n.shape in (VECTOR, fixed(3)) and n.name not in NOISE_NODES
+)
 
 
 def test_the_vector_nodes_are_tested() -> None:

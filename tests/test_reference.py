@@ -391,3 +391,14 @@ def test_scene_defaults_are_the_shaders() -> None:
     assert declared["LightColor"] == (1.0, 1.0, 1.0) and scene.light_color == (1.0, 1.0, 1.0)
     assert declared["LightDiffuseIntensity"] == (scene.diffuse_intensity,)
     assert declared["LightAmbientIntensity"] == (scene.ambient_intensity,)
+
+
+def test_the_float32_range_underflows_to_a_signed_zero() -> None:
+    """What rounds to 0 in 32 bits is 0 in the reference, as on the GPU: the
+    GL random-materials property found shininess = normalize(power(86.6, -66)),
+    1e-128 in float64 (normalize: sign, 1) but 0 on the GPU (normalize: 0)."""
+    from matc.reference import float32_range
+
+    values = float32_range(np.array([1e-128, -1e-128, 2.0**-149, 1e-30, 0.0]))
+    assert values.tolist() == [0.0, 0.0, 2.0**-149, 1e-30, 0.0]
+    assert np.signbit(values[1]) and not np.signbit(values[0])

@@ -288,12 +288,19 @@ LERP_DOWN, LERP_UP = 2.0**-64, 2.0**64
 
 
 def float32_range(value: FloatArray) -> FloatArray:
-    """The value, with what would round to +-inf in 32 bits made +-inf: float64
-    precision, float32 range, so overflow happens where the GPU's does."""
+    """The value, with what would round to +-inf in 32 bits made +-inf and what
+    would round to 0 (below half the least subnormal, 2^-150) made a zero of its
+    sign: float64 precision, float32 range, so overflow and underflow happen
+    where the GPU's do (power(86.6, -66) is 0 there, so normalize of it is 0,
+    not sign(1e-128) = 1)."""
     array = np.asarray(value, dtype=np.float64)
-    with np.errstate(over="ignore", invalid="ignore"):
-        overflow = np.isinf(array.astype(np.float32)) & np.isfinite(array)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        narrow = array.astype(np.float32)
+        overflow = np.isinf(narrow) & np.isfinite(array)
+        underflow = (narrow == 0.0) & (array != 0.0)
     result: FloatArray = np.where(overflow, np.copysign(np.inf, array), array)
+    if underflow.any():
+        result = np.where(underflow, np.copysign(0.0, array), result)
     return result
 
 
