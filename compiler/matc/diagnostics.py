@@ -109,12 +109,6 @@ CODES: dict[str, tuple[Severity, str]] = {
     # Specialisation to a written scene (matc.specialise)
     "E065": (E, "the material reads texture coordinates the scene's mesh does not provide"),
     "E066": (E, "a lit material in a scene whose mesh has no normals"),
-    "W001": (W, "a node that has no effect on the output; it is left out"),
-    "W002": (W, "a param that has no effect on the output; it is left out"),
-    "W003": (
-        W,
-        "an output field that has no effect (alpha when opaque, shininess without specular, ...)",
-    ),
     "E046": (E, "an unknown light kind in a scene"),
     "E047": (E, "an unknown field of a light"),
     "E048": (E, "an unknown scene setting"),
@@ -127,6 +121,12 @@ CODES: dict[str, tuple[Severity, str]] = {
     "E055": (E, "an unknown camera, output mode or option, or mesh attribute"),
     "E056": (E, "--scene names no scene of the program"),
     "E057": (E, "dynamic(...) misused: not one value, or around a setting that is no uniform"),
+    "W001": (W, "a node that has no effect on the output; it is left out"),
+    "W002": (W, "a param that has no effect on the output; it is left out"),
+    "W003": (
+        W,
+        "an output field that has no effect (alpha when opaque, shininess without specular, ...)",
+    ),
     "W004": (W, "a masked cutoff outside [0, 1]"),
     "W005": (W, "a MaterialX shader input of a lobe pbr has not (coat, sheen, ...): dropped"),
 }
