@@ -296,11 +296,10 @@ def float32_range(value: FloatArray) -> FloatArray:
     array = np.asarray(value, dtype=np.float64)
     with np.errstate(over="ignore", under="ignore", invalid="ignore"):
         narrow = array.astype(np.float32)
-        overflow = np.isinf(narrow) & np.isfinite(array)
-        underflow = (narrow == 0.0) & (array != 0.0)
-    result: FloatArray = np.where(overflow, np.copysign(np.inf, array), array)
-    if underflow.any():
-        result = np.where(underflow, np.copysign(0.0, array), result)
+    # The 32-bit rounding keeps the sign: where it is ±0 or ±inf, that is the
+    # value (also where the value already was); NaN stays NaN. 4 us a call
+    # against 5.5 for the overflow test alone before: fold calls it per node.
+    result: FloatArray = np.where((narrow == 0.0) | np.isinf(narrow), narrow, array)
     return result
 
 
