@@ -25,7 +25,6 @@ from matc.ir.scene import Scene
 from matc.resolve.custom import Scopes, custom_scopes
 from matc.resolve.lowering import Context
 from matc.resolve.material import MaterialResolver
-from matc.resolve.scene import resolve_scenes
 from matc.syntax import tree as ast
 from matc.syntax.source import Source, SourceMap
 
@@ -79,15 +78,28 @@ def resolve(
         materials.append(resolver.run())
         diagnostics.extend(resolver.diagnostics)
     bodies = _own_bodies(context, materials, diagnostics)
-    scenes = resolve_scenes(context)
-    diagnostics.extend(scenes.diagnostics)
+    scenes, scene_problems = _scenes(context)
+    diagnostics.extend(scene_problems)
     return ResolveResult(
         tuple(materials),
         tuple(dict.fromkeys(diagnostics)),
         tuple(bodies),
         scopes,
-        scenes.scenes,
+        scenes,
     )
+
+
+def _scenes(context: Context) -> tuple[tuple[Scene, ...], tuple[Diagnostic, ...]]:
+    """The scenes the main file sees (matc.resolve.scene, imported only where the
+    file or an import writes one: a build without scenes never loads it)."""
+    program = context.program
+    files = [program.main, *(program.files[t] for _, t in program.main.imports if t >= 0)]
+    if not any(f.tree.scenes for f in files):
+        return (), ()
+    from matc.resolve.scene import resolve_scenes
+
+    result = resolve_scenes(context)
+    return result.scenes, result.diagnostics
 
 
 def _own_bodies(
