@@ -28,7 +28,7 @@ from matc import ir
 from matc.diagnostics import Diagnostic, Related
 from matc.evaluate import folded_values
 from matc.ir.scene import LIGHT_KINDS, Light, Scene
-from matc.ir.shading import SHADING_MODELS
+from matc.ir.shading import SHADING_MODELS, OutputStage
 from matc.ir.types import FloatArray
 from matc.liveness import (
     SceneCause,
@@ -68,6 +68,13 @@ class ScenePlan:
     tangent_frame: TangentFrame
     position: bool  # the eye-space position reaches the fragment stage
     alpha: bool  # the output keeps alpha (cutoff or blending written)
+    # Image-based light is written (the scene has an environment and the
+    # material is pbr): it replaces pbr's uniform ambient environment.
+    environment: bool = False
+    # The output stage the shader writes: the scene's where it writes one, else
+    # the material's own (`shading pbr(...)`), else none.
+    output: OutputStage = OutputStage()
+    exposure: bool = False  # a 2^exposure factor is written (nonzero or dynamic)
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from matc.ir.shading import OutputStage
 from matc.syntax.source import NO_SPAN, Span
 
 _INF = float("inf")
@@ -110,7 +111,10 @@ SETTINGS: dict[str, str] = {
     "ambient": "the ambient colour (a float is grey); 0: no ambient term",
     "camera": "the projection: a CAMERAS key",
     "mesh": 'what the mesh provides: attributes(NAME, ...) or a mesh file "PATH"',
-    "output": "ldr or hdr, with (no_alpha) where the target keeps no alpha",
+    "output": "ldr or hdr, with options in parentheses: no_alpha (the target keeps no "
+    "alpha), and for ldr a tone map and an encoding (ir.shading's TONEMAPS, ENCODINGS)",
+    "exposure": "exposure in stops (EV): the lit colour times 2^exposure before the output "
+    "stage; 0 writes nothing; may be dynamic",
 }
 MESH_CALL = "attributes"  # mesh = attributes(texcoord, normal)
 OUTPUT_MODES: dict[str, str] = {
@@ -173,6 +177,61 @@ class SceneOutput:
     hdr: bool = False  # False: the colour is clamped to [0, 1] (LDR), as the seed's
     alpha: bool = True  # False: the target keeps no alpha, so no blending is written
     span: Span = NO_SPAN
+    # `output = ldr(aces, srgb)`: the scene's tone map and encoding, for every
+    # material drawn in it (whatever its shading). Where the scene writes none,
+    # a pbr material's own `shading pbr(...)` options apply. LDR only.
+    stage: OutputStage = field(default_factory=OutputStage)
+
+
+# ---- The environment: image-based light (pbr only) ----
+# `environment: studio { intensity = 1.5, rotation = 90 }` or
+# `environment: "sky.hdr"` in a scene. Its directions are in environment space
+# (+Y up, GL's cube-map face conventions); the shader turns eye-space
+# directions into it by the engine uniform `EnvironmentMatrix` (mat3), which
+# the host sets to the view's inverse rotation followed by the rotation about
+# +Y, so the environment stays put while the camera moves. matc prefilters it
+# at build time (matc.environment: GGX mips for the specular lobe, order-2
+# spherical harmonics for the diffuse one) and writes the data beside the
+# shaders; the manifest says how to bind it.
+ENVIRONMENT_SOURCES: dict[str, str] = {
+    "studio": "matc's built-in procedural studio (matc.environment): no file needed",
+}
+ENVIRONMENT_FILE_SUFFIXES = (".hdr", ".exr")  # Radiance RGBE, OpenEXR: equirectangular, linear
+ENVIRONMENT_FIELDS: tuple[LightField, ...] = (
+    LightField("intensity", 1, (1.0,), "scales the environment's radiance", 0.0),
+    LightField(
+        "rotation",
+        1,
+        (0.0,),
+        "degrees the environment is turned about its up axis (+Y); the host's "
+        "EnvironmentMatrix carries it",
+        -360.0,
+        360.0,
+    ),
+)
+
+
+def environment_field(name: str) -> LightField | None:
+    return next((f for f in ENVIRONMENT_FIELDS if f.name == name), None)
+
+
+@dataclass(frozen=True)
+class Environment:
+    source: str  # an ENVIRONMENT_SOURCES key, or a file path relative to Scene.source_dir
+    values: tuple[tuple[str, SceneValue], ...] = ()  # the fields written
+    span: Span = NO_SPAN
+
+    @property
+    def is_file(self) -> bool:
+        return self.source not in ENVIRONMENT_SOURCES
+
+    def get(self, name: str) -> SceneValue:
+        for written, value in self.values:
+            if written == name:
+                return value
+        spec = environment_field(name)
+        assert spec is not None, f"an environment has no field {name}"
+        return SceneValue(spec.default)
 
 
 @dataclass(frozen=True)
@@ -184,7 +243,9 @@ class Scene:
     mesh: Mesh = field(default_factory=Mesh)
     output: SceneOutput = field(default_factory=SceneOutput)
     span: Span = NO_SPAN
-    source_dir: str | None = None  # where a mesh path is relative to
+    source_dir: str | None = None  # where a mesh or environment path is relative to
+    environment: Environment | None = None  # image-based light, for pbr materials
+    exposure: SceneValue = SceneValue((0.0,))  # stops; 0 (constant): no exposure term
 
     def kinds(self) -> tuple[str, ...]:
         """The light kinds present, in LIGHT_KINDS's order."""
