@@ -28,7 +28,7 @@ from PIL import Image
 
 from matc.cli import main
 from matc.driver import CompileOptions, compile_source, load
-from matc.ir.scene import DEFAULT_MESH
+from matc.ir.scene import DEFAULT_MESH, Mesh
 from matc.preview import mesh_files, meshes, tangents
 from matc.preview.mesh_files import MeshFileError, MeshProblem, read_attributes, read_mesh
 from matc.preview.render import Light, Renderer, View, matrices
@@ -423,23 +423,80 @@ def test_a_mesh_without_uvs_under_a_material_reading_them_names_the_node(
     assert capsys.readouterr().err.startswith(f"{manifest}:1:1: error[E065]: ")
 
 
-def test_in_a_written_scene_the_file_s_mesh_replaces_the_scene_s(tmp_path: Path) -> None:
+def test_in_a_written_scene_the_file_s_mesh_replaces_the_scene_s(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """--scene S --mesh FILE: S's lights, the file's attributes (std's Default
-    scene provides uvs; the .ply does not)."""
-    from matc.cli import preview
-
+    scene provides uvs; the .ply does not): E065, the note naming the file."""
     mat = tmp_path / "uv.mat"
     mat.write_text(UV_MATERIAL)
+    ply = str(MESHES / "icosphere_no_uv.ply")
+    out = tmp_path / "x.png"
+    assert main(["preview", str(mat), "--scene", "Default", "-o", str(out), "--mesh", ply]) == 1
+    err = capsys.readouterr().err
+    assert f"{mat}:2:17: error[E065]: texcoord() reads the mesh's texture coordinates" in err
+    assert f"drawn with --mesh {ply}: the file's attributes replace the scene's mesh" in err
+    assert "Traceback" not in err and not out.exists()
+    gltf = str(MESHES / "two_parts.gltf")  # it has uvs
+    assert main(["preview", str(mat), "--scene", "Default", "-o", str(out), "--mesh", gltf]) == 0
+
+
+# A normal map that reads no uvs: it can be drawn on a mesh without any, and
+# needs a tangent frame (the mesh's, or one from screen-space derivatives).
+NORMAL_MAP_MATERIAL = """material Bent {
+    output {
+        color = vec3(0.8)
+        normal = vec3(0.6, 0.5, 1.0)
+    }
+}
+"""
+
+
+def test_a_scene_drawn_on_a_file_without_tangents_is_specialised_to_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """#15's gap: --scene S --mesh FILE specialises to the FILE's attributes,
+    not S's: a file without tangents (no uvs, so none are generated) gets the
+    derivatives frame, and its shaders read no VertexTangent, where S's own
+    mesh (std's Default: tangents) reads them."""
+    mat = tmp_path / "bent.mat"
+    mat.write_text(NORMAL_MAP_MATERIAL)
+    ply = str(MESHES / "icosphere_no_uv.ply")
+    on_file = read_attributes(ply)
+    assert not isinstance(on_file, MeshProblem) and "tangent" not in on_file
     source, problem = load(str(mat))
     assert problem is None
-    compilation = compile_source(source, CompileOptions(scenes=("Default",)))
-    assert compilation.ok, compilation.diagnostics
-    ply = str(MESHES / "icosphere_no_uv.ply")
-    (report,) = preview._mesh_reports(ply, compilation, None, str(mat))
-    assert {d.code for d in report.diagnostics} == {"E065"}
-    named = f"scene Default with --mesh {ply}'s mesh has none"
-    assert all(named in d.message for d in report.diagnostics)
-    assert preview._mesh_reports(str(MESHES / "two_parts.gltf"), compilation, None, "") == []
+    plans = {}
+    for label, mesh in (("scene", None), ("file", Mesh(on_file, ply))):
+        compiled = compile_source(source, CompileOptions(scenes=("Default",), mesh=mesh))
+        assert compiled.ok, compiled.diagnostics
+        (variant,) = compiled.analysis.variants
+        plans[label] = variant.specialised.plan.tangent_frame
+    assert plans == {"scene": "mesh", "file": "derivatives"}
+    drawn: list[str] = []
+
+    def render(self: Renderer, material: Any, view: View) -> Any:
+        drawn.append(material.vertex)
+        return real_render(self, material, view)
+
+    real_render = Renderer.render
+    monkeypatch.setattr(Renderer, "render", render)
+    out = tmp_path / "bent.png"
+    args = [
+        "preview",
+        str(mat),
+        "--scene",
+        "Default",
+        "--mesh",
+        ply,
+        "-o",
+        str(out),
+        "--size",
+        "32",
+    ]
+    assert main(args) == 0
+    (vertex,) = drawn
+    assert "VertexTangent" not in vertex and out.exists()
 
 
 # ---- drawing a user's mesh ----

@@ -18,7 +18,7 @@ from matc.backends import DEFAULT_TARGET
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
 from matc.imports import FileCache, ImportOptions, Program, Reader, load_program, search_path
-from matc.ir.scene import STD_SCENES, Scene, variant_name
+from matc.ir.scene import STD_SCENES, Mesh, Scene, variant_name
 from matc.resolve import resolve
 from matc.syntax import tree as ast
 from matc.syntax.parser import parse
@@ -41,6 +41,9 @@ class CompileOptions:
     # --scene NAME...: build each material for each of these scenes (matc.variants;
     # "all": every scene of the program) instead of the seed's scene
     scenes: tuple[str, ...] = ()
+    # matc preview --scene S --mesh FILE: the mesh each scene is specialised to
+    # (the file's attributes in place of the scene's own)
+    mesh: Mesh | None = None
 
 
 @dataclass(frozen=True)
@@ -180,6 +183,8 @@ def _analyse(source: Source, options: CompileOptions, files: Files = Files()) ->
     if options.scenes:
         scenes, problems = wanted_scenes(options.scenes, resolved.scenes, program)
         scenes, unreadable = with_mesh_files(scenes)
+        if options.mesh is not None:  # the preview's --mesh FILE replaces the scene's mesh
+            scenes = tuple(replace(scene, mesh=options.mesh) for scene in scenes)
         diagnostics += problems + unreadable
         if not any(d.is_error for d in diagnostics):  # a broken scene or material: no variant
             variants = specialise_all([r.typed for r in results], scenes)

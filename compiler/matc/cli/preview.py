@@ -8,6 +8,7 @@ import argparse
 import io
 import math
 import sys
+from dataclasses import replace
 from typing import Any
 
 from matc.cli.common import (
@@ -24,8 +25,12 @@ from matc.cli.common import (
 from matc.cli.outputs import write_all
 from matc.diagnostics import Diagnostic
 from matc.driver import Compilation, CompileOptions
+from matc.ir.scene import Mesh, Scene
 from matc.scene import PREVIEW, Camera
 from matc.syntax.source import Source, Span
+
+# A material's errors against the mesh it is drawn on: uvs (E065), normals (E066).
+MESH_CODES = frozenset({"E065", "E066"})
 
 
 def add_parser(commands: Any) -> None:
@@ -126,47 +131,61 @@ def _mesh_name(text: str) -> str:
     raise argparse.ArgumentTypeError(f"a mesh ({known}) or a mesh file, not {text!r}")
 
 
-def _mesh_reports(
-    name: str, compilation: Compilation | None, built: Any, path: str
-) -> list[Report]:
-    """A mesh file's own problems (E060-E064, at 1:1 of the file), then what
-    the material reads that the mesh lacks (E065: matc.specialise's rule, in
-    the scene it is drawn in with the file's mesh in place of the scene's;
-    from a manifest, its attributes)."""
-    from dataclasses import replace
-
-    from matc.ir.scene import Mesh
+def _mesh_file(name: str) -> tuple[Mesh | None, list[Report]]:
+    """A mesh file's attributes as a scene's mesh (None for a built-in mesh),
+    or its own problem (E060-E064, at 1:1 of the file)."""
     from matc.preview.mesh_files import MeshProblem, read_mesh
     from matc.preview.meshes import MESHES
-    from matc.specialise import specialise
 
     if name in MESHES:
-        return []
+        return None, []
     mesh = read_mesh(name)
     if isinstance(mesh, MeshProblem):
-        return [Report(Source(name, ""), (mesh.diagnostic(),))]
+        return None, [Report(Source(name, ""), (mesh.diagnostic(),))]
+    return Mesh(mesh.attributes, name), []
+
+
+def _on_file(report: Report, name: str) -> Report:
+    """The compilation's report, its mesh errors (E065, E066: the scene was
+    specialised to the file's attributes) noting that the file is the mesh."""
+    note = f"drawn with --mesh {name}: the file's attributes replace the scene's mesh"
+    return replace(
+        report,
+        diagnostics=tuple(
+            replace(d, notes=(*d.notes, note)) if d.code in MESH_CODES else d
+            for d in report.diagnostics
+        ),
+    )
+
+
+def _mesh_reports(
+    name: str, on_file: Mesh | None, compilation: Compilation | None, built: Any, path: str
+) -> list[Report]:
+    """What the material reads that a mesh file lacks, where no scene was
+    specialised to it: E065 and E066 (matc.specialise's rule) in the seed's
+    scene with the file's mesh in place of its own; from a manifest, E065 for
+    the uvs its shaders read. (With --scene the compilation itself was
+    specialised to the file's attributes: CompileOptions.mesh.)"""
+    from matc.specialise import specialise
+
+    if on_file is None:
+        return []
     if compilation is None:
-        return _manifest_reports(name, mesh.attributes, built, path)
-    analysis, on_file = compilation.analysis, Mesh(mesh.attributes, name)
-    drawn = [(v.material, v.specialised.plan.scene) for v in analysis.variants]  # --scene
-    if not drawn:  # the seed's build
-        seed = _seed_scene()
-        drawn = [(index, seed) for index in range(len(analysis.typed))]
-    found: list[Diagnostic] = []
-    for index, scene in drawn:
-        typed = analysis.typed[index]
-        if typed is not None:
-            named = f"{scene.name} with --mesh {name}"  # its messages name the file
-            found += specialise(typed, replace(scene, name=named, mesh=on_file)).diagnostics
+        return _manifest_reports(name, on_file.attributes, built, path)
+    analysis = compilation.analysis
+    if analysis.variants:
+        return []
+    seed = _seed_scene()
+    named = replace(seed, name=f"{seed.name} with --mesh {name}", mesh=on_file)
+    found = [d for t in analysis.typed if t is not None for d in specialise(t, named).diagnostics]
     return [Report(analysis.sources, tuple(found))] if found else []
 
 
-def _seed_scene() -> Any:
+def _seed_scene() -> Scene:
     """What a build without --scene is lit by: std/scenes.mat's Default (the
     seed's scene), its spans cleared (they are the std file's, and a report
     is printed with the material's sources)."""
     import os
-    from dataclasses import replace
 
     import matc
     from matc.driver import analyse, load
@@ -234,6 +253,10 @@ def cmd_preview(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
+    on_file, mesh_reports = _mesh_file(args.mesh)
+    print_reports(mesh_reports, "text")
+    if failed(mesh_reports):
+        return 1
     compilation: Compilation | None = None  # None: a built manifest, no compiler run
     if args.file.endswith(".json"):
         if args.scene is not None:  # its scene, if any, was chosen when it was built
@@ -242,9 +265,14 @@ def cmd_preview(args: argparse.Namespace) -> int:
         material = built_from_manifest(args.file)
     else:
         scenes = () if args.scene is None else (args.scene,)
-        options = CompileOptions(material=args.material, include=tuple(args.include), scenes=scenes)
+        options = CompileOptions(
+            material=args.material, include=tuple(args.include), scenes=scenes, mesh=on_file
+        )
         results = compile_all([args.file], options)
-        reports = reports_of(results) + missing_material(results, args.material)
+        reports = reports_of(results)
+        if on_file is not None:
+            reports = [_on_file(report, args.mesh) for report in reports]
+        reports += missing_material(results, args.material)
         reports += nothing_to_build(results)
         print_reports(reports, "text")
         if failed(reports):
@@ -252,7 +280,7 @@ def cmd_preview(args: argparse.Namespace) -> int:
         compiled = results[0]
         assert isinstance(compiled, Compilation)
         material, compilation = built_materials(compiled)[0], compiled
-    mesh_reports = _mesh_reports(args.mesh, compilation, material, args.file)
+    mesh_reports = _mesh_reports(args.mesh, on_file, compilation, material, args.file)
     print_reports(mesh_reports, "text")
     if failed(mesh_reports):
         return 1
