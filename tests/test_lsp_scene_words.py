@@ -61,3 +61,56 @@ def test_hover_words() -> None:
     light = SCENE + "light a: point { intensity = 2 }"
     intensity = scenes.hover(light, "intensity", light.index("intensity"))
     assert intensity is not None and intensity.endswith("(float, default 1, at least 0)")
+
+
+@pytest.mark.parametrize(
+    ("before", "expected"),
+    [
+        (SCENE + "environment: ", ["studio", '"FILE"']),
+        (SCENE + "dynamic environment: st", ["studio", '"FILE"']),
+        (SCENE + "environment: studio { ", ["intensity", "rotation"]),
+        (SCENE + 'environment: "sky.hdr" { intensity = 2, ', ["intensity", "rotation"]),
+        (SCENE + "output = ldr(", ["no_alpha", "aces", "neutral", "srgb"]),
+        (SCENE + "output = ldr(aces, ", ["no_alpha", "aces", "neutral", "srgb"]),
+        (SCENE + "output = hdr(", ["no_alpha"]),  # a tone map or an encoding is LDR only
+    ],
+)  # fmt: skip
+def test_environment_and_output_stage_completion(before: str, expected: list[str]) -> None:
+    items = scenes.completion(before)
+    assert items is not None and [i.label for i in items] == expected
+
+
+def test_a_scene_statement_offers_the_environment() -> None:
+    items = scenes.completion(SCENE)
+    assert items is not None
+    labels = [i.label for i in items]
+    assert labels[:4] == ["light", "dynamic light", "environment", "dynamic environment"]
+    assert "exposure" in labels
+    snippet = next(i for i in items if i.label == "environment").insert_text
+    assert snippet == "environment: ${1|studio|}"
+    # a value (`intensity = `) is the ordinary completion's: nodes and constructors
+    assert scenes.completion(SCENE + "environment: studio { intensity = ") is None
+
+
+def test_environment_hover() -> None:
+    text = (
+        SCENE + "environment: studio { rotation = 30 }\n    exposure = dynamic(0)\n"
+        "    output = ldr(aces, srgb)\n}"
+    )
+
+    def at(word: str) -> str | None:
+        return scenes.hover(text, word, text.index(word))
+
+    assert at("rotation") == (
+        "**rotation** (environment): degrees the environment is turned about its up axis "
+        "(+Y); the host's EnvironmentMatrix carries it (float, default 0, in [-360, 360])"
+    )
+    environment, studio = at("environment"), at("studio")
+    assert environment is not None and environment.startswith("**environment**: image-based")
+    assert "(.hdr, .exr)" in environment and "- `intensity`:" in environment
+    assert studio is not None and studio.startswith("**studio** (environment): matc's built-in")
+    assert (at("exposure") or "").startswith("**exposure** (setting): exposure in stops")
+    assert (at("aces") or "").startswith("**aces** (tone map): ")
+    assert (at("srgb") or "").startswith("**srgb** (encoding): ")
+    outside = "material M {\n    studio = 1\n}"
+    assert scenes.hover(outside, "studio", outside.index("studio")) is None

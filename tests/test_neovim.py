@@ -7,7 +7,8 @@ completion (filtered as `omnifunc` filters), renames with
 `vim.lsp.buf.rename` (the refusals reach `vim.notify`, a rename edits the
 buffer), goes to the definition of a node in an imported file
 (`vim.lsp.buf.definition`, which opens that file), and opens a file with a
-scene that does not need a binding (its faded hint). It writes what it saw as
+scene that does not need a binding (its faded hint), and completes a field
+inside a pbr material's `output {` (pbr's own fields only). It writes what it saw as
 JSON; the tests assert on that. Neovim counts columns in bytes and converts
 the server's UTF-16 units itself, so a line with non-ASCII text before the
 error checks both ends agree.
@@ -57,6 +58,15 @@ SCENED = """material Brick {
 
 scene Dim {
     ambient = 0.05
+}
+"""
+PBR = """material Chrome {
+    shading pbr(aces, srgb)
+    unused = 0.5
+    output {
+        base_color = vec3(0.9)
+        roughness = 0.2
+    }
 }
 """
 IMPORTER = """import "lib/wood.mat"
@@ -189,6 +199,11 @@ local function main()
   wait("the scene hint", function() return #vim.diagnostic.get(scened) > 0 end)
   out.scene_hints = diagnostics(scened)
 
+  -- a field of pbr's main node, typed inside `output {` (W001 on `unused` says it is analysed)
+  local pbr = open(cfg.pbr, client_id)
+  wait("the pbr file's warning", function() return #vim.diagnostic.get(pbr) > 0 end)
+  out.pbr_fields = complete_after(pbr, 5, "        s")
+
   vim.lsp.stop_client(client_id)
   wait("the server to exit", function() return out.exit ~= nil end)
   out.log = vim.lsp.get_log_path()
@@ -221,6 +236,7 @@ def seen(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     (root / "lib" / "wood.mat").write_text(WOOD)
     (root / "importer.mat").write_text(IMPORTER)
     (root / "scened.mat").write_text(SCENED)
+    (root / "pbr.mat").write_text(PBR)
     config = {
         "cmd": [str(SERVER), "lsp", "--stdio"],
         "root": str(root),
@@ -228,6 +244,7 @@ def seen(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
         "masks": str(root / "masks.mat"),
         "importer": str(root / "importer.mat"),
         "scened": str(root / "scened.mat"),
+        "pbr": str(root / "pbr.mat"),
         "results": str(root / "results.json"),
     }
     (root / "config.json").write_text(json.dumps(config))
@@ -345,3 +362,11 @@ def test_a_binding_a_scene_does_not_need_is_a_hint(seen: dict[str, Any]) -> None
     assert shine["severity"] == 4  # vim.diagnostic.severity.HINT
     assert shine["code"] == "scene" and (shine["col"], shine["end_col"]) == (4, 9)
     assert shine["message"].startswith("not needed in scene Dim: it feeds only shininess")
+
+
+def test_completion_in_pbrs_output_offers_pbrs_own_fields(seen: dict[str, Any]) -> None:
+    """`s` typed inside a pbr material's `output {`: pbr's `specular` (a float
+    there), not blinn_phong's `shininess`."""
+    words = seen["pbr_fields"]  # as inserted: a field as `name = `, a node with its ports
+    assert "specular = " in words and not any(w.startswith("shininess") for w in words)
+    assert all(w.startswith("s") for w in words)

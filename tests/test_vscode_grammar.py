@@ -11,6 +11,7 @@ import re
 from collections.abc import Iterator
 from pathlib import Path
 
+from matc.ir.scene import ENVIRONMENT_SOURCES, SETTINGS
 from matc.syntax.lexer import keywords
 
 GRAMMAR = Path(__file__).resolve().parent.parent / "editors/vscode/syntaxes/mat.tmLanguage.json"
@@ -18,10 +19,13 @@ _LEADING_WORDS = re.compile(r"\\b\(([a-z_|]+)\)")
 
 
 def _rules(value: object) -> Iterator[dict[str, object]]:
-    """Every rule with a `match` regex, nested or not."""
+    """Every rule with a `match` regex, nested or not; a begin/end rule (a
+    scene's block) as its `begin` regex and captures."""
     if isinstance(value, dict):
         if isinstance(value.get("match"), str):
             yield value
+        elif isinstance(value.get("begin"), str):
+            yield {"match": value["begin"], "captures": value.get("beginCaptures")}
         for child in value.values():
             yield from _rules(child)
     elif isinstance(value, list):
@@ -68,3 +72,34 @@ def test_scene_is_a_keyword_and_light_is_coloured_only_as_a_scene_statement() ->
     # a material may bind `light` or `dynamic`: there they are names
     assert light.search("    light = 0.5") is None
     assert light.search("    c = vec3(light) * dynamic") is None
+
+
+def _repository() -> dict[str, dict[str, object]]:
+    repository: dict[str, dict[str, object]] = json.loads(GRAMMAR.read_text())["repository"]
+    return repository
+
+
+def _words(rule: str, index: int) -> set[str]:
+    """The alternatives of the rule's `(a|b|c)` group number `index`."""
+    match = str(_repository()[rule]["match"])
+    return set(re.findall(r"\(([a-z_|]+)\)", match)[index].split("|"))
+
+
+def test_scene_settings_and_environment_sources_are_the_tables() -> None:
+    """The settings a scene writes `NAME = ...` (those that are not the
+    grammar's keywords: `output` is coloured as one) and the built-in
+    environment sources, as matc.ir.scene lists them."""
+    assert _words("scene-setting", 0) == set(SETTINGS) - set(keywords())
+    assert _words("environment", -1) == set(ENVIRONMENT_SOURCES)
+
+
+def test_environment_is_coloured_only_as_a_scene_statement() -> None:
+    environment = re.compile(str(_repository()["environment"]["match"]), re.MULTILINE)
+    found = environment.search("    dynamic environment: studio { rotation = 30 }")
+    assert found is not None and found.groups() == ("dynamic", "environment", ":", "studio")
+    assert environment.search('    environment: "sky.hdr"') is not None
+    assert environment.search("    environment = 0.5") is None  # a binding of that name
+    scene_body = [p["include"] for p in _repository()["scene-body"]["patterns"]]  # type: ignore[attr-defined]
+    assert "#environment" in scene_body and "#scene-setting" in scene_body
+    body = [p["include"] for p in _repository()["body"]["patterns"]]  # type: ignore[attr-defined]
+    assert "#environment" not in body and "#scene-setting" not in body

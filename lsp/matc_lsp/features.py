@@ -11,7 +11,6 @@ from lsprotocol import types
 from matc import ir
 from matc.driver import Analysis, CompileOptions, Files, analyse
 from matc.ir.nodes import CALLABLE, PortKind
-from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import COMPONENT_SETS, TYPE_NAMES
 from matc.syntax import tree as ast
 from matc.syntax.source import Source, Span
@@ -22,6 +21,7 @@ from matc_lsp import (
     names,
     output_fields,
     scenes,
+    shading_words,
     textures,
 )
 from matc_lsp.convert import UNTITLED, lsp_range, offset_of
@@ -78,7 +78,8 @@ def _statement_symbol(
         return types.DocumentSymbol(
             name=stmt.name.text,
             kind=types.SymbolKind.Object,
-            detail=stmt.kind.text,
+            # an environment's kind may be a file: its path
+            detail=stmt.kind.text if isinstance(stmt.kind, ast.Ident) else f'"{stmt.kind.value}"',
             range=lsp_range(source, stmt.span),
             selection_range=lsp_range(source, stmt.name.span),
         )
@@ -151,7 +152,7 @@ def hover(analysis: Analysis, position: types.Position, uri: str = "") -> types.
     if not word:
         return None
     text = analysis.source.text
-    scene_doc = scenes.hover(text, word, span.start)
+    scene_doc = scenes.hover(text, word, span.start) or _shading_doc(analysis, word, span)
     if scene_doc is not None:
         return _markdown_hover(analysis.source, span, scene_doc)
     doc = (
@@ -160,6 +161,16 @@ def hover(analysis: Analysis, position: types.Position, uri: str = "") -> types.
         else _binding_doc(analysis, word, offset)
     )
     return None if doc is None else _markdown_hover(analysis.source, span, doc)
+
+
+def _shading_doc(analysis: Analysis, word: str, span: Span) -> str | None:
+    """A main-node field where `output {` binds it (`word =`), or an option of
+    `shading pbr(...)`."""
+    text = analysis.source.text
+    before = text[: span.start]
+    if _inside_output(before) and text[span.end :].lstrip(" \t").startswith("="):
+        return shading_words.field_hover(shading_words.model_at(analysis.tree, span.start), word)
+    return shading_words.stage_hover(word) if shading_words.in_stage_options(before) else None
 
 
 def _markdown_hover(source: Source, span: Span, value: str) -> types.Hover:
@@ -228,20 +239,14 @@ def completion(
     in_scene = scenes.completion(before)
     if in_scene is not None:
         return types.CompletionList(is_incomplete=False, items=in_scene)
+    options = shading_words.stage_options(before)
+    if options is not None:
+        return types.CompletionList(is_incomplete=False, items=options)
     settings = keywords.setting_values(before)
     if settings is not None:
         return types.CompletionList(is_incomplete=False, items=settings)
     if _inside_output(before):
-        fields = {f.name: f.doc for model in SHADING_MODELS.values() for f in model.fields}
-        items = [
-            types.CompletionItem(
-                label=name,
-                kind=types.CompletionItemKind.Field,
-                detail=doc,
-                insert_text=f"{name} = ",
-            )
-            for name, doc in sorted(fields.items())
-        ]
+        items = shading_words.field_items(shading_words.model_at(analysis.tree, offset))
     else:
         items = keywords.statement_keywords(analysis.tree, before, offset)
     items = keywords.named_arguments(analysis, offset) + items

@@ -20,6 +20,9 @@ from matc import ir
 from matc.evaluate import folded_values
 from matc.ir.scene import (
     CAMERAS,
+    ENVIRONMENT_FIELDS,
+    ENVIRONMENT_FILE_SUFFIXES,
+    ENVIRONMENT_SOURCES,
     LIGHT_KINDS,
     MESH_ATTRIBUTES,
     MESH_CALL,
@@ -29,9 +32,11 @@ from matc.ir.scene import (
     LightField,
     Scene,
 )
+from matc.ir.shading import ENCODINGS, TONEMAPS
 from matc.specialise import removes, specialise
 from matc.syntax.source import IMPORTED_BASE, SourceMap, Span
 from matc_lsp.convert import lsp_location, lsp_range
+from matc_lsp.shading_words import stage_hover
 
 HINT_CODE = "scene"  # the hints' code: not a compiler diagnostic, a scene's omission
 
@@ -92,14 +97,17 @@ def _hint(
 _BRACES = re.compile(r'//[^\n\r]*|"[^"\n\r]*"?|[{}]')
 _SCENE_HEAD = re.compile(r"(?:^|[\s}])scene\s+\w+\s*$")
 _LIGHT_HEAD = re.compile(r"(?:^|[\s{,])(?:dynamic\s+)?light\s+\w+\s*:\s*(\w+)\s*$")
+_ENVIRONMENT_HEAD = re.compile(r'(?:^|[\s{,])(?:dynamic\s+)?environment\s*:\s*(?:\w+|"[^"]*")\s*$')
 _STATEMENT = re.compile(r"(?:^|[\r\n{},])[ \t]*(\w*)$")
+ENVIRONMENT = "environment"  # Place.kind inside `environment: SOURCE { ... }`
 
 
 @dataclass(frozen=True)
 class Place:
-    """The scene block around the cursor: its body, or one light's (`kind`)."""
+    """The scene block around the cursor: its body, one light's (`kind`) or
+    the environment's."""
 
-    kind: str | None  # the light's kind as written; None: the scene's own body
+    kind: str | None  # the light's kind as written, or ENVIRONMENT; None: the scene's body
     statement: str  # the statement before the cursor, from its start
 
 
@@ -118,9 +126,14 @@ def place(before: str) -> Place | None:
     statement = before[max(inner, _last_break(before)) + 1 :]
     if _SCENE_HEAD.search(_head(before, inner, outer)):
         return Place(None, statement)
+    if outer < 0 or not _SCENE_HEAD.search(_head(before, outer, -1)):
+        return None
+    fields = before[max(inner, _last_break(before, ",")) + 1 :]
     light = _LIGHT_HEAD.search(_head(before, inner, outer))
-    if light and outer >= 0 and _SCENE_HEAD.search(_head(before, outer, -1)):
-        return Place(light.group(1), before[max(inner, _last_break(before, ",")) + 1 :])
+    if light:
+        return Place(light.group(1), fields)
+    if _ENVIRONMENT_HEAD.search(_head(before, inner, outer)):
+        return Place(ENVIRONMENT, fields)
     return None
 
 
@@ -138,6 +151,12 @@ def _last_break(before: str, extra: str = "") -> int:
 # ---- completion ----
 
 _LIGHT_KIND = re.compile(r"(?:dynamic\s+)?light\s+\w+\s*:\s*\w*$")
+_ENVIRONMENT_SOURCE = re.compile(r"(?:dynamic\s+)?environment\s*:\s*\w*$")
+# `output = ldr(`: the options each mode takes (a tone map and an encoding are LDR only)
+_MODE_OPTIONS: dict[str, dict[str, str]] = {
+    "ldr": {**OUTPUT_OPTIONS, **TONEMAPS, **ENCODINGS},
+    "hdr": OUTPUT_OPTIONS,
+}
 _WORD_VALUE = re.compile(r"(\w+)\s*=\s*\w*$")
 _OPTIONS = re.compile(r"(\w+)\s*=\s*(\w+)\s*\([^)]*$")
 
@@ -152,14 +171,15 @@ def completion(before: str) -> list[types.CompletionItem] | None:
     if where.kind is not None:
         if not _STATEMENT.search(statement) or "=" in statement:
             return None
-        kind = LIGHT_KINDS.get(where.kind)
-        return [_field_item(f) for f in kind.fields] if kind else []
+        return [_field_item(f) for f in _fields(where.kind)]
     if _LIGHT_KIND.search(statement):
         kinds = LIGHT_KINDS.values()
         return [_item(k.name, k.doc, types.CompletionItemKind.EnumMember) for k in kinds]
+    if _ENVIRONMENT_SOURCE.search(statement):
+        return _environment_sources()
     options = _OPTIONS.search(statement)
     if options:
-        table = {"output": OUTPUT_OPTIONS, "mesh": MESH_ATTRIBUTES}.get(options.group(1))
+        table = _option_table(options.group(1), options.group(2))
         return _items(table) if table is not None else None
     value = _WORD_VALUE.search(statement)
     if value:
@@ -182,11 +202,48 @@ def completion(before: str) -> list[types.CompletionItem] | None:
                 "a light whose every field is a uniform",
             )
         )
+        items += _environment_snippets()
         return items + [
             _item(name, doc, types.CompletionItemKind.Property, f"{name} = ")
             for name, doc in SETTINGS.items()
         ]
     return None
+
+
+def _fields(kind: str) -> tuple[LightField, ...]:
+    """The fields of a light kind as written (none for an unknown one), or the environment's."""
+    if kind == ENVIRONMENT:
+        return ENVIRONMENT_FIELDS
+    found = LIGHT_KINDS.get(kind)
+    return found.fields if found else ()
+
+
+def _option_table(setting: str, mode: str) -> dict[str, str] | None:
+    if setting == "output":
+        return _MODE_OPTIONS.get(mode, OUTPUT_OPTIONS)
+    return MESH_ATTRIBUTES if setting == "mesh" else None
+
+
+_FILE_DOC = "an equirectangular, linear image file (" + ", ".join(ENVIRONMENT_FILE_SUFFIXES) + ")"
+
+
+def _environment_sources() -> list[types.CompletionItem]:
+    """After `environment: `: the built-in sources, then a file's quotes."""
+    items = _items(ENVIRONMENT_SOURCES)
+    return items + [_snippet('"FILE"', '"${1:sky.hdr}"', _FILE_DOC)]
+
+
+def _environment_snippets() -> list[types.CompletionItem]:
+    sources = ",".join(ENVIRONMENT_SOURCES)
+    doc = "image-based light for pbr materials: a built-in source or " + _FILE_DOC
+    return [
+        _snippet("environment", "environment: ${1|" + sources + "|}", doc),
+        _snippet(
+            "dynamic environment",
+            "dynamic environment: ${1|" + sources + "|}",
+            "an environment whose every field is a uniform",
+        ),
+    ]
 
 
 def _items(table: dict[str, str]) -> list[types.CompletionItem]:
@@ -231,18 +288,40 @@ def field_doc(spec: LightField) -> str:
 
 def hover(text: str, word: str, start: int) -> str | None:
     """Markdown for a scene word at `start`: a light kind and its fields, a
-    light field, a setting, a camera, an output mode or option, a mesh attribute."""
+    light or environment field, the environment and its sources, a setting, a
+    camera, an output mode or option (tone maps and encodings too), a mesh attribute."""
     where = place(text[:start])
     if where is None:
         return None
     if where.kind is not None:
-        kind = LIGHT_KINDS.get(where.kind)
-        spec = kind.field(word) if kind else None
-        return f"**{word}** ({where.kind} light): {field_doc(spec)}" if spec else None
+        spec = next((f for f in _fields(where.kind) if f.name == word), None)
+        what = ENVIRONMENT if where.kind == ENVIRONMENT else f"{where.kind} light"
+        return f"**{word}** ({what}): {field_doc(spec)}" if spec else None
     if word in LIGHT_KINDS and _LIGHT_KIND.search(where.statement + word):
         kind = LIGHT_KINDS[word]
-        rows = "\n".join(f"- `{f.name}`: {field_doc(f)}" for f in kind.fields)
-        return f"**{word}** light: {kind.doc}\n\n{rows}"
+        return f"**{word}** light: {kind.doc}\n\n{_rows(kind.fields)}"
+    environment = _environment_hover(where.statement, word)
+    if environment is not None:
+        return environment
+    if _OPTIONS.search(where.statement) and stage_hover(word):
+        return stage_hover(word)
+    return _table_hover(word)
+
+
+_ENVIRONMENT_DOC = "image-based light for pbr materials (blinn_phong and unlit ignore it)"
+
+
+def _environment_hover(statement: str, word: str) -> str | None:
+    """`environment` where a statement begins, or a source after `environment: `."""
+    fields = _rows(ENVIRONMENT_FIELDS)
+    if word == ENVIRONMENT and re.fullmatch(r"[ \t]*(?:dynamic\s+)?", statement):
+        return f"**environment**: {_ENVIRONMENT_DOC}: a built-in source or {_FILE_DOC}\n\n{fields}"
+    if word in ENVIRONMENT_SOURCES and _ENVIRONMENT_SOURCE.search(statement + word):
+        return f"**{word}** (environment): {ENVIRONMENT_SOURCES[word]}\n\n{fields}"
+    return None
+
+
+def _table_hover(word: str) -> str | None:
     tables = (
         ("setting", SETTINGS),
         ("camera", CAMERAS),
@@ -254,3 +333,7 @@ def hover(text: str, word: str, start: int) -> str | None:
         if word in table:
             return f"**{word}** ({what}): {table[word]}"
     return None
+
+
+def _rows(fields: tuple[LightField, ...]) -> str:
+    return "\n".join(f"- `{f.name}`: {field_doc(f)}" for f in fields)
