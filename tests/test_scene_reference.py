@@ -17,7 +17,8 @@ import pytest
 from matc import ir
 from matc.driver import CompileOptions, compile_source
 from matc.ir.scene import Light, Scene, SceneOutput, SceneValue
-from matc.reference import Fragments, shade
+from matc.ir.shading import OutputStage
+from matc.reference import Fragments, colour, shade
 from matc.reference import Scene as Host
 from matc.reference import lights as L
 from matc.syntax.source import Source
@@ -356,3 +357,45 @@ def test_positional_lights_need_the_points_position() -> None:
     lamp = light("a", "point")
     with pytest.raises(ValueError, match="position"):
         shade(lambert(), frags, Host(scene=scene(lamp)))
+
+
+# ---- the scene's output stage and exposure (#15) ----
+
+SUN = light("sun", "directional", direction=UP, intensity=0.5)
+STAGES = [OutputStage("aces", "srgb"), OutputStage("neutral", None), OutputStage(None, "srgb")]
+
+
+@pytest.mark.parametrize("stage", STAGES, ids=lambda s: "+".join(s.options))
+@pytest.mark.parametrize("m", [lambert(), GLOSSY, PBR], ids=["lambert", "glossy", "pbr"])
+def test_a_scene_s_stage_applies_to_every_material_after_its_exposure(
+    m: ir.TypedMaterial, stage: OutputStage
+) -> None:
+    """The lit colour x 2^exposure, then the scene's tone map and encoding,
+    whatever the shading (matc.reference.colour's stage): 2 stops is x4."""
+    plain = rgb(m, scene(SUN, output=SceneOutput(hdr=True)))
+    staged = scene(SUN, output=SceneOutput(stage=stage), exposure=SceneValue((2.0,)))
+    want = colour.output_stage(plain * 4.0, stage.tonemap, stage.encoding)
+    np.testing.assert_allclose(rgb(m, staged), want, rtol=1e-12, atol=1e-15)
+
+
+def test_without_a_scene_stage_a_pbr_material_keeps_its_own() -> None:
+    own = material(PBR_TEXT.replace("shading pbr", "shading pbr(neutral, srgb)"))
+    plain = rgb(PBR, scene(SUN, output=SceneOutput(hdr=True)))
+    want = colour.output_stage(plain, "neutral", "srgb")
+    np.testing.assert_allclose(rgb(own, scene(SUN)), want, rtol=1e-12)
+    # the scene's stage wins over the material's
+    aces = scene(SUN, output=SceneOutput(stage=OutputStage("aces", None)))
+    np.testing.assert_allclose(rgb(own, aces), colour.aces(plain), rtol=1e-12)
+
+
+@pytest.mark.parametrize("stops", [-20.0, 20.0, 1e30, -1e30])
+def test_extreme_exposures_stay_finite_and_in_range(stops: float) -> None:
+    """+-20 stops (x 2^+-20), and stops past float32's exponent (clamped, as
+    the shaders' literal is): an LDR output in [0, 1], an HDR one finite."""
+    for output in (SceneOutput(stage=OutputStage("aces", "srgb")), SceneOutput(hdr=True)):
+        got = rgb(PBR, scene(SUN, output=output, exposure=SceneValue((stops,))))
+        assert np.isfinite(got).all() and (got >= 0.0).all()
+        assert (got <= (L.HDR_MAX if output.hdr else 1.0)).all()
+    bright = rgb(PBR, scene(SUN, output=SceneOutput(hdr=True), exposure=SceneValue((20.0,))))
+    plain = rgb(PBR, scene(SUN, output=SceneOutput(hdr=True)))
+    np.testing.assert_allclose(bright, np.minimum(plain * 2.0**20, L.HDR_MAX), rtol=1e-12)

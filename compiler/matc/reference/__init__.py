@@ -47,7 +47,7 @@ from matc import ir
 from matc.evaluate import apply
 from matc.ir import nodes
 from matc.ir.nodes import BY_NAME
-from matc.ir.shading import SHADING_MODELS
+from matc.ir.shading import SHADING_MODELS, OutputStage
 from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, promote_array
 from matc.reference import colour, pbr
 from matc.scene import UNSET
@@ -411,12 +411,22 @@ def shade(
         lit = lights.shade_scene(m, main, fragments, written)
     else:
         lit = _shade_seed(m, main, fragments, scene)
-    if m.shading == "pbr":
-        stage = m.output_stage
-        lit = colour.output_stage(lit, stage.tonemap, stage.encoding)
+    if written is not None:
+        lit = lights.exposed(lit, written)
+    stage = output_stage(m, written)
+    lit = colour.output_stage(lit, stage.tonemap, stage.encoding)
     if written is not None:
         return lights.finish(lit, out_alpha, written), kept
     return saturate(np.concatenate([lit, out_alpha], axis=-1)), kept
+
+
+def output_stage(material: ir.Material, scene: WrittenScene | None) -> OutputStage:
+    """The stage the shaders write: a written scene's (`output = ldr(...)`) for
+    every material drawn in it, else a pbr material's own (`shading pbr(...)`),
+    else none (Blinn-Phong and unlit: as stored)."""
+    if scene is not None and scene.output.stage.active:
+        return scene.output.stage
+    return material.output_stage if material.shading == "pbr" else OutputStage()
 
 
 def reads_view(material: ir.Material) -> bool:

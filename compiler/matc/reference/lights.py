@@ -71,6 +71,10 @@ TANGENT_FALLBACK = (1.0, 0.0, 0.0)
 MIN_FRAME_SQUARED = 1.0e-30
 # An HDR output's colour: NaN is 0, then clamped to [0, the largest half float].
 HDR_MAX = 65504.0
+# Exposure's stops are clamped here, so 2^stops keeps a float32 exponent (and
+# the factor is at most float32's largest): the shaders' literal stays finite.
+MIN_STOPS, MAX_STOPS = -160.0, 130.0
+FLOAT32_MAX = 3.4028234663852886e38
 
 
 @dataclass(frozen=True)
@@ -235,6 +239,24 @@ def mesh_frame(n: FloatArray, tangent: FloatArray) -> tuple[FloatArray, FloatArr
     t = normalize_or(float32_range(tangent[..., :3]), np.array(TANGENT_FALLBACK))
     b: FloatArray = np.cross(n, t) * tangent[..., 3:4]
     return t, b
+
+
+def exposure_factor(scene: Scene) -> float:
+    """2^exposure (the scene's stops, at the value written where it is
+    dynamic), kept within float32's range as the shaders' literal is."""
+    stops = min(max(scene.exposure.value[0], MIN_STOPS), MAX_STOPS)
+    return float(min(2.0**stops, FLOAT32_MAX))
+
+
+def exposed(colour: FloatArray, scene: Scene) -> FloatArray:
+    """The lit colour times 2^exposure, before the output stage (every shading
+    model; a constant 0 writes no factor, and 2^0 = 1 changes nothing). The
+    product is rounded to the float32 range, so a bright colour times 2^20 can
+    overflow where the GPU's does (the stage then sanitises it)."""
+    if not scene.exposure.dynamic and scene.exposure.value[0] == 0.0:
+        return colour
+    with np.errstate(all="ignore"):
+        return float32_range(colour * exposure_factor(scene))
 
 
 def finish(colour: FloatArray, alpha: FloatArray, scene: Scene) -> FloatArray:
