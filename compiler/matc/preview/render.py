@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -174,26 +175,51 @@ class Renderer:
         self.ctx = ctx or moderngl.create_standalone_context(backend="egl", require=400)  # type: ignore[arg-type]
 
     def render(self, material: BuiltMaterial, view: View) -> Rendered:
+        return self.render_cells(material, view, ({},), columns=1)
+
+    def render_cells(
+        self,
+        material: BuiltMaterial,
+        view: View,
+        cells: Sequence[Mapping[str, tuple[float, ...]]],
+        columns: int,
+    ) -> Rendered:
+        """The material drawn once per cell, each in its own `view.size` square
+        (row by row, `columns` to a row), with one program: a cell's uniforms
+        (params by their uniform name) set over the material's own. An image
+        (rows x size, columns x size, 4)."""
         program, log = self._program(material)
         scale = _grid(view.samples)
         size = view.size * scale
+        rows = math.ceil(len(cells) / columns)
+        width, height = size * columns, size * rows
         target = self.ctx.framebuffer(
-            color_attachments=[self.ctx.texture((size, size), 4, dtype="f4")],
-            depth_attachment=self.ctx.depth_renderbuffer((size, size)),
+            color_attachments=[self.ctx.texture((width, height), 4, dtype="f4")],
+            depth_attachment=self.ctx.depth_renderbuffer((width, height)),
         )
+        mesh = get_mesh(view.mesh)
         try:
             textures = [] if log else self._bind_textures(program, material)
             self._set_uniforms(program, material, view, fallback=log is not None)
-            self._draw(program, get_mesh(view.mesh), target, view, material, log is not None)
+            target.use()
+            target.clear(*view.background, 1.0, depth=1.0)
+            for index, cell in enumerate(cells):
+                row, column = divmod(index, columns)
+                target.viewport = (column * size, (rows - 1 - row) * size, size, size)
+                if not log:
+                    _write_uniforms(program, cell)
+                self._draw(program, mesh, view, material, log is not None)
             pixels = np.frombuffer(target.read(components=4, dtype="f4"), dtype=np.float32)
         finally:
             target.release()
             program.release()
             for texture in textures:
                 texture.release()
-        image = pixels.reshape(size, size, 4)[::-1]  # GL reads bottom row first
+        image = pixels.reshape(height, width, 4)[::-1]  # GL reads bottom row first
         if scale > 1:
-            image = image.reshape(view.size, scale, view.size, scale, 4).mean(axis=(1, 3))
+            image = image.reshape(height // scale, scale, width // scale, scale, 4).mean(
+                axis=(1, 3)
+            )
         return Rendered(np.clip(image, 0.0, 1.0).astype(np.float32), log)
 
     def _program(self, material: BuiltMaterial) -> tuple[Any, str | None]:
@@ -238,19 +264,10 @@ class Renderer:
         if not fallback:
             values.update({u["name"]: u["default"] for u in material.manifest["uniforms"]})
             values.update(material.scene_uniforms)
-        for name, value in values.items():
-            if name in program:
-                data = np.asarray(value, dtype="f4")
-                program[name].write((data.T if data.ndim == 2 else data).tobytes())
+        _write_uniforms(program, values)
 
     def _draw(
-        self,
-        program: Any,
-        mesh: Mesh,
-        target: Any,
-        view: View,
-        material: BuiltMaterial,
-        fallback: bool,
+        self, program: Any, mesh: Mesh, view: View, material: BuiltMaterial, fallback: bool
     ) -> None:
         columns = {
             "VertexPosition": (mesh.positions, "3f"),
@@ -267,8 +284,6 @@ class Renderer:
         indices = self.ctx.buffer(np.ascontiguousarray(mesh.indices, dtype="u4").tobytes())
         vertex_array = self.ctx.vertex_array(program, content, indices, index_element_size=4)
         try:
-            target.use()
-            target.clear(*view.background, 1.0, depth=1.0)
             self.ctx.enable(self.moderngl.DEPTH_TEST)
             translucent = not fallback and material.manifest["blend"]["mode"] == "translucent"
             if translucent:
@@ -281,6 +296,14 @@ class Renderer:
             indices.release()
             for buffer in buffers:
                 buffer.release()
+
+
+def _write_uniforms(program: Any, values: Mapping[str, Any]) -> None:
+    """Each value the program declares (a matrix transposed: GL's columns)."""
+    for name, value in values.items():
+        if name in program:
+            data = np.asarray(value, dtype="f4")
+            program[name].write((data.T if data.ndim == 2 else data).tobytes())
 
 
 def _grid(samples: int) -> int:

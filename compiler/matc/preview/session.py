@@ -17,6 +17,11 @@ from matc.driver import Compilation, MaterialBuild
 from matc.preview.render import BuiltMaterial, FloatImage, Renderer, View
 
 SHEET_MESHES = ("sphere", "cube", "cylinder", "teapot")
+# The pbr chart (`--sheet` on a pbr material with float params named these):
+# roughness over CHART_COLUMNS steps 0..1 left to right, a row per metallic value.
+CHART_PARAMS = ("roughness", "metallic")
+CHART_COLUMNS = 6
+CHART_METALLIC = (0.0, 1.0)
 
 
 def built_materials(compilation: Compilation) -> list[BuiltMaterial]:
@@ -88,12 +93,35 @@ def render_views(
             frames.append(rendered.image)
             log = log or rendered.driver_log
         return frames, log
+    chart = chart_cells(material) if sheet else None
+    if chart is not None:  # the pbr chart: one program, the params set per sphere
+        rendered = renderer.render_cells(material, view, chart, columns=CHART_COLUMNS)
+        return [rendered.image], rendered.driver_log
     if sheet:
         parts = [renderer.render(material, replace(view, mesh=mesh)) for mesh in SHEET_MESHES]
         image = np.concatenate([p.image for p in parts], axis=1)
         return [image], next((p.driver_log for p in parts if p.driver_log), None)
     rendered = renderer.render(material, view)
     return [rendered.image], rendered.driver_log
+
+
+def chart_cells(material: BuiltMaterial) -> list[dict[str, tuple[float, ...]]] | None:
+    """The pbr chart's spheres, each its params' uniforms (roughness j / (COLUMNS
+    - 1), metallic of its row), where the material is pbr and has float params
+    named `roughness` and `metallic` the build kept; else None (the sheet of meshes)."""
+    manifest = material.manifest
+    floats = {
+        u["param"]: u["name"] for u in manifest["uniforms"] if "param" in u and u["type"] == "float"
+    }
+    if manifest.get("shading") != "pbr" or not all(p in floats for p in CHART_PARAMS):
+        return None
+    roughness, metallic = (floats[p] for p in CHART_PARAMS)
+    last = CHART_COLUMNS - 1
+    return [
+        {roughness: (j / last,), metallic: (m,)}
+        for m in CHART_METALLIC
+        for j in range(CHART_COLUMNS)
+    ]
 
 
 _LOG_LINE = re.compile(r"^\s*(\d+):(\d+)\((\d+)\):\s*(.*)$")
