@@ -29,6 +29,7 @@ from browser import page_errors, until
 from matc.driver import CompileOptions, compile_source, focus_on, load
 from matc.preview.render import BuiltMaterial, Camera, Light, Renderer, View
 from matc.preview.session import built_materials
+from matc.view.payload import MeshFile, read_mesh_file
 from matc.view.server import LiveMaterial, ViewServer
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -50,8 +51,8 @@ TOLERANCE = Tolerance(mean=1.0, outliers=0.02)
 
 
 class Served:
-    def __init__(self, path: Path) -> None:
-        self.live = LiveMaterial(str(path))
+    def __init__(self, path: Path, mesh_file: MeshFile | None = None) -> None:
+        self.live = LiveMaterial(str(path), mesh_file=mesh_file)
         self.server = ViewServer(self.live, "127.0.0.1", 0).start()
         self.url = self.server.url
 
@@ -170,6 +171,31 @@ def test_first_frame_on_each_mesh_matches_the_preview(
                 _reference(renderer, built, View(mesh=mesh)),
                 f"{stem}/{material} on the {mesh}",
             )
+
+
+def test_a_mesh_file_draws_what_the_preview_draws(
+    chromium: Any, workspace: Path, renderer: Renderer
+) -> None:
+    """`matc view --mesh FILE` against `matc preview --mesh FILE`: the same
+    arrays (read once, fitted, tangents generated) drawn by both; shown first,
+    its button labelled with the file's name, beside the built-in meshes."""
+    path = workspace / "two_parts.gltf"
+    shutil.copyfile(Path(__file__).parent / "meshes" / "two_parts.gltf", path)
+    mesh_file = read_mesh_file(str(path))
+    assert isinstance(mesh_file, MeshFile)
+    served = Served(workspace / "basic.mat", mesh_file)
+    try:
+        with _viewer(chromium, served.url) as page:
+            assert page.evaluate("window.matcViewer.state().mesh") == "file"
+            assert page.locator('button[data-mesh="file"]').inner_text() == "two_parts.gltf"
+            built = _built(EXAMPLES / "basic.mat")
+            on_file = _capture(page)
+            _assert_close(on_file, _reference(renderer, built, View(mesh=str(path))), "the file")
+            page.click('button[data-mesh="sphere"]')
+            _idle(page)
+            assert np.abs(_capture(page).astype(int) - on_file.astype(int)).mean() > 2
+    finally:
+        served.close()
 
 
 EXTREMES = """// Stiff and extreme inputs, where GLSL alone is undefined or ill-conditioned.

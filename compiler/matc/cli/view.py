@@ -6,7 +6,7 @@ import argparse
 import os
 import signal
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from matc.cli.common import (
     Report,
@@ -17,7 +17,11 @@ from matc.cli.common import (
 )
 from matc.diagnostics import render_text
 from matc.driver import Compilation
+from matc.syntax.source import Source
 from matc.view.texture_files import MAX_TEXTURE_BYTES
+
+if TYPE_CHECKING:
+    from matc.view.payload import MeshFile
 
 DEFAULT_PORT = 8137
 
@@ -40,6 +44,12 @@ def add_view_parser(commands: Any) -> None:
         "--scene",
         metavar="NAME",
         help="which written scene to show first (the page's scene picker lists the others)",
+    )
+    view.add_argument(
+        "--mesh",
+        metavar="FILE",
+        help="also draw the mesh in FILE (.obj, .glb, .gltf, .ply), shown first; the written "
+        "scenes are specialised to what it provides",
     )
     view.add_argument(
         "--port", type=int, default=DEFAULT_PORT, help=f"({DEFAULT_PORT}; 0 picks a free one)"
@@ -93,19 +103,35 @@ def _print_diagnostics(compilation: Compilation) -> None:
 
 
 def run_view(args: argparse.Namespace) -> int:
+    mesh_file, problem = _mesh_file(args.mesh)
+    if problem:
+        return 1
     if args.export:
-        return _export(args)
-    return _serve(args)
+        return _export(args, mesh_file)
+    return _serve(args, mesh_file)
 
 
-def _export(args: argparse.Namespace) -> int:
+def _mesh_file(path: str | None) -> tuple[MeshFile | None, bool]:
+    """--mesh FILE read (None without it), or True after printing its E060-E064."""
+    if path is None:
+        return None, False
+    from matc.view.payload import MeshFile, read_mesh_file
+
+    found = read_mesh_file(path)
+    if isinstance(found, MeshFile):
+        return found, False
+    print_reports([Report(Source(path, ""), (found.diagnostic(),))], "text")
+    return None, True
+
+
+def _export(args: argparse.Namespace, mesh_file: MeshFile | None) -> int:
     from matc.cli.common import unwritable
     from matc.cli.outputs import write_all
     from matc.view.export import export_page
     from matc.view.payload import ViewOptions
 
     options = ViewOptions(tuple(args.include))
-    _, compilation, html = export_page(args.file, args.material, options, args.scene)
+    _, compilation, html = export_page(args.file, args.material, options, args.scene, mesh_file)
     _print_diagnostics(compilation)
     if html is None or _cannot_show(compilation, args.material, args.scene):
         return 1
@@ -116,11 +142,11 @@ def _export(args: argparse.Namespace) -> int:
     return 0
 
 
-def _serve(args: argparse.Namespace) -> int:
+def _serve(args: argparse.Namespace, mesh_file: MeshFile | None) -> int:
     from matc.view.server import LiveMaterial, Snapshot, ViewServer, serve
 
     live = LiveMaterial(
-        args.file, args.material, tuple(args.allow_dir), tuple(args.include), args.scene
+        args.file, args.material, tuple(args.allow_dir), tuple(args.include), args.scene, mesh_file
     )
     compilation = live.snapshot.compilation
     if not os.path.isfile(args.file):

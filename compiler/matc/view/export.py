@@ -1,21 +1,31 @@
 """`matc view FILE.mat --export OUT.html`: the viewer as one self-contained page.
 
 The page carries the script, the style, the compiled document, the five meshes
-and every texture as a data: URI, so it works from disk, offline, and can be
-shared or embedded in docs. It has the same controls as the live viewer (it is
-the same script), only nothing reloads; the scene picker switches between
-documents built in each written scene the file sees, all in the page.
+(and the user's, with --mesh FILE) and every texture as a data: URI, so it
+works from disk, offline, and can be shared or embedded in docs. It has the
+same controls as the live viewer (it is the same script), only nothing
+reloads; the scene picker switches between documents built in each written
+scene the file sees, all in the page.
 """
 
 from __future__ import annotations
 
 import base64
+from typing import Any
 
 from matc.driver import Compilation
 from matc.preview.meshes import MESHES
 from matc.syntax.source import Source
 from matc.view.page import data_uri, inline_page
-from matc.view.payload import TARGET, ViewOptions, compile_for_view, mesh_buffer, view_document
+from matc.view.payload import (
+    FILE_MESH,
+    TARGET,
+    MeshFile,
+    ViewOptions,
+    compile_for_view,
+    mesh_buffer,
+    view_document,
+)
 from matc.view.scenes import build_in_scene
 
 
@@ -24,8 +34,11 @@ def export_page(
     material: str | None,
     options: ViewOptions | None = None,
     scene: str | None = None,
+    mesh_file: MeshFile | None = None,
 ) -> tuple[Source, Compilation, str | None]:
-    """The page's HTML, or None when the file does not compile."""
+    """The page's HTML, or None when the file does not compile. `mesh_file`
+    (--mesh FILE): its arrays go in the page, shown first, and the written
+    scenes' builds are specialised to what it provides."""
     source, compilation = compile_for_view(path, material, options or ViewOptions())
     if not compilation.ok:
         return source, compilation, None
@@ -35,20 +48,33 @@ def export_page(
         return data_uri(absolute)
 
     document = view_document(source, compilation, url, node_programs=True)
+    on_file = None if mesh_file is None else mesh_file.attributes
     # A node preview is unlit, the same in every scene: the scenes' documents
     # leave its program out, and the page takes the default document's.
     scenes = {
         scene.name: view_document(
-            source, build_in_scene(compilation, scene, TARGET), url, scene=scene.name
+            source,
+            build_in_scene(compilation, scene, TARGET, on_file),
+            url,
+            scene=scene.name,
         )
         for scene in compilation.analysis.scenes
     }
-    boot = {
+    meshes = {name: _base64(mesh_buffer(name)) for name in MESHES}
+    if mesh_file is not None:
+        meshes[FILE_MESH] = _base64(mesh_file.buffer)
+    boot: dict[str, Any] = {
         "transport": "embedded",
         "material": material,
         "scene": scene,  # the written scene the page shows first
         "document": document,
         "scene_documents": scenes,
-        "meshes": {name: base64.b64encode(mesh_buffer(name)).decode("ascii") for name in MESHES},
+        "meshes": meshes,
     }
+    if mesh_file is not None:
+        boot.update(mesh=FILE_MESH, mesh_file=mesh_file.name)
     return source, compilation, inline_page(boot)
+
+
+def _base64(data: bytes) -> str:
+    return base64.b64encode(data).decode("ascii")

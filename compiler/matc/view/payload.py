@@ -55,7 +55,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -75,15 +75,22 @@ from matc.driver import (
     no_cyclic_gc,
     preview_build,
 )
+from matc.ir.scene import Mesh as SceneMesh
 from matc.ir.types import type_name
-from matc.preview.meshes import MESHES, get_mesh
+from matc.preview.meshes import MESHES, Mesh, get_mesh
 from matc.scene import PREVIEW, Scene
 from matc.syntax.source import IMPORTED_BASE, Source, SourceMap
 from matc.view.scenes import scene_list, scene_uniforms
 
+if TYPE_CHECKING:
+    from matc.preview.mesh_files import MeshProblem
+
 FORMAT = "matc-view"
 VERSION = 1
 TARGET = "glsl300es"
+# The page's name for the user's mesh (`matc view --mesh FILE`): served as
+# mesh/file.bin, from the arrays the compiler read, never by the file's path.
+FILE_MESH = "file"
 
 # (absolute path of a texture, its path as the .mat file writes it) -> URL for the page
 TextureUrl = Callable[[str, str], str]
@@ -116,11 +123,35 @@ def compile_text_for_view(
 
 
 def mesh_buffer(name: str) -> bytes:
-    """A preview mesh as the page uploads it, little-endian: uint32 vertex count N,
+    """A preview mesh as the page uploads it (pack_mesh)."""
+    return pack_mesh(get_mesh(name))
+
+
+@dataclass(frozen=True)
+class MeshFile:
+    """The user's mesh (`matc view --mesh FILE`), read once by preview.mesh_files."""
+
+    name: str  # the file's base name: the page's label for it
+    buffer: bytes  # pack_mesh of what was read (fitted, its frame completed)
+    attributes: SceneMesh  # what it provides: a written scene's builds are specialised to it
+
+
+def read_mesh_file(path: str) -> MeshFile | MeshProblem:
+    """The file as the page draws it, or its problem (E060-E064)."""
+    from matc.preview.mesh_files import MeshProblem, read_mesh  # only for a mesh file
+
+    mesh = read_mesh(path)
+    if isinstance(mesh, MeshProblem):
+        return mesh
+    return MeshFile(os.path.basename(path), pack_mesh(mesh), SceneMesh(mesh.attributes, path))
+
+
+def pack_mesh(mesh: Mesh) -> bytes:
+    """A mesh as the page uploads it, little-endian: uint32 vertex count N,
     uint32 triangle count M, then float32 positions (N*3), normals (N*3),
     texcoords (N*2), tangents (N*4) and uint32 indices (M*3). The same arrays
-    the moderngl preview draws, so both draw the same triangles."""
-    mesh = get_mesh(name)
+    the moderngl preview draws, so both draw the same triangles (a mesh file's
+    too: preview.mesh_files read it, fitted and its frame completed)."""
     head = np.array([len(mesh.positions), len(mesh.indices)], dtype="<u4")
     parts = [head] + [
         np.ascontiguousarray(a, dtype="<f4")

@@ -29,7 +29,7 @@ from typing import Any
 
 from matc.diagnostics import sort_diagnostics
 from matc.driver import Compilation, MaterialBuild, _build, no_cyclic_gc
-from matc.ir.scene import LIGHT_KINDS, Light, LightField, Scene
+from matc.ir.scene import LIGHT_KINDS, Light, LightField, Mesh, Scene
 from matc.passes import PassOptions, optimise
 from matc.variants import specialise_all, with_mesh_files
 
@@ -40,16 +40,21 @@ def find_scene(compilation: Compilation, name: str) -> Scene | None:
     return next((s for s in compilation.analysis.scenes if s.name == name), None)
 
 
-def build_in_scene(compilation: Compilation, scene: Scene, target: str) -> Compilation:
-    """The file's materials specialised to the scene; the scene's errors (a
-    mesh without what a material reads, a mesh file that cannot be read) make
-    it a compilation with no builds."""
+def build_in_scene(
+    compilation: Compilation, scene: Scene, target: str, mesh: Mesh | None = None
+) -> Compilation:
+    """The file's materials specialised to the scene (to `mesh` in place of
+    the scene's own: the page draws the user's mesh file, `matc view --mesh`);
+    the scene's errors (a mesh without what a material reads, a mesh file that
+    cannot be read) make it a compilation with no builds."""
     analysis = compilation.analysis
     if analysis.has_errors:
         return compilation
     builds: list[MaterialBuild] = []
     with no_cyclic_gc():
         scenes, found = with_mesh_files((scene,))
+        if mesh is not None:
+            scenes = tuple(replace(s, mesh=mesh) for s in scenes)
         variants = specialise_all(analysis.typed, scenes)
         found += [d for v in variants for d in v.specialised.diagnostics]
         for variant in variants:

@@ -12,7 +12,9 @@ every open page over Server-Sent Events. The server answers only its own routes:
     /node?material=M&name=N   a node preview's program, compiled on demand
                       (N: a binding, or @K.NAME inside the K-th custom node call)
     /glsl?material=M[&scene=S]  the material's GLSL 4.00 twin, written when the page asks
-    /mesh/NAME.bin    a preview mesh (payload.mesh_buffer)
+    /mesh/NAME.bin    a preview mesh (payload.mesh_buffer); with --mesh FILE,
+                      /mesh/file.bin: the arrays read from FILE (payload.MeshFile),
+                      never the file itself
     /files/K/NAME     the K-th texture the current materials read
 
 Anything else is 404, including every other file in the folder, `..` and
@@ -49,11 +51,14 @@ from matc import ir
 from matc.diagnostics import render_text
 from matc.driver import Compilation, Files
 from matc.imports import FileCache, LoadedFile, candidates, search_path
+from matc.ir.scene import Mesh
 from matc.preview.meshes import MESHES
 from matc.syntax import tree as ast
 from matc.view.page import ASSETS, asset, linked_page
 from matc.view.payload import (
+    FILE_MESH,
     TARGET,
+    MeshFile,
     TextureUrl,
     ViewOptions,
     compile_for_view,
@@ -118,7 +123,7 @@ class SceneBuilds:
             return None
         with self._lock:
             if name not in self._built:
-                built = build_in_scene(snapshot.compilation, scene, TARGET)
+                built = build_in_scene(snapshot.compilation, scene, TARGET, snapshot.mesh)
                 document = view_document(
                     snapshot.compilation.analysis.source,
                     built,
@@ -145,6 +150,7 @@ class Snapshot:
     compilation: Compilation
     texture_url: TextureUrl
     scenes: SceneBuilds = field(default_factory=SceneBuilds, compare=False)
+    mesh: Mesh | None = None  # what --mesh FILE provides: the scenes' builds are specialised to it
 
     @property
     def ok(self) -> bool:
@@ -194,8 +200,10 @@ class LiveMaterial:
         allow_dirs: tuple[str, ...] = (),
         include: tuple[str, ...] = (),
         scene: str | None = None,
+        mesh_file: MeshFile | None = None,
     ) -> None:
         self.path = path  # as the user wrote it: diagnostics name it so
+        self.mesh_file = mesh_file  # --mesh FILE, read once: the page draws it
         self._absolute = os.path.abspath(path)
         self.material = material
         self.scene = scene  # the written scene the page picks first (--scene)
@@ -246,6 +254,7 @@ class LiveMaterial:
             watched,
             compilation,
             url,
+            mesh=None if self.mesh_file is None else self.mesh_file.attributes,
         )
 
     def _outside_note(self, path: str) -> str:
@@ -364,6 +373,8 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         live = self.server.live
         if route in ("/", "/index.html"):
             boot = {"transport": "server", "material": live.material, "scene": live.scene}
+            if live.mesh_file is not None:
+                boot.update(mesh=FILE_MESH, mesh_file=live.mesh_file.name)
             self._send(200, linked_page(boot).encode("utf-8"), "text/html; charset=utf-8")
         elif route.lstrip("/") in ASSETS:
             name = route.lstrip("/")
@@ -385,6 +396,8 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             self._json(shaders, b"no such material\n")
         elif route.startswith("/mesh/") and route.endswith(".bin") and route[6:-4] in MESHES:
             self._send(200, mesh_buffer(route[6:-4]), "application/octet-stream", cache=True)
+        elif route == f"/mesh/{FILE_MESH}.bin" and live.mesh_file is not None:
+            self._send(200, live.mesh_file.buffer, "application/octet-stream")
         elif route.startswith("/files/"):
             self._texture(route[len("/files/") :])
         else:

@@ -8,6 +8,8 @@
  * Boot: <script id="matc-boot" type="application/json"> holds
  *   {"transport": "server"|"embedded"|"vscode", "material": NAME|null,
  *    "canvas": [w, h]|null, "antialias": bool, "mesh": NAME,
+ *    "mesh_file": BASENAME|null (`matc view --mesh FILE`: the mesh "file", its arrays
+ *    served as mesh/file.bin or embedded; the button is labelled BASENAME),
  *    "document": {...}, "meshes": {name: base64}}   (the last two: embedded)
  * Query parameters override it: ?size=WxH (drawing buffer exactly W x H pixels,
  * devicePixelRatio ignored), ?aa=0, ?material=NAME, ?mesh=NAME, ?scene=NAME (a
@@ -49,6 +51,14 @@
   // The camera, light and background defaults come with the first document
   // (its "scene": matc.scene.PREVIEW), so the page and matc preview share them.
   var MESHES = ["sphere", "cube", "cylinder", "teapot", "plane"];
+  // The user's own mesh (`matc view --mesh FILE`): read by the compiler and
+  // served as its arrays under this name, labelled with the file's base name
+  // (boot "mesh_file"); never fetched by its path.
+  var FILE_MESH = "file";
+
+  function meshNames(boot) {
+    return boot.mesh_file ? MESHES.concat([FILE_MESH]) : MESHES;
+  }
   var ATTRIBUTES = [
     ["VertexPosition", 3, "positions"],
     ["VertexTexCoord", 2, "texcoords"],
@@ -774,12 +784,14 @@
     var antialias = boot.antialias !== false;
     if (query.has("aa")) antialias = !/^(0|false|no|off)$/.test(query.get("aa"));
     var mesh = query.get("mesh") || boot.mesh || "sphere";
+    var meshes = meshNames(boot);
     return {
       transport: transport,
       size: size,
       antialias: antialias,
       material: query.get("material") || boot.material || null,
-      mesh: MESHES.indexOf(mesh) >= 0 ? mesh : "sphere",
+      mesh: meshes.indexOf(mesh) >= 0 ? mesh : "sphere",
+      meshes: meshes,
       scene: query.get("scene") || boot.scene || null,
     };
   }
@@ -1220,7 +1232,7 @@
   };
 
   Viewer.prototype.setMesh = function (name) {
-    if (MESHES.indexOf(name) < 0) {
+    if (this.options.meshes.indexOf(name) < 0) {
       this.fail("no mesh " + name);
       return;
     }
@@ -1319,7 +1331,7 @@
     if (!saved) return;
     this.saved = saved;
     this.applySaved();
-    if (saved.mesh && MESHES.indexOf(saved.mesh) >= 0) this.setMesh(saved.mesh);
+    if (saved.mesh && this.options.meshes.indexOf(saved.mesh) >= 0) this.setMesh(saved.mesh);
   };
 
   Viewer.prototype.applySaved = function () {
@@ -1824,11 +1836,13 @@
     cylinder: "M3 4v8c0 1.1 2.2 2 5 2s5-.9 5-2V4M3 4c0 1.1 2.2 2 5 2s5-.9 5-2-2.2-2-5-2-5 .9-5 2Z",
     teapot: "M3.5 7.5h9c0 3-2 5-4.5 5s-4.5-2-4.5-5ZM5.5 7.5C5.8 5.9 6.8 5 8 5s2.2.9 2.5 2.5M8 5V3.6M12.3 8.6l2.2-2.3M3.7 8.4C2 7.6 1.2 9.4 2.3 10.4c.5.5 1.2.6 1.9.4",
     plane: "M4.5 4.5h9.5l-2.5 7H2Z",
+    file: "M4 1.5h5.5L12.5 4.5v10H4ZM9.5 1.5v3h3M6 8.5l2-1.2 2 1.2v2.3l-2 1.2-2-1.2Z",
   };
 
   Viewer.prototype.buildMeshSection = function () {
     var self = this;
-    this.ui.meshButtons = MESHES.map(function (name) {
+    this.ui.meshButtons = this.options.meshes.map(function (name) {
+      var label = name === FILE_MESH ? self.boot.mesh_file : name;
       return h(
         "button",
         {
@@ -1836,12 +1850,12 @@
           class: "matc-mesh",
           "data-mesh": name,
           "aria-pressed": String(name === self.meshName),
-          title: name,
+          title: label,
           onclick: function () {
             self.setMesh(name);
           },
         },
-        [svgIcon(MESH_ICONS[name]), h("span", { text: name })]
+        [svgIcon(MESH_ICONS[name]), h("span", { text: label })]
       );
     });
     var reset = h("button", {
