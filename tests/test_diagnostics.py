@@ -29,6 +29,7 @@ def test_every_code_has_a_case() -> None:
     cli_only |= {"W005"}  # a lobe pbr has not, in a .mtlx: tests/test_materialx_import.py
     cli_only |= {"E060", "E061", "E062", "E063", "E064"}  # mesh files: tests/test_mesh_files.py
     cli_only |= {"E065", "E066"}  # a material in a written scene: tests/test_specialise.py
+    cli_only |= {"E073", "E074", "E075"}  # environment files: tests/test_environment_files.py
     cli_only |= {"E056"}  # --scene NAME: tests/test_scene_syntax_cli.py
     assert {p.stem for p in _cases()} == set(CODES) - cli_only
 

@@ -109,6 +109,10 @@ CODES: dict[str, tuple[Severity, str]] = {
     # Specialisation to a written scene (matc.specialise)
     "E065": (E, "the material reads texture coordinates the scene's mesh does not provide"),
     "E066": (E, "a lit material in a scene whose mesh has no normals"),
+    # A scene's environment file (matc.environment's EnvironmentError)
+    "E073": (E, "an environment file that cannot be read (missing, not .hdr/.exr, undecodable)"),
+    "E074": (E, "an environment image that is not equirectangular (width twice the height)"),
+    "E075": (E, "an environment image with NaN, infinite or negative texels"),
     "E046": (E, "an unknown light kind in a scene"),
     "E047": (E, "an unknown field of a light"),
     "E048": (E, "an unknown scene setting"),
