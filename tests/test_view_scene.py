@@ -346,3 +346,23 @@ def test_the_served_page_boots_in_the_scene_asked_for(workspace: Path) -> None:
         assert json.loads(found.group(1))["scene"] == "Lamp"
     finally:
         server.stop()
+
+
+def test_the_language_servers_document_in_a_written_scene(workspace: Path) -> None:
+    """matc.viewDocument's {"scene": S} (the VS Code preview's picker): the
+    text as edited built in S, as /document?scene=S is; a name the text does
+    not see, or none, is the default's document."""
+    from matc_lsp import view
+
+    path = str(workspace / "lamp.mat")
+    text = LAMP.replace("ambient = 0.05", "ambient = 0.25")  # unsaved: the editor's text
+    lamp = view.document_for_view(path, text, None, view.view_scene({"scene": "Lamp"}))
+    assert lamp["scene_name"] == "Lamp" and lamp["ok"]
+    uniforms = _program(lamp)["scene_uniforms"]
+    assert {u["light"] for u in uniforms} == {"bulb"}  # the dynamic light's fields
+    assert "Light_bulb_position" in _program(lamp)["fragment"]
+    assert [s["ambient"]["value"] for s in lamp["scenes"] if s["name"] == "Lamp"] == [[0.25] * 3]
+    for scene in ("Hidden", "", None):
+        default = view.document_for_view(path, text, None, view.view_scene({"scene": scene}))
+        assert default["scene_name"] is None and _program(default)["scene_uniforms"] == []
+    assert view.view_scene(None) is None and view.view_scene({"material": "Clay"}) is None

@@ -35,6 +35,7 @@ from browser import page_errors  # the `chromium` fixture comes from conftest's 
 from test_vscode import EXTENSION, VSIX, _matc_executable, _npm
 
 if TYPE_CHECKING:
+    import numpy as np
     from playwright.sync_api import BrowserContext, ConsoleMessage, Frame, Page
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -68,6 +69,23 @@ node planks(x: float) -> float {
 material Planks {
 
     output { color = vec3(planks(0.25)) }
+}
+"""
+# A material and two written scenes for the preview's scene picker: Sun lights
+# it from above, Dark has no light at all (only what no light needs: black).
+SCENED = """material Clay {
+    output {
+        color = vec3(0.8, 0.5, 0.3)
+        specular = vec3(0.2)
+    }
+}
+
+scene Sun {
+    light sun: directional { direction = vec3(0, 1, 0.2), intensity = 2 }
+}
+
+scene Dark {
+    camera = orthographic
 }
 """
 SETTINGS = {
@@ -293,6 +311,7 @@ def workbench(
     (folder / "lib").mkdir()
     (folder / "lib" / "wood.mat").write_text(WOOD)
     (folder / "planks.mat").write_text(PLANKS)
+    (folder / "scened.mat").write_text(SCENED)
     settings = root / "user" / "User" / "settings.json"
     settings.parent.mkdir(parents=True)
     settings.write_text(json.dumps({**SETTINGS, "matc.server.path": matc}, indent=2))
@@ -468,6 +487,60 @@ def test_open_3d_preview_draws(workbench: Workbench) -> None:
     pixels = np.asarray(Image.open(io.BytesIO(canvas.screenshot())).convert("RGB"), dtype=float)
     assert pixels.std() > 10, f"a blank canvas (std {pixels.std():.1f})"
     assert pixels[..., 0].max() > 150, "no red wood in the picture"
+
+
+def _canvas(preview: Frame) -> np.ndarray:
+    import numpy as np
+    from PIL import Image
+
+    canvas = preview.query_selector("#matc-viewer canvas")
+    assert canvas is not None
+    return np.asarray(Image.open(io.BytesIO(canvas.screenshot())).convert("RGB"), dtype=float)
+
+
+def test_the_3d_previews_scene_picker_rebuilds_in_the_scene(workbench: Workbench) -> None:
+    """The webview lists the file's written scenes as `matc view` does; picking
+    one asks the language server for the materials built in it (a scene's
+    light, then a scene with none), and back to the default."""
+    page = workbench.page
+    workbench.open("scened.mat")
+    workbench.command("matc: Open 3D Preview")
+    preview = workbench.frame_with("#matc-viewer #scene-select")
+
+    def state() -> dict[str, object]:
+        found: dict[str, object] = preview.evaluate("() => window.matcViewer.state()")
+        return found
+
+    drawn = "() => !!window.matcViewer && window.matcViewer.ready"
+    _until("the preview of scened.mat", lambda: preview.evaluate(drawn), page, timeout=60)
+    _until("Clay", lambda: state()["material"] == "Clay", page, timeout=30)
+    options = preview.locator("#scene-select option").all_inner_texts()
+    assert options[1:] == ["Sun", "Dark"], options  # after the default
+    assert preview.locator("#scene-select").is_visible()
+    preview.evaluate("() => window.matcViewer.idle()")
+    default = _canvas(preview)
+
+    def shown(name: str | None) -> bool:
+        scene = state()["scene"]
+        return isinstance(scene, dict) and scene["name"] == name and scene["wanted"] == name
+
+    preview.select_option("#scene-select", "Sun")
+    _until("the Sun scene", lambda: shown("Sun"), page, timeout=30)
+    preview.evaluate("() => window.matcViewer.idle()")
+    sun = _canvas(preview)
+    assert not state()["overlay"], state()["lastError"]
+    preview.select_option("#scene-select", "Dark")
+    _until("the Dark scene", lambda: shown("Dark"), page, timeout=30)
+    preview.evaluate("() => window.matcViewer.idle()")
+    dark = _canvas(preview)
+    # no light, no ambient: Blinn-Phong keeps nothing lit, the sphere is black
+    # on the background; the sun's picture is lit, and not the default's
+    assert sun.mean() > dark.mean() + 3, (sun.mean(), dark.mean())
+    assert abs(sun - default).mean() > 1, "the Sun scene drew the default's light"
+    preview.select_option("#scene-select", "")
+    _until("the default scene", lambda: shown(None), page, timeout=30)
+    preview.evaluate("() => window.matcViewer.idle()")
+    assert abs(_canvas(preview) - default).mean() < 0.5
 
 
 def test_build_material_writes_shaders_and_leaves_problems_to_the_server(

@@ -505,10 +505,12 @@ async def show_graph(ls: LanguageServer, uri: str, *options: Any) -> str | Graph
 @server.command("matc.viewDocument")
 def view_document(ls: LanguageServer, uri: str, *options: Any) -> dict[str, Any]:
     """The 3D preview's document (matc.view.payload) for the text as edited, saved or
-    not; a second argument {"material": NAME} keeps one material."""
+    not; a second argument {"material": NAME} keeps one material, {"scene": S}
+    builds them in the written scene S (the page's scene picker)."""
     document = ls.workspace.get_text_document(uri)
     material = view.view_options(options[0] if options else None)
-    return view.document_for_view(document.path or UNTITLED, document.source, material)
+    scene = view.view_scene(options[0] if options else None)
+    return view.document_for_view(document.path or UNTITLED, document.source, material, scene)
 
 
 @server.command("matc.viewNode")

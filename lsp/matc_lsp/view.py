@@ -1,7 +1,10 @@
 """The 3D preview's data for an editor: `matc.viewDocument` and `matc.viewMesh`.
 
 The document is matc.view.payload's (its docstring is the contract), compiled
-for WebGL2 from the text the editor holds, saved or not. Each sampler's `url`
+for WebGL2 from the text the editor holds, saved or not; with {"scene": S},
+the file's materials built in the written scene S it sees (the page's scene
+picker, as `matc view`'s /document?scene=S: matc.view.scenes), or the
+default's document for a name it does not see (the page goes back to it). Each sampler's `url`
 is the texture's `file:` URI with `?v=` its stamp: the editor maps it to what its webview may load
 (VS Code: `webview.asWebviewUri`). A mesh is payload.mesh_buffer's bytes in
 base64, the form a JSON-RPC answer can carry.
@@ -17,7 +20,14 @@ from typing import Any
 from matc.driver import Analysis
 from matc.preview.meshes import MESHES
 from matc.syntax.source import Source
-from matc.view.payload import compile_text_for_view, mesh_buffer, node_program, view_document
+from matc.view.payload import (
+    TARGET,
+    compile_text_for_view,
+    mesh_buffer,
+    node_program,
+    view_document,
+)
+from matc.view.scenes import build_in_scene, find_scene
 
 
 def view_options(options: Any) -> str | None:
@@ -27,11 +37,25 @@ def view_options(options: Any) -> str | None:
     return None
 
 
-def document_for_view(path: str, text: str, material: str | None = None) -> dict[str, Any]:
+def view_scene(options: Any) -> str | None:
+    """The written scene named by {"scene": NAME}; None (the default) otherwise."""
+    if isinstance(options, dict) and isinstance(options.get("scene"), str):
+        return str(options["scene"]) or None
+    return None
+
+
+def document_for_view(
+    path: str, text: str, material: str | None = None, scene: str | None = None
+) -> dict[str, Any]:
     """The viewer's document for `text` (which need not be what is on disk at `path`),
     without node programs: the page asks for the one it shows (node_for_view)."""
     source = Source(path, text)
-    return view_document(source, compile_text_for_view(source, material), texture_uri)
+    compilation = compile_text_for_view(source, material)
+    found = None if scene is None or not compilation.ok else find_scene(compilation, scene)
+    if found is None:
+        return view_document(source, compilation, texture_uri)
+    built = build_in_scene(compilation, found, TARGET)
+    return view_document(source, built, texture_uri, scene=found.name)
 
 
 def node_for_view(analysis: Analysis, options: Any) -> dict[str, Any] | None:

@@ -2,8 +2,9 @@
 // viewer of `matc view` on the shader the server compiles from the document's
 // text as edited (matc.viewDocument), redrawn ~150 ms after each edit and
 // following the active .mat editor (documentPanel.ts). Meshes come from
-// matc.viewMesh; the page's "Save…" asks where to write the shader; a line link
-// reveals the line.
+// matc.viewMesh; the page's scene picker asks for documents built in a written
+// scene (matc.viewDocument's {"scene": NAME}); the page's "Save…" asks where to
+// write the shader; a line link reveals the line.
 import * as path from "path";
 import * as vscode from "vscode";
 import { DocumentPanel, NOT_RUNNING, allowRoots, folderOf, newNonce, revealLine, workspaceFolders } from "./documentPanel";
@@ -35,6 +36,7 @@ export class PreviewPanel extends DocumentPanel<ViewDocument, ToPage> {
     "**/*.{png,jpg,jpeg,bmp,gif,tga,tif,tiff,webp}",
   );
   private textureFiles = new Set<string>(); // fsPaths the shown document reads
+  private scene: string | null = null; // the written scene the page picked (null: the default)
 
   constructor(
     private readonly request: ServerRequest,
@@ -99,7 +101,8 @@ export class PreviewPanel extends DocumentPanel<ViewDocument, ToPage> {
    * the page shows its diagnostics over the last good shader. */
   protected async ask(source: vscode.Uri): Promise<ViewDocument> {
     const file = path.posix.basename(source.path);
-    const pending = this.request("matc.viewDocument", [source.toString()]);
+    const options = this.scene === null ? [] : [{ scene: this.scene }];
+    const pending = this.request("matc.viewDocument", [source.toString(), ...options]);
     if (!pending) {
       return problemDocument(file, NOT_RUNNING);
     }
@@ -143,6 +146,9 @@ export class PreviewPanel extends DocumentPanel<ViewDocument, ToPage> {
       void this.answerMesh(message.name);
     } else if (message.type === "node") {
       void this.answerNode(message.material, message.name);
+    } else if (message.type === "scene") {
+      this.scene = message.name;
+      void this.refresh();
     } else if (message.type === "saveShader") {
       void this.saveShader(message.name, message.text);
     } else if (message.type === "reveal" && this.source) {

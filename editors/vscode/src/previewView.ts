@@ -44,6 +44,7 @@ export type FromPage =
   | { type: "ready" }
   | { type: "mesh"; name: string }
   | { type: "node"; material: string; name: string }
+  | { type: "scene"; name: string | null }
   | { type: "saveShader"; name: string; text: string }
   | { type: "reveal"; line: number };
 
@@ -76,6 +77,11 @@ export function fromPage(value: unknown): FromPage | undefined {
     case "node":
       return typeof value.material === "string" && typeof value.name === "string"
         ? { type: "node", material: value.material, name: value.name }
+        : undefined;
+    case "scene":
+      // a written scene's name (an identifier), or null: the default
+      return value.name === null || (typeof value.name === "string" && /^[A-Za-z_][A-Za-z0-9_]*$/.test(value.name))
+        ? { type: "scene", name: value.name as string | null }
         : undefined;
     case "saveShader":
       return typeof value.name === "string" && typeof value.text === "string"

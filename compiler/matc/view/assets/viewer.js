@@ -715,6 +715,11 @@
         onConnection(true);
         api.postMessage({ type: "ready" });
       },
+      // The extension asks the language server for documents built in the
+      // written scene (matc.viewDocument's {"scene": NAME}); null: the default.
+      scene: function (name) {
+        api.postMessage({ type: "scene", name: name });
+      },
       mesh: function (name) {
         return new Promise(function (resolve, reject) {
           if (!waiting.has(name)) waiting.set(name, []);
@@ -1506,6 +1511,9 @@
       return;
     }
     if (name !== this.sceneName) this.sceneValues = new Map(); // another scene: its own values
+    // A page that asked for none gets a scene's documents: a VS Code webview
+    // reloaded while its panel kept the scene picked. It is the scene shown.
+    if (name !== null && this.sceneName === null && this.sceneWanted === null) this.sceneWanted = name;
     this.sceneName = name;
     var wanted = this.sceneWanted;
     if (wanted !== null && name === null && !(doc.scenes || []).some(function (s) { return s.name === wanted; })) {
