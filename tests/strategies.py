@@ -1411,18 +1411,43 @@ def _scene_light(draw: st.DrawFn) -> str:
     return f"{words} {name}: {kind} {{ {body} }}" if body else f"{words} {name}: {kind} {{}}"
 
 
+def _scene_environment(draw: st.DrawFn) -> str:
+    """`[dynamic] environment: SOURCE { ... }`, braces optional; also misspelt
+    words, sources and fields (the syntax is drawn, not its meaning)."""
+    from matc.ir.scene import ENVIRONMENT_FIELDS, ENVIRONMENT_SOURCES
+
+    words = draw(st.sampled_from(["", "", "dynamic ", "dynamc "]))
+    name = draw(st.sampled_from(["environment", "environment", "enviroment"]))
+    source = draw(st.sampled_from([*ENVIRONMENT_SOURCES, "studo", '"sky.hdr"', '"a/b.exr"']))
+    names = [f.name for f in ENVIRONMENT_FIELDS] + ["rotaton"]
+    fields = [
+        f"{draw(st.sampled_from(names))} = {_scene_value(draw)}"
+        for _ in range(draw(st.integers(0, 3)))
+    ]
+    separator = draw(st.sampled_from([", ", " ", "\n        "]))
+    body = separator.join(fields)
+    braces = draw(st.sampled_from(["", " {}"])) if not body else f" {{ {body} }}"
+    return f"{words}{name}: {source}{braces}"
+
+
 def _scene_setting(draw: st.DrawFn) -> str:
     return draw(
         st.sampled_from(
             [
                 f"ambient = {_scene_value(draw)}",
+                f"exposure = {_scene_value(draw)}",
                 "camera = orthographic",
                 "camera = perspective",
                 "mesh = attributes(texcoord, normal)",
                 'mesh = "model.glb"',
                 "output = ldr",
                 "output = hdr(no_alpha)",
+                "output = ldr(aces, srgb)",
+                "output = ldr(no_alpha, neutral)",
+                "output = ldr(srgb)",
+                "output = hdr(aces)",
                 "light = 1",
+                "environment = 2",
                 f"glow = {_scene_value(draw)}",
             ]
         )
@@ -1436,7 +1461,7 @@ def _scene(draw: st.DrawFn, name: str, comments: bool) -> str:
             lines.append("    " + _comment(draw))
         if draw(st.integers(0, 6)) == 0:
             lines.append("")
-        statement = draw(st.sampled_from([_scene_light, _scene_setting]))(draw)
+        statement = draw(st.sampled_from([_scene_light, _scene_setting, _scene_environment]))(draw)
         trailing = "  " + _comment(draw) if comments and draw(st.integers(0, 5)) == 0 else ""
         lines.append("    " + statement + trailing)
     lines.append("}")
@@ -1446,7 +1471,7 @@ def _scene(draw: st.DrawFn, name: str, comments: bool) -> str:
 @st.composite
 def scene_files(draw: st.DrawFn, comments: bool = True) -> str:
     """The text of a file of one to three scene blocks and a material binding
-    `light` (a name inside materials)."""
+    `light` and `environment` (names inside materials)."""
     count = draw(st.integers(1, 3))
     names = draw(
         st.lists(
@@ -1459,6 +1484,7 @@ def scene_files(draw: st.DrawFn, comments: bool = True) -> str:
     blocks = [_scene(draw, name, comments) for name in names]
     blocks.insert(
         draw(st.integers(0, count)),
-        "material M {\n    light = 1\n    output { color = vec3(light) }\n}",
+        "material M {\n    light = 1\n    environment = 2\n"
+        "    output { color = vec3(light, environment, 0) }\n}",
     )
     return "\n\n".join(blocks) + "\n"

@@ -109,6 +109,17 @@ CODES: dict[str, tuple[Severity, str]] = {
     # Specialisation to a written scene (matc.specialise)
     "E065": (E, "the material reads texture coordinates the scene's mesh does not provide"),
     "E066": (E, "a lit material in a scene whose mesh has no normals"),
+    # A scene's environment and output stage (matc.resolve.scene)
+    "E067": (E, "an unknown environment source in a scene (not studio, not a file)"),
+    "E068": (
+        E,
+        "an environment file that may not be read: missing, not .hdr or .exr, a folder or "
+        "device, or outside the project",
+    ),
+    "E069": (E, "an unknown field of the environment"),
+    "E070": (E, "a tone map or encoding with hdr output"),
+    "E071": (E, "a second environment in a scene, or a second output option of one kind"),
+    "E072": (E, "the environment written as a setting (environment = ...)"),
     # A scene's environment file (matc.environment's EnvironmentError)
     "E073": (E, "an environment file that cannot be read (missing, not .hdr/.exr, undecodable)"),
     "E074": (E, "an environment image that is not equirectangular (width twice the height)"),

@@ -32,29 +32,46 @@ from matc.ir import ERROR
 from matc.ir.scene import (
     CAMERAS,
     DEFAULT_MESH,
+    ENVIRONMENT_FIELDS,
+    ENVIRONMENT_FILE_SUFFIXES,
+    ENVIRONMENT_SOURCES,
     LIGHT_KINDS,
     MESH_ATTRIBUTES,
     MESH_CALL,
     OUTPUT_MODES,
     OUTPUT_OPTIONS,
     SETTINGS,
+    Environment,
     Light,
+    LightField,
     LightKind,
     Mesh,
     Scene,
     SceneOutput,
     SceneValue,
+    environment_field,
 )
+from matc.ir.shading import ENCODINGS, TONEMAPS, OutputStage
 from matc.ir.types import TYPE_NAMES
 from matc.resolve.lowering import Context
 from matc.resolve.material import MaterialResolver
+from matc.resolve.scene_files import environment_file_problem
 from matc.syntax import tree as ast
 from matc.syntax.source import NO_SPAN, Span
 
 DYNAMIC = "dynamic"  # dynamic(value): a uniform; `dynamic light`: every field one
 LIGHT = "light"
+ENVIRONMENT = "environment"  # `[dynamic] environment: SOURCE { ... }`
 _LIGHT_WORDS = ((LIGHT,), (DYNAMIC, LIGHT))
 _AMBIENT = "ambient"
+_EXPOSURE = "exposure"
+_DYNAMIC_SETTINGS = (_AMBIENT, _EXPOSURE)  # the settings that may be uniforms
+# An output option's kind, by the table that names it (at most one of each).
+_OPTION_KINDS: tuple[tuple[str, dict[str, str]], ...] = (
+    ("tone map", TONEMAPS),
+    ("encoding", ENCODINGS),
+    ("option", OUTPUT_OPTIONS),
+)
 _DEFAULTS = Scene("")  # what a scene that sets nothing has (ir.scene's defaults)
 
 
@@ -136,14 +153,21 @@ class _SceneResolver:
         self.diagnostics.append(Diagnostic(code, span, message, **extra))  # type: ignore[arg-type]
 
     def run(self) -> Scene:
-        lights = [s for s in self.scene.statements if isinstance(s, ast.SceneLight)]
+        written = [s for s in self.scene.statements if isinstance(s, ast.SceneLight)]
+        lights = [s for s in written if not is_environment(s)]
+        environments = self._one_environment([s for s in written if is_environment(s)])
         settings = self._settings([s for s in self.scene.statements if isinstance(s, ast.Field)])
-        numbers = {id(f): self._unwrap(f) for light in lights for f in light.fields}
-        if _AMBIENT in settings:
-            numbers[id(settings[_AMBIENT])] = self._unwrap(settings[_AMBIENT])
+        numbers = {id(f): self._unwrap(f) for s in lights + environments for f in s.fields}
+        for name in _DYNAMIC_SETTINGS:
+            if name in settings:
+                numbers[id(settings[name])] = self._unwrap(settings[name])
         values = self._fold([v for v in numbers.values() if v is not None])
         built = self._lights(lights, numbers, values)
         source = self.context.program.files[self.file].source.path
+        folder = os.path.dirname(source) if source else None
+        environment = None
+        if environments:
+            environment = self._environment(environments[0], numbers, values, folder)
         return Scene(
             self.scene.name.text,
             built,
@@ -152,7 +176,9 @@ class _SceneResolver:
             self._mesh(settings.get("mesh")),
             self._output(settings.get("output")),
             self.scene.span,
-            os.path.dirname(source) if source else None,
+            folder,
+            environment,
+            self._exposure(settings.get(_EXPOSURE), numbers, values),
         )
 
     # ---- values ----
@@ -199,7 +225,10 @@ class _SceneResolver:
         nodes = checked.material.nodes
         folded = folded_values(nodes)
         out: dict[int, tuple[float, ...]] = {}
-        for value, binding in zip(values, checked.material.bindings, strict=True):
+        # By name: the bindings come back in the resolver's order, not the list's.
+        by_name = {binding.name: binding for binding in checked.material.bindings}
+        for i, value in enumerate(values):
+            binding = by_name[f"#{i}"]
             number = folded[binding.node]
             if number is not None:
                 out[id(value)] = tuple(float(c) for c in number.reshape(-1))
@@ -286,6 +315,17 @@ class _SceneResolver:
         values: dict[int, tuple[float, ...]],
     ) -> Light | None:
         dynamic = self._words(light)
+        if isinstance(light.kind, ast.String):
+            self.error(
+                "E046",
+                light.kind.span,
+                "a light's kind is a name, not a file",
+                notes=(
+                    "light kinds: " + ", ".join(LIGHT_KINDS),
+                    'an environment file is written environment: "FILE"',
+                ),
+            )
+            return None
         kind = LIGHT_KINDS.get(light.kind.text)
         if kind is None:
             self.error(
@@ -314,6 +354,17 @@ class _SceneResolver:
         words = tuple(word.text for word in light.words)
         if words in _LIGHT_WORDS:
             return words[0] == DYNAMIC
+        if not words:  # `NAME: KIND`: `light` left out, or `environment` misspelt
+            close = did_you_mean(light.name.text, (ENVIRONMENT,))
+            self.error(
+                "E053",
+                light.name.span,
+                f"expected 'light' before '{light.name.text}': a scene holds settings "
+                "(name = value), lights and its environment",
+                notes=("write: light NAME: KIND { ... }, or environment: SOURCE { ... }",),
+                suggestion=close or f"light {light.name.text}",
+            )
+            return False
         wrong = next(
             (
                 w
@@ -334,15 +385,29 @@ class _SceneResolver:
 
     def _fields(self, light: ast.SceneLight, kind: LightKind) -> list[ast.Field]:
         """The fields a light kind has, each once (E047, E052 for the others)."""
+        return self._known_fields(
+            light, kind.fields, "E047", f"a {kind.name} light", f"light '{light.name.text}'"
+        )
+
+    def _known_fields(
+        self,
+        statement: ast.SceneLight,
+        specs: tuple[LightField, ...],
+        code: str,
+        owner: str,
+        where: str,
+    ) -> list[ast.Field]:
+        """The fields of `specs` written, each once (`code` for one it lacks, E052
+        for one set twice)."""
+        names = [f.name for f in specs]
         kept: dict[str, ast.Field] = {}
-        for fld in light.fields:
+        for fld in statement.fields:
             name = fld.name.text
-            if kind.field(name) is None:
-                names = [f.name for f in kind.fields]
+            if name not in names:
                 self.error(
-                    "E047",
+                    code,
                     fld.name.span,
-                    f"a {kind.name} light has no field '{name}'",
+                    f"{owner} has no field '{name}'",
                     notes=(f"its fields: {', '.join(names)}",),
                     suggestion=did_you_mean(name, names),
                 )
@@ -350,7 +415,7 @@ class _SceneResolver:
                 self.error(
                     "E052",
                     fld.name.span,
-                    f"'{name}' is set twice in light '{light.name.text}'",
+                    f"'{name}' is set twice in {where}",
                     related=(Related(kept[name].name.span, "first set here"),),
                 )
             else:
@@ -366,7 +431,16 @@ class _SceneResolver:
     ) -> tuple[float, ...] | None:
         spec = kind.field(fld.name.text)
         assert spec is not None
-        what = f"'{spec.name}' of a {kind.name} light"
+        return self._spec_value(spec, value, values, f"'{spec.name}' of a {kind.name} light")
+
+    def _spec_value(
+        self,
+        spec: LightField,
+        value: _Value,
+        values: dict[int, tuple[float, ...]],
+        what: str,
+    ) -> tuple[float, ...] | None:
+        """A field's value at its width and in its range (E049, E050), or None."""
         number = self._sized(value, values, spec.width, what)
         if number is None or not self._in_range(value, number, spec.low, spec.high, what):
             return None
@@ -399,12 +473,25 @@ class _SceneResolver:
         kept: dict[str, ast.Field] = {}
         for setting in settings:
             name = setting.name.text
-            if name not in SETTINGS:
+            if name == ENVIRONMENT:
+                self.error(
+                    "E072",
+                    setting.span,
+                    "the environment is a statement of its own, not a setting",
+                    notes=(
+                        'write: environment: studio { intensity = 1 }, or environment: "sky.hdr"',
+                    ),
+                    suggestion=_environment_spelling(setting.value),
+                )
+            elif name not in SETTINGS:
                 self.error(
                     "E048",
                     setting.name.span,
                     f"unknown scene setting '{name}'",
-                    notes=(f"settings: {', '.join(SETTINGS)}; lights: light NAME: KIND {{ ... }}",),
+                    notes=(
+                        f"settings: {', '.join(SETTINGS)}; lights: light NAME: KIND {{ ... }}; "
+                        "the environment: environment: SOURCE { ... }",
+                    ),
                     suggestion=did_you_mean(name, SETTINGS),
                 )
             elif name in kept:
@@ -414,12 +501,15 @@ class _SceneResolver:
                     f"'{name}' is set twice in scene '{self.scene.name.text}'",
                     related=(Related(kept[name].name.span, "first set here"),),
                 )
-            elif name != _AMBIENT and _is_dynamic(setting.value):
+            elif name not in _DYNAMIC_SETTINGS and _is_dynamic(setting.value):
                 self.error(
                     "E057",
                     setting.value.span,
                     f"{name} cannot be dynamic: it decides the shader's code, not a uniform",
-                    notes=("only the ambient and the lights' fields can be dynamic",),
+                    notes=(
+                        "only the ambient, the exposure and the lights' and environment's "
+                        "fields can be dynamic",
+                    ),
                 )
             else:
                 kept[name] = setting
@@ -492,6 +582,9 @@ class _SceneResolver:
         return None
 
     def _output(self, setting: ast.Field | None) -> SceneOutput:
+        """`output = ldr(aces, srgb, no_alpha)`: the mode, then at most one tone
+        map, one encoding and no_alpha, in any order (E055 unknown, E071 a
+        second of one kind, E070 a tone map or encoding with hdr)."""
         if setting is None:
             return SceneOutput()
         value = setting.value
@@ -500,20 +593,164 @@ class _SceneResolver:
         if isinstance(value, ast.Call) and not value.operator:
             mode_expr, options = ast.Name(value.callee, value.callee.span), value.args
         mode = self._word(ast.Field(setting.name, mode_expr, setting.span), OUTPUT_MODES, "output")
-        alpha = True
+        chosen: dict[str, ast.Ident] = {}
         for option in options:
-            word = option.value.ident.text if isinstance(option.value, ast.Name) else None
-            if word in OUTPUT_OPTIONS and option.name is None:
-                alpha = False
-                continue
+            word = option.value.ident if isinstance(option.value, ast.Name) else None
+            kind = _option_kind(word.text) if word is not None and option.name is None else None
+            if word is None or kind is None:
+                self._unknown_option(option, word)
+            elif kind in chosen:
+                first = chosen[kind]
+                self.error(
+                    "E071",
+                    word.span,
+                    f"a second {kind} in the output: '{word.text}' after '{first.text}'",
+                    notes=("the output takes at most one tone map, one encoding and no_alpha",),
+                    related=(Related(first.span, "first written here"),),
+                )
+            elif mode == "hdr" and kind != "option":
+                self.error(
+                    "E070",
+                    word.span,
+                    f"hdr output writes the colour as computed: it takes no {kind} ('{word.text}')",
+                    notes=(
+                        f"write output = ldr({word.text}) to map the colour into [0, 1], "
+                        "or leave the host to do it",
+                    ),
+                )
+            else:
+                chosen[kind] = word
+        texts = {kind: word.text for kind, word in chosen.items()}
+        stage = OutputStage(texts.get("tone map"), texts.get("encoding"))
+        return SceneOutput(mode == "hdr", "option" not in chosen, setting.span, stage)
+
+    def _unknown_option(self, option: ast.Argument, word: ast.Ident | None) -> None:
+        known = [name for _, table in _OPTION_KINDS for name in table]
+        self.error(
+            "E055",
+            option.value.span,
+            f"unknown output option '{word.text}'" if word else "an output option is a name",
+            notes=(
+                "tone maps: " + ", ".join(TONEMAPS),
+                "encodings: " + ", ".join(ENCODINGS),
+                "options: " + ", ".join(OUTPUT_OPTIONS),
+            ),
+            suggestion=did_you_mean(word.text, known) if word else None,
+        )
+
+    def _exposure(
+        self,
+        setting: ast.Field | None,
+        numbers: dict[int, _Value | None],
+        values: dict[int, tuple[float, ...]],
+    ) -> SceneValue:
+        """`exposure = 1.5` stops (or dynamic(...)): one finite float (E049, E050)."""
+        value = None if setting is None else numbers.get(id(setting))
+        if setting is None or value is None:
+            return _DEFAULTS.exposure
+        number = self._sized(value, values, 1, "exposure")
+        inf = float("inf")
+        if number is None or not self._in_range(value, number, -inf, inf, "exposure"):
+            return _DEFAULTS.exposure
+        return SceneValue(number, value.dynamic, setting.span)
+
+    # ---- the environment ----
+
+    def _one_environment(self, written: list[ast.SceneLight]) -> list[ast.SceneLight]:
+        """The first environment statement; each later one is E071."""
+        for later in written[1:]:
             self.error(
-                "E055",
-                option.value.span,
-                f"unknown output option '{word}'" if word else "an output option is a name",
-                notes=("options: " + ", ".join(OUTPUT_OPTIONS),),
-                suggestion=did_you_mean(word, OUTPUT_OPTIONS) if word else None,
+                "E071",
+                later.name.span,
+                f"a second environment in scene '{self.scene.name.text}'",
+                notes=("a scene has one environment",),
+                related=(Related(written[0].name.span, "the first one"),),
             )
-        return SceneOutput(mode == "hdr", alpha, setting.span)
+        return written[:1]
+
+    def _environment(
+        self,
+        statement: ast.SceneLight,
+        numbers: dict[int, _Value | None],
+        values: dict[int, tuple[float, ...]],
+        folder: str | None,
+    ) -> Environment | None:
+        """`[dynamic] environment: SOURCE { field = value, ... }` (E067 an unknown
+        source, E068 a file that may not be read, E069 an unknown field)."""
+        dynamic = bool(statement.words)  # `dynamic` (is_environment checked the words)
+        source = self._source(statement.kind, folder)
+        written: dict[str, SceneValue] = {}
+        fields = self._known_fields(
+            statement, ENVIRONMENT_FIELDS, "E069", "the environment", "the environment"
+        )
+        for fld in fields:
+            value = numbers.get(id(fld))
+            spec = environment_field(fld.name.text)
+            assert spec is not None
+            what = f"the environment's '{spec.name}'"
+            number = None if value is None else self._spec_value(spec, value, values, what)
+            if value is not None and number is not None:
+                written[spec.name] = SceneValue(number, value.dynamic or dynamic, fld.span)
+        if dynamic:  # every field a uniform, the unwritten ones at their defaults
+            for spec in ENVIRONMENT_FIELDS:
+                written.setdefault(spec.name, SceneValue(spec.default, True, statement.span))
+        if source is None:
+            return None
+        ordered = tuple((f.name, written[f.name]) for f in ENVIRONMENT_FIELDS if f.name in written)
+        return Environment(source, ordered, statement.span)
+
+    def _source(self, kind: ast.Ident | ast.String, folder: str | None) -> str | None:
+        """The environment's source: a built-in's name, or a file that may be read."""
+        if isinstance(kind, ast.Ident):
+            if kind.text in ENVIRONMENT_SOURCES:
+                return kind.text
+            self.error(
+                "E067",
+                kind.span,
+                f"unknown environment '{kind.text}'",
+                notes=(
+                    "environments: "
+                    + ", ".join(ENVIRONMENT_SOURCES)
+                    + ', or a file "PATH" ('
+                    + ", ".join(ENVIRONMENT_FILE_SUFFIXES)
+                    + ")",
+                ),
+                suggestion=did_you_mean(kind.text, ENVIRONMENT_SOURCES),
+            )
+            return None
+        main = self.context.program.main.source.path
+        project = (folder or ".", os.path.dirname(main) or ".")
+        problem = environment_file_problem(kind.value, folder, project, ENVIRONMENT_FILE_SUFFIXES)
+        if problem is None:
+            return kind.value
+        self.error(
+            "E068",
+            kind.span,
+            problem.message,
+            notes=(problem.note,),
+            suggestion=None if problem.suggestion is None else f'"{problem.suggestion}"',
+        )
+        return None
+
+
+def is_environment(statement: ast.SceneLight) -> bool:
+    """Whether the statement is the environment (`environment: ...` or `dynamic
+    environment: ...`), not a light: a light's words end in `light`."""
+    words = tuple(word.text for word in statement.words)
+    return statement.name.text == ENVIRONMENT and words in ((), (DYNAMIC,))
+
+
+def _option_kind(word: str) -> str | None:
+    return next((kind for kind, table in _OPTION_KINDS if word in table), None)
+
+
+def _environment_spelling(value: ast.Expr) -> str | None:
+    """`environment = studio` as the statement it should be, where it is a name or file."""
+    if isinstance(value, ast.Name):
+        return f"environment: {value.ident.text}"
+    if isinstance(value, ast.String):
+        return f'environment: "{value.value}"'
+    return None
 
 
 def _is_dynamic(expr: ast.Expr) -> bool:

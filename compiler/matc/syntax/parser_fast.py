@@ -41,9 +41,10 @@ class _GiveUp(Exception):
 class _Parser:
     def __init__(self, tokens: list[RawToken]) -> None:
         self.tokens = tokens
-        # Every token's kind, then "$END": looking ahead needs no bounds check.
-        # (The expression methods, which run for nearly every token, read it directly.)
-        self.kinds = [token[0] for token in tokens] + ["$END"]
+        # Every token's kind, then "$END" twice: looking ahead (one token past
+        # the current, as a scene statement does) needs no bounds check. (The
+        # expression methods, which run for nearly every token, read it directly.)
+        self.kinds = [token[0] for token in tokens] + ["$END", "$END"]
         self.at = 0
 
     # ---- tokens ----
@@ -97,7 +98,7 @@ class _Parser:
         return ast.Scene(name, tuple(statements), Span(start, end))
 
     def scene_statement(self) -> ast.SceneStatement:
-        """A setting (`name = value`, `output = value`) or a light."""
+        """A setting (`name = value`, `output = value`), a light or the environment."""
         if self.peek() == "OUTPUT":  # the one setting whose name is a keyword
             _, value, start, end = self.take("OUTPUT")
             self.take("EQUAL")
@@ -107,18 +108,25 @@ class _Parser:
             )
         if self.peek(1) == "EQUAL":
             return self.field()
-        names = [self.ident(), self.ident()]
-        if self.peek() == "NAME":  # `dynamic light NAME`
+        names = [self.ident()]  # `environment`, `light NAME`, `dynamic light NAME`
+        while len(names) < 3 and self.peek() == "NAME":
             names.append(self.ident())
         self.take("COLON")
-        kind = self.ident()
-        self.take("LBRACE")
+        kind: ast.Ident | ast.String
+        if self.peek() == "STRING":  # the environment's file
+            _, value, start, end = self.take("STRING")
+            kind = ast.String(value[1:-1], Span(start, end))
+        else:
+            kind = self.ident()
         fields: list[ast.Field] = []
-        while self.peek() == "NAME":
-            fields.append(self.field())
-            if self.peek() == "COMMA":
-                self.at += 1
-        end = self.take("RBRACE")[3]
+        end = kind.span.end
+        if self.peek() == "LBRACE":  # no braces: no fields
+            self.at += 1
+            while self.peek() == "NAME":
+                fields.append(self.field())
+                if self.peek() == "COMMA":
+                    self.at += 1
+            end = self.take("RBRACE")[3]
         span = Span(names[0].span.start, end)
         return ast.SceneLight(tuple(names[:-1]), names[-1], kind, tuple(fields), span)
 

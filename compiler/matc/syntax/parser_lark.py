@@ -168,7 +168,11 @@ def _scene_light(kids: list[Any], span: Span) -> ast.SceneLight:
     names = [kid for kid in kids if isinstance(kid, Token)]
     fields = tuple(kid for kid in kids if not isinstance(kid, Token))
     words = tuple(_ident(word) for word in names[:-2])
-    return ast.SceneLight(words, _ident(names[-2]), _ident(names[-1]), fields, span)
+    last = names[-1]
+    kind: ast.Ident | ast.String = _ident(last)
+    if last.type == "STRING":  # the environment's file
+        kind = ast.String(str(last)[1:-1], Span(last.start_pos or 0, last.end_pos or 0))
+    return ast.SceneLight(words, _ident(names[-2]), kind, fields, span)
 
 
 def _scene_output(kids: list[Any], span: Span) -> ast.Field:

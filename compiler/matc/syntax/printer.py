@@ -143,15 +143,20 @@ def item_header(item: ast.Material | ast.NodeDef | ast.Scene) -> str:
 
 
 def light_header(light: ast.SceneLight) -> str:
-    """`light NAME: KIND` (or `dynamic light NAME: KIND`)."""
+    """`light NAME: KIND` (or `dynamic light NAME: KIND`, `environment: "sky.hdr"`)."""
     words = "".join(word.text + " " for word in light.words)
-    return f"{words}{light.name.text}: {light.kind.text}"
+    kind = light.kind
+    source = f'"{kind.value}"' if isinstance(kind, ast.String) else kind.text
+    return f"{words}{light.name.text}: {source}"
 
 
 def light_line(light: ast.SceneLight) -> str:
-    """A light on one line: `light a: point { position = vec3(1, 2, 3), intensity = 5 }`."""
+    """A light on one line: `light a: point { position = vec3(1, 2, 3), intensity = 5 }`
+    (empty braces as written: `environment: studio` needs none)."""
     fields = ", ".join(f"{f.name.text} = {expression(f.value)}" for f in light.fields)
-    return light_header(light) + (f" {{ {fields} }}" if fields else " {}")
+    if not fields:
+        return light_header(light) + (" {}" if light.braces else "")
+    return light_header(light) + f" {{ {fields} }}"
 
 
 # A light longer than this (indent included) is printed one field a line.

@@ -207,15 +207,24 @@ class Import:
 @quick_init
 @dataclass(frozen=True, slots=True)
 class SceneLight:
-    """`light NAME: KIND { field = value, ... }` in a scene. `words` are the
-    names before NAME (`light`, or `dynamic light`): they are names, not
-    keywords, so resolve checks them (a material may bind `light`)."""
+    """`light NAME: KIND { field = value, ... }` in a scene, and the one
+    statement of the same shape, `environment: SOURCE { ... }`. `words` are the
+    names before NAME (`light`, or `dynamic light`; none or `dynamic` before
+    `environment`): they are names, not keywords, so resolve checks them and
+    tells the two apart (a material may bind `light` or `environment`). `kind`
+    is a name, or for the environment a file (a String). The braces may be left
+    out where there are no fields: then the span ends at `kind`."""
 
     words: tuple[Ident, ...]
     name: Ident
-    kind: Ident
+    kind: Ident | String
     fields: tuple[Field, ...]
     span: Span = _span()
+
+    @property
+    def braces(self) -> bool:
+        """Whether `{ ... }` was written (the printer keeps what was)."""
+        return self.span.end > self.kind.span.end
 
 
 # A scene's settings (`ambient = 0.05`, `camera = orthographic`) are Fields.

@@ -1,0 +1,240 @@
+"""A scene's environment, exposure and output stage (issue 15): their syntax
+(`environment: SOURCE { ... }`, braces optional, `dynamic environment`,
+`exposure = ...`, `output = ldr(TONEMAP, ENCODING)`), what resolve makes of
+them (ir.scene's Environment, Scene.exposure, SceneOutput.stage), the file
+checks of an environment file (E068: a .mat is untrusted) and the codes beyond
+their golden cases (E067-E072)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from matc.driver import Analysis, analyse
+from matc.ir.scene import ENVIRONMENT_FIELDS, Scene, SceneValue
+from matc.ir.shading import OutputStage
+from matc.syntax import parser_fast, parser_lark
+from matc.syntax import tree as ast
+from matc.syntax.lexer import lex
+from matc.syntax.parser import parse
+from matc.syntax.printer import format_file
+from matc.syntax.source import Source
+
+STUDIO = """\
+scene Studio {
+    environment: studio { intensity = 1, rotation = 30 }
+    light sun: directional { direction = vec3(0.3, 0.8, 0.5), intensity = 2 }
+    exposure = dynamic(0)
+    output = ldr(aces, srgb)
+}
+
+scene Sky {
+    dynamic environment: "sky.hdr"
+    output = hdr(no_alpha)
+}
+
+material M {
+    environment = 0.5
+    exposure = environment * 2
+    output {
+        color = vec3(exposure)
+    }
+}
+"""
+
+
+def _analyse(text: str, path: str) -> Analysis:
+    return analyse(Source(path, text))
+
+
+def _scene(analysis: Analysis, name: str) -> Scene:
+    assert not analysis.has_errors, analysis.diagnostics
+    return next(s for s in analysis.scenes if s.name == name)
+
+
+def _codes(text: str, path: str) -> list[str]:
+    return [d.code for d in _analyse(text, path).diagnostics]
+
+
+@pytest.fixture
+def project(tmp_path: Path) -> Path:
+    (tmp_path / "sky.hdr").write_bytes(b"#?RADIANCE\n")
+    return tmp_path
+
+
+# ---- syntax ----
+
+
+def test_the_environment_is_one_statement_with_lights_both_parsers_alike() -> None:
+    tokens = lex(STUDIO).tokens
+    fast = parser_fast.parse_fast(tokens)
+    assert fast is not None and fast == parser_lark.build_with_lark(tokens)
+    studio, sky = (item for item in fast if isinstance(item, ast.Scene))
+    environment = studio.statements[0]
+    assert isinstance(environment, ast.SceneLight)
+    assert (environment.words, environment.name.text) == ((), "environment")
+    assert isinstance(environment.kind, ast.Ident) and environment.kind.text == "studio"
+    assert environment.braces
+    file = sky.statements[0]
+    assert isinstance(file, ast.SceneLight)
+    assert [w.text for w in file.words] == ["dynamic"]
+    assert isinstance(file.kind, ast.String) and file.kind.value == "sky.hdr"
+    assert not file.braces and file.span.end == file.kind.span.end
+
+
+def test_fmt_keeps_the_braces_as_written_and_is_idempotent() -> None:
+    text = 'scene S {\n    environment:   "sky.hdr"\n    light a: point {}\n}\n'
+    parsed = parse(Source("s.mat", text))
+    once = format_file(parsed.tree, text)
+    assert once == 'scene S {\n    environment: "sky.hdr"\n    light a: point {}\n}\n'
+    assert format_file(parse(Source("s.mat", once)).tree, once) == once
+    assert format_file(parse(Source("s.mat", STUDIO)).tree, STUDIO) == STUDIO
+
+
+def test_an_unclosed_scene_is_a_diagnostic_not_a_traceback() -> None:
+    # The fast path looked one token past the end (IndexError) at `scene A {`.
+    assert parser_fast.parse_fast(lex("scene A {").tokens) is None
+    assert parse(Source("s.mat", "scene A {")).diagnostics
+
+
+# ---- resolve ----
+
+
+def test_the_studio_scene_resolves_to_its_environment_exposure_and_stage(project: Path) -> None:
+    analysis = _analyse(STUDIO, str(project / "s.mat"))
+    studio = _scene(analysis, "Studio")
+    assert studio.environment is not None
+    assert studio.environment.source == "studio" and not studio.environment.is_file
+    assert studio.environment.get("intensity").value == (1.0,)
+    assert studio.environment.get("rotation").value == (30.0,)
+    assert studio.exposure.value == (0.0,) and studio.exposure.dynamic
+    assert studio.output.stage == OutputStage("aces", "srgb")
+    assert not studio.output.hdr and studio.output.alpha
+    sky = _scene(analysis, "Sky")
+    assert sky.environment is not None and sky.environment.source == "sky.hdr"
+    for spec in ENVIRONMENT_FIELDS:  # dynamic environment: every field a uniform
+        assert sky.environment.get(spec.name).value == spec.default
+        assert sky.environment.get(spec.name).dynamic
+    assert sky.environment.is_file and sky.source_dir == str(project)
+    assert sky.output.hdr and not sky.output.alpha and sky.output.stage == OutputStage()
+    assert sky.exposure == SceneValue((0.0,))  # not written: a constant 0
+
+
+def test_output_options_in_any_order(project: Path) -> None:
+    text = "scene S {\n    output = ldr(no_alpha, srgb, neutral)\n}\n"
+    scene = _scene(_analyse(text, str(project / "s.mat")), "S")
+    assert scene.output.stage == OutputStage("neutral", "srgb") and not scene.output.alpha
+    text = "scene S {\n    output = ldr(srgb)\n    exposure = -1.5 * 2\n}\n"
+    scene = _scene(_analyse(text, str(project / "s.mat")), "S")
+    assert scene.output.stage == OutputStage(None, "srgb")
+    assert scene.exposure == SceneValue((-3.0,), False, scene.exposure.span)
+
+
+def test_values_fold_to_their_own_fields_whatever_the_statement_order(project: Path) -> None:
+    # Regression: the folded values were matched to the fields by list order,
+    # which the resolver's binding order is not: an ambient written before a
+    # light took the light's intensity and the light the ambient.
+    text = (
+        "scene Lamp {\n    ambient = 0.1\n    exposure = 2\n"
+        "    environment: studio { rotation = 45 }\n"
+        "    light a: point { position = vec3(1, 2, 3), intensity = 5 }\n}\n"
+    )
+    scene = _scene(_analyse(text, str(project / "s.mat")), "Lamp")
+    assert scene.ambient.value == (0.1, 0.1, 0.1)
+    assert scene.exposure.value == (2.0,)
+    assert scene.lights[0].get("position").value == (1.0, 2.0, 3.0)
+    assert scene.lights[0].get("intensity").value == (5.0,)
+    assert scene.environment is not None
+    assert scene.environment.get("rotation").value == (45.0,)
+
+
+def test_a_dynamic_field_of_the_environment_is_a_uniform(project: Path) -> None:
+    text = "scene S {\n    environment: studio { intensity = dynamic(2) }\n}\n"
+    environment = _scene(_analyse(text, str(project / "s.mat")), "S").environment
+    assert environment is not None
+    assert environment.get("intensity").value == (2.0,) and environment.get("intensity").dynamic
+    assert not environment.get("rotation").dynamic
+
+
+def test_the_file_is_relative_to_the_file_that_writes_the_scene(project: Path) -> None:
+    (project / "scenes").mkdir()
+    (project / "scenes" / "far.hdr").write_bytes(b"#?RADIANCE\n")
+    (project / "scenes" / "lit.mat").write_text('scene Far {\n    environment: "far.hdr"\n}\n')
+    text = 'import "scenes/lit.mat"\nmaterial M {\n    output { color = vec3(1) }\n}\n'
+    far = _scene(_analyse(text, str(project / "main.mat")), "Far")
+    assert far.environment is not None and far.environment.source == "far.hdr"
+    assert far.source_dir == str(project / "scenes")
+
+
+@pytest.mark.parametrize(
+    ("written", "message"),
+    [
+        ('"nothing.hdr"', "no environment file 'nothing.hdr'"),
+        ('"sky.png"', "is not an environment file matc reads"),
+        ('"folder.hdr"', "is a folder"),
+        ('"../outside.hdr"', "lies outside the project"),
+        ('"/etc/hosts.hdr"', "lies outside the project"),
+        ('"link.hdr"', "lies outside the project"),  # a symlink out of the project
+        ('"pipe.hdr"', "is not a regular file"),
+        ('"device.exr"', "lies outside the project"),  # a symlink to /dev/zero
+    ],
+)
+def test_an_environment_file_that_may_not_be_read_is_e068(
+    tmp_path: Path, written: str, message: str
+) -> None:
+    project = tmp_path / "project"
+    project.mkdir()
+    (project / "folder.hdr").mkdir()
+    (tmp_path / "outside.hdr").write_bytes(b"#?RADIANCE\n")
+    (project / "link.hdr").symlink_to(tmp_path / "outside.hdr")
+    os.mkfifo(project / "pipe.hdr")  # reading a pipe would hang the build
+    (project / "device.exr").symlink_to("/dev/zero")  # reading it would never end
+    text = f"scene S {{\n    environment: {written}\n}}\n"
+    (diagnostic,) = _analyse(text, str(project / "s.mat")).diagnostics
+    assert diagnostic.code == "E068" and message in diagnostic.message
+    assert text[diagnostic.span.start : diagnostic.span.end] == written
+
+
+def test_a_missing_file_suggests_the_closest_of_a_known_suffix(project: Path) -> None:
+    text = 'scene S {\n    environment: "skyy.hdr"\n}\n'
+    (diagnostic,) = _analyse(text, str(project / "s.mat")).diagnostics
+    assert diagnostic.code == "E068" and diagnostic.suggestion == '"sky.hdr"'
+
+
+@pytest.mark.parametrize(
+    ("body", "codes"),
+    [
+        ("environment: studoi", ["E067"]),
+        ("environment: studio { intensity = -1 }", ["E050"]),
+        ("environment: studio { rotation = 400 }", ["E050"]),
+        ("environment: studio { intensity = vec3(1) }", ["E049"]),
+        ("environment: studio { intensity = 1, intensity = 2 }", ["E052"]),
+        ("environment: studio { rotaton = 1 }", ["E069"]),
+        ("environment: studio\n    environment: studio", ["E071"]),
+        ("environment = studio", ["E072"]),
+        ("dynamc environment: studio", ["E053", "E046"]),
+        ("enviroment: studio", ["E053", "E046"]),
+        ('light a: "sky.hdr"', ["E046"]),
+        ("output = hdr(aces)", ["E070"]),
+        ("output = hdr(no_alpha, srgb)", ["E070"]),
+        ("output = ldr(srgb, srgb)", ["E071"]),
+        ("output = ldr(no_alpha, no_alpha)", ["E071"]),
+        ("output = ldr(acse)", ["E055"]),
+        ("exposure = vec3(1)", ["E049"]),
+        ("exposure = 1e30 * 1e30", ["E050"]),
+        ("exposure = dynamic(texcoord().x)", ["E054"]),
+        ("camera = dynamic(orthographic)", ["E057"]),
+    ],
+)
+def test_what_is_wrong_in_an_environment_or_output_is_reported(
+    project: Path, body: str, codes: list[str]
+) -> None:
+    assert _codes(f"scene S {{\n    {body}\n}}\n", str(project / "s.mat")) == codes
+
+
+def test_a_light_named_environment_is_still_a_light(project: Path) -> None:
+    text = "scene S {\n    light environment: point { intensity = 2 }\n}\n"
+    scene = _scene(_analyse(text, str(project / "s.mat")), "S")
+    assert scene.environment is None and scene.lights[0].name == "environment"
