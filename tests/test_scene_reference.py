@@ -16,9 +16,9 @@ import pytest
 
 from matc import ir
 from matc.driver import CompileOptions, compile_source
-from matc.ir.scene import Light, Scene, SceneOutput, SceneValue
+from matc.ir.scene import Environment, Light, Scene, SceneOutput, SceneValue
 from matc.ir.shading import OutputStage
-from matc.reference import Fragments, colour, shade
+from matc.reference import Fragments, colour, image_light, shade
 from matc.reference import Scene as Host
 from matc.reference import lights as L
 from matc.syntax.source import Source
@@ -399,3 +399,82 @@ def test_extreme_exposures_stay_finite_and_in_range(stops: float) -> None:
     bright = rgb(PBR, scene(SUN, output=SceneOutput(hdr=True), exposure=SceneValue((20.0,))))
     plain = rgb(PBR, scene(SUN, output=SceneOutput(hdr=True)))
     np.testing.assert_allclose(bright, np.minimum(plain * 2.0**20, L.HDR_MAX), rtol=1e-12)
+
+
+# ---- the environment (#14's image-based light, #15's scene environment) ----
+
+
+def studio(**values: float) -> Environment:
+    return Environment("studio", tuple((k, SceneValue((v,))) for k, v in values.items()))
+
+
+def lit_by(
+    m: ir.TypedMaterial, env: Environment | None, count: int = 64, **kw: object
+) -> np.ndarray:
+    rng = np.random.default_rng(3)
+    normals = rng.normal(size=(count, 3))
+    normals[:, 2] = np.abs(normals[:, 2])  # facing the eye, mostly
+    s = scene(ambient=0.25, output=SceneOutput(hdr=True), environment=env, **kw)
+    return rgb(m, s, count, normal=normals, view_dir=UP)
+
+
+def test_the_environment_replaces_pbr_s_ambient_and_scales_with_intensity() -> None:
+    none = lit_by(PBR, None)  # the ambient 0.25 alone
+    once, twice = lit_by(PBR, studio()), lit_by(PBR, studio(intensity=2.0))
+    assert not np.allclose(once, none, rtol=1e-3)
+    np.testing.assert_allclose(twice, 2.0 * once, rtol=1e-12)
+    zero = lit_by(PBR, studio(intensity=0.0))  # no term at all, nor the ambient
+    np.testing.assert_array_equal(zero, np.zeros_like(zero))
+    # what the environment lights is its image term alone: no ambient added
+    glow = material(PBR_TEXT.replace("roughness = 0.4", "roughness = 0.4\nocclusion = 0"))
+    np.testing.assert_array_equal(lit_by(glow, studio()), np.zeros((64, 3)))
+
+
+def test_blinn_phong_and_unlit_ignore_the_environment() -> None:
+    for m in (GLOSSY, lambert()):
+        np.testing.assert_array_equal(lit_by(m, studio()), lit_by(m, None))
+
+
+def test_turning_the_environment_is_turning_the_view_back() -> None:
+    """EnvironmentMatrix = R_y(-rotation) x the view's inverse: an environment
+    turned by 40 degrees under the identity view lights as the unturned one
+    seen through a view turned by -40 degrees about +Y."""
+    from matc.environment import rotation_matrix
+
+    turned = lit_by(PBR, studio(rotation=40.0))
+    view = rotation_matrix(40.0).T  # world -> eye of a view turned by -40 degrees
+    s = scene(ambient=0.25, output=SceneOutput(hdr=True), environment=studio())
+    rng = np.random.default_rng(3)
+    normals = rng.normal(size=(64, 3))
+    normals[:, 2] = np.abs(normals[:, 2])
+    frags = Fragments.make(64, normal=normals, view_dir=UP)
+    matrix = image_light.view_matrix(s, view)
+    rgba, _ = shade(PBR, frags, Host(scene=s, environment_matrix=matrix))
+    np.testing.assert_allclose(rgba[:, :3], turned, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [
+        "roughness = 0",
+        "roughness = 1",
+        "metallic = 1\nroughness = 0",
+        "metallic = 0\nroughness = 0.5\nemissive = vec3(1e30)",
+    ],
+)
+def test_the_environment_s_stiff_cases_are_finite(extra: str) -> None:
+    m = material(PBR_TEXT.replace("metallic = 0.25\nroughness = 0.4", extra))
+    grazing = np.array([[1.0, 0.0, 1e-7], [0.0, 1.0, -0.5], [0.0, 0.0, 0.0], [1e30, 0.0, 0.0]])
+    for env in (studio(), studio(intensity=1e30)):
+        s = scene(environment=env, output=SceneOutput(stage=OutputStage("aces", "srgb")))
+        got = rgb(m, s, 4, normal=grazing, view_dir=UP)
+        assert np.isfinite(got).all() and (got >= 0.0).all() and (got <= 1.0).all()
+
+
+def test_the_cube_is_read_as_its_half_floats() -> None:
+    from matc.environment import prefiltered
+
+    made = prefiltered(studio(), ".")
+    uploaded = image_light.as_uploaded(made)
+    for level, read in zip(made.levels, uploaded.levels, strict=True):
+        np.testing.assert_array_equal(read, np.clip(level, 0, 65504).astype(np.float16))

@@ -142,6 +142,11 @@ class Fragments:
         )
 
 
+if TYPE_CHECKING:  # a scene's environment, bound by the host (matc.reference.image_light)
+    from matc.environment import Prefiltered
+    from matc.reference.image_light import ImageLight
+
+
 @dataclass
 class Scene:
     """What the host sets: the light uniforms (defaults as the shader declares
@@ -162,6 +167,11 @@ class Scene:
     params: dict[str, tuple[float, ...]] = field(default_factory=dict)
     textures: dict[str, Image] = field(default_factory=dict)
     scene: WrittenScene | None = None
+    # A written scene's environment as the host binds it (matc.reference.image_light):
+    # the prefiltered data the build made (None: matc.environment's defaults) and
+    # EnvironmentMatrix, eye space to environment space (None: the identity view's).
+    environment: Prefiltered | None = None
+    environment_matrix: FloatArray | None = None
 
 
 def image_as_float(image: Image) -> FloatArray:
@@ -408,7 +418,7 @@ def shade(
     if m.shading == "unlit":
         lit = main["color"]
     elif written is not None:
-        lit = lights.shade_scene(m, main, fragments, written)
+        lit = lights.shade_scene(m, main, fragments, written, _image_light(m, written, scene))
     else:
         lit = _shade_seed(m, main, fragments, scene)
     if written is not None:
@@ -418,6 +428,14 @@ def shade(
     if written is not None:
         return lights.finish(lit, out_alpha, written), kept
     return saturate(np.concatenate([lit, out_alpha], axis=-1)), kept
+
+
+def _image_light(m: ir.Material, written: WrittenScene, host: Scene) -> ImageLight | None:
+    if m.shading != "pbr" or written.environment is None:
+        return None
+    from matc.reference.image_light import image_light
+
+    return image_light(written, host.environment, host.environment_matrix)
 
 
 def output_stage(material: ir.Material, scene: WrittenScene | None) -> OutputStage:

@@ -43,6 +43,7 @@ from matc.reference import (
     _dot,
     blinn_phong_direct,
     float32_range,
+    image_light,
     normalize_or,
     pbr,
     pbr_surface,
@@ -50,6 +51,7 @@ from matc.reference import (
     saturate,
     unpack_normal,
 )
+from matc.reference.image_light import ImageLight
 
 _SPOT_DIRECTION = LIGHT_KINDS["spot"].field("direction")
 assert _SPOT_DIRECTION is not None
@@ -189,10 +191,17 @@ def blinn_phong_scene(
 
 
 def shade_scene(
-    material: ir.Material, main: dict[str, FloatArray], fragments: Fragments, scene: Scene
+    material: ir.Material,
+    main: dict[str, FloatArray],
+    fragments: Fragments,
+    scene: Scene,
+    image: ImageLight | None = None,
 ) -> FloatArray:
     """The lit colour (N, 3) of a lit material's main-node fields in `scene`,
-    before pbr's output stage and the final clamp."""
+    before the exposure, the output stage and the final clamp. A pbr material
+    in a scene with an environment is lit by `image` (the environment as the
+    host binds it; None: none is written, its intensity being 0) in place of
+    the uniform ambient term."""
     n = eye_normal(main, fragments, "normal" in dict(material.outputs), scene)
     view = reads_view(material)
     v = view_vector(scene, fragments, n) if view else None
@@ -201,7 +210,11 @@ def shade_scene(
     if material.shading == "pbr":
         assert v is not None
         incident_pairs = [(light.l, light.radiance) for light in lights]
-        return pbr.shade_pbr_lights(pbr_surface(main), n, v, incident_pairs, ambient)
+        surface = pbr_surface(main)
+        if scene.environment is None:
+            return pbr.shade_pbr_lights(surface, n, v, incident_pairs, ambient)
+        lit_by = None if image is None else image_light.term(surface, n, v, image)
+        return pbr.shade_pbr_lights(surface, n, v, incident_pairs, None, lit_by)
     specular = main["specular"] if view else None
     shininess = main["shininess"] if view else None
     return blinn_phong_scene(main["color"], specular, shininess, n, v, lights, ambient)

@@ -371,13 +371,16 @@ def shade_pbr_lights(
     v: FloatArray,
     incident: Sequence[tuple[FloatArray, FloatArray]],
     ambient: FloatArray | None,
+    environment: FloatArray | None = None,
 ) -> FloatArray:
     """The lit colour (N, 3) before the final saturate: for each incident light
     (its unit direction l and its radiance, (N, 3) each; matc.reference.lights)
     the direct term radiance x pi f n.l, summed in order, then the ambient
     term of a uniform environment of radiance `ambient` (None: no term at all),
-    then the emission. A NaN normal (a component of the normal field was
-    infinite) leaves only the emission, as the shaders do."""
+    the image-based term `environment` (N, 3) where a scene's environment
+    lights it (matc.reference.image_light), then the emission. A NaN normal (a
+    component of the normal field was infinite) leaves only the emission, as
+    the shaders do."""
     with np.errstate(all="ignore"):
         bad = np.isnan(n).any(axis=-1, keepdims=True)
         n = np.where(bad, 0.0, n)
@@ -387,6 +390,8 @@ def shade_pbr_lights(
             lit = lit + radiance * direct_term(surface, n, l, v, n_dot_v)
         if ambient is not None:
             lit = lit + ambient * surface.occlusion * ambient_albedo(surface, n_dot_v)
+        if environment is not None:
+            lit = lit + environment
         lit = lit + surface.emissive
     result: FloatArray = np.where(bad, surface.emissive, lit)
     return result
