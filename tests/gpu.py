@@ -7,7 +7,7 @@ material may ask for; pixel (i, j) sees TexCoord at the pixel centre.
 from __future__ import annotations
 
 import shutil
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -32,16 +32,36 @@ def render(
 ) -> np.ndarray:
     """The RGBA float32 image, rows bottom to top as GL reads them. The shaders
     pass glslangValidator first: every shader a test generates is validated."""
+    return render_each(ctx, shaders, [uniforms or {}], size)[0]
+
+
+def render_each(
+    ctx: Any,
+    shaders: Shaders,
+    uniform_sets: Sequence[Mapping[str, Any]],
+    size: tuple[int, int] = (1, 1),
+) -> list[np.ndarray]:
+    """render's image for each set of uniforms (every set names the same ones),
+    the shaders validated and linked once: glslangValidator's process and the
+    link are most of a one-pixel draw (an edge test draws one shader per case)."""
+    assert len({frozenset(u) for u in uniform_sets}) <= 1, "each set sets the same uniforms"
     tool = shutil.which("glslangValidator")
     assert tool, "glslangValidator is missing: run scripts/setup.sh"
     assert glslang_errors(tool, shaders.fragment, shaders.vertex) == ""
     program = ctx.program(vertex_shader=shaders.vertex, fragment_shader=shaders.fragment)
-    values = {**IDENTITY, **(uniforms or {})}
-    for name in program:
-        if name in values:
-            value = np.asarray(values[name], dtype="f4")
-            program[name].write(value.T.tobytes() if value.ndim == 2 else value.tobytes())
-    return draw_quad(ctx, program, {name: name for name, _ in shaders.interface.attributes}, size)
+    attributes = {name: name for name, _ in shaders.interface.attributes}
+    try:
+        images = []
+        for uniforms in uniform_sets:
+            values = {**IDENTITY, **uniforms}
+            for name in program:
+                if name in values:
+                    value = np.asarray(values[name], dtype="f4")
+                    program[name].write(value.T.tobytes() if value.ndim == 2 else value.tobytes())
+            images.append(_draw(ctx, program, attributes, size))
+        return images
+    finally:
+        program.release()
 
 
 def draw_quad(
@@ -50,6 +70,16 @@ def draw_quad(
     """`program` on the quad, RGBA float32, rows bottom to top as GL reads them.
     `attributes` maps each vertex input the program reads to the QUAD attribute
     that feeds it. The draw releases the program and all it made."""
+    try:
+        return _draw(ctx, program, attributes, size)
+    finally:
+        program.release()
+
+
+def _draw(
+    ctx: Any, program: Any, attributes: Mapping[str, str], size: tuple[int, int]
+) -> np.ndarray:
+    """draw_quad's image, the program kept (all else the draw made released)."""
     buffers, content = [], []
     for name, ours in attributes.items():
         layout, data = QUAD[ours]
@@ -67,6 +97,5 @@ def draw_quad(
     finally:
         vertex_array.release()
         target.release()
-        program.release()
         for buffer in buffers:
             buffer.release()

@@ -64,6 +64,16 @@ def test_build_and_check_load_only_what_they_use(example: str, tmp_path: Path) -
     assert {n for n in checked if n.startswith(NOT_FOR_CHECK)} == set()
 
 
+# What `matc check` of a file without scenes needs of them: nothing (the scene
+# tables, the variants and the specialiser load where a scene is written or named).
+NOT_WITHOUT_SCENES = ("matc.ir.scene", "matc.variants", "matc.specialise", "matc.resolve.scene")
+
+
+def test_a_check_without_scenes_loads_no_scene_module() -> None:
+    checked = _modules(["check", "basic.mat"], EXAMPLES)
+    assert {n for n in checked if n.startswith(NOT_WITHOUT_SCENES)} == set()
+
+
 def test_the_command_line_names_the_glsl_dialects() -> None:
     """matc.backends names them for the command line without importing the backend."""
     from matc import backends

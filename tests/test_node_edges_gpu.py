@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from gpu import render
+from gpu import render, render_each
 
 from matc.backends.glsl import Shaders, generate
 from matc.driver import analyse, preview_shaders
@@ -207,18 +207,21 @@ def test_edges_on_gpu_and_reference(node: str, gl: Any) -> None:
     tolerance = EDGE_TOLERANCE.get(node, 1e-6)
     scalar = focus_shaders(_node_material(node, "float"))
     vector = focus_shaders(_node_material(node, "vec4"))
+    four = []  # the vec4 shader's uniforms: four cases a draw, one in each lane
     for start in range(0, len(cases), 4):
-        chunk = cases[start : start + 4]
-        columns = list(zip(*[args for args, _ in chunk], strict=True))
-        uniforms = {
-            p: tuple(col) + (0.0,) * (4 - len(col)) for p, col in zip("abcd", columns, strict=False)
-        }
-        lanes = render(gl, vector, uniforms)[0, 0]
-        for lane, (args, want) in enumerate(chunk):
-            reference = apply_reference(node, args)
-            single = render(gl, scalar, dict(zip("abcd", args, strict=False)))[0, 0, 0]
-            for got in (float(lanes[lane]), float(single), reference):
-                assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
+        columns = list(zip(*[args for args, _ in cases[start : start + 4]], strict=True))
+        four.append(
+            {
+                p: tuple(col) + (0.0,) * (4 - len(col))
+                for p, col in zip("abcd", columns, strict=False)
+            }
+        )
+    lanes = [float(v) for image in render_each(gl, vector, four) for v in image[0, 0]]
+    one = [dict(zip("abcd", args, strict=False)) for args, _ in cases]
+    singles = [float(image[0, 0, 0]) for image in render_each(gl, scalar, one)]
+    for case, (args, want) in enumerate(cases):
+        for got in (lanes[case], singles[case], apply_reference(node, args)):
+            assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
 
 
 def apply_reference(node: str, args: tuple[float, ...]) -> float:

@@ -10,6 +10,7 @@ locations the manifest gives. What lavapipe rewrites whatever the shader says (n
 
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import math
@@ -278,14 +279,20 @@ def _textures(shaders: Shaders, scene: Scene) -> list[Texture]:
     ]
 
 
+# glslangValidator is a process a stage (~50-90 ms here): the harness's vertex
+# stage is the same text for every shader of the same varyings, and the edge
+# tests draw one fragment shader many times, so each text is compiled once.
+spirv = functools.cache(compile_spirv)
+
+
 def run_fragments_vulkan(
     shaders: Shaders, fragments: Fragments, scene: Scene | None = None, spirv_val: str = ""
 ) -> tuple[np.ndarray, np.ndarray]:
     """As fragment_harness.run_fragments, through glslang's SPIR-V, naga and lavapipe:
     RGBA (N, 4) float32 (-1 where discarded) and which fragments were written."""
     scene = scene or Scene()
-    frag = compile_spirv(shaders.fragment, "fragment")
-    vert = compile_spirv(_harness_vertex(shaders), "vertex")
+    frag = spirv(shaders.fragment, "fragment")
+    vert = spirv(_harness_vertex(shaders), "vertex")
     if spirv_val:
         assert _validate(spirv_val, frag) == "" and _validate(spirv_val, vert) == ""
     count = fragments.count
@@ -333,6 +340,44 @@ def run_fragments_vulkan(
     rgba = image[::-1].reshape(height * width, 4)[:count].copy()  # pixel i: fragment i
     written = rgba[:, 3] != -1.0
     return rgba, written
+
+
+def run_scenes_vulkan(shaders: Shaders, scenes: Sequence[Scene]) -> np.ndarray:
+    """One fragment (Fragments.make's) per scene, each its own draw of one render
+    pass with that scene's params: RGBA (len(scenes), 4) float32, what
+    run_fragments_vulkan gives each alone, for one pipeline instead of one each."""
+    count = len(scenes)
+    fragments = Fragments.make(count)
+    width = max(1, min(count, ROW))
+    height = max(1, math.ceil(count / width))
+    index = np.arange(count)
+    pixel = np.stack([index % width, index // width], axis=-1).astype(np.float64)
+    arrays = [(pixel + 0.5) / np.array([width, height]) * 2.0 - 1.0]
+    for name, _ in shaders.interface.varyings:
+        arrays.append(np.asarray(getattr(fragments, VARYING_SOURCES[name])))
+    blocks = {b.binding: b for b in uniform_blocks(shaders.interface) if b.stage == "fragment"}
+    material = blocks.get(MATERIAL_BINDING)
+    light = {"LightDirStatic": np.asarray(fragments.light_dir, dtype=np.float32)[0]}
+    draws = [
+        (
+            i,
+            1,
+            {}
+            if material is None
+            else {MATERIAL_BINDING: _pack(material, _values(shaders, s) | light)},
+        )
+        for i, s in enumerate(scenes)
+    ]
+    image = render_spirv(
+        spirv(_harness_vertex(shaders), "vertex"),
+        spirv(shaders.fragment, "fragment"),
+        textures=_textures(shaders, scenes[0]),
+        size=(width, height),
+        vertices=[np.ascontiguousarray(a, dtype=np.float32) for a in arrays],
+        topology="point-list",
+        draws=draws,
+    )
+    return image[::-1].reshape(height * width, 4)[:count].copy()
 
 
 # ---- the examples against the reference ----
@@ -412,8 +457,8 @@ def render_material(shaders: Shaders, uniforms: dict[str, Any], size: int = 8) -
     blocks = {b.binding: _pack(b, values) for b in uniform_blocks(shaders.interface)}
     vertices = {ATTRIBUTE_LOCATIONS[n]: QUAD[n] for n, _ in shaders.interface.attributes}
     image = render_spirv(
-        compile_spirv(shaders.vertex, "vertex"),
-        compile_spirv(shaders.fragment, "fragment"),
+        spirv(shaders.vertex, "vertex"),
+        spirv(shaders.fragment, "fragment"),
         blocks,
         size=(size, size),
         vertices=vertices,
@@ -475,19 +520,21 @@ def test_edges_on_vulkan(node: str, vulkan: Any) -> None:
     cases = [(args, want) for name, args, want in EDGES if name == node]
     tolerance = EDGE_TOLERANCE.get(node, 1e-6)
     scalar, vector = _focus(node, "float"), _focus(node, "vec4")
-    one = Fragments.make(1)
+    four = []  # the vec4 shader's scenes: four cases a fragment, one in each lane
     for start in range(0, len(cases), 4):
-        chunk = cases[start : start + 4]
-        columns = list(zip(*[args for args, _ in chunk], strict=True))
+        columns = list(zip(*[args for args, _ in cases[start : start + 4]], strict=True))
         lanes_in = {
             p: tuple(c) + (0.0,) * (4 - len(c)) for p, c in zip("abcd", columns, strict=False)
         }
-        lanes = run_fragments_vulkan(vector, one, Scene(params=lanes_in))[0][0]
-        for lane, (args, want) in enumerate(chunk):
-            single_in = {p: (a,) for p, a in zip("abcd", args, strict=False)}
-            single = run_fragments_vulkan(scalar, one, Scene(params=single_in))[0][0, 0]
-            for got in (float(lanes[lane]), float(single), apply_reference(node, args)):
-                assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
+        four.append(Scene(params=lanes_in))
+    lanes = run_scenes_vulkan(vector, four).reshape(-1)
+    singles = run_scenes_vulkan(
+        scalar,
+        [Scene(params={p: (a,) for p, a in zip("abcd", args, strict=False)}) for args, _ in cases],
+    )[:, 0]
+    for case, (args, want) in enumerate(cases):
+        for got in (float(lanes[case]), float(singles[case]), apply_reference(node, args)):
+            assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
 
 
 @pytest.mark.parametrize("node", sorted(REDUCTION_EDGES))

@@ -18,17 +18,17 @@ from matc.backends import DEFAULT_TARGET
 from matc.check import CheckOptions, check
 from matc.diagnostics import Diagnostic, sort_diagnostics
 from matc.imports import FileCache, ImportOptions, Program, Reader, load_program, search_path
-from matc.ir.scene import STD_SCENES, Mesh, Scene, variant_name
 from matc.resolve import resolve
 from matc.syntax import tree as ast
 from matc.syntax.parser import parse
 from matc.syntax.source import Source, SourceMap, Span
-from matc.variants import Variant, specialise_all, wanted_scenes, with_mesh_files
 
 if TYPE_CHECKING:  # imported where a build is made: analysis (matc check, editors) needs neither
     from matc.backends.glsl import Shaders
     from matc.backends.manifest import Manifest
+    from matc.ir.scene import Mesh, Scene  # (cold start)
     from matc.specialise import ScenePlan
+    from matc.variants import Variant  # (cold start)
 
 
 @dataclass(frozen=True)
@@ -80,6 +80,8 @@ class MaterialBuild:
     @property
     def stem(self) -> str:
         """What its files are named: NAME, or NAME.SCENE for a scene's variant."""
+        from matc.ir.scene import variant_name  # (cold start)
+
         name = self.material.ir.name
         return name if self.scene is None else variant_name(name, self.scene)
 
@@ -150,12 +152,19 @@ def analyse(
         return _analyse(source, options, files)
 
 
+def _std_scenes() -> str:
+    """std/scenes.mat's import path (matc.ir.scene loads where a scene is named: cold start)."""
+    from matc.ir.scene import STD_SCENES
+
+    return STD_SCENES
+
+
 def _analyse(source: Source, options: CompileOptions, files: Files = Files()) -> Analysis:
     parsed = parse(source)
     directory = os.path.dirname(source.path) if source.path else None
     broken = frozenset(parsed.broken_names)
     # A build that names a scene finds the standard ones without an import.
-    implicit = (STD_SCENES,) if options.scenes else ()
+    implicit = (_std_scenes(),) if options.scenes else ()
     imports = ImportOptions(search_path(options.include), files.read, implicit)
     program = load_program(parsed.tree, source, broken, imports, files.cache)
     resolved = resolve(parsed.tree, directory, broken, program)
@@ -181,6 +190,8 @@ def _analyse(source: Source, options: CompileOptions, files: Files = Files()) ->
         diagnostics.extend(check(body, body_options).diagnostics)
     variants: tuple[Variant, ...] = ()
     if options.scenes:
+        from matc.variants import specialise_all, wanted_scenes, with_mesh_files  # (cold start)
+
         scenes, problems = wanted_scenes(options.scenes, resolved.scenes, program)
         scenes, unreadable = with_mesh_files(scenes)
         if options.mesh is not None:  # the preview's --mesh FILE replaces the scene's mesh

@@ -32,11 +32,10 @@ from matc.cli.common import (
 )
 from matc.diagnostics import Diagnostic
 from matc.driver import Analysis, Compilation, CompileOptions
-from matc.ir.scene import Scene
 from matc.syntax.source import Source, SourceMap, Span, source_map
-from matc.variants import ALL_SCENES
 
 if TYPE_CHECKING:  # loaded when the command runs: every `matc` run builds the parser
+    from matc.ir.scene import Scene  # (cold start: a build or check loads neither)
     from matc.specialise import Omission, ScenePlan, Specialised
 
 
@@ -162,6 +161,8 @@ def add_parser(commands: Any) -> None:
 def cmd_explain(args: argparse.Namespace) -> int:
     """The driver specialises each material to each scene named (matc.variants:
     E056 for a name no scene has; E065/E066 join the diagnostics), as build does."""
+    from matc.variants import ALL_SCENES  # (cold start)
+
     scenes = tuple(args.scene) or (ALL_SCENES,)
     options = CompileOptions(material=args.material, include=tuple(args.include), scenes=scenes)
     results = compile_all(args.files, options, analysis_only)

@@ -9,7 +9,7 @@ import io
 import math
 import sys
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from matc.cli.common import (
     Report,
@@ -25,9 +25,11 @@ from matc.cli.common import (
 from matc.cli.outputs import write_all
 from matc.diagnostics import Diagnostic
 from matc.driver import Compilation, CompileOptions
-from matc.ir.scene import Mesh, Scene
 from matc.scene import PREVIEW, Camera
 from matc.syntax.source import Source, Span
+
+if TYPE_CHECKING:  # (cold start: a build or check never loads it)
+    from matc.ir.scene import Mesh, Scene
 
 # A material's errors against the mesh it is drawn on: uvs (E065), normals (E066).
 MESH_CODES = frozenset({"E065", "E066"})
@@ -134,6 +136,7 @@ def _mesh_name(text: str) -> str:
 def _mesh_file(name: str) -> tuple[Mesh | None, list[Report]]:
     """A mesh file's attributes as a scene's mesh (None for a built-in mesh),
     or its own problem (E060-E064, at 1:1 of the file)."""
+    from matc.ir.scene import Mesh  # (cold start)
     from matc.preview.mesh_files import MeshProblem, read_mesh
     from matc.preview.meshes import MESHES
 

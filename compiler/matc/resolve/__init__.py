@@ -17,16 +17,19 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.diagnostics import Diagnostic, Related
 from matc.imports import LoadedFile, Program
-from matc.ir.scene import Scene
 from matc.resolve.custom import Scopes, custom_scopes
 from matc.resolve.lowering import Context
 from matc.resolve.material import MaterialResolver
 from matc.syntax import tree as ast
 from matc.syntax.source import Source, SourceMap
+
+if TYPE_CHECKING:  # a file without scenes never loads it (cold start)
+    from matc.ir.scene import Scene
 
 
 @dataclass(frozen=True)
