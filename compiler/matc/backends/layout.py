@@ -55,6 +55,9 @@ class Layout:
     members: tuple[Member, ...]
     size: int  # the uniform buffer's bytes (a multiple of 16)
     textures: tuple[TextureBinding, ...]
+    # a scene's image-based light: the cube map's texture and sampler bindings
+    # (after the textures'), or None
+    environment: tuple[int, int] | None = None
 
 
 Constant = Callable[[tuple[float, ...]], str]
@@ -72,7 +75,7 @@ def _raw(interface: Interface, constant: Constant) -> list[tuple[str, str, str |
         default = _light_default(name, constant)
         out.append((name, kind, default, direction_doc if name == direction else ""))
     for name, kind, values, doc in interface.fragment_light:  # the seed's or a scene's
-        out.append((name, kind, constant(tuple(values)), doc))
+        out.append((name, kind, constant(tuple(values)) if values else None, doc))
     for p in interface.params:
         out.append((p.name, _glsl_type(p.width), constant(p.default), _param_doc(p)))
     return out
@@ -116,7 +119,10 @@ def plan_layout(
         TextureBinding(texture, sampler, 1 + 2 * i, 2 + 2 * i, s.path, s.unit)
         for i, (s, (texture, sampler)) in enumerate(zip(interface.samplers, textures, strict=True))
     )
-    return Layout(tuple(members), size, bindings)
+    cube = None
+    if interface.environment is not None:
+        cube = (1 + 2 * len(bindings), 2 + 2 * len(bindings))
+    return Layout(tuple(members), size, bindings, cube)
 
 
 def texture_stem(path: str) -> str:

@@ -68,8 +68,10 @@ def engine_uniforms(
         | ({"default": default(known[n][0])} if n in known else {})
         for n, t in interface.vertex_uniforms
     ]
-    engine += [
-        {"name": n, "type": t, "stage": "fragment", "default": default(d), "meaning": doc}
+    engine += [  # a default () is none: the host sets it each frame
+        {"name": n, "type": t, "stage": "fragment"}
+        | ({"default": default(d)} if d else {})
+        | {"meaning": doc}
         for n, t, d, doc in interface.fragment_light
     ]
     return engine
@@ -96,6 +98,18 @@ def one_file_manifest(
         binding = next(t for t in layout.textures if t.unit == sampler["unit"])
         sampler["name"] = binding.texture
     data["bindings"] = bindings
+    environment = data.get("scene", {}).get("environment")
+    if environment is not None and layout.environment is not None:  # the module's bindings
+        assert interface.environment is not None
+        for key in ("set", "binding", "sampler", "sampler_binding"):
+            environment["specular"].pop(key, None)
+        texture, sampler = layout.environment
+        environment["specular"] |= {
+            "name": interface.environment.specular,
+            "binding": texture,
+            "sampler": interface.environment.sampler,
+            "sampler_binding": sampler,
+        }
     return data
 
 
@@ -118,6 +132,10 @@ class ManifestTarget(Protocol):
 
     def bindings(self, interface: Interface) -> dict[str, object] | None:
         """The "bindings" field, or None where the host binds by name."""
+        ...
+
+    def environment_binding(self, interface: Interface) -> dict[str, object]:
+        """How a scene's environment cube map is bound (set, binding; none by name)."""
         ...
 
 
@@ -185,11 +203,31 @@ class Manifest:
             data["lighting_space"] = space if interface.lit else None
             data["scene"] = manifest_entry(interface.scene, interface.scene_uniforms)
         if m.shading == "pbr":  # what the host needs to know of the model; it binds nothing
-            data["pbr"] = pbr.manifest_entry(m.output_stage)
+            data["pbr"] = pbr.manifest_entry(self._stage())
         bindings = self.target.bindings(interface)
         if bindings is not None:
             data["bindings"] = bindings
         return data
+
+    def _stage(self) -> OutputStage:
+        """The output stage the shaders write (a scene's, else the material's)."""
+        if self.interface.scene is None:
+            return self.material.ir.output_stage
+        from matc.backends.scene_environment import output_stage
+
+        return output_stage(self.material.ir, self.interface.scene)
+
+    def _scene_fields(self) -> dict[str, object]:
+        """A scene's environment and output stage (matc.backends.scene_environment)."""
+        plan = self.interface.scene
+        assert plan is not None
+        written = plan.scene.output.stage.active or plan.exposure
+        if self.interface.environment is None and not written:
+            return {}
+        from matc.backends.scene_environment import manifest_fields
+
+        binding = self.target.environment_binding(self.interface)
+        return manifest_fields(self.material.ir, self.interface, binding)
 
     def _samplers(self, out_dir: str) -> list[dict[str, object]]:
         return [

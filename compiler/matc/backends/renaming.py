@@ -32,8 +32,19 @@ def rename_interface(
         stem = texture_stem(s.path)
         pairs.append((namer.allocate(stem + "_tex"), namer.allocate(stem + "_sampler")))
     samplers = tuple(replace(s, name=t) for s, (t, _) in zip(base.samplers, pairs, strict=True))
-    uniforms = base.scene_uniforms
+    uniforms, environment = base.scene_uniforms, base.environment
     if scene is not None:  # after the textures, as plan_interface allocates them
+        from matc.backends import scene_environment
+
         uniforms = plan_uniforms(scene.scene, scene.lights, scene.ambient, namer)
-    renamed = replace(base, params=params, samplers=samplers, namer=namer, scene_uniforms=uniforms)
+        uniforms += scene_environment.plan_uniforms(scene, namer)
+        environment = scene_environment.plan_names(scene, namer, len(samplers))
+    renamed = replace(
+        base,
+        params=params,
+        samplers=samplers,
+        namer=namer,
+        scene_uniforms=uniforms,
+        environment=environment,
+    )
     return renamed, tuple(pairs)

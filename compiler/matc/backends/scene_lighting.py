@@ -63,6 +63,7 @@ class LightSpelling:
     constant: Callable[[tuple[float, ...]], str]  # a float or vec3 literal
     uniform: Callable[[str], str]  # how the lighting function reads a uniform
     local: Callable[[str, int, str], str]  # (name, width, value) -> a declaration
+    variable: Callable[[str, int, str], str]  # as `local`, a value that changes (a sum)
     select: Callable[[str, str, str], str]  # (condition, if true, if false) -> an expression
 
 
@@ -256,12 +257,13 @@ def lit_in_tangent_space(plan: ScenePlan) -> bool:
     with tangents, and no light that needs the shaded point. Each light's
     direction and the view vector are turned into the frame per vertex (a
     varying each), so the fragment stage builds no frame and reads no point;
-    a point or spot light keeps the scene in eye space. So do more directional
+    a point or spot light keeps the scene in eye space, as does image-based
+    light (turned into the environment from eye space). So do more directional
     lights than eye space has varyings for (its Normal and Tangent, and the
     EyePosition a varying view vector reads): eye space's do not grow with the
     lights, and a stage's varyings are few (GLSL ES 3.00 guarantees 15)."""
-    if plan.tangent_frame != "mesh" or positional(plan):
-        return False
+    if plan.tangent_frame != "mesh" or positional(plan) or plan.environment:
+        return False  # image-based light reads the eye-space normal
     tangent = len(plan.lights) + (plan.view != "none")
     eye = 2 + (plan.view == "varying")
     return tangent <= eye
@@ -395,6 +397,29 @@ class PbrPieces:
     prelude: list[str]  # what every light and the ambient share
     direct: list[str]  # one light's term at unit radiance, `direct`, indented for its block
     ambient: str  # the split-sum ambient term's expression at a unit ambient colour
+
+
+def scene_pbr(
+    interface: Interface,
+    spell: LightSpelling,
+    signature: str,
+    pieces: PbrPieces,
+    environment: list[str],
+) -> list[str]:
+    """matc_pbr for the scene, in every target, from the target's seed pieces
+    (after its DFG table, where the target writes it here): the emission, the
+    ambient term, the image-based light's block (`environment`, the lines
+    matc.backends.scene_environment wrote), then one block per light."""
+    plan = interface.scene
+    assert plan is not None
+    if not interface.view:  # no light, no ambient: the emission only
+        return ["", signature, *pieces.head, "    return emissive;", "}"]
+    body = [*pieces.prelude, f"    {spell.variable('total', 3, 'emissive')}"]
+    if plan.ambient:
+        body.append(f"    total += {scene_ambient(interface, spell)} * ({pieces.ambient});")
+    body += environment
+    body += light_blocks(interface, spell, [*pieces.direct, "        total += radiance * direct;"])
+    return [*pieces.dfg, "", signature, *pieces.head, *body, "    return total;", "}"]
 
 
 def pbr_pieces(lines: list[str], signature: str) -> PbrPieces:

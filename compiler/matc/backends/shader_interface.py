@@ -20,6 +20,7 @@ from matc.scene import UNSET
 from matc.syntax.source import Source
 
 if TYPE_CHECKING:  # the plan is data; specialise is imported only where a scene is built
+    from matc.backends.scene_environment import EnvironmentNames
     from matc.specialise import ScenePlan
 
 # Engine uniforms the fragment stage reads, with the defaults the shader declares
@@ -84,6 +85,9 @@ class Interface:
     samplers: tuple[Sampler, ...]
     params: tuple[UniformParam, ...]
     namer: Namer = field(repr=False)  # names taken so far; the writers go on from it
+    # A scene's image-based light (matc.backends.scene_environment): its
+    # matrix uniform and cube map, or None where none is written.
+    environment: EnvironmentNames | None = None
     # A written scene's plan (`matc build --scene`), or None: the seed's scene,
     # its shaders byte for byte as before scenes existed.
     scene: ScenePlan | None = None
@@ -220,12 +224,18 @@ class Interface:
     @property
     def fragment_light(self) -> tuple[tuple[str, str, tuple[float, ...], str], ...]:
         """The light uniforms the fragment stage reads: (name, type, default, doc).
-        With a normal map the light's direction reaches it as a varying instead."""
+        With a normal map the light's direction reaches it as a varying instead.
+        A default () is none: the host sets it each frame (EnvironmentMatrix)."""
         if self.scene is not None:
             vertex = self.vertex_scene_uniforms
-            return tuple(
+            lights = tuple(
                 (u.name, u.type, u.default, u.doc) for u in self.scene_uniforms if u not in vertex
             )
+            if self.environment is None:
+                return lights
+            from matc.backends.scene_environment import MATRIX_DOC  # (loaded: it is planned)
+
+            return (*lights, (self.environment.matrix, "mat3", (), MATRIX_DOC))
         if not self.lit:
             return ()
         return LIGHT_UNIFORMS if self.normal_map else (*LIGHT_UNIFORMS, LIGHT_DIRECTION)
@@ -273,11 +283,16 @@ def plan_interface(
     view = lit and (model.view_field is None or model.view_field in fields)
     uniforms: tuple[SceneUniform, ...] = ()
     light_varyings: tuple[str, ...] = ()
+    environment = None
     if scene is not None:
+        from matc.backends import scene_environment  # a scene's: loaded where one is built
+
         view = scene.view != "none"
         texcoord = texcoord or scene.tangent_frame == "derivatives"  # the frame follows the uv
         uniforms = plan_uniforms(scene.scene, scene.lights, scene.ambient, namer)
+        uniforms += scene_environment.plan_uniforms(scene, namer)
         light_varyings = plan_light_varyings(scene, namer)
+        environment = scene_environment.plan_names(scene, namer, len(samplers))
     return Interface(
         lit=lit,
         texcoord=texcoord,
@@ -289,6 +304,7 @@ def plan_interface(
         scene=scene,
         scene_uniforms=uniforms,
         light_varyings=light_varyings,
+        environment=environment,
     )
 
 

@@ -20,7 +20,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum, auto
 from functools import cache
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 from matc import ir
 from matc.backends.expressions import PREC_ATOM, PREC_UNARY
@@ -41,9 +41,13 @@ from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import parse_swizzle
 from matc.syntax.source import Source, SourceMap, source_map
 
+if TYPE_CHECKING:
+    from matc.backends.scene_environment import EnvironmentSpelling
+
 VERTEX_ENTRY = "vs_main"
 FRAGMENT_ENTRY = "fs_main"
 INDENT = "    "
+ENVIRONMENT_NOTE = "the environment's GGX-prefiltered cube map (manifest: scene.environment)"
 
 
 class Step(Enum):
@@ -109,6 +113,8 @@ class Spelling:
     lighting_helpers: Callable[[ir.Material, Interface], Sequence[tuple[Helper, int]]]
     lighting_functions: Callable[[ir.Material, Interface], list[str]]
     light: LightSpelling  # the scene's light values (the vertex stage reads them too)
+    # a scene's image-based light and exposure (made where a scene is written)
+    environment: Callable[[], EnvironmentSpelling]
     # every step's lines, indented: the shared ones and the target's, joined once
     steps: Mapping[Step, tuple[str, ...]] = field(init=False)
     types: tuple[str, ...] = field(init=False)  # type_of's, by width (from 1)
@@ -417,12 +423,23 @@ class StageWriter(FunctionScopes[Value], ABC):
         plan = self.interface.scene
         finish = "matc_hdr" if plan is not None and plan.scene.output.hdr else "matc_saturate"
         if self.m.shading == "unlit":
-            color = self._field("color", 3)
+            color = self._finished(self._field("color", 3))
             return [*lines, f"{INDENT}return {finish}({rgba}({color}, {out_alpha}));"]
-        lit = self._lighting(lines) if plan is None else self._scene_lighting(lines)
-        if self.m.output_stage.active:
-            lit = f"matc_output_stage({lit})"
+        if plan is None:
+            lit = self._lighting(lines)
+            if self.m.output_stage.active:
+                lit = f"matc_output_stage({lit})"
+        else:
+            lit = self._finished(self._scene_lighting(lines))
         return [*lines, f"{INDENT}return {finish}({rgba}({lit}, {out_alpha}));"]
+
+    def _finished(self, lit: str) -> str:
+        """A scene's lit colour exposed and through its output stage (the seed's as it is)."""
+        if self.interface.scene is None:
+            return lit
+        from matc.backends.scene_environment import finished
+
+        return finished(lit, self.m, self.interface, self.spelling.environment())
 
     def _alpha(self, lines: list[str]) -> str:
         """The output's alpha, after the masked test's lines."""

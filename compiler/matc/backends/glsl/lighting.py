@@ -31,7 +31,10 @@ def final_function(interface: Interface) -> str:
     return "matc_hdr" if plan is not None and plan.scene.output.hdr else "matc_saturate"
 
 
-def lighting_functions(material: ir.Material, interface: Interface) -> list[str]:
+def lighting_functions(
+    material: ir.Material, interface: Interface, explicit: bool = False
+) -> list[str]:
+    """`explicit`: the target binds textures and samplers apart (Vulkan)."""
     plan = interface.scene
     if final_function(interface) == "matc_hdr":
         out = scene.final_colour(True)
@@ -45,7 +48,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "}",
         ]
     if material.shading == "unlit":
-        return out
+        return out if plan is None else out + output_stage_functions(_stage(material, interface))
     out += [
         "",
         _TITLES[material.shading] if plan is None else scene.title(material, plan),
@@ -72,7 +75,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "}",
         ]
     if plan is not None:
-        return out + _scene_functions(material, interface)
+        return out + _scene_functions(material, interface, explicit)
     if material.shading == "pbr":
         return out + pbr_functions() + output_stage_functions(material.output_stage)
     if interface.view:
@@ -103,16 +106,25 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
     return out
 
 
-def _scene_functions(material: ir.Material, interface: Interface) -> list[str]:
+def _stage(material: ir.Material, interface: Interface) -> OutputStage:
+    """The output stage a scene's shaders write (matc.backends.scene_environment)."""
+    from matc.backends.scene_environment import output_stage
+
+    return output_stage(material, interface.scene)
+
+
+def _scene_functions(material: ir.Material, interface: Interface, explicit: bool) -> list[str]:
     """The frame's function and the model's, for the written scene."""
     out = scene.frame_functions(interface) if interface.normal_map else []
     if material.shading == "blinn_phong":
-        return out + scene.blinn_phong(interface)
+        return (
+            out + scene.blinn_phong(interface) + output_stage_functions(_stage(material, interface))
+        )
     if interface.view:
         out += _dfg_text("the scene's lights and a uniform ambient")
     head, prelude, direct = _pbr_head(), _pbr_prelude(), _pbr_direct("        ")
-    out += scene.pbr(interface, _pbr_parameters(), head, prelude, direct, PBR_AMBIENT)
-    return out + output_stage_functions(material.output_stage)
+    out += scene.pbr(interface, _pbr_parameters(), head, prelude, direct, PBR_AMBIENT, explicit)
+    return out + output_stage_functions(_stage(material, interface))
 
 
 def _n_dot_l() -> list[str]:

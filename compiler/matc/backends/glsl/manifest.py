@@ -6,7 +6,7 @@ sampler, attribute and varying."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from matc.backends.glsl.literals import glsl_constant
 from matc.backends.glsl.target import (
@@ -47,6 +47,19 @@ class GlslManifestTarget:
             else {}
         )
 
+    def environment_binding(self, interface: Interface) -> dict[str, Any]:
+        """A scene's cube map: Vulkan's set and bindings; the GL dialects bind it by name."""
+        names = interface.environment
+        if names is None or not TARGETS[self.name].explicit_layout:
+            return {}
+        texture, sampler = texture_bindings(names.unit)
+        return {
+            "set": SET,
+            "binding": texture,
+            "sampler": sampler_object(names.unit),
+            "sampler_binding": sampler,
+        }
+
     def bindings(self, interface: Interface) -> dict[str, object] | None:
         """How the vulkan target binds each uniform, texture and sampler (descriptor set,
         binding, std140 member offsets) and where each input and output is (location);
@@ -73,6 +86,20 @@ class GlslManifestTarget:
             textures.append({"name": s.name, "set": SET, "binding": texture, "type": "texture2D"})
             samplers.append(
                 {"name": sampler_object(s.unit), "texture": s.name, "set": SET, "binding": sampler}
+            )
+        if interface.environment is not None:  # a scene's image-based light
+            cube = self.environment_binding(interface)
+            name = interface.environment.specular
+            textures.append(
+                {"name": name, "set": SET, "binding": cube["binding"], "type": "textureCube"}
+            )
+            samplers.append(
+                {
+                    "name": cube["sampler"],
+                    "texture": name,
+                    "set": SET,
+                    "binding": cube["sampler_binding"],
+                }
             )
         locations = varying_locations(interface)
         return {

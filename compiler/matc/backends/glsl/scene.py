@@ -11,10 +11,11 @@ from typing import TYPE_CHECKING
 from matc import ir
 from matc.backends import scene_lighting
 from matc.backends.glsl.literals import glsl_constant, glsl_float
-from matc.backends.scene_lighting import LightSpelling
+from matc.backends.scene_lighting import LightSpelling, PbrPieces
 from matc.ir.types import type_name
 
 if TYPE_CHECKING:
+    from matc.backends.scene_environment import EnvironmentNames, EnvironmentSpelling
     from matc.backends.shader_interface import Interface
     from matc.specialise import ScenePlan
 
@@ -22,6 +23,7 @@ SPELLING = LightSpelling(
     constant=glsl_constant,
     uniform=lambda name: name,
     local=lambda name, width, value: f"{type_name(width)} {name} = {value};",
+    variable=lambda name, width, value: f"{type_name(width)} {name} = {value};",
     select=lambda condition, yes, no: f"({condition} ? {yes} : {no})",
 )
 
@@ -157,18 +159,57 @@ def pbr(
     prelude: list[str],
     direct: list[str],
     ambient_term: str,
+    explicit_layout: bool = False,
 ) -> list[str]:
     """matc_pbr for the scene, from the seed's pieces (matc.backends.glsl.lighting)."""
-    plan = interface.scene
-    assert plan is not None
     signature = f"vec3 matc_pbr({parameters_of_fields}, {parameters(interface)}) {{"
-    if not interface.view:  # no light, no ambient: the emission only
-        return ["", signature, *head, "    return emissive;", "}"]
-    body = [*prelude, "    vec3 total = emissive;"]
-    if plan.ambient:
-        body.append(f"    total += {_ambient(interface)} * ({ambient_term});")
-    body += _blocks(interface, [*direct, "        total += radiance * direct;"])
-    return ["", signature, *head, *body, "    return total;", "}"]
+    pieces = PbrPieces([], head, prelude, direct, ambient_term)
+    return scene_lighting.scene_pbr(
+        interface, SPELLING, signature, pieces, environment(interface, explicit_layout)
+    )
+
+
+def environment(interface: Interface, explicit_layout: bool) -> list[str]:
+    """The image-based light's block in matc_pbr, where the scene has one."""
+    if interface.environment is None:
+        return []
+    from matc.backends import scene_environment
+
+    return scene_environment.ibl_block(interface, environment_spelling(explicit_layout))
+
+
+def environment_spelling(explicit_layout: bool) -> EnvironmentSpelling:
+    """GLSL's: a samplerCube, or Vulkan's texture and sampler."""
+    from matc.backends.glsl.target import sampler_object
+    from matc.backends.scene_environment import EnvironmentSpelling
+
+    def sample(names: EnvironmentNames, direction: str, lod: str) -> str:
+        cube = names.specular
+        if explicit_layout:
+            cube = f"samplerCube({cube}, {sampler_object(names.unit)})"
+        return f"textureLod({cube}, {direction}, {lod}).rgb"
+
+    return EnvironmentSpelling(SPELLING, lambda m, v: f"{m} * {v}", sample, "exp2")
+
+
+def environment_lines(interface: Interface, es: bool, explicit_layout: bool) -> list[str]:
+    """The cube map's declarations in the Textures section."""
+    from matc.backends.glsl.target import SET, sampler_object, texture_bindings
+
+    names = interface.environment
+    if names is None:
+        return []
+    what = "the environment's GGX-prefiltered cube map (manifest: scene.environment)"
+    if not explicit_layout:
+        precision = "highp " if es else ""  # ES's samplerCube is lowp by default
+        return [f"uniform {precision}samplerCube {names.specular};  // unit {names.unit}: {what}"]
+    texture, sampler = texture_bindings(names.unit)
+    return [
+        f"layout(set = {SET}, binding = {texture}) uniform textureCube {names.specular};"
+        f"  // {what}",
+        f"layout(set = {SET}, binding = {sampler}) uniform sampler {sampler_object(names.unit)};"
+        f"  // {names.specular}'s filter (trilinear, clamp)",
+    ]
 
 
 def title(material: ir.Material, plan: ScenePlan) -> str:

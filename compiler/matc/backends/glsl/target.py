@@ -190,7 +190,9 @@ def uniform_blocks(interface: Interface) -> tuple[Block, ...]:
         )
         for n, t in interface.vertex_uniforms
     ]
-    fragment = [(n, t, glsl_constant(d), doc) for n, t, d, doc in interface.fragment_light]
+    fragment = [
+        (n, t, glsl_constant(d) if d else None, doc) for n, t, d, doc in interface.fragment_light
+    ]
     fragment += [
         (p.name, type_name(p.width), glsl_constant(p.default), f"param {p.param}, line {p.line}")
         for p in interface.params

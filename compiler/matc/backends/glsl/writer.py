@@ -150,7 +150,7 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         out += _section("Constants", self.constants)
         out += self._helper_lines()
         out += function_section(self.function_lines)
-        out += lighting_functions(self.m, self.interface)
+        out += lighting_functions(self.m, self.interface, self.target.explicit_layout)
         out += ["", "void main() {", *self.body, *main, "}"]
         return "\n".join(out) + "\n"
 
@@ -167,12 +167,14 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             blocks = [b for b in uniform_blocks(interface) if b.stage == "fragment"]
             out = _section("Inputs from the vertex stage", inputs)
             out += _section("Light and material parameters", _block_lines(blocks))
-            return out + _section("Textures", _separate_samplers(interface))
+            cube = scene.environment_lines(interface, False, True)
+            return out + _section("Textures", _separate_samplers(interface) + cube)
         initialisers = self.target.uniform_initialisers
         out = _section("Inputs from the vertex stage", interface.fragment_inputs)
         out += _section("Light", light_uniform_lines(interface, initialisers))
         out += _section("Material parameters", param_lines(interface, initialisers))
-        return out + _section("Textures", interface.sampler_lines)
+        cube = scene.environment_lines(interface, not initialisers, False)
+        return out + _section("Textures", interface.sampler_lines + cube)
 
     def _sampler(self, path: str) -> str:
         """What a texture node samples: the sampler2D, or Vulkan's texture and sampler."""
@@ -319,13 +321,11 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             lines.append(f"    FragColor = {self._field('color', 4)};")
             return lines
         if self.m.shading == "unlit":
-            color = self._field("color", 3)
+            color = self._finished(self._field("color", 3))
             lines.append(f"    FragColor = {finish}(vec4({color}, {out_alpha}));")
             return lines
         if self.interface.scene is not None:
-            lit = self._scene_lighting(lines)
-            if self.m.output_stage.active:
-                lit = f"matc_output_stage({lit})"
+            lit = self._finished(self._scene_lighting(lines))
             lines.append(f"    FragColor = {finish}(vec4({lit}, {out_alpha}));")
             return lines
         normal = self._surface_normal()
@@ -345,6 +345,15 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         lit = "matc_output_stage(lit)" if self.m.output_stage.active else "lit"
         lines.append(f"    FragColor = matc_saturate(vec4({lit}, {out_alpha}));")
         return lines
+
+    def _finished(self, lit: str) -> str:
+        """A scene's lit colour exposed and through its output stage (the seed's as it is)."""
+        if self.interface.scene is None:
+            return lit
+        from matc.backends.scene_environment import finished
+
+        spelling = scene.environment_spelling(self.target.explicit_layout)
+        return finished(lit, self.m, self.interface, spelling)
 
     def _scene_lighting(self, lines: list[str]) -> str:
         """The lit colour in the written scene (eye space), after its lines."""

@@ -70,7 +70,8 @@ def _bindings(shader: HlslShader) -> dict[str, Any]:
                 "type": "Texture2D",
             }
             for t in layout.textures
-        ],
+        ]
+        + _cube_texture(shader),
         "samplers": [
             {
                 "name": t.sampler,
@@ -79,7 +80,8 @@ def _bindings(shader: HlslShader) -> dict[str, Any]:
                 "binding": t.sampler_binding,
             }
             for t in layout.textures
-        ],
+        ]
+        + _cube_sampler(shader),
         "attributes": [
             {"name": n, "semantic": f"TEXCOORD{i}", "location": i}
             for i, (n, _) in enumerate(interface.attributes)
@@ -89,3 +91,28 @@ def _bindings(shader: HlslShader) -> dict[str, Any]:
             for i, (n, _) in enumerate(interface.varyings)
         ],
     }
+
+
+def _cube_texture(shader: HlslShader) -> list[dict[str, Any]]:
+    """A scene's environment cube map (after the textures), or nothing."""
+    names, cube = shader.interface.environment, shader.layout.environment
+    if names is None or cube is None:
+        return []
+    return [
+        {
+            "name": names.specular,
+            "register": f"t{cube[0]}",
+            "binding": cube[0],
+            "type": "TextureCube",
+        }
+    ]
+
+
+def _cube_sampler(shader: HlslShader) -> list[dict[str, Any]]:
+    names, cube = shader.interface.environment, shader.layout.environment
+    if names is None or cube is None:
+        return []
+    register = f"s{cube[1]}"
+    return [
+        {"name": names.sampler, "texture": names.specular, "register": register, "binding": cube[1]}
+    ]

@@ -14,12 +14,14 @@ from matc.backends.hlsl.literals import hlsl_constant, hlsl_float, hlsl_type
 from matc.backends.scene_lighting import LightSpelling, PbrPieces
 
 if TYPE_CHECKING:
+    from matc.backends.scene_environment import EnvironmentNames, EnvironmentSpelling
     from matc.backends.shader_interface import Interface
 
 SPELLING = LightSpelling(
     constant=hlsl_constant,
     uniform=lambda name: name,  # the constant buffer's members are globals
     local=lambda name, width, value: f"{hlsl_type(width)} {name} = {value};",
+    variable=lambda name, width, value: f"{hlsl_type(width)} {name} = {value};",
     select=lambda condition, yes, no: f"(({condition}) ? {yes} : {no})",
 )
 UP = "float3(0.0, 0.0, 1.0)"
@@ -140,15 +142,20 @@ def blinn_phong(interface: Interface) -> list[str]:
 
 def pbr(interface: Interface, fields: str, pieces: PbrPieces) -> list[str]:
     """matc_pbr for the scene, from the seed's pieces (matc.backends.hlsl.lighting)."""
-    plan = interface.scene
-    assert plan is not None
     signature = f"float3 matc_pbr({fields}, {_parameters(interface)}) {{"
-    if not interface.view:  # no light, no ambient: the emission only
-        return ["", signature, *pieces.head, "    return emissive;", "}"]
-    body = [*pieces.prelude, "    float3 total = emissive;"]
-    if plan.ambient:
-        ambient = scene_lighting.scene_ambient(interface, SPELLING)
-        body.append(f"    total += {ambient} * ({pieces.ambient});")
-    term = [*pieces.direct, "        total += radiance * direct;"]
-    body += scene_lighting.light_blocks(interface, SPELLING, term)
-    return [*pieces.dfg, "", signature, *pieces.head, *body, "    return total;", "}"]
+    cube = []
+    if interface.environment is not None:
+        from matc.backends.scene_environment import ibl_block
+
+        cube = ibl_block(interface, environment_spelling())
+    return scene_lighting.scene_pbr(interface, SPELLING, signature, pieces, cube)
+
+
+def environment_spelling() -> EnvironmentSpelling:
+    """HLSL's: the cube map's texture and sampler."""
+    from matc.backends.scene_environment import EnvironmentSpelling
+
+    def sample(names: EnvironmentNames, direction: str, lod: str) -> str:
+        return f"{names.specular}.SampleLevel({names.sampler}, {direction}, {lod}).rgb"
+
+    return EnvironmentSpelling(SPELLING, lambda m, v: f"mul({m}, {v})", sample, "exp2")

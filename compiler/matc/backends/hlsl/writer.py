@@ -30,11 +30,13 @@ from matc.backends.hlsl.lighting import lighting_functions, lighting_helpers
 from matc.backends.hlsl.literals import hlsl_constant, hlsl_float, hlsl_type, promote_hlsl
 from matc.backends.hlsl.names import HLSL_PREFIXES, HLSL_RESERVED
 from matc.backends.hlsl.scene import SPELLING as LIGHT_SPELLING
+from matc.backends.hlsl.scene import environment_spelling
 from matc.backends.layout import Layout, plan_layout
 from matc.backends.names import Namer, comment_text
 from matc.backends.renaming import rename_interface
 from matc.backends.shader_interface import Interface
 from matc.backends.stages import (
+    ENVIRONMENT_NOTE,
     FRAGMENT_ENTRY,
     VERTEX_ENTRY,
     Spelling,
@@ -118,6 +120,7 @@ SPELLING = Spelling(
     lighting_helpers=lighting_helpers,
     lighting_functions=lighting_functions,
     light=LIGHT_SPELLING,
+    environment=environment_spelling,
 )
 
 
@@ -204,6 +207,12 @@ class _Writer(OutParameters[Value], StageWriter):
             lines += [
                 f"Texture2D {t.texture} : register(t{t.texture_binding});  // {where}",
                 f"SamplerState {t.sampler} : register(s{t.sampler_binding});",
+            ]
+        names, cube = self.interface.environment, self.layout.environment
+        if names is not None and cube is not None:
+            lines += [
+                f"TextureCube {names.specular} : register(t{cube[0]});  // {ENVIRONMENT_NOTE}",
+                f"SamplerState {names.sampler} : register(s{cube[1]});",
             ]
         return lines
 

@@ -29,6 +29,9 @@ def lighting_helpers(material: ir.Material, interface: Interface) -> list[tuple[
         wanted += [(ISNAN, 1), (ISNAN, 3)]  # n_dot_l's, matc_normalize_or's
     if material.shading == "blinn_phong" and interface.view:
         wanted.append((POWER, 1))
+    scene_stage = material.shading == "unlit" and interface.scene is not None
+    if scene_stage and _stage(material, interface).active:  # a scene's output stage
+        wanted.append((ISNAN, 3))
     return wanted
 
 
@@ -53,7 +56,7 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
             "}",
         ]
     if material.shading == "unlit":
-        return out
+        return out if plan is None else out + output_stage_functions(_stage(material, interface))
     out += [
         "",
         _TITLES[material.shading] if plan is None else scene_lighting.title(material.shading, plan),
@@ -117,11 +120,19 @@ def lighting_functions(material: ir.Material, interface: Interface) -> list[str]
 def _scene_functions(material: ir.Material, interface: Interface) -> list[str]:
     """The frame's function and the model's, for the written scene."""
     out = scene.frame_functions(interface) if interface.normal_map else []
+    stage = output_stage_functions(_stage(material, interface))
     if material.shading == "blinn_phong":
-        return out + scene.blinn_phong(interface)
+        return out + scene.blinn_phong(interface) + stage
     pieces = scene_lighting.pbr_pieces(pbr_functions(), "fn matc_pbr(")
     out += scene.pbr(interface, _pbr_parameters(), pieces)
-    return out + output_stage_functions(material.output_stage)
+    return out + stage
+
+
+def _stage(material: ir.Material, interface: Interface) -> OutputStage:
+    """The output stage a scene's shaders write (matc.backends.scene_environment)."""
+    from matc.backends.scene_environment import output_stage
+
+    return output_stage(material, interface.scene)
 
 
 def _n_dot_l() -> list[str]:

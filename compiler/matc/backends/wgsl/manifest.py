@@ -57,7 +57,8 @@ def _bindings(module: WgslModule) -> dict[str, Any]:
                 "type": "texture_2d<f32>",
             }
             for t in layout.textures
-        ],
+        ]
+        + _cube_texture(module),
         "samplers": [
             {
                 "name": t.sampler,
@@ -66,7 +67,37 @@ def _bindings(module: WgslModule) -> dict[str, Any]:
                 "binding": t.sampler_binding,
             }
             for t in layout.textures
-        ],
+        ]
+        + _cube_sampler(module),
         "attributes": [{"name": n, "location": i} for i, (n, _) in enumerate(interface.attributes)],
         "varyings": [{"name": n, "location": i} for i, (n, _) in enumerate(interface.varyings)],
     }
+
+
+def _cube_texture(module: WgslModule) -> list[dict[str, Any]]:
+    """A scene's environment cube map (after the textures), or nothing."""
+    names, cube = module.interface.environment, module.layout.environment
+    if names is None or cube is None:
+        return []
+    return [
+        {
+            "name": names.specular,
+            "group": UNIFORM_GROUP,
+            "binding": cube[0],
+            "type": "texture_cube<f32>",
+        }
+    ]
+
+
+def _cube_sampler(module: WgslModule) -> list[dict[str, Any]]:
+    names, cube = module.interface.environment, module.layout.environment
+    if names is None or cube is None:
+        return []
+    return [
+        {
+            "name": names.sampler,
+            "texture": names.specular,
+            "group": UNIFORM_GROUP,
+            "binding": cube[1],
+        }
+    ]

@@ -14,12 +14,14 @@ from matc.backends.wgsl.helpers import ISNAN, POWER
 from matc.backends.wgsl.literals import wgsl_constant, wgsl_float
 
 if TYPE_CHECKING:
+    from matc.backends.scene_environment import EnvironmentNames, EnvironmentSpelling
     from matc.backends.shader_interface import Interface
 
 SPELLING = LightSpelling(
     constant=wgsl_constant,
     uniform=lambda name: f"uniforms.{name}",
     local=lambda name, width, value: f"let {name} = {value};",
+    variable=lambda name, width, value: f"var {name} = {value};",
     select=lambda condition, yes, no: f"select({no}, {yes}, {condition})",
 )
 
@@ -140,15 +142,20 @@ def blinn_phong(interface: Interface) -> list[str]:
 
 def pbr(interface: Interface, fields: str, pieces: PbrPieces) -> list[str]:
     """matc_pbr for the scene, from the seed's pieces (matc.backends.wgsl.lighting)."""
-    plan = interface.scene
-    assert plan is not None
     signature = f"fn matc_pbr({fields}, {_parameters(interface)}) -> vec3f {{"
-    if not interface.view:  # no light, no ambient: the emission only
-        return ["", signature, *pieces.head, "    return emissive;", "}"]
-    body = [*pieces.prelude, "    var total = emissive;"]
-    if plan.ambient:
-        ambient = scene_lighting.scene_ambient(interface, SPELLING)
-        body.append(f"    total += {ambient} * ({pieces.ambient});")
-    term = [*pieces.direct, "        total += radiance * direct;"]
-    body += scene_lighting.light_blocks(interface, SPELLING, term)
-    return [*pieces.dfg, "", signature, *pieces.head, *body, "    return total;", "}"]
+    cube = []
+    if interface.environment is not None:
+        from matc.backends.scene_environment import ibl_block
+
+        cube = ibl_block(interface, environment_spelling())
+    return scene_lighting.scene_pbr(interface, SPELLING, signature, pieces, cube)
+
+
+def environment_spelling() -> EnvironmentSpelling:
+    """WGSL's: the cube map's texture and sampler."""
+    from matc.backends.scene_environment import EnvironmentSpelling
+
+    def sample(names: EnvironmentNames, direction: str, lod: str) -> str:
+        return f"textureSampleLevel({names.specular}, {names.sampler}, {direction}, {lod}).rgb"
+
+    return EnvironmentSpelling(SPELLING, lambda m, v: f"{m} * {v}", sample, "exp2")

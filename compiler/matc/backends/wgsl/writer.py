@@ -26,6 +26,7 @@ from matc.backends.names import Namer, comment_text
 from matc.backends.renaming import rename_interface
 from matc.backends.shader_interface import Interface
 from matc.backends.stages import (
+    ENVIRONMENT_NOTE,
     FRAGMENT_ENTRY,
     VERTEX_ENTRY,
     Spelling,
@@ -48,6 +49,7 @@ from matc.backends.wgsl.lighting import lighting_functions, lighting_helpers
 from matc.backends.wgsl.literals import promote_wgsl, wgsl_constant, wgsl_float, wgsl_type
 from matc.backends.wgsl.names import WGSL_PREFIXES, WGSL_RESERVED
 from matc.backends.wgsl.scene import SPELLING as LIGHT_SPELLING
+from matc.backends.wgsl.scene import environment_spelling
 from matc.ir.nodes import BY_NAME, operand_width, port_width
 from matc.syntax.source import Source, SourceMap, source_map
 
@@ -107,6 +109,7 @@ SPELLING = Spelling(
     lighting_helpers=lighting_helpers,
     lighting_functions=lighting_functions,
     light=LIGHT_SPELLING,
+    environment=environment_spelling,
 )
 
 
@@ -221,6 +224,13 @@ class _Writer(StageWriter):
                 f"@group({UNIFORM_GROUP}) @binding({t.texture_binding})"
                 f" var {t.texture}: texture_2d<f32>;  // {where}",
                 f"@group({UNIFORM_GROUP}) @binding({t.sampler_binding}) var {t.sampler}: sampler;",
+            ]
+        names, cube = self.interface.environment, self.layout.environment
+        if names is not None and cube is not None:
+            lines += [
+                f"@group({UNIFORM_GROUP}) @binding({cube[0]})"
+                f" var {names.specular}: texture_cube<f32>;  // {ENVIRONMENT_NOTE}",
+                f"@group({UNIFORM_GROUP}) @binding({cube[1]}) var {names.sampler}: sampler;",
             ]
         return lines
 
