@@ -29,6 +29,7 @@ from matc.backends.layout import Layout
 from matc.backends.scene_lighting import manifest_entry
 from matc.backends.shader_interface import LIGHT_DIRECTION, Interface
 from matc.ir.scene import variant_name
+from matc.ir.shading import OutputStage
 from matc.ir.types import type_name
 from matc.reference import pbr
 
@@ -201,7 +202,8 @@ class Manifest:
         if interface.scene is not None:  # a written scene's variant
             space = "tangent" if interface.tangent_space else "eye"
             data["lighting_space"] = space if interface.lit else None
-            data["scene"] = manifest_entry(interface.scene, interface.scene_uniforms)
+            scene = manifest_entry(interface.scene, interface.scene_uniforms)
+            data["scene"] = scene | self._scene_fields()
         if m.shading == "pbr":  # what the host needs to know of the model; it binds nothing
             data["pbr"] = pbr.manifest_entry(self._stage())
         bindings = self.target.bindings(interface)

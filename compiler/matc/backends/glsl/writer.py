@@ -554,7 +554,7 @@ def vertex_uniform_lines(interface: Interface, initialisers: bool = True) -> lis
 
 def light_uniform_lines(interface: Interface, initialisers: bool = True) -> list[str]:
     return [
-        _uniform(t, n, glsl_constant(d), doc, initialisers)
+        _uniform(t, n, glsl_constant(d) if d else None, doc, initialisers)
         for n, t, d, doc in interface.fragment_light
     ]
 
