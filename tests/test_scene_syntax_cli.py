@@ -88,7 +88,16 @@ def test_all_is_every_scene_of_the_program_but_the_standard_ones(work: Path) -> 
     (work / "m.mat").write_text('import "std/scenes.mat"\n' + MATERIALS)
     assert main(["build", "m.mat", "--material", "Blue", "--scene", "all", "-o", "std"]) == 0
     scenes = {name.split(".")[1] for name in _files(work / "std")}
-    assert scenes == {"Lamp", "Flat", "Default", "Sun", "SunAndSky", "SunOrthographic"}
+    assert scenes == {
+        "Lamp",
+        "Flat",
+        "Default",
+        "Sun",
+        "SunAndSky",
+        "SunOrthographic",
+        "Studio",
+        "StudioSun",
+    }
 
 
 def test_the_standard_scenes_are_found_by_name(work: Path) -> None:

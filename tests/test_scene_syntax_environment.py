@@ -238,3 +238,15 @@ def test_a_light_named_environment_is_still_a_light(project: Path) -> None:
     text = "scene S {\n    light environment: point { intensity = 2 }\n}\n"
     scene = _scene(_analyse(text, str(project / "s.mat")), "S")
     assert scene.environment is None and scene.lights[0].name == "environment"
+
+
+def test_the_standard_studio_scenes() -> None:
+    text = 'import "std/scenes.mat"\nmaterial M {\n    output { color = vec3(1) }\n}\n'
+    analysis = _analyse(text, "m.mat")
+    for name, lights in (("Studio", 0), ("StudioSun", 1)):
+        scene = _scene(analysis, name)
+        assert scene.environment is not None
+        assert (scene.environment.source, scene.environment.values) == ("studio", ())
+        assert len(scene.lights) == lights
+        assert scene.exposure.dynamic and scene.exposure.value == (0.0,)
+        assert scene.output.stage == OutputStage("aces", "srgb")

@@ -18,12 +18,14 @@ from matc.driver import analyse
 from matc.ir.scene import (
     DEFAULT_MESH,
     LIGHT_KINDS,
+    Environment,
     Light,
     Mesh,
     Scene,
     SceneOutput,
     SceneValue,
 )
+from matc.ir.shading import OutputStage
 from matc.reference import Scene as Host
 from matc.reference import shade
 from matc.specialise import Specialised, specialise
@@ -166,7 +168,7 @@ def test_an_unlit_material_needs_no_lights() -> None:
     material = typed("    output {\n        color = vec3(1)\n    }", "unlit")
     s = specialise(material, Scene("Sun", (SUN,)))
     assert s.material == material and s.plan.lights == ()
-    assert subjects(s) == ["the lights"]
+    assert subjects(s) == ["the lights", "the exposure"]
 
 
 TEXTURED = """    wood = texture("textures/checker.png")
@@ -215,13 +217,24 @@ def scenes(draw: st.DrawFn) -> Scene:
     lights = tuple(Light(f"l{i}", kind, ()) for i, kind in enumerate(kinds))
     ambient = SceneValue(draw(st.sampled_from([(0.0,) * 3, (0.2,) * 3])), draw(st.booleans()))
     attributes = frozenset(draw(st.sets(st.sampled_from(sorted(DEFAULT_MESH | {"color"})))))
+    # The environment, the exposure and the output stage (#15), as the float64
+    # reference shades them (matc.reference.image_light: E's studio, prefiltered
+    # once and cached).
+    intensity = draw(st.sampled_from([(1.0,), (0.0,), (2.5,)]))
+    environment = draw(
+        st.sampled_from([None, Environment("studio", (("intensity", SceneValue(intensity)),))])
+    )
+    stage = draw(st.sampled_from([OutputStage(), OutputStage("aces", "srgb")]))
+    exposure = draw(st.sampled_from([SceneValue((0.0,)), SceneValue((1.5,), draw(st.booleans()))]))
     return Scene(
         "S",
         lights,
         ambient,
         draw(st.sampled_from(["perspective", "orthographic"])),
         Mesh(attributes),
-        SceneOutput(alpha=draw(st.booleans())),
+        SceneOutput(alpha=draw(st.booleans()), stage=stage),
+        environment=environment,
+        exposure=exposure,
     )
 
 
@@ -317,3 +330,70 @@ def test_an_unnamed_texture_the_scene_leaves_out_is_named_by_its_file() -> None:
     node = next(n for n in material.ir.nodes if n.op == ir.TEXTURE)
     assert texture.span == node.span
     assert texture.reason.startswith("scene Dim: it feeds only specular")
+
+
+# ---- the environment, the exposure and the output stage (#15) ----
+
+STUDIO = Environment("studio")
+
+
+def test_an_environment_lights_pbr_in_place_of_the_ambient_term() -> None:
+    for ambient in (SceneValue((0.0,) * 3), GREY):
+        s = specialise(typed(PBR, "pbr"), Scene("Studio", environment=STUDIO, ambient=ambient))
+        assert fields(s) == fields(specialise(typed(PBR, "pbr"), Scene("Sun", (SUN,), GREY)))
+        assert "occlusion" in fields(s)  # it scales the image-based light
+        assert s.plan.environment and not s.plan.ambient
+        assert (s.plan.view, s.plan.tangent_frame) == ("varying", "mesh")
+        why = {o.subject: o.reason for o in s.omitted}["the ambient term"]
+        replaced = "replaces the ambient term" in why
+        assert replaced == (ambient == GREY), why
+        assert "the environment" not in subjects(s)
+
+
+def test_blinn_phong_and_unlit_are_not_lit_by_the_environment() -> None:
+    scene = Scene("Studio", environment=STUDIO, ambient=GREY)
+    for material in (typed(BLINN), typed("    output {\n        color = vec3(1)\n    }", "unlit")):
+        s = specialise(material, scene)
+        assert not s.plan.environment
+        (omission,) = [o for o in s.omitted if o.subject == "the environment"]
+        assert material.ir.shading in omission.reason
+    blinn = specialise(typed(BLINN), scene)
+    assert blinn.plan.ambient and fields(blinn) == ["color"]  # the ambient reads only colour
+
+
+def test_a_lit_pbr_material_in_an_environment_needs_normals() -> None:
+    mesh = Mesh(frozenset({"texcoord"}))
+    s = specialise(typed(PBR, "pbr"), Scene("Bare", environment=STUDIO, mesh=mesh))
+    assert [d.code for d in s.diagnostics] == ["E066"]
+
+
+def test_the_scene_output_stage_wins_over_the_materials_and_reaches_every_model() -> None:
+    aces = SceneOutput(stage=OutputStage("aces", "srgb"))
+    own = typed(PBR, "pbr(neutral)")
+    assert own.ir.output_stage == OutputStage("neutral")
+    assert specialise(own, Scene("Plain", (SUN,))).plan.output == OutputStage("neutral")
+    assert specialise(own, Scene("Graded", (SUN,), output=aces)).plan.output == aces.stage
+    assert specialise(typed(BLINN), Scene("Graded", (SUN,), output=aces)).plan.output == aces.stage
+    assert specialise(typed(BLINN), Scene("Plain", (SUN,))).plan.output == OutputStage()
+
+
+def test_an_exposure_is_written_where_it_is_nonzero_or_dynamic() -> None:
+    for exposure, written in (
+        (SceneValue((0.0,)), False),
+        (SceneValue((1.5,)), True),
+        (SceneValue((0.0,), True), True),
+    ):
+        s = specialise(typed(BLINN), Scene("S", (SUN,), exposure=exposure))
+        assert s.plan.exposure == written
+        assert ("the exposure" in subjects(s)) == (not written)
+
+
+def test_an_environment_of_intensity_0_lights_nothing() -> None:
+    dark = Environment("studio", (("intensity", SceneValue((0.0,))),))
+    s = specialise(typed(PBR, "pbr"), Scene("Dark", environment=dark, ambient=GREY))
+    assert not s.plan.environment and not s.plan.ambient
+    assert fields(s) == ["emissive"]  # nothing is lit: only the emission is left
+    reasons = {o.subject: o.reason for o in s.omitted}
+    assert "intensity 0" in reasons["the environment"]
+    dimmed = Environment("studio", (("intensity", SceneValue((0.0,), True)),))
+    assert specialise(typed(PBR, "pbr"), Scene("Dim", environment=dimmed)).plan.environment

@@ -139,11 +139,14 @@ SceneCause = Literal["lights", "ambient", "output"]
 @dataclass(frozen=True)
 class SceneUse:
     """What a written scene gives a lit material (matc.specialise reads it from
-    the scene): any light, a non-zero ambient term, an output that keeps alpha."""
+    the scene): any light, a non-zero ambient term, an output that keeps alpha,
+    and image-based light (an environment, for pbr: it takes the ambient term's
+    place, reading what it reads)."""
 
     lights: bool
     ambient: bool
     alpha: bool
+    environment: bool = False
 
 
 @dataclass(frozen=True)
@@ -181,13 +184,20 @@ def scene_unneeded_fields(material: ir.Material, use: SceneUse) -> dict[str, Sce
         )
     lit = _LIT_ONLY.get(material.shading, ())
     if not use.lights:
-        reads = _AMBIENT_READS.get(material.shading, ()) if use.ambient else ()
-        why = f"{_NO_LIGHT} and the ambient term reads only {', '.join(reads)}" if reads else ""
+        unlit_term = use.ambient or use.environment
+        reads = _AMBIENT_READS.get(material.shading, ()) if unlit_term else ()
+        term = "environment" if use.environment else "ambient term"
+        why = f"{_NO_LIGHT} and the {term} reads only {', '.join(reads)}" if reads else ""
         for name in lit:
             if name in fields and name not in reads:
                 reason = why or f"{_NO_LIGHT} and no ambient term: nothing is lit"
                 out[name] = SceneUnneeded(reason, "lights")
-    if not use.ambient and material.shading == "pbr" and "occlusion" in fields:
+    if (
+        not use.ambient
+        and not use.environment
+        and material.shading == "pbr"
+        and "occlusion" in fields
+    ):
         out.setdefault(
             "occlusion",
             SceneUnneeded("its ambient is 0: occlusion scales only the ambient", "ambient"),

@@ -27,7 +27,7 @@ from typing import Literal
 from matc import ir
 from matc.diagnostics import Diagnostic, Related
 from matc.evaluate import folded_values
-from matc.ir.scene import LIGHT_KINDS, Light, Scene
+from matc.ir.scene import LIGHT_KINDS, Environment, Light, Scene
 from matc.ir.shading import SHADING_MODELS, OutputStage
 from matc.ir.types import FloatArray
 from matc.liveness import (
@@ -96,10 +96,30 @@ def removes(material: ir.Material, scene: Scene) -> bool:
 
 
 def scene_use(material: ir.Material, scene: Scene) -> SceneUse:
-    """What the scene gives this material's lighting and output."""
+    """What the scene gives this material's lighting and output. A pbr
+    material's environment replaces its ambient term (the uniform ambient
+    environment of the split sum): the scene's `ambient` then lights only the
+    other models' materials (docs/language.md, "Scenes")."""
     lit = material.shading != "unlit"
+    replaced = _lit_by_environment(material, scene)
     ambient = scene.ambient.dynamic or any(c != 0.0 for c in scene.ambient.value)
-    return SceneUse(lit and bool(scene.lights), lit and ambient, scene.output.alpha)
+    return SceneUse(
+        lit and bool(scene.lights),
+        lit and ambient and not replaced,
+        scene.output.alpha,
+        replaced and scene.environment is not None and not _dark(scene.environment),
+    )
+
+
+def _lit_by_environment(material: ir.Material, scene: Scene) -> bool:
+    """Whether the scene's environment takes the ambient term's place (pbr)."""
+    return material.shading == "pbr" and scene.environment is not None
+
+
+def _dark(environment: Environment) -> bool:
+    """An intensity of constant 0: no image-based light is written at all."""
+    intensity = environment.get("intensity")
+    return not intensity.dynamic and intensity.value[0] == 0.0
 
 
 def specialise(
@@ -144,22 +164,45 @@ def _plan(
     unneeded = unneeded_fields(m, values)
     fields = {name for name, _ in m.outputs if name not in unneeded}
     lights = scene.lights if use.lights else ()
-    # pbr's lobes (direct and split-sum ambient) read n.v; Blinn-Phong's only its highlight
+    # pbr's lobes (direct, split-sum ambient, image-based) read n.v; Blinn-Phong's
+    # only its highlight
+    unlit_term = use.ambient or use.environment  # pbr's terms without a light
     if m.shading == "pbr":
-        reads_view = bool(lights) or use.ambient
+        reads_view = bool(lights) or unlit_term
     else:
         reads_view = bool(lights) and "specular" in fields
     view: ViewVector = "none"
     if reads_view:
         view = "constant" if scene.camera == "orthographic" else "varying"
     frame: TangentFrame = "none"
-    if "normal" in fields and (lights or (use.ambient and m.shading == "pbr")):
+    if "normal" in fields and (lights or (unlit_term and m.shading == "pbr")):
         frame = "mesh" if "tangent" in scene.mesh.attributes else "derivatives"
     positional = any(light.kind != "directional" for light in lights)
     alpha = use.alpha and m.blend != "opaque"
     return ScenePlan(
-        scene, lights, use.ambient, view, frame, positional or view == "varying", alpha
+        scene,
+        lights,
+        use.ambient,
+        view,
+        frame,
+        positional or view == "varying",
+        alpha,
+        use.environment,
+        output_stage(m, scene),
+        exposes(scene),
     )
+
+
+def output_stage(m: ir.Material, scene: Scene) -> OutputStage:
+    """The stage a material's shader writes in the scene: the scene's where it
+    writes one (for every shading model), else the material's own (`shading
+    pbr(...)`; none for the others)."""
+    return scene.output.stage if scene.output.stage.active else m.output_stage
+
+
+def exposes(scene: Scene) -> bool:
+    """Whether a 2^exposure factor is written: a nonzero or dynamic exposure."""
+    return scene.exposure.dynamic or scene.exposure.value[0] != 0.0
 
 
 def _cause_span(scene: Scene, cause: SceneCause) -> Span:
@@ -226,13 +269,15 @@ def _input_omissions(
     scene = plan.scene
     name = f"scene {scene.name}"
     where = m.name_span
+    scene_only = _environment_omissions(m, plan) + _exposure_omissions(m, plan)
     if m.shading == "unlit":
         if not scene.lights:
-            return ()
-        return (
-            Omission("the lights", f"{name}'s lights: the material is unlit", where, scene.span),
+            return scene_only
+        lights = Omission(
+            "the lights", f"{name}'s lights: the material is unlit", where, scene.span
         )
-    out = []
+        return (lights, *scene_only)
+    out: list[Omission] = []
     if plan.view == "constant":
         out.append(
             Omission(
@@ -257,18 +302,40 @@ def _input_omissions(
             )
         )
     if not plan.ambient:
-        out.append(
-            Omission(
-                "the ambient term", f"{name}'s ambient is 0", where, _cause_span(scene, "ambient")
-            )
-        )
+        why = f"{name}'s ambient is 0"
+        if _lit_by_environment(m, scene) and scene_use(m, replace(scene, environment=None)).ambient:
+            why = f"{name}'s environment replaces the ambient term for pbr materials"
+        out.append(Omission("the ambient term", why, where, _cause_span(scene, "ambient")))
     present = scene.kinds()
     out += [
         Omission(f"{kind} lights", f"{name} has no {kind} light", where, scene.span)
         for kind in LIGHT_KINDS
         if kind not in present
     ]
-    return tuple(out)
+    return (*out, *scene_only)
+
+
+def _environment_omissions(m: ir.Material, plan: ScenePlan) -> tuple[Omission, ...]:
+    """The scene's environment where the material's model is not lit by it."""
+    environment = plan.scene.environment
+    if environment is None or plan.environment:
+        return ()
+    why = (
+        f"scene {plan.scene.name}'s environment: the material is {m.shading}, and "
+        "image-based light is pbr's"
+    )
+    if m.shading == "pbr":  # _dark
+        why = f"scene {plan.scene.name}'s environment has intensity 0"
+    span = _cause_span_of(environment.span, plan.scene)
+    return (Omission("the environment", why, m.name_span, span),)
+
+
+def _exposure_omissions(m: ir.Material, plan: ScenePlan) -> tuple[Omission, ...]:
+    if plan.exposure:
+        return ()
+    span = _cause_span_of(plan.scene.exposure.span, plan.scene)
+    why = f"scene {plan.scene.name}'s exposure is 0 stops"
+    return (Omission("the exposure", why, m.name_span, span),)
 
 
 def _cause_span_of(span: Span, scene: Scene) -> Span:
@@ -303,7 +370,7 @@ def _mesh_errors(
                         related=(mesh,),
                     )
                 )
-    lit = bool(plan.lights) or (plan.ambient and m.shading == "pbr")
+    lit = bool(plan.lights) or ((plan.ambient or plan.environment) and m.shading == "pbr")
     if lit and "normal" not in attributes:
         out.append(
             Diagnostic(
