@@ -7,8 +7,9 @@ the varyings the fragment shader declares (`shaders.interface.varyings`)
 straight from vertex attributes that hold the arrays. A point is one primitive
 with constant varyings, so what the fragment shader reads is exactly the input
 (no interpolation), its derivatives are 0, and a texture is sampled at mip
-level 0 (the textures have no mipmaps anyway: LINEAR, REPEAT, level 0 only),
-which is what `matc.reference.sample_bilinear` computes.
+level 0 (magnified: a `bias:` changes nothing) unless its call gives a `lod:`,
+with the format, wrap and filter its binding says (matc.preview.textures.upload),
+which is what `matc.reference` computes (matc.ir.texture.sample).
 
 In eye space the light direction is the fragment shader's uniform
 LightDirStatic, not a varying: fragments are drawn in groups, one draw per
@@ -35,7 +36,9 @@ from PIL import Image as PILImage
 from shader_tools import glslang_errors
 
 from matc.backends.glsl import Shaders
-from matc.backends.shader_interface import Interface
+from matc.backends.shader_interface import Interface, Sampler
+from matc.ir.texture import MANIFEST_SPACES
+from matc.preview.textures import SamplerState, upload
 from matc.reference import FLAT_NORMAL, Fragments, Image, Scene, float32_range, normalize_or
 from matc.reference import lights as scene_reference
 
@@ -125,20 +128,26 @@ def tangent_space_varyings(interface: Interface, fragments: Fragments) -> dict[s
     return out
 
 
-def _texture(ctx: Any, image: Image) -> Any:
+def _image(scene: Scene, sampler: Sampler) -> Image:
+    """The scene's image for a sampler, or its call's default as a 1x1 float
+    texel (exact, as the reference reads it) where the scene has none."""
+    if sampler.path in scene.textures:
+        return scene.textures[sampler.path]
+    if sampler.options.default is not None:
+        return np.array(sampler.options.default, dtype=np.float32).reshape(1, 1, 4)
+    raise KeyError(f"the scene has no image for {sampler.path!r}")
+
+
+def _texture(ctx: Any, image: Image, sampler: Sampler) -> Any:
+    """The image as the sampler's binding says (its format, wrap and filter:
+    matc.preview.textures.upload; a trilinear one with its mip chain)."""
     array = np.asarray(image)
     if array.ndim != 3 or array.shape[2] != 4:
         raise ValueError(f"an image is (H, W, 4) RGBA, not {array.shape}")
-    height, width = array.shape[:2]
-    if array.dtype == np.uint8:
-        texture = ctx.texture((width, height), 4, np.ascontiguousarray(array).tobytes(), dtype="f1")
-    else:
-        data = np.ascontiguousarray(array, dtype=np.float32).tobytes()
-        texture = ctx.texture((width, height), 4, data, dtype="f4")
-    texture.filter = (moderngl.LINEAR, moderngl.LINEAR)  # no mipmaps: level 0 only
-    texture.repeat_x = True
-    texture.repeat_y = True
-    return texture
+    space = MANIFEST_SPACES[sampler.space]
+    options = sampler.options
+    state = SamplerState(space, options.wrap, options.filter, options.default)
+    return upload(ctx, moderngl, array, state)
 
 
 def _write(program: Any, name: str, value: Any) -> None:
@@ -197,9 +206,7 @@ def run_fragments(
     for param in interface.params:
         _write(program, param.name, scene.params.get(param.param, param.default))
     for sampler in interface.samplers:
-        if sampler.path not in scene.textures:
-            raise KeyError(f"the scene has no image for {sampler.path!r}")
-        texture = _texture(ctx, scene.textures[sampler.path])
+        texture = _texture(ctx, _image(scene, sampler), sampler)
         texture.use(location=sampler.unit)
         textures.append(texture)
         if sampler.name in members:

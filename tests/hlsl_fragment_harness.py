@@ -23,7 +23,8 @@ import tempfile
 from typing import Any
 
 import numpy as np
-from wgpu_harness import Texture, render_spirv
+from texture_harness import wgpu_texture
+from wgpu_harness import render_spirv
 from wgsl_fragment_harness import IDENTITY, ROW, SENTINEL, VARYING_SOURCES, pack_uniforms
 
 from matc.backends.hlsl import HlslShader
@@ -148,11 +149,8 @@ def run_hlsl_fragments(
     for param in shader.interface.params:
         values[param.name] = scene.params.get(param.param, param.default)
     textures = []
-    for binding in shader.layout.textures:
-        if binding.path not in scene.textures:
-            raise KeyError(f"the scene has no image for {binding.path!r}")
-        image = np.asarray(scene.textures[binding.path])
-        textures.append(Texture(image, binding.texture_binding, binding.sampler_binding))
+    for binding in shader.layout.textures:  # each through its sampler's settings (T)
+        textures.append(wgpu_texture(shader.interface.samplers[binding.unit], binding, scene))
     image = render_spirv(
         vert,
         frag,

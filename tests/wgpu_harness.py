@@ -50,6 +50,7 @@ class Texture:
     sampler_binding: int
     filter: str = "linear"
     address: str = "repeat"
+    srgb: bool = False  # uint8 only: rgba8unorm-srgb, decoded before filtering (T's space)
 
 
 @dataclass(frozen=True)
@@ -402,7 +403,8 @@ def _texture(gpu: Any, texture: Texture) -> tuple[Any, Any, bool]:
         raise ValueError(f"an image is (H, W, 4) RGBA, not {array.shape}")
     height, width = array.shape[:2]
     if array.dtype == np.uint8:
-        fmt, data, texel = "rgba8unorm", np.ascontiguousarray(array), 4
+        fmt = "rgba8unorm-srgb" if texture.srgb else "rgba8unorm"
+        data, texel = np.ascontiguousarray(array), 4
     else:
         fmt, data, texel = "rgba32float", np.ascontiguousarray(array, dtype=np.float32), 16
     image = gpu.create_texture(

@@ -24,7 +24,8 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from wgpu_harness import Texture, render_wgsl, validate_wgsl
+from texture_harness import wgpu_texture
+from wgpu_harness import render_wgsl, validate_wgsl
 
 from matc.backends.wgsl import WgslModule
 from matc.reference import Fragments, Scene
@@ -132,11 +133,8 @@ def run_wgsl_fragments(
     for param in module.interface.params:
         values[param.name] = scene.params.get(param.param, param.default)
     textures = []
-    for binding in module.layout.textures:
-        if binding.path not in scene.textures:
-            raise KeyError(f"the scene has no image for {binding.path!r}")
-        image = np.asarray(scene.textures[binding.path])
-        textures.append(Texture(image, binding.texture_binding, binding.sampler_binding))
+    for binding in module.layout.textures:  # each through its sampler's settings (T)
+        textures.append(wgpu_texture(module.interface.samplers[binding.unit], binding, scene))
     image = render_wgsl(
         source,
         pack_uniforms(module, values),

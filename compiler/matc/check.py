@@ -32,6 +32,7 @@ from matc.ir.types import (
 )
 from matc.liveness import effective_reads, unneeded_fields
 from matc.syntax.source import Span
+from matc.texture_check import has_default, missing_with_default, space_warnings
 
 _GENERIC_WIDTH = (
     "an 'any' port or result is as wide as the widest argument the call gives an 'any' port"
@@ -62,6 +63,7 @@ def check(material: ir.Material, options: CheckOptions = CheckOptions()) -> Chec
     typed_nodes = checker.param_defaults(nodes, folded)
     cutoff = checker.cutoff(typed_nodes)
     checker.outputs(typed_nodes)
+    checker.texture_spaces(typed_nodes, folded)
     if options.check_files:
         checker.texture_files(typed_nodes)
     if options.warn_unused:
@@ -275,6 +277,9 @@ class _Checker:
         for path in dict.fromkeys(n.attr for n in nodes if n.op == ir.TEXTURE):
             node = next(n for n in nodes if n.op == ir.TEXTURE and n.attr == path)
             full = os.path.join(base, path)
+            if not os.path.exists(full) and has_default(nodes, path):
+                self.diagnostics.append(missing_with_default(node, path))  # texture's W006
+                continue
             if not os.path.isfile(full):
                 self.error(
                     "E024",
@@ -291,6 +296,12 @@ class _Checker:
             problem = probe(full)
             if problem is not None:
                 self.error("E030", node.span, f"texture file '{path}' is {problem}")
+
+    def texture_spaces(self, nodes: list[ir.Node], values: list[FloatArray | None]) -> None:
+        """W007: a pbr texture that glTF's rule cannot give a colour space."""
+        if self.material.shading == "pbr" and any(n.op == ir.TEXTURE for n in nodes):
+            material = replace(self.material, nodes=tuple(nodes))
+            self.diagnostics += space_warnings(material, unneeded_fields(material, values))
 
     def unused(self, nodes: list[ir.Node], values: list[FloatArray | None]) -> None:
         material = replace(self.material, nodes=tuple(nodes))

@@ -136,6 +136,11 @@ CODES: dict[str, tuple[Severity, str]] = {
     "E055": (E, "an unknown camera, output mode or option, or mesh attribute"),
     "E056": (E, "--scene names no scene of the program"),
     "E057": (E, "dynamic(...) misused: not one value, or around a setting that is no uniform"),
+    # A texture call's options (matc.resolve.texture, matc.ir.texture)
+    "E076": (E, "a texture option's value is not one of its words (space, wrap, filter)"),
+    "E077": (E, "a texture's default, lod or bias that is not a constant of the right width"),
+    "E078": (E, "a texture call with both lod and bias"),
+    "E079": (E, "a texture's lod or bias under a filter without mipmaps (linear, nearest)"),
     "W001": (W, "a node that has no effect on the output; it is left out"),
     "W002": (W, "a param that has no effect on the output; it is left out"),
     "W003": (
@@ -144,6 +149,8 @@ CODES: dict[str, tuple[Severity, str]] = {
     ),
     "W004": (W, "a masked cutoff outside [0, 1]"),
     "W005": (W, "a MaterialX shader input of a lobe pbr has not (coat, sheen, ...): dropped"),
+    "W006": (W, "a texture file that does not exist, read as its default (the host binds 1x1)"),
+    "W007": (W, "a pbr texture feeding colour and data fields with no space: read linear"),
 }
 
 

@@ -232,15 +232,18 @@ class Manifest:
         return manifest_fields(self.material.ir, self.interface, binding)
 
     def _samplers(self, out_dir: str) -> list[dict[str, object]]:
+        from matc.ir.texture import MANIFEST_SPACES  # (loaded: the interface planned them)
+
         return [
             {
                 "name": s.name,
                 "unit": s.unit,
                 "texture": self._relative(s.path, out_dir),
-                "wrap": "repeat",
-                "filter": "trilinear",
-                "color_space": "as stored",
+                "wrap": s.options.wrap,
+                "filter": s.options.filter,
+                "color_space": MANIFEST_SPACES[s.space],  # the host's format (T's textures)
             }
+            | ({"default": list(s.options.default)} if s.options.default is not None else {})
             for s in self.interface.samplers
         ]
 

@@ -11,7 +11,6 @@ from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends import shader_interface
-from matc.backends.layout import texture_stem
 from matc.backends.names import Namer
 from matc.backends.scene_lighting import plan_uniforms
 from matc.backends.shader_interface import Interface
@@ -29,7 +28,7 @@ def rename_interface(
     params = tuple(replace(p, name=namer.allocate(p.param)) for p in base.params)
     pairs = []
     for s in base.samplers:
-        stem = texture_stem(s.path)
+        stem = s.stem  # its file's, with what sets it apart (matc.backends.textures)
         pairs.append((namer.allocate(stem + "_tex"), namer.allocate(stem + "_sampler")))
     samplers = tuple(replace(s, name=t) for s, (t, _) in zip(base.samplers, pairs, strict=True))
     uniforms, environment = base.scene_uniforms, base.environment

@@ -15,7 +15,9 @@ from typing import TYPE_CHECKING
 from matc import ir
 from matc.backends.names import Namer, comment_text
 from matc.backends.scene_lighting import SceneUniform, lit_in_tangent_space, plan_uniforms
+from matc.backends.textures import allocate_names, plan_bindings
 from matc.ir.shading import SHADING_MODELS
+from matc.ir.texture import NO_OPTIONS, TextureOptions
 from matc.scene import UNSET
 from matc.syntax.source import Source
 
@@ -65,6 +67,11 @@ class Sampler:
     name: str  # the uniform (the target's namer made it safe)
     path: str  # as written in the .mat file (relative to it)
     unit: int
+    # The texture's binding (matc.backends.textures, T): the space its format
+    # reads it in, its sampler's wrap, filter and default, what its names start with.
+    space: str = "linear"
+    options: TextureOptions = NO_OPTIONS
+    stem: str = "texture"
 
 
 @dataclass(frozen=True)
@@ -95,6 +102,13 @@ class Interface:
     # A scene lit in tangent space (`tangent_space`): each light's varying, in
     # the lights' order (the namer made them safe beside the params).
     light_varyings: tuple[str, ...] = ()
+
+    # Each texture node's sampler, by its index in `samplers` (T's texture bindings).
+    texture_uses: dict[ir.Node, int] = field(default_factory=dict)
+
+    def sampler_of(self, node: ir.Node) -> Sampler:
+        """The sampler a texture node reads."""
+        return self.samplers[self.texture_uses[node]]
 
     @property
     def sampler_names(self) -> dict[str, str]:
@@ -275,9 +289,12 @@ def plan_interface(
         for node in m.nodes
         if node.op == ir.PARAM
     )
-    paths = list(dict.fromkeys(node.attr for node in m.nodes if node.op == ir.TEXTURE))
+    bindings, texture_uses = plan_bindings(m)  # T's: a binding per file and sampler settings
     samplers = tuple(
-        Sampler(namer.allocate(_stem(path) + "_tex"), path, unit) for unit, path in enumerate(paths)
+        Sampler(name, b.path, unit, b.space, b.options, b.stem)
+        for unit, (b, name) in enumerate(
+            zip(bindings, allocate_names(bindings, namer, "_tex"), strict=True)
+        )
     )
     texcoord = any(node.op == ir.TEXCOORD for node in m.nodes)  # a texture's uv may be other
     view = lit and (model.view_field is None or model.view_field in fields)
@@ -301,6 +318,7 @@ def plan_interface(
         samplers=samplers,
         params=params,
         namer=namer,
+        texture_uses=texture_uses,
         scene=scene,
         scene_uniforms=uniforms,
         light_varyings=light_varyings,

@@ -1096,9 +1096,11 @@ NODES: tuple[NodeDef, ...] = (
             Port("file", PortKind.PATH, doc="image path, relative to the .mat file"),
             Port("uv", PortKind.FIXED, 2, kinds.TEXCOORD, doc="texture coordinates"),
         ),
-        "Samples an image at the surface's texture coordinates (or at `uv`): vec4 RGBA.",
-        "Coordinates wrap (repeat); filtering is trilinear with mipmaps. Images "
-        "without alpha read A = 1.",
+        "Samples an image at the surface's texture coordinates (or at `uv`): vec4 RGBA. "
+        "Named options (matc.ir.texture): space, wrap, filter, default, lod or bias.",
+        "Coordinates wrap (repeat) unless `wrap:` says clamp or mirror; filtering is "
+        "trilinear with mipmaps unless `filter:` says linear or nearest (level 0 only). "
+        "Images without alpha read A = 1.",
         None,
         shape=fixed(4),
         category=Category.TEXTURE,

@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from matc.preview.meshes import Mesh, get_mesh
-from matc.preview.textures import load
+from matc.preview.textures import SamplerState, texels_for, upload
 from matc.scene import PREVIEW, Camera, Vec3
 
 FloatImage = npt.NDArray[np.float32]
@@ -237,13 +237,9 @@ class Renderer:
     def _bind_textures(self, program: Any, material: BuiltMaterial) -> list[Any]:
         bound = []
         for sampler in material.manifest["samplers"]:
-            image = load(os.path.join(material.base_dir, sampler["texture"]))
-            width, height = image.size
-            texture = self.ctx.texture((width, height), 4, image.rgba.tobytes())
-            texture.build_mipmaps()
-            texture.filter = (self.moderngl.LINEAR_MIPMAP_LINEAR, self.moderngl.LINEAR)
-            texture.repeat_x = texture.repeat_y = True
-            texture.anisotropy = 1.0
+            state = SamplerState.of(sampler)  # T: its format, wrap, filter and default
+            texels = texels_for(os.path.join(material.base_dir, sampler["texture"]), state)
+            texture = upload(self.ctx, self.moderngl, texels, state)
             texture.use(location=sampler["unit"])
             if sampler["name"] in program:
                 program[sampler["name"]].value = sampler["unit"]

@@ -48,6 +48,7 @@ from matc.evaluate import apply
 from matc.ir import nodes
 from matc.ir.nodes import BY_NAME
 from matc.ir.shading import SHADING_MODELS, OutputStage
+from matc.ir.texture import colour_spaces, options_of, sample
 from matc.ir.types import FLOAT32_MIN_NORMAL, FloatArray, promote_array
 from matc.reference import colour, pbr
 from matc.scene import UNSET
@@ -221,10 +222,32 @@ def evaluate_nodes(
     scene = scene or Scene()
     count = fragments.count
     values: list[FloatArray] = []
-    for node in material.ir.nodes:
-        value = float32_range(_node_value(node, [values[a] for a in node.args], fragments, scene))
+    spaces = colour_spaces(material.ir)  # each texture's (T: matc.ir.texture's options)
+    for index, node in enumerate(material.ir.nodes):
+        args = [values[a] for a in node.args]
+        computed = (
+            _texture_value(node, args[0], scene, spaces[index])
+            if index in spaces
+            else _node_value(node, args, fragments, scene)
+        )
+        value = float32_range(computed)
         values.append(np.array(np.broadcast_to(value, (count, node.width)), dtype=np.float64))
     return values
+
+
+def _texture_value(node: ir.Node, uv: FloatArray, scene: Scene, space: str) -> FloatArray:
+    """A texture call with its options (matc.ir.texture.sample); a missing
+    image reads the call's default, as the host's 1x1 texture does."""
+    options = options_of(node)
+    image = scene.textures.get(node.attr)
+    if image is None and options.default is not None:
+        image = np.array(options.default, dtype=np.float64).reshape(1, 1, 4)
+    if image is None:
+        raise KeyError(f"the scene has no image for {node.attr!r}")
+    texels = image_as_float(image)
+    if texels.ndim != 3 or texels.shape[2] != 4:
+        raise ValueError(f"an image is (H, W, 4), not {texels.shape}")
+    return sample(texels, promote_array(uv, 2), options, space)
 
 
 def _node_value(

@@ -13,9 +13,11 @@ from matc import ir
 from matc.diagnostics import Diagnostic, Related, did_you_mean
 from matc.imports import Program
 from matc.ir.nodes import ALIASES, CALLABLE, NodeDef, PortKind, lookup
+from matc.ir.texture import NO_OPTIONS
 from matc.ir.types import fits_float32
 from matc.resolve.custom import CustomNode, Scopes
 from matc.resolve.order import cycle_path, strongly_connected, topological_order
+from matc.resolve.texture import split_options
 from matc.syntax import tree as ast
 from matc.syntax.source import Span
 
@@ -303,6 +305,13 @@ class Lowering:
         if node.arity_variadic:
             return self._construct(node, call, args, binding)
         ports, optional = _SIGNATURES[node.name]
+        options = NO_OPTIONS
+        if node.name == ir.TEXTURE:  # its options are no ports (T: matc.resolve.texture)
+            call, args, found, errors = split_options(call, args, self.nodes, ports)
+            self.diagnostics += errors
+            if found is None:
+                return self.poison(call.span)
+            options = found
         given = self._match_ports(node.name, ports, optional, call, args)
         if given is None:
             return self.poison(call.span)
@@ -333,6 +342,7 @@ class Lowering:
                 node.shape.width,
                 call.span,
                 binding,
+                value=options.encode(),
                 attr=path,
                 arg_spans=tuple(operand_spans),
             )

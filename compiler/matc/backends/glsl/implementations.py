@@ -14,6 +14,7 @@ from matc import ir
 from matc.backends.expressions import PREC_PRODUCT, PREC_SUM, PREC_UNARY, Implementation
 from matc.backends.glsl import helpers, noise
 from matc.backends.helpers import Helper
+from matc.backends.textures import TextureCalls
 
 
 def _call(name: str) -> Implementation:
@@ -98,3 +99,11 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     ir.PARAM: Implementation("{name}"),
     ir.SWIZZLE: Implementation("{0}.{components}"),
 }
+
+# A texture with a level of detail (`lod:`, `bias:`; matc.backends.textures):
+# its call, {level} the amount. Bias, as the plain call, takes implicit
+# derivatives: only in uniform control flow, which every texture call is in
+# (matc writes no branch around one).
+TEXTURE_CALLS = TextureCalls(
+    lod="textureLod({sampler}, {0}, {level})", bias="texture({sampler}, {0}, {level})"
+)

@@ -20,12 +20,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from matc import ir
-from matc.backends import scene_lighting, shader_interface
+from matc.backends import scene_lighting, shader_interface, textures
 from matc.backends.expressions import PREC_ATOM, PREC_UNARY, parenthesise
 from matc.backends.function_scopes import OutParameters, function_section
 from matc.backends.functions import plan_functions
 from matc.backends.glsl import scene
-from matc.backends.glsl.implementations import IMPLEMENTATIONS
+from matc.backends.glsl.implementations import IMPLEMENTATIONS, TEXTURE_CALLS
 from matc.backends.glsl.lighting import final_function, lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
 from matc.backends.glsl.names import GLSL_PREFIXES, GLSL_RESERVED
@@ -176,11 +176,11 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         cube = scene.environment_lines(interface, not initialisers, False)
         return out + _section("Textures", interface.sampler_lines + cube)
 
-    def _sampler(self, path: str) -> str:
+    def _sampler(self, node: ir.Node) -> str:
         """What a texture node samples: the sampler2D, or Vulkan's texture and sampler."""
+        sampler = self.interface.sampler_of(node)  # (T: one per file and sampler settings)
         if not self.target.explicit_layout:
-            return self.sampler_names.get(path, "")
-        sampler = next(s for s in self.interface.samplers if s.path == path)
+            return sampler.name
         return f"sampler2D({sampler.name}, {sampler_object(sampler.unit)})"
 
     def _space(self) -> str:
@@ -270,8 +270,11 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         helper = implementation.helper
         if helper is not None:
             self.helpers.use(helper, operand)  # its parameters' width
-        sampler = self._sampler(node.attr) if node.op == ir.TEXTURE else ""
-        return implementation.template.format(*args, sampler=sampler), parent
+        if node.op != ir.TEXTURE:
+            return implementation.template.format(*args), parent
+        call = textures.template(implementation.template, TEXTURE_CALLS, node)  # lod:, bias:
+        level = textures.level(node, glsl_float)
+        return call.format(*args, sampler=self._sampler(node), level=level), parent
 
     def _swizzle(self, node: ir.Node) -> tuple[str, int]:
         base = self.m.nodes[node.args[0]]

@@ -22,10 +22,11 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from matc import ir
+from matc.backends import textures
 from matc.backends.expressions import PREC_ATOM, parenthesise
 from matc.backends.function_scopes import OutParameters
 from matc.backends.hlsl.helpers import RUNTIME, signature
-from matc.backends.hlsl.implementations import IMPLEMENTATIONS
+from matc.backends.hlsl.implementations import IMPLEMENTATIONS, TEXTURE_CALLS
 from matc.backends.hlsl.lighting import lighting_functions, lighting_helpers
 from matc.backends.hlsl.literals import hlsl_constant, hlsl_float, hlsl_type, promote_hlsl
 from matc.backends.hlsl.names import HLSL_PREFIXES, HLSL_RESERVED
@@ -273,8 +274,13 @@ class _Writer(OutParameters[Value], StageWriter):
         helper = implementation.helper
         if helper is not None:
             self.helpers.use(helper, operand)  # at its parameters' width
-        binding = next((t for t in self.layout.textures if t.path == node.attr), None)
-        text = implementation.template.format(
+        template, binding, level = implementation.template, None, ""
+        if node.op == ir.TEXTURE:  # its sampler's binding, its lod: or bias: (T)
+            unit = self.interface.sampler_of(node).unit
+            binding = next(t for t in self.layout.textures if t.unit == unit)
+            template = textures.template(template, TEXTURE_CALLS, node)
+            level = textures.level(node, hlsl_float)
+        text = template.format(
             *args,
             helper=helper.name if helper else "",
             type=hlsl_type(node.width),

@@ -18,6 +18,7 @@ from matc.backends.expressions import (
     PREC_UNARY,
     Implementation,
 )
+from matc.backends.textures import TextureCalls
 from matc.backends.wgsl import helpers, noise
 from matc.backends.wgsl.helpers import Helper
 
@@ -114,3 +115,12 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
     ir.PARAM: Implementation("uniforms.{name}"),
     ir.SWIZZLE: Implementation("{0}.{components}"),
 }
+
+# A texture with a level of detail (`lod:`, `bias:`; matc.backends.textures):
+# its call, {level} the amount. Bias, as the plain call, takes implicit
+# derivatives: only in uniform control flow, which every texture call is in
+# (matc writes no branch around one).
+TEXTURE_CALLS = TextureCalls(
+    lod="textureSampleLevel({texture}, {sampler}, {0}, {level})",
+    bias="textureSampleBias({texture}, {sampler}, {0}, {level})",
+)

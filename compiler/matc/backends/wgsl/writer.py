@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from matc import ir
+from matc.backends import textures
 from matc.backends.expressions import parenthesise
 from matc.backends.function_scopes import Declared
 from matc.backends.functions import Function
@@ -37,7 +38,7 @@ from matc.backends.stages import (
     stage_structs,
 )
 from matc.backends.wgsl.helpers import RUNTIME, signature
-from matc.backends.wgsl.implementations import IMPLEMENTATIONS, PREC_ATOM
+from matc.backends.wgsl.implementations import IMPLEMENTATIONS, PREC_ATOM, TEXTURE_CALLS
 from matc.backends.wgsl.layout import (
     UNIFORM_BINDING,
     UNIFORM_GROUP,
@@ -284,8 +285,13 @@ class _Writer(StageWriter):
         if helper is not None:
             self._use(helper, operand)  # at its parameters' width
             name = helper.at(operand)
-        binding = next((t for t in self.layout.textures if t.path == node.attr), None)
-        text = implementation.template.format(
+        template, binding, level = implementation.template, None, ""
+        if node.op == ir.TEXTURE:  # its sampler's binding, its lod: or bias: (T)
+            unit = self.interface.sampler_of(node).unit
+            binding = next(t for t in self.layout.textures if t.unit == unit)
+            template = textures.template(template, TEXTURE_CALLS, node)
+            level = textures.level(node, wgsl_float)
+        text = template.format(
             *args,
             helper=name,
             texture=binding.texture if binding else "",
