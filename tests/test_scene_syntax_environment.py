@@ -250,3 +250,117 @@ def test_the_standard_studio_scenes() -> None:
         assert len(scene.lights) == lights
         assert scene.exposure.dynamic and scene.exposure.value == (0.0,)
         assert scene.output.stage == OutputStage("aces", "srgb")
+
+
+# ---- the build: the environment's data beside the shaders ----
+
+PBR_MAT = """\
+material Gold {
+    shading pbr
+    output {
+        base_color = vec3(1, 0.8, 0.3)
+        metallic = 1
+        roughness = 0.4
+    }
+}
+"""
+
+
+@pytest.fixture
+def cached(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+    # One cache for the module's builds: the studio is prefiltered once.
+    monkeypatch.setenv("MATC_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "matc-cache"))
+
+
+def _outputs(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())} if folder.exists() else {}
+
+
+@pytest.mark.usefixtures("cached")
+def test_a_build_in_the_studio_writes_its_data_file_with_the_same_bytes_each_time(
+    project: Path,
+) -> None:
+    from matc import environment
+    from matc.cli import main
+    from matc.ir.scene import Environment
+
+    (project / "m.mat").write_text(PBR_MAT)
+    for out in ("a", "b"):
+        assert (
+            main(["build", str(project / "m.mat"), "--scene", "Studio", "-o", str(project / out)])
+            == 0
+        )
+    first, second = _outputs(project / "a"), _outputs(project / "b")
+    assert first == second
+    assert sorted(first) == [
+        "Gold.Studio.frag", "Gold.Studio.json", "Gold.Studio.vert", "Studio.environment.bin",
+    ]  # fmt: skip
+    data = environment.prefiltered(Environment("studio"), None)
+    assert (
+        first["Studio.environment.bin"]
+        == environment.environment_files("Studio", data)["Studio.environment.bin"]
+    )
+
+
+@pytest.mark.usefixtures("cached")
+def test_a_material_the_environment_does_not_light_writes_no_data(project: Path) -> None:
+    from matc.cli import main
+
+    (project / "m.mat").write_text("material Flat {\n    output { color = vec3(1) }\n}\n")
+    assert (
+        main(["build", str(project / "m.mat"), "--scene", "Studio", "-o", str(project / "o")]) == 0
+    )
+    assert sorted(_outputs(project / "o")) == [
+        "Flat.Studio.frag",
+        "Flat.Studio.json",
+        "Flat.Studio.vert",
+    ]
+
+
+@pytest.mark.parametrize("target", ["wgsl", "hlsl", "vulkan"])
+@pytest.mark.usefixtures("cached")
+def test_every_target_writes_the_data_file(project: Path, target: str) -> None:
+    from matc.cli import main
+
+    (project / "m.mat").write_text(PBR_MAT)
+    out = project / target
+    args = ["build", str(project / "m.mat"), "--scene", "StudioSun", "--target", target]
+    assert main([*args, "-o", str(out)]) == 0
+    assert "StudioSun.environment.bin" in _outputs(out)
+
+
+def test_an_unusable_environment_file_is_a_diagnostic_at_its_statement_and_nothing_is_written(
+    project: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from matc.cli import main
+
+    monkeypatch.setenv("MATC_CACHE_DIR", str(project / "cache"))
+    (project / "broken.hdr").write_bytes(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 8 +X 16\n")
+    text = 'scene Sky {\n    environment: "broken.hdr" { intensity = 2 }\n}\n\n' + PBR_MAT
+    (project / "m.mat").write_text(text)
+    out = project / "out"
+    assert main(["build", str(project / "m.mat"), "--scene", "Sky", "-o", str(out)]) == 1
+    error = capsys.readouterr().err
+    assert "m.mat:2:5: error[E07" in error, error
+    assert "Traceback" not in error
+    assert not out.exists()  # nothing, not the shaders either
+
+
+def test_the_depfile_names_the_environment_file(
+    project: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import imagecodecs
+    import numpy as np
+
+    from matc.cli import main
+
+    monkeypatch.setenv("MATC_CACHE_DIR", str(project / "cache"))
+    image = np.full((8, 16, 3), 0.5, np.float32)
+    (project / "grey.hdr").write_bytes(imagecodecs.rgbe_encode(image))
+    text = 'scene Grey {\n    environment: "grey.hdr"\n}\n\n' + PBR_MAT
+    (project / "m.mat").write_text(text)
+    out = project / "out"
+    args = ["build", str(project / "m.mat"), "--scene", "Grey", "-o", str(out)]
+    assert main([*args, "--depfile", str(project / "m.d")]) == 0
+    assert "Grey.environment.bin" in _outputs(out)
+    assert str(project / "grey.hdr") in (project / "m.d").read_text()

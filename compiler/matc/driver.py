@@ -26,6 +26,7 @@ from matc.syntax.source import Source, SourceMap, Span
 if TYPE_CHECKING:  # imported where a build is made: analysis (matc check, editors) needs neither
     from matc.backends.glsl import Shaders
     from matc.backends.manifest import Manifest
+    from matc.environment import Prefiltered
     from matc.ir.scene import Mesh, Scene  # (cold start)
     from matc.specialise import ScenePlan
     from matc.variants import Variant  # (cold start)
@@ -90,6 +91,10 @@ class MaterialBuild:
 class Compilation:
     analysis: Analysis
     builds: tuple[MaterialBuild, ...] = field(default_factory=tuple)
+    # With --scene: the data of each written scene's environment that a
+    # variant's shaders read (matc.variants.environment_data), by scene name:
+    # `matc build` writes it beside them (SCENE.environment.bin).
+    environments: tuple[tuple[str, Prefiltered], ...] = ()
 
     @property
     def diagnostics(self) -> tuple[Diagnostic, ...]:
@@ -229,12 +234,18 @@ def _compile(source: Source, options: CompileOptions, files: Files) -> Compilati
     passes = PassOptions(optimise=options.optimise)
     builds = []
     if options.scenes:  # a variant per material and scene named, and nothing else
+        from matc.variants import environment_data  # (cold start)
+
+        environments, unusable = environment_data(analysis.variants)
+        if unusable:  # a file that cannot be read or used (E073-E075): nothing is built
+            found = sort_diagnostics([*analysis.diagnostics, *unusable])
+            return Compilation(replace(analysis, diagnostics=tuple(found)))
         for variant in analysis.variants:
             lean = optimise(variant.specialised.material, passes)
             plan = variant.specialised.plan
             build = _build(lean, analysis.sources, options.target, plan=plan)
             builds.append(replace(build, scene=variant.scene))
-        return Compilation(analysis, tuple(builds))
+        return Compilation(analysis, tuple(builds), environments)
     for typed in analysis.typed:
         assert typed is not None
         lean = optimise(typed, passes)

@@ -27,6 +27,7 @@ from matc.ir.scene import Scene
 from matc.syntax.source import NO_SPAN, Span
 
 if TYPE_CHECKING:  # loaded only when a scene is named (matc check without one needs neither)
+    from matc.environment import Prefiltered
     from matc.specialise import Specialised
 
 ALL_SCENES = "all"  # --scene all: every scene of the program
@@ -98,6 +99,30 @@ def specialise_all(
         if material is not None
         for scene in scenes
     )
+
+
+def environment_data(
+    variants: Sequence[Variant],
+) -> tuple[tuple[tuple[str, Prefiltered], ...], list[Diagnostic]]:
+    """Each scene's environment prefiltered (matc.environment, from its disk
+    cache where it has it), once per scene whose environment some variant's
+    shaders read; a file that cannot be used is its EnvironmentError's code
+    (E073-E075) at the scene's `environment:` statement."""
+    plans = [v.specialised.plan for v in variants]
+    wanted = {plan.scene.name: plan.scene for plan in plans if plan.environment}
+    if not wanted:
+        return (), []
+    from matc import environment  # numpy and the prefilter: only for an environment
+
+    made: list[tuple[str, Prefiltered]] = []
+    problems: list[Diagnostic] = []
+    for name, scene in wanted.items():
+        assert scene.environment is not None
+        try:
+            made.append((name, environment.prefiltered(scene.environment, scene.source_dir)))
+        except environment.EnvironmentError as error:
+            problems.append(Diagnostic(error.code, scene.environment.span, error.message))
+    return tuple(made), problems
 
 
 def _implicit(scene: Scene, program: Program) -> bool:

@@ -59,7 +59,7 @@ def outputs(
     compilation: Compilation, folder: str, wgsl_module: bool = False, hlsl_file: bool = False
 ) -> tuple[dict[str, str | bytes], list[Report]]:
     """The files of each material, and E033 for each whose SPIR-V glslang did not make."""
-    files: dict[str, str | bytes] = {}
+    files: dict[str, str | bytes] = environment_outputs(compilation, folder)
     problems: list[Report] = []
     for build in compilation.builds:
         name = build.stem  # NAME, or NAME.SCENE for a scene's variant
@@ -95,6 +95,21 @@ def outputs(
                 diagnostic = Diagnostic("E033", span, str(error))
                 problems.append(Report(compilation.analysis.source, (diagnostic,)))
     return files, problems
+
+
+def environment_outputs(compilation: Compilation, folder: str) -> dict[str, str | bytes]:
+    """SCENE.environment.bin of each scene whose environment a variant reads
+    (matc.environment's data file: the prefiltered cube map the manifest's
+    scene.environment describes), the same bytes for the same source."""
+    if not compilation.environments:
+        return {}
+    from matc.environment import environment_files  # only for a scene with one
+
+    files: dict[str, str | bytes] = {}
+    for scene, data in compilation.environments:
+        made = environment_files(scene, data)
+        files.update({os.path.join(folder, name): blob for name, blob in made.items()})
+    return files
 
 
 def _stemmed(files: dict[str, str], build: MaterialBuild) -> dict[str, str]:
@@ -143,6 +158,7 @@ def build_files(
         else:
             written, not_made = outputs(compilation, to.folder, to.wgsl, to.hlsl)
         spirv_problems += not_made
+        spirv_problems += _environment_clashes(files, written, compilation)
         files.update(written)
         if to.per_input_depfile:
             source = compilation.analysis.source
@@ -159,11 +175,53 @@ def build_files(
     return files, problems
 
 
+def _environment_clashes(
+    files: dict[str, str | bytes], written: dict[str, str | bytes], compilation: Compilation
+) -> list[Report]:
+    """E052 where two input files' scenes of one name would write different
+    environment data to the same SCENE.environment.bin."""
+    problems = []
+    for path, data in written.items():
+        if path in files and files[path] != data and isinstance(data, bytes):
+            scene = os.path.basename(path).split(".")[0]
+            span = _environment_span(compilation, scene)
+            message = f"scene '{scene}' is also defined by another input, with another environment"
+            note = f"both would be written to {path}; rename one of the scenes"
+            diagnostic = Diagnostic("E052", span, message, notes=(note,))
+            problems.append(Report(compilation.analysis.sources, (diagnostic,)))
+    return problems
+
+
+def _environment_span(compilation: Compilation, scene: str) -> Span:
+    for variant in compilation.analysis.variants:
+        written = variant.specialised.plan.scene
+        if written.name == scene and written.environment is not None:
+            return written.environment.span
+    return Span(0, 0)
+
+
 def _read_too(compilations: Sequence[Compilation]) -> set[str]:
     """What the outputs depend on besides the input files: the files they
-    import (directly or not) and the textures they read."""
+    import (directly or not), the textures they read and the environment
+    files their scenes' data is made from."""
     textures = {t for c in compilations for b in c.builds for t in b.textures}
-    return textures | {path for c in compilations for path in _imported(c)}
+    return (
+        textures
+        | _environment_inputs(compilations)
+        | {path for c in compilations for path in _imported(c)}
+    )
+
+
+def _environment_inputs(compilations: Sequence[Compilation]) -> set[str]:
+    out = set()
+    for compilation in compilations:
+        built = {scene for scene, _ in compilation.environments}
+        for variant in compilation.analysis.variants:
+            scene = variant.specialised.plan.scene
+            environment = scene.environment
+            if scene.name in built and environment is not None and environment.is_file:
+                out.add(os.path.join(scene.source_dir or "", environment.source))
+    return out
 
 
 def _imported(compilation: Compilation) -> tuple[str, ...]:
