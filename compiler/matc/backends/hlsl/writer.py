@@ -282,6 +282,7 @@ class _Writer(OutParameters[Value], StageWriter):
             level = textures.level(node, hlsl_float)
         text = template.format(
             *args,
+            level=level,
             helper=helper.name if helper else "",
             type=hlsl_type(node.width),
             texture=binding.texture if binding else "",

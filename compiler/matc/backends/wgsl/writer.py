@@ -293,6 +293,7 @@ class _Writer(StageWriter):
             level = textures.level(node, wgsl_float)
         text = template.format(
             *args,
+            level=level,
             helper=name,
             texture=binding.texture if binding else "",
             sampler=binding.sampler if binding else "",
