@@ -163,3 +163,20 @@ def test_radiance_of_a_file(tmp_path: Path) -> None:
 def test_an_error_is_not_a_traceback() -> None:
     error = EnvironmentError("E075", "x.exr: bad")
     assert str(error) == "E075: x.exr: bad" and not isinstance(error, OSError)
+
+
+def test_texels_of_1e30(tmp_path: Path) -> None:
+    image = np.ones((8, 16, 3))
+    image[2:4, 3:9] = 1e30
+    path = write_exr(tmp_path / "sun.exr", image)
+    data = environment.prefiltered(Environment(path.name), str(tmp_path), size=8, samples=8)
+    assert all(np.isfinite(level).all() for level in data.levels)
+    assert float(data.levels[0].max()) > 1e29 and np.isfinite(data.sh).all()
+    texels = np.frombuffer(environment.environment_files("S", data)["S.environment.bin"], "<f2")
+    assert np.isfinite(texels).all() and texels.max() == np.float16(65504.0)
+
+
+def test_a_black_file(tmp_path: Path) -> None:
+    path = write_hdr(tmp_path / "black.hdr", np.zeros((4, 8, 3)))
+    data = environment.prefiltered(Environment(path.name), str(tmp_path), size=8, samples=8)
+    assert all((level == 0).all() for level in data.levels) and (data.sh == 0).all()

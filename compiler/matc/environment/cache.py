@@ -1,8 +1,8 @@
 """The prefilter's on-disk cache: one file per (source bytes, parameters).
 
-A file is named by the SHA-256 of PREFILTER_VERSION, the source's digest (a
-file's bytes, or the studio's definition), the face size and the sample
-count, and holds exactly the arrays the prefilter returned (float32 levels,
+A file is named by the SHA-256 of PREFILTER_VERSION, numpy's version, the
+source's digest (a file's bytes, or the studio's definition), the face size
+and the sample count, and holds exactly the arrays the prefilter returned (float32 levels,
 float64 SH, their bytes as computed), so a result read back is bit-identical
 to one computed. The folder is $MATC_CACHE_DIR/environment where that is set,
 else $XDG_CACHE_HOME/matc/environment, else ~/.cache/matc/environment. A file
@@ -37,7 +37,9 @@ def folder() -> Path:
 
 
 def key(source: Source, size: int, samples: int) -> str:
-    text = f"{PREFILTER_VERSION}|{source.sha256}|{size}|{samples}"
+    # numpy's version too: another numpy may round a sum differently, and a
+    # result read back must be the one this installation would compute
+    text = f"{PREFILTER_VERSION}|{np.__version__}|{source.sha256}|{size}|{samples}"
     return hashlib.sha256(text.encode()).hexdigest()
 
 

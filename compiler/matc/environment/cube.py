@@ -78,35 +78,46 @@ def direction_faces(directions: FloatArray) -> tuple[FloatArray, FloatArray, Flo
     return face, np.clip((sc + 1.0) * 0.5, 0.0, 1.0), np.clip((tc + 1.0) * 0.5, 0.0, 1.0)
 
 
-def _fetch(level: FloatArray, face: FloatArray, i: FloatArray, j: FloatArray) -> FloatArray:
-    """Texels (n, 3) at integer (i, j) of `face`, which may lie one texel past
-    the face's edge: such a texel centre is carried onto the face it falls on
-    (the seamless rule)."""
+def pad(level: FloatArray) -> FloatArray:
+    """The level (6, n, n, 3) with a one-texel border (6, n + 2, n + 2, 3): each
+    border texel is the texel of the neighbouring face its centre falls on (the
+    face's plane extended one texel, carried onto the cube), so a bilinear
+    lookup near an edge blends across it, as a GPU's seamless cube filtering
+    does. A corner's border texel is the one its diagonal falls on."""
     n = level.shape[1]
-    outside = (i < 0) | (i >= n) | (j < 0) | (j >= n)
-    if outside.any():
-        sc = (i[outside] + 0.5) / n * 2.0 - 1.0
-        tc = (j[outside] + 0.5) / n * 2.0 - 1.0
-        f2, s2, t2 = direction_faces(face_directions(face[outside], sc, tc))
-        face, i, j = face.copy(), i.copy(), j.copy()
-        face[outside] = f2
-        i[outside] = np.minimum((s2 * n).astype(np.intp), n - 1)
-        j[outside] = np.minimum((t2 * n).astype(np.intp), n - 1)
-    result: FloatArray = level[face, j, i]
+    index = np.arange(-1, n + 1)
+    j, i = np.meshgrid(index, index, indexing="ij")
+    sc, tc = (i + 0.5) / n * 2.0 - 1.0, (j + 0.5) / n * 2.0 - 1.0
+    out = np.empty((6, n + 2, n + 2, 3), dtype=np.float64)
+    for f in range(6):
+        face, s, t = direction_faces(face_directions(f, sc, tc).reshape(-1, 3))
+        ii = np.minimum((s * n).astype(np.intp), n - 1)
+        jj = np.minimum((t * n).astype(np.intp), n - 1)
+        out[f] = level[face, jj, ii].reshape(n + 2, n + 2, 3)
+    out[:, 1:-1, 1:-1] = level  # the face itself, exactly
+    return out
+
+
+def bilinear_padded(padded: FloatArray, directions: FloatArray) -> FloatArray:
+    """Seamless bilinear lookup (n, 3) in one padded level (pad's result)."""
+    size = padded.shape[1]
+    n = size - 2
+    face, s, t = direction_faces(directions)
+    x, y = s * n + 0.5, t * n + 0.5  # in the padded face's texel coordinates
+    i0 = np.minimum(np.floor(x).astype(np.intp), size - 2)
+    j0 = np.minimum(np.floor(y).astype(np.intp), size - 2)
+    fx, fy = (x - i0)[:, None], (y - j0)[:, None]
+    flat = padded.reshape(-1, 3)
+    corner = (face * size + j0) * size + i0
+    top = flat[corner] * (1.0 - fx) + flat[corner + 1] * fx
+    bottom = flat[corner + size] * (1.0 - fx) + flat[corner + size + 1] * fx
+    result: FloatArray = top * (1.0 - fy) + bottom * fy
     return result
 
 
 def bilinear(level: FloatArray, directions: FloatArray) -> FloatArray:
     """Seamless bilinear lookup (n, 3) in one level (6, s, s, 3)."""
-    n = level.shape[1]
-    face, s, t = direction_faces(directions)
-    x, y = s * n - 0.5, t * n - 0.5
-    i0, j0 = np.floor(x).astype(np.intp), np.floor(y).astype(np.intp)
-    fx, fy = (x - i0)[:, None], (y - j0)[:, None]
-    top = _fetch(level, face, i0, j0) * (1.0 - fx) + _fetch(level, face, i0 + 1, j0) * fx
-    bottom = _fetch(level, face, i0, j0 + 1) * (1.0 - fx) + _fetch(level, face, i0 + 1, j0 + 1) * fx
-    result: FloatArray = top * (1.0 - fy) + bottom * fy
-    return result
+    return bilinear_padded(pad(np.asarray(level, dtype=np.float64)), directions)
 
 
 def trilinear(
@@ -114,18 +125,27 @@ def trilinear(
 ) -> FloatArray:
     """Seamless trilinear lookup (n, 3): bilinear in the two levels around each
     direction's lod (n,) (clamped to the chain), then linear between them."""
-    last = len(levels) - 1
+    return trilinear_padded(
+        [pad(np.asarray(level, np.float64)) for level in levels], directions, lod
+    )
+
+
+def trilinear_padded(
+    padded: Sequence[FloatArray], directions: FloatArray, lod: FloatArray
+) -> FloatArray:
+    """trilinear on levels already padded (the prefilter pads its pyramid once)."""
+    last = len(padded) - 1
     lod = np.clip(np.broadcast_to(np.asarray(lod, dtype=np.float64), directions.shape[:1]), 0, last)
     low = np.minimum(np.floor(lod).astype(np.intp), max(last - 1, 0))
     frac = (lod - low)[:, None]
     result = np.zeros(directions.shape, dtype=np.float64)
     for level in np.unique(low):
         at = low == level
-        lower = bilinear(np.asarray(levels[level], np.float64), directions[at])
+        lower = bilinear_padded(padded[level], directions[at])
         if last == 0:
             result[at] = lower
             continue
-        upper = bilinear(np.asarray(levels[level + 1], np.float64), directions[at])
+        upper = bilinear_padded(padded[level + 1], directions[at])
         result[at] = lower + (upper - lower) * frac[at]
     return result
 

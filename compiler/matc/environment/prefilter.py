@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from matc.environment import Prefiltered, level_roughness, mip_levels
-from matc.environment.cube import pyramid, texel_directions, trilinear
+from matc.environment.cube import pad, pyramid, texel_directions, trilinear_padded
 from matc.environment.harmonics import project
 from matc.environment.sources import Source
 from matc.ir.types import FloatArray
@@ -40,7 +40,7 @@ def run(source: Source, size: int, samples: int) -> Prefiltered:
     """The Prefiltered of `source` at face `size` (a power of two) and
     `samples` GGX samples per texel; deterministic."""
     base = render(source, size)
-    chain = pyramid(base)
+    chain = [pad(level) for level in pyramid(base)]
     count = mip_levels(size)
     levels = [base.astype(np.float32)]
     for m in range(1, count):
@@ -100,9 +100,10 @@ def lobe_samples(
 def prefilter_level(
     chain: list[FloatArray], size: int, roughness: float, samples: int
 ) -> FloatArray:
-    """One mip (6, size, size, 3) of the GGX lobe at `roughness`."""
+    """One mip (6, size, size, 3) of the GGX lobe at `roughness`, from the
+    source's padded pyramid (cube.pad)."""
     normals = texel_directions(size).reshape(-1, 3)
-    local, weight, lod = lobe_samples(roughness, samples, chain[0].shape[1])
+    local, weight, lod = lobe_samples(roughness, samples, chain[0].shape[1] - 2)
     t, b = tangent_frames(normals)
     total = np.zeros(normals.shape, dtype=np.float64)
     per_chunk = max(1, CHUNK // max(local.shape[0], 1))
@@ -115,7 +116,7 @@ def prefilter_level(
             + n[:, None, :] * local[None, :, 2:3]
         ).reshape(-1, 3)
         lods = np.broadcast_to(lod, (n.shape[0], lod.shape[0])).reshape(-1)
-        values = trilinear(chain, directions, lods).reshape(n.shape[0], -1, 3)
+        values = trilinear_padded(chain, directions, lods).reshape(n.shape[0], -1, 3)
         total[start:end] = np.einsum("nkc,k->nc", values, weight)
     result: FloatArray = (total / weight.sum()).reshape(6, size, size, 3)
     return result

@@ -1,6 +1,6 @@
 """The built-in `studio` environment: an analytic radiance in float64.
 
-Everything here is smooth and bounded (largest radiance 24.2, at the key
+Everything here is smooth and bounded (largest radiance 24.3, at the key
 light's centre), so the GGX prefilter converges at modest sample counts and a
 mirror sphere reads as a photo studio: a soft gradient from a warm floor
 through a bright horizon to a cool ceiling, three rectangular soft boxes

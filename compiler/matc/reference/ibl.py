@@ -11,7 +11,8 @@ pbr.MIN_N_DOT_V as every pbr term is.
   the diffuse lobe by cosine-distributed l (each sample weighs
   diffuse (1 - E_d) L(l)), the specular lobe by GGX-distributed half vectors
   (each weighs F V (n.l) 4 (v.h) / (n.h) L(l), times the compensation), as
-  matc.reference.furnace does under a uniform environment. Seeded, unbiased.
+  matc.reference.furnace does under a uniform environment. Seeded, unbiased,
+  stratified (one sample in each cell of a k x k grid of the unit square).
 - `split_sum`: specular = prefiltered(R, specular_lod(roughness)) x the
   compensated albedo (f0 A + f90 B) comp (pbr.Albedo.specular), diffuse =
   SH irradiance(n) / pi x diffuse (1 - E_d), R = reflect(-v, n): pbr's ambient
@@ -54,17 +55,30 @@ def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
     return result
 
 
+def dominant_direction(reflected: FloatArray, n: FloatArray, alpha: FloatArray) -> FloatArray:
+    """normalize(mix(R, n, alpha)): where a rough lobe's energy comes from at
+    grazing views (Filament's getSpecularDominantDirection), the lookup that
+    bench/ibl.py measures against R itself."""
+    d = reflected + (n - reflected) * alpha
+    result: FloatArray = d / np.maximum(np.linalg.norm(d, axis=-1, keepdims=True), 1e-300)
+    return result
+
+
 def split_sum(
     surface: pbr.Surface,
     n: FloatArray,
     v: FloatArray,
     prefiltered: Prefiltered,
     intensity: float = 1.0,
+    dominant: bool = False,
 ) -> FloatArray:
-    """The shaders' image-based term (N, 3) from `prefiltered`."""
+    """The shaders' image-based term (N, 3) from `prefiltered`; `dominant` reads
+    the cube map along dominant_direction instead of R."""
     cos = _dot(n, v)
     n_dot_v = np.maximum(cos, pbr.MIN_N_DOT_V)
     reflected = 2.0 * cos * n - v
+    if dominant:
+        reflected = dominant_direction(reflected, n, surface.alpha)
     lod = specular_lods(surface.roughness[:, 0], prefiltered.level_count)
     albedo = pbr.Albedo.at(surface, n_dot_v)
     specular = sample_cube(prefiltered, reflected, lod) * albedo.specular
@@ -90,8 +104,24 @@ def _to_world(local: FloatArray, n: FloatArray) -> FloatArray:
     return result
 
 
+def stratified(rng: np.random.Generator, shape: tuple[int, int]) -> tuple[FloatArray, FloatArray]:
+    """Per row, shape[1] points of the unit square, one uniformly in each cell of
+    a k x k grid (k = floor(sqrt(count)); the rest uniform): unbiased, and far
+    less noisy than independent points on a smooth integrand."""
+    rows, count = shape
+    k = math.isqrt(count)
+    i = np.arange(k * k)
+    u1 = np.concatenate(
+        [(i // k + rng.random((rows, k * k))) / k, rng.random((rows, count - k * k))], 1
+    )
+    u2 = np.concatenate(
+        [(i % k + rng.random((rows, k * k))) / k, rng.random((rows, count - k * k))], 1
+    )
+    return u1, u2
+
+
 def _cosine_local(rng: np.random.Generator, shape: tuple[int, int]) -> FloatArray:
-    u1, u2 = rng.random(shape), rng.random(shape)
+    u1, u2 = stratified(rng, shape)
     r, phi = np.sqrt(u1), 2.0 * math.pi * u2
     return np.stack([r * np.cos(phi), r * np.sin(phi), np.sqrt(np.maximum(1.0 - u1, 0.0))], -1)
 
@@ -125,9 +155,7 @@ def monte_carlo(
     l_diffuse = _to_world(_cosine_local(rng, (count, samples)), n)
     diffuse = (surface.diffuse * albedo.diffuse_weight) * _lookup(radiance, l_diffuse).mean(axis=1)
     alpha = _expand(surface.alpha)[..., 0]
-    h = _to_world(
-        pbr.sample_ggx_half(alpha, rng.random((count, samples)), rng.random((count, samples))), n
-    )
+    h = _to_world(pbr.sample_ggx_half(alpha, *stratified(rng, (count, samples))), n)
     vv = v[:, None, :]
     v_dot_h = np.sum(vv * h, axis=-1, keepdims=True)
     l_specular = 2.0 * v_dot_h * h - vv
