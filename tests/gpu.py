@@ -42,26 +42,41 @@ def render_each(
     size: tuple[int, int] = (1, 1),
 ) -> list[np.ndarray]:
     """render's image for each set of uniforms (every set names the same ones),
-    the shaders validated and linked once: glslangValidator's process and the
-    link are most of a one-pixel draw (an edge test draws one shader per case)."""
-    assert len({frozenset(u) for u in uniform_sets}) <= 1, "each set sets the same uniforms"
-    tool = shutil.which("glslangValidator")
-    assert tool, "glslangValidator is missing: run scripts/setup.sh"
-    assert glslang_errors(tool, shaders.fragment, shaders.vertex) == ""
-    program = ctx.program(vertex_shader=shaders.vertex, fragment_shader=shaders.fragment)
-    attributes = {name: name for name, _ in shaders.interface.attributes}
+    the shaders validated and linked once (KeptProgram)."""
+    program = KeptProgram(ctx, shaders)
     try:
-        images = []
-        for uniforms in uniform_sets:
-            values = {**IDENTITY, **uniforms}
-            for name in program:
-                if name in values:
-                    value = np.asarray(values[name], dtype="f4")
-                    program[name].write(value.T.tobytes() if value.ndim == 2 else value.tobytes())
-            images.append(_draw(ctx, program, attributes, size))
-        return images
+        return [program.draw(uniforms, size) for uniforms in uniform_sets]
     finally:
         program.release()
+
+
+class KeptProgram:
+    """Shaders validated by glslangValidator and linked once, then drawn with
+    many sets of uniforms: the validator's process and the link are most of a
+    one-pixel draw, and an edge or random-input test draws one shader per case.
+    Every draw sets the same uniforms (a uniform keeps the last value written)."""
+
+    def __init__(self, ctx: Any, shaders: Shaders) -> None:
+        tool = shutil.which("glslangValidator")
+        assert tool, "glslangValidator is missing: run scripts/setup.sh"
+        assert glslang_errors(tool, shaders.fragment, shaders.vertex) == ""
+        self.ctx = ctx
+        self.program = ctx.program(vertex_shader=shaders.vertex, fragment_shader=shaders.fragment)
+        self.attributes = {name: name for name, _ in shaders.interface.attributes}
+        self.names: frozenset[str] | None = None  # the uniforms the first draw set
+
+    def draw(self, uniforms: Mapping[str, Any], size: tuple[int, int] = (1, 1)) -> np.ndarray:
+        assert self.names in (None, frozenset(uniforms)), "each draw sets the same uniforms"
+        self.names = frozenset(uniforms)
+        values = {**IDENTITY, **uniforms}
+        for name in self.program:
+            if name in values:
+                value = np.asarray(values[name], dtype="f4")
+                self.program[name].write(value.T.tobytes() if value.ndim == 2 else value.tobytes())
+        return _draw(self.ctx, self.program, self.attributes, size)
+
+    def release(self) -> None:
+        self.program.release()
 
 
 def draw_quad(

@@ -13,12 +13,32 @@ import MaterialX.PyMaterialXGenShader as mx_shader
 import numpy as np
 from gpu import draw_quad
 
+from matc.interop import materialx_import
+from matc.interop.materialx_import import Imported
+from matc.interop.materialx_import_defs import installed_graphs, installed_library
+
 
 @cache
 def _library() -> Any:
     library = mx.createDocument()
     mx.loadLibraries(mx.getDefaultDataLibraryFolders(), mx.getDefaultDataSearchPath(), library)
     return library
+
+
+@cache
+def _installed() -> tuple[Any, Any]:
+    """MaterialX's installed definitions and nodegraphs, as matc's import reads them."""
+    return installed_library(), installed_graphs()
+
+
+def import_materialx(text: str, path: str, *library: Any, **options: Any) -> Imported:
+    """matc's import, what it reads of the installed package when given no
+    library (the definitions and the nodegraphs) read once for the process:
+    reading them is ~0.2 s a call, most of a small document's import."""
+    if not library and "library" not in options:
+        installed, graphs = _installed()
+        options = {"library": installed, "graphs": graphs, **options}
+    return materialx_import.import_materialx(text, path, *library, **options)
 
 
 def read(text: str) -> Any:

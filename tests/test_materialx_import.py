@@ -17,11 +17,12 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from materialx_render import import_materialx
 
 from matc.cli import main
 from matc.diagnostics import render_text
 from matc.driver import CompileOptions, analyse
-from matc.interop.materialx_import import Imported, import_materialx
+from matc.interop.materialx_import import Imported
 from matc.interop.materialx_import_defs import installed_graphs, installed_library, library_folder
 from matc.interop.materialx_import_xml import MAX_DEPTH
 from matc.reference import Fragments, evaluate_nodes

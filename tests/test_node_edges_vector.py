@@ -13,12 +13,12 @@ documented.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
 import pytest
-from gpu import render
+from gpu import KeptProgram, render
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_node_edges_gpu import focus_shaders
@@ -291,20 +291,35 @@ RANDOM = settings(
 )
 
 
+@pytest.fixture(scope="module")
+def programs(gl: Any) -> Iterator[Callable[[str], KeptProgram]]:
+    """Each material text's program, validated and linked at its first use:
+    a node's random cases are one text (params of fixed widths), so the
+    examples differ in uniforms only."""
+    kept: dict[str, KeptProgram] = {}
+
+    def program(text: str) -> KeptProgram:
+        if text not in kept:
+            kept[text] = KeptProgram(gl, focus_shaders(text))
+        return kept[text]
+
+    yield program
+    for each in kept.values():
+        each.release()
+
+
 @pytest.mark.parametrize("node", sorted(VECTOR_EDGES))
 @RANDOM
 @given(data=st.data())
 def test_vector_nodes_match_the_reference_on_random_inputs(
-    node: str, data: st.DataObject, gl: Any
+    node: str, data: st.DataObject, programs: Callable[[str], KeptProgram]
 ) -> None:
     args = data.draw(random_case(node))
     bound = random_bound(node, args)
     if bound is None:
         return
-    got = [
-        float(v)
-        for v in render(gl, focus_shaders(vector_material(node, args)), vector_params(args))[0, 0]
-    ]
+    image = programs(vector_material(node, args)).draw(vector_params(args))
+    got = [float(v) for v in image[0, 0]]
     want = reference(node, args)
     errors = [abs(g - w) for g, w in zip(got, want, strict=False)]
     assert max(errors) <= bound, f"{node}{args}: GPU {got[: len(want)]}, reference {want}"

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pytest
 from conftest import GOLDEN, ROOT
-from gpu import render
+from gpu import render, render_each
 
 from matc.cli import main
 from matc.diagnostics import render_text
@@ -1225,14 +1225,18 @@ def test_values_on_gpu_and_reference(values: Values, gl: Any) -> None:
     meaning wherever that is in the float range (beyond it the GPU's and the
     reference's +-inf are what the node's arithmetic gives)."""
     compiled = _compile(values)
-    for case in values.cases:
-        params = {
+    every = [
+        {
             f"p{i}": _components(v, w)
             for i, (v, w) in enumerate(zip(case, compiled.widths, strict=True))
         }
+        for case in values.cases
+    ]
+    images = render_each(gl, compiled.build.shaders, every)  # validated and linked once
+    for case, params, image in zip(values.cases, every, images, strict=True):
         reference = _reference(compiled, params)
         assert not np.isnan(reference).any(), f"{values.node}{case}: NaN in the reference"
-        gpu = render(gl, compiled.build.shaders, params)[0, 0, : compiled.result_width]
+        gpu = image[0, 0, : compiled.result_width]
         meaning = values.meaning(*[np.array(v, dtype=np.float64) for v in params.values()])
         meaning = np.broadcast_to(meaning, reference.shape)
         for lane, want in enumerate(reference.tolist()):
