@@ -61,7 +61,7 @@ def test_reads_both_formats(tmp_path: Path, suffix: str) -> None:
     image = gradient(16)
     path = (write_hdr if suffix == ".hdr" else write_exr)(tmp_path / f"sky{suffix}", image)
     decoded = files.read(path, path.read_bytes())
-    assert decoded.shape == (16, 32, 3) and decoded.dtype == np.float64
+    assert decoded.shape == (16, 32, 3) and decoded.dtype == np.float32  # as decoded
     tolerance = 1.0 / 128 if suffix == ".hdr" else 1e-6  # RGBE keeps 8 bits of mantissa
     assert np.allclose(decoded, image, rtol=tolerance, atol=tolerance * 4)
     data = environment.prefiltered(Environment(path.name), str(tmp_path), size=8, samples=8)
@@ -180,3 +180,34 @@ def test_a_black_file(tmp_path: Path) -> None:
     path = write_hdr(tmp_path / "black.hdr", np.zeros((4, 8, 3)))
     data = environment.prefiltered(Environment(path.name), str(tmp_path), size=8, samples=8)
     assert all((level == 0).all() for level in data.levels) and (data.sh == 0).all()
+
+
+def test_halving_keeps_the_energy() -> None:
+    """A large image is box-filtered before mip 0 samples it: the solid-angle
+    integral stays, so a sun of a few texels is not missed between samples."""
+    image = np.random.default_rng(0).random((64, 128, 3)).astype(np.float32)
+
+    def energy(im: np.ndarray) -> np.ndarray:
+        h = im.shape[0]
+        rows = -np.diff(np.cos(np.arange(h + 1) * math.pi / h))
+        return (
+            (im.astype(np.float64) * rows[:, None, None]).sum(axis=(0, 1)) * 2 * math.pi / (2 * h)
+        )
+
+    small = files.reduced(image, 16)
+    assert small.shape == (8, 16, 3)
+    assert np.allclose(energy(small), energy(image), rtol=1e-6)
+
+
+def test_a_small_sun_in_a_large_image_keeps_its_energy(tmp_path: Path) -> None:
+    image = np.full((512, 1024, 3), 0.1, np.float32)
+    image[200:202, 600:602] = 1e5  # 4 texels of 2048 x ... : a sun of 0.35 degrees
+    path = write_exr(tmp_path / "sun.exr", image)
+    data = environment.prefiltered(Environment(path.name), str(tmp_path), size=8, samples=8)
+    from matc.environment import cube
+
+    total = float((data.levels[0][..., 0] * cube.texel_solid_angles(8)).sum())
+    h = image.shape[0]
+    rows = -np.diff(np.cos(np.arange(h + 1) * math.pi / h))
+    truth = float((image[..., 0].astype(np.float64) * rows[:, None]).sum() * 2 * math.pi / 1024)
+    assert abs(total - truth) < 0.05 * truth

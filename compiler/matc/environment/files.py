@@ -19,15 +19,19 @@ import math
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
 from matc.environment import EnvironmentError
 from matc.ir.types import FloatArray
 
 READERS = {".hdr": "Radiance RGBE", ".exr": "OpenEXR"}
+Image = npt.NDArray[np.float32]
 
 
-def read(path: Path, data: bytes, shown: str | None = None) -> FloatArray:
-    """The image (h, w, 3) float64 of the file at `path` whose bytes are `data`,
+def read(path: Path, data: bytes, shown: str | None = None) -> Image:
+    """The image (h, w, 3) of the file at `path` whose bytes are `data` (float32:
+    the decoded values exactly, half the memory of float64; lookups compute in
+    float64),
     checked: E073 where it cannot be decoded, E074 where it is not 2:1, E075
     where a texel is NaN, infinite or negative. Messages name it `shown`."""
     name = shown if shown is not None else str(path)
@@ -45,28 +49,28 @@ def read(path: Path, data: bytes, shown: str | None = None) -> FloatArray:
     return check(name, image)
 
 
-def _decode_hdr(data: bytes) -> FloatArray:
+def _decode_hdr(data: bytes) -> Image:
     import imagecodecs
 
-    image = np.asarray(imagecodecs.rgbe_decode(data), dtype=np.float64)
+    image: Image = np.asarray(imagecodecs.rgbe_decode(data), dtype=np.float32)
     return image
 
 
-def _decode_exr(path: Path, name: str) -> FloatArray:
+def _decode_exr(path: Path, name: str) -> Image:
     # OpenEXR ships no type information: imported as a module of Any
     exr_module = importlib.import_module("OpenEXR")
     with exr_module.File(str(path)) as exr:
         channels = exr.channels()
         for name in ("RGB", "RGBA"):
             if name in channels:
-                return np.asarray(channels[name].pixels, dtype=np.float64)[..., :3]
+                return np.asarray(channels[name].pixels, dtype=np.float32)[..., :3]
         if "Y" in channels:  # luminance only: grey
-            grey = np.asarray(channels["Y"].pixels, dtype=np.float64)
+            grey = np.asarray(channels["Y"].pixels, dtype=np.float32)
             return np.repeat(grey[..., None], 3, axis=-1)
     raise EnvironmentError("E073", f"{name}: an OpenEXR image without R, G and B channels")
 
 
-def check(name: str, image: FloatArray) -> FloatArray:
+def check(name: str, image: Image) -> Image:
     if image.ndim != 3 or image.shape[2] != 3:
         raise EnvironmentError("E073", f"{name}: not an RGB image (shape {image.shape})")
     height, width = image.shape[:2]
@@ -95,8 +99,8 @@ def directions_to_uv(directions: FloatArray) -> tuple[FloatArray, FloatArray]:
     return u, v
 
 
-def lookup(image: FloatArray, directions: FloatArray) -> FloatArray:
-    """Bilinear radiance (n, 3) at unit directions (n, 3)."""
+def lookup(image: Image | FloatArray, directions: FloatArray) -> FloatArray:
+    """Bilinear radiance (n, 3) float64 at unit directions (n, 3)."""
     height, width = image.shape[:2]
     u, v = directions_to_uv(directions)
     x = u * width - 0.5
@@ -107,7 +111,30 @@ def lookup(image: FloatArray, directions: FloatArray) -> FloatArray:
     i1 = (i0 + 1) % width
     j0 = y0.astype(np.intp)
     j1 = np.minimum(j0 + 1, height - 1)
-    top = image[j0, i0] + (image[j0, i1] - image[j0, i0]) * fx
-    bottom = image[j1, i0] + (image[j1, i1] - image[j1, i0]) * fx
+    a, b = image[j0, i0].astype(np.float64), image[j0, i1].astype(np.float64)
+    c, d = image[j1, i0].astype(np.float64), image[j1, i1].astype(np.float64)
+    top, bottom = a + (b - a) * fx, c + (d - c) * fx
     result: FloatArray = top + (bottom - top) * fy
     return result
+
+
+def halve(image: Image) -> Image:
+    """The image at half the resolution (h and w even): each texel the mean
+    of its 2 x 2, the two rows weighted by their solid angles, so a small bright
+    source keeps its energy (sampling a large image at a few points per cube
+    texel could miss a sun of a few texels)."""
+    height, width = image.shape[:2]
+    edges = np.cos(np.arange(height + 1) * (math.pi / height))
+    rows = (edges[:-1] - edges[1:]).reshape(height // 2, 2, 1, 1, 1)
+    pairs = image.astype(np.float64).reshape(height // 2, 2, width // 2, 2, 3)
+    weighted = (pairs * rows).sum(axis=(1, 3))
+    total = 2.0 * rows.sum(axis=1)[:, :, :, 0]
+    result: Image = (weighted / total).astype(np.float32)
+    return result
+
+
+def reduced(image: Image, width: int) -> Image:
+    """Halved until it is at most `width` texels wide (or cannot halve)."""
+    while image.shape[1] > width and image.shape[0] % 2 == 0 and image.shape[0] > 1:
+        image = halve(image)
+    return image

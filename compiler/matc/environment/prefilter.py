@@ -2,7 +2,9 @@
 "Real Shading in Unreal Engine 4": the split sum's first factor, with N = V = R).
 
 Mip 0 is the source itself, rendered into the cube (each texel the mean of
-k x k samples over it, k set by the source's resolution). Mip m >= 1 holds, at
+k x k samples over it, k set by the source's resolution; a file's image is
+first box-filtered down to at most 16 texels per face texel around the
+equator, so a small sun keeps its energy). Mip m >= 1 holds, at
 each texel direction N, the GGX-weighted mean of the radiance at perceptual
 roughness m / (levels - 1) (alpha = max(roughness^2, pbr.MIN_ALPHA)):
 
@@ -49,8 +51,9 @@ def run(source: Source, size: int, samples: int) -> Prefiltered:
     return Prefiltered(tuple(levels), project(base), source.name, source.sha256, size, samples)
 
 
-def supersample(source: Source, size: int) -> int:
-    width = source.width()
+def supersample(width: int, size: int) -> int:
+    """Samples per axis a cube texel averages: for an image `width` texels
+    around the equator, enough to cover its texels (a face spans a quarter)."""
     if width <= 0:
         return ANALYTIC_SUPERSAMPLE
     return max(1, min(MAX_SUPERSAMPLE, math.ceil(width / (4 * size))))
@@ -58,11 +61,10 @@ def supersample(source: Source, size: int) -> int:
 
 def render(source: Source, size: int) -> FloatArray:
     """Mip 0 (6, size, size, 3) float64: each texel the mean of k x k samples."""
-    k = supersample(source, size)
+    function, width = source.for_face(size)
+    k = supersample(width, size)
     fine = texel_directions(size * k).reshape(-1, 3)
-    values = np.concatenate(
-        [source.radiance(fine[i : i + CHUNK]) for i in range(0, fine.shape[0], CHUNK)]
-    )
+    values = np.concatenate([function(fine[i : i + CHUNK]) for i in range(0, fine.shape[0], CHUNK)])
     result: FloatArray = values.reshape(6, size, k, size, k, 3).mean(axis=(2, 4))
     return result
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import hashlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, partial
 from pathlib import Path
 
 import numpy as np
@@ -20,18 +20,24 @@ Radiance = Callable[[FloatArray], FloatArray]
 
 @dataclass(frozen=True)
 class Source:
-    """What the prefilter reads. `width` gives the source's resolution in
+    """What the prefilter reads: the radiance (the float64 truth) and, for a
+    cube of a face size, what mip 0 is rendered from with its resolution in
     texels around the equator (0 for an analytic source, sampled at will),
-    which sets how many samples a cube texel averages when the cube is made;
-    for a file it decodes the image, so its errors are raised before any work."""
+    which sets how many samples a cube texel averages. For a file, either
+    decodes the image, so its errors are raised before any work."""
 
     name: str
     sha256: str
     function: Radiance = field(repr=False, compare=False)
-    width: Callable[[], int] = field(default=lambda: 0, repr=False, compare=False)
+    renders: Callable[[int], tuple[Radiance, int]] | None = field(
+        default=None, repr=False, compare=False
+    )
 
     def radiance(self, directions: FloatArray) -> FloatArray:
         return self.function(directions)
+
+    def for_face(self, size: int) -> tuple[Radiance, int]:
+        return self.renders(size) if self.renders is not None else (self.function, 0)
 
 
 class _FileImage:
@@ -41,14 +47,17 @@ class _FileImage:
         self.path, self.data, self.shown = path, data, shown
 
     @cached_property
-    def image(self) -> FloatArray:
+    def image(self) -> files.Image:
         return files.read(self.path, self.data, self.shown)
 
     def radiance(self, directions: FloatArray) -> FloatArray:
         return files.lookup(self.image, directions)
 
-    def width(self) -> int:
-        return int(self.image.shape[1])
+    def for_face(self, size: int) -> tuple[Radiance, int]:
+        """The image box-filtered down to at most 16 x `size` texels wide (each
+        cube texel then averages 2 x 2 to 4 x 4 lookups of it), and that width."""
+        image = files.reduced(self.image, 16 * size)
+        return partial(files.lookup, image), int(image.shape[1])
 
 
 def studio_source() -> Source:
@@ -84,7 +93,7 @@ def file_source(path: Path, shown: str) -> Source:
     if path.suffix.lower() not in files.READERS:
         raise EnvironmentError("E073", f"{shown}: not a .hdr or .exr file")
     image = _FileImage(path, data, shown)
-    return Source(shown, hashlib.sha256(data).hexdigest(), image.radiance, image.width)
+    return Source(shown, hashlib.sha256(data).hexdigest(), image.radiance, image.for_face)
 
 
 def source_of(environment: Environment, source_dir: str | None) -> Source:
