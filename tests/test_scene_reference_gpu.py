@@ -46,6 +46,8 @@ from matc.specialise import specialise
 from matc.syntax.source import Source
 
 SCENE_NAMES = ("OneSun", "SunAmbient", "TwoLampsSpot", "Ortho", "NoTangents")
+# The example scenes with an environment: tests/test_ibl_gpu.py draws them (it binds the cube map).
+ENVIRONMENT_SCENE_NAMES = ("Sky", "StudioOpaque")
 CENTRE = np.array([0.0, 0.0, -3.5])  # the preview's mesh centre, eye space
 COUNT = 2048
 
@@ -163,8 +165,8 @@ def error_table() -> Iterator[dict[str, list[float]]]:
 CASES = [(label, name) for label, _, _ in MATERIALS for name in SCENE_NAMES]
 
 
-def test_the_example_scenes_are_the_five() -> None:
-    assert tuple(SCENES) == SCENE_NAMES
+def test_the_example_scenes_are_the_five_and_the_environments() -> None:
+    assert tuple(SCENES) == SCENE_NAMES + ENVIRONMENT_SCENE_NAMES
 
 
 @pytest.mark.parametrize(("label", "scene_name"), CASES)

@@ -40,6 +40,7 @@ def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """basic.mat and pbr.mat importing the example scenes, beside their textures."""
     here = tmp_path_factory.mktemp("scenes")
     shutil.copytree(EXAMPLES / "textures", here / "textures")
+    shutil.copytree(EXAMPLES / "environments", here / "environments")  # Sky's
     shutil.copyfile(EXAMPLE_SCENES, here / "scenes.mat")
     for name in ("basic.mat", "pbr.mat"):
         text = (EXAMPLES / name).read_text(encoding="utf-8")

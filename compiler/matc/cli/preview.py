@@ -98,6 +98,31 @@ def _add_scene_options(preview: Any) -> None:
         "--ambient-intensity", type=float, default=PREVIEW.ambient.intensity, metavar="F"
     )
     preview.add_argument("--background", type=_triple, default=PREVIEW.background, metavar="R,G,B")
+    _add_environment_options(preview)
+
+
+def _add_environment_options(preview: Any) -> None:
+    """A scene's environment and exposure: the values a host sets at run time."""
+    preview.add_argument(
+        "--exposure",
+        type=float,
+        metavar="EV",
+        help="the scene's exposure in stops, where the scene makes it dynamic"
+        " (exposure = dynamic(...)); default: the value written",
+    )
+    preview.add_argument(
+        "--environment-rotation",
+        type=float,
+        metavar="DEG",
+        help="turn the scene's environment about +Y (EnvironmentMatrix, set by the host);"
+        " default: the scene's rotation",
+    )
+    preview.add_argument(
+        "--no-environment-background",
+        dest="environment_background",
+        action="store_false",
+        help="draw --background behind the mesh, not the scene's environment",
+    )
 
 
 def _triple(text: str) -> tuple[float, float, float]:
@@ -210,6 +235,31 @@ def _manifest_reports(name: str, attributes: frozenset[str], built: Any, path: s
     return [Report(Source(path, ""), (Diagnostic("E065", Span(0, 0), message),))]
 
 
+def _dynamic_values(material: Any, args: argparse.Namespace) -> tuple[Any, str | None]:
+    """The material with --exposure and --environment-rotation applied (the
+    exposure's uniform, the environment's rotation in EnvironmentMatrix), or
+    why they cannot be: the built shaders have no such value."""
+    from matc.preview.session import with_environment_rotation, with_exposure
+
+    if args.exposure is not None:
+        exposed = with_exposure(material, args.exposure)
+        if exposed is None:
+            return material, (
+                "--exposure sets a dynamic exposure, and the shaders have none:"
+                " draw with --scene S where S writes exposure = dynamic(...)"
+            )
+        material = exposed
+    if args.environment_rotation is not None:
+        turned = with_environment_rotation(material, args.environment_rotation)
+        if turned is None:
+            return material, (
+                "--environment-rotation turns a scene's environment, and the shaders have none:"
+                " draw a pbr material with --scene S where S has an environment"
+            )
+        material = turned
+    return material, None
+
+
 def _positive(text: str) -> int:
     value = int(text) if text.isdigit() else 0
     if not 1 <= value <= 8192:
@@ -287,6 +337,10 @@ def cmd_preview(args: argparse.Namespace) -> int:
     print_reports(mesh_reports, "text")
     if failed(mesh_reports):
         return 1
+    material, problem = _dynamic_values(material, args)
+    if problem is not None:
+        print(f"matc preview: {problem}", file=sys.stderr)
+        return 2
     view = View(
         mesh=args.mesh,
         size=args.size,
@@ -296,6 +350,7 @@ def cmd_preview(args: argparse.Namespace) -> int:
         light=Light(
             args.light_dir, args.light_color, args.diffuse_intensity, args.ambient_intensity
         ),
+        environment_background=args.environment_background,
     )
     try:
         frames, log = render_views(

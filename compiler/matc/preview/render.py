@@ -21,6 +21,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from matc.preview import environment
+from matc.preview.environment import Environment
 from matc.preview.meshes import Mesh, get_mesh
 from matc.preview.textures import SamplerState, texels_for, upload
 from matc.scene import PREVIEW, Camera, Vec3
@@ -46,6 +48,8 @@ class View:
     background: Vec3 = PREVIEW.background
     camera: Camera = PREVIEW.camera
     light: Light = field(default_factory=Light)
+    # A scene's environment is drawn behind the mesh (False: the plain background colour).
+    environment_background: bool = True
 
 
 @dataclass(frozen=True)
@@ -62,6 +66,9 @@ class BuiltMaterial:
     # value written. The seed's light uniforms are then absent from the shaders.
     camera: str = "perspective"
     scene_uniforms: dict[str, tuple[float, ...]] = field(default_factory=dict)
+    # A scene's environment (image-based light): its cube map, rotation and the
+    # background's values (matc.preview.environment); None without one.
+    environment: Environment | None = None
 
 
 @dataclass(frozen=True)
@@ -200,6 +207,7 @@ class Renderer:
         mesh = get_mesh(view.mesh)
         try:
             textures = [] if log else self._bind_textures(program, material)
+            textures += [] if log else self._bind_environment(program, material, view)
             self._set_uniforms(program, material, view, fallback=log is not None)
             target.use()
             target.clear(*view.background, 1.0, depth=1.0)
@@ -208,6 +216,7 @@ class Renderer:
                 target.viewport = (column * size, (rows - 1 - row) * size, size, size)
                 if not log:
                     _write_uniforms(program, cell)
+                self._draw_background(material, view)
                 self._draw(program, mesh, view, material, log is not None)
             pixels = np.frombuffer(target.read(components=4, dtype="f4"), dtype=np.float32)
         finally:
@@ -245,6 +254,27 @@ class Renderer:
                 program[sampler["name"]].value = sampler["unit"]
             bound.append(texture)
         return bound
+
+    def _bind_environment(self, program: Any, material: BuiltMaterial, view: View) -> list[Any]:
+        """The scene's cube map at its unit, and EnvironmentMatrix for the view."""
+        env = material.environment
+        if env is None:
+            return []
+        texture = environment.upload(self.ctx, env)
+        if env.sampler in program:
+            program[env.sampler].value = env.unit
+        turn = environment.matrix(view.camera, env.rotation)
+        _write_uniforms(program, {env.matrix_uniform: turn})
+        return [texture]
+
+    def _draw_background(self, material: BuiltMaterial, view: View) -> None:
+        env = material.environment
+        if env is None or not view.environment_background:
+            return
+        turn = environment.matrix(view.camera, env.rotation)
+        environment.draw_background(
+            self.ctx, env, turn, projection(view.camera, 1.0, material.camera)
+        )
 
     def _set_uniforms(
         self, program: Any, material: BuiltMaterial, view: View, fallback: bool

@@ -7,13 +7,15 @@ from __future__ import annotations
 import json
 import os
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from matc.driver import Compilation, MaterialBuild
+from matc.ir.shading import OutputStage
+from matc.preview.environment import Environment
 from matc.preview.render import BuiltMaterial, FloatImage, Renderer, View
 
 SHEET_MESHES = ("sphere", "cube", "cylinder", "teapot")
@@ -35,18 +37,36 @@ def built_material(build: MaterialBuild) -> BuiltMaterial:
     folder = os.path.dirname(build.manifest.source_path) or "."
     interface = build.manifest.interface
     plan = interface.scene  # a written scene's (`--scene`), or None: the seed's
+    data = build.manifest.data(folder)
     return BuiltMaterial(
         build.shaders.vertex,
         build.shaders.fragment,
-        build.manifest.data(folder),
+        data,
         folder,
         camera=plan.scene.camera if plan is not None else "perspective",
         scene_uniforms={u.name: u.default for u in interface.scene_uniforms},
+        environment=environment_of(data, lambda layout: _prefiltered_bytes(plan, layout)),
     )
 
 
+def _prefiltered_bytes(plan: Any, layout: dict[str, Any]) -> bytes:
+    """The data file a build writes for the plan's environment, made (or taken
+    from the cache) as the manifest's layout says it was."""
+    from matc.environment import blob, prefiltered
+
+    environment = plan.scene.environment
+    made = prefiltered(
+        environment,
+        plan.scene.source_dir or ".",
+        size=int(layout["face_size"]),
+        samples=int(layout["prefilter"]["samples"]),
+    )
+    return blob.encode(made)
+
+
 def built_from_manifest(path: str) -> BuiltMaterial:
-    """A material as `matc build` left it on disk: NAME.json beside its shaders."""
+    """A material as `matc build` left it on disk: NAME.json beside its shaders
+    (and a scene's environment data, SCENE.environment.bin)."""
     with open(path, encoding="utf-8") as handle:
         data = json.load(handle)
     folder = os.path.dirname(path) or "."
@@ -60,19 +80,99 @@ def built_from_manifest(path: str) -> BuiltMaterial:
         return BuiltMaterial(vertex, fragment, data, folder)
     camera = str(scene.get("camera", "perspective"))
     uniforms = manifest_scene_uniforms(scene)
-    return BuiltMaterial(vertex, fragment, data, folder, camera=camera, scene_uniforms=uniforms)
+
+    def on_disk(layout: dict[str, Any]) -> bytes:
+        from matc.preview.environment import read_data
+
+        return read_data(folder, str(scene.get("name", "")), layout)
+
+    return BuiltMaterial(
+        vertex,
+        fragment,
+        data,
+        folder,
+        camera=camera,
+        scene_uniforms=uniforms,
+        environment=environment_of(data, on_disk),
+    )
 
 
 def manifest_scene_uniforms(scene: dict[str, Any]) -> dict[str, tuple[float, ...]]:
-    """Each dynamic field's uniform and the value written, from a manifest's
-    `scene` (a light's field, or the ambient, with `uniform` and `default`)."""
+    """Each dynamic value's uniform and the value written, from a manifest's
+    `scene` (a light's field, the ambient, the environment's intensity, the
+    exposure: each with `uniform` and `default`)."""
     entries = [field for light in scene.get("lights", ()) for field in light["fields"].values()]
     entries.append(scene.get("ambient"))  # None where the scene has no ambient term
+    entries.append(scene.get("environment", {}).get("intensity"))
+    entries.append(scene.get("output_stage", {}).get("exposure"))
     return {
         entry["uniform"]: tuple(float(x) for x in entry["default"])
         for entry in entries
         if isinstance(entry, dict) and "uniform" in entry
     }
+
+
+def environment_of(
+    manifest: dict[str, Any], data: Callable[[dict[str, Any]], bytes]
+) -> Environment | None:
+    """What the preview binds of the manifest's scene environment (None where
+    its shaders have none): `data` gives the data file's bytes for its layout."""
+    scene = manifest.get("scene")
+    entry = scene.get("environment") if isinstance(scene, dict) else None
+    if not isinstance(entry, dict):
+        return None
+    assert isinstance(scene, dict)
+    layout = entry["data"]
+    return Environment(
+        data(layout),
+        layout,
+        matrix_uniform=str(entry["matrix"]["uniform"]),
+        sampler=str(entry["specular"]["name"]),
+        unit=int(entry["specular"]["unit"]),
+        rotation=float(entry["rotation"]["degrees"][0]),
+        intensity=_written(entry["intensity"]),
+        exposure=_written(scene.get("output_stage", {}).get("exposure", {"value": [0.0]})),
+        stage=manifest_stage(manifest),
+    )
+
+
+def with_exposure(material: BuiltMaterial, stops: float) -> BuiltMaterial | None:
+    """The material with its dynamic exposure's uniform (SceneExposure) at
+    `stops`, the background's too; None where the shaders have no such uniform."""
+    scene = material.manifest.get("scene")
+    entry = scene.get("output_stage", {}).get("exposure") if isinstance(scene, dict) else None
+    if not isinstance(entry, dict) or "uniform" not in entry:
+        return None
+    uniforms = material.scene_uniforms | {str(entry["uniform"]): (stops,)}
+    env = material.environment
+    env = None if env is None else replace(env, exposure=stops)
+    return replace(material, scene_uniforms=uniforms, environment=env)
+
+
+def with_environment_rotation(material: BuiltMaterial, degrees: float) -> BuiltMaterial | None:
+    """The material with its environment turned `degrees` about +Y (in
+    EnvironmentMatrix); None where the shaders have no environment."""
+    if material.environment is None:
+        return None
+    return replace(material, environment=replace(material.environment, rotation=degrees))
+
+
+def _written(entry: dict[str, Any]) -> float:
+    """A manifest value's number: a constant's, or a uniform's default."""
+    return float(entry["value" if "value" in entry else "default"][0])
+
+
+def manifest_stage(manifest: dict[str, Any]) -> OutputStage:
+    """The output stage the shaders write, as the manifest reports it (the
+    scene's output_stage entry, else the pbr entry's)."""
+    scene = manifest.get("scene")
+    entry = scene.get("output_stage") if isinstance(scene, dict) else None
+    if not isinstance(entry, dict):
+        entry = manifest.get("pbr") or {}
+    tonemap, encoding = entry.get("tonemap", "none"), entry.get("encoding", "linear")
+    return OutputStage(
+        None if tonemap == "none" else str(tonemap), None if encoding == "linear" else str(encoding)
+    )
 
 
 def render_views(
