@@ -211,3 +211,32 @@ def test_a_small_sun_in_a_large_image_keeps_its_energy(tmp_path: Path) -> None:
     rows = -np.diff(np.cos(np.arange(h + 1) * math.pi / h))
     truth = float((image[..., 0].astype(np.float64) * rows[:, None]).sum() * 2 * math.pi / 1024)
     assert abs(total - truth) < 0.05 * truth
+
+
+@pytest.mark.parametrize(
+    ("name", "code"), [("cut.exr", "E073"), ("square.exr", "E074"), ("nan.exr", "E075")]
+)
+def test_build_reports_the_code_at_the_environment(
+    tmp_path: Path, name: str, code: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Through `matc build --scene`: a diagnostic at the environment statement,
+    exit 1, nothing written (S's build turns the EnvironmentError into it)."""
+    from matc.cli import main
+
+    image = np.ones((8, 8 if name == "square.exr" else 16, 3))
+    if name == "nan.exr":
+        image[1, 2, 0] = float("nan")
+    whole = write_exr(tmp_path / name, image)
+    if name == "cut.exr":
+        whole.write_bytes(whole.read_bytes()[:40])
+    source = tmp_path / "m.mat"
+    source.write_text(
+        f'scene S {{\n    environment: "{name}"\n}}\n'
+        "material M {\n    shading pbr\n    output { base_color = #ff8040 }\n}\n"
+    )
+    out = tmp_path / "out"
+    status = main(["build", str(source), "--scene", "S", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert status == 1
+    assert f"m.mat:2:5: error[{code}]: {name}" in err and "Traceback" not in err
+    assert not out.exists() or not any(out.iterdir())

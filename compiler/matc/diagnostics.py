@@ -121,7 +121,7 @@ CODES: dict[str, tuple[Severity, str]] = {
     "E071": (E, "a second environment in a scene, or a second output option of one kind"),
     "E072": (E, "the environment written as a setting (environment = ...)"),
     # A scene's environment file (matc.environment's EnvironmentError)
-    "E073": (E, "an environment file that cannot be read (missing, not .hdr/.exr, undecodable)"),
+    "E073": (E, "an environment file that cannot be read or decoded (cut short, not its format)"),
     "E074": (E, "an environment image that is not equirectangular (width twice the height)"),
     "E075": (E, "an environment image with NaN, infinite or negative texels"),
     "E046": (E, "an unknown light kind in a scene"),
