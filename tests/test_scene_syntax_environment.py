@@ -364,3 +364,43 @@ def test_the_depfile_names_the_environment_file(
     assert main([*args, "--depfile", str(project / "m.d")]) == 0
     assert "Grey.environment.bin" in _outputs(out)
     assert str(project / "grey.hdr") in (project / "m.d").read_text()
+
+
+def test_check_with_the_scene_finds_what_the_build_would_in_the_file(
+    project: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from matc.cli import main
+
+    monkeypatch.setenv("MATC_CACHE_DIR", str(project / "cache"))
+    (project / "broken.hdr").write_bytes(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 8 +X 16\n")
+    (project / "m.mat").write_text('scene Sky {\n    environment: "broken.hdr"\n}\n\n' + PBR_MAT)
+    assert main(["check", str(project / "m.mat")]) == 0  # without --scene: not read
+    assert main(["check", str(project / "m.mat"), "--scene", "Sky"]) == 1
+    error = capsys.readouterr().err
+    assert "m.mat:2:5: error[E07" in error and "Traceback" not in error
+
+
+def test_two_inputs_writing_different_data_for_one_scene_name_is_e052(
+    project: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import imagecodecs
+    import numpy as np
+
+    from matc.cli import main
+
+    monkeypatch.setenv("MATC_CACHE_DIR", str(project / "cache"))
+    (project / "grey.hdr").write_bytes(
+        imagecodecs.rgbe_encode(np.full((8, 16, 3), 0.5, np.float32))
+    )
+    sources = {"a": "studio { rotation = 0 }", "b": "studio { rotation = 90 }", "c": '"grey.hdr"'}
+    for name, source in sources.items():
+        scene = f"scene Lit {{\n    environment: {source}\n}}\n\n"
+        (project / f"{name}.mat").write_text(scene + PBR_MAT.replace("Gold", f"Gold{name}"))
+    inputs = [str(project / f"{name}.mat") for name in "ab"]
+    # The data is the source's: a rotation is the host's matrix, so a and b agree.
+    assert main(["build", *inputs, "--scene", "Lit", "-o", str(project / "ab")]) == 0
+    inputs = [str(project / f"{name}.mat") for name in "ac"]
+    assert main(["build", *inputs, "--scene", "Lit", "-o", str(project / "ac")]) == 1
+    error = capsys.readouterr().err
+    assert "c.mat:2:5: error[E052]: scene 'Lit' is also defined by another input" in error, error
+    assert not (project / "ac").exists()
