@@ -213,3 +213,24 @@ def test_numpy_is_not_imported_with_the_tables() -> None:
     code = "import sys, matc.environment; print('numpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize(
+    ("direction", "face", "s", "t"),
+    [  # OpenGL 4.6, table 8.19: s = (sc / |ma| + 1) / 2, t = (tc / |ma| + 1) / 2
+        ((1.0, 0.5, -0.25), 0, 0.625, 0.25),  # +X: sc = -z, tc = -y
+        ((-1.0, 0.5, -0.25), 1, 0.375, 0.25),  # -X: sc = +z, tc = -y
+        ((0.5, 1.0, -0.25), 2, 0.75, 0.375),  # +Y: sc = +x, tc = +z
+        ((0.5, -1.0, -0.25), 3, 0.75, 0.625),  # -Y: sc = +x, tc = -z
+        ((0.5, -0.25, 1.0), 4, 0.75, 0.625),  # +Z: sc = +x, tc = -y
+        ((0.5, -0.25, -1.0), 5, 0.25, 0.625),  # -Z: sc = -x, tc = -y
+    ],
+)
+def test_cube_faces_are_gl_s(
+    direction: tuple[float, float, float], face: int, s: float, t: float
+) -> None:
+    d = np.array([direction]) / np.linalg.norm(direction)
+    f, ss, tt = cube.direction_faces(d)
+    assert (int(f[0]), float(ss[0]), float(tt[0])) == pytest.approx((face, s, t))
+    back = cube.face_directions(face, np.array([2 * s - 1]), np.array([2 * t - 1]))
+    assert np.allclose(back, d)

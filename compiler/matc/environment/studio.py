@@ -61,6 +61,15 @@ def _unit(vector: tuple[float, float, float] | FloatArray) -> FloatArray:
     return result
 
 
+def _dot(directions: FloatArray, axis: FloatArray) -> FloatArray:
+    """directions (n, 3) . axis (3,), componentwise (a third of matmul's time
+    for three columns)."""
+    result: FloatArray = (
+        directions[:, 0] * axis[0] + directions[:, 1] * axis[1] + directions[:, 2] * axis[2]
+    )
+    return result
+
+
 def smoothstep(edge0: float, edge1: float, x: FloatArray) -> FloatArray:
     t = np.clip((x - edge0) / (edge1 - edge0), 0.0, 1.0)
     result: FloatArray = t * t * (3.0 - 2.0 * t)
@@ -83,9 +92,9 @@ def box(b: SoftBox, directions: FloatArray) -> FloatArray:
     up = np.asarray(b.up, dtype=np.float64)
     u = _unit(up - c * float(up @ c))
     v = np.cross(c, u)
-    facing = directions @ c
+    facing = _dot(directions, c)
     safe = np.where(facing > 1e-6, facing, 1.0)
-    x, y = (directions @ u) / safe, (directions @ v) / safe
+    x, y = _dot(directions, u) / safe, _dot(directions, v) / safe
     edge_x = 1.0 - smoothstep(-SOFT, SOFT, np.abs(x) - b.half_width)
     edge_y = 1.0 - smoothstep(-SOFT, SOFT, np.abs(y) - b.half_height)
     weight = np.where(facing > 1e-6, edge_x * edge_y, 0.0)
@@ -94,7 +103,7 @@ def box(b: SoftBox, directions: FloatArray) -> FloatArray:
 
 
 def key(directions: FloatArray) -> FloatArray:
-    cosine = directions @ _unit(KEY_DIRECTION)
+    cosine = _dot(directions, _unit(KEY_DIRECTION))
     weight = smoothstep(math.cos(KEY_RADIUS + SOFT_KEY), math.cos(KEY_RADIUS - SOFT_KEY), cosine)
     result: FloatArray = weight[:, None] * np.asarray(KEY_RADIANCE)
     return result
