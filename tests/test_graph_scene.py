@@ -118,3 +118,54 @@ def test_what_an_expanded_call_holds_is_greyed_too(
     dot = capsys.readouterr().out
     twice = next(line for line in dot.splitlines() if '/twice" [' in line)
     assert "scene-unused" in twice
+
+
+LIT = """material Chrome {
+    shading pbr
+    output {
+        base_color = vec3(0.9)
+        roughness = 0.3
+    }
+}
+
+material Clay {
+    output { color = vec3(0.8) }
+}
+
+scene Studio2 {
+    environment: studio { rotation = dynamic(30) }
+    light sun: directional { direction = vec3(0, 1, 0) }
+}
+"""
+
+
+def test_a_scenes_environment_is_an_input_of_the_pbr_main_node(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Drawn for a scene whose plan lights a pbr material with its environment:
+    the environment (its source and fields) in the JSON and as a node wired to
+    the main node's `environment` row; blinn_phong ignores it, and without
+    --scene nothing changes."""
+    path = tmp_path / "lit.mat"
+    path.write_text(LIT)
+    chrome, clay = _graph(path, capsys, "--scene", "Studio2")["materials"]  # type: ignore[misc]
+    assert chrome["environment"] == {
+        "source": "studio",
+        "fields": [
+            {"name": "intensity", "value": 1.0, "dynamic": False},
+            {"name": "rotation", "value": 30.0, "dynamic": True},
+        ],
+    }
+    assert "environment" not in clay  # blinn_phong: the plan has no environment
+    plain = _graph(path, capsys)["materials"]  # type: ignore[index]
+    assert not any("environment" in m for m in plain)  # type: ignore[attr-defined]
+    assert main(["graph", str(path), "-o", "-", "--format", "dot", "--scene", "Studio2"]) == 0
+    dot = capsys.readouterr().out
+    node = next(line for line in dot.splitlines() if line.startswith('    "Chrome/environment" ['))
+    assert "kind-environment" in node and "rotation = 30 (dynamic)" in node
+    assert '"Chrome/environment":out_value -> "Chrome.output":in_environment' in dot
+    assert '<TD PORT="in_environment">' in dot and '"Clay/environment"' not in dot
+    analysis = analyse(Source(str(path), LIT))
+    (studio,) = analysis.scenes
+    back = from_json(to_json(analysis_graph(analysis, "lit.mat", studio)))  # import ignores it
+    assert [m.name for m in back.materials] == ["Chrome", "Clay"]

@@ -28,6 +28,7 @@ from matc.graph.model import (
     Edge,
     Graph,
     GraphCall,
+    GraphEnvironment,
     GraphMaterial,
     GraphNode,
     InPort,
@@ -36,7 +37,7 @@ from matc.graph.model import (
     value_ports,
 )
 from matc.ir.nodes import BY_NAME, operand_width, port_width
-from matc.ir.scene import Scene
+from matc.ir.scene import ENVIRONMENT_FIELDS, Scene
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.types import FloatArray
 from matc.liveness import effective_reads, unneeded_fields
@@ -526,7 +527,8 @@ def _in_scene(drawn: GraphMaterial, m: ir.Material, scene: Scene | None) -> Grap
     indices hold), as the graph's own liveness reads it (drawn_live)."""
     if scene is None:
         return drawn
-    specialised = specialise(ir.TypedMaterial(m), scene).material.ir
+    planned = specialise(ir.TypedMaterial(m), scene)
+    specialised = planned.material.ir
     live = drawn_live(specialised, folded_values(specialised.nodes))
     kept = {name for name, _ in specialised.outputs}
     bound = dict(m.outputs)
@@ -542,7 +544,20 @@ def _in_scene(drawn: GraphMaterial, m: ir.Material, scene: Scene | None) -> Grap
 
     calls = tuple(replace(c, nodes=tuple(flagged(n) for n in c.nodes)) for c in drawn.calls)
     nodes = tuple(flagged(n) for n in drawn.nodes)
-    return replace(drawn, nodes=nodes, calls=calls, scene=scene.name)
+    environment = _environment(scene) if planned.plan.environment else None
+    return replace(drawn, nodes=nodes, calls=calls, scene=scene.name, environment=environment)
+
+
+def _environment(scene: Scene) -> GraphEnvironment | None:
+    """The scene's environment as the diagram shows it: its source and fields."""
+    if scene.environment is None:
+        return None
+    fields = tuple(
+        (spec.name, float(value.value[0]), value.dynamic)
+        for spec in ENVIRONMENT_FIELDS
+        for value in (scene.environment.get(spec.name),)
+    )
+    return GraphEnvironment(scene.environment.source, fields)
 
 
 def analysis_graph(analysis: Analysis, shown_source: str = "", scene: Scene | None = None) -> Graph:

@@ -51,6 +51,7 @@ from matc.graph.model import (
     Edge,
     Graph,
     GraphCall,
+    GraphEnvironment,
     GraphMaterial,
     GraphNode,
     InPort,
@@ -59,7 +60,7 @@ from matc.graph.model import (
     result_point,
 )
 from matc.ir.nodes import BY_NAME
-from matc.ir.scene import Scene
+from matc.ir.scene import ENVIRONMENT_SOURCES, Scene
 from matc.ir.types import TYPE_NAMES
 from matc.syntax.unparse import hex_colour
 
@@ -84,6 +85,7 @@ CALL_CLUSTER = "#7a5a7d"
 # The output ports: the value, and the R, G, B, A components.
 PORT_COLOURS = {VALUE: "#dcdcdc", "r": "#ff5f5f", "g": "#5fd35f", "b": "#6395ff", "a": "#b8b8b8"}
 FADE = "66"  # alpha of everything in a node left out of the shader
+ENVIRONMENT_PORT = "environment"  # the main node's row a scene's environment arrives at
 SOCKET = "\u25cf"  # a filled circle
 OPEN_SOCKET = "\u25cb"  # an empty one: nothing connected
 THUMBNAIL = 40
@@ -225,10 +227,58 @@ class _Material:
         for node in m.nodes:
             if node.id in self.shown:
                 out.append(self.node(node))
+        if m.environment is not None:
+            out.append(self.environment_node(m.environment))
         out.extend(self.clusters("", "    "))
         out.append("  }")
         out.extend(self.edge(edge) for edge in self.drawn_edges)
+        if m.environment is not None:
+            out.append(self.environment_edge(m.environment))
         return out
+
+    # ---- the scene's environment: an input of the main node (GraphEnvironment) ----
+
+    def environment_node(self, environment: GraphEnvironment) -> str:
+        source = environment.source
+        shown = source if source in ENVIRONMENT_SOURCES else f'"{source}"'
+        rows = [
+            f'<TR><TD COLSPAN="2" STYLE="rounded" BGCOLOR="{HEADERS["input"]}" ALIGN="LEFT" '
+            f'CELLPADDING="4">{_font("environment", "#d0d0d0", 9)} '
+            f"{_font(_h(shown), '#ffffff', bold=True)}</TD></TR>"
+        ]
+        for row, (name, value, dynamic) in enumerate(environment.fields):
+            text = f"{name} = {short_number(value)}" + (" (dynamic)" if dynamic else "")
+            socket = _font(SOCKET, PORT_COLOURS[VALUE]) if row == 0 else ""
+            cells = f'<TD ALIGN="LEFT">{_font(_h(text), DIM, 8)}</TD>'
+            cells += f'<TD PORT="out_value">{socket}</TD>' if row == 0 else "<TD></TD>"
+            rows.append(f"<TR>{cells}</TR>")
+        table = (
+            f'<TABLE BORDER="1" STYLE="rounded" COLOR="{BORDER}" CELLBORDER="0" '
+            f'CELLSPACING="0" CELLPADDING="2" BGCOLOR="{BODY}">' + "".join(rows) + "</TABLE>"
+        )
+        ident = environment.id(self.m.name)
+        tip = f"environment {shown} of scene {self.m.scene}: image-based light of the pbr model"
+        return (
+            f"    {_q(ident)} [id={_q(ident)}, class={_q('matc-node live kind-environment')}, "
+            f"tooltip={_q(tip)}, label=<{table}>];"
+        )
+
+    def environment_edge(self, environment: GraphEnvironment) -> str:
+        source, main = environment.id(self.m.name), self.m.main_id
+        tip = f"the environment of scene {self.m.scene} \u2192 {self.m.name}: image-based light"
+        return (
+            f"  {_q(source)}:out_value -> {_q(main)}:in_{ENVIRONMENT_PORT} "
+            f"[id={_q(source + '--' + main)}, color={_q(PORT_COLOURS[VALUE])}, tooltip={_q(tip)}];"
+        )
+
+    def environment_row(self) -> str:
+        """The main node's row the environment arrives at."""
+        label = _font(ENVIRONMENT_PORT, TEXT) + " " + _font("image-based light", DIM, 8)
+        socket = _font(SOCKET, "#c8c8c8")
+        return (
+            f'<TR><TD PORT="in_{ENVIRONMENT_PORT}">{socket}</TD>'
+            f'<TD ALIGN="LEFT">{label}</TD><TD></TD><TD></TD></TR>'
+        )
 
     def clusters(self, parent: str, indent: str) -> list[str]:
         """The expanded calls whose parent is `parent`, each a nested cluster."""
@@ -302,6 +352,8 @@ class _Material:
             f"{self.title(node)}</TD></TR>"
         ]
         rows += self.port_rows(node)
+        if node.kind == MAIN and self.m.environment is not None:
+            rows.append(self.environment_row())
         rows += self.detail_rows(node)
         table = (
             f'<TABLE BORDER="1" STYLE="{style}" COLOR="{self.colour(BORDER, live)}" '

@@ -53,6 +53,7 @@ from matc.graph.model import (
     Edge,
     Graph,
     GraphDefinition,
+    GraphEnvironment,
     GraphError,
     GraphMaterial,
     GraphNode,
@@ -160,9 +161,21 @@ def _settings_json(m: GraphMaterial) -> dict[str, object]:
     return settings
 
 
+def environment_json(environment: GraphEnvironment) -> dict[str, object]:
+    return {
+        "source": environment.source,
+        "fields": [
+            {"name": name, "value": value, "dynamic": dynamic}
+            for name, value, dynamic in environment.fields
+        ],
+    }
+
+
 def material_json(m: GraphMaterial) -> dict[str, object]:
     main = m.main_id
-    scene = {"scene": m.scene} if m.scene else {}  # the scene in_scene is for
+    scene: dict[str, object] = {"scene": m.scene} if m.scene else {}  # what in_scene is for
+    if m.environment is not None:  # the scene's, lighting the main node (import ignores it)
+        scene["environment"] = environment_json(m.environment)
     return {
         "name": m.name,
         "line": m.line,

@@ -150,6 +150,20 @@ def result_point(call: str, output: str) -> str:
 
 
 @dataclass(frozen=True)
+class GraphEnvironment:
+    """A scene's environment, drawn for a scene (`matc graph --scene S`) whose
+    plan lights the pbr main node with it (ScenePlan.environment): an input of
+    the main node. Not part of the graph's structure: `matc import` ignores it."""
+
+    source: str  # "studio", or the file as the scene writes it
+    fields: tuple[tuple[str, float, bool], ...]  # (name, value, dynamic), the table's order
+
+    def id(self, material: str) -> str:
+        """Its node's id: `/` is in no material's node id (`M.name`, `M.call/name`)."""
+        return f"{material}/environment"
+
+
+@dataclass(frozen=True)
 class GraphMaterial:
     name: str
     shading: str
@@ -163,6 +177,7 @@ class GraphMaterial:
     calls: tuple[GraphCall, ...] = ()  # what each call holds (not in JSON)
     options: tuple[str, ...] = ()  # the shading's options (pbr's output stage), as written
     scene: str = ""  # the scene the nodes' in_scene flags are for ("": none)
+    environment: GraphEnvironment | None = None  # the scene's, where it lights this material
 
     @property
     def main_id(self) -> str:
