@@ -209,21 +209,31 @@ class Lanes:
 
     def __call__(self, cases: Sequence[Sequence[float]]) -> list[float]:
         chunks = [list(cases[i : i + 4]) for i in range(0, len(cases), 4)]
-        names = {p.param: p.name for p in self.shader.interface.params}
-        draws = []
-        for index, chunk in enumerate(chunks):
+        params = []
+        for chunk in chunks:
             padded = chunk + [(0.0,) * len(self.params)] * (4 - len(chunk))
-            columns = dict(zip(self.params, zip(*padded, strict=True), strict=True))
-            values = {names[p]: column for p, column in columns.items() if p in names}
-            draws.append((index, 1, pack_uniforms(self.shader, values)))
-        width = min(len(chunks), 256)
-        height = math.ceil(len(chunks) / width)
-        pixel = np.arange(len(chunks))
-        px, py = pixel % width, pixel // width
-        position = np.stack([(px + 0.5) / width * 2 - 1, 1 - (py + 0.5) / height * 2], axis=-1)
-        image = self.render((width, height), position, draws)
-        lanes = image[py, px].reshape(-1)
+            params.append(dict(zip(self.params, zip(*padded, strict=True), strict=True)))
+        lanes = point_values(self.render, self.shader, params).reshape(-1)
         return [float(v) for v in lanes[: len(cases)]]
+
+
+def point_values(
+    render: PointRenderer, shader: Any, params: Sequence[dict[str, Any]]
+) -> np.ndarray:
+    """A raw shader's output (RGBA float32) for each set of params, one point and one
+    draw each in one render pass: one pipeline for all of a node's cases."""
+    names = {p.param: p.name for p in shader.interface.params}
+    draws = []
+    for index, values in enumerate(params):
+        own = {names[p]: np.atleast_1d(v) for p, v in values.items() if p in names}
+        draws.append((index, 1, pack_uniforms(shader, own)))
+    width = min(len(params), 256)
+    height = math.ceil(len(params) / width)
+    pixel = np.arange(len(params))
+    px, py = pixel % width, pixel // width
+    position = np.stack([(px + 0.5) / width * 2 - 1, 1 - (py + 0.5) / height * 2], axis=-1)
+    image: np.ndarray = render((width, height), position, draws)
+    return image[py, px]
 
 
 def unit_material(expression: str) -> str:
@@ -341,21 +351,18 @@ class TargetCases:
         passes = PassOptions(narrow=False)
         scalar, _ = focus(self.target, _node_material(node, "float"), "v", passes)
         vector, _ = focus(self.target, _node_material(node, "vec4"), "v", passes)
+        four = []  # the vec4 shader's params: four cases a point, one in each lane
         for start in range(0, len(cases), 4):
-            chunk = cases[start : start + 4]
-            columns = list(zip(*[args for args, _ in chunk], strict=True))
-            lanes = value(
-                self.target,
-                vector,
-                {
-                    p: tuple(c) + (0.0,) * (4 - len(c))
-                    for p, c in zip("abcd", columns, strict=False)
-                },
+            columns = list(zip(*[args for args, _ in cases[start : start + 4]], strict=True))
+            four.append(
+                {p: tuple(c) + (0.0,) * (4 - len(c)) for p, c in zip("abcd", columns, strict=False)}
             )
-            for lane, (args, want) in enumerate(chunk):
-                single = value(self.target, scalar, dict(zip("abcd", args, strict=False)))[0]
-                for got in (float(lanes[lane]), float(single), apply_reference(node, args)):
-                    assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
+        lanes = point_values(self.target.points(vector), vector, four).reshape(-1)
+        one = [dict(zip("abcd", args, strict=False)) for args, _ in cases]
+        singles = point_values(self.target.points(scalar), scalar, one)[:, 0]
+        for case, (args, want) in enumerate(cases):
+            for got in (float(lanes[case]), float(singles[case]), apply_reference(node, args)):
+                assert _close(got, want, tolerance), f"{node}{args}: got {got}, want {want}"
 
     @pytest.mark.parametrize("node", sorted(REDUCTION_EDGES))
     def test_reduction_edges(self, node: str) -> None:

@@ -14,6 +14,7 @@ its packoffsets name), each texture bound at its register's binding.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import re
@@ -38,6 +39,9 @@ class HlslError(Exception):
     """glslang refused the HLSL (or is missing)."""
 
 
+# One glslangValidator process per text, entry and stage (~50-90 ms each): the
+# edge tests draw one shader per case and the harness's vertex stage repeats.
+@functools.cache
 def hlsl_spirv(text: str, entry: str, stage: str, optimise: bool = True) -> bytes:
     """`glslangValidator -V -D -e ENTRY -S STAGE`: the SPIR-V of one entry point;
     without `optimise`, with `-Od` (no spirv-opt after the front end: its inlining
