@@ -316,7 +316,7 @@ def test_a_tiledimage_input_matc_cannot_take_is_reported_at_the_node() -> None:
     ng = _graph(doc)
     tiles = ng.addNode("tiledimage", "tiles", "color3")
     tiles.setInputValue("file", "wood.png", "filename")
-    tiles.setInputValue("filtertype", "closest")
+    tiles.setInputValue("filtertype", "cubic")  # closest is filter: "nearest" (T)
     ng.addOutput("out", "color3").setConnectedNode(tiles)
     result = _import(doc)
     assert _codes(result) == ["E044"]

@@ -153,8 +153,8 @@ def _port_problems(
             problems += _input_problem(item, port, signature.port_width(port))
             width = _width(item.type) or 1
             operand = max(operand, width) if signature.port_width(port) == GENERIC else operand
-        elif item.name not in name.at_default:
-            problems.append(f"no port for {item.name}")
+        elif item.name not in name.at_default and item.name not in name.options:
+            problems.append(f"no port for {item.name}")  # (options: the texture's, T)
     problems += _output_problem(definition, signature.result or operand, signature.result)
     return problems, defaults
 

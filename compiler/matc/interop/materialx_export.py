@@ -65,9 +65,11 @@ from matc.interop.materialx_names import (
     WIDTHS,
     Name,
 )
+from matc.interop.materialx_texture import export_colour_space, export_inputs
 from matc.ir.nodes import BY_NAME, PortKind, operand_width, port_width
 from matc.ir.noise import octaves
 from matc.ir.shading import SHADING_MODELS
+from matc.ir.texture import options_of
 from matc.ir.types import pad_value, parse_swizzle
 from matc.passes import PassOptions, optimise
 
@@ -349,9 +351,16 @@ class _Graph:
     def _image(self, node: ir.Node) -> Value:
         base = self.m.source_dir or "."
         path = os.path.relpath(os.path.join(base, node.attr), self.out_dir).replace(os.sep, "/")
-        inputs = [("file", Value("filename", text=path))]
+        options = options_of(node)  # the texture's options as image inputs (T)
+        colour_space = export_colour_space(options.space)
+        inputs = [("file", Value("filename", text=path, colorspace=colour_space))]
         if node.args:
             inputs.append(("texcoord", self.convert(self.values[node.args[0]], "vector2")))
+        if options.lod is not None or options.bias is not None:
+            what = "texture's lod" if options.lod is not None else "texture's bias"
+            self.problems.append(_no_counterpart(what, node))
+        for name, type_, text in export_inputs(options, "vector4"):
+            inputs.append((name, Value(type_, text=text)))
         return self.emit("image", "vector4", inputs, node.name or "")
 
     def _library(self, node: ir.Node, entry: Name) -> Value:

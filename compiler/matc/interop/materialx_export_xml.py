@@ -44,7 +44,8 @@ class Value:
     node: str = ""
     interface: str = ""
     literal: tuple[float, ...] = ()
-    text: str = ""  # a filename
+    text: str = ""  # a filename, or a string input's value
+    colorspace: str = ""  # a file's colour space attribute (T: the texture's space)
     output: str = ""  # which output of a node of several (a custom node's)
 
     @property
@@ -105,6 +106,8 @@ def _input(parent: ET.Element, name: str, value: Value) -> None:
         attributes["interfacename"] = value.interface
     else:
         attributes["value"] = _literal_text(value)
+    if value.colorspace:
+        attributes["colorspace"] = value.colorspace
     ET.SubElement(parent, "input", attributes)
 
 

@@ -48,7 +48,8 @@ from matc.interop.materialx_import_text import (
     value_text,
 )
 from matc.interop.materialx_import_xml import Element
-from matc.interop.materialx_names import WIDTHS, Construct, Name
+from matc.interop.materialx_names import BY_MATERIALX, WIDTHS, Construct, Name
+from matc.interop.materialx_texture import import_options
 from matc.ir.types import type_name
 from matc.resolve.order import cycle_path, strongly_connected
 from matc.syntax.printer import expression
@@ -95,6 +96,8 @@ class Block:
         # an instance region, by name, and the document's node it stands in for.
         self.instances: dict[str, Region] = {}
         self.anchors: dict[str, Element] = {}
+        # Where each texture option was set (T): (node key, input) -> the document's input.
+        self.option_at: dict[tuple[Key, str], Element] = {}
         self.set_by_caller: set[Key] = set()  # (instance, input) the node gave a value
 
     @property
@@ -288,6 +291,11 @@ class Block:
             if child.tag != "input":
                 continue
             input_name = child.get("name")
+            if input_name in name.options or (name.options and input_name == "file"):
+                key = (region.name, element.get("name"))
+                self._option(region, key, child, definition, values)  # the texture's options (T)
+            if input_name in name.options:
+                continue
             if input_name not in ported:
                 if not self.at_default(child, definition) and not self._unset(region, child):
                     self.c.report("E044", child, self._dropped(element, input_name, name))
@@ -304,6 +312,46 @@ class Block:
                 if default is not None:
                     values[mx] = default
         return values
+
+    def _option(
+        self,
+        region: Region,
+        key: Key,
+        child: Element,
+        definition: NodeDef | None,
+        values: dict[str, str],
+    ) -> None:
+        """An option input's raw value (where set to other than its default) into
+        `values` under `option:NAME`, and the file's colour space under
+        `option:colorspace`; inside MaterialX's own graph (tiledimage's), the
+        document's node's input that it is bound to."""
+        given = self._given_option(region, child)
+        if given is None:
+            return
+        self.option_at[(key, child.get("name"))] = given
+        if child.get("name") == "file":
+            space = given.get("colorspace")
+            if space:
+                values["option:colorspace"] = space
+            return
+        if CONNECTIONS & set(given.attrs):
+            self.c.report(
+                "E044",
+                given,
+                f"input '{child.get('name')}' is connected: .mat's texture options are constants",
+            )
+        elif "value" in given.attrs and not self.at_default(given, definition):
+            values[f"option:{child.get('name')}"] = given.get("value")
+
+    def _given_option(self, region: Region, child: Element) -> Element | None:
+        """The element that sets an input: itself, or where it is bound to an
+        interface input of MaterialX's own graph, the anchor node's input (None:
+        left at the graph's default)."""
+        bound = child.get("interfacename")
+        if not bound or region.name not in self.anchors:
+            return child
+        anchor = self.anchors[region.name]
+        return next((c for c in anchor.children if c.get("name") == bound), None)
 
     def _dropped(self, element: Element, input_name: str, name: Name) -> str:
         what = f"input '{input_name}' of <{element.tag} name=\"{element.get('name')}\">"
@@ -363,7 +411,21 @@ class Block:
             if mx in name.widened and port in by_port and width > 1 and given.get(mx) == "float":
                 by_port[port] = f"vec{width}({by_port[port]})"
         text = call_text(signature, by_port)
+        if name.options:  # the texture's options after its ports (T)
+            text = self._with_options(text, element, values, key)
         return cut(text, signature.result, width)
+
+    def _with_options(self, call: str, element: Element, values: dict[str, str], key: Key) -> str:
+        raw = {k[len("option:") :]: v for k, v in values.items() if k.startswith("option:")}
+        space = raw.pop("colorspace", "")
+        options, problems = import_options(raw, element.get("type"), space)
+        for input_name, why in problems:
+            what = f"input '{input_name}' of <{element.tag} name=\"{element.get('name')}\">"
+            at = self.option_at.get((key, input_name), element)
+            self.c.report("E044", at, f"{what} is not imported: {why}")
+        if not options:
+            return call
+        return f"{call[:-1]}, {', '.join(options)})"  # (a texture call ends with its file)
 
     def _construct(self, element: Element, name: Name, values: dict[str, str], key: Key) -> str:
         inputs = [values.get(mx) for mx, _ in name.ports]
@@ -468,10 +530,21 @@ class Block:
         writable = child.get("type") in WIDTHS or child.get("type") in (*NUMBERS, "filename")
         if writable or "value" not in child.attrs:
             return self.connection(region, child)
-        if not self.at_default(child, definition):
+        if not self.at_default(child, definition) and not self._feeds_option(definition, port):
             what = f"input '{port}' of <{element.tag} name=\"{element.get('name')}\">"
             self.c.report("E044", child, f"{what} is not imported: it is no .mat value")
         return None
+
+    def _feeds_option(self, definition: NodeDef, port: str) -> bool:
+        """An interface input the graph binds to a node's option (tiledimage's
+        filtertype to its image's): that node reads it (T: _option)."""
+        for node in self.c.graphs[definition.name].children:
+            name = BY_MATERIALX.get(node.tag)
+            options = name.options if name is not None else ()
+            bound = (c for c in node.children if c.get("interfacename") == port)
+            if any(c.get("name") in options for c in bound):
+                return True
+        return False
 
     def _custom_call(self, region: Region, element: Element, custom: Custom) -> str:
         args = []

@@ -54,6 +54,9 @@ class Name:
     # Export: MaterialX's integer inputs (fractal's octaves), written as the
     # integer the .mat node makes of a constant (E040 for any other value).
     integers: tuple[str, ...] = ()
+    # Inputs that are the matc node's named options, not ports (image's address
+    # modes, filter and default: matc.interop.materialx_texture).
+    options: tuple[str, ...] = ()
 
 
 def _same(materialx: str, matc: str, *ports: str) -> Name:
@@ -213,22 +216,14 @@ NAMES: tuple[Name, ...] = (
             ("tiledhexagons", "size"),
         )
     ),
-    # geometric and texture: `.mat` has one UV set and the texture node's defaults
+    # geometric and texture: `.mat` has one UV set; image's options are the texture's
     Name("texcoord", "texcoord", at_default=("index",)),
     Name(
         "image",
         "texture",
         (("file", "file"), ("texcoord", "uv")),
-        at_default=(
-            "layer",
-            "default",
-            "uaddressmode",
-            "vaddressmode",
-            "filtertype",
-            "framerange",
-            "frameoffset",
-            "frameendaction",
-        ),
+        at_default=("layer", "framerange", "frameoffset", "frameendaction"),
+        options=("uaddressmode", "vaddressmode", "filtertype", "default"),
     ),
 )
 
