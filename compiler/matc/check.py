@@ -32,7 +32,6 @@ from matc.ir.types import (
 )
 from matc.liveness import effective_reads, unneeded_fields
 from matc.syntax.source import Span
-from matc.texture_check import has_default, missing_with_default, space_warnings
 
 _GENERIC_WIDTH = (
     "an 'any' port or result is as wide as the widest argument the call gives an 'any' port"
@@ -277,9 +276,12 @@ class _Checker:
         for path in dict.fromkeys(n.attr for n in nodes if n.op == ir.TEXTURE):
             node = next(n for n in nodes if n.op == ir.TEXTURE and n.attr == path)
             full = os.path.join(base, path)
-            if not os.path.exists(full) and has_default(nodes, path):
-                self.diagnostics.append(missing_with_default(node, path))  # texture's W006
-                continue
+            if not os.path.exists(full):
+                from matc import texture_check  # (T's W006; loaded where a file is missing)
+
+                if texture_check.has_default(nodes, path):
+                    self.diagnostics.append(texture_check.missing_with_default(node, path))
+                    continue
             if not os.path.isfile(full):
                 self.error(
                     "E024",
@@ -300,6 +302,8 @@ class _Checker:
     def texture_spaces(self, nodes: list[ir.Node], values: list[FloatArray | None]) -> None:
         """W007: a pbr texture that glTF's rule cannot give a colour space."""
         if self.material.shading == "pbr" and any(n.op == ir.TEXTURE for n in nodes):
+            from matc.texture_check import space_warnings  # (T's; pbr with textures only)
+
             material = replace(self.material, nodes=tuple(nodes))
             self.diagnostics += space_warnings(material, unneeded_fields(material, values))
 

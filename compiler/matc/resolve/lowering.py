@@ -13,11 +13,9 @@ from matc import ir
 from matc.diagnostics import Diagnostic, Related, did_you_mean
 from matc.imports import Program
 from matc.ir.nodes import ALIASES, CALLABLE, NodeDef, PortKind, lookup
-from matc.ir.texture import NO_OPTIONS
 from matc.ir.types import fits_float32
 from matc.resolve.custom import CustomNode, Scopes
 from matc.resolve.order import cycle_path, strongly_connected, topological_order
-from matc.resolve.texture import split_options
 from matc.syntax import tree as ast
 from matc.syntax.source import Span
 
@@ -305,8 +303,11 @@ class Lowering:
         if node.arity_variadic:
             return self._construct(node, call, args, binding)
         ports, optional = _SIGNATURES[node.name]
-        options = NO_OPTIONS
-        if node.name == ir.TEXTURE:  # its options are no ports (T: matc.resolve.texture)
+        options: tuple[float, ...] = ()  # a texture's options, as its node's value
+        if node.name == ir.TEXTURE and _named_beyond(call, ports):
+            # its options are no ports (T; loaded only where a call writes one)
+            from matc.resolve.texture import split_options
+
             call, args, found, errors = split_options(call, args, self.nodes, ports)
             self.diagnostics += errors
             if found is None:
@@ -342,7 +343,7 @@ class Lowering:
                 node.shape.width,
                 call.span,
                 binding,
-                value=options.encode(),
+                value=options,
                 attr=path,
                 arg_spans=tuple(operand_spans),
             )
@@ -445,6 +446,11 @@ _SIGNATURES = {
     )
     for name, node in CALLABLE.items()
 }
+
+
+def _named_beyond(call: ast.Call, ports: tuple[str, ...]) -> bool:
+    """A named argument that is none of the ports (a texture's option, or a typo)."""
+    return any(a.name is not None and a.name.text not in ports for a in call.args)
 
 
 def _count(n: int) -> str:
