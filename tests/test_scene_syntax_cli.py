@@ -5,6 +5,7 @@ standard scenes by name; an unknown scene is E056 and nothing is written."""
 from __future__ import annotations
 
 import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -179,8 +180,8 @@ def test_a_scene_s_mesh_file_says_what_the_mesh_provides(
     work: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """A .ply without uvs: a material reading texcoord cannot be drawn with it (E065)."""
-    mesh = MESHES / "icosphere_no_uv.ply"
-    scene = f'scene Ico {{ light a: point {{}} mesh = "{mesh}" }}\n'
+    shutil.copy(MESHES / "icosphere_no_uv.ply", work)  # a mesh file lies in the project
+    scene = 'scene Ico { light a: point {} mesh = "icosphere_no_uv.ply" }\n'
     (work / "uv.mat").write_text(scene + "material Uv { output { color = vec3(texcoord(), 0) } }\n")
     (work / "flat.mat").write_text(scene + "material Flat { output { color = vec3(1) } }\n")
     assert main(["check", "flat.mat", "--scene", "Ico"]) == 0
@@ -191,7 +192,8 @@ def test_a_scene_s_mesh_file_says_what_the_mesh_provides(
 def test_a_broken_mesh_file_is_reported_at_the_scene(
     work: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    text = f'scene Bad {{\n    mesh = "{MESHES / "garbage.obj"}"\n}}\n'
+    shutil.copy(MESHES / "garbage.obj", work)
+    text = 'scene Bad {\n    mesh = "garbage.obj"\n}\n'
     (work / "bad.mat").write_text(text + "material M { output { color = vec3(1) } }\n")
     assert main(["build", "bad.mat", "--scene", "Bad", "-o", "out"]) == 1
     err = capsys.readouterr().err

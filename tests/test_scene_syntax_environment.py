@@ -404,3 +404,29 @@ def test_two_inputs_writing_different_data_for_one_scene_name_is_e052(
     error = capsys.readouterr().err
     assert "c.mat:2:5: error[E052]: scene 'Lit' is also defined by another input" in error, error
     assert not (project / "ac").exists()
+
+
+@pytest.mark.parametrize(
+    ("written", "message"),
+    [
+        ('"../outside.glb"', "lies outside the project"),
+        ('"pipe.glb"', "is not a regular file"),
+    ],
+)
+def test_a_mesh_file_outside_the_project_or_not_a_file_is_e060_before_any_read(
+    tmp_path: Path, written: str, message: str
+) -> None:
+    # As the environment's: before, the mesh file was opened as named (a pipe
+    # hung the build, a file anywhere on the machine was read).
+    project = tmp_path / "project"
+    project.mkdir()
+    (tmp_path / "outside.glb").write_bytes(b"glTF")
+    os.mkfifo(project / "pipe.glb")
+    text = f"scene S {{\n    light a: directional {{}}\n    mesh = {written}\n}}\n" + PBR_MAT
+    source = Source(str(project / "m.mat"), text)
+    from matc.driver import CompileOptions
+
+    analysis = analyse(source, CompileOptions(scenes=("S",)))
+    (diagnostic,) = analysis.diagnostics
+    assert diagnostic.code == "E060" and message in diagnostic.message
+    assert text[diagnostic.span.start : diagnostic.span.end] == f"mesh = {written}"

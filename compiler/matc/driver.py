@@ -198,7 +198,7 @@ def _analyse(source: Source, options: CompileOptions, files: Files = Files()) ->
         from matc.variants import specialise_all, wanted_scenes, with_mesh_files  # (cold start)
 
         scenes, problems = wanted_scenes(options.scenes, resolved.scenes, program)
-        scenes, unreadable = with_mesh_files(scenes)
+        scenes, unreadable = with_mesh_files(scenes, (directory or ".",))
         if options.mesh is not None:  # the preview's --mesh FILE replaces the scene's mesh
             scenes = tuple(replace(scene, mesh=options.mesh) for scene in scenes)
         diagnostics += problems + unreadable

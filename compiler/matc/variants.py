@@ -66,15 +66,28 @@ def wanted_scenes(
     return tuple(chosen.values()), problems
 
 
-def with_mesh_files(scenes: Sequence[Scene]) -> tuple[tuple[Scene, ...], list[Diagnostic]]:
+def with_mesh_files(
+    scenes: Sequence[Scene], project: Sequence[str] = (".",)
+) -> tuple[tuple[Scene, ...], list[Diagnostic]]:
     """Each scene whose mesh is a file (`mesh = "model.glb"`) with the
     attributes the file holds (generated normals and tangents included); a file
-    that cannot be read is E060-E064 at the scene's `mesh =`."""
+    that cannot be read is E060-E064 at the scene's `mesh =`, and one outside
+    `project` (the main file's folder, or the scene's own) or neither a regular
+    file nor a folder (a pipe, a device: reading it could hang) is E060 before
+    anything reads it (resolve.scene_files)."""
     out: list[Scene] = []
     problems: list[Diagnostic] = []
     for scene in scenes:
         path = scene.mesh.path
         if path is None:
+            out.append(scene)
+            continue
+        from matc.resolve.scene_files import mesh_file_problem
+
+        unsafe = mesh_file_problem(path, scene.source_dir, (scene.source_dir or ".", *project))
+        if unsafe is not None:
+            note = (unsafe.note,)
+            problems.append(Diagnostic("E060", scene.mesh.span, unsafe.message, notes=note))
             out.append(scene)
             continue
         from matc.preview.mesh_files import MeshProblem, read_attributes  # only for a file

@@ -7,7 +7,9 @@ exist, be a regular file (not a folder, a device, a pipe or a socket: reading
 one of those could hang or never end), be readable, and lie, symlinks
 resolved, under the folder of the file that names it or of the main file (the
 project). Only then does the build read it (matc.environment). E068 otherwise,
-with the closest file of a known suffix in that folder as "did you mean".
+with the closest file of a known suffix in that folder as "did you mean". A
+scene's mesh file (`mesh = "model.glb"`) is held to the same place and kind
+(E060 at the setting) before matc.variants reads it.
 """
 
 from __future__ import annotations
@@ -63,13 +65,9 @@ def environment_file_problem(
             f"environment files: {kinds} (equirectangular, linear)",
         )
     full = os.path.join(base or "", written)
-    folders = [f for f in project if f] or ["."]
-    if not _inside(full, folders):
-        return FileProblem(
-            f"'{written}' lies outside the project: a .mat file reads only files under "
-            "its own folder or the main file's",
-            "symlinks are followed before the check; copy the file into the project",
-        )
+    found = _placed(written, full, project, f"environment files: {kinds}")
+    if found is not None:
+        return found
     try:
         mode = os.stat(full).st_mode
     except FileNotFoundError:
@@ -84,11 +82,37 @@ def environment_file_problem(
         return FileProblem(
             f"'{written}' is a folder, not an environment file", f"environment files: {kinds}"
         )
-    if not stat.S_ISREG(mode):
-        return FileProblem(
-            f"'{written}' is not a regular file (a device, a pipe or a socket)",
-            f"environment files: {kinds}",
-        )
     if not os.access(full, os.R_OK):
         return FileProblem(f"cannot read the environment file '{written}'", "permission denied")
+    return None
+
+
+def mesh_file_problem(written: str, base: str | None, project: Sequence[str]) -> FileProblem | None:
+    """What must stop a scene's mesh file (`mesh = "model.glb"`) from being read
+    at all: outside the project, or not a regular file (a pipe or a device,
+    which could hang the build). A missing file, a folder or an unknown format
+    are the mesh reader's own E060/E061 (matc.preview.mesh_files)."""
+    full = os.path.join(base or "", written)
+    return _placed(written, full, project, "a mesh file is a regular file")
+
+
+def _placed(written: str, full: str, project: Sequence[str], kinds: str) -> FileProblem | None:
+    """Outside the project's folders (symlinks resolved), or there and neither
+    a regular file nor a folder nor missing (a device, a pipe, a socket)."""
+    folders = [f for f in project if f] or ["."]
+    if not _inside(full, folders):
+        return FileProblem(
+            f"'{written}' lies outside the project: a .mat file reads only files under "
+            "its own folder or the main file's",
+            "symlinks are followed before the check; copy the file into the project",
+        )
+    try:
+        mode = os.stat(full).st_mode
+    except OSError:
+        return None  # missing or unreadable: the caller says so
+    if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+        return FileProblem(
+            f"'{written}' is not a regular file (a device, a pipe or a socket)",
+            kinds,
+        )
     return None
