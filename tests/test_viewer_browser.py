@@ -64,6 +64,7 @@ class Served:
 def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("viewer")
     shutil.copytree(EXAMPLES / "textures", folder / "textures")
+    shutil.copytree(EXAMPLES / "environments", folder / "environments")  # scenes.mat's sky
     for path in EXAMPLES.glob("*.mat"):
         shutil.copyfile(path, folder / path.name)
     (folder / "extremes.mat").write_text(EXTREMES)
@@ -629,15 +630,19 @@ def test_every_example_scene_draws_in_webgl(
 ) -> None:
     """Each of examples/scenes.mat's scenes compiles and links in WebGL2 (a
     normal map through the mesh's tangents and through screen derivatives, pbr
-    under point and spot lights), draws other than the default scene, and draws
-    what `matc preview --scene` draws (moderngl, Mesa)."""
+    under point and spot lights and in the environments of a .hdr file and the
+    studio), draws other than the default scene, and draws what `matc preview
+    --scene` draws (moderngl, Mesa)."""
     text = (EXAMPLES / f"{example}.mat").read_text()
     (workspace / f"scened_{example}.mat").write_text('import "scenes.mat"\n' + text)
     served = Served(workspace / f"scened_{example}.mat")
     try:
         with _viewer(chromium, served.url) as page:
             names = page.locator("#scene-select option").all_inner_texts()[1:]
-            assert names == ["OneSun", "SunAmbient", "TwoLampsSpot", "Ortho", "NoTangents"]
+            assert names == [
+                "OneSun", "SunAmbient", "TwoLampsSpot", "Ortho", "NoTangents",
+                "Sky", "StudioOpaque",  # image-based light (a file's, the studio): pbr's
+            ]  # fmt: skip
             images = {None: _capture(page)}
             for name in names:
                 page.evaluate(f"window.matcViewer.setScene({name!r})")
@@ -652,3 +657,100 @@ def test_every_example_scene_draws_in_webgl(
                 assert np.abs(images[name].astype(int) - images[None].astype(int)).mean() > 0.5
     finally:
         served.close()
+
+
+TEXTURE_OPTIONS = """material Options {
+    uv = texcoord() * 3 - 1
+    wood = texture("textures/wood.png", uv, wrap: "mirror", filter: "nearest")
+    edge = texture("textures/wood.png", uv, wrap: "clamp", space: "srgb")
+    gone = texture("textures/gone.png", default: vec4(0.2, 0.6, 1, 1))
+    output {
+        color = lerp(wood.rgb, edge.rgb, 0.5) * gone.rgb
+        specular = vec3(0.3)
+    }
+}
+"""
+
+
+def test_texture_options_bind_as_the_preview_binds_them(
+    chromium: Any, workspace: Path, renderer: Renderer
+) -> None:
+    """T's texture options in the viewer: the wrap, filter and colour space
+    (SRGB8_ALPHA8) of each sampler, and a missing file's default, as the
+    manifest says and the preview binds them."""
+    path = workspace / "options.mat"
+    path.write_text(TEXTURE_OPTIONS)
+    served = Served(path)
+    try:
+        with _viewer(chromium, served.url) as page:
+            assert page.evaluate("window.matcViewer.state().lastError") is None
+            _assert_close(_capture(page), _reference(renderer, _built(path), View()), "options")
+    finally:
+        served.close()
+
+
+STUDIO = """import "std/scenes.mat"
+
+material Copper {
+    shading pbr
+    output {
+        base_color = vec3(0.95, 0.64, 0.54)
+        metallic = 1
+        roughness = 0.35
+    }
+}
+"""
+
+
+def test_a_scenes_environment_draws_what_the_preview_draws(
+    chromium: Any, workspace: Path, renderer: Renderer
+) -> None:
+    """std's Studio (the built-in studio, ACES + sRGB, dynamic exposure): the
+    viewer binds the cube map the build makes (its mips), sets
+    EnvironmentMatrix from its orbit camera and draws the studio behind the
+    mesh as `matc preview --scene Studio` does; the rotation and exposure
+    controls are live (no new program) and agree with the preview at the same
+    values; the background toggles off."""
+    path = workspace / "studio.mat"
+    path.write_text(STUDIO)
+    served = Served(path)
+    try:
+        with _viewer(chromium, served.url, "&scene=Studio") as page:
+            _idle(page)
+            scene = page.evaluate("window.matcViewer.state().scene")
+            assert scene["name"] == "Studio" and scene["environment"] and scene["background"]
+            assert scene["settings"] == {"exposure": [0.0], "environment_intensity": [1.0],
+                                         "environment_rotation": [0.0]}  # fmt: skip
+            built = _built_in_scene(path, "Studio")
+            assert built.environment is not None
+            studio = _capture(page)
+            _assert_close(studio, _reference(renderer, built, View()), "Copper in Studio")
+
+            programs = page.evaluate("window.matcViewer.programs")
+            page.evaluate("window.matcViewer.setSceneLight(null, 'environment_rotation', [120])")
+            turned = _capture(page)
+            assert np.abs(turned.astype(int) - studio.astype(int)).mean() > 1
+            rotated = replace(built, environment=replace(built.environment, rotation=120.0))
+            _assert_close(turned, _reference(renderer, rotated, View()), "turned 120 degrees")
+
+            page.locator("#light--exposure").fill("1")
+            _idle(page)
+            assert page.evaluate("window.matcViewer.state().scene.settings.exposure") == [1.0]
+            brighter = _capture(page)
+            assert brighter[:, :, :3].mean() > turned[:, :, :3].mean() + 5
+            exposed = replace(
+                rotated,
+                scene_uniforms={**rotated.scene_uniforms, "SceneExposure": (1.0,)},
+                environment=replace(rotated.environment, exposure=1.0),
+            )
+            _assert_close(brighter, _reference(renderer, exposed, View()), "exposure +1")
+            assert page.evaluate("window.matcViewer.programs") == programs  # all live
+
+            page.evaluate("window.matcViewer.setBackground(false)")
+            plain = _capture(page)
+            view = View(environment_background=False)
+            _assert_close(plain, _reference(renderer, exposed, view), "no background")
+            assert page.locator("#environment-background").is_checked() is False
+    finally:
+        served.close()
+

@@ -16,6 +16,7 @@ from typing import Any
 from matc.driver import Compilation
 from matc.preview.meshes import MESHES
 from matc.syntax.source import Source
+from matc.view.environment import environment_bytes
 from matc.view.page import data_uri, inline_page
 from matc.view.payload import (
     FILE_MESH,
@@ -51,14 +52,17 @@ def export_page(
     on_file = None if mesh_file is None else mesh_file.attributes
     # A node preview is unlit, the same in every scene: the scenes' documents
     # leave its program out, and the page takes the default document's.
-    scenes = {
-        scene.name: view_document(
-            source,
-            build_in_scene(compilation, scene, TARGET, on_file),
-            url,
-            scene=scene.name,
-        )
+    built = {
+        scene.name: build_in_scene(compilation, scene, TARGET, on_file)
         for scene in compilation.analysis.scenes
+    }
+    scenes = {name: view_document(source, b, url, scene=name) for name, b in built.items()}
+    # each scene's environment whose builds bind one: the data, in the page
+    environments = {
+        scene.name: _base64(environment_bytes(scene))
+        for scene in compilation.analysis.scenes
+        if scene.environment is not None
+        and any(b.shaders.interface.environment for b in built[scene.name].builds)
     }
     meshes = {name: _base64(mesh_buffer(name)) for name in MESHES}
     if mesh_file is not None:
@@ -69,6 +73,7 @@ def export_page(
         "scene": scene,  # the written scene the page shows first
         "document": document,
         "scene_documents": scenes,
+        "environments": environments,
         "meshes": meshes,
     }
     if mesh_file is not None:

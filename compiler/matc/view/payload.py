@@ -41,8 +41,11 @@ built here; only the way it travels and the texture URLs differ.
                "engine_uniforms": [{"name", "type"}],  # the manifest's (the page sets them)
                "scene_uniforms": [{"name", "light", "field", "type", "default"}],  # a
                                                # written scene's dynamic fields ([] without)
-               "samplers": [{"name", "unit", "path", "url"}],
-               "blend": {...}, "raw_output": bool}
+               "samplers": [{"name", "unit", "path", "url",   # and the manifest's state:
+                             "color_space", "wrap", "filter", "default"}],
+               "blend": {...}, "raw_output": bool,
+               "environment": {...}}           # only built in a scene with image-based
+                                               # light (view/environment.py)
 
 A node preview writes the binding's value unlit and unclamped (what a node
 editor's per-node preview shows); the page clamps by drawing to an 8-bit canvas.
@@ -61,7 +64,7 @@ import numpy as np
 
 from matc import __version__, ir
 from matc.backends.glsl import GlslOptions, generate
-from matc.backends.shader_interface import UniformParam
+from matc.backends.shader_interface import Sampler, UniformParam
 from matc.diagnostics import Diagnostic, render_text
 from matc.driver import (
     Analysis,
@@ -76,6 +79,7 @@ from matc.driver import (
     preview_build,
 )
 from matc.ir.scene import Mesh as SceneMesh
+from matc.ir.texture import MANIFEST_SPACES
 from matc.ir.types import type_name
 from matc.preview.meshes import MESHES, Mesh, get_mesh
 from matc.scene import PREVIEW, Scene
@@ -389,11 +393,38 @@ def _program(
                 "unit": s.unit,
                 "path": s.path,
                 "url": texture_url(os.path.abspath(disk), s.path),
+                **_sampler_state(s, disk),
             }
             for s, disk in zip(shaders.interface.samplers, build.textures, strict=True)
         ],
         "blend": blend or {"mode": "opaque"},
         "raw_output": raw_output,
+        **_environment(build),
+    }
+
+
+def _environment(build: MaterialBuild) -> dict[str, Any]:
+    """A written scene's image-based light, where the shaders have one (view/environment.py)."""
+    if build.scene is None or build.shaders.interface.environment is None:
+        return {}
+    from matc.view.environment import program_environment, url
+
+    return {"environment": program_environment(build, url(build.scene))}
+
+
+def _sampler_state(sampler: Sampler, disk: str) -> dict[str, Any]:
+    """What the page binds the texture with, as the manifest's sampler entry
+    says (T's options): its format's colour space ("srgb": the GPU decodes
+    before filtering; "as stored"), wrap, filter, and where the file is
+    missing now, the 1x1 value its `default:` draws (None: the file is there,
+    or there is no default), which the page binds without asking for the file
+    (a new document comes when it appears)."""
+    default = sampler.options.default if not os.path.exists(disk) else None
+    return {
+        "color_space": MANIFEST_SPACES[sampler.space],
+        "wrap": sampler.options.wrap,
+        "filter": sampler.options.filter,
+        "default": None if default is None else [float(v) for v in default],
     }
 
 

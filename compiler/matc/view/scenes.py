@@ -16,8 +16,10 @@ page sets every frame: moving a dynamic light rebuilds nothing. The document
 describes each scene in the page's terms:
 
     "scenes": [{"name", "camera", "ambient": {"value", "dynamic"},
-                "lights": [{"name", "kind", "dynamic",
-                            "fields": [{"name", "value", "dynamic", "color", "low", "high"}]}]}]
+                "exposure": {"value", "dynamic"},
+                "environment": {"source", "fields": [FIELD]} | null,
+                "lights": [{"name", "kind", "dynamic", "fields": [FIELD]}]}]
+    FIELD = {"name", "value", "dynamic", "color", "low", "high"}
     "scene_name": NAME | null      # the scene this document's programs were built in
 """
 
@@ -29,7 +31,16 @@ from typing import Any
 
 from matc.diagnostics import sort_diagnostics
 from matc.driver import Compilation, MaterialBuild, _build, no_cyclic_gc
-from matc.ir.scene import LIGHT_KINDS, Light, LightField, Mesh, Scene
+from matc.ir.scene import (
+    ENVIRONMENT_FIELDS,
+    LIGHT_KINDS,
+    Environment,
+    Light,
+    LightField,
+    Mesh,
+    Scene,
+    SceneValue,
+)
 from matc.passes import PassOptions, optimise
 from matc.variants import specialise_all, with_mesh_files
 
@@ -86,14 +97,26 @@ def scene_list(scenes: tuple[Scene, ...]) -> list[dict[str, Any]]:
         {
             "name": scene.name,
             "camera": scene.camera,
-            "ambient": {
-                "value": [float(v) for v in scene.ambient.value],
-                "dynamic": scene.ambient.dynamic,
-            },
+            "ambient": _value(scene.ambient),
+            "exposure": _value(scene.exposure),
+            "environment": _environment(scene.environment),
             "lights": [_light(light) for light in scene.lights],
         }
         for scene in scenes
     ]
+
+
+def _value(value: SceneValue) -> dict[str, Any]:
+    return {"value": [float(v) for v in value.value], "dynamic": value.dynamic}
+
+
+def _environment(environment: Environment | None) -> dict[str, Any] | None:
+    """The environment's fields in the page's terms (a dynamic intensity is the
+    uniform its slider sets; the rotation is always the page's, EnvironmentMatrix)."""
+    if environment is None:
+        return None
+    fields = [_spec(environment.get(spec.name), spec) for spec in ENVIRONMENT_FIELDS]
+    return {"source": environment.source, "fields": fields}
 
 
 def _light(light: Light) -> dict[str, Any]:
@@ -102,9 +125,12 @@ def _light(light: Light) -> dict[str, Any]:
 
 
 def _field(light: Light, spec: LightField) -> dict[str, Any]:
+    return _spec(light.get(spec.name), spec)
+
+
+def _spec(value: SceneValue, spec: LightField) -> dict[str, Any]:
     """A field as the page's control reads it: its range from the table (None
     where unbounded, JSON having no infinity)."""
-    value = light.get(spec.name)
     return {
         "name": spec.name,
         "value": [float(v) for v in value.value],

@@ -1,8 +1,9 @@
 """`matc view FILE.mat`: the viewer page on a local HTTP server, live.
 
-A watcher thread polls the .mat file, every file it imports and every texture
-its materials read; on a change it recompiles and pushes the new document to
-every open page over Server-Sent Events. The server answers only its own routes:
+A watcher thread polls the .mat file, every file it imports, every texture
+its materials read and every environment image its scenes name; on a change
+it recompiles and pushes the new document to every open page over
+Server-Sent Events. The server answers only its own routes:
 
     /                 the page          /viewer.js, /viewer.css   its assets
     /events           the documents (SSE)   /document   the current one (JSON)
@@ -16,6 +17,10 @@ every open page over Server-Sent Events. The server answers only its own routes:
                       /mesh/file.bin: the arrays read from FILE (payload.MeshFile),
                       never the file itself
     /files/K/NAME     the K-th texture the current materials read
+    /environment/S.bin  the prefiltered cube map of written scene S's environment
+                      (view/environment.py), only where S is a scene the compiled
+                      file sees whose build there has image-based light; made from
+                      that compile's scene, never from anything the URL names
 
 Anything else is 404, including every other file in the folder, `..` and
 absolute paths: a texture is reachable only by its index in the current
@@ -54,6 +59,8 @@ from matc.imports import FileCache, LoadedFile, candidates, search_path
 from matc.ir.scene import Mesh
 from matc.preview.meshes import MESHES
 from matc.syntax import tree as ast
+from matc.view.environment import ROUTE as ENVIRONMENT_ROUTE
+from matc.view.environment import environment_bytes
 from matc.view.page import ASSETS, asset, linked_page
 from matc.view.payload import (
     FILE_MESH,
@@ -115,6 +122,7 @@ class SceneBuilds:
     def __init__(self) -> None:
         self._lock = threading.Lock()
         self._built: dict[str, tuple[Compilation, bytes]] = {}
+        self._environments: dict[str, bytes] = {}
 
     def get(self, snapshot: Snapshot, name: str) -> tuple[Compilation, bytes] | None:
         """None when the compiled file sees no scene of that name."""
@@ -135,6 +143,19 @@ class SceneBuilds:
                 text = json.dumps(document, separators=(",", ":")).encode("utf-8")
                 self._built[name] = (built, text)
             return self._built[name]
+
+    def environment(self, snapshot: Snapshot, name: str) -> bytes | None:
+        """The data of the scene's environment, where its build has image-based
+        light (None: no such scene, or none of its builds binds one)."""
+        built = self.get(snapshot, name)
+        scene = find_scene(snapshot.compilation, name)
+        lit = built is not None and any(b.shaders.interface.environment for b in built[0].builds)
+        if not lit or scene is None or scene.environment is None:
+            return None
+        with self._lock:
+            if name not in self._environments:
+                self._environments[name] = environment_bytes(scene)
+            return self._environments[name]
 
 
 @dataclass(frozen=True)
@@ -184,6 +205,10 @@ class Snapshot:
         built = self.scenes.get(self, scene)
         return None if built is None else built[1]
 
+    def environment(self, scene: str) -> bytes | None:
+        """The data the page binds for a written scene's environment (SceneBuilds.environment)."""
+        return self.scenes.environment(self, scene) if self.ok else None
+
     def scene_compilation(self, scene: str) -> Compilation | None:
         built = self.scenes.get(self, scene) if self.ok else None
         return None if built is None else built[0]
@@ -230,7 +255,7 @@ class LiveMaterial:
         # may read one the lit shader left out.
         textures = tuple(referenced_textures(compilation))
         index = {path: k for k, path in enumerate(textures)}
-        for path in textures:
+        for path in [*textures, *_environment_files(compilation)]:
             watched[path] = _stamp(path)
 
         def url(absolute: str, written: str) -> str:
@@ -307,6 +332,16 @@ def _places(statement: ast.Import, importer: LoadedFile, search: tuple[str, ...]
     places = candidates(statement.path.value, importer.source.path, search)
     found = [k for k, place in enumerate(places) if os.path.isfile(place)]
     return list(places[: found[0] + 1] if found else places)
+
+
+def _environment_files(compilation: Compilation) -> list[str]:
+    """Absolute paths of the environment images the file's scenes name (a
+    change re-folds their light: the page's scene is built again)."""
+    return [
+        os.path.abspath(os.path.join(scene.source_dir or "", scene.environment.source))
+        for scene in compilation.analysis.scenes
+        if scene.environment is not None and scene.environment.is_file
+    ]
 
 
 def _rejected(compilation: Compilation) -> set[str]:
@@ -400,6 +435,12 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             self._send(200, live.mesh_file.buffer, "application/octet-stream")
         elif route.startswith("/files/"):
             self._texture(route[len("/files/") :])
+        elif route.startswith("/" + ENVIRONMENT_ROUTE) and route.endswith(".bin"):
+            data = live.snapshot.environment(route[len(ENVIRONMENT_ROUTE) + 1 : -4])
+            if data is None:
+                self._send(404, b"no such environment\n", "text/plain; charset=utf-8")
+            else:
+                self._send(200, data, "application/octet-stream")
         else:
             self._send(404, b"not found\n", "text/plain; charset=utf-8")
 

@@ -32,6 +32,8 @@
  *                  pending (a mesh, program, texture or scene's document still loading),
  *                  scene: {name (the written scene drawn, null: the default), wanted,
  *                          values: {light: {field: [values]}},
+ *                          settings: {exposure, environment_intensity, environment_rotation},
+ *                          environment (its cube map bound), background (drawn),
  *                          gizmos: [{light, dynamic, visible, x, y}] (px in the stage)}}
  *     capture()   {width, height, rgba}: the drawing buffer after a synchronous
  *                 redraw, base64 RGBA rows top to bottom
@@ -40,7 +42,9 @@
  *     setMesh(name), setCamera({yaw, pitch, distance, fov}),
  *     setLight({color, diffuse, ambient, direction | yaw, pitch}),
  *     setParam(name, values), setMaterial(name), setNode(name | null),
- *     setScene(name | null), setSceneLight(light, field, values):
+ *     setScene(name | null), setSceneLight(light, field, values) (light null: the
+ *                 scene's exposure, environment_intensity, environment_rotation),
+ *     setBackground(bool) (a scene's environment behind the mesh),
  *                 the UI's own code paths; each returns idle()
  *     idle()      Promise resolved by the next frame drawn with nothing pending
  *   }
@@ -224,6 +228,51 @@
     return out;
   }
 
+  // ---- a scene's environment (view/environment.py) ----
+
+  // EnvironmentMatrix, column-major: eye space to environment space, the view's
+  // rotation undone, then the environment's `degrees` about +Y
+  // (matc.environment.rotation_matrix(degrees) x the model-view's 3x3 transposed,
+  // as matc.preview.environment.matrix).
+  function environmentMatrix(camera, degrees) {
+    var mv = modelView(camera);
+    var radians = (degrees * Math.PI) / 180;
+    var c = Math.cos(radians);
+    var s = Math.sin(radians);
+    var turn = [c, 0, -s, 0, 1, 0, s, 0, c];
+    var out = new Float32Array(9);
+    for (var r = 0; r < 3; r++) {
+      for (var col = 0; col < 3; col++) {
+        var sum = 0; // (turn x mv^T)[r][col] = sum_k turn[r][k] mv[col][k]
+        for (var k = 0; k < 3; k++) sum += turn[r * 3 + k] * mv[col * 4 + k];
+        out[col * 3 + r] = sum;
+      }
+    }
+    return out;
+  }
+
+  // A 4x4 row-major inverse (Gauss-Jordan with partial pivoting): the
+  // background's InverseProjection.
+  function inverse(m) {
+    var a = [];
+    for (var r = 0; r < 4; r++) a.push(m.slice(r * 4, r * 4 + 4).concat([0, 0, 0, 0].map(function (_, c) { return c === r ? 1 : 0; })));
+    for (var col = 0; col < 4; col++) {
+      var pivot = col;
+      for (var row = col + 1; row < 4; row++) if (Math.abs(a[row][col]) > Math.abs(a[pivot][col])) pivot = row;
+      var swap = a[col]; a[col] = a[pivot]; a[pivot] = swap;
+      var d = a[col][col];
+      for (var j = 0; j < 8; j++) a[col][j] /= d;
+      for (var other = 0; other < 4; other++) {
+        if (other === col) continue;
+        var f = a[other][col];
+        for (var i = 0; i < 8; i++) a[other][i] -= f * a[col][i];
+      }
+    }
+    var out = [];
+    for (var q = 0; q < 4; q++) out = out.concat(a[q].slice(4));
+    return out;
+  }
+
   // An orthographic scene's camera sees what the perspective one sees at the
   // mesh's centre (its half-height: distance * tan(fov / 2)).
   function orthographic(camera, aspect, near, far) {
@@ -326,6 +375,8 @@
     var programs = new Map(); // vertex + NUL + fragment -> entry
     var meshes = new Map(); // name -> uploaded mesh
     var textures = new Map(); // url -> {texture, ready (Promise), error}
+    var cubes = new Map(); // an environment's url -> {texture, ready (Promise), error}
+    var empty = null; // the background's vertex array: no attributes
     var fallback = null;
 
     function compile(vertex, fragment) {
@@ -416,20 +467,32 @@
       return vao;
     }
 
-    function texture(url) {
-      var cached = textures.get(url);
+    // A texture as its sampler binds it (the manifest's colour space, wrap,
+    // filter and a missing file's default, as matc.preview.textures does): one
+    // per URL and state.
+    function texture(sampler) {
+      var state = {
+        srgb: sampler.color_space === "srgb",
+        wrap: sampler.wrap || "repeat",
+        filter: sampler.filter || "trilinear",
+        default: sampler.default || null,
+      };
+      var key = sampler.url + "\u0000" + JSON.stringify(state);
+      var cached = textures.get(key);
       if (cached) return cached;
-      cached = { texture: gl.createTexture(), error: null };
-      cached.ready = loadImage(url).then(
+      cached = { texture: gl.createTexture(), error: null, url: sampler.url };
+      // a missing file's default: nothing to fetch (the document names it only then)
+      var image = state.default ? Promise.reject(null) : loadImage(sampler.url);
+      cached.ready = image.then(
         function (image) {
-          upload(cached.texture, image);
+          upload(cached.texture, image, state);
         },
         function () {
-          cached.error = "could not load the texture " + url;
-          upload(cached.texture, null);
+          if (!state.default) cached.error = "could not load the texture " + sampler.url;
+          upload(cached.texture, null, state);
         }
       );
-      textures.set(url, cached);
+      textures.set(key, cached);
       return cached;
     }
 
@@ -447,23 +510,98 @@
       });
     }
 
-    function upload(handle, image) {
+    function upload(handle, image, state) {
+      var format = state.srgb ? gl.SRGB8_ALPHA8 : gl.RGBA8; // sRGB: decoded before filtering
       gl.bindTexture(gl.TEXTURE_2D, handle);
       gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, true);
       gl.pixelStorei(gl.UNPACK_PREMULTIPLY_ALPHA_WEBGL, false);
       gl.pixelStorei(gl.UNPACK_COLORSPACE_CONVERSION_WEBGL, gl.NONE);
       if (image) {
-        gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, gl.RGBA, gl.UNSIGNED_BYTE, image);
+        gl.texImage2D(gl.TEXTURE_2D, 0, format, gl.RGBA, gl.UNSIGNED_BYTE, image);
       } else {
-        var grey = new Uint8Array([128, 128, 128, 255]);
-        gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, 1, 1, 0, gl.RGBA, gl.UNSIGNED_BYTE, grey);
+        // a missing file: its default (8 bits, rounded, as the preview's), else grey
+        var texel = state.default ? state.default.map(function (v) { return Math.round(Math.min(Math.max(v, 0), 1) * 255); }) : [128, 128, 128, 255];
+        gl.texImage2D(gl.TEXTURE_2D, 0, format, 1, 1, 0, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(texel));
       }
-      gl.generateMipmap(gl.TEXTURE_2D);
-      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR_MIPMAP_LINEAR);
-      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
-      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.REPEAT);
-      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.REPEAT);
+      var trilinear = state.filter === "trilinear";
+      if (trilinear) gl.generateMipmap(gl.TEXTURE_2D);
+      var filters = { trilinear: [gl.LINEAR_MIPMAP_LINEAR, gl.LINEAR], linear: [gl.LINEAR, gl.LINEAR], nearest: [gl.NEAREST, gl.NEAREST] };
+      var filter = filters[state.filter] || filters.trilinear;
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, filter[0]);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, filter[1]);
+      var wraps = { repeat: gl.REPEAT, clamp: gl.CLAMP_TO_EDGE, mirror: gl.MIRRORED_REPEAT };
+      var wrap = wraps[state.wrap] || gl.REPEAT;
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, wrap);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, wrap);
       gl.bindTexture(gl.TEXTURE_2D, null);
+    }
+
+    // A scene's environment: the data file's mips (RGBA16F, mip-major, faces
+    // +X..-Z, rows from t = 0) into a cube texture, trilinear, clamped.
+    function cube(url, spec, load) {
+      var cached = cubes.get(url);
+      if (cached) return cached;
+      cached = { texture: gl.createTexture(), error: null };
+      cached.ready = load(url).then(
+        function (buffer) {
+          if (buffer.byteLength !== spec.bytes) throw new Error("it has " + buffer.byteLength + " bytes, not " + spec.bytes);
+          uploadCube(cached.texture, spec, buffer);
+        }
+      ).catch(function (error) {
+        cached.error = "could not load the environment " + url + ": " + (error && error.message ? error.message : error);
+      });
+      cubes.set(url, cached);
+      return cached;
+    }
+
+    function uploadCube(handle, spec, buffer) {
+      gl.bindTexture(gl.TEXTURE_CUBE_MAP, handle);
+      gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, false);
+      gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+      spec.mips.forEach(function (mip, level) {
+        for (var face = 0; face < 6; face++) {
+          var texels = new Uint16Array(buffer, mip.offset + face * mip.face_bytes, mip.face_bytes / 2);
+          gl.texImage2D(gl.TEXTURE_CUBE_MAP_POSITIVE_X + face, level, gl.RGBA16F, mip.size, mip.size, 0, gl.RGBA, gl.HALF_FLOAT, texels);
+        }
+      });
+      gl.texParameteri(gl.TEXTURE_CUBE_MAP, gl.TEXTURE_BASE_LEVEL, 0);
+      gl.texParameteri(gl.TEXTURE_CUBE_MAP, gl.TEXTURE_MAX_LEVEL, spec.mips.length - 1);
+      gl.texParameteri(gl.TEXTURE_CUBE_MAP, gl.TEXTURE_MIN_FILTER, gl.LINEAR_MIPMAP_LINEAR);
+      gl.texParameteri(gl.TEXTURE_CUBE_MAP, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+      [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R].forEach(function (wrap) {
+        gl.texParameteri(gl.TEXTURE_CUBE_MAP, wrap, gl.CLAMP_TO_EDGE);
+      });
+      gl.bindTexture(gl.TEXTURE_CUBE_MAP, null);
+    }
+
+    function setUniforms(entry, uniforms) {
+      Object.keys(uniforms).forEach(function (name) {
+        var where = location(entry, name);
+        if (where !== null) setUniform(where, uniforms[name][0], uniforms[name][1]);
+      });
+    }
+
+    function bindCube(entry, environment) {
+      gl.activeTexture(gl.TEXTURE0 + environment.unit);
+      gl.bindTexture(gl.TEXTURE_CUBE_MAP, environment.texture);
+      var where = location(entry, environment.name);
+      if (where !== null) gl.uniform1i(where, environment.unit);
+    }
+
+    // The environment behind the mesh: one triangle over the viewport, no depth written.
+    function drawBackground(environment) {
+      var background = environment.background;
+      gl.useProgram(background.entry.program);
+      setUniforms(background.entry, background.uniforms);
+      bindCube(background.entry, { texture: environment.texture, unit: environment.unit, name: "EnvironmentSpecular" });
+      if (!empty) empty = gl.createVertexArray();
+      gl.bindVertexArray(empty);
+      gl.disable(gl.DEPTH_TEST);
+      gl.depthMask(false);
+      gl.drawArrays(gl.TRIANGLES, 0, 3);
+      gl.depthMask(true);
+      gl.enable(gl.DEPTH_TEST);
+      gl.bindVertexArray(null);
     }
 
     function location(entry, name) {
@@ -485,7 +623,8 @@
     }
 
     // frame = {entry, uniforms: {name: [type, value]}, textures: [{name, unit, texture}],
-    //          mesh (uploaded) | null, blend: bool}
+    //          mesh (uploaded) | null, blend: bool,
+    //          environment: {name, unit, texture, background: {entry, uniforms} | null} | null}
     function draw(frame) {
       gl.bindFramebuffer(gl.FRAMEBUFFER, null);
       gl.viewport(0, 0, gl.drawingBufferWidth, gl.drawingBufferHeight);
@@ -498,17 +637,17 @@
       gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
       if (!frame.entry || !frame.entry.program || !frame.mesh) return false;
       var entry = frame.entry;
+      var environment = frame.environment;
+      if (environment && environment.background && environment.background.entry.program) drawBackground(environment);
       gl.useProgram(entry.program);
-      Object.keys(frame.uniforms).forEach(function (name) {
-        var where = location(entry, name);
-        if (where !== null) setUniform(where, frame.uniforms[name][0], frame.uniforms[name][1]);
-      });
+      setUniforms(entry, frame.uniforms);
       frame.textures.forEach(function (bound) {
         gl.activeTexture(gl.TEXTURE0 + bound.unit);
         gl.bindTexture(gl.TEXTURE_2D, bound.texture);
         var where = location(entry, bound.name);
         if (where !== null) gl.uniform1i(where, bound.unit);
       });
+      if (environment) bindCube(entry, environment);
       if (frame.blend) {
         gl.enable(gl.BLEND);
         gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
@@ -547,12 +686,14 @@
         }
         programs.delete(key);
       });
-      textures.forEach(function (cached, url) {
-        if (keepUrls.indexOf(url) >= 0) return;
-        cached.ready.then(function () {
-          gl.deleteTexture(cached.texture);
+      [textures, cubes].forEach(function (cache) {
+        cache.forEach(function (cached, key) {
+          if (keepUrls.indexOf(cached.url || key) >= 0) return;
+          cached.ready.then(function () {
+            gl.deleteTexture(cached.texture);
+          });
+          cache.delete(key);
         });
-        textures.delete(url);
       });
     }
 
@@ -560,6 +701,8 @@
       programs.clear();
       meshes.clear();
       textures.clear();
+      cubes.clear();
+      empty = null;
       fallback = null;
     }
 
@@ -568,6 +711,7 @@
       compile: compile,
       fallbackProgram: fallbackProgram,
       mesh: mesh,
+      cube: cube,
       texture: texture,
       draw: draw,
       readPixels: readPixels,
@@ -578,6 +722,7 @@
 
   // ---- transports: how documents and meshes reach the page ----
   // Each is {start(onDocument, onConnection), mesh(name) -> Promise<ArrayBuffer>,
+  //          environment(url) -> Promise<ArrayBuffer> (a scene's cube map data),
   //          node(material, name) -> Promise<program | null>,
   //          glsl(material) -> Promise<{fragment, vertex} | null>,
   //          save(filename, text), reveal(line) | null, remember(state), recall()}.
@@ -637,6 +782,12 @@
           return response.arrayBuffer();
         });
       },
+      environment: function (url) {
+        return fetch(url).then(function (response) {
+          if (!response.ok) throw new Error("HTTP " + response.status);
+          return response.arrayBuffer();
+        });
+      },
       node: function (material, name) {
         var query = "material=" + encodeURIComponent(material) + "&name=" + encodeURIComponent(name);
         return fetch("node?" + query).then(function (response) {
@@ -674,6 +825,13 @@
       mesh: function (name) {
         var text = (boot.meshes || {})[name];
         if (!text) return Promise.reject(new Error("mesh " + name + " is not in this page"));
+        return Promise.resolve(decodeBase64(text));
+      },
+      // environment/SCENE.bin: the page carries each scene's (boot.environments)
+      environment: function (url) {
+        var scene = url.replace(/^environment\//, "").replace(/\.bin$/, "");
+        var text = (boot.environments || {})[scene];
+        if (!text) return Promise.reject(new Error("it is not in this page"));
         return Promise.resolve(decodeBase64(text));
       },
       scene: function (name) {
@@ -737,6 +895,9 @@
       },
       glsl: function () {
         return Promise.resolve(null); // the language server's documents carry it
+      },
+      environment: function () {
+        return Promise.reject(new Error("the VS Code preview does not load environments yet (matc view does)"));
       },
       save: function (filename, text) {
         api.postMessage({ type: "saveShader", name: filename, text: text });
@@ -822,6 +983,7 @@
     this.sceneName = null; // the written scene the shown document was built in (null: the default)
     this.sceneWanted = null; // the one picked: a document built in it is on its way
     this.sceneValues = new Map(); // light NUL field -> values the user set (a dynamic field)
+    this.environmentBackground = true; // a scene's environment drawn behind the mesh
     this.meshName = this.options.mesh;
     this.meshData = new Map(); // name -> decoded arrays
     this.meshLoading = new Map(); // name -> Promise
@@ -917,6 +1079,10 @@
     };
     hooks.setSceneLight = function (light, field, values) {
       self.setSceneValue(light, field, values);
+      return self.idle();
+    };
+    hooks.setBackground = function (shown) {
+      self.setEnvironmentBackground(shown);
       return self.idle();
     };
     window.matcViewer = hooks;
@@ -1112,14 +1278,31 @@
       return;
     }
     var loads = spec.samplers.map(function (sampler) {
-      var cached = self.renderer.texture(sampler.url);
+      var cached = self.renderer.texture(sampler);
       place.textures.push({ name: sampler.name, unit: sampler.unit, texture: cached.texture });
       return cached.ready.then(function () {
         if (cached.error) self.fail(cached.error);
       });
     });
+    if (spec.environment) loads.push(this.loadEnvironment(place, spec.environment));
     Promise.all(loads).then(function () {
       self.install(place, token);
+    });
+  };
+
+  // A scene's image-based light: its cube map (loaded before the program is
+  // put in place) and the background's program.
+  Viewer.prototype.loadEnvironment = function (place, environment) {
+    var self = this;
+    var transport = this.transport;
+    var cached = this.renderer.cube(environment.url, environment, function (url) {
+      return transport.environment(url);
+    });
+    var background = this.renderer.compile(environment.background.vertex, environment.background.fragment);
+    if (background.error) this.fail("WebGL rejected the background's shader: " + background.error);
+    place.environment = { name: environment.sampler, unit: environment.unit, texture: cached.texture, spec: environment, background: background };
+    return cached.ready.then(function () {
+      if (cached.error) self.fail(cached.error);
     });
   };
 
@@ -1138,12 +1321,14 @@
 
   Viewer.prototype.prune = function () {
     var keepPrograms = [this.active.entry];
+    if (this.active.environment) keepPrograms.push(this.active.environment.background);
     var keepUrls = [];
     var renderer = this.renderer;
     function keep(spec) {
       spec.samplers.forEach(function (s) {
         keepUrls.push(s.url);
       });
+      if (spec.environment) keepUrls.push(spec.environment.url);
     }
     (this.good ? this.good.materials : []).forEach(function (material) {
       keep(material.program);
@@ -1388,6 +1573,7 @@
         uniforms[u.name] = [u.type, self.sceneValue(u.light, u.field) || u.default];
       });
     }
+    var environment = active && !active.fallback && active.environment ? this.environmentFrame(active.environment, uniforms, width / Math.max(1, height)) : null;
     return {
       background: this.scene.background,
       entry: active ? active.entry : this.checkerOnly() ? this.renderer.fallbackProgram() : null,
@@ -1395,7 +1581,33 @@
       textures: active && !active.fallback ? active.textures : [],
       mesh: mesh,
       blend: !!(active && !active.fallback && active.spec.blend && active.spec.blend.mode === "translucent"),
+      environment: environment,
     };
+  };
+
+  // EnvironmentMatrix from the orbit camera and the rotation control, and the
+  // background (its scale: the intensity and 2^exposure the page has now).
+  Viewer.prototype.environmentFrame = function (bound, uniforms, aspect) {
+    var spec = bound.spec;
+    var rotation = this.sceneValue(null, "environment_rotation");
+    var turn = environmentMatrix(this.camera, rotation ? rotation[0] : spec.rotation);
+    uniforms[spec.matrix] = ["mat3", turn];
+    var background = null;
+    if (this.environmentBackground && !bound.background.error) {
+      var intensity = this.sceneDynamic(null, "environment_intensity") ? this.sceneValue(null, "environment_intensity")[0] : spec.intensity;
+      var exposure = this.sceneDynamic(null, "exposure") ? this.sceneValue(null, "exposure")[0] : spec.exposure;
+      var scale = intensity * Math.pow(2, Math.min(Math.max(exposure, -160), 127));
+      var inverseProjection = columnMajor(inverse(projection(this.camera, aspect, this.orthographic())), 4);
+      background = {
+        entry: bound.background,
+        uniforms: {
+          InverseProjection: ["mat4", inverseProjection],
+          EnvironmentMatrix: ["mat3", turn],
+          Scale: ["float", [scale]],
+        },
+      };
+    }
+    return { name: bound.name, unit: bound.unit, texture: bound.texture, background: background };
   };
 
   // A document came but nothing has ever compiled: the checker, not an empty view.
@@ -1560,10 +1772,28 @@
     return written ? written.value : null;
   };
 
+  // A scene's own dynamic values: the ambient, the exposure, the environment's
+  // fields (`environment_NAME`; the rotation is always the page's: it goes into
+  // EnvironmentMatrix, which the page sets every frame).
+  function sceneSetting(scene, field) {
+    if (field === "ambient" || field === "exposure") return scene[field];
+    var environment = scene.environment;
+    if (!environment || field.indexOf("environment_") !== 0) return null;
+    var name = field.slice("environment_".length);
+    var found = environment.fields.filter(function (f) { return f.name === name; })[0];
+    if (!found) return null;
+    return name === "rotation" ? Object.assign({}, found, { dynamic: true }) : found;
+  }
+
+  Viewer.prototype.sceneDynamic = function (light, field) {
+    var spec = this.sceneField(light, field);
+    return !!spec && !!spec.dynamic;
+  };
+
   Viewer.prototype.sceneField = function (light, field) {
     var scene = this.writtenScene();
     if (!scene) return null;
-    if (light === null) return field === "ambient" ? scene.ambient : null;
+    if (light === null) return sceneSetting(scene, field);
     var found = scene.lights.filter(function (l) { return l.name === light; })[0];
     return found ? found.fields.filter(function (f) { return f.name === field; })[0] || null : null;
   };
@@ -1594,10 +1824,17 @@
         });
       });
     }
+    var settings = {};
+    ["exposure", "environment_intensity", "environment_rotation"].forEach(function (field) {
+      if (scene && self.sceneField(null, field)) settings[field] = self.sceneValue(null, field).slice();
+    });
     return {
       name: this.sceneName,
       wanted: this.sceneWanted,
       values: values,
+      settings: settings, // the scene's own values: exposure, the environment's
+      environment: !!(this.active && this.active.environment),
+      background: this.environmentBackground,
       gizmos: Array.prototype.map.call(this.ui.gizmos.children, function (g) {
         return {
           light: g.getAttribute("data-light"),
@@ -1652,7 +1889,8 @@
       control = { show: function (v) { picker.value = toHex(v); } };
     } else {
       var sliders = f.value.map(function (v, k) {
-        var label = f.value.length === 1 ? f.name : f.name + " " + AXES[k];
+        var name = f.label || f.name;
+        var label = f.value.length === 1 ? name : name + " " + AXES[k];
         var low = f.low !== null ? f.low : -Math.max(10, Math.abs(v) * 2);
         var high = f.high !== null ? f.high : Math.max(10, Math.abs(v) * 2);
         return rangeRow(label, f.value.length === 1 ? id : id + "-" + AXES[k], low, high, 0.01, v, format, function () {
@@ -1694,6 +1932,41 @@
     if (scene.ambient.dynamic) {
       ui.sceneLights.appendChild(h("div", { class: "matc-param" }, [h("span", { class: "matc-param-name", text: "ambient" })].concat(this.sceneControl(null, { name: "ambient", value: scene.ambient.value, dynamic: true, color: true, low: 0, high: 1 }))));
     }
+    if (scene.environment) ui.sceneLights.appendChild(this.environmentControls(scene.environment));
+    if (scene.exposure && scene.exposure.dynamic) {
+      var exposure = { name: "exposure", label: "exposure (stops)", value: scene.exposure.value, dynamic: true, color: false, low: -10, high: 10 };
+      ui.sceneLights.appendChild(h("div", { class: "matc-param", "data-setting": "exposure" }, [h("span", { class: "matc-param-name", text: "exposure" })].concat(this.sceneControl(null, exposure))));
+    }
+  };
+
+  // The environment's block: the rotation (always live: EnvironmentMatrix), the
+  // intensity where it is dynamic (a uniform), and the background toggle.
+  Viewer.prototype.environmentControls = function (environment) {
+    var self = this;
+    var rows = [];
+    environment.fields.forEach(function (f) {
+      var field = "environment_" + f.name;
+      if (!self.sceneDynamic(null, field)) return;
+      rows = rows.concat(self.sceneControl(null, Object.assign({}, f, { name: field, label: f.name, dynamic: true })));
+    });
+    var toggle = h("input", { type: "checkbox", id: "environment-background" });
+    toggle.checked = this.environmentBackground;
+    toggle.addEventListener("change", function () {
+      self.setEnvironmentBackground(toggle.checked);
+    });
+    rows.push(h("label", { class: "matc-row" }, [h("span", { class: "matc-label", text: "background" }), toggle]));
+    var head = h("div", { class: "matc-param-head" }, [
+      h("span", { class: "matc-param-name", text: "environment" }),
+      h("span", { class: "matc-type", text: environment.source }),
+    ]);
+    return h("div", { class: "matc-param", "data-setting": "environment" }, [head].concat(rows));
+  };
+
+  Viewer.prototype.setEnvironmentBackground = function (shown) {
+    this.environmentBackground = !!shown;
+    var toggle = document.getElementById("environment-background");
+    if (toggle) toggle.checked = this.environmentBackground;
+    this.schedule();
   };
 
   // A point or spot light's place on the canvas: a dot; a dynamic one drags
