@@ -160,3 +160,16 @@ def test_a_material_with_errors_is_not_explained(
     assert main(["explain", str(path)]) == 1
     out = capsys.readouterr()
     assert out.out == "" and "error[E012]" in out.err
+
+
+def test_explain_in_the_studio_says_whom_its_environment_lights(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    examples = HERE.parent / "examples"
+    assert main(["explain", str(examples / "basic.mat"), "--scene", "Studio"]) == 0
+    out = capsys.readouterr().out
+    assert "the environment: scene Studio's environment: the material is blinn_phong" in out
+    assert main(["explain", str(examples / "pbr.mat"), "--scene", "Studio"]) == 0
+    out = capsys.readouterr().out
+    assert "the environment" not in out  # it lights both pbr materials
+    assert "field " not in out  # nothing lit is left out
