@@ -13,10 +13,18 @@ file's scenes and those of the files it imports directly (as custom nodes);
 an implicit import (the standard library's scenes, when a build names a scene)
 is shadowed quietly.
 
+The environment (`[dynamic] environment: studio { ... }` or a file in quotes)
+is the statement a light is, told apart by its words (`matc.syntax.tree`'s
+SceneLight); its file is checked with stat only (`resolve.scene_files`), never
+read here. `exposure = ...` and `output = ldr(TONEMAP, ENCODING, no_alpha)` are
+settings.
+
 Diagnostics: E046 (light kind), E047 (light field), E048 (setting), E049
 (width), E050 (range), E051 (a spot's cone inside its inner), E052 (defined
 twice), E053 (not `light`), E054 (not a constant), E055 (camera, output, mesh
-attribute), E057 (dynamic misused).
+attribute), E057 (dynamic misused); E067 (environment source), E068 (its file),
+E069 (its field), E070 (a tone map or encoding with hdr), E071 (a second
+environment, or output option of one kind), E072 (`environment = ...`).
 """
 
 from __future__ import annotations
