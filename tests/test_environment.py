@@ -234,3 +234,13 @@ def test_cube_faces_are_gl_s(
     assert (int(f[0]), float(ss[0]), float(tt[0])) == pytest.approx((face, s, t))
     back = cube.face_directions(face, np.array([2 * s - 1]), np.array([2 * t - 1]))
     assert np.allclose(back, d)
+
+
+def test_the_prefilter_converges_at_modest_sample_counts() -> None:
+    """Each rough mip at 64 samples within 5.5% (mean) of 4096 samples': filtered
+    importance sampling's blur is what the lobe needs, not more."""
+    source = sources.studio_source()
+    converged = run(source, 32, 4096)
+    modest = run(source, 32, 64)
+    for got, truth in zip(modest.levels[1:], converged.levels[1:], strict=True):
+        assert float(np.abs(got - truth).mean() / truth.mean()) < 0.055

@@ -41,7 +41,7 @@ if TYPE_CHECKING:
 DEFAULT_SIZE = 64  # the cube map's face size at mip 0, texels
 DEFAULT_SAMPLES = 64  # GGX importance samples per texel of each prefiltered mip
 SMALLEST_FACE = 4  # the chain's last (roughest) mip's face size
-PREFILTER_VERSION = 3  # part of the cache key: bump when the prefilter's output changes
+PREFILTER_VERSION = 4  # part of the cache key: bump when the prefilter's output changes
 
 
 class EnvironmentError(Exception):  # noqa: A001 - the seam's name; not OSError's alias

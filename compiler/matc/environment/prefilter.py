@@ -13,11 +13,11 @@ roughness m / (levels - 1) (alpha = max(roughness^2, pbr.MIN_ALPHA)):
 over `samples` Hammersley half vectors h_k ~ D(h) (n.h), l_k = reflect(-N, h_k),
 those with n.l_k > 0. Filtered importance sampling (Krivanek & Colbert 2008,
 GPU Gems 3 ch. 20) reads each l_k from the source's box-filtered pyramid at
-lod 0.5 log2(omega_s / omega_p) + 1, omega_s = 1 / (samples pdf(l_k)) the
+lod 0.5 log2(omega_s / omega_p), omega_s = 1 / (samples pdf(l_k)) the
 solid angle the sample stands for (pdf = D / 4 when N = V), omega_p a
-mip-0 texel's: a sample stands for its neighbourhood's mean, so a bright
-texel spreads over the lobe instead of becoming a firefly. Everything is
-float64; the levels are stored as float32.
+mip-0 texel's (without Krivanek's + 1, measured: LOD_BIAS): a sample stands
+for its neighbourhood's mean, so a bright texel spreads over the lobe instead
+of becoming a firefly. Everything is float64; the levels are stored as float32.
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ from matc.reference import pbr
 
 MAX_SUPERSAMPLE = 8  # per axis: a cube texel averages at most 8 x 8 source samples
 ANALYTIC_SUPERSAMPLE = 3  # an analytic source's per axis (antialiases its edges)
+LOD_BIAS = 0.0  # added to filtered importance sampling's lod
 CHUNK = 1 << 19  # directions looked up at once (bounds the memory: ~100 MB)
 
 
@@ -95,7 +96,9 @@ def lobe_samples(
     pdf = pbr.d_ggx(n_dot_h[keep], np.array(alpha)) / 4.0
     omega_s = 1.0 / (samples * pdf)
     omega_p = 4.0 * math.pi / (6.0 * base_size * base_size)
-    lod = np.maximum(0.5 * np.log2(omega_s / omega_p) + 1.0, 0.0)
+    # no "+ 1" (Karis's bias): against 4096 samples, 64 err 2-5% a mip with it
+    # 4-9% (over-blurred); -0.5 and -1 err more again (tests/test_environment)
+    lod = np.maximum(0.5 * np.log2(omega_s / omega_p) + LOD_BIAS, 0.0)
     return light[keep], n_dot_l[keep], lod
 
 
