@@ -236,7 +236,9 @@ class _SceneResolver:
         # By name: the bindings come back in the resolver's order, not the list's.
         by_name = {binding.name: binding for binding in checked.material.bindings}
         for i, value in enumerate(values):
-            binding = by_name[f"#{i}"]
+            binding = by_name.get(f"#{i}")
+            if binding is None:  # (not lowered: what stopped it is reported)
+                continue
             number = folded[binding.node]
             if number is not None:
                 out[id(value)] = tuple(float(c) for c in number.reshape(-1))
