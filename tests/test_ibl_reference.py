@@ -172,3 +172,32 @@ def test_grazing_and_back_facing_views_are_finite(n_dot_v: float) -> None:
             ibl.monte_carlo(surface, n, v, sources.studio_source().radiance, samples=512),
         ):
             assert np.isfinite(value).all() and (value >= 0).all()
+
+
+@functools.cache
+def _grey() -> Prefiltered:
+    return run(sources.constant_source((0.25, 0.5, 2.0)), 4, 4)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0.0, 1.0), st.floats(0.0, 1.0), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+def test_a_uniform_environment_is_pbrs_ambient(
+    roughness: float, metallic: float, n_dot_v: float, base: float
+) -> None:
+    """Any surface, any view: the split sum under a uniform environment of
+    radiance c is c times pbr's ambient albedo (the term it replaces)."""
+    surface = furnace.surface(base=base, metallic=metallic, roughness=roughness)
+    n, v = _views(n_dot_v)
+    got = ibl.split_sum(surface, n, v, _grey())
+    ambient = pbr.ambient_albedo(surface, np.array([[max(n_dot_v, pbr.MIN_N_DOT_V)]]))
+    assert np.allclose(got, np.array([0.25, 0.5, 2.0]) * ambient, rtol=1e-6, atol=1e-12)
+
+
+def test_zero_normal_and_huge_intensity_are_finite() -> None:
+    data = _small_studio()
+    surface = furnace.surface(metallic=0.0, roughness=0.5)
+    n, v = np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]])
+    assert np.isfinite(ibl.split_sum(surface, n, v, data)).all()
+    n, v = _views(0.5)
+    assert np.isfinite(ibl.split_sum(surface, n, v, data, intensity=1e30)).all()
+    assert (ibl.split_sum(surface, n, v, data, intensity=0.0) == 0.0).all()
