@@ -323,3 +323,55 @@ def test_lod_reads_the_mip_chain() -> None:
         for lod in (-1, 0, 1, 1.5, 2, 9)
     }
     assert at == pytest.approx({-1: 0.0, 0: 0.0, 1: 0.0, 1.5: 0.25, 2: 0.5, 9: 0.5})
+
+
+# ---- the options travel: the graph's JSON, the IR written back as .mat ----
+
+OPTIONS_CALL = (
+    'texture("wood.png", texcoord() * 2, space: "srgb", wrap: "mirror", filter: "nearest", '
+    "default: vec4(0, 0.5, 1, 1))"
+)
+
+
+def test_the_graph_json_keeps_the_options(folder: Path) -> None:
+    source = _source(folder, _unlit(OPTIONS_CALL, 'texture("wood.png", lod: 2)'))
+    assert main(["graph", source.path, "-o", str(folder / "m.json")]) == 0
+    data = json.loads((folder / "m.json").read_text())
+    options = [n.get("options") for n in data["materials"][0]["nodes"] if n["kind"] == "texture"]
+    assert options == [
+        {"space": "srgb", "wrap": "mirror", "filter": "nearest", "default": [0.0, 0.5, 1.0, 1.0]},
+        {"lod": 2.0},
+    ]
+    assert main(["import", str(folder / "m.json"), "-o", str(folder / "back.mat")]) == 0
+    back = _build(folder, (folder / "back.mat").read_text())
+    built = _build(folder, source.text)
+    assert _calls(back) == _calls(built) and len(_calls(built)) == 2
+    assert _samplers(back, folder) == _samplers(built, folder)
+
+
+def _calls(build: MaterialBuild) -> list[str]:
+    """The fragment shader's texture calls, without their .mat line comments."""
+    lines = build.shaders.fragment.splitlines()
+    return [
+        line.split("//")[0].split("=")[1] for line in lines if "texture" in line and "=" in line
+    ]
+
+
+def test_bad_graph_options_are_reported(folder: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    source = _source(folder, _unlit('texture("wood.png", wrap: "clamp")'))
+    assert main(["graph", source.path, "-o", str(folder / "m.json")]) == 0
+    text = (folder / "m.json").read_text().replace('"clamp"', '"clmap"')
+    (folder / "m.json").write_text(text)
+    assert main(["import", str(folder / "m.json"), "-o", str(folder / "back.mat")]) == 1
+    assert "wrap is one of repeat, clamp, mirror" in capsys.readouterr().err
+
+
+def test_ir_to_syntax_writes_the_options(folder: Path) -> None:
+    from matc.syntax.printer import format_material
+    from matc.syntax.unparse import ir_to_syntax
+
+    build = _build(folder, _unlit(OPTIONS_CALL))
+    written = format_material(ir_to_syntax(build.material.ir))
+    assert (
+        'space: "srgb", wrap: "mirror", filter: "nearest", default: vec4(0, 0.5, 1, 1))' in written
+    )

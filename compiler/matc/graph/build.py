@@ -444,7 +444,7 @@ class _Builder:
             self._line(node.span),
             self.live[index],
             inputs,
-            node.value if node.op in (ir.CONST, ir.PARAM) else (),
+            node.value if node.op in (ir.CONST, ir.PARAM, ir.TEXTURE) else (),  # T: options
             node.attr if node.op in (ir.TEXTURE, ir.SWIZZLE) else "",
             self._argument_order(index, node),
             index,

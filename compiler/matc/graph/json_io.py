@@ -64,6 +64,7 @@ from matc.graph.model import (
 )
 from matc.ir.nodes import BY_NAME
 from matc.ir.shading import DEFAULT_BLEND, DEFAULT_SHADING
+from matc.ir.texture import decode, options_data, options_from_data
 from matc.ir.types import TYPE_NAMES, WIDTHS
 from matc.syntax.parser import keywords
 from matc.syntax.source import Span
@@ -106,6 +107,8 @@ def node_json(node: GraphNode) -> dict[str, object]:
         data["default"] = list(node.value)
     if node.kind == ir.TEXTURE:
         data["file"] = node.attr
+        if node.value:  # its options (T: matc.ir.texture), only where written
+            data["options"] = options_data(decode(node.value))
     if node.kind == ir.SWIZZLE:
         data["components"] = node.attr
     if node.argument_order is not None:
@@ -511,7 +514,11 @@ def _texture_fields(reader: _Reader, data: dict[str, object], at: JsonPath) -> _
     path = reader.string(data.get("file"), at, "file")
     if path is not None and (not path or '"' in path or "\n" in path or "\r" in path):
         reader.problem((*at, "file"), "a file path cannot be empty or hold quotes or line ends")
-    return 0, (), path or "", ""
+    options = options_from_data(data.get("options", {}))  # T's texture options
+    if isinstance(options, str):
+        reader.problem((*at, "options"), options)
+        return 0, (), path or "", ""
+    return 0, options.encode(), path or "", ""
 
 
 def _swizzle_fields(reader: _Reader, data: dict[str, object], at: JsonPath) -> _Fields:

@@ -50,7 +50,7 @@ from matc.syntax import tree as ast
 from matc.syntax.parser import parse
 from matc.syntax.printer import format_file, format_material
 from matc.syntax.source import NO_SPAN, Source, Span
-from matc.syntax.unparse import constant, fresh_name, number
+from matc.syntax.unparse import constant, fresh_name, number, texture_option_arguments
 
 Spans = Mapping[JsonPath, Span]
 
@@ -302,6 +302,8 @@ class _Writer:
         for position, port in enumerate(written):
             positional = positional and position < len(everything) and everything[position] == port
             args.append(self._argument(node, port, inputs, None if positional else port))
+        if node.kind == ir.TEXTURE:  # its options after the ports (T)
+            args += texture_option_arguments(node.value, span)
         if (
             definition is not None
             and definition.operator is not None

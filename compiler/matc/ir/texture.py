@@ -113,6 +113,67 @@ def as_rgba(components: Sequence[float]) -> tuple[float, float, float, float]:
     return (r, g, b, a[0] if a else 1.0)
 
 
+def option_arguments(options: TextureOptions) -> list[tuple[str, str | tuple[float, ...]]]:
+    """The options a call writes, in OPTION_NAMES' order: a word, or a
+    constant's components (what ir_to_syntax and the graph's .mat write)."""
+    words = {"space": options.space, "wrap": options.wrap, "filter": options.filter}
+    out: list[tuple[str, str | tuple[float, ...]]] = [
+        (name, word)
+        for name, word in words.items()
+        if word is not None and word != getattr(NO_OPTIONS, name)
+    ]
+    numbers = {"default": options.default, "lod": options.lod, "bias": options.bias}
+    for name, value in numbers.items():
+        if isinstance(value, tuple):
+            out.append((name, value))
+        elif value is not None:
+            out.append((name, (value,)))
+    return out
+
+
+def options_data(options: TextureOptions) -> dict[str, object]:
+    """The options as JSON (the graph's "options"): only those written."""
+    out: dict[str, object] = {}
+    for name, value in option_arguments(options):
+        if isinstance(value, str):
+            out[name] = value
+        else:
+            out[name] = list(value) if name == "default" else value[0]
+    return out
+
+
+def options_from_data(data: object) -> TextureOptions | str:
+    """The options a graph's "options" object gives, or why it gives none."""
+    if not isinstance(data, dict):
+        return "texture options are an object of option: value"
+    unknown = [k for k in data if k not in OPTION_NAMES]
+    if unknown:
+        return f"no texture option {unknown[0]!r} (options: {', '.join(OPTION_NAMES)})"
+    words = {k: data[k] for k in CHOICES if k in data}
+    for name, word in words.items():
+        if word not in CHOICES[name]:
+            return f"{name} is one of {', '.join(CHOICES[name])}, not {word!r}"
+    default, lod, bias = data.get("default"), data.get("lod"), data.get("bias")
+    if default is not None and not (
+        isinstance(default, list) and len(default) == 4 and all(_number(c) for c in default)
+    ):
+        return "default is a list of four numbers (RGBA)"
+    if any(v is not None and not _number(v) for v in (lod, bias)):
+        return "lod and bias are numbers"
+    return TextureOptions(
+        words.get("space"),
+        words.get("wrap", NO_OPTIONS.wrap),
+        words.get("filter", NO_OPTIONS.filter),
+        as_rgba([float(c) for c in default]) if default is not None else None,
+        float(lod) if lod is not None else None,
+        float(bias) if bias is not None else None,
+    )
+
+
+def _number(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
 # ---- the colour space where none is written ----
 
 

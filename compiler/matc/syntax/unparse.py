@@ -67,6 +67,28 @@ def constant(values: tuple[float, ...], *, colours: bool, span: Span = NO_SPAN) 
     return ast.Call(ast.Ident(f"vec{len(values)}", span), parts, None, span)
 
 
+def texture_option_arguments(
+    value: tuple[float, ...], span: Span = NO_SPAN
+) -> tuple[ast.Argument, ...]:
+    """A texture node's options (its value: matc.ir.texture's encoding) as
+    named arguments, T's; none for a call without options."""
+    if not value:
+        return ()
+    from matc.ir.texture import decode, option_arguments  # (only where options are written)
+
+    out = []
+    for name, given in option_arguments(decode(value)):
+        expr = ast.String(given, span) if isinstance(given, str) else _components(given, span)
+        out.append(ast.Argument(ast.Ident(name, span), expr, span))
+    return tuple(out)
+
+
+def _components(values: tuple[float, ...], span: Span) -> ast.Expr:
+    if len(values) == 1:
+        return number(values[0], span)
+    return constant(values, colours=False, span=span)
+
+
 def fresh_name(stem: str, taken: set[str]) -> str:
     """`stem_1`, `stem_2`, ...: the first that is not taken (and take it)."""
     counter = 1
@@ -155,9 +177,11 @@ class _Unparser:
         if node.op == ir.TEXTURE:
             path = ast.Argument(None, ast.String(node.attr))
             uv = self.m.nodes[node.args[0]]
+            options = texture_option_arguments(node.value)  # T's texture options
             if uv.op == ir.TEXCOORD:
-                return ast.Call(ast.Ident(ir.TEXTURE), (path,))
-            return ast.Call(ast.Ident(ir.TEXTURE), (path, ast.Argument(ast.Ident("uv"), args[0])))
+                return ast.Call(ast.Ident(ir.TEXTURE), (path, *options))
+            given = (path, ast.Argument(ast.Ident("uv"), args[0]), *options)
+            return ast.Call(ast.Ident(ir.TEXTURE), given)
         ports = [p for p in definition.ports if p.kind is not PortKind.PATH]
         named = [ast.Argument(None, a) for a in args]
         if ports and len(ports) != len(args):
