@@ -211,3 +211,29 @@ def test_an_exported_page_carries_each_scenes_environment(workspace: Path) -> No
     made = prefiltered(studio.environment, studio.source_dir)
     expected = next(iter(environment_files("Studio2", made).values()))
     assert base64.b64decode(boot["environments"]["Studio2"]) == expected
+
+
+def test_the_language_servers_environment_for_the_text_as_edited(workspace: Path) -> None:
+    """matc.viewEnvironment (the VS Code preview's data): by the URL a program
+    names, for the unsaved text; nothing for a scene without one, a name the
+    text does not see, or anything that is not such a URL."""
+    from matc_lsp import view
+
+    path = str(workspace / "lit.mat")
+    text = TEXT.replace("rotation = 30", "rotation = 45")  # unsaved: the editor's text
+    found = view.environment_for_view(path, text, "environment/Studio2.bin")
+    assert found is not None
+    live = LiveMaterial(path)
+    studio = next(s for s in live.snapshot.compilation.analysis.scenes if s.name == "Studio2")
+    made = prefiltered(studio.environment, studio.source_dir)
+    assert base64.b64decode(found) == next(iter(environment_files("Studio2", made).values()))
+    for url in (
+        "environment/Lamp.bin",
+        "environment/Nope.bin",
+        "sky.hdr",
+        "environment/../x.bin",
+        3,
+    ):
+        assert view.environment_for_view(path, text, url) is None, url
+    broken = text.replace("metallic = 1", "metallic = nope")
+    assert view.environment_for_view(path, broken, "environment/Studio2.bin") is None

@@ -88,6 +88,18 @@ scene Dark {
     camera = orthographic
 }
 """
+# A pbr material and std's Studio (the built-in environment, ACES + sRGB).
+STUDIO = """import "std/scenes.mat"
+
+material Copper {
+    shading pbr
+    output {
+        base_color = vec3(0.95, 0.64, 0.54)
+        metallic = 1
+        roughness = 0.35
+    }
+}
+"""
 SETTINGS = {
     "workbench.colorTheme": THEME,
     "workbench.startupEditor": "none",
@@ -312,6 +324,7 @@ def workbench(
     (folder / "lib" / "wood.mat").write_text(WOOD)
     (folder / "planks.mat").write_text(PLANKS)
     (folder / "scened.mat").write_text(SCENED)
+    (folder / "studio.mat").write_text(STUDIO)
     settings = root / "user" / "User" / "settings.json"
     settings.parent.mkdir(parents=True)
     settings.write_text(json.dumps({**SETTINGS, "matc.server.path": matc}, indent=2))
@@ -541,6 +554,40 @@ def test_the_3d_previews_scene_picker_rebuilds_in_the_scene(workbench: Workbench
     _until("the default scene", lambda: shown(None), page, timeout=30)
     preview.evaluate("() => window.matcViewer.idle()")
     assert abs(_canvas(preview) - default).mean() < 0.5
+
+
+def test_the_3d_preview_draws_a_scenes_environment(workbench: Workbench) -> None:
+    """Picking std's Studio in VS Code's preview: the page asks the language
+    server for the environment's data (matc.viewEnvironment), binds it and
+    draws the studio behind the copper sphere; no error on the way."""
+    page = workbench.page
+    workbench.open("studio.mat")
+    workbench.command("matc: Open 3D Preview")
+    preview = workbench.frame_with("#matc-viewer #scene-select")
+
+    def state() -> dict[str, object]:
+        found: dict[str, object] = preview.evaluate("() => window.matcViewer.state()")
+        return found
+
+    drawn = "() => !!window.matcViewer && window.matcViewer.ready"
+    _until("the preview of studio.mat", lambda: preview.evaluate(drawn), page, timeout=60)
+    _until("Copper", lambda: state()["material"] == "Copper", page, timeout=30)
+    preview.evaluate("() => window.matcViewer.idle()")
+    default = _canvas(preview)
+    preview.select_option("#scene-select", "Studio")
+
+    def lit() -> bool:
+        scene = state()["scene"]
+        return isinstance(scene, dict) and scene["name"] == "Studio" and bool(scene["environment"])
+
+    _until("the Studio's environment bound", lit, page, timeout=60)
+    preview.evaluate("() => window.matcViewer.idle()")
+    assert state()["lastError"] is None and not state()["overlay"], state()["lastError"]
+    studio = _canvas(preview)
+    # the studio's grey-white backdrop behind the sphere, not the plain background
+    corner = studio[: studio.shape[0] // 8, : studio.shape[1] // 8]
+    assert corner.mean() > default[: corner.shape[0], : corner.shape[1]].mean() + 20
+    assert abs(studio - default).mean() > 5
 
 
 def test_build_material_writes_shaders_and_leaves_problems_to_the_server(

@@ -520,6 +520,14 @@ async def view_node(ls: LanguageServer, uri: str, options: Any = None) -> dict[s
     return view.node_for_view(await _analysis(ls, uri), options)
 
 
+@server.command("matc.viewEnvironment")
+def view_environment(ls: LanguageServer, uri: str, url: Any = None) -> str | None:
+    """The data of a written scene's environment a program of the text as edited
+    names (its URL, environment/SCENE.bin), in base64; null where there is none."""
+    document = ls.workspace.get_text_document(uri)
+    return view.environment_for_view(document.path or UNTITLED, document.source, url)
+
+
 @server.command("matc.viewMesh")
 def view_mesh(ls: LanguageServer, name: str) -> str | None:
     """A preview mesh's buffer (payload.mesh_buffer) in base64; null for an unknown name."""

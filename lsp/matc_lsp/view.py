@@ -1,4 +1,5 @@
-"""The 3D preview's data for an editor: `matc.viewDocument` and `matc.viewMesh`.
+"""The 3D preview's data for an editor: `matc.viewDocument`, `matc.viewMesh`
+and `matc.viewEnvironment`.
 
 The document is matc.view.payload's (its docstring is the contract), compiled
 for WebGL2 from the text the editor holds, saved or not; with {"scene": S},
@@ -20,6 +21,7 @@ from typing import Any
 from matc.driver import Analysis
 from matc.preview.meshes import MESHES
 from matc.syntax.source import Source
+from matc.view.environment import ROUTE, SUFFIX, environment_bytes
 from matc.view.payload import (
     TARGET,
     compile_text_for_view,
@@ -79,6 +81,24 @@ def texture_uri(absolute: str, written: str) -> str:
     except OSError:
         stamp = "0"
     return f"{Path(absolute).as_uri()}?v={stamp}"
+
+
+def environment_for_view(path: str, text: str, url: Any) -> str | None:
+    """`matc.viewEnvironment`: the data of the written scene's environment that
+    a program of `text` names (`environment/SCENE.bin`, what the page asks
+    for), in base64; None unless the text compiles, sees that scene and a
+    material's build in it binds one (the URL names a scene, never a file)."""
+    if not isinstance(url, str) or not url.startswith(ROUTE) or not url.endswith(SUFFIX):
+        return None
+    source = Source(path, text)
+    compilation = compile_text_for_view(source)
+    scene = find_scene(compilation, url[len(ROUTE) : -len(SUFFIX)]) if compilation.ok else None
+    if scene is None or scene.environment is None:
+        return None
+    built = build_in_scene(compilation, scene, TARGET)
+    if not any(b.shaders.interface.environment for b in built.builds):
+        return None
+    return base64.b64encode(environment_bytes(scene)).decode("ascii")
 
 
 def mesh_base64(name: Any) -> str | None:

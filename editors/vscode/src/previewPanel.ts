@@ -3,8 +3,9 @@
 // text as edited (matc.viewDocument), redrawn ~150 ms after each edit and
 // following the active .mat editor (documentPanel.ts). Meshes come from
 // matc.viewMesh; the page's scene picker asks for documents built in a written
-// scene (matc.viewDocument's {"scene": NAME}); the page's "Save…" asks where to
-// write the shader; a line link reveals the line.
+// scene (matc.viewDocument's {"scene": NAME}), and a scene's environment data
+// comes from matc.viewEnvironment; the page's "Save…" asks where to write the
+// shader; a line link reveals the line.
 import * as path from "path";
 import * as vscode from "vscode";
 import { DocumentPanel, NOT_RUNNING, allowRoots, folderOf, newNonce, revealLine, workspaceFolders } from "./documentPanel";
@@ -144,6 +145,8 @@ export class PreviewPanel extends DocumentPanel<ViewDocument, ToPage> {
     }
     if (message.type === "mesh") {
       void this.answerMesh(message.name);
+    } else if (message.type === "environment") {
+      void this.answerEnvironment(message.url);
     } else if (message.type === "node") {
       void this.answerNode(message.material, message.name);
     } else if (message.type === "scene") {
@@ -195,6 +198,30 @@ export class PreviewPanel extends DocumentPanel<ViewDocument, ToPage> {
   private allowFolders(panel: vscode.WebviewPanel, source: vscode.Uri, files: string[]): void {
     const folders = files.map((url) => vscode.Uri.file(path.dirname(vscode.Uri.parse(url).fsPath)));
     allowRoots(panel, this.roots(source, folders));
+  }
+
+  /** A written scene's environment data (a program names its URL), from the text as edited. */
+  private async answerEnvironment(url: string): Promise<void> {
+    const source = this.source;
+    if (!source || !this.panel) {
+      return;
+    }
+    const pending = this.request("matc.viewEnvironment", [source.toString(), url]);
+    let answer: ToPage;
+    if (!pending) {
+      answer = { type: "environment", url, error: NOT_RUNNING };
+    } else {
+      try {
+        const base64 = await pending;
+        answer = typeof base64 === "string"
+          ? { type: "environment", url, base64 }
+          : { type: "environment", url, error: `matc: the server has no environment '${url}'.` };
+      } catch (error) {
+        const detail = error instanceof Error ? error.message : String(error);
+        answer = { type: "environment", url, error: `matc: matc.viewEnvironment failed: ${detail}` };
+      }
+    }
+    this.post(answer);
   }
 
   private async answerMesh(name: string): Promise<void> {

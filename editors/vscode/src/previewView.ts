@@ -36,6 +36,8 @@ export type ToPage =
   | { type: "document"; document: ViewDocument }
   | { type: "mesh"; name: string; base64: string }
   | { type: "mesh"; name: string; error: string }
+  | { type: "environment"; url: string; base64: string }
+  | { type: "environment"; url: string; error: string }
   | { type: "node"; material: string; name: string; program: Program | null }
   | { type: "node"; material: string; name: string; error: string };
 
@@ -43,6 +45,7 @@ export type ToPage =
 export type FromPage =
   | { type: "ready" }
   | { type: "mesh"; name: string }
+  | { type: "environment"; url: string }
   | { type: "node"; material: string; name: string }
   | { type: "scene"; name: string | null }
   | { type: "saveShader"; name: string; text: string }
@@ -74,6 +77,11 @@ export function fromPage(value: unknown): FromPage | undefined {
       return { type: "ready" };
     case "mesh":
       return typeof value.name === "string" ? { type: "mesh", name: value.name } : undefined;
+    case "environment":
+      // a scene's data as a program names it: environment/SCENE.bin, SCENE an identifier
+      return typeof value.url === "string" && /^environment\/[A-Za-z_][A-Za-z0-9_]*\.bin$/.test(value.url)
+        ? { type: "environment", url: value.url }
+        : undefined;
     case "node":
       return typeof value.material === "string" && typeof value.name === "string"
         ? { type: "node", material: value.material, name: value.name }

@@ -862,6 +862,7 @@
     var api = acquireVsCodeApi();
     var waiting = new Map(); // mesh name -> [{resolve, reject}]
     var nodes = new Map(); // material + "\u0000" + node -> [{resolve, reject}]
+    var environments = new Map(); // url -> [{resolve, reject}]
     return {
       start: function (onDocument, onConnection) {
         window.addEventListener("message", function (event) {
@@ -869,6 +870,7 @@
           if (message.type === "document") onDocument(message.document);
           else if (message.type === "mesh") answerMesh(message);
           else if (message.type === "node") answerNode(message);
+          else if (message.type === "environment") answerEnvironment(message);
         });
         onConnection(true);
         api.postMessage({ type: "ready" });
@@ -896,8 +898,13 @@
       glsl: function () {
         return Promise.resolve(null); // the language server's documents carry it
       },
-      environment: function () {
-        return Promise.reject(new Error("the VS Code preview does not load environments yet (matc view does)"));
+      // the extension asks the language server (matc.viewEnvironment) for the scene's data
+      environment: function (url) {
+        return new Promise(function (resolve, reject) {
+          if (!environments.has(url)) environments.set(url, []);
+          environments.get(url).push({ resolve: resolve, reject: reject });
+          api.postMessage({ type: "environment", url: url });
+        });
       },
       save: function (filename, text) {
         api.postMessage({ type: "saveShader", name: filename, text: text });
@@ -920,6 +927,15 @@
       waiters.forEach(function (waiter) {
         if (message.error) waiter.reject(new Error(message.error));
         else waiter.resolve(message.program || null);
+      });
+    }
+
+    function answerEnvironment(message) {
+      var waiters = environments.get(message.url) || [];
+      environments.delete(message.url);
+      waiters.forEach(function (waiter) {
+        if (message.base64) waiter.resolve(decodeBase64(message.base64));
+        else waiter.reject(new Error(message.error || "no environment " + message.url));
       });
     }
 
