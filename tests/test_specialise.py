@@ -397,3 +397,11 @@ def test_an_environment_of_intensity_0_lights_nothing() -> None:
     assert "intensity 0" in reasons["the environment"]
     dimmed = Environment("studio", (("intensity", SceneValue((0.0,), True)),))
     assert specialise(typed(PBR, "pbr"), Scene("Dim", environment=dimmed)).plan.environment
+
+
+def test_what_no_light_leaves_out_beside_an_environment_says_why() -> None:
+    s = specialise(typed(BLINN), Scene("Studio", environment=STUDIO))
+    reasons = [o.reason for o in s.omitted if o.written]
+    assert reasons and all(
+        "lights only pbr materials; this one is blinn_phong" in r for r in reasons
+    )

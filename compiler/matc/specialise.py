@@ -132,13 +132,28 @@ def specialise(
     m = material.ir
     values = list(values) if values is not None else folded_values(m.nodes)
     use = scene_use(m, scene)
-    removed = scene_unneeded_fields(m, use)
+    removed = _noting_the_environment(scene_unneeded_fields(m, use), m, scene)
     lean = _without(m, frozenset(removed))
     plan = _plan(lean, values, scene, use)
     omitted = _field_omissions(m, removed, scene) + _node_omissions(m, lean, values, removed, scene)
     omitted += _input_omissions(m, lean, values, plan)
     diagnostics = _mesh_errors(lean, values, scene, plan)
     return Specialised(ir.TypedMaterial(lean), plan, omitted, diagnostics)
+
+
+def _noting_the_environment(
+    removed: dict[str, SceneUnneeded], m: ir.Material, scene: Scene
+) -> dict[str, SceneUnneeded]:
+    """Where a scene's environment does not light the material's model, the
+    reasons the lights give say so (else "nothing is lit" puzzles beside an
+    environment, in explain and the editor's hints alike)."""
+    if scene.environment is None or m.shading == "pbr":
+        return removed
+    note = f" (its environment lights only pbr materials; this one is {m.shading})"
+    return {
+        name: replace(why, reason=why.reason + note) if why.cause == "lights" else why
+        for name, why in removed.items()
+    }
 
 
 def _without(m: ir.Material, removed: frozenset[str]) -> ir.Material:
