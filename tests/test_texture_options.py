@@ -125,6 +125,8 @@ def test_a_default_folds_arithmetic_and_a_float_fills_every_component(folder: Pa
         ('texture("wood.png", lod: texcoord().x)', "E077"),
         ('texture("wood.png", default: vec2(0, 1))', "E077"),
         ('texture("wood.png", bias: "1")', "E077"),
+        ('texture("wood.png", default: vec4(0, 0, 2, 1))', "E077"),
+        ('texture("wood.png", default: -0.5)', "E077"),
         ('texture("wood.png", lod: 1, bias: 1)', "E078"),
         ('texture("wood.png", filter: "linear", lod: 1)', "E079"),
         ('texture("wood.png", filter: "nearest", bias: 1)', "E079"),
@@ -320,9 +322,10 @@ def test_lod_reads_the_mip_chain() -> None:
     uv = np.array([[0.125, 0.5]])
     at = {
         lod: sample(texels, uv, TextureOptions(wrap="clamp", lod=lod), "linear")[0, 0]
-        for lod in (-1, 0, 1, 1.5, 2, 9)
+        for lod in (-1e30, -1, 0, 1, 1.5, 2, 9, 1e30)
     }
-    assert at == pytest.approx({-1: 0.0, 0: 0.0, 1: 0.0, 1.5: 0.25, 2: 0.5, 9: 0.5})
+    expected = {-1e30: 0.0, -1: 0.0, 0: 0.0, 1: 0.0, 1.5: 0.25, 2: 0.5, 9: 0.5, 1e30: 0.5}
+    assert at == pytest.approx(expected)
 
 
 # ---- the options travel: the graph's JSON, the IR written back as .mat ----
@@ -375,3 +378,10 @@ def test_ir_to_syntax_writes_the_options(folder: Path) -> None:
     assert (
         'space: "srgb", wrap: "mirror", filter: "nearest", default: vec4(0, 0.5, 1, 1))' in written
     )
+
+
+def test_a_huge_level_is_clamped_to_gls_range(folder: Path) -> None:
+    fragment = _build(folder, _unlit('texture("wood.png", lod: 1e30)')).shaders.fragment
+    assert "textureLod(wood_tex, TexCoord, 1000.0)" in fragment
+    fragment = _build(folder, _unlit('texture("wood.png", bias: -1e30)')).shaders.fragment
+    assert "texture(wood_tex, TexCoord, -1000.0)" in fragment

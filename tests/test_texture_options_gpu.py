@@ -111,9 +111,10 @@ def test_lod_selects_a_mip_level(gl: Any, tmp_path: Path) -> None:
         lod: _draw(
             gl, tmp_path, f'texture("t.png", wrap: "clamp", lod: {lod})', uv, _halves_image()
         )[0][0]
-        for lod in (0, 1.5, 2)
+        for lod in (-1e30, 0, 1.5, 2, 1e30)  # past the chain's ends: its first and last levels
     }
-    assert level == pytest.approx({0: 0.0, 1.5: 0.25, 2: 0.5}, abs=TOLERANCE)
+    expected = {-1e30: 0.0, 0: 0.0, 1.5: 0.25, 2: 0.5, 1e30: 0.5}
+    assert level == pytest.approx(expected, abs=TOLERANCE)
 
 
 def test_a_missing_file_reads_its_default(gl: Any, tmp_path: Path) -> None:

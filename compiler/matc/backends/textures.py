@@ -27,6 +27,8 @@ from matc import ir
 from matc.backends.names import Namer
 from matc.ir.texture import NO_OPTIONS, TextureOptions, colour_spaces, options_of
 
+# GL's default TEXTURE_MIN_LOD / TEXTURE_MAX_LOD: a level of detail is clamped to it anyway.
+LEVEL_LIMIT = 1000.0
 # What tells bindings apart: the file, its colour space, the sampler's settings.
 SamplerKey = tuple[str, str, tuple[str, str, tuple[float, ...] | None]]
 
@@ -52,10 +54,15 @@ def template(plain: str, calls: TextureCalls, node: ir.Node) -> str:
 
 
 def level(node: ir.Node, literal: Callable[[float], str]) -> str:
-    """The {level} field: the lod or bias as the target's literal ("" without one)."""
+    """The {level} field: the lod or bias as the target's literal ("" without
+    one), clamped to GL's level range (LEVEL_LIMIT): past it the result is the
+    same on a correct GPU, and a huge level overflows some (llvmpipe reads
+    level 0 at lod 1e30)."""
     options = options_of(node)
     amount = options.lod if options.lod is not None else options.bias
-    return "" if amount is None else literal(amount)
+    if amount is None:
+        return ""
+    return literal(min(max(amount, -LEVEL_LIMIT), LEVEL_LIMIT))
 
 
 def texture_stem(path: str) -> str:

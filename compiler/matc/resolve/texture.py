@@ -177,6 +177,16 @@ def _constant(
             )
         )
         return None
+    if key == "default" and not all(0.0 <= c <= 1.0 for c in folded):
+        # a texel as an 8-bit image stores it: the host's 1x1 texture could not hold more
+        errors.append(
+            Diagnostic(
+                "E077",
+                argument.value.span,
+                "'default' of texture is a texel: each component in [0, 1]",
+            )
+        )
+        return None
     return folded
 
 
