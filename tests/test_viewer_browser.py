@@ -754,3 +754,57 @@ def test_a_scenes_environment_draws_what_the_preview_draws(
     finally:
         served.close()
 
+
+EXTREME_STUDIO = """material Probe {
+    shading pbr
+    param rough: float = 0.5
+    output {
+        base_color = vec3(0.9, 0.9, 0.9)
+        metallic = 1
+        roughness = rough
+    }
+}
+
+scene Bright {
+    dynamic environment: studio { intensity = 1 }
+    output = ldr(neutral, srgb)
+}
+"""
+
+
+@pytest.mark.parametrize(("rough", "intensity"), [(0.0, 1.0), (1.0, 1.0), (0.5, 0.0), (0.0, 1e30)])
+def test_stiff_environment_cases_draw_what_the_preview_draws(
+    chromium: Any, workspace: Path, renderer: Renderer, rough: float, intensity: float
+) -> None:
+    """The cube's sharpest and roughest mips (roughness 0 and 1: lod 0 and the
+    last), grazing angles at the silhouette, and a dynamic intensity of 0 and
+    1e30 (finite through PBR Neutral and sRGB: white, never NaN), set live,
+    against the preview at the same values."""
+    path = workspace / "extreme_studio.mat"
+    path.write_text(EXTREME_STUDIO)
+    served = Served(path)
+    try:
+        with _viewer(chromium, served.url, "&scene=Bright") as page:
+            _idle(page)
+            page.evaluate(f"window.matcViewer.setParam('rough', [{rough}])")
+            page.evaluate(
+                f"window.matcViewer.setSceneLight(null, 'environment_intensity', [{intensity}])"
+            )
+            assert page.evaluate("window.matcViewer.state().lastError") is None
+            built = _built_in_scene(path, "Bright")
+            assert built.environment is not None
+            manifest = json.loads(json.dumps(built.manifest))
+            (param,) = manifest["uniforms"]
+            param["default"] = [rough]
+            preview = replace(
+                built,
+                manifest=manifest,
+                scene_uniforms={**built.scene_uniforms, "EnvironmentIntensity": (intensity,)},
+                environment=replace(built.environment, intensity=intensity),
+            )
+            image = _capture(page)
+            _assert_close(image, _reference(renderer, preview, View()), f"{rough=} {intensity=}")
+            if intensity > 1e29:
+                assert image[..., :3].min() >= 250  # saturated to white everywhere
+    finally:
+        served.close()
