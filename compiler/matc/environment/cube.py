@@ -100,9 +100,14 @@ def pad(level: FloatArray) -> FloatArray:
 
 def bilinear_padded(padded: FloatArray, directions: FloatArray) -> FloatArray:
     """Seamless bilinear lookup (n, 3) in one padded level (pad's result)."""
+    return bilinear_at(padded, *direction_faces(directions))
+
+
+def bilinear_at(padded: FloatArray, face: FloatArray, s: FloatArray, t: FloatArray) -> FloatArray:
+    """bilinear_padded at directions already turned into (face, s, t), which
+    every level shares (trilinear finds them once for its two levels)."""
     size = padded.shape[1]
     n = size - 2
-    face, s, t = direction_faces(directions)
     x, y = s * n + 0.5, t * n + 0.5  # in the padded face's texel coordinates
     i0 = np.minimum(np.floor(x).astype(np.intp), size - 2)
     j0 = np.minimum(np.floor(y).astype(np.intp), size - 2)
@@ -138,14 +143,16 @@ def trilinear_padded(
     lod = np.clip(np.broadcast_to(np.asarray(lod, dtype=np.float64), directions.shape[:1]), 0, last)
     low = np.minimum(np.floor(lod).astype(np.intp), max(last - 1, 0))
     frac = (lod - low)[:, None]
+    face, s, t = direction_faces(directions)
     result = np.zeros(directions.shape, dtype=np.float64)
     for level in np.unique(low):
         at = low == level
-        lower = bilinear_padded(padded[level], directions[at])
+        where = face[at], s[at], t[at]
+        lower = bilinear_at(padded[level], *where)
         if last == 0:
             result[at] = lower
             continue
-        upper = bilinear_padded(padded[level + 1], directions[at])
+        upper = bilinear_at(padded[level + 1], *where)
         result[at] = lower + (upper - lower) * frac[at]
     return result
 
