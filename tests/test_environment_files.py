@@ -240,3 +240,9 @@ def test_build_reports_the_code_at_the_environment(
     assert status == 1
     assert f"m.mat:2:5: error[{code}]: {name}" in err and "Traceback" not in err
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_a_two_by_one_image_is_left_and_right() -> None:
+    image = np.array([[[1.0, 1.0, 1.0], [3.0, 3.0, 3.0]]])
+    left, right = files.lookup(image, np.array([[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]))
+    assert left[0] == 1.0 and right[0] == 3.0
