@@ -244,3 +244,9 @@ def test_the_prefilter_converges_at_modest_sample_counts() -> None:
     modest = run(source, 32, 64)
     for got, truth in zip(modest.levels[1:], converged.levels[1:], strict=True):
         assert float(np.abs(got - truth).mean() / truth.mean()) < 0.055
+
+
+@pytest.mark.parametrize(("size", "samples"), [(48, 16), (0, 16), (16, 0)])
+def test_sizes_are_powers_of_two(size: int, samples: int) -> None:
+    with pytest.raises(ValueError, match="power of two"):
+        run(sources.studio_source(), size, samples)

@@ -42,6 +42,8 @@ CHUNK = 1 << 19  # directions looked up at once (bounds the memory: ~100 MB)
 def run(source: Source, size: int, samples: int) -> Prefiltered:
     """The Prefiltered of `source` at face `size` (a power of two) and
     `samples` GGX samples per texel; deterministic."""
+    if size < 1 or size & (size - 1) or samples < 1:
+        raise ValueError(f"face size {size} is not a power of two, or samples {samples} < 1")
     base = render(source, size)
     chain = [pad(level) for level in pyramid(base)]
     count = mip_levels(size)
