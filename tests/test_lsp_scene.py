@@ -138,3 +138,58 @@ async def test_hints_follow_edits(client: LanguageClient) -> None:
     lit = lit.replace("camera = orthographic", "light b: directional { }")
     _change(client, uri, 3, lit)
     await _diagnostics(client, uri, lambda d: not _hints(d))
+
+
+ENVIRONMENT = """material Chrome {
+    shading pbr(aces, srgb)
+    output {
+        base_color = vec3(0.9)
+        roughness = 0.2
+    }
+}
+
+scene Studio2 {
+    environment: studio { rotation = 30 }
+    exposure = dynamic(0)
+    output = ldr(neutral, srgb)
+}
+"""
+
+
+async def test_environment_and_pbr_words_over_stdio(client: LanguageClient) -> None:
+    """The scene's environment (its fields in its braces, hover with its range),
+    pbr's own fields with their ranges inside `output {`, and hover on a tone map."""
+    uri = (EXAMPLES / "lsp_scene_environment.mat").as_uri()
+    _open(client, uri, ENVIRONMENT)
+    await _diagnostics(client, uri, lambda found: True)  # analysed (it has no error)
+    assert await _labels(client, uri, _at(ENVIRONMENT, "rotation = 30")) == [
+        "intensity",
+        "rotation",
+    ]
+    fields = await asyncio.wait_for(
+        client.text_document_completion_async(
+            types.CompletionParams(
+                text_document=_doc(uri), position=_at(ENVIRONMENT, "roughness = 0.2")
+            )
+        ),
+        10,
+    )
+    assert isinstance(fields, types.CompletionList)
+    detail = {i.label: i.detail for i in fields.items}
+    assert "shininess" not in detail
+    assert (detail["metallic"] or "").endswith("(float, default 1, clamped to [0, 1])")
+
+    async def hover(marker: str) -> str:
+        found = await asyncio.wait_for(
+            client.text_document_hover_async(
+                types.HoverParams(text_document=_doc(uri), position=_at(ENVIRONMENT, marker))
+            ),
+            10,
+        )
+        assert found is not None and isinstance(found.contents, types.MarkupContent)
+        return found.contents.value
+
+    assert (await hover("rotation")).endswith("(float, default 0, in [-360, 360])")
+    assert (await hover("neutral")).startswith("**neutral** (tone map): Khronos PBR Neutral")
+    assert (await hover("aces")).startswith("**aces** (tone map)")  # in shading pbr(...)
+    assert (await hover("exposure")).startswith("**exposure** (setting): exposure in stops")
