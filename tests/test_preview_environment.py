@@ -164,3 +164,76 @@ def test_exposure_and_rotation_without_an_environment_are_refused(
     assert main(args) == 2
     assert "--environment-rotation turns a scene's environment" in capsys.readouterr().err
     assert not out.exists()
+
+
+# ---- matc preview --scene with an environment ----
+
+
+def _preview(tmp_path: Path, name: str, *args: str) -> np.ndarray:
+    from PIL import Image
+
+    out = tmp_path / f"{name}.png"
+    assert main(["preview", *args, "-o", str(out)]) == 0
+    return np.asarray(Image.open(out).convert("RGB"), dtype=np.float64) / 255.0
+
+
+CHART_ARGS = (str(EXAMPLES / "pbr_chart.mat"), "--scene", "Studio", "--size", "48")
+
+
+def test_the_studio_lights_the_chart_and_is_its_background(tmp_path: Path) -> None:
+    lit = _preview(tmp_path, "lit", *CHART_ARGS)
+    plain = _preview(tmp_path, "plain", *CHART_ARGS, "--no-environment-background")
+    corner = (slice(0, 4), slice(0, 4))  # no sphere there
+    background = np.array(_background())
+    assert np.abs(plain[corner] - background).max() <= 1.0 / 255.0
+    assert np.abs(lit[corner] - background).max() > 0.05  # the studio behind it
+    centre = (24, 24)  # the sphere's middle: the same with or without the background
+    np.testing.assert_allclose(lit[centre], plain[centre], atol=1.0 / 255.0)
+    assert lit[centre].max() > 0.2  # lit by the environment alone (Studio has no light)
+
+
+def _background() -> tuple[float, float, float]:
+    from matc.scene import PREVIEW
+
+    return PREVIEW.background
+
+
+def test_exposure_and_rotation_change_the_picture(tmp_path: Path) -> None:
+    base = _preview(tmp_path, "base", *CHART_ARGS)
+    brighter = _preview(tmp_path, "bright", *CHART_ARGS, "--exposure", "1.5")
+    assert brighter.mean() > base.mean() + 0.03
+    turned = _preview(tmp_path, "turned", *CHART_ARGS, "--environment-rotation", "120")
+    assert np.abs(turned - base).max() > 0.1
+    same = _preview(tmp_path, "same", *CHART_ARGS, "--exposure", "0")
+    np.testing.assert_array_equal(same, base)  # the value written: dynamic(0)
+
+
+def test_a_built_variant_with_its_environment_file_previews_as_the_mat(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    chart = str(EXAMPLES / "pbr_chart.mat")
+    assert main(["build", chart, "--scene", "Studio", "-o", str(out)]) == 0
+    assert (out / "Studio.environment.bin").exists()
+    from_mat = _preview(tmp_path, "mat", *CHART_ARGS)
+    manifest = str(out / "PbrChart.Studio.json")
+    built = _preview(tmp_path, "built", manifest, "--size", "48")
+    np.testing.assert_allclose(built, from_mat, atol=1.0 / 255.0)
+
+
+def test_the_chart_in_the_studio_golden(tmp_path: Path, update_golden: bool) -> None:
+    """The classic chart lit by the studio (ACES, sRGB), its background the
+    studio: tests/golden/images/PbrChart-chart-Studio.png."""
+    from conftest import GOLDEN
+    from PIL import Image
+    from test_preview import _close_enough, _read
+
+    out = tmp_path / "chart.png"
+    chart = str(EXAMPLES / "pbr_chart.mat")
+    args = ["preview", chart, "--scene", "Studio", "--sheet", "--size", "64", "-o", str(out)]
+    assert main(args) == 0
+    image = np.asarray(Image.open(out).convert("RGB"))
+    golden = GOLDEN / "images" / "PbrChart-chart-Studio.png"
+    if update_golden and (not golden.exists() or not _close_enough(image, _read(golden))[0]):
+        Image.fromarray(image).save(golden)
+    assert golden.exists(), f"no golden image {golden.name}: pytest --update-golden"
+    ok, how = _close_enough(image, _read(golden))
+    assert ok, f"{golden.name}: {how}"
