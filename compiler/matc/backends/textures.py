@@ -94,7 +94,7 @@ def plan_bindings(material: ir.Material) -> tuple[tuple[Binding, ...], dict[ir.N
     both = _read_in_both_spaces(material, spaces)
     for index, space in spaces.items():
         node = material.nodes[index]
-        options = _sampler_options(options_of(node))
+        options = _sampler_options(options_of(node)) if node.value else NO_OPTIONS
         key = (node.attr, space, options.sampler_key)
         if key not in keys:
             keys[key] = len(found)

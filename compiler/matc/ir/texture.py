@@ -222,8 +222,8 @@ def default_space(shading: str, fields: Iterable[str]) -> str:
 
 def colour_spaces(material: ir.Material) -> dict[int, str]:
     """Each texture node's index, with the space it is read in."""
-    written = {
-        index: options_of(node).space
+    written = {  # (a call without options has no value: nothing to decode)
+        index: options_of(node).space if node.value else None
         for index, node in enumerate(material.nodes)
         if node.op == ir.TEXTURE
     }
