@@ -23,7 +23,7 @@ from matc.driver import CompileOptions, MaterialBuild, load
 from matc.ir.scene import Environment, Scene, SceneValue
 from matc.ir.shading import OutputStage
 from matc.passes import optimise
-from matc.specialise import ScenePlan, specialise
+from matc.specialise import specialise
 from matc.syntax.source import Source
 
 ACES_SRGB = OutputStage("aces", "srgb")
@@ -50,27 +50,6 @@ def ibl_scene(
     return replace(scene, output=replace(scene.output, stage=stage))
 
 
-def plan_of(plan: ScenePlan, shading: str) -> ScenePlan:
-    """The plan of a scene with an environment as docs/language.md says
-    specialise makes it (image-based light for pbr: a view vector, the normal
-    map's frame, eye space; the scene's stage and exposure)."""
-    scene = plan.scene
-    pbr = shading == "pbr" and scene.environment is not None
-    view = plan.view
-    if pbr and view == "none":
-        view = "constant" if scene.camera == "orthographic" else "varying"
-    exposure = scene.exposure.dynamic or scene.exposure.value[0] != 0.0
-    output = scene.output.stage if scene.output.stage.active else plan.output
-    return replace(
-        plan,
-        environment=pbr,
-        view=view,
-        position=plan.position or view == "varying",
-        output=output,
-        exposure=exposure,
-    )
-
-
 def builds(source: Source, scene: Scene, target: str = "glsl400") -> list[MaterialBuild]:
     """Each material of `source` built in `scene` for `target`."""
     analysis = driver.analyse(source, CompileOptions(target=target))
@@ -79,14 +58,8 @@ def builds(source: Source, scene: Scene, target: str = "glsl400") -> list[Materi
     for typed in analysis.typed:
         assert typed is not None
         specialised = specialise(typed, scene)
+        assert specialised.ok, specialised.diagnostics
         plan = specialised.plan
-        if not plan.environment and scene.environment is not None:
-            plan = plan_of(plan, typed.ir.shading)
-        if plan.tangent_frame == "none" and plan.environment:
-            fields = dict(specialised.material.ir.outputs)
-            if "normal" in fields:
-                frame = "mesh" if "tangent" in scene.mesh.attributes else "derivatives"
-                plan = replace(plan, tangent_frame=frame)
         lean = optimise(specialised.material)
         out.append(driver._build(lean, analysis.sources, target, plan=plan))
     return out
