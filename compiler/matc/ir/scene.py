@@ -106,7 +106,7 @@ MESH_ATTRIBUTES: dict[str, str] = {
 }
 DEFAULT_MESH = frozenset({"texcoord", "normal", "tangent"})
 # A scene's settings (`NAME = value` in its block): which exist, for resolve's
-# "unknown setting" and the docs. Only ambient takes `dynamic(...)`.
+# "unknown setting" and the docs. Only ambient and exposure take `dynamic(...)`.
 SETTINGS: dict[str, str] = {
     "ambient": "the ambient colour (a float is grey); 0: no ambient term",
     "camera": "the projection: a CAMERAS key",
