@@ -220,10 +220,10 @@ def scenes(draw: st.DrawFn) -> Scene:
     # The environment, the exposure and the output stage (#15), as the float64
     # reference shades them (matc.reference.image_light: E's studio, prefiltered
     # once and cached).
-    intensity = draw(st.sampled_from([(1.0,), (0.0,), (2.5,)]))
-    environment = draw(
-        st.sampled_from([None, Environment("studio", (("intensity", SceneValue(intensity)),))])
-    )
+    intensity = SceneValue(draw(st.sampled_from([(1.0,), (0.0,), (2.5,)])), draw(st.booleans()))
+    rotation = SceneValue(draw(st.sampled_from([(0.0,), (30.0,), (-90.0,)])))
+    studio = Environment("studio", (("intensity", intensity), ("rotation", rotation)))
+    environment = draw(st.sampled_from([None, studio]))
     stage = draw(st.sampled_from([OutputStage(), OutputStage("aces", "srgb")]))
     exposure = draw(st.sampled_from([SceneValue((0.0,)), SceneValue((1.5,), draw(st.booleans()))]))
     return Scene(
