@@ -206,6 +206,8 @@ def test_a_missing_file_suggests_the_closest_of_a_known_suffix(project: Path) ->
 @pytest.mark.parametrize(
     ("body", "codes"),
     [
+        ("environment: studio { intensity = 1e30, rotation = -360 }", []),  # the edges
+        ("environment: studio { intensity = 0 }\n    exposure = -1e30", []),
         ("environment: studoi", ["E067"]),
         ("environment: studio { intensity = -1 }", ["E050"]),
         ("environment: studio { rotation = 400 }", ["E050"]),
