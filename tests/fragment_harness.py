@@ -34,11 +34,10 @@ import moderngl
 import numpy as np
 from PIL import Image as PILImage
 from shader_tools import glslang_errors
+from texture_harness import gl_texture, image_of
 
 from matc.backends.glsl import Shaders
-from matc.backends.shader_interface import Interface, Sampler
-from matc.ir.texture import MANIFEST_SPACES
-from matc.preview.textures import SamplerState, upload
+from matc.backends.shader_interface import Interface
 from matc.reference import FLAT_NORMAL, Fragments, Image, Scene, float32_range, normalize_or
 from matc.reference import lights as scene_reference
 
@@ -128,28 +127,6 @@ def tangent_space_varyings(interface: Interface, fragments: Fragments) -> dict[s
     return out
 
 
-def _image(scene: Scene, sampler: Sampler) -> Image:
-    """The scene's image for a sampler, or its call's default as a 1x1 float
-    texel (exact, as the reference reads it) where the scene has none."""
-    if sampler.path in scene.textures:
-        return scene.textures[sampler.path]
-    if sampler.options.default is not None:
-        return np.array(sampler.options.default, dtype=np.float32).reshape(1, 1, 4)
-    raise KeyError(f"the scene has no image for {sampler.path!r}")
-
-
-def _texture(ctx: Any, image: Image, sampler: Sampler) -> Any:
-    """The image as the sampler's binding says (its format, wrap and filter:
-    matc.preview.textures.upload; a trilinear one with its mip chain)."""
-    array = np.asarray(image)
-    if array.ndim != 3 or array.shape[2] != 4:
-        raise ValueError(f"an image is (H, W, 4) RGBA, not {array.shape}")
-    space = MANIFEST_SPACES[sampler.space]
-    options = sampler.options
-    state = SamplerState(space, options.wrap, options.filter, options.default)
-    return upload(ctx, moderngl, array, state)
-
-
 def _write(program: Any, name: str, value: Any) -> None:
     if name in set(program):
         program[name].write(np.asarray(value, dtype="f4").tobytes())
@@ -206,7 +183,7 @@ def run_fragments(
     for param in interface.params:
         _write(program, param.name, scene.params.get(param.param, param.default))
     for sampler in interface.samplers:
-        texture = _texture(ctx, _image(scene, sampler), sampler)
+        texture = gl_texture(ctx, image_of(scene.textures, sampler), sampler)  # (T's options)
         texture.use(location=sampler.unit)
         textures.append(texture)
         if sampler.name in members:

@@ -20,7 +20,6 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-import moderngl
 import numpy as np
 import pytest
 from conftest import EXAMPLES
@@ -28,6 +27,7 @@ from fragment_harness import load_images, report_error
 from gpu import draw_quad
 from scene_cases import SCENES, build_file, build_source, example_builds, light
 from shader_tools import glslang_errors
+from texture_harness import gl_texture
 
 import matc
 from matc.backends.glsl.spirv import compile_spirv
@@ -85,18 +85,6 @@ def _matrices() -> dict[str, np.ndarray]:
     return {"MVP": np.eye(4), "ModelViewMatrix": model_view, "NormalMatrix": np.eye(3)}
 
 
-def _texture(ctx: Any, image: np.ndarray) -> Any:
-    height, width = image.shape[:2]
-    data = np.ascontiguousarray(image)
-    kind = "f1" if data.dtype == np.uint8 else "f4"
-    if kind == "f4":
-        data = data.astype(np.float32)
-    texture = ctx.texture((width, height), 4, data.tobytes(), dtype=kind)
-    texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
-    texture.repeat_x = texture.repeat_y = True
-    return texture
-
-
 def draw(ctx: Any, build: MaterialBuild, uniforms: dict[str, Any] | None = None) -> np.ndarray:
     """The build on the quad, (SIZE * SIZE, 4) rows bottom first."""
     shaders = build.shaders
@@ -109,7 +97,7 @@ def draw(ctx: Any, build: MaterialBuild, uniforms: dict[str, Any] | None = None)
     textures = []
     images = _images(build)
     for sampler in shaders.interface.samplers:
-        texture = _texture(ctx, images[sampler.path])
+        texture = gl_texture(ctx, images[sampler.path], sampler, level_zero=True)  # (T's options)
         texture.use(location=sampler.unit)
         textures.append(texture)
         if sampler.name in program:
