@@ -237,3 +237,30 @@ def test_the_chart_in_the_studio_golden(tmp_path: Path, update_golden: bool) -> 
     assert golden.exists(), f"no golden image {golden.name}: pytest --update-golden"
     ok, how = _close_enough(image, _read(golden))
     assert ok, f"{golden.name}: {how}"
+
+
+def test_the_textured_example_under_the_sky_golden(tmp_path: Path, update_golden: bool) -> None:
+    """examples/pbr_textured.mat (sRGB base colour, roughness and normal maps)
+    in examples/scenes.mat's Sky (a .hdr environment, Neutral and sRGB) on the
+    sphere: tests/golden/images/PbrTiles-Sky.png."""
+    import shutil
+
+    from conftest import EXAMPLE_SCENES, GOLDEN
+    from PIL import Image
+    from test_preview import _close_enough, _read
+
+    for folder in ("textures", "environments"):
+        shutil.copytree(EXAMPLES / folder, tmp_path / folder)
+    shutil.copyfile(EXAMPLE_SCENES, tmp_path / "scenes.mat")
+    text = (EXAMPLES / "pbr_textured.mat").read_text(encoding="utf-8")
+    (tmp_path / "tiles.mat").write_text('import "scenes.mat"\n' + text, encoding="utf-8")
+    out = tmp_path / "tiles.png"
+    args = ["preview", str(tmp_path / "tiles.mat"), "--scene", "Sky", "--size", "128"]
+    assert main([*args, "-o", str(out)]) == 0
+    image = np.asarray(Image.open(out).convert("RGB"))
+    golden = GOLDEN / "images" / "PbrTiles-Sky.png"
+    if update_golden and (not golden.exists() or not _close_enough(image, _read(golden))[0]):
+        Image.fromarray(image).save(golden)
+    assert golden.exists(), f"no golden image {golden.name}: pytest --update-golden"
+    ok, how = _close_enough(image, _read(golden))
+    assert ok, f"{golden.name}: {how}"
