@@ -31,10 +31,11 @@ from typing import Any
 import numpy as np
 import pytest
 from conftest import EXAMPLE_SCENES, example_files
-from fragment_harness import _texture, f32, load_images, report_error, run_fragments, units
+from fragment_harness import f32, load_images, report_error, run_fragments, units
 from gpu import draw_quad
 from test_reference import FLOAT32_EPSILON, TOLERANCE
 from test_scene_reference import STIFF, STIFF_TEXTS, stiff_fragments
+from texture_harness import gl_texture
 
 from matc import ir
 from matc.driver import CompileOptions, MaterialBuild, _build, analyse, load
@@ -256,7 +257,7 @@ def draw_program(gl: Any, build: MaterialBuild, options: Host, size: tuple[int, 
             program[name].write(data.T.tobytes())
     textures = []
     for sampler in shaders.interface.samplers:
-        texture = _texture(gl, options.textures[sampler.path])
+        texture = gl_texture(gl, options.textures[sampler.path], sampler, level_zero=True)
         texture.use(location=sampler.unit)
         textures.append(texture)
         if sampler.name in program:
