@@ -54,4 +54,11 @@ def wgpu_texture(sampler: Sampler, binding: TextureBinding, scene: Scene) -> Tex
         srgb = False
     mode = "nearest" if sampler.options.filter == "nearest" else "linear"
     address = ADDRESS[sampler.options.wrap]
-    return Texture(image, binding.texture_binding, binding.sampler_binding, mode, address, srgb)
+    return Texture(
+        image,
+        binding.texture_binding,
+        binding.sampler_binding,
+        filter=mode,
+        address=address,
+        srgb=srgb,
+    )
