@@ -33,6 +33,10 @@ test: $(SETUP)
 
 # issue 15's scene shaders, WGSL and HLSL (make expands the list when a recipe runs)
 WGPU_TESTS += tests/test_scene_shaders_wgpu.py
+# the texture options on WebGPU, WGSL and HLSL (T)
+WGPU_TESTS += tests/test_texture_options_wgpu.py
+# issue 14's image-based light and issue 15's textured scenes, drawn by wgpu (B)
+WGPU_TESTS += tests/test_ibl_shaders_wgpu.py
 
 bench: $(SETUP)
 	$(VENV)/bin/python bench/compile.py
