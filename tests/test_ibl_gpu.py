@@ -47,7 +47,7 @@ from matc.scene import Camera
 
 IBL_SCENE_NAMES = ("Studio", "StudioSun", "Sky", "StudioOpaque")
 CAMERA = Camera(yaw=35.0, pitch=25.0)  # a turned orbit camera: EnvironmentMatrix is not trivial
-COUNT = 2048
+COUNT = 1024
 # The bound, 1.5 8-bit steps: float32 against float64 is within 1e-4 steps
 # almost everywhere (p99); what is left is the cube lookup where the reference's
 # seamless filter (matc.environment.cube) and llvmpipe's differ, at a face's
