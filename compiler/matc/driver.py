@@ -81,10 +81,12 @@ class MaterialBuild:
     @property
     def stem(self) -> str:
         """What its files are named: NAME, or NAME.SCENE for a scene's variant."""
-        from matc.ir.scene import variant_name  # (cold start)
-
         name = self.material.ir.name
-        return name if self.scene is None else variant_name(name, self.scene)
+        if self.scene is None:
+            return name
+        from matc.ir.scene import variant_name  # (cold start: loaded for a scene)
+
+        return variant_name(name, self.scene)
 
 
 @dataclass(frozen=True)

@@ -26,9 +26,7 @@ from typing import Any, Protocol, TypeVar
 
 from matc import ir
 from matc.backends.layout import Layout
-from matc.backends.scene_lighting import manifest_entry
 from matc.backends.shader_interface import LIGHT_DIRECTION, Interface
-from matc.ir.scene import variant_name
 from matc.ir.shading import OutputStage
 from matc.ir.types import type_name
 from matc.reference import pbr
@@ -155,7 +153,11 @@ class Manifest:
         """What the shader files are named: NAME, or NAME.SCENE for a scene's variant."""
         name = self.material.ir.name
         plan = self.interface.scene
-        return name if plan is None else variant_name(name, plan.scene.name)
+        if plan is None:
+            return name
+        from matc.ir.scene import variant_name  # (cold start: loaded for a scene)
+
+        return variant_name(name, plan.scene.name)
 
     @property
     def uniforms(self) -> list[dict[str, object]]:
@@ -200,6 +202,8 @@ class Manifest:
             "outputs": [{"name": "FragColor", "type": "vec4", "location": 0}],
         }
         if interface.scene is not None:  # a written scene's variant
+            from matc.backends.scene_lighting import manifest_entry  # (cold start)
+
             space = "tangent" if interface.tangent_space else "eye"
             data["lighting_space"] = space if interface.lit else None
             scene = manifest_entry(interface.scene, interface.scene_uniforms)

@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING
 
 from matc import ir
 from matc.backends.names import Namer, comment_text
-from matc.backends.scene_lighting import SceneUniform, lit_in_tangent_space, plan_uniforms
 from matc.backends.textures import allocate_names, plan_bindings
 from matc.ir.shading import SHADING_MODELS
 from matc.ir.texture import NO_OPTIONS, TextureOptions
@@ -23,6 +22,7 @@ from matc.syntax.source import Source
 
 if TYPE_CHECKING:  # the plan is data; specialise is imported only where a scene is built
     from matc.backends.scene_environment import EnvironmentNames
+    from matc.backends.scene_lighting import SceneUniform  # (cold start: loaded for a scene)
     from matc.specialise import ScenePlan
 
 # Engine uniforms the fragment stage reads, with the defaults the shader declares
@@ -123,7 +123,11 @@ class Interface:
         """A written scene lit in tangent space, as the seed is: each light's
         direction (and the view vector) turned into the mesh's tangent frame
         once per vertex, so the fragment stage builds no frame."""
-        return self.scene is not None and lit_in_tangent_space(self.scene)
+        if self.scene is None:
+            return False
+        from matc.backends.scene_lighting import lit_in_tangent_space  # (cold start)
+
+        return lit_in_tangent_space(self.scene)
 
     @property
     def unpacks_normal(self) -> bool:
@@ -303,6 +307,7 @@ def plan_interface(
     environment = None
     if scene is not None:
         from matc.backends import scene_environment  # a scene's: loaded where one is built
+        from matc.backends.scene_lighting import plan_uniforms  # (cold start: likewise)
 
         view = scene.view != "none"
         texcoord = texcoord or scene.tangent_frame == "derivatives"  # the frame follows the uv
@@ -329,6 +334,8 @@ def plan_interface(
 def plan_light_varyings(scene: ScenePlan, namer: Namer) -> tuple[str, ...]:
     """Each light's tangent-space direction's varying, where the scene is lit
     in tangent space (after the scene's uniforms, from the same namer)."""
+    from matc.backends.scene_lighting import lit_in_tangent_space  # (cold start)
+
     if not lit_in_tangent_space(scene):
         return ()
     return tuple(namer.allocate(LIGHT_VARYING.format(light.name)) for light in scene.lights)

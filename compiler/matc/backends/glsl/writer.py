@@ -20,11 +20,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from matc import ir
-from matc.backends import scene_lighting, shader_interface, textures
+from matc.backends import shader_interface, textures
 from matc.backends.expressions import PREC_ATOM, PREC_UNARY, parenthesise
 from matc.backends.function_scopes import OutParameters, function_section
 from matc.backends.functions import plan_functions
-from matc.backends.glsl import scene
 from matc.backends.glsl.implementations import IMPLEMENTATIONS, TEXTURE_CALLS
 from matc.backends.glsl.lighting import final_function, lighting_functions
 from matc.backends.glsl.literals import glsl_constant, glsl_float, promote_glsl
@@ -167,13 +166,13 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             blocks = [b for b in uniform_blocks(interface) if b.stage == "fragment"]
             out = _section("Inputs from the vertex stage", inputs)
             out += _section("Light and material parameters", _block_lines(blocks))
-            cube = scene.environment_lines(interface, False, True)
+            cube = _environment_lines(interface, False, True)
             return out + _section("Textures", _separate_samplers(interface) + cube)
         initialisers = self.target.uniform_initialisers
         out = _section("Inputs from the vertex stage", interface.fragment_inputs)
         out += _section("Light", light_uniform_lines(interface, initialisers))
         out += _section("Material parameters", param_lines(interface, initialisers))
-        cube = scene.environment_lines(interface, not initialisers, False)
+        cube = _environment_lines(interface, not initialisers, False)
         return out + _section("Textures", interface.sampler_lines + cube)
 
     def _sampler(self, node: ir.Node) -> str:
@@ -188,6 +187,8 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
             return ""
         plan = self.interface.scene
         if plan is not None:
+            from matc.backends import scene_lighting  # (cold start: loaded for a scene)
+
             return f" in {scene_lighting.space(plan)}, scene {plan.scene.name}"
         return " in tangent space" if self.interface.normal_map else " in eye space"
 
@@ -353,6 +354,7 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
         """A scene's lit colour exposed and through its output stage (the seed's as it is)."""
         if self.interface.scene is None:
             return lit
+        from matc.backends.glsl import scene  # (cold start: loaded for a scene)
         from matc.backends.scene_environment import finished
 
         spelling = scene.environment_spelling(self.target.explicit_layout)
@@ -360,6 +362,8 @@ class _FragmentWriter(OutParameters[tuple[str, int]]):
 
     def _scene_lighting(self, lines: list[str]) -> str:
         """The lit colour in the written scene (eye space), after its lines."""
+        from matc.backends import scene_lighting  # (cold start: loaded for a scene)
+
         plan = self.interface.scene
         assert plan is not None
         lines.append(self._local(3, "surface_normal", self._scene_normal(plan)))
@@ -503,7 +507,20 @@ def _scene_vertex(interface: Interface) -> list[str]:
     return [*body, "    gl_Position = MVP * position;"]
 
 
+def _environment_lines(interface: Interface, es: bool, explicit_layout: bool) -> list[str]:
+    """The environment's cube map declarations, where the scene has one
+    (matc.backends.glsl.scene is loaded for a scene only: cold start)."""
+    if interface.environment is None:
+        return []
+    from matc.backends.glsl import scene
+
+    return scene.environment_lines(interface, es, explicit_layout)
+
+
 def _tangent_space_vertex(interface: Interface) -> list[str]:
+    from matc.backends import scene_lighting  # (cold start: loaded for a scene)
+    from matc.backends.glsl import scene
+
     plan = interface.scene
     assert plan is not None
     body = ["    vec4 position = vec4(VertexPosition, 1.0);"]
