@@ -385,3 +385,12 @@ def test_a_huge_level_is_clamped_to_gls_range(folder: Path) -> None:
     assert "textureLod(wood_tex, TexCoord, 1000.0)" in fragment
     fragment = _build(folder, _unlit('texture("wood.png", bias: -1e30)')).shaders.fragment
     assert "texture(wood_tex, TexCoord, -1000.0)" in fragment
+
+
+def test_srgb_decoding_at_the_edges() -> None:
+    """Float texels outside [0, 1] (a harness's or host's float image; files are
+    8-bit): negative ones on the linear segment, huge ones past float32, NaN kept."""
+    decoded = decode_srgb(np.array([-0.5, 1e30, np.nan, 0.0]))
+    assert decoded[0] == pytest.approx(-0.5 / 12.92)
+    assert decoded[1] > 3.4e38  # the reference's float32 range makes it inf, as the GPU's
+    assert np.isnan(decoded[2]) and decoded[3] == 0.0
