@@ -312,7 +312,7 @@ class Lowering:
             self.diagnostics += errors
             if found is None:
                 return self.poison(call.span)
-            options = found
+            options = found.encode()
         given = self._match_ports(node.name, ports, optional, call, args)
         if given is None:
             return self.poison(call.span)
