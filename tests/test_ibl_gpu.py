@@ -236,9 +236,10 @@ def grazing_fragments(rng: np.random.Generator, count: int) -> Fragments:
     return replace(base, normal=f32(normal))
 
 
-def _environment(scene: Scene, intensity: float) -> Scene:
+def _environment(scene: Scene, intensity: float, dynamic: bool = False) -> Scene:
     assert scene.environment is not None
-    values = dict(scene.environment.values) | {"intensity": SceneValue((intensity,))}
+    written = SceneValue((intensity,), dynamic=dynamic)  # dynamic: EnvironmentIntensity
+    values = dict(scene.environment.values) | {"intensity": written}
     return replace(scene, environment=replace(scene.environment, values=tuple(values.items())))
 
 
@@ -250,6 +251,7 @@ EXTREMES = {
     "NaN colour": ({"base": (float("nan"), 0.5, float("nan"))}, {}),
     "intensity 0": ({}, {"intensity": 0.0}),
     "intensity 1e30": ({}, {"intensity": 1e30}),
+    "dynamic intensity 0.3": ({}, {"dynamic intensity": 0.3}),
     "exposure -20": ({}, {"exposure": -20.0}),
     "exposure +20": ({}, {"exposure": 20.0}),
 }
@@ -265,6 +267,8 @@ def test_extremes_match_reference(
     scene = SCENES["Studio"]
     if "intensity" in changes:
         scene = _environment(scene, changes["intensity"])
+    if "dynamic intensity" in changes:
+        scene = _environment(scene, changes["dynamic intensity"], dynamic=True)
     if "exposure" in changes:
         scene = replace(scene, exposure=SceneValue((changes["exposure"],), dynamic=True))
     build = scene_build(analysis, typed, scene)
@@ -275,6 +279,8 @@ def test_extremes_match_reference(
     assert np.isfinite(gpu).all() and np.isfinite(ref).all(), case
     worst = _record(error_table, f"{case}{' (grazing)' if grazing else ''}", gpu, ref, both)
     assert worst <= BOUND, f"{case}: {worst * 255:.3f} steps"
+    if "dynamic intensity" in changes:  # a uniform, at the value written
+        assert "uniform float EnvironmentIntensity = 0.3;" in build.shaders.fragment
     if case == "intensity 0":  # no term at all: the material is black
         assert build.shaders.interface.environment is None
         np.testing.assert_array_equal(gpu[both, :3], 0.0)
