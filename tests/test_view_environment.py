@@ -237,3 +237,36 @@ def test_the_language_servers_environment_for_the_text_as_edited(workspace: Path
         assert view.environment_for_view(path, text, url) is None, url
     broken = text.replace("metallic = 1", "metallic = nope")
     assert view.environment_for_view(path, broken, "environment/Studio2.bin") is None
+
+
+def test_view_scene_finds_the_standard_scenes_as_build_does(tmp_path: Path) -> None:
+    """`matc view m.mat --scene Studio` without an import: as `matc build
+    --scene` does, the standard scenes are seen (the picker lists them then);
+    without --scene the picker is the file's own; an unknown name is E056."""
+    import sys
+
+    path = tmp_path / "copper.mat"
+    path.write_text(TEXT.split("scene Studio2")[0])  # the materials, no scene
+    out = tmp_path / "page.html"
+    view = [sys.executable, "-m", "matc", "view", str(path), "--export", str(out)]
+    done = subprocess.run([*view, "--scene", "Studio"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    found = re.search(
+        r'<script id="matc-boot" type="application/json">(.*?)</script>', out.read_text()
+    )
+    assert found is not None
+    boot = json.loads(found.group(1))
+    assert boot["scene"] == "Studio" and "Studio" in boot["scene_documents"]
+    names = [s["name"] for s in boot["document"]["scenes"]]
+    assert {"Default", "Studio", "StudioSun"} <= set(names)
+    assert set(boot["environments"]) == {"Studio", "StudioSun"}
+    plain = subprocess.run(view, capture_output=True, text=True, timeout=300)
+    assert plain.returncode == 0, plain.stderr
+    found = re.search(
+        r'<script id="matc-boot" type="application/json">(.*?)</script>', out.read_text()
+    )
+    assert found is not None and json.loads(found.group(1))["document"]["scenes"] == []
+    moon = subprocess.run([*view, "--scene", "Moon"], capture_output=True, text=True, timeout=300)
+    assert (
+        moon.returncode == 1 and "error[E056]: --scene Moon: no scene of that name" in moon.stderr
+    )

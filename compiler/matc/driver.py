@@ -45,6 +45,8 @@ class CompileOptions:
     # matc preview --scene S --mesh FILE: the mesh each scene is specialised to
     # (the file's attributes in place of the scene's own)
     mesh: Mesh | None = None
+    # the standard scenes seen without an import, building none (matc view --scene S)
+    std_scenes: bool = False
 
 
 @dataclass(frozen=True)
@@ -171,7 +173,7 @@ def _analyse(source: Source, options: CompileOptions, files: Files = Files()) ->
     directory = os.path.dirname(source.path) if source.path else None
     broken = frozenset(parsed.broken_names)
     # A build that names a scene finds the standard ones without an import.
-    implicit = (_std_scenes(),) if options.scenes else ()
+    implicit = (_std_scenes(),) if options.scenes or options.std_scenes else ()
     imports = ImportOptions(search_path(options.include), files.read, implicit)
     program = load_program(parsed.tree, source, broken, imports, files.cache)
     resolved = resolve(parsed.tree, directory, broken, program)

@@ -85,8 +85,8 @@ def _cannot_show(compilation: Compilation, wanted: str | None, scene: str | None
 
 
 def _unknown_scene(compilation: Compilation, scene: str) -> list[Report]:
-    """E056 as `matc build --scene` says it, for a scene the file does not write
-    or import (the viewer lists those only, not the standard ones)."""
+    """E056 as `matc build --scene` says it, for a scene the file does not see
+    (its own, its imports' and, as `--scene` is given, the standard ones)."""
     from matc.variants import wanted_scenes
 
     analysis = compilation.analysis
@@ -130,7 +130,7 @@ def _export(args: argparse.Namespace, mesh_file: MeshFile | None) -> int:
     from matc.view.export import export_page
     from matc.view.payload import ViewOptions
 
-    options = ViewOptions(tuple(args.include))
+    options = ViewOptions(tuple(args.include), std_scenes=args.scene is not None)
     _, compilation, html = export_page(args.file, args.material, options, args.scene, mesh_file)
     _print_diagnostics(compilation)
     if html is None or _cannot_show(compilation, args.material, args.scene):

@@ -104,6 +104,9 @@ TextureUrl = Callable[[str, str], str]
 class ViewOptions:
     include: tuple[str, ...] = ()  # -I DIRs: where imports are looked for
     files: Files = Files()  # how imports are read (an editor: its cache and unsaved buffers)
+    # The standard scenes in the picker too, as `matc build --scene` finds them
+    # without an import: where `matc view --scene S` names a scene.
+    std_scenes: bool = False
 
 
 def compile_for_view(
@@ -122,7 +125,9 @@ def compile_text_for_view(
     source: Source, material: str | None = None, options: ViewOptions = ViewOptions()
 ) -> Compilation:
     """A text compiled for WebGL2: an editor's unsaved buffer, say."""
-    compile_options = CompileOptions(target=TARGET, material=material, include=options.include)
+    compile_options = CompileOptions(
+        target=TARGET, material=material, include=options.include, std_scenes=options.std_scenes
+    )
     return compile_source(source, compile_options, options.files)
 
 

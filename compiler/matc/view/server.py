@@ -233,7 +233,7 @@ class LiveMaterial:
         self.material = material
         self.scene = scene  # the written scene the page picks first (--scene)
         self.folders = allowed_folders(path, allow_dirs)  # textures are served from these
-        self._options = ViewOptions(include)
+        self._options = ViewOptions(include, std_scenes=scene is not None)
         # The imported files the last compile parsed, and nothing older (a cache
         # kept for ever would add a parse for each save of a library): a save of
         # the viewed file parses that file alone (patterns.mat's four std
