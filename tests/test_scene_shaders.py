@@ -103,7 +103,9 @@ def draw(ctx: Any, build: MaterialBuild, uniforms: dict[str, Any] | None = None)
         if sampler.name in program:
             program[sampler.name].value = sampler.unit
     try:
-        attributes = {name: name for name, _ in shaders.interface.attributes}
+        # an attribute nothing reads (a lit model in a scene that lights nothing) is
+        # not active in GL's program
+        attributes = {name: name for name, _ in shaders.interface.attributes if name in program}
         pixels = draw_quad(ctx, program, attributes, (SIZE, SIZE))
     finally:
         for texture in textures:
@@ -161,6 +163,8 @@ def test_examples_match_the_reference(scene: str, gl: Any) -> None:
     for label, build in example_builds(scene):
         if build.material.ir.blend == "masked" and SCENES[scene].output.alpha:
             continue  # discarded fragments: tests/test_reference.py's masks
+        if build.shaders.interface.environment is not None:
+            continue  # a cube map to bind: tests/test_ibl_gpu.py, tests/test_ibl_shaders_wgpu.py
         _compare(draw(gl, build), _reference(build, SCENES[scene]), f"{label} in {scene}")
 
 

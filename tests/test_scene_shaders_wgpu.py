@@ -97,11 +97,14 @@ def draw_hlsl(shader: HlslShader) -> np.ndarray:
 
 
 def _drawable(scene: str) -> list[tuple[str, MaterialBuild]]:
-    """The examples without textures or a mask (those: the targets' own harnesses)."""
+    """The examples without textures, a mask or a cube map (those:
+    tests/test_ibl_shaders_wgpu.py and the targets' own harnesses)."""
     return [
         (label, build)
         for label, build in example_builds(scene)
-        if not build.shaders.interface.samplers and build.material.ir.blend != "masked"
+        if not build.shaders.interface.samplers
+        and build.material.ir.blend != "masked"
+        and build.shaders.interface.environment is None
     ]
 
 

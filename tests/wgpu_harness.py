@@ -49,6 +49,9 @@ class Texture:
     binding: int
     sampler_binding: int
     filter: str = "linear"
+    # A cube map instead (B's image-based light): `image` is the bytes of a
+    # SCENE.environment.bin (RGBA16F, per mip the six faces), face size and mips
+    cube: tuple[int, int] | None = None
     address: str = "repeat"
     srgb: bool = False  # uint8 only: rgba8unorm-srgb, decoded before filtering (T's space)
 
@@ -369,6 +372,8 @@ def _layout(
     for texture, (_, _, filterable) in zip(textures, views, strict=True):
         sample_type = "float" if filterable else "unfilterable-float"
         entry = {"sample_type": sample_type}
+        if texture.cube is not None:
+            entry["view_dimension"] = "cube"
         layout.append({"binding": texture.binding, "visibility": both, "texture": entry})
         kind = "filtering" if filterable else "non-filtering"
         layout.append(
@@ -396,8 +401,43 @@ def _entries(
     return group
 
 
+def _cube(gpu: Any, texture: Texture) -> tuple[Any, Any, bool]:
+    """A cube map from the environment data file's bytes, every mip, trilinear."""
+    wgpu = _wgpu()
+    assert texture.cube is not None
+    size, levels = texture.cube
+    image = gpu.create_texture(
+        size=(size, size, 6),
+        format="rgba16float",
+        mip_level_count=levels,
+        usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
+    )
+    data, at = bytes(texture.image), 0
+    for level in range(levels):
+        side = max(size >> level, 1)
+        count = 6 * side * side * 8
+        gpu.queue.write_texture(
+            {"texture": image, "mip_level": level, "origin": (0, 0, 0)},
+            data[at : at + count],
+            {"offset": 0, "bytes_per_row": side * 8, "rows_per_image": side},
+            (side, side, 6),
+        )
+        at += count
+    sampler = gpu.create_sampler(
+        mag_filter="linear",
+        min_filter="linear",
+        mipmap_filter="linear",
+        address_mode_u="clamp-to-edge",
+        address_mode_v="clamp-to-edge",
+        address_mode_w="clamp-to-edge",
+    )
+    return image.create_view(dimension="cube"), sampler, True
+
+
 def _texture(gpu: Any, texture: Texture) -> tuple[Any, Any, bool]:
     wgpu = _wgpu()
+    if texture.cube is not None:
+        return _cube(gpu, texture)
     array = np.asarray(texture.image)
     if array.ndim != 3 or array.shape[2] != 4:
         raise ValueError(f"an image is (H, W, 4) RGBA, not {array.shape}")

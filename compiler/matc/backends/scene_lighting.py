@@ -243,6 +243,12 @@ UNPACKED_NOTE = (
 )
 
 
+# The derivatives frame is Schueler's cotangent frame scaled by its determinant,
+# whose sign flips with the screen's y axis: where the framebuffer's y runs down
+# (WebGPU, Direct3D, Vulkan) the y derivatives are negated, so the frame is GL's.
+Y_DOWN_NOTE = ("// The framebuffer's y runs down here: the y derivatives negated, as GL's y up.",)
+
+
 def light_title(light: Light) -> str:
     return f"light {light.name}: {light.kind}"
 

@@ -9,7 +9,6 @@ from functools import cache
 from typing import TYPE_CHECKING
 
 from matc import ir
-from matc.backends.glsl import scene
 from matc.backends.glsl.literals import glsl_float
 from matc.ir.shading import SHADING_MODELS, OutputStage
 from matc.reference import NORMAL_MAP_ZERO, colour, pbr
@@ -37,6 +36,8 @@ def lighting_functions(
     """`explicit`: the target binds textures and samplers apart (Vulkan)."""
     plan = interface.scene
     if final_function(interface) == "matc_hdr":
+        from matc.backends.glsl import scene  # (cold start: loaded for a scene)
+
         out = scene.final_colour(True)
     else:
         out = [
@@ -51,7 +52,7 @@ def lighting_functions(
         return out if plan is None else out + output_stage_functions(_stage(material, interface))
     out += [
         "",
-        _TITLES[material.shading] if plan is None else scene.title(material, plan),
+        _TITLES[material.shading] if plan is None else _scene_title(material, interface),
         "// v / |v|, or `fallback` where v is (nearly) zero. Scaled by its largest component",
         "// first, so no vector is too long (or too short) for 32-bit dot products.",
         "vec3 matc_normalize_or(vec3 v, vec3 fallback) {",
@@ -113,9 +114,20 @@ def _stage(material: ir.Material, interface: Interface) -> OutputStage:
     return output_stage(material, interface.scene)
 
 
+def _scene_title(material: ir.Material, interface: Interface) -> str:
+    """The lighting's title comment for the written scene (cold start: its module
+    is loaded for a scene only)."""
+    from matc.backends.glsl import scene
+
+    assert interface.scene is not None
+    return scene.title(material, interface.scene)
+
+
 def _scene_functions(material: ir.Material, interface: Interface, explicit: bool) -> list[str]:
     """The frame's function and the model's, for the written scene."""
-    out = scene.frame_functions(interface) if interface.normal_map else []
+    from matc.backends.glsl import scene  # (cold start: loaded for a scene)
+
+    out = scene.frame_functions(interface, explicit) if interface.normal_map else []
     if material.shading == "blinn_phong":
         return (
             out + scene.blinn_phong(interface) + output_stage_functions(_stage(material, interface))

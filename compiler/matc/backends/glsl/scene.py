@@ -58,8 +58,9 @@ def _unpacked() -> list[str]:
     ]
 
 
-def frame_functions(interface: Interface) -> list[str]:
-    """The function that turns a normal map's (tangent-space) normal into eye space."""
+def frame_functions(interface: Interface, explicit_layout: bool = False) -> list[str]:
+    """The function that turns a normal map's (tangent-space) normal into eye space.
+    `explicit_layout`: Vulkan, whose framebuffer's y runs down (Y_DOWN_NOTE)."""
     from matc.reference.lights import MIN_FRAME_SQUARED, TANGENT_FALLBACK
 
     scene = interface.scene
@@ -87,13 +88,14 @@ def frame_functions(interface: Interface) -> list[str]:
             '// "Followup: normal mapping without precomputed tangents"); the mesh normal',
             "// where the uv does not change across the pixel.",
             *scene_lighting.UNPACKED_NOTE,
+            *(scene_lighting.Y_DOWN_NOTE if explicit_layout else ()),
             "vec3 matc_cotangent_to_eye(vec3 texel, vec3 normal, vec3 p, vec2 uv) {",
             "    vec3 n = matc_normalize_or(normal, vec3(0.0, 0.0, 1.0));",
             *_unpacked(),
             "    vec3 dp1 = dFdx(p);",
-            "    vec3 dp2 = dFdy(p);",
+            f"    vec3 dp2 = {'-' if explicit_layout else ''}dFdy(p);",
             "    vec2 duv1 = dFdx(uv);",
-            "    vec2 duv2 = dFdy(uv);",
+            f"    vec2 duv2 = {'-' if explicit_layout else ''}dFdy(uv);",
             "    vec3 dp2perp = cross(dp2, n);",
             "    vec3 dp1perp = cross(n, dp1);",
             "    vec3 t = dp2perp * duv1.x + dp1perp * duv2.x;",
