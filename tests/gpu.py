@@ -97,6 +97,8 @@ def _draw(
     """draw_quad's image, the program kept (all else the draw made released)."""
     buffers, content = [], []
     for name, ours in attributes.items():
+        if name not in program:  # declared, read by nothing: the linker dropped it
+            continue
         layout, data = QUAD[ours]
         buffer = ctx.buffer(np.array(data, dtype="f4").tobytes())
         buffers.append(buffer)
