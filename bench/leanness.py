@@ -27,6 +27,13 @@ scene leaves out what the unspecialised build has (the row lists the rules that
 apply), and specialised <= default in every column for the scenes whose lights
 are at most the default's one directional light.
 
+Then image-based light (#14): each pbr material in std's Studio (the studio
+environment: its cube map, EnvironmentMatrix, the SH folded into the shader)
+beside its default build and MaterialX's generator for its export (gltf_pbr,
+whose GLSL carries MaterialX's own FIS environment: a radiance and an
+irradiance map and their uniforms), for information (no target: a scene with
+an environment binds what the default build does not).
+
 Then the compile time of a 10-variant build against one variant: one material,
 ten scenes (the five and five with 1-5 point lights), built as `matc build
 --target vulkan --scene S...` builds them (the driver's compile_source with
@@ -380,6 +387,50 @@ def materials_table(materials: Sequence[Material]) -> str:
     return "\n".join(lines)
 
 
+def studio() -> Scene:
+    """std's Studio (the built-in studio environment, no lights, ACES + sRGB)."""
+    source = Source("studio.mat", "")
+    analysis = analyse(source, CompileOptions(target=TARGET, scenes=("Studio",)))
+    found = [scene for scene in analysis.scenes if scene.name == "Studio"]
+    if not found:
+        raise SystemExit("std/scenes.mat has no Studio scene")
+    return found[0]
+
+
+def environment_table(paths: Sequence[Path], peer: MaterialX | None, compiler: Compiler) -> str:
+    """Each pbr material in std's Studio (image-based light: the cube map,
+    EnvironmentMatrix, the folded SH) beside its default build (the seed's one
+    light and ambient) and MaterialX's generator for its export (gltf_pbr,
+    whose GLSL carries MaterialX's own FIS environment: radiance and
+    irradiance maps, their uniforms)."""
+    scene = studio()
+    lines = [
+        "| pbr material | " + " | ".join(Counts.COLUMNS) + " |",
+        "|---|" + "---:|" * len(Counts.COLUMNS),
+    ]
+    for path in paths:
+        analysis = analysed(path)
+        for typed in analysis.typed:
+            if typed is None or typed.ir.shading != "pbr":
+                continue
+            lit = build(analysis, typed, scene).build.shaders
+            default = build(analysis, typed, None).build.shaders
+            ours = compiler.counts(lit.vertex, lit.fragment).values()
+            base = compiler.counts(default.vertex, default.fragment).values()
+            pair = peer.shaders(typed) if peer is not None else None
+            theirs = (
+                compiler.counts(*pair, relaxed=True).values()
+                if pair is not None
+                else (None,) * len(ours)
+            )
+            cells = [
+                f"{a} / {b} / {'-' if c is None else c}"
+                for a, b, c in zip(ours, base, theirs, strict=True)
+            ]
+            lines.append(f"| {path.name}: {typed.ir.name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def _rule_text(rule: Rule) -> str:
     grows = f" ({', '.join(rule.grows)} may grow)" if rule.grows else ""
     return f"{rule.name}: fewer {rule.column}{grows}"
@@ -441,6 +492,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(materials_table(materials) + "\n")
     print("## Specialised (--scene S) / unspecialised\n")
     print(rows_table(rows) + "\n")
+    print("## Image-based light: Studio / the default build / MaterialX (its FIS environment)\n")
+    print(environment_table(paths, peer, Compiler()) + "\n")
     problems = [p for row in rows for p in row.problems()]
     if not args.no_timing:
         rounds = 3 if args.quick else 15
