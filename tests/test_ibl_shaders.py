@@ -217,3 +217,25 @@ def test_a_scene_without_environment_has_no_new_manifest_fields() -> None:
     for build in builds(Source("ibl.mat", PBR), plain):
         scene = build.manifest.data(".")["scene"]
         assert "environment" not in scene and "output_stage" not in scene
+
+
+OWN_STAGE = """
+material Toned {
+    shading pbr(neutral)
+    output {
+        base_color = vec3(0.8)
+        roughness = 0.5
+    }
+}
+"""
+
+
+def test_the_scenes_stage_wins_over_the_materials_own() -> None:
+    (own,) = builds(Source("own.mat", OWN_STAGE), ibl_scene(stage=OutputStage()))
+    assert "Output stage: neutral tone map, linear output" in own.shaders.fragment
+    assert own.manifest.data(".")["pbr"]["tonemap"] == "neutral"
+    (scene,) = builds(Source("own.mat", OWN_STAGE), ibl_scene(stage=ACES_SRGB))
+    assert "Output stage: aces tone map, srgb output" in scene.shaders.fragment
+    assert "neutral" not in scene.shaders.fragment.split("Output stage")[1]
+    pbr_entry = scene.manifest.data(".")["pbr"]
+    assert (pbr_entry["tonemap"], pbr_entry["encoding"]) == ("aces", "srgb")  # what was written
