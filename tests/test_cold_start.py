@@ -74,6 +74,19 @@ def test_a_check_without_scenes_loads_no_scene_module() -> None:
     assert {n for n in checked if n.startswith(NOT_WITHOUT_SCENES)} == set()
 
 
+# What a build without scenes writes needs none of a scene's shader code either.
+SCENE_BACKENDS = (
+    "matc.backends.scene_lighting",
+    "matc.backends.scene_environment",
+    "matc.backends.glsl.scene",
+)
+
+
+def test_a_build_without_scenes_loads_no_scene_module(tmp_path: Path) -> None:
+    built = _modules(["build", "basic.mat", "-o", str(tmp_path)], EXAMPLES)
+    assert {n for n in built if n.startswith(NOT_WITHOUT_SCENES + SCENE_BACKENDS)} == set()
+
+
 def test_the_command_line_names_the_glsl_dialects() -> None:
     """matc.backends names them for the command line without importing the backend."""
     from matc import backends
