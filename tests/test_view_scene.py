@@ -327,8 +327,18 @@ def test_view_scene_names_the_scene_shown_first(workspace: Path) -> None:
     assert done.returncode == 1
     assert "error[E056]: --scene Lapm: no scene of that name" in done.stderr
     assert "did you mean 'Lamp'?" in done.stderr
-    # the standard scenes are the build's; the picker lists the file's own and its imports'
-    assert _matc("view", str(workspace / "lamp.mat"), "--scene", "Default").returncode == 1
+    # as `matc build --scene` does, --scene finds the standard scenes too (e406a8e)
+    standard = workspace / "standard.html"
+    done = _matc(
+        "view", str(workspace / "lamp.mat"), "--scene", "Default", "--export", str(standard)
+    )
+    assert done.returncode == 0, done.stderr
+    found = re.search(
+        r'id="matc-boot" type="application/json">(.*?)</script>', standard.read_text()
+    )
+    assert (
+        found is not None and json.loads(found.group(1).replace("<\\/", "</"))["scene"] == "Default"
+    )
     out = workspace / "first.html"
     done = _matc("view", str(workspace / "lamp.mat"), "--scene", "Sun", "--export", str(out))
     assert done.returncode == 0, done.stderr
