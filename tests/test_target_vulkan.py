@@ -59,6 +59,7 @@ from test_node_edges_reduction import (
 from test_node_edges_vector import VECTOR_EDGES, check_vector_edges
 from test_numerics_gpu import CANCEL, CHAIN, MASKED, U, _fragments
 from test_reference import COUNT, MASK_BAND, TOLERANCE, random_fragments
+from texture_harness import wgpu_texture
 from wgpu_harness import Texture, count_spirv_instructions, device, render_spirv
 
 from matc.backends.glsl import GlslOptions, Shaders, generate
@@ -72,6 +73,7 @@ from matc.backends.glsl.target import (
     texture_bindings,
     uniform_blocks,
 )
+from matc.backends.layout import TextureBinding
 from matc.cli import main
 from matc.driver import (
     CompileOptions,
@@ -273,10 +275,15 @@ def _values(shaders: Shaders, scene: Scene) -> dict[str, Any]:
 
 
 def _textures(shaders: Shaders, scene: Scene) -> list[Texture]:
-    return [
-        Texture(np.asarray(scene.textures[s.path], dtype=np.float32), *texture_bindings(s.unit))
-        for s in shaders.interface.samplers
-    ]
+    """Each sampler's image through its settings (tests/texture_harness.py, as the
+    WGSL and HLSL harnesses bind them: an sRGB texture decoded by its format), at
+    the vulkan target's bindings."""
+    textures = []
+    for s in shaders.interface.samplers:
+        texture, sampler = texture_bindings(s.unit)
+        binding = TextureBinding(s.name, "", texture, sampler, s.path, s.unit)
+        textures.append(wgpu_texture(s, binding, scene))
+    return textures
 
 
 # glslangValidator is a process a stage (~50-90 ms here): the harness's vertex
