@@ -147,11 +147,11 @@ def main() -> None:
         f"Monte Carlo reference: {reference_samples} samples per lobe,"
         f" {time.perf_counter() - started:.1f} s"
     )
-    print("split sum against it, in 8-bit steps: the lookup along R (the shaders'), and along")
-    print("the dominant direction normalize(mix(R, n, alpha)) (ibl.dominant_direction)")
+    print("split sum against it, in 8-bit steps: the lookup along R, and along the dominant")
+    print("direction normalize(mix(R, n, alpha)) (ibl.dominant_direction: the shaders')")
     print(
         f"{'face':>5} {'samples':>8} {'prefilter s':>12} {'R mean':>7} {'R max':>7}"
-        f" {'dom mean':>8} {'dom max':>8}  worst R at (roughness, metallic, n.v)"
+        f" {'dom mean':>8} {'dom max':>8}  worst (R) at (roughness, metallic, n.v)"
     )
     summary = ""
     source = sources.studio_source()
@@ -160,18 +160,18 @@ def main() -> None:
             started = time.perf_counter()
             data = run(source, size, count)
             seconds = time.perf_counter() - started
-            error = steps(ibl.split_sum(surface, n, v, data), truth)
-            dominant = steps(ibl.split_sum(surface, n, v, data, dominant=True), truth)
+            error = steps(ibl.split_sum(surface, n, v, data, dominant=False), truth)
+            dominant = steps(ibl.split_sum(surface, n, v, data), truth)
             print(
                 f"{size:5d} {count:8d} {seconds:12.2f} {error.mean():7.2f} {error.max():7.2f}"
                 f" {dominant.mean():8.2f} {dominant.max():8.2f}  {_where(surface, n, v, error)}"
             )
             if (size, count) == (environment.DEFAULT_SIZE, environment.DEFAULT_SAMPLES):
                 summary = (
-                    f"split-sum error mean {error.mean():.2f}, max {error.max():.2f} 8-bit steps"
-                    f" at face {size}, {count} samples (prefilter {seconds:.2f} s)"
+                    f"split-sum error mean {dominant.mean():.2f}, max {dominant.max():.2f} 8-bit"
+                    f" steps at face {size}, {count} samples (prefilter {seconds:.2f} s)"
                 )
-                by_view(error, n, v)
+                by_view(dominant, n, v)
     print(f"Monte Carlo convergence against {reference_samples} samples of another seed:")
     print(f"{'samples':>8} {'seconds':>8} {'mean':>7} {'max':>7}")
     last = 0.0

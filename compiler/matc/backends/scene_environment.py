@@ -5,12 +5,17 @@ or an `output = ldr(...)` stage).
 Image-based light (pbr only; it replaces the uniform ambient term): inside
 matc_pbr, after the terms every light shares, in eye space,
 
-    n_env = EnvironmentMatrix * n,  r_env = EnvironmentMatrix * reflect(-v, n)
+    n_env = EnvironmentMatrix * n,  r_env = EnvironmentMatrix * dominant
+    dominant = normalize(mix(reflect(-v, n), n, alpha))   (alpha = roughness^2, GGX's)
     specular = textureLod(EnvironmentSpecular, r_env, lod(roughness)) * (f0 A + f90 B) * comp
     diffuse  = diffuse * max(E(n_env) / pi, 0)
     total   += (diffuse + specular) * occlusion [* EnvironmentIntensity]
 
-`lod` is matc.environment.specular_lod (linear in perceptual roughness: its
+The lookup is along the specular lobe's dominant direction (Filament's
+getSpecularDominantDirection), not R itself: a rough lobe at a grazing view
+gathers its light nearer n, and against the float64 Monte Carlo integral the
+split sum's error falls from 9.3 to 5.4 8-bit steps mean (80 to 60 max,
+bench/ibl.py). `lod` is matc.environment.specular_lod (linear in perceptual roughness: its
 two constants are read from it), E the order-2 spherical harmonics of the
 irradiance over pi (matc.environment's coefficients and basis table), folded
 here in float64 with a constant intensity into one vec3 literal a monomial;
@@ -213,7 +218,12 @@ def ibl_block(interface: Interface, spell: EnvironmentSpelling) -> list[str]:
         "// spherical harmonics' (coefficients x basis x intensity, folded), >= 0 where order",
         "// 2 rings; the specular the prefiltered cube map at the split sum's level",
         light.local("d", 3, spell.turn(matrix, "n")),
-        light.local("r", 3, spell.turn(matrix, "reflect(-v, n)")),
+        # the lobe's dominant direction (its fallback n where R = -n and alpha 1/2)
+        light.local(
+            "r",
+            3,
+            spell.turn(matrix, "matc_normalize_or(reflect(-v, n) * (1.0 - alpha) + n * alpha, n)"),
+        ),
         light.local("irradiance", 3, f"max(\n            {sh},\n            {zero})"),
         light.local("prefiltered", 3, prefiltered),
         f"total += {term};",

@@ -57,10 +57,14 @@ def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
 
 def dominant_direction(reflected: FloatArray, n: FloatArray, alpha: FloatArray) -> FloatArray:
     """normalize(mix(R, n, alpha)): where a rough lobe's energy comes from at
-    grazing views (Filament's getSpecularDominantDirection), the lookup that
-    bench/ibl.py measures against R itself."""
+    grazing views (Filament's getSpecularDominantDirection), the shaders'
+    lookup; n where the mix is (nearly) zero (R = -n, alpha 1/2), as their
+    matc_normalize_or falls back. bench/ibl.py measures it against R itself."""
     d = reflected + (n - reflected) * alpha
-    result: FloatArray = d / np.maximum(np.linalg.norm(d, axis=-1, keepdims=True), 1e-300)
+    length = np.linalg.norm(d, axis=-1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        unit = d / length
+    result: FloatArray = np.where(length > 1e-15, unit, n)
     return result
 
 
@@ -70,10 +74,11 @@ def split_sum(
     v: FloatArray,
     prefiltered: Prefiltered,
     intensity: float = 1.0,
-    dominant: bool = False,
+    dominant: bool = True,
 ) -> FloatArray:
-    """The shaders' image-based term (N, 3) from `prefiltered`; `dominant` reads
-    the cube map along dominant_direction instead of R."""
+    """The shaders' image-based term (N, 3) from `prefiltered`, the cube map
+    read along dominant_direction (as the shaders do) or, `dominant` False,
+    along R itself (bench/ibl.py's comparison)."""
     cos = _dot(n, v)
     n_dot_v = np.maximum(cos, pbr.MIN_N_DOT_V)
     reflected = 2.0 * cos * n - v

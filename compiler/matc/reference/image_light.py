@@ -6,7 +6,7 @@ the shaders add in place of the uniform ambient environment (B's
 backends/scene_environment.py writes it; matc.reference.ibl.split_sum is its
 formula, in environment space):
 
-    n_env = M n,  r_env = M reflect(-v, n)        (M: EnvironmentMatrix, eye -> environment)
+    n_env = M n,  r_env = M normalize(mix(reflect(-v, n), n, alpha))   (M: EnvironmentMatrix)
     term  = intensity x occlusion x (prefiltered(r_env, lod) x (f0 A + f90 B) comp
                                      + diffuse (1 - E_d) x E(n_env) / pi)
 
