@@ -458,7 +458,7 @@ def _texture(gpu: Any, texture: Texture) -> tuple[Any, Any, bool]:
         {"offset": 0, "bytes_per_row": width * texel, "rows_per_image": height},
         (width, height, 1),
     )
-    filterable = fmt == "rgba8unorm" or "float32-filterable" in gpu.features
+    filterable = fmt.startswith("rgba8unorm") or "float32-filterable" in gpu.features
     mode = texture.filter if filterable else "nearest"
     address = texture.address.replace("_", "-")
     sampler = gpu.create_sampler(
