@@ -49,9 +49,9 @@ def add_parser(commands: Any) -> None:
     preview.add_argument(
         "--mesh",
         type=_mesh_name,
-        default="sphere",
         metavar="NAME|FILE",
-        help="sphere, cube, cylinder, teapot, plane, or a mesh file: .obj, .glb, .gltf, .ply",
+        help="sphere, cube, cylinder, teapot, plane, or a mesh file: .obj, .glb, .gltf, .ply"
+        ' (default: the --scene\'s mesh file where it writes mesh = "FILE", else sphere)',
     )
     preview.add_argument("--size", type=_positive, default=512, help="pixels per side (512)")
     preview.add_argument("--samples", type=_square, default=1, help="per pixel: 1, 4, 16, 64...")
@@ -158,14 +158,27 @@ def _mesh_name(text: str) -> str:
     raise argparse.ArgumentTypeError(f"a mesh ({known}) or a mesh file, not {text!r}")
 
 
-def _mesh_file(name: str) -> tuple[Mesh | None, list[Report]]:
+def scene_mesh_file(compilation: Compilation) -> str | None:
+    """The mesh file the compiled scene writes (`mesh = "model.glb"`), as a
+    path to read (relative to the scene's own folder), or None: a built-in
+    mesh. The compile already read it (matc.variants.with_mesh_files: E060-E064
+    stop it before here), and the first build is the one drawn."""
+    import os
+
+    plan = compilation.builds[0].manifest.interface.scene if compilation.builds else None
+    if plan is None or plan.scene.mesh.path is None:
+        return None
+    return os.path.join(plan.scene.source_dir or "", plan.scene.mesh.path)
+
+
+def _mesh_file(name: str | None) -> tuple[Mesh | None, list[Report]]:
     """A mesh file's attributes as a scene's mesh (None for a built-in mesh),
     or its own problem (E060-E064, at 1:1 of the file)."""
     from matc.ir.scene import Mesh  # (cold start)
     from matc.preview.mesh_files import MeshProblem, read_mesh
     from matc.preview.meshes import MESHES
 
-    if name in MESHES:
+    if name is None or name in MESHES:
         return None, []
     mesh = read_mesh(name)
     if isinstance(mesh, MeshProblem):
@@ -187,7 +200,7 @@ def _on_file(report: Report, name: str) -> Report:
 
 
 def _mesh_reports(
-    name: str, on_file: Mesh | None, compilation: Compilation | None, built: Any, path: str
+    name: str | None, on_file: Mesh | None, compilation: Compilation | None, built: Any, path: str
 ) -> list[Report]:
     """What the material reads that a mesh file lacks, where no scene was
     specialised to it: E065 and E066 (matc.specialise's rule) in the seed's
@@ -196,7 +209,7 @@ def _mesh_reports(
     specialised to the file's attributes: CompileOptions.mesh.)"""
     from matc.specialise import specialise
 
-    if on_file is None:
+    if on_file is None or name is None:
         return []
     if compilation is None:
         return _manifest_reports(name, on_file.attributes, built, path)
@@ -323,7 +336,7 @@ def cmd_preview(args: argparse.Namespace) -> int:
         )
         results = compile_all([args.file], options)
         reports = reports_of(results)
-        if on_file is not None:
+        if on_file is not None and args.mesh is not None:
             reports = [_on_file(report, args.mesh) for report in reports]
         reports += missing_material(results, args.material)
         reports += nothing_to_build(results)
@@ -341,8 +354,11 @@ def cmd_preview(args: argparse.Namespace) -> int:
     if problem is not None:
         print(f"matc preview: {problem}", file=sys.stderr)
         return 2
+    # --mesh wins; else the scene's own file (`mesh = "FILE"`); else the sphere.
+    on_scene = scene_mesh_file(compilation) if compilation is not None else None
+    drawn = args.mesh or on_scene or "sphere"
     view = View(
-        mesh=args.mesh,
+        mesh=drawn,
         size=args.size,
         samples=args.samples,
         background=args.background,

@@ -1,0 +1,75 @@
+"""#15: a scene that writes `mesh = "model.glb"` is drawn on that file.
+
+`matc preview --scene S` draws S's mesh file (read by preview.mesh_files, as
+`--mesh FILE` reads one); `--mesh` on the command line wins. The viewer
+serves it as the compile's data (mesh/file.bin), never the raw path:
+tests/test_view_mesh.py's style, no browser."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from matc.cli import main
+
+MESHES = Path(__file__).resolve().parent / "meshes"
+
+MATERIAL = """\
+material Plain {
+    output {
+        color = vec3(0.8, 0.4, 0.2)
+        specular = vec3(0.5)
+    }
+}
+
+scene OnFile {
+    light sun: directional { direction = vec3(0.3, 0.8, 0.5) }
+    mesh = "model/two_parts.gltf"
+}
+
+scene OnSphere {
+    light sun: directional { direction = vec3(0.3, 0.8, 0.5) }
+}
+"""
+
+
+@pytest.fixture()
+def project(tmp_path: Path) -> Path:
+    (tmp_path / "model").mkdir()
+    shutil.copyfile(MESHES / "two_parts.gltf", tmp_path / "model" / "two_parts.gltf")
+    (tmp_path / "plain.mat").write_text(MATERIAL)
+    return tmp_path
+
+
+def _preview(project: Path, name: str, *extra: str) -> np.ndarray:
+    out = project / f"{name}.png"
+    args = ["preview", str(project / "plain.mat"), "-o", str(out), "--size", "64", *extra]
+    assert main(args) == 0
+    return np.asarray(Image.open(out).convert("RGB"), dtype=np.int16)
+
+
+def test_preview_draws_the_scene_s_mesh_file(
+    project: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The scene's file, relative to the .mat file: the same image as
+    --mesh FILE (the same lights), unlike the built-in sphere's."""
+    on_file = _preview(project, "scene", "--scene", "OnFile")
+    gltf = str(project / "model" / "two_parts.gltf")
+    given = _preview(project, "given", "--scene", "OnSphere", "--mesh", gltf)
+    sphere = _preview(project, "sphere", "--scene", "OnSphere")
+    assert np.array_equal(on_file, given)
+    assert np.abs(on_file - sphere).max() > 64  # two quads, not a ball
+    assert capsys.readouterr().err == ""
+
+
+def test_mesh_on_the_command_line_wins(project: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """--mesh sphere under a scene whose mesh is a file draws the sphere, and
+    says nothing about it."""
+    chosen = _preview(project, "chosen", "--scene", "OnFile", "--mesh", "sphere")
+    sphere = _preview(project, "sphere", "--scene", "OnSphere")
+    assert np.array_equal(chosen, sphere)
+    assert capsys.readouterr().err == ""
