@@ -73,3 +73,37 @@ def test_mesh_on_the_command_line_wins(project: Path, capsys: pytest.CaptureFixt
     sphere = _preview(project, "sphere", "--scene", "OnSphere")
     assert np.array_equal(chosen, sphere)
     assert capsys.readouterr().err == ""
+
+
+PBR = """\
+material Gold {
+    shading pbr
+    output {
+        base_color = vec3(1.0, 0.78, 0.34)
+        metallic = 1
+        roughness = 0.3
+    }
+}
+"""
+
+STANDARD = ["Default", "Sun", "SunAndSky", "SunOrthographic", "Studio", "StudioSun"]
+
+
+def test_the_editor_s_scene_picker_lists_the_standard_scenes(tmp_path: Path) -> None:
+    """The VS Code preview's picker (matc.viewDocument's "scenes", server side):
+    std/scenes.mat's scenes after the file's own, as `matc view --scene`'s
+    page lists them; picking Studio builds in it and its environment's data
+    is served (matc.viewEnvironment); an unknown name is the default's."""
+    from matc_lsp import view
+
+    path = str(tmp_path / "gold.mat")
+    own = PBR + "\nscene Mine {\n    light sun: directional { direction = vec3(0, 1, 0) }\n}\n"
+    names = [s["name"] for s in view.document_for_view(path, own)["scenes"]]
+    assert names == ["Mine", *STANDARD]
+    studio = view.document_for_view(path, PBR, None, "Studio")
+    assert studio["ok"] and studio["scene_name"] == "Studio"
+    assert [s["name"] for s in studio["scenes"]] == STANDARD
+    data = view.environment_for_view(path, PBR, "environment/Studio.bin")
+    assert data is not None and len(data) > 1000
+    assert view.environment_for_view(path, PBR, "environment/Moon.bin") is None
+    assert view.document_for_view(path, PBR, None, "Moon")["scene_name"] is None

@@ -24,12 +24,17 @@ from matc.syntax.source import Source
 from matc.view.environment import ROUTE, SUFFIX, environment_bytes
 from matc.view.payload import (
     TARGET,
+    ViewOptions,
     compile_text_for_view,
     mesh_buffer,
     node_program,
     view_document,
 )
 from matc.view.scenes import build_in_scene, find_scene
+
+# The editor has no --scene: its picker lists the standard scenes (std/scenes.mat:
+# Default, Sun, ..., Studio, StudioSun) after the file's own, as `matc view --scene`'s does.
+EDITOR_VIEW = ViewOptions(std_scenes=True)
 
 
 def view_options(options: Any) -> str | None:
@@ -52,7 +57,7 @@ def document_for_view(
     """The viewer's document for `text` (which need not be what is on disk at `path`),
     without node programs: the page asks for the one it shows (node_for_view)."""
     source = Source(path, text)
-    compilation = compile_text_for_view(source, material)
+    compilation = compile_text_for_view(source, material, EDITOR_VIEW)
     found = None if scene is None or not compilation.ok else find_scene(compilation, scene)
     if found is None:
         return view_document(source, compilation, texture_uri)
@@ -91,7 +96,7 @@ def environment_for_view(path: str, text: str, url: Any) -> str | None:
     if not isinstance(url, str) or not url.startswith(ROUTE) or not url.endswith(SUFFIX):
         return None
     source = Source(path, text)
-    compilation = compile_text_for_view(source)
+    compilation = compile_text_for_view(source, options=EDITOR_VIEW)
     scene = find_scene(compilation, url[len(ROUTE) : -len(SUFFIX)]) if compilation.ok else None
     if scene is None or scene.environment is None:
         return None
