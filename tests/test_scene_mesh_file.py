@@ -7,8 +7,10 @@ tests/test_view_mesh.py's style, no browser."""
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -107,3 +109,54 @@ def test_the_editor_s_scene_picker_lists_the_standard_scenes(tmp_path: Path) -> 
     assert data is not None and len(data) > 1000
     assert view.environment_for_view(path, PBR, "environment/Moon.bin") is None
     assert view.document_for_view(path, PBR, None, "Moon")["scene_name"] is None
+
+
+UV_MATERIAL = """\
+material Ramp {
+    output {
+        color = vec3(texcoord(), 0.5)
+        specular = vec3(0.5)
+    }
+}
+"""
+
+
+def _view_mesh(path: Path) -> Any:
+    from matc.view.payload import MeshFile, read_mesh_file
+
+    found = read_mesh_file(str(path))
+    assert isinstance(found, MeshFile), found
+    return found
+
+
+def test_view_mesh_without_a_scene_checks_the_file_s_attributes(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`matc view --mesh FILE`, no scene picked: a material reading uvs the
+    file lacks is E065 as `matc preview --mesh FILE` says it (before, the
+    default's shaders were drawn with uvs of 0); a file with uvs draws."""
+    from matc.view.server import LiveMaterial
+
+    mat = tmp_path / "ramp.mat"
+    mat.write_text(UV_MATERIAL)
+    ply = tmp_path / "icosphere_no_uv.ply"
+    shutil.copyfile(MESHES / "icosphere_no_uv.ply", ply)
+    live = LiveMaterial(str(mat), mesh_file=_view_mesh(ply))
+    assert not live.snapshot.ok
+    (line,) = live.snapshot.diagnostics
+    assert line.startswith(f"{mat}:3:22: error[E065]: texcoord() reads the mesh's texture")
+    assert f"scene Default with --mesh {ply}'s mesh has none" in line
+    document = json.loads(live.snapshot.document)
+    assert [d["code"] for d in document["diagnostics"]] == ["E065"]
+    assert document["materials"] == []
+    gltf = tmp_path / "two_parts.gltf"
+    shutil.copyfile(MESHES / "two_parts.gltf", gltf)
+    assert LiveMaterial(str(mat), mesh_file=_view_mesh(gltf)).snapshot.ok
+    assert LiveMaterial(str(mat)).snapshot.ok  # the built-in meshes have uvs
+    # the exported page: the same diagnostic, exit 1, nothing written
+    out = tmp_path / "out.html"
+    assert main(["view", str(mat), "--mesh", str(ply), "--export", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "error[E065]" in err and "Traceback" not in err and not out.exists()
+    preview = main(["preview", str(mat), "--mesh", str(ply), "-o", str(tmp_path / "x.png")])
+    assert preview == 1 and capsys.readouterr().err == err  # preview says the same

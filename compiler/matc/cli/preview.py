@@ -29,7 +29,7 @@ from matc.scene import PREVIEW, Camera
 from matc.syntax.source import Source, Span
 
 if TYPE_CHECKING:  # (cold start: a build or check never loads it)
-    from matc.ir.scene import Mesh, Scene
+    from matc.ir.scene import Mesh
 
 # A material's errors against the mesh it is drawn on: uvs (E065), normals (E066).
 MESH_CODES = frozenset({"E065", "E066"})
@@ -203,11 +203,11 @@ def _mesh_reports(
     name: str | None, on_file: Mesh | None, compilation: Compilation | None, built: Any, path: str
 ) -> list[Report]:
     """What the material reads that a mesh file lacks, where no scene was
-    specialised to it: E065 and E066 (matc.specialise's rule) in the seed's
-    scene with the file's mesh in place of its own; from a manifest, E065 for
-    the uvs its shaders read. (With --scene the compilation itself was
-    specialised to the file's attributes: CompileOptions.mesh.)"""
-    from matc.specialise import specialise
+    specialised to it (preview.mesh_files.seed_mesh_diagnostics); from a
+    manifest, E065 for the uvs its shaders read. (With --scene the
+    compilation itself was specialised to the file's attributes:
+    CompileOptions.mesh.)"""
+    from matc.preview.mesh_files import seed_mesh_diagnostics
 
     if on_file is None or name is None:
         return []
@@ -216,27 +216,8 @@ def _mesh_reports(
     analysis = compilation.analysis
     if analysis.variants:
         return []
-    seed = _seed_scene()
-    named = replace(seed, name=f"{seed.name} with --mesh {name}", mesh=on_file)
-    found = [d for t in analysis.typed if t is not None for d in specialise(t, named).diagnostics]
+    found = seed_mesh_diagnostics(analysis.typed, on_file)
     return [Report(analysis.sources, tuple(found))] if found else []
-
-
-def _seed_scene() -> Scene:
-    """What a build without --scene is lit by: std/scenes.mat's Default (the
-    seed's scene), its spans cleared (they are the std file's, and a report
-    is printed with the material's sources)."""
-    import os
-
-    import matc
-    from matc.driver import analyse, load
-    from matc.ir.scene import STD_SCENES
-    from matc.syntax.source import NO_SPAN
-
-    source, problem = load(os.path.join(os.path.dirname(matc.__file__), STD_SCENES))
-    assert problem is None, problem  # the package's own file
-    default = next(scene for scene in analyse(source).scenes if scene.name == "Default")
-    return replace(default, span=NO_SPAN)
 
 
 def _manifest_reports(name: str, attributes: frozenset[str], built: Any, path: str) -> list[Report]:

@@ -27,8 +27,9 @@ from __future__ import annotations
 
 import functools
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -37,6 +38,10 @@ from matc.diagnostics import Diagnostic
 from matc.preview.meshes import Mesh
 from matc.preview.tangents import Split, generate_normals, generate_tangents, perpendicular
 from matc.syntax.source import NO_SPAN, Span
+
+if TYPE_CHECKING:
+    from matc.ir.scene import Mesh as SceneMesh
+    from matc.ir.scene import Scene
 
 F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.int64]
@@ -302,3 +307,34 @@ def _fitted(positions: F64) -> F64:
     radius = float(np.sqrt(np.max(np.sum(centred * centred, axis=-1))))
     fitted: F64 = centred / radius if radius > 0.0 else centred
     return fitted
+
+
+def seed_mesh_diagnostics(typed: Sequence[Any], on_file: SceneMesh) -> list[Diagnostic]:
+    """What the checked materials (`Analysis.typed`) read that a mesh file
+    lacks, where no written scene was specialised to it (`matc preview --mesh
+    FILE`, `matc view --mesh FILE` with no scene picked): E065 and E066,
+    matc.specialise's rule, in the seed's scene (std/scenes.mat's Default)
+    with the file's mesh in place of its own, named so the message says which."""
+    from dataclasses import replace
+
+    from matc.specialise import specialise
+
+    seed = _seed_scene()
+    named = replace(seed, name=f"{seed.name} with --mesh {on_file.path}", mesh=on_file)
+    return [d for t in typed if t is not None for d in specialise(t, named).diagnostics]
+
+
+def _seed_scene() -> Scene:
+    """What a build without --scene is lit by: std/scenes.mat's Default (the
+    seed's scene), its spans cleared (they are the std file's, and a report
+    is printed with the material's sources)."""
+    from dataclasses import replace
+
+    import matc
+    from matc.driver import analyse, load
+    from matc.ir.scene import STD_SCENES
+
+    source, problem = load(os.path.join(os.path.dirname(matc.__file__), STD_SCENES))
+    assert problem is None, problem  # the package's own file
+    default = next(scene for scene in analyse(source).scenes if scene.name == "Default")
+    return replace(default, span=NO_SPAN)

@@ -27,7 +27,7 @@ from matc.view.payload import (
     mesh_buffer,
     view_document,
 )
-from matc.view.scenes import build_in_scene
+from matc.view.scenes import against_mesh_file, build_in_scene
 
 
 def export_page(
@@ -41,6 +41,8 @@ def export_page(
     (--mesh FILE): its arrays go in the page, shown first, and the written
     scenes' builds are specialised to what it provides."""
     source, compilation = compile_for_view(path, material, options or ViewOptions())
+    if mesh_file is not None:  # the default's shaders are drawn on it too
+        compilation = against_mesh_file(compilation, mesh_file.attributes)
     if not compilation.ok:
         return source, compilation, None
 

@@ -78,6 +78,25 @@ def build_in_scene(
     return Compilation(checked, () if checked.has_errors else tuple(builds))
 
 
+def against_mesh_file(compilation: Compilation, mesh: Mesh) -> Compilation:
+    """The default's compilation (no scene picked) checked against the user's
+    mesh file (`matc view --mesh FILE`), as `matc preview --mesh FILE` checks
+    it: E065/E066 where a material reads what the file lacks (a file without
+    uvs under a texture), which would otherwise be drawn with uvs of 0; then no
+    builds, as a compile with errors has none."""
+    from matc.preview.mesh_files import seed_mesh_diagnostics  # only with a mesh file
+
+    analysis = compilation.analysis
+    if analysis.has_errors:
+        return compilation
+    found = seed_mesh_diagnostics(analysis.typed, mesh)
+    if not found:
+        return compilation
+    every = dict.fromkeys([*analysis.diagnostics, *found])
+    checked = replace(analysis, diagnostics=tuple(sort_diagnostics(every)))
+    return Compilation(checked, () if checked.has_errors else compilation.builds)
+
+
 def scene_uniforms(build: MaterialBuild) -> list[dict[str, Any]]:
     """The program's uniforms that the scene's dynamic fields became (the page sets them)."""
     return [

@@ -75,7 +75,7 @@ from matc.view.payload import (
     referenced_textures,
     view_document,
 )
-from matc.view.scenes import build_in_scene, find_scene
+from matc.view.scenes import against_mesh_file, build_in_scene, find_scene
 from matc.view.texture_files import (
     MAX_TEXTURE_BYTES,
     OpenTexture,
@@ -249,6 +249,8 @@ class LiveMaterial:
         options = replace(self._options, files=Files(cache=self._parsed))
         source, compilation = compile_for_view(self.path, self.material, options)
         self._parsed = _last_files(compilation, self._parsed)
+        if self.mesh_file is not None:  # the default's shaders are drawn on it too
+            compilation = against_mesh_file(compilation, self.mesh_file.attributes)
         for path in self._import_files(compilation):  # new imports: stamped after the read
             watched.setdefault(path, _stamp(path))
         # Every texture the file names, indexed now: a node preview compiled later
