@@ -7,8 +7,10 @@ tests/test_view_mesh.py's style, no browser."""
 
 from __future__ import annotations
 
+import http.client
 import json
 import shutil
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +19,7 @@ import pytest
 from PIL import Image
 
 from matc.cli import main
+from matc.preview.mesh_files import read_mesh
 
 MESHES = Path(__file__).resolve().parent / "meshes"
 
@@ -160,3 +163,106 @@ def test_view_mesh_without_a_scene_checks_the_file_s_attributes(
     assert "error[E065]" in err and "Traceback" not in err and not out.exists()
     preview = main(["preview", str(mat), "--mesh", str(ply), "-o", str(tmp_path / "x.png")])
     assert preview == 1 and capsys.readouterr().err == err  # preview says the same
+
+
+class Served:
+    def __init__(self, path: Path, mesh_file: Any = None) -> None:
+        from matc.view.server import LiveMaterial, ViewServer
+
+        self.server = ViewServer(LiveMaterial(str(path), mesh_file=mesh_file), "127.0.0.1", 0)
+        self.server.start()
+
+    def get(self, path: str) -> tuple[int, bytes]:
+        connection = http.client.HTTPConnection("127.0.0.1", self.server.server_address[1])
+        try:
+            connection.request("GET", path)
+            response = connection.getresponse()
+            return response.status, response.read()
+        finally:
+            connection.close()
+
+
+@pytest.fixture()
+def served(project: Path) -> Iterator[Served]:
+    running = Served(project / "plain.mat")
+    try:
+        yield running
+    finally:
+        running.server.stop()
+
+
+def test_view_serves_a_picked_scene_s_mesh_file_as_its_arrays(
+    served: Served, project: Path
+) -> None:
+    """mesh/file.bin?scene=S: the arrays preview.mesh_files read from S's file
+    (what `matc preview --scene S` draws), named in S's entry by its base name
+    only; a scene without a file, or one the file does not see, is 404."""
+    from matc.preview.meshes import Mesh
+    from matc.view.payload import FILE_MESH, pack_mesh
+
+    status, body = served.get(f"/mesh/{FILE_MESH}.bin?scene=OnFile")
+    assert status == 200
+    mesh = read_mesh(str(project / "model" / "two_parts.gltf"))
+    assert isinstance(mesh, Mesh) and body == pack_mesh(mesh)
+    status, raw = served.get("/document?scene=OnFile")
+    document = json.loads(raw)
+    entries = {s["name"]: s["mesh_file"] for s in document["scenes"]}
+    assert entries == {"OnFile": "two_parts.gltf", "OnSphere": None}
+    assert "model/" not in raw.decode()  # no path travels
+    for query in ("?scene=OnSphere", "?scene=Moon", "?scene=", "?scene=../model/two_parts"):
+        assert served.get(f"/mesh/{FILE_MESH}.bin{query}")[0] == 404, query
+    assert served.get(f"/mesh/{FILE_MESH}.bin")[0] == 404  # no --mesh given
+    assert served.get("/model/two_parts.gltf")[0] == 404
+
+
+def test_view_mesh_on_the_command_line_replaces_the_scene_s(project: Path) -> None:
+    """With --mesh FILE every scene is drawn (and built) on FILE: the scene's
+    own file is not served."""
+    from matc.view.payload import FILE_MESH
+
+    ply = project / "icosphere_no_uv.ply"
+    shutil.copyfile(MESHES / "icosphere_no_uv.ply", ply)
+    running = Served(project / "plain.mat", _view_mesh(ply))
+    try:
+        assert running.get(f"/mesh/{FILE_MESH}.bin?scene=OnFile")[0] == 404
+        assert running.get(f"/mesh/{FILE_MESH}.bin")[0] == 200
+    finally:
+        running.server.stop()
+
+
+def test_a_scene_mesh_outside_the_project_is_never_read(tmp_path: Path) -> None:
+    """A scene whose file lies outside the project is E060 in its build, and
+    nothing is served for it (nothing reads it)."""
+    from matc.view.payload import FILE_MESH
+
+    inside = tmp_path / "project"
+    inside.mkdir()
+    shutil.copyfile(MESHES / "two_parts.gltf", tmp_path / "outside.gltf")
+    text = MATERIAL.replace("model/two_parts.gltf", "../outside.gltf")
+    (inside / "plain.mat").write_text(text)
+    running = Served(inside / "plain.mat")
+    try:
+        document = json.loads(running.get("/document?scene=OnFile")[1])
+        assert [d["code"] for d in document["diagnostics"]] == ["E060"]
+        assert running.get(f"/mesh/{FILE_MESH}.bin?scene=OnFile")[0] == 404
+    finally:
+        running.server.stop()
+
+
+def test_the_exported_page_carries_each_scene_s_mesh_file(project: Path) -> None:
+    """No server to ask: the page carries S's arrays as boot.meshes["scene:S"]."""
+    import base64
+    import re
+
+    from matc.view.payload import pack_mesh
+
+    out = project / "out.html"
+    assert main(["view", str(project / "plain.mat"), "--export", str(out)]) == 0
+    found = re.search(
+        rb'<script id="matc-boot" type="application/json">(.*?)</script>', out.read_bytes()
+    )
+    assert found is not None
+    boot = json.loads(found.group(1))
+    mesh = read_mesh(str(project / "model" / "two_parts.gltf"))
+    assert base64.b64decode(boot["meshes"]["scene:OnFile"]) == pack_mesh(mesh)
+    assert "scene:OnSphere" not in boot["meshes"]

@@ -27,7 +27,7 @@ from matc.view.payload import (
     mesh_buffer,
     view_document,
 )
-from matc.view.scenes import against_mesh_file, build_in_scene
+from matc.view.scenes import SCENE_MESH, against_mesh_file, build_in_scene, scene_mesh_buffer
 
 
 def export_page(
@@ -69,6 +69,11 @@ def export_page(
     meshes = {name: _base64(mesh_buffer(name)) for name in MESHES}
     if mesh_file is not None:
         meshes[FILE_MESH] = _base64(mesh_file.buffer)
+    else:  # each scene's own mesh file (`mesh = "model.glb"`), which --mesh replaces
+        for written in compilation.analysis.scenes:
+            data = scene_mesh_buffer(written) if built[written.name].ok else None
+            if data is not None:
+                meshes[SCENE_MESH + written.name] = _base64(data)
     boot: dict[str, Any] = {
         "transport": "embedded",
         "material": material,

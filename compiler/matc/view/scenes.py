@@ -26,6 +26,7 @@ describes each scene in the page's terms:
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import replace
 from typing import Any
 
@@ -43,6 +44,10 @@ from matc.ir.scene import (
 )
 from matc.passes import PassOptions, optimise
 from matc.variants import specialise_all, with_mesh_files
+
+# A written scene's own mesh file in the page: boot.meshes["scene:NAME"] of an
+# exported page (served: mesh/file.bin?scene=NAME); viewer.js's SCENE_MESH.
+SCENE_MESH = "scene:"
 
 
 def find_scene(compilation: Compilation, name: str) -> Scene | None:
@@ -97,6 +102,23 @@ def against_mesh_file(compilation: Compilation, mesh: Mesh) -> Compilation:
     return Compilation(checked, () if checked.has_errors else compilation.builds)
 
 
+def scene_mesh_buffer(scene: Scene) -> bytes | None:
+    """The arrays of the mesh file the scene writes (`mesh = "model.glb"`) as
+    the page uploads them (payload.pack_mesh of preview.mesh_files' read),
+    never the file itself; None where it writes none, or where the file is
+    outside the project or unreadable (matc.variants.with_mesh_files' E060-E064,
+    which the scene's build reports: nothing is read past them)."""
+    if scene.mesh.path is None:
+        return None
+    _, problems = with_mesh_files((scene,))
+    if problems:
+        return None
+    from matc.view.payload import MeshFile, read_mesh_file  # (payload imports this module)
+
+    found = read_mesh_file(os.path.join(scene.source_dir or "", scene.mesh.path))
+    return found.buffer if isinstance(found, MeshFile) else None
+
+
 def scene_uniforms(build: MaterialBuild) -> list[dict[str, Any]]:
     """The program's uniforms that the scene's dynamic fields became (the page sets them)."""
     return [
@@ -120,6 +142,8 @@ def scene_list(scenes: tuple[Scene, ...]) -> list[dict[str, Any]]:
             "exposure": _value(scene.exposure),
             "environment": _environment(scene.environment),
             "lights": [_light(light) for light in scene.lights],
+            # `mesh = "model.glb"`: the page draws it (mesh/file.bin?scene=NAME), by base name
+            "mesh_file": None if scene.mesh.path is None else os.path.basename(scene.mesh.path),
         }
         for scene in scenes
     ]

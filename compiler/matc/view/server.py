@@ -15,7 +15,9 @@ Server-Sent Events. The server answers only its own routes:
     /glsl?material=M[&scene=S]  the material's GLSL 4.00 twin, written when the page asks
     /mesh/NAME.bin    a preview mesh (payload.mesh_buffer); with --mesh FILE,
                       /mesh/file.bin: the arrays read from FILE (payload.MeshFile),
-                      never the file itself
+                      never the file itself; /mesh/file.bin?scene=S: those of the
+                      mesh file written scene S names (`mesh = "model.glb"`), S one
+                      the compiled file sees, without --mesh (which replaces it)
     /files/K/NAME     the K-th texture the current materials read
     /environment/S.bin  the prefiltered cube map of written scene S's environment
                       (view/environment.py), only where S is a scene the compiled
@@ -75,7 +77,7 @@ from matc.view.payload import (
     referenced_textures,
     view_document,
 )
-from matc.view.scenes import against_mesh_file, build_in_scene, find_scene
+from matc.view.scenes import against_mesh_file, build_in_scene, find_scene, scene_mesh_buffer
 from matc.view.texture_files import (
     MAX_TEXTURE_BYTES,
     OpenTexture,
@@ -123,6 +125,7 @@ class SceneBuilds:
         self._lock = threading.Lock()
         self._built: dict[str, tuple[Compilation, bytes]] = {}
         self._environments: dict[str, bytes] = {}
+        self._meshes: dict[str, bytes | None] = {}
 
     def get(self, snapshot: Snapshot, name: str) -> tuple[Compilation, bytes] | None:
         """None when the compiled file sees no scene of that name."""
@@ -156,6 +159,17 @@ class SceneBuilds:
             if name not in self._environments:
                 self._environments[name] = environment_bytes(scene)
             return self._environments[name]
+
+    def mesh(self, snapshot: Snapshot, name: str) -> bytes | None:
+        """The arrays of the mesh file scene `name` writes, read once (None: no
+        such scene, or it writes no readable file: scenes.scene_mesh_buffer)."""
+        scene = find_scene(snapshot.compilation, name)
+        if scene is None:
+            return None
+        with self._lock:
+            if name not in self._meshes:
+                self._meshes[name] = scene_mesh_buffer(scene)
+            return self._meshes[name]
 
 
 @dataclass(frozen=True)
@@ -208,6 +222,11 @@ class Snapshot:
     def environment(self, scene: str) -> bytes | None:
         """The data the page binds for a written scene's environment (SceneBuilds.environment)."""
         return self.scenes.environment(self, scene) if self.ok else None
+
+    def scene_mesh(self, scene: str) -> bytes | None:
+        """What mesh/file.bin?scene=S serves: the mesh file S writes, where no
+        --mesh FILE replaces every scene's mesh (self.mesh) and the file compiled."""
+        return self.scenes.mesh(self, scene) if self.ok and self.mesh is None else None
 
     def scene_compilation(self, scene: str) -> Compilation | None:
         built = self.scenes.get(self, scene) if self.ok else None
@@ -433,6 +452,12 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             self._json(shaders, b"no such material\n")
         elif route.startswith("/mesh/") and route.endswith(".bin") and route[6:-4] in MESHES:
             self._send(200, mesh_buffer(route[6:-4]), "application/octet-stream", cache=True)
+        elif route == f"/mesh/{FILE_MESH}.bin" and (scene := _scene_query(query)) is not None:
+            data = live.snapshot.scene_mesh(scene)
+            if data is None:
+                self._send(404, b"no such mesh\n", "text/plain; charset=utf-8")
+            else:
+                self._send(200, data, "application/octet-stream")
         elif route == f"/mesh/{FILE_MESH}.bin" and live.mesh_file is not None:
             self._send(200, live.mesh_file.buffer, "application/octet-stream")
         elif route.startswith("/files/"):

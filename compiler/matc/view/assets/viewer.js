@@ -25,7 +25,8 @@
  *     ready       true once a frame with a real program (not the fallback) is drawn
  *     log         the last 200 of {kind: "document"|"frame"|"error", at: Date.now(),
  *                 generation}
- *     state()     {mesh, material, node, camera: {yaw, pitch, distance, fov},
+ *     state()     {mesh, drawnMesh (a scene's own file: "scene:NAME"), material, node,
+ *                  camera: {yaw, pitch, distance, fov},
  *                  light: {color, diffuse, ambient, direction}, (both null until the
  *                  first document brings the scene), params: {name: [values]},
  *                  overlay (diagnostics or a driver log shown), fallback, lastError,
@@ -59,6 +60,11 @@
   // served as its arrays under this name, labelled with the file's base name
   // (boot "mesh_file"); never fetched by its path.
   var FILE_MESH = "file";
+  // A written scene's own mesh file (`mesh = "model.glb"`: its document's scene
+  // entry names it, "mesh_file"): drawn while that scene is shown, unless
+  // --mesh FILE replaces every scene's; served as mesh/file.bin?scene=NAME
+  // (embedded: boot.meshes["scene:NAME"]), never fetched by its path.
+  var SCENE_MESH = "scene:";
 
   function meshNames(boot) {
     return boot.mesh_file ? MESHES.concat([FILE_MESH]) : MESHES;
@@ -777,7 +783,10 @@
         if (handlers) start(handlers.documents, handlers.connection);
       },
       mesh: function (name) {
-        return fetch("mesh/" + encodeURIComponent(name) + ".bin").then(function (response) {
+        var url = name.indexOf(SCENE_MESH) === 0
+          ? "mesh/" + FILE_MESH + ".bin?scene=" + encodeURIComponent(name.slice(SCENE_MESH.length))
+          : "mesh/" + encodeURIComponent(name) + ".bin";
+        return fetch(url).then(function (response) {
           if (!response.ok) throw new Error("mesh " + name + ": HTTP " + response.status);
           return response.arrayBuffer();
         });
@@ -1127,6 +1136,7 @@
     }
     return {
       mesh: this.meshName,
+      drawnMesh: this.drawnMesh(),
       material: this.materialName,
       node: this.nodeName,
       camera: this.camera && Object.assign({}, this.camera),
@@ -1141,7 +1151,7 @@
   };
 
   Viewer.prototype.pending = function () {
-    return this.want !== this.wantDone || this.meshLoading.has(this.meshName) || this.sceneWanted !== this.sceneName;
+    return this.want !== this.wantDone || this.meshLoading.has(this.drawnMesh()) || this.sceneWanted !== this.sceneName;
   };
 
   Viewer.prototype.idle = function () {
@@ -1565,15 +1575,23 @@
     });
   };
 
+  // The mesh drawn: the written scene's own file where it names one (and no
+  // --mesh FILE replaces it), else the one picked.
+  Viewer.prototype.drawnMesh = function () {
+    var scene = this.writtenScene();
+    return scene && scene.mesh_file && !this.boot.mesh_file ? SCENE_MESH + scene.name : this.meshName;
+  };
+
   Viewer.prototype.frame = function () {
     var active = this.active;
-    var data = this.meshData.get(this.meshName);
-    var mesh = data ? this.renderer.mesh(this.meshName, data) : null;
+    var drawn = this.drawnMesh();
+    var data = this.meshData.get(drawn);
+    var mesh = data ? this.renderer.mesh(drawn, data) : null;
     if (!mesh) {
       // the previous mesh, while the new one loads
       mesh = this.shownMesh ? this.renderer.mesh(this.shownMesh, this.meshData.get(this.shownMesh)) : null;
     } else {
-      this.shownMesh = this.meshName;
+      this.shownMesh = drawn;
     }
     var width = this.canvas.width;
     var height = this.canvas.height;
@@ -1743,6 +1761,7 @@
     // reloaded while its panel kept the scene picked. It is the scene shown.
     if (name !== null && this.sceneName === null && this.sceneWanted === null) this.sceneWanted = name;
     this.sceneName = name;
+    this.loadMesh(this.drawnMesh()); // a scene's own mesh file, fetched once
     var wanted = this.sceneWanted;
     if (wanted !== null && name === null && !(doc.scenes || []).some(function (s) { return s.name === wanted; })) {
       // a save removed the scene picked: the server sent the default's document
@@ -2789,10 +2808,13 @@
 
   Viewer.prototype.refreshStatus = function () {
     var parts = [];
-    var data = this.meshData.get(this.meshName);
+    var drawn = this.drawnMesh();
+    var data = this.meshData.get(drawn);
     if (this.materialName) parts.push(this.materialName + (this.nodeName ? " › " + this.nodeName : ""));
     if (this.doc) parts.push(this.doc.file);
-    parts.push(this.meshName + (this.meshLoading.has(this.meshName) ? " (loading)" : ""));
+    var scene = this.writtenScene();
+    var label = drawn === this.meshName ? drawn : scene.mesh_file; // a scene's file: its base name
+    parts.push(label + (this.meshLoading.has(drawn) ? " (loading)" : ""));
     if (data) parts.push(data.triangles.toLocaleString("en") + " triangles");
     this.statusText = parts.join("  ·  ");
     this.refreshTiming(true);
