@@ -90,3 +90,31 @@ def test_a_picked_scene_draws_its_own_mesh_file(chromium: Any, gl: Any, tmp_path
         page.close()
         server.stop()
     assert errors == []
+
+
+def test_the_exported_page_draws_a_scene_s_mesh_file_from_itself(
+    chromium: Any, tmp_path: Path
+) -> None:
+    """No server: the page's own boot.meshes["scene:OnFile"], the same image as served."""
+    from matc.view.export import export_page
+
+    (tmp_path / "model").mkdir()
+    shutil.copyfile(MESHES / "two_parts.gltf", tmp_path / "model" / "two_parts.gltf")
+    (tmp_path / "plain.mat").write_text(MATERIAL)
+    _, _, html = export_page(str(tmp_path / "plain.mat"), None)
+    assert html is not None
+    (tmp_path / "out.html").write_text(html)
+    page = chromium.new_page()
+    errors = page_errors(page)
+    try:
+        page.goto(f"{(tmp_path / 'out.html').as_uri()}?size={SIZE}x{SIZE}&aa=0")
+        until(page, "window.matcViewer && window.matcViewer.ready", 60)
+        sphere = _capture(page)
+        page.evaluate("window.matcViewer.setScene('OnFile')")
+        page.evaluate("window.matcViewer.idle()")
+        state = page.evaluate("window.matcViewer.state()")
+        assert (state["drawnMesh"], state["lastError"]) == ("scene:OnFile", None)
+        assert np.abs(_capture(page) - sphere).mean() > 2
+    finally:
+        page.close()
+    assert errors == []

@@ -729,6 +729,8 @@
   // ---- transports: how documents and meshes reach the page ----
   // Each is {start(onDocument, onConnection), mesh(name) -> Promise<ArrayBuffer>,
   //          environment(url) -> Promise<ArrayBuffer> (a scene's cube map data),
+  //          sceneMeshes (true: mesh(SCENE_MESH + S) gives scene S's own mesh file;
+  //          VS Code's matc.viewMesh gives the built-in meshes only),
   //          node(material, name) -> Promise<program | null>,
   //          glsl(material) -> Promise<{fragment, vertex} | null>,
   //          save(filename, text), reveal(line) | null, remember(state), recall()}.
@@ -782,6 +784,7 @@
         if (source) source.close();
         if (handlers) start(handlers.documents, handlers.connection);
       },
+      sceneMeshes: true, // mesh(SCENE_MESH + S): a written scene's own mesh file
       mesh: function (name) {
         var url = name.indexOf(SCENE_MESH) === 0
           ? "mesh/" + FILE_MESH + ".bin?scene=" + encodeURIComponent(name.slice(SCENE_MESH.length))
@@ -831,6 +834,7 @@
           Promise.resolve(boot.document).then(onDocument);
         }
       },
+      sceneMeshes: true, // boot.meshes carries each scene's own mesh file
       mesh: function (name) {
         var text = (boot.meshes || {})[name];
         if (!text) return Promise.reject(new Error("mesh " + name + " is not in this page"));
@@ -1579,7 +1583,8 @@
   // --mesh FILE replaces it), else the one picked.
   Viewer.prototype.drawnMesh = function () {
     var scene = this.writtenScene();
-    return scene && scene.mesh_file && !this.boot.mesh_file ? SCENE_MESH + scene.name : this.meshName;
+    var own = scene && scene.mesh_file && !this.boot.mesh_file && this.transport.sceneMeshes;
+    return own ? SCENE_MESH + scene.name : this.meshName;
   };
 
   Viewer.prototype.frame = function () {
