@@ -266,3 +266,24 @@ def test_the_exported_page_carries_each_scene_s_mesh_file(project: Path) -> None
     mesh = read_mesh(str(project / "model" / "two_parts.gltf"))
     assert base64.b64decode(boot["meshes"]["scene:OnFile"]) == pack_mesh(mesh)
     assert "scene:OnSphere" not in boot["meshes"]
+
+
+def test_the_editor_serves_a_scene_s_mesh_file_from_the_text_as_edited(project: Path) -> None:
+    """matc.viewMesh("scene:S", URI) (the VS Code preview): the arrays of the
+    file S names in the editor's text, saved or not; a scene without one, an
+    unknown one or a text with errors: None (the page keeps the picked mesh)."""
+    import base64
+
+    from matc.preview.meshes import Mesh
+    from matc.view.payload import pack_mesh
+    from matc_lsp import view
+
+    path = str(project / "plain.mat")
+    mesh = read_mesh(str(project / "model" / "two_parts.gltf"))
+    assert isinstance(mesh, Mesh)
+    found = view.scene_mesh_for_view(path, MATERIAL, "scene:OnFile")
+    assert found is not None and base64.b64decode(found) == pack_mesh(mesh)
+    for name in ("scene:OnSphere", "scene:Moon", "scene:", "model/two_parts.gltf"):
+        assert view.scene_mesh_for_view(path, MATERIAL, name) is None, name
+    assert view.scene_mesh_for_view(path, MATERIAL + "broken {", "scene:OnFile") is None
+    assert view.scene_mesh_for_view(path, MATERIAL, "sphere") == view.mesh_base64("sphere")

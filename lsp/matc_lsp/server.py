@@ -529,8 +529,12 @@ def view_environment(ls: LanguageServer, uri: str, url: Any = None) -> str | Non
 
 
 @server.command("matc.viewMesh")
-def view_mesh(ls: LanguageServer, name: str) -> str | None:
-    """A preview mesh's buffer (payload.mesh_buffer) in base64; null for an unknown name."""
+def view_mesh(ls: LanguageServer, name: str, *uri: Any) -> str | None:
+    """A preview mesh's buffer (payload.mesh_buffer) in base64; null for an unknown name.
+    With the document's URI, "scene:S" is the mesh file scene S of the text names."""
+    if uri and isinstance(uri[0], str):
+        document = ls.workspace.get_text_document(uri[0])
+        return view.scene_mesh_for_view(document.path or UNTITLED, document.source, name)
     return view.mesh_base64(name)
 
 

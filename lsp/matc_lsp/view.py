@@ -30,7 +30,7 @@ from matc.view.payload import (
     node_program,
     view_document,
 )
-from matc.view.scenes import build_in_scene, find_scene
+from matc.view.scenes import SCENE_MESH, build_in_scene, find_scene, scene_mesh_buffer
 
 # The editor has no --scene: its picker lists the standard scenes (std/scenes.mat:
 # Default, Sun, ..., Studio, StudioSun) after the file's own, as `matc view --scene`'s does.
@@ -104,6 +104,21 @@ def environment_for_view(path: str, text: str, url: Any) -> str | None:
     if not any(b.shaders.interface.environment for b in built.builds):
         return None
     return base64.b64encode(environment_bytes(scene)).decode("ascii")
+
+
+def scene_mesh_for_view(path: str, text: str, name: Any) -> str | None:
+    """`matc.viewMesh` of SCENE_MESH + S with the document's URI: the arrays of
+    the mesh file written scene S of the text as edited names (`mesh =
+    "model.glb"`), in base64 (view.scenes.scene_mesh_buffer: read only after
+    the project and readability checks); None unless the text compiles and
+    sees S, and S names a readable file (the page draws the picked mesh then).
+    Any other name is a preview mesh's (mesh_base64)."""
+    if not isinstance(name, str) or not name.startswith(SCENE_MESH):
+        return mesh_base64(name)
+    compilation = compile_text_for_view(Source(path, text), options=EDITOR_VIEW)
+    scene = find_scene(compilation, name[len(SCENE_MESH) :]) if compilation.ok else None
+    data = None if scene is None else scene_mesh_buffer(scene)
+    return None if data is None else base64.b64encode(data).decode("ascii")
 
 
 def mesh_base64(name: Any) -> str | None:

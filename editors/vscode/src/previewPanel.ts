@@ -26,6 +26,9 @@ import {
 /** Runs one of the server's commands; undefined when no server is running. */
 export type ServerRequest = (command: string, args: unknown[]) => Promise<unknown> | undefined;
 
+/** A written scene's own mesh file, as the page names it (viewer.js's SCENE_MESH). */
+const SCENE_MESH = "scene:";
+
 /** How long typing must pause before the preview asks the server again. */
 export const EDIT_DELAY_MS = 150;
 
@@ -229,11 +232,16 @@ export class PreviewPanel extends DocumentPanel<ViewDocument, ToPage> {
   }
 
   private async mesh(name: string): Promise<ToPage> {
-    const known = this.meshes.get(name);
+    // "scene:S": the mesh file written scene S of the text as edited names,
+    // asked of the server each time (an edit may name another file).
+    const ofScene = name.startsWith(SCENE_MESH);
+    const known = ofScene ? undefined : this.meshes.get(name);
     if (known !== undefined) {
       return { type: "mesh", name, base64: known };
     }
-    const pending = this.request("matc.viewMesh", [name]);
+    const source = this.source;
+    const args = ofScene && source ? [name, source.toString()] : [name];
+    const pending = this.request("matc.viewMesh", args);
     if (!pending) {
       return { type: "mesh", name, error: NOT_RUNNING };
     }
@@ -242,7 +250,9 @@ export class PreviewPanel extends DocumentPanel<ViewDocument, ToPage> {
       if (typeof base64 !== "string") {
         return { type: "mesh", name, error: `matc: the server has no mesh '${name}'.` };
       }
-      this.meshes.set(name, base64);
+      if (!ofScene) {
+        this.meshes.set(name, base64);
+      }
       return { type: "mesh", name, base64 };
     } catch (error) {
       const detail = error instanceof Error ? error.message : String(error);

@@ -730,7 +730,7 @@
   // Each is {start(onDocument, onConnection), mesh(name) -> Promise<ArrayBuffer>,
   //          environment(url) -> Promise<ArrayBuffer> (a scene's cube map data),
   //          sceneMeshes (true: mesh(SCENE_MESH + S) gives scene S's own mesh file;
-  //          VS Code's matc.viewMesh gives the built-in meshes only),
+  //          VS Code's matc.viewMesh with the document's URI too),
   //          node(material, name) -> Promise<program | null>,
   //          glsl(material) -> Promise<{fragment, vertex} | null>,
   //          save(filename, text), reveal(line) | null, remember(state), recall()}.
@@ -893,6 +893,7 @@
       scene: function (name) {
         api.postMessage({ type: "scene", name: name });
       },
+      sceneMeshes: true, // matc.viewMesh answers SCENE_MESH + S from the text as edited
       mesh: function (name) {
         return new Promise(function (resolve, reject) {
           if (!waiting.has(name)) waiting.set(name, []);
