@@ -118,3 +118,76 @@ def test_the_exported_page_draws_a_scene_s_mesh_file_from_itself(
     finally:
         page.close()
     assert errors == []
+
+
+STUB = """
+window.posted = [];
+const answers = %s;  // what the extension answers: matc.viewMesh, matc.viewDocument
+window.acquireVsCodeApi = () => ({
+  postMessage: (message) => {
+    window.posted.push(message);
+    const reply = (m) => setTimeout(() => window.postMessage(m, "*"));
+    if (message.type === "ready") reply({ type: "document", document: answers.documents[""] });
+    if (message.type === "scene") {
+      reply({ type: "document", document: answers.documents[message.name || ""] });
+    }
+    if (message.type === "mesh") {
+      const base64 = answers.meshes[message.name];
+      reply({ type: "mesh", name: message.name, ...(base64 ? { base64 } : { error: "none" }) });
+    }
+  },
+  getState: () => undefined,
+  setState: () => undefined,
+});
+"""
+
+
+def test_the_vscode_page_draws_a_scene_s_mesh_file_the_server_sends(
+    chromium: Any, tmp_path: Path
+) -> None:
+    """viewer.js's VS Code transport under a stub extension that answers as
+    lsp/matc_lsp/view.py does: picking OnFile asks matc.viewMesh for
+    "scene:OnFile" and draws it."""
+    import json
+
+    from matc.preview.meshes import MESHES as BUILT_IN
+    from matc.view.page import asset, linked_page
+    from matc_lsp import view
+
+    (tmp_path / "model").mkdir()
+    shutil.copyfile(MESHES / "two_parts.gltf", tmp_path / "model" / "two_parts.gltf")
+    path = str(tmp_path / "plain.mat")
+    documents = {
+        name: view.document_for_view(path, MATERIAL, None, name or None) for name in ("", "OnFile")
+    }
+    meshes = {name: view.mesh_base64(name) for name in BUILT_IN}
+    meshes["scene:OnFile"] = view.scene_mesh_for_view(path, MATERIAL, "scene:OnFile")
+    html = linked_page({"transport": "vscode", "material": None})
+    origin = "http://webview.test"
+
+    def answer(route: Any) -> None:
+        name = route.request.url[len(origin) + 1 :].split("?")[0]
+        if name in ("viewer.js", "viewer.css"):
+            kind = "text/javascript" if name.endswith(".js") else "text/css"
+            route.fulfill(body=asset(name), content_type=kind)
+        else:
+            route.fulfill(body=html, content_type="text/html")
+
+    page = chromium.new_page()
+    errors = page_errors(page)
+    page.add_init_script(STUB % json.dumps({"documents": documents, "meshes": meshes}))
+    page.route(origin + "/**", answer)
+    try:
+        page.goto(f"{origin}/index.html?size={SIZE}x{SIZE}&aa=0")
+        until(page, "window.matcViewer && window.matcViewer.ready", 60)
+        sphere = _capture(page)
+        page.evaluate("window.matcViewer.setScene('OnFile')")
+        page.evaluate("window.matcViewer.idle()")
+        state = page.evaluate("window.matcViewer.state()")
+        assert (state["drawnMesh"], state["lastError"]) == ("scene:OnFile", None)
+        asked = page.evaluate("window.posted.filter(m => m.type === 'mesh').map(m => m.name)")
+        assert "scene:OnFile" in asked
+        assert np.abs(_capture(page) - sphere).mean() > 2
+    finally:
+        page.close()
+    assert errors == []
