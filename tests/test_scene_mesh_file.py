@@ -283,6 +283,8 @@ def test_the_editor_serves_a_scene_s_mesh_file_from_the_text_as_edited(project: 
     assert isinstance(mesh, Mesh)
     found = view.scene_mesh_for_view(path, MATERIAL, "scene:OnFile")
     assert found is not None and base64.b64decode(found) == pack_mesh(mesh)
+    # the page's name carries the file's base name after the scene's
+    assert view.scene_mesh_for_view(path, MATERIAL, "scene:OnFile:two_parts.gltf") == found
     for name in ("scene:OnSphere", "scene:Moon", "scene:", "model/two_parts.gltf"):
         assert view.scene_mesh_for_view(path, MATERIAL, name) is None, name
     assert view.scene_mesh_for_view(path, MATERIAL + "broken {", "scene:OnFile") is None

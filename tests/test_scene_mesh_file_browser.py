@@ -6,6 +6,7 @@ tolerance of tests/test_viewer_browser.py); back in the default, the sphere."""
 from __future__ import annotations
 
 import base64
+import os
 import shutil
 from dataclasses import replace
 from pathlib import Path
@@ -74,7 +75,7 @@ def test_a_picked_scene_draws_its_own_mesh_file(chromium: Any, gl: Any, tmp_path
         page.evaluate("window.matcViewer.idle()")
         state = page.evaluate("window.matcViewer.state()")
         assert (state["drawnMesh"], state["mesh"], state["scene"]["name"]) == (
-            "scene:OnFile",
+            "scene:OnFile:two_parts.gltf",
             "sphere",
             "OnFile",
         )
@@ -83,6 +84,16 @@ def test_a_picked_scene_draws_its_own_mesh_file(chromium: Any, gl: Any, tmp_path
         assert difference.mean() <= MEAN_STEPS
         assert (difference.max(axis=2) > FAR_STEPS).mean() <= FAR_SHARE
         assert np.abs(on_file - sphere).mean() > 2
+        # a save that names another file: that one is fetched and drawn
+        shutil.copyfile(MESHES / "cube_no_normals.obj", tmp_path / "model" / "cube.obj")
+        documents = page.evaluate("window.matcViewer.documents")
+        text = MATERIAL.replace("two_parts.gltf", "cube.obj")
+        (tmp_path / "plain.tmp").write_text(text)
+        os.replace(tmp_path / "plain.tmp", tmp_path / "plain.mat")
+        until(page, f"window.matcViewer.documents > {documents}", 20)
+        page.evaluate("window.matcViewer.idle()")
+        assert page.evaluate("window.matcViewer.state().drawnMesh") == "scene:OnFile:cube.obj"
+        assert np.abs(_capture(page) - on_file).mean() > 2
         page.evaluate("window.matcViewer.setScene(null)")
         page.evaluate("window.matcViewer.idle()")
         assert page.evaluate("window.matcViewer.state().drawnMesh") == "sphere"
@@ -113,7 +124,7 @@ def test_the_exported_page_draws_a_scene_s_mesh_file_from_itself(
         page.evaluate("window.matcViewer.setScene('OnFile')")
         page.evaluate("window.matcViewer.idle()")
         state = page.evaluate("window.matcViewer.state()")
-        assert (state["drawnMesh"], state["lastError"]) == ("scene:OnFile", None)
+        assert (state["drawnMesh"], state["lastError"]) == ("scene:OnFile:two_parts.gltf", None)
         assert np.abs(_capture(page) - sphere).mean() > 2
     finally:
         page.close()
@@ -161,7 +172,8 @@ def test_the_vscode_page_draws_a_scene_s_mesh_file_the_server_sends(
         name: view.document_for_view(path, MATERIAL, None, name or None) for name in ("", "OnFile")
     }
     meshes = {name: view.mesh_base64(name) for name in BUILT_IN}
-    meshes["scene:OnFile"] = view.scene_mesh_for_view(path, MATERIAL, "scene:OnFile")
+    name = "scene:OnFile:two_parts.gltf"  # the page's name for it
+    meshes[name] = view.scene_mesh_for_view(path, MATERIAL, name)
     html = linked_page({"transport": "vscode", "material": None})
     origin = "http://webview.test"
 
@@ -184,9 +196,9 @@ def test_the_vscode_page_draws_a_scene_s_mesh_file_the_server_sends(
         page.evaluate("window.matcViewer.setScene('OnFile')")
         page.evaluate("window.matcViewer.idle()")
         state = page.evaluate("window.matcViewer.state()")
-        assert (state["drawnMesh"], state["lastError"]) == ("scene:OnFile", None)
+        assert (state["drawnMesh"], state["lastError"]) == ("scene:OnFile:two_parts.gltf", None)
         asked = page.evaluate("window.posted.filter(m => m.type === 'mesh').map(m => m.name)")
-        assert "scene:OnFile" in asked
+        assert name in asked
         assert np.abs(_capture(page) - sphere).mean() > 2
     finally:
         page.close()

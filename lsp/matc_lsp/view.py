@@ -107,7 +107,7 @@ def environment_for_view(path: str, text: str, url: Any) -> str | None:
 
 
 def scene_mesh_for_view(path: str, text: str, name: Any) -> str | None:
-    """`matc.viewMesh` of SCENE_MESH + S with the document's URI: the arrays of
+    """`matc.viewMesh` of SCENE_MESH + S (+ ":FILE") with the document's URI: the arrays of
     the mesh file written scene S of the text as edited names (`mesh =
     "model.glb"`), in base64 (view.scenes.scene_mesh_buffer: read only after
     the project and readability checks); None unless the text compiles and
@@ -116,7 +116,8 @@ def scene_mesh_for_view(path: str, text: str, name: Any) -> str | None:
     if not isinstance(name, str) or not name.startswith(SCENE_MESH):
         return mesh_base64(name)
     compilation = compile_text_for_view(Source(path, text), options=EDITOR_VIEW)
-    scene = find_scene(compilation, name[len(SCENE_MESH) :]) if compilation.ok else None
+    wanted = name[len(SCENE_MESH) :].split(":")[0]  # the page's SCENE_MESH + S + ":" + FILE
+    scene = find_scene(compilation, wanted) if compilation.ok else None
     data = None if scene is None else scene_mesh_buffer(scene)
     return None if data is None else base64.b64encode(data).decode("ascii")
 

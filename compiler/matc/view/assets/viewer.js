@@ -25,7 +25,7 @@
  *     ready       true once a frame with a real program (not the fallback) is drawn
  *     log         the last 200 of {kind: "document"|"frame"|"error", at: Date.now(),
  *                 generation}
- *     state()     {mesh, drawnMesh (a scene's own file: "scene:NAME"), material, node,
+ *     state()     {mesh, drawnMesh (a scene's own file: "scene:NAME:FILE"), material, node,
  *                  camera: {yaw, pitch, distance, fov},
  *                  light: {color, diffuse, ambient, direction}, (both null until the
  *                  first document brings the scene), params: {name: [values]},
@@ -63,8 +63,14 @@
   // A written scene's own mesh file (`mesh = "model.glb"`: its document's scene
   // entry names it, "mesh_file"): drawn while that scene is shown, unless
   // --mesh FILE replaces every scene's; served as mesh/file.bin?scene=NAME
-  // (embedded: boot.meshes["scene:NAME"]), never fetched by its path.
+  // (embedded: boot.meshes["scene:NAME"]), never fetched by its path. The page
+  // names it SCENE_MESH + NAME + ":" + the file's base name, so a save that
+  // names another file is fetched and uploaded anew (meshes are kept by name).
   var SCENE_MESH = "scene:";
+
+  function meshScene(name) {
+    return name.slice(SCENE_MESH.length).split(":")[0]; // a scene's name has no ":"
+  }
 
   function meshNames(boot) {
     return boot.mesh_file ? MESHES.concat([FILE_MESH]) : MESHES;
@@ -787,7 +793,7 @@
       sceneMeshes: true, // mesh(SCENE_MESH + S): a written scene's own mesh file
       mesh: function (name) {
         var url = name.indexOf(SCENE_MESH) === 0
-          ? "mesh/" + FILE_MESH + ".bin?scene=" + encodeURIComponent(name.slice(SCENE_MESH.length))
+          ? "mesh/" + FILE_MESH + ".bin?scene=" + encodeURIComponent(meshScene(name))
           : "mesh/" + encodeURIComponent(name) + ".bin";
         return fetch(url).then(function (response) {
           if (!response.ok) throw new Error("mesh " + name + ": HTTP " + response.status);
@@ -836,7 +842,8 @@
       },
       sceneMeshes: true, // boot.meshes carries each scene's own mesh file
       mesh: function (name) {
-        var text = (boot.meshes || {})[name];
+        var key = name.indexOf(SCENE_MESH) === 0 ? SCENE_MESH + meshScene(name) : name;
+        var text = (boot.meshes || {})[key];
         if (!text) return Promise.reject(new Error("mesh " + name + " is not in this page"));
         return Promise.resolve(decodeBase64(text));
       },
@@ -1585,7 +1592,7 @@
   Viewer.prototype.drawnMesh = function () {
     var scene = this.writtenScene();
     var own = scene && scene.mesh_file && !this.boot.mesh_file && this.transport.sceneMeshes;
-    return own ? SCENE_MESH + scene.name : this.meshName;
+    return own ? SCENE_MESH + scene.name + ":" + scene.mesh_file : this.meshName;
   };
 
   Viewer.prototype.frame = function () {
