@@ -33,6 +33,7 @@ from matc.backends.names import Namer
 from matc.ir.scene import LIGHT_KINDS, Light, Scene, SceneValue
 
 if TYPE_CHECKING:
+    from matc.backends.scene_environment import EnvironmentSpelling
     from matc.backends.shader_interface import Interface
     from matc.specialise import ScenePlan
 
@@ -410,12 +411,13 @@ def scene_pbr(
     spell: LightSpelling,
     signature: str,
     pieces: PbrPieces,
-    environment: list[str],
+    environment: Callable[[], EnvironmentSpelling],
 ) -> list[str]:
     """matc_pbr for the scene, in every target, from the target's seed pieces
     (after its DFG table, where the target writes it here): the emission, the
-    ambient term, the image-based light's block (`environment`, the lines
-    matc.backends.scene_environment wrote), then one block per light."""
+    ambient term, the image-based light's block (matc.backends.scene_environment's,
+    in the target's `environment` spelling, where the scene has one), then one
+    block per light."""
     plan = interface.scene
     assert plan is not None
     if not interface.view:  # no light, no ambient: the emission only
@@ -423,7 +425,11 @@ def scene_pbr(
     body = [*pieces.prelude, f"    {spell.variable('total', 3, 'emissive')}"]
     if plan.ambient:
         body.append(f"    total += {scene_ambient(interface, spell)} * ({pieces.ambient});")
-    body += environment
+    if interface.environment is not None:
+        # loaded only where a scene has image-based light
+        from matc.backends.scene_environment import ibl_block
+
+        body += ibl_block(interface, environment())
     body += light_blocks(interface, spell, [*pieces.direct, "        total += radiance * direct;"])
     return [*pieces.dfg, "", signature, *pieces.head, *body, "    return total;", "}"]
 

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from matc.backends.glsl import background
 from matc.ir.shading import OutputStage
 from matc.scene import Camera
 
@@ -99,41 +100,9 @@ def _gl() -> Any:
     raise OSError("no OpenGL library (libOpenGL.so or libGL.so) to upload a cube map's levels")
 
 
-BACKGROUND_VERTEX = """#version 400
-out vec2 Clip;
-void main() {
-    // one triangle over the whole viewport
-    Clip = vec2(float((gl_VertexID & 1) << 2) - 1.0, float((gl_VertexID & 2) << 1) - 1.0);
-    gl_Position = vec4(Clip, 1.0, 1.0);
-}
-"""
-
-
 def background_fragment(environment: Environment) -> str:
     """The background's fragment shader: the cube's level 0 along the view ray."""
-    from matc.backends.glsl.lighting import output_stage_functions
-
-    stage = output_stage_functions(environment.stage)
-    finish = "matc_output_stage(c)" if environment.stage.active else "c"
-    return "\n".join(
-        [
-            "#version 400",
-            "in vec2 Clip;",
-            "uniform mat4 InverseProjection;",
-            "uniform mat3 EnvironmentMatrix;",
-            "uniform samplerCube EnvironmentSpecular;",
-            "uniform float Scale;  // intensity x 2^exposure",
-            "layout(location = 0) out vec4 FragColor;",
-            *stage,
-            "void main() {",
-            "    vec4 eye = InverseProjection * vec4(Clip, 1.0, 1.0);",
-            "    vec3 ray = EnvironmentMatrix * (eye.xyz / eye.w);",
-            "    vec3 c = textureLod(EnvironmentSpecular, ray, 0.0).rgb * Scale;",
-            f"    FragColor = vec4(clamp({finish}, 0.0, 1.0), 1.0);",
-            "}",
-            "",
-        ]
-    )
+    return background.background_fragment("glsl400", environment.stage)
 
 
 def draw_background(
@@ -147,7 +116,8 @@ def draw_background(
     import moderngl
 
     program = ctx.program(
-        vertex_shader=BACKGROUND_VERTEX, fragment_shader=background_fragment(environment)
+        vertex_shader=background.background_vertex("glsl400"),
+        fragment_shader=background_fragment(environment),
     )
     vertex_array = ctx.vertex_array(program, [])
     try:

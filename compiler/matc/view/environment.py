@@ -30,22 +30,13 @@ from __future__ import annotations
 
 from typing import Any
 
+from matc.backends.glsl import background
 from matc.driver import MaterialBuild
 from matc.ir.scene import Scene
 from matc.ir.shading import OutputStage
 
 ROUTE = "environment/"  # the page's URL of a scene's data: environment/SCENE.bin
 SUFFIX = ".bin"
-
-BACKGROUND_VERTEX = """#version 300 es
-precision highp float;
-out vec2 Clip;
-void main() {
-    // one triangle over the whole viewport
-    Clip = vec2(float((gl_VertexID & 1) << 2) - 1.0, float((gl_VertexID & 2) << 1) - 1.0);
-    gl_Position = vec4(Clip, 1.0, 1.0);
-}
-"""
 
 
 def url(scene: str) -> str:
@@ -75,8 +66,8 @@ def program_environment(build: MaterialBuild, data_url: str) -> dict[str, Any] |
         ],
         "bytes": int(layout["bytes"]),
         "background": {
-            "vertex": BACKGROUND_VERTEX,
-            "fragment": background_fragment(_stage(manifest)),
+            "vertex": background.background_vertex("glsl300es"),
+            "fragment": background.background_fragment("glsl300es", _stage(manifest)),
         },
     }
 
@@ -92,34 +83,6 @@ def _stage(manifest: dict[str, Any]) -> OutputStage:
     tonemap, encoding = entry.get("tonemap", "none"), entry.get("encoding", "linear")
     return OutputStage(
         None if tonemap == "none" else str(tonemap), None if encoding == "linear" else str(encoding)
-    )
-
-
-def background_fragment(stage: OutputStage) -> str:
-    """The background's fragment shader: level 0 along the view ray, scaled,
-    through the material's output stage (clamped to [0, 1] as every LDR write)."""
-    from matc.backends.glsl.lighting import output_stage_functions
-
-    finish = "matc_output_stage(c)" if stage.active else "c"
-    return "\n".join(
-        [
-            "#version 300 es",
-            "precision highp float;",
-            "in vec2 Clip;",
-            "uniform mat4 InverseProjection;",
-            "uniform mat3 EnvironmentMatrix;",
-            "uniform samplerCube EnvironmentSpecular;",
-            "uniform float Scale;  // intensity x 2^exposure",
-            "layout(location = 0) out vec4 FragColor;",
-            *output_stage_functions(stage),
-            "void main() {",
-            "    vec4 eye = InverseProjection * vec4(Clip, 1.0, 1.0);",
-            "    vec3 ray = EnvironmentMatrix * (eye.xyz / eye.w);",
-            "    vec3 c = textureLod(EnvironmentSpecular, ray, 0.0).rgb * Scale;",
-            f"    FragColor = vec4(clamp({finish}, 0.0, 1.0), 1.0);",
-            "}",
-            "",
-        ]
     )
 
 

@@ -167,17 +167,8 @@ def pbr(
     signature = f"vec3 matc_pbr({parameters_of_fields}, {parameters(interface)}) {{"
     pieces = PbrPieces([], head, prelude, direct, ambient_term)
     return scene_lighting.scene_pbr(
-        interface, SPELLING, signature, pieces, environment(interface, explicit_layout)
+        interface, SPELLING, signature, pieces, lambda: environment_spelling(explicit_layout)
     )
-
-
-def environment(interface: Interface, explicit_layout: bool) -> list[str]:
-    """The image-based light's block in matc_pbr, where the scene has one."""
-    if interface.environment is None:
-        return []
-    from matc.backends import scene_environment
-
-    return scene_environment.ibl_block(interface, environment_spelling(explicit_layout))
 
 
 def environment_spelling(explicit_layout: bool) -> EnvironmentSpelling:

@@ -144,12 +144,7 @@ def blinn_phong(interface: Interface) -> list[str]:
 def pbr(interface: Interface, fields: str, pieces: PbrPieces) -> list[str]:
     """matc_pbr for the scene, from the seed's pieces (matc.backends.wgsl.lighting)."""
     signature = f"fn matc_pbr({fields}, {_parameters(interface)}) -> vec3f {{"
-    cube = []
-    if interface.environment is not None:
-        from matc.backends.scene_environment import ibl_block
-
-        cube = ibl_block(interface, environment_spelling())
-    return scene_lighting.scene_pbr(interface, SPELLING, signature, pieces, cube)
+    return scene_lighting.scene_pbr(interface, SPELLING, signature, pieces, environment_spelling)
 
 
 def environment_spelling() -> EnvironmentSpelling:
