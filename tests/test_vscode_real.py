@@ -528,7 +528,10 @@ def test_the_3d_previews_scene_picker_rebuilds_in_the_scene(workbench: Workbench
     _until("the preview of scened.mat", lambda: preview.evaluate(drawn), page, timeout=60)
     _until("Clay", lambda: state()["material"] == "Clay", page, timeout=30)
     options = preview.locator("#scene-select option").all_inner_texts()
-    assert options[1:] == ["Sun", "Dark"], options  # after the default
+    # after the default: the file's own scenes, then the standard library's
+    # that the file's do not shadow (its Sun shadows std's Sun)
+    std = re.findall(r"(?m)^scene (\w+)", (ROOT / "compiler/matc/std/scenes.mat").read_text())
+    assert options[1:] == ["Sun", "Dark", *(name for name in std if name != "Sun")], options
     assert preview.locator("#scene-select").is_visible()
     preview.evaluate("() => window.matcViewer.idle()")
     default = _canvas(preview)
