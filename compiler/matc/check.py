@@ -273,13 +273,17 @@ class _Checker:
 
     def texture_files(self, nodes: list[ir.Node]) -> None:
         base = self.material.source_dir or "."
-        for path in dict.fromkeys(n.attr for n in nodes if n.op == ir.TEXTURE):
-            node = next(n for n in nodes if n.op == ir.TEXTURE and n.attr == path)
+        calls: dict[str, list[ir.Node]] = {}  # each path's texture calls, in one sweep
+        for n in nodes:
+            if n.op == ir.TEXTURE:
+                calls.setdefault(n.attr, []).append(n)
+        for path, on_path in calls.items():
+            node = on_path[0]
             full = os.path.join(base, path)
             if not os.path.exists(full):
                 from matc import texture_check  # (T's W006; loaded where a file is missing)
 
-                if texture_check.has_default(nodes, path):
+                if texture_check.has_default(on_path):
                     self.diagnostics.append(texture_check.missing_with_default(node, path))
                     continue
             if not os.path.isfile(full):

@@ -16,9 +16,8 @@ from matc.diagnostics import Diagnostic
 from matc.ir.texture import ambiguous_spaces, options_of
 
 
-def has_default(nodes: Sequence[ir.Node], path: str) -> bool:
-    """Every texture call on `path` gives a default."""
-    calls = [n for n in nodes if n.op == ir.TEXTURE and n.attr == path]
+def has_default(calls: Sequence[ir.Node]) -> bool:
+    """Every one of a path's texture calls gives a default."""
     return bool(calls) and all(options_of(n).default is not None for n in calls)
 
 
