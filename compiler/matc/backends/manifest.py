@@ -22,7 +22,7 @@ import json
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 from matc import ir
 from matc.backends.layout import Layout
@@ -30,6 +30,9 @@ from matc.backends.shader_interface import LIGHT_DIRECTION, Interface
 from matc.ir.shading import OutputStage
 from matc.ir.types import type_name
 from matc.reference import pbr
+
+if TYPE_CHECKING:
+    from matc.specialise import ScenePlan
 
 T = TypeVar("T")
 
@@ -209,7 +212,10 @@ class Manifest:
             scene = manifest_entry(interface.scene, interface.scene_uniforms)
             data["scene"] = scene | self._scene_fields()
         if m.shading == "pbr":  # what the host needs to know of the model; it binds nothing
-            data["pbr"] = pbr.manifest_entry(self._stage())
+            entry = pbr.manifest_entry(self._stage())
+            if interface.scene is not None:  # the scene's light, not the seed's uniforms
+                entry |= _scene_light_text(interface.scene)
+            data["pbr"] = entry
         bindings = self.target.bindings(interface)
         if bindings is not None:
             data["bindings"] = bindings
@@ -255,3 +261,16 @@ class Manifest:
         """A path the .mat file names, from `out_dir`."""
         base = self.material.ir.source_dir or "."
         return os.path.relpath(os.path.join(base, path), out_dir).replace(os.sep, "/")
+
+
+def _scene_light_text(plan: ScenePlan) -> dict[str, str]:
+    """The pbr entry's direct_light and ambient in a scene's variant: what the
+    scene lights it with (its `scene` entry names the values and uniforms)."""
+    direct = "each of scene.lights: its radiance x the BRDF" if plan.lights else "none"
+    if plan.environment:
+        ambient = "the image-based light of scene.environment (split sum)"
+    elif plan.ambient:
+        ambient = "uniform environment of radiance scene.ambient (split sum)"
+    else:
+        ambient = "none"
+    return {"direct_light": direct, "ambient": ambient}
