@@ -239,6 +239,10 @@ def test_view_serves_on_loopback_and_stops_cleanly(workspace: Path, stop: int) -
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # A background job (a CI runner's, without job control) starts ignoring
+        # SIGINT, and matc keeps an inherited ignore (__main__): give it Ctrl-C's
+        # default, as test_cli_hardening's Ctrl-C test does.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         assert process.stdout is not None
