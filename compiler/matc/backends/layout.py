@@ -12,7 +12,6 @@ columns of 16 bytes (48), mat4 64; the block's size rounds up to 16."""
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -123,8 +122,3 @@ def plan_layout(
     if interface.environment is not None:
         cube = (1 + 2 * len(bindings), 2 + 2 * len(bindings))
     return Layout(tuple(members), size, bindings, cube)
-
-
-def texture_stem(path: str) -> str:
-    """The name a texture's variables start with: its file's stem."""
-    return os.path.splitext(os.path.basename(path))[0] or "texture"

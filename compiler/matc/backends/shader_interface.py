@@ -8,7 +8,6 @@ no view vector without a specular term, no light without lighting.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -339,10 +338,6 @@ def plan_light_varyings(scene: ScenePlan, namer: Namer) -> tuple[str, ...]:
     if not lit_in_tangent_space(scene):
         return ()
     return tuple(namer.allocate(LIGHT_VARYING.format(light.name)) for light in scene.lights)
-
-
-def _stem(path: str) -> str:
-    return os.path.splitext(os.path.basename(path))[0] or "texture"
 
 
 # The lighting function each lit model's shaders call (matc_ names are the backends').
