@@ -81,6 +81,11 @@ _OPTION_KINDS: tuple[tuple[str, dict[str, str]], ...] = (
     ("option", OUTPUT_OPTIONS),
 )
 _DEFAULTS = Scene("")  # what a scene that sets nothing has (ir.scene's defaults)
+# the numeric settings: their width and lowest value (E049, E050); none has a top
+_NUMERIC_SETTINGS: dict[str, tuple[int, float]] = {
+    _AMBIENT: (3, 0.0),
+    _EXPOSURE: (1, -float("inf")),
+}
 
 
 @dataclass(frozen=True)
@@ -179,14 +184,14 @@ class _SceneResolver:
         return Scene(
             self.scene.name.text,
             built,
-            self._ambient(settings.get(_AMBIENT), numbers, values),
+            self._setting_value(_AMBIENT, settings.get(_AMBIENT), numbers, values),
             self._camera(settings.get("camera")),
             self._mesh(settings.get("mesh")),
             self._output(settings.get("output")),
             self.scene.span,
             folder,
             environment,
-            self._exposure(settings.get(_EXPOSURE), numbers, values),
+            self._setting_value(_EXPOSURE, settings.get(_EXPOSURE), numbers, values),
         )
 
     # ---- values ----
@@ -525,18 +530,24 @@ class _SceneResolver:
                 kept[name] = setting
         return kept
 
-    def _ambient(
+    def _setting_value(
         self,
+        name: str,
         setting: ast.Field | None,
         numbers: dict[int, _Value | None],
         values: dict[int, tuple[float, ...]],
     ) -> SceneValue:
+        """A numeric setting (`ambient`: a linear RGB >= 0, a float grey;
+        `exposure`: stops, one finite float; either may be dynamic(...)), its
+        default where it is not written or wrong (E049 width, E050 range)."""
+        width, low = _NUMERIC_SETTINGS[name]
+        default: SceneValue = getattr(_DEFAULTS, name)
         value = None if setting is None else numbers.get(id(setting))
         if setting is None or value is None:
-            return _DEFAULTS.ambient
-        number = self._sized(value, values, 3, "ambient")
-        if number is None or not self._in_range(value, number, 0.0, float("inf"), "ambient"):
-            return _DEFAULTS.ambient
+            return default
+        number = self._sized(value, values, width, name)
+        if number is None or not self._in_range(value, number, low, float("inf"), name):
+            return default
         return SceneValue(number, value.dynamic, setting.span)
 
     def _camera(self, setting: ast.Field | None) -> str:
@@ -647,22 +658,6 @@ class _SceneResolver:
             ),
             suggestion=did_you_mean(word.text, known) if word else None,
         )
-
-    def _exposure(
-        self,
-        setting: ast.Field | None,
-        numbers: dict[int, _Value | None],
-        values: dict[int, tuple[float, ...]],
-    ) -> SceneValue:
-        """`exposure = 1.5` stops (or dynamic(...)): one finite float (E049, E050)."""
-        value = None if setting is None else numbers.get(id(setting))
-        if setting is None or value is None:
-            return _DEFAULTS.exposure
-        number = self._sized(value, values, 1, "exposure")
-        inf = float("inf")
-        if number is None or not self._in_range(value, number, -inf, inf, "exposure"):
-            return _DEFAULTS.exposure
-        return SceneValue(number, value.dynamic, setting.span)
 
     # ---- the environment ----
 
